@@ -1,0 +1,52 @@
+# poise — real-time balance and walking control for humanoids with a parallel ankle.
+# One CMake project builds: the C++ core (poise_core), the Python extension
+# (poise._core) and, with POISE_BUILD_TESTS=ON, the ctest suite.
+cmake_minimum_required(VERSION 3.22)
+project(poise VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "" FORCE)
+endif()
+# -O2 only: never -march=native / -mavx in code linking libpinocchio (the
+# prebuilt wheels are built without AVX; mismatched Eigen alignment segfaults).
+set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
+
+option(POISE_BUILD_TESTS "Build the C++ unit tests (ctest)" OFF)
+option(POISE_BUILD_PYTHON "Build the Python extension poise._core" ON)
+
+# --- dependencies from PyPI wheels (cmeel prefix inside site-packages) -------
+find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
+execute_process(
+  COMMAND "${Python_EXECUTABLE}" -c
+          "import cmeel, os; print(os.path.join(os.path.dirname(os.path.dirname(cmeel.__file__)), 'cmeel.prefix'))"
+  OUTPUT_VARIABLE POISE_CMEEL_PREFIX OUTPUT_STRIP_TRAILING_WHITESPACE
+  RESULT_VARIABLE _cmeel_rc)
+if(NOT _cmeel_rc EQUAL 0 OR NOT EXISTS "${POISE_CMEEL_PREFIX}")
+  message(FATAL_ERROR "poise: cannot locate the cmeel prefix (pip install pin==4.1.0 proxsuite==0.8.0 cmeel-urdfdom-headers cmeel-cereal cmeel-simde)")
+endif()
+list(APPEND CMAKE_PREFIX_PATH "${POISE_CMEEL_PREFIX}")
+execute_process(COMMAND "${Python_EXECUTABLE}" -m pybind11 --cmakedir
+  OUTPUT_VARIABLE _pybind11_dir OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(_pybind11_dir)
+  list(APPEND CMAKE_PREFIX_PATH "${_pybind11_dir}")
+endif()
+message(STATUS "poise: cmeel prefix ${POISE_CMEEL_PREFIX}")
+
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(pinocchio 4.1 REQUIRED)
+find_package(proxsuite REQUIRED)   # the WBC / MPC QPs (dense ProxQP)
+
+add_subdirectory(cpp)
+
+if(POISE_BUILD_PYTHON)
+  add_subdirectory(cpp/bindings)
+endif()
+
+if(POISE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests/cpp)
+endif()

@@ -1,0 +1,21 @@
+# poise_kinematics: pure geometry (Eigen only) — the parallel ankle.
+add_library(poise_kinematics STATIC
+  src/kinematics/parallel_ankle.cpp)
+target_include_directories(poise_kinematics PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(poise_kinematics PUBLIC Eigen3::Eigen)
+target_compile_options(poise_kinematics PRIVATE -Wall -Wextra)
+
+# poise_dynamics: robot model and floating-base / centroidal dynamics over the
+# precompiled libpinocchio_default algorithms. Pinocchio headers stay in these
+# sources; public headers only forward-declare pinocchio types.
+add_library(poise_dynamics STATIC
+  src/model/robot_model.cpp
+  src/dynamics/floating_base_dynamics.cpp
+  src/dynamics/zmp.cpp)
+target_include_directories(poise_dynamics PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(poise_dynamics PUBLIC Eigen3::Eigen pinocchio::pinocchio_default pinocchio::pinocchio_parsers)
+target_compile_options(poise_dynamics PRIVATE -Wall -Wextra)
+
+add_library(poise_core INTERFACE)
+target_link_libraries(poise_core INTERFACE poise_kinematics poise_dynamics)
+add_library(poise::core ALIAS poise_core)

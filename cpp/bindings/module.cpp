@@ -1,0 +1,23 @@
+// poise._core — the pybind11 module. Each capability exposes itself from its
+// own expose_<module>.cpp; this file only wires them together. The `bench`
+// submodule holds C++-side timing loops used by bench/run.py (a per-call cost
+// of ~1 µs cannot be measured through Python calls).
+#include <pybind11/pybind11.h>
+
+namespace py = pybind11;
+
+namespace poise::bindings {
+void expose_kinematics(py::module_& m);
+void expose_dynamics(py::module_& m);
+void expose_bench_kinematics(py::module_& bench);
+void expose_bench_dynamics(py::module_& bench);
+}  // namespace poise::bindings
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "poise C++ core: parallel-ankle kinematics, floating-base and centroidal dynamics";
+  poise::bindings::expose_kinematics(m);
+  poise::bindings::expose_dynamics(m);
+  py::module_ bench = m.def_submodule("bench", "C++ timing loops for bench/run.py (not RT code)");
+  poise::bindings::expose_bench_kinematics(bench);
+  poise::bindings::expose_bench_dynamics(bench);
+}

@@ -1,0 +1,120 @@
+// ParallelAnkle — kinematics of the 2-DOF closed-chain ankle (seed 000 §2).
+//
+// Mechanism (all vectors in the shank frame, origin at the universal-joint
+// centre U, x forward, y left, z up along the shank in the nominal stance):
+//   foot:      hangs on a universal joint, R_shank_foot(q) = Ry(pitch)·Rx(roll),
+//              q = [roll, pitch].
+//   chain i:   actuator axis through point A_i with unit direction u_i, mounted
+//              at the knee (the two axes are not coaxial); a crank of radius
+//              r_i whose tip at angle θ_i is
+//                  B_i(θ_i) = A_i + r_i (cos θ_i e1_i + sin θ_i e2_i),
+//              e1_i = crank direction at θ_i = 0 (⊥ u_i), e2_i = u_i × e1_i;
+//              a rod of length l_i from B_i to the ball joint on the foot,
+//                  C_i(q) = R_shank_foot(q) c_i   (c_i fixed in the foot frame).
+//   loop closure:  |B_i(θ_i) − C_i(q)|² = l_i²,  i ∈ {a, b}.
+//
+// Inverse kinematics (closed form, seed 000): with d_i = C_i(q) − A_i,
+//   a = −d_i·e1_i     (= (r_C − r_A)_x for a crank pointing backward, e1 = −x)
+//   b = −d_i·e2_i     (= (r_A − r_C)_z for that crank, e2 = +z)
+//   c = (l_i² − r_i² − |d_i|²) / (2 r_i)     (from the rod length |B_i C_i| = l_i)
+// closure becomes a cos θ + b sin θ = c and
+//   θ_i = arcsin((b c − a √(a²+b²−c²)) / (a²+b²)),
+// the assembly branch of the seed; evaluated as atan2 of the sine and cosine of
+// that branch so it stays exact near ±90°.
+//
+// Velocity (seed notation ẋ_a = J_a θ̇, J_a = J_x⁻¹ J_θ G): with the rod unit
+// vector s_i = (C_i − B_i)/l_i, rigidity s_i·(v_C − v_B) = 0 gives
+//   J_x row i = (C_i × s_i)ᵀ J_ω(q),  J_ω = [Ry(pitch) x̂, ŷ]  (ω = J_ω q̇)
+//   J_θ       = diag(s_i · (u_i × (B_i − A_i)))
+//   G         = I₂  (encoders measure the crank angles; a motor-side encoder
+//                    would put the transmission ratio here).
+// Torques by virtual work τ_θ·θ̇ = τ_q·q̇:  τ_θ = J_aᵀ τ_q,  τ_q = J_a⁻ᵀ τ_θ.
+#pragma once
+
+#include "poise/common/types.hpp"
+
+namespace poise {
+
+/// One actuated chain (crank → rod → ball joint on the foot). Shank frame, SI.
+struct AnkleChain {
+  Vec3 axis_point_shank{Vec3::Zero()};  ///< A: a point on the actuator axis [m]
+  Vec3 axis_dir_shank{Vec3::UnitY()};   ///< u: actuator axis direction (normalized on construction)
+  Vec3 crank_zero_dir_shank{-Vec3::UnitX()};  ///< e1: crank direction at θ = 0 (made ⊥ u)
+  double crank_radius{0.05};            ///< r [m]
+  double rod_length{0.30};              ///< l [m]
+  Vec3 ball_point_foot{Vec3::Zero()};   ///< c: rod's ball joint on the foot, foot frame [m]
+};
+
+/// Geometry and limits of one ankle. Built once at configure time.
+struct AnkleGeometry {
+  AnkleChain chain_a;
+  AnkleChain chain_b;
+  double roll_min{-0.6981317007977318}, roll_max{0.6981317007977318};   ///< ±40°
+  double pitch_min{-0.6981317007977318}, pitch_max{0.3490658503988659}; ///< −40°…+20°
+  double crank_min{-1.2217304763960306}, crank_max{0.8726646259971648}; ///< −70°…+50°
+};
+
+/// Outcome of an ankle computation. Never thrown; RT code branches on it.
+enum class AnkleStatus : std::uint8_t {
+  kOk = 0,
+  kOutsideWorkspace,   ///< no real solution (IK: a²+b² < c²) or FK did not close the loop
+  kNearSingular,       ///< |det J_x| or |J_θ,ii| below the singularity threshold
+  kOutOfRange,         ///< solved, but an angle is beyond its ankle/actuator limit
+  kNotConverged,       ///< FK Newton hit the iteration cap before the tolerance
+};
+
+const char* to_string(AnkleStatus s);
+
+/// Parallel-ankle kinematics. Immutable after construction except for the FK
+/// warm start (`forward` remembers its last converged solution).
+/// All per-call methods are RT-safe: no allocation, no exception.
+class ParallelAnkle {
+ public:
+  /// Validates the geometry (positive lengths, non-degenerate axes, assembly
+  /// possible at q = 0); throws std::invalid_argument naming the field otherwise.
+  explicit ParallelAnkle(const AnkleGeometry& geometry);
+
+  const AnkleGeometry& geometry() const { return geometry_; }
+
+  /// Orientation of the foot in the shank frame: Ry(pitch)·Rx(roll).
+  static Mat3 footRotation(const Vec2& q_roll_pitch);
+
+  /// Closed-form inverse kinematics q → θ. Status kOutsideWorkspace when a
+  /// chain cannot close, kOutOfRange if q or θ is beyond its limit (θ still set).
+  AnkleStatus inverse(const Vec2& q_roll_pitch, Vec2& theta) const;
+
+  /// Forward kinematics θ → q by Newton on the loop-closure equations, warm
+  /// started from `q_guess`; converges to 1e-10 rad in ≤ kMaxNewtonIterations.
+  AnkleStatus forward(const Vec2& theta, const Vec2& q_guess, Vec2& q_roll_pitch) const;
+
+  /// As above, warm-started from the last converged solution (q = 0 initially).
+  AnkleStatus forward(const Vec2& theta, Vec2& q_roll_pitch);
+
+  /// J_a = dq/dθ at the configuration (θ, q) (q from forward(θ)). 2×2.
+  AnkleStatus jacobian(const Vec2& theta, const Vec2& q_roll_pitch, Mat2& J_a) const;
+
+  /// Actuator torques from ankle torques: τ_θ = J_aᵀ τ_q [N·m].
+  static Vec2 actuatorTorque(const Mat2& J_a, const Vec2& tau_q) { return J_a.transpose() * tau_q; }
+  /// Ankle torques from actuator torques: τ_q = J_a⁻ᵀ τ_θ [N·m].
+  static Vec2 ankleTorque(const Mat2& J_a, const Vec2& tau_theta) { return J_a.transpose().inverse() * tau_theta; }
+
+  /// Loop-closure residuals |B_i − C_i| − l_i [m] (zero on the manifold).
+  Vec2 closureResidual(const Vec2& theta, const Vec2& q_roll_pitch) const;
+
+  /// Crank tip B_i and ball joint C_i in the shank frame (for plots and tests).
+  Vec3 crankTip(int chain, double theta) const;
+  Vec3 ballPoint(int chain, const Vec2& q_roll_pitch) const;
+
+  bool inAnkleRange(const Vec2& q_roll_pitch) const;
+  bool inActuatorRange(const Vec2& theta) const;
+
+  static constexpr int kMaxNewtonIterations = 20;
+  static constexpr double kTolerance = 1e-10;        ///< FK step tolerance [rad]
+  static constexpr double kSingularThreshold = 1e-6; ///< on |det J_x| and |J_θ,ii| [m]
+
+ private:
+  AnkleGeometry geometry_;
+  Vec2 q_warm_{Vec2::Zero()};
+};
+
+}  // namespace poise
