@@ -1,0 +1,111 @@
+// FloatingBaseDynamics — per-tick rigid-body quantities over the precompiled
+// libpinocchio_default algorithms. Every Pinocchio call passes
+// Eigen::Ref<const VectorXd> arguments so that it resolves to the explicit
+// instantiations in the shared library (nothing heavy is instantiated here).
+//
+// RT-safety: Data and every output are sized in the constructor; update() only
+// writes into them (assignments between equal-sized matrices and .noalias()
+// products never allocate). tests/cpp/dynamics checks this with a malloc counter.
+#include "poise/dynamics/floating_base_dynamics.hpp"
+
+#include <cassert>
+
+#include <pinocchio/algorithm/centroidal.hpp>
+#include <pinocchio/algorithm/crba.hpp>
+#include <pinocchio/algorithm/frames.hpp>
+#include <pinocchio/algorithm/jacobian.hpp>
+#include <pinocchio/algorithm/kinematics.hpp>
+#include <pinocchio/algorithm/rnea.hpp>
+
+namespace poise {
+
+namespace {
+using CRef = Eigen::Ref<const Eigen::VectorXd>;
+}  // namespace
+
+FloatingBaseDynamics::FloatingBaseDynamics(const RobotModel& model)
+    : model_(model), data_(std::make_unique<pinocchio::Data>(model.pin())) {
+  const int nv = model.nv();
+  const std::size_t nc = model.contactFrames().size();
+  M_ = MatX::Zero(nv, nv);
+  nle_ = VecX::Zero(nv);
+  g_ = VecX::Zero(nv);
+  zero_v_ = VecX::Zero(nv);
+  p_com_world_.setZero();
+  v_com_world_.setZero();
+  J_com_world_ = Mat3X::Zero(3, nv);
+  A_g_ = Mat6X::Zero(6, nv);
+  h_g_.setZero();
+  hdot_bias_.setZero();
+  J_contact_.assign(nc, Mat6X::Zero(6, nv));
+  drift_contact_.assign(nc, Vec6::Zero());
+  p_contact_world_.assign(nc, Vec3::Zero());
+  R_world_contact_.assign(nc, Mat3::Identity());
+  // Outputs are well defined (neutral configuration, zero velocity) from the start.
+  const VecX q0 = model.neutralConfiguration();
+  update(q0, zero_v_);
+}
+
+FloatingBaseDynamics::FloatingBaseDynamics(FloatingBaseDynamics&&) noexcept = default;
+FloatingBaseDynamics::~FloatingBaseDynamics() = default;
+
+void FloatingBaseDynamics::updateCentroidal(const VecX& q, const VecX& v) {
+  const pinocchio::Model& model = model_.pin();
+  pinocchio::Data& data = *data_;
+  assert(q.size() == model.nq && v.size() == model.nv);
+
+  // A_G (about the CoM, world axes), Ȧ_G, h_G = A_G v, CoM position/velocity.
+  pinocchio::dccrba(model, data, CRef(q), CRef(v));
+  A_g_ = data.Ag;
+  h_g_ = data.hg.toVector();
+  hdot_bias_.noalias() = data.dAg * v;
+  p_com_world_ = data.com[0];
+  v_com_world_ = data.vcom[0];
+  // Linear momentum = m ṗ_com  ⇒  J_com = (linear rows of A_G) / m.
+  J_com_world_ = A_g_.topRows<3>() / data.Ig.mass();
+}
+
+void FloatingBaseDynamics::update(const VecX& q, const VecX& v) {
+  const pinocchio::Model& model = model_.pin();
+  pinocchio::Data& data = *data_;
+  assert(q.size() == model.nq && v.size() == model.nv);
+
+  // --- joint-space dynamics -------------------------------------------------
+  pinocchio::crba(model, data, CRef(q));  // upper triangle + armature on the diagonal
+  data.M.triangularView<Eigen::StrictlyLower>() = data.M.transpose().triangularView<Eigen::StrictlyLower>();
+  M_ = data.M;
+  nle_ = pinocchio::nonLinearEffects(model, data, CRef(q), CRef(v));
+  g_ = pinocchio::computeGeneralizedGravity(model, data, CRef(q));
+
+  // --- centre of mass / centroidal momentum -----------------------------------
+  updateCentroidal(q, v);
+
+  // --- frames: placements, Jacobians, drift ------------------------------------
+  // Kinematics with q̈ = 0: data.a holds the bias accelerations, so the classical
+  // frame acceleration is J̇ v.
+  pinocchio::forwardKinematics(model, data, CRef(q), CRef(v), CRef(zero_v_));
+  pinocchio::computeJointJacobians(model, data);
+  pinocchio::updateFramePlacements(model, data);
+  const auto& ids = model_.contactFrameIds();
+  for (std::size_t k = 0; k < ids.size(); ++k) {
+    const auto fid = static_cast<pinocchio::FrameIndex>(ids[k]);
+    J_contact_[k].setZero();  // getFrameJacobian writes only the supporting columns
+    pinocchio::getFrameJacobian(model, data, fid, pinocchio::LOCAL_WORLD_ALIGNED, J_contact_[k]);
+    drift_contact_[k] =
+        pinocchio::getFrameClassicalAcceleration(model, data, fid, pinocchio::LOCAL_WORLD_ALIGNED).toVector();
+    p_contact_world_[k] = data.oMf[fid].translation();
+    R_world_contact_[k] = data.oMf[fid].rotation();
+  }
+}
+
+const Vec3& FloatingBaseDynamics::framePosition(std::size_t frame_id) const {
+  assert(frame_id < data_->oMf.size());
+  return data_->oMf[frame_id].translation();
+}
+
+const Mat3& FloatingBaseDynamics::frameRotation(std::size_t frame_id) const {
+  assert(frame_id < data_->oMf.size());
+  return data_->oMf[frame_id].rotation();
+}
+
+}  // namespace poise

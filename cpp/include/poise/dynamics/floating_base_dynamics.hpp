@@ -26,8 +26,14 @@ class FloatingBaseDynamics {
   const RobotModel& model() const { return model_; }
 
   /// Computes everything below at (q, v). Sizes must be nq, nv (checked with
-  /// assert only). RT-safe.
+  /// assert only); the quaternion must be normalised. RT-safe.
   void update(const VecX& q, const VecX& v);
+
+  /// Computes only the centre-of-mass and centroidal-momentum quantities
+  /// (comPosition/Velocity/Jacobian, A_G, h_G, Ȧ_G v) at (q, v) — the subset
+  /// update() computes with the same code. The other outputs keep their
+  /// previous values. RT-safe.
+  void updateCentroidal(const VecX& q, const VecX& v);
 
   // --- joint-space dynamics (nv × nv, nv) ---
   const MatX& massMatrix() const { return M_; }              ///< M(q), symmetric, armature included
@@ -37,12 +43,13 @@ class FloatingBaseDynamics {
   // --- centre of mass ---
   const Vec3& comPosition() const { return p_com_world_; }   ///< [m], world
   const Vec3& comVelocity() const { return v_com_world_; }   ///< [m/s], world
-  const Mat3X& comJacobian() const { return J_com_world_; }  ///< 3 × nv, ṗ_com = J v
+  /// 3 × nv, ṗ_com = J v (world axes). Equal to the linear rows of A_G / mass.
+  const Mat3X& comJacobian() const { return J_com_world_; }
 
   // --- centroidal momentum ---
   const Mat6X& centroidalMomentumMatrix() const { return A_g_; }  ///< 6 × nv
   const Vec6& centroidalMomentum() const { return h_g_; }         ///< [p (kg·m/s); l (kg·m²/s)]
-  const Vec6& centroidalMomentumBias() const { return hdot_bias_; }  ///< Ȧ_G v
+  const Vec6& centroidalMomentumBias() const { return hdot_bias_; }  ///< Ȧ_G v: ḣ_G = A_G v̇ + Ȧ_G v
 
   // --- contact frames (index k into RobotModel::contactFrames()) ---
   /// 6 × nv Jacobian of frame k, LOCAL_WORLD_ALIGNED (origin of the frame,
@@ -53,6 +60,12 @@ class FloatingBaseDynamics {
   /// Placement of contact frame k in world: position and rotation.
   const Vec3& contactPosition(int k) const { return p_contact_world_[k]; }
   const Mat3& contactRotation(int k) const { return R_world_contact_[k]; }
+
+  // --- any frame (valid after update(); frame_id from RobotModel::frameId) ---
+  /// Origin of Pinocchio frame `frame_id` in world [m] (assert-checked id).
+  const Vec3& framePosition(std::size_t frame_id) const;
+  /// R_world_frame of Pinocchio frame `frame_id`.
+  const Mat3& frameRotation(std::size_t frame_id) const;
 
  private:
   const RobotModel& model_;

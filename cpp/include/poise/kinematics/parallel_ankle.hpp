@@ -29,7 +29,24 @@
 //   G         = I₂  (encoders measure the crank angles; a motor-side encoder
 //                    would put the transmission ratio here).
 // Torques by virtual work τ_θ·θ̇ = τ_q·q̇:  τ_θ = J_aᵀ τ_q,  τ_q = J_a⁻ᵀ τ_θ.
+// (The implementation normalizes s_i by the actual |C_i − B_i|, which equals
+// l_i on the closure manifold and keeps s_i a unit vector off it.)
+//
+// Forward kinematics: Newton on f_i(q) = |C_i(q) − B_i| − l_i (θ fixed), whose
+// Jacobian ∂f/∂q is exactly J_x above; the step is limited to kMaxStep so a
+// far-off guess cannot jump to the other assembly mode.
+//
+// Singularity measures (dimensionless, both in [−1, 1], 1 = best):
+//   det J_x / (|c_a| |c_b|)   — |row i of J_x| ≤ |C_i| = |c_i| because J_ω has
+//                               orthonormal columns; → 0 when the two rods'
+//                               constraint moments become parallel (the foot
+//                               gains an uncontrolled motion, J_a → ∞);
+//   J_θ,ii / r_i              — cosine between rod and crank-tip velocity; → 0
+//                               at a crank dead centre (J_a loses rank; this is
+//                               also where the IK discriminant a²+b²−c² → 0).
 #pragma once
+
+#include <Eigen/LU>  // Mat2::inverse() in ankleTorque (fixed-size, closed form)
 
 #include "poise/common/types.hpp"
 
@@ -84,13 +101,30 @@ class ParallelAnkle {
   AnkleStatus inverse(const Vec2& q_roll_pitch, Vec2& theta) const;
 
   /// Forward kinematics θ → q by Newton on the loop-closure equations, warm
-  /// started from `q_guess`; converges to 1e-10 rad in ≤ kMaxNewtonIterations.
-  AnkleStatus forward(const Vec2& theta, const Vec2& q_guess, Vec2& q_roll_pitch) const;
+  /// started from `q_guess`; stops when the step |Δq|∞ < kTolerance [rad].
+  /// Status: kOk / kOutOfRange (converged; q or θ beyond a limit) with q set;
+  /// kOutsideWorkspace (non-finite input, or the cap was hit with a closure
+  /// residual > kClosureTolerance: the loop does not close), kNotConverged (cap
+  /// hit with a small residual), kNearSingular (det J_x measure below
+  /// kSingularThreshold at an iterate). On any failure q_roll_pitch = q_guess
+  /// (zero if q_guess is not finite): the output is always finite.
+  /// `iterations` (optional) receives the number of Newton steps taken.
+  AnkleStatus forward(const Vec2& theta, const Vec2& q_guess, Vec2& q_roll_pitch,
+                      int* iterations = nullptr) const;
 
-  /// As above, warm-started from the last converged solution (q = 0 initially).
-  AnkleStatus forward(const Vec2& theta, Vec2& q_roll_pitch);
+  /// As above, warm-started from the last converged solution (q = 0 initially);
+  /// the warm start is updated on kOk and kOutOfRange only.
+  AnkleStatus forward(const Vec2& theta, Vec2& q_roll_pitch, int* iterations = nullptr);
 
-  /// J_a = dq/dθ at the configuration (θ, q) (q from forward(θ)). 2×2.
+  /// The warm start used by the non-const forward [rad].
+  const Vec2& warmStart() const { return q_warm_; }
+  void setWarmStart(const Vec2& q_roll_pitch) { q_warm_ = q_roll_pitch; }
+
+  /// J_a = dq/dθ at the configuration (θ, q) (q from forward(θ)). 2×2, rad/rad.
+  /// The constraint Jacobians are evaluated at (θ, q) as given (closure is not
+  /// re-checked). kNearSingular when a singularity measure is below
+  /// kSingularThreshold: J_a is still written (possibly very large), or zero if
+  /// det J_x is exactly zero. kOutsideWorkspace on non-finite input (J_a = 0).
   AnkleStatus jacobian(const Vec2& theta, const Vec2& q_roll_pitch, Mat2& J_a) const;
 
   /// Actuator torques from ankle torques: τ_θ = J_aᵀ τ_q [N·m].
@@ -101,19 +135,29 @@ class ParallelAnkle {
   /// Loop-closure residuals |B_i − C_i| − l_i [m] (zero on the manifold).
   Vec2 closureResidual(const Vec2& theta, const Vec2& q_roll_pitch) const;
 
-  /// Crank tip B_i and ball joint C_i in the shank frame (for plots and tests).
+  /// Crank tip B_i and ball joint C_i in the shank frame [m] (for plots and
+  /// tests). chain: 0 = a, 1 = b (any other value is treated as b).
   Vec3 crankTip(int chain, double theta) const;
   Vec3 ballPoint(int chain, const Vec2& q_roll_pitch) const;
 
+  /// Limits are inclusive; false for non-finite values.
   bool inAnkleRange(const Vec2& q_roll_pitch) const;
   bool inActuatorRange(const Vec2& theta) const;
 
   static constexpr int kMaxNewtonIterations = 20;
-  static constexpr double kTolerance = 1e-10;        ///< FK step tolerance [rad]
-  static constexpr double kSingularThreshold = 1e-6; ///< on |det J_x| and |J_θ,ii| [m]
+  static constexpr double kTolerance = 1e-10;         ///< FK step tolerance [rad]
+  static constexpr double kMaxStep = 0.5;             ///< FK step limit |Δq|∞ [rad]
+  static constexpr double kClosureTolerance = 1e-6;   ///< FK "loop closed" residual [m]
+  /// On the dimensionless measures |det J_x|/(|c_a||c_b|) and |J_θ,ii|/r_i
+  /// (see the file comment); 1e-3 ≈ a J_a gain ~10³ times the nominal one.
+  static constexpr double kSingularThreshold = 1e-3;
 
  private:
-  AnkleGeometry geometry_;
+  const AnkleChain& chain(int i) const { return i == 0 ? geometry_.chain_a : geometry_.chain_b; }
+
+  AnkleGeometry geometry_;     // normalized copy (unit u_i, unit e1_i ⊥ u_i)
+  Vec3 e2_[2];                 // u_i × e1_i
+  double inv_lever_{1.0};      // 1 / (|c_a| |c_b|) [1/m²], scales det J_x
   Vec2 q_warm_{Vec2::Zero()};
 };
 

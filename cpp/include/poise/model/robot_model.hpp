@@ -26,12 +26,18 @@ struct RobotModelOptions {
   std::vector<std::string> contact_frames;
 };
 
-/// Immutable after construction. Cheap to share by const reference.
+/// Immutable after construction. Cheap to share by const reference (objects
+/// that keep a `const RobotModel&`, e.g. FloatingBaseDynamics, must not outlive it).
 class RobotModel {
  public:
-  /// Parses the URDF text with a free-flyer root. Throws std::invalid_argument
-  /// naming the offending field (unknown joint in `armature`, missing contact
-  /// frame, negative armature, unparsable URDF).
+  /// Parses the URDF text with a free-flyer root (Pinocchio joint "root_joint"
+  /// on the URDF's root link; links attached by fixed joints are merged into
+  /// their parent body and remain available as frames). Every non-root joint
+  /// must be a 1-DoF revolute/prismatic joint (no "continuous": its nq = 2
+  /// would break the q[7+i] ↔ v[6+i] indexing).
+  /// Throws std::invalid_argument naming the offending field and value
+  /// (unparsable URDF, unsupported joint type, unknown / duplicated / negative /
+  /// non-finite joint in `armature`, missing contact frame).
   static RobotModel fromUrdf(const std::string& urdf_xml, const RobotModelOptions& options);
 
   RobotModel(RobotModel&&) noexcept;
@@ -57,6 +63,22 @@ class RobotModel {
   /// Neutral configuration: base at the origin, identity orientation, joints 0.
   VecX neutralConfiguration() const;
 
+  // --- per-joint data from the URDF / options (size numJoints(), joint order) ---
+  /// URDF <limit lower/upper> [rad] (mandatory in the URDF for revolute joints).
+  const VecX& jointLowerLimits() const { return q_lower_; }
+  const VecX& jointUpperLimits() const { return q_upper_; }
+  /// URDF <limit velocity> [rad/s] (0 when the URDF gives none).
+  const VecX& jointVelocityLimits() const { return v_limit_; }
+  /// URDF <limit effort> [N·m] (0 when the URDF gives none).
+  const VecX& jointEffortLimits() const { return effort_limit_; }
+  /// Armature per joint [kg·m²] as set from RobotModelOptions (0 if not given).
+  const VecX& jointArmature() const { return armature_; }
+
+  /// Number of Pinocchio frames (ids 0 .. numFrames()-1).
+  int numFrames() const;
+  /// Name of the Pinocchio frame `frame_id`; throws std::out_of_range if absent.
+  const std::string& frameName(std::size_t frame_id) const;
+
   const pinocchio::Model& pin() const { return *model_; }
 
  private:
@@ -66,6 +88,7 @@ class RobotModel {
   std::vector<std::string> joint_names_;
   std::vector<std::string> contact_frames_;
   std::vector<std::size_t> contact_frame_ids_;
+  VecX q_lower_, q_upper_, v_limit_, effort_limit_, armature_;
 };
 
 }  // namespace poise

@@ -1,0 +1,90 @@
+"""The `poise` command line.
+
+    poise demo [--out DIR] [--grid N_ROLL N_PITCH]   build pa45, sweep its ankle workspace,
+                                                     cross-check against the MuJoCo linkage
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import pathlib
+import sys
+import time
+
+import numpy as np
+
+
+def _demo(args) -> int:
+    import mujoco
+
+    from . import robots
+    from .analysis import ankle_workspace as aw
+    from .robots.ankle_rig import ClosedAnkleRig
+
+    out = pathlib.Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    desc = robots.pa45()
+    model = desc.control_model()
+    m = mujoco.MjModel.from_xml_string(desc.mjcf("closed"))
+    d = mujoco.MjData(m)
+    mujoco.mj_forward(m, d)
+    robot = {
+        "mass_kg": desc.mass,
+        "standing_height_m": desc.standing_height,
+        "com_nominal_m": [float(x) for x in d.subtree_com[0]],
+        "control_model": {"nq": model.nq, "nv": model.nv, "joints": model.num_joints},
+        "closed_mjcf": {"nq": int(m.nq), "nv": int(m.nv), "actuators": int(m.nu), "loop_closures": int(m.neq)},
+        "sole_m": {"toe": desc.params.toe_length, "heel": desc.params.heel_length,
+                   "width": 2 * desc.params.sole_half_width, "ankle_height": desc.params.ankle_height},
+    }
+    print(f"pa45: {robot['mass_kg']:.2f} kg, {robot['standing_height_m']:.3f} m tall, "
+          f"CoM {np.round(robot['com_nominal_m'], 3).tolist()} m; control model nq={model.nq} nv={model.nv}; "
+          f"closed-chain MJCF nv={m.nv} with {m.neq} loop closures and {m.nu} motors")
+
+    summary = {"robot": robot, "ankles": {}}
+    for side in ("left", "right"):
+        t0 = time.perf_counter()
+        s = aw.sweep(desc, side, *args.grid)
+        sweep_s = time.perf_counter() - t0
+        aw.plot(s, desc, side, out / f"ankle_workspace_{side}.png")
+        info = s.summary()
+        # physics cross-check: cranks held at θ, linkage settled by MuJoCo
+        rig = ClosedAnkleRig(desc, side)
+        ankle = __import__("poise")._core.ParallelAnkle(desc.ankle_geometry(side))
+        worst = 0.0
+        for r in np.linspace(s.roll[0], s.roll[-1], 5):
+            for p in np.linspace(s.pitch[0], s.pitch[-1], 4):
+                th = ankle.inverse(np.array([r, p]))
+                worst = max(worst, float(np.abs(rig.settle(th) - ankle.forward(th)).max()))
+        info["mujoco_linkage_vs_forward_max_err_rad"] = worst
+        pitch, offset = aw.actuator_offset_along_pitch(desc, side)
+        info["crank_offset_at_roll0_deg"] = {"min": float(np.degrees(offset.min())), "max": float(np.degrees(offset.max()))}
+        info["sweep_seconds"] = sweep_s
+        summary["ankles"][side] = info
+        print(f"{side} ankle: IK solved on {100 * info['ik_solved_fraction']:.0f}% of the "
+              f"{info['grid'][0]}×{info['grid'][1]} grid, in actuator range on {100 * info['in_actuator_range_fraction']:.0f}%; "
+              f"cranks a {np.round(info['crank_a_range_deg'], 1).tolist()}° b {np.round(info['crank_b_range_deg'], 1).tolist()}°; "
+              f"FK round trip ≤ {info['fk_roundtrip_err_max_rad']:.1e} rad; MuJoCo linkage vs FK ≤ {worst:.1e} rad; "
+              f"cond(J_a) ≤ {info['jacobian_cond_max']:.2f}; pitch torque {info['max_pitch_torque_Nm']['nominal']:.0f} N·m "
+              f"(worst {info['max_pitch_torque_Nm']['worst']:.0f}), roll {info['max_roll_torque_Nm']['nominal']:.0f} N·m "
+              f"(worst {info['max_roll_torque_Nm']['worst']:.0f}); θa−θb at roll 0: "
+              f"{info['crank_offset_at_roll0_deg']['min']:.2f}…{info['crank_offset_at_roll0_deg']['max']:.2f}°")
+    (out / "summary.json").write_text(json.dumps(summary, indent=2))
+    print(f"wrote {out / 'summary.json'}, {out / 'ankle_workspace_left.png'}, {out / 'ankle_workspace_right.png'}")
+    return 0
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(prog="poise", description="poise: balance and walking control for parallel-ankle humanoids")
+    sub = parser.add_subparsers(dest="command", required=True)
+    demo = sub.add_parser("demo", help="build pa45, sweep its parallel-ankle workspace, write plots and summary.json")
+    demo.add_argument("--out", default="demo_out", help="output directory (default: demo_out)")
+    demo.add_argument("--grid", nargs=2, type=int, default=(41, 31), metavar=("N_ROLL", "N_PITCH"),
+                      help="sweep grid size (default: 41 31)")
+    demo.set_defaults(func=_demo)
+    args = parser.parse_args(argv)
+    return args.func(args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
