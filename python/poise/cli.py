@@ -69,12 +69,46 @@ def _demo(args) -> int:
               f"(worst {info['max_pitch_torque_Nm']['worst']:.0f}), roll {info['max_roll_torque_Nm']['nominal']:.0f} N·m "
               f"(worst {info['max_roll_torque_Nm']['worst']:.0f}); θa−θb at roll 0: "
               f"{info['crank_offset_at_roll0_deg']['min']:.2f}…{info['crank_offset_at_roll0_deg']['max']:.2f}°")
+    summary["renders"] = _render_snapshots(m, out)
     (out / "summary.json").write_text(json.dumps(summary, indent=2))
     print(f"wrote {out / 'summary.json'}, {out / 'ankle_workspace_left.png'}, {out / 'ankle_workspace_right.png'}")
     return 0
 
 
+def _render_snapshots(m, out: pathlib.Path) -> list:
+    """Headless PNGs of the closed-chain robot in its nominal stance (skipped without GL)."""
+    import mujoco
+
+    try:
+        renderer = mujoco.Renderer(m, 720, 960)
+    except Exception as exc:  # no EGL/OSMesa on this machine: the demo still runs
+        print(f"rendering skipped ({exc.__class__.__name__}: {exc}); set MUJOCO_GL=egl or osmesa")
+        return []
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    d = mujoco.MjData(m)
+    mujoco.mj_forward(m, d)
+    written = []
+    for name, lookat, distance, azimuth, elevation in (("pa45_stance.png", (0, 0, 0.8), 2.8, 140, -10),
+                                                       ("pa45_ankle.png", (0, 0.09, 0.2), 0.75, 120, -5)):
+        cam = mujoco.MjvCamera()
+        cam.lookat[:] = lookat
+        cam.distance, cam.azimuth, cam.elevation = distance, azimuth, elevation
+        renderer.update_scene(d, cam)
+        plt.imsave(out / name, renderer.render())
+        written.append(name)
+    renderer.close()
+    print(f"rendered {', '.join(str(out / n) for n in written)}")
+    return written
+
+
 def main(argv=None) -> int:
+    import os
+
+    os.environ.setdefault("MUJOCO_GL", "egl")  # headless rendering for the demo
     parser = argparse.ArgumentParser(prog="poise", description="poise: balance and walking control for parallel-ankle humanoids")
     sub = parser.add_subparsers(dest="command", required=True)
     demo = sub.add_parser("demo", help="build pa45, sweep its parallel-ankle workspace, write plots and summary.json")
