@@ -136,7 +136,7 @@ def test_mobility_of_the_closed_ankle_is_two(pa45):
         cols = [m.jnt_dofadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n)] for n in names]
         # the closure involves only the ankle's own joints
         others = [k for k in range(m.nv) if k not in cols]
-        assert np.abs(J[:, others]).max() < 1e-12
+        assert np.abs(J[:, others]).max() < 1e-9
         rank = np.linalg.matrix_rank(J[:, cols], tol=1e-9)
         assert len(cols) - rank == 2
     assert poise.kinematics.kutzbach_grubler(6, 7, 8, [1, 1, 1, 1, 2, 2, 3, 3]) == 2

@@ -165,13 +165,14 @@ Vec3 ParallelAnkle::ballPoint(int i, const Vec2& q) const {
 
 bool ParallelAnkle::inAnkleRange(const Vec2& q) const {
   // Written so that NaN compares false.
-  return q[0] >= geometry_.roll_min && q[0] <= geometry_.roll_max &&
-         q[1] >= geometry_.pitch_min && q[1] <= geometry_.pitch_max;
+  const double e = kRangeTolerance;
+  return q[0] >= geometry_.roll_min - e && q[0] <= geometry_.roll_max + e &&
+         q[1] >= geometry_.pitch_min - e && q[1] <= geometry_.pitch_max + e;
 }
 
 bool ParallelAnkle::inActuatorRange(const Vec2& theta) const {
-  return theta[0] >= geometry_.crank_min && theta[0] <= geometry_.crank_max &&
-         theta[1] >= geometry_.crank_min && theta[1] <= geometry_.crank_max;
+  const double lo = geometry_.crank_min - kRangeTolerance, hi = geometry_.crank_max + kRangeTolerance;
+  return theta[0] >= lo && theta[0] <= hi && theta[1] >= lo && theta[1] <= hi;
 }
 
 AnkleStatus ParallelAnkle::inverse(const Vec2& q, Vec2& theta) const {
@@ -207,27 +208,33 @@ AnkleStatus ParallelAnkle::forward(const Vec2& theta, const Vec2& q_guess, Vec2&
 
   const Vec3 B[2] = {crankTip(0, theta[0]), crankTip(1, theta[1])};
   const Vec3 c_foot[2] = {geometry_.chain_a.ball_point_foot, geometry_.chain_b.ball_point_foot};
-  const double l[2] = {geometry_.chain_a.rod_length, geometry_.chain_b.rod_length};
+  const double l2[2] = {geometry_.chain_a.rod_length * geometry_.chain_a.rod_length,
+                        geometry_.chain_b.rod_length * geometry_.chain_b.rod_length};
+  // Residual g_i = (|C_i − B_i|² − l_i²)/2: no square root or division per
+  // iteration. ∂g_i/∂q = |C_i − B_i| · (row i of J_x) ≈ l_i · J_x row i, so the
+  // singularity measure divides det by l_a l_b as well as |c_a||c_b|.
+  const double det_scale = inv_lever_ / (geometry_.chain_a.rod_length * geometry_.chain_b.rod_length);
 
   Vec2 q = q0;
-  Vec2 f = Vec2::Zero();
+  Vec2 e2 = Vec2::Zero();  // |C_i − B_i|² of the last evaluation [m²]
   for (int k = 1; k <= kMaxNewtonIterations; ++k) {
     if (iterations) *iterations = k;
     const FootTrig t(q);
     const Vec3 roll_axis = t.rollAxis();
     Mat2 J;
+    Vec2 g;
     for (int i = 0; i < 2; ++i) {
       const Vec3 C = t.rotate(c_foot[i]);
       const Vec3 e = C - B[i];
-      const double n = e.norm();
-      if (!(n > 1e-12)) return AnkleStatus::kNearSingular;  // rod direction undefined
-      f[i] = n - l[i];
-      J.row(i) = jxRow(C, e / n, roll_axis);
+      e2[i] = e.squaredNorm();
+      g[i] = 0.5 * (e2[i] - l2[i]);
+      J.row(i) = jxRow(C, e, roll_axis);
     }
     const double det = J(0, 0) * J(1, 1) - J(0, 1) * J(1, 0);
-    if (!(std::abs(det) * inv_lever_ >= kSingularThreshold)) return AnkleStatus::kNearSingular;
-    // Δq = −J⁻¹ f, closed-form 2×2 inverse.
-    Vec2 dq(-(J(1, 1) * f[0] - J(0, 1) * f[1]) / det, -(-J(1, 0) * f[0] + J(0, 0) * f[1]) / det);
+    if (!(std::abs(det) * det_scale >= kSingularThreshold)) return AnkleStatus::kNearSingular;
+    // Δq = −J⁻¹ g, closed-form 2×2 inverse.
+    const double inv_det = 1.0 / det;
+    Vec2 dq(inv_det * (J(0, 1) * g[1] - J(1, 1) * g[0]), inv_det * (J(1, 0) * g[0] - J(0, 0) * g[1]));
     const double step = dq.cwiseAbs().maxCoeff();
     if (step > kMaxStep) dq *= kMaxStep / step;
     q += dq;
@@ -238,8 +245,10 @@ AnkleStatus ParallelAnkle::forward(const Vec2& theta, const Vec2& q_guess, Vec2&
     }
   }
   // Cap reached: a loop that (nearly) closes is "slow", otherwise unreachable.
-  return f.cwiseAbs().maxCoeff() <= kClosureTolerance ? AnkleStatus::kNotConverged
-                                                      : AnkleStatus::kOutsideWorkspace;
+  const double f0 = std::sqrt(e2[0]) - geometry_.chain_a.rod_length;
+  const double f1 = std::sqrt(e2[1]) - geometry_.chain_b.rod_length;
+  return std::max(std::abs(f0), std::abs(f1)) <= kClosureTolerance ? AnkleStatus::kNotConverged
+                                                                    : AnkleStatus::kOutsideWorkspace;
 }
 
 AnkleStatus ParallelAnkle::forward(const Vec2& theta, Vec2& q_out, int* iterations) {

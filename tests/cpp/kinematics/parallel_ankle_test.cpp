@@ -119,7 +119,9 @@ BOOST_AUTO_TEST_CASE(geometry_helpers) {
   Vec2 theta;
   BOOST_TEST(ankle.inverse(Vec2::Zero(), theta) == AnkleStatus::kOk);
   BOOST_TEST(theta.norm() < 1e-12);  // rod lengths were chosen for θ(0) = 0
-  BOOST_TEST(ankle.inAnkleRange(Vec2(40 * kDeg - 1e-12, 20 * kDeg - 1e-12)));
+  BOOST_TEST(ankle.inAnkleRange(Vec2(40 * kDeg, 20 * kDeg)));   // inclusive
+  BOOST_TEST(ankle.inAnkleRange(Vec2(40 * kDeg + 1e-12, -40 * kDeg - 1e-12)));  // round-off slack
+  BOOST_TEST(!ankle.inAnkleRange(Vec2(40 * kDeg + 1e-6, 0.0)));
   BOOST_TEST(!ankle.inAnkleRange(Vec2(0.0, 21 * kDeg)));
   BOOST_TEST(!ankle.inAnkleRange(Vec2(std::nan(""), 0.0)));
   BOOST_TEST(!ankle.inActuatorRange(Vec2(0.0, -71 * kDeg)));
@@ -238,7 +240,8 @@ BOOST_AUTO_TEST_CASE(warm_started_tracking_iterations) {
     max_err = std::max(max_err, (q_fk - q).cwiseAbs().maxCoeff());
   }
   BOOST_TEST_MESSAGE("warm-started 1 kHz tracking: max iterations " << max_iter << ", max error " << max_err);
-  BOOST_TEST(max_iter <= 3);
+  // Δq ≈ 3 mrad per tick → steps ~3e-3, 1e-5, 1e-9, then < 1e-10: ≤ 4.
+  BOOST_TEST(max_iter <= 4);
   BOOST_TEST(max_err < 1e-9);
 }
 
@@ -247,9 +250,13 @@ BOOST_AUTO_TEST_CASE(status_paths) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const Vec2 sentinel(0.123, -0.456);
 
-  // Unreachable: roll 1.5 rad swings chain b's ball point out of the rod's reach.
+  // Roll 1.5 rad (86°) is still assemblable for this geometry, only beyond the
+  // ±40° roll limit; adding pitch −0.7 swings chain b's ball point out of reach.
   Vec2 theta = sentinel;
-  BOOST_TEST(ankle.inverse(Vec2(1.5, 0.0), theta) == AnkleStatus::kOutsideWorkspace);
+  BOOST_TEST(ankle.inverse(Vec2(1.5, 0.0), theta) == AnkleStatus::kOutOfRange);
+  BOOST_TEST(ankle.closureResidual(theta, Vec2(1.5, 0.0)).cwiseAbs().maxCoeff() < 1e-12);
+  theta = sentinel;
+  BOOST_TEST(ankle.inverse(Vec2(1.5, -0.7), theta) == AnkleStatus::kOutsideWorkspace);
   BOOST_TEST((theta - sentinel).norm() == 0.0);  // left untouched
 
   // Reachable, but beyond the ankle limit (roll 45°): solved, θ written.
@@ -360,7 +367,7 @@ BOOST_AUTO_TEST_CASE(no_heap_allocation_per_call) {
     sink += ParallelAnkle::actuatorTorque(J, q) + ParallelAnkle::ankleTorque(J, q) + cankle.closureResidual(theta, q);
   }
   // Failure paths too.
-  statuses += static_cast<int>(cankle.inverse(Vec2(1.5, 0.0), theta));
+  statuses += static_cast<int>(cankle.inverse(Vec2(1.5, -0.7), theta));
   statuses += static_cast<int>(cankle.forward(Vec2(1.2, -1.2), Vec2::Zero(), q));
   statuses += static_cast<int>(ankle.forward(Vec2(nan, 0.0), q));
   statuses += static_cast<int>(cankle.jacobian(Vec2(nan, 0.0), q, J));

@@ -32,9 +32,10 @@
 // (The implementation normalizes s_i by the actual |C_i − B_i|, which equals
 // l_i on the closure manifold and keeps s_i a unit vector off it.)
 //
-// Forward kinematics: Newton on f_i(q) = |C_i(q) − B_i| − l_i (θ fixed), whose
-// Jacobian ∂f/∂q is exactly J_x above; the step is limited to kMaxStep so a
-// far-off guess cannot jump to the other assembly mode.
+// Forward kinematics: Newton on g_i(q) = (|C_i(q) − B_i|² − l_i²)/2 (θ fixed),
+// whose Jacobian ∂g_i/∂q = ((C_i × (C_i − B_i))ᵀ J_ω) is row i of J_x scaled by
+// |C_i − B_i| (≈ l_i) — no square root or division per iteration; the step is
+// limited to kMaxStep so a far-off guess cannot jump to the other assembly mode.
 //
 // Singularity measures (dimensionless, both in [−1, 1], 1 = best):
 //   det J_x / (|c_a| |c_b|)   — |row i of J_x| ≤ |C_i| = |c_i| because J_ω has
@@ -96,8 +97,9 @@ class ParallelAnkle {
   /// Orientation of the foot in the shank frame: Ry(pitch)·Rx(roll).
   static Mat3 footRotation(const Vec2& q_roll_pitch);
 
-  /// Closed-form inverse kinematics q → θ. Status kOutsideWorkspace when a
-  /// chain cannot close, kOutOfRange if q or θ is beyond its limit (θ still set).
+  /// Closed-form inverse kinematics q → θ [rad]. Status kOutsideWorkspace when
+  /// a chain cannot close (a²+b² < c²) or q is not finite — θ is then left
+  /// unchanged; kOutOfRange if q or θ is beyond its limit (θ still set).
   AnkleStatus inverse(const Vec2& q_roll_pitch, Vec2& theta) const;
 
   /// Forward kinematics θ → q by Newton on the loop-closure equations, warm
@@ -140,7 +142,8 @@ class ParallelAnkle {
   Vec3 crankTip(int chain, double theta) const;
   Vec3 ballPoint(int chain, const Vec2& q_roll_pitch) const;
 
-  /// Limits are inclusive; false for non-finite values.
+  /// Limits are inclusive, widened by kRangeTolerance so that FK/IK round-off
+  /// at a limit does not flip ok ↔ out_of_range; false for non-finite values.
   bool inAnkleRange(const Vec2& q_roll_pitch) const;
   bool inActuatorRange(const Vec2& theta) const;
 
@@ -148,6 +151,7 @@ class ParallelAnkle {
   static constexpr double kTolerance = 1e-10;         ///< FK step tolerance [rad]
   static constexpr double kMaxStep = 0.5;             ///< FK step limit |Δq|∞ [rad]
   static constexpr double kClosureTolerance = 1e-6;   ///< FK "loop closed" residual [m]
+  static constexpr double kRangeTolerance = 1e-9;     ///< slack on the angle limits [rad]
   /// On the dimensionless measures |det J_x|/(|c_a||c_b|) and |J_θ,ii|/r_i
   /// (see the file comment); 1e-3 ≈ a J_a gain ~10³ times the nominal one.
   static constexpr double kSingularThreshold = 1e-3;
