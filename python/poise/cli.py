@@ -57,8 +57,10 @@ def _demo(args) -> int:
                 th = ankle.inverse(np.array([r, p]))
                 worst = max(worst, float(np.abs(rig.settle(th) - ankle.forward(th)).max()))
         info["mujoco_linkage_vs_forward_max_err_rad"] = worst
-        pitch, offset = aw.actuator_offset_along_pitch(desc, side)
-        info["crank_offset_at_roll0_deg"] = {"min": float(np.degrees(offset.min())), "max": float(np.degrees(offset.max()))}
+        off = aw.actuator_offset_along_pitch(desc, side)
+        info["crank_offset_at_roll0_deg"] = {
+            "geometric": [float(np.degrees(off["geometric"].min())), float(np.degrees(off["geometric"].max()))],
+            "calibrated": [float(np.degrees(off["calibrated"].min())), float(np.degrees(off["calibrated"].max()))]}
         info["sweep_seconds"] = sweep_s
         summary["ankles"][side] = info
         print(f"{side} ankle: IK solved on {100 * info['ik_solved_fraction']:.0f}% of the "
@@ -67,8 +69,9 @@ def _demo(args) -> int:
               f"FK round trip ≤ {info['fk_roundtrip_err_max_rad']:.1e} rad; MuJoCo linkage vs FK ≤ {worst:.1e} rad; "
               f"cond(J_a) ≤ {info['jacobian_cond_max']:.2f}; pitch torque {info['max_pitch_torque_Nm']['nominal']:.0f} N·m "
               f"(worst {info['max_pitch_torque_Nm']['worst']:.0f}), roll {info['max_roll_torque_Nm']['nominal']:.0f} N·m "
-              f"(worst {info['max_roll_torque_Nm']['worst']:.0f}); θa−θb at roll 0: "
-              f"{info['crank_offset_at_roll0_deg']['min']:.2f}…{info['crank_offset_at_roll0_deg']['max']:.2f}°")
+              f"(worst {info['max_roll_torque_Nm']['worst']:.0f}); θa−θb over the pitch range at roll 0: "
+              f"{'…'.join(f'{v:.2f}' for v in info['crank_offset_at_roll0_deg']['geometric'])}° (zeroed at nominal), "
+              f"{'…'.join(f'{v:.2f}' for v in info['crank_offset_at_roll0_deg']['calibrated'])}° (zeroed on the axis→ankle lines)")
     summary["renders"] = _render_snapshots(m, out)
     (out / "summary.json").write_text(json.dumps(summary, indent=2))
     print(f"wrote {out / 'summary.json'}, {out / 'ankle_workspace_left.png'}, {out / 'ankle_workspace_right.png'}")

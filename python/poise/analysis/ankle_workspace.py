@@ -88,13 +88,42 @@ def sweep(description, side: str = "left", n_roll: int = 41, n_pitch: int = 31) 
     return AnkleSweep(roll, pitch, theta, status, err, cond, t_roll, t_pitch, tau_max)
 
 
-def actuator_offset_along_pitch(description, side: str = "left", n: int = 61) -> tuple:
-    """θ_a − θ_b [rad] at roll = 0 over the pitch range (the seed's 'constant offset')."""
+def crank_datum_angle(chain) -> float:
+    """Angle ψ [rad] in the crank plane (e1, e2) of the line from the motor axis to the ankle centre.
+
+    A crank zero calibrated against that line (a jig through the ankle centre)
+    reads θ − ψ instead of θ."""
+    A = np.asarray(chain.axis_point_shank, float)
+    u = np.asarray(chain.axis_dir_shank, float)
+    u = u / np.linalg.norm(u)
+    e1 = np.asarray(chain.crank_zero_dir_shank, float)
+    e1 = e1 - e1.dot(u) * u
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(u, e1)
+    return float(np.arctan2(-A.dot(e2), -A.dot(e1)))
+
+
+def actuator_offset_along_pitch(description, side: str = "left", n: int = 61) -> dict:
+    """The actuator-angle offset θ_a − θ_b at roll = 0 over the pitch range (seed 000 §2).
+
+    Seed 000 sees a constant ≈ 1.68° offset between its two actuator angles
+    "due to the non-coaxial layout". Two parts make it up:
+      * `geometric` — θ_a − θ_b with both cranks zeroed at the nominal pose:
+        the two chains have different lever geometry (heights, rod angles), so
+        pitch moves them by slightly different amounts; for pa45 this part stays
+        within ~0.15° over the whole pitch range;
+      * the datum part ψ_b − ψ_a — with the encoders zeroed against the lines
+        from each motor axis to the ankle centre, non-coaxial axes see the
+        ankle under different angles; this part is constant by construction.
+    `calibrated` = geometric + (ψ_b − ψ_a) is what such encoders read: nearly
+    constant, ≈ 1.69° for pa45 (motor b 50 mm lower, 4.9 mm forward).
+    """
     geometry = description.ankle_geometry(side)
     ankle = _core.ParallelAnkle(geometry)
     pitch = np.linspace(geometry.pitch_min, geometry.pitch_max, n)
-    offset = np.array([np.subtract(*ankle.inverse(np.array([0.0, p]))) for p in pitch])
-    return pitch, offset
+    geometric = np.array([np.subtract(*ankle.inverse(np.array([0.0, p]))) for p in pitch])
+    datum = crank_datum_angle(geometry.chain_b) - crank_datum_angle(geometry.chain_a)
+    return {"pitch": pitch, "geometric": geometric, "datum": datum, "calibrated": geometric + datum}
 
 
 def torque_polygon(J_a: np.ndarray, tau_motor_max: float) -> np.ndarray:

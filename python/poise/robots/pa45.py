@@ -96,12 +96,16 @@ class Pa45Parameters:
     # whole-body CoM targets at the nominal stance (torso CoM is solved for them)
     com_height: float = 0.85
     com_forward: float = 0.02            # CoM x ahead of the ankle centres
-    # --- parallel ankle (left foot; chain a on the outer +y side)
+    # --- parallel ankle (left foot; chain a on the outer +y side). The two motor
+    # axes are parallel but not coaxial: b sits 50 mm lower and 4.9 mm further
+    # forward, so that seen from the ankle centre the axes are 1.69° apart —
+    # the constant actuator offset seed 000 reports (see
+    # analysis.ankle_workspace.actuator_offset_along_pitch).
     chain_a: AnkleChainParameters = AnkleChainParameters(
         axis_point=(0.015, 0.03, 0.30), axis_dir=(0.0, 1.0, 0.0), crank_zero_dir=(-1.0, 0.0, 0.0),
         crank_radius=0.06, ball_point_foot=(-0.045, 0.03, 0.0))
     chain_b: AnkleChainParameters = AnkleChainParameters(
-        axis_point=(0.025, -0.03, 0.25), axis_dir=(0.0, 1.0, 0.0), crank_zero_dir=(-1.0, 0.0, 0.0),
+        axis_point=(0.0199, -0.03, 0.25), axis_dir=(0.0, 1.0, 0.0), crank_zero_dir=(-1.0, 0.0, 0.0),
         crank_radius=0.06, ball_point_foot=(-0.045, -0.03, 0.0))
     ankle_roll_range: tuple = (-40 * DEG, 40 * DEG)
     ankle_pitch_range: tuple = (-40 * DEG, 20 * DEG)
