@@ -54,15 +54,20 @@ void FloatingBaseDynamics::updateCentroidal(const VecX& q, const VecX& v) {
   pinocchio::Data& data = *data_;
   assert(q.size() == model.nq && v.size() == model.nv);
 
-  // A_G (about the CoM, world axes), Ȧ_G, h_G = A_G v, CoM position/velocity.
-  pinocchio::dccrba(model, data, CRef(q), CRef(v));
+  // A_G about the CoM, world axes (also data.com[0]).
+  pinocchio::computeCentroidalMap(model, data, CRef(q));
   A_g_ = data.Ag;
+  // Kinematics at (q, v, v̇ = 0), then the momentum pass: with v̇ = 0,
+  // ḣ_G = A_G v̇ + Ȧ_G v = Ȧ_G v (data.dhg); data.hg = h_G, data.vcom[0] = ṗ_com.
+  // update() relies on this forward pass for the frame quantities below.
+  pinocchio::forwardKinematics(model, data, CRef(q), CRef(v), CRef(zero_v_));
+  pinocchio::computeCentroidalMomentumTimeVariation(model, data);
   h_g_ = data.hg.toVector();
-  hdot_bias_.noalias() = data.dAg * v;
+  hdot_bias_ = data.dhg.toVector();
   p_com_world_ = data.com[0];
   v_com_world_ = data.vcom[0];
   // Linear momentum = m ṗ_com  ⇒  J_com = (linear rows of A_G) / m.
-  J_com_world_ = A_g_.topRows<3>() / data.Ig.mass();
+  J_com_world_ = A_g_.topRows<3>() / model_.mass();
 }
 
 void FloatingBaseDynamics::update(const VecX& q, const VecX& v) {
@@ -75,15 +80,19 @@ void FloatingBaseDynamics::update(const VecX& q, const VecX& v) {
   data.M.triangularView<Eigen::StrictlyLower>() = data.M.transpose().triangularView<Eigen::StrictlyLower>();
   M_ = data.M;
   nle_ = pinocchio::nonLinearEffects(model, data, CRef(q), CRef(v));
-  g_ = pinocchio::computeGeneralizedGravity(model, data, CRef(q));
 
   // --- centre of mass / centroidal momentum -----------------------------------
   updateCentroidal(q, v);
 
+  // Generalized gravity without another RNEA pass: the potential is
+  // V = −m g·p_com, so g(q) = ∂V/∂q = −m J_comᵀ g = −(linear rows of A_G)ᵀ g
+  // (exact; checked against rnea(q, 0, 0) in the tests).
+  g_.noalias() = A_g_.topRows<3>().transpose() * (-model.gravity.linear());
+
   // --- frames: placements, Jacobians, drift ------------------------------------
-  // Kinematics with q̈ = 0: data.a holds the bias accelerations, so the classical
+  // data.oMi / data.v / data.a are those of the forward pass at (q, v, v̇ = 0) in
+  // updateCentroidal(): data.a holds the bias accelerations, so the classical
   // frame acceleration is J̇ v.
-  pinocchio::forwardKinematics(model, data, CRef(q), CRef(v), CRef(zero_v_));
   pinocchio::computeJointJacobians(model, data);
   pinocchio::updateFramePlacements(model, data);
   const auto& ids = model_.contactFrameIds();

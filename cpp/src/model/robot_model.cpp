@@ -3,6 +3,7 @@
 // throws); nothing here runs in the control loop.
 #include "poise/model/robot_model.hpp"
 
+#include <cassert>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -41,11 +42,9 @@ RobotModel RobotModel::fromUrdf(const std::string& urdf_xml, const RobotModelOpt
   } catch (const std::exception& e) {
     throw std::invalid_argument(std::string("RobotModel.fromUrdf(urdf_xml): cannot parse the URDF: ") + e.what());
   }
-  if (model.njoints < 2 || model.nq != model.nv + 1)
+  if (model.njoints < 3)
     throw std::invalid_argument(
-        "RobotModel.fromUrdf(urdf_xml): the URDF must have at least one actuated joint and only 1-DoF "
-        "(revolute/prismatic) joints besides the free-flyer root (nq = " +
-        std::to_string(model.nq) + ", nv = " + std::to_string(model.nv) + ")");
+        "RobotModel.fromUrdf(urdf_xml): the URDF has no actuated joint (only the free-flyer root)");
 
   // --- joints (1-DoF, configuration order == velocity order) ---------------
   const int nj = model.nv - 6;
@@ -62,6 +61,7 @@ RobotModel RobotModel::fromUrdf(const std::string& urdf_xml, const RobotModelOpt
                                   "': configuration and velocity indices are not aligned");
     rm.joint_names_.push_back(model.names[j]);
   }
+  assert(model.nq == model.nv + 1 && model.joints[1].nv() == 6);
 
   rm.q_lower_ = model.lowerPositionLimit.tail(nj);
   rm.q_upper_ = model.upperPositionLimit.tail(nj);

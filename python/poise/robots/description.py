@@ -195,7 +195,7 @@ def to_mjcf(tree: RobotTree, *, fixed_base: bool = False, floor_friction: float 
         j = link.joint
         if j is not None and j.type == "hinge":
             attrs = (f'name={quoteattr(j.name)} type="hinge" axis="{_v(j.axis)}" range="{_v(j.range)}" '
-                     f'armature="{j.armature:g}" damping="{j.damping:g}" frictionloss="{j.frictionloss:g}"')
+                     f'armature="{j.armature:.12g}" damping="{j.damping:g}" frictionloss="{j.frictionloss:g}"')
             w(f'{ind}  <joint {attrs}/>')
         if link.inertial is not None:
             w(f'{ind}  <inertial pos="{_v(link.inertial.com)}" mass="{link.inertial.mass:.10g}" '

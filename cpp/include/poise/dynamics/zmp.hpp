@@ -10,6 +10,8 @@
 
 #include "poise/common/types.hpp"
 
+#include <Eigen/Geometry>  // cross()
+
 namespace poise {
 
 struct ContactWrench {
