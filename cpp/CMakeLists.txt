@@ -19,3 +19,11 @@ target_compile_options(poise_dynamics PRIVATE -Wall -Wextra)
 add_library(poise_core INTERFACE)
 target_link_libraries(poise_core INTERFACE poise_kinematics poise_dynamics)
 add_library(poise::core ALIAS poise_core)
+
+# Capabilities in their own folders, each with its own CMakeLists.txt
+# (drivers: CAN and EtherCAT-style buses; estimation: the EKF).
+foreach(_dir src/drivers/can src/drivers/ethercat src/estimation)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${_dir}/CMakeLists.txt)
+    add_subdirectory(${_dir})
+  endif()
+endforeach()
