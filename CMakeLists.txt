@@ -3,6 +3,9 @@
 # (poise._core) and, with POISE_BUILD_TESTS=ON, the ctest suite.
 cmake_minimum_required(VERSION 3.22)
 project(poise VERSION 0.1.0 LANGUAGES CXX)
+if(POLICY CMP0167)
+  cmake_policy(SET CMP0167 NEW)  # Boost from its own BoostConfig.cmake (cmeel-boost)
+endif()
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

@@ -5,6 +5,7 @@ find_package(Boost 1.80 REQUIRED COMPONENTS unit_test_framework)
 function(poise_add_test name source)
   add_executable(${name} ${source})
   target_link_libraries(${name} PRIVATE ${ARGN} Boost::unit_test_framework)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_FUNCTION_LIST_DIR})  # support/*.hpp
   target_compile_definitions(${name} PRIVATE BOOST_TEST_DYN_LINK)
   set_target_properties(${name} PROPERTIES BUILD_RPATH "${POISE_CMEEL_PREFIX}/lib")
   add_test(NAME ${name} COMMAND ${name})

@@ -32,89 +32,9 @@
 #include <pinocchio/algorithm/kinematics.hpp>
 #include <pinocchio/algorithm/rnea.hpp>
 
-// ---------------------------------------------------------------------------
-// Allocation counters
-// ---------------------------------------------------------------------------
-namespace {
-std::atomic<long> g_new_calls{0};
-std::atomic<long> g_malloc_calls{0};
-}  // namespace
+#include "support/allocation_counter.hpp"
 
-#if defined(__GLIBC__)
-// Eigen allocates dynamic matrices with malloc, not operator new, so count at
-// the malloc level too (an executable's definitions interpose over libc's for
-// every shared library, including libpinocchio).
-extern "C" {
-void* __libc_malloc(std::size_t);
-void __libc_free(void*);
-void* __libc_calloc(std::size_t, std::size_t);
-void* __libc_realloc(void*, std::size_t);
-void* __libc_memalign(std::size_t, std::size_t);
-
-void* malloc(std::size_t n) noexcept {
-  g_malloc_calls.fetch_add(1, std::memory_order_relaxed);
-  return __libc_malloc(n);
-}
-void free(void* p) noexcept { __libc_free(p); }
-void* calloc(std::size_t a, std::size_t b) noexcept {
-  g_malloc_calls.fetch_add(1, std::memory_order_relaxed);
-  return __libc_calloc(a, b);
-}
-void* realloc(void* p, std::size_t n) noexcept {
-  g_malloc_calls.fetch_add(1, std::memory_order_relaxed);
-  return __libc_realloc(p, n);
-}
-void* memalign(std::size_t al, std::size_t n) noexcept {
-  g_malloc_calls.fetch_add(1, std::memory_order_relaxed);
-  return __libc_memalign(al, n);
-}
-void* aligned_alloc(std::size_t al, std::size_t n) noexcept {
-  g_malloc_calls.fetch_add(1, std::memory_order_relaxed);
-  return __libc_memalign(al, n);
-}
-int posix_memalign(void** out, std::size_t al, std::size_t n) noexcept {
-  g_malloc_calls.fetch_add(1, std::memory_order_relaxed);
-  void* p = __libc_memalign(al, n);
-  if (!p) return ENOMEM;
-  *out = p;
-  return 0;
-}
-}  // extern "C"
-#endif
-
-void* operator new(std::size_t n) {
-  g_new_calls.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) {
-  g_new_calls.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
-  g_new_calls.fetch_add(1, std::memory_order_relaxed);
-  return std::malloc(n ? n : 1);
-}
-void* operator new[](std::size_t n, const std::nothrow_t&) noexcept {
-  g_new_calls.fetch_add(1, std::memory_order_relaxed);
-  return std::malloc(n ? n : 1);
-}
-void* operator new(std::size_t n, std::align_val_t al) {
-  g_new_calls.fetch_add(1, std::memory_order_relaxed);
-  void* p = nullptr;
-  if (posix_memalign(&p, static_cast<std::size_t>(al), n ? n : 1) == 0) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n, std::align_val_t al) { return operator new(n, al); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+using poise::test::heapAllocations;
 
 namespace {
 
@@ -648,7 +568,7 @@ BOOST_AUTO_TEST_CASE(update_does_not_allocate) {
   FloatingBaseDynamics dyn(m);
   const State s1 = randomState(m, 21), s2 = randomState(m, 22);
   dyn.update(s1.q, s1.v);  // warm-up
-  const long new0 = g_new_calls.load(), malloc0 = g_malloc_calls.load();
+  const long allocs0 = heapAllocations();
   dyn.update(s2.q, s2.v);
   dyn.update(s1.q, s1.v);
   dyn.updateCentroidal(s2.q, s2.v);
@@ -659,15 +579,15 @@ BOOST_AUTO_TEST_CASE(update_does_not_allocate) {
   Vec2 cop;
   const bool ok = zmpFromWrenches(w, 2, 0.0, zmp) && copFromSensorWrench(Vec3(0, 0, 0.05), w[0].force_world,
                                                                          Vec3::Zero(), cop);
-  const long new1 = g_new_calls.load(), malloc1 = g_malloc_calls.load();
+  const long allocs1 = heapAllocations();
   BOOST_TEST(ok);
-  BOOST_TEST(new1 - new0 == 0);
-  BOOST_TEST(malloc1 - malloc0 == 0);
+  BOOST_TEST(allocs1 - allocs0 == 0);
   // the counters do count (guards against a silently inactive interposition)
   { VecX tmp = VecX::Ones(100); BOOST_TEST(tmp.sum() == 100.0); }
-  BOOST_TEST(g_malloc_calls.load() > malloc1);
+  BOOST_TEST(heapAllocations() > allocs1);
+  const long allocs2 = heapAllocations();
   { auto p = std::make_unique<double>(1.0); BOOST_TEST(*p == 1.0); }
-  BOOST_TEST(g_new_calls.load() > new1);
+  BOOST_TEST(heapAllocations() > allocs2);
 }
 
 // ---------------------------------------------------------------------------

@@ -17,42 +17,9 @@
 
 #include "poise/kinematics/parallel_ankle.hpp"
 
-// ---- global allocation counter (every operator new in this binary) ---------
-namespace {
-std::atomic<long> g_allocations{0};
-void* countedAlloc(std::size_t n) {
-  ++g_allocations;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* countedAlignedAlloc(std::size_t n, std::size_t align) {
-  ++g_allocations;
-  const std::size_t size = ((n ? n : 1) + align - 1) / align * align;  // aligned_alloc wants a multiple
-  if (void* p = std::aligned_alloc(align, size)) return p;
-  throw std::bad_alloc();
-}
-}  // namespace
+#include "support/allocation_counter.hpp"
 
-void* operator new(std::size_t n) { return countedAlloc(n); }
-void* operator new[](std::size_t n) { return countedAlloc(n); }
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
-  ++g_allocations;
-  return std::malloc(n ? n : 1);
-}
-void* operator new[](std::size_t n, const std::nothrow_t&) noexcept {
-  ++g_allocations;
-  return std::malloc(n ? n : 1);
-}
-void* operator new(std::size_t n, std::align_val_t a) { return countedAlignedAlloc(n, static_cast<std::size_t>(a)); }
-void* operator new[](std::size_t n, std::align_val_t a) { return countedAlignedAlloc(n, static_cast<std::size_t>(a)); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+using poise::test::heapAllocations;
 
 namespace poise {
 // Lets BOOST_TEST print statuses by name.
@@ -357,7 +324,7 @@ BOOST_AUTO_TEST_CASE(no_heap_allocation_per_call) {
   Vec2 theta, q, sink = Vec2::Zero();
   Mat2 J;
   int statuses = 0;
-  const long before = g_allocations.load();
+  const long before = heapAllocations();
   for (int k = 0; k < 1000; ++k) {
     const Vec2 q_ref(0.5 * std::sin(0.01 * k), -0.2 + 0.3 * std::cos(0.013 * k));
     statuses += static_cast<int>(cankle.inverse(q_ref, theta));
@@ -371,14 +338,14 @@ BOOST_AUTO_TEST_CASE(no_heap_allocation_per_call) {
   statuses += static_cast<int>(cankle.forward(Vec2(1.2, -1.2), Vec2::Zero(), q));
   statuses += static_cast<int>(ankle.forward(Vec2(nan, 0.0), q));
   statuses += static_cast<int>(cankle.jacobian(Vec2(nan, 0.0), q, J));
-  const long after = g_allocations.load();
+  const long after = heapAllocations();
   BOOST_TEST(after == before);
   BOOST_TEST(sink.allFinite());
   BOOST_TEST(statuses > 0);  // the failure paths returned non-ok (and keeps the loop observable)
 
   // The counter itself works.
-  const long c0 = g_allocations.load();
+  const long c0 = heapAllocations();
   auto* p = new double(1.0);
   delete p;
-  BOOST_TEST(g_allocations.load() == c0 + 1);
+  BOOST_TEST(heapAllocations() > c0);
 }

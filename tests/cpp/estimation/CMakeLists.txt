@@ -1,0 +1,3 @@
+poise_add_test(so3_test so3_test.cpp poise_estimation)
+poise_add_test(contact_detector_test contact_detector_test.cpp poise_estimation)
+poise_add_test(base_state_ekf_test base_state_ekf_test.cpp poise_estimation)
