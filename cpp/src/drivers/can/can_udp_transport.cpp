@@ -1,0 +1,306 @@
+#include "poise/drivers/can/can_udp_transport.hpp"
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+namespace poise {
+namespace can {
+
+enum class CanUdpTransport::Verdict : std::uint8_t {
+  kOk = 0,
+  kOversized,
+  kTruncated,
+  kWrongVersion,
+  kWrongOpCode,
+  kFdFrame,
+  kBadLength,
+  kBadId,
+  kTrailingBytes,
+};
+
+namespace {
+
+static_assert(sizeof(sockaddr_in) <= 16, "remote_addr_ storage too small");
+
+sockaddr_in parseAddress(const std::string& address, std::uint16_t port, const char* field) {
+  sockaddr_in sa{};
+  sa.sin_family = AF_INET;
+  sa.sin_port = htons(port);
+  if (inet_pton(AF_INET, address.c_str(), &sa.sin_addr) != 1) {
+    throw std::invalid_argument(std::string("CanUdpConfig.") + field + " ('" + address +
+                                "') is not an IPv4 address (dotted quad, e.g. 127.0.0.1)");
+  }
+  return sa;
+}
+
+std::string endpoint(const std::string& address, std::uint16_t port) {
+  return address + ":" + std::to_string(port);
+}
+
+inline std::uint32_t readU32(const std::uint8_t* p) noexcept {
+  return (std::uint32_t{p[0]} << 24) | (std::uint32_t{p[1]} << 16) | (std::uint32_t{p[2]} << 8) | p[3];
+}
+
+}  // namespace
+
+CanUdpTransport::CanUdpTransport(CanUdpConfig config) : config_(std::move(config)) {}
+
+CanUdpTransport::~CanUdpTransport() { close(); }
+
+void CanUdpTransport::open() {
+  close();
+  const sockaddr_in local = parseAddress(config_.local_address, config_.local_port, "local_address");
+  if (config_.require_remote && config_.remote_port == 0) {
+    throw std::invalid_argument(
+        "CanUdpConfig.remote_port (= 0) must be in 1..65535 when require_remote is set");
+  }
+  sockaddr_in remote{};
+  if (config_.remote_port != 0) {
+    remote = parseAddress(config_.remote_address, config_.remote_port, "remote_address");
+  }
+
+  const int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
+  if (fd < 0) {
+    const int e = errno;
+    throw std::runtime_error(std::string("CanUdpTransport: socket(AF_INET, SOCK_DGRAM) failed: ") +
+                             std::strerror(e));
+  }
+  if (::bind(fd, reinterpret_cast<const sockaddr*>(&local), sizeof(local)) != 0) {
+    const int e = errno;
+    ::close(fd);
+    throw std::runtime_error("CanUdpTransport: bind(" +
+                             endpoint(config_.local_address, config_.local_port) +
+                             ") (CanUdpConfig.local_address/local_port) failed: " + std::strerror(e));
+  }
+  sockaddr_in bound{};
+  socklen_t len = sizeof(bound);
+  if (::getsockname(fd, reinterpret_cast<sockaddr*>(&bound), &len) != 0) {
+    const int e = errno;
+    ::close(fd);
+    throw std::runtime_error(std::string("CanUdpTransport: getsockname failed: ") + std::strerror(e));
+  }
+
+  fd_ = fd;
+  bound_port_ = ntohs(bound.sin_port);
+  have_remote_ = config_.remote_port != 0;
+  std::memcpy(remote_addr_.data(), &remote, sizeof(remote));
+  counters_ = CanCounters{};
+  udp_ = CanUdpCounters{};
+  last_errno_ = 0;
+  tx_seq_ = 0;
+  rx_synced_ = false;
+  rx_expected_ = 0;
+  stale_run_ = 0;
+  rx_pos_ = 0;
+  rx_pending_ = 0;
+}
+
+void CanUdpTransport::setRemote(const std::string& address, std::uint16_t port) {
+  if (port == 0) throw std::invalid_argument("CanUdpConfig.remote_port (= 0) must be in 1..65535");
+  const sockaddr_in remote = parseAddress(address, port, "remote_address");
+  config_.remote_address = address;
+  config_.remote_port = port;
+  std::memcpy(remote_addr_.data(), &remote, sizeof(remote));
+  have_remote_ = true;
+}
+
+void CanUdpTransport::close() noexcept {
+  if (fd_ >= 0) {
+    ::close(fd_);
+    fd_ = -1;
+  }
+  bound_port_ = 0;
+  rx_pending_ = 0;
+}
+
+CanStatus CanUdpTransport::send(const CanFrame& frame) noexcept { return sendBatch(&frame, 1); }
+
+CanStatus CanUdpTransport::sendBatch(const CanFrame* frames, std::size_t n) noexcept {
+  if (fd_ < 0 || !have_remote_) return CanStatus::kNotOpen;
+  if (frames == nullptr || n == 0 || n > kMaxFramesPerDatagram) {
+    counters_.tx_invalid += n;
+    return CanStatus::kInvalidFrame;
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!frames[i].valid()) {
+      counters_.tx_invalid += n;
+      return CanStatus::kInvalidFrame;
+    }
+  }
+  std::uint8_t* p = tx_buf_.data();
+  p[0] = kVersion;
+  p[1] = kOpData;
+  p[2] = tx_seq_;
+  p[3] = static_cast<std::uint8_t>(n >> 8);
+  p[4] = static_cast<std::uint8_t>(n & 0xFFu);
+  std::size_t pos = kHeaderBytes;
+  for (std::size_t i = 0; i < n; ++i) {
+    const CanFrame& f = frames[i];
+    const std::uint32_t id = f.id | (f.extended ? kEffFlag : 0u) | (f.rtr ? kRtrFlag : 0u);
+    p[pos + 0] = static_cast<std::uint8_t>(id >> 24);
+    p[pos + 1] = static_cast<std::uint8_t>(id >> 16);
+    p[pos + 2] = static_cast<std::uint8_t>(id >> 8);
+    p[pos + 3] = static_cast<std::uint8_t>(id);
+    p[pos + 4] = f.dlc;
+    pos += 5;
+    if (!f.rtr) {
+      for (std::uint8_t k = 0; k < f.dlc; ++k) p[pos + k] = f.data[k];
+      pos += f.dlc;
+    }
+  }
+  const ssize_t w = ::sendto(fd_, p, pos, MSG_DONTWAIT | MSG_NOSIGNAL,
+                             reinterpret_cast<const sockaddr*>(remote_addr_.data()), sizeof(sockaddr_in));
+  if (w == static_cast<ssize_t>(pos)) {
+    ++tx_seq_;
+    ++udp_.datagrams_sent;
+    counters_.sent += n;
+    return CanStatus::kOk;
+  }
+  counters_.tx_dropped += n;
+  const int e = w < 0 ? errno : EMSGSIZE;
+  if (e == EAGAIN || e == EWOULDBLOCK || e == ENOBUFS) return CanStatus::kWouldBlock;
+  ++counters_.errors;
+  last_errno_ = e;
+  return CanStatus::kError;
+}
+
+CanUdpTransport::Verdict CanUdpTransport::validate(std::size_t n, std::uint16_t& count) const noexcept {
+  const std::uint8_t* b = rx_buf_.data();
+  if (n > kMaxDatagramBytes) return Verdict::kOversized;
+  if (n < kHeaderBytes) return Verdict::kTruncated;
+  if (b[0] != kVersion) return Verdict::kWrongVersion;
+  if (b[1] != kOpData) return Verdict::kWrongOpCode;
+  count = static_cast<std::uint16_t>((std::uint16_t{b[3]} << 8) | b[4]);
+  std::size_t pos = kHeaderBytes;
+  for (std::uint32_t i = 0; i < count; ++i) {
+    if (n - pos < 5) return Verdict::kTruncated;
+    const std::uint32_t id = readU32(b + pos);
+    const std::uint8_t len = b[pos + 4];
+    pos += 5;
+    if (len & kFdLenFlag) return Verdict::kFdFrame;
+    if (len > CanFrame::kMaxDlc) return Verdict::kBadLength;
+    if (!(id & kEffFlag) && (id & CanFrame::kMaxExtendedId & ~CanFrame::kMaxStandardId)) {
+      return Verdict::kBadId;
+    }
+    if (!(id & kRtrFlag)) {
+      if (n - pos < len) return Verdict::kTruncated;
+      pos += len;
+    }
+  }
+  if (pos != n) return Verdict::kTrailingBytes;
+  return Verdict::kOk;
+}
+
+void CanUdpTransport::countMalformed(Verdict v) noexcept {
+  ++counters_.rx_malformed;
+  switch (v) {
+    case Verdict::kOversized: ++udp_.oversized; break;
+    case Verdict::kTruncated: ++udp_.truncated; break;
+    case Verdict::kWrongVersion: ++udp_.wrong_version; break;
+    case Verdict::kWrongOpCode: ++udp_.wrong_op_code; break;
+    case Verdict::kFdFrame: ++udp_.fd_frame; break;
+    case Verdict::kBadLength: ++udp_.bad_length; break;
+    case Verdict::kBadId: ++udp_.bad_id; break;
+    case Verdict::kTrailingBytes: ++udp_.trailing_bytes; break;
+    case Verdict::kOk: break;
+  }
+}
+
+bool CanUdpTransport::acceptSequence(std::uint8_t seq, std::uint16_t count) noexcept {
+  if (rx_synced_) {
+    const std::uint8_t d = static_cast<std::uint8_t>(seq - rx_expected_);
+    if (d >= 128) {
+      if (++stale_run_ < kResyncAfterStale) {
+        if (seq == static_cast<std::uint8_t>(rx_expected_ - 1)) {
+          ++udp_.seq_duplicate;
+        } else {
+          ++udp_.seq_reordered;
+        }
+        counters_.rx_dropped += count;
+        return false;
+      }
+      ++udp_.seq_resync;  // a restarted sender: take this datagram as the new origin
+    } else if (d > 0) {
+      udp_.seq_lost += d;
+      counters_.rx_lost += d;
+    }
+  }
+  rx_synced_ = true;
+  rx_expected_ = static_cast<std::uint8_t>(seq + 1);
+  stale_run_ = 0;
+  return true;
+}
+
+bool CanUdpTransport::nextPendingFrame(CanFrame& frame) noexcept {
+  const std::uint8_t* b = rx_buf_.data();
+  while (rx_pending_ > 0) {
+    --rx_pending_;
+    const std::uint32_t id = readU32(b + rx_pos_);
+    const std::uint8_t len = b[rx_pos_ + 4];
+    rx_pos_ += 5;
+    const bool rtr = (id & kRtrFlag) != 0;
+    const std::size_t data_pos = rx_pos_;
+    if (!rtr) rx_pos_ += len;
+    if (id & kErrFlag) {
+      ++udp_.error_frames;
+      ++counters_.rx_dropped;
+      continue;
+    }
+    CanFrame f;
+    f.extended = (id & kEffFlag) != 0;
+    f.rtr = rtr;
+    f.id = id & (f.extended ? CanFrame::kMaxExtendedId : CanFrame::kMaxStandardId);
+    f.dlc = len;
+    if (!rtr) {
+      for (std::uint8_t k = 0; k < len; ++k) f.data[k] = b[data_pos + k];
+    }
+    frame = f;
+    ++counters_.received;
+    return true;
+  }
+  return false;
+}
+
+CanStatus CanUdpTransport::receive(CanFrame& frame) noexcept {
+  if (fd_ < 0) return CanStatus::kNotOpen;
+  if (nextPendingFrame(frame)) return CanStatus::kOk;
+  bool saw_malformed = false;
+  for (int i = 0; i < kMaxDatagramsPerReceive; ++i) {
+    const ssize_t r = ::recvfrom(fd_, rx_buf_.data(), rx_buf_.size(), MSG_DONTWAIT | MSG_TRUNC,
+                                 nullptr, nullptr);
+    if (r < 0) {
+      const int e = errno;
+      if (e == EAGAIN || e == EWOULDBLOCK) {
+        return saw_malformed ? CanStatus::kMalformed : CanStatus::kWouldBlock;
+      }
+      if (e == EINTR) continue;
+      ++counters_.errors;
+      last_errno_ = e;
+      return CanStatus::kError;
+    }
+    std::uint16_t count = 0;
+    const Verdict v = validate(static_cast<std::size_t>(r), count);
+    if (v != Verdict::kOk) {
+      countMalformed(v);
+      saw_malformed = true;
+      continue;
+    }
+    if (!acceptSequence(rx_buf_[2], count)) continue;
+    ++udp_.datagrams_received;
+    rx_pos_ = kHeaderBytes;
+    rx_pending_ = count;
+    if (nextPendingFrame(frame)) return CanStatus::kOk;
+  }
+  return saw_malformed ? CanStatus::kMalformed : CanStatus::kWouldBlock;
+}
+
+}  // namespace can
+}  // namespace poise
