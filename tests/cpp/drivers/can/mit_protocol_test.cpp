@@ -24,9 +24,6 @@
 #include "support/allocation_counter.hpp"
 
 using poise::test::heapAllocations;
-#if defined(__GNUC__) && !defined(__clang__) && __GNUC__ >= 11
-#pragma GCC diagnostic pop
-#endif
 
 
 // Printers for Boost.Test diagnostics.
