@@ -5,11 +5,17 @@
 
 #include <cmath>
 #include <limits>
+#include <ostream>
 #include <random>
 #include <stdexcept>
 #include <string>
 
 #include "poise/estimation/contact_detector.hpp"
+
+namespace poise {
+// Lets BOOST_TEST print events by name.
+std::ostream& operator<<(std::ostream& os, ContactEvent e) { return os << to_string(e); }
+}  // namespace poise
 
 using namespace poise;
 

@@ -43,8 +43,10 @@ BOOST_AUTO_TEST_CASE(small_angles_are_exact_to_round_off) {
     const Vec3 phi = t * Vec3(0.6, -0.8, 0.0);
     const Mat3 R = so3::exp(phi);
     BOOST_TEST(R.allFinite());
-    // First order: I + [φ]×, second-order term below t²/2.
-    BOOST_TEST((R - Mat3::Identity() - so3::skew(phi)).norm() <= 0.5 * t * t * 1.0001 + 1e-16);
+    // Second-order expansion I + [φ]× + ½[φ]×², remainder O(t³).
+    const Mat3 S = so3::skew(phi);
+    BOOST_TEST((R - Mat3::Identity() - S - 0.5 * S * S).norm() <= t * t * t + 1e-16);
+    BOOST_TEST((R - Eigen::AngleAxisd(t, Vec3(0.6, -0.8, 0.0)).toRotationMatrix()).norm() < 1e-15);
     BOOST_TEST((so3::log(R) - phi).norm() <= 1e-15 + 1e-12 * t);
     BOOST_TEST(so3::rightJacobian(phi).allFinite());
   }

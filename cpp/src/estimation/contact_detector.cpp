@@ -1,0 +1,66 @@
+#include "poise/estimation/contact_detector.hpp"
+
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+namespace poise {
+
+namespace {
+[[noreturn]] void fail(const char* prefix, const char* field, double value, const char* expected) {
+  std::ostringstream os;
+  os << prefix << '.' << field << " = " << value << ": expected " << expected;
+  throw std::invalid_argument(os.str());
+}
+}  // namespace
+
+void ContactDetectorConfig::validate(const char* prefix) const {
+  if (!std::isfinite(force_on)) fail(prefix, "force_on", force_on, "a finite force [N]");
+  if (!std::isfinite(force_off)) fail(prefix, "force_off", force_off, "a finite force [N]");
+  if (!(force_off < force_on)) {
+    std::ostringstream os;
+    os << "< force_on (" << force_on << " N) for hysteresis";
+    const std::string s = os.str();
+    fail(prefix, "force_off", force_off, s.c_str());
+  }
+  if (dwell_ticks < 1 || dwell_ticks > 10000) fail(prefix, "dwell_ticks", dwell_ticks, "in [1, 10000]");
+}
+
+const char* to_string(ContactEvent e) {
+  switch (e) {
+    case ContactEvent::kNone: return "none";
+    case ContactEvent::kTouchdown: return "touchdown";
+    case ContactEvent::kLiftoff: return "liftoff";
+  }
+  return "unknown";
+}
+
+ContactDetector::ContactDetector(const ContactDetectorConfig& config) : config_(config) {
+  config_.validate();
+}
+
+void ContactDetector::reset(bool in_contact) {
+  in_contact_ = in_contact;
+  pending_ = 0;
+  ticks_in_state_ = 0;
+}
+
+ContactEvent ContactDetector::update(double normal_force) {
+  if (ticks_in_state_ < std::numeric_limits<std::int32_t>::max()) ++ticks_in_state_;
+  if (!std::isfinite(normal_force)) {
+    ++non_finite_;
+    pending_ = 0;  // a gap in the data breaks the dwell
+    return ContactEvent::kNone;
+  }
+  const bool beyond = in_contact_ ? (normal_force < config_.force_off) : (normal_force > config_.force_on);
+  pending_ = beyond ? pending_ + 1 : 0;
+  if (pending_ < config_.dwell_ticks) return ContactEvent::kNone;
+  in_contact_ = !in_contact_;
+  pending_ = 0;
+  ticks_in_state_ = 0;
+  return in_contact_ ? ContactEvent::kTouchdown : ContactEvent::kLiftoff;
+}
+
+}  // namespace poise
