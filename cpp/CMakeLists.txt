@@ -16,8 +16,15 @@ target_include_directories(poise_dynamics PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/inc
 target_link_libraries(poise_dynamics PUBLIC Eigen3::Eigen pinocchio::pinocchio_default pinocchio::pinocchio_parsers)
 target_compile_options(poise_dynamics PRIVATE -Wall -Wextra)
 
+# poise_wbc: the whole-body QP (the one TU that includes ProxQP's dense solver).
+add_library(poise_wbc STATIC
+  src/control/wbc/whole_body_qp.cpp)
+target_include_directories(poise_wbc PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(poise_wbc PUBLIC poise_dynamics PRIVATE proxsuite::proxsuite)
+target_compile_options(poise_wbc PRIVATE -Wall -Wextra)
+
 add_library(poise_core INTERFACE)
-target_link_libraries(poise_core INTERFACE poise_kinematics poise_dynamics)
+target_link_libraries(poise_core INTERFACE poise_kinematics poise_dynamics poise_wbc)
 add_library(poise::core ALIAS poise_core)
 
 # Capabilities in their own folders, each with its own CMakeLists.txt

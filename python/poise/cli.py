@@ -2,6 +2,7 @@
 
     poise demo [--out DIR] [--grid N_ROLL N_PITCH]   build pa45, sweep its ankle workspace,
                                                      cross-check against the MuJoCo linkage
+    poise export-robot [--urdf PATH] [--mjcf PATH] [--ankle closed|serial]
 """
 from __future__ import annotations
 
@@ -108,6 +109,20 @@ def _render_snapshots(m, out: pathlib.Path) -> list:
     return written
 
 
+def _export_robot(args) -> int:
+    from . import robots
+
+    desc = robots.pa45()
+    if args.urdf:
+        pathlib.Path(args.urdf).write_text(desc.urdf())
+    if args.mjcf:
+        pathlib.Path(args.mjcf).write_text(desc.mjcf(args.ankle))
+    if not (args.urdf or args.mjcf):
+        print("poise export-robot: nothing to do; give --urdf PATH and/or --mjcf PATH", file=sys.stderr)
+        return 2
+    return 0
+
+
 def main(argv=None) -> int:
     import os
 
@@ -119,6 +134,11 @@ def main(argv=None) -> int:
     demo.add_argument("--grid", nargs=2, type=int, default=(41, 31), metavar=("N_ROLL", "N_PITCH"),
                       help="sweep grid size (default: 41 31)")
     demo.set_defaults(func=_demo)
+    export = sub.add_parser("export-robot", help="write pa45's URDF (control model) and/or MJCF to files")
+    export.add_argument("--urdf", help="path of the URDF to write")
+    export.add_argument("--mjcf", help="path of the MJCF to write")
+    export.add_argument("--ankle", choices=("closed", "serial"), default="closed", help="MJCF variant (default: closed)")
+    export.set_defaults(func=_export_robot)
     args = parser.parse_args(argv)
     return args.func(args)
 

@@ -117,4 +117,20 @@ const Mat3& FloatingBaseDynamics::frameRotation(std::size_t frame_id) const {
   return data_->oMf[frame_id].rotation();
 }
 
+void FloatingBaseDynamics::frameJacobian(std::size_t frame_id, Mat6X& J) const {
+  assert(frame_id < data_->oMf.size() && J.cols() == model_.nv());
+  J.setZero();  // getFrameJacobian writes only the supporting columns
+  // getFrameJacobian only reads data.J / data.oMi (filled by update()); it takes
+  // a non-const Data for its frame-placement cache, which update() already set.
+  pinocchio::getFrameJacobian(model_.pin(), *data_, static_cast<pinocchio::FrameIndex>(frame_id),
+                              pinocchio::LOCAL_WORLD_ALIGNED, J);
+}
+
+Vec6 FloatingBaseDynamics::frameDrift(std::size_t frame_id) const {
+  assert(frame_id < data_->oMf.size());
+  return pinocchio::getFrameClassicalAcceleration(model_.pin(), *data_, static_cast<pinocchio::FrameIndex>(frame_id),
+                                                  pinocchio::LOCAL_WORLD_ALIGNED)
+      .toVector();
+}
+
 }  // namespace poise

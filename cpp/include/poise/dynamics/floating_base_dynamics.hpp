@@ -66,6 +66,11 @@ class FloatingBaseDynamics {
   const Vec3& framePosition(std::size_t frame_id) const;
   /// R_world_frame of Pinocchio frame `frame_id`.
   const Mat3& frameRotation(std::size_t frame_id) const;
+  /// 6 × nv Jacobian of any frame, LOCAL_WORLD_ALIGNED, written into J (which
+  /// must be 6 × nv). RT-safe (no allocation).
+  void frameJacobian(std::size_t frame_id, Mat6X& J) const;
+  /// Classical acceleration drift J̇ v of any frame (LOCAL_WORLD_ALIGNED).
+  Vec6 frameDrift(std::size_t frame_id) const;
 
  private:
   const RobotModel& model_;

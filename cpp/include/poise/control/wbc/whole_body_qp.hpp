@@ -1,0 +1,182 @@
+// WholeBodyQp — the 1 kHz whole-body-control QP of seed 000 §4.2 (ProxQP dense).
+//
+// Decision variables  x = [v̇ (nv) ; w_left (6) ; w_right (6)]
+//   v̇: generalized acceleration (Pinocchio free-flyer convention);
+//   w_k = [f; τ] contact wrench of foot k at its sole frame origin, world axes.
+// The joint torques are eliminated: τ = S (M v̇ + h − J_cᵀ w), so every torque
+// limit is a linear row in x and the solution gives τ directly.
+//
+// Cost   Σ_i β_i ‖J_i v̇ + J̇_i v − v̇_i^d‖² + regularization, with the PD law
+//        v̇^d = v̇_ref + K_d (v_ref − v) + K_p (x_ref − x)                 (seed 000)
+//   tasks: CoM (3), torso orientation (3), swing-foot pose (6 per swing foot),
+//   posture (joints), centroidal angular momentum rate (3, target l̇_ref from the
+//   balance layer / momentum coordination).
+// Equalities (18 rows, fixed):
+//   floating-base rows of the dynamics  M_u v̇ + h_u = J_c,uᵀ w      (6)
+//   per foot in contact: J_k v̇ + J̇_k v = 0 (contact acceleration)   (6 + 6)
+//   per foot not in contact: w_k = 0
+// Inequalities (fixed count; rows of an absent contact are left unbounded):
+//   per foot (sole-frame axes): linearized friction pyramid |f_x|,|f_y| ≤ μ f_z,
+//     CoP inside the sole (−heel ≤ cop_x ≤ toe, |cop_y| ≤ half width), yaw
+//     torque |τ_z| ≤ μ_z f_z, f_min ≤ f_z ≤ f_max (f_max ramps at contact switches);
+//   torque limits per joint, except the parallel ankles: there the two MOTOR
+//     limits are enforced, |(J_aᵀ [τ_roll, τ_pitch])_i| ≤ τ_motor,max — a
+//     parallelogram in (τ_roll, τ_pitch), not a box on the ankle joints;
+//   joint position and velocity limits through acceleration bounds over a
+//     look-ahead horizon; the knee non-singularity L_leg ≤ λ·L_leg,max is an
+//     exact lower bound on knee flexion (L_leg depends on the knee angle only).
+//
+// Model/Data: the constructor sizes the QP once (ProxQP init on first solve);
+// solve() is RT-safe (no allocation, no exception) and warm-starts from the
+// previous solution. If the solver fails or returns a non-finite result, a
+// defined fallback is output (previous torques decayed + joint damping,
+// clipped to the limits) and a failure counter is incremented.
+#pragma once
+
+#include "poise/common/types.hpp"
+#include "poise/dynamics/floating_base_dynamics.hpp"
+#include "poise/model/robot_model.hpp"
+
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace poise {
+
+/// A parallel ankle seen by the WBC: its two serial-equivalent joints and motor limit.
+struct WbcAnkle {
+  std::string roll_joint;            ///< e.g. "left_ankle_roll"
+  std::string pitch_joint;           ///< e.g. "left_ankle_pitch"
+  double motor_torque_max{60.0};     ///< per motor [N·m]
+};
+
+/// Knee non-singularity: L_leg(knee) ≤ λ (thigh + shank), with
+/// L_leg² = l1² + l2² + 2 l1 l2 cos φ and φ = knee + flexion_at_zero (flexion from straight).
+struct WbcKneeGuard {
+  std::string knee_joint;            ///< e.g. "left_knee"
+  double thigh_length{0.36};         ///< hip centre → knee [m]
+  double shank_length{0.36};         ///< knee → ankle [m]
+  double flexion_at_zero{0.0};       ///< knee flexion at knee angle 0 [rad]
+};
+
+/// Sole rectangle around the sole frame origin (x forward, y left) [m].
+struct WbcSole {
+  double toe{0.14}, heel{0.08}, half_width{0.05};
+};
+
+struct WbcConfig {
+  // task weights β_i (dimensionless) and PD gains (K_p [1/s²], K_d [1/s])
+  double w_com{100.0}, kp_com{100.0}, kd_com{20.0};
+  double w_torso{30.0}, kp_torso{100.0}, kd_torso{20.0};
+  double w_swing{100.0}, kp_swing{400.0}, kd_swing{40.0};
+  double w_posture{1.0}, kp_posture{50.0}, kd_posture{10.0};
+  double w_angular_momentum{1.0};
+  double w_accel_reg{1e-4};          ///< on v̇
+  double w_force_reg{1e-5};          ///< on wrenches
+  // contact model
+  double friction{0.7};              ///< μ of the pyramid (≤ the sole's real friction)
+  double torsional_friction{0.02};   ///< μ_z [m]: |τ_z| ≤ μ_z f_z
+  double min_normal_force{5.0};      ///< [N] per foot in contact
+  double max_normal_force{1500.0};   ///< [N] per foot
+  double cop_margin{0.01};           ///< CoP kept this far inside the sole edges [m]
+  WbcSole sole;
+  // joint limits through acceleration bounds
+  double limit_horizon{0.02};        ///< look-ahead [s] for position/velocity limits
+  double max_joint_acceleration{800.0};  ///< [rad/s²], keeps the QP well conditioned
+  double knee_lambda{0.97};          ///< λ of the non-singular posture constraint
+  // robot-specific parts
+  std::string torso_frame{"torso"};
+  std::array<WbcAnkle, 2> ankles{};
+  std::vector<WbcKneeGuard> knees;
+  // solver
+  int max_iterations{200};
+  double eps_abs{1e-6};
+  double fallback_decay{0.95};       ///< τ ← decay·τ_prev − D v on failure
+  double fallback_damping{2.0};      ///< D [N·m·s/rad]
+
+  /// Throws std::invalid_argument naming the field, its value and the valid range.
+  void validate() const;
+};
+
+/// What the balance layer asks for this tick (world frame unless stated).
+struct WbcReferences {
+  Vec3 p_com{Vec3::Zero()}, v_com{Vec3::Zero()}, a_com{Vec3::Zero()};
+  Mat3 R_torso{Mat3::Identity()};
+  Vec3 omega_torso{Vec3::Zero()}, omega_dot_torso{Vec3::Zero()};
+  Vec3 l_dot_com{Vec3::Zero()};      ///< reference centroidal angular-momentum rate [N·m]
+  VecX q_posture;                    ///< joints (nv − 6); empty → current zero posture
+  std::array<bool, 2> in_contact{{true, true}};
+  std::array<double, 2> normal_force_scale{{1.0, 1.0}};  ///< ramps f_max at contact switches
+  // swing feet (used when not in contact): sole-frame pose, twist, acceleration
+  std::array<Vec3, 2> p_foot{{Vec3::Zero(), Vec3::Zero()}};
+  std::array<Mat3, 2> R_foot{{Mat3::Identity(), Mat3::Identity()}};
+  std::array<Vec6, 2> v_foot{{Vec6::Zero(), Vec6::Zero()}};
+  std::array<Vec6, 2> a_foot{{Vec6::Zero(), Vec6::Zero()}};
+};
+
+enum class WbcStatus : std::uint8_t {
+  kOk = 0,
+  kFallback,        ///< solver failed or non-finite result: fallback torques output
+  kNotInitialized,
+};
+const char* to_string(WbcStatus s);
+
+struct WbcOutput {
+  VecX v_dot;                        ///< nv
+  VecX tau;                          ///< joint torques (nv − 6), serial-equivalent ankle
+  std::array<Vec6, 2> wrench{{Vec6::Zero(), Vec6::Zero()}};  ///< world axes at the sole frames
+  std::array<Vec2, 2> ankle_motor_torque{{Vec2::Zero(), Vec2::Zero()}};  ///< J_aᵀ [τ_roll; τ_pitch]
+  WbcStatus status{WbcStatus::kNotInitialized};
+  int iterations{0};
+  long failures{0};                  ///< total fallbacks since construction
+};
+
+class WholeBodyQp {
+ public:
+  /// Sizes everything for `model` (frames and joints resolved by name; throws
+  /// std::invalid_argument naming the field on unknown names or bad config).
+  WholeBodyQp(const RobotModel& model, const WbcConfig& config);
+  ~WholeBodyQp();
+  WholeBodyQp(WholeBodyQp&&) noexcept;
+
+  const WbcConfig& config() const { return config_; }
+  static constexpr int kNumEq = 18;
+  int numVariables() const { return nx_; }
+  int numInequalities() const { return n_in_; }
+
+  /// One tick. `dyn` must be updated at (q, v); `ankle_jacobian[k]` is the
+  /// parallel ankle's J_a (q̇ = J_a θ̇) of foot k at the current crank angles.
+  /// RT-safe.
+  WbcStatus solve(const FloatingBaseDynamics& dyn, const VecX& q, const VecX& v, const WbcReferences& ref,
+                  const std::array<Mat2, 2>& ankle_jacobian, WbcOutput& out);
+
+  /// Lower/upper position limit actually used for each joint (URDF limits
+  /// tightened by the knee guard) [rad].
+  const VecX& jointLowerBound() const { return q_lo_; }
+  const VecX& jointUpperBound() const { return q_hi_; }
+
+ private:
+  struct Impl;
+  void addTask(const Eigen::Ref<const MatX>& J, const Eigen::Ref<const VecX>& target, double weight);
+  void fallback(const VecX& v, const std::array<Mat2, 2>& ankle_jacobian, WbcOutput& out);
+
+  const RobotModel& model_;
+  WbcConfig config_;
+  int nv_{0}, nj_{0}, nx_{0}, n_in_{0};
+  std::size_t torso_frame_id_{0};
+  std::array<int, 2> ankle_roll_{{0, 0}}, ankle_pitch_{{0, 0}};  // joint indices
+  VecX q_lo_, q_hi_, v_max_, tau_max_;
+  // QP data, sized once; row-major as ProxQP's MatRef (no conversion copies)
+  using RowMatX = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  RowMatX H_, A_, C_;
+  VecX g_, b_, l_, u_;
+  Mat6X J_task_;
+  VecX tau_prev_;
+  long failures_{0};
+  bool initialized_{false};
+  bool restart_solver_{false};  // after a failure: no warm start from a bad iterate
+  std::unique_ptr<Impl> impl_;  // the ProxQP solver (keeps proxsuite out of this header)
+};
+
+}  // namespace poise

@@ -1,0 +1,14 @@
+# The WBC is tested on pa45 itself: its URDF is generated from the one Python
+# description by the freshly built package (so C++ and Python see one robot).
+set(_pa45_urdf ${CMAKE_CURRENT_BINARY_DIR}/pa45.urdf)
+add_custom_command(
+  OUTPUT ${_pa45_urdf}
+  COMMAND ${CMAKE_COMMAND} -E env "PYTHONPATH=${PROJECT_BINARY_DIR}/python:${PROJECT_SOURCE_DIR}/python"
+          ${Python_EXECUTABLE} -m poise.cli export-robot --urdf ${_pa45_urdf}
+  DEPENDS _core ${PROJECT_SOURCE_DIR}/python/poise/robots/pa45.py ${PROJECT_SOURCE_DIR}/python/poise/robots/description.py
+  COMMENT "Generating pa45.urdf for the C++ tests")
+add_custom_target(pa45_urdf DEPENDS ${_pa45_urdf})
+
+poise_add_test(whole_body_qp_test whole_body_qp_test.cpp poise_wbc)
+add_dependencies(whole_body_qp_test pa45_urdf)
+target_compile_definitions(whole_body_qp_test PRIVATE POISE_PA45_URDF="${_pa45_urdf}")

@@ -1,0 +1,328 @@
+// WholeBodyQp on pa45: every constraint family active in some case and
+// respected by the solution, the actuator-space ankle limits, the knee guard,
+// single support, the fallback, configuration errors, zero allocations.
+#define BOOST_TEST_MODULE whole_body_qp
+#include <boost/test/unit_test.hpp>
+
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <string>
+
+#include "poise/control/wbc/whole_body_qp.hpp"
+#include "poise/dynamics/floating_base_dynamics.hpp"
+#include "poise/model/robot_model.hpp"
+#include "support/allocation_counter.hpp"
+
+using namespace poise;
+
+namespace poise {
+std::ostream& operator<<(std::ostream& os, WbcStatus s) { return os << to_string(s); }
+}  // namespace poise
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+const RobotModel& pa45() {
+  static const RobotModel model = [] {
+    std::ifstream f(POISE_PA45_URDF);
+    std::stringstream ss;
+    ss << f.rdbuf();
+    RobotModelOptions opt;
+    opt.contact_frames = {"left_sole", "right_sole"};
+    return RobotModel::fromUrdf(ss.str(), opt);
+  }();
+  return model;
+}
+
+WbcConfig pa45Config() {
+  WbcConfig c;
+  c.ankles[0] = {"left_ankle_roll", "left_ankle_pitch", 60.0};
+  c.ankles[1] = {"right_ankle_roll", "right_ankle_pitch", 60.0};
+  c.knees = {{"left_knee", 0.36, 0.36, 30.0 * kPi / 180.0}, {"right_knee", 0.36, 0.36, 30.0 * kPi / 180.0}};
+  return c;
+}
+
+// pa45's J_a at the nominal pose (q̇ = J_a θ̇): roll = θ_a − θ_b, pitch = (θ_a + θ_b)·2/3.
+std::array<Mat2, 2> nominalAnkleJacobians() {
+  Mat2 left, right;
+  left << 1.0, -1.0, 2.0 / 3.0, 2.0 / 3.0;
+  right << -1.0, 1.0, 2.0 / 3.0, 2.0 / 3.0;
+  return {left, right};
+}
+
+/// Nominal stance: all joints 0, base placed so the soles are on z = 0.
+struct Stance {
+  VecX q, v;
+  Stance() {
+    const RobotModel& m = pa45();
+    q = m.neutralConfiguration();
+    v = VecX::Zero(m.nv());
+    FloatingBaseDynamics dyn(m);
+    dyn.update(q, v);
+    q[2] = -dyn.contactPosition(0).z();
+  }
+};
+
+struct Fixture {
+  const RobotModel& model = pa45();
+  FloatingBaseDynamics dyn{model};
+  Stance stance;
+  WbcReferences ref;
+  WbcOutput out;
+  std::array<Mat2, 2> Ja = nominalAnkleJacobians();
+
+  Fixture() {
+    dyn.update(stance.q, stance.v);
+    ref.p_com = dyn.comPosition();
+    ref.q_posture = VecX::Zero(model.numJoints());
+    for (int k = 0; k < 2; ++k) {
+      ref.p_foot[k] = dyn.contactPosition(k);
+      ref.R_foot[k] = dyn.contactRotation(k);
+    }
+  }
+
+  WbcStatus solve(WholeBodyQp& wbc) { return wbc.solve(dyn, stance.q, stance.v, ref, Ja, out); }
+
+  /// Generalized force residual of the floating-base rows: M v̇ + h − Σ J_kᵀ w_k (first 6).
+  Vec6 baseResidual() const {
+    VecX gen = dyn.massMatrix() * out.v_dot + dyn.nonlinearEffects();
+    for (int k = 0; k < 2; ++k) gen -= dyn.contactJacobian(k).transpose() * out.wrench[k];
+    return gen.head<6>();
+  }
+  Vec3 soleForce(int k) const { return dyn.contactRotation(k).transpose() * out.wrench[k].head<3>(); }
+  Vec3 soleTorque(int k) const { return dyn.contactRotation(k).transpose() * out.wrench[k].tail<3>(); }
+  Vec2 cop(int k) const {
+    const Vec3 f = soleForce(k), t = soleTorque(k);
+    return Vec2(-t.y() / f.z(), t.x() / f.z());
+  }
+};
+
+void checkContactConstraints(const Fixture& fx, const WbcConfig& c, int k) {
+  const Vec3 f = fx.soleForce(k);
+  const double tol = 1e-4 * (1.0 + f.z());
+  BOOST_TEST(f.z() >= c.min_normal_force - tol);
+  BOOST_TEST(std::abs(f.x()) <= c.friction * f.z() + tol);
+  BOOST_TEST(std::abs(f.y()) <= c.friction * f.z() + tol);
+  const Vec2 p = fx.cop(k);
+  BOOST_TEST(p.x() <= c.sole.toe - c.cop_margin + 1e-5);
+  BOOST_TEST(p.x() >= -(c.sole.heel - c.cop_margin) - 1e-5);
+  BOOST_TEST(std::abs(p.y()) <= c.sole.half_width - c.cop_margin + 1e-5);
+  // contact acceleration J v̇ + J̇ v = 0
+  const Vec6 acc = fx.dyn.contactJacobian(k) * fx.out.v_dot + fx.dyn.contactDrift(k);
+  BOOST_TEST(acc.norm() < 1e-4);
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(standing_double_support_balances_gravity) {
+  Fixture fx;
+  WholeBodyQp wbc(fx.model, pa45Config());
+  BOOST_TEST(wbc.numVariables() == fx.model.nv() + 12);
+  BOOST_REQUIRE(fx.solve(wbc) == WbcStatus::kOk);
+  BOOST_TEST(fx.baseResidual().norm() < 1e-4);
+  const double fz = fx.soleForce(0).z() + fx.soleForce(1).z();
+  BOOST_TEST(fz == fx.model.mass() * 9.81, boost::test_tools::tolerance(1e-3));
+  for (int k = 0; k < 2; ++k) checkContactConstraints(fx, wbc.config(), k);
+  // symmetric robot, symmetric stance: the feet share the weight
+  BOOST_TEST(std::abs(fx.soleForce(0).z() - fx.soleForce(1).z()) < 1.0);
+  BOOST_TEST(fx.out.tau.allFinite());
+  // warm-started second tick converges in few iterations
+  BOOST_REQUIRE(fx.solve(wbc) == WbcStatus::kOk);
+  BOOST_TEST(fx.out.iterations <= 10);
+}
+
+BOOST_AUTO_TEST_CASE(cop_constraint_becomes_active_under_a_forward_com_acceleration) {
+  Fixture fx;
+  WbcConfig c = pa45Config();
+  WholeBodyQp wbc(fx.model, c);
+  // LIPM: ẍ = ω²(x − p), so accelerating the CoM forward needs the CoP behind
+  // it. Ask for more than the sole allows (|a| z_com / g ≫ heel): the CoP
+  // constraint becomes active at the heel, and at the toe for a backward push.
+  fx.ref.a_com = Vec3(6.0, 0.0, 0.0);
+  BOOST_REQUIRE(fx.solve(wbc) == WbcStatus::kOk);
+  for (int k = 0; k < 2; ++k) {
+    checkContactConstraints(fx, c, k);
+    BOOST_TEST(fx.cop(k).x() == -(c.sole.heel - c.cop_margin), boost::test_tools::tolerance(1e-3));
+  }
+  fx.ref.a_com = Vec3(-6.0, 0.0, 0.0);
+  BOOST_REQUIRE(fx.solve(wbc) == WbcStatus::kOk);
+  for (int k = 0; k < 2; ++k) {
+    checkContactConstraints(fx, c, k);
+    BOOST_TEST(fx.cop(k).x() == c.sole.toe - c.cop_margin, boost::test_tools::tolerance(1e-3));
+  }
+}
+
+BOOST_AUTO_TEST_CASE(friction_pyramid_becomes_active_on_a_slippery_floor) {
+  Fixture fx;
+  WbcConfig c = pa45Config();
+  c.friction = 0.05;
+  WholeBodyQp wbc(fx.model, c);
+  fx.ref.a_com = Vec3(0.0, 3.0, 0.0);  // needs |Σ f_y| = m·3 > μ·m g
+  BOOST_REQUIRE(fx.solve(wbc) == WbcStatus::kOk);
+  for (int k = 0; k < 2; ++k) {
+    checkContactConstraints(fx, c, k);
+    const Vec3 f = fx.soleForce(k);
+    BOOST_TEST(std::abs(f.y()) == c.friction * f.z(), boost::test_tools::tolerance(1e-3));
+  }
+}
+
+BOOST_AUTO_TEST_CASE(ankle_limits_are_enforced_in_actuator_space) {
+  Fixture fx;
+  WbcConfig c = pa45Config();
+  c.ankles[0].motor_torque_max = c.ankles[1].motor_torque_max = 8.0;
+  WholeBodyQp wbc(fx.model, c);
+  fx.ref.a_com = Vec3(3.0, 0.0, 0.0);  // needs ankle pitch torque
+  BOOST_REQUIRE(fx.solve(wbc) == WbcStatus::kOk);
+  const int roll = fx.model.jointIndex("left_ankle_roll"), pitch = fx.model.jointIndex("left_ankle_pitch");
+  const Vec2 tau_q(fx.out.tau[roll], fx.out.tau[pitch]);
+  const Vec2 tau_motor = fx.Ja[0].transpose() * tau_q;
+  BOOST_TEST(fx.out.ankle_motor_torque[0].isApprox(tau_motor, 1e-9));
+  // a motor is saturated at its own limit ...
+  BOOST_TEST(tau_motor.cwiseAbs().maxCoeff() == 8.0, boost::test_tools::tolerance(1e-3));
+  // ... while the pitch torque exceeds what a box of 8 N·m on the ankle joint would allow:
+  // the two motors add up: τ_θ = J_aᵀ τ_q gives τ_a = τ_b = (2/3) τ_pitch at zero roll torque.
+  BOOST_TEST(std::abs(tau_q[1]) > 8.0 + 1.0);
+  BOOST_TEST(std::abs(tau_q[1]) <= 8.0 * 1.5 + 1e-3);  // both motors at 8 N·m: τ_pitch = 1.5·8
+}
+
+BOOST_AUTO_TEST_CASE(joint_limits_bound_the_acceleration) {
+  Fixture fx;
+  WbcConfig c = pa45Config();
+  WholeBodyQp wbc(fx.model, c);
+  const int j = fx.model.jointIndex("left_elbow");
+  // elbow at its upper limit, moving towards it: the QP must decelerate it
+  fx.stance.q[7 + j] = wbc.jointUpperBound()[j];
+  fx.stance.v[6 + j] = 1.0;
+  fx.dyn.update(fx.stance.q, fx.stance.v);
+  fx.ref.q_posture[j] = 10.0;  // posture task pulls beyond the limit
+  BOOST_REQUIRE(fx.solve(wbc) == WbcStatus::kOk);
+  const double T = c.limit_horizon;
+  const double bound = 2.0 * (0.0 - 1.0 * T) / (T * T);
+  BOOST_TEST(fx.out.v_dot[6 + j] <= bound + 1e-3);
+  BOOST_TEST(fx.out.v_dot[6 + j] == bound, boost::test_tools::tolerance(1e-3));
+}
+
+BOOST_AUTO_TEST_CASE(knee_guard_is_the_exact_leg_length_bound) {
+  const RobotModel& m = pa45();
+  WbcConfig c = pa45Config();
+  c.knee_lambda = 0.95;
+  WholeBodyQp wbc(m, c);
+  const int knee = m.jointIndex("left_knee");
+  const double phi = wbc.jointLowerBound()[knee] + 30.0 * kPi / 180.0;
+  const double leg = std::sqrt(2 * 0.36 * 0.36 + 2 * 0.36 * 0.36 * std::cos(phi));
+  BOOST_TEST(leg == 0.95 * 0.72, boost::test_tools::tolerance(1e-12));
+  BOOST_TEST(wbc.jointLowerBound()[knee] > m.jointLowerLimits()[knee]);
+  // λ so strict that the knee could never be in range: rejected at configure time
+  c.knee_lambda = 0.05;
+  BOOST_CHECK_EXCEPTION(WholeBodyQp(m, c), std::invalid_argument, [](const std::invalid_argument& e) {
+    return std::string(e.what()).find("knee_lambda") != std::string::npos;
+  });
+}
+
+BOOST_AUTO_TEST_CASE(single_support_carries_the_robot_on_one_foot) {
+  Fixture fx;
+  WbcConfig c = pa45Config();
+  WholeBodyQp wbc(fx.model, c);
+  fx.ref.in_contact = {true, false};
+  fx.ref.p_foot[1] += Vec3(0.0, 0.0, 0.05);  // lift the right foot
+  BOOST_REQUIRE(fx.solve(wbc) == WbcStatus::kOk);
+  BOOST_TEST(fx.out.wrench[1].norm() < 1e-9);
+  checkContactConstraints(fx, c, 0);
+  BOOST_TEST(fx.baseResidual().norm() < 1e-4);
+  // the swing foot accelerates upwards towards its target
+  const Vec6 a_swing = fx.dyn.contactJacobian(1) * fx.out.v_dot + fx.dyn.contactDrift(1);
+  BOOST_TEST(a_swing[2] > 1.0);
+}
+
+BOOST_AUTO_TEST_CASE(contact_force_ramp_limits_the_normal_force) {
+  Fixture fx;
+  WbcConfig c = pa45Config();
+  WholeBodyQp wbc(fx.model, c);
+  fx.ref.normal_force_scale = {1.0, 0.05};  // right foot just touching down: f_z ≤ 0.05·f_max
+  BOOST_REQUIRE(fx.solve(wbc) == WbcStatus::kOk);
+  BOOST_TEST(fx.soleForce(1).z() <= 0.05 * c.max_normal_force + 1e-3);
+  BOOST_TEST(fx.soleForce(1).z() == 0.05 * c.max_normal_force, boost::test_tools::tolerance(1e-3));
+}
+
+BOOST_AUTO_TEST_CASE(fallback_on_solver_failure_is_finite_and_within_limits) {
+  Fixture fx;
+  WholeBodyQp wbc(fx.model, pa45Config());
+  BOOST_REQUIRE(fx.solve(wbc) == WbcStatus::kOk);
+  const VecX tau_ok = fx.out.tau;
+  fx.ref.p_com.x() = std::numeric_limits<double>::quiet_NaN();
+  BOOST_TEST(fx.solve(wbc) == WbcStatus::kFallback);
+  BOOST_TEST(fx.out.failures == 1);
+  BOOST_TEST(fx.out.tau.allFinite());
+  // decayed previous command (the state has zero velocity, so no damping term)
+  BOOST_TEST(fx.out.tau.isApprox(wbc.config().fallback_decay * tau_ok, 1e-6));
+  const VecX& tmax = fx.model.jointEffortLimits();
+  for (int j = 0; j < fx.model.numJoints(); ++j) BOOST_TEST(std::abs(fx.out.tau[j]) <= tmax[j]);
+  // recovers on the next good tick
+  fx.ref.p_com = fx.dyn.comPosition();
+  BOOST_TEST(fx.solve(wbc) == WbcStatus::kOk);
+  BOOST_TEST(fx.out.failures == 1);
+}
+
+BOOST_AUTO_TEST_CASE(bad_configuration_names_the_field) {
+  const RobotModel& m = pa45();
+  auto expectError = [&](WbcConfig c, const std::string& field) {
+    BOOST_CHECK_EXCEPTION(WholeBodyQp(m, c), std::invalid_argument, [&](const std::invalid_argument& e) {
+      const bool ok = std::string(e.what()).find(field) != std::string::npos;
+      if (!ok) BOOST_TEST_MESSAGE("message was: " << e.what());
+      return ok;
+    });
+  };
+  WbcConfig c = pa45Config();
+  c.friction = -0.3;
+  expectError(c, "WbcConfig.friction = -0.3");
+  c = pa45Config();
+  c.cop_margin = 0.2;
+  expectError(c, "cop_margin");
+  c = pa45Config();
+  c.ankles[0].roll_joint = "left_ankle_rol";
+  expectError(c, "left_ankle_rol");
+  c = pa45Config();
+  c.torso_frame = "chest";
+  expectError(c, "chest");
+}
+
+BOOST_AUTO_TEST_CASE(steady_state_solve_and_fallback_do_not_allocate) {
+  Fixture fx;
+  WholeBodyQp wbc(fx.model, pa45Config());
+  BOOST_REQUIRE(fx.solve(wbc) == WbcStatus::kOk);  // first solve initializes ProxQP (allocates)
+  fx.ref.in_contact = {true, false};
+  fx.solve(wbc);
+  fx.ref.in_contact = {true, true};
+  fx.solve(wbc);
+  fx.solve(wbc);
+  const long before = poise::test::heapAllocations();
+  for (int i = 0; i < 50; ++i) {
+    fx.dyn.update(fx.stance.q, fx.stance.v);
+    BOOST_REQUIRE(fx.solve(wbc) == WbcStatus::kOk);
+  }
+  fx.ref.p_com.x() = std::numeric_limits<double>::quiet_NaN();  // the fallback path too
+  BOOST_TEST(fx.solve(wbc) == WbcStatus::kFallback);
+  BOOST_TEST(poise::test::heapAllocations() == before);
+}
+
+BOOST_AUTO_TEST_CASE(active_set_changes_allocate_at_most_once_per_solve_inside_proxqp) {
+  // Documents a known ProxQP behaviour (see whole_body_qp.cpp): a regression
+  // that allocates more per tick fails here.
+  Fixture fx;
+  WholeBodyQp wbc(fx.model, pa45Config());
+  fx.solve(wbc);
+  const long before = poise::test::heapAllocations();
+  const int n = 40;
+  for (int i = 0; i < n; ++i) {
+    fx.ref.a_com.x() = (i % 2 ? 6.0 : -6.0);  // CoP constraints switch heel ↔ toe every tick
+    fx.ref.in_contact = {true, i % 5 != 0};
+    fx.dyn.update(fx.stance.q, fx.stance.v);
+    fx.solve(wbc);
+  }
+  const long allocations = poise::test::heapAllocations() - before;
+  BOOST_TEST_MESSAGE("ProxQP heap allocations over " << n << " solves with active-set changes: " << allocations);
+  BOOST_TEST(allocations <= n);
+}
