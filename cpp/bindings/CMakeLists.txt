@@ -4,9 +4,16 @@ pybind11_add_module(_core MODULE
   module.cpp
   expose_kinematics.cpp
   expose_dynamics.cpp
+  expose_control.cpp
+  expose_estimation.cpp
+  expose_sim.cpp
   bench_kinematics.cpp
-  bench_dynamics.cpp)
-target_link_libraries(_core PRIVATE poise_core)
+  bench_dynamics.cpp
+  bench_control.cpp)
+target_link_libraries(_core PRIVATE poise_core poise_estimation)
+if(TARGET poise_sim)
+  target_link_libraries(_core PRIVATE poise_sim)
+endif()
 # In the build tree the module lands in <build>/python/poise so that
 # PYTHONPATH=<build>/python:python imports it next to the sources.
 set_target_properties(_core PROPERTIES

@@ -9,15 +9,23 @@ namespace py = pybind11;
 namespace poise::bindings {
 void expose_kinematics(py::module_& m);
 void expose_dynamics(py::module_& m);
+void expose_control(py::module_& m);
+void expose_estimation(py::module_& m);
+void expose_sim(py::module_& m);
 void expose_bench_kinematics(py::module_& bench);
 void expose_bench_dynamics(py::module_& bench);
+void expose_bench_control(py::module_& bench);
 }  // namespace poise::bindings
 
 PYBIND11_MODULE(_core, m) {
   m.doc() = "poise C++ core: parallel-ankle kinematics, floating-base and centroidal dynamics";
   poise::bindings::expose_kinematics(m);
   poise::bindings::expose_dynamics(m);
+  poise::bindings::expose_control(m);
+  poise::bindings::expose_estimation(m);
+  poise::bindings::expose_sim(m);
   py::module_ bench = m.def_submodule("bench", "C++ timing loops for bench/run.py (not RT code)");
   poise::bindings::expose_bench_kinematics(bench);
   poise::bindings::expose_bench_dynamics(bench);
+  poise::bindings::expose_bench_control(bench);
 }

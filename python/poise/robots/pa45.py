@@ -180,6 +180,24 @@ class Pa45:
         from .._core import RobotModel
         return RobotModel.from_urdf(self.urdf(), armature=self.armature(), contact_frames=list(self.contact_frames))
 
+    def wbc_config(self):
+        """Default `poise.WbcConfig` for pa45: its ankles, knees, sole and friction."""
+        from .._core import WbcAnkle, WbcConfig, WbcKneeGuard
+
+        p = self.params
+        c = WbcConfig()
+        tau_motor = p.ankle_actuator[0]
+        c.ankles = [WbcAnkle(f"{s}_ankle_roll", f"{s}_ankle_pitch", tau_motor) for s in ("left", "right")]
+        c.knees = [WbcKneeGuard(f"{s}_knee", p.thigh_length, p.shank_length, p.knee_flexion_nominal)
+                   for s in ("left", "right")]
+        sole = c.sole
+        sole.toe, sole.heel, sole.half_width = p.toe_length, p.heel_length, p.sole_half_width
+        c.sole = sole
+        c.friction = min(0.7, 0.8 * p.foot_friction)  # pyramid inside the real cone, with margin
+        c.torso_frame = "torso"
+        c.validate()
+        return c
+
     def joint_names(self, ankle: str = "serial") -> list:
         """Hinge joints of a variant, in tree order."""
         tree = self._closed if ankle == "closed" else self._serial

@@ -84,6 +84,7 @@
 #include <array>
 #include <cstdint>
 
+#include "poise/common/robot_io.hpp"  // ImuSample (IMU frame: gyro [rad/s], specific force [m/s²])
 #include "poise/common/types.hpp"
 #include "poise/estimation/contact_detector.hpp"
 
@@ -140,12 +141,6 @@ struct EkfConfig {
   /// Throws std::invalid_argument "EkfConfig.<field> = <value>: expected <range>"
   /// for the first invalid field. Not RT-safe (configure time).
   void validate() const;
-};
-
-/// One IMU sample, IMU frame.
-struct ImuSample {
-  Vec3 gyro{Vec3::Zero()};   ///< angular rate [rad/s]
-  Vec3 accel{Vec3::Zero()};  ///< specific force (a − g) [m/s²]
 };
 
 /// Leg kinematics of one foot, from the encoders (caller-computed).

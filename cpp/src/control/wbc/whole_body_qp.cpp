@@ -103,7 +103,8 @@ void WbcConfig::validate() const {
 struct WholeBodyQp::Impl {
   // Known: ProxQP's primal-dual LDLT update on an active-set change evaluates an
   // Eigen product into a heap temporary (~0.5 kB, at most one per solve here);
-  // the PrimalLDLT backend allocates more. Steady-state solves allocate nothing.
+  // the PrimalLDLT backend allocates more (~12 per solve) and is slower here
+  // (wbc.tick median 320 µs vs 142 µs). Steady-state solves allocate nothing.
   Impl(int n, int n_eq, int n_in) : qp(n, n_eq, n_in) {}
   proxsuite::proxqp::dense::QP<double> qp;
   std::array<bool, 2> last_contact{{true, true}};

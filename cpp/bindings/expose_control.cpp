@@ -1,0 +1,129 @@
+// poise._core — the whole-body QP (WbcConfig, WbcReferences, WholeBodyQp).
+// Thin: configuration structs are plain read/write attributes; solve()
+// releases the GIL.
+#include <pybind11/eigen.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <sstream>
+
+#include "poise/control/wbc/whole_body_qp.hpp"
+
+namespace py = pybind11;
+
+namespace poise::bindings {
+
+void expose_control(py::module_& m) {
+  py::class_<WbcAnkle>(m, "WbcAnkle", "A parallel ankle seen by the WBC: its serial-equivalent joints and motor limit")
+      .def(py::init([](std::string roll, std::string pitch, double tmax) { return WbcAnkle{roll, pitch, tmax}; }),
+           py::arg("roll_joint") = "", py::arg("pitch_joint") = "", py::arg("motor_torque_max") = 60.0)
+      .def_readwrite("roll_joint", &WbcAnkle::roll_joint)
+      .def_readwrite("pitch_joint", &WbcAnkle::pitch_joint)
+      .def_readwrite("motor_torque_max", &WbcAnkle::motor_torque_max, "per motor [N·m]");
+  py::class_<WbcKneeGuard>(m, "WbcKneeGuard", "Knee non-singularity: L_leg ≤ λ (thigh + shank)")
+      .def(py::init([](std::string knee, double l1, double l2, double flex0) { return WbcKneeGuard{knee, l1, l2, flex0}; }),
+           py::arg("knee_joint") = "", py::arg("thigh_length") = 0.36, py::arg("shank_length") = 0.36,
+           py::arg("flexion_at_zero") = 0.0)
+      .def_readwrite("knee_joint", &WbcKneeGuard::knee_joint)
+      .def_readwrite("thigh_length", &WbcKneeGuard::thigh_length)
+      .def_readwrite("shank_length", &WbcKneeGuard::shank_length)
+      .def_readwrite("flexion_at_zero", &WbcKneeGuard::flexion_at_zero);
+  py::class_<WbcSole>(m, "WbcSole", "Sole rectangle around the sole frame [m]")
+      .def(py::init<>())
+      .def_readwrite("toe", &WbcSole::toe)
+      .def_readwrite("heel", &WbcSole::heel)
+      .def_readwrite("half_width", &WbcSole::half_width);
+
+  py::class_<WbcConfig> cfg(m, "WbcConfig", "Weights, gains, contact model, limits of the WBC QP (validated at construction)");
+  cfg.def(py::init<>());
+#define POISE_RW(field, doc) cfg.def_readwrite(#field, &WbcConfig::field, doc)
+  POISE_RW(w_com, "CoM task weight");
+  POISE_RW(kp_com, "[1/s²]");
+  POISE_RW(kd_com, "[1/s]");
+  POISE_RW(w_torso, "torso orientation task weight");
+  POISE_RW(kp_torso, "[1/s²]");
+  POISE_RW(kd_torso, "[1/s]");
+  POISE_RW(w_swing, "swing-foot task weight");
+  POISE_RW(kp_swing, "[1/s²]");
+  POISE_RW(kd_swing, "[1/s]");
+  POISE_RW(w_posture, "posture task weight");
+  POISE_RW(kp_posture, "[1/s²]");
+  POISE_RW(kd_posture, "[1/s]");
+  POISE_RW(w_angular_momentum, "centroidal angular-momentum-rate task weight");
+  POISE_RW(w_accel_reg, "regularization on v̇");
+  POISE_RW(w_force_reg, "regularization on the wrenches");
+  POISE_RW(friction, "μ of the friction pyramid");
+  POISE_RW(torsional_friction, "μ_z [m]");
+  POISE_RW(min_normal_force, "[N] per foot in contact");
+  POISE_RW(max_normal_force, "[N] per foot");
+  POISE_RW(cop_margin, "[m] inside the sole edges");
+  POISE_RW(sole, "WbcSole");
+  POISE_RW(limit_horizon, "look-ahead of the joint-limit acceleration bounds [s]");
+  POISE_RW(max_joint_acceleration, "[rad/s²]");
+  POISE_RW(knee_lambda, "λ of the non-singular posture constraint (0, 1]");
+  POISE_RW(torso_frame, "frame of the orientation task");
+  POISE_RW(ankles, "[WbcAnkle left, WbcAnkle right]");
+  POISE_RW(knees, "list of WbcKneeGuard");
+  POISE_RW(max_iterations, "ProxQP iteration cap");
+  POISE_RW(eps_abs, "ProxQP absolute tolerance");
+  POISE_RW(fallback_decay, "τ ← decay·τ_prev − D v on failure");
+  POISE_RW(fallback_damping, "D [N·m·s/rad]");
+#undef POISE_RW
+  cfg.def("validate", &WbcConfig::validate, "raises ValueError naming the field, value and valid range");
+
+  py::class_<WbcReferences>(m, "WbcReferences", "What the balance layer asks of the WBC this tick (world frame)")
+      .def(py::init<>())
+      .def_readwrite("p_com", &WbcReferences::p_com)
+      .def_readwrite("v_com", &WbcReferences::v_com)
+      .def_readwrite("a_com", &WbcReferences::a_com)
+      .def_readwrite("R_torso", &WbcReferences::R_torso)
+      .def_readwrite("omega_torso", &WbcReferences::omega_torso)
+      .def_readwrite("omega_dot_torso", &WbcReferences::omega_dot_torso)
+      .def_readwrite("l_dot_com", &WbcReferences::l_dot_com, "reference centroidal angular-momentum rate [N·m]")
+      .def_readwrite("q_posture", &WbcReferences::q_posture, "joint posture reference (nv − 6)")
+      .def_readwrite("in_contact", &WbcReferences::in_contact)
+      .def_readwrite("normal_force_scale", &WbcReferences::normal_force_scale)
+      .def_readwrite("p_foot", &WbcReferences::p_foot)
+      .def_readwrite("R_foot", &WbcReferences::R_foot)
+      .def_readwrite("v_foot", &WbcReferences::v_foot)
+      .def_readwrite("a_foot", &WbcReferences::a_foot);
+
+  py::enum_<WbcStatus>(m, "WbcStatus")
+      .value("ok", WbcStatus::kOk)
+      .value("fallback", WbcStatus::kFallback)
+      .value("not_initialized", WbcStatus::kNotInitialized);
+
+  py::class_<WbcOutput>(m, "WbcOutput", "Result of one WBC tick")
+      .def(py::init<>())
+      .def_readonly("v_dot", &WbcOutput::v_dot)
+      .def_readonly("tau", &WbcOutput::tau, "joint torques (serial-equivalent ankle) [N·m]")
+      .def_readonly("wrench", &WbcOutput::wrench, "contact wrenches [f; τ], world axes at the sole frames")
+      .def_readonly("ankle_motor_torque", &WbcOutput::ankle_motor_torque, "J_aᵀ [τ_roll; τ_pitch] per foot [N·m]")
+      .def_readonly("status", &WbcOutput::status)
+      .def_readonly("iterations", &WbcOutput::iterations)
+      .def_readonly("failures", &WbcOutput::failures);
+
+  py::class_<WholeBodyQp>(m, "WholeBodyQp", "The 1 kHz whole-body QP (ProxQP dense, sized once, warm-started)")
+      .def(py::init<const RobotModel&, const WbcConfig&>(), py::arg("model"), py::arg("config"), py::keep_alive<1, 2>())
+      .def_property_readonly("num_variables", &WholeBodyQp::numVariables)
+      .def_property_readonly("num_inequalities", &WholeBodyQp::numInequalities)
+      .def_property_readonly("joint_lower_bound", &WholeBodyQp::jointLowerBound)
+      .def_property_readonly("joint_upper_bound", &WholeBodyQp::jointUpperBound)
+      .def(
+          "solve",
+          [](WholeBodyQp& wbc, const FloatingBaseDynamics& dyn, const VecX& q, const VecX& v, const WbcReferences& ref,
+             const std::array<Mat2, 2>& ankle_jacobian, WbcOutput& out) {
+            const auto& model = dyn.model();
+            if (q.size() != model.nq() || v.size() != model.nv())
+              throw py::value_error("WholeBodyQp.solve: q must have nq = " + std::to_string(model.nq()) +
+                                    " and v nv = " + std::to_string(model.nv()) + " entries");
+            py::gil_scoped_release release;
+            return wbc.solve(dyn, q, v, ref, ankle_jacobian, out);
+          },
+          py::arg("dynamics"), py::arg("q"), py::arg("v"), py::arg("references"), py::arg("ankle_jacobians"),
+          py::arg("output"),
+          "One tick: dynamics updated at (q, v); ankle_jacobians = [J_a left, J_a right] (q̇ = J_a θ̇). "
+          "Writes `output`, returns its status.");
+}
+
+}  // namespace poise::bindings
