@@ -18,7 +18,7 @@ endif()
 # PYTHONPATH=<build>/python:python imports it next to the sources.
 set_target_properties(_core PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/python/poise"
-  # Installed next to the pin wheel's libraries, never the build-isolation prefix.
-  INSTALL_RPATH "$ORIGIN/../cmeel.prefix/lib"
+  # Installed next to the pin and mujoco wheels' libraries, never the build-isolation prefix.
+  INSTALL_RPATH "$ORIGIN/../cmeel.prefix/lib;$ORIGIN/../mujoco"
   INSTALL_RPATH_USE_LINK_PATH OFF)
 install(TARGETS _core LIBRARY DESTINATION poise)

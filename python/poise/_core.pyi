@@ -10,7 +10,7 @@ import numpy.typing
 import typing
 import types
 bench: types.ModuleType  # C++ timing loops for bench/run.py (see bench/figures_*.py)
-__all__: list[str] = ['AnkleChain', 'AnkleGeometry', 'AnkleStatus', 'FloatingBaseDynamics', 'ParallelAnkle', 'RobotModel', 'ZMP_MIN_NORMAL_FORCE', 'bench', 'cop_from_sensor_wrench', 'moment_about_com', 'zmp_from_wrenches']
+__all__: list[str] = ['ActuatorCommand', 'AnkleChain', 'AnkleGeometry', 'AnkleStatus', 'BaseStateEkf', 'ContactDetectorConfig', 'EkfConfig', 'EkfResult', 'FloatingBaseDynamics', 'FootKinematics', 'MujocoRobot', 'MujocoRobotOptions', 'ParallelAnkle', 'RobotModel', 'SensorFrame', 'WbcAnkle', 'WbcConfig', 'WbcKneeGuard', 'WbcOutput', 'WbcReferences', 'WbcSole', 'WbcStatus', 'WholeBodyQp', 'ZMP_MIN_NORMAL_FORCE', 'bench', 'cop_from_sensor_wrench', 'moment_about_com', 'zmp_from_wrenches']
 class AnkleStatus:
     """
     Outcome of a parallel-ankle computation
@@ -455,6 +455,1167 @@ class FloatingBaseDynamics:
         """
     @property
     def model(self) -> RobotModel:
+        ...
+class WbcAnkle:
+    """
+    A parallel ankle seen by the WBC: its serial-equivalent joints and motor limit
+    """
+    pitch_joint: str
+    roll_joint: str
+    def __init__(self, roll_joint: str = '', pitch_joint: str = '', motor_torque_max: typing.SupportsFloat | typing.SupportsIndex = 60.0) -> None:
+        ...
+    @property
+    def motor_torque_max(self) -> float:
+        """
+        per motor [N·m]
+        """
+    @motor_torque_max.setter
+    def motor_torque_max(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class WbcKneeGuard:
+    """
+    Knee non-singularity: L_leg ≤ λ (thigh + shank)
+    """
+    knee_joint: str
+    def __init__(self, knee_joint: str = '', thigh_length: typing.SupportsFloat | typing.SupportsIndex = 0.36, shank_length: typing.SupportsFloat | typing.SupportsIndex = 0.36, flexion_at_zero: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
+        ...
+    @property
+    def flexion_at_zero(self) -> float:
+        ...
+    @flexion_at_zero.setter
+    def flexion_at_zero(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def shank_length(self) -> float:
+        ...
+    @shank_length.setter
+    def shank_length(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def thigh_length(self) -> float:
+        ...
+    @thigh_length.setter
+    def thigh_length(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class WbcSole:
+    """
+    Sole rectangle around the sole frame [m]
+    """
+    def __init__(self) -> None:
+        ...
+    @property
+    def half_width(self) -> float:
+        ...
+    @half_width.setter
+    def half_width(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def heel(self) -> float:
+        ...
+    @heel.setter
+    def heel(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def toe(self) -> float:
+        ...
+    @toe.setter
+    def toe(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class WbcConfig:
+    """
+    Weights, gains, contact model, limits of the WBC QP (validated at construction)
+    """
+    def __init__(self) -> None:
+        ...
+    def validate(self) -> None:
+        """
+        raises ValueError naming the field, value and valid range
+        """
+    @property
+    def ankles(self) -> typing.Annotated[list[WbcAnkle], "FixedSize(2)"]:
+        """
+        [WbcAnkle left, WbcAnkle right]
+        """
+    @ankles.setter
+    def ankles(self, arg0: typing.Annotated[collections.abc.Sequence[WbcAnkle], "FixedSize(2)"]) -> None:
+        ...
+    @property
+    def cop_margin(self) -> float:
+        """
+        [m] inside the sole edges
+        """
+    @cop_margin.setter
+    def cop_margin(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def eps_abs(self) -> float:
+        """
+        ProxQP absolute tolerance
+        """
+    @eps_abs.setter
+    def eps_abs(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def fallback_damping(self) -> float:
+        """
+        D [N·m·s/rad]
+        """
+    @fallback_damping.setter
+    def fallback_damping(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def fallback_decay(self) -> float:
+        """
+        τ ← decay·τ_prev − D v on failure
+        """
+    @fallback_decay.setter
+    def fallback_decay(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def friction(self) -> float:
+        """
+        μ of the friction pyramid
+        """
+    @friction.setter
+    def friction(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def kd_com(self) -> float:
+        """
+        [1/s]
+        """
+    @kd_com.setter
+    def kd_com(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def kd_posture(self) -> float:
+        """
+        [1/s]
+        """
+    @kd_posture.setter
+    def kd_posture(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def kd_swing(self) -> float:
+        """
+        [1/s]
+        """
+    @kd_swing.setter
+    def kd_swing(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def kd_torso(self) -> float:
+        """
+        [1/s]
+        """
+    @kd_torso.setter
+    def kd_torso(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def knee_lambda(self) -> float:
+        """
+        λ of the non-singular posture constraint (0, 1]
+        """
+    @knee_lambda.setter
+    def knee_lambda(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def knees(self) -> list[WbcKneeGuard]:
+        """
+        list of WbcKneeGuard
+        """
+    @knees.setter
+    def knees(self, arg0: collections.abc.Sequence[WbcKneeGuard]) -> None:
+        ...
+    @property
+    def kp_com(self) -> float:
+        """
+        [1/s²]
+        """
+    @kp_com.setter
+    def kp_com(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def kp_posture(self) -> float:
+        """
+        [1/s²]
+        """
+    @kp_posture.setter
+    def kp_posture(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def kp_swing(self) -> float:
+        """
+        [1/s²]
+        """
+    @kp_swing.setter
+    def kp_swing(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def kp_torso(self) -> float:
+        """
+        [1/s²]
+        """
+    @kp_torso.setter
+    def kp_torso(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def limit_horizon(self) -> float:
+        """
+        look-ahead of the joint-limit acceleration bounds [s]
+        """
+    @limit_horizon.setter
+    def limit_horizon(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_iterations(self) -> int:
+        """
+        ProxQP iteration cap
+        """
+    @max_iterations.setter
+    def max_iterations(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_joint_acceleration(self) -> float:
+        """
+        [rad/s²]
+        """
+    @max_joint_acceleration.setter
+    def max_joint_acceleration(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_normal_force(self) -> float:
+        """
+        [N] per foot
+        """
+    @max_normal_force.setter
+    def max_normal_force(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def min_normal_force(self) -> float:
+        """
+        [N] per foot in contact
+        """
+    @min_normal_force.setter
+    def min_normal_force(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def sole(self) -> WbcSole:
+        """
+        WbcSole
+        """
+    @sole.setter
+    def sole(self, arg0: WbcSole) -> None:
+        ...
+    @property
+    def torsional_friction(self) -> float:
+        """
+        μ_z [m]
+        """
+    @torsional_friction.setter
+    def torsional_friction(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def torso_frame(self) -> str:
+        """
+        frame of the orientation task
+        """
+    @torso_frame.setter
+    def torso_frame(self, arg0: str) -> None:
+        ...
+    @property
+    def w_accel_reg(self) -> float:
+        """
+        regularization on v̇
+        """
+    @w_accel_reg.setter
+    def w_accel_reg(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def w_angular_momentum(self) -> float:
+        """
+        centroidal angular-momentum-rate task weight
+        """
+    @w_angular_momentum.setter
+    def w_angular_momentum(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def w_com(self) -> float:
+        """
+        CoM task weight
+        """
+    @w_com.setter
+    def w_com(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def w_force_reg(self) -> float:
+        """
+        regularization on the wrenches
+        """
+    @w_force_reg.setter
+    def w_force_reg(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def w_posture(self) -> float:
+        """
+        posture task weight
+        """
+    @w_posture.setter
+    def w_posture(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def w_swing(self) -> float:
+        """
+        swing-foot task weight
+        """
+    @w_swing.setter
+    def w_swing(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def w_torso(self) -> float:
+        """
+        torso orientation task weight
+        """
+    @w_torso.setter
+    def w_torso(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class WbcReferences:
+    """
+    What the balance layer asks of the WBC this tick (world frame)
+    """
+    def __init__(self) -> None:
+        ...
+    @property
+    def R_foot(self) -> typing.Annotated[list[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]], "FixedSize(2)"]:
+        ...
+    @R_foot.setter
+    def R_foot(self, arg0: typing.Annotated[collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 3]"]], "FixedSize(2)"]) -> None:
+        ...
+    @property
+    def R_torso(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
+        ...
+    @R_torso.setter
+    def R_torso(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 3]"]) -> None:
+        ...
+    @property
+    def a_com(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @a_com.setter
+    def a_com(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+    @property
+    def a_foot(self) -> typing.Annotated[list[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]], "FixedSize(2)"]:
+        ...
+    @a_foot.setter
+    def a_foot(self, arg0: typing.Annotated[collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[6, 1]"]], "FixedSize(2)"]) -> None:
+        ...
+    @property
+    def in_contact(self) -> typing.Annotated[list[bool], "FixedSize(2)"]:
+        ...
+    @in_contact.setter
+    def in_contact(self, arg0: typing.Annotated[collections.abc.Sequence[bool], "FixedSize(2)"]) -> None:
+        ...
+    @property
+    def l_dot_com(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        reference centroidal angular-momentum rate [N·m]
+        """
+    @l_dot_com.setter
+    def l_dot_com(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+    @property
+    def normal_force_scale(self) -> typing.Annotated[list[float], "FixedSize(2)"]:
+        ...
+    @normal_force_scale.setter
+    def normal_force_scale(self, arg0: typing.Annotated[collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], "FixedSize(2)"]) -> None:
+        ...
+    @property
+    def omega_dot_torso(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @omega_dot_torso.setter
+    def omega_dot_torso(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+    @property
+    def omega_torso(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @omega_torso.setter
+    def omega_torso(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+    @property
+    def p_com(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @p_com.setter
+    def p_com(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+    @property
+    def p_foot(self) -> typing.Annotated[list[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]], "FixedSize(2)"]:
+        ...
+    @p_foot.setter
+    def p_foot(self, arg0: typing.Annotated[collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]], "FixedSize(2)"]) -> None:
+        ...
+    @property
+    def q_posture(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        joint posture reference (nv − 6)
+        """
+    @q_posture.setter
+    def q_posture(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> None:
+        ...
+    @property
+    def v_com(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @v_com.setter
+    def v_com(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+    @property
+    def v_foot(self) -> typing.Annotated[list[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]], "FixedSize(2)"]:
+        ...
+    @v_foot.setter
+    def v_foot(self, arg0: typing.Annotated[collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[6, 1]"]], "FixedSize(2)"]) -> None:
+        ...
+class WbcStatus:
+    """
+    Members:
+    
+      ok
+    
+      fallback
+    
+      not_initialized
+    """
+    __members__: typing.ClassVar[dict[str, WbcStatus]]
+    fallback: typing.ClassVar[WbcStatus]
+    not_initialized: typing.ClassVar[WbcStatus]
+    ok: typing.ClassVar[WbcStatus]
+    @typing.overload
+    def __eq__(self, other: WbcStatus) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: WbcStatus) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class WbcOutput:
+    """
+    Result of one WBC tick
+    """
+    def __init__(self) -> None:
+        ...
+    @property
+    def ankle_motor_torque(self) -> typing.Annotated[list[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]], "FixedSize(2)"]:
+        """
+        J_aᵀ [τ_roll; τ_pitch] per foot [N·m]
+        """
+    @property
+    def failures(self) -> int:
+        ...
+    @property
+    def iterations(self) -> int:
+        ...
+    @property
+    def status(self) -> WbcStatus:
+        ...
+    @property
+    def tau(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        joint torques (serial-equivalent ankle) [N·m]
+        """
+    @property
+    def v_dot(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def wrench(self) -> typing.Annotated[list[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]], "FixedSize(2)"]:
+        """
+        contact wrenches [f; τ], world axes at the sole frames
+        """
+class WholeBodyQp:
+    """
+    The 1 kHz whole-body QP (ProxQP dense, sized once, warm-started)
+    """
+    def __init__(self, model: RobotModel, config: WbcConfig) -> None:
+        ...
+    def solve(self, dynamics: FloatingBaseDynamics, q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], v: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], references: WbcReferences, ankle_jacobians: typing.Annotated[collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 2]"]], "FixedSize(2)"], output: WbcOutput) -> WbcStatus:
+        """
+        One tick: dynamics updated at (q, v); ankle_jacobians = [J_a left, J_a right] (q̇ = J_a θ̇). Writes `output`, returns its status.
+        """
+    @property
+    def joint_lower_bound(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def joint_upper_bound(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def num_inequalities(self) -> int:
+        ...
+    @property
+    def num_variables(self) -> int:
+        ...
+class ContactDetectorConfig:
+    """
+    F/T normal-force contact detection with hysteresis
+    """
+    def __init__(self) -> None:
+        ...
+    @property
+    def dwell_ticks(self) -> int:
+        """
+        ticks beyond a threshold before switching
+        """
+    @dwell_ticks.setter
+    def dwell_ticks(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def force_off(self) -> float:
+        """
+        liftoff threshold [N] (< force_on)
+        """
+    @force_off.setter
+    def force_off(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def force_on(self) -> float:
+        """
+        touchdown threshold [N]
+        """
+    @force_on.setter
+    def force_on(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class EkfConfig:
+    """
+    Noise model and initial covariance of the base-state EKF
+    """
+    def __init__(self) -> None:
+        ...
+    def validate(self) -> None:
+        """
+        raises ValueError naming the field, value and valid range
+        """
+    @property
+    def R_base_imu(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
+        """
+        IMU axes in the base frame
+        """
+    @R_base_imu.setter
+    def R_base_imu(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 3]"]) -> None:
+        ...
+    @property
+    def accel_bias_walk(self) -> float:
+        """
+        [m/s³/√Hz]
+        """
+    @accel_bias_walk.setter
+    def accel_bias_walk(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def accel_noise(self) -> float:
+        """
+        [m/s²/√Hz]
+        """
+    @accel_noise.setter
+    def accel_noise(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def contact(self) -> ContactDetectorConfig:
+        """
+        ContactDetectorConfig
+        """
+    @contact.setter
+    def contact(self, arg0: ContactDetectorConfig) -> None:
+        ...
+    @property
+    def foot_contact_noise(self) -> float:
+        """
+        [m/√s]
+        """
+    @foot_contact_noise.setter
+    def foot_contact_noise(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def foot_swing_max_std(self) -> float:
+        """
+        [m]
+        """
+    @foot_swing_max_std.setter
+    def foot_swing_max_std(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def foot_swing_noise(self) -> float:
+        """
+        [m/√s]
+        """
+    @foot_swing_noise.setter
+    def foot_swing_noise(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def gravity(self) -> float:
+        """
+        [m/s²]
+        """
+    @gravity.setter
+    def gravity(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def gyro_bias_walk(self) -> float:
+        """
+        [rad/s²/√Hz]
+        """
+    @gyro_bias_walk.setter
+    def gyro_bias_walk(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def gyro_noise(self) -> float:
+        """
+        [rad/s/√Hz]
+        """
+    @gyro_noise.setter
+    def gyro_noise(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def impact_accel_noise_scale(self) -> float:
+        """
+        ≥ 1
+        """
+    @impact_accel_noise_scale.setter
+    def impact_accel_noise_scale(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def impact_foot_noise_scale(self) -> float:
+        """
+        ≥ 1
+        """
+    @impact_foot_noise_scale.setter
+    def impact_foot_noise_scale(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def impact_window(self) -> float:
+        """
+        [s]
+        """
+    @impact_window.setter
+    def impact_window(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def init_accel_bias_std(self) -> float:
+        """
+        [m/s²]
+        """
+    @init_accel_bias_std.setter
+    def init_accel_bias_std(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def init_foot_std(self) -> float:
+        """
+        [m]
+        """
+    @init_foot_std.setter
+    def init_foot_std(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def init_gyro_bias_std(self) -> float:
+        """
+        [rad/s]
+        """
+    @init_gyro_bias_std.setter
+    def init_gyro_bias_std(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def init_orientation_std(self) -> float:
+        """
+        [rad]
+        """
+    @init_orientation_std.setter
+    def init_orientation_std(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def init_position_std(self) -> float:
+        """
+        [m]
+        """
+    @init_position_std.setter
+    def init_position_std(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def init_velocity_std(self) -> float:
+        """
+        [m/s]
+        """
+    @init_velocity_std.setter
+    def init_velocity_std(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def init_yaw_std(self) -> float:
+        """
+        [rad]
+        """
+    @init_yaw_std.setter
+    def init_yaw_std(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def kinematics_noise_floor(self) -> float:
+        """
+        [m]
+        """
+    @kinematics_noise_floor.setter
+    def kinematics_noise_floor(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def p_imu_base(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        IMU origin in the base frame [m]
+        """
+    @p_imu_base.setter
+    def p_imu_base(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+class FootKinematics:
+    """
+    Leg kinematics of one foot: contact point in the base frame
+    """
+    valid: bool
+    def __init__(self, p_foot_base: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"] = ..., cov: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 3]"] = ..., valid: bool = True) -> None:
+        ...
+    @property
+    def cov(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
+        ...
+    @cov.setter
+    def cov(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 3]"]) -> None:
+        ...
+    @property
+    def p_foot_base(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @p_foot_base.setter
+    def p_foot_base(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+class EkfResult:
+    """
+    Members:
+    
+      ok
+    
+      not_initialized
+    
+      rejected_input
+    
+      numerical_failure
+    """
+    __members__: typing.ClassVar[dict[str, EkfResult]]
+    not_initialized: typing.ClassVar[EkfResult]
+    numerical_failure: typing.ClassVar[EkfResult]
+    ok: typing.ClassVar[EkfResult]
+    rejected_input: typing.ClassVar[EkfResult]
+    @typing.overload
+    def __eq__(self, other: EkfResult) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: EkfResult) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class BaseStateEkf:
+    """
+    Error-state EKF: IMU prediction, leg-kinematics updates (RT-safe per tick)
+    """
+    def __init__(self, config: EkfConfig = ...) -> None:
+        ...
+    def foot_position(self, i: typing.SupportsInt | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    def in_contact(self, i: typing.SupportsInt | typing.SupportsIndex) -> bool:
+        ...
+    def initialize_standing(self, gyro: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], accel: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], feet: typing.Annotated[collections.abc.Sequence[FootKinematics], "FixedSize(2)"], ground_height: typing.SupportsFloat | typing.SupportsIndex = 0.0, x_y_base: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"] = ...) -> EkfResult:
+        ...
+    def reset(self, p_base_world: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], R_world_base: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 3]"], v_base_world: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], p_foot_world: typing.Annotated[collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]], "FixedSize(2)"], gyro_bias: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"] = ..., accel_bias: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"] = ..., in_contact: typing.Annotated[collections.abc.Sequence[bool], "FixedSize(2)"] = [True, True]) -> EkfResult:
+        ...
+    def step(self, gyro: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], accel: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], dt: typing.SupportsFloat | typing.SupportsIndex, normal_force: typing.Annotated[collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], "FixedSize(2)"], feet: typing.Annotated[collections.abc.Sequence[FootKinematics], "FixedSize(2)"]) -> EkfResult:
+        """
+        detect contacts → predict → update: one tick
+        """
+    @property
+    def accel_bias(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @property
+    def angular_velocity(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        bias-corrected, base frame [rad/s]
+        """
+    @property
+    def covariance(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[21, 21]"]:
+        ...
+    @property
+    def gyro_bias(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @property
+    def position(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        p_base_world [m]
+        """
+    @property
+    def rotation(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
+        """
+        R_world_base
+        """
+    @property
+    def velocity(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        v_base_world [m/s]
+        """
+class SensorFrame:
+    """
+    One tick of robot sensors, ACTUATOR space (crank angles). Foot F/T: the wrench the ground exerts ON the robot through the sole, sensor (sole) frame; standing, foot_force[:, 2] > 0. Rows of foot_force / foot_torque: left, right.
+    """
+    def __init__(self, num_actuators: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    @property
+    def encoder_position(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        [rad], actuator order
+        """
+    @encoder_position.setter
+    def encoder_position(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> None:
+        ...
+    @property
+    def encoder_velocity(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        [rad/s], actuator order
+        """
+    @encoder_velocity.setter
+    def encoder_velocity(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> None:
+        ...
+    @property
+    def fault_bits(self) -> int:
+        ...
+    @fault_bits.setter
+    def fault_bits(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def foot_force(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 3]"]:
+        """
+        (2, 3) [N], rows left/right, sensor frame
+        """
+    @foot_force.setter
+    def foot_force(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 3]"]) -> None:
+        ...
+    @property
+    def foot_torque(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 3]"]:
+        """
+        (2, 3) [N·m] about the sensor origin, rows left/right, sensor frame
+        """
+    @foot_torque.setter
+    def foot_torque(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 3]"]) -> None:
+        ...
+    @property
+    def imu_accel(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        specific force [m/s²], IMU frame (+9.81 z at rest)
+        """
+    @imu_accel.setter
+    def imu_accel(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+    @property
+    def imu_gyro(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        [rad/s], IMU frame
+        """
+    @imu_gyro.setter
+    def imu_gyro(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+    @property
+    def sequence(self) -> int:
+        ...
+    @sequence.setter
+    def sequence(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def time(self) -> float:
+        """
+        [s]
+        """
+    @time.setter
+    def time(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class ActuatorCommand:
+    """
+    Per actuator: τ = torque + kp (position − q) + kd (velocity − v). All five vectors have num_actuators entries (actuator order).
+    """
+    def __init__(self, num_actuators: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    @property
+    def kd(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        [N·m·s/rad]
+        """
+    @kd.setter
+    def kd(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> None:
+        ...
+    @property
+    def kp(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        [N·m/rad]
+        """
+    @kp.setter
+    def kp(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> None:
+        ...
+    @property
+    def position(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        [rad] (where kp > 0)
+        """
+    @position.setter
+    def position(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> None:
+        ...
+    @property
+    def sequence(self) -> int:
+        ...
+    @sequence.setter
+    def sequence(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def torque(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        feed-forward [N·m]
+        """
+    @torque.setter
+    def torque(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> None:
+        ...
+    @property
+    def velocity(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        [rad/s] (where kd > 0)
+        """
+    @velocity.setter
+    def velocity(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> None:
+        ...
+class MujocoRobotOptions:
+    """
+    MujocoRobot configuration. timestep 0 keeps the XML's; noise std devs ≥ 0; latency_ticks in [0, 1000]; foot_friction None keeps the XML's.
+    """
+    xml: str
+    def __init__(self, xml: str = '', timestep: typing.SupportsFloat | typing.SupportsIndex = 0.0, gyro_noise: typing.SupportsFloat | typing.SupportsIndex = 0.0, accel_noise: typing.SupportsFloat | typing.SupportsIndex = 0.0, encoder_position_noise: typing.SupportsFloat | typing.SupportsIndex = 0.0, encoder_velocity_noise: typing.SupportsFloat | typing.SupportsIndex = 0.0, ft_force_noise: typing.SupportsFloat | typing.SupportsIndex = 0.0, ft_torque_noise: typing.SupportsFloat | typing.SupportsIndex = 0.0, seed: typing.SupportsInt | typing.SupportsIndex = 0, latency_ticks: typing.SupportsInt | typing.SupportsIndex = 0, foot_friction: typing.SupportsFloat | typing.SupportsIndex | None = None) -> None:
+        ...
+    def validate(self) -> None:
+        """
+        raises ValueError naming the field, value and valid range
+        """
+    @property
+    def accel_noise(self) -> float:
+        ...
+    @accel_noise.setter
+    def accel_noise(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def encoder_position_noise(self) -> float:
+        ...
+    @encoder_position_noise.setter
+    def encoder_position_noise(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def encoder_velocity_noise(self) -> float:
+        ...
+    @encoder_velocity_noise.setter
+    def encoder_velocity_noise(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def foot_friction(self) -> float | None:
+        ...
+    @foot_friction.setter
+    def foot_friction(self, arg0: typing.SupportsFloat | typing.SupportsIndex | None) -> None:
+        ...
+    @property
+    def ft_force_noise(self) -> float:
+        ...
+    @ft_force_noise.setter
+    def ft_force_noise(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def ft_torque_noise(self) -> float:
+        ...
+    @ft_torque_noise.setter
+    def ft_torque_noise(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def gyro_noise(self) -> float:
+        ...
+    @gyro_noise.setter
+    def gyro_noise(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def latency_ticks(self) -> int:
+        ...
+    @latency_ticks.setter
+    def latency_ticks(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def seed(self) -> int:
+        ...
+    @seed.setter
+    def seed(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def timestep(self) -> float:
+        ...
+    @timestep.setter
+    def timestep(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class MujocoRobot:
+    """
+    A MuJoCo robot stepped from C++ behind the SensorFrame / ActuatorCommand contract. One tick: read_sensors() → controller → apply_command(cmd) → step(). Ground-truth getters are for evaluation only. Not thread-safe.
+    """
+    def __init__(self, options: MujocoRobotOptions) -> None:
+        ...
+    def ankle_angles(self, side: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        """
+        truth [roll, pitch] [rad] of 'left' / 'right'
+        """
+    def applied_control(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    def apply_command(self, cmd: ActuatorCommand) -> None:
+        ...
+    def apply_external_force(self, body: typing.Any, force_world: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], torque_world: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"] = ...) -> None:
+        """
+        at the body origin, world frame; persists until changed or reset
+        """
+    def base_angular_velocity_body(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    def base_angular_velocity_world(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    def base_linear_velocity(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        body origin, world frame
+        """
+    def base_position(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    def base_quaternion(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 1]"]:
+        """
+        (w, x, y, z)
+        """
+    def base_rotation(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
+        """
+        R_world_base
+        """
+    def body_id(self, name: str) -> int:
+        ...
+    def com_position(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        world
+        """
+    def com_velocity(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        world
+        """
+    def contacts(self) -> dict:
+        ...
+    def counters(self) -> dict:
+        ...
+    def qpos(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    def qvel(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    def read_sensors(self, out: SensorFrame = None) -> typing.Any:
+        """
+        a new SensorFrame, or fills `out` and returns None
+        """
+    def reset(self, qpos: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] | None = None) -> None:
+        """
+        to the MJCF's nominal configuration (or qpos), then mj_forward
+        """
+    def run_open_loop(self, ticks: typing.SupportsInt | typing.SupportsIndex, cmd: ActuatorCommand) -> float:
+        """
+        ticks × (read_sensors, apply_command(cmd), step()); returns the wall-clock seconds
+        """
+    def set_state(self, qpos: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], qvel: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> None:
+        ...
+    def step(self, n: typing.SupportsInt | typing.SupportsIndex = 1) -> None:
+        ...
+    @property
+    def actuator_names(self) -> list[str]:
+        ...
+    @property
+    def ctrl_lower(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        [N·m] per actuator
+        """
+    @property
+    def ctrl_upper(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        [N·m] per actuator
+        """
+    @property
+    def nq(self) -> int:
+        ...
+    @property
+    def num_actuators(self) -> int:
+        ...
+    @property
+    def nv(self) -> int:
+        ...
+    @property
+    def options(self) -> MujocoRobotOptions:
+        ...
+    @property
+    def sole_mass(self) -> float:
+        ...
+    @property
+    def time(self) -> float:
+        ...
+    @property
+    def timestep(self) -> float:
+        ...
+    @property
+    def total_mass(self) -> float:
         ...
 def cop_from_sensor_wrench(p_sensor_sole: typing.Any, force: typing.Any, torque: typing.Any) -> typing.Any:
     """

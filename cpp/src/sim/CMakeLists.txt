@@ -1,0 +1,11 @@
+# poise_sim: MuJoCo stepped from C++ (the simulated robot behind SensorFrame /
+# ActuatorCommand). MuJoCo comes from the `mujoco` PyPI wheel through
+# cmake/FindMujocoWheel.cmake (IMPORTED target mujoco::mujoco).
+list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+find_package(MujocoWheel REQUIRED)
+
+add_library(poise_sim STATIC mujoco_robot.cpp)
+target_include_directories(poise_sim PUBLIC ${PROJECT_SOURCE_DIR}/cpp/include)
+target_link_libraries(poise_sim PUBLIC Eigen3::Eigen mujoco::mujoco)
+target_compile_options(poise_sim PRIVATE -Wall -Wextra)
+add_library(poise::sim ALIAS poise_sim)

@@ -1,0 +1,27 @@
+# MujocoRobot is tested on pa45 itself: both MJCF variants are generated from
+# the one Python description by the freshly built package (as control/ does
+# for the URDF).
+if(NOT TARGET poise_sim)
+  return()
+endif()
+set(_pa45_closed_xml ${CMAKE_CURRENT_BINARY_DIR}/pa45_closed.xml)
+set(_pa45_serial_xml ${CMAKE_CURRENT_BINARY_DIR}/pa45_serial.xml)
+set(_pa45_deps _core ${PROJECT_SOURCE_DIR}/python/poise/robots/pa45.py ${PROJECT_SOURCE_DIR}/python/poise/robots/description.py)
+foreach(_variant closed serial)
+  add_custom_command(
+    OUTPUT ${_pa45_${_variant}_xml}
+    COMMAND ${CMAKE_COMMAND} -E env "PYTHONPATH=${PROJECT_BINARY_DIR}/python:${PROJECT_SOURCE_DIR}/python"
+            ${Python_EXECUTABLE} -m poise.cli export-robot --mjcf ${_pa45_${_variant}_xml} --ankle ${_variant}
+    DEPENDS ${_pa45_deps}
+    COMMENT "Generating pa45_${_variant}.xml for the C++ sim tests")
+endforeach()
+add_custom_target(pa45_mjcf DEPENDS ${_pa45_closed_xml} ${_pa45_serial_xml})
+
+poise_add_test(mujoco_robot_test mujoco_robot_test.cpp poise_sim)
+add_dependencies(mujoco_robot_test pa45_mjcf)
+target_compile_options(mujoco_robot_test PRIVATE -Wall -Wextra)
+target_compile_definitions(mujoco_robot_test PRIVATE
+  POISE_PA45_CLOSED_MJCF="${_pa45_closed_xml}" POISE_PA45_SERIAL_MJCF="${_pa45_serial_xml}")
+# libmujoco.so.* lives in the wheel's package directory (next to the cmeel libs for Boost)
+set_target_properties(mujoco_robot_test PROPERTIES
+  BUILD_RPATH "${POISE_CMEEL_PREFIX}/lib;${MujocoWheel_DIR_PACKAGE}")
