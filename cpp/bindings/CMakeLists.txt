@@ -7,13 +7,12 @@ pybind11_add_module(_core MODULE
   expose_control.cpp
   expose_estimation.cpp
   expose_sim.cpp
+  expose_balance.cpp
   bench_kinematics.cpp
   bench_dynamics.cpp
   bench_control.cpp)
 target_link_libraries(_core PRIVATE poise_core poise_estimation)
-if(TARGET poise_sim)
-  target_link_libraries(_core PRIVATE poise_sim)
-endif()
+target_link_libraries(_core PRIVATE poise_closed_loop)
 # In the build tree the module lands in <build>/python/poise so that
 # PYTHONPATH=<build>/python:python imports it next to the sources.
 set_target_properties(_core PROPERTIES

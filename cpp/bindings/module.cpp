@@ -12,6 +12,7 @@ void expose_dynamics(py::module_& m);
 void expose_control(py::module_& m);
 void expose_estimation(py::module_& m);
 void expose_sim(py::module_& m);
+void expose_balance(py::module_& m);
 void expose_bench_kinematics(py::module_& bench);
 void expose_bench_dynamics(py::module_& bench);
 void expose_bench_control(py::module_& bench);
@@ -24,6 +25,7 @@ PYBIND11_MODULE(_core, m) {
   poise::bindings::expose_control(m);
   poise::bindings::expose_estimation(m);
   poise::bindings::expose_sim(m);
+  poise::bindings::expose_balance(m);
   py::module_ bench = m.def_submodule("bench", "C++ timing loops for bench/run.py (not RT code)");
   poise::bindings::expose_bench_kinematics(bench);
   poise::bindings::expose_bench_dynamics(bench);

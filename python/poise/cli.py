@@ -2,7 +2,8 @@
 
     poise demo [--out DIR] [--grid N_ROLL N_PITCH]   build pa45, sweep its ankle workspace,
                                                      cross-check against the MuJoCo linkage
-    poise export-robot [--urdf PATH] [--mjcf PATH] [--ankle closed|serial]
+    poise export-robot [--urdf PATH] [--mjcf PATH] [--ankle closed|serial] [--ankle-geometry PATH]
+    poise sim stand --duration S [--push "fx,fy,start,duration" ...] --out DIR
 """
 from __future__ import annotations
 
@@ -109,6 +110,22 @@ def _render_snapshots(m, out: pathlib.Path) -> list:
     return written
 
 
+def _ankle_geometry_text(desc) -> str:
+    """Both ankles' geometry as plain numbers (for C++ tests and tools), one line per chain:
+    side chain  A(3) u(3) e1(3) r l c(3); then per side: roll_min roll_max pitch_min pitch_max crank_min crank_max."""
+    lines = ["# poise ankle geometry: side chain Ax Ay Az ux uy uz e1x e1y e1z r l cx cy cz | side limits rmin rmax pmin pmax cmin cmax"]
+    for side in ("left", "right"):
+        g = desc.ankle_geometry(side)
+        for name in ("a", "b"):
+            ch = getattr(g, f"chain_{name}")
+            nums = [*ch.axis_point_shank, *ch.axis_dir_shank, *ch.crank_zero_dir_shank, ch.crank_radius, ch.rod_length,
+                    *ch.ball_point_foot]
+            lines.append(f"{side} {name} " + " ".join(repr(float(x)) for x in nums))
+        lines.append(f"{side} limits " + " ".join(repr(float(x)) for x in (g.roll_min, g.roll_max, g.pitch_min, g.pitch_max,
+                                                                           g.crank_min, g.crank_max)))
+    return "\n".join(lines) + "\n"
+
+
 def _export_robot(args) -> int:
     from . import robots
 
@@ -117,9 +134,27 @@ def _export_robot(args) -> int:
         pathlib.Path(args.urdf).write_text(desc.urdf())
     if args.mjcf:
         pathlib.Path(args.mjcf).write_text(desc.mjcf(args.ankle))
-    if not (args.urdf or args.mjcf):
-        print("poise export-robot: nothing to do; give --urdf PATH and/or --mjcf PATH", file=sys.stderr)
+    if args.ankle_geometry:
+        pathlib.Path(args.ankle_geometry).write_text(_ankle_geometry_text(desc))
+    if not (args.urdf or args.mjcf or args.ankle_geometry):
+        print("poise export-robot: nothing to do; give --urdf, --mjcf and/or --ankle-geometry PATH", file=sys.stderr)
         return 2
+    return 0
+
+
+def _sim_stand(args) -> int:
+    from .sim import stand
+
+    try:
+        pushes = [stand.parse_push(p) for p in args.push]
+    except ValueError as exc:
+        print(f"poise sim stand: {exc}", file=sys.stderr)
+        return 2
+    result = stand.run_stand(args.duration, pushes, sensor_noise=not args.no_noise, latency_ticks=args.latency_ticks)
+    result.summary["momentum_coordination"] = False  # not built yet (issue 3): the angular momentum is damped
+    written = stand.write_outputs(result, pathlib.Path(args.out))
+    print(json.dumps(result.summary))
+    print(f"wrote {', '.join(str(pathlib.Path(args.out) / w) for w in written)}", file=sys.stderr)
     return 0
 
 
@@ -138,7 +173,18 @@ def main(argv=None) -> int:
     export.add_argument("--urdf", help="path of the URDF to write")
     export.add_argument("--mjcf", help="path of the MJCF to write")
     export.add_argument("--ankle", choices=("closed", "serial"), default="closed", help="MJCF variant (default: closed)")
+    export.add_argument("--ankle-geometry", help="path of a text file with both ankles' geometry (numbers)")
     export.set_defaults(func=_export_robot)
+    sim = sub.add_parser("sim", help="closed-loop MuJoCo runs of the C++ controller")
+    sim_sub = sim.add_subparsers(dest="scenario", required=True)
+    st = sim_sub.add_parser("stand", help="stand (optionally pushed) on the robot's own estimator")
+    st.add_argument("--duration", type=float, required=True, help="simulated seconds")
+    st.add_argument("--push", action="append", default=[], metavar="FX,FY,START,DURATION",
+                    help="force on the pelvis [N, N, s, s]; repeatable")
+    st.add_argument("--no-noise", action="store_true", help="ideal sensors")
+    st.add_argument("--latency-ticks", type=int, default=0, help="sensor-to-command latency [ticks]")
+    st.add_argument("--out", required=True, help="output directory (summary.json, log.csv, stand.png)")
+    st.set_defaults(func=_sim_stand)
     args = parser.parse_args(argv)
     return args.func(args)
 

@@ -107,6 +107,12 @@ void FloatingBaseDynamics::update(const VecX& q, const VecX& v) {
   }
 }
 
+void FloatingBaseDynamics::updateKinematics(const VecX& q) {
+  assert(q.size() == model_.pin().nq);
+  pinocchio::forwardKinematics(model_.pin(), *data_, CRef(q));
+  pinocchio::updateFramePlacements(model_.pin(), *data_);
+}
+
 const Vec3& FloatingBaseDynamics::framePosition(std::size_t frame_id) const {
   assert(frame_id < data_->oMf.size());
   return data_->oMf[frame_id].translation();

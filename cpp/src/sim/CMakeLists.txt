@@ -9,3 +9,8 @@ target_include_directories(poise_sim PUBLIC ${PROJECT_SOURCE_DIR}/cpp/include)
 target_link_libraries(poise_sim PUBLIC Eigen3::Eigen mujoco::mujoco)
 target_compile_options(poise_sim PRIVATE -Wall -Wextra)
 add_library(poise::sim ALIAS poise_sim)
+
+# The balance controller in closed loop with the simulated robot (C++ only per tick).
+add_library(poise_closed_loop STATIC closed_loop.cpp)
+target_link_libraries(poise_closed_loop PUBLIC poise_sim poise_balance)
+target_compile_options(poise_closed_loop PRIVATE -Wall -Wextra)

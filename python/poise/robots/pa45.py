@@ -198,6 +198,19 @@ class Pa45:
         c.validate()
         return c
 
+    def balance_controller_config(self, actuator_names=None):
+        """Default `poise.BalanceControllerConfig` for pa45 in its closed-chain form.
+
+        actuator_names: bus / simulator actuator order (default: the closed MJCF's)."""
+        from .._core import BalanceControllerConfig
+
+        c = BalanceControllerConfig()
+        c.actuator_names = list(actuator_names) if actuator_names is not None else self.actuated_joints("closed")
+        c.ankle_geometry = [self.ankle_geometry("left"), self.ankle_geometry("right")]
+        c.wbc = self.wbc_config()
+        c.validate()
+        return c
+
     def joint_names(self, ankle: str = "serial") -> list:
         """Hinge joints of a variant, in tree order."""
         tree = self._closed if ankle == "closed" else self._serial

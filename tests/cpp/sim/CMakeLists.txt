@@ -25,3 +25,20 @@ target_compile_definitions(mujoco_robot_test PRIVATE
 # libmujoco.so.* lives in the wheel's package directory (next to the cmeel libs for Boost)
 set_target_properties(mujoco_robot_test PROPERTIES
   BUILD_RPATH "${POISE_CMEEL_PREFIX}/lib;${MujocoWheel_DIR_PACKAGE}")
+
+# The composed controller in closed loop with the simulated pa45 (URDF and the
+# ankle geometry also come from the Python description).
+set(_pa45_urdf_sim ${CMAKE_CURRENT_BINARY_DIR}/pa45.urdf)
+set(_pa45_ankles ${CMAKE_CURRENT_BINARY_DIR}/pa45_ankles.txt)
+add_custom_command(
+  OUTPUT ${_pa45_urdf_sim} ${_pa45_ankles}
+  COMMAND ${CMAKE_COMMAND} -E env "PYTHONPATH=${PROJECT_BINARY_DIR}/python:${PROJECT_SOURCE_DIR}/python"
+          ${Python_EXECUTABLE} -m poise.cli export-robot --urdf ${_pa45_urdf_sim} --ankle-geometry ${_pa45_ankles}
+  DEPENDS ${_pa45_deps} ${PROJECT_SOURCE_DIR}/python/poise/cli.py
+  COMMENT "Generating pa45.urdf and pa45_ankles.txt for the closed-loop test")
+add_custom_target(pa45_control_files DEPENDS ${_pa45_urdf_sim} ${_pa45_ankles})
+poise_add_test(closed_loop_test closed_loop_test.cpp poise_closed_loop)
+add_dependencies(closed_loop_test pa45_mjcf pa45_control_files)
+target_compile_definitions(closed_loop_test PRIVATE
+  POISE_PA45_CLOSED_MJCF="${_pa45_closed_xml}" POISE_PA45_URDF="${_pa45_urdf_sim}" POISE_PA45_ANKLES="${_pa45_ankles}")
+set_target_properties(closed_loop_test PROPERTIES BUILD_RPATH "${POISE_CMEEL_PREFIX}/lib;${MujocoWheel_DIR_PACKAGE}")

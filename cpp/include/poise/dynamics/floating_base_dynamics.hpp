@@ -25,6 +25,11 @@ class FloatingBaseDynamics {
 
   const RobotModel& model() const { return model_; }
 
+  /// Frame placements only (forward kinematics at q, no dynamics): afterwards
+  /// framePosition()/frameRotation() are valid, everything else keeps its
+  /// last update() value. ~1/10 of update(); used for leg kinematics. RT-safe.
+  void updateKinematics(const VecX& q);
+
   /// Computes everything below at (q, v). Sizes must be nq, nv (checked with
   /// assert only); the quaternion must be normalised. RT-safe.
   void update(const VecX& q, const VecX& v);

@@ -1,0 +1,119 @@
+// BalanceController — the composed 1 kHz tick (../shared/ARCHITECTURE.md):
+//
+//   SensorFrame (actuator space: crank angles, motor encoders, IMU, F/T)
+//     → ParallelAnkle::forward per foot   θ → (roll, pitch), J_a, q̇_ankle = J_a θ̇
+//     → leg kinematics                    s_k = foot contact point in the base frame
+//     → BaseStateEkf::step                p, v, R of the base (never ground truth)
+//     → FloatingBaseDynamics::update      at the estimated (q, v)
+//     → references (standing: hold the CoM and feet captured at activate())
+//     → WholeBodyQp::solve                τ (serial-equivalent), ankle motor torques
+//     → ActuatorCommand                   motors: τ; ankle cranks: J_aᵀ τ_ankle
+//
+// Lifecycle: construct (configure: validates, sizes everything, throws on bad
+// input) → activate(first frame) → update() every tick (RT-safe: no
+// allocation, no exception). Anything non-finite or a failed estimator puts
+// the command into joint damping (τ = −kd·θ̇, actuator space) for that tick.
+#pragma once
+
+#include "poise/common/robot_io.hpp"
+#include "poise/control/wbc/whole_body_qp.hpp"
+#include "poise/dynamics/floating_base_dynamics.hpp"
+#include "poise/estimation/base_state_ekf.hpp"
+#include "poise/kinematics/parallel_ankle.hpp"
+#include "poise/model/robot_model.hpp"
+
+#include <array>
+#include <string>
+#include <vector>
+
+namespace poise {
+
+struct BalanceControllerConfig {
+  /// Actuator names in bus/simulator order (e.g. MujocoRobot::actuatorNames()).
+  /// Each is a control-model joint name, or an ankle crank "<side>_ankle_crank_{a,b}".
+  std::vector<std::string> actuator_names;
+  std::array<AnkleGeometry, 2> ankle_geometry;  ///< left, right
+  WbcConfig wbc;
+  EkfConfig ekf;
+  double dt{0.001};                       ///< tick [s]
+  double angular_momentum_damping{5.0};   ///< l̇_ref = −K·l_com when momentum coordination is off [1/s]
+  double damping_kd{3.0};                 ///< safe-mode joint damping [N·m·s/rad], actuator space
+  double kinematics_std{2e-3};            ///< σ of the leg-kinematics foot position [m]
+
+  void validate() const;  ///< throws std::invalid_argument naming the field
+};
+
+enum class ControllerStatus : std::uint8_t {
+  kOk = 0,
+  kNotActive,        ///< update() before activate(): damping
+  kWbcFallback,      ///< the QP failed: its fallback torques were sent
+  kEstimatorFault,   ///< non-finite estimate: damping
+  kInputFault,       ///< non-finite sensor values: damping
+};
+const char* to_string(ControllerStatus s);
+
+/// Per-tick values for logging (written by update(), read after it).
+struct BalanceTelemetry {
+  VecX q, v;                              ///< estimated configuration / velocity (Pinocchio)
+  Vec3 p_com{Vec3::Zero()}, v_com{Vec3::Zero()};
+  Vec3 p_com_ref{Vec3::Zero()};
+  Vec3 zmp{Vec3::Zero()};                 ///< from the WBC's contact wrenches (world)
+  std::array<bool, 2> contact{{true, true}};
+  WbcStatus wbc_status{WbcStatus::kNotInitialized};
+  int qp_iterations{0};
+  long qp_failures{0};
+  long damping_ticks{0};
+};
+
+class BalanceController {
+ public:
+  BalanceController(const RobotModel& model, const BalanceControllerConfig& config);
+
+  const BalanceControllerConfig& config() const { return config_; }
+  int numActuators() const { return static_cast<int>(config_.actuator_names.size()); }
+
+  /// Initializes the estimator from a frame of the robot standing still on both
+  /// feet and captures the standing references (CoM, feet, posture). Returns
+  /// false (controller stays inactive) if the frame cannot initialize it.
+  bool activate(const SensorFrame& frame);
+  bool active() const { return active_; }
+
+  /// One tick. Writes `cmd` (actuator order; cmd must be sized numActuators()).
+  ControllerStatus update(const SensorFrame& frame, ActuatorCommand& cmd);
+
+  const BalanceTelemetry& telemetry() const { return telemetry_; }
+  const BaseStateEkf& estimator() const { return ekf_; }
+  WbcReferences& references() { return ref_; }  ///< the balance layer may edit them between ticks
+
+ private:
+  enum class Role : std::uint8_t { kJoint, kCrankA, kCrankB };
+  struct ActuatorSlot {
+    Role role{Role::kJoint};
+    int joint{-1};  // control-model joint index (kJoint)
+    int side{0};    // 0 left, 1 right (cranks)
+  };
+
+  bool jointsFromEncoders(const SensorFrame& frame);
+  void legKinematics(BaseStateEkf::FootMeasurements& feet);
+  void dampingCommand(const SensorFrame& frame, ActuatorCommand& cmd);
+
+  const RobotModel& model_;
+  BalanceControllerConfig config_;
+  std::array<ParallelAnkle, 2> ankle_;
+  BaseStateEkf ekf_;
+  FloatingBaseDynamics dyn_;
+  FloatingBaseDynamics kin_;   // leg kinematics with the base at the origin
+  WholeBodyQp wbc_;
+  std::vector<ActuatorSlot> slots_;
+  std::array<int, 2> ankle_roll_{}, ankle_pitch_{};
+  std::array<int, 2> crank_a_actuator_{{-1, -1}}, crank_b_actuator_{{-1, -1}};
+  VecX q_joints_, v_joints_, q_kin_, q_, v_;
+  std::array<Mat2, 2> J_a_{};
+  VecX effort_limit_;         // per actuator [N·m]
+  WbcReferences ref_;
+  WbcOutput wbc_out_;
+  BalanceTelemetry telemetry_;
+  bool active_{false};
+};
+
+}  // namespace poise

@@ -1,0 +1,264 @@
+#include "poise/control/balance/balance_controller.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "poise/dynamics/zmp.hpp"
+
+namespace poise {
+
+namespace {
+
+constexpr const char* kSide[2] = {"left", "right"};
+
+/// Quaternion (x, y, z, w) of a rotation matrix, Pinocchio's free-flyer order.
+void setBaseOrientation(const Mat3& R, VecX& q) {
+  Eigen::Quaterniond quat(R);
+  quat.normalize();
+  q[3] = quat.x();
+  q[4] = quat.y();
+  q[5] = quat.z();
+  q[6] = quat.w();
+}
+
+}  // namespace
+
+const char* to_string(ControllerStatus s) {
+  switch (s) {
+    case ControllerStatus::kOk: return "ok";
+    case ControllerStatus::kNotActive: return "not_active";
+    case ControllerStatus::kWbcFallback: return "wbc_fallback";
+    case ControllerStatus::kEstimatorFault: return "estimator_fault";
+    case ControllerStatus::kInputFault: return "input_fault";
+  }
+  return "unknown";
+}
+
+void BalanceControllerConfig::validate() const {
+  if (actuator_names.empty())
+    throw std::invalid_argument("BalanceControllerConfig.actuator_names: expected the bus's actuator names, got none");
+  if (!(dt > 0.0 && dt <= 0.01))
+    throw std::invalid_argument("BalanceControllerConfig.dt = " + std::to_string(dt) + ": expected in (0, 0.01] s");
+  if (!(angular_momentum_damping >= 0.0))
+    throw std::invalid_argument("BalanceControllerConfig.angular_momentum_damping = " +
+                                std::to_string(angular_momentum_damping) + ": expected >= 0");
+  if (!(damping_kd >= 0.0))
+    throw std::invalid_argument("BalanceControllerConfig.damping_kd = " + std::to_string(damping_kd) + ": expected >= 0");
+  if (!(kinematics_std > 0.0))
+    throw std::invalid_argument("BalanceControllerConfig.kinematics_std = " + std::to_string(kinematics_std) +
+                                ": expected > 0");
+  wbc.validate();
+  ekf.validate();
+}
+
+BalanceController::BalanceController(const RobotModel& model, const BalanceControllerConfig& config)
+    : model_(model),
+      config_((config.validate(), config)),
+      ankle_{{ParallelAnkle(config.ankle_geometry[0]), ParallelAnkle(config.ankle_geometry[1])}},
+      ekf_(config.ekf),
+      dyn_(model),
+      kin_(model),
+      wbc_(model, config.wbc) {
+  const int nj = model.numJoints();
+  for (int k = 0; k < 2; ++k) {
+    ankle_roll_[k] = model.jointIndex(config_.wbc.ankles[k].roll_joint);
+    ankle_pitch_[k] = model.jointIndex(config_.wbc.ankles[k].pitch_joint);
+  }
+  // Map every actuator to a control-model joint or an ankle crank; every joint
+  // must be driven (the two ankle joints of each foot by its two cranks).
+  std::vector<int> driven(nj, 0);
+  effort_limit_.setZero(numActuators());
+  for (int i = 0; i < numActuators(); ++i) {
+    const std::string& name = config_.actuator_names[i];
+    ActuatorSlot slot;
+    bool crank = false;
+    for (int k = 0; k < 2; ++k) {
+      for (int c = 0; c < 2; ++c) {
+        if (name == std::string(kSide[k]) + (c == 0 ? "_ankle_crank_a" : "_ankle_crank_b")) {
+          slot.role = c == 0 ? Role::kCrankA : Role::kCrankB;
+          slot.side = k;
+          (c == 0 ? crank_a_actuator_ : crank_b_actuator_)[k] = i;
+          effort_limit_[i] = config_.wbc.ankles[k].motor_torque_max;
+          crank = true;
+        }
+      }
+    }
+    if (!crank) {
+      slot.role = Role::kJoint;
+      slot.joint = model.jointIndex(name);  // throws naming the joint if unknown
+      effort_limit_[i] = model.jointEffortLimits()[slot.joint];
+      ++driven[slot.joint];
+    }
+    slots_.push_back(slot);
+  }
+  for (int k = 0; k < 2; ++k) {
+    if (crank_a_actuator_[k] < 0 || crank_b_actuator_[k] < 0)
+      throw std::invalid_argument(std::string("BalanceControllerConfig.actuator_names: no ") + kSide[k] +
+                                  "_ankle_crank_a/_b actuators (the parallel ankle needs both)");
+    driven[ankle_roll_[k]] += 1;
+    driven[ankle_pitch_[k]] += 1;
+  }
+  for (int j = 0; j < nj; ++j) {
+    if (driven[j] != 1)
+      throw std::invalid_argument("BalanceControllerConfig.actuator_names: joint " + model.jointNames()[j] +
+                                  (driven[j] == 0 ? " has no actuator" : " is driven twice"));
+  }
+  q_joints_.setZero(nj);
+  v_joints_.setZero(nj);
+  q_kin_ = model.neutralConfiguration();
+  q_ = model.neutralConfiguration();
+  v_.setZero(model.nv());
+  telemetry_.q = q_;
+  telemetry_.v = v_;
+  ref_.q_posture = VecX::Zero(nj);
+  for (auto& J : J_a_) J.setIdentity();
+}
+
+bool BalanceController::jointsFromEncoders(const SensorFrame& frame) {
+  if (frame.encoder_position.size() != numActuators() || frame.encoder_velocity.size() != numActuators()) return false;
+  if (!frame.encoder_position.allFinite() || !frame.encoder_velocity.allFinite()) return false;
+  for (int i = 0; i < numActuators(); ++i) {
+    if (slots_[i].role == Role::kJoint) {
+      q_joints_[slots_[i].joint] = frame.encoder_position[i];
+      v_joints_[slots_[i].joint] = frame.encoder_velocity[i];
+    }
+  }
+  for (int k = 0; k < 2; ++k) {
+    const Vec2 theta(frame.encoder_position[crank_a_actuator_[k]], frame.encoder_position[crank_b_actuator_[k]]);
+    const Vec2 theta_dot(frame.encoder_velocity[crank_a_actuator_[k]], frame.encoder_velocity[crank_b_actuator_[k]]);
+    Vec2 q_ankle;
+    const AnkleStatus fk = ankle_[k].forward(theta, q_ankle);
+    if (fk != AnkleStatus::kOk && fk != AnkleStatus::kOutOfRange) return false;
+    Mat2 J;
+    const AnkleStatus js = ankle_[k].jacobian(theta, q_ankle, J);
+    if (js != AnkleStatus::kOk && js != AnkleStatus::kOutOfRange) return false;
+    J_a_[k] = J;
+    const Vec2 q_dot = J * theta_dot;
+    q_joints_[ankle_roll_[k]] = q_ankle[0];
+    q_joints_[ankle_pitch_[k]] = q_ankle[1];
+    v_joints_[ankle_roll_[k]] = q_dot[0];
+    v_joints_[ankle_pitch_[k]] = q_dot[1];
+  }
+  return true;
+}
+
+void BalanceController::legKinematics(BaseStateEkf::FootMeasurements& feet) {
+  // Base at the origin with identity orientation: contact frames come out in the base frame.
+  q_kin_.tail(model_.numJoints()) = q_joints_;
+  kin_.updateKinematics(q_kin_);
+  const double var = config_.kinematics_std * config_.kinematics_std;
+  for (int k = 0; k < 2; ++k) {
+    feet[k].p_foot_base = kin_.framePosition(model_.contactFrameIds()[k]);
+    feet[k].cov = Mat3::Identity() * var;
+    feet[k].valid = true;
+  }
+}
+
+bool BalanceController::activate(const SensorFrame& frame) {
+  if (!jointsFromEncoders(frame)) return false;
+  BaseStateEkf::FootMeasurements feet;
+  legKinematics(feet);
+  if (ekf_.initializeStanding(frame.imu, feet) != EkfResult::kOk) return false;
+  q_.head<3>() = ekf_.position();
+  setBaseOrientation(ekf_.rotation(), q_);
+  q_.tail(model_.numJoints()) = q_joints_;
+  v_.setZero();
+  dyn_.update(q_, v_);
+  ref_.p_com = dyn_.comPosition();
+  ref_.v_com.setZero();
+  ref_.a_com.setZero();
+  ref_.R_torso = dyn_.frameRotation(model_.frameId(config_.wbc.torso_frame));
+  ref_.q_posture = q_joints_;
+  ref_.in_contact = {true, true};
+  for (int k = 0; k < 2; ++k) {
+    ref_.p_foot[k] = dyn_.contactPosition(k);
+    ref_.R_foot[k] = dyn_.contactRotation(k);
+  }
+  telemetry_.p_com_ref = ref_.p_com;
+  active_ = true;
+  return true;
+}
+
+void BalanceController::dampingCommand(const SensorFrame& frame, ActuatorCommand& cmd) {
+  for (int i = 0; i < numActuators(); ++i) {
+    const double v = i < frame.encoder_velocity.size() ? frame.encoder_velocity[i] : 0.0;
+    const double t = std::isfinite(v) ? -config_.damping_kd * v : 0.0;
+    cmd.torque[i] = std::clamp(t, -effort_limit_[i], effort_limit_[i]);
+  }
+  cmd.kp.setZero();
+  cmd.kd.setZero();
+  ++telemetry_.damping_ticks;
+}
+
+ControllerStatus BalanceController::update(const SensorFrame& frame, ActuatorCommand& cmd) {
+  cmd.sequence = frame.sequence;
+  if (!active_) {
+    dampingCommand(frame, cmd);
+    return ControllerStatus::kNotActive;
+  }
+  if (!jointsFromEncoders(frame) || !frame.imu.gyro.allFinite() || !frame.imu.accel.allFinite()) {
+    dampingCommand(frame, cmd);
+    return ControllerStatus::kInputFault;
+  }
+  BaseStateEkf::FootMeasurements feet;
+  legKinematics(feet);
+  const BaseStateEkf::NormalForces fz{{frame.foot[0].force.z(), frame.foot[1].force.z()}};
+  ekf_.step(frame.imu, config_.dt, fz, feet);
+  if (!ekf_.position().allFinite() || !ekf_.velocity().allFinite() || !ekf_.rotation().allFinite()) {
+    dampingCommand(frame, cmd);
+    return ControllerStatus::kEstimatorFault;
+  }
+  // Estimated full state in Pinocchio's free-flyer coordinates.
+  const Mat3& R = ekf_.rotation();
+  q_.head<3>() = ekf_.position();
+  setBaseOrientation(R, q_);
+  q_.tail(model_.numJoints()) = q_joints_;
+  v_.head<3>().noalias() = R.transpose() * ekf_.velocity();
+  v_.segment<3>(3) = ekf_.angularVelocity();
+  v_.tail(model_.numJoints()) = v_joints_;
+  dyn_.update(q_, v_);
+
+  // Standing references: contacts follow the estimator's detection; the
+  // centroidal angular momentum is damped (momentum coordination replaces this).
+  for (int k = 0; k < 2; ++k) ref_.in_contact[k] = ekf_.inContact(k) || (ref_.in_contact[k] && !ekf_.inContact(1 - k));
+  ref_.l_dot_com = -config_.angular_momentum_damping * dyn_.centroidalMomentum().tail<3>();
+
+  const WbcStatus ws = wbc_.solve(dyn_, q_, v_, ref_, J_a_, wbc_out_);
+  ControllerStatus status = ws == WbcStatus::kOk ? ControllerStatus::kOk : ControllerStatus::kWbcFallback;
+
+  for (int i = 0; i < numActuators(); ++i) {
+    const ActuatorSlot& s = slots_[i];
+    double t = 0.0;
+    switch (s.role) {
+      case Role::kJoint: t = wbc_out_.tau[s.joint]; break;
+      case Role::kCrankA: t = wbc_out_.ankle_motor_torque[s.side][0]; break;
+      case Role::kCrankB: t = wbc_out_.ankle_motor_torque[s.side][1]; break;
+    }
+    if (!std::isfinite(t)) t = 0.0;
+    cmd.torque[i] = std::clamp(t, -effort_limit_[i], effort_limit_[i]);
+  }
+  cmd.kp.setZero();
+  cmd.kd.setZero();
+
+  // telemetry
+  telemetry_.q = q_;
+  telemetry_.v = v_;
+  telemetry_.p_com = dyn_.comPosition();
+  telemetry_.v_com = dyn_.comVelocity();
+  telemetry_.p_com_ref = ref_.p_com;
+  telemetry_.contact = ref_.in_contact;
+  telemetry_.wbc_status = ws;
+  telemetry_.qp_iterations = wbc_out_.iterations;
+  telemetry_.qp_failures = wbc_out_.failures;
+  ContactWrench w[2];
+  for (int k = 0; k < 2; ++k) {
+    w[k].p_world = dyn_.contactPosition(k);
+    w[k].force_world = wbc_out_.wrench[k].head<3>();
+    w[k].torque_world = wbc_out_.wrench[k].tail<3>();
+  }
+  zmpFromWrenches(w, 2, 0.5 * (w[0].p_world.z() + w[1].p_world.z()), telemetry_.zmp);
+  return status;
+}
+
+}  // namespace poise

@@ -1,0 +1,143 @@
+#include "poise/sim/closed_loop.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+namespace poise {
+
+namespace {
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0.0;
+  const std::size_t k = std::min(v.size() - 1, static_cast<std::size_t>(std::ceil(p * (v.size() - 1))));
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+  return v[k];
+}
+
+double rotationAngle(const Mat3& R) { return Eigen::AngleAxisd(R).angle(); }
+
+}  // namespace
+
+void ClosedLoopLog::resize(int ticks, int num_actuators) {
+  size = 0;
+  time.setZero(ticks);
+  for (Mat3X* m : {&base_position_true, &base_position_est, &base_velocity_true, &base_velocity_est, &com_true,
+                   &com_ref, &zmp})
+    m->setZero(3, ticks);
+  orientation_error.setZero(ticks);
+  tick_us.setZero(ticks);
+  qp_iterations.setZero(ticks);
+  status.setZero(ticks);
+  command.setZero(num_actuators, ticks);
+}
+
+ClosedLoopSimulation::ClosedLoopSimulation(MujocoRobot& robot, BalanceController& controller, FallCriteria fall)
+    : robot_(robot), controller_(controller), fall_(fall) {
+  if (robot.numActuators() != controller.numActuators())
+    throw std::invalid_argument("ClosedLoopSimulation: robot has " + std::to_string(robot.numActuators()) +
+                                " actuators, controller expects " + std::to_string(controller.numActuators()));
+}
+
+ClosedLoopSummary ClosedLoopSimulation::run(double duration, const std::vector<Push>& pushes, ClosedLoopLog* log) {
+  const int nu = robot_.numActuators();
+  const double dt = robot_.timestep();
+  const int ticks = static_cast<int>(std::lround(duration / dt));
+  SensorFrame frame;
+  frame.resize(nu);
+  ActuatorCommand cmd;
+  cmd.resize(nu);
+  std::vector<double> tick_us(static_cast<std::size_t>(std::max(ticks, 1)));
+  if (log) log->resize(ticks, nu);
+
+  // Settle the contacts in the nominal stance with a joint PD hold, then
+  // activate the controller on a frame of the robot standing still.
+  robot_.reset();
+  robot_.readSensors(frame);
+  cmd.position = frame.encoder_position;
+  cmd.velocity.setZero();
+  cmd.kp.setConstant(400.0);
+  cmd.kd.setConstant(10.0);
+  cmd.torque.setZero();
+  for (int i = 0; i < 200; ++i) {
+    robot_.applyCommand(cmd);
+    robot_.step();
+  }
+  robot_.readSensors(frame);
+  ClosedLoopSummary summary;
+  if (!controller_.activate(frame)) {
+    summary.fell = true;
+    summary.fall_reason = "controller could not activate on the settled robot";
+    return summary;
+  }
+  const int pelvis = robot_.bodyId("pelvis");
+  const Vec3 com_start = robot_.comPosition();
+  double sum_v2 = 0.0, sum_ang2 = 0.0;
+  int n = 0;
+  const auto wall0 = std::chrono::steady_clock::now();
+  for (int k = 0; k < ticks; ++k) {
+    const double t = k * dt;
+    Vec3 f = Vec3::Zero();
+    for (const Push& p : pushes)
+      if (t >= p.start && t < p.start + p.duration) f += p.force_world;
+    robot_.applyExternalForce(pelvis, f, Vec3::Zero());
+
+    robot_.readSensors(frame);
+    const auto c0 = std::chrono::steady_clock::now();
+    const ControllerStatus status = controller_.update(frame, cmd);
+    const auto c1 = std::chrono::steady_clock::now();
+    robot_.applyCommand(cmd);
+    robot_.step();
+    tick_us[static_cast<std::size_t>(k)] = std::chrono::duration<double, std::micro>(c1 - c0).count();
+
+    // evaluation on ground truth
+    const BaseStateEkf& ekf = controller_.estimator();
+    const Vec3 v_true = robot_.baseLinearVelocity();
+    const Mat3 R_true = robot_.baseRotation();
+    const double ang = rotationAngle(ekf.rotation().transpose() * R_true);
+    sum_v2 += (ekf.velocity() - v_true).squaredNorm();
+    sum_ang2 += ang * ang;
+    ++n;
+    if (log) {
+      const BalanceTelemetry& tel = controller_.telemetry();
+      log->time[k] = t;
+      log->base_position_true.col(k) = robot_.basePosition();
+      log->base_position_est.col(k) = ekf.position();
+      log->base_velocity_true.col(k) = v_true;
+      log->base_velocity_est.col(k) = ekf.velocity();
+      log->orientation_error[k] = ang;
+      log->com_true.col(k) = robot_.comPosition();
+      log->com_ref.col(k) = tel.p_com_ref;
+      log->zmp.col(k) = tel.zmp;
+      log->tick_us[k] = tick_us[static_cast<std::size_t>(k)];
+      log->qp_iterations[k] = tel.qp_iterations;
+      log->status[k] = static_cast<double>(status);
+      log->command.col(k) = cmd.torque;
+      log->size = k + 1;
+    }
+    const Vec3 z_axis = R_true.col(2);
+    const double tilt = std::acos(std::clamp(z_axis.z(), -1.0, 1.0));
+    if (robot_.basePosition().z() < fall_.min_base_height) summary.fall_reason = "pelvis below min_base_height";
+    else if (tilt > fall_.max_tilt) summary.fall_reason = "pelvis tilt above max_tilt";
+    else if (fall_.non_foot_contact && robot_.contacts().non_foot_floor_contact) summary.fall_reason = "non-foot body touched the floor";
+    if (!summary.fall_reason.empty()) {
+      summary.fell = true;
+      tick_us.resize(static_cast<std::size_t>(k + 1));
+      break;
+    }
+  }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  summary.duration_s = n * dt;
+  summary.wall_s = wall;
+  summary.realtime_factor = wall > 0.0 ? summary.duration_s / wall : 0.0;
+  summary.tick_us_median = percentile(tick_us, 0.5);
+  summary.tick_us_p99 = percentile(tick_us, 0.99);
+  summary.qp_failures = controller_.telemetry().qp_failures;
+  summary.damping_ticks = controller_.telemetry().damping_ticks;
+  summary.estimator_velocity_rmse_mps = n ? std::sqrt(sum_v2 / n) : 0.0;
+  summary.estimator_orientation_rmse_deg = n ? std::sqrt(sum_ang2 / n) * 180.0 / 3.14159265358979323846 : 0.0;
+  summary.com_drift_mm = (robot_.comPosition() - com_start).norm() * 1000.0;
+  return summary;
+}
+
+}  // namespace poise
