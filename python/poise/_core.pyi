@@ -10,7 +10,7 @@ import numpy.typing
 import typing
 import types
 bench: types.ModuleType  # C++ timing loops for bench/run.py (see bench/figures_*.py)
-__all__: list[str] = ['ActuatorCommand', 'AnkleChain', 'AnkleGeometry', 'AnkleStatus', 'BaseStateEkf', 'ContactDetectorConfig', 'EkfConfig', 'EkfResult', 'FloatingBaseDynamics', 'FootKinematics', 'MujocoRobot', 'MujocoRobotOptions', 'ParallelAnkle', 'RobotModel', 'SensorFrame', 'WbcAnkle', 'WbcConfig', 'WbcKneeGuard', 'WbcOutput', 'WbcReferences', 'WbcSole', 'WbcStatus', 'WholeBodyQp', 'ZMP_MIN_NORMAL_FORCE', 'bench', 'cop_from_sensor_wrench', 'moment_about_com', 'zmp_from_wrenches']
+__all__: list[str] = ['ActuatorCommand', 'AnkleChain', 'AnkleGeometry', 'AnkleStatus', 'BalanceController', 'BalanceControllerConfig', 'BaseStateEkf', 'ClosedLoopLog', 'ClosedLoopSimulation', 'ClosedLoopSummary', 'ContactDetectorConfig', 'ControllerStatus', 'EkfConfig', 'EkfResult', 'FallCriteria', 'FloatingBaseDynamics', 'FootKinematics', 'MujocoRobot', 'MujocoRobotOptions', 'ParallelAnkle', 'Push', 'RobotModel', 'SensorFrame', 'WbcAnkle', 'WbcConfig', 'WbcKneeGuard', 'WbcOutput', 'WbcReferences', 'WbcSole', 'WbcStatus', 'WholeBodyQp', 'ZMP_MIN_NORMAL_FORCE', 'bench', 'cop_from_sensor_wrench', 'moment_about_com', 'zmp_from_wrenches']
 class AnkleStatus:
     """
     Outcome of a parallel-ankle computation
@@ -1616,6 +1616,274 @@ class MujocoRobot:
         ...
     @property
     def total_mass(self) -> float:
+        ...
+class BalanceControllerConfig:
+    """
+    Configuration of the composed 1 kHz controller
+    """
+    ekf: EkfConfig
+    wbc: WbcConfig
+    def __init__(self) -> None:
+        ...
+    def validate(self) -> None:
+        ...
+    @property
+    def actuator_names(self) -> list[str]:
+        """
+        bus/simulator actuator order
+        """
+    @actuator_names.setter
+    def actuator_names(self, arg0: collections.abc.Sequence[str]) -> None:
+        ...
+    @property
+    def angular_momentum_damping(self) -> float:
+        """
+        [1/s]
+        """
+    @angular_momentum_damping.setter
+    def angular_momentum_damping(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def ankle_geometry(self) -> typing.Annotated[list[AnkleGeometry], "FixedSize(2)"]:
+        """
+        [left, right] AnkleGeometry
+        """
+    @ankle_geometry.setter
+    def ankle_geometry(self, arg0: typing.Annotated[collections.abc.Sequence[AnkleGeometry], "FixedSize(2)"]) -> None:
+        ...
+    @property
+    def damping_kd(self) -> float:
+        """
+        safe-mode damping [N·m·s/rad]
+        """
+    @damping_kd.setter
+    def damping_kd(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def dt(self) -> float:
+        """
+        [s]
+        """
+    @dt.setter
+    def dt(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def kinematics_std(self) -> float:
+        """
+        [m]
+        """
+    @kinematics_std.setter
+    def kinematics_std(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class ControllerStatus:
+    """
+    Members:
+    
+      ok
+    
+      not_active
+    
+      wbc_fallback
+    
+      estimator_fault
+    
+      input_fault
+    """
+    __members__: typing.ClassVar[dict[str, ControllerStatus]]
+    estimator_fault: typing.ClassVar[ControllerStatus]
+    input_fault: typing.ClassVar[ControllerStatus]
+    not_active: typing.ClassVar[ControllerStatus]
+    ok: typing.ClassVar[ControllerStatus]
+    wbc_fallback: typing.ClassVar[ControllerStatus]
+    @typing.overload
+    def __eq__(self, other: ControllerStatus) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: ControllerStatus) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class BalanceController:
+    """
+    sensors → ankle FK → EKF → WBC → actuator commands (RT-safe tick)
+    """
+    def __init__(self, model: RobotModel, config: BalanceControllerConfig) -> None:
+        ...
+    def activate(self, frame: SensorFrame) -> bool:
+        ...
+    def update(self, frame: SensorFrame, command: ActuatorCommand) -> ControllerStatus:
+        ...
+    @property
+    def active(self) -> bool:
+        ...
+    @property
+    def num_actuators(self) -> int:
+        ...
+class Push:
+    """
+    External force on the pelvis over a time window
+    """
+    def __init__(self, force_world: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], start: typing.SupportsFloat | typing.SupportsIndex, duration: typing.SupportsFloat | typing.SupportsIndex = 0.1) -> None:
+        ...
+    @property
+    def duration(self) -> float:
+        ...
+    @duration.setter
+    def duration(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def force_world(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @force_world.setter
+    def force_world(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+    @property
+    def start(self) -> float:
+        ...
+    @start.setter
+    def start(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class FallCriteria:
+    """
+    When a run counts as a fall (ground truth)
+    """
+    non_foot_contact: bool
+    def __init__(self) -> None:
+        ...
+    @property
+    def max_tilt(self) -> float:
+        """
+        [rad]
+        """
+    @max_tilt.setter
+    def max_tilt(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def min_base_height(self) -> float:
+        """
+        [m]
+        """
+    @min_base_height.setter
+    def min_base_height(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class ClosedLoopSummary:
+    @property
+    def com_drift_mm(self) -> float:
+        ...
+    @property
+    def damping_ticks(self) -> int:
+        ...
+    @property
+    def duration_s(self) -> float:
+        ...
+    @property
+    def estimator_orientation_rmse_deg(self) -> float:
+        ...
+    @property
+    def estimator_velocity_rmse_mps(self) -> float:
+        ...
+    @property
+    def fall_reason(self) -> str:
+        ...
+    @property
+    def fell(self) -> bool:
+        ...
+    @property
+    def qp_failures(self) -> int:
+        ...
+    @property
+    def realtime_factor(self) -> float:
+        ...
+    @property
+    def tick_us_median(self) -> float:
+        ...
+    @property
+    def tick_us_p99(self) -> float:
+        ...
+    @property
+    def wall_s(self) -> float:
+        ...
+class ClosedLoopLog:
+    """
+    Per-tick log (columns: ticks)
+    """
+    def __init__(self) -> None:
+        ...
+    @property
+    def base_position_est(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, n]"]:
+        ...
+    @property
+    def base_position_true(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, n]"]:
+        ...
+    @property
+    def base_velocity_est(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, n]"]:
+        ...
+    @property
+    def base_velocity_true(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, n]"]:
+        ...
+    @property
+    def com_ref(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, n]"]:
+        ...
+    @property
+    def com_true(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, n]"]:
+        ...
+    @property
+    def command(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    @property
+    def orientation_error(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def qp_iterations(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def size(self) -> int:
+        ...
+    @property
+    def status(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def tick_us(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def time(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def zmp(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, n]"]:
+        ...
+class ClosedLoopSimulation:
+    """
+    BalanceController + MujocoRobot at 1 kHz, in C++
+    """
+    def __init__(self, robot: MujocoRobot, controller: BalanceController, fall: FallCriteria = ...) -> None:
+        ...
+    def run(self, duration: typing.SupportsFloat | typing.SupportsIndex, pushes: collections.abc.Sequence[Push] = [], log: ClosedLoopLog = None) -> ClosedLoopSummary:
         ...
 def cop_from_sensor_wrench(p_sensor_sole: typing.Any, force: typing.Any, torque: typing.Any) -> typing.Any:
     """
