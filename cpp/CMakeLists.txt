@@ -25,7 +25,8 @@ target_compile_options(poise_wbc PRIVATE -Wall -Wextra)
 
 # poise_balance: the composed 1 kHz tick (ankle FK → EKF → WBC → actuator map).
 add_library(poise_balance STATIC
-  src/control/balance/balance_controller.cpp)
+  src/control/balance/balance_controller.cpp
+  src/control/balance/balance_indicators.cpp)
 target_include_directories(poise_balance PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(poise_balance PUBLIC poise_wbc poise_kinematics poise_estimation)
 target_compile_options(poise_balance PRIVATE -Wall -Wextra)

@@ -66,7 +66,10 @@ void expose_balance(py::module_& m) {
       .def_readonly("damping_ticks", &ClosedLoopSummary::damping_ticks)
       .def_readonly("estimator_velocity_rmse_mps", &ClosedLoopSummary::estimator_velocity_rmse_mps)
       .def_readonly("estimator_orientation_rmse_deg", &ClosedLoopSummary::estimator_orientation_rmse_deg)
-      .def_readonly("com_drift_mm", &ClosedLoopSummary::com_drift_mm);
+      .def_readonly("com_drift_mm", &ClosedLoopSummary::com_drift_mm)
+      .def_readonly("min_capture_point_margin_m", &ClosedLoopSummary::min_capture_point_margin_m)
+      .def_readonly("max_energy_J", &ClosedLoopSummary::max_energy_J)
+      .def_readonly("fall_predicted", &ClosedLoopSummary::fall_predicted);
 
   py::class_<ClosedLoopLog>(m, "ClosedLoopLog", "Per-tick log (columns: ticks)")
       .def(py::init<>())
@@ -80,6 +83,8 @@ void expose_balance(py::module_& m) {
       .def_readonly("com_true", &ClosedLoopLog::com_true)
       .def_readonly("com_ref", &ClosedLoopLog::com_ref)
       .def_readonly("zmp", &ClosedLoopLog::zmp)
+      .def_readonly("capture_point", &ClosedLoopLog::capture_point, "rows: x, y, margin [m]")
+      .def_readonly("energy", &ClosedLoopLog::energy, "energy fall indicator [J]")
       .def_readonly("tick_us", &ClosedLoopLog::tick_us)
       .def_readonly("qp_iterations", &ClosedLoopLog::qp_iterations)
       .def_readonly("status", &ClosedLoopLog::status)

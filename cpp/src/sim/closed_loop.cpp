@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 namespace poise {
 
@@ -23,9 +24,10 @@ void ClosedLoopLog::resize(int ticks, int num_actuators) {
   size = 0;
   time.setZero(ticks);
   for (Mat3X* m : {&base_position_true, &base_position_est, &base_velocity_true, &base_velocity_est, &com_true,
-                   &com_ref, &zmp})
+                   &com_ref, &zmp, &capture_point})
     m->setZero(3, ticks);
   orientation_error.setZero(ticks);
+  energy.setZero(ticks);
   tick_us.setZero(ticks);
   qp_iterations.setZero(ticks);
   status.setZero(ticks);
@@ -73,6 +75,8 @@ ClosedLoopSummary ClosedLoopSimulation::run(double duration, const std::vector<P
   const int pelvis = robot_.bodyId("pelvis");
   const Vec3 com_start = robot_.comPosition();
   double sum_v2 = 0.0, sum_ang2 = 0.0;
+  summary.min_capture_point_margin_m = std::numeric_limits<double>::infinity();
+  summary.max_energy_J = -std::numeric_limits<double>::infinity();
   int n = 0;
   const auto wall0 = std::chrono::steady_clock::now();
   for (int k = 0; k < ticks; ++k) {
@@ -98,8 +102,14 @@ ClosedLoopSummary ClosedLoopSimulation::run(double duration, const std::vector<P
     sum_v2 += (ekf.velocity() - v_true).squaredNorm();
     sum_ang2 += ang * ang;
     ++n;
+    const BalanceIndicators& ind = controller_.telemetry().indicators;
+    summary.min_capture_point_margin_m = std::min(summary.min_capture_point_margin_m, ind.capture_point_margin);
+    summary.max_energy_J = std::max(summary.max_energy_J, ind.energy);
+    summary.fall_predicted = summary.fall_predicted || ind.fall_predicted;
     if (log) {
       const BalanceTelemetry& tel = controller_.telemetry();
+      log->capture_point.col(k) = Vec3(ind.capture_point.x(), ind.capture_point.y(), ind.capture_point_margin);
+      log->energy[k] = ind.energy;
       log->time[k] = t;
       log->base_position_true.col(k) = robot_.basePosition();
       log->base_position_est.col(k) = ekf.position();

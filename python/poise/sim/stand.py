@@ -66,6 +66,9 @@ def run_stand(duration: float, pushes=(), *, sensor_noise: bool = True, latency_
         "estimator_velocity_rmse_mps": s.estimator_velocity_rmse_mps,
         "estimator_orientation_rmse_deg": s.estimator_orientation_rmse_deg,
         "com_drift_mm": s.com_drift_mm,
+        "min_capture_point_margin_m": s.min_capture_point_margin_m,
+        "max_energy_J": s.max_energy_J,
+        "fall_predicted_by_energy": bool(s.fall_predicted),
         "pushes": [{"force_N": [float(p.force_world[0]), float(p.force_world[1])], "start_s": p.start,
                     "duration_s": p.duration, "impulse_Ns": float(np.linalg.norm(p.force_world) * p.duration)}
                    for p in pushes],
@@ -87,6 +90,8 @@ def write_outputs(result: StandResult, out: pathlib.Path) -> list:
         for i, axis in enumerate("xyz"):
             cols[f"{name}_{axis}"] = arr[i, :n]
     cols["orientation_error_rad"] = log.orientation_error[:n]
+    cols["capture_point_x"], cols["capture_point_y"], cols["capture_point_margin"] = log.capture_point[:, :n]
+    cols["energy_J"] = log.energy[:n]
     cols["tick_us"] = log.tick_us[:n]
     cols["qp_iterations"] = log.qp_iterations[:n]
     cols["status"] = log.status[:n]

@@ -12,3 +12,5 @@ add_custom_target(pa45_urdf DEPENDS ${_pa45_urdf})
 poise_add_test(whole_body_qp_test whole_body_qp_test.cpp poise_wbc)
 add_dependencies(whole_body_qp_test pa45_urdf)
 target_compile_definitions(whole_body_qp_test PRIVATE POISE_PA45_URDF="${_pa45_urdf}")
+
+poise_add_test(balance_indicators_test balance_indicators_test.cpp poise_balance)

@@ -37,6 +37,8 @@ struct ClosedLoopLog {
   VecX orientation_error;                         ///< angle of R_estᵀ R_true [rad]
   Mat3X com_true, com_ref;
   Mat3X zmp;                                      ///< from the WBC wrenches
+  Mat3X capture_point;                            ///< rows: x, y, margin to the support polygon [m]
+  VecX energy;                                    ///< energy fall indicator E [J] (> 0: fall predicted)
   VecX tick_us;                                   ///< controller tick compute time [µs]
   VecX qp_iterations;
   VecX status;                                    ///< ControllerStatus as a number
@@ -56,7 +58,10 @@ struct ClosedLoopSummary {
   long damping_ticks{0};
   double estimator_velocity_rmse_mps{0.0};
   double estimator_orientation_rmse_deg{0.0};
-  double com_drift_mm{0.0};        ///< |CoM(end) − CoM(start)| (horizontal) [mm]
+  double com_drift_mm{0.0};        ///< |CoM(end) − CoM(start)| [mm]
+  double min_capture_point_margin_m{0.0};  ///< smallest margin of the capture point [m]
+  double max_energy_J{0.0};        ///< largest energy indicator [J]
+  bool fall_predicted{false};      ///< the energy indicator was > 0 at some tick
 };
 
 class ClosedLoopSimulation {

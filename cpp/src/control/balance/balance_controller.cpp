@@ -257,7 +257,19 @@ ControllerStatus BalanceController::update(const SensorFrame& frame, ActuatorCom
     w[k].force_world = wbc_out_.wrench[k].head<3>();
     w[k].torque_world = wbc_out_.wrench[k].tail<3>();
   }
-  zmpFromWrenches(w, 2, 0.5 * (w[0].p_world.z() + w[1].p_world.z()), telemetry_.zmp);
+  const double ground_z = 0.5 * (w[0].p_world.z() + w[1].p_world.z());
+  zmpFromWrenches(w, 2, ground_z, telemetry_.zmp);
+  // balance indicators over the support polygon of the feet in contact
+  Vec2 corners[8];
+  int n = 0;
+  const WbcSole& sole = config_.wbc.sole;
+  for (int k = 0; k < 2; ++k) {
+    if (!ref_.in_contact[k]) continue;
+    const auto c = soleCorners(dyn_.contactPosition(k), dyn_.contactRotation(k), sole.toe, sole.heel, sole.half_width);
+    for (const Vec2& v : c) corners[n++] = v;
+  }
+  telemetry_.indicators = computeBalanceIndicators(model_.mass(), model_.gravity(), telemetry_.p_com, telemetry_.v_com,
+                                                   SupportPolygon::hull(corners, n), ground_z);
   return status;
 }
 

@@ -16,6 +16,7 @@
 #pragma once
 
 #include "poise/common/robot_io.hpp"
+#include "poise/control/balance/balance_indicators.hpp"
 #include "poise/control/wbc/whole_body_qp.hpp"
 #include "poise/dynamics/floating_base_dynamics.hpp"
 #include "poise/estimation/base_state_ekf.hpp"
@@ -59,6 +60,7 @@ struct BalanceTelemetry {
   Vec3 p_com_ref{Vec3::Zero()};
   Vec3 zmp{Vec3::Zero()};                 ///< from the WBC's contact wrenches (world)
   std::array<bool, 2> contact{{true, true}};
+  BalanceIndicators indicators;           ///< capture point, its margin, energy fall indicator
   WbcStatus wbc_status{WbcStatus::kNotInitialized};
   int qp_iterations{0};
   long qp_failures{0};
