@@ -5,6 +5,9 @@ started) for pa45 standing in double support, the CoM acceleration demand
 varying randomly from tick to tick as under pushes. Timed in C++. Goal (issue
 3): median ≤ 40 µs, p99 ≤ 100 µs. The TSID side-by-side figure comes with the
 composed controller (TSID builds from source; bench only).
+
+controller.tick — the whole BalanceController tick inside a closed-loop stand
+(goal: median ≤ 100 µs), with the closed loop's real-time factor.
 """
 from __future__ import annotations
 
@@ -31,4 +34,20 @@ def _wbc_tick() -> dict:
     return out
 
 
-FIGURES = {"wbc.tick": _wbc_tick}
+def _controller_tick() -> dict:
+    """BalanceController.update — the whole tick (ankle FK, EKF, dynamics, WBC,
+    actuator map) — timed in C++ inside a 2 s closed-loop stand in MuJoCo."""
+    import poise
+
+    desc = poise.robots.pa45()
+    robot = poise.MujocoRobot(poise.MujocoRobotOptions(xml=desc.mjcf("closed")))
+    controller = poise.BalanceController(desc.control_model(), desc.balance_controller_config(robot.actuator_names))
+    log = poise.ClosedLoopLog()
+    summary = poise.ClosedLoopSimulation(robot, controller).run(2.0, [], log)
+    out = timing.summarize_us(log.tick_us[: log.size])
+    out.update({"robot": "pa45", "closed_loop_realtime_factor": round(summary.realtime_factor, 2),
+                "goal_median_us": 100.0})
+    return out
+
+
+FIGURES = {"wbc.tick": _wbc_tick, "controller.tick": _controller_tick}
