@@ -4,6 +4,7 @@
                                                      cross-check against the MuJoCo linkage
     poise export-robot [--urdf PATH] [--mjcf PATH] [--ankle closed|serial] [--ankle-geometry PATH]
     poise sim stand --duration S [--push "fx,fy,start,duration" ...] --out DIR
+    poise bench push --direction forward|backward|left|right
 """
 from __future__ import annotations
 
@@ -158,6 +159,19 @@ def _sim_stand(args) -> int:
     return 0
 
 
+def _bench_push(args) -> int:
+    from .sim import push
+
+    try:
+        result = push.max_impulse(args.direction, high=args.max_impulse, tolerance=args.tolerance,
+                                  sensor_noise=not args.no_noise)
+    except (ValueError, RuntimeError) as exc:
+        print(f"poise bench push: {exc}", file=sys.stderr)
+        return 2
+    print(json.dumps(result))
+    return 0
+
+
 def main(argv=None) -> int:
     import os
 
@@ -185,6 +199,14 @@ def main(argv=None) -> int:
     st.add_argument("--latency-ticks", type=int, default=0, help="sensor-to-command latency [ticks]")
     st.add_argument("--out", required=True, help="output directory (summary.json, log.csv, stand.png)")
     st.set_defaults(func=_sim_stand)
+    bench = sub.add_parser("bench", help="closed-loop benchmarks")
+    bench_sub = bench.add_subparsers(dest="benchmark", required=True)
+    bp = bench_sub.add_parser("push", help="largest 0.1 s pelvis impulse survived without stepping (bisection)")
+    bp.add_argument("--direction", required=True, choices=("forward", "backward", "left", "right"))
+    bp.add_argument("--max-impulse", type=float, default=40.0, help="upper end of the bisection [N·s] (must fall)")
+    bp.add_argument("--tolerance", type=float, default=0.25, help="bisection resolution [N·s]")
+    bp.add_argument("--no-noise", action="store_true", help="ideal sensors")
+    bp.set_defaults(func=_bench_push)
     args = parser.parse_args(argv)
     return args.func(args)
 
