@@ -42,6 +42,21 @@ bool waitReadable(int fd, std::int64_t deadline_ns) {
   }
 }
 
+// Receives one datagram into buf before the deadline [ns, CLOCK_MONOTONIC].
+// Returns its length (MSG_TRUNC: the real size, possibly > capacity) or -1 on
+// timeout or a socket error. RT-safe (non-blocking syscalls only).
+ssize_t receiveBefore(int fd, std::uint8_t* buf, std::size_t capacity, sockaddr_in& src, std::int64_t deadline_ns) {
+  for (;;) {
+    socklen_t src_len = sizeof src;
+    const ssize_t n =
+        ::recvfrom(fd, buf, capacity, MSG_DONTWAIT | MSG_TRUNC, reinterpret_cast<sockaddr*>(&src), &src_len);
+    if (n >= 0) return n;
+    if (errno == EINTR) continue;
+    if ((errno == EAGAIN || errno == EWOULDBLOCK) && waitReadable(fd, deadline_ns)) continue;
+    return -1;
+  }
+}
+
 std::uint32_t parseIpv4(const std::string& text, const std::string& field) {
   in_addr a{};
   if (inet_pton(AF_INET, text.c_str(), &a) != 1)
@@ -260,14 +275,8 @@ BusStatus EthercatUdpMaster::receive(std::uint32_t timeout_us) {
   bool seen_malformed = false, seen_stale = false;
   for (;;) {
     sockaddr_in src{};
-    socklen_t src_len = sizeof src;
-    const ssize_t n = ::recvfrom(fd_, in_.data(), in_.size(), MSG_DONTWAIT | MSG_TRUNC,
-                                 reinterpret_cast<sockaddr*>(&src), &src_len);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      if ((errno == EAGAIN || errno == EWOULDBLOCK) && waitReadable(fd_, deadline)) continue;
-      break;  // deadline passed (or a socket error: treated as no reply)
-    }
+    const ssize_t n = receiveBefore(fd_, in_.data(), in_.size(), src, deadline);
+    if (n < 0) break;  // deadline passed (or a socket error: treated as no reply)
     switch (classify(static_cast<std::size_t>(n), &src)) {
       case Verdict::kOk: {
         const std::uint8_t* image = parser_[0].data;
@@ -328,12 +337,8 @@ int EthercatUdpMaster::countSlaves(std::uint32_t timeout_us) {
   const std::int64_t deadline = nowNs() + static_cast<std::int64_t>(timeout_us) * 1000;
   for (;;) {
     sockaddr_in src{};
-    socklen_t src_len = sizeof src;
-    const ssize_t n = ::recvfrom(fd_, in_.data(), in_.size(), MSG_DONTWAIT | MSG_TRUNC,
-                                 reinterpret_cast<sockaddr*>(&src), &src_len);
+    const ssize_t n = receiveBefore(fd_, in_.data(), in_.size(), src, deadline);
     if (n < 0) {
-      if (errno == EINTR) continue;
-      if ((errno == EAGAIN || errno == EWOULDBLOCK) && waitReadable(fd_, deadline)) continue;
       ++counters_.no_reply;
       return -1;
     }
@@ -457,17 +462,8 @@ SegmentStatus EthercatUdpSlaveSegment::poll(std::uint32_t timeout_us) {
   if (!isOpen()) return SegmentStatus::kNotOpen;
   const std::int64_t deadline = nowNs() + static_cast<std::int64_t>(timeout_us) * 1000;
   sockaddr_in src{};
-  socklen_t src_len = sizeof src;
-  ssize_t n;
-  for (;;) {
-    src_len = sizeof src;
-    n = ::recvfrom(fd_, buf_.data(), buf_.size(), MSG_DONTWAIT | MSG_TRUNC, reinterpret_cast<sockaddr*>(&src),
-                   &src_len);
-    if (n >= 0) break;
-    if (errno == EINTR) continue;
-    if ((errno == EAGAIN || errno == EWOULDBLOCK) && waitReadable(fd_, deadline)) continue;
-    return SegmentStatus::kNoFrame;
-  }
+  const ssize_t n = receiveBefore(fd_, buf_.data(), buf_.size(), src, deadline);
+  if (n < 0) return SegmentStatus::kNoFrame;
   const std::size_t bytes = static_cast<std::size_t>(n);
   if (bytes > buf_.size()) {
     ++counters_.oversized;
@@ -476,7 +472,7 @@ SegmentStatus EthercatUdpSlaveSegment::poll(std::uint32_t timeout_us) {
   const SegmentStatus s = process(buf_.data(), bytes);
   if (s != SegmentStatus::kOk) return s;
   const ssize_t sent =
-      ::sendto(fd_, buf_.data(), bytes, MSG_DONTWAIT, reinterpret_cast<const sockaddr*>(&src), src_len);
+      ::sendto(fd_, buf_.data(), bytes, MSG_DONTWAIT, reinterpret_cast<const sockaddr*>(&src), sizeof src);
   if (sent != n) {
     last_errno_ = sent < 0 ? errno : EMSGSIZE;
     ++counters_.send_failed;
