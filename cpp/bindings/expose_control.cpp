@@ -81,6 +81,7 @@ void expose_control(py::module_& m) {
       .def_readwrite("omega_dot_torso", &WbcReferences::omega_dot_torso)
       .def_readwrite("l_dot_com", &WbcReferences::l_dot_com, "reference centroidal angular-momentum rate [N·m]")
       .def_readwrite("q_posture", &WbcReferences::q_posture, "joint posture reference (nv − 6)")
+      .def_readwrite("v_posture", &WbcReferences::v_posture, "joint velocity reference (nv − 6) [rad/s]; empty → zero")
       .def_readwrite("in_contact", &WbcReferences::in_contact)
       .def_readwrite("normal_force_scale", &WbcReferences::normal_force_scale)
       .def_readwrite("p_foot", &WbcReferences::p_foot)

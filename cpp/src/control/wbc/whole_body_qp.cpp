@@ -225,7 +225,8 @@ WbcStatus WholeBodyQp::solve(const FloatingBaseDynamics& dyn, const VecX& q, con
   if (c.w_posture > 0.0) {
     for (int j = 0; j < nj; ++j) {
       const double q_ref = ref.q_posture.size() == nj ? ref.q_posture[j] : 0.0;
-      const double a_des = c.kp_posture * (q_ref - q[7 + j]) - c.kd_posture * v[6 + j];
+      const double v_ref = ref.v_posture.size() == nj ? ref.v_posture[j] : 0.0;
+      const double a_des = c.kp_posture * (q_ref - q[7 + j]) + c.kd_posture * (v_ref - v[6 + j]);
       H_(6 + j, 6 + j) += c.w_posture;
       g_[6 + j] -= c.w_posture * a_des;
     }

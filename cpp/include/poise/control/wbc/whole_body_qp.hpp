@@ -9,8 +9,9 @@
 // Cost   Σ_i β_i ‖J_i v̇ + J̇_i v − v̇_i^d‖² + regularization, with the PD law
 //        v̇^d = v̇_ref + K_d (v_ref − v) + K_p (x_ref − x)                 (seed 000)
 //   tasks: CoM (3), torso orientation (3), swing-foot pose (6 per swing foot),
-//   posture (joints), centroidal angular momentum rate (3, target l̇_ref from the
-//   balance layer / momentum coordination).
+//   posture (joints: v̇^d = K_p (q_ref − q) + K_d (v_ref − v)), centroidal
+//   angular momentum rate (3, target l̇_ref from the balance layer / momentum
+//   coordination).
 // Equalities (18 rows, fixed):
 //   floating-base rows of the dynamics  M_u v̇ + h_u = J_c,uᵀ w      (6)
 //   per foot in contact: J_k v̇ + J̇_k v = 0 (contact acceleration)   (6 + 6)
@@ -106,6 +107,7 @@ struct WbcReferences {
   Vec3 omega_torso{Vec3::Zero()}, omega_dot_torso{Vec3::Zero()};
   Vec3 l_dot_com{Vec3::Zero()};      ///< reference centroidal angular-momentum rate [N·m]
   VecX q_posture;                    ///< joints (nv − 6); empty → current zero posture
+  VecX v_posture;                    ///< joint velocity reference (nv − 6) [rad/s]; empty → zero
   std::array<bool, 2> in_contact{{true, true}};
   std::array<double, 2> normal_force_scale{{1.0, 1.0}};  ///< ramps f_max at contact switches
   // swing feet (used when not in contact): sole-frame pose, twist, acceleration
