@@ -114,3 +114,29 @@ def test_open_loop_run_push_and_fall(robot):
     assert robot.time == 0.0
     robot.run_open_loop(2000, poise.ActuatorCommand(robot.num_actuators))
     assert robot.contacts()["non_foot_floor_contact"]
+
+
+def test_ankle_loop_closures_hold_under_a_push(robot, desc):
+    """The four ankle `connect` closures stay closed (sites < 0.25 mm apart) while the
+    PD-held robot settles, takes a 15 N·s pelvis push and recovers; ~0.085 mm measured."""
+    mujoco = pytest.importorskip("mujoco")
+    m = mujoco.MjModel.from_xml_string(desc.mjcf("closed"))
+    d = mujoco.MjData(m)
+    closures = [(m.eq_obj1id[e], m.eq_obj2id[e]) for e in range(m.neq) if m.eq_type[e] == mujoco.mjtEq.mjEQ_CONNECT]
+    assert len(closures) == 4
+
+    def violation():
+        d.qpos[:] = robot.qpos()
+        mujoco.mj_kinematics(m, d)
+        return max(np.linalg.norm(d.site_xpos[a] - d.site_xpos[b]) for a, b in closures)
+
+    cmd = hold_command(robot)
+    worst = 0.0
+    for k in range(2000):
+        robot.apply_external_force("pelvis", np.array([150.0 if 500 <= k < 600 else 0.0, 0.0, 0.0]))
+        robot.apply_command(cmd)
+        robot.step()
+        worst = max(worst, violation())
+    c = robot.contacts()
+    assert c["left_sole_on_floor"] and c["right_sole_on_floor"] and not c["non_foot_floor_contact"]
+    assert worst < 2.5e-4
