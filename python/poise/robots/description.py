@@ -171,9 +171,10 @@ def to_mjcf(tree: RobotTree, *, fixed_base: bool = False, floor_friction: float 
     w(f'<mujoco model={quoteattr(tree.name)}>')
     w('  <compiler angle="radian" inertiafromgeom="false" autolimits="true"/>')
     # Solver options chosen for cost at equal physics (bench sim.mj_step; tests/python/test_sim_robot.py):
-    #  * Euler, explicit in damping: the damping (≤ 0.3 N·m·s/rad on ≥ 0.01 kg·m² armature, 0.02
-    #    on the passive linkage joints) is far inside the explicit stability bound h·b/I < 2 at
-    #    1 ms, so implicitfast's second factorization of M − h·∂f/∂v bought nothing here;
+    #  * Euler, explicit in damping: the joint damping is far inside the explicit stability
+    #    bound (pa45 at 1 ms: max eig(h·M⁻¹·D) = 0.026 ≪ 2), so implicitfast's second
+    #    factorization of M − h·∂f/∂v (damping only: the motors have no velocity terms) bought
+    #    nothing but cost;
     #  * elliptic friction cones: the true Coulomb cone, and 3 rows per sole contact instead of
     #    the pyramid's 4;
     #  * no constraint islands: the robot is one kinematic tree, so it is always one island and
