@@ -1,5 +1,6 @@
-// poise._core: the robot I/O contract (poise/common/robot_io.hpp) and the
-// MuJoCo robot stepped from C++ (poise/sim/mujoco_robot.hpp).
+// poise._core: the robot I/O contract (poise/common/robot_io.hpp), the
+// MuJoCo robot stepped from C++ (poise/sim/mujoco_robot.hpp) and the arrays of
+// the closed loop's per-tick log (poise/sim/closed_loop.hpp).
 // Thin: numpy ⇄ Eigen, the GIL released in step / run_open_loop. A MujocoRobot
 // is not thread-safe: use one instance from one thread at a time.
 #include <pybind11/eigen.h>
@@ -13,6 +14,7 @@
 #include <utility>
 
 #include "poise/common/robot_io.hpp"
+#include "poise/sim/closed_loop.hpp"
 #include "poise/sim/mujoco_robot.hpp"
 
 namespace py = pybind11;
@@ -91,6 +93,50 @@ py::dict countersDict(const MujocoRobotCounters& c) {
   d["latency_buffer_slots"] = c.latency_buffer_slots;
   d["latency_buffer_filled"] = c.latency_buffer_filled;
   d["command_due"] = c.command_due;
+  return d;
+}
+
+// Every ClosedLoopLog column as a numpy array (copies), trimmed to `size`
+// ticks (frames: to `num_frames`). The class itself is bound with the
+// controller (expose_balance.cpp, registered after this module part): taking
+// a py::object keeps this function's signature independent of that order.
+py::dict closedLoopLogArrays(const py::object& obj) {
+  const auto& log = obj.cast<const ClosedLoopLog&>();
+  const Eigen::Index n = log.size, f = log.num_frames;
+  py::dict d;
+  auto cols = [&](const char* name, const auto& m) { d[name] = MatX(m.leftCols(n)); };
+  auto vec = [&](const char* name, const VecX& v) { d[name] = VecX(v.head(n)); };
+  vec("time", log.time);
+  cols("base_position_true", log.base_position_true);
+  cols("base_position_est", log.base_position_est);
+  cols("base_velocity_true", log.base_velocity_true);
+  cols("base_velocity_est", log.base_velocity_est);
+  cols("base_quat_true", log.base_quat_true);
+  cols("base_quat_est", log.base_quat_est);
+  vec("orientation_error", log.orientation_error);
+  cols("com_true", log.com_true);
+  cols("com_est", log.com_est);
+  cols("com_ref", log.com_ref);
+  cols("com_velocity_true", log.com_velocity_true);
+  cols("com_velocity_est", log.com_velocity_est);
+  cols("com_velocity_ref", log.com_velocity_ref);
+  cols("zmp", log.zmp);
+  cols("wbc_wrench", log.wbc_wrench);
+  cols("ft_wrench", log.ft_wrench);
+  cols("contact", log.contact);
+  cols("capture_point", log.capture_point);
+  vec("energy", log.energy);
+  vec("tick_us", log.tick_us);
+  vec("qp_iterations", log.qp_iterations);
+  vec("qp_failures", log.qp_failures);
+  vec("wbc_status", log.wbc_status);
+  vec("status", log.status);
+  cols("command", log.command);
+  cols("joint_torque", log.joint_torque);
+  cols("push_force", log.push_force);
+  d["qpos_frames"] = MatX(log.qpos_frames.leftCols(f));
+  d["qpos_frame_tick"] = Eigen::VectorXi(log.qpos_frame_tick.head(f));
+  d["video_fps"] = log.video_fps;
   return d;
 }
 
@@ -265,6 +311,14 @@ void expose_sim(py::module_& m) {
       .def("applied_control", [](const MujocoRobot& r) { return VecX(r.appliedControl()); })
       .def("contacts", [](const MujocoRobot& r) { return contactsDict(r, r.contacts()); })
       .def("counters", [](const MujocoRobot& r) { return countersDict(r.counters()); });
+
+  m.def("closed_loop_log_arrays", &closedLoopLogArrays, py::arg("log"),
+        "Every column of a poise.ClosedLoopLog as numpy arrays trimmed to log.size ticks: (rows, ticks) "
+        "matrices, (ticks,) vectors. Units and frames: see ClosedLoopLog in poise/sim/closed_loop.hpp. "
+        "wbc_wrench (12, ticks): left f, τ, right f, τ, world axes at the soles (NaN if the controller's "
+        "telemetry does not carry them); ft_wrench (12, ticks): measured, sensor frames; contact (2, ticks); "
+        "joint_torque (num_actuators, ticks): joint-space torque of the command (ankle cranks' rows: roll, "
+        "pitch); qpos_frames (nq, frames) ground-truth MuJoCo qpos at video_fps, qpos_frame_tick their ticks.");
 }
 
 }  // namespace poise::bindings

@@ -4,6 +4,8 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <type_traits>
+#include <utility>
 
 namespace poise {
 
@@ -18,27 +20,73 @@ double percentile(std::vector<double> v, double p) {
 
 double rotationAngle(const Mat3& R) { return Eigen::AngleAxisd(R).angle(); }
 
+Eigen::Vector4d wxyz(const Eigen::Quaterniond& q) {
+  const double s = q.w() < 0.0 ? -1.0 : 1.0;  // one hemisphere: comparable columns
+  return Eigen::Vector4d(s * q.w(), s * q.x(), s * q.y(), s * q.z());
+}
+
+// The WBC's contact wrenches are logged when BalanceTelemetry carries them as
+// `std::array<Vec6, 2> wrench` (world axes at the soles, like WbcOutput::wrench);
+// until then the columns stay NaN. Detected at compile time.
+template <class T, class = void>
+struct HasWrench : std::false_type {};
+template <class T>
+struct HasWrench<T, std::void_t<decltype(std::declval<const T&>().wrench[1].template head<3>())>> : std::true_type {};
+
+template <class Tel>
+void logWbcWrench(const Tel& tel, MatX& out, int k) {
+  if constexpr (HasWrench<Tel>::value) {
+    out.col(k).template head<6>() = tel.wrench[0];
+    out.col(k).template tail<6>() = tel.wrench[1];
+  } else {
+    out.col(k).setConstant(std::numeric_limits<double>::quiet_NaN());
+  }
+}
+
+int actuatorIndex(const std::vector<std::string>& names, const std::string& name) {
+  for (std::size_t i = 0; i < names.size(); ++i)
+    if (names[i] == name) return static_cast<int>(i);
+  return -1;
+}
+
 }  // namespace
 
-void ClosedLoopLog::resize(int ticks, int num_actuators) {
+void ClosedLoopLog::resize(int ticks, int num_actuators, int nq, double dt) {
   size = 0;
   time.setZero(ticks);
   for (Mat3X* m : {&base_position_true, &base_position_est, &base_velocity_true, &base_velocity_est, &com_true,
-                   &com_ref, &zmp, &capture_point})
+                   &com_est, &com_ref, &com_velocity_true, &com_velocity_est, &com_velocity_ref, &zmp,
+                   &capture_point, &push_force})
     m->setZero(3, ticks);
-  orientation_error.setZero(ticks);
-  energy.setZero(ticks);
-  tick_us.setZero(ticks);
-  qp_iterations.setZero(ticks);
-  status.setZero(ticks);
+  base_quat_true.setZero(4, ticks);
+  base_quat_est.setZero(4, ticks);
+  for (VecX* v : {&orientation_error, &energy, &tick_us, &qp_iterations, &qp_failures, &wbc_status, &status})
+    v->setZero(ticks);
+  wbc_wrench.setZero(12, ticks);
+  ft_wrench.setZero(12, ticks);
+  contact.setZero(2, ticks);
   command.setZero(num_actuators, ticks);
+  joint_torque.setZero(num_actuators, ticks);
+  num_frames = 0;
+  const int frames = video_fps > 0.0 && ticks > 0 ? static_cast<int>(std::floor(ticks * dt * video_fps)) + 2 : 0;
+  qpos_frames.setZero(nq, frames);
+  qpos_frame_tick.setZero(frames);
 }
 
 ClosedLoopSimulation::ClosedLoopSimulation(MujocoRobot& robot, BalanceController& controller, FallCriteria fall)
-    : robot_(robot), controller_(controller), fall_(fall) {
+    : robot_(robot),
+      controller_(controller),
+      fall_(fall),
+      ankle_{{ParallelAnkle(controller.config().ankle_geometry[0]), ParallelAnkle(controller.config().ankle_geometry[1])}} {
   if (robot.numActuators() != controller.numActuators())
     throw std::invalid_argument("ClosedLoopSimulation: robot has " + std::to_string(robot.numActuators()) +
                                 " actuators, controller expects " + std::to_string(controller.numActuators()));
+  const std::vector<std::string>& names = controller.config().actuator_names;
+  const char* side[2] = {"left", "right"};
+  for (int k = 0; k < 2; ++k) {
+    crank_[k][0] = actuatorIndex(names, std::string(side[k]) + "_ankle_crank_a");
+    crank_[k][1] = actuatorIndex(names, std::string(side[k]) + "_ankle_crank_b");
+  }
 }
 
 ClosedLoopSummary ClosedLoopSimulation::run(double duration, const std::vector<Push>& pushes, ClosedLoopLog* log) {
@@ -50,7 +98,7 @@ ClosedLoopSummary ClosedLoopSimulation::run(double duration, const std::vector<P
   ActuatorCommand cmd;
   cmd.resize(nu);
   std::vector<double> tick_us(static_cast<std::size_t>(std::max(ticks, 1)));
-  if (log) log->resize(ticks, nu);
+  if (log) log->resize(ticks, nu, robot_.nq(), dt);
 
   // Settle the contacts in the nominal stance with a joint PD hold, then
   // activate the controller on a frame of the robot standing still.
@@ -78,6 +126,7 @@ ClosedLoopSummary ClosedLoopSimulation::run(double duration, const std::vector<P
   summary.min_capture_point_margin_m = std::numeric_limits<double>::infinity();
   summary.max_energy_J = -std::numeric_limits<double>::infinity();
   int n = 0;
+  int next_frame_tick = 0;
   const auto wall0 = std::chrono::steady_clock::now();
   for (int k = 0; k < ticks; ++k) {
     const double t = k * dt;
@@ -85,6 +134,13 @@ ClosedLoopSummary ClosedLoopSimulation::run(double duration, const std::vector<P
     for (const Push& p : pushes)
       if (t >= p.start && t < p.start + p.duration) f += p.force_world;
     robot_.applyExternalForce(pelvis, f, Vec3::Zero());
+    if (log && k >= next_frame_tick && log->num_frames < log->qpos_frames.cols()) {
+      // ground truth at t = k·dt, video_fps frames per simulated second
+      log->qpos_frames.col(log->num_frames) = robot_.qpos();
+      log->qpos_frame_tick[log->num_frames] = k;
+      ++log->num_frames;
+      next_frame_tick = static_cast<int>(std::ceil(log->num_frames / (log->video_fps * dt) - 1e-9));
+    }
 
     robot_.readSensors(frame);
     const auto c0 = std::chrono::steady_clock::now();
@@ -118,11 +174,43 @@ ClosedLoopSummary ClosedLoopSimulation::run(double duration, const std::vector<P
       log->orientation_error[k] = ang;
       log->com_true.col(k) = robot_.comPosition();
       log->com_ref.col(k) = tel.p_com_ref;
+      log->com_est.col(k) = tel.p_com;
+      log->com_velocity_true.col(k) = robot_.comVelocity();
+      log->com_velocity_est.col(k) = tel.v_com;
+      log->com_velocity_ref.col(k) = controller_.references().v_com;
+      log->base_quat_true.col(k) = robot_.baseQuaternion();
+      log->base_quat_est.col(k) = wxyz(Eigen::Quaterniond(ekf.rotation()));
       log->zmp.col(k) = tel.zmp;
+      logWbcWrench(tel, log->wbc_wrench, k);
+      for (int s = 0; s < 2; ++s) {
+        log->ft_wrench.col(k).segment<3>(6 * s) = frame.foot[s].force;
+        log->ft_wrench.col(k).segment<3>(6 * s + 3) = frame.foot[s].torque;
+        log->contact(s, k) = tel.contact[s] ? 1.0 : 0.0;
+      }
       log->tick_us[k] = tick_us[static_cast<std::size_t>(k)];
       log->qp_iterations[k] = tel.qp_iterations;
+      log->qp_failures[k] = static_cast<double>(tel.qp_failures);
+      log->wbc_status[k] = static_cast<double>(tel.wbc_status);
       log->status[k] = static_cast<double>(status);
       log->command.col(k) = cmd.torque;
+      log->joint_torque.col(k) = cmd.torque;
+      for (int s = 0; s < 2; ++s) {
+        const int a = crank_[s][0], b = crank_[s][1];
+        if (a < 0 || b < 0) continue;
+        const Vec2 theta(frame.encoder_position[a], frame.encoder_position[b]);
+        Vec2 q_ankle;
+        Mat2 J_a;
+        double tau_roll = std::numeric_limits<double>::quiet_NaN(), tau_pitch = tau_roll;
+        if (ankle_[s].forward(theta, q_ankle) != AnkleStatus::kOutsideWorkspace &&
+            ankle_[s].jacobian(theta, q_ankle, J_a) != AnkleStatus::kOutsideWorkspace) {
+          const Vec2 tq = ParallelAnkle::ankleTorque(J_a, Vec2(cmd.torque[a], cmd.torque[b]));
+          tau_roll = tq[0];
+          tau_pitch = tq[1];
+        }
+        log->joint_torque(a, k) = tau_roll;
+        log->joint_torque(b, k) = tau_pitch;
+      }
+      log->push_force.col(k) = f;
       log->size = k + 1;
     }
     const Vec3 z_axis = R_true.col(2);

@@ -175,3 +175,75 @@ BOOST_AUTO_TEST_CASE(configuration_errors_name_the_field) {
     return std::string(e.what()).find("BalanceControllerConfig.dt") != std::string::npos;
   });
 }
+
+BOOST_AUTO_TEST_CASE(the_log_fills_every_column) {
+  sim::MujocoRobot robot = makeRobot();
+  BalanceController controller(pa45Model(), pa45Config(robot));
+  ClosedLoopSimulation loop(robot, controller);
+  ClosedLoopLog log;
+  const double duration = 1.0;
+  const ClosedLoopSummary s = loop.run(duration, {Push{Vec3(30.0, 0.0, 0.0), 0.5, 0.1}}, &log);
+  BOOST_TEST(!s.fell);
+  const int n = log.size;
+  BOOST_TEST(n == 1000);
+  const double g = 9.81, m = robot.totalMass();
+  // standing still before the push: both F/T cells carry the robot above them
+  // (sole bodies below the sensors), the contact flags are set
+  for (int k = 100; k < 500; k += 50) {
+    const double fz = log.ft_wrench(2, k) + log.ft_wrench(8, k);
+    BOOST_TEST(fz == (m - robot.soleMass()) * g, boost::test_tools::tolerance(0.03));
+    BOOST_TEST(log.ft_wrench(2, k) > 0.3 * fz);
+    BOOST_TEST(log.ft_wrench(8, k) > 0.3 * fz);
+    BOOST_TEST(log.contact(0, k) == 1.0);
+    BOOST_TEST(log.contact(1, k) == 1.0);
+    if (std::isfinite(log.wbc_wrench(2, k)))  // when BalanceTelemetry carries the WBC wrenches
+      BOOST_TEST(log.wbc_wrench(2, k) + log.wbc_wrench(8, k) == m * g, boost::test_tools::tolerance(0.05));
+  }
+  BOOST_TEST(log.push_force(0, 499) == 0.0);
+  BOOST_TEST(log.push_force(0, 500) == 30.0);
+  BOOST_TEST(log.push_force(0, 599) == 30.0);
+  BOOST_TEST(log.push_force(0, 600) == 0.0);
+  BOOST_TEST(log.qp_failures.head(n).maxCoeff() == 0.0);
+  BOOST_TEST(log.wbc_status.head(n).maxCoeff() == 0.0);
+  BOOST_TEST(log.joint_torque.leftCols(n).allFinite());
+  BOOST_TEST(log.joint_torque.leftCols(n).cwiseAbs().maxCoeff() > 1.0);
+  // motors' rows are the command; the ankles' are J_a⁻ᵀ τ_θ (differ from the crank torques)
+  const auto& names = controller.config().actuator_names;
+  for (int i = 0; i < robot.numActuators(); ++i) {
+    const bool crank = names[static_cast<std::size_t>(i)].find("crank") != std::string::npos;
+    const double d = (log.joint_torque.row(i).head(n) - log.command.row(i).head(n)).cwiseAbs().maxCoeff();
+    if (crank) BOOST_TEST(d > 1e-6, names[static_cast<std::size_t>(i)]);
+    else BOOST_TEST(d == 0.0, names[static_cast<std::size_t>(i)]);
+  }
+  // estimated vs true CoM velocity, the references held standing
+  const double v_err = (log.com_velocity_est.leftCols(n) - log.com_velocity_true.leftCols(n)).cwiseAbs().maxCoeff();
+  BOOST_TEST(v_err < 0.1);
+  BOOST_TEST(log.com_velocity_ref.leftCols(n).cwiseAbs().maxCoeff() == 0.0);
+  BOOST_TEST((log.com_est.leftCols(n) - log.com_true.leftCols(n)).cwiseAbs().maxCoeff() < 0.02);
+  BOOST_TEST((log.base_quat_true.col(10) - log.base_quat_est.col(10)).norm() < 0.02);
+  // ground-truth qpos at 30 frames per simulated second
+  BOOST_TEST(log.num_frames == 30);
+  BOOST_TEST(log.qpos_frames.rows() == robot.nq());
+  BOOST_TEST(log.qpos_frame_tick[0] == 0);
+  BOOST_TEST(log.qpos_frame_tick[1] == 34);
+  BOOST_TEST(log.qpos_frame_tick[29] == 967);
+  BOOST_TEST(log.qpos_frames(2, 0) > 0.6);  // free joint z of the pelvis
+}
+
+BOOST_AUTO_TEST_CASE(the_logged_loop_does_not_allocate_after_resize) {
+  sim::MujocoRobot robot = makeRobot();
+  BalanceController controller(pa45Model(), pa45Config(robot));
+  ClosedLoopSimulation loop(robot, controller);
+  ClosedLoopLog log;
+  loop.run(0.2, {}, &log);  // warm-up: QP, FK warm starts
+  // run() itself allocates only before the loop (resize, tick-time buffer):
+  // the count does not grow with the number of ticks
+  long before = poise::test::heapAllocations();
+  loop.run(0.1, {}, &log);
+  const long short_run = poise::test::heapAllocations() - before;
+  before = poise::test::heapAllocations();
+  loop.run(0.4, {}, &log);
+  const long long_run = poise::test::heapAllocations() - before;
+  BOOST_TEST_MESSAGE("allocations: 0.1 s run " << short_run << ", 0.4 s run " << long_run);
+  BOOST_TEST(long_run == short_run);
+}

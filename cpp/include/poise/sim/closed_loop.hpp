@@ -9,6 +9,7 @@
 #include "poise/control/balance/balance_controller.hpp"
 #include "poise/sim/mujoco_robot.hpp"
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -28,23 +29,47 @@ struct FallCriteria {
   bool non_foot_contact{true};     ///< any non-sole geom touching the floor → fell
 };
 
-/// Per-tick log, columns of length `ticks` (filled up to `size`).
+/// Per-tick log, columns of length `ticks` (filled up to `size`), preallocated
+/// by resize() (not RT) and filled by ClosedLoopSimulation::run without
+/// allocation. Frames: "world" is MuJoCo's world (= the estimator's, the robot
+/// starts at the origin); "sensor" is the F/T sensor (sole) frame.
 struct ClosedLoopLog {
   int size{0};
-  VecX time;
-  Mat3X base_position_true, base_position_est;
-  Mat3X base_velocity_true, base_velocity_est;   ///< world [m/s]
+  VecX time;                                      ///< [s]
+  // state: ground truth (MuJoCo) and estimate (EKF / controller)
+  Mat3X base_position_true, base_position_est;    ///< pelvis origin, world [m]
+  Mat3X base_velocity_true, base_velocity_est;    ///< world [m/s]
+  Eigen::Matrix<double, 4, Eigen::Dynamic> base_quat_true, base_quat_est;  ///< R_world_base as (w, x, y, z)
   VecX orientation_error;                         ///< angle of R_estᵀ R_true [rad]
-  Mat3X com_true, com_ref;
-  Mat3X zmp;                                      ///< from the WBC wrenches
+  Mat3X com_true, com_est, com_ref;               ///< CoM, world [m]
+  Mat3X com_velocity_true, com_velocity_est, com_velocity_ref;  ///< world [m/s]
+  // WBC outputs and measurements
+  Mat3X zmp;                                      ///< from the WBC wrenches, world [m]
+  MatX wbc_wrench;                                ///< 12 × ticks: left (f, τ), right (f, τ), world axes at the soles
+                                                  ///< [N, N·m]; NaN while BalanceTelemetry does not carry them
+  MatX ft_wrench;                                 ///< 12 × ticks: measured F/T, left (f, τ), right (f, τ), sensor frame
+  MatX contact;                                   ///< 2 × ticks: the controller's contact flags (1/0), left, right
   Mat3X capture_point;                            ///< rows: x, y, margin to the support polygon [m]
   VecX energy;                                    ///< energy fall indicator E [J] (> 0: fall predicted)
   VecX tick_us;                                   ///< controller tick compute time [µs]
   VecX qp_iterations;
+  VecX qp_failures;                               ///< cumulative WBC fallbacks
+  VecX wbc_status;                                ///< WbcStatus as a number (0 ok, 1 fallback, 2 not initialized)
   VecX status;                                    ///< ControllerStatus as a number
-  MatX command;                                   ///< actuator torques (num_actuators × ticks)
+  MatX command;                                   ///< actuator torques (num_actuators × ticks) [N·m]
+  /// Joint-space torque of the command (num_actuators × ticks) [N·m], one row
+  /// per actuator slot: a motor's row is its joint's torque; an ankle's crank_a
+  /// / crank_b rows are that ankle's roll / pitch torque J_a⁻ᵀ τ_θ at the
+  /// measured crank angles — the WBC's serial-equivalent τ unless clamped.
+  MatX joint_torque;
+  Mat3X push_force;                               ///< external force on the pelvis, world [N]
+  // ground-truth MuJoCo qpos at `video_fps` (for offline rendering)
+  double video_fps{30.0};                         ///< frames per simulated second (0: none)
+  int num_frames{0};
+  MatX qpos_frames;                               ///< nq × frames (filled up to num_frames)
+  Eigen::VectorXi qpos_frame_tick;                ///< tick index of each frame
 
-  void resize(int ticks, int num_actuators);
+  void resize(int ticks, int num_actuators, int nq = 0, double dt = 0.001);
 };
 
 struct ClosedLoopSummary {
@@ -77,6 +102,9 @@ class ClosedLoopSimulation {
   MujocoRobot& robot_;
   BalanceController& controller_;
   FallCriteria fall_;
+  // joint-space ankle torques for the log: crank actuator indices, own FK
+  std::array<std::array<int, 2>, 2> crank_{{{{-1, -1}}, {{-1, -1}}}};  // [side][a, b]
+  std::array<ParallelAnkle, 2> ankle_;
 };
 
 }  // namespace poise
