@@ -1,10 +1,12 @@
 """`poise sim stand`: the C++ controller standing the closed-chain pa45 on its own estimator."""
 import json
 
+import numpy as np
 import pytest
 
 from poise import cli
-from poise.sim import stand
+from poise.robots import pa45
+from poise.sim import read_log, read_log_metadata, stand
 
 
 def test_stand_cli_writes_the_contracted_summary(tmp_path):
@@ -23,10 +25,51 @@ def test_stand_cli_writes_the_contracted_summary(tmp_path):
     # a 4 N·s push leaves the capture point well inside the feet, the energy bounded
     assert s["min_capture_point_margin_m"] > 0.02
     assert s["max_energy_J"] < 0 and s["fall_predicted_by_energy"] is False
-    header = (tmp_path / "log.csv").read_text().splitlines()[0].split(",")
-    assert "base_vel_est_x" in header and "zmp_y" in header
-    assert len((tmp_path / "log.csv").read_text().splitlines()) == 1 + 1500
-    assert (tmp_path / "stand.png").stat().st_size > 10_000
+    for png in ("stand.png", "wrench.png"):
+        assert (tmp_path / png).stat().st_size > 10_000, png
+    assert not (tmp_path / "log.csv").exists()
+    check_parquet_log(tmp_path, s, 1500)
+
+
+def check_parquet_log(out, s, ticks):
+    """Every column, one row per tick, values consistent with summary.json."""
+    log = read_log(out / "log.parquet")
+    names = pa45().actuated_joints("closed")
+    expected = {"t_s", "tick", "orientation_error_rad", "capture_point_margin_m", "energy_J", "tick_us",
+                "qp_iterations", "qp_failures", "wbc_status", "controller_status", "contact_left", "contact_right"}
+    for prefix, unit in (("base_pos_true", "m"), ("base_pos_est", "m"), ("base_vel_true", "mps"),
+                         ("base_vel_est", "mps"), ("com_true", "m"), ("com_est", "m"), ("com_ref", "m"),
+                         ("com_vel_true", "mps"), ("com_vel_est", "mps"), ("com_vel_ref", "mps"), ("zmp", "m"),
+                         ("push", "N")):
+        expected |= {f"{prefix}_{a}_{unit}" for a in "xyz"}
+    expected |= {f"base_quat_{w}_{c}" for w in ("true", "est") for c in "wxyz"}
+    expected |= {f"{src}_{side}_{c}" for src in ("wbc", "ft") for side in ("left", "right")
+                 for c in ("fx_N", "fy_N", "fz_N", "tx_Nm", "ty_Nm", "tz_Nm")}
+    expected |= {"capture_point_x_m", "capture_point_y_m"} | {f"cmd_{n}_Nm" for n in names}
+    expected |= {f"tau_{n.replace('_crank_a', '_roll').replace('_crank_b', '_pitch')}_Nm" for n in names}
+    assert set(log) == expected, set(log) ^ expected
+    assert all(v.shape == (ticks,) for v in log.values())
+    meta = read_log_metadata(out / "log.parquet")
+    assert set(meta["columns"]) == expected and meta["columns"]["ft_left_fz_N"]["unit"] == "N"
+    assert meta["summary"]["fell"] == s["fell"]
+    # recomputed from the log = the summary
+    dv = np.column_stack([log[f"base_vel_est_{a}_mps"] - log[f"base_vel_true_{a}_mps"] for a in "xyz"])
+    assert np.sqrt(np.mean(np.sum(dv**2, axis=1))) == pytest.approx(s["estimator_velocity_rmse_mps"], rel=1e-9)
+    assert np.degrees(np.sqrt(np.mean(log["orientation_error_rad"] ** 2))) == pytest.approx(
+        s["estimator_orientation_rmse_deg"], rel=1e-9)
+    assert log["capture_point_margin_m"].min() == pytest.approx(s["min_capture_point_margin_m"], rel=1e-12)
+    assert log["energy_J"].max() == pytest.approx(s["max_energy_J"], rel=1e-12)
+    assert log["qp_failures"][-1] == s["qp_failures"]
+    assert np.median(log["tick_us"]) == pytest.approx(s["tick_us"]["median"], rel=0.01)
+    np.testing.assert_allclose(np.diff(log["t_s"]), 1e-3, atol=1e-12)
+    # standing: the F/T cells carry the robot (above the sensors), the pushes are logged
+    fz = log["ft_left_fz_N"] + log["ft_right_fz_N"]
+    assert np.median(fz) == pytest.approx(pa45().mass * 9.81, rel=0.05)
+    for p in s["pushes"]:
+        on = (log["t_s"] >= p["start_s"]) & (log["t_s"] < p["start_s"] + p["duration_s"])
+        np.testing.assert_allclose(log["push_x_N"][on], p["force_N"][0])
+        assert np.all(log["push_x_N"][~on] == 0)
+    assert np.all(log["contact_left"] == 1) and np.all(log["wbc_status"] == 0)
 
 
 def test_a_push_far_beyond_the_ankle_strategy_is_a_fall():

@@ -1,15 +1,19 @@
 """`poise sim stand`: the standing robot, optionally pushed, on its own estimator.
 
 Everything per tick runs in C++ (poise.ClosedLoopSimulation: MuJoCo step +
-BalanceController); this module configures the run, then writes the summary
-(`summary.json`), the per-tick log (`log.csv`, one row per tick, readable by
-any tool) and plots (PNG).
+BalanceController); this module configures the run (controller configuration:
+pa45's defaults or a YAML file, poise.config), then writes the summary
+(`summary.json`), the per-tick log (`log.parquet`, one row per tick, units in
+the column names and the schema metadata; `qpos_frames.parquet`, the ground
+truth at 30 fps, poise.sim.log), plots (`stand.png`, `wrench.png`) and
+optionally an mp4 rendered headless from the logged qpos (`stand.mp4`,
+poise.sim.video).
 """
 from __future__ import annotations
 
 import json
 import pathlib
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -35,9 +39,13 @@ def parse_push(text: str):
 class StandResult:
     summary: dict
     log: object   # poise.ClosedLoopLog
+    actuator_names: list = field(default_factory=list)
+    xml: str = ""  # the simulated MJCF (for rendering)
 
 
-def run_stand(duration: float, pushes=(), *, sensor_noise: bool = True, latency_ticks: int = 0, seed: int = 1) -> StandResult:
+def run_stand(duration: float, pushes=(), *, sensor_noise: bool = True, latency_ticks: int = 0, seed: int = 1,
+              config=None) -> StandResult:
+    """config: None (pa45's defaults), a YAML path (poise.config.load_config) or a BalanceControllerConfig."""
     if not duration > 0:
         raise ValueError(f"duration = {duration}: expected > 0 s")
     desc = pa45()
@@ -50,7 +58,15 @@ def run_stand(duration: float, pushes=(), *, sensor_noise: bool = True, latency_
     opts.seed = seed
     robot = _core.MujocoRobot(opts)
     model = desc.control_model()
-    controller = _core.BalanceController(model, desc.balance_controller_config(robot.actuator_names))
+    config_source = "pa45 defaults"
+    if config is None:
+        cfg = desc.balance_controller_config(robot.actuator_names)
+    elif isinstance(config, (str, pathlib.Path)):
+        from ..config import load_config
+        cfg, config_source = load_config(config, robot.actuator_names), str(config)
+    else:
+        cfg, config_source = config, "BalanceControllerConfig object"
+    controller = _core.BalanceController(model, cfg)
     sim = _core.ClosedLoopSimulation(robot, controller)
     log = _core.ClosedLoopLog()
     s = sim.run(duration, list(pushes), log)
@@ -74,32 +90,50 @@ def run_stand(duration: float, pushes=(), *, sensor_noise: bool = True, latency_
                    for p in pushes],
         "sensor_noise": sensor_noise,
         "latency_ticks": latency_ticks,
+        "config": config_source,
     }
-    return StandResult(summary, log)
+    return StandResult(summary, log, list(robot.actuator_names), opts.xml)
 
 
-def write_outputs(result: StandResult, out: pathlib.Path) -> list:
+def write_outputs(result: StandResult, out: pathlib.Path, *, video: bool = False) -> list:
+    """summary.json, log.parquet, qpos_frames.parquet, stand.png, wrench.png (+ stand.mp4). Returns the names."""
+    from . import log as logio
+
     out.mkdir(parents=True, exist_ok=True)
-    (out / "summary.json").write_text(json.dumps(result.summary, indent=2))
-    log = result.log
-    n = log.size
-    cols = {"t": log.time[:n]}
-    for name, arr in (("base_pos_true", log.base_position_true), ("base_pos_est", log.base_position_est),
-                      ("base_vel_true", log.base_velocity_true), ("base_vel_est", log.base_velocity_est),
-                      ("com", log.com_true), ("com_ref", log.com_ref), ("zmp", log.zmp)):
-        for i, axis in enumerate("xyz"):
-            cols[f"{name}_{axis}"] = arr[i, :n]
-    cols["orientation_error_rad"] = log.orientation_error[:n]
-    cols["capture_point_x"], cols["capture_point_y"], cols["capture_point_margin"] = log.capture_point[:, :n]
-    cols["energy_J"] = log.energy[:n]
-    cols["tick_us"] = log.tick_us[:n]
-    cols["qp_iterations"] = log.qp_iterations[:n]
-    cols["status"] = log.status[:n]
-    header = ",".join(cols)
-    np.savetxt(out / "log.csv", np.column_stack(list(cols.values())), delimiter=",", header=header, comments="")
-    written = ["summary.json", "log.csv"]
+    written = logio.write_log(result.log, result.actuator_names, out,
+                              metadata={"summary": result.summary, "robot": "pa45", "mjcf": "closed"})
+    cols = logio.read_log(out / "log.parquet")
     written.append(_plot(cols, out / "stand.png"))
-    return written
+    written.append(_plot_wrench(cols, result, out / "wrench.png"))
+    outputs = {"log": "log.parquet", "qpos_frames": "qpos_frames.parquet", "plots": ["stand.png", "wrench.png"],
+               "log_rows": int(cols["t_s"].size), "log_columns": len(cols)}
+    result.summary["outputs"] = outputs
+    error = None
+    if video:
+        from .video import render_mp4
+        a = _core.closed_loop_log_arrays(result.log)
+        try:
+            info = render_mp4(result.xml, a["qpos_frames"].T, out / "stand.mp4", fps=float(a["video_fps"]))
+            written.append("stand.mp4")
+            outputs["video"] = {"file": "stand.mp4", "frames": info["frames"], "fps": float(a["video_fps"]),
+                                "gl_backend": info["backend"]}
+        except RuntimeError as exc:  # no headless GL: everything else is still written
+            error = exc
+            outputs["video"] = {"error": str(exc)}
+    (out / "summary.json").write_text(json.dumps(result.summary, indent=2))
+    if error is not None:
+        raise error
+    return ["summary.json", *written]
+
+
+def _push_windows(ax, c: dict):
+    on = np.hypot(c["push_x_N"], c["push_y_N"]) > 0
+    if not on.any():
+        return
+    t = c["t_s"]
+    edges = np.flatnonzero(np.diff(np.r_[0, on.astype(int), 0]))
+    for a, b in zip(edges[::2], edges[1::2]):
+        ax.axvspan(t[a], t[b - 1], color="tab:red", alpha=0.15, lw=0)
 
 
 def _plot(c: dict, path: pathlib.Path) -> str:
@@ -107,17 +141,18 @@ def _plot(c: dict, path: pathlib.Path) -> str:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    t = c["t"]
+    t = c["t_s"]
     fig, ax = plt.subplots(2, 2, figsize=(13, 8), constrained_layout=True)
     for axis, color in (("x", "tab:blue"), ("y", "tab:orange")):
-        ax[0, 0].plot(t, 1000 * (c[f"com_{axis}"] - c[f"com_ref_{axis}"]), color=color, label=f"CoM {axis} − ref")
-        ax[0, 0].plot(t, 1000 * (c[f"zmp_{axis}"] - c[f"com_ref_{axis}"]), color=color, ls=":", label=f"ZMP {axis} − CoM ref")
+        ax[0, 0].plot(t, 1000 * (c[f"com_true_{axis}_m"] - c[f"com_ref_{axis}_m"]), color=color, label=f"CoM {axis} − ref")
+        ax[0, 0].plot(t, 1000 * (c[f"zmp_{axis}_m"] - c[f"com_ref_{axis}_m"]), color=color, ls=":",
+                      label=f"ZMP {axis} − CoM ref")
     ax[0, 0].set_ylabel("mm")
-    ax[0, 0].set_title("CoM and ZMP (WBC wrenches) relative to the CoM reference")
+    ax[0, 0].set_title("CoM and ZMP (WBC wrenches) relative to the CoM reference (red: pushes)")
     ax[0, 0].legend(fontsize=8)
     for axis, color in (("x", "tab:blue"), ("y", "tab:orange"), ("z", "tab:green")):
-        ax[0, 1].plot(t, c[f"base_vel_true_{axis}"], color=color, label=f"true v{axis}")
-        ax[0, 1].plot(t, c[f"base_vel_est_{axis}"], color=color, ls="--", label=f"EKF v{axis}")
+        ax[0, 1].plot(t, c[f"base_vel_true_{axis}_mps"], color=color, label=f"true v{axis}")
+        ax[0, 1].plot(t, c[f"base_vel_est_{axis}_mps"], color=color, ls="--", label=f"EKF v{axis}")
     ax[0, 1].set_ylabel("m/s")
     ax[0, 1].set_title("base velocity: EKF vs ground truth")
     ax[0, 1].legend(fontsize=8, ncol=3)
@@ -129,6 +164,68 @@ def _plot(c: dict, path: pathlib.Path) -> str:
     ax[1, 1].set_title("tick compute time")
     for a in (ax[0, 0], ax[0, 1], ax[1, 0]):
         a.set_xlabel("t [s]")
+        _push_windows(a, c)
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path.name
+
+
+def support_polygon(xml: str, qpos) -> np.ndarray:
+    """(8, 2) sole corners (x, y) in the world at `qpos` (MuJoCo's sole box geoms)."""
+    import mujoco
+
+    m = mujoco.MjModel.from_xml_string(xml)
+    d = mujoco.MjData(m)
+    d.qpos[:] = qpos
+    mujoco.mj_forward(m, d)
+    corners = []
+    for side in ("left", "right"):
+        g = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f"{side}_sole_geom")
+        sx, sy = m.geom_size[g][:2]
+        R, p = d.geom_xmat[g].reshape(3, 3), d.geom_xpos[g]
+        for u, v in ((1, 1), (1, -1), (-1, -1), (-1, 1)):
+            corners.append((p + R @ np.array([u * sx, v * sy, 0.0]))[:2])
+    return np.array(corners)
+
+
+def _plot_wrench(c: dict, result: StandResult, path: pathlib.Path) -> str:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    t = c["t_s"]
+    fig, ax = plt.subplots(2, 2, figsize=(13, 8), constrained_layout=True)
+    for side, color in (("left", "tab:blue"), ("right", "tab:orange")):
+        ax[0, 0].plot(t, c[f"ft_{side}_fz_N"], color=color, lw=0.8, label=f"{side}: measured F/T")
+        if np.isfinite(c[f"wbc_{side}_fz_N"]).any():
+            ax[0, 0].plot(t, c[f"wbc_{side}_fz_N"], color=color, ls="--", label=f"{side}: WBC")
+    ax[0, 0].set_ylabel("N")
+    ax[0, 0].set_title("normal force per foot")
+    ax[0, 0].legend(fontsize=8)
+    a = _core.closed_loop_log_arrays(result.log)
+    poly = support_polygon(result.xml, a["qpos_frames"][:, 0]) if a["qpos_frames"].shape[1] else None
+    for k, (axis, name) in enumerate((("x", "forward"), ("y", "lateral"))):
+        axk = ax[1, k] if k else ax[0, 1]
+        axk.plot(t, c[f"zmp_{axis}_m"], label="ZMP (WBC)")
+        axk.plot(t, c[f"capture_point_{axis}_m"], lw=0.8, label="capture point")
+        axk.plot(t, c[f"com_true_{axis}_m"], lw=0.8, label="CoM (true)")
+        if poly is not None:
+            lo, hi = poly[:, k].min(), poly[:, k].max()
+            axk.axhspan(lo, hi, color="tab:green", alpha=0.1, lw=0, label="support polygon")
+            axk.axhline(lo, color="tab:green", lw=0.8)
+            axk.axhline(hi, color="tab:green", lw=0.8)
+        axk.set_ylabel("m")
+        axk.set_title(f"ZMP {axis} ({name}) vs the support polygon")
+        axk.legend(fontsize=8)
+    for name in result.actuator_names:
+        if name.startswith("left_") and any(j in name for j in ("hip", "knee", "ankle")):
+            ax[1, 0].plot(t, c[f"cmd_{name}_Nm"], lw=0.8, label=name.removeprefix("left_"))
+    ax[1, 0].set_ylabel("N·m")
+    ax[1, 0].set_title("left leg motor torque commands")
+    ax[1, 0].legend(fontsize=7, ncol=2)
+    for axx in ax.ravel():
+        axx.set_xlabel("t [s]")
+        _push_windows(axx, c)
     fig.savefig(path, dpi=100)
     plt.close(fig)
     return path.name

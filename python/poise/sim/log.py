@@ -1,0 +1,144 @@
+"""The per-tick log of a closed-loop run as Parquet (Apache Arrow): one row per
+1 kHz tick, named columns with the unit in the name (`com_true_x_m`,
+`ft_left_fz_N`, `tick_us`, …) and, in the schema metadata (key `poise`), a JSON
+description: the unit, frame and meaning of every column, the status codes,
+the actuator order. The ground-truth MuJoCo qpos decimated to the video frame
+rate goes to a second file (`qpos_frames.parquet`: tick, t_s, qpos_0 …) from
+which a video can be rendered offline (poise.sim.video).
+
+Any Arrow reader opens these files (pandas, polars, DuckDB, MATLAB, R arrow);
+`read_log(path)` returns a dict of numpy arrays without pandas.
+"""
+from __future__ import annotations
+
+import json
+import pathlib
+
+import numpy as np
+
+from .. import _core
+
+CONTROLLER_STATUS = {0: "ok", 1: "not_active", 2: "wbc_fallback", 3: "estimator_fault", 4: "input_fault"}
+WBC_STATUS = {0: "ok", 1: "fallback", 2: "not_initialized"}
+_XYZ, _WXYZ = "xyz", "wxyz"
+_WRENCH = ("fx_N", "fy_N", "fz_N", "tx_Nm", "ty_Nm", "tz_Nm")
+
+
+def joint_torque_names(actuator_names) -> list:
+    """Row names of ClosedLoopLog.joint_torque: a motor's joint, an ankle's crank_a/b → roll/pitch."""
+    out = []
+    for a in actuator_names:
+        if a.endswith("_ankle_crank_a"):
+            out.append(a[: -len("_crank_a")] + "_roll")
+        elif a.endswith("_ankle_crank_b"):
+            out.append(a[: -len("_crank_b")] + "_pitch")
+        else:
+            out.append(a)
+    return out
+
+
+def log_columns(log, actuator_names) -> tuple:
+    """(columns, description): columns name → (ticks,) array; description name → {unit, frame, doc}."""
+    a = _core.closed_loop_log_arrays(log)
+    cols, desc = {}, {}
+
+    def add(name, values, unit, frame="", doc=""):
+        cols[name] = np.ascontiguousarray(values)
+        desc[name] = {"unit": unit, "frame": frame, "doc": doc}
+
+    def vec3(prefix, key, unit_suffix, unit, frame, doc):
+        for i, ax in enumerate(_XYZ):
+            add(f"{prefix}_{ax}_{unit_suffix}", a[key][i], unit, frame, doc)
+
+    add("t_s", a["time"], "s", doc="simulated time at the tick's sensor read")
+    add("tick", np.arange(a["time"].size, dtype=np.int64), "", doc="tick index (1 kHz)")
+    # state: ground truth and estimate
+    vec3("base_pos_true", "base_position_true", "m", "m", "world", "pelvis origin, MuJoCo ground truth")
+    vec3("base_pos_est", "base_position_est", "m", "m", "world", "pelvis origin, EKF")
+    vec3("base_vel_true", "base_velocity_true", "mps", "m/s", "world", "pelvis origin velocity, ground truth")
+    vec3("base_vel_est", "base_velocity_est", "mps", "m/s", "world", "pelvis origin velocity, EKF")
+    for i, c in enumerate(_WXYZ):
+        add(f"base_quat_true_{c}", a["base_quat_true"][i], "", "world←base", "pelvis orientation, ground truth")
+        add(f"base_quat_est_{c}", a["base_quat_est"][i], "", "world←base", "pelvis orientation, EKF (w ≥ 0)")
+    add("orientation_error_rad", a["orientation_error"], "rad", doc="angle of R_estᵀ R_true")
+    vec3("com_true", "com_true", "m", "m", "world", "CoM, ground truth")
+    vec3("com_est", "com_est", "m", "m", "world", "CoM of the control model at the estimated state")
+    vec3("com_ref", "com_ref", "m", "m", "world", "CoM reference of the WBC")
+    vec3("com_vel_true", "com_velocity_true", "mps", "m/s", "world", "CoM velocity, ground truth")
+    vec3("com_vel_est", "com_velocity_est", "mps", "m/s", "world", "CoM velocity at the estimated state")
+    vec3("com_vel_ref", "com_velocity_ref", "mps", "m/s", "world", "CoM velocity reference of the WBC")
+    # wrenches, ZMP, balance indicators
+    vec3("zmp", "zmp", "m", "m", "world", "ZMP of the WBC's contact wrenches")
+    for s, side in enumerate(("left", "right")):
+        for i, comp in enumerate(_WRENCH):
+            add(f"wbc_{side}_{comp}", a["wbc_wrench"][6 * s + i], comp.split("_")[1].replace("Nm", "N·m"),
+                "world axes at the sole", f"{side} contact wrench the WBC asked for (NaN: not in the controller's telemetry)")
+        for i, comp in enumerate(_WRENCH):
+            add(f"ft_{side}_{comp}", a["ft_wrench"][6 * s + i], comp.split("_")[1].replace("Nm", "N·m"),
+                "sensor (sole)", f"{side} measured F/T: wrench of the ground on the robot, about the sensor origin")
+        add(f"contact_{side}", a["contact"][s], "", doc=f"{side} foot in contact for the controller (1/0)")
+    add("capture_point_x_m", a["capture_point"][0], "m", "world", "instantaneous capture point")
+    add("capture_point_y_m", a["capture_point"][1], "m", "world", "instantaneous capture point")
+    add("capture_point_margin_m", a["capture_point"][2], "m", doc="signed distance to the support-polygon edge (> 0 inside)")
+    add("energy_J", a["energy"], "J", doc="energy fall indicator (> 0: fall predicted)")
+    # controller
+    add("tick_us", a["tick_us"], "µs", doc="controller tick compute time")
+    add("qp_iterations", a["qp_iterations"].astype(np.int64), "", doc="ProxQP iterations")
+    add("qp_failures", a["qp_failures"].astype(np.int64), "", doc="cumulative WBC fallbacks")
+    add("wbc_status", a["wbc_status"].astype(np.int64), "", doc=json.dumps(WBC_STATUS))
+    add("controller_status", a["status"].astype(np.int64), "", doc=json.dumps(CONTROLLER_STATUS))
+    for i, name in enumerate(actuator_names):
+        add(f"cmd_{name}_Nm", a["command"][i], "N·m", "actuator", "actuator torque command")
+    for i, name in enumerate(joint_torque_names(actuator_names)):
+        add(f"tau_{name}_Nm", a["joint_torque"][i], "N·m", "joint",
+            "joint-space torque of the command (ankles: J_a⁻ᵀ τ_θ at the measured cranks; = WBC τ unless clamped)")
+    vec3("push", "push_force", "N", "N", "world", "external force on the pelvis")
+    return cols, desc
+
+
+def write_log(log, actuator_names, out_dir: pathlib.Path, metadata: dict | None = None) -> list:
+    """Writes out_dir/log.parquet and out_dir/qpos_frames.parquet; returns their names."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    cols, desc = log_columns(log, actuator_names)
+    meta = {"columns": desc, "actuator_names": list(actuator_names), "rate_hz": 1000.0, **(metadata or {})}
+    table = pa.table(cols).replace_schema_metadata({"poise": json.dumps(meta)})
+    pq.write_table(table, out_dir / "log.parquet", compression="zstd")
+    a = _core.closed_loop_log_arrays(log)
+    frames, ticks = a["qpos_frames"], a["qpos_frame_tick"]
+    fcols = {"tick": ticks.astype(np.int64), "t_s": ticks * 1e-3}
+    fcols.update({f"qpos_{i}": np.ascontiguousarray(frames[i]) for i in range(frames.shape[0])})
+    ftable = pa.table(fcols).replace_schema_metadata(
+        {"poise": json.dumps({"fps": float(a["video_fps"]), "doc": "ground-truth MuJoCo qpos (closed-chain MJCF)"})})
+    pq.write_table(ftable, out_dir / "qpos_frames.parquet", compression="zstd")
+    return ["log.parquet", "qpos_frames.parquet"]
+
+
+def read_log(path, *, as_pandas: bool = False):
+    """A log written by `poise sim stand` (log.parquet or qpos_frames.parquet).
+
+    Returns a dict column name → numpy array; as_pandas=True returns a
+    pandas.DataFrame instead (pandas is not a poise dependency)."""
+    import pyarrow.parquet as pq
+
+    table = pq.read_table(path)
+    if as_pandas:
+        return table.to_pandas()
+    return {name: table.column(name).to_numpy() for name in table.column_names}
+
+
+def read_log_metadata(path) -> dict:
+    """The JSON description stored in the file's schema metadata (units, frames, status codes, …)."""
+    import pyarrow.parquet as pq
+
+    meta = pq.read_schema(path).metadata or {}
+    return json.loads(meta.get(b"poise", b"{}"))
+
+
+def qpos_frames(path) -> tuple:
+    """(ticks, qpos (frames × nq), fps) from a qpos_frames.parquet."""
+    cols = read_log(path)
+    nq = sum(1 for k in cols if k.startswith("qpos_"))
+    q = np.column_stack([cols[f"qpos_{i}"] for i in range(nq)]) if nq else np.zeros((0, 0))
+    return cols["tick"], q, float(read_log_metadata(path).get("fps", 30.0))
