@@ -3,8 +3,9 @@
     poise demo [--out DIR] [--grid N_ROLL N_PITCH]   build pa45, sweep its ankle workspace,
                                                      cross-check against the MuJoCo linkage
     poise export-robot [--urdf PATH] [--mjcf PATH] [--ankle closed|serial] [--ankle-geometry PATH]
-    poise sim stand --duration S [--push "fx,fy,start,duration" ...] --out DIR
-    poise bench push --direction forward|backward|left|right
+    poise export-config --out FILE                   pa45's controller defaults as YAML (edit, pass with --config)
+    poise sim stand --duration S [--push "fx,fy,start,duration" ...] [--config FILE] [--video] --out DIR
+    poise bench push --direction forward|backward|left|right [--config FILE]
 """
 from __future__ import annotations
 
@@ -143,6 +144,21 @@ def _export_robot(args) -> int:
     return 0
 
 
+def _check_config(args, command: str) -> bool:
+    """Validates --config FILE before a run (the run loads it again with the simulator's actuator order);
+    prints the error (file, dotted field, value, valid range) and returns False if invalid."""
+    if not getattr(args, "config", None):
+        return True
+    from . import config
+
+    try:
+        config.load_config(args.config)
+    except config.ConfigError as exc:
+        print(f"poise {command}: {exc}", file=sys.stderr)
+        return False
+    return True
+
+
 def _sim_stand(args) -> int:
     from .sim import stand
 
@@ -151,9 +167,16 @@ def _sim_stand(args) -> int:
     except ValueError as exc:
         print(f"poise sim stand: {exc}", file=sys.stderr)
         return 2
-    result = stand.run_stand(args.duration, pushes, sensor_noise=not args.no_noise, latency_ticks=args.latency_ticks)
+    if not _check_config(args, "sim stand"):
+        return 2
+    result = stand.run_stand(args.duration, pushes, sensor_noise=not args.no_noise, latency_ticks=args.latency_ticks,
+                             seed=args.seed, config=args.config)
     result.summary["momentum_coordination"] = False  # not built yet (issue 3): the angular momentum is damped
-    written = stand.write_outputs(result, pathlib.Path(args.out))
+    try:
+        written = stand.write_outputs(result, pathlib.Path(args.out), video=args.video)
+    except RuntimeError as exc:  # no headless GL backend for --video
+        print(f"poise sim stand: {exc}", file=sys.stderr)
+        return 3
     print(json.dumps(result.summary))
     print(f"wrote {', '.join(str(pathlib.Path(args.out) / w) for w in written)}", file=sys.stderr)
     return 0
@@ -162,14 +185,32 @@ def _sim_stand(args) -> int:
 def _bench_push(args) -> int:
     from .sim import push
 
+    if not _check_config(args, "bench push"):
+        return 2
     try:
         result = push.max_impulse(args.direction, high=args.max_impulse, tolerance=args.tolerance,
-                                  sensor_noise=not args.no_noise)
+                                  sensor_noise=not args.no_noise, config=args.config)
     except (ValueError, RuntimeError) as exc:
         print(f"poise bench push: {exc}", file=sys.stderr)
         return 2
+    result["config"] = args.config or "pa45 defaults"
     print(json.dumps(result))
     return 0
+
+
+def _export_config(args) -> int:
+    from . import config
+
+    config.export_defaults(args.out)
+    print(f"wrote {args.out} (pa45 BalanceControllerConfig defaults; pass an edited copy with --config)", file=sys.stderr)
+    return 0
+
+
+def _add_controller_options(p: argparse.ArgumentParser) -> None:
+    """Options shared by the closed-loop commands (sim stand, bench push): the controller and the sensors."""
+    p.add_argument("--config", metavar="FILE", help="controller configuration YAML over pa45's defaults "
+                                                    "(poise export-config writes them)")
+    p.add_argument("--no-noise", action="store_true", help="ideal sensors")
 
 
 def main(argv=None) -> int:
@@ -189,15 +230,22 @@ def main(argv=None) -> int:
     export.add_argument("--ankle", choices=("closed", "serial"), default="closed", help="MJCF variant (default: closed)")
     export.add_argument("--ankle-geometry", help="path of a text file with both ankles' geometry (numbers)")
     export.set_defaults(func=_export_robot)
+    ec = sub.add_parser("export-config", help="write pa45's controller configuration defaults as YAML")
+    ec.add_argument("--out", required=True, help="path of the YAML file to write")
+    ec.set_defaults(func=_export_config)
     sim = sub.add_parser("sim", help="closed-loop MuJoCo runs of the C++ controller")
     sim_sub = sim.add_subparsers(dest="scenario", required=True)
     st = sim_sub.add_parser("stand", help="stand (optionally pushed) on the robot's own estimator")
     st.add_argument("--duration", type=float, required=True, help="simulated seconds")
     st.add_argument("--push", action="append", default=[], metavar="FX,FY,START,DURATION",
                     help="force on the pelvis [N, N, s, s]; repeatable")
-    st.add_argument("--no-noise", action="store_true", help="ideal sensors")
+    _add_controller_options(st)
     st.add_argument("--latency-ticks", type=int, default=0, help="sensor-to-command latency [ticks]")
-    st.add_argument("--out", required=True, help="output directory (summary.json, log.csv, stand.png)")
+    st.add_argument("--seed", type=int, default=1, help="sensor-noise seed")
+    st.add_argument("--video", action="store_true",
+                    help="also render stand.mp4 headless (MUJOCO_GL=egl, OSMesa fallback), 30 fps")
+    st.add_argument("--out", required=True, help="output directory (summary.json, log.parquet, qpos_frames.parquet, "
+                                                 "stand.png, wrench.png[, stand.mp4])")
     st.set_defaults(func=_sim_stand)
     bench = sub.add_parser("bench", help="closed-loop benchmarks")
     bench_sub = bench.add_subparsers(dest="benchmark", required=True)
@@ -205,7 +253,7 @@ def main(argv=None) -> int:
     bp.add_argument("--direction", required=True, choices=("forward", "backward", "left", "right"))
     bp.add_argument("--max-impulse", type=float, default=40.0, help="upper end of the bisection [N·s] (must fall)")
     bp.add_argument("--tolerance", type=float, default=0.25, help="bisection resolution [N·s]")
-    bp.add_argument("--no-noise", action="store_true", help="ideal sensors")
+    _add_controller_options(bp)
     bp.set_defaults(func=_bench_push)
     args = parser.parse_args(argv)
     return args.func(args)
