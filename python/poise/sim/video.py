@@ -36,7 +36,7 @@ def _render_here(xml: str, qpos: np.ndarray, path: pathlib.Path, fps: float, wid
         cam.type = mujoco.mjtCamera.mjCAMERA_TRACKING
         cam.trackbodyid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, pelvis)
         cam.distance, cam.azimuth, cam.elevation = 3.2, 135.0, -10.0
-        writer = imageio.get_writer(str(path), fps=fps, codec="libx264", quality=7, macro_block_size=16,
+        writer = imageio.get_writer(str(path), fps=fps, codec="libx264", quality=7, macro_block_size=2,  # yuv420p: even sizes
                                     ffmpeg_log_level="error")
         n = 0
         try:
