@@ -3,7 +3,10 @@
 wbc.tick — one WholeBodyQp.solve (QP assembly + ProxQP dense solve, warm
 started) for pa45 standing in double support, the CoM acceleration demand
 varying randomly from tick to tick as under pushes. Timed in C++. Goal (issue
-3): median ≤ 40 µs, p99 ≤ 100 µs. The TSID side-by-side figure comes with the
+3): median ≤ 40 µs, p99 ≤ 100 µs. The QP ProxQP sees has the equalities
+eliminated (nv − 6 variables, no equality rows); the phase medians
+(assemble = cost, constraints and elimination; qp_update; qp_solve) come from
+WholeBodyQp's own per-tick timings. The TSID side-by-side figure comes with the
 composed controller (TSID builds from source; bench only).
 
 controller.tick — the whole BalanceController tick inside a closed-loop stand
@@ -27,9 +30,12 @@ def _wbc_tick() -> dict:
     q[2] = desc.root_height
     jac = [poise.ParallelAnkle(desc.ankle_geometry(s)).jacobian(np.zeros(2), np.zeros(2)) for s in ("left", "right")]
     wbc = poise.WholeBodyQp(model, desc.wbc_config())
-    samples = poise._core.bench.time_wbc_tick(model, desc.wbc_config(), q, jac, SAMPLES, 1)
-    out = timing.summarize_us(samples)
-    out.update({"robot": "pa45", "nv": model.nv, "qp_variables": wbc.num_variables, "qp_equalities": 18,
+    phases = poise._core.bench.time_wbc_tick(model, desc.wbc_config(), q, jac, SAMPLES, 1, True)
+    out = timing.summarize_us(phases["total"])
+    for name in ("assemble", "qp_update", "qp_solve"):
+        out[f"{name}_median_us"] = round(float(np.median(phases[name])), 2)
+    out.update({"robot": "pa45", "nv": model.nv, "qp_variables": int(phases["qp_variables"]),
+                "qp_equalities": 0, "full_space_variables": wbc.num_variables, "eliminated_equalities": 18,
                 "qp_inequalities": wbc.num_inequalities, "goal_median_us": 40.0, "goal_p99_us": 100.0})
     return out
 

@@ -326,3 +326,109 @@ BOOST_AUTO_TEST_CASE(active_set_changes_allocate_at_most_once_per_solve_inside_p
   BOOST_TEST_MESSAGE("ProxQP heap allocations over " << n << " solves with active-set changes: " << allocations);
   BOOST_TEST(allocations <= n);
 }
+
+namespace {
+
+/// Solves `fx` with the reduced QP and checks the full-space solution x = [v̇; w_L; w_R]
+/// against the full-space formulation of the same tick (WholeBodyQp::assembleFullSpace):
+/// the eliminated equalities hold to 1e-6, every inequality family is respected,
+/// and a cold full-space ProxQP solve gives the same solution.
+void checkReducedAgainstFullSpace(Fixture& fx, const std::string& label, WbcConfig c = pa45Config()) {
+  BOOST_TEST_CONTEXT(label) {
+    c.eps_abs = 1e-9;  // both solves tight: compare the formulations, not the tolerances
+    WholeBodyQp wbc(fx.model, c);
+    BOOST_TEST(wbc.numReducedVariables() == fx.model.numJoints());
+    BOOST_REQUIRE(fx.solve(wbc) == WbcStatus::kOk);
+    const int nv = fx.model.nv(), nj = fx.model.numJoints();
+    VecX x(nv + 12);
+    x << fx.out.v_dot, fx.out.wrench[0], fx.out.wrench[1];
+
+    WbcFullSpaceQp qp;
+    wbc.assembleFullSpace(fx.dyn, fx.stance.q, fx.stance.v, fx.ref, fx.Ja, qp);
+    BOOST_REQUIRE(qp.A.rows() == WholeBodyQp::kNumEq);
+    BOOST_REQUIRE(qp.C.rows() == wbc.numInequalities());
+    // equalities: floating-base dynamics rows, contact accelerations (or w_k = 0)
+    const VecX eq = qp.A * x - qp.b;
+    BOOST_TEST(eq.head<6>().cwiseAbs().maxCoeff() < 1e-6);
+    BOOST_TEST(eq.tail<12>().cwiseAbs().maxCoeff() < 1e-6);
+    // inequality families: contact [0, 22), torque / ankle motor [22, 22 + nj), acceleration bounds
+    const VecX cx = qp.C * x;
+    const auto violation = [&](int r0, int n) {
+      double worst = 0.0;
+      for (int r = r0; r < r0 + n; ++r) {
+        const double scale = 1.0 + std::min(std::abs(qp.l[r]) + std::abs(qp.u[r]), 1e4);
+        worst = std::max(worst, std::max(qp.l[r] - cx[r], cx[r] - qp.u[r]) / scale);
+      }
+      return worst;
+    };
+    BOOST_TEST(violation(0, 22) < 1e-6);
+    BOOST_TEST(violation(22, nj) < 1e-6);
+    BOOST_TEST(violation(22 + nj, nj) < 1e-6);
+
+    // the old formulation's own solution (cold start, 39 variables, 18 equalities)
+    VecX x_full;
+    BOOST_REQUIRE(WholeBodyQp::solveFullSpace(qp, 1e-9, 1000, x_full));
+    const auto cost = [&](const VecX& y) { return 0.5 * y.dot(qp.H * y) + qp.g.dot(y); };
+    BOOST_TEST_MESSAGE(label << ": cost reduced " << cost(x) << " full " << cost(x_full) << ", |Δv̇|∞ "
+                             << (x - x_full).head(nv).cwiseAbs().maxCoeff() << ", |Δw|∞ "
+                             << (x - x_full).tail(12).cwiseAbs().maxCoeff());
+    BOOST_TEST(std::abs(cost(x) - cost(x_full)) <= 1e-6 * (1.0 + std::abs(cost(x_full))));
+    BOOST_TEST((x - x_full).head(nv).cwiseAbs().maxCoeff() < 1e-3);
+    BOOST_TEST((x - x_full).tail(12).cwiseAbs().maxCoeff() < 1e-2);  // [N], [N·m]; w is weakly regularized
+  }
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(reduced_qp_matches_the_full_space_formulation) {
+  {
+    Fixture fx;  // nominal double support
+    checkReducedAgainstFullSpace(fx, "double support");
+  }
+  {
+    Fixture fx;  // moving, off-nominal state: drift terms, CoP at the heel, posture velocity reference
+    for (int i = 0; i < fx.model.numJoints(); ++i) {
+      fx.stance.v[6 + i] = 0.3 * std::sin(1.0 + i);
+      fx.stance.q[7 + i] += 0.02 * std::cos(2.0 + i);
+    }
+    fx.stance.v.head<6>() << 0.05, -0.02, 0.01, 0.1, -0.05, 0.02;
+    fx.dyn.update(fx.stance.q, fx.stance.v);
+    fx.ref.a_com = Vec3(6.0, 0.5, 0.0);
+    fx.ref.v_posture = VecX::Constant(fx.model.numJoints(), 0.2);
+    checkReducedAgainstFullSpace(fx, "double support, moving, CoP at the heel");
+  }
+  for (int k = 0; k < 2; ++k) {
+    Fixture fx;  // single support on foot 1 − k, foot k lifted
+    fx.ref.in_contact[k] = false;
+    fx.ref.p_foot[k] += Vec3(0.0, 0.0, 0.05);
+    checkReducedAgainstFullSpace(fx, k == 0 ? "single support right" : "single support left");
+  }
+  {
+    Fixture fx;  // no contact (flight): v̇_base follows from the base rows
+    fx.ref.in_contact = {false, false};
+    checkReducedAgainstFullSpace(fx, "no contact");
+  }
+  {
+    Fixture fx;  // weak ankle motors: the actuator-space rows active
+    WbcConfig c = pa45Config();
+    c.ankles[0].motor_torque_max = c.ankles[1].motor_torque_max = 8.0;
+    fx.ref.a_com = Vec3(3.0, 0.0, 0.0);
+    checkReducedAgainstFullSpace(fx, "ankle motors saturated", c);
+  }
+}
+
+BOOST_AUTO_TEST_CASE(posture_velocity_reference_enters_the_posture_task) {
+  Fixture fx;
+  WbcConfig c = pa45Config();
+  c.w_posture = 10.0;
+  WholeBodyQp wbc(fx.model, c);
+  const int j = fx.model.jointIndex("left_shoulder_yaw");  // mid-range (the elbow rests at its limit)
+  BOOST_REQUIRE(fx.solve(wbc) == WbcStatus::kOk);
+  const double a0 = fx.out.v_dot[6 + j];
+  fx.ref.v_posture = VecX::Zero(fx.model.numJoints());
+  fx.ref.v_posture[j] = 1.0;  // kd (v_ref − v) = kd at v = 0
+  BOOST_REQUIRE(fx.solve(wbc) == WbcStatus::kOk);
+  const double delta = fx.out.v_dot[6 + j] - a0;  // ≈ kd: the elbow barely moves the CoM
+  BOOST_TEST(delta > 0.5 * c.kd_posture);
+  BOOST_TEST(delta < 1.5 * c.kd_posture);
+}

@@ -4,10 +4,13 @@
 #include "poise/control/wbc/whole_body_qp.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
 
+#include <Eigen/Cholesky>
+#include <Eigen/LU>
 #include <proxsuite/proxqp/dense/dense.hpp>
 
 namespace poise {
@@ -15,6 +18,7 @@ namespace poise {
 namespace {
 
 constexpr double kInf = 1e20;  // ProxQP's "unbounded"
+using Mat6 = Eigen::Matrix<double, 6, 6>;
 
 std::string num(double x) {
   std::ostringstream s;
@@ -100,16 +104,66 @@ void WbcConfig::validate() const {
   requireNonNegative("fallback_damping", fallback_damping);
 }
 
+namespace {
+
+/// One dependent 6-row block of the elimination x = T z + t:
+/// x.segment<6>(row) = B.leftCols(ncols) · z.head(ncols) + b.
+struct DependentBlock {
+  int row{0}, ncols{0};
+  Eigen::Matrix<double, 6, Eigen::Dynamic> B;
+  Vec6 b{Vec6::Zero()};
+};
+
+}  // namespace
+
 struct WholeBodyQp::Impl {
-  // Known: ProxQP's primal-dual LDLT update on an active-set change evaluates an
-  // Eigen product into a heap temporary (~0.5 kB, at most one per solve here);
-  // the PrimalLDLT backend allocates more (~12 per solve) and is slower here
-  // (wbc.tick median 320 µs vs 142 µs). Steady-state solves allocate nothing.
-  Impl(int n, int n_eq, int n_in) : qp(n, n_eq, n_in) {}
+  // The primal-dual LDLT backend is forced: ProxQP's automatic choice picks
+  // PrimalLDLT for this shape (nz = 21, 64 inequalities, no equalities), which
+  // allocates on every refactorization and needs ~2.5× longer (qp.solve
+  // median 131 µs vs 49 µs on recorded wbc.tick problems).
+  // Known: the primal-dual LDLT update on an active-set change evaluates an
+  // Eigen product into a heap temporary (~0.5 kB, at most one per solve here).
+  // Steady-state solves allocate nothing.
+  Impl(int nz, int n_in)
+      : qp(nz, 0, n_in, false, proxsuite::proxqp::HessianType::Dense, proxsuite::proxqp::DenseBackend::PrimalDualLDLT) {}
   proxsuite::proxqp::dense::QP<double> qp;
   std::array<bool, 2> last_contact{{true, true}};
+  // the elimination x = T z + t of this tick: z_i = x[free_x[i]] (identity rows),
+  // dependent blocks, every other row of x is 0 (the wrench of a foot in the air)
+  std::vector<int> free_x, z_of_x;  // z_of_x[x index] = i or −1
+  std::array<DependentBlock, 3> dep;
+  int n_dep{0};
+  VecX x, x_prev;                   // full-space solution (nv + 12)
+  VecX diag, lin;                   // separable cost ½ Σ d_i x_i² + lin_i x_i (full space)
+  MatX Jz;                          // stacked task rows in z, weighted by √β
+  VecX rz;                          // their residual at z = 0
+  Mat6X E;                          // floating-base rows in z (all but the solved wrench)
+  Vec6 e{Vec6::Zero()};
+  Mat6X tmp6;                       // 6 × nz scratch
+  Eigen::Matrix<double, Eigen::Dynamic, 6> JkT;  // −J_k,jointsᵀ (nj × 6)
+  VecX coff, lo, hi;                // inequality rows: lo ≤ C_z z + coff ≤ hi
   Eigen::Matrix<double, 1, Eigen::Dynamic> row_roll, row_pitch;
   VecX tmp_nv;
+
+  /// Rz += R · T[x0 : x0 + R.cols(), :],  off += R · t[x0 : x0 + R.cols()]
+  /// for a block R of rows acting on x[x0 : x0 + R.cols()] (a dependent block
+  /// lies entirely inside or outside that range by construction).
+  template <class DR, class DZ, class DO>
+  void reduce(const Eigen::MatrixBase<DR>& R, int x0, DZ&& Rz, DO&& off) const {
+    const int x1 = x0 + static_cast<int>(R.cols());
+    const int nz = static_cast<int>(free_x.size());
+    for (int i = 0; i < nz; ++i) {
+      const int xi = free_x[i];
+      if (xi >= x0 && xi < x1) Rz.col(i) += R.col(xi - x0);
+    }
+    for (int d = 0; d < n_dep; ++d) {
+      const DependentBlock& D = dep[d];
+      if (D.row < x0 || D.row + 6 > x1) continue;
+      const auto Rd = R.middleCols(D.row - x0, 6);
+      Rz.leftCols(D.ncols).noalias() += Rd * D.B.leftCols(D.ncols);
+      off.noalias() += Rd * D.b;
+    }
+  }
 };
 
 WholeBodyQp::WholeBodyQp(const RobotModel& model, const WbcConfig& config) : model_(model), config_(config) {
@@ -120,11 +174,37 @@ WholeBodyQp::WholeBodyQp(const RobotModel& model, const WbcConfig& config) : mod
   nv_ = model.nv();
   nj_ = model.numJoints();
   nx_ = nv_ + 12;
+  nz_ = nj_;
   n_in_ = 22 + 2 * nj_;
   torso_frame_id_ = model.frameId(config_.torso_frame);
   for (int k = 0; k < 2; ++k) {
     ankle_roll_[k] = model.jointIndex(config_.ankles[k].roll_joint);
     ankle_pitch_[k] = model.jointIndex(config_.ankles[k].pitch_joint);
+  }
+  // The joints that move each contact frame (structural non-zeros of its
+  // Jacobian): the elimination needs 6 contiguous, disjoint leg joints per foot.
+  {
+    FloatingBaseDynamics dyn(model);
+    VecX q0 = model.neutralConfiguration();
+    dyn.update(q0, VecX::Zero(nv_));
+    std::vector<bool> used(nv_, false);
+    for (int k = 0; k < 2; ++k) {
+      std::vector<int> cols;
+      for (int i = 6; i < nv_; ++i)
+        if (dyn.contactJacobian(k).col(i).squaredNorm() > 0.0) cols.push_back(i);
+      const bool contiguous = cols.size() == 6 && cols.back() - cols.front() == 5;
+      if (!contiguous || used[cols.front()] || used[cols.back()]) {
+        std::string list;
+        for (int i : cols) list += (list.empty() ? "" : ", ") + model.jointNames()[i - 6];
+        throw std::invalid_argument("WholeBodyQp: contact frame '" + model.contactFrames()[k] + "' is moved by " +
+                                    std::to_string(cols.size()) + " joints (" + list +
+                                    "); the reduced QP needs exactly 6 consecutive leg joints per foot, not shared");
+      }
+      leg_start_[k] = cols.front();
+      for (int i : cols) used[i] = true;
+    }
+    for (int i = 6; i < nv_; ++i)
+      if (!used[i]) upper_.push_back(i);
   }
   q_lo_ = model.jointLowerLimits();
   q_hi_ = model.jointUpperLimits();
@@ -143,53 +223,134 @@ WholeBodyQp::WholeBodyQp(const RobotModel& model, const WbcConfig& config) : mod
   for (int j = 0; j < nj_; ++j) {
     if (!(v_max_[j] > 0.0)) v_max_[j] = kInf;  // URDF without a velocity limit
   }
-  H_ = RowMatX::Zero(nx_, nx_);
-  g_ = VecX::Zero(nx_);
-  A_ = RowMatX::Zero(kNumEq, nx_);
-  b_ = VecX::Zero(kNumEq);
-  C_ = RowMatX::Zero(n_in_, nx_);
+  H_ = RowMatX::Zero(nz_, nz_);
+  g_ = VecX::Zero(nz_);
+  C_ = RowMatX::Zero(n_in_, nz_);
   l_ = VecX::Constant(n_in_, -kInf);
   u_ = VecX::Constant(n_in_, kInf);
   J_task_ = Mat6X::Zero(6, nv_);
   tau_prev_ = VecX::Zero(nj_);
-  impl_ = std::make_unique<Impl>(nx_, kNumEq, n_in_);
+  impl_ = std::make_unique<Impl>(nz_, n_in_);
   auto& s = impl_->qp.settings;
   s.eps_abs = config_.eps_abs;
   s.eps_rel = 0.0;
   s.max_iter = config_.max_iterations;
   s.verbose = false;
   s.initial_guess = proxsuite::proxqp::InitialGuessStatus::WARM_START_WITH_PREVIOUS_RESULT;
-  impl_->row_roll.setZero(nx_);
-  impl_->row_pitch.setZero(nx_);
-  impl_->tmp_nv.setZero(nv_);
+  Impl& I = *impl_;
+  I.free_x.assign(nz_, 0);
+  I.z_of_x.assign(nx_, -1);
+  for (auto& D : I.dep) D.B = Eigen::Matrix<double, 6, Eigen::Dynamic>::Zero(6, nz_);
+  I.x = VecX::Zero(nx_);
+  I.x_prev = VecX::Zero(nx_);
+  I.diag = VecX::Zero(nx_);
+  I.lin = VecX::Zero(nx_);
+  I.Jz = MatX::Zero(9 + 12, nz_);  // CoM, torso, angular momentum (3 each), two swing feet (6 each)
+  I.rz = VecX::Zero(9 + 12);
+  I.E = Mat6X::Zero(6, nz_);
+  I.tmp6 = Mat6X::Zero(6, nz_);
+  I.JkT = Eigen::Matrix<double, Eigen::Dynamic, 6>::Zero(nj_, 6);
+  I.coff = VecX::Zero(n_in_);
+  I.lo = VecX::Zero(n_in_);
+  I.hi = VecX::Zero(n_in_);
+  I.row_roll.setZero(nz_);
+  I.row_pitch.setZero(nz_);
+  I.tmp_nv.setZero(nv_);
 }
 
 WholeBodyQp::~WholeBodyQp() = default;
 WholeBodyQp::WholeBodyQp(WholeBodyQp&&) noexcept = default;
 
-void WholeBodyQp::addTask(const Eigen::Ref<const MatX>& J, const Eigen::Ref<const VecX>& target, double weight) {
-  if (weight <= 0.0) return;
-  H_.topLeftCorner(nv_, nv_).noalias() += weight * J.transpose() * J;
-  g_.head(nv_).noalias() -= weight * J.transpose() * target;
-}
-
 WbcStatus WholeBodyQp::solve(const FloatingBaseDynamics& dyn, const VecX& q, const VecX& v, const WbcReferences& ref,
                              const std::array<Mat2, 2>& ankle_jacobian, WbcOutput& out) {
+  using Clock = std::chrono::steady_clock;
+  const auto us = [](Clock::time_point a, Clock::time_point b) {
+    return std::chrono::duration<double, std::micro>(b - a).count();
+  };
+  const auto t_start = Clock::now();
   const WbcConfig& c = config_;
+  Impl& I = *impl_;
   const MatX& M = dyn.massMatrix();
   const VecX& h = dyn.nonlinearEffects();
-  const int nv = nv_, nj = nj_;
+  const int nv = nv_, nj = nj_, nz = nz_;
   if (out.v_dot.size() != nv) out.v_dot.setZero(nv);  // first call only (sizing)
   if (out.tau.size() != nj) out.tau.setZero(nj);
+  out.qp_update_us = out.qp_solve_us = 0.0;
+  const bool in_contact[2] = {ref.in_contact[0], ref.in_contact[1]};
+
+  // ---------------------------------------------------------------- elimination x = T z + t
+  I.n_dep = 0;
+  {
+    int i = 0;
+    if (in_contact[0] || in_contact[1]) {
+      // z = [v̇_base; v̇_upper; w_right (double support) | v̇_swing leg (single support)]
+      for (int a = 0; a < 6; ++a) I.free_x[i++] = a;
+      for (int u : upper_) I.free_x[i++] = u;
+      const int third = (in_contact[0] && in_contact[1]) ? nv + 6 : leg_start_[in_contact[0] ? 1 : 0];
+      for (int a = 0; a < 6; ++a) I.free_x[i++] = third + a;
+      // contact: J_k,base v̇_base + J_k,leg v̇_leg + J̇_k v = 0  →  v̇_leg = B v̇_base + b
+      for (int k = 0; k < 2; ++k) {
+        if (!in_contact[k]) continue;
+        const Mat6X& J = dyn.contactJacobian(k);
+        const Eigen::PartialPivLU<Mat6> lu(J.middleCols<6>(leg_start_[k]));
+        const Mat6 B = lu.solve(J.leftCols<6>());
+        const Vec6 b = lu.solve(dyn.contactDrift(k));
+        DependentBlock& D = I.dep[I.n_dep++];
+        D.row = leg_start_[k];
+        D.ncols = 6;
+        D.B.leftCols<6>() = -B;
+        D.b = -b;
+      }
+      // floating-base rows: M_b v̇ + h_b − Σ_k J_k,baseᵀ w_k = 0, solved for one wrench
+      I.E.setZero();
+      I.e = h.head<6>();
+      I.reduce(M.topRows<6>(), 0, I.E, I.e);
+      const int kw = in_contact[0] ? 0 : 1;
+      if (in_contact[0] && in_contact[1]) I.E.rightCols<6>() -= dyn.contactJacobian(1).leftCols<6>().transpose();
+      const Eigen::PartialPivLU<Mat6> lub(dyn.contactJacobian(kw).leftCols<6>().transpose());
+      DependentBlock& W = I.dep[I.n_dep++];
+      W.row = nv + 6 * kw;
+      W.ncols = nz;
+      W.B = lub.solve(I.E);
+      W.b = lub.solve(I.e);
+    } else {
+      // no contact: z = [v̇_left leg; v̇_upper; v̇_right leg], v̇_base from the base rows
+      for (int a = 0; a < 6; ++a) I.free_x[i++] = leg_start_[0] + a;
+      for (int u : upper_) I.free_x[i++] = u;
+      for (int a = 0; a < 6; ++a) I.free_x[i++] = leg_start_[1] + a;
+      I.E.setZero();
+      I.e = h.head<6>();
+      I.reduce(M.topRows<6>(), 0, I.E, I.e);
+      const Eigen::LLT<Mat6> llt(M.topLeftCorner<6, 6>());
+      DependentBlock& D = I.dep[I.n_dep++];
+      D.row = 0;
+      D.ncols = nz;
+      D.B = llt.solve(I.E);
+      D.B = -D.B;
+      D.b = -llt.solve(I.e);
+    }
+    std::fill(I.z_of_x.begin(), I.z_of_x.end(), -1);
+    for (int k = 0; k < nz; ++k) I.z_of_x[I.free_x[k]] = k;
+  }
 
   // ---------------------------------------------------------------- cost
-  H_.setZero();
-  g_.setZero();
-  H_.diagonal().head(nv).setConstant(c.w_accel_reg);
-  H_.diagonal().tail(12).setConstant(c.w_force_reg);
+  // ½ Σ_i β_i ‖J_i v̇ − target_i‖² = ½ ‖Jz z + rz‖² (rows weighted by √β)
+  int rows = 0;
+  const auto addTask = [&](const auto& J, const auto& target, double weight) {
+    if (weight <= 0.0) return;
+    const int m = static_cast<int>(J.rows());
+    auto Jz = I.Jz.middleRows(rows, m);
+    auto rz = I.rz.segment(rows, m);
+    Jz.setZero();
+    rz = -target;
+    I.reduce(J, 0, Jz, rz);
+    const double s = std::sqrt(weight);
+    Jz *= s;
+    rz *= s;
+    rows += m;
+  };
   const double mass = model_.mass();
   const Vec6& hdot_bias = dyn.centroidalMomentumBias();
-
   // CoM
   {
     const Vec3 a_des = ref.a_com + c.kd_com * (ref.v_com - dyn.comVelocity()) + c.kp_com * (ref.p_com - dyn.comPosition());
@@ -212,7 +373,7 @@ WbcStatus WholeBodyQp::solve(const FloatingBaseDynamics& dyn, const VecX& q, con
   }
   // swing feet
   for (int k = 0; k < 2; ++k) {
-    if (ref.in_contact[k]) continue;
+    if (in_contact[k]) continue;
     const Mat6X& J = dyn.contactJacobian(k);
     const Vec6 vel = J * v;
     Vec6 err;
@@ -221,89 +382,95 @@ WbcStatus WholeBodyQp::solve(const FloatingBaseDynamics& dyn, const VecX& q, con
     const Vec6 target = ref.a_foot[k] + c.kd_swing * (ref.v_foot[k] - vel) + c.kp_swing * err - dyn.contactDrift(k);
     addTask(J, target, c.w_swing);
   }
-  // posture (joint space, diagonal)
+  H_.noalias() = I.Jz.topRows(rows).transpose() * I.Jz.topRows(rows);
+  g_.noalias() = I.Jz.topRows(rows).transpose() * I.rz.head(rows);
+  // separable terms: regularization of v̇ and w, posture (joint space, diagonal)
+  I.diag.head(nv).setConstant(c.w_accel_reg);
+  I.diag.tail(12).setConstant(c.w_force_reg);
+  I.lin.setZero();
   if (c.w_posture > 0.0) {
     for (int j = 0; j < nj; ++j) {
       const double q_ref = ref.q_posture.size() == nj ? ref.q_posture[j] : 0.0;
       const double v_ref = ref.v_posture.size() == nj ? ref.v_posture[j] : 0.0;
       const double a_des = c.kp_posture * (q_ref - q[7 + j]) + c.kd_posture * (v_ref - v[6 + j]);
-      H_(6 + j, 6 + j) += c.w_posture;
-      g_[6 + j] -= c.w_posture * a_des;
+      I.diag[6 + j] += c.w_posture;
+      I.lin[6 + j] = -c.w_posture * a_des;
     }
   }
-
-  // ---------------------------------------------------------------- equalities
-  A_.setZero();
-  // floating-base rows: M_u v̇ − J_c,uᵀ w = −h_u
-  A_.topLeftCorner(6, nv) = M.topRows<6>();
-  for (int k = 0; k < 2; ++k)
-    A_.block(0, nv + 6 * k, 6, 6).noalias() = -dyn.contactJacobian(k).leftCols<6>().transpose();
-  b_.head<6>() = -h.head<6>();
-  for (int k = 0; k < 2; ++k) {
-    const int r = 6 + 6 * k;
-    if (ref.in_contact[k]) {
-      A_.block(r, 0, 6, nv) = dyn.contactJacobian(k);
-      b_.segment<6>(r) = -dyn.contactDrift(k);
-    } else {
-      A_.block(r, nv + 6 * k, 6, 6).setIdentity();
-      b_.segment<6>(r).setZero();
-    }
+  for (int k = 0; k < nz; ++k) {
+    H_(k, k) += I.diag[I.free_x[k]];
+    g_[k] += I.lin[I.free_x[k]];
+  }
+  for (int d = 0; d < I.n_dep; ++d) {
+    const DependentBlock& D = I.dep[d];
+    const int n = D.ncols;
+    const Vec6 dk = I.diag.segment<6>(D.row);
+    const Vec6 gk = dk.cwiseProduct(D.b) + I.lin.segment<6>(D.row);
+    I.tmp6.leftCols(n).noalias() = dk.asDiagonal() * D.B.leftCols(n);
+    H_.topLeftCorner(n, n).noalias() += D.B.leftCols(n).transpose() * I.tmp6.leftCols(n);
+    g_.head(n).noalias() += D.B.leftCols(n).transpose() * gk;
   }
 
-  // ---------------------------------------------------------------- inequalities
+  // ---------------------------------------------------------------- inequalities lo ≤ C x ≤ hi
   C_.setZero();
-  l_.setConstant(-kInf);
-  u_.setConstant(kInf);
+  I.coff.setZero();
+  I.lo.setConstant(-kInf);
+  I.hi.setConstant(kInf);
   const double mu = c.friction, muz = c.torsional_friction, m = c.cop_margin;
   for (int k = 0; k < 2; ++k) {
-    const int r = 11 * k, cf = nv + 6 * k, ct = cf + 3;
-    if (!ref.in_contact[k]) continue;  // w_k = 0 by the equality; rows stay unbounded
+    const int r = 11 * k;
+    if (!in_contact[k]) continue;  // w_k = 0; rows stay unbounded
     const Mat3& R = dyn.contactRotation(k);  // R_world_sole: sole-frame component i = R.col(i)ᵀ (world vector)
     const auto ex = R.col(0).transpose(), ey = R.col(1).transpose(), ez = R.col(2).transpose();
-    C_.block<1, 3>(r + 0, cf) = ex - mu * ez;
-    C_.block<1, 3>(r + 1, cf) = -ex - mu * ez;
-    C_.block<1, 3>(r + 2, cf) = ey - mu * ez;
-    C_.block<1, 3>(r + 3, cf) = -ey - mu * ez;
+    Eigen::Matrix<double, 11, 6> Ck = Eigen::Matrix<double, 11, 6>::Zero();  // on w_k = [f; τ]
+    Ck.block<1, 3>(0, 0) = ex - mu * ez;
+    Ck.block<1, 3>(1, 0) = -ex - mu * ez;
+    Ck.block<1, 3>(2, 0) = ey - mu * ez;
+    Ck.block<1, 3>(3, 0) = -ey - mu * ez;
     // CoP: cop_x = −τ_y/f_z ∈ [−(heel−m), toe−m], cop_y = τ_x/f_z ∈ ±(half_width−m)
-    C_.block<1, 3>(r + 4, ct) = -ey;
-    C_.block<1, 3>(r + 4, cf) = -(c.sole.toe - m) * ez;
-    C_.block<1, 3>(r + 5, ct) = ey;
-    C_.block<1, 3>(r + 5, cf) = -(c.sole.heel - m) * ez;
-    C_.block<1, 3>(r + 6, ct) = ex;
-    C_.block<1, 3>(r + 6, cf) = -(c.sole.half_width - m) * ez;
-    C_.block<1, 3>(r + 7, ct) = -ex;
-    C_.block<1, 3>(r + 7, cf) = -(c.sole.half_width - m) * ez;
-    C_.block<1, 3>(r + 8, ct) = ez;
-    C_.block<1, 3>(r + 8, cf) = -muz * ez;
-    C_.block<1, 3>(r + 9, ct) = -ez;
-    C_.block<1, 3>(r + 9, cf) = -muz * ez;
-    for (int i = 0; i < 10; ++i) u_[r + i] = 0.0;
-    C_.block<1, 3>(r + 10, cf) = ez;
-    l_[r + 10] = c.min_normal_force;
-    u_[r + 10] = std::max(c.min_normal_force, ref.normal_force_scale[k] * c.max_normal_force);
+    Ck.block<1, 3>(4, 3) = -ey;
+    Ck.block<1, 3>(4, 0) = -(c.sole.toe - m) * ez;
+    Ck.block<1, 3>(5, 3) = ey;
+    Ck.block<1, 3>(5, 0) = -(c.sole.heel - m) * ez;
+    Ck.block<1, 3>(6, 3) = ex;
+    Ck.block<1, 3>(6, 0) = -(c.sole.half_width - m) * ez;
+    Ck.block<1, 3>(7, 3) = -ex;
+    Ck.block<1, 3>(7, 0) = -(c.sole.half_width - m) * ez;
+    Ck.block<1, 3>(8, 3) = ez;
+    Ck.block<1, 3>(8, 0) = -muz * ez;
+    Ck.block<1, 3>(9, 3) = -ez;
+    Ck.block<1, 3>(9, 0) = -muz * ez;
+    Ck.block<1, 3>(10, 0) = ez;
+    I.reduce(Ck, nv + 6 * k, C_.middleRows(r, 11), I.coff.segment(r, 11));
+    I.hi.segment(r, 10).setZero();
+    I.lo[r + 10] = c.min_normal_force;
+    I.hi[r + 10] = std::max(c.min_normal_force, ref.normal_force_scale[k] * c.max_normal_force);
   }
   // torque rows: τ_j = M_(6+j) v̇ + h_(6+j) − Σ_k J_k,(6+j)ᵀ w_k
   const int rt = 22;
-  for (int j = 0; j < nj; ++j) {
-    C_.block(rt + j, 0, 1, nv) = M.row(6 + j);
-    for (int k = 0; k < 2; ++k) C_.block<1, 6>(rt + j, nv + 6 * k) = -dyn.contactJacobian(k).col(6 + j).transpose();
-    l_[rt + j] = -tau_max_[j] - h[6 + j];
-    u_[rt + j] = tau_max_[j] - h[6 + j];
+  I.reduce(M.bottomRows(nj), 0, C_.middleRows(rt, nj), I.coff.segment(rt, nj));
+  I.coff.segment(rt, nj) += h.tail(nj);
+  for (int k = 0; k < 2; ++k) {
+    if (!in_contact[k]) continue;  // w_k = 0
+    I.JkT = -dyn.contactJacobian(k).rightCols(nj).transpose();
+    I.reduce(I.JkT, nv + 6 * k, C_.middleRows(rt, nj), I.coff.segment(rt, nj));
   }
+  I.lo.segment(rt, nj) = -tau_max_;
+  I.hi.segment(rt, nj) = tau_max_;
   // parallel ankles: replace the (roll, pitch) rows by the two motor rows
   for (int k = 0; k < 2; ++k) {
     const int rr = rt + ankle_roll_[k], rp = rt + ankle_pitch_[k];
-    impl_->row_roll = C_.row(rr);
-    impl_->row_pitch = C_.row(rp);
-    const double h_roll = h[6 + ankle_roll_[k]], h_pitch = h[6 + ankle_pitch_[k]];
+    I.row_roll = C_.row(rr);
+    I.row_pitch = C_.row(rp);
+    const double off_roll = I.coff[rr], off_pitch = I.coff[rp];
     const Mat2& Ja = ankle_jacobian[k];
     const double tm = c.ankles[k].motor_torque_max;
     for (int i = 0; i < 2; ++i) {
       const int r = i == 0 ? rr : rp;
-      C_.row(r) = Ja(0, i) * impl_->row_roll + Ja(1, i) * impl_->row_pitch;
-      const double offset = Ja(0, i) * h_roll + Ja(1, i) * h_pitch;
-      l_[r] = -tm - offset;
-      u_[r] = tm - offset;
+      C_.row(r) = Ja(0, i) * I.row_roll + Ja(1, i) * I.row_pitch;
+      I.coff[r] = Ja(0, i) * off_roll + Ja(1, i) * off_pitch;
+      I.lo[r] = -tm;
+      I.hi[r] = tm;
     }
   }
   // joint position / velocity limits as acceleration bounds over the horizon T
@@ -315,52 +482,84 @@ WbcStatus WholeBodyQp::solve(const FloatingBaseDynamics& dyn, const VecX& q, con
     const double hi_pv = std::min(2.0 * (q_hi_[j] - qj - vj * T) / (T * T), (v_max_[j] - vj) / T);
     double lo = std::max(lo_pv, -amax), hi = std::min(hi_pv, amax);
     if (lo > hi) lo = hi = std::clamp(0.5 * (lo_pv + hi_pv), -amax, amax);  // conflicting: brake as well as allowed
-    C_(ra + j, 6 + j) = 1.0;
-    l_[ra + j] = lo;
-    u_[ra + j] = hi;
+    const int x = 6 + j, zi = I.z_of_x[x];
+    if (zi >= 0) {
+      C_(ra + j, zi) = 1.0;
+    } else {
+      for (int d = 0; d < I.n_dep; ++d) {
+        const DependentBlock& D = I.dep[d];
+        if (x < D.row || x >= D.row + 6) continue;
+        C_.row(ra + j).head(D.ncols) = D.B.row(x - D.row).head(D.ncols);
+        I.coff[ra + j] = D.b[x - D.row];
+      }
+    }
+    I.lo[ra + j] = lo;
+    I.hi[ra + j] = hi;
   }
+  for (int r = 0; r < n_in_; ++r) {
+    l_[r] = I.lo[r] <= -kInf ? -kInf : I.lo[r] - I.coff[r];
+    u_[r] = I.hi[r] >= kInf ? kInf : I.hi[r] - I.coff[r];
+  }
+  const auto t_assembled = Clock::now();
+  out.assemble_us = us(t_start, t_assembled);
 
   // ---------------------------------------------------------------- solve
   // Never hand non-finite data to the solver (a NaN reference, a bad state).
-  if (!(H_.allFinite() && g_.allFinite() && A_.allFinite() && b_.allFinite() && C_.allFinite() &&
-        l_.allFinite() && u_.allFinite())) {
+  if (!(H_.allFinite() && g_.allFinite() && C_.allFinite() && l_.allFinite() && u_.allFinite())) {
     fallback(v, ankle_jacobian, out);
     return out.status;
   }
   auto& qp = impl_->qp;
   if (!initialized_) {
-    qp.init(H_, g_, A_, b_, C_, l_, u_);  // allocates: first tick only
+    qp.init(H_, g_, proxsuite::nullopt, proxsuite::nullopt, C_, l_, u_);  // allocates: first tick only
     initialized_ = true;
   } else {
     // Vectors go straight into ProxQP's model: its update() would copy them
     // through temporaries (heap). Matrices pass as row-major refs (no copy).
     qp.model.g = g_;
-    qp.model.b = b_;
     qp.model.l = l_;
     qp.model.u = u_;
     const bool contacts_changed = ref.in_contact != impl_->last_contact;
     if (restart_solver_) {
       qp.results.x.setZero();
-      qp.results.y.setZero();
       qp.results.z.setZero();
+    } else if (contacts_changed) {
+      // z changed meaning: warm start from the previous solution in the new coordinates
+      for (int k = 0; k < nz; ++k) qp.results.x[k] = I.x_prev[I.free_x[k]];
     }
-    qp.update(H_, proxsuite::nullopt, A_, proxsuite::nullopt, C_, proxsuite::nullopt, proxsuite::nullopt,
-              contacts_changed || restart_solver_);
+    qp.update(H_, proxsuite::nullopt, proxsuite::nullopt, proxsuite::nullopt, C_, proxsuite::nullopt,
+              proxsuite::nullopt, contacts_changed || restart_solver_);
     restart_solver_ = false;
   }
   impl_->last_contact = ref.in_contact;
+  const auto t_updated = Clock::now();
   qp.solve();
+  const auto t_solved = Clock::now();
+  out.qp_update_us = us(t_assembled, t_updated);
+  out.qp_solve_us = us(t_updated, t_solved);
   const auto& res = qp.results;
   out.iterations = static_cast<int>(res.info.iter);
-  const bool solved = res.info.status == proxsuite::proxqp::QPSolverOutput::PROXQP_SOLVED && res.x.allFinite();
+  bool solved = res.info.status == proxsuite::proxqp::QPSolverOutput::PROXQP_SOLVED && res.x.allFinite();
+  if (solved) {
+    // back to the full space: x = T z + t
+    I.x.setZero();
+    for (int k = 0; k < nz; ++k) I.x[I.free_x[k]] = res.x[k];
+    for (int d = 0; d < I.n_dep; ++d) {
+      const DependentBlock& D = I.dep[d];
+      I.x.segment<6>(D.row).noalias() = D.B.leftCols(D.ncols) * res.x.head(D.ncols);
+      I.x.segment<6>(D.row) += D.b;
+    }
+    solved = I.x.allFinite();
+  }
   if (!solved) {
     restart_solver_ = true;
     fallback(v, ankle_jacobian, out);
     return out.status;
   }
+  I.x_prev = I.x;
 
-  out.v_dot = res.x.head(nv);
-  for (int k = 0; k < 2; ++k) out.wrench[k] = res.x.segment<6>(nv + 6 * k);
+  out.v_dot = I.x.head(nv);
+  for (int k = 0; k < 2; ++k) out.wrench[k] = I.x.segment<6>(nv + 6 * k);
   VecX& gen = impl_->tmp_nv;  // generalized force M v̇ + h − Σ J_kᵀ w_k
   gen.noalias() = M * out.v_dot;
   gen += h;
@@ -385,6 +584,161 @@ WbcStatus WholeBodyQp::solve(const FloatingBaseDynamics& dyn, const VecX& q, con
   out.failures = failures_;
   out.status = WbcStatus::kOk;
   return out.status;
+}
+
+// ------------------------------------------------------------------ reference (full space)
+// The formulation before the elimination, kept verbatim as the reference the
+// tests compare the reduced solve against. Not RT-safe.
+void WholeBodyQp::assembleFullSpace(const FloatingBaseDynamics& dyn, const VecX& q, const VecX& v,
+                                    const WbcReferences& ref, const std::array<Mat2, 2>& ankle_jacobian,
+                                    WbcFullSpaceQp& qp) const {
+  const WbcConfig& c = config_;
+  const MatX& M = dyn.massMatrix();
+  const VecX& h = dyn.nonlinearEffects();
+  const int nv = nv_, nj = nj_, nx = nx_;
+  MatX& H = qp.H;
+  VecX& g = qp.g;
+  H = MatX::Zero(nx, nx);
+  g = VecX::Zero(nx);
+  H.diagonal().head(nv).setConstant(c.w_accel_reg);
+  H.diagonal().tail(12).setConstant(c.w_force_reg);
+  const auto addTask = [&](const MatX& J, const VecX& target, double weight) {
+    if (weight <= 0.0) return;
+    H.topLeftCorner(nv, nv) += weight * J.transpose() * J;
+    g.head(nv) -= weight * J.transpose() * target;
+  };
+  const double mass = model_.mass();
+  const Vec6& hdot_bias = dyn.centroidalMomentumBias();
+  {
+    const Vec3 a_des = ref.a_com + c.kd_com * (ref.v_com - dyn.comVelocity()) + c.kp_com * (ref.p_com - dyn.comPosition());
+    addTask(dyn.comJacobian(), a_des - hdot_bias.head<3>() / mass, c.w_com);
+  }
+  {
+    Mat6X J = Mat6X::Zero(6, nv);
+    dyn.frameJacobian(torso_frame_id_, J);
+    const Vec6 drift = dyn.frameDrift(torso_frame_id_);
+    const Vec3 omega = J.bottomRows<3>() * v;
+    const Vec3 e = rotationLog(ref.R_torso * dyn.frameRotation(torso_frame_id_).transpose());
+    const Vec3 target = ref.omega_dot_torso + c.kd_torso * (ref.omega_torso - omega) + c.kp_torso * e - drift.tail<3>();
+    addTask(J.bottomRows<3>(), target, c.w_torso);
+  }
+  addTask(dyn.centroidalMomentumMatrix().bottomRows<3>(), ref.l_dot_com - hdot_bias.tail<3>(), c.w_angular_momentum);
+  for (int k = 0; k < 2; ++k) {
+    if (ref.in_contact[k]) continue;
+    const Mat6X& J = dyn.contactJacobian(k);
+    const Vec6 vel = J * v;
+    Vec6 err;
+    err.head<3>() = ref.p_foot[k] - dyn.contactPosition(k);
+    err.tail<3>() = rotationLog(ref.R_foot[k] * dyn.contactRotation(k).transpose());
+    addTask(J, ref.a_foot[k] + c.kd_swing * (ref.v_foot[k] - vel) + c.kp_swing * err - dyn.contactDrift(k), c.w_swing);
+  }
+  if (c.w_posture > 0.0) {
+    for (int j = 0; j < nj; ++j) {
+      const double q_ref = ref.q_posture.size() == nj ? ref.q_posture[j] : 0.0;
+      const double v_ref = ref.v_posture.size() == nj ? ref.v_posture[j] : 0.0;
+      const double a_des = c.kp_posture * (q_ref - q[7 + j]) + c.kd_posture * (v_ref - v[6 + j]);
+      H(6 + j, 6 + j) += c.w_posture;
+      g[6 + j] -= c.w_posture * a_des;
+    }
+  }
+  // equalities
+  MatX& A = qp.A;
+  VecX& b = qp.b;
+  A = MatX::Zero(kNumEq, nx);
+  b = VecX::Zero(kNumEq);
+  A.topLeftCorner(6, nv) = M.topRows<6>();
+  for (int k = 0; k < 2; ++k) A.block(0, nv + 6 * k, 6, 6) = -dyn.contactJacobian(k).leftCols<6>().transpose();
+  b.head<6>() = -h.head<6>();
+  for (int k = 0; k < 2; ++k) {
+    const int r = 6 + 6 * k;
+    if (ref.in_contact[k]) {
+      A.block(r, 0, 6, nv) = dyn.contactJacobian(k);
+      b.segment<6>(r) = -dyn.contactDrift(k);
+    } else {
+      A.block(r, nv + 6 * k, 6, 6).setIdentity();
+    }
+  }
+  // inequalities
+  MatX& C = qp.C;
+  C = MatX::Zero(n_in_, nx);
+  qp.l = VecX::Constant(n_in_, -kInf);
+  qp.u = VecX::Constant(n_in_, kInf);
+  VecX& l = qp.l;
+  VecX& u = qp.u;
+  const double mu = c.friction, muz = c.torsional_friction, m = c.cop_margin;
+  for (int k = 0; k < 2; ++k) {
+    const int r = 11 * k, cf = nv + 6 * k, ct = cf + 3;
+    if (!ref.in_contact[k]) continue;
+    const Mat3& R = dyn.contactRotation(k);
+    const auto ex = R.col(0).transpose(), ey = R.col(1).transpose(), ez = R.col(2).transpose();
+    C.block<1, 3>(r + 0, cf) = ex - mu * ez;
+    C.block<1, 3>(r + 1, cf) = -ex - mu * ez;
+    C.block<1, 3>(r + 2, cf) = ey - mu * ez;
+    C.block<1, 3>(r + 3, cf) = -ey - mu * ez;
+    C.block<1, 3>(r + 4, ct) = -ey;
+    C.block<1, 3>(r + 4, cf) = -(c.sole.toe - m) * ez;
+    C.block<1, 3>(r + 5, ct) = ey;
+    C.block<1, 3>(r + 5, cf) = -(c.sole.heel - m) * ez;
+    C.block<1, 3>(r + 6, ct) = ex;
+    C.block<1, 3>(r + 6, cf) = -(c.sole.half_width - m) * ez;
+    C.block<1, 3>(r + 7, ct) = -ex;
+    C.block<1, 3>(r + 7, cf) = -(c.sole.half_width - m) * ez;
+    C.block<1, 3>(r + 8, ct) = ez;
+    C.block<1, 3>(r + 8, cf) = -muz * ez;
+    C.block<1, 3>(r + 9, ct) = -ez;
+    C.block<1, 3>(r + 9, cf) = -muz * ez;
+    for (int i = 0; i < 10; ++i) u[r + i] = 0.0;
+    C.block<1, 3>(r + 10, cf) = ez;
+    l[r + 10] = c.min_normal_force;
+    u[r + 10] = std::max(c.min_normal_force, ref.normal_force_scale[k] * c.max_normal_force);
+  }
+  const int rt = 22;
+  for (int j = 0; j < nj; ++j) {
+    C.block(rt + j, 0, 1, nv) = M.row(6 + j);
+    for (int k = 0; k < 2; ++k) C.block<1, 6>(rt + j, nv + 6 * k) = -dyn.contactJacobian(k).col(6 + j).transpose();
+    l[rt + j] = -tau_max_[j] - h[6 + j];
+    u[rt + j] = tau_max_[j] - h[6 + j];
+  }
+  for (int k = 0; k < 2; ++k) {
+    const int rr = rt + ankle_roll_[k], rp = rt + ankle_pitch_[k];
+    const Eigen::RowVectorXd row_roll = C.row(rr), row_pitch = C.row(rp);
+    const double h_roll = h[6 + ankle_roll_[k]], h_pitch = h[6 + ankle_pitch_[k]];
+    const Mat2& Ja = ankle_jacobian[k];
+    const double tm = c.ankles[k].motor_torque_max;
+    for (int i = 0; i < 2; ++i) {
+      const int r = i == 0 ? rr : rp;
+      C.row(r) = Ja(0, i) * row_roll + Ja(1, i) * row_pitch;
+      const double offset = Ja(0, i) * h_roll + Ja(1, i) * h_pitch;
+      l[r] = -tm - offset;
+      u[r] = tm - offset;
+    }
+  }
+  const int ra = rt + nj;
+  const double T = c.limit_horizon, amax = c.max_joint_acceleration;
+  for (int j = 0; j < nj; ++j) {
+    const double qj = q[7 + j], vj = v[6 + j];
+    const double lo_pv = std::max(2.0 * (q_lo_[j] - qj - vj * T) / (T * T), (-v_max_[j] - vj) / T);
+    const double hi_pv = std::min(2.0 * (q_hi_[j] - qj - vj * T) / (T * T), (v_max_[j] - vj) / T);
+    double lo = std::max(lo_pv, -amax), hi = std::min(hi_pv, amax);
+    if (lo > hi) lo = hi = std::clamp(0.5 * (lo_pv + hi_pv), -amax, amax);
+    C(ra + j, 6 + j) = 1.0;
+    l[ra + j] = lo;
+    u[ra + j] = hi;
+  }
+}
+
+bool WholeBodyQp::solveFullSpace(const WbcFullSpaceQp& fqp, double eps_abs, int max_iterations, VecX& x) {
+  const int n = static_cast<int>(fqp.H.rows());
+  proxsuite::proxqp::dense::QP<double> qp(n, static_cast<int>(fqp.A.rows()), static_cast<int>(fqp.C.rows()));
+  qp.settings.eps_abs = eps_abs;
+  qp.settings.eps_rel = 0.0;
+  qp.settings.max_iter = max_iterations;
+  qp.settings.verbose = false;
+  const RowMatX H = fqp.H, A = fqp.A, C = fqp.C;
+  qp.init(H, fqp.g, A, fqp.b, C, fqp.l, fqp.u);
+  qp.solve();
+  x = qp.results.x;
+  return qp.results.info.status == proxsuite::proxqp::QPSolverOutput::PROXQP_SOLVED && x.allFinite();
 }
 
 void WholeBodyQp::fallback(const VecX& v, const std::array<Mat2, 2>& ankle_jacobian, WbcOutput& out) {

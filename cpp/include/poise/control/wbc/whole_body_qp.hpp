@@ -27,6 +27,19 @@
 //     look-ahead horizon; the knee non-singularity L_leg ≤ λ·L_leg,max is an
 //     exact lower bound on knee flexion (L_leg depends on the knee angle only).
 //
+// What ProxQP solves: the equalities are eliminated, x = T z + t, with
+// nz = nv − 6 free variables (the torque space) and no equality rows. Each
+// foot k in contact has J_k = [J_k,base  J_k,leg] with an invertible 6 × 6
+// leg block (the knee guard keeps the knee bent), so its leg accelerations
+// follow from v̇_base; the base rows then give one contact wrench through the
+// invertible J_k,baseᵀ (the base-to-sole twist map). Free variables z:
+//   double support: [v̇_base; v̇_upper; w_right]   (w_left, both legs' v̇ dependent)
+//   single support: [v̇_base; v̇_upper; v̇_swing leg] (support w and leg dependent)
+//   no contact:     [v̇_left leg; v̇_upper; v̇_right leg] (v̇_base from the base rows)
+// The reduced cost and C T are formed from the task Jacobians and the block
+// structure of T (no dense Tᵀ H T). This requires each contact frame to be
+// moved by exactly 6 joints with contiguous indices, disjoint between the feet.
+//
 // Model/Data: the constructor sizes the QP once (ProxQP init on first solve);
 // solve() is RT-safe (no allocation, no exception) and warm-starts from the
 // previous solution. If the solver fails or returns a non-finite result, a
@@ -132,6 +145,19 @@ struct WbcOutput {
   WbcStatus status{WbcStatus::kNotInitialized};
   int iterations{0};
   long failures{0};                  ///< total fallbacks since construction
+  /// Wall time of this tick's phases [µs]: QP assembly and reduction, ProxQP
+  /// update (copy, scaling, factorization set-up), ProxQP solve.
+  double assemble_us{0.0}, qp_update_us{0.0}, qp_solve_us{0.0};
+};
+
+/// The full-space QP (x = [v̇; w_left; w_right]) that WholeBodyQp solves in
+/// reduced form: min ½ xᵀHx + gᵀx s.t. A x = b, l ≤ C x ≤ u. C's row families:
+/// rows [0, 22) contact (11 per foot), [22, 22 + nj) torque (ankle rows in
+/// motor space), [22 + nj, 22 + 2 nj) joint acceleration bounds. A reference
+/// for tests and diagnostics: built by WholeBodyQp::assembleFullSpace (allocates).
+struct WbcFullSpaceQp {
+  MatX H, A, C;
+  VecX g, b, l, u;
 };
 
 class WholeBodyQp {
@@ -143,8 +169,9 @@ class WholeBodyQp {
   WholeBodyQp(WholeBodyQp&&) noexcept;
 
   const WbcConfig& config() const { return config_; }
-  static constexpr int kNumEq = 18;
-  int numVariables() const { return nx_; }
+  static constexpr int kNumEq = 18;             ///< equalities of the full-space QP (eliminated)
+  int numVariables() const { return nx_; }       ///< full-space variables nv + 12
+  int numReducedVariables() const { return nz_; }  ///< variables ProxQP sees: nv − 6
   int numInequalities() const { return n_in_; }
 
   /// One tick. `dyn` must be updated at (q, v); `ankle_jacobian[k]` is the
@@ -158,21 +185,30 @@ class WholeBodyQp {
   const VecX& jointLowerBound() const { return q_lo_; }
   const VecX& jointUpperBound() const { return q_hi_; }
 
+  /// Reference / diagnostics, not RT-safe (allocates): the full-space QP of this
+  /// tick, as solve() would see it before the elimination of the equalities.
+  void assembleFullSpace(const FloatingBaseDynamics& dyn, const VecX& q, const VecX& v, const WbcReferences& ref,
+                         const std::array<Mat2, 2>& ankle_jacobian, WbcFullSpaceQp& qp) const;
+  /// Reference / diagnostics, not RT-safe: solves `qp` with a fresh ProxQP
+  /// dense solver (cold start) to eps_abs; returns false if it did not converge.
+  static bool solveFullSpace(const WbcFullSpaceQp& qp, double eps_abs, int max_iterations, VecX& x);
+
  private:
   struct Impl;
-  void addTask(const Eigen::Ref<const MatX>& J, const Eigen::Ref<const VecX>& target, double weight);
   void fallback(const VecX& v, const std::array<Mat2, 2>& ankle_jacobian, WbcOutput& out);
 
   const RobotModel& model_;
   WbcConfig config_;
-  int nv_{0}, nj_{0}, nx_{0}, n_in_{0};
+  int nv_{0}, nj_{0}, nx_{0}, nz_{0}, n_in_{0};
   std::size_t torso_frame_id_{0};
   std::array<int, 2> ankle_roll_{{0, 0}}, ankle_pitch_{{0, 0}};  // joint indices
+  std::array<int, 2> leg_start_{{0, 0}};  // v index of the first of each contact's 6 leg joints
+  std::vector<int> upper_;                // v indices of the joints of neither leg
   VecX q_lo_, q_hi_, v_max_, tau_max_;
-  // QP data, sized once; row-major as ProxQP's MatRef (no conversion copies)
+  // reduced QP data, sized once; row-major as ProxQP's MatRef (no conversion copies)
   using RowMatX = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-  RowMatX H_, A_, C_;
-  VecX g_, b_, l_, u_;
+  RowMatX H_, C_;
+  VecX g_, l_, u_;
   Mat6X J_task_;
   VecX tau_prev_;
   long failures_{0};
