@@ -23,12 +23,15 @@ target_include_directories(poise_wbc PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(poise_wbc PUBLIC poise_dynamics PRIVATE proxsuite::proxsuite)
 target_compile_options(poise_wbc PRIVATE -Wall -Wextra)
 
-# poise_balance: the composed 1 kHz tick (ankle FK → EKF → WBC → actuator map).
+# poise_balance: the composed 1 kHz tick (ankle FK → EKF → momentum
+# coordination → WBC → actuator map). momentum_coordination.cpp holds the
+# small stage-3 QP (its own ProxQP TU).
 add_library(poise_balance STATIC
   src/control/balance/balance_controller.cpp
-  src/control/balance/balance_indicators.cpp)
+  src/control/balance/balance_indicators.cpp
+  src/control/momentum/momentum_coordination.cpp)
 target_include_directories(poise_balance PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(poise_balance PUBLIC poise_wbc poise_kinematics poise_estimation)
+target_link_libraries(poise_balance PUBLIC poise_wbc poise_kinematics poise_estimation PRIVATE proxsuite::proxsuite)
 target_compile_options(poise_balance PRIVATE -Wall -Wextra)
 
 add_library(poise_core INTERFACE)

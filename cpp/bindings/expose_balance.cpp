@@ -13,6 +13,51 @@ namespace py = pybind11;
 namespace poise::bindings {
 
 void expose_balance(py::module_& m) {
+  py::class_<MomentumCoordinationConfig>(m, "MomentumCoordinationConfig",
+                                         "Three-stage momentum coordination (seed 000 §3.3)")
+      .def(py::init<>())
+      .def_readwrite("enabled", &MomentumCoordinationConfig::enabled, "off: l̇_ref = −K_l·l only, no stage 3")
+      .def_readwrite("threshold_ratio", &MomentumCoordinationConfig::threshold_ratio,
+                     "τ_th as a fraction of the support polygon's moment range, (0, 1]")
+      .def_readwrite("momentum_damping", &MomentumCoordinationConfig::momentum_damping, "K_l [1/s]")
+      .def_readwrite("max_rate", &MomentumCoordinationConfig::max_rate, "|l̇_ref| bound per axis [N·m]")
+      .def_readwrite("horizon", &MomentumCoordinationConfig::horizon, "T_h [s]: l_ref = l + T_h·l̇_ref")
+      .def_readwrite("q_momentum", &MomentumCoordinationConfig::q_momentum, "stage-3 weight Q_m")
+      .def_readwrite("q_posture", &MomentumCoordinationConfig::q_posture, "stage-3 weight Q_n")
+      .def_readwrite("velocity_limit_fraction", &MomentumCoordinationConfig::velocity_limit_fraction,
+                     "|ẋ_a| ≤ fraction × joint velocity limit")
+      .def_readwrite("wbc_angular_momentum_weight", &MomentumCoordinationConfig::wbc_angular_momentum_weight,
+                     "the WBC angular-momentum task weight while enabled")
+      .def_readwrite("joints", &MomentumCoordinationConfig::joints, "stage-3 joints (control-model names)")
+      .def("validate", &MomentumCoordinationConfig::validate);
+
+  py::class_<MomentumCoordinationState>(m, "MomentumCoordinationState", "What momentum coordination computed this tick")
+      .def_readonly("p_virtual_foot", &MomentumCoordinationState::p_virtual_foot, "[m] world")
+      .def_readonly("tau_v", &MomentumCoordinationState::tau_v, "dynamic ankle torque at o [N·m] (virtual foot axes)")
+      .def_readonly("tau_static", &MomentumCoordinationState::tau_static, "[N·m]")
+      .def_readonly("tau_ankle", &MomentumCoordinationState::tau_ankle, "[N·m]")
+      .def_readonly("tau_hip", &MomentumCoordinationState::tau_hip, "[N·m]")
+      .def_readonly("threshold_lo", &MomentumCoordinationState::threshold_lo, "[N·m]")
+      .def_readonly("threshold_hi", &MomentumCoordinationState::threshold_hi, "[N·m]")
+      .def_readonly("l_dot_ref", &MomentumCoordinationState::l_dot_ref, "[N·m] world")
+      .def_readonly("l_ref", &MomentumCoordinationState::l_ref, "[kg·m²/s] world")
+      .def_readonly("joint_velocity", &MomentumCoordinationState::joint_velocity, "stage-3 ẋ_a [rad/s]")
+      .def_readonly("hip_strategy", &MomentumCoordinationState::hip_strategy)
+      .def_readonly("qp_ok", &MomentumCoordinationState::qp_ok)
+      .def_readonly("qp_failures", &MomentumCoordinationState::qp_failures);
+
+  py::class_<MomentumCoordination>(m, "MomentumCoordination", "Stages 1–3 of momentum coordination (RT-safe update)")
+      .def(py::init<const RobotModel&, const MomentumCoordinationConfig&, const WbcConfig&>(), py::arg("model"),
+           py::arg("config"), py::arg("wbc"), py::keep_alive<1, 2>())
+      .def_property_readonly("selected_joints", &MomentumCoordination::selectedJoints)
+      .def("update",
+           [](MomentumCoordination& self, const FloatingBaseDynamics& dyn, const VecX& v, WbcReferences& ref) {
+             self.update(dyn, v, ref);
+             return self.state();
+           },
+           py::arg("dyn"), py::arg("v"), py::arg("references"),
+           "Runs the three stages; edits references.l_dot_com / v_posture in place; returns the state");
+
   py::class_<BalanceControllerConfig>(m, "BalanceControllerConfig", "Configuration of the composed 1 kHz controller")
       .def(py::init<>())
       .def_readwrite("actuator_names", &BalanceControllerConfig::actuator_names, "bus/simulator actuator order")
@@ -20,7 +65,7 @@ void expose_balance(py::module_& m) {
       .def_readwrite("wbc", &BalanceControllerConfig::wbc)
       .def_readwrite("ekf", &BalanceControllerConfig::ekf)
       .def_readwrite("dt", &BalanceControllerConfig::dt, "[s]")
-      .def_readwrite("angular_momentum_damping", &BalanceControllerConfig::angular_momentum_damping, "[1/s]")
+      .def_readwrite("momentum", &BalanceControllerConfig::momentum, "momentum coordination")
       .def_readwrite("damping_kd", &BalanceControllerConfig::damping_kd, "safe-mode damping [N·m·s/rad]")
       .def_readwrite("kinematics_std", &BalanceControllerConfig::kinematics_std, "[m]")
       .def("validate", &BalanceControllerConfig::validate);
@@ -37,6 +82,8 @@ void expose_balance(py::module_& m) {
            py::keep_alive<1, 2>())
       .def_property_readonly("num_actuators", &BalanceController::numActuators)
       .def_property_readonly("active", &BalanceController::active)
+      .def_property_readonly("momentum_state", [](const BalanceController& c) { return c.telemetry().momentum; },
+                             "momentum coordination's stages of the last tick")
       .def("activate", &BalanceController::activate, py::arg("frame"))
       .def("update", &BalanceController::update, py::arg("frame"), py::arg("command"),
            py::call_guard<py::gil_scoped_release>());

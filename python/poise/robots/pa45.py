@@ -208,6 +208,12 @@ class Pa45:
         c.actuator_names = list(actuator_names) if actuator_names is not None else self.actuated_joints("closed")
         c.ankle_geometry = [self.ankle_geometry("left"), self.ankle_geometry("right")]
         c.wbc = self.wbc_config()
+        m = c.momentum
+        # stage 3 of momentum coordination: the joints that can swing the upper
+        # body and the arms (the hip strategy) — hips, waist and shoulders
+        m.joints = [f"{s}_hip_{a}" for s in ("left", "right") for a in ("pitch", "roll")] + ["waist_yaw"] + \
+                   [f"{s}_shoulder_{a}" for s in ("left", "right") for a in ("pitch", "roll")]
+        c.momentum = m
         c.validate()
         return c
 
@@ -352,7 +358,7 @@ class Pa45:
                          geoms=[Geom("capsule", (0.04,), fromto=(0, 0, 0, 0, 0, -L1), collide=True)]))
         ua.add(Link(f"{side}_forearm", (0, 0, -L1),
                     Inertial(p.forearm_mass, (0, 0, -L2 / 2), rod_inertia(p.forearm_mass, L2, 0.035, (0, 0, 1))),
-                    j("elbow", (0, 1, 0), (-2.2, 0.0)),
+                    j("elbow", (0, 1, 0), (-2.2, 0.3)),  # 0 = arm straight: margin to the stop
                     geoms=[Geom("capsule", (0.035,), fromto=(0, 0, 0, 0, 0, -L2), collide=True)]))
 
     def _add_leg(self, pelvis: Link, side: str, s: float, closed: bool, thigh_dx, thigh_dz, shank_dx, shank_dz):

@@ -12,6 +12,14 @@ namespace {
 
 constexpr const char* kSide[2] = {"left", "right"};
 
+/// The WBC as the controller runs it: with momentum coordination on, its
+/// angular-momentum task carries the coordination's reference at its own weight.
+WbcConfig wbcConfigFor(const BalanceControllerConfig& c) {
+  WbcConfig w = c.wbc;
+  if (c.momentum.enabled) w.w_angular_momentum = c.momentum.wbc_angular_momentum_weight;
+  return w;
+}
+
 /// Quaternion (x, y, z, w) of a rotation matrix, Pinocchio's free-flyer order.
 void setBaseOrientation(const Mat3& R, VecX& q) {
   Eigen::Quaterniond quat(R);
@@ -40,9 +48,6 @@ void BalanceControllerConfig::validate() const {
     throw std::invalid_argument("BalanceControllerConfig.actuator_names: expected the bus's actuator names, got none");
   if (!(dt > 0.0 && dt <= 0.01))
     throw std::invalid_argument("BalanceControllerConfig.dt = " + std::to_string(dt) + ": expected in (0, 0.01] s");
-  if (!(angular_momentum_damping >= 0.0))
-    throw std::invalid_argument("BalanceControllerConfig.angular_momentum_damping = " +
-                                std::to_string(angular_momentum_damping) + ": expected >= 0");
   if (!(damping_kd >= 0.0))
     throw std::invalid_argument("BalanceControllerConfig.damping_kd = " + std::to_string(damping_kd) + ": expected >= 0");
   if (!(kinematics_std > 0.0))
@@ -50,6 +55,7 @@ void BalanceControllerConfig::validate() const {
                                 ": expected > 0");
   wbc.validate();
   ekf.validate();
+  momentum.validate();
 }
 
 BalanceController::BalanceController(const RobotModel& model, const BalanceControllerConfig& config)
@@ -59,7 +65,8 @@ BalanceController::BalanceController(const RobotModel& model, const BalanceContr
       ekf_(config.ekf),
       dyn_(model),
       kin_(model),
-      wbc_(model, config.wbc) {
+      wbc_(model, wbcConfigFor(config)),
+      momentum_(model, config.momentum, config.wbc) {
   const int nj = model.numJoints();
   for (int k = 0; k < 2; ++k) {
     ankle_roll_[k] = model.jointIndex(config_.wbc.ankles[k].roll_joint);
@@ -112,6 +119,8 @@ BalanceController::BalanceController(const RobotModel& model, const BalanceContr
   telemetry_.q = q_;
   telemetry_.v = v_;
   ref_.q_posture = VecX::Zero(nj);
+  ref_.v_posture = VecX::Zero(nj);
+  telemetry_.momentum = momentum_.state();
   for (auto& J : J_a_) J.setIdentity();
 }
 
@@ -170,6 +179,7 @@ bool BalanceController::activate(const SensorFrame& frame) {
   ref_.a_com.setZero();
   ref_.R_torso = dyn_.frameRotation(model_.frameId(config_.wbc.torso_frame));
   ref_.q_posture = q_joints_;
+  ref_.v_posture.setZero();
   ref_.in_contact = {true, true};
   for (int k = 0; k < 2; ++k) {
     ref_.p_foot[k] = dyn_.contactPosition(k);
@@ -220,9 +230,10 @@ ControllerStatus BalanceController::update(const SensorFrame& frame, ActuatorCom
   dyn_.update(q_, v_);
 
   // Standing references: contacts follow the estimator's detection; the
-  // centroidal angular momentum is damped (momentum coordination replaces this).
+  // angular-momentum rate (and the selected joints' velocities) come from
+  // momentum coordination.
   for (int k = 0; k < 2; ++k) ref_.in_contact[k] = ekf_.inContact(k) || (ref_.in_contact[k] && !ekf_.inContact(1 - k));
-  ref_.l_dot_com = -config_.angular_momentum_damping * dyn_.centroidalMomentum().tail<3>();
+  momentum_.update(dyn_, v_, ref_);
 
   const WbcStatus ws = wbc_.solve(dyn_, q_, v_, ref_, J_a_, wbc_out_);
   ControllerStatus status = ws == WbcStatus::kOk ? ControllerStatus::kOk : ControllerStatus::kWbcFallback;
@@ -248,6 +259,7 @@ ControllerStatus BalanceController::update(const SensorFrame& frame, ActuatorCom
   telemetry_.v_com = dyn_.comVelocity();
   telemetry_.p_com_ref = ref_.p_com;
   telemetry_.contact = ref_.in_contact;
+  telemetry_.momentum = momentum_.state();
   telemetry_.wbc_status = ws;
   telemetry_.qp_iterations = wbc_out_.iterations;
   telemetry_.qp_failures = wbc_out_.failures;

@@ -6,6 +6,7 @@
 //     → BaseStateEkf::step                p, v, R of the base (never ground truth)
 //     → FloatingBaseDynamics::update      at the estimated (q, v)
 //     → references (standing: hold the CoM and feet captured at activate())
+//     → MomentumCoordination::update      l̇_ref, selected joints' velocity refs (seed 000 §3.3)
 //     → WholeBodyQp::solve                τ (serial-equivalent), ankle motor torques
 //     → ActuatorCommand                   motors: τ; ankle cranks: J_aᵀ τ_ankle
 //
@@ -17,6 +18,7 @@
 
 #include "poise/common/robot_io.hpp"
 #include "poise/control/balance/balance_indicators.hpp"
+#include "poise/control/momentum/momentum_coordination.hpp"
 #include "poise/control/wbc/whole_body_qp.hpp"
 #include "poise/dynamics/floating_base_dynamics.hpp"
 #include "poise/estimation/base_state_ekf.hpp"
@@ -36,8 +38,8 @@ struct BalanceControllerConfig {
   std::array<AnkleGeometry, 2> ankle_geometry;  ///< left, right
   WbcConfig wbc;
   EkfConfig ekf;
+  MomentumCoordinationConfig momentum;    ///< momentum.enabled = false: l̇_ref = −K_l·l only
   double dt{0.001};                       ///< tick [s]
-  double angular_momentum_damping{5.0};   ///< l̇_ref = −K·l_com when momentum coordination is off [1/s]
   double damping_kd{3.0};                 ///< safe-mode joint damping [N·m·s/rad], actuator space
   double kinematics_std{2e-3};            ///< σ of the leg-kinematics foot position [m]
 
@@ -61,6 +63,7 @@ struct BalanceTelemetry {
   Vec3 zmp{Vec3::Zero()};                 ///< from the WBC's contact wrenches (world)
   std::array<bool, 2> contact{{true, true}};
   BalanceIndicators indicators;           ///< capture point, its margin, energy fall indicator
+  MomentumCoordinationState momentum;     ///< stages 1–3 of this tick
   WbcStatus wbc_status{WbcStatus::kNotInitialized};
   int qp_iterations{0};
   long qp_failures{0};
@@ -85,6 +88,7 @@ class BalanceController {
 
   const BalanceTelemetry& telemetry() const { return telemetry_; }
   const BaseStateEkf& estimator() const { return ekf_; }
+  const MomentumCoordination& momentumCoordination() const { return momentum_; }
   WbcReferences& references() { return ref_; }  ///< the balance layer may edit them between ticks
 
  private:
@@ -106,6 +110,7 @@ class BalanceController {
   FloatingBaseDynamics dyn_;
   FloatingBaseDynamics kin_;   // leg kinematics with the base at the origin
   WholeBodyQp wbc_;
+  MomentumCoordination momentum_;
   std::vector<ActuatorSlot> slots_;
   std::array<int, 2> ankle_roll_{}, ankle_pitch_{};
   std::array<int, 2> crank_a_actuator_{{-1, -1}}, crank_b_actuator_{{-1, -1}};
