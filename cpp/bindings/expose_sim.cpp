@@ -122,6 +122,7 @@ py::dict closedLoopLogArrays(const py::object& obj) {
   cols("com_velocity_ref", log.com_velocity_ref);
   cols("zmp", log.zmp);
   cols("wbc_wrench", log.wbc_wrench);
+  cols("momentum", log.momentum);
   cols("ft_wrench", log.ft_wrench);
   cols("contact", log.contact);
   cols("capture_point", log.capture_point);
@@ -315,8 +316,8 @@ void expose_sim(py::module_& m) {
   m.def("closed_loop_log_arrays", &closedLoopLogArrays, py::arg("log"),
         "Every column of a poise.ClosedLoopLog as numpy arrays trimmed to log.size ticks: (rows, ticks) "
         "matrices, (ticks,) vectors. Units and frames: see ClosedLoopLog in poise/sim/closed_loop.hpp. "
-        "wbc_wrench (12, ticks): left f, τ, right f, τ, world axes at the soles (NaN if the controller's "
-        "telemetry does not carry them); ft_wrench (12, ticks): measured, sensor frames; contact (2, ticks); "
+        "wbc_wrench (12, ticks): left f, τ, right f, τ, world axes at the soles; momentum (8, ticks): "
+        "l̇_ref xyz, τ_ankle xy, τ_hip xy, hip strategy; ft_wrench (12, ticks): measured, sensor frames; contact (2, ticks); "
         "joint_torque (num_actuators, ticks): joint-space torque of the command (ankle cranks' rows: roll, "
         "pitch); qpos_frames (nq, frames) ground-truth MuJoCo qpos at video_fps, qpos_frame_tick their ticks.");
 }

@@ -4,8 +4,9 @@
                                                      cross-check against the MuJoCo linkage
     poise export-robot [--urdf PATH] [--mjcf PATH] [--ankle closed|serial] [--ankle-geometry PATH]
     poise export-config --out FILE                   pa45's controller defaults as YAML (edit, pass with --config)
-    poise sim stand --duration S [--push "fx,fy,start,duration" ...] [--config FILE] [--video] --out DIR
-    poise bench push --direction forward|backward|left|right [--config FILE]
+    poise sim stand --duration S [--push "fx,fy,start,duration" ...] [--no-momentum-coordination] [--config FILE]
+                    [--video] --out DIR
+    poise bench push --direction forward|backward|left|right [--no-momentum-coordination] [--config FILE]
 """
 from __future__ import annotations
 
@@ -170,8 +171,8 @@ def _sim_stand(args) -> int:
     if not _check_config(args, "sim stand"):
         return 2
     result = stand.run_stand(args.duration, pushes, sensor_noise=not args.no_noise, latency_ticks=args.latency_ticks,
-                             seed=args.seed, config=args.config)
-    result.summary["momentum_coordination"] = False  # not built yet (issue 3): the angular momentum is damped
+                             seed=args.seed, config=args.config,
+                             momentum_coordination=not args.no_momentum_coordination)
     try:
         written = stand.write_outputs(result, pathlib.Path(args.out), video=args.video)
     except RuntimeError as exc:  # no headless GL backend for --video
@@ -189,7 +190,8 @@ def _bench_push(args) -> int:
         return 2
     try:
         result = push.max_impulse(args.direction, high=args.max_impulse, tolerance=args.tolerance,
-                                  sensor_noise=not args.no_noise, config=args.config)
+                                  sensor_noise=not args.no_noise, config=args.config,
+                                  momentum_coordination=not args.no_momentum_coordination)
     except (ValueError, RuntimeError) as exc:
         print(f"poise bench push: {exc}", file=sys.stderr)
         return 2
@@ -211,6 +213,8 @@ def _add_controller_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--config", metavar="FILE", help="controller configuration YAML over pa45's defaults "
                                                     "(poise export-config writes them)")
     p.add_argument("--no-noise", action="store_true", help="ideal sensors")
+    p.add_argument("--no-momentum-coordination", action="store_true",
+                   help="switch momentum coordination off (l̇_ref = −K_l·l only): the comparison baseline")
 
 
 def main(argv=None) -> int:

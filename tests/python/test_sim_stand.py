@@ -46,6 +46,8 @@ def check_parquet_log(out, s, ticks):
     expected |= {f"{src}_{side}_{c}" for src in ("wbc", "ft") for side in ("left", "right")
                  for c in ("fx_N", "fy_N", "fz_N", "tx_Nm", "ty_Nm", "tz_Nm")}
     expected |= {"capture_point_x_m", "capture_point_y_m"} | {f"cmd_{n}_Nm" for n in names}
+    expected |= {f"l_dot_ref_{a}_Nm" for a in "xyz"} | {f"tau_{p}_{a}_Nm" for p in ("ankle", "hip") for a in "xy"}
+    expected |= {"hip_strategy"}
     expected |= {f"tau_{n.replace('_crank_a', '_roll').replace('_crank_b', '_pitch')}_Nm" for n in names}
     assert set(log) == expected, set(log) ^ expected
     assert all(v.shape == (ticks,) for v in log.values())

@@ -4,7 +4,6 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
-#include <type_traits>
 #include <utility>
 
 namespace poise {
@@ -23,24 +22,6 @@ double rotationAngle(const Mat3& R) { return Eigen::AngleAxisd(R).angle(); }
 Eigen::Vector4d wxyz(const Eigen::Quaterniond& q) {
   const double s = q.w() < 0.0 ? -1.0 : 1.0;  // one hemisphere: comparable columns
   return Eigen::Vector4d(s * q.w(), s * q.x(), s * q.y(), s * q.z());
-}
-
-// The WBC's contact wrenches are logged when BalanceTelemetry carries them as
-// `std::array<Vec6, 2> wrench` (world axes at the soles, like WbcOutput::wrench);
-// until then the columns stay NaN. Detected at compile time.
-template <class T, class = void>
-struct HasWrench : std::false_type {};
-template <class T>
-struct HasWrench<T, std::void_t<decltype(std::declval<const T&>().wrench[1].template head<3>())>> : std::true_type {};
-
-template <class Tel>
-void logWbcWrench(const Tel& tel, MatX& out, int k) {
-  if constexpr (HasWrench<Tel>::value) {
-    out.col(k).template head<6>() = tel.wrench[0];
-    out.col(k).template tail<6>() = tel.wrench[1];
-  } else {
-    out.col(k).setConstant(std::numeric_limits<double>::quiet_NaN());
-  }
 }
 
 int actuatorIndex(const std::vector<std::string>& names, const std::string& name) {
@@ -63,6 +44,7 @@ void ClosedLoopLog::resize(int ticks, int num_actuators, int nq, double dt) {
   for (VecX* v : {&orientation_error, &energy, &tick_us, &qp_iterations, &qp_failures, &wbc_status, &status})
     v->setZero(ticks);
   wbc_wrench.setZero(12, ticks);
+  momentum.setZero(8, ticks);
   ft_wrench.setZero(12, ticks);
   contact.setZero(2, ticks);
   command.setZero(num_actuators, ticks);
@@ -181,7 +163,12 @@ ClosedLoopSummary ClosedLoopSimulation::run(double duration, const std::vector<P
       log->base_quat_true.col(k) = robot_.baseQuaternion();
       log->base_quat_est.col(k) = wxyz(Eigen::Quaterniond(ekf.rotation()));
       log->zmp.col(k) = tel.zmp;
-      logWbcWrench(tel, log->wbc_wrench, k);
+      log->wbc_wrench.col(k).head<6>() = tel.wrench[0];
+      log->wbc_wrench.col(k).tail<6>() = tel.wrench[1];
+      log->momentum.col(k).head<3>() = tel.momentum.l_dot_ref;
+      log->momentum.col(k).segment<2>(3) = tel.momentum.tau_ankle;
+      log->momentum.col(k).segment<2>(5) = tel.momentum.tau_hip;
+      log->momentum(7, k) = tel.momentum.hip_strategy ? 1.0 : 0.0;
       for (int s = 0; s < 2; ++s) {
         log->ft_wrench.col(k).segment<3>(6 * s) = frame.foot[s].force;
         log->ft_wrench.col(k).segment<3>(6 * s + 3) = frame.foot[s].torque;

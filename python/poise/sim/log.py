@@ -72,11 +72,18 @@ def log_columns(log, actuator_names) -> tuple:
     for s, side in enumerate(("left", "right")):
         for i, comp in enumerate(_WRENCH):
             add(f"wbc_{side}_{comp}", a["wbc_wrench"][6 * s + i], comp.split("_")[1].replace("Nm", "N·m"),
-                "world axes at the sole", f"{side} contact wrench the WBC asked for (NaN: not in the controller's telemetry)")
+                "world axes at the sole", f"{side} contact wrench the WBC asked for")
         for i, comp in enumerate(_WRENCH):
             add(f"ft_{side}_{comp}", a["ft_wrench"][6 * s + i], comp.split("_")[1].replace("Nm", "N·m"),
                 "sensor (sole)", f"{side} measured F/T: wrench of the ground on the robot, about the sensor origin")
         add(f"contact_{side}", a["contact"][s], "", doc=f"{side} foot in contact for the controller (1/0)")
+    # momentum coordination (zero / inactive when switched off, l̇_ref = −K_l·l then)
+    for i, c in enumerate("xyz"):
+        add(f"l_dot_ref_{c}_Nm", a["momentum"][i], "N·m", "world", "reference centroidal angular-momentum rate")
+    for i, c in enumerate("xy"):
+        add(f"tau_ankle_{c}_Nm", a["momentum"][3 + i], "N·m", "virtual foot", "stage 1: ankle part of the CoM law's moment")
+        add(f"tau_hip_{c}_Nm", a["momentum"][5 + i], "N·m", "virtual foot", "stage 1: part beyond the threshold (hips)")
+    add("hip_strategy", a["momentum"][7], "", doc="1 when the ankle part saturated (stage 2 active)")
     add("capture_point_x_m", a["capture_point"][0], "m", "world", "instantaneous capture point")
     add("capture_point_y_m", a["capture_point"][1], "m", "world", "instantaneous capture point")
     add("capture_point_margin_m", a["capture_point"][2], "m", doc="signed distance to the support-polygon edge (> 0 inside)")

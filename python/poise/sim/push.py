@@ -33,17 +33,19 @@ def ankle_only_bound(direction: str, description=None) -> dict:
     return {"impulse_Ns": d.mass * omega * d_edge, "d_edge_m": d_edge, "omega_per_s": omega, "mass_kg": d.mass}
 
 
-def survives(direction: str, impulse: float, *, sensor_noise: bool = True, config=None) -> bool:
+def survives(direction: str, impulse: float, *, sensor_noise: bool = True, config=None,
+             momentum_coordination: bool = True) -> bool:
     ux, uy = DIRECTIONS[direction]
     force = impulse / PUSH_DURATION
     from .. import _core
     push = _core.Push(np.array([ux * force, uy * force, 0.0]), PUSH_START, PUSH_DURATION)
-    result = run_stand(PUSH_START + PUSH_DURATION + SETTLE_AFTER, [push], sensor_noise=sensor_noise, config=config)
+    result = run_stand(PUSH_START + PUSH_DURATION + SETTLE_AFTER, [push], sensor_noise=sensor_noise, config=config,
+                       momentum_coordination=momentum_coordination)
     return not result.summary["fell"]
 
 
 def max_impulse(direction: str, *, low: float = 0.0, high: float = 40.0, tolerance: float = 0.25,
-                sensor_noise: bool = True, config=None) -> dict:
+                sensor_noise: bool = True, config=None, momentum_coordination: bool = True) -> dict:
     """Bisection to `tolerance` N·s; `low` must survive, `high` must not (checked).
     config: None (pa45's defaults), a YAML path or a BalanceControllerConfig (as run_stand)."""
     if direction not in DIRECTIONS:
@@ -52,16 +54,18 @@ def max_impulse(direction: str, *, low: float = 0.0, high: float = 40.0, toleran
         raise ValueError(f"bisection bounds: expected 0 <= low < high and tolerance > 0, got {low}, {high}, {tolerance}")
     trials = []
     for value, expect in ((low, True), (high, False)):
-        ok = survives(direction, value, sensor_noise=sensor_noise, config=config)
+        ok = survives(direction, value, sensor_noise=sensor_noise, config=config,
+                      momentum_coordination=momentum_coordination)
         trials.append({"impulse_Ns": value, "survived": ok})
         if ok != expect:
             raise RuntimeError(f"bisection bracket invalid: impulse {value} N·s {'survived' if ok else 'fell'}")
     while high - low > tolerance:
         mid = 0.5 * (low + high)
-        ok = survives(direction, mid, sensor_noise=sensor_noise, config=config)
+        ok = survives(direction, mid, sensor_noise=sensor_noise, config=config,
+                      momentum_coordination=momentum_coordination)
         trials.append({"impulse_Ns": mid, "survived": ok})
         low, high = (mid, high) if ok else (low, mid)
     bound = ankle_only_bound(direction)
     return {"direction": direction, "max_impulse_Ns": low, "first_fall_Ns": high, "push_duration_s": PUSH_DURATION,
             "ankle_only_bound_Ns": bound["impulse_Ns"], "ratio_to_bound": low / bound["impulse_Ns"],
-            "d_edge_m": bound["d_edge_m"], "momentum_coordination": False, "trials": trials}
+            "d_edge_m": bound["d_edge_m"], "momentum_coordination": momentum_coordination, "trials": trials}

@@ -44,8 +44,9 @@ class StandResult:
 
 
 def run_stand(duration: float, pushes=(), *, sensor_noise: bool = True, latency_ticks: int = 0, seed: int = 1,
-              config=None) -> StandResult:
-    """config: None (pa45's defaults), a YAML path (poise.config.load_config) or a BalanceControllerConfig."""
+              config=None, momentum_coordination: bool = True) -> StandResult:
+    """config: None (pa45's defaults), a YAML path (poise.config.load_config) or a BalanceControllerConfig.
+    momentum_coordination=False switches it off over whatever the config says (the comparison baseline)."""
     if not duration > 0:
         raise ValueError(f"duration = {duration}: expected > 0 s")
     desc = pa45()
@@ -66,6 +67,10 @@ def run_stand(duration: float, pushes=(), *, sensor_noise: bool = True, latency_
         cfg, config_source = load_config(config, robot.actuator_names), str(config)
     else:
         cfg, config_source = config, "BalanceControllerConfig object"
+    if not momentum_coordination:
+        mc = cfg.momentum
+        mc.enabled = False
+        cfg.momentum = mc
     controller = _core.BalanceController(model, cfg)
     sim = _core.ClosedLoopSimulation(robot, controller)
     log = _core.ClosedLoopLog()
@@ -91,6 +96,7 @@ def run_stand(duration: float, pushes=(), *, sensor_noise: bool = True, latency_
         "sensor_noise": sensor_noise,
         "latency_ticks": latency_ticks,
         "config": config_source,
+        "momentum_coordination": bool(cfg.momentum.enabled),
     }
     return StandResult(summary, log, list(robot.actuator_names), opts.xml)
 

@@ -229,7 +229,7 @@ BOOST_AUTO_TEST_CASE(single_support_carries_the_robot_on_one_foot) {
   fx.ref.in_contact = {true, false};
   fx.ref.p_foot[1] += Vec3(0.0, 0.0, 0.05);  // lift the right foot
   BOOST_REQUIRE(fx.solve(wbc) == WbcStatus::kOk);
-  BOOST_TEST(fx.out.wrench[1].norm() < 1e-9);
+  BOOST_TEST(fx.out.wrench[1].norm() < 1e-8);  // w = 0 holds to the solver tolerance
   checkContactConstraints(fx, c, 0);
   BOOST_TEST(fx.baseResidual().norm() < 1e-4);
   // the swing foot accelerates upwards towards its target

@@ -196,8 +196,7 @@ BOOST_AUTO_TEST_CASE(the_log_fills_every_column) {
     BOOST_TEST(log.ft_wrench(8, k) > 0.3 * fz);
     BOOST_TEST(log.contact(0, k) == 1.0);
     BOOST_TEST(log.contact(1, k) == 1.0);
-    if (std::isfinite(log.wbc_wrench(2, k)))  // when BalanceTelemetry carries the WBC wrenches
-      BOOST_TEST(log.wbc_wrench(2, k) + log.wbc_wrench(8, k) == m * g, boost::test_tools::tolerance(0.05));
+    BOOST_TEST(log.wbc_wrench(2, k) + log.wbc_wrench(8, k) == m * g, boost::test_tools::tolerance(0.05));
   }
   BOOST_TEST(log.push_force(0, 499) == 0.0);
   BOOST_TEST(log.push_force(0, 500) == 30.0);

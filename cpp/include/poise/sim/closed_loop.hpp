@@ -45,8 +45,10 @@ struct ClosedLoopLog {
   Mat3X com_velocity_true, com_velocity_est, com_velocity_ref;  ///< world [m/s]
   // WBC outputs and measurements
   Mat3X zmp;                                      ///< from the WBC wrenches, world [m]
-  MatX wbc_wrench;                                ///< 12 × ticks: left (f, τ), right (f, τ), world axes at the soles
-                                                  ///< [N, N·m]; NaN while BalanceTelemetry does not carry them
+  MatX wbc_wrench;                                ///< 12 × ticks: left (f, τ), right (f, τ), world axes at the soles [N, N·m]
+  /// 8 × ticks, momentum coordination: l̇_ref (x, y, z, world) [N·m], τ_ankle (x, y), τ_hip (x, y) in the
+  /// virtual foot axes [N·m], hip strategy active (1/0)
+  MatX momentum;
   MatX ft_wrench;                                 ///< 12 × ticks: measured F/T, left (f, τ), right (f, τ), sensor frame
   MatX contact;                                   ///< 2 × ticks: the controller's contact flags (1/0), left, right
   Mat3X capture_point;                            ///< rows: x, y, margin to the support polygon [m]

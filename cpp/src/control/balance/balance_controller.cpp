@@ -260,6 +260,7 @@ ControllerStatus BalanceController::update(const SensorFrame& frame, ActuatorCom
   telemetry_.p_com_ref = ref_.p_com;
   telemetry_.contact = ref_.in_contact;
   telemetry_.momentum = momentum_.state();
+  telemetry_.wrench = wbc_out_.wrench;
   telemetry_.wbc_status = ws;
   telemetry_.qp_iterations = wbc_out_.iterations;
   telemetry_.qp_failures = wbc_out_.failures;

@@ -61,6 +61,7 @@ struct BalanceTelemetry {
   Vec3 p_com{Vec3::Zero()}, v_com{Vec3::Zero()};
   Vec3 p_com_ref{Vec3::Zero()};
   Vec3 zmp{Vec3::Zero()};                 ///< from the WBC's contact wrenches (world)
+  std::array<Vec6, 2> wrench{{Vec6::Zero(), Vec6::Zero()}};  ///< WBC contact wrenches [f; τ], world axes at the soles
   std::array<bool, 2> contact{{true, true}};
   BalanceIndicators indicators;           ///< capture point, its margin, energy fall indicator
   MomentumCoordinationState momentum;     ///< stages 1–3 of this tick
