@@ -10,7 +10,7 @@ import numpy.typing
 import typing
 import types
 bench: types.ModuleType  # C++ timing loops for bench/run.py (see bench/figures_*.py)
-__all__: list[str] = ['ActuatorCommand', 'AnkleChain', 'AnkleGeometry', 'AnkleStatus', 'BalanceController', 'BalanceControllerConfig', 'BaseStateEkf', 'ClosedLoopLog', 'ClosedLoopSimulation', 'ClosedLoopSummary', 'ContactDetectorConfig', 'ControllerStatus', 'EkfConfig', 'EkfResult', 'FallCriteria', 'FloatingBaseDynamics', 'FootKinematics', 'MujocoRobot', 'MujocoRobotOptions', 'ParallelAnkle', 'Push', 'RobotModel', 'SensorFrame', 'WbcAnkle', 'WbcConfig', 'WbcKneeGuard', 'WbcOutput', 'WbcReferences', 'WbcSole', 'WbcStatus', 'WholeBodyQp', 'ZMP_MIN_NORMAL_FORCE', 'bench', 'cop_from_sensor_wrench', 'moment_about_com', 'zmp_from_wrenches']
+__all__: list[str] = ['ActuatorCommand', 'AnkleChain', 'AnkleGeometry', 'AnkleStatus', 'BalanceController', 'BalanceControllerConfig', 'BaseStateEkf', 'ClosedLoopLog', 'ClosedLoopSimulation', 'ClosedLoopSummary', 'ContactDetectorConfig', 'ControllerStatus', 'EkfConfig', 'EkfResult', 'FallCriteria', 'FloatingBaseDynamics', 'FootKinematics', 'MomentumCoordination', 'MomentumCoordinationConfig', 'MomentumCoordinationState', 'MujocoRobot', 'MujocoRobotOptions', 'ParallelAnkle', 'Push', 'RobotModel', 'SensorFrame', 'WbcAnkle', 'WbcConfig', 'WbcKneeGuard', 'WbcOutput', 'WbcReferences', 'WbcSole', 'WbcStatus', 'WholeBodyQp', 'ZMP_MIN_NORMAL_FORCE', 'bench', 'closed_loop_log_arrays', 'cop_from_sensor_wrench', 'moment_about_com', 'zmp_from_wrenches']
 class AnkleStatus:
     """
     Outcome of a parallel-ankle computation
@@ -873,6 +873,14 @@ class WbcReferences:
     @v_foot.setter
     def v_foot(self, arg0: typing.Annotated[collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[6, 1]"]], "FixedSize(2)"]) -> None:
         ...
+    @property
+    def v_posture(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        joint velocity reference (nv − 6) [rad/s]; empty → zero
+        """
+    @v_posture.setter
+    def v_posture(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> None:
+        ...
 class WbcStatus:
     """
     Members:
@@ -1617,6 +1625,170 @@ class MujocoRobot:
     @property
     def total_mass(self) -> float:
         ...
+class MomentumCoordinationConfig:
+    """
+    Three-stage momentum coordination (seed 000 §3.3)
+    """
+    def __init__(self) -> None:
+        ...
+    def validate(self) -> None:
+        ...
+    @property
+    def enabled(self) -> bool:
+        """
+        off: l̇_ref = −K_l·l only, no stage 3
+        """
+    @enabled.setter
+    def enabled(self, arg0: bool) -> None:
+        ...
+    @property
+    def horizon(self) -> float:
+        """
+        T_h [s]: l_ref = l + T_h·l̇_ref
+        """
+    @horizon.setter
+    def horizon(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def joints(self) -> list[str]:
+        """
+        stage-3 joints (control-model names)
+        """
+    @joints.setter
+    def joints(self, arg0: collections.abc.Sequence[str]) -> None:
+        ...
+    @property
+    def max_rate(self) -> float:
+        """
+        |l̇_ref| bound per axis [N·m]
+        """
+    @max_rate.setter
+    def max_rate(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def momentum_damping(self) -> float:
+        """
+        K_l [1/s]
+        """
+    @momentum_damping.setter
+    def momentum_damping(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def q_momentum(self) -> float:
+        """
+        stage-3 weight Q_m
+        """
+    @q_momentum.setter
+    def q_momentum(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def q_posture(self) -> float:
+        """
+        stage-3 weight Q_n
+        """
+    @q_posture.setter
+    def q_posture(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def threshold_ratio(self) -> float:
+        """
+        τ_th as a fraction of the support polygon's moment range, (0, 1]
+        """
+    @threshold_ratio.setter
+    def threshold_ratio(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def velocity_limit_fraction(self) -> float:
+        """
+        |ẋ_a| ≤ fraction × joint velocity limit
+        """
+    @velocity_limit_fraction.setter
+    def velocity_limit_fraction(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def wbc_angular_momentum_weight(self) -> float:
+        """
+        the WBC angular-momentum task weight while enabled
+        """
+    @wbc_angular_momentum_weight.setter
+    def wbc_angular_momentum_weight(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class MomentumCoordinationState:
+    """
+    What momentum coordination computed this tick
+    """
+    @property
+    def hip_strategy(self) -> bool:
+        ...
+    @property
+    def joint_velocity(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        stage-3 ẋ_a [rad/s]
+        """
+    @property
+    def l_dot_ref(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        [N·m] world
+        """
+    @property
+    def l_ref(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        [kg·m²/s] world
+        """
+    @property
+    def p_virtual_foot(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        [m] world
+        """
+    @property
+    def qp_failures(self) -> int:
+        ...
+    @property
+    def qp_ok(self) -> bool:
+        ...
+    @property
+    def tau_ankle(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        """
+        [N·m]
+        """
+    @property
+    def tau_hip(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        """
+        [N·m]
+        """
+    @property
+    def tau_static(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        """
+        [N·m]
+        """
+    @property
+    def tau_v(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        """
+        dynamic ankle torque at o [N·m] (virtual foot axes)
+        """
+    @property
+    def threshold_hi(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        """
+        [N·m]
+        """
+    @property
+    def threshold_lo(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        """
+        [N·m]
+        """
+class MomentumCoordination:
+    """
+    Stages 1–3 of momentum coordination (RT-safe update)
+    """
+    def __init__(self, model: RobotModel, config: MomentumCoordinationConfig, wbc: WbcConfig) -> None:
+        ...
+    def update(self, dyn: FloatingBaseDynamics, v: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], references: WbcReferences) -> MomentumCoordinationState:
+        """
+        Runs the three stages; edits references.l_dot_com / v_posture in place; returns the state
+        """
+    @property
+    def selected_joints(self) -> list[int]:
+        ...
 class BalanceControllerConfig:
     """
     Configuration of the composed 1 kHz controller
@@ -1634,14 +1806,6 @@ class BalanceControllerConfig:
         """
     @actuator_names.setter
     def actuator_names(self, arg0: collections.abc.Sequence[str]) -> None:
-        ...
-    @property
-    def angular_momentum_damping(self) -> float:
-        """
-        [1/s]
-        """
-    @angular_momentum_damping.setter
-    def angular_momentum_damping(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def ankle_geometry(self) -> typing.Annotated[list[AnkleGeometry], "FixedSize(2)"]:
@@ -1674,6 +1838,14 @@ class BalanceControllerConfig:
         """
     @kinematics_std.setter
     def kinematics_std(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def momentum(self) -> MomentumCoordinationConfig:
+        """
+        momentum coordination
+        """
+    @momentum.setter
+    def momentum(self, arg0: MomentumCoordinationConfig) -> None:
         ...
 class ControllerStatus:
     """
@@ -1743,6 +1915,11 @@ class BalanceController:
     def active(self) -> bool:
         ...
     @property
+    def momentum_state(self) -> MomentumCoordinationState:
+        """
+        momentum coordination's stages of the last tick
+        """
+    @property
     def num_actuators(self) -> int:
         ...
 class Push:
@@ -1809,10 +1986,19 @@ class ClosedLoopSummary:
     def estimator_velocity_rmse_mps(self) -> float:
         ...
     @property
+    def fall_predicted(self) -> bool:
+        ...
+    @property
     def fall_reason(self) -> str:
         ...
     @property
     def fell(self) -> bool:
+        ...
+    @property
+    def max_energy_J(self) -> float:
+        ...
+    @property
+    def min_capture_point_margin_m(self) -> float:
         ...
     @property
     def qp_failures(self) -> int:
@@ -1848,6 +2034,11 @@ class ClosedLoopLog:
     def base_velocity_true(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, n]"]:
         ...
     @property
+    def capture_point(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, n]"]:
+        """
+        rows: x, y, margin [m]
+        """
+    @property
     def com_ref(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, n]"]:
         ...
     @property
@@ -1856,6 +2047,11 @@ class ClosedLoopLog:
     @property
     def command(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
         ...
+    @property
+    def energy(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        energy fall indicator [J]
+        """
     @property
     def orientation_error(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         ...
@@ -1885,6 +2081,10 @@ class ClosedLoopSimulation:
         ...
     def run(self, duration: typing.SupportsFloat | typing.SupportsIndex, pushes: collections.abc.Sequence[Push] = [], log: ClosedLoopLog = None) -> ClosedLoopSummary:
         ...
+def closed_loop_log_arrays(log: typing.Any) -> dict:
+    """
+    Every column of a poise.ClosedLoopLog as numpy arrays trimmed to log.size ticks: (rows, ticks) matrices, (ticks,) vectors. Units and frames: see ClosedLoopLog in poise/sim/closed_loop.hpp. wbc_wrench (12, ticks): left f, τ, right f, τ, world axes at the soles; momentum (8, ticks): l̇_ref xyz, τ_ankle xy, τ_hip xy, hip strategy; ft_wrench (12, ticks): measured, sensor frames; contact (2, ticks); joint_torque (num_actuators, ticks): joint-space torque of the command (ankle cranks' rows: roll, pitch); qpos_frames (nq, frames) ground-truth MuJoCo qpos at video_fps, qpos_frame_tick their ticks.
+    """
 def cop_from_sensor_wrench(p_sensor_sole: typing.Any, force: typing.Any, torque: typing.Any) -> typing.Any:
     """
     CoP (2,) [m] of one foot in its sole frame (z up, sole plane z = 0) from the ground-reaction wrench

@@ -5,15 +5,14 @@
 #include <boost/test/unit_test.hpp>
 
 #include <cmath>
-#include <fstream>
 #include <limits>
-#include <sstream>
 #include <string>
 
 #include "poise/control/wbc/whole_body_qp.hpp"
 #include "poise/dynamics/floating_base_dynamics.hpp"
 #include "poise/model/robot_model.hpp"
 #include "support/allocation_counter.hpp"
+#include "support/pa45_model.hpp"
 
 using namespace poise;
 
@@ -25,25 +24,9 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-const RobotModel& pa45() {
-  static const RobotModel model = [] {
-    std::ifstream f(POISE_PA45_URDF);
-    std::stringstream ss;
-    ss << f.rdbuf();
-    RobotModelOptions opt;
-    opt.contact_frames = {"left_sole", "right_sole"};
-    return RobotModel::fromUrdf(ss.str(), opt);
-  }();
-  return model;
-}
-
-WbcConfig pa45Config() {
-  WbcConfig c;
-  c.ankles[0] = {"left_ankle_roll", "left_ankle_pitch", 60.0};
-  c.ankles[1] = {"right_ankle_roll", "right_ankle_pitch", 60.0};
-  c.knees = {{"left_knee", 0.36, 0.36, 30.0 * kPi / 180.0}, {"right_knee", 0.36, 0.36, 30.0 * kPi / 180.0}};
-  return c;
-}
+const RobotModel& pa45() { return poise::test::pa45Model(); }
+WbcConfig pa45Config() { return poise::test::pa45WbcConfig(); }
+using Stance = poise::test::Pa45Stance;
 
 // pa45's J_a at the nominal pose (q̇ = J_a θ̇): roll = θ_a − θ_b, pitch = (θ_a + θ_b)·2/3.
 std::array<Mat2, 2> nominalAnkleJacobians() {
@@ -52,19 +35,6 @@ std::array<Mat2, 2> nominalAnkleJacobians() {
   right << -1.0, 1.0, 2.0 / 3.0, 2.0 / 3.0;
   return {left, right};
 }
-
-/// Nominal stance: all joints 0, base placed so the soles are on z = 0.
-struct Stance {
-  VecX q, v;
-  Stance() {
-    const RobotModel& m = pa45();
-    q = m.neutralConfiguration();
-    v = VecX::Zero(m.nv());
-    FloatingBaseDynamics dyn(m);
-    dyn.update(q, v);
-    q[2] = -dyn.contactPosition(0).z();
-  }
-};
 
 struct Fixture {
   const RobotModel& model = pa45();
