@@ -65,6 +65,8 @@ void expose_balance(py::module_& m) {
       .def_readwrite("wbc", &BalanceControllerConfig::wbc)
       .def_readwrite("ekf", &BalanceControllerConfig::ekf)
       .def_readwrite("dt", &BalanceControllerConfig::dt, "[s]")
+      .def_readwrite("hold_double_support", &BalanceControllerConfig::hold_double_support,
+                     "standing: the WBC keeps both feet in contact (the F/T detector feeds the EKF only)")
       .def_readwrite("momentum", &BalanceControllerConfig::momentum, "momentum coordination")
       .def_readwrite("damping_kd", &BalanceControllerConfig::damping_kd, "safe-mode damping [N·m·s/rad]")
       .def_readwrite("kinematics_std", &BalanceControllerConfig::kinematics_std, "[m]")

@@ -1832,6 +1832,14 @@ class BalanceControllerConfig:
     def dt(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def hold_double_support(self) -> bool:
+        """
+        standing: the WBC keeps both feet in contact (the F/T detector feeds the EKF only)
+        """
+    @hold_double_support.setter
+    def hold_double_support(self, arg0: bool) -> None:
+        ...
+    @property
     def kinematics_std(self) -> float:
         """
         [m]

@@ -86,3 +86,18 @@ def test_a_push_far_beyond_the_ankle_strategy_is_a_fall():
 def test_push_parsing_names_the_problem(bad, field):
     with pytest.raises(ValueError, match=field):
         stand.parse_push(bad)
+
+
+def test_standing_keeps_both_feet_in_contact_through_a_sideways_push():
+    """A 12 N·s push to the left unloads the right foot below the F/T detector's
+    liftoff threshold. Holding double support in the WBC rides it out; letting
+    the detector turn the unloaded foot into a swing foot (the previous logic)
+    puts the robot on one leg, and it falls."""
+    push = stand.parse_push("0,120,1.0,0.1")
+    held = stand.run_stand(4.1, [push], sensor_noise=False)
+    assert held.summary["fell"] is False
+    desc = pa45()
+    cfg = desc.balance_controller_config()
+    cfg.hold_double_support = False
+    switched = stand.run_stand(4.1, [push], sensor_noise=False, config=cfg)
+    assert switched.summary["fell"] is True

@@ -229,10 +229,11 @@ ControllerStatus BalanceController::update(const SensorFrame& frame, ActuatorCom
   v_.tail(model_.numJoints()) = v_joints_;
   dyn_.update(q_, v_);
 
-  // Standing references: contacts follow the estimator's detection; the
-  // angular-momentum rate (and the selected joints' velocities) come from
-  // momentum coordination.
-  for (int k = 0; k < 2; ++k) ref_.in_contact[k] = ekf_.inContact(k) || (ref_.in_contact[k] && !ekf_.inContact(1 - k));
+  // Standing references: both feet stay in contact for the WBC (or follow the
+  // estimator's detection, hold_double_support = false); the angular-momentum
+  // rate (and the selected joints' velocities) come from momentum coordination.
+  if (!config_.hold_double_support)
+    for (int k = 0; k < 2; ++k) ref_.in_contact[k] = ekf_.inContact(k) || (ref_.in_contact[k] && !ekf_.inContact(1 - k));
   momentum_.update(dyn_, v_, ref_);
 
   const WbcStatus ws = wbc_.solve(dyn_, q_, v_, ref_, J_a_, wbc_out_);

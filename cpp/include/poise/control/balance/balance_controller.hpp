@@ -40,6 +40,11 @@ struct BalanceControllerConfig {
   EkfConfig ekf;
   MomentumCoordinationConfig momentum;    ///< momentum.enabled = false: l̇_ref = −K_l·l only
   double dt{0.001};                       ///< tick [s]
+  /// Standing: the WBC keeps both feet in contact whatever the F/T detector
+  /// says (its flags still drive the EKF's leg-kinematics updates). false: the
+  /// WBC's contacts follow the detector (a foot unloaded below force_off
+  /// becomes a swing foot).
+  bool hold_double_support{true};
   double damping_kd{3.0};                 ///< safe-mode joint damping [N·m·s/rad], actuator space
   double kinematics_std{2e-3};            ///< σ of the leg-kinematics foot position [m]
 
