@@ -6,8 +6,9 @@ varying randomly from tick to tick as under pushes. Timed in C++. Goal (issue
 3): median ≤ 40 µs, p99 ≤ 100 µs. The QP ProxQP sees has the equalities
 eliminated (nv − 6 variables, no equality rows); the phase medians
 (assemble = cost, constraints and elimination; qp_update; qp_solve) come from
-WholeBodyQp's own per-tick timings. The TSID side-by-side figure comes with the
-composed controller (TSID builds from source; bench only).
+WholeBodyQp's own per-tick timings. The TSID side-by-side figure on the same
+problem is wbc.tsid_peer (bench/figures_tsid.py; TSID builds from source,
+bench only).
 
 controller.tick — the whole BalanceController tick inside a closed-loop stand
 (goal: median ≤ 100 µs), with the closed loop's real-time factor.
