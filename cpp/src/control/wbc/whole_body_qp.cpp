@@ -475,13 +475,9 @@ WbcStatus WholeBodyQp::solve(const FloatingBaseDynamics& dyn, const VecX& q, con
   }
   // joint position / velocity limits as acceleration bounds over the horizon T
   const int ra = rt + nj;
-  const double T = c.limit_horizon, amax = c.max_joint_acceleration;
   for (int j = 0; j < nj; ++j) {
-    const double qj = q[7 + j], vj = v[6 + j];
-    const double lo_pv = std::max(2.0 * (q_lo_[j] - qj - vj * T) / (T * T), (-v_max_[j] - vj) / T);
-    const double hi_pv = std::min(2.0 * (q_hi_[j] - qj - vj * T) / (T * T), (v_max_[j] - vj) / T);
-    double lo = std::max(lo_pv, -amax), hi = std::min(hi_pv, amax);
-    if (lo > hi) lo = hi = std::clamp(0.5 * (lo_pv + hi_pv), -amax, amax);  // conflicting: brake as well as allowed
+    double lo, hi;
+    accelerationBounds(j, q, v, lo, hi);
     const int x = 6 + j, zi = I.z_of_x[x];
     if (zi >= 0) {
       C_(ra + j, zi) = 1.0;
@@ -714,17 +710,25 @@ void WholeBodyQp::assembleFullSpace(const FloatingBaseDynamics& dyn, const VecX&
     }
   }
   const int ra = rt + nj;
-  const double T = c.limit_horizon, amax = c.max_joint_acceleration;
   for (int j = 0; j < nj; ++j) {
-    const double qj = q[7 + j], vj = v[6 + j];
-    const double lo_pv = std::max(2.0 * (q_lo_[j] - qj - vj * T) / (T * T), (-v_max_[j] - vj) / T);
-    const double hi_pv = std::min(2.0 * (q_hi_[j] - qj - vj * T) / (T * T), (v_max_[j] - vj) / T);
-    double lo = std::max(lo_pv, -amax), hi = std::min(hi_pv, amax);
-    if (lo > hi) lo = hi = std::clamp(0.5 * (lo_pv + hi_pv), -amax, amax);
+    double lo, hi;
+    accelerationBounds(j, q, v, lo, hi);
     C(ra + j, 6 + j) = 1.0;
     l[ra + j] = lo;
     u[ra + j] = hi;
   }
+}
+
+void WholeBodyQp::accelerationBounds(int j, const VecX& q, const VecX& v, double& lo, double& hi) const {
+  // Position and velocity limits reachable within the horizon T at constant
+  // acceleration, capped by the acceleration limit.
+  const double T = config_.limit_horizon, amax = config_.max_joint_acceleration;
+  const double qj = q[7 + j], vj = v[6 + j];
+  const double lo_pv = std::max(2.0 * (q_lo_[j] - qj - vj * T) / (T * T), (-v_max_[j] - vj) / T);
+  const double hi_pv = std::min(2.0 * (q_hi_[j] - qj - vj * T) / (T * T), (v_max_[j] - vj) / T);
+  lo = std::max(lo_pv, -amax);
+  hi = std::min(hi_pv, amax);
+  if (lo > hi) lo = hi = std::clamp(0.5 * (lo_pv + hi_pv), -amax, amax);  // conflicting: brake as well as allowed
 }
 
 bool WholeBodyQp::solveFullSpace(const WbcFullSpaceQp& fqp, double eps_abs, int max_iterations, VecX& x) {

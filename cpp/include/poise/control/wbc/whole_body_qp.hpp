@@ -196,6 +196,8 @@ class WholeBodyQp {
  private:
   struct Impl;
   void fallback(const VecX& v, const std::array<Mat2, 2>& ankle_jacobian, WbcOutput& out);
+  /// Joint j's acceleration bounds from its position/velocity limits over the look-ahead horizon. RT-safe.
+  void accelerationBounds(int j, const VecX& q, const VecX& v, double& lo, double& hi) const;
 
   const RobotModel& model_;
   WbcConfig config_;
