@@ -305,12 +305,10 @@ bool BaseStateEkf::updateFoot(int i, const FootKinematics& m, EkfResult& result)
     return false;
   }
 
-  // Joseph form: P = (I − KH) P (I − KH)ᵀ + K Rm Kᵀ.
-  IKH_.setIdentity();
-  IKH_.noalias() -= K * H;
-  tmp_.noalias() = IKH_ * P_;
-  P_.noalias() = tmp_ * IKH_.transpose();
-  P_.noalias() += K * Rm * K.transpose();
+  // With the optimal gain the Joseph form equals P − K S Kᵀ = P − K (P Hᵀ)ᵀ:
+  // a rank-3 update (21·21·3 products) instead of two dense 21³ products per
+  // foot. Symmetry and definiteness are restored by conditionCovariance().
+  P_.noalias() -= K * PHt.transpose();
 
   // Error injection.
   p_ += dx.segment<3>(kP);

@@ -53,7 +53,8 @@
 //   kinematics_noise_floor² I to Σ_i.
 //   H_i = [−Rᵀ, 0, [ŝ_i]×, (Rᵀ at f_i), 0, 0]   (ŝ_i = R̂ᵀ(f̂_i − p̂))
 // Feet are processed one after the other (3 × 3 innovation, fixed-size LLT),
-// Joseph-form covariance update. A foot not in contact whose measurement is
+// covariance update P ← P − K S Kᵀ (= Joseph form at the optimal gain; symmetry
+// and definiteness restored after the updates). A foot not in contact whose measurement is
 // valid has its MEAN re-anchored to the kinematics, f_i = p + R s_i (its
 // variance is huge, so this is the uninformative-prior limit of an update and
 // gives a sensible estimate at touchdown); its covariance is not touched.
@@ -271,7 +272,7 @@ class BaseStateEkf {
   Vec3 b_g_{Vec3::Zero()}, b_a_{Vec3::Zero()};
   StateCov P_{StateCov::Identity()};
   // scratch (members so the per-tick path keeps big matrices off the stack)
-  StateCov F_{StateCov::Identity()}, tmp_{StateCov::Zero()}, IKH_{StateCov::Identity()};
+  StateCov F_{StateCov::Identity()}, tmp_{StateCov::Zero()};
   Eigen::LLT<StateCov> llt_{kDim};
   // inputs / bookkeeping
   Vec3 last_gyro_{Vec3::Zero()};
