@@ -142,7 +142,7 @@ void MomentumCoordination::update(const FloatingBaseDynamics& dyn, const VecX& v
 
   // ---- stage 1: dynamic ankle torque at o, from the CoM law of the WBC
   const Vec3 p_com = dyn.comPosition(), v_com = dyn.comVelocity();
-  const Vec3 a_des = ref.a_com + wbc_.kd_com * (ref.v_com - v_com) + wbc_.kp_com * (ref.p_com - p_com);
+  const Vec3 a_des = comAccelerationDemand(wbc_, ref, p_com, v_com);
   const Vec3 r_V = toV(p_com - o);
   const Vec3 a_V = toV(a_des);
   const Vec3 tau_v = r_V.cross(m * a_V);                  // A_d⁻ᵀ (w_c^ff − w_g), moment part

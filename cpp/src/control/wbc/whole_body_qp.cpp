@@ -41,7 +41,48 @@ Vec3 rotationLog(const Mat3& R) {
   return aa.angle() * aa.axis();
 }
 
+/// The PD tasks of the cost in one place, for the reduced solve and the
+/// full-space reference: calls task(J, target, weight) for the CoM, the torso
+/// orientation, the angular-momentum rate and each swing foot. RT-safe.
+template <class Task>
+void forEachTask(const WbcConfig& c, const FloatingBaseDynamics& dyn, double mass, std::size_t torso_frame,
+                 const VecX& v, const WbcReferences& ref, Mat6X& J_torso, Task&& task) {
+  const Vec6& hdot_bias = dyn.centroidalMomentumBias();
+  task(dyn.comJacobian(), Vec3(comAccelerationDemand(c, ref, dyn.comPosition(), dyn.comVelocity()) -
+                               hdot_bias.head<3>() / mass), c.w_com);
+  // torso orientation (world-frame angular error)
+  dyn.frameJacobian(torso_frame, J_torso);
+  const Vec6 drift = dyn.frameDrift(torso_frame);
+  const Vec3 omega = J_torso.bottomRows<3>() * v;
+  const Vec3 e = rotationLog(ref.R_torso * dyn.frameRotation(torso_frame).transpose());
+  task(J_torso.bottomRows<3>(),
+       Vec3(ref.omega_dot_torso + c.kd_torso * (ref.omega_torso - omega) + c.kp_torso * e - drift.tail<3>()), c.w_torso);
+  // centroidal angular momentum rate: A_G,ang v̇ + (Ȧ_G v)_ang = l̇_ref
+  task(dyn.centroidalMomentumMatrix().bottomRows<3>(), Vec3(ref.l_dot_com - hdot_bias.tail<3>()), c.w_angular_momentum);
+  // swing feet
+  for (int k = 0; k < 2; ++k) {
+    if (ref.in_contact[k]) continue;
+    const Mat6X& J = dyn.contactJacobian(k);
+    const Vec6 vel = J * v;
+    Vec6 err;
+    err.head<3>() = ref.p_foot[k] - dyn.contactPosition(k);
+    err.tail<3>() = rotationLog(ref.R_foot[k] * dyn.contactRotation(k).transpose());
+    task(J, Vec6(ref.a_foot[k] + c.kd_swing * (ref.v_foot[k] - vel) + c.kp_swing * err - dyn.contactDrift(k)), c.w_swing);
+  }
+}
+
+/// Posture task's acceleration demand of joint j [rad/s²]. RT-safe.
+double postureAcceleration(const WbcConfig& c, const WbcReferences& ref, const VecX& q, const VecX& v, int j, int nj) {
+  const double q_ref = ref.q_posture.size() == nj ? ref.q_posture[j] : 0.0;
+  const double v_ref = ref.v_posture.size() == nj ? ref.v_posture[j] : 0.0;
+  return c.kp_posture * (q_ref - q[7 + j]) + c.kd_posture * (v_ref - v[6 + j]);
+}
+
 }  // namespace
+
+Vec3 comAccelerationDemand(const WbcConfig& c, const WbcReferences& ref, const Vec3& p_com, const Vec3& v_com) {
+  return ref.a_com + c.kd_com * (ref.v_com - v_com) + c.kp_com * (ref.p_com - p_com);
+}
 
 const char* to_string(WbcStatus s) {
   switch (s) {
@@ -349,39 +390,7 @@ WbcStatus WholeBodyQp::solve(const FloatingBaseDynamics& dyn, const VecX& q, con
     rz *= s;
     rows += m;
   };
-  const double mass = model_.mass();
-  const Vec6& hdot_bias = dyn.centroidalMomentumBias();
-  // CoM
-  {
-    const Vec3 a_des = ref.a_com + c.kd_com * (ref.v_com - dyn.comVelocity()) + c.kp_com * (ref.p_com - dyn.comPosition());
-    const Vec3 target = a_des - hdot_bias.head<3>() / mass;
-    addTask(dyn.comJacobian(), target, c.w_com);
-  }
-  // torso orientation (world-frame angular error)
-  {
-    dyn.frameJacobian(torso_frame_id_, J_task_);
-    const Vec6 drift = dyn.frameDrift(torso_frame_id_);
-    const Vec3 omega = J_task_.bottomRows<3>() * v;
-    const Vec3 e = rotationLog(ref.R_torso * dyn.frameRotation(torso_frame_id_).transpose());
-    const Vec3 target = ref.omega_dot_torso + c.kd_torso * (ref.omega_torso - omega) + c.kp_torso * e - drift.tail<3>();
-    addTask(J_task_.bottomRows<3>(), target, c.w_torso);
-  }
-  // centroidal angular momentum rate: A_G,ang v̇ + (Ȧ_G v)_ang = l̇_ref
-  {
-    const Vec3 target = ref.l_dot_com - hdot_bias.tail<3>();
-    addTask(dyn.centroidalMomentumMatrix().bottomRows<3>(), target, c.w_angular_momentum);
-  }
-  // swing feet
-  for (int k = 0; k < 2; ++k) {
-    if (in_contact[k]) continue;
-    const Mat6X& J = dyn.contactJacobian(k);
-    const Vec6 vel = J * v;
-    Vec6 err;
-    err.head<3>() = ref.p_foot[k] - dyn.contactPosition(k);
-    err.tail<3>() = rotationLog(ref.R_foot[k] * dyn.contactRotation(k).transpose());
-    const Vec6 target = ref.a_foot[k] + c.kd_swing * (ref.v_foot[k] - vel) + c.kp_swing * err - dyn.contactDrift(k);
-    addTask(J, target, c.w_swing);
-  }
+  forEachTask(c, dyn, model_.mass(), torso_frame_id_, v, ref, J_task_, addTask);
   H_.noalias() = I.Jz.topRows(rows).transpose() * I.Jz.topRows(rows);
   g_.noalias() = I.Jz.topRows(rows).transpose() * I.rz.head(rows);
   // separable terms: regularization of v̇ and w, posture (joint space, diagonal)
@@ -390,9 +399,7 @@ WbcStatus WholeBodyQp::solve(const FloatingBaseDynamics& dyn, const VecX& q, con
   I.lin.setZero();
   if (c.w_posture > 0.0) {
     for (int j = 0; j < nj; ++j) {
-      const double q_ref = ref.q_posture.size() == nj ? ref.q_posture[j] : 0.0;
-      const double v_ref = ref.v_posture.size() == nj ? ref.v_posture[j] : 0.0;
-      const double a_des = c.kp_posture * (q_ref - q[7 + j]) + c.kd_posture * (v_ref - v[6 + j]);
+      const double a_des = postureAcceleration(c, ref, q, v, j, nj);
       I.diag[6 + j] += c.w_posture;
       I.lin[6 + j] = -c.w_posture * a_des;
     }
@@ -598,41 +605,16 @@ void WholeBodyQp::assembleFullSpace(const FloatingBaseDynamics& dyn, const VecX&
   g = VecX::Zero(nx);
   H.diagonal().head(nv).setConstant(c.w_accel_reg);
   H.diagonal().tail(12).setConstant(c.w_force_reg);
-  const auto addTask = [&](const MatX& J, const VecX& target, double weight) {
+  const auto addTask = [&](const auto& J, const auto& target, double weight) {
     if (weight <= 0.0) return;
     H.topLeftCorner(nv, nv) += weight * J.transpose() * J;
     g.head(nv) -= weight * J.transpose() * target;
   };
-  const double mass = model_.mass();
-  const Vec6& hdot_bias = dyn.centroidalMomentumBias();
-  {
-    const Vec3 a_des = ref.a_com + c.kd_com * (ref.v_com - dyn.comVelocity()) + c.kp_com * (ref.p_com - dyn.comPosition());
-    addTask(dyn.comJacobian(), a_des - hdot_bias.head<3>() / mass, c.w_com);
-  }
-  {
-    Mat6X J = Mat6X::Zero(6, nv);
-    dyn.frameJacobian(torso_frame_id_, J);
-    const Vec6 drift = dyn.frameDrift(torso_frame_id_);
-    const Vec3 omega = J.bottomRows<3>() * v;
-    const Vec3 e = rotationLog(ref.R_torso * dyn.frameRotation(torso_frame_id_).transpose());
-    const Vec3 target = ref.omega_dot_torso + c.kd_torso * (ref.omega_torso - omega) + c.kp_torso * e - drift.tail<3>();
-    addTask(J.bottomRows<3>(), target, c.w_torso);
-  }
-  addTask(dyn.centroidalMomentumMatrix().bottomRows<3>(), ref.l_dot_com - hdot_bias.tail<3>(), c.w_angular_momentum);
-  for (int k = 0; k < 2; ++k) {
-    if (ref.in_contact[k]) continue;
-    const Mat6X& J = dyn.contactJacobian(k);
-    const Vec6 vel = J * v;
-    Vec6 err;
-    err.head<3>() = ref.p_foot[k] - dyn.contactPosition(k);
-    err.tail<3>() = rotationLog(ref.R_foot[k] * dyn.contactRotation(k).transpose());
-    addTask(J, ref.a_foot[k] + c.kd_swing * (ref.v_foot[k] - vel) + c.kp_swing * err - dyn.contactDrift(k), c.w_swing);
-  }
+  Mat6X J_torso = Mat6X::Zero(6, nv);
+  forEachTask(c, dyn, model_.mass(), torso_frame_id_, v, ref, J_torso, addTask);
   if (c.w_posture > 0.0) {
     for (int j = 0; j < nj; ++j) {
-      const double q_ref = ref.q_posture.size() == nj ? ref.q_posture[j] : 0.0;
-      const double v_ref = ref.v_posture.size() == nj ? ref.v_posture[j] : 0.0;
-      const double a_des = c.kp_posture * (q_ref - q[7 + j]) + c.kd_posture * (v_ref - v[6 + j]);
+      const double a_des = postureAcceleration(c, ref, q, v, j, nj);
       H(6 + j, 6 + j) += c.w_posture;
       g[6 + j] -= c.w_posture * a_des;
     }

@@ -130,6 +130,10 @@ struct WbcReferences {
   std::array<Vec6, 2> a_foot{{Vec6::Zero(), Vec6::Zero()}};
 };
 
+/// The WBC's CoM law: a_des = a_ref + K_d (v_ref − v) + K_p (p_ref − p), world
+/// [m/s²] (also the feed-forward of momentum coordination). RT-safe.
+Vec3 comAccelerationDemand(const WbcConfig& config, const WbcReferences& ref, const Vec3& p_com, const Vec3& v_com);
+
 enum class WbcStatus : std::uint8_t {
   kOk = 0,
   kFallback,        ///< solver failed or non-finite result: fallback torques output
