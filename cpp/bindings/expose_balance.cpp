@@ -111,6 +111,16 @@ void expose_balance(py::module_& m) {
       .def_readonly("realtime_factor", &ClosedLoopSummary::realtime_factor)
       .def_readonly("tick_us_median", &ClosedLoopSummary::tick_us_median)
       .def_readonly("tick_us_p99", &ClosedLoopSummary::tick_us_p99)
+      .def_property_readonly(
+          "stage_us_median",
+          [](const ClosedLoopSummary& s) {
+            py::dict d;
+            for (int i = 0; i < ClosedLoopLog::kStages; ++i)
+              d[ClosedLoopLog::kStageNames[i]] = s.stage_us_median[static_cast<std::size_t>(i)];
+            return d;
+          },
+          "median compute time of each stage [µs]: the controller's (estimator, dynamics, momentum, wbc, "
+          "indicators; wbc = wbc_assemble + wbc_qp_update + wbc_qp_solve) and the simulator's step (sim_step)")
       .def_readonly("qp_failures", &ClosedLoopSummary::qp_failures)
       .def_readonly("damping_ticks", &ClosedLoopSummary::damping_ticks)
       .def_readonly("estimator_velocity_rmse_mps", &ClosedLoopSummary::estimator_velocity_rmse_mps)

@@ -128,6 +128,8 @@ py::dict closedLoopLogArrays(const py::object& obj) {
   cols("capture_point", log.capture_point);
   vec("energy", log.energy);
   vec("tick_us", log.tick_us);
+  for (int i = 0; i < ClosedLoopLog::kStages; ++i)
+    d[(std::string("stage_us_") + ClosedLoopLog::kStageNames[i]).c_str()] = VecX(log.stage_us.row(i).head(n).transpose());
   vec("qp_iterations", log.qp_iterations);
   vec("qp_failures", log.qp_failures);
   vec("wbc_status", log.wbc_status);

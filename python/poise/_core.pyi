@@ -2015,6 +2015,11 @@ class ClosedLoopSummary:
     def realtime_factor(self) -> float:
         ...
     @property
+    def stage_us_median(self) -> dict:
+        """
+        median compute time of each stage [µs]: the controller's (estimator, dynamics, momentum, wbc, indicators; wbc = wbc_assemble + wbc_qp_update + wbc_qp_solve) and the simulator's step (sim_step)
+        """
+    @property
     def tick_us_median(self) -> float:
         ...
     @property

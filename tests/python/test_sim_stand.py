@@ -7,6 +7,7 @@ import pytest
 from poise import cli
 from poise.robots import pa45
 from poise.sim import read_log, read_log_metadata, stand
+from poise.sim.log import STAGES
 
 
 def test_stand_cli_writes_the_contracted_summary(tmp_path):
@@ -47,7 +48,7 @@ def check_parquet_log(out, s, ticks):
                  for c in ("fx_N", "fy_N", "fz_N", "tx_Nm", "ty_Nm", "tz_Nm")}
     expected |= {"capture_point_x_m", "capture_point_y_m"} | {f"cmd_{n}_Nm" for n in names}
     expected |= {f"l_dot_ref_{a}_Nm" for a in "xyz"} | {f"tau_{p}_{a}_Nm" for p in ("ankle", "hip") for a in "xy"}
-    expected |= {"hip_strategy"}
+    expected |= {"hip_strategy"} | {f"stage_{k}_us" for k in STAGES}
     expected |= {f"tau_{n.replace('_crank_a', '_roll').replace('_crank_b', '_pitch')}_Nm" for n in names}
     assert set(log) == expected, set(log) ^ expected
     assert all(v.shape == (ticks,) for v in log.values())
@@ -63,6 +64,14 @@ def check_parquet_log(out, s, ticks):
     assert log["energy_J"].max() == pytest.approx(s["max_energy_J"], rel=1e-12)
     assert log["qp_failures"][-1] == s["qp_failures"]
     assert np.median(log["tick_us"]) == pytest.approx(s["tick_us"]["median"], rel=0.01)
+    # the stages add up to the tick (the remainder: clock reads and the torque loop)
+    stages = sum(log[f"stage_{k}_us"] for k in ("estimator", "dynamics", "momentum", "wbc", "indicators"))
+    assert np.all(stages <= log["tick_us"] + 1e-9) and np.median(log["tick_us"] - stages) < 5.0
+    wbc_parts = sum(log[f"stage_wbc_{k}_us"] for k in ("assemble", "qp_update", "qp_solve"))
+    assert np.all(wbc_parts <= log["stage_wbc_us"] + 1e-9) and np.all(log["stage_sim_step_us"] > 0)
+    assert set(s["tick_breakdown_us"]) == set(STAGES)
+    # (the C++ median is the upper middle sample)
+    assert s["tick_breakdown_us"]["sim_step"] == np.percentile(log["stage_sim_step_us"], 50, method="higher")
     np.testing.assert_allclose(np.diff(log["t_s"]), 1e-3, atol=1e-12)
     # standing: the F/T cells carry the robot (above the sensors), the pushes are logged
     fz = log["ft_left_fz_N"] + log["ft_right_fz_N"]

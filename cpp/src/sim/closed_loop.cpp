@@ -47,6 +47,7 @@ void ClosedLoopLog::resize(int ticks, int num_actuators, int nq, double dt) {
   momentum.setZero(8, ticks);
   ft_wrench.setZero(12, ticks);
   contact.setZero(2, ticks);
+  stage_us.setZero(kStages, ticks);
   command.setZero(num_actuators, ticks);
   joint_torque.setZero(num_actuators, ticks);
   num_frames = 0;
@@ -80,6 +81,8 @@ ClosedLoopSummary ClosedLoopSimulation::run(double duration, const std::vector<P
   ActuatorCommand cmd;
   cmd.resize(nu);
   std::vector<double> tick_us(static_cast<std::size_t>(std::max(ticks, 1)));
+  std::array<std::vector<double>, ClosedLoopLog::kStages> stage_us;
+  for (auto& s : stage_us) s.assign(static_cast<std::size_t>(std::max(ticks, 1)), 0.0);
   if (log) log->resize(ticks, nu, robot_.nq(), dt);
 
   // Settle the contacts in the nominal stance with a joint PD hold, then
@@ -130,7 +133,19 @@ ClosedLoopSummary ClosedLoopSimulation::run(double duration, const std::vector<P
     const auto c1 = std::chrono::steady_clock::now();
     robot_.applyCommand(cmd);
     robot_.step();
-    tick_us[static_cast<std::size_t>(k)] = std::chrono::duration<double, std::micro>(c1 - c0).count();
+    const auto c2 = std::chrono::steady_clock::now();
+    const std::size_t kk = static_cast<std::size_t>(k);
+    tick_us[kk] = std::chrono::duration<double, std::micro>(c1 - c0).count();
+    {
+      const BalanceTelemetry::StageTimes& st = controller_.telemetry().stage_us;
+      const double stage[ClosedLoopLog::kStages] = {st.estimator_us,    st.dynamics_us,      st.momentum_us,
+                                                    st.wbc_us,          st.indicators_us,    st.wbc_assemble_us,
+                                                    st.wbc_qp_update_us, st.wbc_qp_solve_us,
+                                                    std::chrono::duration<double, std::micro>(c2 - c1).count()};
+      for (int i = 0; i < ClosedLoopLog::kStages; ++i) stage_us[static_cast<std::size_t>(i)][kk] = stage[i];
+      if (log)
+        for (int i = 0; i < ClosedLoopLog::kStages; ++i) log->stage_us(i, k) = stage[i];
+    }
 
     // evaluation on ground truth
     const BaseStateEkf& ekf = controller_.estimator();
@@ -208,6 +223,7 @@ ClosedLoopSummary ClosedLoopSimulation::run(double duration, const std::vector<P
     if (!summary.fall_reason.empty()) {
       summary.fell = true;
       tick_us.resize(static_cast<std::size_t>(k + 1));
+      for (auto& v : stage_us) v.resize(static_cast<std::size_t>(k + 1));
       break;
     }
   }
@@ -217,6 +233,8 @@ ClosedLoopSummary ClosedLoopSimulation::run(double duration, const std::vector<P
   summary.realtime_factor = wall > 0.0 ? summary.duration_s / wall : 0.0;
   summary.tick_us_median = percentile(tick_us, 0.5);
   summary.tick_us_p99 = percentile(tick_us, 0.99);
+  for (int i = 0; i < ClosedLoopLog::kStages; ++i)
+    summary.stage_us_median[static_cast<std::size_t>(i)] = percentile(stage_us[static_cast<std::size_t>(i)], 0.5);
   summary.qp_failures = controller_.telemetry().qp_failures;
   summary.damping_ticks = controller_.telemetry().damping_ticks;
   summary.estimator_velocity_rmse_mps = n ? std::sqrt(sum_v2 / n) : 0.0;

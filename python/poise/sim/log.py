@@ -24,6 +24,20 @@ _XYZ, _WXYZ = "xyz", "wxyz"
 _WRENCH = ("fx_N", "fy_N", "fz_N", "tx_Nm", "ty_Nm", "tz_Nm")
 
 
+# Where a tick's time goes (ClosedLoopLog::kStageNames), logged every tick.
+STAGES = {
+    "estimator": "controller: encoders → joints (ankle FK) and the EKF step",
+    "dynamics": "controller: Pinocchio update (kinematics, Jacobians, M, centroidal map)",
+    "momentum": "controller: momentum coordination (stages 1–3)",
+    "wbc": "controller: whole-body QP (assembly + ProxQP update + solve)",
+    "indicators": "controller: torque map, ZMP, balance indicators, telemetry",
+    "wbc_assemble": "whole-body QP: task and constraint assembly, equality elimination",
+    "wbc_qp_update": "whole-body QP: ProxQP update",
+    "wbc_qp_solve": "whole-body QP: ProxQP solve",
+    "sim_step": "simulator: command application and mj_step (not part of the controller tick)",
+}
+
+
 def joint_torque_names(actuator_names) -> list:
     """Row names of ClosedLoopLog.joint_torque: a motor's joint, an ankle's crank_a/b → roll/pitch."""
     out = []
@@ -90,6 +104,8 @@ def log_columns(log, actuator_names) -> tuple:
     add("energy_J", a["energy"], "J", doc="energy fall indicator (> 0: fall predicted)")
     # controller
     add("tick_us", a["tick_us"], "µs", doc="controller tick compute time")
+    for stage in STAGES:
+        add(f"stage_{stage}_us", a[f"stage_us_{stage}"], "µs", doc=STAGES[stage])
     add("qp_iterations", a["qp_iterations"].astype(np.int64), "", doc="ProxQP iterations")
     add("qp_failures", a["qp_failures"].astype(np.int64), "", doc="cumulative WBC fallbacks")
     add("wbc_status", a["wbc_status"].astype(np.int64), "", doc=json.dumps(WBC_STATUS))

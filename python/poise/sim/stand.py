@@ -82,6 +82,7 @@ def run_stand(duration: float, pushes=(), *, sensor_noise: bool = True, latency_
         "duration_s": s.duration_s,
         "realtime_factor": s.realtime_factor,
         "tick_us": {"median": s.tick_us_median, "p99": s.tick_us_p99},
+        "tick_breakdown_us": dict(s.stage_us_median),
         "qp_failures": int(s.qp_failures),
         "damping_ticks": int(s.damping_ticks),
         "estimator_velocity_rmse_mps": s.estimator_velocity_rmse_mps,

@@ -54,6 +54,12 @@ struct ClosedLoopLog {
   Mat3X capture_point;                            ///< rows: x, y, margin to the support polygon [m]
   VecX energy;                                    ///< energy fall indicator E [J] (> 0: fall predicted)
   VecX tick_us;                                   ///< controller tick compute time [µs]
+  /// kStages × ticks [µs]: the controller's stages (BalanceTelemetry::StageTimes,
+  /// in kStageNames order) and the simulator's step (applyCommand + mj_step).
+  MatX stage_us;
+  static constexpr int kStages = 9;
+  static constexpr const char* kStageNames[kStages] = {
+      "estimator", "dynamics", "momentum", "wbc", "indicators", "wbc_assemble", "wbc_qp_update", "wbc_qp_solve", "sim_step"};
   VecX qp_iterations;
   VecX qp_failures;                               ///< cumulative WBC fallbacks
   VecX wbc_status;                                ///< WbcStatus as a number (0 ok, 1 fallback, 2 not initialized)
@@ -81,6 +87,9 @@ struct ClosedLoopSummary {
   double wall_s{0.0};
   double realtime_factor{0.0};     ///< simulated / wall time
   double tick_us_median{0.0}, tick_us_p99{0.0};
+  /// Median of each stage [µs], ClosedLoopLog::kStageNames order (the loop's
+  /// cost where the realtime factor goes; measured whether or not a log is kept).
+  std::array<double, ClosedLoopLog::kStages> stage_us_median{};
   long qp_failures{0};
   long damping_ticks{0};
   double estimator_velocity_rmse_mps{0.0};

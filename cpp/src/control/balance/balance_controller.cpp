@@ -1,6 +1,7 @@
 #include "poise/control/balance/balance_controller.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <stdexcept>
 
@@ -201,7 +202,15 @@ void BalanceController::dampingCommand(const SensorFrame& frame, ActuatorCommand
   ++telemetry_.damping_ticks;
 }
 
+namespace {
+using Clock = std::chrono::steady_clock;
+double microseconds(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double, std::micro>(b - a).count();
+}
+}  // namespace
+
 ControllerStatus BalanceController::update(const SensorFrame& frame, ActuatorCommand& cmd) {
+  const Clock::time_point t_start = Clock::now();
   cmd.sequence = frame.sequence;
   if (!active_) {
     dampingCommand(frame, cmd);
@@ -227,7 +236,9 @@ ControllerStatus BalanceController::update(const SensorFrame& frame, ActuatorCom
   v_.head<3>().noalias() = R.transpose() * ekf_.velocity();
   v_.segment<3>(3) = ekf_.angularVelocity();
   v_.tail(model_.numJoints()) = v_joints_;
+  const Clock::time_point t_estimated = Clock::now();
   dyn_.update(q_, v_);
+  const Clock::time_point t_dynamics = Clock::now();
 
   // Standing references: both feet stay in contact for the WBC (or follow the
   // estimator's detection, hold_double_support = false); the angular-momentum
@@ -235,8 +246,10 @@ ControllerStatus BalanceController::update(const SensorFrame& frame, ActuatorCom
   if (!config_.hold_double_support)
     for (int k = 0; k < 2; ++k) ref_.in_contact[k] = ekf_.inContact(k) || (ref_.in_contact[k] && !ekf_.inContact(1 - k));
   momentum_.update(dyn_, v_, ref_);
+  const Clock::time_point t_momentum = Clock::now();
 
   const WbcStatus ws = wbc_.solve(dyn_, q_, v_, ref_, J_a_, wbc_out_);
+  const Clock::time_point t_wbc = Clock::now();
   ControllerStatus status = ws == WbcStatus::kOk ? ControllerStatus::kOk : ControllerStatus::kWbcFallback;
 
   for (int i = 0; i < numActuators(); ++i) {
@@ -284,6 +297,15 @@ ControllerStatus BalanceController::update(const SensorFrame& frame, ActuatorCom
   }
   telemetry_.indicators = computeBalanceIndicators(model_.mass(), model_.gravity(), telemetry_.p_com, telemetry_.v_com,
                                                    SupportPolygon::hull(corners, n), ground_z);
+  BalanceTelemetry::StageTimes& st = telemetry_.stage_us;
+  st.estimator_us = microseconds(t_start, t_estimated);
+  st.dynamics_us = microseconds(t_estimated, t_dynamics);
+  st.momentum_us = microseconds(t_dynamics, t_momentum);
+  st.wbc_us = microseconds(t_momentum, t_wbc);
+  st.indicators_us = microseconds(t_wbc, Clock::now());
+  st.wbc_assemble_us = wbc_out_.assemble_us;
+  st.wbc_qp_update_us = wbc_out_.qp_update_us;
+  st.wbc_qp_solve_us = wbc_out_.qp_solve_us;
   return status;
 }
 

@@ -74,6 +74,13 @@ struct BalanceTelemetry {
   int qp_iterations{0};
   long qp_failures{0};
   long damping_ticks{0};
+  /// Where this tick's compute time went [µs] (steady clock): sensors → joints
+  /// and EKF, Pinocchio update, momentum coordination, WBC (assembly + ProxQP
+  /// update + solve, the three parts in `wbc_*_us`), indicators and telemetry.
+  struct StageTimes {
+    double estimator_us{0.0}, dynamics_us{0.0}, momentum_us{0.0}, wbc_us{0.0}, indicators_us{0.0};
+    double wbc_assemble_us{0.0}, wbc_qp_update_us{0.0}, wbc_qp_solve_us{0.0};
+  } stage_us;
 };
 
 class BalanceController {
