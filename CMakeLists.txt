@@ -14,9 +14,29 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "" FORCE)
 endif()
-# -O2 only: never -march=native / -mavx in code linking libpinocchio (the
+# -O3, but never -march=native / -mavx in code that includes Pinocchio (the
 # prebuilt wheels are built without AVX; mismatched Eigen alignment segfaults).
-set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
+# The ProxQP translation units include no Pinocchio header: see POISE_QP_AVX2.
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+
+# AVX2 + FMA for the two translation units that hold ProxQP (the whole-body QP
+# and momentum coordination's stage-3 QP): −22 % instructions in the 1 kHz WBC
+# solve. Their Eigen code is kept ABI-identical to the SSE-only rest (and to
+# the Pinocchio wheels): 16-byte alignment for fixed-size members and heap
+# blocks (EIGEN_MAX_ALIGN_BYTES=16, plain malloc), so objects cross between
+# the TUs unchanged. ON by default only when the build host runs AVX2 + FMA
+# (pip builds from source on the target); OFF gives the portable SSE2 build.
+include(CheckCXXSourceRuns)
+check_cxx_source_runs([=[
+int main() { return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") ? 0 : 1; }
+]=] POISE_HOST_HAS_AVX2_FMA)
+option(POISE_QP_AVX2 "Compile the ProxQP translation units with AVX2 + FMA" ${POISE_HOST_HAS_AVX2_FMA})
+set(POISE_QP_SIMD_OPTIONS "")
+if(POISE_QP_AVX2)
+  # (-Wno-array-bounds: gcc 12 flags Eigen's 4-wide path on 3-vectors, which never runs.)
+  set(POISE_QP_SIMD_OPTIONS -mavx2 -mfma -DEIGEN_MAX_ALIGN_BYTES=16 -DEIGEN_MALLOC_ALREADY_ALIGNED=1 -Wno-array-bounds)
+endif()
+message(STATUS "poise: ProxQP translation units with AVX2+FMA: ${POISE_QP_AVX2}")
 
 option(POISE_BUILD_TESTS "Build the C++ unit tests (ctest)" OFF)
 option(POISE_BUILD_PYTHON "Build the Python extension poise._core" ON)

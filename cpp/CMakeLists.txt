@@ -21,7 +21,7 @@ add_library(poise_wbc STATIC
   src/control/wbc/whole_body_qp.cpp)
 target_include_directories(poise_wbc PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(poise_wbc PUBLIC poise_dynamics PRIVATE proxsuite::proxsuite)
-target_compile_options(poise_wbc PRIVATE -Wall -Wextra)
+target_compile_options(poise_wbc PRIVATE -Wall -Wextra ${POISE_QP_SIMD_OPTIONS})
 
 # poise_balance: the composed 1 kHz tick (ankle FK → EKF → momentum
 # coordination → WBC → actuator map). momentum_coordination.cpp holds the
@@ -33,6 +33,10 @@ add_library(poise_balance STATIC
 target_include_directories(poise_balance PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(poise_balance PUBLIC poise_wbc poise_kinematics poise_estimation PRIVATE proxsuite::proxsuite)
 target_compile_options(poise_balance PRIVATE -Wall -Wextra)
+# Same SIMD options as poise_wbc: both TUs instantiate ProxQP's templates, and
+# the linker keeps one copy of each, so they must be compiled alike.
+set_source_files_properties(src/control/momentum/momentum_coordination.cpp PROPERTIES
+  COMPILE_OPTIONS "${POISE_QP_SIMD_OPTIONS}")
 
 add_library(poise_core INTERFACE)
 target_link_libraries(poise_core INTERFACE poise_kinematics poise_dynamics poise_wbc)
