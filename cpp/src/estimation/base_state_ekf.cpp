@@ -179,6 +179,12 @@ void BaseStateEkf::detectContacts(const NormalForces& normal_force) {
 }
 
 EkfResult BaseStateEkf::predict(const ImuSample& imu, double dt) {
+  const EkfResult r = propagate(imu, dt);
+  if (r == EkfResult::kOk) conditionCovariance();
+  return r;
+}
+
+EkfResult BaseStateEkf::propagate(const ImuSample& imu, double dt) {
   if (!status_.initialized) return EkfResult::kNotInitialized;
   if (!(std::isfinite(dt) && dt > 0.0 && dt <= config_.dt_max)) {
     ++status_.rejected_dt;
@@ -205,20 +211,24 @@ EkfResult BaseStateEkf::predict(const ImuSample& imu, double dt) {
     return EkfResult::kNumericalFailure;
   }
 
-  // Error-state transition F (identity except the blocks below).
+  // Error-state transition F = I + N; N's non-zero blocks (rows p, v, θ):
   const Mat3 RSf = R_ * so3::skew(f_b);
   const Mat3 RRbi = R_ * Rbi;
-  F_.setIdentity();
-  F_.block<3, 3>(kP, kV).diagonal().setConstant(dt);
-  F_.block<3, 3>(kP, kTheta) = (-0.5 * dt * dt) * RSf;
-  F_.block<3, 3>(kP, kBa) = (-0.5 * dt * dt) * RRbi;
-  F_.block<3, 3>(kV, kTheta) = -dt * RSf;
-  F_.block<3, 3>(kV, kBa) = -dt * RRbi;
-  F_.block<3, 3>(kTheta, kTheta) = dR.transpose();
-  F_.block<3, 3>(kTheta, kBg) = -dt * so3::rightJacobian(phi) * Rbi;
+  N_.block<3, 3>(kP, kV).diagonal().setConstant(dt);
+  N_.block<3, 3>(kP, kTheta) = (-0.5 * dt * dt) * RSf;
+  N_.block<3, 3>(kP, kBa) = (-0.5 * dt * dt) * RRbi;
+  N_.block<3, 3>(kV, kTheta) = -dt * RSf;
+  N_.block<3, 3>(kV, kBa) = -dt * RRbi;
+  N_.block<3, 3>(kTheta, kTheta) = dR.transpose() - Mat3::Identity();
+  N_.block<3, 3>(kTheta, kBg) = -dt * so3::rightJacobian(phi) * Rbi;
 
-  tmp_.noalias() = F_ * P_;
-  P_.noalias() = tmp_ * F_.transpose();
+  // F P Fᵀ = P + N P + (N P)ᵀ + N P Nᵀ (P symmetric): 9×21 products instead of
+  // two dense 21³ ones.
+  G_.noalias() = N_ * P_;
+  const Eigen::Matrix<double, kMovingRows, kMovingRows> GNt = G_ * N_.transpose();
+  P_.topRows<kMovingRows>() += G_;
+  P_.leftCols<kMovingRows>() += G_.transpose();
+  P_.topLeftCorner<kMovingRows, kMovingRows>() += GNt;
 
   // Process noise (diagonal: all densities isotropic).
   bool any_impact = false;
@@ -253,7 +263,6 @@ EkfResult BaseStateEkf::predict(const ImuSample& imu, double dt) {
   R_ = R_new;
   last_gyro_ = imu.gyro;
   ++status_.predictions;
-  conditionCovariance();
   return EkfResult::kOk;
 }
 
@@ -322,25 +331,32 @@ bool BaseStateEkf::updateFoot(int i, const FootKinematics& m, EkfResult& result)
 }
 
 EkfResult BaseStateEkf::update(const FootMeasurements& feet) {
+  bool corrected = false;
+  const EkfResult r = correct(feet, corrected);
+  if (corrected) conditionCovariance();
+  return r;
+}
+
+EkfResult BaseStateEkf::correct(const FootMeasurements& feet, bool& corrected) {
+  corrected = false;
   if (!status_.initialized) return EkfResult::kNotInitialized;
   EkfResult result = EkfResult::kOk;
-  bool any = false;
   for (int i = 0; i < kNumFeet; ++i) {
     if (!feet[i].valid) continue;
-    any = updateFoot(i, feet[i], result) || any;
+    corrected = updateFoot(i, feet[i], result) || corrected;
   }
-  if (any) {
-    R_ = so3::normalize(R_);
-    conditionCovariance();
-  }
+  if (corrected) R_ = so3::normalize(R_);
   return result;
 }
 
 EkfResult BaseStateEkf::step(const ImuSample& imu, double dt, const NormalForces& normal_force,
                              const FootMeasurements& feet) {
   detectContacts(normal_force);
-  const EkfResult rp = predict(imu, dt);
-  const EkfResult ru = update(feet);
+  const EkfResult rp = propagate(imu, dt);
+  bool corrected = false;
+  const EkfResult ru = correct(feet, corrected);
+  // One symmetrization + definiteness check per tick, after both stages.
+  if (rp == EkfResult::kOk || corrected) conditionCovariance();
   return static_cast<int>(rp) >= static_cast<int>(ru) ? rp : ru;
 }
 

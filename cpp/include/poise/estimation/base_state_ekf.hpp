@@ -259,6 +259,10 @@ class BaseStateEkf {
   const ContactDetector& contactDetector(int i) const { return detector_[i]; }
 
  private:
+  // predict / update without the covariance conditioning, which step() does
+  // once per tick and predict() / update() each do on their own.
+  EkfResult propagate(const ImuSample& imu, double dt);
+  EkfResult correct(const FootMeasurements& feet, bool& corrected);
   bool updateFoot(int i, const FootKinematics& m, EkfResult& result);
   void conditionCovariance();
   StateCov initialCovariance() const;  // at the current orientation R_
@@ -272,7 +276,12 @@ class BaseStateEkf {
   Vec3 b_g_{Vec3::Zero()}, b_a_{Vec3::Zero()};
   StateCov P_{StateCov::Identity()};
   // scratch (members so the per-tick path keeps big matrices off the stack)
-  StateCov F_{StateCov::Identity()}, tmp_{StateCov::Zero()};
+  // The error-state transition is F = I + N with N non-zero only in the
+  // position, velocity and attitude rows: F P Fᵀ = P + G + Gᵀ + G Nᵀ, G = N P.
+  static constexpr int kMovingRows = 9;
+  Eigen::Matrix<double, kMovingRows, kDim> N_{Eigen::Matrix<double, kMovingRows, kDim>::Zero()};
+  Eigen::Matrix<double, kMovingRows, kDim> G_{Eigen::Matrix<double, kMovingRows, kDim>::Zero()};
+  StateCov tmp_{StateCov::Zero()};
   Eigen::LLT<StateCov> llt_{kDim};
   // inputs / bookkeeping
   Vec3 last_gyro_{Vec3::Zero()};
