@@ -18,6 +18,15 @@ namespace poise {
 namespace {
 
 constexpr double kInf = 1e20;  // ProxQP's "unbounded"
+
+// True if every entry is finite. Eigen's allFinite() compares entry by entry
+// without vectorizing (~19k instructions a tick over H, C, l, u); a sum is
+// non-finite as soon as one entry is. (It also overflows past ~1e308, which
+// only sends a QP of absurd magnitude to the safe fallback.)
+template <typename Derived>
+bool allFiniteBySum(const Eigen::DenseBase<Derived>& x) {
+  return std::isfinite(x.sum());
+}
 using Mat6 = Eigen::Matrix<double, 6, 6>;
 
 std::string num(double x) {
@@ -508,7 +517,7 @@ WbcStatus WholeBodyQp::solve(const FloatingBaseDynamics& dyn, const VecX& q, con
 
   // ---------------------------------------------------------------- solve
   // Never hand non-finite data to the solver (a NaN reference, a bad state).
-  if (!(H_.allFinite() && g_.allFinite() && C_.allFinite() && l_.allFinite() && u_.allFinite())) {
+  if (!(allFiniteBySum(H_) && allFiniteBySum(g_) && allFiniteBySum(C_) && allFiniteBySum(l_) && allFiniteBySum(u_))) {
     fallback(v, ankle_jacobian, out);
     return out.status;
   }
