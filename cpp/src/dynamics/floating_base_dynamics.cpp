@@ -93,8 +93,9 @@ void FloatingBaseDynamics::update(const VecX& q, const VecX& v) {
   // data.oMi / data.v / data.a are those of the forward pass at (q, v, v̇ = 0) in
   // updateCentroidal(): data.a holds the bias accelerations, so the classical
   // frame acceleration is J̇ v.
+  // Only the frames used here are placed (not all of the model's, ~55 SE3
+  // products); framePosition()/frameRotation() place theirs on demand.
   pinocchio::computeJointJacobians(model, data);
-  pinocchio::updateFramePlacements(model, data);
   const auto& ids = model_.contactFrameIds();
   for (std::size_t k = 0; k < ids.size(); ++k) {
     const auto fid = static_cast<pinocchio::FrameIndex>(ids[k]);
@@ -102,32 +103,36 @@ void FloatingBaseDynamics::update(const VecX& q, const VecX& v) {
     pinocchio::getFrameJacobian(model, data, fid, pinocchio::LOCAL_WORLD_ALIGNED, J_contact_[k]);
     drift_contact_[k] =
         pinocchio::getFrameClassicalAcceleration(model, data, fid, pinocchio::LOCAL_WORLD_ALIGNED).toVector();
-    p_contact_world_[k] = data.oMf[fid].translation();
-    R_world_contact_[k] = data.oMf[fid].rotation();
+    const pinocchio::SE3& oMf = pinocchio::updateFramePlacement(model, data, fid);
+    p_contact_world_[k] = oMf.translation();
+    R_world_contact_[k] = oMf.rotation();
   }
 }
 
 void FloatingBaseDynamics::updateKinematics(const VecX& q) {
   assert(q.size() == model_.pin().nq);
   pinocchio::forwardKinematics(model_.pin(), *data_, CRef(q));
-  pinocchio::updateFramePlacements(model_.pin(), *data_);
 }
 
 const Vec3& FloatingBaseDynamics::framePosition(std::size_t frame_id) const {
   assert(frame_id < data_->oMf.size());
-  return data_->oMf[frame_id].translation();
+  // Placed on demand from the joint placements of the last update: a cache
+  // entry of Data, hence through the (non-const) pointee of data_.
+  return pinocchio::updateFramePlacement(model_.pin(), *data_, static_cast<pinocchio::FrameIndex>(frame_id))
+      .translation();
 }
 
 const Mat3& FloatingBaseDynamics::frameRotation(std::size_t frame_id) const {
   assert(frame_id < data_->oMf.size());
-  return data_->oMf[frame_id].rotation();
+  return pinocchio::updateFramePlacement(model_.pin(), *data_, static_cast<pinocchio::FrameIndex>(frame_id))
+      .rotation();
 }
 
 void FloatingBaseDynamics::frameJacobian(std::size_t frame_id, Mat6X& J) const {
   assert(frame_id < data_->oMf.size() && J.cols() == model_.nv());
   J.setZero();  // getFrameJacobian writes only the supporting columns
   // getFrameJacobian only reads data.J / data.oMi (filled by update()); it takes
-  // a non-const Data for its frame-placement cache, which update() already set.
+  // a non-const Data for its frame-placement cache, which it sets itself.
   pinocchio::getFrameJacobian(model_.pin(), *data_, static_cast<pinocchio::FrameIndex>(frame_id),
                               pinocchio::LOCAL_WORLD_ALIGNED, J);
 }

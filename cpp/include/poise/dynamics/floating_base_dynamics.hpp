@@ -66,7 +66,10 @@ class FloatingBaseDynamics {
   const Vec3& contactPosition(int k) const { return p_contact_world_[k]; }
   const Mat3& contactRotation(int k) const { return R_world_contact_[k]; }
 
-  // --- any frame (valid after update(); frame_id from RobotModel::frameId) ---
+  // --- any frame (valid after update() or updateKinematics(); frame_id from
+  // RobotModel::frameId). Each call places its frame (one SE3 product) from the
+  // last update's joint placements; the reference stays valid until the next
+  // call for the same frame or the next update. RT-safe. ---
   /// Origin of Pinocchio frame `frame_id` in world [m] (assert-checked id).
   const Vec3& framePosition(std::size_t frame_id) const;
   /// R_world_frame of Pinocchio frame `frame_id`.
