@@ -58,6 +58,26 @@ void expose_balance(py::module_& m) {
            py::arg("dyn"), py::arg("v"), py::arg("references"),
            "Runs the three stages; edits references.l_dot_com / v_posture in place; returns the state");
 
+  py::class_<TorsoAttitudeConfig>(m, "TorsoAttitudeConfig",
+                                  "Upper-body attitude law (seed 004 §III-C): ω_d = K_p e − K_d ω_t + K_i ∫e, "
+                                  "R_d ← exp(ω_d T) R_d, the WBC torso task's reference")
+      .def(py::init<>())
+      .def_readwrite("enabled", &TorsoAttitudeConfig::enabled, "off: the torso task holds the standing orientation")
+      .def_readwrite("kp", &TorsoAttitudeConfig::kp, "K_p [1/s]")
+      .def_readwrite("kd", &TorsoAttitudeConfig::kd, "K_d [-], on the measured torso rate")
+      .def_readwrite("ki", &TorsoAttitudeConfig::ki, "K_i [1/s²] (seed 002's integral term)")
+      .def_readwrite("integral_limit", &TorsoAttitudeConfig::integral_limit, "|∫e| bound per axis [rad·s]")
+      .def_readwrite("max_rate", &TorsoAttitudeConfig::max_rate, "|ω_d| bound [rad/s]")
+      .def("validate", &TorsoAttitudeConfig::validate);
+
+  py::class_<TorsoAttitude>(m, "TorsoAttitude", "The attitude law on its own (RT-safe update)")
+      .def(py::init<const TorsoAttitudeConfig&>(), py::arg("config"))
+      .def("reset", &TorsoAttitude::reset, py::arg("R_world_torso_ref"))
+      .def("update", &TorsoAttitude::update, py::arg("R_world_torso"), py::arg("omega_torso_world"), py::arg("dt"))
+      .def_property_readonly("desired", &TorsoAttitude::desired, "R_d (world)")
+      .def_property_readonly("desired_rate", &TorsoAttitude::desiredRate, "ω_d [rad/s] (world)")
+      .def_property_readonly("error", &TorsoAttitude::error, "e = log(R_ref R_tᵀ) [rad] (world)");
+
   py::class_<BalanceControllerConfig>(m, "BalanceControllerConfig", "Configuration of the composed 1 kHz controller")
       .def(py::init<>())
       .def_readwrite("actuator_names", &BalanceControllerConfig::actuator_names, "bus/simulator actuator order")
@@ -68,6 +88,7 @@ void expose_balance(py::module_& m) {
       .def_readwrite("hold_double_support", &BalanceControllerConfig::hold_double_support,
                      "standing: the WBC keeps both feet in contact (the F/T detector feeds the EKF only)")
       .def_readwrite("momentum", &BalanceControllerConfig::momentum, "momentum coordination")
+      .def_readwrite("torso_attitude", &BalanceControllerConfig::torso_attitude, "upper-body attitude law")
       .def_readwrite("damping_kd", &BalanceControllerConfig::damping_kd, "safe-mode damping [N·m·s/rad]")
       .def_readwrite("kinematics_std", &BalanceControllerConfig::kinematics_std, "[m]")
       .def("validate", &BalanceControllerConfig::validate);

@@ -123,6 +123,7 @@ py::dict closedLoopLogArrays(const py::object& obj) {
   cols("zmp", log.zmp);
   cols("wbc_wrench", log.wbc_wrench);
   cols("momentum", log.momentum);
+  cols("torso", log.torso);
   cols("ft_wrench", log.ft_wrench);
   cols("contact", log.contact);
   cols("capture_point", log.capture_point);

@@ -10,7 +10,7 @@ import numpy.typing
 import typing
 import types
 bench: types.ModuleType  # C++ timing loops for bench/run.py (see bench/figures_*.py)
-__all__: list[str] = ['ActuatorCommand', 'AnkleChain', 'AnkleGeometry', 'AnkleStatus', 'BalanceController', 'BalanceControllerConfig', 'BaseStateEkf', 'ClosedLoopLog', 'ClosedLoopSimulation', 'ClosedLoopSummary', 'ContactDetectorConfig', 'ControllerStatus', 'EkfConfig', 'EkfResult', 'FallCriteria', 'FloatingBaseDynamics', 'FootKinematics', 'MomentumCoordination', 'MomentumCoordinationConfig', 'MomentumCoordinationState', 'MujocoRobot', 'MujocoRobotOptions', 'ParallelAnkle', 'Push', 'RobotModel', 'SensorFrame', 'WbcAnkle', 'WbcConfig', 'WbcKneeGuard', 'WbcOutput', 'WbcReferences', 'WbcSole', 'WbcStatus', 'WholeBodyQp', 'ZMP_MIN_NORMAL_FORCE', 'bench', 'closed_loop_log_arrays', 'cop_from_sensor_wrench', 'moment_about_com', 'zmp_from_wrenches']
+__all__: list[str] = ['ActuatorCommand', 'AnkleChain', 'AnkleGeometry', 'AnkleStatus', 'BalanceController', 'BalanceControllerConfig', 'BaseStateEkf', 'ClosedLoopLog', 'ClosedLoopSimulation', 'ClosedLoopSummary', 'ContactDetectorConfig', 'ControllerStatus', 'EkfConfig', 'EkfResult', 'FallCriteria', 'FloatingBaseDynamics', 'FootKinematics', 'MomentumCoordination', 'MomentumCoordinationConfig', 'MomentumCoordinationState', 'MujocoRobot', 'MujocoRobotOptions', 'ParallelAnkle', 'Push', 'RobotModel', 'SensorFrame', 'TorsoAttitude', 'TorsoAttitudeConfig', 'WbcAnkle', 'WbcConfig', 'WbcKneeGuard', 'WbcOutput', 'WbcReferences', 'WbcSole', 'WbcStatus', 'WholeBodyQp', 'ZMP_MIN_NORMAL_FORCE', 'bench', 'closed_loop_log_arrays', 'cop_from_sensor_wrench', 'moment_about_com', 'zmp_from_wrenches']
 class AnkleStatus:
     """
     Outcome of a parallel-ankle computation
@@ -1789,6 +1789,87 @@ class MomentumCoordination:
     @property
     def selected_joints(self) -> list[int]:
         ...
+class TorsoAttitudeConfig:
+    """
+    Upper-body attitude law (seed 004 §III-C): ω_d = K_p e − K_d ω_t + K_i ∫e, R_d ← exp(ω_d T) R_d, the WBC torso task's reference
+    """
+    def __init__(self) -> None:
+        ...
+    def validate(self) -> None:
+        ...
+    @property
+    def enabled(self) -> bool:
+        """
+        off: the torso task holds the standing orientation
+        """
+    @enabled.setter
+    def enabled(self, arg0: bool) -> None:
+        ...
+    @property
+    def integral_limit(self) -> float:
+        """
+        |∫e| bound per axis [rad·s]
+        """
+    @integral_limit.setter
+    def integral_limit(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def kd(self) -> float:
+        """
+        K_d [-], on the measured torso rate
+        """
+    @kd.setter
+    def kd(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def ki(self) -> float:
+        """
+        K_i [1/s²] (seed 002's integral term)
+        """
+    @ki.setter
+    def ki(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def kp(self) -> float:
+        """
+        K_p [1/s]
+        """
+    @kp.setter
+    def kp(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_rate(self) -> float:
+        """
+        |ω_d| bound [rad/s]
+        """
+    @max_rate.setter
+    def max_rate(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class TorsoAttitude:
+    """
+    The attitude law on its own (RT-safe update)
+    """
+    def __init__(self, config: TorsoAttitudeConfig) -> None:
+        ...
+    def reset(self, R_world_torso_ref: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 3]"]) -> None:
+        ...
+    def update(self, R_world_torso: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 3]"], omega_torso_world: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], dt: typing.SupportsFloat | typing.SupportsIndex) -> bool:
+        ...
+    @property
+    def desired(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
+        """
+        R_d (world)
+        """
+    @property
+    def desired_rate(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        ω_d [rad/s] (world)
+        """
+    @property
+    def error(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        e = log(R_ref R_tᵀ) [rad] (world)
+        """
 class BalanceControllerConfig:
     """
     Configuration of the composed 1 kHz controller
@@ -1854,6 +1935,14 @@ class BalanceControllerConfig:
         """
     @momentum.setter
     def momentum(self, arg0: MomentumCoordinationConfig) -> None:
+        ...
+    @property
+    def torso_attitude(self) -> TorsoAttitudeConfig:
+        """
+        upper-body attitude law
+        """
+    @torso_attitude.setter
+    def torso_attitude(self, arg0: TorsoAttitudeConfig) -> None:
         ...
 class ControllerStatus:
     """

@@ -49,6 +49,7 @@ def check_parquet_log(out, s, ticks):
     expected |= {"capture_point_x_m", "capture_point_y_m"} | {f"cmd_{n}_Nm" for n in names}
     expected |= {f"l_dot_ref_{a}_Nm" for a in "xyz"} | {f"tau_{p}_{a}_Nm" for p in ("ankle", "hip") for a in "xy"}
     expected |= {"hip_strategy"} | {f"stage_{k}_us" for k in STAGES}
+    expected |= {f"torso_err_{a}_rad" for a in "xyz"} | {f"torso_rate_ref_{a}_radps" for a in "xyz"}
     expected |= {f"tau_{n.replace('_crank_a', '_roll').replace('_crank_b', '_pitch')}_Nm" for n in names}
     assert set(log) == expected, set(log) ^ expected
     assert all(v.shape == (ticks,) for v in log.values())

@@ -45,6 +45,7 @@ void ClosedLoopLog::resize(int ticks, int num_actuators, int nq, double dt) {
     v->setZero(ticks);
   wbc_wrench.setZero(12, ticks);
   momentum.setZero(8, ticks);
+  torso.setZero(6, ticks);
   ft_wrench.setZero(12, ticks);
   contact.setZero(2, ticks);
   stage_us.setZero(kStages, ticks);
@@ -184,6 +185,8 @@ ClosedLoopSummary ClosedLoopSimulation::run(double duration, const std::vector<P
       log->momentum.col(k).segment<2>(3) = tel.momentum.tau_ankle;
       log->momentum.col(k).segment<2>(5) = tel.momentum.tau_hip;
       log->momentum(7, k) = tel.momentum.hip_strategy ? 1.0 : 0.0;
+      log->torso.col(k).head<3>() = tel.torso_error;
+      log->torso.col(k).tail<3>() = tel.torso_rate_ref;
       for (int s = 0; s < 2; ++s) {
         log->ft_wrench.col(k).segment<3>(6 * s) = frame.foot[s].force;
         log->ft_wrench.col(k).segment<3>(6 * s + 3) = frame.foot[s].torque;

@@ -98,6 +98,10 @@ def log_columns(log, actuator_names) -> tuple:
         add(f"tau_ankle_{c}_Nm", a["momentum"][3 + i], "N·m", "virtual foot", "stage 1: ankle part of the CoM law's moment")
         add(f"tau_hip_{c}_Nm", a["momentum"][5 + i], "N·m", "virtual foot", "stage 1: part beyond the threshold (hips)")
     add("hip_strategy", a["momentum"][7], "", doc="1 when the ankle part saturated (stage 2 active)")
+    # torso attitude law (seed 004 §III-C): error to the standing posture and the rate reference
+    for i, c in enumerate("xyz"):
+        add(f"torso_err_{c}_rad", a["torso"][i], "rad", "world", "attitude error log(R_ref R_torsoᵀ)")
+        add(f"torso_rate_ref_{c}_radps", a["torso"][3 + i], "rad/s", "world", "attitude law's torso rate ω_d")
     add("capture_point_x_m", a["capture_point"][0], "m", "world", "instantaneous capture point")
     add("capture_point_y_m", a["capture_point"][1], "m", "world", "instantaneous capture point")
     add("capture_point_margin_m", a["capture_point"][2], "m", doc="signed distance to the support-polygon edge (> 0 inside)")

@@ -18,3 +18,5 @@ poise_add_test(balance_indicators_test balance_indicators_test.cpp poise_balance
 poise_add_test(momentum_coordination_test momentum_coordination_test.cpp poise_balance)
 add_dependencies(momentum_coordination_test pa45_urdf)
 target_compile_definitions(momentum_coordination_test PRIVATE POISE_PA45_URDF="${_pa45_urdf}")
+
+poise_add_test(torso_attitude_test torso_attitude_test.cpp poise_balance)

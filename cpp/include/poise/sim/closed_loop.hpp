@@ -49,6 +49,8 @@ struct ClosedLoopLog {
   /// 8 × ticks, momentum coordination: l̇_ref (x, y, z, world) [N·m], τ_ankle (x, y), τ_hip (x, y) in the
   /// virtual foot axes [N·m], hip strategy active (1/0)
   MatX momentum;
+  /// 6 × ticks, the torso attitude law: e = log(R_ref R_tᵀ) (x, y, z) [rad], ω_d (x, y, z) [rad/s], world
+  MatX torso;
   MatX ft_wrench;                                 ///< 12 × ticks: measured F/T, left (f, τ), right (f, τ), sensor frame
   MatX contact;                                   ///< 2 × ticks: the controller's contact flags (1/0), left, right
   Mat3X capture_point;                            ///< rows: x, y, margin to the support polygon [m]

@@ -57,6 +57,7 @@ void BalanceControllerConfig::validate() const {
   wbc.validate();
   ekf.validate();
   momentum.validate();
+  torso_attitude.validate();
 }
 
 BalanceController::BalanceController(const RobotModel& model, const BalanceControllerConfig& config)
@@ -67,7 +68,10 @@ BalanceController::BalanceController(const RobotModel& model, const BalanceContr
       dyn_(model),
       kin_(model),
       wbc_(model, wbcConfigFor(config)),
-      momentum_(model, config.momentum, config.wbc) {
+      momentum_(model, config.momentum, config.wbc),
+      attitude_(config.torso_attitude),
+      torso_frame_id_(model.frameId(config.wbc.torso_frame)),
+      J_torso_(Mat6X::Zero(6, model.nv())) {
   const int nj = model.numJoints();
   for (int k = 0; k < 2; ++k) {
     ankle_roll_[k] = model.jointIndex(config_.wbc.ankles[k].roll_joint);
@@ -179,6 +183,7 @@ bool BalanceController::activate(const SensorFrame& frame) {
   ref_.v_com.setZero();
   ref_.a_com.setZero();
   ref_.R_torso = dyn_.frameRotation(model_.frameId(config_.wbc.torso_frame));
+  attitude_.reset(ref_.R_torso);
   ref_.q_posture = q_joints_;
   ref_.v_posture.setZero();
   ref_.in_contact = {true, true};
@@ -240,6 +245,13 @@ ControllerStatus BalanceController::update(const SensorFrame& frame, ActuatorCom
   dyn_.update(q_, v_);
   const Clock::time_point t_dynamics = Clock::now();
 
+  // Torso task reference from the attitude law (measured torso rate J_torso v).
+  dyn_.frameJacobian(torso_frame_id_, J_torso_);
+  const Vec3 omega_torso = J_torso_.bottomRows<3>() * v_;
+  attitude_.update(dyn_.frameRotation(torso_frame_id_), omega_torso, config_.dt);
+  ref_.R_torso = attitude_.desired();
+  ref_.omega_torso = attitude_.desiredRate();
+
   // Standing references: both feet stay in contact for the WBC (or follow the
   // estimator's detection, hold_double_support = false); the angular-momentum
   // rate (and the selected joints' velocities) come from momentum coordination.
@@ -274,6 +286,8 @@ ControllerStatus BalanceController::update(const SensorFrame& frame, ActuatorCom
   telemetry_.p_com_ref = ref_.p_com;
   telemetry_.contact = ref_.in_contact;
   telemetry_.momentum = momentum_.state();
+  telemetry_.torso_error = attitude_.error();
+  telemetry_.torso_rate_ref = attitude_.desiredRate();
   telemetry_.wrench = wbc_out_.wrench;
   telemetry_.wbc_status = ws;
   telemetry_.qp_iterations = wbc_out_.iterations;

@@ -18,6 +18,7 @@
 
 #include "poise/common/robot_io.hpp"
 #include "poise/control/balance/balance_indicators.hpp"
+#include "poise/control/balance/torso_attitude.hpp"
 #include "poise/control/momentum/momentum_coordination.hpp"
 #include "poise/control/wbc/whole_body_qp.hpp"
 #include "poise/dynamics/floating_base_dynamics.hpp"
@@ -39,6 +40,7 @@ struct BalanceControllerConfig {
   WbcConfig wbc;
   EkfConfig ekf;
   MomentumCoordinationConfig momentum;    ///< momentum.enabled = false: l̇_ref = −K_l·l only
+  TorsoAttitudeConfig torso_attitude;     ///< the torso task's reference law (seed 004 §III-C)
   double dt{0.001};                       ///< tick [s]
   /// Standing: the WBC keeps both feet in contact whatever the F/T detector
   /// says (its flags still drive the EKF's leg-kinematics updates). false: the
@@ -70,6 +72,8 @@ struct BalanceTelemetry {
   std::array<bool, 2> contact{{true, true}};
   BalanceIndicators indicators;           ///< capture point, its margin, energy fall indicator
   MomentumCoordinationState momentum;     ///< stages 1–3 of this tick
+  Vec3 torso_error{Vec3::Zero()};         ///< attitude law: e = log(R_ref R_tᵀ) [rad], world
+  Vec3 torso_rate_ref{Vec3::Zero()};      ///< attitude law: ω_d [rad/s], world (the torso task's reference)
   WbcStatus wbc_status{WbcStatus::kNotInitialized};
   int qp_iterations{0};
   long qp_failures{0};
@@ -124,6 +128,9 @@ class BalanceController {
   FloatingBaseDynamics kin_;   // leg kinematics with the base at the origin
   WholeBodyQp wbc_;
   MomentumCoordination momentum_;
+  TorsoAttitude attitude_;
+  std::size_t torso_frame_id_{0};
+  Mat6X J_torso_;                // torso frame Jacobian (measured torso rate)
   std::vector<ActuatorSlot> slots_;
   std::array<int, 2> ankle_roll_{}, ankle_pitch_{};
   std::array<int, 2> crank_a_actuator_{{-1, -1}}, crank_b_actuator_{{-1, -1}};

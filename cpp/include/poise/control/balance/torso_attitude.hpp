@@ -1,0 +1,70 @@
+// TorsoAttitude — the upper-body attitude law that drives the WBC's torso
+// orientation task (seed 004 §III-C eq. 13, with the integral term of seed 002
+// §IV-C's body orientation PI law).
+//
+//   ω_d(i) = K_p e(i) − K_d ω_t(i) + K_i Σ e·T,      e = log(R_ref R_tᵀ)
+//   R_d(i) = exp(ω_d(i) T) R_d(i−1)
+//
+// R_t, ω_t: the measured torso orientation and angular velocity (from the
+// estimate); R_ref: the desired posture (the standing torso orientation,
+// upright). R_d and ω_d become the WBC torso task's reference (R_torso,
+// omega_torso): the torso is not pulled back to R_ref at once after a push
+// but at the rate of the law, which leaves the hips room to produce the
+// reaction torque (004: "realized indirectly by controlling the rate of change
+// of the orientation of the body").
+//
+// Choices where the papers are specific to their robots: 004 writes the law
+// for the pitch angle and 002 in roll-pitch-yaw angles with the Euler-rate map
+// T(φ); here the error is the rotation vector in world axes, all three axes,
+// which needs no T(φ) and has no Euler singularity. |ω_d| is bounded
+// (max_rate) and the integral is clamped per axis (anti-windup).
+//
+// Frames: world (MuJoCo's = the estimator's), angular quantities in world axes.
+#pragma once
+
+#include "poise/common/types.hpp"
+
+namespace poise {
+
+struct TorsoAttitudeConfig {
+  bool enabled{true};          ///< off: the torso task holds the standing orientation (R_d = R_ref, ω_d = 0)
+  double kp{2.0};              ///< K_p [1/s] (004's experiments: 2.0)
+  double kd{0.2};              ///< K_d [-] on the measured torso rate (004: 0.2)
+  double ki{0.0};              ///< K_i [1/s²] (002's integral term; 0: 004's law)
+  double integral_limit{0.2};  ///< |Σ e·T| bound per axis [rad·s]
+  double max_rate{1.0};        ///< |ω_d| bound [rad/s]
+
+  void validate() const;  ///< throws std::invalid_argument naming the field, value and range
+};
+
+class TorsoAttitude {
+ public:
+  explicit TorsoAttitude(const TorsoAttitudeConfig& config);
+
+  const TorsoAttitudeConfig& config() const { return config_; }
+
+  /// Sets the desired posture and starts R_d there (zero rate, zero integral).
+  /// RT-safe.
+  void reset(const Mat3& R_world_torso_ref);
+
+  /// One tick of the law from the measured torso orientation / angular
+  /// velocity (world axes) over dt [s]; R_d, ω_d are then desired() /
+  /// desiredRate(). Non-finite input or dt ≤ 0 leaves R_d unchanged with
+  /// ω_d = 0 (and returns false). RT-safe, no allocation.
+  bool update(const Mat3& R_world_torso, const Vec3& omega_torso_world, double dt);
+
+  const Mat3& desired() const { return R_d_; }            ///< R_d, world
+  const Vec3& desiredRate() const { return omega_d_; }    ///< ω_d [rad/s], world
+  const Vec3& error() const { return error_; }            ///< e = log(R_ref R_tᵀ) [rad], world
+  const Mat3& reference() const { return R_ref_; }        ///< R_ref, world
+
+ private:
+  TorsoAttitudeConfig config_;
+  Mat3 R_ref_{Mat3::Identity()};
+  Mat3 R_d_{Mat3::Identity()};
+  Vec3 omega_d_{Vec3::Zero()};
+  Vec3 error_{Vec3::Zero()};
+  Vec3 integral_{Vec3::Zero()};
+};
+
+}  // namespace poise

@@ -1,0 +1,149 @@
+// TorsoAttitude (seed 004 §III-C eq. 13 with seed 002's integral term): one
+// step against the closed form, the integrating action while the torso is
+// held tilted, convergence with a lagging torso, the rate bound, the
+// anti-windup clamp, switched off, bad input, bad configuration, zero
+// allocations per update.
+#define BOOST_TEST_MODULE torso_attitude
+#include <boost/test/unit_test.hpp>
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include "poise/control/balance/torso_attitude.hpp"
+#include "poise/estimation/so3.hpp"
+#include "support/allocation_counter.hpp"
+
+using namespace poise;
+
+namespace {
+constexpr double kDt = 0.001;
+Mat3 pitch(double a) { return Eigen::AngleAxisd(a, Vec3::UnitY()).toRotationMatrix(); }
+Mat3 roll(double a) { return Eigen::AngleAxisd(a, Vec3::UnitX()).toRotationMatrix(); }
+
+bool throwsNaming(const TorsoAttitudeConfig& c, const std::string& text) {
+  try {
+    c.validate();
+  } catch (const std::invalid_argument& e) {
+    return std::string(e.what()).find(text) != std::string::npos;
+  }
+  return false;
+}
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(one_step_matches_the_closed_form) {
+  TorsoAttitudeConfig c;  // 004's gains: kp 2, kd 0.2
+  TorsoAttitude law(c);
+  law.reset(Mat3::Identity());
+  const Vec3 omega_t(0.05, 0.3, 0.0);
+  BOOST_TEST(law.update(pitch(0.1) * roll(0.02), omega_t, kDt));
+  const Vec3 e = so3::log((pitch(0.1) * roll(0.02)).transpose());
+  const Vec3 w = 2.0 * e - 0.2 * omega_t;
+  BOOST_TEST((law.error() - e).norm() < 1e-12);
+  BOOST_TEST((law.desiredRate() - w).norm() < 1e-12);
+  BOOST_TEST((law.desired() - so3::exp(w * kDt)).norm() < 1e-12);
+  // pitched forward (+y) and pitching further: the reference rate is backward
+  BOOST_TEST(law.desiredRate().y() < 0.0);
+}
+
+BOOST_AUTO_TEST_CASE(a_torso_held_tilted_drives_the_reference_past_upright) {
+  // R_d integrates ω_d: while the torso stays tilted, the reference keeps
+  // moving to the other side, so the torso task pulls ever harder (the law's
+  // integrating action on the torso error).
+  TorsoAttitude law(TorsoAttitudeConfig{});
+  law.reset(Mat3::Identity());
+  for (int k = 0; k < 500; ++k) law.update(pitch(0.05), Vec3::Zero(), kDt);
+  const double pitch_d = so3::log(law.desired()).y();
+  BOOST_TEST(pitch_d == -2.0 * 0.05 * 0.5, boost::test_tools::tolerance(1e-9));  // −kp·e·t
+}
+
+BOOST_AUTO_TEST_CASE(a_lagging_torso_converges_to_the_reference) {
+  // The torso follows R_d through a first-order lag (time constant 50 ms), the
+  // way the WBC's torso task tracks it; from 0.2 rad it settles upright.
+  TorsoAttitude law(TorsoAttitudeConfig{});
+  law.reset(Mat3::Identity());
+  Mat3 R_t = pitch(0.2);
+  Vec3 omega = Vec3::Zero();
+  double worst_late = 0.0;
+  for (int k = 0; k < 8000; ++k) {
+    BOOST_TEST_REQUIRE(law.update(R_t, omega, kDt));
+    omega = 20.0 * so3::log(law.desired() * R_t.transpose());
+    R_t = so3::exp(omega * kDt) * R_t;
+    if (k >= 6000) worst_late = std::max(worst_late, so3::log(R_t).norm());
+  }
+  BOOST_TEST(worst_late < 1e-3);
+}
+
+BOOST_AUTO_TEST_CASE(the_rate_reference_is_bounded) {
+  TorsoAttitudeConfig c;
+  c.max_rate = 0.5;
+  TorsoAttitude law(c);
+  law.reset(Mat3::Identity());
+  law.update(pitch(1.0), Vec3(0.0, 2.0, 0.0), kDt);  // unbounded: |2·(−1) − 0.2·2| = 2.4
+  BOOST_TEST(law.desiredRate().norm() == 0.5, boost::test_tools::tolerance(1e-12));
+  BOOST_TEST(law.desiredRate().y() < 0.0);
+}
+
+BOOST_AUTO_TEST_CASE(the_integral_term_winds_up_only_to_its_limit) {
+  TorsoAttitudeConfig c;
+  c.kp = 0.0;
+  c.kd = 0.0;
+  c.ki = 3.0;
+  c.integral_limit = 0.01;
+  TorsoAttitude law(c);
+  law.reset(Mat3::Identity());
+  law.update(roll(0.1), Vec3::Zero(), kDt);
+  BOOST_TEST(law.desiredRate().x() == -3.0 * 0.1 * kDt, boost::test_tools::tolerance(1e-9));
+  for (int k = 0; k < 2000; ++k) law.update(roll(0.1), Vec3::Zero(), kDt);  // ∫e would reach −0.2
+  BOOST_TEST(law.desiredRate().x() == -3.0 * 0.01, boost::test_tools::tolerance(1e-9));
+}
+
+BOOST_AUTO_TEST_CASE(switched_off_it_holds_the_standing_orientation) {
+  TorsoAttitudeConfig c;
+  c.enabled = false;
+  TorsoAttitude law(c);
+  const Mat3 R_ref = roll(0.03);
+  law.reset(R_ref);
+  law.update(pitch(0.2), Vec3(0.0, 1.0, 0.0), kDt);
+  BOOST_TEST((law.desired() - R_ref).norm() < 1e-15);
+  BOOST_TEST(law.desiredRate().norm() == 0.0);
+  BOOST_TEST(law.error().norm() > 0.19);  // still reported
+}
+
+BOOST_AUTO_TEST_CASE(non_finite_input_keeps_the_reference_and_stops_its_rate) {
+  TorsoAttitude law(TorsoAttitudeConfig{});
+  law.reset(Mat3::Identity());
+  law.update(pitch(0.1), Vec3::Zero(), kDt);
+  const Mat3 R_d = law.desired();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  BOOST_TEST(!law.update(pitch(0.1), Vec3(nan, 0.0, 0.0), kDt));
+  BOOST_TEST(!law.update(pitch(nan), Vec3::Zero(), kDt));
+  BOOST_TEST(!law.update(pitch(0.1), Vec3::Zero(), 0.0));
+  BOOST_TEST((law.desired() - R_d).norm() == 0.0);
+  BOOST_TEST(law.desiredRate().norm() == 0.0);
+  BOOST_TEST(law.desired().allFinite());
+}
+
+BOOST_AUTO_TEST_CASE(bad_configuration_names_the_field) {
+  TorsoAttitudeConfig c;
+  c.kp = -1.0;
+  BOOST_TEST(throwsNaming(c, "TorsoAttitudeConfig.kp = -1: expected a finite value >= 0"));
+  c = TorsoAttitudeConfig{};
+  c.max_rate = 0.0;
+  BOOST_TEST(throwsNaming(c, "TorsoAttitudeConfig.max_rate = 0: expected a finite value > 0"));
+  c = TorsoAttitudeConfig{};
+  c.kd = std::numeric_limits<double>::infinity();
+  BOOST_TEST(throwsNaming(c, "TorsoAttitudeConfig.kd"));
+  BOOST_CHECK_THROW(TorsoAttitude{c}, std::invalid_argument);
+}
+
+BOOST_AUTO_TEST_CASE(update_does_not_allocate) {
+  TorsoAttitudeConfig c;
+  c.ki = 1.0;
+  TorsoAttitude law(c);
+  law.reset(Mat3::Identity());
+  const long before = poise::test::heapAllocations();
+  for (int k = 0; k < 1000; ++k) law.update(pitch(0.1 * std::sin(0.01 * k)), Vec3(0.0, 0.1, 0.0), kDt);
+  BOOST_TEST(poise::test::heapAllocations() - before == 0);
+}
