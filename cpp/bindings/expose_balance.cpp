@@ -143,6 +143,8 @@ void expose_balance(py::module_& m) {
           "median compute time of each stage [µs]: the controller's (estimator, dynamics, momentum, wbc, "
           "indicators; wbc = wbc_assemble + wbc_qp_update + wbc_qp_solve) and the simulator's step (sim_step)")
       .def_readonly("qp_failures", &ClosedLoopSummary::qp_failures)
+      .def_readonly("qp_relaxed_solves", &ClosedLoopSummary::qp_relaxed_solves,
+                    "WBC ticks solved with the joint-limit rows relaxed (WbcStatus.relaxed_limits)")
       .def_readonly("damping_ticks", &ClosedLoopSummary::damping_ticks)
       .def_readonly("estimator_velocity_rmse_mps", &ClosedLoopSummary::estimator_velocity_rmse_mps)
       .def_readonly("estimator_orientation_rmse_deg", &ClosedLoopSummary::estimator_orientation_rmse_deg)

@@ -64,7 +64,8 @@ void expose_control(py::module_& m) {
   POISE_RW(torso_frame, "frame of the orientation task");
   POISE_RW(ankles, "[WbcAnkle left, WbcAnkle right]");
   POISE_RW(knees, "list of WbcKneeGuard");
-  POISE_RW(max_iterations, "ProxQP iteration cap");
+  POISE_RW(max_iterations, "ProxQP outer iteration cap (the tick's worst case is outer × inner)");
+  POISE_RW(max_inner_iterations, "ProxQP inner (semi-smooth Newton) iteration cap per outer iteration");
   POISE_RW(eps_abs, "ProxQP absolute tolerance");
   POISE_RW(fallback_decay, "τ ← decay·τ_prev − D v on failure");
   POISE_RW(fallback_damping, "D [N·m·s/rad]");
@@ -92,7 +93,8 @@ void expose_control(py::module_& m) {
   py::enum_<WbcStatus>(m, "WbcStatus")
       .value("ok", WbcStatus::kOk)
       .value("fallback", WbcStatus::kFallback)
-      .value("not_initialized", WbcStatus::kNotInitialized);
+      .value("not_initialized", WbcStatus::kNotInitialized)
+      .value("relaxed_limits", WbcStatus::kRelaxedLimits);
 
   py::class_<WbcOutput>(m, "WbcOutput", "Result of one WBC tick")
       .def(py::init<>())
@@ -102,7 +104,8 @@ void expose_control(py::module_& m) {
       .def_readonly("ankle_motor_torque", &WbcOutput::ankle_motor_torque, "J_aᵀ [τ_roll; τ_pitch] per foot [N·m]")
       .def_readonly("status", &WbcOutput::status)
       .def_readonly("iterations", &WbcOutput::iterations)
-      .def_readonly("failures", &WbcOutput::failures);
+      .def_readonly("failures", &WbcOutput::failures)
+      .def_readonly("relaxed_solves", &WbcOutput::relaxed_solves);
 
   py::class_<WholeBodyQp>(m, "WholeBodyQp", "The 1 kHz whole-body QP (ProxQP dense, sized once, warm-started)")
       .def(py::init<const RobotModel&, const WbcConfig&>(), py::arg("model"), py::arg("config"), py::keep_alive<1, 2>())

@@ -668,9 +668,17 @@ class WbcConfig:
     def limit_horizon(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def max_inner_iterations(self) -> int:
+        """
+        ProxQP inner (semi-smooth Newton) iteration cap per outer iteration
+        """
+    @max_inner_iterations.setter
+    def max_inner_iterations(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
     def max_iterations(self) -> int:
         """
-        ProxQP iteration cap
+        ProxQP outer iteration cap (the tick's worst case is outer × inner)
         """
     @max_iterations.setter
     def max_iterations(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
@@ -890,11 +898,14 @@ class WbcStatus:
       fallback
     
       not_initialized
+    
+      relaxed_limits
     """
     __members__: typing.ClassVar[dict[str, WbcStatus]]
     fallback: typing.ClassVar[WbcStatus]
     not_initialized: typing.ClassVar[WbcStatus]
     ok: typing.ClassVar[WbcStatus]
+    relaxed_limits: typing.ClassVar[WbcStatus]
     @typing.overload
     def __eq__(self, other: WbcStatus) -> bool:
         ...
@@ -945,6 +956,9 @@ class WbcOutput:
         ...
     @property
     def iterations(self) -> int:
+        ...
+    @property
+    def relaxed_solves(self) -> int:
         ...
     @property
     def status(self) -> WbcStatus:
@@ -2100,6 +2114,11 @@ class ClosedLoopSummary:
     @property
     def qp_failures(self) -> int:
         ...
+    @property
+    def qp_relaxed_solves(self) -> int:
+        """
+        WBC ticks solved with the joint-limit rows relaxed (WbcStatus.relaxed_limits)
+        """
     @property
     def realtime_factor(self) -> float:
         ...

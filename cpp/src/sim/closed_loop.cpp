@@ -239,6 +239,7 @@ ClosedLoopSummary ClosedLoopSimulation::run(double duration, const std::vector<P
   for (int i = 0; i < ClosedLoopLog::kStages; ++i)
     summary.stage_us_median[static_cast<std::size_t>(i)] = percentile(stage_us[static_cast<std::size_t>(i)], 0.5);
   summary.qp_failures = controller_.telemetry().qp_failures;
+  summary.qp_relaxed_solves = controller_.telemetry().qp_relaxed_solves;
   summary.damping_ticks = controller_.telemetry().damping_ticks;
   summary.estimator_velocity_rmse_mps = n ? std::sqrt(sum_v2 / n) : 0.0;
   summary.estimator_orientation_rmse_deg = n ? std::sqrt(sum_ang2 / n) * 180.0 / 3.14159265358979323846 : 0.0;

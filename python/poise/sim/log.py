@@ -19,7 +19,7 @@ import numpy as np
 from .. import _core
 
 CONTROLLER_STATUS = {0: "ok", 1: "not_active", 2: "wbc_fallback", 3: "estimator_fault", 4: "input_fault"}
-WBC_STATUS = {0: "ok", 1: "fallback", 2: "not_initialized"}
+WBC_STATUS = {0: "ok", 1: "fallback", 2: "not_initialized", 3: "relaxed_limits"}
 _XYZ, _WXYZ = "xyz", "wxyz"
 _WRENCH = ("fx_N", "fy_N", "fz_N", "tx_Nm", "ty_Nm", "tz_Nm")
 

@@ -217,6 +217,56 @@ BOOST_AUTO_TEST_CASE(contact_force_ramp_limits_the_normal_force) {
   BOOST_TEST(fx.soleForce(1).z() == 0.05 * c.max_normal_force, boost::test_tools::tolerance(1e-3));
 }
 
+BOOST_AUTO_TEST_CASE(joint_limit_rows_that_contradict_contacts_and_torques_are_relaxed_not_dropped) {
+  // Both knees rushing toward their non-singular bound: the horizon's position
+  // bound demands +max_joint_acceleration of each knee with the feet held, which
+  // the torque limits cannot deliver. The QP is infeasible as posed; the WBC
+  // solves it again with the joint-limit rows relaxed to ±max_joint_acceleration,
+  // keeping contact, friction, CoP and torque limits hard.
+  Fixture fx;
+  const WbcConfig c = pa45Config();
+  WholeBodyQp wbc(fx.model, c);
+  BOOST_REQUIRE(fx.solve(wbc) == WbcStatus::kOk);
+  for (const char* name : {"left_knee", "right_knee"}) {
+    const int j = fx.model.jointIndex(name);
+    fx.stance.q[7 + j] = wbc.jointLowerBound()[j] + 0.01;  // 0.01 rad from the bound,
+    fx.stance.v[6 + j] = -5.0;                             // closing at 5 rad/s
+  }
+  fx.dyn.update(fx.stance.q, fx.stance.v);
+  BOOST_TEST(fx.solve(wbc) == WbcStatus::kRelaxedLimits);
+  BOOST_TEST(fx.out.relaxed_solves == 1);
+  BOOST_TEST(fx.out.failures == 0);
+  BOOST_TEST(fx.out.tau.allFinite());
+  const VecX& tmax = fx.model.jointEffortLimits();
+  for (int j = 0; j < fx.model.numJoints(); ++j) BOOST_TEST(std::abs(fx.out.tau[j]) <= tmax[j] + 1e-9);
+  for (int k = 0; k < 2; ++k) checkContactConstraints(fx, c, k);
+  BOOST_TEST(fx.baseResidual().norm() < 1e-4);
+  for (int j = 0; j < fx.model.numJoints(); ++j)
+    BOOST_TEST(std::abs(fx.out.v_dot[6 + j]) <= c.max_joint_acceleration + 1e-3);
+  // back to a consistent state: the regular solve, no fallback on the way
+  fx.stance = Stance{};
+  fx.dyn.update(fx.stance.q, fx.stance.v);
+  BOOST_TEST(fx.solve(wbc) == WbcStatus::kOk);
+  BOOST_TEST(fx.out.relaxed_solves == 1);
+  BOOST_TEST(fx.out.failures == 0);
+  // Closing at 20 rad/s is beyond even the relaxed problem: the fallback. The
+  // solver must come back cold on the next consistent tick (a failed solve
+  // leaves ProxQP's proximal parameters where it drove them; kept, they made
+  // every later problem "infeasible" at its first iteration).
+  for (const char* name : {"left_knee", "right_knee"}) {
+    const int j = fx.model.jointIndex(name);
+    fx.stance.q[7 + j] = wbc.jointLowerBound()[j] + 0.01;
+    fx.stance.v[6 + j] = -20.0;
+  }
+  fx.dyn.update(fx.stance.q, fx.stance.v);
+  BOOST_TEST(fx.solve(wbc) == WbcStatus::kFallback);
+  BOOST_TEST(fx.out.tau.allFinite());
+  fx.stance = Stance{};
+  fx.dyn.update(fx.stance.q, fx.stance.v);
+  BOOST_TEST(fx.solve(wbc) == WbcStatus::kOk);
+  BOOST_TEST(fx.out.failures == 1);
+}
+
 BOOST_AUTO_TEST_CASE(fallback_on_solver_failure_is_finite_and_within_limits) {
   Fixture fx;
   WholeBodyQp wbc(fx.model, pa45Config());

@@ -93,6 +93,7 @@ struct ClosedLoopSummary {
   /// cost where the realtime factor goes; measured whether or not a log is kept).
   std::array<double, ClosedLoopLog::kStages> stage_us_median{};
   long qp_failures{0};
+  long qp_relaxed_solves{0};       ///< WBC ticks solved with the joint-limit rows relaxed
   long damping_ticks{0};
   double estimator_velocity_rmse_mps{0.0};
   double estimator_orientation_rmse_deg{0.0};

@@ -262,7 +262,8 @@ ControllerStatus BalanceController::update(const SensorFrame& frame, ActuatorCom
 
   const WbcStatus ws = wbc_.solve(dyn_, q_, v_, ref_, J_a_, wbc_out_);
   const Clock::time_point t_wbc = Clock::now();
-  ControllerStatus status = ws == WbcStatus::kOk ? ControllerStatus::kOk : ControllerStatus::kWbcFallback;
+  ControllerStatus status =
+      ws == WbcStatus::kOk || ws == WbcStatus::kRelaxedLimits ? ControllerStatus::kOk : ControllerStatus::kWbcFallback;
 
   for (int i = 0; i < numActuators(); ++i) {
     const ActuatorSlot& s = slots_[i];
@@ -292,6 +293,7 @@ ControllerStatus BalanceController::update(const SensorFrame& frame, ActuatorCom
   telemetry_.wbc_status = ws;
   telemetry_.qp_iterations = wbc_out_.iterations;
   telemetry_.qp_failures = wbc_out_.failures;
+  telemetry_.qp_relaxed_solves = wbc_out_.relaxed_solves;
   ContactWrench w[2];
   for (int k = 0; k < 2; ++k) {
     w[k].p_world = dyn_.contactPosition(k);

@@ -98,6 +98,7 @@ const char* to_string(WbcStatus s) {
     case WbcStatus::kOk: return "ok";
     case WbcStatus::kFallback: return "fallback";
     case WbcStatus::kNotInitialized: return "not_initialized";
+    case WbcStatus::kRelaxedLimits: return "relaxed_limits";
   }
   return "unknown";
 }
@@ -148,6 +149,9 @@ void WbcConfig::validate() const {
   }
   if (max_iterations < 1)
     throw std::invalid_argument("WbcConfig.max_iterations = " + std::to_string(max_iterations) + ": expected >= 1");
+  if (max_inner_iterations < 1)
+    throw std::invalid_argument("WbcConfig.max_inner_iterations = " + std::to_string(max_inner_iterations) +
+                                ": expected >= 1");
   requirePositive("eps_abs", eps_abs);
   if (!(fallback_decay >= 0.0 && fallback_decay <= 1.0))
     throw std::invalid_argument("WbcConfig.fallback_decay = " + num(fallback_decay) + ": expected in [0, 1]");
@@ -285,6 +289,7 @@ WholeBodyQp::WholeBodyQp(const RobotModel& model, const WbcConfig& config) : mod
   s.eps_abs = config_.eps_abs;
   s.eps_rel = 0.0;
   s.max_iter = config_.max_iterations;
+  s.max_iter_in = config_.max_inner_iterations;
   s.verbose = false;
   s.initial_guess = proxsuite::proxqp::InitialGuessStatus::WARM_START_WITH_PREVIOUS_RESULT;
   Impl& I = *impl_;
@@ -533,8 +538,10 @@ WbcStatus WholeBodyQp::solve(const FloatingBaseDynamics& dyn, const VecX& q, con
     qp.model.u = u_;
     const bool contacts_changed = ref.in_contact != impl_->last_contact;
     if (restart_solver_) {
-      qp.results.x.setZero();
-      qp.results.z.setZero();
+      // Cold start: after a failure ProxQP's proximal parameters (μ, ρ) are
+      // left where the failed solve drove them, and it would declare the next
+      // problem infeasible at its first iteration, tick after tick.
+      qp.results.cleanup(qp.settings);
     } else if (contacts_changed) {
       // z changed meaning: warm start from the previous solution in the new coordinates
       for (int k = 0; k < nz; ++k) qp.results.x[k] = I.x_prev[I.free_x[k]];
@@ -552,6 +559,31 @@ WbcStatus WholeBodyQp::solve(const FloatingBaseDynamics& dyn, const VecX& q, con
   const auto& res = qp.results;
   out.iterations = static_cast<int>(res.info.iter);
   bool solved = res.info.status == proxsuite::proxqp::QPSolverOutput::PROXQP_SOLVED && res.x.allFinite();
+  bool relaxed = false;
+  if (!solved) {
+    // The joint position/velocity limits, taken as acceleration bounds over the
+    // horizon, can contradict contact + torque limits together (e.g. a knee
+    // running into its non-singular bound while the foot rolls onto its toe).
+    // Those bounds are a prevention, the rest is physics and hardware: solve
+    // once more with them relaxed to ±max_joint_acceleration. (Within the
+    // iteration budget an infeasible problem usually ends as "max iterations"
+    // rather than "primal infeasible", so any failure gets the second try.)
+    const int ra = 22 + nj;
+    const double amax = c.max_joint_acceleration;
+    for (int j = 0; j < nj; ++j) {
+      l_[ra + j] = -amax - I.coff[ra + j];
+      u_[ra + j] = amax - I.coff[ra + j];
+    }
+    qp.model.l = l_;
+    qp.model.u = u_;
+    qp.results.cleanup(qp.settings);  // cold start (see restart_solver_ above)
+    qp.update(H_, proxsuite::nullopt, proxsuite::nullopt, proxsuite::nullopt, C_, proxsuite::nullopt,
+              proxsuite::nullopt, false);
+    qp.solve();
+    out.iterations += static_cast<int>(res.info.iter);
+    solved = res.info.status == proxsuite::proxqp::QPSolverOutput::PROXQP_SOLVED && res.x.allFinite();
+    relaxed = solved;
+  }
   if (solved) {
     // back to the full space: x = T z + t
     I.x.setZero();
@@ -594,7 +626,9 @@ WbcStatus WholeBodyQp::solve(const FloatingBaseDynamics& dyn, const VecX& q, con
   }
   tau_prev_ = out.tau;
   out.failures = failures_;
-  out.status = WbcStatus::kOk;
+  if (relaxed) ++relaxed_solves_;
+  out.relaxed_solves = relaxed_solves_;
+  out.status = relaxed ? WbcStatus::kRelaxedLimits : WbcStatus::kOk;
   return out.status;
 }
 

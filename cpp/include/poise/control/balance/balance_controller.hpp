@@ -77,6 +77,7 @@ struct BalanceTelemetry {
   WbcStatus wbc_status{WbcStatus::kNotInitialized};
   int qp_iterations{0};
   long qp_failures{0};
+  long qp_relaxed_solves{0};              ///< WBC solves with the joint-limit rows relaxed (kRelaxedLimits)
   long damping_ticks{0};
   /// Where this tick's compute time went [µs] (steady clock): sensors → joints
   /// and EKF, Pinocchio update, momentum coordination, WBC (assembly + ProxQP

@@ -104,7 +104,12 @@ struct WbcConfig {
   std::array<WbcAnkle, 2> ankles{};
   std::vector<WbcKneeGuard> knees;
   // solver
-  int max_iterations{200};
+  /// ProxQP's iteration budget, outer (proximal/BCL) × inner (semi-smooth
+  /// Newton) loops: bounds a tick's worst case. Nominal solves take 1–3 outer
+  /// and < 30 inner iterations in all; a problem that needs more is failing
+  /// (infeasible or ill-posed) and goes to the relaxed re-solve or the fallback.
+  int max_iterations{10};
+  int max_inner_iterations{15};
   double eps_abs{1e-6};
   double fallback_decay{0.95};       ///< τ ← decay·τ_prev − D v on failure
   double fallback_damping{2.0};      ///< D [N·m·s/rad]
@@ -138,6 +143,11 @@ enum class WbcStatus : std::uint8_t {
   kOk = 0,
   kFallback,        ///< solver failed or non-finite result: fallback torques output
   kNotInitialized,
+  /// The QP was infeasible with the joint position/velocity limits; solved
+  /// again with those rows relaxed to the acceleration limit ±max_joint_acceleration
+  /// (contact, friction, CoP and torque limits kept): torques valid, a joint may
+  /// run past the horizon's position/velocity bound.
+  kRelaxedLimits,
 };
 const char* to_string(WbcStatus s);
 
@@ -149,6 +159,7 @@ struct WbcOutput {
   WbcStatus status{WbcStatus::kNotInitialized};
   int iterations{0};
   long failures{0};                  ///< total fallbacks since construction
+  long relaxed_solves{0};            ///< total kRelaxedLimits solves since construction
   /// Wall time of this tick's phases [µs]: QP assembly and reduction, ProxQP
   /// update (copy, scaling, factorization set-up), ProxQP solve.
   double assemble_us{0.0}, qp_update_us{0.0}, qp_solve_us{0.0};
@@ -218,6 +229,7 @@ class WholeBodyQp {
   Mat6X J_task_;
   VecX tau_prev_;
   long failures_{0};
+  long relaxed_solves_{0};
   bool initialized_{false};
   bool restart_solver_{false};  // after a failure: no warm start from a bad iterate
   std::unique_ptr<Impl> impl_;  // the ProxQP solver (keeps proxsuite out of this header)
