@@ -7,5 +7,6 @@ add_library(poise_can STATIC
   can_udp_transport.cpp
   socketcan_transport.cpp)
 target_include_directories(poise_can PUBLIC ${PROJECT_SOURCE_DIR}/cpp/include)
+target_link_libraries(poise_can PUBLIC poise_udp)
 target_compile_options(poise_can PRIVATE -Wall -Wextra)
 add_library(poise::can ALIAS poise_can)

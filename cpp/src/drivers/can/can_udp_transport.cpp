@@ -1,10 +1,5 @@
 #include "poise/drivers/can/can_udp_transport.hpp"
 
-#include <arpa/inet.h>
-#include <netinet/in.h>
-#include <sys/socket.h>
-#include <unistd.h>
-
 #include <cerrno>
 #include <cstring>
 #include <stdexcept>
@@ -28,23 +23,6 @@ enum class CanUdpTransport::Verdict : std::uint8_t {
 
 namespace {
 
-static_assert(sizeof(sockaddr_in) <= 16, "remote_addr_ storage too small");
-
-sockaddr_in parseAddress(const std::string& address, std::uint16_t port, const char* field) {
-  sockaddr_in sa{};
-  sa.sin_family = AF_INET;
-  sa.sin_port = htons(port);
-  if (inet_pton(AF_INET, address.c_str(), &sa.sin_addr) != 1) {
-    throw std::invalid_argument(std::string("CanUdpConfig.") + field + " ('" + address +
-                                "') is not an IPv4 address (dotted quad, e.g. 127.0.0.1)");
-  }
-  return sa;
-}
-
-std::string endpoint(const std::string& address, std::uint16_t port) {
-  return address + ":" + std::to_string(port);
-}
-
 inline std::uint32_t readU32(const std::uint8_t* p) noexcept {
   return (std::uint32_t{p[0]} << 24) | (std::uint32_t{p[1]} << 16) | (std::uint32_t{p[2]} << 8) | p[3];
 }
@@ -57,41 +35,28 @@ CanUdpTransport::~CanUdpTransport() { close(); }
 
 void CanUdpTransport::open() {
   close();
-  const sockaddr_in local = parseAddress(config_.local_address, config_.local_port, "local_address");
+  // Validate the whole configuration before any socket exists.
+  udp::parseIpv4(config_.local_address, "CanUdpConfig.local_address");
   if (config_.require_remote && config_.remote_port == 0) {
     throw std::invalid_argument(
         "CanUdpConfig.remote_port (= 0) must be in 1..65535 when require_remote is set");
   }
-  sockaddr_in remote{};
+  udp::Endpoint remote{};
   if (config_.remote_port != 0) {
-    remote = parseAddress(config_.remote_address, config_.remote_port, "remote_address");
+    remote = udp::makeEndpoint(config_.remote_address, config_.remote_port, "CanUdpConfig.remote_address");
   }
+  udp::UdpSocketOptions options;
+  options.bind_address = config_.local_address;
+  options.bind_port = config_.local_port;
+  options.receive_buffer_bytes = config_.receive_buffer_bytes;
+  options.send_buffer_bytes = config_.send_buffer_bytes;
+  options.owner = "CanUdpTransport";
+  options.address_field = "CanUdpConfig.local_address";
+  options.port_field = "CanUdpConfig.local_port";
+  socket_.open(options);
 
-  const int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
-  if (fd < 0) {
-    const int e = errno;
-    throw std::runtime_error(std::string("CanUdpTransport: socket(AF_INET, SOCK_DGRAM) failed: ") +
-                             std::strerror(e));
-  }
-  if (::bind(fd, reinterpret_cast<const sockaddr*>(&local), sizeof(local)) != 0) {
-    const int e = errno;
-    ::close(fd);
-    throw std::runtime_error("CanUdpTransport: bind(" +
-                             endpoint(config_.local_address, config_.local_port) +
-                             ") (CanUdpConfig.local_address/local_port) failed: " + std::strerror(e));
-  }
-  sockaddr_in bound{};
-  socklen_t len = sizeof(bound);
-  if (::getsockname(fd, reinterpret_cast<sockaddr*>(&bound), &len) != 0) {
-    const int e = errno;
-    ::close(fd);
-    throw std::runtime_error(std::string("CanUdpTransport: getsockname failed: ") + std::strerror(e));
-  }
-
-  fd_ = fd;
-  bound_port_ = ntohs(bound.sin_port);
   have_remote_ = config_.remote_port != 0;
-  std::memcpy(remote_addr_.data(), &remote, sizeof(remote));
+  remote_ = remote;
   counters_ = CanCounters{};
   udp_ = CanUdpCounters{};
   last_errno_ = 0;
@@ -105,26 +70,27 @@ void CanUdpTransport::open() {
 
 void CanUdpTransport::setRemote(const std::string& address, std::uint16_t port) {
   if (port == 0) throw std::invalid_argument("CanUdpConfig.remote_port (= 0) must be in 1..65535");
-  const sockaddr_in remote = parseAddress(address, port, "remote_address");
+  remote_ = udp::makeEndpoint(address, port, "CanUdpConfig.remote_address");
   config_.remote_address = address;
   config_.remote_port = port;
-  std::memcpy(remote_addr_.data(), &remote, sizeof(remote));
   have_remote_ = true;
 }
 
 void CanUdpTransport::close() noexcept {
-  if (fd_ >= 0) {
-    ::close(fd_);
-    fd_ = -1;
-  }
-  bound_port_ = 0;
+  socket_.close();
   rx_pending_ = 0;
+}
+
+bool CanUdpTransport::waitReadable(std::uint32_t timeout_us) noexcept {
+  if (!isOpen()) return false;
+  if (rx_pending_ > 0) return true;
+  return socket_.waitReadable(udp::monotonicNs() + static_cast<std::int64_t>(timeout_us) * 1000);
 }
 
 CanStatus CanUdpTransport::send(const CanFrame& frame) noexcept { return sendBatch(&frame, 1); }
 
 CanStatus CanUdpTransport::sendBatch(const CanFrame* frames, std::size_t n) noexcept {
-  if (fd_ < 0 || !have_remote_) return CanStatus::kNotOpen;
+  if (!isOpen() || !have_remote_) return CanStatus::kNotOpen;
   if (frames == nullptr || n == 0 || n > kMaxFramesPerDatagram) {
     counters_.tx_invalid += n;
     return CanStatus::kInvalidFrame;
@@ -156,8 +122,7 @@ CanStatus CanUdpTransport::sendBatch(const CanFrame* frames, std::size_t n) noex
       pos += f.dlc;
     }
   }
-  const ssize_t w = ::sendto(fd_, p, pos, MSG_DONTWAIT | MSG_NOSIGNAL,
-                             reinterpret_cast<const sockaddr*>(remote_addr_.data()), sizeof(sockaddr_in));
+  const ssize_t w = socket_.sendTo(p, pos, remote_);
   if (w == static_cast<ssize_t>(pos)) {
     ++tx_seq_;
     ++udp_.datagrams_sent;
@@ -165,7 +130,7 @@ CanStatus CanUdpTransport::sendBatch(const CanFrame* frames, std::size_t n) noex
     return CanStatus::kOk;
   }
   counters_.tx_dropped += n;
-  const int e = w < 0 ? errno : EMSGSIZE;
+  const int e = w < 0 ? static_cast<int>(-w) : EMSGSIZE;
   if (e == EAGAIN || e == EWOULDBLOCK || e == ENOBUFS) return CanStatus::kWouldBlock;
   ++counters_.errors;
   last_errno_ = e;
@@ -270,18 +235,14 @@ bool CanUdpTransport::nextPendingFrame(CanFrame& frame) noexcept {
 }
 
 CanStatus CanUdpTransport::receive(CanFrame& frame) noexcept {
-  if (fd_ < 0) return CanStatus::kNotOpen;
+  if (!isOpen()) return CanStatus::kNotOpen;
   if (nextPendingFrame(frame)) return CanStatus::kOk;
   bool saw_malformed = false;
   for (int i = 0; i < kMaxDatagramsPerReceive; ++i) {
-    const ssize_t r = ::recvfrom(fd_, rx_buf_.data(), rx_buf_.size(), MSG_DONTWAIT | MSG_TRUNC,
-                                 nullptr, nullptr);
+    const ssize_t r = socket_.receive(rx_buf_.data(), rx_buf_.size(), nullptr);
     if (r < 0) {
-      const int e = errno;
-      if (e == EAGAIN || e == EWOULDBLOCK) {
-        return saw_malformed ? CanStatus::kMalformed : CanStatus::kWouldBlock;
-      }
-      if (e == EINTR) continue;
+      const int e = static_cast<int>(-r);
+      if (e == EAGAIN) return saw_malformed ? CanStatus::kMalformed : CanStatus::kWouldBlock;
       ++counters_.errors;
       last_errno_ = e;
       return CanStatus::kError;

@@ -13,6 +13,8 @@
 #include <string>
 #include <utility>
 
+#include "poise/drivers/udp/udp_socket.hpp"  // waitReadable / monotonicNs (fd polling)
+
 namespace poise {
 namespace can {
 namespace {
@@ -87,6 +89,11 @@ void SocketCanTransport::close() noexcept {
     fd_ = -1;
   }
   ifindex_ = 0;
+}
+
+bool SocketCanTransport::waitReadable(std::uint32_t timeout_us) noexcept {
+  if (fd_ < 0) return false;
+  return udp::waitReadable(fd_, udp::monotonicNs() + static_cast<std::int64_t>(timeout_us) * 1000);
 }
 
 CanStatus SocketCanTransport::send(const CanFrame& f) noexcept {

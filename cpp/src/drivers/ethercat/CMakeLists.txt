@@ -7,5 +7,6 @@ add_library(poise_ethercat STATIC
   ethercat_frame.cpp
   ethercat_udp.cpp)
 target_include_directories(poise_ethercat PUBLIC ${PROJECT_SOURCE_DIR}/cpp/include)
+target_link_libraries(poise_ethercat PUBLIC poise_udp)
 target_compile_options(poise_ethercat PRIVATE -Wall -Wextra)
 add_library(poise::ethercat ALIAS poise_ethercat)

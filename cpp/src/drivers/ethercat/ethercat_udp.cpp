@@ -1,17 +1,10 @@
 // EtherCAT-style master and slave segment over UDP — see the header for the
 // frame and image layout. Per-tick paths use only preallocated buffers and
-// non-blocking syscalls (recvfrom, sendto, ppoll, clock_gettime).
+// non-blocking syscalls (recvfrom, sendto, ppoll, clock_gettime) through udp::UdpSocket.
 #include "poise/drivers/ethercat/ethercat_udp.hpp"
-
-#include <arpa/inet.h>
-#include <netinet/in.h>
-#include <poll.h>
-#include <sys/socket.h>
-#include <unistd.h>
 
 #include <cerrno>
 #include <cstring>
-#include <ctime>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -22,72 +15,17 @@ namespace poise::ethercat {
 
 namespace {
 
-std::int64_t nowNs() {
-  timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
-}
+using udp::monotonicNs;
 
-// Waits until fd is readable or the deadline [ns, CLOCK_MONOTONIC] passes.
-// Returns false on timeout.
-bool waitReadable(int fd, std::int64_t deadline_ns) {
-  for (;;) {
-    const std::int64_t remaining = deadline_ns - nowNs();
-    if (remaining <= 0) return false;
-    pollfd p{fd, POLLIN, 0};
-    timespec ts{static_cast<time_t>(remaining / 1000000000LL), static_cast<long>(remaining % 1000000000LL)};
-    const int r = ppoll(&p, 1, &ts, nullptr);
-    if (r > 0) return true;
-    if (r < 0 && errno != EINTR) return false;
-  }
-}
-
-// Receives one datagram into buf before the deadline [ns, CLOCK_MONOTONIC].
-// Returns its length (MSG_TRUNC: the real size, possibly > capacity) or -1 on
-// timeout or a socket error. RT-safe (non-blocking syscalls only).
-ssize_t receiveBefore(int fd, std::uint8_t* buf, std::size_t capacity, sockaddr_in& src, std::int64_t deadline_ns) {
-  for (;;) {
-    socklen_t src_len = sizeof src;
-    const ssize_t n =
-        ::recvfrom(fd, buf, capacity, MSG_DONTWAIT | MSG_TRUNC, reinterpret_cast<sockaddr*>(&src), &src_len);
-    if (n >= 0) return n;
-    if (errno == EINTR) continue;
-    if ((errno == EAGAIN || errno == EWOULDBLOCK) && waitReadable(fd, deadline_ns)) continue;
-    return -1;
-  }
-}
-
-std::uint32_t parseIpv4(const std::string& text, const std::string& field) {
-  in_addr a{};
-  if (inet_pton(AF_INET, text.c_str(), &a) != 1)
-    throw std::invalid_argument(field + " = '" + text + "': expected an IPv4 address (e.g. 127.0.0.1)");
-  return a.s_addr;
-}
-
-// socket + bind; returns the fd and writes the bound port.
-int openSocket(const std::string& owner, const std::string& bind_address, std::uint16_t bind_port,
-               std::uint16_t& local_port) {
-  const std::uint32_t ip = parseIpv4(bind_address, owner + ".bind_address");
-  const int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
-  if (fd < 0) throw std::runtime_error(owner + ": socket(AF_INET, SOCK_DGRAM) failed: " + std::strerror(errno));
-  sockaddr_in sa{};
-  sa.sin_family = AF_INET;
-  sa.sin_addr.s_addr = ip;
-  sa.sin_port = htons(bind_port);
-  if (::bind(fd, reinterpret_cast<const sockaddr*>(&sa), sizeof sa) != 0) {
-    const int e = errno;
-    ::close(fd);
-    throw std::runtime_error(owner + ".bind_port = " + std::to_string(bind_port) + ": bind(" + bind_address + ":" +
-                             std::to_string(bind_port) + ") failed: " + std::strerror(e));
-  }
-  socklen_t len = sizeof sa;
-  if (::getsockname(fd, reinterpret_cast<sockaddr*>(&sa), &len) != 0) {
-    const int e = errno;
-    ::close(fd);
-    throw std::runtime_error(owner + ": getsockname failed: " + std::strerror(e));
-  }
-  local_port = ntohs(sa.sin_port);
-  return fd;
+udp::UdpSocketOptions socketOptions(const std::string& owner, const std::string& bind_address,
+                                    std::uint16_t bind_port) {
+  udp::UdpSocketOptions o;
+  o.bind_address = bind_address;
+  o.bind_port = bind_port;
+  o.owner = owner;
+  o.address_field = owner + ".bind_address";
+  o.port_field = owner + ".bind_port";
+  return o;
 }
 
 bool contains(std::uint32_t dg_address, std::size_t dg_length, std::uint64_t start, std::size_t bytes,
@@ -180,11 +118,11 @@ EthercatUdpMaster::~EthercatUdpMaster() { close(); }
 void EthercatUdpMaster::open() {
   if (isOpen()) return;
   const std::string owner = "EthercatUdpMasterConfig";
-  slave_ip_ = parseIpv4(config_.slave_address, owner + ".slave_address");
+  const udp::Endpoint slave = udp::makeEndpoint(config_.slave_address, config_.slave_port, owner + ".slave_address");
   if (config_.slave_port == 0)
     throw std::invalid_argument(owner + ".slave_port = 0: expected a port in [1, 65535]");
-  slave_port_net_ = htons(config_.slave_port);
-  fd_ = openSocket(owner, config_.bind_address, config_.bind_port, local_port_);
+  slave_ = slave;
+  socket_.open(socketOptions(owner, config_.bind_address, config_.bind_port));
 
   // The LRW frame, built once; send() only rewrites idx, the inputs and wkc.
   FrameBuilder b(out_.data(), out_.size());
@@ -197,9 +135,7 @@ void EthercatUdpMaster::open() {
 }
 
 void EthercatUdpMaster::close() {
-  if (fd_ >= 0) ::close(fd_);
-  fd_ = -1;
-  local_port_ = 0;
+  socket_.close();
   awaiting_ = false;
 }
 
@@ -231,14 +167,9 @@ BusStatus EthercatUdpMaster::send() {
   h[1] = idx_;
   std::uint8_t* image = h + kDatagramHeaderBytes;
   std::memset(image + layout_.rxBlockBytes(), 0, layout_.imageBytes() - layout_.rxBlockBytes() + kWkcBytes);
-  sockaddr_in to{};
-  to.sin_family = AF_INET;
-  to.sin_addr.s_addr = slave_ip_;
-  to.sin_port = slave_port_net_;
-  const ssize_t n =
-      ::sendto(fd_, out_.data(), out_bytes_, MSG_DONTWAIT, reinterpret_cast<const sockaddr*>(&to), sizeof to);
+  const ssize_t n = socket_.sendTo(out_.data(), out_bytes_, slave_);
   if (n != static_cast<ssize_t>(out_bytes_)) {
-    last_errno_ = n < 0 ? errno : EMSGSIZE;
+    last_errno_ = n < 0 ? static_cast<int>(-n) : EMSGSIZE;
     ++counters_.send_failed;
     awaiting_ = false;
     return BusStatus::kSendFailed;
@@ -248,10 +179,8 @@ BusStatus EthercatUdpMaster::send() {
   return BusStatus::kOk;
 }
 
-EthercatUdpMaster::Verdict EthercatUdpMaster::classify(std::size_t bytes, const void* src_addr) {
-  const auto* src = static_cast<const sockaddr_in*>(src_addr);
-  if (src->sin_family != AF_INET || src->sin_addr.s_addr != slave_ip_ || src->sin_port != slave_port_net_)
-    return Verdict::kForeign;
+EthercatUdpMaster::Verdict EthercatUdpMaster::classify(std::size_t bytes, const udp::Endpoint& src) {
+  if (src != slave_) return Verdict::kForeign;
   if (bytes > kMaxFrameBytes || parser_.parse(in_.data(), bytes) != FrameError::kOk || parser_.count() != 1)
     return Verdict::kMalformed;
   const DatagramView& v = parser_[0];
@@ -271,13 +200,13 @@ EthercatUdpMaster::Verdict EthercatUdpMaster::classify(std::size_t bytes, const 
 
 BusStatus EthercatUdpMaster::receive(std::uint32_t timeout_us) {
   if (!isOpen()) return BusStatus::kNotOpen;
-  const std::int64_t deadline = nowNs() + static_cast<std::int64_t>(timeout_us) * 1000;
+  const std::int64_t deadline = monotonicNs() + static_cast<std::int64_t>(timeout_us) * 1000;
   bool seen_malformed = false, seen_stale = false;
   for (;;) {
-    sockaddr_in src{};
-    const ssize_t n = receiveBefore(fd_, in_.data(), in_.size(), src, deadline);
+    udp::Endpoint src{};
+    const ssize_t n = socket_.receiveBefore(in_.data(), in_.size(), &src, deadline);
     if (n < 0) break;  // deadline passed (or a socket error: treated as no reply)
-    switch (classify(static_cast<std::size_t>(n), &src)) {
+    switch (classify(static_cast<std::size_t>(n), src)) {
       case Verdict::kOk: {
         const std::uint8_t* image = parser_[0].data;
         for (std::size_t i = 0; i < layout_.slaveCount(); ++i)
@@ -323,26 +252,22 @@ int EthercatUdpMaster::countSlaves(std::uint32_t timeout_us) {
   FrameBuilder b(frame.data(), frame.size());
   b.add(EcatCommand::kBrd, idx, 0x00000000u, 2);
   const std::size_t bytes = b.finish();
-  sockaddr_in to{};
-  to.sin_family = AF_INET;
-  to.sin_addr.s_addr = slave_ip_;
-  to.sin_port = slave_port_net_;
-  if (::sendto(fd_, frame.data(), bytes, MSG_DONTWAIT, reinterpret_cast<const sockaddr*>(&to), sizeof to) !=
-      static_cast<ssize_t>(bytes)) {
-    last_errno_ = errno;
+  const ssize_t sent = socket_.sendTo(frame.data(), bytes, slave_);
+  if (sent != static_cast<ssize_t>(bytes)) {
+    last_errno_ = sent < 0 ? static_cast<int>(-sent) : EMSGSIZE;
     ++counters_.send_failed;
     return -1;
   }
   ++counters_.frames_sent;
-  const std::int64_t deadline = nowNs() + static_cast<std::int64_t>(timeout_us) * 1000;
+  const std::int64_t deadline = monotonicNs() + static_cast<std::int64_t>(timeout_us) * 1000;
   for (;;) {
-    sockaddr_in src{};
-    const ssize_t n = receiveBefore(fd_, in_.data(), in_.size(), src, deadline);
+    udp::Endpoint src{};
+    const ssize_t n = socket_.receiveBefore(in_.data(), in_.size(), &src, deadline);
     if (n < 0) {
       ++counters_.no_reply;
       return -1;
     }
-    if (src.sin_addr.s_addr != slave_ip_ || src.sin_port != slave_port_net_) {
+    if (src != slave_) {
       ++counters_.foreign;
       continue;
     }
@@ -375,16 +300,12 @@ EthercatUdpSlaveSegment::~EthercatUdpSlaveSegment() { close(); }
 
 void EthercatUdpSlaveSegment::open() {
   if (isOpen()) return;
-  fd_ = openSocket("EthercatUdpSlaveConfig", config_.bind_address, config_.bind_port, local_port_);
+  socket_.open(socketOptions("EthercatUdpSlaveConfig", config_.bind_address, config_.bind_port));
   counters_ = {};
   has_last_idx_ = false;
 }
 
-void EthercatUdpSlaveSegment::close() {
-  if (fd_ >= 0) ::close(fd_);
-  fd_ = -1;
-  local_port_ = 0;
-}
+void EthercatUdpSlaveSegment::close() { socket_.close(); }
 
 const RxPdo& EthercatUdpSlaveSegment::rx(std::size_t slave) const {
   return slave < rx_.size() ? rx_[slave] : zero_rx_;
@@ -460,9 +381,9 @@ SegmentStatus EthercatUdpSlaveSegment::process(std::uint8_t* frame, std::size_t 
 
 SegmentStatus EthercatUdpSlaveSegment::poll(std::uint32_t timeout_us) {
   if (!isOpen()) return SegmentStatus::kNotOpen;
-  const std::int64_t deadline = nowNs() + static_cast<std::int64_t>(timeout_us) * 1000;
-  sockaddr_in src{};
-  const ssize_t n = receiveBefore(fd_, buf_.data(), buf_.size(), src, deadline);
+  const std::int64_t deadline = monotonicNs() + static_cast<std::int64_t>(timeout_us) * 1000;
+  udp::Endpoint src{};
+  const ssize_t n = socket_.receiveBefore(buf_.data(), buf_.size(), &src, deadline);
   if (n < 0) return SegmentStatus::kNoFrame;
   const std::size_t bytes = static_cast<std::size_t>(n);
   if (bytes > buf_.size()) {
@@ -471,10 +392,9 @@ SegmentStatus EthercatUdpSlaveSegment::poll(std::uint32_t timeout_us) {
   }
   const SegmentStatus s = process(buf_.data(), bytes);
   if (s != SegmentStatus::kOk) return s;
-  const ssize_t sent =
-      ::sendto(fd_, buf_.data(), bytes, MSG_DONTWAIT, reinterpret_cast<const sockaddr*>(&src), sizeof src);
+  const ssize_t sent = socket_.sendTo(buf_.data(), bytes, src);
   if (sent != n) {
-    last_errno_ = sent < 0 ? errno : EMSGSIZE;
+    last_errno_ = sent < 0 ? static_cast<int>(-sent) : EMSGSIZE;
     ++counters_.send_failed;
     return SegmentStatus::kSendFailed;
   }

@@ -53,6 +53,11 @@ class CanTransport {
   /// pending (`frame` unchanged unless kOk). RT-safe.
   virtual CanStatus receive(CanFrame& frame) noexcept = 0;
 
+  /// Waits up to timeout_us [µs] until receive() has something to return
+  /// (a frame, or input to reject); false on timeout or when not open.
+  /// timeout_us = 0 only checks. RT-safe (bounded by the timeout).
+  virtual bool waitReadable(std::uint32_t timeout_us) noexcept = 0;
+
   /// Releases the OS resources; idempotent, also done by the destructor.
   /// Not RT-safe (a system call that may sleep).
   virtual void close() noexcept = 0;

@@ -47,6 +47,7 @@
 #include <string>
 
 #include "poise/drivers/can/can_transport.hpp"
+#include "poise/drivers/udp/udp_socket.hpp"
 
 namespace poise {
 namespace can {
@@ -58,6 +59,8 @@ struct CanUdpConfig {
   std::string remote_address{"127.0.0.1"};  ///< where send() goes
   std::uint16_t remote_port{0};             ///< 0 = no remote yet (only if !require_remote)
   bool require_remote{true};                ///< open() throws if remote_port == 0
+  int receive_buffer_bytes{0};              ///< SO_RCVBUF request [bytes]; 0 = the OS default
+  int send_buffer_bytes{0};                 ///< SO_SNDBUF request [bytes]; 0 = the OS default
 };
 
 /// Per-reason counters of the UDP transport (monotonic since open()).
@@ -108,7 +111,7 @@ class CanUdpTransport final : public CanTransport {
   /// Sets (or changes) the destination; same validation as open(). Not RT-safe.
   void setRemote(const std::string& address, std::uint16_t port);
   /// The bound port (the ephemeral one if local_port was 0); 0 if not open.
-  std::uint16_t localPort() const noexcept { return bound_port_; }
+  std::uint16_t localPort() const noexcept { return socket_.localPort(); }
   const CanUdpConfig& config() const noexcept { return config_; }
 
   /// One frame in one datagram. RT-safe. kNotOpen also when no remote is set.
@@ -124,8 +127,12 @@ class CanUdpTransport final : public CanTransport {
   /// (the next call continues). RT-safe.
   CanStatus receive(CanFrame& frame) noexcept override;
 
+  /// True at once if frames of the current datagram are pending, else waits
+  /// up to timeout_us [µs] for a datagram. RT-safe.
+  bool waitReadable(std::uint32_t timeout_us) noexcept override;
+
   void close() noexcept override;
-  bool isOpen() const noexcept override { return fd_ >= 0; }
+  bool isOpen() const noexcept override { return socket_.isOpen(); }
 
   const CanUdpCounters& udpCounters() const noexcept { return udp_; }
 
@@ -137,10 +144,9 @@ class CanUdpTransport final : public CanTransport {
   bool nextPendingFrame(CanFrame& frame) noexcept;
 
   CanUdpConfig config_;
-  int fd_{-1};
-  std::uint16_t bound_port_{0};
+  udp::UdpSocket socket_;
   bool have_remote_{false};
-  std::array<std::uint8_t, 16> remote_addr_{};  // sockaddr_in storage (no <netinet/in.h> here)
+  udp::Endpoint remote_{};
   std::uint8_t tx_seq_{0};
   bool rx_synced_{false};
   std::uint8_t rx_expected_{0};

@@ -44,6 +44,9 @@ class SocketCanTransport final : public CanTransport {
   /// kMalformed if only such input was read. RT-safe.
   CanStatus receive(CanFrame& frame) noexcept override;
 
+  /// ppoll() on the raw socket for up to timeout_us [µs]. RT-safe.
+  bool waitReadable(std::uint32_t timeout_us) noexcept override;
+
   void close() noexcept override;
   bool isOpen() const noexcept override { return fd_ >= 0; }
 

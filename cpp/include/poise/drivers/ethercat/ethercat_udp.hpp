@@ -29,6 +29,7 @@
 
 #include "poise/drivers/ethercat/ethercat_frame.hpp"
 #include "poise/drivers/ethercat/pdo_mapping.hpp"
+#include "poise/drivers/udp/udp_socket.hpp"
 
 namespace poise::ethercat {
 
@@ -120,9 +121,9 @@ class EthercatUdpMaster {
   /// error, naming the config field and the errno text. Not RT-safe.
   void open();
   void close();
-  bool isOpen() const { return fd_ >= 0; }
+  bool isOpen() const { return socket_.isOpen(); }
   /// The bound UDP port (the ephemeral one if bind_port = 0); 0 if not open.
-  std::uint16_t localPort() const { return local_port_; }
+  std::uint16_t localPort() const { return socket_.localPort(); }
 
   const EthercatUdpMasterConfig& config() const { return config_; }
   const ProcessImageLayout& layout() const { return layout_; }
@@ -160,7 +161,7 @@ class EthercatUdpMaster {
 
  private:
   enum class Verdict : std::uint8_t { kOk, kWrongWkc, kMalformed, kStale, kForeign };
-  Verdict classify(std::size_t bytes, const void* src_addr);
+  Verdict classify(std::size_t bytes, const udp::Endpoint& src);
   BusStatus wait(std::uint32_t timeout_us, bool brd, int* brd_wkc);
 
   EthercatUdpMasterConfig config_;
@@ -172,10 +173,8 @@ class EthercatUdpMaster {
   std::size_t out_bytes_{0};
   FrameParser parser_;
   EthercatUdpMasterCounters counters_;
-  int fd_{-1};
-  std::uint16_t local_port_{0};
-  std::uint32_t slave_ip_{0};  // network order
-  std::uint16_t slave_port_net_{0};
+  udp::UdpSocket socket_;
+  udp::Endpoint slave_{};
   std::uint8_t idx_{0xFF};     // first frame sent has index 0
   bool awaiting_{false};
   std::uint16_t last_wkc_{0};
@@ -236,8 +235,8 @@ class EthercatUdpSlaveSegment {
   /// Throws as EthercatUdpMaster::open(). Not RT-safe.
   void open();
   void close();
-  bool isOpen() const { return fd_ >= 0; }
-  std::uint16_t localPort() const { return local_port_; }
+  bool isOpen() const { return socket_.isOpen(); }
+  std::uint16_t localPort() const { return socket_.localPort(); }
 
   const ProcessImageLayout& layout() const { return layout_; }
   std::size_t slaveCount() const { return layout_.slaveCount(); }
@@ -277,8 +276,7 @@ class EthercatUdpSlaveSegment {
   std::array<std::uint8_t, kMaxFrameBytes> buf_{};
   FrameParser parser_;
   EthercatUdpSlaveCounters counters_;
-  int fd_{-1};
-  std::uint16_t local_port_{0};
+  udp::UdpSocket socket_;
   std::uint8_t last_idx_{0};
   bool has_last_idx_{false};
   int last_errno_{0};

@@ -1,0 +1,1 @@
+poise_add_test(udp_socket_test udp_socket_test.cpp poise_udp)
