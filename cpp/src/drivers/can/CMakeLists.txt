@@ -4,6 +4,8 @@
 add_library(poise_can STATIC
   can_transport.cpp
   mit_protocol.cpp
+  mit_motor_emulator.cpp
+  sensor_frames.cpp
   can_udp_transport.cpp
   socketcan_transport.cpp)
 target_include_directories(poise_can PUBLIC ${PROJECT_SOURCE_DIR}/cpp/include)

@@ -5,6 +5,7 @@ add_library(poise_ethercat STATIC
   cia402.cpp
   pdo_mapping.cpp
   ethercat_frame.cpp
+  sensor_pdo.cpp
   ethercat_udp.cpp)
 target_include_directories(poise_ethercat PUBLIC ${PROJECT_SOURCE_DIR}/cpp/include)
 target_link_libraries(poise_ethercat PUBLIC poise_udp)

@@ -3,6 +3,7 @@
 // non-blocking syscalls (recvfrom, sendto, ppoll, clock_gettime) through udp::UdpSocket.
 #include "poise/drivers/ethercat/ethercat_udp.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <stdexcept>
@@ -111,7 +112,8 @@ ProcessImageLayout::ProcessImageLayout(const std::vector<EthercatSlaveConfig>& s
 EthercatUdpMaster::EthercatUdpMaster(EthercatUdpMasterConfig config)
     : config_(std::move(config)),
       layout_(config_.slaves, config_.logical_address, "EthercatUdpMasterConfig"),
-      tx_(config_.slaves.size()) {}
+      tx_(config_.slaves.size()),
+      tx_image_(layout_.imageBytes() - layout_.rxBlockBytes(), 0) {}
 
 EthercatUdpMaster::~EthercatUdpMaster() { close(); }
 
@@ -132,6 +134,7 @@ void EthercatUdpMaster::open() {
   awaiting_ = false;
   idx_ = 0xFF;
   for (TxPdo& t : tx_) t = TxPdo{};
+  std::fill(tx_image_.begin(), tx_image_.end(), std::uint8_t{0});
 }
 
 void EthercatUdpMaster::close() {
@@ -152,6 +155,11 @@ void EthercatUdpMaster::setCommand(std::size_t slave, const DriveCommand& comman
 
 const TxPdo& EthercatUdpMaster::tx(std::size_t slave) const {
   return slave < tx_.size() ? tx_[slave] : zero_tx_;
+}
+
+const std::uint8_t* EthercatUdpMaster::txBytes(std::size_t slave) const {
+  if (slave >= layout_.slaveCount()) return nullptr;
+  return tx_image_.data() + (layout_.area(slave).tx_offset - layout_.rxBlockBytes());
 }
 
 DriveFeedback EthercatUdpMaster::feedback(std::size_t slave) const {
@@ -209,6 +217,7 @@ BusStatus EthercatUdpMaster::receive(std::uint32_t timeout_us) {
     switch (classify(static_cast<std::size_t>(n), src)) {
       case Verdict::kOk: {
         const std::uint8_t* image = parser_[0].data;
+        std::memcpy(tx_image_.data(), image + layout_.rxBlockBytes(), tx_image_.size());
         for (std::size_t i = 0; i < layout_.slaveCount(); ++i)
           config_.slaves[i].mapping.unpackTx(image + layout_.area(i).tx_offset, tx_[i]);
         awaiting_ = false;
@@ -293,6 +302,7 @@ EthercatUdpSlaveSegment::EthercatUdpSlaveSegment(EthercatUdpSlaveConfig config)
       layout_(config_.slaves, config_.logical_address, "EthercatUdpSlaveConfig"),
       rx_(config_.slaves.size()),
       tx_(config_.slaves.size()),
+      tx_raw_(layout_.imageBytes() - layout_.rxBlockBytes(), 0),
       present_(config_.slaves.size(), 1),
       rx_count_(config_.slaves.size(), 0) {}
 
@@ -317,6 +327,12 @@ std::uint64_t EthercatUdpSlaveSegment::rxCount(std::size_t slave) const {
 
 void EthercatUdpSlaveSegment::setTx(std::size_t slave, const TxPdo& tx) {
   if (slave < tx_.size()) tx_[slave] = tx;
+}
+
+void EthercatUdpSlaveSegment::setTxBytes(std::size_t slave, const std::uint8_t* data, std::size_t bytes) {
+  if (slave >= tx_.size() || data == nullptr) return;
+  const ProcessImageLayout::Area& a = layout_.area(slave);
+  std::memcpy(tx_raw_.data() + (a.tx_offset - layout_.rxBlockBytes()), data, std::min(bytes, a.tx_bytes));
 }
 
 void EthercatUdpSlaveSegment::setPresent(std::size_t slave, bool present) {
@@ -364,6 +380,7 @@ SegmentStatus EthercatUdpSlaveSegment::process(std::uint8_t* frame, std::size_t 
           wkc += 1;
         }
         if (writes && contains(v.address, v.length, base + a.tx_offset, a.tx_bytes, off)) {
+          std::memcpy(v.data + off, tx_raw_.data() + (a.tx_offset - layout_.rxBlockBytes()), a.tx_bytes);
           m.packTx(tx_[i], v.data + off);
           wkc += cmd == EcatCommand::kLrw ? 2 : 1;
         }

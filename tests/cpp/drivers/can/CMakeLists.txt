@@ -1,3 +1,4 @@
 poise_add_test(mit_protocol_test mit_protocol_test.cpp poise_can)
 poise_add_test(can_udp_transport_test can_udp_transport_test.cpp poise_can)
 poise_add_test(socketcan_transport_test socketcan_transport_test.cpp poise_can)
+poise_add_test(sensor_frames_test sensor_frames_test.cpp poise_can)

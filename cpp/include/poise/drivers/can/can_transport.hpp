@@ -7,6 +7,7 @@
 // The counters are plain integers owned by that thread.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 
 #include "poise/drivers/can/can_frame.hpp"
@@ -49,6 +50,17 @@ class CanTransport {
 
   /// Queues one frame without blocking. RT-safe.
   virtual CanStatus send(const CanFrame& frame) noexcept = 0;
+  /// Queues `n` frames. The default sends them one by one and stops at the
+  /// first status other than kOk (frames before it went out); transports that
+  /// can (CAN over UDP: one datagram) send all or none. RT-safe.
+  virtual CanStatus sendBatch(const CanFrame* frames, std::size_t n) noexcept {
+    if (frames == nullptr || n == 0) return CanStatus::kInvalidFrame;
+    for (std::size_t i = 0; i < n; ++i) {
+      const CanStatus s = send(frames[i]);
+      if (s != CanStatus::kOk) return s;
+    }
+    return CanStatus::kOk;
+  }
   /// Takes one received frame without blocking; kWouldBlock when none is
   /// pending (`frame` unchanged unless kOk). RT-safe.
   virtual CanStatus receive(CanFrame& frame) noexcept = 0;

@@ -119,7 +119,7 @@ class CanUdpTransport final : public CanTransport {
   /// `n` frames (0 < n ≤ kMaxFramesPerDatagram) in one datagram, all or none:
   /// kInvalidFrame (nothing sent) if n is out of range or a frame is invalid.
   /// RT-safe.
-  CanStatus sendBatch(const CanFrame* frames, std::size_t n) noexcept;
+  CanStatus sendBatch(const CanFrame* frames, std::size_t n) noexcept override;
   /// Next frame of the current datagram, else reads datagrams (at most
   /// kMaxDatagramsPerReceive) until one yields a frame. kWouldBlock when the
   /// socket is empty; kMalformed when malformed datagrams were dropped and no

@@ -139,6 +139,11 @@ class EthercatUdpMaster {
   const TxPdo& tx(std::size_t slave) const;
   /// scaling.fromTx(tx(slave)). RT-safe.
   DriveFeedback feedback(std::size_t slave) const;
+  /// The raw TxPDO bytes (layout().area(slave).tx_bytes of them) of the last
+  /// kOk reply (zeros before the first); for slaves whose PDO content is not
+  /// in the drive dictionary (sensor slaves, sensor_pdo.hpp). nullptr for an
+  /// out-of-range index. RT-safe.
+  const std::uint8_t* txBytes(std::size_t slave) const;
 
   /// Sends the frame with the next index. Non-blocking. RT-safe.
   BusStatus send();
@@ -168,6 +173,7 @@ class EthercatUdpMaster {
   ProcessImageLayout layout_;
   std::vector<TxPdo> tx_;
   TxPdo zero_tx_{};
+  std::vector<std::uint8_t> tx_image_;  // inputs block of the last kOk reply
   std::array<std::uint8_t, kMaxFrameBytes> out_{};  // the LRW frame, rebuilt only in open()
   std::array<std::uint8_t, kMaxFrameBytes> in_{};
   std::size_t out_bytes_{0};
@@ -255,6 +261,10 @@ class EthercatUdpSlaveSegment {
   std::uint64_t rxCount(std::size_t slave) const;
   /// TxPDO written into the next frames. Out-of-range is ignored. RT-safe.
   void setTx(std::size_t slave, const TxPdo& tx);
+  /// Raw TxPDO bytes written into the next frames: min(bytes, tx_bytes) of
+  /// them; the mapped drive objects of setTx() are packed over them. For
+  /// sensor slaves (sensor_pdo.hpp). Out-of-range is ignored. RT-safe.
+  void setTxBytes(std::size_t slave, const std::uint8_t* data, std::size_t bytes);
   /// An absent slave does not touch the image or the working counter
   /// (a drive unplugged from the ring). RT-safe.
   void setPresent(std::size_t slave, bool present);
@@ -270,6 +280,7 @@ class EthercatUdpSlaveSegment {
   ProcessImageLayout layout_;
   std::vector<RxPdo> rx_;
   std::vector<TxPdo> tx_;
+  std::vector<std::uint8_t> tx_raw_;  // per slave, at layout tx offsets − rx block
   std::vector<std::uint8_t> present_;
   std::vector<std::uint64_t> rx_count_;
   RxPdo zero_rx_{};
