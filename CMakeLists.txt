@@ -20,6 +20,23 @@ set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
 
 option(POISE_BUILD_TESTS "Build the C++ unit tests (ctest)" OFF)
 option(POISE_BUILD_PYTHON "Build the Python extension poise._core" ON)
+option(POISE_SANITIZE_DRIVERS
+       "Build ONLY the drivers libraries (udp, can, ethercat) and the decoder fuzz harnesses, under ASan + UBSan (no Pinocchio, no Python)"
+       OFF)
+
+# A small, fast build for CI (tools/test.sh): the protocol decoders under the
+# sanitizers, fuzzed by tests/fuzz. It needs nothing but the compiler.
+if(POISE_SANITIZE_DRIVERS)
+  set(CMAKE_CXX_FLAGS_RELEASE "-O1")  # quick to compile; asserts stay on
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+  foreach(_dir udp can ethercat)
+    add_subdirectory(cpp/src/drivers/${_dir})
+  endforeach()
+  enable_testing()
+  add_subdirectory(tests/fuzz)
+  return()
+endif()
 
 # --- dependencies from PyPI wheels (cmeel prefix inside site-packages) -------
 find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
@@ -52,4 +69,5 @@ endif()
 if(POISE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests/cpp)
+  add_subdirectory(tests/fuzz)
 endif()

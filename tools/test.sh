@@ -1,9 +1,16 @@
 #!/usr/bin/env bash
 # Builds poise into .venv (tools/install.sh) with the C++ tests, then runs every
-# test: ctest (C++) and pytest (Python).
+# test: ctest (C++), the protocol decoders fuzzed under ASan + UBSan, and
+# pytest (Python).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 POISE_BUILD_TESTS=ON bash tools/install.sh
 . .venv/bin/activate
 ctest --test-dir build/venv --output-on-failure
+# A second, small build: only the drivers libraries and the decoder fuzz
+# harnesses (tests/fuzz), with -fsanitize=address,undefined; no Pinocchio, so
+# it adds about 1.5 min (build ~1 min on 2 cores, 6 harnesses × 100k inputs).
+cmake -S . -B build/sanitize -G Ninja -DPOISE_SANITIZE_DRIVERS=ON -DPOISE_FUZZ_RUNS=100000
+cmake --build build/sanitize
+ctest --test-dir build/sanitize --output-on-failure
 cd tests/python && python -m pytest -q -p no:cacheprovider .

@@ -9,18 +9,6 @@
 namespace poise {
 namespace can {
 
-enum class CanUdpTransport::Verdict : std::uint8_t {
-  kOk = 0,
-  kOversized,
-  kTruncated,
-  kWrongVersion,
-  kWrongOpCode,
-  kFdFrame,
-  kBadLength,
-  kBadId,
-  kTrailingBytes,
-};
-
 namespace {
 
 inline std::uint32_t readU32(const std::uint8_t* p) noexcept {
@@ -137,8 +125,8 @@ CanStatus CanUdpTransport::sendBatch(const CanFrame* frames, std::size_t n) noex
   return CanStatus::kError;
 }
 
-CanUdpTransport::Verdict CanUdpTransport::validate(std::size_t n, std::uint16_t& count) const noexcept {
-  const std::uint8_t* b = rx_buf_.data();
+CanUdpTransport::Verdict CanUdpTransport::validateDatagram(const std::uint8_t* b, std::size_t n,
+                                                           std::uint16_t& count) noexcept {
   if (n > kMaxDatagramBytes) return Verdict::kOversized;
   if (n < kHeaderBytes) return Verdict::kTruncated;
   if (b[0] != kVersion) return Verdict::kWrongVersion;
@@ -204,30 +192,34 @@ bool CanUdpTransport::acceptSequence(std::uint8_t seq, std::uint16_t count) noex
   return true;
 }
 
+bool CanUdpTransport::decodeFrameAt(const std::uint8_t* b, std::size_t& pos, CanFrame& frame) noexcept {
+  const std::uint32_t id = readU32(b + pos);
+  const std::uint8_t len = b[pos + 4];
+  pos += 5;
+  const bool rtr = (id & kRtrFlag) != 0;
+  const std::size_t data_pos = pos;
+  if (!rtr) pos += len;
+  if (id & kErrFlag) return false;
+  CanFrame f;
+  f.extended = (id & kEffFlag) != 0;
+  f.rtr = rtr;
+  f.id = id & (f.extended ? CanFrame::kMaxExtendedId : CanFrame::kMaxStandardId);
+  f.dlc = len;
+  if (!rtr) {
+    for (std::uint8_t k = 0; k < len; ++k) f.data[k] = b[data_pos + k];
+  }
+  frame = f;
+  return true;
+}
+
 bool CanUdpTransport::nextPendingFrame(CanFrame& frame) noexcept {
-  const std::uint8_t* b = rx_buf_.data();
   while (rx_pending_ > 0) {
     --rx_pending_;
-    const std::uint32_t id = readU32(b + rx_pos_);
-    const std::uint8_t len = b[rx_pos_ + 4];
-    rx_pos_ += 5;
-    const bool rtr = (id & kRtrFlag) != 0;
-    const std::size_t data_pos = rx_pos_;
-    if (!rtr) rx_pos_ += len;
-    if (id & kErrFlag) {
+    if (!decodeFrameAt(rx_buf_.data(), rx_pos_, frame)) {
       ++udp_.error_frames;
       ++counters_.rx_dropped;
       continue;
     }
-    CanFrame f;
-    f.extended = (id & kEffFlag) != 0;
-    f.rtr = rtr;
-    f.id = id & (f.extended ? CanFrame::kMaxExtendedId : CanFrame::kMaxStandardId);
-    f.dlc = len;
-    if (!rtr) {
-      for (std::uint8_t k = 0; k < len; ++k) f.data[k] = b[data_pos + k];
-    }
-    frame = f;
     ++counters_.received;
     return true;
   }
@@ -248,7 +240,7 @@ CanStatus CanUdpTransport::receive(CanFrame& frame) noexcept {
       return CanStatus::kError;
     }
     std::uint16_t count = 0;
-    const Verdict v = validate(static_cast<std::size_t>(r), count);
+    const Verdict v = validateDatagram(rx_buf_.data(), static_cast<std::size_t>(r), count);
     if (v != Verdict::kOk) {
       countMalformed(v);
       saw_malformed = true;

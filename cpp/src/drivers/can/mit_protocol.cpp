@@ -36,6 +36,13 @@ void checkRange(const char* min_name, double lo, const char* max_name, double hi
   }
 }
 
+bool isAllOnes(const CanFrame& f) {
+  for (int i = 0; i < 8; ++i) {
+    if (f.data[i] != 0xFF) return false;
+  }
+  return true;
+}
+
 inline bool allFinite(const MitCommand& c) {
   return std::isfinite(c.position) && std::isfinite(c.velocity) && std::isfinite(c.kp) &&
          std::isfinite(c.kd) && std::isfinite(c.torque);
@@ -189,6 +196,10 @@ MitDecodeStatus MitMotorCodec::decodeCommand(const CanFrame& f, MitCommand& out)
   if (f.dlc != 8) return MitDecodeStatus::kWrongDlc;
   if (f.id != motor_id_) return MitDecodeStatus::kWrongId;
   if (classifySpecial(f) != MitSpecial::kNone) return MitDecodeStatus::kSpecialFrame;
+  // FF×8 is the one remaining pattern of the special-frame space (FF×7 then
+  // ≥ FC) that encodeCommand never produces: reserved, not "everything at its
+  // maximum" (found by tests/fuzz/mit_command_fuzz).
+  if (isAllOnes(f)) return MitDecodeStatus::kSpecialFrame;
   const MitMotorLimits& L = limits_;
   const std::uint32_t p = (std::uint32_t{f.data[0]} << 8) | f.data[1];
   const std::uint32_t v = (std::uint32_t{f.data[2]} << 4) | (f.data[3] >> 4);

@@ -550,3 +550,23 @@ BOOST_AUTO_TEST_CASE(encode_and_decode_do_not_allocate) {
   }
   BOOST_TEST(heapAllocations() > after);
 }
+
+BOOST_AUTO_TEST_CASE(all_ones_command_is_reserved_not_maximum) {
+  // encodeCommand never sends FF×8 (it lowers t); the motor side must not read
+  // it as "p, v, kp, kd, t all at their maxima" (regression from mit_command_fuzz).
+  const MitMotorCodec codec(3, MitMotorLimits{});
+  CanFrame f;
+  f.id = 3;
+  f.dlc = 8;
+  for (auto& b : f.data) b = 0xFF;
+  MitCommand c;
+  c.kp = -1.0;
+  BOOST_TEST((codec.decodeCommand(f, c) == MitDecodeStatus::kSpecialFrame));
+  BOOST_TEST(c.kp == -1.0);
+  BOOST_TEST((MitMotorCodec::classifySpecial(f) == MitSpecial::kNone));
+  // The largest command the encoder produces still decodes.
+  CanFrame top;
+  BOOST_TEST((codec.encodeCommand(MitCommand{1e9, 1e9, 1e9, 1e9, 1e9}, top) == MitEncodeStatus::kClamped));
+  BOOST_TEST((codec.decodeCommand(top, c) == MitDecodeStatus::kOk));
+  BOOST_TEST(c.kp == 500.0);
+}

@@ -136,9 +136,27 @@ class CanUdpTransport final : public CanTransport {
 
   const CanUdpCounters& udpCounters() const noexcept { return udp_; }
 
+  /// Why a datagram is rejected (the reasons of the file comment, in order).
+  enum class Verdict : std::uint8_t {
+    kOk = 0,
+    kOversized,
+    kTruncated,
+    kWrongVersion,
+    kWrongOpCode,
+    kFdFrame,
+    kBadLength,
+    kBadId,
+    kTrailingBytes,
+  };
+  /// Validates a whole datagram of n bytes (no socket: the receive path and
+  /// the fuzz harness use it); on kOk `count` is its number of frames. RT-safe.
+  static Verdict validateDatagram(const std::uint8_t* data, std::size_t n, std::uint16_t& count) noexcept;
+  /// Decodes the frame at data[pos] of a datagram validateDatagram() accepted
+  /// and advances pos past it; false (frame unchanged) for an error frame
+  /// (CAN_ERR_FLAG), which is not delivered. RT-safe.
+  static bool decodeFrameAt(const std::uint8_t* data, std::size_t& pos, CanFrame& frame) noexcept;
+
  private:
-  enum class Verdict : std::uint8_t;
-  Verdict validate(std::size_t n, std::uint16_t& count) const noexcept;
   void countMalformed(Verdict v) noexcept;
   bool acceptSequence(std::uint8_t seq, std::uint16_t count) noexcept;
   bool nextPendingFrame(CanFrame& frame) noexcept;

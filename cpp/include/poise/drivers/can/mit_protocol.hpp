@@ -41,7 +41,9 @@
 // A regular command whose bytes 0..6 are all FF (p, v, kp, kd at their maxima)
 // and whose t code is ≥ 0xFFC would alias a special frame (or the all-FF
 // pattern); encodeCommand lowers t to 0xFFB in that case (≤ 4 steps) and
-// reports kClamped, so a command can never be mistaken for a mode change.
+// reports kClamped, so a command can never be mistaken for a mode change;
+// decodeCommand accordingly rejects FF×8 (kSpecialFrame, reserved) instead of
+// reading it as every field at its maximum.
 #pragma once
 
 #include <cstdint>
@@ -146,7 +148,8 @@ class MitMotorCodec {
   MitDecodeStatus decodeReply(const CanFrame& frame, MitReply& out) const noexcept;
 
   /// Motor side (emulators, tests): unpacks a command frame addressed to this
-  /// motor (CAN id == motor id, dlc 8); kSpecialFrame for mode frames.
+  /// motor (CAN id == motor id, dlc 8); kSpecialFrame for mode frames and the
+  /// reserved FF×8 pattern.
   MitDecodeStatus decodeCommand(const CanFrame& frame, MitCommand& out) const noexcept;
 
   /// Motor side: packs a reply; dlc 8 if reply.has_status, else 6; byte 0 is
