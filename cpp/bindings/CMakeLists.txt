@@ -10,9 +10,11 @@ pybind11_add_module(_core MODULE
   expose_balance.cpp
   bench_kinematics.cpp
   bench_dynamics.cpp
-  bench_control.cpp)
+  bench_control.cpp
+  bench_drivers.cpp)
 target_link_libraries(_core PRIVATE poise_core poise_estimation)
 target_link_libraries(_core PRIVATE poise_closed_loop)
+target_link_libraries(_core PRIVATE poise_bus)  # bench.time_can_udp_roundtrip / time_ethercat_udp_cycle
 # In the build tree the module lands in <build>/python/poise so that
 # PYTHONPATH=<build>/python:python imports it next to the sources.
 set_target_properties(_core PROPERTIES

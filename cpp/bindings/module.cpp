@@ -16,6 +16,7 @@ void expose_balance(py::module_& m);
 void expose_bench_kinematics(py::module_& bench);
 void expose_bench_dynamics(py::module_& bench);
 void expose_bench_control(py::module_& bench);
+void expose_bench_drivers(py::module_& bench);
 }  // namespace poise::bindings
 
 PYBIND11_MODULE(_core, m) {
@@ -30,4 +31,5 @@ PYBIND11_MODULE(_core, m) {
   poise::bindings::expose_bench_kinematics(bench);
   poise::bindings::expose_bench_dynamics(bench);
   poise::bindings::expose_bench_control(bench);
+  poise::bindings::expose_bench_drivers(bench);
 }

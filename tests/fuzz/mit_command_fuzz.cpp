@@ -2,6 +2,7 @@
 // fails with a status, or decodes to finite values inside the ranges whose
 // re-encoding gives back the same frame; special frames are never commands.
 #include "fuzz_harness.hpp"
+#include "mit_codecs.hpp"
 
 #include <cmath>
 
@@ -10,13 +11,9 @@
 
 using namespace poise::can;
 
+using poise::fuzz::within;
 namespace {
-const MitMotorCodec& codec(int k) {
-  static const MitMotorCodec a(3, MitMotorLimits{});
-  static const MitMotorCodec b(0x7F, MitMotorLimits{-0.5, 0.25, -10.0, 10.0, 1000.0, 20.0, -150.0, 150.0});
-  return k == 0 ? a : b;
-}
-bool within(double x, double lo, double hi) { return std::isfinite(x) && x >= lo && x <= hi; }
+const MitMotorCodec& codec(int k) { return poise::fuzz::mitCodec(k); }
 }  // namespace
 
 namespace poise::fuzz {
@@ -60,7 +57,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     FUZZ_CHECK(cmd.kp == -7.0);
   }
   // The emulated motor on the same frame: answers exactly the accepted frames.
-  static MitMotorEmulator motor[2] = {MitMotorEmulator(3, codec(0).limits()), MitMotorEmulator(0x7F, codec(1).limits())};
+  static MitMotorEmulator motor[2] = {MitMotorEmulator(codec(0).motorId(), codec(0).limits()), MitMotorEmulator(codec(1).motorId(), codec(1).limits())};
   CanFrame reply;
   const MitEmulatorEvent e = motor[k].handle(f, reply);
   if (st == MitDecodeStatus::kOk) FUZZ_CHECK(e == MitEmulatorEvent::kCommand);

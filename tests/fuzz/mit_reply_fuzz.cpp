@@ -2,6 +2,7 @@
 // leaves the output untouched, or decodes to finite values inside the motor's
 // ranges whose re-encoding decodes to the very same values.
 #include "fuzz_harness.hpp"
+#include "mit_codecs.hpp"
 
 #include <cmath>
 
@@ -9,13 +10,9 @@
 
 using namespace poise::can;
 
+using poise::fuzz::within;
 namespace {
-const MitMotorCodec& codec(int k) {
-  static const MitMotorCodec a(3, MitMotorLimits{});
-  static const MitMotorCodec b(0xFE, MitMotorLimits{-3.0, 7.0, -1.0, 40.0, 50.0, 0.5, -2.0, 100.0});
-  return k == 0 ? a : b;
-}
-bool within(double x, double lo, double hi) { return std::isfinite(x) && x >= lo && x <= hi; }
+const MitMotorCodec& codec(int k) { return poise::fuzz::mitCodec(k); }
 }  // namespace
 
 namespace poise::fuzz {

@@ -261,15 +261,13 @@ BusReadStatus CanMitBus::read(SensorFrame& frame) noexcept {
   for (;;) {
     CanFrame f;
     const CanStatus st = transport_.receive(f);
-    if (st == CanStatus::kOk) {
-      dispatch(f, frame);
-      if (got_motors_ == expected_motors_ && got_streams_ == expected_streams_) break;
-      continue;
-    }
-    if (st == CanStatus::kMalformed) continue;  // counted by the transport; more may be queued
-    if (st != CanStatus::kWouldBlock) break;    // not open / OS error: nothing more this tick
+    if (st == CanStatus::kOk) dispatch(f, frame);
+    if (got_motors_ == expected_motors_ && got_streams_ == expected_streams_) break;
+    if (st != CanStatus::kOk && st != CanStatus::kMalformed && st != CanStatus::kWouldBlock) break;  // OS error
+    // The deadline bounds the tick even under a flood of frames.
     const std::int64_t remaining_ns = deadline - udp::monotonicNs();
     if (remaining_ns <= 0) break;
+    if (st != CanStatus::kWouldBlock) continue;  // more may be queued (kMalformed: counted by the transport)
     if (!transport_.waitReadable(static_cast<std::uint32_t>((remaining_ns + 999) / 1000))) break;
   }
   const std::uint32_t missing_motors = expected_motors_ & ~got_motors_;
