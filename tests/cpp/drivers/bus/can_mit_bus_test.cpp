@@ -12,7 +12,9 @@
 #include "poise/drivers/bus/can_robot_emulator.hpp"
 #include "poise/drivers/can/can_udp_transport.hpp"
 
+#include <array>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <thread>
@@ -316,6 +318,33 @@ BOOST_AUTO_TEST_CASE(silence_is_no_data_within_the_timeout) {
   BOOST_TEST(bus.counters().actuator_missing == static_cast<std::uint64_t>(kMotors));
   BOOST_TEST(bus.counters().sensor_missing == 6u);
   BOOST_TEST((bus.lastMissing() & fault_bits::kImu) != 0u);
+}
+
+BOOST_AUTO_TEST_CASE(a_flood_of_frames_does_not_stretch_the_tick) {
+  Link link;
+  CanMitBusConfig cfg = robotConfig();
+  cfg.read_timeout_us = 3000;
+  cfg.enter_motor_mode_on_open = false;
+  CanMitBus bus(link.host, cfg);
+  bus.open();
+  std::atomic<bool> stop{false};
+  std::thread rogue([&] {  // foreign frames as fast as the socket takes them
+    std::array<CanFrame, 100> batch;
+    for (CanFrame& f : batch) f = CanFrame::standard(0x7F0, nullptr, 0);
+    while (!stop.load()) link.device.sendBatch(batch.data(), batch.size());
+  });
+  SensorFrame frame;
+  frame.resize(kMotors);
+  std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  const auto t0 = std::chrono::steady_clock::now();
+  const BusReadStatus st = bus.read(frame);
+  const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  stop = true;
+  rogue.join();
+  BOOST_TEST((st == BusReadStatus::kNoData));
+  BOOST_TEST(took >= 0.003);
+  BOOST_TEST(took < 0.025, "read() took " << took << " s with a 3 ms timeout");
+  BOOST_TEST(bus.counters().foreign > 0u);
 }
 
 BOOST_AUTO_TEST_CASE(device_thread_answers_a_loop) {

@@ -109,6 +109,8 @@ BOOST_AUTO_TEST_CASE(unopened_transport_reports_not_open) {
   CanFrame f = CanFrame::standard(0x123, nullptr, 0);
   BOOST_TEST(t.send(f) == CanStatus::kNotOpen);
   BOOST_TEST(t.receive(f) == CanStatus::kNotOpen);
+  BOOST_TEST(!t.waitReadable(1000));  // no socket: false at once, no wait
+  BOOST_TEST(t.sendBatch(&f, 1) == CanStatus::kNotOpen);
   BOOST_TEST(t.counters().sent == 0u);
   t.close();  // idempotent
   t.close();
