@@ -9,7 +9,8 @@ POISE_BUILD_TESTS=ON bash tools/install.sh
 ctest --test-dir build/venv --output-on-failure
 # A second, small build: only the drivers libraries and the decoder fuzz
 # harnesses (tests/fuzz), with -fsanitize=address,undefined; no Pinocchio, so
-# it adds about 1.5 min (build ~1 min on 2 cores, 6 harnesses × 100k inputs).
+# it adds 25 s on an idle 2-core machine (≈ 1.5 min when the cores are busy):
+# 33 compile steps, then 6 harnesses × ~125k inputs.
 cmake -S . -B build/sanitize -G Ninja -DPOISE_SANITIZE_DRIVERS=ON -DPOISE_FUZZ_RUNS=100000
 cmake --build build/sanitize
 ctest --test-dir build/sanitize --output-on-failure
