@@ -47,6 +47,7 @@
 #include <string>
 
 #include "poise/drivers/can/can_transport.hpp"
+#include "poise/drivers/udp/udp_socket.hpp"
 
 namespace poise {
 namespace can {
@@ -58,6 +59,8 @@ struct CanUdpConfig {
   std::string remote_address{"127.0.0.1"};  ///< where send() goes
   std::uint16_t remote_port{0};             ///< 0 = no remote yet (only if !require_remote)
   bool require_remote{true};                ///< open() throws if remote_port == 0
+  int receive_buffer_bytes{0};              ///< SO_RCVBUF request [bytes]; 0 = the OS default
+  int send_buffer_bytes{0};                 ///< SO_SNDBUF request [bytes]; 0 = the OS default
 };
 
 /// Per-reason counters of the UDP transport (monotonic since open()).
@@ -108,7 +111,7 @@ class CanUdpTransport final : public CanTransport {
   /// Sets (or changes) the destination; same validation as open(). Not RT-safe.
   void setRemote(const std::string& address, std::uint16_t port);
   /// The bound port (the ephemeral one if local_port was 0); 0 if not open.
-  std::uint16_t localPort() const noexcept { return bound_port_; }
+  std::uint16_t localPort() const noexcept { return socket_.localPort(); }
   const CanUdpConfig& config() const noexcept { return config_; }
 
   /// One frame in one datagram. RT-safe. kNotOpen also when no remote is set.
@@ -116,7 +119,7 @@ class CanUdpTransport final : public CanTransport {
   /// `n` frames (0 < n ≤ kMaxFramesPerDatagram) in one datagram, all or none:
   /// kInvalidFrame (nothing sent) if n is out of range or a frame is invalid.
   /// RT-safe.
-  CanStatus sendBatch(const CanFrame* frames, std::size_t n) noexcept;
+  CanStatus sendBatch(const CanFrame* frames, std::size_t n) noexcept override;
   /// Next frame of the current datagram, else reads datagrams (at most
   /// kMaxDatagramsPerReceive) until one yields a frame. kWouldBlock when the
   /// socket is empty; kMalformed when malformed datagrams were dropped and no
@@ -124,23 +127,44 @@ class CanUdpTransport final : public CanTransport {
   /// (the next call continues). RT-safe.
   CanStatus receive(CanFrame& frame) noexcept override;
 
+  /// True at once if frames of the current datagram are pending, else waits
+  /// up to timeout_us [µs] for a datagram. RT-safe.
+  bool waitReadable(std::uint32_t timeout_us) noexcept override;
+
   void close() noexcept override;
-  bool isOpen() const noexcept override { return fd_ >= 0; }
+  bool isOpen() const noexcept override { return socket_.isOpen(); }
 
   const CanUdpCounters& udpCounters() const noexcept { return udp_; }
 
+  /// Why a datagram is rejected (the reasons of the file comment, in order).
+  enum class Verdict : std::uint8_t {
+    kOk = 0,
+    kOversized,
+    kTruncated,
+    kWrongVersion,
+    kWrongOpCode,
+    kFdFrame,
+    kBadLength,
+    kBadId,
+    kTrailingBytes,
+  };
+  /// Validates a whole datagram of n bytes (no socket: the receive path and
+  /// the fuzz harness use it); on kOk `count` is its number of frames. RT-safe.
+  static Verdict validateDatagram(const std::uint8_t* data, std::size_t n, std::uint16_t& count) noexcept;
+  /// Decodes the frame at data[pos] of a datagram validateDatagram() accepted
+  /// and advances pos past it; false (frame unchanged) for an error frame
+  /// (CAN_ERR_FLAG), which is not delivered. RT-safe.
+  static bool decodeFrameAt(const std::uint8_t* data, std::size_t& pos, CanFrame& frame) noexcept;
+
  private:
-  enum class Verdict : std::uint8_t;
-  Verdict validate(std::size_t n, std::uint16_t& count) const noexcept;
   void countMalformed(Verdict v) noexcept;
   bool acceptSequence(std::uint8_t seq, std::uint16_t count) noexcept;
   bool nextPendingFrame(CanFrame& frame) noexcept;
 
   CanUdpConfig config_;
-  int fd_{-1};
-  std::uint16_t bound_port_{0};
+  udp::UdpSocket socket_;
   bool have_remote_{false};
-  std::array<std::uint8_t, 16> remote_addr_{};  // sockaddr_in storage (no <netinet/in.h> here)
+  udp::Endpoint remote_{};
   std::uint8_t tx_seq_{0};
   bool rx_synced_{false};
   std::uint8_t rx_expected_{0};

@@ -29,6 +29,7 @@
 
 #include "poise/drivers/ethercat/ethercat_frame.hpp"
 #include "poise/drivers/ethercat/pdo_mapping.hpp"
+#include "poise/drivers/udp/udp_socket.hpp"
 
 namespace poise::ethercat {
 
@@ -120,9 +121,9 @@ class EthercatUdpMaster {
   /// error, naming the config field and the errno text. Not RT-safe.
   void open();
   void close();
-  bool isOpen() const { return fd_ >= 0; }
+  bool isOpen() const { return socket_.isOpen(); }
   /// The bound UDP port (the ephemeral one if bind_port = 0); 0 if not open.
-  std::uint16_t localPort() const { return local_port_; }
+  std::uint16_t localPort() const { return socket_.localPort(); }
 
   const EthercatUdpMasterConfig& config() const { return config_; }
   const ProcessImageLayout& layout() const { return layout_; }
@@ -138,6 +139,11 @@ class EthercatUdpMaster {
   const TxPdo& tx(std::size_t slave) const;
   /// scaling.fromTx(tx(slave)). RT-safe.
   DriveFeedback feedback(std::size_t slave) const;
+  /// The raw TxPDO bytes (layout().area(slave).tx_bytes of them) of the last
+  /// kOk reply (zeros before the first); for slaves whose PDO content is not
+  /// in the drive dictionary (sensor slaves, sensor_pdo.hpp). nullptr for an
+  /// out-of-range index. RT-safe.
+  const std::uint8_t* txBytes(std::size_t slave) const;
 
   /// Sends the frame with the next index. Non-blocking. RT-safe.
   BusStatus send();
@@ -160,22 +166,21 @@ class EthercatUdpMaster {
 
  private:
   enum class Verdict : std::uint8_t { kOk, kWrongWkc, kMalformed, kStale, kForeign };
-  Verdict classify(std::size_t bytes, const void* src_addr);
+  Verdict classify(std::size_t bytes, const udp::Endpoint& src);
   BusStatus wait(std::uint32_t timeout_us, bool brd, int* brd_wkc);
 
   EthercatUdpMasterConfig config_;
   ProcessImageLayout layout_;
   std::vector<TxPdo> tx_;
   TxPdo zero_tx_{};
+  std::vector<std::uint8_t> tx_image_;  // inputs block of the last kOk reply
   std::array<std::uint8_t, kMaxFrameBytes> out_{};  // the LRW frame, rebuilt only in open()
   std::array<std::uint8_t, kMaxFrameBytes> in_{};
   std::size_t out_bytes_{0};
   FrameParser parser_;
   EthercatUdpMasterCounters counters_;
-  int fd_{-1};
-  std::uint16_t local_port_{0};
-  std::uint32_t slave_ip_{0};  // network order
-  std::uint16_t slave_port_net_{0};
+  udp::UdpSocket socket_;
+  udp::Endpoint slave_{};
   std::uint8_t idx_{0xFF};     // first frame sent has index 0
   bool awaiting_{false};
   std::uint16_t last_wkc_{0};
@@ -236,8 +241,8 @@ class EthercatUdpSlaveSegment {
   /// Throws as EthercatUdpMaster::open(). Not RT-safe.
   void open();
   void close();
-  bool isOpen() const { return fd_ >= 0; }
-  std::uint16_t localPort() const { return local_port_; }
+  bool isOpen() const { return socket_.isOpen(); }
+  std::uint16_t localPort() const { return socket_.localPort(); }
 
   const ProcessImageLayout& layout() const { return layout_; }
   std::size_t slaveCount() const { return layout_.slaveCount(); }
@@ -256,6 +261,10 @@ class EthercatUdpSlaveSegment {
   std::uint64_t rxCount(std::size_t slave) const;
   /// TxPDO written into the next frames. Out-of-range is ignored. RT-safe.
   void setTx(std::size_t slave, const TxPdo& tx);
+  /// Raw TxPDO bytes written into the next frames: min(bytes, tx_bytes) of
+  /// them; the mapped drive objects of setTx() are packed over them. For
+  /// sensor slaves (sensor_pdo.hpp). Out-of-range is ignored. RT-safe.
+  void setTxBytes(std::size_t slave, const std::uint8_t* data, std::size_t bytes);
   /// An absent slave does not touch the image or the working counter
   /// (a drive unplugged from the ring). RT-safe.
   void setPresent(std::size_t slave, bool present);
@@ -271,14 +280,14 @@ class EthercatUdpSlaveSegment {
   ProcessImageLayout layout_;
   std::vector<RxPdo> rx_;
   std::vector<TxPdo> tx_;
+  std::vector<std::uint8_t> tx_raw_;  // per slave, at layout tx offsets − rx block
   std::vector<std::uint8_t> present_;
   std::vector<std::uint64_t> rx_count_;
   RxPdo zero_rx_{};
   std::array<std::uint8_t, kMaxFrameBytes> buf_{};
   FrameParser parser_;
   EthercatUdpSlaveCounters counters_;
-  int fd_{-1};
-  std::uint16_t local_port_{0};
+  udp::UdpSocket socket_;
   std::uint8_t last_idx_{0};
   bool has_last_idx_{false};
   int last_errno_{0};
