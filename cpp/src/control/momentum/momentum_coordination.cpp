@@ -212,7 +212,7 @@ void MomentumCoordination::update(const FloatingBaseDynamics& dyn, const VecX& v
   } else {
     st.joint_velocity = v_ref_sel_;
     ++st.qp_failures;
-    q.qp.results.x.setZero();  // no warm start from a bad iterate
+    q.qp.results.cleanup(q.qp.settings);  // cold start: no bad iterate, no stale proximal parameters
     q.qp.results.z.setZero();
   }
   st.qp_ok = ok;
