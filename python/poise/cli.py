@@ -189,7 +189,7 @@ def _bench_push(args) -> int:
     if not _check_config(args, "bench push"):
         return 2
     try:
-        result = push.max_impulse(args.direction, high=args.max_impulse, tolerance=args.tolerance,
+        result = push.max_impulse(args.direction, high=args.max_impulse, step=args.step, tolerance=args.tolerance,
                                   sensor_noise=not args.no_noise, config=args.config,
                                   momentum_coordination=not args.no_momentum_coordination)
     except (ValueError, RuntimeError) as exc:
@@ -253,9 +253,10 @@ def main(argv=None) -> int:
     st.set_defaults(func=_sim_stand)
     bench = sub.add_parser("bench", help="closed-loop benchmarks")
     bench_sub = bench.add_subparsers(dest="benchmark", required=True)
-    bp = bench_sub.add_parser("push", help="largest 0.1 s pelvis impulse survived without stepping (bisection)")
+    bp = bench_sub.add_parser("push", help="largest 0.1 s pelvis impulse survived without stepping (scan + bisection)")
     bp.add_argument("--direction", required=True, choices=("forward", "backward", "left", "right"))
-    bp.add_argument("--max-impulse", type=float, default=40.0, help="upper end of the bisection [N·s] (must fall)")
+    bp.add_argument("--max-impulse", type=float, default=40.0, help="upper end of the scan [N·s] (must fall)")
+    bp.add_argument("--step", type=float, default=1.0, help="scan step [N·s] up to the first fall")
     bp.add_argument("--tolerance", type=float, default=0.25, help="bisection resolution [N·s]")
     _add_controller_options(bp)
     bp.set_defaults(func=_bench_push)

@@ -1,13 +1,22 @@
 """`poise bench push`: the largest pelvis impulse the standing robot survives without stepping.
 
-Bisection on the impulse J of a 0.1 s push (force J / 0.1 s) applied at t = 1 s
-to the robot standing on its own estimator (C++ closed loop, sensor noise on);
-a trial survives if the robot has not fallen 3 s after the push (poise.sim's
-fall criteria). Compared with the analytic ankle-only bound of the LIPM: the
-capture point ξ = x + v/ω stays inside the support polygon iff the velocity
-gained from the push satisfies v ≤ ω·d_edge, i.e. J ≤ m·ω·d_edge, with d_edge
-the distance from the CoM projection to the polygon edge in the push
-direction and ω = √(g / z_com).
+A scan, then a bisection, on the impulse J of a 0.1 s push (force J / 0.1 s)
+applied at t = 1 s to the robot standing on its own estimator (C++ closed
+loop, sensor noise on); a trial survives if the robot has not fallen 3 s after
+the push (poise.sim's fall criteria). Survival is not monotonic in J: past the
+first fall there are isolated impulses that are survived again (where the
+push's timing against the controller's contact and hip-strategy switching
+happens to work out), so a plain bisection from [0, 40] N·s can land in such a
+pocket or stop short of one at random. The scan walks up from `low` in
+`step` N·s until the first fall; the bisection then refines between the last
+survived and that first fall. The result is the largest impulse below which
+every scanned impulse was survived.
+
+Compared with the analytic ankle-only bound of the LIPM: the capture point
+ξ = x + v/ω stays inside the support polygon iff the velocity gained from the
+push satisfies v ≤ ω·d_edge, i.e. J ≤ m·ω·d_edge, with d_edge the distance
+from the CoM projection to the polygon edge in the push direction and
+ω = √(g / z_com).
 """
 from __future__ import annotations
 
@@ -44,28 +53,42 @@ def survives(direction: str, impulse: float, *, sensor_noise: bool = True, confi
     return not result.summary["fell"]
 
 
-def max_impulse(direction: str, *, low: float = 0.0, high: float = 40.0, tolerance: float = 0.25,
+def max_impulse(direction: str, *, low: float = 0.0, high: float = 40.0, step: float = 1.0, tolerance: float = 0.25,
                 sensor_noise: bool = True, config=None, momentum_coordination: bool = True) -> dict:
-    """Bisection to `tolerance` N·s; `low` must survive, `high` must not (checked).
+    """Scan up from `low` (must survive) in `step` N·s to the first fall (before `high`, which must not be
+    survived), then bisection to `tolerance` N·s between the last survived and that fall.
     config: None (pa45's defaults), a YAML path or a BalanceControllerConfig (as run_stand)."""
     if direction not in DIRECTIONS:
         raise ValueError(f"--direction {direction!r}: expected one of {', '.join(DIRECTIONS)}")
-    if not 0 <= low < high or tolerance <= 0:
-        raise ValueError(f"bisection bounds: expected 0 <= low < high and tolerance > 0, got {low}, {high}, {tolerance}")
+    if not 0 <= low < high or tolerance <= 0 or step <= 0:
+        raise ValueError(f"scan bounds: expected 0 <= low < high, step > 0 and tolerance > 0, "
+                         f"got low {low}, high {high}, step {step}, tolerance {tolerance}")
     trials = []
-    for value, expect in ((low, True), (high, False)):
+
+    def trial(value: float) -> bool:
         ok = survives(direction, value, sensor_noise=sensor_noise, config=config,
                       momentum_coordination=momentum_coordination)
         trials.append({"impulse_Ns": value, "survived": ok})
-        if ok != expect:
-            raise RuntimeError(f"bisection bracket invalid: impulse {value} N·s {'survived' if ok else 'fell'}")
-    while high - low > tolerance:
-        mid = 0.5 * (low + high)
-        ok = survives(direction, mid, sensor_noise=sensor_noise, config=config,
-                      momentum_coordination=momentum_coordination)
-        trials.append({"impulse_Ns": mid, "survived": ok})
-        low, high = (mid, high) if ok else (low, mid)
+        return ok
+
+    if not trial(low):
+        raise RuntimeError(f"scan start invalid: impulse {low} N·s fell")
+    ok_at, fall_at = low, None
+    value = low
+    while fall_at is None:
+        value = min(value + step, high)
+        if trial(value):
+            ok_at = value
+            if value >= high:
+                raise RuntimeError(f"scan end invalid: impulse {high} N·s survived (raise --max-impulse)")
+        else:
+            fall_at = value
+    lo, hi = ok_at, fall_at
+    while hi - lo > tolerance:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if trial(mid) else (lo, mid)
     bound = ankle_only_bound(direction)
-    return {"direction": direction, "max_impulse_Ns": low, "first_fall_Ns": high, "push_duration_s": PUSH_DURATION,
-            "ankle_only_bound_Ns": bound["impulse_Ns"], "ratio_to_bound": low / bound["impulse_Ns"],
-            "d_edge_m": bound["d_edge_m"], "momentum_coordination": momentum_coordination, "trials": trials}
+    return {"direction": direction, "max_impulse_Ns": lo, "first_fall_Ns": hi, "scan_step_Ns": step,
+            "push_duration_s": PUSH_DURATION, "ankle_only_bound_Ns": bound["impulse_Ns"],
+            "ratio_to_bound": lo / bound["impulse_Ns"], "d_edge_m": bound["d_edge_m"],
+            "momentum_coordination": momentum_coordination, "trials": trials}
