@@ -44,8 +44,9 @@ target_link_libraries(poise_core INTERFACE poise_kinematics poise_dynamics poise
 add_library(poise::core ALIAS poise_core)
 
 # Capabilities in their own folders, each with its own CMakeLists.txt
-# (drivers: CAN and EtherCAT-style buses; estimation: the EKF).
-foreach(_dir src/drivers/can src/drivers/ethercat src/estimation src/sim)
+# (drivers: CAN and EtherCAT-style buses; estimation: the EKF; planning: the
+# LIPM footstep MPC).
+foreach(_dir src/drivers/can src/drivers/ethercat src/estimation src/planning src/sim)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${_dir}/CMakeLists.txt)
     add_subdirectory(${_dir})
   endif()

@@ -1,0 +1,1 @@
+poise_add_test(lipm_mpc_test lipm_mpc_test.cpp poise_planning)
