@@ -97,6 +97,8 @@ void LipmMpcConfig::validate() const {
           ("in [min_step_width, max_step_width] = [" + num(min_step_width) + ", " + num(max_step_width) + "] m").c_str());
   require(velocity_cost == VelocityCost::kStepAverage || velocity_cost == VelocityCost::kBoundary, "velocity_cost",
           static_cast<int>(velocity_cost), "kStepAverage (0) or kBoundary (1)");
+  require(planned_step_fraction > 0.0 && planned_step_fraction <= 1.0, "planned_step_fraction", planned_step_fraction,
+          "in (0, 1]");
   require(command_saturation > 0.0 && command_saturation <= 1.0, "command_saturation", command_saturation, "in (0, 1]");
   require(qp_eps_abs > 0.0 && qp_eps_abs <= 1e-2, "qp_eps_abs", qp_eps_abs, "in (0, 1e-2]");
   require(qp_max_iter >= 1, "qp_max_iter", qp_max_iter, "an integer >= 1");
@@ -178,7 +180,7 @@ LipmMpc::LipmMpc(const LipmMpcConfig& config) : config_(config) {
   // from the optimum (seen: 2 mm on a footstep after a step switch). The
   // duality gap closes that.
   s.check_duality_gap = true;
-  s.eps_duality_gap_abs = config_.qp_eps_abs;
+  s.eps_duality_gap_abs = 100.0 * config_.qp_eps_abs;  // the gap is a product of x and the residuals
   s.eps_duality_gap_rel = 0.0;
   s.initial_guess = config_.warm_start ? proxsuite::proxqp::InitialGuessStatus::WARM_START_WITH_PREVIOUS_RESULT
                                        : proxsuite::proxqp::InitialGuessStatus::NO_INITIAL_GUESS;
@@ -272,8 +274,9 @@ void LipmMpc::buildConstraints(const LipmMpcInput& in) {
         }
       }
     }
-    q.lo[r_fwd] = -config_.max_step_length - const_fwd;
-    q.hi[r_fwd] = config_.max_step_length - const_fwd;
+    const double L = k == 1 ? config_.max_step_length : config_.planned_step_fraction * config_.max_step_length;
+    q.lo[r_fwd] = -L - const_fwd;
+    q.hi[r_fwd] = L - const_fwd;
     q.lo[r_lat] = config_.min_step_width - const_lat;
     q.hi[r_lat] = config_.max_step_width - const_lat;
   }
@@ -287,7 +290,8 @@ void LipmMpc::projectNominal(const LipmMpcInput& in) {
     const double yaw_prev = k == 1 ? in.stance_yaw : plan_.footstep_yaw[k - 2];
     const int side = plan_.footstep_side[k - 1];
     const Vec2 delta_local = rotate(-yaw_prev, plan_.nominal_world.row(k - 1).transpose() - prev);
-    const double fwd = std::clamp(delta_local.x(), -config_.max_step_length, config_.max_step_length);
+    const double L = k == 1 ? config_.max_step_length : config_.planned_step_fraction * config_.max_step_length;
+    const double fwd = std::clamp(delta_local.x(), -L, L);
     const double lat = side * std::clamp(side * delta_local.y(), config_.min_step_width, config_.max_step_width);
     prev += rotate(yaw_prev, Vec2(fwd, lat));
     plan_.footsteps_world.row(k - 1) = prev.transpose();
@@ -339,14 +343,22 @@ LipmMpcStatus LipmMpc::solve(const LipmMpcInput& in) {
   const int N = config_.horizon_steps;
   const double tau = std::clamp(in.time_remaining, 0.0, config_.step_duration);
 
+  // The QP is posed about the stance foot (origin o = p_0): its data stay O(1)
+  // wherever the robot has walked to (in world coordinates, 10 m away, the
+  // gradient's magnitude cost ProxQP its tolerances).
+  const Vec2 origin = in.p_stance_world;
+  LipmMpcInput rel = in;
+  rel.c_com_world -= origin;
+  rel.p_stance_world.setZero();
+
   // the state at the end of the current step, and its DCM / convergent parts
   for (int a = 0; a < 2; ++a) {
-    const Vec2 x1 = lipmInStep(omega_, Vec2(in.c_com_world[a], in.v_com_world[a]), in.p_stance_world[a], tau);
+    const Vec2 x1 = lipmInStep(omega_, Vec2(rel.c_com_world[a], rel.v_com_world[a]), 0.0, tau);
     xi_1_[a] = x1[0] + x1[1] / omega_;
     zeta_1_[a] = x1[0] - x1[1] / omega_;
   }
-  buildNominal(in);
-  buildConstraints(in);
+  buildNominal(rel);
+  buildConstraints(rel);
 
   // gradient per axis: Q G_vᵀ (F_v s_1 − v_ref) + R Mᵀ (F_p s_1 − p_ref)
   Qp& q = *qp_;
@@ -360,9 +372,14 @@ LipmMpcStatus LipmMpc::solve(const LipmMpcInput& in) {
     q.g.segment(a * N, N).noalias() += config_.r_zmp * M_.transpose() * residual_;
   }
 
-  if (has_previous_ && in.stance_side != previous_side_ && config_.warm_start) shiftWarmStart();
+  if (has_previous_ && config_.warm_start) {
+    if (in.stance_side != previous_side_) shiftWarmStart();
+    for (int a = 0; a < 2; ++a)  // the previous solution, moved to this origin
+      q.qp.results.x.segment(a * N, N).array() -= origin[a] - previous_origin_[a];
+  }
   has_previous_ = true;
   previous_side_ = in.stance_side;
+  previous_origin_ = origin;
 
   bool ok = q.g.allFinite() && q.lo.allFinite() && q.hi.allFinite() && q.C.allFinite();
   if (ok) {
@@ -393,12 +410,16 @@ LipmMpcStatus LipmMpc::solve(const LipmMpcInput& in) {
     predictCom(true);
     plan_.status = LipmMpcStatus::kSolved;
   } else {
-    projectNominal(in);
+    projectNominal(rel);
     predictCom(false);
     plan_.status = LipmMpcStatus::kNotConverged;
     q.qp.results.x.setZero();  // no warm start from a bad iterate
     q.qp.results.z.setZero();
   }
+  // back to world coordinates
+  plan_.footsteps_world.rowwise() += origin.transpose();
+  plan_.nominal_world.rowwise() += origin.transpose();
+  plan_.com_position_world.rowwise() += origin.transpose();
   return plan_.status;
 }
 

@@ -43,8 +43,15 @@
 // rest); anchored at the DCM the reference itself corrects it. On the
 // periodic orbit both anchorings give the same footsteps. The velocity
 // reference of step k is R(θ_k) v_cmd.
+// Constraint tightening (choice): steps 2 … N are planned within σ_p L_max
+// (planned_step_fraction, 0.9); only the next step may use the full L_max.
+// A plan that needs L_max in the future is one disturbance away from
+// infeasible (seen: the start-up from rest rode the bound and fell to 3 mm/s
+// of velocity noise); the (1 − σ_p) L_max kept back is what the next step
+// uses to catch a disturbance.
 // Command saturation (choice): v_cmd is clamped to a fraction σ
-// (command_saturation, 0.9) of the fastest periodic gait the bounds allow,
+// (command_saturation, 0.8: 0.5 m/s with the defaults) of the fastest
+// periodic gait the bounds allow,
 // |v_x| ≤ σ L_max / T_s and |v_y| ≤ σ min(w − w_min, w_max − w) / T_s.
 // Tracking an unreachable speed (or the gait exactly at L_max, which is only
 // marginally capturable) makes the optimum accelerate the CoM to the edge of
@@ -64,7 +71,8 @@
 // inconsistency of the seed). We keep T_s and ship L_max = 0.25 m: 0.48 m/s
 // needs 0.192 m steps, and the 30 % margin lets the MPC accelerate and catch
 // a disturbance. The step width w = 0.18 m is pa45's stance (hips ±0.09 m);
-// [w_min, w_max] = [0.12, 0.36] m keeps the 0.10 m-wide soles apart.
+// [w_min, w_max] = [0.12, 0.36] m keeps the 0.10 m-wide soles apart. With
+// σ = 0.8 the fastest reference is 0.8 × 0.25 / 0.4 = 0.5 m/s ≥ 0.48 m/s.
 //
 // Decision variables (conditioning): the QP does not optimize the footsteps
 // directly but the divergent component of motion ξ = c + ċ/ω at the end of
@@ -124,8 +132,10 @@ struct LipmMpcConfig {
   double min_step_width{0.12};   ///< w_min [m], > 0
   double max_step_width{0.36};   ///< w_max [m], > w_min
   VelocityCost velocity_cost{VelocityCost::kStepAverage};
-  /// σ: the references use at most σ × the fastest speed the step bounds allow, (0, 1]
-  double command_saturation{0.9};
+  /// σ_p: steps 2 … N are planned within σ_p L_max (the first keeps L_max), (0, 1]
+  double planned_step_fraction{0.9};
+  /// σ: the references use at most σ × the fastest speed L_max (and the widths) allow, (0, 1]
+  double command_saturation{0.8};
   bool warm_start{true};         ///< start ProxQP from the previous solution
   double qp_eps_abs{1e-9};       ///< ProxQP absolute tolerance, (0, 1e-2]
   int qp_max_iter{200};          ///< ProxQP iteration limit, ≥ 1
@@ -221,6 +231,7 @@ class LipmMpc {
   LipmPlan plan_;
   bool has_previous_{false};
   FootSide previous_side_{FootSide::kRight};
+  Vec2 previous_origin_{Vec2::Zero()};  // the stance foot the previous QP was posed about
   std::unique_ptr<Qp> qp_;
 };
 
