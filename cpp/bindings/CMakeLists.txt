@@ -8,11 +8,14 @@ pybind11_add_module(_core MODULE
   expose_estimation.cpp
   expose_sim.cpp
   expose_balance.cpp
+  expose_planning.cpp
   bench_kinematics.cpp
   bench_dynamics.cpp
-  bench_control.cpp)
+  bench_control.cpp
+  bench_planning.cpp)
 target_link_libraries(_core PRIVATE poise_core poise_estimation)
 target_link_libraries(_core PRIVATE poise_closed_loop)
+target_link_libraries(_core PRIVATE poise_planning)
 # In the build tree the module lands in <build>/python/poise so that
 # PYTHONPATH=<build>/python:python imports it next to the sources.
 set_target_properties(_core PROPERTIES
