@@ -10,7 +10,7 @@ import numpy.typing
 import typing
 import types
 bench: types.ModuleType  # C++ timing loops for bench/run.py (see bench/figures_*.py)
-__all__: list[str] = ['ActuatorCommand', 'AnkleChain', 'AnkleGeometry', 'AnkleStatus', 'BalanceController', 'BalanceControllerConfig', 'BaseStateEkf', 'ClosedLoopLog', 'ClosedLoopSimulation', 'ClosedLoopSummary', 'ContactDetectorConfig', 'ControllerStatus', 'EkfConfig', 'EkfResult', 'FallCriteria', 'FloatingBaseDynamics', 'FootKinematics', 'MomentumCoordination', 'MomentumCoordinationConfig', 'MomentumCoordinationState', 'MujocoRobot', 'MujocoRobotOptions', 'ParallelAnkle', 'Push', 'RobotModel', 'SensorFrame', 'TorsoAttitude', 'TorsoAttitudeConfig', 'WbcAnkle', 'WbcConfig', 'WbcKneeGuard', 'WbcOutput', 'WbcReferences', 'WbcSole', 'WbcStatus', 'WholeBodyQp', 'ZMP_MIN_NORMAL_FORCE', 'bench', 'closed_loop_log_arrays', 'cop_from_sensor_wrench', 'moment_about_com', 'zmp_from_wrenches']
+__all__: list[str] = ['ActuatorCommand', 'AnkleChain', 'AnkleGeometry', 'AnkleStatus', 'BalanceController', 'BalanceControllerConfig', 'BaseStateEkf', 'ClosedLoopLog', 'ClosedLoopSimulation', 'ClosedLoopSummary', 'ContactDetectorConfig', 'ControllerStatus', 'EkfConfig', 'EkfResult', 'FallCriteria', 'FloatingBaseDynamics', 'FootKinematics', 'FootSide', 'LipmMpc', 'LipmMpcConfig', 'LipmMpcStatus', 'LipmPlan', 'MomentumCoordination', 'MomentumCoordinationConfig', 'MomentumCoordinationState', 'MujocoRobot', 'MujocoRobotOptions', 'ParallelAnkle', 'Push', 'RobotModel', 'SensorFrame', 'TorsoAttitude', 'TorsoAttitudeConfig', 'VelocityCost', 'WbcAnkle', 'WbcConfig', 'WbcKneeGuard', 'WbcOutput', 'WbcReferences', 'WbcSole', 'WbcStatus', 'WholeBodyQp', 'ZMP_MIN_NORMAL_FORCE', 'bench', 'closed_loop_log_arrays', 'cop_from_sensor_wrench', 'lipm_A', 'lipm_B', 'lipm_in_step', 'lipm_omega', 'moment_about_com', 'zmp_from_wrenches']
 class AnkleStatus:
     """
     Outcome of a parallel-ankle computation
@@ -2183,6 +2183,394 @@ class ClosedLoopSimulation:
         ...
     def run(self, duration: typing.SupportsFloat | typing.SupportsIndex, pushes: collections.abc.Sequence[Push] = [], log: ClosedLoopLog = None) -> ClosedLoopSummary:
         ...
+class FootSide:
+    """
+    Sign of a foot's lateral offset
+    
+    Members:
+    
+      left
+    
+      right
+    """
+    __members__: typing.ClassVar[dict[str, FootSide]]
+    left: typing.ClassVar[FootSide]
+    right: typing.ClassVar[FootSide]
+    @typing.overload
+    def __eq__(self, other: FootSide) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: FootSide) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class VelocityCost:
+    """
+    Which CoM velocity the MPC's Q term tracks
+    
+    Members:
+    
+      step_average : (c_{k+1} − c_k) / T_s: the walking speed (default)
+    
+      boundary : ċ at the end of each step (seed 000's literal reading)
+    """
+    __members__: typing.ClassVar[dict[str, VelocityCost]]
+    boundary: typing.ClassVar[VelocityCost]
+    step_average: typing.ClassVar[VelocityCost]
+    @typing.overload
+    def __eq__(self, other: VelocityCost) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: VelocityCost) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class LipmMpcStatus:
+    """
+    Members:
+    
+      solved
+    
+      not_converged : plan = nominal footsteps projected onto the reachable set
+    
+      invalid_input : non-finite input: the previous plan is kept
+    """
+    __members__: typing.ClassVar[dict[str, LipmMpcStatus]]
+    invalid_input: typing.ClassVar[LipmMpcStatus]
+    not_converged: typing.ClassVar[LipmMpcStatus]
+    solved: typing.ClassVar[LipmMpcStatus]
+    @typing.overload
+    def __eq__(self, other: LipmMpcStatus) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: LipmMpcStatus) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class LipmMpcConfig:
+    """
+    LIPM footstep MPC parameters (seed 000 §4.1 defaults, max_step_length 0.25 m so that 0.48 m/s is reachable); validated by LipmMpc(config)
+    """
+    def __init__(self) -> None:
+        ...
+    def validate(self) -> None:
+        """
+        Raises ValueError naming the field, its value and the valid range
+        """
+    @property
+    def command_saturation(self) -> float:
+        """
+        σ: the references use at most σ × the fastest speed the step bounds allow
+        """
+    @command_saturation.setter
+    def command_saturation(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def gravity(self) -> float:
+        """
+        g [m/s²]
+        """
+    @gravity.setter
+    def gravity(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def horizon_steps(self) -> int:
+        """
+        N
+        """
+    @horizon_steps.setter
+    def horizon_steps(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_step_length(self) -> float:
+        """
+        L_max [m]: |forward step| in the previous foot's frame
+        """
+    @max_step_length.setter
+    def max_step_length(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_step_width(self) -> float:
+        """
+        w_max [m]
+        """
+    @max_step_width.setter
+    def max_step_width(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def min_step_width(self) -> float:
+        """
+        w_min [m]
+        """
+    @min_step_width.setter
+    def min_step_width(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def q_velocity(self) -> float:
+        """
+        Q: CoM velocity tracking weight
+        """
+    @q_velocity.setter
+    def q_velocity(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def qp_eps_abs(self) -> float:
+        """
+        ProxQP absolute tolerance
+        """
+    @qp_eps_abs.setter
+    def qp_eps_abs(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def qp_max_iter(self) -> int:
+        """
+        ProxQP iteration limit
+        """
+    @qp_max_iter.setter
+    def qp_max_iter(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def r_zmp(self) -> float:
+        """
+        R: footstep (ZMP) reference weight
+        """
+    @r_zmp.setter
+    def r_zmp(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def step_duration(self) -> float:
+        """
+        T_s [s]
+        """
+    @step_duration.setter
+    def step_duration(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def step_width(self) -> float:
+        """
+        w [m]: nominal lateral distance between the feet
+        """
+    @step_width.setter
+    def step_width(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def velocity_cost(self) -> VelocityCost:
+        """
+        VelocityCost
+        """
+    @velocity_cost.setter
+    def velocity_cost(self, arg0: VelocityCost) -> None:
+        ...
+    @property
+    def warm_start(self) -> bool:
+        """
+        start ProxQP from the previous solution
+        """
+    @warm_start.setter
+    def warm_start(self, arg0: bool) -> None:
+        ...
+    @property
+    def z_com(self) -> float:
+        """
+        CoM height [m]
+        """
+    @z_com.setter
+    def z_com(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class LipmPlan:
+    """
+    One MPC solution (world frame, SI units)
+    """
+    def sample(self, t: typing.SupportsFloat | typing.SupportsIndex) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]]:
+        """
+        (c_com [m], v_com [m/s], p_zmp [m]) at t [s] after the solve (exact in-step solution)
+        """
+    @property
+    def c_com(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        """
+        CoM position the plan starts from [m]
+        """
+    @property
+    def com_position(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]"]:
+        """
+        (N + 1) × 2 at the step boundaries, row 0 = end of the stance step [m]
+        """
+    @property
+    def com_velocity(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]"]:
+        """
+        (N + 1) × 2 [m/s]
+        """
+    @property
+    def footstep_side(self) -> typing.Annotated[numpy.typing.NDArray[numpy.int32], "[m, 1]"]:
+        """
+        N: +1 left, −1 right
+        """
+    @property
+    def footstep_yaw(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        N [rad]
+        """
+    @property
+    def footsteps(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]"]:
+        """
+        N × 2: p_1 … p_N [m]
+        """
+    @property
+    def nominal_footsteps(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]"]:
+        """
+        N × 2: the references p_ref [m]
+        """
+    @property
+    def omega(self) -> float:
+        """
+        [1/s]
+        """
+    @property
+    def p_stance(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        """
+        p_0 [m]
+        """
+    @property
+    def qp_iterations(self) -> int:
+        ...
+    @property
+    def qp_status(self) -> int:
+        """
+        ProxQP's QPSolverOutput (0 = solved), diagnostics
+        """
+    @property
+    def stance_side(self) -> FootSide:
+        ...
+    @property
+    def status(self) -> LipmMpcStatus:
+        ...
+    @property
+    def step_duration(self) -> float:
+        """
+        T_s [s]
+        """
+    @property
+    def time_remaining(self) -> float:
+        """
+        τ: time left in the stance step [s]
+        """
+    @property
+    def v_cmd(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        """
+        the (saturated) command the references used [m/s]
+        """
+    @property
+    def v_com(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        """
+        [m/s]
+        """
+class LipmMpc:
+    """
+    LIPM footstep MPC: one dense ProxQP, sized once, warm-started (RT-safe solve)
+    """
+    def __init__(self, config: LipmMpcConfig = ...) -> None:
+        ...
+    def solve(self, c_com: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"], v_com: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"], p_stance: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"], stance_side: FootSide, time_remaining: typing.SupportsFloat | typing.SupportsIndex, v_cmd: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"], yaw_rate: typing.SupportsFloat | typing.SupportsIndex = 0.0, stance_yaw: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> LipmPlan:
+        """
+        One MPC update from the CoM state (world, [m], [m/s]), the stance foot (centre [m], side, yaw [rad]), the time left in its step [s] and the command (forward, lateral) [m/s] in the heading frame and yaw rate [rad/s]. Returns the LipmPlan; a failed solve returns a safe plan with its status.
+        """
+    @property
+    def config(self) -> LipmMpcConfig:
+        ...
+    @property
+    def num_inequalities(self) -> int:
+        ...
+    @property
+    def num_variables(self) -> int:
+        ...
+    @property
+    def omega(self) -> float:
+        """
+        [1/s]
+        """
+    @property
+    def plan(self) -> LipmPlan:
+        """
+        the last plan
+        """
 def closed_loop_log_arrays(log: typing.Any) -> dict:
     """
     Every column of a poise.ClosedLoopLog as numpy arrays trimmed to log.size ticks: (rows, ticks) matrices, (ticks,) vectors. Units and frames: see ClosedLoopLog in poise/sim/closed_loop.hpp. wbc_wrench (12, ticks): left f, τ, right f, τ, world axes at the soles; momentum (8, ticks): l̇_ref xyz, τ_ankle xy, τ_hip xy, hip strategy; ft_wrench (12, ticks): measured, sensor frames; contact (2, ticks); joint_torque (num_actuators, ticks): joint-space torque of the command (ankle cranks' rows: roll, pitch); qpos_frames (nq, frames) ground-truth MuJoCo qpos at video_fps, qpos_frame_tick their ticks.
@@ -2192,6 +2580,22 @@ def cop_from_sensor_wrench(p_sensor_sole: typing.Any, force: typing.Any, torque:
     CoP (2,) [m] of one foot in its sole frame (z up, sole plane z = 0) from the ground-reaction wrench
     measured at an F/T sensor at p_sensor_sole (3,) [m, sole frame]; force (3,) [N] and torque (3,) [N m]
     about the sensor origin, in sole axes. None when force[2] < ZMP_MIN_NORMAL_FORCE.
+    """
+def lipm_A(omega: typing.SupportsFloat | typing.SupportsIndex, t: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 2]"]:
+    """
+    A(t) = [[cosh ωt, sinh ωt/ω], [ω sinh ωt, cosh ωt]]: x = (c, ċ) over t [s], ZMP held
+    """
+def lipm_B(omega: typing.SupportsFloat | typing.SupportsIndex, t: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+    """
+    B(t) = [1 − cosh ωt, −ω sinh ωt]: the held ZMP's input
+    """
+def lipm_in_step(omega: typing.SupportsFloat | typing.SupportsIndex, x0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"], p_zmp: typing.SupportsFloat | typing.SupportsIndex, t: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+    """
+    (c [m], ċ [m/s]) at t [s] after x0 = (c, ċ) with the ZMP held at p_zmp [m] (one axis)
+    """
+def lipm_omega(gravity: typing.SupportsFloat | typing.SupportsIndex, z_com: typing.SupportsFloat | typing.SupportsIndex) -> float:
+    """
+    ω = √(g / z_com) [1/s]
     """
 def moment_about_com(p_zmp: typing.Any, p_com: typing.Any, f: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
     """
