@@ -56,14 +56,12 @@
 // Tracking an unreachable speed (or the gait exactly at L_max, which is only
 // marginally capturable) makes the optimum accelerate the CoM to the edge of
 // capturability by the end of the horizon; the DCM then outruns every
-// reachable footstep and the next QPs are (numerically) infeasible. The
-// 1 − σ margin of step length is what catches a push (the steps then
-// saturate at L_max for a few steps).
+// reachable footstep and the next QPs are (numerically) infeasible.
 //
 // Kinematic reachability (linear, 2 rows per step): the displacement
 // p_k − p_{k−1} in the frame of foot k−1 (heading θ_{k−1}) has a forward
-// component in [−L_max, L_max] and a lateral component s_k·Δy in
-// [w_min, w_max] (the swing foot lands on its own side).
+// component in [−L_max, L_max] (±σ_p L_max for k ≥ 2, above) and a lateral
+// component s_k·Δy in [w_min, w_max] (the swing foot lands on its own side).
 //
 // Defaults: seed 000's table (g 9.81, z_com 0.85, N 10, T_s 0.4 s, Q 1.0,
 // R 0.1) except the max step length: the table's d = 0.15 m allows at most
@@ -85,9 +83,14 @@
 // QP: 2N variables, 2N inequality rows, no equalities, dense ProxQP sized and
 // initialized once in the constructor (the Hessian is constant: it depends on
 // ω, T_s, Q, R, N only), warm-started from the previous solution (shifted by
-// one step when the stance foot changed). solve() is RT-safe: no allocation,
-// no exception, never a NaN in the plan (a failed solve returns the nominal
-// footsteps projected onto the reachable set, with a status).
+// one step when the stance foot changed), posed about the stance foot (its
+// data stay O(1) however far the robot walks), duality gap checked (residuals
+// alone accept a shifted warm start whose multipliers sit on rows no longer
+// active). solve() is RT-safe: no allocation of ours (ProxQP 0.8 allocates one
+// temporary in its LDLT row insertion when many rows enter the active set at
+// once, after a large jump of the input), no exception, never a NaN in the
+// plan (a failed solve returns the nominal footsteps projected onto the
+// reachable set, with a status).
 #pragma once
 
 #include "poise/common/types.hpp"
