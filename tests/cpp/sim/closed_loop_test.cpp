@@ -137,6 +137,37 @@ BOOST_AUTO_TEST_CASE(the_whole_tick_does_not_allocate) {
   BOOST_TEST(in_tick == 0);
 }
 
+BOOST_AUTO_TEST_CASE(the_whole_tick_does_not_allocate_through_a_push) {
+  // A 9 N·s forward push: the CoP saturates at the toe, the hip strategy
+  // engages and releases, WBC inequalities enter and leave the active set.
+  // (Known exception, not covered here: at 15 N·s ProxQP 0.8 allocates one
+  // Eigen temporary in 6 of 1500 ticks, when several rows enter its LDLᵀ at
+  // once — linalg/dense/modify.hpp, ldlt_insert_rows_and_cols_impl.)
+  sim::MujocoRobot robot = makeRobot();
+  BalanceController controller(pa45Model(), pa45Config(robot));
+  ClosedLoopSimulation loop(robot, controller);
+  loop.run(0.05, {});
+  SensorFrame frame;
+  frame.resize(robot.numActuators());
+  ActuatorCommand cmd;
+  cmd.resize(robot.numActuators());
+  const int pelvis = robot.bodyId("pelvis");
+  long in_tick = 0;
+  bool hip_strategy = false;
+  for (int i = 0; i < 1500; ++i) {
+    robot.applyExternalForce(pelvis, Vec3(i >= 100 && i < 200 ? 90.0 : 0.0, 0.0, 0.0), Vec3::Zero());
+    robot.readSensors(frame);
+    const long before = poise::test::heapAllocations();
+    controller.update(frame, cmd);
+    if (i >= 20) in_tick += poise::test::heapAllocations() - before;  // (first ticks: warm-up)
+    hip_strategy = hip_strategy || controller.telemetry().momentum.hip_strategy;
+    robot.applyCommand(cmd);
+    robot.step();
+  }
+  BOOST_TEST(hip_strategy);  // the push did reach the saturated regime
+  BOOST_TEST(in_tick == 0);
+}
+
 BOOST_AUTO_TEST_CASE(bad_sensor_values_give_damping_never_nan) {
   sim::MujocoRobot robot = makeRobot();
   BalanceController controller(pa45Model(), pa45Config(robot));
