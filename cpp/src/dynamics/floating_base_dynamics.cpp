@@ -137,6 +137,13 @@ void FloatingBaseDynamics::frameJacobian(std::size_t frame_id, Mat6X& J) const {
                               pinocchio::LOCAL_WORLD_ALIGNED, J);
 }
 
+Vec3 FloatingBaseDynamics::frameAngularVelocity(std::size_t frame_id) const {
+  assert(frame_id < data_->oMf.size());
+  return pinocchio::getFrameVelocity(model_.pin(), *data_, static_cast<pinocchio::FrameIndex>(frame_id),
+                                     pinocchio::LOCAL_WORLD_ALIGNED)
+      .angular();
+}
+
 Vec6 FloatingBaseDynamics::frameDrift(std::size_t frame_id) const {
   assert(frame_id < data_->oMf.size());
   return pinocchio::getFrameClassicalAcceleration(model_.pin(), *data_, static_cast<pinocchio::FrameIndex>(frame_id),

@@ -79,6 +79,10 @@ class FloatingBaseDynamics {
   void frameJacobian(std::size_t frame_id, Mat6X& J) const;
   /// Classical acceleration drift J̇ v of any frame (LOCAL_WORLD_ALIGNED).
   Vec6 frameDrift(std::size_t frame_id) const;
+  /// Angular velocity of any frame, world axes [rad/s] (= the angular rows of
+  /// frameJacobian() times v), read from update()'s forward pass without
+  /// forming the Jacobian. RT-safe.
+  Vec3 frameAngularVelocity(std::size_t frame_id) const;
 
  private:
   const RobotModel& model_;

@@ -70,8 +70,7 @@ BalanceController::BalanceController(const RobotModel& model, const BalanceContr
       wbc_(model, wbcConfigFor(config)),
       momentum_(model, config.momentum, config.wbc),
       attitude_(config.torso_attitude),
-      torso_frame_id_(model.frameId(config.wbc.torso_frame)),
-      J_torso_(Mat6X::Zero(6, model.nv())) {
+      torso_frame_id_(model.frameId(config.wbc.torso_frame)) {
   const int nj = model.numJoints();
   for (int k = 0; k < 2; ++k) {
     ankle_roll_[k] = model.jointIndex(config_.wbc.ankles[k].roll_joint);
@@ -245,10 +244,9 @@ ControllerStatus BalanceController::update(const SensorFrame& frame, ActuatorCom
   dyn_.update(q_, v_);
   const Clock::time_point t_dynamics = Clock::now();
 
-  // Torso task reference from the attitude law (measured torso rate J_torso v).
-  dyn_.frameJacobian(torso_frame_id_, J_torso_);
-  const Vec3 omega_torso = J_torso_.bottomRows<3>() * v_;
-  attitude_.update(dyn_.frameRotation(torso_frame_id_), omega_torso, config_.dt);
+  // Torso task reference from the attitude law (measured torso rate from the
+  // dynamics' forward pass: the WBC forms the torso Jacobian itself).
+  attitude_.update(dyn_.frameRotation(torso_frame_id_), dyn_.frameAngularVelocity(torso_frame_id_), config_.dt);
   ref_.R_torso = attitude_.desired();
   ref_.omega_torso = attitude_.desiredRate();
 

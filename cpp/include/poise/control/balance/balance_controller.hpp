@@ -131,7 +131,6 @@ class BalanceController {
   MomentumCoordination momentum_;
   TorsoAttitude attitude_;
   std::size_t torso_frame_id_{0};
-  Mat6X J_torso_;                // torso frame Jacobian (measured torso rate)
   std::vector<ActuatorSlot> slots_;
   std::array<int, 2> ankle_roll_{}, ankle_pitch_{};
   std::array<int, 2> crank_a_actuator_{{-1, -1}}, crank_b_actuator_{{-1, -1}};
