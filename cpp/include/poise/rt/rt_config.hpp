@@ -1,0 +1,128 @@
+// RtConfig — the one YAML file that `poise_rt` (the real-time executable) and
+// `poise virtual-robot` (the MuJoCo robot that emulates the hardware) both
+// read: the robot description, the balance controller, the bus and its motor
+// map, the safety limits and the real-time loop. Loaded and validated once,
+// before anything moves; every error names the file, the dotted YAML path of
+// the field, its value and what was expected, e.g.
+//
+//   rt.yaml: bus.can.motors[3].can_id = 0: expected an integer in [1, 255]
+//
+// Layout of the file (every section optional except robot and bus; a missing
+// key keeps the default below, an unknown key is an error naming the valid ones):
+//
+//   robot:      urdf, mjcf (paths relative to the file), contact_frames,
+//               armature {joint: kg·m²}, actuator_names [...] (bus order),
+//               ankle_geometry [left, right] (AnkleGeometry fields)
+//   controller: BalanceControllerConfig (same keys as `poise export-config`)
+//   bus:        kind: can_mit | ethercat
+//               can:       CanMitBusConfig (motors [...]: can_id, limits, channel)
+//               transport: udp | socketcan;  can_udp: CanUdpConfig;  socketcan: {interface}
+//               ethercat:  EthercatBusConfig (drives [...]: scaling, channel)
+//   safety:     watchdog_timeout, max_base_tilt, fault_ticks_to_damping
+//   loop:       period, clock (realtime | bus), priority, cpu, lock_memory,
+//               duration, calibrate, stand_up, stand_hold, stand_kp, stand_kd,
+//               stand_pose {actuator: rad}, damping_time, log, log_capacity
+//
+// Units: SI (s, rad, N·m); durations in seconds.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "poise/control/balance/balance_controller.hpp"
+#include "poise/drivers/bus/can_mit_bus.hpp"
+#include "poise/drivers/bus/ethercat_bus.hpp"
+#include "poise/drivers/can/can_udp_transport.hpp"
+#include "poise/drivers/can/socketcan_transport.hpp"
+#include "poise/kinematics/parallel_ankle.hpp"
+#include "poise/model/robot_model.hpp"
+
+namespace poise {
+namespace rt {
+
+struct RobotSection {
+  std::string urdf_path;   ///< control model (absolute after loading)
+  std::string mjcf_path;   ///< simulation model: only the virtual robot reads it ("" = none)
+  RobotModelOptions model; ///< armature, contact frames
+  std::vector<std::string> actuator_names;      ///< bus / actuator order
+  std::array<AnkleGeometry, 2> ankle_geometry;  ///< left, right
+};
+
+enum class BusKind : std::uint8_t { kCanMit = 0, kEthercat };
+enum class CanTransportKind : std::uint8_t { kUdp = 0, kSocketCan };
+const char* to_string(BusKind k) noexcept;
+
+struct BusSection {
+  BusKind kind{BusKind::kCanMit};
+  // kind == can_mit
+  bus::CanMitBusConfig can;
+  CanTransportKind transport{CanTransportKind::kUdp};
+  /// The controller's end. The virtual robot binds remote_address:remote_port
+  /// and sends to local_address:local_port (so local_port must be fixed, ≠ 0).
+  can::CanUdpConfig can_udp;
+  can::SocketCanConfig socketcan;
+  // kind == ethercat: the master binds bind_*, the slaves (virtual robot) are at slave_*.
+  bus::EthercatBusConfig ethercat;
+
+  int numActuators() const;
+};
+
+struct SafetySection {
+  /// No fresh sensor frame for this long → damping (and the lifecycle goes to
+  /// Damping) [s]; (0, 1].
+  double watchdog_timeout{0.005};
+  /// Estimated (IMU) base tilt beyond this while balancing → damping [rad]; (0, π/2].
+  double max_base_tilt{0.8};
+  /// A motor fault bit, a non-finite sensor or a controller fallback for this
+  /// many consecutive ticks → damping; ≥ 1.
+  int fault_ticks_to_damping{1};
+};
+
+enum class LoopClock : std::uint8_t {
+  kRealtime = 0,  ///< absolute 1 kHz deadlines (clock_nanosleep), hardware and realtime virtual robot
+  kBus,           ///< paced by the bus: each tick waits for the robot's frame (lockstep tests)
+};
+
+struct LoopSection {
+  double period{0.001};     ///< tick [s]; must equal controller.dt
+  LoopClock clock{LoopClock::kRealtime};
+  int priority{80};         ///< SCHED_FIFO priority, 1..99; 0 = keep the default scheduler
+  int cpu{-1};              ///< pin the RT thread to this CPU; −1 = no affinity
+  bool lock_memory{true};   ///< mlockall(MCL_CURRENT | MCL_FUTURE)
+  double duration{0.0};     ///< stop (damping → disabled) after this long in Balance [s]; 0 = until a signal
+  double enable_timeout{1.0};  ///< bus up → every device answering and enabled, at most [s]
+  double calibrate{0.05};   ///< encoder check / zero hold [s]
+  double stand_up{1.0};     ///< ramp from the measured pose to stand_pose [s]
+  double stand_hold{0.5};   ///< hold stand_pose before activating the balance controller [s]
+  double stand_kp{300.0};   ///< joint PD of the stand-up ramp, actuator space [N·m/rad]
+  double stand_kd{6.0};     ///< [N·m·s/rad]
+  /// Target actuator angles of the stand-up ramp [rad] by actuator name
+  /// (missing actuators: 0).
+  std::map<std::string, double> stand_pose;
+  double damping_time{0.5}; ///< joint damping before disabling on shutdown [s]
+  std::string log_path;     ///< "" = no log; relative to the working directory
+  int log_capacity{8192};   ///< ring slots between the RT thread and the writer, power of two
+};
+
+struct RtConfig {
+  std::string source_path;  ///< the file it was loaded from (absolute)
+  RobotSection robot;
+  BalanceControllerConfig controller;
+  BusSection bus;
+  SafetySection safety;
+  LoopSection loop;
+};
+
+/// Loads and validates the file (also the nested C++ validate()s: controller,
+/// bus, ankle geometry). Relative robot paths are resolved against the file's
+/// directory; the URDF must exist. Throws std::invalid_argument with
+/// "<file>: <dotted.path> = <value>: expected <what>". Not RT-safe.
+RtConfig loadRtConfig(const std::string& path);
+/// Same, from YAML text (`origin` names it in messages and resolves relative paths).
+RtConfig parseRtConfig(const std::string& yaml_text, const std::string& origin);
+
+}  // namespace rt
+}  // namespace poise
