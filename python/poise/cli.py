@@ -208,6 +208,16 @@ def _export_config(args) -> int:
     return 0
 
 
+def _rt_config(args) -> int:
+    from .rt import write_rt_config
+
+    path = write_rt_config(args.out, bus=args.bus, port=args.port, lockstep=args.lockstep, log=args.log,
+                           momentum_coordination=not args.no_momentum_coordination)
+    print(f"wrote {path} (+ pa45.urdf, pa45.mjcf): poise virtual-robot --config {path} & poise_rt --config {path}",
+          file=sys.stderr)
+    return 0
+
+
 def _add_controller_options(p: argparse.ArgumentParser) -> None:
     """Options shared by the closed-loop commands (sim stand, bench push): the controller and the sensors."""
     p.add_argument("--config", metavar="FILE", help="controller configuration YAML over pa45's defaults "
@@ -237,6 +247,16 @@ def main(argv=None) -> int:
     ec = sub.add_parser("export-config", help="write pa45's controller configuration defaults as YAML")
     ec.add_argument("--out", required=True, help="path of the YAML file to write")
     ec.set_defaults(func=_export_config)
+    rc = sub.add_parser("rt-config", help="write a poise_rt / virtual-robot configuration for pa45 (rt.yaml, pa45.urdf, "
+                                          "pa45.mjcf)")
+    rc.add_argument("--out", required=True, help="output directory")
+    rc.add_argument("--bus", choices=("can_mit", "ethercat"), default="can_mit", help="field bus (default: can_mit)")
+    rc.add_argument("--port", type=int, default=47000, help="first UDP port on 127.0.0.1 (uses port .. port + 2)")
+    rc.add_argument("--lockstep", action="store_true",
+                    help="loop.clock: bus — poise_rt paced by the robot (deterministic runs with a lockstep virtual robot)")
+    rc.add_argument("--log", default="poise_rt.log", help="loop.log: poise_rt's binary log path (default: poise_rt.log)")
+    rc.add_argument("--no-momentum-coordination", action="store_true", help="controller.momentum.enabled: false")
+    rc.set_defaults(func=_rt_config)
     sim = sub.add_parser("sim", help="closed-loop MuJoCo runs of the C++ controller")
     sim_sub = sim.add_subparsers(dest="scenario", required=True)
     st = sim_sub.add_parser("stand", help="stand (optionally pushed) on the robot's own estimator")

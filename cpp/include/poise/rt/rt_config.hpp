@@ -18,7 +18,8 @@
 //               can:       CanMitBusConfig (motors [...]: can_id, limits, channel)
 //               transport: udp | socketcan;  can_udp: CanUdpConfig;  socketcan: {interface}
 //               ethercat:  EthercatBusConfig (drives [...]: scaling, channel)
-//   safety:     watchdog_timeout, max_base_tilt, fault_ticks_to_damping
+//   safety:     watchdog_timeout, device_timeout, max_base_tilt, fault_ticks_to_damping,
+//               fallback_ticks_to_damping, encoder_range_margin
 //   loop:       period, clock (realtime | bus), priority, cpu, lock_memory,
 //               duration, calibrate, stand_up, stand_hold, stand_kp, stand_kd,
 //               stand_pose {actuator: rad}, damping_time, log, log_capacity
@@ -71,14 +72,24 @@ struct BusSection {
 };
 
 struct SafetySection {
-  /// No fresh sensor frame for this long → damping (and the lifecycle goes to
-  /// Damping) [s]; (0, 1].
+  /// Silence: no device answered for this long → damping [s]; (0, 1].
   double watchdog_timeout{0.005};
+  /// One device (a motor, the IMU, an F/T sensor) silent for this long →
+  /// damping [s]; ≥ watchdog_timeout. Longer than the whole-bus timeout so that
+  /// random single-frame loss (10 %: 20 in a row ~ 1e-20) never trips it, while
+  /// a dead device is caught in 20 ms.
+  double device_timeout{0.02};
   /// Estimated (IMU) base tilt beyond this while balancing → damping [rad]; (0, π/2].
   double max_base_tilt{0.8};
-  /// A motor fault bit, a non-finite sensor or a controller fallback for this
-  /// many consecutive ticks → damping; ≥ 1.
+  /// A motor fault bit, a device's sensor fault bit or a non-finite / out-of-range
+  /// sensor value for this many consecutive ticks → damping; ≥ 1.
   int fault_ticks_to_damping{1};
+  /// The controller's fallback (WBC failure, estimator fault) for this many
+  /// consecutive ticks → damping; ≥ 1 (its own fallback torques are safe, so a
+  /// few isolated ticks are ridden through).
+  int fallback_ticks_to_damping{20};
+  /// An encoder beyond its joint / crank range by more than this → fault [rad]; ≥ 0.
+  double encoder_range_margin{0.1};
 };
 
 enum class LoopClock : std::uint8_t {
@@ -92,7 +103,7 @@ struct LoopSection {
   int priority{80};         ///< SCHED_FIFO priority, 1..99; 0 = keep the default scheduler
   int cpu{-1};              ///< pin the RT thread to this CPU; −1 = no affinity
   bool lock_memory{true};   ///< mlockall(MCL_CURRENT | MCL_FUTURE)
-  double duration{0.0};     ///< stop (damping → disabled) after this long in Balance [s]; 0 = until a signal
+  double duration{0.0};     ///< shut down (damping → disabled) this long after start [s]; 0 = until a signal
   double enable_timeout{1.0};  ///< bus up → every device answering and enabled, at most [s]
   double calibrate{0.05};   ///< encoder check / zero hold [s]
   double stand_up{1.0};     ///< ramp from the measured pose to stand_pose [s]

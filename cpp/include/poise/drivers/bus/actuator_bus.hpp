@@ -156,6 +156,10 @@ class ActuatorBus {
   virtual int numActuators() const noexcept = 0;
   /// Short name for logs ("can_mit", "ethercat"). RT-safe.
   virtual const char* name() const noexcept = 0;
+  /// Every device is enabled and applies the commands it receives (EtherCAT:
+  /// every drive in Operation enabled; buses without an enable handshake:
+  /// true once open). The loop waits for it before commanding torque. RT-safe.
+  virtual bool devicesEnabled() const noexcept { return isOpen(); }
 
   const BusCounters& counters() const noexcept { return counters_; }
   /// Actuators (bit i) and sensors (bits 24–26) that did not answer in the

@@ -85,6 +85,7 @@ class EthercatBus final : public ActuatorBus {
 
   /// Every drive in Operation enabled and in the configured mode. RT-safe.
   bool allEnabled() const noexcept;
+  bool devicesEnabled() const noexcept override { return allEnabled(); }
   /// CiA 402 state of drive i from its last statusword. RT-safe.
   ethercat::Cia402State driveState(int i) const noexcept;
   /// Fault resets sent to drive i so far. RT-safe.

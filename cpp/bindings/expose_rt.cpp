@@ -1,0 +1,41 @@
+// poise._core: the poise_rt configuration (poise/rt/rt_config.hpp) — loaded
+// and validated by the same C++ code the executable runs, so the virtual
+// robot and any Python tool read the file exactly as poise_rt does.
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include "poise/rt/rt_config.hpp"
+#include "poise/rt/rt_loop.hpp"
+
+namespace py = pybind11;
+
+namespace poise::bindings {
+
+void expose_rt(py::module_& m) {
+  using rt::RtConfig;
+  py::class_<RtConfig>(m, "RtConfig",
+                       "A validated poise_rt configuration (load_rt_config). Read-only summary of its sections.")
+      .def_property_readonly("source_path", [](const RtConfig& c) { return c.source_path; })
+      .def_property_readonly("urdf_path", [](const RtConfig& c) { return c.robot.urdf_path; })
+      .def_property_readonly("mjcf_path", [](const RtConfig& c) { return c.robot.mjcf_path; })
+      .def_property_readonly("actuator_names", [](const RtConfig& c) { return c.robot.actuator_names; })
+      .def_property_readonly("bus_kind", [](const RtConfig& c) { return std::string(rt::to_string(c.bus.kind)); },
+                             "'can_mit' or 'ethercat'")
+      .def_property_readonly("clock",
+                             [](const RtConfig& c) {
+                               return std::string(c.loop.clock == rt::LoopClock::kRealtime ? "realtime" : "bus");
+                             })
+      .def_property_readonly("period", [](const RtConfig& c) { return c.loop.period; }, "[s]")
+      .def_property_readonly("watchdog_timeout", [](const RtConfig& c) { return c.safety.watchdog_timeout; }, "[s]")
+      .def_property_readonly("controller", [](const RtConfig& c) { return c.controller; },
+                             "the BalanceControllerConfig (a copy)")
+      .def_property_readonly("log_columns", [](const RtConfig& c) { return rt::RtLoop::logColumns(c); },
+                             "columns of poise_rt's log (after 'seq')");
+  m.def("load_rt_config", &rt::loadRtConfig, py::arg("path"),
+        "Loads and validates a poise_rt YAML file; ValueError names the file, the field, the value and what was "
+        "expected.");
+  m.def("parse_rt_config", &rt::parseRtConfig, py::arg("yaml_text"), py::arg("origin"),
+        "Same as load_rt_config from text; `origin` names it and resolves relative paths.");
+}
+
+}  // namespace poise::bindings

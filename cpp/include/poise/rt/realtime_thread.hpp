@@ -1,0 +1,65 @@
+// Real-time setup of the calling thread and its 1 kHz clock.
+//
+// configureRealtime(): mlockall, SCHED_FIFO at a priority, CPU affinity and
+// a heap that never returns memory to the OS (so a tick never page-faults or
+// calls mmap) — each step degrades to a warning where the system does not
+// permit it (no CAP_SYS_NICE / RLIMIT_RTPRIO, RLIMIT_MEMLOCK, a CPU that does
+// not exist). Not RT-safe (call once before the loop).
+//
+// PeriodicClock: absolute deadlines on CLOCK_MONOTONIC (clock_nanosleep
+// TIMER_ABSTIME), so jitter never accumulates into drift; a tick that
+// overruns its deadline skips the missed ones (counted) instead of bursting.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace poise {
+namespace rt {
+
+struct RealtimeRequest {
+  bool lock_memory{true};
+  int priority{80};  ///< SCHED_FIFO 1..99; 0 = leave the scheduler alone
+  int cpu{-1};       ///< −1 = no affinity
+  std::size_t stack_prefault_bytes{256 * 1024};  ///< touched once so the RT stack is resident
+};
+
+struct RealtimeReport {
+  bool memory_locked{false};
+  bool fifo{false};
+  int priority{0};
+  bool pinned{false};
+  int cpu{-1};
+  std::vector<std::string> warnings;  ///< one line per request that could not be honoured
+};
+
+RealtimeReport configureRealtime(const RealtimeRequest& request);
+
+/// Monotonic time [ns]. RT-safe.
+std::int64_t monotonicNs() noexcept;
+
+class PeriodicClock {
+ public:
+  explicit PeriodicClock(std::int64_t period_ns);
+  /// The first deadline is now + one period. RT-safe.
+  void start() noexcept;
+  /// Sleeps until the next deadline; returns the wake-up latency [ns] (time
+  /// of waking − deadline, ≥ 0 in practice). If the deadline had already
+  /// passed by more than a period, the missed deadlines are skipped (counted
+  /// in overruns()) and the call returns at once. RT-safe.
+  std::int64_t waitNext() noexcept;
+  /// Index of the current deadline since start() (skipped ones included). RT-safe.
+  std::uint64_t tick() const noexcept { return tick_; }
+  std::uint64_t overruns() const noexcept { return overruns_; }
+  std::int64_t periodNs() const noexcept { return period_ns_; }
+
+ private:
+  std::int64_t period_ns_;
+  std::int64_t deadline_ns_{0};
+  std::uint64_t tick_{0};
+  std::uint64_t overruns_{0};
+};
+
+}  // namespace rt
+}  // namespace poise

@@ -1,0 +1,152 @@
+// RtLoop — one tick of poise_rt: bus read → safety checks → lifecycle →
+// controller or stand-up ramp → bus write → log record. RT-safe: tick()
+// allocates nothing, locks nothing, throws nothing; the only I/O is the bus.
+//
+// Lifecycle (one state per tick, transitions at tick boundaries):
+//
+//   Enabling ──(every device answers and is enabled)──▶ Calibrating
+//   Calibrating ──(encoders finite and in range for `calibrate` s)──▶ StandingUp
+//   StandingUp ──(`stand_up` s: measured pose → stand_pose, smooth)──▶ StandHold
+//   StandHold ──(`stand_hold` s, then BalanceController::activate)──▶ Balancing
+//   any ──(fault: watchdog, motor/sensor fault, bad encoder, tilt,
+//          controller fallback run, enable timeout)──▶ Damping (latched)
+//   any ──(stop requested: signal or loop.duration)──▶ Damping ──(`damping_time`)──▶ Disabled
+//
+// Commands: Enabling and Damping send joint damping (τ = 0, kd = the
+// controller's damping_kd, actuator space); Calibrating holds the pose
+// measured on entry, StandingUp/StandHold a joint PD (stand_kp, stand_kd);
+// Balancing the BalanceController's command. The bus enforces the final
+// limits (never NaN, |τ| ≤ its channel's torque_limit); the loop counts what
+// the bus had to fix.
+//
+// Time base: tick index × loop.period (deterministic in bus-paced lockstep
+// runs; in real-time runs the clock's skipped deadlines advance the index).
+#pragma once
+
+#include <array>
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "poise/common/robot_io.hpp"
+#include "poise/control/balance/balance_controller.hpp"
+#include "poise/drivers/bus/actuator_bus.hpp"
+#include "poise/model/robot_model.hpp"
+#include "poise/rt/latency_histogram.hpp"
+#include "poise/rt/log_ring.hpp"
+#include "poise/rt/rt_config.hpp"
+
+namespace poise {
+namespace rt {
+
+enum class RtState : std::uint8_t {
+  kEnabling = 0,
+  kCalibrating,
+  kStandingUp,
+  kStandHold,
+  kBalancing,
+  kDamping,
+  kDisabled,
+};
+constexpr int kNumRtStates = 7;
+const char* to_string(RtState s) noexcept;
+
+/// Why the loop went to damping (bits, latched in RtLoop::faults()).
+namespace rt_fault {
+constexpr std::uint32_t kWatchdog = 1u << 0;          ///< the bus silent for watchdog_timeout, or a device for device_timeout
+constexpr std::uint32_t kMotorFault = 1u << 1;        ///< a motor / drive reported a fault
+constexpr std::uint32_t kSensorFault = 1u << 2;       ///< IMU / F/T fault bit or no finite reading
+constexpr std::uint32_t kEncoderRange = 1u << 3;      ///< non-finite or out-of-range encoder
+constexpr std::uint32_t kControllerFallback = 1u << 4;///< fallback_ticks_to_damping fallbacks in a row
+constexpr std::uint32_t kTilt = 1u << 5;              ///< estimated tilt beyond safety.max_base_tilt
+constexpr std::uint32_t kEnableTimeout = 1u << 6;     ///< devices not enabled within loop.enable_timeout
+constexpr std::uint32_t kActivateFailed = 1u << 7;    ///< the balance controller refused the standing frame
+constexpr int kCount = 8;
+const char* name(int bit) noexcept;                   ///< "watchdog", ... for bit index 0..kCount−1
+}  // namespace rt_fault
+
+struct RtCounters {
+  std::uint64_t ticks{0};
+  std::uint64_t frames_ok{0};        ///< reads where every device answered
+  std::uint64_t frames_partial{0};   ///< reads where some answered
+  std::uint64_t frames_none{0};      ///< reads with nothing (timeout)
+  std::uint64_t controller_ticks{0}; ///< ticks in Balancing
+  std::uint64_t controller_fallbacks{0};  ///< controller status ≠ ok while Balancing
+  std::uint64_t damping_ticks{0};
+  std::uint64_t commands_fixed{0};   ///< writes the bus had to sanitize (NaN → damping, clamp)
+  std::uint64_t write_failures{0};
+  std::array<std::uint64_t, kNumRtStates> state_entry_tick{};  ///< first tick of each state (0 = never, else tick + 1)
+  std::array<std::uint64_t, rt_fault::kCount> fault_tick{};    ///< first tick of each fault (0 = never, else tick + 1)
+};
+
+class RtLoop {
+ public:
+  /// Builds the controller from `model` and `config.controller` and sizes
+  /// everything (the ring, if given, must have numLogColumns() − 1 user
+  /// columns: use logColumns()). Throws std::invalid_argument on a mismatch
+  /// between the bus and the config. Not RT-safe.
+  RtLoop(const RtConfig& config, const RobotModel& model, bus::ActuatorBus& bus, LogRing* ring = nullptr);
+
+  /// Column names of the log record (without "seq"), for LogRing. Not RT-safe.
+  static std::vector<std::string> logColumns(const RtConfig& config);
+
+  /// One tick: `tick` is the index of this tick since start (time = tick ×
+  /// period), `wake_latency_ns` the clock's wake-up latency (0 when bus-paced).
+  /// RT-safe.
+  void tick(std::uint64_t tick, std::int64_t wake_latency_ns) noexcept;
+
+  /// Asks for a clean shutdown (damping, then disabled). Async-signal-safe.
+  void requestStop() noexcept { stop_requested_.store(true, std::memory_order_relaxed); }
+  bool finished() const noexcept { return state_ == RtState::kDisabled; }
+
+  RtState state() const noexcept { return state_; }
+  std::uint32_t faults() const noexcept { return faults_; }
+  const RtCounters& counters() const noexcept { return counters_; }
+  /// Per tick: from the bus frame's arrival (read() returned) to the
+  /// command's departure (write() returned) [ns].
+  const LatencyHistogram& computeTime() const noexcept { return compute_; }
+  const LatencyHistogram& wakeLatency() const noexcept { return wake_; }
+  const BalanceController& controller() const noexcept { return *controller_; }
+  const SensorFrame& frame() const noexcept { return frame_; }
+  const ActuatorCommand& command() const noexcept { return cmd_; }
+  double time() const noexcept { return time_; }
+
+ private:
+  void enter(RtState s) noexcept;
+  void raise(std::uint32_t fault) noexcept;
+  void watchdog(bus::BusReadStatus status) noexcept;
+  void checkFrame() noexcept;
+  bool encodersValid() const noexcept;
+  void dampingCommand() noexcept;
+  void poseCommand(const VecX& q_des, const VecX& v_des, double kp, double kd) noexcept;
+  void log(bus::BusReadStatus rs, bus::BusWriteStatus ws, ControllerStatus cs, std::int64_t compute_ns,
+           std::int64_t wake_ns, std::int64_t read_wait_ns) noexcept;
+
+  const RtConfig config_;
+  bus::ActuatorBus& bus_;
+  LogRing* ring_;
+  std::unique_ptr<BalanceController> controller_;
+  int n_;
+  std::int64_t timeout_ticks_, device_timeout_ticks_;
+  std::uint64_t last_any_{0};  // tick any device was last heard
+  VecX q_lo_, q_hi_;                 // per actuator: valid encoder range (margin included)
+  VecX q_stand_, q_start_, q_des_, v_des_;
+  SensorFrame frame_;
+  ActuatorCommand cmd_;
+  std::array<std::uint64_t, 32> last_seen_{};  // per device bit: tick last heard
+  RtState state_{RtState::kEnabling};
+  std::uint64_t tick_{0}, state_tick_{0};
+  double time_{0.0}, state_time_{0.0};
+  std::uint32_t faults_{0};
+  int fault_run_{0}, fallback_run_{0};
+  bool stopping_{false};
+  bool watchdog_armed_{false};  // once every device answered (end of Enabling)
+  std::atomic<bool> stop_requested_{false};
+  RtCounters counters_;
+  LatencyHistogram compute_, wake_;
+};
+
+}  // namespace rt
+}  // namespace poise

@@ -1,0 +1,114 @@
+#include "poise/rt/realtime_thread.hpp"
+
+#include <malloc.h>
+#include <pthread.h>
+#include <sched.h>
+#include <sys/mman.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <ctime>
+#include <stdexcept>
+
+namespace poise {
+namespace rt {
+
+namespace {
+void prefaultStack(std::size_t bytes) {
+  if (bytes == 0) return;
+  // A VLA-free way to touch the stack: a fixed chunk, recursively.
+  constexpr std::size_t kChunk = 16 * 1024;
+  unsigned char chunk[kChunk];
+  for (std::size_t i = 0; i < kChunk; i += 4096) chunk[i] = 0;
+  __asm__ __volatile__("" : : "r"(chunk) : "memory");  // the writes must happen
+  if (bytes > kChunk) prefaultStack(bytes - kChunk);
+}
+}  // namespace
+
+RealtimeReport configureRealtime(const RealtimeRequest& request) {
+  RealtimeReport r;
+  // The heap keeps what it has (no trimming, no mmap for large blocks): a
+  // buffer freed and re-allocated at run time never goes back to the kernel.
+  mallopt(M_TRIM_THRESHOLD, -1);
+  mallopt(M_MMAP_MAX, 0);
+  if (request.lock_memory) {
+    if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) {
+      r.memory_locked = true;
+    } else {
+      r.warnings.push_back(std::string("mlockall failed (") + std::strerror(errno) +
+                           "): pages may fault in the loop; raise RLIMIT_MEMLOCK (ulimit -l) or run with CAP_IPC_LOCK");
+    }
+  }
+  prefaultStack(request.stack_prefault_bytes);
+  if (request.priority > 0) {
+    sched_param sp{};
+    sp.sched_priority = request.priority;
+    const int err = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
+    if (err == 0) {
+      r.fifo = true;
+      r.priority = request.priority;
+    } else {
+      r.warnings.push_back(std::string("SCHED_FIFO priority ") + std::to_string(request.priority) + " refused (" +
+                           std::strerror(err) + "): running under the default scheduler; needs CAP_SYS_NICE or RLIMIT_RTPRIO");
+    }
+  }
+  if (request.cpu >= 0) {
+    const long n = sysconf(_SC_NPROCESSORS_ONLN);
+    if (request.cpu >= n) {
+      r.warnings.push_back("cpu " + std::to_string(request.cpu) + " does not exist (" + std::to_string(n) +
+                           " online): no affinity");
+    } else {
+      cpu_set_t set;
+      CPU_ZERO(&set);
+      CPU_SET(request.cpu, &set);
+      const int err = pthread_setaffinity_np(pthread_self(), sizeof(set), &set);
+      if (err == 0) {
+        r.pinned = true;
+        r.cpu = request.cpu;
+      } else {
+        r.warnings.push_back("affinity to cpu " + std::to_string(request.cpu) + " refused (" + std::strerror(err) + ")");
+      }
+    }
+  }
+  return r;
+}
+
+std::int64_t monotonicNs() noexcept {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+PeriodicClock::PeriodicClock(std::int64_t period_ns) : period_ns_(period_ns) {
+  if (period_ns <= 0) throw std::invalid_argument("PeriodicClock.period_ns (= " + std::to_string(period_ns) + "): expected > 0");
+}
+
+void PeriodicClock::start() noexcept {
+  deadline_ns_ = monotonicNs() + period_ns_;
+  tick_ = 0;
+  overruns_ = 0;
+}
+
+std::int64_t PeriodicClock::waitNext() noexcept {
+  std::int64_t now = monotonicNs();
+  if (now - deadline_ns_ > period_ns_) {
+    const std::int64_t missed = (now - deadline_ns_) / period_ns_;
+    overruns_ += static_cast<std::uint64_t>(missed);
+    tick_ += static_cast<std::uint64_t>(missed);
+    deadline_ns_ += missed * period_ns_;
+  }
+  timespec ts{};
+  ts.tv_sec = static_cast<time_t>(deadline_ns_ / 1'000'000'000);
+  ts.tv_nsec = static_cast<long>(deadline_ns_ % 1'000'000'000);
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+  }
+  now = monotonicNs();
+  const std::int64_t latency = now - deadline_ns_;
+  deadline_ns_ += period_ns_;
+  ++tick_;
+  return latency;
+}
+
+}  // namespace rt
+}  // namespace poise

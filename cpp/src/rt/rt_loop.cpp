@@ -1,0 +1,333 @@
+#include "poise/rt/rt_loop.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+namespace poise {
+namespace rt {
+
+const char* to_string(RtState s) noexcept {
+  switch (s) {
+    case RtState::kEnabling: return "enabling";
+    case RtState::kCalibrating: return "calibrating";
+    case RtState::kStandingUp: return "standing_up";
+    case RtState::kStandHold: return "stand_hold";
+    case RtState::kBalancing: return "balancing";
+    case RtState::kDamping: return "damping";
+    case RtState::kDisabled: return "disabled";
+  }
+  return "unknown";
+}
+
+namespace rt_fault {
+const char* name(int bit) noexcept {
+  static constexpr const char* kNames[kCount] = {"watchdog",           "motor_fault", "sensor_fault",   "encoder_range",
+                                                 "controller_fallback", "tilt",        "enable_timeout", "activate_failed"};
+  return bit >= 0 && bit < kCount ? kNames[bit] : "unknown";
+}
+}  // namespace rt_fault
+
+namespace {
+
+std::int64_t steadyNs() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+/// Bits of the devices the bus reports on (actuators 0..n−1, sensors 24–26).
+std::uint32_t expectedDevices(const BusSection& b, int n) {
+  const bool imu = b.kind == BusKind::kCanMit ? b.can.imu : b.ethercat.imu;
+  const bool ft = b.kind == BusKind::kCanMit ? b.can.foot_ft : b.ethercat.foot_ft;
+  std::uint32_t bits = n >= 32 ? 0xFFFFFFFFu : ((1u << n) - 1u);
+  if (imu) bits |= bus::fault_bits::kImu;
+  if (ft) bits |= bus::fault_bits::kLeftFoot | bus::fault_bits::kRightFoot;
+  return bits;
+}
+
+constexpr int kFixedColumns = 33;  // columns before the per-actuator ones (see logColumns)
+
+}  // namespace
+
+std::vector<std::string> RtLoop::logColumns(const RtConfig& config) {
+  std::vector<std::string> c = {"t", "state", "faults", "read_status", "write_status", "controller_status",
+                                "wbc_status", "qp_iterations", "compute_us", "wake_us", "missing_bits", "fault_bits",
+                                "bus_lost", "bus_malformed", "bus_stale", "bus_actuator_missing", "bus_sensor_missing",
+                                "bus_nan_commands", "bus_clamped_commands", "bus_wrong_wkc", "bus_duplicate",
+                                "base_x", "base_y", "base_z", "base_qx", "base_qy", "base_qz", "base_qw",
+                                "com_x", "com_y", "com_z", "tilt", "read_wait_us"};
+  for (const auto& a : config.robot.actuator_names)
+    for (const char* prefix : {"pos_", "vel_", "tau_", "qdes_"}) c.push_back(prefix + a);
+  return c;
+}
+
+RtLoop::RtLoop(const RtConfig& config, const RobotModel& model, bus::ActuatorBus& bus, LogRing* ring)
+    : config_(config), bus_(bus), ring_(ring), compute_(1000, 20'000'000), wake_(1000, 20'000'000) {
+  n_ = static_cast<int>(config_.robot.actuator_names.size());
+  if (bus_.numActuators() != n_)
+    throw std::invalid_argument("RtLoop: the bus has " + std::to_string(bus_.numActuators()) +
+                                " actuators, robot.actuator_names " + std::to_string(n_));
+  if (ring_ && ring_->numColumns() != static_cast<int>(logColumns(config_).size()) + 1)
+    throw std::invalid_argument("RtLoop: the log ring's columns do not match RtLoop::logColumns()");
+  controller_ = std::make_unique<BalanceController>(model, config_.controller);
+  timeout_ticks_ = std::max<std::int64_t>(1, std::llround(config_.safety.watchdog_timeout / config_.loop.period));
+  device_timeout_ticks_ = std::max<std::int64_t>(1, std::llround(config_.safety.device_timeout / config_.loop.period));
+
+  // Valid encoder ranges: joints from the URDF, cranks from the ankle geometry.
+  q_lo_.resize(n_);
+  q_hi_.resize(n_);
+  q_stand_.setZero(n_);
+  const double margin = config_.safety.encoder_range_margin;
+  for (int i = 0; i < n_; ++i) {
+    const std::string& a = config_.robot.actuator_names[static_cast<std::size_t>(i)];
+    const auto crank = a.find("_ankle_crank_");
+    if (crank != std::string::npos) {
+      const int side = a.rfind("left", 0) == 0 ? 0 : 1;
+      q_lo_[i] = config_.robot.ankle_geometry[static_cast<std::size_t>(side)].crank_min - margin;
+      q_hi_[i] = config_.robot.ankle_geometry[static_cast<std::size_t>(side)].crank_max + margin;
+    } else {
+      const int j = model.jointIndex(a);
+      q_lo_[i] = model.jointLowerLimits()[j] - margin;
+      q_hi_[i] = model.jointUpperLimits()[j] + margin;
+    }
+    const auto it = config_.loop.stand_pose.find(a);
+    if (it != config_.loop.stand_pose.end()) q_stand_[i] = it->second;
+  }
+  q_start_.setZero(n_);
+  q_des_.setZero(n_);
+  v_des_.setZero(n_);
+  frame_.resize(n_);
+  cmd_.resize(n_);
+  dampingCommand();
+}
+
+void RtLoop::enter(RtState s) noexcept {
+  state_ = s;
+  state_tick_ = tick_;
+  state_time_ = time_;
+  auto& first = counters_.state_entry_tick[static_cast<std::size_t>(s)];
+  if (first == 0) first = tick_ + 1;
+}
+
+void RtLoop::raise(std::uint32_t fault) noexcept {
+  for (int b = 0; b < rt_fault::kCount; ++b)
+    if ((fault & (1u << b)) && counters_.fault_tick[static_cast<std::size_t>(b)] == 0)
+      counters_.fault_tick[static_cast<std::size_t>(b)] = tick_ + 1;
+  faults_ |= fault;
+  if (state_ != RtState::kDamping && state_ != RtState::kDisabled) enter(RtState::kDamping);
+}
+
+void RtLoop::dampingCommand() noexcept {
+  cmd_.torque.setZero();
+  cmd_.position = frame_.encoder_position;
+  cmd_.velocity.setZero();
+  cmd_.kp.setZero();
+  cmd_.kd.setConstant(config_.controller.damping_kd);
+  // a non-finite encoder must not leak into the command's position
+  for (int i = 0; i < n_; ++i)
+    if (!std::isfinite(cmd_.position[i])) cmd_.position[i] = 0.0;
+}
+
+void RtLoop::poseCommand(const VecX& q_des, const VecX& v_des, double kp, double kd) noexcept {
+  cmd_.torque.setZero();
+  cmd_.position = q_des;
+  cmd_.velocity = v_des;
+  cmd_.kp.setConstant(kp);
+  cmd_.kd.setConstant(kd);
+}
+
+bool RtLoop::encodersValid() const noexcept {
+  for (int i = 0; i < n_; ++i) {
+    const double q = frame_.encoder_position[i];
+    if (!std::isfinite(q) || !std::isfinite(frame_.encoder_velocity[i]) || q < q_lo_[i] || q > q_hi_[i]) return false;
+  }
+  return true;
+}
+
+void RtLoop::watchdog(bus::BusReadStatus status) noexcept {
+  const std::uint32_t expected = expectedDevices(config_.bus, n_);
+  const std::uint32_t missing = status == bus::BusReadStatus::kNoData ? expected : (bus_.lastMissing() & expected);
+  if (missing != expected) last_any_ = tick_;
+  const bool armed = watchdog_armed_;
+  if (armed && static_cast<std::int64_t>(tick_ - last_any_) >= timeout_ticks_) raise(rt_fault::kWatchdog);
+  for (int b = 0; b < 32; ++b) {
+    if (!(expected & (1u << b))) continue;
+    if (!(missing & (1u << b))) {
+      last_seen_[static_cast<std::size_t>(b)] = tick_;
+    } else if (armed && static_cast<std::int64_t>(tick_ - last_seen_[static_cast<std::size_t>(b)]) >= device_timeout_ticks_) {
+      raise(rt_fault::kWatchdog);
+    }
+  }
+}
+
+void RtLoop::checkFrame() noexcept {
+  std::uint32_t seen = 0;
+  if (frame_.fault_bits & bus::fault_bits::kActuatorMask) seen |= rt_fault::kMotorFault;
+  if (frame_.fault_bits & (bus::fault_bits::kImu | bus::fault_bits::kLeftFoot | bus::fault_bits::kRightFoot))
+    seen |= rt_fault::kSensorFault;
+  if (!frame_.imu.gyro.allFinite() || !frame_.imu.accel.allFinite()) seen |= rt_fault::kSensorFault;
+  for (const auto& f : frame_.foot)
+    if (!f.force.allFinite() || !f.torque.allFinite()) seen |= rt_fault::kSensorFault;
+  if (!encodersValid()) seen |= rt_fault::kEncoderRange;
+  fault_run_ = seen ? fault_run_ + 1 : 0;
+  if (seen && fault_run_ >= config_.safety.fault_ticks_to_damping) raise(seen);
+}
+
+void RtLoop::tick(std::uint64_t tick, std::int64_t wake_latency_ns) noexcept {
+  const std::int64_t t_start = steadyNs();
+  tick_ = tick;
+  time_ = static_cast<double>(tick) * config_.loop.period;
+  ++counters_.ticks;
+
+  const bus::BusReadStatus rs = bus_.read(frame_);
+  const std::int64_t t0 = steadyNs();  // compute time: from the frame's arrival to the command's departure
+  const std::int64_t read_wait_ns = t0 - t_start;
+  if (rs == bus::BusReadStatus::kOk) ++counters_.frames_ok;
+  else if (rs == bus::BusReadStatus::kPartial) ++counters_.frames_partial;
+  else ++counters_.frames_none;
+
+  if (!stopping_ && (stop_requested_.load(std::memory_order_relaxed) ||
+                     (config_.loop.duration > 0.0 && time_ >= config_.loop.duration))) {
+    stopping_ = true;
+    if (state_ == RtState::kDamping) state_time_ = time_;  // damping_time counts from the stop
+    else if (state_ != RtState::kDisabled) enter(RtState::kDamping);
+  }
+
+  if (state_ != RtState::kDisabled) watchdog(rs);  // records who answered; trips once armed
+  if (watchdog_armed_ && state_ != RtState::kDamping && state_ != RtState::kDisabled) checkFrame();
+
+  ControllerStatus cs = ControllerStatus::kNotActive;
+  const double in_state = time_ - state_time_;
+  switch (state_) {
+    case RtState::kEnabling:
+      dampingCommand();
+      if (rs == bus::BusReadStatus::kOk && bus_.devicesEnabled()) {
+        enter(RtState::kCalibrating);
+        for (auto& s : last_seen_) s = tick_;
+        last_any_ = tick_;
+        watchdog_armed_ = true;  // from here on, every device must keep answering
+        q_start_ = frame_.encoder_position;
+      } else if (in_state >= config_.loop.enable_timeout) {
+        raise(rt_fault::kEnableTimeout);
+      }
+      break;
+    case RtState::kCalibrating:
+      poseCommand(q_start_, v_des_.setZero(), config_.loop.stand_kp, config_.loop.stand_kd);
+      if (in_state >= config_.loop.calibrate) {
+        q_start_ = frame_.encoder_position;
+        enter(RtState::kStandingUp);
+      }
+      break;
+    case RtState::kStandingUp: {
+      const double T = config_.loop.stand_up;
+      const double tau = T > 0.0 ? std::clamp(in_state / T, 0.0, 1.0) : 1.0;
+      // quintic smoothstep: zero velocity and acceleration at both ends
+      const double s = tau * tau * tau * (10.0 - 15.0 * tau + 6.0 * tau * tau);
+      const double ds = T > 0.0 ? 30.0 * tau * tau * (1.0 - tau) * (1.0 - tau) / T : 0.0;
+      q_des_ = q_start_ + s * (q_stand_ - q_start_);
+      v_des_ = ds * (q_stand_ - q_start_);
+      poseCommand(q_des_, v_des_, config_.loop.stand_kp, config_.loop.stand_kd);
+      if (tau >= 1.0) enter(RtState::kStandHold);
+      break;
+    }
+    case RtState::kStandHold:
+      poseCommand(q_stand_, v_des_.setZero(), config_.loop.stand_kp, config_.loop.stand_kd);
+      if (in_state >= config_.loop.stand_hold) {
+        if (controller_->activate(frame_)) {
+          enter(RtState::kBalancing);
+        } else {
+          raise(rt_fault::kActivateFailed);
+        }
+      }
+      break;
+    case RtState::kBalancing: {
+      ++counters_.controller_ticks;
+      cs = controller_->update(frame_, cmd_);
+      if (cs != ControllerStatus::kOk) {
+        ++counters_.controller_fallbacks;
+        if (++fallback_run_ >= config_.safety.fallback_ticks_to_damping) raise(rt_fault::kControllerFallback);
+      } else {
+        fallback_run_ = 0;
+      }
+      const VecX& q = controller_->telemetry().q;
+      if (q.size() >= 7) {
+        const Eigen::Quaterniond quat(q[6], q[3], q[4], q[5]);
+        const double c = quat.normalized().toRotationMatrix()(2, 2);
+        if (!(std::acos(std::clamp(c, -1.0, 1.0)) <= config_.safety.max_base_tilt)) raise(rt_fault::kTilt);
+      }
+      break;
+    }
+    case RtState::kDamping:
+    case RtState::kDisabled:
+      break;
+  }
+  if (state_ == RtState::kDamping) {
+    dampingCommand();
+    ++counters_.damping_ticks;
+    if (stopping_ && time_ - state_time_ >= config_.loop.damping_time) enter(RtState::kDisabled);
+  }
+
+  bus::BusWriteStatus ws = bus::BusWriteStatus::kOk;
+  if (state_ != RtState::kDisabled) {
+    ws = bus_.write(cmd_);
+    if (ws == bus::BusWriteStatus::kSanitized) ++counters_.commands_fixed;
+    else if (ws != bus::BusWriteStatus::kOk) ++counters_.write_failures;
+  }
+  const std::int64_t compute_ns = steadyNs() - t0;
+  compute_.add(compute_ns);
+  if (config_.loop.clock == LoopClock::kRealtime) wake_.add(wake_latency_ns);
+  log(rs, ws, cs, compute_ns, wake_latency_ns, read_wait_ns);
+}
+
+void RtLoop::log(bus::BusReadStatus rs, bus::BusWriteStatus ws, ControllerStatus cs, std::int64_t compute_ns,
+                 std::int64_t wake_ns, std::int64_t read_wait_ns) noexcept {
+  if (!ring_) return;
+  double* r = ring_->reserve();
+  if (r) {
+    const auto& bc = bus_.counters();
+    const auto& tel = controller_->telemetry();
+    double* v = r + 1;
+    v[0] = time_;
+    v[1] = static_cast<double>(state_);
+    v[2] = static_cast<double>(faults_);
+    v[3] = static_cast<double>(rs);
+    v[4] = static_cast<double>(ws);
+    v[5] = static_cast<double>(cs);
+    v[6] = state_ == RtState::kBalancing ? static_cast<double>(tel.wbc_status) : -1.0;
+    v[7] = tel.qp_iterations;
+    v[8] = 1e-3 * static_cast<double>(compute_ns);
+    v[9] = 1e-3 * static_cast<double>(wake_ns);
+    v[10] = static_cast<double>(bus_.lastMissing());
+    v[11] = static_cast<double>(frame_.fault_bits);
+    v[12] = static_cast<double>(bc.lost);
+    v[13] = static_cast<double>(bc.malformed);
+    v[14] = static_cast<double>(bc.stale);
+    v[15] = static_cast<double>(bc.actuator_missing);
+    v[16] = static_cast<double>(bc.sensor_missing);
+    v[17] = static_cast<double>(bc.nan_commands);
+    v[18] = static_cast<double>(bc.clamped_commands);
+    v[19] = static_cast<double>(bc.wrong_wkc);
+    v[20] = static_cast<double>(bc.duplicate);
+    const bool est = tel.q.size() >= 7 && controller_->active();
+    for (int k = 0; k < 7; ++k) v[21 + k] = est ? tel.q[k] : 0.0;
+    for (int k = 0; k < 3; ++k) v[28 + k] = est ? tel.p_com[k] : 0.0;
+    double tilt = 0.0;
+    if (est) {
+      const Eigen::Quaterniond quat(tel.q[6], tel.q[3], tel.q[4], tel.q[5]);
+      tilt = std::acos(std::clamp(quat.normalized().toRotationMatrix()(2, 2), -1.0, 1.0));
+    }
+    v[31] = tilt;
+    v[32] = 1e-3 * static_cast<double>(read_wait_ns);
+    double* a = v + kFixedColumns;
+    for (int i = 0; i < n_; ++i, a += 4) {
+      a[0] = frame_.encoder_position[i];
+      a[1] = frame_.encoder_velocity[i];
+      a[2] = cmd_.torque[i];
+      a[3] = cmd_.kp[i] > 0.0 ? cmd_.position[i] : std::numeric_limits<double>::quiet_NaN();
+    }
+  }
+  ring_->commit();
+}
+
+}  // namespace rt
+}  // namespace poise

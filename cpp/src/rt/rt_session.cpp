@@ -1,0 +1,165 @@
+#include "poise/rt/rt_session.hpp"
+
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+#include <stdexcept>
+
+#include "poise/drivers/bus/can_mit_bus.hpp"
+#include "poise/drivers/bus/ethercat_bus.hpp"
+#include "poise/drivers/can/can_udp_transport.hpp"
+#include "poise/drivers/can/socketcan_transport.hpp"
+
+namespace poise {
+namespace rt {
+
+BusHandle makeBus(const BusSection& section) {
+  BusHandle h;
+  if (section.kind == BusKind::kEthercat) {
+    h.bus = std::make_unique<bus::EthercatBus>(section.ethercat);
+    return h;
+  }
+  if (section.transport == CanTransportKind::kSocketCan) {
+    auto t = std::make_unique<can::SocketCanTransport>(section.socketcan);
+    try {
+      t->open();
+    } catch (const std::exception& e) {
+      throw std::runtime_error(std::string("bus.socketcan.interface = ") + section.socketcan.interface_name +
+                               ": cannot open the SocketCAN interface: " + e.what() +
+                               " (no CAN support in this kernel? use bus.transport: udp)");
+    }
+    h.transport = std::move(t);
+  } else {
+    auto t = std::make_unique<can::CanUdpTransport>(section.can_udp);
+    t->open();
+    h.transport = std::move(t);
+  }
+  h.bus = std::make_unique<bus::CanMitBus>(*h.transport, section.can);
+  return h;
+}
+
+namespace {
+std::string readFile(const std::string& path, const char* field) {
+  std::ifstream in(path);
+  if (!in) throw std::invalid_argument(std::string(field) + " = " + path + ": cannot read the file");
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::string quoted(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    if (c == '\n') {
+      out += "\\n";
+      continue;
+    }
+    out += c;
+  }
+  return out + "\"";
+}
+
+void histogramJson(std::ostringstream& o, const char* name, const LatencyHistogram& h) {
+  o << quoted(name) << ": {\"count\": " << h.count() << ", \"median\": " << 1e-3 * h.quantileNs(0.5)
+    << ", \"p99\": " << 1e-3 * h.quantileNs(0.99) << ", \"max\": " << 1e-3 * static_cast<double>(h.maxNs())
+    << ", \"mean\": " << 1e-3 * h.meanNs() << "}";
+}
+}  // namespace
+
+RtSession::RtSession(const RtConfig& config) : config_(config) {
+  model_ = std::make_unique<RobotModel>(
+      RobotModel::fromUrdf(readFile(config_.robot.urdf_path, "robot.urdf"), config_.robot.model));
+  bus_ = makeBus(config_.bus);
+  if (!config_.loop.log_path.empty())
+    ring_ = std::make_unique<LogRing>(RtLoop::logColumns(config_), config_.loop.log_capacity);
+  loop_ = std::make_unique<RtLoop>(config_, *model_, *bus_.bus, ring_.get());
+  // The writer thread starts before the RT settings, so it keeps the default scheduler.
+  if (ring_) writer_ = std::make_unique<LogWriter>(*ring_, config_.loop.log_path);
+}
+
+RtSession::~RtSession() {
+  if (bus_.bus) bus_.bus->close();
+  if (writer_) writer_->finish();
+}
+
+void RtSession::run() {
+  RealtimeRequest req;
+  req.lock_memory = config_.loop.lock_memory;
+  req.priority = config_.loop.priority;
+  req.cpu = config_.loop.cpu;
+  rt_report_ = configureRealtime(req);
+  bus_.bus->open();
+  const std::int64_t t0 = monotonicNs();
+  if (config_.loop.clock == LoopClock::kRealtime) {
+    PeriodicClock clock(static_cast<std::int64_t>(std::llround(config_.loop.period * 1e9)));
+    clock.start();
+    while (!loop_->finished()) {
+      const std::int64_t wake = clock.waitNext();
+      loop_->tick(clock.tick() - 1, wake);
+    }
+    overruns_ = clock.overruns();
+  } else {
+    for (std::uint64_t k = 0; !loop_->finished(); ++k) loop_->tick(k, 0);
+  }
+  wall_s_ = 1e-9 * static_cast<double>(monotonicNs() - t0);
+  bus_.bus->close();
+  if (writer_) writer_->finish();
+}
+
+std::string RtSession::summaryJson() const {
+  const RtLoop& l = *loop_;
+  const RtCounters& c = l.counters();
+  const bus::BusCounters& b = bus_.bus->counters();
+  std::ostringstream o;
+  o << std::setprecision(10);
+  o << "{\n  \"config\": " << quoted(config_.source_path) << ",\n  \"bus\": " << quoted(bus_.bus->name())
+    << ",\n  \"clock\": " << quoted(config_.loop.clock == LoopClock::kRealtime ? "realtime" : "bus")
+    << ",\n  \"final_state\": " << quoted(to_string(l.state())) << ",\n  \"duration_s\": " << l.time()
+    << ",\n  \"wall_s\": " << wall_s_ << ",\n  \"ticks\": " << c.ticks << ",\n  \"overruns\": " << overruns_;
+  o << ",\n  \"states\": {";
+  bool first = true;
+  for (int s = 0; s < kNumRtStates; ++s) {
+    const std::uint64_t t = c.state_entry_tick[static_cast<std::size_t>(s)];
+    if (t == 0) continue;
+    o << (first ? "" : ", ") << quoted(to_string(static_cast<RtState>(s))) << ": "
+      << static_cast<double>(t - 1) * config_.loop.period;
+    first = false;
+  }
+  o << "},\n  \"faults\": {";
+  first = true;
+  for (int f = 0; f < rt_fault::kCount; ++f) {
+    const std::uint64_t t = c.fault_tick[static_cast<std::size_t>(f)];
+    if (t == 0) continue;
+    o << (first ? "" : ", ") << quoted(rt_fault::name(f)) << ": " << static_cast<double>(t - 1) * config_.loop.period;
+    first = false;
+  }
+  o << "},\n  \"balanced_s\": " << static_cast<double>(c.controller_ticks) * config_.loop.period;
+  o << ",\n  \"counters\": {\"frames_ok\": " << c.frames_ok << ", \"frames_partial\": " << c.frames_partial
+    << ", \"frames_none\": " << c.frames_none << ", \"controller_fallbacks\": " << c.controller_fallbacks
+    << ", \"damping_ticks\": " << c.damping_ticks << ", \"commands_fixed\": " << c.commands_fixed
+    << ", \"write_failures\": " << c.write_failures << "}";
+  o << ",\n  \"bus_counters\": {\"reads\": " << b.reads << ", \"read_ok\": " << b.read_ok
+    << ", \"read_no_data\": " << b.read_no_data << ", \"actuator_missing\": " << b.actuator_missing
+    << ", \"sensor_missing\": " << b.sensor_missing << ", \"malformed\": " << b.malformed << ", \"stale\": " << b.stale
+    << ", \"lost\": " << b.lost << ", \"duplicate\": " << b.duplicate << ", \"foreign\": " << b.foreign
+    << ", \"wrong_wkc\": " << b.wrong_wkc << ", \"nan_commands\": " << b.nan_commands
+    << ", \"clamped_commands\": " << b.clamped_commands << ", \"send_failed\": " << b.send_failed
+    << ", \"fault_reports\": " << b.fault_reports << "}";
+  o << ",\n  \"timing_us\": {";
+  histogramJson(o, "compute", l.computeTime());
+  o << ", ";
+  histogramJson(o, "wake_latency", l.wakeLatency());
+  o << "}";
+  o << ",\n  \"realtime\": {\"memory_locked\": " << (rt_report_.memory_locked ? "true" : "false")
+    << ", \"sched_fifo\": " << (rt_report_.fifo ? "true" : "false") << ", \"priority\": " << rt_report_.priority
+    << ", \"cpu\": " << rt_report_.cpu << ", \"warnings\": [";
+  for (std::size_t i = 0; i < rt_report_.warnings.size(); ++i) o << (i ? ", " : "") << quoted(rt_report_.warnings[i]);
+  o << "]}";
+  o << ",\n  \"log\": {\"path\": " << quoted(config_.loop.log_path) << ", \"records\": "
+    << (writer_ ? writer_->written() : 0) << ", \"dropped\": " << (ring_ ? ring_->dropped() : 0) << "}\n}\n";
+  return o.str();
+}
+
+}  // namespace rt
+}  // namespace poise

@@ -1,0 +1,110 @@
+"""`poise rt-config`: a complete poise_rt / virtual-robot configuration for pa45.
+
+Writes <out>/rt.yaml (every key, pa45's defaults), <out>/pa45.urdf (the control
+model) and <out>/pa45.mjcf (the simulated robot). The motor map is the MuJoCo
+actuator order; each motor's torque limit is its actuator's ctrlrange (the
+ankle crank motors: the ankle motor limit), its MIT fixed-point torque range
+20 % wider so the limit itself is representable.
+"""
+from __future__ import annotations
+
+import math
+import pathlib
+
+import numpy as np
+
+from .. import _core
+from ..config import to_data
+
+
+def _ankle(g) -> dict:
+    chain = lambda c: {"axis_point_shank": [float(x) for x in c.axis_point_shank],  # noqa: E731
+                       "axis_dir_shank": [float(x) for x in c.axis_dir_shank],
+                       "crank_zero_dir_shank": [float(x) for x in c.crank_zero_dir_shank],
+                       "crank_radius": float(c.crank_radius), "rod_length": float(c.rod_length),
+                       "ball_point_foot": [float(x) for x in c.ball_point_foot]}
+    return {"chain_a": chain(g.chain_a), "chain_b": chain(g.chain_b),
+            **{k: float(getattr(g, k)) for k in ("roll_min", "roll_max", "pitch_min", "pitch_max", "crank_min",
+                                                 "crank_max")}}
+
+
+def rt_config_data(*, bus: str = "can_mit", port: int = 47000, lockstep: bool = False, log: str = "poise_rt.log",
+                   momentum_coordination: bool = True) -> tuple:
+    """(config dict, urdf text, mjcf text) for pa45. port: the first of the UDP ports used on 127.0.0.1
+    (CAN: port = controller, port + 1 = robot; EtherCAT: port + 2 = the slaves)."""
+    from ..robots import pa45
+
+    if bus not in ("can_mit", "ethercat"):
+        raise ValueError(f"bus = {bus!r}: expected 'can_mit' or 'ethercat'")
+    if not 1024 <= port <= 65000:
+        raise ValueError(f"port = {port}: expected 1024..65000")
+    desc = pa45()
+    mjcf = desc.mjcf("closed")
+    robot = _core.MujocoRobot(_core.MujocoRobotOptions(xml=mjcf))
+    names = list(robot.actuator_names)
+    frame = robot.read_sensors()
+    stand_pose = {n: float(q) for n, q in zip(names, frame.encoder_position)}
+    ctrl_hi = np.asarray(robot.ctrl_upper)
+    cfg = desc.balance_controller_config(names)
+    if not momentum_coordination:
+        mc = cfg.momentum
+        mc.enabled = False
+        cfg.momentum = mc
+    damping_kd = float(cfg.damping_kd)
+    ankle_motor = float(desc.params.ankle_actuator[0])
+    motors, drives = [], []
+    for i, n in enumerate(names):
+        limit = ankle_motor if "_ankle_crank_" in n else float(ctrl_hi[i])
+        if not (math.isfinite(limit) and limit > 0):
+            raise ValueError(f"actuator {n}: ctrlrange upper = {limit}: expected a finite torque limit > 0")
+        t_range = round(1.2 * limit, 3)
+        channel = {"direction": 1.0, "zero_offset": 0.0, "torque_limit": limit, "damping_kd": damping_kd}
+        motors.append({"can_id": i + 1, "limits": {"p_min": -12.5, "p_max": 12.5, "v_min": -65.0, "v_max": 65.0,
+                                                   "kp_max": 500.0, "kd_max": 10.0, "t_min": -t_range,
+                                                   "t_max": t_range},
+                       "channel": channel})
+        drives.append({"scaling": {"rated_torque": t_range}, "channel": channel})
+    data = {
+        "robot": {
+            "urdf": "pa45.urdf", "mjcf": "pa45.mjcf",
+            "contact_frames": list(desc.contact_frames),
+            "armature": {k: float(v) for k, v in desc.armature().items()},
+            "actuator_names": names,
+            "ankle_geometry": [_ankle(desc.ankle_geometry("left")), _ankle(desc.ankle_geometry("right"))],
+        },
+        "controller": to_data(cfg),
+        "bus": {
+            "kind": bus,
+            "transport": "udp",
+            "can": {"motors": motors, "imu": True, "foot_ft": True, "read_timeout_us": 2000 if lockstep else 500},
+            "can_udp": {"local_address": "127.0.0.1", "local_port": port, "remote_address": "127.0.0.1",
+                        "remote_port": port + 1},
+            "ethercat": {"bind_address": "127.0.0.1", "bind_port": 0, "slave_address": "127.0.0.1",
+                         "slave_port": port + 2, "drives": drives, "imu": True, "foot_ft": True,
+                         "read_timeout_us": 2000 if lockstep else 500, "mode": "cst"},
+        },
+        "safety": {"watchdog_timeout": 0.005, "device_timeout": 0.02, "max_base_tilt": 0.8, "fault_ticks_to_damping": 1,
+                   "fallback_ticks_to_damping": 20, "encoder_range_margin": 0.1},
+        "loop": {"period": float(cfg.dt), "clock": "bus" if lockstep else "realtime", "priority": 80, "cpu": -1,
+                 "lock_memory": True, "duration": 0.0, "enable_timeout": 1.0, "calibrate": 0.05, "stand_up": 1.0,
+                 "stand_hold": 0.5, "stand_kp": 300.0, "stand_kd": 5.0, "stand_pose": stand_pose,
+                 "damping_time": 0.5, "log": log, "log_capacity": 8192},
+    }
+    return data, desc.urdf(), mjcf
+
+
+def write_rt_config(out, **kwargs) -> pathlib.Path:
+    """Writes rt.yaml, pa45.urdf and pa45.mjcf into directory `out` (created); returns the rt.yaml path.
+    kwargs: see rt_config_data."""
+    import yaml
+
+    out = pathlib.Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    data, urdf, mjcf = rt_config_data(**kwargs)
+    (out / "pa45.urdf").write_text(urdf)
+    (out / "pa45.mjcf").write_text(mjcf)
+    header = ("# poise_rt / poise virtual-robot configuration for pa45 (poise rt-config).\n"
+              "# Units: SI (s, rad, N·m). Sections: robot, controller, bus, safety, loop (poise/rt/rt_config.hpp).\n")
+    path = out / "rt.yaml"
+    path.write_text(header + yaml.safe_dump(data, sort_keys=False, default_flow_style=None, width=110))
+    return path
