@@ -1,9 +1,12 @@
-# poise_planning: the LIPM footstep MPC. lipm_mpc.cpp is a ProxQP translation
+# poise_planning: the LIPM footstep MPC and the 1 kHz walking pieces between
+# its updates (swing trajectory, gait scheduler). lipm_mpc.cpp is a ProxQP translation
 # unit: it gets the same SIMD options as the other two (poise_wbc and
 # momentum_coordination.cpp), since the linker keeps one copy of each ProxQP
-# template instantiation. No Pinocchio here (planning uses common + the QP only).
+# template instantiation. No Pinocchio here (planning uses common + the QP
+# only).
 add_library(poise_planning STATIC
-  lipm_mpc.cpp)
+  lipm_mpc.cpp
+  swing_trajectory.cpp)
 target_include_directories(poise_planning PUBLIC ${PROJECT_SOURCE_DIR}/cpp/include)
 target_link_libraries(poise_planning PUBLIC Eigen3::Eigen PRIVATE proxsuite::proxsuite)
 target_compile_options(poise_planning PRIVATE -Wall -Wextra ${POISE_QP_SIMD_OPTIONS})

@@ -1,1 +1,2 @@
 poise_add_test(lipm_mpc_test lipm_mpc_test.cpp poise_planning)
+poise_add_test(swing_trajectory_test swing_trajectory_test.cpp poise_planning)
