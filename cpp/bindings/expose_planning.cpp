@@ -1,16 +1,26 @@
 // poise._core — the LIPM footstep MPC (LipmMpcConfig, LipmMpc, LipmPlan) and
-// the LIPM's exact discretization. Thin: the config is plain attributes
-// (validated by the LipmMpc constructor: ValueError naming the field); solve()
-// releases the GIL and returns a copy of the plan, whose arrays are numpy.
+// the LIPM's exact discretization; the 1 kHz walking pieces between MPC
+// updates (SwingTrajectory, GaitScheduler). Thin: the configs are plain
+// attributes (validated by the constructors: ValueError naming the field);
+// solve() releases the GIL and returns a copy of the plan, whose arrays are
+// numpy; GaitScheduler.update() returns a copy of the tick's GaitOutput.
 #include <pybind11/eigen.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <optional>
+
+#include "poise/planning/gait_scheduler.hpp"
 #include "poise/planning/lipm_mpc.hpp"
+#include "poise/planning/swing_trajectory.hpp"
 
 namespace py = pybind11;
 
 namespace poise::bindings {
+
+namespace {
+void expose_gait(py::module_& m);
+}  // namespace
 
 void expose_planning(py::module_& m) {
   m.def("lipm_omega", &lipmOmega, py::arg("gravity"), py::arg("z_com"), "ω = √(g / z_com) [1/s]");
@@ -113,6 +123,171 @@ void expose_planning(py::module_& m) {
           "the time left in its step [s] and the command (forward, lateral) [m/s] in the heading frame and yaw "
           "rate [rad/s]. Returns the LipmPlan; a failed solve returns a safe plan with its status.")
       .def_property_readonly("plan", &LipmMpc::plan, "the last plan");
+
+  expose_gait(m);
 }
+
+namespace {
+
+void expose_gait(py::module_& m) {
+  m.def("smooth_ramp", &smoothRamp, py::arg("u"), "3u² − 2u³ of u clamped to [0, 1]: the contact force ramp's shape");
+
+  py::class_<SwingTrajectoryConfig> scfg(m, "SwingTrajectoryConfig",
+                                         "Swing-foot shape; validated by SwingTrajectory(config) / GaitScheduler(config)");
+  scfg.def(py::init<>());
+#define POISE_RW(field, doc) scfg.def_readwrite(#field, &SwingTrajectoryConfig::field, doc)
+  POISE_RW(apex_height, "apex above max(z_start, z_target) [m]");
+  POISE_RW(apex_phase, "apex time / swing duration");
+  POISE_RW(touchdown_descent_speed, "downward vertical speed at the planned touchdown [m/s] (0: at rest)");
+  POISE_RW(late_descent_speed, "cruise speed of the descent after the planned touchdown [m/s]");
+  POISE_RW(late_descent_acceleration, "its acceleration bound [m/s²]");
+  POISE_RW(max_late_descent, "how far below the target the late descent goes [m]");
+  POISE_RW(min_retarget_time, "retargets closer than this to touchdown are refused [s]");
+#undef POISE_RW
+  scfg.def(
+      "validate", [](const SwingTrajectoryConfig& c) { c.validate(); },
+      "Raises ValueError naming the field, its value and the valid range");
+
+  py::class_<SwingSample>(m, "SwingSample", "Swing reference at one instant (world frame, sole-frame origin)")
+      .def(py::init<>())
+      .def_readonly("p_foot", &SwingSample::p_foot_world, "[m]")
+      .def_readonly("v_foot", &SwingSample::v_foot_world, "[m/s]")
+      .def_readonly("a_foot", &SwingSample::a_foot_world, "[m/s²]")
+      .def_readonly("yaw", &SwingSample::yaw_foot, "heading about world z [rad], unwrapped")
+      .def_readonly("yaw_rate", &SwingSample::yaw_rate_foot, "[rad/s]")
+      .def_readonly("yaw_acceleration", &SwingSample::yaw_acceleration_foot, "[rad/s²]");
+
+  py::class_<SwingTrajectory>(m, "SwingTrajectory",
+                              "Swing foot from lift-off to touchdown: quintic x/y/yaw, vertical quintics through the "
+                              "apex, bounded late descent; C² re-targeting (RT-safe start/retarget/sample)")
+      .def(py::init<const SwingTrajectoryConfig&>(), py::arg("config") = SwingTrajectoryConfig{})
+      .def("start", &SwingTrajectory::start, py::arg("p_start"), py::arg("yaw_start"), py::arg("p_target"),
+           py::arg("yaw_target"), py::arg("duration"),
+           "Plans a swing of `duration` [s] from the lift-off pose (world [m], [rad]) to the target; False if refused")
+      .def("retarget", &SwingTrajectory::retarget, py::arg("t"), py::arg("p_target"), py::arg("yaw_target"),
+           "Moves the target at t [s] after lift-off keeping p, v, a continuous; False if refused")
+      .def(
+          "sample",
+          [](const SwingTrajectory& self, double t) {
+            SwingSample s;
+            self.sample(t, s);
+            return s;
+          },
+          py::arg("t"), "SwingSample at t [s] since lift-off (t > duration: the late descent)")
+      .def_property_readonly("active", &SwingTrajectory::active)
+      .def_property_readonly("duration", &SwingTrajectory::duration, "[s]")
+      .def_property_readonly("apex_time", &SwingTrajectory::apexTime, "[s]")
+      .def_property_readonly("apex_height", &SwingTrajectory::apexHeight, "world z of the apex [m]")
+      .def_property_readonly("target", &SwingTrajectory::targetWorld, "[m]")
+      .def_property_readonly("target_yaw", &SwingTrajectory::targetYaw, "[rad], unwrapped")
+      .def_property_readonly("config", &SwingTrajectory::config);
+
+  py::enum_<GaitPhase>(m, "GaitPhase", "Phase of the gait scheduler")
+      .value("standing", GaitPhase::kStanding)
+      .value("starting", GaitPhase::kStarting, "weight shift before the first lift-off")
+      .value("single_support", GaitPhase::kSingleSupport)
+      .value("double_support", GaitPhase::kDoubleSupport)
+      .value("stopping", GaitPhase::kStopping, "the last double support");
+  py::enum_<FootstepUpdate>(m, "FootstepUpdate", "Result of a footstep hand-off to the gait scheduler")
+      .value("retargeted", FootstepUpdate::kRetargeted, "the swinging foot now goes there")
+      .value("stored", FootstepUpdate::kStored, "used at the foot's next lift-off")
+      .value("frozen", FootstepUpdate::kFrozen, "too close to touchdown: ignored")
+      .value("invalid", FootstepUpdate::kInvalid, "non-finite input or stale/empty plan: ignored");
+
+  py::class_<GaitSchedulerConfig> gcfg(m, "GaitSchedulerConfig",
+                                       "Gait timing, contact force ramps, touchdown handling; validated by "
+                                       "GaitScheduler(config)");
+  gcfg.def(py::init<>());
+#define POISE_RW(field, doc) gcfg.def_readwrite(#field, &GaitSchedulerConfig::field, doc)
+  POISE_RW(single_support_duration, "T_ss: planned swing [s]");
+  POISE_RW(double_support_duration, "T_ds [s]");
+  POISE_RW(start_shift_duration, "weight shift from standing before the first lift-off [s]");
+  POISE_RW(load_ramp_duration, "force ramp 0 → 1 after touchdown [s]");
+  POISE_RW(unload_ramp_duration, "force ramp 1 → 0 before lift-off [s]");
+  POISE_RW(full_normal_force, "normal_force_max at force_scale 1 [N]");
+  POISE_RW(min_touchdown_fraction, "contacts before this fraction of T_ss are not touchdowns");
+  POISE_RW(touchdown_tolerance, "|t_touchdown − T_ss| within this is on time [s]");
+  POISE_RW(max_late_duration, "late beyond this after T_ss: touchdown_timeout [s]");
+  POISE_RW(swing, "SwingTrajectoryConfig");
+  POISE_RW(contact, "ContactDetectorConfig of the touchdown detector");
+#undef POISE_RW
+  gcfg.def("validate", &GaitSchedulerConfig::validate,
+           "Raises ValueError naming the field, its value and the valid range");
+
+  py::class_<GaitEvents>(m, "GaitEvents", "What happened this tick; `side` is the foot concerned")
+      .def_readonly("walking_started", &GaitEvents::walking_started)
+      .def_readonly("walking_stopped", &GaitEvents::walking_stopped)
+      .def_readonly("liftoff", &GaitEvents::liftoff)
+      .def_readonly("touchdown", &GaitEvents::touchdown)
+      .def_readonly("early_touchdown", &GaitEvents::early_touchdown)
+      .def_readonly("late_touchdown", &GaitEvents::late_touchdown)
+      .def_readonly("touchdown_timeout", &GaitEvents::touchdown_timeout)
+      .def_readonly("side", &GaitEvents::side);
+
+  py::class_<FootGaitState>(m, "FootGaitState", "One foot's contact, force ramp and reference")
+      .def_readonly("in_contact", &FootGaitState::in_contact, "the WBC's contact constraint is on")
+      .def_readonly("swinging", &FootGaitState::swinging)
+      .def_readonly("contact_detected", &FootGaitState::contact_detected, "the F/T detector's state")
+      .def_readonly("force_scale", &FootGaitState::force_scale, "ramp factor in [0, 1]")
+      .def_readonly("normal_force_max", &FootGaitState::normal_force_max, "force_scale · full_normal_force [N]")
+      .def_readonly("reference", &FootGaitState::reference, "SwingSample (held support pose when in contact)");
+
+  py::class_<GaitOutput>(m, "GaitOutput", "One tick of the gait scheduler; feet = [left, right]")
+      .def_readonly("phase", &GaitOutput::phase)
+      .def_readonly("stance_side", &GaitOutput::stance_side)
+      .def_readonly("swing_side", &GaitOutput::swing_side)
+      .def_readonly("time_in_phase", &GaitOutput::time_in_phase, "[s]")
+      .def_readonly("phase_duration", &GaitOutput::phase_duration, "planned [s]")
+      .def_readonly("time_to_liftoff", &GaitOutput::time_to_liftoff, "[s]")
+      .def_readonly("time_to_touchdown", &GaitOutput::time_to_touchdown, "[s]")
+      .def_readonly("step_index", &GaitOutput::step_index, "touchdowns since the walk started")
+      .def_readonly("touchdown_late", &GaitOutput::touchdown_late)
+      .def_readonly("touchdown_overdue", &GaitOutput::touchdown_overdue)
+      .def_readonly("stop_pending", &GaitOutput::stop_pending)
+      .def_readonly("events", &GaitOutput::events)
+      .def_readonly("feet", &GaitOutput::feet, "[left, right] FootGaitState");
+
+  py::class_<GaitScheduler>(m, "GaitScheduler",
+                            "Walking phase machine at 1 kHz: contact switching with force ramps, F/T touchdown "
+                            "detection (early/late), swing references (RT-safe update)")
+      .def(py::init<const GaitSchedulerConfig&>(), py::arg("config") = GaitSchedulerConfig{})
+      .def("reset", &GaitScheduler::reset, py::arg("p_left"), py::arg("yaw_left"), py::arg("p_right"),
+           py::arg("yaw_right"), "Standing on both feet at these sole poses (world [m], [rad])")
+      .def("request_start", &GaitScheduler::requestStart, py::arg("first_swing"))
+      .def("request_stop", &GaitScheduler::requestStop, "End in double support at the next touchdown")
+      .def("set_footstep_target", &GaitScheduler::setFootstepTarget, py::arg("side"), py::arg("p_target"),
+           py::arg("yaw_target"), "The footstep that foot lands on next (world [m], [rad]) → FootstepUpdate")
+      .def("apply_plan", &GaitScheduler::applyPlan, py::arg("plan"), py::arg("z_ground") = 0.0,
+           "The LipmPlan's first footstep at ground height z_ground [m] → FootstepUpdate")
+      .def("set_step_timing", &GaitScheduler::setStepTiming, py::arg("single_support"), py::arg("double_support"),
+           "T_ss, T_ds [s] for phases starting later; False if out of range")
+      .def(
+          "update",
+          [](GaitScheduler& self, const Vec2& normal_force, double dt,
+             const std::optional<Eigen::Matrix<double, 2, 3>>& p_foot, const std::optional<Vec2>& yaw_foot) {
+            GaitInput in;
+            in.dt = dt;
+            in.normal_force = {normal_force[0], normal_force[1]};
+            if (p_foot) {
+              in.foot_pose_valid = true;
+              in.p_foot_world = {p_foot->row(0).transpose(), p_foot->row(1).transpose()};
+              if (yaw_foot) in.yaw_foot = {(*yaw_foot)[0], (*yaw_foot)[1]};
+            }
+            GaitOutput out;
+            self.update(in, out);
+            return out;
+          },
+          py::arg("normal_force"), py::arg("dt") = 0.001, py::arg("p_foot") = py::none(),
+          py::arg("yaw_foot") = py::none(),
+          "One tick: F/T normal forces [left, right] [N], dt [s], optionally the measured sole positions "
+          "(2 × 3, world [m]) and yaws [rad]. Returns the GaitOutput.")
+      .def_property_readonly("phase", &GaitScheduler::phase)
+      .def_property_readonly("swing_trajectory", &GaitScheduler::swingTrajectory)
+      .def_property_readonly("single_support_duration", &GaitScheduler::singleSupportDuration, "[s]")
+      .def_property_readonly("double_support_duration", &GaitScheduler::doubleSupportDuration, "[s]")
+      .def_property_readonly("config", &GaitScheduler::config);
+}
+
+}  // namespace
 
 }  // namespace poise::bindings
