@@ -56,6 +56,11 @@
 //          set. The scheduler keeps waiting in single support: it never
 //          unloads the only foot in contact. Recovery (stop, a capture step)
 //          is the balance layer's decision.
+// The support feet's detectors are reported (contact_detected), not acted on:
+// a support foot that loses its load (tipping, slipping) is the balance
+// layer's signal, not a phase change. Layering: the detector is estimation's
+// Eigen-only ContactDetector (poise_planning links poise_estimation for it; no
+// Pinocchio), with the same hysteresis and dwell semantics as the EKF's contacts.
 //
 // MPC hand-off. The MPC (LipmMpc) plans with a step of T_s during which the
 // ZMP sits on the stance foot; with the defaults T_ss + T_ds = 0.3 + 0.1 =
