@@ -4,7 +4,7 @@
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 find_package(MujocoWheel REQUIRED)
 
-add_library(poise_sim STATIC mujoco_robot.cpp)
+add_library(poise_sim STATIC mujoco_robot.cpp fall_detection.cpp)
 target_include_directories(poise_sim PUBLIC ${PROJECT_SOURCE_DIR}/cpp/include)
 target_link_libraries(poise_sim PUBLIC Eigen3::Eigen mujoco::mujoco)
 target_compile_options(poise_sim PRIVATE -Wall -Wextra)
@@ -14,3 +14,10 @@ add_library(poise::sim ALIAS poise_sim)
 add_library(poise_closed_loop STATIC closed_loop.cpp)
 target_link_libraries(poise_closed_loop PUBLIC poise_sim poise_balance)
 target_compile_options(poise_closed_loop PRIVATE -Wall -Wextra)
+
+# The MuJoCo robot behind the real bus protocols (CAN MIT over CAN-over-UDP,
+# EtherCAT-style over UDP) with fault injection. poise_balance only for the
+# headers of rt_config.hpp (the shared YAML contract); nothing of it is called.
+add_library(poise_virtual_robot STATIC virtual_robot.cpp)
+target_link_libraries(poise_virtual_robot PUBLIC poise_sim poise_bus poise_faults poise_balance)
+target_compile_options(poise_virtual_robot PRIVATE -Wall -Wextra)

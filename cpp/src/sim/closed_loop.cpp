@@ -116,9 +116,7 @@ ClosedLoopSummary ClosedLoopSimulation::run(double duration, const std::vector<P
   const auto wall0 = std::chrono::steady_clock::now();
   for (int k = 0; k < ticks; ++k) {
     const double t = k * dt;
-    Vec3 f = Vec3::Zero();
-    for (const Push& p : pushes)
-      if (t >= p.start && t < p.start + p.duration) f += p.force_world;
+    const Vec3 f = pushForceAt(pushes, t);
     robot_.applyExternalForce(pelvis, f, Vec3::Zero());
     if (log && k >= next_frame_tick && log->num_frames < log->qpos_frames.cols()) {
       // ground truth at t = k·dt, video_fps frames per simulated second
@@ -218,12 +216,8 @@ ClosedLoopSummary ClosedLoopSimulation::run(double duration, const std::vector<P
       log->push_force.col(k) = f;
       log->size = k + 1;
     }
-    const Vec3 z_axis = R_true.col(2);
-    const double tilt = std::acos(std::clamp(z_axis.z(), -1.0, 1.0));
-    if (robot_.basePosition().z() < fall_.min_base_height) summary.fall_reason = "pelvis below min_base_height";
-    else if (tilt > fall_.max_tilt) summary.fall_reason = "pelvis tilt above max_tilt";
-    else if (fall_.non_foot_contact && robot_.contacts().non_foot_floor_contact) summary.fall_reason = "non-foot body touched the floor";
-    if (!summary.fall_reason.empty()) {
+    if (const char* reason = fallReason(robot_, fall_)) {
+      summary.fall_reason = reason;
       summary.fell = true;
       tick_us.resize(static_cast<std::size_t>(k + 1));
       for (auto& v : stage_us) v.resize(static_cast<std::size_t>(k + 1));

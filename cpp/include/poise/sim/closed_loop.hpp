@@ -7,6 +7,7 @@
 
 #include "poise/common/robot_io.hpp"
 #include "poise/control/balance/balance_controller.hpp"
+#include "poise/sim/fall_detection.hpp"  // Push, FallCriteria
 #include "poise/sim/mujoco_robot.hpp"
 
 #include <array>
@@ -15,19 +16,6 @@
 
 namespace poise {
 using sim::MujocoRobot;
-
-struct Push {
-  Vec3 force_world{Vec3::Zero()};  ///< [N]
-  double start{0.0};               ///< [s]
-  double duration{0.1};            ///< [s]
-};
-
-/// "Fell" criteria, evaluated every tick on ground truth.
-struct FallCriteria {
-  double min_base_height{0.55};    ///< pelvis origin below this [m] → fell
-  double max_tilt{0.7};            ///< pelvis tilt from vertical above this [rad] → fell
-  bool non_foot_contact{true};     ///< any non-sole geom touching the floor → fell
-};
 
 /// Per-tick log, columns of length `ticks` (filled up to `size`), preallocated
 /// by resize() (not RT) and filled by ClosedLoopSimulation::run without

@@ -132,5 +132,77 @@ int CanRobotEmulator::poll(std::uint32_t timeout_us) noexcept {
   return handled;
 }
 
+bool CanRobotEmulator::takeDeferred(const CanFrame& f) noexcept {
+  const int m = f.extended ? -1 : motor_of_id_[f.id & 0xFFu];
+  if (m < 0 || f.id > 0xFFu) {
+    ++counters_.frames;
+    ++counters_.unknown;
+    return true;
+  }
+  // A regular command to a motor already in the set belongs to the next set:
+  // leave it untouched (not counted yet) for the next call.
+  if ((commanded_ & (1u << m)) != 0 && can::MitMotorCodec::classifySpecial(f) == can::MitSpecial::kNone) return false;
+  ++counters_.frames;
+  CanFrame scratch;
+  switch (motors_[static_cast<std::size_t>(m)].handle(f, scratch)) {
+    case MitEmulatorEvent::kCommand:
+      ++counters_.commands;
+      commanded_ |= 1u << m;
+      break;
+    case MitEmulatorEvent::kEnterMotorMode:
+    case MitEmulatorEvent::kExitMotorMode:
+    case MitEmulatorEvent::kSetZero:
+      ++counters_.special;
+      if (out_count_ < out_.size()) out_[out_count_++] = scratch;
+      break;
+    case MitEmulatorEvent::kRejected: ++counters_.rejected; break;
+    case MitEmulatorEvent::kIgnored: ++counters_.unknown; break;
+  }
+  return true;
+}
+
+CommandSet CanRobotEmulator::receiveCommands(std::uint32_t timeout_us) noexcept {
+  const std::uint32_t before = commanded_;
+  bool repeated = false;
+  if (has_held_) {
+    has_held_ = false;
+    if (!takeDeferred(held_)) {  // cannot happen after publishReplies(); keep it safe anyway
+      has_held_ = true;
+      repeated = true;
+    }
+  }
+  if (!repeated && commanded_ != all_motors_ && transport_.waitReadable(has_held_ ? 0 : timeout_us)) {
+    CanFrame f;
+    // Room for the specials' answers plus one sample of sensor frames.
+    while (out_count_ + can::kSensorStreamCount < out_.size() && transport_.receive(f) == can::CanStatus::kOk) {
+      if (!takeDeferred(f)) {
+        held_ = f;
+        has_held_ = true;
+        repeated = true;
+        break;
+      }
+      if (commanded_ == all_motors_) break;
+    }
+  }
+  flush();  // answers to special frames
+  if (repeated) return CommandSet::kRepeated;
+  if (commanded_ == all_motors_) return CommandSet::kComplete;
+  if (commanded_ != 0) return CommandSet::kIncomplete;
+  return before != 0 ? CommandSet::kIncomplete : CommandSet::kNone;
+}
+
+int CanRobotEmulator::publishReplies() noexcept {
+  int replies = 0;
+  for (std::size_t m = 0; m < motors_.size() && out_count_ < out_.size(); ++m) {
+    if ((commanded_ & (1u << m)) == 0) continue;
+    motors_[m].reply(out_[out_count_++]);
+    ++replies;
+  }
+  commanded_ = 0;
+  appendSensors();
+  flush();
+  return replies;
+}
+
 }  // namespace bus
 }  // namespace poise

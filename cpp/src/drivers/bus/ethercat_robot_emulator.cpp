@@ -82,18 +82,48 @@ void EthercatRobotEmulator::refreshTx() {
   }
 }
 
-ethercat::SegmentStatus EthercatRobotEmulator::poll(std::uint32_t timeout_us) {
-  refreshTx();
-  const ethercat::SegmentStatus s = segment_.poll(timeout_us);
-  if (s != ethercat::SegmentStatus::kOk) return s;
+void EthercatRobotEmulator::takeOutputs() {
   for (std::size_t i = 0; i < drives_.size(); ++i) {
     const ethercat::RxPdo& rx = segment_.rx(i);
     drives_[i].update(rx.controlword, rx.mode_of_operation);
     command_[i] = config_.drives[i].scaling.fromRx(rx, config_.drives[i].mapping);
   }
+}
+
+ethercat::SegmentStatus EthercatRobotEmulator::poll(std::uint32_t timeout_us) {
+  refreshTx();
+  const ethercat::SegmentStatus s = segment_.poll(timeout_us);
+  if (s != ethercat::SegmentStatus::kOk) return s;
+  takeOutputs();
   if (sensors_enabled_)
     for (std::uint16_t& c : counter_) ++c;
   return s;
+}
+
+ethercat::SegmentStatus EthercatRobotEmulator::receive(std::uint32_t timeout_us) {
+  const ethercat::SegmentStatus s = segment_.receive(timeout_us);
+  if (s == ethercat::SegmentStatus::kOk) takeOutputs();
+  return s;
+}
+
+ethercat::SegmentStatus EthercatRobotEmulator::receiveFrame(const std::uint8_t* data, std::size_t bytes) {
+  const ethercat::SegmentStatus s = segment_.receiveFrame(data, bytes);
+  if (s == ethercat::SegmentStatus::kOk) takeOutputs();
+  return s;
+}
+
+ethercat::SegmentStatus EthercatRobotEmulator::publish() {
+  if (!segment_.replyPending()) return ethercat::SegmentStatus::kNoFrame;
+  if (sensors_enabled_)
+    for (std::uint16_t& c : counter_) ++c;
+  refreshTx();
+  return segment_.reply();
+}
+
+bool EthercatRobotEmulator::allFollowSetpoints() const {
+  for (const ethercat::Cia402Drive& d : drives_)
+    if (!d.followsSetpoints()) return false;
+  return true;
 }
 
 Setpoint EthercatRobotEmulator::command(int i) const {

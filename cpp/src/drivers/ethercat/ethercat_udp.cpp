@@ -397,25 +397,83 @@ SegmentStatus EthercatUdpSlaveSegment::process(std::uint8_t* frame, std::size_t 
 }
 
 SegmentStatus EthercatUdpSlaveSegment::poll(std::uint32_t timeout_us) {
+  const SegmentStatus s = receive(timeout_us);
+  return s == SegmentStatus::kOk ? reply() : s;
+}
+
+SegmentStatus EthercatUdpSlaveSegment::receive(std::uint32_t timeout_us) {
   if (!isOpen()) return SegmentStatus::kNotOpen;
+  reply_pending_ = false;
   const std::int64_t deadline = monotonicNs() + static_cast<std::int64_t>(timeout_us) * 1000;
   udp::Endpoint src{};
   const ssize_t n = socket_.receiveBefore(buf_.data(), buf_.size(), &src, deadline);
   if (n < 0) return SegmentStatus::kNoFrame;
-  const std::size_t bytes = static_cast<std::size_t>(n);
+  std::size_t bytes = static_cast<std::size_t>(n);
   if (bytes > buf_.size()) {
     ++counters_.oversized;
     return SegmentStatus::kOversized;
   }
+  if (hook_ && !hook_->onReceive(buf_.data(), bytes, buf_.size())) return SegmentStatus::kNoFrame;
+  sender_ = src;
+  has_sender_ = true;
   const SegmentStatus s = process(buf_.data(), bytes);
   if (s != SegmentStatus::kOk) return s;
-  const ssize_t sent = socket_.sendTo(buf_.data(), bytes, src);
-  if (sent != n) {
+  reply_bytes_ = bytes;
+  reply_pending_ = true;
+  return SegmentStatus::kOk;
+}
+
+SegmentStatus EthercatUdpSlaveSegment::receiveFrame(const std::uint8_t* data, std::size_t bytes) {
+  if (!isOpen()) return SegmentStatus::kNotOpen;
+  reply_pending_ = false;
+  if (data == nullptr) return SegmentStatus::kNoFrame;
+  if (bytes > buf_.size()) {
+    ++counters_.oversized;
+    return SegmentStatus::kOversized;
+  }
+  std::memcpy(buf_.data(), data, bytes);
+  const SegmentStatus s = process(buf_.data(), bytes);
+  if (s != SegmentStatus::kOk) return s;
+  reply_bytes_ = bytes;
+  reply_pending_ = has_sender_;
+  return has_sender_ ? SegmentStatus::kOk : SegmentStatus::kNoFrame;
+}
+
+void EthercatUdpSlaveSegment::packInputs() {
+  const std::uint64_t base = layout_.logicalAddress();
+  for (std::size_t d = 0; d < parser_.count(); ++d) {
+    const DatagramView& v = parser_[d];
+    const auto cmd = static_cast<EcatCommand>(v.cmd);
+    if (cmd != EcatCommand::kLrw && cmd != EcatCommand::kLrd) continue;
+    for (std::size_t i = 0; i < layout_.slaveCount(); ++i) {
+      if (!present_[i]) continue;
+      const ProcessImageLayout::Area& a = layout_.area(i);
+      std::size_t off = 0;
+      if (!contains(v.address, v.length, base + a.tx_offset, a.tx_bytes, off)) continue;
+      std::memcpy(v.data + off, tx_raw_.data() + (a.tx_offset - layout_.rxBlockBytes()), a.tx_bytes);
+      config_.slaves[i].mapping.packTx(tx_[i], v.data + off);
+    }
+  }
+}
+
+SegmentStatus EthercatUdpSlaveSegment::reply() {
+  if (!isOpen()) return SegmentStatus::kNotOpen;
+  if (!reply_pending_) return SegmentStatus::kNoFrame;
+  reply_pending_ = false;
+  packInputs();  // the working counters were set by process()
+  if (hook_ && !hook_->onReply(buf_.data(), reply_bytes_)) return SegmentStatus::kOk;
+  return sendRaw(buf_.data(), reply_bytes_) ? SegmentStatus::kOk : SegmentStatus::kSendFailed;
+}
+
+bool EthercatUdpSlaveSegment::sendRaw(const std::uint8_t* data, std::size_t bytes) {
+  if (!isOpen() || !has_sender_) return false;
+  const ssize_t sent = socket_.sendTo(data, bytes, sender_);
+  if (sent != static_cast<ssize_t>(bytes)) {
     last_errno_ = sent < 0 ? static_cast<int>(-sent) : EMSGSIZE;
     ++counters_.send_failed;
-    return SegmentStatus::kSendFailed;
+    return false;
   }
-  return SegmentStatus::kOk;
+  return true;
 }
 
 }  // namespace poise::ethercat

@@ -9,6 +9,13 @@
 // received a command since the last publication (one control tick) — appends
 // the six sensor frames (one new sample, sequence +1). All answers of one
 // poll() go out as one batch. Everything except the constructor is RT-safe.
+//
+// Deferred replies (the lockstep virtual robot, which answers with the state
+// AFTER its physics step): receiveCommands() stores each motor's command
+// without answering it and stops at the end of a control tick's command set;
+// publishReplies() then answers every motor commanded since, with its present
+// state, plus one sensor sample, in one batch. Use either poll() or the
+// deferred pair on one instance.
 #pragma once
 
 #include <array>
@@ -33,6 +40,15 @@ struct CanRobotEmulatorCounters {
   std::uint64_t send_failed{0};
 };
 
+/// What receiveCommands() ended on.
+enum class CommandSet : std::uint8_t {
+  kNone = 0,    ///< no command arrived (special frames may have been answered)
+  kIncomplete,  ///< some motors commanded since the last publishReplies(), nothing more pending
+  kComplete,    ///< every motor commanded since the last publishReplies()
+  kRepeated,    ///< a motor's second command arrived before the set was complete
+                ///< (a frame of this set was lost); it is kept for the next set
+};
+
 class CanRobotEmulator {
  public:
   /// Validates `config` (as CanMitBus). The transport must outlive this object.
@@ -43,6 +59,19 @@ class CanRobotEmulator {
   int poll(std::uint32_t timeout_us) noexcept;
   /// Sends one sensor sample now (six frames, or fewer if disabled). RT-safe.
   bool publishSensors() noexcept;
+
+  /// Deferred mode: takes frames (waiting up to timeout_us [µs] for the
+  /// first, then only what is pending) and stores each MIT command without
+  /// answering; special frames are answered at once (one batch). Stops at a
+  /// complete set, or before a motor's second command (held, and handled
+  /// first by the next call). RT-safe.
+  CommandSet receiveCommands(std::uint32_t timeout_us) noexcept;
+  /// Deferred mode: one reply per motor commanded since the last call (its
+  /// present state, as set by setActuatorState), then one sensor sample, in
+  /// one batch; clears the set. Returns the number of motor replies. RT-safe.
+  int publishReplies() noexcept;
+  /// Motors (bit i) commanded since the last complete set / publishReplies(). RT-safe.
+  std::uint32_t commandedMask() const noexcept { return commanded_; }
 
   /// Actuator-space state of actuator i (θ [rad], θ̇ [rad/s], τ [N·m]); the
   /// motor reports it through its channel. RT-safe.
@@ -67,6 +96,9 @@ class CanRobotEmulator {
  private:
   void appendSensors() noexcept;
   bool flush() noexcept;
+  /// Deferred mode: one frame → stored command / answered special. False if
+  /// it is a second command of a motor already in the set (not handled).
+  bool takeDeferred(const can::CanFrame& f) noexcept;
 
   can::CanTransport& transport_;
   CanMitBusConfig config_;
@@ -81,6 +113,8 @@ class CanRobotEmulator {
   std::array<bool, 3> sensor_fault_{};
   bool sensors_enabled_{true};
   std::uint8_t sensor_seq_{0};
+  can::CanFrame held_{};  // deferred mode: a next-set command taken too early
+  bool has_held_{false};
   CanRobotEmulatorCounters counters_;
 };
 

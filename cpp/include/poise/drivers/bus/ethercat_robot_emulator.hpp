@@ -9,6 +9,11 @@
 // reach the master one frame after the controlword that caused them, like a
 // drive latching its inputs. A sensor's sample counter advances once per
 // processed frame while its stream is enabled.
+// Deferred reply (the lockstep virtual robot): receive() processes a frame
+// (drives step their state machines and store their set-points) but keeps the
+// reply; publish() advances the sensor counters, writes the present state
+// (set after the physics step) and sends it — the statusword then answers the
+// controlword of the same frame. Use either poll() or the deferred pair.
 // Everything except the constructor and open() is RT-safe.
 #pragma once
 
@@ -40,6 +45,17 @@ class EthercatRobotEmulator {
 
   /// Processes at most one frame, waiting up to timeout_us [µs]. RT-safe.
   ethercat::SegmentStatus poll(std::uint32_t timeout_us);
+  /// Deferred reply: takes at most one frame (waiting up to timeout_us [µs]);
+  /// on kOk the drives have taken its controlwords and set-points and a
+  /// publish() is due. RT-safe.
+  ethercat::SegmentStatus receive(std::uint32_t timeout_us);
+  /// Deferred reply, from memory (a frame a fault hook delivers late). RT-safe.
+  ethercat::SegmentStatus receiveFrame(const std::uint8_t* data, std::size_t bytes);
+  /// Deferred reply: new sensor sample (if enabled), present state into the
+  /// TxPDOs, the kept frame sent back. RT-safe.
+  ethercat::SegmentStatus publish();
+  /// Every drive in Operation enabled (following its set-points). RT-safe.
+  bool allFollowSetpoints() const;
 
   void setActuatorState(int i, double position, double velocity, double torque);
   /// Drive i faults (CiA 402 transition 13) with error code `code` (0x603F). RT-safe.
@@ -66,6 +82,7 @@ class EthercatRobotEmulator {
     double position{0.0}, velocity{0.0}, torque{0.0};  // motor coordinates
   };
   void refreshTx();
+  void takeOutputs();  // drives: controlword → state machine, RxPDO → set-point
 
   EthercatBusConfig config_;
   ethercat::EthercatUdpSlaveSegment segment_;

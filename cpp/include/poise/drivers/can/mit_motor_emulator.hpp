@@ -61,6 +61,11 @@ class MitMotorEmulator {
   std::uint64_t commandCount() const noexcept { return commands_; }
   std::uint64_t rejectedCount() const noexcept { return rejected_; }
 
+  /// A reply frame with the present state (what handle() answers), for
+  /// callers that answer later than handle() (the lockstep virtual robot
+  /// replies after its physics step). RT-safe.
+  void reply(CanFrame& out) const noexcept { makeReply(out); }
+
   /// The torque the motor applies at its (reported) position q [rad] and
   /// velocity qd [rad/s]: kp·(p − q) + kd·(v − qd) + t of the last command,
   /// clamped to [t_min, t_max]; 0 in rest mode or while faulted. RT-safe.

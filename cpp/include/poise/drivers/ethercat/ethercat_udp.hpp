@@ -219,6 +219,21 @@ struct EthercatUdpSlaveCounters {
   std::uint64_t rejected() const { return malformed + oversized + wrong_type + out_of_sequence; }
 };
 
+/// Optional observer of a segment's raw frames (fault injection by the
+/// virtual robot). Called on the thread that polls the segment; an
+/// implementation must be RT-safe (no allocation, no exception).
+class SegmentFrameHook {
+ public:
+  virtual ~SegmentFrameHook() = default;
+  /// A datagram of `bytes` bytes arrived in `data` (room for `capacity`).
+  /// Return false to discard it unprocessed (as if lost on the wire); it may
+  /// modify the bytes and `bytes` (≤ capacity) before they are processed.
+  virtual bool onReceive(std::uint8_t* data, std::size_t& bytes, std::size_t capacity) noexcept = 0;
+  /// The reply is about to be sent back. Return false not to send it; it may
+  /// modify the bytes (not their number).
+  virtual bool onReply(std::uint8_t* data, std::size_t bytes) noexcept = 0;
+};
+
 /// Emulates the ESCs of several slaves behind one UDP socket: for each frame,
 /// every present slave whose areas the datagram covers copies its RxPDO out
 /// of the image (rx()) and its TxPDO (setTx()) into it, incrementing the
@@ -226,6 +241,12 @@ struct EthercatUdpSlaveCounters {
 /// NOP and other commands: untouched), then the frame goes back to its sender.
 /// TxPDOs therefore reach the master one frame after setTx(), like a drive
 /// latching its inputs. A slave area must lie wholly inside the datagram.
+///
+/// Deferred reply (the lockstep virtual robot): receive() processes a frame
+/// like poll() but keeps it; reply() re-packs every slave's TxPDO from the
+/// latest setTx()/setTxBytes() into it and sends it back, so the inputs the
+/// master gets are those set in between (the state after a physics step).
+/// poll() is receive() then reply().
 class EthercatUdpSlaveSegment {
  public:
   /// Frames whose index is within this many steps behind (or equal to) the
@@ -250,6 +271,23 @@ class EthercatUdpSlaveSegment {
 
   /// Processes at most one datagram, waiting up to timeout_us [µs]. RT-safe.
   SegmentStatus poll(std::uint32_t timeout_us);
+  /// Deferred reply: takes at most one datagram (waiting up to timeout_us
+  /// [µs]), passes it to the hook, processes it and keeps it; kOk means a
+  /// reply() is due. A kept, unsent frame is replaced. RT-safe.
+  SegmentStatus receive(std::uint32_t timeout_us);
+  /// Deferred reply: processes `bytes` bytes of `data` as if they had just
+  /// arrived from the sender of the last frame (no hook: a frame the hook
+  /// held back, now delivered late) and keeps the result. RT-safe.
+  SegmentStatus receiveFrame(const std::uint8_t* data, std::size_t bytes);
+  /// Sends the kept frame back after re-packing the TxPDOs (and the hook's
+  /// onReply). kNoFrame if none is kept. RT-safe.
+  SegmentStatus reply();
+  bool replyPending() const { return reply_pending_; }
+  /// Sends raw bytes to the sender of the last frame (the hook's delayed or
+  /// duplicated replies). False if there was no sender yet or sendto failed. RT-safe.
+  bool sendRaw(const std::uint8_t* data, std::size_t bytes);
+  /// Installs (or removes, nullptr) the frame hook; it must outlive its use. Not RT-safe.
+  void setHook(SegmentFrameHook* hook) { hook_ = hook; }
   /// Same processing on a frame already in memory (no socket; the frame is
   /// modified in place, nothing is sent): kOk means "would be sent back".
   /// RT-safe; for tests and other transports.
@@ -286,8 +324,16 @@ class EthercatUdpSlaveSegment {
   RxPdo zero_rx_{};
   std::array<std::uint8_t, kMaxFrameBytes> buf_{};
   FrameParser parser_;
+  /// Writes every present slave's TxPDO into the inputs the parsed frame covers.
+  void packInputs();
+
   EthercatUdpSlaveCounters counters_;
   udp::UdpSocket socket_;
+  SegmentFrameHook* hook_{nullptr};
+  udp::Endpoint sender_{};
+  bool has_sender_{false};
+  std::size_t reply_bytes_{0};
+  bool reply_pending_{false};
   std::uint8_t last_idx_{0};
   bool has_last_idx_{false};
   int last_errno_{0};
