@@ -14,6 +14,7 @@ void expose_estimation(py::module_& m);
 void expose_sim(py::module_& m);
 void expose_balance(py::module_& m);
 void expose_planning(py::module_& m);
+void expose_virtual_robot(py::module_& m);
 void expose_bench_kinematics(py::module_& bench);
 void expose_bench_dynamics(py::module_& bench);
 void expose_bench_control(py::module_& bench);
@@ -30,6 +31,7 @@ PYBIND11_MODULE(_core, m) {
   poise::bindings::expose_sim(m);
   poise::bindings::expose_balance(m);
   poise::bindings::expose_planning(m);
+  poise::bindings::expose_virtual_robot(m);
   py::module_ bench = m.def_submodule("bench", "C++ timing loops for bench/run.py (not RT code)");
   poise::bindings::expose_bench_kinematics(bench);
   poise::bindings::expose_bench_dynamics(bench);

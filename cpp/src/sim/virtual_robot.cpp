@@ -143,6 +143,8 @@ class VirtualRobot::Device {
   virtual void setSensorsEnabled(bool on) noexcept = 0;
   /// One physics step passed (fault clock: delayed units).
   virtual void tick() noexcept = 0;
+  /// Link faults on (from the first physics step; bring-up is fault-free).
+  virtual void setLinkFaultsActive(bool on) noexcept = 0;
   virtual void fillCounters(VirtualRobotCounters& c) const noexcept = 0;
 };
 
@@ -207,6 +209,7 @@ class CanDevice final : public VirtualRobot::Device {
   }
   void setSensorsEnabled(bool on) noexcept override { emu_.setSensorsEnabled(on); }
   void tick() noexcept override { link_.tick(); }
+  void setLinkFaultsActive(bool on) noexcept override { link_.setActive(on); }
   void fillCounters(VirtualRobotCounters& c) const noexcept override {
     const can::CanUdpCounters& u = udp_.udpCounters();
     const bus::CanRobotEmulatorCounters& e = emu_.counters();
@@ -289,6 +292,7 @@ class EthercatDevice final : public VirtualRobot::Device {
   }
   void setSensorsEnabled(bool on) noexcept override { emu_.setSensorsEnabled(on); }
   void tick() noexcept override { hook_.tick(); }
+  void setLinkFaultsActive(bool on) noexcept override { hook_.setActive(on); }
   void fillCounters(VirtualRobotCounters& c) const noexcept override {
     const ethercat::EthercatUdpSlaveCounters& s = emu_.segment().counters();
     c.commands = s.frames_ok;
@@ -431,6 +435,7 @@ void VirtualRobot::publishState() noexcept {
 }
 
 void VirtualRobot::stepPhysics() noexcept {
+  if (steps_.load(std::memory_order_relaxed) == 0) device_->setLinkFaultsActive(true);
   const double t = robot_->time();
   applyDeviceFaults(t);
   // Each device's law on the present (pre-step) encoder state — what the drive

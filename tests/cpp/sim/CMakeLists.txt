@@ -42,3 +42,12 @@ add_dependencies(closed_loop_test pa45_mjcf pa45_control_files)
 target_compile_definitions(closed_loop_test PRIVATE
   POISE_PA45_CLOSED_MJCF="${_pa45_closed_xml}" POISE_PA45_URDF="${_pa45_urdf_sim}" POISE_PA45_ANKLES="${_pa45_ankles}")
 set_target_properties(closed_loop_test PROPERTIES BUILD_RPATH "${POISE_CMEEL_PREFIX}/lib;${MujocoWheel_DIR_PACKAGE}")
+
+# The virtual robot (MuJoCo behind the real bus protocols) against the real
+# masters over UDP loopback, with fault injection.
+find_package(Threads REQUIRED)
+poise_add_test(virtual_robot_test virtual_robot_test.cpp poise_virtual_robot Threads::Threads)
+add_dependencies(virtual_robot_test pa45_mjcf)
+target_compile_options(virtual_robot_test PRIVATE -Wall -Wextra)
+target_compile_definitions(virtual_robot_test PRIVATE POISE_PA45_CLOSED_MJCF="${_pa45_closed_xml}")
+set_target_properties(virtual_robot_test PROPERTIES BUILD_RPATH "${POISE_CMEEL_PREFIX}/lib;${MujocoWheel_DIR_PACKAGE}")

@@ -73,7 +73,9 @@ struct DeviceFault {
   std::uint16_t code{0x2310};
 };
 
-/// Fault injection, deterministic from `seed`.
+/// Fault injection, deterministic from `seed`. Link faults act from the
+/// first physics step (bring-up — motor mode, drive enabling — is fault-free,
+/// so a run's faults do not depend on how long bring-up took).
 struct FaultOptions {
   std::uint64_t seed{1};
   faults::LinkFaultRates to_robot;       ///< controller → robot (per CAN frame / EtherCAT frame)

@@ -132,16 +132,18 @@ int CanRobotEmulator::poll(std::uint32_t timeout_us) noexcept {
   return handled;
 }
 
-bool CanRobotEmulator::takeDeferred(const CanFrame& f) noexcept {
+bool CanRobotEmulator::takeDeferred(const CanFrame& f, std::uint32_t earlier) noexcept {
   const int m = f.extended ? -1 : motor_of_id_[f.id & 0xFFu];
   if (m < 0 || f.id > 0xFFu) {
     ++counters_.frames;
     ++counters_.unknown;
     return true;
   }
-  // A regular command to a motor already in the set belongs to the next set:
-  // leave it untouched (not counted yet) for the next call.
-  if ((commanded_ & (1u << m)) != 0 && can::MitMotorCodec::classifySpecial(f) == can::MitSpecial::kNone) return false;
+  // A regular command to a motor commanded by an EARLIER call belongs to the
+  // next set (the controller moved on after waiting): leave it untouched (not
+  // counted yet) for the next call. Within one call's burst of queued frames
+  // a second command is a duplicate frame: it replaces the first.
+  if ((earlier & (1u << m)) != 0 && can::MitMotorCodec::classifySpecial(f) == can::MitSpecial::kNone) return false;
   ++counters_.frames;
   CanFrame scratch;
   switch (motors_[static_cast<std::size_t>(m)].handle(f, scratch)) {
@@ -162,20 +164,22 @@ bool CanRobotEmulator::takeDeferred(const CanFrame& f) noexcept {
 }
 
 CommandSet CanRobotEmulator::receiveCommands(std::uint32_t timeout_us) noexcept {
-  const std::uint32_t before = commanded_;
+  const std::uint32_t before = commanded_;  // motors commanded by earlier calls
   bool repeated = false;
+  const bool took_held = has_held_;
   if (has_held_) {
     has_held_ = false;
-    if (!takeDeferred(held_)) {  // cannot happen after publishReplies(); keep it safe anyway
+    if (!takeDeferred(held_, before)) {  // only if publishReplies() was skipped: still the next set's
       has_held_ = true;
       repeated = true;
     }
   }
-  if (!repeated && commanded_ != all_motors_ && transport_.waitReadable(has_held_ ? 0 : timeout_us)) {
+  // After a held frame the rest of its set is already queued (or lost): do not block.
+  if (!repeated && commanded_ != all_motors_ && transport_.waitReadable(took_held ? 0 : timeout_us)) {
     CanFrame f;
     // Room for the specials' answers plus one sample of sensor frames.
     while (out_count_ + can::kSensorStreamCount < out_.size() && transport_.receive(f) == can::CanStatus::kOk) {
-      if (!takeDeferred(f)) {
+      if (!takeDeferred(f, before)) {
         held_ = f;
         has_held_ = true;
         repeated = true;

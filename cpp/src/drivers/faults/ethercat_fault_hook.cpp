@@ -23,6 +23,7 @@ void EthercatFaultHook::corrupt(std::uint8_t* data, std::size_t& bytes, std::uin
 }
 
 bool EthercatFaultHook::onReceive(std::uint8_t* data, std::size_t& bytes, std::size_t /*capacity*/) noexcept {
+  if (!active_) return true;
   switch (to_robot_.next()) {
     case LinkAction::kPass: return true;
     case LinkAction::kDrop: return false;
@@ -38,6 +39,7 @@ bool EthercatFaultHook::onReceive(std::uint8_t* data, std::size_t& bytes, std::s
 }
 
 bool EthercatFaultHook::onReply(std::uint8_t* data, std::size_t bytes) noexcept {
+  if (!active_) return true;
   switch (to_controller_.next()) {
     case LinkAction::kPass: return true;
     case LinkAction::kDrop: return false;

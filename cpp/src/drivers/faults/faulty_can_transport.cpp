@@ -31,7 +31,7 @@ void FaultyCanTransport::openCorruptionSocket(const std::string& bind_address, c
 
 CanStatus FaultyCanTransport::sendBatch(const CanFrame* frames, std::size_t n) noexcept {
   if (frames == nullptr || n == 0 || n > kMaxBatch) return CanStatus::kInvalidFrame;
-  switch (to_controller_.next()) {
+  switch (active_ ? to_controller_.next() : LinkAction::kPass) {
     case LinkAction::kPass: break;
     case LinkAction::kDrop:
       counters_.sent += n;  // it left this node; the wire lost it
@@ -103,7 +103,7 @@ CanStatus FaultyCanTransport::receive(CanFrame& frame) noexcept {
   for (;;) {
     const CanStatus s = inner_.receive(frame);
     if (s != CanStatus::kOk) return s;
-    switch (to_robot_.next()) {
+    switch (active_ ? to_robot_.next() : LinkAction::kPass) {
       case LinkAction::kPass: break;
       case LinkAction::kDrop: continue;
       case LinkAction::kCorrupt:

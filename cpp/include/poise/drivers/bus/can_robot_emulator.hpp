@@ -63,8 +63,10 @@ class CanRobotEmulator {
   /// Deferred mode: takes frames (waiting up to timeout_us [µs] for the
   /// first, then only what is pending) and stores each MIT command without
   /// answering; special frames are answered at once (one batch). Stops at a
-  /// complete set, or before a motor's second command (held, and handled
-  /// first by the next call). RT-safe.
+  /// complete set, or before a command to a motor commanded by an EARLIER
+  /// call (held, and handled first by the next call: the controller moved on,
+  /// a frame of this set was lost); a second command within one call's burst
+  /// of queued frames is a duplicate and replaces the first. RT-safe.
   CommandSet receiveCommands(std::uint32_t timeout_us) noexcept;
   /// Deferred mode: one reply per motor commanded since the last call (its
   /// present state, as set by setActuatorState), then one sensor sample, in
@@ -97,8 +99,9 @@ class CanRobotEmulator {
   void appendSensors() noexcept;
   bool flush() noexcept;
   /// Deferred mode: one frame → stored command / answered special. False if
-  /// it is a second command of a motor already in the set (not handled).
-  bool takeDeferred(const can::CanFrame& f) noexcept;
+  /// it commands a motor of `earlier` (commanded by an earlier call) again
+  /// (not handled: it opens the next set).
+  bool takeDeferred(const can::CanFrame& f, std::uint32_t earlier) noexcept;
 
   can::CanTransport& transport_;
   CanMitBusConfig config_;

@@ -17,7 +17,10 @@
 //
 // The virtual robot delivers held frames (delayed, duplicated) with
 // takeDelivery() + EthercatRobotEmulator::receiveFrame, and calls tick() once
-// per physics step. Everything except the constructor is RT-safe.
+// per physics step. Inactive (the initial state) it passes every frame
+// without drawing: the virtual robot turns it on at its first physics step,
+// so that bring-up (drive enabling) is the same in every run.
+// Everything except the constructor is RT-safe.
 #pragma once
 
 #include <array>
@@ -40,6 +43,9 @@ class EthercatFaultHook final : public ethercat::SegmentFrameHook {
   bool onReceive(std::uint8_t* data, std::size_t& bytes, std::size_t capacity) noexcept override;
   bool onReply(std::uint8_t* data, std::size_t bytes) noexcept override;
 
+  /// Faults on / off (initially off). RT-safe.
+  void setActive(bool on) noexcept { active_ = on; }
+
   /// A held received frame now due (into `out`, ≥ kMaxFrameBytes): false if none. RT-safe.
   bool takeDelivery(std::uint8_t* out, std::size_t& bytes) noexcept;
   /// One physics step passed: sends the delayed replies now due. RT-safe.
@@ -55,6 +61,7 @@ class EthercatFaultHook final : public ethercat::SegmentFrameHook {
   LinkFaultInjector to_robot_, to_controller_;
   DelayLine rx_held_, tx_delay_;
   std::uint64_t tick_{0};
+  bool active_{false};
   std::array<std::uint8_t, ethercat::kMaxFrameBytes> scratch_{};
 };
 

@@ -23,6 +23,10 @@
 // CAN CRC below this layer (the controller never sees such a frame), so it is
 // not emulated: corruption here is what OUR validation must catch.
 //
+// Inactive (setActive(false), the initial state) it passes everything through
+// without drawing: the virtual robot turns faults on at its first physics
+// step, so that bring-up (motor mode) is the same in every run.
+//
 // Everything except the constructor and open() is RT-safe.
 #pragma once
 
@@ -58,6 +62,10 @@ class FaultyCanTransport final : public can::CanTransport {
   void close() noexcept override;
   bool isOpen() const noexcept override { return inner_.isOpen(); }
 
+  /// Faults on / off (initially off). RT-safe.
+  void setActive(bool on) noexcept { active_ = on; }
+  bool active() const noexcept { return active_; }
+
   /// One physics step passed: sends the delayed batches now due; delayed
   /// received frames become deliverable. RT-safe.
   void tick() noexcept;
@@ -79,6 +87,7 @@ class FaultyCanTransport final : public can::CanTransport {
   can::CanFrame pending_{};  // delivered before anything else: a duplicate, or a due delayed frame waitReadable() took
   bool has_pending_{false};
   std::uint64_t tick_{0};
+  bool active_{false};
   udp::UdpSocket corrupt_socket_;
   udp::Endpoint controller_{};
   std::uint8_t corrupt_seq_{0};
