@@ -61,7 +61,8 @@ void expose_virtual_robot(py::module_& m) {
       .def_readwrite("seed", &FaultOptions::seed)
       .def_readwrite("to_robot", &FaultOptions::to_robot)
       .def_readwrite("to_controller", &FaultOptions::to_controller)
-      .def_readwrite("device_faults", &FaultOptions::device_faults);
+      .def_readwrite("device_faults", &FaultOptions::device_faults)
+      .def("validate", &FaultOptions::validate, py::arg("num_actuators"));
 
   py::class_<VirtualRobotOptions>(m, "VirtualRobotOptions")
       .def(py::init<>())

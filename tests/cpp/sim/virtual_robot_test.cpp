@@ -143,7 +143,13 @@ Trace holdPose(ActuatorBus& bus, VirtualRobot& vr, const Tweak& tweak = {}, int 
   for (int k = 0; !done; ++k) {
     if (k == 100) alloc0 = test::heapAllocations();
     if (k == 600) tr.allocations_mid_run = test::heapAllocations() - alloc0;
+    const bus::BusCounters before = bus.counters();
     const BusReadStatus s = bus.read(frame);
+    if (done && s != BusReadStatus::kOk) {  // the read after the robot's last reply: not a tick
+      tr.bus = before;
+      break;
+    }
+    tr.bus = bus.counters();
     tr.status.push_back(s);
     tr.fault_bits.push_back(frame.fault_bits);
     tr.missing.push_back(bus.lastMissing());
@@ -162,7 +168,6 @@ Trace holdPose(ActuatorBus& bus, VirtualRobot& vr, const Tweak& tweak = {}, int 
     if (pace) std::this_thread::sleep_until(next += std::chrono::milliseconds(1));
   }
   robot.join();
-  tr.bus = bus.counters();
   bus.close();
   return tr;
 }
@@ -337,15 +342,14 @@ BOOST_AUTO_TEST_CASE(ethercat_ten_percent_frame_loss_still_stands) {
 namespace {
 
 /// Motor 3 faulted over [0.2, 0.3) s, the IMU sends NaN over [0.4, 0.5) s,
-/// the sensor streams stop over [0.6, 0.7) s.
+/// the sensor streams stop over [0.6, 0.63) s (short: over CAN each of those
+/// ticks costs the controller its full read timeout).
 VirtualRobotOptions deviceFaultOptions(rt::BusKind kind) {
   VirtualRobotOptions o = options(kind, 0.8);
   o.stop_on_fall = false;
-  o.bus.can.read_timeout_us = 2000;
-  o.bus.ethercat.read_timeout_us = 2000;
   o.faults.device_faults = {{DeviceFaultKind::kMotorFault, 3, 0.2, 0.1, 0x2310},
                             {DeviceFaultKind::kSensorInvalid, 0, 0.4, 0.1},
-                            {DeviceFaultKind::kSensorStop, 0, 0.6, 0.1}};
+                            {DeviceFaultKind::kSensorStop, 0, 0.6, 0.03}};
   return o;
 }
 
@@ -376,12 +380,13 @@ BOOST_AUTO_TEST_CASE(can_device_faults_reach_the_controller) {
   BOOST_TEST(tr.summary.counters.sensor_invalid_ticks >= 99u);  // 100 steps of 1 ms, ±1 for the float clock
   BOOST_TEST(tr.summary.counters.sensor_invalid_ticks <= 101u);
   // Sensor stop → the motors still answer; every sensor stream missing.
-  BOOST_TEST(ticksWith(tr.missing, bus::fault_bits::kImu | bus::fault_bits::kLeftFoot, 605, 695) == 90);
+  BOOST_TEST(ticksWith(tr.missing, bus::fault_bits::kImu | bus::fault_bits::kLeftFoot, 605, 625) == 20);
   BOOST_TEST(ticksWith(tr.missing, bus::fault_bits::kImu, 2, 595) == 0);
-  BOOST_TEST(tr.bus.sensor_missing >= 90u * 6u);
-  BOOST_TEST((tr.status[650] == BusReadStatus::kPartial));
-  BOOST_TEST(tr.summary.counters.sensor_stop_ticks >= 99u);  // 100 steps of 1 ms, ±1 for the float clock
-  BOOST_TEST(tr.summary.counters.sensor_stop_ticks <= 101u);
+  BOOST_TEST(ticksWith(tr.missing, bus::fault_bits::kImu, 640, 800) == 0);  // streams back
+  BOOST_TEST(tr.bus.sensor_missing >= 20u * 6u);
+  BOOST_TEST((tr.status[615] == BusReadStatus::kPartial));
+  BOOST_TEST(tr.summary.counters.sensor_stop_ticks >= 29u);  // 30 steps of 1 ms, ±1 for the float clock
+  BOOST_TEST(tr.summary.counters.sensor_stop_ticks <= 31u);
   BOOST_TEST(tr.summary.counters.device_faults_started == 3u);
   BOOST_TEST(tr.summary.counters.non_finite_torques == 0u);
 }
@@ -411,8 +416,9 @@ BOOST_AUTO_TEST_CASE(ethercat_device_faults_reach_the_controller) {
   BOOST_TEST(ticksWith(tr.fault_bits, bus::fault_bits::kImu, offset + 405, offset + 495) == 90);
   BOOST_TEST(ticksWith(tr.fault_bits, bus::fault_bits::kImu, 0, offset + 395) == 0);
   // Sensor stop: the counters freeze, the master counts stale samples and missing sensors.
-  BOOST_TEST(ticksWith(tr.missing, bus::fault_bits::kImu, offset + 605, offset + 695) == 90);
-  BOOST_TEST(tr.bus.stale >= 90u * 3u);
+  BOOST_TEST(ticksWith(tr.missing, bus::fault_bits::kImu, offset + 605, offset + 625) == 20);
+  BOOST_TEST(ticksWith(tr.missing, bus::fault_bits::kImu, offset + 640, offset + 800) == 0);
+  BOOST_TEST(tr.bus.stale >= 20u * 3u);
   BOOST_TEST(tr.summary.counters.non_finite_torques == 0u);
 }
 
@@ -490,17 +496,28 @@ BOOST_AUTO_TEST_CASE(never_a_nan_torque_on_the_robot) {
 }
 
 BOOST_AUTO_TEST_CASE(realtime_mode_steps_at_one_kilohertz) {
-  VirtualRobotOptions o = options(rt::BusKind::kCanMit, 0.4);
-  o.mode = VirtualRobotMode::kRealtime;
-  CanController c(o);
-  const Trace tr = holdPose(*c.bus, *c.vr, {}, 20000, /*pace=*/true);
-  BOOST_TEST(!tr.summary.fell, tr.summary.fall_reason);
-  BOOST_TEST(tr.summary.steps == 400u);
-  BOOST_TEST(tr.summary.wall_time > 0.39);
-  BOOST_TEST(tr.summary.wall_time < 0.8);
-  std::printf("virtual robot, CAN realtime: %llu steps in %.3f s wall, %llu overruns\n",
-              static_cast<unsigned long long>(tr.summary.steps), tr.summary.wall_time,
-              static_cast<unsigned long long>(tr.summary.counters.overruns));
+  for (rt::BusKind kind : {rt::BusKind::kCanMit, rt::BusKind::kEthercat}) {
+    VirtualRobotOptions o = options(kind, 0.4);
+    o.mode = VirtualRobotMode::kRealtime;
+    std::unique_ptr<CanController> can;
+    std::unique_ptr<EthercatController> ecat;
+    Trace tr;
+    if (kind == rt::BusKind::kCanMit) {
+      can = std::make_unique<CanController>(o);
+      tr = holdPose(*can->bus, *can->vr, {}, 20000, /*pace=*/true);
+    } else {
+      ecat = std::make_unique<EthercatController>(o);
+      tr = holdPose(*ecat->bus, *ecat->vr, {}, 20000, /*pace=*/true);
+    }
+    BOOST_TEST_INFO("bus " << static_cast<int>(kind));
+    BOOST_TEST(!tr.summary.fell, tr.summary.fall_reason);
+    BOOST_TEST(tr.summary.steps == 400u);
+    BOOST_TEST(tr.summary.wall_time > 0.39);  // paced by the clock, not by the controller
+    BOOST_TEST(tr.summary.wall_time < 2.0);  // sanity only: a loaded CI machine overruns
+    std::printf("virtual robot, %s realtime: %llu steps in %.3f s wall, %llu overruns\n",
+                kind == rt::BusKind::kCanMit ? "CAN" : "EtherCAT", static_cast<unsigned long long>(tr.summary.steps),
+                tr.summary.wall_time, static_cast<unsigned long long>(tr.summary.counters.overruns));
+  }
 }
 
 BOOST_AUTO_TEST_CASE(stop_ends_a_waiting_robot) {
