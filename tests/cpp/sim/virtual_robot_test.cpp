@@ -319,6 +319,7 @@ BOOST_AUTO_TEST_CASE(can_ten_percent_frame_loss_still_stands) {
   BOOST_TEST(tr.bus.actuator_missing > 0u);
   BOOST_TEST(tr.bus.read_no_data > 0u);
   BOOST_TEST(tr.summary.counters.faultsInjected() == k.to_robot.dropped + k.to_controller.dropped);
+  BOOST_TEST(tr.allocations_mid_run == 0);  // the fault paths allocate nothing either
 }
 
 BOOST_AUTO_TEST_CASE(ethercat_ten_percent_frame_loss_still_stands) {
@@ -389,6 +390,7 @@ BOOST_AUTO_TEST_CASE(can_device_faults_reach_the_controller) {
   BOOST_TEST(tr.summary.counters.sensor_stop_ticks <= 31u);
   BOOST_TEST(tr.summary.counters.device_faults_started == 3u);
   BOOST_TEST(tr.summary.counters.non_finite_torques == 0u);
+  BOOST_TEST(tr.allocations_mid_run == 0);
 }
 
 BOOST_AUTO_TEST_CASE(ethercat_device_faults_reach_the_controller) {
@@ -479,6 +481,31 @@ BOOST_AUTO_TEST_CASE(duplicated_and_delayed_frames_are_counted) {
   BOOST_TEST(tr.bus.duplicate + tr.bus.stale > 0u);
 }
 
+BOOST_AUTO_TEST_CASE(ethercat_duplicated_and_delayed_frames_are_rejected_as_old) {
+  VirtualRobotOptions o = options(rt::BusKind::kEthercat, 0.6);
+  o.bus.ethercat.read_timeout_us = 2000;
+  o.faults.seed = 13;
+  o.faults.to_robot.duplicate = 0.03;  // the copy repeats the frame index
+  o.faults.to_robot.delay = 0.03;      // by then the master has moved on
+  o.faults.to_robot.delay_ticks = 2;
+  o.faults.to_controller.delay = 0.05;  // a late reply: stale for the master
+  o.faults.to_controller.delay_ticks = 2;
+  EthercatController c(o);
+  const Trace tr = holdPose(*c.bus, *c.vr);
+  expectStanding(tr, *c.vr, 0.6);
+  const VirtualRobotCounters& k = tr.summary.counters;
+  BOOST_TEST(k.to_robot.duplicated > 0u);
+  BOOST_TEST(k.to_robot.delayed > 0u);
+  BOOST_TEST(k.to_controller.delayed > 0u);
+  // Every copy and every late frame is out of sequence at the robot (a few
+  // late ones may still be held when the run ends).
+  BOOST_TEST(k.out_of_sequence <= k.to_robot.duplicated + k.to_robot.delayed);
+  BOOST_TEST(k.out_of_sequence + 3u >= k.to_robot.duplicated + k.to_robot.delayed);
+  // Every late reply that went out is stale at the master.
+  BOOST_TEST(c.bus->master().counters().stale + 3u >= k.to_controller.delayed);
+  BOOST_TEST(c.bus->master().counters().stale > 0u);
+}
+
 BOOST_AUTO_TEST_CASE(never_a_nan_torque_on_the_robot) {
   VirtualRobotOptions o = options(rt::BusKind::kCanMit, 0.4);
   CanController c(o);
@@ -518,6 +545,18 @@ BOOST_AUTO_TEST_CASE(realtime_mode_steps_at_one_kilohertz) {
                 kind == rt::BusKind::kCanMit ? "CAN" : "EtherCAT", static_cast<unsigned long long>(tr.summary.steps),
                 tr.summary.wall_time, static_cast<unsigned long long>(tr.summary.counters.overruns));
   }
+}
+
+BOOST_AUTO_TEST_CASE(a_push_topples_the_robot_and_ends_the_run) {
+  VirtualRobotOptions o = options(rt::BusKind::kCanMit, 3.0);
+  o.pushes = {Push{Vec3(600.0, 0.0, 0.0), 0.2, 0.3}};  // 180 N·s on the pelvis: no joint PD holds that
+  CanController c(o);
+  const Trace tr = holdPose(*c.bus, *c.vr);
+  BOOST_TEST(tr.summary.fell);
+  BOOST_TEST(!tr.summary.fall_reason.empty());
+  BOOST_TEST(tr.summary.steps < 3000u);  // stop_on_fall: run() returned at the fall
+  BOOST_TEST(tr.summary.sim_time > 0.2);
+  BOOST_TEST(c.vr->robot().basePosition().x() > 0.05);  // pushed along +x
 }
 
 BOOST_AUTO_TEST_CASE(stop_ends_a_waiting_robot) {

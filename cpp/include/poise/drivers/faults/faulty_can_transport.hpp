@@ -9,7 +9,8 @@
 //     duplicate  delivered twice
 //     delay      delivered delay_ticks ticks (physics steps, tick()) later
 //   toward the controller (sendBatch() = one datagram, "to_controller"):
-//     loss       the datagram is not sent
+//     loss       the datagram is not sent (it takes no CAN-over-UDP sequence
+//                number: the controller sees the missing replies, not a gap)
 //     corrupt    sent instead as a malformed CAN-over-UDP datagram (wrong
 //                version, a truncated frame, a trailing byte, in turn) from a
 //                side socket, so the controller's CanUdpTransport rejects it and
