@@ -109,6 +109,9 @@ void expose_virtual_robot(py::module_& m) {
   py::class_<VirtualRobotSummary>(m, "VirtualRobotSummary")
       .def_readonly("fell", &VirtualRobotSummary::fell)
       .def_readonly("fall_reason", &VirtualRobotSummary::fall_reason)
+      .def_readonly("fall_time", &VirtualRobotSummary::fall_time, "[s] sim time of the fall (−1: none)")
+      .def_readonly("fall_monotonic", &VirtualRobotSummary::fall_monotonic,
+                    "[s] CLOCK_MONOTONIC at the fall (−1: none), to line up with poise_rt's states_monotonic_s")
       .def_readonly("stopped", &VirtualRobotSummary::stopped)
       .def_readonly("steps", &VirtualRobotSummary::steps)
       .def_readonly("sim_time", &VirtualRobotSummary::sim_time, "[s]")

@@ -218,6 +218,12 @@ def _rt_config(args) -> int:
     return 0
 
 
+def _virtual_robot(args) -> int:
+    from .rt.virtual_robot import main_from_args
+
+    return main_from_args(args)
+
+
 def _add_controller_options(p: argparse.ArgumentParser) -> None:
     """Options shared by the closed-loop commands (sim stand, bench push): the controller and the sensors."""
     p.add_argument("--config", metavar="FILE", help="controller configuration YAML over pa45's defaults "
@@ -257,6 +263,12 @@ def main(argv=None) -> int:
     rc.add_argument("--log", default="poise_rt.log", help="loop.log: poise_rt's binary log path (default: poise_rt.log)")
     rc.add_argument("--no-momentum-coordination", action="store_true", help="controller.momentum.enabled: false")
     rc.set_defaults(func=_rt_config)
+    vr = sub.add_parser("virtual-robot", help="pa45 in MuJoCo behind the real CAN / EtherCAT protocols, for poise_rt "
+                                              "(same YAML), with fault injection")
+    from .rt.virtual_robot import add_arguments as _vr_arguments
+
+    _vr_arguments(vr)
+    vr.set_defaults(func=_virtual_robot)
     sim = sub.add_parser("sim", help="closed-loop MuJoCo runs of the C++ controller")
     sim_sub = sim.add_subparsers(dest="scenario", required=True)
     st = sim_sub.add_parser("stand", help="stand (optionally pushed) on the robot's own estimator")

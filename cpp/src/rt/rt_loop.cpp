@@ -1,5 +1,7 @@
 #include "poise/rt/rt_loop.hpp"
 
+#include "poise/rt/realtime_thread.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -45,7 +47,7 @@ std::uint32_t expectedDevices(const BusSection& b, int n) {
   return bits;
 }
 
-constexpr int kFixedColumns = 33;  // columns before the per-actuator ones (see logColumns)
+constexpr int kFixedColumns = 51;  // columns before the per-actuator ones (see logColumns)
 
 }  // namespace
 
@@ -55,7 +57,10 @@ std::vector<std::string> RtLoop::logColumns(const RtConfig& config) {
                                 "bus_lost", "bus_malformed", "bus_stale", "bus_actuator_missing", "bus_sensor_missing",
                                 "bus_nan_commands", "bus_clamped_commands", "bus_wrong_wkc", "bus_duplicate",
                                 "base_x", "base_y", "base_z", "base_qx", "base_qy", "base_qz", "base_qw",
-                                "com_x", "com_y", "com_z", "tilt", "read_wait_us"};
+                                "com_x", "com_y", "com_z", "tilt", "read_wait_us",
+                                "gyro_x", "gyro_y", "gyro_z", "accel_x", "accel_y", "accel_z",
+                                "ft_left_fx", "ft_left_fy", "ft_left_fz", "ft_left_tx", "ft_left_ty", "ft_left_tz",
+                                "ft_right_fx", "ft_right_fy", "ft_right_fz", "ft_right_tx", "ft_right_ty", "ft_right_tz"};
   for (const auto& a : config.robot.actuator_names)
     for (const char* prefix : {"pos_", "vel_", "tau_", "qdes_"}) c.push_back(prefix + a);
   return c;
@@ -106,7 +111,10 @@ void RtLoop::enter(RtState s) noexcept {
   state_tick_ = tick_;
   state_time_ = time_;
   auto& first = counters_.state_entry_tick[static_cast<std::size_t>(s)];
-  if (first == 0) first = tick_ + 1;
+  if (first == 0) {
+    first = tick_ + 1;
+    counters_.state_entry_monotonic_ns[static_cast<std::size_t>(s)] = monotonicNs();
+  }
 }
 
 void RtLoop::raise(std::uint32_t fault) noexcept {
@@ -318,6 +326,14 @@ void RtLoop::log(bus::BusReadStatus rs, bus::BusWriteStatus ws, ControllerStatus
     }
     v[31] = tilt;
     v[32] = 1e-3 * static_cast<double>(read_wait_ns);
+    for (int k = 0; k < 3; ++k) {
+      v[33 + k] = frame_.imu.gyro[k];
+      v[36 + k] = frame_.imu.accel[k];
+      for (int side = 0; side < 2; ++side) {
+        v[39 + 6 * side + k] = frame_.foot[static_cast<std::size_t>(side)].force[k];
+        v[42 + 6 * side + k] = frame_.foot[static_cast<std::size_t>(side)].torque[k];
+      }
+    }
     double* a = v + kFixedColumns;
     for (int i = 0; i < n_; ++i, a += 4) {
       a[0] = frame_.encoder_position[i];

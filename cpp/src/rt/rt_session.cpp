@@ -126,6 +126,14 @@ std::string RtSession::summaryJson() const {
       << static_cast<double>(t - 1) * config_.loop.period;
     first = false;
   }
+  o << "},\n  \"states_monotonic_s\": {";
+  first = true;
+  for (int s = 0; s < kNumRtStates; ++s) {
+    const std::int64_t t = c.state_entry_monotonic_ns[static_cast<std::size_t>(s)];
+    if (t == 0) continue;
+    o << (first ? "" : ", ") << quoted(to_string(static_cast<RtState>(s))) << ": " << 1e-9 * static_cast<double>(t);
+    first = false;
+  }
   o << "},\n  \"faults\": {";
   first = true;
   for (int f = 0; f < rt_fault::kCount; ++f) {

@@ -458,7 +458,15 @@ void VirtualRobot::stepPhysics() noexcept {
   publishState();
   device_->tick();
   steps_.fetch_add(1, std::memory_order_relaxed);
-  if (!fall_reason_) fall_reason_ = fallReason(*robot_, options_.fall);
+  if (!fall_reason_) {
+    fall_reason_ = fallReason(*robot_, options_.fall);
+    if (fall_reason_) {
+      fall_time_ = robot_->time();
+      timespec ts{};
+      clock_gettime(CLOCK_MONOTONIC, &ts);
+      fall_monotonic_ = static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+    }
+  }
 }
 
 bool VirtualRobot::finished() const noexcept {
@@ -519,6 +527,8 @@ VirtualRobotSummary VirtualRobot::run() {
   s.stopped = stop_.exchange(false, std::memory_order_relaxed);
   s.fell = fall_reason_ != nullptr;
   if (fall_reason_) s.fall_reason = fall_reason_;
+  s.fall_time = fall_reason_ ? fall_time_ : -1.0;
+  s.fall_monotonic = fall_reason_ ? fall_monotonic_ : -1.0;
   s.counters = counters();
   s.steps = s.counters.steps;
   s.sim_time = robot_->time();

@@ -4,7 +4,10 @@ Writes <out>/rt.yaml (every key, pa45's defaults), <out>/pa45.urdf (the control
 model) and <out>/pa45.mjcf (the simulated robot). The motor map is the MuJoCo
 actuator order; each motor's torque limit is its actuator's ctrlrange (the
 ankle crank motors: the ankle motor limit), its MIT fixed-point torque range
-20 % wider so the limit itself is representable.
+20 % wider so the limit itself is representable. The stand-up PD (800 N·m/rad,
+10 N·m·s/rad) holds pa45 upright for the seconds before the balance
+controller takes over; at 300 N·m/rad it tips backwards by 0.2 rad in 1.5 s
+(measured over the CAN lockstep pair).
 """
 from __future__ import annotations
 
@@ -26,6 +29,13 @@ def _ankle(g) -> dict:
     return {"chain_a": chain(g.chain_a), "chain_b": chain(g.chain_b),
             **{k: float(getattr(g, k)) for k in ("roll_min", "roll_max", "pitch_min", "pitch_max", "crank_min",
                                                  "crank_max")}}
+
+
+#: poise_rt's bus read timeout in lockstep runs [µs]: the robot is another
+#: process, so a tick's reply can be late by however long the OS deschedules
+#: it; the watchdog counts ticks, and a timeout of 5 ms per tick means only a
+#: 25 ms stall of the robot reads as "5 ms of silence". (Realtime: 500 µs.)
+LOCKSTEP_READ_TIMEOUT_US = 5000
 
 
 def rt_config_data(*, bus: str = "can_mit", port: int = 47000, lockstep: bool = False, log: str = "poise_rt.log",
@@ -60,7 +70,7 @@ def rt_config_data(*, bus: str = "can_mit", port: int = 47000, lockstep: bool = 
         t_range = round(1.2 * limit, 3)
         channel = {"direction": 1.0, "zero_offset": 0.0, "torque_limit": limit, "damping_kd": damping_kd}
         motors.append({"can_id": i + 1, "limits": {"p_min": -12.5, "p_max": 12.5, "v_min": -65.0, "v_max": 65.0,
-                                                   "kp_max": 500.0, "kd_max": 10.0, "t_min": -t_range,
+                                                   "kp_max": 1000.0, "kd_max": 20.0, "t_min": -t_range,
                                                    "t_max": t_range},
                        "channel": channel})
         drives.append({"scaling": {"rated_torque": t_range}, "channel": channel})
@@ -76,18 +86,18 @@ def rt_config_data(*, bus: str = "can_mit", port: int = 47000, lockstep: bool = 
         "bus": {
             "kind": bus,
             "transport": "udp",
-            "can": {"motors": motors, "imu": True, "foot_ft": True, "read_timeout_us": 2000 if lockstep else 500},
+            "can": {"motors": motors, "imu": True, "foot_ft": True, "read_timeout_us": LOCKSTEP_READ_TIMEOUT_US if lockstep else 500},
             "can_udp": {"local_address": "127.0.0.1", "local_port": port, "remote_address": "127.0.0.1",
                         "remote_port": port + 1},
             "ethercat": {"bind_address": "127.0.0.1", "bind_port": 0, "slave_address": "127.0.0.1",
                          "slave_port": port + 2, "drives": drives, "imu": True, "foot_ft": True,
-                         "read_timeout_us": 2000 if lockstep else 500, "mode": "cst"},
+                         "read_timeout_us": LOCKSTEP_READ_TIMEOUT_US if lockstep else 500, "mode": "cst"},
         },
         "safety": {"watchdog_timeout": 0.005, "device_timeout": 0.02, "max_base_tilt": 0.8, "fault_ticks_to_damping": 1,
                    "fallback_ticks_to_damping": 20, "encoder_range_margin": 0.1},
         "loop": {"period": float(cfg.dt), "clock": "bus" if lockstep else "realtime", "priority": 80, "cpu": -1,
                  "lock_memory": True, "duration": 0.0, "enable_timeout": 1.0, "calibrate": 0.05, "stand_up": 1.0,
-                 "stand_hold": 0.5, "stand_kp": 300.0, "stand_kd": 5.0, "stand_pose": stand_pose,
+                 "stand_hold": 0.5, "stand_kp": 800.0, "stand_kd": 10.0, "stand_pose": stand_pose,
                  "damping_time": 0.5, "log": log, "log_capacity": 8192},
     }
     return data, desc.urdf(), mjcf

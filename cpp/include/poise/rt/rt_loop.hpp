@@ -78,6 +78,9 @@ struct RtCounters {
   std::uint64_t commands_fixed{0};   ///< writes the bus had to sanitize (NaN → damping, clamp)
   std::uint64_t write_failures{0};
   std::array<std::uint64_t, kNumRtStates> state_entry_tick{};  ///< first tick of each state (0 = never, else tick + 1)
+  /// CLOCK_MONOTONIC at the first entry of each state [ns] (0 = never): lines
+  /// the loop up with another process on the same machine (the virtual robot).
+  std::array<std::int64_t, kNumRtStates> state_entry_monotonic_ns{};
   std::array<std::uint64_t, rt_fault::kCount> fault_tick{};    ///< first tick of each fault (0 = never, else tick + 1)
 };
 

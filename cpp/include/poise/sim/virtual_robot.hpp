@@ -151,6 +151,8 @@ struct VirtualRobotCounters {
 struct VirtualRobotSummary {
   bool fell{false};
   std::string fall_reason;       ///< "" if it did not fall
+  double fall_time{-1.0};        ///< [s] sim time of the fall (−1: none)
+  double fall_monotonic{-1.0};   ///< [s] CLOCK_MONOTONIC at the fall (−1: none), to line up with poise_rt
   bool stopped{false};           ///< ended by stop()
   std::uint64_t steps{0};
   double sim_time{0.0};          ///< [s]
@@ -213,6 +215,8 @@ class VirtualRobot {
   std::uint32_t invalid_sensors_{0};   // bit k: sensor k sends NaN this step
   std::vector<std::uint8_t> fault_active_;  // per device fault
   const char* fall_reason_{nullptr};
+  double fall_time_{-1.0};
+  double fall_monotonic_{-1.0};
   double max_abs_torque_{0.0};
   VirtualRobotCounters counters_;
   std::atomic<bool> stop_{false};
