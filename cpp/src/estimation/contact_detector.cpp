@@ -1,5 +1,7 @@
 #include "poise/estimation/contact_detector.hpp"
 
+#include "poise/common/config_error.hpp"
+
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -8,24 +10,17 @@
 
 namespace poise {
 
-namespace {
-[[noreturn]] void fail(const char* prefix, const char* field, double value, const char* expected) {
-  std::ostringstream os;
-  os << prefix << '.' << field << " = " << value << ": expected " << expected;
-  throw std::invalid_argument(os.str());
-}
-}  // namespace
 
 void ContactDetectorConfig::validate(const char* prefix) const {
-  if (!std::isfinite(force_on)) fail(prefix, "force_on", force_on, "a finite force [N]");
-  if (!std::isfinite(force_off)) fail(prefix, "force_off", force_off, "a finite force [N]");
+  if (!std::isfinite(force_on)) throwConfigError(prefix, "force_on", force_on, "a finite force [N]");
+  if (!std::isfinite(force_off)) throwConfigError(prefix, "force_off", force_off, "a finite force [N]");
   if (!(force_off < force_on)) {
     std::ostringstream os;
     os << "< force_on (" << force_on << " N) for hysteresis";
     const std::string s = os.str();
-    fail(prefix, "force_off", force_off, s.c_str());
+    throwConfigError(prefix, "force_off", force_off, s.c_str());
   }
-  if (dwell_ticks < 1 || dwell_ticks > 10000) fail(prefix, "dwell_ticks", dwell_ticks, "in [1, 10000]");
+  if (dwell_ticks < 1 || dwell_ticks > 10000) throwConfigError(prefix, "dwell_ticks", dwell_ticks, "in [1, 10000]");
 }
 
 const char* to_string(ContactEvent e) {

@@ -1,5 +1,7 @@
 #include "poise/planning/gait_scheduler.hpp"
 
+#include "poise/common/config_error.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -10,14 +12,12 @@ namespace poise {
 
 namespace {
 
+constexpr const char* kOwner = "GaitSchedulerConfig";
 [[noreturn]] void fail(const char* field, double value, const std::string& expected) {
-  std::ostringstream os;
-  os << "GaitSchedulerConfig." << field << " = " << value << ": expected " << expected;
-  throw std::invalid_argument(os.str());
+  throwConfigError(kOwner, field, value, expected);
 }
-
 void requireIn(const char* field, double value, double lo, double hi, const std::string& expected) {
-  if (!std::isfinite(value) || value < lo || value > hi) fail(field, value, expected);
+  requireConfigRange(kOwner, field, value, lo, hi, expected);
 }
 
 bool finite3(const Vec3& v) { return std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z()); }

@@ -1,5 +1,7 @@
 #include "poise/planning/swing_trajectory.hpp"
 
+#include "poise/common/config_error.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -8,16 +10,6 @@
 namespace poise {
 
 namespace {
-
-[[noreturn]] void fail(const char* prefix, const char* field, double value, const char* expected) {
-  std::ostringstream os;
-  os << prefix << '.' << field << " = " << value << ": expected " << expected;
-  throw std::invalid_argument(os.str());
-}
-
-void requireIn(const char* prefix, const char* field, double value, double lo, double hi, const char* expected) {
-  if (!std::isfinite(value) || value < lo || value > hi) fail(prefix, field, value, expected);
-}
 
 constexpr double kPi = 3.14159265358979323846;
 
@@ -68,19 +60,19 @@ void QuinticSegment::eval(double t, double& p, double& v, double& a) const {
 // ---------------------------------------------------------------- config
 
 void SwingTrajectoryConfig::validate(const char* prefix) const {
-  requireIn(prefix, "apex_height", apex_height, 1e-6, 0.5, "in (0, 0.5] m");
-  requireIn(prefix, "apex_phase", apex_phase, 0.2, 0.8, "in [0.2, 0.8]");
-  requireIn(prefix, "touchdown_descent_speed", touchdown_descent_speed, 0.0, 1.0, "in [0, 1] m/s");
-  requireIn(prefix, "late_descent_speed", late_descent_speed, 1e-6, 1.0, "in (0, 1] m/s");
-  requireIn(prefix, "late_descent_acceleration", late_descent_acceleration, 1e-6, 100.0, "in (0, 100] m/s²");
-  requireIn(prefix, "min_retarget_time", min_retarget_time, 0.001, 1.0, "in [0.001, 1] s");
+  requireConfigRange(prefix, "apex_height", apex_height, 1e-6, 0.5, "in (0, 0.5] m");
+  requireConfigRange(prefix, "apex_phase", apex_phase, 0.2, 0.8, "in [0.2, 0.8]");
+  requireConfigRange(prefix, "touchdown_descent_speed", touchdown_descent_speed, 0.0, 1.0, "in [0, 1] m/s");
+  requireConfigRange(prefix, "late_descent_speed", late_descent_speed, 1e-6, 1.0, "in (0, 1] m/s");
+  requireConfigRange(prefix, "late_descent_acceleration", late_descent_acceleration, 1e-6, 100.0, "in (0, 100] m/s²");
+  requireConfigRange(prefix, "min_retarget_time", min_retarget_time, 0.001, 1.0, "in [0.001, 1] s");
   const double stop = touchdown_descent_speed * touchdown_descent_speed / (2.0 * late_descent_acceleration);
   if (!std::isfinite(max_late_descent) || max_late_descent <= 0.0 || max_late_descent > 0.2 ||
       max_late_descent < stop) {
     std::ostringstream os;
     os << "in [max(touchdown_descent_speed² / (2 late_descent_acceleration) = " << stop << ", > 0), 0.2] m";
     const std::string s = os.str();
-    fail(prefix, "max_late_descent", max_late_descent, s.c_str());
+    throwConfigError(prefix, "max_late_descent", max_late_descent, s.c_str());
   }
 }
 

@@ -13,6 +13,7 @@
 #include <random>
 #include <sstream>
 
+#include "support/read_file.hpp"
 #include "support/allocation_counter.hpp"
 #include "poise/rt/rt_loop.hpp"
 #include "poise/sim/mujoco_robot.hpp"
@@ -20,14 +21,9 @@
 using namespace poise;
 using namespace poise::rt;
 
-namespace {
+using poise::test::readFile;
 
-std::string readFile(const std::string& path) {
-  std::ifstream f(path);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
+namespace {
 
 /// The ActuatorBus contract over a MujocoRobot, one physics step per write().
 class SimBus final : public bus::ActuatorBus {

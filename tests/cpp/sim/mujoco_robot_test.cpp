@@ -16,6 +16,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "support/read_file.hpp"
 #include "poise/sim/mujoco_robot.hpp"
 #include "support/allocation_counter.hpp"
 
@@ -23,17 +24,11 @@ using namespace poise;
 using poise::sim::MujocoRobot;
 using poise::sim::MujocoRobotOptions;
 
+using poise::test::readFile;
+
 namespace {
 
 constexpr double kG = 9.81;
-
-std::string readFile(const char* path) {
-  std::ifstream f(path);
-  if (!f) throw std::runtime_error(std::string("cannot read ") + path);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
 
 const std::string& closedXml() {
   static const std::string xml = readFile(POISE_PA45_CLOSED_MJCF);

@@ -23,6 +23,7 @@
 #include <thread>
 #include <vector>
 
+#include "support/read_file.hpp"
 #include "poise/drivers/bus/can_mit_bus.hpp"
 #include "poise/drivers/bus/ethercat_bus.hpp"
 #include "poise/drivers/can/can_udp_transport.hpp"
@@ -34,17 +35,11 @@ using namespace poise::sim;
 using poise::bus::ActuatorBus;
 using poise::bus::BusReadStatus;
 
+using poise::test::readFile;
+
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-std::string readFile(const char* path) {
-  std::ifstream f(path);
-  if (!f) throw std::runtime_error(std::string("cannot read ") + path);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
 
 const std::string& closedXml() {
   static const std::string xml = readFile(POISE_PA45_CLOSED_MJCF);
