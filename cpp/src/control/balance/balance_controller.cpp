@@ -190,9 +190,25 @@ bool BalanceController::activate(const SensorFrame& frame) {
     ref_.p_foot[k] = dyn_.contactPosition(k);
     ref_.R_foot[k] = dyn_.contactRotation(k);
   }
+  if (source_) {
+    ReferenceContext ctx;
+    referenceContext(frame, ctx);
+    source_->activate(ctx, ref_);
+  }
   telemetry_.p_com_ref = ref_.p_com;
   active_ = true;
   return true;
+}
+
+void BalanceController::referenceContext(const SensorFrame& frame, ReferenceContext& ctx) const {
+  ctx.dt = config_.dt;
+  for (int k = 0; k < 2; ++k) {
+    ctx.normal_force[k] = frame.foot[k].force.z();
+    ctx.p_sole_world[k] = dyn_.contactPosition(k);
+    ctx.R_sole_world[k] = dyn_.contactRotation(k);
+  }
+  ctx.p_com_world = dyn_.comPosition();
+  ctx.v_com_world = dyn_.comVelocity();
 }
 
 void BalanceController::dampingCommand(const SensorFrame& frame, ActuatorCommand& cmd) {
@@ -253,8 +269,13 @@ ControllerStatus BalanceController::update(const SensorFrame& frame, ActuatorCom
   // Standing references: both feet stay in contact for the WBC (or follow the
   // estimator's detection, hold_double_support = false); the angular-momentum
   // rate (and the selected joints' velocities) come from momentum coordination.
-  if (!config_.hold_double_support)
+  if (source_) {
+    ReferenceContext ctx;
+    referenceContext(frame, ctx);
+    source_->update(ctx, ref_);
+  } else if (!config_.hold_double_support) {
     for (int k = 0; k < 2; ++k) ref_.in_contact[k] = ekf_.inContact(k) || (ref_.in_contact[k] && !ekf_.inContact(1 - k));
+  }
   momentum_.update(dyn_, v_, ref_);
   const Clock::time_point t_momentum = Clock::now();
 

@@ -5,7 +5,8 @@
 //     → leg kinematics                    s_k = foot contact point in the base frame
 //     → BaseStateEkf::step                p, v, R of the base (never ground truth)
 //     → FloatingBaseDynamics::update      at the estimated (q, v)
-//     → references (standing: hold the CoM and feet captured at activate())
+//     → references (standing: hold the CoM and feet captured at activate();
+//       with a ReferenceSource attached, e.g. walking: whatever it writes)
 //     → MomentumCoordination::update      l̇_ref, selected joints' velocity refs (seed 000 §3.3)
 //     → WholeBodyQp::solve                τ (serial-equivalent), ankle motor torques
 //     → ActuatorCommand                   motors: τ; ankle cranks: J_aᵀ τ_ankle
@@ -18,6 +19,7 @@
 
 #include "poise/common/robot_io.hpp"
 #include "poise/control/balance/balance_indicators.hpp"
+#include "poise/control/balance/reference_source.hpp"
 #include "poise/control/balance/torso_attitude.hpp"
 #include "poise/control/momentum/momentum_coordination.hpp"
 #include "poise/control/wbc/whole_body_qp.hpp"
@@ -109,6 +111,14 @@ class BalanceController {
   const MomentumCoordination& momentumCoordination() const { return momentum_; }
   WbcReferences& references() { return ref_; }  ///< the balance layer may edit them between ticks
 
+  /// Attach (or detach with nullptr) a source that writes the CoM, contact,
+  /// force-ramp, feet and posture references every tick (reference_source.hpp);
+  /// the controller then leaves them alone (hold_double_support is ignored).
+  /// Call before activate() or between ticks; `source` must outlive its use.
+  /// Not RT-safe in the sense that it changes behaviour: not from inside a tick.
+  void setReferenceSource(ReferenceSource* source) { source_ = source; }
+  ReferenceSource* referenceSource() const { return source_; }
+
  private:
   enum class Role : std::uint8_t { kJoint, kCrankA, kCrankB };
   struct ActuatorSlot {
@@ -118,6 +128,7 @@ class BalanceController {
   };
 
   bool jointsFromEncoders(const SensorFrame& frame);
+  void referenceContext(const SensorFrame& frame, ReferenceContext& ctx) const;
   void legKinematics(BaseStateEkf::FootMeasurements& feet);
   void dampingCommand(const SensorFrame& frame, ActuatorCommand& cmd);
 
@@ -138,6 +149,7 @@ class BalanceController {
   std::array<Mat2, 2> J_a_{};
   VecX effort_limit_;         // per actuator [N·m]
   WbcReferences ref_;
+  ReferenceSource* source_{nullptr};
   WbcOutput wbc_out_;
   BalanceTelemetry telemetry_;
   bool active_{false};

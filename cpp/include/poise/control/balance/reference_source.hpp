@@ -1,0 +1,39 @@
+// ReferenceSource — the hook through which a behaviour (walking) writes the
+// BalanceController's WBC references each tick instead of the standing ones.
+//
+// The controller calls activate() once at its own activate() (after it has
+// captured the standing references) and update() every tick after the
+// estimator and the dynamics, before momentum coordination and the WBC. While
+// a source is attached the controller no longer touches the contact flags
+// (in_contact, normal_force_scale), the CoM, feet or posture references: the
+// source owns them. The torso attitude law stays the controller's.
+#pragma once
+
+#include "poise/common/types.hpp"
+#include "poise/control/wbc/whole_body_qp.hpp"
+
+#include <array>
+
+namespace poise {
+
+/// What a reference source sees of the tick (estimated state, world frame, SI).
+struct ReferenceContext {
+  double dt{0.001};                                   ///< tick [s]
+  std::array<double, 2> normal_force{{0.0, 0.0}};     ///< measured F/T normal force, left/right [N]
+  std::array<Vec3, 2> p_sole_world{{Vec3::Zero(), Vec3::Zero()}};  ///< estimated sole-frame origins [m]
+  std::array<Mat3, 2> R_sole_world{{Mat3::Identity(), Mat3::Identity()}};
+  Vec3 p_com_world{Vec3::Zero()};                     ///< estimated CoM [m]
+  Vec3 v_com_world{Vec3::Zero()};                     ///< [m/s]
+};
+
+class ReferenceSource {
+ public:
+  virtual ~ReferenceSource() = default;
+  /// At the controller's activate(): `ref` holds the standing references just
+  /// captured. Not RT-safe (called once, at start-up).
+  virtual void activate(const ReferenceContext& ctx, WbcReferences& ref) = 0;
+  /// Every tick: write this tick's references. RT-safe (no allocation, no exception).
+  virtual void update(const ReferenceContext& ctx, WbcReferences& ref) noexcept = 0;
+};
+
+}  // namespace poise

@@ -1,0 +1,144 @@
+// WalkingReference — the 1 kHz walking references of the BalanceController
+// (a ReferenceSource): the latest LIPM plan (through the PlanMailbox) for the
+// CoM, the GaitScheduler for the contacts, force ramps and swing feet.
+//
+// Each tick (update()):
+//   1. fetch the newest plan from the mailbox; its first footstep (a ZMP
+//      point) becomes the swing foot's target sole pose (footstep − R(yaw)·
+//      zmp_offset_sole) if it is for the foot that swings next;
+//   2. GaitScheduler::update on the measured F/T normal forces and the
+//      estimated sole poses (touchdown detection, phase, ramps, swing sample);
+//   3. write WbcReferences (world frame):
+//        in_contact[k], normal_force_scale[k] = normal_force_max / wbc max_normal_force;
+//        swing feet: p_foot, R_foot = Rz(yaw), v_foot, a_foot from the swing sample;
+//        CoM: x, y from LipmPlan::sample(t − t_state): p, v and a = ω² (c − p_zmp);
+//             z held at the standing height (v_z = a_z = 0);
+//        posture, torso: unchanged (the standing posture; the controller's attitude law);
+//   4. publish the MpcRequest: where the ZMP is now (the MPC's stance foot),
+//      the time left until it moves (τ) and the clock the plan must be stamped with.
+//
+// Timing contract with the LIPM (whose ZMP jumps between footsteps): the ZMP
+// moves from the trailing to the leading foot in the middle of each double
+// support. So the MPC's stance is the trailing foot during the first half of
+// a double support (τ = T_ds/2 − t_phase) and the landed foot afterwards and
+// in single support (τ = time_to_touchdown + T_ds/2). T_ss + T_ds must be the
+// MPC's T_s (checked by the Python scheduler).
+//
+// Phases without a plan:
+//   standing        CoM held at the standing reference;
+//   starting        the gait initiation (choice): a LIPM segment with the ZMP
+//                   held toward the first swing foot until T_ds/2 before
+//                   lift-off, then on the stance foot, sized so the CoM
+//                   reaches the periodic gait's lateral speed toward the stance
+//                   foot, ω (w/2) tanh(ω T_s/2), when the ZMP moves: the first
+//                   step starts on the orbit (from rest at the midline, the
+//                   stance foot alone would tip the CoM toward the swing side).
+//                   The MPC takes over at the ZMP switch (MpcRequest valid);
+//   stopping        a quintic from the CoM reference state to rest over the
+//                   mid-point of the feet' ZMP points, over stop_duration;
+//                   plans are ignored until the next start.
+// A plan older than its horizon is clamped by LipmPlan::sample (the CoM then
+// rests on the last footstep): the scheduler must keep posting.
+//
+// Model/Data: the config is validated in the constructor (std::invalid_argument
+// naming the field). update(), the commands and the accessors are RT-safe.
+#pragma once
+
+#include "poise/control/balance/reference_source.hpp"
+#include "poise/control/walking/plan_mailbox.hpp"
+#include "poise/planning/gait_scheduler.hpp"
+#include "poise/planning/swing_trajectory.hpp"
+
+#include <array>
+#include <cstdint>
+
+namespace poise {
+
+struct WalkingReferenceConfig {
+  GaitSchedulerConfig gait;        ///< phases, ramps, swing, touchdown detection
+  double gravity{9.81};            ///< g of the LIPM [m/s²], > 0
+  double z_com{0.85};              ///< the LIPM's CoM height (the MPC's) [m], (0, 5]
+  double step_duration{0.4};       ///< the MPC's T_s [s]: must be T_ss + T_ds
+  /// The ZMP point of a foot (the MPC's footstep) in its sole frame [m]:
+  /// pa45's standing CoM sits 0.02 m ahead of the ankle.
+  Vec2 zmp_offset_sole{0.02, 0.0};
+  double stop_duration{0.8};       ///< CoM to rest over the feet after a stop [s], [0.1, 10]
+  double max_normal_force{1500.0}; ///< the WBC's max_normal_force [N] (normal_force_scale's unit), > 0
+
+  /// Throws std::invalid_argument naming the field, its value and the range. Not RT-safe.
+  void validate() const;
+};
+
+/// What the MPC scheduler needs from the tick (world frame).
+struct MpcRequest {
+  bool valid{false};                      ///< false: no plan wanted now (standing, stopping, early start)
+  double t_state{0.0};                    ///< stamp the plan with this clock [s]
+  FootSide stance_side{FootSide::kRight}; ///< the foot holding the ZMP now
+  Vec2 p_stance_world{Vec2::Zero()};      ///< its ZMP point [m]
+  double stance_yaw{0.0};                 ///< its heading [rad]
+  double time_remaining{0.0};             ///< τ until the ZMP moves to the next footstep [s]
+  Vec2 c_com_world{Vec2::Zero()};         ///< estimated CoM at t_state [m]
+  Vec2 v_com_world{Vec2::Zero()};         ///< [m/s]
+};
+
+/// Per-tick values for logging.
+struct WalkingTelemetry {
+  GaitPhase phase{GaitPhase::kStanding};
+  int step_index{0};
+  Vec3 zmp_ref{Vec3::Zero()};             ///< the plan's (or start/stop) ZMP reference [m], world
+  double plan_age{0.0};                   ///< t − t_state of the plan in use [s] (0 without)
+  std::uint64_t plans_used{0};            ///< plans fetched from the mailbox
+  std::uint64_t footsteps_rejected{0};    ///< first footsteps the scheduler refused (frozen / invalid)
+  bool touchdown_overdue{false};
+};
+
+class WalkingReference final : public ReferenceSource {
+ public:
+  /// `mailbox` must outlive this object and be sized for the MPC's horizon.
+  WalkingReference(const WalkingReferenceConfig& config, PlanMailbox& mailbox);
+
+  void activate(const ReferenceContext& ctx, WbcReferences& ref) override;
+  void update(const ReferenceContext& ctx, WbcReferences& ref) noexcept override;
+
+  /// Walking commands (take effect through the scheduler, see gait_scheduler.hpp). RT-safe.
+  void requestStart(FootSide first_swing) { scheduler_.requestStart(first_swing); }
+  void requestStop() { scheduler_.requestStop(); }
+
+  double time() const { return t_; }                       ///< clock since activate() [s]
+  const MpcRequest& mpcRequest() const { return request_; }
+  const GaitOutput& gait() const { return gait_; }
+  const WalkingTelemetry& telemetry() const { return telemetry_; }
+  const GaitScheduler& scheduler() const { return scheduler_; }
+  const WalkingReferenceConfig& config() const { return config_; }
+  double omega() const { return omega_; }
+
+ private:
+  Vec2 zmpPoint(const Vec3& p_sole_world, double yaw) const;
+  void applyFootstep(const LipmPlan& plan);
+  void startPrimitive(const WbcReferences& ref);
+  void startStop(const WbcReferences& ref);
+  void comFromPrimitive(double t, Vec2& c, Vec2& v, Vec2& p) const;
+  void writeRequest(const ReferenceContext& ctx);
+
+  WalkingReferenceConfig config_;
+  PlanMailbox& mailbox_;
+  GaitScheduler scheduler_;
+  GaitOutput gait_;
+  MpcRequest request_;
+  WalkingTelemetry telemetry_;
+  double omega_{0.0};
+  double t_{0.0};
+  double z_com_ref_{0.0};
+  Vec2 c_stand_{Vec2::Zero()};
+  bool have_plan_{false};         // a plan for the current walk is in use
+  enum class ComSource : std::uint8_t { kHold, kStart, kPlan, kStop } source_{ComSource::kHold};
+  // gait initiation: ZMP at p_shift until t_switch (since the start), then at p_stance
+  double t_start_{0.0}, t_switch_{0.0};
+  Vec2 c_start_{Vec2::Zero()}, p_shift_{Vec2::Zero()}, p_start_stance_{Vec2::Zero()};
+  Vec2 c_switch_{Vec2::Zero()}, v_switch_{Vec2::Zero()};
+  // stop: one quintic per axis from the reference state to rest
+  double t_stop_{0.0};
+  std::array<QuinticSegment, 2> stop_{};
+};
+
+}  // namespace poise

@@ -1,0 +1,11 @@
+# poise_walking: the walking references of the 1 kHz tick (the plan mailbox
+# from the MPC scheduler, the gait scheduler's contacts/ramps/swing feet, the
+# plan's CoM) behind the BalanceController's ReferenceSource hook. No
+# Pinocchio and no ProxQP in these TUs (the MPC solve is the scheduler's).
+add_library(poise_walking STATIC
+  plan_mailbox.cpp
+  walking_reference.cpp)
+target_include_directories(poise_walking PUBLIC ${PROJECT_SOURCE_DIR}/cpp/include)
+# poise_wbc: WbcReferences (whole_body_qp.hpp, whose model header names Pinocchio types)
+target_link_libraries(poise_walking PUBLIC Eigen3::Eigen poise_planning poise_wbc)
+target_compile_options(poise_walking PRIVATE -Wall -Wextra)

@@ -1,0 +1,262 @@
+#include "poise/control/walking/walking_reference.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+namespace poise {
+
+namespace {
+
+void requireIn(const char* field, double value, double lo, double hi, const char* expected) {
+  if (!std::isfinite(value) || value < lo || value > hi) {
+    std::ostringstream os;
+    os << "WalkingReferenceConfig." << field << " = " << value << ": expected " << expected;
+    throw std::invalid_argument(os.str());
+  }
+}
+
+double yawOf(const Mat3& R) { return std::atan2(R(1, 0), R(0, 0)); }
+
+Mat3 rotZ(double yaw) { return Eigen::AngleAxisd(yaw, Vec3::UnitZ()).toRotationMatrix(); }
+
+bool stepping(GaitPhase p) {
+  return p == GaitPhase::kStarting || p == GaitPhase::kSingleSupport || p == GaitPhase::kDoubleSupport;
+}
+
+}  // namespace
+
+void WalkingReferenceConfig::validate() const {
+  gait.validate();
+  requireIn("gravity", gravity, 1e-6, 1e3, "in (0, 1000] m/s²");
+  requireIn("z_com", z_com, 1e-6, 5.0, "in (0, 5] m");
+  requireIn("step_duration", step_duration, 1e-3, 5.0, "in (0, 5] s");
+  requireIn("zmp_offset_sole.x", zmp_offset_sole.x(), -0.5, 0.5, "in [-0.5, 0.5] m");
+  requireIn("zmp_offset_sole.y", zmp_offset_sole.y(), -0.5, 0.5, "in [-0.5, 0.5] m");
+  requireIn("stop_duration", stop_duration, 0.1, 10.0, "in [0.1, 10] s");
+  requireIn("max_normal_force", max_normal_force, 1e-6, 1e6, "in (0, 1e6] N (the WBC's max_normal_force)");
+}
+
+WalkingReference::WalkingReference(const WalkingReferenceConfig& config, PlanMailbox& mailbox)
+    : config_((config.validate(), config)),
+      mailbox_(mailbox),
+      scheduler_(config.gait),
+      omega_(std::sqrt(config.gravity / config.z_com)) {}
+
+Vec2 WalkingReference::zmpPoint(const Vec3& p_sole_world, double yaw) const {
+  const double c = std::cos(yaw), s = std::sin(yaw);
+  const Vec2& o = config_.zmp_offset_sole;
+  return Vec2(p_sole_world.x() + c * o.x() - s * o.y(), p_sole_world.y() + s * o.x() + c * o.y());
+}
+
+void WalkingReference::activate(const ReferenceContext& ctx, WbcReferences& ref) {
+  t_ = 0.0;
+  scheduler_.reset(ctx.p_sole_world[0], yawOf(ctx.R_sole_world[0]), ctx.p_sole_world[1], yawOf(ctx.R_sole_world[1]));
+  GaitInput in;
+  in.dt = 0.0;  // refused by the scheduler: writes the standing output without advancing
+  in.normal_force = ctx.normal_force;
+  scheduler_.update(in, gait_);
+  while (mailbox_.fetch()) {
+  }  // a plan posted before this walk is stale
+  z_com_ref_ = ref.p_com.z();
+  c_stand_ = ref.p_com.head<2>();
+  source_ = ComSource::kHold;
+  have_plan_ = false;
+  request_ = MpcRequest{};
+  telemetry_ = WalkingTelemetry{};
+  telemetry_.zmp_ref = Vec3(c_stand_.x(), c_stand_.y(), 0.5 * (ctx.p_sole_world[0].z() + ctx.p_sole_world[1].z()));
+}
+
+void WalkingReference::applyFootstep(const LipmPlan& plan) {
+  if (plan.footsteps_world.rows() < 1) return;
+  const int s = plan.footstep_side[0];
+  if (s != static_cast<int>(FootSide::kLeft) && s != static_cast<int>(FootSide::kRight)) return;
+  const FootSide side = static_cast<FootSide>(s);
+  // In the first half of a double support the plan's first footstep is the
+  // foot that has just landed: nothing to re-target.
+  if (!stepping(gait_.phase) || side != gait_.swing_side) return;
+  const double yaw = plan.footstep_yaw[0];
+  const double c = std::cos(yaw), sn = std::sin(yaw);
+  const Vec2& o = config_.zmp_offset_sole;
+  const double z_ground = gait_.feet[footIndex(otherSide(side))].reference.p_foot_world.z();
+  const Vec3 p_sole(plan.footsteps_world(0, 0) - (c * o.x() - sn * o.y()),
+                    plan.footsteps_world(0, 1) - (sn * o.x() + c * o.y()), z_ground);
+  const FootstepUpdate u = scheduler_.setFootstepTarget(side, p_sole, yaw);
+  if (u == FootstepUpdate::kFrozen || u == FootstepUpdate::kInvalid) ++telemetry_.footsteps_rejected;
+}
+
+void WalkingReference::startPrimitive(const WbcReferences& ref) {
+  const int st = footIndex(gait_.stance_side), sw = footIndex(gait_.swing_side);
+  const Vec2 p_st = zmpPoint(gait_.feet[st].reference.p_foot_world, gait_.feet[st].reference.yaw_foot);
+  const Vec2 p_sw = zmpPoint(gait_.feet[sw].reference.p_foot_world, gait_.feet[sw].reference.yaw_foot);
+  const Vec2 d = p_sw - p_st;
+  const double w = d.norm();
+  const Vec2 u = w > 1e-6 ? Vec2(d / w) : Vec2(0.0, 1.0);
+  t_start_ = t_;
+  c_start_ = ref.p_com.head<2>();
+  p_start_stance_ = p_st;
+  t_switch_ = std::max(0.05, config_.gait.start_shift_duration - 0.5 * scheduler_.doubleSupportDuration());
+  // Target: the periodic gait's DCM when the ZMP moves onto the stance foot,
+  // ξ* = mid-point − u·v*/ω with v* = ω (w/2) tanh(ω T_s/2). From rest at c0
+  // with the ZMP held at p_s: ξ(t) = p_s + (c0 − p_s) e^{ωt}, solved for p_s.
+  const double v_star = omega_ * 0.5 * w * std::tanh(0.5 * omega_ * config_.step_duration);
+  const Vec2 xi_star = 0.5 * (p_st + p_sw) - u * (v_star / omega_);
+  const double e = std::exp(omega_ * t_switch_);
+  p_shift_ = (xi_star - c_start_ * e) / (1.0 - e);
+  for (int i = 0; i < 2; ++i) {
+    const Vec2 x = lipmInStep(omega_, Vec2(c_start_[i], 0.0), p_shift_[i], t_switch_);
+    c_switch_[i] = x[0];
+    v_switch_[i] = x[1];
+  }
+  source_ = ComSource::kStart;
+  have_plan_ = false;
+}
+
+void WalkingReference::comFromPrimitive(double t, Vec2& c, Vec2& v, Vec2& p) const {
+  for (int i = 0; i < 2; ++i) {
+    const Vec2 x = t < t_switch_ ? lipmInStep(omega_, Vec2(c_start_[i], 0.0), p_shift_[i], t)
+                                 : lipmInStep(omega_, Vec2(c_switch_[i], v_switch_[i]), p_start_stance_[i], t - t_switch_);
+    c[i] = x[0];
+    v[i] = x[1];
+  }
+  p = t < t_switch_ ? p_shift_ : p_start_stance_;
+}
+
+void WalkingReference::startStop(const WbcReferences& ref) {
+  Vec2 mid = Vec2::Zero();
+  for (int k = 0; k < 2; ++k) mid += 0.5 * zmpPoint(gait_.feet[k].reference.p_foot_world, gait_.feet[k].reference.yaw_foot);
+  t_stop_ = t_;
+  for (int i = 0; i < 2; ++i)
+    stop_[i].fit(0.0, config_.stop_duration, ref.p_com[i], ref.v_com[i], ref.a_com[i], mid[i], 0.0, 0.0);
+  c_stand_ = mid;
+  source_ = ComSource::kStop;
+  have_plan_ = false;
+}
+
+void WalkingReference::writeRequest(const ReferenceContext& ctx) {
+  MpcRequest& r = request_;
+  r.t_state = t_;
+  r.c_com_world = ctx.p_com_world.head<2>();
+  r.v_com_world = ctx.v_com_world.head<2>();
+  const double half_next = 0.5 * scheduler_.doubleSupportDuration();
+  r.valid = source_ != ComSource::kStop;
+  FootSide stance = gait_.stance_side;
+  switch (gait_.phase) {
+    case GaitPhase::kSingleSupport:
+      r.time_remaining = gait_.time_to_touchdown + half_next;
+      break;
+    case GaitPhase::kDoubleSupport: {
+      const double half = 0.5 * gait_.phase_duration;
+      if (gait_.time_in_phase < half) {  // the ZMP is still on the trailing foot
+        stance = gait_.swing_side;
+        r.time_remaining = half - gait_.time_in_phase;
+      } else {
+        r.time_remaining = gait_.time_to_touchdown + half_next;
+      }
+      break;
+    }
+    case GaitPhase::kStarting:
+      r.valid = r.valid && gait_.time_to_liftoff <= half_next;  // before: the gait initiation
+      r.time_remaining = gait_.time_to_touchdown + half_next;
+      break;
+    default:
+      r.valid = false;
+      r.time_remaining = 0.0;
+      break;
+  }
+  const SwingSample& s = gait_.feet[footIndex(stance)].reference;
+  r.stance_side = stance;
+  r.p_stance_world = zmpPoint(s.p_foot_world, s.yaw_foot);
+  r.stance_yaw = s.yaw_foot;
+}
+
+void WalkingReference::update(const ReferenceContext& ctx, WbcReferences& ref) noexcept {
+  t_ += ctx.dt;
+  // 1. the newest plan, for the walk in progress
+  if (mailbox_.fetch()) {
+    const PlanMessage& msg = mailbox_.latest();
+    if (msg.plan.status != LipmMpcStatus::kInvalidInput && stepping(gait_.phase) && source_ != ComSource::kStop) {
+      have_plan_ = true;
+      source_ = ComSource::kPlan;
+      ++telemetry_.plans_used;
+      applyFootstep(msg.plan);
+    }
+  }
+  // 2. the phase machine on the measured forces and the estimated soles
+  GaitInput in;
+  in.dt = ctx.dt;
+  in.normal_force = ctx.normal_force;
+  for (int k = 0; k < 2; ++k) {
+    in.p_foot_world[k] = ctx.p_sole_world[k];
+    in.yaw_foot[k] = yawOf(ctx.R_sole_world[k]);
+  }
+  in.foot_pose_valid = true;
+  scheduler_.update(in, gait_);
+  const GaitEvents& ev = gait_.events;
+  if (ev.walking_started) startPrimitive(ref);
+  if ((gait_.phase == GaitPhase::kStopping || (gait_.phase == GaitPhase::kStanding && source_ != ComSource::kHold)) &&
+      source_ != ComSource::kStop)
+    startStop(ref);
+
+  // 3. contacts, force ramps, swing feet
+  for (int k = 0; k < 2; ++k) {
+    const FootGaitState& f = gait_.feet[k];
+    ref.in_contact[k] = f.in_contact;
+    ref.normal_force_scale[k] = std::clamp(f.normal_force_max / config_.max_normal_force, 0.0, 1.0);
+    const SwingSample& s = f.reference;
+    ref.p_foot[k] = s.p_foot_world;
+    ref.R_foot[k] = rotZ(s.yaw_foot);
+    ref.v_foot[k].head<3>() = s.v_foot_world;
+    ref.v_foot[k].tail<3>() = Vec3(0.0, 0.0, s.yaw_rate_foot);
+    ref.a_foot[k].head<3>() = s.a_foot_world;
+    ref.a_foot[k].tail<3>() = Vec3(0.0, 0.0, s.yaw_acceleration_foot);
+  }
+
+  // CoM (x, y) from the plan, the gait initiation or the stop; z held
+  Vec2 c = c_stand_, v = Vec2::Zero(), a = Vec2::Zero(), p = c_stand_;
+  telemetry_.plan_age = 0.0;
+  switch (source_) {
+    case ComSource::kPlan: {
+      const PlanMessage& msg = mailbox_.latest();
+      const double age = t_ - msg.t_state;
+      msg.plan.sample(age, c, v, p);
+      a = omega_ * omega_ * (c - p);
+      telemetry_.plan_age = age;
+      break;
+    }
+    case ComSource::kStart:
+      comFromPrimitive(t_ - t_start_, c, v, p);
+      a = omega_ * omega_ * (c - p);
+      break;
+    case ComSource::kStop: {
+      const double ts = t_ - t_stop_;
+      for (int i = 0; i < 2; ++i) {
+        double pi = 0.0, vi = 0.0, ai = 0.0;
+        stop_[i].eval(ts, pi, vi, ai);
+        c[i] = pi;
+        v[i] = vi;
+        a[i] = ai;
+      }
+      p = c - a / (omega_ * omega_);
+      if (gait_.phase == GaitPhase::kStanding && ts >= config_.stop_duration) source_ = ComSource::kHold;
+      break;
+    }
+    case ComSource::kHold:
+      break;
+  }
+  ref.p_com = Vec3(c.x(), c.y(), z_com_ref_);
+  ref.v_com = Vec3(v.x(), v.y(), 0.0);
+  ref.a_com = Vec3(a.x(), a.y(), 0.0);
+
+  // 4. what the next MPC solve starts from
+  writeRequest(ctx);
+  telemetry_.phase = gait_.phase;
+  telemetry_.step_index = gait_.step_index;
+  telemetry_.touchdown_overdue = gait_.touchdown_overdue;
+  const double z_ground = gait_.feet[footIndex(gait_.stance_side)].reference.p_foot_world.z();
+  telemetry_.zmp_ref = Vec3(p.x(), p.y(), z_ground);
+}
+
+}  // namespace poise

@@ -1,0 +1,4 @@
+poise_add_test(plan_mailbox_test plan_mailbox_test.cpp poise_walking)
+find_package(Threads REQUIRED)
+target_link_libraries(plan_mailbox_test PRIVATE Threads::Threads)
+poise_add_test(walking_reference_test walking_reference_test.cpp poise_walking)

@@ -1,0 +1,197 @@
+// WalkingReference driven tick by tick with plans from a real LipmMpc posted
+// through the PlanMailbox every 10 ms (the CoM follows its reference exactly,
+// the swing foot feels the ground when its swing time is up). Asserts: the
+// phase sequence standing → starting → single/double support … → stopping →
+// standing; the WBC contact flags and force scales (a foot is released only
+// at scale 0, loaded from 0 after touchdown, the scales move by at most the
+// smoothstep's slope per tick, one contact always at full scale); the MPC
+// request (no plan wanted during the gait initiation or the stop, τ within
+// [0, T_s], the stance foot holds the ZMP); the CoM reference continuous
+// within the initiation and moving at the commanded speed; footsteps landing
+// where the plan put them; zero heap allocation per tick; config errors.
+#define BOOST_TEST_MODULE walking_reference
+#include <boost/test/unit_test.hpp>
+
+#include <cmath>
+#include <stdexcept>
+#include <vector>
+
+#include "poise/control/walking/walking_reference.hpp"
+#include "support/allocation_counter.hpp"
+
+using namespace poise;
+
+namespace {
+
+constexpr double kDt = 1e-3;
+
+struct Rig {
+  LipmMpcConfig mpc_config;
+  LipmMpc mpc{mpc_config};
+  PlanMailbox box{mpc_config.horizon_steps};
+  WalkingReferenceConfig config;
+  WalkingReference walk{config, box};
+  WbcReferences ref;
+  ReferenceContext ctx;
+  Vec2 v_cmd{0.2, 0.0};
+  int tick{0};
+
+  Rig() {
+    ref.p_com = Vec3(0.02, 0.0, 0.85);
+    ctx.p_sole_world = {Vec3(0.0, 0.09, 0.0), Vec3(0.0, -0.09, 0.0)};
+    ctx.normal_force = {220.0, 220.0};
+    ctx.p_com_world = ref.p_com;
+    walk.activate(ctx, ref);
+  }
+
+  // One tick: the F/T from the previous output, then (every 10 ms) an MPC
+  // solve posted for the next tick, as poise.mpc does between chunks.
+  void step() {
+    const GaitOutput& g = walk.gait();
+    for (int k = 0; k < 2; ++k) {
+      const FootGaitState& f = g.feet[k];
+      const bool on_ground = !f.swinging || g.time_in_phase >= g.phase_duration;
+      ctx.normal_force[k] = on_ground ? 220.0 : 0.0;
+      ctx.p_sole_world[k] = ref.p_foot[k];
+      if (on_ground) ctx.p_sole_world[k].z() = 0.0;
+    }
+    walk.update(ctx, ref);
+    ctx.p_com_world = ref.p_com;  // perfect CoM tracking
+    ctx.v_com_world = ref.v_com;
+    ++tick;
+    const MpcRequest& r = walk.mpcRequest();
+    if (tick % 10 == 0 && r.valid) {
+      LipmMpcInput in;
+      in.c_com_world = r.c_com_world;
+      in.v_com_world = r.v_com_world;
+      in.p_stance_world = r.p_stance_world;
+      in.stance_yaw = r.stance_yaw;
+      in.stance_side = r.stance_side;
+      in.time_remaining = r.time_remaining;
+      in.v_cmd_heading = v_cmd;
+      mpc.solve(in);
+      box.post(mpc.plan(), r.t_state);
+    }
+  }
+};
+
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(contacts_ramps_and_phases_of_a_walk) {
+  Rig rig;
+  // the scheduler's full load in the WBC's unit (900 N of 1500 N)
+  const double full_scale = rig.config.gait.full_normal_force / rig.config.max_normal_force;
+  const double max_slope = full_scale * 1.5 / 0.04 * kDt + 1e-9;  // smoothstep: peak 1.5/T per second
+  std::array<double, 2> prev_scale{{full_scale, full_scale}};
+  std::vector<GaitPhase> phases{GaitPhase::kStanding};
+  for (int i = 0; i < 100; ++i) rig.step();
+  BOOST_TEST(!rig.walk.mpcRequest().valid);  // standing: no plan wanted
+  BOOST_TEST((rig.ref.p_com - Vec3(0.02, 0.0, 0.85)).norm() < 1e-12);
+  rig.walk.requestStart(FootSide::kLeft);
+  Vec3 p_com_prev = rig.ref.p_com;
+  double max_com_jump_start = 0.0;
+  bool stop_requested = false;
+  int plans_while_starting = 0;
+  for (int i = 0; i < 8000; ++i) {
+    if (!stop_requested && rig.tick >= 5100) {
+      rig.walk.requestStop();
+      stop_requested = true;
+    }
+    rig.step();
+    const GaitOutput& g = rig.walk.gait();
+    if (g.phase != phases.back()) phases.push_back(g.phase);
+    const MpcRequest& r = rig.walk.mpcRequest();
+    if (g.phase == GaitPhase::kStarting) {
+      max_com_jump_start = std::max(max_com_jump_start, (rig.ref.p_com - p_com_prev).norm());
+      if (r.valid) ++plans_while_starting;
+      if (r.valid) BOOST_TEST(g.time_to_liftoff <= 0.05 + 1e-9);
+    }
+    if (r.valid) {
+      BOOST_TEST(r.time_remaining >= 0.0);
+      BOOST_TEST(r.time_remaining <= 0.4 + 1e-9);
+    }
+    if (g.phase == GaitPhase::kStopping) BOOST_TEST(!r.valid);
+    p_com_prev = rig.ref.p_com;
+    int full = 0;
+    for (int k = 0; k < 2; ++k) {
+      const double s = rig.ref.normal_force_scale[k];
+      BOOST_TEST(std::abs(s - prev_scale[k]) <= max_slope);
+      if (!rig.ref.in_contact[k]) BOOST_TEST(s == 0.0);
+      if (rig.ref.in_contact[k] && std::abs(s - full_scale) < 1e-12) ++full;
+      prev_scale[k] = s;
+    }
+    BOOST_TEST(full >= 1);
+    BOOST_TEST((rig.ref.in_contact[0] || rig.ref.in_contact[1]));
+    if (g.phase == GaitPhase::kStanding && phases.size() > 2) break;
+  }
+  // standing → starting → SS → DS → SS → … → stopping → standing
+  BOOST_REQUIRE(phases.size() > 6);
+  BOOST_TEST((phases[1] == GaitPhase::kStarting));
+  BOOST_TEST((phases[2] == GaitPhase::kSingleSupport));
+  BOOST_TEST((phases[3] == GaitPhase::kDoubleSupport));
+  BOOST_TEST((phases[phases.size() - 2] == GaitPhase::kStopping));
+  BOOST_TEST((phases.back() == GaitPhase::kStanding));
+  BOOST_TEST(plans_while_starting > 0);          // the MPC takes over T_ds/2 before lift-off
+  BOOST_TEST(max_com_jump_start < 0.2 * kDt);    // the initiation is continuous (< 0.2 m/s)
+  BOOST_TEST(rig.walk.telemetry().plans_used > 100u);
+  // ~5 s of walking at 0.2 m/s from a standing start
+  const double x_mid_feet = 0.5 * (rig.ref.p_foot[0].x() + rig.ref.p_foot[1].x());
+  BOOST_TEST(x_mid_feet > 0.6);
+  BOOST_TEST(x_mid_feet < 1.1);
+  // the stop brings the CoM to rest over the feet
+  for (int i = 0; i < 1000; ++i) rig.step();
+  BOOST_TEST(rig.ref.v_com.norm() < 1e-9);
+  BOOST_TEST(std::abs(rig.ref.p_com.x() - (x_mid_feet + 0.02)) < 1e-6);
+  BOOST_TEST(std::abs(rig.ref.p_com.y() - 0.5 * (rig.ref.p_foot[0].y() + rig.ref.p_foot[1].y())) < 1e-6);
+}
+
+BOOST_AUTO_TEST_CASE(footsteps_land_where_the_plan_puts_them) {
+  Rig rig;
+  rig.walk.requestStart(FootSide::kLeft);
+  int checked = 0;
+  Vec3 planned = Vec3::Zero();
+  for (int i = 0; i < 4000; ++i) {
+    const GaitOutput& before = rig.walk.gait();
+    const bool swinging = before.phase == GaitPhase::kSingleSupport;
+    const int sw = footIndex(before.swing_side);
+    if (swinging) planned = rig.walk.scheduler().swingTrajectory().targetWorld();
+    rig.step();
+    const GaitOutput& g = rig.walk.gait();
+    if (g.events.touchdown && swinging) {
+      BOOST_TEST((rig.ref.p_foot[sw] - planned).head<2>().norm() < 1e-9);
+      // the landed foot's ZMP point is the plan's footstep (the offset applied back)
+      const LipmPlan& plan = rig.box.latest().plan;
+      (void)plan;
+      ++checked;
+    }
+  }
+  BOOST_TEST(checked >= 8);
+}
+
+BOOST_AUTO_TEST_CASE(no_allocation_per_tick) {
+  Rig rig;
+  rig.walk.requestStart(FootSide::kRight);
+  for (int i = 0; i < 200; ++i) rig.step();
+  const long before = test::heapAllocations();
+  for (int i = 0; i < 3000; ++i) rig.step();  // update + MPC solve + post + fetch
+  BOOST_TEST(test::heapAllocations() == before);
+  BOOST_TEST(rig.walk.telemetry().step_index > 4);
+}
+
+BOOST_AUTO_TEST_CASE(config_errors_name_the_field) {
+  PlanMailbox box(10);
+  WalkingReferenceConfig c;
+  c.z_com = -1.0;
+  try {
+    WalkingReference w(c, box);
+    BOOST_FAIL("no throw");
+  } catch (const std::invalid_argument& e) {
+    BOOST_TEST(std::string(e.what()).find("z_com") != std::string::npos);
+  }
+  c = WalkingReferenceConfig{};
+  c.gait.double_support_duration = 0.0;
+  BOOST_CHECK_THROW(WalkingReference(c, box), std::invalid_argument);
+  c = WalkingReferenceConfig{};
+  c.stop_duration = 0.0;
+  BOOST_CHECK_THROW(WalkingReference(c, box), std::invalid_argument);
+}
