@@ -10,6 +10,7 @@ pybind11_add_module(_core MODULE
   expose_balance.cpp
   expose_planning.cpp
   expose_rt.cpp
+  expose_walking.cpp
   bench_kinematics.cpp
   bench_dynamics.cpp
   bench_control.cpp

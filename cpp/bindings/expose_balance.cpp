@@ -91,6 +91,8 @@ void expose_balance(py::module_& m) {
       .def_readwrite("torso_attitude", &BalanceControllerConfig::torso_attitude, "upper-body attitude law")
       .def_readwrite("damping_kd", &BalanceControllerConfig::damping_kd, "safe-mode damping [N·m·s/rad]")
       .def_readwrite("kinematics_std", &BalanceControllerConfig::kinematics_std, "[m]")
+      .def_readwrite("ft_sensor_height", &BalanceControllerConfig::ft_sensor_height,
+                     "F/T origin above the sole plane [m] (the measured ZMP)")
       .def("validate", &BalanceControllerConfig::validate);
 
   py::enum_<ControllerStatus>(m, "ControllerStatus")
@@ -108,6 +110,11 @@ void expose_balance(py::module_& m) {
       .def_property_readonly("momentum_state", [](const BalanceController& c) { return c.telemetry().momentum; },
                              "momentum coordination's stages of the last tick")
       .def("activate", &BalanceController::activate, py::arg("frame"))
+      .def(
+          "set_reference_source",
+          [](BalanceController& c, WalkingReference* w) { c.setReferenceSource(w); }, py::arg("walking"),
+          py::keep_alive<1, 2>(),
+          "Attach a WalkingReference (None: detach) that writes the WBC references every tick")
       .def("update", &BalanceController::update, py::arg("frame"), py::arg("command"),
            py::call_guard<py::gil_scoped_release>());
 
@@ -176,7 +183,20 @@ void expose_balance(py::module_& m) {
       .def(py::init<sim::MujocoRobot&, BalanceController&, FallCriteria>(), py::arg("robot"), py::arg("controller"),
            py::arg("fall") = FallCriteria{}, py::keep_alive<1, 2>(), py::keep_alive<1, 3>())
       .def("run", &ClosedLoopSimulation::run, py::arg("duration"), py::arg("pushes") = std::vector<Push>{},
-           py::arg("log") = nullptr, py::call_guard<py::gil_scoped_release>());
+           py::arg("log") = nullptr, py::call_guard<py::gil_scoped_release>())
+      .def("begin", &ClosedLoopSimulation::begin, py::arg("max_duration"), py::arg("pushes") = std::vector<Push>{},
+           py::arg("log") = nullptr, py::keep_alive<1, 4>(), py::call_guard<py::gil_scoped_release>(),
+           "Settle, activate, size the log for max_duration [s]; False if the controller did not activate")
+      .def("advance", &ClosedLoopSimulation::advance, py::arg("seconds"), py::call_guard<py::gil_scoped_release>(),
+           "Run `seconds` more of the same run (stops at a fall); returns the simulated time [s]")
+      .def("summary", &ClosedLoopSimulation::summary, "statistics so far")
+      .def_property_readonly("finished", &ClosedLoopSimulation::finished)
+      .def_property_readonly("fell", &ClosedLoopSimulation::fell)
+      .def_property_readonly("time", &ClosedLoopSimulation::time, "simulated time since begin() [s]")
+      .def(
+          "set_walking_reference",
+          [](ClosedLoopSimulation& s, const WalkingReference* w) { s.setWalkingReference(w); }, py::arg("walking"),
+          py::keep_alive<1, 2>(), "log this WalkingReference's zmp_ref and gait rows");
 }
 
 }  // namespace poise::bindings

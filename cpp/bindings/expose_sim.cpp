@@ -121,6 +121,11 @@ py::dict closedLoopLogArrays(const py::object& obj) {
   cols("com_velocity_est", log.com_velocity_est);
   cols("com_velocity_ref", log.com_velocity_ref);
   cols("zmp", log.zmp);
+  cols("zmp_measured", log.zmp_measured);
+  cols("zmp_ref", log.zmp_ref);
+  cols("gait", log.gait);
+  cols("angular_momentum_true", log.angular_momentum_true);
+  cols("whole_body_angular_velocity_true", log.whole_body_angular_velocity_true);
   cols("wbc_wrench", log.wbc_wrench);
   cols("momentum", log.momentum);
   cols("torso", log.torso);

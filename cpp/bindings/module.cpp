@@ -15,6 +15,7 @@ void expose_sim(py::module_& m);
 void expose_balance(py::module_& m);
 void expose_planning(py::module_& m);
 void expose_rt(py::module_& m);
+void expose_walking(py::module_& m);
 void expose_bench_kinematics(py::module_& bench);
 void expose_bench_dynamics(py::module_& bench);
 void expose_bench_control(py::module_& bench);
@@ -32,6 +33,7 @@ PYBIND11_MODULE(_core, m) {
   poise::bindings::expose_balance(m);
   poise::bindings::expose_planning(m);
   poise::bindings::expose_rt(m);
+  poise::bindings::expose_walking(m);
   py::module_ bench = m.def_submodule("bench", "C++ timing loops for bench/run.py (not RT code)");
   poise::bindings::expose_bench_kinematics(bench);
   poise::bindings::expose_bench_dynamics(bench);

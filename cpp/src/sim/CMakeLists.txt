@@ -12,5 +12,5 @@ add_library(poise::sim ALIAS poise_sim)
 
 # The balance controller in closed loop with the simulated robot (C++ only per tick).
 add_library(poise_closed_loop STATIC closed_loop.cpp)
-target_link_libraries(poise_closed_loop PUBLIC poise_sim poise_balance)
+target_link_libraries(poise_closed_loop PUBLIC poise_sim poise_balance poise_walking)
 target_compile_options(poise_closed_loop PRIVATE -Wall -Wextra)

@@ -6,6 +6,8 @@
 #include <limits>
 #include <utility>
 
+#include <mujoco/mujoco.h>
+
 namespace poise {
 
 namespace {
@@ -37,6 +39,7 @@ void ClosedLoopLog::resize(int ticks, int num_actuators, int nq, double dt) {
   time.setZero(ticks);
   for (Mat3X* m : {&base_position_true, &base_position_est, &base_velocity_true, &base_velocity_est, &com_true,
                    &com_est, &com_ref, &com_velocity_true, &com_velocity_est, &com_velocity_ref, &zmp,
+                   &zmp_measured, &zmp_ref, &angular_momentum_true, &whole_body_angular_velocity_true,
                    &capture_point, &push_force})
     m->setZero(3, ticks);
   base_quat_true.setZero(4, ticks);
@@ -45,6 +48,7 @@ void ClosedLoopLog::resize(int ticks, int num_actuators, int nq, double dt) {
     v->setZero(ticks);
   wbc_wrench.setZero(12, ticks);
   momentum.setZero(8, ticks);
+  gait.setZero(4, ticks);
   torso.setZero(6, ticks);
   ft_wrench.setZero(12, ticks);
   contact.setZero(2, ticks);
@@ -74,176 +78,240 @@ ClosedLoopSimulation::ClosedLoopSimulation(MujocoRobot& robot, BalanceController
 }
 
 ClosedLoopSummary ClosedLoopSimulation::run(double duration, const std::vector<Push>& pushes, ClosedLoopLog* log) {
+  if (begin(duration, pushes, log)) advance(duration);
+  return summary();
+}
+
+bool ClosedLoopSimulation::begin(double max_duration, const std::vector<Push>& pushes, ClosedLoopLog* log) {
   const int nu = robot_.numActuators();
-  const double dt = robot_.timestep();
-  const int ticks = static_cast<int>(std::lround(duration / dt));
-  SensorFrame frame;
-  frame.resize(nu);
-  ActuatorCommand cmd;
-  cmd.resize(nu);
-  std::vector<double> tick_us(static_cast<std::size_t>(std::max(ticks, 1)));
-  std::array<std::vector<double>, ClosedLoopLog::kStages> stage_us;
-  for (auto& s : stage_us) s.assign(static_cast<std::size_t>(std::max(ticks, 1)), 0.0);
-  if (log) log->resize(ticks, nu, robot_.nq(), dt);
+  dt_ = robot_.timestep();
+  ticks_ = static_cast<int>(std::lround(max_duration / dt_));
+  k_ = n_ = next_frame_tick_ = 0;
+  fell_ = false;
+  fall_reason_.clear();
+  wall_s_ = sum_v2_ = sum_ang2_ = 0.0;
+  min_cp_margin_ = std::numeric_limits<double>::infinity();
+  max_energy_ = -std::numeric_limits<double>::infinity();
+  fall_predicted_ = false;
+  pushes_ = pushes;
+  log_ = log;
+  frame_.resize(nu);
+  cmd_.resize(nu);
+  // fresh buffers (not assign()): the allocation count of a run does not depend on the previous run
+  tick_us_ = std::vector<double>(static_cast<std::size_t>(std::max(ticks_, 1)), 0.0);
+  for (auto& v : stage_us_) v = std::vector<double>(static_cast<std::size_t>(std::max(ticks_, 1)), 0.0);
+  if (log_) log_->resize(ticks_, nu, robot_.nq(), dt_);
 
   // Settle the contacts in the nominal stance with a joint PD hold, then
   // activate the controller on a frame of the robot standing still.
   robot_.reset();
-  robot_.readSensors(frame);
-  cmd.position = frame.encoder_position;
-  cmd.velocity.setZero();
-  cmd.kp.setConstant(400.0);
-  cmd.kd.setConstant(10.0);
-  cmd.torque.setZero();
+  robot_.readSensors(frame_);
+  cmd_.position = frame_.encoder_position;
+  cmd_.velocity.setZero();
+  cmd_.kp.setConstant(400.0);
+  cmd_.kd.setConstant(10.0);
+  cmd_.torque.setZero();
   for (int i = 0; i < 200; ++i) {
-    robot_.applyCommand(cmd);
+    robot_.applyCommand(cmd_);
     robot_.step();
   }
-  robot_.readSensors(frame);
-  ClosedLoopSummary summary;
-  if (!controller_.activate(frame)) {
-    summary.fell = true;
-    summary.fall_reason = "controller could not activate on the settled robot";
-    return summary;
+  robot_.readSensors(frame_);
+  begun_ = true;
+  if (!controller_.activate(frame_)) {
+    fell_ = true;
+    fall_reason_ = "controller could not activate on the settled robot";
+    return false;
   }
-  const int pelvis = robot_.bodyId("pelvis");
-  const Vec3 com_start = robot_.comPosition();
-  double sum_v2 = 0.0, sum_ang2 = 0.0;
-  summary.min_capture_point_margin_m = std::numeric_limits<double>::infinity();
-  summary.max_energy_J = -std::numeric_limits<double>::infinity();
-  int n = 0;
-  int next_frame_tick = 0;
+  pelvis_ = robot_.bodyId("pelvis");
+  com_start_ = robot_.comPosition();
+  return true;
+}
+
+double ClosedLoopSimulation::advance(double seconds) {
+  if (finished()) return time();
+  const int end = std::min(ticks_, k_ + static_cast<int>(std::lround(seconds / dt_)));
   const auto wall0 = std::chrono::steady_clock::now();
-  for (int k = 0; k < ticks; ++k) {
-    const double t = k * dt;
-    Vec3 f = Vec3::Zero();
-    for (const Push& p : pushes)
-      if (t >= p.start && t < p.start + p.duration) f += p.force_world;
-    robot_.applyExternalForce(pelvis, f, Vec3::Zero());
-    if (log && k >= next_frame_tick && log->num_frames < log->qpos_frames.cols()) {
-      // ground truth at t = k·dt, video_fps frames per simulated second
-      log->qpos_frames.col(log->num_frames) = robot_.qpos();
-      log->qpos_frame_tick[log->num_frames] = k;
-      ++log->num_frames;
-      next_frame_tick = static_cast<int>(std::ceil(log->num_frames / (log->video_fps * dt) - 1e-9));
-    }
+  while (k_ < end && !fell_) tick();
+  wall_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  return time();
+}
 
-    robot_.readSensors(frame);
-    const auto c0 = std::chrono::steady_clock::now();
-    const ControllerStatus status = controller_.update(frame, cmd);
-    const auto c1 = std::chrono::steady_clock::now();
-    robot_.applyCommand(cmd);
-    robot_.step();
-    const auto c2 = std::chrono::steady_clock::now();
-    const std::size_t kk = static_cast<std::size_t>(k);
-    tick_us[kk] = std::chrono::duration<double, std::micro>(c1 - c0).count();
-    {
-      const BalanceTelemetry::StageTimes& st = controller_.telemetry().stage_us;
-      const double stage[ClosedLoopLog::kStages] = {st.estimator_us,    st.dynamics_us,      st.momentum_us,
-                                                    st.wbc_us,          st.indicators_us,    st.wbc_assemble_us,
-                                                    st.wbc_qp_update_us, st.wbc_qp_solve_us,
-                                                    std::chrono::duration<double, std::micro>(c2 - c1).count()};
-      for (int i = 0; i < ClosedLoopLog::kStages; ++i) stage_us[static_cast<std::size_t>(i)][kk] = stage[i];
-      if (log)
-        for (int i = 0; i < ClosedLoopLog::kStages; ++i) log->stage_us(i, k) = stage[i];
-    }
-
-    // evaluation on ground truth
-    const BaseStateEkf& ekf = controller_.estimator();
-    const Vec3 v_true = robot_.baseLinearVelocity();
-    const Mat3 R_true = robot_.baseRotation();
-    const double ang = rotationAngle(ekf.rotation().transpose() * R_true);
-    sum_v2 += (ekf.velocity() - v_true).squaredNorm();
-    sum_ang2 += ang * ang;
-    ++n;
-    const BalanceIndicators& ind = controller_.telemetry().indicators;
-    summary.min_capture_point_margin_m = std::min(summary.min_capture_point_margin_m, ind.capture_point_margin);
-    summary.max_energy_J = std::max(summary.max_energy_J, ind.energy);
-    summary.fall_predicted = summary.fall_predicted || ind.fall_predicted;
-    if (log) {
-      const BalanceTelemetry& tel = controller_.telemetry();
-      log->capture_point.col(k) = Vec3(ind.capture_point.x(), ind.capture_point.y(), ind.capture_point_margin);
-      log->energy[k] = ind.energy;
-      log->time[k] = t;
-      log->base_position_true.col(k) = robot_.basePosition();
-      log->base_position_est.col(k) = ekf.position();
-      log->base_velocity_true.col(k) = v_true;
-      log->base_velocity_est.col(k) = ekf.velocity();
-      log->orientation_error[k] = ang;
-      log->com_true.col(k) = robot_.comPosition();
-      log->com_ref.col(k) = tel.p_com_ref;
-      log->com_est.col(k) = tel.p_com;
-      log->com_velocity_true.col(k) = robot_.comVelocity();
-      log->com_velocity_est.col(k) = tel.v_com;
-      log->com_velocity_ref.col(k) = controller_.references().v_com;
-      log->base_quat_true.col(k) = robot_.baseQuaternion();
-      log->base_quat_est.col(k) = wxyz(Eigen::Quaterniond(ekf.rotation()));
-      log->zmp.col(k) = tel.zmp;
-      log->wbc_wrench.col(k).head<6>() = tel.wrench[0];
-      log->wbc_wrench.col(k).tail<6>() = tel.wrench[1];
-      log->momentum.col(k).head<3>() = tel.momentum.l_dot_ref;
-      log->momentum.col(k).segment<2>(3) = tel.momentum.tau_ankle;
-      log->momentum.col(k).segment<2>(5) = tel.momentum.tau_hip;
-      log->momentum(7, k) = tel.momentum.hip_strategy ? 1.0 : 0.0;
-      log->torso.col(k).head<3>() = tel.torso_error;
-      log->torso.col(k).tail<3>() = tel.torso_rate_ref;
-      for (int s = 0; s < 2; ++s) {
-        log->ft_wrench.col(k).segment<3>(6 * s) = frame.foot[s].force;
-        log->ft_wrench.col(k).segment<3>(6 * s + 3) = frame.foot[s].torque;
-        log->contact(s, k) = tel.contact[s] ? 1.0 : 0.0;
-      }
-      log->tick_us[k] = tick_us[static_cast<std::size_t>(k)];
-      log->qp_iterations[k] = tel.qp_iterations;
-      log->qp_failures[k] = static_cast<double>(tel.qp_failures);
-      log->wbc_status[k] = static_cast<double>(tel.wbc_status);
-      log->status[k] = static_cast<double>(status);
-      log->command.col(k) = cmd.torque;
-      log->joint_torque.col(k) = cmd.torque;
-      for (int s = 0; s < 2; ++s) {
-        const int a = crank_[s][0], b = crank_[s][1];
-        if (a < 0 || b < 0) continue;
-        const Vec2 theta(frame.encoder_position[a], frame.encoder_position[b]);
-        Vec2 q_ankle;
-        Mat2 J_a;
-        double tau_roll = std::numeric_limits<double>::quiet_NaN(), tau_pitch = tau_roll;
-        if (ankle_[s].forward(theta, q_ankle) != AnkleStatus::kOutsideWorkspace &&
-            ankle_[s].jacobian(theta, q_ankle, J_a) != AnkleStatus::kOutsideWorkspace) {
-          const Vec2 tq = ParallelAnkle::ankleTorque(J_a, Vec2(cmd.torque[a], cmd.torque[b]));
-          tau_roll = tq[0];
-          tau_pitch = tq[1];
-        }
-        log->joint_torque(a, k) = tau_roll;
-        log->joint_torque(b, k) = tau_pitch;
-      }
-      log->push_force.col(k) = f;
-      log->size = k + 1;
-    }
-    const Vec3 z_axis = R_true.col(2);
-    const double tilt = std::acos(std::clamp(z_axis.z(), -1.0, 1.0));
-    if (robot_.basePosition().z() < fall_.min_base_height) summary.fall_reason = "pelvis below min_base_height";
-    else if (tilt > fall_.max_tilt) summary.fall_reason = "pelvis tilt above max_tilt";
-    else if (fall_.non_foot_contact && robot_.contacts().non_foot_floor_contact) summary.fall_reason = "non-foot body touched the floor";
-    if (!summary.fall_reason.empty()) {
-      summary.fell = true;
-      tick_us.resize(static_cast<std::size_t>(k + 1));
-      for (auto& v : stage_us) v.resize(static_cast<std::size_t>(k + 1));
-      break;
-    }
+void ClosedLoopSimulation::tick() {
+  const int k = k_;
+  const double dt = dt_;
+  ClosedLoopLog* log = log_;
+  SensorFrame& frame = frame_;
+  ActuatorCommand& cmd = cmd_;
+  const double t = k * dt;
+  Vec3 f = Vec3::Zero();
+  for (const Push& p : pushes_)
+    if (t >= p.start && t < p.start + p.duration) f += p.force_world;
+  robot_.applyExternalForce(pelvis_, f, Vec3::Zero());
+  if (log && k >= next_frame_tick_ && log->num_frames < log->qpos_frames.cols()) {
+    // ground truth at t = k·dt, video_fps frames per simulated second
+    log->qpos_frames.col(log->num_frames) = robot_.qpos();
+    log->qpos_frame_tick[log->num_frames] = k;
+    ++log->num_frames;
+    next_frame_tick_ = static_cast<int>(std::ceil(log->num_frames / (log->video_fps * dt) - 1e-9));
   }
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  summary.duration_s = n * dt;
-  summary.wall_s = wall;
-  summary.realtime_factor = wall > 0.0 ? summary.duration_s / wall : 0.0;
+
+  robot_.readSensors(frame);
+  const auto c0 = std::chrono::steady_clock::now();
+  const ControllerStatus status = controller_.update(frame, cmd);
+  const auto c1 = std::chrono::steady_clock::now();
+  robot_.applyCommand(cmd);
+  robot_.step();
+  const auto c2 = std::chrono::steady_clock::now();
+  const std::size_t kk = static_cast<std::size_t>(k);
+  tick_us_[kk] = std::chrono::duration<double, std::micro>(c1 - c0).count();
+  {
+    const BalanceTelemetry::StageTimes& st = controller_.telemetry().stage_us;
+    const double stage[ClosedLoopLog::kStages] = {st.estimator_us,    st.dynamics_us,      st.momentum_us,
+                                                  st.wbc_us,          st.indicators_us,    st.wbc_assemble_us,
+                                                  st.wbc_qp_update_us, st.wbc_qp_solve_us,
+                                                  std::chrono::duration<double, std::micro>(c2 - c1).count()};
+    for (int i = 0; i < ClosedLoopLog::kStages; ++i) stage_us_[static_cast<std::size_t>(i)][kk] = stage[i];
+    if (log)
+      for (int i = 0; i < ClosedLoopLog::kStages; ++i) log->stage_us(i, k) = stage[i];
+  }
+
+  // evaluation on ground truth
+  const BaseStateEkf& ekf = controller_.estimator();
+  const Vec3 v_true = robot_.baseLinearVelocity();
+  const Mat3 R_true = robot_.baseRotation();
+  const double ang = rotationAngle(ekf.rotation().transpose() * R_true);
+  sum_v2_ += (ekf.velocity() - v_true).squaredNorm();
+  sum_ang2_ += ang * ang;
+  ++n_;
+  const BalanceIndicators& ind = controller_.telemetry().indicators;
+  min_cp_margin_ = std::min(min_cp_margin_, ind.capture_point_margin);
+  max_energy_ = std::max(max_energy_, ind.energy);
+  fall_predicted_ = fall_predicted_ || ind.fall_predicted;
+  if (log) {
+    const BalanceTelemetry& tel = controller_.telemetry();
+    log->capture_point.col(k) = Vec3(ind.capture_point.x(), ind.capture_point.y(), ind.capture_point_margin);
+    log->energy[k] = ind.energy;
+    log->time[k] = t;
+    log->base_position_true.col(k) = robot_.basePosition();
+    log->base_position_est.col(k) = ekf.position();
+    log->base_velocity_true.col(k) = v_true;
+    log->base_velocity_est.col(k) = ekf.velocity();
+    log->orientation_error[k] = ang;
+    log->com_true.col(k) = robot_.comPosition();
+    log->com_ref.col(k) = tel.p_com_ref;
+    log->com_est.col(k) = tel.p_com;
+    log->com_velocity_true.col(k) = robot_.comVelocity();  // also runs mj_subtreeVel
+    {
+      // whole-body inertia about the CoM: Σ R_i I_i R_iᵀ + m_i (|r_i|² 1 − r_i r_iᵀ)
+      const mjModel* mm = robot_.model();
+      const mjData* md = robot_.data();
+      const Vec3 com = robot_.comPosition();
+      Mat3 I = Mat3::Zero();
+      for (int b = 1; b < mm->nbody; ++b) {
+        const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R(md->ximat + 9 * b);
+        const Vec3 d(mm->body_inertia[3 * b], mm->body_inertia[3 * b + 1], mm->body_inertia[3 * b + 2]);
+        const Vec3 r = Eigen::Map<const Vec3>(md->xipos + 3 * b) - com;
+        I.noalias() += R * d.asDiagonal() * R.transpose();
+        I += mm->body_mass[b] * (r.squaredNorm() * Mat3::Identity() - r * r.transpose());
+      }
+      const Vec3 L = Eigen::Map<const Vec3>(md->subtree_angmom + 3 * pelvis_);
+      log->angular_momentum_true.col(k) = L;
+      log->whole_body_angular_velocity_true.col(k) = I.ldlt().solve(L);
+    }
+    log->com_velocity_est.col(k) = tel.v_com;
+    log->com_velocity_ref.col(k) = controller_.references().v_com;
+    log->base_quat_true.col(k) = robot_.baseQuaternion();
+    log->base_quat_est.col(k) = wxyz(Eigen::Quaterniond(ekf.rotation()));
+    log->zmp.col(k) = tel.zmp;
+    log->zmp_measured.col(k) = tel.zmp_measured;
+    if (walking_) {
+      const WalkingTelemetry& wt = walking_->telemetry();
+      log->zmp_ref.col(k) = wt.zmp_ref;
+      log->gait(0, k) = static_cast<double>(wt.phase);
+      log->gait(1, k) = wt.step_index;
+      log->gait(2, k) = wt.plan_age;
+      log->gait(3, k) = walking_->mpcRequest().valid ? 1.0 : 0.0;
+    } else {
+      log->zmp_ref.col(k) = Vec3(tel.p_com_ref.x(), tel.p_com_ref.y(), tel.zmp.z());
+    }
+    log->wbc_wrench.col(k).head<6>() = tel.wrench[0];
+    log->wbc_wrench.col(k).tail<6>() = tel.wrench[1];
+    log->momentum.col(k).head<3>() = tel.momentum.l_dot_ref;
+    log->momentum.col(k).segment<2>(3) = tel.momentum.tau_ankle;
+    log->momentum.col(k).segment<2>(5) = tel.momentum.tau_hip;
+    log->momentum(7, k) = tel.momentum.hip_strategy ? 1.0 : 0.0;
+    log->torso.col(k).head<3>() = tel.torso_error;
+    log->torso.col(k).tail<3>() = tel.torso_rate_ref;
+    for (int s = 0; s < 2; ++s) {
+      log->ft_wrench.col(k).segment<3>(6 * s) = frame.foot[s].force;
+      log->ft_wrench.col(k).segment<3>(6 * s + 3) = frame.foot[s].torque;
+      log->contact(s, k) = tel.contact[s] ? 1.0 : 0.0;
+    }
+    log->tick_us[k] = tick_us_[kk];
+    log->qp_iterations[k] = tel.qp_iterations;
+    log->qp_failures[k] = static_cast<double>(tel.qp_failures);
+    log->wbc_status[k] = static_cast<double>(tel.wbc_status);
+    log->status[k] = static_cast<double>(status);
+    log->command.col(k) = cmd.torque;
+    log->joint_torque.col(k) = cmd.torque;
+    for (int s = 0; s < 2; ++s) {
+      const int a = crank_[s][0], b = crank_[s][1];
+      if (a < 0 || b < 0) continue;
+      const Vec2 theta(frame.encoder_position[a], frame.encoder_position[b]);
+      Vec2 q_ankle;
+      Mat2 J_a;
+      double tau_roll = std::numeric_limits<double>::quiet_NaN(), tau_pitch = tau_roll;
+      if (ankle_[s].forward(theta, q_ankle) != AnkleStatus::kOutsideWorkspace &&
+          ankle_[s].jacobian(theta, q_ankle, J_a) != AnkleStatus::kOutsideWorkspace) {
+        const Vec2 tq = ParallelAnkle::ankleTorque(J_a, Vec2(cmd.torque[a], cmd.torque[b]));
+        tau_roll = tq[0];
+        tau_pitch = tq[1];
+      }
+      log->joint_torque(a, k) = tau_roll;
+      log->joint_torque(b, k) = tau_pitch;
+    }
+    log->push_force.col(k) = f;
+    log->size = k + 1;
+  }
+  ++k_;
+  const Vec3 z_axis = R_true.col(2);
+  const double tilt = std::acos(std::clamp(z_axis.z(), -1.0, 1.0));
+  const char* reason = nullptr;
+  if (robot_.basePosition().z() < fall_.min_base_height) reason = "pelvis below min_base_height";
+  else if (tilt > fall_.max_tilt) reason = "pelvis tilt above max_tilt";
+  else if (fall_.non_foot_contact && robot_.contacts().non_foot_floor_contact) reason = "non-foot body touched the floor";
+  if (reason) {
+    fell_ = true;
+    fall_reason_ = reason;  // once per run (the loop stops here)
+  }
+}
+
+ClosedLoopSummary ClosedLoopSimulation::summary() const {
+  ClosedLoopSummary summary;
+  summary.fell = fell_;
+  summary.fall_reason = fall_reason_;
+  if (!begun_ || k_ == 0) return summary;
+  const std::size_t m = static_cast<std::size_t>(k_);
+  const std::vector<double> tick_us(tick_us_.begin(), tick_us_.begin() + static_cast<std::ptrdiff_t>(m));
+  summary.duration_s = n_ * dt_;
+  summary.wall_s = wall_s_;
+  summary.realtime_factor = wall_s_ > 0.0 ? summary.duration_s / wall_s_ : 0.0;
   summary.tick_us_median = percentile(tick_us, 0.5);
   summary.tick_us_p99 = percentile(tick_us, 0.99);
-  for (int i = 0; i < ClosedLoopLog::kStages; ++i)
-    summary.stage_us_median[static_cast<std::size_t>(i)] = percentile(stage_us[static_cast<std::size_t>(i)], 0.5);
+  for (int i = 0; i < ClosedLoopLog::kStages; ++i) {
+    const std::vector<double>& v = stage_us_[static_cast<std::size_t>(i)];
+    summary.stage_us_median[static_cast<std::size_t>(i)] =
+        percentile(std::vector<double>(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(m)), 0.5);
+  }
   summary.qp_failures = controller_.telemetry().qp_failures;
   summary.qp_relaxed_solves = controller_.telemetry().qp_relaxed_solves;
   summary.damping_ticks = controller_.telemetry().damping_ticks;
-  summary.estimator_velocity_rmse_mps = n ? std::sqrt(sum_v2 / n) : 0.0;
-  summary.estimator_orientation_rmse_deg = n ? std::sqrt(sum_ang2 / n) * 180.0 / 3.14159265358979323846 : 0.0;
-  summary.com_drift_mm = (robot_.comPosition() - com_start).norm() * 1000.0;
+  summary.estimator_velocity_rmse_mps = n_ ? std::sqrt(sum_v2_ / n_) : 0.0;
+  summary.estimator_orientation_rmse_deg = n_ ? std::sqrt(sum_ang2_ / n_) * 180.0 / 3.14159265358979323846 : 0.0;
+  summary.com_drift_mm = (robot_.comPosition() - com_start_).norm() * 1000.0;
+  summary.min_capture_point_margin_m = min_cp_margin_;
+  summary.max_energy_J = max_energy_;
+  summary.fall_predicted = fall_predicted_;
   return summary;
 }
 

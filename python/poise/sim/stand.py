@@ -43,13 +43,8 @@ class StandResult:
     xml: str = ""  # the simulated MJCF (for rendering)
 
 
-def run_stand(duration: float, pushes=(), *, sensor_noise: bool = True, latency_ticks: int = 0, seed: int = 1,
-              config=None, momentum_coordination: bool = True) -> StandResult:
-    """config: None (pa45's defaults), a YAML path (poise.config.load_config) or a BalanceControllerConfig.
-    momentum_coordination=False switches it off over whatever the config says (the comparison baseline)."""
-    if not duration > 0:
-        raise ValueError(f"duration = {duration}: expected > 0 s")
-    desc = pa45()
+def make_robot(desc, *, sensor_noise: bool = True, latency_ticks: int = 0, seed: int = 1):
+    """(MujocoRobot, options) of pa45's closed-chain MJCF with the sensor model of the closed-loop runs."""
     opts = _core.MujocoRobotOptions(xml=desc.mjcf("closed"))
     if sensor_noise:  # an industrial MEMS IMU, 19-bit encoders, a 6-axis F/T cell
         opts.gyro_noise, opts.accel_noise = 0.002, 0.02
@@ -57,8 +52,12 @@ def run_stand(duration: float, pushes=(), *, sensor_noise: bool = True, latency_
         opts.ft_force_noise, opts.ft_torque_noise = 1.0, 0.05
     opts.latency_ticks = latency_ticks
     opts.seed = seed
-    robot = _core.MujocoRobot(opts)
-    model = desc.control_model()
+    return _core.MujocoRobot(opts), opts
+
+
+def controller_config(desc, robot, config=None, *, momentum_coordination: bool = True):
+    """(BalanceControllerConfig, source text): pa45's defaults, a YAML path (poise.config.load_config) or a
+    BalanceControllerConfig; momentum_coordination=False switches it off over whatever the config says."""
     config_source = "pa45 defaults"
     if config is None:
         cfg = desc.balance_controller_config(robot.actuator_names)
@@ -71,6 +70,19 @@ def run_stand(duration: float, pushes=(), *, sensor_noise: bool = True, latency_
         mc = cfg.momentum
         mc.enabled = False
         cfg.momentum = mc
+    return cfg, config_source
+
+
+def run_stand(duration: float, pushes=(), *, sensor_noise: bool = True, latency_ticks: int = 0, seed: int = 1,
+              config=None, momentum_coordination: bool = True) -> StandResult:
+    """config: None (pa45's defaults), a YAML path (poise.config.load_config) or a BalanceControllerConfig.
+    momentum_coordination=False switches it off over whatever the config says (the comparison baseline)."""
+    if not duration > 0:
+        raise ValueError(f"duration = {duration}: expected > 0 s")
+    desc = pa45()
+    robot, opts = make_robot(desc, sensor_noise=sensor_noise, latency_ticks=latency_ticks, seed=seed)
+    model = desc.control_model()
+    cfg, config_source = controller_config(desc, robot, config, momentum_coordination=momentum_coordination)
     controller = _core.BalanceController(model, cfg)
     sim = _core.ClosedLoopSimulation(robot, controller)
     log = _core.ClosedLoopLog()

@@ -7,6 +7,7 @@
 
 #include "poise/common/robot_io.hpp"
 #include "poise/control/balance/balance_controller.hpp"
+#include "poise/control/walking/walking_reference.hpp"
 #include "poise/sim/mujoco_robot.hpp"
 
 #include <array>
@@ -45,6 +46,15 @@ struct ClosedLoopLog {
   Mat3X com_velocity_true, com_velocity_est, com_velocity_ref;  ///< world [m/s]
   // WBC outputs and measurements
   Mat3X zmp;                                      ///< from the WBC wrenches, world [m]
+  Mat3X zmp_measured;                             ///< from the measured F/T at the estimated soles, world [m]
+  Mat3X zmp_ref;                                  ///< walking: the plan's ZMP reference, world [m] (standing: CoM ref x, y)
+  /// 4 × ticks, walking (zeros without a WalkingReference): gait phase
+  /// (GaitPhase as a number), step index, plan age [s], MPC request valid (1/0)
+  MatX gait;
+  /// Ground truth (MuJoCo) about the CoM, world: spin angular momentum L [N·m·s]
+  /// and the whole-body angular velocity I_CM⁻¹ L [rad/s] (seed 003 §II-A; its
+  /// integral is the whole-body angular excursion)
+  Mat3X angular_momentum_true, whole_body_angular_velocity_true;
   MatX wbc_wrench;                                ///< 12 × ticks: left (f, τ), right (f, τ), world axes at the soles [N, N·m]
   /// 8 × ticks, momentum coordination: l̇_ref (x, y, z, world) [N·m], τ_ankle (x, y), τ_hip (x, y) in the
   /// virtual foot axes [N·m], hip strategy active (1/0)
@@ -110,15 +120,51 @@ class ClosedLoopSimulation {
   /// Activates the controller on the robot's first frame (settling the robot in
   /// its nominal stance), then runs `duration` seconds. Stops early on a fall.
   /// `log` (optional) is resized here (not RT; the loop itself does not allocate).
+  /// Same as begin(duration, …) + advance(duration) + summary().
   ClosedLoopSummary run(double duration, const std::vector<Push>& pushes, ClosedLoopLog* log = nullptr);
 
+  // ---- chunked runs (walking: the MPC scheduler solves between chunks)
+  /// Settles the robot, activates the controller and prepares a run of at most
+  /// `max_duration` seconds (log and statistics sized here; not RT). Returns
+  /// false if the controller could not activate (summary().fell is then set).
+  bool begin(double max_duration, const std::vector<Push>& pushes, ClosedLoopLog* log = nullptr);
+  /// Runs `seconds` more (rounded to ticks, capped at the max duration),
+  /// continuing the same log and statistics; stops at a fall. Returns the
+  /// simulated time since begin() [s]. No allocation inside the loop.
+  double advance(double seconds);
+  /// The statistics so far (also valid mid-run).
+  ClosedLoopSummary summary() const;
+  bool finished() const { return !begun_ || fell_ || k_ >= ticks_; }
+  bool fell() const { return fell_; }
+  double time() const { return k_ * dt_; }  ///< simulated time since begin() [s]
+
+  /// Log the walking references of `walking` (zmp_ref, gait rows); nullptr: none.
+  void setWalkingReference(const WalkingReference* walking) { walking_ = walking; }
+
  private:
+  void tick();
+
   MujocoRobot& robot_;
   BalanceController& controller_;
   FallCriteria fall_;
   // joint-space ankle torques for the log: crank actuator indices, own FK
   std::array<std::array<int, 2>, 2> crank_{{{{-1, -1}}, {{-1, -1}}}};  // [side][a, b]
   std::array<ParallelAnkle, 2> ankle_;
+  const WalkingReference* walking_{nullptr};
+  // run state (begin() … advance() …)
+  bool begun_{false}, fell_{false};
+  std::string fall_reason_;
+  int ticks_{0}, k_{0}, n_{0}, next_frame_tick_{0}, pelvis_{-1};
+  double dt_{0.001}, wall_s_{0.0}, sum_v2_{0.0}, sum_ang2_{0.0};
+  double min_cp_margin_{0.0}, max_energy_{0.0};
+  bool fall_predicted_{false};
+  Vec3 com_start_{Vec3::Zero()};
+  std::vector<Push> pushes_;
+  ClosedLoopLog* log_{nullptr};
+  SensorFrame frame_;
+  ActuatorCommand cmd_;
+  std::vector<double> tick_us_;
+  std::array<std::vector<double>, ClosedLoopLog::kStages> stage_us_;
 };
 
 }  // namespace poise

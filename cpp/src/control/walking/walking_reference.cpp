@@ -36,6 +36,7 @@ void WalkingReferenceConfig::validate() const {
   requireIn("zmp_offset_sole.x", zmp_offset_sole.x(), -0.5, 0.5, "in [-0.5, 0.5] m");
   requireIn("zmp_offset_sole.y", zmp_offset_sole.y(), -0.5, 0.5, "in [-0.5, 0.5] m");
   requireIn("stop_duration", stop_duration, 0.1, 10.0, "in [0.1, 10] s");
+  requireIn("swing_target_depth", swing_target_depth, 0.0, 0.05, "in [0, 0.05] m");
   requireIn("max_normal_force", max_normal_force, 1e-6, 1e6, "in (0, 1e6] N (the WBC's max_normal_force)");
 }
 
@@ -80,7 +81,8 @@ void WalkingReference::applyFootstep(const LipmPlan& plan) {
   const double yaw = plan.footstep_yaw[0];
   const double c = std::cos(yaw), sn = std::sin(yaw);
   const Vec2& o = config_.zmp_offset_sole;
-  const double z_ground = gait_.feet[footIndex(otherSide(side))].reference.p_foot_world.z();
+  const double z_ground =
+      gait_.feet[footIndex(otherSide(side))].reference.p_foot_world.z() - config_.swing_target_depth;
   const Vec3 p_sole(plan.footsteps_world(0, 0) - (c * o.x() - sn * o.y()),
                     plan.footsteps_world(0, 1) - (sn * o.x() + c * o.y()), z_ground);
   const FootstepUpdate u = scheduler_.setFootstepTarget(side, p_sole, yaw);
@@ -135,11 +137,13 @@ void WalkingReference::startStop(const WbcReferences& ref) {
   have_plan_ = false;
 }
 
-void WalkingReference::writeRequest(const ReferenceContext& ctx) {
+void WalkingReference::writeRequest(const ReferenceContext& ctx, const WbcReferences& ref) {
   MpcRequest& r = request_;
   r.t_state = t_;
   r.c_com_world = ctx.p_com_world.head<2>();
   r.v_com_world = ctx.v_com_world.head<2>();
+  r.c_ref_world = ref.p_com.head<2>();
+  r.v_ref_world = ref.v_com.head<2>();
   const double half_next = 0.5 * scheduler_.doubleSupportDuration();
   r.valid = source_ != ComSource::kStop;
   FootSide stance = gait_.stance_side;
@@ -251,7 +255,7 @@ void WalkingReference::update(const ReferenceContext& ctx, WbcReferences& ref) n
   ref.a_com = Vec3(a.x(), a.y(), 0.0);
 
   // 4. what the next MPC solve starts from
-  writeRequest(ctx);
+  writeRequest(ctx, ref);
   telemetry_.phase = gait_.phase;
   telemetry_.step_index = gait_.step_index;
   telemetry_.touchdown_overdue = gait_.touchdown_overdue;

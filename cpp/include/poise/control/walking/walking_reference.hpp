@@ -63,6 +63,10 @@ struct WalkingReferenceConfig {
   /// pa45's standing CoM sits 0.02 m ahead of the ankle.
   Vec2 zmp_offset_sole{0.02, 0.0};
   double stop_duration{0.8};       ///< CoM to rest over the feet after a stop [s], [0.1, 10]
+  /// The swing target sits this far below the stance sole's plane [m], [0, 0.05]:
+  /// the foot lands firmly (and the F/T sees force_on) despite estimation and
+  /// tracking errors of a few mm; the contact constraint takes over at touchdown.
+  double swing_target_depth{0.0};
   double max_normal_force{1500.0}; ///< the WBC's max_normal_force [N] (normal_force_scale's unit), > 0
 
   /// Throws std::invalid_argument naming the field, its value and the range. Not RT-safe.
@@ -79,6 +83,8 @@ struct MpcRequest {
   double time_remaining{0.0};             ///< τ until the ZMP moves to the next footstep [s]
   Vec2 c_com_world{Vec2::Zero()};         ///< estimated CoM at t_state [m]
   Vec2 v_com_world{Vec2::Zero()};         ///< [m/s]
+  Vec2 c_ref_world{Vec2::Zero()};         ///< the CoM reference at t_state [m] (for state blending)
+  Vec2 v_ref_world{Vec2::Zero()};         ///< [m/s]
 };
 
 /// Per-tick values for logging.
@@ -118,7 +124,7 @@ class WalkingReference final : public ReferenceSource {
   void startPrimitive(const WbcReferences& ref);
   void startStop(const WbcReferences& ref);
   void comFromPrimitive(double t, Vec2& c, Vec2& v, Vec2& p) const;
-  void writeRequest(const ReferenceContext& ctx);
+  void writeRequest(const ReferenceContext& ctx, const WbcReferences& ref);
 
   WalkingReferenceConfig config_;
   PlanMailbox& mailbox_;

@@ -1,0 +1,91 @@
+"""MpcScheduler: solve the LIPM MPC between chunks of the C++ closed loop."""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from .. import _core
+
+
+@dataclass
+class WalkCommand:
+    """Velocity command in the heading frame: forward [m/s], lateral [m/s], yaw rate [rad/s]."""
+    forward: float = 0.0
+    lateral: float = 0.0
+    yaw_rate: float = 0.0
+
+    def validate(self) -> None:
+        for name in ("forward", "lateral", "yaw_rate"):
+            v = getattr(self, name)
+            if not math.isfinite(v):
+                raise ValueError(f"WalkCommand.{name} = {v}: expected a finite number")
+
+
+class MpcScheduler:
+    """Runs `mpc` (a poise.LipmMpc) every `period` [s] of simulated time for `walking`
+    (a poise.WalkingReference) and posts each plan to `mailbox` (a poise.PlanMailbox).
+
+    Call `step()` at every chunk boundary of the closed loop (the chunk length
+    must be the period); it solves only when the tick asks for a plan
+    (MpcRequest.valid: not while standing, during the gait initiation or a stop).
+    """
+
+    def __init__(self, mpc, mailbox, walking, period: float = 0.01, command: WalkCommand | None = None,
+                 state_feedback: float = 1.0):
+        if not (0.0 <= state_feedback <= 1.0):
+            raise ValueError(f"MpcScheduler.state_feedback = {state_feedback}: expected in [0, 1]")
+        if not (0.001 <= period <= 0.1):
+            raise ValueError(f"MpcScheduler.period = {period}: expected in [0.001, 0.1] s (10–20 ms typical)")
+        cfg_w, cfg_m = walking.config, mpc.config
+        t_s = walking.single_support_duration + walking.double_support_duration
+        if abs(t_s - cfg_m.step_duration) > 1e-9:
+            raise ValueError(f"MpcScheduler: gait T_ss + T_ds = {t_s} s but the MPC's step_duration = "
+                             f"{cfg_m.step_duration} s: expected equal (the LIPM's step is the gait's)")
+        if abs(cfg_w.step_duration - cfg_m.step_duration) > 1e-9 or abs(cfg_w.z_com - cfg_m.z_com) > 1e-9:
+            raise ValueError(f"MpcScheduler: WalkingReferenceConfig (step_duration {cfg_w.step_duration}, z_com "
+                             f"{cfg_w.z_com}) differs from the MPC's ({cfg_m.step_duration}, {cfg_m.z_com})")
+        if mailbox.horizon_steps != cfg_m.horizon_steps:
+            raise ValueError(f"MpcScheduler: mailbox sized for {mailbox.horizon_steps} steps, MPC horizon "
+                             f"{cfg_m.horizon_steps}")
+        self.mpc, self.mailbox, self.walking, self.period = mpc, mailbox, walking, period
+        self.state_feedback = state_feedback
+        self.command = command or WalkCommand()
+        self.command.validate()
+        self.solves = 0
+        self.not_converged = 0
+        self.solve_s: list = []
+
+    def set_command(self, command: WalkCommand) -> None:
+        """New velocity command, used from the next solve."""
+        command.validate()
+        self.command = command
+
+    def start(self, first_swing=None) -> None:
+        """Start walking (first swing foot: left by default, or right when walking to the right)."""
+        if first_swing is None:
+            first_swing = _core.FootSide.right if self.command.lateral < 0 else _core.FootSide.left
+        self.walking.request_start(first_swing)
+
+    def stop(self) -> None:
+        self.walking.request_stop()
+
+    def step(self) -> bool:
+        """One MPC update from the tick's current request; True if a plan was posted."""
+        r = self.walking.mpc_request
+        if not r.valid:
+            return False
+        c = self.command
+        t0 = time.perf_counter()
+        k = self.state_feedback  # the MPC's initial state: x_ref + k (x_est − x_ref)
+        c_com = r.c_ref_world + k * (r.c_com_world - r.c_ref_world)
+        v_com = r.v_ref_world + k * (r.v_com_world - r.v_ref_world)
+        plan = self.mpc.solve(c_com, v_com, r.p_stance_world, r.stance_side, r.time_remaining,
+                                np.array([c.forward, c.lateral]), c.yaw_rate, r.stance_yaw)
+        self.solve_s.append(time.perf_counter() - t0)
+        self.solves += 1
+        if plan.status != _core.LipmMpcStatus.solved:
+            self.not_converged += 1
+        return bool(self.mailbox.post(plan, r.t_state))

@@ -1,0 +1,214 @@
+"""`poise sim walk`: pa45 walking in MuJoCo on its own estimator.
+
+The 1 kHz tick is C++ (poise.ClosedLoopSimulation: MuJoCo step +
+BalanceController with a WalkingReference attached); between chunks of one MPC
+period the Python scheduler (poise.mpc.MpcScheduler) solves the LIPM MPC from
+the tick's MpcRequest (estimated CoM, the foot holding the ZMP, τ) and posts
+the plan to the PlanMailbox. Ground truth is used only for the evaluation.
+
+Outputs (write_outputs): summary.json (the walking figures below), log.parquet
+and qpos_frames.parquet (poise.sim.log, plus the walking columns), walk.png
+(ZMP reference vs measured in x and y, CoM velocities, gait phase),
+torques.png (the six motor torques of the left leg, the two ankle motors
+included) and optionally walk.mp4.
+
+Figures (over the steady part: from `steady_after` seconds after the start
+command to the end, or to the stop):
+  speed_mps               mean forward speed of the true CoM (displacement along
+                          the initial heading / time)
+  zmp_err_max_mm, _rms_mm ZMP measured (F/T at the estimated soles) − the plan's
+                          ZMP reference, x and y, in single support (in double
+                          support the LIPM's ZMP jumps between the feet while
+                          the real one moves continuously: not an error)
+  com_std_mm              std of the true CoM − its reference, x and y
+  spin_dimensionless_max  max |L_CM| / (m·H·V) (seed 003 §II-A), H the robot's
+                          height, V the commanded speed (0: walking in place → null)
+  angular_excursion_deg   max |θ| of the whole-body angular excursion θ = ∫ I_CM⁻¹ L dt,
+                          linear trend removed, about y (sagittal), x (coronal), z (transverse)
+  com_velocity_mps        {x, y, z: [max, min]} of the true CoM velocity
+  gait_period_s           mean time between touchdowns of the same foot
+"""
+from __future__ import annotations
+
+import json
+import math
+import pathlib
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .. import _core
+from ..mpc import MpcScheduler, WalkCommand
+from ..robots import pa45
+from .stand import controller_config, make_robot
+
+
+def walking_reference_config(desc, cfg):
+    """pa45's WalkingReferenceConfig for the controller configuration `cfg` (force scale in the WBC's unit)."""
+    w = _core.WalkingReferenceConfig()
+    g = w.gait
+    g.full_normal_force = cfg.wbc.max_normal_force
+    # Touchdown: the swing foot meets the ground moving down (0.15 m/s) toward
+    # a target 10 mm below the stance sole, and the F/T detector accepts 30 N
+    # (the sole plate below the sensor reads < 10 N of inertia while swinging):
+    # at the 60 N default the swing task's few-mm error could not press that
+    # hard on time and every touchdown came 50–100 ms late.
+    sw = g.swing
+    sw.touchdown_descent_speed = 0.15
+    g.swing = sw
+    ct = g.contact
+    ct.force_on, ct.force_off, ct.dwell_ticks = 30.0, 15.0, 2
+    g.contact = ct
+    # A contact is accepted as the touchdown only once the planned swing time
+    # is up: the foot meets the ground ~20 ms early (the target is below the
+    # sole plane) and waits; accepting it early shifts the whole schedule and
+    # the LIPM's ZMP switch earlier every step, which the MPC repaid with ever
+    # wider steps (in place: 0.18 → 0.29 m in 8 steps). A late touchdown still
+    # extends the swing (late descent).
+    g.min_touchdown_fraction = 1.0
+    w.gait = g
+    w.swing_target_depth = 0.01
+    w.max_normal_force = cfg.wbc.max_normal_force
+    w.z_com = desc.params.com_height
+    w.zmp_offset_sole = np.array([desc.params.com_forward, 0.0])
+    return w
+
+
+def mpc_config(desc, walking_cfg):
+    m = _core.LipmMpcConfig()
+    m.z_com = walking_cfg.z_com
+    m.step_duration = walking_cfg.gait.single_support_duration + walking_cfg.gait.double_support_duration
+    m.step_width = 2.0 * desc.params.hip_width
+    return m
+
+
+@dataclass
+class WalkResult:
+    summary: dict
+    log: object
+    actuator_names: list = field(default_factory=list)
+    xml: str = ""
+
+
+def run_walk(speed: float, duration: float, *, lateral: float = 0.0, yaw_rate: float = 0.0, pushes=(),
+             sensor_noise: bool = True, seed: int = 1, config=None, momentum_coordination: bool = True,
+             mpc_period: float = 0.01, start_at: float = 0.5, stop_at: float | None = None,
+             steady_after: float = 2.0, state_feedback: float = 0.0) -> WalkResult:
+    """Walk at (speed, lateral) [m/s] and yaw_rate [rad/s] for `duration` simulated seconds (start command at
+    `start_at`, optional stop command at `stop_at`). See the module docstring for the figures."""
+    for name, v in (("speed", speed), ("lateral", lateral), ("yaw_rate", yaw_rate)):
+        if not math.isfinite(v):
+            raise ValueError(f"{name} = {v}: expected a finite number")
+    if not duration > start_at:
+        raise ValueError(f"duration = {duration}: expected > start_at = {start_at} s")
+    if stop_at is not None and not start_at < stop_at < duration:
+        raise ValueError(f"stop_at = {stop_at}: expected in (start_at = {start_at}, duration = {duration}) s")
+    desc = pa45()
+    robot, opts = make_robot(desc, sensor_noise=sensor_noise, seed=seed)
+    cfg, config_source = controller_config(desc, robot, config, momentum_coordination=momentum_coordination)
+    wcfg = walking_reference_config(desc, cfg)
+    mcfg = mpc_config(desc, wcfg)
+    mpc = _core.LipmMpc(mcfg)
+    mailbox = _core.PlanMailbox(mcfg.horizon_steps)
+    walking = _core.WalkingReference(wcfg, mailbox)
+    controller = _core.BalanceController(desc.control_model(), cfg)
+    controller.set_reference_source(walking)
+    sim = _core.ClosedLoopSimulation(robot, controller)
+    sim.set_walking_reference(walking)
+    log = _core.ClosedLoopLog()
+    scheduler = MpcScheduler(mpc, mailbox, walking, period=mpc_period,
+                             command=WalkCommand(speed, lateral, yaw_rate), state_feedback=state_feedback)
+    wall0 = time.perf_counter()
+    if not sim.begin(duration, list(pushes), log):
+        raise RuntimeError(f"poise sim walk: {sim.summary().fall_reason}")
+    started = stopped = False
+    while not sim.finished:
+        t = sim.time
+        if not started and t >= start_at - 1e-9:
+            scheduler.start()
+            started = True
+        if stop_at is not None and not stopped and t >= stop_at - 1e-9:
+            scheduler.stop()
+            stopped = True
+        scheduler.step()
+        sim.advance(mpc_period)
+    wall = time.perf_counter() - wall0
+    s = sim.summary()
+    summary = {
+        "fell": bool(s.fell),
+        "fall_reason": s.fall_reason,
+        "fall_criteria": "pelvis below 0.55 m, pelvis tilt > 0.7 rad, or a non-sole body touching the floor",
+        "duration_s": s.duration_s,
+        "realtime_factor": s.duration_s / wall if wall > 0 else 0.0,
+        "realtime_factor_tick_loop": s.realtime_factor,
+        "command": {"speed_mps": speed, "lateral_mps": lateral, "yaw_rate_radps": yaw_rate,
+                    "start_s": start_at, "stop_s": stop_at},
+        "tick_us": {"median": s.tick_us_median, "p99": s.tick_us_p99},
+        "qp_failures": int(s.qp_failures),
+        "qp_relaxed_solves": int(s.qp_relaxed_solves),
+        "damping_ticks": int(s.damping_ticks),
+        "estimator_velocity_rmse_mps": s.estimator_velocity_rmse_mps,
+        "mpc": {"period_s": mpc_period, "solves": scheduler.solves, "not_converged": scheduler.not_converged,
+                "solve_us_median": float(np.median(scheduler.solve_s) * 1e6) if scheduler.solve_s else None,
+                "plans_used": int(walking.telemetry.plans_used),
+                "footsteps_rejected": int(walking.telemetry.footsteps_rejected)},
+        "steps": int(walking.telemetry.step_index),
+        "pushes": [{"force_N": [float(p.force_world[0]), float(p.force_world[1])], "start_s": p.start,
+                    "duration_s": p.duration} for p in pushes],
+        "sensor_noise": sensor_noise,
+        "config": config_source,
+        "momentum_coordination": bool(cfg.momentum.enabled),
+    }
+    summary.update(walking_figures(_core.closed_loop_log_arrays(log), mass=robot.total_mass, height=desc.standing_height, speed_cmd=speed, start_at=start_at,
+                                   stop_at=stop_at, steady_after=steady_after))
+    return WalkResult(summary, log, list(robot.actuator_names), opts.xml)
+
+
+SINGLE_SUPPORT = 2  # GaitPhase.single_support as logged
+
+
+def walking_figures(a: dict, *, mass: float, height: float, speed_cmd: float, start_at: float,
+                    stop_at: float | None, steady_after: float) -> dict:
+    """The walking figures of a log (poise.closed_loop_log_arrays), see the module docstring."""
+    t = a["time"]
+    t0 = start_at + steady_after
+    t1 = stop_at if stop_at is not None else (t[-1] if t.size else 0.0)
+    win = (t >= t0) & (t <= t1)
+    out = {"steady_window_s": [float(t0), float(t1)]}
+    if win.sum() < 100:
+        out.update({"speed_mps": None, "zmp_err_max_mm": None, "zmp_err_rms_mm": None, "com_std_mm": None,
+                    "spin_dimensionless_max": None, "angular_excursion_deg": None, "com_velocity_mps": None,
+                    "gait_period_s": None, "note": "steady window shorter than 0.1 s (fell early or short run)"})
+        return out
+    com, vcom = a["com_true"][:, win], a["com_velocity_true"][:, win]
+    tw = t[win]
+    heading = np.array([1.0, 0.0])
+    out["speed_mps"] = float(heading @ (com[:2, -1] - com[:2, 0]) / (tw[-1] - tw[0]))
+    ss = win & (a["gait"][0] == SINGLE_SUPPORT)
+    if ss.any():
+        e = 1000.0 * (a["zmp_measured"][:2, ss] - a["zmp_ref"][:2, ss])
+        out["zmp_err_max_mm"] = [float(v) for v in np.abs(e).max(axis=1)]
+        out["zmp_err_rms_mm"] = [float(v) for v in np.sqrt((e ** 2).mean(axis=1))]
+    else:
+        out["zmp_err_max_mm"] = out["zmp_err_rms_mm"] = None
+    ec = 1000.0 * (com[:2] - a["com_ref"][:2, win])
+    out["com_std_mm"] = [float(v) for v in ec.std(axis=1)]
+    L = a["angular_momentum_true"][:, win]
+    out["spin_dimensionless_max"] = (float(np.linalg.norm(L, axis=0).max() / (mass * height * abs(speed_cmd)))
+                                     if abs(speed_cmd) > 1e-6 else None)
+    w = a["whole_body_angular_velocity_true"][:, win]
+    dt = np.diff(tw, prepend=tw[0])
+    theta = np.cumsum(w * dt, axis=1)
+    exc = []
+    for i in (1, 0, 2):  # sagittal (about y), coronal (about x), transverse (about z)
+        p = np.polyfit(tw, theta[i], 1)
+        exc.append(float(np.degrees(np.abs(theta[i] - np.polyval(p, tw)).max())))
+    out["angular_excursion_deg"] = exc
+    out["com_velocity_mps"] = {ax: [float(vcom[i].max()), float(vcom[i].min())] for i, ax in enumerate("xyz")}
+    steps = a["gait"][1]
+    td = np.flatnonzero(np.diff(steps) > 0) + 1
+    td_t = t[td]
+    td_t = td_t[(td_t >= t0) & (td_t <= t1)]
+    out["gait_period_s"] = float(2.0 * np.diff(td_t).mean()) if td_t.size >= 3 else None
+    return out
