@@ -5,6 +5,8 @@
     poise export-robot [--urdf PATH] [--mjcf PATH] [--ankle closed|serial] [--ankle-geometry PATH]
     poise export-config --out FILE                   pa45's controller defaults as YAML (edit, pass with --config)
     poise sim stand --duration S [--push "fx,fy,start,duration" ...] [--no-momentum-coordination] [--config FILE]
+    poise sim walk --speed V [--lateral V] [--yaw-rate W] --duration S [--push ...] [--no-momentum-coordination]
+                   [--config FILE] --out DIR [--video]
                     [--video] --out DIR
     poise bench push --direction forward|backward|left|right [--no-momentum-coordination] [--config FILE]
 """
@@ -183,6 +185,35 @@ def _sim_stand(args) -> int:
     return 0
 
 
+def _sim_walk(args) -> int:
+    from .sim import stand, walk
+
+    try:
+        pushes = [stand.parse_push(p) for p in args.push]
+    except ValueError as exc:
+        print(f"poise sim walk: {exc}", file=sys.stderr)
+        return 2
+    if not _check_config(args, "sim walk"):
+        return 2
+    try:
+        result = walk.run_walk(args.speed, args.duration, lateral=args.lateral, yaw_rate=args.yaw_rate, pushes=pushes,
+                               sensor_noise=not args.no_noise, seed=args.seed, config=args.config,
+                               momentum_coordination=not args.no_momentum_coordination,
+                               mpc_period=args.mpc_period, stop_at=args.stop_at,
+                               state_feedback=args.state_feedback)
+    except ValueError as exc:
+        print(f"poise sim walk: {exc}", file=sys.stderr)
+        return 2
+    try:
+        written = walk.write_outputs(result, pathlib.Path(args.out), video=args.video)
+    except RuntimeError as exc:  # no headless GL backend for --video
+        print(f"poise sim walk: {exc}", file=sys.stderr)
+        return 3
+    print(json.dumps(result.summary))
+    print(f"wrote {', '.join(str(pathlib.Path(args.out) / w) for w in written)}", file=sys.stderr)
+    return 0
+
+
 def _bench_push(args) -> int:
     from .sim import push
 
@@ -271,6 +302,23 @@ def main(argv=None) -> int:
     st.add_argument("--out", required=True, help="output directory (summary.json, log.parquet, qpos_frames.parquet, "
                                                  "stand.png, wrench.png[, stand.mp4])")
     st.set_defaults(func=_sim_stand)
+    wk = sim_sub.add_parser("walk", help="walk (LIPM MPC + gait scheduler + WBC) on the robot's own estimator")
+    wk.add_argument("--speed", type=float, required=True, help="forward speed command [m/s]")
+    wk.add_argument("--lateral", type=float, default=0.0, help="lateral speed command [m/s] (left > 0)")
+    wk.add_argument("--yaw-rate", type=float, default=0.0, help="turning rate command [rad/s]")
+    wk.add_argument("--duration", type=float, required=True, help="simulated seconds (the walk starts at 0.5 s)")
+    wk.add_argument("--stop-at", type=float, default=None, help="request a stop at this time [s]")
+    wk.add_argument("--push", action="append", default=[], metavar="FX,FY,START,DURATION",
+                    help="pelvis push (N, N, s, s); repeatable")
+    wk.add_argument("--mpc-period", type=float, default=0.01, help="MPC update period [s] (default 0.01)")
+    wk.add_argument("--state-feedback", type=float, default=0.0,
+                    help="MPC initial state x_ref + k (x_est − x_ref), k in [0, 1] (default 0, see poise.mpc)")
+    wk.add_argument("--seed", type=int, default=1, help="sensor-noise seed")
+    wk.add_argument("--video", action="store_true", help="also render walk.mp4 headless, 30 fps")
+    wk.add_argument("--out", required=True, help="output directory (summary.json, log.parquet, qpos_frames.parquet, "
+                                                 "walk.png, torques.png[, walk.mp4])")
+    _add_controller_options(wk)
+    wk.set_defaults(func=_sim_walk)
     bench = sub.add_parser("bench", help="closed-loop benchmarks")
     bench_sub = bench.add_subparsers(dest="benchmark", required=True)
     bp = bench_sub.add_parser("push", help="largest 0.1 s pelvis impulse survived without stepping (scan + bisection)")

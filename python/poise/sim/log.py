@@ -19,6 +19,7 @@ import numpy as np
 from .. import _core
 
 CONTROLLER_STATUS = {0: "ok", 1: "not_active", 2: "wbc_fallback", 3: "estimator_fault", 4: "input_fault"}
+GAIT_PHASE = {0: "standing", 1: "starting", 2: "single_support", 3: "double_support", 4: "stopping"}
 WBC_STATUS = {0: "ok", 1: "fallback", 2: "not_initialized", 3: "relaxed_limits"}
 _XYZ, _WXYZ = "xyz", "wxyz"
 _WRENCH = ("fx_N", "fy_N", "fz_N", "tx_Nm", "ty_Nm", "tz_Nm")
@@ -83,6 +84,16 @@ def log_columns(log, actuator_names) -> tuple:
     vec3("com_vel_ref", "com_velocity_ref", "mps", "m/s", "world", "CoM velocity reference of the WBC")
     # wrenches, ZMP, balance indicators
     vec3("zmp", "zmp", "m", "m", "world", "ZMP of the WBC's contact wrenches")
+    vec3("zmp_meas", "zmp_measured", "m", "m", "world", "ZMP of the measured F/T wrenches at the estimated soles")
+    vec3("zmp_ref", "zmp_ref", "m", "m", "world", "walking: the plan's ZMP reference (standing: CoM reference)")
+    add("gait_phase", a["gait"][0].astype(np.int64), "", doc=json.dumps(GAIT_PHASE))
+    add("gait_step", a["gait"][1].astype(np.int64), "", doc="touchdowns since the walk started")
+    add("plan_age_s", a["gait"][2], "s", doc="age of the MPC plan the CoM reference is sampled from")
+    add("mpc_request_valid", a["gait"][3].astype(np.int64), "", doc="1 when the tick asks the MPC for a plan")
+    vec3("spin_L_true", "angular_momentum_true", "Nms", "N·m·s", "world",
+         "spin angular momentum about the CoM, ground truth")
+    vec3("wb_omega_true", "whole_body_angular_velocity_true", "radps", "rad/s", "world",
+         "whole-body angular velocity I_CM⁻¹ L, ground truth")
     for s, side in enumerate(("left", "right")):
         for i, comp in enumerate(_WRENCH):
             add(f"wbc_{side}_{comp}", a["wbc_wrench"][6 * s + i], comp.split("_")[1].replace("Nm", "N·m"),

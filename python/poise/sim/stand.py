@@ -130,16 +130,12 @@ def write_outputs(result: StandResult, out: pathlib.Path, *, video: bool = False
     result.summary["outputs"] = outputs
     error = None
     if video:
-        from .video import render_mp4
-        a = _core.closed_loop_log_arrays(result.log)
-        try:
-            info = render_mp4(result.xml, a["qpos_frames"].T, out / "stand.mp4", fps=float(a["video_fps"]))
+        from .video import render_log_video
+        outputs["video"] = render_log_video(result.log, result.xml, out / "stand.mp4")
+        if "error" in outputs["video"]:  # no headless GL: everything else is still written
+            error = RuntimeError(outputs["video"]["error"])
+        else:
             written.append("stand.mp4")
-            outputs["video"] = {"file": "stand.mp4", "frames": info["frames"], "fps": float(a["video_fps"]),
-                                "gl_backend": info["backend"]}
-        except RuntimeError as exc:  # no headless GL: everything else is still written
-            error = exc
-            outputs["video"] = {"error": str(exc)}
     (out / "summary.json").write_text(json.dumps(result.summary, indent=2))
     if error is not None:
         raise error

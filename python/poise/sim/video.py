@@ -112,3 +112,21 @@ def _main(argv=None) -> int:
 
 if __name__ == "__main__":
     sys.exit(_main())
+
+
+def render_log_video(log, xml: str, path) -> dict:
+    """Renders a closed-loop log's ground-truth qpos frames (poise.ClosedLoopLog) to `path`.
+
+    Returns the summary's "video" entry: {file, frames, fps, gl_backend}, or {error} when no headless GL
+    backend is available (the caller decides whether that is fatal)."""
+    import pathlib as _pl
+
+    from .. import _core
+
+    a = _core.closed_loop_log_arrays(log)
+    try:
+        info = render_mp4(xml, a["qpos_frames"].T, _pl.Path(path), fps=float(a["video_fps"]))
+    except RuntimeError as exc:
+        return {"error": str(exc)}
+    return {"file": _pl.Path(path).name, "frames": info["frames"], "fps": float(a["video_fps"]),
+            "gl_backend": info["backend"]}

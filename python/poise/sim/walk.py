@@ -212,3 +212,86 @@ def walking_figures(a: dict, *, mass: float, height: float, speed_cmd: float, st
     td_t = td_t[(td_t >= t0) & (td_t <= t1)]
     out["gait_period_s"] = float(2.0 * np.diff(td_t).mean()) if td_t.size >= 3 else None
     return out
+
+
+def write_outputs(result: WalkResult, out: pathlib.Path, *, video: bool = False) -> list:
+    """summary.json, log.parquet, qpos_frames.parquet, walk.png, torques.png (+ walk.mp4). Returns the names."""
+    from . import log as logio
+
+    out.mkdir(parents=True, exist_ok=True)
+    written = logio.write_log(result.log, result.actuator_names, out,
+                              metadata={"summary": result.summary, "robot": "pa45", "mjcf": "closed"})
+    cols = logio.read_log(out / "log.parquet")
+    written.append(_plot_walk(cols, out / "walk.png"))
+    written.append(_plot_torques(cols, result.actuator_names, out / "torques.png"))
+    outputs = {"log": "log.parquet", "qpos_frames": "qpos_frames.parquet", "plots": ["walk.png", "torques.png"],
+               "log_rows": int(cols["t_s"].size)}
+    result.summary["outputs"] = outputs
+    error = None
+    if video:
+        from .video import render_log_video
+        outputs["video"] = render_log_video(result.log, result.xml, out / "walk.mp4")
+        if "error" in outputs["video"]:
+            error = RuntimeError(outputs["video"]["error"])
+        else:
+            written.append("walk.mp4")
+    (out / "summary.json").write_text(json.dumps(result.summary, indent=2))
+    if error is not None:
+        raise error
+    return ["summary.json", *written]
+
+
+def _plot_walk(c: dict, path: pathlib.Path) -> str:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from .stand import _push_windows
+
+    t = c["t_s"]
+    fig, ax = plt.subplots(3, 2, figsize=(14, 10), constrained_layout=True)
+    for k, axis in enumerate("xy"):
+        a = ax[0, k]
+        a.plot(t, c[f"zmp_ref_{axis}_m"], color="k", lw=1.0, label="ZMP reference (plan)")
+        a.plot(t, c[f"zmp_meas_{axis}_m"], color="tab:red", lw=0.7, label="ZMP measured (F/T)")
+        a.plot(t, c[f"com_true_{axis}_m"], color="tab:blue", lw=0.8, label="CoM (true)")
+        a.set_title(f"ZMP {axis}: reference vs measured")
+        a.set_ylabel("m")
+        a.legend(fontsize=8)
+    for k, axis in enumerate("xyz"):
+        a = ax[1 + k // 2, k % 2]
+        a.plot(t, c[f"com_vel_true_{axis}_mps"], label=f"true v{axis}")
+        a.plot(t, c[f"com_vel_ref_{axis}_mps"], ls="--", label=f"reference v{axis}")
+        a.set_title(f"CoM velocity {axis}")
+        a.set_ylabel("m/s")
+        a.legend(fontsize=8)
+    a = ax[2, 1]
+    a.plot(t, c["gait_phase"], lw=0.8, label="gait phase (0 stand, 1 start, 2 SS, 3 DS, 4 stop)")
+    a.plot(t, c["contact_left"] + 5, lw=0.8, label="left contact (+5)")
+    a.plot(t, c["contact_right"] + 7, lw=0.8, label="right contact (+7)")
+    a.set_title("gait")
+    a.legend(fontsize=8)
+    for a in ax.ravel():
+        a.set_xlabel("t [s]")
+        _push_windows(a, c)
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path.name
+
+
+def _plot_torques(c: dict, actuator_names, path: pathlib.Path) -> str:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    names = [n for n in actuator_names if n.startswith("left_") and any(j in n for j in ("hip", "knee", "ankle"))]
+    fig, ax = plt.subplots(len(names), 1, figsize=(12, 2.0 * len(names)), sharex=True, constrained_layout=True)
+    t = c["t_s"]
+    for a, name in zip(np.atleast_1d(ax), names):
+        a.plot(t, c[f"cmd_{name}_Nm"], lw=0.8)
+        a.set_ylabel("N·m")
+        a.set_title(f"{name} (motor torque command)", fontsize=9)
+    np.atleast_1d(ax)[-1].set_xlabel("t [s]")
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path.name
