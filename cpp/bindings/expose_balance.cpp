@@ -91,8 +91,7 @@ void expose_balance(py::module_& m) {
       .def_readwrite("torso_attitude", &BalanceControllerConfig::torso_attitude, "upper-body attitude law")
       .def_readwrite("damping_kd", &BalanceControllerConfig::damping_kd, "safe-mode damping [N·m·s/rad]")
       .def_readwrite("kinematics_std", &BalanceControllerConfig::kinematics_std, "[m]")
-      .def_readwrite("ft_sensor_height", &BalanceControllerConfig::ft_sensor_height,
-                     "F/T origin above the sole plane [m] (the measured ZMP)")
+
       .def("validate", &BalanceControllerConfig::validate);
 
   py::enum_<ControllerStatus>(m, "ControllerStatus")

@@ -34,6 +34,8 @@ void expose_walking(py::module_& m) {
       .def_readwrite("stop_duration", &WalkingReferenceConfig::stop_duration, "CoM to rest after a stop [s]")
       .def_readwrite("swing_target_depth", &WalkingReferenceConfig::swing_target_depth,
                      "swing target below the stance sole's plane [m] (lands firmly)")
+      .def_readwrite("ft_sensor_height", &WalkingReferenceConfig::ft_sensor_height,
+                     "F/T origin above the sole plane [m] (the measured ZMP)")
       .def_readwrite("max_normal_force", &WalkingReferenceConfig::max_normal_force,
                      "the WBC's max_normal_force [N] (unit of normal_force_scale)")
       .def("validate", &WalkingReferenceConfig::validate);
@@ -54,6 +56,7 @@ void expose_walking(py::module_& m) {
       .def_readonly("phase", &WalkingTelemetry::phase)
       .def_readonly("step_index", &WalkingTelemetry::step_index)
       .def_readonly("zmp_ref", &WalkingTelemetry::zmp_ref, "[m] world")
+      .def_readonly("zmp_measured", &WalkingTelemetry::zmp_measured, "from the measured F/T [m] world")
       .def_readonly("plan_age", &WalkingTelemetry::plan_age, "[s]")
       .def_readonly("plans_used", &WalkingTelemetry::plans_used)
       .def_readonly("footsteps_rejected", &WalkingTelemetry::footsteps_rejected)

@@ -223,16 +223,17 @@ void ClosedLoopSimulation::tick() {
     log->base_quat_true.col(k) = robot_.baseQuaternion();
     log->base_quat_est.col(k) = wxyz(Eigen::Quaterniond(ekf.rotation()));
     log->zmp.col(k) = tel.zmp;
-    log->zmp_measured.col(k) = tel.zmp_measured;
     if (walking_) {
       const WalkingTelemetry& wt = walking_->telemetry();
       log->zmp_ref.col(k) = wt.zmp_ref;
+      log->zmp_measured.col(k) = wt.zmp_measured;
       log->gait(0, k) = static_cast<double>(wt.phase);
       log->gait(1, k) = wt.step_index;
       log->gait(2, k) = wt.plan_age;
       log->gait(3, k) = walking_->mpcRequest().valid ? 1.0 : 0.0;
     } else {
       log->zmp_ref.col(k) = Vec3(tel.p_com_ref.x(), tel.p_com_ref.y(), tel.zmp.z());
+      log->zmp_measured.col(k).setConstant(std::numeric_limits<double>::quiet_NaN());  // walking only
     }
     log->wbc_wrench.col(k).head<6>() = tel.wrench[0];
     log->wbc_wrench.col(k).tail<6>() = tel.wrench[1];

@@ -52,7 +52,7 @@ def joint_torque_names(actuator_names) -> list:
     return out
 
 
-def log_columns(log, actuator_names) -> tuple:
+def log_columns(log, actuator_names, *, walking: bool = False) -> tuple:
     """(columns, description): columns name → (ticks,) array; description name → {unit, frame, doc}."""
     a = _core.closed_loop_log_arrays(log)
     cols, desc = {}, {}
@@ -84,16 +84,6 @@ def log_columns(log, actuator_names) -> tuple:
     vec3("com_vel_ref", "com_velocity_ref", "mps", "m/s", "world", "CoM velocity reference of the WBC")
     # wrenches, ZMP, balance indicators
     vec3("zmp", "zmp", "m", "m", "world", "ZMP of the WBC's contact wrenches")
-    vec3("zmp_meas", "zmp_measured", "m", "m", "world", "ZMP of the measured F/T wrenches at the estimated soles")
-    vec3("zmp_ref", "zmp_ref", "m", "m", "world", "walking: the plan's ZMP reference (standing: CoM reference)")
-    add("gait_phase", a["gait"][0].astype(np.int64), "", doc=json.dumps(GAIT_PHASE))
-    add("gait_step", a["gait"][1].astype(np.int64), "", doc="touchdowns since the walk started")
-    add("plan_age_s", a["gait"][2], "s", doc="age of the MPC plan the CoM reference is sampled from")
-    add("mpc_request_valid", a["gait"][3].astype(np.int64), "", doc="1 when the tick asks the MPC for a plan")
-    vec3("spin_L_true", "angular_momentum_true", "Nms", "N·m·s", "world",
-         "spin angular momentum about the CoM, ground truth")
-    vec3("wb_omega_true", "whole_body_angular_velocity_true", "radps", "rad/s", "world",
-         "whole-body angular velocity I_CM⁻¹ L, ground truth")
     for s, side in enumerate(("left", "right")):
         for i, comp in enumerate(_WRENCH):
             add(f"wbc_{side}_{comp}", a["wbc_wrench"][6 * s + i], comp.split("_")[1].replace("Nm", "N·m"),
@@ -131,15 +121,27 @@ def log_columns(log, actuator_names) -> tuple:
         add(f"tau_{name}_Nm", a["joint_torque"][i], "N·m", "joint",
             "joint-space torque of the command (ankles: J_a⁻ᵀ τ_θ at the measured cranks; = WBC τ unless clamped)")
     vec3("push", "push_force", "N", "N", "world", "external force on the pelvis")
+    if walking:  # the walking references and the ground-truth spin (poise sim walk)
+        vec3("zmp_meas", "zmp_measured", "m", "m", "world", "ZMP of the measured F/T wrenches at the estimated soles")
+        vec3("zmp_ref", "zmp_ref", "m", "m", "world", "walking: the plan's ZMP reference (standing: CoM reference)")
+        add("gait_phase", a["gait"][0].astype(np.int64), "", doc=json.dumps(GAIT_PHASE))
+        add("gait_step", a["gait"][1].astype(np.int64), "", doc="touchdowns since the walk started")
+        add("plan_age_s", a["gait"][2], "s", doc="age of the MPC plan the CoM reference is sampled from")
+        add("mpc_request_valid", a["gait"][3].astype(np.int64), "", doc="1 when the tick asks the MPC for a plan")
+        vec3("spin_L_true", "angular_momentum_true", "Nms", "N·m·s", "world",
+             "spin angular momentum about the CoM, ground truth")
+        vec3("wb_omega_true", "whole_body_angular_velocity_true", "radps", "rad/s", "world",
+             "whole-body angular velocity I_CM⁻¹ L, ground truth")
     return cols, desc
 
 
-def write_log(log, actuator_names, out_dir: pathlib.Path, metadata: dict | None = None) -> list:
+def write_log(log, actuator_names, out_dir: pathlib.Path, metadata: dict | None = None, *,
+              walking: bool = False) -> list:
     """Writes out_dir/log.parquet and out_dir/qpos_frames.parquet; returns their names."""
     import pyarrow as pa
     import pyarrow.parquet as pq
 
-    cols, desc = log_columns(log, actuator_names)
+    cols, desc = log_columns(log, actuator_names, walking=walking)
     meta = {"columns": desc, "actuator_names": list(actuator_names), "rate_hz": 1000.0, **(metadata or {})}
     table = pa.table(cols).replace_schema_metadata({"poise": json.dumps(meta)})
     pq.write_table(table, out_dir / "log.parquet", compression="zstd")

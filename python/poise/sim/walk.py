@@ -220,7 +220,7 @@ def write_outputs(result: WalkResult, out: pathlib.Path, *, video: bool = False)
 
     out.mkdir(parents=True, exist_ok=True)
     written = logio.write_log(result.log, result.actuator_names, out,
-                              metadata={"summary": result.summary, "robot": "pa45", "mjcf": "closed"})
+                              metadata={"summary": result.summary, "robot": "pa45", "mjcf": "closed"}, walking=True)
     cols = logio.read_log(out / "log.parquet")
     written.append(_plot_walk(cols, out / "walk.png"))
     written.append(_plot_torques(cols, result.actuator_names, out / "torques.png"))

@@ -46,7 +46,7 @@ struct ClosedLoopLog {
   Mat3X com_velocity_true, com_velocity_est, com_velocity_ref;  ///< world [m/s]
   // WBC outputs and measurements
   Mat3X zmp;                                      ///< from the WBC wrenches, world [m]
-  Mat3X zmp_measured;                             ///< from the measured F/T at the estimated soles, world [m]
+  Mat3X zmp_measured;                             ///< walking: from the measured F/T at the estimated soles, world [m] (NaN otherwise)
   Mat3X zmp_ref;                                  ///< walking: the plan's ZMP reference, world [m] (standing: CoM ref x, y)
   /// 4 × ticks, walking (zeros without a WalkingReference): gait phase
   /// (GaitPhase as a number), step index, plan age [s], MPC request valid (1/0)

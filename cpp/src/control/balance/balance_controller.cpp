@@ -54,9 +54,6 @@ void BalanceControllerConfig::validate() const {
   if (!(kinematics_std > 0.0))
     throw std::invalid_argument("BalanceControllerConfig.kinematics_std = " + std::to_string(kinematics_std) +
                                 ": expected > 0");
-  if (!(ft_sensor_height >= 0.0 && ft_sensor_height <= 0.2))
-    throw std::invalid_argument("BalanceControllerConfig.ft_sensor_height = " + std::to_string(ft_sensor_height) +
-                                ": expected in [0, 0.2] m");
   wbc.validate();
   ekf.validate();
   momentum.validate();
@@ -207,6 +204,8 @@ void BalanceController::referenceContext(const SensorFrame& frame, ReferenceCont
   ctx.dt = config_.dt;
   for (int k = 0; k < 2; ++k) {
     ctx.normal_force[k] = frame.foot[k].force.z();
+    ctx.ft_force_sole[k] = frame.foot[k].force;
+    ctx.ft_torque_sole[k] = frame.foot[k].torque;
     ctx.p_sole_world[k] = dyn_.contactPosition(k);
     ctx.R_sole_world[k] = dyn_.contactRotation(k);
   }
@@ -326,20 +325,6 @@ ControllerStatus BalanceController::update(const SensorFrame& frame, ActuatorCom
   const double ground_z = ref_.in_contact[0] == ref_.in_contact[1] ? 0.5 * (w[0].p_world.z() + w[1].p_world.z())
                                                                    : w[ref_.in_contact[0] ? 0 : 1].p_world.z();
   zmpFromWrenches(w, 2, ground_z, telemetry_.zmp);
-  {  // measured: F/T wrench (sensor frame = sole axes) about the sensor origin
-    ContactWrench m[2];
-    int nm = 0;
-    for (int k = 0; k < 2; ++k) {
-      if (!(frame.foot[k].force.z() > 15.0)) continue;
-      const Mat3& R_sole = dyn_.contactRotation(k);
-      m[nm].p_world = dyn_.contactPosition(k) + R_sole.col(2) * config_.ft_sensor_height;
-      m[nm].force_world = R_sole * frame.foot[k].force;
-      m[nm].torque_world = R_sole * frame.foot[k].torque;
-      ++nm;
-    }
-    Vec3 zm;
-    if (nm > 0 && zmpFromWrenches(m, nm, ground_z, zm) && zm.allFinite()) telemetry_.zmp_measured = zm;
-  }
   // balance indicators over the support polygon of the feet in contact
   Vec2 corners[8];
   int n = 0;

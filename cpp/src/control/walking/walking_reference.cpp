@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "poise/dynamics/zmp.hpp"
+
 namespace poise {
 
 namespace {
@@ -37,6 +39,7 @@ void WalkingReferenceConfig::validate() const {
   requireIn("zmp_offset_sole.y", zmp_offset_sole.y(), -0.5, 0.5, "in [-0.5, 0.5] m");
   requireIn("stop_duration", stop_duration, 0.1, 10.0, "in [0.1, 10] s");
   requireIn("swing_target_depth", swing_target_depth, 0.0, 0.05, "in [0, 0.05] m");
+  requireIn("ft_sensor_height", ft_sensor_height, 0.0, 0.2, "in [0, 0.2] m");
   requireIn("max_normal_force", max_normal_force, 1e-6, 1e6, "in (0, 1e6] N (the WBC's max_normal_force)");
 }
 
@@ -176,6 +179,21 @@ void WalkingReference::writeRequest(const ReferenceContext& ctx, const WbcRefere
   r.stance_yaw = s.yaw_foot;
 }
 
+void WalkingReference::measuredZmp(const ReferenceContext& ctx, double z_ground) {
+  ContactWrench w[2];
+  int n = 0;
+  for (int k = 0; k < 2; ++k) {
+    if (!(ctx.normal_force[k] > 15.0)) continue;  // a swing foot's sole plate reads a few N of inertia
+    const Mat3& R = ctx.R_sole_world[k];
+    w[n].p_world = ctx.p_sole_world[k] + R.col(2) * config_.ft_sensor_height;
+    w[n].force_world = R * ctx.ft_force_sole[k];
+    w[n].torque_world = R * ctx.ft_torque_sole[k];
+    ++n;
+  }
+  Vec3 z;
+  if (n > 0 && zmpFromWrenches(w, n, z_ground, z) && z.allFinite()) telemetry_.zmp_measured = z;
+}
+
 void WalkingReference::update(const ReferenceContext& ctx, WbcReferences& ref) noexcept {
   t_ += ctx.dt;
   // 1. the newest plan, for the walk in progress
@@ -261,6 +279,7 @@ void WalkingReference::update(const ReferenceContext& ctx, WbcReferences& ref) n
   telemetry_.touchdown_overdue = gait_.touchdown_overdue;
   const double z_ground = gait_.feet[footIndex(gait_.stance_side)].reference.p_foot_world.z();
   telemetry_.zmp_ref = Vec3(p.x(), p.y(), z_ground);
+  measuredZmp(ctx, z_ground);
 }
 
 }  // namespace poise

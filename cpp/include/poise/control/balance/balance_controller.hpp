@@ -51,9 +51,6 @@ struct BalanceControllerConfig {
   bool hold_double_support{true};
   double damping_kd{3.0};                 ///< safe-mode joint damping [N·m·s/rad], actuator space
   double kinematics_std{2e-3};            ///< σ of the leg-kinematics foot position [m]
-  /// F/T sensor origin above the sole plane, along the sole's z [m], [0, 0.2]
-  /// (the measured ZMP's lever arm; pa45: the top of its 0.02 m sole plate).
-  double ft_sensor_height{0.02};
 
   void validate() const;  ///< throws std::invalid_argument naming the field
 };
@@ -73,9 +70,6 @@ struct BalanceTelemetry {
   Vec3 p_com{Vec3::Zero()}, v_com{Vec3::Zero()};
   Vec3 p_com_ref{Vec3::Zero()};
   Vec3 zmp{Vec3::Zero()};                 ///< from the WBC's contact wrenches (world)
-  /// From the measured F/T wrenches at the estimated sole poses (world; feet
-  /// above 15 N only; the previous value while no foot carries load).
-  Vec3 zmp_measured{Vec3::Zero()};
   std::array<Vec6, 2> wrench{{Vec6::Zero(), Vec6::Zero()}};  ///< WBC contact wrenches [f; τ], world axes at the soles
   std::array<bool, 2> contact{{true, true}};
   BalanceIndicators indicators;           ///< capture point, its margin, energy fall indicator

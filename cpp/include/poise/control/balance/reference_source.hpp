@@ -20,6 +20,9 @@ namespace poise {
 struct ReferenceContext {
   double dt{0.001};                                   ///< tick [s]
   std::array<double, 2> normal_force{{0.0, 0.0}};     ///< measured F/T normal force, left/right [N]
+  /// The measured F/T wrenches (sensor frame = sole axes, torque about the sensor origin) [N, N·m]
+  std::array<Vec3, 2> ft_force_sole{{Vec3::Zero(), Vec3::Zero()}};
+  std::array<Vec3, 2> ft_torque_sole{{Vec3::Zero(), Vec3::Zero()}};
   std::array<Vec3, 2> p_sole_world{{Vec3::Zero(), Vec3::Zero()}};  ///< estimated sole-frame origins [m]
   std::array<Mat3, 2> R_sole_world{{Mat3::Identity(), Mat3::Identity()}};
   Vec3 p_com_world{Vec3::Zero()};                     ///< estimated CoM [m]

@@ -68,6 +68,9 @@ struct WalkingReferenceConfig {
   /// tracking errors of a few mm; the contact constraint takes over at touchdown.
   double swing_target_depth{0.0};
   double max_normal_force{1500.0}; ///< the WBC's max_normal_force [N] (normal_force_scale's unit), > 0
+  /// F/T sensor origin above the sole plane along the sole's z [m], [0, 0.2]: the
+  /// lever arm of the measured ZMP (pa45: the top of its 0.02 m sole plate).
+  double ft_sensor_height{0.02};
 
   /// Throws std::invalid_argument naming the field, its value and the range. Not RT-safe.
   void validate() const;
@@ -92,6 +95,9 @@ struct WalkingTelemetry {
   GaitPhase phase{GaitPhase::kStanding};
   int step_index{0};
   Vec3 zmp_ref{Vec3::Zero()};             ///< the plan's (or start/stop) ZMP reference [m], world
+  /// ZMP of the measured F/T wrenches at the estimated soles [m], world (feet
+  /// above 15 N only; the previous value while none carries load)
+  Vec3 zmp_measured{Vec3::Zero()};
   double plan_age{0.0};                   ///< t − t_state of the plan in use [s] (0 without)
   std::uint64_t plans_used{0};            ///< plans fetched from the mailbox
   std::uint64_t footsteps_rejected{0};    ///< first footsteps the scheduler refused (frozen / invalid)
@@ -125,6 +131,7 @@ class WalkingReference final : public ReferenceSource {
   void startStop(const WbcReferences& ref);
   void comFromPrimitive(double t, Vec2& c, Vec2& v, Vec2& p) const;
   void writeRequest(const ReferenceContext& ctx, const WbcReferences& ref);
+  void measuredZmp(const ReferenceContext& ctx, double z_ground);
 
   WalkingReferenceConfig config_;
   PlanMailbox& mailbox_;
