@@ -10,7 +10,7 @@ import numpy.typing
 import typing
 import types
 bench: types.ModuleType  # C++ timing loops for bench/run.py (see bench/figures_*.py)
-__all__: list[str] = ['ActuatorCommand', 'AnkleChain', 'AnkleGeometry', 'AnkleStatus', 'BalanceController', 'BalanceControllerConfig', 'BaseStateEkf', 'ClosedLoopLog', 'ClosedLoopSimulation', 'ClosedLoopSummary', 'ContactDetectorConfig', 'ControllerStatus', 'EkfConfig', 'EkfResult', 'FallCriteria', 'FloatingBaseDynamics', 'FootKinematics', 'FootSide', 'LipmMpc', 'LipmMpcConfig', 'LipmMpcStatus', 'LipmPlan', 'MomentumCoordination', 'MomentumCoordinationConfig', 'MomentumCoordinationState', 'MujocoRobot', 'MujocoRobotOptions', 'ParallelAnkle', 'Push', 'RobotModel', 'SensorFrame', 'TorsoAttitude', 'TorsoAttitudeConfig', 'VelocityCost', 'WbcAnkle', 'WbcConfig', 'WbcKneeGuard', 'WbcOutput', 'WbcReferences', 'WbcSole', 'WbcStatus', 'WholeBodyQp', 'ZMP_MIN_NORMAL_FORCE', 'bench', 'closed_loop_log_arrays', 'cop_from_sensor_wrench', 'lipm_A', 'lipm_B', 'lipm_in_step', 'lipm_omega', 'moment_about_com', 'zmp_from_wrenches']
+__all__: list[str] = ['ActuatorCommand', 'AnkleChain', 'AnkleGeometry', 'AnkleStatus', 'BalanceController', 'BalanceControllerConfig', 'BaseStateEkf', 'ClosedLoopLog', 'ClosedLoopSimulation', 'ClosedLoopSummary', 'ContactDetectorConfig', 'ControllerStatus', 'EkfConfig', 'EkfResult', 'FallCriteria', 'FloatingBaseDynamics', 'FootGaitState', 'FootKinematics', 'FootSide', 'FootstepUpdate', 'GaitEvents', 'GaitOutput', 'GaitPhase', 'GaitScheduler', 'GaitSchedulerConfig', 'LipmMpc', 'LipmMpcConfig', 'LipmMpcStatus', 'LipmPlan', 'MomentumCoordination', 'MomentumCoordinationConfig', 'MomentumCoordinationState', 'MpcRequest', 'MujocoRobot', 'MujocoRobotOptions', 'ParallelAnkle', 'PlanMailbox', 'Push', 'RobotModel', 'RtConfig', 'SensorFrame', 'SwingSample', 'SwingTrajectory', 'SwingTrajectoryConfig', 'TorsoAttitude', 'TorsoAttitudeConfig', 'VelocityCost', 'WalkingReference', 'WalkingReferenceConfig', 'WalkingTelemetry', 'WbcAnkle', 'WbcConfig', 'WbcKneeGuard', 'WbcOutput', 'WbcReferences', 'WbcSole', 'WbcStatus', 'WholeBodyQp', 'ZMP_MIN_NORMAL_FORCE', 'bench', 'closed_loop_log_arrays', 'cop_from_sensor_wrench', 'lipm_A', 'lipm_B', 'lipm_in_step', 'lipm_omega', 'load_rt_config', 'moment_about_com', 'parse_rt_config', 'smooth_ramp', 'zmp_from_wrenches']
 class AnkleStatus:
     """
     Outcome of a parallel-ankle computation
@@ -2020,6 +2020,10 @@ class BalanceController:
         ...
     def activate(self, frame: SensorFrame) -> bool:
         ...
+    def set_reference_source(self, walking: ...) -> None:
+        """
+        Attach a WalkingReference (None: detach) that writes the WBC references every tick
+        """
     def update(self, frame: SensorFrame, command: ActuatorCommand) -> ControllerStatus:
         ...
     @property
@@ -2200,8 +2204,35 @@ class ClosedLoopSimulation:
     """
     def __init__(self, robot: MujocoRobot, controller: BalanceController, fall: FallCriteria = ...) -> None:
         ...
+    def advance(self, seconds: typing.SupportsFloat | typing.SupportsIndex) -> float:
+        """
+        Run `seconds` more of the same run (stops at a fall); returns the simulated time [s]
+        """
+    def begin(self, max_duration: typing.SupportsFloat | typing.SupportsIndex, pushes: collections.abc.Sequence[Push] = [], log: ClosedLoopLog = None) -> bool:
+        """
+        Settle, activate, size the log for max_duration [s]; False if the controller did not activate
+        """
     def run(self, duration: typing.SupportsFloat | typing.SupportsIndex, pushes: collections.abc.Sequence[Push] = [], log: ClosedLoopLog = None) -> ClosedLoopSummary:
         ...
+    def set_walking_reference(self, walking: ...) -> None:
+        """
+        log this WalkingReference's zmp_ref and gait rows
+        """
+    def summary(self) -> ClosedLoopSummary:
+        """
+        statistics so far
+        """
+    @property
+    def fell(self) -> bool:
+        ...
+    @property
+    def finished(self) -> bool:
+        ...
+    @property
+    def time(self) -> float:
+        """
+        simulated time since begin() [s]
+        """
 class FootSide:
     """
     Sign of a foot's lateral offset
@@ -2590,6 +2621,793 @@ class LipmMpc:
         """
         the last plan
         """
+class SwingTrajectoryConfig:
+    """
+    Swing-foot shape; validated by SwingTrajectory(config) / GaitScheduler(config)
+    """
+    def __init__(self) -> None:
+        ...
+    def validate(self) -> None:
+        """
+        Raises ValueError naming the field, its value and the valid range
+        """
+    @property
+    def apex_height(self) -> float:
+        """
+        apex above max(z_start, z_target) [m]
+        """
+    @apex_height.setter
+    def apex_height(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def apex_phase(self) -> float:
+        """
+        apex time / swing duration
+        """
+    @apex_phase.setter
+    def apex_phase(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def late_descent_acceleration(self) -> float:
+        """
+        its acceleration bound [m/s²]
+        """
+    @late_descent_acceleration.setter
+    def late_descent_acceleration(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def late_descent_speed(self) -> float:
+        """
+        cruise speed of the descent after the planned touchdown [m/s]
+        """
+    @late_descent_speed.setter
+    def late_descent_speed(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_late_descent(self) -> float:
+        """
+        how far below the target the late descent goes [m]
+        """
+    @max_late_descent.setter
+    def max_late_descent(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def min_retarget_time(self) -> float:
+        """
+        retargets closer than this to touchdown are refused [s]
+        """
+    @min_retarget_time.setter
+    def min_retarget_time(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def touchdown_descent_speed(self) -> float:
+        """
+        downward vertical speed at the planned touchdown [m/s] (0: at rest)
+        """
+    @touchdown_descent_speed.setter
+    def touchdown_descent_speed(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class SwingSample:
+    """
+    Swing reference at one instant (world frame, sole-frame origin)
+    """
+    def __init__(self) -> None:
+        ...
+    @property
+    def a_foot(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        [m/s²]
+        """
+    @property
+    def p_foot(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        [m]
+        """
+    @property
+    def v_foot(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        [m/s]
+        """
+    @property
+    def yaw(self) -> float:
+        """
+        heading about world z [rad], unwrapped
+        """
+    @property
+    def yaw_acceleration(self) -> float:
+        """
+        [rad/s²]
+        """
+    @property
+    def yaw_rate(self) -> float:
+        """
+        [rad/s]
+        """
+class SwingTrajectory:
+    """
+    Swing foot from lift-off to touchdown: quintic x/y/yaw, vertical quintics through the apex, bounded late descent; C² re-targeting (RT-safe start/retarget/sample)
+    """
+    def __init__(self, config: SwingTrajectoryConfig = ...) -> None:
+        ...
+    def retarget(self, t: typing.SupportsFloat | typing.SupportsIndex, p_target: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], yaw_target: typing.SupportsFloat | typing.SupportsIndex) -> bool:
+        """
+        Moves the target at t [s] after lift-off keeping p, v, a continuous; False if refused
+        """
+    def sample(self, t: typing.SupportsFloat | typing.SupportsIndex) -> SwingSample:
+        """
+        SwingSample at t [s] since lift-off (t > duration: the late descent)
+        """
+    def start(self, p_start: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], yaw_start: typing.SupportsFloat | typing.SupportsIndex, p_target: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], yaw_target: typing.SupportsFloat | typing.SupportsIndex, duration: typing.SupportsFloat | typing.SupportsIndex) -> bool:
+        """
+        Plans a swing of `duration` [s] from the lift-off pose (world [m], [rad]) to the target; False if refused
+        """
+    @property
+    def active(self) -> bool:
+        ...
+    @property
+    def apex_height(self) -> float:
+        """
+        world z of the apex [m]
+        """
+    @property
+    def apex_time(self) -> float:
+        """
+        [s]
+        """
+    @property
+    def config(self) -> SwingTrajectoryConfig:
+        ...
+    @property
+    def duration(self) -> float:
+        """
+        [s]
+        """
+    @property
+    def target(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        [m]
+        """
+    @property
+    def target_yaw(self) -> float:
+        """
+        [rad], unwrapped
+        """
+class GaitPhase:
+    """
+    Phase of the gait scheduler
+    
+    Members:
+    
+      standing
+    
+      starting : weight shift before the first lift-off
+    
+      single_support
+    
+      double_support
+    
+      stopping : the last double support
+    """
+    __members__: typing.ClassVar[dict[str, GaitPhase]]
+    double_support: typing.ClassVar[GaitPhase]
+    single_support: typing.ClassVar[GaitPhase]
+    standing: typing.ClassVar[GaitPhase]
+    starting: typing.ClassVar[GaitPhase]
+    stopping: typing.ClassVar[GaitPhase]
+    @typing.overload
+    def __eq__(self, other: GaitPhase) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: GaitPhase) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class FootstepUpdate:
+    """
+    Result of a footstep hand-off to the gait scheduler
+    
+    Members:
+    
+      retargeted : the swinging foot now goes there
+    
+      stored : used at the foot's next lift-off
+    
+      frozen : too close to touchdown: ignored
+    
+      invalid : non-finite input or stale/empty plan: ignored
+    """
+    __members__: typing.ClassVar[dict[str, FootstepUpdate]]
+    frozen: typing.ClassVar[FootstepUpdate]
+    invalid: typing.ClassVar[FootstepUpdate]
+    retargeted: typing.ClassVar[FootstepUpdate]
+    stored: typing.ClassVar[FootstepUpdate]
+    @typing.overload
+    def __eq__(self, other: FootstepUpdate) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: FootstepUpdate) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class GaitSchedulerConfig:
+    """
+    Gait timing, contact force ramps, touchdown handling; validated by GaitScheduler(config)
+    """
+    def __init__(self) -> None:
+        ...
+    def validate(self) -> None:
+        """
+        Raises ValueError naming the field, its value and the valid range
+        """
+    @property
+    def contact(self) -> ContactDetectorConfig:
+        """
+        ContactDetectorConfig of the touchdown detector
+        """
+    @contact.setter
+    def contact(self, arg0: ContactDetectorConfig) -> None:
+        ...
+    @property
+    def double_support_duration(self) -> float:
+        """
+        T_ds [s]
+        """
+    @double_support_duration.setter
+    def double_support_duration(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def full_normal_force(self) -> float:
+        """
+        normal_force_max at force_scale 1 [N]
+        """
+    @full_normal_force.setter
+    def full_normal_force(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def load_ramp_duration(self) -> float:
+        """
+        force ramp 0 → 1 after touchdown [s]
+        """
+    @load_ramp_duration.setter
+    def load_ramp_duration(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_late_duration(self) -> float:
+        """
+        late beyond this after T_ss: touchdown_timeout [s]
+        """
+    @max_late_duration.setter
+    def max_late_duration(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def min_touchdown_fraction(self) -> float:
+        """
+        contacts before this fraction of T_ss are not touchdowns
+        """
+    @min_touchdown_fraction.setter
+    def min_touchdown_fraction(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def single_support_duration(self) -> float:
+        """
+        T_ss: planned swing [s]
+        """
+    @single_support_duration.setter
+    def single_support_duration(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def start_shift_duration(self) -> float:
+        """
+        weight shift from standing before the first lift-off [s]
+        """
+    @start_shift_duration.setter
+    def start_shift_duration(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def swing(self) -> SwingTrajectoryConfig:
+        """
+        SwingTrajectoryConfig
+        """
+    @swing.setter
+    def swing(self, arg0: SwingTrajectoryConfig) -> None:
+        ...
+    @property
+    def touchdown_tolerance(self) -> float:
+        """
+        |t_touchdown − T_ss| within this is on time [s]
+        """
+    @touchdown_tolerance.setter
+    def touchdown_tolerance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def unload_ramp_duration(self) -> float:
+        """
+        force ramp 1 → 0 before lift-off [s]
+        """
+    @unload_ramp_duration.setter
+    def unload_ramp_duration(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class GaitEvents:
+    """
+    What happened this tick; `side` is the foot concerned
+    """
+    @property
+    def early_touchdown(self) -> bool:
+        ...
+    @property
+    def late_touchdown(self) -> bool:
+        ...
+    @property
+    def liftoff(self) -> bool:
+        ...
+    @property
+    def side(self) -> FootSide:
+        ...
+    @property
+    def touchdown(self) -> bool:
+        ...
+    @property
+    def touchdown_timeout(self) -> bool:
+        ...
+    @property
+    def walking_started(self) -> bool:
+        ...
+    @property
+    def walking_stopped(self) -> bool:
+        ...
+class FootGaitState:
+    """
+    One foot's contact, force ramp and reference
+    """
+    @property
+    def contact_detected(self) -> bool:
+        """
+        the F/T detector's state
+        """
+    @property
+    def force_scale(self) -> float:
+        """
+        ramp factor in [0, 1]
+        """
+    @property
+    def in_contact(self) -> bool:
+        """
+        the WBC's contact constraint is on
+        """
+    @property
+    def normal_force_max(self) -> float:
+        """
+        force_scale · full_normal_force [N]
+        """
+    @property
+    def reference(self) -> SwingSample:
+        """
+        SwingSample (held support pose when in contact)
+        """
+    @property
+    def swinging(self) -> bool:
+        ...
+class GaitOutput:
+    """
+    One tick of the gait scheduler; feet = [left, right]
+    """
+    @property
+    def events(self) -> GaitEvents:
+        ...
+    @property
+    def feet(self) -> typing.Annotated[list[FootGaitState], "FixedSize(2)"]:
+        """
+        [left, right] FootGaitState
+        """
+    @property
+    def phase(self) -> GaitPhase:
+        ...
+    @property
+    def phase_duration(self) -> float:
+        """
+        planned [s]
+        """
+    @property
+    def stance_side(self) -> FootSide:
+        ...
+    @property
+    def step_index(self) -> int:
+        """
+        touchdowns since the walk started
+        """
+    @property
+    def stop_pending(self) -> bool:
+        ...
+    @property
+    def swing_side(self) -> FootSide:
+        ...
+    @property
+    def time_in_phase(self) -> float:
+        """
+        [s]
+        """
+    @property
+    def time_to_liftoff(self) -> float:
+        """
+        [s]
+        """
+    @property
+    def time_to_touchdown(self) -> float:
+        """
+        [s]
+        """
+    @property
+    def touchdown_late(self) -> bool:
+        ...
+    @property
+    def touchdown_overdue(self) -> bool:
+        ...
+class GaitScheduler:
+    """
+    Walking phase machine at 1 kHz: contact switching with force ramps, F/T touchdown detection (early/late), swing references (RT-safe update)
+    """
+    def __init__(self, config: GaitSchedulerConfig = ...) -> None:
+        ...
+    def apply_plan(self, plan: LipmPlan, z_ground: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> FootstepUpdate:
+        """
+        The LipmPlan's first footstep at ground height z_ground [m] → FootstepUpdate
+        """
+    def request_start(self, first_swing: FootSide) -> None:
+        ...
+    def request_stop(self) -> None:
+        """
+        End in double support at the next touchdown
+        """
+    def reset(self, p_left: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], yaw_left: typing.SupportsFloat | typing.SupportsIndex, p_right: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], yaw_right: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        """
+        Standing on both feet at these sole poses (world [m], [rad])
+        """
+    def set_footstep_target(self, side: FootSide, p_target: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], yaw_target: typing.SupportsFloat | typing.SupportsIndex) -> FootstepUpdate:
+        """
+        The footstep that foot lands on next (world [m], [rad]) → FootstepUpdate
+        """
+    def set_step_timing(self, single_support: typing.SupportsFloat | typing.SupportsIndex, double_support: typing.SupportsFloat | typing.SupportsIndex) -> bool:
+        """
+        T_ss, T_ds [s] for phases starting later; False if out of range
+        """
+    def update(self, normal_force: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"], dt: typing.SupportsFloat | typing.SupportsIndex = 0.001, p_foot: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 3]"] | None = None, yaw_foot: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"] | None = None) -> GaitOutput:
+        """
+        One tick: F/T normal forces [left, right] [N], dt [s], optionally the measured sole positions (2 × 3, world [m]) and yaws [rad]. Returns the GaitOutput.
+        """
+    @property
+    def config(self) -> GaitSchedulerConfig:
+        ...
+    @property
+    def double_support_duration(self) -> float:
+        """
+        [s]
+        """
+    @property
+    def phase(self) -> GaitPhase:
+        ...
+    @property
+    def single_support_duration(self) -> float:
+        """
+        [s]
+        """
+    @property
+    def swing_trajectory(self) -> SwingTrajectory:
+        ...
+class RtConfig:
+    """
+    A validated poise_rt configuration (load_rt_config). Read-only summary of its sections.
+    """
+    @property
+    def actuator_names(self) -> list[str]:
+        ...
+    @property
+    def bus_kind(self) -> str:
+        """
+        'can_mit' or 'ethercat'
+        """
+    @property
+    def clock(self) -> str:
+        ...
+    @property
+    def controller(self) -> BalanceControllerConfig:
+        """
+        the BalanceControllerConfig (a copy)
+        """
+    @property
+    def log_columns(self) -> list[str]:
+        """
+        columns of poise_rt's log (after 'seq')
+        """
+    @property
+    def mjcf_path(self) -> str:
+        ...
+    @property
+    def period(self) -> float:
+        """
+        [s]
+        """
+    @property
+    def source_path(self) -> str:
+        ...
+    @property
+    def urdf_path(self) -> str:
+        ...
+    @property
+    def watchdog_timeout(self) -> float:
+        """
+        [s]
+        """
+class PlanMailbox:
+    """
+    Single-slot, wait-free hand-over of the latest LipmPlan (writer: MPC scheduler, reader: the 1 kHz tick)
+    """
+    def __init__(self, horizon_steps: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def post(self, plan: LipmPlan, t_state: typing.SupportsFloat | typing.SupportsIndex) -> bool:
+        """
+        Publish a copy of `plan`, solved from the state at the tick clock t_state [s]; False if mis-sized
+        """
+    @property
+    def horizon_steps(self) -> int:
+        ...
+    @property
+    def posted(self) -> int:
+        """
+        plans published so far
+        """
+class WalkingReferenceConfig:
+    """
+    Walking references of the 1 kHz tick
+    """
+    def __init__(self) -> None:
+        ...
+    def validate(self) -> None:
+        ...
+    @property
+    def ft_sensor_height(self) -> float:
+        """
+        F/T origin above the sole plane [m] (the measured ZMP)
+        """
+    @ft_sensor_height.setter
+    def ft_sensor_height(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def gait(self) -> GaitSchedulerConfig:
+        """
+        GaitSchedulerConfig
+        """
+    @gait.setter
+    def gait(self, arg0: GaitSchedulerConfig) -> None:
+        ...
+    @property
+    def gravity(self) -> float:
+        """
+        LIPM g [m/s²]
+        """
+    @gravity.setter
+    def gravity(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_normal_force(self) -> float:
+        """
+        the WBC's max_normal_force [N] (unit of normal_force_scale)
+        """
+    @max_normal_force.setter
+    def max_normal_force(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def step_duration(self) -> float:
+        """
+        the MPC's T_s = T_ss + T_ds [s]
+        """
+    @step_duration.setter
+    def step_duration(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def stop_duration(self) -> float:
+        """
+        CoM to rest after a stop [s]
+        """
+    @stop_duration.setter
+    def stop_duration(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def swing_target_depth(self) -> float:
+        """
+        swing target below the stance sole's plane [m] (lands firmly)
+        """
+    @swing_target_depth.setter
+    def swing_target_depth(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def z_com(self) -> float:
+        """
+        LIPM CoM height (the MPC's) [m]
+        """
+    @z_com.setter
+    def z_com(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def zmp_offset_sole(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        """
+        a foot's ZMP point (the MPC footstep) in its sole frame [m]
+        """
+    @zmp_offset_sole.setter
+    def zmp_offset_sole(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
+        ...
+class MpcRequest:
+    """
+    What the next MPC solve starts from (world frame)
+    """
+    @property
+    def c_com_world(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        """
+        estimated CoM [m]
+        """
+    @property
+    def c_ref_world(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        """
+        CoM reference at t_state [m]
+        """
+    @property
+    def p_stance_world(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        """
+        [m]
+        """
+    @property
+    def stance_side(self) -> FootSide:
+        ...
+    @property
+    def stance_yaw(self) -> float:
+        """
+        [rad]
+        """
+    @property
+    def t_state(self) -> float:
+        """
+        stamp the plan with this tick clock [s]
+        """
+    @property
+    def time_remaining(self) -> float:
+        """
+        τ [s]
+        """
+    @property
+    def v_com_world(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        """
+        estimated CoM velocity [m/s]
+        """
+    @property
+    def v_ref_world(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        """
+        CoM velocity reference at t_state [m/s]
+        """
+    @property
+    def valid(self) -> bool:
+        """
+        False: no plan wanted now
+        """
+class WalkingTelemetry:
+    @property
+    def footsteps_rejected(self) -> int:
+        ...
+    @property
+    def phase(self) -> GaitPhase:
+        ...
+    @property
+    def plan_age(self) -> float:
+        """
+        [s]
+        """
+    @property
+    def plans_used(self) -> int:
+        ...
+    @property
+    def step_index(self) -> int:
+        ...
+    @property
+    def touchdown_overdue(self) -> bool:
+        ...
+    @property
+    def zmp_measured(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        from the measured F/T [m] world
+        """
+    @property
+    def zmp_ref(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        [m] world
+        """
+class WalkingReference:
+    """
+    Writes the BalanceController's WBC references while walking (attach with BalanceController.set_reference_source)
+    """
+    def __init__(self, config: WalkingReferenceConfig, mailbox: PlanMailbox) -> None:
+        ...
+    def request_start(self, first_swing: FootSide) -> None:
+        ...
+    def request_stop(self) -> None:
+        ...
+    @property
+    def config(self) -> WalkingReferenceConfig:
+        ...
+    @property
+    def double_support_duration(self) -> float:
+        ...
+    @property
+    def mpc_request(self) -> MpcRequest:
+        ...
+    @property
+    def omega(self) -> float:
+        """
+        [1/s]
+        """
+    @property
+    def phase(self) -> GaitPhase:
+        ...
+    @property
+    def single_support_duration(self) -> float:
+        ...
+    @property
+    def telemetry(self) -> WalkingTelemetry:
+        ...
+    @property
+    def time(self) -> float:
+        """
+        tick clock since activation [s]
+        """
 def closed_loop_log_arrays(log: typing.Any) -> dict:
     """
     Every column of a poise.ClosedLoopLog as numpy arrays trimmed to log.size ticks: (rows, ticks) matrices, (ticks,) vectors. Units and frames: see ClosedLoopLog in poise/sim/closed_loop.hpp. wbc_wrench (12, ticks): left f, τ, right f, τ, world axes at the soles; momentum (8, ticks): l̇_ref xyz, τ_ankle xy, τ_hip xy, hip strategy; ft_wrench (12, ticks): measured, sensor frames; contact (2, ticks); joint_torque (num_actuators, ticks): joint-space torque of the command (ankle cranks' rows: roll, pitch); qpos_frames (nq, frames) ground-truth MuJoCo qpos at video_fps, qpos_frame_tick their ticks.
@@ -2616,10 +3434,22 @@ def lipm_omega(gravity: typing.SupportsFloat | typing.SupportsIndex, z_com: typi
     """
     ω = √(g / z_com) [1/s]
     """
+def load_rt_config(path: str) -> RtConfig:
+    """
+    Loads and validates a poise_rt YAML file; ValueError names the file, the field, the value and what was expected.
+    """
 def moment_about_com(p_zmp: typing.Any, p_com: typing.Any, f: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
     """
     tau_c = (p_zmp - p_com) x f (3,) [N m]: moment about the CoM of the resultant ground force f (3,) [N]
     applied at the ZMP; p_zmp, p_com (3,) [m], world.
+    """
+def parse_rt_config(yaml_text: str, origin: str) -> RtConfig:
+    """
+    Same as load_rt_config from text; `origin` names it and resolves relative paths.
+    """
+def smooth_ramp(u: typing.SupportsFloat | typing.SupportsIndex) -> float:
+    """
+    3u² − 2u³ of u clamped to [0, 1]: the contact force ramp's shape
     """
 def zmp_from_wrenches(points: typing.Any, forces: typing.Any, torques: typing.Any = None, z0: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> typing.Any:
     """

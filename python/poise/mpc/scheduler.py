@@ -34,7 +34,7 @@ class MpcScheduler:
     """
 
     def __init__(self, mpc, mailbox, walking, period: float = 0.01, command: WalkCommand | None = None,
-                 state_feedback: float = 1.0):
+                 state_feedback: float = 0.0):
         if not (0.0 <= state_feedback <= 1.0):
             raise ValueError(f"MpcScheduler.state_feedback = {state_feedback}: expected in [0, 1]")
         if not (0.001 <= period <= 0.1):

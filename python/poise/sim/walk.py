@@ -20,7 +20,8 @@ command to the end, or to the stop):
                           ZMP reference, x and y, in single support (in double
                           support the LIPM's ZMP jumps between the feet while
                           the real one moves continuously: not an error)
-  com_std_mm              std of the true CoM − its reference, x and y
+  com_std_mm              std of the true CoM − its reference, x and y (linear trend removed:
+                          the estimator's horizontal drift)
   spin_dimensionless_max  max |L_CM| / (m·H·V) (seed 003 §II-A), H the robot's
                           height, V the commanded speed (0: walking in place → null)
   angular_excursion_deg   max |θ| of the whole-body angular excursion θ = ∫ I_CM⁻¹ L dt,
@@ -44,11 +45,14 @@ from ..robots import pa45
 from .stand import controller_config, make_robot
 
 
-def walking_reference_config(desc, cfg):
+def walking_reference_config(desc, cfg, *, single_support: float = 0.3, double_support: float = 0.1,
+                             min_touchdown_fraction: float = 1.0):
     """pa45's WalkingReferenceConfig for the controller configuration `cfg` (force scale in the WBC's unit)."""
     w = _core.WalkingReferenceConfig()
     g = w.gait
     g.full_normal_force = cfg.wbc.max_normal_force
+    g.single_support_duration, g.double_support_duration = single_support, double_support
+    w.step_duration = single_support + double_support
     # Touchdown: the swing foot meets the ground moving down (0.15 m/s) toward
     # a target 10 mm below the stance sole, and the F/T detector accepts 30 N
     # (the sole plate below the sensor reads < 10 N of inertia while swinging):
@@ -66,7 +70,7 @@ def walking_reference_config(desc, cfg):
     # the LIPM's ZMP switch earlier every step, which the MPC repaid with ever
     # wider steps (in place: 0.18 → 0.29 m in 8 steps). A late touchdown still
     # extends the swing (late descent).
-    g.min_touchdown_fraction = 1.0
+    g.min_touchdown_fraction = min_touchdown_fraction
     w.gait = g
     w.swing_target_depth = 0.01
     w.max_normal_force = cfg.wbc.max_normal_force
@@ -75,8 +79,10 @@ def walking_reference_config(desc, cfg):
     return w
 
 
-def mpc_config(desc, walking_cfg):
+def mpc_config(desc, walking_cfg, *, max_step_length: float | None = None):
     m = _core.LipmMpcConfig()
+    if max_step_length is not None:
+        m.max_step_length = max_step_length
     m.z_com = walking_cfg.z_com
     m.step_duration = walking_cfg.gait.single_support_duration + walking_cfg.gait.double_support_duration
     m.step_width = 2.0 * desc.params.hip_width
@@ -94,7 +100,9 @@ class WalkResult:
 def run_walk(speed: float, duration: float, *, lateral: float = 0.0, yaw_rate: float = 0.0, pushes=(),
              sensor_noise: bool = True, seed: int = 1, config=None, momentum_coordination: bool = True,
              mpc_period: float = 0.01, start_at: float = 0.5, stop_at: float | None = None,
-             steady_after: float = 2.0, state_feedback: float = 0.0) -> WalkResult:
+             steady_after: float = 2.0, state_feedback: float = 0.0, single_support: float = 0.3,
+             double_support: float = 0.1, max_step_length: float | None = None,
+             min_touchdown_fraction: float = 1.0) -> WalkResult:
     """Walk at (speed, lateral) [m/s] and yaw_rate [rad/s] for `duration` simulated seconds (start command at
     `start_at`, optional stop command at `stop_at`). See the module docstring for the figures."""
     for name, v in (("speed", speed), ("lateral", lateral), ("yaw_rate", yaw_rate)):
@@ -107,8 +115,9 @@ def run_walk(speed: float, duration: float, *, lateral: float = 0.0, yaw_rate: f
     desc = pa45()
     robot, opts = make_robot(desc, sensor_noise=sensor_noise, seed=seed)
     cfg, config_source = controller_config(desc, robot, config, momentum_coordination=momentum_coordination)
-    wcfg = walking_reference_config(desc, cfg)
-    mcfg = mpc_config(desc, wcfg)
+    wcfg = walking_reference_config(desc, cfg, single_support=single_support, double_support=double_support,
+                                    min_touchdown_fraction=min_touchdown_fraction)
+    mcfg = mpc_config(desc, wcfg, max_step_length=max_step_length)
     mpc = _core.LipmMpc(mcfg)
     mailbox = _core.PlanMailbox(mcfg.horizon_steps)
     walking = _core.WalkingReference(wcfg, mailbox)
@@ -192,8 +201,10 @@ def walking_figures(a: dict, *, mass: float, height: float, speed_cmd: float, st
         out["zmp_err_rms_mm"] = [float(v) for v in np.sqrt((e ** 2).mean(axis=1))]
     else:
         out["zmp_err_max_mm"] = out["zmp_err_rms_mm"] = None
+    # true CoM − reference, linear trend removed: the reference lives in the estimator's world frame,
+    # whose horizontal position drifts slowly (unobservable), and the drift is not an oscillation
     ec = 1000.0 * (com[:2] - a["com_ref"][:2, win])
-    out["com_std_mm"] = [float(v) for v in ec.std(axis=1)]
+    out["com_std_mm"] = [float((e - np.polyval(np.polyfit(tw, e, 1), tw)).std()) for e in ec]
     L = a["angular_momentum_true"][:, win]
     out["spin_dimensionless_max"] = (float(np.linalg.norm(L, axis=0).max() / (mass * height * abs(speed_cmd)))
                                      if abs(speed_cmd) > 1e-6 else None)
