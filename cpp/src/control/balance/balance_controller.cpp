@@ -264,9 +264,22 @@ ControllerStatus BalanceController::update(const SensorFrame& frame, ActuatorCom
 
   // Torso task reference from the attitude law (measured torso rate from the
   // dynamics' forward pass: the WBC forms the torso Jacobian itself).
-  attitude_.update(dyn_.frameRotation(torso_frame_id_), dyn_.frameAngularVelocity(torso_frame_id_), config_.dt);
-  ref_.R_torso = attitude_.desired();
-  ref_.omega_torso = attitude_.desiredRate();
+  // With a reference source the law runs in its heading frame: measured torso
+  // rotated back by the heading change, the law's outputs rotated forward.
+  double psi = 0.0, psi_rate = 0.0;
+  if (source_) source_->heading(psi, psi_rate);
+  if (psi == 0.0 && psi_rate == 0.0) {
+    attitude_.update(dyn_.frameRotation(torso_frame_id_), dyn_.frameAngularVelocity(torso_frame_id_), config_.dt);
+    ref_.R_torso = attitude_.desired();
+    ref_.omega_torso = attitude_.desiredRate();
+  } else {
+    const Mat3 Rz = Eigen::AngleAxisd(psi, Vec3::UnitZ()).toRotationMatrix();
+    const Vec3 w_heading(0.0, 0.0, psi_rate);
+    attitude_.update(Rz.transpose() * dyn_.frameRotation(torso_frame_id_),
+                     Rz.transpose() * (dyn_.frameAngularVelocity(torso_frame_id_) - w_heading), config_.dt);
+    ref_.R_torso = Rz * attitude_.desired();
+    ref_.omega_torso = Rz * attitude_.desiredRate() + w_heading;
+  }
 
   // Standing references: both feet stay in contact for the WBC (or follow the
   // estimator's detection, hold_double_support = false); the angular-momentum

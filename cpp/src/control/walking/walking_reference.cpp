@@ -65,6 +65,9 @@ void WalkingReference::activate(const ReferenceContext& ctx, WbcReferences& ref)
   while (mailbox_.fetch()) {
   }  // a plan posted before this walk is stale
   z_com_ref_ = ref.p_com.z();
+  yaw_start_ = 0.0;
+  double yaw_rate_unused = 0.0;
+  heading(yaw_start_, yaw_rate_unused);  // with yaw_start_ = 0: the mean heading now
   c_stand_ = ref.p_com.head<2>();
   source_ = ComSource::kHold;
   have_plan_ = false;
@@ -177,6 +180,16 @@ void WalkingReference::writeRequest(const ReferenceContext& ctx, const WbcRefere
   r.stance_side = stance;
   r.p_stance_world = zmpPoint(s.p_foot_world, s.yaw_foot);
   r.stance_yaw = s.yaw_foot;
+}
+
+void WalkingReference::heading(double& yaw, double& yaw_rate) const noexcept {
+  const SwingSample& l = gait_.feet[0].reference;
+  const SwingSample& r = gait_.feet[1].reference;
+  // mean heading through the (wrapped) difference: support yaws are measured in (−π, π], swing
+  // yaws unwrapped; Rz(yaw) is what matters, so a 2π jump of the value is harmless
+  const double d = std::remainder(r.yaw_foot - l.yaw_foot, 2.0 * M_PI);
+  yaw = l.yaw_foot + 0.5 * d - yaw_start_;
+  yaw_rate = 0.5 * (l.yaw_rate_foot + r.yaw_rate_foot);
 }
 
 void WalkingReference::measuredZmp(const ReferenceContext& ctx, double z_ground) {

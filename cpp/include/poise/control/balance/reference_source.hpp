@@ -6,7 +6,8 @@
 // estimator and the dynamics, before momentum coordination and the WBC. While
 // a source is attached the controller no longer touches the contact flags
 // (in_contact, normal_force_scale), the CoM, feet or posture references: the
-// source owns them. The torso attitude law stays the controller's.
+// source owns them. The torso attitude law stays the controller's; it runs
+// in the source's heading frame (heading()).
 #pragma once
 
 #include "poise/common/types.hpp"
@@ -37,6 +38,13 @@ class ReferenceSource {
   virtual void activate(const ReferenceContext& ctx, WbcReferences& ref) = 0;
   /// Every tick: write this tick's references. RT-safe (no allocation, no exception).
   virtual void update(const ReferenceContext& ctx, WbcReferences& ref) noexcept = 0;
+  /// The heading the torso attitude law should hold, relative to the one at
+  /// activate(): yaw [rad] and its rate [rad/s] about world z (turning walks
+  /// rotate the upper body with the feet). Default: no change. RT-safe.
+  virtual void heading(double& yaw, double& yaw_rate) const noexcept {
+    yaw = 0.0;
+    yaw_rate = 0.0;
+  }
 };
 
 }  // namespace poise

@@ -13,7 +13,8 @@
 //        swing feet: p_foot, R_foot = Rz(yaw), v_foot, a_foot from the swing sample;
 //        CoM: x, y from LipmPlan::sample(t − t_state): p, v and a = ω² (c − p_zmp);
 //             z held at the standing height (v_z = a_z = 0);
-//        posture, torso: unchanged (the standing posture; the controller's attitude law);
+//        posture: unchanged (the standing posture); torso: the controller's
+//        attitude law, in the heading frame of the feet (heading());
 //   4. publish the MpcRequest: where the ZMP is now (the MPC's stance foot),
 //      the time left until it moves (τ) and the clock the plan must be stamped with.
 //
@@ -111,6 +112,9 @@ class WalkingReference final : public ReferenceSource {
 
   void activate(const ReferenceContext& ctx, WbcReferences& ref) override;
   void update(const ReferenceContext& ctx, WbcReferences& ref) noexcept override;
+  /// The mean of the two feet's yaw references minus its value at activate()
+  /// (continuous: the swing yaw is a quintic), and its rate. RT-safe.
+  void heading(double& yaw, double& yaw_rate) const noexcept override;
 
   /// Walking commands (take effect through the scheduler, see gait_scheduler.hpp). RT-safe.
   void requestStart(FootSide first_swing) { scheduler_.requestStart(first_swing); }
@@ -142,6 +146,7 @@ class WalkingReference final : public ReferenceSource {
   double omega_{0.0};
   double t_{0.0};
   double z_com_ref_{0.0};
+  double yaw_start_{0.0};         // mean feet yaw at activate() [rad]
   Vec2 c_stand_{Vec2::Zero()};
   bool have_plan_{false};         // a plan for the current walk is in use
   enum class ComSource : std::uint8_t { kHold, kStart, kPlan, kStop } source_{ComSource::kHold};
