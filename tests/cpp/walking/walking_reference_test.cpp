@@ -158,10 +158,8 @@ BOOST_AUTO_TEST_CASE(footsteps_land_where_the_plan_puts_them) {
     rig.step();
     const GaitOutput& g = rig.walk.gait();
     if (g.events.touchdown && swinging) {
+      // the landed sole is the swing target, i.e. the plan's footstep minus the ZMP offset
       BOOST_TEST((rig.ref.p_foot[sw] - planned).head<2>().norm() < 1e-9);
-      // the landed foot's ZMP point is the plan's footstep (the offset applied back)
-      const LipmPlan& plan = rig.box.latest().plan;
-      (void)plan;
       ++checked;
     }
   }
