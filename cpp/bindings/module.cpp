@@ -16,6 +16,7 @@ void expose_balance(py::module_& m);
 void expose_planning(py::module_& m);
 void expose_rt(py::module_& m);
 void expose_virtual_robot(py::module_& m);
+void expose_walking(py::module_& m);
 void expose_bench_kinematics(py::module_& bench);
 void expose_bench_dynamics(py::module_& bench);
 void expose_bench_control(py::module_& bench);
@@ -34,6 +35,7 @@ PYBIND11_MODULE(_core, m) {
   poise::bindings::expose_planning(m);
   poise::bindings::expose_rt(m);
   poise::bindings::expose_virtual_robot(m);
+  poise::bindings::expose_walking(m);
   py::module_ bench = m.def_submodule("bench", "C++ timing loops for bench/run.py (not RT code)");
   poise::bindings::expose_bench_kinematics(bench);
   poise::bindings::expose_bench_dynamics(bench);

@@ -10,7 +10,7 @@ import numpy.typing
 import typing
 import types
 bench: types.ModuleType  # C++ timing loops for bench/run.py (see bench/figures_*.py)
-__all__: list[str] = ['ActuatorCommand', 'AnkleChain', 'AnkleGeometry', 'AnkleStatus', 'BalanceController', 'BalanceControllerConfig', 'BaseStateEkf', 'ClosedLoopLog', 'ClosedLoopSimulation', 'ClosedLoopSummary', 'ContactDetectorConfig', 'ControllerStatus', 'DeviceFault', 'DeviceFaultKind', 'EkfConfig', 'EkfResult', 'FallCriteria', 'FaultOptions', 'FloatingBaseDynamics', 'FootGaitState', 'FootKinematics', 'FootSide', 'FootstepUpdate', 'GaitEvents', 'GaitOutput', 'GaitPhase', 'GaitScheduler', 'GaitSchedulerConfig', 'LinkFaultCounters', 'LinkFaultRates', 'LipmMpc', 'LipmMpcConfig', 'LipmMpcStatus', 'LipmPlan', 'MomentumCoordination', 'MomentumCoordinationConfig', 'MomentumCoordinationState', 'MujocoRobot', 'MujocoRobotOptions', 'ParallelAnkle', 'Push', 'RobotModel', 'RtConfig', 'SensorFrame', 'SwingSample', 'SwingTrajectory', 'SwingTrajectoryConfig', 'TorsoAttitude', 'TorsoAttitudeConfig', 'VelocityCost', 'VirtualRobot', 'VirtualRobotCounters', 'VirtualRobotMode', 'VirtualRobotOptions', 'VirtualRobotSummary', 'WbcAnkle', 'WbcConfig', 'WbcKneeGuard', 'WbcOutput', 'WbcReferences', 'WbcSole', 'WbcStatus', 'WholeBodyQp', 'ZMP_MIN_NORMAL_FORCE', 'bench', 'closed_loop_log_arrays', 'cop_from_sensor_wrench', 'lipm_A', 'lipm_B', 'lipm_in_step', 'lipm_omega', 'load_rt_config', 'moment_about_com', 'parse_rt_config', 'smooth_ramp', 'zmp_from_wrenches']
+__all__: list[str] = ['ActuatorCommand', 'AnkleChain', 'AnkleGeometry', 'AnkleStatus', 'BalanceController', 'BalanceControllerConfig', 'BaseStateEkf', 'ClosedLoopLog', 'ClosedLoopSimulation', 'ClosedLoopSummary', 'ContactDetectorConfig', 'ControllerStatus', 'DeviceFault', 'DeviceFaultKind', 'EkfConfig', 'EkfResult', 'FallCriteria', 'FaultOptions', 'FloatingBaseDynamics', 'FootGaitState', 'FootKinematics', 'FootSide', 'FootstepUpdate', 'GaitEvents', 'GaitOutput', 'GaitPhase', 'GaitScheduler', 'GaitSchedulerConfig', 'LinkFaultCounters', 'LinkFaultRates', 'LipmMpc', 'LipmMpcConfig', 'LipmMpcStatus', 'LipmPlan', 'MomentumCoordination', 'MomentumCoordinationConfig', 'MomentumCoordinationState', 'MpcRequest', 'MujocoRobot', 'MujocoRobotOptions', 'ParallelAnkle', 'PlanMailbox', 'Push', 'RobotModel', 'RtConfig', 'SensorFrame', 'SwingSample', 'SwingTrajectory', 'SwingTrajectoryConfig', 'TorsoAttitude', 'TorsoAttitudeConfig', 'VelocityCost', 'VirtualRobot', 'VirtualRobotCounters', 'VirtualRobotMode', 'VirtualRobotOptions', 'VirtualRobotSummary', 'WalkingReference', 'WalkingReferenceConfig', 'WalkingTelemetry', 'WbcAnkle', 'WbcConfig', 'WbcKneeGuard', 'WbcOutput', 'WbcReferences', 'WbcSole', 'WbcStatus', 'WholeBodyQp', 'ZMP_MIN_NORMAL_FORCE', 'bench', 'closed_loop_log_arrays', 'cop_from_sensor_wrench', 'lipm_A', 'lipm_B', 'lipm_in_step', 'lipm_omega', 'load_rt_config', 'moment_about_com', 'parse_rt_config', 'smooth_ramp', 'zmp_from_wrenches']
 class AnkleStatus:
     """
     Outcome of a parallel-ankle computation
@@ -2020,6 +2020,10 @@ class BalanceController:
         ...
     def activate(self, frame: SensorFrame) -> bool:
         ...
+    def set_reference_source(self, walking: ...) -> None:
+        """
+        Attach a WalkingReference (None: detach) that writes the WBC references every tick
+        """
     def update(self, frame: SensorFrame, command: ActuatorCommand) -> ControllerStatus:
         ...
     @property
@@ -2200,8 +2204,35 @@ class ClosedLoopSimulation:
     """
     def __init__(self, robot: MujocoRobot, controller: BalanceController, fall: FallCriteria = ...) -> None:
         ...
+    def advance(self, seconds: typing.SupportsFloat | typing.SupportsIndex) -> float:
+        """
+        Run `seconds` more of the same run (stops at a fall); returns the simulated time [s]
+        """
+    def begin(self, max_duration: typing.SupportsFloat | typing.SupportsIndex, pushes: collections.abc.Sequence[Push] = [], log: ClosedLoopLog = None) -> bool:
+        """
+        Settle, activate, size the log for max_duration [s]; False if the controller did not activate
+        """
     def run(self, duration: typing.SupportsFloat | typing.SupportsIndex, pushes: collections.abc.Sequence[Push] = [], log: ClosedLoopLog = None) -> ClosedLoopSummary:
         ...
+    def set_walking_reference(self, walking: ...) -> None:
+        """
+        log this WalkingReference's zmp_ref and gait rows
+        """
+    def summary(self) -> ClosedLoopSummary:
+        """
+        statistics so far
+        """
+    @property
+    def fell(self) -> bool:
+        ...
+    @property
+    def finished(self) -> bool:
+        ...
+    @property
+    def time(self) -> float:
+        """
+        simulated time since begin() [s]
+        """
 class FootSide:
     """
     Sign of a foot's lateral offset
@@ -3561,6 +3592,225 @@ class VirtualRobot:
     @property
     def steps(self) -> int:
         ...
+class PlanMailbox:
+    """
+    Single-slot, wait-free hand-over of the latest LipmPlan (writer: MPC scheduler, reader: the 1 kHz tick)
+    """
+    def __init__(self, horizon_steps: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def post(self, plan: LipmPlan, t_state: typing.SupportsFloat | typing.SupportsIndex) -> bool:
+        """
+        Publish a copy of `plan`, solved from the state at the tick clock t_state [s]; False if mis-sized
+        """
+    @property
+    def horizon_steps(self) -> int:
+        ...
+    @property
+    def posted(self) -> int:
+        """
+        plans published so far
+        """
+class WalkingReferenceConfig:
+    """
+    Walking references of the 1 kHz tick
+    """
+    def __init__(self) -> None:
+        ...
+    def validate(self) -> None:
+        ...
+    @property
+    def ft_sensor_height(self) -> float:
+        """
+        F/T origin above the sole plane [m] (the measured ZMP)
+        """
+    @ft_sensor_height.setter
+    def ft_sensor_height(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def gait(self) -> GaitSchedulerConfig:
+        """
+        GaitSchedulerConfig
+        """
+    @gait.setter
+    def gait(self, arg0: GaitSchedulerConfig) -> None:
+        ...
+    @property
+    def gravity(self) -> float:
+        """
+        LIPM g [m/s²]
+        """
+    @gravity.setter
+    def gravity(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_normal_force(self) -> float:
+        """
+        the WBC's max_normal_force [N] (unit of normal_force_scale)
+        """
+    @max_normal_force.setter
+    def max_normal_force(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def step_duration(self) -> float:
+        """
+        the MPC's T_s = T_ss + T_ds [s]
+        """
+    @step_duration.setter
+    def step_duration(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def stop_duration(self) -> float:
+        """
+        CoM to rest after a stop [s]
+        """
+    @stop_duration.setter
+    def stop_duration(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def swing_target_depth(self) -> float:
+        """
+        swing target below the stance sole's plane [m] (lands firmly)
+        """
+    @swing_target_depth.setter
+    def swing_target_depth(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def z_com(self) -> float:
+        """
+        LIPM CoM height (the MPC's) [m]
+        """
+    @z_com.setter
+    def z_com(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def zmp_offset_sole(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        """
+        a foot's ZMP point (the MPC footstep) in its sole frame [m]
+        """
+    @zmp_offset_sole.setter
+    def zmp_offset_sole(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
+        ...
+class MpcRequest:
+    """
+    What the next MPC solve starts from (world frame)
+    """
+    @property
+    def c_com_world(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        """
+        estimated CoM [m]
+        """
+    @property
+    def c_ref_world(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        """
+        CoM reference at t_state [m]
+        """
+    @property
+    def p_stance_world(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        """
+        [m]
+        """
+    @property
+    def stance_side(self) -> FootSide:
+        ...
+    @property
+    def stance_yaw(self) -> float:
+        """
+        [rad]
+        """
+    @property
+    def t_state(self) -> float:
+        """
+        stamp the plan with this tick clock [s]
+        """
+    @property
+    def time_remaining(self) -> float:
+        """
+        τ [s]
+        """
+    @property
+    def v_com_world(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        """
+        estimated CoM velocity [m/s]
+        """
+    @property
+    def v_ref_world(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        """
+        CoM velocity reference at t_state [m/s]
+        """
+    @property
+    def valid(self) -> bool:
+        """
+        False: no plan wanted now
+        """
+class WalkingTelemetry:
+    @property
+    def footsteps_rejected(self) -> int:
+        ...
+    @property
+    def phase(self) -> GaitPhase:
+        ...
+    @property
+    def plan_age(self) -> float:
+        """
+        [s]
+        """
+    @property
+    def plans_used(self) -> int:
+        ...
+    @property
+    def step_index(self) -> int:
+        ...
+    @property
+    def touchdown_overdue(self) -> bool:
+        ...
+    @property
+    def zmp_measured(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        from the measured F/T [m] world
+        """
+    @property
+    def zmp_ref(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        [m] world
+        """
+class WalkingReference:
+    """
+    Writes the BalanceController's WBC references while walking (attach with BalanceController.set_reference_source)
+    """
+    def __init__(self, config: WalkingReferenceConfig, mailbox: PlanMailbox) -> None:
+        ...
+    def request_start(self, first_swing: FootSide) -> None:
+        ...
+    def request_stop(self) -> None:
+        ...
+    @property
+    def config(self) -> WalkingReferenceConfig:
+        ...
+    @property
+    def double_support_duration(self) -> float:
+        ...
+    @property
+    def mpc_request(self) -> MpcRequest:
+        ...
+    @property
+    def omega(self) -> float:
+        """
+        [1/s]
+        """
+    @property
+    def phase(self) -> GaitPhase:
+        ...
+    @property
+    def single_support_duration(self) -> float:
+        ...
+    @property
+    def telemetry(self) -> WalkingTelemetry:
+        ...
+    @property
+    def time(self) -> float:
+        """
+        tick clock since activation [s]
+        """
 def closed_loop_log_arrays(log: typing.Any) -> dict:
     """
     Every column of a poise.ClosedLoopLog as numpy arrays trimmed to log.size ticks: (rows, ticks) matrices, (ticks,) vectors. Units and frames: see ClosedLoopLog in poise/sim/closed_loop.hpp. wbc_wrench (12, ticks): left f, τ, right f, τ, world axes at the soles; momentum (8, ticks): l̇_ref xyz, τ_ankle xy, τ_hip xy, hip strategy; ft_wrench (12, ticks): measured, sensor frames; contact (2, ticks); joint_torque (num_actuators, ticks): joint-space torque of the command (ankle cranks' rows: roll, pitch); qpos_frames (nq, frames) ground-truth MuJoCo qpos at video_fps, qpos_frame_tick their ticks.

@@ -190,9 +190,27 @@ bool BalanceController::activate(const SensorFrame& frame) {
     ref_.p_foot[k] = dyn_.contactPosition(k);
     ref_.R_foot[k] = dyn_.contactRotation(k);
   }
+  if (source_) {
+    ReferenceContext ctx;
+    referenceContext(frame, ctx);
+    source_->activate(ctx, ref_);
+  }
   telemetry_.p_com_ref = ref_.p_com;
   active_ = true;
   return true;
+}
+
+void BalanceController::referenceContext(const SensorFrame& frame, ReferenceContext& ctx) const {
+  ctx.dt = config_.dt;
+  for (int k = 0; k < 2; ++k) {
+    ctx.normal_force[k] = frame.foot[k].force.z();
+    ctx.ft_force_sole[k] = frame.foot[k].force;
+    ctx.ft_torque_sole[k] = frame.foot[k].torque;
+    ctx.p_sole_world[k] = dyn_.contactPosition(k);
+    ctx.R_sole_world[k] = dyn_.contactRotation(k);
+  }
+  ctx.p_com_world = dyn_.comPosition();
+  ctx.v_com_world = dyn_.comVelocity();
 }
 
 void BalanceController::dampingCommand(const SensorFrame& frame, ActuatorCommand& cmd) {
@@ -246,15 +264,33 @@ ControllerStatus BalanceController::update(const SensorFrame& frame, ActuatorCom
 
   // Torso task reference from the attitude law (measured torso rate from the
   // dynamics' forward pass: the WBC forms the torso Jacobian itself).
-  attitude_.update(dyn_.frameRotation(torso_frame_id_), dyn_.frameAngularVelocity(torso_frame_id_), config_.dt);
-  ref_.R_torso = attitude_.desired();
-  ref_.omega_torso = attitude_.desiredRate();
+  // With a reference source the law runs in its heading frame: measured torso
+  // rotated back by the heading change, the law's outputs rotated forward.
+  double psi = 0.0, psi_rate = 0.0;
+  if (source_) source_->heading(psi, psi_rate);
+  if (psi == 0.0 && psi_rate == 0.0) {
+    attitude_.update(dyn_.frameRotation(torso_frame_id_), dyn_.frameAngularVelocity(torso_frame_id_), config_.dt);
+    ref_.R_torso = attitude_.desired();
+    ref_.omega_torso = attitude_.desiredRate();
+  } else {
+    const Mat3 Rz = Eigen::AngleAxisd(psi, Vec3::UnitZ()).toRotationMatrix();
+    const Vec3 w_heading(0.0, 0.0, psi_rate);
+    attitude_.update(Rz.transpose() * dyn_.frameRotation(torso_frame_id_),
+                     Rz.transpose() * (dyn_.frameAngularVelocity(torso_frame_id_) - w_heading), config_.dt);
+    ref_.R_torso = Rz * attitude_.desired();
+    ref_.omega_torso = Rz * attitude_.desiredRate() + w_heading;
+  }
 
   // Standing references: both feet stay in contact for the WBC (or follow the
   // estimator's detection, hold_double_support = false); the angular-momentum
   // rate (and the selected joints' velocities) come from momentum coordination.
-  if (!config_.hold_double_support)
+  if (source_) {
+    ReferenceContext ctx;
+    referenceContext(frame, ctx);
+    source_->update(ctx, ref_);
+  } else if (!config_.hold_double_support) {
     for (int k = 0; k < 2; ++k) ref_.in_contact[k] = ekf_.inContact(k) || (ref_.in_contact[k] && !ekf_.inContact(1 - k));
+  }
   momentum_.update(dyn_, v_, ref_);
   const Clock::time_point t_momentum = Clock::now();
 
@@ -298,7 +334,9 @@ ControllerStatus BalanceController::update(const SensorFrame& frame, ActuatorCom
     w[k].force_world = wbc_out_.wrench[k].head<3>();
     w[k].torque_world = wbc_out_.wrench[k].tail<3>();
   }
-  const double ground_z = 0.5 * (w[0].p_world.z() + w[1].p_world.z());
+  // the ground under the feet in contact (both when standing; a swing foot is not on it)
+  const double ground_z = ref_.in_contact[0] == ref_.in_contact[1] ? 0.5 * (w[0].p_world.z() + w[1].p_world.z())
+                                                                   : w[ref_.in_contact[0] ? 0 : 1].p_world.z();
   zmpFromWrenches(w, 2, ground_z, telemetry_.zmp);
   // balance indicators over the support polygon of the feet in contact
   Vec2 corners[8];
