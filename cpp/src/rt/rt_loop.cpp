@@ -156,6 +156,7 @@ void RtLoop::watchdog(bus::BusReadStatus status) noexcept {
   const std::uint32_t expected = expectedDevices(config_.bus, n_);
   const std::uint32_t missing = status == bus::BusReadStatus::kNoData ? expected : (bus_.lastMissing() & expected);
   if (missing != expected) last_any_ = tick_;
+  heard_ |= expected & ~missing;
   const bool armed = watchdog_armed_;
   if (armed && static_cast<std::int64_t>(tick_ - last_any_) >= timeout_ticks_) raise(rt_fault::kWatchdog);
   for (int b = 0; b < 32; ++b) {
@@ -209,7 +210,9 @@ void RtLoop::tick(std::uint64_t tick, std::int64_t wake_latency_ns) noexcept {
   switch (state_) {
     case RtState::kEnabling:
       dampingCommand();
-      if (rs == bus::BusReadStatus::kOk && bus_.devicesEnabled()) {
+      // every device heard at least once (not necessarily in one read: with
+      // random frame loss a complete read is rare) and enabled
+      if (heard_ == expectedDevices(config_.bus, n_) && bus_.devicesEnabled()) {
         enter(RtState::kCalibrating);
         for (auto& s : last_seen_) s = tick_;
         last_any_ = tick_;

@@ -6,7 +6,8 @@ exactly as poise_rt runs against hardware.
 poise_rt shuts down (damping, then disabled) `duration` seconds after its
 start; the virtual robot keeps simulating until poise_rt has exited (a robot
 in damping sinks, as it would out of its gantry), so `stood` asks whether it
-fell BEFORE poise_rt left balancing: the figure of merit of a run.
+fell BEFORE poise_rt left balancing (and whether it left it without a fault):
+the figure of merit of a run.
 """
 from __future__ import annotations
 
@@ -67,7 +68,8 @@ def run_pair(config, duration: float, out, *, vr_args=(), rt_args=(), realtime: 
     fell_at = vr_summary["fall_monotonic_s"]
     result = {"rt": rt_summary, "vr": vr_summary, "rt_returncode": rt.returncode,
               "balanced_s": rt_summary["balanced_s"],
-              "stood": bool("balancing" in rt_summary["states"] and (fell_at is None or fell_at > left_balancing))}
+              "stood": bool("balancing" in rt_summary["states"] and not rt_summary["faults"]
+                            and (fell_at is None or fell_at > left_balancing))}
     (out / "pair.json").write_text(json.dumps({k: result[k] for k in ("stood", "balanced_s", "rt_returncode")}
                                               | {"rt_faults": rt_summary["faults"],
                                                  "vr_fell_after_rt_left_balancing_s":

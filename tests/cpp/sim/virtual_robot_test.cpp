@@ -310,9 +310,14 @@ BOOST_AUTO_TEST_CASE(can_ten_percent_frame_loss_still_stands) {
   // Incomplete sets were stepped (repeat or timeout), every step counted once.
   BOOST_TEST(k.sets_repeated + k.sets_timed_out > 0u);
   BOOST_TEST(k.sets_complete + k.sets_repeated + k.sets_timed_out == k.steps);
-  // The controller saw the losses: motors without a reply, ticks without anything.
-  BOOST_TEST(tr.bus.actuator_missing > 0u);
-  BOOST_TEST(tr.bus.read_no_data > 0u);
+  // The controller saw the losses frame by frame (CAN loses frames one at a
+  // time): motors without a reply and sensor samples missing, ≈ 10 % of each —
+  // while a tick with nothing at all (27 frames lost together) never happens.
+  const double replies = static_cast<double>(tr.bus.reads) * c.vr->numActuators();
+  BOOST_TEST(static_cast<double>(tr.bus.actuator_missing) / replies > 0.05);
+  BOOST_TEST(static_cast<double>(tr.bus.actuator_missing) / replies < 0.3);
+  BOOST_TEST(tr.bus.sensor_missing > 0u);
+  BOOST_TEST(tr.bus.read_no_data <= 1u);  // at most the first read, before any command
   BOOST_TEST(tr.summary.counters.faultsInjected() == k.to_robot.dropped + k.to_controller.dropped);
   BOOST_TEST(tr.allocations_mid_run == 0);  // the fault paths allocate nothing either
 }

@@ -4,7 +4,7 @@
 //
 // Lifecycle (one state per tick, transitions at tick boundaries):
 //
-//   Enabling ──(every device answers and is enabled)──▶ Calibrating
+//   Enabling ──(every device heard at least once, and enabled)──▶ Calibrating
 //   Calibrating ──(encoders finite and in range for `calibrate` s)──▶ StandingUp
 //   StandingUp ──(`stand_up` s: measured pose → stand_pose, smooth)──▶ StandHold
 //   StandHold ──(`stand_hold` s, then BalanceController::activate)──▶ Balancing
@@ -134,6 +134,7 @@ class RtLoop {
   int n_;
   std::int64_t timeout_ticks_, device_timeout_ticks_;
   std::uint64_t last_any_{0};  // tick any device was last heard
+  std::uint32_t heard_{0};     // devices heard at least once since start
   VecX q_lo_, q_hi_;                 // per actuator: valid encoder range (margin included)
   VecX q_stand_, q_start_, q_des_, v_des_;
   SensorFrame frame_;

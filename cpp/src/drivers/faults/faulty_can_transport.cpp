@@ -8,7 +8,8 @@ using can::CanStatus;
 using can::CanUdpTransport;
 
 namespace {
-constexpr std::size_t kDelaySlots = 4 * LinkFaultRates::kMaxDelayTicks;  // a few units per tick in flight
+constexpr std::size_t kDelaySlots = 4 * LinkFaultRates::kMaxDelayTicks;  // a few units per tick in flight (rx)
+constexpr std::size_t kTxDelaySlots = 32 * LinkFaultRates::kMaxDelayTicks;  // tx: single frames, up to ~30 per tick
 }  // namespace
 
 FaultyCanTransport::FaultyCanTransport(CanUdpTransport& inner, const LinkFaultRates& to_robot,
@@ -17,7 +18,7 @@ FaultyCanTransport::FaultyCanTransport(CanUdpTransport& inner, const LinkFaultRa
       to_robot_(to_robot, seed, "FaultOptions.to_robot"),
       to_controller_(to_controller, seed + 1, "FaultOptions.to_controller"),
       rx_delay_(kDelaySlots * 8, sizeof(CanFrame)),
-      tx_delay_(kDelaySlots, kMaxBatch * sizeof(CanFrame)) {}
+      tx_delay_(kTxDelaySlots, sizeof(CanFrame)) {}
 
 void FaultyCanTransport::openCorruptionSocket(const std::string& bind_address, const std::string& controller_address,
                                               std::uint16_t controller_port) {
@@ -31,30 +32,39 @@ void FaultyCanTransport::openCorruptionSocket(const std::string& bind_address, c
 
 CanStatus FaultyCanTransport::sendBatch(const CanFrame* frames, std::size_t n) noexcept {
   if (frames == nullptr || n == 0 || n > kMaxBatch) return CanStatus::kInvalidFrame;
-  switch (active_ ? to_controller_.next() : LinkAction::kPass) {
-    case LinkAction::kPass: break;
-    case LinkAction::kDrop:
-      counters_.sent += n;  // it left this node; the wire lost it
-      return CanStatus::kOk;
-    case LinkAction::kCorrupt:
-      sendCorrupted(frames, n);
-      counters_.sent += n;
-      return CanStatus::kOk;
-    case LinkAction::kDuplicate: {
-      const CanStatus s = inner_.sendBatch(frames, n);
-      if (s == CanStatus::kOk) counters_.sent += n;
-      inner_.sendBatch(frames, n);
-      return s;
-    }
-    case LinkAction::kDelay:
-      if (!tx_delay_.push(frames, n * sizeof(CanFrame), tick_ + to_controller_.rates().delay_ticks))
-        to_controller_.countDelayOverflow();
-      counters_.sent += n;
-      return CanStatus::kOk;
+  if (!active_) {
+    const CanStatus s = inner_.sendBatch(frames, n);
+    if (s == CanStatus::kOk) counters_.sent += n;
+    else ++counters_.tx_dropped;
+    return s;
   }
-  const CanStatus s = inner_.sendBatch(frames, n);
-  if (s == CanStatus::kOk) counters_.sent += n;
-  else ++counters_.tx_dropped;
+  // Each CAN frame meets its own fate, as on a CAN bus: the batch is only the
+  // UDP framing. Passed and duplicated frames go out together in one datagram.
+  std::size_t out = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    switch (to_controller_.next()) {
+      case LinkAction::kPass:
+        batch_[out++] = frames[i];
+        break;
+      case LinkAction::kDrop:
+        break;
+      case LinkAction::kCorrupt:
+        sendCorrupted(&frames[i], 1);
+        break;
+      case LinkAction::kDuplicate:
+        batch_[out++] = frames[i];
+        if (out < kMaxBatch) batch_[out++] = frames[i];
+        break;
+      case LinkAction::kDelay:
+        if (!tx_delay_.push(&frames[i], sizeof(CanFrame), tick_ + to_controller_.rates().delay_ticks))
+          to_controller_.countDelayOverflow();
+        break;
+    }
+  }
+  counters_.sent += n;  // every frame left this node; the wire decided the rest
+  if (out == 0) return CanStatus::kOk;
+  const CanStatus s = inner_.sendBatch(batch_.data(), out);
+  if (s != CanStatus::kOk) ++counters_.tx_dropped;
   return s;
 }
 
@@ -140,8 +150,9 @@ bool FaultyCanTransport::waitReadable(std::uint32_t timeout_us) noexcept {
 void FaultyCanTransport::tick() noexcept {
   ++tick_;
   std::size_t bytes = 0;
-  while (tx_delay_.popDue(tick_, batch_.data(), bytes)) {
-    if (inner_.sendBatch(batch_.data(), bytes / sizeof(CanFrame)) != CanStatus::kOk) ++counters_.tx_dropped;
+  CanFrame late;
+  while (tx_delay_.popDue(tick_, &late, bytes)) {
+    if (inner_.sendBatch(&late, 1) != CanStatus::kOk) ++counters_.tx_dropped;
   }
 }
 

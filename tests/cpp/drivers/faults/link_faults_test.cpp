@@ -122,18 +122,21 @@ BOOST_AUTO_TEST_CASE(faulty_can_transport_between_two_udp_ends) {
   BOOST_TEST(got.data[0] == 0xAB);
   BOOST_TEST(link.toRobot().corrupted == 1u);
 
-  // Three corrupted batches: wrong version, truncated, trailing byte.
+  // Three batches of two frames: each frame is corrupted on its own (CAN loses
+  // and garbles frames one by one), the defects in turn — wrong version,
+  // truncated, trailing byte — so six malformed datagrams, each defect twice.
   const can::CanFrame batch[2] = {frame(0x02, 1), frame(0x03, 2)};
   for (int i = 0; i < 3; ++i) BOOST_TEST((link.sendBatch(batch, 2) == can::CanStatus::kOk));
-  // One receive() may drop several queued malformed datagrams: drain until all three are seen.
-  for (int i = 0; i < 100 && controller.counters().rx_malformed < 3; ++i) {
+  // One receive() may drop several queued malformed datagrams: drain until all six are seen.
+  for (int i = 0; i < 100 && controller.counters().rx_malformed < 6; ++i) {
     if (controller.waitReadable(20000)) BOOST_TEST((controller.receive(got) == can::CanStatus::kMalformed));
   }
   BOOST_TEST(controller.counters().received == 0u);
-  BOOST_TEST(controller.counters().rx_malformed == 3u);
-  BOOST_TEST(controller.udpCounters().wrong_version == 1u);
-  BOOST_TEST(controller.udpCounters().truncated == 1u);
-  BOOST_TEST(controller.udpCounters().trailing_bytes == 1u);
+  BOOST_TEST(controller.counters().rx_malformed == 6u);
+  BOOST_TEST(link.toController().corrupted == 6u);
+  BOOST_TEST(controller.udpCounters().wrong_version == 2u);
+  BOOST_TEST(controller.udpCounters().truncated == 2u);
+  BOOST_TEST(controller.udpCounters().trailing_bytes == 2u);
   BOOST_TEST(link.corruptSendFailed() == 0u);
 }
 

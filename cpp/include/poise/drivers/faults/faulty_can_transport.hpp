@@ -8,17 +8,17 @@
 //                check of OUR protocol layer)
 //     duplicate  delivered twice
 //     delay      delivered delay_ticks ticks (physics steps, tick()) later
-//   toward the controller (sendBatch() = one datagram, "to_controller"):
-//     loss       the datagram is not sent (it takes no CAN-over-UDP sequence
-//                number: the controller sees the missing replies, not a gap)
-//     corrupt    sent instead as a malformed CAN-over-UDP datagram (wrong
+//   toward the controller (sendBatch(), per CAN FRAME too, "to_controller":
+//   on a CAN bus frames are lost one by one; the batch is only the UDP framing,
+//   and what passes still leaves in one datagram):
+//     loss       the frame is not sent (the controller sees a missing reply)
+//     corrupt    sent instead alone, as a malformed CAN-over-UDP datagram (wrong
 //                version, a truncated frame, a trailing byte, in turn) from a
 //                side socket, so the controller's CanUdpTransport rejects it and
 //                counts it by reason (CanUdpCounters)
-//     duplicate  sent twice (two datagrams, so every frame reaches the CAN
-//                layer twice — a retransmitting node; the bus counts the
-//                second motor reply as duplicate, the sensor frames as stale)
-//     delay      sent delay_ticks ticks later (a late reply)
+//     duplicate  sent twice in the datagram (a retransmitting node; the bus
+//                counts the second motor reply as duplicate, a sensor frame as stale)
+//     delay      sent alone delay_ticks ticks later (a late reply)
 //
 // A bit flip inside the payload of a well-formed CAN frame is caught by the
 // CAN CRC below this layer (the controller never sees such a frame), so it is
