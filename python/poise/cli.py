@@ -162,38 +162,47 @@ def _check_config(args, command: str) -> bool:
     return True
 
 
-def _sim_stand(args) -> int:
+def _closed_loop_inputs(args, command: str):
+    """The pushes of --push, after the --config check; None (error printed) if either is invalid."""
     from .sim import stand
 
     try:
         pushes = [stand.parse_push(p) for p in args.push]
     except ValueError as exc:
-        print(f"poise sim stand: {exc}", file=sys.stderr)
-        return 2
-    if not _check_config(args, "sim stand"):
-        return 2
-    result = stand.run_stand(args.duration, pushes, sensor_noise=not args.no_noise, latency_ticks=args.latency_ticks,
-                             seed=args.seed, config=args.config,
-                             momentum_coordination=not args.no_momentum_coordination)
+        print(f"poise {command}: {exc}", file=sys.stderr)
+        return None
+    return pushes if _check_config(args, command) else None
+
+
+def _write_closed_loop_outputs(write_outputs, result, args, command: str) -> int:
+    """Writes a run's outputs to --out, prints its summary as JSON; 3 if --video has no headless GL backend."""
     try:
-        written = stand.write_outputs(result, pathlib.Path(args.out), video=args.video)
+        written = write_outputs(result, pathlib.Path(args.out), video=args.video)
     except RuntimeError as exc:  # no headless GL backend for --video
-        print(f"poise sim stand: {exc}", file=sys.stderr)
+        print(f"poise {command}: {exc}", file=sys.stderr)
         return 3
     print(json.dumps(result.summary))
     print(f"wrote {', '.join(str(pathlib.Path(args.out) / w) for w in written)}", file=sys.stderr)
     return 0
 
 
-def _sim_walk(args) -> int:
-    from .sim import stand, walk
+def _sim_stand(args) -> int:
+    from .sim import stand
 
-    try:
-        pushes = [stand.parse_push(p) for p in args.push]
-    except ValueError as exc:
-        print(f"poise sim walk: {exc}", file=sys.stderr)
+    pushes = _closed_loop_inputs(args, "sim stand")
+    if pushes is None:
         return 2
-    if not _check_config(args, "sim walk"):
+    result = stand.run_stand(args.duration, pushes, sensor_noise=not args.no_noise, latency_ticks=args.latency_ticks,
+                             seed=args.seed, config=args.config,
+                             momentum_coordination=not args.no_momentum_coordination)
+    return _write_closed_loop_outputs(stand.write_outputs, result, args, "sim stand")
+
+
+def _sim_walk(args) -> int:
+    from .sim import walk
+
+    pushes = _closed_loop_inputs(args, "sim walk")
+    if pushes is None:
         return 2
     try:
         result = walk.run_walk(args.speed, args.duration, lateral=args.lateral, yaw_rate=args.yaw_rate, pushes=pushes,
@@ -204,14 +213,7 @@ def _sim_walk(args) -> int:
     except ValueError as exc:
         print(f"poise sim walk: {exc}", file=sys.stderr)
         return 2
-    try:
-        written = walk.write_outputs(result, pathlib.Path(args.out), video=args.video)
-    except RuntimeError as exc:  # no headless GL backend for --video
-        print(f"poise sim walk: {exc}", file=sys.stderr)
-        return 3
-    print(json.dumps(result.summary))
-    print(f"wrote {', '.join(str(pathlib.Path(args.out) / w) for w in written)}", file=sys.stderr)
-    return 0
+    return _write_closed_loop_outputs(walk.write_outputs, result, args, "sim walk")
 
 
 def _bench_push(args) -> int:

@@ -35,6 +35,20 @@ Vec2 lipmInStep(double omega, const Vec2& x0, double p_zmp, double t) {
   return Vec2(p_zmp + e * ch + x0[1] * sh / omega, omega * e * sh + x0[1] * ch);
 }
 
+void LipmPlan::resize(int n) {
+  footsteps_world.setZero(n, 2);
+  nominal_world.setZero(n, 2);
+  footstep_yaw.setZero(n);
+  footstep_side.setZero(n);
+  com_position_world.setZero(n + 1, 2);
+  com_velocity_world.setZero(n + 1, 2);
+}
+
+bool LipmPlan::sizedFor(int n) const noexcept {
+  return footsteps_world.rows() == n && nominal_world.rows() == n && footstep_yaw.size() == n &&
+         footstep_side.size() == n && com_position_world.rows() == n + 1 && com_velocity_world.rows() == n + 1;
+}
+
 void LipmPlan::sample(double t, Vec2& c_out, Vec2& v_out, Vec2& p_out) const {
   const int n = static_cast<int>(footsteps_world.rows());
   t = std::clamp(std::isfinite(t) ? t : 0.0, 0.0, time_remaining + n * step_duration);
@@ -155,12 +169,7 @@ LipmMpc::LipmMpc(const LipmMpcConfig& config) : config_(config) {
   plan_.omega = omega_;
   plan_.step_duration = T;
   plan_.time_remaining = T;
-  plan_.footsteps_world.setZero(N, 2);
-  plan_.nominal_world.setZero(N, 2);
-  plan_.footstep_yaw.setZero(N);
-  plan_.footstep_side.setZero(N);
-  plan_.com_position_world.setZero(N + 1, 2);
-  plan_.com_velocity_world.setZero(N + 1, 2);
+  plan_.resize(N);
 
   // The QP: H constant (block-diagonal, the same block per axis); C, l, u and
   // g are rewritten each solve. Initialized here on standing-still data, so

@@ -191,6 +191,10 @@ struct LipmPlan {
   /// velocity [m/s] and the ZMP [m] (the foot in stance then), from the exact
   /// in-step solution. t is clamped to [0, τ + N T_s]. RT-safe.
   void sample(double t, Vec2& c_com_world_out, Vec2& v_com_world_out, Vec2& p_zmp_world_out) const;
+  /// Sizes (and zeroes) the arrays for a horizon of N steps. Allocates; not RT-safe.
+  void resize(int num_steps);
+  /// True if the arrays are sized for N steps. RT-safe.
+  bool sizedFor(int num_steps) const noexcept;
 };
 
 class LipmMpc {
