@@ -140,13 +140,12 @@ struct Rig {
   std::unique_ptr<RtLoop> loop;
   std::uint64_t k{0};
 
-  explicit Rig(LogRing* ring = nullptr, int log_capacity = 0) {
+  explicit Rig(LogRing* ring = nullptr) {
     config = loadRtConfig(POISE_RT_CAN_YAML);
     config.loop.calibrate = 0.02;
     config.loop.stand_up = 0.2;
     config.loop.stand_hold = 0.2;
     config.loop.damping_time = 0.1;
-    (void)log_capacity;
     model = std::make_unique<RobotModel>(RobotModel::fromUrdf(readFile(config.robot.urdf_path), config.robot.model));
     sim::MujocoRobotOptions o;
     o.xml = readFile(config.robot.mjcf_path);
