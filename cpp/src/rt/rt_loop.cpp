@@ -75,6 +75,7 @@ RtLoop::RtLoop(const RtConfig& config, const RobotModel& model, bus::ActuatorBus
   if (ring_ && ring_->numColumns() != static_cast<int>(logColumns(config_).size()) + 1)
     throw std::invalid_argument("RtLoop: the log ring's columns do not match RtLoop::logColumns()");
   controller_ = std::make_unique<BalanceController>(model, config_.controller);
+  expected_devices_ = expectedDevices(config_.bus, n_);
   timeout_ticks_ = std::max<std::int64_t>(1, std::llround(config_.safety.watchdog_timeout / config_.loop.period));
   device_timeout_ticks_ = std::max<std::int64_t>(1, std::llround(config_.safety.device_timeout / config_.loop.period));
 
@@ -153,7 +154,7 @@ bool RtLoop::encodersValid() const noexcept {
 }
 
 void RtLoop::watchdog(bus::BusReadStatus status) noexcept {
-  const std::uint32_t expected = expectedDevices(config_.bus, n_);
+  const std::uint32_t expected = expected_devices_;
   const std::uint32_t missing = status == bus::BusReadStatus::kNoData ? expected : (bus_.lastMissing() & expected);
   if (missing != expected) last_any_ = tick_;
   heard_ |= expected & ~missing;
@@ -180,6 +181,13 @@ void RtLoop::checkFrame() noexcept {
   if (!encodersValid()) seen |= rt_fault::kEncoderRange;
   fault_run_ = seen ? fault_run_ + 1 : 0;
   if (seen && fault_run_ >= config_.safety.fault_ticks_to_damping) raise(seen);
+}
+
+double RtLoop::estimatedTilt() const noexcept {
+  const VecX& q = controller_->telemetry().q;
+  if (q.size() < 7) return 0.0;
+  const Eigen::Quaterniond quat(q[6], q[3], q[4], q[5]);
+  return std::acos(std::clamp(quat.normalized().toRotationMatrix()(2, 2), -1.0, 1.0));
 }
 
 void RtLoop::tick(std::uint64_t tick, std::int64_t wake_latency_ns) noexcept {
@@ -212,7 +220,7 @@ void RtLoop::tick(std::uint64_t tick, std::int64_t wake_latency_ns) noexcept {
       dampingCommand();
       // every device heard at least once (not necessarily in one read: with
       // random frame loss a complete read is rare) and enabled
-      if (heard_ == expectedDevices(config_.bus, n_) && bus_.devicesEnabled()) {
+      if (heard_ == expected_devices_ && bus_.devicesEnabled()) {
         enter(RtState::kCalibrating);
         for (auto& s : last_seen_) s = tick_;
         last_any_ = tick_;
@@ -260,12 +268,8 @@ void RtLoop::tick(std::uint64_t tick, std::int64_t wake_latency_ns) noexcept {
       } else {
         fallback_run_ = 0;
       }
-      const VecX& q = controller_->telemetry().q;
-      if (q.size() >= 7) {
-        const Eigen::Quaterniond quat(q[6], q[3], q[4], q[5]);
-        const double c = quat.normalized().toRotationMatrix()(2, 2);
-        if (!(std::acos(std::clamp(c, -1.0, 1.0)) <= config_.safety.max_base_tilt)) raise(rt_fault::kTilt);
-      }
+      tilt_ = estimatedTilt();
+      if (!(tilt_ <= config_.safety.max_base_tilt)) raise(rt_fault::kTilt);
       break;
     }
     case RtState::kDamping:
@@ -322,12 +326,7 @@ void RtLoop::log(bus::BusReadStatus rs, bus::BusWriteStatus ws, ControllerStatus
     const bool est = tel.q.size() >= 7 && controller_->active();
     for (int k = 0; k < 7; ++k) v[21 + k] = est ? tel.q[k] : 0.0;
     for (int k = 0; k < 3; ++k) v[28 + k] = est ? tel.p_com[k] : 0.0;
-    double tilt = 0.0;
-    if (est) {
-      const Eigen::Quaterniond quat(tel.q[6], tel.q[3], tel.q[4], tel.q[5]);
-      tilt = std::acos(std::clamp(quat.normalized().toRotationMatrix()(2, 2), -1.0, 1.0));
-    }
-    v[31] = tilt;
+    v[31] = est ? tilt_ : 0.0;
     v[32] = 1e-3 * static_cast<double>(read_wait_ns);
     for (int k = 0; k < 3; ++k) {
       v[33 + k] = frame_.imu.gyro[k];

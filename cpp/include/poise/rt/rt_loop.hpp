@@ -122,6 +122,7 @@ class RtLoop {
   void watchdog(bus::BusReadStatus status) noexcept;
   void checkFrame() noexcept;
   bool encodersValid() const noexcept;
+  double estimatedTilt() const noexcept;  // angle of the estimated base z axis from vertical [rad]
   void dampingCommand() noexcept;
   void poseCommand(const VecX& q_des, const VecX& v_des, double kp, double kd) noexcept;
   void log(bus::BusReadStatus rs, bus::BusWriteStatus ws, ControllerStatus cs, std::int64_t compute_ns,
@@ -135,6 +136,8 @@ class RtLoop {
   std::int64_t timeout_ticks_, device_timeout_ticks_;
   std::uint64_t last_any_{0};  // tick any device was last heard
   std::uint32_t heard_{0};     // devices heard at least once since start
+  std::uint32_t expected_devices_{0};  // bits of the devices the bus reports on (fixed at construction)
+  double tilt_{0.0};           // this tick's estimated tilt while balancing (checked and logged)
   VecX q_lo_, q_hi_;                 // per actuator: valid encoder range (margin included)
   VecX q_stand_, q_start_, q_des_, v_des_;
   SensorFrame frame_;
