@@ -124,6 +124,9 @@ py::dict closedLoopLogArrays(const py::object& obj) {
   cols("zmp_measured", log.zmp_measured);
   cols("zmp_ref", log.zmp_ref);
   cols("gait", log.gait);
+  cols("foot_ref", log.foot_ref);
+  cols("foot_est", log.foot_est);
+  cols("foot_true", log.foot_true);
   cols("angular_momentum_true", log.angular_momentum_true);
   cols("whole_body_angular_velocity_true", log.whole_body_angular_velocity_true);
   cols("wbc_wrench", log.wbc_wrench);

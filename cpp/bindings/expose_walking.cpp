@@ -36,6 +36,8 @@ void expose_walking(py::module_& m) {
                      "swing target below the stance sole's plane [m] (lands firmly)")
       .def_readwrite("ft_sensor_height", &WalkingReferenceConfig::ft_sensor_height,
                      "F/T origin above the sole plane [m] (the measured ZMP)")
+      .def_readwrite("ground_follow_frequency", &WalkingReferenceConfig::ground_follow_frequency,
+                     "[Hz] how fast the CoM-height reference follows the support feet's height")
       .def_readwrite("max_normal_force", &WalkingReferenceConfig::max_normal_force,
                      "the WBC's max_normal_force [N] (unit of normal_force_scale)")
       .def("validate", &WalkingReferenceConfig::validate);

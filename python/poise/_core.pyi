@@ -3643,6 +3643,14 @@ class WalkingReferenceConfig:
     def gravity(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def ground_follow_frequency(self) -> float:
+        """
+        [Hz] how fast the CoM-height reference follows the support feet's height
+        """
+    @ground_follow_frequency.setter
+    def ground_follow_frequency(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def max_normal_force(self) -> float:
         """
         the WBC's max_normal_force [N] (unit of normal_force_scale)

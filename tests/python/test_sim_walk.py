@@ -56,10 +56,42 @@ def test_log_has_the_walking_columns(walk_02):
 
     _, out, _ = walk_02
     c = read_log(out / "log.parquet")
-    for name in ("zmp_ref_x_m", "zmp_meas_y_m", "gait_phase", "gait_step", "plan_age_s", "spin_L_true_x_Nms"):
+    for name in ("zmp_ref_x_m", "zmp_meas_y_m", "gait_phase", "gait_step", "plan_age_s", "spin_L_true_x_Nms",
+                 "left_sole_ref_z_m", "right_sole_est_x_m", "left_sole_true_y_m"):
         assert name in c
     assert set(np.unique(c["gait_phase"])) >= {0, 1, 2, 3}
     assert c["plan_age_s"].max() < 0.0105          # a fresh plan every 10 ms
+
+
+def test_sole_columns_agree_while_standing(walk_02):
+    # before the start command (0.5 s) both feet are on the ground: the held
+    # reference, the estimate and the truth of each sole agree to a few mm
+    result, _, _ = walk_02
+    a = _core.closed_loop_log_arrays(result.log)
+    stand = a["time"] < 0.45
+    for key in ("foot_ref", "foot_est"):
+        assert np.abs(a[key][:, stand] - a["foot_true"][:, stand]).max() < 0.005, key
+    assert np.abs(a["foot_true"][[2, 5]][:, stand]).max() < 0.003   # soles on the floor (z = 0)
+
+
+def test_fast_walk_keeps_the_estimate_and_the_com_height(tmp_path):
+    # 0.48 m/s (seed 000's speed). Two estimator/reference faults made this
+    # fall at 14.5 s: a swing foot's covariance kept its stance correlations
+    # after its mean was re-anchored (the EKF's yaw drifted 0.3°/s and the
+    # base jumped 0.15 m within one stance), and the CoM height was held in
+    # the estimate's world frame, whose height drifts (the robot crouched).
+    result = walk.run_walk(0.48, 12.0)
+    s = result.summary
+    assert not s["fell"], s["fall_reason"]
+    a = _core.closed_loop_log_arrays(result.log)
+    late = a["time"] > 10.0
+    assert np.degrees(a["orientation_error"][late]).max() < 1.5
+    # the CoM-height reference follows the support feet: pelvis height above the
+    # stance soles (estimate) stays at the standing value within 2 cm
+    stand_height = a["com_ref"][2, 0] - 0.5 * (a["foot_ref"][2, 0] + a["foot_ref"][5, 0])
+    ground = np.minimum(a["foot_ref"][2], a["foot_ref"][5])
+    assert np.abs((a["com_ref"][2] - ground)[late] - stand_height).max() < 0.02
+    assert s["speed_mps"] == pytest.approx(0.48, abs=0.05)
 
 
 def test_scheduler_rejects_bad_configuration():

@@ -279,7 +279,16 @@ bool BaseStateEkf::updateFoot(int i, const FootKinematics& m, EkfResult& result)
   if (!contact_[i]) {
     // Released foot: follow the kinematics (mean only, see the header).
     const Vec3 f_new = p_ + R_ * m.p_foot_base;
-    if (f_new.allFinite()) f_[i] = f_new;
+    if (f_new.allFinite()) {
+      f_[i] = f_new;
+      // The re-anchored mean carries no memory of the stance it left: drop
+      // its correlations too (kept, they tied a mean that no longer exists
+      // to the base and the other foot).
+      const Vec3 var = P_.block<3, 3>(fi, fi).diagonal();
+      P_.middleRows<3>(fi).setZero();
+      P_.middleCols<3>(fi).setZero();
+      P_.block<3, 3>(fi, fi).diagonal() = var;
+    }
     return false;
   }
 

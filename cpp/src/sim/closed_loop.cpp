@@ -49,6 +49,9 @@ void ClosedLoopLog::resize(int ticks, int num_actuators, int nq, double dt) {
   wbc_wrench.setZero(12, ticks);
   momentum.setZero(8, ticks);
   gait.setZero(4, ticks);
+  foot_ref.setZero(6, ticks);
+  foot_est.setZero(6, ticks);
+  foot_true.setZero(6, ticks);
   torso.setZero(6, ticks);
   ft_wrench.setZero(12, ticks);
   contact.setZero(2, ticks);
@@ -245,6 +248,9 @@ void ClosedLoopSimulation::tick() {
       log->ft_wrench.col(k).segment<3>(6 * s) = frame.foot[s].force;
       log->ft_wrench.col(k).segment<3>(6 * s + 3) = frame.foot[s].torque;
       log->contact(s, k) = tel.contact[s] ? 1.0 : 0.0;
+      log->foot_ref.col(k).segment<3>(3 * s) = controller_.references().p_foot[s];
+      log->foot_est.col(k).segment<3>(3 * s) = tel.p_sole[s];
+      log->foot_true.col(k).segment<3>(3 * s) = robot_.solePosition(s);
     }
     log->tick_us[k] = tick_us_[kk];
     log->qp_iterations[k] = tel.qp_iterations;

@@ -437,6 +437,10 @@ Vec2 MujocoRobot::ankleAngles(int side) const {
   return Vec2(data_->qpos[ankle_roll_qadr_[s]], data_->qpos[ankle_pitch_qadr_[s]]);
 }
 
+Vec3 MujocoRobot::solePosition(int side) const {
+  return Eigen::Map<const Vec3>(data_->xpos + 3 * sole_body_[side == 0 ? 0 : 1]);
+}
+
 ContactSummary MujocoRobot::contacts() const {
   ContactSummary c;
   c.num_contacts = data_->ncon;

@@ -128,6 +128,12 @@ def log_columns(log, actuator_names, *, walking: bool = False) -> tuple:
         add("gait_step", a["gait"][1].astype(np.int64), "", doc="touchdowns since the walk started")
         add("plan_age_s", a["gait"][2], "s", doc="age of the MPC plan the CoM reference is sampled from")
         add("mpc_request_valid", a["gait"][3].astype(np.int64), "", doc="1 when the tick asks the MPC for a plan")
+        for k, side in enumerate(("left", "right")):
+            for key, what, doc in (("foot_ref", "ref", "WBC reference (swing trajectory or held support pose)"),
+                                   ("foot_est", "est", "leg kinematics on the EKF's base"),
+                                   ("foot_true", "true", "MuJoCo ground truth (the sole body's origin)")):
+                for i, ax in enumerate(_XYZ):
+                    add(f"{side}_sole_{what}_{ax}_m", a[key][3 * k + i], "m", "world", f"sole-frame origin: {doc}")
         vec3("spin_L_true", "angular_momentum_true", "Nms", "N·m·s", "world",
              "spin angular momentum about the CoM, ground truth")
         vec3("wb_omega_true", "whole_body_angular_velocity_true", "radps", "rad/s", "world",

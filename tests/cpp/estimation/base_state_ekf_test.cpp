@@ -139,6 +139,7 @@ struct RunStats {
   double vel_rmse{0.0}, ori_rmse_deg{0.0}, pos_rel_rmse{0.0};  // pos: base height error [m]
   double vel_max{0.0}, ori_max_deg{0.0};
   double tilt_rmse_deg{0.0}, tilt_max_deg{0.0};     // roll/pitch only
+  double final_position_err{0.0};                   // |p̂ − p| at the end [m] (the unobservable gauge's drift)
   bool always_spd{true};
   int samples{0};
 };
@@ -177,6 +178,7 @@ RunStats run(BaseStateEkf& ekf, Sensors& sensors, const TruthFn& truth, double T
   s.ori_rmse_deg = std::sqrt(so / s.samples);
   s.tilt_rmse_deg = std::sqrt(st / s.samples);
   s.pos_rel_rmse = std::sqrt(sp / s.samples);
+  s.final_position_err = (ekf.position() - truth(n * kDt).p).norm();
   return s;
 }
 
@@ -349,10 +351,10 @@ BOOST_AUTO_TEST_CASE(walking_releases_and_reacquires_the_swing_foot) {
   });
   std::printf("walk: vel RMSE %.5f m/s (max %.5f), tilt RMSE %.4f deg (max %.4f), ori RMSE %.4f deg (max %.4f), "
               "height RMSE %.5f m; "
-              "reacquire |err| max %.5f m, min swing sigma %.3f m, touchdowns %d\n",
+              "reacquire |err| max %.5f m, min swing sigma %.3f m, touchdowns %d, final position error %.4f m\n",
               s.vel_rmse, s.vel_max, s.tilt_rmse_deg, s.tilt_max_deg, s.ori_rmse_deg, s.ori_max_deg,
               s.pos_rel_rmse, worst_reacquire,
-              min_swing_std, touchdowns_seen);
+              min_swing_std, touchdowns_seen, s.final_position_err);
   BOOST_TEST(touchdowns_seen == 20);  // 20 steps of 0.6 s in 12 s; the last lands at t = 12 s
   BOOST_TEST(ekf.status().touchdowns == 20u);
   BOOST_TEST(ekf.status().liftoffs == 20u);

@@ -39,6 +39,10 @@ struct ClosedLoopLog {
   /// 4 × ticks, walking (zeros without a WalkingReference): gait phase
   /// (GaitPhase as a number), step index, plan age [s], MPC request valid (1/0)
   MatX gait;
+  /// 6 × ticks each, sole-frame origins (left xyz, right xyz), world [m]: the
+  /// WBC's reference (swing trajectory or held support pose), the estimate
+  /// (leg kinematics on the EKF's base) and the truth (MuJoCo's sole body)
+  MatX foot_ref, foot_est, foot_true;
   /// Ground truth (MuJoCo) about the CoM, world: spin angular momentum L [N·m·s]
   /// and the whole-body angular velocity I_CM⁻¹ L [rad/s] (seed 003 §II-A; its
   /// integral is the whole-body angular excursion)

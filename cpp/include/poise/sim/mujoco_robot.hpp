@@ -151,6 +151,9 @@ class MujocoRobot {
   Eigen::Map<const VecX> qpos() const;
   Eigen::Map<const VecX> qvel() const;
   void setState(const VecX& qpos, const VecX& qvel);  ///< then mj_forward; throws on sizes
+  /// Origin of the sole body (side 0 = left, 1 = right), world [m]: the control
+  /// model's sole frame (on the sole's bottom plane, below the ankle).
+  Vec3 solePosition(int side) const;
   /// Truth ankle angles [roll, pitch] of side 0 = left, 1 = right [rad].
   Vec2 ankleAngles(int side) const;
   /// Actuator torques written to MuJoCo (after latency, PD, clamp) for the

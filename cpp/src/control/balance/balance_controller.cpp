@@ -320,6 +320,7 @@ ControllerStatus BalanceController::update(const SensorFrame& frame, ActuatorCom
   telemetry_.v_com = dyn_.comVelocity();
   telemetry_.p_com_ref = ref_.p_com;
   telemetry_.contact = ref_.in_contact;
+  for (int k = 0; k < 2; ++k) telemetry_.p_sole[k] = dyn_.contactPosition(k);
   telemetry_.momentum = momentum_.state();
   telemetry_.torso_error = attitude_.error();
   telemetry_.torso_rate_ref = attitude_.desiredRate();

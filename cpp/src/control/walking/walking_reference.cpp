@@ -40,6 +40,7 @@ void WalkingReferenceConfig::validate() const {
   requireIn("stop_duration", stop_duration, 0.1, 10.0, "in [0.1, 10] s");
   requireIn("swing_target_depth", swing_target_depth, 0.0, 0.05, "in [0, 0.05] m");
   requireIn("ft_sensor_height", ft_sensor_height, 0.0, 0.2, "in [0, 0.2] m");
+  requireIn("ground_follow_frequency", ground_follow_frequency, 0.05, 20.0, "in [0.05, 20] Hz");
   requireIn("max_normal_force", max_normal_force, 1e-6, 1e6, "in (0, 1e6] N (the WBC's max_normal_force)");
 }
 
@@ -64,7 +65,9 @@ void WalkingReference::activate(const ReferenceContext& ctx, WbcReferences& ref)
   scheduler_.update(in, gait_);
   while (mailbox_.fetch()) {
   }  // a plan posted before this walk is stale
-  z_com_ref_ = ref.p_com.z();
+  z_ground_ = 0.5 * (ctx.p_sole_world[0].z() + ctx.p_sole_world[1].z());
+  vz_ground_ = az_ground_ = 0.0;
+  com_height_ = ref.p_com.z() - z_ground_;
   yaw_start_ = 0.0;
   double yaw_rate_unused = 0.0;
   heading(yaw_start_, yaw_rate_unused);  // with yaw_start_ = 0: the mean heading now
@@ -207,6 +210,26 @@ void WalkingReference::measuredZmp(const ReferenceContext& ctx, double z_ground)
   if (n > 0 && zmpFromWrenches(w, n, z_ground, z) && z.allFinite()) telemetry_.zmp_measured = z;
 }
 
+void WalkingReference::followGround(double dt) noexcept {
+  // Target: the mean height of the held support poses (both in double
+  // support, the stance foot in single support). A critically damped second
+  // order follower (natural frequency ground_follow_frequency) makes a 2–3 mm
+  // change at a touchdown a smooth CoM-height reference with v and a.
+  double z_target = 0.0;
+  int n = 0;
+  for (int k = 0; k < 2; ++k) {
+    if (!gait_.feet[k].in_contact || gait_.feet[k].swinging) continue;
+    z_target += gait_.feet[k].reference.p_foot_world.z();
+    ++n;
+  }
+  if (n == 0 || !(dt > 0.0)) return;
+  z_target /= n;
+  const double wn = 2.0 * M_PI * config_.ground_follow_frequency;
+  az_ground_ = wn * wn * (z_target - z_ground_) - 2.0 * wn * vz_ground_;
+  vz_ground_ += az_ground_ * dt;
+  z_ground_ += vz_ground_ * dt;
+}
+
 void WalkingReference::update(const ReferenceContext& ctx, WbcReferences& ref) noexcept {
   t_ += ctx.dt;
   // 1. the newest plan, for the walk in progress
@@ -281,9 +304,10 @@ void WalkingReference::update(const ReferenceContext& ctx, WbcReferences& ref) n
     case ComSource::kHold:
       break;
   }
-  ref.p_com = Vec3(c.x(), c.y(), z_com_ref_);
-  ref.v_com = Vec3(v.x(), v.y(), 0.0);
-  ref.a_com = Vec3(a.x(), a.y(), 0.0);
+  followGround(ctx.dt);
+  ref.p_com = Vec3(c.x(), c.y(), z_ground_ + com_height_);
+  ref.v_com = Vec3(v.x(), v.y(), vz_ground_);
+  ref.a_com = Vec3(a.x(), a.y(), az_ground_);
 
   // 4. what the next MPC solve starts from
   writeRequest(ctx, ref);

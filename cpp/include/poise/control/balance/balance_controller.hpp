@@ -72,6 +72,7 @@ struct BalanceTelemetry {
   Vec3 zmp{Vec3::Zero()};                 ///< from the WBC's contact wrenches (world)
   std::array<Vec6, 2> wrench{{Vec6::Zero(), Vec6::Zero()}};  ///< WBC contact wrenches [f; τ], world axes at the soles
   std::array<bool, 2> contact{{true, true}};
+  std::array<Vec3, 2> p_sole{{Vec3::Zero(), Vec3::Zero()}};  ///< estimated sole-frame origins (left, right), world [m]
   BalanceIndicators indicators;           ///< capture point, its margin, energy fall indicator
   MomentumCoordinationState momentum;     ///< stages 1–3 of this tick
   Vec3 torso_error{Vec3::Zero()};         ///< attitude law: e = log(R_ref R_tᵀ) [rad], world

@@ -12,7 +12,10 @@
 //        in_contact[k], normal_force_scale[k] = normal_force_max / wbc max_normal_force;
 //        swing feet: p_foot, R_foot = Rz(yaw), v_foot, a_foot from the swing sample;
 //        CoM: x, y from LipmPlan::sample(t − t_state): p, v and a = ω² (c − p_zmp);
-//             z held at the standing height (v_z = a_z = 0);
+//             z at the standing height above the support feet (followGround:
+//             the estimator's world frame drifts in height by a few mm a step
+//             — leg odometry, a 0.4° pitch error over 0.2 m steps — and a CoM
+//             height held in that frame crouched pa45 80 mm in 13 s at 0.48 m/s);
 //        posture: unchanged (the standing posture); torso: the controller's
 //        attitude law, in the heading frame of the feet (heading());
 //   4. publish the MpcRequest: where the ZMP is now (the MPC's stance foot),
@@ -68,6 +71,8 @@ struct WalkingReferenceConfig {
   /// the foot lands firmly (and the F/T sees force_on) despite estimation and
   /// tracking errors of a few mm; the contact constraint takes over at touchdown.
   double swing_target_depth{0.0};
+  /// How fast the CoM-height reference follows the support feet's height [Hz], [0.05, 20]
+  double ground_follow_frequency{1.5};
   double max_normal_force{1500.0}; ///< the WBC's max_normal_force [N] (normal_force_scale's unit), > 0
   /// F/T sensor origin above the sole plane along the sole's z [m], [0, 0.2]: the
   /// lever arm of the measured ZMP (pa45: the top of its 0.02 m sole plate).
@@ -136,6 +141,7 @@ class WalkingReference final : public ReferenceSource {
   void comFromPrimitive(double t, Vec2& c, Vec2& v, Vec2& p) const;
   void writeRequest(const ReferenceContext& ctx, const WbcReferences& ref);
   void measuredZmp(const ReferenceContext& ctx, double z_ground);
+  void followGround(double dt) noexcept;
 
   WalkingReferenceConfig config_;
   PlanMailbox& mailbox_;
@@ -145,7 +151,8 @@ class WalkingReference final : public ReferenceSource {
   WalkingTelemetry telemetry_;
   double omega_{0.0};
   double t_{0.0};
-  double z_com_ref_{0.0};
+  double com_height_{0.0};        // standing CoM height above the support feet [m]
+  double z_ground_{0.0}, vz_ground_{0.0}, az_ground_{0.0};  // followed support height [m, m/s, m/s²]
   double yaw_start_{0.0};         // mean feet yaw at activate() [rad]
   Vec2 c_stand_{Vec2::Zero()};
   bool have_plan_{false};         // a plan for the current walk is in use
