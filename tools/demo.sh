@@ -5,6 +5,9 @@
 #  2. the C++ controller standing the closed-chain pa45 in MuJoCo, pushed
 #     forward then sideways → demo_out/stand/ (summary.json, log.parquet,
 #     qpos_frames.parquet, stand.png, wrench.png, stand.mp4)
+#  3. pa45 walking at 0.48 m/s (seed 000's speed) for 20 s, pushed forward
+#     (4 N·s) at 10 s → demo_out/walk/ (summary.json, log.parquet,
+#     qpos_frames.parquet, walk.png, torques.png, walk.mp4)
 # Extra arguments go to `poise demo`.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -22,4 +25,5 @@ if ! MUJOCO_GL=${MUJOCO_GL:-egl} python -c "import mujoco; mujoco.Renderer(mujoc
   video=
 fi
 poise sim stand --duration 6 --push 60,0,2,0.1 --push 0,-40,4,0.1 $video --out demo_out/stand
-echo "demo: wrote demo_out/ (ankle workspace) and demo_out/stand/ (pushed standing run)"
+poise sim walk --speed 0.48 --duration 20 --push 40,0,10,0.1 $video --out demo_out/walk
+echo "demo: wrote demo_out/ (ankle workspace), demo_out/stand/ (pushed standing run) and demo_out/walk/ (pushed walk at 0.48 m/s)"

@@ -51,6 +51,8 @@ void expose_estimation(py::module_& m) {
   POISE_RW(init_foot_std, "[m]");
   POISE_RW(init_gyro_bias_std, "[rad/s]");
   POISE_RW(init_accel_bias_std, "[m/s²]");
+  POISE_RW(slip_gate_nis, "foot updates with NIS above this are slips: re-anchored, not used (χ², 3 DOF)");
+  POISE_RW(slip_reanchor_std, "σ of a re-anchored contact point [m]");
 #undef POISE_RW
   cfg.def("validate", &EkfConfig::validate, "raises ValueError naming the field, value and valid range");
 

@@ -1214,6 +1214,22 @@ class EkfConfig:
     @p_imu_base.setter
     def p_imu_base(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
         ...
+    @property
+    def slip_gate_nis(self) -> float:
+        """
+        foot updates with NIS above this are slips: re-anchored, not used (χ², 3 DOF)
+        """
+    @slip_gate_nis.setter
+    def slip_gate_nis(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def slip_reanchor_std(self) -> float:
+        """
+        σ of a re-anchored contact point [m]
+        """
+    @slip_reanchor_std.setter
+    def slip_reanchor_std(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
 class FootKinematics:
     """
     Leg kinematics of one foot: contact point in the base frame

@@ -63,6 +63,9 @@ void EkfConfig::validate() const {
   if (!(std::isfinite(covariance_floor) && covariance_floor > 0.0 && covariance_floor < 1e-3))
     fail("covariance_floor", covariance_floor, "in (0, 1e-3)");
   if (!(std::isfinite(dt_max) && dt_max > 0.0 && dt_max <= 1.0)) fail("dt_max", dt_max, "in (0, 1] s");
+  if (!(std::isfinite(slip_gate_nis) && slip_gate_nis >= 1.0))
+    fail("slip_gate_nis", slip_gate_nis, "a finite value >= 1 (a χ² threshold, 3 DOF)");
+  requirePositive("slip_reanchor_std", slip_reanchor_std);
 }
 
 const char* to_string(EkfResult r) {
@@ -266,6 +269,19 @@ EkfResult BaseStateEkf::propagate(const ImuSample& imu, double dt) {
   return EkfResult::kOk;
 }
 
+void BaseStateEkf::reanchorFoot(int i, const FootKinematics& m, const Vec3& variance) {
+  const Vec3 f_new = p_ + R_ * m.p_foot_base;
+  if (!f_new.allFinite()) return;
+  f_[i] = f_new;
+  // The re-anchored mean carries no memory of where the foot was: drop its
+  // correlations too (kept, they tie a mean that no longer exists to the base
+  // and the other foot, and the next updates drag the base along with it).
+  const int fi = footIndex(i);
+  P_.middleRows<3>(fi).setZero();
+  P_.middleCols<3>(fi).setZero();
+  P_.block<3, 3>(fi, fi).diagonal() = variance;
+}
+
 bool BaseStateEkf::updateFoot(int i, const FootKinematics& m, EkfResult& result) {
   auto worse = [&result](EkfResult r) {
     if (static_cast<int>(r) > static_cast<int>(result)) result = r;
@@ -278,17 +294,7 @@ bool BaseStateEkf::updateFoot(int i, const FootKinematics& m, EkfResult& result)
   const int fi = footIndex(i);
   if (!contact_[i]) {
     // Released foot: follow the kinematics (mean only, see the header).
-    const Vec3 f_new = p_ + R_ * m.p_foot_base;
-    if (f_new.allFinite()) {
-      f_[i] = f_new;
-      // The re-anchored mean carries no memory of the stance it left: drop
-      // its correlations too (kept, they tied a mean that no longer exists
-      // to the base and the other foot).
-      const Vec3 var = P_.block<3, 3>(fi, fi).diagonal();
-      P_.middleRows<3>(fi).setZero();
-      P_.middleCols<3>(fi).setZero();
-      P_.block<3, 3>(fi, fi).diagonal() = var;
-    }
+    reanchorFoot(i, m, P_.block<3, 3>(fi, fi).diagonal());
     return false;
   }
 
@@ -312,6 +318,14 @@ bool BaseStateEkf::updateFoot(int i, const FootKinematics& m, EkfResult& result)
   if (llt.info() != Eigen::Success) {
     ++status_.numerical_failures;
     worse(EkfResult::kNumericalFailure);
+    return false;
+  }
+  // Slip gate: an innovation far beyond S is a slip (or bad kinematics), not information.
+  const double nis = innovation.dot(llt.solve(innovation));
+  if (!(nis <= config_.slip_gate_nis)) {
+    ++status_.slips;
+    const double v = config_.slip_reanchor_std * config_.slip_reanchor_std;
+    reanchorFoot(i, m, Vec3::Constant(v));
     return false;
   }
   // K = P Hᵀ S⁻¹  ⇔  Kᵀ = S⁻¹ (P Hᵀ)ᵀ  (S symmetric).

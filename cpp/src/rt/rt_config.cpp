@@ -331,7 +331,8 @@ void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, EkfConfi
       "init_position_std", c.init_position_std)("init_velocity_std", c.init_velocity_std)(
       "init_orientation_std", c.init_orientation_std)("init_yaw_std", c.init_yaw_std)(
       "init_foot_std", c.init_foot_std)("init_gyro_bias_std", c.init_gyro_bias_std)(
-      "init_accel_bias_std", c.init_accel_bias_std)("covariance_floor", c.covariance_floor)("dt_max", c.dt_max);
+      "init_accel_bias_std", c.init_accel_bias_std)("covariance_floor", c.covariance_floor)("dt_max", c.dt_max)
+      ("slip_gate_nis", c.slip_gate_nis)("slip_reanchor_std", c.slip_reanchor_std);
   m.finish();
 }
 void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, MomentumCoordinationConfig& c) {

@@ -28,6 +28,10 @@ command to the end, or to the stop):
                           linear trend removed, about y (sagittal), x (coronal), z (transverse)
   com_velocity_mps        {x, y, z: [max, min]} of the true CoM velocity
   gait_period_s           mean time between touchdowns of the same foot
+  left_leg_torque_range_Nm  {motor: [min, max]} of the left leg's six motor commands
+                          (seed 000 §5's torque profiles; the ankle's two crank motors included)
+  left_knee_impact_peak_Nm  the left knee command's extreme within 50 ms after each left
+                          touchdown: [median, smallest, largest] over the steady part
 """
 from __future__ import annotations
 
@@ -169,16 +173,22 @@ def run_walk(speed: float, duration: float, *, lateral: float = 0.0, yaw_rate: f
         "config": config_source,
         "momentum_coordination": bool(cfg.momentum.enabled),
     }
-    summary.update(walking_figures(_core.closed_loop_log_arrays(log), mass=robot.total_mass, height=desc.standing_height, speed_cmd=speed, start_at=start_at,
-                                   stop_at=stop_at, steady_after=steady_after))
+    summary.update(walking_figures(_core.closed_loop_log_arrays(log), mass=robot.total_mass,
+                                   height=desc.standing_height, speed_cmd=speed, start_at=start_at,
+                                   stop_at=stop_at, steady_after=steady_after,
+                                   actuator_names=list(robot.actuator_names)))
     return WalkResult(summary, log, list(robot.actuator_names), opts.xml)
 
 
 SINGLE_SUPPORT = 2  # GaitPhase.single_support as logged
 
 
+LEFT_LEG_MOTORS = ("left_hip_yaw", "left_hip_roll", "left_hip_pitch", "left_knee", "left_ankle_crank_a",
+                   "left_ankle_crank_b")
+
+
 def walking_figures(a: dict, *, mass: float, height: float, speed_cmd: float, start_at: float,
-                    stop_at: float | None, steady_after: float) -> dict:
+                    stop_at: float | None, steady_after: float, actuator_names=()) -> dict:
     """The walking figures of a log (poise.closed_loop_log_arrays), see the module docstring."""
     t = a["time"]
     t0 = start_at + steady_after
@@ -188,7 +198,8 @@ def walking_figures(a: dict, *, mass: float, height: float, speed_cmd: float, st
     if win.sum() < 100:
         out.update({"speed_mps": None, "zmp_err_max_mm": None, "zmp_err_rms_mm": None, "com_std_mm": None,
                     "spin_dimensionless_max": None, "angular_excursion_deg": None, "com_velocity_mps": None,
-                    "gait_period_s": None, "note": "steady window shorter than 0.1 s (fell early or short run)"})
+                    "gait_period_s": None, "left_leg_torque_range_Nm": None,
+                    "left_knee_impact_peak_Nm": None, "note": "steady window shorter than 0.1 s (fell early or short run)"})
         return out
     com, vcom = a["com_true"][:, win], a["com_velocity_true"][:, win]
     tw = t[win]
@@ -222,6 +233,21 @@ def walking_figures(a: dict, *, mass: float, height: float, speed_cmd: float, st
     td_t = t[td]
     td_t = td_t[(td_t >= t0) & (td_t <= t1)]
     out["gait_period_s"] = float(2.0 * np.diff(td_t).mean()) if td_t.size >= 3 else None
+    # seed 000 §5's torque profiles: the left leg's motor commands [min, max] and the knee's
+    # extreme within 50 ms after a left touchdown (the paper's "knee peak at impact")
+    if actuator_names:
+        rows = {n: i for i, n in enumerate(actuator_names)}
+        cmd = a["command"][:, win]
+        out["left_leg_torque_range_Nm"] = {n: [float(cmd[rows[n]].min()), float(cmd[rows[n]].max())]
+                                           for n in LEFT_LEG_MOTORS if n in rows}
+        if "left_knee" in rows:
+            contact = a["contact"][0]
+            td_left = np.flatnonzero(np.diff(contact) > 0.5) + 1
+            td_left = td_left[(t[td_left] >= t0) & (t[td_left] <= t1 - 0.05)]
+            knee = a["command"][rows["left_knee"]]
+            peaks = [knee[i:i + 50][np.argmax(np.abs(knee[i:i + 50]))] for i in td_left]
+            out["left_knee_impact_peak_Nm"] = ([float(np.median(peaks)), float(min(peaks, key=abs)),
+                                                float(max(peaks, key=abs))] if peaks else None)
     return out
 
 

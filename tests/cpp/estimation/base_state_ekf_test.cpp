@@ -369,6 +369,35 @@ BOOST_AUTO_TEST_CASE(walking_releases_and_reacquires_the_swing_foot) {
   BOOST_TEST(s.always_spd);
 }
 
+// A foot that slips 8 cm while standing (the kinematics jump, the IMU sees
+// nothing): gated out as a slip and re-anchored, the base does not follow it.
+// Without the gate the update splits the jump between the base and the feet.
+Truth slipTruth(double t) {
+  Truth tr = standingTruth(t);
+  if (t >= 2.0) tr.foot[0] += Vec3(0.08, 0.0, 0.0);
+  return tr;
+}
+BOOST_AUTO_TEST_CASE(a_slipping_foot_is_gated_out_and_reanchored) {
+  SensorNoise noise;
+  BaseStateEkf ekf(testConfig(noise));
+  Sensors sensors(noise, 5);
+  double worst_base_err = 0.0;
+  std::uint64_t slips_before = 0;
+  const RunStats s = run(ekf, sensors, slipTruth, 4.0, 1.0, [&](double t, const Truth& tr, const BaseStateEkf& e) {
+    if (t < 2.0 - 0.5 * kDt) slips_before = e.status().slips;
+    worst_base_err = std::max(worst_base_err, (e.position() - tr.p).norm());
+  });
+  std::printf("slip: slips %llu (before %llu), worst base error %.4f m, foot 0 error %.4f m\n",
+              static_cast<unsigned long long>(ekf.status().slips), static_cast<unsigned long long>(slips_before),
+              worst_base_err, (ekf.footPosition(0) - slipTruth(4.0).foot[0]).norm());
+  BOOST_TEST(slips_before == 0u);  // noise never trips the gate
+  BOOST_TEST(ekf.status().slips >= 1u);
+  BOOST_TEST(worst_base_err < 0.005);
+  BOOST_TEST((ekf.footPosition(0) - slipTruth(4.0).foot[0]).norm() < 0.005);  // re-anchored where it is now
+  BOOST_TEST(s.vel_rmse < 0.01);
+  BOOST_TEST(s.always_spd);
+}
+
 // Initialization from the first sensor frame standing on both feet.
 BOOST_AUTO_TEST_CASE(initialize_standing_from_gravity_and_kinematics) {
   SensorNoise noise;
@@ -505,6 +534,9 @@ BOOST_AUTO_TEST_CASE(config_validation_names_the_field) {
   BOOST_TEST(message([](EkfConfig& c) { c.init_velocity_std = std::nan(""); })
                  .find("EkfConfig.init_velocity_std = nan") == 0u);
   BOOST_TEST(message([](EkfConfig& c) { c.dt_max = 0.0; }) == "EkfConfig.dt_max = 0: expected in (0, 1] s");
+  BOOST_TEST(message([](EkfConfig& c) { c.slip_gate_nis = 0.5; }) ==
+             "EkfConfig.slip_gate_nis = 0.5: expected a finite value >= 1 (a χ² threshold, 3 DOF)");
+  BOOST_TEST(message([](EkfConfig& c) { c.slip_reanchor_std = 0.0; }).find("EkfConfig.slip_reanchor_std = 0") == 0u);
 }
 
 // (8) Zero heap allocation in predict / update / detectContacts / step and

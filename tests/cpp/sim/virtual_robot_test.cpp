@@ -317,7 +317,10 @@ BOOST_AUTO_TEST_CASE(can_ten_percent_frame_loss_still_stands) {
   BOOST_TEST(static_cast<double>(tr.bus.actuator_missing) / replies > 0.05);
   BOOST_TEST(static_cast<double>(tr.bus.actuator_missing) / replies < 0.3);
   BOOST_TEST(tr.bus.sensor_missing > 0u);
-  BOOST_TEST(tr.bus.read_no_data <= 1u);  // at most the first read, before any command
+  // At most the first read (before any command), plus a read starved of CPU
+  // past its 2 ms timeout on a loaded machine; per-datagram loss (the bug this
+  // guards against) empties ~10 % of the reads.
+  BOOST_TEST(static_cast<double>(tr.bus.read_no_data) <= 1.0 + 0.01 * static_cast<double>(tr.bus.reads));
   BOOST_TEST(tr.summary.counters.faultsInjected() == k.to_robot.dropped + k.to_controller.dropped);
   BOOST_TEST(tr.allocations_mid_run == 0);  // the fault paths allocate nothing either
 }

@@ -57,7 +57,11 @@
 // and definiteness restored after the updates). A foot not in contact whose measurement is
 // valid has its MEAN re-anchored to the kinematics, f_i = p + R s_i (its
 // variance is huge, so this is the uninformative-prior limit of an update and
-// gives a sensible estimate at touchdown); its covariance is not touched.
+// gives a sensible estimate at touchdown); its correlations with the rest of
+// the state are dropped (its variance is kept).
+// Slip gate: a foot in contact whose NIS = νᵀ S⁻¹ ν exceeds slip_gate_nis is
+// not used; its contact point is re-anchored the same way, with variance
+// slip_reanchor_std², and counted (EkfStatus::slips).
 //
 // ── Observability (what to expect) ─────────────────────────────────────────
 // Observable: velocity, roll/pitch (gravity), foot positions relative to the
@@ -139,6 +143,16 @@ struct EkfConfig {
   // --- prediction step sanity ---
   double dt_max{0.05};                 ///< a predict with dt ∉ (0, dt_max] is skipped [s]
 
+  // --- slip / outlier gate on the leg kinematics ---
+  /// A foot in contact whose innovation's Mahalanobis distance² (NIS, χ² with
+  /// 3 DOF) exceeds this is taken to have slipped (or its kinematics to be
+  /// wrong): no update from it this tick; its contact point is re-anchored to
+  /// the kinematics (mean and an independent σ = slip_reanchor_std). 100 ≈ a
+  /// 10σ innovation: never reached by noise; one bad update of that size drags
+  /// the base along (seen in MuJoCo: a 0.7 m jump of the base as pa45 fell).
+  double slip_gate_nis{100.0};
+  double slip_reanchor_std{0.01};      ///< σ of a re-anchored contact point [m]
+
   /// Throws std::invalid_argument "EkfConfig.<field> = <value>: expected <range>"
   /// for the first invalid field. Not RT-safe (configure time).
   void validate() const;
@@ -174,6 +188,7 @@ struct EkfStatus {
   std::uint64_t covariance_resets{0};      ///< P non-finite → reset to the initial covariance
   std::uint64_t touchdowns{0};
   std::uint64_t liftoffs{0};
+  std::uint64_t slips{0};                  ///< foot updates gated out (NIS > slip_gate_nis) and re-anchored
   bool initialized{false};
 };
 
@@ -264,6 +279,8 @@ class BaseStateEkf {
   EkfResult propagate(const ImuSample& imu, double dt);
   EkfResult correct(const FootMeasurements& feet, bool& corrected);
   bool updateFoot(int i, const FootKinematics& m, EkfResult& result);
+  // f_i = p + R s_i, its correlations dropped, its variance set to `variance` (per axis).
+  void reanchorFoot(int i, const FootKinematics& m, const Vec3& variance);
   void conditionCovariance();
   StateCov initialCovariance() const;  // at the current orientation R_
 
