@@ -36,6 +36,10 @@ void expose_walking(py::module_& m) {
                      "swing target below the stance sole's plane [m] (lands firmly)")
       .def_readwrite("ft_sensor_height", &WalkingReferenceConfig::ft_sensor_height,
                      "F/T origin above the sole plane [m] (the measured ZMP)")
+      .def_readwrite("walking_com_lowering", &WalkingReferenceConfig::walking_com_lowering,
+                     "[m] the CoM is lowered by this while walking (the LIPM's z_com is the walking height)")
+      .def_readwrite("posture_offset_walking", &WalkingReferenceConfig::posture_offset_walking,
+                     "[rad] posture reference change at the full crouch (nv − 6 joints; empty: none)")
       .def_readwrite("ground_follow_frequency", &WalkingReferenceConfig::ground_follow_frequency,
                      "[Hz] how fast the CoM-height reference follows the support feet's height")
       .def_readwrite("max_normal_force", &WalkingReferenceConfig::max_normal_force,

@@ -3675,6 +3675,14 @@ class WalkingReferenceConfig:
     def max_normal_force(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def posture_offset_walking(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        [rad] posture reference change at the full crouch (nv − 6 joints; empty: none)
+        """
+    @posture_offset_walking.setter
+    def posture_offset_walking(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> None:
+        ...
+    @property
     def step_duration(self) -> float:
         """
         the MPC's T_s = T_ss + T_ds [s]
@@ -3697,6 +3705,14 @@ class WalkingReferenceConfig:
         """
     @swing_target_depth.setter
     def swing_target_depth(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def walking_com_lowering(self) -> float:
+        """
+        [m] the CoM is lowered by this while walking (the LIPM's z_com is the walking height)
+        """
+    @walking_com_lowering.setter
+    def walking_com_lowering(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def z_com(self) -> float:

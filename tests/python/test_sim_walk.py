@@ -86,11 +86,16 @@ def test_fast_walk_keeps_the_estimate_and_the_com_height(tmp_path):
     a = _core.closed_loop_log_arrays(result.log)
     late = a["time"] > 10.0
     assert np.degrees(a["orientation_error"][late]).max() < 1.5
-    # the CoM-height reference follows the support feet: pelvis height above the
-    # stance soles (estimate) stays at the standing value within 2 cm
+    # the CoM-height reference follows the support feet (estimate): its height above the
+    # lower sole reference stays at the standing one minus the walking crouch, within 2 cm
     stand_height = a["com_ref"][2, 0] - 0.5 * (a["foot_ref"][2, 0] + a["foot_ref"][5, 0])
     ground = np.minimum(a["foot_ref"][2], a["foot_ref"][5])
-    assert np.abs((a["com_ref"][2] - ground)[late] - stand_height).max() < 0.02
+    walk_height = stand_height - walk.WALKING_COM_LOWERING
+    assert np.abs((a["com_ref"][2] - ground)[late] - walk_height).max() < 0.02
+    # and the robot does crouch (the posture reference goes with the CoM's): the true CoM
+    # sits at least 25 of the 40 mm lower above the true soles than standing
+    true_height = a["com_true"][2] - 0.5 * (a["foot_true"][2] + a["foot_true"][5])
+    assert true_height[late].mean() < true_height[: 400].mean() - 0.025
     assert s["speed_mps"] == pytest.approx(0.48, abs=0.05)
 
 

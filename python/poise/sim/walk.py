@@ -20,12 +20,14 @@ command to the end, or to the stop):
                           ZMP reference, x and y, in single support (in double
                           support the LIPM's ZMP jumps between the feet while
                           the real one moves continuously: not an error)
-  com_std_mm              std of the true CoM − its reference, x and y (linear trend removed:
-                          the estimator's horizontal drift)
+  com_std_mm              std of the true CoM − its reference, x and y, with the estimator's slow
+                          drift (its error's moving average over two gait periods) removed;
+                          com_std_uncorrected_mm: with only a linear trend removed
   spin_dimensionless_max  max |L_CM| / (m·H·V) (seed 003 §II-A), H the robot's
                           height, V the commanded speed (0: walking in place → null)
   angular_excursion_deg   max |θ| of the whole-body angular excursion θ = ∫ I_CM⁻¹ L dt,
-                          linear trend removed, about y (sagittal), x (coronal), z (transverse)
+                          linear trend removed, about y (sagittal), x (coronal), z (transverse);
+                          angular_excursion_per_cycle_deg: θ minus its one-gait-period moving average
   com_velocity_mps        {x, y, z: [max, min]} of the true CoM velocity
   gait_period_s           mean time between touchdowns of the same foot
   left_leg_torque_range_Nm  {motor: [min, max]} of the left leg's six motor commands
@@ -49,8 +51,30 @@ from ..robots import pa45
 from .stand import controller_config, make_robot
 
 
+WALKING_COM_LOWERING = 0.04  # [m] pa45's crouch while walking (see walking_reference_config)
+
+
+def crouch_posture_offset(desc, lowering: float) -> np.ndarray:
+    """pa45's posture change (control-model joint order) that lowers the hips by `lowering` [m] with the
+    feet flat under them: the knee flexes by Δκ (hip–ankle distance d = √(l₁² + l₂² + 2 l₁ l₂ cos κ)),
+    the hip and the ankle pitch each take −Δκ/2 (pa45's zero posture is the standing crouch)."""
+    p = desc.params
+    l1, l2, k0 = p.thigh_length, p.shank_length, p.knee_flexion_nominal
+    d0 = math.sqrt(l1 * l1 + l2 * l2 + 2 * l1 * l2 * math.cos(k0))
+    d1 = d0 - lowering
+    k1 = math.acos(max(-1.0, min(1.0, (d1 * d1 - l1 * l1 - l2 * l2) / (2 * l1 * l2))))
+    dk = k1 - k0
+    names = list(desc.control_model().joint_names)
+    out = np.zeros(len(names))
+    for side in ("left", "right"):
+        out[names.index(f"{side}_knee")] = dk
+        out[names.index(f"{side}_hip_pitch")] = -0.5 * dk
+        out[names.index(f"{side}_ankle_pitch")] = -0.5 * dk
+    return out
+
+
 def walking_reference_config(desc, cfg, *, single_support: float = 0.3, double_support: float = 0.1,
-                             min_touchdown_fraction: float = 1.0):
+                             min_touchdown_fraction: float = 1.0, com_lowering: float = WALKING_COM_LOWERING):
     """pa45's WalkingReferenceConfig for the controller configuration `cfg` (force scale in the WBC's unit)."""
     w = _core.WalkingReferenceConfig()
     g = w.gait
@@ -78,7 +102,13 @@ def walking_reference_config(desc, cfg, *, single_support: float = 0.3, double_s
     w.gait = g
     w.swing_target_depth = 0.01
     w.max_normal_force = cfg.wbc.max_normal_force
-    w.z_com = desc.params.com_height
+    # Walking crouch: standing, pa45's legs are 2.9 mm short of the knee guard (hip–ankle 0.6955 m,
+    # λL = 0.698 m), so a foot 0.1 m ahead or behind is out of reach at the standing height and
+    # the WBC dropped and vaulted the CoM every step. 4 cm lower reaches ±0.21 m with the leg
+    # still inside the guard (steps of 0.42 m). The LIPM plans at the walking height.
+    w.walking_com_lowering = com_lowering
+    w.z_com = desc.params.com_height - com_lowering
+    w.posture_offset_walking = crouch_posture_offset(desc, com_lowering)
     w.zmp_offset_sole = np.array([desc.params.com_forward, 0.0])
     return w
 
@@ -106,7 +136,7 @@ def run_walk(speed: float, duration: float, *, lateral: float = 0.0, yaw_rate: f
              mpc_period: float = 0.01, start_at: float = 0.5, stop_at: float | None = None,
              steady_after: float = 2.0, state_feedback: float = 0.0, single_support: float = 0.3,
              double_support: float = 0.1, max_step_length: float | None = None,
-             min_touchdown_fraction: float = 1.0) -> WalkResult:
+             min_touchdown_fraction: float = 1.0, com_lowering: float = WALKING_COM_LOWERING) -> WalkResult:
     """Walk at (speed, lateral) [m/s] and yaw_rate [rad/s] for `duration` simulated seconds (start command at
     `start_at`, optional stop command at `stop_at`). See the module docstring for the figures."""
     for name, v in (("speed", speed), ("lateral", lateral), ("yaw_rate", yaw_rate)):
@@ -120,7 +150,7 @@ def run_walk(speed: float, duration: float, *, lateral: float = 0.0, yaw_rate: f
     robot, opts = make_robot(desc, sensor_noise=sensor_noise, seed=seed)
     cfg, config_source = controller_config(desc, robot, config, momentum_coordination=momentum_coordination)
     wcfg = walking_reference_config(desc, cfg, single_support=single_support, double_support=double_support,
-                                    min_touchdown_fraction=min_touchdown_fraction)
+                                    min_touchdown_fraction=min_touchdown_fraction, com_lowering=com_lowering)
     mcfg = mpc_config(desc, wcfg, max_step_length=max_step_length)
     mpc = _core.LipmMpc(mcfg)
     mailbox = _core.PlanMailbox(mcfg.horizon_steps)
@@ -183,6 +213,16 @@ def run_walk(speed: float, duration: float, *, lateral: float = 0.0, yaw_rate: f
 SINGLE_SUPPORT = 2  # GaitPhase.single_support as logged
 
 
+def _moving_average(x: np.ndarray, t: np.ndarray, window: float) -> np.ndarray:
+    """Centered moving average of samples x at times t over `window` seconds (shrinking at the ends)."""
+    dt = float(np.median(np.diff(t))) if t.size > 1 else 1.0
+    half = max(1, int(round(0.5 * window / dt)))
+    c = np.concatenate(([0.0], np.cumsum(x)))
+    i = np.arange(x.size)
+    lo, hi = np.maximum(i - half, 0), np.minimum(i + half + 1, x.size)
+    return (c[hi] - c[lo]) / (hi - lo)
+
+
 LEFT_LEG_MOTORS = ("left_hip_yaw", "left_hip_roll", "left_hip_pitch", "left_knee", "left_ankle_crank_a",
                    "left_ankle_crank_b")
 
@@ -199,7 +239,8 @@ def walking_figures(a: dict, *, mass: float, height: float, speed_cmd: float, st
         out.update({"speed_mps": None, "zmp_err_max_mm": None, "zmp_err_rms_mm": None, "com_std_mm": None,
                     "spin_dimensionless_max": None, "angular_excursion_deg": None, "com_velocity_mps": None,
                     "gait_period_s": None, "left_leg_torque_range_Nm": None,
-                    "left_knee_impact_peak_Nm": None, "note": "steady window shorter than 0.1 s (fell early or short run)"})
+                    "left_knee_impact_peak_Nm": None, "com_std_uncorrected_mm": None,
+                    "angular_excursion_per_cycle_deg": None, "note": "steady window shorter than 0.1 s (fell early or short run)"})
         return out
     com, vcom = a["com_true"][:, win], a["com_velocity_true"][:, win]
     tw = t[win]
@@ -212,10 +253,21 @@ def walking_figures(a: dict, *, mass: float, height: float, speed_cmd: float, st
         out["zmp_err_rms_mm"] = [float(v) for v in np.sqrt((e ** 2).mean(axis=1))]
     else:
         out["zmp_err_max_mm"] = out["zmp_err_rms_mm"] = None
-    # true CoM − reference, linear trend removed: the reference lives in the estimator's world frame,
-    # whose horizontal position drifts slowly (unobservable), and the drift is not an oscillation
+    # gait period: time between touchdowns of the same foot (0.8 s nominal if too few steps)
+    steps = a["gait"][1]
+    td = np.flatnonzero(np.diff(steps) > 0) + 1
+    td_t = t[td]
+    td_t = td_t[(td_t >= t0) & (td_t <= t1)]
+    out["gait_period_s"] = float(2.0 * np.diff(td_t).mean()) if td_t.size >= 3 else None
+    period = out["gait_period_s"] or 0.8
+    # true CoM − reference. The reference lives in the estimator's world frame, whose horizontal
+    # position and yaw drift slowly (unobservable: 0.1–0.35 m over 60 s, and with the yaw drift the
+    # path curves, so a linear detrend leaves most of it). That drift is removed as the moving average
+    # of (estimate − truth) over two gait periods; the estimator's faster errors stay in the figure.
     ec = 1000.0 * (com[:2] - a["com_ref"][:2, win])
-    out["com_std_mm"] = [float((e - np.polyval(np.polyfit(tw, e, 1), tw)).std()) for e in ec]
+    drift = 1000.0 * (a["com_est"][:2, win] - com[:2])
+    out["com_std_mm"] = [float((e + _moving_average(d, tw, 2.0 * period)).std()) for e, d in zip(ec, drift)]
+    out["com_std_uncorrected_mm"] = [float((e - np.polyval(np.polyfit(tw, e, 1), tw)).std()) for e in ec]
     L = a["angular_momentum_true"][:, win]
     out["spin_dimensionless_max"] = (float(np.linalg.norm(L, axis=0).max() / (mass * height * abs(speed_cmd)))
                                      if abs(speed_cmd) > 1e-6 else None)
@@ -227,12 +279,12 @@ def walking_figures(a: dict, *, mass: float, height: float, speed_cmd: float, st
         p = np.polyfit(tw, theta[i], 1)
         exc.append(float(np.degrees(np.abs(theta[i] - np.polyval(p, tw)).max())))
     out["angular_excursion_deg"] = exc
+    # the same with θ's moving average over one gait period removed instead of a linear trend: the
+    # excursion within a gait cycle, without the heading's slow drift (the estimator's yaw drift turns
+    # the true robot by a few degrees a minute, which a linear trend does not follow)
+    out["angular_excursion_per_cycle_deg"] = [
+        float(np.degrees(np.abs(theta[i] - _moving_average(theta[i], tw, period)).max())) for i in (1, 0, 2)]
     out["com_velocity_mps"] = {ax: [float(vcom[i].max()), float(vcom[i].min())] for i, ax in enumerate("xyz")}
-    steps = a["gait"][1]
-    td = np.flatnonzero(np.diff(steps) > 0) + 1
-    td_t = t[td]
-    td_t = td_t[(td_t >= t0) & (td_t <= t1)]
-    out["gait_period_s"] = float(2.0 * np.diff(td_t).mean()) if td_t.size >= 3 else None
     # seed 000 §5's torque profiles: the left leg's motor commands [min, max] and the knee's
     # extreme within 50 ms after a left touchdown (the paper's "knee peak at impact")
     if actuator_names:

@@ -68,7 +68,7 @@ bus::CanMitBusConfig canConfig(int n) {
     m.channel.torque_limit = 150.0;
     c.motors.push_back(m);
   }
-  c.read_timeout_us = 20000;  // a healthy lockstep tick returns at once
+  c.read_timeout_us = 200000;  // a healthy lockstep tick returns at once; a loaded CI machine may starve the robot thread for tens of ms
   return c;
 }
 
@@ -83,7 +83,7 @@ bus::EthercatBusConfig ethercatConfig(int n) {
     c.drives.push_back(d);
   }
   c.slave_port = 0;  // the robot binds an ephemeral port
-  c.read_timeout_us = 20000;
+  c.read_timeout_us = 200000;
   return c;
 }
 
@@ -317,10 +317,10 @@ BOOST_AUTO_TEST_CASE(can_ten_percent_frame_loss_still_stands) {
   BOOST_TEST(static_cast<double>(tr.bus.actuator_missing) / replies > 0.05);
   BOOST_TEST(static_cast<double>(tr.bus.actuator_missing) / replies < 0.3);
   BOOST_TEST(tr.bus.sensor_missing > 0u);
-  // At most the first read (before any command), plus a read starved of CPU
-  // past its 2 ms timeout on a loaded machine; per-datagram loss (the bug this
-  // guards against) empties ~10 % of the reads.
-  BOOST_TEST(static_cast<double>(tr.bus.read_no_data) <= 1.0 + 0.01 * static_cast<double>(tr.bus.reads));
+  // At most the first read (before any command), plus reads starved of CPU
+  // past their 2 ms timeout on a loaded machine (seen: 1.6 %); per-datagram
+  // loss (the bug this guards against) empties ~10 % of the reads.
+  BOOST_TEST(static_cast<double>(tr.bus.read_no_data) <= 1.0 + 0.05 * static_cast<double>(tr.bus.reads));
   BOOST_TEST(tr.summary.counters.faultsInjected() == k.to_robot.dropped + k.to_controller.dropped);
   BOOST_TEST(tr.allocations_mid_run == 0);  // the fault paths allocate nothing either
 }

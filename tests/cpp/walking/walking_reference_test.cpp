@@ -35,9 +35,11 @@ struct Rig {
   ReferenceContext ctx;
   Vec2 v_cmd{0.2, 0.0};
   int tick{0};
+  double ground{0.0};  // height of the floor the feet land on [m]
 
-  Rig() {
+  explicit Rig(const WalkingReferenceConfig& c = WalkingReferenceConfig{}, int num_joints = 0) : config(c) {
     ref.p_com = Vec3(0.02, 0.0, 0.85);
+    if (num_joints > 0) ref.q_posture = VecX::LinSpaced(num_joints, 0.0, 0.1);
     ctx.p_sole_world = {Vec3(0.0, 0.09, 0.0), Vec3(0.0, -0.09, 0.0)};
     ctx.normal_force = {220.0, 220.0};
     ctx.p_com_world = ref.p_com;
@@ -53,7 +55,7 @@ struct Rig {
       const bool on_ground = !f.swinging || g.time_in_phase >= g.phase_duration;
       ctx.normal_force[k] = on_ground ? 220.0 : 0.0;
       ctx.p_sole_world[k] = ref.p_foot[k];
-      if (on_ground) ctx.p_sole_world[k].z() = 0.0;
+      if (on_ground) ctx.p_sole_world[k].z() = ground;
     }
     walk.update(ctx, ref);
     ctx.p_com_world = ref.p_com;  // perfect CoM tracking
@@ -166,8 +168,70 @@ BOOST_AUTO_TEST_CASE(footsteps_land_where_the_plan_puts_them) {
   BOOST_TEST(checked >= 8);
 }
 
+// The walking crouch: the CoM-height reference goes down by walking_com_lowering
+// during the start's weight shift (the posture reference with it, in
+// proportion), smoothly, follows the height of the support feet, and comes
+// back up over the stop.
+BOOST_AUTO_TEST_CASE(crouch_and_ground_following_of_the_com_height) {
+  WalkingReferenceConfig c;
+  c.walking_com_lowering = 0.04;
+  c.posture_offset_walking = VecX::Zero(6);
+  c.posture_offset_walking[3] = 0.33;  // a knee
+  c.posture_offset_walking[2] = -0.165;
+  Rig rig(c, 6);
+  const VecX q_stand = rig.ref.q_posture;
+  for (int i = 0; i < 100; ++i) rig.step();
+  BOOST_TEST(std::fabs(rig.ref.p_com.z() - 0.85) < 1e-12);  // standing: untouched
+  BOOST_TEST((rig.ref.q_posture - q_stand).norm() < 1e-12);
+  rig.walk.requestStart(FootSide::kRight);
+  double z_prev = rig.ref.p_com.z(), max_dz = 0.0;
+  const int shift_ticks = static_cast<int>(c.gait.start_shift_duration / kDt);
+  for (int i = 0; i < shift_ticks + 200; ++i) {
+    rig.step();
+    max_dz = std::max(max_dz, std::fabs(rig.ref.p_com.z() - z_prev));
+    z_prev = rig.ref.p_com.z();
+  }
+  BOOST_TEST(std::fabs(rig.ref.p_com.z() - 0.81) < 1e-6);
+  BOOST_TEST(std::fabs(rig.ref.v_com.z()) < 1e-6);
+  BOOST_TEST((rig.ref.q_posture - (q_stand + c.posture_offset_walking)).norm() < 1e-9);
+  // a quintic of 40 mm over 0.5 s peaks at 1.875 × 40 / 0.5 mm/s: 0.15 mm per tick
+  BOOST_TEST(max_dz < 1.6e-4);
+  // the floor 10 mm higher from here: the CoM height follows the landed feet
+  rig.ground = 0.01;
+  for (int i = 0; i < 4000; ++i) rig.step();
+  BOOST_TEST(std::fabs(rig.ref.p_com.z() - 0.82) < 5e-4);
+  rig.walk.requestStop();
+  for (int i = 0; i < 3000 && rig.walk.gait().phase != GaitPhase::kStanding; ++i) rig.step();
+  for (int i = 0; i < static_cast<int>(c.stop_duration / kDt) + 100; ++i) rig.step();
+  BOOST_TEST(static_cast<int>(rig.walk.gait().phase) == static_cast<int>(GaitPhase::kStanding));
+  BOOST_TEST(std::fabs(rig.ref.p_com.z() - 0.86) < 5e-4);  // standing height above the raised floor
+  BOOST_TEST((rig.ref.q_posture - q_stand).norm() < 1e-9);
+}
+
+BOOST_AUTO_TEST_CASE(a_posture_offset_of_the_wrong_size_is_refused_at_activation) {
+  WalkingReferenceConfig c;
+  c.walking_com_lowering = 0.04;
+  c.posture_offset_walking = VecX::Zero(5);
+  PlanMailbox box(10);
+  WalkingReference w(c, box);
+  WbcReferences ref;
+  ref.q_posture = VecX::Zero(6);
+  ReferenceContext ctx;
+  try {
+    w.activate(ctx, ref);
+    BOOST_FAIL("no throw");
+  } catch (const std::invalid_argument& e) {
+    BOOST_TEST(std::string(e.what()).find("posture_offset_walking has 5 entries") != std::string::npos);
+  }
+  c.posture_offset_walking = VecX::Constant(6, 1.5);
+  BOOST_CHECK_THROW(WalkingReference(c, box), std::invalid_argument);  // |offset| > 1 rad
+}
+
 BOOST_AUTO_TEST_CASE(no_allocation_per_tick) {
-  Rig rig;
+  WalkingReferenceConfig c;  // with the crouch's posture offset (a vector expression per tick)
+  c.walking_com_lowering = 0.04;
+  c.posture_offset_walking = VecX::Constant(6, 0.1);
+  Rig rig(c, 6);
   rig.walk.requestStart(FootSide::kRight);
   for (int i = 0; i < 200; ++i) rig.step();
   const long before = test::heapAllocations();

@@ -40,6 +40,11 @@ void WalkingReferenceConfig::validate() const {
   requireIn("stop_duration", stop_duration, 0.1, 10.0, "in [0.1, 10] s");
   requireIn("swing_target_depth", swing_target_depth, 0.0, 0.05, "in [0, 0.05] m");
   requireIn("ft_sensor_height", ft_sensor_height, 0.0, 0.2, "in [0, 0.2] m");
+  requireIn("walking_com_lowering", walking_com_lowering, 0.0, 0.2, "in [0, 0.2] m");
+  for (Eigen::Index i = 0; i < posture_offset_walking.size(); ++i) {
+    const std::string f = "posture_offset_walking[" + std::to_string(i) + "]";
+    requireIn(f.c_str(), posture_offset_walking[i], -1.0, 1.0, "in [-1, 1] rad");
+  }
   requireIn("ground_follow_frequency", ground_follow_frequency, 0.05, 20.0, "in [0.05, 20] Hz");
   requireIn("max_normal_force", max_normal_force, 1e-6, 1e6, "in (0, 1e6] N (the WBC's max_normal_force)");
 }
@@ -48,7 +53,8 @@ WalkingReference::WalkingReference(const WalkingReferenceConfig& config, PlanMai
     : config_((config.validate(), config)),
       mailbox_(mailbox),
       scheduler_(config.gait),
-      omega_(std::sqrt(config.gravity / config.z_com)) {}
+      omega_(std::sqrt(config.gravity / config.z_com)),
+      q_stand_(VecX::Zero(config.posture_offset_walking.size())) {}
 
 Vec2 WalkingReference::zmpPoint(const Vec3& p_sole_world, double yaw) const {
   const double c = std::cos(yaw), s = std::sin(yaw);
@@ -68,6 +74,16 @@ void WalkingReference::activate(const ReferenceContext& ctx, WbcReferences& ref)
   z_ground_ = 0.5 * (ctx.p_sole_world[0].z() + ctx.p_sole_world[1].z());
   vz_ground_ = az_ground_ = 0.0;
   com_height_ = ref.p_com.z() - z_ground_;
+  lowering_.fit(0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);  // no crouch while standing
+  if (q_stand_.size() > 0) {
+    if (ref.q_posture.size() != q_stand_.size()) {
+      std::ostringstream os;
+      os << "WalkingReferenceConfig.posture_offset_walking has " << q_stand_.size()
+         << " entries: expected the controller's posture size " << ref.q_posture.size() << " (nv − 6)";
+      throw std::invalid_argument(os.str());
+    }
+    q_stand_ = ref.q_posture;
+  }
   yaw_start_ = 0.0;
   double yaw_rate_unused = 0.0;
   heading(yaw_start_, yaw_rate_unused);  // with yaw_start_ = 0: the mean heading now
@@ -123,6 +139,13 @@ void WalkingReference::startPrimitive(const WbcReferences& ref) {
   }
   source_ = ComSource::kStart;
   have_plan_ = false;
+  refitLowering(config_.walking_com_lowering, config_.gait.start_shift_duration);
+}
+
+void WalkingReference::refitLowering(double target, double duration) {
+  double p = 0.0, v = 0.0, a = 0.0;
+  lowering_.eval(t_, p, v, a);  // from where the crouch is now (a stop may interrupt a start)
+  lowering_.fit(t_, duration, p, v, a, target, 0.0, 0.0);
 }
 
 void WalkingReference::comFromPrimitive(double t, Vec2& c, Vec2& v, Vec2& p) const {
@@ -144,6 +167,7 @@ void WalkingReference::startStop(const WbcReferences& ref) {
   c_stand_ = mid;
   source_ = ComSource::kStop;
   have_plan_ = false;
+  refitLowering(0.0, config_.stop_duration);
 }
 
 void WalkingReference::writeRequest(const ReferenceContext& ctx, const WbcReferences& ref) {
@@ -305,9 +329,14 @@ void WalkingReference::update(const ReferenceContext& ctx, WbcReferences& ref) n
       break;
   }
   followGround(ctx.dt);
-  ref.p_com = Vec3(c.x(), c.y(), z_ground_ + com_height_);
-  ref.v_com = Vec3(v.x(), v.y(), vz_ground_);
-  ref.a_com = Vec3(a.x(), a.y(), az_ground_);
+  double dz = 0.0, vz = 0.0, az = 0.0;
+  lowering_.eval(t_, dz, vz, az);
+  ref.p_com = Vec3(c.x(), c.y(), z_ground_ + com_height_ - dz);
+  ref.v_com = Vec3(v.x(), v.y(), vz_ground_ - vz);
+  ref.a_com = Vec3(a.x(), a.y(), az_ground_ - az);
+  if (q_stand_.size() > 0 && ref.q_posture.size() == q_stand_.size() && config_.walking_com_lowering > 0.0)
+    ref.q_posture.noalias() = q_stand_ + (dz / config_.walking_com_lowering) * config_.posture_offset_walking;
+
 
   // 4. what the next MPC solve starts from
   writeRequest(ctx, ref);

@@ -12,7 +12,8 @@
 //        in_contact[k], normal_force_scale[k] = normal_force_max / wbc max_normal_force;
 //        swing feet: p_foot, R_foot = Rz(yaw), v_foot, a_foot from the swing sample;
 //        CoM: x, y from LipmPlan::sample(t − t_state): p, v and a = ω² (c − p_zmp);
-//             z at the standing height above the support feet (followGround:
+//             z at the standing height above the support feet, minus the
+//             walking crouch (walking_com_lowering) (followGround:
 //             the estimator's world frame drifts in height by a few mm a step
 //             — leg odometry, a 0.4° pitch error over 0.2 m steps — and a CoM
 //             height held in that frame crouched pa45 80 mm in 13 s at 0.48 m/s);
@@ -73,6 +74,19 @@ struct WalkingReferenceConfig {
   double swing_target_depth{0.0};
   /// How fast the CoM-height reference follows the support feet's height [Hz], [0.05, 20]
   double ground_follow_frequency{1.5};
+  /// The CoM is lowered by this while walking [m], [0, 0.2] (a quintic over the
+  /// start's weight shift, back over the stop): a leg stretched at standing
+  /// (pa45: hip–ankle 0.6955 m against the knee guard's λL = 0.698 m) cannot
+  /// reach a footstep ahead or behind without it, and the WBC's knee guard then
+  /// drops and vaults the CoM every step (the feet's total normal force swung
+  /// 110–720 N at 0.48 m/s). z_com (the LIPM's) is the walking height.
+  double walking_com_lowering{0.0};
+  /// The posture reference's change at the full crouch (joints, the WBC's
+  /// q_posture order, nv − 6) [rad], |·| ≤ 1; scaled with the crouch's progress.
+  /// Without it the standing posture task holds the knees against the lowered
+  /// CoM (pa45: 30 of the 40 mm were lost). Empty: no change. Its size must be
+  /// the controller's q_posture size (checked at activate()).
+  VecX posture_offset_walking;
   double max_normal_force{1500.0}; ///< the WBC's max_normal_force [N] (normal_force_scale's unit), > 0
   /// F/T sensor origin above the sole plane along the sole's z [m], [0, 0.2]: the
   /// lever arm of the measured ZMP (pa45: the top of its 0.02 m sole plate).
@@ -115,6 +129,8 @@ class WalkingReference final : public ReferenceSource {
   /// `mailbox` must outlive this object and be sized for the MPC's horizon.
   WalkingReference(const WalkingReferenceConfig& config, PlanMailbox& mailbox);
 
+  /// Throws std::invalid_argument if posture_offset_walking is non-empty and
+  /// not the size of ref.q_posture (a configuration error, before any step).
   void activate(const ReferenceContext& ctx, WbcReferences& ref) override;
   void update(const ReferenceContext& ctx, WbcReferences& ref) noexcept override;
   /// The mean of the two feet's yaw references minus its value at activate()
@@ -142,6 +158,7 @@ class WalkingReference final : public ReferenceSource {
   void writeRequest(const ReferenceContext& ctx, const WbcReferences& ref);
   void measuredZmp(const ReferenceContext& ctx, double z_ground);
   void followGround(double dt) noexcept;
+  void refitLowering(double target, double duration);
 
   WalkingReferenceConfig config_;
   PlanMailbox& mailbox_;
@@ -152,6 +169,8 @@ class WalkingReference final : public ReferenceSource {
   double omega_{0.0};
   double t_{0.0};
   double com_height_{0.0};        // standing CoM height above the support feet [m]
+  QuinticSegment lowering_{};     // the walking crouch: 0 → walking_com_lowering (start), back (stop)
+  VecX q_stand_;                  // the standing posture reference (sized for posture_offset_walking)
   double z_ground_{0.0}, vz_ground_{0.0}, az_ground_{0.0};  // followed support height [m, m/s, m/s²]
   double yaw_start_{0.0};         // mean feet yaw at activate() [rad]
   Vec2 c_stand_{Vec2::Zero()};
