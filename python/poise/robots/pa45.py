@@ -214,6 +214,13 @@ class Pa45:
         m.joints = [f"{s}_hip_{a}" for s in ("left", "right") for a in ("pitch", "roll")] + ["waist_yaw"] + \
                    [f"{s}_shoulder_{a}" for s in ("left", "right") for a in ("pitch", "roll")]
         c.momentum = m
+        # pa45's IMU class (industrial MEMS, calibrated at turn-on): gyro bias
+        # repeatability ≤ 0.1 °/s. The EkfConfig default prior (0.01 rad/s) let the
+        # walking's kinematic errors move the bias estimate: 2.7° of orientation
+        # error after 30 s at 0.48 m/s in MuJoCo (bias-free gyro), 0.9° with this.
+        e = c.ekf
+        e.init_gyro_bias_std = 0.002
+        c.ekf = e
         c.validate()
         return c
 

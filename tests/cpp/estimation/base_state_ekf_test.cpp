@@ -96,11 +96,14 @@ class Sensors {
     for (int i = 0; i < 2; ++i) {
       m[i].p_foot_base = tr.R.transpose() * (tr.foot[i] - tr.p) + noise(n_.kin_std);
       m[i].cov = Mat3::Identity() * n_.kin_std * n_.kin_std;
-      m[i].valid = tr.contact[i];  // the swing foot is not measured
+      // the swing foot is measured only with measure_swing (as BalanceController does:
+      // the EKF then re-anchors the released foot's mean every tick)
+      m[i].valid = tr.contact[i] || measure_swing;
     }
     return m;
   }
   Vec3 noise(double std) { return Vec3(std * gauss_(rng_), std * gauss_(rng_), std * gauss_(rng_)); }
+  bool measure_swing{false};
 
  private:
   SensorNoise n_;
@@ -311,9 +314,10 @@ BOOST_AUTO_TEST_CASE(walking_releases_and_reacquires_the_swing_foot) {
   const EkfConfig cfg = testConfig(noise);
   BaseStateEkf ekf(cfg);
   Sensors sensors(noise, 3);
+  sensors.measure_swing = true;
   BaseStateEkf::FootFlags prev{{true, true}};
   double touchdown_time[2] = {-1.0, -1.0};
-  double worst_reacquire = 0.0, min_swing_std = 1e9, worst_impact_window_err = 0.0;
+  double worst_reacquire = 0.0, min_swing_std = 1e9, worst_impact_window_err = 0.0, max_swing_correlation = 0.0;
   int touchdowns_seen = 0, impact_checks = 0;
   double var_v_before = 0.0;
   int inflation_ok = 0, inflation_checks = 0;
@@ -331,6 +335,12 @@ BOOST_AUTO_TEST_CASE(walking_releases_and_reacquires_the_swing_foot) {
       // Late in the swing, the released foot's σ is large (≥ 10 cm).
       if (!tr.contact[i] && t - std::floor(t / kStep) * kStep > kStep - 2 * kDt)
         min_swing_std = std::min(min_swing_std, std::sqrt(P.block<3, 3>(fi, fi).diagonal().minCoeff()));
+      // A released foot's re-anchored mean is uncorrelated with the rest of the state.
+      if (!tr.contact[i]) {
+        BaseStateEkf::StateCov Pc = P;
+        Pc.block<3, 3>(fi, fi).setZero();
+        max_swing_correlation = std::max(max_swing_correlation, Pc.middleRows<3>(fi).cwiseAbs().maxCoeff());
+      }
       // 10 ms after touchdown: re-acquired, f − p matches the truth to a few mm.
       if (touchdown_time[i] > 0.0 && std::fabs(t - touchdown_time[i] - 0.010) < 0.5 * kDt) {
         // In the base frame (what leg kinematics observe; the world-frame
@@ -360,9 +370,10 @@ BOOST_AUTO_TEST_CASE(walking_releases_and_reacquires_the_swing_foot) {
   BOOST_TEST(ekf.status().liftoffs == 20u);
   BOOST_TEST(s.vel_rmse < 0.01);
   BOOST_TEST(s.tilt_rmse_deg < 0.2);
-  BOOST_TEST(s.ori_rmse_deg < 0.3);
+  BOOST_TEST(s.ori_rmse_deg < 0.5);  // includes the unobservable yaw's random walk (issue 3: < 0.5°)
   BOOST_TEST(worst_reacquire < 0.005);
   BOOST_TEST(min_swing_std > 0.1);
+  BOOST_TEST(max_swing_correlation < 1e-12);
   BOOST_TEST(impact_checks == 19);  // the last window would close after the run
   BOOST_TEST(worst_impact_window_err == 0.0);
   BOOST_TEST(inflation_ok == inflation_checks);
