@@ -167,23 +167,20 @@ def update() -> dict:
     pp = _pinocchio_peer()
     if pp is not None:
         pin, pm, pd, q, v, _ = pp
-        zero = np.zeros(pm.nv)
         fids = [pm.getFrameId(n) for n in ("left_sole", "right_sole")]
         lwa = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
         def pin_update():
-            pin.crba(pm, pd, q)
+            pin.crba(pm, pd, q, pin.Convention.WORLD)
             pin.nonLinearEffects(pm, pd, q, v)
-            pin.computeCentroidalMap(pm, pd, q)
-            pin.computeCentroidalMomentumTimeVariation(pm, pd, q, v, zero)
-            pin.computeJointJacobians(pm, pd)
-            pin.updateFramePlacements(pm, pd)
             for f in fids:
+                pin.updateFramePlacement(pm, pd, f)
                 pin.getFrameJacobian(pm, pd, f, lwa)
                 pin.getFrameClassicalAcceleration(pm, pd, f, lwa)
         _add_peer(out, "pinocchio_python", pin_update,
-                  "the same Pinocchio calls as FloatingBaseDynamics.update through pin's Python bindings "
-                  "(10 calls), includes Python call overhead")
+                  "the Pinocchio calls of FloatingBaseDynamics.update through pin's Python bindings "
+                  "(8 calls; not its C++ post-processing: h_G, Ȧ_G v, the bias accelerations), "
+                  "includes Python call overhead")
     return out
 
 

@@ -309,10 +309,11 @@ def test_dynamics_physics_consistency(model):
     np.testing.assert_allclose(A[0:3], model.mass * dyn.com_jacobian(), atol=1e-10)
     # the base block of M: total mass on the linear diagonal
     np.testing.assert_allclose(np.diag(M)[0:3], model.mass, rtol=1e-12)
-    # update_centroidal agrees with update
+    # update_centroidal agrees with update (to rounding: other Pinocchio algorithms)
     dyn2 = core.FloatingBaseDynamics(model)
     dyn2.update_centroidal(q, v)
-    np.testing.assert_array_equal(dyn2.centroidal_momentum_bias(), dyn.centroidal_momentum_bias())
+    bias = dyn.centroidal_momentum_bias()
+    np.testing.assert_allclose(dyn2.centroidal_momentum_bias(), bias, rtol=0, atol=1e-12 * max(1.0, np.linalg.norm(bias)))
 
 
 def test_dynamics_keeps_model_alive(robot):

@@ -13,7 +13,6 @@
 #include <pinocchio/algorithm/centroidal.hpp>
 #include <pinocchio/algorithm/crba.hpp>
 #include <pinocchio/algorithm/frames.hpp>
-#include <pinocchio/algorithm/jacobian.hpp>
 #include <pinocchio/algorithm/kinematics.hpp>
 #include <pinocchio/algorithm/rnea.hpp>
 
@@ -59,7 +58,6 @@ void FloatingBaseDynamics::updateCentroidal(const VecX& q, const VecX& v) {
   A_g_ = data.Ag;
   // Kinematics at (q, v, v̇ = 0), then the momentum pass: with v̇ = 0,
   // ḣ_G = A_G v̇ + Ȧ_G v = Ȧ_G v (data.dhg); data.hg = h_G, data.vcom[0] = ṗ_com.
-  // update() relies on this forward pass for the frame quantities below.
   pinocchio::forwardKinematics(model, data, CRef(q), CRef(v), CRef(zero_v_));
   pinocchio::computeCentroidalMomentumTimeVariation(model, data);
   h_g_ = data.hg.toVector();
@@ -75,14 +73,40 @@ void FloatingBaseDynamics::update(const VecX& q, const VecX& v) {
   pinocchio::Data& data = *data_;
   assert(q.size() == model.nq && v.size() == model.nv);
 
-  // --- joint-space dynamics -------------------------------------------------
-  pinocchio::crba(model, data, CRef(q));  // upper triangle + armature on the diagonal
+  // Two algorithms, four passes, for everything (instead of crba, rnea, the centroidal
+  // map, a kinematics pass, the momentum rate and the joint Jacobians: six).
+  // crba in the WORLD convention fills the upper triangle of M (armature
+  // included) and, on the way, the placements data.oMi, the world joint
+  // Jacobians data.J, the CoM and A_G about it (data.Ag, world axes).
+  pinocchio::crba(model, data, CRef(q), pinocchio::Convention::WORLD);
   data.M.triangularView<Eigen::StrictlyLower>() = data.M.transpose().triangularView<Eigen::StrictlyLower>();
   M_ = data.M;
+  // The RNEA at (q, v, v̇ = 0) with a_0 = −g: nle = C v + g, the joint
+  // velocities data.v, the accelerations a_gf (gravity included) and the
+  // spatial forces data.f (a child's accumulated into its parent).
   nle_ = pinocchio::nonLinearEffects(model, data, CRef(q), CRef(v));
 
   // --- centre of mass / centroidal momentum -----------------------------------
-  updateCentroidal(q, v);
+  A_g_ = data.Ag;
+  h_g_.noalias() = A_g_ * v;
+  p_com_world_ = data.com[0];
+  v_com_world_ = h_g_.head<3>() / model_.mass();
+  // ḣ_G at v̇ = 0 from the RNEA's root forces: Σ_(root joints) ⁰X_i* f_i is
+  // the world wrench about the origin that produces Ȧ v while holding the
+  // weight, [Ȧ_G v]_lin − m g; about the CoM the weight has no moment.
+  Vec6 w = Vec6::Zero();
+  for (pinocchio::JointIndex i = 1; i < static_cast<pinocchio::JointIndex>(model.njoints); ++i)
+    if (model.parents[i] == 0) w += data.oMi[i].act(data.f[i]).toVector();
+  hdot_bias_.head<3>() = w.head<3>() + model_.mass() * model.gravity.linear();
+  hdot_bias_.tail<3>() = w.tail<3>() - p_com_world_.cross(w.head<3>());
+  // The classical accelerations at v̇ = 0 for the frame drifts (data.a): the
+  // RNEA's a_gf carry the world's −g, in each joint's frame R_iᵀ(−g).
+  for (pinocchio::JointIndex i = 1; i < static_cast<pinocchio::JointIndex>(model.njoints); ++i) {
+    data.a[i].linear() = data.a_gf[i].linear() + data.oMi[i].rotation().transpose() * model.gravity.linear();
+    data.a[i].angular() = data.a_gf[i].angular();
+  }
+  // Linear momentum = m ṗ_com  ⇒  J_com = (linear rows of A_G) / m.
+  J_com_world_ = A_g_.topRows<3>() / model_.mass();
 
   // Generalized gravity without another RNEA pass: the potential is
   // V = −m g·p_com, so g(q) = ∂V/∂q = −m J_comᵀ g = −(linear rows of A_G)ᵀ g
@@ -90,12 +114,10 @@ void FloatingBaseDynamics::update(const VecX& q, const VecX& v) {
   g_.noalias() = A_g_.topRows<3>().transpose() * (-model.gravity.linear());
 
   // --- frames: placements, Jacobians, drift ------------------------------------
-  // data.oMi / data.v / data.a are those of the forward pass at (q, v, v̇ = 0) in
-  // updateCentroidal(): data.a holds the bias accelerations, so the classical
-  // frame acceleration is J̇ v.
+  // data.oMi / data.J from crba, data.v and data.a from the RNEA: data.a holds
+  // the bias accelerations, so the classical frame acceleration is J̇ v.
   // Only the frames used here are placed (not all of the model's, ~55 SE3
   // products); framePosition()/frameRotation() place theirs on demand.
-  pinocchio::computeJointJacobians(model, data);
   const auto& ids = model_.contactFrameIds();
   for (std::size_t k = 0; k < ids.size(); ++k) {
     const auto fid = static_cast<pinocchio::FrameIndex>(ids[k]);

@@ -493,16 +493,21 @@ BOOST_AUTO_TEST_CASE(centroidal_bias_matches_finite_differences) {
 }
 
 BOOST_AUTO_TEST_CASE(update_centroidal_matches_update) {
+  // The same quantities by different Pinocchio algorithms (update(): crba in
+  // the WORLD convention and the RNEA; updateCentroidal(): the centroidal map
+  // and its time variation): equal to rounding.
   const RobotModel& m = testModel();
   FloatingBaseDynamics a(m), b(m);
   const State s = randomState(m, 11);
   a.update(s.q, s.v);
   b.updateCentroidal(s.q, s.v);
-  BOOST_TEST((a.centroidalMomentumMatrix() - b.centroidalMomentumMatrix()).norm() == 0.0);
-  BOOST_TEST((a.centroidalMomentum() - b.centroidalMomentum()).norm() == 0.0);
-  BOOST_TEST((a.centroidalMomentumBias() - b.centroidalMomentumBias()).norm() == 0.0);
-  BOOST_TEST((a.comPosition() - b.comPosition()).norm() == 0.0);
-  BOOST_TEST((a.comJacobian() - b.comJacobian()).norm() == 0.0);
+  const auto close = [](const auto& x, const auto& y) { return (x - y).norm() <= 1e-12 * std::max(1.0, y.norm()); };
+  BOOST_TEST(close(a.centroidalMomentumMatrix(), b.centroidalMomentumMatrix()));
+  BOOST_TEST(close(a.centroidalMomentum(), b.centroidalMomentum()));
+  BOOST_TEST(close(a.centroidalMomentumBias(), b.centroidalMomentumBias()));
+  BOOST_TEST(close(a.comPosition(), b.comPosition()));
+  BOOST_TEST(close(a.comVelocity(), b.comVelocity()));
+  BOOST_TEST(close(a.comJacobian(), b.comJacobian()));
 }
 
 // ---------------------------------------------------------------------------

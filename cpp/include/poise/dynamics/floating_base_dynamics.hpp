@@ -36,8 +36,9 @@ class FloatingBaseDynamics {
 
   /// Computes only the centre-of-mass and centroidal-momentum quantities
   /// (comPosition/Velocity/Jacobian, A_G, h_G, Ȧ_G v) at (q, v) — the subset
-  /// update() computes with the same code. The other outputs keep their
-  /// previous values. RT-safe.
+  /// of update()'s, equal to rounding (update() takes them from its crba and
+  /// RNEA passes, this from the centroidal map and its time variation). The
+  /// other outputs keep their previous values. RT-safe.
   void updateCentroidal(const VecX& q, const VecX& v);
 
   // --- joint-space dynamics (nv × nv, nv) ---
