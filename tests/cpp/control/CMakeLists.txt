@@ -15,7 +15,7 @@ target_compile_definitions(whole_body_qp_test PRIVATE POISE_PA45_URDF="${_pa45_u
 
 poise_add_test(balance_indicators_test balance_indicators_test.cpp poise_balance)
 
-poise_add_test(momentum_coordination_test momentum_coordination_test.cpp poise_balance)
+poise_add_test(momentum_coordination_test momentum_coordination_test.cpp poise_balance proxsuite::proxsuite)
 add_dependencies(momentum_coordination_test pa45_urdf)
 target_compile_definitions(momentum_coordination_test PRIVATE POISE_PA45_URDF="${_pa45_urdf}")
 

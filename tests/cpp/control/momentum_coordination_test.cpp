@@ -1,12 +1,16 @@
 // MomentumCoordination on pa45: the stage-1 ankle torque against its closed
 // form, the threshold (deadzone) behaviour of stage 2, the stage-3 QP's
-// momentum tracking and velocity bounds, the switch-off baseline, bad
-// configuration, zero allocations per tick.
+// momentum tracking and velocity bounds, its closed-form interior solution
+// against ProxQP, the switch-off baseline, bad configuration, zero
+// allocations per tick.
 #define BOOST_TEST_MODULE momentum_coordination
 #include <boost/test/unit_test.hpp>
 
+#include <random>
 #include <stdexcept>
 #include <string>
+
+#include <proxsuite/proxqp/dense/dense.hpp>
 
 #include "poise/control/momentum/momentum_coordination.hpp"
 #include "support/allocation_counter.hpp"
@@ -195,6 +199,57 @@ BOOST_AUTO_TEST_CASE(bad_configuration_names_the_field) {
   c = pa45Momentum();
   c.joints.push_back("waist_yaw");
   BOOST_TEST(message(c).find("listed twice") != std::string::npos);
+}
+
+BOOST_AUTO_TEST_CASE(interior_solution_matches_proxqp_on_random_box_qps) {
+  // min ½ xᵀ(q_m AᵀA + q_n I)x + gᵀx, lo ≤ x ≤ hi: where the closed form says
+  // "inside the box" it must be ProxQP's solution; where it says "a bound is
+  // active" ProxQP's solution must indeed touch a bound.
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int interior = 0, active = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const int n = 1 + trial % 9;
+    const double q_m = std::pow(10.0, 2.0 * u(rng)), q_n = std::pow(10.0, 2.0 * u(rng) - 1.0);
+    Mat3X A(3, n);
+    for (int i = 0; i < A.size(); ++i) A.data()[i] = 3.0 * u(rng);
+    VecX g(n), lo(n), hi(n), x(n);
+    for (int i = 0; i < n; ++i) {
+      g[i] = 5.0 * u(rng);
+      const double half = trial % 2 ? 0.5 + 20.0 * std::abs(u(rng)) : 0.05 + std::abs(u(rng));
+      const double centre = 0.1 * u(rng);
+      lo[i] = centre - half;
+      hi[i] = centre + half;
+    }
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> H = q_m * A.transpose() * A;
+    H.diagonal().array() += q_n;
+    const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> C =
+        Eigen::MatrixXd::Identity(n, n);
+    proxsuite::proxqp::dense::QP<double> qp(n, 0, n);
+    qp.settings.eps_abs = 1e-10;
+    qp.settings.eps_rel = 0.0;
+    qp.settings.max_iter = 1000;
+    qp.init(H, g, proxsuite::nullopt, proxsuite::nullopt, C, lo, hi);
+    qp.solve();
+    BOOST_REQUIRE(qp.results.info.status == proxsuite::proxqp::QPSolverOutput::PROXQP_SOLVED);
+    const VecX& x_ref = qp.results.x;
+    MatX work = H;
+    const bool inside = boxQpInteriorSolution(work, g, lo, hi, x);
+    BOOST_TEST_INFO("trial " << trial << " n " << n << " inside " << inside);
+    // either way x is the unconstrained optimum: H x + g = 0 (to rounding)
+    BOOST_TEST((H * x + g).norm() <= 1e-13 * (H.norm() * x.norm() + g.norm()));
+    if (inside) {
+      ++interior;
+      BOOST_TEST((x - x_ref).norm() <= 1e-8 * std::max(1.0, x_ref.norm()));
+    } else {
+      ++active;  // the strictly convex QP's optimum then lies on a bound (to ProxQP's accuracy)
+      const double touch = std::min((x_ref - lo).minCoeff(), (hi - x_ref).minCoeff());
+      BOOST_TEST(touch <= 1e-5);
+      BOOST_TEST((x - x_ref).norm() > 0.0);
+    }
+  }
+  BOOST_TEST(interior > 50);  // both branches are exercised
+  BOOST_TEST(active > 50);
 }
 
 BOOST_FIXTURE_TEST_CASE(update_allocates_nothing, Fixture) {

@@ -8,6 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include <Eigen/Cholesky>
 #include <proxsuite/proxqp/dense/dense.hpp>
 
 #include "poise/control/balance/balance_indicators.hpp"
@@ -30,6 +31,15 @@ void require(bool ok, const char* field, double value, const char* expected) {
 
 }  // namespace
 
+bool boxQpInteriorSolution(MatX& H, const VecX& g, const VecX& lo, const VecX& hi, VecX& x) {
+  const Eigen::LLT<Eigen::Ref<MatX>> llt(H);  // in place: no allocation
+  if (llt.info() != Eigen::Success) return false;
+  x = -g;
+  llt.solveInPlace(x);
+  if (!x.allFinite()) return false;
+  return (x.array() >= lo.array()).all() && (x.array() <= hi.array()).all();
+}
+
 void MomentumCoordinationConfig::validate() const {
   require(threshold_ratio > 0.0 && threshold_ratio <= 1.0, "threshold_ratio", threshold_ratio, "in (0, 1]");
   require(momentum_damping >= 0.0, "momentum_damping", momentum_damping, "a finite value >= 0 [1/s]");
@@ -47,12 +57,14 @@ struct MomentumCoordination::Qp {
   // Row-major: ProxQP's MatRef layout, so no conversion temporaries (heap).
   using RowMatX = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
   explicit Qp(int n) : qp(n, 0, n), H(RowMatX::Zero(n, n)), g(VecX::Zero(n)), C(RowMatX::Identity(n, n)),
-                       lo(VecX::Zero(n)), hi(VecX::Zero(n)) {}
+                       lo(VecX::Zero(n)), hi(VecX::Zero(n)), factor(MatX::Zero(n, n)), x(VecX::Zero(n)) {}
   proxsuite::proxqp::dense::QP<double> qp;
   RowMatX H;
   VecX g;
   RowMatX C;
   VecX lo, hi;
+  MatX factor;  // H, then its Cholesky factor (boxQpInteriorSolution)
+  VecX x;       // this tick's solution
   bool initialized{false};
 };
 
@@ -200,15 +212,21 @@ void MomentumCoordination::update(const FloatingBaseDynamics& dyn, const VecX& v
   q.g.noalias() = c.q_momentum * A_sel_.transpose() * offset;
   q.g.noalias() -= c.q_posture * v_ref_sel_;
   bool ok = q.H.allFinite() && q.g.allFinite();
-  if (ok) {
+  q.factor = q.H;
+  if (ok && boxQpInteriorSolution(q.factor, q.g, q.lo, q.hi, q.x)) {
+    // exact, no bound active; ProxQP's next warm start begins here
+    q.qp.results.x = q.x;
+    q.qp.results.z.setZero();
+  } else if (ok) {
     q.qp.model.g = q.g;
     q.qp.update(q.H, proxsuite::nullopt, proxsuite::nullopt, proxsuite::nullopt, proxsuite::nullopt,
                 proxsuite::nullopt, proxsuite::nullopt, false);
     q.qp.solve();
     ok = q.qp.results.info.status == proxsuite::proxqp::QPSolverOutput::PROXQP_SOLVED && q.qp.results.x.allFinite();
+    if (ok) q.x = q.qp.results.x;
   }
   if (ok) {
-    st.joint_velocity = q.qp.results.x.cwiseMax(q.lo).cwiseMin(q.hi);
+    st.joint_velocity = q.x.cwiseMax(q.lo).cwiseMin(q.hi);
   } else {
     st.joint_velocity = v_ref_sel_;
     ++st.qp_failures;

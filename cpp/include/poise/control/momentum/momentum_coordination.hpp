@@ -28,7 +28,10 @@
 //   and the other coordinates (ẋ_u: their current velocities, left unchanged);
 //   l_ref = l + T_h l̇_ref (the momentum the reference rate reaches within the
 //   horizon T_h). Q_m = q_m I₃, Q_n = q_n I. Its solution is the posture task's
-//   velocity reference of the selected joints in the WBC.
+//   velocity reference of the selected joints in the WBC. The unconstrained
+//   minimizer (one n × n Cholesky solve, boxQpInteriorSolution) is the QP's
+//   exact solution when it lies inside the bounds (standing: almost every
+//   tick); otherwise ProxQP solves the box QP.
 //
 // Model/Data: the constructor resolves joint names and sizes the stage-3 QP
 // (ProxQP dense, box rows); update() is RT-safe (no allocation, no exception).
@@ -80,6 +83,16 @@ struct MomentumCoordinationState {
   bool qp_ok{false};                     ///< stage 3 solved (false: ẋ_a = its reference)
   long qp_failures{0};
 };
+
+/// The unconstrained minimizer x* = −H⁻¹ g of the strictly convex
+/// ½ xᵀHx + gᵀx (H symmetric positive definite, n × n), by a Cholesky
+/// factorization in place: `H` holds H on entry and its factor on return.
+/// Returns true if x* is finite and lies in the box lo ≤ x ≤ hi: then it is
+/// the box QP's exact solution (the KKT conditions hold with zero
+/// multipliers). Otherwise (or if H is not positive definite) it returns
+/// false: a bound is active at the box QP's solution, which needs a QP
+/// solver. `x` must have n entries. RT-safe (no allocation).
+bool boxQpInteriorSolution(MatX& H, const VecX& g, const VecX& lo, const VecX& hi, VecX& x);
 
 class MomentumCoordination {
  public:
