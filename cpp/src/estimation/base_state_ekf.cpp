@@ -287,17 +287,21 @@ bool BaseStateEkf::updateFoot(int i, const FootKinematics& m, EkfResult& result)
   const Vec3 s_hat = Rt * (f_[i] - p_);
   const Vec3 innovation = m.p_foot_base - s_hat;
 
-  Eigen::Matrix<double, 3, kDim> H = Eigen::Matrix<double, 3, kDim>::Zero();
-  H.block<3, 3>(0, kP) = -Rt;
-  H.block<3, 3>(0, kTheta) = so3::skew(s_hat);
-  H.block<3, 3>(0, fi) = Rt;
+  // H = ∂(innovation)/∂(error state) is zero but for three 3 × 3 blocks:
+  // −Rᵀ (position), [ŝ]× (attitude), Rᵀ (foot i). P Hᵀ and H P Hᵀ from those
+  // blocks only: 21×3×3 products instead of 21×21×3 with the zeros.
+  const Mat3 S_hat = so3::skew(s_hat);
+  Eigen::Matrix<double, kDim, 3> PHt;
+  PHt.noalias() = (P_.middleCols<3>(fi) - P_.middleCols<3>(kP)) * R_;
+  PHt.noalias() += P_.middleCols<3>(kTheta) * S_hat.transpose();
 
   const double floor2 = config_.kinematics_noise_floor * config_.kinematics_noise_floor;
   Mat3 Rm = 0.5 * (m.cov + m.cov.transpose());
   Rm.diagonal().array() += floor2;
 
-  const Eigen::Matrix<double, kDim, 3> PHt = P_ * H.transpose();
-  Mat3 S = H * PHt + Rm;
+  Mat3 S = Rt * (PHt.middleRows<3>(fi) - PHt.middleRows<3>(kP));
+  S.noalias() += S_hat * PHt.middleRows<3>(kTheta);
+  S += Rm;
   S = 0.5 * (S + S.transpose());
   const Eigen::LLT<Mat3> llt(S);
   if (llt.info() != Eigen::Success) {
