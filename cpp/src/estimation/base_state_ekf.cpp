@@ -223,9 +223,23 @@ EkfResult BaseStateEkf::propagate(const ImuSample& imu, double dt) {
   N_.block<3, 3>(kTheta, kBg) = -dt * so3::rightJacobian(phi) * Rbi;
 
   // F P Fᵀ = P + N P + (N P)ᵀ + N P Nᵀ (P symmetric): 9×21 products instead of
-  // two dense 21³ ones.
-  G_.noalias() = N_ * P_;
-  const Eigen::Matrix<double, kMovingRows, kMovingRows> GNt = G_ * N_.transpose();
+  // two dense 21³ ones, and over N's seven non-zero 3×3 blocks only.
+  const auto Nb = [this](int r, int c) { return N_.block<3, 3>(r, c); };
+  G_.middleRows<3>(kP).noalias() = dt * P_.middleRows<3>(kV);
+  G_.middleRows<3>(kP).noalias() += Nb(kP, kTheta) * P_.middleRows<3>(kTheta);
+  G_.middleRows<3>(kP).noalias() += Nb(kP, kBa) * P_.middleRows<3>(kBa);
+  G_.middleRows<3>(kV).noalias() = Nb(kV, kTheta) * P_.middleRows<3>(kTheta);
+  G_.middleRows<3>(kV).noalias() += Nb(kV, kBa) * P_.middleRows<3>(kBa);
+  G_.middleRows<3>(kTheta).noalias() = Nb(kTheta, kTheta) * P_.middleRows<3>(kTheta);
+  G_.middleRows<3>(kTheta).noalias() += Nb(kTheta, kBg) * P_.middleRows<3>(kBg);
+  Eigen::Matrix<double, kMovingRows, kMovingRows> GNt;  // G Nᵀ, by column blocks of N's rows
+  GNt.middleCols<3>(kP).noalias() = dt * G_.middleCols<3>(kV);
+  GNt.middleCols<3>(kP).noalias() += G_.middleCols<3>(kTheta) * Nb(kP, kTheta).transpose();
+  GNt.middleCols<3>(kP).noalias() += G_.middleCols<3>(kBa) * Nb(kP, kBa).transpose();
+  GNt.middleCols<3>(kV).noalias() = G_.middleCols<3>(kTheta) * Nb(kV, kTheta).transpose();
+  GNt.middleCols<3>(kV).noalias() += G_.middleCols<3>(kBa) * Nb(kV, kBa).transpose();
+  GNt.middleCols<3>(kTheta).noalias() = G_.middleCols<3>(kTheta) * Nb(kTheta, kTheta).transpose();
+  GNt.middleCols<3>(kTheta).noalias() += G_.middleCols<3>(kBg) * Nb(kTheta, kBg).transpose();
   P_.topRows<kMovingRows>() += G_;
   P_.leftCols<kMovingRows>() += G_.transpose();
   P_.topLeftCorner<kMovingRows, kMovingRows>() += GNt;
