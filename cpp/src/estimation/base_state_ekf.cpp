@@ -226,9 +226,23 @@ EkfResult BaseStateEkf::propagate(const ImuSample& imu, double dt) {
   N_.block<3, 3>(kTheta, kBg) = -dt * so3::rightJacobian(phi) * Rbi;
 
   // F P Fᵀ = P + N P + (N P)ᵀ + N P Nᵀ (P symmetric): 9×21 products instead of
-  // two dense 21³ ones.
-  G_.noalias() = N_ * P_;
-  const Eigen::Matrix<double, kMovingRows, kMovingRows> GNt = G_ * N_.transpose();
+  // two dense 21³ ones, and over N's seven non-zero 3×3 blocks only.
+  const auto Nb = [this](int r, int c) { return N_.block<3, 3>(r, c); };
+  G_.middleRows<3>(kP).noalias() = dt * P_.middleRows<3>(kV);
+  G_.middleRows<3>(kP).noalias() += Nb(kP, kTheta) * P_.middleRows<3>(kTheta);
+  G_.middleRows<3>(kP).noalias() += Nb(kP, kBa) * P_.middleRows<3>(kBa);
+  G_.middleRows<3>(kV).noalias() = Nb(kV, kTheta) * P_.middleRows<3>(kTheta);
+  G_.middleRows<3>(kV).noalias() += Nb(kV, kBa) * P_.middleRows<3>(kBa);
+  G_.middleRows<3>(kTheta).noalias() = Nb(kTheta, kTheta) * P_.middleRows<3>(kTheta);
+  G_.middleRows<3>(kTheta).noalias() += Nb(kTheta, kBg) * P_.middleRows<3>(kBg);
+  Eigen::Matrix<double, kMovingRows, kMovingRows> GNt;  // G Nᵀ, by column blocks of N's rows
+  GNt.middleCols<3>(kP).noalias() = dt * G_.middleCols<3>(kV);
+  GNt.middleCols<3>(kP).noalias() += G_.middleCols<3>(kTheta) * Nb(kP, kTheta).transpose();
+  GNt.middleCols<3>(kP).noalias() += G_.middleCols<3>(kBa) * Nb(kP, kBa).transpose();
+  GNt.middleCols<3>(kV).noalias() = G_.middleCols<3>(kTheta) * Nb(kV, kTheta).transpose();
+  GNt.middleCols<3>(kV).noalias() += G_.middleCols<3>(kBa) * Nb(kV, kBa).transpose();
+  GNt.middleCols<3>(kTheta).noalias() = G_.middleCols<3>(kTheta) * Nb(kTheta, kTheta).transpose();
+  GNt.middleCols<3>(kTheta).noalias() += G_.middleCols<3>(kBg) * Nb(kTheta, kBg).transpose();
   P_.topRows<kMovingRows>() += G_;
   P_.leftCols<kMovingRows>() += G_.transpose();
   P_.topLeftCorner<kMovingRows, kMovingRows>() += GNt;
@@ -302,17 +316,21 @@ bool BaseStateEkf::updateFoot(int i, const FootKinematics& m, EkfResult& result)
   const Vec3 s_hat = Rt * (f_[i] - p_);
   const Vec3 innovation = m.p_foot_base - s_hat;
 
-  Eigen::Matrix<double, 3, kDim> H = Eigen::Matrix<double, 3, kDim>::Zero();
-  H.block<3, 3>(0, kP) = -Rt;
-  H.block<3, 3>(0, kTheta) = so3::skew(s_hat);
-  H.block<3, 3>(0, fi) = Rt;
+  // H = ∂(innovation)/∂(error state) is zero but for three 3 × 3 blocks:
+  // −Rᵀ (position), [ŝ]× (attitude), Rᵀ (foot i). P Hᵀ and H P Hᵀ from those
+  // blocks only: 21×3×3 products instead of 21×21×3 with the zeros.
+  const Mat3 S_hat = so3::skew(s_hat);
+  Eigen::Matrix<double, kDim, 3> PHt;
+  PHt.noalias() = (P_.middleCols<3>(fi) - P_.middleCols<3>(kP)) * R_;
+  PHt.noalias() += P_.middleCols<3>(kTheta) * S_hat.transpose();
 
   const double floor2 = config_.kinematics_noise_floor * config_.kinematics_noise_floor;
   Mat3 Rm = 0.5 * (m.cov + m.cov.transpose());
   Rm.diagonal().array() += floor2;
 
-  const Eigen::Matrix<double, kDim, 3> PHt = P_ * H.transpose();
-  Mat3 S = H * PHt + Rm;
+  Mat3 S = Rt * (PHt.middleRows<3>(fi) - PHt.middleRows<3>(kP));
+  S.noalias() += S_hat * PHt.middleRows<3>(kTheta);
+  S += Rm;
   S = 0.5 * (S + S.transpose());
   const Eigen::LLT<Mat3> llt(S);
   if (llt.info() != Eigen::Success) {
