@@ -307,7 +307,7 @@ bool BaseStateEkf::updateFoot(int i, const FootKinematics& m, EkfResult& result)
   }
   const int fi = footIndex(i);
   if (!contact_[i]) {
-    // Released foot: follow the kinematics (mean only, see the header).
+    // Released foot: follow the kinematics (the mean; its correlations dropped, see the header).
     reanchorFoot(i, m, P_.block<3, 3>(fi, fi).diagonal());
     return false;
   }
