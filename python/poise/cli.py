@@ -209,7 +209,8 @@ def _sim_walk(args) -> int:
                                sensor_noise=not args.no_noise, seed=args.seed, config=args.config,
                                momentum_coordination=not args.no_momentum_coordination,
                                mpc_period=args.mpc_period, stop_at=args.stop_at,
-                               state_feedback=args.state_feedback)
+                               state_feedback=args.state_feedback, liftoff_feedback=args.liftoff_feedback,
+                               max_step_length=args.max_step_length)
     except ValueError as exc:
         print(f"poise sim walk: {exc}", file=sys.stderr)
         return 2
@@ -327,6 +328,10 @@ def main(argv=None) -> int:
     wk.add_argument("--mpc-period", type=float, default=0.01, help="MPC update period [s] (default 0.01)")
     wk.add_argument("--state-feedback", type=float, default=0.0,
                     help="MPC initial state x_ref + k (x_est − x_ref), k in [0, 1] (default 0, see poise.mpc)")
+    wk.add_argument("--liftoff-feedback", type=float, default=0.0,
+                    help="the same k, on the first MPC solve of each single support only (default 0; 0.3 walks)")
+    wk.add_argument("--max-step-length", type=float, default=None,
+                    help="the MPC's L_max [m] (default 0.25; the speed command saturates at 0.8 L_max / T_s)")
     wk.add_argument("--seed", type=int, default=1, help="sensor-noise seed")
     wk.add_argument("--video", action="store_true", help="also render walk.mp4 headless, 30 fps")
     wk.add_argument("--out", required=True, help="output directory (summary.json, log.parquet, qpos_frames.parquet, "

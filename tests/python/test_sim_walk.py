@@ -1,5 +1,6 @@
 """poise sim walk: a short walk on the robot's own estimator (C++ 1 kHz loop, Python MPC scheduler)."""
 import json
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -108,6 +109,8 @@ def test_scheduler_rejects_bad_configuration():
         MpcScheduler(_core.LipmMpc(mcfg), box, w, period=0.5)
     with pytest.raises(ValueError, match="state_feedback"):
         MpcScheduler(_core.LipmMpc(mcfg), box, w, state_feedback=2.0)
+    with pytest.raises(ValueError, match="liftoff_feedback = -0.1"):
+        MpcScheduler(_core.LipmMpc(mcfg), box, w, liftoff_feedback=-0.1)
     mcfg.step_duration = 0.5
     with pytest.raises(ValueError, match="step_duration"):
         MpcScheduler(_core.LipmMpc(mcfg), box, w)
@@ -119,6 +122,48 @@ def test_scheduler_rejects_bad_configuration():
         bad = _core.WalkingReferenceConfig()
         bad.z_com = -1.0
         _core.WalkingReference(bad, box)
+
+
+class _FakeWalking:
+    """The two things MpcScheduler reads of a WalkingReference (phase, mpc_request), scripted."""
+
+    def __init__(self, real):
+        self.config = real.config
+        self.single_support_duration = real.single_support_duration
+        self.double_support_duration = real.double_support_duration
+        self.phase = _core.GaitPhase.double_support
+        self.mpc_request = None
+
+
+class _RecordingMpc:
+    def __init__(self, mpc):
+        self.config, self._mpc, self.starts = mpc.config, mpc, []
+
+    def solve(self, c, v, *args):
+        self.starts.append((np.array(c), np.array(v)))
+        return self._mpc.solve(c, v, *args)
+
+
+def test_liftoff_feedback_blends_the_estimate_on_the_first_solve_of_a_single_support():
+    mcfg = _core.LipmMpcConfig()
+    box = _core.PlanMailbox(mcfg.horizon_steps)
+    real = _core.WalkingReference(_core.WalkingReferenceConfig(), box)
+    fake, mpc = _FakeWalking(real), _RecordingMpc(_core.LipmMpc(mcfg))
+    s = MpcScheduler(mpc, box, fake, liftoff_feedback=0.3)
+    fake.mpc_request = SimpleNamespace(  # MpcRequest's fields (read-only in the bindings)
+        valid=True, t_state=1.0, stance_side=_core.FootSide.right, p_stance_world=np.array([0.02, -0.09]),
+        stance_yaw=0.0, time_remaining=0.3, c_ref_world=np.array([0.0, 0.0]), v_ref_world=np.array([0.4, 0.0]),
+        c_com_world=np.array([0.01, -0.02]), v_com_world=np.array([0.3, 0.1]))
+    phases = [_core.GaitPhase.double_support, _core.GaitPhase.single_support, _core.GaitPhase.single_support,
+              _core.GaitPhase.double_support, _core.GaitPhase.single_support]
+    for ph in phases:
+        fake.phase = ph
+        assert s.step()
+    blended = [np.allclose(c, [0.003, -0.006]) and np.allclose(v, [0.37, 0.03]) for c, v in mpc.starts]
+    at_ref = [np.allclose(c, [0.0, 0.0]) and np.allclose(v, [0.4, 0.0]) for c, v in mpc.starts]
+    assert blended == [False, True, False, False, True]   # the first solve of each single support only
+    assert at_ref == [True, False, True, True, False]
+    assert s.liftoff_solves == 2
 
 
 def test_no_plan_is_posted_while_standing():

@@ -31,12 +31,21 @@ class MpcScheduler:
     Call `step()` at every chunk boundary of the closed loop (the chunk length
     must be the period); it solves only when the tick asks for a plan
     (MpcRequest.valid: not while standing, during the gait initiation or a stop).
+
+    The MPC's initial state is x_ref + k (x_est − x_ref): k = state_feedback on
+    every solve, or k = liftoff_feedback on the first solve of each single
+    support (the real ZMP is then on the stance foot, as the LIPM has it) and
+    state_feedback on the others. With only the WBC's CoM feedback (k = 0) the
+    footsteps are open-loop; k = 1 at lift-off corrected the same error twice
+    (CoP and footstep) and the step width oscillated into a fall in 4 s; 0.3
+    walked (see the closing notes of issue 4 for the figures).
     """
 
     def __init__(self, mpc, mailbox, walking, period: float = 0.01, command: WalkCommand | None = None,
-                 state_feedback: float = 0.0):
-        if not (0.0 <= state_feedback <= 1.0):
-            raise ValueError(f"MpcScheduler.state_feedback = {state_feedback}: expected in [0, 1]")
+                 state_feedback: float = 0.0, liftoff_feedback: float = 0.0):
+        for name, k in (("state_feedback", state_feedback), ("liftoff_feedback", liftoff_feedback)):
+            if not (0.0 <= k <= 1.0):
+                raise ValueError(f"MpcScheduler.{name} = {k}: expected in [0, 1]")
         if not (0.001 <= period <= 0.1):
             raise ValueError(f"MpcScheduler.period = {period}: expected in [0.001, 0.1] s (10–20 ms typical)")
         cfg_w, cfg_m = walking.config, mpc.config
@@ -52,6 +61,9 @@ class MpcScheduler:
                              f"{cfg_m.horizon_steps}")
         self.mpc, self.mailbox, self.walking, self.period = mpc, mailbox, walking, period
         self.state_feedback = state_feedback
+        self.liftoff_feedback = liftoff_feedback
+        self.liftoff_solves = 0
+        self._was_single_support = False
         self.command = command or WalkCommand()
         self.command.validate()
         self.solves = 0
@@ -75,11 +87,17 @@ class MpcScheduler:
     def step(self) -> bool:
         """One MPC update from the tick's current request; True if a plan was posted."""
         r = self.walking.mpc_request
+        single = self.walking.phase == _core.GaitPhase.single_support
+        liftoff = single and not self._was_single_support
+        self._was_single_support = single
         if not r.valid:
             return False
         c = self.command
         t0 = time.perf_counter()
         k = self.state_feedback  # the MPC's initial state: x_ref + k (x_est − x_ref)
+        if liftoff and self.liftoff_feedback > 0.0:
+            k = self.liftoff_feedback
+            self.liftoff_solves += 1
         c_com = r.c_ref_world + k * (r.c_com_world - r.c_ref_world)
         v_com = r.v_ref_world + k * (r.v_com_world - r.v_ref_world)
         plan = self.mpc.solve(c_com, v_com, r.p_stance_world, r.stance_side, r.time_remaining,

@@ -134,7 +134,8 @@ class WalkResult:
 def run_walk(speed: float, duration: float, *, lateral: float = 0.0, yaw_rate: float = 0.0, pushes=(),
              sensor_noise: bool = True, seed: int = 1, config=None, momentum_coordination: bool = True,
              mpc_period: float = 0.01, start_at: float = 0.5, stop_at: float | None = None,
-             steady_after: float = 2.0, state_feedback: float = 0.0, single_support: float = 0.3,
+             steady_after: float = 2.0, state_feedback: float = 0.0, liftoff_feedback: float = 0.0,
+             single_support: float = 0.3,
              double_support: float = 0.1, max_step_length: float | None = None,
              min_touchdown_fraction: float = 1.0, com_lowering: float = WALKING_COM_LOWERING) -> WalkResult:
     """Walk at (speed, lateral) [m/s] and yaw_rate [rad/s] for `duration` simulated seconds (start command at
@@ -161,7 +162,8 @@ def run_walk(speed: float, duration: float, *, lateral: float = 0.0, yaw_rate: f
     sim.set_walking_reference(walking)
     log = _core.ClosedLoopLog()
     scheduler = MpcScheduler(mpc, mailbox, walking, period=mpc_period,
-                             command=WalkCommand(speed, lateral, yaw_rate), state_feedback=state_feedback)
+                             command=WalkCommand(speed, lateral, yaw_rate), state_feedback=state_feedback,
+                             liftoff_feedback=liftoff_feedback)
     wall0 = time.perf_counter()
     if not sim.begin(duration, list(pushes), log):
         raise RuntimeError(f"poise sim walk: {sim.summary().fall_reason}")
@@ -193,6 +195,8 @@ def run_walk(speed: float, duration: float, *, lateral: float = 0.0, yaw_rate: f
         "damping_ticks": int(s.damping_ticks),
         "estimator_velocity_rmse_mps": s.estimator_velocity_rmse_mps,
         "mpc": {"period_s": mpc_period, "solves": scheduler.solves, "not_converged": scheduler.not_converged,
+                "state_feedback": state_feedback, "liftoff_feedback": liftoff_feedback,
+                "liftoff_solves": scheduler.liftoff_solves,
                 "solve_us_median": float(np.median(scheduler.solve_s) * 1e6) if scheduler.solve_s else None,
                 "plans_used": int(walking.telemetry.plans_used),
                 "footsteps_rejected": int(walking.telemetry.footsteps_rejected)},
