@@ -149,6 +149,10 @@ void expose_balance(py::module_& m) {
           "median compute time of each stage [µs]: the controller's (estimator, dynamics, momentum, wbc, "
           "indicators; wbc = wbc_assemble + wbc_qp_update + wbc_qp_solve) and the simulator's step (sim_step)")
       .def_readonly("qp_failures", &ClosedLoopSummary::qp_failures)
+      .def_readonly("estimator_slips", &ClosedLoopSummary::estimator_slips,
+                    "EKF foot updates gated out as slips (NIS > slip_gate_nis) and re-anchored")
+      .def_readonly("estimator_touchdowns", &ClosedLoopSummary::estimator_touchdowns,
+                    "touchdowns the EKF's F/T contact detector saw")
       .def_readonly("qp_relaxed_solves", &ClosedLoopSummary::qp_relaxed_solves,
                     "WBC ticks solved with the joint-limit rows relaxed (WbcStatus.relaxed_limits)")
       .def_readonly("damping_ticks", &ClosedLoopSummary::damping_ticks)

@@ -2114,6 +2114,16 @@ class ClosedLoopSummary:
     def estimator_orientation_rmse_deg(self) -> float:
         ...
     @property
+    def estimator_slips(self) -> int:
+        """
+        EKF foot updates gated out as slips (NIS > slip_gate_nis) and re-anchored
+        """
+    @property
+    def estimator_touchdowns(self) -> int:
+        """
+        touchdowns the EKF's F/T contact detector saw
+        """
+    @property
     def estimator_velocity_rmse_mps(self) -> float:
         ...
     @property

@@ -35,6 +35,10 @@ def test_short_walk_does_not_fall_and_moves_forward(walk_02):
     assert abs(a["com_true"][1, -1]) < 0.1          # walked straight
     assert s["gait_period_s"] == pytest.approx(0.8, abs=0.05)
     assert s["qp_failures"] == 0
+    # the EKF's own F/T detector saw every touchdown (at 0.2 m/s: exactly those), and
+    # walking never trips its slip gate
+    assert s["estimator_touchdowns"] >= s["steps"]
+    assert s["estimator_slips"] == 0
 
 
 def test_summary_has_every_field(walk_02):

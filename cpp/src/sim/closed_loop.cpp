@@ -304,6 +304,8 @@ ClosedLoopSummary ClosedLoopSimulation::summary() const {
   }
   summary.qp_failures = controller_.telemetry().qp_failures;
   summary.qp_relaxed_solves = controller_.telemetry().qp_relaxed_solves;
+  summary.estimator_slips = controller_.estimator().status().slips;
+  summary.estimator_touchdowns = controller_.estimator().status().touchdowns;
   summary.damping_ticks = controller_.telemetry().damping_ticks;
   summary.estimator_velocity_rmse_mps = n_ ? std::sqrt(sum_v2_ / n_) : 0.0;
   summary.estimator_orientation_rmse_deg = n_ ? std::sqrt(sum_ang2_ / n_) * 180.0 / 3.14159265358979323846 : 0.0;

@@ -97,6 +97,8 @@ def run_stand(duration: float, pushes=(), *, sensor_noise: bool = True, latency_
         "tick_breakdown_us": dict(s.stage_us_median),
         "qp_failures": int(s.qp_failures),
         "qp_relaxed_solves": int(s.qp_relaxed_solves),
+        "estimator_slips": int(s.estimator_slips),
+        "estimator_touchdowns": int(s.estimator_touchdowns),
         "damping_ticks": int(s.damping_ticks),
         "estimator_velocity_rmse_mps": s.estimator_velocity_rmse_mps,
         "estimator_orientation_rmse_deg": s.estimator_orientation_rmse_deg,

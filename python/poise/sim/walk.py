@@ -192,6 +192,8 @@ def run_walk(speed: float, duration: float, *, lateral: float = 0.0, yaw_rate: f
         "tick_us": {"median": s.tick_us_median, "p99": s.tick_us_p99},
         "qp_failures": int(s.qp_failures),
         "qp_relaxed_solves": int(s.qp_relaxed_solves),
+        "estimator_slips": int(s.estimator_slips),
+        "estimator_touchdowns": int(s.estimator_touchdowns),
         "damping_ticks": int(s.damping_ticks),
         "estimator_velocity_rmse_mps": s.estimator_velocity_rmse_mps,
         "mpc": {"period_s": mpc_period, "solves": scheduler.solves, "not_converged": scheduler.not_converged,

@@ -99,6 +99,8 @@ struct ClosedLoopSummary {
   long damping_ticks{0};
   double estimator_velocity_rmse_mps{0.0};
   double estimator_orientation_rmse_deg{0.0};
+  /// EKF foot updates gated out as slips (EkfStatus::slips) and touchdowns it detected
+  unsigned long long estimator_slips{0}, estimator_touchdowns{0};
   double com_drift_mm{0.0};        ///< |CoM(end) − CoM(start)| [mm]
   double min_capture_point_margin_m{0.0};  ///< smallest margin of the capture point [m]
   double max_energy_J{0.0};        ///< largest energy indicator [J]
