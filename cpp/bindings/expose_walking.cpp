@@ -42,6 +42,12 @@ void expose_walking(py::module_& m) {
                      "[rad] posture reference change at the full crouch (nv − 6 joints; empty: none)")
       .def_readwrite("ground_follow_frequency", &WalkingReferenceConfig::ground_follow_frequency,
                      "[Hz] how fast the CoM-height reference follows the support feet's height")
+      .def_readwrite("angular_momentum_compensation", &WalkingReferenceConfig::angular_momentum_compensation,
+                     "[0, 1] multi-body ZMP compensation: the CoM reference follows the band-passed L̇/(m h)")
+      .def_readwrite("compensation_cutoff_frequency", &WalkingReferenceConfig::compensation_cutoff_frequency,
+                     "[Hz] lower cut-off of that compensation (slower momentum is not followed)")
+      .def_readwrite("compensation_max_acceleration", &WalkingReferenceConfig::compensation_max_acceleration,
+                     "[m/s²] the compensation's input L̇/(m h) is clipped to this per axis")
       .def_readwrite("max_normal_force", &WalkingReferenceConfig::max_normal_force,
                      "the WBC's max_normal_force [N] (unit of normal_force_scale)")
       .def("validate", &WalkingReferenceConfig::validate);

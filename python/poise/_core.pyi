@@ -3645,6 +3645,30 @@ class WalkingReferenceConfig:
     def validate(self) -> None:
         ...
     @property
+    def angular_momentum_compensation(self) -> float:
+        """
+        [0, 1] multi-body ZMP compensation: the CoM reference follows the band-passed L̇/(m h)
+        """
+    @angular_momentum_compensation.setter
+    def angular_momentum_compensation(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def compensation_cutoff_frequency(self) -> float:
+        """
+        [Hz] lower cut-off of that compensation (slower momentum is not followed)
+        """
+    @compensation_cutoff_frequency.setter
+    def compensation_cutoff_frequency(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def compensation_max_acceleration(self) -> float:
+        """
+        [m/s²] the compensation's input L̇/(m h) is clipped to this per axis
+        """
+    @compensation_max_acceleration.setter
+    def compensation_max_acceleration(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def ft_sensor_height(self) -> float:
         """
         F/T origin above the sole plane [m] (the measured ZMP)

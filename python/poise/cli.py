@@ -210,7 +210,7 @@ def _sim_walk(args) -> int:
                                momentum_coordination=not args.no_momentum_coordination,
                                mpc_period=args.mpc_period, stop_at=args.stop_at,
                                state_feedback=args.state_feedback, liftoff_feedback=args.liftoff_feedback,
-                               max_step_length=args.max_step_length)
+                               max_step_length=args.max_step_length, zmp_compensation=args.zmp_compensation)
     except ValueError as exc:
         print(f"poise sim walk: {exc}", file=sys.stderr)
         return 2
@@ -332,6 +332,9 @@ def main(argv=None) -> int:
                     help="the same k, on the first MPC solve of each single support only (default 0; 0.3 walks)")
     wk.add_argument("--max-step-length", type=float, default=None,
                     help="the MPC's L_max [m] (default 0.25; the speed command saturates at 0.8 L_max / T_s)")
+    wk.add_argument("--zmp-compensation", type=float, default=0.0,
+                    help="multi-body ZMP compensation gain in [0, 1]: the CoM reference follows the WBC's "
+                         "L̇/(m h) above 0.2 Hz (default 0; 1 lowers the CoM std, but see README)")
     wk.add_argument("--seed", type=int, default=1, help="sensor-noise seed")
     wk.add_argument("--video", action="store_true", help="also render walk.mp4 headless, 30 fps")
     wk.add_argument("--out", required=True, help="output directory (summary.json, log.parquet, qpos_frames.parquet, "

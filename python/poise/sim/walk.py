@@ -74,7 +74,9 @@ def crouch_posture_offset(desc, lowering: float) -> np.ndarray:
 
 
 def walking_reference_config(desc, cfg, *, single_support: float = 0.3, double_support: float = 0.1,
-                             min_touchdown_fraction: float = 1.0, com_lowering: float = WALKING_COM_LOWERING):
+                             min_touchdown_fraction: float = 1.0, com_lowering: float = WALKING_COM_LOWERING,
+                             zmp_compensation: float = 0.0, compensation_cutoff: float = 0.2,
+                             compensation_max_acceleration: float = 2.0):
     """pa45's WalkingReferenceConfig for the controller configuration `cfg` (force scale in the WBC's unit)."""
     w = _core.WalkingReferenceConfig()
     g = w.gait
@@ -110,6 +112,9 @@ def walking_reference_config(desc, cfg, *, single_support: float = 0.3, double_s
     w.z_com = desc.params.com_height - com_lowering
     w.posture_offset_walking = crouch_posture_offset(desc, com_lowering)
     w.zmp_offset_sole = np.array([desc.params.com_forward, 0.0])
+    w.angular_momentum_compensation = zmp_compensation
+    w.compensation_cutoff_frequency = compensation_cutoff
+    w.compensation_max_acceleration = compensation_max_acceleration
     return w
 
 
@@ -137,7 +142,9 @@ def run_walk(speed: float, duration: float, *, lateral: float = 0.0, yaw_rate: f
              steady_after: float = 2.0, state_feedback: float = 0.0, liftoff_feedback: float = 0.0,
              single_support: float = 0.3,
              double_support: float = 0.1, max_step_length: float | None = None,
-             min_touchdown_fraction: float = 1.0, com_lowering: float = WALKING_COM_LOWERING) -> WalkResult:
+             min_touchdown_fraction: float = 1.0, com_lowering: float = WALKING_COM_LOWERING,
+             zmp_compensation: float = 0.0, compensation_cutoff: float = 0.2,
+             compensation_max_acceleration: float = 2.0) -> WalkResult:
     """Walk at (speed, lateral) [m/s] and yaw_rate [rad/s] for `duration` simulated seconds (start command at
     `start_at`, optional stop command at `stop_at`). See the module docstring for the figures."""
     for name, v in (("speed", speed), ("lateral", lateral), ("yaw_rate", yaw_rate)):
@@ -151,7 +158,9 @@ def run_walk(speed: float, duration: float, *, lateral: float = 0.0, yaw_rate: f
     robot, opts = make_robot(desc, sensor_noise=sensor_noise, seed=seed)
     cfg, config_source = controller_config(desc, robot, config, momentum_coordination=momentum_coordination)
     wcfg = walking_reference_config(desc, cfg, single_support=single_support, double_support=double_support,
-                                    min_touchdown_fraction=min_touchdown_fraction, com_lowering=com_lowering)
+                                    min_touchdown_fraction=min_touchdown_fraction, com_lowering=com_lowering,
+                                    zmp_compensation=zmp_compensation, compensation_cutoff=compensation_cutoff,
+                                    compensation_max_acceleration=compensation_max_acceleration)
     mcfg = mpc_config(desc, wcfg, max_step_length=max_step_length)
     mpc = _core.LipmMpc(mcfg)
     mailbox = _core.PlanMailbox(mcfg.horizon_steps)
@@ -199,6 +208,7 @@ def run_walk(speed: float, duration: float, *, lateral: float = 0.0, yaw_rate: f
         "mpc": {"period_s": mpc_period, "solves": scheduler.solves, "not_converged": scheduler.not_converged,
                 "state_feedback": state_feedback, "liftoff_feedback": liftoff_feedback,
                 "liftoff_solves": scheduler.liftoff_solves,
+                "zmp_compensation": zmp_compensation, "compensation_cutoff_hz": compensation_cutoff,
                 "solve_us_median": float(np.median(scheduler.solve_s) * 1e6) if scheduler.solve_s else None,
                 "plans_used": int(walking.telemetry.plans_used),
                 "footsteps_rejected": int(walking.telemetry.footsteps_rejected)},

@@ -231,7 +231,10 @@ BOOST_AUTO_TEST_CASE(no_allocation_per_tick) {
   WalkingReferenceConfig c;  // with the crouch's posture offset (a vector expression per tick)
   c.walking_com_lowering = 0.04;
   c.posture_offset_walking = VecX::Constant(6, 0.1);
+  c.angular_momentum_compensation = 1.0;  // and the multi-body ZMP compensation
   Rig rig(c, 6);
+  rig.ctx.mass = 45.0;
+  rig.ctx.l_dot_com_world = Vec3(3.0, -20.0, 1.0);
   rig.walk.requestStart(FootSide::kRight);
   for (int i = 0; i < 200; ++i) rig.step();
   const long before = test::heapAllocations();
@@ -256,4 +259,78 @@ BOOST_AUTO_TEST_CASE(config_errors_name_the_field) {
   c = WalkingReferenceConfig{};
   c.stop_duration = 0.0;
   BOOST_CHECK_THROW(WalkingReference(c, box), std::invalid_argument);
+}
+
+// Multi-body ZMP compensation: a 3 Hz L̇_y (the swing leg's) moves the CoM
+// reference by the double integral of −L̇_y/(m h), a constant L̇_x (a slow hip
+// strategy) does not move it, the input is clipped, and gain 0 leaves the
+// reference untouched.
+BOOST_AUTO_TEST_CASE(angular_momentum_compensation_follows_the_fast_part_only) {
+  WalkingReferenceConfig c;
+  c.angular_momentum_compensation = 1.0;
+  c.compensation_cutoff_frequency = 0.5;
+  c.compensation_max_acceleration = 5.0;
+  Rig plain, comp(c);
+  const double mass = 45.0, h = 0.85, W = 2.0 * M_PI * 3.0, A = 40.0, Lx = 20.0;  // [kg, m, rad/s, N·m, N·m]
+  plain.ctx.mass = comp.ctx.mass = mass;
+  double dx_amp = 0.0, corr = 0.0, da_amp = 0.0;
+  for (int i = 0; i < 8000; ++i) {
+    const double t = i * kDt;
+    const Vec3 ld(Lx, A * std::sin(W * t), 0.0);
+    plain.ctx.l_dot_com_world = comp.ctx.l_dot_com_world = ld;
+    plain.step();
+    comp.step();
+    const double dx = comp.ref.p_com.x() - plain.ref.p_com.x();
+    const double u = -ld.y() / (mass * h);
+    if (t > 6.0) {
+      dx_amp = std::max(dx_amp, std::fabs(dx));
+      da_amp = std::max(da_amp, std::fabs(comp.ref.a_com.x() - plain.ref.a_com.x()));
+      corr += dx * u;
+    }
+  }
+  // 3 Hz is well above the 0.5 Hz cut-off: |δx| ≈ (A/(m h))/Ω² (within the filter's 4 % phase-band loss)
+  const double expected = A / (mass * h) / (W * W);
+  BOOST_TEST(dx_amp > 0.9 * expected);
+  BOOST_TEST(dx_amp < 1.05 * expected);
+  BOOST_TEST(corr < 0.0);  // δẍ ≈ u: the offset is in anti-phase with u
+  BOOST_TEST(da_amp > 0.9 * A / (mass * h));
+  // the constant L̇_x: a DC response would be Lx/(m h ω_c²) = 53 mm; the high-pass removes it
+  BOOST_TEST(std::fabs(comp.ref.p_com.y() - plain.ref.p_com.y()) < 1e-3);
+  BOOST_TEST((comp.ref.p_com.z() - plain.ref.p_com.z()) == 0.0);
+  // the MPC still starts from the LIPM reference, not the wiggle
+  BOOST_TEST((comp.walk.mpcRequest().c_ref_world - plain.walk.mpcRequest().c_ref_world).norm() == 0.0);
+
+  // clipping: 100× the moment moves the CoM no more than the clip allows
+  WalkingReferenceConfig cc = c;
+  cc.compensation_max_acceleration = 0.5;
+  Rig clipped(cc), base;
+  clipped.ctx.mass = base.ctx.mass = mass;
+  double clip_amp = 0.0;
+  for (int i = 0; i < 6000; ++i) {
+    const Vec3 ld(0.0, 100.0 * A * std::sin(W * i * kDt), 0.0);
+    clipped.ctx.l_dot_com_world = base.ctx.l_dot_com_world = ld;
+    clipped.step();
+    base.step();
+    if (i > 4000) clip_amp = std::max(clip_amp, std::fabs(clipped.ref.p_com.x() - base.ref.p_com.x()));
+  }
+  BOOST_TEST(clip_amp > 0.0);
+  BOOST_TEST(clip_amp < 1.3 * 0.5 / (W * W));  // a square wave of ±0.5 m/s² (its fundamental is 4/π of it)
+
+  // gain 0 (the default): the CoM reference ignores L̇
+  BOOST_TEST(std::fabs(base.ref.p_com.x() - Rig().ref.p_com.x()) < 1e-12);
+
+  WalkingReferenceConfig bad;
+  bad.angular_momentum_compensation = 1.5;
+  BOOST_CHECK_THROW(bad.validate(), std::invalid_argument);
+  bad = WalkingReferenceConfig{};
+  bad.compensation_cutoff_frequency = 0.0;
+  BOOST_CHECK_THROW(bad.validate(), std::invalid_argument);
+  bad = WalkingReferenceConfig{};
+  bad.compensation_max_acceleration = -1.0;
+  try {
+    bad.validate();
+    BOOST_FAIL("no throw");
+  } catch (const std::invalid_argument& e) {
+    BOOST_TEST(std::string(e.what()).find("compensation_max_acceleration = -1") != std::string::npos);
+  }
 }

@@ -196,6 +196,7 @@ bool BalanceController::activate(const SensorFrame& frame) {
     source_->activate(ctx, ref_);
   }
   telemetry_.p_com_ref = ref_.p_com;
+  l_dot_com_wbc_.setZero();
   active_ = true;
   return true;
 }
@@ -211,6 +212,8 @@ void BalanceController::referenceContext(const SensorFrame& frame, ReferenceCont
   }
   ctx.p_com_world = dyn_.comPosition();
   ctx.v_com_world = dyn_.comVelocity();
+  ctx.l_dot_com_world = l_dot_com_wbc_;
+  ctx.mass = model_.mass();
 }
 
 void BalanceController::dampingCommand(const SensorFrame& frame, ActuatorCommand& cmd) {
@@ -298,6 +301,14 @@ ControllerStatus BalanceController::update(const SensorFrame& frame, ActuatorCom
   const Clock::time_point t_wbc = Clock::now();
   ControllerStatus status =
       ws == WbcStatus::kOk || ws == WbcStatus::kRelaxedLimits ? ControllerStatus::kOk : ControllerStatus::kWbcFallback;
+  // the solution's centroidal angular-momentum rate, for next tick's references
+  if (status == ControllerStatus::kOk) {
+    l_dot_com_wbc_.noalias() = dyn_.centroidalMomentumMatrix().bottomRows<3>() * wbc_out_.v_dot;
+    l_dot_com_wbc_ += dyn_.centroidalMomentumBias().tail<3>();
+    if (!l_dot_com_wbc_.allFinite()) l_dot_com_wbc_.setZero();
+  } else {
+    l_dot_com_wbc_.setZero();
+  }
 
   for (int i = 0; i < numActuators(); ++i) {
     const ActuatorSlot& s = slots_[i];

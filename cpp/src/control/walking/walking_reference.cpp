@@ -46,6 +46,9 @@ void WalkingReferenceConfig::validate() const {
     requireIn(f.c_str(), posture_offset_walking[i], -1.0, 1.0, "in [-1, 1] rad");
   }
   requireIn("ground_follow_frequency", ground_follow_frequency, 0.05, 20.0, "in [0.05, 20] Hz");
+  requireIn("angular_momentum_compensation", angular_momentum_compensation, 0.0, 1.0, "in [0, 1]");
+  requireIn("compensation_cutoff_frequency", compensation_cutoff_frequency, 0.05, 5.0, "in [0.05, 5] Hz");
+  requireIn("compensation_max_acceleration", compensation_max_acceleration, 1e-6, 20.0, "in (0, 20] m/s²");
   requireIn("max_normal_force", max_normal_force, 1e-6, 1e6, "in (0, 1e6] N (the WBC's max_normal_force)");
 }
 
@@ -73,6 +76,11 @@ void WalkingReference::activate(const ReferenceContext& ctx, WbcReferences& ref)
   }  // a plan posted before this walk is stale
   z_ground_ = 0.5 * (ctx.p_sole_world[0].z() + ctx.p_sole_world[1].z());
   vz_ground_ = az_ground_ = 0.0;
+  comp_in_prev_.setZero();
+  comp_hp_.setZero();
+  comp_p_.setZero();
+  comp_v_.setZero();
+  comp_a_.setZero();
   com_height_ = ref.p_com.z() - z_ground_;
   lowering_.fit(0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);  // no crouch while standing
   if (q_stand_.size() > 0) {
@@ -234,6 +242,31 @@ void WalkingReference::measuredZmp(const ReferenceContext& ctx, double z_ground)
   if (n > 0 && zmpFromWrenches(w, n, z_ground, z) && z.allFinite()) telemetry_.zmp_measured = z;
 }
 
+void WalkingReference::compensateAngularMomentum(const ReferenceContext& ctx, double com_height) noexcept {
+  const double k = config_.angular_momentum_compensation;
+  const Vec3& ld = ctx.l_dot_com_world;
+  const double dt = ctx.dt;
+  if (k <= 0.0 || !(ctx.mass > 0.0) || !(com_height > 1e-3) || !(dt > 0.0) || !ld.allFinite()) {
+    comp_p_.setZero();
+    comp_v_.setZero();
+    comp_a_.setZero();
+    comp_hp_.setZero();
+    comp_in_prev_.setZero();
+    return;
+  }
+  // the CoM acceleration that keeps the multi-body ZMP where the LIPM's is
+  const double u_max = config_.compensation_max_acceleration;
+  const Vec2 u = (Vec2(-ld.y(), ld.x()) / (ctx.mass * com_height)).cwiseMax(-u_max).cwiseMin(u_max);
+  const double wc = 2.0 * M_PI * config_.compensation_cutoff_frequency;
+  const double alpha = 1.0 / (1.0 + wc * dt);
+  comp_hp_ = alpha * (comp_hp_ + u - comp_in_prev_);  // 1st-order high-pass (backward Euler)
+  comp_in_prev_ = u;
+  // δc̈ = k·u_hp − 2 ω_c δċ − ω_c² δc (semi-implicit Euler): → ∬ u above ω_c, → 0 below
+  comp_a_ = k * comp_hp_ - 2.0 * wc * comp_v_ - wc * wc * comp_p_;
+  comp_v_ += dt * comp_a_;
+  comp_p_ += dt * comp_v_;
+}
+
 void WalkingReference::followGround(double dt) noexcept {
   // Target: the mean height of the held support poses (both in double
   // support, the stance foot in single support). A critically damped second
@@ -334,12 +367,17 @@ void WalkingReference::update(const ReferenceContext& ctx, WbcReferences& ref) n
   ref.p_com = Vec3(c.x(), c.y(), z_ground_ + com_height_ - dz);
   ref.v_com = Vec3(v.x(), v.y(), vz_ground_ - vz);
   ref.a_com = Vec3(a.x(), a.y(), az_ground_ - az);
+  compensateAngularMomentum(ctx, ref.p_com.z() - z_ground_);
   if (q_stand_.size() > 0 && ref.q_posture.size() == q_stand_.size() && config_.walking_com_lowering > 0.0)
     ref.q_posture.noalias() = q_stand_ + (dz / config_.walking_com_lowering) * config_.posture_offset_walking;
 
 
-  // 4. what the next MPC solve starts from
+  // 4. what the next MPC solve starts from (the LIPM reference, without the
+  // angular-momentum compensation's wiggle)
   writeRequest(ctx, ref);
+  ref.p_com.head<2>() += comp_p_;
+  ref.v_com.head<2>() += comp_v_;
+  ref.a_com.head<2>() += comp_a_;
   telemetry_.phase = gait_.phase;
   telemetry_.step_index = gait_.step_index;
   telemetry_.touchdown_overdue = gait_.touchdown_overdue;

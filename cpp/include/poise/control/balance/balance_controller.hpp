@@ -152,6 +152,7 @@ class BalanceController {
   WbcReferences ref_;
   ReferenceSource* source_{nullptr};
   WbcOutput wbc_out_;
+  Vec3 l_dot_com_wbc_{Vec3::Zero()};  // last solution's centroidal angular-momentum rate [N·m], world
   BalanceTelemetry telemetry_;
   bool active_{false};
 };

@@ -28,6 +28,10 @@ struct ReferenceContext {
   std::array<Mat3, 2> R_sole_world{{Mat3::Identity(), Mat3::Identity()}};
   Vec3 p_com_world{Vec3::Zero()};                     ///< estimated CoM [m]
   Vec3 v_com_world{Vec3::Zero()};                     ///< [m/s]
+  /// The WBC's centroidal angular-momentum rate of the previous tick, about the
+  /// CoM, world axes (A_G,ang v̇ + Ȧ_G,ang v) [N·m]; zero after a fallback tick
+  Vec3 l_dot_com_world{Vec3::Zero()};
+  double mass{0.0};                                   ///< robot mass [kg]
 };
 
 class ReferenceSource {

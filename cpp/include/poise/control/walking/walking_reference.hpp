@@ -74,6 +74,24 @@ struct WalkingReferenceConfig {
   double swing_target_depth{0.0};
   /// How fast the CoM-height reference follows the support feet's height [Hz], [0.05, 20]
   double ground_follow_frequency{1.5};
+  /// Multi-body ZMP compensation, a gain in [0, 1] (0: off). The LIPM's ZMP
+  /// ignores the centroidal angular-momentum rate L̇ (mostly the swing leg's):
+  /// with it, p_zmp = c − (h/g') c̈ − (L̇_y, −L̇_x)/(m g'), so a CoM that follows
+  /// the LIPM exactly puts the measured ZMP off the plan by L̇/(m g') (pa45 at
+  /// 0.48 m/s: ±140 mm). The CoM reference (x, y) therefore gains gain × the
+  /// band-passed double integral of (−L̇_y, L̇_x)/(m h), with L̇ the WBC's rate
+  /// of the previous tick (ReferenceContext::l_dot_com_world): the CoM wiggles
+  /// by a few mm so that the feet need not carry L̇. Only the part above
+  /// compensation_cutoff_frequency is followed: slow momentum (the hip strategy
+  /// of a push, turning) keeps the CoM on its plan.
+  double angular_momentum_compensation{0.0};
+  /// Cut-off of that band-pass (1st-order high-pass, then a critically damped
+  /// 2nd-order double integrator, both at this frequency) [Hz], [0.05, 5]
+  double compensation_cutoff_frequency{0.2};
+  /// The compensation's input, (−L̇_y, L̇_x)/(m h), is clipped to this per axis
+  /// [m/s²], (0, 20]: the swing leg needs ±1.5 m/s² on pa45 at 0.48 m/s, a
+  /// push's hip strategy far more, and following that would undo it.
+  double compensation_max_acceleration{2.0};
   /// The CoM is lowered by this while walking [m], [0, 0.2] (a quintic over the
   /// start's weight shift, back over the stop): a leg stretched at standing
   /// (pa45: hip–ankle 0.6955 m against the knee guard's λL = 0.698 m) cannot
@@ -158,6 +176,7 @@ class WalkingReference final : public ReferenceSource {
   void writeRequest(const ReferenceContext& ctx, const WbcReferences& ref);
   void measuredZmp(const ReferenceContext& ctx, double z_ground);
   void followGround(double dt) noexcept;
+  void compensateAngularMomentum(const ReferenceContext& ctx, double com_height) noexcept;
   void refitLowering(double target, double duration);
 
   WalkingReferenceConfig config_;
@@ -172,6 +191,9 @@ class WalkingReference final : public ReferenceSource {
   QuinticSegment lowering_{};     // the walking crouch: 0 → walking_com_lowering (start), back (stop)
   VecX q_stand_;                  // the standing posture reference (sized for posture_offset_walking)
   double z_ground_{0.0}, vz_ground_{0.0}, az_ground_{0.0};  // followed support height [m, m/s, m/s²]
+  // multi-body ZMP compensation (x, y): high-pass state and the CoM offset [m, m/s, m/s²]
+  Vec2 comp_in_prev_{Vec2::Zero()}, comp_hp_{Vec2::Zero()};
+  Vec2 comp_p_{Vec2::Zero()}, comp_v_{Vec2::Zero()}, comp_a_{Vec2::Zero()};
   double yaw_start_{0.0};         // mean feet yaw at activate() [rad]
   Vec2 c_stand_{Vec2::Zero()};
   bool have_plan_{false};         // a plan for the current walk is in use
