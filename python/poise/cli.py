@@ -210,7 +210,9 @@ def _sim_walk(args) -> int:
                                momentum_coordination=not args.no_momentum_coordination,
                                mpc_period=args.mpc_period, stop_at=args.stop_at,
                                state_feedback=args.state_feedback, liftoff_feedback=args.liftoff_feedback,
-                               max_step_length=args.max_step_length, zmp_compensation=args.zmp_compensation)
+                               max_step_length=args.max_step_length, zmp_compensation=args.zmp_compensation,
+                               command_acceleration=args.command_acceleration,
+                               single_support=args.single_support, double_support=args.double_support)
     except ValueError as exc:
         print(f"poise sim walk: {exc}", file=sys.stderr)
         return 2
@@ -332,6 +334,10 @@ def main(argv=None) -> int:
                     help="the same k, on the first MPC solve of each single support only (default 0; 0.3 walks)")
     wk.add_argument("--max-step-length", type=float, default=None,
                     help="the MPC's L_max [m] (default 0.25; the speed command saturates at 0.8 L_max / T_s)")
+    wk.add_argument("--command-acceleration", type=float, default=None,
+                    help="rate limit of the forward/lateral command [m/s²] (default: none, a step change)")
+    wk.add_argument("--single-support", type=float, default=0.3, help="T_ss [s] (default 0.3)")
+    wk.add_argument("--double-support", type=float, default=0.1, help="T_ds [s] (default 0.1; T_s = T_ss + T_ds)")
     wk.add_argument("--zmp-compensation", type=float, default=0.0,
                     help="multi-body ZMP compensation gain in [0, 1]: the CoM reference follows the WBC's "
                          "L̇/(m h) above 0.2 Hz (default 0; 1 lowers the CoM std, but see README)")

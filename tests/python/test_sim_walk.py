@@ -137,6 +137,10 @@ class _FakeWalking:
         self.double_support_duration = real.double_support_duration
         self.phase = _core.GaitPhase.double_support
         self.mpc_request = None
+        self.started = []
+
+    def request_start(self, side):
+        self.started.append(side)
 
 
 class _RecordingMpc:
@@ -193,3 +197,39 @@ def test_zmp_compensation_lowers_the_com_oscillation():
     assert comp["com_std_mm"][1] < plain["com_std_mm"][1]
     with pytest.raises(ValueError, match="angular_momentum_compensation = 1.5"):
         walk.run_walk(0.48, 1.0, zmp_compensation=1.5)
+
+
+def test_command_acceleration_rate_limits_what_the_mpc_sees():
+    mcfg = _core.LipmMpcConfig()
+    box = _core.PlanMailbox(mcfg.horizon_steps)
+    real = _core.WalkingReference(_core.WalkingReferenceConfig(), box)
+    fake, mpc = _FakeWalking(real), _RecordingMpc(_core.LipmMpc(mcfg))
+    commands = []
+    solve = mpc.solve
+    mpc.solve = lambda c, v, *args: (commands.append(np.array(args[3]).tolist() + [args[4]]), solve(c, v, *args))[1]
+    s = MpcScheduler(mpc, box, fake, period=0.01, command=WalkCommand(0.8, -0.1, 0.2), command_acceleration=0.5)
+    fake.mpc_request = SimpleNamespace(
+        valid=True, t_state=1.0, stance_side=_core.FootSide.right, p_stance_world=np.array([0.02, -0.09]),
+        stance_yaw=0.0, time_remaining=0.3, c_ref_world=np.zeros(2), v_ref_world=np.zeros(2),
+        c_com_world=np.zeros(2), v_com_world=np.zeros(2))
+    for _ in range(200):
+        s.step()
+    # 0.5 m/s² × 10 ms = 5 mm/s per solve on each axis; the yaw rate is not limited
+    assert commands[0] == pytest.approx([0.005, -0.005, 0.2])
+    assert commands[9] == pytest.approx([0.05, -0.05, 0.2])
+    assert commands[19] == pytest.approx([0.1, -0.1, 0.2])   # lateral reached its −0.1
+    assert commands[159] == pytest.approx([0.8, -0.1, 0.2])
+    assert commands[-1] == pytest.approx([0.8, -0.1, 0.2])
+    s.set_command(WalkCommand(0.0, 0.0, 0.0))
+    s.step()
+    assert commands[-1] == pytest.approx([0.795, -0.095, 0.0])  # slows down at the same rate
+    s.start()
+    assert fake.started == [_core.FootSide.left]
+    s.set_command(WalkCommand(0.8, -0.1, 0.2))
+    s.step()
+    assert commands[-1] == pytest.approx([0.005, -0.005, 0.2])  # a new walk starts from rest
+    free = MpcScheduler(_RecordingMpc(_core.LipmMpc(mcfg)), box, fake, command=WalkCommand(0.8, 0.0, 0.0))
+    free.step()
+    assert free.applied.forward == 0.8                           # None: no limit
+    with pytest.raises(ValueError, match="command_acceleration = 0"):
+        MpcScheduler(mpc, box, fake, command_acceleration=0.0)

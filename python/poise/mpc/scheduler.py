@@ -39,13 +39,23 @@ class MpcScheduler:
     footsteps are open-loop; k = 1 at lift-off corrected the same error twice
     (CoP and footstep) and the step width oscillated into a fall in 4 s; 0.3
     walked (see the closing notes of issue 4 for the figures).
+
+    command_acceleration [m/s²] (None: off) rate-limits the forward and lateral
+    command the MPC sees: from the first solve of a walk it moves toward the
+    requested command by at most command_acceleration × period per solve (a
+    step change to a fast walk otherwise asks the first steps for the whole
+    change at once). The yaw rate is not limited.
     """
 
     def __init__(self, mpc, mailbox, walking, period: float = 0.01, command: WalkCommand | None = None,
-                 state_feedback: float = 0.0, liftoff_feedback: float = 0.0):
+                 state_feedback: float = 0.0, liftoff_feedback: float = 0.0,
+                 command_acceleration: float | None = None):
         for name, k in (("state_feedback", state_feedback), ("liftoff_feedback", liftoff_feedback)):
             if not (0.0 <= k <= 1.0):
                 raise ValueError(f"MpcScheduler.{name} = {k}: expected in [0, 1]")
+        if command_acceleration is not None and not (0.0 < command_acceleration <= 100.0):
+            raise ValueError(f"MpcScheduler.command_acceleration = {command_acceleration}: expected in (0, 100] m/s² "
+                             f"or None (no limit)")
         if not (0.001 <= period <= 0.1):
             raise ValueError(f"MpcScheduler.period = {period}: expected in [0.001, 0.1] s (10–20 ms typical)")
         cfg_w, cfg_m = walking.config, mpc.config
@@ -66,6 +76,8 @@ class MpcScheduler:
         self._was_single_support = False
         self.command = command or WalkCommand()
         self.command.validate()
+        self.command_acceleration = command_acceleration
+        self.applied = WalkCommand()  # what the MPC saw last (the rate-limited command)
         self.solves = 0
         self.not_converged = 0
         self.solve_s: list = []
@@ -79,6 +91,7 @@ class MpcScheduler:
         """Start walking (first swing foot: left by default, or right when walking to the right)."""
         if first_swing is None:
             first_swing = _core.FootSide.right if self.command.lateral < 0 else _core.FootSide.left
+        self.applied = WalkCommand()  # a walk starts from rest: the rate limit ramps from 0
         self.walking.request_start(first_swing)
 
     def stop(self) -> None:
@@ -92,7 +105,7 @@ class MpcScheduler:
         self._was_single_support = single
         if not r.valid:
             return False
-        c = self.command
+        c = self._rate_limited()
         t0 = time.perf_counter()
         k = self.state_feedback  # the MPC's initial state: x_ref + k (x_est − x_ref)
         if liftoff and self.liftoff_feedback > 0.0:
@@ -107,3 +120,14 @@ class MpcScheduler:
         if plan.status != _core.LipmMpcStatus.solved:
             self.not_converged += 1
         return bool(self.mailbox.post(plan, r.t_state))
+
+    def _rate_limited(self) -> WalkCommand:
+        want = self.command
+        if self.command_acceleration is None:
+            self.applied = WalkCommand(want.forward, want.lateral, want.yaw_rate)
+            return self.applied
+        dv = self.command_acceleration * self.period
+        a = self.applied
+        self.applied = WalkCommand(a.forward + min(max(want.forward - a.forward, -dv), dv),
+                                   a.lateral + min(max(want.lateral - a.lateral, -dv), dv), want.yaw_rate)
+        return self.applied

@@ -144,7 +144,8 @@ def run_walk(speed: float, duration: float, *, lateral: float = 0.0, yaw_rate: f
              double_support: float = 0.1, max_step_length: float | None = None,
              min_touchdown_fraction: float = 1.0, com_lowering: float = WALKING_COM_LOWERING,
              zmp_compensation: float = 0.0, compensation_cutoff: float = 0.2,
-             compensation_max_acceleration: float = 2.0) -> WalkResult:
+             compensation_max_acceleration: float = 2.0,
+             command_acceleration: float | None = None) -> WalkResult:
     """Walk at (speed, lateral) [m/s] and yaw_rate [rad/s] for `duration` simulated seconds (start command at
     `start_at`, optional stop command at `stop_at`). See the module docstring for the figures."""
     for name, v in (("speed", speed), ("lateral", lateral), ("yaw_rate", yaw_rate)):
@@ -172,7 +173,7 @@ def run_walk(speed: float, duration: float, *, lateral: float = 0.0, yaw_rate: f
     log = _core.ClosedLoopLog()
     scheduler = MpcScheduler(mpc, mailbox, walking, period=mpc_period,
                              command=WalkCommand(speed, lateral, yaw_rate), state_feedback=state_feedback,
-                             liftoff_feedback=liftoff_feedback)
+                             liftoff_feedback=liftoff_feedback, command_acceleration=command_acceleration)
     wall0 = time.perf_counter()
     if not sim.begin(duration, list(pushes), log):
         raise RuntimeError(f"poise sim walk: {sim.summary().fall_reason}")
@@ -208,6 +209,7 @@ def run_walk(speed: float, duration: float, *, lateral: float = 0.0, yaw_rate: f
         "mpc": {"period_s": mpc_period, "solves": scheduler.solves, "not_converged": scheduler.not_converged,
                 "state_feedback": state_feedback, "liftoff_feedback": liftoff_feedback,
                 "liftoff_solves": scheduler.liftoff_solves,
+                "command_acceleration_mps2": command_acceleration,
                 "zmp_compensation": zmp_compensation, "compensation_cutoff_hz": compensation_cutoff,
                 "solve_us_median": float(np.median(scheduler.solve_s) * 1e6) if scheduler.solve_s else None,
                 "plans_used": int(walking.telemetry.plans_used),
