@@ -37,7 +37,8 @@ void expose_control(py::module_& m) {
   py::class_<WbcConfig> cfg(m, "WbcConfig", "Weights, gains, contact model, limits of the WBC QP (validated at construction)");
   cfg.def(py::init<>());
 #define POISE_RW(field, doc) cfg.def_readwrite(#field, &WbcConfig::field, doc)
-  POISE_RW(w_com, "CoM task weight");
+  POISE_RW(w_com, "CoM task weight (x, y rows)");
+  POISE_RW(com_height_weight_ratio, "the CoM task's vertical row weighs this × w_com");
   POISE_RW(kp_com, "[1/s²]");
   POISE_RW(kd_com, "[1/s]");
   POISE_RW(w_torso, "torso orientation task weight");

@@ -303,7 +303,7 @@ void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, WbcKneeG
 }
 void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, WbcConfig& c) {
   Mapping m(ctx, n, path);
-  m("w_com", c.w_com)("kp_com", c.kp_com)("kd_com", c.kd_com)("w_torso", c.w_torso)("kp_torso", c.kp_torso)(
+  m("w_com", c.w_com)("com_height_weight_ratio", c.com_height_weight_ratio)("kp_com", c.kp_com)("kd_com", c.kd_com)("w_torso", c.w_torso)("kp_torso", c.kp_torso)(
       "kd_torso", c.kd_torso)("w_swing", c.w_swing)("kp_swing", c.kp_swing)("kd_swing", c.kd_swing)(
       "w_posture", c.w_posture)("kp_posture", c.kp_posture)("kd_posture", c.kd_posture)(
       "w_angular_momentum", c.w_angular_momentum)("w_accel_reg", c.w_accel_reg)("w_force_reg", c.w_force_reg)(

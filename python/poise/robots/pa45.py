@@ -194,6 +194,12 @@ class Pa45:
         sole.toe, sole.heel, sole.half_width = p.toe_length, p.heel_length, p.sole_half_width
         c.sole = sole
         c.friction = min(0.7, 0.8 * p.foot_friction)  # pyramid inside the real cone, with margin
+        # The CoM's vertical row at 30 × w_com: at equal weights the QP bought CoP moment with
+        # normal force (|τ| ≤ lever · f_z), so the CoM bounced (walking at 0.48 m/s: f_z 210–700 N,
+        # ż ±0.3 m/s, a stance foot unloaded and released by the EKF mid-stance) and a standing
+        # push lifted it. At 30: ż ±0.03 m/s, ZMP RMS x 78 → 55 mm, the forward push survived
+        # 14.5 → 17.75 N·s (issue 3/4 notes).
+        c.com_height_weight_ratio = 30.0
         c.torso_frame = "torso"
         c.validate()
         return c

@@ -125,6 +125,32 @@ BOOST_AUTO_TEST_CASE(cop_constraint_becomes_active_under_a_forward_com_accelerat
   }
 }
 
+BOOST_AUTO_TEST_CASE(com_height_weight_stops_the_qp_buying_cop_moment_with_vertical_force) {
+  // Single support, the stance foot beside the CoM and a swing leg thrown
+  // forward: the CoP sits at the sole's edge, where more normal force means
+  // more moment (|τ| ≤ lever · f_z). At equal CoM weights the QP lifts the
+  // CoM to get it (+146 N here); a heavier vertical row keeps f_z near m g.
+  const auto extraNormalForce = [](double ratio) {
+    Fixture fx;
+    WbcConfig c = pa45Config();
+    c.com_height_weight_ratio = ratio;
+    WholeBodyQp wbc(fx.model, c);
+    fx.ref.in_contact[0] = false;  // single support on the right foot, the left one swinging forward
+    fx.ref.p_foot[0] += Vec3(0.0, 0.0, 0.03);
+    fx.ref.a_foot[0].head<3>() = Vec3(20.0, 0.0, 0.0);
+    fx.ref.a_com = Vec3(1.0, 0.0, 0.0);
+    BOOST_REQUIRE(fx.solve(wbc) == WbcStatus::kOk);
+    checkContactConstraints(fx, c, 1);
+    return fx.soleForce(1).z() - fx.model.mass() * 9.81;
+  };
+  const double equal = extraNormalForce(1.0), heavy = extraNormalForce(30.0);
+  BOOST_TEST(equal > 50.0);  // [N] bought with a vertical CoM acceleration
+  BOOST_TEST(std::abs(heavy) < 0.2 * equal);
+  WbcConfig bad = pa45Config();
+  bad.com_height_weight_ratio = -1.0;
+  BOOST_CHECK_THROW(bad.validate(), std::invalid_argument);
+}
+
 BOOST_AUTO_TEST_CASE(friction_pyramid_becomes_active_on_a_slippery_floor) {
   Fixture fx;
   WbcConfig c = pa45Config();
@@ -434,6 +460,13 @@ BOOST_AUTO_TEST_CASE(reduced_qp_matches_the_full_space_formulation) {
     c.ankles[0].motor_torque_max = c.ankles[1].motor_torque_max = 8.0;
     fx.ref.a_com = Vec3(3.0, 0.0, 0.0);
     checkReducedAgainstFullSpace(fx, "ankle motors saturated", c);
+  }
+  {
+    Fixture fx;  // the CoM's vertical row weighted apart
+    WbcConfig c = pa45Config();
+    c.com_height_weight_ratio = 30.0;
+    fx.ref.a_com = Vec3(6.0, 0.5, 0.3);
+    checkReducedAgainstFullSpace(fx, "CoM height weighted apart", c);
   }
 }
 

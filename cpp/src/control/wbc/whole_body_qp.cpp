@@ -57,8 +57,15 @@ template <class Task>
 void forEachTask(const WbcConfig& c, const FloatingBaseDynamics& dyn, double mass, std::size_t torso_frame,
                  const VecX& v, const WbcReferences& ref, Mat6X& J_torso, Task&& task) {
   const Vec6& hdot_bias = dyn.centroidalMomentumBias();
-  task(dyn.comJacobian(), Vec3(comAccelerationDemand(c, ref, dyn.comPosition(), dyn.comVelocity()) -
-                               hdot_bias.head<3>() / mass), c.w_com);
+  const Vec3 com_target =
+      comAccelerationDemand(c, ref, dyn.comPosition(), dyn.comVelocity()) - hdot_bias.head<3>() / mass;
+  if (c.com_height_weight_ratio == 1.0) {
+    task(dyn.comJacobian(), com_target, c.w_com);
+  } else {  // horizontal and vertical rows weighted apart
+    task(dyn.comJacobian().topRows<2>(), Vec2(com_target.head<2>()), c.w_com);
+    task(dyn.comJacobian().bottomRows<1>(), Eigen::Matrix<double, 1, 1>(com_target.z()),
+         c.com_height_weight_ratio * c.w_com);
+  }
   // torso orientation (world-frame angular error)
   dyn.frameJacobian(torso_frame, J_torso);
   const Vec6 drift = dyn.frameDrift(torso_frame);
@@ -105,6 +112,7 @@ const char* to_string(WbcStatus s) {
 
 void WbcConfig::validate() const {
   requireNonNegative("w_com", w_com);
+  requireNonNegative("com_height_weight_ratio", com_height_weight_ratio);
   requireNonNegative("kp_com", kp_com);
   requireNonNegative("kd_com", kd_com);
   requireNonNegative("w_torso", w_torso);

@@ -82,6 +82,11 @@ struct WbcSole {
 struct WbcConfig {
   // task weights β_i (dimensionless) and PD gains (K_p [1/s²], K_d [1/s])
   double w_com{100.0}, kp_com{100.0}, kd_com{20.0};
+  /// The CoM task's vertical row weighs com_height_weight_ratio × w_com: the
+  /// CoP bound |τ| ≤ lever · f_z lets the QP buy pitch and roll moment with
+  /// vertical force, at the price of the CoM height (a vertical bounce while
+  /// walking). ≥ 0.
+  double com_height_weight_ratio{1.0};
   double w_torso{30.0}, kp_torso{100.0}, kd_torso{20.0};
   double w_swing{100.0}, kp_swing{400.0}, kd_swing{40.0};
   double w_posture{1.0}, kp_posture{50.0}, kd_posture{10.0};
