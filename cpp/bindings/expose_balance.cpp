@@ -106,6 +106,8 @@ void expose_balance(py::module_& m) {
            py::keep_alive<1, 2>())
       .def_property_readonly("num_actuators", &BalanceController::numActuators)
       .def_property_readonly("active", &BalanceController::active)
+      .def_property_readonly("estimator", &BalanceController::estimator, py::return_value_policy::reference_internal,
+                             "the controller's BaseStateEkf (read it between ticks)")
       .def_property_readonly("momentum_state", [](const BalanceController& c) { return c.telemetry().momentum; },
                              "momentum coordination's stages of the last tick")
       .def("activate", &BalanceController::activate, py::arg("frame"))

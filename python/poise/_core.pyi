@@ -540,6 +540,14 @@ class WbcConfig:
     def ankles(self, arg0: typing.Annotated[collections.abc.Sequence[WbcAnkle], "FixedSize(2)"]) -> None:
         ...
     @property
+    def com_height_weight_ratio(self) -> float:
+        """
+        the CoM task's vertical row weighs this × w_com
+        """
+    @com_height_weight_ratio.setter
+    def com_height_weight_ratio(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def cop_margin(self) -> float:
         """
         [m] inside the sole edges
@@ -750,7 +758,7 @@ class WbcConfig:
     @property
     def w_com(self) -> float:
         """
-        CoM task weight
+        CoM task weight (x, y rows)
         """
     @w_com.setter
     def w_com(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -2045,6 +2053,11 @@ class BalanceController:
     @property
     def active(self) -> bool:
         ...
+    @property
+    def estimator(self) -> BaseStateEkf:
+        """
+        the controller's BaseStateEkf (read it between ticks)
+        """
     @property
     def momentum_state(self) -> MomentumCoordinationState:
         """
