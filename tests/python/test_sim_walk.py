@@ -138,9 +138,14 @@ class _FakeWalking:
         self.phase = _core.GaitPhase.double_support
         self.mpc_request = None
         self.started = []
+        self.stops = 0
+        self.telemetry = SimpleNamespace(step_index=0)
 
     def request_start(self, side):
         self.started.append(side)
+
+    def request_stop(self):
+        self.stops += 1
 
 
 class _RecordingMpc:
@@ -233,3 +238,53 @@ def test_command_acceleration_rate_limits_what_the_mpc_sees():
     assert free.applied.forward == 0.8                           # None: no limit
     with pytest.raises(ValueError, match="command_acceleration = 0"):
         MpcScheduler(mpc, box, fake, command_acceleration=0.0)
+
+
+def test_stop_decelerates_for_stop_steps_before_the_gait_stops():
+    mcfg = _core.LipmMpcConfig()
+    box = _core.PlanMailbox(mcfg.horizon_steps)
+    real = _core.WalkingReference(_core.WalkingReferenceConfig(), box)
+    fake, mpc = _FakeWalking(real), _RecordingMpc(_core.LipmMpc(mcfg))
+    commands = []
+    solve = mpc.solve
+    mpc.solve = lambda c, v, *args: (commands.append(float(np.array(args[3])[0])), solve(c, v, *args))[1]
+    s = MpcScheduler(mpc, box, fake, command=WalkCommand(0.48, 0.0, 0.0))
+    fake.phase = _core.GaitPhase.single_support
+    fake.mpc_request = SimpleNamespace(
+        valid=True, t_state=1.0, stance_side=_core.FootSide.right, p_stance_world=np.array([0.02, -0.09]),
+        stance_yaw=0.0, time_remaining=0.3, c_ref_world=np.zeros(2), v_ref_world=np.zeros(2),
+        c_com_world=np.zeros(2), v_com_world=np.zeros(2))
+    fake.telemetry.step_index = 7
+    s.step()
+    s.stop()
+    assert s.stop_pending and fake.stops == 0
+    s.step()
+    assert commands == [0.48, 0.0]          # zero velocity from the next solve
+    fake.telemetry.step_index = 8
+    s.step()
+    assert fake.stops == 0                  # one deceleration step done, one to go
+    fake.telemetry.step_index = 9
+    s.step()
+    assert fake.stops == 1 and not s.stop_pending
+    s.step()
+    assert fake.stops == 1                  # asked once
+    # stop_steps = 0: the gait's stop at once (the next touchdown); standing: at once too
+    now = MpcScheduler(mpc, box, fake, command=WalkCommand(0.48, 0.0, 0.0), stop_steps=0)
+    now.stop()
+    assert fake.stops == 2
+    fake.phase = _core.GaitPhase.standing
+    s.stop()
+    assert fake.stops == 3 and not s.stop_pending
+    with pytest.raises(ValueError, match="stop_steps = -1"):
+        MpcScheduler(mpc, box, fake, stop_steps=-1)
+
+
+def test_walk_stops_from_048_mps_and_stands():
+    # From 0.48 m/s the stop primitive alone (stop_steps = 0) needs the ZMP far ahead of the
+    # front foot to bring the CoM to rest between the feet: pa45 fell in 3 of 4 such stops.
+    result = walk.run_walk(0.48, 11.0, stop_at=6.0)
+    s = result.summary
+    assert not s["fell"], s["fall_reason"]
+    a = _core.closed_loop_log_arrays(result.log)
+    assert a["gait"][0][-1] == 0                                    # standing at the end
+    assert np.abs(a["com_velocity_true"][:2, -500:]).max() < 0.05   # and at rest

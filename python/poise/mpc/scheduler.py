@@ -45,11 +45,17 @@ class MpcScheduler:
     requested command by at most command_acceleration × period per solve (a
     step change to a fast walk otherwise asks the first steps for the whole
     change at once). The yaw rate is not limited.
+
+    stop() first commands zero velocity for stop_steps steps, then asks the
+    gait for the stop: the stop primitive brings the CoM to rest between the
+    feet within one double support, which from 0.48 m/s needs a ZMP far ahead
+    of the front foot (pa45 fell in 3 of 4 stops at 0.48 m/s with
+    stop_steps = 0, the stop at the next touchdown).
     """
 
     def __init__(self, mpc, mailbox, walking, period: float = 0.01, command: WalkCommand | None = None,
                  state_feedback: float = 0.0, liftoff_feedback: float = 0.0,
-                 command_acceleration: float | None = None):
+                 command_acceleration: float | None = None, stop_steps: int = 2):
         for name, k in (("state_feedback", state_feedback), ("liftoff_feedback", liftoff_feedback)):
             if not (0.0 <= k <= 1.0):
                 raise ValueError(f"MpcScheduler.{name} = {k}: expected in [0, 1]")
@@ -77,6 +83,10 @@ class MpcScheduler:
         self.command = command or WalkCommand()
         self.command.validate()
         self.command_acceleration = command_acceleration
+        if not (isinstance(stop_steps, int) and 0 <= stop_steps <= 20):
+            raise ValueError(f"MpcScheduler.stop_steps = {stop_steps!r}: expected an integer in [0, 20]")
+        self.stop_steps = stop_steps
+        self._stop_after_step = None  # step index at which the pending stop is requested
         self.applied = WalkCommand()  # what the MPC saw last (the rate-limited command)
         self.solves = 0
         self.not_converged = 0
@@ -92,13 +102,28 @@ class MpcScheduler:
         if first_swing is None:
             first_swing = _core.FootSide.right if self.command.lateral < 0 else _core.FootSide.left
         self.applied = WalkCommand()  # a walk starts from rest: the rate limit ramps from 0
+        self._stop_after_step = None
         self.walking.request_start(first_swing)
 
     def stop(self) -> None:
-        self.walking.request_stop()
+        """Stop walking: zero velocity for stop_steps steps, then the gait's stop."""
+        self.command = WalkCommand(0.0, 0.0, 0.0)
+        if self.stop_steps == 0 or self.walking.phase == _core.GaitPhase.standing:
+            self._stop_after_step = None
+            self.walking.request_stop()
+        else:
+            self._stop_after_step = self.walking.telemetry.step_index + self.stop_steps
+
+    @property
+    def stop_pending(self) -> bool:
+        """A stop() waits for its deceleration steps."""
+        return self._stop_after_step is not None
 
     def step(self) -> bool:
         """One MPC update from the tick's current request; True if a plan was posted."""
+        if self._stop_after_step is not None and self.walking.telemetry.step_index >= self._stop_after_step:
+            self._stop_after_step = None
+            self.walking.request_stop()
         r = self.walking.mpc_request
         single = self.walking.phase == _core.GaitPhase.single_support
         liftoff = single and not self._was_single_support
