@@ -57,6 +57,7 @@ void expose_control(py::module_& m) {
   POISE_RW(min_normal_force, "[N] per foot in contact");
   POISE_RW(max_normal_force, "[N] per foot");
   POISE_RW(cop_margin, "[m] inside the sole edges");
+  POISE_RW(level_ground_contacts, "contact constraints in the level ground's frame (world z normal, sole heading); false: in the sole frame");
   POISE_RW(sole, "WbcSole");
   POISE_RW(limit_horizon, "look-ahead of the joint-limit acceleration bounds [s]");
   POISE_RW(max_joint_acceleration, "[rad/s²]");

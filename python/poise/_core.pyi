@@ -660,6 +660,14 @@ class WbcConfig:
     def kp_torso(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def level_ground_contacts(self) -> bool:
+        """
+        contact constraints in the level ground's frame (world z normal, sole heading); false: in the sole frame
+        """
+    @level_ground_contacts.setter
+    def level_ground_contacts(self, arg0: bool) -> None:
+        ...
+    @property
     def limit_horizon(self) -> float:
         """
         look-ahead of the joint-limit acceleration bounds [s]

@@ -4,7 +4,7 @@ import json
 import numpy as np
 import pytest
 
-from poise import cli
+from poise import _core, cli
 from poise.robots import pa45
 from poise.sim import read_log, read_log_metadata, stand
 from poise.sim.log import STAGES
@@ -111,3 +111,32 @@ def test_standing_keeps_both_feet_in_contact_through_a_sideways_push():
     cfg.hold_double_support = False
     switched = stand.run_stand(4.1, [push], sensor_noise=False, config=cfg)
     assert switched.summary["fell"] is True
+
+
+def _internal_lateral_force(result):
+    """Largest half-difference of the two feet's WBC lateral forces [N]: the
+    squeeze (or spread) of the feet that moves nothing but loads the hip rolls."""
+    w = _core.closed_loop_log_arrays(result.log)["wbc_wrench"]
+    return float(np.max(np.abs(w[1] - w[7])) / 2)
+
+
+def test_a_15_Ns_forward_push_does_not_squeeze_the_rolled_feet():
+    """Pushed forward at 15 N·s, the soles roll a few degrees onto their edges.
+    With the contact constraints posed in the soles' tilted frames, a lateral
+    squeeze of the feet reads as extra normal force that widens the CoP and
+    friction bounds: the WBC squeezed at the friction limit (hip rolls at their
+    torque limit), rolled the feet further, slid them inward and fell. In the
+    level ground's frame (the default) there is nothing to gain from a squeeze."""
+    push = stand.parse_push("150,0,1.0,0.1")
+    level = stand.run_stand(4.1, [push])
+    assert level.summary["fell"] is False
+    assert level.summary["qp_failures"] == 0
+    assert _internal_lateral_force(level) < 20.0
+    cfg = pa45().balance_controller_config()
+    wbc = cfg.wbc
+    wbc.level_ground_contacts = False
+    cfg.wbc = wbc
+    tilted = stand.run_stand(4.1, [push], config=cfg)
+    # the squeeze itself; whether it then falls within the 3 s is chaotic (in
+    # a fresh process it does, with 19 QP fallbacks; after other tests not always)
+    assert _internal_lateral_force(tilted) > 100.0

@@ -70,13 +70,22 @@ struct Fixture {
   }
 };
 
+/// The frame the WBC poses foot k's contact constraints in: the level ground's
+/// (world z, the sole's heading) or the sole's own.
+Mat3 contactFrame(const Fixture& fx, const WbcConfig& c, int k) {
+  const Mat3& R = fx.dyn.contactRotation(k);
+  if (!c.level_ground_contacts) return R;
+  return Eigen::AngleAxisd(std::atan2(R(1, 0), R(0, 0)), Vec3::UnitZ()).toRotationMatrix();
+}
+
 void checkContactConstraints(const Fixture& fx, const WbcConfig& c, int k) {
-  const Vec3 f = fx.soleForce(k);
+  const Mat3 R = contactFrame(fx, c, k);
+  const Vec3 f = R.transpose() * fx.out.wrench[k].head<3>(), t = R.transpose() * fx.out.wrench[k].tail<3>();
   const double tol = 1e-4 * (1.0 + f.z());
   BOOST_TEST(f.z() >= c.min_normal_force - tol);
   BOOST_TEST(std::abs(f.x()) <= c.friction * f.z() + tol);
   BOOST_TEST(std::abs(f.y()) <= c.friction * f.z() + tol);
-  const Vec2 p = fx.cop(k);
+  const Vec2 p(-t.y() / f.z(), t.x() / f.z());
   BOOST_TEST(p.x() <= c.sole.toe - c.cop_margin + 1e-5);
   BOOST_TEST(p.x() >= -(c.sole.heel - c.cop_margin) - 1e-5);
   BOOST_TEST(std::abs(p.y()) <= c.sole.half_width - c.cop_margin + 1e-5);
@@ -137,6 +146,41 @@ BOOST_AUTO_TEST_CASE(friction_pyramid_becomes_active_on_a_slippery_floor) {
     const Vec3 f = fx.soleForce(k);
     BOOST_TEST(std::abs(f.y()) == c.friction * f.z(), boost::test_tools::tolerance(1e-3));
   }
+}
+
+BOOST_AUTO_TEST_CASE(rolled_soles_gain_nothing_from_squeezing_the_feet) {
+  // Both feet rolled 5° onto their outer edges (a V), CoM asked forward past the
+  // toes. Posed in the tilted sole frames, the contact constraints let a lateral
+  // squeeze of the feet (f_y,left = −f_y,right, nothing moves) raise the normal
+  // force the CoP and friction bounds scale with: the QP squeezes at the
+  // friction limit. On the level ground's frame the squeeze buys nothing.
+  const double roll = 5.0 * kPi / 180.0;
+  auto squeeze = [&](bool level, double& cop_x_max) {
+    Fixture fx;
+    WbcConfig c = pa45Config();
+    c.level_ground_contacts = level;
+    WholeBodyQp wbc(fx.model, c);
+    fx.stance.q[7 + fx.model.jointIndex("left_ankle_roll")] = roll;
+    fx.stance.q[7 + fx.model.jointIndex("right_ankle_roll")] = -roll;
+    fx.dyn.update(fx.stance.q, fx.stance.v);
+    fx.ref.a_com = Vec3(-6.0, 0.0, 0.0);
+    BOOST_REQUIRE(fx.solve(wbc) == WbcStatus::kOk);
+    cop_x_max = 0.0;
+    for (int k = 0; k < 2; ++k) {
+      checkContactConstraints(fx, c, k);
+      const Vec6& w = fx.out.wrench[k];
+      cop_x_max = std::max(cop_x_max, -w[4] / w[2]);  // world axes: the CoP on the level ground
+    }
+    return 0.5 * std::abs(fx.out.wrench[0][1] - fx.out.wrench[1][1]);
+  };
+  double cop_level = 0.0, cop_tilted = 0.0;
+  const double f_level = squeeze(true, cop_level), f_tilted = squeeze(false, cop_tilted);
+  BOOST_TEST_MESSAGE("internal lateral force: level " << f_level << " N, tilted " << f_tilted << " N; CoP x "
+                                                      << cop_level << " / " << cop_tilted << " m");
+  const WbcConfig c = pa45Config();
+  BOOST_TEST(f_level < 5.0);
+  BOOST_TEST(cop_level <= c.sole.toe - c.cop_margin + 1e-4);
+  BOOST_TEST(f_tilted > 50.0);
 }
 
 BOOST_AUTO_TEST_CASE(ankle_limits_are_enforced_in_actuator_space) {

@@ -50,6 +50,15 @@ Vec3 rotationLog(const Mat3& R) {
   return aa.angle() * aa.axis();
 }
 
+/// The frame the contact wrench constraints of a foot in contact are posed in:
+/// the ground's (level ground: world z normal) with the sole's heading, or,
+/// level_ground_contacts = false, the sole's own frame. RT-safe.
+Mat3 contactConstraintFrame(const WbcConfig& c, const Mat3& R_sole) {
+  if (!c.level_ground_contacts) return R_sole;
+  const double yaw = std::atan2(R_sole(1, 0), R_sole(0, 0));
+  return Eigen::AngleAxisd(yaw, Vec3::UnitZ()).toRotationMatrix();
+}
+
 /// The PD tasks of the cost in one place, for the reduced solve and the
 /// full-space reference: calls task(J, target, weight) for the CoM, the torso
 /// orientation, the angular-momentum rate and each swing foot. RT-safe.
@@ -441,7 +450,8 @@ WbcStatus WholeBodyQp::solve(const FloatingBaseDynamics& dyn, const VecX& q, con
   for (int k = 0; k < 2; ++k) {
     const int r = 11 * k;
     if (!in_contact[k]) continue;  // w_k = 0; rows stay unbounded
-    const Mat3& R = dyn.contactRotation(k);  // R_world_sole: sole-frame component i = R.col(i)ᵀ (world vector)
+    // R_world_contact: contact-frame component i = R.col(i)ᵀ (world vector)
+    const Mat3 R = contactConstraintFrame(c, dyn.contactRotation(k));
     const auto ex = R.col(0).transpose(), ey = R.col(1).transpose(), ez = R.col(2).transpose();
     Eigen::Matrix<double, 11, 6> Ck = Eigen::Matrix<double, 11, 6>::Zero();  // on w_k = [f; τ]
     Ck.block<1, 3>(0, 0) = ex - mu * ez;
@@ -690,7 +700,7 @@ void WholeBodyQp::assembleFullSpace(const FloatingBaseDynamics& dyn, const VecX&
   for (int k = 0; k < 2; ++k) {
     const int r = 11 * k, cf = nv + 6 * k, ct = cf + 3;
     if (!ref.in_contact[k]) continue;
-    const Mat3& R = dyn.contactRotation(k);
+    const Mat3 R = contactConstraintFrame(c, dyn.contactRotation(k));
     const auto ex = R.col(0).transpose(), ey = R.col(1).transpose(), ez = R.col(2).transpose();
     C.block<1, 3>(r + 0, cf) = ex - mu * ez;
     C.block<1, 3>(r + 1, cf) = -ex - mu * ez;

@@ -17,7 +17,9 @@
 //   per foot in contact: J_k v̇ + J̇_k v = 0 (contact acceleration)   (6 + 6)
 //   per foot not in contact: w_k = 0
 // Inequalities (fixed count; rows of an absent contact are left unbounded):
-//   per foot (sole-frame axes): linearized friction pyramid |f_x|,|f_y| ≤ μ f_z,
+//   per foot, in its contact frame (level_ground_contacts: the ground's normal,
+//   world z, with the sole's heading; otherwise the sole's own axes):
+//   linearized friction pyramid |f_x|,|f_y| ≤ μ f_z,
 //     CoP inside the sole (−heel ≤ cop_x ≤ toe, |cop_y| ≤ half width), yaw
 //     torque |τ_z| ≤ μ_z f_z, f_min ≤ f_z ≤ f_max (f_max ramps at contact switches);
 //   torque limits per joint, except the parallel ankles: there the two MOTOR
@@ -94,6 +96,18 @@ struct WbcConfig {
   double min_normal_force{5.0};      ///< [N] per foot in contact
   double max_normal_force{1500.0};   ///< [N] per foot
   double cop_margin{0.01};           ///< CoP kept this far inside the sole edges [m]
+  /// Pose the contact constraints (friction pyramid, CoP box, yaw friction,
+  /// normal-force bounds) of each foot in contact in the level ground's frame
+  /// (world z normal, the sole's heading) rather than in the sole's frame. The
+  /// ground does not tilt with the foot: a foot rolled or pitched by φ onto an
+  /// edge still has the ground's friction cone, but in its own frame the cone
+  /// and the CoP box lean with it, and a lateral squeeze of the two feet then
+  /// reads as extra normal force (f_z,sole ≈ f_z + f_y sin φ) that widens the
+  /// CoP and friction bounds: pa45 used that, pushed forward at 15 N·s, to
+  /// squeeze its feet at the friction limit (±150 N, hip roll at its torque
+  /// limit), rolled them further onto their edges, slid them inward and fell.
+  /// false: the sole's frame (the sole assumed flat on whatever it stands on).
+  bool level_ground_contacts{true};
   WbcSole sole;
   // joint limits through acceleration bounds
   double limit_horizon{0.02};        ///< look-ahead [s] for position/velocity limits
