@@ -55,6 +55,7 @@ void expose_control(py::module_& m) {
   POISE_RW(friction, "μ of the friction pyramid");
   POISE_RW(torsional_friction, "μ_z [m]");
   POISE_RW(min_normal_force, "[N] per foot in contact");
+  POISE_RW(friction_force_margin, "[N] the friction pyramid counts the normal force above it: |f_t| <= mu (f_z - margin)");
   POISE_RW(max_normal_force, "[N] per foot");
   POISE_RW(cop_margin, "[m] inside the sole edges");
   POISE_RW(level_ground_contacts, "contact constraints in the level ground's frame (world z normal, sole heading); false: in the sole frame");

@@ -580,6 +580,14 @@ class WbcConfig:
     def friction(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def friction_force_margin(self) -> float:
+        """
+        [N] the friction pyramid counts the normal force above it: |f_t| <= mu (f_z - margin)
+        """
+    @friction_force_margin.setter
+    def friction_force_margin(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def kd_com(self) -> float:
         """
         [1/s]

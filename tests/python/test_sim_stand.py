@@ -140,3 +140,26 @@ def test_a_15_Ns_forward_push_does_not_squeeze_the_rolled_feet():
     # the squeeze itself; whether it then falls within the 3 s is chaotic (in
     # a fresh process it does, with 19 QP fallbacks; after other tests not always)
     assert _internal_lateral_force(tilted) > 100.0
+
+
+def test_the_unloaded_foot_does_not_slide_under_a_20_Ns_sideways_push():
+    """Pushed left at 20 N·s, the right foot is held at the QP's minimum load
+    (5 N; the F/T cell reads 1–3 N). With friction planned on all of those 5 N
+    the foot slid 16 cm inward under the body and the robot fell; the friction
+    margin (the pyramid counts f_z above 5 N) plans no tangential force there."""
+    push = stand.parse_push("0,200,1.0,0.1")
+
+    def right_foot_slide(result, until_s=2.0):
+        a = _core.closed_loop_log_arrays(result.log)
+        n = int(np.searchsorted(a["time"], until_s))
+        y = a["foot_true"][4, :n]  # right sole, world y
+        return float(np.max(np.abs(y - y[0])))
+
+    held = stand.run_stand(4.1, [push])
+    assert held.summary["fell"] is False
+    assert right_foot_slide(held) < 0.01
+    cfg = pa45().balance_controller_config()
+    wbc = cfg.wbc
+    wbc.friction_force_margin = 0.0
+    cfg.wbc = wbc
+    assert right_foot_slide(stand.run_stand(4.1, [push], config=cfg)) > 0.05

@@ -308,6 +308,7 @@ void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, WbcConfi
       "w_posture", c.w_posture)("kp_posture", c.kp_posture)("kd_posture", c.kd_posture)(
       "w_angular_momentum", c.w_angular_momentum)("w_accel_reg", c.w_accel_reg)("w_force_reg", c.w_force_reg)(
       "friction", c.friction)("torsional_friction", c.torsional_friction)("min_normal_force", c.min_normal_force)(
+      "friction_force_margin", c.friction_force_margin)(
       "max_normal_force", c.max_normal_force)("cop_margin", c.cop_margin)(
       "level_ground_contacts", c.level_ground_contacts)("sole", c.sole)(
       "limit_horizon", c.limit_horizon)("max_joint_acceleration", c.max_joint_acceleration)(

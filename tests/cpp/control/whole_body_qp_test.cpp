@@ -83,8 +83,8 @@ void checkContactConstraints(const Fixture& fx, const WbcConfig& c, int k) {
   const Vec3 f = R.transpose() * fx.out.wrench[k].head<3>(), t = R.transpose() * fx.out.wrench[k].tail<3>();
   const double tol = 1e-4 * (1.0 + f.z());
   BOOST_TEST(f.z() >= c.min_normal_force - tol);
-  BOOST_TEST(std::abs(f.x()) <= c.friction * f.z() + tol);
-  BOOST_TEST(std::abs(f.y()) <= c.friction * f.z() + tol);
+  BOOST_TEST(std::abs(f.x()) <= c.friction * (f.z() - c.friction_force_margin) + tol);
+  BOOST_TEST(std::abs(f.y()) <= c.friction * (f.z() - c.friction_force_margin) + tol);
   const Vec2 p(-t.y() / f.z(), t.x() / f.z());
   BOOST_TEST(p.x() <= c.sole.toe - c.cop_margin + 1e-5);
   BOOST_TEST(p.x() >= -(c.sole.heel - c.cop_margin) - 1e-5);
@@ -144,7 +144,22 @@ BOOST_AUTO_TEST_CASE(friction_pyramid_becomes_active_on_a_slippery_floor) {
   for (int k = 0; k < 2; ++k) {
     checkContactConstraints(fx, c, k);
     const Vec3 f = fx.soleForce(k);
-    BOOST_TEST(std::abs(f.y()) == c.friction * f.z(), boost::test_tools::tolerance(1e-3));
+    BOOST_TEST(std::abs(f.y()) == c.friction * (f.z() - c.friction_force_margin), boost::test_tools::tolerance(1e-3));
+  }
+}
+
+BOOST_AUTO_TEST_CASE(friction_force_margin_keeps_tangential_force_off_a_lightly_loaded_foot) {
+  Fixture fx;
+  WbcConfig c = pa45Config();
+  c.friction = 0.05;
+  c.friction_force_margin = c.min_normal_force = 40.0;
+  WholeBodyQp wbc(fx.model, c);
+  fx.ref.a_com = Vec3(0.0, 3.0, 0.0);
+  BOOST_REQUIRE(fx.solve(wbc) == WbcStatus::kOk);
+  for (int k = 0; k < 2; ++k) {
+    checkContactConstraints(fx, c, k);
+    const Vec3 f = fx.soleForce(k);
+    BOOST_TEST(std::abs(f.y()) == c.friction * (f.z() - 40.0), boost::test_tools::tolerance(1e-3));
   }
 }
 
@@ -345,6 +360,12 @@ BOOST_AUTO_TEST_CASE(bad_configuration_names_the_field) {
   c = pa45Config();
   c.cop_margin = 0.2;
   expectError(c, "cop_margin");
+  c = pa45Config();
+  c.friction_force_margin = c.min_normal_force + 1.0;
+  expectError(c, "friction_force_margin");
+  c = pa45Config();
+  c.friction_force_margin = -1.0;
+  expectError(c, "friction_force_margin = -1");
   c = pa45Config();
   c.ankles[0].roll_joint = "left_ankle_rol";
   expectError(c, "left_ankle_rol");

@@ -135,6 +135,11 @@ void WbcConfig::validate() const {
   if (max_normal_force <= min_normal_force)
     throw std::invalid_argument("WbcConfig.max_normal_force = " + num(max_normal_force) +
                                 ": expected > min_normal_force = " + num(min_normal_force));
+  requireNonNegative("friction_force_margin", friction_force_margin);
+  if (friction_force_margin > min_normal_force)
+    throw std::invalid_argument("WbcConfig.friction_force_margin = " + num(friction_force_margin) +
+                                ": expected <= min_normal_force = " + num(min_normal_force) +
+                                " (a foot at its minimum load would have no feasible tangential force)");
   requireNonNegative("cop_margin", cop_margin);
   requirePositive("sole.toe", sole.toe);
   requirePositive("sole.heel", sole.heel);
@@ -474,6 +479,7 @@ WbcStatus WholeBodyQp::solve(const FloatingBaseDynamics& dyn, const VecX& q, con
     Ck.block<1, 3>(10, 0) = ez;
     I.reduce(Ck, nv + 6 * k, C_.middleRows(r, 11), I.coff.segment(r, 11));
     I.hi.segment(r, 10).setZero();
+    I.hi.segment(r, 4).setConstant(-mu * c.friction_force_margin);  // |f_t| ≤ μ (f_z − margin)
     I.lo[r + 10] = c.min_normal_force;
     I.hi[r + 10] = std::max(c.min_normal_force, ref.normal_force_scale[k] * c.max_normal_force);
   }
@@ -718,7 +724,7 @@ void WholeBodyQp::assembleFullSpace(const FloatingBaseDynamics& dyn, const VecX&
     C.block<1, 3>(r + 8, cf) = -muz * ez;
     C.block<1, 3>(r + 9, ct) = -ez;
     C.block<1, 3>(r + 9, cf) = -muz * ez;
-    for (int i = 0; i < 10; ++i) u[r + i] = 0.0;
+    for (int i = 0; i < 10; ++i) u[r + i] = i < 4 ? -mu * c.friction_force_margin : 0.0;
     C.block<1, 3>(r + 10, cf) = ez;
     l[r + 10] = c.min_normal_force;
     u[r + 10] = std::max(c.min_normal_force, ref.normal_force_scale[k] * c.max_normal_force);

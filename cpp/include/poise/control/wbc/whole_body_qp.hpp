@@ -19,7 +19,7 @@
 // Inequalities (fixed count; rows of an absent contact are left unbounded):
 //   per foot, in its contact frame (level_ground_contacts: the ground's normal,
 //   world z, with the sole's heading; otherwise the sole's own axes):
-//   linearized friction pyramid |f_x|,|f_y| ≤ μ f_z,
+//   linearized friction pyramid |f_x|,|f_y| ≤ μ (f_z − friction_force_margin),
 //     CoP inside the sole (−heel ≤ cop_x ≤ toe, |cop_y| ≤ half width), yaw
 //     torque |τ_z| ≤ μ_z f_z, f_min ≤ f_z ≤ f_max (f_max ramps at contact switches);
 //   torque limits per joint, except the parallel ankles: there the two MOTOR
@@ -94,6 +94,13 @@ struct WbcConfig {
   double friction{0.7};              ///< μ of the pyramid (≤ the sole's real friction)
   double torsional_friction{0.02};   ///< μ_z [m]: |τ_z| ≤ μ_z f_z
   double min_normal_force{5.0};      ///< [N] per foot in contact
+  /// [N] the friction pyramid counts only the normal force above it,
+  /// |f_x|,|f_y| ≤ μ (f_z − margin), in [0, min_normal_force]. A foot the QP
+  /// keeps near its minimum load carries a few newtons less in reality (the
+  /// F/T cell read 1–3 N where the QP planned 5), and friction planned on
+  /// those newtons is not there: pa45's unloaded foot, pushed sideways at
+  /// 20 N·s, slid 16 cm under the body with margin 0 (and it fell).
+  double friction_force_margin{5.0};
   double max_normal_force{1500.0};   ///< [N] per foot
   double cop_margin{0.01};           ///< CoP kept this far inside the sole edges [m]
   /// Pose the contact constraints (friction pyramid, CoP box, yaw friction,
