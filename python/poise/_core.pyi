@@ -588,6 +588,14 @@ class WbcConfig:
     def friction(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def friction_force_margin(self) -> float:
+        """
+        [N] the friction pyramid counts the normal force above it: |f_t| <= mu (f_z - margin)
+        """
+    @friction_force_margin.setter
+    def friction_force_margin(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def kd_com(self) -> float:
         """
         [1/s]
@@ -666,6 +674,14 @@ class WbcConfig:
         """
     @kp_torso.setter
     def kp_torso(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def level_ground_contacts(self) -> bool:
+        """
+        contact constraints in the level ground's frame (world z normal, sole heading); false: in the sole frame
+        """
+    @level_ground_contacts.setter
+    def level_ground_contacts(self, arg0: bool) -> None:
         ...
     @property
     def limit_horizon(self) -> float:

@@ -50,6 +50,15 @@ Vec3 rotationLog(const Mat3& R) {
   return aa.angle() * aa.axis();
 }
 
+/// The frame the contact wrench constraints of a foot in contact are posed in:
+/// the ground's (level ground: world z normal) with the sole's heading, or,
+/// level_ground_contacts = false, the sole's own frame. RT-safe.
+Mat3 contactConstraintFrame(const WbcConfig& c, const Mat3& R_sole) {
+  if (!c.level_ground_contacts) return R_sole;
+  const double yaw = std::atan2(R_sole(1, 0), R_sole(0, 0));
+  return Eigen::AngleAxisd(yaw, Vec3::UnitZ()).toRotationMatrix();
+}
+
 /// The PD tasks of the cost in one place, for the reduced solve and the
 /// full-space reference: calls task(J, target, weight) for the CoM, the torso
 /// orientation, the angular-momentum rate and each swing foot. RT-safe.
@@ -134,6 +143,11 @@ void WbcConfig::validate() const {
   if (max_normal_force <= min_normal_force)
     throw std::invalid_argument("WbcConfig.max_normal_force = " + num(max_normal_force) +
                                 ": expected > min_normal_force = " + num(min_normal_force));
+  requireNonNegative("friction_force_margin", friction_force_margin);
+  if (friction_force_margin > min_normal_force)
+    throw std::invalid_argument("WbcConfig.friction_force_margin = " + num(friction_force_margin) +
+                                ": expected <= min_normal_force = " + num(min_normal_force) +
+                                " (a foot at its minimum load would have no feasible tangential force)");
   requireNonNegative("cop_margin", cop_margin);
   requirePositive("sole.toe", sole.toe);
   requirePositive("sole.heel", sole.heel);
@@ -449,7 +463,8 @@ WbcStatus WholeBodyQp::solve(const FloatingBaseDynamics& dyn, const VecX& q, con
   for (int k = 0; k < 2; ++k) {
     const int r = 11 * k;
     if (!in_contact[k]) continue;  // w_k = 0; rows stay unbounded
-    const Mat3& R = dyn.contactRotation(k);  // R_world_sole: sole-frame component i = R.col(i)ᵀ (world vector)
+    // R_world_contact: contact-frame component i = R.col(i)ᵀ (world vector)
+    const Mat3 R = contactConstraintFrame(c, dyn.contactRotation(k));
     const auto ex = R.col(0).transpose(), ey = R.col(1).transpose(), ez = R.col(2).transpose();
     Eigen::Matrix<double, 11, 6> Ck = Eigen::Matrix<double, 11, 6>::Zero();  // on w_k = [f; τ]
     Ck.block<1, 3>(0, 0) = ex - mu * ez;
@@ -472,6 +487,7 @@ WbcStatus WholeBodyQp::solve(const FloatingBaseDynamics& dyn, const VecX& q, con
     Ck.block<1, 3>(10, 0) = ez;
     I.reduce(Ck, nv + 6 * k, C_.middleRows(r, 11), I.coff.segment(r, 11));
     I.hi.segment(r, 10).setZero();
+    I.hi.segment(r, 4).setConstant(-mu * c.friction_force_margin);  // |f_t| ≤ μ (f_z − margin)
     I.lo[r + 10] = c.min_normal_force;
     I.hi[r + 10] = std::max(c.min_normal_force, ref.normal_force_scale[k] * c.max_normal_force);
   }
@@ -698,7 +714,7 @@ void WholeBodyQp::assembleFullSpace(const FloatingBaseDynamics& dyn, const VecX&
   for (int k = 0; k < 2; ++k) {
     const int r = 11 * k, cf = nv + 6 * k, ct = cf + 3;
     if (!ref.in_contact[k]) continue;
-    const Mat3& R = dyn.contactRotation(k);
+    const Mat3 R = contactConstraintFrame(c, dyn.contactRotation(k));
     const auto ex = R.col(0).transpose(), ey = R.col(1).transpose(), ez = R.col(2).transpose();
     C.block<1, 3>(r + 0, cf) = ex - mu * ez;
     C.block<1, 3>(r + 1, cf) = -ex - mu * ez;
@@ -716,7 +732,7 @@ void WholeBodyQp::assembleFullSpace(const FloatingBaseDynamics& dyn, const VecX&
     C.block<1, 3>(r + 8, cf) = -muz * ez;
     C.block<1, 3>(r + 9, ct) = -ez;
     C.block<1, 3>(r + 9, cf) = -muz * ez;
-    for (int i = 0; i < 10; ++i) u[r + i] = 0.0;
+    for (int i = 0; i < 10; ++i) u[r + i] = i < 4 ? -mu * c.friction_force_margin : 0.0;
     C.block<1, 3>(r + 10, cf) = ez;
     l[r + 10] = c.min_normal_force;
     u[r + 10] = std::max(c.min_normal_force, ref.normal_force_scale[k] * c.max_normal_force);
