@@ -149,12 +149,27 @@ class _FakeWalking:
 
 
 class _RecordingMpc:
+    """A LipmMpc that records each solve's start state and command [forward, lateral, yaw rate]."""
+
     def __init__(self, mpc):
-        self.config, self._mpc, self.starts = mpc.config, mpc, []
+        self.config, self._mpc, self.starts, self.commands = mpc.config, mpc, [], []
 
     def solve(self, c, v, *args):
         self.starts.append((np.array(c), np.array(v)))
+        self.commands.append(np.array(args[3]).tolist() + [args[4]])
         return self._mpc.solve(c, v, *args)
+
+
+def _scripted_walk():
+    """(mailbox, a _FakeWalking asking for a plan on every step, a _RecordingMpc)."""
+    mcfg = _core.LipmMpcConfig()
+    box = _core.PlanMailbox(mcfg.horizon_steps)
+    fake = _FakeWalking(_core.WalkingReference(_core.WalkingReferenceConfig(), box))
+    fake.mpc_request = SimpleNamespace(  # MpcRequest's fields (read-only in the bindings)
+        valid=True, t_state=1.0, stance_side=_core.FootSide.right, p_stance_world=np.array([0.02, -0.09]),
+        stance_yaw=0.0, time_remaining=0.3, c_ref_world=np.zeros(2), v_ref_world=np.zeros(2),
+        c_com_world=np.zeros(2), v_com_world=np.zeros(2))
+    return box, fake, _RecordingMpc(_core.LipmMpc(mcfg))
 
 
 def test_liftoff_feedback_blends_the_estimate_on_the_first_solve_of_a_single_support():
@@ -193,7 +208,7 @@ def test_zmp_compensation_lowers_the_com_oscillation():
     # The swing leg's angular-momentum rate moves the measured ZMP by L̇/(m g) (±140 mm at
     # 0.48 m/s); the compensation lets the CoM reference wiggle by its double integral
     # instead, so the WBC's CoM task no longer fights it. 60 s runs gave CoM std
-    # [3.05, 4.45] against [4.7, 5.7] mm (README); 8 s keep the order.
+    # [2.3, 5.2] against [3.4, 7.1] mm (README); 8 s keep the order.
     plain = walk.run_walk(0.48, 8.0).summary
     comp = walk.run_walk(0.48, 8.0, zmp_compensation=1.0).summary
     assert not plain["fell"] and not comp["fell"]
@@ -205,18 +220,9 @@ def test_zmp_compensation_lowers_the_com_oscillation():
 
 
 def test_command_acceleration_rate_limits_what_the_mpc_sees():
-    mcfg = _core.LipmMpcConfig()
-    box = _core.PlanMailbox(mcfg.horizon_steps)
-    real = _core.WalkingReference(_core.WalkingReferenceConfig(), box)
-    fake, mpc = _FakeWalking(real), _RecordingMpc(_core.LipmMpc(mcfg))
-    commands = []
-    solve = mpc.solve
-    mpc.solve = lambda c, v, *args: (commands.append(np.array(args[3]).tolist() + [args[4]]), solve(c, v, *args))[1]
+    box, fake, mpc = _scripted_walk()
     s = MpcScheduler(mpc, box, fake, period=0.01, command=WalkCommand(0.8, -0.1, 0.2), command_acceleration=0.5)
-    fake.mpc_request = SimpleNamespace(
-        valid=True, t_state=1.0, stance_side=_core.FootSide.right, p_stance_world=np.array([0.02, -0.09]),
-        stance_yaw=0.0, time_remaining=0.3, c_ref_world=np.zeros(2), v_ref_world=np.zeros(2),
-        c_com_world=np.zeros(2), v_com_world=np.zeros(2))
+    commands = mpc.commands
     for _ in range(200):
         s.step()
     # 0.5 m/s² × 10 ms = 5 mm/s per solve on each axis; the yaw rate is not limited
@@ -233,7 +239,7 @@ def test_command_acceleration_rate_limits_what_the_mpc_sees():
     s.set_command(WalkCommand(0.8, -0.1, 0.2))
     s.step()
     assert commands[-1] == pytest.approx([0.005, -0.005, 0.2])  # a new walk starts from rest
-    free = MpcScheduler(_RecordingMpc(_core.LipmMpc(mcfg)), box, fake, command=WalkCommand(0.8, 0.0, 0.0))
+    free = MpcScheduler(_RecordingMpc(_core.LipmMpc(mpc.config)), box, fake, command=WalkCommand(0.8, 0.0, 0.0))
     free.step()
     assert free.applied.forward == 0.8                           # None: no limit
     with pytest.raises(ValueError, match="command_acceleration = 0"):
@@ -241,25 +247,15 @@ def test_command_acceleration_rate_limits_what_the_mpc_sees():
 
 
 def test_stop_decelerates_for_stop_steps_before_the_gait_stops():
-    mcfg = _core.LipmMpcConfig()
-    box = _core.PlanMailbox(mcfg.horizon_steps)
-    real = _core.WalkingReference(_core.WalkingReferenceConfig(), box)
-    fake, mpc = _FakeWalking(real), _RecordingMpc(_core.LipmMpc(mcfg))
-    commands = []
-    solve = mpc.solve
-    mpc.solve = lambda c, v, *args: (commands.append(float(np.array(args[3])[0])), solve(c, v, *args))[1]
+    box, fake, mpc = _scripted_walk()
     s = MpcScheduler(mpc, box, fake, command=WalkCommand(0.48, 0.0, 0.0))
     fake.phase = _core.GaitPhase.single_support
-    fake.mpc_request = SimpleNamespace(
-        valid=True, t_state=1.0, stance_side=_core.FootSide.right, p_stance_world=np.array([0.02, -0.09]),
-        stance_yaw=0.0, time_remaining=0.3, c_ref_world=np.zeros(2), v_ref_world=np.zeros(2),
-        c_com_world=np.zeros(2), v_com_world=np.zeros(2))
     fake.telemetry.step_index = 7
     s.step()
     s.stop()
     assert s.stop_pending and fake.stops == 0
     s.step()
-    assert commands == [0.48, 0.0]          # zero velocity from the next solve
+    assert [c[0] for c in mpc.commands] == [0.48, 0.0]  # zero velocity from the next solve
     fake.telemetry.step_index = 8
     s.step()
     assert fake.stops == 0                  # one deceleration step done, one to go
