@@ -208,9 +208,9 @@ def test_zmp_compensation_lowers_the_com_oscillation():
     # The swing leg's angular-momentum rate moves the measured ZMP by L̇/(m g) (±140 mm at
     # 0.48 m/s); the compensation lets the CoM reference wiggle by its double integral
     # instead, so the WBC's CoM task no longer fights it. 60 s runs gave CoM std
-    # [2.3, 5.2] against [3.4, 7.1] mm (README); 8 s keep the order.
-    plain = walk.run_walk(0.48, 8.0).summary
-    comp = walk.run_walk(0.48, 8.0, zmp_compensation=1.0).summary
+    # [2.3, 5.2] against [3.4, 7.1] mm (README); 12 s keep the order (x: 3.0 against 3.8).
+    plain = walk.run_walk(0.48, 12.0).summary
+    comp = walk.run_walk(0.48, 12.0, zmp_compensation=1.0).summary
     assert not plain["fell"] and not comp["fell"]
     assert comp["mpc"]["zmp_compensation"] == 1.0 and plain["mpc"]["zmp_compensation"] == 0.0
     assert comp["com_std_mm"][0] < 0.85 * plain["com_std_mm"][0]

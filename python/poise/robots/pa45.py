@@ -226,6 +226,13 @@ class Pa45:
         # error after 30 s at 0.48 m/s in MuJoCo (bias-free gyro), 0.9° with this.
         e = c.ekf
         e.init_gyro_bias_std = 0.002
+        # A landing foot's load chatters across the F/T thresholds (60 / 30 N) while the
+        # WBC's load ramp takes it up: with the default 3-tick dwell the EKF released and
+        # re-anchored it 2–3 times per touchdown (193 touchdowns for 72 steps in 30 s at
+        # 0.48 m/s; 77 with 15 ticks, velocity RMSE 0.0159 → 0.0147 m/s).
+        ct = e.contact
+        ct.dwell_ticks = 15
+        e.contact = ct
         c.ekf = e
         c.validate()
         return c
