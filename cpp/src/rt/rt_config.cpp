@@ -303,8 +303,8 @@ void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, WbcKneeG
 }
 void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, WbcConfig& c) {
   Mapping m(ctx, n, path);
-  m("w_com", c.w_com)("com_height_weight_ratio", c.com_height_weight_ratio)("kp_com", c.kp_com)("kd_com", c.kd_com)("w_torso", c.w_torso)("kp_torso", c.kp_torso)(
-      "kd_torso", c.kd_torso)("w_swing", c.w_swing)("kp_swing", c.kp_swing)("kd_swing", c.kd_swing)(
+  m("w_com", c.w_com)("com_height_weight_ratio", c.com_height_weight_ratio)("kp_com", c.kp_com)(
+      "kd_com", c.kd_com)("w_torso", c.w_torso)("kp_torso", c.kp_torso)("kd_torso", c.kd_torso)("w_swing", c.w_swing)("kp_swing", c.kp_swing)("kd_swing", c.kd_swing)(
       "w_posture", c.w_posture)("kp_posture", c.kp_posture)("kd_posture", c.kd_posture)(
       "w_angular_momentum", c.w_angular_momentum)("w_accel_reg", c.w_accel_reg)("w_force_reg", c.w_force_reg)(
       "friction", c.friction)("torsional_friction", c.torsional_friction)("min_normal_force", c.min_normal_force)(
@@ -333,8 +333,8 @@ void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, EkfConfi
       "init_position_std", c.init_position_std)("init_velocity_std", c.init_velocity_std)(
       "init_orientation_std", c.init_orientation_std)("init_yaw_std", c.init_yaw_std)(
       "init_foot_std", c.init_foot_std)("init_gyro_bias_std", c.init_gyro_bias_std)(
-      "init_accel_bias_std", c.init_accel_bias_std)("covariance_floor", c.covariance_floor)("dt_max", c.dt_max)
-      ("slip_gate_nis", c.slip_gate_nis)("slip_reanchor_std", c.slip_reanchor_std);
+      "init_accel_bias_std", c.init_accel_bias_std)("covariance_floor", c.covariance_floor)("dt_max", c.dt_max)(
+      "slip_gate_nis", c.slip_gate_nis)("slip_reanchor_std", c.slip_reanchor_std);
   m.finish();
 }
 void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, MomentumCoordinationConfig& c) {

@@ -75,9 +75,10 @@ def crouch_posture_offset(desc, lowering: float) -> np.ndarray:
 
 def walking_reference_config(desc, cfg, *, single_support: float = 0.3, double_support: float = 0.1,
                              min_touchdown_fraction: float = 1.0, com_lowering: float = WALKING_COM_LOWERING,
-                             zmp_compensation: float = 0.0, compensation_cutoff: float = 0.2,
-                             compensation_max_acceleration: float = 2.0):
-    """pa45's WalkingReferenceConfig for the controller configuration `cfg` (force scale in the WBC's unit)."""
+                             zmp_compensation: float = 0.0, compensation_cutoff: float | None = None,
+                             compensation_max_acceleration: float | None = None):
+    """pa45's WalkingReferenceConfig for the controller configuration `cfg` (force scale in the WBC's unit).
+    compensation_cutoff / compensation_max_acceleration: None keeps WalkingReferenceConfig's defaults."""
     w = _core.WalkingReferenceConfig()
     g = w.gait
     g.full_normal_force = cfg.wbc.max_normal_force
@@ -113,8 +114,10 @@ def walking_reference_config(desc, cfg, *, single_support: float = 0.3, double_s
     w.posture_offset_walking = crouch_posture_offset(desc, com_lowering)
     w.zmp_offset_sole = np.array([desc.params.com_forward, 0.0])
     w.angular_momentum_compensation = zmp_compensation
-    w.compensation_cutoff_frequency = compensation_cutoff
-    w.compensation_max_acceleration = compensation_max_acceleration
+    if compensation_cutoff is not None:
+        w.compensation_cutoff_frequency = compensation_cutoff
+    if compensation_max_acceleration is not None:
+        w.compensation_max_acceleration = compensation_max_acceleration
     return w
 
 
@@ -143,8 +146,8 @@ def run_walk(speed: float, duration: float, *, lateral: float = 0.0, yaw_rate: f
              single_support: float = 0.3,
              double_support: float = 0.1, max_step_length: float | None = None,
              min_touchdown_fraction: float = 1.0, com_lowering: float = WALKING_COM_LOWERING,
-             zmp_compensation: float = 0.0, compensation_cutoff: float = 0.2,
-             compensation_max_acceleration: float = 2.0,
+             zmp_compensation: float = 0.0, compensation_cutoff: float | None = None,
+             compensation_max_acceleration: float | None = None,
              command_acceleration: float | None = None) -> WalkResult:
     """Walk at (speed, lateral) [m/s] and yaw_rate [rad/s] for `duration` simulated seconds (start command at
     `start_at`, optional stop command at `stop_at`). See the module docstring for the figures."""
@@ -210,7 +213,7 @@ def run_walk(speed: float, duration: float, *, lateral: float = 0.0, yaw_rate: f
                 "state_feedback": state_feedback, "liftoff_feedback": liftoff_feedback,
                 "liftoff_solves": scheduler.liftoff_solves,
                 "command_acceleration_mps2": command_acceleration,
-                "zmp_compensation": zmp_compensation, "compensation_cutoff_hz": compensation_cutoff,
+                "zmp_compensation": zmp_compensation, "compensation_cutoff_hz": wcfg.compensation_cutoff_frequency,
                 "solve_us_median": float(np.median(scheduler.solve_s) * 1e6) if scheduler.solve_s else None,
                 "plans_used": int(walking.telemetry.plans_used),
                 "footsteps_rejected": int(walking.telemetry.footsteps_rejected)},
