@@ -52,8 +52,36 @@ def test_summary_has_every_field(walk_02):
     assert set(s["com_velocity_mps"]) == {"x", "y", "z"}
     assert s["com_velocity_mps"]["x"][0] > 0.2 > s["com_velocity_mps"]["x"][1]
     assert s["spin_dimensionless_max"] > 0
+    split = s["zmp_err_angular_momentum_mm"]
+    for part in ("angular_momentum", "rest"):
+        for k in ("max", "rms"):
+            assert len(split[part][k]) == 2 and all(np.isfinite(split[part][k]))
+    # the swing leg's L̇ shifts the ZMP by centimetres even at 0.2 m/s (pa45: ±10 cm at 0.48 m/s)
+    assert split["angular_momentum"]["rms"][0] > 5.0
+    # the two parts add up to the error: |e| ≤ |L̇ part| + |rest| sample by sample, so for the RMS too
+    for i in range(2):
+        assert s["zmp_err_rms_mm"][i] <= split["angular_momentum"]["rms"][i] + split["rest"]["rms"][i] + 1e-9
     assert {"summary.json", "log.parquet", "walk.png", "torques.png"} <= set(written)
     assert s["mpc"]["solves"] > 300 and s["mpc"]["not_converged"] < s["mpc"]["solves"] // 10
+
+
+def test_zmp_shift_from_angular_momentum_is_the_rate_over_the_weight():
+    t = np.arange(0.0, 2.0, 1e-3)
+    w, m = 2 * np.pi * 2.5, 45.0
+    L = np.zeros((3, t.size))
+    L[1] = 3.0 * np.sin(w * t)       # swing-leg-like pitch momentum [N·m·s]
+    L[0] = -0.5 * np.sin(w * t)
+    vz = 0.04 * np.sin(w * t)        # CoM bobbing: z̈ = 0.04 w cos(w t)
+    p = walk.zmp_shift_from_angular_momentum(t, L, vz, m)
+    mid = slice(100, -100)
+    g_eff = 9.81 + 0.04 * w * np.cos(w * t)
+    # the 10 ms smoothing attenuates 2.5 Hz by sinc(π f T) ≈ 0.996
+    expect_x = -(3.0 * w * np.cos(w * t)) / (m * g_eff)
+    expect_y = (-0.5 * w * np.cos(w * t)) / (m * g_eff)
+    np.testing.assert_allclose(p[0, mid], expect_x[mid], atol=0.01 * np.abs(expect_x).max())
+    np.testing.assert_allclose(p[1, mid], expect_y[mid], atol=0.01 * np.abs(expect_y).max())
+    # largest where the CoM decelerates downward hardest (g + z̈ smallest): ≈ 0.114 m
+    assert np.abs(p[0, mid]).max() == pytest.approx(3.0 * w / (m * (9.81 - 0.04 * w)), rel=0.01)
 
 
 def test_log_has_the_walking_columns(walk_02):

@@ -29,6 +29,10 @@ command to the end, or to the stop):
                           linear trend removed, about y (sagittal), x (coronal), z (transverse);
                           angular_excursion_per_cycle_deg: θ minus its one-gait-period moving average
   com_velocity_mps        {x, y, z: [max, min]} of the true CoM velocity
+  zmp_err_angular_momentum_mm  the ZMP error's split (single support, ground truth): {"angular_momentum":
+                          (−L̇_y, L̇_x)/(m (g + z̈)), the multi-body part the LIPM plans without (mostly the
+                          swing leg's), "rest": the error minus that part (the CoM's acceleration off the
+                          LIPM's, estimation)}, each {"max": [x, y], "rms": [x, y]}
   gait_period_s           mean time between touchdowns of the same foot
   left_leg_torque_range_Nm  {motor: [min, max]} of the left leg's six motor commands
                           (seed 000 §5's torque profiles; the ankle's two crank motors included)
@@ -234,6 +238,18 @@ def run_walk(speed: float, duration: float, *, lateral: float = 0.0, yaw_rate: f
 SINGLE_SUPPORT = 2  # GaitPhase.single_support as logged
 
 
+def zmp_shift_from_angular_momentum(t: np.ndarray, L: np.ndarray, vz_com: np.ndarray, mass: float,
+                                    gravity: float = 9.81, smoothing: float = 0.01) -> np.ndarray:
+    """The ZMP's multi-body part [m], (2, n): (−L̇_y, L̇_x) / (m (g + z̈)), with L (3, n) the centroidal angular
+    momentum [N·m·s] and vz_com the CoM's vertical velocity [m/s] at times t. The ZMP of the whole robot is
+    c − h c̈ / (g + z̈) plus this; the LIPM plans without it. Derivatives by central differences after a
+    `smoothing`-second moving average (the simulator's contact solver adds ms-scale noise)."""
+    Ls = np.array([_moving_average(x, t, smoothing) for x in L[:2]])
+    L_dot = np.gradient(Ls, t, axis=1)
+    z_dd = np.gradient(_moving_average(vz_com, t, smoothing), t)
+    return np.array([-L_dot[1], L_dot[0]]) / (mass * np.maximum(gravity + z_dd, 0.1 * gravity))
+
+
 def _moving_average(x: np.ndarray, t: np.ndarray, window: float) -> np.ndarray:
     """Centered moving average of samples x at times t over `window` seconds (shrinking at the ends)."""
     dt = float(np.median(np.diff(t))) if t.size > 1 else 1.0
@@ -257,7 +273,8 @@ def walking_figures(a: dict, *, mass: float, height: float, speed_cmd: float, st
     win = (t >= t0) & (t <= t1)
     out = {"steady_window_s": [float(t0), float(t1)]}
     if win.sum() < 100:
-        out.update({"speed_mps": None, "zmp_err_max_mm": None, "zmp_err_rms_mm": None, "com_std_mm": None,
+        out.update({"speed_mps": None, "zmp_err_max_mm": None, "zmp_err_rms_mm": None,
+                    "zmp_err_angular_momentum_mm": None, "com_std_mm": None,
                     "spin_dimensionless_max": None, "angular_excursion_deg": None, "com_velocity_mps": None,
                     "gait_period_s": None, "left_leg_torque_range_Nm": None,
                     "left_knee_impact_peak_Nm": None, "com_std_uncorrected_mm": None,
@@ -272,8 +289,14 @@ def walking_figures(a: dict, *, mass: float, height: float, speed_cmd: float, st
         e = 1000.0 * (a["zmp_measured"][:2, ss] - a["zmp_ref"][:2, ss])
         out["zmp_err_max_mm"] = [float(v) for v in np.abs(e).max(axis=1)]
         out["zmp_err_rms_mm"] = [float(v) for v in np.sqrt((e ** 2).mean(axis=1))]
+        p_l = 1000.0 * zmp_shift_from_angular_momentum(t, a["angular_momentum_true"], a["com_velocity_true"][2],
+                                                        mass)[:, ss]
+        out["zmp_err_angular_momentum_mm"] = {
+            name: {"max": [float(v) for v in np.abs(x).max(axis=1)],
+                   "rms": [float(v) for v in np.sqrt((x ** 2).mean(axis=1))]}
+            for name, x in (("angular_momentum", p_l), ("rest", e - p_l))}
     else:
-        out["zmp_err_max_mm"] = out["zmp_err_rms_mm"] = None
+        out["zmp_err_max_mm"] = out["zmp_err_rms_mm"] = out["zmp_err_angular_momentum_mm"] = None
     # gait period: time between touchdowns of the same foot (0.8 s nominal if too few steps)
     steps = a["gait"][1]
     td = np.flatnonzero(np.diff(steps) > 0) + 1
