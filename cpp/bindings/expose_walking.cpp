@@ -40,6 +40,8 @@ void expose_walking(py::module_& m) {
                      "[m] the CoM is lowered by this while walking (the LIPM's z_com is the walking height)")
       .def_readwrite("posture_offset_walking", &WalkingReferenceConfig::posture_offset_walking,
                      "[rad] posture reference change at the full crouch (nv − 6 joints; empty: none)")
+      .def_readwrite("arm_swing", &WalkingReferenceConfig::arm_swing,
+                     "[rad/m] posture change per metre of the right foot's lead over the left (nv − 6; empty: none)")
       .def_readwrite("ground_follow_frequency", &WalkingReferenceConfig::ground_follow_frequency,
                      "[Hz] how fast the CoM-height reference follows the support feet's height")
       .def_readwrite("angular_momentum_compensation", &WalkingReferenceConfig::angular_momentum_compensation,

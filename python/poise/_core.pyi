@@ -3682,6 +3682,14 @@ class WalkingReferenceConfig:
     def angular_momentum_compensation(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def arm_swing(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        [rad/m] posture change per metre of the right foot's lead over the left (nv − 6; empty: none)
+        """
+    @arm_swing.setter
+    def arm_swing(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> None:
+        ...
+    @property
     def compensation_cutoff_frequency(self) -> float:
         """
         [Hz] lower cut-off of that compensation (slower momentum is not followed)

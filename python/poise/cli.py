@@ -212,7 +212,8 @@ def _sim_walk(args) -> int:
                                state_feedback=args.state_feedback, liftoff_feedback=args.liftoff_feedback,
                                max_step_length=args.max_step_length, zmp_compensation=args.zmp_compensation,
                                command_acceleration=args.command_acceleration,
-                               single_support=args.single_support, double_support=args.double_support)
+                               single_support=args.single_support, double_support=args.double_support,
+                               arm_swing=args.arm_swing)
     except ValueError as exc:
         print(f"poise sim walk: {exc}", file=sys.stderr)
         return 2
@@ -341,6 +342,8 @@ def main(argv=None) -> int:
     wk.add_argument("--zmp-compensation", type=float, default=0.0,
                     help="multi-body ZMP compensation gain in [0, 1]: the CoM reference follows the WBC's "
                          "L̇/(m h) above 0.2 Hz (default 0; 1 lowers the CoM std, but see README)")
+    wk.add_argument("--arm-swing", type=float, default=0.0,
+                    help="shoulder-pitch swing against the legs [rad per m of foot lead] (default 0)")
     wk.add_argument("--seed", type=int, default=1, help="sensor-noise seed")
     wk.add_argument("--video", action="store_true", help="also render walk.mp4 headless, 30 fps")
     wk.add_argument("--out", required=True, help="output directory (summary.json, log.parquet, qpos_frames.parquet, "

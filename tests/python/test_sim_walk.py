@@ -84,6 +84,24 @@ def test_zmp_shift_from_angular_momentum_is_the_rate_over_the_weight():
     assert np.abs(p[0, mid]).max() == pytest.approx(3.0 * w / (m * (9.81 - 0.04 * w)), rel=0.01)
 
 
+def test_arm_swing_cancels_part_of_the_legs_yaw_momentum():
+    # momentum coordination off: with it on, gains >= 1.5 rad/m fall within 15-25 s (README)
+    runs = {k: walk.run_walk(0.48, 6.0, arm_swing=k, momentum_coordination=False, steady_after=1.5)
+            for k in (0.0, 2.0)}
+    lz_rms = {}
+    for k, r in runs.items():
+        assert not r.summary["fell"], (k, r.summary["fall_reason"])
+        a = _core.closed_loop_log_arrays(r.log)
+        lz = a["angular_momentum_true"][2, a["time"] > 2.5]
+        lz_rms[k] = float(np.sqrt((lz ** 2).mean()))
+    assert runs[2.0].summary["arm_swing_rad_per_m"] == 2.0
+    assert lz_rms[2.0] < 0.75 * lz_rms[0.0]          # measured 0.227 against 0.378 N·m·s
+    exc = {k: r.summary["angular_excursion_per_cycle_deg"][2] for k, r in runs.items()}
+    assert exc[2.0] < 0.8 * exc[0.0]                 # transverse: 3.5° against 5.3°
+    with pytest.raises(ValueError, match=r"arm_swing = 7.0: expected a gain in \[-5, 5\] rad/m"):
+        walk.arm_swing_posture(walk.pa45(), 7.0)
+
+
 def test_log_has_the_walking_columns(walk_02):
     from poise.sim.log import read_log
 

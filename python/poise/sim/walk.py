@@ -77,11 +77,25 @@ def crouch_posture_offset(desc, lowering: float) -> np.ndarray:
     return out
 
 
+def arm_swing_posture(desc, gain: float) -> np.ndarray:
+    """pa45's WalkingReferenceConfig.arm_swing (control-model joint order) for `gain` [rad/m]: each
+    shoulder pitches forward as the other side's foot leads (pa45's shoulder pitch is about +y, so
+    forward is negative). ±0.19 m of lead at 0.48 m/s and gain 2 swing the arms ±22°."""
+    if not (math.isfinite(gain) and abs(gain) <= 5.0):
+        raise ValueError(f"arm_swing = {gain}: expected a gain in [-5, 5] rad/m")
+    names = list(desc.control_model().joint_names)
+    out = np.zeros(len(names))
+    out[names.index("left_shoulder_pitch")] = -gain
+    out[names.index("right_shoulder_pitch")] = gain
+    return out
+
+
 def walking_reference_config(desc, cfg, *, single_support: float = 0.3, double_support: float = 0.1,
                              min_touchdown_fraction: float = 1.0, com_lowering: float = WALKING_COM_LOWERING,
                              zmp_compensation: float = 0.0, compensation_cutoff: float | None = None,
-                             compensation_max_acceleration: float | None = None):
+                             compensation_max_acceleration: float | None = None, arm_swing: float = 0.0):
     """pa45's WalkingReferenceConfig for the controller configuration `cfg` (force scale in the WBC's unit).
+    arm_swing: shoulder-pitch swing [rad per m of the right foot's lead] (arm_swing_posture).
     compensation_cutoff / compensation_max_acceleration: None keeps WalkingReferenceConfig's defaults."""
     w = _core.WalkingReferenceConfig()
     g = w.gait
@@ -116,6 +130,8 @@ def walking_reference_config(desc, cfg, *, single_support: float = 0.3, double_s
     w.walking_com_lowering = com_lowering
     w.z_com = desc.params.com_height - com_lowering
     w.posture_offset_walking = crouch_posture_offset(desc, com_lowering)
+    if arm_swing != 0.0:
+        w.arm_swing = arm_swing_posture(desc, arm_swing)
     w.zmp_offset_sole = np.array([desc.params.com_forward, 0.0])
     w.angular_momentum_compensation = zmp_compensation
     if compensation_cutoff is not None:
@@ -151,7 +167,7 @@ def run_walk(speed: float, duration: float, *, lateral: float = 0.0, yaw_rate: f
              double_support: float = 0.1, max_step_length: float | None = None,
              min_touchdown_fraction: float = 1.0, com_lowering: float = WALKING_COM_LOWERING,
              zmp_compensation: float = 0.0, compensation_cutoff: float | None = None,
-             compensation_max_acceleration: float | None = None,
+             compensation_max_acceleration: float | None = None, arm_swing: float = 0.0,
              command_acceleration: float | None = None) -> WalkResult:
     """Walk at (speed, lateral) [m/s] and yaw_rate [rad/s] for `duration` simulated seconds (start command at
     `start_at`, optional stop command at `stop_at`). See the module docstring for the figures."""
@@ -168,7 +184,8 @@ def run_walk(speed: float, duration: float, *, lateral: float = 0.0, yaw_rate: f
     wcfg = walking_reference_config(desc, cfg, single_support=single_support, double_support=double_support,
                                     min_touchdown_fraction=min_touchdown_fraction, com_lowering=com_lowering,
                                     zmp_compensation=zmp_compensation, compensation_cutoff=compensation_cutoff,
-                                    compensation_max_acceleration=compensation_max_acceleration)
+                                    compensation_max_acceleration=compensation_max_acceleration,
+                                    arm_swing=arm_swing)
     mcfg = mpc_config(desc, wcfg, max_step_length=max_step_length)
     mpc = _core.LipmMpc(mcfg)
     mailbox = _core.PlanMailbox(mcfg.horizon_steps)
@@ -221,6 +238,7 @@ def run_walk(speed: float, duration: float, *, lateral: float = 0.0, yaw_rate: f
                 "solve_us_median": float(np.median(scheduler.solve_s) * 1e6) if scheduler.solve_s else None,
                 "plans_used": int(walking.telemetry.plans_used),
                 "footsteps_rejected": int(walking.telemetry.footsteps_rejected)},
+        "arm_swing_rad_per_m": arm_swing,
         "steps": int(walking.telemetry.step_index),
         "pushes": [{"force_N": [float(p.force_world[0]), float(p.force_world[1])], "start_s": p.start,
                     "duration_s": p.duration} for p in pushes],

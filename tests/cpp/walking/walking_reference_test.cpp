@@ -227,12 +227,65 @@ BOOST_AUTO_TEST_CASE(a_posture_offset_of_the_wrong_size_is_refused_at_activation
   BOOST_CHECK_THROW(WalkingReference(c, box), std::invalid_argument);  // |offset| > 1 rad
 }
 
+// Arm swing: the posture reference is the standing one plus lead × arm_swing,
+// its velocity lead_rate × arm_swing, with lead the right foot's reference
+// ahead of the left's (walking straight along x here); nothing while standing.
+BOOST_AUTO_TEST_CASE(arm_swing_follows_the_right_feet_lead) {
+  WalkingReferenceConfig c;
+  c.arm_swing = VecX::Zero(6);
+  c.arm_swing[4] = -1.5;  // "left shoulder": forward as the right foot leads
+  c.arm_swing[5] = 1.5;
+  Rig rig(c, 6);
+  rig.ref.v_posture = VecX::Zero(6);
+  const VecX q_stand = rig.ref.q_posture;
+  for (int i = 0; i < 100; ++i) rig.step();
+  BOOST_TEST((rig.ref.q_posture - q_stand).norm() < 1e-12);
+  BOOST_TEST(rig.ref.v_posture.norm() < 1e-12);
+  rig.walk.requestStart(FootSide::kLeft);
+  double max_lead = 0.0, max_rate = 0.0;
+  for (int i = 0; i < 3000; ++i) {
+    rig.step();
+    const double lead = rig.ref.p_foot[1].x() - rig.ref.p_foot[0].x();
+    const double rate = rig.ref.v_foot[1].x() - rig.ref.v_foot[0].x();
+    BOOST_TEST((rig.ref.q_posture - (q_stand + lead * c.arm_swing)).norm() < 1e-9);
+    BOOST_TEST((rig.ref.v_posture - rate * c.arm_swing).norm() < 1e-9);
+    max_lead = std::max(max_lead, std::fabs(lead));
+    max_rate = std::max(max_rate, std::fabs(rate));
+  }
+  BOOST_TEST(max_lead > 0.05);  // 0.2 m/s, 0.4 s steps: the feet pass each other by ± one step
+  BOOST_TEST(max_rate > 0.3);
+  BOOST_TEST(rig.ref.q_posture[0] == q_stand[0]);  // joints without swing keep the standing posture
+}
+
+BOOST_AUTO_TEST_CASE(an_arm_swing_of_the_wrong_size_is_refused) {
+  WalkingReferenceConfig c;
+  c.arm_swing = VecX::Zero(5);
+  PlanMailbox box(10);
+  WalkingReference w(c, box);
+  WbcReferences ref;
+  ref.q_posture = VecX::Zero(6);
+  ReferenceContext ctx;
+  try {
+    w.activate(ctx, ref);
+    BOOST_FAIL("no throw");
+  } catch (const std::invalid_argument& e) {
+    BOOST_TEST(std::string(e.what()).find("arm_swing has 5 entries") != std::string::npos);
+  }
+  c.arm_swing = VecX::Constant(5, 6.0);
+  BOOST_CHECK_THROW(WalkingReference(c, box), std::invalid_argument);  // |gain| > 5 rad/m
+  c.arm_swing = VecX::Zero(5);
+  c.posture_offset_walking = VecX::Zero(6);
+  BOOST_CHECK_THROW(WalkingReference(c, box), std::invalid_argument);  // sizes disagree
+}
+
 BOOST_AUTO_TEST_CASE(no_allocation_per_tick) {
   WalkingReferenceConfig c;  // with the crouch's posture offset (a vector expression per tick)
   c.walking_com_lowering = 0.04;
   c.posture_offset_walking = VecX::Constant(6, 0.1);
   c.angular_momentum_compensation = 1.0;  // and the multi-body ZMP compensation
+  c.arm_swing = VecX::Constant(6, 0.5);    // and the arm swing
   Rig rig(c, 6);
+  rig.ref.v_posture = VecX::Zero(6);
   rig.ctx.mass = 45.0;
   rig.ctx.l_dot_com_world = Vec3(3.0, -20.0, 1.0);
   rig.walk.requestStart(FootSide::kRight);

@@ -287,6 +287,10 @@ ControllerStatus BalanceController::update(const SensorFrame& frame, ActuatorCom
   // Standing references: both feet stay in contact for the WBC (or follow the
   // estimator's detection, hold_double_support = false); the angular-momentum
   // rate (and the selected joints' velocities) come from momentum coordination.
+  // The posture's velocity reference is the reference source's each tick (zero
+  // without one; walking: the arm swing); momentum coordination then sets the
+  // selected joints' about it.
+  ref_.v_posture.setZero();
   if (source_) {
     ReferenceContext ctx;
     referenceContext(frame, ctx);

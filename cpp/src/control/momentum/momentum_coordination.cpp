@@ -199,6 +199,8 @@ void MomentumCoordination::update(const FloatingBaseDynamics& dyn, const VecX& v
   if (n == 0) return;
   const int nj = model_.numJoints();
   if (ref.v_posture.size() != nj) ref.v_posture = VecX::Zero(nj);  // first tick only (sizing)
+  // regularized toward the posture's velocity reference (zero standing; the arm swing walking)
+  for (int i = 0; i < n; ++i) v_ref_sel_[i] = ref.v_posture[selected_[i]];
   const Mat6X& A_g = dyn.centroidalMomentumMatrix();
   Qp& q = *qp_;
   // δ_m = A_a ẋ_a + A_u ẋ_u − l_ref with A_u ẋ_u = l − A_a v_a (the others keep their velocity)

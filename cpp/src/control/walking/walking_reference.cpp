@@ -45,6 +45,15 @@ void WalkingReferenceConfig::validate() const {
     const std::string f = "posture_offset_walking[" + std::to_string(i) + "]";
     requireIn(f.c_str(), posture_offset_walking[i], -1.0, 1.0, "in [-1, 1] rad");
   }
+  for (Eigen::Index i = 0; i < arm_swing.size(); ++i) {
+    const std::string f = "arm_swing[" + std::to_string(i) + "]";
+    requireIn(f.c_str(), arm_swing[i], -5.0, 5.0, "in [-5, 5] rad/m");
+  }
+  if (posture_offset_walking.size() > 0 && arm_swing.size() > 0 &&
+      posture_offset_walking.size() != arm_swing.size())
+    throw std::invalid_argument("WalkingReferenceConfig.arm_swing has " + std::to_string(arm_swing.size()) +
+                                " entries: expected posture_offset_walking's " +
+                                std::to_string(posture_offset_walking.size()) + " (both the posture's nv − 6)");
   requireIn("ground_follow_frequency", ground_follow_frequency, 0.05, 20.0, "in [0.05, 20] Hz");
   requireIn("angular_momentum_compensation", angular_momentum_compensation, 0.0, 1.0, "in [0, 1]");
   requireIn("compensation_cutoff_frequency", compensation_cutoff_frequency, 0.05, 5.0, "in [0.05, 5] Hz");
@@ -57,7 +66,7 @@ WalkingReference::WalkingReference(const WalkingReferenceConfig& config, PlanMai
       mailbox_(mailbox),
       scheduler_(config.gait),
       omega_(std::sqrt(config.gravity / config.z_com)),
-      q_stand_(VecX::Zero(config.posture_offset_walking.size())) {}
+      q_stand_(VecX::Zero(std::max(config.posture_offset_walking.size(), config.arm_swing.size()))) {}
 
 Vec2 WalkingReference::zmpPoint(const Vec3& p_sole_world, double yaw) const {
   const double c = std::cos(yaw), s = std::sin(yaw);
@@ -86,7 +95,8 @@ void WalkingReference::activate(const ReferenceContext& ctx, WbcReferences& ref)
   if (q_stand_.size() > 0) {
     if (ref.q_posture.size() != q_stand_.size()) {
       std::ostringstream os;
-      os << "WalkingReferenceConfig.posture_offset_walking has " << q_stand_.size()
+      os << "WalkingReferenceConfig." << (config_.arm_swing.size() > 0 ? "arm_swing" : "posture_offset_walking")
+         << " has " << q_stand_.size()
          << " entries: expected the controller's posture size " << ref.q_posture.size() << " (nv − 6)";
       throw std::invalid_argument(os.str());
     }
@@ -267,6 +277,17 @@ void WalkingReference::compensateAngularMomentum(const ReferenceContext& ctx, do
   comp_p_ += dt * comp_v_;
 }
 
+void WalkingReference::swingArms(WbcReferences& ref) const noexcept {
+  const SwingSample& l = gait_.feet[0].reference;
+  const SwingSample& r = gait_.feet[1].reference;
+  const double yaw = l.yaw_foot + 0.5 * std::remainder(r.yaw_foot - l.yaw_foot, 2.0 * M_PI);
+  const Vec2 along(std::cos(yaw), std::sin(yaw));
+  const double lead = along.dot((r.p_foot_world - l.p_foot_world).head<2>());
+  const double lead_rate = along.dot((r.v_foot_world - l.v_foot_world).head<2>());
+  ref.q_posture.noalias() += lead * config_.arm_swing;
+  if (ref.v_posture.size() == ref.q_posture.size()) ref.v_posture.noalias() = lead_rate * config_.arm_swing;
+}
+
 void WalkingReference::followGround(double dt) noexcept {
   // Target: the mean height of the held support poses (both in double
   // support, the stance foot in single support). A critically damped second
@@ -368,8 +389,12 @@ void WalkingReference::update(const ReferenceContext& ctx, WbcReferences& ref) n
   ref.v_com = Vec3(v.x(), v.y(), vz_ground_ - vz);
   ref.a_com = Vec3(a.x(), a.y(), az_ground_ - az);
   compensateAngularMomentum(ctx, ref.p_com.z() - z_ground_);
-  if (q_stand_.size() > 0 && ref.q_posture.size() == q_stand_.size() && config_.walking_com_lowering > 0.0)
-    ref.q_posture.noalias() = q_stand_ + (dz / config_.walking_com_lowering) * config_.posture_offset_walking;
+  if (q_stand_.size() > 0 && ref.q_posture.size() == q_stand_.size()) {
+    ref.q_posture = q_stand_;
+    if (config_.posture_offset_walking.size() > 0 && config_.walking_com_lowering > 0.0)
+      ref.q_posture.noalias() += (dz / config_.walking_com_lowering) * config_.posture_offset_walking;
+    if (config_.arm_swing.size() > 0) swingArms(ref);
+  }
 
 
   // 4. what the next MPC solve starts from (the LIPM reference, without the

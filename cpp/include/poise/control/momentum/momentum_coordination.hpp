@@ -57,7 +57,7 @@ struct MomentumCoordinationConfig {
   double max_rate{15.0};
   double horizon{0.1};                   ///< T_h [s]: l_ref = l + T_h l̇_ref
   double q_momentum{1.0};                ///< q_m: weight of δ_m [1/(kg·m²/s)²]
-  double q_posture{0.02};                ///< q_n: weight of δ_n [1/(rad/s)²]
+  double q_posture{0.02};                ///< q_n: weight of δ_n = ẋ_a − the posture's velocity reference [1/(rad/s)²]
   double velocity_limit_fraction{0.5};   ///< |ẋ_a| ≤ fraction × the joint's velocity limit, (0, 1]
   /// The WBC's angular-momentum task weight while enabled. Weights ≥ 5 let the
   /// l̇ task win over the CoM height on pa45 (the hip swing lowers the CoM).

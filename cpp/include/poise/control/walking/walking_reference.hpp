@@ -17,7 +17,9 @@
 //             the estimator's world frame drifts in height by a few mm a step
 //             — leg odometry, a 0.4° pitch error over 0.2 m steps — and a CoM
 //             height held in that frame crouched pa45 80 mm in 13 s at 0.48 m/s);
-//        posture: unchanged (the standing posture); torso: the controller's
+//        posture: the standing posture, plus the crouch's change
+//             (posture_offset_walking) and the arm swing (arm_swing);
+//             torso: the controller's
 //        attitude law, in the heading frame of the feet (heading());
 //   4. publish the MpcRequest: where the ZMP is now (the MPC's stance foot),
 //      the time left until it moves (τ) and the clock the plan must be stamped with.
@@ -105,6 +107,15 @@ struct WalkingReferenceConfig {
   /// CoM (pa45: 30 of the 40 mm were lost). Empty: no change. Its size must be
   /// the controller's q_posture size (checked at activate()).
   VecX posture_offset_walking;
+  /// Arm swing (joints, the WBC's q_posture order, nv − 6) [rad/m], |·| ≤ 5:
+  /// the posture reference gains lead × arm_swing and its velocity reference
+  /// is lead_rate × arm_swing (if sized; momentum coordination then sets the
+  /// joints it selects about it), with lead the right foot's reference ahead of the
+  /// left's along the heading [m]. The arms swing against the legs (pa45: the
+  /// left shoulder forward as the right foot leads), so their yaw momentum
+  /// cancels part of the legs' (L_z, the whole body's transverse excursion).
+  /// Zero with the feet side by side. Empty: no swing. Size checked at activate().
+  VecX arm_swing;
   double max_normal_force{1500.0}; ///< the WBC's max_normal_force [N] (normal_force_scale's unit), > 0
   /// F/T sensor origin above the sole plane along the sole's z [m], [0, 0.2]: the
   /// lever arm of the measured ZMP (pa45: the top of its 0.02 m sole plate).
@@ -147,8 +158,8 @@ class WalkingReference final : public ReferenceSource {
   /// `mailbox` must outlive this object and be sized for the MPC's horizon.
   WalkingReference(const WalkingReferenceConfig& config, PlanMailbox& mailbox);
 
-  /// Throws std::invalid_argument if posture_offset_walking is non-empty and
-  /// not the size of ref.q_posture (a configuration error, before any step).
+  /// Throws std::invalid_argument if posture_offset_walking or arm_swing is
+  /// non-empty and not the size of ref.q_posture (a configuration error, before any step).
   void activate(const ReferenceContext& ctx, WbcReferences& ref) override;
   void update(const ReferenceContext& ctx, WbcReferences& ref) noexcept override;
   /// The mean of the two feet's yaw references minus its value at activate()
@@ -169,6 +180,7 @@ class WalkingReference final : public ReferenceSource {
 
  private:
   Vec2 zmpPoint(const Vec3& p_sole_world, double yaw) const;
+  void swingArms(WbcReferences& ref) const noexcept;  // adds the arm swing to the posture references
   void applyFootstep(const LipmPlan& plan);
   void startPrimitive(const WbcReferences& ref);
   void startStop(const WbcReferences& ref);
@@ -189,7 +201,7 @@ class WalkingReference final : public ReferenceSource {
   double t_{0.0};
   double com_height_{0.0};        // standing CoM height above the support feet [m]
   QuinticSegment lowering_{};     // the walking crouch: 0 → walking_com_lowering (start), back (stop)
-  VecX q_stand_;                  // the standing posture reference (sized for posture_offset_walking)
+  VecX q_stand_;                  // the standing posture reference (sized for posture_offset_walking / arm_swing)
   double z_ground_{0.0}, vz_ground_{0.0}, az_ground_{0.0};  // followed support height [m, m/s, m/s²]
   // multi-body ZMP compensation (x, y): high-pass state and the CoM offset [m, m/s, m/s²]
   Vec2 comp_in_prev_{Vec2::Zero()}, comp_hp_{Vec2::Zero()};
