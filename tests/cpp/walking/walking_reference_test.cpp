@@ -14,6 +14,7 @@
 
 #include <cmath>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "poise/control/walking/walking_reference.hpp"
@@ -208,10 +209,9 @@ BOOST_AUTO_TEST_CASE(crouch_and_ground_following_of_the_com_height) {
   BOOST_TEST((rig.ref.q_posture - q_stand).norm() < 1e-9);
 }
 
-BOOST_AUTO_TEST_CASE(a_posture_offset_of_the_wrong_size_is_refused_at_activation) {
-  WalkingReferenceConfig c;
-  c.walking_com_lowering = 0.04;
-  c.posture_offset_walking = VecX::Zero(5);
+namespace {
+// The message activate() throws for a controller posture of 6 joints ("" if none).
+std::string activationError(const WalkingReferenceConfig& c) {
   PlanMailbox box(10);
   WalkingReference w(c, box);
   WbcReferences ref;
@@ -219,10 +219,19 @@ BOOST_AUTO_TEST_CASE(a_posture_offset_of_the_wrong_size_is_refused_at_activation
   ReferenceContext ctx;
   try {
     w.activate(ctx, ref);
-    BOOST_FAIL("no throw");
   } catch (const std::invalid_argument& e) {
-    BOOST_TEST(std::string(e.what()).find("posture_offset_walking has 5 entries") != std::string::npos);
+    return e.what();
   }
+  return "";
+}
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(a_posture_offset_of_the_wrong_size_is_refused_at_activation) {
+  WalkingReferenceConfig c;
+  c.walking_com_lowering = 0.04;
+  c.posture_offset_walking = VecX::Zero(5);
+  BOOST_TEST(activationError(c).find("posture_offset_walking has 5 entries") != std::string::npos);
+  PlanMailbox box(10);
   c.posture_offset_walking = VecX::Constant(6, 1.5);
   BOOST_CHECK_THROW(WalkingReference(c, box), std::invalid_argument);  // |offset| > 1 rad
 }
@@ -260,17 +269,8 @@ BOOST_AUTO_TEST_CASE(arm_swing_follows_the_right_feet_lead) {
 BOOST_AUTO_TEST_CASE(an_arm_swing_of_the_wrong_size_is_refused) {
   WalkingReferenceConfig c;
   c.arm_swing = VecX::Zero(5);
+  BOOST_TEST(activationError(c).find("arm_swing has 5 entries") != std::string::npos);
   PlanMailbox box(10);
-  WalkingReference w(c, box);
-  WbcReferences ref;
-  ref.q_posture = VecX::Zero(6);
-  ReferenceContext ctx;
-  try {
-    w.activate(ctx, ref);
-    BOOST_FAIL("no throw");
-  } catch (const std::invalid_argument& e) {
-    BOOST_TEST(std::string(e.what()).find("arm_swing has 5 entries") != std::string::npos);
-  }
   c.arm_swing = VecX::Constant(5, 6.0);
   BOOST_CHECK_THROW(WalkingReference(c, box), std::invalid_argument);  // |gain| > 5 rad/m
   c.arm_swing = VecX::Zero(5);
