@@ -19,8 +19,8 @@
 //             height held in that frame crouched pa45 80 mm in 13 s at 0.48 m/s);
 //        posture: the standing posture, plus the crouch's change
 //             (posture_offset_walking) and the arm swing (arm_swing);
-//             torso: the controller's
-//        attitude law, in the heading frame of the feet (heading());
+//        torso: the controller's attitude law, in the heading frame of the
+//             feet (heading());
 //   4. publish the MpcRequest: where the ZMP is now (the MPC's stance foot),
 //      the time left until it moves (τ) and the clock the plan must be stamped with.
 //
@@ -180,7 +180,7 @@ class WalkingReference final : public ReferenceSource {
 
  private:
   Vec2 zmpPoint(const Vec3& p_sole_world, double yaw) const;
-  void swingArms(WbcReferences& ref) const noexcept;  // adds the arm swing to the posture references
+  void swingArms(WbcReferences& ref) const noexcept;  // adds the swing to q_posture, sets v_posture
   void applyFootstep(const LipmPlan& plan);
   void startPrimitive(const WbcReferences& ref);
   void startStop(const WbcReferences& ref);
