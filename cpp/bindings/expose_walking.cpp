@@ -81,7 +81,9 @@ void expose_walking(py::module_& m) {
                                "BalanceController.set_reference_source)")
       .def(py::init<const WalkingReferenceConfig&, PlanMailbox&>(), py::arg("config"), py::arg("mailbox"),
            py::keep_alive<1, 3>())
-      .def("request_start", &WalkingReference::requestStart, py::arg("first_swing"))
+      .def("request_start", &WalkingReference::requestStart, py::arg("first_swing"),
+           py::arg("v_start_heading") = Vec2::Zero(),
+           "v_start_heading: the first velocity command (forward, lateral) [m/s]; the initiation aims at its gait")
       .def("request_stop", &WalkingReference::requestStop)
       .def_property_readonly("time", &WalkingReference::time, "tick clock since activation [s]")
       .def_property_readonly("mpc_request", &WalkingReference::mpcRequest)

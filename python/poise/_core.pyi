@@ -3890,8 +3890,10 @@ class WalkingReference:
     """
     def __init__(self, config: WalkingReferenceConfig, mailbox: PlanMailbox) -> None:
         ...
-    def request_start(self, first_swing: FootSide) -> None:
-        ...
+    def request_start(self, first_swing: FootSide, v_start_heading: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"] = ...) -> None:
+        """
+        v_start_heading: the first velocity command (forward, lateral) [m/s]; the initiation aims at its gait
+        """
     def request_stop(self) -> None:
         ...
     @property

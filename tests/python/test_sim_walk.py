@@ -33,6 +33,10 @@ def test_short_walk_does_not_fall_and_moves_forward(walk_02):
     assert s["speed_mps"] == pytest.approx(0.2, abs=0.05)
     assert s["steps"] >= 9
     assert abs(a["com_true"][1, -1]) < 0.1          # walked straight
+    # the gait initiation aims at 0.2 m/s: the first step lands ahead of the stance foot
+    first = np.flatnonzero(np.diff(a["gait"][1]) > 0)[0] + 1
+    lead = a["foot_true"][0, first] - a["foot_true"][3, first]  # left swings first
+    assert lead > 0.03, lead
     assert s["gait_period_s"] == pytest.approx(0.8, abs=0.05)
     assert s["qp_failures"] == 0
     # the EKF's own F/T detector saw every touchdown (at 0.2 m/s: exactly those), and
@@ -187,8 +191,9 @@ class _FakeWalking:
         self.stops = 0
         self.telemetry = SimpleNamespace(step_index=0)
 
-    def request_start(self, side):
+    def request_start(self, side, v_start_heading=None):
         self.started.append(side)
+        self.v_start = v_start_heading
 
     def request_stop(self):
         self.stops += 1
@@ -282,12 +287,15 @@ def test_command_acceleration_rate_limits_what_the_mpc_sees():
     assert commands[-1] == pytest.approx([0.795, -0.095, 0.0])  # slows down at the same rate
     s.start()
     assert fake.started == [_core.FootSide.left]
+    assert list(fake.v_start) == [0.0, 0.0]  # rate-limited: the initiation aims at standing still
     s.set_command(WalkCommand(0.8, -0.1, 0.2))
     s.step()
     assert commands[-1] == pytest.approx([0.005, -0.005, 0.2])  # a new walk starts from rest
     free = MpcScheduler(_RecordingMpc(_core.LipmMpc(mpc.config)), box, fake, command=WalkCommand(0.8, 0.0, 0.0))
     free.step()
     assert free.applied.forward == 0.8                           # None: no limit
+    free.start()
+    assert list(fake.v_start) == [0.8, 0.0]  # the initiation aims at the command's gait
     with pytest.raises(ValueError, match="command_acceleration = 0"):
         MpcScheduler(mpc, box, fake, command_acceleration=0.0)
 

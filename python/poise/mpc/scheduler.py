@@ -98,12 +98,16 @@ class MpcScheduler:
         self.command = command
 
     def start(self, first_swing=None) -> None:
-        """Start walking (first swing foot: left by default, or right when walking to the right)."""
+        """Start walking (first swing foot: left by default, or right when walking to the right). The gait
+        initiation aims at the command's gait (WalkingReference.request_start), or, with the rate limit
+        (command_acceleration), at standing still, where the ramp starts."""
         if first_swing is None:
             first_swing = _core.FootSide.right if self.command.lateral < 0 else _core.FootSide.left
         self.applied = WalkCommand()  # a walk starts from rest: the rate limit ramps from 0
         self._stop_after_step = None
-        self.walking.request_start(first_swing)
+        v = (np.zeros(2) if self.command_acceleration is not None
+             else np.array([self.command.forward, self.command.lateral], dtype=float))
+        self.walking.request_start(first_swing, v)
 
     def stop(self) -> None:
         """Stop walking: zero velocity for stop_steps steps, then the gait's stop."""

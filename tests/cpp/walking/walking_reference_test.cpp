@@ -148,6 +148,40 @@ BOOST_AUTO_TEST_CASE(contacts_ramps_and_phases_of_a_walk) {
   BOOST_TEST(std::abs(rig.ref.p_com.y() - 0.5 * (rig.ref.p_foot[0].y() + rig.ref.p_foot[1].y())) < 1e-6);
 }
 
+// The gait initiation aims the DCM at the command's periodic gait: the first
+// footstep lands ahead of the stance foot and the CoM leaves moving forward.
+// Without the start velocity the CoM leaves from rest over the stance foot's
+// ZMP in x, and the LIPM puts the first footstep behind it.
+BOOST_AUTO_TEST_CASE(the_initiation_aims_at_the_commanded_gait) {
+  double first_x[2] = {0.0, 0.0}, v_first_liftoff[2] = {0.0, 0.0};
+  for (int run = 0; run < 2; ++run) {
+    Rig rig;
+    rig.walk.requestStart(FootSide::kLeft, run == 1 ? rig.v_cmd : Vec2::Zero());
+    bool lifted = false;
+    for (int i = 0; i < 3000; ++i) {
+      rig.step();
+      const GaitOutput& g = rig.walk.gait();
+      if (!lifted && g.phase == GaitPhase::kSingleSupport) {
+        lifted = true;
+        v_first_liftoff[run] = rig.ref.v_com.x();
+      }
+      if (g.events.touchdown) {
+        first_x[run] = rig.ref.p_foot[0].x() - rig.ref.p_foot[1].x();  // left landed, right stands
+        break;
+      }
+    }
+    BOOST_TEST(lifted);
+  }
+  BOOST_TEST(first_x[0] < 0.0);   // from rest: behind
+  BOOST_TEST(first_x[1] > 0.05);  // at 0.2 m/s, T_s 0.4 s: about one step (0.08 m) ahead
+  BOOST_TEST(v_first_liftoff[0] < 0.02);
+  // the periodic gait's DCM offset b = v T_s/(e^{ωT_s} − 1) = 28 mm: the CoM already moves at lift-off
+  // (≈ 60 mm/s; the periodic gait's slowest, at the ZMP switch)
+  BOOST_TEST_MESSAGE("first footstep " << first_x[0] << ", " << first_x[1] << " m; v at lift-off "
+                                         << v_first_liftoff[0] << ", " << v_first_liftoff[1] << " m/s");
+  BOOST_TEST(v_first_liftoff[1] > 0.04);
+}
+
 BOOST_AUTO_TEST_CASE(footsteps_land_where_the_plan_puts_them) {
   Rig rig;
   rig.walk.requestStart(FootSide::kLeft);

@@ -147,7 +147,15 @@ void WalkingReference::startPrimitive(const WbcReferences& ref) {
   // ξ* = mid-point − u·v*/ω with v* = ω (w/2) tanh(ω T_s/2). From rest at c0
   // with the ZMP held at p_s: ξ(t) = p_s + (c0 − p_s) e^{ωt}, solved for p_s.
   const double v_star = omega_ * 0.5 * w * std::tanh(0.5 * omega_ * config_.step_duration);
-  const Vec2 xi_star = 0.5 * (p_st + p_sw) - u * (v_star / omega_);
+  Vec2 xi_star = 0.5 * (p_st + p_sw) - u * (v_star / omega_);
+  // along the start's velocity command: the periodic gait's DCM is b = v T_s / (e^{ω T_s} − 1) ahead
+  // of the stance ZMP when the ZMP moves onto it (ξ_{k+1} − p_{k+1} = ξ_k − p_k for p_{k+1} = p_k + v T_s)
+  double yaw = 0.0, yaw_rate = 0.0;
+  heading(yaw, yaw_rate);
+  yaw += yaw_start_;
+  const Vec2 v_world = Eigen::Rotation2Dd(yaw) * v_start_heading_;
+  const Vec2 b = v_world * (config_.step_duration / std::expm1(omega_ * config_.step_duration));
+  xi_star += b;
   const double e = std::exp(omega_ * t_switch_);
   p_shift_ = (xi_star - c_start_ * e) / (1.0 - e);
   for (int i = 0; i < 2; ++i) {

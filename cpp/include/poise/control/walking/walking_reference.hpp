@@ -34,12 +34,16 @@
 // Phases without a plan:
 //   standing        CoM held at the standing reference;
 //   starting        the gait initiation (choice): a LIPM segment with the ZMP
-//                   held toward the first swing foot until T_ds/2 before
-//                   lift-off, then on the stance foot, sized so the CoM
-//                   reaches the periodic gait's lateral speed toward the stance
-//                   foot, ω (w/2) tanh(ω T_s/2), when the ZMP moves: the first
-//                   step starts on the orbit (from rest at the midline, the
-//                   stance foot alone would tip the CoM toward the swing side).
+//                   held toward the first swing foot (and behind the CoM when
+//                   starting forward) until T_ds/2 before lift-off, then on
+//                   the stance foot, sized so the CoM's DCM reaches the
+//                   periodic gait's when the ZMP moves: laterally the speed
+//                   toward the stance foot ω (w/2) tanh(ω T_s/2), along the
+//                   start's velocity command v the offset v T_s / (e^{ω T_s} − 1)
+//                   ahead of the stance foot's ZMP. The first step starts on
+//                   the orbit (from rest at the midline, the stance foot alone
+//                   would tip the CoM toward the swing side, and from rest
+//                   over it in x the first footstep lands behind).
 //                   The MPC takes over at the ZMP switch (MpcRequest valid);
 //   stopping        a quintic from the CoM reference state to rest over the
 //                   mid-point of the feet' ZMP points, over stop_duration;
@@ -167,7 +171,15 @@ class WalkingReference final : public ReferenceSource {
   void heading(double& yaw, double& yaw_rate) const noexcept override;
 
   /// Walking commands (take effect through the scheduler, see gait_scheduler.hpp). RT-safe.
-  void requestStart(FootSide first_swing) { scheduler_.requestStart(first_swing); }
+  /// v_start_heading: the walk's first velocity command (forward, lateral in
+  /// the feet's heading frame) [m/s]. The gait initiation aims the CoM's DCM
+  /// at the periodic gait's for it, so the first step lands ahead; zero (or
+  /// not finite): the CoM leaves from rest over the stance foot's ZMP in the
+  /// walking direction, and the LIPM's first footstep lands behind it.
+  void requestStart(FootSide first_swing, const Vec2& v_start_heading = Vec2::Zero()) {
+    v_start_heading_ = v_start_heading.allFinite() ? v_start_heading : Vec2::Zero();
+    scheduler_.requestStart(first_swing);
+  }
   void requestStop() { scheduler_.requestStop(); }
 
   double time() const { return t_; }                       ///< clock since activate() [s]
@@ -213,6 +225,7 @@ class WalkingReference final : public ReferenceSource {
   // gait initiation: ZMP at p_shift until t_switch (since the start), then at p_stance
   double t_start_{0.0}, t_switch_{0.0};
   Vec2 c_start_{Vec2::Zero()}, p_shift_{Vec2::Zero()}, p_start_stance_{Vec2::Zero()};
+  Vec2 v_start_heading_{Vec2::Zero()};  // the start's velocity command (heading frame) [m/s]
   Vec2 c_switch_{Vec2::Zero()}, v_switch_{Vec2::Zero()};
   // stop: one quintic per axis from the reference state to rest
   double t_stop_{0.0};
