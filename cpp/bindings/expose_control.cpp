@@ -70,6 +70,7 @@ void expose_control(py::module_& m) {
   POISE_RW(max_iterations, "ProxQP outer iteration cap (the tick's worst case is outer × inner)");
   POISE_RW(max_inner_iterations, "ProxQP inner (semi-smooth Newton) iteration cap per outer iteration");
   POISE_RW(eps_abs, "ProxQP absolute tolerance");
+  POISE_RW(accept_residual, "an unconverged solve with primal and dual residuals <= this is used (>= eps_abs)");
   POISE_RW(fallback_decay, "τ ← decay·τ_prev − D v on failure");
   POISE_RW(fallback_damping, "D [N·m·s/rad]");
 #undef POISE_RW

@@ -532,6 +532,14 @@ class WbcConfig:
         raises ValueError naming the field, value and valid range
         """
     @property
+    def accept_residual(self) -> float:
+        """
+        an unconverged solve with primal and dual residuals <= this is used (>= eps_abs)
+        """
+    @accept_residual.setter
+    def accept_residual(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def ankles(self) -> typing.Annotated[list[WbcAnkle], "FixedSize(2)"]:
         """
         [WbcAnkle left, WbcAnkle right]

@@ -314,7 +314,7 @@ void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, WbcConfi
       "limit_horizon", c.limit_horizon)("max_joint_acceleration", c.max_joint_acceleration)(
       "knee_lambda", c.knee_lambda)("torso_frame", c.torso_frame)("ankles", c.ankles)("knees", c.knees)(
       "max_iterations", c.max_iterations)("max_inner_iterations", c.max_inner_iterations)("eps_abs", c.eps_abs)(
-      "fallback_decay", c.fallback_decay)("fallback_damping", c.fallback_damping);
+      "accept_residual", c.accept_residual)("fallback_decay", c.fallback_decay)("fallback_damping", c.fallback_damping);
   m.finish();
 }
 void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, ContactDetectorConfig& c) {

@@ -371,6 +371,30 @@ BOOST_AUTO_TEST_CASE(fallback_on_solver_failure_is_finite_and_within_limits) {
   BOOST_TEST(fx.out.failures == 1);
 }
 
+// A solve cut short (here: one outer iteration from a cold start) is used if
+// its residuals are within accept_residual, and falls back otherwise.
+BOOST_AUTO_TEST_CASE(an_unconverged_solve_within_accept_residual_is_used) {
+  WbcConfig strict = pa45Config();
+  strict.max_iterations = 1;
+  strict.accept_residual = strict.eps_abs;
+  WbcConfig loose = strict;
+  loose.accept_residual = 1e3;
+  Fixture fx;
+  WholeBodyQp a(fx.model, strict), b(fx.model, loose);
+  fx.ref.p_com.x() += 0.01;  // a CoM error: the cold solve needs more than one iteration
+  BOOST_REQUIRE(fx.solve(a) == WbcStatus::kFallback);  // the premise: one iteration does not converge
+  const WbcStatus sb = fx.solve(b);
+  BOOST_TEST((sb == WbcStatus::kOk || sb == WbcStatus::kRelaxedLimits));
+  BOOST_TEST(fx.out.failures == 0);
+  BOOST_TEST(fx.out.tau.allFinite());
+  const VecX& tmax = fx.model.jointEffortLimits();
+  for (int j = 0; j < fx.model.numJoints(); ++j) BOOST_TEST(std::abs(fx.out.tau[j]) <= tmax[j]);
+  BOOST_TEST(fx.baseResidual().norm() < 1e-6);  // the dynamics are eliminated, exact whatever the iterate
+  WbcConfig bad = pa45Config();
+  bad.accept_residual = 0.5 * bad.eps_abs;
+  BOOST_CHECK_THROW(WholeBodyQp(fx.model, bad), std::invalid_argument);
+}
+
 BOOST_AUTO_TEST_CASE(bad_configuration_names_the_field) {
   const RobotModel& m = pa45();
   auto expectError = [&](WbcConfig c, const std::string& field) {

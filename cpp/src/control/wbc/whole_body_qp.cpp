@@ -175,6 +175,9 @@ void WbcConfig::validate() const {
     throw std::invalid_argument("WbcConfig.max_inner_iterations = " + std::to_string(max_inner_iterations) +
                                 ": expected >= 1");
   requirePositive("eps_abs", eps_abs);
+  if (!(accept_residual >= eps_abs) || !std::isfinite(accept_residual))
+    throw std::invalid_argument("WbcConfig.accept_residual = " + num(accept_residual) +
+                                ": expected a finite value >= eps_abs = " + num(eps_abs));
   if (!(fallback_decay >= 0.0 && fallback_decay <= 1.0))
     throw std::invalid_argument("WbcConfig.fallback_decay = " + num(fallback_decay) + ": expected in [0, 1]");
   requireNonNegative("fallback_damping", fallback_damping);
@@ -582,7 +585,13 @@ WbcStatus WholeBodyQp::solve(const FloatingBaseDynamics& dyn, const VecX& q, con
   out.qp_solve_us = us(t_updated, t_solved);
   const auto& res = qp.results;
   out.iterations = static_cast<int>(res.info.iter);
-  bool solved = res.info.status == proxsuite::proxqp::QPSolverOutput::PROXQP_SOLVED && res.x.allFinite();
+  // solved, or stopped within accept_residual of a solution (WbcConfig::accept_residual)
+  const auto usable = [&c](const proxsuite::proxqp::Results<double>& r) {
+    if (!r.x.allFinite()) return false;
+    if (r.info.status == proxsuite::proxqp::QPSolverOutput::PROXQP_SOLVED) return true;
+    return r.info.pri_res <= c.accept_residual && r.info.dua_res <= c.accept_residual;
+  };
+  bool solved = usable(res);
   bool relaxed = false;
   if (!solved) {
     // The joint position/velocity limits, taken as acceleration bounds over the
@@ -605,7 +614,7 @@ WbcStatus WholeBodyQp::solve(const FloatingBaseDynamics& dyn, const VecX& q, con
               proxsuite::nullopt, false);
     qp.solve();
     out.iterations += static_cast<int>(res.info.iter);
-    solved = res.info.status == proxsuite::proxqp::QPSolverOutput::PROXQP_SOLVED && res.x.allFinite();
+    solved = usable(res);
     relaxed = solved;
   }
   if (solved) {

@@ -137,6 +137,12 @@ struct WbcConfig {
   int max_iterations{10};
   int max_inner_iterations{15};
   double eps_abs{1e-6};
+  /// A solve that stops unconverged (the iteration limit, or an infeasibility
+  /// verdict) with its primal and dual residuals both ≤ this is used, not
+  /// discarded: pa45 at a 0.48 m/s touchdown stopped at 5e-6 / 4e-8 after 10
+  /// iterations, declared infeasible, and fell back for two ticks. The
+  /// torques are clipped to the limits either way. ≥ eps_abs.
+  double accept_residual{1e-4};
   double fallback_decay{0.95};       ///< τ ← decay·τ_prev − D v on failure
   double fallback_damping{2.0};      ///< D [N·m·s/rad]
 
