@@ -304,7 +304,8 @@ void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, WbcKneeG
 void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, WbcConfig& c) {
   Mapping m(ctx, n, path);
   m("w_com", c.w_com)("com_height_weight_ratio", c.com_height_weight_ratio)("kp_com", c.kp_com)(
-      "kd_com", c.kd_com)("w_torso", c.w_torso)("kp_torso", c.kp_torso)("kd_torso", c.kd_torso)("w_swing", c.w_swing)("kp_swing", c.kp_swing)("kd_swing", c.kd_swing)(
+      "kd_com", c.kd_com)("w_torso", c.w_torso)("kp_torso", c.kp_torso)("kd_torso", c.kd_torso)(
+      "w_swing", c.w_swing)("kp_swing", c.kp_swing)("kd_swing", c.kd_swing)(
       "w_posture", c.w_posture)("kp_posture", c.kp_posture)("kd_posture", c.kd_posture)(
       "w_angular_momentum", c.w_angular_momentum)("w_accel_reg", c.w_accel_reg)("w_force_reg", c.w_force_reg)(
       "friction", c.friction)("torsional_friction", c.torsional_friction)("min_normal_force", c.min_normal_force)(
@@ -314,7 +315,8 @@ void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, WbcConfi
       "limit_horizon", c.limit_horizon)("max_joint_acceleration", c.max_joint_acceleration)(
       "knee_lambda", c.knee_lambda)("torso_frame", c.torso_frame)("ankles", c.ankles)("knees", c.knees)(
       "max_iterations", c.max_iterations)("max_inner_iterations", c.max_inner_iterations)("eps_abs", c.eps_abs)(
-      "accept_residual", c.accept_residual)("fallback_decay", c.fallback_decay)("fallback_damping", c.fallback_damping);
+      "accept_residual", c.accept_residual)("fallback_decay", c.fallback_decay)(
+      "fallback_damping", c.fallback_damping);
   m.finish();
 }
 void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, ContactDetectorConfig& c) {

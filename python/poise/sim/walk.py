@@ -268,6 +268,12 @@ def zmp_shift_from_angular_momentum(t: np.ndarray, L: np.ndarray, vz_com: np.nda
     return np.array([-L_dot[1], L_dot[0]]) / (mass * np.maximum(gravity + z_dd, 0.1 * gravity))
 
 
+def _max_rms(x: np.ndarray) -> dict:
+    """{"max": max |x|, "rms": RMS of x} per row of x (2, n), as lists of floats."""
+    return {"max": [float(v) for v in np.abs(x).max(axis=1)],
+            "rms": [float(v) for v in np.sqrt((x ** 2).mean(axis=1))]}
+
+
 def _moving_average(x: np.ndarray, t: np.ndarray, window: float) -> np.ndarray:
     """Centered moving average of samples x at times t over `window` seconds (shrinking at the ends)."""
     dt = float(np.median(np.diff(t))) if t.size > 1 else 1.0
@@ -305,14 +311,11 @@ def walking_figures(a: dict, *, mass: float, height: float, speed_cmd: float, st
     ss = win & (a["gait"][0] == SINGLE_SUPPORT)
     if ss.any():
         e = 1000.0 * (a["zmp_measured"][:2, ss] - a["zmp_ref"][:2, ss])
-        out["zmp_err_max_mm"] = [float(v) for v in np.abs(e).max(axis=1)]
-        out["zmp_err_rms_mm"] = [float(v) for v in np.sqrt((e ** 2).mean(axis=1))]
+        stats = _max_rms(e)
+        out["zmp_err_max_mm"], out["zmp_err_rms_mm"] = stats["max"], stats["rms"]
         p_l = 1000.0 * zmp_shift_from_angular_momentum(t, a["angular_momentum_true"], a["com_velocity_true"][2],
                                                         mass)[:, ss]
-        out["zmp_err_angular_momentum_mm"] = {
-            name: {"max": [float(v) for v in np.abs(x).max(axis=1)],
-                   "rms": [float(v) for v in np.sqrt((x ** 2).mean(axis=1))]}
-            for name, x in (("angular_momentum", p_l), ("rest", e - p_l))}
+        out["zmp_err_angular_momentum_mm"] = {"angular_momentum": _max_rms(p_l), "rest": _max_rms(e - p_l)}
     else:
         out["zmp_err_max_mm"] = out["zmp_err_rms_mm"] = out["zmp_err_angular_momentum_mm"] = None
     # gait period: time between touchdowns of the same foot (0.8 s nominal if too few steps)

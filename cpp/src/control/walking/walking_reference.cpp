@@ -235,14 +235,16 @@ void WalkingReference::writeRequest(const ReferenceContext& ctx, const WbcRefere
   r.stance_yaw = s.yaw_foot;
 }
 
-void WalkingReference::heading(double& yaw, double& yaw_rate) const noexcept {
-  const SwingSample& l = gait_.feet[0].reference;
-  const SwingSample& r = gait_.feet[1].reference;
+double WalkingReference::meanFootYaw() const noexcept {
+  const double l = gait_.feet[0].reference.yaw_foot, r = gait_.feet[1].reference.yaw_foot;
   // mean heading through the (wrapped) difference: support yaws are measured in (−π, π], swing
   // yaws unwrapped; Rz(yaw) is what matters, so a 2π jump of the value is harmless
-  const double d = std::remainder(r.yaw_foot - l.yaw_foot, 2.0 * M_PI);
-  yaw = l.yaw_foot + 0.5 * d - yaw_start_;
-  yaw_rate = 0.5 * (l.yaw_rate_foot + r.yaw_rate_foot);
+  return l + 0.5 * std::remainder(r - l, 2.0 * M_PI);
+}
+
+void WalkingReference::heading(double& yaw, double& yaw_rate) const noexcept {
+  yaw = meanFootYaw() - yaw_start_;
+  yaw_rate = 0.5 * (gait_.feet[0].reference.yaw_rate_foot + gait_.feet[1].reference.yaw_rate_foot);
 }
 
 void WalkingReference::measuredZmp(const ReferenceContext& ctx, double z_ground) {
@@ -288,7 +290,7 @@ void WalkingReference::compensateAngularMomentum(const ReferenceContext& ctx, do
 void WalkingReference::swingArms(WbcReferences& ref) const noexcept {
   const SwingSample& l = gait_.feet[0].reference;
   const SwingSample& r = gait_.feet[1].reference;
-  const double yaw = l.yaw_foot + 0.5 * std::remainder(r.yaw_foot - l.yaw_foot, 2.0 * M_PI);
+  const double yaw = meanFootYaw();
   const Vec2 along(std::cos(yaw), std::sin(yaw));
   const double lead = along.dot((r.p_foot_world - l.p_foot_world).head<2>());
   const double lead_rate = along.dot((r.v_foot_world - l.v_foot_world).head<2>());

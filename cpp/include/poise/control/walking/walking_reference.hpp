@@ -192,6 +192,7 @@ class WalkingReference final : public ReferenceSource {
 
  private:
   Vec2 zmpPoint(const Vec3& p_sole_world, double yaw) const;
+  double meanFootYaw() const noexcept;  // the feet's mean heading (world yaw) [rad]
   void swingArms(WbcReferences& ref) const noexcept;  // adds the swing to q_posture, sets v_posture
   void applyFootstep(const LipmPlan& plan);
   void startPrimitive(const WbcReferences& ref);
