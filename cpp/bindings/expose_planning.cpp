@@ -138,6 +138,7 @@ void expose_gait(py::module_& m) {
 #define POISE_RW(field, doc) scfg.def_readwrite(#field, &SwingTrajectoryConfig::field, doc)
   POISE_RW(apex_height, "apex above max(z_start, z_target) [m]");
   POISE_RW(apex_phase, "apex time / swing duration");
+  POISE_RW(horizontal_finish_phase, "time x, y, yaw reach the target / swing duration, [max(0.5, apex_phase), 1]");
   POISE_RW(touchdown_descent_speed, "downward vertical speed at the planned touchdown [m/s] (0: at rest)");
   POISE_RW(late_descent_speed, "cruise speed of the descent after the planned touchdown [m/s]");
   POISE_RW(late_descent_acceleration, "its acceleration bound [m/s²]");

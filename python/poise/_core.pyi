@@ -2711,6 +2711,14 @@ class SwingTrajectoryConfig:
     def apex_phase(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def horizontal_finish_phase(self) -> float:
+        """
+        time x, y, yaw reach the target / swing duration, [max(0.5, apex_phase), 1]
+        """
+    @horizontal_finish_phase.setter
+    def horizontal_finish_phase(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def late_descent_acceleration(self) -> float:
         """
         its acceleration bound [m/s²]

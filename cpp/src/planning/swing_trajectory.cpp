@@ -62,6 +62,8 @@ void QuinticSegment::eval(double t, double& p, double& v, double& a) const {
 void SwingTrajectoryConfig::validate(const char* prefix) const {
   requireConfigRange(prefix, "apex_height", apex_height, 1e-6, 0.5, "in (0, 0.5] m");
   requireConfigRange(prefix, "apex_phase", apex_phase, 0.2, 0.8, "in [0.2, 0.8]");
+  requireConfigRange(prefix, "horizontal_finish_phase", horizontal_finish_phase, std::max(0.5, apex_phase), 1.0,
+                     "in [max(0.5, apex_phase), 1]");
   requireConfigRange(prefix, "touchdown_descent_speed", touchdown_descent_speed, 0.0, 1.0, "in [0, 1] m/s");
   requireConfigRange(prefix, "late_descent_speed", late_descent_speed, 1e-6, 1.0, "in (0, 1] m/s");
   requireConfigRange(prefix, "late_descent_acceleration", late_descent_acceleration, 1e-6, 100.0, "in (0, 100] m/s²");
@@ -139,12 +141,13 @@ bool SwingTrajectory::start(const Vec3& p_start_world, double yaw_start, const V
   active_ = true;
   duration_ = duration;
   t_apex_ = config_.apex_phase * duration;
+  t_horizontal_ = config_.horizontal_finish_phase * duration;
   z_start_ = p_start_world.z();
   p_target_world_ = p_target_world;
   yaw_target_ = yaw_start + wrapToPi(yaw_target - yaw_start);
-  x_.fit(0.0, duration, p_start_world.x(), 0.0, 0.0, p_target_world.x(), 0.0, 0.0);
-  y_.fit(0.0, duration, p_start_world.y(), 0.0, 0.0, p_target_world.y(), 0.0, 0.0);
-  yaw_.fit(0.0, duration, yaw_start, 0.0, 0.0, yaw_target_, 0.0, 0.0);
+  x_.fit(0.0, t_horizontal_, p_start_world.x(), 0.0, 0.0, p_target_world.x(), 0.0, 0.0);
+  y_.fit(0.0, t_horizontal_, p_start_world.y(), 0.0, 0.0, p_target_world.y(), 0.0, 0.0);
+  yaw_.fit(0.0, t_horizontal_, yaw_start, 0.0, 0.0, yaw_target_, 0.0, 0.0);
   z_has_lift_ = true;
   fitVertical(0.0, z_start_, 0.0, 0.0);
   return true;
@@ -164,11 +167,11 @@ void SwingTrajectory::fitVertical(double t, double z, double vz, double az) {
 
 bool SwingTrajectory::retarget(double t, const Vec3& p_target_world, double yaw_target) {
   if (!active_ || !finite3(p_target_world) || !std::isfinite(yaw_target) || !std::isfinite(t) || t < 0.0 ||
-      duration_ - t < config_.min_retarget_time - kTimeEps)
+      t_horizontal_ - t < config_.min_retarget_time - kTimeEps)
     return false;
   SwingSample now;
   sample(t, now);
-  const double h = duration_ - t;
+  const double h = t_horizontal_ - t;
   const bool height_changed = std::abs(p_target_world.z() - p_target_world_.z()) > kHeightChangeEps;
   p_target_world_ = p_target_world;
   yaw_target_ = now.yaw_foot + wrapToPi(yaw_target - now.yaw_foot);

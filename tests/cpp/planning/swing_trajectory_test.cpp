@@ -5,7 +5,8 @@
 // rest (or at the configured descent speed); yaw the short way round; the late
 // descent (bounded speed and acceleration, C¹ at T, holds at the configured
 // depth); re-targeting keeps p, v, a continuous and lands on the new target,
-// also with MPC-rate updates; refused inputs; configuration errors naming the
+// also with MPC-rate updates; the horizontal motion finishing before T
+// (horizontal_finish_phase); refused inputs; configuration errors naming the
 // field; zero allocations.
 #define BOOST_TEST_MODULE swing_trajectory
 #include <boost/test/unit_test.hpp>
@@ -252,6 +253,48 @@ BOOST_AUTO_TEST_CASE(retarget_every_10ms_keeps_the_sampled_reference_smooth) {
   BOOST_TEST((at(s, 0.3).p_foot_world - last_accepted).norm() < 1e-10);
 }
 
+BOOST_AUTO_TEST_CASE(horizontal_motion_finishes_at_its_phase_while_the_descent_runs_to_T) {
+  SwingTrajectoryConfig cfg;
+  cfg.horizontal_finish_phase = 0.8;
+  cfg.touchdown_descent_speed = 0.15;
+  SwingTrajectory s(cfg);
+  const Vec3 start(0.0, 0.1, 0.0), target(0.4, 0.05, -0.01);
+  BOOST_TEST(s.start(start, 0.0, target, 0.3, 0.3));
+  BOOST_TEST(std::abs(s.horizontalDuration() - 0.24) < 1e-12);
+  // x, y, yaw at rest on the target from T_h on; z still above it and descending
+  for (double t : {0.24, 0.27, 0.2999}) {
+    const SwingSample a = at(s, t);
+    BOOST_TEST((a.p_foot_world.head<2>() - target.head<2>()).norm() < 1e-12);
+    BOOST_TEST(a.v_foot_world.head<2>().norm() < 1e-12);
+    BOOST_TEST(a.a_foot_world.head<2>().norm() < 1e-12);
+    BOOST_TEST(std::abs(a.yaw_foot - 0.3) < 1e-12);
+    BOOST_TEST(std::abs(a.yaw_rate_foot) < 1e-12);
+    BOOST_TEST(a.p_foot_world.z() > target.z());
+    BOOST_TEST(a.v_foot_world.z() < 0.0);
+  }
+  // before T_h the horizontal motion is the rest-to-rest quintic over T_h: halfway at T_h / 2
+  const SwingSample mid = at(s, 0.12);
+  BOOST_TEST(std::abs(mid.p_foot_world.x() - 0.2) < 1e-12);
+  BOOST_TEST(mid.v_foot_world.x() > 0.0);
+  // C² through the swing (finite differences), also across T_h (where, as at
+  // the apex join, the jerk steps: an O(h) error of a central difference there)
+  for (int i = 1; i < 295; ++i) {
+    const double t = i * 1e-3, h = 1e-5;
+    const FdError e = fdError(s, t, h);
+    BOOST_TEST(e.v < 1e-6);
+    if (std::abs(t - s.apexTime()) > h && std::abs(t - s.horizontalDuration()) > h) BOOST_TEST(e.a < 1e-4);
+  }
+  const SwingSample end = at(s, 0.3);
+  BOOST_TEST((end.p_foot_world - target).norm() < 1e-12);
+  BOOST_TEST(std::abs(end.v_foot_world.z() + 0.15) < 1e-12);
+  // retargets land on the new target by T_h and are refused within min_retarget_time of it
+  const Vec3 moved(0.43, 0.04, -0.01);
+  BOOST_TEST(s.retarget(0.15, moved, 0.3));
+  BOOST_TEST((at(s, 0.24).p_foot_world.head<2>() - moved.head<2>()).norm() < 1e-12);
+  BOOST_TEST(!s.retarget(0.2, Vec3(0.5, 0.0, -0.01), 0.3));  // T_h − t = 0.04 < 0.05, though T − t = 0.1
+  BOOST_TEST((at(s, 0.24).p_foot_world.head<2>() - moved.head<2>()).norm() < 1e-12);
+}
+
 BOOST_AUTO_TEST_CASE(invalid_starts_and_retargets_are_refused_and_change_nothing) {
   SwingTrajectory s;
   const Vec3 nan(std::nan(""), 0.0, 0.0);
@@ -279,6 +322,10 @@ BOOST_AUTO_TEST_CASE(bad_config_is_rejected_naming_the_field) {
   const Case cases[] = {
       {[](SwingTrajectoryConfig& c) { c.apex_height = 0.0; }, "SwingTrajectoryConfig.apex_height = 0"},
       {[](SwingTrajectoryConfig& c) { c.apex_phase = 0.9; }, "SwingTrajectoryConfig.apex_phase = 0.9"},
+      {[](SwingTrajectoryConfig& c) { c.horizontal_finish_phase = 1.1; }, "horizontal_finish_phase = 1.1"},
+      // not before the apex (0.6)
+      {[](SwingTrajectoryConfig& c) { c.apex_phase = 0.6; c.horizontal_finish_phase = 0.55; },
+       "horizontal_finish_phase = 0.55"},
       {[](SwingTrajectoryConfig& c) { c.touchdown_descent_speed = -0.1; }, "touchdown_descent_speed = -0.1"},
       {[](SwingTrajectoryConfig& c) { c.late_descent_speed = std::nan(""); }, "late_descent_speed"},
       {[](SwingTrajectoryConfig& c) { c.late_descent_acceleration = 0.0; }, "late_descent_acceleration = 0"},

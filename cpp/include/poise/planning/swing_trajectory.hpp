@@ -9,11 +9,17 @@
 //
 // Shape (every axis a quintic Hermite segment: position, velocity and
 // acceleration matched at both ends, so the reference is C² inside the swing):
-//   x, y, yaw:  one quintic over [0, T] from the lift-off pose at rest to the
-//               target at rest (zero velocity and acceleration at both ends:
-//               the touchdown velocity tangent to the ground is zero). The yaw
-//               goes the short way round (target unwrapped to within ±π of the
-//               start); the output yaw is continuous, not wrapped.
+//   x, y, yaw:  one quintic over [0, T_h], T_h = horizontal_finish_phase · T,
+//               from the lift-off pose at rest to the target at rest (zero
+//               velocity and acceleration at both ends: the touchdown velocity
+//               tangent to the ground is zero), then held. The yaw goes the
+//               short way round (target unwrapped to within ±π of the start);
+//               the output yaw is continuous, not wrapped. T_h < T puts the
+//               foot over its target before it can meet the ground: the
+//               descent reaches the ground plane before T (the target sits
+//               below it, and it lands moving), and a foot that lands while
+//               the quintic still moves stops short (pa45 at 0.48 m/s: 7–16 mm
+//               a step, which the MPC repays with a faster gait).
 //   z:          two quintics joined at the apex t_a = apex_phase · T, where
 //               z = z_apex = max(z_start, z_target) + apex_height with zero
 //               velocity and acceleration: lift-off at rest → apex → target with
@@ -29,11 +35,11 @@
 //
 // Re-targeting (the MPC moves the footstep every 10–20 ms): retarget(t, …)
 // re-fits each axis from the reference's current (p, v, a) at t to the new
-// target at T, so the reference stays C² through the change (same T: the step
-// timing is the scheduler's). z is re-fitted only if the target height
+// target at T_h (x, y, yaw) and T (z), so the reference stays C² through the
+// change (same T: the step timing is the scheduler's). z is re-fitted only if the target height
 // changed: before the apex, lift segment to the new apex then descent; after
 // it (or within min_retarget_time of it), the descent from the current state.
-// A retarget closer than min_retarget_time to T (or after T) is refused: the
+// A retarget closer than min_retarget_time to T_h (or after it) is refused: the
 // quintic's acceleration grows as Δp / (T − t)², and a footstep that moves in
 // the last few ms cannot be followed anyway.
 // Acceleration bound: a rest-to-rest quintic over h peaks at 5.77 Δ/h²
@@ -79,6 +85,9 @@ struct SwingSample {
 struct SwingTrajectoryConfig {
   double apex_height{0.06};             ///< apex above max(z_start, z_target) [m], (0, 0.5]
   double apex_phase{0.5};               ///< t_a / T, [0.2, 0.8]
+  /// T_h / T: when x, y and yaw reach the target, [0.5, 1] (and T_h − t_a ≥ 0:
+  /// not before the apex).
+  double horizontal_finish_phase{1.0};
   /// Vertical speed at T, downward [m/s], [0, 1]: > 0 meets the ground moving
   /// (an early touchdown is then detected sooner; a late one keeps moving).
   double touchdown_descent_speed{0.0};
@@ -108,7 +117,7 @@ class SwingTrajectory {
 
   /// Moves the target at time t [s] since lift-off, keeping the reference C²
   /// at t (re-fits from the current p, v, a). Returns false (trajectory
-  /// unchanged) if inactive, non-finite, t < 0 or T − t < min_retarget_time.
+  /// unchanged) if inactive, non-finite, t < 0 or T_h − t < min_retarget_time.
   /// The yaw target is unwrapped to within ±π of the current yaw. RT-safe.
   bool retarget(double t, const Vec3& p_target_world, double yaw_target);
 
@@ -123,6 +132,7 @@ class SwingTrajectory {
 
   bool active() const { return active_; }
   double duration() const { return duration_; }        ///< T [s]
+  double horizontalDuration() const { return t_horizontal_; }  ///< T_h [s]
   double apexTime() const { return t_apex_; }          ///< t_a [s]
   double apexHeight() const { return z_apex_; }        ///< z_apex, world [m]
   const Vec3& targetWorld() const { return p_target_world_; }
@@ -137,7 +147,7 @@ class SwingTrajectory {
   // cruise t2, → 0 in t3; a1 the signed acceleration of the first part.
   double late_u0_{0.0}, late_peak_{0.0}, late_a1_{0.0}, late_t1_{0.0}, late_t2_{0.0}, late_t3_{0.0};
   bool active_{false};
-  double duration_{0.0}, t_apex_{0.0}, z_apex_{0.0}, z_start_{0.0};
+  double duration_{0.0}, t_horizontal_{0.0}, t_apex_{0.0}, z_apex_{0.0}, z_start_{0.0};
   Vec3 p_target_world_{Vec3::Zero()};
   double yaw_target_{0.0};
   QuinticSegment x_, y_, yaw_, z_lift_, z_descent_;
