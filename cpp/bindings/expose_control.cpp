@@ -92,7 +92,10 @@ void expose_control(py::module_& m) {
       .def_readwrite("p_foot", &WbcReferences::p_foot)
       .def_readwrite("R_foot", &WbcReferences::R_foot)
       .def_readwrite("v_foot", &WbcReferences::v_foot)
-      .def_readwrite("a_foot", &WbcReferences::a_foot);
+      .def_readwrite("a_foot", &WbcReferences::a_foot)
+      .def_readwrite("torso_weight_scale", &WbcReferences::torso_weight_scale, "this tick's factor on w_torso (≥ 0)")
+      .def_readwrite("posture_weight_scale", &WbcReferences::posture_weight_scale,
+                     "this tick's factor on w_posture (≥ 0)");
 
   py::enum_<WbcStatus>(m, "WbcStatus")
       .value("ok", WbcStatus::kOk)

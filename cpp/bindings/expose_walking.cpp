@@ -42,6 +42,10 @@ void expose_walking(py::module_& m) {
                      "[rad] posture reference change at the full crouch (nv − 6 joints; empty: none)")
       .def_readwrite("arm_swing", &WalkingReferenceConfig::arm_swing,
                      "[rad/m] posture change per metre of the right foot's lead over the left (nv − 6; empty: none)")
+      .def_readwrite("walking_torso_weight_scale", &WalkingReferenceConfig::walking_torso_weight_scale,
+                     "(0, 1] factor on the WBC's w_torso while walking (blended with the crouch)")
+      .def_readwrite("walking_posture_weight_scale", &WalkingReferenceConfig::walking_posture_weight_scale,
+                     "(0, 1] factor on the WBC's w_posture while walking (blended with the crouch)")
       .def_readwrite("ground_follow_frequency", &WalkingReferenceConfig::ground_follow_frequency,
                      "[Hz] how fast the CoM-height reference follows the support feet's height")
       .def_readwrite("angular_momentum_compensation", &WalkingReferenceConfig::angular_momentum_compensation,

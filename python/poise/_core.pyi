@@ -894,12 +894,28 @@ class WbcReferences:
     def p_foot(self, arg0: typing.Annotated[collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]], "FixedSize(2)"]) -> None:
         ...
     @property
+    def posture_weight_scale(self) -> float:
+        """
+        this tick's factor on w_posture (≥ 0)
+        """
+    @posture_weight_scale.setter
+    def posture_weight_scale(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def q_posture(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         """
         joint posture reference (nv − 6)
         """
     @q_posture.setter
     def q_posture(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> None:
+        ...
+    @property
+    def torso_weight_scale(self) -> float:
+        """
+        this tick's factor on w_torso (≥ 0)
+        """
+    @torso_weight_scale.setter
+    def torso_weight_scale(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def v_com(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
@@ -3800,6 +3816,22 @@ class WalkingReferenceConfig:
         """
     @walking_com_lowering.setter
     def walking_com_lowering(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def walking_posture_weight_scale(self) -> float:
+        """
+        (0, 1] factor on the WBC's w_posture while walking (blended with the crouch)
+        """
+    @walking_posture_weight_scale.setter
+    def walking_posture_weight_scale(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def walking_torso_weight_scale(self) -> float:
+        """
+        (0, 1] factor on the WBC's w_torso while walking (blended with the crouch)
+        """
+    @walking_torso_weight_scale.setter
+    def walking_torso_weight_scale(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def z_com(self) -> float:

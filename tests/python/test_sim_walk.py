@@ -255,17 +255,39 @@ def test_no_plan_is_posted_while_standing():
     assert box.posted == 0
 
 
-def test_zmp_compensation_lowers_the_com_oscillation():
-    # The swing leg's angular-momentum rate moves the measured ZMP by L̇/(m g) (±140 mm at
-    # 0.48 m/s); the compensation lets the CoM reference wiggle by its double integral
-    # instead, so the WBC's CoM task no longer fights it. 60 s runs gave CoM std
-    # [2.3, 5.2] against [3.4, 7.1] mm (README); 12 s keep the order (x: 3.0 against 3.8).
-    plain = walk.run_walk(0.48, 12.0).summary
-    comp = walk.run_walk(0.48, 12.0, zmp_compensation=1.0).summary
-    assert not plain["fell"] and not comp["fell"]
-    assert comp["mpc"]["zmp_compensation"] == 1.0 and plain["mpc"]["zmp_compensation"] == 0.0
-    assert comp["com_std_mm"][0] < 0.85 * plain["com_std_mm"][0]
-    assert comp["com_std_mm"][1] < plain["com_std_mm"][1]
+def test_soft_walking_weights_take_the_swing_legs_momentum_off_the_cop():
+    # With the standing torso and posture weights the stance hip sends the swing leg's reaction
+    # to the ankle and the posture holds the stance leg against the CoM task: the CoP rides the
+    # sole's inner edge (y) and the body spins with the legs. Softened while walking (the pa45
+    # defaults) the torso and arms take part of that momentum. 6 s, no noise: ZMP RMS y 17.6
+    # against 38.2 mm, spin 0.042 against 0.127, CoM std y 2.2 against 9.1 mm.
+    soft = walk.run_walk(0.48, 6.0, sensor_noise=False).summary
+    stiff = walk.run_walk(0.48, 6.0, sensor_noise=False, torso_weight_scale=1.0, posture_weight_scale=1.0).summary
+    assert not soft["fell"] and not stiff["fell"]
+    assert soft["walking_weight_scales"] == pytest.approx({"torso": 1.0 / 30.0, "posture": 0.01})
+    assert stiff["walking_weight_scales"] == {"torso": 1.0, "posture": 1.0}
+    assert soft["zmp_err_rms_mm"][1] < 0.6 * stiff["zmp_err_rms_mm"][1]
+    assert soft["spin_dimensionless_max"] < 0.5 * stiff["spin_dimensionless_max"]
+    assert soft["com_std_mm"][1] < 0.5 * stiff["com_std_mm"][1]
+
+
+def test_zmp_compensation_wiggles_the_com_reference_in_closed_loop():
+    # The compensation lets the CoM reference follow the band-passed double integral of
+    # −L̇_y/(m h) (its shape: walking_reference_test): in closed loop at 0.48 m/s the two
+    # references part by a few mm about their slow divergence (the plans differ), here 1.5 mm
+    # RMS. It lowered the CoM std with the standing torso and posture weights; at the soft
+    # walking defaults the torso and arms take the swing leg's momentum and it no longer helps
+    # (README), so it stays off.
+    plain = walk.run_walk(0.48, 6.0, sensor_noise=False)
+    comp = walk.run_walk(0.48, 6.0, sensor_noise=False, zmp_compensation=1.0)
+    assert not plain.summary["fell"] and not comp.summary["fell"]
+    assert comp.summary["mpc"]["zmp_compensation"] == 1.0 and plain.summary["mpc"]["zmp_compensation"] == 0.0
+    a, b = (_core.closed_loop_log_arrays(r.log) for r in (plain, comp))
+    t = a["time"]
+    steady = (t > 3.0) & (t < 5.4)
+    wiggle = b["com_ref"][0, steady] - a["com_ref"][0, steady]
+    wiggle -= np.polyval(np.polyfit(t[steady], wiggle, 1), t[steady])
+    assert 0.5e-3 < float(np.sqrt(np.mean(wiggle ** 2))) < 20e-3
     with pytest.raises(ValueError, match="angular_momentum_compensation = 1.5"):
         walk.run_walk(0.48, 1.0, zmp_compensation=1.5)
 

@@ -56,6 +56,8 @@ from .stand import controller_config, make_robot
 
 
 WALKING_COM_LOWERING = 0.04  # [m] pa45's crouch while walking (see walking_reference_config)
+WALKING_TORSO_WEIGHT_SCALE = 1.0 / 30.0  # w_torso 30 → 1 while walking (see walking_reference_config)
+WALKING_POSTURE_WEIGHT_SCALE = 0.01      # w_posture 1 → 0.01 while walking
 
 
 def crouch_posture_offset(desc, lowering: float) -> np.ndarray:
@@ -93,9 +95,13 @@ def arm_swing_posture(desc, gain: float) -> np.ndarray:
 def walking_reference_config(desc, cfg, *, single_support: float = 0.3, double_support: float = 0.1,
                              min_touchdown_fraction: float = 1.0, com_lowering: float = WALKING_COM_LOWERING,
                              zmp_compensation: float = 0.0, compensation_cutoff: float | None = None,
-                             compensation_max_acceleration: float | None = None, arm_swing: float = 0.0):
+                             compensation_max_acceleration: float | None = None, arm_swing: float = 0.0,
+                             torso_weight_scale: float = WALKING_TORSO_WEIGHT_SCALE,
+                             posture_weight_scale: float = WALKING_POSTURE_WEIGHT_SCALE):
     """pa45's WalkingReferenceConfig for the controller configuration `cfg` (force scale in the WBC's unit).
     arm_swing: shoulder-pitch swing [rad per m of the right foot's lead] (arm_swing_posture).
+    torso_weight_scale / posture_weight_scale: factors on the WBC's w_torso / w_posture while walking
+    (1, 1: the standing weights).
     compensation_cutoff / compensation_max_acceleration: None keeps WalkingReferenceConfig's defaults."""
     w = _core.WalkingReferenceConfig()
     g = w.gait
@@ -109,6 +115,10 @@ def walking_reference_config(desc, cfg, *, single_support: float = 0.3, double_s
     # hard on time and every touchdown came 50–100 ms late.
     sw = g.swing
     sw.touchdown_descent_speed = 0.15
+    # x, y and yaw reach the target at 0.95 T: the descent meets the ground before T (the target is
+    # below the sole plane), and a foot that lands while it still moves forward stops short (7–16 mm
+    # a step at 0.48 m/s, which the MPC repaid with a 0.52 m/s gait).
+    sw.horizontal_finish_phase = 0.95
     g.swing = sw
     ct = g.contact
     ct.force_on, ct.force_off, ct.dwell_ticks = 30.0, 15.0, 2
@@ -132,6 +142,15 @@ def walking_reference_config(desc, cfg, *, single_support: float = 0.3, double_s
     w.posture_offset_walking = crouch_posture_offset(desc, com_lowering)
     if arm_swing != 0.0:
         w.arm_swing = arm_swing_posture(desc, arm_swing)
+    # Soft torso and posture while walking (w_torso 30 → 1, w_posture 1 → 0.01, blended in over the start):
+    # the rigid torso sent the swing leg's whole reaction (L̇_y ±87 N·m at 0.48 m/s) through the stance
+    # hip to the ankle, pinning the CoP at the toe, and the posture held the stance leg against the CoM
+    # task, pinning it at the inner edge. Softened, the torso and arms take part of the swing's momentum
+    # (L̇_y ±26 N·m): ZMP RMS x / y 63 / 37 → 49 / 16 mm, CoM std 3.3 / 7.0 → 2.3 / 1.9 mm, spin
+    # 0.115 → 0.039 (issue 4 note, fifth session). Standing keeps its weights: with these, a 20 N·s
+    # sideways push slid the unloaded foot 25 mm (2 mm at the standing weights).
+    w.walking_torso_weight_scale = torso_weight_scale
+    w.walking_posture_weight_scale = posture_weight_scale
     w.zmp_offset_sole = np.array([desc.params.com_forward, 0.0])
     w.angular_momentum_compensation = zmp_compensation
     if compensation_cutoff is not None:
@@ -168,7 +187,8 @@ def run_walk(speed: float, duration: float, *, lateral: float = 0.0, yaw_rate: f
              min_touchdown_fraction: float = 1.0, com_lowering: float = WALKING_COM_LOWERING,
              zmp_compensation: float = 0.0, compensation_cutoff: float | None = None,
              compensation_max_acceleration: float | None = None, arm_swing: float = 0.0,
-             command_acceleration: float | None = None) -> WalkResult:
+             command_acceleration: float | None = None, torso_weight_scale: float = WALKING_TORSO_WEIGHT_SCALE,
+             posture_weight_scale: float = WALKING_POSTURE_WEIGHT_SCALE) -> WalkResult:
     """Walk at (speed, lateral) [m/s] and yaw_rate [rad/s] for `duration` simulated seconds (start command at
     `start_at`, optional stop command at `stop_at`). See the module docstring for the figures."""
     for name, v in (("speed", speed), ("lateral", lateral), ("yaw_rate", yaw_rate)):
@@ -185,7 +205,8 @@ def run_walk(speed: float, duration: float, *, lateral: float = 0.0, yaw_rate: f
                                     min_touchdown_fraction=min_touchdown_fraction, com_lowering=com_lowering,
                                     zmp_compensation=zmp_compensation, compensation_cutoff=compensation_cutoff,
                                     compensation_max_acceleration=compensation_max_acceleration,
-                                    arm_swing=arm_swing)
+                                    arm_swing=arm_swing, torso_weight_scale=torso_weight_scale,
+                                    posture_weight_scale=posture_weight_scale)
     mcfg = mpc_config(desc, wcfg, max_step_length=max_step_length)
     mpc = _core.LipmMpc(mcfg)
     mailbox = _core.PlanMailbox(mcfg.horizon_steps)
@@ -239,6 +260,8 @@ def run_walk(speed: float, duration: float, *, lateral: float = 0.0, yaw_rate: f
                 "plans_used": int(walking.telemetry.plans_used),
                 "footsteps_rejected": int(walking.telemetry.footsteps_rejected)},
         "arm_swing_rad_per_m": arm_swing,
+        "walking_weight_scales": {"torso": wcfg.walking_torso_weight_scale,
+                                  "posture": wcfg.walking_posture_weight_scale},
         "steps": int(walking.telemetry.step_index),
         "pushes": [{"force_N": [float(p.force_world[0]), float(p.force_world[1])], "start_s": p.start,
                     "duration_s": p.duration} for p in pushes],

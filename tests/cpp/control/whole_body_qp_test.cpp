@@ -557,6 +557,47 @@ BOOST_AUTO_TEST_CASE(reduced_qp_matches_the_full_space_formulation) {
     fx.ref.a_com = Vec3(6.0, 0.5, 0.3);
     checkReducedAgainstFullSpace(fx, "CoM height weighted apart", c);
   }
+  {
+    Fixture fx;  // walking's soft torso and posture (the per-tick weight factors)
+    fx.ref.in_contact[0] = false;
+    fx.ref.p_foot[0] += Vec3(0.05, 0.0, 0.05);
+    fx.ref.R_torso = Eigen::AngleAxisd(0.1, Vec3::UnitY()).toRotationMatrix();
+    fx.ref.q_posture = VecX::Constant(fx.model.numJoints(), 0.05);
+    fx.ref.torso_weight_scale = 0.03;
+    fx.ref.posture_weight_scale = 0.01;
+    checkReducedAgainstFullSpace(fx, "torso and posture weight factors", pa45Config());
+  }
+}
+
+// The per-tick factors on w_torso / w_posture (WbcReferences) solve the QP of
+// the correspondingly weighted config; non-finite or negative factors are 1.
+BOOST_AUTO_TEST_CASE(weight_factors_of_the_references_scale_the_torso_and_posture_tasks) {
+  auto setUp = [](Fixture& fx) {  // single support with a torso and posture error: both tasks matter
+    fx.ref.in_contact[0] = false;
+    fx.ref.p_foot[0] += Vec3(0.05, 0.0, 0.05);
+    fx.ref.R_torso = Eigen::AngleAxisd(0.1, Vec3::UnitY()).toRotationMatrix();
+    fx.ref.q_posture = VecX::Constant(fx.model.numJoints(), 0.05);
+  };
+  auto solved = [&](const WbcConfig& c, double torso_scale, double posture_scale) {
+    Fixture fx;
+    setUp(fx);
+    fx.ref.torso_weight_scale = torso_scale;
+    fx.ref.posture_weight_scale = posture_scale;
+    WholeBodyQp wbc(fx.model, c);
+    BOOST_REQUIRE(fx.solve(wbc) == WbcStatus::kOk);
+    return fx.out.v_dot;
+  };
+  WbcConfig c = pa45Config();
+  c.eps_abs = 1e-9;  // compare the weightings, not the tolerances
+  WbcConfig soft = c;
+  soft.w_torso *= 0.03;
+  soft.w_posture *= 0.01;
+  const VecX stiff = solved(c, 1.0, 1.0);
+  const VecX scaled = solved(c, 0.03, 0.01);
+  BOOST_TEST((scaled - solved(soft, 1.0, 1.0)).norm() < 1e-5 * (1.0 + scaled.norm()));
+  BOOST_TEST((scaled - stiff).norm() > 1e-2);  // the factors change the solution
+  for (double bad : {-1.0, std::nan("")})
+    BOOST_TEST((solved(c, bad, bad) - stiff).norm() < 1e-9 * (1.0 + stiff.norm()));
 }
 
 BOOST_AUTO_TEST_CASE(posture_velocity_reference_enters_the_posture_task) {

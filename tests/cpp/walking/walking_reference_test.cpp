@@ -8,7 +8,8 @@
 // request (no plan wanted during the gait initiation or the stop, τ within
 // [0, T_s], the stance foot holds the ZMP); the CoM reference continuous
 // within the initiation and moving at the commanded speed; footsteps landing
-// where the plan put them; zero heap allocation per tick; config errors.
+// where the plan put them; the walking weight factors blended with the crouch;
+// zero heap allocation per tick; config errors.
 #define BOOST_TEST_MODULE walking_reference
 #include <boost/test/unit_test.hpp>
 
@@ -243,6 +244,42 @@ BOOST_AUTO_TEST_CASE(crouch_and_ground_following_of_the_com_height) {
   BOOST_TEST((rig.ref.q_posture - q_stand).norm() < 1e-9);
 }
 
+// The walking torso / posture weight factors: 1 while standing, blended to the
+// configured values with the crouch over the start (monotonic, at most the
+// quintic's slope per tick), held while walking, back to 1 over the stop.
+BOOST_AUTO_TEST_CASE(walking_weight_scales_blend_in_over_the_start_and_out_over_the_stop) {
+  WalkingReferenceConfig c;
+  c.walking_torso_weight_scale = 0.05;
+  c.walking_posture_weight_scale = 0.01;
+  Rig rig(c);
+  for (int i = 0; i < 100; ++i) rig.step();
+  BOOST_TEST(rig.ref.torso_weight_scale == 1.0);
+  BOOST_TEST(rig.ref.posture_weight_scale == 1.0);
+  rig.walk.requestStart(FootSide::kRight);
+  const int shift_ticks = static_cast<int>(c.gait.start_shift_duration / kDt);
+  double prev = 1.0, max_step = 0.0;
+  bool monotonic = true;
+  for (int i = 0; i < shift_ticks + 10; ++i) {
+    rig.step();
+    const double s = rig.ref.posture_weight_scale;
+    monotonic = monotonic && s <= prev + 1e-15;
+    max_step = std::max(max_step, prev - s);
+    prev = s;
+    // both factors follow the same progress: (1 − scale) / (1 − walking scale) agree
+    BOOST_TEST(std::fabs((1.0 - rig.ref.torso_weight_scale) / 0.95 - (1.0 - s) / 0.99) < 1e-12);
+  }
+  BOOST_TEST(monotonic);
+  BOOST_TEST(max_step < 1.875 * 0.99 / shift_ticks + 1e-9);  // a quintic 0 → 1 peaks at 1.875 / T
+  for (int i = 0; i < 2000; ++i) rig.step();  // walking
+  BOOST_TEST(std::fabs(rig.ref.torso_weight_scale - 0.05) < 1e-12);
+  BOOST_TEST(std::fabs(rig.ref.posture_weight_scale - 0.01) < 1e-12);
+  rig.walk.requestStop();
+  for (int i = 0; i < 3000 && rig.walk.gait().phase != GaitPhase::kStanding; ++i) rig.step();
+  for (int i = 0; i < static_cast<int>(c.stop_duration / kDt) + 100; ++i) rig.step();
+  BOOST_TEST(std::fabs(rig.ref.torso_weight_scale - 1.0) < 1e-9);
+  BOOST_TEST(std::fabs(rig.ref.posture_weight_scale - 1.0) < 1e-9);
+}
+
 namespace {
 // The message activate() throws for a controller posture of 6 joints ("" if none).
 std::string activationError(const WalkingReferenceConfig& c) {
@@ -346,6 +383,20 @@ BOOST_AUTO_TEST_CASE(config_errors_name_the_field) {
   c = WalkingReferenceConfig{};
   c.stop_duration = 0.0;
   BOOST_CHECK_THROW(WalkingReference(c, box), std::invalid_argument);
+  for (double bad : {0.0, 1.5, std::nan("")}) {
+    for (int field = 0; field < 2; ++field) {
+      c = WalkingReferenceConfig{};
+      (field == 0 ? c.walking_torso_weight_scale : c.walking_posture_weight_scale) = bad;
+      const char* name = field == 0 ? "walking_torso_weight_scale" : "walking_posture_weight_scale";
+      try {
+        WalkingReference w(c, box);
+        BOOST_ERROR(std::string("no throw for ") + name);
+      } catch (const std::invalid_argument& e) {
+        BOOST_TEST(std::string(e.what()).find(name) != std::string::npos, e.what());
+        BOOST_TEST(std::string(e.what()).find("(0, 1]") != std::string::npos, e.what());
+      }
+    }
+  }
 }
 
 // Multi-body ZMP compensation: a 3 Hz L̇_y (the swing leg's) moves the CoM

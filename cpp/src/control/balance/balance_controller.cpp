@@ -289,8 +289,10 @@ ControllerStatus BalanceController::update(const SensorFrame& frame, ActuatorCom
   // rate (and the selected joints' velocities) come from momentum coordination.
   // The posture's velocity reference is the reference source's each tick (zero
   // without one; walking: the arm swing); momentum coordination then sets the
-  // selected joints' about it.
+  // selected joints' about it. The weight scales are the source's too (1 without one).
   ref_.v_posture.setZero();
+  ref_.torso_weight_scale = 1.0;
+  ref_.posture_weight_scale = 1.0;
   if (source_) {
     ReferenceContext ctx;
     referenceContext(frame, ctx);

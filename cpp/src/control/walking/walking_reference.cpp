@@ -58,6 +58,8 @@ void WalkingReferenceConfig::validate() const {
   requireIn("angular_momentum_compensation", angular_momentum_compensation, 0.0, 1.0, "in [0, 1]");
   requireIn("compensation_cutoff_frequency", compensation_cutoff_frequency, 0.05, 5.0, "in [0.05, 5] Hz");
   requireIn("compensation_max_acceleration", compensation_max_acceleration, 1e-6, 20.0, "in (0, 20] m/s²");
+  requireIn("walking_torso_weight_scale", walking_torso_weight_scale, 1e-6, 1.0, "in (0, 1]");
+  requireIn("walking_posture_weight_scale", walking_posture_weight_scale, 1e-6, 1.0, "in (0, 1]");
   requireIn("max_normal_force", max_normal_force, 1e-6, 1e6, "in (0, 1e6] N (the WBC's max_normal_force)");
 }
 
@@ -91,7 +93,7 @@ void WalkingReference::activate(const ReferenceContext& ctx, WbcReferences& ref)
   comp_v_.setZero();
   comp_a_.setZero();
   com_height_ = ref.p_com.z() - z_ground_;
-  lowering_.fit(0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);  // no crouch while standing
+  walk_progress_.fit(0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);  // standing: no crouch, standing weights
   if (q_stand_.size() > 0) {
     if (ref.q_posture.size() != q_stand_.size()) {
       std::ostringstream os;
@@ -165,13 +167,13 @@ void WalkingReference::startPrimitive(const WbcReferences& ref) {
   }
   source_ = ComSource::kStart;
   have_plan_ = false;
-  refitLowering(config_.walking_com_lowering, config_.gait.start_shift_duration);
+  refitWalkProgress(1.0, config_.gait.start_shift_duration);
 }
 
-void WalkingReference::refitLowering(double target, double duration) {
+void WalkingReference::refitWalkProgress(double target, double duration) {
   double p = 0.0, v = 0.0, a = 0.0;
-  lowering_.eval(t_, p, v, a);  // from where the crouch is now (a stop may interrupt a start)
-  lowering_.fit(t_, duration, p, v, a, target, 0.0, 0.0);
+  walk_progress_.eval(t_, p, v, a);  // from where it is now (a stop may interrupt a start)
+  walk_progress_.fit(t_, duration, p, v, a, target, 0.0, 0.0);
 }
 
 void WalkingReference::comFromPrimitive(double t, Vec2& c, Vec2& v, Vec2& p) const {
@@ -193,7 +195,7 @@ void WalkingReference::startStop(const WbcReferences& ref) {
   c_stand_ = mid;
   source_ = ComSource::kStop;
   have_plan_ = false;
-  refitLowering(0.0, config_.stop_duration);
+  refitWalkProgress(0.0, config_.stop_duration);
 }
 
 void WalkingReference::writeRequest(const ReferenceContext& ctx, const WbcReferences& ref) {
@@ -393,18 +395,20 @@ void WalkingReference::update(const ReferenceContext& ctx, WbcReferences& ref) n
       break;
   }
   followGround(ctx.dt);
-  double dz = 0.0, vz = 0.0, az = 0.0;
-  lowering_.eval(t_, dz, vz, az);
-  ref.p_com = Vec3(c.x(), c.y(), z_ground_ + com_height_ - dz);
-  ref.v_com = Vec3(v.x(), v.y(), vz_ground_ - vz);
-  ref.a_com = Vec3(a.x(), a.y(), az_ground_ - az);
+  double s = 0.0, s_dot = 0.0, s_ddot = 0.0;
+  walk_progress_.eval(t_, s, s_dot, s_ddot);
+  const double dz = config_.walking_com_lowering;
+  ref.p_com = Vec3(c.x(), c.y(), z_ground_ + com_height_ - dz * s);
+  ref.v_com = Vec3(v.x(), v.y(), vz_ground_ - dz * s_dot);
+  ref.a_com = Vec3(a.x(), a.y(), az_ground_ - dz * s_ddot);
   compensateAngularMomentum(ctx, ref.p_com.z() - z_ground_);
   if (q_stand_.size() > 0 && ref.q_posture.size() == q_stand_.size()) {
     ref.q_posture = q_stand_;
-    if (config_.posture_offset_walking.size() > 0 && config_.walking_com_lowering > 0.0)
-      ref.q_posture.noalias() += (dz / config_.walking_com_lowering) * config_.posture_offset_walking;
+    if (config_.posture_offset_walking.size() > 0) ref.q_posture.noalias() += s * config_.posture_offset_walking;
     if (config_.arm_swing.size() > 0) swingArms(ref);
   }
+  ref.torso_weight_scale = 1.0 + s * (config_.walking_torso_weight_scale - 1.0);
+  ref.posture_weight_scale = 1.0 + s * (config_.walking_posture_weight_scale - 1.0);
 
 
   // 4. what the next MPC solve starts from (the LIPM reference, without the

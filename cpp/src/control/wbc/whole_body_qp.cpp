@@ -59,6 +59,9 @@ Mat3 contactConstraintFrame(const WbcConfig& c, const Mat3& R_sole) {
   return Eigen::AngleAxisd(yaw, Vec3::UnitZ()).toRotationMatrix();
 }
 
+/// A WbcReferences weight factor: ≥ 0 and finite, else 1 (the configured weight). RT-safe.
+double weightScale(double s) { return std::isfinite(s) && s >= 0.0 ? s : 1.0; }
+
 /// The PD tasks of the cost in one place, for the reduced solve and the
 /// full-space reference: calls task(J, target, weight) for the CoM, the torso
 /// orientation, the angular-momentum rate and each swing foot. RT-safe.
@@ -81,7 +84,8 @@ void forEachTask(const WbcConfig& c, const FloatingBaseDynamics& dyn, double mas
   const Vec3 omega = J_torso.bottomRows<3>() * v;
   const Vec3 e = rotationLog(ref.R_torso * dyn.frameRotation(torso_frame).transpose());
   task(J_torso.bottomRows<3>(),
-       Vec3(ref.omega_dot_torso + c.kd_torso * (ref.omega_torso - omega) + c.kp_torso * e - drift.tail<3>()), c.w_torso);
+       Vec3(ref.omega_dot_torso + c.kd_torso * (ref.omega_torso - omega) + c.kp_torso * e - drift.tail<3>()),
+       c.w_torso * weightScale(ref.torso_weight_scale));
   // centroidal angular momentum rate: A_G,ang v̇ + (Ȧ_G v)_ang = l̇_ref
   task(dyn.centroidalMomentumMatrix().bottomRows<3>(), Vec3(ref.l_dot_com - hdot_bias.tail<3>()), c.w_angular_momentum);
   // swing feet
@@ -436,11 +440,12 @@ WbcStatus WholeBodyQp::solve(const FloatingBaseDynamics& dyn, const VecX& q, con
   I.diag.head(nv).setConstant(c.w_accel_reg);
   I.diag.tail(12).setConstant(c.w_force_reg);
   I.lin.setZero();
-  if (c.w_posture > 0.0) {
+  const double w_posture = c.w_posture * weightScale(ref.posture_weight_scale);
+  if (w_posture > 0.0) {
     for (int j = 0; j < nj; ++j) {
       const double a_des = postureAcceleration(c, ref, q, v, j, nj);
-      I.diag[6 + j] += c.w_posture;
-      I.lin[6 + j] = -c.w_posture * a_des;
+      I.diag[6 + j] += w_posture;
+      I.lin[6 + j] = -w_posture * a_des;
     }
   }
   for (int k = 0; k < nz; ++k) {
@@ -688,11 +693,12 @@ void WholeBodyQp::assembleFullSpace(const FloatingBaseDynamics& dyn, const VecX&
   };
   Mat6X J_torso = Mat6X::Zero(6, nv);
   forEachTask(c, dyn, model_.mass(), torso_frame_id_, v, ref, J_torso, addTask);
-  if (c.w_posture > 0.0) {
+  const double w_posture = c.w_posture * weightScale(ref.posture_weight_scale);
+  if (w_posture > 0.0) {
     for (int j = 0; j < nj; ++j) {
       const double a_des = postureAcceleration(c, ref, q, v, j, nj);
-      H(6 + j, 6 + j) += c.w_posture;
-      g[6 + j] -= c.w_posture * a_des;
+      H(6 + j, 6 + j) += w_posture;
+      g[6 + j] -= w_posture * a_des;
     }
   }
   // equalities

@@ -19,6 +19,8 @@
 //             height held in that frame crouched pa45 80 mm in 13 s at 0.48 m/s);
 //        posture: the standing posture, plus the crouch's change
 //             (posture_offset_walking) and the arm swing (arm_swing);
+//        torso and posture weight scales: blended from 1 (standing) to the
+//             walking_*_weight_scale with the crouch's progress;
 //        torso: the controller's attitude law, in the heading frame of the
 //             feet (heading());
 //   4. publish the MpcRequest: where the ZMP is now (the MPC's stance foot),
@@ -120,6 +122,15 @@ struct WalkingReferenceConfig {
   /// cancels part of the legs' (L_z, the whole body's transverse excursion).
   /// Zero with the feet side by side. Empty: no swing. Size checked at activate().
   VecX arm_swing;
+  /// The WBC's torso and posture weights while walking, as factors on w_torso
+  /// and w_posture, (0, 1] (1: the standing weights). They blend in with the
+  /// crouch's progress (start) and back out over the stop (WbcReferences::
+  /// torso_weight_scale, posture_weight_scale). A stiff torso sends the swing
+  /// leg's whole reaction through the stance hip to the ankle (pa45 at 0.48 m/s:
+  /// L̇_y ±87 N·m, the CoP pinned at the toe), and the posture task holds the
+  /// stance leg against the CoM task (the CoP pinned at the inner edge).
+  double walking_torso_weight_scale{1.0};
+  double walking_posture_weight_scale{1.0};
   double max_normal_force{1500.0}; ///< the WBC's max_normal_force [N] (normal_force_scale's unit), > 0
   /// F/T sensor origin above the sole plane along the sole's z [m], [0, 0.2]: the
   /// lever arm of the measured ZMP (pa45: the top of its 0.02 m sole plate).
@@ -202,7 +213,7 @@ class WalkingReference final : public ReferenceSource {
   void measuredZmp(const ReferenceContext& ctx, double z_ground);
   void followGround(double dt) noexcept;
   void compensateAngularMomentum(const ReferenceContext& ctx, double com_height) noexcept;
-  void refitLowering(double target, double duration);
+  void refitWalkProgress(double target, double duration);
 
   WalkingReferenceConfig config_;
   PlanMailbox& mailbox_;
@@ -213,7 +224,9 @@ class WalkingReference final : public ReferenceSource {
   double omega_{0.0};
   double t_{0.0};
   double com_height_{0.0};        // standing CoM height above the support feet [m]
-  QuinticSegment lowering_{};     // the walking crouch: 0 → walking_com_lowering (start), back (stop)
+  // walking progress s: 0 → 1 over the start's weight shift, back over the stop
+  // (the crouch is s · walking_com_lowering; the walking weight scales blend with s)
+  QuinticSegment walk_progress_{};
   VecX q_stand_;                  // the standing posture reference (sized for posture_offset_walking / arm_swing)
   double z_ground_{0.0}, vz_ground_{0.0}, az_ground_{0.0};  // followed support height [m, m/s, m/s²]
   // multi-body ZMP compensation (x, y): high-pass state and the CoM offset [m, m/s, m/s²]
