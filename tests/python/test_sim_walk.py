@@ -89,7 +89,9 @@ def test_zmp_shift_from_angular_momentum_is_the_rate_over_the_weight():
 
 
 def test_arm_swing_cancels_part_of_the_legs_yaw_momentum():
-    # momentum coordination off: with it on, gains >= 1.5 rad/m fall within 15-25 s (README)
+    # the default (2 rad/m) against arms held, without and with momentum coordination
+    # (before the soft walking posture, gains >= 1.5 rad/m with it fell within 15-25 s)
+    assert walk.run_walk.__kwdefaults__["arm_swing"] == walk.ARM_SWING == 2.0
     runs = {k: walk.run_walk(0.48, 6.0, arm_swing=k, momentum_coordination=False, steady_after=1.5)
             for k in (0.0, 2.0)}
     lz_rms = {}
@@ -99,9 +101,12 @@ def test_arm_swing_cancels_part_of_the_legs_yaw_momentum():
         lz = a["angular_momentum_true"][2, a["time"] > 2.5]
         lz_rms[k] = float(np.sqrt((lz ** 2).mean()))
     assert runs[2.0].summary["arm_swing_rad_per_m"] == 2.0
-    assert lz_rms[2.0] < 0.75 * lz_rms[0.0]          # measured 0.227 against 0.378 N·m·s
+    assert lz_rms[2.0] < 0.75 * lz_rms[0.0]
     exc = {k: r.summary["angular_excursion_per_cycle_deg"][2] for k, r in runs.items()}
-    assert exc[2.0] < 0.8 * exc[0.0]                 # transverse: 3.5° against 5.3°
+    assert exc[2.0] < 0.8 * exc[0.0]
+    with_mc = walk.run_walk(0.48, 6.0, steady_after=1.5).summary  # the default: swing, MC on
+    assert not with_mc["fell"] and with_mc["arm_swing_rad_per_m"] == 2.0
+    assert with_mc["angular_excursion_per_cycle_deg"][2] < 0.8 * exc[0.0]
     with pytest.raises(ValueError, match=r"arm_swing = 7.0: expected a gain in \[-5, 5\] rad/m"):
         walk.arm_swing_posture(walk.pa45(), 7.0)
 

@@ -58,6 +58,10 @@ from .stand import controller_config, make_robot
 WALKING_COM_LOWERING = 0.04  # [m] pa45's crouch while walking (see walking_reference_config)
 WALKING_TORSO_WEIGHT_SCALE = 1.0 / 30.0  # w_torso 30 → 1 while walking (see walking_reference_config)
 WALKING_POSTURE_WEIGHT_SCALE = 0.01      # w_posture 1 → 0.01 while walking
+# [rad/m] pa45's default arm swing (arm_swing_posture): with the soft walking posture it follows and
+# halves the transverse excursion per gait cycle at 0.48 m/s (4.1° → 2.5°, L_z RMS 0.26 → 0.15 N·m·s)
+# with or without momentum coordination (issue 4 note, fifth session)
+ARM_SWING = 2.0
 
 
 def crouch_posture_offset(desc, lowering: float) -> np.ndarray:
@@ -95,7 +99,7 @@ def arm_swing_posture(desc, gain: float) -> np.ndarray:
 def walking_reference_config(desc, cfg, *, single_support: float = 0.3, double_support: float = 0.1,
                              min_touchdown_fraction: float = 1.0, com_lowering: float = WALKING_COM_LOWERING,
                              zmp_compensation: float = 0.0, compensation_cutoff: float | None = None,
-                             compensation_max_acceleration: float | None = None, arm_swing: float = 0.0,
+                             compensation_max_acceleration: float | None = None, arm_swing: float = ARM_SWING,
                              torso_weight_scale: float = WALKING_TORSO_WEIGHT_SCALE,
                              posture_weight_scale: float = WALKING_POSTURE_WEIGHT_SCALE):
     """pa45's WalkingReferenceConfig for the controller configuration `cfg` (force scale in the WBC's unit).
@@ -186,7 +190,7 @@ def run_walk(speed: float, duration: float, *, lateral: float = 0.0, yaw_rate: f
              double_support: float = 0.1, max_step_length: float | None = None,
              min_touchdown_fraction: float = 1.0, com_lowering: float = WALKING_COM_LOWERING,
              zmp_compensation: float = 0.0, compensation_cutoff: float | None = None,
-             compensation_max_acceleration: float | None = None, arm_swing: float = 0.0,
+             compensation_max_acceleration: float | None = None, arm_swing: float = ARM_SWING,
              command_acceleration: float | None = None, torso_weight_scale: float = WALKING_TORSO_WEIGHT_SCALE,
              posture_weight_scale: float = WALKING_POSTURE_WEIGHT_SCALE) -> WalkResult:
     """Walk at (speed, lateral) [m/s] and yaw_rate [rad/s] for `duration` simulated seconds (start command at
