@@ -93,6 +93,7 @@ void expose_control(py::module_& m) {
       .def_readwrite("R_foot", &WbcReferences::R_foot)
       .def_readwrite("v_foot", &WbcReferences::v_foot)
       .def_readwrite("a_foot", &WbcReferences::a_foot)
+      .def_readwrite("com_weight_scale", &WbcReferences::com_weight_scale, "this tick's factor on w_com (≥ 0)")
       .def_readwrite("torso_weight_scale", &WbcReferences::torso_weight_scale, "this tick's factor on w_torso (≥ 0)")
       .def_readwrite("posture_weight_scale", &WbcReferences::posture_weight_scale,
                      "this tick's factor on w_posture (≥ 0)");

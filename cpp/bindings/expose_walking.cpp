@@ -46,6 +46,8 @@ void expose_walking(py::module_& m) {
                      "(0, 1] factor on the WBC's w_torso while walking (blended with the crouch)")
       .def_readwrite("walking_posture_weight_scale", &WalkingReferenceConfig::walking_posture_weight_scale,
                      "(0, 1] factor on the WBC's w_posture while walking (blended with the crouch)")
+      .def_readwrite("walking_com_weight_scale", &WalkingReferenceConfig::walking_com_weight_scale,
+                     "[1, 10] factor on the WBC's w_com while walking (blended with the crouch)")
       .def_readwrite("ground_follow_frequency", &WalkingReferenceConfig::ground_follow_frequency,
                      "[Hz] how fast the CoM-height reference follows the support feet's height")
       .def_readwrite("angular_momentum_compensation", &WalkingReferenceConfig::angular_momentum_compensation,

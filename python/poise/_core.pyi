@@ -850,6 +850,14 @@ class WbcReferences:
     def a_foot(self, arg0: typing.Annotated[collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[6, 1]"]], "FixedSize(2)"]) -> None:
         ...
     @property
+    def com_weight_scale(self) -> float:
+        """
+        this tick's factor on w_com (≥ 0)
+        """
+    @com_weight_scale.setter
+    def com_weight_scale(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def in_contact(self) -> typing.Annotated[list[bool], "FixedSize(2)"]:
         ...
     @in_contact.setter
@@ -3816,6 +3824,14 @@ class WalkingReferenceConfig:
         """
     @walking_com_lowering.setter
     def walking_com_lowering(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def walking_com_weight_scale(self) -> float:
+        """
+        [1, 10] factor on the WBC's w_com while walking (blended with the crouch)
+        """
+    @walking_com_weight_scale.setter
+    def walking_com_weight_scale(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def walking_posture_weight_scale(self) -> float:

@@ -264,13 +264,13 @@ def test_soft_walking_weights_take_the_swing_legs_momentum_off_the_cop():
     # With the standing torso and posture weights the stance hip sends the swing leg's reaction
     # to the ankle and the posture holds the stance leg against the CoM task: the CoP rides the
     # sole's inner edge (y) and the body spins with the legs. Softened while walking (the pa45
-    # defaults) the torso and arms take part of that momentum. 6 s, no noise: ZMP RMS y 17.6
-    # against 38.2 mm, spin 0.042 against 0.127, CoM std y 2.2 against 9.1 mm.
+    # defaults, with a firmer CoM task) the torso and arms take part of that momentum.
     soft = walk.run_walk(0.48, 6.0, sensor_noise=False).summary
-    stiff = walk.run_walk(0.48, 6.0, sensor_noise=False, torso_weight_scale=1.0, posture_weight_scale=1.0).summary
+    stiff = walk.run_walk(0.48, 6.0, sensor_noise=False, torso_weight_scale=1.0, posture_weight_scale=1.0,
+                          com_weight_scale=1.0).summary
     assert not soft["fell"] and not stiff["fell"]
-    assert soft["walking_weight_scales"] == pytest.approx({"torso": 1.0 / 30.0, "posture": 0.01})
-    assert stiff["walking_weight_scales"] == {"torso": 1.0, "posture": 1.0}
+    assert soft["walking_weight_scales"] == pytest.approx({"com": 3.0, "torso": 1.0 / 30.0, "posture": 0.01})
+    assert stiff["walking_weight_scales"] == {"com": 1.0, "torso": 1.0, "posture": 1.0}
     assert soft["zmp_err_rms_mm"][1] < 0.6 * stiff["zmp_err_rms_mm"][1]
     assert soft["spin_dimensionless_max"] < 0.5 * stiff["spin_dimensionless_max"]
     assert soft["com_std_mm"][1] < 0.5 * stiff["com_std_mm"][1]

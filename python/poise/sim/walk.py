@@ -58,6 +58,7 @@ from .stand import controller_config, make_robot
 WALKING_COM_LOWERING = 0.04  # [m] pa45's crouch while walking (see walking_reference_config)
 WALKING_TORSO_WEIGHT_SCALE = 1.0 / 30.0  # w_torso 30 → 1 while walking (see walking_reference_config)
 WALKING_POSTURE_WEIGHT_SCALE = 0.01      # w_posture 1 → 0.01 while walking
+WALKING_COM_WEIGHT_SCALE = 3.0           # w_com 100 → 300 while walking
 # [rad/m] pa45's default arm swing (arm_swing_posture): with the soft walking posture it follows and
 # halves the transverse excursion per gait cycle at 0.48 m/s (4.1° → 2.5°, L_z RMS 0.26 → 0.15 N·m·s)
 # with or without momentum coordination (issue 4 note, fifth session)
@@ -101,11 +102,12 @@ def walking_reference_config(desc, cfg, *, single_support: float = 0.3, double_s
                              zmp_compensation: float = 0.0, compensation_cutoff: float | None = None,
                              compensation_max_acceleration: float | None = None, arm_swing: float = ARM_SWING,
                              torso_weight_scale: float = WALKING_TORSO_WEIGHT_SCALE,
-                             posture_weight_scale: float = WALKING_POSTURE_WEIGHT_SCALE):
+                             posture_weight_scale: float = WALKING_POSTURE_WEIGHT_SCALE,
+                             com_weight_scale: float = WALKING_COM_WEIGHT_SCALE):
     """pa45's WalkingReferenceConfig for the controller configuration `cfg` (force scale in the WBC's unit).
     arm_swing: shoulder-pitch swing [rad per m of the right foot's lead] (arm_swing_posture).
-    torso_weight_scale / posture_weight_scale: factors on the WBC's w_torso / w_posture while walking
-    (1, 1: the standing weights).
+    torso_weight_scale / posture_weight_scale / com_weight_scale: factors on the WBC's w_torso /
+    w_posture / w_com while walking (1, 1, 1: the standing weights).
     compensation_cutoff / compensation_max_acceleration: None keeps WalkingReferenceConfig's defaults."""
     w = _core.WalkingReferenceConfig()
     g = w.gait
@@ -155,6 +157,11 @@ def walking_reference_config(desc, cfg, *, single_support: float = 0.3, double_s
     # sideways push slid the unloaded foot 25 mm (2 mm at the standing weights).
     w.walking_torso_weight_scale = torso_weight_scale
     w.walking_posture_weight_scale = posture_weight_scale
+    # ... and a firmer CoM task (w_com 100 → 300): with the torso sharing the swing leg's momentum the
+    # CoM did not get the acceleration the LIPM plans (asked −0.4, got +0.7 m/s² early in single
+    # support); at 300 the ZMP error in x at 0.48 m/s fell from RMS 44 to 22 mm, with or without momentum
+    # coordination. Standing at 300 slowed the torso attitude law's return after a push.
+    w.walking_com_weight_scale = com_weight_scale
     w.zmp_offset_sole = np.array([desc.params.com_forward, 0.0])
     w.angular_momentum_compensation = zmp_compensation
     if compensation_cutoff is not None:
@@ -192,7 +199,8 @@ def run_walk(speed: float, duration: float, *, lateral: float = 0.0, yaw_rate: f
              zmp_compensation: float = 0.0, compensation_cutoff: float | None = None,
              compensation_max_acceleration: float | None = None, arm_swing: float = ARM_SWING,
              command_acceleration: float | None = None, torso_weight_scale: float = WALKING_TORSO_WEIGHT_SCALE,
-             posture_weight_scale: float = WALKING_POSTURE_WEIGHT_SCALE) -> WalkResult:
+             posture_weight_scale: float = WALKING_POSTURE_WEIGHT_SCALE,
+             com_weight_scale: float = WALKING_COM_WEIGHT_SCALE) -> WalkResult:
     """Walk at (speed, lateral) [m/s] and yaw_rate [rad/s] for `duration` simulated seconds (start command at
     `start_at`, optional stop command at `stop_at`). See the module docstring for the figures."""
     for name, v in (("speed", speed), ("lateral", lateral), ("yaw_rate", yaw_rate)):
@@ -210,7 +218,7 @@ def run_walk(speed: float, duration: float, *, lateral: float = 0.0, yaw_rate: f
                                     zmp_compensation=zmp_compensation, compensation_cutoff=compensation_cutoff,
                                     compensation_max_acceleration=compensation_max_acceleration,
                                     arm_swing=arm_swing, torso_weight_scale=torso_weight_scale,
-                                    posture_weight_scale=posture_weight_scale)
+                                    posture_weight_scale=posture_weight_scale, com_weight_scale=com_weight_scale)
     mcfg = mpc_config(desc, wcfg, max_step_length=max_step_length)
     mpc = _core.LipmMpc(mcfg)
     mailbox = _core.PlanMailbox(mcfg.horizon_steps)
@@ -264,7 +272,7 @@ def run_walk(speed: float, duration: float, *, lateral: float = 0.0, yaw_rate: f
                 "plans_used": int(walking.telemetry.plans_used),
                 "footsteps_rejected": int(walking.telemetry.footsteps_rejected)},
         "arm_swing_rad_per_m": arm_swing,
-        "walking_weight_scales": {"torso": wcfg.walking_torso_weight_scale,
+        "walking_weight_scales": {"com": wcfg.walking_com_weight_scale, "torso": wcfg.walking_torso_weight_scale,
                                   "posture": wcfg.walking_posture_weight_scale},
         "steps": int(walking.telemetry.step_index),
         "pushes": [{"force_N": [float(p.force_world[0]), float(p.force_world[1])], "start_s": p.start,

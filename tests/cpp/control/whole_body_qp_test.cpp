@@ -563,24 +563,27 @@ BOOST_AUTO_TEST_CASE(reduced_qp_matches_the_full_space_formulation) {
     fx.ref.p_foot[0] += Vec3(0.05, 0.0, 0.05);
     fx.ref.R_torso = Eigen::AngleAxisd(0.1, Vec3::UnitY()).toRotationMatrix();
     fx.ref.q_posture = VecX::Constant(fx.model.numJoints(), 0.05);
+    fx.ref.com_weight_scale = 3.0;
     fx.ref.torso_weight_scale = 0.03;
     fx.ref.posture_weight_scale = 0.01;
-    checkReducedAgainstFullSpace(fx, "torso and posture weight factors", pa45Config());
+    checkReducedAgainstFullSpace(fx, "CoM, torso and posture weight factors", pa45Config());
   }
 }
 
-// The per-tick factors on w_torso / w_posture (WbcReferences) solve the QP of
-// the correspondingly weighted config; non-finite or negative factors are 1.
-BOOST_AUTO_TEST_CASE(weight_factors_of_the_references_scale_the_torso_and_posture_tasks) {
+// The per-tick factors on w_com / w_torso / w_posture (WbcReferences) solve the
+// QP of the correspondingly weighted config; non-finite or negative factors are 1.
+BOOST_AUTO_TEST_CASE(weight_factors_of_the_references_scale_the_com_torso_and_posture_tasks) {
   auto setUp = [](Fixture& fx) {  // single support with a torso and posture error: both tasks matter
     fx.ref.in_contact[0] = false;
     fx.ref.p_foot[0] += Vec3(0.05, 0.0, 0.05);
     fx.ref.R_torso = Eigen::AngleAxisd(0.1, Vec3::UnitY()).toRotationMatrix();
     fx.ref.q_posture = VecX::Constant(fx.model.numJoints(), 0.05);
   };
-  auto solved = [&](const WbcConfig& c, double torso_scale, double posture_scale) {
+  auto solved = [&](const WbcConfig& c, double torso_scale, double posture_scale, double com_scale = 1.0) {
     Fixture fx;
     setUp(fx);
+    fx.ref.a_com = Vec3(1.5, -0.5, 0.2);  // a CoM demand the other tasks share the acceleration with
+    fx.ref.com_weight_scale = com_scale;
     fx.ref.torso_weight_scale = torso_scale;
     fx.ref.posture_weight_scale = posture_scale;
     WholeBodyQp wbc(fx.model, c);
@@ -596,8 +599,13 @@ BOOST_AUTO_TEST_CASE(weight_factors_of_the_references_scale_the_torso_and_postur
   const VecX scaled = solved(c, 0.03, 0.01);
   BOOST_TEST((scaled - solved(soft, 1.0, 1.0)).norm() < 1e-5 * (1.0 + scaled.norm()));
   BOOST_TEST((scaled - stiff).norm() > 1e-2);  // the factors change the solution
+  WbcConfig firm = soft;
+  firm.w_com *= 3.0;
+  const VecX firm_scaled = solved(c, 0.03, 0.01, 3.0);
+  BOOST_TEST((firm_scaled - solved(firm, 1.0, 1.0)).norm() < 1e-5 * (1.0 + firm_scaled.norm()));
+  BOOST_TEST((firm_scaled - scaled).norm() > 1e-3);
   for (double bad : {-1.0, std::nan("")})
-    BOOST_TEST((solved(c, bad, bad) - stiff).norm() < 1e-9 * (1.0 + stiff.norm()));
+    BOOST_TEST((solved(c, bad, bad, bad) - stiff).norm() < 1e-9 * (1.0 + stiff.norm()));
 }
 
 BOOST_AUTO_TEST_CASE(posture_velocity_reference_enters_the_posture_task) {

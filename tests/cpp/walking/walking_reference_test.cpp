@@ -251,8 +251,10 @@ BOOST_AUTO_TEST_CASE(walking_weight_scales_blend_in_over_the_start_and_out_over_
   WalkingReferenceConfig c;
   c.walking_torso_weight_scale = 0.05;
   c.walking_posture_weight_scale = 0.01;
+  c.walking_com_weight_scale = 3.0;
   Rig rig(c);
   for (int i = 0; i < 100; ++i) rig.step();
+  BOOST_TEST(rig.ref.com_weight_scale == 1.0);
   BOOST_TEST(rig.ref.torso_weight_scale == 1.0);
   BOOST_TEST(rig.ref.posture_weight_scale == 1.0);
   rig.walk.requestStart(FootSide::kRight);
@@ -267,17 +269,20 @@ BOOST_AUTO_TEST_CASE(walking_weight_scales_blend_in_over_the_start_and_out_over_
     prev = s;
     // both factors follow the same progress: (1 − scale) / (1 − walking scale) agree
     BOOST_TEST(std::fabs((1.0 - rig.ref.torso_weight_scale) / 0.95 - (1.0 - s) / 0.99) < 1e-12);
+    BOOST_TEST(std::fabs((rig.ref.com_weight_scale - 1.0) / 2.0 - (1.0 - s) / 0.99) < 1e-12);
   }
   BOOST_TEST(monotonic);
   BOOST_TEST(max_step < 1.875 * 0.99 / shift_ticks + 1e-9);  // a quintic 0 → 1 peaks at 1.875 / T
   for (int i = 0; i < 2000; ++i) rig.step();  // walking
   BOOST_TEST(std::fabs(rig.ref.torso_weight_scale - 0.05) < 1e-12);
   BOOST_TEST(std::fabs(rig.ref.posture_weight_scale - 0.01) < 1e-12);
+  BOOST_TEST(std::fabs(rig.ref.com_weight_scale - 3.0) < 1e-12);
   rig.walk.requestStop();
   for (int i = 0; i < 3000 && rig.walk.gait().phase != GaitPhase::kStanding; ++i) rig.step();
   for (int i = 0; i < static_cast<int>(c.stop_duration / kDt) + 100; ++i) rig.step();
   BOOST_TEST(std::fabs(rig.ref.torso_weight_scale - 1.0) < 1e-9);
   BOOST_TEST(std::fabs(rig.ref.posture_weight_scale - 1.0) < 1e-9);
+  BOOST_TEST(std::fabs(rig.ref.com_weight_scale - 1.0) < 1e-9);
 }
 
 namespace {
@@ -383,6 +388,17 @@ BOOST_AUTO_TEST_CASE(config_errors_name_the_field) {
   c = WalkingReferenceConfig{};
   c.stop_duration = 0.0;
   BOOST_CHECK_THROW(WalkingReference(c, box), std::invalid_argument);
+  for (double bad : {0.5, 11.0, std::nan("")}) {
+    c = WalkingReferenceConfig{};
+    c.walking_com_weight_scale = bad;
+    try {
+      WalkingReference w(c, box);
+      BOOST_ERROR("no throw for walking_com_weight_scale");
+    } catch (const std::invalid_argument& e) {
+      BOOST_TEST(std::string(e.what()).find("walking_com_weight_scale") != std::string::npos, e.what());
+      BOOST_TEST(std::string(e.what()).find("[1, 10]") != std::string::npos, e.what());
+    }
+  }
   for (double bad : {0.0, 1.5, std::nan("")}) {
     for (int field = 0; field < 2; ++field) {
       c = WalkingReferenceConfig{};

@@ -291,6 +291,7 @@ ControllerStatus BalanceController::update(const SensorFrame& frame, ActuatorCom
   // without one; walking: the arm swing); momentum coordination then sets the
   // selected joints' about it. The weight scales are the source's too (1 without one).
   ref_.v_posture.setZero();
+  ref_.com_weight_scale = 1.0;
   ref_.torso_weight_scale = 1.0;
   ref_.posture_weight_scale = 1.0;
   if (source_) {

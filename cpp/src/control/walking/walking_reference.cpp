@@ -60,6 +60,7 @@ void WalkingReferenceConfig::validate() const {
   requireIn("compensation_max_acceleration", compensation_max_acceleration, 1e-6, 20.0, "in (0, 20] m/s²");
   requireIn("walking_torso_weight_scale", walking_torso_weight_scale, 1e-6, 1.0, "in (0, 1]");
   requireIn("walking_posture_weight_scale", walking_posture_weight_scale, 1e-6, 1.0, "in (0, 1]");
+  requireIn("walking_com_weight_scale", walking_com_weight_scale, 1.0, 10.0, "in [1, 10]");
   requireIn("max_normal_force", max_normal_force, 1e-6, 1e6, "in (0, 1e6] N (the WBC's max_normal_force)");
 }
 
@@ -407,6 +408,7 @@ void WalkingReference::update(const ReferenceContext& ctx, WbcReferences& ref) n
     if (config_.posture_offset_walking.size() > 0) ref.q_posture.noalias() += s * config_.posture_offset_walking;
     if (config_.arm_swing.size() > 0) swingArms(ref);
   }
+  ref.com_weight_scale = 1.0 + s * (config_.walking_com_weight_scale - 1.0);
   ref.torso_weight_scale = 1.0 + s * (config_.walking_torso_weight_scale - 1.0);
   ref.posture_weight_scale = 1.0 + s * (config_.walking_posture_weight_scale - 1.0);
 

@@ -71,12 +71,13 @@ void forEachTask(const WbcConfig& c, const FloatingBaseDynamics& dyn, double mas
   const Vec6& hdot_bias = dyn.centroidalMomentumBias();
   const Vec3 com_target =
       comAccelerationDemand(c, ref, dyn.comPosition(), dyn.comVelocity()) - hdot_bias.head<3>() / mass;
+  const double w_com = c.w_com * weightScale(ref.com_weight_scale);
   if (c.com_height_weight_ratio == 1.0) {
-    task(dyn.comJacobian(), com_target, c.w_com);
+    task(dyn.comJacobian(), com_target, w_com);
   } else {  // horizontal and vertical rows weighted apart
-    task(dyn.comJacobian().topRows<2>(), Vec2(com_target.head<2>()), c.w_com);
+    task(dyn.comJacobian().topRows<2>(), Vec2(com_target.head<2>()), w_com);
     task(dyn.comJacobian().bottomRows<1>(), Eigen::Matrix<double, 1, 1>(com_target.z()),
-         c.com_height_weight_ratio * c.w_com);
+         c.com_height_weight_ratio * w_com);
   }
   // torso orientation (world-frame angular error)
   dyn.frameJacobian(torso_frame, J_torso);

@@ -19,8 +19,8 @@
 //             height held in that frame crouched pa45 80 mm in 13 s at 0.48 m/s);
 //        posture: the standing posture, plus the crouch's change
 //             (posture_offset_walking) and the arm swing (arm_swing);
-//        torso and posture weight scales: blended from 1 (standing) to the
-//             walking_*_weight_scale with the crouch's progress;
+//        CoM, torso and posture weight scales: blended from 1 (standing) to
+//             the walking_*_weight_scale with the crouch's progress;
 //        torso: the controller's attitude law, in the heading frame of the
 //             feet (heading());
 //   4. publish the MpcRequest: where the ZMP is now (the MPC's stance foot),
@@ -131,6 +131,10 @@ struct WalkingReferenceConfig {
   /// stance leg against the CoM task (the CoP pinned at the inner edge).
   double walking_torso_weight_scale{1.0};
   double walking_posture_weight_scale{1.0};
+  /// The same for w_com, [1, 10] (WbcReferences::com_weight_scale): with the
+  /// torso sharing the swing leg's momentum, the CoM task otherwise loses the
+  /// acceleration the LIPM plans (pa45 at 0.48 m/s: ZMP error RMS x 44 → 22 mm at 3).
+  double walking_com_weight_scale{1.0};
   double max_normal_force{1500.0}; ///< the WBC's max_normal_force [N] (normal_force_scale's unit), > 0
   /// F/T sensor origin above the sole plane along the sole's z [m], [0, 0.2]: the
   /// lever arm of the measured ZMP (pa45: the top of its 0.02 m sole plate).

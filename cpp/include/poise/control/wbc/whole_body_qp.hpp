@@ -165,8 +165,10 @@ struct WbcReferences {
   std::array<Mat3, 2> R_foot{{Mat3::Identity(), Mat3::Identity()}};
   std::array<Vec6, 2> v_foot{{Vec6::Zero(), Vec6::Zero()}};
   std::array<Vec6, 2> a_foot{{Vec6::Zero(), Vec6::Zero()}};
-  /// This tick's factors on w_torso and w_posture, ≥ 0 (a reference source's
-  /// phase-dependent stiffness: walking softens both); non-finite or negative → 1.
+  /// This tick's factors on w_com, w_torso and w_posture, ≥ 0 (a reference
+  /// source's phase-dependent stiffness: walking stiffens the CoM and softens
+  /// the torso and posture); non-finite or negative → 1.
+  double com_weight_scale{1.0};
   double torso_weight_scale{1.0};
   double posture_weight_scale{1.0};
 };
