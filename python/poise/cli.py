@@ -213,7 +213,9 @@ def _sim_walk(args) -> int:
                                max_step_length=args.max_step_length, zmp_compensation=args.zmp_compensation,
                                command_acceleration=args.command_acceleration,
                                single_support=args.single_support, double_support=args.double_support,
-                               arm_swing=walk.ARM_SWING if args.arm_swing is None else args.arm_swing)
+                               arm_swing=walk.ARM_SWING if args.arm_swing is None else args.arm_swing,
+                               com_weight_scale=(walk.WALKING_COM_WEIGHT_SCALE if args.com_weight_scale is None
+                                                 else args.com_weight_scale))
     except ValueError as exc:
         print(f"poise sim walk: {exc}", file=sys.stderr)
         return 2
@@ -345,6 +347,9 @@ def main(argv=None) -> int:
     wk.add_argument("--arm-swing", type=float, default=None,
                     help="shoulder-pitch swing against the legs [rad per m of foot lead] (default: pa45's, "
                          "poise.sim.walk.ARM_SWING = 2; 0: arms held)")
+    wk.add_argument("--com-weight-scale", type=float, default=None,
+                    help="factor on the WBC's w_com while walking, [1, 10] (default: pa45's, "
+                         "poise.sim.walk.WALKING_COM_WEIGHT_SCALE = 3; 1 walks faster, see README)")
     wk.add_argument("--seed", type=int, default=1, help="sensor-noise seed")
     wk.add_argument("--video", action="store_true", help="also render walk.mp4 headless, 30 fps")
     wk.add_argument("--out", required=True, help="output directory (summary.json, log.parquet, qpos_frames.parquet, "

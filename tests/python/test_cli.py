@@ -24,3 +24,16 @@ def test_unknown_command_is_rejected(capsys):
     with pytest.raises(SystemExit):
         cli.main(["fly"])
     assert "invalid choice" in capsys.readouterr().err
+
+
+def test_sim_walk_takes_the_walking_com_weight_and_refuses_a_bad_one(tmp_path, capsys):
+    out = tmp_path / "walk"
+    assert cli.main(["sim", "walk", "--speed", "0.2", "--duration", "1.5", "--com-weight-scale", "1",
+                     "--out", str(out)]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["walking_weight_scales"]["com"] == 1.0
+    assert summary["arm_swing_rad_per_m"] == 2.0  # the default
+    assert cli.main(["sim", "walk", "--speed", "0.2", "--duration", "1.5", "--com-weight-scale", "0.5",
+                     "--out", str(tmp_path / "bad")]) == 2
+    err = capsys.readouterr().err
+    assert "walking_com_weight_scale = 0.5" in err and "[1, 10]" in err
