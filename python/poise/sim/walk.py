@@ -152,9 +152,9 @@ def walking_reference_config(desc, cfg, *, single_support: float = 0.3, double_s
     # the rigid torso sent the swing leg's whole reaction (L̇_y ±87 N·m at 0.48 m/s) through the stance
     # hip to the ankle, pinning the CoP at the toe, and the posture held the stance leg against the CoM
     # task, pinning it at the inner edge. Softened, the torso and arms take part of the swing's momentum
-    # (L̇_y ±26 N·m): ZMP RMS x / y 63 / 37 → 49 / 16 mm, CoM std 3.3 / 7.0 → 2.3 / 1.9 mm, spin
-    # 0.115 → 0.039 (issue 4 note, fifth session). Standing keeps its weights: with these, a 20 N·s
-    # sideways push slid the unloaded foot 25 mm (2 mm at the standing weights).
+    # (L̇_y ±26 N·m): 60 s at 0.48 m/s, arms held, ZMP RMS x / y 65.5 / 35.7 → 42.4 / 20.6 mm, CoM std
+    # 3.4 / 6.7 → 2.2 / 3.0 mm, spin 0.115 → 0.042 (issue 4 note, fifth session). Standing keeps its
+    # weights: with these, a 20 N·s sideways push slid the unloaded foot 25 mm (2 mm at the standing ones).
     w.walking_torso_weight_scale = torso_weight_scale
     w.walking_posture_weight_scale = posture_weight_scale
     # ... and a firmer CoM task (w_com 100 → 300): with the torso sharing the swing leg's momentum the
