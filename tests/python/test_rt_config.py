@@ -60,21 +60,22 @@ def test_read_log_reads_the_format_and_counts_gaps(tmp_path):
 
 
 def test_poise_rt_executable_runs_and_rejects_bad_input(tmp_path):
-    """The compiled poise_rt ships with the package (poise/bin); the `poise_rt` console script execs it."""
+    """The compiled poise_rt ships with the package (poise/bin); the `poise_rt` console script execs it.
+    Run in tmp_path: the executable opens its log (poise_rt.log by default) in its working directory."""
     import shutil
     import subprocess
 
     from poise.rt import executable
 
     exe = [str(executable())]
-    assert "usage: poise_rt --config FILE" in subprocess.run([*exe, "--help"], capture_output=True, text=True).stdout
-    r = subprocess.run([*exe, "--config", str(tmp_path / "missing.yaml")], capture_output=True, text=True)
+    assert "usage: poise_rt --config FILE" in subprocess.run([*exe, "--help"], capture_output=True, text=True, cwd=tmp_path).stdout
+    r = subprocess.run([*exe, "--config", str(tmp_path / "missing.yaml")], capture_output=True, text=True, cwd=tmp_path)
     assert r.returncode == 2 and "missing.yaml: cannot open the configuration file" in r.stderr
-    r = subprocess.run([*exe, "--duration", "-1", "--config", "x"], capture_output=True, text=True)
+    r = subprocess.run([*exe, "--duration", "-1", "--config", "x"], capture_output=True, text=True, cwd=tmp_path)
     assert r.returncode == 2 and "--duration = -1" in r.stderr
     path = write_rt_config(tmp_path, bus="can_mit")
-    r = subprocess.run([*exe, "--config", str(path), "--check"], capture_output=True, text=True)
+    r = subprocess.run([*exe, "--config", str(path), "--check"], capture_output=True, text=True, cwd=tmp_path)
     assert r.returncode == 0 and "configuration valid (21 actuators on can_mit)" in r.stdout
     script = shutil.which("poise_rt")
     if script:  # installed (pip install .): the console script is the same program
-        assert "usage: poise_rt" in subprocess.run([script, "--help"], capture_output=True, text=True).stdout
+        assert "usage: poise_rt" in subprocess.run([script, "--help"], capture_output=True, text=True, cwd=tmp_path).stdout
