@@ -265,15 +265,40 @@ def test_soft_walking_weights_take_the_swing_legs_momentum_off_the_cop():
     # to the ankle and the posture holds the stance leg against the CoM task: the CoP rides the
     # sole's inner edge (y) and the body spins with the legs. Softened while walking (the pa45
     # defaults, with a firmer CoM task) the torso and arms take part of that momentum.
-    soft = walk.run_walk(0.48, 6.0, sensor_noise=False).summary
+    # Both on the deeper swing target the standing weights were tuned with (10 mm at 0.15 m/s): at the
+    # shallow default they fall within 4 s.
+    landing = {"swing_target_depth": 0.01, "touchdown_descent_speed": 0.15}
+    soft = walk.run_walk(0.48, 6.0, sensor_noise=False, **landing).summary
     stiff = walk.run_walk(0.48, 6.0, sensor_noise=False, torso_weight_scale=1.0, posture_weight_scale=1.0,
-                          com_weight_scale=1.0).summary
+                          com_weight_scale=1.0, **landing).summary
     assert not soft["fell"] and not stiff["fell"]
     assert soft["walking_weight_scales"] == pytest.approx({"com": 3.0, "torso": 1.0 / 30.0, "posture": 0.01})
     assert stiff["walking_weight_scales"] == {"com": 1.0, "torso": 1.0, "posture": 1.0}
     assert soft["zmp_err_rms_mm"][1] < 0.6 * stiff["zmp_err_rms_mm"][1]
     assert soft["spin_dimensionless_max"] < 0.5 * stiff["spin_dimensionless_max"]
     assert soft["com_std_mm"][1] < 0.5 * stiff["com_std_mm"][1]
+
+
+def test_the_swing_foot_lands_just_before_its_touchdown_time_and_unloaded_until_then():
+    # The swing target sits below the ground plane so that the foot lands firmly; too deep (pa45:
+    # 10 mm at 0.15 m/s) and the descent's quintic meets the ground ~46 ms before T at ~0.7 m/s,
+    # after which the swing task presses the landed foot at up to 135 N, a load the WBC does not
+    # plan: the measured ZMP then left the stance foot by up to 49 mm sideways. The pa45 defaults
+    # (5 mm, 0.3 m/s) land it 15-20 ms before T, unloaded until the last 30 ms.
+    r = walk.run_walk(0.48, 6.0, sensor_noise=False)
+    assert not r.summary["fell"]
+    a = _core.closed_loop_log_arrays(r.log)
+    t, ss, fz, contact = a["time"], a["gait"][0] == walk.SINGLE_SUPPORT, a["ft_wrench"][[2, 8]], a["contact"]
+    edges = np.flatnonzero(np.diff(ss.astype(int))) + 1
+    swings = [(i, j) for i, j in zip(edges[:-1], edges[1:]) if ss[i] and t[i] > 2.0]
+    assert len(swings) >= 8
+    for i, j in swings:
+        k = 0 if contact[0, (i + j) // 2] < 0.5 else 1  # the swinging foot
+        loaded = np.flatnonzero(fz[k, i:j] > 30.0)
+        assert loaded.size, f"swing at {t[i]:.2f} s: no load before the touchdown was accepted"
+        assert (j - i - loaded[0]) * 1e-3 <= 0.030, f"swing at {t[i]:.2f} s landed {(j - i - loaded[0])} ms early"
+        assert fz[k, i:j - 30].max() < 15.0, f"swing at {t[i]:.2f} s: loaded before the last 30 ms"
+    assert r.summary["zmp_err_max_mm"][1] < 42.0
 
 
 def test_zmp_compensation_wiggles_the_com_reference_in_closed_loop():

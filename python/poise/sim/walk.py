@@ -59,6 +59,8 @@ WALKING_COM_LOWERING = 0.04  # [m] pa45's crouch while walking (see walking_refe
 WALKING_TORSO_WEIGHT_SCALE = 1.0 / 30.0  # w_torso 30 → 1 while walking (see walking_reference_config)
 WALKING_POSTURE_WEIGHT_SCALE = 0.01      # w_posture 1 → 0.01 while walking
 WALKING_COM_WEIGHT_SCALE = 3.0           # w_com 100 → 300 while walking
+SWING_TARGET_DEPTH = 0.005      # [m] the swing target below the stance sole (see walking_reference_config)
+TOUCHDOWN_DESCENT_SPEED = 0.3   # [m/s] the swing foot's descent at its planned touchdown
 # [rad/m] pa45's default arm swing (arm_swing_posture): with the soft walking posture it follows and
 # halves the transverse excursion per gait cycle at 0.48 m/s (4.1° → 2.5°, L_z RMS 0.26 → 0.15 N·m·s)
 # with or without momentum coordination (issue 4 note, fifth session)
@@ -103,24 +105,36 @@ def walking_reference_config(desc, cfg, *, single_support: float = 0.3, double_s
                              compensation_max_acceleration: float | None = None, arm_swing: float = ARM_SWING,
                              torso_weight_scale: float = WALKING_TORSO_WEIGHT_SCALE,
                              posture_weight_scale: float = WALKING_POSTURE_WEIGHT_SCALE,
-                             com_weight_scale: float = WALKING_COM_WEIGHT_SCALE):
+                             com_weight_scale: float = WALKING_COM_WEIGHT_SCALE,
+                             swing_target_depth: float = SWING_TARGET_DEPTH,
+                             touchdown_descent_speed: float = TOUCHDOWN_DESCENT_SPEED):
     """pa45's WalkingReferenceConfig for the controller configuration `cfg` (force scale in the WBC's unit).
     arm_swing: shoulder-pitch swing [rad per m of the right foot's lead] (arm_swing_posture).
     torso_weight_scale / posture_weight_scale / com_weight_scale: factors on the WBC's w_torso /
     w_posture / w_com while walking (1, 1, 1: the standing weights).
+    swing_target_depth [m] / touchdown_descent_speed [m/s]: the swing foot's landing (below).
     compensation_cutoff / compensation_max_acceleration: None keeps WalkingReferenceConfig's defaults."""
     w = _core.WalkingReferenceConfig()
     g = w.gait
     g.full_normal_force = cfg.wbc.max_normal_force
     g.single_support_duration, g.double_support_duration = single_support, double_support
     w.step_duration = single_support + double_support
-    # Touchdown: the swing foot meets the ground moving down (0.15 m/s) toward
-    # a target 10 mm below the stance sole, and the F/T detector accepts 30 N
+    # Touchdown: the swing foot meets the ground moving down (0.3 m/s at T) toward
+    # a target 5 mm below the stance sole, and the F/T detector accepts 30 N
     # (the sole plate below the sensor reads < 10 N of inertia while swinging):
     # at the 60 N default the swing task's few-mm error could not press that
     # hard on time and every touchdown came 50–100 ms late.
+    # The depth sets when the foot lands: the descent's quintic crosses the
+    # ground plane early and fast if the target is deep. At 10 mm (and 0.15 m/s)
+    # pa45 landed 55 ms before T at ~0.7 m/s, and the swing task then pressed the
+    # landed foot at 40–140 N, a load the WBC does not plan, which pulled the
+    # measured ZMP up to 50 mm sideways off the stance foot in the last 55 ms of
+    # every single support. At 5 mm and 0.3 m/s it lands ~20 ms before T; 20 s at
+    # 0.48 m/s: ZMP RMS y 19.6 → 10.1 mm, CoM std y 2.8 → 1.0 mm. Shallower (≤ 3 mm
+    # at ≤ 0.2 m/s, 0 mm at ≤ 0.3 m/s) lands after T, the schedule slips every
+    # step, and pa45 ran away within 4 s of the start.
     sw = g.swing
-    sw.touchdown_descent_speed = 0.15
+    sw.touchdown_descent_speed = touchdown_descent_speed
     # x, y and yaw reach the target at 0.95 T: the descent meets the ground before T (the target is
     # below the sole plane), and a foot that lands while it still moves forward stops short (7–16 mm
     # a step at 0.48 m/s, which the MPC repaid with a 0.52 m/s gait).
@@ -137,7 +151,7 @@ def walking_reference_config(desc, cfg, *, single_support: float = 0.3, double_s
     # extends the swing (late descent).
     g.min_touchdown_fraction = min_touchdown_fraction
     w.gait = g
-    w.swing_target_depth = 0.01
+    w.swing_target_depth = swing_target_depth
     w.max_normal_force = cfg.wbc.max_normal_force
     # Walking crouch: standing, pa45's legs are 2.9 mm short of the knee guard (hip–ankle 0.6955 m,
     # λL = 0.698 m), so a foot 0.1 m ahead or behind is out of reach at the standing height and
@@ -200,7 +214,8 @@ def run_walk(speed: float, duration: float, *, lateral: float = 0.0, yaw_rate: f
              compensation_max_acceleration: float | None = None, arm_swing: float = ARM_SWING,
              command_acceleration: float | None = None, torso_weight_scale: float = WALKING_TORSO_WEIGHT_SCALE,
              posture_weight_scale: float = WALKING_POSTURE_WEIGHT_SCALE,
-             com_weight_scale: float = WALKING_COM_WEIGHT_SCALE) -> WalkResult:
+             com_weight_scale: float = WALKING_COM_WEIGHT_SCALE, swing_target_depth: float = SWING_TARGET_DEPTH,
+             touchdown_descent_speed: float = TOUCHDOWN_DESCENT_SPEED) -> WalkResult:
     """Walk at (speed, lateral) [m/s] and yaw_rate [rad/s] for `duration` simulated seconds (start command at
     `start_at`, optional stop command at `stop_at`). See the module docstring for the figures."""
     for name, v in (("speed", speed), ("lateral", lateral), ("yaw_rate", yaw_rate)):
@@ -218,7 +233,9 @@ def run_walk(speed: float, duration: float, *, lateral: float = 0.0, yaw_rate: f
                                     zmp_compensation=zmp_compensation, compensation_cutoff=compensation_cutoff,
                                     compensation_max_acceleration=compensation_max_acceleration,
                                     arm_swing=arm_swing, torso_weight_scale=torso_weight_scale,
-                                    posture_weight_scale=posture_weight_scale, com_weight_scale=com_weight_scale)
+                                    posture_weight_scale=posture_weight_scale, com_weight_scale=com_weight_scale,
+                                    swing_target_depth=swing_target_depth,
+                                    touchdown_descent_speed=touchdown_descent_speed)
     mcfg = mpc_config(desc, wcfg, max_step_length=max_step_length)
     mpc = _core.LipmMpc(mcfg)
     mailbox = _core.PlanMailbox(mcfg.horizon_steps)
@@ -274,6 +291,8 @@ def run_walk(speed: float, duration: float, *, lateral: float = 0.0, yaw_rate: f
         "arm_swing_rad_per_m": arm_swing,
         "walking_weight_scales": {"com": wcfg.walking_com_weight_scale, "torso": wcfg.walking_torso_weight_scale,
                                   "posture": wcfg.walking_posture_weight_scale},
+        "swing_landing": {"target_depth_m": wcfg.swing_target_depth,
+                          "touchdown_descent_speed_mps": wcfg.gait.swing.touchdown_descent_speed},
         "steps": int(walking.telemetry.step_index),
         "pushes": [{"force_N": [float(p.force_world[0]), float(p.force_world[1])], "start_s": p.start,
                     "duration_s": p.duration} for p in pushes],
