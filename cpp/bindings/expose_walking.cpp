@@ -34,6 +34,10 @@ void expose_walking(py::module_& m) {
       .def_readwrite("stop_duration", &WalkingReferenceConfig::stop_duration, "CoM to rest after a stop [s]")
       .def_readwrite("swing_target_depth", &WalkingReferenceConfig::swing_target_depth,
                      "swing target below the stance sole's plane [m] (lands firmly)")
+      .def_readwrite("swing_depth_per_step_length", &WalkingReferenceConfig::swing_depth_per_step_length,
+                     "longer steps land deeper: + this × max(0, L − swing_depth_step_length) [m/m]")
+      .def_readwrite("swing_depth_step_length", &WalkingReferenceConfig::swing_depth_step_length,
+                     "L₀ of that ramp: the step length ahead of the support foot [m]")
       .def_readwrite("ft_sensor_height", &WalkingReferenceConfig::ft_sensor_height,
                      "F/T origin above the sole plane [m] (the measured ZMP)")
       .def_readwrite("walking_com_lowering", &WalkingReferenceConfig::walking_com_lowering,

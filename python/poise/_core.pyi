@@ -3810,6 +3810,22 @@ class WalkingReferenceConfig:
     def stop_duration(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def swing_depth_per_step_length(self) -> float:
+        """
+        longer steps land deeper: + this × max(0, L − swing_depth_step_length) [m/m]
+        """
+    @swing_depth_per_step_length.setter
+    def swing_depth_per_step_length(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def swing_depth_step_length(self) -> float:
+        """
+        L₀ of that ramp: the step length ahead of the support foot [m]
+        """
+    @swing_depth_step_length.setter
+    def swing_depth_step_length(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def swing_target_depth(self) -> float:
         """
         swing target below the stance sole's plane [m] (lands firmly)

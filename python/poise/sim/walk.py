@@ -61,6 +61,8 @@ WALKING_POSTURE_WEIGHT_SCALE = 0.01      # w_posture 1 → 0.01 while walking
 WALKING_COM_WEIGHT_SCALE = 3.0           # w_com 100 → 300 while walking
 SWING_TARGET_DEPTH = 0.005      # [m] the swing target below the stance sole (see walking_reference_config)
 TOUCHDOWN_DESCENT_SPEED = 0.3   # [m/s] the swing foot's descent at its planned touchdown
+SWING_DEPTH_PER_STEP_LENGTH = 0.04  # [m/m] steps longer than SWING_DEPTH_STEP_LENGTH land deeper
+SWING_DEPTH_STEP_LENGTH = 0.2       # [m] (0.48 m/s: 0.19 m steps, 5 mm; 0.8 m/s: 0.32 m, 9.8 mm)
 # [rad/m] pa45's default arm swing (arm_swing_posture): with the soft walking posture it follows and
 # halves the transverse excursion per gait cycle at 0.48 m/s (4.1° → 2.5°, L_z RMS 0.26 → 0.15 N·m·s)
 # with or without momentum coordination (issue 4 note, fifth session)
@@ -130,9 +132,11 @@ def walking_reference_config(desc, cfg, *, single_support: float = 0.3, double_s
     # landed foot at 40–140 N, a load the WBC does not plan, which pulled the
     # measured ZMP up to 50 mm sideways off the stance foot in the last 55 ms of
     # every single support. At 5 mm and 0.3 m/s it lands ~20 ms before T; 20 s at
-    # 0.48 m/s: ZMP RMS y 19.6 → 10.1 mm, CoM std y 2.8 → 1.0 mm. Shallower (≤ 3 mm
-    # at ≤ 0.2 m/s, 0 mm at ≤ 0.3 m/s) lands after T, the schedule slips every
-    # step, and pa45 ran away within 4 s of the start.
+    # 0.48 m/s: ZMP RMS y 19.6 → 10.1 mm, CoM std y 2.8 → 1.0 mm. Shallower (3 mm at
+    # 0.2 m/s, 0 mm at ≤ 0.3 m/s) fell within 4 s of the start (at 0 mm every
+    # touchdown came ~30 ms after T and the schedule slipped). Longer steps land
+    # deeper (+4 mm per 0.1 m beyond 0.2 m): at 0.8 m/s (0.32 m steps) 5 mm fell in
+    # 2 of 8 runs; the ramp's 9.8 mm walked 30 s in 3 of 3 (ZMP RMS y 24 mm).
     sw = g.swing
     sw.touchdown_descent_speed = touchdown_descent_speed
     # x, y and yaw reach the target at 0.95 T: the descent meets the ground before T (the target is
@@ -152,6 +156,8 @@ def walking_reference_config(desc, cfg, *, single_support: float = 0.3, double_s
     g.min_touchdown_fraction = min_touchdown_fraction
     w.gait = g
     w.swing_target_depth = swing_target_depth
+    w.swing_depth_per_step_length = SWING_DEPTH_PER_STEP_LENGTH
+    w.swing_depth_step_length = SWING_DEPTH_STEP_LENGTH
     w.max_normal_force = cfg.wbc.max_normal_force
     # Walking crouch: standing, pa45's legs are 2.9 mm short of the knee guard (hip–ankle 0.6955 m,
     # λL = 0.698 m), so a foot 0.1 m ahead or behind is out of reach at the standing height and
@@ -292,6 +298,8 @@ def run_walk(speed: float, duration: float, *, lateral: float = 0.0, yaw_rate: f
         "walking_weight_scales": {"com": wcfg.walking_com_weight_scale, "torso": wcfg.walking_torso_weight_scale,
                                   "posture": wcfg.walking_posture_weight_scale},
         "swing_landing": {"target_depth_m": wcfg.swing_target_depth,
+                          "depth_per_step_length": wcfg.swing_depth_per_step_length,
+                          "depth_step_length_m": wcfg.swing_depth_step_length,
                           "touchdown_descent_speed_mps": wcfg.gait.swing.touchdown_descent_speed},
         "steps": int(walking.telemetry.step_index),
         "pushes": [{"force_N": [float(p.force_world[0]), float(p.force_world[1])], "start_s": p.start,

@@ -204,6 +204,37 @@ BOOST_AUTO_TEST_CASE(footsteps_land_where_the_plan_puts_them) {
   BOOST_TEST(checked >= 8);
 }
 
+// The swing target sits swing_target_depth below the support sole, plus
+// swing_depth_per_step_length per metre of step beyond swing_depth_step_length.
+BOOST_AUTO_TEST_CASE(longer_steps_land_deeper) {
+  WalkingReferenceConfig c;
+  c.swing_target_depth = 0.005;
+  c.swing_depth_per_step_length = 0.04;
+  c.swing_depth_step_length = 0.07;
+  Rig rig(c);
+  rig.walk.requestStart(FootSide::kLeft);
+  int short_steps = 0, long_steps = 0;
+  Vec3 planned = Vec3::Zero(), support = Vec3::Zero();
+  for (int i = 0; i < 4000; ++i) {
+    const GaitOutput& before = rig.walk.gait();
+    const bool swinging = before.phase == GaitPhase::kSingleSupport;
+    if (swinging) {
+      planned = rig.walk.scheduler().swingTrajectory().targetWorld();
+      support = before.feet[footIndex(before.stance_side)].reference.p_foot_world;
+    }
+    rig.step();
+    if (rig.walk.gait().events.touchdown && swinging) {
+      const double step = std::abs(planned.x() - support.x());  // heading 0: along x
+      const double excess = std::max(0.0, step - c.swing_depth_step_length);
+      BOOST_TEST(support.z() - planned.z() == c.swing_target_depth + c.swing_depth_per_step_length * excess,
+                 boost::test_tools::tolerance(1e-9));
+      ++(excess > 0.0 ? long_steps : short_steps);
+    }
+  }
+  BOOST_TEST(short_steps >= 1);
+  BOOST_TEST(long_steps >= 4);
+}
+
 // The walking crouch: the CoM-height reference goes down by walking_com_lowering
 // during the start's weight shift (the posture reference with it, in
 // proportion), smoothly, follows the height of the support feet, and comes
@@ -388,6 +419,17 @@ BOOST_AUTO_TEST_CASE(config_errors_name_the_field) {
   c = WalkingReferenceConfig{};
   c.stop_duration = 0.0;
   BOOST_CHECK_THROW(WalkingReference(c, box), std::invalid_argument);
+  for (int field = 0; field < 2; ++field) {
+    c = WalkingReferenceConfig{};
+    (field == 0 ? c.swing_depth_per_step_length : c.swing_depth_step_length) = -0.1;
+    const char* name = field == 0 ? "swing_depth_per_step_length" : "swing_depth_step_length";
+    try {
+      WalkingReference w(c, box);
+      BOOST_ERROR(std::string("no throw for ") + name);
+    } catch (const std::invalid_argument& e) {
+      BOOST_TEST(std::string(e.what()).find(std::string(name) + " = -0.1") != std::string::npos, e.what());
+    }
+  }
   for (double bad : {0.5, 11.0, std::nan("")}) {
     c = WalkingReferenceConfig{};
     c.walking_com_weight_scale = bad;

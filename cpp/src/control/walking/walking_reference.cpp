@@ -39,6 +39,8 @@ void WalkingReferenceConfig::validate() const {
   requireIn("zmp_offset_sole.y", zmp_offset_sole.y(), -0.5, 0.5, "in [-0.5, 0.5] m");
   requireIn("stop_duration", stop_duration, 0.1, 10.0, "in [0.1, 10] s");
   requireIn("swing_target_depth", swing_target_depth, 0.0, 0.05, "in [0, 0.05] m");
+  requireIn("swing_depth_per_step_length", swing_depth_per_step_length, 0.0, 0.5, "in [0, 0.5] m/m");
+  requireIn("swing_depth_step_length", swing_depth_step_length, 0.0, 2.0, "in [0, 2] m");
   requireIn("ft_sensor_height", ft_sensor_height, 0.0, 0.2, "in [0, 0.2] m");
   requireIn("walking_com_lowering", walking_com_lowering, 0.0, 0.2, "in [0, 0.2] m");
   for (Eigen::Index i = 0; i < posture_offset_walking.size(); ++i) {
@@ -127,10 +129,15 @@ void WalkingReference::applyFootstep(const LipmPlan& plan) {
   const double yaw = plan.footstep_yaw[0];
   const double c = std::cos(yaw), sn = std::sin(yaw);
   const Vec2& o = config_.zmp_offset_sole;
-  const double z_ground =
-      gait_.feet[footIndex(otherSide(side))].reference.p_foot_world.z() - config_.swing_target_depth;
-  const Vec3 p_sole(plan.footsteps_world(0, 0) - (c * o.x() - sn * o.y()),
-                    plan.footsteps_world(0, 1) - (sn * o.x() + c * o.y()), z_ground);
+  const SwingSample& support = gait_.feet[footIndex(otherSide(side))].reference;
+  const double x_sole = plan.footsteps_world(0, 0) - (c * o.x() - sn * o.y());
+  const double y_sole = plan.footsteps_world(0, 1) - (sn * o.x() + c * o.y());
+  // the step length along the support foot's heading
+  const double step = std::abs(std::cos(support.yaw_foot) * (x_sole - support.p_foot_world.x()) +
+                               std::sin(support.yaw_foot) * (y_sole - support.p_foot_world.y()));
+  const double depth = config_.swing_target_depth +
+                       config_.swing_depth_per_step_length * std::max(0.0, step - config_.swing_depth_step_length);
+  const Vec3 p_sole(x_sole, y_sole, support.p_foot_world.z() - depth);
   const FootstepUpdate u = scheduler_.setFootstepTarget(side, p_sole, yaw);
   if (u == FootstepUpdate::kFrozen || u == FootstepUpdate::kInvalid) ++telemetry_.footsteps_rejected;
 }

@@ -80,6 +80,15 @@ struct WalkingReferenceConfig {
   /// the foot lands firmly (and the F/T sees force_on) despite estimation and
   /// tracking errors of a few mm; the contact constraint takes over at touchdown.
   double swing_target_depth{0.0};
+  /// Longer steps land deeper [m of depth per m of step], [0, 0.5]: the target
+  /// sits swing_target_depth + swing_depth_per_step_length · max(0, L −
+  /// swing_depth_step_length) below, L the footstep's distance ahead of (or
+  /// behind) the support foot along its heading [m]. The swing foot lags its
+  /// reference more the faster it moves, and lands differently: pa45 walks best
+  /// at 5 mm for its 0.19 m steps at 0.48 m/s, and at 10 mm for 0.32 m steps
+  /// at 0.8 m/s (5 mm there fell in 2 of 8 runs).
+  double swing_depth_per_step_length{0.0};
+  double swing_depth_step_length{0.0};  ///< L₀ of that ramp [m], [0, 2]
   /// How fast the CoM-height reference follows the support feet's height [Hz], [0.05, 20]
   double ground_follow_frequency{1.5};
   /// Multi-body ZMP compensation, a gain in [0, 1] (0: off). The LIPM's ZMP
