@@ -159,6 +159,25 @@ def test_fast_walk_keeps_the_estimate_and_the_com_height(tmp_path):
     assert s["speed_mps"] == pytest.approx(0.48, abs=0.05)
 
 
+def test_the_pitch_estimate_does_not_drift_while_walking():
+    # Walking's kinematic errors (the trailing sole rises ~4 mm as it pivots on its toe before
+    # lift-off, still in contact) move an accelerometer-bias estimate, and the pitch estimate with
+    # it: at pa45's former prior (0.01 m/s^2) 0.3 deg in 20 s (0.76 in 60 s), which leans the
+    # true CoM ahead of the estimated one and the CoP ahead of its reference. At 0.002 it stays
+    # within a few hundredths of a degree.
+    r = walk.run_walk(0.48, 20.0)
+    assert not r.summary["fell"]
+    a = _core.closed_loop_log_arrays(r.log)
+    qe, qt = a["base_quat_est"], a["base_quat_true"]  # (w, x, y, z) rows
+    # world-frame error rotation q_est * conj(q_true); small angles: twice its vector part
+    w1, v1 = qe[0], qe[1:]
+    w2, v2 = qt[0], -qt[1:]
+    vec = w1 * v2 + w2 * v1 + np.cross(v1.T, v2.T).T
+    pitch_err_deg = np.degrees(2.0 * vec[1] * np.sign(w1 * w2 - np.sum(v1 * v2, axis=0)))
+    late = (a["time"] > 18.0)
+    assert abs(pitch_err_deg[late].mean()) < 0.15, pitch_err_deg[late].mean()
+
+
 def test_scheduler_rejects_bad_configuration():
     mcfg = _core.LipmMpcConfig()
     wcfg = _core.WalkingReferenceConfig()

@@ -226,11 +226,14 @@ class Pa45:
         # error after 30 s at 0.48 m/s in MuJoCo (bias-free gyro), 0.9° with this.
         e = c.ekf
         e.init_gyro_bias_std = 0.002
-        # The same for the accelerometer (calibrated: ≤ 1 mg): at the EkfConfig default prior
-        # (0.05 m/s²) the soft walking torso's kinematic errors (see walk.walking_reference_config)
-        # moved the accelerometer bias estimate, and with it the pitch, by 1.85° in 20 s at 0.48 m/s
-        # (bias-free accelerometer in MuJoCo); 0.4° with this.
-        e.init_accel_bias_std = 0.01
+        # The accelerometer's bias is all but held at zero (calibrated: ≤ 1 mg, which costs at most
+        # b/g = 0.06° of tilt if left unestimated). Walking's kinematic errors (the trailing sole
+        # rises ~4 mm as it pivots on its toe before lift-off, while still in contact) move the bias
+        # estimate, and the pitch estimate with it (bias-free accelerometer in MuJoCo, 0.48 m/s):
+        # prior 0.05 m/s² (the EkfConfig default): 1.85° in 20 s; 0.01: 0.76° in 60 s, the CoP then
+        # 18 mm ahead of its reference on average (the true CoM leans ahead of the estimate's);
+        # 0.002: 0.05° in 60 s, 6 mm.
+        e.init_accel_bias_std = 0.002
         # A landing foot's load chatters across the F/T thresholds (60 / 30 N) while the
         # WBC's load ramp takes it up: with the default 3-tick dwell the EKF released and
         # re-anchored it 2–3 times per touchdown (193 touchdowns for 72 steps in 30 s at
