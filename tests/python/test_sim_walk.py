@@ -178,6 +178,22 @@ def test_the_pitch_estimate_does_not_drift_while_walking():
     assert abs(pitch_err_deg[late].mean()) < 0.15, pitch_err_deg[late].mean()
 
 
+def test_no_ankle_motor_spike_at_the_touchdowns_of_a_fast_walk():
+    # At touchdowns ProxQP sometimes stops with an infeasibility verdict and small residuals
+    # while the x it returns breaks rows by far (a CoP row by 54, an ankle motor row at 208
+    # against 60 N*m). Used and clipped, that put the stance ankle's motors at +60 / -42 N*m
+    # for one tick at every touchdown of a 0.8 m/s walk; its rows are now checked (else the
+    # defined fallback). Elsewhere the walk's crank commands stay within +-35 N*m.
+    r = walk.run_walk(0.8, 8.0, max_step_length=0.46, command_acceleration=0.5)
+    assert not r.summary["fell"]
+    a = _core.closed_loop_log_arrays(r.log)
+    cranks = [i for i, n in enumerate(r.actuator_names) if "ankle_crank" in n]
+    assert len(cranks) == 4
+    steady = a["time"] > 2.5
+    assert np.abs(a["command"][cranks][:, steady]).max() < 45.0
+    assert (a["wbc_status"][steady] == 1).mean() < 0.01  # fallback ticks stay rare
+
+
 def test_scheduler_rejects_bad_configuration():
     mcfg = _core.LipmMpcConfig()
     wcfg = _core.WalkingReferenceConfig()

@@ -591,11 +591,27 @@ WbcStatus WholeBodyQp::solve(const FloatingBaseDynamics& dyn, const VecX& q, con
   out.qp_solve_us = us(t_updated, t_solved);
   const auto& res = qp.results;
   out.iterations = static_cast<int>(res.info.iter);
-  // solved, or stopped within accept_residual of a solution (WbcConfig::accept_residual)
-  const auto usable = [&c](const proxsuite::proxqp::Results<double>& r) {
+  // Solved, or stopped within accept_residual of a solution (WbcConfig::accept_residual).
+  // After an infeasibility verdict ProxQP's residuals do not describe the x it
+  // returns (pa45 at touchdowns: pri_res 3e-6 with an ankle motor row at 208
+  // against its 60 N·m): there the rows themselves are checked, each within
+  // accept_residual · (1 + |bound|). Allocation-free (one row product at a time).
+  const auto rows_hold = [&](const VecX& x) {
+    for (int i = 0; i < n_in_; ++i) {
+      const double cx = C_.row(i).dot(x);
+      if (l_[i] > -kInf && cx < l_[i] - c.accept_residual * (1.0 + std::abs(l_[i]))) return false;
+      if (u_[i] < kInf && cx > u_[i] + c.accept_residual * (1.0 + std::abs(u_[i]))) return false;
+    }
+    return true;
+  };
+  const auto usable = [&](const proxsuite::proxqp::Results<double>& r) {
+    using proxsuite::proxqp::QPSolverOutput;
     if (!r.x.allFinite()) return false;
-    if (r.info.status == proxsuite::proxqp::QPSolverOutput::PROXQP_SOLVED) return true;
-    return r.info.pri_res <= c.accept_residual && r.info.dua_res <= c.accept_residual;
+    if (r.info.status == QPSolverOutput::PROXQP_SOLVED) return true;
+    if (r.info.pri_res > c.accept_residual || r.info.dua_res > c.accept_residual) return false;
+    const bool verdict = r.info.status == QPSolverOutput::PROXQP_PRIMAL_INFEASIBLE ||
+                         r.info.status == QPSolverOutput::PROXQP_DUAL_INFEASIBLE;
+    return !verdict || rows_hold(r.x);
   };
   bool solved = usable(res);
   bool relaxed = false;

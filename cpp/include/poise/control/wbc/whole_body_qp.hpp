@@ -140,8 +140,11 @@ struct WbcConfig {
   /// A solve that stops unconverged (the iteration limit, or an infeasibility
   /// verdict) with its primal and dual residuals both ≤ this is used, not
   /// discarded: pa45 at a 0.48 m/s touchdown stopped at 5e-6 / 4e-8 after 10
-  /// iterations, declared infeasible, and fell back for two ticks. The
-  /// torques are clipped to the limits either way. ≥ eps_abs.
+  /// iterations, declared infeasible, and fell back for two ticks. After a
+  /// verdict the residuals need not describe the returned x (pa45 at 0.8 m/s
+  /// touchdowns: an ankle motor row at 208 against 60 N·m), so there every
+  /// inequality row must also hold within this × (1 + |bound|). The torques
+  /// are clipped to the limits either way. ≥ eps_abs.
   double accept_residual{1e-4};
   double fallback_decay{0.95};       ///< τ ← decay·τ_prev − D v on failure
   double fallback_damping{2.0};      ///< D [N·m·s/rad]
