@@ -79,6 +79,25 @@ struct Rig {
   }
 };
 
+// Walks `ticks` ticks and calls landed(target, support, foot) at every
+// touchdown ending a single support: the swing's last target, the support
+// sole's held pose during that swing, and the landed foot's index.
+template <class F>
+void forEachLanding(Rig& rig, int ticks, F landed) {
+  Vec3 target = Vec3::Zero(), support = Vec3::Zero();
+  for (int i = 0; i < ticks; ++i) {
+    const GaitOutput& before = rig.walk.gait();
+    const bool swinging = before.phase == GaitPhase::kSingleSupport;
+    const int sw = footIndex(before.swing_side);
+    if (swinging) {
+      target = rig.walk.scheduler().swingTrajectory().targetWorld();
+      support = before.feet[footIndex(before.stance_side)].reference.p_foot_world;
+    }
+    rig.step();
+    if (rig.walk.gait().events.touchdown && swinging) landed(target, support, sw);
+  }
+}
+
 }  // namespace
 
 BOOST_AUTO_TEST_CASE(contacts_ramps_and_phases_of_a_walk) {
@@ -187,20 +206,11 @@ BOOST_AUTO_TEST_CASE(footsteps_land_where_the_plan_puts_them) {
   Rig rig;
   rig.walk.requestStart(FootSide::kLeft);
   int checked = 0;
-  Vec3 planned = Vec3::Zero();
-  for (int i = 0; i < 4000; ++i) {
-    const GaitOutput& before = rig.walk.gait();
-    const bool swinging = before.phase == GaitPhase::kSingleSupport;
-    const int sw = footIndex(before.swing_side);
-    if (swinging) planned = rig.walk.scheduler().swingTrajectory().targetWorld();
-    rig.step();
-    const GaitOutput& g = rig.walk.gait();
-    if (g.events.touchdown && swinging) {
-      // the landed sole is the swing target, i.e. the plan's footstep minus the ZMP offset
-      BOOST_TEST((rig.ref.p_foot[sw] - planned).head<2>().norm() < 1e-9);
-      ++checked;
-    }
-  }
+  forEachLanding(rig, 4000, [&](const Vec3& planned, const Vec3&, int sw) {
+    // the landed sole is the swing target, i.e. the plan's footstep minus the ZMP offset
+    BOOST_TEST((rig.ref.p_foot[sw] - planned).head<2>().norm() < 1e-9);
+    ++checked;
+  });
   BOOST_TEST(checked >= 8);
 }
 
@@ -214,23 +224,13 @@ BOOST_AUTO_TEST_CASE(longer_steps_land_deeper) {
   Rig rig(c);
   rig.walk.requestStart(FootSide::kLeft);
   int short_steps = 0, long_steps = 0;
-  Vec3 planned = Vec3::Zero(), support = Vec3::Zero();
-  for (int i = 0; i < 4000; ++i) {
-    const GaitOutput& before = rig.walk.gait();
-    const bool swinging = before.phase == GaitPhase::kSingleSupport;
-    if (swinging) {
-      planned = rig.walk.scheduler().swingTrajectory().targetWorld();
-      support = before.feet[footIndex(before.stance_side)].reference.p_foot_world;
-    }
-    rig.step();
-    if (rig.walk.gait().events.touchdown && swinging) {
-      const double step = std::abs(planned.x() - support.x());  // heading 0: along x
-      const double excess = std::max(0.0, step - c.swing_depth_step_length);
-      BOOST_TEST(support.z() - planned.z() == c.swing_target_depth + c.swing_depth_per_step_length * excess,
-                 boost::test_tools::tolerance(1e-9));
-      ++(excess > 0.0 ? long_steps : short_steps);
-    }
-  }
+  forEachLanding(rig, 4000, [&](const Vec3& planned, const Vec3& support, int) {
+    const double step = std::abs(planned.x() - support.x());  // heading 0: along x
+    const double excess = std::max(0.0, step - c.swing_depth_step_length);
+    BOOST_TEST(support.z() - planned.z() == c.swing_target_depth + c.swing_depth_per_step_length * excess,
+               boost::test_tools::tolerance(1e-9));
+    ++(excess > 0.0 ? long_steps : short_steps);
+  });
   BOOST_TEST(short_steps >= 1);
   BOOST_TEST(long_steps >= 4);
 }
