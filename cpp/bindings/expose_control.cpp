@@ -96,7 +96,11 @@ void expose_control(py::module_& m) {
       .def_readwrite("com_weight_scale", &WbcReferences::com_weight_scale, "this tick's factor on w_com (≥ 0)")
       .def_readwrite("torso_weight_scale", &WbcReferences::torso_weight_scale, "this tick's factor on w_torso (≥ 0)")
       .def_readwrite("posture_weight_scale", &WbcReferences::posture_weight_scale,
-                     "this tick's factor on w_posture (≥ 0)");
+                     "this tick's factor on w_posture (≥ 0)")
+      .def_readwrite("com_kp_scale", &WbcReferences::com_kp_scale,
+                     "this tick's 3 × 3 factor on kp_com, world axes (identity: the configured gain)")
+      .def_readwrite("com_kd_scale", &WbcReferences::com_kd_scale,
+                     "this tick's 3 × 3 factor on kd_com, world axes (identity: the configured gain)");
 
   py::enum_<WbcStatus>(m, "WbcStatus")
       .value("ok", WbcStatus::kOk)

@@ -52,6 +52,14 @@ void expose_walking(py::module_& m) {
                      "(0, 1] factor on the WBC's w_posture while walking (blended with the crouch)")
       .def_readwrite("walking_com_weight_scale", &WalkingReferenceConfig::walking_com_weight_scale,
                      "[1, 10] factor on the WBC's w_com while walking (blended with the crouch)")
+      .def_readwrite("walking_com_kp_scale_sagittal", &WalkingReferenceConfig::walking_com_kp_scale_sagittal,
+                     "(0, 4] factor on the WBC's kp_com along the feet's heading while walking")
+      .def_readwrite("walking_com_kd_scale_sagittal", &WalkingReferenceConfig::walking_com_kd_scale_sagittal,
+                     "(0, 4] factor on the WBC's kd_com along the feet's heading while walking")
+      .def_readwrite("walking_com_kp_scale_lateral", &WalkingReferenceConfig::walking_com_kp_scale_lateral,
+                     "(0, 4] factor on the WBC's kp_com across the feet's heading while walking")
+      .def_readwrite("walking_com_kd_scale_lateral", &WalkingReferenceConfig::walking_com_kd_scale_lateral,
+                     "(0, 4] factor on the WBC's kd_com across the feet's heading while walking")
       .def_readwrite("ground_follow_frequency", &WalkingReferenceConfig::ground_follow_frequency,
                      "[Hz] how fast the CoM-height reference follows the support feet's height")
       .def_readwrite("angular_momentum_compensation", &WalkingReferenceConfig::angular_momentum_compensation,

@@ -850,6 +850,22 @@ class WbcReferences:
     def a_foot(self, arg0: typing.Annotated[collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[6, 1]"]], "FixedSize(2)"]) -> None:
         ...
     @property
+    def com_kd_scale(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
+        """
+        this tick's 3 × 3 factor on kd_com, world axes (identity: the configured gain)
+        """
+    @com_kd_scale.setter
+    def com_kd_scale(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 3]"]) -> None:
+        ...
+    @property
+    def com_kp_scale(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
+        """
+        this tick's 3 × 3 factor on kp_com, world axes (identity: the configured gain)
+        """
+    @com_kp_scale.setter
+    def com_kp_scale(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 3]"]) -> None:
+        ...
+    @property
     def com_weight_scale(self) -> float:
         """
         this tick's factor on w_com (≥ 0)
@@ -3832,6 +3848,38 @@ class WalkingReferenceConfig:
         """
     @swing_target_depth.setter
     def swing_target_depth(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def walking_com_kd_scale_lateral(self) -> float:
+        """
+        (0, 4] factor on the WBC's kd_com across the feet's heading while walking
+        """
+    @walking_com_kd_scale_lateral.setter
+    def walking_com_kd_scale_lateral(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def walking_com_kd_scale_sagittal(self) -> float:
+        """
+        (0, 4] factor on the WBC's kd_com along the feet's heading while walking
+        """
+    @walking_com_kd_scale_sagittal.setter
+    def walking_com_kd_scale_sagittal(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def walking_com_kp_scale_lateral(self) -> float:
+        """
+        (0, 4] factor on the WBC's kp_com across the feet's heading while walking
+        """
+    @walking_com_kp_scale_lateral.setter
+    def walking_com_kp_scale_lateral(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def walking_com_kp_scale_sagittal(self) -> float:
+        """
+        (0, 4] factor on the WBC's kp_com along the feet's heading while walking
+        """
+    @walking_com_kp_scale_sagittal.setter
+    def walking_com_kp_scale_sagittal(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def walking_com_lowering(self) -> float:

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import pathlib
 import sys
 import time
@@ -198,6 +199,20 @@ def _sim_stand(args) -> int:
     return _write_closed_loop_outputs(stand.write_outputs, result, args, "sim stand")
 
 
+def _gain_pair(flag: str):
+    """argparse type for "KP,KD": two finite numbers (the range is checked by WalkingReferenceConfig)."""
+    def parse(text: str) -> tuple:
+        parts = text.split(",")
+        try:
+            values = tuple(float(x) for x in parts)
+        except ValueError:
+            values = ()
+        if len(values) != 2 or not all(math.isfinite(v) for v in values):
+            raise argparse.ArgumentTypeError(f"{flag} {text!r}: expected two numbers KP,KD (e.g. 0.25,0.3)")
+        return values
+    return parse
+
+
 def _sim_walk(args) -> int:
     from .sim import walk
 
@@ -215,7 +230,13 @@ def _sim_walk(args) -> int:
                                single_support=args.single_support, double_support=args.double_support,
                                arm_swing=walk.ARM_SWING if args.arm_swing is None else args.arm_swing,
                                com_weight_scale=(walk.WALKING_COM_WEIGHT_SCALE if args.com_weight_scale is None
-                                                 else args.com_weight_scale))
+                                                 else args.com_weight_scale),
+                               com_gain_scale_sagittal=(walk.WALKING_COM_GAIN_SCALE_SAGITTAL
+                                                        if args.com_gain_scale_sagittal is None
+                                                        else args.com_gain_scale_sagittal),
+                               com_gain_scale_lateral=(walk.WALKING_COM_GAIN_SCALE_LATERAL
+                                                       if args.com_gain_scale_lateral is None
+                                                       else args.com_gain_scale_lateral))
     except ValueError as exc:
         print(f"poise sim walk: {exc}", file=sys.stderr)
         return 2
@@ -350,6 +371,14 @@ def main(argv=None) -> int:
     wk.add_argument("--com-weight-scale", type=float, default=None,
                     help="factor on the WBC's w_com while walking, [1, 10] (default: pa45's, "
                          "poise.sim.walk.WALKING_COM_WEIGHT_SCALE = 3; 1 walks faster, see README)")
+    wk.add_argument("--com-gain-scale-sagittal", type=_gain_pair("--com-gain-scale-sagittal"), default=None,
+                    metavar="KP,KD",
+                    help="factors on the WBC's CoM gains (kp_com, kd_com) along the heading while walking, each "
+                         "in (0, 4] (default: pa45's, poise.sim.walk.WALKING_COM_GAIN_SCALE_SAGITTAL = 0.25,0.3; "
+                         "1,1: the standing gains)")
+    wk.add_argument("--com-gain-scale-lateral", type=_gain_pair("--com-gain-scale-lateral"), default=None,
+                    metavar="KP,KD",
+                    help="the same across the heading (default: WALKING_COM_GAIN_SCALE_LATERAL = 0.25,0.5)")
     wk.add_argument("--seed", type=int, default=1, help="sensor-noise seed")
     wk.add_argument("--video", action="store_true", help="also render walk.mp4 headless, 30 fps")
     wk.add_argument("--out", required=True, help="output directory (summary.json, log.parquet, qpos_frames.parquet, "

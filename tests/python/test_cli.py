@@ -37,3 +37,19 @@ def test_sim_walk_takes_the_walking_com_weight_and_refuses_a_bad_one(tmp_path, c
                      "--out", str(tmp_path / "bad")]) == 2
     err = capsys.readouterr().err
     assert "walking_com_weight_scale = 0.5" in err and "[1, 10]" in err
+
+
+def test_sim_walk_takes_the_walking_com_gains_and_refuses_bad_ones(tmp_path, capsys):
+    out = tmp_path / "walk"
+    assert cli.main(["sim", "walk", "--speed", "0.2", "--duration", "1.5", "--com-gain-scale-sagittal", "1,0.5",
+                     "--out", str(out)]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["walking_com_gain_scales"] == {"sagittal_kp_kd": [1.0, 0.5], "lateral_kp_kd": [0.25, 0.5]}
+    assert cli.main(["sim", "walk", "--speed", "0.2", "--duration", "1.5", "--com-gain-scale-lateral", "0.5,5",
+                     "--out", str(tmp_path / "bad")]) == 2
+    err = capsys.readouterr().err
+    assert "walking_com_kd_scale_lateral = 5" in err and "(0, 4]" in err
+    with pytest.raises(SystemExit):
+        cli.main(["sim", "walk", "--speed", "0.2", "--duration", "1.5", "--com-gain-scale-lateral", "0.5",
+                  "--out", str(tmp_path / "bad2")])
+    assert "expected two numbers KP,KD" in capsys.readouterr().err

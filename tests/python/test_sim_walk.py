@@ -302,7 +302,9 @@ def test_soft_walking_weights_take_the_swing_legs_momentum_off_the_cop():
     # defaults, with a firmer CoM task) the torso and arms take part of that momentum.
     # Both on the deeper swing target the standing weights were tuned with (10 mm at 0.15 m/s): at the
     # shallow default they fall within 4 s.
-    landing = {"swing_target_depth": 0.01, "touchdown_descent_speed": 0.15}
+    # And on the standing CoM gains (the stiff weights fall within 4 s on the walking ones).
+    landing = {"swing_target_depth": 0.01, "touchdown_descent_speed": 0.15,
+               "com_gain_scale_sagittal": (1.0, 1.0), "com_gain_scale_lateral": (1.0, 1.0)}
     soft = walk.run_walk(0.48, 6.0, sensor_noise=False, **landing).summary
     stiff = walk.run_walk(0.48, 6.0, sensor_noise=False, torso_weight_scale=1.0, posture_weight_scale=1.0,
                           com_weight_scale=1.0, **landing).summary
@@ -312,6 +314,23 @@ def test_soft_walking_weights_take_the_swing_legs_momentum_off_the_cop():
     assert soft["zmp_err_rms_mm"][1] < 0.6 * stiff["zmp_err_rms_mm"][1]
     assert soft["spin_dimensionless_max"] < 0.5 * stiff["spin_dimensionless_max"]
     assert soft["com_std_mm"][1] < 0.5 * stiff["com_std_mm"][1]
+
+
+def test_soft_walking_com_gains_keep_the_cop_on_its_plan():
+    # In single support the ZMP is the CoM's acceleration: a CoM wobble δc about the plan at the
+    # step frequency costs (z/g)(2πf)² δc ≈ 20 mm of ZMP per mm at 0.48 m/s. The standing CoM gains
+    # (kp 100, kd 20) answer the CoM's ~1 mm wobble with up to ±0.5 m/s², ±40 mm of CoP off the plan,
+    # the same pattern every step; pa45's walking factors (25 / 6 along, 25 / 10 across the heading)
+    # let the CoM wobble a little more and the CoP follow its plan.
+    soft = walk.run_walk(0.48, 6.0, sensor_noise=False).summary
+    stiff = walk.run_walk(0.48, 6.0, sensor_noise=False, com_gain_scale_sagittal=(1.0, 1.0),
+                          com_gain_scale_lateral=(1.0, 1.0)).summary
+    assert not soft["fell"] and not stiff["fell"]
+    assert soft["walking_com_gain_scales"] == {"sagittal_kp_kd": [0.25, 0.3], "lateral_kp_kd": [0.25, 0.5]}
+    assert soft["zmp_err_max_mm"][0] < 20.0 < stiff["zmp_err_max_mm"][0]   # measured 13.0 / 35.9
+    assert soft["zmp_err_rms_mm"][0] < 0.5 * stiff["zmp_err_rms_mm"][0]    # 5.8 / 20.2
+    assert soft["zmp_err_rms_mm"][1] < stiff["zmp_err_rms_mm"][1]          # 7.8 / 12.8
+    assert max(soft["com_std_mm"]) < 2.0                                   # 1.05 / 1.29 (stiff 0.80 / 1.33)
 
 
 def test_the_swing_foot_lands_just_before_its_touchdown_time_and_unloaded_until_then():

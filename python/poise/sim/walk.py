@@ -59,6 +59,10 @@ WALKING_COM_LOWERING = 0.04  # [m] pa45's crouch while walking (see walking_refe
 WALKING_TORSO_WEIGHT_SCALE = 1.0 / 30.0  # w_torso 30 → 1 while walking (see walking_reference_config)
 WALKING_POSTURE_WEIGHT_SCALE = 0.01      # w_posture 1 → 0.01 while walking
 WALKING_COM_WEIGHT_SCALE = 3.0           # w_com 100 → 300 while walking
+# factors on the CoM law's (kp_com, kd_com) = (100 /s², 20 /s) while walking, along the heading
+# (sagittal) and across it (lateral): (25, 6) along, (25, 10) across (see walking_reference_config)
+WALKING_COM_GAIN_SCALE_SAGITTAL = (0.25, 0.3)
+WALKING_COM_GAIN_SCALE_LATERAL = (0.25, 0.5)
 SWING_TARGET_DEPTH = 0.005      # [m] the swing target below the stance sole (see walking_reference_config)
 TOUCHDOWN_DESCENT_SPEED = 0.3   # [m/s] the swing foot's descent at its planned touchdown
 SWING_DEPTH_PER_STEP_LENGTH = 0.04  # [m/m] steps longer than SWING_DEPTH_STEP_LENGTH land deeper
@@ -108,12 +112,16 @@ def walking_reference_config(desc, cfg, *, single_support: float = 0.3, double_s
                              torso_weight_scale: float = WALKING_TORSO_WEIGHT_SCALE,
                              posture_weight_scale: float = WALKING_POSTURE_WEIGHT_SCALE,
                              com_weight_scale: float = WALKING_COM_WEIGHT_SCALE,
+                             com_gain_scale_sagittal=WALKING_COM_GAIN_SCALE_SAGITTAL,
+                             com_gain_scale_lateral=WALKING_COM_GAIN_SCALE_LATERAL,
                              swing_target_depth: float = SWING_TARGET_DEPTH,
                              touchdown_descent_speed: float = TOUCHDOWN_DESCENT_SPEED):
     """pa45's WalkingReferenceConfig for the controller configuration `cfg` (force scale in the WBC's unit).
     arm_swing: shoulder-pitch swing [rad per m of the right foot's lead] (arm_swing_posture).
     torso_weight_scale / posture_weight_scale / com_weight_scale: factors on the WBC's w_torso /
     w_posture / w_com while walking (1, 1, 1: the standing weights).
+    com_gain_scale_sagittal / _lateral: (kp, kd) factors on the WBC's CoM gains along / across the
+    heading while walking ((1, 1): the standing gains).
     swing_target_depth [m] / touchdown_descent_speed [m/s]: the swing foot's landing (below).
     compensation_cutoff / compensation_max_acceleration: None keeps WalkingReferenceConfig's defaults."""
     w = _core.WalkingReferenceConfig()
@@ -182,6 +190,17 @@ def walking_reference_config(desc, cfg, *, single_support: float = 0.3, double_s
     # support); at 300 the ZMP error in x at 0.48 m/s fell from RMS 44 to 22 mm, with or without momentum
     # coordination. Standing at 300 slowed the torso attitude law's return after a push.
     w.walking_com_weight_scale = com_weight_scale
+    # ... but softer CoM gains along the heading (kp 100 → 25 /s², kd 20 → 6 /s). In single support the
+    # ZMP is the CoM's acceleration: c − (z/g) c̈ − L̇_y/(m g). The CoM wobbles ±1 mm, ±17 mm/s about
+    # the plan at the step frequency (the double support's and the swing leg's momentum), and at the
+    # standing gains the CoM law answered with up to ±0.5 m/s², i.e. ±40 mm of CoP off the plan, in a
+    # pattern repeated every step (its step-to-step std 1–5 mm). At (25, 6) the CoM's wobble grows by
+    # ~0.2 mm and the ZMP error in x falls (20 s at 0.48 m/s: max 38 → 13 mm, RMS 20 → 6 mm; kd mattered
+    # most: kp 25 with kd 14 gave max 24 mm). Across the heading (25, 10): with the standing gains there
+    # the x error stayed (max 25 mm) and y rose (RMS 9.5 → 12 mm); (25, 10) gave y RMS 7.2 mm, (25, 6)
+    # 7.6 mm, (100, 10) 23 mm (and fell at 0.8 m/s).
+    w.walking_com_kp_scale_sagittal, w.walking_com_kd_scale_sagittal = com_gain_scale_sagittal
+    w.walking_com_kp_scale_lateral, w.walking_com_kd_scale_lateral = com_gain_scale_lateral
     w.zmp_offset_sole = np.array([desc.params.com_forward, 0.0])
     w.angular_momentum_compensation = zmp_compensation
     if compensation_cutoff is not None:
@@ -220,7 +239,9 @@ def run_walk(speed: float, duration: float, *, lateral: float = 0.0, yaw_rate: f
              compensation_max_acceleration: float | None = None, arm_swing: float = ARM_SWING,
              command_acceleration: float | None = None, torso_weight_scale: float = WALKING_TORSO_WEIGHT_SCALE,
              posture_weight_scale: float = WALKING_POSTURE_WEIGHT_SCALE,
-             com_weight_scale: float = WALKING_COM_WEIGHT_SCALE, swing_target_depth: float = SWING_TARGET_DEPTH,
+             com_weight_scale: float = WALKING_COM_WEIGHT_SCALE,
+             com_gain_scale_sagittal=WALKING_COM_GAIN_SCALE_SAGITTAL,
+             com_gain_scale_lateral=WALKING_COM_GAIN_SCALE_LATERAL, swing_target_depth: float = SWING_TARGET_DEPTH,
              touchdown_descent_speed: float = TOUCHDOWN_DESCENT_SPEED) -> WalkResult:
     """Walk at (speed, lateral) [m/s] and yaw_rate [rad/s] for `duration` simulated seconds (start command at
     `start_at`, optional stop command at `stop_at`). See the module docstring for the figures."""
@@ -240,6 +261,8 @@ def run_walk(speed: float, duration: float, *, lateral: float = 0.0, yaw_rate: f
                                     compensation_max_acceleration=compensation_max_acceleration,
                                     arm_swing=arm_swing, torso_weight_scale=torso_weight_scale,
                                     posture_weight_scale=posture_weight_scale, com_weight_scale=com_weight_scale,
+                                    com_gain_scale_sagittal=com_gain_scale_sagittal,
+                                    com_gain_scale_lateral=com_gain_scale_lateral,
                                     swing_target_depth=swing_target_depth,
                                     touchdown_descent_speed=touchdown_descent_speed)
     mcfg = mpc_config(desc, wcfg, max_step_length=max_step_length)
@@ -297,6 +320,10 @@ def run_walk(speed: float, duration: float, *, lateral: float = 0.0, yaw_rate: f
         "arm_swing_rad_per_m": arm_swing,
         "walking_weight_scales": {"com": wcfg.walking_com_weight_scale, "torso": wcfg.walking_torso_weight_scale,
                                   "posture": wcfg.walking_posture_weight_scale},
+        "walking_com_gain_scales": {"sagittal_kp_kd": [wcfg.walking_com_kp_scale_sagittal,
+                                                       wcfg.walking_com_kd_scale_sagittal],
+                                    "lateral_kp_kd": [wcfg.walking_com_kp_scale_lateral,
+                                                      wcfg.walking_com_kd_scale_lateral]},
         "swing_landing": {"target_depth_m": wcfg.swing_target_depth,
                           "depth_per_step_length": wcfg.swing_depth_per_step_length,
                           "depth_step_length_m": wcfg.swing_depth_step_length,

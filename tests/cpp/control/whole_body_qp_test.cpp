@@ -608,6 +608,50 @@ BOOST_AUTO_TEST_CASE(weight_factors_of_the_references_scale_the_com_torso_and_po
     BOOST_TEST((solved(c, bad, bad, bad) - stiff).norm() < 1e-9 * (1.0 + stiff.norm()));
 }
 
+// The references' CoM gain factors act per axis of their own frame: with
+// S = R diag(s) Rᵀ the CoM law's error terms scale by s along R's axes;
+// identity and non-finite factors leave the configured law; in the QP a factor
+// s·I is the same as gains scaled by s.
+BOOST_AUTO_TEST_CASE(com_gain_factors_of_the_references_scale_the_com_law_per_axis) {
+  const WbcConfig c = pa45Config();
+  WbcReferences ref;
+  ref.p_com = Vec3(0.1, -0.2, 0.8);
+  ref.v_com = Vec3(0.3, 0.1, -0.05);
+  ref.a_com = Vec3(0.5, -0.2, 0.1);
+  const Vec3 p(0.08, -0.17, 0.81), v(0.25, 0.2, 0.0);
+  const Vec3 plain = comAccelerationDemand(c, ref, p, v);
+  BOOST_TEST((plain - (ref.a_com + c.kd_com * (ref.v_com - v) + c.kp_com * (ref.p_com - p))).norm() < 1e-12);
+  const Mat3 R = Eigen::AngleAxisd(0.7, Vec3::UnitZ()).toRotationMatrix();
+  const Vec3 s_p(0.25, 0.5, 1.0), s_d(0.3, 0.6, 1.0);
+  ref.com_kp_scale = R * s_p.asDiagonal() * R.transpose();
+  ref.com_kd_scale = R * s_d.asDiagonal() * R.transpose();
+  const Vec3 a_heading = R.transpose() * (comAccelerationDemand(c, ref, p, v) - ref.a_com);
+  const Vec3 e_p = R.transpose() * (ref.p_com - p), e_v = R.transpose() * (ref.v_com - v);
+  for (int i = 0; i < 3; ++i)
+    BOOST_TEST(std::fabs(a_heading[i] - (c.kp_com * s_p[i] * e_p[i] + c.kd_com * s_d[i] * e_v[i])) < 1e-12);
+  ref.com_kp_scale(0, 1) = std::nan("");
+  BOOST_TEST((comAccelerationDemand(c, ref, p, v) - plain).norm() < 1e-12);
+
+  auto solved = [](const WbcConfig& cfg, double scale) {
+    Fixture fx;
+    fx.ref.p_com += Vec3(0.01, -0.01, 0.0);  // a CoM error for the gains to act on
+    fx.ref.v_com = Vec3(0.05, 0.02, 0.0);
+    fx.ref.com_kp_scale = scale * Mat3::Identity();
+    fx.ref.com_kd_scale = scale * Mat3::Identity();
+    WholeBodyQp wbc(fx.model, cfg);
+    BOOST_REQUIRE(fx.solve(wbc) == WbcStatus::kOk);
+    return fx.out.v_dot;
+  };
+  WbcConfig tight = c;
+  tight.eps_abs = 1e-9;
+  WbcConfig soft = tight;
+  soft.kp_com *= 0.25;
+  soft.kd_com *= 0.25;
+  const VecX scaled = solved(tight, 0.25);
+  BOOST_TEST((scaled - solved(soft, 1.0)).norm() < 1e-5 * (1.0 + scaled.norm()));
+  BOOST_TEST((scaled - solved(tight, 1.0)).norm() > 1e-2);  // the factor changes the solution
+}
+
 BOOST_AUTO_TEST_CASE(posture_velocity_reference_enters_the_posture_task) {
   Fixture fx;
   WbcConfig c = pa45Config();

@@ -36,6 +36,7 @@ struct Rig {
   WbcReferences ref;
   ReferenceContext ctx;
   Vec2 v_cmd{0.2, 0.0};
+  double yaw_rate_cmd{0.0};
   int tick{0};
   double ground{0.0};  // height of the floor the feet land on [m]
 
@@ -73,6 +74,7 @@ struct Rig {
       in.stance_side = r.stance_side;
       in.time_remaining = r.time_remaining;
       in.v_cmd_heading = v_cmd;
+      in.yaw_rate_cmd = yaw_rate_cmd;
       mpc.solve(in);
       box.post(mpc.plan(), r.t_state);
     }
@@ -316,6 +318,56 @@ BOOST_AUTO_TEST_CASE(walking_weight_scales_blend_in_over_the_start_and_out_over_
   BOOST_TEST(std::fabs(rig.ref.com_weight_scale - 1.0) < 1e-9);
 }
 
+// The walking CoM gain factors act along the feet's heading (sagittal) and
+// across it (lateral), not along the world axes: while turning, S = R_z(ψ)
+// diag(sagittal, lateral, 1) R_z(ψ)ᵀ with ψ the feet's mean yaw; identity
+// standing, blended with the crouch's progress like the weight factors.
+BOOST_AUTO_TEST_CASE(walking_com_gain_scales_act_along_and_across_the_heading) {
+  WalkingReferenceConfig c;
+  c.walking_com_kp_scale_sagittal = 0.25;
+  c.walking_com_kd_scale_sagittal = 0.3;
+  c.walking_com_kp_scale_lateral = 0.5;
+  c.walking_com_kd_scale_lateral = 0.6;
+  Rig rig(c);
+  rig.yaw_rate_cmd = 0.4;
+  for (int i = 0; i < 100; ++i) rig.step();
+  BOOST_TEST((rig.ref.com_kp_scale - Mat3::Identity()).norm() == 0.0);
+  BOOST_TEST((rig.ref.com_kd_scale - Mat3::Identity()).norm() == 0.0);
+  rig.walk.requestStart(FootSide::kRight);
+  double max_err = 0.0, max_yaw = 0.0, mid_blend_kp = 0.0;  // yaw: the feet's heading [rad]
+  const int shift_ticks = static_cast<int>(c.gait.start_shift_duration / kDt);
+  for (int i = 0; i < 4000; ++i) {
+    rig.step();
+    const auto& f = rig.walk.gait().feet;
+    const double yaw = f[0].reference.yaw_foot + 0.5 * std::remainder(f[1].reference.yaw_foot - f[0].reference.yaw_foot, 2.0 * M_PI);
+    const Mat3 R = Eigen::AngleAxisd(yaw, Vec3::UnitZ()).toRotationMatrix();
+    const Mat3 kp_heading = R.transpose() * rig.ref.com_kp_scale * R;
+    const Mat3 kd_heading = R.transpose() * rig.ref.com_kd_scale * R;
+    // progress s from the posture-free factor: kp = 1 + s (0.25 − 1)
+    const double s = (1.0 - kp_heading(0, 0)) / 0.75;
+    if (i == shift_ticks / 2) mid_blend_kp = kp_heading(0, 0);
+    const Vec3 kp_expect(1.0 - 0.75 * s, 1.0 - 0.5 * s, 1.0), kd_expect(1.0 - 0.7 * s, 1.0 - 0.4 * s, 1.0);
+    max_err = std::max({max_err, (kp_heading - Mat3(kp_expect.asDiagonal())).norm(),
+                        (kd_heading - Mat3(kd_expect.asDiagonal())).norm()});
+    max_yaw = std::max(max_yaw, std::fabs(yaw));
+  }
+  BOOST_TEST(max_err < 1e-12);
+  BOOST_TEST(max_yaw > 0.05);  // the heading turned: world-axis factors would fail above
+  BOOST_TEST(std::fabs(rig.ref.com_kp_scale(0, 1)) > 5e-3);
+  BOOST_TEST(mid_blend_kp > 0.26);
+  BOOST_TEST(mid_blend_kp < 0.99);
+  const auto& f = rig.walk.gait().feet;
+  const double yaw = f[0].reference.yaw_foot + 0.5 * std::remainder(f[1].reference.yaw_foot - f[0].reference.yaw_foot, 2.0 * M_PI);
+  const Mat3 R = Eigen::AngleAxisd(yaw, Vec3::UnitZ()).toRotationMatrix();
+  BOOST_TEST(std::fabs((R.transpose() * rig.ref.com_kp_scale * R)(0, 0) - 0.25) < 1e-12);
+  BOOST_TEST(std::fabs((R.transpose() * rig.ref.com_kd_scale * R)(1, 1) - 0.6) < 1e-12);
+  rig.walk.requestStop();
+  for (int i = 0; i < 3000 && rig.walk.gait().phase != GaitPhase::kStanding; ++i) rig.step();
+  for (int i = 0; i < static_cast<int>(c.stop_duration / kDt) + 100; ++i) rig.step();
+  BOOST_TEST((rig.ref.com_kp_scale - Mat3::Identity()).norm() < 1e-9);
+  BOOST_TEST((rig.ref.com_kd_scale - Mat3::Identity()).norm() < 1e-9);
+}
+
 namespace {
 // The message activate() throws for a controller posture of 6 joints ("" if none).
 std::string activationError(const WalkingReferenceConfig& c) {
@@ -452,6 +504,23 @@ BOOST_AUTO_TEST_CASE(config_errors_name_the_field) {
       } catch (const std::invalid_argument& e) {
         BOOST_TEST(std::string(e.what()).find(name) != std::string::npos, e.what());
         BOOST_TEST(std::string(e.what()).find("(0, 1]") != std::string::npos, e.what());
+      }
+    }
+  }
+  for (double bad : {0.0, 4.5, std::nan("")}) {
+    for (int field = 0; field < 4; ++field) {
+      c = WalkingReferenceConfig{};
+      double* fields[] = {&c.walking_com_kp_scale_sagittal, &c.walking_com_kd_scale_sagittal,
+                          &c.walking_com_kp_scale_lateral, &c.walking_com_kd_scale_lateral};
+      const char* names[] = {"walking_com_kp_scale_sagittal", "walking_com_kd_scale_sagittal",
+                             "walking_com_kp_scale_lateral", "walking_com_kd_scale_lateral"};
+      *fields[field] = bad;
+      try {
+        WalkingReference w(c, box);
+        BOOST_ERROR(std::string("no throw for ") + names[field]);
+      } catch (const std::invalid_argument& e) {
+        BOOST_TEST(std::string(e.what()).find(names[field]) != std::string::npos, e.what());
+        BOOST_TEST(std::string(e.what()).find("(0, 4]") != std::string::npos, e.what());
       }
     }
   }

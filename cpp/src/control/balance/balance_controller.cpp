@@ -294,6 +294,8 @@ ControllerStatus BalanceController::update(const SensorFrame& frame, ActuatorCom
   ref_.com_weight_scale = 1.0;
   ref_.torso_weight_scale = 1.0;
   ref_.posture_weight_scale = 1.0;
+  ref_.com_kp_scale.setIdentity();
+  ref_.com_kd_scale.setIdentity();
   if (source_) {
     ReferenceContext ctx;
     referenceContext(frame, ctx);

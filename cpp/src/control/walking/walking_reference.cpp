@@ -63,6 +63,10 @@ void WalkingReferenceConfig::validate() const {
   requireIn("walking_torso_weight_scale", walking_torso_weight_scale, 1e-6, 1.0, "in (0, 1]");
   requireIn("walking_posture_weight_scale", walking_posture_weight_scale, 1e-6, 1.0, "in (0, 1]");
   requireIn("walking_com_weight_scale", walking_com_weight_scale, 1.0, 10.0, "in [1, 10]");
+  requireIn("walking_com_kp_scale_sagittal", walking_com_kp_scale_sagittal, 1e-6, 4.0, "in (0, 4]");
+  requireIn("walking_com_kd_scale_sagittal", walking_com_kd_scale_sagittal, 1e-6, 4.0, "in (0, 4]");
+  requireIn("walking_com_kp_scale_lateral", walking_com_kp_scale_lateral, 1e-6, 4.0, "in (0, 4]");
+  requireIn("walking_com_kd_scale_lateral", walking_com_kd_scale_lateral, 1e-6, 4.0, "in (0, 4]");
   requireIn("max_normal_force", max_normal_force, 1e-6, 1e6, "in (0, 1e6] N (the WBC's max_normal_force)");
 }
 
@@ -418,6 +422,14 @@ void WalkingReference::update(const ReferenceContext& ctx, WbcReferences& ref) n
   ref.com_weight_scale = 1.0 + s * (config_.walking_com_weight_scale - 1.0);
   ref.torso_weight_scale = 1.0 + s * (config_.walking_torso_weight_scale - 1.0);
   ref.posture_weight_scale = 1.0 + s * (config_.walking_posture_weight_scale - 1.0);
+  {  // CoM gain factors along / across the feet's heading
+    const auto blend = [s](double k) { return 1.0 + s * (k - 1.0); };
+    const Mat3 R = rotZ(meanFootYaw());
+    const Vec3 kp(blend(config_.walking_com_kp_scale_sagittal), blend(config_.walking_com_kp_scale_lateral), 1.0);
+    const Vec3 kd(blend(config_.walking_com_kd_scale_sagittal), blend(config_.walking_com_kd_scale_lateral), 1.0);
+    ref.com_kp_scale.noalias() = R * kp.asDiagonal() * R.transpose();
+    ref.com_kd_scale.noalias() = R * kd.asDiagonal() * R.transpose();
+  }
 
 
   // 4. what the next MPC solve starts from (the LIPM reference, without the

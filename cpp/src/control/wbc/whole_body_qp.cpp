@@ -111,7 +111,10 @@ double postureAcceleration(const WbcConfig& c, const WbcReferences& ref, const V
 }  // namespace
 
 Vec3 comAccelerationDemand(const WbcConfig& c, const WbcReferences& ref, const Vec3& p_com, const Vec3& v_com) {
-  return ref.a_com + c.kd_com * (ref.v_com - v_com) + c.kp_com * (ref.p_com - p_com);
+  const Vec3 e_v = ref.v_com - v_com, e_p = ref.p_com - p_com;
+  if (!(ref.com_kp_scale.allFinite() && ref.com_kd_scale.allFinite()))
+    return ref.a_com + c.kd_com * e_v + c.kp_com * e_p;
+  return ref.a_com + c.kd_com * (ref.com_kd_scale * e_v) + c.kp_com * (ref.com_kp_scale * e_p);
 }
 
 const char* to_string(WbcStatus s) {

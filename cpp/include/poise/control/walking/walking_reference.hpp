@@ -144,6 +144,21 @@ struct WalkingReferenceConfig {
   /// torso sharing the swing leg's momentum, the CoM task otherwise loses the
   /// acceleration the LIPM plans (pa45 at 0.48 m/s: ZMP error RMS x 44 → 22 mm at 3).
   double walking_com_weight_scale{1.0};
+  /// The CoM law's gains while walking, as factors on the WBC's kp_com / kd_com
+  /// along the feet's heading (sagittal) and across it (lateral), (0, 4] (1: the
+  /// standing gains); blended in and out like the weight scales
+  /// (WbcReferences::com_kp_scale, com_kd_scale; the vertical keeps 1). In
+  /// single support the ZMP is the CoM's acceleration: an error δc at the step
+  /// frequency f costs (z/g)(2πf)² δc of ZMP, 20 mm per mm on pa45 at 0.48 m/s.
+  /// The standing gains (kp 100/s², kd 20/s) answer the CoM's ±1 mm, ±17 mm/s
+  /// wobble about the plan (from the swing leg's momentum and the double
+  /// support) with up to ±0.5 m/s², i.e. ±40 mm of CoP off the plan; at
+  /// 0.25 / 0.3 sagittally the CoM wobbles a little more and the CoP follows its
+  /// plan (ZMP max error x 38 → 13 mm, see the issue-4 note).
+  double walking_com_kp_scale_sagittal{1.0};
+  double walking_com_kd_scale_sagittal{1.0};
+  double walking_com_kp_scale_lateral{1.0};
+  double walking_com_kd_scale_lateral{1.0};
   double max_normal_force{1500.0}; ///< the WBC's max_normal_force [N] (normal_force_scale's unit), > 0
   /// F/T sensor origin above the sole plane along the sole's z [m], [0, 0.2]: the
   /// lever arm of the measured ZMP (pa45: the top of its 0.02 m sole plate).

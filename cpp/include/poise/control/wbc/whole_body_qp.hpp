@@ -174,10 +174,18 @@ struct WbcReferences {
   double com_weight_scale{1.0};
   double torso_weight_scale{1.0};
   double posture_weight_scale{1.0};
+  /// This tick's factors on the CoM law's gains, world axes (3 × 3): K_p and
+  /// K_d become kp_com·S_p and kd_com·S_d (identity: the configured gains). A
+  /// reference source's per-axis gains: walking softens the CoM along its
+  /// heading (WalkingReferenceConfig::walking_com_kp_scale_sagittal).
+  /// Non-finite → identity.
+  Mat3 com_kp_scale{Mat3::Identity()};
+  Mat3 com_kd_scale{Mat3::Identity()};
 };
 
 /// The WBC's CoM law: a_des = a_ref + K_d (v_ref − v) + K_p (p_ref − p), world
-/// [m/s²] (also the feed-forward of momentum coordination). RT-safe.
+/// [m/s²], with K_p = kp_com·S_p, K_d = kd_com·S_d (WbcReferences::com_kp_scale,
+/// com_kd_scale) (also the feed-forward of momentum coordination). RT-safe.
 Vec3 comAccelerationDemand(const WbcConfig& config, const WbcReferences& ref, const Vec3& p_com, const Vec3& v_com);
 
 enum class WbcStatus : std::uint8_t {
