@@ -3762,6 +3762,14 @@ class WalkingReferenceConfig:
     def compensation_max_acceleration(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def early_contact_force(self) -> float:
+        """
+        [N] F/T load above which a swing foot that meets the ground before T is held at the ground plane until T (0: off)
+        """
+    @early_contact_force.setter
+    def early_contact_force(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def ft_sensor_height(self) -> float:
         """
         F/T origin above the sole plane [m] (the measured ZMP)

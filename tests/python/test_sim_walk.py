@@ -333,6 +333,29 @@ def test_soft_walking_com_gains_keep_the_cop_on_its_plan():
     assert max(soft["com_std_mm"]) < 2.0                                   # 1.05 / 1.29 (stiff 0.80 / 1.33)
 
 
+def test_a_swing_foot_that_lands_before_its_touchdown_time_is_not_pressed_into_the_floor():
+    # pa45's swing foot meets the ground ~12 ms before T (its target is 5 mm below the floor). The WBC
+    # plans it as free until T, and the swing task drove it down at the descent's 0.3 m/s: ~65 N on
+    # the landed foot, which moved the measured ZMP toward it. Held at the ground plane once its F/T
+    # reads 30 N (early_contact_force), it carries what the landing's impact leaves.
+    def late_swing_load(ecf):
+        r = walk.run_walk(0.48, 6.0, sensor_noise=False, early_contact_force=ecf)
+        a = _core.closed_loop_log_arrays(r.log)
+        t, gait, ft = np.asarray(a["time"]), np.asarray(a["gait"]), np.asarray(a["ft_wrench"])
+        ss = gait[0] == walk.SINGLE_SUPPORT
+        ends = np.flatnonzero(ss & ~np.roll(ss, -1))
+        # the swing foot's load 8..2 ms before the end of each single support (after the impact)
+        loads = [np.minimum(ft[2, i - 8:i - 1], ft[8, i - 8:i - 1]).mean() for i in ends if t[i] > 2.5]
+        return r.summary, float(np.median(loads))
+    held, held_load = late_swing_load(30.0)
+    pressed, pressed_load = late_swing_load(0.0)
+    assert not held["fell"] and not pressed["fell"]
+    assert held["swing_landing"]["early_contact_force_N"] == 30.0
+    assert held_load < 35.0 and pressed_load > 50.0, (held_load, pressed_load)
+    assert held["zmp_err_max_mm"][1] < pressed["zmp_err_max_mm"][1]   # measured 28.4 / 32.8
+    assert held["zmp_err_rms_mm"][1] < pressed["zmp_err_rms_mm"][1]   # 6.0 / 7.8
+
+
 def test_the_swing_foot_lands_just_before_its_touchdown_time_and_unloaded_until_then():
     # The swing target sits below the ground plane so that the foot lands firmly; too deep (pa45:
     # 10 mm at 0.15 m/s) and the descent's quintic meets the ground ~46 ms before T at ~0.7 m/s,

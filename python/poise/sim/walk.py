@@ -65,6 +65,7 @@ WALKING_COM_GAIN_SCALE_SAGITTAL = (0.25, 0.3)
 WALKING_COM_GAIN_SCALE_LATERAL = (0.25, 0.5)
 SWING_TARGET_DEPTH = 0.005      # [m] the swing target below the stance sole (see walking_reference_config)
 TOUCHDOWN_DESCENT_SPEED = 0.3   # [m/s] the swing foot's descent at its planned touchdown
+EARLY_CONTACT_FORCE = 30.0      # [N] a swing foot loaded before T stops at the ground (see walking_reference_config)
 SWING_DEPTH_PER_STEP_LENGTH = 0.04  # [m/m] steps longer than SWING_DEPTH_STEP_LENGTH land deeper
 SWING_DEPTH_STEP_LENGTH = 0.2       # [m] (0.48 m/s: 0.19 m steps, 5 mm; 0.8 m/s: 0.32 m, 9.8 mm)
 # [rad/m] pa45's default arm swing (arm_swing_posture): with the soft walking posture it follows and
@@ -115,7 +116,8 @@ def walking_reference_config(desc, cfg, *, single_support: float = 0.3, double_s
                              com_gain_scale_sagittal=WALKING_COM_GAIN_SCALE_SAGITTAL,
                              com_gain_scale_lateral=WALKING_COM_GAIN_SCALE_LATERAL,
                              swing_target_depth: float = SWING_TARGET_DEPTH,
-                             touchdown_descent_speed: float = TOUCHDOWN_DESCENT_SPEED):
+                             touchdown_descent_speed: float = TOUCHDOWN_DESCENT_SPEED,
+                             early_contact_force: float = EARLY_CONTACT_FORCE):
     """pa45's WalkingReferenceConfig for the controller configuration `cfg` (force scale in the WBC's unit).
     arm_swing: shoulder-pitch swing [rad per m of the right foot's lead] (arm_swing_posture).
     torso_weight_scale / posture_weight_scale / com_weight_scale: factors on the WBC's w_torso /
@@ -164,6 +166,12 @@ def walking_reference_config(desc, cfg, *, single_support: float = 0.3, double_s
     g.min_touchdown_fraction = min_touchdown_fraction
     w.gait = g
     w.swing_target_depth = swing_target_depth
+    # ... and it meets the ground ~12 ms before T. Until T the WBC plans it as a free foot, and the
+    # swing task kept driving it down at the descent's 0.3 m/s: ~65 N on the landed foot, which moved
+    # the measured ZMP ~28 mm toward it (the y error's max, 33 mm, all in those 12 ms; ≤ 6 mm just
+    # before). Once its F/T reads 30 N (the touchdown detector's threshold) before T, its reference stops
+    # at the ground plane; at T the descent resumes and the detector takes the touchdown.
+    w.early_contact_force = early_contact_force
     w.swing_depth_per_step_length = SWING_DEPTH_PER_STEP_LENGTH
     w.swing_depth_step_length = SWING_DEPTH_STEP_LENGTH
     w.max_normal_force = cfg.wbc.max_normal_force
@@ -242,7 +250,8 @@ def run_walk(speed: float, duration: float, *, lateral: float = 0.0, yaw_rate: f
              com_weight_scale: float = WALKING_COM_WEIGHT_SCALE,
              com_gain_scale_sagittal=WALKING_COM_GAIN_SCALE_SAGITTAL,
              com_gain_scale_lateral=WALKING_COM_GAIN_SCALE_LATERAL, swing_target_depth: float = SWING_TARGET_DEPTH,
-             touchdown_descent_speed: float = TOUCHDOWN_DESCENT_SPEED) -> WalkResult:
+             touchdown_descent_speed: float = TOUCHDOWN_DESCENT_SPEED,
+             early_contact_force: float = EARLY_CONTACT_FORCE) -> WalkResult:
     """Walk at (speed, lateral) [m/s] and yaw_rate [rad/s] for `duration` simulated seconds (start command at
     `start_at`, optional stop command at `stop_at`). See the module docstring for the figures."""
     for name, v in (("speed", speed), ("lateral", lateral), ("yaw_rate", yaw_rate)):
@@ -264,7 +273,8 @@ def run_walk(speed: float, duration: float, *, lateral: float = 0.0, yaw_rate: f
                                     com_gain_scale_sagittal=com_gain_scale_sagittal,
                                     com_gain_scale_lateral=com_gain_scale_lateral,
                                     swing_target_depth=swing_target_depth,
-                                    touchdown_descent_speed=touchdown_descent_speed)
+                                    touchdown_descent_speed=touchdown_descent_speed,
+                                    early_contact_force=early_contact_force)
     mcfg = mpc_config(desc, wcfg, max_step_length=max_step_length)
     mpc = _core.LipmMpc(mcfg)
     mailbox = _core.PlanMailbox(mcfg.horizon_steps)
@@ -327,7 +337,8 @@ def run_walk(speed: float, duration: float, *, lateral: float = 0.0, yaw_rate: f
         "swing_landing": {"target_depth_m": wcfg.swing_target_depth,
                           "depth_per_step_length": wcfg.swing_depth_per_step_length,
                           "depth_step_length_m": wcfg.swing_depth_step_length,
-                          "touchdown_descent_speed_mps": wcfg.gait.swing.touchdown_descent_speed},
+                          "touchdown_descent_speed_mps": wcfg.gait.swing.touchdown_descent_speed,
+                          "early_contact_force_N": wcfg.early_contact_force},
         "steps": int(walking.telemetry.step_index),
         "pushes": [{"force_N": [float(p.force_world[0]), float(p.force_world[1])], "start_s": p.start,
                     "duration_s": p.duration} for p in pushes],

@@ -14,6 +14,7 @@
 #include <boost/test/unit_test.hpp>
 
 #include <cmath>
+#include <functional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -37,6 +38,9 @@ struct Rig {
   ReferenceContext ctx;
   Vec2 v_cmd{0.2, 0.0};
   double yaw_rate_cmd{0.0};
+  /// F/T load of the swinging foot [N] by (time in single support, T_ss) before
+  /// its touchdown time; a loaded foot's sole is on the ground (default: none).
+  std::function<double(double, double)> swing_load;
   int tick{0};
   double ground{0.0};  // height of the floor the feet land on [m]
 
@@ -59,6 +63,10 @@ struct Rig {
       ctx.normal_force[k] = on_ground ? 220.0 : 0.0;
       ctx.p_sole_world[k] = ref.p_foot[k];
       if (on_ground) ctx.p_sole_world[k].z() = ground;
+      if (!on_ground && swing_load) {
+        ctx.normal_force[k] = swing_load(g.time_in_phase, g.phase_duration);
+        if (ctx.normal_force[k] > 0.0) ctx.p_sole_world[k].z() = std::max(ground, ctx.p_sole_world[k].z());
+      }
     }
     walk.update(ctx, ref);
     ctx.p_com_world = ref.p_com;  // perfect CoM tracking
@@ -368,6 +376,52 @@ BOOST_AUTO_TEST_CASE(walking_com_gain_scales_act_along_and_across_the_heading) {
   BOOST_TEST((rig.ref.com_kd_scale - Mat3::Identity()).norm() < 1e-9);
 }
 
+// A swing foot that meets the ground before its touchdown time (loaded, its
+// sole at the ground) is no longer driven into it: until T its reference stops
+// at the ground plane, at rest vertically. Off (0) the reference goes on down to
+// its target below the ground; a load while the sole is high (a swinging sole
+// plate's inertia) changes nothing.
+BOOST_AUTO_TEST_CASE(a_swing_foot_that_lands_early_is_held_at_the_ground_until_its_touchdown_time) {
+  // below-ground reference [m] and clamped ticks over the early-landing windows of 10 steps
+  struct Seen { double min_dz_early{1.0}; int held{0}, early_ticks{0}; double max_vz_held{0.0}; };
+  auto walk = [](double early_contact_force, std::function<double(double, double)> load) {
+    WalkingReferenceConfig c;
+    c.swing_target_depth = 0.005;
+    c.early_contact_force = early_contact_force;
+    Rig rig(c);
+    rig.swing_load = load;
+    rig.walk.requestStart(FootSide::kRight);
+    Seen seen;
+    for (int i = 0; i < 5000; ++i) {
+      rig.step();
+      const GaitOutput& g = rig.walk.gait();
+      if (g.phase != GaitPhase::kSingleSupport || g.time_in_phase >= g.phase_duration) continue;
+      if (g.phase_duration - g.time_in_phase > 0.012) continue;  // the last 12 ms before T
+      const int sw = footIndex(g.swing_side);
+      const double dz = rig.ref.p_foot[sw].z() - rig.ground;
+      seen.min_dz_early = std::min(seen.min_dz_early, dz);
+      ++seen.early_ticks;
+      if (dz == 0.0) {
+        ++seen.held;
+        seen.max_vz_held = std::max({seen.max_vz_held, std::fabs(rig.ref.v_foot[sw][2]), std::fabs(rig.ref.a_foot[sw][2])});
+      }
+    }
+    return seen;
+  };
+  const auto early = [](double t, double T) { return T - t <= 0.015 ? 60.0 : 0.0; };  // lands 15 ms before T
+  const Seen held = walk(30.0, early), pressed = walk(0.0, early);
+  BOOST_TEST(held.early_ticks > 50);
+  BOOST_TEST(held.min_dz_early >= 0.0);                 // never below the ground before T
+  BOOST_TEST(held.held > held.early_ticks / 2);         // at the ground plane, at rest
+  BOOST_TEST(held.max_vz_held == 0.0);
+  BOOST_TEST(pressed.min_dz_early < -0.001);            // off: on down toward the 5 mm target
+  BOOST_TEST(pressed.held == 0);
+  // a load mid-swing, sole in the air: nothing held, the descent as without it
+  const Seen airborne = walk(30.0, [](double t, double T) { return std::fabs(t - 0.5 * T) < 0.02 ? 60.0 : 0.0; });
+  BOOST_TEST(airborne.min_dz_early < -0.001);
+  BOOST_TEST(airborne.held == 0);
+}
+
 namespace {
 // The message activate() throws for a controller posture of 6 joints ("" if none).
 std::string activationError(const WalkingReferenceConfig& c) {
@@ -505,6 +559,17 @@ BOOST_AUTO_TEST_CASE(config_errors_name_the_field) {
         BOOST_TEST(std::string(e.what()).find(name) != std::string::npos, e.what());
         BOOST_TEST(std::string(e.what()).find("(0, 1]") != std::string::npos, e.what());
       }
+    }
+  }
+  for (double bad : {-1.0, 600.0, std::nan("")}) {
+    c = WalkingReferenceConfig{};
+    c.early_contact_force = bad;
+    try {
+      WalkingReference w(c, box);
+      BOOST_ERROR("no throw for early_contact_force");
+    } catch (const std::invalid_argument& e) {
+      BOOST_TEST(std::string(e.what()).find("early_contact_force") != std::string::npos, e.what());
+      BOOST_TEST(std::string(e.what()).find("[0, 500] N") != std::string::npos, e.what());
     }
   }
   for (double bad : {0.0, 4.5, std::nan("")}) {

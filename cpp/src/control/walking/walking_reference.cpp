@@ -39,6 +39,7 @@ void WalkingReferenceConfig::validate() const {
   requireIn("zmp_offset_sole.y", zmp_offset_sole.y(), -0.5, 0.5, "in [-0.5, 0.5] m");
   requireIn("stop_duration", stop_duration, 0.1, 10.0, "in [0.1, 10] s");
   requireIn("swing_target_depth", swing_target_depth, 0.0, 0.05, "in [0, 0.05] m");
+  requireIn("early_contact_force", early_contact_force, 0.0, 500.0, "in [0, 500] N (0: off)");
   requireIn("swing_depth_per_step_length", swing_depth_per_step_length, 0.0, 0.5, "in [0, 0.5] m/m");
   requireIn("swing_depth_step_length", swing_depth_step_length, 0.0, 2.0, "in [0, 2] m");
   requireIn("ft_sensor_height", ft_sensor_height, 0.0, 0.2, "in [0, 0.2] m");
@@ -249,6 +250,33 @@ void WalkingReference::writeRequest(const ReferenceContext& ctx, const WbcRefere
   r.stance_yaw = s.yaw_foot;
 }
 
+namespace {
+constexpr double kEarlyContactHeight = 0.01;  // [m] a sole this close to the support's height may be on the ground
+}  // namespace
+
+void WalkingReference::holdEarlyContact(const ReferenceContext& ctx, int k, WbcReferences& ref) noexcept {
+  const FootGaitState& f = gait_.feet[k];
+  const bool before_touchdown = gait_.phase == GaitPhase::kSingleSupport && f.swinging && !f.in_contact &&
+                                gait_.time_in_phase < gait_.phase_duration;
+  if (!before_touchdown || config_.early_contact_force <= 0.0) {
+    early_contact_[k] = false;
+    return;
+  }
+  // On the ground before T: loaded, in the swing's second half (a lifting foot still reads its
+  // load for a few ticks) and with the estimated sole near the support's height (a swinging
+  // sole plate's inertia reads as load in the air). Latched for the rest of this swing: the
+  // load it no longer gets would release it.
+  const double z_ground = gait_.feet[footIndex(gait_.stance_side)].reference.p_foot_world.z();
+  if (ctx.normal_force[k] > config_.early_contact_force && gait_.time_in_phase > 0.5 * gait_.phase_duration &&
+      ctx.p_sole_world[k].z() < z_ground + kEarlyContactHeight)
+    early_contact_[k] = true;
+  if (!early_contact_[k]) return;
+  if (ref.p_foot[k].z() >= z_ground) return;  // above the ground the trajectory stands (a bounce comes back)
+  ref.p_foot[k].z() = z_ground;
+  ref.v_foot[k][2] = 0.0;
+  ref.a_foot[k][2] = 0.0;
+}
+
 double WalkingReference::meanFootYaw() const noexcept {
   const double l = gait_.feet[0].reference.yaw_foot, r = gait_.feet[1].reference.yaw_foot;
   // mean heading through the (wrapped) difference: support yaws are measured in (−π, π], swing
@@ -372,6 +400,7 @@ void WalkingReference::update(const ReferenceContext& ctx, WbcReferences& ref) n
     ref.v_foot[k].tail<3>() = Vec3(0.0, 0.0, s.yaw_rate_foot);
     ref.a_foot[k].head<3>() = s.a_foot_world;
     ref.a_foot[k].tail<3>() = Vec3(0.0, 0.0, s.yaw_acceleration_foot);
+    holdEarlyContact(ctx, k, ref);
   }
 
   // CoM (x, y) from the plan, the gait initiation or the stop; z held

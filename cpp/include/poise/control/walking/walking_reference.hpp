@@ -159,6 +159,16 @@ struct WalkingReferenceConfig {
   double walking_com_kd_scale_sagittal{1.0};
   double walking_com_kp_scale_lateral{1.0};
   double walking_com_kd_scale_lateral{1.0};
+  /// A swing foot whose F/T reads more than this [N] before its touchdown time,
+  /// in the swing's second half and with its sole within 10 mm of the support's
+  /// height, has met the ground early (its target lies below the ground so that
+  /// it lands firmly): until T its reference stops at the ground plane (the
+  /// support sole's height) and no longer moves down, so that the swing task,
+  /// which the WBC plans as free, does not press it into the floor. At T the
+  /// descent resumes and the F/T detector takes the touchdown. [0, 500]; 0: off.
+  /// pa45 lands ~12 ms early; pressed at the descent's 0.3 m/s it carried ~65 N
+  /// there, which moved the measured ZMP ~28 mm toward it.
+  double early_contact_force{0.0};
   double max_normal_force{1500.0}; ///< the WBC's max_normal_force [N] (normal_force_scale's unit), > 0
   /// F/T sensor origin above the sole plane along the sole's z [m], [0, 0.2]: the
   /// lever arm of the measured ZMP (pa45: the top of its 0.02 m sole plate).
@@ -231,7 +241,9 @@ class WalkingReference final : public ReferenceSource {
 
  private:
   Vec2 zmpPoint(const Vec3& p_sole_world, double yaw) const;
-  double meanFootYaw() const noexcept;  // the feet's mean heading (world yaw) [rad]
+  double meanFootYaw() const noexcept;
+  // early_contact_force: foot k's swing reference stops at the ground once it has met it before T
+  void holdEarlyContact(const ReferenceContext& ctx, int k, WbcReferences& ref) noexcept;  // the feet's mean heading (world yaw) [rad]
   void swingArms(WbcReferences& ref) const noexcept;  // adds the swing to q_posture, sets v_posture
   void applyFootstep(const LipmPlan& plan);
   void startPrimitive(const WbcReferences& ref);
@@ -257,6 +269,7 @@ class WalkingReference final : public ReferenceSource {
   QuinticSegment walk_progress_{};
   VecX q_stand_;                  // the standing posture reference (sized for posture_offset_walking / arm_swing)
   double z_ground_{0.0}, vz_ground_{0.0}, az_ground_{0.0};  // followed support height [m, m/s, m/s²]
+  std::array<bool, 2> early_contact_{{false, false}};  // this swing met the ground before T (early_contact_force)
   // multi-body ZMP compensation (x, y): high-pass state and the CoM offset [m, m/s, m/s²]
   Vec2 comp_in_prev_{Vec2::Zero()}, comp_hp_{Vec2::Zero()};
   Vec2 comp_p_{Vec2::Zero()}, comp_v_{Vec2::Zero()}, comp_a_{Vec2::Zero()};
