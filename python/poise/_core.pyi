@@ -3770,6 +3770,14 @@ class WalkingReferenceConfig:
     def early_contact_force(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def early_contact_window(self) -> float:
+        """
+        [s] only a landing at most this long before T is held (early_contact_force)
+        """
+    @early_contact_window.setter
+    def early_contact_window(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def ft_sensor_height(self) -> float:
         """
         F/T origin above the sole plane [m] (the measured ZMP)

@@ -171,7 +171,11 @@ def walking_reference_config(desc, cfg, *, single_support: float = 0.3, double_s
     # the measured ZMP ~28 mm toward it (the y error's max, 33 mm, all in those 12 ms; ≤ 6 mm just
     # before). Once its F/T reads 30 N (the touchdown detector's threshold) before T, its reference stops
     # at the ground plane; at T the descent resumes and the detector takes the touchdown.
+    # Only a landing within 30 ms of T is held (early_contact_window): with 0.46 m steps at 0.9 m/s
+    # the foot lands ~47 ms early, the gait ahead of its schedule, and held there it ran away forward
+    # and fell within 5 s; its load is then the support the robot needs.
     w.early_contact_force = early_contact_force
+    w.early_contact_window = 0.03
     w.swing_depth_per_step_length = SWING_DEPTH_PER_STEP_LENGTH
     w.swing_depth_step_length = SWING_DEPTH_STEP_LENGTH
     w.max_normal_force = cfg.wbc.max_normal_force
@@ -338,7 +342,8 @@ def run_walk(speed: float, duration: float, *, lateral: float = 0.0, yaw_rate: f
                           "depth_per_step_length": wcfg.swing_depth_per_step_length,
                           "depth_step_length_m": wcfg.swing_depth_step_length,
                           "touchdown_descent_speed_mps": wcfg.gait.swing.touchdown_descent_speed,
-                          "early_contact_force_N": wcfg.early_contact_force},
+                          "early_contact_force_N": wcfg.early_contact_force,
+                          "early_contact_window_s": wcfg.early_contact_window},
         "steps": int(walking.telemetry.step_index),
         "pushes": [{"force_N": [float(p.force_world[0]), float(p.force_world[1])], "start_s": p.start,
                     "duration_s": p.duration} for p in pushes],

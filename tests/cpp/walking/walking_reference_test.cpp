@@ -376,11 +376,12 @@ BOOST_AUTO_TEST_CASE(walking_com_gain_scales_act_along_and_across_the_heading) {
   BOOST_TEST((rig.ref.com_kd_scale - Mat3::Identity()).norm() < 1e-9);
 }
 
-// A swing foot that meets the ground before its touchdown time (loaded, its
-// sole at the ground) is no longer driven into it: until T its reference stops
-// at the ground plane, at rest vertically. Off (0) the reference goes on down to
-// its target below the ground; a load while the sole is high (a swinging sole
-// plate's inertia) changes nothing.
+// A swing foot that meets the ground shortly before its touchdown time (loaded,
+// its sole at the ground, within early_contact_window of T) is no longer driven
+// into it: until T its reference stops at the ground plane, at rest vertically.
+// Off (0) the reference goes on down to its target below the ground; a landing
+// earlier than the window, or a load while the sole is high (a swinging sole
+// plate's inertia), changes nothing.
 BOOST_AUTO_TEST_CASE(a_swing_foot_that_lands_early_is_held_at_the_ground_until_its_touchdown_time) {
   // below-ground reference [m] and clamped ticks over the early-landing windows of 10 steps
   struct Seen { double min_dz_early{1.0}; int held{0}, early_ticks{0}; double max_vz_held{0.0}; };
@@ -416,6 +417,10 @@ BOOST_AUTO_TEST_CASE(a_swing_foot_that_lands_early_is_held_at_the_ground_until_i
   BOOST_TEST(held.max_vz_held == 0.0);
   BOOST_TEST(pressed.min_dz_early < -0.001);            // off: on down toward the 5 mm target
   BOOST_TEST(pressed.held == 0);
+  // a landing 60 ms before T (the gait ahead of its schedule, beyond early_contact_window): not held
+  const Seen too_early = walk(30.0, [](double t, double T) { return T - t <= 0.06 ? 60.0 : 0.0; });
+  BOOST_TEST(too_early.held == 0);
+  BOOST_TEST(too_early.min_dz_early < -0.001);
   // a load mid-swing, sole in the air: nothing held, the descent as without it
   const Seen airborne = walk(30.0, [](double t, double T) { return std::fabs(t - 0.5 * T) < 0.02 ? 60.0 : 0.0; });
   BOOST_TEST(airborne.min_dz_early < -0.001);
@@ -570,6 +575,15 @@ BOOST_AUTO_TEST_CASE(config_errors_name_the_field) {
     } catch (const std::invalid_argument& e) {
       BOOST_TEST(std::string(e.what()).find("early_contact_force") != std::string::npos, e.what());
       BOOST_TEST(std::string(e.what()).find("[0, 500] N") != std::string::npos, e.what());
+    }
+    c = WalkingReferenceConfig{};
+    c.early_contact_window = bad;
+    try {
+      WalkingReference w(c, box);
+      BOOST_ERROR("no throw for early_contact_window");
+    } catch (const std::invalid_argument& e) {
+      BOOST_TEST(std::string(e.what()).find("early_contact_window") != std::string::npos, e.what());
+      BOOST_TEST(std::string(e.what()).find("[0, 1] s") != std::string::npos, e.what());
     }
   }
   for (double bad : {0.0, 4.5, std::nan("")}) {

@@ -40,6 +40,7 @@ void WalkingReferenceConfig::validate() const {
   requireIn("stop_duration", stop_duration, 0.1, 10.0, "in [0.1, 10] s");
   requireIn("swing_target_depth", swing_target_depth, 0.0, 0.05, "in [0, 0.05] m");
   requireIn("early_contact_force", early_contact_force, 0.0, 500.0, "in [0, 500] N (0: off)");
+  requireIn("early_contact_window", early_contact_window, 0.0, 1.0, "in [0, 1] s");
   requireIn("swing_depth_per_step_length", swing_depth_per_step_length, 0.0, 0.5, "in [0, 0.5] m/m");
   requireIn("swing_depth_step_length", swing_depth_step_length, 0.0, 2.0, "in [0, 2] m");
   requireIn("ft_sensor_height", ft_sensor_height, 0.0, 0.2, "in [0, 0.2] m");
@@ -259,18 +260,21 @@ void WalkingReference::holdEarlyContact(const ReferenceContext& ctx, int k, WbcR
   const bool before_touchdown = gait_.phase == GaitPhase::kSingleSupport && f.swinging && !f.in_contact &&
                                 gait_.time_in_phase < gait_.phase_duration;
   if (!before_touchdown || config_.early_contact_force <= 0.0) {
-    early_contact_[k] = false;
+    early_contact_[k] = EarlyContact::kNone;
     return;
   }
   // On the ground before T: loaded, in the swing's second half (a lifting foot still reads its
   // load for a few ticks) and with the estimated sole near the support's height (a swinging
-  // sole plate's inertia reads as load in the air). Latched for the rest of this swing: the
-  // load it no longer gets would release it.
+  // sole plate's inertia reads as load in the air). Decided once per swing: held if it landed
+  // within early_contact_window of T (then latched: the load it no longer gets would release
+  // it), left to the descent if it landed earlier (a bounce that lands again stays so).
   const double z_ground = gait_.feet[footIndex(gait_.stance_side)].reference.p_foot_world.z();
-  if (ctx.normal_force[k] > config_.early_contact_force && gait_.time_in_phase > 0.5 * gait_.phase_duration &&
-      ctx.p_sole_world[k].z() < z_ground + kEarlyContactHeight)
-    early_contact_[k] = true;
-  if (!early_contact_[k]) return;
+  if (early_contact_[k] == EarlyContact::kNone && ctx.normal_force[k] > config_.early_contact_force &&
+      gait_.time_in_phase > 0.5 * gait_.phase_duration && ctx.p_sole_world[k].z() < z_ground + kEarlyContactHeight)
+    early_contact_[k] = gait_.phase_duration - gait_.time_in_phase <= config_.early_contact_window
+                            ? EarlyContact::kHeld
+                            : EarlyContact::kTooEarly;
+  if (early_contact_[k] != EarlyContact::kHeld) return;
   if (ref.p_foot[k].z() >= z_ground) return;  // above the ground the trajectory stands (a bounce comes back)
   ref.p_foot[k].z() = z_ground;
   ref.v_foot[k][2] = 0.0;

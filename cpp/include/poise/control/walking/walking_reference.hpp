@@ -169,6 +169,11 @@ struct WalkingReferenceConfig {
   /// pa45 lands ~12 ms early; pressed at the descent's 0.3 m/s it carried ~65 N
   /// there, which moved the measured ZMP ~28 mm toward it.
   double early_contact_force{0.0};
+  /// Only a landing at most this long before T is held [s], [0, 1]: one that
+  /// comes earlier is the gait running ahead of its schedule, and the landed
+  /// foot's load is then the support the robot needs (pa45 with 0.46 m steps at
+  /// 0.9 m/s lands ~47 ms early; held, it ran away forward and fell within 5 s).
+  double early_contact_window{0.03};
   double max_normal_force{1500.0}; ///< the WBC's max_normal_force [N] (normal_force_scale's unit), > 0
   /// F/T sensor origin above the sole plane along the sole's z [m], [0, 0.2]: the
   /// lever arm of the measured ZMP (pa45: the top of its 0.02 m sole plate).
@@ -269,7 +274,9 @@ class WalkingReference final : public ReferenceSource {
   QuinticSegment walk_progress_{};
   VecX q_stand_;                  // the standing posture reference (sized for posture_offset_walking / arm_swing)
   double z_ground_{0.0}, vz_ground_{0.0}, az_ground_{0.0};  // followed support height [m, m/s, m/s²]
-  std::array<bool, 2> early_contact_{{false, false}};  // this swing met the ground before T (early_contact_force)
+  // this swing's early landing (early_contact_force): none yet, held at the ground, or too early to hold
+  enum class EarlyContact : std::uint8_t { kNone, kHeld, kTooEarly };
+  std::array<EarlyContact, 2> early_contact_{{EarlyContact::kNone, EarlyContact::kNone}};
   // multi-body ZMP compensation (x, y): high-pass state and the CoM offset [m, m/s, m/s²]
   Vec2 comp_in_prev_{Vec2::Zero()}, comp_hp_{Vec2::Zero()};
   Vec2 comp_p_{Vec2::Zero()}, comp_v_{Vec2::Zero()}, comp_a_{Vec2::Zero()};
