@@ -514,6 +514,20 @@ BOOST_AUTO_TEST_CASE(no_allocation_per_tick) {
   BOOST_TEST(rig.walk.telemetry().step_index > 4);
 }
 
+namespace {
+// The constructor refuses `c` with a message naming `field` and the `expected` range.
+void expectRefused(const WalkingReferenceConfig& c, const std::string& field, const std::string& expected) {
+  PlanMailbox box(10);
+  try {
+    WalkingReference w(c, box);
+    BOOST_ERROR("no throw for " + field);
+  } catch (const std::invalid_argument& e) {
+    BOOST_TEST(std::string(e.what()).find(field) != std::string::npos, e.what());
+    BOOST_TEST(std::string(e.what()).find(expected) != std::string::npos, e.what());
+  }
+}
+}  // namespace
+
 BOOST_AUTO_TEST_CASE(config_errors_name_the_field) {
   PlanMailbox box(10);
   WalkingReferenceConfig c;
@@ -533,74 +547,39 @@ BOOST_AUTO_TEST_CASE(config_errors_name_the_field) {
   for (int field = 0; field < 2; ++field) {
     c = WalkingReferenceConfig{};
     (field == 0 ? c.swing_depth_per_step_length : c.swing_depth_step_length) = -0.1;
-    const char* name = field == 0 ? "swing_depth_per_step_length" : "swing_depth_step_length";
-    try {
-      WalkingReference w(c, box);
-      BOOST_ERROR(std::string("no throw for ") + name);
-    } catch (const std::invalid_argument& e) {
-      BOOST_TEST(std::string(e.what()).find(std::string(name) + " = -0.1") != std::string::npos, e.what());
-    }
+    const std::string name = field == 0 ? "swing_depth_per_step_length" : "swing_depth_step_length";
+    expectRefused(c, name + " = -0.1", "");
   }
   for (double bad : {0.5, 11.0, std::nan("")}) {
     c = WalkingReferenceConfig{};
     c.walking_com_weight_scale = bad;
-    try {
-      WalkingReference w(c, box);
-      BOOST_ERROR("no throw for walking_com_weight_scale");
-    } catch (const std::invalid_argument& e) {
-      BOOST_TEST(std::string(e.what()).find("walking_com_weight_scale") != std::string::npos, e.what());
-      BOOST_TEST(std::string(e.what()).find("[1, 10]") != std::string::npos, e.what());
-    }
+    expectRefused(c, "walking_com_weight_scale", "[1, 10]");
   }
   for (double bad : {0.0, 1.5, std::nan("")}) {
-    for (int field = 0; field < 2; ++field) {
-      c = WalkingReferenceConfig{};
-      (field == 0 ? c.walking_torso_weight_scale : c.walking_posture_weight_scale) = bad;
-      const char* name = field == 0 ? "walking_torso_weight_scale" : "walking_posture_weight_scale";
-      try {
-        WalkingReference w(c, box);
-        BOOST_ERROR(std::string("no throw for ") + name);
-      } catch (const std::invalid_argument& e) {
-        BOOST_TEST(std::string(e.what()).find(name) != std::string::npos, e.what());
-        BOOST_TEST(std::string(e.what()).find("(0, 1]") != std::string::npos, e.what());
-      }
-    }
+    c = WalkingReferenceConfig{};
+    c.walking_torso_weight_scale = bad;
+    expectRefused(c, "walking_torso_weight_scale", "(0, 1]");
+    c = WalkingReferenceConfig{};
+    c.walking_posture_weight_scale = bad;
+    expectRefused(c, "walking_posture_weight_scale", "(0, 1]");
   }
   for (double bad : {-1.0, 600.0, std::nan("")}) {
     c = WalkingReferenceConfig{};
     c.early_contact_force = bad;
-    try {
-      WalkingReference w(c, box);
-      BOOST_ERROR("no throw for early_contact_force");
-    } catch (const std::invalid_argument& e) {
-      BOOST_TEST(std::string(e.what()).find("early_contact_force") != std::string::npos, e.what());
-      BOOST_TEST(std::string(e.what()).find("[0, 500] N") != std::string::npos, e.what());
-    }
+    expectRefused(c, "early_contact_force", "[0, 500] N");
     c = WalkingReferenceConfig{};
     c.early_contact_window = bad;
-    try {
-      WalkingReference w(c, box);
-      BOOST_ERROR("no throw for early_contact_window");
-    } catch (const std::invalid_argument& e) {
-      BOOST_TEST(std::string(e.what()).find("early_contact_window") != std::string::npos, e.what());
-      BOOST_TEST(std::string(e.what()).find("[0, 1] s") != std::string::npos, e.what());
-    }
+    expectRefused(c, "early_contact_window", "[0, 1] s");
   }
   for (double bad : {0.0, 4.5, std::nan("")}) {
+    const char* names[] = {"walking_com_kp_scale_sagittal", "walking_com_kd_scale_sagittal",
+                           "walking_com_kp_scale_lateral", "walking_com_kd_scale_lateral"};
     for (int field = 0; field < 4; ++field) {
       c = WalkingReferenceConfig{};
       double* fields[] = {&c.walking_com_kp_scale_sagittal, &c.walking_com_kd_scale_sagittal,
                           &c.walking_com_kp_scale_lateral, &c.walking_com_kd_scale_lateral};
-      const char* names[] = {"walking_com_kp_scale_sagittal", "walking_com_kd_scale_sagittal",
-                             "walking_com_kp_scale_lateral", "walking_com_kd_scale_lateral"};
       *fields[field] = bad;
-      try {
-        WalkingReference w(c, box);
-        BOOST_ERROR(std::string("no throw for ") + names[field]);
-      } catch (const std::invalid_argument& e) {
-        BOOST_TEST(std::string(e.what()).find(names[field]) != std::string::npos, e.what());
-        BOOST_TEST(std::string(e.what()).find("(0, 4]") != std::string::npos, e.what());
-      }
+      expectRefused(c, names[field], "(0, 4]");
     }
   }
 }
