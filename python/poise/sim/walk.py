@@ -206,8 +206,8 @@ def walking_reference_config(desc, cfg, *, single_support: float = 0.3, double_s
     # ZMP is the CoM's acceleration: c − (z/g) c̈ − L̇_y/(m g). The CoM wobbles ±1 mm, ±17 mm/s about
     # the plan at the step frequency (the double support's and the swing leg's momentum), and at the
     # standing gains the CoM law answered with up to ±0.5 m/s², i.e. ±40 mm of CoP off the plan, in a
-    # pattern repeated every step (its step-to-step std 1–5 mm). At (25, 6) the CoM's wobble grows by
-    # ~0.2 mm and the ZMP error in x falls (20 s at 0.48 m/s: max 38 → 13 mm, RMS 20 → 6 mm; kd mattered
+    # pattern repeated every step (its step-to-step std 1–5 mm). At (25, 6) the CoM's std grows by
+    # ~0.3 mm and the ZMP error in x falls (20 s at 0.48 m/s: max 38 → 13 mm, RMS 20 → 6 mm; kd mattered
     # most: kp 25 with kd 14 gave max 24 mm). Across the heading (25, 10): with the standing gains there
     # the x error stayed (max 25 mm) and y rose (RMS 9.5 → 12 mm); (25, 10) gave y RMS 7.2 mm, (25, 6)
     # 7.6 mm, (100, 10) 23 mm (and fell at 0.8 m/s).

@@ -246,9 +246,9 @@ class WalkingReference final : public ReferenceSource {
 
  private:
   Vec2 zmpPoint(const Vec3& p_sole_world, double yaw) const;
-  double meanFootYaw() const noexcept;
+  double meanFootYaw() const noexcept;  // the feet's mean heading (world yaw) [rad]
   // early_contact_force: foot k's swing reference stops at the ground once it has met it before T
-  void holdEarlyContact(const ReferenceContext& ctx, int k, WbcReferences& ref) noexcept;  // the feet's mean heading (world yaw) [rad]
+  void holdEarlyContact(const ReferenceContext& ctx, int k, WbcReferences& ref) noexcept;
   void swingArms(WbcReferences& ref) const noexcept;  // adds the swing to q_posture, sets v_posture
   void applyFootstep(const LipmPlan& plan);
   void startPrimitive(const WbcReferences& ref);
