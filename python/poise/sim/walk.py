@@ -66,6 +66,7 @@ WALKING_COM_GAIN_SCALE_LATERAL = (0.25, 0.5)
 SWING_TARGET_DEPTH = 0.005      # [m] the swing target below the stance sole (see walking_reference_config)
 TOUCHDOWN_DESCENT_SPEED = 0.3   # [m/s] the swing foot's descent at its planned touchdown
 EARLY_CONTACT_FORCE = 30.0      # [N] a swing foot loaded before T stops at the ground (see walking_reference_config)
+EARLY_CONTACT_WINDOW = 0.03     # [s] ... if it lands at most this long before T
 SWING_DEPTH_PER_STEP_LENGTH = 0.04  # [m/m] steps longer than SWING_DEPTH_STEP_LENGTH land deeper
 SWING_DEPTH_STEP_LENGTH = 0.2       # [m] (0.48 m/s: 0.19 m steps, 5 mm; 0.8 m/s: 0.32 m, 9.8 mm)
 # [rad/m] pa45's default arm swing (arm_swing_posture): with the soft walking posture it follows and
@@ -175,7 +176,7 @@ def walking_reference_config(desc, cfg, *, single_support: float = 0.3, double_s
     # the foot lands ~47 ms early, the gait ahead of its schedule, and held there it ran away forward
     # and fell within 5 s; its load is then the support the robot needs.
     w.early_contact_force = early_contact_force
-    w.early_contact_window = 0.03
+    w.early_contact_window = EARLY_CONTACT_WINDOW
     w.swing_depth_per_step_length = SWING_DEPTH_PER_STEP_LENGTH
     w.swing_depth_step_length = SWING_DEPTH_STEP_LENGTH
     w.max_normal_force = cfg.wbc.max_normal_force

@@ -452,11 +452,12 @@ void WalkingReference::update(const ReferenceContext& ctx, WbcReferences& ref) n
     if (config_.posture_offset_walking.size() > 0) ref.q_posture.noalias() += s * config_.posture_offset_walking;
     if (config_.arm_swing.size() > 0) swingArms(ref);
   }
-  ref.com_weight_scale = 1.0 + s * (config_.walking_com_weight_scale - 1.0);
-  ref.torso_weight_scale = 1.0 + s * (config_.walking_torso_weight_scale - 1.0);
-  ref.posture_weight_scale = 1.0 + s * (config_.walking_posture_weight_scale - 1.0);
+  // the walking factors blend in with the walk's progress: 1 standing, the configured value walking
+  const auto blend = [s](double k) { return 1.0 + s * (k - 1.0); };
+  ref.com_weight_scale = blend(config_.walking_com_weight_scale);
+  ref.torso_weight_scale = blend(config_.walking_torso_weight_scale);
+  ref.posture_weight_scale = blend(config_.walking_posture_weight_scale);
   {  // CoM gain factors along / across the feet's heading
-    const auto blend = [s](double k) { return 1.0 + s * (k - 1.0); };
     const Mat3 R = rotZ(meanFootYaw());
     const Vec3 kp(blend(config_.walking_com_kp_scale_sagittal), blend(config_.walking_com_kp_scale_lateral), 1.0);
     const Vec3 kd(blend(config_.walking_com_kd_scale_sagittal), blend(config_.walking_com_kd_scale_lateral), 1.0);
