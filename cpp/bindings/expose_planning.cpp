@@ -208,6 +208,9 @@ void expose_gait(py::module_& m) {
   POISE_RW(full_normal_force, "normal_force_max at force_scale 1 [N]");
   POISE_RW(min_touchdown_fraction, "contacts before this fraction of T_ss are not touchdowns");
   POISE_RW(touchdown_tolerance, "|t_touchdown − T_ss| within this is on time [s]");
+  POISE_RW(on_schedule_window,
+           "a contact at most this long before T_ss is the touchdown and keeps the schedule (the double support "
+           "absorbs the advance) [s]; 0: off");
   POISE_RW(max_late_duration, "late beyond this after T_ss: touchdown_timeout [s]");
   POISE_RW(swing, "SwingTrajectoryConfig");
   POISE_RW(contact, "ContactDetectorConfig of the touchdown detector");
@@ -239,6 +242,8 @@ void expose_gait(py::module_& m) {
       .def_readonly("swing_side", &GaitOutput::swing_side)
       .def_readonly("time_in_phase", &GaitOutput::time_in_phase, "[s]")
       .def_readonly("phase_duration", &GaitOutput::phase_duration, "planned [s]")
+      .def_readonly("touchdown_advance", &GaitOutput::touchdown_advance,
+                    "double support after an on-schedule touchdown: how long before T_ss it came [s]")
       .def_readonly("time_to_liftoff", &GaitOutput::time_to_liftoff, "[s]")
       .def_readonly("time_to_touchdown", &GaitOutput::time_to_touchdown, "[s]")
       .def_readonly("step_index", &GaitOutput::step_index, "touchdowns since the walk started")

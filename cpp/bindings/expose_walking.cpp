@@ -50,11 +50,6 @@ void expose_walking(py::module_& m) {
                      "(0, 1] factor on the WBC's w_torso while walking (blended with the crouch)")
       .def_readwrite("walking_posture_weight_scale", &WalkingReferenceConfig::walking_posture_weight_scale,
                      "(0, 1] factor on the WBC's w_posture while walking (blended with the crouch)")
-      .def_readwrite("early_contact_force", &WalkingReferenceConfig::early_contact_force,
-                     "[N] F/T load above which a swing foot that meets the ground before T is held at the ground "
-                     "plane until T (0: off)")
-      .def_readwrite("early_contact_window", &WalkingReferenceConfig::early_contact_window,
-                     "[s] only a landing at most this long before T is held (early_contact_force)")
       .def_readwrite("walking_com_weight_scale", &WalkingReferenceConfig::walking_com_weight_scale,
                      "[1, 10] factor on the WBC's w_com while walking (blended with the crouch)")
       .def_readwrite("walking_com_kp_scale_sagittal", &WalkingReferenceConfig::walking_com_kp_scale_sagittal,

@@ -3051,6 +3051,14 @@ class GaitSchedulerConfig:
     def min_touchdown_fraction(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def on_schedule_window(self) -> float:
+        """
+        a contact at most this long before T_ss is the touchdown and keeps the schedule (the double support absorbs the advance) [s]; 0: off
+        """
+    @on_schedule_window.setter
+    def on_schedule_window(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def single_support_duration(self) -> float:
         """
         T_ss: planned swing [s]
@@ -3198,6 +3206,11 @@ class GaitOutput:
     def time_to_touchdown(self) -> float:
         """
         [s]
+        """
+    @property
+    def touchdown_advance(self) -> float:
+        """
+        double support after an on-schedule touchdown: how long before T_ss it came [s]
         """
     @property
     def touchdown_late(self) -> bool:
@@ -3760,22 +3773,6 @@ class WalkingReferenceConfig:
         """
     @compensation_max_acceleration.setter
     def compensation_max_acceleration(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def early_contact_force(self) -> float:
-        """
-        [N] F/T load above which a swing foot that meets the ground before T is held at the ground plane until T (0: off)
-        """
-    @early_contact_force.setter
-    def early_contact_force(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def early_contact_window(self) -> float:
-        """
-        [s] only a landing at most this long before T is held (early_contact_force)
-        """
-    @early_contact_window.setter
-    def early_contact_window(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def ft_sensor_height(self) -> float:

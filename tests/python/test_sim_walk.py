@@ -333,49 +333,32 @@ def test_soft_walking_com_gains_keep_the_cop_on_its_plan():
     assert max(soft["com_std_mm"]) < 2.0                                   # 1.05 / 1.29 (stiff 0.80 / 1.33)
 
 
-def test_a_swing_foot_that_lands_before_its_touchdown_time_is_not_pressed_into_the_floor():
-    # pa45's swing foot meets the ground ~12 ms before T (its target is 5 mm below the floor). The WBC
-    # plans it as free until T, and the swing task drove it down at the descent's 0.3 m/s: ~65 N on
-    # the landed foot, which moved the measured ZMP toward it. Held at the ground plane once its F/T
-    # reads 30 N (early_contact_force), it carries what the landing's impact leaves.
-    def late_swing_load(ecf):
-        r = walk.run_walk(0.48, 6.0, sensor_noise=False, early_contact_force=ecf)
+def test_a_landing_just_before_its_touchdown_time_ends_the_single_support_on_schedule():
+    # pa45's swing foot meets the floor ~10 ms before T (heel first). A contact within
+    # on_schedule_window (30 ms) of T is the touchdown: the contact switches at the first tick above
+    # 30 N and the double support absorbs the advance. Without the window the scheduler waits for T,
+    # the WBC plans the landed foot as free, and the swing task presses it into the floor, which pulls
+    # the measured ZMP toward it.
+    def run(**kw):
+        r = walk.run_walk(0.48, 6.0, sensor_noise=False, **kw)
         a = _core.closed_loop_log_arrays(r.log)
-        t, gait, ft = np.asarray(a["time"]), np.asarray(a["gait"]), np.asarray(a["ft_wrench"])
-        ss = gait[0] == walk.SINGLE_SUPPORT
-        ends = np.flatnonzero(ss & ~np.roll(ss, -1))
-        # the swing foot's load 8..2 ms before the end of each single support (after the impact)
-        loads = [np.minimum(ft[2, i - 8:i - 1], ft[8, i - 8:i - 1]).mean() for i in ends if t[i] > 2.5]
-        return r.summary, float(np.median(loads))
-    held, held_load = late_swing_load(30.0)
-    pressed, pressed_load = late_swing_load(0.0)
-    assert not held["fell"] and not pressed["fell"]
-    assert held["swing_landing"]["early_contact_force_N"] == 30.0
-    assert held_load < 35.0 and pressed_load > 50.0, (held_load, pressed_load)
-    assert held["zmp_err_max_mm"][1] < pressed["zmp_err_max_mm"][1]   # measured 28.4 / 32.8
-    assert held["zmp_err_rms_mm"][1] < pressed["zmp_err_rms_mm"][1]   # 6.0 / 7.8
-
-
-def test_the_swing_foot_lands_just_before_its_touchdown_time_and_unloaded_until_then():
-    # The swing target sits below the ground plane so that the foot lands firmly; too deep (pa45:
-    # 10 mm at 0.15 m/s) and the descent's quintic meets the ground ~46 ms before T at ~0.7 m/s,
-    # after which the swing task presses the landed foot at up to 135 N, a load the WBC does not
-    # plan: the measured ZMP then left the stance foot by up to 49 mm sideways. The pa45 defaults
-    # (5 mm, 0.3 m/s) land it 15-20 ms before T, unloaded until the last 30 ms.
-    r = walk.run_walk(0.48, 6.0, sensor_noise=False)
-    assert not r.summary["fell"]
-    a = _core.closed_loop_log_arrays(r.log)
-    t, ss, fz, contact = a["time"], a["gait"][0] == walk.SINGLE_SUPPORT, a["ft_wrench"][[2, 8]], a["contact"]
-    edges = np.flatnonzero(np.diff(ss.astype(int))) + 1
-    swings = [(i, j) for i, j in zip(edges[:-1], edges[1:]) if ss[i] and t[i] > 2.0]
-    assert len(swings) >= 8
-    for i, j in swings:
-        k = 0 if contact[0, (i + j) // 2] < 0.5 else 1  # the swinging foot
-        loaded = np.flatnonzero(fz[k, i:j] > 30.0)
-        assert loaded.size, f"swing at {t[i]:.2f} s: no load before the touchdown was accepted"
-        assert (j - i - loaded[0]) * 1e-3 <= 0.030, f"swing at {t[i]:.2f} s landed {(j - i - loaded[0])} ms early"
-        assert fz[k, i:j - 30].max() < 15.0, f"swing at {t[i]:.2f} s: loaded before the last 30 ms"
-    assert r.summary["zmp_err_max_mm"][1] < 42.0
+        t, ss, fz, contact = a["time"], a["gait"][0] == walk.SINGLE_SUPPORT, a["ft_wrench"][[2, 8]], a["contact"]
+        steady = ss & (t > 2.0)
+        swing_load = np.where(contact[0] < 0.5, fz[0], fz[1])[steady]
+        return r.summary, swing_load, a
+    on, load_on, a = run()
+    off, load_off, _ = run(on_schedule_window=0.0)
+    assert not on["fell"] and not off["fell"]
+    assert on["swing_landing"]["on_schedule_window_s"] == 0.03 and on["swing_landing"]["touchdown_dwell_ticks"] == 1
+    assert load_on.max() < 15.0                        # measured 8.7 N (the sole plate's inertia)
+    assert (load_off > 30.0).sum() > 50                # 145 ticks, up to 74 N
+    assert on["zmp_err_max_mm"][1] < 15.0 < off["zmp_err_max_mm"][1]   # 10.5 / 32.7
+    # the schedule held: a lift-off every T_ss + T_ds
+    steps = np.asarray(a["gait"][1])
+    liftoffs = np.flatnonzero(np.diff((np.asarray(a["gait"][0]) == walk.SINGLE_SUPPORT).astype(int)) == 1) + 1
+    liftoffs = liftoffs[np.asarray(a["time"])[liftoffs] > 1.5]
+    assert liftoffs.size >= 8 and steps[-1] >= 10
+    assert np.abs(np.diff(liftoffs) * 1e-3 - 0.4).max() < 1.5e-3
 
 
 def test_zmp_compensation_wiggles_the_com_reference_in_closed_loop():

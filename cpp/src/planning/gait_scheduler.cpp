@@ -85,6 +85,8 @@ void GaitSchedulerConfig::validate() const {
   requireIn("full_normal_force", full_normal_force, 1e-6, 1e5, "in (0, 1e5] N");
   requireIn("min_touchdown_fraction", min_touchdown_fraction, 0.0, 1.0, "in [0, 1]");
   requireIn("touchdown_tolerance", touchdown_tolerance, 0.0, 1.0, "in [0, 1] s");
+  requireIn("on_schedule_window", on_schedule_window, 0.0, 0.5 * single_support_duration,
+            "in [0, 0.5 single_support_duration = " + std::to_string(0.5 * single_support_duration) + "] s");
   requireIn("max_late_duration", max_late_duration, 1e-6, 5.0, "in (0, 5] s");
 }
 
@@ -116,6 +118,7 @@ void GaitScheduler::enter(GaitPhase phase, double duration) {
   phase_ = phase;
   t_phase_ = 0.0;
   phase_duration_ = duration;
+  touchdown_advance_ = 0.0;
   if (phase == GaitPhase::kStanding) has_target_ = {false, false};  // no stale footstep survives a stop
 }
 
@@ -202,7 +205,10 @@ void GaitScheduler::touchDown(const GaitInput& in, GaitEvents& ev) {
   const double t_td = t_phase_, t_plan = phase_duration_;
   ev.touchdown = true;
   ev.side = swing_side_;
-  ev.early_touchdown = t_td < t_plan - config_.touchdown_tolerance;
+  // on schedule: a landing within on_schedule_window before T_ss keeps the lift-off's time
+  const double advance = t_plan - t_td;
+  const bool on_schedule = advance > 0.0 && advance <= config_.on_schedule_window + kTimeEps;
+  ev.early_touchdown = !on_schedule && t_td < t_plan - config_.touchdown_tolerance;
   ev.late_touchdown = t_td > t_plan + config_.touchdown_tolerance;
   if (in.foot_pose_valid && finite3(in.p_foot_world[k]) && std::isfinite(in.yaw_foot[k])) {
     p_support_world_[k] = in.p_foot_world[k];
@@ -216,7 +222,9 @@ void GaitScheduler::touchDown(const GaitInput& in, GaitEvents& ev) {
   ++step_index_;
   stance_side_ = swing_side_;            // the landed foot stays
   swing_side_ = otherSide(swing_side_);  // the trailing foot lifts next
-  enter(stop_requested_ ? GaitPhase::kStopping : GaitPhase::kDoubleSupport, t_ds_next_);
+  enter(stop_requested_ ? GaitPhase::kStopping : GaitPhase::kDoubleSupport,
+        t_ds_next_ + (on_schedule ? advance : 0.0));
+  if (on_schedule) touchdown_advance_ = advance;
   stop_requested_ = false;
 }
 
@@ -265,7 +273,9 @@ bool GaitScheduler::update(const GaitInput& in, GaitOutput& out) {
         break;
       case GaitPhase::kSingleSupport: {
         const int k = footIndex(swing_side_);
-        if (detectors_[k].inContact() && t_phase_ >= config_.min_touchdown_fraction * phase_duration_ - kTimeEps) {
+        const bool may_land = t_phase_ >= config_.min_touchdown_fraction * phase_duration_ - kTimeEps ||
+                              t_phase_ >= phase_duration_ - config_.on_schedule_window - kTimeEps;
+        if (detectors_[k].inContact() && may_land) {
           touchDown(in, ev);
         } else if (!timeout_reported_ && t_phase_ > phase_duration_ + config_.max_late_duration) {
           timeout_reported_ = true;
@@ -309,6 +319,7 @@ void GaitScheduler::writeOutput(GaitOutput& out) const {
   const bool before_liftoff = phase_ == GaitPhase::kStarting || phase_ == GaitPhase::kDoubleSupport;
   out.time_to_liftoff = before_liftoff ? left : 0.0;
   out.time_to_touchdown = swinging ? left : before_liftoff ? left + t_ss_next_ : 0.0;
+  out.touchdown_advance = touchdown_advance_;
   out.touchdown_late = swinging && t_phase_ > phase_duration_;
   out.touchdown_overdue = swinging && t_phase_ > phase_duration_ + config_.max_late_duration;
   for (int k = 0; k < 2; ++k) {

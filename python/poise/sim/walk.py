@@ -63,10 +63,9 @@ WALKING_COM_WEIGHT_SCALE = 3.0           # w_com 100 → 300 while walking
 # (sagittal) and across it (lateral): (25, 6) along, (25, 10) across (see walking_reference_config)
 WALKING_COM_GAIN_SCALE_SAGITTAL = (0.25, 0.3)
 WALKING_COM_GAIN_SCALE_LATERAL = (0.25, 0.5)
-SWING_TARGET_DEPTH = 0.005      # [m] the swing target below the stance sole (see walking_reference_config)
+SWING_TARGET_DEPTH = 0.0        # [m] the swing target below the support sole (see walking_reference_config)
 TOUCHDOWN_DESCENT_SPEED = 0.3   # [m/s] the swing foot's descent at its planned touchdown
-EARLY_CONTACT_FORCE = 30.0      # [N] a swing foot loaded before T stops at the ground (see walking_reference_config)
-EARLY_CONTACT_WINDOW = 0.03     # [s] ... if it lands at most this long before T
+ON_SCHEDULE_WINDOW = 0.03       # [s] a landing this close before T is the touchdown, on schedule (ditto)
 SWING_DEPTH_PER_STEP_LENGTH = 0.04  # [m/m] steps longer than SWING_DEPTH_STEP_LENGTH land deeper
 SWING_DEPTH_STEP_LENGTH = 0.2       # [m] (0.48 m/s: 0.19 m steps, 5 mm; 0.8 m/s: 0.32 m, 9.8 mm)
 # [rad/m] pa45's default arm swing (arm_swing_posture): with the soft walking posture it follows and
@@ -118,65 +117,55 @@ def walking_reference_config(desc, cfg, *, single_support: float = 0.3, double_s
                              com_gain_scale_lateral=WALKING_COM_GAIN_SCALE_LATERAL,
                              swing_target_depth: float = SWING_TARGET_DEPTH,
                              touchdown_descent_speed: float = TOUCHDOWN_DESCENT_SPEED,
-                             early_contact_force: float = EARLY_CONTACT_FORCE):
+                             on_schedule_window: float = ON_SCHEDULE_WINDOW):
     """pa45's WalkingReferenceConfig for the controller configuration `cfg` (force scale in the WBC's unit).
     arm_swing: shoulder-pitch swing [rad per m of the right foot's lead] (arm_swing_posture).
     torso_weight_scale / posture_weight_scale / com_weight_scale: factors on the WBC's w_torso /
     w_posture / w_com while walking (1, 1, 1: the standing weights).
     com_gain_scale_sagittal / _lateral: (kp, kd) factors on the WBC's CoM gains along / across the
     heading while walking ((1, 1): the standing gains).
-    swing_target_depth [m] / touchdown_descent_speed [m/s]: the swing foot's landing (below).
+    swing_target_depth [m] / touchdown_descent_speed [m/s] / on_schedule_window [s]: the swing foot's landing
+    (below).
     compensation_cutoff / compensation_max_acceleration: None keeps WalkingReferenceConfig's defaults."""
     w = _core.WalkingReferenceConfig()
     g = w.gait
     g.full_normal_force = cfg.wbc.max_normal_force
     g.single_support_duration, g.double_support_duration = single_support, double_support
     w.step_duration = single_support + double_support
-    # Touchdown: the swing foot meets the ground moving down (0.3 m/s at T) toward
-    # a target 5 mm below the stance sole, and the F/T detector accepts 30 N
-    # (the sole plate below the sensor reads < 10 N of inertia while swinging):
-    # at the 60 N default the swing task's few-mm error could not press that
-    # hard on time and every touchdown came 50–100 ms late.
-    # The depth sets when the foot lands: the descent's quintic crosses the
-    # ground plane early and fast if the target is deep. At 10 mm (and 0.15 m/s)
-    # pa45 landed 55 ms before T at ~0.7 m/s, and the swing task then pressed the
-    # landed foot at 40–140 N, a load the WBC does not plan, which pulled the
-    # measured ZMP up to 50 mm sideways off the stance foot in the last 55 ms of
-    # every single support. At 5 mm and 0.3 m/s it lands ~20 ms before T; 20 s at
-    # 0.48 m/s: ZMP RMS y 19.6 → 10.1 mm, CoM std y 2.8 → 1.0 mm. Shallower (3 mm at
-    # 0.2 m/s, 0 mm at ≤ 0.3 m/s) fell within 4 s of the start (at 0 mm every
-    # touchdown came ~30 ms after T and the schedule slipped). Longer steps land
-    # deeper (+4 mm per 0.1 m beyond 0.2 m): at 0.8 m/s (0.32 m steps) 5 mm fell in
-    # 2 of 8 runs; the ramp's 9.8 mm walked 30 s in 3 of 3 (ZMP RMS y 24 mm).
+    # Touchdown: the swing foot meets the ground moving down (0.3 m/s at T) toward a target at the
+    # support sole's height, and the F/T detector accepts one tick above 30 N (the sole plate below
+    # the sensor reads < 12 N of inertia while swinging; at the 60 N default the swing task's few-mm
+    # error could not press that hard on time and every touchdown came 50–100 ms late).
+    # pa45's feet land heel first (toe up ~3°: the swing task's lag under the actuators' friction and
+    # damping), ~10 ms before T. A contact within 30 ms of T is the touchdown (on_schedule_window):
+    # the contact switches at once and the double support absorbs the advance, so the lift-off and
+    # the LIPM's ZMP switch keep their times. Before, the scheduler waited for T (min_touchdown_fraction
+    # 1: accepting a contact early moves the whole schedule earlier every step, which the MPC repaid
+    # with ever wider steps, in place 0.18 → 0.29 m in 8 steps), and meanwhile the WBC planned the
+    # landed foot as free: the swing task pressed it at ~60 N, which moved the measured ZMP ~28 mm
+    # toward it. With the window, one tick of detection (dwell 1) and the target at the ground
+    # plane, the swing foot carries ≤ 12 N in single support; 20 s at 0.48 m/s: ZMP max y 28.2 →
+    # 11.1 mm, RMS 5.3 → 4.3 mm. Each part was needed: without the window 27.3 mm, at 2 ticks of
+    # dwell 31.1 mm, with the target 5 mm below the floor (the old depth) 38.7 mm (issue-4 note,
+    # eighth session). A slower descent (0.1–0.2 m/s) softened the impact but landed late whenever
+    # the foot was a few mm high, and fell within 4 s at 0.48 m/s.
+    # Longer steps still land deeper (+4 mm per 0.1 m beyond 0.2 m, the walk's speed sweep).
     sw = g.swing
     sw.touchdown_descent_speed = touchdown_descent_speed
-    # x, y and yaw reach the target at 0.95 T: the descent meets the ground before T (the target is
-    # below the sole plane), and a foot that lands while it still moves forward stops short (7–16 mm
-    # a step at 0.48 m/s, which the MPC repaid with a 0.52 m/s gait).
+    # x, y and yaw reach the target at 0.95 T: the descent meets the ground before T, and a foot that
+    # lands while it still moves forward stops short (7–16 mm a step at 0.48 m/s, which the MPC
+    # repaid with a 0.52 m/s gait).
     sw.horizontal_finish_phase = 0.95
     g.swing = sw
     ct = g.contact
-    ct.force_on, ct.force_off, ct.dwell_ticks = 30.0, 15.0, 2
+    ct.force_on, ct.force_off, ct.dwell_ticks = 30.0, 15.0, 1
     g.contact = ct
-    # A contact is accepted as the touchdown only once the planned swing time
-    # is up: the foot meets the ground ~20 ms early (the target is below the
-    # sole plane) and waits; accepting it early shifts the whole schedule and
-    # the LIPM's ZMP switch earlier every step, which the MPC repaid with ever
-    # wider steps (in place: 0.18 → 0.29 m in 8 steps). A late touchdown still
-    # extends the swing (late descent).
+    # Other contacts count only once T is up (a scuff is not a landing); a late touchdown extends
+    # the swing (late descent).
     g.min_touchdown_fraction = min_touchdown_fraction
+    g.on_schedule_window = on_schedule_window
     w.gait = g
     w.swing_target_depth = swing_target_depth
-    # ... and it meets the ground ~12 ms before T. Until T the WBC plans it as a free foot, and the
-    # swing task kept driving it down at the descent's 0.3 m/s: ~65 N on the landed foot, which moved
-    # the measured ZMP ~28 mm toward it (the y error's max, 33 mm, all in those 12 ms; ≤ 6 mm just
-    # before). Once its F/T reads 30 N (the touchdown detector's threshold) before T, its reference stops
-    # at the ground plane; at T the descent resumes and the detector takes the touchdown.
-    # Only a landing within 30 ms of T is held (early_contact_window): with 0.46 m steps at 0.9 m/s
-    # the foot lands ~47 ms early, the gait ahead of its schedule, and held there it ran away forward
-    # and fell within 5 s; its load is then the support the robot needs.
-    w.early_contact_force = early_contact_force
-    w.early_contact_window = EARLY_CONTACT_WINDOW
     w.swing_depth_per_step_length = SWING_DEPTH_PER_STEP_LENGTH
     w.swing_depth_step_length = SWING_DEPTH_STEP_LENGTH
     w.max_normal_force = cfg.wbc.max_normal_force
@@ -256,7 +245,7 @@ def run_walk(speed: float, duration: float, *, lateral: float = 0.0, yaw_rate: f
              com_gain_scale_sagittal=WALKING_COM_GAIN_SCALE_SAGITTAL,
              com_gain_scale_lateral=WALKING_COM_GAIN_SCALE_LATERAL, swing_target_depth: float = SWING_TARGET_DEPTH,
              touchdown_descent_speed: float = TOUCHDOWN_DESCENT_SPEED,
-             early_contact_force: float = EARLY_CONTACT_FORCE) -> WalkResult:
+             on_schedule_window: float = ON_SCHEDULE_WINDOW) -> WalkResult:
     """Walk at (speed, lateral) [m/s] and yaw_rate [rad/s] for `duration` simulated seconds (start command at
     `start_at`, optional stop command at `stop_at`). See the module docstring for the figures."""
     for name, v in (("speed", speed), ("lateral", lateral), ("yaw_rate", yaw_rate)):
@@ -279,7 +268,7 @@ def run_walk(speed: float, duration: float, *, lateral: float = 0.0, yaw_rate: f
                                     com_gain_scale_lateral=com_gain_scale_lateral,
                                     swing_target_depth=swing_target_depth,
                                     touchdown_descent_speed=touchdown_descent_speed,
-                                    early_contact_force=early_contact_force)
+                                    on_schedule_window=on_schedule_window)
     mcfg = mpc_config(desc, wcfg, max_step_length=max_step_length)
     mpc = _core.LipmMpc(mcfg)
     mailbox = _core.PlanMailbox(mcfg.horizon_steps)
@@ -343,8 +332,8 @@ def run_walk(speed: float, duration: float, *, lateral: float = 0.0, yaw_rate: f
                           "depth_per_step_length": wcfg.swing_depth_per_step_length,
                           "depth_step_length_m": wcfg.swing_depth_step_length,
                           "touchdown_descent_speed_mps": wcfg.gait.swing.touchdown_descent_speed,
-                          "early_contact_force_N": wcfg.early_contact_force,
-                          "early_contact_window_s": wcfg.early_contact_window},
+                          "on_schedule_window_s": wcfg.gait.on_schedule_window,
+                          "touchdown_dwell_ticks": wcfg.gait.contact.dwell_ticks},
         "steps": int(walking.telemetry.step_index),
         "pushes": [{"force_N": [float(p.force_world[0]), float(p.force_world[1])], "start_s": p.start,
                     "duration_s": p.duration} for p in pushes],

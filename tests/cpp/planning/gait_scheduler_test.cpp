@@ -6,7 +6,8 @@
 // monotonic, never both feet unloaded; early touchdown shortens the swing and
 // switches support at once; late touchdown extends it while the reference
 // keeps descending; a missed touchdown times out once and keeps the stance
-// foot loaded; scuffs before min_touchdown_fraction are ignored; start/stop
+// foot loaded; scuffs before min_touchdown_fraction are ignored; a touchdown
+// within on_schedule_window keeps the lift-off's time; start/stop
 // in every phase; footsteps from a LipmMpc plan (stored, re-targeted, stale
 // plans refused); step timing changes; invalid dt; no allocation per tick;
 // configuration errors naming the field.
@@ -259,6 +260,54 @@ BOOST_AUTO_TEST_CASE(early_touchdown_shortens_the_swing_and_switches_support_at_
   BOOST_REQUIRE(w.runUntil([](const GaitOutput& o) { return o.events.liftoff; }));
   BOOST_TEST(std::abs((w.ticks - td_tick) * kDt - 0.1) < 1.5e-3);
   BOOST_TEST((w.out.events.side == FootSide::kRight));
+}
+
+// A contact within on_schedule_window before T_ss is the touchdown even with
+// min_touchdown_fraction 1, and the double support absorbs the advance: the
+// lift-off comes at T_ss + T_ds after the previous one, as planned. Earlier
+// than the window it is not accepted before T_ss.
+BOOST_AUTO_TEST_CASE(a_touchdown_within_the_on_schedule_window_keeps_the_lift_off_time) {
+  for (const double ground_at : {0.285, 0.25}) {
+    GaitSchedulerConfig c;
+    c.min_touchdown_fraction = 1.0;
+    c.on_schedule_window = 0.03;
+    Walk w(c);
+    w.touchdown_at = ground_at;
+    w.g.requestStart(FootSide::kLeft);
+    BOOST_REQUIRE(w.runUntil([](const GaitOutput& o) { return o.events.liftoff; }));
+    const long liftoff_tick = w.ticks;
+    BOOST_REQUIRE(w.runUntil([](const GaitOutput& o) { return o.events.touchdown; }));
+    const GaitOutput td = w.out;
+    const double swing = (w.ticks - liftoff_tick) * kDt;
+    BOOST_TEST_CONTEXT("ground from " << ground_at << " s") {
+      BOOST_TEST(!td.events.early_touchdown);
+      BOOST_TEST((td.phase == GaitPhase::kDoubleSupport));
+      if (ground_at > 0.27) {  // within the window: accepted at once (detector dwell), on schedule
+        BOOST_TEST((swing > 0.285 && swing < 0.29), "swing " << swing);
+        BOOST_TEST((td.touchdown_advance > 0.01 && td.touchdown_advance < 0.015), td.touchdown_advance);
+        BOOST_TEST(std::abs(td.phase_duration - (0.1 + td.touchdown_advance)) < 1e-9);
+        BOOST_TEST(std::abs(td.time_to_liftoff - (0.3 + 0.1 - swing)) < 1.5e-3);
+      } else {  // 50 ms early: waits for the window (T_ss − 30 ms), then on schedule
+        BOOST_TEST((swing > 0.27 - 1e-6 && swing < 0.2715), "swing " << swing);
+        BOOST_TEST(std::abs(td.touchdown_advance - 0.03) < 1.5e-3);
+      }
+      // the next lift-off comes T_ss + T_ds after the previous one: the schedule did not move
+      BOOST_REQUIRE(w.runUntil([](const GaitOutput& o) { return o.events.liftoff; }));
+      BOOST_TEST(std::abs((w.ticks - liftoff_tick) * kDt - 0.4) < 1.5e-3);
+      BOOST_TEST(w.out.touchdown_advance == 0.0);  // swinging again
+    }
+  }
+  // without the window the same 15 ms early contact waits for T_ss
+  GaitSchedulerConfig c;
+  c.min_touchdown_fraction = 1.0;
+  Walk w(c);
+  w.touchdown_at = 0.285;
+  w.g.requestStart(FootSide::kLeft);
+  BOOST_REQUIRE(w.runUntil([](const GaitOutput& o) { return o.events.liftoff; }));
+  const long liftoff_tick = w.ticks;
+  BOOST_REQUIRE(w.runUntil([](const GaitOutput& o) { return o.events.touchdown; }));
+  BOOST_TEST(std::abs((w.ticks - liftoff_tick) * kDt - 0.3) < 1.5e-3);
+  BOOST_TEST(w.out.touchdown_advance == 0.0);
 }
 
 BOOST_AUTO_TEST_CASE(measured_foot_poses_start_the_swing_and_hold_the_support) {
@@ -567,6 +616,7 @@ BOOST_AUTO_TEST_CASE(bad_config_is_rejected_naming_the_field) {
       {[](GaitSchedulerConfig& c) { c.full_normal_force = 0.0; }, "GaitSchedulerConfig.full_normal_force = 0"},
       {[](GaitSchedulerConfig& c) { c.min_touchdown_fraction = 1.5; }, "GaitSchedulerConfig.min_touchdown_fraction = 1.5"},
       {[](GaitSchedulerConfig& c) { c.touchdown_tolerance = -1.0; }, "GaitSchedulerConfig.touchdown_tolerance = -1"},
+      {[](GaitSchedulerConfig& c) { c.on_schedule_window = 0.2; }, "GaitSchedulerConfig.on_schedule_window = 0.2"},
       {[](GaitSchedulerConfig& c) { c.max_late_duration = 0.0; }, "GaitSchedulerConfig.max_late_duration = 0"},
       {[](GaitSchedulerConfig& c) { c.swing.apex_height = 0.0; }, "GaitSchedulerConfig.swing.apex_height = 0"},
       {[](GaitSchedulerConfig& c) { c.contact.force_off = 80.0; }, "GaitSchedulerConfig.contact.force_off = 80"},

@@ -14,7 +14,6 @@
 #include <boost/test/unit_test.hpp>
 
 #include <cmath>
-#include <functional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -38,11 +37,13 @@ struct Rig {
   ReferenceContext ctx;
   Vec2 v_cmd{0.2, 0.0};
   double yaw_rate_cmd{0.0};
-  /// F/T load of the swinging foot [N] by (time in single support, T_ss) before
-  /// its touchdown time; a loaded foot's sole is on the ground (default: none).
-  std::function<double(double, double)> swing_load;
   int tick{0};
   double ground{0.0};  // height of the floor the feet land on [m]
+  /// For 30 ms after its touchdown a foot's estimated sole reads this much above
+  /// the floor [m]: a heel-first landing rolling flat (default: flat at once).
+  double landing_rise{0.0};
+  std::array<int, 2> ticks_since_touchdown{{1000, 1000}};
+  double lands_early{0.0};  // a swing foot meets the floor this long before its touchdown time [s]
 
   explicit Rig(const WalkingReferenceConfig& c = WalkingReferenceConfig{}, int num_joints = 0) : config(c) {
     ref.p_com = Vec3(0.02, 0.0, 0.85);
@@ -59,16 +60,15 @@ struct Rig {
     const GaitOutput& g = walk.gait();
     for (int k = 0; k < 2; ++k) {
       const FootGaitState& f = g.feet[k];
-      const bool on_ground = !f.swinging || g.time_in_phase >= g.phase_duration;
+      const bool on_ground = !f.swinging || g.time_in_phase >= g.phase_duration - lands_early - 1e-9;
       ctx.normal_force[k] = on_ground ? 220.0 : 0.0;
       ctx.p_sole_world[k] = ref.p_foot[k];
-      if (on_ground) ctx.p_sole_world[k].z() = ground;
-      if (!on_ground && swing_load) {
-        ctx.normal_force[k] = swing_load(g.time_in_phase, g.phase_duration);
-        if (ctx.normal_force[k] > 0.0) ctx.p_sole_world[k].z() = std::max(ground, ctx.p_sole_world[k].z());
-      }
+      if (on_ground)  // a swing foot on the ground is landing
+        ctx.p_sole_world[k].z() = ground + (f.swinging || ticks_since_touchdown[k] < 30 ? landing_rise : 0.0);
     }
     walk.update(ctx, ref);
+    for (int k = 0; k < 2; ++k) ++ticks_since_touchdown[k];
+    if (walk.gait().events.touchdown) ticks_since_touchdown[footIndex(walk.gait().events.side)] = 0;
     ctx.p_com_world = ref.p_com;  // perfect CoM tracking
     ctx.v_com_world = ref.v_com;
     ++tick;
@@ -245,6 +245,65 @@ BOOST_AUTO_TEST_CASE(longer_steps_land_deeper) {
   BOOST_TEST(long_steps >= 4);
 }
 
+// The depth is measured from the support sole as estimated during the swing,
+// not from the pose held since its touchdown: a foot that lands heel first
+// reads ~7 mm high until it has rolled flat, and a target under that height
+// would sit above the floor.
+BOOST_AUTO_TEST_CASE(swing_targets_sit_below_the_support_sole_as_it_is_not_as_it_landed) {
+  WalkingReferenceConfig c;
+  c.swing_target_depth = 0.002;
+  Rig rig(c);
+  rig.landing_rise = 0.007;
+  rig.walk.requestStart(FootSide::kLeft);
+  int landings = 0;
+  forEachLanding(rig, 4000, [&](const Vec3& planned, const Vec3& support, int) {
+    if (++landings == 1) return;  // the first swing's support stood from the start, flat
+    BOOST_TEST(support.z() == rig.ground + 0.007, boost::test_tools::tolerance(1e-12));  // held as it landed
+    BOOST_TEST(planned.z() == rig.ground - c.swing_target_depth, boost::test_tools::tolerance(1e-12));
+  });
+  BOOST_TEST(landings >= 6);
+}
+
+// A touchdown within the scheduler's on_schedule_window keeps the schedule: the
+// double support is longer by the advance, and the MPC's stance moves to the
+// landed foot in the middle of the planned double support, T_ss + T_ds/2 after
+// the lift-off, as if the foot had landed at T_ss.
+BOOST_AUTO_TEST_CASE(an_on_schedule_touchdown_keeps_the_zmp_switch_of_the_planned_double_support) {
+  WalkingReferenceConfig c;
+  c.gait.min_touchdown_fraction = 1.0;
+  c.gait.on_schedule_window = 0.03;
+  Rig rig(c);
+  rig.lands_early = 0.015;
+  rig.walk.requestStart(FootSide::kLeft);
+  const double t_ss = c.gait.single_support_duration, t_ds = c.gait.double_support_duration;
+  double t_liftoff = -1.0;
+  int double_supports = 0, checked = 0;
+  for (int i = 0; i < 4000; ++i) {
+    rig.step();
+    const GaitOutput& g = rig.walk.gait();
+    const MpcRequest& r = rig.walk.mpcRequest();
+    if (g.events.liftoff) {
+      if (t_liftoff >= 0.0) BOOST_TEST(std::fabs(rig.walk.time() - t_liftoff - (t_ss + t_ds)) < 1.5e-3);
+      t_liftoff = rig.walk.time();
+    }
+    if (g.phase != GaitPhase::kDoubleSupport || t_liftoff < 0.0) continue;
+    if (g.events.touchdown) {
+      ++double_supports;
+      BOOST_TEST((g.touchdown_advance > 0.01 && g.touchdown_advance < 0.016), g.touchdown_advance);  // less the detector's dwell
+    }
+    // where the ZMP switch lies, seen from the lift-off that began the step
+    const double t_step = rig.walk.time() - t_liftoff;
+    if (r.valid && r.stance_side != g.stance_side) {  // still on the trailing foot
+      BOOST_TEST(std::fabs(t_step + r.time_remaining - (t_ss + 0.5 * t_ds)) < 1.5e-3);
+      ++checked;
+    } else if (r.valid) {
+      BOOST_TEST(t_step >= t_ss + 0.5 * t_ds - 1.5e-3);
+    }
+  }
+  BOOST_TEST(double_supports >= 6);
+  BOOST_TEST(checked > 6 * 50);  // the advance (~15 ms) plus T_ds/2 of every double support
+}
+
 // The walking crouch: the CoM-height reference goes down by walking_com_lowering
 // during the start's weight shift (the posture reference with it, in
 // proportion), smoothly, follows the height of the support feet, and comes
@@ -374,57 +433,6 @@ BOOST_AUTO_TEST_CASE(walking_com_gain_scales_act_along_and_across_the_heading) {
   for (int i = 0; i < static_cast<int>(c.stop_duration / kDt) + 100; ++i) rig.step();
   BOOST_TEST((rig.ref.com_kp_scale - Mat3::Identity()).norm() < 1e-9);
   BOOST_TEST((rig.ref.com_kd_scale - Mat3::Identity()).norm() < 1e-9);
-}
-
-// A swing foot that meets the ground shortly before its touchdown time (loaded,
-// its sole at the ground, within early_contact_window of T) is no longer driven
-// into it: until T its reference stops at the ground plane, at rest vertically.
-// Off (0) the reference goes on down to its target below the ground; a landing
-// earlier than the window, or a load while the sole is high (a swinging sole
-// plate's inertia), changes nothing.
-BOOST_AUTO_TEST_CASE(a_swing_foot_that_lands_early_is_held_at_the_ground_until_its_touchdown_time) {
-  // below-ground reference [m] and clamped ticks over the early-landing windows of 10 steps
-  struct Seen { double min_dz_early{1.0}; int held{0}, early_ticks{0}; double max_vz_held{0.0}; };
-  auto walk = [](double early_contact_force, std::function<double(double, double)> load) {
-    WalkingReferenceConfig c;
-    c.swing_target_depth = 0.005;
-    c.early_contact_force = early_contact_force;
-    Rig rig(c);
-    rig.swing_load = load;
-    rig.walk.requestStart(FootSide::kRight);
-    Seen seen;
-    for (int i = 0; i < 5000; ++i) {
-      rig.step();
-      const GaitOutput& g = rig.walk.gait();
-      if (g.phase != GaitPhase::kSingleSupport || g.time_in_phase >= g.phase_duration) continue;
-      if (g.phase_duration - g.time_in_phase > 0.012) continue;  // the last 12 ms before T
-      const int sw = footIndex(g.swing_side);
-      const double dz = rig.ref.p_foot[sw].z() - rig.ground;
-      seen.min_dz_early = std::min(seen.min_dz_early, dz);
-      ++seen.early_ticks;
-      if (dz == 0.0) {
-        ++seen.held;
-        seen.max_vz_held = std::max({seen.max_vz_held, std::fabs(rig.ref.v_foot[sw][2]), std::fabs(rig.ref.a_foot[sw][2])});
-      }
-    }
-    return seen;
-  };
-  const auto early = [](double t, double T) { return T - t <= 0.015 ? 60.0 : 0.0; };  // lands 15 ms before T
-  const Seen held = walk(30.0, early), pressed = walk(0.0, early);
-  BOOST_TEST(held.early_ticks > 50);
-  BOOST_TEST(held.min_dz_early >= 0.0);                 // never below the ground before T
-  BOOST_TEST(held.held > held.early_ticks / 2);         // at the ground plane, at rest
-  BOOST_TEST(held.max_vz_held == 0.0);
-  BOOST_TEST(pressed.min_dz_early < -0.001);            // off: on down toward the 5 mm target
-  BOOST_TEST(pressed.held == 0);
-  // a landing 60 ms before T (the gait ahead of its schedule, beyond early_contact_window): not held
-  const Seen too_early = walk(30.0, [](double t, double T) { return T - t <= 0.06 ? 60.0 : 0.0; });
-  BOOST_TEST(too_early.held == 0);
-  BOOST_TEST(too_early.min_dz_early < -0.001);
-  // a load mid-swing, sole in the air: nothing held, the descent as without it
-  const Seen airborne = walk(30.0, [](double t, double T) { return std::fabs(t - 0.5 * T) < 0.02 ? 60.0 : 0.0; });
-  BOOST_TEST(airborne.min_dz_early < -0.001);
-  BOOST_TEST(airborne.held == 0);
 }
 
 namespace {
@@ -562,14 +570,6 @@ BOOST_AUTO_TEST_CASE(config_errors_name_the_field) {
     c = WalkingReferenceConfig{};
     c.walking_posture_weight_scale = bad;
     expectRefused(c, "walking_posture_weight_scale", "(0, 1]");
-  }
-  for (double bad : {-1.0, 600.0, std::nan("")}) {
-    c = WalkingReferenceConfig{};
-    c.early_contact_force = bad;
-    expectRefused(c, "early_contact_force", "[0, 500] N");
-    c = WalkingReferenceConfig{};
-    c.early_contact_window = bad;
-    expectRefused(c, "early_contact_window", "[0, 1] s");
   }
   for (double bad : {0.0, 4.5, std::nan("")}) {
     const char* names[] = {"walking_com_kp_scale_sagittal", "walking_com_kd_scale_sagittal",

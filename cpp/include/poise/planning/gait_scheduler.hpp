@@ -45,10 +45,19 @@
 // dwell_ticks) is fed every tick. The swing foot's touchdown is accepted when
 // its detector reports contact and the swing has lasted at least
 // min_touchdown_fraction · T_ss (an earlier contact is a scuff, not a
-// landing; a persisting one is accepted then). Timing, with T_ss the planned
-// swing and t_td the accepted touchdown:
-//   early  t_td < T_ss − touchdown_tolerance: support switches at once, the
-//          double support starts now (the whole schedule moves earlier);
+// landing; a persisting one is accepted then). A contact within
+// on_schedule_window before T_ss is accepted whatever that fraction: it is the
+// planned landing, a few ms early (a swing target below the ground plane meets
+// it before T_ss). Timing, with T_ss the planned swing and t_td the accepted
+// touchdown:
+//   on schedule  T_ss − on_schedule_window ≤ t_td < T_ss: support switches at
+//          once and the double support is longer by the advance T_ss − t_td
+//          (GaitOutput::touchdown_advance), so the lift-off keeps its time: the
+//          WBC plans the landed foot's load from the contact on, instead of a
+//          swing task pressing a free foot into the floor until T_ss;
+//   early  t_td < T_ss − touchdown_tolerance (and not on schedule): support
+//          switches at once, the double support starts now (the whole schedule
+//          moves earlier);
 //   late   t_td > T_ss + touchdown_tolerance: after T_ss the swing reference
 //          keeps descending at a bounded speed (SwingTrajectory's late
 //          descent) until contact; at T_ss + max_late_duration the
@@ -120,6 +129,9 @@ struct GaitSchedulerConfig {
   double full_normal_force{900.0};      ///< normal_force_max at force_scale 1 [N], (0, 1e5]
   double min_touchdown_fraction{0.5};   ///< contacts before this · T_ss are not touchdowns, [0, 1]
   double touchdown_tolerance{0.02};     ///< |t_td − T_ss| ≤ this: on time [s], [0, 1]
+  /// A contact at most this long before T_ss is the touchdown, and keeps the
+  /// schedule (the double support absorbs the advance) [s], [0, 0.5 T_ss]; 0: off.
+  double on_schedule_window{0.0};
   double max_late_duration{0.15};       ///< late beyond this after T_ss: touchdown_timeout [s], (0, 5]
   SwingTrajectoryConfig swing;          ///< the swing-foot shape
   ContactDetectorConfig contact;        ///< the per-foot F/T touchdown detector
@@ -177,6 +189,10 @@ struct GaitOutput {
   double phase_duration{0.0};     ///< planned [s] (kSingleSupport: T_ss; kStanding: 0)
   double time_to_liftoff{0.0};    ///< until the next lift-off [s] (0 when none scheduled or swinging)
   double time_to_touchdown{0.0};  ///< until the next planned touchdown [s] (0 when none or overdue)
+  /// kDoubleSupport / kStopping after an on-schedule touchdown: how long before
+  /// T_ss it came [s] (phase_duration includes it: the planned double support
+  /// begins at time_in_phase = touchdown_advance); 0 otherwise.
+  double touchdown_advance{0.0};
   int step_index{0};              ///< touchdowns since the walk started
   bool touchdown_late{false};     ///< swinging past T_ss (late descent)
   bool touchdown_overdue{false};  ///< swinging past T_ss + max_late_duration
@@ -249,6 +265,7 @@ class GaitScheduler {
   double phase_duration_{0.0};
   double t_ss_next_{0.3}, t_ds_next_{0.1};  // latched into phase_duration_ at phase entry
   double t_ss_current_{0.3};                 // the swing in progress (or the next, in double support)
+  double touchdown_advance_{0.0};            // this double support's on-schedule advance [s]
   FootSide swing_side_{FootSide::kLeft};     // swinging / lifting next
   FootSide stance_side_{FootSide::kRight};
   FootSide first_swing_{FootSide::kLeft};

@@ -39,8 +39,6 @@ void WalkingReferenceConfig::validate() const {
   requireIn("zmp_offset_sole.y", zmp_offset_sole.y(), -0.5, 0.5, "in [-0.5, 0.5] m");
   requireIn("stop_duration", stop_duration, 0.1, 10.0, "in [0.1, 10] s");
   requireIn("swing_target_depth", swing_target_depth, 0.0, 0.05, "in [0, 0.05] m");
-  requireIn("early_contact_force", early_contact_force, 0.0, 500.0, "in [0, 500] N (0: off)");
-  requireIn("early_contact_window", early_contact_window, 0.0, 1.0, "in [0, 1] s");
   requireIn("swing_depth_per_step_length", swing_depth_per_step_length, 0.0, 0.5, "in [0, 0.5] m/m");
   requireIn("swing_depth_step_length", swing_depth_step_length, 0.0, 2.0, "in [0, 2] m");
   requireIn("ft_sensor_height", ft_sensor_height, 0.0, 0.2, "in [0, 0.2] m");
@@ -124,7 +122,7 @@ void WalkingReference::activate(const ReferenceContext& ctx, WbcReferences& ref)
   telemetry_.zmp_ref = Vec3(c_stand_.x(), c_stand_.y(), 0.5 * (ctx.p_sole_world[0].z() + ctx.p_sole_world[1].z()));
 }
 
-void WalkingReference::applyFootstep(const LipmPlan& plan) {
+void WalkingReference::applyFootstep(const LipmPlan& plan, const ReferenceContext& ctx) {
   if (plan.footsteps_world.rows() < 1) return;
   const int s = plan.footstep_side[0];
   if (s != static_cast<int>(FootSide::kLeft) && s != static_cast<int>(FootSide::kRight)) return;
@@ -143,7 +141,11 @@ void WalkingReference::applyFootstep(const LipmPlan& plan) {
                                std::sin(support.yaw_foot) * (y_sole - support.p_foot_world.y()));
   const double depth = config_.swing_target_depth +
                        config_.swing_depth_per_step_length * std::max(0.0, step - config_.swing_depth_step_length);
-  const Vec3 p_sole(x_sole, y_sole, support.p_foot_world.z() - depth);
+  // Below the support sole as estimated now, not as held since its touchdown: pa45's feet land
+  // heel first (toe up by ~3°), so the held height sits ~7 mm above the flat foot's, and a target
+  // under it lands late or not at all (the estimate of a flat support foot is stable to < 1 mm).
+  const double z_support = ctx.p_sole_world[footIndex(otherSide(side))].z();
+  const Vec3 p_sole(x_sole, y_sole, (std::isfinite(z_support) ? z_support : support.p_foot_world.z()) - depth);
   const FootstepUpdate u = scheduler_.setFootstepTarget(side, p_sole, yaw);
   if (u == FootstepUpdate::kFrozen || u == FootstepUpdate::kInvalid) ++telemetry_.footsteps_rejected;
 }
@@ -227,7 +229,9 @@ void WalkingReference::writeRequest(const ReferenceContext& ctx, const WbcRefere
       r.time_remaining = gait_.time_to_touchdown + half_next;
       break;
     case GaitPhase::kDoubleSupport: {
-      const double half = 0.5 * gait_.phase_duration;
+      // the middle of the planned double support (an on-schedule touchdown came touchdown_advance early)
+      const double adv = gait_.touchdown_advance;
+      const double half = adv + 0.5 * (gait_.phase_duration - adv);
       if (gait_.time_in_phase < half) {  // the ZMP is still on the trailing foot
         stance = gait_.swing_side;
         r.time_remaining = half - gait_.time_in_phase;
@@ -249,36 +253,6 @@ void WalkingReference::writeRequest(const ReferenceContext& ctx, const WbcRefere
   r.stance_side = stance;
   r.p_stance_world = zmpPoint(s.p_foot_world, s.yaw_foot);
   r.stance_yaw = s.yaw_foot;
-}
-
-namespace {
-constexpr double kEarlyContactHeight = 0.01;  // [m] a sole this close to the support's height may be on the ground
-}  // namespace
-
-void WalkingReference::holdEarlyContact(const ReferenceContext& ctx, int k, WbcReferences& ref) noexcept {
-  const FootGaitState& f = gait_.feet[k];
-  const bool before_touchdown = gait_.phase == GaitPhase::kSingleSupport && f.swinging && !f.in_contact &&
-                                gait_.time_in_phase < gait_.phase_duration;
-  if (!before_touchdown || config_.early_contact_force <= 0.0) {
-    early_contact_[k] = EarlyContact::kNone;
-    return;
-  }
-  // On the ground before T: loaded, in the swing's second half (a lifting foot still reads its
-  // load for a few ticks) and with the estimated sole near the support's height (a swinging
-  // sole plate's inertia reads as load in the air). Decided once per swing: held if it landed
-  // within early_contact_window of T (then latched: the load it no longer gets would release
-  // it), left to the descent if it landed earlier (a bounce that lands again stays so).
-  const double z_ground = gait_.feet[footIndex(gait_.stance_side)].reference.p_foot_world.z();
-  if (early_contact_[k] == EarlyContact::kNone && ctx.normal_force[k] > config_.early_contact_force &&
-      gait_.time_in_phase > 0.5 * gait_.phase_duration && ctx.p_sole_world[k].z() < z_ground + kEarlyContactHeight)
-    early_contact_[k] = gait_.phase_duration - gait_.time_in_phase <= config_.early_contact_window
-                            ? EarlyContact::kHeld
-                            : EarlyContact::kTooEarly;
-  if (early_contact_[k] != EarlyContact::kHeld) return;
-  if (ref.p_foot[k].z() >= z_ground) return;  // above the ground the trajectory stands (a bounce comes back)
-  ref.p_foot[k].z() = z_ground;
-  ref.v_foot[k][2] = 0.0;
-  ref.a_foot[k][2] = 0.0;
 }
 
 double WalkingReference::meanFootYaw() const noexcept {
@@ -373,7 +347,7 @@ void WalkingReference::update(const ReferenceContext& ctx, WbcReferences& ref) n
       have_plan_ = true;
       source_ = ComSource::kPlan;
       ++telemetry_.plans_used;
-      applyFootstep(msg.plan);
+      applyFootstep(msg.plan, ctx);
     }
   }
   // 2. the phase machine on the measured forces and the estimated soles
@@ -404,7 +378,6 @@ void WalkingReference::update(const ReferenceContext& ctx, WbcReferences& ref) n
     ref.v_foot[k].tail<3>() = Vec3(0.0, 0.0, s.yaw_rate_foot);
     ref.a_foot[k].head<3>() = s.a_foot_world;
     ref.a_foot[k].tail<3>() = Vec3(0.0, 0.0, s.yaw_acceleration_foot);
-    holdEarlyContact(ctx, k, ref);
   }
 
   // CoM (x, y) from the plan, the gait initiation or the stop; z held

@@ -76,9 +76,12 @@ struct WalkingReferenceConfig {
   /// pa45's standing CoM sits 0.02 m ahead of the ankle.
   Vec2 zmp_offset_sole{0.02, 0.0};
   double stop_duration{0.8};       ///< CoM to rest over the feet after a stop [s], [0.1, 10]
-  /// The swing target sits this far below the stance sole's plane [m], [0, 0.05]:
+  /// The swing target sits this far below the support sole's plane [m], [0, 0.05]:
   /// the foot lands firmly (and the F/T sees force_on) despite estimation and
   /// tracking errors of a few mm; the contact constraint takes over at touchdown.
+  /// The plane is the support sole's height as estimated when the target is set
+  /// (each plan), not as held since its touchdown (a heel-first landing reads
+  /// high until the foot has rolled flat: pa45 ~7 mm).
   double swing_target_depth{0.0};
   /// Longer steps land deeper [m of depth per m of step], [0, 0.5]: the target
   /// sits swing_target_depth + swing_depth_per_step_length · max(0, L −
@@ -159,21 +162,6 @@ struct WalkingReferenceConfig {
   double walking_com_kd_scale_sagittal{1.0};
   double walking_com_kp_scale_lateral{1.0};
   double walking_com_kd_scale_lateral{1.0};
-  /// A swing foot whose F/T reads more than this [N] before its touchdown time,
-  /// in the swing's second half and with its sole within 10 mm of the support's
-  /// height, has met the ground early (its target lies below the ground so that
-  /// it lands firmly): until T its reference stops at the ground plane (the
-  /// support sole's height) and no longer moves down, so that the swing task,
-  /// which the WBC plans as free, does not press it into the floor. At T the
-  /// descent resumes and the F/T detector takes the touchdown. [0, 500]; 0: off.
-  /// pa45 lands ~12 ms early; pressed at the descent's 0.3 m/s it carried ~65 N
-  /// there, which moved the measured ZMP ~28 mm toward it.
-  double early_contact_force{0.0};
-  /// Only a landing at most this long before T is held [s], [0, 1]: one that
-  /// comes earlier is the gait running ahead of its schedule, and the landed
-  /// foot's load is then the support the robot needs (pa45 with 0.46 m steps at
-  /// 0.9 m/s lands ~47 ms early; held, it ran away forward and fell within 5 s).
-  double early_contact_window{0.03};
   double max_normal_force{1500.0}; ///< the WBC's max_normal_force [N] (normal_force_scale's unit), > 0
   /// F/T sensor origin above the sole plane along the sole's z [m], [0, 0.2]: the
   /// lever arm of the measured ZMP (pa45: the top of its 0.02 m sole plate).
@@ -247,10 +235,8 @@ class WalkingReference final : public ReferenceSource {
  private:
   Vec2 zmpPoint(const Vec3& p_sole_world, double yaw) const;
   double meanFootYaw() const noexcept;  // the feet's mean heading (world yaw) [rad]
-  // early_contact_force: foot k's swing reference stops at the ground once it has met it before T
-  void holdEarlyContact(const ReferenceContext& ctx, int k, WbcReferences& ref) noexcept;
   void swingArms(WbcReferences& ref) const noexcept;  // adds the swing to q_posture, sets v_posture
-  void applyFootstep(const LipmPlan& plan);
+  void applyFootstep(const LipmPlan& plan, const ReferenceContext& ctx);
   void startPrimitive(const WbcReferences& ref);
   void startStop(const WbcReferences& ref);
   void comFromPrimitive(double t, Vec2& c, Vec2& v, Vec2& p) const;
@@ -274,9 +260,6 @@ class WalkingReference final : public ReferenceSource {
   QuinticSegment walk_progress_{};
   VecX q_stand_;                  // the standing posture reference (sized for posture_offset_walking / arm_swing)
   double z_ground_{0.0}, vz_ground_{0.0}, az_ground_{0.0};  // followed support height [m, m/s, m/s²]
-  // this swing's early landing (early_contact_force): none yet, held at the ground, or too early to hold
-  enum class EarlyContact : std::uint8_t { kNone, kHeld, kTooEarly };
-  std::array<EarlyContact, 2> early_contact_{{EarlyContact::kNone, EarlyContact::kNone}};
   // multi-body ZMP compensation (x, y): high-pass state and the CoM offset [m, m/s, m/s²]
   Vec2 comp_in_prev_{Vec2::Zero()}, comp_hp_{Vec2::Zero()};
   Vec2 comp_p_{Vec2::Zero()}, comp_v_{Vec2::Zero()}, comp_a_{Vec2::Zero()};
