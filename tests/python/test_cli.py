@@ -44,7 +44,7 @@ def test_sim_walk_takes_the_walking_com_gains_and_refuses_bad_ones(tmp_path, cap
     assert cli.main(["sim", "walk", "--speed", "0.2", "--duration", "1.5", "--com-gain-scale-sagittal", "1,0.5",
                      "--out", str(out)]) == 0
     summary = json.loads((out / "summary.json").read_text())
-    assert summary["walking_com_gain_scales"] == {"sagittal_kp_kd": [1.0, 0.5], "lateral_kp_kd": [0.25, 0.5]}
+    assert summary["walking_com_gain_scales"] == {"sagittal_kp_kd": [1.0, 0.5], "lateral_kp_kd": [0.16, 0.4]}
     assert cli.main(["sim", "walk", "--speed", "0.2", "--duration", "1.5", "--com-gain-scale-lateral", "0.5,5",
                      "--out", str(tmp_path / "bad")]) == 2
     err = capsys.readouterr().err

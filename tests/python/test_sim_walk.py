@@ -320,17 +320,17 @@ def test_soft_walking_com_gains_keep_the_cop_on_its_plan():
     # In single support the ZMP is the CoM's acceleration: a CoM wobble δc about the plan at the
     # step frequency costs (z/g)(2πf)² δc ≈ 20 mm of ZMP per mm at 0.48 m/s. The standing CoM gains
     # (kp 100, kd 20) answer the CoM's ~1 mm wobble with up to ±0.5 m/s², ±40 mm of CoP off the plan,
-    # the same pattern every step; pa45's walking factors (25 / 6 along, 25 / 10 across the heading)
+    # the same pattern every step; pa45's walking factors (25 / 4 along, 16 / 8 across the heading)
     # let the CoM wobble a little more and the CoP follow its plan.
     soft = walk.run_walk(0.48, 6.0, sensor_noise=False).summary
     stiff = walk.run_walk(0.48, 6.0, sensor_noise=False, com_gain_scale_sagittal=(1.0, 1.0),
                           com_gain_scale_lateral=(1.0, 1.0)).summary
     assert not soft["fell"] and not stiff["fell"]
-    assert soft["walking_com_gain_scales"] == {"sagittal_kp_kd": [0.25, 0.3], "lateral_kp_kd": [0.25, 0.5]}
-    assert soft["zmp_err_max_mm"][0] < 20.0 < stiff["zmp_err_max_mm"][0]   # measured 13.0 / 35.9
-    assert soft["zmp_err_rms_mm"][0] < 0.5 * stiff["zmp_err_rms_mm"][0]    # 5.8 / 20.2
-    assert soft["zmp_err_rms_mm"][1] < stiff["zmp_err_rms_mm"][1]          # 7.8 / 12.8
-    assert max(soft["com_std_mm"]) < 2.0                                   # 1.05 / 1.29 (stiff 0.80 / 1.33)
+    assert soft["walking_com_gain_scales"] == {"sagittal_kp_kd": [0.25, 0.2], "lateral_kp_kd": [0.16, 0.4]}
+    assert soft["zmp_err_max_mm"][0] < 10.0 < 20.0 < stiff["zmp_err_max_mm"][0]   # measured 8.0 / 35.4
+    assert soft["zmp_err_rms_mm"][0] < 0.5 * stiff["zmp_err_rms_mm"][0]    # 5.0 / 20.3
+    assert soft["zmp_err_rms_mm"][1] < 0.5 * stiff["zmp_err_rms_mm"][1]    # 3.0 / 10.1
+    assert max(soft["com_std_mm"]) < 2.0                                   # 1.11 / 1.27 (stiff 0.82 / 1.35)
 
 
 def test_a_landing_just_before_its_touchdown_time_ends_the_single_support_on_schedule():

@@ -60,9 +60,9 @@ WALKING_TORSO_WEIGHT_SCALE = 1.0 / 30.0  # w_torso 30 → 1 while walking (see w
 WALKING_POSTURE_WEIGHT_SCALE = 0.01      # w_posture 1 → 0.01 while walking
 WALKING_COM_WEIGHT_SCALE = 3.0           # w_com 100 → 300 while walking
 # factors on the CoM law's (kp_com, kd_com) = (100 /s², 20 /s) while walking, along the heading
-# (sagittal) and across it (lateral): (25, 6) along, (25, 10) across (see walking_reference_config)
-WALKING_COM_GAIN_SCALE_SAGITTAL = (0.25, 0.3)
-WALKING_COM_GAIN_SCALE_LATERAL = (0.25, 0.5)
+# (sagittal) and across it (lateral): (25, 4) along, (16, 8) across (see walking_reference_config)
+WALKING_COM_GAIN_SCALE_SAGITTAL = (0.25, 0.2)
+WALKING_COM_GAIN_SCALE_LATERAL = (0.16, 0.4)
 SWING_TARGET_DEPTH = 0.0        # [m] the swing target below the support sole (see walking_reference_config)
 TOUCHDOWN_DESCENT_SPEED = 0.3   # [m/s] the swing foot's descent at its planned touchdown
 ON_SCHEDULE_WINDOW = 0.03       # [s] a landing this close before T is the touchdown, on schedule (ditto)
@@ -201,6 +201,10 @@ def walking_reference_config(desc, cfg, *, single_support: float = 0.3, double_s
     # most: kp 25 with kd 14 gave max 24 mm). Across the heading (25, 10): with the standing gains there
     # the x error stayed (max 25 mm) and y rose (RMS 9.5 → 12 mm); (25, 10) gave y RMS 7.2 mm, (25, 6)
     # 7.6 mm, (100, 10) 23 mm (and fell at 0.8 m/s).
+    # Re-tuned once the landings came on schedule (eighth session, 60 s at 0.48 m/s): (25, 4) along and
+    # (16, 8) across give ZMP max 8.7 / 10.6 mm against 12.0 / 13.7 mm at (25, 6) / (25, 10); x stays
+    # < 10 mm only at kd 4 (kd 5: 10.4 mm). Trade: 0.9 m/s (0.46 m steps) fell in 2 of 6 runs perturbed
+    # at round-off level, against 0 of 6 at the previous factors (1.0 m/s: 0 of 6 both).
     w.walking_com_kp_scale_sagittal, w.walking_com_kd_scale_sagittal = com_gain_scale_sagittal
     w.walking_com_kp_scale_lateral, w.walking_com_kd_scale_lateral = com_gain_scale_lateral
     w.zmp_offset_sole = np.array([desc.params.com_forward, 0.0])
