@@ -29,6 +29,7 @@ target_compile_options(poise_wbc PRIVATE -Wall -Wextra ${POISE_QP_SIMD_OPTIONS})
 add_library(poise_balance STATIC
   src/control/balance/balance_controller.cpp
   src/control/balance/balance_indicators.cpp
+  src/control/balance/push_recovery.cpp
   src/control/balance/torso_attitude.cpp
   src/control/momentum/momentum_coordination.cpp)
 target_include_directories(poise_balance PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -58,6 +58,22 @@ void expose_balance(py::module_& m) {
            py::arg("dyn"), py::arg("v"), py::arg("references"),
            "Runs the three stages; edits references.l_dot_com / v_posture in place; returns the state");
 
+  py::class_<PushRecoveryConfig>(m, "PushRecoveryConfig",
+                                 "standing push recovery: the hip strategy's WBC weights while the capture point is "
+                                 "at the support polygon's edge")
+      .def(py::init<>())
+      .def_readwrite("enabled", &PushRecoveryConfig::enabled)
+      .def_readwrite("trigger_margin", &PushRecoveryConfig::trigger_margin,
+                     "[m] engage when the capture point's margin to the support polygon is below this")
+      .def_readwrite("hold_time", &PushRecoveryConfig::hold_time, "[s] stay engaged this long after it recovered")
+      .def_readwrite("engage_time", &PushRecoveryConfig::engage_time, "[s] the weights blend in over this")
+      .def_readwrite("release_time", &PushRecoveryConfig::release_time, "[s] ... and back out over this")
+      .def_readwrite("torso_weight_scale", &PushRecoveryConfig::torso_weight_scale, "[0, 1] factor on w_torso")
+      .def_readwrite("posture_weight_scale", &PushRecoveryConfig::posture_weight_scale, "[0, 1] factor on w_posture")
+      .def_readwrite("angular_momentum_weight_scale", &PushRecoveryConfig::angular_momentum_weight_scale,
+                     "[0, 1] factor on the angular-momentum task's weight")
+      .def("validate", &PushRecoveryConfig::validate);
+
   py::class_<TorsoAttitudeConfig>(m, "TorsoAttitudeConfig",
                                   "Upper-body attitude law (seed 004 §III-C): ω_d = K_p e − K_d ω_t + K_i ∫e, "
                                   "R_d ← exp(ω_d T) R_d, the WBC torso task's reference")
@@ -89,6 +105,8 @@ void expose_balance(py::module_& m) {
                      "standing: the WBC keeps both feet in contact (the F/T detector feeds the EKF only)")
       .def_readwrite("momentum", &BalanceControllerConfig::momentum, "momentum coordination")
       .def_readwrite("torso_attitude", &BalanceControllerConfig::torso_attitude, "upper-body attitude law")
+      .def_readwrite("push_recovery", &BalanceControllerConfig::push_recovery,
+                     "standing: the hip strategy's weights while the capture point is at the edge")
       .def_readwrite("damping_kd", &BalanceControllerConfig::damping_kd, "safe-mode damping [N·m·s/rad]")
       .def_readwrite("kinematics_std", &BalanceControllerConfig::kinematics_std, "[m]")
 
@@ -110,6 +128,9 @@ void expose_balance(py::module_& m) {
                              "the controller's BaseStateEkf (read it between ticks)")
       .def_property_readonly("momentum_state", [](const BalanceController& c) { return c.telemetry().momentum; },
                              "momentum coordination's stages of the last tick")
+      .def_property_readonly("push_recovery_level",
+                             [](const BalanceController& c) { return c.telemetry().push_recovery_level; },
+                             "push recovery's level of the last tick (0: the standing weights, 1: the hip strategy's)")
       .def("activate", &BalanceController::activate, py::arg("frame"))
       .def(
           "set_reference_source",

@@ -95,6 +95,8 @@ void expose_control(py::module_& m) {
       .def_readwrite("a_foot", &WbcReferences::a_foot)
       .def_readwrite("com_weight_scale", &WbcReferences::com_weight_scale, "this tick's factor on w_com (≥ 0)")
       .def_readwrite("torso_weight_scale", &WbcReferences::torso_weight_scale, "this tick's factor on w_torso (≥ 0)")
+      .def_readwrite("angular_momentum_weight_scale", &WbcReferences::angular_momentum_weight_scale,
+                     "this tick's factor on the angular-momentum task's weight (≥ 0)")
       .def_readwrite("posture_weight_scale", &WbcReferences::posture_weight_scale,
                      "this tick's factor on w_posture (≥ 0)")
       .def_readwrite("com_kp_scale", &WbcReferences::com_kp_scale,

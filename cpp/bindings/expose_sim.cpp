@@ -136,6 +136,7 @@ py::dict closedLoopLogArrays(const py::object& obj) {
   cols("contact", log.contact);
   cols("capture_point", log.capture_point);
   vec("energy", log.energy);
+  vec("push_recovery", log.push_recovery);
   vec("tick_us", log.tick_us);
   for (int i = 0; i < ClosedLoopLog::kStages; ++i)
     d[(std::string("stage_us_") + ClosedLoopLog::kStageNames[i]).c_str()] = VecX(log.stage_us.row(i).head(n).transpose());

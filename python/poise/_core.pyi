@@ -10,7 +10,7 @@ import numpy.typing
 import typing
 import types
 bench: types.ModuleType  # C++ timing loops for bench/run.py (see bench/figures_*.py)
-__all__: list[str] = ['ActuatorCommand', 'AnkleChain', 'AnkleGeometry', 'AnkleStatus', 'BalanceController', 'BalanceControllerConfig', 'BaseStateEkf', 'ClosedLoopLog', 'ClosedLoopSimulation', 'ClosedLoopSummary', 'ContactDetectorConfig', 'ControllerStatus', 'DeviceFault', 'DeviceFaultKind', 'EkfConfig', 'EkfResult', 'FallCriteria', 'FaultOptions', 'FloatingBaseDynamics', 'FootGaitState', 'FootKinematics', 'FootSide', 'FootstepUpdate', 'GaitEvents', 'GaitOutput', 'GaitPhase', 'GaitScheduler', 'GaitSchedulerConfig', 'LinkFaultCounters', 'LinkFaultRates', 'LipmMpc', 'LipmMpcConfig', 'LipmMpcStatus', 'LipmPlan', 'MomentumCoordination', 'MomentumCoordinationConfig', 'MomentumCoordinationState', 'MpcRequest', 'MujocoRobot', 'MujocoRobotOptions', 'ParallelAnkle', 'PlanMailbox', 'Push', 'RobotModel', 'RtConfig', 'SensorFrame', 'SwingSample', 'SwingTrajectory', 'SwingTrajectoryConfig', 'TorsoAttitude', 'TorsoAttitudeConfig', 'VelocityCost', 'VirtualRobot', 'VirtualRobotCounters', 'VirtualRobotMode', 'VirtualRobotOptions', 'VirtualRobotSummary', 'WalkingReference', 'WalkingReferenceConfig', 'WalkingTelemetry', 'WbcAnkle', 'WbcConfig', 'WbcKneeGuard', 'WbcOutput', 'WbcReferences', 'WbcSole', 'WbcStatus', 'WholeBodyQp', 'ZMP_MIN_NORMAL_FORCE', 'bench', 'closed_loop_log_arrays', 'cop_from_sensor_wrench', 'lipm_A', 'lipm_B', 'lipm_in_step', 'lipm_omega', 'load_rt_config', 'moment_about_com', 'parse_rt_config', 'smooth_ramp', 'zmp_from_wrenches']
+__all__: list[str] = ['ActuatorCommand', 'AnkleChain', 'AnkleGeometry', 'AnkleStatus', 'BalanceController', 'BalanceControllerConfig', 'BaseStateEkf', 'ClosedLoopLog', 'ClosedLoopSimulation', 'ClosedLoopSummary', 'ContactDetectorConfig', 'ControllerStatus', 'DeviceFault', 'DeviceFaultKind', 'EkfConfig', 'EkfResult', 'FallCriteria', 'FaultOptions', 'FloatingBaseDynamics', 'FootGaitState', 'FootKinematics', 'FootSide', 'FootstepUpdate', 'GaitEvents', 'GaitOutput', 'GaitPhase', 'GaitScheduler', 'GaitSchedulerConfig', 'LinkFaultCounters', 'LinkFaultRates', 'LipmMpc', 'LipmMpcConfig', 'LipmMpcStatus', 'LipmPlan', 'MomentumCoordination', 'MomentumCoordinationConfig', 'MomentumCoordinationState', 'MpcRequest', 'MujocoRobot', 'MujocoRobotOptions', 'ParallelAnkle', 'PlanMailbox', 'Push', 'PushRecoveryConfig', 'RobotModel', 'RtConfig', 'SensorFrame', 'SwingSample', 'SwingTrajectory', 'SwingTrajectoryConfig', 'TorsoAttitude', 'TorsoAttitudeConfig', 'VelocityCost', 'VirtualRobot', 'VirtualRobotCounters', 'VirtualRobotMode', 'VirtualRobotOptions', 'VirtualRobotSummary', 'WalkingReference', 'WalkingReferenceConfig', 'WalkingTelemetry', 'WbcAnkle', 'WbcConfig', 'WbcKneeGuard', 'WbcOutput', 'WbcReferences', 'WbcSole', 'WbcStatus', 'WholeBodyQp', 'ZMP_MIN_NORMAL_FORCE', 'bench', 'closed_loop_log_arrays', 'cop_from_sensor_wrench', 'lipm_A', 'lipm_B', 'lipm_in_step', 'lipm_omega', 'load_rt_config', 'moment_about_com', 'parse_rt_config', 'smooth_ramp', 'zmp_from_wrenches']
 class AnkleStatus:
     """
     Outcome of a parallel-ankle computation
@@ -848,6 +848,14 @@ class WbcReferences:
         ...
     @a_foot.setter
     def a_foot(self, arg0: typing.Annotated[collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[6, 1]"]], "FixedSize(2)"]) -> None:
+        ...
+    @property
+    def angular_momentum_weight_scale(self) -> float:
+        """
+        this tick's factor on the angular-momentum task's weight (≥ 0)
+        """
+    @angular_momentum_weight_scale.setter
+    def angular_momentum_weight_scale(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def com_kd_scale(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
@@ -1891,6 +1899,71 @@ class MomentumCoordination:
     @property
     def selected_joints(self) -> list[int]:
         ...
+class PushRecoveryConfig:
+    """
+    standing push recovery: the hip strategy's WBC weights while the capture point is at the support polygon's edge
+    """
+    enabled: bool
+    def __init__(self) -> None:
+        ...
+    def validate(self) -> None:
+        ...
+    @property
+    def angular_momentum_weight_scale(self) -> float:
+        """
+        [0, 1] factor on the angular-momentum task's weight
+        """
+    @angular_momentum_weight_scale.setter
+    def angular_momentum_weight_scale(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def engage_time(self) -> float:
+        """
+        [s] the weights blend in over this
+        """
+    @engage_time.setter
+    def engage_time(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def hold_time(self) -> float:
+        """
+        [s] stay engaged this long after it recovered
+        """
+    @hold_time.setter
+    def hold_time(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def posture_weight_scale(self) -> float:
+        """
+        [0, 1] factor on w_posture
+        """
+    @posture_weight_scale.setter
+    def posture_weight_scale(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def release_time(self) -> float:
+        """
+        [s] ... and back out over this
+        """
+    @release_time.setter
+    def release_time(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def torso_weight_scale(self) -> float:
+        """
+        [0, 1] factor on w_torso
+        """
+    @torso_weight_scale.setter
+    def torso_weight_scale(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def trigger_margin(self) -> float:
+        """
+        [m] engage when the capture point's margin to the support polygon is below this
+        """
+    @trigger_margin.setter
+    def trigger_margin(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
 class TorsoAttitudeConfig:
     """
     Upper-body attitude law (seed 004 §III-C): ω_d = K_p e − K_d ω_t + K_i ∫e, R_d ← exp(ω_d T) R_d, the WBC torso task's reference
@@ -2039,6 +2112,14 @@ class BalanceControllerConfig:
     def momentum(self, arg0: MomentumCoordinationConfig) -> None:
         ...
     @property
+    def push_recovery(self) -> PushRecoveryConfig:
+        """
+        standing: the hip strategy's weights while the capture point is at the edge
+        """
+    @push_recovery.setter
+    def push_recovery(self, arg0: PushRecoveryConfig) -> None:
+        ...
+    @property
     def torso_attitude(self) -> TorsoAttitudeConfig:
         """
         upper-body attitude law
@@ -2130,6 +2211,11 @@ class BalanceController:
     @property
     def num_actuators(self) -> int:
         ...
+    @property
+    def push_recovery_level(self) -> float:
+        """
+        push recovery's level of the last tick (0: the standing weights, 1: the hip strategy's)
+        """
 class Push:
     """
     External force on the pelvis over a time window

@@ -48,7 +48,7 @@ def check_parquet_log(out, s, ticks):
                  for c in ("fx_N", "fy_N", "fz_N", "tx_Nm", "ty_Nm", "tz_Nm")}
     expected |= {"capture_point_x_m", "capture_point_y_m"} | {f"cmd_{n}_Nm" for n in names}
     expected |= {f"l_dot_ref_{a}_Nm" for a in "xyz"} | {f"tau_{p}_{a}_Nm" for p in ("ankle", "hip") for a in "xy"}
-    expected |= {"hip_strategy"} | {f"stage_{k}_us" for k in STAGES}
+    expected |= {"hip_strategy", "push_recovery_level"} | {f"stage_{k}_us" for k in STAGES}
     expected |= {f"torso_err_{a}_rad" for a in "xyz"} | {f"torso_rate_ref_{a}_radps" for a in "xyz"}
     expected |= {f"tau_{n.replace('_crank_a', '_roll').replace('_crank_b', '_pitch')}_Nm" for n in names}
     assert set(log) == expected, set(log) ^ expected
@@ -163,3 +163,29 @@ def test_the_unloaded_foot_does_not_slide_under_a_20_Ns_sideways_push():
     wbc.friction_force_margin = 0.0
     cfg.wbc = wbc
     assert right_foot_slide(stand.run_stand(4.1, [push], config=cfg)) > 0.05
+
+
+def test_push_recovery_lets_the_upper_body_go_only_beyond_the_ankles():
+    """A 12 N·s forward push stays within the ankles' reach: the recovery mode never engages.
+    At 20.75 N·s the capture point reaches the toe: the mode softens the torso, posture and
+    angular-momentum tasks within 20 ms, the upper body pitches forward (the hip strategy)
+    and pa45 stays up; with the mode off the same push is a fall. After the push the mode
+    holds 1 s, then blends back over 1 s."""
+    def run(impulse, enabled, duration=4.1):
+        cfg = pa45().balance_controller_config()
+        cfg.push_recovery.enabled = enabled
+        r = stand.run_stand(duration, [stand.parse_push(f"{impulse / 0.1},0,1.0,0.1")], config=cfg)
+        return r.summary, _core.closed_loop_log_arrays(r.log)
+
+    s, a = run(12.0, True)
+    assert not s["fell"] and a["push_recovery"].max() == 0.0
+    s, a = run(20.75, True)
+    assert not s["fell"]
+    t, level = a["time"], a["push_recovery"]
+    engaged = t[np.flatnonzero(level > 0.0)]
+    assert 1.0 < engaged[0] < 1.1                  # measured 1.076 s
+    assert t[np.flatnonzero(level >= 1.0)[0]] - engaged[0] < 0.025
+    assert engaged[-1] < 4.0 and level[-1] == 0.0  # released (measured at 3.75 s)
+    off, _ = run(20.75, False)
+    assert off["fell"]
+    assert pa45().balance_controller_config().push_recovery.enabled  # pa45's default

@@ -352,6 +352,14 @@ void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, TorsoAtt
   m("enabled", c.enabled)("kp", c.kp)("kd", c.kd)("ki", c.ki)("integral_limit", c.integral_limit)("max_rate", c.max_rate);
   m.finish();
 }
+void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, PushRecoveryConfig& c) {
+  Mapping m(ctx, n, path);
+  m("enabled", c.enabled)("trigger_margin", c.trigger_margin)("hold_time", c.hold_time)("engage_time", c.engage_time)(
+      "release_time", c.release_time)(
+      "torso_weight_scale", c.torso_weight_scale)("posture_weight_scale", c.posture_weight_scale)(
+      "angular_momentum_weight_scale", c.angular_momentum_weight_scale);
+  m.finish();
+}
 void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, BalanceControllerConfig& c) {
   Mapping m(ctx, n, path);
   for (const char* robot_key : {"actuator_names", "ankle_geometry"})
@@ -359,7 +367,8 @@ void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, BalanceC
       fail(ctx, child(path, robot_key), n[robot_key], std::string("no value here: it comes from robot.") + robot_key);
   m.take("actuator_names");
   m.take("ankle_geometry");
-  m("wbc", c.wbc)("ekf", c.ekf)("momentum", c.momentum)("torso_attitude", c.torso_attitude)("dt", c.dt)(
+  m("wbc", c.wbc)("ekf", c.ekf)("momentum", c.momentum)("torso_attitude", c.torso_attitude)(
+      "push_recovery", c.push_recovery)("dt", c.dt)(
       "hold_double_support", c.hold_double_support)("damping_kd", c.damping_kd)("kinematics_std", c.kinematics_std);
   m.finish();
 }

@@ -44,7 +44,7 @@ void ClosedLoopLog::resize(int ticks, int num_actuators, int nq, double dt) {
     m->setZero(3, ticks);
   base_quat_true.setZero(4, ticks);
   base_quat_est.setZero(4, ticks);
-  for (VecX* v : {&orientation_error, &energy, &tick_us, &qp_iterations, &qp_failures, &wbc_status, &status})
+  for (VecX* v : {&orientation_error, &energy, &push_recovery, &tick_us, &qp_iterations, &qp_failures, &wbc_status, &status})
     v->setZero(ticks);
   wbc_wrench.setZero(12, ticks);
   momentum.setZero(8, ticks);
@@ -192,6 +192,7 @@ void ClosedLoopSimulation::tick() {
     const BalanceTelemetry& tel = controller_.telemetry();
     log->capture_point.col(k) = Vec3(ind.capture_point.x(), ind.capture_point.y(), ind.capture_point_margin);
     log->energy[k] = ind.energy;
+    log->push_recovery[k] = tel.push_recovery_level;
     log->time[k] = t;
     log->base_position_true.col(k) = robot_.basePosition();
     log->base_position_est.col(k) = ekf.position();

@@ -107,6 +107,8 @@ def log_columns(log, actuator_names, *, walking: bool = False) -> tuple:
     add("capture_point_y_m", a["capture_point"][1], "m", "world", "instantaneous capture point")
     add("capture_point_margin_m", a["capture_point"][2], "m", doc="signed distance to the support-polygon edge (> 0 inside)")
     add("energy_J", a["energy"], "J", doc="energy fall indicator (> 0: fall predicted)")
+    add("push_recovery_level", a["push_recovery"], "",
+        doc="standing push recovery's level (0: the standing WBC weights, 1: the hip strategy's)")
     # controller
     add("tick_us", a["tick_us"], "µs", doc="controller tick compute time")
     for stage in STAGES:

@@ -20,3 +20,5 @@ add_dependencies(momentum_coordination_test pa45_urdf)
 target_compile_definitions(momentum_coordination_test PRIVATE POISE_PA45_URDF="${_pa45_urdf}")
 
 poise_add_test(torso_attitude_test torso_attitude_test.cpp poise_balance)
+
+poise_add_test(push_recovery_test push_recovery_test.cpp poise_balance)

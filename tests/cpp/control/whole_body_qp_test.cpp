@@ -608,6 +608,32 @@ BOOST_AUTO_TEST_CASE(weight_factors_of_the_references_scale_the_com_torso_and_po
     BOOST_TEST((solved(c, bad, bad, bad) - stiff).norm() < 1e-9 * (1.0 + stiff.norm()));
 }
 
+// The factor on the angular-momentum task (standing push recovery) solves the QP of
+// the correspondingly weighted config; 0 removes the task.
+BOOST_AUTO_TEST_CASE(the_angular_momentum_weight_factor_scales_the_momentum_task) {
+  auto solved = [](const WbcConfig& c, double scale) {
+    Fixture fx;
+    fx.ref.a_com = Vec3(1.5, 0.0, 0.0);             // a push's deceleration demand beyond the ankles
+    fx.ref.l_dot_com = Vec3(0.0, -20.0, 0.0);      // the task asks the momentum to resist it
+    fx.ref.angular_momentum_weight_scale = scale;
+    WholeBodyQp wbc(fx.model, c);
+    BOOST_REQUIRE(fx.solve(wbc) == WbcStatus::kOk);
+    return fx.out.v_dot;
+  };
+  WbcConfig c = pa45Config();
+  c.eps_abs = 1e-9;
+  c.w_angular_momentum = 10.0;
+  WbcConfig none = c;
+  none.w_angular_momentum = 0.0;
+  WbcConfig tenth = c;
+  tenth.w_angular_momentum = 1.0;
+  const VecX full = solved(c, 1.0), off = solved(c, 0.0);
+  BOOST_TEST((off - solved(none, 1.0)).norm() < 1e-5 * (1.0 + off.norm()));
+  BOOST_TEST((solved(c, 0.1) - solved(tenth, 1.0)).norm() < 1e-5 * (1.0 + full.norm()));
+  BOOST_TEST((off - full).norm() > 1e-2);  // the task mattered
+  BOOST_TEST((solved(c, std::nan("")) - full).norm() < 1e-9 * (1.0 + full.norm()));
+}
+
 // The references' CoM gain factors act per axis of their own frame: with
 // S = R diag(s) Rᵀ the CoM law's error terms scale by s along R's axes;
 // identity and non-finite factors leave the configured law; in the QP a factor

@@ -57,6 +57,7 @@ struct ClosedLoopLog {
   MatX contact;                                   ///< 2 × ticks: the controller's contact flags (1/0), left, right
   Mat3X capture_point;                            ///< rows: x, y, margin to the support polygon [m]
   VecX energy;                                    ///< energy fall indicator E [J] (> 0: fall predicted)
+  VecX push_recovery;                             ///< PushRecoveryMode's level ∈ [0, 1] (0: the standing weights)
   VecX tick_us;                                   ///< controller tick compute time [µs]
   /// kStages × ticks [µs]: the controller's stages (BalanceTelemetry::StageTimes,
   /// in kStageNames order) and the simulator's step (applyCommand + mj_step).

@@ -58,6 +58,7 @@ void BalanceControllerConfig::validate() const {
   ekf.validate();
   momentum.validate();
   torso_attitude.validate();
+  push_recovery.validate();
 }
 
 BalanceController::BalanceController(const RobotModel& model, const BalanceControllerConfig& config)
@@ -70,6 +71,7 @@ BalanceController::BalanceController(const RobotModel& model, const BalanceContr
       wbc_(model, wbcConfigFor(config)),
       momentum_(model, config.momentum, config.wbc),
       attitude_(config.torso_attitude),
+      push_recovery_(config.push_recovery),
       torso_frame_id_(model.frameId(config.wbc.torso_frame)) {
   const int nj = model.numJoints();
   for (int k = 0; k < 2; ++k) {
@@ -183,6 +185,8 @@ bool BalanceController::activate(const SensorFrame& frame) {
   ref_.a_com.setZero();
   ref_.R_torso = dyn_.frameRotation(model_.frameId(config_.wbc.torso_frame));
   attitude_.reset(ref_.R_torso);
+  push_recovery_.reset();
+  have_indicators_ = false;
   ref_.q_posture = q_joints_;
   ref_.v_posture.setZero();
   ref_.in_contact = {true, true};
@@ -294,15 +298,23 @@ ControllerStatus BalanceController::update(const SensorFrame& frame, ActuatorCom
   ref_.com_weight_scale = 1.0;
   ref_.torso_weight_scale = 1.0;
   ref_.posture_weight_scale = 1.0;
+  ref_.angular_momentum_weight_scale = 1.0;
   ref_.com_kp_scale.setIdentity();
   ref_.com_kd_scale.setIdentity();
   if (source_) {
     ReferenceContext ctx;
     referenceContext(frame, ctx);
     source_->update(ctx, ref_);
-  } else if (!config_.hold_double_support) {
-    for (int k = 0; k < 2; ++k) ref_.in_contact[k] = ekf_.inContact(k) || (ref_.in_contact[k] && !ekf_.inContact(1 - k));
+  } else {
+    if (!config_.hold_double_support)
+      for (int k = 0; k < 2; ++k)
+        ref_.in_contact[k] = ekf_.inContact(k) || (ref_.in_contact[k] && !ekf_.inContact(1 - k));
+    // standing: the hip strategy's weights while the last tick's capture point is at the edge
+    // (none before the first tick's indicators)
+    if (have_indicators_) push_recovery_.update(telemetry_.indicators.capture_point_margin, config_.dt);
+    push_recovery_.apply(ref_);
   }
+  telemetry_.push_recovery_level = push_recovery_.level();
   momentum_.update(dyn_, v_, ref_);
   const Clock::time_point t_momentum = Clock::now();
 
@@ -370,6 +382,7 @@ ControllerStatus BalanceController::update(const SensorFrame& frame, ActuatorCom
   }
   telemetry_.indicators = computeBalanceIndicators(model_.mass(), model_.gravity(), telemetry_.p_com, telemetry_.v_com,
                                                    SupportPolygon::hull(corners, n), ground_z);
+  have_indicators_ = true;
   BalanceTelemetry::StageTimes& st = telemetry_.stage_us;
   st.estimator_us = microseconds(t_start, t_estimated);
   st.dynamics_us = microseconds(t_estimated, t_dynamics);

@@ -88,7 +88,8 @@ void forEachTask(const WbcConfig& c, const FloatingBaseDynamics& dyn, double mas
        Vec3(ref.omega_dot_torso + c.kd_torso * (ref.omega_torso - omega) + c.kp_torso * e - drift.tail<3>()),
        c.w_torso * weightScale(ref.torso_weight_scale));
   // centroidal angular momentum rate: A_G,ang v̇ + (Ȧ_G v)_ang = l̇_ref
-  task(dyn.centroidalMomentumMatrix().bottomRows<3>(), Vec3(ref.l_dot_com - hdot_bias.tail<3>()), c.w_angular_momentum);
+  task(dyn.centroidalMomentumMatrix().bottomRows<3>(), Vec3(ref.l_dot_com - hdot_bias.tail<3>()),
+       c.w_angular_momentum * weightScale(ref.angular_momentum_weight_scale));
   // swing feet
   for (int k = 0; k < 2; ++k) {
     if (ref.in_contact[k]) continue;

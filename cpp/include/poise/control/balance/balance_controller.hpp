@@ -19,6 +19,7 @@
 
 #include "poise/common/robot_io.hpp"
 #include "poise/control/balance/balance_indicators.hpp"
+#include "poise/control/balance/push_recovery.hpp"
 #include "poise/control/balance/reference_source.hpp"
 #include "poise/control/balance/torso_attitude.hpp"
 #include "poise/control/momentum/momentum_coordination.hpp"
@@ -43,6 +44,9 @@ struct BalanceControllerConfig {
   EkfConfig ekf;
   MomentumCoordinationConfig momentum;    ///< momentum.enabled = false: l̇_ref = −K_l·l only
   TorsoAttitudeConfig torso_attitude;     ///< the torso task's reference law (seed 004 §III-C)
+  /// Standing (no reference source): the hip strategy's weights while the capture
+  /// point is at the support polygon's edge (push_recovery.hpp). Off by default.
+  PushRecoveryConfig push_recovery;
   double dt{0.001};                       ///< tick [s]
   /// Standing: the WBC keeps both feet in contact whatever the F/T detector
   /// says (its flags still drive the EKF's leg-kinematics updates). false: the
@@ -77,6 +81,7 @@ struct BalanceTelemetry {
   MomentumCoordinationState momentum;     ///< stages 1–3 of this tick
   Vec3 torso_error{Vec3::Zero()};         ///< attitude law: e = log(R_ref R_tᵀ) [rad], world
   Vec3 torso_rate_ref{Vec3::Zero()};      ///< attitude law: ω_d [rad/s], world (the torso task's reference)
+  double push_recovery_level{0.0};        ///< PushRecoveryMode's level ∈ [0, 1] (0: the standing weights)
   WbcStatus wbc_status{WbcStatus::kNotInitialized};
   int qp_iterations{0};
   long qp_failures{0};
@@ -142,6 +147,7 @@ class BalanceController {
   WholeBodyQp wbc_;
   MomentumCoordination momentum_;
   TorsoAttitude attitude_;
+  PushRecoveryMode push_recovery_;
   std::size_t torso_frame_id_{0};
   std::vector<ActuatorSlot> slots_;
   std::array<int, 2> ankle_roll_{}, ankle_pitch_{};
@@ -155,6 +161,7 @@ class BalanceController {
   Vec3 l_dot_com_wbc_{Vec3::Zero()};  // last solution's centroidal angular-momentum rate [N·m], world
   BalanceTelemetry telemetry_;
   bool active_{false};
+  bool have_indicators_{false};  // telemetry_.indicators computed since activate()
 };
 
 }  // namespace poise

@@ -174,6 +174,9 @@ struct WbcReferences {
   double com_weight_scale{1.0};
   double torso_weight_scale{1.0};
   double posture_weight_scale{1.0};
+  /// The same on the angular-momentum task's weight (standing push recovery
+  /// lets the upper body go: PushRecoveryMode).
+  double angular_momentum_weight_scale{1.0};
   /// This tick's factors on the CoM law's gains, world axes (3 × 3): K_p and
   /// K_d become kp_com·S_p and kd_com·S_d (identity: the configured gains). A
   /// reference source's per-axis gains: walking softens the CoM along its

@@ -1,0 +1,72 @@
+// PushRecoveryMode — standing push recovery beyond the ankles: while the
+// capture point is at (or beyond) the support polygon's edge, the WBC lets the
+// upper body go (hip strategy), and it takes its standing stiffness back after.
+//
+// Standing, the torso task (w_torso, following the attitude law) and the
+// posture task hold the upper body, and the angular-momentum task asks for the
+// momentum coordination's l̇_ref. Once a push has sent the capture point ξ to
+// within trigger_margin of the support polygon's edge (the ankles' CoP alone
+// can no longer bring it back), the mode engages and blends in, over
+// engage_time, factors on those three weights (WbcReferences::
+// torso_weight_scale, posture_weight_scale, angular_momentum_weight_scale):
+// the CoM task then takes what it needs from the upper body's rotation, whose
+// rate of angular momentum moves the CMP beyond the CoP. The mode stays on
+// while the margin is below trigger_margin and for hold_time after, then
+// blends back out over release_time. pa45: see BalanceControllerConfig's defaults (Python:
+// poise.robots.pa45().balance_controller_config()).
+//
+// level ∈ [0, 1] (0: off, the standing weights; 1: the recovery factors),
+// linear in time while blending; the factors are 1 + level (k − 1).
+//
+// Model/Data: the config is validated once (the controller's constructor);
+// update() and apply() are RT-safe (no allocation, no exception).
+#pragma once
+
+#include "poise/control/wbc/whole_body_qp.hpp"
+
+namespace poise {
+
+struct PushRecoveryConfig {
+  bool enabled{false};
+  double trigger_margin{0.03};   ///< engage when the capture-point margin is below this [m], [-1, 1]
+  double hold_time{1.0};         ///< stay on this long after the margin recovered [s], [0, 10]
+  double engage_time{0.02};      ///< blend in over this [s], (0, 1]
+  /// blend back out over this [s], (0, 10]: the upright torso's stiffness comes
+  /// back slowly, or the attitude law's pull on a still-leaning torso pushes the
+  /// CoM out again
+  double release_time{1.0};
+  double torso_weight_scale{0.01};             ///< factor on w_torso at level 1, [0, 1]
+  double posture_weight_scale{0.1};            ///< factor on w_posture at level 1, [0, 1]
+  double angular_momentum_weight_scale{0.0};   ///< factor on the angular-momentum task at level 1, [0, 1]
+
+  void validate() const;  ///< throws std::invalid_argument naming the field, value and range
+};
+
+class PushRecoveryMode {
+ public:
+  explicit PushRecoveryMode(const PushRecoveryConfig& config);
+
+  /// Back to off. RT-safe.
+  void reset();
+  /// One tick: the capture point's margin to the support polygon [m] (> 0
+  /// inside) and dt [s]. A non-finite margin counts as the edge reached (the
+  /// recovery stays engaged); dt ≤ 0 or non-finite changes nothing. Returns
+  /// the level. RT-safe.
+  double update(double capture_point_margin, double dt);
+  /// Writes the level's weight factors into ref (1 at level 0). RT-safe.
+  void apply(WbcReferences& ref) const;
+
+  double level() const { return level_; }
+  bool engaged() const { return engaged_; }
+  long engagements() const { return engagements_; }  ///< off → on transitions since construction
+  const PushRecoveryConfig& config() const { return config_; }
+
+ private:
+  PushRecoveryConfig config_;
+  double level_{0.0};
+  double since_recovered_{0.0};  // time with the margin above trigger_margin while engaged [s]
+  bool engaged_{false};
+  long engagements_{0};
+};
+
+}  // namespace poise

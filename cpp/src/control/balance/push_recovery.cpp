@@ -1,0 +1,61 @@
+#include "poise/control/balance/push_recovery.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace poise {
+
+namespace {
+void requireIn(const char* field, double value, double lo, double hi, bool lo_open = false) {
+  if (!std::isfinite(value) || value < lo || value > hi || (lo_open && value == lo)) {
+    std::ostringstream os;
+    os << "PushRecoveryConfig." << field << " = " << value << ": expected in " << (lo_open ? "(" : "[") << lo
+       << ", " << hi << "]";
+    throw std::invalid_argument(os.str());
+  }
+}
+}  // namespace
+
+void PushRecoveryConfig::validate() const {
+  requireIn("trigger_margin", trigger_margin, -1.0, 1.0);
+  requireIn("hold_time", hold_time, 0.0, 10.0);
+  requireIn("engage_time", engage_time, 0.0, 1.0, true);
+  requireIn("release_time", release_time, 0.0, 10.0, true);
+  requireIn("torso_weight_scale", torso_weight_scale, 0.0, 1.0);
+  requireIn("posture_weight_scale", posture_weight_scale, 0.0, 1.0);
+  requireIn("angular_momentum_weight_scale", angular_momentum_weight_scale, 0.0, 1.0);
+}
+
+PushRecoveryMode::PushRecoveryMode(const PushRecoveryConfig& config) : config_((config.validate(), config)) {}
+
+void PushRecoveryMode::reset() {
+  level_ = 0.0;
+  since_recovered_ = 0.0;
+  engaged_ = false;
+}
+
+double PushRecoveryMode::update(double capture_point_margin, double dt) {
+  if (!config_.enabled || !(dt > 0.0) || !std::isfinite(dt)) return level_;
+  const bool at_edge = !(capture_point_margin >= config_.trigger_margin);  // NaN: at the edge
+  if (at_edge) {
+    if (!engaged_) ++engagements_;
+    engaged_ = true;
+    since_recovered_ = 0.0;
+  } else if (engaged_) {
+    since_recovered_ += dt;
+    if (since_recovered_ > config_.hold_time) engaged_ = false;
+  }
+  level_ = std::clamp(level_ + (engaged_ ? dt / config_.engage_time : -dt / config_.release_time), 0.0, 1.0);
+  return level_;
+}
+
+void PushRecoveryMode::apply(WbcReferences& ref) const {
+  const auto blend = [this](double k) { return 1.0 + level_ * (k - 1.0); };
+  ref.torso_weight_scale = blend(config_.torso_weight_scale);
+  ref.posture_weight_scale = blend(config_.posture_weight_scale);
+  ref.angular_momentum_weight_scale = blend(config_.angular_momentum_weight_scale);
+}
+
+}  // namespace poise

@@ -1,0 +1,121 @@
+// PushRecoveryMode: off until the capture point's margin drops below
+// trigger_margin; then the level ramps to 1 over engage_time, holds while the
+// margin stays low and for hold_time after it recovered, and ramps back to 0
+// over release_time; the weight factors are 1 + level (k − 1); disabled, a
+// non-finite margin (engaged), a bad dt; the config errors name the field.
+#define BOOST_TEST_MODULE push_recovery
+#include <boost/test/unit_test.hpp>
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "poise/control/balance/push_recovery.hpp"
+
+using namespace poise;
+
+namespace {
+constexpr double kDt = 1e-3;
+
+PushRecoveryConfig enabledConfig() {
+  PushRecoveryConfig c;
+  c.enabled = true;
+  c.trigger_margin = 0.03;
+  c.hold_time = 0.5;
+  c.engage_time = 0.02;
+  c.release_time = 0.2;
+  return c;
+}
+
+// Ticks `seconds` at this margin; returns the level after.
+double run(PushRecoveryMode& mode, double margin, double seconds) {
+  const int n = static_cast<int>(std::lround(seconds / kDt));
+  for (int i = 0; i < n; ++i) mode.update(margin, kDt);
+  return mode.level();
+}
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(engages_at_the_edge_holds_then_releases_slowly) {
+  PushRecoveryMode mode(enabledConfig());
+  BOOST_TEST(run(mode, 0.08, 1.0) == 0.0);  // standing: well inside
+  BOOST_TEST(!mode.engaged());
+  BOOST_TEST(run(mode, 0.01, 0.01) == 0.5, boost::test_tools::tolerance(1e-9));  // half of engage_time
+  BOOST_TEST(mode.engaged());
+  BOOST_TEST(run(mode, 0.01, 0.02) == 1.0);
+  BOOST_TEST(mode.engagements() == 1);
+  // recovered: held for hold_time, then released over release_time
+  BOOST_TEST(run(mode, 0.06, 0.49) == 1.0);
+  BOOST_TEST(mode.engaged());
+  BOOST_TEST(run(mode, 0.06, 0.11) == 0.5, boost::test_tools::tolerance(0.02));
+  BOOST_TEST(!mode.engaged());
+  BOOST_TEST(run(mode, 0.06, 0.2) == 0.0);
+  // a second push engages again, and the count says so
+  run(mode, -0.02, 0.05);
+  BOOST_TEST(mode.level() == 1.0);
+  BOOST_TEST(mode.engagements() == 2);
+  mode.reset();
+  BOOST_TEST(mode.level() == 0.0);
+  BOOST_TEST(!mode.engaged());
+}
+
+BOOST_AUTO_TEST_CASE(the_weight_factors_follow_the_level) {
+  PushRecoveryConfig c = enabledConfig();
+  c.torso_weight_scale = 0.01;
+  c.posture_weight_scale = 0.1;
+  c.angular_momentum_weight_scale = 0.0;
+  PushRecoveryMode mode(c);
+  WbcReferences ref;
+  ref.torso_weight_scale = ref.posture_weight_scale = ref.angular_momentum_weight_scale = 7.0;
+  mode.apply(ref);  // off: the standing weights
+  BOOST_TEST(ref.torso_weight_scale == 1.0);
+  BOOST_TEST(ref.posture_weight_scale == 1.0);
+  BOOST_TEST(ref.angular_momentum_weight_scale == 1.0);
+  run(mode, 0.0, 0.01);  // level 0.5
+  mode.apply(ref);
+  BOOST_TEST(ref.torso_weight_scale == 0.505, boost::test_tools::tolerance(1e-9));
+  BOOST_TEST(ref.posture_weight_scale == 0.55, boost::test_tools::tolerance(1e-9));
+  BOOST_TEST(ref.angular_momentum_weight_scale == 0.5, boost::test_tools::tolerance(1e-9));
+  run(mode, 0.0, 0.05);
+  mode.apply(ref);
+  BOOST_TEST(ref.torso_weight_scale == 0.01, boost::test_tools::tolerance(1e-12));
+  BOOST_TEST(ref.angular_momentum_weight_scale == 0.0);
+}
+
+BOOST_AUTO_TEST_CASE(disabled_bad_input_and_a_lost_margin) {
+  PushRecoveryConfig off = enabledConfig();
+  off.enabled = false;
+  PushRecoveryMode disabled(off);
+  BOOST_TEST(run(disabled, -0.1, 0.5) == 0.0);
+  BOOST_TEST(disabled.engagements() == 0);
+  PushRecoveryMode mode(enabledConfig());
+  BOOST_TEST(run(mode, std::nan(""), 0.05) == 1.0);  // no margin: treated as at the edge
+  for (double bad_dt : {0.0, -1e-3, std::nan("")}) BOOST_TEST(mode.update(0.5, bad_dt) == 1.0);
+}
+
+BOOST_AUTO_TEST_CASE(bad_config_is_refused_naming_the_field) {
+  struct Case {
+    void (*mutate)(PushRecoveryConfig&);
+    const char* text;
+  };
+  const Case cases[] = {
+      {[](PushRecoveryConfig& c) { c.trigger_margin = 2.0; }, "PushRecoveryConfig.trigger_margin = 2"},
+      {[](PushRecoveryConfig& c) { c.hold_time = -1.0; }, "PushRecoveryConfig.hold_time = -1"},
+      {[](PushRecoveryConfig& c) { c.engage_time = 0.0; }, "PushRecoveryConfig.engage_time = 0: expected in (0, 1]"},
+      {[](PushRecoveryConfig& c) { c.release_time = std::nan(""); }, "PushRecoveryConfig.release_time"},
+      {[](PushRecoveryConfig& c) { c.torso_weight_scale = 1.5; }, "PushRecoveryConfig.torso_weight_scale = 1.5"},
+      {[](PushRecoveryConfig& c) { c.posture_weight_scale = -0.1; }, "PushRecoveryConfig.posture_weight_scale"},
+      {[](PushRecoveryConfig& c) { c.angular_momentum_weight_scale = 2.0; },
+       "PushRecoveryConfig.angular_momentum_weight_scale = 2"},
+  };
+  for (const Case& k : cases) {
+    PushRecoveryConfig c;
+    k.mutate(c);
+    std::string what;
+    try {
+      PushRecoveryMode m(c);
+    } catch (const std::invalid_argument& e) {
+      what = e.what();
+    }
+    BOOST_TEST(what.find(k.text) != std::string::npos, "got: " << what);
+  }
+}
