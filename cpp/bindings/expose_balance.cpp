@@ -72,6 +72,9 @@ void expose_balance(py::module_& m) {
       .def_readwrite("posture_weight_scale", &PushRecoveryConfig::posture_weight_scale, "[0, 1] factor on w_posture")
       .def_readwrite("angular_momentum_weight_scale", &PushRecoveryConfig::angular_momentum_weight_scale,
                      "[0, 1] factor on the angular-momentum task's weight")
+      .def_readwrite("com_weight_scale", &PushRecoveryConfig::com_weight_scale, "[0.1, 10] factor on w_com")
+      .def_readwrite("com_kp_scale", &PushRecoveryConfig::com_kp_scale, "[0.1, 4] factor on the CoM law's kp")
+      .def_readwrite("com_kd_scale", &PushRecoveryConfig::com_kd_scale, "[0.1, 4] factor on the CoM law's kd")
       .def("validate", &PushRecoveryConfig::validate);
 
   py::class_<TorsoAttitudeConfig>(m, "TorsoAttitudeConfig",

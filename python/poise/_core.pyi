@@ -1917,6 +1917,30 @@ class PushRecoveryConfig:
     def angular_momentum_weight_scale(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def com_kd_scale(self) -> float:
+        """
+        [0.1, 4] factor on the CoM law's kd
+        """
+    @com_kd_scale.setter
+    def com_kd_scale(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def com_kp_scale(self) -> float:
+        """
+        [0.1, 4] factor on the CoM law's kp
+        """
+    @com_kp_scale.setter
+    def com_kp_scale(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def com_weight_scale(self) -> float:
+        """
+        [0.1, 10] factor on w_com
+        """
+    @com_weight_scale.setter
+    def com_weight_scale(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def engage_time(self) -> float:
         """
         [s] the weights blend in over this

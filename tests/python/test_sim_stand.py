@@ -168,7 +168,7 @@ def test_the_unloaded_foot_does_not_slide_under_a_20_Ns_sideways_push():
 def test_push_recovery_lets_the_upper_body_go_only_beyond_the_ankles():
     """A 12 N·s forward push stays within the ankles' reach: the recovery mode never engages.
     At 20.75 N·s the capture point reaches the toe: the mode softens the torso, posture and
-    angular-momentum tasks within 20 ms, the upper body pitches forward (the hip strategy)
+    angular-momentum tasks and firms the CoM task within 20 ms, the upper body pitches forward (the hip strategy)
     and pa45 stays up; with the mode off the same push is a fall. After the push the mode
     holds 1 s, then blends back over 1 s."""
     def run(impulse, enabled, duration=4.1):
@@ -185,7 +185,7 @@ def test_push_recovery_lets_the_upper_body_go_only_beyond_the_ankles():
     engaged = t[np.flatnonzero(level > 0.0)]
     assert 1.0 < engaged[0] < 1.1                  # measured 1.076 s
     assert t[np.flatnonzero(level >= 1.0)[0]] - engaged[0] < 0.025
-    assert engaged[-1] < 4.0 and level[-1] == 0.0  # released (measured at 3.75 s)
+    assert engaged[-1] < 4.0 and level[-1] == 0.0  # released (measured at 3.11 s)
     off, _ = run(20.75, False)
     assert off["fell"]
     assert pa45().balance_controller_config().push_recovery.enabled  # pa45's default

@@ -221,14 +221,18 @@ class Pa45:
                    [f"{s}_shoulder_{a}" for s in ("left", "right") for a in ("pitch", "roll")]
         c.momentum = m
         # Standing push recovery (push_recovery.hpp): once the capture point is within 3 cm of the
-        # support polygon's edge, w_torso 30 → 0.3, w_posture 1 → 0.1 and the angular-momentum task
-        # off, until 1 s after it came back, then blended back over 1 s: the CoM task takes the
-        # upper body's rotation (the hip strategy) instead of the torso task holding it upright.
-        # `poise bench push`: forward 20.0 → 21.0 N·s, backward 16.0 → 17.5, left and right
-        # 22.75 → 23.75 (1.14 / 1.14 / 1.11 / 1.11 × the ankle-only bound; issue 3 note, eighth
-        # session). The same weights all the time gave 22.0 / 18.25 / 24.25 / 24.5 N·s but slid the
-        # unloaded foot 14 mm under a 20 N·s sideways push (3 mm with the mode, as without it).
-        c.push_recovery.enabled = True
+        # support polygon's edge, w_torso 30 → 0.3, w_posture 1 → 0.1, the angular-momentum task off,
+        # w_com 100 → 500 and the CoM law's kd 20 → 30 /s, until 1 s after it came back, then blended
+        # back over 1 s: the CoM task takes the upper body's rotation (the hip strategy) instead of
+        # the torso task holding it upright. `poise bench push`: forward 20.0 → 22.5 N·s, backward
+        # 16.0 → 20.25, left and right 22.75 → 25.0 (1.23 / 1.32 / 1.17 / 1.17 × the ankle-only bound;
+        # issue 3 note, eighth session). With the standing w_com and kd: 21.0 / 17.5 / 23.75 / 23.75.
+        # The soft torso and posture all the time slid the unloaded foot 14 mm under a 20 N·s
+        # sideways push (3 mm with the mode, as without it).
+        pr = c.push_recovery
+        pr.enabled = True
+        pr.com_weight_scale, pr.com_kd_scale = 5.0, 1.5
+        c.push_recovery = pr
         # pa45's IMU class (industrial MEMS, calibrated at turn-on): gyro bias
         # repeatability ≤ 0.1 °/s. The EkfConfig default prior (0.01 rad/s) let the
         # walking's kinematic errors move the bias estimate: 2.7° of orientation

@@ -1,7 +1,7 @@
 // PushRecoveryMode: off until the capture point's margin drops below
 // trigger_margin; then the level ramps to 1 over engage_time, holds while the
 // margin stays low and for hold_time after it recovered, and ramps back to 0
-// over release_time; the weight factors are 1 + level (k − 1); disabled, a
+// over release_time; the weight and CoM-gain factors are 1 + level (k − 1); disabled, a
 // non-finite margin (engaged), a bad dt; the config errors name the field.
 #define BOOST_TEST_MODULE push_recovery
 #include <boost/test/unit_test.hpp>
@@ -63,6 +63,9 @@ BOOST_AUTO_TEST_CASE(the_weight_factors_follow_the_level) {
   c.torso_weight_scale = 0.01;
   c.posture_weight_scale = 0.1;
   c.angular_momentum_weight_scale = 0.0;
+  c.com_weight_scale = 5.0;
+  c.com_kp_scale = 0.5;
+  c.com_kd_scale = 1.5;
   PushRecoveryMode mode(c);
   WbcReferences ref;
   ref.torso_weight_scale = ref.posture_weight_scale = ref.angular_momentum_weight_scale = 7.0;
@@ -70,11 +73,16 @@ BOOST_AUTO_TEST_CASE(the_weight_factors_follow_the_level) {
   BOOST_TEST(ref.torso_weight_scale == 1.0);
   BOOST_TEST(ref.posture_weight_scale == 1.0);
   BOOST_TEST(ref.angular_momentum_weight_scale == 1.0);
+  BOOST_TEST(ref.com_weight_scale == 1.0);
+  BOOST_TEST((ref.com_kp_scale - Mat3::Identity()).norm() == 0.0);
   run(mode, 0.0, 0.01);  // level 0.5
   mode.apply(ref);
   BOOST_TEST(ref.torso_weight_scale == 0.505, boost::test_tools::tolerance(1e-9));
   BOOST_TEST(ref.posture_weight_scale == 0.55, boost::test_tools::tolerance(1e-9));
   BOOST_TEST(ref.angular_momentum_weight_scale == 0.5, boost::test_tools::tolerance(1e-9));
+  BOOST_TEST(ref.com_weight_scale == 3.0, boost::test_tools::tolerance(1e-9));
+  BOOST_TEST((ref.com_kp_scale - 0.75 * Mat3::Identity()).norm() < 1e-9);
+  BOOST_TEST((ref.com_kd_scale - 1.25 * Mat3::Identity()).norm() < 1e-9);
   run(mode, 0.0, 0.05);
   mode.apply(ref);
   BOOST_TEST(ref.torso_weight_scale == 0.01, boost::test_tools::tolerance(1e-12));
@@ -106,6 +114,9 @@ BOOST_AUTO_TEST_CASE(bad_config_is_refused_naming_the_field) {
       {[](PushRecoveryConfig& c) { c.posture_weight_scale = -0.1; }, "PushRecoveryConfig.posture_weight_scale"},
       {[](PushRecoveryConfig& c) { c.angular_momentum_weight_scale = 2.0; },
        "PushRecoveryConfig.angular_momentum_weight_scale = 2"},
+      {[](PushRecoveryConfig& c) { c.com_weight_scale = 0.0; }, "PushRecoveryConfig.com_weight_scale = 0"},
+      {[](PushRecoveryConfig& c) { c.com_kp_scale = 5.0; }, "PushRecoveryConfig.com_kp_scale = 5"},
+      {[](PushRecoveryConfig& c) { c.com_kd_scale = std::nan(""); }, "PushRecoveryConfig.com_kd_scale"},
   };
   for (const Case& k : cases) {
     PushRecoveryConfig c;

@@ -26,6 +26,9 @@ void PushRecoveryConfig::validate() const {
   requireIn("torso_weight_scale", torso_weight_scale, 0.0, 1.0);
   requireIn("posture_weight_scale", posture_weight_scale, 0.0, 1.0);
   requireIn("angular_momentum_weight_scale", angular_momentum_weight_scale, 0.0, 1.0);
+  requireIn("com_weight_scale", com_weight_scale, 0.1, 10.0);
+  requireIn("com_kp_scale", com_kp_scale, 0.1, 4.0);
+  requireIn("com_kd_scale", com_kd_scale, 0.1, 4.0);
 }
 
 PushRecoveryMode::PushRecoveryMode(const PushRecoveryConfig& config) : config_((config.validate(), config)) {}
@@ -56,6 +59,9 @@ void PushRecoveryMode::apply(WbcReferences& ref) const {
   ref.torso_weight_scale = blend(config_.torso_weight_scale);
   ref.posture_weight_scale = blend(config_.posture_weight_scale);
   ref.angular_momentum_weight_scale = blend(config_.angular_momentum_weight_scale);
+  ref.com_weight_scale = blend(config_.com_weight_scale);
+  ref.com_kp_scale = Mat3::Identity() * blend(config_.com_kp_scale);
+  ref.com_kd_scale = Mat3::Identity() * blend(config_.com_kd_scale);
 }
 
 }  // namespace poise

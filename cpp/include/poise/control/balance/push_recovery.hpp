@@ -8,9 +8,10 @@
 // within trigger_margin of the support polygon's edge (the ankles' CoP alone
 // can no longer bring it back), the mode engages and blends in, over
 // engage_time, factors on those three weights (WbcReferences::
-// torso_weight_scale, posture_weight_scale, angular_momentum_weight_scale):
-// the CoM task then takes what it needs from the upper body's rotation, whose
-// rate of angular momentum moves the CMP beyond the CoP. The mode stays on
+// torso_weight_scale, posture_weight_scale, angular_momentum_weight_scale), and
+// on the CoM task's weight and gains (com_weight_scale, com_kp_scale,
+// com_kd_scale): the CoM task then takes what it needs from the upper body's
+// rotation, whose rate of angular momentum moves the CMP beyond the CoP. The mode stays on
 // while the margin is below trigger_margin and for hold_time after, then
 // blends back out over release_time. pa45: see BalanceControllerConfig's defaults (Python:
 // poise.robots.pa45().balance_controller_config()).
@@ -38,6 +39,9 @@ struct PushRecoveryConfig {
   double torso_weight_scale{0.01};             ///< factor on w_torso at level 1, [0, 1]
   double posture_weight_scale{0.1};            ///< factor on w_posture at level 1, [0, 1]
   double angular_momentum_weight_scale{0.0};   ///< factor on the angular-momentum task at level 1, [0, 1]
+  double com_weight_scale{1.0};                ///< factor on w_com at level 1, [0.1, 10]
+  double com_kp_scale{1.0};                    ///< factor on the CoM law's kp (all axes) at level 1, [0.1, 4]
+  double com_kd_scale{1.0};                    ///< factor on the CoM law's kd (all axes) at level 1, [0.1, 4]
 
   void validate() const;  ///< throws std::invalid_argument naming the field, value and range
 };
