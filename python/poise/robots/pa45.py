@@ -224,11 +224,12 @@ class Pa45:
         # support polygon's edge, w_torso 30 → 0.3, w_posture 1 → 0.1, the angular-momentum task off,
         # w_com 100 → 500 and the CoM law's kd 20 → 30 /s, until 1 s after it came back, then blended
         # back over 1 s: the CoM task takes the upper body's rotation (the hip strategy) instead of
-        # the torso task holding it upright. `poise bench push`: forward 20.0 → 22.5 N·s, backward
-        # 16.0 → 20.25, left and right 22.75 → 25.0 (1.23 / 1.32 / 1.17 / 1.17 × the ankle-only bound;
+        # the torso task holding it upright. `poise bench push` (ranges over runs that differ only in
+        # round-off): forward 20.0 → 22.0–22.5 N·s, backward 16.0 → 20.25–20.5, left 22.75 → 25.0,
+        # right 22.75 → 24.5–25.0 (1.20–1.23 / 1.32–1.34 / 1.17 / 1.15–1.17 × the ankle-only bound;
         # issue 3 note, eighth session). With the standing w_com and kd: 21.0 / 17.5 / 23.75 / 23.75.
         # The soft torso and posture all the time slid the unloaded foot 14 mm under a 20 N·s
-        # sideways push (3 mm with the mode, as without it).
+        # sideways push (6 mm with the mode).
         pr = c.push_recovery
         pr.enabled = True
         pr.com_weight_scale, pr.com_kd_scale = 5.0, 1.5
