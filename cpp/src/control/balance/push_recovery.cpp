@@ -3,18 +3,18 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
-#include <stdexcept>
+
+#include "poise/common/config_error.hpp"
 
 namespace poise {
 
 namespace {
+// the project's config-error format, with the range written out ("in [lo, hi]", "(lo, hi]" if lo_open)
 void requireIn(const char* field, double value, double lo, double hi, bool lo_open = false) {
-  if (!std::isfinite(value) || value < lo || value > hi || (lo_open && value == lo)) {
-    std::ostringstream os;
-    os << "PushRecoveryConfig." << field << " = " << value << ": expected in " << (lo_open ? "(" : "[") << lo
-       << ", " << hi << "]";
-    throw std::invalid_argument(os.str());
-  }
+  std::ostringstream expected;
+  expected << "in " << (lo_open ? "(" : "[") << lo << ", " << hi << "]";
+  if (lo_open && !(value > lo)) throwConfigError("PushRecoveryConfig", field, value, expected.str());
+  requireConfigRange("PushRecoveryConfig", field, value, lo, hi, expected.str());
 }
 }  // namespace
 
