@@ -374,11 +374,11 @@ def main(argv=None) -> int:
     wk.add_argument("--com-gain-scale-sagittal", type=_gain_pair("--com-gain-scale-sagittal"), default=None,
                     metavar="KP,KD",
                     help="factors on the WBC's CoM gains (kp_com, kd_com) along the heading while walking, each "
-                         "in (0, 4] (default: pa45's, poise.sim.walk.WALKING_COM_GAIN_SCALE_SAGITTAL = 0.25,0.3; "
+                         "in (0, 4] (default: pa45's, poise.sim.walk.WALKING_COM_GAIN_SCALE_SAGITTAL; "
                          "1,1: the standing gains)")
     wk.add_argument("--com-gain-scale-lateral", type=_gain_pair("--com-gain-scale-lateral"), default=None,
                     metavar="KP,KD",
-                    help="the same across the heading (default: WALKING_COM_GAIN_SCALE_LATERAL = 0.25,0.5)")
+                    help="the same across the heading (default: poise.sim.walk.WALKING_COM_GAIN_SCALE_LATERAL)")
     wk.add_argument("--seed", type=int, default=1, help="sensor-noise seed")
     wk.add_argument("--video", action="store_true", help="also render walk.mp4 headless, 30 fps")
     wk.add_argument("--out", required=True, help="output directory (summary.json, log.parquet, qpos_frames.parquet, "
