@@ -8,7 +8,7 @@
     poise sim walk --speed V [--lateral V] [--yaw-rate W] --duration S [--push ...] [--no-momentum-coordination]
                    [--config FILE] --out DIR [--video]
                     [--video] --out DIR
-    poise bench push --direction forward|backward|left|right [--no-momentum-coordination] [--config FILE]
+    poise bench push --direction forward|backward|left|right [--seeds 1,2,3,4] [--no-momentum-coordination] [--config FILE]
 """
 from __future__ import annotations
 
@@ -243,15 +243,30 @@ def _sim_walk(args) -> int:
     return _write_closed_loop_outputs(walk.write_outputs, result, args, "sim walk")
 
 
+def _parse_seeds(text: str) -> list:
+    """--seeds "1,2,3" → [1, 2, 3]; ValueError naming the option otherwise."""
+    try:
+        seeds = [int(x) for x in text.split(",")]
+    except ValueError:
+        raise ValueError(f"--seeds {text!r}: expected comma-separated integers, e.g. 1,2,3,4") from None
+    if len(set(seeds)) != len(seeds) or any(s < 0 for s in seeds):
+        raise ValueError(f"--seeds {text!r}: expected distinct non-negative integers")
+    return seeds
+
+
 def _bench_push(args) -> int:
     from .sim import push
 
     if not _check_config(args, "bench push"):
         return 2
     try:
-        result = push.max_impulse(args.direction, high=args.max_impulse, step=args.step, tolerance=args.tolerance,
-                                  sensor_noise=not args.no_noise, config=args.config,
-                                  momentum_coordination=not args.no_momentum_coordination)
+        seeds = _parse_seeds(args.seeds)
+        search = dict(high=args.max_impulse, step=args.step, tolerance=args.tolerance, sensor_noise=not args.no_noise,
+                      config=args.config, momentum_coordination=not args.no_momentum_coordination)
+        if len(seeds) == 1:
+            result = push.max_impulse(args.direction, seed=seeds[0], **search)
+        else:
+            result = push.max_impulse_over_seeds(args.direction, seeds, **search)
     except (ValueError, RuntimeError) as exc:
         print(f"poise bench push: {exc}", file=sys.stderr)
         return 2
@@ -392,6 +407,8 @@ def main(argv=None) -> int:
     bp.add_argument("--max-impulse", type=float, default=40.0, help="upper end of the scan [N·s] (must fall)")
     bp.add_argument("--step", type=float, default=1.0, help="scan step [N·s] up to the first fall")
     bp.add_argument("--tolerance", type=float, default=0.25, help="bisection resolution [N·s]")
+    bp.add_argument("--seeds", default="1", metavar="S1,S2,...",
+                    help="sensor-noise seeds: one search per seed, the median and range printed (default 1)")
     _add_controller_options(bp)
     bp.set_defaults(func=_bench_push)
     args = parser.parse_args(argv)

@@ -12,6 +12,12 @@ pocket or stop short of one at random. The scan walks up from `low` in
 survived and that first fall. The result is the largest impulse below which
 every scanned impulse was survived.
 
+Near that boundary survival is chaotic: the sensor noise's seed alone moves
+it by about ±1 N·s (the fall is decided within ~0.3 s after the push by
+whether the upper body's rotation, braked before the pelvis tilts too far,
+leaves the capture point inside the feet). `max_impulse_over_seeds` repeats
+the search once per noise seed and reports the median, with the spread.
+
 Compared with the analytic ankle-only bound of the LIPM: the capture point
 ξ = x + v/ω stays inside the support polygon iff the velocity gained from the
 push satisfies v ≤ ω·d_edge, i.e. J ≤ m·ω·d_edge, with d_edge the distance
@@ -43,21 +49,22 @@ def ankle_only_bound(direction: str, description=None) -> dict:
 
 
 def survives(direction: str, impulse: float, *, sensor_noise: bool = True, config=None,
-             momentum_coordination: bool = True) -> bool:
+             momentum_coordination: bool = True, seed: int = 1) -> bool:
     ux, uy = DIRECTIONS[direction]
     force = impulse / PUSH_DURATION
     from .. import _core
     push = _core.Push(np.array([ux * force, uy * force, 0.0]), PUSH_START, PUSH_DURATION)
     result = run_stand(PUSH_START + PUSH_DURATION + SETTLE_AFTER, [push], sensor_noise=sensor_noise, config=config,
-                       momentum_coordination=momentum_coordination)
+                       momentum_coordination=momentum_coordination, seed=seed)
     return not result.summary["fell"]
 
 
 def max_impulse(direction: str, *, low: float = 0.0, high: float = 40.0, step: float = 1.0, tolerance: float = 0.25,
-                sensor_noise: bool = True, config=None, momentum_coordination: bool = True) -> dict:
+                sensor_noise: bool = True, config=None, momentum_coordination: bool = True, seed: int = 1) -> dict:
     """Scan up from `low` (must survive) in `step` N·s to the first fall (before `high`, which must not be
     survived), then bisection to `tolerance` N·s between the last survived and that fall.
-    config: None (pa45's defaults), a YAML path or a BalanceControllerConfig (as run_stand)."""
+    config: None (pa45's defaults), a YAML path or a BalanceControllerConfig (as run_stand).
+    seed: the sensor noise's (run_stand)."""
     if direction not in DIRECTIONS:
         raise ValueError(f"--direction {direction!r}: expected one of {', '.join(DIRECTIONS)}")
     if not 0 <= low < high or tolerance <= 0 or step <= 0:
@@ -67,7 +74,7 @@ def max_impulse(direction: str, *, low: float = 0.0, high: float = 40.0, step: f
 
     def trial(value: float) -> bool:
         ok = survives(direction, value, sensor_noise=sensor_noise, config=config,
-                      momentum_coordination=momentum_coordination)
+                      momentum_coordination=momentum_coordination, seed=seed)
         trials.append({"impulse_Ns": value, "survived": ok})
         return ok
 
@@ -91,4 +98,30 @@ def max_impulse(direction: str, *, low: float = 0.0, high: float = 40.0, step: f
     return {"direction": direction, "max_impulse_Ns": lo, "first_fall_Ns": hi, "scan_step_Ns": step,
             "push_duration_s": PUSH_DURATION, "ankle_only_bound_Ns": bound["impulse_Ns"],
             "ratio_to_bound": lo / bound["impulse_Ns"], "d_edge_m": bound["d_edge_m"],
-            "momentum_coordination": momentum_coordination, "trials": trials}
+            "momentum_coordination": momentum_coordination, "seed": seed, "trials": trials}
+
+
+def max_impulse_over_seeds(direction: str, seeds, *, sensor_noise: bool = True, **search) -> dict:
+    """max_impulse once per sensor-noise seed (the same search otherwise): the median of the per-seed results,
+    their range, and each seed's search. search: max_impulse's keywords (low, high, step, tolerance, config,
+    momentum_coordination)."""
+    seeds = [int(s) for s in seeds]
+    if not seeds or len(set(seeds)) != len(seeds):
+        raise ValueError(f"seeds {seeds}: expected at least one seed, no repeats")
+    if len(seeds) > 1 and not sensor_noise:
+        raise ValueError(f"seeds {seeds} without sensor noise: the seed only draws the noise, every run would be "
+                         f"the same (one seed, or noise on)")
+    runs = [max_impulse(direction, sensor_noise=sensor_noise, seed=s, **search) for s in seeds]
+    values = np.array([r["max_impulse_Ns"] for r in runs])
+    median = float(np.median(values))
+    first = runs[0]
+    return {"direction": direction, "max_impulse_Ns": median, "max_impulse_min_Ns": float(values.min()),
+            "max_impulse_max_Ns": float(values.max()), "seeds": seeds,
+            "per_seed": [{"seed": r["seed"], "max_impulse_Ns": r["max_impulse_Ns"], "first_fall_Ns": r["first_fall_Ns"],
+                          "trials": r["trials"]} for r in runs],
+            "scan_step_Ns": first["scan_step_Ns"], "push_duration_s": PUSH_DURATION,
+            "ankle_only_bound_Ns": first["ankle_only_bound_Ns"],
+            "ratio_to_bound": median / first["ankle_only_bound_Ns"],
+            "ratio_to_bound_min": float(values.min()) / first["ankle_only_bound_Ns"],
+            "ratio_to_bound_max": float(values.max()) / first["ankle_only_bound_Ns"],
+            "d_edge_m": first["d_edge_m"], "momentum_coordination": first["momentum_coordination"]}
