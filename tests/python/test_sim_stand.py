@@ -189,3 +189,31 @@ def test_push_recovery_lets_the_upper_body_go_only_beyond_the_ankles():
     off, _ = run(20.75, False)
     assert off["fell"]
     assert pa45().balance_controller_config().push_recovery.enabled  # pa45's default
+
+
+def test_the_knee_guard_lets_the_knees_straighten_for_the_hip_strategy():
+    """pa45's knee guard is λ 0.99 (flexion ≥ 16°): under a 20 N·s forward push the trunk pitches
+    forward while the hips move back, which straightens the knees. At the WbcConfig default 0.97
+    (flexion ≥ 28°, 2° from pa45's stance) the knees stop on the guard and the trunk at ~27°."""
+    import mujoco
+
+    m = mujoco.MjModel.from_xml_string(pa45().mjcf("closed"))
+    knee = m.jnt_qposadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "left_knee")]
+
+    def run(knee_lambda=None):
+        cfg = pa45().balance_controller_config()
+        if knee_lambda is not None:
+            w = cfg.wbc
+            w.knee_lambda = knee_lambda
+            cfg.wbc = w
+        r = stand.run_stand(4.1, [stand.parse_push("200,0,1.0,0.1")], config=cfg)
+        a = _core.closed_loop_log_arrays(r.log)
+        w, x, y, z = a["base_quat_true"]
+        pitch = np.degrees(np.arcsin(np.clip(2 * (w * y - z * x), -1, 1)))
+        return r.summary["fell"], np.degrees(a["qpos_frames"][knee].min()), pitch.max()
+
+    assert pa45().wbc_config().knee_lambda == pytest.approx(0.99)
+    fell, knee_min, pitch_max = run()
+    assert not fell and knee_min < -10.0 and pitch_max > 30.0       # measured −13.9°, 31.9°
+    fell, knee_min, pitch_max = run(0.97)
+    assert not fell and knee_min > -3.0 and pitch_max < 28.5        # measured −2.0°, 26.7°

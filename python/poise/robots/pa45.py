@@ -190,6 +190,14 @@ class Pa45:
         c.ankles = [WbcAnkle(f"{s}_ankle_roll", f"{s}_ankle_pitch", tau_motor) for s in ("left", "right")]
         c.knees = [WbcKneeGuard(f"{s}_knee", p.thigh_length, p.shank_length, p.knee_flexion_nominal)
                    for s in ("left", "right")]
+        # Knee guard at λ 0.99 (flexion ≥ 16°), not the WbcConfig default 0.97 (≥ 28°): pa45
+        # stands at 30° of flexion, so 0.97 left the knees 2° of extension. A forward push's hip
+        # strategy pitches the trunk forward while the hips move back, which straightens the knees;
+        # at 0.97 the guard stopped that at 26° of trunk pitch, and braking the trunk there sent the
+        # capture point back over the toes (at 0.99: 34°, knees at 16°). `poise bench push --seeds 1,2,3,4` (median):
+        # forward 21.6 → 22.9 N·s, backward 20.25 → 20.4, left 25.25 → 30.25, right 24.4 → 29.25.
+        # Walking does not reach the guard (0.48 m/s, 20 s: the same figures to 1e-9 mm).
+        c.knee_lambda = 0.99
         sole = c.sole
         sole.toe, sole.heel, sole.half_width = p.toe_length, p.heel_length, p.sole_half_width
         c.sole = sole
@@ -227,7 +235,8 @@ class Pa45:
         # the torso task holding it upright. `poise bench push` (ranges over runs that differ only in
         # round-off): forward 20.0 → 22.0–22.5 N·s, backward 16.0 → 20.25–20.5, left 22.75 → 25.0,
         # right 22.75 → 24.5–25.0 (1.20–1.23 / 1.32–1.34 / 1.17 / 1.15–1.17 × the ankle-only bound;
-        # issue 3 note, eighth session). With the standing w_com and kd: 21.0 / 17.5 / 23.75 / 23.75.
+        # issue 3 note, eighth session; seed 1, knee guard λ 0.97; with λ 0.99 see wbc_config).
+        # With the standing w_com and kd: 21.0 / 17.5 / 23.75 / 23.75.
         # The soft torso and posture all the time slid the unloaded foot 14 mm under a 20 N·s
         # sideways push (6 mm with the mode).
         pr = c.push_recovery
