@@ -71,7 +71,11 @@ void expose_balance(py::module_& m) {
       .def_readwrite("torso_weight_scale", &PushRecoveryConfig::torso_weight_scale, "[0, 1] factor on w_torso")
       .def_readwrite("posture_weight_scale", &PushRecoveryConfig::posture_weight_scale, "[0, 1] factor on w_posture")
       .def_readwrite("angular_momentum_weight_scale", &PushRecoveryConfig::angular_momentum_weight_scale,
-                     "[0, 1] factor on the angular-momentum task's weight")
+                     "[0, 1] factor on the angular-momentum task's weight (but its held roll row)")
+      .def_readwrite("held_roll_momentum_weight_scale", &PushRecoveryConfig::held_roll_momentum_weight_scale,
+                     "[0, 100] factor on the angular-momentum task's roll row (a sagittal push's direction)")
+      .def_readwrite("held_roll_momentum_damping", &PushRecoveryConfig::held_roll_momentum_damping,
+                     "[1/s], [0, 100]: the roll row's target is l̇_ref − this · L_roll")
       .def_readwrite("com_weight_scale", &PushRecoveryConfig::com_weight_scale, "[0.1, 10] factor on w_com")
       .def_readwrite("com_kp_scale", &PushRecoveryConfig::com_kp_scale, "[0.1, 4] factor on the CoM law's kp")
       .def_readwrite("com_kd_scale", &PushRecoveryConfig::com_kd_scale, "[0.1, 4] factor on the CoM law's kd")

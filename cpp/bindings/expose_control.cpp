@@ -97,6 +97,13 @@ void expose_control(py::module_& m) {
       .def_readwrite("torso_weight_scale", &WbcReferences::torso_weight_scale, "this tick's factor on w_torso (≥ 0)")
       .def_readwrite("angular_momentum_weight_scale", &WbcReferences::angular_momentum_weight_scale,
                      "this tick's factor on the angular-momentum task's weight (≥ 0)")
+      .def_readwrite("angular_momentum_held_axis", &WbcReferences::angular_momentum_held_axis,
+                     "unit world axis whose angular-momentum row is held apart: weight × "
+                     "angular_momentum_held_weight_scale, target l̇_ref − angular_momentum_held_damping · L; zero: none")
+      .def_readwrite("angular_momentum_held_weight_scale", &WbcReferences::angular_momentum_held_weight_scale,
+                     "this tick's factor on the angular-momentum row about angular_momentum_held_axis (≥ 0)")
+      .def_readwrite("angular_momentum_held_damping", &WbcReferences::angular_momentum_held_damping,
+                     "[1/s] damping of the angular momentum about angular_momentum_held_axis (≥ 0)")
       .def_readwrite("posture_weight_scale", &WbcReferences::posture_weight_scale,
                      "this tick's factor on w_posture (≥ 0)")
       .def_readwrite("com_kp_scale", &WbcReferences::com_kp_scale,

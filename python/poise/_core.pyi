@@ -850,6 +850,30 @@ class WbcReferences:
     def a_foot(self, arg0: typing.Annotated[collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[6, 1]"]], "FixedSize(2)"]) -> None:
         ...
     @property
+    def angular_momentum_held_axis(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        unit world axis whose angular-momentum row is held apart: weight × angular_momentum_held_weight_scale, target l̇_ref − angular_momentum_held_damping · L; zero: none
+        """
+    @angular_momentum_held_axis.setter
+    def angular_momentum_held_axis(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+    @property
+    def angular_momentum_held_damping(self) -> float:
+        """
+        [1/s] damping of the angular momentum about angular_momentum_held_axis (≥ 0)
+        """
+    @angular_momentum_held_damping.setter
+    def angular_momentum_held_damping(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def angular_momentum_held_weight_scale(self) -> float:
+        """
+        this tick's factor on the angular-momentum row about angular_momentum_held_axis (≥ 0)
+        """
+    @angular_momentum_held_weight_scale.setter
+    def angular_momentum_held_weight_scale(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def angular_momentum_weight_scale(self) -> float:
         """
         this tick's factor on the angular-momentum task's weight (≥ 0)
@@ -1911,7 +1935,7 @@ class PushRecoveryConfig:
     @property
     def angular_momentum_weight_scale(self) -> float:
         """
-        [0, 1] factor on the angular-momentum task's weight
+        [0, 1] factor on the angular-momentum task's weight (but its held roll row)
         """
     @angular_momentum_weight_scale.setter
     def angular_momentum_weight_scale(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1947,6 +1971,22 @@ class PushRecoveryConfig:
         """
     @engage_time.setter
     def engage_time(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def held_roll_momentum_damping(self) -> float:
+        """
+        [1/s], [0, 100]: the roll row's target is l̇_ref − this · L_roll
+        """
+    @held_roll_momentum_damping.setter
+    def held_roll_momentum_damping(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def held_roll_momentum_weight_scale(self) -> float:
+        """
+        [0, 100] factor on the angular-momentum task's roll row (a sagittal push's direction)
+        """
+    @held_roll_momentum_weight_scale.setter
+    def held_roll_momentum_weight_scale(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def hold_time(self) -> float:

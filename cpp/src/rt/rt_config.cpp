@@ -357,7 +357,9 @@ void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, PushReco
   m("enabled", c.enabled)("trigger_margin", c.trigger_margin)("hold_time", c.hold_time)("engage_time", c.engage_time)(
       "release_time", c.release_time)(
       "torso_weight_scale", c.torso_weight_scale)("posture_weight_scale", c.posture_weight_scale)(
-      "angular_momentum_weight_scale", c.angular_momentum_weight_scale)("com_weight_scale", c.com_weight_scale)(
+      "angular_momentum_weight_scale", c.angular_momentum_weight_scale)(
+      "held_roll_momentum_weight_scale", c.held_roll_momentum_weight_scale)(
+      "held_roll_momentum_damping", c.held_roll_momentum_damping)("com_weight_scale", c.com_weight_scale)(
       "com_kp_scale", c.com_kp_scale)("com_kd_scale", c.com_kd_scale);
   m.finish();
 }

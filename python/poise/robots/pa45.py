@@ -239,9 +239,15 @@ class Pa45:
         # With the standing w_com and kd: 21.0 / 17.5 / 23.75 / 23.75.
         # The soft torso and posture all the time slid the unloaded foot 14 mm under a 20 N·s
         # sideways push (6 mm with the mode).
+        # A sagittal push keeps the angular-momentum task's roll row (push_recovery.hpp), at
+        # 10 × w_angular_momentum with 2 /s of damping: with the whole task off the QP rocked a
+        # forward push's load from foot to foot (one sole at the 5 N minimum for 100 ms at a time)
+        # and the torso rolled 10–28° before it fell. `poise bench push --seeds 1,2,3,4` (median):
+        # forward 22.875 → 23.5 N·s, backward 20.375 → 20.0; sideways pushes are not affected.
         pr = c.push_recovery
         pr.enabled = True
         pr.com_weight_scale, pr.com_kd_scale = 5.0, 1.5
+        pr.held_roll_momentum_weight_scale, pr.held_roll_momentum_damping = 10.0, 2.0
         c.push_recovery = pr
         # pa45's IMU class (industrial MEMS, calibrated at turn-on): gyro bias
         # repeatability ≤ 0.1 °/s. The EkfConfig default prior (0.01 rad/s) let the

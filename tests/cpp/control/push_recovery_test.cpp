@@ -58,6 +58,46 @@ BOOST_AUTO_TEST_CASE(engages_at_the_edge_holds_then_releases_slowly) {
   BOOST_TEST(!mode.engaged());
 }
 
+// A sagittal push (the CoM's velocity within 45° of the stance's heading, either
+// way) latches its direction as the held roll axis at engagement; a sideways
+// push, a standstill or the update without velocities holds none; the held
+// row's factor blends like the others, its damping is level × the config's.
+BOOST_AUTO_TEST_CASE(a_sagittal_push_holds_its_roll_row) {
+  PushRecoveryConfig c = enabledConfig();
+  c.held_roll_momentum_weight_scale = 10.0;
+  c.held_roll_momentum_damping = 2.0;
+  const Vec2 heading(2.0, 0.0);  // any length
+  auto engage = [&](const Vec2& v_com) {
+    PushRecoveryMode mode(c);
+    mode.update(0.08, v_com, heading, kDt);
+    BOOST_TEST(mode.heldAxis().norm() == 0.0);  // not engaged: none
+    mode.update(0.01, v_com, heading, kDt);
+    return mode;
+  };
+  PushRecoveryMode forward = engage(Vec2(0.3, 0.1));
+  BOOST_TEST((forward.heldAxis() - Vec3(0.3, 0.1, 0.0).normalized()).norm() < 1e-12);
+  BOOST_TEST((engage(Vec2(-0.3, 0.25)).heldAxis() - Vec3(-0.3, 0.25, 0.0).normalized()).norm() < 1e-12);
+  BOOST_TEST(engage(Vec2(0.25, -0.3)).heldAxis().norm() == 0.0);  // beyond 45°: sideways
+  BOOST_TEST(engage(Vec2(5e-4, 0.0)).heldAxis().norm() == 0.0);   // standstill
+  // latched: the velocity later does not move it
+  for (int i = 0; i < 10; ++i) forward.update(0.01, Vec2(0.0, 0.3), heading, kDt);
+  BOOST_TEST((forward.heldAxis() - Vec3(0.3, 0.1, 0.0).normalized()).norm() < 1e-12);
+  WbcReferences ref;
+  forward.apply(ref);
+  BOOST_TEST(forward.level() == 0.55, boost::test_tools::tolerance(1e-9));
+  BOOST_TEST((ref.angular_momentum_held_axis - forward.heldAxis()).norm() == 0.0);
+  BOOST_TEST(ref.angular_momentum_held_weight_scale == 1.0 + 0.55 * 9.0, boost::test_tools::tolerance(1e-9));
+  BOOST_TEST(ref.angular_momentum_held_damping == 0.55 * 2.0, boost::test_tools::tolerance(1e-9));
+  PushRecoveryMode plain(c);
+  plain.update(0.01, kDt);
+  BOOST_TEST(plain.engaged());
+  BOOST_TEST(plain.heldAxis().norm() == 0.0);
+  plain.apply(ref);
+  BOOST_TEST(ref.angular_momentum_held_axis.norm() == 0.0);
+  forward.reset();
+  BOOST_TEST(forward.heldAxis().norm() == 0.0);
+}
+
 BOOST_AUTO_TEST_CASE(the_weight_factors_follow_the_level) {
   PushRecoveryConfig c = enabledConfig();
   c.torso_weight_scale = 0.01;
@@ -114,6 +154,10 @@ BOOST_AUTO_TEST_CASE(bad_config_is_refused_naming_the_field) {
       {[](PushRecoveryConfig& c) { c.posture_weight_scale = -0.1; }, "PushRecoveryConfig.posture_weight_scale"},
       {[](PushRecoveryConfig& c) { c.angular_momentum_weight_scale = 2.0; },
        "PushRecoveryConfig.angular_momentum_weight_scale = 2"},
+      {[](PushRecoveryConfig& c) { c.held_roll_momentum_weight_scale = 101.0; },
+       "PushRecoveryConfig.held_roll_momentum_weight_scale = 101"},
+      {[](PushRecoveryConfig& c) { c.held_roll_momentum_damping = -1.0; },
+       "PushRecoveryConfig.held_roll_momentum_damping = -1"},
       {[](PushRecoveryConfig& c) { c.com_weight_scale = 0.0; }, "PushRecoveryConfig.com_weight_scale = 0"},
       {[](PushRecoveryConfig& c) { c.com_kp_scale = 5.0; }, "PushRecoveryConfig.com_kp_scale = 5"},
       {[](PushRecoveryConfig& c) { c.com_kd_scale = std::nan(""); }, "PushRecoveryConfig.com_kd_scale"},

@@ -634,6 +634,49 @@ BOOST_AUTO_TEST_CASE(the_angular_momentum_weight_factor_scales_the_momentum_task
   BOOST_TEST((solved(c, std::nan("")) - full).norm() < 1e-9 * (1.0 + full.norm()));
 }
 
+// One axis of the angular-momentum task held apart (push recovery's roll row):
+// about it the task tracks l̇_ref − k L at its own weight while the rows ⊥ it keep
+// the task's factor; equal factors and no damping are the plain task, and an
+// axis that is not unit is none.
+BOOST_AUTO_TEST_CASE(the_held_axis_of_the_angular_momentum_task_tracks_its_damped_target) {
+  struct Solved {
+    VecX v_dot;
+    Vec3 l_dot, L;
+  };
+  auto solved = [](double scale, const Vec3& axis, double held_scale, double damping) {
+    Fixture fx;
+    // the arms swinging sideways: roll momentum for the damping to act on
+    for (const char* j : {"left_shoulder_roll", "right_shoulder_roll"}) fx.stance.v[6 + fx.model.jointIndex(j)] = 3.0;
+    fx.dyn.update(fx.stance.q, fx.stance.v);
+    fx.ref.a_com = Vec3(1.5, 0.0, 0.0);         // a forward push's deceleration demand
+    fx.ref.l_dot_com = Vec3(4.0, -20.0, 2.0);
+    fx.ref.angular_momentum_weight_scale = scale;
+    fx.ref.angular_momentum_held_axis = axis;
+    fx.ref.angular_momentum_held_weight_scale = held_scale;
+    fx.ref.angular_momentum_held_damping = damping;
+    WbcConfig c = pa45Config();
+    c.eps_abs = 1e-9;
+    c.w_angular_momentum = 10.0;
+    WholeBodyQp wbc(fx.model, c);
+    BOOST_REQUIRE(fx.solve(wbc) == WbcStatus::kOk);
+    const auto A = fx.dyn.centroidalMomentumMatrix().bottomRows<3>();
+    return Solved{fx.out.v_dot, A * fx.out.v_dot + fx.dyn.centroidalMomentumBias().tail<3>(), A * fx.stance.v};
+  };
+  const Vec3 x = Vec3::UnitX();
+  const Solved plain = solved(1.0, Vec3::Zero(), 1.0, 0.0), split = solved(1.0, x, 1.0, 0.0);
+  BOOST_TEST((split.v_dot - plain.v_dot).norm() < 1e-5 * (1.0 + plain.v_dot.norm()));
+  const Solved off = solved(0.0, Vec3::Zero(), 1.0, 0.0);
+  BOOST_TEST((solved(0.0, 2.0 * x, 100.0, 5.0).v_dot - off.v_dot).norm() < 1e-9 * (1.0 + off.v_dot.norm()));
+  // held at 100 × with damping 5 /s while the rest of the task is off
+  const Solved held = solved(0.0, x, 100.0, 5.0);
+  const double target = 4.0 - 5.0 * held.L.x();
+  BOOST_TEST(std::fabs(5.0 * held.L.x()) > 1.0);  // the damping term matters
+  BOOST_TEST(std::fabs(held.l_dot.x() - target) < 0.1 * std::fabs(off.l_dot.x() - target));
+  BOOST_TEST(std::fabs(held.l_dot.x() - target) < 0.5);
+  // the pitch row stays off: the hip strategy's momentum is not pulled to l̇_ref
+  BOOST_TEST(std::fabs(held.l_dot.y() - off.l_dot.y()) < 0.1 * std::fabs(off.l_dot.y() + 20.0));
+}
+
 // The references' CoM gain factors act per axis of their own frame: with
 // S = R diag(s) Rᵀ the CoM law's error terms scale by s along R's axes;
 // identity and non-finite factors leave the configured law; in the QP a factor

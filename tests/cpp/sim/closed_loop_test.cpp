@@ -137,14 +137,18 @@ BOOST_AUTO_TEST_CASE(the_whole_tick_does_not_allocate) {
   BOOST_TEST(in_tick == 0);
 }
 
-BOOST_AUTO_TEST_CASE(the_whole_tick_does_not_allocate_through_a_push) {
-  // A 9 N·s forward push: the CoP saturates at the toe, the hip strategy
-  // engages and releases, WBC inequalities enter and leave the active set.
-  // (Known exception, not covered here: at 15 N·s ProxQP 0.8 allocates one
-  // Eigen temporary in 6 of 1500 ticks, when several rows enter its LDLᵀ at
-  // once — linalg/dense/modify.hpp, ldlt_insert_rows_and_cols_impl.)
+namespace {
+struct PushAllocations {
+  long in_tick{0};             // heap allocations inside controller.update after the warm-up
+  bool hip_strategy{false};    // momentum coordination's hip strategy was on at some tick
+  double max_recovery_level{0.0};
+  double min_capture_point_margin{1e9};  // [m]
+};
+
+/// A forward push of force_x [N] for 0.1 s on the standing robot: 1500 ticks, allocations counted.
+PushAllocations allocationsThroughAPush(const BalanceControllerConfig& config, double force_x) {
   sim::MujocoRobot robot = makeRobot();
-  BalanceController controller(pa45Model(), pa45Config(robot));
+  BalanceController controller(pa45Model(), config);
   ClosedLoopSimulation loop(robot, controller);
   loop.run(0.05, {});
   SensorFrame frame;
@@ -152,20 +156,51 @@ BOOST_AUTO_TEST_CASE(the_whole_tick_does_not_allocate_through_a_push) {
   ActuatorCommand cmd;
   cmd.resize(robot.numActuators());
   const int pelvis = robot.bodyId("pelvis");
-  long in_tick = 0;
-  bool hip_strategy = false;
+  PushAllocations r;
   for (int i = 0; i < 1500; ++i) {
-    robot.applyExternalForce(pelvis, Vec3(i >= 100 && i < 200 ? 90.0 : 0.0, 0.0, 0.0), Vec3::Zero());
+    robot.applyExternalForce(pelvis, Vec3(i >= 100 && i < 200 ? force_x : 0.0, 0.0, 0.0), Vec3::Zero());
     robot.readSensors(frame);
     const long before = poise::test::heapAllocations();
     controller.update(frame, cmd);
-    if (i >= 20) in_tick += poise::test::heapAllocations() - before;  // (first ticks: warm-up)
-    hip_strategy = hip_strategy || controller.telemetry().momentum.hip_strategy;
+    if (i >= 20) r.in_tick += poise::test::heapAllocations() - before;  // (first ticks: warm-up)
+    r.hip_strategy = r.hip_strategy || controller.telemetry().momentum.hip_strategy;
+    r.max_recovery_level = std::max(r.max_recovery_level, controller.telemetry().push_recovery_level);
+    r.min_capture_point_margin =
+        std::min(r.min_capture_point_margin, controller.telemetry().indicators.capture_point_margin);
     robot.applyCommand(cmd);
     robot.step();
   }
-  BOOST_TEST(hip_strategy);  // the push did reach the saturated regime
-  BOOST_TEST(in_tick == 0);
+  return r;
+}
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(the_whole_tick_does_not_allocate_through_a_push) {
+  // The CoP saturates at the toe, the hip strategy engages and releases, WBC
+  // inequalities enter and leave the active set.
+  // (Known exception, not covered here: at 15 N·s ProxQP 0.8 allocates one
+  // Eigen temporary in 6 of 1500 ticks, when several rows enter its LDLᵀ at
+  // once — linalg/dense/modify.hpp, ldlt_insert_rows_and_cols_impl.)
+  sim::MujocoRobot robot = makeRobot();
+  const PushAllocations r = allocationsThroughAPush(pa45Config(robot), 90.0);  // 9 N·s
+  BOOST_TEST(r.hip_strategy);  // the push did reach the saturated regime
+  BOOST_TEST(r.in_tick == 0);
+}
+
+BOOST_AUTO_TEST_CASE(the_whole_tick_does_not_allocate_through_a_push_recovery) {
+  // Push recovery on, with pa45's held roll row; a 12 N·s push engages it through
+  // a wide trigger margin (8 cm; at 9 N·s the capture point came within 8.1 cm).
+  sim::MujocoRobot robot = makeRobot();
+  BalanceControllerConfig c = pa45Config(robot);
+  c.push_recovery.enabled = true;
+  c.push_recovery.trigger_margin = 0.08;
+  c.push_recovery.com_weight_scale = 5.0;
+  c.push_recovery.com_kd_scale = 1.5;
+  c.push_recovery.held_roll_momentum_weight_scale = 10.0;
+  c.push_recovery.held_roll_momentum_damping = 2.0;
+  const PushAllocations r = allocationsThroughAPush(c, 120.0);
+  BOOST_TEST_MESSAGE("capture point margin min " << r.min_capture_point_margin << " m");
+  BOOST_TEST(r.max_recovery_level == 1.0);  // the mode (and its held roll row) did act
+  BOOST_TEST(r.in_tick == 0);
 }
 
 BOOST_AUTO_TEST_CASE(bad_sensor_values_give_damping_never_nan) {

@@ -299,6 +299,9 @@ ControllerStatus BalanceController::update(const SensorFrame& frame, ActuatorCom
   ref_.torso_weight_scale = 1.0;
   ref_.posture_weight_scale = 1.0;
   ref_.angular_momentum_weight_scale = 1.0;
+  ref_.angular_momentum_held_axis.setZero();
+  ref_.angular_momentum_held_weight_scale = 1.0;
+  ref_.angular_momentum_held_damping = 0.0;
   ref_.com_kp_scale.setIdentity();
   ref_.com_kd_scale.setIdentity();
   if (source_) {
@@ -311,7 +314,11 @@ ControllerStatus BalanceController::update(const SensorFrame& frame, ActuatorCom
         ref_.in_contact[k] = ekf_.inContact(k) || (ref_.in_contact[k] && !ekf_.inContact(1 - k));
     // standing: the hip strategy's weights while the last tick's capture point is at the edge
     // (none before the first tick's indicators)
-    if (have_indicators_) push_recovery_.update(telemetry_.indicators.capture_point_margin, config_.dt);
+    if (have_indicators_) {
+      const Vec2 x_heading = (dyn_.contactRotation(0).col(0) + dyn_.contactRotation(1).col(0)).head<2>();
+      push_recovery_.update(telemetry_.indicators.capture_point_margin, Vec2(telemetry_.v_com.head<2>()), x_heading,
+                            config_.dt);
+    }
     push_recovery_.apply(ref_);
   }
   telemetry_.push_recovery_level = push_recovery_.level();

@@ -88,8 +88,30 @@ void forEachTask(const WbcConfig& c, const FloatingBaseDynamics& dyn, double mas
        Vec3(ref.omega_dot_torso + c.kd_torso * (ref.omega_torso - omega) + c.kp_torso * e - drift.tail<3>()),
        c.w_torso * weightScale(ref.torso_weight_scale));
   // centroidal angular momentum rate: A_G,ang v̇ + (Ȧ_G v)_ang = l̇_ref
-  task(dyn.centroidalMomentumMatrix().bottomRows<3>(), Vec3(ref.l_dot_com - hdot_bias.tail<3>()),
-       c.w_angular_momentum * weightScale(ref.angular_momentum_weight_scale));
+  const auto A_ang = dyn.centroidalMomentumMatrix().bottomRows<3>();
+  const Vec3 l_dot_target = ref.l_dot_com - hdot_bias.tail<3>();
+  const double w_l = c.w_angular_momentum * weightScale(ref.angular_momentum_weight_scale);
+  const double n_held = ref.angular_momentum_held_axis.norm();
+  if (!(n_held >= 0.99 && n_held <= 1.01)) {
+    task(A_ang, l_dot_target, w_l);
+  } else {
+    // rows in the basis (u, e1, e2) of the held axis u; the torso's Jacobian
+    // rows (added above) are free scratch now
+    const Vec3 u = ref.angular_momentum_held_axis / n_held;
+    const Vec3 e1 = (std::abs(u.z()) < 0.9 ? u.cross(Vec3::UnitZ()) : u.cross(Vec3::UnitX())).normalized();
+    Mat3 B;
+    B.row(0) = u.transpose();
+    B.row(1) = e1.transpose();
+    B.row(2) = u.cross(e1).transpose();
+    J_torso.topRows<3>() = B.lazyProduct(A_ang);
+    const double k_d = std::isfinite(ref.angular_momentum_held_damping) && ref.angular_momentum_held_damping > 0.0
+                           ? ref.angular_momentum_held_damping
+                           : 0.0;
+    const double L_u = u.dot(A_ang * v);
+    task(J_torso.topRows<1>(), Eigen::Matrix<double, 1, 1>(u.dot(l_dot_target) - k_d * L_u),
+         c.w_angular_momentum * weightScale(ref.angular_momentum_held_weight_scale));
+    task(J_torso.middleRows<2>(1), Vec2(e1.dot(l_dot_target), B.row(2).dot(l_dot_target)), w_l);
+  }
   // swing feet
   for (int k = 0; k < 2; ++k) {
     if (ref.in_contact[k]) continue;

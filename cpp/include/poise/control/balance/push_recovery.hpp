@@ -16,8 +16,21 @@
 // blends back out over release_time. pa45: see BalanceControllerConfig's defaults (Python:
 // poise.robots.pa45().balance_controller_config()).
 //
+// A sagittal push (the CoM's velocity when the mode engages within 45° of the
+// stance's heading) keeps one axis of the angular-momentum task: the roll axis
+// (the push's horizontal direction, latched), weighted
+// held_roll_momentum_weight_scale × and with the target l̇_ref −
+// held_roll_momentum_damping · L (WbcReferences::angular_momentum_held_axis).
+// Why: with the whole task off, the QP shifted a forward push's load from foot
+// to foot (the summed pitch moment at the toes is the same either way) and
+// nothing held the roll momentum that made: pa45 at 24 N·s forward rocked onto
+// one foot (the other at the 5 N minimum) and the torso rolled 10–28° before
+// it fell. A sideways push is left alone: there one foot unloads anyway, and
+// held pitch or yaw momentum made pa45 fall at 27 N·s (it survives 31 without).
+//
 // level ∈ [0, 1] (0: off, the standing weights; 1: the recovery factors),
-// linear in time while blending; the factors are 1 + level (k − 1).
+// linear in time while blending; the factors are 1 + level (k − 1), the
+// damping level · k.
 //
 // Model/Data: the config is validated once (the controller's constructor);
 // update() and apply() are RT-safe (no allocation, no exception).
@@ -38,7 +51,12 @@ struct PushRecoveryConfig {
   double release_time{1.0};
   double torso_weight_scale{0.01};             ///< factor on w_torso at level 1, [0, 1]
   double posture_weight_scale{0.1};            ///< factor on w_posture at level 1, [0, 1]
-  double angular_momentum_weight_scale{0.0};   ///< factor on the angular-momentum task at level 1, [0, 1]
+  double angular_momentum_weight_scale{0.0};   ///< factor on the angular-momentum task (but a sagittal push's held roll row) at level 1, [0, 1]
+  /// factor on the angular-momentum task's roll row (sagittal pushes) at level
+  /// 1, [0, 100]: = angular_momentum_weight_scale with no damping is the task
+  /// scaled as one
+  double held_roll_momentum_weight_scale{0.0};
+  double held_roll_momentum_damping{0.0};      ///< its target l̇_ref − this · L_roll at level 1 [1/s], [0, 100]
   double com_weight_scale{1.0};                ///< factor on w_com at level 1, [0.1, 10]
   double com_kp_scale{1.0};                    ///< factor on the CoM law's kp (all axes) at level 1, [0.1, 4]
   double com_kd_scale{1.0};                    ///< factor on the CoM law's kd (all axes) at level 1, [0.1, 4]
@@ -57,12 +75,19 @@ class PushRecoveryMode {
   /// recovery stays engaged); dt ≤ 0 or non-finite changes nothing. Returns
   /// the level. RT-safe.
   double update(double capture_point_margin, double dt);
+  /// The same, with the CoM's horizontal velocity v_com_xy [m/s] and the
+  /// stance's heading x_heading_xy (world, any length): engaging latches the
+  /// roll axis v̂ if v is within 45° of the heading (either way) and |v| ≥ 1 mm/s,
+  /// else none. RT-safe.
+  double update(double capture_point_margin, const Vec2& v_com_xy, const Vec2& x_heading_xy, double dt);
   /// Writes the level's weight factors into ref (1 at level 0). RT-safe.
   void apply(WbcReferences& ref) const;
 
   double level() const { return level_; }
   bool engaged() const { return engaged_; }
   long engagements() const { return engagements_; }  ///< off → on transitions since construction
+  /// The roll axis latched at the last engagement (world, unit; zero: none).
+  const Vec3& heldAxis() const { return held_axis_; }
   const PushRecoveryConfig& config() const { return config_; }
 
  private:
@@ -70,6 +95,7 @@ class PushRecoveryMode {
   double level_{0.0};
   double since_recovered_{0.0};  // time with the margin above trigger_margin while engaged [s]
   bool engaged_{false};
+  Vec3 held_axis_{Vec3::Zero()};
   long engagements_{0};
 };
 

@@ -177,6 +177,17 @@ struct WbcReferences {
   /// The same on the angular-momentum task's weight (standing push recovery
   /// lets the upper body go: PushRecoveryMode).
   double angular_momentum_weight_scale{1.0};
+  /// One axis of the angular-momentum task held apart (zero: none). With a
+  /// unit world axis u here, the task's row about u weighs w_angular_momentum ·
+  /// angular_momentum_held_weight_scale with the target l̇_ref,u −
+  /// angular_momentum_held_damping · L_u (L the centroidal angular momentum),
+  /// the two rows ⊥ u keep w_angular_momentum · angular_momentum_weight_scale
+  /// and l̇_ref (push recovery: the roll of a sagittal push is damped while the
+  /// rest of the task is let go). Non-unit (|u| ∉ [0.99, 1.01]) → none;
+  /// negative or non-finite scale / damping → 1 / 0.
+  Vec3 angular_momentum_held_axis{Vec3::Zero()};
+  double angular_momentum_held_weight_scale{1.0};
+  double angular_momentum_held_damping{0.0};  ///< [1/s]
   /// This tick's factors on the CoM law's gains, world axes (3 × 3): K_p and
   /// K_d become kp_com·S_p and kd_com·S_d (identity: the configured gains). A
   /// reference source's per-axis gains: walking softens the CoM along its
