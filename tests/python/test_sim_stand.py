@@ -192,10 +192,9 @@ def test_push_recovery_lets_the_upper_body_go_only_beyond_the_ankles():
 
 
 def test_the_knee_guard_lets_the_knees_straighten_for_the_hip_strategy():
-    """pa45's knee guard is λ 0.99 (flexion ≥ 16°): under a 19 N·s forward push the trunk pitches
-    forward while the hips move back, which straightens the knees. At the WbcConfig default 0.97
-    (flexion ≥ 28°, 2° from pa45's stance) the knees stop on the guard and the trunk at ~26°
-    (and a 20 N·s push is a fall)."""
+    """pa45's knee guard is λ 0.993 (flexion ≥ 13.6°): under a 20 N·s forward push the trunk
+    pitches forward while the hips move back, which straightens the knees. At the WbcConfig default
+    0.97 (flexion ≥ 28°, 2° from pa45's stance) the knees stop on the guard and the trunk at ~26°."""
     import mujoco
 
     m = mujoco.MjModel.from_xml_string(pa45().mjcf("closed"))
@@ -207,24 +206,24 @@ def test_the_knee_guard_lets_the_knees_straighten_for_the_hip_strategy():
             w = cfg.wbc
             w.knee_lambda = knee_lambda
             cfg.wbc = w
-        r = stand.run_stand(4.1, [stand.parse_push("190,0,1.0,0.1")], config=cfg)
+        r = stand.run_stand(4.1, [stand.parse_push("200,0,1.0,0.1")], config=cfg)
         a = _core.closed_loop_log_arrays(r.log)
         w, x, y, z = a["base_quat_true"]
         pitch = np.degrees(np.arcsin(np.clip(2 * (w * y - z * x), -1, 1)))
         return r.summary["fell"], np.degrees(a["qpos_frames"][knee].min()), pitch.max()
 
-    assert pa45().wbc_config().knee_lambda == pytest.approx(0.99)
+    assert pa45().wbc_config().knee_lambda == pytest.approx(0.993)
     fell, knee_min, pitch_max = run()
-    assert not fell and knee_min < -10.0 and pitch_max > 27.5       # measured −14.0°, 28.5°
+    assert not fell and knee_min < -12.0 and pitch_max > 31.0       # measured −16.6°, 33.0°
     fell, knee_min, pitch_max = run(0.97)
-    assert not fell and knee_min > -3.0 and pitch_max < 27.0        # measured −2.0°, 25.9°
+    assert not fell and knee_min > -3.0 and pitch_max < 28.5        # measured −2.0°, 26.5°
 
 
 def test_a_forward_push_keeps_the_roll_momentum_damped():
     """pa45's push recovery holds the angular-momentum task's roll row for a sagittal push
     (10 × its weight, 2 /s of damping): with the whole task let go, the QP shifts a forward push's
-    load from foot to foot and nothing damps the roll momentum that makes. 21 N·s forward, seed 1:
-    RMS of the true centroidal L_x over the second after the push 0.17 N·m·s held, 0.88 without."""
+    load from foot to foot and nothing damps the roll momentum that makes. 22 N·s forward, seed 1:
+    RMS of the true centroidal L_x over the second after the push 0.70 N·m·s held, 2.03 without."""
 
     def roll_rms(held):
         cfg = pa45().balance_controller_config()
@@ -232,7 +231,7 @@ def test_a_forward_push_keeps_the_roll_momentum_damped():
             pr = cfg.push_recovery
             pr.held_roll_momentum_weight_scale, pr.held_roll_momentum_damping = held, 0.0
             cfg.push_recovery = pr
-        r = stand.run_stand(2.5, [stand.parse_push("210,0,1.0,0.1")], config=cfg)
+        r = stand.run_stand(2.5, [stand.parse_push("220,0,1.0,0.1")], config=cfg)
         a = _core.closed_loop_log_arrays(r.log)
         L_x = a["angular_momentum_true"][0, 1000:2000]
         return r.summary["fell"], float(np.sqrt(np.mean(L_x ** 2)))
@@ -240,6 +239,6 @@ def test_a_forward_push_keeps_the_roll_momentum_damped():
     pr = pa45().balance_controller_config().push_recovery
     assert (pr.held_roll_momentum_weight_scale, pr.held_roll_momentum_damping) == (10.0, 2.0)
     fell, held = roll_rms(None)
-    assert not fell and held < 0.4          # measured 0.17
+    assert not fell and held < 1.2          # measured 0.70
     fell, let_go = roll_rms(0.0)            # = the task off about every axis, as before
-    assert not fell and let_go > 0.5        # measured 0.88
+    assert not fell and let_go > 1.5        # measured 2.03

@@ -190,14 +190,18 @@ class Pa45:
         c.ankles = [WbcAnkle(f"{s}_ankle_roll", f"{s}_ankle_pitch", tau_motor) for s in ("left", "right")]
         c.knees = [WbcKneeGuard(f"{s}_knee", p.thigh_length, p.shank_length, p.knee_flexion_nominal)
                    for s in ("left", "right")]
-        # Knee guard at λ 0.99 (flexion ≥ 16°), not the WbcConfig default 0.97 (≥ 28°): pa45
+        # Knee guard at λ 0.993 (flexion ≥ 13.6°), not the WbcConfig default 0.97 (≥ 28°): pa45
         # stands at 30° of flexion, so 0.97 left the knees 2° of extension. A forward push's hip
-        # strategy pitches the trunk forward while the hips move back, which straightens the knees;
-        # at 0.97 the guard stopped that at 26° of trunk pitch, and braking the trunk there sent the
-        # capture point back over the toes (at 0.99: 34°, knees at 16°). `poise bench push --seeds 1,2,3,4` (median):
-        # forward 21.6 → 22.9 N·s, backward 20.25 → 20.4, left 25.25 → 30.25, right 24.4 → 29.25.
-        # Walking does not reach the guard (0.48 m/s, 20 s: the same figures to 1e-9 mm).
-        c.knee_lambda = 0.99
+        # strategy pitches the trunk forward while the hips move back and the CoM height is held,
+        # which straightens the knees; at 0.97 the guard stopped that at 26° of trunk pitch, and
+        # braking the trunk there sent the capture point back over the toes (at 0.99: 34°, knees at
+        # 16°). `poise bench push --seeds 1,2,3,4` (median): forward 21.6 → 22.9 N·s (0.97 → 0.99),
+        # backward 20.25 → 20.4, left 25.25 → 30.25, right 24.4 → 29.25. With the held roll row and
+        # the softer recovery torso (balance_controller_config), 0.99 → 0.993: forward 23.6 → 24.25;
+        # 0.995 gave forward 24.1 but left 26.25 (from 31); 0.997 / 0.998 forward 23.25 / 20.5 with
+        # seeds down to 20.75 / 19.75. Walking does not reach the guard (0.48 m/s, 20 s: the same
+        # figures to 1e-9 mm at 0.97, 0.99 and 0.993).
+        c.knee_lambda = 0.993
         sole = c.sole
         sole.toe, sole.heel, sole.half_width = p.toe_length, p.heel_length, p.sole_half_width
         c.sole = sole
@@ -229,7 +233,7 @@ class Pa45:
                    [f"{s}_shoulder_{a}" for s in ("left", "right") for a in ("pitch", "roll")]
         c.momentum = m
         # Standing push recovery (push_recovery.hpp): once the capture point is within 3 cm of the
-        # support polygon's edge, w_torso 30 → 0.3, w_posture 1 → 0.1, the angular-momentum task off,
+        # support polygon's edge, w_torso 30 → 0.3 (now 0.09, below), w_posture 1 → 0.1, the angular-momentum task off,
         # w_com 100 → 500 and the CoM law's kd 20 → 30 /s, until 1 s after it came back, then blended
         # back over 1 s: the CoM task takes the upper body's rotation (the hip strategy) instead of
         # the torso task holding it upright. `poise bench push` (ranges over runs that differ only in
@@ -244,8 +248,13 @@ class Pa45:
         # forward push's load from foot to foot (one sole at the 5 N minimum for 100 ms at a time)
         # and the torso rolled 10–28° before it fell. `poise bench push --seeds 1,2,3,4` (median):
         # forward 22.875 → 23.5 N·s, backward 20.375 → 20.0; sideways pushes are not affected.
+        # With the roll held, the recovery's torso goes softer, w_torso 30 → 0.09 (× 0.003): the
+        # torso task's damping (kd 20 /s on a trunk pitching at ~3.5 rad/s) was braking the hip
+        # strategy; forward 23.5 → 23.6, with the knee guard at 0.993 (wbc_config) 24.25. The
+        # posture is not: × 0.03 gave forward 20.6, × 0.2 22.4.
         pr = c.push_recovery
         pr.enabled = True
+        pr.torso_weight_scale = 0.003
         pr.com_weight_scale, pr.com_kd_scale = 5.0, 1.5
         pr.held_roll_momentum_weight_scale, pr.held_roll_momentum_damping = 10.0, 2.0
         c.push_recovery = pr
