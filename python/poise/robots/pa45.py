@@ -197,7 +197,8 @@ class Pa45:
         # braking the trunk there sent the capture point back over the toes (at 0.99: 34°, knees at
         # 16°). `poise bench push --seeds 1,2,3,4` (median): forward 21.6 → 22.9 N·s (0.97 → 0.99),
         # backward 20.25 → 20.4, left 25.25 → 30.25, right 24.4 → 29.25. With the held roll row and
-        # the softer recovery torso (balance_controller_config), 0.99 → 0.993: forward 23.6 → 24.25;
+        # the softer recovery torso (balance_controller_config), 0.99 → 0.993: forward 23.6 → 23.9
+        # (24.25 with the same values loaded from YAML: round-off moves the boundary ±0.4 N·s);
         # 0.995 gave forward 24.1 but left 26.25 (from 31); 0.997 / 0.998 forward 23.25 / 20.5 with
         # seeds down to 20.75 / 19.75. Walking does not reach the guard (0.48 m/s, 20 s: the same
         # figures to 1e-9 mm at 0.97, 0.99 and 0.993).
@@ -250,7 +251,7 @@ class Pa45:
         # forward 22.875 → 23.5 N·s, backward 20.375 → 20.0; sideways pushes are not affected.
         # With the roll held, the recovery's torso goes softer, w_torso 30 → 0.09 (× 0.003): the
         # torso task's damping (kd 20 /s on a trunk pitching at ~3.5 rad/s) was braking the hip
-        # strategy; forward 23.5 → 23.6, with the knee guard at 0.993 (wbc_config) 24.25. The
+        # strategy; forward 23.5 → 23.6, with the knee guard at 0.993 (wbc_config) 23.9. The
         # posture is not: × 0.03 gave forward 20.6, × 0.2 22.4.
         pr = c.push_recovery
         pr.enabled = True
