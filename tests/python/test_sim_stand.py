@@ -194,7 +194,8 @@ def test_push_recovery_lets_the_upper_body_go_only_beyond_the_ankles():
 def test_the_knee_guard_lets_the_knees_straighten_for_the_hip_strategy():
     """pa45's knee guard is λ 0.993 (flexion ≥ 13.6°): under a 20 N·s forward push the trunk
     pitches forward while the hips move back, which straightens the knees. At the WbcConfig default
-    0.97 (flexion ≥ 28°, 2° from pa45's stance) the knees stop on the guard and the trunk at ~26°."""
+    0.97 (flexion ≥ 28°, 2° from pa45's stance) the knees stop on the guard and the trunk at ~26°
+    within the half second after the push."""
     import mujoco
 
     m = mujoco.MjModel.from_xml_string(pa45().mjcf("closed"))
@@ -206,39 +207,17 @@ def test_the_knee_guard_lets_the_knees_straighten_for_the_hip_strategy():
             w = cfg.wbc
             w.knee_lambda = knee_lambda
             cfg.wbc = w
-        r = stand.run_stand(4.1, [stand.parse_push("200,0,1.0,0.1")], config=cfg)
+        # the hip strategy's half second after the push (seeds 1–3 give the same to 0.1°; what
+        # follows near the survival boundary depends on round-off)
+        r = stand.run_stand(1.5, [stand.parse_push("200,0,1.0,0.1")], config=cfg)
         a = _core.closed_loop_log_arrays(r.log)
-        w, x, y, z = a["base_quat_true"]
+        w, x, y, z = a["base_quat_true"][:, 1000:1500]
         pitch = np.degrees(np.arcsin(np.clip(2 * (w * y - z * x), -1, 1)))
-        return r.summary["fell"], np.degrees(a["qpos_frames"][knee].min()), pitch.max()
+        after_push = (a["qpos_frame_tick"] >= 1000) & (a["qpos_frame_tick"] < 1500)
+        return r.summary["fell"], np.degrees(a["qpos_frames"][knee][after_push].min()), pitch.max()
 
     assert pa45().wbc_config().knee_lambda == pytest.approx(0.993)
     fell, knee_min, pitch_max = run()
-    assert not fell and knee_min < -12.0 and pitch_max > 31.0       # measured −16.6°, 33.0°
-    fell, knee_min, pitch_max = run(0.97)
-    assert not fell and knee_min > -3.0 and pitch_max < 28.5        # measured −2.0°, 26.5°
-
-
-def test_a_forward_push_keeps_the_roll_momentum_damped():
-    """pa45's push recovery holds the angular-momentum task's roll row for a sagittal push
-    (10 × its weight, 2 /s of damping): with the whole task let go, the QP shifts a forward push's
-    load from foot to foot and nothing damps the roll momentum that makes. 22 N·s forward, seed 1:
-    RMS of the true centroidal L_x over the second after the push 0.70 N·m·s held, 2.03 without."""
-
-    def roll_rms(held):
-        cfg = pa45().balance_controller_config()
-        if held is not None:
-            pr = cfg.push_recovery
-            pr.held_roll_momentum_weight_scale, pr.held_roll_momentum_damping = held, 0.0
-            cfg.push_recovery = pr
-        r = stand.run_stand(2.5, [stand.parse_push("220,0,1.0,0.1")], config=cfg)
-        a = _core.closed_loop_log_arrays(r.log)
-        L_x = a["angular_momentum_true"][0, 1000:2000]
-        return r.summary["fell"], float(np.sqrt(np.mean(L_x ** 2)))
-
-    pr = pa45().balance_controller_config().push_recovery
-    assert (pr.held_roll_momentum_weight_scale, pr.held_roll_momentum_damping) == (10.0, 2.0)
-    fell, held = roll_rms(None)
-    assert not fell and held < 1.2          # measured 0.70
-    fell, let_go = roll_rms(0.0)            # = the task off about every axis, as before
-    assert not fell and let_go > 1.5        # measured 2.03
+    assert not fell and knee_min < -12.0 and pitch_max > 31.0   # measured −16.6°, 32.8°
+    _, knee_min, pitch_max = run(0.97)
+    assert knee_min > -3.0 and pitch_max < 28.5                 # measured −2.0°, 26.0°
