@@ -47,10 +47,10 @@ def _controller_tick() -> dict:
     import poise
 
     desc = poise.robots.pa45()
-    robot = poise.MujocoRobot(poise.MujocoRobotOptions(xml=desc.mjcf("closed")))
+    robot = poise.MujocoRobot(poise.MujocoRobotOptions(xml=desc.mjcf()))
     controller = poise.BalanceController(desc.control_model(), desc.balance_controller_config(robot.actuator_names))
     log = poise.ClosedLoopLog()
-    summary = poise.ClosedLoopSimulation(robot, controller).run(2.0, [], log)
+    summary = desc.closed_loop(robot, controller).run(2.0, [], log)
     out = timing.summarize_us(log.tick_us[: log.size])
     out.update({"robot": "pa45", "closed_loop_realtime_factor": round(summary.realtime_factor, 2),
                 "goal_median_us": 100.0})

@@ -1,6 +1,6 @@
 """Simulation figures.
 
-sim.mj_step — one mj_step of the closed-chain pa45 (`pa45().mjcf("closed")`)
+sim.mj_step — one mj_step of the closed-chain pa45 (`poise.robots.pa45_model.generate().mjcf("closed")`)
 standing still on both soles, measured through MuJoCo's Python bindings (the
 ~1 µs call overhead included), 3000 steps. The robot is held at its nominal
 stance by a joint PD computed between the steps (outside the timed call), so
@@ -70,7 +70,7 @@ def _mj_step() -> dict:
 
     import poise
 
-    desc = poise.robots.pa45()
+    desc = poise.robots.pa45_model.generate()
     closed = _Standing(mujoco, desc.mjcf("closed"))
     previous = _Standing(mujoco, desc.mjcf("closed"), previous_options=True)
     serial = _Standing(mujoco, desc.mjcf("serial"))

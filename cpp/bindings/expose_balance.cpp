@@ -215,6 +215,12 @@ void expose_balance(py::module_& m) {
   py::class_<ClosedLoopSimulation>(m, "ClosedLoopSimulation", "BalanceController + MujocoRobot at 1 kHz, in C++")
       .def(py::init<sim::MujocoRobot&, BalanceController&, FallCriteria>(), py::arg("robot"), py::arg("controller"),
            py::arg("fall") = FallCriteria{}, py::keep_alive<1, 2>(), py::keep_alive<1, 3>())
+      .def("set_settle_hold", &ClosedLoopSimulation::setSettleHold, py::arg("kp"), py::arg("kd"),
+           py::arg("torque") = VecX(),
+           "The hold of the nominal stance while the contacts settle, per actuator: PD [N·m/rad], [N·m·s/rad] "
+           "and feed-forward torque [N·m] (default: a PD at settle_bandwidth on each joint's inertia)")
+      .def_property_readonly_static("settle_bandwidth",
+                                    [](py::object) { return ClosedLoopSimulation::kSettleBandwidth; }, "[rad/s]")
       .def("run", &ClosedLoopSimulation::run, py::arg("duration"), py::arg("pushes") = std::vector<Push>{},
            py::arg("log") = nullptr, py::call_guard<py::gil_scoped_release>())
       .def("begin", &ClosedLoopSimulation::begin, py::arg("max_duration"), py::arg("pushes") = std::vector<Push>{},

@@ -14,12 +14,19 @@ namespace py = pybind11;
 namespace poise::bindings {
 
 void expose_control(py::module_& m) {
-  py::class_<WbcAnkle>(m, "WbcAnkle", "A parallel ankle seen by the WBC: its serial-equivalent joints and motor limit")
-      .def(py::init([](std::string roll, std::string pitch, double tmax) { return WbcAnkle{roll, pitch, tmax}; }),
-           py::arg("roll_joint") = "", py::arg("pitch_joint") = "", py::arg("motor_torque_max") = 60.0)
+  py::enum_<AnkleKind>(m, "AnkleKind", "How an ankle's two joints are driven")
+      .value("parallel", AnkleKind::kParallel, "two motors through a closed linkage, limited per motor")
+      .value("serial", AnkleKind::kSerial, "the pitch and roll joints actuated directly");
+  py::class_<WbcAnkle>(m, "WbcAnkle", "An ankle seen by the WBC: its serial-equivalent joints and, if parallel, motor limit")
+      .def(py::init([](std::string roll, std::string pitch, double tmax, AnkleKind kind) {
+             return WbcAnkle{roll, pitch, tmax, kind};
+           }),
+           py::arg("roll_joint") = "", py::arg("pitch_joint") = "", py::arg("motor_torque_max") = 60.0,
+           py::arg("kind") = AnkleKind::kParallel)
       .def_readwrite("roll_joint", &WbcAnkle::roll_joint)
       .def_readwrite("pitch_joint", &WbcAnkle::pitch_joint)
-      .def_readwrite("motor_torque_max", &WbcAnkle::motor_torque_max, "per motor [N·m]");
+      .def_readwrite("motor_torque_max", &WbcAnkle::motor_torque_max, "per motor [N·m] (parallel only)")
+      .def_readwrite("kind", &WbcAnkle::kind, "parallel or serial");
   py::class_<WbcKneeGuard>(m, "WbcKneeGuard", "Knee non-singularity: L_leg ≤ λ (thigh + shank)")
       .def(py::init([](std::string knee, double l1, double l2, double flex0) { return WbcKneeGuard{knee, l1, l2, flex0}; }),
            py::arg("knee_joint") = "", py::arg("thigh_length") = 0.36, py::arg("shank_length") = 0.36,

@@ -255,6 +255,8 @@ void expose_sim(py::module_& m) {
       .def_readwrite("seed", &MujocoRobotOptions::seed)
       .def_readwrite("latency_ticks", &MujocoRobotOptions::latency_ticks)
       .def_readwrite("foot_friction", &MujocoRobotOptions::foot_friction)
+      .def_readwrite("ankle_joints", &MujocoRobotOptions::ankle_joints,
+                     "[left roll, left pitch, right roll, right pitch] joint names ('': <side>_ankle_roll / _pitch)")
       .def("validate", &MujocoRobotOptions::validate, "raises ValueError naming the field, value and valid range");
 
   py::class_<MujocoRobot>(m, "MujocoRobot",

@@ -9,5 +9,6 @@ __path__ = __import__("pkgutil").extend_path(__path__, __name__)
 
 from ._core import *  # noqa: F401,F403  (AnkleGeometry, ParallelAnkle, RobotModel, ...)
 from . import _core, robots  # noqa: E402
+from .robots import load_robot  # noqa: E402,F401
 
 __version__ = "0.1.0"

@@ -3,7 +3,8 @@
     poise demo [--out DIR] [--grid N_ROLL N_PITCH]   build pa45, sweep its ankle workspace,
                                                      cross-check against the MuJoCo linkage
     poise export-robot [--urdf PATH] [--mjcf PATH] [--ankle closed|serial] [--ankle-geometry PATH]
-    poise export-config --out FILE                   pa45's controller defaults as YAML (edit, pass with --config)
+    poise export-config [--robot R] --out FILE       the robot's controller defaults as YAML (edit, pass with --config)
+    poise robot check ROBOT | show ROBOT --out DIR   validate a robot file / write its figures and a stance picture
     poise sim stand --duration S [--push "fx,fy,start,duration" ...] [--no-momentum-coordination] [--config FILE]
     poise sim walk --speed V [--lateral V] [--yaw-rate W] --duration S [--push ...] [--no-momentum-coordination]
                    [--config FILE] --out DIR [--video]
@@ -31,7 +32,7 @@ def _demo(args) -> int:
 
     out = pathlib.Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    desc = robots.pa45()
+    desc = robots.pa45_model.generate()
     model = desc.control_model()
     m = mujoco.MjModel.from_xml_string(desc.mjcf("closed"))
     d = mujoco.MjData(m)
@@ -135,7 +136,7 @@ def _ankle_geometry_text(desc) -> str:
 def _export_robot(args) -> int:
     from . import robots
 
-    desc = robots.pa45()
+    desc = robots.pa45_model.generate()
     if args.urdf:
         pathlib.Path(args.urdf).write_text(desc.urdf())
     if args.mjcf:
@@ -156,7 +157,7 @@ def _check_config(args, command: str) -> bool:
     from . import config
 
     try:
-        config.load_config(args.config)
+        config.load_config(args.config, robot=args.robot)
     except config.ConfigError as exc:
         print(f"poise {command}: {exc}", file=sys.stderr)
         return False
@@ -193,7 +194,8 @@ def _sim_stand(args) -> int:
     pushes = _closed_loop_inputs(args, "sim stand")
     if pushes is None:
         return 2
-    result = stand.run_stand(args.duration, pushes, sensor_noise=not args.no_noise, latency_ticks=args.latency_ticks,
+    result = stand.run_stand(args.duration, pushes, robot=args.robot, sensor_noise=not args.no_noise,
+                             latency_ticks=args.latency_ticks,
                              seed=args.seed, config=args.config,
                              momentum_coordination=not args.no_momentum_coordination)
     return _write_closed_loop_outputs(stand.write_outputs, result, args, "sim stand")
@@ -220,23 +222,18 @@ def _sim_walk(args) -> int:
     if pushes is None:
         return 2
     try:
-        result = walk.run_walk(args.speed, args.duration, lateral=args.lateral, yaw_rate=args.yaw_rate, pushes=pushes,
-                               sensor_noise=not args.no_noise, seed=args.seed, config=args.config,
-                               momentum_coordination=not args.no_momentum_coordination,
+        result = walk.run_walk(args.speed, args.duration, robot=args.robot, lateral=args.lateral,
+                               yaw_rate=args.yaw_rate, pushes=pushes, sensor_noise=not args.no_noise, seed=args.seed,
+                               config=args.config, momentum_coordination=not args.no_momentum_coordination,
                                mpc_period=args.mpc_period, stop_at=args.stop_at,
                                state_feedback=args.state_feedback, liftoff_feedback=args.liftoff_feedback,
-                               max_step_length=args.max_step_length, zmp_compensation=args.zmp_compensation,
+                               zmp_compensation=args.zmp_compensation,
                                command_acceleration=args.command_acceleration,
-                               single_support=args.single_support, double_support=args.double_support,
-                               arm_swing=walk.ARM_SWING if args.arm_swing is None else args.arm_swing,
-                               com_weight_scale=(walk.WALKING_COM_WEIGHT_SCALE if args.com_weight_scale is None
-                                                 else args.com_weight_scale),
-                               com_gain_scale_sagittal=(walk.WALKING_COM_GAIN_SCALE_SAGITTAL
-                                                        if args.com_gain_scale_sagittal is None
-                                                        else args.com_gain_scale_sagittal),
-                               com_gain_scale_lateral=(walk.WALKING_COM_GAIN_SCALE_LATERAL
-                                                       if args.com_gain_scale_lateral is None
-                                                       else args.com_gain_scale_lateral))
+                               max_step_length=args.max_step_length, single_support=args.single_support,
+                               double_support=args.double_support, arm_swing=args.arm_swing,
+                               com_weight_scale=args.com_weight_scale,
+                               com_gain_scale_sagittal=args.com_gain_scale_sagittal,
+                               com_gain_scale_lateral=args.com_gain_scale_lateral)
     except ValueError as exc:
         print(f"poise sim walk: {exc}", file=sys.stderr)
         return 2
@@ -261,7 +258,8 @@ def _bench_push(args) -> int:
         return 2
     try:
         seeds = _parse_seeds(args.seeds)
-        search = dict(high=args.max_impulse, step=args.step, tolerance=args.tolerance, sensor_noise=not args.no_noise,
+        search = dict(robot=args.robot, high=args.max_impulse, step=args.step, tolerance=args.tolerance,
+                      sensor_noise=not args.no_noise,
                       config=args.config, momentum_coordination=not args.no_momentum_coordination)
         if len(seeds) == 1:
             result = push.max_impulse(args.direction, seed=seeds[0], **search)
@@ -270,7 +268,8 @@ def _bench_push(args) -> int:
     except (ValueError, RuntimeError) as exc:
         print(f"poise bench push: {exc}", file=sys.stderr)
         return 2
-    result["config"] = args.config or "pa45 defaults"
+    result["config"] = args.config or f"{args.robot} defaults"
+    result["robot"] = args.robot
     print(json.dumps(result))
     return 0
 
@@ -278,19 +277,101 @@ def _bench_push(args) -> int:
 def _export_config(args) -> int:
     from . import config
 
-    config.export_defaults(args.out)
-    print(f"wrote {args.out} (pa45 BalanceControllerConfig defaults; pass an edited copy with --config)", file=sys.stderr)
+    config.export_defaults(args.out, robot=args.robot)
+    print(f"wrote {args.out} ({args.robot}'s BalanceControllerConfig defaults; pass an edited copy with --config)",
+          file=sys.stderr)
     return 0
 
 
 def _rt_config(args) -> int:
     from .rt import write_rt_config
 
-    path = write_rt_config(args.out, bus=args.bus, port=args.port, lockstep=args.lockstep, log=args.log,
-                           momentum_coordination=not args.no_momentum_coordination)
-    print(f"wrote {path} (+ pa45.urdf, pa45.mjcf): poise virtual-robot --config {path} & poise_rt --config {path}",
+    path = write_rt_config(args.out, robot=args.robot, bus=args.bus, port=args.port, lockstep=args.lockstep,
+                           log=args.log, momentum_coordination=not args.no_momentum_coordination)
+    print(f"wrote {path} (+ the robot's URDF and MJCF): poise virtual-robot --config {path} & "
+          f"poise_rt --config {path}", file=sys.stderr)
+    return 0
+
+
+def _robot_init(args) -> int:
+    from .robots.init import InitError, init_robot
+    from .robots.robot_file import RobotFileError
+
+    try:
+        result = init_robot(args.urdf, args.out, mjcf=args.mjcf, name=args.name)
+    except (InitError, RobotFileError) as exc:
+        print(f"poise robot init: {exc}", file=sys.stderr)
+        return 2
+    print(f"wrote {result['path']}; inferred: {'; '.join(result['guessed'])}", file=sys.stderr)
+    for note in result["notes"]:
+        print(f"note: {note}", file=sys.stderr)
+    print(f"next: poise robot check {result['path']}", file=sys.stderr)
+    return 0
+
+
+def _robot_check(args) -> int:
+    from .robots import RobotFileError, load_robot
+
+    try:
+        robot = load_robot(args.robot)
+        robot.balance_controller_config()
+        robot.walking_parameters()
+    except RobotFileError as exc:
+        print(f"poise robot check: {exc}", file=sys.stderr)
+        return 2
+    print(f"{robot.path}: ok ({robot.name}, {robot.mass:.2f} kg, ankles {robot.ankle_kinds['left']}/"
+          f"{robot.ankle_kinds['right']}, {len(robot.actuator_order())} actuators)")
+    return 0
+
+
+def _robot_show(args) -> int:
+    from .robots import RobotFileError, load_robot
+
+    try:
+        robot = load_robot(args.robot)
+        summary = robot.summary()
+    except RobotFileError as exc:
+        print(f"poise robot show: {exc}", file=sys.stderr)
+        return 2
+    out = pathlib.Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    summary["stance_picture"] = _render_stance(robot, out / "stance.png")
+    (out / "summary.json").write_text(json.dumps(summary, indent=2))
+    print(json.dumps(summary))
+    print(f"wrote {out / 'summary.json'}" + (f", {out / 'stance.png'}" if summary["stance_picture"] else ""),
           file=sys.stderr)
     return 0
+
+
+def _render_stance(robot, path: pathlib.Path):
+    """A headless PNG of the robot's simulation model at its nominal pose (None without GL)."""
+    import mujoco
+
+    m = mujoco.MjModel.from_xml_string(robot.mjcf())
+    d = mujoco.MjData(m)
+    key = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_KEY, "stance")
+    if key >= 0:
+        mujoco.mj_resetDataKeyframe(m, d, key)
+    mujoco.mj_forward(m, d)
+    try:
+        renderer = mujoco.Renderer(m, 720, 720)
+    except Exception as exc:  # no EGL / OSMesa: the summary is still written
+        print(f"stance picture skipped ({exc.__class__.__name__}: {exc}); set MUJOCO_GL=egl or osmesa",
+              file=sys.stderr)
+        return None
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    h = robot.standing_height
+    cam = mujoco.MjvCamera()
+    cam.lookat[:] = (0.0, 0.0, 0.5 * h)
+    cam.distance, cam.azimuth, cam.elevation = 1.9 * h, 140, -10
+    renderer.update_scene(d, cam)
+    plt.imsave(path, renderer.render())
+    renderer.close()
+    return path.name
 
 
 def _virtual_robot(args) -> int:
@@ -299,9 +380,18 @@ def _virtual_robot(args) -> int:
     return main_from_args(args)
 
 
+def _add_robot_option(p: argparse.ArgumentParser) -> None:
+    from .robots import builtin_names
+
+    p.add_argument("--robot", default="pa45", metavar="ROBOT",
+                   help=f"a robot.yaml (or its folder) or a built-in robot ({', '.join(builtin_names())}); "
+                        f"default pa45")
+
+
 def _add_controller_options(p: argparse.ArgumentParser) -> None:
     """Options shared by the closed-loop commands (sim stand, bench push): the controller and the sensors."""
-    p.add_argument("--config", metavar="FILE", help="controller configuration YAML over pa45's defaults "
+    _add_robot_option(p)
+    p.add_argument("--config", metavar="FILE", help="controller configuration YAML over the robot's defaults "
                                                     "(poise export-config writes them)")
     p.add_argument("--no-noise", action="store_true", help="ideal sensors")
     p.add_argument("--no-momentum-coordination", action="store_true",
@@ -325,12 +415,14 @@ def main(argv=None) -> int:
     export.add_argument("--ankle", choices=("closed", "serial"), default="closed", help="MJCF variant (default: closed)")
     export.add_argument("--ankle-geometry", help="path of a text file with both ankles' geometry (numbers)")
     export.set_defaults(func=_export_robot)
-    ec = sub.add_parser("export-config", help="write pa45's controller configuration defaults as YAML")
+    ec = sub.add_parser("export-config", help="write the robot's controller configuration defaults as YAML")
     ec.add_argument("--out", required=True, help="path of the YAML file to write")
+    _add_robot_option(ec)
     ec.set_defaults(func=_export_config)
-    rc = sub.add_parser("rt-config", help="write a poise_rt / virtual-robot configuration for pa45 (rt.yaml, pa45.urdf, "
-                                          "pa45.mjcf)")
+    rc = sub.add_parser("rt-config", help="write a poise_rt / virtual-robot configuration for a robot (rt.yaml, "
+                                          "<robot>.urdf, <robot>.mjcf)")
     rc.add_argument("--out", required=True, help="output directory")
+    _add_robot_option(rc)
     rc.add_argument("--bus", choices=("can_mit", "ethercat"), default="can_mit", help="field bus (default: can_mit)")
     rc.add_argument("--port", type=int, default=47000, help="first UDP port on 127.0.0.1 (uses port .. port + 2)")
     rc.add_argument("--lockstep", action="store_true",
@@ -344,6 +436,21 @@ def main(argv=None) -> int:
 
     _vr_arguments(vr)
     vr.set_defaults(func=_virtual_robot)
+    rb = sub.add_parser("robot", help="robot files: write one from a URDF, check one, show its figures")
+    rb_sub = rb.add_subparsers(dest="robot_command", required=True)
+    rinit = rb_sub.add_parser("init", help="write a first robot.yaml inferred from a URDF (every guess commented)")
+    rinit.add_argument("--urdf", required=True, help="the robot's URDF (the control model)")
+    rinit.add_argument("--mjcf", default=None, help="its MJCF, if it has one (else poise builds it from the URDF)")
+    rinit.add_argument("--name", default=None, help="the robot's name (default: the URDF's file name)")
+    rinit.add_argument("--out", required=True, help="output directory (robot.yaml)")
+    rinit.set_defaults(func=_robot_init)
+    rcheck = rb_sub.add_parser("check", help="validate a robot file (every field, every name against the URDF)")
+    rcheck.add_argument("robot", metavar="ROBOT", help="a robot.yaml, its folder, or a built-in robot")
+    rcheck.set_defaults(func=_robot_check)
+    rshow = rb_sub.add_parser("show", help="a robot's figures (summary.json) and a stance picture (stance.png)")
+    rshow.add_argument("robot", metavar="ROBOT", help="a robot.yaml, its folder, or a built-in robot")
+    rshow.add_argument("--out", required=True, help="output directory")
+    rshow.set_defaults(func=_robot_show)
     sim = sub.add_parser("sim", help="closed-loop MuJoCo runs of the C++ controller")
     sim_sub = sim.add_subparsers(dest="scenario", required=True)
     st = sim_sub.add_parser("stand", help="stand (optionally pushed) on the robot's own estimator")
@@ -372,28 +479,29 @@ def main(argv=None) -> int:
     wk.add_argument("--liftoff-feedback", type=float, default=0.0,
                     help="the same k, on the first MPC solve of each single support only (default 0; 0.3 walks)")
     wk.add_argument("--max-step-length", type=float, default=None,
-                    help="the MPC's L_max [m] (default 0.25; the speed command saturates at 0.8 L_max / T_s)")
+                    help="the MPC's L_max [m] (default: the robot's walking.max_step_length; the speed command "
+                         "saturates at 0.8 L_max / T_s)")
     wk.add_argument("--command-acceleration", type=float, default=None,
                     help="rate limit of the forward/lateral command [m/s²] (default: none, a step change)")
-    wk.add_argument("--single-support", type=float, default=0.3, help="T_ss [s] (default 0.3)")
-    wk.add_argument("--double-support", type=float, default=0.1, help="T_ds [s] (default 0.1; T_s = T_ss + T_ds)")
+    wk.add_argument("--single-support", type=float, default=None, help="T_ss [s] (default: the robot's)")
+    wk.add_argument("--double-support", type=float, default=None,
+                    help="T_ds [s] (default: the robot's; T_s = T_ss + T_ds)")
     wk.add_argument("--zmp-compensation", type=float, default=0.0,
                     help="multi-body ZMP compensation gain in [0, 1]: the CoM reference follows the WBC's "
                          "L̇/(m h) above 0.2 Hz (default 0; 1 lowers the CoM std, but see README)")
     wk.add_argument("--arm-swing", type=float, default=None,
-                    help="shoulder-pitch swing against the legs [rad per m of foot lead] (default: pa45's, "
-                         "poise.sim.walk.ARM_SWING = 2; 0: arms held)")
+                    help="shoulder-pitch swing against the legs [rad per m of foot lead] (default: the robot's "
+                         "walking.arm_swing; 0: arms held)")
     wk.add_argument("--com-weight-scale", type=float, default=None,
-                    help="factor on the WBC's w_com while walking, [1, 10] (default: pa45's, "
-                         "poise.sim.walk.WALKING_COM_WEIGHT_SCALE = 3; 1 walks faster, see README)")
+                    help="factor on the WBC's w_com while walking, [1, 10] (default: the robot's "
+                         "walking.com_weight_scale)")
     wk.add_argument("--com-gain-scale-sagittal", type=_gain_pair("--com-gain-scale-sagittal"), default=None,
                     metavar="KP,KD",
                     help="factors on the WBC's CoM gains (kp_com, kd_com) along the heading while walking, each "
-                         "in (0, 4] (default: pa45's, poise.sim.walk.WALKING_COM_GAIN_SCALE_SAGITTAL; "
-                         "1,1: the standing gains)")
+                         "in (0, 4] (default: the robot's walking.com_gain_scale_sagittal; 1,1: the standing gains)")
     wk.add_argument("--com-gain-scale-lateral", type=_gain_pair("--com-gain-scale-lateral"), default=None,
                     metavar="KP,KD",
-                    help="the same across the heading (default: poise.sim.walk.WALKING_COM_GAIN_SCALE_LATERAL)")
+                    help="the same across the heading (default: the robot's walking.com_gain_scale_lateral)")
     wk.add_argument("--seed", type=int, default=1, help="sensor-noise seed")
     wk.add_argument("--video", action="store_true", help="also render walk.mp4 headless, 30 fps")
     wk.add_argument("--out", required=True, help="output directory (summary.json, log.parquet, qpos_frames.parquet, "

@@ -4,8 +4,9 @@
 
 The file is a (partial) mapping onto `poise.BalanceControllerConfig` and its
 nested objects (`wbc:`, `wbc.sole:`, `wbc.ankles:` (a list of 2), `ekf:`,
-`ekf.contact:` …), applied over pa45's defaults
-(`poise.robots.pa45().balance_controller_config(actuator_names)`). The mapping
+`ekf.contact:` …), applied over the robot's defaults
+(`poise.load_robot(robot).balance_controller_config(actuator_names)`: poise's
+defaults derived from the robot, then its robot file's `controller:` section). The mapping
 is walked generically over the bound attributes, so a field added in C++ is
 configurable without touching this module. At load time:
 
@@ -48,15 +49,20 @@ def _fields(obj) -> list:
             and getattr(cls, n).fset is not None]
 
 
+def _is_enum(value) -> bool:
+    """A pybind11 enum value (written and read as its name)."""
+    return hasattr(type(value), "__members__") and not isinstance(value, (bool, int, float, str))
+
+
 def _is_object(value) -> bool:
     return bool(_fields(value)) if not isinstance(value, (bool, int, float, str, list, tuple, np.ndarray)) else False
 
 
-def defaults(actuator_names=None):
-    """pa45's default BalanceControllerConfig (validated)."""
-    from .robots import pa45
+def defaults(actuator_names=None, robot="pa45"):
+    """The robot's default BalanceControllerConfig (validated); robot: a name, a robot.yaml or a Robot."""
+    from .robots import load_robot
 
-    return pa45().balance_controller_config(actuator_names)
+    return load_robot(robot).balance_controller_config(actuator_names)
 
 
 # ---- to plain data (export) ----------------------------------------------------------------
@@ -71,6 +77,8 @@ def to_data(obj, *, top: bool = True):
         return float(obj)
     if isinstance(obj, str):
         return obj
+    if _is_enum(obj):
+        return obj.name
     if isinstance(obj, np.ndarray):
         return obj.tolist()
     if isinstance(obj, (list, tuple)):
@@ -80,12 +88,15 @@ def to_data(obj, *, top: bool = True):
     raise TypeError(f"cannot represent {type(obj).__name__} in YAML")
 
 
-def export_defaults(path, actuator_names=None) -> dict:
-    """Writes pa45's full default configuration as YAML to `path`; returns the data."""
+def export_defaults(path, actuator_names=None, robot="pa45") -> dict:
+    """Writes the robot's full default configuration as YAML to `path`; returns the data."""
     import yaml
 
-    data = to_data(defaults(actuator_names))
-    header = ("# poise BalanceControllerConfig — pa45 defaults (poise export-config).\n"
+    from .robots import load_robot
+
+    robot = load_robot(robot)
+    data = to_data(defaults(actuator_names, robot))
+    header = (f"# poise BalanceControllerConfig — {robot.name} defaults (poise export-config).\n"
               "# Edit and pass with --config FILE; any subset of these keys may be given.\n"
               "# Units: SI (N, m, s, rad); see the C++ headers for the meaning of each field.\n")
     pathlib.Path(path).write_text(header + yaml.safe_dump(data, sort_keys=False, default_flow_style=None, width=100))
@@ -135,6 +146,11 @@ def _coerce(default, value, path: str):
         if not isinstance(value, str):
             raise bad("a str")
         return value
+    if _is_enum(default):
+        members = type(default).__members__
+        if not isinstance(value, str) or value not in members:
+            raise bad(f"one of {', '.join(members)}")
+        return members[value]
     if isinstance(default, np.ndarray):
         try:
             arr = np.array(value, dtype=float)
@@ -187,8 +203,8 @@ def _dotted_cpp_message(msg: str) -> str:
     return msg
 
 
-def load_config(path, actuator_names=None):
-    """BalanceControllerConfig = pa45's defaults + the YAML file at `path` (see the module doc).
+def load_config(path, actuator_names=None, robot="pa45"):
+    """BalanceControllerConfig = the robot's defaults + the YAML file at `path` (see the module doc).
 
     Raises ConfigError (a ValueError) naming the file, the dotted field, the value and what is valid."""
     import yaml
@@ -200,7 +216,7 @@ def load_config(path, actuator_names=None):
         raise ConfigError(f"{path}: cannot read ({exc.strerror})") from None
     except yaml.YAMLError as exc:
         raise ConfigError(f"{path}: not valid YAML ({exc})") from None
-    cfg = defaults(actuator_names)
+    cfg = defaults(actuator_names, robot)
     if data is None:
         return cfg
     if not isinstance(data, dict):

@@ -8,7 +8,7 @@ from poise.analysis import ankle_workspace as aw
 
 @pytest.fixture(scope="module")
 def pa45():
-    return poise.robots.pa45()
+    return poise.robots.pa45_model.generate()
 
 
 def test_sweep_covers_the_whole_ankle_range_inside_the_actuator_range(pa45):

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 import poise
+import poise.kinematics  # noqa: F401  (poise.kinematics.kutzbach_grubler)
 from poise.robots.ankle_rig import ClosedAnkleRig
 
 DEG = math.pi / 180
@@ -13,7 +14,7 @@ DEG = math.pi / 180
 
 @pytest.fixture(scope="module")
 def pa45():
-    return poise.robots.pa45()
+    return poise.robots.pa45_model.generate()
 
 
 def load(pa45, ankle, **kw):
@@ -60,7 +61,7 @@ def test_feet_rest_flat_on_the_ground_at_zero_configuration(pa45):
         assert ankle_x - (d.geom_xpos[g][0] - m.geom_size[g][0]) == pytest.approx(p.heel_length)
         assert d.xpos[foot][2] == pytest.approx(p.ankle_height)
         assert m.geom_friction[g][0] == pytest.approx(p.foot_friction)
-    m2, _ = load(poise.robots.pa45(foot_friction=0.4), "closed")
+    m2, _ = load(poise.robots.pa45_model.generate(foot_friction=0.4), "closed")
     g = mujoco.mj_name2id(m2, mujoco.mjtObj.mjOBJ_GEOM, "left_sole_geom")
     assert m2.geom_friction[g][0] == pytest.approx(0.4)
 
@@ -177,4 +178,4 @@ def test_bad_variant_and_parameter_are_rejected(pa45):
     with pytest.raises(ValueError, match="side='middle'"):
         pa45.ankle_geometry("middle")
     with pytest.raises(TypeError, match="foot_frict"):
-        poise.robots.pa45(foot_frict=0.3)
+        poise.robots.pa45_model.generate(foot_frict=0.3)

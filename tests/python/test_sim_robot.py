@@ -15,7 +15,7 @@ def desc():
 
 @pytest.fixture()
 def robot(desc):
-    return poise.MujocoRobot(poise.MujocoRobotOptions(xml=desc.mjcf("closed")))
+    return poise.MujocoRobot(poise.MujocoRobotOptions(xml=desc.mjcf()))
 
 
 def hold_command(robot, kp=800.0, kd=20.0):
@@ -27,7 +27,7 @@ def hold_command(robot, kp=800.0, kd=20.0):
 
 def test_description_matches_the_mjcf(robot, desc):
     assert robot.num_actuators == 21
-    assert robot.actuator_names == desc.actuated_joints("closed")
+    assert robot.actuator_names == desc.actuated_joints()
     assert robot.ctrl_upper.shape == (21,)
     assert robot.timestep == pytest.approx(1e-3)
     assert robot.total_mass == pytest.approx(desc.mass)
@@ -73,7 +73,7 @@ def test_command_is_clamped_and_sanitised(robot):
 
 def test_options_validation_names_the_field(desc):
     with pytest.raises(ValueError, match="latency_ticks"):
-        poise.MujocoRobot(poise.MujocoRobotOptions(xml=desc.mjcf("closed"), latency_ticks=-2))
+        poise.MujocoRobot(poise.MujocoRobotOptions(xml=desc.mjcf(), latency_ticks=-2))
     with pytest.raises(ValueError, match="ft_force_noise"):
         poise.MujocoRobotOptions(xml="x", ft_force_noise=-1.0).validate()
     with pytest.raises(RuntimeError, match="MJCF"):
@@ -81,7 +81,7 @@ def test_options_validation_names_the_field(desc):
 
 
 def test_latency_and_noise_options(desc):
-    o = poise.MujocoRobotOptions(xml=desc.mjcf("closed"), latency_ticks=2, gyro_noise=0.01, seed=7)
+    o = poise.MujocoRobotOptions(xml=desc.mjcf(), latency_ticks=2, gyro_noise=0.01, seed=7)
     a, b = poise.MujocoRobot(o), poise.MujocoRobot(o)
     np.testing.assert_array_equal(a.read_sensors().imu_gyro, b.read_sensors().imu_gyro)
     cmd = poise.ActuatorCommand(a.num_actuators)
@@ -120,7 +120,7 @@ def test_ankle_loop_closures_hold_under_a_push(robot, desc):
     """The four ankle `connect` closures stay closed (sites < 0.25 mm apart) while the
     PD-held robot settles, takes a 15 N·s pelvis push and recovers; ~0.085 mm measured."""
     mujoco = pytest.importorskip("mujoco")
-    m = mujoco.MjModel.from_xml_string(desc.mjcf("closed"))
+    m = mujoco.MjModel.from_xml_string(desc.mjcf())
     d = mujoco.MjData(m)
     closures = [(m.eq_obj1id[e], m.eq_obj2id[e]) for e in range(m.neq) if m.eq_type[e] == mujoco.mjtEq.mjEQ_CONNECT]
     assert len(closures) == 4

@@ -35,7 +35,7 @@ def test_stand_cli_writes_the_contracted_summary(tmp_path):
 def check_parquet_log(out, s, ticks):
     """Every column, one row per tick, values consistent with summary.json."""
     log = read_log(out / "log.parquet")
-    names = pa45().actuated_joints("closed")
+    names = pa45().actuated_joints()
     expected = {"t_s", "tick", "orientation_error_rad", "capture_point_margin_m", "energy_J", "tick_us",
                 "qp_iterations", "qp_failures", "wbc_status", "controller_status", "contact_left", "contact_right"}
     for prefix, unit in (("base_pos_true", "m"), ("base_pos_est", "m"), ("base_vel_true", "mps"),
@@ -198,7 +198,7 @@ def test_the_knee_guard_lets_the_knees_straighten_for_the_hip_strategy():
     within the half second after the push."""
     import mujoco
 
-    m = mujoco.MjModel.from_xml_string(pa45().mjcf("closed"))
+    m = mujoco.MjModel.from_xml_string(pa45().mjcf())
     knee = m.jnt_qposadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "left_knee")]
 
     def run(knee_lambda=None):

@@ -91,7 +91,7 @@ def test_zmp_shift_from_angular_momentum_is_the_rate_over_the_weight():
 def test_arm_swing_cancels_part_of_the_legs_yaw_momentum():
     # the default (2 rad/m) against arms held, without and with momentum coordination
     # (before the soft walking posture, gains >= 1.5 rad/m with it fell within 15-25 s)
-    assert walk.run_walk.__kwdefaults__["arm_swing"] == walk.ARM_SWING == 2.0
+    assert walk.load_robot("pa45").walking_parameters().arm_swing == 2.0
     runs = {k: walk.run_walk(0.48, 6.0, arm_swing=k, momentum_coordination=False, steady_after=1.5)
             for k in (0.0, 2.0)}
     lz_rms = {}
@@ -107,8 +107,8 @@ def test_arm_swing_cancels_part_of_the_legs_yaw_momentum():
     with_mc = walk.run_walk(0.48, 6.0, steady_after=1.5).summary  # the default: swing, MC on
     assert not with_mc["fell"] and with_mc["arm_swing_rad_per_m"] == 2.0
     assert with_mc["angular_excursion_per_cycle_deg"][2] < 0.8 * exc[0.0]
-    with pytest.raises(ValueError, match=r"arm_swing = 7.0: expected a gain in \[-5, 5\] rad/m"):
-        walk.arm_swing_posture(walk.pa45(), 7.0)
+    with pytest.raises(ValueError, match=r"arm_swing = 7.0: expected a gain within ±5 rad per leg length"):
+        walk.arm_swing_posture(walk.load_robot("pa45"), 7.0)
 
 
 def test_log_has_the_walking_columns(walk_02):
@@ -150,7 +150,7 @@ def test_fast_walk_keeps_the_estimate_and_the_com_height(tmp_path):
     # lower sole reference stays at the standing one minus the walking crouch, within 2 cm
     stand_height = a["com_ref"][2, 0] - 0.5 * (a["foot_ref"][2, 0] + a["foot_ref"][5, 0])
     ground = np.minimum(a["foot_ref"][2], a["foot_ref"][5])
-    walk_height = stand_height - walk.WALKING_COM_LOWERING
+    walk_height = stand_height - walk.load_robot("pa45").walking_parameters().com_lowering
     assert np.abs((a["com_ref"][2] - ground)[late] - walk_height).max() < 0.02
     # and the robot does crouch (the posture reference goes with the CoM's): the true CoM
     # sits at least 25 of the 40 mm lower above the true soles than standing

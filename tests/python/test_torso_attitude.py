@@ -32,7 +32,7 @@ def test_gains_come_from_yaml_and_bad_values_name_the_field(tmp_path):
     from poise.config import load_config
     from poise.robots import pa45
 
-    names = list(_core.MujocoRobot(_core.MujocoRobotOptions(xml=pa45().mjcf("closed"))).actuator_names)
+    names = list(_core.MujocoRobot(_core.MujocoRobotOptions(xml=pa45().mjcf())).actuator_names)
     good = tmp_path / "good.yaml"
     good.write_text("torso_attitude:\n  kp: 3.5\n  ki: 0.4\n")
     cfg = load_config(good, names)

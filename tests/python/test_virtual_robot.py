@@ -43,7 +43,7 @@ def test_bad_options_name_the_field():
     o = poise.VirtualRobotOptions()
     with pytest.raises(ValueError, match=r"robot\.xml"):
         o.validate()
-    o.robot = poise.MujocoRobotOptions(xml=robots.pa45().mjcf("closed"))
+    o.robot = poise.MujocoRobotOptions(xml=robots.pa45().mjcf())
     with pytest.raises(ValueError, match=r"bus\.can_udp\.local_port \(= 0\)"):
         poise.VirtualRobot(o)  # the default bus section has no controller port
     f = poise.FaultOptions()

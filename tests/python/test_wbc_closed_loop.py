@@ -22,7 +22,7 @@ class ClosedLoop:
         self.config = self.desc.wbc_config()
         self.wbc = poise.WholeBodyQp(self.model, self.config)
         self.ankle = {s: poise.ParallelAnkle(self.desc.ankle_geometry(s)) for s in SIDES}
-        self.m = mujoco.MjModel.from_xml_string(self.desc.mjcf("closed"))
+        self.m = mujoco.MjModel.from_xml_string(self.desc.mjcf())
         self.d = mujoco.MjData(self.m)
         mujoco.mj_forward(self.m, self.d)
         jid = lambda n: mujoco.mj_name2id(self.m, mujoco.mjtObj.mjOBJ_JOINT, n)

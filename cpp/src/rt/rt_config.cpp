@@ -290,9 +290,19 @@ void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, WbcSole&
   m("toe", s.toe)("heel", s.heel)("half_width", s.half_width);
   m.finish();
 }
+void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, AnkleKind& out) {
+  std::string s;
+  read(ctx, n, path, s);
+  if (s == "parallel")
+    out = AnkleKind::kParallel;
+  else if (s == "serial")
+    out = AnkleKind::kSerial;
+  else
+    fail(ctx, path, n, "parallel or serial");
+}
 void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, WbcAnkle& a) {
   Mapping m(ctx, n, path);
-  m("roll_joint", a.roll_joint)("pitch_joint", a.pitch_joint)("motor_torque_max", a.motor_torque_max);
+  m("roll_joint", a.roll_joint)("pitch_joint", a.pitch_joint)("motor_torque_max", a.motor_torque_max)("kind", a.kind);
   m.finish();
 }
 void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, WbcKneeGuard& k) {
@@ -462,7 +472,12 @@ void readRobot(const Ctx& ctx, const YAML::Node& n, RobotSection& r) {
   if (r.actuator_names.empty()) fail(ctx, "robot.actuator_names", n["actuator_names"], "a non-empty list of names");
   if (r.model.contact_frames.size() != 2)
     fail(ctx, "robot.contact_frames", n["contact_frames"], "two frame names (left, right sole)");
+}
+
+// A parallel ankle's linkage must assemble (a serial ankle's geometry is unused).
+void checkAnkleGeometry(const Ctx& ctx, const RobotSection& r, const WbcConfig& wbc) {
   for (std::size_t side = 0; side < 2; ++side) {
+    if (wbc.ankles[side].kind != AnkleKind::kParallel) continue;
     try {
       ParallelAnkle check(r.ankle_geometry[side]);
     } catch (const std::invalid_argument& e) {
@@ -560,6 +575,7 @@ RtConfig parseTree(const YAML::Node& root, const Ctx& ctx) {
   readLoop(ctx, top.take("loop"), c.loop);
   top.finish();
 
+  checkAnkleGeometry(ctx, c.robot, c.controller.wbc);
   c.controller.actuator_names = c.robot.actuator_names;
   c.controller.ankle_geometry = c.robot.ankle_geometry;
   try {

@@ -68,16 +68,33 @@ ClosedLoopSimulation::ClosedLoopSimulation(MujocoRobot& robot, BalanceController
     : robot_(robot),
       controller_(controller),
       fall_(fall),
-      ankle_{{ParallelAnkle(controller.config().ankle_geometry[0]), ParallelAnkle(controller.config().ankle_geometry[1])}} {
+      ankle_{} {
   if (robot.numActuators() != controller.numActuators())
     throw std::invalid_argument("ClosedLoopSimulation: robot has " + std::to_string(robot.numActuators()) +
                                 " actuators, controller expects " + std::to_string(controller.numActuators()));
   const std::vector<std::string>& names = controller.config().actuator_names;
   const char* side[2] = {"left", "right"};
   for (int k = 0; k < 2; ++k) {
+    if (controller.config().wbc.ankles[k].kind != AnkleKind::kParallel) continue;  // serial: no cranks
     crank_[k][0] = actuatorIndex(names, std::string(side[k]) + "_ankle_crank_a");
     crank_[k][1] = actuatorIndex(names, std::string(side[k]) + "_ankle_crank_b");
+    ankle_[k].emplace(controller.config().ankle_geometry[k]);
   }
+}
+
+void ClosedLoopSimulation::setSettleHold(const VecX& kp, const VecX& kd, const VecX& torque) {
+  const int nu = robot_.numActuators();
+  if (kp.size() != nu || kd.size() != nu || (torque.size() != 0 && torque.size() != nu))
+    throw std::invalid_argument("ClosedLoopSimulation::setSettleHold: kp / kd / torque have sizes " +
+                                std::to_string(kp.size()) + " / " + std::to_string(kd.size()) + " / " +
+                                std::to_string(torque.size()) + ", expected the robot's " + std::to_string(nu) +
+                                " actuators (torque may be empty)");
+  if (!kp.allFinite() || !kd.allFinite() || !torque.allFinite() || (kp.array() < 0.0).any() ||
+      (kd.array() < 0.0).any())
+    throw std::invalid_argument("ClosedLoopSimulation::setSettleHold: expected finite gains >= 0 and a finite torque");
+  settle_kp_ = kp;
+  settle_kd_ = kd;
+  settle_torque_ = torque.size() == nu ? torque : VecX::Zero(nu);
 }
 
 ClosedLoopSummary ClosedLoopSimulation::run(double duration, const std::vector<Push>& pushes, ClosedLoopLog* log) {
@@ -111,9 +128,16 @@ bool ClosedLoopSimulation::begin(double max_duration, const std::vector<Push>& p
   robot_.readSensors(frame_);
   cmd_.position = frame_.encoder_position;
   cmd_.velocity.setZero();
-  cmd_.kp.setConstant(400.0);
-  cmd_.kd.setConstant(10.0);
   cmd_.torque.setZero();
+  if (settle_kp_.size() == nu) {
+    cmd_.kp = settle_kp_;
+    cmd_.kd = settle_kd_;
+    cmd_.torque = settle_torque_;
+  } else {  // critically damped at kSettleBandwidth on each joint's own inertia: stable at any scale
+    const VecX inertia = robot_.actuatorJointInertia();
+    cmd_.kp = inertia * (kSettleBandwidth * kSettleBandwidth);
+    cmd_.kd = inertia * (2.0 * kSettleBandwidth);
+  }
   for (int i = 0; i < 200; ++i) {
     robot_.applyCommand(cmd_);
     robot_.step();
@@ -125,7 +149,7 @@ bool ClosedLoopSimulation::begin(double max_duration, const std::vector<Push>& p
     fall_reason_ = "controller could not activate on the settled robot";
     return false;
   }
-  pelvis_ = robot_.bodyId("pelvis");
+  pelvis_ = robot_.baseBodyId();
   com_start_ = robot_.comPosition();
   return true;
 }
@@ -267,8 +291,8 @@ void ClosedLoopSimulation::tick() {
       Vec2 q_ankle;
       Mat2 J_a;
       double tau_roll = std::numeric_limits<double>::quiet_NaN(), tau_pitch = tau_roll;
-      if (ankle_[s].forward(theta, q_ankle) != AnkleStatus::kOutsideWorkspace &&
-          ankle_[s].jacobian(theta, q_ankle, J_a) != AnkleStatus::kOutsideWorkspace) {
+      if (ankle_[s]->forward(theta, q_ankle) != AnkleStatus::kOutsideWorkspace &&
+          ankle_[s]->jacobian(theta, q_ankle, J_a) != AnkleStatus::kOutsideWorkspace) {
         const Vec2 tq = ParallelAnkle::ankleTorque(J_a, Vec2(cmd.torque[a], cmd.torque[b]));
         tau_roll = tq[0];
         tau_pitch = tq[1];

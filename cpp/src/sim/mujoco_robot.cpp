@@ -192,11 +192,12 @@ void MujocoRobot::resolveNames() {
     sole_geom_[s] = mj_name2id(m, mjOBJ_GEOM, geom.c_str());
     if (sole_geom_[s] < 0) throw std::invalid_argument("MujocoRobot: the MJCF has no geom named '" + geom + "'");
     sole_body_[s] = m->geom_bodyid[sole_geom_[s]];
-    for (const char* axis : {"roll", "pitch"}) {
-      const std::string jname = side + "_ankle_" + axis;
+    for (int a = 0; a < 2; ++a) {  // roll, pitch
+      const std::string& configured = options_.ankle_joints[static_cast<std::size_t>(2 * s + a)];
+      const std::string jname = configured.empty() ? side + (a == 0 ? "_ankle_roll" : "_ankle_pitch") : configured;
       const int j = mj_name2id(m, mjOBJ_JOINT, jname.c_str());
       if (j < 0) throw std::invalid_argument("MujocoRobot: the MJCF has no joint named '" + jname + "'");
-      (std::string(axis) == "roll" ? ankle_roll_qadr_ : ankle_pitch_qadr_)[s] = m->jnt_qposadr[j];
+      (a == 0 ? ankle_roll_qadr_ : ankle_pitch_qadr_)[s] = m->jnt_qposadr[j];
     }
   }
   if (mj_name2id(m, mjOBJ_SITE, "imu") < 0) throw std::invalid_argument("MujocoRobot: the MJCF has no site named 'imu'");
@@ -216,6 +217,15 @@ double MujocoRobot::timestep() const { return model_->opt.timestep; }
 int MujocoRobot::nq() const { return static_cast<int>(model_->nq); }
 int MujocoRobot::nv() const { return static_cast<int>(model_->nv); }
 double MujocoRobot::totalMass() const { return model_->body_subtreemass[root_body_]; }
+
+VecX MujocoRobot::actuatorJointInertia() const {
+  const int nv = model_->nv;
+  std::vector<mjtNum> full(static_cast<std::size_t>(nv) * static_cast<std::size_t>(nv));
+  mj_fullM(model_, data_, full.data());
+  VecX out(nu_);
+  for (int i = 0; i < nu_; ++i) out[i] = full[static_cast<std::size_t>(act_dof_adr_[i]) * (nv + 1)];
+  return out;
+}
 double MujocoRobot::soleMass() const {
   return model_->body_subtreemass[sole_body_[0]] + model_->body_subtreemass[sole_body_[1]];
 }
@@ -225,7 +235,11 @@ void MujocoRobot::reset(const VecX* qpos) {
   if (qpos && qpos->size() != model_->nq)
     throw std::invalid_argument("MujocoRobot::reset: qpos has size " + std::to_string(qpos->size()) +
                                 ", expected nq = " + std::to_string(model_->nq));
-  mj_resetData(model_, data_);
+  const int stance = mj_name2id(model_, mjOBJ_KEY, "stance");
+  if (stance >= 0)
+    mj_resetDataKeyframe(model_, data_, stance);
+  else
+    mj_resetData(model_, data_);
   if (qpos) std::copy(qpos->data(), qpos->data() + qpos->size(), data_->qpos);
   for (Slot& s : ring_) {
     s.torque.setZero();

@@ -366,7 +366,7 @@ VirtualRobot::VirtualRobot(VirtualRobotOptions options) : options_(std::move(opt
   robot_ = std::make_unique<MujocoRobot>(options_.robot);
   n_ = busActuatorCount(options_.bus);
   mj_index_ = actuatorMap(*robot_, options_, n_);
-  pelvis_ = robot_->bodyId("pelvis");
+  pelvis_ = robot_->baseBodyId();
   frame_.resize(robot_->numActuators());
   command_.resize(robot_->numActuators());
   fault_active_.assign(options_.faults.device_faults.size(), 0);

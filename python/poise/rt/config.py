@@ -1,4 +1,4 @@
-"""`poise rt-config`: a complete poise_rt / virtual-robot configuration for pa45.
+"""`poise rt-config`: a complete poise_rt / virtual-robot configuration for a robot (default pa45).
 
 Writes <out>/rt.yaml (every key, pa45's defaults), <out>/pa45.urdf (the control
 model) and <out>/pa45.mjcf (the simulated robot). The motor map is the MuJoCo
@@ -38,18 +38,18 @@ def _ankle(g) -> dict:
 LOCKSTEP_READ_TIMEOUT_US = 5000
 
 
-def rt_config_data(*, bus: str = "can_mit", port: int = 47000, lockstep: bool = False, log: str = "poise_rt.log",
-                   momentum_coordination: bool = True) -> tuple:
-    """(config dict, urdf text, mjcf text) for pa45. port: the first of the UDP ports used on 127.0.0.1
-    (CAN: port = controller, port + 1 = robot; EtherCAT: port + 2 = the slaves)."""
-    from ..robots import pa45
+def rt_config_data(*, robot="pa45", bus: str = "can_mit", port: int = 47000, lockstep: bool = False,
+                   log: str = "poise_rt.log", momentum_coordination: bool = True) -> tuple:
+    """(config dict, urdf text, mjcf text) for `robot` (a built-in name or a robot.yaml). port: the first of the
+    UDP ports used on 127.0.0.1 (CAN: port = controller, port + 1 = robot; EtherCAT: port + 2 = the slaves)."""
+    from ..robots import load_robot
 
     if bus not in ("can_mit", "ethercat"):
         raise ValueError(f"bus = {bus!r}: expected 'can_mit' or 'ethercat'")
     if not 1024 <= port <= 65000:
         raise ValueError(f"port = {port}: expected 1024..65000")
-    desc = pa45()
-    mjcf = desc.mjcf("closed")
+    desc = load_robot(robot)
+    mjcf = desc.mjcf()
     robot = _core.MujocoRobot(_core.MujocoRobotOptions(xml=mjcf))
     names = list(robot.actuator_names)
     frame = robot.read_sensors()
@@ -61,10 +61,11 @@ def rt_config_data(*, bus: str = "can_mit", port: int = 47000, lockstep: bool = 
         mc.enabled = False
         cfg.momentum = mc
     damping_kd = float(cfg.damping_kd)
-    ankle_motor = float(desc.params.ankle_actuator[0])
+    ankle_motor = {m: desc.spec.legs[s].ankle.motor_torque_max for s in ("left", "right")
+                   for m in desc.spec.legs[s].ankle.motors}
     motors, drives = [], []
     for i, n in enumerate(names):
-        limit = ankle_motor if "_ankle_crank_" in n else float(ctrl_hi[i])
+        limit = ankle_motor[n] if n in ankle_motor else float(ctrl_hi[i])
         if not (math.isfinite(limit) and limit > 0):
             raise ValueError(f"actuator {n}: ctrlrange upper = {limit}: expected a finite torque limit > 0")
         t_range = round(1.2 * limit, 3)
@@ -76,7 +77,7 @@ def rt_config_data(*, bus: str = "can_mit", port: int = 47000, lockstep: bool = 
         drives.append({"scaling": {"rated_torque": t_range}, "channel": channel})
     data = {
         "robot": {
-            "urdf": "pa45.urdf", "mjcf": "pa45.mjcf",
+            "urdf": f"{desc.name}.urdf", "mjcf": f"{desc.name}.mjcf",
             "contact_frames": list(desc.contact_frames),
             "armature": {k: float(v) for k, v in desc.armature().items()},
             "actuator_names": names,
@@ -104,16 +105,17 @@ def rt_config_data(*, bus: str = "can_mit", port: int = 47000, lockstep: bool = 
 
 
 def write_rt_config(out, **kwargs) -> pathlib.Path:
-    """Writes rt.yaml, pa45.urdf and pa45.mjcf into directory `out` (created); returns the rt.yaml path.
+    """Writes rt.yaml, <robot>.urdf and <robot>.mjcf into directory `out` (created); returns the rt.yaml path.
     kwargs: see rt_config_data."""
     import yaml
 
     out = pathlib.Path(out)
     out.mkdir(parents=True, exist_ok=True)
     data, urdf, mjcf = rt_config_data(**kwargs)
-    (out / "pa45.urdf").write_text(urdf)
-    (out / "pa45.mjcf").write_text(mjcf)
-    header = ("# poise_rt / poise virtual-robot configuration for pa45 (poise rt-config).\n"
+    name = data["robot"]["urdf"][:-len(".urdf")]
+    (out / data["robot"]["urdf"]).write_text(urdf)
+    (out / data["robot"]["mjcf"]).write_text(mjcf)
+    header = (f"# poise_rt / poise virtual-robot configuration for {name} (poise rt-config).\n"
               "# Units: SI (s, rad, N·m). Sections: robot, controller, bus, safety, loop (poise/rt/rt_config.hpp).\n")
     path = out / "rt.yaml"
     path.write_text(header + yaml.safe_dump(data, sort_keys=False, default_flow_style=None, width=110))

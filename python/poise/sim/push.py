@@ -31,40 +31,39 @@ import math
 
 import numpy as np
 
-from ..robots import pa45
+from ..robots import load_robot
 from .stand import run_stand
 
 DIRECTIONS = {"forward": (1.0, 0.0), "backward": (-1.0, 0.0), "left": (0.0, 1.0), "right": (0.0, -1.0)}
 PUSH_START, PUSH_DURATION, SETTLE_AFTER = 1.0, 0.1, 3.0
 
 
-def ankle_only_bound(direction: str, description=None) -> dict:
-    """m·ω·d_edge [N·s] for pa45 in its nominal stance (feet side by side, soles flat)."""
-    d = description or pa45()
-    p = d.params
-    com_x, com_z = p.com_forward, p.com_height
-    d_edge = {"forward": p.toe_length - com_x, "backward": p.heel_length + com_x,
-              "left": p.hip_width + p.sole_half_width, "right": p.hip_width + p.sole_half_width}[direction]
-    omega = math.sqrt(9.81 / com_z)
-    return {"impulse_Ns": d.mass * omega * d_edge, "d_edge_m": d_edge, "omega_per_s": omega, "mass_kg": d.mass}
+def ankle_only_bound(direction: str, robot="pa45") -> dict:
+    """m·ω·d_edge [N·s] for the robot in its nominal stance (feet side by side, soles flat)."""
+    r = load_robot(robot)
+    bound = r.ankle_only_bound()[direction]
+    q = r.quantities
+    return {"impulse_Ns": bound, "d_edge_m": bound / (q.mass * q.omega), "omega_per_s": q.omega, "mass_kg": q.mass}
 
 
-def survives(direction: str, impulse: float, *, sensor_noise: bool = True, config=None,
+def survives(direction: str, impulse: float, *, robot="pa45", sensor_noise: bool = True, config=None,
              momentum_coordination: bool = True, seed: int = 1) -> bool:
     ux, uy = DIRECTIONS[direction]
     force = impulse / PUSH_DURATION
     from .. import _core
     push = _core.Push(np.array([ux * force, uy * force, 0.0]), PUSH_START, PUSH_DURATION)
-    result = run_stand(PUSH_START + PUSH_DURATION + SETTLE_AFTER, [push], sensor_noise=sensor_noise, config=config,
+    result = run_stand(PUSH_START + PUSH_DURATION + SETTLE_AFTER, [push], robot=robot, sensor_noise=sensor_noise,
+                       config=config,
                        momentum_coordination=momentum_coordination, seed=seed)
     return not result.summary["fell"]
 
 
-def max_impulse(direction: str, *, low: float = 0.0, high: float = 40.0, step: float = 1.0, tolerance: float = 0.25,
-                sensor_noise: bool = True, config=None, momentum_coordination: bool = True, seed: int = 1) -> dict:
+def max_impulse(direction: str, *, robot="pa45", low: float = 0.0, high: float = 40.0, step: float = 1.0,
+                tolerance: float = 0.25, sensor_noise: bool = True, config=None, momentum_coordination: bool = True,
+                seed: int = 1) -> dict:
     """Scan up from `low` (must survive) in `step` N·s to the first fall (before `high`, which must not be
     survived), then bisection to `tolerance` N·s between the last survived and that fall.
-    config: None (pa45's defaults), a YAML path or a BalanceControllerConfig (as run_stand).
+    config: None (the robot's defaults), a YAML path or a BalanceControllerConfig (as run_stand).
     seed: the sensor noise's (run_stand)."""
     if direction not in DIRECTIONS:
         raise ValueError(f"--direction {direction!r}: expected one of {', '.join(DIRECTIONS)}")
@@ -74,7 +73,7 @@ def max_impulse(direction: str, *, low: float = 0.0, high: float = 40.0, step: f
     trials = []
 
     def trial(value: float) -> bool:
-        ok = survives(direction, value, sensor_noise=sensor_noise, config=config,
+        ok = survives(direction, value, robot=robot, sensor_noise=sensor_noise, config=config,
                       momentum_coordination=momentum_coordination, seed=seed)
         trials.append({"impulse_Ns": value, "survived": ok})
         return ok
@@ -95,7 +94,7 @@ def max_impulse(direction: str, *, low: float = 0.0, high: float = 40.0, step: f
     while hi - lo > tolerance:
         mid = 0.5 * (lo + hi)
         lo, hi = (mid, hi) if trial(mid) else (lo, mid)
-    bound = ankle_only_bound(direction)
+    bound = ankle_only_bound(direction, robot)
     return {"direction": direction, "max_impulse_Ns": lo, "first_fall_Ns": hi, "scan_step_Ns": step,
             "push_duration_s": PUSH_DURATION, "ankle_only_bound_Ns": bound["impulse_Ns"],
             "ratio_to_bound": lo / bound["impulse_Ns"], "d_edge_m": bound["d_edge_m"],

@@ -2,7 +2,7 @@
 
 Everything per tick runs in C++ (poise.ClosedLoopSimulation: MuJoCo step +
 BalanceController); this module configures the run (controller configuration:
-pa45's defaults or a YAML file, poise.config), then writes the summary
+the robot's defaults or a YAML file, poise.config), then writes the summary
 (`summary.json`), the per-tick log (`log.parquet`, one row per tick, units in
 the column names and the schema metadata; `qpos_frames.parquet`, the ground
 truth at 30 fps, poise.sim.log), plots (`stand.png`, `wrench.png`) and
@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .. import _core
-from ..robots import pa45
+from ..robots import load_robot
 
 
 def parse_push(text: str):
@@ -44,8 +44,9 @@ class StandResult:
 
 
 def make_robot(desc, *, sensor_noise: bool = True, latency_ticks: int = 0, seed: int = 1):
-    """(MujocoRobot, options) of pa45's closed-chain MJCF with the sensor model of the closed-loop runs."""
-    opts = _core.MujocoRobotOptions(xml=desc.mjcf("closed"))
+    """(MujocoRobot, options) of the robot's simulation model with the sensor model of the closed-loop runs."""
+    opts = _core.MujocoRobotOptions(xml=desc.mjcf())
+    opts.ankle_joints = desc.ankle_joints
     if sensor_noise:  # an industrial MEMS IMU, 19-bit encoders, a 6-axis F/T cell
         opts.gyro_noise, opts.accel_noise = 0.002, 0.02
         opts.encoder_position_noise, opts.encoder_velocity_noise = 1e-5, 2e-3
@@ -56,14 +57,15 @@ def make_robot(desc, *, sensor_noise: bool = True, latency_ticks: int = 0, seed:
 
 
 def controller_config(desc, robot, config=None, *, momentum_coordination: bool = True):
-    """(BalanceControllerConfig, source text): pa45's defaults, a YAML path (poise.config.load_config) or a
-    BalanceControllerConfig; momentum_coordination=False switches it off over whatever the config says."""
-    config_source = "pa45 defaults"
+    """(BalanceControllerConfig, source text): the robot's defaults, a YAML path over them
+    (poise.config.load_config) or a BalanceControllerConfig; momentum_coordination=False switches it off over
+    whatever the config says."""
+    config_source = f"{desc.name} defaults"
     if config is None:
         cfg = desc.balance_controller_config(robot.actuator_names)
     elif isinstance(config, (str, pathlib.Path)):
         from ..config import load_config
-        cfg, config_source = load_config(config, robot.actuator_names), str(config)
+        cfg, config_source = load_config(config, robot.actuator_names, robot=desc), str(config)
     else:
         cfg, config_source = config, "BalanceControllerConfig object"
     if not momentum_coordination:
@@ -73,24 +75,32 @@ def controller_config(desc, robot, config=None, *, momentum_coordination: bool =
     return cfg, config_source
 
 
-def run_stand(duration: float, pushes=(), *, sensor_noise: bool = True, latency_ticks: int = 0, seed: int = 1,
-              config=None, momentum_coordination: bool = True) -> StandResult:
-    """config: None (pa45's defaults), a YAML path (poise.config.load_config) or a BalanceControllerConfig.
+def fall_criteria_text(fall) -> str:
+    return (f"base below {fall.min_base_height:.3f} m, base tilt > {fall.max_tilt} rad, or a non-sole body touching "
+            f"the floor")
+
+
+def run_stand(duration: float, pushes=(), *, robot="pa45", sensor_noise: bool = True, latency_ticks: int = 0,
+              seed: int = 1, config=None, momentum_coordination: bool = True) -> StandResult:
+    """robot: a built-in name, a robot.yaml path or a poise.robots.Robot.
+    config: None (the robot's defaults), a YAML path (poise.config.load_config) or a BalanceControllerConfig.
     momentum_coordination=False switches it off over whatever the config says (the comparison baseline)."""
     if not duration > 0:
         raise ValueError(f"duration = {duration}: expected > 0 s")
-    desc = pa45()
+    desc = load_robot(robot)
     robot, opts = make_robot(desc, sensor_noise=sensor_noise, latency_ticks=latency_ticks, seed=seed)
     model = desc.control_model()
     cfg, config_source = controller_config(desc, robot, config, momentum_coordination=momentum_coordination)
     controller = _core.BalanceController(model, cfg)
-    sim = _core.ClosedLoopSimulation(robot, controller)
+    fall = desc.fall_criteria()
+    sim = desc.closed_loop(robot, controller)
     log = _core.ClosedLoopLog()
     s = sim.run(duration, list(pushes), log)
     summary = {
         "fell": bool(s.fell),
         "fall_reason": s.fall_reason,
-        "fall_criteria": "pelvis below 0.55 m, pelvis tilt > 0.7 rad, or a non-sole body touching the floor",
+        "fall_criteria": fall_criteria_text(fall),
+        "robot": desc.name,
         "duration_s": s.duration_s,
         "realtime_factor": s.realtime_factor,
         "tick_us": {"median": s.tick_us_median, "p99": s.tick_us_p99},
@@ -123,7 +133,7 @@ def write_outputs(result: StandResult, out: pathlib.Path, *, video: bool = False
 
     out.mkdir(parents=True, exist_ok=True)
     written = logio.write_log(result.log, result.actuator_names, out,
-                              metadata={"summary": result.summary, "robot": "pa45", "mjcf": "closed"})
+                              metadata={"summary": result.summary, "robot": result.summary.get("robot", "")})
     cols = logio.read_log(out / "log.parquet")
     written.append(_plot(cols, out / "stand.png"))
     written.append(_plot_wrench(cols, result, out / "wrench.png"))

@@ -82,12 +82,12 @@ def render_mp4(xml: str, qpos: np.ndarray, path, *, fps: float = 30.0, width: in
 
 
 def render_run(frames_parquet, path, *, xml: str | None = None, **kw) -> dict:
-    """mp4 of a run directory's qpos_frames.parquet (pa45's closed-chain MJCF by default)."""
+    """mp4 of a run directory's qpos_frames.parquet (pa45's simulation model by default)."""
     from ..robots import pa45
     from .log import qpos_frames
 
     _, q, fps = qpos_frames(frames_parquet)
-    return render_mp4(xml or pa45().mjcf("closed"), q, path, fps=fps, **kw)
+    return render_mp4(xml or pa45().mjcf(), q, path, fps=fps, **kw)
 
 
 def _main(argv=None) -> int:

@@ -1,4 +1,4 @@
-"""`poise sim walk`: pa45 walking in MuJoCo on its own estimator.
+"""`poise sim walk`: a robot walking in MuJoCo on its own estimator.
 
 The 1 kHz tick is C++ (poise.ClosedLoopSimulation: MuJoCo step +
 BalanceController with a WalkingReference attached); between chunks of one MPC
@@ -51,163 +51,129 @@ import numpy as np
 
 from .. import _core
 from ..mpc import MpcScheduler, WalkCommand
-from ..robots import pa45
-from .stand import controller_config, make_robot
+from ..robots import WalkingParameters, load_robot
+from .stand import controller_config, fall_criteria_text, make_robot
 
 
-WALKING_COM_LOWERING = 0.04  # [m] pa45's crouch while walking (see walking_reference_config)
-WALKING_TORSO_WEIGHT_SCALE = 1.0 / 30.0  # w_torso 30 → 1 while walking (see walking_reference_config)
-WALKING_POSTURE_WEIGHT_SCALE = 0.01      # w_posture 1 → 0.01 while walking
-WALKING_COM_WEIGHT_SCALE = 3.0           # w_com 100 → 300 while walking
-# factors on the CoM law's (kp_com, kd_com) = (100 /s², 20 /s) while walking, along the heading
-# (sagittal) and across it (lateral): (25, 4) along, (16, 8) across (see walking_reference_config)
-WALKING_COM_GAIN_SCALE_SAGITTAL = (0.25, 0.2)
-WALKING_COM_GAIN_SCALE_LATERAL = (0.16, 0.4)
-SWING_TARGET_DEPTH = 0.0        # [m] the swing target below the support sole (see walking_reference_config)
-TOUCHDOWN_DESCENT_SPEED = 0.3   # [m/s] the swing foot's descent at its planned touchdown
-ON_SCHEDULE_WINDOW = 0.03       # [s] a landing this close before T is the touchdown, on schedule (ditto)
-SWING_DEPTH_PER_STEP_LENGTH = 0.04  # [m/m] steps longer than SWING_DEPTH_STEP_LENGTH land deeper
-SWING_DEPTH_STEP_LENGTH = 0.2       # [m] (0.48 m/s: 0.19 m steps, 5 mm; 0.8 m/s: 0.32 m, 9.8 mm)
-# [rad/m] pa45's default arm swing (arm_swing_posture): with the soft walking posture it follows and
-# halves the transverse excursion per gait cycle at 0.48 m/s (4.1° → 2.5°, L_z RMS 0.26 → 0.15 N·m·s)
-# with or without momentum coordination (issue 4 note, fifth session)
-ARM_SWING = 2.0
+def _joint_axes_world(robot, joints) -> dict:
+    """Each joint's axis in the world frame at the robot's stance (unit vectors)."""
+    import pinocchio as pin
+
+    pm = pin.buildModelFromXML(robot.urdf(), pin.JointModelFreeFlyer())
+    pd = pm.createData()
+    qf = pin.neutral(pm)
+    stance = robot.stance()
+    for i, n in enumerate(robot.control_model().joint_names):
+        qf[pm.joints[pm.getJointId(n)].idx_q] = stance[i]
+    pin.forwardKinematics(pm, pd, qf)
+    out = {}
+    for j in joints:
+        axis = np.array(robot.spec.urdf.joints[j]["axis"], dtype=float)
+        a = pd.oMi[pm.getJointId(j)].rotation @ (axis / np.linalg.norm(axis))
+        out[j] = a
+    return out
 
 
-def crouch_posture_offset(desc, lowering: float) -> np.ndarray:
-    """pa45's posture change (control-model joint order) that lowers the hips by `lowering` [m] with the
-    feet flat under them: the knee flexes by Δκ (hip–ankle distance d = √(l₁² + l₂² + 2 l₁ l₂ cos κ)),
-    the hip and the ankle pitch each take −Δκ/2 (pa45's zero posture is the standing crouch)."""
-    p = desc.params
-    l1, l2, k0 = p.thigh_length, p.shank_length, p.knee_flexion_nominal
+def crouch_posture_offset(robot, lowering: float) -> np.ndarray:
+    """The posture change (control-model joint order) that lowers the hips by `lowering` [m] with the feet
+    flat under them: the knee flexes by Δκ (hip–ankle distance d = √(l₁² + l₂² + 2 l₁ l₂ cos κ)), the hip
+    and the ankle pitch each turn back by Δκ/2 about the knee's axis (so the thigh-to-foot rotation is zero)."""
+    q = robot.quantities
+    l1, l2, k0 = q.thigh_length, q.shank_length, q.knee_flexion
     d0 = math.sqrt(l1 * l1 + l2 * l2 + 2 * l1 * l2 * math.cos(k0))
     d1 = d0 - lowering
     k1 = math.acos(max(-1.0, min(1.0, (d1 * d1 - l1 * l1 - l2 * l2) / (2 * l1 * l2))))
     dk = k1 - k0
-    names = list(desc.control_model().joint_names)
+    names = list(robot.control_model().joint_names)
     out = np.zeros(len(names))
     for side in ("left", "right"):
-        out[names.index(f"{side}_knee")] = dk
-        out[names.index(f"{side}_hip_pitch")] = -0.5 * dk
-        out[names.index(f"{side}_ankle_pitch")] = -0.5 * dk
+        leg = robot.spec.legs[side]
+        axes = _joint_axes_world(robot, (leg.knee, leg.hip_pitch, leg.ankle.pitch))
+        out[names.index(leg.knee)] = dk
+        for j in (leg.hip_pitch, leg.ankle.pitch):
+            out[names.index(j)] = -0.5 * dk * float(np.sign(axes[j] @ axes[leg.knee]))
     return out
 
 
-def arm_swing_posture(desc, gain: float) -> np.ndarray:
-    """pa45's WalkingReferenceConfig.arm_swing (control-model joint order) for `gain` [rad/m]: each
-    shoulder pitches forward as the other side's foot leads (pa45's shoulder pitch is about +y, so
-    forward is negative). ±0.19 m of lead at 0.48 m/s and gain 2 swing the arms ±22°."""
-    if not (math.isfinite(gain) and abs(gain) <= 5.0):
-        raise ValueError(f"arm_swing = {gain}: expected a gain in [-5, 5] rad/m")
-    names = list(desc.control_model().joint_names)
+def arm_swing_posture(robot, gain: float) -> np.ndarray:
+    """WalkingReferenceConfig.arm_swing (control-model joint order) for `gain` [rad per m of the right foot's
+    lead]: each shoulder pitches forward as the other side's foot leads. Forward is the rotation that moves a
+    hanging arm's hand along +x, i.e. about −y."""
+    if not (math.isfinite(gain) and abs(gain) <= 5.0 / robot.quantities.leg_length):
+        raise ValueError(f"arm_swing = {gain}: expected a gain within ±5 rad per leg length "
+                         f"(±{5.0 / robot.quantities.leg_length:.3g} rad/m)")
+    names = list(robot.control_model().joint_names)
     out = np.zeros(len(names))
-    out[names.index("left_shoulder_pitch")] = -gain
-    out[names.index("right_shoulder_pitch")] = gain
+    if not robot.spec.arm_swing:
+        return out
+    left, right = robot.spec.arm_swing
+    axes = _joint_axes_world(robot, (left, right))
+    forward = {j: -float(np.sign(axes[j][1])) for j in (left, right)}
+    out[names.index(left)] = forward[left] * gain
+    out[names.index(right)] = -forward[right] * gain
     return out
 
 
-def walking_reference_config(desc, cfg, *, single_support: float = 0.3, double_support: float = 0.1,
-                             min_touchdown_fraction: float = 1.0, com_lowering: float = WALKING_COM_LOWERING,
-                             zmp_compensation: float = 0.0, compensation_cutoff: float | None = None,
-                             compensation_max_acceleration: float | None = None, arm_swing: float = ARM_SWING,
-                             torso_weight_scale: float = WALKING_TORSO_WEIGHT_SCALE,
-                             posture_weight_scale: float = WALKING_POSTURE_WEIGHT_SCALE,
-                             com_weight_scale: float = WALKING_COM_WEIGHT_SCALE,
-                             com_gain_scale_sagittal=WALKING_COM_GAIN_SCALE_SAGITTAL,
-                             com_gain_scale_lateral=WALKING_COM_GAIN_SCALE_LATERAL,
-                             swing_target_depth: float = SWING_TARGET_DEPTH,
-                             touchdown_descent_speed: float = TOUCHDOWN_DESCENT_SPEED,
-                             on_schedule_window: float = ON_SCHEDULE_WINDOW):
-    """pa45's WalkingReferenceConfig for the controller configuration `cfg` (force scale in the WBC's unit).
-    arm_swing: shoulder-pitch swing [rad per m of the right foot's lead] (arm_swing_posture).
-    torso_weight_scale / posture_weight_scale / com_weight_scale: factors on the WBC's w_torso /
-    w_posture / w_com while walking (1, 1, 1: the standing weights).
-    com_gain_scale_sagittal / _lateral: (kp, kd) factors on the WBC's CoM gains along / across the
-    heading while walking ((1, 1): the standing gains).
-    swing_target_depth [m] / touchdown_descent_speed [m/s] / on_schedule_window [s]: the swing foot's landing
-    (below).
+def walking_reference_config(robot, cfg, params: WalkingParameters | None = None, *,
+                             min_touchdown_fraction: float = 1.0, zmp_compensation: float = 0.0,
+                             compensation_cutoff: float | None = None,
+                             compensation_max_acceleration: float | None = None):
+    """WalkingReferenceConfig of `robot` (a poise.robots.Robot) for the controller configuration `cfg`, from
+    the walking parameters `params` (default: robot.walking_parameters()).
     compensation_cutoff / compensation_max_acceleration: None keeps WalkingReferenceConfig's defaults."""
+    p = params or robot.walking_parameters()
     w = _core.WalkingReferenceConfig()
     g = w.gait
     g.full_normal_force = cfg.wbc.max_normal_force
-    g.single_support_duration, g.double_support_duration = single_support, double_support
-    w.step_duration = single_support + double_support
-    # Touchdown: the swing foot meets the ground moving down (0.3 m/s at T) toward a target at the
-    # support sole's height, and the F/T detector accepts one tick above 30 N (the sole plate below
-    # the sensor reads < 12 N of inertia while swinging; at the 60 N default the swing task's few-mm
-    # error could not press that hard on time and every touchdown came 50–100 ms late).
-    # pa45's feet land heel first (toe up ~3°: the swing task's lag under the actuators' friction and
-    # damping), ~10 ms before T. A contact within 30 ms of T is the touchdown (on_schedule_window):
-    # the contact switches at once and the double support absorbs the advance, so the lift-off and
-    # the LIPM's ZMP switch keep their times. Before, the scheduler waited for T (min_touchdown_fraction
-    # 1: accepting a contact early moves the whole schedule earlier every step, which the MPC repaid
-    # with ever wider steps, in place 0.18 → 0.29 m in 8 steps), and meanwhile the WBC planned the
-    # landed foot as free: the swing task pressed it at ~60 N, which moved the measured ZMP ~28 mm
-    # toward it. With the window, one tick of detection (dwell 1) and the target at the ground
-    # plane, the swing foot carries ≤ 12 N in single support; 20 s at 0.48 m/s: ZMP max y 28.2 →
-    # 11.1 mm, RMS 5.3 → 4.3 mm. Each part was needed: without the window 27.3 mm, at 2 ticks of
-    # dwell 31.1 mm, with the target 5 mm below the floor (the old depth) 38.7 mm (issue-4 note,
-    # eighth session). A slower descent (0.1–0.2 m/s) softened the impact but landed late whenever
-    # the foot was a few mm high, and fell within 4 s at 0.48 m/s.
-    # Longer steps still land deeper (+4 mm per 0.1 m beyond 0.2 m, the walk's speed sweep).
+    g.single_support_duration, g.double_support_duration = p.single_support, p.double_support
+    w.step_duration = p.single_support + p.double_support
+    # The swing foot meets the ground moving down toward a target at the support sole's height, and a
+    # contact within on_schedule_window of T is the touchdown: the double support absorbs the advance, so
+    # the lift-off and the LIPM's ZMP switch keep their times, and the landed foot is planned as loaded.
+    g.start_shift_duration = p.start_shift_duration
+    g.load_ramp_duration, g.unload_ramp_duration = p.load_ramp_duration, p.unload_ramp_duration
+    g.touchdown_tolerance, g.max_late_duration = p.touchdown_tolerance, p.max_late_duration
+    w.stop_duration = p.stop_duration
     sw = g.swing
-    sw.touchdown_descent_speed = touchdown_descent_speed
-    # x, y and yaw reach the target at 0.95 T: the descent meets the ground before T, and a foot that
-    # lands while it still moves forward stops short (7–16 mm a step at 0.48 m/s, which the MPC
-    # repaid with a 0.52 m/s gait).
+    sw.touchdown_descent_speed = p.touchdown_descent_speed
+    sw.apex_height = p.swing_apex_height
+    sw.min_retarget_time = p.min_retarget_time
+    sw.late_descent_speed, sw.late_descent_acceleration = p.late_descent_speed, p.late_descent_acceleration
+    sw.max_late_descent = p.max_late_descent
+    # x, y and yaw reach the target before the descent meets the ground: a foot that lands while it still
+    # moves forward stops short of its step.
     sw.horizontal_finish_phase = 0.95
     g.swing = sw
     ct = g.contact
-    ct.force_on, ct.force_off, ct.dwell_ticks = 30.0, 15.0, 1
+    ct.force_on, ct.force_off, ct.dwell_ticks = p.contact_force_on, p.contact_force_off, 1
     g.contact = ct
-    # Other contacts count only once T is up (a scuff is not a landing); a late touchdown extends
-    # the swing (late descent).
+    # Other contacts count only once T is up (a scuff is not a landing); a late touchdown extends the swing.
     g.min_touchdown_fraction = min_touchdown_fraction
-    g.on_schedule_window = on_schedule_window
+    g.on_schedule_window = p.on_schedule_window
     w.gait = g
-    w.swing_target_depth = swing_target_depth
-    w.swing_depth_per_step_length = SWING_DEPTH_PER_STEP_LENGTH
-    w.swing_depth_step_length = SWING_DEPTH_STEP_LENGTH
+    w.swing_target_depth = p.swing_target_depth
+    w.swing_depth_per_step_length = p.swing_depth_per_step_length
+    w.swing_depth_step_length = p.swing_depth_step_length
     w.max_normal_force = cfg.wbc.max_normal_force
-    # Walking crouch: standing, pa45's legs are 2.9 mm short of the knee guard (hip–ankle 0.6955 m,
-    # λL = 0.698 m), so a foot 0.1 m ahead or behind is out of reach at the standing height and
-    # the WBC dropped and vaulted the CoM every step. 4 cm lower reaches ±0.21 m with the leg
-    # still inside the guard (steps of 0.42 m). The LIPM plans at the walking height.
-    w.walking_com_lowering = com_lowering
-    w.z_com = desc.params.com_height - com_lowering
-    w.posture_offset_walking = crouch_posture_offset(desc, com_lowering)
-    if arm_swing != 0.0:
-        w.arm_swing = arm_swing_posture(desc, arm_swing)
-    # Soft torso and posture while walking (w_torso 30 → 1, w_posture 1 → 0.01, blended in over the start):
-    # the rigid torso sent the swing leg's whole reaction (L̇_y ±87 N·m at 0.48 m/s) through the stance
-    # hip to the ankle, pinning the CoP at the toe, and the posture held the stance leg against the CoM
-    # task, pinning it at the inner edge. Softened, the torso and arms take part of the swing's momentum
-    # (L̇_y ±26 N·m): 60 s at 0.48 m/s, arms held, ZMP RMS x / y 65.5 / 35.7 → 42.4 / 20.6 mm, CoM std
-    # 3.4 / 6.7 → 2.2 / 3.0 mm, spin 0.115 → 0.042 (issue 4 note, fifth session). Standing keeps its
-    # weights: with these, a 20 N·s sideways push slid the unloaded foot 25 mm (2 mm at the standing ones).
-    w.walking_torso_weight_scale = torso_weight_scale
-    w.walking_posture_weight_scale = posture_weight_scale
-    # ... and a firmer CoM task (w_com 100 → 300): with the torso sharing the swing leg's momentum the
-    # CoM did not get the acceleration the LIPM plans (asked −0.4, got +0.7 m/s² early in single
-    # support); at 300 the ZMP error in x at 0.48 m/s fell from RMS 44 to 22 mm, with or without momentum
-    # coordination. Standing at 300 slowed the torso attitude law's return after a push.
-    w.walking_com_weight_scale = com_weight_scale
-    # ... but softer CoM gains along the heading (kp 100 → 25 /s², kd 20 → 6 /s). In single support the
-    # ZMP is the CoM's acceleration: c − (z/g) c̈ − L̇_y/(m g). The CoM wobbles ±1 mm, ±17 mm/s about
-    # the plan at the step frequency (the double support's and the swing leg's momentum), and at the
-    # standing gains the CoM law answered with up to ±0.5 m/s², i.e. ±40 mm of CoP off the plan, in a
-    # pattern repeated every step (its step-to-step std 1–5 mm). At (25, 6) the CoM's std grows by
-    # ~0.3 mm and the ZMP error in x falls (20 s at 0.48 m/s: max 38 → 13 mm, RMS 20 → 6 mm; kd mattered
-    # most: kp 25 with kd 14 gave max 24 mm). Across the heading (25, 10): with the standing gains there
-    # the x error stayed (max 25 mm) and y rose (RMS 9.5 → 12 mm); (25, 10) gave y RMS 7.2 mm, (25, 6)
-    # 7.6 mm, (100, 10) 23 mm (and fell at 0.8 m/s).
-    # Re-tuned once the landings came on schedule (eighth session, 60 s at 0.48 m/s): (25, 4) along and
-    # (16, 8) across give ZMP max 8.7 / 10.6 mm against 12.0 / 13.7 mm at (25, 6) / (25, 10); x stays
-    # < 10 mm only at kd 4 (kd 5: 10.4 mm). Trade: 0.9 m/s (0.46 m steps) fell in 2 of 6 runs perturbed
-    # at round-off level, against 0 of 6 at the previous factors (1.0 m/s: 0 of 6 both).
-    w.walking_com_kp_scale_sagittal, w.walking_com_kd_scale_sagittal = com_gain_scale_sagittal
-    w.walking_com_kp_scale_lateral, w.walking_com_kd_scale_lateral = com_gain_scale_lateral
-    w.zmp_offset_sole = np.array([desc.params.com_forward, 0.0])
+    # Walking crouch: a foot a step ahead or behind must be within the knee guard's reach at the walking
+    # height, so the LIPM plans at the lowered CoM and the posture follows it.
+    q = robot.quantities
+    w.walking_com_lowering = p.com_lowering
+    w.z_com = q.com_height - p.com_lowering
+    w.posture_offset_walking = crouch_posture_offset(robot, p.com_lowering)
+    if p.arm_swing != 0.0:
+        w.arm_swing = arm_swing_posture(robot, p.arm_swing)
+    # Soft torso and posture while walking let the upper body take part of the swing leg's momentum (a rigid
+    # torso sends it through the stance hip to the ankle and pins the CoP at the toe); a firmer CoM task gets
+    # the CoM the acceleration the LIPM plans; softer CoM gains along and across the heading keep the CoM's
+    # step-frequency wobble from becoming CoP off the plan (in single support the ZMP is the CoM's acceleration).
+    w.walking_torso_weight_scale = p.torso_weight_scale
+    w.walking_posture_weight_scale = p.posture_weight_scale
+    w.walking_com_weight_scale = p.com_weight_scale
+    w.walking_com_kp_scale_sagittal, w.walking_com_kd_scale_sagittal = p.com_gain_scale_sagittal
+    w.walking_com_kp_scale_lateral, w.walking_com_kd_scale_lateral = p.com_gain_scale_lateral
+    w.zmp_offset_sole = np.array([q.com_forward, 0.0])
+    w.ft_sensor_height = robot.ft_sensor_height
     w.angular_momentum_compensation = zmp_compensation
     if compensation_cutoff is not None:
         w.compensation_cutoff_frequency = compensation_cutoff
@@ -216,13 +182,15 @@ def walking_reference_config(desc, cfg, *, single_support: float = 0.3, double_s
     return w
 
 
-def mpc_config(desc, walking_cfg, *, max_step_length: float | None = None):
+def mpc_config(robot, walking_cfg, params: WalkingParameters | None = None):
+    """LipmMpcConfig of `robot` at the walking configuration's height and step period."""
+    p = params or robot.walking_parameters()
     m = _core.LipmMpcConfig()
-    if max_step_length is not None:
-        m.max_step_length = max_step_length
+    m.max_step_length = p.max_step_length
     m.z_com = walking_cfg.z_com
     m.step_duration = walking_cfg.gait.single_support_duration + walking_cfg.gait.double_support_duration
-    m.step_width = 2.0 * desc.params.hip_width
+    m.step_width = p.step_width
+    m.min_step_width, m.max_step_width = p.min_step_width, p.max_step_width
     return m
 
 
@@ -232,26 +200,20 @@ class WalkResult:
     log: object
     actuator_names: list = field(default_factory=list)
     xml: str = ""
+    leg_motors: tuple = ()   # the left leg's actuators (torques.png)
 
 
-def run_walk(speed: float, duration: float, *, lateral: float = 0.0, yaw_rate: float = 0.0, pushes=(),
+def run_walk(speed: float, duration: float, *, robot="pa45", lateral: float = 0.0, yaw_rate: float = 0.0, pushes=(),
              sensor_noise: bool = True, seed: int = 1, config=None, momentum_coordination: bool = True,
              mpc_period: float = 0.01, start_at: float = 0.5, stop_at: float | None = None,
              steady_after: float = 2.0, state_feedback: float = 0.0, liftoff_feedback: float = 0.0,
-             single_support: float = 0.3,
-             double_support: float = 0.1, max_step_length: float | None = None,
-             min_touchdown_fraction: float = 1.0, com_lowering: float = WALKING_COM_LOWERING,
-             zmp_compensation: float = 0.0, compensation_cutoff: float | None = None,
-             compensation_max_acceleration: float | None = None, arm_swing: float = ARM_SWING,
-             command_acceleration: float | None = None, torso_weight_scale: float = WALKING_TORSO_WEIGHT_SCALE,
-             posture_weight_scale: float = WALKING_POSTURE_WEIGHT_SCALE,
-             com_weight_scale: float = WALKING_COM_WEIGHT_SCALE,
-             com_gain_scale_sagittal=WALKING_COM_GAIN_SCALE_SAGITTAL,
-             com_gain_scale_lateral=WALKING_COM_GAIN_SCALE_LATERAL, swing_target_depth: float = SWING_TARGET_DEPTH,
-             touchdown_descent_speed: float = TOUCHDOWN_DESCENT_SPEED,
-             on_schedule_window: float = ON_SCHEDULE_WINDOW) -> WalkResult:
-    """Walk at (speed, lateral) [m/s] and yaw_rate [rad/s] for `duration` simulated seconds (start command at
-    `start_at`, optional stop command at `stop_at`). See the module docstring for the figures."""
+             min_touchdown_fraction: float = 1.0, zmp_compensation: float = 0.0,
+             compensation_cutoff: float | None = None, compensation_max_acceleration: float | None = None,
+             command_acceleration: float | None = None, **walking) -> WalkResult:
+    """Walk `robot` (a built-in name, a robot.yaml path or a poise.robots.Robot) at (speed, lateral) [m/s] and
+    yaw_rate [rad/s] for `duration` simulated seconds (start command at `start_at`, optional stop command at
+    `stop_at`). Keyword arguments named as WalkingParameters fields (single_support, com_lowering, arm_swing, …;
+    None: the robot's) override the robot's walking parameters. See the module docstring for the figures."""
     for name, v in (("speed", speed), ("lateral", lateral), ("yaw_rate", yaw_rate)):
         if not math.isfinite(v):
             raise ValueError(f"{name} = {v}: expected a finite number")
@@ -259,27 +221,26 @@ def run_walk(speed: float, duration: float, *, lateral: float = 0.0, yaw_rate: f
         raise ValueError(f"duration = {duration}: expected > start_at = {start_at} s")
     if stop_at is not None and not start_at < stop_at < duration:
         raise ValueError(f"stop_at = {stop_at}: expected in (start_at = {start_at}, duration = {duration}) s")
-    desc = pa45()
+    desc = load_robot(robot)
+    params = desc.walking_parameters()
+    for key, value in walking.items():
+        if key not in WalkingParameters.names():
+            raise TypeError(f"run_walk(): unknown walking parameter {key!r}; valid: {WalkingParameters.names()}")
+        if value is not None:
+            setattr(params, key, tuple(value) if isinstance(value, (list, tuple)) else float(value))
     robot, opts = make_robot(desc, sensor_noise=sensor_noise, seed=seed)
     cfg, config_source = controller_config(desc, robot, config, momentum_coordination=momentum_coordination)
-    wcfg = walking_reference_config(desc, cfg, single_support=single_support, double_support=double_support,
-                                    min_touchdown_fraction=min_touchdown_fraction, com_lowering=com_lowering,
+    wcfg = walking_reference_config(desc, cfg, params, min_touchdown_fraction=min_touchdown_fraction,
                                     zmp_compensation=zmp_compensation, compensation_cutoff=compensation_cutoff,
-                                    compensation_max_acceleration=compensation_max_acceleration,
-                                    arm_swing=arm_swing, torso_weight_scale=torso_weight_scale,
-                                    posture_weight_scale=posture_weight_scale, com_weight_scale=com_weight_scale,
-                                    com_gain_scale_sagittal=com_gain_scale_sagittal,
-                                    com_gain_scale_lateral=com_gain_scale_lateral,
-                                    swing_target_depth=swing_target_depth,
-                                    touchdown_descent_speed=touchdown_descent_speed,
-                                    on_schedule_window=on_schedule_window)
-    mcfg = mpc_config(desc, wcfg, max_step_length=max_step_length)
+                                    compensation_max_acceleration=compensation_max_acceleration)
+    mcfg = mpc_config(desc, wcfg, params)
     mpc = _core.LipmMpc(mcfg)
     mailbox = _core.PlanMailbox(mcfg.horizon_steps)
     walking = _core.WalkingReference(wcfg, mailbox)
     controller = _core.BalanceController(desc.control_model(), cfg)
     controller.set_reference_source(walking)
-    sim = _core.ClosedLoopSimulation(robot, controller)
+    fall = desc.fall_criteria()
+    sim = desc.closed_loop(robot, controller)
     sim.set_walking_reference(walking)
     log = _core.ClosedLoopLog()
     scheduler = MpcScheduler(mpc, mailbox, walking, period=mpc_period,
@@ -304,7 +265,8 @@ def run_walk(speed: float, duration: float, *, lateral: float = 0.0, yaw_rate: f
     summary = {
         "fell": bool(s.fell),
         "fall_reason": s.fall_reason,
-        "fall_criteria": "pelvis below 0.55 m, pelvis tilt > 0.7 rad, or a non-sole body touching the floor",
+        "fall_criteria": fall_criteria_text(fall),
+        "robot": desc.name,
         "duration_s": s.duration_s,
         "realtime_factor": s.duration_s / wall if wall > 0 else 0.0,
         "realtime_factor_tick_loop": s.realtime_factor,
@@ -325,7 +287,7 @@ def run_walk(speed: float, duration: float, *, lateral: float = 0.0, yaw_rate: f
                 "solve_us_median": float(np.median(scheduler.solve_s) * 1e6) if scheduler.solve_s else None,
                 "plans_used": int(walking.telemetry.plans_used),
                 "footsteps_rejected": int(walking.telemetry.footsteps_rejected)},
-        "arm_swing_rad_per_m": arm_swing,
+        "arm_swing_rad_per_m": params.arm_swing,
         "walking_weight_scales": {"com": wcfg.walking_com_weight_scale, "torso": wcfg.walking_torso_weight_scale,
                                   "posture": wcfg.walking_posture_weight_scale},
         "walking_com_gain_scales": {"sagittal_kp_kd": [wcfg.walking_com_kp_scale_sagittal,
@@ -348,8 +310,9 @@ def run_walk(speed: float, duration: float, *, lateral: float = 0.0, yaw_rate: f
     summary.update(walking_figures(_core.closed_loop_log_arrays(log), mass=robot.total_mass,
                                    height=desc.standing_height, speed_cmd=speed, start_at=start_at,
                                    stop_at=stop_at, steady_after=steady_after,
-                                   actuator_names=list(robot.actuator_names)))
-    return WalkResult(summary, log, list(robot.actuator_names), opts.xml)
+                                   actuator_names=list(robot.actuator_names), leg_motors=left_leg_motors(desc),
+                                   knee=desc.spec.legs["left"].knee))
+    return WalkResult(summary, log, list(robot.actuator_names), opts.xml, left_leg_motors(desc))
 
 
 SINGLE_SUPPORT = 2  # GaitPhase.single_support as logged
@@ -383,12 +346,16 @@ def _moving_average(x: np.ndarray, t: np.ndarray, window: float) -> np.ndarray:
     return (c[hi] - c[lo]) / (hi - lo)
 
 
-LEFT_LEG_MOTORS = ("left_hip_yaw", "left_hip_roll", "left_hip_pitch", "left_knee", "left_ankle_crank_a",
-                   "left_ankle_crank_b")
+def left_leg_motors(robot) -> tuple:
+    """The left leg's actuators: its joints, a parallel ankle's two motors in place of its pitch and roll."""
+    leg = robot.spec.legs["left"]
+    ankle = leg.ankle.motors if leg.ankle.kind == "parallel" else (leg.ankle.pitch, leg.ankle.roll)
+    return (leg.hip_yaw, leg.hip_roll, leg.hip_pitch, leg.knee) + tuple(ankle)
 
 
 def walking_figures(a: dict, *, mass: float, height: float, speed_cmd: float, start_at: float,
-                    stop_at: float | None, steady_after: float, actuator_names=()) -> dict:
+                    stop_at: float | None, steady_after: float, actuator_names=(), leg_motors=(),
+                    knee: str | None = None) -> dict:
     """The walking figures of a log (poise.closed_loop_log_arrays), see the module docstring."""
     t = a["time"]
     t0 = start_at + steady_after
@@ -455,13 +422,13 @@ def walking_figures(a: dict, *, mass: float, height: float, speed_cmd: float, st
         rows = {n: i for i, n in enumerate(actuator_names)}
         cmd = a["command"][:, win]
         out["left_leg_torque_range_Nm"] = {n: [float(cmd[rows[n]].min()), float(cmd[rows[n]].max())]
-                                           for n in LEFT_LEG_MOTORS if n in rows}
-        if "left_knee" in rows:
+                                           for n in leg_motors if n in rows}
+        if knee in rows:
             contact = a["contact"][0]
             td_left = np.flatnonzero(np.diff(contact) > 0.5) + 1
             td_left = td_left[(t[td_left] >= t0) & (t[td_left] <= t1 - 0.05)]
-            knee = a["command"][rows["left_knee"]]
-            peaks = [knee[i:i + 50][np.argmax(np.abs(knee[i:i + 50]))] for i in td_left]
+            knee_cmd = a["command"][rows[knee]]
+            peaks = [knee_cmd[i:i + 50][np.argmax(np.abs(knee_cmd[i:i + 50]))] for i in td_left]
             out["left_knee_impact_peak_Nm"] = ([float(np.median(peaks)), float(min(peaks, key=abs)),
                                                 float(max(peaks, key=abs))] if peaks else None)
     return out
@@ -473,10 +440,11 @@ def write_outputs(result: WalkResult, out: pathlib.Path, *, video: bool = False)
 
     out.mkdir(parents=True, exist_ok=True)
     written = logio.write_log(result.log, result.actuator_names, out,
-                              metadata={"summary": result.summary, "robot": "pa45", "mjcf": "closed"}, walking=True)
+                              metadata={"summary": result.summary, "robot": result.summary.get("robot", "")},
+                              walking=True)
     cols = logio.read_log(out / "log.parquet")
     written.append(_plot_walk(cols, out / "walk.png"))
-    written.append(_plot_torques(cols, result.actuator_names, out / "torques.png"))
+    written.append(_plot_torques(cols, result.leg_motors, out / "torques.png"))
     outputs = {"log": "log.parquet", "qpos_frames": "qpos_frames.parquet", "plots": ["walk.png", "torques.png"],
                "log_rows": int(cols["t_s"].size)}
     result.summary["outputs"] = outputs
@@ -532,12 +500,12 @@ def _plot_walk(c: dict, path: pathlib.Path) -> str:
     return path.name
 
 
-def _plot_torques(c: dict, actuator_names, path: pathlib.Path) -> str:
+def _plot_torques(c: dict, names, path: pathlib.Path) -> str:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    names = [n for n in actuator_names if n.startswith("left_") and any(j in n for j in ("hip", "knee", "ankle"))]
+    names = [n for n in names if f"cmd_{n}_Nm" in c]
     fig, ax = plt.subplots(len(names), 1, figsize=(12, 2.0 * len(names)), sharex=True, constrained_layout=True)
     t = c["t_s"]
     for a, name in zip(np.atleast_1d(ax), names):

@@ -5,7 +5,7 @@ add_custom_command(
   OUTPUT ${_pa45_urdf}
   COMMAND ${CMAKE_COMMAND} -E env "PYTHONPATH=${PROJECT_BINARY_DIR}/python:${PROJECT_SOURCE_DIR}/python"
           ${Python_EXECUTABLE} -m poise.cli export-robot --urdf ${_pa45_urdf}
-  DEPENDS _core ${PROJECT_SOURCE_DIR}/python/poise/robots/pa45.py ${PROJECT_SOURCE_DIR}/python/poise/robots/description.py
+  DEPENDS _core ${PROJECT_SOURCE_DIR}/python/poise/robots/pa45_model.py ${PROJECT_SOURCE_DIR}/python/poise/robots/description.py
   COMMENT "Generating pa45.urdf for the C++ tests")
 add_custom_target(pa45_urdf DEPENDS ${_pa45_urdf})
 

@@ -6,7 +6,7 @@ if(NOT TARGET poise_rt_core OR NOT TARGET poise_sim)
   return()
 endif()
 find_package(yaml-cpp 0.8 REQUIRED CONFIG)
-set(_rt_deps _core ${PROJECT_SOURCE_DIR}/python/poise/rt/config.py ${PROJECT_SOURCE_DIR}/python/poise/robots/pa45.py
+set(_rt_deps _core ${PROJECT_SOURCE_DIR}/python/poise/rt/config.py ${PROJECT_SOURCE_DIR}/python/poise/robots/pa45_model.py
     ${PROJECT_SOURCE_DIR}/python/poise/robots/description.py ${PROJECT_SOURCE_DIR}/python/poise/config.py)
 foreach(_bus can_mit ethercat)
   set(_dir ${CMAKE_CURRENT_BINARY_DIR}/rt_${_bus})

@@ -6,7 +6,7 @@ if(NOT TARGET poise_sim)
 endif()
 set(_pa45_closed_xml ${CMAKE_CURRENT_BINARY_DIR}/pa45_closed.xml)
 set(_pa45_serial_xml ${CMAKE_CURRENT_BINARY_DIR}/pa45_serial.xml)
-set(_pa45_deps _core ${PROJECT_SOURCE_DIR}/python/poise/robots/pa45.py ${PROJECT_SOURCE_DIR}/python/poise/robots/description.py)
+set(_pa45_deps _core ${PROJECT_SOURCE_DIR}/python/poise/robots/pa45_model.py ${PROJECT_SOURCE_DIR}/python/poise/robots/description.py)
 foreach(_variant closed serial)
   add_custom_command(
     OUTPUT ${_pa45_${_variant}_xml}

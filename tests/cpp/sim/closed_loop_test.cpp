@@ -82,12 +82,19 @@ sim::MujocoRobot makeRobot() {
   return sim::MujocoRobot(o);
 }
 
+// pa45's settle hold (its robot.yaml: simulation.settle_kp / settle_kd), as poise.load_robot("pa45") sets it.
+void holdPa45Stance(ClosedLoopSimulation& loop, const sim::MujocoRobot& robot) {
+  const int n = robot.numActuators();
+  loop.setSettleHold(VecX::Constant(n, 400.0), VecX::Constant(n, 10.0));
+}
+
 }  // namespace
 
 BOOST_AUTO_TEST_CASE(stands_on_its_own_estimator) {
   sim::MujocoRobot robot = makeRobot();
   BalanceController controller(pa45Model(), pa45Config(robot));
   ClosedLoopSimulation loop(robot, controller);
+  holdPa45Stance(loop, robot);
   const ClosedLoopSummary s = loop.run(1.5, {});
   BOOST_TEST_MESSAGE("stand 1.5 s: vel rmse " << s.estimator_velocity_rmse_mps << " m/s, orientation rmse "
                                               << s.estimator_orientation_rmse_deg << " deg, drift " << s.com_drift_mm
@@ -104,6 +111,7 @@ BOOST_AUTO_TEST_CASE(a_strong_push_is_reported_as_a_fall) {
   sim::MujocoRobot robot = makeRobot();
   BalanceController controller(pa45Model(), pa45Config(robot));
   ClosedLoopSimulation loop(robot, controller);
+  holdPa45Stance(loop, robot);
   const ClosedLoopSummary s = loop.run(3.0, {Push{Vec3(400.0, 0.0, 0.0), 0.5, 0.1}});  // 40 N·s ≫ any ankle strategy
   BOOST_TEST(s.fell);
   BOOST_TEST(!s.fall_reason.empty());
@@ -114,6 +122,7 @@ BOOST_AUTO_TEST_CASE(the_whole_tick_does_not_allocate) {
   sim::MujocoRobot robot = makeRobot();
   BalanceController controller(pa45Model(), pa45Config(robot));
   ClosedLoopSimulation loop(robot, controller);
+  holdPa45Stance(loop, robot);
   loop.run(0.05, {});  // settles, activates, warms the QP up
   SensorFrame frame;
   frame.resize(robot.numActuators());
@@ -150,6 +159,7 @@ PushAllocations allocationsThroughAPush(const BalanceControllerConfig& config, d
   sim::MujocoRobot robot = makeRobot();
   BalanceController controller(pa45Model(), config);
   ClosedLoopSimulation loop(robot, controller);
+  holdPa45Stance(loop, robot);
   loop.run(0.05, {});
   SensorFrame frame;
   frame.resize(robot.numActuators());
@@ -207,6 +217,7 @@ BOOST_AUTO_TEST_CASE(bad_sensor_values_give_damping_never_nan) {
   sim::MujocoRobot robot = makeRobot();
   BalanceController controller(pa45Model(), pa45Config(robot));
   ClosedLoopSimulation loop(robot, controller);
+  holdPa45Stance(loop, robot);
   loop.run(0.05, {});
   SensorFrame frame;
   frame.resize(robot.numActuators());
@@ -246,6 +257,7 @@ BOOST_AUTO_TEST_CASE(the_log_fills_every_column) {
   sim::MujocoRobot robot = makeRobot();
   BalanceController controller(pa45Model(), pa45Config(robot));
   ClosedLoopSimulation loop(robot, controller);
+  holdPa45Stance(loop, robot);
   ClosedLoopLog log;
   const double duration = 1.0;
   const ClosedLoopSummary s = loop.run(duration, {Push{Vec3(30.0, 0.0, 0.0), 0.5, 0.1}}, &log);
@@ -299,6 +311,7 @@ BOOST_AUTO_TEST_CASE(the_logged_loop_does_not_allocate_after_resize) {
   sim::MujocoRobot robot = makeRobot();
   BalanceController controller(pa45Model(), pa45Config(robot));
   ClosedLoopSimulation loop(robot, controller);
+  holdPa45Stance(loop, robot);
   ClosedLoopLog log;
   loop.run(0.2, {}, &log);  // warm-up: QP, FK warm starts
   // run() itself allocates only before the loop (resize, tick-time buffer):

@@ -12,6 +12,7 @@
 #include "poise/sim/mujoco_robot.hpp"
 
 #include <array>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -112,6 +113,14 @@ class ClosedLoopSimulation {
  public:
   ClosedLoopSimulation(MujocoRobot& robot, BalanceController& controller, FallCriteria fall = {});
 
+  /// The hold of the nominal stance while the contacts settle before activation, per actuator: PD gains
+  /// [N·m/rad], [N·m·s/rad] (finite, ≥ 0) and a feed-forward torque [N·m] (finite; empty: zero), sizes the
+  /// robot's actuators. Unset: each joint a PD at kSettleBandwidth on its own joint-space inertia, no
+  /// feed-forward. Configure time; throws on bad sizes or values.
+  void setSettleHold(const VecX& kp, const VecX& kd, const VecX& torque = VecX());
+  /// The settle hold's default: each joint a critically damped PD of this bandwidth [rad/s] on its inertia.
+  static constexpr double kSettleBandwidth = 30.0;
+
   /// Activates the controller on the robot's first frame (settling the robot in
   /// its nominal stance), then runs `duration` seconds. Stops early on a fall.
   /// `log` (optional) is resized here (not RT; the loop itself does not allocate).
@@ -144,7 +153,8 @@ class ClosedLoopSimulation {
   FallCriteria fall_;
   // joint-space ankle torques for the log: crank actuator indices, own FK
   std::array<std::array<int, 2>, 2> crank_{{{{-1, -1}}, {{-1, -1}}}};  // [side][a, b]
-  std::array<ParallelAnkle, 2> ankle_;
+  std::array<std::optional<ParallelAnkle>, 2> ankle_;  // parallel ankles only
+  VecX settle_kp_, settle_kd_, settle_torque_;  // empty: derived at begin() (kSettleBandwidth)
   const WalkingReference* walking_{nullptr};
   // run state (begin() … advance() …)
   bool begun_{false}, fell_{false};

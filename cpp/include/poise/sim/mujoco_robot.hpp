@@ -16,12 +16,13 @@
 //     interval just simulated (computed with the command that was applied) —
 //     the best causal value: the new interval's forces depend on the next command.
 //
-// Robot contract read from the MJCF (pa45, python/poise/robots/pa45.py):
+// Robot contract read from the MJCF (poise's robot files build it: python/poise/robots):
 //   actuators: joint-transmission motors (order = MJCF order = actuator order);
 //   per actuator joint J: jointpos sensor enc_pos_J, jointvel sensor enc_vel_J;
 //   site `imu` with sensors imu_gyro (gyro) and imu_accel (accelerometer);
 //   sites left_ft / right_ft with sensors {left,right}_ft_force / _torque;
-//   geoms floor, left_sole_geom, right_sole_geom; joints {left,right}_ankle_{roll,pitch}.
+//   geoms floor, left_sole_geom, right_sole_geom; the ankles' roll and pitch joints
+//   (MujocoRobotOptions::ankle_joints); optionally a keyframe `stance`, the nominal pose.
 #pragma once
 
 #include "poise/common/robot_io.hpp"
@@ -59,6 +60,9 @@ struct MujocoRobotOptions {
   /// Sliding friction of the two sole geoms (they get contact priority over
   /// the floor, so this value is the contact's). Unset = the XML's. Valid: (0, 10].
   std::optional<double> foot_friction;
+  /// The ankles' joints [left roll, left pitch, right roll, right pitch] (ground truth of the ankle angles);
+  /// an empty name means "<side>_ankle_roll" / "<side>_ankle_pitch".
+  std::array<std::string, 4> ankle_joints{};
 
   void validate() const;
 };
@@ -108,10 +112,14 @@ class MujocoRobot {
   double soleMass() const;           ///< left + right sole bodies [kg] (below the F/T sensors)
   const MujocoRobotOptions& options() const { return options_; }
   int bodyId(const std::string& name) const;  ///< throws std::invalid_argument if absent
+  int baseBodyId() const { return root_body_; }  ///< the floating body (the robot's base)
+  /// Diagonal of the joint-space inertia at each actuator's joint [kg·m²] (rotor armature included) at the
+  /// current configuration. Not RT-safe (allocates the result).
+  VecX actuatorJointInertia() const;
 
   // ---- lifecycle --------------------------------------------------------------
-  /// Back to the MJCF's nominal configuration (qpos0: pa45 stands, soles on
-  /// z = 0), or to `qpos` (size nq) if given; zero velocity, zero controls, no
+  /// Back to the MJCF's nominal configuration (its keyframe `stance` if it has one, else qpos0: the robot
+  /// stands, soles on z = 0), or to `qpos` (size nq) if given; zero velocity, zero controls, no
   /// external force, clears the latency buffer, the counters and the noise
   /// generator (re-seeded), then mj_forward. Not RT-safe.
   void reset(const VecX* qpos = nullptr);

@@ -64,7 +64,7 @@ void BalanceControllerConfig::validate() const {
 BalanceController::BalanceController(const RobotModel& model, const BalanceControllerConfig& config)
     : model_(model),
       config_((config.validate(), config)),
-      ankle_{{ParallelAnkle(config.ankle_geometry[0]), ParallelAnkle(config.ankle_geometry[1])}},
+      ankle_{},
       ekf_(config.ekf),
       dyn_(model),
       kin_(model),
@@ -77,6 +77,7 @@ BalanceController::BalanceController(const RobotModel& model, const BalanceContr
   for (int k = 0; k < 2; ++k) {
     ankle_roll_[k] = model.jointIndex(config_.wbc.ankles[k].roll_joint);
     ankle_pitch_[k] = model.jointIndex(config_.wbc.ankles[k].pitch_joint);
+    if (parallel(k)) ankle_[k].emplace(config_.ankle_geometry[k]);
   }
   // Map every actuator to a control-model joint or an ankle crank; every joint
   // must be driven (the two ankle joints of each foot by its two cranks).
@@ -87,6 +88,7 @@ BalanceController::BalanceController(const RobotModel& model, const BalanceContr
     ActuatorSlot slot;
     bool crank = false;
     for (int k = 0; k < 2; ++k) {
+      if (!parallel(k)) continue;
       for (int c = 0; c < 2; ++c) {
         if (name == std::string(kSide[k]) + (c == 0 ? "_ankle_crank_a" : "_ankle_crank_b")) {
           slot.role = c == 0 ? Role::kCrankA : Role::kCrankB;
@@ -106,6 +108,7 @@ BalanceController::BalanceController(const RobotModel& model, const BalanceContr
     slots_.push_back(slot);
   }
   for (int k = 0; k < 2; ++k) {
+    if (!parallel(k)) continue;  // a serial ankle's joints are driven by their own actuators
     if (crank_a_actuator_[k] < 0 || crank_b_actuator_[k] < 0)
       throw std::invalid_argument(std::string("BalanceControllerConfig.actuator_names: no ") + kSide[k] +
                                   "_ankle_crank_a/_b actuators (the parallel ankle needs both)");
@@ -140,13 +143,14 @@ bool BalanceController::jointsFromEncoders(const SensorFrame& frame) {
     }
   }
   for (int k = 0; k < 2; ++k) {
+    if (!ankle_[k]) continue;  // serial: its joints were read above
     const Vec2 theta(frame.encoder_position[crank_a_actuator_[k]], frame.encoder_position[crank_b_actuator_[k]]);
     const Vec2 theta_dot(frame.encoder_velocity[crank_a_actuator_[k]], frame.encoder_velocity[crank_b_actuator_[k]]);
     Vec2 q_ankle;
-    const AnkleStatus fk = ankle_[k].forward(theta, q_ankle);
+    const AnkleStatus fk = ankle_[k]->forward(theta, q_ankle);
     if (fk != AnkleStatus::kOk && fk != AnkleStatus::kOutOfRange) return false;
     Mat2 J;
-    const AnkleStatus js = ankle_[k].jacobian(theta, q_ankle, J);
+    const AnkleStatus js = ankle_[k]->jacobian(theta, q_ankle, J);
     if (js != AnkleStatus::kOk && js != AnkleStatus::kOutOfRange) return false;
     J_a_[k] = J;
     const Vec2 q_dot = J * theta_dot;

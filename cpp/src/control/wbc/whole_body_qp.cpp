@@ -191,7 +191,10 @@ void WbcConfig::validate() const {
   if (!(knee_lambda > 0.0 && knee_lambda <= 1.0))
     throw std::invalid_argument("WbcConfig.knee_lambda = " + num(knee_lambda) + ": expected in (0, 1]");
   for (std::size_t k = 0; k < ankles.size(); ++k) {
-    if (!(ankles[k].motor_torque_max > 0.0))
+    if (ankles[k].kind != AnkleKind::kParallel && ankles[k].kind != AnkleKind::kSerial)
+      throw std::invalid_argument("WbcConfig.ankles[" + std::to_string(k) + "].kind = " +
+                                  std::to_string(static_cast<int>(ankles[k].kind)) + ": expected parallel or serial");
+    if (ankles[k].kind == AnkleKind::kParallel && !(ankles[k].motor_torque_max > 0.0))
       throw std::invalid_argument("WbcConfig.ankles[" + std::to_string(k) + "].motor_torque_max = " +
                                   num(ankles[k].motor_torque_max) + ": expected > 0");
   }
@@ -537,8 +540,9 @@ WbcStatus WholeBodyQp::solve(const FloatingBaseDynamics& dyn, const VecX& q, con
   }
   I.lo.segment(rt, nj) = -tau_max_;
   I.hi.segment(rt, nj) = tau_max_;
-  // parallel ankles: replace the (roll, pitch) rows by the two motor rows
+  // parallel ankles: replace the (roll, pitch) rows by the two motor rows (a serial ankle keeps its joint rows)
   for (int k = 0; k < 2; ++k) {
+    if (c.ankles[k].kind == AnkleKind::kSerial) continue;
     const int rr = rt + ankle_roll_[k], rp = rt + ankle_pitch_[k];
     I.row_roll = C_.row(rr);
     I.row_pitch = C_.row(rp);
@@ -693,6 +697,10 @@ WbcStatus WholeBodyQp::solve(const FloatingBaseDynamics& dyn, const VecX& q, con
   // The solver meets the limits to eps_abs; clip so that no command ever exceeds them.
   for (int j = 0; j < nj; ++j) out.tau[j] = std::clamp(out.tau[j], -tau_max_[j], tau_max_[j]);
   for (int k = 0; k < 2; ++k) {
+    if (c.ankles[k].kind == AnkleKind::kSerial) {  // its motors are the joints, clipped above
+      out.ankle_motor_torque[k] = Vec2(out.tau[ankle_roll_[k]], out.tau[ankle_pitch_[k]]);
+      continue;
+    }
     const Mat2& Ja = ankle_jacobian[k];
     const double tm = c.ankles[k].motor_torque_max;
     Vec2 tau_q(gen[6 + ankle_roll_[k]], gen[6 + ankle_pitch_[k]]);
@@ -803,6 +811,7 @@ void WholeBodyQp::assembleFullSpace(const FloatingBaseDynamics& dyn, const VecX&
     u[rt + j] = tau_max_[j] - h[6 + j];
   }
   for (int k = 0; k < 2; ++k) {
+    if (c.ankles[k].kind == AnkleKind::kSerial) continue;
     const int rr = rt + ankle_roll_[k], rp = rt + ankle_pitch_[k];
     const Eigen::RowVectorXd row_roll = C.row(rr), row_pitch = C.row(rp);
     const double h_roll = h[6 + ankle_roll_[k]], h_pitch = h[6 + ankle_pitch_[k]];
@@ -862,6 +871,10 @@ void WholeBodyQp::fallback(const VecX& v, const std::array<Mat2, 2>& ankle_jacob
     out.tau[j] = std::clamp(t, -tau_max_[j], tau_max_[j]);
   }
   for (int k = 0; k < 2; ++k) {
+    if (c.ankles[k].kind == AnkleKind::kSerial) {
+      out.ankle_motor_torque[k] = Vec2(out.tau[ankle_roll_[k]], out.tau[ankle_pitch_[k]]);
+      continue;
+    }
     const Mat2& Ja = ankle_jacobian[k];
     const double tm = c.ankles[k].motor_torque_max;
     Vec2 tau_q(out.tau[ankle_roll_[k]], out.tau[ankle_pitch_[k]]);

@@ -30,6 +30,7 @@
 #include "poise/model/robot_model.hpp"
 
 #include <array>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -37,9 +38,10 @@ namespace poise {
 
 struct BalanceControllerConfig {
   /// Actuator names in bus/simulator order (e.g. MujocoRobot::actuatorNames()).
-  /// Each is a control-model joint name, or an ankle crank "<side>_ankle_crank_{a,b}".
+  /// Each is a control-model joint name, or a parallel ankle's crank "<side>_ankle_crank_{a,b}".
   std::vector<std::string> actuator_names;
-  std::array<AnkleGeometry, 2> ankle_geometry;  ///< left, right
+  /// left, right; used for a parallel ankle (wbc.ankles[k].kind), ignored for a serial one
+  std::array<AnkleGeometry, 2> ankle_geometry;
   WbcConfig wbc;
   EkfConfig ekf;
   MomentumCoordinationConfig momentum;    ///< momentum.enabled = false: l̇_ref = −K_l·l only
@@ -133,6 +135,7 @@ class BalanceController {
     int side{0};    // 0 left, 1 right (cranks)
   };
 
+  bool parallel(int side) const { return config_.wbc.ankles[side].kind == AnkleKind::kParallel; }
   bool jointsFromEncoders(const SensorFrame& frame);
   void referenceContext(const SensorFrame& frame, ReferenceContext& ctx) const;
   void legKinematics(BaseStateEkf::FootMeasurements& feet);
@@ -140,7 +143,7 @@ class BalanceController {
 
   const RobotModel& model_;
   BalanceControllerConfig config_;
-  std::array<ParallelAnkle, 2> ankle_;
+  std::array<std::optional<ParallelAnkle>, 2> ankle_;  // parallel ankles only
   BaseStateEkf ekf_;
   FloatingBaseDynamics dyn_;
   FloatingBaseDynamics kin_;   // leg kinematics with the base at the origin

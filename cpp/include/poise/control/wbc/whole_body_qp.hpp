@@ -60,11 +60,18 @@
 
 namespace poise {
 
-/// A parallel ankle seen by the WBC: its two serial-equivalent joints and motor limit.
+/// How an ankle's two joints are driven.
+enum class AnkleKind : int {
+  kParallel = 0,  ///< two motors through a closed linkage: τ_motor = J_aᵀ τ_q, limited per motor
+  kSerial = 1,    ///< the pitch and roll joints are actuated directly, each within its own torque limit
+};
+
+/// An ankle seen by the WBC: its two serial-equivalent joints and, for a parallel ankle, the motor limit.
 struct WbcAnkle {
   std::string roll_joint;            ///< e.g. "left_ankle_roll"
   std::string pitch_joint;           ///< e.g. "left_ankle_pitch"
-  double motor_torque_max{60.0};     ///< per motor [N·m]
+  double motor_torque_max{60.0};     ///< per motor [N·m] (parallel only)
+  AnkleKind kind{AnkleKind::kParallel};
 };
 
 /// Knee non-singularity: L_leg(knee) ≤ λ (thigh + shank), with

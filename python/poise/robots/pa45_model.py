@@ -118,6 +118,8 @@ class Pa45Parameters:
     joint_damping: float = 0.3                       # N·m·s/rad, every actuated joint (sim)
     joint_friction: float = 0.2                      # N·m dry friction (sim)
     passive_damping: float = 0.02                    # bearings of the passive ankle/rod joints (sim)
+    # the lengths of the links' shapes (collision geoms, inertia boxes) that are not parameters above
+    shape_scale: float = 1.0
     # --- sensor noise (MuJoCo's built-in Gaussian noise, std dev)
     gyro_noise: float = 0.0
     accel_noise: float = 0.0
@@ -327,6 +329,11 @@ class Pa45:
         return g
 
     # ------------------------------------------------------------------ internals
+    def _shape(self, v):
+        """A length (or a tuple of them) of the body's shapes, scaled with the robot (Pa45Parameters.shape_scale)."""
+        k = self.params.shape_scale
+        return tuple(k * x for x in v) if isinstance(v, tuple) else k * v
+
     @staticmethod
     def _rod_length(cp: AnkleChainParameters) -> float:
         e1 = np.array(cp.crank_zero_dir, float)
@@ -354,6 +361,7 @@ class Pa45:
 
     def _build(self, closed: bool) -> RobotTree:
         p = self.params
+        L = self._shape
         half = p.knee_flexion_nominal / 2
         thigh_dx = p.thigh_length * math.sin(half)
         thigh_dz = p.thigh_length * math.cos(half)
@@ -362,17 +370,17 @@ class Pa45:
         hip_height = p.ankle_height + thigh_dz + shank_dz
         root_height = hip_height + p.hip_below_pelvis
 
-        pelvis = Link("pelvis", np.zeros(3), Inertial(p.pelvis_mass, (0, 0, 0.02), box_inertia(p.pelvis_mass, (0.18, 0.28, 0.14))),
-                      geoms=[Geom("box", (0.09, 0.14, 0.07), (0, 0, 0.02), collide=True, rgba="0.3 0.35 0.45 1")],
+        pelvis = Link("pelvis", np.zeros(3), Inertial(p.pelvis_mass, L((0, 0, 0.02)), box_inertia(p.pelvis_mass, L((0.18, 0.28, 0.14)))),
+                      geoms=[Geom("box", L((0.09, 0.14, 0.07)), L((0, 0, 0.02)), collide=True, rgba="0.3 0.35 0.45 1")],
                       sites={"imu": (0.0, 0.0, 0.0)})
-        torso_size = (0.20, 0.32, 0.50)
+        torso_size = L((0.20, 0.32, 0.50))
         torso = pelvis.add(Link(
             "torso", (0, 0, p.waist_above_pelvis),
             Inertial(p.torso_mass, self._torso_com, box_inertia(p.torso_mass, torso_size)),
             Joint("waist_yaw", axis=(0, 0, 1), range=(-1.0, 1.0), effort=p.waist_actuator[0], velocity=p.waist_actuator[1],
                   armature=p.waist_actuator[2], damping=p.joint_damping, frictionloss=p.joint_friction, encoder=True),
-            geoms=[Geom("box", (0.10, 0.15, 0.20), (0, 0, 0.22), collide=True, rgba="0.3 0.35 0.45 1"),
-                   Geom("sphere", (0.09,), (0, 0, p.head_top_above_waist - 0.09), collide=True, rgba="0.8 0.8 0.85 1")]))
+            geoms=[Geom("box", L((0.10, 0.15, 0.20)), L((0, 0, 0.22)), collide=True, rgba="0.3 0.35 0.45 1"),
+                   Geom("sphere", L((0.09,)), (0, 0, p.head_top_above_waist - L(0.09)), collide=True, rgba="0.8 0.8 0.85 1")]))
 
         for side, s in (("left", 1.0), ("right", -1.0)):
             self._add_arm(torso, side, s)
@@ -405,6 +413,7 @@ class Pa45:
 
     def _add_arm(self, torso: Link, side: str, s: float):
         p = self.params
+        L = self._shape
         act = p.arm_actuator
 
         def j(name, axis, rng):
@@ -412,7 +421,7 @@ class Pa45:
                          effort=act[0], velocity=act[1], armature=act[2], damping=p.joint_damping,
                          frictionloss=p.joint_friction, encoder=True)
 
-        small = lambda m: box_inertia(m, (0.06, 0.06, 0.06))
+        small = lambda m: box_inertia(m, L((0.06, 0.06, 0.06)))
         sp = torso.add(Link(f"{side}_shoulder_pitch_link", (0, s * p.shoulder_width, p.shoulder_above_waist),
                             Inertial(p.shoulder_pitch_mass, (0, 0, 0), small(p.shoulder_pitch_mass)),
                             j("shoulder_pitch", (0, 1, 0), (-2.5, 1.0))))
@@ -420,43 +429,44 @@ class Pa45:
                          j("shoulder_roll", (1, 0, 0), (-0.3, 2.5))))
         L1, L2 = p.upper_arm_length, p.forearm_length
         ua = sr.add(Link(f"{side}_upper_arm", (0, 0, 0),
-                         Inertial(p.upper_arm_mass, (0, 0, -L1 / 2), rod_inertia(p.upper_arm_mass, L1, 0.04, (0, 0, 1))),
+                         Inertial(p.upper_arm_mass, (0, 0, -L1 / 2), rod_inertia(p.upper_arm_mass, L1, L(0.04), (0, 0, 1))),
                          j("shoulder_yaw", (0, 0, 1), (-1.5, 1.5)),
-                         geoms=[Geom("capsule", (0.04,), fromto=(0, 0, 0, 0, 0, -L1), collide=True)]))
+                         geoms=[Geom("capsule", L((0.04,)), fromto=(0, 0, 0, 0, 0, -L1), collide=True)]))
         ua.add(Link(f"{side}_forearm", (0, 0, -L1),
-                    Inertial(p.forearm_mass, (0, 0, -L2 / 2), rod_inertia(p.forearm_mass, L2, 0.035, (0, 0, 1))),
+                    Inertial(p.forearm_mass, (0, 0, -L2 / 2), rod_inertia(p.forearm_mass, L2, L(0.035), (0, 0, 1))),
                     j("elbow", (0, 1, 0), (-2.2, 0.3)),  # 0 = arm straight: margin to the stop
-                    geoms=[Geom("capsule", (0.035,), fromto=(0, 0, 0, 0, 0, -L2), collide=True)]))
+                    geoms=[Geom("capsule", L((0.035,)), fromto=(0, 0, 0, 0, 0, -L2), collide=True)]))
 
     def _add_leg(self, pelvis: Link, side: str, s: float, closed: bool, thigh_dx, thigh_dz, shank_dx, shank_dz):
         p = self.params
+        L = self._shape
         hk = p.hip_knee_actuator
         rng = (lambda r: r) if s > 0 else _mirror_range
         hip_yaw = pelvis.add(Link(
             f"{side}_hip_yaw_link", (0, s * p.hip_width, -p.hip_yaw_below_pelvis),
-            Inertial(p.hip_yaw_mass, (0, 0, -0.03), box_inertia(p.hip_yaw_mass, (0.08, 0.08, 0.08))),
+            Inertial(p.hip_yaw_mass, L((0, 0, -0.03)), box_inertia(p.hip_yaw_mass, L((0.08, 0.08, 0.08)))),
             self._leg_joint(f"{side}_hip_yaw", (0, 0, 1), rng((-0.6, 0.6)), hk)))
         hip_roll = hip_yaw.add(Link(
             f"{side}_hip_roll_link", (0, 0, -(p.hip_below_pelvis - p.hip_yaw_below_pelvis)),
-            Inertial(p.hip_roll_mass, (0, 0, 0), box_inertia(p.hip_roll_mass, (0.10, 0.08, 0.08))),
+            Inertial(p.hip_roll_mass, (0, 0, 0), box_inertia(p.hip_roll_mass, L((0.10, 0.08, 0.08)))),
             self._leg_joint(f"{side}_hip_roll", (1, 0, 0), rng((-0.35, 0.6)), hk)))
         thigh = hip_roll.add(Link(
             f"{side}_thigh", (0, 0, 0),
-            Inertial(p.thigh_mass, (thigh_dx * 0.45, 0, -thigh_dz * 0.45), rod_inertia(p.thigh_mass, p.thigh_length, 0.06, (thigh_dx, 0, -thigh_dz))),
+            Inertial(p.thigh_mass, (thigh_dx * 0.45, 0, -thigh_dz * 0.45), rod_inertia(p.thigh_mass, p.thigh_length, L(0.06), (thigh_dx, 0, -thigh_dz))),
             self._leg_joint(f"{side}_hip_pitch", (0, 1, 0), (-1.6, 0.7), hk),
-            geoms=[Geom("capsule", (0.05,), fromto=(0, 0, 0, thigh_dx, 0, -thigh_dz), collide=True)]))
+            geoms=[Geom("capsule", L((0.05,)), fromto=(0, 0, 0, thigh_dx, 0, -thigh_dz), collide=True)]))
 
         # Shank: body frame at the knee axis; ankle centre at (−shank_dx, 0, −shank_dz).
         knee_to_ankle = np.array([-shank_dx, 0.0, -shank_dz])
         shank_link_mass = p.shank_mass_total - 2 * (p.crank_mass + p.rod_mass + p.rod_cross_mass)
         shank_own = Inertial(shank_link_mass, (-shank_dx * 0.3, 0, -shank_dz * 0.3),
-                             rod_inertia(shank_link_mass, p.shank_length, 0.05, knee_to_ankle))
+                             rod_inertia(shank_link_mass, p.shank_length, L(0.05), knee_to_ankle))
         linkage = self._linkage_inertials(side, s, knee_to_ankle)
         shank_inertial = shank_own if closed else combine_inertials([shank_own] + [part for part, _ in linkage])
         shank = thigh.add(Link(
             f"{side}_shank", (thigh_dx, 0, -thigh_dz), shank_inertial,
             self._leg_joint(f"{side}_knee", (0, 1, 0), (-0.45, 2.0), hk),
-            geoms=[Geom("capsule", (0.045,), fromto=(0, 0, 0, *knee_to_ankle), collide=True)]))
+            geoms=[Geom("capsule", L((0.045,)), fromto=(0, 0, 0, *knee_to_ankle), collide=True)]))
 
         if closed:
             ankle_pitch = Joint(f"{side}_ankle_pitch", axis=(0, 1, 0), range=p.ankle_pitch_range,
@@ -472,10 +482,10 @@ class Pa45:
                                velocity=p.ankle_actuator[1], armature=roll_arm, damping=p.joint_damping,
                                frictionloss=p.joint_friction, encoder=True)
         cross = shank.add(Link(f"{side}_ankle_cross", knee_to_ankle,
-                               Inertial(p.ankle_cross_mass, (0, 0, 0), box_inertia(p.ankle_cross_mass, (0.04, 0.04, 0.02))),
+                               Inertial(p.ankle_cross_mass, (0, 0, 0), box_inertia(p.ankle_cross_mass, L((0.04, 0.04, 0.02)))),
                                ankle_pitch))
         foot = cross.add(Link(f"{side}_foot", (0, 0, 0),
-                              Inertial(p.foot_mass, (0.02, 0, -0.035), box_inertia(p.foot_mass, (0.16, 0.08, 0.05))),
+                              Inertial(p.foot_mass, L((0.02, 0, -0.035)), box_inertia(p.foot_mass, L((0.16, 0.08, 0.05)))),
                               ankle_roll))
         sole_center_x = (p.toe_length - p.heel_length) / 2
         sole_len = p.toe_length + p.heel_length
@@ -511,19 +521,21 @@ class Pa45:
     def _linkage_inertials(self, side, s, knee_to_ankle):
         """Crank, rod-cross and rod inertials in the shank frame at q = 0 (for lumping)."""
         p = self.params
+        L = self._shape
         parts = []
         for label, A, u, e1, r, c, l in self._chain_points(side, s):
             A_k = knee_to_ankle + A
             B_k = A_k + r * e1
             C_k = knee_to_ankle + c
-            parts.append((Inertial(p.crank_mass, A_k + 0.5 * r * e1, rod_inertia(p.crank_mass, r, 0.012, e1)), label))
-            parts.append((Inertial(p.rod_cross_mass, B_k, box_inertia(p.rod_cross_mass, (0.015, 0.015, 0.015))), label))
+            parts.append((Inertial(p.crank_mass, A_k + 0.5 * r * e1, rod_inertia(p.crank_mass, r, L(0.012), e1)), label))
+            parts.append((Inertial(p.rod_cross_mass, B_k, box_inertia(p.rod_cross_mass, L((0.015, 0.015, 0.015)))), label))
             d = C_k - B_k
-            parts.append((Inertial(p.rod_mass, B_k + 0.5 * d, rod_inertia(p.rod_mass, l, 0.006, d)), label))
+            parts.append((Inertial(p.rod_mass, B_k + 0.5 * d, rod_inertia(p.rod_mass, l, L(0.006), d)), label))
         return parts
 
     def _add_linkage(self, shank: Link, foot: Link, side: str, s: float, knee_to_ankle):
         p = self.params
+        L = self._shape
         eff, vel, arm = p.ankle_actuator
         for label, A, u, e1, r, c, l in self._chain_points(side, s):
             A_k = knee_to_ankle + A
@@ -531,24 +543,24 @@ class Pa45:
             d_hat = d / np.linalg.norm(d)
             crank = shank.add(Link(
                 f"{side}_ankle_crank_{label}_link", A_k,
-                Inertial(p.crank_mass, 0.5 * r * e1, rod_inertia(p.crank_mass, r, 0.012, e1)),
+                Inertial(p.crank_mass, 0.5 * r * e1, rod_inertia(p.crank_mass, r, L(0.012), e1)),
                 Joint(f"{side}_ankle_crank_{label}", axis=tuple(u), range=p.crank_range, effort=eff, velocity=vel,
                       armature=arm, damping=p.joint_damping, frictionloss=p.joint_friction, encoder=True),
-                geoms=[Geom("capsule", (0.012,), fromto=(0, 0, 0, *(r * e1)), rgba="0.9 0.5 0.1 1")],
+                geoms=[Geom("capsule", L((0.012,)), fromto=(0, 0, 0, *(r * e1)), rgba="0.9 0.5 0.1 1")],
                 in_control_model=False))
             # universal joint at the crank tip: axis ∥ crank axis, then ⊥ to it and to the rod
             u2 = np.cross(d_hat, u)
             u2 /= np.linalg.norm(u2)
             rod_cross = crank.add(Link(
                 f"{side}_ankle_rod_{label}_cross", r * e1,
-                Inertial(p.rod_cross_mass, (0, 0, 0), box_inertia(p.rod_cross_mass, (0.015, 0.015, 0.015))),
+                Inertial(p.rod_cross_mass, (0, 0, 0), box_inertia(p.rod_cross_mass, L((0.015, 0.015, 0.015)))),
                 Joint(f"{side}_ankle_rod_{label}_u1", axis=tuple(u), range=(-math.pi, math.pi), damping=p.passive_damping),
                 in_control_model=False))
             rod_cross.add(Link(
                 f"{side}_ankle_rod_{label}", (0, 0, 0),
-                Inertial(p.rod_mass, 0.5 * d, rod_inertia(p.rod_mass, l, 0.006, d)),
+                Inertial(p.rod_mass, 0.5 * d, rod_inertia(p.rod_mass, l, L(0.006), d)),
                 Joint(f"{side}_ankle_rod_{label}_u2", axis=tuple(u2), range=(-math.pi, math.pi), damping=p.passive_damping),
-                geoms=[Geom("capsule", (0.006,), fromto=(0, 0, 0, *d), rgba="0.2 0.6 0.9 1")],
+                geoms=[Geom("capsule", L((0.006,)), fromto=(0, 0, 0, *d), rgba="0.2 0.6 0.9 1")],
                 sites={f"{side}_ankle_rod_{label}_end": tuple(d)},
                 in_control_model=False))
             foot.sites[f"{side}_ankle_ball_{label}"] = tuple(c)
@@ -593,11 +605,127 @@ class Pa45:
         return np.linalg.inv(dtheta_dq)
 
 
-def pa45(**overrides) -> Pa45:
-    """The built-in robot; keyword arguments override `Pa45Parameters` fields,
-    e.g. ``pa45(foot_friction=0.6)``. Unknown names raise a TypeError naming them."""
+def generate(**overrides) -> Pa45:
+    """The parametric pa45; keyword arguments override `Pa45Parameters` fields, e.g.
+    ``generate(foot_friction=0.6)``. Unknown names raise a TypeError naming them."""
     valid = Pa45Parameters.__dataclass_fields__
     unknown = [k for k in overrides if k not in valid]
     if unknown:
-        raise TypeError(f"pa45(): unknown parameter(s) {unknown}; valid: {sorted(valid)}")
+        raise TypeError(f"pa45 generate(): unknown parameter(s) {unknown}; valid: {sorted(valid)}")
     return Pa45(replace(Pa45Parameters(), **overrides))
+
+
+_LENGTHS = ("ankle_height", "shank_length", "thigh_length", "hip_width", "hip_below_pelvis", "hip_yaw_below_pelvis",
+            "waist_above_pelvis", "shoulder_above_waist", "shoulder_width", "upper_arm_length", "forearm_length",
+            "head_top_above_waist", "toe_length", "heel_length", "sole_half_width", "sole_thickness", "com_height",
+            "com_forward", "shape_scale")
+
+
+def scaled_parameters(factor: float, params: Pa45Parameters = Pa45Parameters()) -> Pa45Parameters:
+    """pa45 at `factor` × its size: lengths × λ, masses × λ^1.5, actuator torque × λ^2.5 (the weight's moment
+    arm), speed × λ^-0.5 and rotor inertia × λ^3.5 (equal Froude number), damping × λ^3, dry friction × λ^2.5."""
+    if not 0.2 <= factor <= 5.0:
+        raise ValueError(f"scaled_parameters(factor = {factor}): expected in [0.2, 5]")
+    lam = factor
+    out = {k: getattr(params, k) * lam for k in _LENGTHS}
+    for k in Pa45Parameters.__dataclass_fields__:
+        if k.endswith("_mass") or k == "shank_mass_total":
+            out[k] = getattr(params, k) * lam ** 1.5
+    for k in ("hip_knee_actuator", "ankle_actuator", "waist_actuator", "arm_actuator"):
+        t, v, a = getattr(params, k)
+        out[k] = (t * lam ** 2.5, v * lam ** -0.5, a * lam ** 3.5)
+    out["joint_damping"] = params.joint_damping * lam ** 3
+    out["passive_damping"] = params.passive_damping * lam ** 3
+    out["joint_friction"] = params.joint_friction * lam ** 2.5
+    for k in ("chain_a", "chain_b"):
+        c = getattr(params, k)
+        out[k] = replace(c, axis_point=tuple(lam * x for x in c.axis_point), crank_radius=lam * c.crank_radius,
+                         ball_point_foot=tuple(lam * x for x in c.ball_point_foot))
+    return replace(params, **out)
+
+
+def robot_yaml(desc: Pa45, *, name: str, description: str, urdf: str, mjcf: str, ankle: str, header: str) -> str:
+    """A robot.yaml for a pa45 variant with no tuning of its own (poise's derived defaults)."""
+    p = desc.params
+
+    def f(x):
+        return repr(float(x))
+
+    def vec(v):
+        return "[" + ", ".join(f(x) for x in v) + "]"
+
+    lines = [f"# {line}" for line in header.splitlines()] + [
+        f"name: {name}", f"description: {description}", f"urdf: {urdf}", f"mjcf: {mjcf}", "base: pelvis",
+        "torso: torso", "legs:"]
+    for side in ("left", "right"):
+        s = side
+        lines += [f"  {side}:", f"    hip_yaw: {s}_hip_yaw", f"    hip_roll: {s}_hip_roll",
+                  f"    hip_pitch: {s}_hip_pitch", f"    knee: {s}_knee"]
+        if ankle == "serial":
+            lines.append(f"    ankle: {{kind: serial, pitch: {s}_ankle_pitch, roll: {s}_ankle_roll}}")
+        else:
+            g = desc.ankle_geometry(side)
+            lines += ["    ankle:", "      kind: parallel", f"      pitch: {s}_ankle_pitch", f"      roll: {s}_ankle_roll",
+                      f"      motors: [{s}_ankle_crank_a, {s}_ankle_crank_b]",
+                      f"      motor_torque_max: {f(p.ankle_actuator[0])}", "      geometry:"]
+            for c in ("chain_a", "chain_b"):
+                ch = getattr(g, c)
+                lines += [f"        {c}: {{axis_point: {vec(ch.axis_point_shank)}, axis_dir: {vec(ch.axis_dir_shank)}, "
+                          f"crank_zero_dir: {vec(ch.crank_zero_dir_shank)},",
+                          f"                  crank_radius: {f(ch.crank_radius)}, rod_length: {f(ch.rod_length)}, "
+                          f"ball_point_foot: {vec(ch.ball_point_foot)}}}"]
+            lines += [f"        roll_range: {vec((g.roll_min, g.roll_max))}",
+                      f"        pitch_range: {vec((g.pitch_min, g.pitch_max))}",
+                      f"        crank_range: {vec((g.crank_min, g.crank_max))}"]
+        lines.append(f"    sole: {{frame: {s}_sole, toe: {f(p.toe_length)}, heel: {f(p.heel_length)}, "
+                     f"inner: {f(p.sole_half_width)}, outer: {f(p.sole_half_width)}}}")
+    arms = [f"{s}_{j}" for s in ("left", "right") for j in ("shoulder_pitch", "shoulder_roll", "shoulder_yaw", "elbow")]
+    lines += ["upper_body:", "  joints: [waist_yaw, " + ", ".join(arms[:4]) + ",", "           " + ", ".join(arms[4:]) + "]",
+              "  arm_swing: [left_shoulder_pitch, right_shoulder_pitch]", "simulation:",
+              f"  foot_friction: {f(p.foot_friction)}"]
+    return "\n".join(lines) + "\n"
+
+
+_VARIANT_HEADER = ("{what}\nGenerated by `python -m poise.robots.pa45_model` (do not edit: edit the generator). No tuning:\n"
+                   "the controller and walking configuration are the defaults poise derives from the robot.")
+
+
+def model_files() -> dict:
+    """{robot name: {file name: text}} of the built-in pa45 robots' generated files (robots/data/<name>/).
+    pa45's own robot.yaml carries its tuning and is not generated."""
+    desc, small = generate(), Pa45(scaled_parameters(0.6))
+    return {
+        "pa45": {"pa45.urdf": desc.urdf(), "pa45.xml": desc.mjcf("closed")},
+        "pa45-serial": {"pa45_serial.xml": desc.mjcf("serial"), "robot.yaml": robot_yaml(
+            desc, name="pa45-serial", description="pa45 with serial (directly actuated) ankles", urdf="../pa45/pa45.urdf",
+            mjcf="pa45_serial.xml", ankle="serial", header=_VARIANT_HEADER.format(
+                what="pa45 with serial ankles: its ankle pitch and roll joints actuated directly, each within the\n"
+                     "torque the parallel ankle's two motors reach along it at the stance."))},
+        "pa45-small": {"pa45_small.urdf": small.urdf(), "pa45_small.xml": small.mjcf("closed"), "robot.yaml": robot_yaml(
+            small, name="pa45-small", description="pa45 at 0.6 x its size (about 21 kg), parallel ankles",
+            urdf="pa45_small.urdf", mjcf="pa45_small.xml", ankle="parallel", header=_VARIANT_HEADER.format(
+                what="pa45 at 0.6 x its size: lengths x 0.6, masses x 0.6^1.5, motor torques x 0.6^2.5."))},
+    }
+
+
+def write_files(data_dir) -> list:
+    """Writes model_files() into data_dir/<name>/; returns the paths."""
+    import pathlib
+
+    written = []
+    for name, files in model_files().items():
+        folder = pathlib.Path(data_dir) / name
+        folder.mkdir(parents=True, exist_ok=True)
+        for fname, text in files.items():
+            (folder / fname).write_text(text)
+            written.append(folder / fname)
+    return written
+
+
+if __name__ == "__main__":
+    import pathlib
+    import sys
+
+    out = sys.argv[1] if len(sys.argv) > 1 else pathlib.Path(__file__).parent / "data"
+    for path in write_files(out):
+        print(path)
