@@ -56,6 +56,8 @@ GAIT_TIMING = {"start_shift_duration": 1.25, "load_ramp_duration": 0.1, "unload_
                "min_retarget_time": 0.125}
 # A late swing's descent: its speed per √(g l), its acceleration per g, its depth per leg length.
 LATE_DESCENT = (0.0376, 0.306, 0.0556)
+# Momentum coordination moves the upper-body joints that carry at least this share of the robot's mass.
+MOMENTUM_JOINT_MASS = 0.05
 # Arm swing [rad per leg length of the other foot's lead].
 ARM_SWING = 1.44
 # A fall: the base below this fraction of its standing height.

@@ -230,11 +230,26 @@ class Robot:
         w.torso_frame = self.spec.torso
         cfg.wbc = w
         m = cfg.momentum
-        m.joints = list(self.spec.momentum_joints)
+        m.joints = list(self.spec.momentum_joints or self._default_momentum_joints())
         cfg.momentum = m
         # a serial ankle has no linkage: its slot keeps the (unused) default geometry
         cfg.ankle_geometry = [self.ankle_geometry(s) if self.ankle_kinds[s] == "parallel" else AnkleGeometry()
                               for s in SIDES]
+
+    def _default_momentum_joints(self) -> list:
+        """The hips' pitch and roll and the upper-body joints whose moving subtree carries at least
+        dflt.MOMENTUM_JOINT_MASS of the robot (the waist and the shoulders, not the forearms and hands)."""
+        import pinocchio as pin
+
+        pm = pin.buildModelFromXML(self.urdf(), pin.JointModelFreeFlyer())
+        sub = np.zeros(pm.njoints)
+        for i in range(pm.njoints - 1, 0, -1):
+            sub[i] += pm.inertias[i].mass
+            sub[pm.parents[i]] += sub[i]
+        total = sub[1]
+        legs = [self.spec.legs[s] for s in SIDES]
+        return [leg.hip_pitch for leg in legs] + [leg.hip_roll for leg in legs] + \
+            [j for j in self.spec.upper_body if sub[pm.getJointId(j)] >= dflt.MOMENTUM_JOINT_MASS * total]
 
     def _knee_flexion_at_zero(self, side: str) -> float:
         """Knee flexion (0 straight) at knee angle 0: the stance's flexion less the stance's knee angle. The

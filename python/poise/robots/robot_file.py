@@ -61,8 +61,8 @@ FIELDS = {
     "legs.<side>.sole.inner": "sole extent toward the other foot [m], > 0",
     "legs.<side>.sole.outer": "sole extent away from the other foot [m], > 0",
     "upper_body.joints": "controlled joints besides the legs (waist, arms) (list of str)",
-    "upper_body.momentum": "momentum coordination's stage-3 joints (default: the hips' pitch and roll and every "
-                           "upper-body joint) (list of str)",
+    "upper_body.momentum": "momentum coordination's stage-3 joints (default: the hips' pitch and roll and the "
+                           "upper-body joints that move at least 5 % of the robot's mass) (list of str)",
     "upper_body.arm_swing": "[left, right] shoulder pitch joints that swing against the legs while walking "
                             "(optional, list of 2 str)",
     "locked": "joints held fixed, at the stated angle: {joint: angle [rad]} (hands, head, grippers)",
@@ -291,9 +291,7 @@ class RobotSpec:
         for i, j in enumerate(self.upper_body):
             self._joint(r, f"upper_body.joints[{i}]", j)
         leg_joints = [j for leg in self.legs.values() for j in leg.joints]
-        default_momentum = [self.legs[s].hip_pitch for s in SIDES] + [self.legs[s].hip_roll for s in SIDES] + \
-            list(self.upper_body)
-        self.momentum_joints = r.strings(ub, "momentum", "upper_body.momentum", default=default_momentum)
+        self.momentum_joints = r.strings(ub, "momentum", "upper_body.momentum", default=())  # () : Robot derives
         for i, j in enumerate(self.momentum_joints):
             if j not in leg_joints and j not in self.upper_body:
                 r.fail(f"upper_body.momentum[{i}]", j, "a leg or upper-body joint")

@@ -1,0 +1,72 @@
+"""Robots poise's authors did not tune: pa45's variants (derived defaults) and vendor humanoids from a public
+description package (example-robot-data: Unitree G1, PAL TALOS), each from `poise robot init` with no hand edits:
+init → check → stand with a forward push of 0.5 × its ankle-only bound → walk at 0.3 m/s. The runs here are short
+(the closing note's figures are 10 s stands and 20 s walks)."""
+import pathlib
+
+import numpy as np
+import pytest
+
+import poise
+from poise.cli import main as cli
+from poise.sim.stand import run_stand
+from poise.sim.walk import run_walk
+
+erd = pytest.importorskip("example_robot_data", reason="example-robot-data (requirements-dev.txt) is not installed")
+
+
+def _erd_robots() -> pathlib.Path:
+    import cmeel
+
+    return pathlib.Path(cmeel.__file__).parents[1] / "cmeel.prefix" / "share" / "example-robot-data" / "robots"
+
+
+VENDOR = {"g1": "g1_description/urdf/g1_29dof_rev_1_0.urdf", "talos": "talos_data/robots/talos_reduced.urdf"}
+
+
+@pytest.fixture(scope="module")
+def vendor_robots(tmp_path_factory):
+    out = {}
+    for name, rel in VENDOR.items():
+        folder = tmp_path_factory.mktemp(name)
+        assert cli(["robot", "init", "--urdf", str(_erd_robots() / rel), "--name", name, "--out", str(folder)]) == 0
+        out[name] = folder / "robot.yaml"
+    return out
+
+
+def _pushed_stand(robot, duration=2.5):
+    r = poise.load_robot(robot)
+    impulse = 0.5 * r.ankle_only_bound()["forward"]
+    push = poise.Push(np.array([impulse / 0.1, 0.0, 0.0]), 1.0, 0.1)
+    return run_stand(duration, [push], robot=robot, seed=1).summary, impulse
+
+
+@pytest.mark.parametrize("name", sorted(VENDOR))
+def test_a_vendor_humanoid_goes_from_its_urdf_to_standing_pushed(vendor_robots, name, capsys):
+    path = vendor_robots[name]
+    assert cli(["robot", "check", str(path)]) == 0
+    assert "ok" in capsys.readouterr().out
+    text = path.read_text()
+    assert "kind: serial" in text and "# inferred" in text
+    r = poise.load_robot(path)
+    q = r.quantities
+    assert q.mass > 20 and 0.4 < q.com_height < 1.2 and q.leg_length > 0.3
+    s, impulse = _pushed_stand(path)
+    assert not s["fell"], (name, impulse, s["fall_reason"])
+    assert s["qp_failures"] == 0 and s["damping_ticks"] == 0
+    assert s["estimator_orientation_rmse_deg"] < 1.0
+
+
+@pytest.mark.parametrize("name", ["pa45-serial", "pa45-small"])
+def test_pa45_variants_stand_pushed_on_derived_defaults(name):
+    s, _ = _pushed_stand(name)
+    assert not s["fell"], s["fall_reason"]
+    assert s["qp_failures"] == 0
+
+
+@pytest.mark.parametrize("robot", ["pa45-serial", "pa45-small", "talos"])
+def test_untuned_robots_walk(vendor_robots, robot):
+    path = vendor_robots.get(robot, robot)
+    s = run_walk(0.3, 5.0, robot=path, steady_after=1.5).summary
+    assert not s["fell"], s["fall_reason"]
+    assert s["speed_mps"] == pytest.approx(0.3, abs=0.06)
