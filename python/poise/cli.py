@@ -1,14 +1,9 @@
 """The `poise` command line.
 
-    poise demo [--out DIR] [--grid N_ROLL N_PITCH]   build pa45, sweep its ankle workspace,
-                                                     cross-check against the MuJoCo linkage
-    poise export-robot [--urdf PATH] [--mjcf PATH] [--ankle closed|serial] [--ankle-geometry PATH]
-    poise export-config --out FILE                   pa45's controller defaults as YAML (edit, pass with --config)
-    poise sim stand --duration S [--push "fx,fy,start,duration" ...] [--no-momentum-coordination] [--config FILE]
-    poise sim walk --speed V [--lateral V] [--yaw-rate W] --duration S [--push ...] [--no-momentum-coordination]
-                   [--config FILE] --out DIR [--video]
-                    [--video] --out DIR
-    poise bench push --direction forward|backward|left|right [--seeds 1,2,3,4] [--no-momentum-coordination] [--config FILE]
+`build_parser()` builds the whole argparse tree (commands, sub-commands and
+flags); `main()` parses and dispatches. Every command and flag is listed by
+`poise --help` / `poise COMMAND --help`, and in the documentation's CLI
+reference, which docs/gen_reference.py generates from `build_parser()`.
 """
 from __future__ import annotations
 
@@ -308,10 +303,8 @@ def _add_controller_options(p: argparse.ArgumentParser) -> None:
                    help="switch momentum coordination off (l̇_ref = −K_l·l only): the comparison baseline")
 
 
-def main(argv=None) -> int:
-    import os
-
-    os.environ.setdefault("MUJOCO_GL", "egl")  # headless rendering for the demo
+def build_parser() -> argparse.ArgumentParser:
+    """The `poise` parser: every command, sub-command and flag (each sub-parser's `func` default is its handler)."""
     parser = argparse.ArgumentParser(prog="poise", description="poise: balance and walking control for parallel-ankle humanoids")
     sub = parser.add_subparsers(dest="command", required=True)
     demo = sub.add_parser("demo", help="build pa45, sweep its parallel-ankle workspace, write plots and summary.json")
@@ -379,13 +372,13 @@ def main(argv=None) -> int:
     wk.add_argument("--double-support", type=float, default=0.1, help="T_ds [s] (default 0.1; T_s = T_ss + T_ds)")
     wk.add_argument("--zmp-compensation", type=float, default=0.0,
                     help="multi-body ZMP compensation gain in [0, 1]: the CoM reference follows the WBC's "
-                         "L̇/(m h) above 0.2 Hz (default 0; 1 lowers the CoM std, but see README)")
+                         "L̇/(m h) above 0.2 Hz (default 0; 1 lowers the CoM std but raises the ZMP error: docs, concepts/walking)")
     wk.add_argument("--arm-swing", type=float, default=None,
                     help="shoulder-pitch swing against the legs [rad per m of foot lead] (default: pa45's, "
                          "poise.sim.walk.ARM_SWING = 2; 0: arms held)")
     wk.add_argument("--com-weight-scale", type=float, default=None,
                     help="factor on the WBC's w_com while walking, [1, 10] (default: pa45's, "
-                         "poise.sim.walk.WALKING_COM_WEIGHT_SCALE = 3; 1 walks faster, see README)")
+                         "poise.sim.walk.WALKING_COM_WEIGHT_SCALE = 3; docs, concepts/walking)")
     wk.add_argument("--com-gain-scale-sagittal", type=_gain_pair("--com-gain-scale-sagittal"), default=None,
                     metavar="KP,KD",
                     help="factors on the WBC's CoM gains (kp_com, kd_com) along the heading while walking, each "
@@ -411,7 +404,14 @@ def main(argv=None) -> int:
                     help="sensor-noise seeds: one search per seed, the median and range printed (default 1)")
     _add_controller_options(bp)
     bp.set_defaults(func=_bench_push)
-    args = parser.parse_args(argv)
+    return parser
+
+
+def main(argv=None) -> int:
+    import os
+
+    os.environ.setdefault("MUJOCO_GL", "egl")  # headless rendering for the demo
+    args = build_parser().parse_args(argv)
     return args.func(args)
 
 

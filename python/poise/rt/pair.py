@@ -78,14 +78,19 @@ def run_pair(config, duration: float, out, *, vr_args=(), rt_args=(), realtime: 
     return result
 
 
-def main(argv=None) -> int:
+def build_parser() -> argparse.ArgumentParser:
+    """The parser of `python -m poise.rt.pair` (also walked by docs/gen_reference.py)."""
     p = argparse.ArgumentParser(prog="python -m poise.rt.pair", description=__doc__.split("\n\n")[0])
     p.add_argument("--config", required=True)
     p.add_argument("--duration", type=float, required=True, help="poise_rt's run [s] (start to shutdown)")
     p.add_argument("--out", required=True)
     p.add_argument("--realtime", action="store_true", help="poise_rt with mlockall / SCHED_FIFO (loop.priority)")
     p.add_argument("vr_args", nargs=argparse.REMAINDER, help="after --: arguments of poise virtual-robot")
-    a = p.parse_args(argv)
+    return p
+
+
+def main(argv=None) -> int:
+    a = build_parser().parse_args(argv)
     vr_args = a.vr_args[1:] if a.vr_args[:1] == ["--"] else a.vr_args
     r = run_pair(a.config, a.duration, a.out, vr_args=vr_args, realtime=a.realtime)
     rt = r["rt"]
