@@ -1,11 +1,16 @@
 #!/usr/bin/env bash
 # Builds poise into .venv (tools/install.sh) with the C++ tests, then runs every
-# test: ctest (C++), the protocol decoders fuzzed under ASan + UBSan, and
+# test: ctest (C++), the protocol decoders fuzzed under ASan + UBSan, the
+# documentation build (strict: a broken link or a missing page fails) and
 # pytest (Python).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 POISE_BUILD_TESTS=ON bash tools/install.sh
 . .venv/bin/activate
+# The docs: reference pages generated from the installed package, then the site
+# in strict mode (a few seconds; first, so a broken link fails fast).
+python docs/gen_reference.py
+NO_MKDOCS_2_WARNING=1 mkdocs build --strict --quiet -d build/site
 ctest --test-dir build/venv --output-on-failure
 # A second, small build: only the drivers libraries and the decoder fuzz
 # harnesses (tests/fuzz), with -fsanitize=address,undefined; no Pinocchio, so

@@ -87,7 +87,7 @@ def export_defaults(path, actuator_names=None) -> dict:
     data = to_data(defaults(actuator_names))
     header = ("# poise BalanceControllerConfig — pa45 defaults (poise export-config).\n"
               "# Edit and pass with --config FILE; any subset of these keys may be given.\n"
-              "# Units: SI (N, m, s, rad); see the C++ headers for the meaning of each field.\n")
+              "# Units: SI (N, m, s, rad); every field: the documentation's configuration reference.\n")
     pathlib.Path(path).write_text(header + yaml.safe_dump(data, sort_keys=False, default_flow_style=None, width=100))
     return data
 

@@ -1,0 +1,190 @@
+#!/usr/bin/env python3
+"""Runs poise's headline scenarios and writes the documentation's results page.
+
+    python docs/results.py --out docs/results.md [--push-step 1.0] [--walk-duration 20]
+
+Runs, one after the other (each a `poise` command or `bench/run.py`, as a user
+would type it): a standing run pushed with 20 N·s forward, the forward push
+search, a 20 s walk at 0.48 m/s and the WBC / controller timing figures. Every
+number on the page comes from these runs; the page names each command, the
+commit and the date. It takes minutes: a developer runs it and commits the
+page (the test command does not).
+"""
+from __future__ import annotations
+
+import argparse
+import datetime
+import json
+import os
+import pathlib
+import platform
+import shlex
+import subprocess
+import sys
+import tempfile
+import time
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+
+
+def _git(*args) -> str:
+    try:
+        return subprocess.run(["git", *args], cwd=ROOT, capture_output=True, text=True, check=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return ""
+
+
+def _run(argv: list, shown: str) -> tuple:
+    """Runs argv; returns (the JSON lines it printed on stdout, wall seconds). Raises with its stderr on failure."""
+    t0 = time.perf_counter()
+    p = subprocess.run(argv, cwd=ROOT, capture_output=True, text=True, env={**os.environ, "MUJOCO_GL": "egl"})
+    wall = time.perf_counter() - t0
+    if p.returncode != 0:
+        raise RuntimeError(f"`{shown}` exited with {p.returncode}:\n{p.stderr[-3000:]}")
+    lines = [json.loads(line) for line in p.stdout.splitlines() if line.startswith("{")]
+    print(f"results: {shown} ({wall:.0f} s)", file=sys.stderr)
+    return lines, wall
+
+
+def _poise(args: list) -> tuple:
+    shown = "poise " + " ".join(shlex.quote(a) for a in args)
+    lines, wall = _run([sys.executable, "-m", "poise.cli", *args], shown)
+    return lines[-1], wall, shown
+
+
+def _f(x, digits=1) -> str:
+    if isinstance(x, bool):
+        return "yes" if x else "no"
+    if isinstance(x, (int,)):
+        return str(x)
+    if isinstance(x, float):
+        return f"{x:.{digits}f}"
+    if isinstance(x, (list, tuple)):
+        return " / ".join(_f(v, digits) for v in x)
+    return str(x)
+
+
+def _table(rows: list) -> list:
+    return ["| figure | value |", "|---|---|", *(f"| {k} | {v} |" for k, v in rows), ""]
+
+
+def _command(shown: str, wall: float) -> list:
+    return ["```bash", shown, "```", "", f"Wall time: {wall:.0f} s.", ""]
+
+
+def stand_section(tmp: pathlib.Path) -> list:
+    args = ["sim", "stand", "--duration", "10", "--push", "200,0,2,0.1", "--out", "OUT/stand"]
+    s, wall, shown = _poise([a.replace("OUT", str(tmp)) for a in args])
+    shown = shown.replace(str(tmp), "out")
+    push = s["pushes"][0]
+    bd = s["tick_breakdown_us"]
+    rows = [
+        ("push", f"{_f(push['impulse_Ns'])} N·s forward at {_f(push['start_s'])} s ({_f(push['force_N'][0], 0)} N "
+                 f"for {_f(push['duration_s'])} s)"),
+        ("fell", _f(s["fell"]) + (f" ({s['fall_reason']})" if s["fell"] else "")),
+        ("smallest capture-point margin", f"{_f(1000 * s['min_capture_point_margin_m'])} mm"),
+        ("CoM drift", f"{_f(s['com_drift_mm'])} mm"),
+        ("estimator RMSE: velocity / orientation", f"{_f(s['estimator_velocity_rmse_mps'], 4)} m/s / "
+                                                   f"{_f(s['estimator_orientation_rmse_deg'], 3)}°"),
+        ("WBC fallback ticks / relaxed solves", f"{s['qp_failures']} / {s['qp_relaxed_solves']}"),
+        ("controller tick: median / p99", f"{_f(s['tick_us']['median'])} / {_f(s['tick_us']['p99'])} µs"),
+        ("tick breakdown (medians)", ", ".join(f"{k} {_f(v)} µs" for k, v in bd.items())),
+        ("real-time factor of the closed loop", _f(s["realtime_factor"])),
+    ]
+    return ["## Standing, pushed", "", *_command(shown, wall),
+            "pa45 on its own estimator, sensor noise on, pushed on the pelvis.", "", *_table(rows)]
+
+
+def push_section(step: float) -> list:
+    args = ["bench", "push", "--direction", "forward"] + ([] if step == 1.0 else ["--step", _f(step, 2)])
+    r, wall, shown = _poise(args)
+    rows = [("largest forward impulse survived", f"{_f(r['max_impulse_Ns'], 2)} N·s"),
+            ("fall bracketing it (bisection's upper end)", f"{_f(r['first_fall_Ns'], 2)} N·s"),
+            ("trials (4.1 s simulated each)", str(len(r["trials"]))),
+            ("LIPM ankle-only bound m·ω·d_edge", f"{_f(r['ankle_only_bound_Ns'], 2)} N·s"),
+            ("ratio to the bound", _f(r["ratio_to_bound"], 2))]
+    note = ("" if step == 1.0 else f" The scan steps {_f(step, 2)} N·s instead of the default 1 N·s to keep the run "
+                                   f"short; the bisection still refines to 0.25 N·s.")
+    return ["## Push recovery", "", *_command(shown, wall),
+            "The largest 0.1 s forward push survived standing without stepping, one search with sensor-noise "
+            "seed 1 (near the boundary the seed alone moves it by several N·s: `--seeds` gives the spread)." + note,
+            "", *_table(rows)]
+
+
+def walk_section(tmp: pathlib.Path, duration: float) -> list:
+    args = ["sim", "walk", "--speed", "0.48", "--duration", _f(duration, 0), "--out", "OUT/walk"]
+    s, wall, shown = _poise([a.replace("OUT", str(tmp)) for a in args])
+    shown = shown.replace(str(tmp), "out")
+    exc = s.get("angular_excursion_per_cycle_deg", {})
+    rows = [
+        ("fell", _f(s["fell"]) + (f" ({s['fall_reason']})" if s["fell"] else "")),
+        ("speed (true CoM, steady part)", f"{_f(s['speed_mps'], 3)} m/s"),
+        ("ZMP error max x / y (single support)", f"{_f(s['zmp_err_max_mm'])} mm"),
+        ("ZMP error RMS x / y", f"{_f(s['zmp_err_rms_mm'])} mm"),
+        ("CoM − reference std x / y", f"{_f(s['com_std_mm'])} mm"),
+        ("spin, max |L_CM| / (m·H·V)", _f(s["spin_dimensionless_max"], 3)),
+        ("whole-body angular excursion per cycle", ", ".join(f"{k} {_f(v, 2)}°" for k, v in exc.items())
+         if isinstance(exc, dict) else f"{_f(exc, 2)}°"),
+        ("gait period", f"{_f(s['gait_period_s'], 3)} s"),
+        ("WBC fallback ticks / relaxed solves", f"{s['qp_failures']} / {s['qp_relaxed_solves']}"),
+        ("controller tick: median / p99", f"{_f(s['tick_us']['median'])} / {_f(s['tick_us']['p99'])} µs"),
+        ("real-time factor of the closed loop", _f(s["realtime_factor"])),
+    ]
+    return ["## Walking", "", *_command(shown, wall),
+            f"pa45 walking at 0.48 m/s commanded for {_f(duration, 0)} s (the walk starts at 0.5 s), sensor noise on; "
+            "figures over the steady part ([what they mean](concepts/walking.md#what-a-walk-reports)).", "",
+            *_table(rows)]
+
+
+def timing_section() -> list:
+    shown = "python bench/run.py wbc controller --json"
+    lines, wall = _run([sys.executable, str(ROOT / "bench" / "run.py"), "wbc", "controller", "--json"], shown)
+    out = ["## Timing", "", *_command(shown, wall), "| figure | median | p99 | n | notes |", "|---|---|---|---|---|"]
+    for r in lines:
+        if "median_us" not in r:
+            out.append(f"| `{r['name']}` | — | — | — | {r.get('skipped', r.get('note', 'skipped'))} |")
+            continue
+        notes = []
+        for k in ("assemble_median_us", "qp_update_median_us", "qp_solve_median_us"):
+            if k in r:
+                notes.append(f"{k.replace('_median_us', '')} {_f(r[k], 2)} µs")
+        for k in ("qp_variables", "qp_inequalities", "closed_loop_realtime_factor"):
+            if k in r:
+                notes.append(f"{k.replace('_', ' ')} {r[k]}")
+        out.append(f"| `{r['name']}` | {_f(r['median_us'], 2)} µs | {_f(r['p99_us'], 2)} µs | {r['n']} | "
+                   f"{', '.join(notes)} |")
+    out.append("")
+    return out
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--out", default=str(ROOT / "docs" / "results.md"))
+    p.add_argument("--push-step", type=float, default=1.0, help="scan step of the push search [N·s] (default 1)")
+    p.add_argument("--walk-duration", type=float, default=20.0, help="simulated seconds of the walk (default 20)")
+    a = p.parse_args(argv)
+    commit = _git("rev-parse", "--short=12", "HEAD") or "unknown"
+    dirty = bool(_git("status", "--porcelain", "--untracked-files=no"))
+    date = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    t0 = time.perf_counter()
+    with tempfile.TemporaryDirectory() as tmp:
+        body = [*stand_section(pathlib.Path(tmp)), *push_section(a.push_step),
+                *walk_section(pathlib.Path(tmp), a.walk_duration), *timing_section()]
+    total = time.perf_counter() - t0
+    cpu = platform.processor() or platform.machine()
+    head = ["# Results", "",
+            "<!-- Generated by docs/results.py; do not edit: run `python docs/results.py --out docs/results.md`. -->",
+            "",
+            "!!! note \"Generated page\"",
+            f"    Written by `python docs/results.py` on {date} at commit `{commit}`"
+            + (" (with uncommitted changes)" if dirty else "") + f", in {total / 60:.1f} min on "
+            f"{os.cpu_count()} cores ({cpu}, Python {platform.python_version()}). Every figure comes from the "
+            "command shown above it; rerun the script to refresh the page.", "",
+            "The robot is pa45 with its defaults throughout. Times are wall-clock on the machine named above.", ""]
+    pathlib.Path(a.out).write_text("\n".join(head + body))
+    print(f"results: wrote {a.out} ({total:.0f} s)", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
