@@ -282,6 +282,8 @@ def unit_and_range(doc: str) -> tuple:
 def _type_name(v) -> str:
     import numpy as np
 
+    if hasattr(type(v), "__members__"):  # a bound enum: its values
+        return "one of " + ", ".join(type(v).__members__)
     if isinstance(v, bool):
         return "bool"
     if isinstance(v, (int, np.integer)):
@@ -324,16 +326,16 @@ def config_fields(order=lambda struct, names: names):
 
 
 def _value(v) -> str:
-    from poise import config
-
     import json
 
+    from poise import config
+
+    if hasattr(type(v), "__members__"):  # a bound enum, by name
+        return v.name
     return json.dumps(config.to_data(v, top=False), ensure_ascii=False)
 
 
 def config_page() -> str:
-    import numpy as np
-
     docs = header_member_docs()
     out = ["# Controller configuration\n",
            GENERATED.format(source="the bound `poise.BalanceControllerConfig` (pa45's defaults, "
@@ -366,15 +368,14 @@ def config_page() -> str:
             if not own:
                 missing.append(f"{struct}.{name}")
             unit, rng = unit_and_range(doc) if own else ("", "")
-            same = default is None or (np.array_equal(np.asarray(value, dtype=object), np.asarray(default, dtype=object))
-                                       if not isinstance(value, float) else value == default)
+            same = default is None or _value(value) == _value(default)
             out.append(f"| {code(dotted)} | {cell(_type_name(value))} | {code(_value(value))} | "
                        f"{'' if same or default is None else code(_value(default))} | {cell(unit) if unit else ''} | "
                        f"{cell(rng) if rng else ''} | {cell(_first_sentence(doc)) if doc else ''} |")
         out.append("")
     if missing:
         out.append("Fields without a doc comment of their own in their header (the meaning shown is their "
-                   "group's or their struct's): " + ", ".join(f"`{m}`" for m in missing) + ".\n")
+                   "group's or their struct's): " + ", ".join(f"`{m}`" for m in dict.fromkeys(missing)) + ".\n")
     return "\n".join(out)
 
 

@@ -367,7 +367,7 @@ def test_zmp_compensation_wiggles_the_com_reference_in_closed_loop():
     # references part by a few mm about their slow divergence (the plans differ), here 1.5 mm
     # RMS. It lowered the CoM std with the standing torso and posture weights; at the soft
     # walking defaults the torso and arms take the swing leg's momentum and it no longer helps
-    # (README), so it stays off.
+    # (docs, concepts/walking), so it stays off.
     plain = walk.run_walk(0.48, 6.0, sensor_noise=False)
     comp = walk.run_walk(0.48, 6.0, sensor_noise=False, zmp_compensation=1.0)
     assert not plain.summary["fell"] and not comp.summary["fell"]
