@@ -10,7 +10,8 @@ POISE_BUILD_TESTS=ON bash tools/install.sh
 # The docs: reference pages generated from the installed package, then the site
 # in strict mode (a few seconds; first, so a broken link fails fast).
 python docs/gen_reference.py
-NO_MKDOCS_2_WARNING=1 mkdocs build --strict --quiet -d build/site
+# (not --quiet: it hides the warnings that --strict counts, and a broken link would pass)
+NO_MKDOCS_2_WARNING=1 mkdocs build --strict -d build/site
 ctest --test-dir build/venv --output-on-failure
 # A second, small build: only the drivers libraries and the decoder fuzz
 # harnesses (tests/fuzz), with -fsanitize=address,undefined; no Pinocchio, so
