@@ -64,8 +64,12 @@ def _f(x, digits=1) -> str:
     return str(x)
 
 
+def _cell(text) -> str:
+    return str(text).replace("|", "&#124;")
+
+
 def _table(rows: list) -> list:
-    return ["| figure | value |", "|---|---|", *(f"| {k} | {v} |" for k, v in rows), ""]
+    return ["| figure | value |", "|---|---|", *(f"| {_cell(k)} | {_cell(v)} |" for k, v in rows), ""]
 
 
 def _command(shown: str, wall: float) -> list:
@@ -122,9 +126,8 @@ def walk_section(tmp: pathlib.Path, duration: float) -> list:
         ("ZMP error max x / y (single support)", f"{_f(s['zmp_err_max_mm'])} mm"),
         ("ZMP error RMS x / y", f"{_f(s['zmp_err_rms_mm'])} mm"),
         ("CoM − reference std x / y", f"{_f(s['com_std_mm'])} mm"),
-        ("spin, max |L_CM| / (m·H·V)", _f(s["spin_dimensionless_max"], 3)),
-        ("whole-body angular excursion per cycle", ", ".join(f"{k} {_f(v, 2)}°" for k, v in exc.items())
-         if isinstance(exc, dict) else f"{_f(exc, 2)}°"),
+        ("spin: max |L_CM| / (m·H·V)", _f(s["spin_dimensionless_max"], 3)),
+        ("whole-body angular excursion per cycle: sagittal / coronal / transverse", f"{_f(exc, 2)}°"),
         ("gait period", f"{_f(s['gait_period_s'], 3)} s"),
         ("WBC fallback ticks / relaxed solves", f"{s['qp_failures']} / {s['qp_relaxed_solves']}"),
         ("controller tick: median / p99", f"{_f(s['tick_us']['median'])} / {_f(s['tick_us']['p99'])} µs"),
