@@ -81,6 +81,10 @@ def _option_rows(parser: argparse.ArgumentParser) -> list:
     return rows
 
 
+def _default_cell(d: str) -> str:
+    return "" if not d else "required" if d == "required" else code(d)
+
+
 def _command_section(prog: str, helptext: str, parser: argparse.ArgumentParser, level: int, out: list) -> None:
     subs = list(_subcommands(parser))
     out.append(f"{'#' * level} `{prog}`\n")
@@ -90,7 +94,7 @@ def _command_section(prog: str, helptext: str, parser: argparse.ArgumentParser, 
     rows = _option_rows(parser)
     if rows:
         out.append("| option | value | default | meaning |\n|---|---|---|---|")
-        out.extend(f"| {code(f)} | {code(v) if v else ''} | {code(d) if d else ''} | {cell(h)} |" for f, v, d, h in rows)
+        out.extend(f"| {code(f)} | {code(v) if v else ''} | {_default_cell(d)} | {cell(h)} |" for f, v, d, h in rows)
         out.append("")
     for name, sub_help, sub in subs:
         _command_section(f"{prog} {name}", sub_help, sub, min(level + 1, 4), out)
@@ -135,7 +139,7 @@ def cli_page() -> str:
     out.append((pp.description or "").rstrip(".") + ".\n")
     out.append("```text\n" + pp.format_usage().strip() + "\n```\n")
     out.append("| option | value | default | meaning |\n|---|---|---|---|")
-    out.extend(f"| {code(f)} | {code(v) if v else ''} | {code(d) if d else ''} | {cell(h)} |"
+    out.extend(f"| {code(f)} | {code(v) if v else ''} | {_default_cell(d)} | {cell(h)} |"
                for f, v, d, h in _option_rows(pp))
     out.append("")
     return "\n".join(out)
@@ -444,6 +448,9 @@ def log_page() -> str:
 
 
 def main(argv=None) -> int:
+    import os
+
+    os.environ["COLUMNS"] = "100"  # argparse wraps its usage lines to the terminal: the same page on every machine
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--out", default=str(ROOT / "docs" / "reference"), help="directory of the generated pages")
     a = p.parse_args(argv)
