@@ -347,8 +347,8 @@ def config_page() -> str:
     out.append("Every key of a `--config` file (`poise sim stand`, `poise sim walk`, `poise bench push`) and of "
                "the `controller:` section of a `poise_rt` file. A file gives any subset; the rest keeps pa45's "
                "default. Keys are dotted YAML paths (`wbc.sole.toe` is `wbc: {sole: {toe: …}}`); `[i]` is the "
-               "i-th entry of a list of objects. *pa45* is the default the built-in robot uses; *struct* is the "
-               "C++ struct's own default, shown where it differs. Units and ranges are those the field's doc "
+               "i-th entry of a list of objects. *default* is the value the built-in robot pa45 uses; *struct:* "
+               "below it is the C++ struct's own default, where that differs. Units and ranges are those the field's doc "
                "comment states; `validate()` enforces the ranges at load time "
                "([how to tune](../howto/tune.md)).\n")
     def header_order(struct, names):  # declaration order, then anything the headers do not name
@@ -366,16 +366,17 @@ def config_page() -> str:
         title = f"`{section}`" if section else "top level"
         out.append(f"## {title}\n")
         out.append(f"C++ `{struct}`" + (f", `{header}`" if header else "") + ".\n")
-        out.append("| key | type | pa45 | struct | unit | range | meaning |\n|---|---|---|---|---|---|---|")
+        out.append("| key | type | default | unit, range | meaning |\n|---|---|---|---|---|")
         for dotted, name, value, default in rows:
             doc, _, own = members.get(name, ("", "", False))
             if not own:
                 missing.append(f"{struct}.{name}")
             unit, rng = unit_and_range(doc) if own else ("", "")
             same = default is None or _value(value) == _value(default)
-            out.append(f"| {code(dotted)} | {cell(_type_name(value))} | {code(_value(value))} | "
-                       f"{'' if same or default is None else code(_value(default))} | {cell(unit) if unit else ''} | "
-                       f"{cell(rng) if rng else ''} | {cell(_first_sentence(doc)) if doc else ''} |")
+            default_cell = code(_value(value)) + ("" if same else f"<br>struct: {code(_value(default))}")
+            unit_range = ", ".join(cell(x) for x in (unit, rng) if x)
+            out.append(f"| {code(dotted)} | {cell(_type_name(value))} | {default_cell} | {unit_range} | "
+                       f"{cell(_first_sentence(doc)) if doc else ''} |")
         out.append("")
     if missing:
         out.append("Fields without a doc comment of their own in their header (the meaning shown is their "
