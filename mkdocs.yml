@@ -51,9 +51,10 @@ nav:
       - Run poise_rt: howto/run-poise-rt.md
       - Read a log: howto/read-a-log.md
       - Measure (benchmarks): howto/benchmark.md
-      # - Bring your own robot: howto/own-robot.md   (comes with the robot-file feature)
+      - Bring your own robot: howto/own-robot.md
   - Reference (generated):
       - Command line: reference/cli.md
       - Controller configuration: reference/config.md
       - Log columns: reference/log.md
+      - Robot files: reference/robot.md
   - Results (generated): results.md

@@ -12,6 +12,9 @@ bench only).
 
 controller.tick — the whole BalanceController tick inside a closed-loop stand
 (goal: median ≤ 100 µs), with the closed loop's real-time factor.
+
+wbc.tick_talos, controller.tick_talos — the same for PAL's TALOS (example-robot-data, through `poise robot
+init`, serial ankles), the largest test robot.
 """
 from __future__ import annotations
 
@@ -22,39 +25,84 @@ import timing
 SAMPLES = 3000
 
 
-def _wbc_tick() -> dict:
+def _robot(name: str):
+    """A built-in robot, or `talos`: PAL's TALOS from example-robot-data through `poise robot init` (the largest of
+    the test robots), written to a temporary folder."""
     import poise
 
-    desc = poise.robots.pa45()
+    if name != "talos":
+        return poise.load_robot(name)
+    import pathlib
+    import tempfile
+
+    import cmeel
+    from poise.robots.init import init_robot
+
+    urdf = (pathlib.Path(cmeel.__file__).parents[1] / "cmeel.prefix" / "share" / "example-robot-data" / "robots" /
+            "talos_data" / "robots" / "talos_reduced.urdf")
+    folder = pathlib.Path(tempfile.mkdtemp(prefix="poise_talos_"))
+    return poise.load_robot(init_robot(urdf, folder, name="talos")["path"])
+
+
+def _stance(desc):
     model = desc.control_model()
     q = model.neutral_configuration()
     q[2] = desc.root_height
-    jac = [poise.ParallelAnkle(desc.ankle_geometry(s)).jacobian(np.zeros(2), np.zeros(2)) for s in ("left", "right")]
-    wbc = poise.WholeBodyQp(model, desc.wbc_config())
-    phases = poise._core.bench.time_wbc_tick(model, desc.wbc_config(), q, jac, SAMPLES, 1, True)
+    q[7:] = desc.stance()
+    return q
+
+
+def _ankle_jacobians(desc):
+    import poise
+
+    out = []
+    for s in ("left", "right"):
+        if desc.ankle_kinds[s] == "parallel":
+            a = poise.ParallelAnkle(desc.ankle_geometry(s))
+            out.append(a.jacobian(a.inverse(np.zeros(2)), np.zeros(2)))
+        else:
+            out.append(np.eye(2))
+    return out
+
+
+def _wbc_tick(robot: str = "pa45") -> dict:
+    import poise
+
+    desc = _robot(robot)
+    model = desc.control_model()
+    q = _stance(desc)
+    jac = _ankle_jacobians(desc)
+    config = desc.wbc_config()
+    wbc = poise.WholeBodyQp(model, config)
+    phases = poise._core.bench.time_wbc_tick(model, config, q, jac, SAMPLES, 1, True)
     out = timing.summarize_us(phases["total"])
     for name in ("assemble", "qp_update", "qp_solve"):
         out[f"{name}_median_us"] = round(float(np.median(phases[name])), 2)
-    out.update({"robot": "pa45", "nv": model.nv, "qp_variables": int(phases["qp_variables"]),
-                "qp_equalities": 0, "full_space_variables": wbc.num_variables, "eliminated_equalities": 18,
+    out.update({"robot": desc.name, "mass_kg": round(desc.mass, 2), "nv": model.nv,
+                "qp_variables": int(phases["qp_variables"]), "qp_equalities": 0,
+                "full_space_variables": wbc.num_variables, "eliminated_equalities": 18,
                 "qp_inequalities": wbc.num_inequalities, "goal_median_us": 40.0, "goal_p99_us": 100.0})
     return out
 
 
-def _controller_tick() -> dict:
+def _controller_tick(robot: str = "pa45") -> dict:
     """BalanceController.update — the whole tick (ankle FK, EKF, dynamics, WBC,
     actuator map) — timed in C++ inside a 2 s closed-loop stand in MuJoCo."""
     import poise
+    from poise.sim.stand import make_robot
 
-    desc = poise.robots.pa45()
-    robot = poise.MujocoRobot(poise.MujocoRobotOptions(xml=desc.mjcf()))
-    controller = poise.BalanceController(desc.control_model(), desc.balance_controller_config(robot.actuator_names))
+    desc = _robot(robot)
+    sim_robot, _ = make_robot(desc, sensor_noise=False)
+    controller = poise.BalanceController(desc.control_model(),
+                                         desc.balance_controller_config(sim_robot.actuator_names))
     log = poise.ClosedLoopLog()
-    summary = desc.closed_loop(robot, controller).run(2.0, [], log)
+    summary = desc.closed_loop(sim_robot, controller).run(2.0, [], log)
     out = timing.summarize_us(log.tick_us[: log.size])
-    out.update({"robot": "pa45", "closed_loop_realtime_factor": round(summary.realtime_factor, 2),
+    out.update({"robot": desc.name, "mass_kg": round(desc.mass, 2), "nv": desc.control_model().nv,
+                "fell": bool(summary.fell), "closed_loop_realtime_factor": round(summary.realtime_factor, 2),
                 "goal_median_us": 100.0})
     return out
 
 
-FIGURES = {"wbc.tick": _wbc_tick, "controller.tick": _controller_tick}
+FIGURES = {"wbc.tick": _wbc_tick, "controller.tick": _controller_tick,
+           "wbc.tick_talos": lambda: _wbc_tick("talos"), "controller.tick_talos": lambda: _controller_tick("talos")}

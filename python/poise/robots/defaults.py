@@ -117,6 +117,7 @@ class RobotQuantities:
     shank_length: float      # [m]
     knee_flexion: float      # [rad] the stance's knee flexion (0 straight)
     step_width: float        # [m] lateral distance between the sole frames at the stance
+    hip_width: float         # [m] lateral distance between the hip pitch axes at the stance
     sole_half_width: float   # [m]
     sole_width: float        # [m] inner + outer
 
@@ -137,9 +138,11 @@ def derive_walking(q: RobotQuantities) -> WalkingParameters:
     w.double_support = period - w.single_support
     w.com_lowering = COM_LOWERING * q.leg_length
     w.max_step_length = MAX_STEP_LENGTH * q.leg_length
-    w.step_width = q.step_width
-    w.min_step_width = min(1.2 * q.sole_width, 0.9 * q.step_width)
-    w.max_step_width = 2.0 * q.step_width
+    # walking steps as wide as the hips (the LIPM's lateral sway grows with the step width; legs that splay
+    # out at the stance walk narrower than they stand)
+    w.step_width = q.hip_width
+    w.min_step_width = min(1.2 * q.sole_width, 0.9 * w.step_width)
+    w.max_step_width = 2.0 * w.step_width
     w.swing_apex_height = SWING_APEX * q.leg_length
     w.arm_swing = ARM_SWING / q.leg_length
     w.swing_depth_step_length = SWING_DEPTH_STEP_LENGTH * q.leg_length
@@ -228,5 +231,7 @@ def measure(model, spec, stance_q: np.ndarray) -> RobotQuantities:
         com_height=float(com[2] - ground), com_forward=float(heading[:2] @ (com[:2] - mid[:2])),
         base_height=float(base[2] - ground), leg_length=l1 + l2, thigh_length=l1, shank_length=l2,
         knee_flexion=flexion, step_width=float(np.linalg.norm(lateral[:2])),
+        hip_width=float(abs(np.cross(heading[:2], (joint_pos(spec.legs["left"].hip_pitch) -
+                                                    joint_pos(spec.legs["right"].hip_pitch))[:2]))),
         sole_half_width=min(spec.legs[s].sole.half_width for s in ("left", "right")),
         sole_width=min(spec.legs[s].sole.inner + spec.legs[s].sole.outer for s in ("left", "right")))

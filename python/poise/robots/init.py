@@ -270,7 +270,8 @@ def _mujoco_urdf(root_xml, urdf: pathlib.Path) -> str:
     _strip_unreadable_meshes(r, str(urdf))
     resolve_meshes(r, urdf)
     ext = ET.SubElement(r, "mujoco")
-    ET.SubElement(ext, "compiler", fusestatic="false", discardvisual="true", strippath="false")
+    ET.SubElement(ext, "compiler", fusestatic="false", discardvisual="true", strippath="false", boundmass="1e-6",
+                  boundinertia="1e-9")  # massless links (fingers) only to find the feet
     return ET.tostring(r, encoding="unicode")
 
 

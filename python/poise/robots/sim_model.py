@@ -89,8 +89,9 @@ def build_mjcf(robot) -> str:
     _strip_unreadable_meshes(root, str(spec.urdf_path))
     resolve_meshes(root, spec.urdf_path, spec.meshdir)
     ext = ET.SubElement(root, "mujoco")
+    # a massless moving link (a vendor's sensor or finger frame on a joint) gets a negligible mass
     ET.SubElement(ext, "compiler", balanceinertia="true", discardvisual="false", fusestatic="false",
-                  strippath="false")
+                  strippath="false", boundmass="1e-6", boundinertia="1e-9")
     ms = mujoco.MjSpec.from_string(ET.tostring(root, encoding="unicode"))
     ms.modelname = spec.name
     ms.option.timestep = 0.001
