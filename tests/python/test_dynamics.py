@@ -30,7 +30,7 @@ MAX_REL_ERR: dict = {}  # filled by the cross-check, printed by the summary test
 # --------------------------------------------------------------------------- fixtures
 @pytest.fixture(scope="module")
 def robot():
-    return poise.robots.pa45()
+    return poise.robots.pa45_model.generate()
 
 
 @pytest.fixture(scope="module")

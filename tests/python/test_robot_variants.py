@@ -1,7 +1,7 @@
 """Robots poise's authors did not tune: pa45's variants (derived defaults) and vendor humanoids from a public
 description package (example-robot-data: Unitree G1, PAL TALOS), each from `poise robot init` with no hand edits:
 init → check → stand with a forward push of 0.5 × its ankle-only bound → walk at 0.3 m/s. The runs here are short
-(the closing note's figures are 10 s stands and 20 s walks)."""
+(10 s stands, 20 s walks, as the figures of the issue)."""
 import pathlib
 
 import numpy as np
@@ -12,13 +12,12 @@ from poise.cli import main as cli
 from poise.sim.stand import run_stand
 from poise.sim.walk import run_walk
 
-erd = pytest.importorskip("example_robot_data", reason="example-robot-data (requirements-dev.txt) is not installed")
-
-
 def _erd_robots() -> pathlib.Path:
-    import cmeel
+    """example-robot-data's robots folder (a cmeel wheel: data files under the cmeel prefix, no Python module)."""
+    from importlib.metadata import distribution
 
-    return pathlib.Path(cmeel.__file__).parents[1] / "cmeel.prefix" / "share" / "example-robot-data" / "robots"
+    dist = distribution("example-robot-data")  # requirements-dev.txt: a missing package fails, never skips
+    return pathlib.Path(dist.locate_file("cmeel.prefix/share/example-robot-data/robots"))
 
 
 VENDOR = {"g1": "g1_description/urdf/g1_29dof_rev_1_0.urdf", "talos": "talos_data/robots/talos_reduced.urdf"}
@@ -34,7 +33,7 @@ def vendor_robots(tmp_path_factory):
     return out
 
 
-def _pushed_stand(robot, duration=2.5):
+def _pushed_stand(robot, duration=10.0):
     r = poise.load_robot(robot)
     impulse = 0.5 * r.ankle_only_bound()["forward"]
     push = poise.Push(np.array([impulse / 0.1, 0.0, 0.0]), 1.0, 0.1)
@@ -67,6 +66,6 @@ def test_pa45_variants_stand_pushed_on_derived_defaults(name):
 @pytest.mark.parametrize("robot", ["pa45-serial", "pa45-small", "talos"])
 def test_untuned_robots_walk(vendor_robots, robot):
     path = vendor_robots.get(robot, robot)
-    s = run_walk(0.3, 5.0, robot=path, steady_after=1.5).summary
+    s = run_walk(0.3, 20.0, robot=path).summary
     assert not s["fell"], s["fall_reason"]
     assert s["speed_mps"] == pytest.approx(0.3, abs=0.06)

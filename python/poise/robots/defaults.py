@@ -231,7 +231,11 @@ def measure(model, spec, stance_q: np.ndarray) -> RobotQuantities:
         com_height=float(com[2] - ground), com_forward=float(heading[:2] @ (com[:2] - mid[:2])),
         base_height=float(base[2] - ground), leg_length=l1 + l2, thigh_length=l1, shank_length=l2,
         knee_flexion=flexion, step_width=float(np.linalg.norm(lateral[:2])),
-        hip_width=float(abs(np.cross(heading[:2], (joint_pos(spec.legs["left"].hip_pitch) -
-                                                    joint_pos(spec.legs["right"].hip_pitch))[:2]))),
+        hip_width=_across(heading, joint_pos(spec.legs["left"].hip_pitch) - joint_pos(spec.legs["right"].hip_pitch)),
         sole_half_width=min(spec.legs[s].sole.half_width for s in ("left", "right")),
         sole_width=min(spec.legs[s].sole.inner + spec.legs[s].sole.outer for s in ("left", "right")))
+
+
+def _across(heading, d) -> float:
+    """|d|'s horizontal component across the heading [m]."""
+    return float(abs(heading[0] * d[1] - heading[1] * d[0]) / math.hypot(heading[0], heading[1]))
