@@ -13,6 +13,7 @@
 #include "poise/planning/gait_scheduler.hpp"
 #include "poise/planning/lipm_mpc.hpp"
 #include "poise/planning/swing_trajectory.hpp"
+#include "poise/planning/walk_command.hpp"
 
 namespace py = pybind11;
 
@@ -20,6 +21,7 @@ namespace poise::bindings {
 
 namespace {
 void expose_gait(py::module_& m);
+void expose_walk_command(py::module_& m);
 }  // namespace
 
 void expose_planning(py::module_& m) {
@@ -57,7 +59,10 @@ void expose_planning(py::module_& m) {
   POISE_RW(min_step_width, "w_min [m]");
   POISE_RW(max_step_width, "w_max [m]");
   POISE_RW(velocity_cost, "VelocityCost");
-  POISE_RW(command_saturation, "σ: the references use at most σ × the fastest speed the step bounds allow");
+  POISE_RW(planned_step_fraction, "σ_p: steps 2 … N are planned within σ_p L_max, (0, 1]");
+  POISE_RW(command_saturation,
+           "σ: the references use at most σ × the fastest speed the step bounds allow, (0, planned_step_fraction)");
+  POISE_RW(max_step_yaw, "θ_max [rad]: the largest heading change of a footstep from the previous foot, (0, π/2]");
   POISE_RW(warm_start, "start ProxQP from the previous solution");
   POISE_RW(qp_eps_abs, "ProxQP absolute tolerance");
   POISE_RW(qp_max_iter, "ProxQP iteration limit");
@@ -76,6 +81,7 @@ void expose_planning(py::module_& m) {
       .def_readonly("p_stance", &LipmPlan::p_stance_world, "p_0 [m]")
       .def_readonly("stance_side", &LipmPlan::stance_side)
       .def_readonly("v_cmd", &LipmPlan::v_cmd_heading, "the (saturated) command the references used [m/s]")
+      .def_readonly("yaw_rate_cmd", &LipmPlan::yaw_rate_cmd, "the (saturated) yaw rate they used [rad/s]")
       .def_readonly("footsteps", &LipmPlan::footsteps_world, "N × 2: p_1 … p_N [m]")
       .def_readonly("nominal_footsteps", &LipmPlan::nominal_world, "N × 2: the references p_ref [m]")
       .def_readonly("footstep_yaw", &LipmPlan::footstep_yaw, "N [rad]")
@@ -124,10 +130,102 @@ void expose_planning(py::module_& m) {
           "rate [rad/s]. Returns the LipmPlan; a failed solve returns a safe plan with its status.")
       .def_property_readonly("plan", &LipmMpc::plan, "the last plan");
 
+  expose_walk_command(m);
   expose_gait(m);
 }
 
 namespace {
+
+void expose_walk_command(py::module_& m) {
+  py::class_<WalkCommand>(m, "WalkCommand",
+                          "Walking command in the heading frame: forward, lateral [m/s] (left > 0), yaw rate [rad/s]")
+      .def(py::init([](double f, double l, double y) { return WalkCommand{f, l, y}; }), py::arg("forward") = 0.0,
+           py::arg("lateral") = 0.0, py::arg("yaw_rate") = 0.0)
+      .def_readwrite("forward", &WalkCommand::forward, "[m/s]")
+      .def_readwrite("lateral", &WalkCommand::lateral, "[m/s], left > 0")
+      .def_readwrite("yaw_rate", &WalkCommand::yaw_rate, "[rad/s], left > 0")
+      .def("__eq__", [](const WalkCommand& a, const WalkCommand& b) {
+        return a.forward == b.forward && a.lateral == b.lateral && a.yaw_rate == b.yaw_rate;
+      })
+      .def("__repr__", [](const WalkCommand& c) {
+        return "WalkCommand(forward=" + py::repr(py::float_(c.forward)).cast<std::string>() +
+               ", lateral=" + py::repr(py::float_(c.lateral)).cast<std::string>() +
+               ", yaw_rate=" + py::repr(py::float_(c.yaw_rate)).cast<std::string>() + ")";
+      });
+  py::enum_<WalkCommandStatus>(m, "WalkCommandStatus", py::arithmetic(),
+                               "Bits of what the saturation did to a command (0: passed unchanged)")
+      .value("ok", kWalkCommandOk)
+      .value("saturated", kWalkCommandSaturated, "beyond reach: the nearest reachable command")
+      .value("rate_limited", kWalkCommandRateLimited, "the applied command is still on its way to the target")
+      .value("invalid", kWalkCommandInvalid, "a non-finite component: zero (stand still) was used");
+
+  py::class_<WalkCommandLimits> lim(m, "WalkCommandLimits",
+                                    "The reachable walking commands and their rates, derived from a LipmMpcConfig "
+                                    "(from_mpc_config; walk_command.hpp has the formulas)");
+  lim.def(py::init<>());
+  lim.def_static("from_mpc_config", &WalkCommandLimits::fromMpcConfig, py::arg("mpc"),
+                 "The limits for the MPC's step limits and timing; ValueError naming the field if invalid");
+#define POISE_RW(field, doc) lim.def_readwrite(#field, &WalkCommandLimits::field, doc)
+  POISE_RW(step_duration, "T_s [s]");
+  POISE_RW(step_width, "w [m]");
+  POISE_RW(forward_reach, "σ L_max [m]");
+  POISE_RW(inward_reach, "σ (w − w_min) [m]: how much narrower than w a periodic step may be");
+  POISE_RW(outward_reach, "σ (w_max − w) [m]: how much wider");
+  POISE_RW(max_forward_speed, "σ L_max / T_s [m/s] (also backward)");
+  POISE_RW(max_lateral_speed, "σ min(w − w_min, w_max − w) / T_s [m/s]");
+  POISE_RW(max_yaw_rate, "σ θ_max / T_s [rad/s] (or less: the turning gait's steps fit the bounds)");
+  POISE_RW(max_forward_acceleration, "(σ_p − σ) L_max (e^{ωT_s} − 1) / T_s² [m/s²]");
+  POISE_RW(max_lateral_acceleration, "(1 − σ) min(w − w_min, w_max − w) (e^{ωT_s} − 1) / T_s² [m/s²]");
+  POISE_RW(max_yaw_acceleration, "max_yaw_rate / T_s [rad/s²]");
+#undef POISE_RW
+  lim.def("validate", &WalkCommandLimits::validate, "Raises ValueError naming the field, its value and the range");
+  lim.def(
+      "translation_box",
+      [](const WalkCommandLimits& l, double step_yaw) {
+        double f = 0.0, s = 0.0;
+        l.translationBox(step_yaw, f, s);
+        return py::make_tuple(f, s);
+      },
+      py::arg("step_yaw"),
+      "(max |u_f|, max |u_l|) [m/s] of u = R(φ/2) v at the step yaw φ [rad] (negative: no room)");
+
+  m.def(
+      "saturate_walk_command",
+      [](const WalkCommandLimits& l, const WalkCommand& c) {
+        WalkCommand out;
+        const std::uint32_t st = saturateWalkCommand(l, c, out);
+        return py::make_tuple(out, st);
+      },
+      py::arg("limits"), py::arg("command"),
+      "(the nearest reachable command, status bits): WalkCommandStatus.saturated if it moved, .invalid (zero) if "
+      "a component is not finite");
+
+  m.def(
+      "walk_start_command",
+      [](const WalkCommandLimits& l, const WalkCommand& c) {
+        WalkCommand out;
+        const std::uint32_t st = walkStartCommand(l, c, out);
+        return py::make_tuple(out, st);
+      },
+      py::arg("limits"), py::arg("command"),
+      "(the command a walk from rest starts with, status bits): saturated, each axis within one step of its "
+      "acceleration from zero");
+
+  py::class_<WalkCommandLimiter>(m, "WalkCommandLimiter",
+                                 "The rate-limited, saturated walking command (RT-safe start / update / reset)")
+      .def(py::init<const WalkCommandLimits&>(), py::arg("limits"))
+      .def_property_readonly("limits", &WalkCommandLimiter::limits)
+      .def("reset", &WalkCommandLimiter::reset, py::arg("applied") = WalkCommand{},
+           "The applied command becomes `applied` (saturated; zero: at rest)")
+      .def("start", &WalkCommandLimiter::start, py::arg("requested"),
+           "From rest, one step (T_s) of the ramp toward `requested`: applied is the gait initiation's command. "
+           "Returns the status bits")
+      .def("update", &WalkCommandLimiter::update, py::arg("requested"), py::arg("dt"),
+           "dt [s] later: applied moves toward the saturated request at the limits' rates. Returns the status bits")
+      .def_property_readonly("applied", &WalkCommandLimiter::applied, "what the MPC should use now")
+      .def_property_readonly("target", &WalkCommandLimiter::target, "the saturated request")
+      .def_property_readonly("status", &WalkCommandLimiter::status, "status bits of the last start / update");
+}
 
 void expose_gait(py::module_& m) {
   m.def("smooth_ramp", &smoothRamp, py::arg("u"), "3u² − 2u³ of u clamped to [0, 1]: the contact force ramp's shape");

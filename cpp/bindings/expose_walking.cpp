@@ -101,7 +101,13 @@ void expose_walking(py::module_& m) {
            py::keep_alive<1, 3>())
       .def("request_start", &WalkingReference::requestStart, py::arg("first_swing"),
            py::arg("v_start_heading") = Vec2::Zero(),
-           "v_start_heading: the first velocity command (forward, lateral) [m/s]; the initiation aims at its gait")
+           "v_start_heading: the first velocity command (forward, lateral) [m/s]; the initiation aims at its gait "
+           "(with command limits set: at what a start from rest can reach, walk_start_command)")
+      .def("set_command_limits", &WalkingReference::setCommandLimits, py::arg("limits"),
+           "WalkCommandLimits (from_mpc_config of the planning MPC): request_start saturates its velocity with them")
+      .def_property_readonly("has_command_limits", &WalkingReference::hasCommandLimits)
+      .def_property_readonly("start_velocity", &WalkingReference::startVelocity,
+                             "the start velocity the last request_start used (heading frame) [m/s]")
       .def("request_stop", &WalkingReference::requestStop)
       .def_property_readonly("time", &WalkingReference::time, "tick clock since activation [s]")
       .def_property_readonly("mpc_request", &WalkingReference::mpcRequest)

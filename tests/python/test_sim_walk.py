@@ -1,5 +1,6 @@
 """poise sim walk: a short walk on the robot's own estimator (C++ 1 kHz loop, Python MPC scheduler)."""
 import json
+import math
 from types import SimpleNamespace
 
 import numpy as np
@@ -210,8 +211,10 @@ def test_scheduler_rejects_bad_configuration():
         MpcScheduler(_core.LipmMpc(mcfg), box, w)
     with pytest.raises(ValueError, match="horizon"):
         MpcScheduler(_core.LipmMpc(_core.LipmMpcConfig()), _core.PlanMailbox(5), w)
-    with pytest.raises(ValueError, match="forward"):
-        WalkCommand(forward=float("nan")).validate()
+    bad_mpc = _core.LipmMpcConfig()
+    bad_mpc.command_saturation = 0.9  # = planned_step_fraction: no reach left for a change of command
+    with pytest.raises(ValueError, match="command_saturation = 0.9"):
+        _core.LipmMpc(bad_mpc)
     with pytest.raises(ValueError, match="z_com"):
         bad = _core.WalkingReferenceConfig()
         bad.z_com = -1.0
@@ -230,6 +233,10 @@ class _FakeWalking:
         self.started = []
         self.stops = 0
         self.telemetry = SimpleNamespace(step_index=0)
+        self.limits = None
+
+    def set_command_limits(self, limits):
+        self.limits = limits
 
     def request_start(self, side, v_start_heading=None):
         self.started.append(side)
@@ -382,61 +389,112 @@ def test_zmp_compensation_wiggles_the_com_reference_in_closed_loop():
         walk.run_walk(0.48, 1.0, zmp_compensation=1.5)
 
 
-def test_command_acceleration_rate_limits_what_the_mpc_sees():
+def test_every_command_is_saturated_and_rate_limited_on_every_path():
     box, fake, mpc = _scripted_walk()
-    s = MpcScheduler(mpc, box, fake, period=0.01, command=WalkCommand(0.8, -0.1, 0.2), command_acceleration=0.5)
+    s = MpcScheduler(mpc, box, fake, period=0.01, command=WalkCommand(0.8, -0.1, 0.0))
+    lim = s.limits
+    assert fake.limits is lim                       # WalkingReference.request_start uses the same limits
+    a_f, a_l = lim.max_forward_acceleration, lim.max_lateral_acceleration
     commands = mpc.commands
-    for _ in range(200):
-        s.step()
-    # 0.5 m/s² × 10 ms = 5 mm/s per solve on each axis; the yaw rate is not limited
-    assert commands[0] == pytest.approx([0.005, -0.005, 0.2])
-    assert commands[9] == pytest.approx([0.05, -0.05, 0.2])
-    assert commands[19] == pytest.approx([0.1, -0.1, 0.2])   # lateral reached its −0.1
-    assert commands[159] == pytest.approx([0.8, -0.1, 0.2])
-    assert commands[-1] == pytest.approx([0.8, -0.1, 0.2])
-    s.set_command(WalkCommand(0.0, 0.0, 0.0))
-    s.step()
-    assert commands[-1] == pytest.approx([0.795, -0.095, 0.0])  # slows down at the same rate
+    # the start from standing: the gait initiation aims at one step of acceleration from rest
+    fake.phase = _core.GaitPhase.standing
     s.start()
-    assert fake.started == [_core.FootSide.left]
-    assert list(fake.v_start) == [0.0, 0.0]  # rate-limited: the initiation aims at standing still
+    assert fake.started == [_core.FootSide.right]  # walking to the right: the right foot swings first
+    assert list(fake.v_start) == pytest.approx([a_f * 0.4, -min(0.1, a_l * 0.4)])
+    fake.phase = _core.GaitPhase.double_support
+    for _ in range(300):
+        s.step()
+    # then it ramps at the derived rates: forward a_f (0.8 is beyond reach: to 0.5), lateral a_l to −0.1
+    assert commands[0] == pytest.approx([a_f * 0.41, -a_l * 0.41, 0.0])
+    assert commands[9] == pytest.approx([a_f * 0.5, -0.1, 0.0])   # lateral reached its −0.1
+    fwd = np.array([c[0] for c in commands])
+    assert np.diff(fwd).max() <= a_f * 0.01 + 1e-12
+    assert commands[-1] == pytest.approx([lim.max_forward_speed, -0.1, 0.0])
+    assert s.command_saturated and s.saturated_solves == 300
+    assert s.reachable == WalkCommand(lim.max_forward_speed, -0.1, 0.0)
     s.set_command(WalkCommand(0.8, -0.1, 0.2))
+    assert s.reachable.forward < lim.max_forward_speed   # turning narrows the reach
+    s.set_command(WalkCommand(0.8, -0.1, 0.0))
+    # a reversal mid-walk ramps through zero at a_f (a step change asks the first steps for all of it)
+    s.set_command(WalkCommand(-2.0, 0.0, 0.0))
     s.step()
-    assert commands[-1] == pytest.approx([0.005, -0.005, 0.2])  # a new walk starts from rest
-    free = MpcScheduler(_RecordingMpc(_core.LipmMpc(mpc.config)), box, fake, command=WalkCommand(0.8, 0.0, 0.0))
-    free.step()
-    assert free.applied.forward == 0.8                           # None: no limit
-    free.start()
-    assert list(fake.v_start) == [0.8, 0.0]  # the initiation aims at the command's gait
+    assert commands[-1][0] == pytest.approx(commands[-2][0] - a_f * 0.01)
+    for _ in range(300):
+        s.step()
+    assert commands[-1] == pytest.approx([-lim.max_forward_speed, 0.0, 0.0])
+    # start() while walking does not restart the ramp from rest
+    s.start()
+    s.step()
+    assert commands[-1] == pytest.approx([-lim.max_forward_speed, 0.0, 0.0])
+    # a non-finite command is zero (stand still), reached at the rate limit
+    s.set_command(WalkCommand(float("nan"), 0.0, 0.0))
+    s.step()
+    assert commands[-1][0] == pytest.approx(-lim.max_forward_speed + a_f * 0.01)
+    assert s.invalid_commands == 1
+    # command_acceleration lowers the rate (never raises it)
+    slow = MpcScheduler(_RecordingMpc(_core.LipmMpc(mpc.config)), box, fake, command=WalkCommand(0.8, 0.0, 0.0),
+                        command_acceleration=0.1)
+    assert slow.limits.max_forward_acceleration == 0.1
+    assert MpcScheduler(mpc, box, fake, command_acceleration=50.0).limits.max_forward_acceleration == a_f
     with pytest.raises(ValueError, match="command_acceleration = 0"):
         MpcScheduler(mpc, box, fake, command_acceleration=0.0)
 
 
-def test_stop_decelerates_for_stop_steps_before_the_gait_stops():
+def test_a_failed_solve_slows_the_command_until_the_mpc_solves_again():
+    box, fake, mpc = _scripted_walk()
+    s = MpcScheduler(mpc, box, fake, command=WalkCommand(0.5, 0.0, 0.0))
+    s.limiter.reset(WalkCommand(0.5, 0.0, 0.0))
+    s.step()
+    assert mpc.commands[-1][0] == 0.5
+    # a DCM far beyond every reachable footstep: the QP is infeasible
+    fake.mpc_request.v_ref_world = np.array([5.0, 0.0])
+    s.step()
+    s.step()
+    assert s.not_converged == 2
+    assert mpc.commands[-1][0] == pytest.approx(0.5 - s.limits.max_forward_acceleration * 0.01)  # slowing down
+    fake.mpc_request.v_ref_world = np.zeros(2)
+    s.step()
+    s.step()
+    assert s.not_converged == 2       # solved again: the command ramps back up
+    assert mpc.commands[-1][0] == pytest.approx(mpc.commands[-2][0] + s.limits.max_forward_acceleration * 0.01)
+
+
+def test_stop_ramps_to_rest_before_the_gait_stops():
     box, fake, mpc = _scripted_walk()
     s = MpcScheduler(mpc, box, fake, command=WalkCommand(0.48, 0.0, 0.0))
+    s.limiter.reset(WalkCommand(0.48, 0.0, 0.0))
     fake.phase = _core.GaitPhase.single_support
     fake.telemetry.step_index = 7
     s.step()
     s.stop()
     assert s.stop_pending and fake.stops == 0
+    n = 0
+    while mpc.commands[-1][0] > 0.0:
+        s.step()
+        n += 1
+        fake.telemetry.step_index = 7 + n // 40    # a step every 0.4 s
+        assert fake.stops == 0 or mpc.commands[-1][0] == 0.0
+    assert n == math.ceil(0.48 / (s.limits.max_forward_acceleration * 0.01))   # the ramp at a_f
     s.step()
-    assert [c[0] for c in mpc.commands] == [0.48, 0.0]  # zero velocity from the next solve
-    fake.telemetry.step_index = 8
+    assert fake.stops == 1 and not s.stop_pending   # at rest, and stop_steps (2) steps have passed
     s.step()
-    assert fake.stops == 0                  # one deceleration step done, one to go
-    fake.telemetry.step_index = 9
-    s.step()
-    assert fake.stops == 1 and not s.stop_pending
-    s.step()
-    assert fake.stops == 1                  # asked once
-    # stop_steps = 0: the gait's stop at once (the next touchdown); standing: at once too
-    now = MpcScheduler(mpc, box, fake, command=WalkCommand(0.48, 0.0, 0.0), stop_steps=0)
+    assert fake.stops == 1                          # asked once
+    # at rest already with stop_steps = 0: the gait's stop at once; standing: at once too
+    now = MpcScheduler(mpc, box, fake, command=WalkCommand(0.0, 0.0, 0.0), stop_steps=0)
     now.stop()
     assert fake.stops == 2
     fake.phase = _core.GaitPhase.standing
     s.stop()
     assert fake.stops == 3 and not s.stop_pending
+    # stop_steps: the minimum number of steps after stop(), even at rest
+    s2 = MpcScheduler(mpc, box, fake, command=WalkCommand(0.0, 0.0, 0.0), stop_steps=2)
+    fake.phase = _core.GaitPhase.double_support
+    s2.stop()
+    s2.step()
+    assert fake.stops == 3
+    fake.telemetry.step_index += 2
+    s2.step()
+    assert fake.stops == 4
     with pytest.raises(ValueError, match="stop_steps = -1"):
         MpcScheduler(mpc, box, fake, stop_steps=-1)
 

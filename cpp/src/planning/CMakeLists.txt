@@ -7,7 +7,8 @@
 add_library(poise_planning STATIC
   lipm_mpc.cpp
   swing_trajectory.cpp
-  gait_scheduler.cpp)
+  gait_scheduler.cpp
+  walk_command.cpp)
 target_include_directories(poise_planning PUBLIC ${PROJECT_SOURCE_DIR}/cpp/include)
 target_link_libraries(poise_planning PUBLIC Eigen3::Eigen poise_estimation PRIVATE proxsuite::proxsuite)
 target_compile_options(poise_planning PRIVATE -Wall -Wextra ${POISE_QP_SIMD_OPTIONS})

@@ -113,7 +113,10 @@ void LipmMpcConfig::validate() const {
           static_cast<int>(velocity_cost), "kStepAverage (0) or kBoundary (1)");
   require(planned_step_fraction > 0.0 && planned_step_fraction <= 1.0, "planned_step_fraction", planned_step_fraction,
           "in (0, 1]");
-  require(command_saturation > 0.0 && command_saturation <= 1.0, "command_saturation", command_saturation, "in (0, 1]");
+  require(command_saturation > 0.0 && command_saturation < planned_step_fraction, "command_saturation",
+          command_saturation, ("in (0, planned_step_fraction = " + num(planned_step_fraction) +
+                               ") (a change of command uses the reach between them)").c_str());
+  require(max_step_yaw > 0.0 && max_step_yaw <= 0.5 * M_PI, "max_step_yaw", max_step_yaw, "in (0, pi/2] rad");
   require(qp_eps_abs > 0.0 && qp_eps_abs <= 1e-2, "qp_eps_abs", qp_eps_abs, "in (0, 1e-2]");
   require(qp_max_iter >= 1, "qp_max_iter", qp_max_iter, "an integer >= 1");
 }
@@ -131,7 +134,7 @@ struct LipmMpc::Qp {
 };
 
 LipmMpc::LipmMpc(const LipmMpcConfig& config) : config_(config) {
-  config_.validate();
+  limits_ = WalkCommandLimits::fromMpcConfig(config_);  // validates config_
   const int N = config_.horizon_steps;
   const double T = config_.step_duration;
   omega_ = lipmOmega(config_.gravity, config_.z_com);
@@ -218,15 +221,17 @@ void LipmMpc::buildNominal(const LipmMpcInput& in) {
   const int s0 = sideSign(in.stance_side);
   const double half = 0.5 * omega_ * T;
   const double coth_m1 = 1.0 / std::tanh(half) - 1.0, one_m_tanh = 1.0 - std::tanh(half);
-  // the command the references use: saturated to the fastest periodic gait the bounds allow
-  const double vx_max = config_.command_saturation * config_.max_step_length / T;
-  const double vy_max = config_.command_saturation * std::min(w - config_.min_step_width, config_.max_step_width - w) / T;
-  const Vec2 v_cmd(std::clamp(in.v_cmd_heading.x(), -vx_max, vx_max), std::clamp(in.v_cmd_heading.y(), -vy_max, vy_max));
+  // the command the references use: saturated to the periodic gaits the bounds allow (walk_command.hpp)
+  WalkCommand cmd;
+  saturateWalkCommand(limits_, WalkCommand{in.v_cmd_heading.x(), in.v_cmd_heading.y(), in.yaw_rate_cmd}, cmd);
+  const Vec2 v_cmd(cmd.forward, cmd.lateral);
+  const double yaw_rate = cmd.yaw_rate;
   plan_.v_cmd_heading = v_cmd;
+  plan_.yaw_rate_cmd = yaw_rate;
   Vec2 centre = Vec2::Zero();
   for (int k = 1; k <= N; ++k) {
-    const double yaw_prev = in.stance_yaw + (k - 1) * in.yaw_rate_cmd * T;
-    const double yaw = in.stance_yaw + k * in.yaw_rate_cmd * T;
+    const double yaw_prev = in.stance_yaw + (k - 1) * yaw_rate * T;
+    const double yaw = in.stance_yaw + k * yaw_rate * T;
     const int side = (k % 2 == 0) ? s0 : -s0;
     if (k == 1) {
       // ξ_1 − p_1 on the periodic orbit, in foot 1's heading frame
@@ -234,7 +239,7 @@ void LipmMpc::buildNominal(const LipmMpcInput& in) {
                         0.5 * T * v_cmd.y() * coth_m1 - side * 0.5 * w * one_m_tanh);
       centre = xi_1_ - rotate(yaw, offset) - side * 0.5 * w * lateralAxis(yaw);
     } else {
-      centre += T * rotate(yaw_prev + 0.5 * in.yaw_rate_cmd * T, v_cmd);
+      centre += T * rotate(yaw_prev + 0.5 * yaw_rate * T, v_cmd);
     }
     plan_.nominal_world.row(k - 1) = (centre + side * 0.5 * w * lateralAxis(yaw)).transpose();
     plan_.footstep_yaw[k - 1] = yaw;

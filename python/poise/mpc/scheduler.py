@@ -1,27 +1,26 @@
 """MpcScheduler: solve the LIPM MPC between chunks of the C++ closed loop."""
 from __future__ import annotations
 
-import math
+import logging
 import time
-from dataclasses import dataclass
 
 import numpy as np
 
 from .. import _core
 
 
-@dataclass
-class WalkCommand:
-    """Velocity command in the heading frame: forward [m/s], lateral [m/s], yaw rate [rad/s]."""
-    forward: float = 0.0
-    lateral: float = 0.0
-    yaw_rate: float = 0.0
+# The walking command (forward, lateral [m/s] in the heading frame, yaw rate [rad/s]): the C++ type, so
+# that the scheduler and the real-time command channel saturate the same values with the same rule.
+WalkCommand = _core.WalkCommand
 
-    def validate(self) -> None:
-        for name in ("forward", "lateral", "yaw_rate"):
-            v = getattr(self, name)
-            if not math.isfinite(v):
-                raise ValueError(f"WalkCommand.{name} = {v}: expected a finite number")
+_SATURATED = int(_core.WalkCommandStatus.saturated)
+_RATE_LIMITED = int(_core.WalkCommandStatus.rate_limited)
+_INVALID = int(_core.WalkCommandStatus.invalid)
+_log = logging.getLogger(__name__)
+
+
+def _copy(c) -> WalkCommand:
+    return WalkCommand(float(c.forward), float(c.lateral), float(c.yaw_rate))
 
 
 class MpcScheduler:
@@ -40,17 +39,26 @@ class MpcScheduler:
     (CoP and footstep) and the step width oscillated into a fall in 4 s; 0.3
     walked (see the closing notes of issue 4 for the figures).
 
-    command_acceleration [m/s²] (None: off) rate-limits the forward and lateral
-    command the MPC sees: from the first solve of a walk it moves toward the
-    requested command by at most command_acceleration × period per solve (a
-    step change to a fast walk otherwise asks the first steps for the whole
-    change at once). The yaw rate is not limited.
+    Every command goes through one rule, the C++ WalkCommandLimiter (walk_command.hpp), on every path:
+    the start from standing (the gait initiation aims at the command one step of acceleration from
+    rest), steady walking, a change mid-walk, a reversal and the stop. The limits come from the MPC's
+    configuration (poise.WalkCommandLimits.from_mpc_config: its step limits and T_s): a command beyond
+    reach walks at the nearest reachable command, and the applied command moves toward it at the
+    derived accelerations. command_acceleration [m/s²] (None: the derived rates) lowers the forward
+    and lateral rate further (never raises it).
 
-    stop() first commands zero velocity for stop_steps steps, then asks the
-    gait for the stop: the stop primitive brings the CoM to rest between the
-    feet within one double support, which from 0.48 m/s needs a ZMP far ahead
-    of the front foot (pa45 fell in 3 of 4 stops at 0.48 m/s with
-    stop_steps = 0, the stop at the next touchdown).
+    A solve that does not converge plans the nominal footsteps projected onto the reachable set (the
+    MPC's fallback), and until a solve converges again the scheduler ramps the applied command toward
+    standing still at the rate limit: a slower gait, which the MPC can solve again.
+
+    stop() ramps the command to zero at the rate limit and asks the gait for the stop once the applied
+    command is at rest and at least stop_steps steps have passed since stop(): the stop primitive
+    brings the CoM to rest between the feet within one double support, which from 0.48 m/s needs a
+    ZMP far ahead of the front foot (pa45 fell in 3 of 4 stops at 0.48 m/s without the deceleration).
+
+    Saturation figures: `command_saturated` (a command was beyond reach), `reachable` (the saturated
+    command, the last one used), `saturated_solves` / `rate_limited_solves` / `invalid_commands`, the
+    first saturation of each command is logged (logger poise.mpc.scheduler, WARNING).
     """
 
     def __init__(self, mpc, mailbox, walking, period: float = 0.01, command: WalkCommand | None = None,
@@ -61,7 +69,7 @@ class MpcScheduler:
                 raise ValueError(f"MpcScheduler.{name} = {k}: expected in [0, 1]")
         if command_acceleration is not None and not (0.0 < command_acceleration <= 100.0):
             raise ValueError(f"MpcScheduler.command_acceleration = {command_acceleration}: expected in (0, 100] m/s² "
-                             f"or None (no limit)")
+                             f"or None (the derived rate limit)")
         if not (0.001 <= period <= 0.1):
             raise ValueError(f"MpcScheduler.period = {period}: expected in [0.001, 0.1] s (10–20 ms typical)")
         cfg_w, cfg_m = walking.config, mpc.config
@@ -75,66 +83,121 @@ class MpcScheduler:
         if mailbox.horizon_steps != cfg_m.horizon_steps:
             raise ValueError(f"MpcScheduler: mailbox sized for {mailbox.horizon_steps} steps, MPC horizon "
                              f"{cfg_m.horizon_steps}")
+        if not (isinstance(stop_steps, int) and 0 <= stop_steps <= 20):
+            raise ValueError(f"MpcScheduler.stop_steps = {stop_steps!r}: expected an integer in [0, 20]")
         self.mpc, self.mailbox, self.walking, self.period = mpc, mailbox, walking, period
         self.state_feedback = state_feedback
         self.liftoff_feedback = liftoff_feedback
         self.liftoff_solves = 0
         self._was_single_support = False
-        self.command = command or WalkCommand()
-        self.command.validate()
+        limits = _core.WalkCommandLimits.from_mpc_config(cfg_m)
+        if command_acceleration is not None:
+            limits.max_forward_acceleration = min(limits.max_forward_acceleration, command_acceleration)
+            if limits.max_lateral_acceleration > 0.0:
+                limits.max_lateral_acceleration = min(limits.max_lateral_acceleration, command_acceleration)
+        self.limits = limits
+        self.limiter = _core.WalkCommandLimiter(limits)
+        walking.set_command_limits(limits)  # request_start saturates its start velocity with the same rule
         self.command_acceleration = command_acceleration
-        if not (isinstance(stop_steps, int) and 0 <= stop_steps <= 20):
-            raise ValueError(f"MpcScheduler.stop_steps = {stop_steps!r}: expected an integer in [0, 20]")
         self.stop_steps = stop_steps
-        self._stop_after_step = None  # step index at which the pending stop is requested
-        self.applied = WalkCommand()  # what the MPC saw last (the rate-limited command)
+        self._stop_after_step = None  # the gait's stop: at this step index, once the command is at rest
+        self.command = WalkCommand()
+        self.command_saturated = False
+        self.saturated_solves = 0
+        self.rate_limited_solves = 0
+        self.invalid_commands = 0
+        self._logged_saturation = False
+        self.set_command(command or WalkCommand())
         self.solves = 0
         self.not_converged = 0
+        self._last_failed = False
         self.solve_s: list = []
 
+    @property
+    def applied(self) -> WalkCommand:
+        """What the MPC saw last (saturated and rate-limited)."""
+        return _copy(self.limiter.applied)
+
+    @property
+    def reachable(self) -> WalkCommand:
+        """The nearest reachable command to the current one (its saturation, without the rate limit)."""
+        c, _ = _core.saturate_walk_command(self.limits, self.command)
+        return c
+
     def set_command(self, command: WalkCommand) -> None:
-        """New velocity command, used from the next solve."""
-        command.validate()
-        self.command = command
+        """New velocity command, used from the next solve: saturated to what the robot can reach (a
+        non-finite component: zero, stand still) and reached at the rate limit."""
+        self.command = _copy(command)
+        reach, status = _core.saturate_walk_command(self.limits, self.command)
+        self._note(status)
+        self._logged_saturation = False
+        if status & _SATURATED:
+            _log.warning("walking command %s is beyond reach: walking at %s", self.command, reach)
+            self._logged_saturation = True
+        elif status & _INVALID:
+            _log.warning("walking command %s is not finite: standing still", self.command)
+
+    def _note(self, status: int) -> None:
+        if status & _SATURATED:
+            self.command_saturated = True
+        if status & _INVALID:
+            self.invalid_commands += 1
 
     def start(self, first_swing=None) -> None:
-        """Start walking (first swing foot: left by default, or right when walking to the right). The gait
-        initiation aims at the command's gait (WalkingReference.request_start), or, with the rate limit
-        (command_acceleration), at standing still, where the ramp starts."""
-        if first_swing is None:
-            first_swing = _core.FootSide.right if self.command.lateral < 0 else _core.FootSide.left
-        self.applied = WalkCommand()  # a walk starts from rest: the rate limit ramps from 0
+        """Start walking (first swing foot: left by default, or right when walking to the right). From
+        standing (or stopping) the gait initiation aims at the command one step of acceleration from
+        rest (WalkCommandLimiter.start); while walking it only cancels a pending stop."""
         self._stop_after_step = None
-        v = (np.zeros(2) if self.command_acceleration is not None
-             else np.array([self.command.forward, self.command.lateral], dtype=float))
-        self.walking.request_start(first_swing, v)
+        phase = self.walking.phase
+        if phase not in (_core.GaitPhase.standing, _core.GaitPhase.stopping):
+            self.walking.request_start(first_swing if first_swing is not None else _core.FootSide.left)  # cancels a stop
+            return
+        status = self.limiter.start(self.command)
+        self._note(status)
+        a = self.limiter.applied
+        if first_swing is None:
+            first_swing = _core.FootSide.right if self.limiter.target.lateral < 0 else _core.FootSide.left
+        self.walking.request_start(first_swing, np.array([a.forward, a.lateral], dtype=float))
 
     def stop(self) -> None:
-        """Stop walking: zero velocity for stop_steps steps, then the gait's stop."""
-        self.command = WalkCommand(0.0, 0.0, 0.0)
-        if self.stop_steps == 0 or self.walking.phase == _core.GaitPhase.standing:
+        """Stop walking: the command ramps to zero; the gait's stop once it is at rest and stop_steps
+        steps have passed."""
+        self.set_command(WalkCommand(0.0, 0.0, 0.0))
+        if self.walking.phase == _core.GaitPhase.standing:
             self._stop_after_step = None
             self.walking.request_stop()
         else:
             self._stop_after_step = self.walking.telemetry.step_index + self.stop_steps
+            self._maybe_stop()
 
     @property
     def stop_pending(self) -> bool:
-        """A stop() waits for its deceleration steps."""
+        """A stop() waits for its deceleration."""
         return self._stop_after_step is not None
+
+    def _maybe_stop(self) -> None:
+        a = self.limiter.applied
+        at_rest = a.forward == 0.0 and a.lateral == 0.0 and a.yaw_rate == 0.0
+        if at_rest and self.walking.telemetry.step_index >= self._stop_after_step:
+            self._stop_after_step = None
+            self.walking.request_stop()
 
     def step(self) -> bool:
         """One MPC update from the tick's current request; True if a plan was posted."""
-        if self._stop_after_step is not None and self.walking.telemetry.step_index >= self._stop_after_step:
-            self._stop_after_step = None
-            self.walking.request_stop()
+        if self._stop_after_step is not None:
+            self._maybe_stop()
         r = self.walking.mpc_request
         single = self.walking.phase == _core.GaitPhase.single_support
         liftoff = single and not self._was_single_support
         self._was_single_support = single
         if not r.valid:
             return False
-        c = self._rate_limited()
+        # after a failed solve: toward standing still, until the MPC solves again
+        requested = WalkCommand() if self._last_failed else self.command
+        status = self.limiter.update(requested, self.period)
+        if not self._last_failed:
+            self._note_solve(status)
+        c = self.limiter.applied
         t0 = time.perf_counter()
         k = self.state_feedback  # the MPC's initial state: x_ref + k (x_est − x_ref)
         if liftoff and self.liftoff_feedback > 0.0:
@@ -143,20 +206,17 @@ class MpcScheduler:
         c_com = r.c_ref_world + k * (r.c_com_world - r.c_ref_world)
         v_com = r.v_ref_world + k * (r.v_com_world - r.v_ref_world)
         plan = self.mpc.solve(c_com, v_com, r.p_stance_world, r.stance_side, r.time_remaining,
-                                np.array([c.forward, c.lateral]), c.yaw_rate, r.stance_yaw)
+                              np.array([c.forward, c.lateral]), c.yaw_rate, r.stance_yaw)
         self.solve_s.append(time.perf_counter() - t0)
         self.solves += 1
-        if plan.status != _core.LipmMpcStatus.solved:
+        self._last_failed = plan.status != _core.LipmMpcStatus.solved
+        if self._last_failed:
             self.not_converged += 1
         return bool(self.mailbox.post(plan, r.t_state))
 
-    def _rate_limited(self) -> WalkCommand:
-        want = self.command
-        if self.command_acceleration is None:
-            self.applied = WalkCommand(want.forward, want.lateral, want.yaw_rate)
-            return self.applied
-        dv = self.command_acceleration * self.period
-        a = self.applied
-        self.applied = WalkCommand(a.forward + min(max(want.forward - a.forward, -dv), dv),
-                                   a.lateral + min(max(want.lateral - a.lateral, -dv), dv), want.yaw_rate)
-        return self.applied
+    def _note_solve(self, status: int) -> None:
+        if status & _SATURATED:
+            self.saturated_solves += 1
+            self.command_saturated = True
+        if status & _RATE_LIMITED:
+            self.rate_limited_solves += 1

@@ -223,6 +223,10 @@ def mpc_config(desc, walking_cfg, *, max_step_length: float | None = None):
     m.z_com = walking_cfg.z_com
     m.step_duration = walking_cfg.gait.single_support_duration + walking_cfg.gait.double_support_duration
     m.step_width = 2.0 * desc.params.hip_width
+    # the largest footstep yaw from the previous foot: one hip's yaw range (each hip turns about half
+    # the step's yaw, the pelvis heading along the feet's mean; the other half is kept for its lag)
+    lo, hi = desc.joint_limits()["left_hip_yaw"]["range"]
+    m.max_step_yaw = min(-lo, hi)
     return m
 
 
@@ -249,9 +253,10 @@ def run_walk(speed: float, duration: float, *, lateral: float = 0.0, yaw_rate: f
              com_gain_scale_sagittal=WALKING_COM_GAIN_SCALE_SAGITTAL,
              com_gain_scale_lateral=WALKING_COM_GAIN_SCALE_LATERAL, swing_target_depth: float = SWING_TARGET_DEPTH,
              touchdown_descent_speed: float = TOUCHDOWN_DESCENT_SPEED,
-             on_schedule_window: float = ON_SCHEDULE_WINDOW) -> WalkResult:
+             on_schedule_window: float = ON_SCHEDULE_WINDOW, command_changes=()) -> WalkResult:
     """Walk at (speed, lateral) [m/s] and yaw_rate [rad/s] for `duration` simulated seconds (start command at
-    `start_at`, optional stop command at `stop_at`). See the module docstring for the figures."""
+    `start_at`, optional stop command at `stop_at`; command_changes: (time [s], WalkCommand) pairs, each
+    set at that time). See the module docstring for the figures."""
     for name, v in (("speed", speed), ("lateral", lateral), ("yaw_rate", yaw_rate)):
         if not math.isfinite(v):
             raise ValueError(f"{name} = {v}: expected a finite number")
@@ -289,8 +294,11 @@ def run_walk(speed: float, duration: float, *, lateral: float = 0.0, yaw_rate: f
     if not sim.begin(duration, list(pushes), log):
         raise RuntimeError(f"poise sim walk: {sim.summary().fall_reason}")
     started = stopped = False
+    changes = sorted(command_changes, key=lambda c: c[0])
     while not sim.finished:
         t = sim.time
+        while changes and t >= changes[0][0] - 1e-9:
+            scheduler.set_command(changes.pop(0)[1])
         if not started and t >= start_at - 1e-9:
             scheduler.start()
             started = True
@@ -317,7 +325,11 @@ def run_walk(speed: float, duration: float, *, lateral: float = 0.0, yaw_rate: f
         "estimator_touchdowns": int(s.estimator_touchdowns),
         "damping_ticks": int(s.damping_ticks),
         "estimator_velocity_rmse_mps": s.estimator_velocity_rmse_mps,
+        "command_saturated": bool(scheduler.command_saturated),
+        "reachable_command": _command_dict(scheduler.reachable),
+        "command_limits": _limits_dict(scheduler.limits),
         "mpc": {"period_s": mpc_period, "solves": scheduler.solves, "not_converged": scheduler.not_converged,
+                "saturated_solves": scheduler.saturated_solves, "rate_limited_solves": scheduler.rate_limited_solves,
                 "state_feedback": state_feedback, "liftoff_feedback": liftoff_feedback,
                 "liftoff_solves": scheduler.liftoff_solves,
                 "command_acceleration_mps2": command_acceleration,
@@ -350,6 +362,18 @@ def run_walk(speed: float, duration: float, *, lateral: float = 0.0, yaw_rate: f
                                    stop_at=stop_at, steady_after=steady_after,
                                    actuator_names=list(robot.actuator_names)))
     return WalkResult(summary, log, list(robot.actuator_names), opts.xml)
+
+
+def _command_dict(c) -> dict:
+    return {"speed_mps": float(c.forward), "lateral_mps": float(c.lateral), "yaw_rate_radps": float(c.yaw_rate)}
+
+
+def _limits_dict(l) -> dict:
+    """The walking command's limits (poise.WalkCommandLimits, derived from the MPC's configuration)."""
+    return {"max_speed_mps": l.max_forward_speed, "max_lateral_mps": l.max_lateral_speed,
+            "max_yaw_rate_radps": l.max_yaw_rate, "max_acceleration_mps2": l.max_forward_acceleration,
+            "max_lateral_acceleration_mps2": l.max_lateral_acceleration,
+            "max_yaw_acceleration_radps2": l.max_yaw_acceleration}
 
 
 SINGLE_SUPPORT = 2  # GaitPhase.single_support as logged

@@ -1,3 +1,4 @@
 poise_add_test(lipm_mpc_test lipm_mpc_test.cpp poise_planning)
 poise_add_test(swing_trajectory_test swing_trajectory_test.cpp poise_planning)
 poise_add_test(gait_scheduler_test gait_scheduler_test.cpp poise_planning)
+poise_add_test(walk_command_test walk_command_test.cpp poise_planning)

@@ -49,10 +49,13 @@
 // infeasible (seen: the start-up from rest rode the bound and fell to 3 mm/s
 // of velocity noise); the (1 − σ_p) L_max kept back is what the next step
 // uses to catch a disturbance.
-// Command saturation (choice): v_cmd is clamped to a fraction σ
+// Command saturation (choice): the command is saturated to a fraction σ
 // (command_saturation, 0.8: 0.5 m/s with the defaults) of the fastest
-// periodic gait the bounds allow,
-// |v_x| ≤ σ L_max / T_s and |v_y| ≤ σ min(w − w_min, w_max − w) / T_s.
+// periodic gait the bounds allow (saturateWalkCommand, walk_command.hpp: the
+// one rule, shared with the command's callers): straight ahead
+// |v_x| ≤ σ L_max / T_s and |v_y| ≤ σ min(w − w_min, w_max − w) / T_s, the
+// yaw rate |ω_z| ≤ σ θ_max / T_s, and turning narrows both (the turning gait's
+// steps must fit the same bounds).
 // Tracking an unreachable speed (or the gait exactly at L_max, which is only
 // marginally capturable) makes the optimum accelerate the CoM to the edge of
 // capturability by the end of the horizon; the DCM then outruns every
@@ -94,6 +97,7 @@
 #pragma once
 
 #include "poise/common/types.hpp"
+#include "poise/planning/walk_command.hpp"
 
 #include <memory>
 
@@ -137,8 +141,13 @@ struct LipmMpcConfig {
   VelocityCost velocity_cost{VelocityCost::kStepAverage};
   /// σ_p: steps 2 … N are planned within σ_p L_max (the first keeps L_max), (0, 1]
   double planned_step_fraction{0.9};
-  /// σ: the references use at most σ × the fastest speed L_max (and the widths) allow, (0, 1]
+  /// σ: the references use at most σ × the fastest speed L_max (and the widths) allow,
+  /// (0, planned_step_fraction): the reach between them is what a change of command
+  /// uses (the walking command's rate limit, walk_command.hpp)
   double command_saturation{0.8};
+  /// θ_max [rad]: the largest heading change of a footstep from the previous
+  /// foot (the hip-yaw range), (0, π/2]. The yaw-rate command saturates at σ θ_max / T_s.
+  double max_step_yaw{0.5};
   bool warm_start{true};         ///< start ProxQP from the previous solution
   double qp_eps_abs{1e-9};       ///< ProxQP absolute tolerance, (0, 1e-2]
   int qp_max_iter{200};          ///< ProxQP iteration limit, ≥ 1
@@ -178,6 +187,7 @@ struct LipmPlan {
   Vec2 p_stance_world{Vec2::Zero()};          ///< p_0 [m]
   FootSide stance_side{FootSide::kRight};
   Vec2 v_cmd_heading{Vec2::Zero()};           ///< the command the references used (saturated) [m/s]
+  double yaw_rate_cmd{0.0};                   ///< the yaw rate they used (saturated) [rad/s]
   Eigen::Matrix<double, Eigen::Dynamic, 2> footsteps_world;  ///< N × 2: p_1 … p_N [m]
   Eigen::Matrix<double, Eigen::Dynamic, 2> nominal_world;    ///< N × 2: p_ref,1 … p_ref,N [m]
   VecX footstep_yaw;                          ///< N: θ_1 … θ_N [rad] (nominal headings)
@@ -226,6 +236,7 @@ class LipmMpc {
   void shiftWarmStart();
 
   LipmMpcConfig config_;
+  WalkCommandLimits limits_;    // the command's reachable set (saturateWalkCommand)
   double omega_{0.0};
   double growth_{1.0};          // E = e^{ωT_s}: the DCM's growth over a step
   // Per-axis condensed maps over the decisions d (N) and s_1 = (ξ_1, ζ_1):

@@ -61,6 +61,7 @@
 #include "poise/control/walking/plan_mailbox.hpp"
 #include "poise/planning/gait_scheduler.hpp"
 #include "poise/planning/swing_trajectory.hpp"
+#include "poise/planning/walk_command.hpp"
 
 #include <array>
 #include <cstdint>
@@ -218,10 +219,31 @@ class WalkingReference final : public ReferenceSource {
   /// at the periodic gait's for it, so the first step lands ahead; zero (or
   /// not finite): the CoM leaves from rest over the stance foot's ZMP in the
   /// walking direction, and the LIPM's first footstep lands behind it.
+  /// With command limits set (setCommandLimits), v_start_heading is first
+  /// brought to what a start from rest can reach (walkStartCommand): a start
+  /// aimed at an unreachable gait puts the DCM beyond every reachable footstep.
   void requestStart(FootSide first_swing, const Vec2& v_start_heading = Vec2::Zero()) {
-    v_start_heading_ = v_start_heading.allFinite() ? v_start_heading : Vec2::Zero();
+    Vec2 v = v_start_heading.allFinite() ? v_start_heading : Vec2::Zero();
+    if (has_command_limits_) {
+      WalkCommand c;
+      walkStartCommand(command_limits_, WalkCommand{v.x(), v.y(), 0.0}, c);
+      v = Vec2(c.forward, c.lateral);
+    }
+    v_start_heading_ = v;
     scheduler_.requestStart(first_swing);
   }
+  /// The walking command's limits (WalkCommandLimits::fromMpcConfig of the
+  /// MPC that plans for this reference). Validates (throws std::invalid_argument
+  /// naming the field). Not RT-safe.
+  void setCommandLimits(const WalkCommandLimits& limits) {
+    limits.validate();
+    command_limits_ = limits;
+    has_command_limits_ = true;
+  }
+  bool hasCommandLimits() const { return has_command_limits_; }
+  const WalkCommandLimits& commandLimits() const { return command_limits_; }
+  /// The start velocity the last requestStart() used (heading frame) [m/s].
+  const Vec2& startVelocity() const { return v_start_heading_; }
   void requestStop() { scheduler_.requestStop(); }
 
   double time() const { return t_; }                       ///< clock since activate() [s]
@@ -271,6 +293,8 @@ class WalkingReference final : public ReferenceSource {
   double t_start_{0.0}, t_switch_{0.0};
   Vec2 c_start_{Vec2::Zero()}, p_shift_{Vec2::Zero()}, p_start_stance_{Vec2::Zero()};
   Vec2 v_start_heading_{Vec2::Zero()};  // the start's velocity command (heading frame) [m/s]
+  WalkCommandLimits command_limits_{};
+  bool has_command_limits_{false};
   Vec2 c_switch_{Vec2::Zero()}, v_switch_{Vec2::Zero()};
   // stop: one quintic per axis from the reference state to rest
   double t_stop_{0.0};
