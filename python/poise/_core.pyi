@@ -10,7 +10,7 @@ import numpy.typing
 import typing
 import types
 bench: types.ModuleType  # C++ timing loops for bench/run.py (see bench/figures_*.py)
-__all__: list[str] = ['ActuatorCommand', 'AnkleChain', 'AnkleGeometry', 'AnkleStatus', 'BalanceController', 'BalanceControllerConfig', 'BaseStateEkf', 'ClosedLoopLog', 'ClosedLoopSimulation', 'ClosedLoopSummary', 'ContactDetectorConfig', 'ControllerStatus', 'DeviceFault', 'DeviceFaultKind', 'EkfConfig', 'EkfResult', 'FallCriteria', 'FaultOptions', 'FloatingBaseDynamics', 'FootGaitState', 'FootKinematics', 'FootSide', 'FootstepUpdate', 'GaitEvents', 'GaitOutput', 'GaitPhase', 'GaitScheduler', 'GaitSchedulerConfig', 'LinkFaultCounters', 'LinkFaultRates', 'LipmMpc', 'LipmMpcConfig', 'LipmMpcStatus', 'LipmPlan', 'MomentumCoordination', 'MomentumCoordinationConfig', 'MomentumCoordinationState', 'MpcRequest', 'MujocoRobot', 'MujocoRobotOptions', 'ParallelAnkle', 'PlanMailbox', 'Push', 'PushRecoveryConfig', 'RobotModel', 'RtConfig', 'SensorFrame', 'SwingSample', 'SwingTrajectory', 'SwingTrajectoryConfig', 'TorsoAttitude', 'TorsoAttitudeConfig', 'VelocityCost', 'VirtualRobot', 'VirtualRobotCounters', 'VirtualRobotMode', 'VirtualRobotOptions', 'VirtualRobotSummary', 'WalkingReference', 'WalkingReferenceConfig', 'WalkingTelemetry', 'WbcAnkle', 'WbcConfig', 'WbcKneeGuard', 'WbcOutput', 'WbcReferences', 'WbcSole', 'WbcStatus', 'WholeBodyQp', 'ZMP_MIN_NORMAL_FORCE', 'bench', 'closed_loop_log_arrays', 'cop_from_sensor_wrench', 'lipm_A', 'lipm_B', 'lipm_in_step', 'lipm_omega', 'load_rt_config', 'moment_about_com', 'parse_rt_config', 'smooth_ramp', 'zmp_from_wrenches']
+__all__: list[str] = ['ActuatorCommand', 'AnkleChain', 'AnkleGeometry', 'AnkleStatus', 'BalanceController', 'BalanceControllerConfig', 'BaseStateEkf', 'ClosedLoopLog', 'ClosedLoopSimulation', 'ClosedLoopSummary', 'ContactDetectorConfig', 'ControllerStatus', 'DeviceFault', 'DeviceFaultKind', 'EkfConfig', 'EkfResult', 'FallCriteria', 'FaultOptions', 'FloatingBaseDynamics', 'FootGaitState', 'FootKinematics', 'FootSide', 'FootstepUpdate', 'GaitEvents', 'GaitOutput', 'GaitPhase', 'GaitScheduler', 'GaitSchedulerConfig', 'LinkFaultCounters', 'LinkFaultRates', 'LipmMpc', 'LipmMpcConfig', 'LipmMpcStatus', 'LipmPlan', 'MomentumCoordination', 'MomentumCoordinationConfig', 'MomentumCoordinationState', 'MpcRequest', 'MujocoRobot', 'MujocoRobotOptions', 'ParallelAnkle', 'PlanMailbox', 'Push', 'PushRecoveryConfig', 'RobotModel', 'RtConfig', 'SensorFrame', 'SwingSample', 'SwingTrajectory', 'SwingTrajectoryConfig', 'TorsoAttitude', 'TorsoAttitudeConfig', 'VelocityCost', 'VirtualRobot', 'VirtualRobotCounters', 'VirtualRobotMode', 'VirtualRobotOptions', 'VirtualRobotSummary', 'WalkCommand', 'WalkCommandLimiter', 'WalkCommandLimits', 'WalkCommandStatus', 'WalkingReference', 'WalkingReferenceConfig', 'WalkingTelemetry', 'WbcAnkle', 'WbcConfig', 'WbcKneeGuard', 'WbcOutput', 'WbcReferences', 'WbcSole', 'WbcStatus', 'WholeBodyQp', 'ZMP_MIN_NORMAL_FORCE', 'bench', 'closed_loop_log_arrays', 'cop_from_sensor_wrench', 'lipm_A', 'lipm_B', 'lipm_in_step', 'lipm_omega', 'load_rt_config', 'moment_about_com', 'parse_rt_config', 'saturate_walk_command', 'smooth_ramp', 'walk_start_command', 'zmp_from_wrenches']
 class AnkleStatus:
     """
     Outcome of a parallel-ankle computation
@@ -2641,7 +2641,7 @@ class LipmMpcConfig:
     @property
     def command_saturation(self) -> float:
         """
-        σ: the references use at most σ × the fastest speed the step bounds allow
+        σ: the references use at most σ × the fastest speed the step bounds allow, (0, planned_step_fraction)
         """
     @command_saturation.setter
     def command_saturation(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -2679,12 +2679,28 @@ class LipmMpcConfig:
     def max_step_width(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def max_step_yaw(self) -> float:
+        """
+        θ_max [rad]: the largest heading change of a footstep from the previous foot, (0, π/2]
+        """
+    @max_step_yaw.setter
+    def max_step_yaw(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def min_step_width(self) -> float:
         """
         w_min [m]
         """
     @min_step_width.setter
     def min_step_width(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def planned_step_fraction(self) -> float:
+        """
+        σ_p: steps 2 … N are planned within σ_p L_max, (0, 1]
+        """
+    @planned_step_fraction.setter
+    def planned_step_fraction(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def q_velocity(self) -> float:
@@ -2845,6 +2861,11 @@ class LipmPlan:
         """
         [m/s]
         """
+    @property
+    def yaw_rate_cmd(self) -> float:
+        """
+        the (saturated) yaw rate they used [rad/s]
+        """
 class LipmMpc:
     """
     LIPM footstep MPC: one dense ProxQP, sized once, warm-started (RT-safe solve)
@@ -2873,6 +2894,305 @@ class LipmMpc:
     def plan(self) -> LipmPlan:
         """
         the last plan
+        """
+class WalkCommand:
+    """
+    Walking command in the heading frame: forward, lateral [m/s] (left > 0), yaw rate [rad/s]
+    """
+    __hash__: typing.ClassVar[None] = None
+    def __eq__(self, arg0: WalkCommand) -> bool:
+        ...
+    def __init__(self, forward: typing.SupportsFloat | typing.SupportsIndex = 0.0, lateral: typing.SupportsFloat | typing.SupportsIndex = 0.0, yaw_rate: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    @property
+    def forward(self) -> float:
+        """
+        [m/s]
+        """
+    @forward.setter
+    def forward(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def lateral(self) -> float:
+        """
+        [m/s], left > 0
+        """
+    @lateral.setter
+    def lateral(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def yaw_rate(self) -> float:
+        """
+        [rad/s], left > 0
+        """
+    @yaw_rate.setter
+    def yaw_rate(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class WalkCommandStatus:
+    """
+    Bits of what the saturation did to a command (0: passed unchanged)
+    
+    Members:
+    
+      ok
+    
+      saturated : beyond reach: the nearest reachable command
+    
+      rate_limited : the applied command is still on its way to the target
+    
+      invalid : a non-finite component: zero (stand still) was used
+    """
+    __members__: typing.ClassVar[dict[str, WalkCommandStatus]]
+    invalid: typing.ClassVar[WalkCommandStatus]
+    ok: typing.ClassVar[WalkCommandStatus]
+    rate_limited: typing.ClassVar[WalkCommandStatus]
+    saturated: typing.ClassVar[WalkCommandStatus]
+    @typing.overload
+    def __and__(self, other: WalkCommandStatus) -> int:
+        ...
+    @typing.overload
+    def __and__(self, other: typing.SupportsInt | typing.SupportsIndex) -> int:
+        ...
+    @typing.overload
+    def __eq__(self, other: WalkCommandStatus) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.SupportsInt | typing.SupportsIndex) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    @typing.overload
+    def __ge__(self, other: WalkCommandStatus) -> bool:
+        ...
+    @typing.overload
+    def __ge__(self, other: typing.SupportsInt | typing.SupportsIndex) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    @typing.overload
+    def __gt__(self, other: WalkCommandStatus) -> bool:
+        ...
+    @typing.overload
+    def __gt__(self, other: typing.SupportsInt | typing.SupportsIndex) -> bool:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    def __invert__(self) -> typing.Any:
+        ...
+    @typing.overload
+    def __le__(self, other: WalkCommandStatus) -> bool:
+        ...
+    @typing.overload
+    def __le__(self, other: typing.SupportsInt | typing.SupportsIndex) -> bool:
+        ...
+    @typing.overload
+    def __lt__(self, other: WalkCommandStatus) -> bool:
+        ...
+    @typing.overload
+    def __lt__(self, other: typing.SupportsInt | typing.SupportsIndex) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: WalkCommandStatus) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.SupportsInt | typing.SupportsIndex) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    @typing.overload
+    def __or__(self, other: WalkCommandStatus) -> int:
+        ...
+    @typing.overload
+    def __or__(self, other: typing.SupportsInt | typing.SupportsIndex) -> int:
+        ...
+    @typing.overload
+    def __rand__(self, other: WalkCommandStatus) -> int:
+        ...
+    @typing.overload
+    def __rand__(self, other: typing.SupportsInt | typing.SupportsIndex) -> int:
+        ...
+    def __repr__(self) -> str:
+        ...
+    @typing.overload
+    def __ror__(self, other: WalkCommandStatus) -> int:
+        ...
+    @typing.overload
+    def __ror__(self, other: typing.SupportsInt | typing.SupportsIndex) -> int:
+        ...
+    @typing.overload
+    def __rxor__(self, other: WalkCommandStatus) -> int:
+        ...
+    @typing.overload
+    def __rxor__(self, other: typing.SupportsInt | typing.SupportsIndex) -> int:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @typing.overload
+    def __xor__(self, other: WalkCommandStatus) -> int:
+        ...
+    @typing.overload
+    def __xor__(self, other: typing.SupportsInt | typing.SupportsIndex) -> int:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class WalkCommandLimits:
+    """
+    The reachable walking commands and their rates, derived from a LipmMpcConfig (from_mpc_config; walk_command.hpp has the formulas)
+    """
+    @staticmethod
+    def from_mpc_config(mpc: LipmMpcConfig) -> WalkCommandLimits:
+        """
+        The limits for the MPC's step limits and timing; ValueError naming the field if invalid
+        """
+    def __init__(self) -> None:
+        ...
+    def translation_box(self, step_yaw: typing.SupportsFloat | typing.SupportsIndex) -> tuple[float, float]:
+        """
+        (max |u_f|, max |u_l|) [m/s] of u = R(φ/2) v at the step yaw φ [rad] (negative: no room)
+        """
+    def validate(self) -> None:
+        """
+        Raises ValueError naming the field, its value and the range
+        """
+    @property
+    def forward_reach(self) -> float:
+        """
+        σ L_max [m]
+        """
+    @forward_reach.setter
+    def forward_reach(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def inward_reach(self) -> float:
+        """
+        σ (w − w_min) [m]: how much narrower than w a periodic step may be
+        """
+    @inward_reach.setter
+    def inward_reach(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_forward_acceleration(self) -> float:
+        """
+        (σ_p − σ) L_max (e^{ωT_s} − 1) / T_s² [m/s²]
+        """
+    @max_forward_acceleration.setter
+    def max_forward_acceleration(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_forward_speed(self) -> float:
+        """
+        σ L_max / T_s [m/s] (also backward)
+        """
+    @max_forward_speed.setter
+    def max_forward_speed(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_lateral_acceleration(self) -> float:
+        """
+        (1 − σ) min(w − w_min, w_max − w) (e^{ωT_s} − 1) / T_s² [m/s²]
+        """
+    @max_lateral_acceleration.setter
+    def max_lateral_acceleration(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_lateral_speed(self) -> float:
+        """
+        σ min(w − w_min, w_max − w) / T_s [m/s]
+        """
+    @max_lateral_speed.setter
+    def max_lateral_speed(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_yaw_acceleration(self) -> float:
+        """
+        max_yaw_rate / T_s [rad/s²]
+        """
+    @max_yaw_acceleration.setter
+    def max_yaw_acceleration(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_yaw_rate(self) -> float:
+        """
+        σ θ_max / T_s [rad/s] (or less: the turning gait's steps fit the bounds)
+        """
+    @max_yaw_rate.setter
+    def max_yaw_rate(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def outward_reach(self) -> float:
+        """
+        σ (w_max − w) [m]: how much wider
+        """
+    @outward_reach.setter
+    def outward_reach(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def step_duration(self) -> float:
+        """
+        T_s [s]
+        """
+    @step_duration.setter
+    def step_duration(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def step_width(self) -> float:
+        """
+        w [m]
+        """
+    @step_width.setter
+    def step_width(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class WalkCommandLimiter:
+    """
+    The rate-limited, saturated walking command (RT-safe start / update / reset)
+    """
+    def __init__(self, limits: WalkCommandLimits) -> None:
+        ...
+    def reset(self, applied: WalkCommand = ...) -> None:
+        """
+        The applied command becomes `applied` (saturated; zero: at rest)
+        """
+    def start(self, requested: WalkCommand) -> int:
+        """
+        From rest, one step (T_s) of the ramp toward `requested`: applied is the gait initiation's command. Returns the status bits
+        """
+    def update(self, requested: WalkCommand, dt: typing.SupportsFloat | typing.SupportsIndex) -> int:
+        """
+        dt [s] later: applied moves toward the saturated request at the limits' rates. Returns the status bits
+        """
+    @property
+    def applied(self) -> WalkCommand:
+        """
+        what the MPC should use now
+        """
+    @property
+    def limits(self) -> WalkCommandLimits:
+        ...
+    @property
+    def status(self) -> int:
+        """
+        status bits of the last start / update
+        """
+    @property
+    def target(self) -> WalkCommand:
+        """
+        the saturated request
         """
 class SwingTrajectoryConfig:
     """
@@ -4183,15 +4503,22 @@ class WalkingReference:
         ...
     def request_start(self, first_swing: FootSide, v_start_heading: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"] = ...) -> None:
         """
-        v_start_heading: the first velocity command (forward, lateral) [m/s]; the initiation aims at its gait
+        v_start_heading: the first velocity command (forward, lateral) [m/s]; the initiation aims at its gait (with command limits set: at what a start from rest can reach, walk_start_command)
         """
     def request_stop(self) -> None:
         ...
+    def set_command_limits(self, limits: WalkCommandLimits) -> None:
+        """
+        WalkCommandLimits (from_mpc_config of the planning MPC): request_start saturates its velocity with them
+        """
     @property
     def config(self) -> WalkingReferenceConfig:
         ...
     @property
     def double_support_duration(self) -> float:
+        ...
+    @property
+    def has_command_limits(self) -> bool:
         ...
     @property
     def mpc_request(self) -> MpcRequest:
@@ -4207,6 +4534,11 @@ class WalkingReference:
     @property
     def single_support_duration(self) -> float:
         ...
+    @property
+    def start_velocity(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        """
+        the start velocity the last request_start used (heading frame) [m/s]
+        """
     @property
     def telemetry(self) -> WalkingTelemetry:
         ...
@@ -4254,9 +4586,17 @@ def parse_rt_config(yaml_text: str, origin: str) -> RtConfig:
     """
     Same as load_rt_config from text; `origin` names it and resolves relative paths.
     """
+def saturate_walk_command(limits: WalkCommandLimits, command: WalkCommand) -> tuple[WalkCommand, int]:
+    """
+    (the nearest reachable command, status bits): WalkCommandStatus.saturated if it moved, .invalid (zero) if a component is not finite
+    """
 def smooth_ramp(u: typing.SupportsFloat | typing.SupportsIndex) -> float:
     """
     3u² − 2u³ of u clamped to [0, 1]: the contact force ramp's shape
+    """
+def walk_start_command(limits: WalkCommandLimits, command: WalkCommand) -> tuple[WalkCommand, int]:
+    """
+    (the command a walk from rest starts with, status bits): saturated, each axis within one step of its acceleration from zero
     """
 def zmp_from_wrenches(points: typing.Any, forces: typing.Any, torques: typing.Any = None, z0: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> typing.Any:
     """

@@ -84,7 +84,7 @@ def test_walking_reference_saturates_its_start_velocity():
 
 # ---------------------------------------------------------------- the property over the command space
 
-_EXAMPLES = int(os.environ.get("POISE_WALK_COMMAND_EXAMPLES", "5"))
+_EXAMPLES = int(os.environ.get("POISE_WALK_COMMAND_EXAMPLES", "6"))
 _DURATION = float(os.environ.get("POISE_WALK_COMMAND_DURATION", "5.0"))
 
 _command = st.builds(WalkCommand, st.floats(-2.0, 5.0), st.floats(-1.0, 1.0), st.floats(-2.0, 2.0))
