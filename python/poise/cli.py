@@ -374,7 +374,8 @@ def main(argv=None) -> int:
     wk.add_argument("--max-step-length", type=float, default=None,
                     help="the MPC's L_max [m] (default 0.25; the speed command saturates at 0.8 L_max / T_s)")
     wk.add_argument("--command-acceleration", type=float, default=None,
-                    help="rate limit of the forward/lateral command [m/s²] (default: none, a step change)")
+                    help="lowers the forward/lateral command's rate limit [m/s²] (default: the rate derived from "
+                         "the step limits and timing, docs/concepts/walking_commands.md)")
     wk.add_argument("--single-support", type=float, default=0.3, help="T_ss [s] (default 0.3)")
     wk.add_argument("--double-support", type=float, default=0.1, help="T_ds [s] (default 0.1; T_s = T_ss + T_ds)")
     wk.add_argument("--zmp-compensation", type=float, default=0.0,

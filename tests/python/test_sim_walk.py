@@ -11,7 +11,8 @@ from poise.mpc import MpcScheduler, WalkCommand
 from poise.sim import walk
 
 FIELDS = ("fell", "duration_s", "realtime_factor", "speed_mps", "zmp_err_max_mm", "zmp_err_rms_mm", "com_std_mm",
-          "spin_dimensionless_max", "angular_excursion_deg", "com_velocity_mps", "gait_period_s")
+          "spin_dimensionless_max", "angular_excursion_deg", "com_velocity_mps", "gait_period_s",
+          "command_saturated", "reachable_command", "command_limits")
 
 
 @pytest.fixture(scope="module")
@@ -57,6 +58,9 @@ def test_summary_has_every_field(walk_02):
     assert set(s["com_velocity_mps"]) == {"x", "y", "z"}
     assert s["com_velocity_mps"]["x"][0] > 0.2 > s["com_velocity_mps"]["x"][1]
     assert s["spin_dimensionless_max"] > 0
+    assert s["command_saturated"] is False          # 0.2 m/s is within reach
+    assert s["reachable_command"] == {"speed_mps": 0.2, "lateral_mps": 0.0, "yaw_rate_radps": 0.0}
+    assert s["command_limits"]["max_speed_mps"] == pytest.approx(0.5)
     split = s["zmp_err_angular_momentum_mm"]
     for part in ("angular_momentum", "rest"):
         for k in ("max", "rms"):

@@ -56,9 +56,10 @@ class MpcScheduler:
     brings the CoM to rest between the feet within one double support, which from 0.48 m/s needs a
     ZMP far ahead of the front foot (pa45 fell in 3 of 4 stops at 0.48 m/s without the deceleration).
 
-    Saturation figures: `command_saturated` (a command was beyond reach), `reachable` (the saturated
-    command, the last one used), `saturated_solves` / `rate_limited_solves` / `invalid_commands`, the
-    first saturation of each command is logged (logger poise.mpc.scheduler, WARNING).
+    Saturation figures: `command_saturated` (some command was beyond reach), `reachable` (the current
+    command's saturation), `applied` (what the MPC saw last), `saturated_solves` / `rate_limited_solves`
+    / `invalid_commands`; set_command() logs a saturated or non-finite command (logger
+    poise.mpc.scheduler, WARNING).
     """
 
     def __init__(self, mpc, mailbox, walking, period: float = 0.01, command: WalkCommand | None = None,
@@ -106,7 +107,6 @@ class MpcScheduler:
         self.saturated_solves = 0
         self.rate_limited_solves = 0
         self.invalid_commands = 0
-        self._logged_saturation = False
         self.set_command(command or WalkCommand())
         self.solves = 0
         self.not_converged = 0
@@ -130,10 +130,8 @@ class MpcScheduler:
         self.command = _copy(command)
         reach, status = _core.saturate_walk_command(self.limits, self.command)
         self._note(status)
-        self._logged_saturation = False
         if status & _SATURATED:
             _log.warning("walking command %s is beyond reach: walking at %s", self.command, reach)
-            self._logged_saturation = True
         elif status & _INVALID:
             _log.warning("walking command %s is not finite: standing still", self.command)
 

@@ -212,6 +212,29 @@ BOOST_AUTO_TEST_CASE(the_initiation_aims_at_the_commanded_gait) {
   BOOST_TEST(v_first_liftoff[1] > 0.04);
 }
 
+BOOST_AUTO_TEST_CASE(with_command_limits_the_start_aims_at_what_a_start_from_rest_reaches) {
+  Rig rig;
+  rig.walk.requestStart(FootSide::kLeft, Vec2(1.0, 0.5));
+  BOOST_TEST((rig.walk.startVelocity() - Vec2(1.0, 0.5)).norm() == 0.0);  // no limits: as given
+  BOOST_TEST(!rig.walk.hasCommandLimits());
+  const WalkCommandLimits lim = WalkCommandLimits::fromMpcConfig(rig.mpc_config);
+  rig.walk.setCommandLimits(lim);
+  WalkCommand want;
+  walkStartCommand(lim, WalkCommand{1.0, 0.5, 0.0}, want);
+  for (const Vec2& v : {Vec2(1.0, 0.5), Vec2(5.0, -1.0), Vec2(-2.0, 0.0)}) {
+    rig.walk.requestStart(FootSide::kLeft, v);
+    walkStartCommand(lim, WalkCommand{v.x(), v.y(), 0.0}, want);
+    BOOST_TEST(rig.walk.startVelocity().x() == want.forward);
+    BOOST_TEST(rig.walk.startVelocity().y() == want.lateral);
+    BOOST_TEST(std::abs(rig.walk.startVelocity().x()) <= lim.max_forward_acceleration * lim.step_duration + 1e-12);
+  }
+  rig.walk.requestStart(FootSide::kLeft, Vec2(std::nan(""), 0.1));
+  BOOST_TEST(rig.walk.startVelocity().norm() == 0.0);
+  WalkCommandLimits bad = lim;
+  bad.step_duration = -1.0;
+  BOOST_CHECK_THROW(rig.walk.setCommandLimits(bad), std::invalid_argument);
+}
+
 BOOST_AUTO_TEST_CASE(footsteps_land_where_the_plan_puts_them) {
   Rig rig;
   rig.walk.requestStart(FootSide::kLeft);
