@@ -146,7 +146,9 @@ struct LipmMpcConfig {
   /// uses (the walking command's rate limit, walk_command.hpp)
   double command_saturation{0.8};
   /// θ_max [rad]: the largest heading change of a footstep from the previous
-  /// foot (the hip-yaw range), (0, π/2]. The yaw-rate command saturates at σ θ_max / T_s.
+  /// foot, (0, π/2]. The yaw-rate command saturates at σ θ_max / T_s. The
+  /// default is a generic hip-yaw range; a robot sets its own
+  /// (poise.sim.walk.mpc_config: one hip's yaw range).
   double max_step_yaw{0.5};
   bool warm_start{true};         ///< start ProxQP from the previous solution
   double qp_eps_abs{1e-9};       ///< ProxQP absolute tolerance, (0, 1e-2]
