@@ -45,6 +45,7 @@ nav:
       - Whole-body control: concepts/wbc.md
       - Momentum coordination and push recovery: concepts/momentum.md
       - Walking: concepts/walking.md
+      - Walking commands and their limits: concepts/walking_commands.md
       - Buses, poise_rt and the virtual robot: concepts/realtime.md
   - How-to:
       - Tune the controller: howto/tune.md

@@ -474,7 +474,8 @@ def build_parser() -> argparse.ArgumentParser:
                     help="the MPC's L_max [m] (default: the robot's walking.max_step_length; the speed command "
                          "saturates at 0.8 L_max / T_s)")
     wk.add_argument("--command-acceleration", type=float, default=None,
-                    help="rate limit of the forward/lateral command [m/s²] (default: none, a step change)")
+                    help="lowers the forward/lateral command's rate limit [m/s²] (default: the rate derived from "
+                         "the step limits and timing, docs/concepts/walking_commands.md)")
     wk.add_argument("--single-support", type=float, default=None, help="T_ss [s] (default: the robot's)")
     wk.add_argument("--double-support", type=float, default=None,
                     help="T_ds [s] (default: the robot's; T_s = T_ss + T_ds)")

@@ -74,6 +74,7 @@ class WalkingParameters:
     step_width: float = 0.18              # [m] nominal lateral distance between the feet
     min_step_width: float = 0.12          # [m]
     max_step_width: float = 0.36          # [m]
+    max_step_yaw: float = 0.6             # [rad] the largest footstep yaw from the previous foot
     swing_apex_height: float = 0.06       # [m]
     arm_swing: float = 2.0                # [rad/m] shoulder pitch per m of the other foot's lead
     torso_weight_scale: float = 1.0 / 30.0
@@ -118,6 +119,7 @@ class RobotQuantities:
     knee_flexion: float      # [rad] the stance's knee flexion (0 straight)
     step_width: float        # [m] lateral distance between the sole frames at the stance
     hip_width: float         # [m] lateral distance between the hip pitch axes at the stance
+    hip_yaw_range: float     # [rad] the hip yaw joints' smaller range either side of zero (URDF limits)
     sole_half_width: float   # [m]
     sole_width: float        # [m] inner + outer
 
@@ -143,6 +145,9 @@ def derive_walking(q: RobotQuantities) -> WalkingParameters:
     w.step_width = q.hip_width
     w.min_step_width = min(1.2 * q.sole_width, 0.9 * w.step_width)
     w.max_step_width = 2.0 * w.step_width
+    # one hip's yaw range: each hip turns about half the step's yaw (the pelvis heads along the feet's mean),
+    # the other half is kept for its lag
+    w.max_step_yaw = q.hip_yaw_range
     w.swing_apex_height = SWING_APEX * q.leg_length
     w.arm_swing = ARM_SWING / q.leg_length
     w.swing_depth_step_length = SWING_DEPTH_STEP_LENGTH * q.leg_length
@@ -231,6 +236,8 @@ def measure(model, spec, stance_q: np.ndarray) -> RobotQuantities:
         com_height=float(com[2] - ground), com_forward=float(heading[:2] @ (com[:2] - mid[:2])),
         base_height=float(base[2] - ground), leg_length=l1 + l2, thigh_length=l1, shank_length=l2,
         knee_flexion=flexion, step_width=float(np.linalg.norm(lateral[:2])),
+        hip_yaw_range=min(min(-spec.urdf.joints[spec.legs[s].hip_yaw]["lower"], spec.urdf.joints[spec.legs[s].hip_yaw]["upper"])
+                          for s in ("left", "right")),
         hip_width=_across(heading, joint_pos(spec.legs["left"].hip_pitch) - joint_pos(spec.legs["right"].hip_pitch)),
         sole_half_width=min(spec.legs[s].sole.half_width for s in ("left", "right")),
         sole_width=min(spec.legs[s].sole.inner + spec.legs[s].sole.outer for s in ("left", "right")))

@@ -191,6 +191,7 @@ def mpc_config(robot, walking_cfg, params: WalkingParameters | None = None):
     m.step_duration = walking_cfg.gait.single_support_duration + walking_cfg.gait.double_support_duration
     m.step_width = p.step_width
     m.min_step_width, m.max_step_width = p.min_step_width, p.max_step_width
+    m.max_step_yaw = p.max_step_yaw
     return m
 
 
@@ -209,11 +210,12 @@ def run_walk(speed: float, duration: float, *, robot="pa45", lateral: float = 0.
              steady_after: float = 2.0, state_feedback: float = 0.0, liftoff_feedback: float = 0.0,
              min_touchdown_fraction: float = 1.0, zmp_compensation: float = 0.0,
              compensation_cutoff: float | None = None, compensation_max_acceleration: float | None = None,
-             command_acceleration: float | None = None, **walking) -> WalkResult:
+             command_acceleration: float | None = None, command_changes=(), **walking) -> WalkResult:
     """Walk `robot` (a built-in name, a robot.yaml path or a poise.robots.Robot) at (speed, lateral) [m/s] and
     yaw_rate [rad/s] for `duration` simulated seconds (start command at `start_at`, optional stop command at
     `stop_at`). Keyword arguments named as WalkingParameters fields (single_support, com_lowering, arm_swing, …;
-    None: the robot's) override the robot's walking parameters. See the module docstring for the figures."""
+    None: the robot's) override the robot's walking parameters. command_changes: (time [s], WalkCommand) pairs,
+    each set at that time. See the module docstring for the figures."""
     for name, v in (("speed", speed), ("lateral", lateral), ("yaw_rate", yaw_rate)):
         if not math.isfinite(v):
             raise ValueError(f"{name} = {v}: expected a finite number")
@@ -250,8 +252,11 @@ def run_walk(speed: float, duration: float, *, robot="pa45", lateral: float = 0.
     if not sim.begin(duration, list(pushes), log):
         raise RuntimeError(f"poise sim walk: {sim.summary().fall_reason}")
     started = stopped = False
+    changes = sorted(command_changes, key=lambda c: c[0])
     while not sim.finished:
         t = sim.time
+        while changes and t >= changes[0][0] - 1e-9:
+            scheduler.set_command(changes.pop(0)[1])
         if not started and t >= start_at - 1e-9:
             scheduler.start()
             started = True
@@ -279,7 +284,12 @@ def run_walk(speed: float, duration: float, *, robot="pa45", lateral: float = 0.
         "estimator_touchdowns": int(s.estimator_touchdowns),
         "damping_ticks": int(s.damping_ticks),
         "estimator_velocity_rmse_mps": s.estimator_velocity_rmse_mps,
+        "command_saturated": bool(scheduler.command_saturated),
+        "reachable_command": _command_dict(_core.saturate_walk_command(scheduler.limits,
+                                                                       WalkCommand(speed, lateral, yaw_rate))[0]),
+        "command_limits": _limits_dict(scheduler.limits),
         "mpc": {"period_s": mpc_period, "solves": scheduler.solves, "not_converged": scheduler.not_converged,
+                "saturated_solves": scheduler.saturated_solves, "rate_limited_solves": scheduler.rate_limited_solves,
                 "state_feedback": state_feedback, "liftoff_feedback": liftoff_feedback,
                 "liftoff_solves": scheduler.liftoff_solves,
                 "command_acceleration_mps2": command_acceleration,
@@ -313,6 +323,18 @@ def run_walk(speed: float, duration: float, *, robot="pa45", lateral: float = 0.
                                    actuator_names=list(robot.actuator_names), leg_motors=left_leg_motors(desc),
                                    knee=desc.spec.legs["left"].knee))
     return WalkResult(summary, log, list(robot.actuator_names), opts.xml, left_leg_motors(desc))
+
+
+def _command_dict(c) -> dict:
+    return {"speed_mps": float(c.forward), "lateral_mps": float(c.lateral), "yaw_rate_radps": float(c.yaw_rate)}
+
+
+def _limits_dict(l) -> dict:
+    """The walking command's limits (poise.WalkCommandLimits, derived from the MPC's configuration)."""
+    return {"max_speed_mps": l.max_forward_speed, "max_lateral_mps": l.max_lateral_speed,
+            "max_yaw_rate_radps": l.max_yaw_rate, "max_acceleration_mps2": l.max_forward_acceleration,
+            "max_lateral_acceleration_mps2": l.max_lateral_acceleration,
+            "max_yaw_acceleration_radps2": l.max_yaw_acceleration}
 
 
 SINGLE_SUPPORT = 2  # GaitPhase.single_support as logged
