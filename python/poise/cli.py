@@ -468,8 +468,9 @@ def build_parser() -> argparse.ArgumentParser:
     wk.add_argument("--mpc-period", type=float, default=0.01, help="MPC update period [s] (default 0.01)")
     wk.add_argument("--state-feedback", type=float, default=0.0,
                     help="MPC initial state x_ref + k (x_est − x_ref), k in [0, 1] (default 0, see poise.mpc)")
-    wk.add_argument("--liftoff-feedback", type=float, default=0.0,
-                    help="the same k, on the first MPC solve of each single support only (default 0; 0.3 walks)")
+    wk.add_argument("--liftoff-feedback", type=float, default=None,
+                    help="the same k, on the first MPC solve of each single support only (default: the robot's "
+                         "walking.liftoff_feedback)")
     wk.add_argument("--max-step-length", type=float, default=None,
                     help="the MPC's L_max [m] (default: the robot's walking.max_step_length; the speed command "
                          "saturates at 0.8 L_max / T_s)")

@@ -56,6 +56,8 @@ GAIT_TIMING = {"start_shift_duration": 1.25, "load_ramp_duration": 0.1, "unload_
                "min_retarget_time": 0.125}
 # A late swing's descent: its speed per √(g l), its acceleration per g, its depth per leg length.
 LATE_DESCENT = (0.0376, 0.306, 0.0556)
+# The share of the estimated state's error the footsteps correct at each lift-off (poise.mpc.MpcScheduler).
+LIFTOFF_FEEDBACK = 0.3
 # Momentum coordination moves the upper-body joints that carry at least this share of the robot's mass.
 MOMENTUM_JOINT_MASS = 0.05
 # Arm swing [rad per leg length of the other foot's lead].
@@ -75,6 +77,7 @@ class WalkingParameters:
     min_step_width: float = 0.12          # [m]
     max_step_width: float = 0.36          # [m]
     max_step_yaw: float = 0.6             # [rad] the largest footstep yaw from the previous foot
+    liftoff_feedback: float = 0.0         # the MPC starts each single support from x_ref + k (x_est − x_ref)
     swing_apex_height: float = 0.06       # [m]
     arm_swing: float = 2.0                # [rad/m] shoulder pitch per m of the other foot's lead
     torso_weight_scale: float = 1.0 / 30.0
@@ -148,6 +151,9 @@ def derive_walking(q: RobotQuantities) -> WalkingParameters:
     # one hip's yaw range: each hip turns about half the step's yaw (the pelvis heads along the feet's mean),
     # the other half is kept for its lag
     w.max_step_yaw = q.hip_yaw_range
+    # footsteps that answer the estimated state at each lift-off: what the sole's CoP cannot absorb of the
+    # CoM's error, the next step does
+    w.liftoff_feedback = LIFTOFF_FEEDBACK
     w.swing_apex_height = SWING_APEX * q.leg_length
     w.arm_swing = ARM_SWING / q.leg_length
     w.swing_depth_step_length = SWING_DEPTH_STEP_LENGTH * q.leg_length

@@ -207,7 +207,7 @@ class WalkResult:
 def run_walk(speed: float, duration: float, *, robot="pa45", lateral: float = 0.0, yaw_rate: float = 0.0, pushes=(),
              sensor_noise: bool = True, seed: int = 1, config=None, momentum_coordination: bool = True,
              mpc_period: float = 0.01, start_at: float = 0.5, stop_at: float | None = None,
-             steady_after: float = 2.0, state_feedback: float = 0.0, liftoff_feedback: float = 0.0,
+             steady_after: float = 2.0, state_feedback: float = 0.0, liftoff_feedback: float | None = None,
              min_touchdown_fraction: float = 1.0, zmp_compensation: float = 0.0,
              compensation_cutoff: float | None = None, compensation_max_acceleration: float | None = None,
              command_acceleration: float | None = None, command_changes=(), **walking) -> WalkResult:
@@ -225,6 +225,8 @@ def run_walk(speed: float, duration: float, *, robot="pa45", lateral: float = 0.
         raise ValueError(f"stop_at = {stop_at}: expected in (start_at = {start_at}, duration = {duration}) s")
     desc = load_robot(robot)
     params = desc.walking_parameters()
+    if liftoff_feedback is not None:
+        params.liftoff_feedback = float(liftoff_feedback)
     for key, value in walking.items():
         if key not in WalkingParameters.names():
             raise TypeError(f"run_walk(): unknown walking parameter {key!r}; valid: {WalkingParameters.names()}")
@@ -247,7 +249,7 @@ def run_walk(speed: float, duration: float, *, robot="pa45", lateral: float = 0.
     log = _core.ClosedLoopLog()
     scheduler = MpcScheduler(mpc, mailbox, walking, period=mpc_period,
                              command=WalkCommand(speed, lateral, yaw_rate), state_feedback=state_feedback,
-                             liftoff_feedback=liftoff_feedback, command_acceleration=command_acceleration)
+                             liftoff_feedback=params.liftoff_feedback, command_acceleration=command_acceleration)
     wall0 = time.perf_counter()
     if not sim.begin(duration, list(pushes), log):
         raise RuntimeError(f"poise sim walk: {sim.summary().fall_reason}")
@@ -290,7 +292,7 @@ def run_walk(speed: float, duration: float, *, robot="pa45", lateral: float = 0.
         "command_limits": _limits_dict(scheduler.limits),
         "mpc": {"period_s": mpc_period, "solves": scheduler.solves, "not_converged": scheduler.not_converged,
                 "saturated_solves": scheduler.saturated_solves, "rate_limited_solves": scheduler.rate_limited_solves,
-                "state_feedback": state_feedback, "liftoff_feedback": liftoff_feedback,
+                "state_feedback": state_feedback, "liftoff_feedback": params.liftoff_feedback,
                 "liftoff_solves": scheduler.liftoff_solves,
                 "command_acceleration_mps2": command_acceleration,
                 "zmp_compensation": zmp_compensation, "compensation_cutoff_hz": wcfg.compensation_cutoff_frequency,

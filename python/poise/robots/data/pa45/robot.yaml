@@ -121,3 +121,4 @@ walking:
   late_descent_speed: 0.1
   late_descent_acceleration: 3.0
   max_late_descent: 0.04
+  liftoff_feedback: 0.0
