@@ -86,7 +86,7 @@ def test_pa45_controller_config_keeps_its_tuning():
     (lambda d: d["legs"]["left"].update(knee="left_kne"), ["legs.left.knee = 'left_kne'", "a joint of pa45.urdf",
                                                            "did you mean left_knee"]),
     (lambda d: d["legs"]["right"]["ankle"].update(kind="spherical"), ["legs.right.ankle.kind = 'spherical'",
-                                                                     "serial or parallel"]),
+                                                                     "parallel or serial"]),
     (lambda d: d["legs"]["left"]["sole"].update(toe=-0.1), ["legs.left.sole.toe = -0.1", "> 0"]),
     (lambda d: d["legs"]["left"]["sole"].update(frame="left_soul"), ["legs.left.sole.frame = 'left_soul'",
                                                                       "a link of pa45.urdf"]),

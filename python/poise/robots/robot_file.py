@@ -22,10 +22,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .. import _core
+
 DATA = pathlib.Path(__file__).parent / "data"
 SIDES = ("left", "right")
 LEG_JOINT_ROLES = ("hip_yaw", "hip_roll", "hip_pitch", "knee")
-ANKLE_KINDS = ("serial", "parallel")
+ANKLE_KINDS = tuple(_core.AnkleKind.__members__)  # the C++ WbcAnkle kinds: what robot.py maps kind to
 
 #: Every field of robot.yaml: dotted name (`<side>` for left and right) → what it is.
 FIELDS = {
@@ -398,7 +400,7 @@ class RobotSpec:
                                                          "geometry"))
         kind = r.string(a, "kind", f"{p}.ankle.kind")
         if kind not in ANKLE_KINDS:
-            r.fail(f"{p}.ankle.kind", kind, "serial or parallel")
+            r.fail(f"{p}.ankle.kind", kind, " or ".join(ANKLE_KINDS))
         pitch, roll = r.string(a, "pitch", f"{p}.ankle.pitch"), r.string(a, "roll", f"{p}.ankle.roll")
         self._joint(r, f"{p}.ankle.pitch", pitch)
         self._joint(r, f"{p}.ankle.roll", roll)

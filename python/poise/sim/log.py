@@ -18,9 +18,15 @@ import numpy as np
 
 from .. import _core
 
-CONTROLLER_STATUS = {0: "ok", 1: "not_active", 2: "wbc_fallback", 3: "estimator_fault", 4: "input_fault"}
-GAIT_PHASE = {0: "standing", 1: "starting", 2: "single_support", 3: "double_support", 4: "stopping"}
-WBC_STATUS = {0: "ok", 1: "fallback", 2: "not_initialized", 3: "relaxed_limits"}
+
+def enum_names(enum) -> dict:
+    """{code as logged: name} of a bound enum of poise._core, so a log's codes decode in C++'s own words."""
+    return {int(v.value): k for k, v in enum.__members__.items()}
+
+
+CONTROLLER_STATUS = enum_names(_core.ControllerStatus)
+GAIT_PHASE = enum_names(_core.GaitPhase)
+WBC_STATUS = enum_names(_core.WbcStatus)
 _XYZ, _WXYZ = "xyz", "wxyz"
 _WRENCH = ("fx_N", "fy_N", "fz_N", "tx_Nm", "ty_Nm", "tz_Nm")
 

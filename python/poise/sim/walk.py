@@ -337,7 +337,7 @@ def _limits_dict(l) -> dict:
             "max_yaw_acceleration_radps2": l.max_yaw_acceleration}
 
 
-SINGLE_SUPPORT = 2  # GaitPhase.single_support as logged
+SINGLE_SUPPORT = int(_core.GaitPhase.single_support.value)  # as logged in ClosedLoopLog.gait[0]
 
 
 def zmp_shift_from_angular_momentum(t: np.ndarray, L: np.ndarray, vz_com: np.ndarray, mass: float,
@@ -489,6 +489,7 @@ def _plot_walk(c: dict, path: pathlib.Path) -> str:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from .log import GAIT_PHASE
     from .stand import _push_windows
 
     t = c["t_s"]
@@ -509,7 +510,8 @@ def _plot_walk(c: dict, path: pathlib.Path) -> str:
         a.set_ylabel("m/s")
         a.legend(fontsize=8)
     a = ax[2, 1]
-    a.plot(t, c["gait_phase"], lw=0.8, label="gait phase (0 stand, 1 start, 2 SS, 3 DS, 4 stop)")
+    phases = ", ".join(f"{k} {name}" for k, name in GAIT_PHASE.items())
+    a.plot(t, c["gait_phase"], lw=0.8, label=f"gait phase ({phases})")
     a.plot(t, c["contact_left"] + 5, lw=0.8, label="left contact (+5)")
     a.plot(t, c["contact_right"] + 7, lw=0.8, label="right contact (+7)")
     a.set_title("gait")
