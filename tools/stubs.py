@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import difflib
+import importlib
 import importlib.metadata
 import pathlib
 import re
@@ -59,8 +60,6 @@ def _fold(package: pathlib.Path) -> str:
 
 def generate(verbose: bool = False) -> str:
     """The stub of the importable poise._core, as _core.pyi holds it."""
-    import importlib
-
     core = importlib.import_module(MODULE)
     with tempfile.TemporaryDirectory(prefix="poise-stubs-") as tmp:
         run = subprocess.run([sys.executable, "-m", "pybind11_stubgen", MODULE, "-o", tmp, *_enum_locations(core)],
