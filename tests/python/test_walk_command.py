@@ -21,28 +21,36 @@ SAT, RATE, INVALID = (int(_core.WalkCommandStatus.saturated), int(_core.WalkComm
                       int(_core.WalkCommandStatus.invalid))
 
 
+def _limits(robot="pa45", **walking):
+    desc = walk.load_robot(robot)
+    params = desc.walking_parameters()
+    for k, v in walking.items():
+        setattr(params, k, v)
+    wcfg = walk.walking_reference_config(desc, desc.balance_controller_config(), params)
+    return _core.WalkCommandLimits.from_mpc_config(walk.mpc_config(desc, wcfg, params))
+
+
 def _pa45_limits():
-    desc = walk.pa45()
-    wcfg = _core.WalkingReferenceConfig()
-    wcfg.z_com = desc.params.com_height - walk.WALKING_COM_LOWERING
-    return _core.WalkCommandLimits.from_mpc_config(walk.mpc_config(desc, wcfg))
+    return _limits()
 
 
 def test_limits_follow_the_robots_step_limits_and_timing():
     lim = _pa45_limits()
-    desc = walk.pa45()
-    T, L, w = 0.4, 0.25, 2.0 * desc.params.hip_width
-    omega = math.sqrt(9.81 / (desc.params.com_height - walk.WALKING_COM_LOWERING))
+    desc = walk.load_robot("pa45")
+    p = desc.walking_parameters()
+    T, L, w = p.single_support + p.double_support, p.max_step_length, p.step_width
+    omega = math.sqrt(9.81 / (desc.quantities.com_height - p.com_lowering))
     assert lim.max_forward_speed == pytest.approx(0.8 * L / T)
-    assert lim.max_lateral_speed == pytest.approx(0.8 * min(w - 0.12, 0.36 - w) / T)
-    lo, hi = desc.joint_limits()["left_hip_yaw"]["range"]
+    assert lim.max_lateral_speed == pytest.approx(0.8 * min(w - p.min_step_width, p.max_step_width - w) / T)
+    lo, hi = desc.spec.urdf.joints["left_hip_yaw"]["lower"], desc.spec.urdf.joints["left_hip_yaw"]["upper"]
     assert lim.max_yaw_rate == pytest.approx(0.8 * min(-lo, hi) / T)   # from the hip-yaw range
     assert lim.max_forward_acceleration == pytest.approx(0.1 * L * math.expm1(omega * T) / T ** 2)
     # a longer step reaches further
-    wcfg = _core.WalkingReferenceConfig()
-    wcfg.z_com = desc.params.com_height - walk.WALKING_COM_LOWERING
-    longer = _core.WalkCommandLimits.from_mpc_config(walk.mpc_config(desc, wcfg, max_step_length=0.46))
+    longer = _limits(max_step_length=0.46)
     assert longer.max_forward_speed == pytest.approx(0.8 * 0.46 / T)
+    # the limits are the robot's: pa45 at 0.6 x its size walks slower (equal Froude number)
+    small = _limits("pa45-small")
+    assert small.max_forward_speed == pytest.approx(lim.max_forward_speed * math.sqrt(0.6), rel=0.02)
     bad = _core.LipmMpcConfig()
     bad.command_saturation = 0.95
     with pytest.raises(ValueError, match="command_saturation = 0.95"):
