@@ -128,15 +128,26 @@ def _ankle_geometry_text(desc) -> str:
 
 
 def _export_robot(args) -> int:
-    from . import robots
+    from .robots import RobotFileError, load_robot
 
-    desc = robots.pa45_model.generate()
-    if args.urdf:
-        pathlib.Path(args.urdf).write_text(desc.urdf())
-    if args.mjcf:
-        pathlib.Path(args.mjcf).write_text(desc.mjcf(args.ankle))
-    if args.ankle_geometry:
-        pathlib.Path(args.ankle_geometry).write_text(_ankle_geometry_text(desc))
+    name = args.robot
+    if args.ankle == "serial":  # pa45's serial-ankle MJCF is the pa45-serial robot's
+        if name != "pa45":
+            print("poise export-robot: --ankle serial is pa45's variant (pa45-serial); give --robot alone",
+                  file=sys.stderr)
+            return 2
+        name = "pa45-serial"
+    try:
+        desc = load_robot(name)
+        if args.urdf:
+            pathlib.Path(args.urdf).write_text(desc.urdf())
+        if args.mjcf:
+            pathlib.Path(args.mjcf).write_text(desc.mjcf())
+        if args.ankle_geometry:
+            pathlib.Path(args.ankle_geometry).write_text(_ankle_geometry_text(desc))
+    except RobotFileError as exc:
+        print(f"poise export-robot: {exc}", file=sys.stderr)
+        return 2
     if not (args.urdf or args.mjcf or args.ankle_geometry):
         print("poise export-robot: nothing to do; give --urdf, --mjcf and/or --ankle-geometry PATH", file=sys.stderr)
         return 2
@@ -401,10 +412,12 @@ def build_parser() -> argparse.ArgumentParser:
     demo.add_argument("--grid", nargs=2, type=int, default=(41, 31), metavar=("N_ROLL", "N_PITCH"),
                       help="sweep grid size (default: 41 31)")
     demo.set_defaults(func=_demo)
-    export = sub.add_parser("export-robot", help="write pa45's URDF (control model) and/or MJCF to files")
-    export.add_argument("--urdf", help="path of the URDF to write")
-    export.add_argument("--mjcf", help="path of the MJCF to write")
-    export.add_argument("--ankle", choices=("closed", "serial"), default="closed", help="MJCF variant (default: closed)")
+    export = sub.add_parser("export-robot", help="write a robot's URDF (control model) and/or MJCF (simulation) to files")
+    _add_robot_option(export)
+    export.add_argument("--urdf", help="path of the URDF to write (locked joints fixed)")
+    export.add_argument("--mjcf", help="path of the MJCF to write (built from the URDF if the robot has none)")
+    export.add_argument("--ankle", choices=("closed", "serial"), default="closed",
+                        help="pa45 only: its closed-chain MJCF or its serial-ankle variant's (pa45-serial)")
     export.add_argument("--ankle-geometry", help="path of a text file with both ankles' geometry (numbers)")
     export.set_defaults(func=_export_robot)
     ec = sub.add_parser("export-config", help="write the robot's controller configuration defaults as YAML")
