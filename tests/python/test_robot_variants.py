@@ -10,7 +10,8 @@ import pytest
 import poise
 from poise.cli import main as cli
 from poise.sim.stand import run_stand
-from poise.sim.walk import run_walk
+from poise.sim.walk import mpc_config, run_walk
+from poise.sim.walk import walking_reference_config as walk_config
 
 def _erd_robots() -> pathlib.Path:
     """example-robot-data's robots folder (a cmeel wheel: data files under the cmeel prefix, no Python module)."""
@@ -50,6 +51,12 @@ def test_a_vendor_humanoid_goes_from_its_urdf_to_standing_pushed(vendor_robots, 
     r = poise.load_robot(path)
     q = r.quantities
     assert q.mass > 20 and 0.4 < q.com_height < 1.2 and q.leg_length > 0.3
+    # its walking configuration validates (derived from the robot: e.g. G1's hips yaw ±2.75 rad, the step's
+    # yaw stays within the MPC's range)
+    params = r.walking_parameters()
+    wcfg = walk_config(r, r.balance_controller_config(), params)
+    poise.LipmMpc(mpc_config(r, wcfg, params))
+    poise.WalkingReference(wcfg, poise.PlanMailbox(10))
     s, impulse = _pushed_stand(path)
     assert not s["fell"], (name, impulse, s["fall_reason"])
     assert s["qp_failures"] == 0 and s["damping_ticks"] == 0

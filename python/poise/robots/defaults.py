@@ -56,6 +56,8 @@ GAIT_TIMING = {"start_shift_duration": 1.25, "load_ramp_duration": 0.1, "unload_
                "min_retarget_time": 0.125}
 # A late swing's descent: its speed per √(g l), its acceleration per g, its depth per leg length.
 LATE_DESCENT = (0.0376, 0.306, 0.0556)
+# The largest footstep yaw a hip's range may give [rad].
+MAX_STEP_YAW = math.pi / 4
 # The share of the estimated state's error the footsteps correct at each lift-off (poise.mpc.MpcScheduler).
 LIFTOFF_FEEDBACK = 0.3
 # Momentum coordination moves the upper-body joints that carry at least this share of the robot's mass.
@@ -149,8 +151,8 @@ def derive_walking(q: RobotQuantities) -> WalkingParameters:
     w.min_step_width = min(1.2 * q.sole_width, 0.9 * w.step_width)
     w.max_step_width = 2.0 * w.step_width
     # one hip's yaw range: each hip turns about half the step's yaw (the pelvis heads along the feet's mean),
-    # the other half is kept for its lag
-    w.max_step_yaw = q.hip_yaw_range
+    # the other half is kept for its lag; at most MAX_STEP_YAW (the footsteps' frames stay near the heading's)
+    w.max_step_yaw = min(q.hip_yaw_range, MAX_STEP_YAW)
     # footsteps that answer the estimated state at each lift-off: what the sole's CoP cannot absorb of the
     # CoM's error, the next step does
     w.liftoff_feedback = LIFTOFF_FEEDBACK
