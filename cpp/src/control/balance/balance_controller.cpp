@@ -249,18 +249,46 @@ ControllerStatus BalanceController::update(const SensorFrame& frame, ActuatorCom
     dampingCommand(frame, cmd);
     return ControllerStatus::kNotActive;
   }
-  if (!jointsFromEncoders(frame) || !frame.imu.gyro.allFinite() || !frame.imu.accel.allFinite()) {
+  const ControllerStatus estimated = estimate(frame);
+  if (estimated != ControllerStatus::kOk) {
     dampingCommand(frame, cmd);
-    return ControllerStatus::kInputFault;
+    return estimated;
   }
+  const Clock::time_point t_estimated = Clock::now();
+  dyn_.update(q_, v_);
+  const Clock::time_point t_dynamics = Clock::now();
+  attitude();
+  references(frame);
+  momentum_.update(dyn_, v_, ref_);
+  const Clock::time_point t_momentum = Clock::now();
+  const WbcStatus ws = wbc_.solve(dyn_, q_, v_, ref_, J_a_, wbc_out_);
+  const Clock::time_point t_wbc = Clock::now();
+  const ControllerStatus status =
+      ws == WbcStatus::kOk || ws == WbcStatus::kRelaxedLimits ? ControllerStatus::kOk : ControllerStatus::kWbcFallback;
+  rememberMomentumRate(status);
+  mapToActuators(cmd);
+  record(ws);
+  BalanceTelemetry::StageTimes& st = telemetry_.stage_us;
+  st.estimator_us = microseconds(t_start, t_estimated);
+  st.dynamics_us = microseconds(t_estimated, t_dynamics);
+  st.momentum_us = microseconds(t_dynamics, t_momentum);
+  st.wbc_us = microseconds(t_momentum, t_wbc);
+  st.indicators_us = microseconds(t_wbc, Clock::now());
+  st.wbc_assemble_us = wbc_out_.assemble_us;
+  st.wbc_qp_update_us = wbc_out_.qp_update_us;
+  st.wbc_qp_solve_us = wbc_out_.qp_solve_us;
+  return status;
+}
+
+ControllerStatus BalanceController::estimate(const SensorFrame& frame) {
+  if (!jointsFromEncoders(frame) || !frame.imu.gyro.allFinite() || !frame.imu.accel.allFinite())
+    return ControllerStatus::kInputFault;
   BaseStateEkf::FootMeasurements feet;
   legKinematics(feet);
   const BaseStateEkf::NormalForces fz{{frame.foot[0].force.z(), frame.foot[1].force.z()}};
   ekf_.step(frame.imu, config_.dt, fz, feet);
-  if (!ekf_.position().allFinite() || !ekf_.velocity().allFinite() || !ekf_.rotation().allFinite()) {
-    dampingCommand(frame, cmd);
+  if (!ekf_.position().allFinite() || !ekf_.velocity().allFinite() || !ekf_.rotation().allFinite())
     return ControllerStatus::kEstimatorFault;
-  }
   // Estimated full state in Pinocchio's free-flyer coordinates.
   const Mat3& R = ekf_.rotation();
   q_.head<3>() = ekf_.position();
@@ -269,10 +297,10 @@ ControllerStatus BalanceController::update(const SensorFrame& frame, ActuatorCom
   v_.head<3>().noalias() = R.transpose() * ekf_.velocity();
   v_.segment<3>(3) = ekf_.angularVelocity();
   v_.tail(model_.numJoints()) = v_joints_;
-  const Clock::time_point t_estimated = Clock::now();
-  dyn_.update(q_, v_);
-  const Clock::time_point t_dynamics = Clock::now();
+  return ControllerStatus::kOk;
+}
 
+void BalanceController::attitude() {
   // Torso task reference from the attitude law (measured torso rate from the
   // dynamics' forward pass: the WBC forms the torso Jacobian itself).
   // With a reference source the law runs in its heading frame: measured torso
@@ -291,7 +319,9 @@ ControllerStatus BalanceController::update(const SensorFrame& frame, ActuatorCom
     ref_.R_torso = Rz * attitude_.desired();
     ref_.omega_torso = Rz * attitude_.desiredRate() + w_heading;
   }
+}
 
+void BalanceController::references(const SensorFrame& frame) {
   // Standing references: both feet stay in contact for the WBC (or follow the
   // estimator's detection, hold_double_support = false); the angular-momentum
   // rate (and the selected joints' velocities) come from momentum coordination.
@@ -326,13 +356,9 @@ ControllerStatus BalanceController::update(const SensorFrame& frame, ActuatorCom
     push_recovery_.apply(ref_);
   }
   telemetry_.push_recovery_level = push_recovery_.level();
-  momentum_.update(dyn_, v_, ref_);
-  const Clock::time_point t_momentum = Clock::now();
+}
 
-  const WbcStatus ws = wbc_.solve(dyn_, q_, v_, ref_, J_a_, wbc_out_);
-  const Clock::time_point t_wbc = Clock::now();
-  ControllerStatus status =
-      ws == WbcStatus::kOk || ws == WbcStatus::kRelaxedLimits ? ControllerStatus::kOk : ControllerStatus::kWbcFallback;
+void BalanceController::rememberMomentumRate(ControllerStatus status) {
   // the solution's centroidal angular-momentum rate, for next tick's references
   if (status == ControllerStatus::kOk) {
     l_dot_com_wbc_.noalias() = dyn_.centroidalMomentumMatrix().bottomRows<3>() * wbc_out_.v_dot;
@@ -341,7 +367,9 @@ ControllerStatus BalanceController::update(const SensorFrame& frame, ActuatorCom
   } else {
     l_dot_com_wbc_.setZero();
   }
+}
 
+void BalanceController::mapToActuators(ActuatorCommand& cmd) const {
   for (int i = 0; i < numActuators(); ++i) {
     const ActuatorSlot& s = slots_[i];
     double t = 0.0;
@@ -355,8 +383,9 @@ ControllerStatus BalanceController::update(const SensorFrame& frame, ActuatorCom
   }
   cmd.kp.setZero();
   cmd.kd.setZero();
+}
 
-  // telemetry
+void BalanceController::record(WbcStatus ws) {
   telemetry_.q = q_;
   telemetry_.v = v_;
   telemetry_.p_com = dyn_.comPosition();
@@ -394,16 +423,6 @@ ControllerStatus BalanceController::update(const SensorFrame& frame, ActuatorCom
   telemetry_.indicators = computeBalanceIndicators(model_.mass(), model_.gravity(), telemetry_.p_com, telemetry_.v_com,
                                                    SupportPolygon::hull(corners, n), ground_z);
   have_indicators_ = true;
-  BalanceTelemetry::StageTimes& st = telemetry_.stage_us;
-  st.estimator_us = microseconds(t_start, t_estimated);
-  st.dynamics_us = microseconds(t_estimated, t_dynamics);
-  st.momentum_us = microseconds(t_dynamics, t_momentum);
-  st.wbc_us = microseconds(t_momentum, t_wbc);
-  st.indicators_us = microseconds(t_wbc, Clock::now());
-  st.wbc_assemble_us = wbc_out_.assemble_us;
-  st.wbc_qp_update_us = wbc_out_.qp_update_us;
-  st.wbc_qp_solve_us = wbc_out_.qp_solve_us;
-  return status;
 }
 
 }  // namespace poise

@@ -140,6 +140,13 @@ class BalanceController {
   void referenceContext(const SensorFrame& frame, ReferenceContext& ctx) const;
   void legKinematics(BaseStateEkf::FootMeasurements& feet);
   void dampingCommand(const SensorFrame& frame, ActuatorCommand& cmd);
+  // The tick's stages, in order (update() calls them; each RT-safe):
+  ControllerStatus estimate(const SensorFrame& frame);  // encoders → joints, EKF → (q_, v_); a fault status
+  void attitude();                                      // the torso attitude law → ref_.R_torso, omega_torso
+  void references(const SensorFrame& frame);            // the reference source, or standing (push recovery)
+  void rememberMomentumRate(ControllerStatus status);   // the solution's L̇ for the next tick's references
+  void mapToActuators(ActuatorCommand& cmd) const;      // WBC torques → actuators, within their limits
+  void record(WbcStatus ws);                            // telemetry, ZMP, balance indicators
 
   const RobotModel& model_;
   BalanceControllerConfig config_;
