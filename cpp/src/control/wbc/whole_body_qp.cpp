@@ -623,8 +623,8 @@ WbcStatus WholeBodyQp::solve(const FloatingBaseDynamics& dyn, const VecX& q, con
   out.iterations = static_cast<int>(res.info.iter);
   // Solved, or stopped within accept_residual of a solution (WbcConfig::accept_residual).
   // After an infeasibility verdict ProxQP's residuals do not describe the x it
-  // returns (pa45 at touchdowns: pri_res 3e-6 with an ankle motor row at 208
-  // against its 60 N·m): there the rows themselves are checked, each within
+  // returns (small residuals with a torque row far outside its bound): there
+  // the rows themselves are checked, each within
   // accept_residual · (1 + |bound|). Allocation-free (one row product at a time).
   const auto rows_hold = [&](const VecX& x) {
     for (int i = 0; i < n_in_; ++i) {

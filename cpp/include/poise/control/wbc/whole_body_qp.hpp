@@ -107,11 +107,9 @@ struct WbcConfig {
   double torsional_friction{0.02};   ///< μ_z [m]: |τ_z| ≤ μ_z f_z
   double min_normal_force{5.0};      ///< [N] per foot in contact
   /// [N] the friction pyramid counts only the normal force above it,
-  /// |f_x|,|f_y| ≤ μ (f_z − margin), in [0, min_normal_force]. A foot the QP
-  /// keeps near its minimum load carries a few newtons less in reality (the
-  /// F/T cell read 1–3 N where the QP planned 5), and friction planned on
-  /// those newtons is not there: pa45's unloaded foot, pushed sideways at
-  /// 20 N·s, slid 16 cm under the body with margin 0 (and it fell).
+  /// |f_x|,|f_y| ≤ μ (f_z − margin), in [0, min_normal_force]: a foot the QP
+  /// keeps near its minimum load carries a few newtons less in reality, and
+  /// friction planned on those newtons is not there (the foot slides).
   double friction_force_margin{5.0};
   double max_normal_force{1500.0};   ///< [N] per foot
   double cop_margin{0.01};           ///< CoP kept this far inside the sole edges [m]
@@ -122,9 +120,8 @@ struct WbcConfig {
   /// edge still has the ground's friction cone, but in its own frame the cone
   /// and the CoP box lean with it, and a lateral squeeze of the two feet then
   /// reads as extra normal force (f_z,sole ≈ f_z + f_y sin φ) that widens the
-  /// CoP and friction bounds: pa45 used that, pushed forward at 15 N·s, to
-  /// squeeze its feet at the friction limit (±150 N, hip roll at its torque
-  /// limit), rolled them further onto their edges, slid them inward and fell.
+  /// CoP and friction bounds, so the QP can squeeze the feet harder and roll
+  /// them further onto their edges until they slide.
   /// false: the sole's frame (the sole assumed flat on whatever it stands on).
   bool level_ground_contacts{true};
   WbcSole sole;
@@ -146,10 +143,10 @@ struct WbcConfig {
   double eps_abs{1e-6};
   /// A solve that stops unconverged (the iteration limit, or an infeasibility
   /// verdict) with its primal and dual residuals both ≤ this is used, not
-  /// discarded: pa45 at a 0.48 m/s touchdown stopped at 5e-6 / 4e-8 after 10
-  /// iterations, declared infeasible, and fell back for two ticks. After a
-  /// verdict the residuals need not describe the returned x (pa45 at 0.8 m/s
-  /// touchdowns: an ankle motor row at 208 against 60 N·m), so there every
+  /// discarded: touchdowns can end a solve a little above eps_abs, and the
+  /// fallback torques are far worse than such a solution. After a verdict the
+  /// residuals need not describe the returned x (a torque row can then be far
+  /// outside its bound while the residuals are small), so there every
   /// inequality row must also hold within this × (1 + |bound|). The torques
   /// are clipped to the limits either way. ≥ eps_abs.
   double accept_residual{1e-4};
