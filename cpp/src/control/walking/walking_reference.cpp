@@ -141,9 +141,9 @@ void WalkingReference::applyFootstep(const LipmPlan& plan, const ReferenceContex
                                std::sin(support.yaw_foot) * (y_sole - support.p_foot_world.y()));
   const double depth = config_.swing_target_depth +
                        config_.swing_depth_per_step_length * std::max(0.0, step - config_.swing_depth_step_length);
-  // Below the support sole as estimated now, not as held since its touchdown: pa45's feet land
-  // heel first (toe up by ~3°), so the held height sits ~7 mm above the flat foot's, and a target
-  // under it lands late or not at all (the estimate of a flat support foot is stable to < 1 mm).
+  // Below the support sole as estimated now, not as held since its touchdown: a foot landing
+  // heel first holds a height a few mm above the flat foot's, and a target under it lands late
+  // or not at all (the estimate of a flat support foot is stable to < 1 mm).
   const double z_support = ctx.p_sole_world[footIndex(otherSide(side))].z();
   const Vec3 p_sole(x_sole, y_sole, (std::isfinite(z_support) ? z_support : support.p_foot_world.z()) - depth);
   const FootstepUpdate u = scheduler_.setFootstepTarget(side, p_sole, yaw);

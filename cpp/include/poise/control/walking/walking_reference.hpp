@@ -15,8 +15,8 @@
 //             z at the standing height above the support feet, minus the
 //             walking crouch (walking_com_lowering) (followGround:
 //             the estimator's world frame drifts in height by a few mm a step
-//             — leg odometry, a 0.4° pitch error over 0.2 m steps — and a CoM
-//             height held in that frame crouched pa45 80 mm in 13 s at 0.48 m/s);
+//             — leg odometry, a small pitch error over each step — so a CoM
+//             height held in that frame would crouch the robot step by step);
 //        posture: the standing posture, plus the crouch's change
 //             (posture_offset_walking) and the arm swing (arm_swing);
 //        CoM, torso and posture weight scales: blended from 1 (standing) to
@@ -74,7 +74,7 @@ struct WalkingReferenceConfig {
   double z_com{0.85};              ///< the LIPM's CoM height (the MPC's) [m], (0, 5]
   double step_duration{0.4};       ///< the MPC's T_s [s]: must be T_ss + T_ds
   /// The ZMP point of a foot (the MPC's footstep) in its sole frame [m]:
-  /// pa45's standing CoM sits 0.02 m ahead of the ankle.
+  /// where the standing CoM sits over the sole (ahead of the ankle).
   Vec2 zmp_offset_sole{0.02, 0.0};
   double stop_duration{0.8};       ///< CoM to rest over the feet after a stop [s], [0.1, 10]
   /// The swing target sits this far below the support sole's plane [m], [0, 0.05]:
@@ -82,15 +82,14 @@ struct WalkingReferenceConfig {
   /// tracking errors of a few mm; the contact constraint takes over at touchdown.
   /// The plane is the support sole's height as estimated when the target is set
   /// (each plan), not as held since its touchdown (a heel-first landing reads
-  /// high until the foot has rolled flat: pa45 ~7 mm).
+  /// high by a few mm until the foot has rolled flat).
   double swing_target_depth{0.0};
   /// Longer steps land deeper [m of depth per m of step], [0, 0.5]: the target
   /// sits swing_target_depth + swing_depth_per_step_length · max(0, L −
   /// swing_depth_step_length) below, L the footstep's distance ahead of (or
   /// behind) the support foot along its heading [m]. The swing foot lags its
-  /// reference more the faster it moves, and lands differently: pa45 walks best
-  /// at 5 mm for its 0.19 m steps at 0.48 m/s, and at 10 mm for 0.32 m steps
-  /// at 0.8 m/s (5 mm there fell in 2 of 8 runs).
+  /// reference more the faster it moves, so a longer (faster) step needs a
+  /// deeper target to land firmly.
   double swing_depth_per_step_length{0.0};
   double swing_depth_step_length{0.0};  ///< L₀ of that ramp [m], [0, 2]
   /// How fast the CoM-height reference follows the support feet's height [Hz], [0.05, 20]
@@ -98,8 +97,8 @@ struct WalkingReferenceConfig {
   /// Multi-body ZMP compensation, a gain in [0, 1] (0: off). The LIPM's ZMP
   /// ignores the centroidal angular-momentum rate L̇ (mostly the swing leg's):
   /// with it, p_zmp = c − (h/g') c̈ − (L̇_y, −L̇_x)/(m g'), so a CoM that follows
-  /// the LIPM exactly puts the measured ZMP off the plan by L̇/(m g') (pa45 at
-  /// 0.48 m/s: ±140 mm). The CoM reference (x, y) therefore gains gain × the
+  /// the LIPM exactly puts the measured ZMP off the plan by L̇/(m g') (of the order
+  /// of the sole's size while walking). The CoM reference (x, y) therefore gains gain × the
   /// band-passed double integral of (−L̇_y, L̇_x)/(m h), with L̇ the WBC's rate
   /// of the previous tick (ReferenceContext::l_dot_com_world): the CoM wiggles
   /// by a few mm so that the feet need not carry L̇. Only the part above
@@ -110,28 +109,27 @@ struct WalkingReferenceConfig {
   /// 2nd-order double integrator, both at this frequency) [Hz], [0.05, 5]
   double compensation_cutoff_frequency{0.2};
   /// The compensation's input, (−L̇_y, L̇_x)/(m h), is clipped to this per axis
-  /// [m/s²], (0, 20]: the swing leg needs ±1.5 m/s² on pa45 at 0.48 m/s, a
-  /// push's hip strategy far more, and following that would undo it.
+  /// [m/s²], (0, 20]: the swing leg needs a few m/s², a push's hip strategy
+  /// far more, and following that would undo it.
   double compensation_max_acceleration{2.0};
   /// The CoM is lowered by this while walking [m], [0, 0.2] (a quintic over the
   /// start's weight shift, back over the stop): a leg stretched at standing
-  /// (pa45: hip–ankle 0.6955 m against the knee guard's λL = 0.698 m) cannot
-  /// reach a footstep ahead or behind without it, and the WBC's knee guard then
-  /// drops and vaults the CoM every step (the feet's total normal force swung
-  /// 110–720 N at 0.48 m/s). z_com (the LIPM's) is the walking height.
+  /// (hip–ankle near the knee guard's λL) cannot reach a footstep ahead or
+  /// behind without it, and the WBC's knee guard then drops and vaults the CoM
+  /// every step. z_com (the LIPM's) is the walking height.
   double walking_com_lowering{0.0};
   /// The posture reference's change at the full crouch (joints, the WBC's
   /// q_posture order, nv − 6) [rad], |·| ≤ 1; scaled with the crouch's progress.
   /// Without it the standing posture task holds the knees against the lowered
-  /// CoM (pa45: 30 of the 40 mm were lost). Empty: no change. Its size must be
+  /// CoM and most of the crouch is lost. Empty: no change. Its size must be
   /// the controller's q_posture size (checked at activate()).
   VecX posture_offset_walking;
   /// Arm swing (joints, the WBC's q_posture order, nv − 6) [rad/m], |·| ≤ 5:
   /// the posture reference gains lead × arm_swing and its velocity reference
   /// is lead_rate × arm_swing (if sized; momentum coordination then sets the
   /// joints it selects about it), with lead the right foot's reference ahead of the
-  /// left's along the heading [m]. The arms swing against the legs (pa45: the
-  /// left shoulder forward as the right foot leads), so their yaw momentum
+  /// left's along the heading [m]. The arms swing against the legs (the left
+  /// shoulder forward as the right foot leads), so their yaw momentum
   /// cancels part of the legs' (L_z, the whole body's transverse excursion).
   /// Zero with the feet side by side. Empty: no swing. Size checked at activate().
   VecX arm_swing;
@@ -139,33 +137,32 @@ struct WalkingReferenceConfig {
   /// and w_posture, (0, 1] (1: the standing weights). They blend in with the
   /// crouch's progress (start) and back out over the stop (WbcReferences::
   /// torso_weight_scale, posture_weight_scale). A stiff torso sends the swing
-  /// leg's whole reaction through the stance hip to the ankle (pa45 at 0.48 m/s:
-  /// L̇_y ±87 N·m, the CoP pinned at the toe), and the posture task holds the
+  /// leg's whole reaction through the stance hip to the ankle (the CoP pinned
+  /// at the toe), and the posture task holds the
   /// stance leg against the CoM task (the CoP pinned at the inner edge).
   double walking_torso_weight_scale{1.0};
   double walking_posture_weight_scale{1.0};
   /// The same for w_com, [1, 10] (WbcReferences::com_weight_scale): with the
   /// torso sharing the swing leg's momentum, the CoM task otherwise loses the
-  /// acceleration the LIPM plans (pa45 at 0.48 m/s: ZMP error RMS x 44 → 22 mm at 3).
+  /// acceleration the LIPM plans, and the ZMP leaves its plan.
   double walking_com_weight_scale{1.0};
   /// The CoM law's gains while walking, as factors on the WBC's kp_com / kd_com
   /// along the feet's heading (sagittal) and across it (lateral), (0, 4] (1: the
   /// standing gains); blended in and out like the weight scales
   /// (WbcReferences::com_kp_scale, com_kd_scale; the vertical keeps 1). In
   /// single support the ZMP is the CoM's acceleration: an error δc at the step
-  /// frequency f costs (z/g)(2πf)² δc of ZMP, 20 mm per mm on pa45 at 0.48 m/s.
-  /// The standing gains (kp 100/s², kd 20/s) answer the CoM's ±1 mm, ±17 mm/s
-  /// wobble about the plan (from the swing leg's momentum and the double
-  /// support) with up to ±0.5 m/s², i.e. ±40 mm of CoP off the plan; at
-  /// 0.25 / 0.3 sagittally the CoM wobbles a little more and the CoP follows its
-  /// plan (ZMP max error x 38 → 13 mm, see the issue-4 note).
+  /// frequency f costs (z/g)(2πf)² δc of ZMP (about 20 mm per mm at z 0.85 m,
+  /// f 2.5 Hz). The standing gains (kp 100/s², kd 20/s) answer the CoM's
+  /// mm-sized wobble about the plan (from the swing leg's momentum and the
+  /// double support) with tens of mm of CoP off the plan; lower sagittal gains
+  /// let the CoM wobble a little more and the CoP follow its plan.
   double walking_com_kp_scale_sagittal{1.0};
   double walking_com_kd_scale_sagittal{1.0};
   double walking_com_kp_scale_lateral{1.0};
   double walking_com_kd_scale_lateral{1.0};
   double max_normal_force{1500.0}; ///< the WBC's max_normal_force [N] (normal_force_scale's unit), > 0
   /// F/T sensor origin above the sole plane along the sole's z [m], [0, 0.2]: the
-  /// lever arm of the measured ZMP (pa45: the top of its 0.02 m sole plate).
+  /// lever arm of the measured ZMP (e.g. the top of a sole plate).
   double ft_sensor_height{0.02};
 
   /// Throws std::invalid_argument naming the field, its value and the range. Not RT-safe.
