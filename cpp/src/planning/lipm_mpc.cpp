@@ -189,7 +189,7 @@ LipmMpc::LipmMpc(const LipmMpcConfig& config) : config_(config) {
   s.verbose = false;
   // Residuals alone do not check complementarity: a warm start whose shifted
   // multipliers sit on a row that is no longer active can pass them away
-  // from the optimum (seen: 2 mm on a footstep after a step switch). The
+  // from the optimum (footsteps off by mm after a step switch). The
   // duality gap closes that.
   s.check_duality_gap = true;
   s.eps_duality_gap_abs = 100.0 * config_.qp_eps_abs;  // the gap is a product of x and the residuals

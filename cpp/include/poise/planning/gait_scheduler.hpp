@@ -1,6 +1,6 @@
 // GaitScheduler — the phase machine of walking at 1 kHz: which foot is in
 // contact, which swings, how fast a contact is loaded or unloaded, and where
-// the swing foot goes (issue 4, between MPC updates).
+// the swing foot goes (between MPC updates).
 //
 // Conventions. Feet are indexed 0 = left, 1 = right (the WBC's order: x =
 // [v̇; w_left; w_right]); FootSide (lipm_mpc.hpp) names them. World frame, z

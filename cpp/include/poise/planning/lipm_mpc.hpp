@@ -38,16 +38,16 @@
 // end of the current step, p_ref,1 = ξ_1 − R(θ_1) b with
 //     b = ( (v_x T/2)(coth(ωT/2) − 1),  (v_y T/2)(coth(ωT/2) − 1) − s_1 (w/2)(1 − tanh(ωT/2)) ),
 // not at p_0 + one nominal step: anchored at the stance foot, a phase error
-// between the CoM and the feet costs nothing to keep and decayed by ~5 % a
-// step (a step-length oscillation ±15 mm for 20 steps after a start from
-// rest); anchored at the DCM the reference itself corrects it. On the
+// between the CoM and the feet costs nothing to keep and decays only slowly
+// (a step-length oscillation for many steps after a start from rest);
+// anchored at the DCM the reference itself corrects it. On the
 // periodic orbit both anchorings give the same footsteps. The velocity
 // reference of step k is R(θ_k) v_cmd.
 // Constraint tightening (choice): steps 2 … N are planned within σ_p L_max
 // (planned_step_fraction, 0.9); only the next step may use the full L_max.
 // A plan that needs L_max in the future is one disturbance away from
-// infeasible (seen: the start-up from rest rode the bound and fell to 3 mm/s
-// of velocity noise); the (1 − σ_p) L_max kept back is what the next step
+// infeasible (a few mm/s of velocity noise suffice at a start from rest);
+// the (1 − σ_p) L_max kept back is what the next step
 // uses to catch a disturbance.
 // Command saturation (choice): the command is saturated to a fraction σ
 // (command_saturation, 0.8: 0.5 m/s with the defaults) of the fastest
@@ -71,7 +71,7 @@
 // 0.15 / 0.4 = 0.375 m/s, below the paper's own 0.48 m/s walk (a known
 // inconsistency of the seed). We keep T_s and ship L_max = 0.25 m: 0.48 m/s
 // needs 0.192 m steps, and the 30 % margin lets the MPC accelerate and catch
-// a disturbance. The step width w = 0.18 m is pa45's stance (hips ±0.09 m);
+// a disturbance. The step width w = 0.18 m is a stance with the hips ±0.09 m;
 // [w_min, w_max] = [0.12, 0.36] m keeps the 0.10 m-wide soles apart. With
 // σ = 0.8 the fastest reference is 0.8 × 0.25 / 0.4 = 0.5 m/s ≥ 0.48 m/s.
 //

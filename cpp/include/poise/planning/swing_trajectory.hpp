@@ -1,5 +1,5 @@
 // SwingTrajectory — the swing foot's reference from lift-off to touchdown, the
-// 1 kHz piece between MPC updates (issue 4).
+// 1 kHz piece between MPC updates.
 //
 // Conventions. World frame (z up). p_foot_world is the sole frame's origin
 // (the point the WBC's swing task and contact use), yaw_foot its heading about
@@ -18,8 +18,8 @@
 //               foot over its target before it can meet the ground: the
 //               descent reaches the ground plane before T (the target sits
 //               below it, and it lands moving), and a foot that lands while
-//               the quintic still moves stops short (pa45 at 0.48 m/s: 7–16 mm
-//               a step, which the MPC repays with a faster gait).
+//               the quintic still moves stops short of its target (which the
+//               MPC repays with a faster gait).
 //   z:          two quintics joined at the apex t_a = apex_phase · T, where
 //               z = z_apex = max(z_start, z_target) + apex_height with zero
 //               velocity and acceleration: lift-off at rest → apex → target with

@@ -13,20 +13,19 @@
 // com_kd_scale): the CoM task then takes what it needs from the upper body's
 // rotation, whose rate of angular momentum moves the CMP beyond the CoP. The mode stays on
 // while the margin is below trigger_margin and for hold_time after, then
-// blends back out over release_time. pa45: see BalanceControllerConfig's defaults (Python:
-// poise.robots.pa45().balance_controller_config()).
+// blends back out over release_time. A robot's values: its BalanceControllerConfig
+// (Python: poise.robots.<robot>().balance_controller_config()).
 //
 // A sagittal push (the CoM's velocity when the mode engages within 45° of the
 // stance's heading) keeps one axis of the angular-momentum task: the roll axis
 // (the push's horizontal direction, latched), weighted
 // held_roll_momentum_weight_scale × and with the target l̇_ref −
 // held_roll_momentum_damping · L (WbcReferences::angular_momentum_held_axis).
-// Why: with the whole task off, the QP shifted a forward push's load from foot
-// to foot (the summed pitch moment at the toes is the same either way) and
-// nothing held the roll momentum that made: pa45 at 24 N·s forward rocked onto
-// one foot (the other at the 5 N minimum) and the torso rolled 10–28° before
-// it fell. A sideways push is left alone: there one foot unloads anyway, and
-// held pitch or yaw momentum made pa45 fall at 27 N·s (it survives 31 without).
+// Why: with the whole task off, the QP may shift a forward push's load from
+// foot to foot (the summed pitch moment at the toes is the same either way) and
+// nothing holds the roll momentum that makes: the robot rocks onto one foot and
+// the torso rolls. A sideways push is left alone: there one foot unloads anyway,
+// and held pitch or yaw momentum takes from the hip strategy the recovery needs.
 //
 // level ∈ [0, 1] (0: off, the standing weights; 1: the recovery factors),
 // linear in time while blending; the factors are 1 + level (k − 1), the

@@ -52,15 +52,15 @@ struct MomentumCoordinationConfig {
   bool enabled{true};                    ///< off: l̇_ref = −K_l·l and no stage 3 (the comparison baseline)
   double threshold_ratio{0.7};           ///< τ_th as a fraction of the support polygon's moment range, (0, 1]
   double momentum_damping{5.0};          ///< K_l [1/s]
-  /// |l̇_ref| bound per axis [N·m]. The hips can give a transient only: larger
-  /// bounds (30, 80) made pa45 survive smaller pushes (bench push, backward).
+  /// |l̇_ref| bound per axis [N·m]. The hips can give a transient only: a larger
+  /// bound spends their range early and does not recover larger pushes.
   double max_rate{15.0};
   double horizon{0.1};                   ///< T_h [s]: l_ref = l + T_h l̇_ref
   double q_momentum{1.0};                ///< q_m: weight of δ_m [1/(kg·m²/s)²]
   double q_posture{0.02};                ///< q_n: weight of δ_n = ẋ_a − the posture's velocity reference [1/(rad/s)²]
   double velocity_limit_fraction{0.5};   ///< |ẋ_a| ≤ fraction × the joint's velocity limit, (0, 1]
   /// The WBC's angular-momentum task weight while enabled. Weights ≥ 5 let the
-  /// l̇ task win over the CoM height on pa45 (the hip swing lowers the CoM).
+  /// l̇ task win over the CoM height (the hip swing lowers the CoM).
   double wbc_angular_momentum_weight{1.0};
   std::vector<std::string> joints;       ///< stage-3 joints (control-model names); empty → stage 3 off
 
