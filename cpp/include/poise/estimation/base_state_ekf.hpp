@@ -149,7 +149,7 @@ struct EkfConfig {
   /// wrong): no update from it this tick; its contact point is re-anchored to
   /// the kinematics (mean and an independent σ = slip_reanchor_std). 100 ≈ a
   /// 10σ innovation: never reached by noise; one bad update of that size drags
-  /// the base along (seen in MuJoCo: a 0.7 m jump of the base as pa45 fell).
+  /// the base along (a foot slipping in a fall can move the estimate by decimetres).
   double slip_gate_nis{100.0};
   double slip_reanchor_std{0.01};      ///< σ of a re-anchored contact point [m]
 

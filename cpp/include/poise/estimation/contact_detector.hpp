@@ -18,7 +18,7 @@
 
 namespace poise {
 
-/// Thresholds for one foot. Defaults for pa45 (45 kg: 441 N full weight, so
+/// Thresholds for one foot. Defaults for a 45 kg robot (441 N full weight, so
 /// 60 N ≈ 14 % and 30 N ≈ 7 % of the body weight).
 struct ContactDetectorConfig {
   double force_on{60.0};   ///< touchdown threshold on the normal force [N]

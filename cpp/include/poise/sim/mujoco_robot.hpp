@@ -45,7 +45,7 @@ namespace poise::sim {
 /// naming the field, its value and the valid range.
 struct MujocoRobotOptions {
   std::string xml;                 ///< MJCF text (required, non-empty)
-  double timestep{0.0};            ///< [s] override; 0 = keep the XML's (pa45: 1 ms). Valid: 0 or (0, 0.1]
+  double timestep{0.0};            ///< [s] override; 0 = keep the XML's (e.g. 1 ms). Valid: 0 or (0, 0.1]
   // Additive Gaussian sensor noise (std dev, ≥ 0), drawn from std::mt19937_64(seed).
   double gyro_noise{0.0};          ///< [rad/s]
   double accel_noise{0.0};         ///< [m/s²]

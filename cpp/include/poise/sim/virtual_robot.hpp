@@ -21,7 +21,7 @@
 //              after the set's first command, whichever comes first; a motor
 //              without a command keeps its last set-point. EtherCAT: one LRW
 //              frame = one step.
-//   kRealtime  one physics step per model timestep (pa45: 1 kHz) on absolute
+//   kRealtime  one physics step per model timestep (e.g. 1 kHz) on absolute
 //              CLOCK_MONOTONIC deadlines; between steps the devices answer
 //              every frame at once with the latest state and hold the latest
 //              set-points (as hardware does).

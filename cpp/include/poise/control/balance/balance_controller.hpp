@@ -1,4 +1,4 @@
-// BalanceController — the composed 1 kHz tick (../shared/ARCHITECTURE.md):
+// BalanceController — the composed 1 kHz tick (docs/concepts/tick.md):
 //
 //   SensorFrame (actuator space: crank angles, motor encoders, IMU, F/T)
 //     → ParallelAnkle::forward per foot   θ → (roll, pitch), J_a, q̇_ankle = J_a θ̇
