@@ -35,9 +35,9 @@ class MpcScheduler:
     every solve, or k = liftoff_feedback on the first solve of each single
     support (the real ZMP is then on the stance foot, as the LIPM has it) and
     state_feedback on the others. With only the WBC's CoM feedback (k = 0) the
-    footsteps are open-loop; k = 1 at lift-off corrected the same error twice
-    (CoP and footstep) and the step width oscillated into a fall in 4 s; 0.3
-    walked (see the closing notes of issue 4 for the figures).
+    footsteps are open-loop; k = 1 at lift-off corrects the same error twice
+    (through the CoP and the footstep) and the step width oscillates, so a
+    fraction of it is fed back.
 
     Every command goes through one rule, the C++ WalkCommandLimiter (walk_command.hpp), on every path:
     the start from standing (the gait initiation aims at the command one step of acceleration from
@@ -53,8 +53,8 @@ class MpcScheduler:
 
     stop() ramps the command to zero at the rate limit and asks the gait for the stop once the applied
     command is at rest and at least stop_steps steps have passed since stop(): the stop primitive
-    brings the CoM to rest between the feet within one double support, which from 0.48 m/s needs a
-    ZMP far ahead of the front foot (pa45 fell in 3 of 4 stops at 0.48 m/s without the deceleration).
+    brings the CoM to rest between the feet within one double support, which from walking speed needs
+    a ZMP far ahead of the front foot (beyond the sole): the deceleration first brings it within reach.
 
     Saturation figures: `command_saturated` (some command was beyond reach), `reachable` (the current
     command's saturation), `applied` (what the MPC saw last), `saturated_solves` / `rate_limited_solves`

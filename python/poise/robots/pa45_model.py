@@ -193,27 +193,17 @@ class Pa45:
         c.knees = [WbcKneeGuard(f"{s}_knee", p.thigh_length, p.shank_length, p.knee_flexion_nominal)
                    for s in ("left", "right")]
         # Knee guard at λ 0.993 (flexion ≥ 13.6°), not the WbcConfig default 0.97 (≥ 28°): pa45
-        # stands at 30° of flexion, so 0.97 left the knees 2° of extension. A forward push's hip
-        # strategy pitches the trunk forward while the hips move back and the CoM height is held,
-        # which straightens the knees; at 0.97 the guard stopped that at 26° of trunk pitch, and
-        # braking the trunk there sent the capture point back over the toes (at 0.99: 34°, knees at
-        # 16°). `poise bench push --seeds 1,2,3,4` (median): forward 21.6 → 22.9 N·s (0.97 → 0.99),
-        # backward 20.25 → 20.4, left 25.25 → 30.25, right 24.4 → 29.25. With the held roll row and
-        # the softer recovery torso (balance_controller_config), 0.99 → 0.993: forward 23.6 → 23.9
-        # (24.25 with the same values loaded from YAML: round-off moves the boundary ±0.4 N·s);
-        # 0.995 gave forward 24.1 but left 26.25 (from 31); 0.997 / 0.998 forward 23.25 / 20.5 with
-        # seeds down to 20.75 / 19.75. Walking does not reach the guard (0.48 m/s, 20 s: the same
-        # figures to 1e-9 mm at 0.97, 0.99 and 0.993).
+        # stands at 30° of flexion, and a push's hip strategy straightens the knees (trunk forward,
+        # hips back, CoM height held); a guard at the stance's flexion brakes the trunk early and
+        # sends the capture point back over the toes. Walking stays clear of the guard.
         c.knee_lambda = 0.993
         sole = c.sole
         sole.toe, sole.heel, sole.half_width = p.toe_length, p.heel_length, p.sole_half_width
         c.sole = sole
         c.friction = min(0.7, 0.8 * p.foot_friction)  # pyramid inside the real cone, with margin
-        # The CoM's vertical row at 30 × w_com: at equal weights the QP bought CoP moment with
-        # normal force (|τ| ≤ lever · f_z), so the CoM bounced (walking at 0.48 m/s: f_z 210–700 N,
-        # ż ±0.3 m/s, a stance foot unloaded and released by the EKF mid-stance) and a standing
-        # push lifted it. At 30: ż ±0.03 m/s, ZMP RMS x 78 → 55 mm, the forward push survived
-        # 14.5 → 17.75 N·s (issue 3/4 notes).
+        # The CoM's vertical row at 30 × w_com: at equal weights the QP buys CoP moment with
+        # normal force (|τ| ≤ lever · f_z), so the CoM bounces while walking (a stance foot can
+        # unload mid-stance) and a standing push lifts it.
         c.com_height_weight_ratio = 30.0
         c.torso_frame = "torso"
         c.validate()
@@ -235,50 +225,31 @@ class Pa45:
         m.joints = [f"{s}_hip_{a}" for s in ("left", "right") for a in ("pitch", "roll")] + ["waist_yaw"] + \
                    [f"{s}_shoulder_{a}" for s in ("left", "right") for a in ("pitch", "roll")]
         c.momentum = m
-        # Standing push recovery (push_recovery.hpp): once the capture point is within 3 cm of the
-        # support polygon's edge, w_torso 30 → 0.3 (now 0.09, below), w_posture 1 → 0.1, the angular-momentum task off,
-        # w_com 100 → 500 and the CoM law's kd 20 → 30 /s, until 1 s after it came back, then blended
-        # back over 1 s: the CoM task takes the upper body's rotation (the hip strategy) instead of
-        # the torso task holding it upright. `poise bench push` (ranges over runs that differ only in
-        # round-off): forward 20.0 → 22.0–22.5 N·s, backward 16.0 → 20.25–20.5, left 22.75 → 25.0,
-        # right 22.75 → 24.5–25.0 (1.20–1.23 / 1.32–1.34 / 1.17 / 1.15–1.17 × the ankle-only bound;
-        # issue 3 note, eighth session; seed 1, knee guard λ 0.97; with λ 0.99 see wbc_config).
-        # With the standing w_com and kd: 21.0 / 17.5 / 23.75 / 23.75.
-        # The soft torso and posture all the time slid the unloaded foot 14 mm under a 20 N·s
-        # sideways push (6 mm with the mode).
-        # A sagittal push keeps the angular-momentum task's roll row (push_recovery.hpp), at
-        # 10 × w_angular_momentum with 2 /s of damping: with the whole task off the QP rocked a
-        # forward push's load from foot to foot (one sole at the 5 N minimum for 100 ms at a time)
-        # and the torso rolled 10–28° before it fell. `poise bench push --seeds 1,2,3,4` (median):
-        # forward 22.875 → 23.5 N·s, backward 20.375 → 20.0; sideways pushes are not affected.
-        # With the roll held, the recovery's torso goes softer, w_torso 30 → 0.09 (× 0.003): the
-        # torso task's damping (kd 20 /s on a trunk pitching at ~3.5 rad/s) was braking the hip
-        # strategy; forward 23.5 → 23.6, with the knee guard at 0.993 (wbc_config) 23.9. The
-        # posture is not: × 0.03 gave forward 20.6, × 0.2 22.4.
+        # Standing push recovery (push_recovery.hpp): near the support polygon's edge the CoM task
+        # (w_com × 5, kd × 1.5) takes the upper body's rotation (the hip strategy) instead of the
+        # torso task holding it upright; only while needed, since a soft torso and posture all the
+        # time let an unloaded foot slide under a sideways push.
+        # A sagittal push keeps the angular-momentum task's roll row (10 × w_angular_momentum, 2 /s
+        # of damping), or the QP rocks the push's load from foot to foot and the torso rolls.
+        # The torso goes very soft (w_torso × 0.003): its damping (kd 20 /s on a trunk pitching at
+        # a few rad/s) would brake the hip strategy. The posture keeps the mode's default scale.
         pr = c.push_recovery
         pr.enabled = True
         pr.torso_weight_scale = 0.003
         pr.com_weight_scale, pr.com_kd_scale = 5.0, 1.5
         pr.held_roll_momentum_weight_scale, pr.held_roll_momentum_damping = 10.0, 2.0
         c.push_recovery = pr
-        # pa45's IMU class (industrial MEMS, calibrated at turn-on): gyro bias
-        # repeatability ≤ 0.1 °/s. The EkfConfig default prior (0.01 rad/s) let the
-        # walking's kinematic errors move the bias estimate: 2.7° of orientation
-        # error after 30 s at 0.48 m/s in MuJoCo (bias-free gyro), 0.9° with this.
+        # pa45's IMU class (industrial MEMS, calibrated at turn-on): gyro bias repeatability
+        # ≤ 0.1 °/s; the wider default prior lets walking's kinematic errors move the bias estimate.
         e = c.ekf
         e.init_gyro_bias_std = 0.002
-        # The accelerometer's bias is all but held at zero (calibrated: ≤ 1 mg, which costs at most
-        # b/g = 0.06° of tilt if left unestimated). Walking's kinematic errors (the trailing sole
-        # rises ~4 mm as it pivots on its toe before lift-off, while still in contact) move the bias
-        # estimate, and the pitch estimate with it (bias-free accelerometer in MuJoCo, 0.48 m/s):
-        # prior 0.05 m/s² (the EkfConfig default): 1.85° in 20 s; 0.01: 0.76° in 60 s, the CoP then
-        # 18 mm ahead of its reference on average (the true CoM leans ahead of the estimate's);
-        # 0.002: 0.05° in 60 s, 6 mm.
+        # The accelerometer's bias is all but held at zero (calibrated: ≤ 1 mg, at most b/g = 0.06°
+        # of tilt if left unestimated): a wider prior lets walking's kinematic errors (the trailing
+        # sole pivots on its toe while still in contact) move the bias estimate and the pitch with it.
         e.init_accel_bias_std = 0.002
-        # A landing foot's load chatters across the F/T thresholds (60 / 30 N) while the
-        # WBC's load ramp takes it up: with the default 3-tick dwell the EKF released and
-        # re-anchored it 2–3 times per touchdown (193 touchdowns for 72 steps in 30 s at
-        # 0.48 m/s; 77 with 15 ticks, velocity RMSE 0.0159 → 0.0147 m/s).
+        # A landing foot's load chatters across the F/T thresholds (60 / 30 N) while the WBC's
+        # load ramp takes it up: 15 ticks (15 ms) of dwell keep the EKF from releasing and
+        # re-anchoring it several times per touchdown.
         ct = e.contact
         ct.dwell_ticks = 15
         e.contact = ct

@@ -13,8 +13,7 @@ survived and that first fall. The result is the largest impulse below which
 every scanned impulse was survived.
 
 Near that boundary survival is chaotic: the sensor noise's seed alone moves
-it by up to ~5 N·s (pa45 defaults, seeds 1–4: left 26.25–31.0 N·s, forward
-23.5–24.25; seeds 5–8 forward 22.25–24.25). The fall is decided within ~0.3 s after the push, by whether
+it by a few N·s. The fall is decided within ~0.3 s after the push, by whether
 the upper body's rotation, braked before the pelvis tilts too far, leaves the
 capture point inside the feet. `max_impulse_over_seeds` repeats
 the search once per noise seed and reports the median, with the spread.
