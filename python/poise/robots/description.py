@@ -172,7 +172,7 @@ def to_mjcf(tree: RobotTree, *, fixed_base: bool = False, floor_friction: float 
     w('  <compiler angle="radian" inertiafromgeom="false" autolimits="true"/>')
     # Solver options chosen for cost at equal physics (bench sim.mj_step; tests/python/test_sim_robot.py):
     #  * Euler, explicit in damping: the joint damping is far inside the explicit stability
-    #    bound (pa45 at 1 ms: max eig(h·M⁻¹·D) = 0.026 ≪ 2), so implicitfast's second
+    #    bound (at 1 ms max eig(h·M⁻¹·D) is of order 0.01 ≪ 2), so implicitfast's second
     #    factorization of M − h·∂f/∂v (damping only: the motors have no velocity terms) bought
     #    nothing but cost;
     #  * elliptic friction cones: the true Coulomb cone, and 3 rows per sole contact instead of

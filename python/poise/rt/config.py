@@ -6,8 +6,8 @@ actuator order; each motor's torque limit is its actuator's ctrlrange (the
 ankle crank motors: the ankle motor limit), its MIT fixed-point torque range
 20 % wider so the limit itself is representable. The stand-up PD (800 N·m/rad,
 10 N·m·s/rad) holds pa45 upright for the seconds before the balance
-controller takes over; at 300 N·m/rad it tips backwards by 0.2 rad in 1.5 s
-(measured over the CAN lockstep pair).
+controller takes over; a much softer PD lets the robot tip backwards
+before the handover.
 """
 from __future__ import annotations
 

@@ -416,7 +416,7 @@ def walking_figures(a: dict, *, mass: float, height: float, speed_cmd: float, st
     out["gait_period_s"] = float(2.0 * np.diff(td_t).mean()) if td_t.size >= 3 else None
     period = out["gait_period_s"] or 0.8
     # true CoM − reference. The reference lives in the estimator's world frame, whose horizontal
-    # position and yaw drift slowly (unobservable: 0.1–0.35 m over 60 s, and with the yaw drift the
+    # position and yaw drift slowly (unobservable: decimetres over a minute, and with the yaw drift the
     # path curves, so a linear detrend leaves most of it). That drift is removed as the moving average
     # of (estimate − truth) over two gait periods; the estimator's faster errors stay in the figure.
     ec = 1000.0 * (com[:2] - a["com_ref"][:2, win])
