@@ -47,12 +47,7 @@ def main(argv=None) -> int:
         r = walk.run_walk(first.forward, a.duration, lateral=first.lateral, yaw_rate=first.yaw_rate,
                           command_changes=changes, seed=i + 1, steady_after=1.0)
         s = r.summary
-        arr = _core.closed_loop_log_arrays(r.log)
-        t, v = arr["time"], arr["com_velocity_true"][:2]
-        k = int(round(0.8 / float(np.median(np.diff(t)))))
-        w = t > 1.0
-        kern = np.ones(k) / k
-        speed = np.hypot(np.convolve(v[0, w], kern, "valid"), np.convolve(v[1, w], kern, "valid"))
+        speed = walk.period_speed(_core.closed_loop_log_arrays(r.log))
         lim = s["command_limits"]
         bound = math.hypot(lim["max_speed_mps"], lim["max_lateral_mps"])
         ok = (not s["fell"]) and speed.size > 0 and speed.max() < 1.1 * bound + 0.05

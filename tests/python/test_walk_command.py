@@ -106,14 +106,9 @@ def _check_walk(first: WalkCommand, changes) -> None:
     s = r.summary
     assert not s["fell"], (first, changes, s["fall_reason"])
     lim = s["command_limits"]
-    a = _core.closed_loop_log_arrays(r.log)
-    t, v = a["time"], a["com_velocity_true"][:2]
-    # the walked speed: the true CoM's velocity averaged over a gait period (0.8 s) stays within the
-    # reachable bound (with a margin for the sway and the tracking error)
-    n = int(round(0.8 / float(np.median(np.diff(t)))))
-    walking = t > 1.0
-    kernel = np.ones(n) / n
-    speed = np.hypot(np.convolve(v[0, walking], kernel, "valid"), np.convolve(v[1, walking], kernel, "valid"))
+    # the walked speed, averaged over a gait period, stays within the reachable bound (with a margin for the
+    # sway and the tracking error)
+    speed = walk.period_speed(_core.closed_loop_log_arrays(r.log))
     bound = math.hypot(lim["max_speed_mps"], lim["max_lateral_mps"])
     assert speed.max() < 1.1 * bound + 0.05, (first, changes, float(speed.max()), bound)
     every = [first] + [c for _, c in changes]

@@ -370,6 +370,16 @@ def _moving_average(x: np.ndarray, t: np.ndarray, window: float) -> np.ndarray:
     return (c[hi] - c[lo]) / (hi - lo)
 
 
+def period_speed(log_arrays: dict, *, period: float = 0.8, after: float = 1.0) -> np.ndarray:
+    """The true CoM's horizontal speed [m/s] averaged over `period` seconds (a gait period: the sway averages
+    out), from `after` seconds on, of a log (poise.closed_loop_log_arrays)."""
+    t, v = log_arrays["time"], log_arrays["com_velocity_true"][:2]
+    n = int(round(period / float(np.median(np.diff(t)))))
+    w = t > after
+    kernel = np.ones(n) / n
+    return np.hypot(np.convolve(v[0, w], kernel, "valid"), np.convolve(v[1, w], kernel, "valid"))
+
+
 def left_leg_motors(robot) -> tuple:
     """The left leg's actuators: its joints, a parallel ankle's two motors in place of its pitch and roll."""
     leg = robot.spec.legs["left"]
