@@ -70,7 +70,7 @@ def test_pa45_variants_stand_pushed_on_derived_defaults(name):
     assert s["qp_failures"] == 0
 
 
-@pytest.mark.parametrize("robot", ["pa45-serial", "pa45-small", "talos"])
+@pytest.mark.parametrize("robot", ["pa45-serial", "pa45-small", "g1", "talos"])
 def test_untuned_robots_walk(vendor_robots, robot):
     path = vendor_robots.get(robot, robot)
     s = run_walk(0.3, 20.0, robot=path).summary

@@ -185,9 +185,16 @@ def init_robot(urdf: str | pathlib.Path, out: str | pathlib.Path, *, mjcf: str |
         guessed.append("upper_body.arm_swing (each arm's first joint about y)")
     else:
         arm_swing = []
-    # the torso: the body both arms branch from (without arms: below the last upper-body joint, else the base)
+    # the torso: the body both arms branch from (each arm's first joint off the midline); without arms, the
+    # common ancestor of the upper-body joints, else the base
+    off_midline = [n for n in upper if abs(pd.oMi[pm.getJointId(n)].translation[1]) > 0.05]
+    shoulders = []
+    for side_sign in (1.0, -1.0):
+        side_joints = [n for n in off_midline if np.sign(pd.oMi[pm.getJointId(n)].translation[1]) == side_sign]
+        if side_joints:
+            shoulders.append(min(side_joints, key=lambda n: len(chain(n))))
     torso = info.root
-    branches = arm_swing or upper
+    branches = shoulders if len(shoulders) == 2 else upper
     if branches:
         paths = [chain(n) for n in branches]
         common = paths[0][:-1]

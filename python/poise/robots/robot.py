@@ -238,18 +238,37 @@ class Robot:
 
     def _default_momentum_joints(self) -> list:
         """The hips' pitch and roll and the upper-body joints whose moving subtree carries at least
-        dflt.MOMENTUM_JOINT_MASS of the robot (the waist and the shoulders, not the forearms and hands)."""
+        dflt.MOMENTUM_JOINT_MASS of the robot (the waist and the shoulders, not the forearms and hands), but not
+        a joint between the base and the torso that tilts the torso (a horizontal axis at the stance): the torso
+        task holds that tilt, and momentum coordination moving it against the task rocks the robot."""
         import pinocchio as pin
 
         pm = pin.buildModelFromXML(self.urdf(), pin.JointModelFreeFlyer())
+        pd = pm.createData()
+        q = pin.neutral(pm)
+        stance = self.stance()
+        for i, jn in enumerate(self.control_model().joint_names):
+            q[pm.joints[pm.getJointId(jn)].idx_q] = stance[i]
+        pin.forwardKinematics(pm, pd, q)
         sub = np.zeros(pm.njoints)
         for i in range(pm.njoints - 1, 0, -1):
             sub[i] += pm.inertias[i].mass
             sub[pm.parents[i]] += sub[i]
         total = sub[1]
+        torso_chain, i = set(), pm.frames[pm.getFrameId(self.spec.torso)].parentJoint
+        while i > 1:
+            torso_chain.add(pm.names[i])
+            i = pm.parents[i]
+
+        def tilts_torso(j: str) -> bool:
+            axis = np.array(self.spec.urdf.joints[j]["axis"], float)
+            a = pd.oMi[pm.getJointId(j)].rotation @ (axis / np.linalg.norm(axis))
+            return j in torso_chain and abs(a[2]) < 0.9
+
         legs = [self.spec.legs[s] for s in SIDES]
         return [leg.hip_pitch for leg in legs] + [leg.hip_roll for leg in legs] + \
-            [j for j in self.spec.upper_body if sub[pm.getJointId(j)] >= dflt.MOMENTUM_JOINT_MASS * total]
+            [j for j in self.spec.upper_body
+             if sub[pm.getJointId(j)] >= dflt.MOMENTUM_JOINT_MASS * total and not tilts_torso(j)]
 
     def _knee_flexion_at_zero(self, side: str) -> float:
         """Knee flexion (0 straight) at knee angle 0: the stance's flexion less the stance's knee angle. The

@@ -64,7 +64,8 @@ FIELDS = {
     "legs.<side>.sole.outer": "sole extent away from the other foot [m], > 0",
     "upper_body.joints": "controlled joints besides the legs (waist, arms) (list of str)",
     "upper_body.momentum": "momentum coordination's stage-3 joints (default: the hips' pitch and roll and the "
-                           "upper-body joints that move at least 5 % of the robot's mass) (list of str)",
+                           "upper-body joints that move at least 5 % of the robot's mass, but not a waist joint "
+                           "that tilts the torso) (list of str)",
     "upper_body.arm_swing": "[left, right] shoulder pitch joints that swing against the legs while walking "
                             "(optional, list of 2 str)",
     "locked": "joints held fixed, at the stated angle: {joint: angle [rad]} (hands, head, grippers)",
