@@ -123,6 +123,25 @@ class Robot:
                                                contact_frames=list(self.contact_frames))
         return self._model
 
+    def pinocchio_at_stance(self) -> tuple:
+        """(model, data, q): Pinocchio's model of the control URDF (free flyer) at the stance, forward
+        kinematics done. A fresh model each call (configure time)."""
+        import pinocchio as pin
+
+        pm = pin.buildModelFromXML(self.urdf(), pin.JointModelFreeFlyer())
+        pd = pm.createData()
+        q = pin.neutral(pm)
+        stance = self.stance()
+        for i, jn in enumerate(self.control_model().joint_names):
+            q[pm.joints[pm.getJointId(jn)].idx_q] = stance[i]
+        pin.forwardKinematics(pm, pd, q)
+        return pm, pd, q
+
+    def joint_axis_world(self, joint: str, pm, pd) -> np.ndarray:
+        """The joint's unit axis in the world frame for the kinematics in (pm, pd) (pinocchio_at_stance)."""
+        axis = np.array(self.spec.urdf.joints[joint]["axis"], dtype=float)
+        return pd.oMi[pm.getJointId(joint)].rotation @ (axis / np.linalg.norm(axis))
+
     def stance(self) -> np.ndarray:
         """The nominal stance in control-model joint order [rad]."""
         names = list(self.control_model().joint_names)
@@ -241,15 +260,7 @@ class Robot:
         dflt.MOMENTUM_JOINT_MASS of the robot (the waist and the shoulders, not the forearms and hands), but not
         a joint between the base and the torso that tilts the torso (a horizontal axis at the stance): the torso
         task holds that tilt, and momentum coordination moving it against the task rocks the robot."""
-        import pinocchio as pin
-
-        pm = pin.buildModelFromXML(self.urdf(), pin.JointModelFreeFlyer())
-        pd = pm.createData()
-        q = pin.neutral(pm)
-        stance = self.stance()
-        for i, jn in enumerate(self.control_model().joint_names):
-            q[pm.joints[pm.getJointId(jn)].idx_q] = stance[i]
-        pin.forwardKinematics(pm, pd, q)
+        pm, pd, q = self.pinocchio_at_stance()
         sub = np.zeros(pm.njoints)
         for i in range(pm.njoints - 1, 0, -1):
             sub[i] += pm.inertias[i].mass
@@ -261,9 +272,7 @@ class Robot:
             i = pm.parents[i]
 
         def tilts_torso(j: str) -> bool:
-            axis = np.array(self.spec.urdf.joints[j]["axis"], float)
-            a = pd.oMi[pm.getJointId(j)].rotation @ (axis / np.linalg.norm(axis))
-            return j in torso_chain and abs(a[2]) < 0.9
+            return j in torso_chain and abs(self.joint_axis_world(j, pm, pd)[2]) < 0.9
 
         legs = [self.spec.legs[s] for s in SIDES]
         return [leg.hip_pitch for leg in legs] + [leg.hip_roll for leg in legs] + \
@@ -283,14 +292,11 @@ class Robot:
         """+1 if the hip–ankle distance shrinks as the knee angle grows (flexion positive), −1 otherwise."""
         import pinocchio as pin
 
-        pm = pin.buildModelFromXML(self.urdf(), pin.JointModelFreeFlyer())
-        pd = pm.createData()
+        pm, pd, q = self.pinocchio_at_stance()
         leg = self.spec.legs[side]
 
         def dist(dk):
-            qf = pin.neutral(pm)
-            for i, n in enumerate(self.control_model().joint_names):
-                qf[pm.joints[pm.getJointId(n)].idx_q] = self.stance()[i]
+            qf = q.copy()
             qf[pm.joints[pm.getJointId(leg.knee)].idx_q] += dk
             pin.forwardKinematics(pm, pd, qf)
             return np.linalg.norm(pd.oMi[pm.getJointId(leg.ankle.pitch)].translation -
@@ -363,15 +369,11 @@ class Robot:
         if self.spec.settle_gains is not None:
             kp, kd = self.spec.settle_gains
             return np.full(n, kp), np.full(n, kd), np.zeros(n)
-        pm = pin.buildModelFromXML(self.urdf(), pin.JointModelFreeFlyer())
+        pm, pd, q = self.pinocchio_at_stance()
         for j, a in self.armature().items():
             pm.armature[pm.joints[pm.getJointId(j)].idx_v] = a
-        pd = pm.createData()
-        q = pin.neutral(pm)
         names = list(self.control_model().joint_names)
         stance = self.stance()
-        for i, jn in enumerate(names):
-            q[pm.joints[pm.getJointId(jn)].idx_q] = stance[i]
         g = pin.computeGeneralizedGravity(pm, pd, q)
         M = pin.crba(pm, pd, q)
         pin.computeJointJacobians(pm, pd, q)

@@ -57,21 +57,8 @@ from .stand import controller_config, fall_criteria_text, make_robot
 
 def _joint_axes_world(robot, joints) -> dict:
     """Each joint's axis in the world frame at the robot's stance (unit vectors)."""
-    import pinocchio as pin
-
-    pm = pin.buildModelFromXML(robot.urdf(), pin.JointModelFreeFlyer())
-    pd = pm.createData()
-    qf = pin.neutral(pm)
-    stance = robot.stance()
-    for i, n in enumerate(robot.control_model().joint_names):
-        qf[pm.joints[pm.getJointId(n)].idx_q] = stance[i]
-    pin.forwardKinematics(pm, pd, qf)
-    out = {}
-    for j in joints:
-        axis = np.array(robot.spec.urdf.joints[j]["axis"], dtype=float)
-        a = pd.oMi[pm.getJointId(j)].rotation @ (axis / np.linalg.norm(axis))
-        out[j] = a
-    return out
+    pm, pd, _ = robot.pinocchio_at_stance()
+    return {j: robot.joint_axis_world(j, pm, pd) for j in joints}
 
 
 def crouch_posture_offset(robot, lowering: float) -> np.ndarray:
