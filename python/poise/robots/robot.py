@@ -51,6 +51,13 @@ class Robot:
         from .sim_model import build_mjcf
         return build_mjcf(self)
 
+    @functools.cached_property
+    def _sim_model(self):
+        """The simulation model compiled once (mujoco.MjModel): read for its joints, sites and actuators."""
+        import mujoco
+
+        return mujoco.MjModel.from_xml_string(self.mjcf())
+
     @property
     def ankle_joints(self) -> list:
         """[left roll, left pitch, right roll, right pitch] joint names (MujocoRobotOptions.ankle_joints)."""
@@ -61,7 +68,7 @@ class Robot:
         """Height of the F/T sensors' site above the sole frame in the simulation model [m]."""
         import mujoco
 
-        m = mujoco.MjModel.from_xml_string(self.mjcf())
+        m = self._sim_model
         site = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, "left_ft")
         if site < 0:
             raise RobotFileError(f"{self.path}: the simulation model has no site 'left_ft' (poise's F/T contract)")
@@ -85,7 +92,7 @@ class Robot:
             default = self.spec.simulation["armature"]
             out = {j: self.spec.simulation_armature.get(j, default) for j in controlled}
             return {j: v for j, v in out.items() if v > 0}
-        m = mujoco.MjModel.from_xml_string(self.mjcf())
+        m = self._sim_model
         out = {}
         names = set(self.spec.urdf.joints)
         for j in range(m.njnt):
@@ -171,7 +178,7 @@ class Robot:
         """Top of the simulation model's highest geom at its nominal pose, above the floor [m]."""
         import mujoco
 
-        m = mujoco.MjModel.from_xml_string(self.mjcf())
+        m = self._sim_model
         d = mujoco.MjData(m)
         mujoco.mj_forward(m, d)
         body_geoms = [g for g in range(m.ngeom) if m.geom_bodyid[g] != 0]
@@ -181,7 +188,7 @@ class Robot:
         """Actuator names of the simulation model, in its order."""
         import mujoco
 
-        m = mujoco.MjModel.from_xml_string(self.mjcf())
+        m = self._sim_model
         names = []
         for a in range(m.nu):
             j = m.actuator_trnid[a][0]
