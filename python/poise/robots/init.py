@@ -43,8 +43,9 @@ def init_robot(urdf: str | pathlib.Path, out: str | pathlib.Path, *, mjcf: str |
     import mujoco
     import pinocchio as pin
 
-    from .robot_file import RobotSpec, UrdfInfo, locked_urdf
     import xml.etree.ElementTree as ET
+
+    from .robot_file import UrdfInfo
 
     urdf = pathlib.Path(urdf).resolve()
     out = pathlib.Path(out)

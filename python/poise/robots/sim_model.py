@@ -12,7 +12,6 @@ Not RT-safe (configure time). A parallel ankle's linkage is not built from a URD
 """
 from __future__ import annotations
 
-import math
 import pathlib
 import re
 import warnings
