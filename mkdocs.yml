@@ -47,6 +47,7 @@ nav:
       - Walking: concepts/walking.md
       - Walking commands and their limits: concepts/walking_commands.md
       - Buses, poise_rt and the virtual robot: concepts/realtime.md
+      - The papers poise implements: concepts/papers.md
   - How-to:
       - Tune the controller: howto/tune.md
       - Run poise_rt: howto/run-poise-rt.md

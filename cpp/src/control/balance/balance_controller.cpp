@@ -71,7 +71,7 @@ BalanceController::BalanceController(const RobotModel& model, const BalanceContr
       wbc_(model, wbcConfigFor(config)),
       momentum_(model, config.momentum, config.wbc),
       attitude_(config.torso_attitude),
-      push_recovery_(config.push_recovery),
+      standing_(config.push_recovery, config.hold_double_support),
       torso_frame_id_(model.frameId(config.wbc.torso_frame)) {
   const int nj = model.numJoints();
   for (int k = 0; k < 2; ++k) {
@@ -189,7 +189,6 @@ bool BalanceController::activate(const SensorFrame& frame) {
   ref_.a_com.setZero();
   ref_.R_torso = dyn_.frameRotation(model_.frameId(config_.wbc.torso_frame));
   attitude_.reset(ref_.R_torso);
-  push_recovery_.reset();
   have_indicators_ = false;
   ref_.q_posture = q_joints_;
   ref_.v_posture.setZero();
@@ -198,11 +197,10 @@ bool BalanceController::activate(const SensorFrame& frame) {
     ref_.p_foot[k] = dyn_.contactPosition(k);
     ref_.R_foot[k] = dyn_.contactRotation(k);
   }
-  if (source_) {
-    ReferenceContext ctx;
-    referenceContext(frame, ctx);
-    source_->activate(ctx, ref_);
-  }
+  ReferenceContext ctx;
+  referenceContext(frame, ctx);
+  standing_.activate(ctx, ref_);
+  if (source_) source_->activate(ctx, ref_);
   telemetry_.p_com_ref = ref_.p_com;
   l_dot_com_wbc_.setZero();
   active_ = true;
@@ -222,6 +220,10 @@ void BalanceController::referenceContext(const SensorFrame& frame, ReferenceCont
   ctx.v_com_world = dyn_.comVelocity();
   ctx.l_dot_com_world = l_dot_com_wbc_;
   ctx.mass = model_.mass();
+  for (int k = 0; k < 2; ++k) ctx.contact_detected[k] = ekf_.inContact(k);
+  ctx.previous.valid = have_indicators_;
+  ctx.previous.capture_point_margin = telemetry_.indicators.capture_point_margin;
+  ctx.previous.v_com_xy = telemetry_.v_com.head<2>();
 }
 
 void BalanceController::dampingCommand(const SensorFrame& frame, ActuatorCommand& cmd) {
@@ -322,12 +324,9 @@ void BalanceController::attitude() {
 }
 
 void BalanceController::references(const SensorFrame& frame) {
-  // Standing references: both feet stay in contact for the WBC (or follow the
-  // estimator's detection, hold_double_support = false); the angular-momentum
-  // rate (and the selected joints' velocities) come from momentum coordination.
-  // The posture's velocity reference is the reference source's each tick (zero
-  // without one; walking: the arm swing); momentum coordination then sets the
-  // selected joints' about it. The weight scales are the source's too (1 without one).
+  // Every source starts from the neutral weight scales and a zero posture
+  // velocity (walking sets the arm swing's); momentum coordination then sets
+  // the selected joints' velocities about it.
   ref_.v_posture.setZero();
   ref_.com_weight_scale = 1.0;
   ref_.torso_weight_scale = 1.0;
@@ -338,24 +337,13 @@ void BalanceController::references(const SensorFrame& frame) {
   ref_.angular_momentum_held_damping = 0.0;
   ref_.com_kp_scale.setIdentity();
   ref_.com_kd_scale.setIdentity();
-  if (source_) {
-    ReferenceContext ctx;
-    referenceContext(frame, ctx);
+  ReferenceContext ctx;
+  referenceContext(frame, ctx);
+  if (source_)
     source_->update(ctx, ref_);
-  } else {
-    if (!config_.hold_double_support)
-      for (int k = 0; k < 2; ++k)
-        ref_.in_contact[k] = ekf_.inContact(k) || (ref_.in_contact[k] && !ekf_.inContact(1 - k));
-    // standing: the hip strategy's weights while the last tick's capture point is at the edge
-    // (none before the first tick's indicators)
-    if (have_indicators_) {
-      const Vec2 x_heading = (dyn_.contactRotation(0).col(0) + dyn_.contactRotation(1).col(0)).head<2>();
-      push_recovery_.update(telemetry_.indicators.capture_point_margin, Vec2(telemetry_.v_com.head<2>()), x_heading,
-                            config_.dt);
-    }
-    push_recovery_.apply(ref_);
-  }
-  telemetry_.push_recovery_level = push_recovery_.level();
+  else
+    standing_.update(ctx, ref_);
+  telemetry_.push_recovery_level = standing_.pushRecovery().level();
 }
 
 void BalanceController::rememberMomentumRate(ControllerStatus status) {

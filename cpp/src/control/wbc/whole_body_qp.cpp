@@ -378,76 +378,95 @@ WholeBodyQp::WholeBodyQp(WholeBodyQp&&) noexcept = default;
 WbcStatus WholeBodyQp::solve(const FloatingBaseDynamics& dyn, const VecX& q, const VecX& v, const WbcReferences& ref,
                              const std::array<Mat2, 2>& ankle_jacobian, WbcOutput& out) {
   using Clock = std::chrono::steady_clock;
-  const auto us = [](Clock::time_point a, Clock::time_point b) {
-    return std::chrono::duration<double, std::micro>(b - a).count();
-  };
   const auto t_start = Clock::now();
-  const WbcConfig& c = config_;
+  if (out.v_dot.size() != nv_) out.v_dot.setZero(nv_);  // first call only (sizing)
+  if (out.tau.size() != nj_) out.tau.setZero(nj_);
+  out.qp_update_us = out.qp_solve_us = 0.0;
+  eliminate(dyn, ref.in_contact);
+  assembleCost(dyn, q, v, ref);
+  assembleConstraints(dyn, q, v, ref, ankle_jacobian);
+  out.assemble_us = std::chrono::duration<double, std::micro>(Clock::now() - t_start).count();
+  // Never hand non-finite data to the solver (a NaN reference, a bad state).
+  if (!(allFiniteBySum(H_) && allFiniteBySum(g_) && allFiniteBySum(C_) && allFiniteBySum(l_) && allFiniteBySum(u_))) {
+    fallback(v, ankle_jacobian, out);
+    return out.status;
+  }
+  bool relaxed = false;
+  if (!solveWithRetries(ref, out, relaxed)) {
+    restart_solver_ = true;
+    fallback(v, ankle_jacobian, out);
+    return out.status;
+  }
+  mapToTorques(dyn, ankle_jacobian, out);
+  out.failures = failures_;
+  if (relaxed) ++relaxed_solves_;
+  out.relaxed_solves = relaxed_solves_;
+  out.status = relaxed ? WbcStatus::kRelaxedLimits : WbcStatus::kOk;
+  return out.status;
+}
+
+void WholeBodyQp::eliminate(const FloatingBaseDynamics& dyn, const std::array<bool, 2>& in_contact) {
   Impl& I = *impl_;
   const MatX& M = dyn.massMatrix();
   const VecX& h = dyn.nonlinearEffects();
-  const int nv = nv_, nj = nj_, nz = nz_;
-  if (out.v_dot.size() != nv) out.v_dot.setZero(nv);  // first call only (sizing)
-  if (out.tau.size() != nj) out.tau.setZero(nj);
-  out.qp_update_us = out.qp_solve_us = 0.0;
-  const bool in_contact[2] = {ref.in_contact[0], ref.in_contact[1]};
-
-  // ---------------------------------------------------------------- elimination x = T z + t
+  const int nv = nv_, nz = nz_;
   I.n_dep = 0;
-  {
-    int i = 0;
-    if (in_contact[0] || in_contact[1]) {
-      // z = [v̇_base; v̇_upper; w_right (double support) | v̇_swing leg (single support)]
-      for (int a = 0; a < 6; ++a) I.free_x[i++] = a;
-      for (int u : upper_) I.free_x[i++] = u;
-      const int third = (in_contact[0] && in_contact[1]) ? nv + 6 : leg_start_[in_contact[0] ? 1 : 0];
-      for (int a = 0; a < 6; ++a) I.free_x[i++] = third + a;
-      // contact: J_k,base v̇_base + J_k,leg v̇_leg + J̇_k v = 0  →  v̇_leg = B v̇_base + b
-      for (int k = 0; k < 2; ++k) {
-        if (!in_contact[k]) continue;
-        const Mat6X& J = dyn.contactJacobian(k);
-        const Eigen::PartialPivLU<Mat6> lu(J.middleCols<6>(leg_start_[k]));
-        const Mat6 B = lu.solve(J.leftCols<6>());
-        const Vec6 b = lu.solve(dyn.contactDrift(k));
-        DependentBlock& D = I.dep[I.n_dep++];
-        D.row = leg_start_[k];
-        D.ncols = 6;
-        D.B.leftCols<6>() = -B;
-        D.b = -b;
-      }
-      // floating-base rows: M_b v̇ + h_b − Σ_k J_k,baseᵀ w_k = 0, solved for one wrench
-      I.E.setZero();
-      I.e = h.head<6>();
-      I.reduce(M.topRows<6>(), 0, I.E, I.e);
-      const int kw = in_contact[0] ? 0 : 1;
-      if (in_contact[0] && in_contact[1]) I.E.rightCols<6>() -= dyn.contactJacobian(1).leftCols<6>().transpose();
-      const Eigen::PartialPivLU<Mat6> lub(dyn.contactJacobian(kw).leftCols<6>().transpose());
-      DependentBlock& W = I.dep[I.n_dep++];
-      W.row = nv + 6 * kw;
-      W.ncols = nz;
-      W.B = lub.solve(I.E);
-      W.b = lub.solve(I.e);
-    } else {
-      // no contact: z = [v̇_left leg; v̇_upper; v̇_right leg], v̇_base from the base rows
-      for (int a = 0; a < 6; ++a) I.free_x[i++] = leg_start_[0] + a;
-      for (int u : upper_) I.free_x[i++] = u;
-      for (int a = 0; a < 6; ++a) I.free_x[i++] = leg_start_[1] + a;
-      I.E.setZero();
-      I.e = h.head<6>();
-      I.reduce(M.topRows<6>(), 0, I.E, I.e);
-      const Eigen::LLT<Mat6> llt(M.topLeftCorner<6, 6>());
+  int i = 0;
+  if (in_contact[0] || in_contact[1]) {
+    // z = [v̇_base; v̇_upper; w_right (double support) | v̇_swing leg (single support)]
+    for (int a = 0; a < 6; ++a) I.free_x[i++] = a;
+    for (int u : upper_) I.free_x[i++] = u;
+    const int third = (in_contact[0] && in_contact[1]) ? nv + 6 : leg_start_[in_contact[0] ? 1 : 0];
+    for (int a = 0; a < 6; ++a) I.free_x[i++] = third + a;
+    // contact: J_k,base v̇_base + J_k,leg v̇_leg + J̇_k v = 0  →  v̇_leg = B v̇_base + b
+    for (int k = 0; k < 2; ++k) {
+      if (!in_contact[k]) continue;
+      const Mat6X& J = dyn.contactJacobian(k);
+      const Eigen::PartialPivLU<Mat6> lu(J.middleCols<6>(leg_start_[k]));
+      const Mat6 B = lu.solve(J.leftCols<6>());
+      const Vec6 b = lu.solve(dyn.contactDrift(k));
       DependentBlock& D = I.dep[I.n_dep++];
-      D.row = 0;
-      D.ncols = nz;
-      D.B = llt.solve(I.E);
-      D.B = -D.B;
-      D.b = -llt.solve(I.e);
+      D.row = leg_start_[k];
+      D.ncols = 6;
+      D.B.leftCols<6>() = -B;
+      D.b = -b;
     }
-    std::fill(I.z_of_x.begin(), I.z_of_x.end(), -1);
-    for (int k = 0; k < nz; ++k) I.z_of_x[I.free_x[k]] = k;
+    // floating-base rows: M_b v̇ + h_b − Σ_k J_k,baseᵀ w_k = 0, solved for one wrench
+    I.E.setZero();
+    I.e = h.head<6>();
+    I.reduce(M.topRows<6>(), 0, I.E, I.e);
+    const int kw = in_contact[0] ? 0 : 1;
+    if (in_contact[0] && in_contact[1]) I.E.rightCols<6>() -= dyn.contactJacobian(1).leftCols<6>().transpose();
+    const Eigen::PartialPivLU<Mat6> lub(dyn.contactJacobian(kw).leftCols<6>().transpose());
+    DependentBlock& W = I.dep[I.n_dep++];
+    W.row = nv + 6 * kw;
+    W.ncols = nz;
+    W.B = lub.solve(I.E);
+    W.b = lub.solve(I.e);
+  } else {
+    // no contact: z = [v̇_left leg; v̇_upper; v̇_right leg], v̇_base from the base rows
+    for (int a = 0; a < 6; ++a) I.free_x[i++] = leg_start_[0] + a;
+    for (int u : upper_) I.free_x[i++] = u;
+    for (int a = 0; a < 6; ++a) I.free_x[i++] = leg_start_[1] + a;
+    I.E.setZero();
+    I.e = h.head<6>();
+    I.reduce(M.topRows<6>(), 0, I.E, I.e);
+    const Eigen::LLT<Mat6> llt(M.topLeftCorner<6, 6>());
+    DependentBlock& D = I.dep[I.n_dep++];
+    D.row = 0;
+    D.ncols = nz;
+    D.B = llt.solve(I.E);
+    D.B = -D.B;
+    D.b = -llt.solve(I.e);
   }
+  std::fill(I.z_of_x.begin(), I.z_of_x.end(), -1);
+  for (int k = 0; k < nz; ++k) I.z_of_x[I.free_x[k]] = k;
+}
 
-  // ---------------------------------------------------------------- cost
+void WholeBodyQp::assembleCost(const FloatingBaseDynamics& dyn, const VecX& q, const VecX& v, const WbcReferences& ref) {
+  const WbcConfig& c = config_;
+  Impl& I = *impl_;
+  const int nv = nv_, nj = nj_, nz = nz_;
   // ½ Σ_i β_i ‖J_i v̇ − target_i‖² = ½ ‖Jz z + rz‖² (rows weighted by √β)
   int rows = 0;
   const auto addTask = [&](const auto& J, const auto& target, double weight) {
@@ -491,8 +510,16 @@ WbcStatus WholeBodyQp::solve(const FloatingBaseDynamics& dyn, const VecX& q, con
     H_.topLeftCorner(n, n).noalias() += D.B.leftCols(n).transpose() * I.tmp6.leftCols(n);
     g_.head(n).noalias() += D.B.leftCols(n).transpose() * gk;
   }
+}
 
-  // ---------------------------------------------------------------- inequalities lo ≤ C x ≤ hi
+void WholeBodyQp::assembleConstraints(const FloatingBaseDynamics& dyn, const VecX& q, const VecX& v,
+                                      const WbcReferences& ref, const std::array<Mat2, 2>& ankle_jacobian) {
+  const WbcConfig& c = config_;
+  Impl& I = *impl_;
+  const MatX& M = dyn.massMatrix();
+  const VecX& h = dyn.nonlinearEffects();
+  const int nv = nv_, nj = nj_;
+  const bool in_contact[2] = {ref.in_contact[0], ref.in_contact[1]};
   C_.setZero();
   I.coff.setZero();
   I.lo.setConstant(-kInf);
@@ -580,15 +607,17 @@ WbcStatus WholeBodyQp::solve(const FloatingBaseDynamics& dyn, const VecX& q, con
     l_[r] = I.lo[r] <= -kInf ? -kInf : I.lo[r] - I.coff[r];
     u_[r] = I.hi[r] >= kInf ? kInf : I.hi[r] - I.coff[r];
   }
-  const auto t_assembled = Clock::now();
-  out.assemble_us = us(t_start, t_assembled);
+}
 
-  // ---------------------------------------------------------------- solve
-  // Never hand non-finite data to the solver (a NaN reference, a bad state).
-  if (!(allFiniteBySum(H_) && allFiniteBySum(g_) && allFiniteBySum(C_) && allFiniteBySum(l_) && allFiniteBySum(u_))) {
-    fallback(v, ankle_jacobian, out);
-    return out.status;
-  }
+bool WholeBodyQp::solveWithRetries(const WbcReferences& ref, WbcOutput& out, bool& relaxed) {
+  using Clock = std::chrono::steady_clock;
+  const auto us = [](Clock::time_point a, Clock::time_point b) {
+    return std::chrono::duration<double, std::micro>(b - a).count();
+  };
+  const auto t_assembled = Clock::now();
+  const WbcConfig& c = config_;
+  Impl& I = *impl_;
+  const int nj = nj_, nz = nz_;
   auto& qp = impl_->qp;
   if (!initialized_) {
     qp.init(H_, g_, proxsuite::nullopt, proxsuite::nullopt, C_, l_, u_);  // allocates: first tick only
@@ -644,7 +673,7 @@ WbcStatus WholeBodyQp::solve(const FloatingBaseDynamics& dyn, const VecX& q, con
     return !verdict || rows_hold(r.x);
   };
   bool solved = usable(res);
-  bool relaxed = false;
+  relaxed = false;
   if (!solved) {
     // The joint position/velocity limits, taken as acceleration bounds over the
     // horizon, can contradict contact + torque limits together (e.g. a knee
@@ -680,11 +709,16 @@ WbcStatus WholeBodyQp::solve(const FloatingBaseDynamics& dyn, const VecX& q, con
     }
     solved = I.x.allFinite();
   }
-  if (!solved) {
-    restart_solver_ = true;
-    fallback(v, ankle_jacobian, out);
-    return out.status;
-  }
+  return solved;
+}
+
+void WholeBodyQp::mapToTorques(const FloatingBaseDynamics& dyn, const std::array<Mat2, 2>& ankle_jacobian,
+                               WbcOutput& out) {
+  const WbcConfig& c = config_;
+  Impl& I = *impl_;
+  const MatX& M = dyn.massMatrix();
+  const VecX& h = dyn.nonlinearEffects();
+  const int nv = nv_, nj = nj_;
   I.x_prev = I.x;
 
   out.v_dot = I.x.head(nv);
@@ -714,11 +748,6 @@ WbcStatus WholeBodyQp::solve(const FloatingBaseDynamics& dyn, const VecX& q, con
     out.ankle_motor_torque[k] = tau_motor;
   }
   tau_prev_ = out.tau;
-  out.failures = failures_;
-  if (relaxed) ++relaxed_solves_;
-  out.relaxed_solves = relaxed_solves_;
-  out.status = relaxed ? WbcStatus::kRelaxedLimits : WbcStatus::kOk;
-  return out.status;
 }
 
 // ------------------------------------------------------------------ reference (full space)

@@ -5,9 +5,10 @@
 //     → leg kinematics                    s_k = foot contact point in the base frame
 //     → BaseStateEkf::step                p, v, R of the base (never ground truth)
 //     → FloatingBaseDynamics::update      at the estimated (q, v)
-//     → references (standing: hold the CoM and feet captured at activate();
-//       with a ReferenceSource attached, e.g. walking: whatever it writes)
-//     → MomentumCoordination::update      l̇_ref, selected joints' velocity refs (seed 000 §3.3)
+//     → TorsoAttitude                     the torso orientation reference
+//     → ReferenceSource::update           StandingReference (CoM and feet captured at
+//                                         activate(), the hip strategy) or an attached one (walking)
+//     → MomentumCoordination::update      l̇_ref, selected joints' velocity refs
 //     → WholeBodyQp::solve                τ (serial-equivalent), ankle motor torques
 //     → ActuatorCommand                   motors: τ; ankle cranks: J_aᵀ τ_ankle
 //
@@ -20,6 +21,7 @@
 #include "poise/common/robot_io.hpp"
 #include "poise/control/balance/balance_indicators.hpp"
 #include "poise/control/balance/push_recovery.hpp"
+#include "poise/control/balance/standing_reference.hpp"
 #include "poise/control/balance/reference_source.hpp"
 #include "poise/control/balance/torso_attitude.hpp"
 #include "poise/control/momentum/momentum_coordination.hpp"
@@ -126,6 +128,7 @@ class BalanceController {
   /// Not RT-safe in the sense that it changes behaviour: not from inside a tick.
   void setReferenceSource(ReferenceSource* source) { source_ = source; }
   ReferenceSource* referenceSource() const { return source_; }
+  const StandingReference& standing() const { return standing_; }
 
  private:
   enum class Role : std::uint8_t { kJoint, kCrankA, kCrankB };
@@ -143,7 +146,7 @@ class BalanceController {
   // The tick's stages, in order (update() calls them; each RT-safe):
   ControllerStatus estimate(const SensorFrame& frame);  // encoders → joints, EKF → (q_, v_); a fault status
   void attitude();                                      // the torso attitude law → ref_.R_torso, omega_torso
-  void references(const SensorFrame& frame);            // the reference source, or standing (push recovery)
+  void references(const SensorFrame& frame);            // the attached reference source, or standing
   void rememberMomentumRate(ControllerStatus status);   // the solution's L̇ for the next tick's references
   void mapToActuators(ActuatorCommand& cmd) const;      // WBC torques → actuators, within their limits
   void record(WbcStatus ws);                            // telemetry, ZMP, balance indicators
@@ -157,7 +160,7 @@ class BalanceController {
   WholeBodyQp wbc_;
   MomentumCoordination momentum_;
   TorsoAttitude attitude_;
-  PushRecoveryMode push_recovery_;
+  StandingReference standing_;  // the references when no other source is attached
   std::size_t torso_frame_id_{0};
   std::vector<ActuatorSlot> slots_;
   std::array<int, 2> ankle_roll_{}, ankle_pitch_{};

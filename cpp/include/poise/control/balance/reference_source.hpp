@@ -1,5 +1,6 @@
-// ReferenceSource — the hook through which a behaviour (walking) writes the
-// BalanceController's WBC references each tick instead of the standing ones.
+// ReferenceSource — the hook through which a behaviour writes the
+// BalanceController's WBC references each tick: standing (StandingReference,
+// the controller's own, used when nothing else is attached) or walking.
 //
 // The controller calls activate() once at its own activate() (after it has
 // captured the standing references) and update() every tick after the
@@ -32,6 +33,13 @@ struct ReferenceContext {
   /// CoM, world axes (A_G,ang v̇ + Ȧ_G,ang v) [N·m]; zero after a fallback tick
   Vec3 l_dot_com_world{Vec3::Zero()};
   double mass{0.0};                                   ///< robot mass [kg]
+  std::array<bool, 2> contact_detected{{true, true}};  ///< the estimator's contact detection, left/right
+  /// The previous tick's balance indicators (BalanceTelemetry): invalid before the first tick.
+  struct Previous {
+    bool valid{false};
+    double capture_point_margin{0.0};  ///< signed distance of the capture point inside the support polygon [m]
+    Vec2 v_com_xy{Vec2::Zero()};       ///< CoM velocity, world x/y [m/s]
+  } previous;
 };
 
 class ReferenceSource {

@@ -277,6 +277,19 @@ class WholeBodyQp {
 
  private:
   struct Impl;
+  // solve()'s stages, in order; each RT-safe, writing into the members below.
+  /// x = T z + t: the contacts' and the floating base's equalities solved for the dependent rows of x.
+  void eliminate(const FloatingBaseDynamics& dyn, const std::array<bool, 2>& in_contact);
+  /// H, g: the weighted tasks, the posture and the regularization, reduced to z.
+  void assembleCost(const FloatingBaseDynamics& dyn, const VecX& q, const VecX& v, const WbcReferences& ref);
+  /// C, l, u: friction, CoP, normal force, torque (ankles in motor space) and joint limit rows, reduced to z.
+  void assembleConstraints(const FloatingBaseDynamics& dyn, const VecX& q, const VecX& v, const WbcReferences& ref,
+                           const std::array<Mat2, 2>& ankle_jacobian);
+  /// ProxQP on (H, g, C, l, u), retried once with the joint-limit rows relaxed;
+  /// true if a usable solution is in the full-space x; `relaxed` tells whether the retry gave it.
+  bool solveWithRetries(const WbcReferences& ref, WbcOutput& out, bool& relaxed);
+  /// v̇, wrenches and joint torques from x; torques clipped to the joint and motor limits.
+  void mapToTorques(const FloatingBaseDynamics& dyn, const std::array<Mat2, 2>& ankle_jacobian, WbcOutput& out);
   void fallback(const VecX& v, const std::array<Mat2, 2>& ankle_jacobian, WbcOutput& out);
   /// Joint j's acceleration bounds from its position/velocity limits over the look-ahead horizon. RT-safe.
   void accelerationBounds(int j, const VecX& q, const VecX& v, double& lo, double& hi) const;

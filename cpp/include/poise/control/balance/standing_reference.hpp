@@ -1,0 +1,33 @@
+// StandingReference — the references of standing, as a ReferenceSource like
+// walking: both feet held in contact for the WBC (or following the
+// estimator's contact detection when hold_double_support is off), the CoM,
+// feet and posture where activate() captured them, and the hip strategy
+// (PushRecoveryMode) scaling the task weights while the capture point is at the
+// support polygon's edge. The BalanceController runs it whenever no other
+// source is attached.
+#pragma once
+
+#include "poise/control/balance/push_recovery.hpp"
+#include "poise/control/balance/reference_source.hpp"
+
+namespace poise {
+
+class StandingReference final : public ReferenceSource {
+ public:
+  /// `hold_double_support`: keep both feet in contact whatever the estimator
+  /// detects. The config is validated by the caller. Not RT-safe.
+  StandingReference(const PushRecoveryConfig& push_recovery, bool hold_double_support);
+
+  /// Keeps the captured standing references; resets the hip strategy. Not RT-safe.
+  void activate(const ReferenceContext& ctx, WbcReferences& ref) override;
+  /// Contact flags and the hip strategy's weight factors. RT-safe.
+  void update(const ReferenceContext& ctx, WbcReferences& ref) noexcept override;
+
+  const PushRecoveryMode& pushRecovery() const { return push_recovery_; }
+
+ private:
+  PushRecoveryMode push_recovery_;
+  bool hold_double_support_{true};
+};
+
+}  // namespace poise

@@ -1,0 +1,22 @@
+#include "poise/control/balance/standing_reference.hpp"
+
+namespace poise {
+
+StandingReference::StandingReference(const PushRecoveryConfig& push_recovery, bool hold_double_support)
+    : push_recovery_(push_recovery), hold_double_support_(hold_double_support) {}
+
+void StandingReference::activate(const ReferenceContext& /*ctx*/, WbcReferences& /*ref*/) { push_recovery_.reset(); }
+
+void StandingReference::update(const ReferenceContext& ctx, WbcReferences& ref) noexcept {
+  if (!hold_double_support_)
+    for (int k = 0; k < 2; ++k)
+      ref.in_contact[k] = ctx.contact_detected[k] || (ref.in_contact[k] && !ctx.contact_detected[1 - k]);
+  // The hip strategy acts on the previous tick's capture point (none before the first tick's indicators).
+  if (ctx.previous.valid) {
+    const Vec2 x_heading = (ctx.R_sole_world[0].col(0) + ctx.R_sole_world[1].col(0)).head<2>();
+    push_recovery_.update(ctx.previous.capture_point_margin, ctx.previous.v_com_xy, x_heading, ctx.dt);
+  }
+  push_recovery_.apply(ref);
+}
+
+}  // namespace poise
