@@ -1,5 +1,5 @@
 """Field-bus figures: the two buses on UDP loopback (127.0.0.1), host and
-emulated devices in one process, timed in C++ (poise._core.bench).
+emulated devices in one process, timed in C++ (poise._bench).
 
 bus.can_udp.roundtrip — CAN over UDP (cannelloni framing) with MIT-mode
 motors: `median_us`/`p99_us` are one CanMitBus tick for 12 motors + sensors
@@ -37,9 +37,10 @@ def _summary(samples, prefix: str = "") -> dict:
 
 def _can_udp_roundtrip() -> dict:
     import poise
+    import poise._bench
 
-    lock = poise._core.bench.time_can_udp_roundtrip(MOTORS, SAMPLES, False)
-    thr = poise._core.bench.time_can_udp_roundtrip(MOTORS, SAMPLES, True)
+    lock = poise._bench.time_can_udp_roundtrip(MOTORS, SAMPLES, False)
+    thr = poise._bench.time_can_udp_roundtrip(MOTORS, SAMPLES, True)
     out = _summary(lock["per_tick"])
     out.update(_summary(lock["per_motor"], "per_motor_"))
     out.update(_summary(thr["per_tick"], "threaded_"))
@@ -51,9 +52,10 @@ def _can_udp_roundtrip() -> dict:
 
 def _ethercat_udp_cycle() -> dict:
     import poise
+    import poise._bench
 
-    lock = poise._core.bench.time_ethercat_udp_cycle(MOTORS, SAMPLES, False)
-    thr = poise._core.bench.time_ethercat_udp_cycle(MOTORS, SAMPLES, True)
+    lock = poise._bench.time_ethercat_udp_cycle(MOTORS, SAMPLES, False)
+    thr = poise._bench.time_ethercat_udp_cycle(MOTORS, SAMPLES, True)
     out = _summary(lock["per_cycle"])
     out.update(_summary(thr["per_cycle"], "threaded_"))
     out.update({"drives": MOTORS, "slaves": int(lock["slaves"]), "image_bytes": int(lock["image_bytes"]),

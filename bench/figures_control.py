@@ -67,6 +67,7 @@ def _ankle_jacobians(desc):
 
 def _wbc_tick(robot: str = "pa45") -> dict:
     import poise
+    import poise._bench
 
     desc = _robot(robot)
     model = desc.control_model()
@@ -74,7 +75,7 @@ def _wbc_tick(robot: str = "pa45") -> dict:
     jac = _ankle_jacobians(desc)
     config = desc.wbc_config()
     wbc = poise.WholeBodyQp(model, config)
-    phases = poise._core.bench.time_wbc_tick(model, config, q, jac, SAMPLES, 1, True)
+    phases = poise._bench.time_wbc_tick(model, config, q, jac, SAMPLES, 1, True)
     out = timing.summarize_us(phases["total"])
     for name in ("assemble", "qp_update", "qp_solve"):
         out[f"{name}_median_us"] = round(float(np.median(phases[name])), 2)

@@ -1,6 +1,6 @@
 """Dynamics figures on pa45's control model (free flyer + 21 joints, nv = 27).
 
-dynamics.rnea       pinocchio::rnea(q, v, a) called from C++ (poise._core.bench)
+dynamics.rnea       pinocchio::rnea(q, v, a) called from C++ (poise._bench)
 dynamics.crba       pinocchio::crba(q) (upper triangle, armature included)
 dynamics.centroidal FloatingBaseDynamics::updateCentroidal: A_G, h_G, Ȧ_G v, CoM, J_com
 dynamics.update     FloatingBaseDynamics::update: M, nle, g, CoM, centroidal, 2 contact
@@ -87,8 +87,9 @@ def _mujoco_peer():
 
 def _poise(which: str) -> dict:
     import poise._core as core
+    import poise._bench
     _, model = _robot()
-    out = timing.summarize_us(core.bench.time_dynamics(model, which, SAMPLES, BATCH, SEED))
+    out = timing.summarize_us(poise._bench.time_dynamics(model, which, SAMPLES, BATCH, SEED))
     out.update({"robot": "pa45", "nv": model.nv, "batch": BATCH})
     return out
 

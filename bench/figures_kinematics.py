@@ -2,7 +2,7 @@
 
 ankle.both — for the left and the right ankle: closed-form IK q → θ, Newton FK
 θ → q warm-started from the previous tick, and the Jacobian J_a, over a smooth
-random walk of in-range ankle angles. Timed in C++ (poise._core.bench), since
+random walk of in-range ankle angles. Timed in C++ (poise._bench), since
 a ~1 µs cost cannot be measured through Python calls. Target: ≤ 2 µs median.
 """
 from __future__ import annotations
@@ -42,8 +42,9 @@ def _ankles():
 
 def ankle_both() -> dict:
     import poise._core as core
+    import poise._bench
     left, right, source = _ankles()
-    samples = core.bench.time_ankle_both(left, right, SAMPLES, BATCH, SEED)
+    samples = poise._bench.time_ankle_both(left, right, SAMPLES, BATCH, SEED)
     out = timing.summarize_us(samples)
     out.update({"geometry": source, "batch": BATCH, "target_median_us": 2.0})
     return out

@@ -21,9 +21,10 @@ NOISE_MPS = 0.002
 
 def _mpc_solve() -> dict:
     import poise
+    import poise._bench
 
     config = poise.LipmMpcConfig()
-    r = poise._core.bench.time_mpc_solve(config, 0.48, 100.0, SAMPLES, NOISE_MPS, 1)
+    r = poise._bench.time_mpc_solve(config, 0.48, 100.0, SAMPLES, NOISE_MPS, 1)
     out = timing.summarize_us(r["total"])
     iterations = np.asarray(r["iterations"])
     status = np.asarray(r["status"])

@@ -13,7 +13,9 @@ demand.
 The TSID problem, term by term against WholeBodyQp (whole_body_qp.hpp):
   * model: pin.buildModelFromXML(pa45().urdf(), JointModelFreeFlyer) + the
     same armature (TSID rotor_inertias, gear ratio 1: added to M's diagonal);
-  * CoM task (w_com, kp_com, kd_com), TaskComEquality;
+  * CoM task (w_com, kp_com, kd_com): two TaskComEquality masked to the
+    horizontal rows (w_com) and the vertical row (com_height_weight_ratio ·
+    w_com), as poise weights them;
   * torso orientation: TaskSE3Equality on "torso", mask [0 0 0 1 1 1] (w_torso);
   * angular momentum: TaskAMEquality, l̇_ref = 0 (w_angular_momentum);
   * posture: TaskJointPosture, reference = joint zeros (w_posture);
@@ -37,8 +39,10 @@ torque limit is a box on the serial-equivalent joints, not poise's motor-space
 parallelogram); TSID keeps all equalities (v̇ and 24 point forces, dense
 eiquadprog), poise eliminates them (nv − 6 variables).
 
-Timing: poise's number is a C++ loop (poise._core.bench.time_wbc_tick, as
-wbc.tick); TSID's is a Python loop over its Python binding
+Timing: poise's numbers are C++ loops (poise._bench.time_wbc_tick): the QP
+alone as wbc.tick, and with FloatingBaseDynamics.update inside the loop (the
+same work as TSID's computeProblemData + solve: ratio_poise_with_dynamics_over_tsid).
+TSID's is a Python loop over its Python binding
 (sample.second_derivative(a) → setReference → computeProblemData → solve), so
 it includes the Python→C++ call overhead of those calls per tick (measured
 and reported: python_call_us, the time of one trivial TSID getter call).
@@ -131,16 +135,26 @@ class _TsidProblem:
             form.addRigidContact(contact, c.w_force_reg, 1.0, 0)
             self.contacts.append(contact)
 
-        # CoM
-        self.com_task = tsid.TaskComEquality("com", robot)
-        self.com_task.setKp(c.kp_com * np.ones(3))
-        self.com_task.setKd(c.kd_com * np.ones(3))
-        form.addMotionTask(self.com_task, c.w_com, 1, 0.0)
+        # CoM: poise weights the horizontal rows w_com and the vertical row com_height_weight_ratio · w_com,
+        # so TSID gets two masked CoM tasks (one task when the ratio is 1)
         self.com_sample = tsid.TrajectorySample(3)
         self.com_sample.value(np.array(robot.com(data)))
         self.com_sample.derivative(np.zeros(3))
         self.com_sample.second_derivative(np.zeros(3))
-        self.com_task.setReference(self.com_sample)
+        ratio = float(c.com_height_weight_ratio)
+        self.com_rows_weighted_apart = ratio != 1.0 and hasattr(tsid.TaskComEquality, "setMask")
+        masks = ([(np.array([1.0, 1.0, 0.0]), c.w_com), (np.array([0.0, 0.0, 1.0]), ratio * c.w_com)]
+                 if self.com_rows_weighted_apart else [(None, c.w_com)])
+        self.com_tasks = []
+        for i, (mask, weight) in enumerate(masks):
+            task = tsid.TaskComEquality(f"com{i}", robot)
+            task.setKp(c.kp_com * np.ones(3))
+            task.setKd(c.kd_com * np.ones(3))
+            if mask is not None:
+                task.setMask(mask)
+            task.setReference(self.com_sample)
+            form.addMotionTask(task, weight, 1, 0.0)
+            self.com_tasks.append(task)
 
         # torso orientation (angular part only), reference R = identity as poise's default
         torso = tsid.TaskSE3Equality("torso", robot, c.torso_frame)
@@ -203,9 +217,13 @@ class _TsidProblem:
         self.solver.resize(form.nVar, form.nEq, form.nIn)
         self.nVar, self.nEq, self.nIn = form.nVar, form.nEq, form.nIn
 
-    def tick(self, a_com):
+    def set_demand(self, a_com):
         self.com_sample.second_derivative(a_com)
-        self.com_task.setReference(self.com_sample)
+        for task in self.com_tasks:
+            task.setReference(self.com_sample)
+
+    def tick(self, a_com):
+        self.set_demand(a_com)
         hqp = self.form.computeProblemData(0.0, self.q, self.v)
         return self.solver.solve(hqp)
 
@@ -240,12 +258,20 @@ def _tsid_peer() -> dict:
     except ImportError:
         return {"skipped": SKIP}
 
+    import poise._bench
+
     poise, desc, model, config, q, jac = _poise_problem()
-    # poise, timed in C++ exactly as wbc.tick
-    phases = poise._core.bench.time_wbc_tick(model, config, q, jac, SAMPLES, 1, True)
+    # poise, timed in C++ as wbc.tick (the QP alone), and with the dynamics update before it in the same loop:
+    # TSID's computeProblemData redoes Pinocchio's forward pass, so the second is the same work on both sides
+    phases = poise._bench.time_wbc_tick(model, config, q, jac, SAMPLES, 1, True)
+    full = poise._bench.time_wbc_tick(model, config, q, jac, SAMPLES, 1, True, with_dynamics=True)
+    solver = "ProxQP 0.8 dense (equalities eliminated)"
     out = {"robot": "pa45", "samples": SAMPLES,
            "poise": timing.summarize_us(phases["total"]) | {"qp_variables": int(phases["qp_variables"]),
-                                                            "solver": "ProxQP 0.8 dense (equalities eliminated)"}}
+                                                            "solver": solver, "timed": "WholeBodyQp.solve"},
+           "poise_with_dynamics": timing.summarize_us(full["total"]) | {
+               "dynamics_median_us": round(float(np.median(full["dynamics"])), 2), "solver": solver,
+               "timed": "FloatingBaseDynamics.update + WholeBodyQp.solve"}}
     nominal_p = _poise_solution(poise, model, config, q, jac, np.zeros(3))
     try:
         peer = _TsidProblem(tsid, pin, desc, model, config, q, nominal_p["wbc"])
@@ -264,8 +290,7 @@ def _tsid_peer() -> dict:
     failures = 0
     for i in range(SAMPLES):
         t0 = time.perf_counter_ns()
-        peer.com_sample.second_derivative(demands[i])
-        peer.com_task.setReference(peer.com_sample)
+        peer.set_demand(demands[i])
         hqp = peer.form.computeProblemData(0.0, peer.q, peer.v)
         t1 = time.perf_counter_ns()
         sol = peer.solver.solve(hqp)
@@ -283,6 +308,11 @@ def _tsid_peer() -> dict:
         "solver": "SolverHQuadProgFast (eiquadprog)",
         "python_call_us": round(float(np.median(getter)), 3), "python_calls_per_tick": 4}
     out["ratio_poise_over_tsid"] = round(out["poise"]["median_us"] / out["tsid"]["median_us"], 3)
+    # the same work on both sides: dynamics update + task/constraint assembly + solve
+    out["ratio_poise_with_dynamics_over_tsid"] = round(
+        out["poise_with_dynamics"]["median_us"] / out["tsid"]["median_us"], 3)
+    out["ratio_p99_poise_with_dynamics_over_tsid"] = round(
+        out["poise_with_dynamics"]["p99_us"] / out["tsid"]["p99_us"], 3)
     out["pinocchio"] = pin.__version__
 
     dyn = nominal_p["dyn"]
@@ -295,8 +325,15 @@ def _tsid_peer() -> dict:
         "row), no knee-guard row, ankle torque limit a box on the serial-equivalent joints (poise: motor-space "
         "parallelogram), all equalities kept (dense eiquadprog on v_dot + point forces); poise eliminates them. "
         "TSID's time is a Python loop: it includes the Python->C++ overhead of python_calls_per_tick calls "
-        "(~python_call_us each); poise's is a C++ loop."
-        + ("" if peer.has_am_task else " TSID has no TaskAMEquality here: angular-momentum task omitted."))
+        "(~python_call_us each); poise's is a C++ loop. ratio_poise_over_tsid leaves poise's dynamics update "
+        "outside its timed loop while TSID's computeProblemData redoes it; ratio_poise_with_dynamics_over_tsid "
+        "times it on both sides."
+        + ("" if peer.has_am_task else " TSID has no TaskAMEquality here: angular-momentum task omitted.")
+        + (" The CoM rows are weighted as poise's (horizontal w_com, vertical com_height_weight_ratio · w_com: "
+           "two masked TSID CoM tasks)." if peer.com_rows_weighted_apart else
+           "" if float(config.com_height_weight_ratio) == 1.0 else
+           " TSID's TaskComEquality has no setMask here: its three CoM rows are weighted equally, poise's "
+           "vertical row com_height_weight_ratio times more."))
     return out
 
 

@@ -48,8 +48,9 @@ add_library(poise::core ALIAS poise_core)
 # Capabilities in their own folders, each with its own CMakeLists.txt
 # (drivers: the shared UDP socket, CAN and EtherCAT-style buses; estimation: the
 # EKF; planning: the LIPM footstep MPC; control/walking: the walking references).
-foreach(_dir src/drivers/udp src/drivers/can src/drivers/ethercat src/drivers/bus src/drivers/faults src/estimation src/planning src/control/walking src/sim src/rt)
+foreach(_dir src/drivers/udp src/drivers/can src/drivers/ethercat src/drivers/bus src/emulation src/estimation src/planning src/control/walking src/sim src/rt)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${_dir}/CMakeLists.txt)
     add_subdirectory(${_dir})
   endif()
 endforeach()
+add_subdirectory(apps)

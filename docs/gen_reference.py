@@ -102,10 +102,10 @@ def _command_section(prog: str, helptext: str, parser: argparse.ArgumentParser, 
 
 def _poise_rt_usage() -> str:
     """poise_rt's --help text, read from the C++ source (the executable parses its flags by hand)."""
-    src = (ROOT / "cpp" / "src" / "rt" / "poise_rt_main.cpp").read_text()
+    src = (ROOT / "cpp" / "apps" / "poise_rt.cpp").read_text()
     m = re.search(r'kUsage = R"\((.*?)\)";', src, re.S)
     if not m:
-        raise RuntimeError("poise_rt_main.cpp: kUsage not found (docs/gen_reference.py reads poise_rt's help from it)")
+        raise RuntimeError("cpp/apps/poise_rt.cpp: kUsage not found (docs/gen_reference.py reads poise_rt's help from it)")
     return m.group(1).strip()
 
 
@@ -114,7 +114,7 @@ def cli_page() -> str:
     from poise.rt import pair
 
     out = ["# Command line\n", GENERATED.format(source="`poise.cli.build_parser()`, "
-                                                      "`poise.rt.pair.build_parser()` and `cpp/src/rt/poise_rt_main.cpp`")]
+                                                      "`poise.rt.pair.build_parser()` and `cpp/apps/poise_rt.cpp`")]
     out.append("Three programs: `poise` (the Python CLI), `poise_rt` (the real-time executable) and "
                "`python -m poise.rt.pair` (poise_rt against the virtual robot). Every `poise` command also "
                "answers `--help`.\n")

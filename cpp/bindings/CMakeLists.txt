@@ -11,15 +11,9 @@ pybind11_add_module(_core MODULE
   expose_planning.cpp
   expose_rt.cpp
   expose_virtual_robot.cpp
-  expose_walking.cpp
-  bench_kinematics.cpp
-  bench_dynamics.cpp
-  bench_control.cpp
-  bench_drivers.cpp
-  bench_planning.cpp)
+  expose_walking.cpp)
 target_link_libraries(_core PRIVATE poise_core poise_estimation)
 target_link_libraries(_core PRIVATE poise_closed_loop)
-target_link_libraries(_core PRIVATE poise_bus)  # bench.time_can_udp_roundtrip / time_ethercat_udp_cycle
 target_link_libraries(_core PRIVATE poise_planning)
 target_link_libraries(_core PRIVATE poise_rt_core)  # load_rt_config
 target_link_libraries(_core PRIVATE poise_virtual_robot)

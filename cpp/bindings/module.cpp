@@ -1,7 +1,6 @@
 // poise._core — the pybind11 module. Each capability exposes itself from its
-// own expose_<module>.cpp; this file only wires them together. The `bench`
-// submodule holds C++-side timing loops used by bench/run.py (a per-call cost
-// of ~1 µs cannot be measured through Python calls).
+// own expose_<module>.cpp; this file only wires them together. (The C++
+// timing loops of bench/run.py are a module of their own: bench/cpp.)
 #include <pybind11/pybind11.h>
 
 namespace py = pybind11;
@@ -17,11 +16,6 @@ void expose_planning(py::module_& m);
 void expose_rt(py::module_& m);
 void expose_virtual_robot(py::module_& m);
 void expose_walking(py::module_& m);
-void expose_bench_kinematics(py::module_& bench);
-void expose_bench_dynamics(py::module_& bench);
-void expose_bench_control(py::module_& bench);
-void expose_bench_drivers(py::module_& bench);
-void expose_bench_planning(py::module_& bench);
 }  // namespace poise::bindings
 
 PYBIND11_MODULE(_core, m) {
@@ -36,10 +30,4 @@ PYBIND11_MODULE(_core, m) {
   poise::bindings::expose_rt(m);
   poise::bindings::expose_virtual_robot(m);
   poise::bindings::expose_walking(m);
-  py::module_ bench = m.def_submodule("bench", "C++ timing loops for bench/run.py (not RT code)");
-  poise::bindings::expose_bench_kinematics(bench);
-  poise::bindings::expose_bench_dynamics(bench);
-  poise::bindings::expose_bench_control(bench);
-  poise::bindings::expose_bench_drivers(bench);
-  poise::bindings::expose_bench_planning(bench);
 }

@@ -14,7 +14,7 @@ endfunction()
 poise_add_test(parallel_ankle_test kinematics/parallel_ankle_test.cpp poise_kinematics)
 poise_add_test(floating_base_dynamics_test dynamics/floating_base_dynamics_test.cpp poise_dynamics)
 
-foreach(_dir control drivers/udp drivers/can drivers/ethercat drivers/bus drivers/faults estimation planning walking sim rt)
+foreach(_dir control drivers/udp drivers/can drivers/ethercat drivers/bus emulation estimation planning walking sim rt)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${_dir}/CMakeLists.txt)
     add_subdirectory(${_dir})
   endif()

@@ -15,7 +15,7 @@ function(poise_add_fuzz name)
 endfunction()
 
 poise_add_fuzz(mit_reply_fuzz poise_can)
-poise_add_fuzz(mit_command_fuzz poise_can)
+poise_add_fuzz(mit_command_fuzz poise_can_emulation)
 poise_add_fuzz(can_sensor_frame_fuzz poise_can)
 poise_add_fuzz(can_udp_datagram_fuzz poise_can)
 poise_add_fuzz(ethercat_frame_fuzz poise_ethercat)

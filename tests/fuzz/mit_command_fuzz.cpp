@@ -6,7 +6,7 @@
 
 #include <cmath>
 
-#include "poise/drivers/can/mit_motor_emulator.hpp"
+#include "poise/emulation/mit_motor_emulator.hpp"
 #include "poise/drivers/can/mit_protocol.hpp"
 
 using namespace poise::can;

@@ -20,6 +20,7 @@ import numpy as np
 import pytest
 
 import poise
+import poise._bench
 import poise._core as core
 
 REL_TOL = 1e-6
@@ -370,7 +371,7 @@ def test_cop_from_sensor_wrench_and_moment_about_com():
 # --------------------------------------------------------------------------- bindings: bench
 def test_bench_time_dynamics(model):
     for which in ("rnea", "crba", "centroidal", "update"):
-        t = core.bench.time_dynamics(model, which, 5, 2, 0)
+        t = poise._bench.time_dynamics(model, which, 5, 2, 0)
         assert t.shape == (5,) and np.all(t > 0)
     with pytest.raises(ValueError, match="'rnea', 'crba', 'centroidal', 'update'"):
-        core.bench.time_dynamics(model, "aba", 5, 2, 0)
+        poise._bench.time_dynamics(model, "aba", 5, 2, 0)

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 import poise
+import poise._bench
 import poise._core
 from poise.kinematics import kutzbach_grubler
 
@@ -129,7 +130,7 @@ def test_geometry_round_trip_and_validation():
 
 def test_bench_loop_runs():
     a = ParallelAnkle(make_geometry())
-    t = poise._core.bench.time_ankle_both(a, ParallelAnkle(make_geometry()), 20, 10, 3)
+    t = poise._bench.time_ankle_both(a, ParallelAnkle(make_geometry()), 20, 10, 3)
     assert t.shape == (20,) and np.all(t > 0)
     np.testing.assert_array_equal(a.warm_start, [0.0, 0.0])  # the caller's ankle is not touched
 

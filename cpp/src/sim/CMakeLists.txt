@@ -19,5 +19,5 @@ target_compile_options(poise_closed_loop PRIVATE -Wall -Wextra)
 # EtherCAT-style over UDP) with fault injection. poise_balance only for the
 # headers of rt_config.hpp (the shared YAML contract); nothing of it is called.
 add_library(poise_virtual_robot STATIC virtual_robot.cpp)
-target_link_libraries(poise_virtual_robot PUBLIC poise_sim poise_bus poise_faults poise_balance)
+target_link_libraries(poise_virtual_robot PUBLIC poise_sim poise_emulation poise_balance)
 target_compile_options(poise_virtual_robot PRIVATE -Wall -Wextra)

@@ -12,11 +12,11 @@
 #include <utility>
 
 #include "poise/drivers/bus/actuator_bus.hpp"
-#include "poise/drivers/bus/can_robot_emulator.hpp"
-#include "poise/drivers/bus/ethercat_robot_emulator.hpp"
+#include "poise/emulation/can_robot_emulator.hpp"
+#include "poise/emulation/ethercat_robot_emulator.hpp"
 #include "poise/drivers/can/can_udp_transport.hpp"
-#include "poise/drivers/faults/ethercat_fault_hook.hpp"
-#include "poise/drivers/faults/faulty_can_transport.hpp"
+#include "poise/emulation/ethercat_fault_hook.hpp"
+#include "poise/emulation/faulty_can_transport.hpp"
 #include "poise/drivers/udp/udp_socket.hpp"
 
 namespace poise {

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "poise/control/balance/push_recovery.hpp"
+#include "poise/control/balance/standing_reference.hpp"
 
 using namespace poise;
 
@@ -173,4 +174,41 @@ BOOST_AUTO_TEST_CASE(bad_config_is_refused_naming_the_field) {
     }
     BOOST_TEST(what.find(k.text) != std::string::npos, "got: " << what);
   }
+}
+
+// StandingReference, the controller's source while standing: the hip
+// strategy acts on the previous tick's capture point only once there is one,
+// its weight factors reach the references, and without hold_double_support
+// the contact flags follow the estimator (a foot stays in contact while the
+// other is not detected either).
+BOOST_AUTO_TEST_CASE(standing_reference_applies_the_hip_strategy_and_the_contact_rule) {
+  StandingReference standing(enabledConfig(), /*hold_double_support=*/false);
+  ReferenceContext ctx;
+  ctx.dt = kDt;
+  WbcReferences ref;
+  standing.activate(ctx, ref);
+  ctx.previous.valid = false;  // no indicators yet: a low margin is not acted on
+  ctx.previous.capture_point_margin = -0.05;
+  standing.update(ctx, ref);
+  BOOST_TEST(standing.pushRecovery().level() == 0.0);
+  BOOST_TEST(ref.torso_weight_scale == 1.0);
+  ctx.previous.valid = true;
+  for (int i = 0; i < 30; ++i) standing.update(ctx, ref);
+  BOOST_TEST(standing.pushRecovery().level() == 1.0);
+  BOOST_TEST(ref.torso_weight_scale == enabledConfig().torso_weight_scale, boost::test_tools::tolerance(1e-12));
+
+  ref.in_contact = {true, true};
+  ctx.contact_detected = {false, true};
+  standing.update(ctx, ref);
+  BOOST_TEST(!ref.in_contact[0]);  // lifted while the other foot holds
+  BOOST_TEST(ref.in_contact[1]);
+  ctx.contact_detected = {false, false};
+  standing.update(ctx, ref);
+  BOOST_TEST(ref.in_contact[1]);  // neither detected: the last foot in contact stays
+
+  StandingReference held(enabledConfig(), /*hold_double_support=*/true);
+  WbcReferences both;
+  both.in_contact = {true, true};
+  held.update(ctx, both);
+  BOOST_TEST((both.in_contact[0] && both.in_contact[1]));
 }

@@ -44,7 +44,7 @@
 #include <vector>
 
 #include "poise/common/robot_io.hpp"
-#include "poise/drivers/faults/link_faults.hpp"
+#include "poise/emulation/link_faults.hpp"
 #include "poise/rt/rt_config.hpp"
 #include "poise/sim/fall_detection.hpp"
 #include "poise/sim/mujoco_robot.hpp"

@@ -4,7 +4,6 @@
 add_library(poise_can STATIC
   can_transport.cpp
   mit_protocol.cpp
-  mit_motor_emulator.cpp
   sensor_frames.cpp
   can_udp_transport.cpp
   socketcan_transport.cpp)

@@ -9,7 +9,7 @@
 #include <boost/test/unit_test.hpp>
 
 #include "poise/drivers/bus/can_mit_bus.hpp"
-#include "poise/drivers/bus/can_robot_emulator.hpp"
+#include "poise/emulation/can_robot_emulator.hpp"
 #include "poise/drivers/can/can_udp_transport.hpp"
 
 #include <array>

@@ -8,7 +8,7 @@
 #include <boost/test/unit_test.hpp>
 
 #include "poise/drivers/bus/ethercat_bus.hpp"
-#include "poise/drivers/bus/ethercat_robot_emulator.hpp"
+#include "poise/emulation/ethercat_robot_emulator.hpp"
 
 #include <atomic>
 #include <chrono>

@@ -1,4 +1,4 @@
-#include "poise/drivers/faults/ethercat_fault_hook.hpp"
+#include "poise/emulation/ethercat_fault_hook.hpp"
 
 namespace poise {
 namespace faults {

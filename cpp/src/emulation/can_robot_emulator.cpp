@@ -1,4 +1,4 @@
-#include "poise/drivers/bus/can_robot_emulator.hpp"
+#include "poise/emulation/can_robot_emulator.hpp"
 
 namespace poise {
 namespace bus {

@@ -36,7 +36,7 @@
 #include <string>
 
 #include "poise/drivers/can/can_udp_transport.hpp"
-#include "poise/drivers/faults/link_faults.hpp"
+#include "poise/emulation/link_faults.hpp"
 #include "poise/drivers/udp/udp_socket.hpp"
 
 namespace poise {

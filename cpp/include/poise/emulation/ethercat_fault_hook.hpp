@@ -28,7 +28,7 @@
 
 #include "poise/drivers/ethercat/ethercat_frame.hpp"
 #include "poise/drivers/ethercat/ethercat_udp.hpp"
-#include "poise/drivers/faults/link_faults.hpp"
+#include "poise/emulation/link_faults.hpp"
 
 namespace poise {
 namespace faults {

@@ -1,4 +1,4 @@
-#include "poise/drivers/faults/faulty_can_transport.hpp"
+#include "poise/emulation/faulty_can_transport.hpp"
 
 namespace poise {
 namespace faults {

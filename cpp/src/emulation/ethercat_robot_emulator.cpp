@@ -1,4 +1,4 @@
-#include "poise/drivers/bus/ethercat_robot_emulator.hpp"
+#include "poise/emulation/ethercat_robot_emulator.hpp"
 
 #include <cmath>
 

@@ -1,4 +1,4 @@
-#include "poise/drivers/can/mit_motor_emulator.hpp"
+#include "poise/emulation/mit_motor_emulator.hpp"
 
 #include <algorithm>
 #include <cmath>

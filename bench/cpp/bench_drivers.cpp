@@ -19,11 +19,11 @@
 #include <thread>
 
 #include "poise/drivers/bus/can_mit_bus.hpp"
-#include "poise/drivers/bus/can_robot_emulator.hpp"
+#include "poise/emulation/can_robot_emulator.hpp"
 #include "poise/drivers/bus/ethercat_bus.hpp"
-#include "poise/drivers/bus/ethercat_robot_emulator.hpp"
+#include "poise/emulation/ethercat_robot_emulator.hpp"
 #include "poise/drivers/can/can_udp_transport.hpp"
-#include "poise/drivers/can/mit_motor_emulator.hpp"
+#include "poise/emulation/mit_motor_emulator.hpp"
 
 namespace py = pybind11;
 

@@ -1,4 +1,4 @@
-#include "poise/drivers/faults/link_faults.hpp"
+#include "poise/emulation/link_faults.hpp"
 
 #include <cmath>
 #include <cstring>

@@ -11,8 +11,8 @@
 #include <vector>
 
 #include "poise/drivers/can/can_udp_transport.hpp"
-#include "poise/drivers/faults/faulty_can_transport.hpp"
-#include "poise/drivers/faults/link_faults.hpp"
+#include "poise/emulation/faulty_can_transport.hpp"
+#include "poise/emulation/link_faults.hpp"
 
 using namespace poise;
 using namespace poise::faults;

@@ -25,7 +25,7 @@
 #include "poise/common/robot_io.hpp"
 #include "poise/drivers/bus/actuator_bus.hpp"
 #include "poise/drivers/bus/can_mit_bus.hpp"
-#include "poise/drivers/can/mit_motor_emulator.hpp"
+#include "poise/emulation/mit_motor_emulator.hpp"
 
 namespace poise {
 namespace bus {
