@@ -112,7 +112,9 @@ void expose_control(py::module_& m) {
       .def_readwrite("angular_momentum_held_damping", &WbcReferences::angular_momentum_held_damping,
                      "[1/s] damping of the angular momentum about angular_momentum_held_axis (≥ 0)")
       .def_readwrite("posture_weight_scale", &WbcReferences::posture_weight_scale,
-                     "this tick's factor on w_posture (≥ 0)")
+                     "this tick's factor on w_posture for the legs' joints (≥ 0)")
+      .def_readwrite("waist_posture_weight_scale", &WbcReferences::waist_posture_weight_scale,
+                     "this tick's factor on w_posture for the waist (the joints between the base and the torso frame, ≥ 0)")
       .def_readwrite("com_kp_scale", &WbcReferences::com_kp_scale,
                      "this tick's 3 × 3 factor on kp_com, world axes (identity: the configured gain)")
       .def_readwrite("com_kd_scale", &WbcReferences::com_kd_scale,

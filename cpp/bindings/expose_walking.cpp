@@ -49,7 +49,11 @@ void expose_walking(py::module_& m) {
       .def_readwrite("walking_torso_weight_scale", &WalkingReferenceConfig::walking_torso_weight_scale,
                      "(0, 1] factor on the WBC's w_torso while walking (blended with the crouch)")
       .def_readwrite("walking_posture_weight_scale", &WalkingReferenceConfig::walking_posture_weight_scale,
-                     "(0, 1] factor on the WBC's w_posture while walking (blended with the crouch)")
+                     "(0, 1] factor on the WBC's w_posture while walking, but the waist's (blended with the crouch)")
+      .def_readwrite("walking_waist_posture_weight_scale",
+                     &WalkingReferenceConfig::walking_waist_posture_weight_scale,
+                     "(0, 1] factor on the WBC's w_posture for the waist (the joints between the base and the torso "
+                     "frame) while walking (blended with the crouch)")
       .def_readwrite("walking_com_weight_scale", &WalkingReferenceConfig::walking_com_weight_scale,
                      "[1, 10] factor on the WBC's w_com while walking (blended with the crouch)")
       .def_readwrite("walking_com_kp_scale_sagittal", &WalkingReferenceConfig::walking_com_kp_scale_sagittal,

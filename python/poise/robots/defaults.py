@@ -83,7 +83,8 @@ class WalkingParameters:
     swing_apex_height: float = 0.06       # [m]
     arm_swing: float = 2.0                # [rad/m] shoulder pitch per m of the other foot's lead
     torso_weight_scale: float = 1.0 / 30.0
-    posture_weight_scale: float = 0.01
+    posture_weight_scale: float = 0.01    # the posture softened while walking, but the waist's:
+    waist_posture_weight_scale: float = 1.0  # the joints between the base and the torso hold the pelvis to it
     com_weight_scale: float = 3.0
     com_gain_scale_sagittal: tuple = (0.25, 0.2)   # (kp, kd) factors on the CoM law along the heading
     com_gain_scale_lateral: tuple = (0.16, 0.4)    # ... across it

@@ -156,6 +156,7 @@ def walking_reference_config(robot, cfg, params: WalkingParameters | None = None
     # step-frequency wobble from becoming CoP off the plan (in single support the ZMP is the CoM's acceleration).
     w.walking_torso_weight_scale = p.torso_weight_scale
     w.walking_posture_weight_scale = p.posture_weight_scale
+    w.walking_waist_posture_weight_scale = p.waist_posture_weight_scale
     w.walking_com_weight_scale = p.com_weight_scale
     w.walking_com_kp_scale_sagittal, w.walking_com_kd_scale_sagittal = p.com_gain_scale_sagittal
     w.walking_com_kp_scale_lateral, w.walking_com_kd_scale_lateral = p.com_gain_scale_lateral
@@ -288,7 +289,8 @@ def run_walk(speed: float, duration: float, *, robot="pa45", lateral: float = 0.
                 "footsteps_rejected": int(walking.telemetry.footsteps_rejected)},
         "arm_swing_rad_per_m": params.arm_swing,
         "walking_weight_scales": {"com": wcfg.walking_com_weight_scale, "torso": wcfg.walking_torso_weight_scale,
-                                  "posture": wcfg.walking_posture_weight_scale},
+                                  "posture": wcfg.walking_posture_weight_scale,
+                                  "waist_posture": wcfg.walking_waist_posture_weight_scale},
         "walking_com_gain_scales": {"sagittal_kp_kd": [wcfg.walking_com_kp_scale_sagittal,
                                                        wcfg.walking_com_kd_scale_sagittal],
                                     "lateral_kp_kd": [wcfg.walking_com_kp_scale_lateral,

@@ -331,6 +331,7 @@ void BalanceController::references(const SensorFrame& frame) {
   ref_.com_weight_scale = 1.0;
   ref_.torso_weight_scale = 1.0;
   ref_.posture_weight_scale = 1.0;
+  ref_.waist_posture_weight_scale = 1.0;
   ref_.angular_momentum_weight_scale = 1.0;
   ref_.angular_momentum_held_axis.setZero();
   ref_.angular_momentum_held_weight_scale = 1.0;

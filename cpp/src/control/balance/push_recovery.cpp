@@ -76,6 +76,7 @@ void PushRecoveryMode::apply(WbcReferences& ref) const {
   const auto blend = [this](double k) { return 1.0 + level_ * (k - 1.0); };
   ref.torso_weight_scale = blend(config_.torso_weight_scale);
   ref.posture_weight_scale = blend(config_.posture_weight_scale);
+  ref.waist_posture_weight_scale = ref.posture_weight_scale;
   ref.angular_momentum_weight_scale = blend(config_.angular_momentum_weight_scale);
   // the held roll row only while the mode acts (at level 0 it is the standing task's)
   ref.angular_momentum_held_axis = level_ > 0.0 ? held_axis_ : Vec3::Zero();

@@ -62,6 +62,7 @@ void WalkingReferenceConfig::validate() const {
   requireIn("compensation_max_acceleration", compensation_max_acceleration, 1e-6, 20.0, "in (0, 20] m/s²");
   requireIn("walking_torso_weight_scale", walking_torso_weight_scale, 1e-6, 1.0, "in (0, 1]");
   requireIn("walking_posture_weight_scale", walking_posture_weight_scale, 1e-6, 1.0, "in (0, 1]");
+  requireIn("walking_waist_posture_weight_scale", walking_waist_posture_weight_scale, 1e-6, 1.0, "in (0, 1]");
   requireIn("walking_com_weight_scale", walking_com_weight_scale, 1.0, 10.0, "in [1, 10]");
   requireIn("walking_com_kp_scale_sagittal", walking_com_kp_scale_sagittal, 1e-6, 4.0, "in (0, 4]");
   requireIn("walking_com_kd_scale_sagittal", walking_com_kd_scale_sagittal, 1e-6, 4.0, "in (0, 4]");
@@ -430,6 +431,7 @@ void WalkingReference::update(const ReferenceContext& ctx, WbcReferences& ref) n
   ref.com_weight_scale = blend(config_.walking_com_weight_scale);
   ref.torso_weight_scale = blend(config_.walking_torso_weight_scale);
   ref.posture_weight_scale = blend(config_.walking_posture_weight_scale);
+  ref.waist_posture_weight_scale = blend(config_.walking_waist_posture_weight_scale);
   {  // CoM gain factors along / across the feet's heading
     const Mat3 R = rotZ(meanFootYaw());
     const Vec3 kp(blend(config_.walking_com_kp_scale_sagittal), blend(config_.walking_com_kp_scale_lateral), 1.0);

@@ -318,6 +318,11 @@ WholeBodyQp::WholeBodyQp(const RobotModel& model, const WbcConfig& config) : mod
     }
     for (int i = 6; i < nv_; ++i)
       if (!used[i]) upper_.push_back(i);
+    // the waist: the joints on the chain from the base to the torso frame (its Jacobian's structural non-zeros)
+    Mat6X J_torso = Mat6X::Zero(6, nv_);
+    dyn.frameJacobian(torso_frame_id_, J_torso);
+    waist_joint_.assign(nj_, 0);
+    for (int i = 6; i < nv_; ++i) waist_joint_[i - 6] = J_torso.col(i).squaredNorm() > 0.0 ? 1 : 0;
   }
   q_lo_ = model.jointLowerLimits();
   q_hi_ = model.jointUpperLimits();
@@ -489,13 +494,14 @@ void WholeBodyQp::assembleCost(const FloatingBaseDynamics& dyn, const VecX& q, c
   I.diag.head(nv).setConstant(c.w_accel_reg);
   I.diag.tail(12).setConstant(c.w_force_reg);
   I.lin.setZero();
-  const double w_posture = c.w_posture * weightScale(ref.posture_weight_scale);
-  if (w_posture > 0.0) {
-    for (int j = 0; j < nj; ++j) {
-      const double a_des = postureAcceleration(c, ref, q, v, j, nj);
-      I.diag[6 + j] += w_posture;
-      I.lin[6 + j] = -w_posture * a_des;
-    }
+  const double w_leg = c.w_posture * weightScale(ref.posture_weight_scale);
+  const double w_upper = c.w_posture * weightScale(ref.waist_posture_weight_scale);
+  for (int j = 0; j < nj; ++j) {
+    const double w_posture = waist_joint_[j] ? w_upper : w_leg;
+    if (!(w_posture > 0.0)) continue;
+    const double a_des = postureAcceleration(c, ref, q, v, j, nj);
+    I.diag[6 + j] += w_posture;
+    I.lin[6 + j] = -w_posture * a_des;
   }
   for (int k = 0; k < nz; ++k) {
     H_(k, k) += I.diag[I.free_x[k]];
@@ -773,13 +779,14 @@ void WholeBodyQp::assembleFullSpace(const FloatingBaseDynamics& dyn, const VecX&
   };
   Mat6X J_torso = Mat6X::Zero(6, nv);
   forEachTask(c, dyn, model_.mass(), torso_frame_id_, v, ref, J_torso, addTask);
-  const double w_posture = c.w_posture * weightScale(ref.posture_weight_scale);
-  if (w_posture > 0.0) {
-    for (int j = 0; j < nj; ++j) {
-      const double a_des = postureAcceleration(c, ref, q, v, j, nj);
-      H(6 + j, 6 + j) += w_posture;
-      g[6 + j] -= w_posture * a_des;
-    }
+  const double w_leg = c.w_posture * weightScale(ref.posture_weight_scale);
+  const double w_upper = c.w_posture * weightScale(ref.waist_posture_weight_scale);
+  for (int j = 0; j < nj; ++j) {
+    const double w_posture = waist_joint_[j] ? w_upper : w_leg;
+    if (!(w_posture > 0.0)) continue;
+    const double a_des = postureAcceleration(c, ref, q, v, j, nj);
+    H(6 + j, 6 + j) += w_posture;
+    g[6 + j] -= w_posture * a_des;
   }
   // equalities
   MatX& A = qp.A;

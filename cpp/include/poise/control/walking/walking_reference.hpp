@@ -142,6 +142,11 @@ struct WalkingReferenceConfig {
   /// stance leg against the CoM task (the CoP pinned at the inner edge).
   double walking_torso_weight_scale{1.0};
   double walking_posture_weight_scale{1.0};
+  /// The same for the waist, the joints between the base and the torso frame
+  /// (WbcReferences::waist_posture_weight_scale), (0, 1]: with the torso task
+  /// soft, a waist that pitches or rolls holds the pelvis to the torso only
+  /// through its posture.
+  double walking_waist_posture_weight_scale{1.0};
   /// The same for w_com, [1, 10] (WbcReferences::com_weight_scale): with the
   /// torso sharing the swing leg's momentum, the CoM task otherwise loses the
   /// acceleration the LIPM plans, and the ZMP leaves its plan.

@@ -178,6 +178,10 @@ struct WbcReferences {
   double com_weight_scale{1.0};
   double torso_weight_scale{1.0};
   double posture_weight_scale{1.0};
+  /// The factor on w_posture for the waist, the joints between the base and
+  /// the torso frame, instead of posture_weight_scale, ≥ 0: walking softens the
+  /// posture while the waist still holds the pelvis to the torso.
+  double waist_posture_weight_scale{1.0};
   /// The same on the angular-momentum task's weight (standing push recovery
   /// lets the upper body go: PushRecoveryMode).
   double angular_momentum_weight_scale{1.0};
@@ -301,6 +305,7 @@ class WholeBodyQp {
   std::array<int, 2> ankle_roll_{{0, 0}}, ankle_pitch_{{0, 0}};  // joint indices
   std::array<int, 2> leg_start_{{0, 0}};  // v index of the first of each contact's 6 leg joints
   std::vector<int> upper_;                // v indices of the joints of neither leg
+  std::vector<char> waist_joint_;         // per joint: 1 if it moves the torso frame relative to the base
   VecX q_lo_, q_hi_, v_max_, tau_max_;
   // reduced QP data, sized once; row-major as ProxQP's MatRef (no conversion copies)
   using RowMatX = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;

@@ -97,6 +97,8 @@ controller:
       # a landing foot's load chatters across the thresholds while the WBC's load ramp takes it up
       dwell_ticks: 15
 walking:
+  # pa45's waist only yaws: its posture softens with the rest while walking
+  waist_posture_weight_scale: 0.01
   single_support: 0.3
   double_support: 0.1
   com_lowering: 0.04
