@@ -55,7 +55,7 @@ nav:
       - Bring your own robot: howto/own-robot.md
   - Reference (generated):
       - Command line: reference/cli.md
-      - Controller configuration: reference/config.md
+      - Configuration: reference/config.md
       - Log columns: reference/log.md
       - Robot files: reference/robot.md
   - Results (generated): results.md

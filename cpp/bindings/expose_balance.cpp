@@ -5,6 +5,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include "fields_binding.hpp"
 #include "poise/control/balance/balance_controller.hpp"
 #include "poise/sim/closed_loop.hpp"
 
@@ -13,23 +14,11 @@ namespace py = pybind11;
 namespace poise::bindings {
 
 void expose_balance(py::module_& m) {
-  py::class_<MomentumCoordinationConfig>(m, "MomentumCoordinationConfig",
-                                         "Three-stage momentum coordination (seed 000 §3.3)")
-      .def(py::init<>())
-      .def_readwrite("enabled", &MomentumCoordinationConfig::enabled, "off: l̇_ref = −K_l·l only, no stage 3")
-      .def_readwrite("threshold_ratio", &MomentumCoordinationConfig::threshold_ratio,
-                     "τ_th as a fraction of the support polygon's moment range, (0, 1]")
-      .def_readwrite("momentum_damping", &MomentumCoordinationConfig::momentum_damping, "K_l [1/s]")
-      .def_readwrite("max_rate", &MomentumCoordinationConfig::max_rate, "|l̇_ref| bound per axis [N·m]")
-      .def_readwrite("horizon", &MomentumCoordinationConfig::horizon, "T_h [s]: l_ref = l + T_h·l̇_ref")
-      .def_readwrite("q_momentum", &MomentumCoordinationConfig::q_momentum, "stage-3 weight Q_m")
-      .def_readwrite("q_posture", &MomentumCoordinationConfig::q_posture, "stage-3 weight Q_n")
-      .def_readwrite("velocity_limit_fraction", &MomentumCoordinationConfig::velocity_limit_fraction,
-                     "|ẋ_a| ≤ fraction × joint velocity limit")
-      .def_readwrite("wbc_angular_momentum_weight", &MomentumCoordinationConfig::wbc_angular_momentum_weight,
-                     "the WBC angular-momentum task weight while enabled")
-      .def_readwrite("joints", &MomentumCoordinationConfig::joints, "stage-3 joints (control-model names)")
-      .def("validate", &MomentumCoordinationConfig::validate);
+  py::class_<MomentumCoordinationConfig> momentum(m, "MomentumCoordinationConfig",
+                                                  "Three-stage momentum coordination (seed 000 §3.3)");
+  momentum.def(py::init<>());
+  defFields(momentum);
+  momentum.def("validate", &MomentumCoordinationConfig::validate);
 
   py::class_<MomentumCoordinationState>(m, "MomentumCoordinationState", "What momentum coordination computed this tick")
       .def_readonly("p_virtual_foot", &MomentumCoordinationState::p_virtual_foot, "[m] world")
@@ -58,40 +47,19 @@ void expose_balance(py::module_& m) {
            py::arg("dyn"), py::arg("v"), py::arg("references"),
            "Runs the three stages; edits references.l_dot_com / v_posture in place; returns the state");
 
-  py::class_<PushRecoveryConfig>(m, "PushRecoveryConfig",
-                                 "standing push recovery: the hip strategy's WBC weights while the capture point is "
-                                 "at the support polygon's edge")
-      .def(py::init<>())
-      .def_readwrite("enabled", &PushRecoveryConfig::enabled)
-      .def_readwrite("trigger_margin", &PushRecoveryConfig::trigger_margin,
-                     "[m] engage when the capture point's margin to the support polygon is below this")
-      .def_readwrite("hold_time", &PushRecoveryConfig::hold_time, "[s] stay engaged this long after it recovered")
-      .def_readwrite("engage_time", &PushRecoveryConfig::engage_time, "[s] the weights blend in over this")
-      .def_readwrite("release_time", &PushRecoveryConfig::release_time, "[s] ... and back out over this")
-      .def_readwrite("torso_weight_scale", &PushRecoveryConfig::torso_weight_scale, "[0, 1] factor on w_torso")
-      .def_readwrite("posture_weight_scale", &PushRecoveryConfig::posture_weight_scale, "[0, 1] factor on w_posture")
-      .def_readwrite("angular_momentum_weight_scale", &PushRecoveryConfig::angular_momentum_weight_scale,
-                     "[0, 1] factor on the angular-momentum task's weight (but its held roll row)")
-      .def_readwrite("held_roll_momentum_weight_scale", &PushRecoveryConfig::held_roll_momentum_weight_scale,
-                     "[0, 100] factor on the angular-momentum task's roll row (a sagittal push's direction)")
-      .def_readwrite("held_roll_momentum_damping", &PushRecoveryConfig::held_roll_momentum_damping,
-                     "[1/s], [0, 100]: the roll row's target is l̇_ref − this · L_roll")
-      .def_readwrite("com_weight_scale", &PushRecoveryConfig::com_weight_scale, "[0.1, 10] factor on w_com")
-      .def_readwrite("com_kp_scale", &PushRecoveryConfig::com_kp_scale, "[0.1, 4] factor on the CoM law's kp")
-      .def_readwrite("com_kd_scale", &PushRecoveryConfig::com_kd_scale, "[0.1, 4] factor on the CoM law's kd")
-      .def("validate", &PushRecoveryConfig::validate);
+  py::class_<PushRecoveryConfig> push(m, "PushRecoveryConfig",
+                                      "standing push recovery: the hip strategy's WBC weights while the capture point "
+                                      "is at the support polygon's edge");
+  push.def(py::init<>());
+  defFields(push);
+  push.def("validate", &PushRecoveryConfig::validate);
 
-  py::class_<TorsoAttitudeConfig>(m, "TorsoAttitudeConfig",
-                                  "Upper-body attitude law (seed 004 §III-C): ω_d = K_p e − K_d ω_t + K_i ∫e, "
-                                  "R_d ← exp(ω_d T) R_d, the WBC torso task's reference")
-      .def(py::init<>())
-      .def_readwrite("enabled", &TorsoAttitudeConfig::enabled, "off: the torso task holds the standing orientation")
-      .def_readwrite("kp", &TorsoAttitudeConfig::kp, "K_p [1/s]")
-      .def_readwrite("kd", &TorsoAttitudeConfig::kd, "K_d [-], on the measured torso rate")
-      .def_readwrite("ki", &TorsoAttitudeConfig::ki, "K_i [1/s²] (seed 002's integral term)")
-      .def_readwrite("integral_limit", &TorsoAttitudeConfig::integral_limit, "|∫e| bound per axis [rad·s]")
-      .def_readwrite("max_rate", &TorsoAttitudeConfig::max_rate, "|ω_d| bound [rad/s]")
-      .def("validate", &TorsoAttitudeConfig::validate);
+  py::class_<TorsoAttitudeConfig> attitude(m, "TorsoAttitudeConfig",
+                                           "Upper-body attitude law (seed 004 §III-C): ω_d = K_p e − K_d ω_t + K_i ∫e, "
+                                           "R_d ← exp(ω_d T) R_d, the WBC torso task's reference");
+  attitude.def(py::init<>());
+  defFields(attitude);
+  attitude.def("validate", &TorsoAttitudeConfig::validate);
 
   py::class_<TorsoAttitude>(m, "TorsoAttitude", "The attitude law on its own (RT-safe update)")
       .def(py::init<const TorsoAttitudeConfig&>(), py::arg("config"))
@@ -101,23 +69,15 @@ void expose_balance(py::module_& m) {
       .def_property_readonly("desired_rate", &TorsoAttitude::desiredRate, "ω_d [rad/s] (world)")
       .def_property_readonly("error", &TorsoAttitude::error, "e = log(R_ref R_tᵀ) [rad] (world)");
 
-  py::class_<BalanceControllerConfig>(m, "BalanceControllerConfig", "Configuration of the composed 1 kHz controller")
-      .def(py::init<>())
-      .def_readwrite("actuator_names", &BalanceControllerConfig::actuator_names, "bus/simulator actuator order")
-      .def_readwrite("ankle_geometry", &BalanceControllerConfig::ankle_geometry, "[left, right] AnkleGeometry")
-      .def_readwrite("wbc", &BalanceControllerConfig::wbc)
-      .def_readwrite("ekf", &BalanceControllerConfig::ekf)
-      .def_readwrite("dt", &BalanceControllerConfig::dt, "[s]")
-      .def_readwrite("hold_double_support", &BalanceControllerConfig::hold_double_support,
-                     "standing: the WBC keeps both feet in contact (the F/T detector feeds the EKF only)")
-      .def_readwrite("momentum", &BalanceControllerConfig::momentum, "momentum coordination")
-      .def_readwrite("torso_attitude", &BalanceControllerConfig::torso_attitude, "upper-body attitude law")
-      .def_readwrite("push_recovery", &BalanceControllerConfig::push_recovery,
-                     "standing: the hip strategy's weights while the capture point is at the edge")
-      .def_readwrite("damping_kd", &BalanceControllerConfig::damping_kd, "safe-mode damping [N·m·s/rad]")
-      .def_readwrite("kinematics_std", &BalanceControllerConfig::kinematics_std, "[m]")
-
-      .def("validate", &BalanceControllerConfig::validate);
+  py::class_<BalanceControllerConfig> controller(m, "BalanceControllerConfig",
+                                                 "Configuration of the composed 1 kHz controller");
+  controller.def(py::init<>())
+      .def_readwrite("actuator_names", &BalanceControllerConfig::actuator_names,
+                     "bus/simulator actuator order (from the robot, not configurable)")
+      .def_readwrite("ankle_geometry", &BalanceControllerConfig::ankle_geometry,
+                     "[left, right] AnkleGeometry (from the robot, not configurable)");
+  defFields(controller);
+  controller.def("validate", &BalanceControllerConfig::validate);
 
   py::enum_<ControllerStatus>(m, "ControllerStatus")
       .value("ok", ControllerStatus::kOk)

@@ -7,6 +7,7 @@
 
 #include <sstream>
 
+#include "fields_binding.hpp"
 #include "poise/control/wbc/whole_body_qp.hpp"
 
 namespace py = pybind11;
@@ -17,70 +18,25 @@ void expose_control(py::module_& m) {
   py::enum_<AnkleKind>(m, "AnkleKind", "How an ankle's two joints are driven")
       .value("parallel", AnkleKind::kParallel, "two motors through a closed linkage, limited per motor")
       .value("serial", AnkleKind::kSerial, "the pitch and roll joints actuated directly");
-  py::class_<WbcAnkle>(m, "WbcAnkle", "An ankle seen by the WBC: its serial-equivalent joints and, if parallel, motor limit")
-      .def(py::init([](std::string roll, std::string pitch, double tmax, AnkleKind kind) {
-             return WbcAnkle{roll, pitch, tmax, kind};
-           }),
-           py::arg("roll_joint") = "", py::arg("pitch_joint") = "", py::arg("motor_torque_max") = 60.0,
-           py::arg("kind") = AnkleKind::kParallel)
-      .def_readwrite("roll_joint", &WbcAnkle::roll_joint)
-      .def_readwrite("pitch_joint", &WbcAnkle::pitch_joint)
-      .def_readwrite("motor_torque_max", &WbcAnkle::motor_torque_max, "per motor [N·m] (parallel only)")
-      .def_readwrite("kind", &WbcAnkle::kind, "parallel or serial");
-  py::class_<WbcKneeGuard>(m, "WbcKneeGuard", "Knee non-singularity: L_leg ≤ λ (thigh + shank)")
-      .def(py::init([](std::string knee, double l1, double l2, double flex0) { return WbcKneeGuard{knee, l1, l2, flex0}; }),
+  py::class_<WbcAnkle> ankle(m, "WbcAnkle", "An ankle seen by the WBC: its serial-equivalent joints and, if parallel, motor limit");
+  ankle.def(py::init([](std::string roll, std::string pitch, double tmax, AnkleKind kind) {
+              return WbcAnkle{roll, pitch, tmax, kind};
+            }),
+            py::arg("roll_joint") = "", py::arg("pitch_joint") = "", py::arg("motor_torque_max") = 60.0,
+            py::arg("kind") = AnkleKind::kParallel);
+  defFields(ankle);
+  py::class_<WbcKneeGuard> knee(m, "WbcKneeGuard", "Knee non-singularity: L_leg ≤ λ (thigh + shank)");
+  knee.def(py::init([](std::string knee, double l1, double l2, double flex0) { return WbcKneeGuard{knee, l1, l2, flex0}; }),
            py::arg("knee_joint") = "", py::arg("thigh_length") = 0.36, py::arg("shank_length") = 0.36,
-           py::arg("flexion_at_zero") = 0.0)
-      .def_readwrite("knee_joint", &WbcKneeGuard::knee_joint)
-      .def_readwrite("thigh_length", &WbcKneeGuard::thigh_length)
-      .def_readwrite("shank_length", &WbcKneeGuard::shank_length)
-      .def_readwrite("flexion_at_zero", &WbcKneeGuard::flexion_at_zero);
-  py::class_<WbcSole>(m, "WbcSole", "Sole rectangle around the sole frame [m]")
-      .def(py::init<>())
-      .def_readwrite("toe", &WbcSole::toe)
-      .def_readwrite("heel", &WbcSole::heel)
-      .def_readwrite("half_width", &WbcSole::half_width);
+           py::arg("flexion_at_zero") = 0.0);
+  defFields(knee);
+  py::class_<WbcSole> sole(m, "WbcSole", "Sole rectangle around the sole frame [m]");
+  sole.def(py::init<>());
+  defFields(sole);
 
   py::class_<WbcConfig> cfg(m, "WbcConfig", "Weights, gains, contact model, limits of the WBC QP (validated at construction)");
   cfg.def(py::init<>());
-#define POISE_RW(field, doc) cfg.def_readwrite(#field, &WbcConfig::field, doc)
-  POISE_RW(w_com, "CoM task weight (x, y rows)");
-  POISE_RW(com_height_weight_ratio, "the CoM task's vertical row weighs this × w_com");
-  POISE_RW(kp_com, "[1/s²]");
-  POISE_RW(kd_com, "[1/s]");
-  POISE_RW(w_torso, "torso orientation task weight");
-  POISE_RW(kp_torso, "[1/s²]");
-  POISE_RW(kd_torso, "[1/s]");
-  POISE_RW(w_swing, "swing-foot task weight");
-  POISE_RW(kp_swing, "[1/s²]");
-  POISE_RW(kd_swing, "[1/s]");
-  POISE_RW(w_posture, "posture task weight");
-  POISE_RW(kp_posture, "[1/s²]");
-  POISE_RW(kd_posture, "[1/s]");
-  POISE_RW(w_angular_momentum, "centroidal angular-momentum-rate task weight");
-  POISE_RW(w_accel_reg, "regularization on v̇");
-  POISE_RW(w_force_reg, "regularization on the wrenches");
-  POISE_RW(friction, "μ of the friction pyramid");
-  POISE_RW(torsional_friction, "μ_z [m]");
-  POISE_RW(min_normal_force, "[N] per foot in contact");
-  POISE_RW(friction_force_margin, "[N] the friction pyramid counts the normal force above it: |f_t| <= mu (f_z - margin)");
-  POISE_RW(max_normal_force, "[N] per foot");
-  POISE_RW(cop_margin, "[m] inside the sole edges");
-  POISE_RW(level_ground_contacts, "contact constraints in the level ground's frame (world z normal, sole heading); false: in the sole frame");
-  POISE_RW(sole, "WbcSole");
-  POISE_RW(limit_horizon, "look-ahead of the joint-limit acceleration bounds [s]");
-  POISE_RW(max_joint_acceleration, "[rad/s²]");
-  POISE_RW(knee_lambda, "λ of the non-singular posture constraint (0, 1]");
-  POISE_RW(torso_frame, "frame of the orientation task");
-  POISE_RW(ankles, "[WbcAnkle left, WbcAnkle right]");
-  POISE_RW(knees, "list of WbcKneeGuard");
-  POISE_RW(max_iterations, "ProxQP outer iteration cap (the tick's worst case is outer × inner)");
-  POISE_RW(max_inner_iterations, "ProxQP inner (semi-smooth Newton) iteration cap per outer iteration");
-  POISE_RW(eps_abs, "ProxQP absolute tolerance");
-  POISE_RW(accept_residual, "an unconverged solve with primal and dual residuals <= this is used (>= eps_abs)");
-  POISE_RW(fallback_decay, "τ ← decay·τ_prev − D v on failure");
-  POISE_RW(fallback_damping, "D [N·m·s/rad]");
-#undef POISE_RW
+  defFields(cfg);
   cfg.def("validate", &WbcConfig::validate, "raises ValueError naming the field, value and valid range");
 
   py::class_<WbcReferences>(m, "WbcReferences", "What the balance layer asks of the WBC this tick (world frame)")

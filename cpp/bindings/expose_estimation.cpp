@@ -4,6 +4,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include "fields_binding.hpp"
 #include "poise/estimation/base_state_ekf.hpp"
 
 namespace py = pybind11;
@@ -20,40 +21,13 @@ ImuSample imuOf(const Vec3& gyro, const Vec3& accel) {
 }  // namespace
 
 void expose_estimation(py::module_& m) {
-  py::class_<ContactDetectorConfig>(m, "ContactDetectorConfig", "F/T normal-force contact detection with hysteresis")
-      .def(py::init<>())
-      .def_readwrite("force_on", &ContactDetectorConfig::force_on, "touchdown threshold [N]")
-      .def_readwrite("force_off", &ContactDetectorConfig::force_off, "liftoff threshold [N] (< force_on)")
-      .def_readwrite("dwell_ticks", &ContactDetectorConfig::dwell_ticks, "ticks beyond a threshold before switching");
+  py::class_<ContactDetectorConfig> contact(m, "ContactDetectorConfig", "F/T normal-force contact detection with hysteresis");
+  contact.def(py::init<>());
+  defFields(contact);
 
   py::class_<EkfConfig> cfg(m, "EkfConfig", "Noise model and initial covariance of the base-state EKF");
   cfg.def(py::init<>());
-#define POISE_RW(field, doc) cfg.def_readwrite(#field, &EkfConfig::field, doc)
-  POISE_RW(gyro_noise, "[rad/s/√Hz]");
-  POISE_RW(accel_noise, "[m/s²/√Hz]");
-  POISE_RW(gyro_bias_walk, "[rad/s²/√Hz]");
-  POISE_RW(accel_bias_walk, "[m/s³/√Hz]");
-  POISE_RW(gravity, "[m/s²]");
-  POISE_RW(R_base_imu, "IMU axes in the base frame");
-  POISE_RW(p_imu_base, "IMU origin in the base frame [m]");
-  POISE_RW(foot_contact_noise, "[m/√s]");
-  POISE_RW(foot_swing_noise, "[m/√s]");
-  POISE_RW(foot_swing_max_std, "[m]");
-  POISE_RW(kinematics_noise_floor, "[m]");
-  POISE_RW(impact_window, "[s]");
-  POISE_RW(impact_foot_noise_scale, "≥ 1");
-  POISE_RW(impact_accel_noise_scale, "≥ 1");
-  POISE_RW(contact, "ContactDetectorConfig");
-  POISE_RW(init_position_std, "[m]");
-  POISE_RW(init_velocity_std, "[m/s]");
-  POISE_RW(init_orientation_std, "[rad]");
-  POISE_RW(init_yaw_std, "[rad]");
-  POISE_RW(init_foot_std, "[m]");
-  POISE_RW(init_gyro_bias_std, "[rad/s]");
-  POISE_RW(init_accel_bias_std, "[m/s²]");
-  POISE_RW(slip_gate_nis, "foot updates with NIS above this are slips: re-anchored, not used (χ², 3 DOF)");
-  POISE_RW(slip_reanchor_std, "σ of a re-anchored contact point [m]");
-#undef POISE_RW
+  defFields(cfg);
   cfg.def("validate", &EkfConfig::validate, "raises ValueError naming the field, value and valid range");
 
   py::class_<FootKinematics>(m, "FootKinematics", "Leg kinematics of one foot: contact point in the base frame")

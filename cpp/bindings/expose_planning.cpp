@@ -10,6 +10,7 @@
 
 #include <optional>
 
+#include "fields_binding.hpp"
 #include "poise/planning/gait_scheduler.hpp"
 #include "poise/planning/lipm_mpc.hpp"
 #include "poise/planning/swing_trajectory.hpp"
@@ -47,26 +48,7 @@ void expose_planning(py::module_& m) {
                                 "LIPM footstep MPC parameters (seed 000 §4.1 defaults, max_step_length 0.25 m so that "
                                 "0.48 m/s is reachable); validated by LipmMpc(config)");
   cfg.def(py::init<>());
-#define POISE_RW(field, doc) cfg.def_readwrite(#field, &LipmMpcConfig::field, doc)
-  POISE_RW(gravity, "g [m/s²]");
-  POISE_RW(z_com, "CoM height [m]");
-  POISE_RW(horizon_steps, "N");
-  POISE_RW(step_duration, "T_s [s]");
-  POISE_RW(q_velocity, "Q: CoM velocity tracking weight");
-  POISE_RW(r_zmp, "R: footstep (ZMP) reference weight");
-  POISE_RW(max_step_length, "L_max [m]: |forward step| in the previous foot's frame");
-  POISE_RW(step_width, "w [m]: nominal lateral distance between the feet");
-  POISE_RW(min_step_width, "w_min [m]");
-  POISE_RW(max_step_width, "w_max [m]");
-  POISE_RW(velocity_cost, "VelocityCost");
-  POISE_RW(planned_step_fraction, "σ_p: steps 2 … N are planned within σ_p L_max, (0, 1]");
-  POISE_RW(command_saturation,
-           "σ: the references use at most σ × the fastest speed the step bounds allow, (0, planned_step_fraction)");
-  POISE_RW(max_step_yaw, "θ_max [rad]: the largest heading change of a footstep from the previous foot, (0, π/2]");
-  POISE_RW(warm_start, "start ProxQP from the previous solution");
-  POISE_RW(qp_eps_abs, "ProxQP absolute tolerance");
-  POISE_RW(qp_max_iter, "ProxQP iteration limit");
-#undef POISE_RW
+  defFields(cfg);
   cfg.def("validate", &LipmMpcConfig::validate, "Raises ValueError naming the field, its value and the valid range");
 
   py::class_<LipmPlan>(m, "LipmPlan", "One MPC solution (world frame, SI units)")
@@ -233,16 +215,7 @@ void expose_gait(py::module_& m) {
   py::class_<SwingTrajectoryConfig> scfg(m, "SwingTrajectoryConfig",
                                          "Swing-foot shape; validated by SwingTrajectory(config) / GaitScheduler(config)");
   scfg.def(py::init<>());
-#define POISE_RW(field, doc) scfg.def_readwrite(#field, &SwingTrajectoryConfig::field, doc)
-  POISE_RW(apex_height, "apex above max(z_start, z_target) [m]");
-  POISE_RW(apex_phase, "apex time / swing duration");
-  POISE_RW(horizontal_finish_phase, "time x, y, yaw reach the target / swing duration, [max(0.5, apex_phase), 1]");
-  POISE_RW(touchdown_descent_speed, "downward vertical speed at the planned touchdown [m/s] (0: at rest)");
-  POISE_RW(late_descent_speed, "cruise speed of the descent after the planned touchdown [m/s]");
-  POISE_RW(late_descent_acceleration, "its acceleration bound [m/s²]");
-  POISE_RW(max_late_descent, "how far below the target the late descent goes [m]");
-  POISE_RW(min_retarget_time, "retargets closer than this to touchdown are refused [s]");
-#undef POISE_RW
+  defFields(scfg);
   scfg.def(
       "validate", [](const SwingTrajectoryConfig& c) { c.validate(); },
       "Raises ValueError naming the field, its value and the valid range");
@@ -297,22 +270,7 @@ void expose_gait(py::module_& m) {
                                        "Gait timing, contact force ramps, touchdown handling; validated by "
                                        "GaitScheduler(config)");
   gcfg.def(py::init<>());
-#define POISE_RW(field, doc) gcfg.def_readwrite(#field, &GaitSchedulerConfig::field, doc)
-  POISE_RW(single_support_duration, "T_ss: planned swing [s]");
-  POISE_RW(double_support_duration, "T_ds [s]");
-  POISE_RW(start_shift_duration, "weight shift from standing before the first lift-off [s]");
-  POISE_RW(load_ramp_duration, "force ramp 0 → 1 after touchdown [s]");
-  POISE_RW(unload_ramp_duration, "force ramp 1 → 0 before lift-off [s]");
-  POISE_RW(full_normal_force, "normal_force_max at force_scale 1 [N]");
-  POISE_RW(min_touchdown_fraction, "contacts before this fraction of T_ss are not touchdowns");
-  POISE_RW(touchdown_tolerance, "|t_touchdown − T_ss| within this is on time [s]");
-  POISE_RW(on_schedule_window,
-           "a contact at most this long before T_ss is the touchdown and keeps the schedule (the double support "
-           "absorbs the advance) [s]; 0: off");
-  POISE_RW(max_late_duration, "late beyond this after T_ss: touchdown_timeout [s]");
-  POISE_RW(swing, "SwingTrajectoryConfig");
-  POISE_RW(contact, "ContactDetectorConfig of the touchdown detector");
-#undef POISE_RW
+  defFields(gcfg);
   gcfg.def("validate", &GaitSchedulerConfig::validate,
            "Raises ValueError naming the field, its value and the valid range");
 

@@ -4,6 +4,8 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include "poise/control/walking/walking_reference.hpp"
+#include "poise/planning/lipm_mpc.hpp"
 #include "poise/rt/rt_config.hpp"
 #include "poise/rt/rt_loop.hpp"
 
@@ -36,6 +38,54 @@ void expose_rt(py::module_& m) {
         "expected.");
   m.def("parse_rt_config", &rt::parseRtConfig, py::arg("yaml_text"), py::arg("origin"),
         "Same as load_rt_config from text; `origin` names it and resolves relative paths.");
+
+  // the controller configuration alone: the one YAML reader / writer (poise.config, robot files)
+  m.def(
+      "controller_config_from_yaml",
+      [](const std::string& yaml_text, const std::string& origin, const BalanceControllerConfig& base,
+         const std::string& path, bool validate) {
+        BalanceControllerConfig c = base;
+        rt::readControllerConfig(yaml_text, origin, path, c, validate);
+        return c;
+      },
+      py::arg("yaml_text"), py::arg("origin"), py::arg("base"), py::arg("path") = "", py::arg("validate") = true,
+      "`base` with the YAML mapping's fields read over it (any subset), then validated. ValueError: "
+      "'<origin>: <path.field> = <value>: expected <what>'. `path`: the mapping's dotted prefix in messages.");
+  m.def("controller_config_to_yaml", &rt::writeControllerConfig, py::arg("config"),
+        "The configurable fields of a BalanceControllerConfig as YAML (what controller_config_from_yaml reads).");
+  auto table = [](const std::vector<rt::ConfigField>& fields) {
+    py::list rows;
+    for (const auto& f : fields) {
+      py::dict row;
+      row["path"] = f.path;
+      row["type"] = f.type;
+      row["range"] = f.range;
+      row["unit"] = f.unit;
+      row["default"] = f.default_value;
+      row["doc"] = f.doc;
+      rows.append(row);
+    }
+    return rows;
+  };
+  const char* fields_doc =
+      "Every field of a configuration from its C++ field lists: [{path, type, range, unit, default (YAML), doc}], "
+      "depth first, the defaults from `defaults`.";
+  m.def(
+      "config_fields", [table](const BalanceControllerConfig& d) { return table(rt::configFields(d)); },
+      py::arg("defaults"), fields_doc);
+  m.def(
+      "config_fields", [table](const WalkingReferenceConfig& d) { return table(rt::configFields(d)); },
+      py::arg("defaults"), fields_doc);
+  m.def(
+      "config_fields", [table](const LipmMpcConfig& d) { return table(rt::configFields(d)); }, py::arg("defaults"),
+      fields_doc);
+
+  // the loop's state and fault names (the log's `state` number and `faults` bits)
+  py::list states, faults;
+  for (int i = 0; i < rt::kNumRtStates; ++i) states.append(rt::to_string(static_cast<rt::RtState>(i)));
+  for (int i = 0; i < rt::rt_fault::kCount; ++i) faults.append(rt::rt_fault::name(i));
+  m.attr("RT_STATES") = py::tuple(states);
+  m.attr("RT_FAULTS") = py::tuple(faults);
 }
 
 }  // namespace poise::bindings

@@ -6,6 +6,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include "fields_binding.hpp"
 #include "poise/control/balance/balance_controller.hpp"
 #include "poise/control/walking/walking_reference.hpp"
 
@@ -23,54 +24,10 @@ void expose_walking(py::module_& m) {
            "Publish a copy of `plan`, solved from the state at the tick clock t_state [s]; False if mis-sized")
       .def_property_readonly("posted", &PlanMailbox::posted, "plans published so far");
 
-  py::class_<WalkingReferenceConfig>(m, "WalkingReferenceConfig", "Walking references of the 1 kHz tick")
-      .def(py::init<>())
-      .def_readwrite("gait", &WalkingReferenceConfig::gait, "GaitSchedulerConfig")
-      .def_readwrite("gravity", &WalkingReferenceConfig::gravity, "LIPM g [m/s²]")
-      .def_readwrite("z_com", &WalkingReferenceConfig::z_com, "LIPM CoM height (the MPC's) [m]")
-      .def_readwrite("step_duration", &WalkingReferenceConfig::step_duration, "the MPC's T_s = T_ss + T_ds [s]")
-      .def_readwrite("zmp_offset_sole", &WalkingReferenceConfig::zmp_offset_sole,
-                     "a foot's ZMP point (the MPC footstep) in its sole frame [m]")
-      .def_readwrite("stop_duration", &WalkingReferenceConfig::stop_duration, "CoM to rest after a stop [s]")
-      .def_readwrite("swing_target_depth", &WalkingReferenceConfig::swing_target_depth,
-                     "swing target below the stance sole's plane [m] (lands firmly)")
-      .def_readwrite("swing_depth_per_step_length", &WalkingReferenceConfig::swing_depth_per_step_length,
-                     "longer steps land deeper: + this × max(0, L − swing_depth_step_length) [m/m]")
-      .def_readwrite("swing_depth_step_length", &WalkingReferenceConfig::swing_depth_step_length,
-                     "L₀ of that ramp: the step length ahead of the support foot [m]")
-      .def_readwrite("ft_sensor_height", &WalkingReferenceConfig::ft_sensor_height,
-                     "F/T origin above the sole plane [m] (the measured ZMP)")
-      .def_readwrite("walking_com_lowering", &WalkingReferenceConfig::walking_com_lowering,
-                     "[m] the CoM is lowered by this while walking (the LIPM's z_com is the walking height)")
-      .def_readwrite("posture_offset_walking", &WalkingReferenceConfig::posture_offset_walking,
-                     "[rad] posture reference change at the full crouch (nv − 6 joints; empty: none)")
-      .def_readwrite("arm_swing", &WalkingReferenceConfig::arm_swing,
-                     "[rad/m] posture change per metre of the right foot's lead over the left (nv − 6; empty: none)")
-      .def_readwrite("walking_torso_weight_scale", &WalkingReferenceConfig::walking_torso_weight_scale,
-                     "(0, 1] factor on the WBC's w_torso while walking (blended with the crouch)")
-      .def_readwrite("walking_posture_weight_scale", &WalkingReferenceConfig::walking_posture_weight_scale,
-                     "(0, 1] factor on the WBC's w_posture while walking (blended with the crouch)")
-      .def_readwrite("walking_com_weight_scale", &WalkingReferenceConfig::walking_com_weight_scale,
-                     "[1, 10] factor on the WBC's w_com while walking (blended with the crouch)")
-      .def_readwrite("walking_com_kp_scale_sagittal", &WalkingReferenceConfig::walking_com_kp_scale_sagittal,
-                     "(0, 4] factor on the WBC's kp_com along the feet's heading while walking")
-      .def_readwrite("walking_com_kd_scale_sagittal", &WalkingReferenceConfig::walking_com_kd_scale_sagittal,
-                     "(0, 4] factor on the WBC's kd_com along the feet's heading while walking")
-      .def_readwrite("walking_com_kp_scale_lateral", &WalkingReferenceConfig::walking_com_kp_scale_lateral,
-                     "(0, 4] factor on the WBC's kp_com across the feet's heading while walking")
-      .def_readwrite("walking_com_kd_scale_lateral", &WalkingReferenceConfig::walking_com_kd_scale_lateral,
-                     "(0, 4] factor on the WBC's kd_com across the feet's heading while walking")
-      .def_readwrite("ground_follow_frequency", &WalkingReferenceConfig::ground_follow_frequency,
-                     "[Hz] how fast the CoM-height reference follows the support feet's height")
-      .def_readwrite("angular_momentum_compensation", &WalkingReferenceConfig::angular_momentum_compensation,
-                     "[0, 1] multi-body ZMP compensation: the CoM reference follows the band-passed L̇/(m h)")
-      .def_readwrite("compensation_cutoff_frequency", &WalkingReferenceConfig::compensation_cutoff_frequency,
-                     "[Hz] lower cut-off of that compensation (slower momentum is not followed)")
-      .def_readwrite("compensation_max_acceleration", &WalkingReferenceConfig::compensation_max_acceleration,
-                     "[m/s²] the compensation's input L̇/(m h) is clipped to this per axis")
-      .def_readwrite("max_normal_force", &WalkingReferenceConfig::max_normal_force,
-                     "the WBC's max_normal_force [N] (unit of normal_force_scale)")
-      .def("validate", &WalkingReferenceConfig::validate);
+  py::class_<WalkingReferenceConfig> wcfg(m, "WalkingReferenceConfig", "Walking references of the 1 kHz tick");
+  wcfg.def(py::init<>());
+  defFields(wcfg);
+  wcfg.def("validate", &WalkingReferenceConfig::validate);
 
   py::class_<MpcRequest>(m, "MpcRequest", "What the next MPC solve starts from (world frame)")
       .def_readonly("valid", &MpcRequest::valid, "False: no plan wanted now")

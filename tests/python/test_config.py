@@ -41,23 +41,23 @@ ekf:
 
 
 @pytest.mark.parametrize("text, expected", [
-    ("wbc: {frictoin: 0.5}", [r"wbc\.frictoin: unknown key", r"did you mean wbc\.friction", "valid keys of wbc:"]),
+    ("wbc: {frictoin: 0.5}", [r"wbc\.frictoin: unknown key", r"did you mean 'friction'", r"a known key \(w_com, "]),
     ("ekf: {contact: {force_onn: 1}}", [r"ekf\.contact\.force_onn: unknown key", "force_off"]),
     ("gains: {}", ["gains: unknown key", "damping_kd"]),
-    ("wbc: {max_iterations: 2.5}", [r"wbc\.max_iterations = 2\.5: expected an int, got float"]),
-    ("wbc: {friction: fast}", [r"wbc\.friction = 'fast': expected a number"]),
-    ("wbc: {friction: true}", [r"wbc\.friction = True: expected a number"]),
-    ("wbc: {torso_frame: 3}", [r"wbc\.torso_frame = 3: expected a str"]),
-    ("ekf: {p_imu_base: [0, 0]}", [r"ekf\.p_imu_base = \[0, 0\]: expected a list of numbers of shape \[3\]"]),
+    ("wbc: {max_iterations: 2.5}", [r"wbc\.max_iterations = 2\.5: expected an integer"]),
+    ("wbc: {friction: fast}", [r"wbc\.friction = fast: expected a number"]),
+    ("wbc: {friction: true}", [r"wbc\.friction = true: expected a number"]),
+    ("wbc: {torso_frame: 3}", [r"wbc\.torso_frame = 3: expected a string"]),
+    ("ekf: {p_imu_base: [0, 0]}", [r"ekf\.p_imu_base = \[0, 0\]: expected a list of 3 numbers"]),
     ("wbc: {ankles: [{motor_torque_max: 50}]}", [r"wbc\.ankles = .*expected a list of 2"]),
-    ("wbc: {sole: 0.1}", [r"wbc\.sole = 0\.1: expected a mapping with keys"]),
-    ("wbc: {ankles: [{motor_torque_max: x}, {}]}", [r"wbc\.ankles\[0\]\.motor_torque_max = 'x'"]),
+    ("wbc: {sole: 0.1}", [r"wbc\.sole = 0\.1: expected a mapping"]),
+    ("wbc: {ankles: [{motor_torque_max: x}, {}]}", [r"wbc\.ankles\[0\]\.motor_torque_max = x: expected a number"]),
     ("wbc: {friction: -0.3}", [r"wbc\.friction = -0\.3", "expected"]),          # range: C++ validate()
     ("ekf: {gyro_noise: -1}", [r"ekf\.gyro_noise = -1", "expected"]),
     ("dt: 0.5", [r"^.*cfg\.yaml: dt = 0\.5.*: expected in \(0, 0\.01\]"]),
     ("wbc: {ankles: [{motor_torque_max: -5}, {}]}", [r"wbc\.ankles\[0\]\.motor_torque_max = -5"]),
-    ("wbc: {friction: .nan}", [r"wbc\.friction = nan: expected a finite number"]),
-    ("actuator_names: [a]", ["actuator_names: not configurable"]),
+    ("wbc: {friction: .nan}", [r"wbc\.friction = \.nan: expected a finite number"]),
+    ("actuator_names: [a]", [r"actuator_names = \[a\]: expected no value here: it comes from robot\.actuator_names"]),
     ("- 1\n- 2", ["expected a mapping"]),
     ("wbc: {friction: [", ["not valid YAML"]),
 ])

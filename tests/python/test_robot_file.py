@@ -95,7 +95,7 @@ def test_pa45_controller_config_keeps_its_tuning():
     (lambda d: d.update(stance={"joints": {"left_knee": 9.0}}), ["stance.joints.left_knee = 9.0", "URDF's limits"]),
     (lambda d: d.update(urdf="missing.urdf"), ["urdf = 'missing.urdf'", "not found"]),
     (lambda d: d["controller"]["wbc"].update(kp_comm=3.0), ["controller.wbc.kp_comm: unknown key",
-                                                            "did you mean wbc.kp_com"]),
+                                                            "did you mean 'kp_com'"]),
     (lambda d: d["controller"]["wbc"].update(friction=-1.0), ["controller:", "friction"]),
     (lambda d: d["walking"].update(single_suport=0.3), ["walking.single_suport: unknown field",
                                                         "did you mean walking.single_support"]),

@@ -5,67 +5,27 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "poise/common/config_error.hpp"
 #include "poise/estimation/so3.hpp"
 
 namespace poise {
 
-namespace {
-
-[[noreturn]] void fail(const char* field, double value, const char* expected) {
-  std::ostringstream os;
-  os << "EkfConfig." << field << " = " << value << ": expected " << expected;
-  throw std::invalid_argument(os.str());
-}
-
-void requirePositive(const char* field, double value) {
-  if (!(std::isfinite(value) && value > 0.0)) fail(field, value, "> 0 (finite)");
-}
-
-void requireAtLeastOne(const char* field, double value) {
-  if (!(std::isfinite(value) && value >= 1.0)) fail(field, value, ">= 1 (finite)");
-}
-
-}  // namespace
 
 // ---------------------------------------------------------------------------
 // EkfConfig
 // ---------------------------------------------------------------------------
 
 void EkfConfig::validate() const {
-  requirePositive("gyro_noise", gyro_noise);
-  requirePositive("accel_noise", accel_noise);
-  requirePositive("gyro_bias_walk", gyro_bias_walk);
-  requirePositive("accel_bias_walk", accel_bias_walk);
-  if (!(std::isfinite(gravity) && gravity > 0.0 && gravity < 100.0)) fail("gravity", gravity, "in (0, 100) m/s²");
-  if (!R_base_imu.allFinite()) fail("R_base_imu", std::nan(""), "a finite rotation matrix");
+  constexpr const char* kOwner = "EkfConfig";
+  checkRanges(kOwner, *this);
+  if (!R_base_imu.allFinite()) throwConfigError(kOwner, "R_base_imu", std::nan(""), "a finite rotation matrix");
   const double ortho = (R_base_imu.transpose() * R_base_imu - Mat3::Identity()).cwiseAbs().maxCoeff();
-  if (ortho > 1e-6) fail("R_base_imu", ortho, "orthonormal (max |RᵀR − I| ≤ 1e-6)");
+  if (ortho > 1e-6) throwConfigError(kOwner, "R_base_imu", ortho, "orthonormal (max |RᵀR − I| ≤ 1e-6)");
   const double det = R_base_imu.determinant();
-  if (det < 0.0) fail("R_base_imu", det, "det = +1 (a rotation, not a reflection)");
+  if (det < 0.0) throwConfigError(kOwner, "R_base_imu", det, "det = +1 (a rotation, not a reflection)");
   if (!p_imu_base.allFinite() || p_imu_base.norm() > 2.0)
-    fail("p_imu_base", p_imu_base.norm(), "finite with |p| <= 2 m");
-  requirePositive("foot_contact_noise", foot_contact_noise);
-  requirePositive("foot_swing_noise", foot_swing_noise);
-  requirePositive("foot_swing_max_std", foot_swing_max_std);
-  requirePositive("kinematics_noise_floor", kinematics_noise_floor);
-  if (!(std::isfinite(impact_window) && impact_window >= 0.0 && impact_window <= 1.0))
-    fail("impact_window", impact_window, "in [0, 1] s");
-  requireAtLeastOne("impact_foot_noise_scale", impact_foot_noise_scale);
-  requireAtLeastOne("impact_accel_noise_scale", impact_accel_noise_scale);
+    throwConfigError(kOwner, "p_imu_base", p_imu_base.norm(), "finite with |p| <= 2 m");
   contact.validate("EkfConfig.contact");
-  requirePositive("init_position_std", init_position_std);
-  requirePositive("init_velocity_std", init_velocity_std);
-  requirePositive("init_orientation_std", init_orientation_std);
-  requirePositive("init_yaw_std", init_yaw_std);
-  requirePositive("init_foot_std", init_foot_std);
-  requirePositive("init_gyro_bias_std", init_gyro_bias_std);
-  requirePositive("init_accel_bias_std", init_accel_bias_std);
-  if (!(std::isfinite(covariance_floor) && covariance_floor > 0.0 && covariance_floor < 1e-3))
-    fail("covariance_floor", covariance_floor, "in (0, 1e-3)");
-  if (!(std::isfinite(dt_max) && dt_max > 0.0 && dt_max <= 1.0)) fail("dt_max", dt_max, "in (0, 1] s");
-  if (!(std::isfinite(slip_gate_nis) && slip_gate_nis >= 1.0))
-    fail("slip_gate_nis", slip_gate_nis, "a finite value >= 1 (a χ² threshold, 3 DOF)");
-  requirePositive("slip_reanchor_std", slip_reanchor_std);
 }
 
 const char* to_string(EkfResult r) {

@@ -12,15 +12,12 @@ namespace poise {
 
 
 void ContactDetectorConfig::validate(const char* prefix) const {
-  if (!std::isfinite(force_on)) throwConfigError(prefix, "force_on", force_on, "a finite force [N]");
-  if (!std::isfinite(force_off)) throwConfigError(prefix, "force_off", force_off, "a finite force [N]");
+  checkRanges(prefix, *this);
   if (!(force_off < force_on)) {
     std::ostringstream os;
     os << "< force_on (" << force_on << " N) for hysteresis";
-    const std::string s = os.str();
-    throwConfigError(prefix, "force_off", force_off, s.c_str());
+    throwConfigError(prefix, "force_off", force_off, os.str());
   }
-  if (dwell_ticks < 1 || dwell_ticks > 10000) throwConfigError(prefix, "dwell_ticks", dwell_ticks, "in [1, 10000]");
 }
 
 const char* to_string(ContactEvent e) {

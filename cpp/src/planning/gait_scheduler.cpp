@@ -13,12 +13,6 @@ namespace poise {
 namespace {
 
 constexpr const char* kOwner = "GaitSchedulerConfig";
-[[noreturn]] void fail(const char* field, double value, const std::string& expected) {
-  throwConfigError(kOwner, field, value, expected);
-}
-void requireIn(const char* field, double value, double lo, double hi, const std::string& expected) {
-  requireConfigRange(kOwner, field, value, lo, hi, expected);
-}
 
 bool finite3(const Vec3& v) { return std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z()); }
 
@@ -68,26 +62,20 @@ double smoothRamp(double u) {
 void GaitSchedulerConfig::validate() const {
   swing.validate("GaitSchedulerConfig.swing");
   contact.validate("GaitSchedulerConfig.contact");
+  checkRanges(kOwner, *this);
   const std::string ss_range = "in [max(0.1, 2 swing.min_retarget_time = " +
                                std::to_string(2.0 * swing.min_retarget_time) + "), 5] s";
-  requireIn("single_support_duration", single_support_duration, std::max(0.1, 2.0 * swing.min_retarget_time), 5.0,
+  requireConfigRange(kOwner, "single_support_duration", single_support_duration, std::max(0.1, 2.0 * swing.min_retarget_time), 5.0,
             ss_range);
-  requireIn("double_support_duration", double_support_duration, 0.01, 5.0, "in [0.01, 5] s");
-  requireIn("load_ramp_duration", load_ramp_duration, 1e-6, 5.0, "in (0, 5] s");
-  requireIn("unload_ramp_duration", unload_ramp_duration, 1e-6, 5.0, "in (0, 5] s");
   if (load_ramp_duration + unload_ramp_duration > double_support_duration + kTimeEps)
-    fail("load_ramp_duration", load_ramp_duration,
+    throwConfigError(kOwner, "load_ramp_duration", load_ramp_duration,
          "≤ double_support_duration − unload_ramp_duration = " +
              std::to_string(double_support_duration - unload_ramp_duration) +
              " s (the two ramps of a double support may not overlap)");
-  requireIn("start_shift_duration", start_shift_duration, unload_ramp_duration, 10.0,
+  requireConfigRange(kOwner, "start_shift_duration", start_shift_duration, unload_ramp_duration, 10.0,
             "in [unload_ramp_duration = " + std::to_string(unload_ramp_duration) + ", 10] s");
-  requireIn("full_normal_force", full_normal_force, 1e-6, 1e5, "in (0, 1e5] N");
-  requireIn("min_touchdown_fraction", min_touchdown_fraction, 0.0, 1.0, "in [0, 1]");
-  requireIn("touchdown_tolerance", touchdown_tolerance, 0.0, 1.0, "in [0, 1] s");
-  requireIn("on_schedule_window", on_schedule_window, 0.0, 0.5 * single_support_duration,
+  requireConfigRange(kOwner, "on_schedule_window", on_schedule_window, 0.0, 0.5 * single_support_duration,
             "in [0, 0.5 single_support_duration = " + std::to_string(0.5 * single_support_duration) + "] s");
-  requireIn("max_late_duration", max_late_duration, 1e-6, 5.0, "in (0, 5] s");
 }
 
 // ---------------------------------------------------------------- scheduler

@@ -3,6 +3,7 @@
 // translation unit (no Pinocchio header here).
 #include "poise/planning/lipm_mpc.hpp"
 
+#include "poise/common/config_error.hpp"
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -80,10 +81,6 @@ std::string num(double x) {
   return s.str();
 }
 
-void require(bool ok, const char* field, double value, const char* expected) {
-  if (!ok || !std::isfinite(value))
-    throw std::invalid_argument(std::string("LipmMpcConfig.") + field + " = " + num(value) + ": expected " + expected);
-}
 
 Vec2 rotate(double yaw, const Vec2& v) {
   const double c = std::cos(yaw), s = std::sin(yaw);
@@ -97,28 +94,18 @@ int sideSign(FootSide s) { return static_cast<int>(s); }
 }  // namespace
 
 void LipmMpcConfig::validate() const {
-  require(gravity > 0.0, "gravity", gravity, "a finite value > 0 [m/s²]");
-  require(z_com > 0.0 && z_com <= 5.0, "z_com", z_com, "in (0, 5] m");
-  require(horizon_steps >= 1 && horizon_steps <= 50, "horizon_steps", horizon_steps, "an integer in [1, 50]");
-  require(step_duration > 0.0 && step_duration <= 5.0, "step_duration", step_duration, "in (0, 5] s");
-  require(q_velocity > 0.0, "q_velocity", q_velocity, "a finite value > 0 (the velocity term conditions the QP)");
-  require(r_zmp > 0.0, "r_zmp", r_zmp, "a finite value > 0 (keeps the QP strictly convex)");
-  require(max_step_length > 0.0, "max_step_length", max_step_length, "a finite value > 0 [m]");
-  require(min_step_width > 0.0, "min_step_width", min_step_width, "a finite value > 0 [m]");
-  require(max_step_width > min_step_width, "max_step_width", max_step_width,
-          ("a finite value > min_step_width = " + num(min_step_width) + " m").c_str());
-  require(step_width >= min_step_width && step_width <= max_step_width, "step_width", step_width,
-          ("in [min_step_width, max_step_width] = [" + num(min_step_width) + ", " + num(max_step_width) + "] m").c_str());
-  require(velocity_cost == VelocityCost::kStepAverage || velocity_cost == VelocityCost::kBoundary, "velocity_cost",
+  constexpr const char* kOwner = "LipmMpcConfig";
+  checkRanges(kOwner, *this);
+  requireConfig(max_step_width > min_step_width, kOwner, "max_step_width", max_step_width,
+          "a finite value > min_step_width = " + num(min_step_width) + " m");
+  requireConfig(step_width >= min_step_width && step_width <= max_step_width, kOwner, "step_width", step_width,
+          "in [min_step_width, max_step_width] = [" + num(min_step_width) + ", " + num(max_step_width) + "] m");
+  requireConfig(velocity_cost == VelocityCost::kStepAverage || velocity_cost == VelocityCost::kBoundary, kOwner,
+                "velocity_cost",
           static_cast<int>(velocity_cost), "kStepAverage (0) or kBoundary (1)");
-  require(planned_step_fraction > 0.0 && planned_step_fraction <= 1.0, "planned_step_fraction", planned_step_fraction,
-          "in (0, 1]");
-  require(command_saturation > 0.0 && command_saturation < planned_step_fraction, "command_saturation",
-          command_saturation, ("in (0, planned_step_fraction = " + num(planned_step_fraction) +
-                               ") (a change of command uses the reach between them)").c_str());
-  require(max_step_yaw > 0.0 && max_step_yaw <= 0.5 * M_PI, "max_step_yaw", max_step_yaw, "in (0, pi/2] rad");
-  require(qp_eps_abs > 0.0 && qp_eps_abs <= 1e-2, "qp_eps_abs", qp_eps_abs, "in (0, 1e-2]");
-  require(qp_max_iter >= 1, "qp_max_iter", qp_max_iter, "an integer >= 1");
+  requireConfig(command_saturation > 0.0 && command_saturation < planned_step_fraction, kOwner, "command_saturation",
+          command_saturation, "in (0, planned_step_fraction = " + num(planned_step_fraction) +
+                                  ") (a change of command uses the reach between them)");
 }
 
 // ---------------------------------------------------------------- the QP

@@ -60,14 +60,9 @@ void QuinticSegment::eval(double t, double& p, double& v, double& a) const {
 // ---------------------------------------------------------------- config
 
 void SwingTrajectoryConfig::validate(const char* prefix) const {
-  requireConfigRange(prefix, "apex_height", apex_height, 1e-6, 0.5, "in (0, 0.5] m");
-  requireConfigRange(prefix, "apex_phase", apex_phase, 0.2, 0.8, "in [0.2, 0.8]");
+  checkRanges(prefix, *this);
   requireConfigRange(prefix, "horizontal_finish_phase", horizontal_finish_phase, std::max(0.5, apex_phase), 1.0,
                      "in [max(0.5, apex_phase), 1]");
-  requireConfigRange(prefix, "touchdown_descent_speed", touchdown_descent_speed, 0.0, 1.0, "in [0, 1] m/s");
-  requireConfigRange(prefix, "late_descent_speed", late_descent_speed, 1e-6, 1.0, "in (0, 1] m/s");
-  requireConfigRange(prefix, "late_descent_acceleration", late_descent_acceleration, 1e-6, 100.0, "in (0, 100] m/s²");
-  requireConfigRange(prefix, "min_retarget_time", min_retarget_time, 0.001, 1.0, "in [0.001, 1] s");
   const double stop = touchdown_descent_speed * touchdown_descent_speed / (2.0 * late_descent_acceleration);
   if (!std::isfinite(max_late_descent) || max_late_descent <= 0.0 || max_late_descent > 0.2 ||
       max_late_descent < stop) {

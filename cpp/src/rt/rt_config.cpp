@@ -1,11 +1,18 @@
-// RtConfig loader: YAML (yaml-cpp) → the C++ configuration structs, one
-// field table per struct. Every read knows its dotted path so that an error
+// RtConfig loader: YAML (yaml-cpp) → the C++ configuration structs, and the
+// writer back to YAML. A struct with a field list (`fields()`, fields.hpp) is
+// read, written and tabulated generically over it; the others have a
+// `Mapping` table here. Every read knows its dotted path so that an error
 // names the file, the field, the value and what was expected.
 #include "poise/rt/rt_config.hpp"
+
+#include "poise/common/config_error.hpp"
+#include "poise/control/walking/walking_reference.hpp"
+#include "poise/planning/lipm_mpc.hpp"
 
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -112,8 +119,19 @@ void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, bool& ou
   }
 }
 
+/// A plain (unquoted) scalar that YAML would read as a number, a bool or null.
+bool looksTyped(const YAML::Node& n) {
+  if (n.Tag() != "?") return false;  // quoted, or tagged !!str
+  const std::string& s = n.Scalar();
+  static const char* const kWords[] = {"true", "false", "True", "False", "TRUE", "FALSE", "yes", "no", "null", "~"};
+  for (const char* w : kWords)
+    if (s == w) return true;
+  double d = 0.0;
+  return YAML::convert<double>::decode(n, d);
+}
+
 void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, std::string& out) {
-  if (!n.IsScalar()) fail(ctx, path, n, "a string");
+  if (!n.IsScalar() || looksTyped(n)) fail(ctx, path, n, "a string");
   out = n.Scalar();
 }
 
@@ -137,20 +155,23 @@ void readMatrix(const Ctx& ctx, const YAML::Node& n, const std::string& path, Ma
 }
 void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, Vec3& out) { readMatrix(ctx, n, path, out); }
 void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, Mat3& out) { readMatrix(ctx, n, path, out); }
+void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, Vec2& out) { readMatrix(ctx, n, path, out); }
+void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, VecX& out) {
+  if (n.IsNull()) {
+    out.resize(0);
+    return;
+  }
+  if (!n.IsSequence()) fail(ctx, path, n, "a list of numbers");
+  VecX v(static_cast<Eigen::Index>(n.size()));
+  for (std::size_t i = 0; i < n.size(); ++i) read(ctx, n[i], item(path, i), v[static_cast<Eigen::Index>(i)]);
+  out = std::move(v);
+}
 
 // Struct readers, declared before the templates that call them (the calls
 // are resolved at the template's definition: these types' namespaces are not ours).
 #define POISE_DECLARE_READ(T) void read(const Ctx&, const YAML::Node&, const std::string&, T&);
 POISE_DECLARE_READ(AnkleChain)
 POISE_DECLARE_READ(AnkleGeometry)
-POISE_DECLARE_READ(WbcSole)
-POISE_DECLARE_READ(WbcAnkle)
-POISE_DECLARE_READ(WbcKneeGuard)
-POISE_DECLARE_READ(WbcConfig)
-POISE_DECLARE_READ(ContactDetectorConfig)
-POISE_DECLARE_READ(EkfConfig)
-POISE_DECLARE_READ(MomentumCoordinationConfig)
-POISE_DECLARE_READ(TorsoAttitudeConfig)
 POISE_DECLARE_READ(BalanceControllerConfig)
 POISE_DECLARE_READ(can::MitMotorLimits)
 POISE_DECLARE_READ(bus::ActuatorChannel)
@@ -164,6 +185,12 @@ POISE_DECLARE_READ(ethercat::Cia402MasterConfig)
 POISE_DECLARE_READ(bus::EthercatBusConfig)
 #undef POISE_DECLARE_READ
 
+/// A struct with a field list: a mapping of its fields.
+template <class T, std::enable_if_t<field::kHasFields<T>, int> = 0>
+void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, T& out);
+/// An enum with names (fieldEnumNames): one of them.
+template <class E, std::enable_if_t<field::HasEnumNames<E>::value, int> = 0>
+void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, E& out);
 template <class T>
 void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, std::vector<T>& out);
 template <class T, std::size_t N>
@@ -258,8 +285,14 @@ void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, std::vec
     return;
   }
   if (!n.IsSequence()) fail(ctx, path, n, "a list");
-  std::vector<T> values(n.size(), out.empty() ? T{} : out.front());
-  for (std::size_t i = 0; i < n.size(); ++i) read(ctx, n[i], item(path, i), values[i]);
+  // entry i is read over the current entry i (a mapping overrides some of its
+  // fields), entries beyond the current ones over the first
+  std::vector<T> values;
+  values.reserve(n.size());
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    values.push_back(i < out.size() ? out[i] : (out.empty() ? T{} : out.front()));
+    read(ctx, n[i], item(path, i), values.back());
+  }
   out = std::move(values);
 }
 
@@ -284,95 +317,39 @@ void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, AnkleGeo
   m.finish();
 }
 
-// controller
-void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, WbcSole& s) {
+// controller: generic over the field lists
+template <class T>
+struct FieldReader {
+  Mapping& m;
+  T& target;
+  template <class M>
+  void operator()(const char* key, M T::*member, const field::Range&, const char*, const char*) {
+    m(key, target.*member);
+  }
+};
+template <class T, std::enable_if_t<field::kHasFields<T>, int>>
+void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, T& out) {
   Mapping m(ctx, n, path);
-  m("toe", s.toe)("heel", s.heel)("half_width", s.half_width);
+  FieldReader<T> r{m, out};
+  T::fields(r);
   m.finish();
 }
-void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, AnkleKind& out) {
-  std::string s;
-  read(ctx, n, path, s);
-  if (s == "parallel")
-    out = AnkleKind::kParallel;
-  else if (s == "serial")
-    out = AnkleKind::kSerial;
-  else
-    fail(ctx, path, n, "parallel or serial");
+template <class E, std::enable_if_t<field::HasEnumNames<E>::value, int>>
+void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, E& out) {
+  const auto names = fieldEnumNames(E{});
+  std::string expected;
+  std::size_t i = 0;
+  for (const auto& e : names)
+    expected += (i++ == 0 ? "" : (i == names.size ? " or " : ", ")) + std::string(e.name);
+  if (!n.IsScalar()) fail(ctx, path, n, expected);
+  for (const auto& e : names)
+    if (n.Scalar() == e.name) {
+      out = e.value;
+      return;
+    }
+  fail(ctx, path, n, expected);
 }
-void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, WbcAnkle& a) {
-  Mapping m(ctx, n, path);
-  m("roll_joint", a.roll_joint)("pitch_joint", a.pitch_joint)("motor_torque_max", a.motor_torque_max)("kind", a.kind);
-  m.finish();
-}
-void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, WbcKneeGuard& k) {
-  Mapping m(ctx, n, path);
-  m("knee_joint", k.knee_joint)("thigh_length", k.thigh_length)("shank_length", k.shank_length)(
-      "flexion_at_zero", k.flexion_at_zero);
-  m.finish();
-}
-void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, WbcConfig& c) {
-  Mapping m(ctx, n, path);
-  m("w_com", c.w_com)("com_height_weight_ratio", c.com_height_weight_ratio)("kp_com", c.kp_com)(
-      "kd_com", c.kd_com)("w_torso", c.w_torso)("kp_torso", c.kp_torso)("kd_torso", c.kd_torso)(
-      "w_swing", c.w_swing)("kp_swing", c.kp_swing)("kd_swing", c.kd_swing)(
-      "w_posture", c.w_posture)("kp_posture", c.kp_posture)("kd_posture", c.kd_posture)(
-      "w_angular_momentum", c.w_angular_momentum)("w_accel_reg", c.w_accel_reg)("w_force_reg", c.w_force_reg)(
-      "friction", c.friction)("torsional_friction", c.torsional_friction)("min_normal_force", c.min_normal_force)(
-      "friction_force_margin", c.friction_force_margin)(
-      "max_normal_force", c.max_normal_force)("cop_margin", c.cop_margin)(
-      "level_ground_contacts", c.level_ground_contacts)("sole", c.sole)(
-      "limit_horizon", c.limit_horizon)("max_joint_acceleration", c.max_joint_acceleration)(
-      "knee_lambda", c.knee_lambda)("torso_frame", c.torso_frame)("ankles", c.ankles)("knees", c.knees)(
-      "max_iterations", c.max_iterations)("max_inner_iterations", c.max_inner_iterations)("eps_abs", c.eps_abs)(
-      "accept_residual", c.accept_residual)("fallback_decay", c.fallback_decay)(
-      "fallback_damping", c.fallback_damping);
-  m.finish();
-}
-void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, ContactDetectorConfig& c) {
-  Mapping m(ctx, n, path);
-  m("force_on", c.force_on)("force_off", c.force_off)("dwell_ticks", c.dwell_ticks);
-  m.finish();
-}
-void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, EkfConfig& c) {
-  Mapping m(ctx, n, path);
-  m("gyro_noise", c.gyro_noise)("accel_noise", c.accel_noise)("gyro_bias_walk", c.gyro_bias_walk)(
-      "accel_bias_walk", c.accel_bias_walk)("gravity", c.gravity)("R_base_imu", c.R_base_imu)(
-      "p_imu_base", c.p_imu_base)("foot_contact_noise", c.foot_contact_noise)("foot_swing_noise", c.foot_swing_noise)(
-      "foot_swing_max_std", c.foot_swing_max_std)("kinematics_noise_floor", c.kinematics_noise_floor)(
-      "impact_window", c.impact_window)("impact_foot_noise_scale", c.impact_foot_noise_scale)(
-      "impact_accel_noise_scale", c.impact_accel_noise_scale)("contact", c.contact)(
-      "init_position_std", c.init_position_std)("init_velocity_std", c.init_velocity_std)(
-      "init_orientation_std", c.init_orientation_std)("init_yaw_std", c.init_yaw_std)(
-      "init_foot_std", c.init_foot_std)("init_gyro_bias_std", c.init_gyro_bias_std)(
-      "init_accel_bias_std", c.init_accel_bias_std)("covariance_floor", c.covariance_floor)("dt_max", c.dt_max)(
-      "slip_gate_nis", c.slip_gate_nis)("slip_reanchor_std", c.slip_reanchor_std);
-  m.finish();
-}
-void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, MomentumCoordinationConfig& c) {
-  Mapping m(ctx, n, path);
-  m("enabled", c.enabled)("threshold_ratio", c.threshold_ratio)("momentum_damping", c.momentum_damping)(
-      "max_rate", c.max_rate)("horizon", c.horizon)("q_momentum", c.q_momentum)("q_posture", c.q_posture)(
-      "velocity_limit_fraction", c.velocity_limit_fraction)("wbc_angular_momentum_weight",
-                                                            c.wbc_angular_momentum_weight)("joints", c.joints);
-  m.finish();
-}
-void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, TorsoAttitudeConfig& c) {
-  Mapping m(ctx, n, path);
-  m("enabled", c.enabled)("kp", c.kp)("kd", c.kd)("ki", c.ki)("integral_limit", c.integral_limit)("max_rate", c.max_rate);
-  m.finish();
-}
-void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, PushRecoveryConfig& c) {
-  Mapping m(ctx, n, path);
-  m("enabled", c.enabled)("trigger_margin", c.trigger_margin)("hold_time", c.hold_time)("engage_time", c.engage_time)(
-      "release_time", c.release_time)(
-      "torso_weight_scale", c.torso_weight_scale)("posture_weight_scale", c.posture_weight_scale)(
-      "angular_momentum_weight_scale", c.angular_momentum_weight_scale)(
-      "held_roll_momentum_weight_scale", c.held_roll_momentum_weight_scale)(
-      "held_roll_momentum_damping", c.held_roll_momentum_damping)("com_weight_scale", c.com_weight_scale)(
-      "com_kp_scale", c.com_kp_scale)("com_kd_scale", c.com_kd_scale);
-  m.finish();
-}
+
 void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, BalanceControllerConfig& c) {
   Mapping m(ctx, n, path);
   for (const char* robot_key : {"actuator_names", "ankle_geometry"})
@@ -380,9 +357,8 @@ void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, BalanceC
       fail(ctx, child(path, robot_key), n[robot_key], std::string("no value here: it comes from robot.") + robot_key);
   m.take("actuator_names");
   m.take("ankle_geometry");
-  m("wbc", c.wbc)("ekf", c.ekf)("momentum", c.momentum)("torso_attitude", c.torso_attitude)(
-      "push_recovery", c.push_recovery)("dt", c.dt)(
-      "hold_double_support", c.hold_double_support)("damping_kd", c.damping_kd)("kinematics_std", c.kinematics_std);
+  FieldReader<BalanceControllerConfig> r{m, c};
+  BalanceControllerConfig::fields(r);
   m.finish();
 }
 
@@ -446,6 +422,182 @@ void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, bus::Eth
       "foot_ft", c.foot_ft)("read_timeout_us", c.read_timeout_us)("mode", c.mode)("cia402", c.cia402)(
       "open_check_timeout_us", c.open_check_timeout_us);
   m.finish();
+}
+
+// ---- the writer and the field table (over the field lists) ----------------------------
+
+/// The shortest text that reads back to the same double, with a decimal point
+/// (YAML 1.1 readers such as PyYAML take "1e-05" for a string, "1.0e-05" for a float).
+std::string numberText(double v) {
+  if (std::isnan(v)) return ".nan";
+  if (std::isinf(v)) return v > 0 ? ".inf" : "-.inf";
+  char buf[64];
+  const auto res = std::to_chars(buf, buf + sizeof buf, v);
+  std::string t(buf, res.ptr);
+  if (t.find_first_of(".en") == std::string::npos) return t + ".0";
+  const std::size_t e = t.find('e');
+  if (e != std::string::npos && t.find('.') == std::string::npos) t.insert(e, ".0");
+  return t;
+}
+
+/// Does YAML read this plain scalar as something other than a string?
+bool stringNeedsQuotes(const std::string& s) {
+  if (s.empty()) return true;
+  try {
+    const YAML::Node n = YAML::Load(s);
+    return !n.IsScalar() || looksTyped(n) || n.Scalar() != s;
+  } catch (const YAML::Exception&) {
+    return true;
+  }
+}
+
+template <class T>
+constexpr bool kIsScalarLike = std::is_arithmetic_v<T> || std::is_same_v<T, std::string> || std::is_enum_v<T>;
+
+void write(YAML::Emitter& e, double v) { e << numberText(v); }
+void write(YAML::Emitter& e, bool v) { e << (v ? "true" : "false"); }
+void write(YAML::Emitter& e, const std::string& v) {
+  if (stringNeedsQuotes(v))
+    e << YAML::DoubleQuoted << v;
+  else
+    e << v;
+}
+template <class T, std::enable_if_t<std::is_integral_v<T> && !std::is_same_v<T, bool>, int> = 0>
+void write(YAML::Emitter& e, T v) {
+  e << std::to_string(static_cast<long long>(v));
+}
+template <class E, std::enable_if_t<field::HasEnumNames<E>::value, int> = 0>
+void write(YAML::Emitter& e, E v) {
+  for (const auto& n : fieldEnumNames(E{}))
+    if (n.value == v) {
+      e << n.name;
+      return;
+    }
+  e << std::to_string(static_cast<long long>(v));
+}
+template <class Matrix, std::enable_if_t<std::is_base_of_v<Eigen::MatrixBase<Matrix>, Matrix>, int> = 0>
+void write(YAML::Emitter& e, const Matrix& m) {
+  if (Matrix::ColsAtCompileTime == 1) {
+    e << YAML::Flow << YAML::BeginSeq;
+    for (int i = 0; i < m.rows(); ++i) write(e, m(i, 0));
+    e << YAML::EndSeq;
+    return;
+  }
+  e << YAML::BeginSeq;
+  for (int i = 0; i < m.rows(); ++i) {
+    e << YAML::Flow << YAML::BeginSeq;
+    for (int j = 0; j < m.cols(); ++j) write(e, m(i, j));
+    e << YAML::EndSeq;
+  }
+  e << YAML::EndSeq;
+}
+template <class T, std::enable_if_t<field::kHasFields<T>, int> = 0>
+void write(YAML::Emitter& e, const T& c);
+template <class Seq>
+void writeSequence(YAML::Emitter& e, const Seq& v) {
+  using T = std::decay_t<decltype(*std::begin(v))>;
+  if (kIsScalarLike<T> || std::size(v) == 0) e << YAML::Flow;
+  e << YAML::BeginSeq;
+  for (const auto& x : v) write(e, x);
+  e << YAML::EndSeq;
+}
+template <class T>
+void write(YAML::Emitter& e, const std::vector<T>& v) { writeSequence(e, v); }
+template <class T, std::size_t N>
+void write(YAML::Emitter& e, const std::array<T, N>& v) { writeSequence(e, v); }
+
+template <class T>
+struct FieldWriter {
+  YAML::Emitter& e;
+  const T& c;
+  template <class M>
+  void operator()(const char* key, M T::*member, const field::Range&, const char*, const char*) {
+    e << YAML::Key << key << YAML::Value;
+    write(e, c.*member);
+  }
+};
+template <class T, std::enable_if_t<field::kHasFields<T>, int>>
+void write(YAML::Emitter& e, const T& c) {
+  e << YAML::BeginMap;
+  FieldWriter<T> w{e, c};
+  T::fields(w);
+  e << YAML::EndMap;
+}
+
+/// A value as one line of YAML (flow style), for the field table.
+template <class M>
+std::string flowText(const M& v) {
+  YAML::Emitter e;
+  e << YAML::Flow;
+  write(e, v);
+  return e.c_str();
+}
+
+template <class M>
+std::string typeName() {
+  if constexpr (std::is_same_v<M, bool>) return "bool";
+  else if constexpr (std::is_integral_v<M>) return "int";
+  else if constexpr (std::is_floating_point_v<M>) return "float";
+  else if constexpr (std::is_same_v<M, std::string>) return "str";
+  else if constexpr (std::is_same_v<M, Vec3>) return "list of 3 floats";
+  else if constexpr (std::is_same_v<M, Mat3>) return "3×3 list of lists of floats";
+  else if constexpr (std::is_same_v<M, Vec2>) return "list of 2 floats";
+  else if constexpr (std::is_same_v<M, VecX>) return "list of floats";
+  else if constexpr (std::is_enum_v<M>) {
+    std::string t;
+    for (const auto& n : fieldEnumNames(M{})) t += (t.empty() ? "" : " | ") + std::string(n.name);
+    return t;
+  } else if constexpr (field::kHasFields<M>) return "mapping";
+  else return "list";
+}
+
+template <class T>
+struct IsList : std::false_type {};
+template <class T>
+struct IsList<std::vector<T>> : std::true_type {};
+template <class T, std::size_t N>
+struct IsList<std::array<T, N>> : std::true_type {};
+
+template <class T>
+void tabulate(const T& c, const std::string& path, std::vector<ConfigField>& rows);
+
+template <class T>
+struct FieldTabulator {
+  const T& c;
+  const std::string& path;
+  std::vector<ConfigField>& rows;
+  template <class M>
+  void operator()(const char* key, M T::*member, const field::Range& r, const char* unit, const char* doc) {
+    const std::string p = child(path, key);
+    const M& v = c.*member;
+    ConfigField row{p, "", rangeText(r), unit, "", doc};
+    if constexpr (field::kHasFields<M>) {
+      row.type = "mapping";
+      rows.push_back(row);
+      tabulate(v, p, rows);
+    } else if constexpr (IsList<M>::value) {
+      using E = typename M::value_type;
+      if constexpr (field::kHasFields<E>) {
+        const bool fixed = !std::is_same_v<M, std::vector<E>>;
+        row.type = fixed ? "list of " + std::to_string(v.size()) + " mappings" : "list of mappings";
+        rows.push_back(row);
+        tabulate(v.empty() ? E{} : v[0], p + "[]", rows);
+      } else {
+        row.type = "list of " + typeName<E>();
+        row.default_value = flowText(v);
+        rows.push_back(row);
+      }
+    } else {
+      row.type = typeName<M>();
+      row.default_value = flowText(v);
+      rows.push_back(row);
+    }
+  }
+};
+template <class T>
+void tabulate(const T& c, const std::string& path, std::vector<ConfigField>& rows) {
+  FieldTabulator<T> t{c, path, rows};
+  T::fields(t);
 }
 
 // ---- sections ----------------------------------------------------------------------------
@@ -565,6 +717,29 @@ void readLoop(const Ctx& ctx, const YAML::Node& n, LoopSection& l) {
   check("log_capacity", l.log_capacity, pow2, "a power of two in [16, 4194304]");
 }
 
+/// c.validate(), its message re-raised with the file and the YAML path of the
+/// field ("WbcConfig.friction = …" → "<file>: controller.wbc.friction = …").
+void validateController(const Ctx& ctx, const std::string& path, const BalanceControllerConfig& c) {
+  try {
+    c.validate();
+  } catch (const std::invalid_argument& e) {
+    std::string msg = e.what();
+    const std::string top = path.empty() ? "" : path + ".";
+    for (const auto& [cpp, yaml] : std::initializer_list<std::pair<const char*, const char*>>{
+             {"BalanceControllerConfig.", ""},
+             {"WbcConfig.", "wbc."},
+             {"EkfConfig.", "ekf."},
+             {"MomentumCoordinationConfig.", "momentum."},
+             {"TorsoAttitudeConfig.", "torso_attitude."},
+             {"PushRecoveryConfig.", "push_recovery."}})
+      if (msg.rfind(cpp, 0) == 0) {
+        msg = top + yaml + msg.substr(std::string(cpp).size());
+        break;
+      }
+    throw std::invalid_argument(ctx.origin + ": " + msg);
+  }
+}
+
 RtConfig parseTree(const YAML::Node& root, const Ctx& ctx) {
   RtConfig c;
   Mapping top(ctx, root, "");
@@ -578,15 +753,7 @@ RtConfig parseTree(const YAML::Node& root, const Ctx& ctx) {
   checkAnkleGeometry(ctx, c.robot, c.controller.wbc);
   c.controller.actuator_names = c.robot.actuator_names;
   c.controller.ankle_geometry = c.robot.ankle_geometry;
-  try {
-    c.controller.validate();
-  } catch (const std::invalid_argument& e) {
-    std::string msg = e.what();
-    for (const auto& [cpp, yaml] : std::initializer_list<std::pair<const char*, const char*>>{
-             {"BalanceControllerConfig.", "controller."}, {"WbcConfig.", "controller.wbc."}, {"EkfConfig.", "controller.ekf."}})
-      if (msg.rfind(cpp, 0) == 0) msg = yaml + msg.substr(std::string(cpp).size());
-    throw std::invalid_argument(ctx.origin + ": " + msg);
-  }
+  validateController(ctx, "controller", c.controller);
   const int n = static_cast<int>(c.robot.actuator_names.size());
   if (c.bus.numActuators() != n)
     fail(ctx, c.bus.kind == BusKind::kCanMit ? "bus.can.motors" : "bus.ethercat.drives",
@@ -616,6 +783,46 @@ RtConfig parseRtConfig(const std::string& yaml_text, const std::string& origin) 
   RtConfig c = parseTree(root, ctx);
   c.source_path = std::filesystem::absolute(std::filesystem::path(origin)).lexically_normal().string();
   return c;
+}
+
+void readControllerConfig(const std::string& yaml_text, const std::string& origin, const std::string& path,
+                          BalanceControllerConfig& config, bool validate) {
+  Ctx ctx{origin, std::filesystem::absolute(std::filesystem::path(origin)).parent_path()};
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::Exception& e) {
+    throw std::invalid_argument(origin + ": not valid YAML: " + e.what());
+  }
+  if (root && !root.IsNull() && !root.IsMap())
+    fail(ctx, path.empty() ? "(top level)" : path, root, "a mapping of BalanceControllerConfig fields");
+  BalanceControllerConfig c = config;
+  if (root && !root.IsNull()) read(ctx, root, path, c);
+  if (validate) validateController(ctx, path, c);
+  config = std::move(c);
+}
+
+std::string writeControllerConfig(const BalanceControllerConfig& config) {
+  YAML::Emitter e;
+  e.SetIndent(2);
+  write(e, config);
+  return std::string(e.c_str()) + "\n";
+}
+
+std::vector<ConfigField> configFields(const BalanceControllerConfig& defaults) {
+  std::vector<ConfigField> rows;
+  tabulate(defaults, "", rows);
+  return rows;
+}
+std::vector<ConfigField> configFields(const WalkingReferenceConfig& defaults) {
+  std::vector<ConfigField> rows;
+  tabulate(defaults, "", rows);
+  return rows;
+}
+std::vector<ConfigField> configFields(const LipmMpcConfig& defaults) {
+  std::vector<ConfigField> rows;
+  tabulate(defaults, "", rows);
+  return rows;
 }
 
 RtConfig loadRtConfig(const std::string& path) {

@@ -1,6 +1,7 @@
 // MujocoRobot — see poise/sim/mujoco_robot.hpp.
 #include "poise/sim/mujoco_robot.hpp"
 
+#include "poise/common/config_error.hpp"
 #include <mujoco/mujoco.h>
 
 #include <algorithm>
@@ -19,12 +20,6 @@ std::string fmt(double x) {
   s.precision(17);
   s << x;
   return s.str();
-}
-
-void requireNoise(const char* field, double v) {
-  if (!(std::isfinite(v) && v >= 0.0))
-    throw std::invalid_argument(std::string("MujocoRobotOptions.") + field + " = " + fmt(v) +
-                                ": must be finite and >= 0 (a standard deviation)");
 }
 
 const char* sensorTypeName(int t) {
@@ -53,12 +48,12 @@ void MujocoRobotOptions::validate() const {
   if (!(std::isfinite(timestep) && (timestep == 0.0 || (timestep > 0.0 && timestep <= 0.1))))
     throw std::invalid_argument("MujocoRobotOptions.timestep = " + fmt(timestep) +
                                 ": expected 0 (keep the XML's) or a value in (0, 0.1] s");
-  requireNoise("gyro_noise", gyro_noise);
-  requireNoise("accel_noise", accel_noise);
-  requireNoise("encoder_position_noise", encoder_position_noise);
-  requireNoise("encoder_velocity_noise", encoder_velocity_noise);
-  requireNoise("ft_force_noise", ft_force_noise);
-  requireNoise("ft_torque_noise", ft_torque_noise);
+  requireConfig(gyro_noise >= 0.0, "MujocoRobotOptions", "gyro_noise", gyro_noise, "a finite value >= 0 (a standard deviation)");
+  requireConfig(accel_noise >= 0.0, "MujocoRobotOptions", "accel_noise", accel_noise, "a finite value >= 0 (a standard deviation)");
+  requireConfig(encoder_position_noise >= 0.0, "MujocoRobotOptions", "encoder_position_noise", encoder_position_noise, "a finite value >= 0 (a standard deviation)");
+  requireConfig(encoder_velocity_noise >= 0.0, "MujocoRobotOptions", "encoder_velocity_noise", encoder_velocity_noise, "a finite value >= 0 (a standard deviation)");
+  requireConfig(ft_force_noise >= 0.0, "MujocoRobotOptions", "ft_force_noise", ft_force_noise, "a finite value >= 0 (a standard deviation)");
+  requireConfig(ft_torque_noise >= 0.0, "MujocoRobotOptions", "ft_torque_noise", ft_torque_noise, "a finite value >= 0 (a standard deviation)");
   if (latency_ticks < 0 || latency_ticks > 1000)
     throw std::invalid_argument("MujocoRobotOptions.latency_ticks = " + std::to_string(latency_ticks) +
                                 ": expected an integer in [0, 1000]");

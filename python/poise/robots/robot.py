@@ -315,16 +315,16 @@ class Robot:
         """BalanceControllerConfig: poise's defaults derived from this robot, then the file's `controller:`
         section. actuator_names: bus / simulator order (default: actuator_order())."""
         from .._core import BalanceControllerConfig
-        from ..config import ConfigError, apply_mapping
+        from ..config import ConfigError, read_mapping
 
         c = BalanceControllerConfig()
         c.actuator_names = list(actuator_names) if actuator_names is not None else self.actuator_order()
         dflt.derive_controller(c, self.quantities, foot_friction=self.spec.foot_friction)
         self._robot_parts(c)
-        try:
-            apply_mapping(c, self.spec.controller)
+        try:  # the C++ reader (the one poise_rt uses); its messages name the file and controller.<field>
+            c = read_mapping(c, self.spec.controller, str(self.path), path="controller", validate=False)
         except ConfigError as exc:
-            raise RobotFileError(f"{self.path}: controller.{exc}") from None
+            raise RobotFileError(str(exc)) from None
         try:
             c.validate()
         except ValueError as exc:

@@ -14,13 +14,13 @@ import sys
 
 import numpy as np
 
+from .._core import RT_FAULTS, RT_STATES
 from .config import write_rt_config  # noqa: F401
 
-#: RtLoop states by their number in the log's `state` column (poise/rt/rt_loop.hpp)
-STATES = ("enabling", "calibrating", "standing_up", "stand_hold", "balancing", "damping", "disabled")
-#: fault bits of the log's `faults` column, bit i → name
-FAULTS = ("watchdog", "motor_fault", "sensor_fault", "encoder_range", "controller_fallback", "tilt", "enable_timeout",
-          "activate_failed")
+#: RtLoop states by their number in the log's `state` column (the C++ names, poise/rt/rt_loop.hpp)
+STATES = tuple(RT_STATES)
+#: fault bits of the log's `faults` column, bit i → name (the C++ names)
+FAULTS = tuple(RT_FAULTS)
 
 
 def executable() -> pathlib.Path:

@@ -153,6 +153,40 @@ struct EkfConfig {
   double slip_gate_nis{100.0};
   double slip_reanchor_std{0.01};      ///< σ of a re-anchored contact point [m]
 
+  template <class V>
+  static void fields(V& v) {
+    using C = EkfConfig;
+    const auto pos = field::positive("> 0 (finite)");
+    const auto one = field::atLeast(1.0, ">= 1 (finite)");
+    v("gyro_noise", &C::gyro_noise, pos, "rad/s/√Hz", "σ_g, gyro white noise");
+    v("accel_noise", &C::accel_noise, pos, "m/s²/√Hz", "σ_a, accelerometer white noise");
+    v("gyro_bias_walk", &C::gyro_bias_walk, pos, "rad/s²/√Hz", "σ_bgw, gyro bias random walk");
+    v("accel_bias_walk", &C::accel_bias_walk, pos, "m/s³/√Hz", "σ_baw, accelerometer bias random walk");
+    v("gravity", &C::gravity, field::inOpen(0.0, 100.0, "in (0, 100) m/s²"), "m/s²", "|g|, g_world = (0, 0, −gravity)");
+    v("R_base_imu", &C::R_base_imu, field::any(), "", "IMU axes in the base frame (a rotation)");
+    v("p_imu_base", &C::p_imu_base, field::any(), "m", "IMU origin in the base frame (|p| ≤ 2 m)");
+    v("foot_contact_noise", &C::foot_contact_noise, pos, "m/√s", "σ_fc, random walk of a foot in contact");
+    v("foot_swing_noise", &C::foot_swing_noise, pos, "m/√s", "σ_fs, random walk of a foot not in contact");
+    v("foot_swing_max_std", &C::foot_swing_max_std, pos, "m", "cap on a released foot's position σ");
+    v("kinematics_noise_floor", &C::kinematics_noise_floor, pos, "m", "σ added to every kinematics measurement");
+    v("impact_window", &C::impact_window, field::in(0.0, 1.0, "in [0, 1] s"), "s", "inflated noise after a touchdown for this long");
+    v("impact_foot_noise_scale", &C::impact_foot_noise_scale, one, "", "× σ_fc for the landing foot during the window");
+    v("impact_accel_noise_scale", &C::impact_accel_noise_scale, one, "", "× σ_a during any foot's window");
+    v("contact", &C::contact, field::any(), "", "contact detection on the F/T normal force (ContactDetectorConfig)");
+    v("init_position_std", &C::init_position_std, pos, "m", "initial σ of the base position");
+    v("init_velocity_std", &C::init_velocity_std, pos, "m/s", "initial σ of the base velocity");
+    v("init_orientation_std", &C::init_orientation_std, pos, "rad", "initial σ of roll / pitch");
+    v("init_yaw_std", &C::init_yaw_std, pos, "rad", "initial σ of yaw");
+    v("init_foot_std", &C::init_foot_std, pos, "m", "initial σ of the foot positions");
+    v("init_gyro_bias_std", &C::init_gyro_bias_std, pos, "rad/s", "initial σ of the gyro bias");
+    v("init_accel_bias_std", &C::init_accel_bias_std, pos, "m/s²", "initial σ of the accelerometer bias");
+    v("covariance_floor", &C::covariance_floor, field::inOpen(0.0, 1e-3, "in (0, 1e-3)"), "unit²", "diagonal floor when P is repaired");
+    v("dt_max", &C::dt_max, field::inOpenLow(0.0, 1.0, "in (0, 1] s"), "s", "a predict with dt ∉ (0, dt_max] is skipped");
+    v("slip_gate_nis", &C::slip_gate_nis, field::atLeast(1.0, "a finite value >= 1 (a χ² threshold, 3 DOF)"), "",
+      "a foot whose innovation NIS (χ², 3 DOF) exceeds this slipped: re-anchored, no update");
+    v("slip_reanchor_std", &C::slip_reanchor_std, pos, "m", "σ of a re-anchored contact point");
+  }
+
   /// Throws std::invalid_argument "EkfConfig.<field> = <value>: expected <range>"
   /// for the first invalid field. Not RT-safe (configure time).
   void validate() const;

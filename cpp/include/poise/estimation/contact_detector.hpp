@@ -16,6 +16,8 @@
 
 #include <cstdint>
 
+#include "poise/common/fields.hpp"
+
 namespace poise {
 
 /// Thresholds for one foot. Defaults for a 45 kg robot (441 N full weight, so
@@ -24,6 +26,14 @@ struct ContactDetectorConfig {
   double force_on{60.0};   ///< touchdown threshold on the normal force [N]
   double force_off{30.0};  ///< liftoff threshold [N]; must be < force_on
   int dwell_ticks{3};      ///< consecutive ticks beyond a threshold before switching (≥ 1)
+
+  template <class V>
+  static void fields(V& v) {
+    v("force_on", &ContactDetectorConfig::force_on, field::finite("a finite force [N]"), "N", "touchdown threshold on the normal force");
+    v("force_off", &ContactDetectorConfig::force_off, field::finite("a finite force [N]"), "N", "liftoff threshold; < force_on");
+    v("dwell_ticks", &ContactDetectorConfig::dwell_ticks, field::in(1, 10000), "ticks",
+      "consecutive ticks beyond a threshold before switching");
+  }
 
   /// Throws std::invalid_argument naming `<prefix>.<field>`, its value and the
   /// valid range: force_on, force_off finite; force_on > force_off;

@@ -136,6 +136,31 @@ struct GaitSchedulerConfig {
   SwingTrajectoryConfig swing;          ///< the swing-foot shape
   ContactDetectorConfig contact;        ///< the per-foot F/T touchdown detector
 
+  template <class V>
+  static void fields(V& v) {
+    using C = GaitSchedulerConfig;
+    using field::in;
+    v("single_support_duration", &C::single_support_duration, field::any(), "s",
+      "T_ss: planned swing, in [max(0.1, 2 swing.min_retarget_time), 5]");
+    v("double_support_duration", &C::double_support_duration, in(0.01, 5.0, "in [0.01, 5] s"), "s", "T_ds");
+    v("start_shift_duration", &C::start_shift_duration, field::any(), "s",
+      "weight shift from standing before the first lift-off, in [unload_ramp_duration, 10]");
+    v("load_ramp_duration", &C::load_ramp_duration, in(1e-6, 5.0, "in (0, 5] s"), "s",
+      "force ramp 0 → 1 after touchdown; ≤ T_ds − unload_ramp_duration");
+    v("unload_ramp_duration", &C::unload_ramp_duration, in(1e-6, 5.0, "in (0, 5] s"), "s", "force ramp 1 → 0 before lift-off");
+    v("full_normal_force", &C::full_normal_force, in(1e-6, 1e5, "in (0, 1e5] N"), "N", "normal_force_max at force_scale 1");
+    v("min_touchdown_fraction", &C::min_touchdown_fraction, in(0.0, 1.0), "",
+      "contacts before this fraction of T_ss are not touchdowns");
+    v("touchdown_tolerance", &C::touchdown_tolerance, in(0.0, 1.0, "in [0, 1] s"), "s",
+      "|t_touchdown − T_ss| within this is on time");
+    v("on_schedule_window", &C::on_schedule_window, field::any(), "s",
+      "a contact at most this long before T_ss is the touchdown and keeps the schedule, in [0, 0.5 T_ss]; 0: off");
+    v("max_late_duration", &C::max_late_duration, in(1e-6, 5.0, "in (0, 5] s"), "s",
+      "late beyond this after T_ss: touchdown_timeout");
+    v("swing", &C::swing, field::any(), "", "the swing-foot shape (SwingTrajectoryConfig)");
+    v("contact", &C::contact, field::any(), "", "the per-foot F/T touchdown detector (ContactDetectorConfig)");
+  }
+
   /// Throws std::invalid_argument naming the field, its value and the valid
   /// range (nested configs as "swing.<field>", "contact.<field>"). Not RT-safe.
   void validate() const;

@@ -96,6 +96,7 @@
 // reachable set, with a status).
 #pragma once
 
+#include "poise/common/fields.hpp"
 #include "poise/common/types.hpp"
 #include "poise/planning/walk_command.hpp"
 
@@ -124,6 +125,11 @@ enum class VelocityCost : int {
   kStepAverage = 0,  ///< (c_{k+1} − c_k) / T_s: the walking speed (default)
   kBoundary = 1,     ///< ċ at the end of step k: the seed's literal reading
 };
+inline field::EnumNames<VelocityCost> fieldEnumNames(VelocityCost) {
+  static constexpr field::EnumName<VelocityCost> kNames[] = {{VelocityCost::kStepAverage, "step_average"},
+                                                             {VelocityCost::kBoundary, "boundary"}};
+  return {kNames, 2};
+}
 
 struct LipmMpcConfig {
   double gravity{9.81};          ///< g [m/s²], > 0
@@ -153,6 +159,35 @@ struct LipmMpcConfig {
   bool warm_start{true};         ///< start ProxQP from the previous solution
   double qp_eps_abs{1e-9};       ///< ProxQP absolute tolerance, (0, 1e-2]
   int qp_max_iter{200};          ///< ProxQP iteration limit, ≥ 1
+
+  template <class V>
+  static void fields(V& v) {
+    using C = LipmMpcConfig;
+    v("gravity", &C::gravity, field::positive("a finite value > 0 [m/s²]"), "m/s²", "g");
+    v("z_com", &C::z_com, field::inOpenLow(0.0, 5.0, "in (0, 5] m"), "m", "the constant CoM height");
+    v("horizon_steps", &C::horizon_steps, field::in(1, 50, "an integer in [1, 50]"), "", "N, steps planned");
+    v("step_duration", &C::step_duration, field::inOpenLow(0.0, 5.0, "in (0, 5] s"), "s", "T_s");
+    v("q_velocity", &C::q_velocity, field::positive("a finite value > 0 (the velocity term conditions the QP)"),
+      "1/(m/s)²", "Q, CoM velocity tracking weight");
+    v("r_zmp", &C::r_zmp, field::positive("a finite value > 0 (keeps the QP strictly convex)"), "1/m²",
+      "R, footstep (ZMP) reference weight");
+    v("max_step_length", &C::max_step_length, field::positive("a finite value > 0 [m]"), "m",
+      "L_max, |forward step| in the previous foot's frame");
+    v("step_width", &C::step_width, field::any(), "m",
+      "w, nominal lateral distance between the feet, in [min_step_width, max_step_width]");
+    v("min_step_width", &C::min_step_width, field::positive("a finite value > 0 [m]"), "m", "w_min");
+    v("max_step_width", &C::max_step_width, field::any(), "m", "w_max, > min_step_width");
+    v("velocity_cost", &C::velocity_cost, field::any(), "", "which CoM velocity the Q term tracks");
+    v("planned_step_fraction", &C::planned_step_fraction, field::inOpenLow(0.0, 1.0), "",
+      "σ_p: steps 2 … N are planned within σ_p L_max");
+    v("command_saturation", &C::command_saturation, field::any(), "",
+      "σ: the references use at most σ × the fastest speed the step bounds allow, in (0, planned_step_fraction)");
+    v("max_step_yaw", &C::max_step_yaw, field::inOpenLow(0.0, 0.5 * 3.14159265358979323846, "in (0, pi/2] rad"), "rad",
+      "θ_max, the largest heading change of a footstep from the previous foot");
+    v("warm_start", &C::warm_start, field::any(), "", "start ProxQP from the previous solution");
+    v("qp_eps_abs", &C::qp_eps_abs, field::inOpenLow(0.0, 1e-2, "in (0, 1e-2]"), "", "ProxQP absolute tolerance");
+    v("qp_max_iter", &C::qp_max_iter, field::atLeast(1, "an integer >= 1"), "", "ProxQP iteration limit");
+  }
 
   /// Throws std::invalid_argument naming the field, its value and the valid range.
   void validate() const;

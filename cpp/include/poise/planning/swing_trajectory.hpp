@@ -53,6 +53,8 @@
 // kept.
 #pragma once
 
+#include "poise/common/fields.hpp"
+
 #include "poise/common/types.hpp"
 
 #include <array>
@@ -97,6 +99,26 @@ struct SwingTrajectoryConfig {
   /// [touchdown_descent_speed² / (2 late_descent_acceleration), 0.2] (and > 0).
   double max_late_descent{0.04};
   double min_retarget_time{0.05};       ///< retargets within this of T are refused [s], [0.001, 1]
+
+  template <class V>
+  static void fields(V& v) {
+    using C = SwingTrajectoryConfig;
+    using field::in;
+    v("apex_height", &C::apex_height, in(1e-6, 0.5, "in (0, 0.5] m"), "m", "apex above max(z_start, z_target)");
+    v("apex_phase", &C::apex_phase, in(0.2, 0.8), "", "apex time / swing duration");
+    v("horizontal_finish_phase", &C::horizontal_finish_phase, field::any(), "",
+      "time x, y, yaw reach the target / swing duration, in [max(0.5, apex_phase), 1]");
+    v("touchdown_descent_speed", &C::touchdown_descent_speed, in(0.0, 1.0, "in [0, 1] m/s"), "m/s",
+      "downward vertical speed at the planned touchdown (0: at rest)");
+    v("late_descent_speed", &C::late_descent_speed, in(1e-6, 1.0, "in (0, 1] m/s"), "m/s",
+      "cruise speed of the descent after the planned touchdown");
+    v("late_descent_acceleration", &C::late_descent_acceleration, in(1e-6, 100.0, "in (0, 100] m/s²"), "m/s²",
+      "the late descent's acceleration bound");
+    v("max_late_descent", &C::max_late_descent, field::any(), "m",
+      "how far below the target the late descent goes, in [touchdown_descent_speed² / (2 late_descent_acceleration), 0.2], > 0");
+    v("min_retarget_time", &C::min_retarget_time, in(0.001, 1.0, "in [0.001, 1] s"), "s",
+      "retargets closer than this to touchdown are refused");
+  }
 
   /// Throws std::invalid_argument "<prefix>.<field> = <value>: expected <range>". Not RT-safe.
   void validate(const char* prefix = "SwingTrajectoryConfig") const;

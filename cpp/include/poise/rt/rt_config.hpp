@@ -42,6 +42,8 @@
 #include "poise/model/robot_model.hpp"
 
 namespace poise {
+struct WalkingReferenceConfig;  // control/walking/walking_reference.hpp
+struct LipmMpcConfig;           // planning/lipm_mpc.hpp
 namespace rt {
 
 struct RobotSection {
@@ -134,6 +136,35 @@ struct RtConfig {
 RtConfig loadRtConfig(const std::string& path);
 /// Same, from YAML text (`origin` names it in messages and resolves relative paths).
 RtConfig parseRtConfig(const std::string& yaml_text, const std::string& origin);
+
+// ---- the controller configuration alone (`poise export-config`, --config, a robot file's controller:) ----
+
+/// Reads YAML text (a mapping of BalanceControllerConfig fields, any subset;
+/// empty: none) over `config`: the keys given replace their values, a list
+/// entry is read over the current entry at its index. `path` is the dotted
+/// prefix of the mapping in messages ("" or e.g. "controller"). validate:
+/// then config.validate(), its message given the file and the YAML path.
+/// Throws std::invalid_argument "<origin>: <path.field> = <value>: expected
+/// <what>" (`config` unchanged). Not RT-safe.
+void readControllerConfig(const std::string& yaml_text, const std::string& origin, const std::string& path,
+                          BalanceControllerConfig& config, bool validate = true);
+/// The configurable fields of `config` as YAML (the keys readControllerConfig
+/// reads; not actuator_names / ankle_geometry), in the field lists' order.
+std::string writeControllerConfig(const BalanceControllerConfig& config);
+
+/// One row of the configuration reference: a field of the field lists.
+struct ConfigField {
+  std::string path;           ///< dotted YAML path ("wbc.sole.toe"; list entries "wbc.ankles[].kind")
+  std::string type;           ///< float, int, bool, str, mapping, list of …, or the enum's names
+  std::string range;          ///< "[0, 1]", "> 0", "any", …
+  std::string unit;           ///< SI unit ("" if none)
+  std::string default_value;  ///< in YAML (flow style); "" for mappings and lists of mappings
+  std::string doc;            ///< one line
+};
+/// Every field of a configuration's field lists, depth first, with `defaults`' values.
+std::vector<ConfigField> configFields(const BalanceControllerConfig& defaults);
+std::vector<ConfigField> configFields(const WalkingReferenceConfig& defaults);
+std::vector<ConfigField> configFields(const LipmMpcConfig& defaults);
 
 }  // namespace rt
 }  // namespace poise

@@ -1,5 +1,6 @@
 #include "poise/control/balance/balance_controller.hpp"
 
+#include "poise/common/config_error.hpp"
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -47,13 +48,7 @@ const char* to_string(ControllerStatus s) {
 void BalanceControllerConfig::validate() const {
   if (actuator_names.empty())
     throw std::invalid_argument("BalanceControllerConfig.actuator_names: expected the bus's actuator names, got none");
-  if (!(dt > 0.0 && dt <= 0.01))
-    throw std::invalid_argument("BalanceControllerConfig.dt = " + std::to_string(dt) + ": expected in (0, 0.01] s");
-  if (!(damping_kd >= 0.0))
-    throw std::invalid_argument("BalanceControllerConfig.damping_kd = " + std::to_string(damping_kd) + ": expected >= 0");
-  if (!(kinematics_std > 0.0))
-    throw std::invalid_argument("BalanceControllerConfig.kinematics_std = " + std::to_string(kinematics_std) +
-                                ": expected > 0");
+  checkRanges("BalanceControllerConfig", *this);
   wbc.validate();
   ekf.validate();
   momentum.validate();

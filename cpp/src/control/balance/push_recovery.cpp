@@ -8,30 +8,7 @@
 
 namespace poise {
 
-namespace {
-// the project's config-error format, with the range written out ("in [lo, hi]", "(lo, hi]" if lo_open)
-void requireIn(const char* field, double value, double lo, double hi, bool lo_open = false) {
-  std::ostringstream expected;
-  expected << "in " << (lo_open ? "(" : "[") << lo << ", " << hi << "]";
-  if (lo_open && !(value > lo)) throwConfigError("PushRecoveryConfig", field, value, expected.str());
-  requireConfigRange("PushRecoveryConfig", field, value, lo, hi, expected.str());
-}
-}  // namespace
-
-void PushRecoveryConfig::validate() const {
-  requireIn("trigger_margin", trigger_margin, -1.0, 1.0);
-  requireIn("hold_time", hold_time, 0.0, 10.0);
-  requireIn("engage_time", engage_time, 0.0, 1.0, true);
-  requireIn("release_time", release_time, 0.0, 10.0, true);
-  requireIn("torso_weight_scale", torso_weight_scale, 0.0, 1.0);
-  requireIn("posture_weight_scale", posture_weight_scale, 0.0, 1.0);
-  requireIn("angular_momentum_weight_scale", angular_momentum_weight_scale, 0.0, 1.0);
-  requireIn("held_roll_momentum_weight_scale", held_roll_momentum_weight_scale, 0.0, 100.0);
-  requireIn("held_roll_momentum_damping", held_roll_momentum_damping, 0.0, 100.0);
-  requireIn("com_weight_scale", com_weight_scale, 0.1, 10.0);
-  requireIn("com_kp_scale", com_kp_scale, 0.1, 4.0);
-  requireIn("com_kd_scale", com_kd_scale, 0.1, 4.0);
-}
+void PushRecoveryConfig::validate() const { checkRanges("PushRecoveryConfig", *this); }
 
 PushRecoveryMode::PushRecoveryMode(const PushRecoveryConfig& config) : config_((config.validate(), config)) {}
 

@@ -5,30 +5,12 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "poise/common/config_error.hpp"
 #include "poise/estimation/so3.hpp"
 
 namespace poise {
 
-namespace {
-
-void requireRange(const char* field, double value, bool strictly_positive) {
-  const bool ok = std::isfinite(value) && (strictly_positive ? value > 0.0 : value >= 0.0);
-  if (ok) return;
-  std::ostringstream os;
-  os << "TorsoAttitudeConfig." << field << " = " << value << ": expected a finite value "
-     << (strictly_positive ? "> 0" : ">= 0");
-  throw std::invalid_argument(os.str());
-}
-
-}  // namespace
-
-void TorsoAttitudeConfig::validate() const {
-  requireRange("kp", kp, false);
-  requireRange("kd", kd, false);
-  requireRange("ki", ki, false);
-  requireRange("integral_limit", integral_limit, false);
-  requireRange("max_rate", max_rate, true);
-}
+void TorsoAttitudeConfig::validate() const { checkRanges("TorsoAttitudeConfig", *this); }
 
 TorsoAttitude::TorsoAttitude(const TorsoAttitudeConfig& config) : config_(config) { config_.validate(); }
 

@@ -11,25 +11,10 @@
 #include <Eigen/Cholesky>
 #include <proxsuite/proxqp/dense/dense.hpp>
 
+#include "poise/common/config_error.hpp"
 #include "poise/control/balance/balance_indicators.hpp"
 
 namespace poise {
-
-namespace {
-
-std::string num(double x) {
-  std::ostringstream s;
-  s << x;
-  return s.str();
-}
-
-void require(bool ok, const char* field, double value, const char* expected) {
-  if (!ok || !std::isfinite(value))
-    throw std::invalid_argument(std::string("MomentumCoordinationConfig.") + field + " = " + num(value) +
-                                ": expected " + expected);
-}
-
-}  // namespace
 
 bool boxQpInteriorSolution(MatX& H, const VecX& g, const VecX& lo, const VecX& hi, VecX& x) {
   const Eigen::LLT<Eigen::Ref<MatX>> llt(H);  // in place: no allocation
@@ -40,18 +25,7 @@ bool boxQpInteriorSolution(MatX& H, const VecX& g, const VecX& lo, const VecX& h
   return (x.array() >= lo.array()).all() && (x.array() <= hi.array()).all();
 }
 
-void MomentumCoordinationConfig::validate() const {
-  require(threshold_ratio > 0.0 && threshold_ratio <= 1.0, "threshold_ratio", threshold_ratio, "in (0, 1]");
-  require(momentum_damping >= 0.0, "momentum_damping", momentum_damping, "a finite value >= 0 [1/s]");
-  require(max_rate > 0.0, "max_rate", max_rate, "a finite value > 0 [N·m]");
-  require(horizon > 0.0 && horizon <= 1.0, "horizon", horizon, "in (0, 1] s");
-  require(q_momentum > 0.0, "q_momentum", q_momentum, "a finite value > 0");
-  require(q_posture > 0.0, "q_posture", q_posture, "a finite value > 0 (keeps the stage-3 QP strictly convex)");
-  require(velocity_limit_fraction > 0.0 && velocity_limit_fraction <= 1.0, "velocity_limit_fraction",
-          velocity_limit_fraction, "in (0, 1]");
-  require(wbc_angular_momentum_weight >= 0.0, "wbc_angular_momentum_weight", wbc_angular_momentum_weight,
-          "a finite value >= 0");
-}
+void MomentumCoordinationConfig::validate() const { checkRanges("MomentumCoordinationConfig", *this); }
 
 struct MomentumCoordination::Qp {
   // Row-major: ProxQP's MatRef layout, so no conversion temporaries (heap).

@@ -1,5 +1,6 @@
 #include "poise/control/walking/walking_reference.hpp"
 
+#include "poise/common/config_error.hpp"
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -11,14 +12,6 @@
 namespace poise {
 
 namespace {
-
-void requireIn(const char* field, double value, double lo, double hi, const char* expected) {
-  if (!std::isfinite(value) || value < lo || value > hi) {
-    std::ostringstream os;
-    os << "WalkingReferenceConfig." << field << " = " << value << ": expected " << expected;
-    throw std::invalid_argument(os.str());
-  }
-}
 
 double yawOf(const Mat3& R) { return std::atan2(R(1, 0), R(0, 0)); }
 
@@ -32,42 +25,21 @@ bool stepping(GaitPhase p) {
 
 void WalkingReferenceConfig::validate() const {
   gait.validate();
-  requireIn("gravity", gravity, 1e-6, 1e3, "in (0, 1000] m/s²");
-  requireIn("z_com", z_com, 1e-6, 5.0, "in (0, 5] m");
-  requireIn("step_duration", step_duration, 1e-3, 5.0, "in (0, 5] s");
-  requireIn("zmp_offset_sole.x", zmp_offset_sole.x(), -0.5, 0.5, "in [-0.5, 0.5] m");
-  requireIn("zmp_offset_sole.y", zmp_offset_sole.y(), -0.5, 0.5, "in [-0.5, 0.5] m");
-  requireIn("stop_duration", stop_duration, 0.1, 10.0, "in [0.1, 10] s");
-  requireIn("swing_target_depth", swing_target_depth, 0.0, 0.05, "in [0, 0.05] m");
-  requireIn("swing_depth_per_step_length", swing_depth_per_step_length, 0.0, 0.5, "in [0, 0.5] m/m");
-  requireIn("swing_depth_step_length", swing_depth_step_length, 0.0, 2.0, "in [0, 2] m");
-  requireIn("ft_sensor_height", ft_sensor_height, 0.0, 0.2, "in [0, 0.2] m");
-  requireIn("walking_com_lowering", walking_com_lowering, 0.0, 0.2, "in [0, 0.2] m");
+  constexpr const char* kOwner = "WalkingReferenceConfig";
+  checkRanges(kOwner, *this);
+  requireConfigRange(kOwner, "zmp_offset_sole.x", zmp_offset_sole.x(), -0.5, 0.5, "in [-0.5, 0.5] m");
+  requireConfigRange(kOwner, "zmp_offset_sole.y", zmp_offset_sole.y(), -0.5, 0.5, "in [-0.5, 0.5] m");
   for (Eigen::Index i = 0; i < posture_offset_walking.size(); ++i) {
-    const std::string f = "posture_offset_walking[" + std::to_string(i) + "]";
-    requireIn(f.c_str(), posture_offset_walking[i], -1.0, 1.0, "in [-1, 1] rad");
+    requireConfigRange(kOwner, ("posture_offset_walking[" + std::to_string(i) + "]").c_str(), posture_offset_walking[i], -1.0, 1.0, "in [-1, 1] rad");
   }
   for (Eigen::Index i = 0; i < arm_swing.size(); ++i) {
-    const std::string f = "arm_swing[" + std::to_string(i) + "]";
-    requireIn(f.c_str(), arm_swing[i], -5.0, 5.0, "in [-5, 5] rad/m");
+    requireConfigRange(kOwner, ("arm_swing[" + std::to_string(i) + "]").c_str(), arm_swing[i], -5.0, 5.0, "in [-5, 5] rad/m");
   }
   if (posture_offset_walking.size() > 0 && arm_swing.size() > 0 &&
       posture_offset_walking.size() != arm_swing.size())
     throw std::invalid_argument("WalkingReferenceConfig.arm_swing has " + std::to_string(arm_swing.size()) +
                                 " entries: expected posture_offset_walking's " +
                                 std::to_string(posture_offset_walking.size()) + " (both the posture's nv − 6)");
-  requireIn("ground_follow_frequency", ground_follow_frequency, 0.05, 20.0, "in [0.05, 20] Hz");
-  requireIn("angular_momentum_compensation", angular_momentum_compensation, 0.0, 1.0, "in [0, 1]");
-  requireIn("compensation_cutoff_frequency", compensation_cutoff_frequency, 0.05, 5.0, "in [0.05, 5] Hz");
-  requireIn("compensation_max_acceleration", compensation_max_acceleration, 1e-6, 20.0, "in (0, 20] m/s²");
-  requireIn("walking_torso_weight_scale", walking_torso_weight_scale, 1e-6, 1.0, "in (0, 1]");
-  requireIn("walking_posture_weight_scale", walking_posture_weight_scale, 1e-6, 1.0, "in (0, 1]");
-  requireIn("walking_com_weight_scale", walking_com_weight_scale, 1.0, 10.0, "in [1, 10]");
-  requireIn("walking_com_kp_scale_sagittal", walking_com_kp_scale_sagittal, 1e-6, 4.0, "in (0, 4]");
-  requireIn("walking_com_kd_scale_sagittal", walking_com_kd_scale_sagittal, 1e-6, 4.0, "in (0, 4]");
-  requireIn("walking_com_kp_scale_lateral", walking_com_kp_scale_lateral, 1e-6, 4.0, "in (0, 4]");
-  requireIn("walking_com_kd_scale_lateral", walking_com_kd_scale_lateral, 1e-6, 4.0, "in (0, 4]");
-  requireIn("max_normal_force", max_normal_force, 1e-6, 1e6, "in (0, 1e6] N (the WBC's max_normal_force)");
 }
 
 WalkingReference::WalkingReference(const WalkingReferenceConfig& config, PlanMailbox& mailbox)

@@ -13,6 +13,8 @@
 #include <Eigen/LU>
 #include <proxsuite/proxqp/dense/dense.hpp>
 
+#include "poise/common/config_error.hpp"
+
 namespace poise {
 
 namespace {
@@ -33,15 +35,6 @@ std::string num(double x) {
   std::ostringstream s;
   s << x;
   return s.str();
-}
-
-void requirePositive(const char* field, double value) {
-  if (!(value > 0.0) || !std::isfinite(value))
-    throw std::invalid_argument(std::string("WbcConfig.") + field + " = " + num(value) + ": expected a finite value > 0");
-}
-void requireNonNegative(const char* field, double value) {
-  if (!(value >= 0.0) || !std::isfinite(value))
-    throw std::invalid_argument(std::string("WbcConfig.") + field + " = " + num(value) + ": expected a finite value >= 0");
 }
 
 /// log map of SO(3): rotation vector of R [rad]. RT-safe.
@@ -151,70 +144,26 @@ const char* to_string(WbcStatus s) {
 }
 
 void WbcConfig::validate() const {
-  requireNonNegative("w_com", w_com);
-  requireNonNegative("com_height_weight_ratio", com_height_weight_ratio);
-  requireNonNegative("kp_com", kp_com);
-  requireNonNegative("kd_com", kd_com);
-  requireNonNegative("w_torso", w_torso);
-  requireNonNegative("kp_torso", kp_torso);
-  requireNonNegative("kd_torso", kd_torso);
-  requireNonNegative("w_swing", w_swing);
-  requireNonNegative("kp_swing", kp_swing);
-  requireNonNegative("kd_swing", kd_swing);
-  requireNonNegative("w_posture", w_posture);
-  requireNonNegative("kp_posture", kp_posture);
-  requireNonNegative("kd_posture", kd_posture);
-  requireNonNegative("w_angular_momentum", w_angular_momentum);
-  requirePositive("w_accel_reg", w_accel_reg);
-  requirePositive("w_force_reg", w_force_reg);
-  requirePositive("friction", friction);
-  requireNonNegative("torsional_friction", torsional_friction);
-  requireNonNegative("min_normal_force", min_normal_force);
-  requirePositive("max_normal_force", max_normal_force);
+  const std::string owner = "WbcConfig";
+  checkRanges(owner, *this);
+  checkRanges(owner + ".sole", sole);
   if (max_normal_force <= min_normal_force)
-    throw std::invalid_argument("WbcConfig.max_normal_force = " + num(max_normal_force) +
-                                ": expected > min_normal_force = " + num(min_normal_force));
-  requireNonNegative("friction_force_margin", friction_force_margin);
+    throwConfigError(owner, "max_normal_force", max_normal_force, "> min_normal_force = " + num(min_normal_force));
   if (friction_force_margin > min_normal_force)
-    throw std::invalid_argument("WbcConfig.friction_force_margin = " + num(friction_force_margin) +
-                                ": expected <= min_normal_force = " + num(min_normal_force) +
-                                " (a foot at its minimum load would have no feasible tangential force)");
-  requireNonNegative("cop_margin", cop_margin);
-  requirePositive("sole.toe", sole.toe);
-  requirePositive("sole.heel", sole.heel);
-  requirePositive("sole.half_width", sole.half_width);
+    throwConfigError(owner, "friction_force_margin", friction_force_margin,
+                     "<= min_normal_force = " + num(min_normal_force) +
+                         " (a foot at its minimum load would have no feasible tangential force)");
   if (cop_margin >= std::min({sole.toe, sole.heel, sole.half_width}))
-    throw std::invalid_argument("WbcConfig.cop_margin = " + num(cop_margin) +
-                                ": expected smaller than every sole dimension (toe, heel, half_width)");
-  requirePositive("limit_horizon", limit_horizon);
-  requirePositive("max_joint_acceleration", max_joint_acceleration);
-  if (!(knee_lambda > 0.0 && knee_lambda <= 1.0))
-    throw std::invalid_argument("WbcConfig.knee_lambda = " + num(knee_lambda) + ": expected in (0, 1]");
+    throwConfigError(owner, "cop_margin", cop_margin, "smaller than every sole dimension (toe, heel, half_width)");
   for (std::size_t k = 0; k < ankles.size(); ++k) {
+    const std::string ankle = owner + ".ankles[" + std::to_string(k) + "]";
     if (ankles[k].kind != AnkleKind::kParallel && ankles[k].kind != AnkleKind::kSerial)
-      throw std::invalid_argument("WbcConfig.ankles[" + std::to_string(k) + "].kind = " +
-                                  std::to_string(static_cast<int>(ankles[k].kind)) + ": expected parallel or serial");
-    if (ankles[k].kind == AnkleKind::kParallel && !(ankles[k].motor_torque_max > 0.0))
-      throw std::invalid_argument("WbcConfig.ankles[" + std::to_string(k) + "].motor_torque_max = " +
-                                  num(ankles[k].motor_torque_max) + ": expected > 0");
+      throwConfigError(ankle, "kind", std::to_string(static_cast<int>(ankles[k].kind)), "parallel or serial");
+    if (ankles[k].kind == AnkleKind::kParallel) checkRanges(ankle, ankles[k]);
   }
-  for (std::size_t k = 0; k < knees.size(); ++k) {
-    const auto& g = knees[k];
-    if (!(g.thigh_length > 0.0) || !(g.shank_length > 0.0))
-      throw std::invalid_argument("WbcConfig.knees[" + std::to_string(k) + "]: thigh_length and shank_length must be > 0");
-  }
-  if (max_iterations < 1)
-    throw std::invalid_argument("WbcConfig.max_iterations = " + std::to_string(max_iterations) + ": expected >= 1");
-  if (max_inner_iterations < 1)
-    throw std::invalid_argument("WbcConfig.max_inner_iterations = " + std::to_string(max_inner_iterations) +
-                                ": expected >= 1");
-  requirePositive("eps_abs", eps_abs);
-  if (!(accept_residual >= eps_abs) || !std::isfinite(accept_residual))
-    throw std::invalid_argument("WbcConfig.accept_residual = " + num(accept_residual) +
-                                ": expected a finite value >= eps_abs = " + num(eps_abs));
-  if (!(fallback_decay >= 0.0 && fallback_decay <= 1.0))
-    throw std::invalid_argument("WbcConfig.fallback_decay = " + num(fallback_decay) + ": expected in [0, 1]");
-  requireNonNegative("fallback_damping", fallback_damping);
+  for (std::size_t k = 0; k < knees.size(); ++k) checkRanges(owner + ".knees[" + std::to_string(k) + "]", knees[k]);
+  requireConfig(accept_residual >= eps_abs, owner, "accept_residual", accept_residual,
+                "a finite value >= eps_abs = " + num(eps_abs));
 }
 
 namespace {

@@ -58,6 +58,24 @@ struct BalanceControllerConfig {
   double damping_kd{3.0};                 ///< safe-mode joint damping [N·m·s/rad], actuator space
   double kinematics_std{2e-3};            ///< σ of the leg-kinematics foot position [m]
 
+  /// The configurable fields (the keys of `poise export-config` and of a
+  /// robot file's `controller:`): actuator_names and ankle_geometry describe
+  /// the robot and come from it, so they are not in the list.
+  template <class V>
+  static void fields(V& v) {
+    using C = BalanceControllerConfig;
+    v("wbc", &C::wbc, field::any(), "", "the whole-body QP (WbcConfig)");
+    v("ekf", &C::ekf, field::any(), "", "the base-state estimator (EkfConfig)");
+    v("momentum", &C::momentum, field::any(), "", "momentum coordination (MomentumCoordinationConfig)");
+    v("torso_attitude", &C::torso_attitude, field::any(), "", "the torso task's reference law (TorsoAttitudeConfig)");
+    v("push_recovery", &C::push_recovery, field::any(), "", "standing push recovery (PushRecoveryConfig)");
+    v("dt", &C::dt, field::inOpenLow(0.0, 0.01, "in (0, 0.01] s"), "s", "tick");
+    v("hold_double_support", &C::hold_double_support, field::any(), "",
+      "standing: the WBC keeps both feet in contact whatever the F/T detector says");
+    v("damping_kd", &C::damping_kd, field::nonNegative(">= 0"), "N·m·s/rad", "safe-mode joint damping, actuator space");
+    v("kinematics_std", &C::kinematics_std, field::positive("> 0"), "m", "σ of the leg-kinematics foot position");
+  }
+
   void validate() const;  ///< throws std::invalid_argument naming the field
 };
 

@@ -60,6 +60,28 @@ struct PushRecoveryConfig {
   double com_kp_scale{1.0};                    ///< factor on the CoM law's kp (all axes) at level 1, [0.1, 4]
   double com_kd_scale{1.0};                    ///< factor on the CoM law's kd (all axes) at level 1, [0.1, 4]
 
+  template <class V>
+  static void fields(V& v) {
+    using C = PushRecoveryConfig;
+    using field::in;
+    v("enabled", &C::enabled, field::any(), "", "standing: the hip strategy's weights at the support polygon's edge");
+    v("trigger_margin", &C::trigger_margin, in(-1.0, 1.0), "m", "engage when the capture-point margin is below this");
+    v("hold_time", &C::hold_time, in(0.0, 10.0), "s", "stay on this long after the margin recovered");
+    v("engage_time", &C::engage_time, field::inOpenLow(0.0, 1.0), "s", "blend in over this");
+    v("release_time", &C::release_time, field::inOpenLow(0.0, 10.0), "s", "blend back out over this");
+    v("torso_weight_scale", &C::torso_weight_scale, in(0.0, 1.0), "", "factor on w_torso at level 1");
+    v("posture_weight_scale", &C::posture_weight_scale, in(0.0, 1.0), "", "factor on w_posture at level 1");
+    v("angular_momentum_weight_scale", &C::angular_momentum_weight_scale, in(0.0, 1.0), "",
+      "factor on the angular-momentum task (but a sagittal push's held roll row) at level 1");
+    v("held_roll_momentum_weight_scale", &C::held_roll_momentum_weight_scale, in(0.0, 100.0), "",
+      "factor on the angular-momentum task's roll row (sagittal pushes) at level 1");
+    v("held_roll_momentum_damping", &C::held_roll_momentum_damping, in(0.0, 100.0), "1/s",
+      "the roll row's target l̇_ref − this · L_roll at level 1");
+    v("com_weight_scale", &C::com_weight_scale, in(0.1, 10.0), "", "factor on w_com at level 1");
+    v("com_kp_scale", &C::com_kp_scale, in(0.1, 4.0), "", "factor on the CoM law's kp (all axes) at level 1");
+    v("com_kd_scale", &C::com_kd_scale, in(0.1, 4.0), "", "factor on the CoM law's kd (all axes) at level 1");
+  }
+
   void validate() const;  ///< throws std::invalid_argument naming the field, value and range
 };
 

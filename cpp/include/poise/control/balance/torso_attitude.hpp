@@ -22,6 +22,7 @@
 // Frames: world (MuJoCo's = the estimator's), angular quantities in world axes.
 #pragma once
 
+#include "poise/common/fields.hpp"
 #include "poise/common/types.hpp"
 
 namespace poise {
@@ -33,6 +34,17 @@ struct TorsoAttitudeConfig {
   double ki{0.0};              ///< K_i [1/s²] (002's integral term; 0: 004's law)
   double integral_limit{0.2};  ///< |Σ e·T| bound per axis [rad·s]
   double max_rate{1.0};        ///< |ω_d| bound [rad/s]
+
+  template <class V>
+  static void fields(V& v) {
+    using C = TorsoAttitudeConfig;
+    v("enabled", &C::enabled, field::any(), "", "off: the torso task holds the standing orientation");
+    v("kp", &C::kp, field::nonNegative(), "1/s", "K_p of the attitude law");
+    v("kd", &C::kd, field::nonNegative(), "", "K_d on the measured torso rate");
+    v("ki", &C::ki, field::nonNegative(), "1/s²", "K_i, the integral term (0: none)");
+    v("integral_limit", &C::integral_limit, field::nonNegative(), "rad·s", "|Σ e·T| bound per axis");
+    v("max_rate", &C::max_rate, field::positive(), "rad/s", "|ω_d| bound");
+  }
 
   void validate() const;  ///< throws std::invalid_argument naming the field, value and range
 };

@@ -43,6 +43,8 @@
 #include "poise/model/robot_model.hpp"
 
 #include <memory>
+
+#include "poise/common/fields.hpp"
 #include <string>
 #include <vector>
 
@@ -63,6 +65,25 @@ struct MomentumCoordinationConfig {
   /// l̇ task win over the CoM height (the hip swing lowers the CoM).
   double wbc_angular_momentum_weight{1.0};
   std::vector<std::string> joints;       ///< stage-3 joints (control-model names); empty → stage 3 off
+
+  template <class V>
+  static void fields(V& v) {
+    using C = MomentumCoordinationConfig;
+    v("enabled", &C::enabled, field::any(), "", "off: l̇_ref = −K_l·l and no stage 3");
+    v("threshold_ratio", &C::threshold_ratio, field::inOpenLow(0.0, 1.0), "",
+      "τ_th as a fraction of the support polygon's moment range");
+    v("momentum_damping", &C::momentum_damping, field::nonNegative("a finite value >= 0 [1/s]"), "1/s", "K_l");
+    v("max_rate", &C::max_rate, field::positive("a finite value > 0 [N·m]"), "N·m", "|l̇_ref| bound per axis");
+    v("horizon", &C::horizon, field::inOpenLow(0.0, 1.0, "in (0, 1] s"), "s", "T_h: l_ref = l + T_h l̇_ref");
+    v("q_momentum", &C::q_momentum, field::positive(), "1/(kg·m²/s)²", "q_m, weight of the momentum error δ_m");
+    v("q_posture", &C::q_posture, field::positive("a finite value > 0 (keeps the stage-3 QP strictly convex)"),
+      "1/(rad/s)²", "q_n, weight of the joint velocities' departure from the posture reference");
+    v("velocity_limit_fraction", &C::velocity_limit_fraction, field::inOpenLow(0.0, 1.0), "",
+      "|ẋ_a| ≤ fraction × the joint's velocity limit");
+    v("wbc_angular_momentum_weight", &C::wbc_angular_momentum_weight, field::nonNegative(), "",
+      "the WBC's angular-momentum task weight while enabled");
+    v("joints", &C::joints, field::any(), "", "stage-3 joints (control-model names); empty: stage 3 off");
+  }
 
   /// Throws std::invalid_argument naming the field, its value and the valid range.
   void validate() const;

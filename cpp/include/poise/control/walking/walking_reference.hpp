@@ -57,6 +57,7 @@
 // naming the field). update(), the commands and the accessors are RT-safe.
 #pragma once
 
+#include "poise/common/fields.hpp"
 #include "poise/control/balance/reference_source.hpp"
 #include "poise/control/walking/plan_mailbox.hpp"
 #include "poise/planning/gait_scheduler.hpp"
@@ -164,6 +165,55 @@ struct WalkingReferenceConfig {
   /// F/T sensor origin above the sole plane along the sole's z [m], [0, 0.2]: the
   /// lever arm of the measured ZMP (e.g. the top of a sole plate).
   double ft_sensor_height{0.02};
+
+  template <class V>
+  static void fields(V& v) {
+    using C = WalkingReferenceConfig;
+    using field::in;
+    v("gait", &C::gait, field::any(), "", "phases, ramps, swing, touchdown detection (GaitSchedulerConfig)");
+    v("gravity", &C::gravity, in(1e-6, 1e3, "in (0, 1000] m/s²"), "m/s²", "g of the LIPM");
+    v("z_com", &C::z_com, in(1e-6, 5.0, "in (0, 5] m"), "m", "the LIPM's CoM height (the MPC's)");
+    v("step_duration", &C::step_duration, in(1e-3, 5.0, "in (0, 5] s"), "s", "the MPC's T_s = T_ss + T_ds");
+    v("zmp_offset_sole", &C::zmp_offset_sole, field::any(), "m",
+      "a foot's ZMP point (the MPC footstep) in its sole frame, each in [-0.5, 0.5]");
+    v("stop_duration", &C::stop_duration, in(0.1, 10.0, "in [0.1, 10] s"), "s", "CoM to rest over the feet after a stop");
+    v("swing_target_depth", &C::swing_target_depth, in(0.0, 0.05, "in [0, 0.05] m"), "m",
+      "the swing target sits this far below the support sole's plane");
+    v("swing_depth_per_step_length", &C::swing_depth_per_step_length, in(0.0, 0.5, "in [0, 0.5] m/m"), "m/m",
+      "longer steps land deeper: + this × max(0, L − swing_depth_step_length)");
+    v("swing_depth_step_length", &C::swing_depth_step_length, in(0.0, 2.0, "in [0, 2] m"), "m", "L₀ of that ramp");
+    v("ground_follow_frequency", &C::ground_follow_frequency, in(0.05, 20.0, "in [0.05, 20] Hz"), "Hz",
+      "how fast the CoM-height reference follows the support feet's height");
+    v("angular_momentum_compensation", &C::angular_momentum_compensation, in(0.0, 1.0), "",
+      "multi-body ZMP compensation gain (0: off)");
+    v("compensation_cutoff_frequency", &C::compensation_cutoff_frequency, in(0.05, 5.0, "in [0.05, 5] Hz"), "Hz",
+      "cut-off of the compensation's band-pass");
+    v("compensation_max_acceleration", &C::compensation_max_acceleration, in(1e-6, 20.0, "in (0, 20] m/s²"), "m/s²",
+      "the compensation's input is clipped to this per axis");
+    v("walking_com_lowering", &C::walking_com_lowering, in(0.0, 0.2, "in [0, 0.2] m"), "m",
+      "the CoM is lowered by this while walking");
+    v("posture_offset_walking", &C::posture_offset_walking, field::any(), "rad",
+      "posture reference change at the full crouch (nv − 6 joints, each in [-1, 1]; empty: none)");
+    v("arm_swing", &C::arm_swing, field::any(), "rad/m",
+      "posture change per metre of the right foot's lead over the left (nv − 6, each in [-5, 5]; empty: none)");
+    v("walking_torso_weight_scale", &C::walking_torso_weight_scale, in(1e-6, 1.0, "in (0, 1]"), "",
+      "factor on the WBC's w_torso while walking");
+    v("walking_posture_weight_scale", &C::walking_posture_weight_scale, in(1e-6, 1.0, "in (0, 1]"), "",
+      "factor on the WBC's w_posture while walking");
+    v("walking_com_weight_scale", &C::walking_com_weight_scale, in(1.0, 10.0), "", "factor on the WBC's w_com while walking");
+    v("walking_com_kp_scale_sagittal", &C::walking_com_kp_scale_sagittal, in(1e-6, 4.0, "in (0, 4]"), "",
+      "factor on kp_com along the feet's heading while walking");
+    v("walking_com_kd_scale_sagittal", &C::walking_com_kd_scale_sagittal, in(1e-6, 4.0, "in (0, 4]"), "",
+      "factor on kd_com along the feet's heading while walking");
+    v("walking_com_kp_scale_lateral", &C::walking_com_kp_scale_lateral, in(1e-6, 4.0, "in (0, 4]"), "",
+      "factor on kp_com across the feet's heading while walking");
+    v("walking_com_kd_scale_lateral", &C::walking_com_kd_scale_lateral, in(1e-6, 4.0, "in (0, 4]"), "",
+      "factor on kd_com across the feet's heading while walking");
+    v("max_normal_force", &C::max_normal_force, in(1e-6, 1e6, "in (0, 1e6] N (the WBC's max_normal_force)"), "N",
+      "the WBC's max_normal_force (normal_force_scale's unit)");
+    v("ft_sensor_height", &C::ft_sensor_height, in(0.0, 0.2, "in [0, 0.2] m"), "m",
+      "F/T sensor origin above the sole plane (the measured ZMP's lever arm)");
+  }
 
   /// Throws std::invalid_argument naming the field, its value and the range. Not RT-safe.
   void validate() const;

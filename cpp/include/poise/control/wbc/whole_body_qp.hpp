@@ -49,6 +49,7 @@
 // clipped to the limits) and a failure counter is incremented.
 #pragma once
 
+#include "poise/common/fields.hpp"
 #include "poise/common/types.hpp"
 #include "poise/dynamics/floating_base_dynamics.hpp"
 #include "poise/model/robot_model.hpp"
@@ -65,6 +66,10 @@ enum class AnkleKind : int {
   kParallel = 0,  ///< two motors through a closed linkage: τ_motor = J_aᵀ τ_q, limited per motor
   kSerial = 1,    ///< the pitch and roll joints are actuated directly, each within its own torque limit
 };
+inline field::EnumNames<AnkleKind> fieldEnumNames(AnkleKind) {
+  static constexpr field::EnumName<AnkleKind> kNames[] = {{AnkleKind::kParallel, "parallel"}, {AnkleKind::kSerial, "serial"}};
+  return {kNames, 2};
+}
 
 /// An ankle seen by the WBC: its two serial-equivalent joints and, for a parallel ankle, the motor limit.
 struct WbcAnkle {
@@ -72,6 +77,15 @@ struct WbcAnkle {
   std::string pitch_joint;           ///< e.g. "left_ankle_pitch"
   double motor_torque_max{60.0};     ///< per motor [N·m] (parallel only)
   AnkleKind kind{AnkleKind::kParallel};
+
+  template <class V>
+  static void fields(V& v) {
+    v("roll_joint", &WbcAnkle::roll_joint, field::any(), "", "the ankle's roll joint (control-model name)");
+    v("pitch_joint", &WbcAnkle::pitch_joint, field::any(), "", "the ankle's pitch joint (control-model name)");
+    // checked only for a parallel ankle (WbcConfig::validate)
+    v("motor_torque_max", &WbcAnkle::motor_torque_max, field::above(0.0, "> 0"), "N·m", "per motor torque limit (parallel ankles only)");
+    v("kind", &WbcAnkle::kind, field::any(), "", "how the two joints are driven: parallel or serial");
+  }
 };
 
 /// Knee non-singularity: L_leg(knee) ≤ λ (thigh + shank), with
@@ -81,11 +95,26 @@ struct WbcKneeGuard {
   double thigh_length{0.36};         ///< hip centre → knee [m]
   double shank_length{0.36};         ///< knee → ankle [m]
   double flexion_at_zero{0.0};       ///< knee flexion at knee angle 0 [rad]
+
+  template <class V>
+  static void fields(V& v) {
+    v("knee_joint", &WbcKneeGuard::knee_joint, field::any(), "", "the knee joint (control-model name)");
+    v("thigh_length", &WbcKneeGuard::thigh_length, field::above(0.0, "> 0"), "m", "hip centre to knee");
+    v("shank_length", &WbcKneeGuard::shank_length, field::above(0.0, "> 0"), "m", "knee to ankle");
+    v("flexion_at_zero", &WbcKneeGuard::flexion_at_zero, field::any(), "rad", "knee flexion at knee angle 0");
+  }
 };
 
 /// Sole rectangle around the sole frame origin (x forward, y left) [m].
 struct WbcSole {
   double toe{0.14}, heel{0.08}, half_width{0.05};
+
+  template <class V>
+  static void fields(V& v) {
+    v("toe", &WbcSole::toe, field::positive(), "m", "front edge ahead of the sole frame");
+    v("heel", &WbcSole::heel, field::positive(), "m", "back edge behind the sole frame");
+    v("half_width", &WbcSole::half_width, field::positive(), "m", "side edges either side of the sole frame");
+  }
 };
 
 struct WbcConfig {
@@ -152,6 +181,53 @@ struct WbcConfig {
   double accept_residual{1e-4};
   double fallback_decay{0.95};       ///< τ ← decay·τ_prev − D v on failure
   double fallback_damping{2.0};      ///< D [N·m·s/rad]
+
+  template <class V>
+  static void fields(V& v) {
+    using field::nonNegative;
+    using field::positive;
+    using C = WbcConfig;
+    v("w_com", &C::w_com, nonNegative(), "", "CoM task weight (x, y rows)");
+    v("com_height_weight_ratio", &C::com_height_weight_ratio, nonNegative(), "", "the CoM task's vertical row weighs this × w_com");
+    v("kp_com", &C::kp_com, nonNegative(), "1/s²", "CoM task stiffness");
+    v("kd_com", &C::kd_com, nonNegative(), "1/s", "CoM task damping");
+    v("w_torso", &C::w_torso, nonNegative(), "", "torso orientation task weight");
+    v("kp_torso", &C::kp_torso, nonNegative(), "1/s²", "torso task stiffness");
+    v("kd_torso", &C::kd_torso, nonNegative(), "1/s", "torso task damping");
+    v("w_swing", &C::w_swing, nonNegative(), "", "swing-foot task weight");
+    v("kp_swing", &C::kp_swing, nonNegative(), "1/s²", "swing-foot task stiffness");
+    v("kd_swing", &C::kd_swing, nonNegative(), "1/s", "swing-foot task damping");
+    v("w_posture", &C::w_posture, nonNegative(), "", "posture task weight");
+    v("kp_posture", &C::kp_posture, nonNegative(), "1/s²", "posture task stiffness");
+    v("kd_posture", &C::kd_posture, nonNegative(), "1/s", "posture task damping");
+    v("w_angular_momentum", &C::w_angular_momentum, nonNegative(), "", "centroidal angular-momentum-rate task weight");
+    v("w_accel_reg", &C::w_accel_reg, positive(), "", "regularization on v̇");
+    v("w_force_reg", &C::w_force_reg, positive(), "", "regularization on the contact wrenches");
+    v("friction", &C::friction, positive(), "", "μ of the friction pyramid");
+    v("torsional_friction", &C::torsional_friction, nonNegative(), "m", "μ_z: |τ_z| ≤ μ_z f_z");
+    v("min_normal_force", &C::min_normal_force, nonNegative(), "N", "per foot in contact");
+    v("friction_force_margin", &C::friction_force_margin, nonNegative(), "N",
+      "the friction pyramid counts the normal force above it, |f_t| ≤ μ (f_z − margin); ≤ min_normal_force");
+    v("max_normal_force", &C::max_normal_force, positive(), "N", "per foot; > min_normal_force");
+    v("cop_margin", &C::cop_margin, nonNegative(), "m", "CoP kept this far inside the sole edges; < every sole dimension");
+    v("level_ground_contacts", &C::level_ground_contacts, field::any(), "",
+      "contact constraints in the level ground's frame (world z normal, sole heading); false: in the sole frame");
+    v("sole", &C::sole, field::any(), "", "the sole rectangle (WbcSole)");
+    v("limit_horizon", &C::limit_horizon, positive(), "s", "look-ahead of the joint-limit acceleration bounds");
+    v("max_joint_acceleration", &C::max_joint_acceleration, positive(), "rad/s²", "joint acceleration bound (QP conditioning)");
+    v("knee_lambda", &C::knee_lambda, field::inOpenLow(0.0, 1.0), "", "λ of the knee non-singularity L_leg ≤ λ L_leg,max");
+    v("torso_frame", &C::torso_frame, field::any(), "", "frame of the orientation task");
+    v("ankles", &C::ankles, field::any(), "", "[left, right] (WbcAnkle)");
+    v("knees", &C::knees, field::any(), "", "knee guards (WbcKneeGuard)");
+    v("max_iterations", &C::max_iterations, field::atLeast(1.0, ">= 1"), "", "ProxQP outer iteration cap");
+    v("max_inner_iterations", &C::max_inner_iterations, field::atLeast(1.0, ">= 1"), "",
+      "ProxQP inner (semi-smooth Newton) iteration cap per outer iteration");
+    v("eps_abs", &C::eps_abs, positive(), "", "ProxQP absolute tolerance");
+    v("accept_residual", &C::accept_residual, field::any(), "",
+      "an unconverged solve with primal and dual residuals ≤ this is used; ≥ eps_abs");
+    v("fallback_decay", &C::fallback_decay, field::in(0.0, 1.0), "", "τ ← decay·τ_prev − D v on failure");
+    v("fallback_damping", &C::fallback_damping, nonNegative(), "N·m·s/rad", "D of the failure fallback");
+  }
 
   /// Throws std::invalid_argument naming the field, its value and the valid range.
   void validate() const;
