@@ -10,7 +10,7 @@ import numpy.typing
 import typing
 import types
 bench: types.ModuleType  # C++ timing loops for bench/run.py (not RT code)
-__all__: list[str] = ['ActuatorCommand', 'AnkleChain', 'AnkleGeometry', 'AnkleKind', 'AnkleStatus', 'BalanceController', 'BalanceControllerConfig', 'BaseStateEkf', 'ClosedLoopLog', 'ClosedLoopSimulation', 'ClosedLoopSummary', 'ContactDetectorConfig', 'ControllerStatus', 'DeviceFault', 'DeviceFaultKind', 'EkfConfig', 'EkfResult', 'FallCriteria', 'FaultOptions', 'FloatingBaseDynamics', 'FootGaitState', 'FootKinematics', 'FootSide', 'FootstepUpdate', 'GaitEvents', 'GaitOutput', 'GaitPhase', 'GaitScheduler', 'GaitSchedulerConfig', 'LinkFaultCounters', 'LinkFaultRates', 'LipmMpc', 'LipmMpcConfig', 'LipmMpcStatus', 'LipmPlan', 'MomentumCoordination', 'MomentumCoordinationConfig', 'MomentumCoordinationState', 'MpcRequest', 'MujocoRobot', 'MujocoRobotOptions', 'ParallelAnkle', 'PlanMailbox', 'Push', 'PushRecoveryConfig', 'RobotModel', 'RtConfig', 'SensorFrame', 'SwingSample', 'SwingTrajectory', 'SwingTrajectoryConfig', 'TorsoAttitude', 'TorsoAttitudeConfig', 'VelocityCost', 'VirtualRobot', 'VirtualRobotCounters', 'VirtualRobotMode', 'VirtualRobotOptions', 'VirtualRobotSummary', 'WalkCommand', 'WalkCommandLimiter', 'WalkCommandLimits', 'WalkCommandStatus', 'WalkingReference', 'WalkingReferenceConfig', 'WalkingTelemetry', 'WbcAnkle', 'WbcConfig', 'WbcKneeGuard', 'WbcOutput', 'WbcReferences', 'WbcSole', 'WbcStatus', 'WholeBodyQp', 'ZMP_MIN_NORMAL_FORCE', 'bench', 'closed_loop_log_arrays', 'cop_from_sensor_wrench', 'lipm_A', 'lipm_B', 'lipm_in_step', 'lipm_omega', 'load_rt_config', 'moment_about_com', 'parse_rt_config', 'saturate_walk_command', 'smooth_ramp', 'walk_start_command', 'zmp_from_wrenches']
+__all__: list[str] = ['ActuatorCommand', 'AnkleChain', 'AnkleGeometry', 'AnkleKind', 'AnkleStatus', 'BalanceController', 'BalanceControllerConfig', 'BaseStateEkf', 'ClosedLoopLog', 'ClosedLoopSimulation', 'ClosedLoopSummary', 'ContactDetectorConfig', 'ControllerStatus', 'DeviceFault', 'DeviceFaultKind', 'EkfConfig', 'EkfResult', 'FallCriteria', 'FaultOptions', 'FloatingBaseDynamics', 'FootGaitState', 'FootKinematics', 'FootSide', 'FootstepUpdate', 'GaitEvents', 'GaitOutput', 'GaitPhase', 'GaitScheduler', 'GaitSchedulerConfig', 'LinkFaultCounters', 'LinkFaultRates', 'LipmMpc', 'LipmMpcConfig', 'LipmMpcStatus', 'LipmPlan', 'MomentumCoordination', 'MomentumCoordinationConfig', 'MomentumCoordinationState', 'MpcRequest', 'MujocoRobot', 'MujocoRobotOptions', 'ParallelAnkle', 'PlanMailbox', 'Push', 'PushRecoveryConfig', 'RT_FAULTS', 'RT_STATES', 'RobotModel', 'RtConfig', 'SensorFrame', 'SwingSample', 'SwingTrajectory', 'SwingTrajectoryConfig', 'TorsoAttitude', 'TorsoAttitudeConfig', 'VelocityCost', 'VirtualRobot', 'VirtualRobotCounters', 'VirtualRobotMode', 'VirtualRobotOptions', 'VirtualRobotSummary', 'WalkCommand', 'WalkCommandLimiter', 'WalkCommandLimits', 'WalkCommandStatus', 'WalkingReference', 'WalkingReferenceConfig', 'WalkingTelemetry', 'WbcAnkle', 'WbcConfig', 'WbcKneeGuard', 'WbcOutput', 'WbcReferences', 'WbcSole', 'WbcStatus', 'WholeBodyQp', 'ZMP_MIN_NORMAL_FORCE', 'bench', 'closed_loop_log_arrays', 'config_fields', 'controller_config_from_yaml', 'controller_config_to_yaml', 'cop_from_sensor_wrench', 'lipm_A', 'lipm_B', 'lipm_in_step', 'lipm_omega', 'load_rt_config', 'moment_about_com', 'parse_rt_config', 'saturate_walk_command', 'smooth_ramp', 'walk_start_command', 'zmp_from_wrenches']
 class AnkleStatus:
     """
     Outcome of a parallel-ankle computation
@@ -507,14 +507,12 @@ class WbcAnkle:
     """
     An ankle seen by the WBC: its serial-equivalent joints and, if parallel, motor limit
     """
-    pitch_joint: str
-    roll_joint: str
     def __init__(self, roll_joint: str = '', pitch_joint: str = '', motor_torque_max: typing.SupportsFloat | typing.SupportsIndex = 60.0, kind: AnkleKind = AnkleKind.parallel) -> None:
         ...
     @property
     def kind(self) -> AnkleKind:
         """
-        parallel or serial
+        how the two joints are driven: parallel or serial
         """
     @kind.setter
     def kind(self, arg0: AnkleKind) -> None:
@@ -522,33 +520,62 @@ class WbcAnkle:
     @property
     def motor_torque_max(self) -> float:
         """
-        per motor [N·m] (parallel only)
+        per motor torque limit (parallel ankles only) [N·m]; range > 0
         """
     @motor_torque_max.setter
     def motor_torque_max(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def pitch_joint(self) -> str:
+        """
+        the ankle's pitch joint (control-model name)
+        """
+    @pitch_joint.setter
+    def pitch_joint(self, arg0: str) -> None:
+        ...
+    @property
+    def roll_joint(self) -> str:
+        """
+        the ankle's roll joint (control-model name)
+        """
+    @roll_joint.setter
+    def roll_joint(self, arg0: str) -> None:
         ...
 class WbcKneeGuard:
     """
     Knee non-singularity: L_leg ≤ λ (thigh + shank)
     """
-    knee_joint: str
     def __init__(self, knee_joint: str = '', thigh_length: typing.SupportsFloat | typing.SupportsIndex = 0.36, shank_length: typing.SupportsFloat | typing.SupportsIndex = 0.36, flexion_at_zero: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
         ...
     @property
     def flexion_at_zero(self) -> float:
-        ...
+        """
+        knee flexion at knee angle 0 [rad]
+        """
     @flexion_at_zero.setter
     def flexion_at_zero(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
-    def shank_length(self) -> float:
+    def knee_joint(self) -> str:
+        """
+        the knee joint (control-model name)
+        """
+    @knee_joint.setter
+    def knee_joint(self, arg0: str) -> None:
         ...
+    @property
+    def shank_length(self) -> float:
+        """
+        knee to ankle [m]; range > 0
+        """
     @shank_length.setter
     def shank_length(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def thigh_length(self) -> float:
-        ...
+        """
+        hip centre to knee [m]; range > 0
+        """
     @thigh_length.setter
     def thigh_length(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
@@ -560,19 +587,25 @@ class WbcSole:
         ...
     @property
     def half_width(self) -> float:
-        ...
+        """
+        side edges either side of the sole frame [m]; range > 0
+        """
     @half_width.setter
     def half_width(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def heel(self) -> float:
-        ...
+        """
+        back edge behind the sole frame [m]; range > 0
+        """
     @heel.setter
     def heel(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def toe(self) -> float:
-        ...
+        """
+        front edge ahead of the sole frame [m]; range > 0
+        """
     @toe.setter
     def toe(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
@@ -589,7 +622,7 @@ class WbcConfig:
     @property
     def accept_residual(self) -> float:
         """
-        an unconverged solve with primal and dual residuals <= this is used (>= eps_abs)
+        an unconverged solve with primal and dual residuals ≤ this is used; ≥ eps_abs
         """
     @accept_residual.setter
     def accept_residual(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -597,7 +630,7 @@ class WbcConfig:
     @property
     def ankles(self) -> typing.Annotated[list[WbcAnkle], "FixedSize(2)"]:
         """
-        [WbcAnkle left, WbcAnkle right]
+        [left, right] (WbcAnkle)
         """
     @ankles.setter
     def ankles(self, arg0: typing.Annotated[collections.abc.Sequence[WbcAnkle], "FixedSize(2)"]) -> None:
@@ -605,7 +638,7 @@ class WbcConfig:
     @property
     def com_height_weight_ratio(self) -> float:
         """
-        the CoM task's vertical row weighs this × w_com
+        the CoM task's vertical row weighs this × w_com; range >= 0
         """
     @com_height_weight_ratio.setter
     def com_height_weight_ratio(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -613,7 +646,7 @@ class WbcConfig:
     @property
     def cop_margin(self) -> float:
         """
-        [m] inside the sole edges
+        CoP kept this far inside the sole edges; < every sole dimension [m]; range >= 0
         """
     @cop_margin.setter
     def cop_margin(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -621,7 +654,7 @@ class WbcConfig:
     @property
     def eps_abs(self) -> float:
         """
-        ProxQP absolute tolerance
+        ProxQP absolute tolerance; range > 0
         """
     @eps_abs.setter
     def eps_abs(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -629,7 +662,7 @@ class WbcConfig:
     @property
     def fallback_damping(self) -> float:
         """
-        D [N·m·s/rad]
+        D of the failure fallback [N·m·s/rad]; range >= 0
         """
     @fallback_damping.setter
     def fallback_damping(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -637,7 +670,7 @@ class WbcConfig:
     @property
     def fallback_decay(self) -> float:
         """
-        τ ← decay·τ_prev − D v on failure
+        τ ← decay·τ_prev − D v on failure; range [0, 1]
         """
     @fallback_decay.setter
     def fallback_decay(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -645,7 +678,7 @@ class WbcConfig:
     @property
     def friction(self) -> float:
         """
-        μ of the friction pyramid
+        μ of the friction pyramid; range > 0
         """
     @friction.setter
     def friction(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -653,7 +686,7 @@ class WbcConfig:
     @property
     def friction_force_margin(self) -> float:
         """
-        [N] the friction pyramid counts the normal force above it: |f_t| <= mu (f_z - margin)
+        the friction pyramid counts the normal force above it, |f_t| ≤ μ (f_z − margin); ≤ min_normal_force [N]; range >= 0
         """
     @friction_force_margin.setter
     def friction_force_margin(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -661,7 +694,7 @@ class WbcConfig:
     @property
     def kd_com(self) -> float:
         """
-        [1/s]
+        CoM task damping [1/s]; range >= 0
         """
     @kd_com.setter
     def kd_com(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -669,7 +702,7 @@ class WbcConfig:
     @property
     def kd_posture(self) -> float:
         """
-        [1/s]
+        posture task damping [1/s]; range >= 0
         """
     @kd_posture.setter
     def kd_posture(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -677,7 +710,7 @@ class WbcConfig:
     @property
     def kd_swing(self) -> float:
         """
-        [1/s]
+        swing-foot task damping [1/s]; range >= 0
         """
     @kd_swing.setter
     def kd_swing(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -685,7 +718,7 @@ class WbcConfig:
     @property
     def kd_torso(self) -> float:
         """
-        [1/s]
+        torso task damping [1/s]; range >= 0
         """
     @kd_torso.setter
     def kd_torso(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -693,7 +726,7 @@ class WbcConfig:
     @property
     def knee_lambda(self) -> float:
         """
-        λ of the non-singular posture constraint (0, 1]
+        λ of the knee non-singularity L_leg ≤ λ L_leg,max; range (0, 1]
         """
     @knee_lambda.setter
     def knee_lambda(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -701,7 +734,7 @@ class WbcConfig:
     @property
     def knees(self) -> list[WbcKneeGuard]:
         """
-        list of WbcKneeGuard
+        knee guards (WbcKneeGuard)
         """
     @knees.setter
     def knees(self, arg0: collections.abc.Sequence[WbcKneeGuard]) -> None:
@@ -709,7 +742,7 @@ class WbcConfig:
     @property
     def kp_com(self) -> float:
         """
-        [1/s²]
+        CoM task stiffness [1/s²]; range >= 0
         """
     @kp_com.setter
     def kp_com(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -717,7 +750,7 @@ class WbcConfig:
     @property
     def kp_posture(self) -> float:
         """
-        [1/s²]
+        posture task stiffness [1/s²]; range >= 0
         """
     @kp_posture.setter
     def kp_posture(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -725,7 +758,7 @@ class WbcConfig:
     @property
     def kp_swing(self) -> float:
         """
-        [1/s²]
+        swing-foot task stiffness [1/s²]; range >= 0
         """
     @kp_swing.setter
     def kp_swing(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -733,7 +766,7 @@ class WbcConfig:
     @property
     def kp_torso(self) -> float:
         """
-        [1/s²]
+        torso task stiffness [1/s²]; range >= 0
         """
     @kp_torso.setter
     def kp_torso(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -749,7 +782,7 @@ class WbcConfig:
     @property
     def limit_horizon(self) -> float:
         """
-        look-ahead of the joint-limit acceleration bounds [s]
+        look-ahead of the joint-limit acceleration bounds [s]; range > 0
         """
     @limit_horizon.setter
     def limit_horizon(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -757,7 +790,7 @@ class WbcConfig:
     @property
     def max_inner_iterations(self) -> int:
         """
-        ProxQP inner (semi-smooth Newton) iteration cap per outer iteration
+        ProxQP inner (semi-smooth Newton) iteration cap per outer iteration; range >= 1
         """
     @max_inner_iterations.setter
     def max_inner_iterations(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
@@ -765,7 +798,7 @@ class WbcConfig:
     @property
     def max_iterations(self) -> int:
         """
-        ProxQP outer iteration cap (the tick's worst case is outer × inner)
+        ProxQP outer iteration cap; range >= 1
         """
     @max_iterations.setter
     def max_iterations(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
@@ -773,7 +806,7 @@ class WbcConfig:
     @property
     def max_joint_acceleration(self) -> float:
         """
-        [rad/s²]
+        joint acceleration bound (QP conditioning) [rad/s²]; range > 0
         """
     @max_joint_acceleration.setter
     def max_joint_acceleration(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -781,7 +814,7 @@ class WbcConfig:
     @property
     def max_normal_force(self) -> float:
         """
-        [N] per foot
+        per foot; > min_normal_force [N]; range > 0
         """
     @max_normal_force.setter
     def max_normal_force(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -789,7 +822,7 @@ class WbcConfig:
     @property
     def min_normal_force(self) -> float:
         """
-        [N] per foot in contact
+        per foot in contact [N]; range >= 0
         """
     @min_normal_force.setter
     def min_normal_force(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -797,7 +830,7 @@ class WbcConfig:
     @property
     def sole(self) -> WbcSole:
         """
-        WbcSole
+        the sole rectangle (WbcSole)
         """
     @sole.setter
     def sole(self, arg0: WbcSole) -> None:
@@ -805,7 +838,7 @@ class WbcConfig:
     @property
     def torsional_friction(self) -> float:
         """
-        μ_z [m]
+        μ_z: |τ_z| ≤ μ_z f_z [m]; range >= 0
         """
     @torsional_friction.setter
     def torsional_friction(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -821,7 +854,7 @@ class WbcConfig:
     @property
     def w_accel_reg(self) -> float:
         """
-        regularization on v̇
+        regularization on v̇; range > 0
         """
     @w_accel_reg.setter
     def w_accel_reg(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -829,7 +862,7 @@ class WbcConfig:
     @property
     def w_angular_momentum(self) -> float:
         """
-        centroidal angular-momentum-rate task weight
+        centroidal angular-momentum-rate task weight; range >= 0
         """
     @w_angular_momentum.setter
     def w_angular_momentum(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -837,7 +870,7 @@ class WbcConfig:
     @property
     def w_com(self) -> float:
         """
-        CoM task weight (x, y rows)
+        CoM task weight (x, y rows); range >= 0
         """
     @w_com.setter
     def w_com(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -845,7 +878,7 @@ class WbcConfig:
     @property
     def w_force_reg(self) -> float:
         """
-        regularization on the wrenches
+        regularization on the contact wrenches; range > 0
         """
     @w_force_reg.setter
     def w_force_reg(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -853,7 +886,7 @@ class WbcConfig:
     @property
     def w_posture(self) -> float:
         """
-        posture task weight
+        posture task weight; range >= 0
         """
     @w_posture.setter
     def w_posture(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -861,7 +894,7 @@ class WbcConfig:
     @property
     def w_swing(self) -> float:
         """
-        swing-foot task weight
+        swing-foot task weight; range >= 0
         """
     @w_swing.setter
     def w_swing(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -869,7 +902,7 @@ class WbcConfig:
     @property
     def w_torso(self) -> float:
         """
-        torso orientation task weight
+        torso orientation task weight; range >= 0
         """
     @w_torso.setter
     def w_torso(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1166,7 +1199,7 @@ class ContactDetectorConfig:
     @property
     def dwell_ticks(self) -> int:
         """
-        ticks beyond a threshold before switching
+        consecutive ticks beyond a threshold before switching [ticks]; range [1, 10000]
         """
     @dwell_ticks.setter
     def dwell_ticks(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
@@ -1174,7 +1207,7 @@ class ContactDetectorConfig:
     @property
     def force_off(self) -> float:
         """
-        liftoff threshold [N] (< force_on)
+        liftoff threshold; < force_on [N]; range finite
         """
     @force_off.setter
     def force_off(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1182,7 +1215,7 @@ class ContactDetectorConfig:
     @property
     def force_on(self) -> float:
         """
-        touchdown threshold [N]
+        touchdown threshold on the normal force [N]; range finite
         """
     @force_on.setter
     def force_on(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1200,7 +1233,7 @@ class EkfConfig:
     @property
     def R_base_imu(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
         """
-        IMU axes in the base frame
+        IMU axes in the base frame (a rotation)
         """
     @R_base_imu.setter
     def R_base_imu(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 3]"]) -> None:
@@ -1208,7 +1241,7 @@ class EkfConfig:
     @property
     def accel_bias_walk(self) -> float:
         """
-        [m/s³/√Hz]
+        σ_baw, accelerometer bias random walk [m/s³/√Hz]; range > 0
         """
     @accel_bias_walk.setter
     def accel_bias_walk(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1216,7 +1249,7 @@ class EkfConfig:
     @property
     def accel_noise(self) -> float:
         """
-        [m/s²/√Hz]
+        σ_a, accelerometer white noise [m/s²/√Hz]; range > 0
         """
     @accel_noise.setter
     def accel_noise(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1224,15 +1257,31 @@ class EkfConfig:
     @property
     def contact(self) -> ContactDetectorConfig:
         """
-        ContactDetectorConfig
+        contact detection on the F/T normal force (ContactDetectorConfig)
         """
     @contact.setter
     def contact(self, arg0: ContactDetectorConfig) -> None:
         ...
     @property
+    def covariance_floor(self) -> float:
+        """
+        diagonal floor when P is repaired [unit²]; range (0, 0.001)
+        """
+    @covariance_floor.setter
+    def covariance_floor(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def dt_max(self) -> float:
+        """
+        a predict with dt ∉ (0, dt_max] is skipped [s]; range (0, 1]
+        """
+    @dt_max.setter
+    def dt_max(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def foot_contact_noise(self) -> float:
         """
-        [m/√s]
+        σ_fc, random walk of a foot in contact [m/√s]; range > 0
         """
     @foot_contact_noise.setter
     def foot_contact_noise(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1240,7 +1289,7 @@ class EkfConfig:
     @property
     def foot_swing_max_std(self) -> float:
         """
-        [m]
+        cap on a released foot's position σ [m]; range > 0
         """
     @foot_swing_max_std.setter
     def foot_swing_max_std(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1248,7 +1297,7 @@ class EkfConfig:
     @property
     def foot_swing_noise(self) -> float:
         """
-        [m/√s]
+        σ_fs, random walk of a foot not in contact [m/√s]; range > 0
         """
     @foot_swing_noise.setter
     def foot_swing_noise(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1256,7 +1305,7 @@ class EkfConfig:
     @property
     def gravity(self) -> float:
         """
-        [m/s²]
+        |g|, g_world = (0, 0, −gravity) [m/s²]; range (0, 100)
         """
     @gravity.setter
     def gravity(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1264,7 +1313,7 @@ class EkfConfig:
     @property
     def gyro_bias_walk(self) -> float:
         """
-        [rad/s²/√Hz]
+        σ_bgw, gyro bias random walk [rad/s²/√Hz]; range > 0
         """
     @gyro_bias_walk.setter
     def gyro_bias_walk(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1272,7 +1321,7 @@ class EkfConfig:
     @property
     def gyro_noise(self) -> float:
         """
-        [rad/s/√Hz]
+        σ_g, gyro white noise [rad/s/√Hz]; range > 0
         """
     @gyro_noise.setter
     def gyro_noise(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1280,7 +1329,7 @@ class EkfConfig:
     @property
     def impact_accel_noise_scale(self) -> float:
         """
-        ≥ 1
+        × σ_a during any foot's window; range >= 1
         """
     @impact_accel_noise_scale.setter
     def impact_accel_noise_scale(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1288,7 +1337,7 @@ class EkfConfig:
     @property
     def impact_foot_noise_scale(self) -> float:
         """
-        ≥ 1
+        × σ_fc for the landing foot during the window; range >= 1
         """
     @impact_foot_noise_scale.setter
     def impact_foot_noise_scale(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1296,7 +1345,7 @@ class EkfConfig:
     @property
     def impact_window(self) -> float:
         """
-        [s]
+        inflated noise after a touchdown for this long [s]; range [0, 1]
         """
     @impact_window.setter
     def impact_window(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1304,7 +1353,7 @@ class EkfConfig:
     @property
     def init_accel_bias_std(self) -> float:
         """
-        [m/s²]
+        initial σ of the accelerometer bias [m/s²]; range > 0
         """
     @init_accel_bias_std.setter
     def init_accel_bias_std(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1312,7 +1361,7 @@ class EkfConfig:
     @property
     def init_foot_std(self) -> float:
         """
-        [m]
+        initial σ of the foot positions [m]; range > 0
         """
     @init_foot_std.setter
     def init_foot_std(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1320,7 +1369,7 @@ class EkfConfig:
     @property
     def init_gyro_bias_std(self) -> float:
         """
-        [rad/s]
+        initial σ of the gyro bias [rad/s]; range > 0
         """
     @init_gyro_bias_std.setter
     def init_gyro_bias_std(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1328,7 +1377,7 @@ class EkfConfig:
     @property
     def init_orientation_std(self) -> float:
         """
-        [rad]
+        initial σ of roll / pitch [rad]; range > 0
         """
     @init_orientation_std.setter
     def init_orientation_std(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1336,7 +1385,7 @@ class EkfConfig:
     @property
     def init_position_std(self) -> float:
         """
-        [m]
+        initial σ of the base position [m]; range > 0
         """
     @init_position_std.setter
     def init_position_std(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1344,7 +1393,7 @@ class EkfConfig:
     @property
     def init_velocity_std(self) -> float:
         """
-        [m/s]
+        initial σ of the base velocity [m/s]; range > 0
         """
     @init_velocity_std.setter
     def init_velocity_std(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1352,7 +1401,7 @@ class EkfConfig:
     @property
     def init_yaw_std(self) -> float:
         """
-        [rad]
+        initial σ of yaw [rad]; range > 0
         """
     @init_yaw_std.setter
     def init_yaw_std(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1360,7 +1409,7 @@ class EkfConfig:
     @property
     def kinematics_noise_floor(self) -> float:
         """
-        [m]
+        σ added to every kinematics measurement [m]; range > 0
         """
     @kinematics_noise_floor.setter
     def kinematics_noise_floor(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1368,7 +1417,7 @@ class EkfConfig:
     @property
     def p_imu_base(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
         """
-        IMU origin in the base frame [m]
+        IMU origin in the base frame (|p| ≤ 2 m) [m]
         """
     @p_imu_base.setter
     def p_imu_base(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
@@ -1376,7 +1425,7 @@ class EkfConfig:
     @property
     def slip_gate_nis(self) -> float:
         """
-        foot updates with NIS above this are slips: re-anchored, not used (χ², 3 DOF)
+        a foot whose innovation NIS (χ², 3 DOF) exceeds this slipped: re-anchored, no update; range >= 1
         """
     @slip_gate_nis.setter
     def slip_gate_nis(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1384,7 +1433,7 @@ class EkfConfig:
     @property
     def slip_reanchor_std(self) -> float:
         """
-        σ of a re-anchored contact point [m]
+        σ of a re-anchored contact point [m]; range > 0
         """
     @slip_reanchor_std.setter
     def slip_reanchor_std(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1833,7 +1882,7 @@ class MomentumCoordinationConfig:
     @property
     def enabled(self) -> bool:
         """
-        off: l̇_ref = −K_l·l only, no stage 3
+        off: l̇_ref = −K_l·l and no stage 3
         """
     @enabled.setter
     def enabled(self, arg0: bool) -> None:
@@ -1841,7 +1890,7 @@ class MomentumCoordinationConfig:
     @property
     def horizon(self) -> float:
         """
-        T_h [s]: l_ref = l + T_h·l̇_ref
+        T_h: l_ref = l + T_h l̇_ref [s]; range (0, 1]
         """
     @horizon.setter
     def horizon(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1849,7 +1898,7 @@ class MomentumCoordinationConfig:
     @property
     def joints(self) -> list[str]:
         """
-        stage-3 joints (control-model names)
+        stage-3 joints (control-model names); empty: stage 3 off
         """
     @joints.setter
     def joints(self, arg0: collections.abc.Sequence[str]) -> None:
@@ -1857,7 +1906,7 @@ class MomentumCoordinationConfig:
     @property
     def max_rate(self) -> float:
         """
-        |l̇_ref| bound per axis [N·m]
+        |l̇_ref| bound per axis [N·m]; range > 0
         """
     @max_rate.setter
     def max_rate(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1865,7 +1914,7 @@ class MomentumCoordinationConfig:
     @property
     def momentum_damping(self) -> float:
         """
-        K_l [1/s]
+        K_l [1/s]; range >= 0
         """
     @momentum_damping.setter
     def momentum_damping(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1873,7 +1922,7 @@ class MomentumCoordinationConfig:
     @property
     def q_momentum(self) -> float:
         """
-        stage-3 weight Q_m
+        q_m, weight of the momentum error δ_m [1/(kg·m²/s)²]; range > 0
         """
     @q_momentum.setter
     def q_momentum(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1881,7 +1930,7 @@ class MomentumCoordinationConfig:
     @property
     def q_posture(self) -> float:
         """
-        stage-3 weight Q_n
+        q_n, weight of the joint velocities' departure from the posture reference [1/(rad/s)²]; range > 0
         """
     @q_posture.setter
     def q_posture(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1889,7 +1938,7 @@ class MomentumCoordinationConfig:
     @property
     def threshold_ratio(self) -> float:
         """
-        τ_th as a fraction of the support polygon's moment range, (0, 1]
+        τ_th as a fraction of the support polygon's moment range; range (0, 1]
         """
     @threshold_ratio.setter
     def threshold_ratio(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1897,7 +1946,7 @@ class MomentumCoordinationConfig:
     @property
     def velocity_limit_fraction(self) -> float:
         """
-        |ẋ_a| ≤ fraction × joint velocity limit
+        |ẋ_a| ≤ fraction × the joint's velocity limit; range (0, 1]
         """
     @velocity_limit_fraction.setter
     def velocity_limit_fraction(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1905,7 +1954,7 @@ class MomentumCoordinationConfig:
     @property
     def wbc_angular_momentum_weight(self) -> float:
         """
-        the WBC angular-momentum task weight while enabled
+        the WBC's angular-momentum task weight while enabled; range >= 0
         """
     @wbc_angular_momentum_weight.setter
     def wbc_angular_momentum_weight(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1990,7 +2039,6 @@ class PushRecoveryConfig:
     """
     standing push recovery: the hip strategy's WBC weights while the capture point is at the support polygon's edge
     """
-    enabled: bool
     def __init__(self) -> None:
         ...
     def validate(self) -> None:
@@ -1998,7 +2046,7 @@ class PushRecoveryConfig:
     @property
     def angular_momentum_weight_scale(self) -> float:
         """
-        [0, 1] factor on the angular-momentum task's weight (but its held roll row)
+        factor on the angular-momentum task (but a sagittal push's held roll row) at level 1; range [0, 1]
         """
     @angular_momentum_weight_scale.setter
     def angular_momentum_weight_scale(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -2006,7 +2054,7 @@ class PushRecoveryConfig:
     @property
     def com_kd_scale(self) -> float:
         """
-        [0.1, 4] factor on the CoM law's kd
+        factor on the CoM law's kd (all axes) at level 1; range [0.1, 4]
         """
     @com_kd_scale.setter
     def com_kd_scale(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -2014,7 +2062,7 @@ class PushRecoveryConfig:
     @property
     def com_kp_scale(self) -> float:
         """
-        [0.1, 4] factor on the CoM law's kp
+        factor on the CoM law's kp (all axes) at level 1; range [0.1, 4]
         """
     @com_kp_scale.setter
     def com_kp_scale(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -2022,15 +2070,23 @@ class PushRecoveryConfig:
     @property
     def com_weight_scale(self) -> float:
         """
-        [0.1, 10] factor on w_com
+        factor on w_com at level 1; range [0.1, 10]
         """
     @com_weight_scale.setter
     def com_weight_scale(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def enabled(self) -> bool:
+        """
+        standing: the hip strategy's weights at the support polygon's edge
+        """
+    @enabled.setter
+    def enabled(self, arg0: bool) -> None:
+        ...
+    @property
     def engage_time(self) -> float:
         """
-        [s] the weights blend in over this
+        blend in over this [s]; range (0, 1]
         """
     @engage_time.setter
     def engage_time(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -2038,7 +2094,7 @@ class PushRecoveryConfig:
     @property
     def held_roll_momentum_damping(self) -> float:
         """
-        [1/s], [0, 100]: the roll row's target is l̇_ref − this · L_roll
+        the roll row's target l̇_ref − this · L_roll at level 1 [1/s]; range [0, 100]
         """
     @held_roll_momentum_damping.setter
     def held_roll_momentum_damping(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -2046,7 +2102,7 @@ class PushRecoveryConfig:
     @property
     def held_roll_momentum_weight_scale(self) -> float:
         """
-        [0, 100] factor on the angular-momentum task's roll row (a sagittal push's direction)
+        factor on the angular-momentum task's roll row (sagittal pushes) at level 1; range [0, 100]
         """
     @held_roll_momentum_weight_scale.setter
     def held_roll_momentum_weight_scale(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -2054,7 +2110,7 @@ class PushRecoveryConfig:
     @property
     def hold_time(self) -> float:
         """
-        [s] stay engaged this long after it recovered
+        stay on this long after the margin recovered [s]; range [0, 10]
         """
     @hold_time.setter
     def hold_time(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -2062,7 +2118,7 @@ class PushRecoveryConfig:
     @property
     def posture_weight_scale(self) -> float:
         """
-        [0, 1] factor on w_posture
+        factor on w_posture at level 1; range [0, 1]
         """
     @posture_weight_scale.setter
     def posture_weight_scale(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -2070,7 +2126,7 @@ class PushRecoveryConfig:
     @property
     def release_time(self) -> float:
         """
-        [s] ... and back out over this
+        blend back out over this [s]; range (0, 10]
         """
     @release_time.setter
     def release_time(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -2078,7 +2134,7 @@ class PushRecoveryConfig:
     @property
     def torso_weight_scale(self) -> float:
         """
-        [0, 1] factor on w_torso
+        factor on w_torso at level 1; range [0, 1]
         """
     @torso_weight_scale.setter
     def torso_weight_scale(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -2086,7 +2142,7 @@ class PushRecoveryConfig:
     @property
     def trigger_margin(self) -> float:
         """
-        [m] engage when the capture point's margin to the support polygon is below this
+        engage when the capture-point margin is below this [m]; range [-1, 1]
         """
     @trigger_margin.setter
     def trigger_margin(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -2110,7 +2166,7 @@ class TorsoAttitudeConfig:
     @property
     def integral_limit(self) -> float:
         """
-        |∫e| bound per axis [rad·s]
+        |Σ e·T| bound per axis [rad·s]; range >= 0
         """
     @integral_limit.setter
     def integral_limit(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -2118,7 +2174,7 @@ class TorsoAttitudeConfig:
     @property
     def kd(self) -> float:
         """
-        K_d [-], on the measured torso rate
+        K_d on the measured torso rate; range >= 0
         """
     @kd.setter
     def kd(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -2126,7 +2182,7 @@ class TorsoAttitudeConfig:
     @property
     def ki(self) -> float:
         """
-        K_i [1/s²] (seed 002's integral term)
+        K_i, the integral term (0: none) [1/s²]; range >= 0
         """
     @ki.setter
     def ki(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -2134,7 +2190,7 @@ class TorsoAttitudeConfig:
     @property
     def kp(self) -> float:
         """
-        K_p [1/s]
+        K_p of the attitude law [1/s]; range >= 0
         """
     @kp.setter
     def kp(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -2142,7 +2198,7 @@ class TorsoAttitudeConfig:
     @property
     def max_rate(self) -> float:
         """
-        |ω_d| bound [rad/s]
+        |ω_d| bound [rad/s]; range > 0
         """
     @max_rate.setter
     def max_rate(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -2176,8 +2232,6 @@ class BalanceControllerConfig:
     """
     Configuration of the composed 1 kHz controller
     """
-    ekf: EkfConfig
-    wbc: WbcConfig
     def __init__(self) -> None:
         ...
     def validate(self) -> None:
@@ -2185,7 +2239,7 @@ class BalanceControllerConfig:
     @property
     def actuator_names(self) -> list[str]:
         """
-        bus/simulator actuator order
+        bus/simulator actuator order (from the robot, not configurable)
         """
     @actuator_names.setter
     def actuator_names(self, arg0: collections.abc.Sequence[str]) -> None:
@@ -2193,7 +2247,7 @@ class BalanceControllerConfig:
     @property
     def ankle_geometry(self) -> typing.Annotated[list[AnkleGeometry], "FixedSize(2)"]:
         """
-        [left, right] AnkleGeometry
+        [left, right] AnkleGeometry (from the robot, not configurable)
         """
     @ankle_geometry.setter
     def ankle_geometry(self, arg0: typing.Annotated[collections.abc.Sequence[AnkleGeometry], "FixedSize(2)"]) -> None:
@@ -2201,7 +2255,7 @@ class BalanceControllerConfig:
     @property
     def damping_kd(self) -> float:
         """
-        safe-mode damping [N·m·s/rad]
+        safe-mode joint damping, actuator space [N·m·s/rad]; range >= 0
         """
     @damping_kd.setter
     def damping_kd(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -2209,15 +2263,23 @@ class BalanceControllerConfig:
     @property
     def dt(self) -> float:
         """
-        [s]
+        tick [s]; range (0, 0.01]
         """
     @dt.setter
     def dt(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def ekf(self) -> EkfConfig:
+        """
+        the base-state estimator (EkfConfig)
+        """
+    @ekf.setter
+    def ekf(self, arg0: EkfConfig) -> None:
+        ...
+    @property
     def hold_double_support(self) -> bool:
         """
-        standing: the WBC keeps both feet in contact (the F/T detector feeds the EKF only)
+        standing: the WBC keeps both feet in contact whatever the F/T detector says
         """
     @hold_double_support.setter
     def hold_double_support(self, arg0: bool) -> None:
@@ -2225,7 +2287,7 @@ class BalanceControllerConfig:
     @property
     def kinematics_std(self) -> float:
         """
-        [m]
+        σ of the leg-kinematics foot position [m]; range > 0
         """
     @kinematics_std.setter
     def kinematics_std(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -2233,7 +2295,7 @@ class BalanceControllerConfig:
     @property
     def momentum(self) -> MomentumCoordinationConfig:
         """
-        momentum coordination
+        momentum coordination (MomentumCoordinationConfig)
         """
     @momentum.setter
     def momentum(self, arg0: MomentumCoordinationConfig) -> None:
@@ -2241,7 +2303,7 @@ class BalanceControllerConfig:
     @property
     def push_recovery(self) -> PushRecoveryConfig:
         """
-        standing: the hip strategy's weights while the capture point is at the edge
+        standing push recovery (PushRecoveryConfig)
         """
     @push_recovery.setter
     def push_recovery(self, arg0: PushRecoveryConfig) -> None:
@@ -2249,10 +2311,18 @@ class BalanceControllerConfig:
     @property
     def torso_attitude(self) -> TorsoAttitudeConfig:
         """
-        upper-body attitude law
+        the torso task's reference law (TorsoAttitudeConfig)
         """
     @torso_attitude.setter
     def torso_attitude(self, arg0: TorsoAttitudeConfig) -> None:
+        ...
+    @property
+    def wbc(self) -> WbcConfig:
+        """
+        the whole-body QP (WbcConfig)
+        """
+    @wbc.setter
+    def wbc(self, arg0: WbcConfig) -> None:
         ...
 class ControllerStatus:
     """
@@ -2709,7 +2779,7 @@ class LipmMpcConfig:
     @property
     def command_saturation(self) -> float:
         """
-        σ: the references use at most σ × the fastest speed the step bounds allow, (0, planned_step_fraction)
+        σ: the references use at most σ × the fastest speed the step bounds allow, in (0, planned_step_fraction)
         """
     @command_saturation.setter
     def command_saturation(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -2717,7 +2787,7 @@ class LipmMpcConfig:
     @property
     def gravity(self) -> float:
         """
-        g [m/s²]
+        g [m/s²]; range > 0
         """
     @gravity.setter
     def gravity(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -2725,7 +2795,7 @@ class LipmMpcConfig:
     @property
     def horizon_steps(self) -> int:
         """
-        N
+        N, steps planned; range [1, 50]
         """
     @horizon_steps.setter
     def horizon_steps(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
@@ -2733,7 +2803,7 @@ class LipmMpcConfig:
     @property
     def max_step_length(self) -> float:
         """
-        L_max [m]: |forward step| in the previous foot's frame
+        L_max, |forward step| in the previous foot's frame [m]; range > 0
         """
     @max_step_length.setter
     def max_step_length(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -2741,7 +2811,7 @@ class LipmMpcConfig:
     @property
     def max_step_width(self) -> float:
         """
-        w_max [m]
+        w_max, > min_step_width [m]
         """
     @max_step_width.setter
     def max_step_width(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -2749,7 +2819,7 @@ class LipmMpcConfig:
     @property
     def max_step_yaw(self) -> float:
         """
-        θ_max [rad]: the largest heading change of a footstep from the previous foot, (0, π/2]
+        θ_max, the largest heading change of a footstep from the previous foot [rad]; range (0, 1.5708]
         """
     @max_step_yaw.setter
     def max_step_yaw(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -2757,7 +2827,7 @@ class LipmMpcConfig:
     @property
     def min_step_width(self) -> float:
         """
-        w_min [m]
+        w_min [m]; range > 0
         """
     @min_step_width.setter
     def min_step_width(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -2765,7 +2835,7 @@ class LipmMpcConfig:
     @property
     def planned_step_fraction(self) -> float:
         """
-        σ_p: steps 2 … N are planned within σ_p L_max, (0, 1]
+        σ_p: steps 2 … N are planned within σ_p L_max; range (0, 1]
         """
     @planned_step_fraction.setter
     def planned_step_fraction(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -2773,7 +2843,7 @@ class LipmMpcConfig:
     @property
     def q_velocity(self) -> float:
         """
-        Q: CoM velocity tracking weight
+        Q, CoM velocity tracking weight [1/(m/s)²]; range > 0
         """
     @q_velocity.setter
     def q_velocity(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -2781,7 +2851,7 @@ class LipmMpcConfig:
     @property
     def qp_eps_abs(self) -> float:
         """
-        ProxQP absolute tolerance
+        ProxQP absolute tolerance; range (0, 0.01]
         """
     @qp_eps_abs.setter
     def qp_eps_abs(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -2789,7 +2859,7 @@ class LipmMpcConfig:
     @property
     def qp_max_iter(self) -> int:
         """
-        ProxQP iteration limit
+        ProxQP iteration limit; range >= 1
         """
     @qp_max_iter.setter
     def qp_max_iter(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
@@ -2797,7 +2867,7 @@ class LipmMpcConfig:
     @property
     def r_zmp(self) -> float:
         """
-        R: footstep (ZMP) reference weight
+        R, footstep (ZMP) reference weight [1/m²]; range > 0
         """
     @r_zmp.setter
     def r_zmp(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -2805,7 +2875,7 @@ class LipmMpcConfig:
     @property
     def step_duration(self) -> float:
         """
-        T_s [s]
+        T_s [s]; range (0, 5]
         """
     @step_duration.setter
     def step_duration(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -2813,7 +2883,7 @@ class LipmMpcConfig:
     @property
     def step_width(self) -> float:
         """
-        w [m]: nominal lateral distance between the feet
+        w, nominal lateral distance between the feet, in [min_step_width, max_step_width] [m]
         """
     @step_width.setter
     def step_width(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -2821,7 +2891,7 @@ class LipmMpcConfig:
     @property
     def velocity_cost(self) -> VelocityCost:
         """
-        VelocityCost
+        which CoM velocity the Q term tracks
         """
     @velocity_cost.setter
     def velocity_cost(self, arg0: VelocityCost) -> None:
@@ -2837,7 +2907,7 @@ class LipmMpcConfig:
     @property
     def z_com(self) -> float:
         """
-        CoM height [m]
+        the constant CoM height [m]; range (0, 5]
         """
     @z_com.setter
     def z_com(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -3275,7 +3345,7 @@ class SwingTrajectoryConfig:
     @property
     def apex_height(self) -> float:
         """
-        apex above max(z_start, z_target) [m]
+        apex above max(z_start, z_target) [m]; range [1e-06, 0.5]
         """
     @apex_height.setter
     def apex_height(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -3283,7 +3353,7 @@ class SwingTrajectoryConfig:
     @property
     def apex_phase(self) -> float:
         """
-        apex time / swing duration
+        apex time / swing duration; range [0.2, 0.8]
         """
     @apex_phase.setter
     def apex_phase(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -3291,7 +3361,7 @@ class SwingTrajectoryConfig:
     @property
     def horizontal_finish_phase(self) -> float:
         """
-        time x, y, yaw reach the target / swing duration, [max(0.5, apex_phase), 1]
+        time x, y, yaw reach the target / swing duration, in [max(0.5, apex_phase), 1]
         """
     @horizontal_finish_phase.setter
     def horizontal_finish_phase(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -3299,7 +3369,7 @@ class SwingTrajectoryConfig:
     @property
     def late_descent_acceleration(self) -> float:
         """
-        its acceleration bound [m/s²]
+        the late descent's acceleration bound [m/s²]; range [1e-06, 100]
         """
     @late_descent_acceleration.setter
     def late_descent_acceleration(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -3307,7 +3377,7 @@ class SwingTrajectoryConfig:
     @property
     def late_descent_speed(self) -> float:
         """
-        cruise speed of the descent after the planned touchdown [m/s]
+        cruise speed of the descent after the planned touchdown [m/s]; range [1e-06, 1]
         """
     @late_descent_speed.setter
     def late_descent_speed(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -3315,7 +3385,7 @@ class SwingTrajectoryConfig:
     @property
     def max_late_descent(self) -> float:
         """
-        how far below the target the late descent goes [m]
+        how far below the target the late descent goes, in [touchdown_descent_speed² / (2 late_descent_acceleration), 0.2], > 0 [m]
         """
     @max_late_descent.setter
     def max_late_descent(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -3323,7 +3393,7 @@ class SwingTrajectoryConfig:
     @property
     def min_retarget_time(self) -> float:
         """
-        retargets closer than this to touchdown are refused [s]
+        retargets closer than this to touchdown are refused [s]; range [0.001, 1]
         """
     @min_retarget_time.setter
     def min_retarget_time(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -3331,7 +3401,7 @@ class SwingTrajectoryConfig:
     @property
     def touchdown_descent_speed(self) -> float:
         """
-        downward vertical speed at the planned touchdown [m/s] (0: at rest)
+        downward vertical speed at the planned touchdown (0: at rest) [m/s]; range [0, 1]
         """
     @touchdown_descent_speed.setter
     def touchdown_descent_speed(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -3543,7 +3613,7 @@ class GaitSchedulerConfig:
     @property
     def contact(self) -> ContactDetectorConfig:
         """
-        ContactDetectorConfig of the touchdown detector
+        the per-foot F/T touchdown detector (ContactDetectorConfig)
         """
     @contact.setter
     def contact(self, arg0: ContactDetectorConfig) -> None:
@@ -3551,7 +3621,7 @@ class GaitSchedulerConfig:
     @property
     def double_support_duration(self) -> float:
         """
-        T_ds [s]
+        T_ds [s]; range [0.01, 5]
         """
     @double_support_duration.setter
     def double_support_duration(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -3559,7 +3629,7 @@ class GaitSchedulerConfig:
     @property
     def full_normal_force(self) -> float:
         """
-        normal_force_max at force_scale 1 [N]
+        normal_force_max at force_scale 1 [N]; range [1e-06, 100000]
         """
     @full_normal_force.setter
     def full_normal_force(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -3567,7 +3637,7 @@ class GaitSchedulerConfig:
     @property
     def load_ramp_duration(self) -> float:
         """
-        force ramp 0 → 1 after touchdown [s]
+        force ramp 0 → 1 after touchdown; ≤ T_ds − unload_ramp_duration [s]; range [1e-06, 5]
         """
     @load_ramp_duration.setter
     def load_ramp_duration(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -3575,7 +3645,7 @@ class GaitSchedulerConfig:
     @property
     def max_late_duration(self) -> float:
         """
-        late beyond this after T_ss: touchdown_timeout [s]
+        late beyond this after T_ss: touchdown_timeout [s]; range [1e-06, 5]
         """
     @max_late_duration.setter
     def max_late_duration(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -3583,7 +3653,7 @@ class GaitSchedulerConfig:
     @property
     def min_touchdown_fraction(self) -> float:
         """
-        contacts before this fraction of T_ss are not touchdowns
+        contacts before this fraction of T_ss are not touchdowns; range [0, 1]
         """
     @min_touchdown_fraction.setter
     def min_touchdown_fraction(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -3591,7 +3661,7 @@ class GaitSchedulerConfig:
     @property
     def on_schedule_window(self) -> float:
         """
-        a contact at most this long before T_ss is the touchdown and keeps the schedule (the double support absorbs the advance) [s]; 0: off
+        a contact at most this long before T_ss is the touchdown and keeps the schedule, in [0, 0.5 T_ss]; 0: off [s]
         """
     @on_schedule_window.setter
     def on_schedule_window(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -3599,7 +3669,7 @@ class GaitSchedulerConfig:
     @property
     def single_support_duration(self) -> float:
         """
-        T_ss: planned swing [s]
+        T_ss: planned swing, in [max(0.1, 2 swing.min_retarget_time), 5] [s]
         """
     @single_support_duration.setter
     def single_support_duration(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -3607,7 +3677,7 @@ class GaitSchedulerConfig:
     @property
     def start_shift_duration(self) -> float:
         """
-        weight shift from standing before the first lift-off [s]
+        weight shift from standing before the first lift-off, in [unload_ramp_duration, 10] [s]
         """
     @start_shift_duration.setter
     def start_shift_duration(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -3615,7 +3685,7 @@ class GaitSchedulerConfig:
     @property
     def swing(self) -> SwingTrajectoryConfig:
         """
-        SwingTrajectoryConfig
+        the swing-foot shape (SwingTrajectoryConfig)
         """
     @swing.setter
     def swing(self, arg0: SwingTrajectoryConfig) -> None:
@@ -3623,7 +3693,7 @@ class GaitSchedulerConfig:
     @property
     def touchdown_tolerance(self) -> float:
         """
-        |t_touchdown − T_ss| within this is on time [s]
+        |t_touchdown − T_ss| within this is on time [s]; range [0, 1]
         """
     @touchdown_tolerance.setter
     def touchdown_tolerance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -3631,7 +3701,7 @@ class GaitSchedulerConfig:
     @property
     def unload_ramp_duration(self) -> float:
         """
-        force ramp 1 → 0 before lift-off [s]
+        force ramp 1 → 0 before lift-off [s]; range [1e-06, 5]
         """
     @unload_ramp_duration.setter
     def unload_ramp_duration(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -4283,7 +4353,7 @@ class WalkingReferenceConfig:
     @property
     def angular_momentum_compensation(self) -> float:
         """
-        [0, 1] multi-body ZMP compensation: the CoM reference follows the band-passed L̇/(m h)
+        multi-body ZMP compensation gain (0: off); range [0, 1]
         """
     @angular_momentum_compensation.setter
     def angular_momentum_compensation(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -4291,7 +4361,7 @@ class WalkingReferenceConfig:
     @property
     def arm_swing(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         """
-        [rad/m] posture change per metre of the right foot's lead over the left (nv − 6; empty: none)
+        posture change per metre of the right foot's lead over the left (nv − 6, each in [-5, 5]; empty: none) [rad/m]
         """
     @arm_swing.setter
     def arm_swing(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> None:
@@ -4299,7 +4369,7 @@ class WalkingReferenceConfig:
     @property
     def compensation_cutoff_frequency(self) -> float:
         """
-        [Hz] lower cut-off of that compensation (slower momentum is not followed)
+        cut-off of the compensation's band-pass [Hz]; range [0.05, 5]
         """
     @compensation_cutoff_frequency.setter
     def compensation_cutoff_frequency(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -4307,7 +4377,7 @@ class WalkingReferenceConfig:
     @property
     def compensation_max_acceleration(self) -> float:
         """
-        [m/s²] the compensation's input L̇/(m h) is clipped to this per axis
+        the compensation's input is clipped to this per axis [m/s²]; range [1e-06, 20]
         """
     @compensation_max_acceleration.setter
     def compensation_max_acceleration(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -4315,7 +4385,7 @@ class WalkingReferenceConfig:
     @property
     def ft_sensor_height(self) -> float:
         """
-        F/T origin above the sole plane [m] (the measured ZMP)
+        F/T sensor origin above the sole plane (the measured ZMP's lever arm) [m]; range [0, 0.2]
         """
     @ft_sensor_height.setter
     def ft_sensor_height(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -4323,7 +4393,7 @@ class WalkingReferenceConfig:
     @property
     def gait(self) -> GaitSchedulerConfig:
         """
-        GaitSchedulerConfig
+        phases, ramps, swing, touchdown detection (GaitSchedulerConfig)
         """
     @gait.setter
     def gait(self, arg0: GaitSchedulerConfig) -> None:
@@ -4331,7 +4401,7 @@ class WalkingReferenceConfig:
     @property
     def gravity(self) -> float:
         """
-        LIPM g [m/s²]
+        g of the LIPM [m/s²]; range [1e-06, 1000]
         """
     @gravity.setter
     def gravity(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -4339,7 +4409,7 @@ class WalkingReferenceConfig:
     @property
     def ground_follow_frequency(self) -> float:
         """
-        [Hz] how fast the CoM-height reference follows the support feet's height
+        how fast the CoM-height reference follows the support feet's height [Hz]; range [0.05, 20]
         """
     @ground_follow_frequency.setter
     def ground_follow_frequency(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -4347,7 +4417,7 @@ class WalkingReferenceConfig:
     @property
     def max_normal_force(self) -> float:
         """
-        the WBC's max_normal_force [N] (unit of normal_force_scale)
+        the WBC's max_normal_force (normal_force_scale's unit) [N]; range [1e-06, 1e+06]
         """
     @max_normal_force.setter
     def max_normal_force(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -4355,7 +4425,7 @@ class WalkingReferenceConfig:
     @property
     def posture_offset_walking(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         """
-        [rad] posture reference change at the full crouch (nv − 6 joints; empty: none)
+        posture reference change at the full crouch (nv − 6 joints, each in [-1, 1]; empty: none) [rad]
         """
     @posture_offset_walking.setter
     def posture_offset_walking(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> None:
@@ -4363,7 +4433,7 @@ class WalkingReferenceConfig:
     @property
     def step_duration(self) -> float:
         """
-        the MPC's T_s = T_ss + T_ds [s]
+        the MPC's T_s = T_ss + T_ds [s]; range [0.001, 5]
         """
     @step_duration.setter
     def step_duration(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -4371,7 +4441,7 @@ class WalkingReferenceConfig:
     @property
     def stop_duration(self) -> float:
         """
-        CoM to rest after a stop [s]
+        CoM to rest over the feet after a stop [s]; range [0.1, 10]
         """
     @stop_duration.setter
     def stop_duration(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -4379,7 +4449,7 @@ class WalkingReferenceConfig:
     @property
     def swing_depth_per_step_length(self) -> float:
         """
-        longer steps land deeper: + this × max(0, L − swing_depth_step_length) [m/m]
+        longer steps land deeper: + this × max(0, L − swing_depth_step_length) [m/m]; range [0, 0.5]
         """
     @swing_depth_per_step_length.setter
     def swing_depth_per_step_length(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -4387,7 +4457,7 @@ class WalkingReferenceConfig:
     @property
     def swing_depth_step_length(self) -> float:
         """
-        L₀ of that ramp: the step length ahead of the support foot [m]
+        L₀ of that ramp [m]; range [0, 2]
         """
     @swing_depth_step_length.setter
     def swing_depth_step_length(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -4395,7 +4465,7 @@ class WalkingReferenceConfig:
     @property
     def swing_target_depth(self) -> float:
         """
-        swing target below the stance sole's plane [m] (lands firmly)
+        the swing target sits this far below the support sole's plane [m]; range [0, 0.05]
         """
     @swing_target_depth.setter
     def swing_target_depth(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -4403,7 +4473,7 @@ class WalkingReferenceConfig:
     @property
     def walking_com_kd_scale_lateral(self) -> float:
         """
-        (0, 4] factor on the WBC's kd_com across the feet's heading while walking
+        factor on kd_com across the feet's heading while walking; range [1e-06, 4]
         """
     @walking_com_kd_scale_lateral.setter
     def walking_com_kd_scale_lateral(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -4411,7 +4481,7 @@ class WalkingReferenceConfig:
     @property
     def walking_com_kd_scale_sagittal(self) -> float:
         """
-        (0, 4] factor on the WBC's kd_com along the feet's heading while walking
+        factor on kd_com along the feet's heading while walking; range [1e-06, 4]
         """
     @walking_com_kd_scale_sagittal.setter
     def walking_com_kd_scale_sagittal(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -4419,7 +4489,7 @@ class WalkingReferenceConfig:
     @property
     def walking_com_kp_scale_lateral(self) -> float:
         """
-        (0, 4] factor on the WBC's kp_com across the feet's heading while walking
+        factor on kp_com across the feet's heading while walking; range [1e-06, 4]
         """
     @walking_com_kp_scale_lateral.setter
     def walking_com_kp_scale_lateral(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -4427,7 +4497,7 @@ class WalkingReferenceConfig:
     @property
     def walking_com_kp_scale_sagittal(self) -> float:
         """
-        (0, 4] factor on the WBC's kp_com along the feet's heading while walking
+        factor on kp_com along the feet's heading while walking; range [1e-06, 4]
         """
     @walking_com_kp_scale_sagittal.setter
     def walking_com_kp_scale_sagittal(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -4435,7 +4505,7 @@ class WalkingReferenceConfig:
     @property
     def walking_com_lowering(self) -> float:
         """
-        [m] the CoM is lowered by this while walking (the LIPM's z_com is the walking height)
+        the CoM is lowered by this while walking [m]; range [0, 0.2]
         """
     @walking_com_lowering.setter
     def walking_com_lowering(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -4443,7 +4513,7 @@ class WalkingReferenceConfig:
     @property
     def walking_com_weight_scale(self) -> float:
         """
-        [1, 10] factor on the WBC's w_com while walking (blended with the crouch)
+        factor on the WBC's w_com while walking; range [1, 10]
         """
     @walking_com_weight_scale.setter
     def walking_com_weight_scale(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -4451,7 +4521,7 @@ class WalkingReferenceConfig:
     @property
     def walking_posture_weight_scale(self) -> float:
         """
-        (0, 1] factor on the WBC's w_posture while walking (blended with the crouch)
+        factor on the WBC's w_posture while walking; range [1e-06, 1]
         """
     @walking_posture_weight_scale.setter
     def walking_posture_weight_scale(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -4459,7 +4529,7 @@ class WalkingReferenceConfig:
     @property
     def walking_torso_weight_scale(self) -> float:
         """
-        (0, 1] factor on the WBC's w_torso while walking (blended with the crouch)
+        factor on the WBC's w_torso while walking; range [1e-06, 1]
         """
     @walking_torso_weight_scale.setter
     def walking_torso_weight_scale(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -4467,7 +4537,7 @@ class WalkingReferenceConfig:
     @property
     def z_com(self) -> float:
         """
-        LIPM CoM height (the MPC's) [m]
+        the LIPM's CoM height (the MPC's) [m]; range [1e-06, 5]
         """
     @z_com.setter
     def z_com(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -4475,7 +4545,7 @@ class WalkingReferenceConfig:
     @property
     def zmp_offset_sole(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
         """
-        a foot's ZMP point (the MPC footstep) in its sole frame [m]
+        a foot's ZMP point (the MPC footstep) in its sole frame, each in [-0.5, 0.5] [m]
         """
     @zmp_offset_sole.setter
     def zmp_offset_sole(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
@@ -4619,6 +4689,29 @@ def closed_loop_log_arrays(log: typing.Any) -> dict:
     """
     Every column of a poise.ClosedLoopLog as numpy arrays trimmed to log.size ticks: (rows, ticks) matrices, (ticks,) vectors. Units and frames: see ClosedLoopLog in poise/sim/closed_loop.hpp. wbc_wrench (12, ticks): left f, τ, right f, τ, world axes at the soles; momentum (8, ticks): l̇_ref xyz, τ_ankle xy, τ_hip xy, hip strategy; ft_wrench (12, ticks): measured, sensor frames; contact (2, ticks); joint_torque (num_actuators, ticks): joint-space torque of the command (ankle cranks' rows: roll, pitch); qpos_frames (nq, frames) ground-truth MuJoCo qpos at video_fps, qpos_frame_tick their ticks.
     """
+@typing.overload
+def config_fields(defaults: BalanceControllerConfig) -> list:
+    """
+    Every field of a configuration from its C++ field lists: [{path, type, range, unit, default (YAML), doc}], depth first, the defaults from `defaults`.
+    """
+@typing.overload
+def config_fields(defaults: ...) -> list:
+    """
+    Every field of a configuration from its C++ field lists: [{path, type, range, unit, default (YAML), doc}], depth first, the defaults from `defaults`.
+    """
+@typing.overload
+def config_fields(defaults: LipmMpcConfig) -> list:
+    """
+    Every field of a configuration from its C++ field lists: [{path, type, range, unit, default (YAML), doc}], depth first, the defaults from `defaults`.
+    """
+def controller_config_from_yaml(yaml_text: str, origin: str, base: BalanceControllerConfig, path: str = '', validate: bool = True) -> BalanceControllerConfig:
+    """
+    `base` with the YAML mapping's fields read over it (any subset), then validated. ValueError: '<origin>: <path.field> = <value>: expected <what>'. `path`: the mapping's dotted prefix in messages.
+    """
+def controller_config_to_yaml(config: BalanceControllerConfig) -> str:
+    """
+    The configurable fields of a BalanceControllerConfig as YAML (what controller_config_from_yaml reads).
+    """
 def cop_from_sensor_wrench(p_sensor_sole: typing.Any, force: typing.Any, torque: typing.Any) -> typing.Any:
     """
     CoP (2,) [m] of one foot in its sole frame (z up, sole plane z = 0) from the ground-reaction wrench
@@ -4672,4 +4765,6 @@ def zmp_from_wrenches(points: typing.Any, forces: typing.Any, torques: typing.An
     forces (N, 3) [N] and torques (N, 3) [N m] about those points (None = zero), all in world axes.
     Returns array (3,) = [x, y, z0], or None when the total normal force is below ZMP_MIN_NORMAL_FORCE.
     """
+RT_FAULTS: tuple = ('watchdog', 'motor_fault', 'sensor_fault', 'encoder_range', 'controller_fallback', 'tilt', 'enable_timeout', 'activate_failed')
+RT_STATES: tuple = ('enabling', 'calibrating', 'standing_up', 'stand_hold', 'balancing', 'damping', 'disabled')
 ZMP_MIN_NORMAL_FORCE: float = 1.0
