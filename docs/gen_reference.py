@@ -207,6 +207,11 @@ def config_page() -> str:
     out.append("## Footstep MPC\n")
     out.append("`LipmMpcConfig` (the LIPM footstep MPC, `poise.sim.walk.mpc_config`).\n")
     out += _field_sections(_core.config_fields(_core.LipmMpcConfig()), _core.config_fields(mpc), "mpc")
+    out.append("## poise_rt: safety and loop\n")
+    out.append("The `safety:` and `loop:` sections of a `poise_rt` file (`poise rt-config` writes them); "
+               "*default* is the C++ default.\n")
+    rt_rows = _core.rt_section_fields()
+    out += _field_sections(rt_rows, rt_rows)
     return "\n".join(out)
 
 

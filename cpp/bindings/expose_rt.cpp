@@ -79,6 +79,9 @@ void expose_rt(py::module_& m) {
   m.def(
       "config_fields", [table](const LipmMpcConfig& d) { return table(rt::configFields(d)); }, py::arg("defaults"),
       fields_doc);
+  m.def(
+      "rt_section_fields", [table]() { return table(rt::rtSectionFields()); },
+      "The fields of a poise_rt file's safety: and loop: sections (config_fields' rows, the C++ defaults).");
 
   // the loop's state and fault names (the log's `state` number and `faults` bits)
   py::list states, faults;

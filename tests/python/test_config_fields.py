@@ -59,7 +59,8 @@ def test_the_field_table_lists_every_written_field():
     # the struct defaults differ from pa45's where pa45 tunes them
     struct = {r["path"]: r["default"] for r in _core.config_fields(_core.BalanceControllerConfig())}
     assert struct["wbc.knee_lambda"] != leaves["wbc.knee_lambda"]["default"]
-    for table in (_core.config_fields(_core.WalkingReferenceConfig()), _core.config_fields(_core.LipmMpcConfig())):
+    for table in (_core.config_fields(_core.WalkingReferenceConfig()), _core.config_fields(_core.LipmMpcConfig()),
+                  _core.rt_section_fields()):
         assert len(table) > 10 and all(r["doc"] for r in table)
 
 

@@ -337,10 +337,8 @@ void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, T& out) 
 template <class E, std::enable_if_t<field::HasEnumNames<E>::value, int>>
 void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, E& out) {
   const auto names = fieldEnumNames(E{});
-  std::string expected;
-  std::size_t i = 0;
-  for (const auto& e : names)
-    expected += (i++ == 0 ? "" : (i == names.size ? " or " : ", ")) + std::string(e.name);
+  std::string expected = "one of";  // readChoice's format
+  for (const auto& e : names) expected += std::string(" ") + e.name;
   if (!n.IsScalar()) fail(ctx, path, n, expected);
   for (const auto& e : names)
     if (n.Scalar() == e.name) {
@@ -503,6 +501,15 @@ void writeSequence(YAML::Emitter& e, const Seq& v) {
 }
 template <class T>
 void write(YAML::Emitter& e, const std::vector<T>& v) { writeSequence(e, v); }
+void write(YAML::Emitter& e, const std::map<std::string, double>& m) {
+  if (m.empty()) e << YAML::Flow;
+  e << YAML::BeginMap;
+  for (const auto& [k, x] : m) {
+    e << YAML::Key << k << YAML::Value;
+    write(e, x);
+  }
+  e << YAML::EndMap;
+}
 template <class T, std::size_t N>
 void write(YAML::Emitter& e, const std::array<T, N>& v) { writeSequence(e, v); }
 
@@ -543,6 +550,7 @@ std::string typeName() {
   else if constexpr (std::is_same_v<M, Mat3>) return "3×3 list of lists of floats";
   else if constexpr (std::is_same_v<M, Vec2>) return "list of 2 floats";
   else if constexpr (std::is_same_v<M, VecX>) return "list of floats";
+  else if constexpr (std::is_same_v<M, std::map<std::string, double>>) return "mapping of name: float";
   else if constexpr (std::is_enum_v<M>) {
     std::string t;
     for (const auto& n : fieldEnumNames(M{})) t += (t.empty() ? "" : " | ") + std::string(n.name);
@@ -670,51 +678,28 @@ void readBus(const Ctx& ctx, const YAML::Node& n, BusSection& b) {
     fail(ctx, "bus.ethercat.slave_port", "0", "the slaves' port in [1, 65535]");
 }
 
+/// checkRanges(owner, s), its message given the file.
+template <class S>
+void checkSection(const Ctx& ctx, const char* owner, const S& s) {
+  try {
+    checkRanges(owner, s);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(ctx.origin + ": " + e.what());
+  }
+}
+
 void readSafety(const Ctx& ctx, const YAML::Node& n, SafetySection& s) {
-  Mapping m(ctx, n, "safety");
-  m("watchdog_timeout", s.watchdog_timeout)("device_timeout", s.device_timeout)("max_base_tilt", s.max_base_tilt)(
-      "fault_ticks_to_damping", s.fault_ticks_to_damping)("fallback_ticks_to_damping", s.fallback_ticks_to_damping)(
-      "encoder_range_margin", s.encoder_range_margin);
-  m.finish();
-  if (s.fallback_ticks_to_damping < 1)
-    fail(ctx, "safety.fallback_ticks_to_damping", std::to_string(s.fallback_ticks_to_damping), "an integer ≥ 1");
-  if (!(s.encoder_range_margin >= 0.0))
-    fail(ctx, "safety.encoder_range_margin", std::to_string(s.encoder_range_margin), "an angle ≥ 0 rad");
-  if (!(s.watchdog_timeout > 0.0 && s.watchdog_timeout <= 1.0))
-    fail(ctx, "safety.watchdog_timeout", std::to_string(s.watchdog_timeout), "a time in (0, 1] s");
+  read(ctx, n, "safety", s);
+  checkSection(ctx, "safety", s);
   if (!(s.device_timeout >= s.watchdog_timeout && s.device_timeout <= 1.0))
-    fail(ctx, "safety.device_timeout", std::to_string(s.device_timeout), "a time in [watchdog_timeout, 1] s");
-  if (!(s.max_base_tilt > 0.0 && s.max_base_tilt <= M_PI / 2))
-    fail(ctx, "safety.max_base_tilt", std::to_string(s.max_base_tilt), "an angle in (0, π/2] rad");
-  if (s.fault_ticks_to_damping < 1)
-    fail(ctx, "safety.fault_ticks_to_damping", std::to_string(s.fault_ticks_to_damping), "an integer ≥ 1");
+    fail(ctx, "safety.device_timeout", configValueText(s.device_timeout), "a time in [watchdog_timeout, 1] s");
 }
 
 void readLoop(const Ctx& ctx, const YAML::Node& n, LoopSection& l) {
-  Mapping m(ctx, n, "loop");
-  const YAML::Node clock = m.take("clock");
-  if (clock) l.clock = readChoice(ctx, clock, "loop.clock", {"realtime", "bus"}) == 0 ? LoopClock::kRealtime : LoopClock::kBus;
-  m("period", l.period)("priority", l.priority)("cpu", l.cpu)("lock_memory", l.lock_memory)("duration", l.duration)(
-      "enable_timeout", l.enable_timeout)("calibrate", l.calibrate)("stand_up", l.stand_up)(
-      "stand_hold", l.stand_hold)("stand_kp", l.stand_kp)("stand_kd", l.stand_kd)("stand_pose", l.stand_pose)(
-      "damping_time", l.damping_time)("log", l.log_path)("log_capacity", l.log_capacity);
-  m.finish();
-  auto check = [&](const char* key, double v, bool ok, const char* expected) {
-    if (!ok) fail(ctx, child("loop", key), std::to_string(v), expected);
-  };
-  check("period", l.period, l.period > 0.0 && l.period <= 0.1, "a tick in (0, 0.1] s");
-  check("priority", l.priority, l.priority >= 0 && l.priority <= 99, "0 (no SCHED_FIFO) or 1..99");
-  check("cpu", l.cpu, l.cpu >= -1, "−1 (no affinity) or a CPU index ≥ 0");
-  check("duration", l.duration, l.duration >= 0.0, "≥ 0 s (0 = until a signal)");
-  check("enable_timeout", l.enable_timeout, l.enable_timeout > 0.0 && l.enable_timeout <= 60.0, "a time in (0, 60] s");
-  check("calibrate", l.calibrate, l.calibrate >= 0.0 && l.calibrate <= 60.0, "a time in [0, 60] s");
-  check("stand_up", l.stand_up, l.stand_up >= 0.0 && l.stand_up <= 60.0, "a time in [0, 60] s");
-  check("stand_hold", l.stand_hold, l.stand_hold >= 0.0 && l.stand_hold <= 60.0, "a time in [0, 60] s");
-  check("stand_kp", l.stand_kp, l.stand_kp >= 0.0, "a gain ≥ 0 N·m/rad");
-  check("stand_kd", l.stand_kd, l.stand_kd >= 0.0, "a gain ≥ 0 N·m·s/rad");
-  check("damping_time", l.damping_time, l.damping_time >= 0.0 && l.damping_time <= 60.0, "a time in [0, 60] s");
+  read(ctx, n, "loop", l);
+  checkSection(ctx, "loop", l);
   const bool pow2 = l.log_capacity >= 16 && l.log_capacity <= (1 << 22) && (l.log_capacity & (l.log_capacity - 1)) == 0;
-  check("log_capacity", l.log_capacity, pow2, "a power of two in [16, 4194304]");
+  if (!pow2) fail(ctx, "loop.log_capacity", configValueText(l.log_capacity), "a power of two in [16, 4194304]");
 }
 
 /// c.validate(), its message re-raised with the file and the YAML path of the
@@ -822,6 +807,12 @@ std::vector<ConfigField> configFields(const WalkingReferenceConfig& defaults) {
 std::vector<ConfigField> configFields(const LipmMpcConfig& defaults) {
   std::vector<ConfigField> rows;
   tabulate(defaults, "", rows);
+  return rows;
+}
+std::vector<ConfigField> rtSectionFields() {
+  std::vector<ConfigField> rows;
+  tabulate(SafetySection{}, "safety", rows);
+  tabulate(LoopSection{}, "loop", rows);
   return rows;
 }
 

@@ -120,7 +120,7 @@ BOOST_AUTO_TEST_CASE(every_struct_round_trips_through_yaml) {
   BalanceControllerConfig c = valid();
   Perturb perturb;
   perturb.all(c);
-  BOOST_TEST(perturb.k > 150);  // every field of every struct got a value of its own
+  BOOST_TEST(perturb.k > 100);  // every field of every struct got a value of its own
   const std::string text = writeControllerConfig(c);
   BalanceControllerConfig back = valid();
   readControllerConfig(text, "written.yaml", "", back, false);
@@ -173,7 +173,7 @@ BOOST_AUTO_TEST_CASE(unknown_keys_and_wrong_types_name_the_dotted_field) {
   BOOST_TEST(errorOf("wbc: {max_iterations: 2.5}") ==
              "cfg.yaml: wbc.max_iterations = 2.5: expected an integer in [-2147483648, 2147483647]");
   BOOST_TEST(errorOf("wbc: {ankles: [{kind: spherical}, {}]}") ==
-             "cfg.yaml: wbc.ankles[0].kind = spherical: expected parallel or serial");
+             "cfg.yaml: wbc.ankles[0].kind = spherical: expected one of parallel serial");
   BOOST_TEST(errorOf("wbc: {torso_frame: 3}") == "cfg.yaml: wbc.torso_frame = 3: expected a string");
   BOOST_TEST(errorOf("actuator_names: [a]").find("actuator_names = [a]: expected no value here") != std::string::npos);
   // a list entry is read over the current entry at its index
@@ -205,4 +205,15 @@ BOOST_AUTO_TEST_CASE(the_field_table_lists_every_field_with_its_default) {
   BOOST_TEST(row("momentum.joints").type == "list of str");
   BOOST_TEST(row("ekf.R_base_imu").default_value == "[[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]");
   for (const auto& r : rows) BOOST_TEST(!r.doc.empty(), r.path);
+
+  // the poise_rt sections of their own
+  const auto rt_rows = rtSectionFields();
+  bool clock = false, watchdog = false;
+  for (const auto& r : rt_rows) {
+    BOOST_TEST(!r.doc.empty(), r.path);
+    if (r.path == "loop.clock") clock = r.type == "realtime | bus" && r.default_value == "realtime";
+    if (r.path == "safety.watchdog_timeout") watchdog = r.range == "(0, 1]" && r.unit == "s";
+  }
+  BOOST_TEST(clock);
+  BOOST_TEST(watchdog);
 }

@@ -33,6 +33,7 @@
 #include <string>
 #include <vector>
 
+#include "poise/common/fields.hpp"
 #include "poise/control/balance/balance_controller.hpp"
 #include "poise/drivers/bus/can_mit_bus.hpp"
 #include "poise/drivers/bus/ethercat_bus.hpp"
@@ -92,12 +93,33 @@ struct SafetySection {
   int fallback_ticks_to_damping{20};
   /// An encoder beyond its joint / crank range by more than this → fault [rad]; ≥ 0.
   double encoder_range_margin{0.1};
+
+  template <class V>
+  static void fields(V& v) {
+    using C = SafetySection;
+    v("watchdog_timeout", &C::watchdog_timeout, field::inOpenLow(0.0, 1.0, "a time in (0, 1] s"), "s",
+      "no device answered for this long: damping");
+    v("device_timeout", &C::device_timeout, field::any(), "s",
+      "one device silent for this long: damping; in [watchdog_timeout, 1]");
+    v("max_base_tilt", &C::max_base_tilt, field::inOpenLow(0.0, 1.5707963267948966, "an angle in (0, π/2] rad"), "rad",
+      "estimated base tilt beyond this while balancing: damping");
+    v("fault_ticks_to_damping", &C::fault_ticks_to_damping, field::atLeast(1, "an integer ≥ 1"), "ticks",
+      "a fault bit or a bad sensor value for this many consecutive ticks: damping");
+    v("fallback_ticks_to_damping", &C::fallback_ticks_to_damping, field::atLeast(1, "an integer ≥ 1"), "ticks",
+      "the controller's fallback for this many consecutive ticks: damping");
+    v("encoder_range_margin", &C::encoder_range_margin, field::nonNegative("an angle ≥ 0 rad"), "rad",
+      "an encoder beyond its range by more than this: fault");
+  }
 };
 
 enum class LoopClock : std::uint8_t {
   kRealtime = 0,  ///< absolute 1 kHz deadlines (clock_nanosleep), hardware and realtime virtual robot
   kBus,           ///< paced by the bus: each tick waits for the robot's frame (lockstep tests)
 };
+inline field::EnumNames<LoopClock> fieldEnumNames(LoopClock) {
+  static constexpr field::EnumName<LoopClock> kNames[] = {{LoopClock::kRealtime, "realtime"}, {LoopClock::kBus, "bus"}};
+  return {kNames, 2};
+}
 
 struct LoopSection {
   double period{0.001};     ///< tick [s]; must equal controller.dt
@@ -118,6 +140,31 @@ struct LoopSection {
   double damping_time{0.5}; ///< joint damping before disabling on shutdown [s]
   std::string log_path;     ///< "" = no log; relative to the working directory
   int log_capacity{8192};   ///< ring slots between the RT thread and the writer, power of two
+
+  template <class V>
+  static void fields(V& v) {
+    using C = LoopSection;
+    const auto minute = field::in(0.0, 60.0, "a time in [0, 60] s");
+    v("period", &C::period, field::inOpenLow(0.0, 0.1, "a tick in (0, 0.1] s"), "s", "the tick; equal to controller.dt");
+    v("clock", &C::clock, field::any(), "", "realtime: absolute deadlines; bus: paced by the robot's frames (lockstep)");
+    v("priority", &C::priority, field::in(0, 99, "0 (no SCHED_FIFO) or 1..99"), "",
+      "SCHED_FIFO priority; 0: the default scheduler");
+    v("cpu", &C::cpu, field::atLeast(-1, "−1 (no affinity) or a CPU index ≥ 0"), "", "pin the RT thread to this CPU; −1: none");
+    v("lock_memory", &C::lock_memory, field::any(), "", "mlockall(MCL_CURRENT | MCL_FUTURE)");
+    v("duration", &C::duration, field::nonNegative("≥ 0 s (0 = until a signal)"), "s",
+      "shut down this long after start; 0: until a signal");
+    v("enable_timeout", &C::enable_timeout, field::inOpenLow(0.0, 60.0, "a time in (0, 60] s"), "s",
+      "bus up to every device answering and enabled, at most");
+    v("calibrate", &C::calibrate, minute, "s", "encoder check / zero hold");
+    v("stand_up", &C::stand_up, minute, "s", "ramp from the measured pose to stand_pose");
+    v("stand_hold", &C::stand_hold, minute, "s", "hold stand_pose before the balance controller takes over");
+    v("stand_kp", &C::stand_kp, field::nonNegative("a gain ≥ 0 N·m/rad"), "N·m/rad", "joint PD of the stand-up ramp, actuator space");
+    v("stand_kd", &C::stand_kd, field::nonNegative("a gain ≥ 0 N·m·s/rad"), "N·m·s/rad", "its damping");
+    v("stand_pose", &C::stand_pose, field::any(), "rad", "target actuator angles of the stand-up ramp by name (missing: 0)");
+    v("damping_time", &C::damping_time, minute, "s", "joint damping before disabling on shutdown");
+    v("log", &C::log_path, field::any(), "", "the binary log's path (relative to the working directory); empty: none");
+    v("log_capacity", &C::log_capacity, field::any(), "", "ring slots between the RT thread and the writer, a power of two in [16, 4194304]");
+  }
 };
 
 struct RtConfig {
@@ -165,6 +212,8 @@ struct ConfigField {
 std::vector<ConfigField> configFields(const BalanceControllerConfig& defaults);
 std::vector<ConfigField> configFields(const WalkingReferenceConfig& defaults);
 std::vector<ConfigField> configFields(const LipmMpcConfig& defaults);
+/// The `safety:` and `loop:` sections of a poise_rt file, with the C++ defaults (paths "safety.…", "loop.…").
+std::vector<ConfigField> rtSectionFields();
 
 }  // namespace rt
 }  // namespace poise
