@@ -123,7 +123,10 @@ void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, bool& ou
 bool looksTyped(const YAML::Node& n) {
   if (n.Tag() != "?") return false;  // quoted, or tagged !!str
   const std::string& s = n.Scalar();
-  static const char* const kWords[] = {"true", "false", "True", "False", "TRUE", "FALSE", "yes", "no", "null", "~"};
+  // YAML 1.1's bools and nulls (PyYAML's reading): a string spelled so must be quoted
+  static const char* const kWords[] = {"true", "false", "True", "False", "TRUE", "FALSE", "yes", "no", "Yes", "No",
+                                       "YES", "NO", "on", "off", "On", "Off", "ON", "OFF", "y", "n", "Y", "N",
+                                       "null", "Null", "NULL", "~"};
   for (const char* w : kWords)
     if (s == w) return true;
   double d = 0.0;
@@ -155,8 +158,11 @@ void readMatrix(const Ctx& ctx, const YAML::Node& n, const std::string& path, Ma
 }
 void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, Vec3& out) { readMatrix(ctx, n, path, out); }
 void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, Mat3& out) { readMatrix(ctx, n, path, out); }
-void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, Vec2& out) { readMatrix(ctx, n, path, out); }
-void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, VecX& out) {
+// Vec2 / VecX: fields of the walking configuration (no section of this file reads them yet)
+[[maybe_unused]] void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, Vec2& out) {
+  readMatrix(ctx, n, path, out);
+}
+[[maybe_unused]] void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, VecX& out) {
   if (n.IsNull()) {
     out.resize(0);
     return;
