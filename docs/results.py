@@ -5,7 +5,9 @@
 
 Runs, one after the other (each a `poise` command or `bench/run.py`, as a user
 would type it): a standing run pushed with 20 N·s forward, the forward push
-search, a 20 s walk at 0.48 m/s and the WBC / controller timing figures. Every
+search, a 20 s walk at 0.48 m/s, every other robot's 0.3 m/s walk and pushed
+stand (pa45's variants; G1 and TALOS from example-robot-data through `poise
+robot init`), and the WBC / controller timing figures. Every
 number on the page comes from these runs; the page names each command, the
 commit and the date. It takes minutes: a developer runs it and commits the
 page (the test command does not).
@@ -139,6 +141,54 @@ def walk_section(tmp: pathlib.Path, duration: float) -> list:
             *_table(rows)]
 
 
+#: vendor humanoids from the example-robot-data package (PyPI, with meshes), as published
+VENDOR_URDFS = {"g1": "g1_description/urdf/g1_29dof_rev_1_0.urdf", "talos": "talos_data/robots/talos_reduced.urdf"}
+
+
+def _vendor_robots(tmp: pathlib.Path) -> list:
+    """(name, robot.yaml path, `poise robot init` command) of each vendor robot, its file written by init."""
+    from importlib import metadata
+
+    try:
+        root = metadata.distribution("example-robot-data").locate_file("cmeel.prefix/share/example-robot-data/robots")
+    except metadata.PackageNotFoundError:
+        return []
+    out = []
+    for name, rel in VENDOR_URDFS.items():
+        args = ["robot", "init", "--urdf", str(pathlib.Path(root) / rel), "--name", name, "--out", str(tmp / name)]
+        _run([sys.executable, "-m", "poise.cli", *args], "poise " + " ".join(args))
+        out.append((name, str(tmp / name / "robot.yaml"),
+                    f"poise robot init --urdf <example-robot-data>/robots/{rel} --name {name} --out {name}"))
+    return out
+
+
+def robots_section(tmp: pathlib.Path, duration: float) -> list:
+    """Every other robot walking 0.3 m/s on its derived defaults, and its pushed stand."""
+    robots = [(n, n, None) for n in ("pa45-serial", "pa45-small")] + _vendor_robots(tmp)
+    rows = ["| robot | mass | walk 0.3 m/s: fell | speed | ZMP error max x / y | ZMP error RMS x / y | "
+            "pushed stand (0.5 × ankle bound): fell |", "|---|---|---|---|---|---|---|"]
+    commands = []
+    for name, robot, init in robots:
+        show, _, _ = _poise(["robot", "show", robot, "--out", str(tmp / f"show-{name}")])
+        bound = show["ankle_only_bound_Ns"]["forward"]
+        force = 0.5 * bound / 0.1
+        w, _, _ = _poise(["sim", "walk", "--robot", robot, "--speed", "0.3", "--duration", _f(duration, 0),
+                          "--out", str(tmp / f"walk-{name}")])
+        st, _, _ = _poise(["sim", "stand", "--robot", robot, "--duration", "10", "--push", f"{force:.2f},0,2.0,0.1",
+                           "--out", str(tmp / f"stand-{name}")])
+        shown_robot = name if init is None else f"{name}/robot.yaml"
+        if init:
+            commands.append(init)
+        commands += [f"poise sim walk --robot {shown_robot} --speed 0.3 --duration {_f(duration, 0)} --out out",
+                     f"poise sim stand --robot {shown_robot} --duration 10 --push {force:.2f},0,2.0,0.1 --out out"]
+        rows.append(f"| {name} | {_f(show['mass_kg'])} kg | {_f(w['fell'])} | {_f(w['speed_mps'], 3)} m/s | "
+                    f"{_f(w['zmp_err_max_mm'])} mm | {_f(w['zmp_err_rms_mm'])} mm | {_f(st['fell'])} |")
+    return ["## Other robots", "", "```bash", *commands, "```", "",
+            "Each robot on the defaults poise derives from it (no tuning), sensor noise on (seed 1); the vendor "
+            "robots' files are what `poise robot init` writes, unedited. The push is 0.1 s forward on the pelvis "
+            "at half the robot's ankle-only bound (`poise robot show`).", "", *rows, ""]
+
+
 def timing_section() -> list:
     shown = "python bench/run.py wbc controller --json"
     lines, wall = _run([sys.executable, str(ROOT / "bench" / "run.py"), "wbc", "controller", "--json"], shown)
@@ -172,7 +222,8 @@ def main(argv=None) -> int:
     t0 = time.perf_counter()
     with tempfile.TemporaryDirectory() as tmp:
         body = [*stand_section(pathlib.Path(tmp)), *push_section(a.push_step),
-                *walk_section(pathlib.Path(tmp), a.walk_duration), *timing_section()]
+                *walk_section(pathlib.Path(tmp), a.walk_duration),
+                *robots_section(pathlib.Path(tmp), a.walk_duration), *timing_section()]
     total = time.perf_counter() - t0
     cpu = platform.processor() or platform.machine()
     head = ["# Results", "",
@@ -183,7 +234,8 @@ def main(argv=None) -> int:
             + (" (with uncommitted changes)" if dirty else "") + f", in {total / 60:.1f} min on "
             f"{os.cpu_count()} cores ({cpu}, Python {platform.python_version()}). Every figure comes from the "
             "command shown above it; rerun the script to refresh the page.", "",
-            "The robot is pa45 with its defaults throughout. Times are wall-clock on the machine named above.", ""]
+            "The robot is pa45 with its robot file's tuning, but under Other robots. Times are wall-clock on the "
+            "machine named above.", ""]
     pathlib.Path(a.out).write_text("\n".join(head + body))
     print(f"results: wrote {a.out} ({total:.0f} s)", file=sys.stderr)
     return 0

@@ -208,21 +208,28 @@ def fall_base_height(q: RobotQuantities) -> float:
     return FALL_BASE_HEIGHT * q.base_height
 
 
+def pinocchio_at(urdf: str, joint_names, joint_q) -> tuple:
+    """(model, data, q): Pinocchio's free-flyer model of `urdf` with the named joints at joint_q [rad], the base
+    at the origin, forward kinematics and frame placements done. A fresh model each call (configure time)."""
+    import pinocchio as pin
+
+    pm = pin.buildModelFromXML(urdf, pin.JointModelFreeFlyer())
+    pd = pm.createData()
+    qf = pin.neutral(pm)
+    for name, value in zip(joint_names, joint_q):
+        qf[pm.joints[pm.getJointId(name)].idx_q] = value
+    pin.forwardKinematics(pm, pd, qf)
+    pin.updateFramePlacements(pm, pd)
+    return pm, pd, qf
+
+
 def measure(model, spec, stance_q: np.ndarray) -> RobotQuantities:
     """RobotQuantities of the control model (poise.RobotModel) at the joint configuration stance_q."""
     import pinocchio as pin
 
     from .robot_file import locked_urdf
 
-    pm = pin.buildModelFromXML(locked_urdf(spec), pin.JointModelFreeFlyer())
-    pd = pm.createData()
-    qf = pin.neutral(pm)
-    names = list(model.joint_names)
-    for i, n in enumerate(names):
-        jid = pm.getJointId(n)
-        qf[pm.joints[jid].idx_q] = stance_q[i]
-    pin.forwardKinematics(pm, pd, qf)
-    pin.updateFramePlacements(pm, pd)
+    pm, pd, qf = pinocchio_at(locked_urdf(spec), list(model.joint_names), stance_q)
     com = pin.centerOfMass(pm, pd, qf)
     soles = [pd.oMf[pm.getFrameId(spec.legs[s].sole.frame)].translation for s in ("left", "right")]
     ground = 0.5 * (soles[0][2] + soles[1][2])

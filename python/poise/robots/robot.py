@@ -133,16 +133,7 @@ class Robot:
     def pinocchio_at_stance(self) -> tuple:
         """(model, data, q): Pinocchio's model of the control URDF (free flyer) at the stance, forward
         kinematics done. A fresh model each call (configure time)."""
-        import pinocchio as pin
-
-        pm = pin.buildModelFromXML(self.urdf(), pin.JointModelFreeFlyer())
-        pd = pm.createData()
-        q = pin.neutral(pm)
-        stance = self.stance()
-        for i, jn in enumerate(self.control_model().joint_names):
-            q[pm.joints[pm.getJointId(jn)].idx_q] = stance[i]
-        pin.forwardKinematics(pm, pd, q)
-        return pm, pd, q
+        return dflt.pinocchio_at(self.urdf(), list(self.control_model().joint_names), self.stance())
 
     def joint_axis_world(self, joint: str, pm, pd) -> np.ndarray:
         """The joint's unit axis in the world frame for the kinematics in (pm, pd) (pinocchio_at_stance)."""
@@ -315,16 +306,16 @@ class Robot:
         """BalanceControllerConfig: poise's defaults derived from this robot, then the file's `controller:`
         section. actuator_names: bus / simulator order (default: actuator_order())."""
         from .._core import BalanceControllerConfig
-        from ..config import ConfigError, apply_mapping
+        from ..config import ConfigError, read_mapping
 
         c = BalanceControllerConfig()
         c.actuator_names = list(actuator_names) if actuator_names is not None else self.actuator_order()
         dflt.derive_controller(c, self.quantities, foot_friction=self.spec.foot_friction)
         self._robot_parts(c)
-        try:
-            apply_mapping(c, self.spec.controller)
+        try:  # the C++ reader (the one poise_rt uses); its messages name the file and controller.<field>
+            c = read_mapping(c, self.spec.controller, str(self.path), path="controller", validate=False)
         except ConfigError as exc:
-            raise RobotFileError(f"{self.path}: controller.{exc}") from None
+            raise RobotFileError(str(exc)) from None
         try:
             c.validate()
         except ValueError as exc:
