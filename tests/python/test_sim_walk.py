@@ -1,7 +1,7 @@
-"""poise sim walk: a short walk on the robot's own estimator (C++ 1 kHz loop, Python MPC scheduler)."""
+"""poise sim walk: a short walk on the robot's own estimator (C++ 1 kHz loop, the C++ MPC scheduler driven
+between chunks), and the scheduler itself on a scripted tick."""
 import json
 import math
-from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -225,75 +225,77 @@ def test_scheduler_rejects_bad_configuration():
         _core.WalkingReference(bad, box)
 
 
-class _FakeWalking:
-    """The two things MpcScheduler reads of a WalkingReference (phase, mpc_request), scripted."""
-
-    def __init__(self, real):
-        self.config = real.config
-        self.single_support_duration = real.single_support_duration
-        self.double_support_duration = real.double_support_duration
-        self.phase = _core.GaitPhase.double_support
-        self.mpc_request = None
-        self.started = []
-        self.stops = 0
-        self.telemetry = SimpleNamespace(step_index=0)
-        self.limits = None
-
-    def set_command_limits(self, limits):
-        self.limits = limits
-
-    def request_start(self, side, v_start_heading=None):
-        self.started.append(side)
-        self.v_start = v_start_heading
-
-    def request_stop(self):
-        self.stops += 1
+def _request(**kw):
+    """A scripted MpcRequest (the tick's side of the scheduler)."""
+    r = _core.MpcRequest()
+    fields = dict(valid=True, t_state=1.0, stance_side=_core.FootSide.right, p_stance_world=np.array([0.02, -0.09]),
+                  stance_yaw=0.0, time_remaining=0.3, c_ref_world=np.zeros(2), v_ref_world=np.zeros(2),
+                  c_com_world=np.zeros(2), v_com_world=np.zeros(2))
+    fields.update(kw)
+    for k, v in fields.items():
+        setattr(r, k, v)
+    return r
 
 
-class _RecordingMpc:
-    """A LipmMpc that records each solve's start state and command [forward, lateral, yaw rate]."""
+class _Script:
+    """The C++ scheduler on a scripted tick: its GaitSnapshot (phase, step index, request), the gait commands it
+    returned, and per solve the MPC's start state and the command it saw [forward, lateral, yaw rate]."""
 
-    def __init__(self, mpc):
-        self.config, self._mpc, self.starts, self.commands = mpc.config, mpc, [], []
+    def __init__(self, period=0.01, command=WalkCommand(), **config):
+        self.mcfg = _core.LipmMpcConfig()
+        self.box = _core.PlanMailbox(self.mcfg.horizon_steps)
+        self.mpc = _core.LipmMpc(self.mcfg)
+        cfg = _core.MpcSchedulerConfig()
+        cfg.period = period
+        for k, v in config.items():
+            setattr(cfg, k, v)
+        self.s = _core.MpcScheduler(cfg, self.mpc, _core.WalkingReferenceConfig(), self.box, command)
+        self.gait = _core.GaitSnapshot()
+        self.gait.phase = _core.GaitPhase.double_support
+        self.gait.request = _request()
+        self.starts, self.commands, self.stops, self.started = [], [], 0, []
 
-    def solve(self, c, v, *args):
-        self.starts.append((np.array(c), np.array(v)))
-        self.commands.append(np.array(args[3]).tolist() + [args[4]])
-        return self._mpc.solve(c, v, *args)
+    def step(self):
+        solves = self.s.counters.solves
+        posted, g = self.s.step(self.gait)
+        if self.s.counters.solves != solves:
+            p = self.s.plan
+            self.starts.append((np.array(p.c_com), np.array(p.v_com)))
+            a = self.s.applied
+            self.commands.append([a.forward, a.lateral, a.yaw_rate])
+        self._gait(g)
+        return posted
 
+    def start(self, side=None):
+        g = self.s.start(self.gait, side)
+        self._gait(g)
+        return g
 
-def _scripted_walk():
-    """(mailbox, a _FakeWalking asking for a plan on every step, a _RecordingMpc)."""
-    mcfg = _core.LipmMpcConfig()
-    box = _core.PlanMailbox(mcfg.horizon_steps)
-    fake = _FakeWalking(_core.WalkingReference(_core.WalkingReferenceConfig(), box))
-    fake.mpc_request = SimpleNamespace(  # MpcRequest's fields (read-only in the bindings)
-        valid=True, t_state=1.0, stance_side=_core.FootSide.right, p_stance_world=np.array([0.02, -0.09]),
-        stance_yaw=0.0, time_remaining=0.3, c_ref_world=np.zeros(2), v_ref_world=np.zeros(2),
-        c_com_world=np.zeros(2), v_com_world=np.zeros(2))
-    return box, fake, _RecordingMpc(_core.LipmMpc(mcfg))
+    def stop(self):
+        self._gait(self.s.stop(self.gait))
+
+    def _gait(self, g):
+        if g.kind == _core.GaitCommandKind.stop:
+            self.stops += 1
+        elif g.kind == _core.GaitCommandKind.start:
+            self.started.append(g.first_swing)
+            self.v_start = np.array(g.v_start_heading)
 
 
 def test_liftoff_feedback_blends_the_estimate_on_the_first_solve_of_a_single_support():
-    mcfg = _core.LipmMpcConfig()
-    box = _core.PlanMailbox(mcfg.horizon_steps)
-    real = _core.WalkingReference(_core.WalkingReferenceConfig(), box)
-    fake, mpc = _FakeWalking(real), _RecordingMpc(_core.LipmMpc(mcfg))
-    s = MpcScheduler(mpc, box, fake, liftoff_feedback=0.3)
-    fake.mpc_request = SimpleNamespace(  # MpcRequest's fields (read-only in the bindings)
-        valid=True, t_state=1.0, stance_side=_core.FootSide.right, p_stance_world=np.array([0.02, -0.09]),
-        stance_yaw=0.0, time_remaining=0.3, c_ref_world=np.array([0.0, 0.0]), v_ref_world=np.array([0.4, 0.0]),
-        c_com_world=np.array([0.01, -0.02]), v_com_world=np.array([0.3, 0.1]))
+    sc = _Script(liftoff_feedback=0.3)
+    sc.gait.request = _request(c_ref_world=np.array([0.0, 0.0]), v_ref_world=np.array([0.4, 0.0]),
+                               c_com_world=np.array([0.01, -0.02]), v_com_world=np.array([0.3, 0.1]))
     phases = [_core.GaitPhase.double_support, _core.GaitPhase.single_support, _core.GaitPhase.single_support,
               _core.GaitPhase.double_support, _core.GaitPhase.single_support]
     for ph in phases:
-        fake.phase = ph
-        assert s.step()
-    blended = [np.allclose(c, [0.003, -0.006]) and np.allclose(v, [0.37, 0.03]) for c, v in mpc.starts]
-    at_ref = [np.allclose(c, [0.0, 0.0]) and np.allclose(v, [0.4, 0.0]) for c, v in mpc.starts]
+        sc.gait.phase = ph
+        assert sc.step()
+    blended = [np.allclose(c, [0.003, -0.006]) and np.allclose(v, [0.37, 0.03]) for c, v in sc.starts]
+    at_ref = [np.allclose(c, [0.0, 0.0]) and np.allclose(v, [0.4, 0.0]) for c, v in sc.starts]
     assert blended == [False, True, False, False, True]   # the first solve of each single support only
     assert at_ref == [True, False, True, True, False]
-    assert s.liftoff_solves == 2
+    assert sc.s.counters.liftoff_solves == 2
 
 
 def test_no_plan_is_posted_while_standing():
@@ -394,113 +396,116 @@ def test_zmp_compensation_wiggles_the_com_reference_in_closed_loop():
 
 
 def test_every_command_is_saturated_and_rate_limited_on_every_path():
-    box, fake, mpc = _scripted_walk()
-    s = MpcScheduler(mpc, box, fake, period=0.01, command=WalkCommand(0.8, -0.1, 0.0))
+    sc = _Script(period=0.01, command=WalkCommand(0.8, -0.1, 0.0))
+    s = sc.s
     lim = s.limits
-    assert fake.limits is lim                       # WalkingReference.request_start uses the same limits
     a_f, a_l = lim.max_forward_acceleration, lim.max_lateral_acceleration
-    commands = mpc.commands
+    commands = sc.commands
     # the start from standing: the gait initiation aims at one step of acceleration from rest
-    fake.phase = _core.GaitPhase.standing
-    s.start()
-    assert fake.started == [_core.FootSide.right]  # walking to the right: the right foot swings first
-    assert list(fake.v_start) == pytest.approx([a_f * 0.4, -min(0.1, a_l * 0.4)])
-    fake.phase = _core.GaitPhase.double_support
+    sc.gait.phase = _core.GaitPhase.standing
+    sc.start()
+    assert sc.started == [_core.FootSide.right]  # walking to the right: the right foot swings first
+    assert list(sc.v_start) == pytest.approx([a_f * 0.4, -min(0.1, a_l * 0.4)])
+    sc.gait.phase = _core.GaitPhase.double_support
     for _ in range(300):
-        s.step()
+        sc.step()
     # then it ramps at the derived rates: forward a_f (0.8 is beyond reach: to 0.5), lateral a_l to −0.1
     assert commands[0] == pytest.approx([a_f * 0.41, -a_l * 0.41, 0.0])
     assert commands[9] == pytest.approx([a_f * 0.5, -0.1, 0.0])   # lateral reached its −0.1
     fwd = np.array([c[0] for c in commands])
     assert np.diff(fwd).max() <= a_f * 0.01 + 1e-12
     assert commands[-1] == pytest.approx([lim.max_forward_speed, -0.1, 0.0])
-    assert s.command_saturated and s.saturated_solves == 300
-    assert s.reachable == WalkCommand(lim.max_forward_speed, -0.1, 0.0)
+    assert s.counters.command_saturated and s.counters.saturated_solves == 300
+    r = s.reachable
+    assert (r.forward, r.lateral, r.yaw_rate) == (lim.max_forward_speed, -0.1, 0.0)
     s.set_command(WalkCommand(0.8, -0.1, 0.2))
     assert s.reachable.forward < lim.max_forward_speed   # turning narrows the reach
     s.set_command(WalkCommand(0.8, -0.1, 0.0))
     # a reversal mid-walk ramps through zero at a_f (a step change asks the first steps for all of it)
     s.set_command(WalkCommand(-2.0, 0.0, 0.0))
-    s.step()
+    sc.step()
     assert commands[-1][0] == pytest.approx(commands[-2][0] - a_f * 0.01)
     for _ in range(300):
-        s.step()
+        sc.step()
     assert commands[-1] == pytest.approx([-lim.max_forward_speed, 0.0, 0.0])
     # start() while walking does not restart the ramp from rest
-    s.start()
-    s.step()
+    g = sc.start()
+    assert list(g.v_start_heading) == [0.0, 0.0]
+    sc.step()
     assert commands[-1] == pytest.approx([-lim.max_forward_speed, 0.0, 0.0])
     # a non-finite command is zero (stand still), reached at the rate limit
     s.set_command(WalkCommand(float("nan"), 0.0, 0.0))
-    s.step()
+    sc.step()
     assert commands[-1][0] == pytest.approx(-lim.max_forward_speed + a_f * 0.01)
-    assert s.invalid_commands == 1
+    assert s.counters.invalid_commands == 1
     # command_acceleration lowers the rate (never raises it)
-    slow = MpcScheduler(_RecordingMpc(_core.LipmMpc(mpc.config)), box, fake, command=WalkCommand(0.8, 0.0, 0.0),
-                        command_acceleration=0.1)
-    assert slow.limits.max_forward_acceleration == 0.1
-    assert MpcScheduler(mpc, box, fake, command_acceleration=50.0).limits.max_forward_acceleration == a_f
+    assert _Script(command_acceleration=0.1).s.limits.max_forward_acceleration == 0.1
+    assert _Script(command_acceleration=50.0).s.limits.max_forward_acceleration == a_f
+    with pytest.raises(ValueError, match="command_acceleration = -1"):
+        _Script(command_acceleration=-1.0)
+    # the Python wrapper: None is the derived rate, 0 is refused
+    w = _core.WalkingReference(_core.WalkingReferenceConfig(), sc.box)
     with pytest.raises(ValueError, match="command_acceleration = 0"):
-        MpcScheduler(mpc, box, fake, command_acceleration=0.0)
+        MpcScheduler(sc.mpc, sc.box, w, command_acceleration=0.0)
 
 
 def test_a_failed_solve_slows_the_command_until_the_mpc_solves_again():
-    box, fake, mpc = _scripted_walk()
-    s = MpcScheduler(mpc, box, fake, command=WalkCommand(0.5, 0.0, 0.0))
+    sc = _Script(command=WalkCommand(0.5, 0.0, 0.0))
+    s = sc.s
     s.limiter.reset(WalkCommand(0.5, 0.0, 0.0))
-    s.step()
-    assert mpc.commands[-1][0] == 0.5
+    sc.step()
+    assert sc.commands[-1][0] == 0.5
     # a DCM far beyond every reachable footstep: the QP is infeasible
-    fake.mpc_request.v_ref_world = np.array([5.0, 0.0])
-    s.step()
-    s.step()
-    assert s.not_converged == 2
-    assert mpc.commands[-1][0] == pytest.approx(0.5 - s.limits.max_forward_acceleration * 0.01)  # slowing down
-    fake.mpc_request.v_ref_world = np.zeros(2)
-    s.step()
-    s.step()
-    assert s.not_converged == 2       # solved again: the command ramps back up
-    assert mpc.commands[-1][0] == pytest.approx(mpc.commands[-2][0] + s.limits.max_forward_acceleration * 0.01)
+    sc.gait.request = _request(v_ref_world=np.array([5.0, 0.0]))
+    sc.step()
+    sc.step()
+    assert s.counters.not_converged == 2
+    assert sc.commands[-1][0] == pytest.approx(0.5 - s.limits.max_forward_acceleration * 0.01)  # slowing down
+    sc.gait.request = _request()
+    sc.step()
+    sc.step()
+    assert s.counters.not_converged == 2       # solved again: the command ramps back up
+    assert sc.commands[-1][0] == pytest.approx(sc.commands[-2][0] + s.limits.max_forward_acceleration * 0.01)
 
 
 def test_stop_ramps_to_rest_before_the_gait_stops():
-    box, fake, mpc = _scripted_walk()
-    s = MpcScheduler(mpc, box, fake, command=WalkCommand(0.48, 0.0, 0.0))
+    sc = _Script(command=WalkCommand(0.48, 0.0, 0.0))
+    s = sc.s
     s.limiter.reset(WalkCommand(0.48, 0.0, 0.0))
-    fake.phase = _core.GaitPhase.single_support
-    fake.telemetry.step_index = 7
-    s.step()
-    s.stop()
-    assert s.stop_pending and fake.stops == 0
+    sc.gait.phase = _core.GaitPhase.single_support
+    sc.gait.step_index = 7
+    sc.step()
+    sc.stop()
+    assert s.stop_pending and sc.stops == 0
     n = 0
-    while mpc.commands[-1][0] > 0.0:
-        s.step()
+    while sc.commands[-1][0] > 0.0:
+        sc.step()
         n += 1
-        fake.telemetry.step_index = 7 + n // 40    # a step every 0.4 s
-        assert fake.stops == 0 or mpc.commands[-1][0] == 0.0
+        sc.gait.step_index = 7 + n // 40    # a step every 0.4 s
+        assert sc.stops == 0 or sc.commands[-1][0] == 0.0
     assert n == math.ceil(0.48 / (s.limits.max_forward_acceleration * 0.01))   # the ramp at a_f
-    s.step()
-    assert fake.stops == 1 and not s.stop_pending   # at rest, and stop_steps (2) steps have passed
-    s.step()
-    assert fake.stops == 1                          # asked once
+    sc.step()
+    assert sc.stops == 1 and not s.stop_pending   # at rest, and stop_steps (2) steps have passed
+    sc.step()
+    assert sc.stops == 1                          # asked once
     # at rest already with stop_steps = 0: the gait's stop at once; standing: at once too
-    now = MpcScheduler(mpc, box, fake, command=WalkCommand(0.0, 0.0, 0.0), stop_steps=0)
+    now = _Script(command=WalkCommand(0.0, 0.0, 0.0), stop_steps=0)
+    now.gait.phase = _core.GaitPhase.single_support
     now.stop()
-    assert fake.stops == 2
-    fake.phase = _core.GaitPhase.standing
-    s.stop()
-    assert fake.stops == 3 and not s.stop_pending
+    assert now.stops == 1
+    sc.gait.phase = _core.GaitPhase.standing
+    sc.stop()
+    assert sc.stops == 2 and not s.stop_pending
     # stop_steps: the minimum number of steps after stop(), even at rest
-    s2 = MpcScheduler(mpc, box, fake, command=WalkCommand(0.0, 0.0, 0.0), stop_steps=2)
-    fake.phase = _core.GaitPhase.double_support
+    s2 = _Script(command=WalkCommand(0.0, 0.0, 0.0), stop_steps=2)
     s2.stop()
     s2.step()
-    assert fake.stops == 3
-    fake.telemetry.step_index += 2
+    assert s2.stops == 0
+    s2.gait.step_index += 2
     s2.step()
-    assert fake.stops == 4
+    assert s2.stops == 1
     with pytest.raises(ValueError, match="stop_steps = -1"):
-        MpcScheduler(mpc, box, fake, stop_steps=-1)
+        _Script(stop_steps=-1)
 
 
 def test_walk_stops_from_048_mps_and_stands():

@@ -1,10 +1,8 @@
-"""MpcScheduler: solve the LIPM MPC between chunks of the C++ closed loop."""
+"""MpcScheduler: the C++ MPC scheduler (poise.MpcScheduler, poise/control/walking/mpc_scheduler.hpp) driven
+between chunks of the C++ closed loop, on the thread of the tick (the simulation's)."""
 from __future__ import annotations
 
 import logging
-import time
-
-import numpy as np
 
 from .. import _core
 
@@ -14,7 +12,6 @@ from .. import _core
 WalkCommand = _core.WalkCommand
 
 _SATURATED = int(_core.WalkCommandStatus.saturated)
-_RATE_LIMITED = int(_core.WalkCommandStatus.rate_limited)
 _INVALID = int(_core.WalkCommandStatus.invalid)
 _log = logging.getLogger(__name__)
 
@@ -27,17 +24,17 @@ class MpcScheduler:
     """Runs `mpc` (a poise.LipmMpc) every `period` [s] of simulated time for `walking`
     (a poise.WalkingReference) and posts each plan to `mailbox` (a poise.PlanMailbox).
 
-    Call `step()` at every chunk boundary of the closed loop (the chunk length
-    must be the period); it solves only when the tick asks for a plan
-    (MpcRequest.valid: not while standing, during the gait initiation or a stop).
+    The scheduling is the C++ `poise.MpcScheduler` (the one poise_rt runs on its MPC thread); this class
+    reads the WalkingReference (`poise.GaitSnapshot`) and applies the scheduler's start / stop to it,
+    both on the caller's thread. Call `step()` at every chunk boundary of the closed loop (the chunk
+    length must be the period); it solves only when the tick asks for a plan (MpcRequest.valid: not
+    while standing, during the gait initiation or a stop).
 
-    The MPC's initial state is x_ref + k (x_est − x_ref): k = state_feedback on
-    every solve, or k = liftoff_feedback on the first solve of each single
-    support (the real ZMP is then on the stance foot, as the LIPM has it) and
-    state_feedback on the others. With only the WBC's CoM feedback (k = 0) the
-    footsteps are open-loop; k = 1 at lift-off corrects the same error twice
-    (through the CoP and the footstep) and the step width oscillates, so a
-    fraction of it is fed back.
+    The MPC's initial state is x_ref + k (x_est − x_ref): k = state_feedback on every solve, or
+    k = liftoff_feedback on the first solve of each single support (the real ZMP is then on the stance
+    foot, as the LIPM has it) and state_feedback on the others. With only the WBC's CoM feedback (k = 0)
+    the footsteps are open-loop; k = 1 at lift-off corrects the same error twice (through the CoP and the
+    footstep) and the step width oscillates, so a fraction of it is fed back.
 
     Every command goes through one rule, the C++ WalkCommandLimiter (walk_command.hpp), on every path:
     the start from standing (the gait initiation aims at the command one step of acceleration from
@@ -65,156 +62,99 @@ class MpcScheduler:
     def __init__(self, mpc, mailbox, walking, period: float = 0.01, command: WalkCommand | None = None,
                  state_feedback: float = 0.0, liftoff_feedback: float = 0.0,
                  command_acceleration: float | None = None, stop_steps: int = 2):
-        for name, k in (("state_feedback", state_feedback), ("liftoff_feedback", liftoff_feedback)):
-            if not (0.0 <= k <= 1.0):
-                raise ValueError(f"MpcScheduler.{name} = {k}: expected in [0, 1]")
         if command_acceleration is not None and not (0.0 < command_acceleration <= 100.0):
             raise ValueError(f"MpcScheduler.command_acceleration = {command_acceleration}: expected in (0, 100] m/s² "
                              f"or None (the derived rate limit)")
-        if not (0.001 <= period <= 0.1):
-            raise ValueError(f"MpcScheduler.period = {period}: expected in [0.001, 0.1] s (10–20 ms typical)")
-        cfg_w, cfg_m = walking.config, mpc.config
-        t_s = walking.single_support_duration + walking.double_support_duration
-        if abs(t_s - cfg_m.step_duration) > 1e-9:
-            raise ValueError(f"MpcScheduler: gait T_ss + T_ds = {t_s} s but the MPC's step_duration = "
-                             f"{cfg_m.step_duration} s: expected equal (the LIPM's step is the gait's)")
-        if abs(cfg_w.step_duration - cfg_m.step_duration) > 1e-9 or abs(cfg_w.z_com - cfg_m.z_com) > 1e-9:
-            raise ValueError(f"MpcScheduler: WalkingReferenceConfig (step_duration {cfg_w.step_duration}, z_com "
-                             f"{cfg_w.z_com}) differs from the MPC's ({cfg_m.step_duration}, {cfg_m.z_com})")
-        if mailbox.horizon_steps != cfg_m.horizon_steps:
-            raise ValueError(f"MpcScheduler: mailbox sized for {mailbox.horizon_steps} steps, MPC horizon "
-                             f"{cfg_m.horizon_steps}")
         if not (isinstance(stop_steps, int) and 0 <= stop_steps <= 20):
             raise ValueError(f"MpcScheduler.stop_steps = {stop_steps!r}: expected an integer in [0, 20]")
+        cfg = _core.MpcSchedulerConfig()
+        cfg.period, cfg.state_feedback, cfg.liftoff_feedback = period, state_feedback, liftoff_feedback
+        cfg.command_acceleration = 0.0 if command_acceleration is None else command_acceleration
+        cfg.stop_steps = stop_steps
+        self.core = _core.MpcScheduler(cfg, mpc, walking.config, mailbox)
         self.mpc, self.mailbox, self.walking, self.period = mpc, mailbox, walking, period
-        self.state_feedback = state_feedback
-        self.liftoff_feedback = liftoff_feedback
-        self.liftoff_solves = 0
-        self._was_single_support = False
-        limits = _core.WalkCommandLimits.from_mpc_config(cfg_m)
-        if command_acceleration is not None:
-            limits.max_forward_acceleration = min(limits.max_forward_acceleration, command_acceleration)
-            if limits.max_lateral_acceleration > 0.0:
-                limits.max_lateral_acceleration = min(limits.max_lateral_acceleration, command_acceleration)
-        self.limits = limits
-        self.limiter = _core.WalkCommandLimiter(limits)
-        walking.set_command_limits(limits)  # request_start saturates its start velocity with the same rule
-        self.command_acceleration = command_acceleration
-        self.stop_steps = stop_steps
-        self._stop_after_step = None  # the gait's stop: at this step index, once the command is at rest
-        self.command = WalkCommand()
-        self.command_saturated = False
-        self.saturated_solves = 0
-        self.rate_limited_solves = 0
-        self.invalid_commands = 0
+        self.state_feedback, self.liftoff_feedback = state_feedback, liftoff_feedback
+        self.command_acceleration, self.stop_steps = command_acceleration, stop_steps
+        self.limits = self.core.limits
+        self.limiter = self.core.limiter
+        walking.set_command_limits(self.limits)  # request_start saturates its start velocity with the same rule
         self.set_command(command or WalkCommand())
-        self.solves = 0
-        self.not_converged = 0
-        self._last_failed = False
         self.solve_s: list = []
+
+    # -- counters (the C++ scheduler's)
+    @property
+    def solves(self) -> int:
+        return int(self.core.counters.solves)
+
+    @property
+    def not_converged(self) -> int:
+        return int(self.core.counters.not_converged)
+
+    @property
+    def liftoff_solves(self) -> int:
+        return int(self.core.counters.liftoff_solves)
+
+    @property
+    def saturated_solves(self) -> int:
+        return int(self.core.counters.saturated_solves)
+
+    @property
+    def rate_limited_solves(self) -> int:
+        return int(self.core.counters.rate_limited_solves)
+
+    @property
+    def invalid_commands(self) -> int:
+        return int(self.core.counters.invalid_commands)
+
+    @property
+    def command_saturated(self) -> bool:
+        return bool(self.core.counters.command_saturated)
+
+    @property
+    def command(self) -> WalkCommand:
+        return _copy(self.core.command)
 
     @property
     def applied(self) -> WalkCommand:
         """What the MPC saw last (saturated and rate-limited)."""
-        return _copy(self.limiter.applied)
+        return _copy(self.core.applied)
 
     @property
     def reachable(self) -> WalkCommand:
         """The nearest reachable command to the current one (its saturation, without the rate limit)."""
-        c, _ = _core.saturate_walk_command(self.limits, self.command)
-        return c
+        return _copy(self.core.reachable)
+
+    @property
+    def stop_pending(self) -> bool:
+        """A stop() waits for its deceleration."""
+        return bool(self.core.stop_pending)
 
     def set_command(self, command: WalkCommand) -> None:
         """New velocity command, used from the next solve: saturated to what the robot can reach (a
         non-finite component: zero, stand still) and reached at the rate limit."""
-        self.command = _copy(command)
-        reach, status = _core.saturate_walk_command(self.limits, self.command)
-        self._note(status)
+        command = _copy(command)
+        status = int(self.core.set_command(command))
         if status & _SATURATED:
-            _log.warning("walking command %s is beyond reach: walking at %s", self.command, reach)
+            _log.warning("walking command %s is beyond reach: walking at %s", command, self.reachable)
         elif status & _INVALID:
-            _log.warning("walking command %s is not finite: standing still", self.command)
-
-    def _note(self, status: int) -> None:
-        if status & _SATURATED:
-            self.command_saturated = True
-        if status & _INVALID:
-            self.invalid_commands += 1
+            _log.warning("walking command %s is not finite: standing still", command)
 
     def start(self, first_swing=None) -> None:
         """Start walking (first swing foot: left by default, or right when walking to the right). From
         standing (or stopping) the gait initiation aims at the command one step of acceleration from
         rest (WalkCommandLimiter.start); while walking it only cancels a pending stop."""
-        self._stop_after_step = None
-        phase = self.walking.phase
-        if phase not in (_core.GaitPhase.standing, _core.GaitPhase.stopping):
-            self.walking.request_start(first_swing if first_swing is not None else _core.FootSide.left)  # cancels a stop
-            return
-        status = self.limiter.start(self.command)
-        self._note(status)
-        a = self.limiter.applied
-        if first_swing is None:
-            first_swing = _core.FootSide.right if self.limiter.target.lateral < 0 else _core.FootSide.left
-        self.walking.request_start(first_swing, np.array([a.forward, a.lateral], dtype=float))
+        self.core.start(_core.GaitSnapshot(self.walking), first_swing).apply_to(self.walking)
 
     def stop(self) -> None:
         """Stop walking: the command ramps to zero; the gait's stop once it is at rest and stop_steps
         steps have passed."""
-        self.set_command(WalkCommand(0.0, 0.0, 0.0))
-        if self.walking.phase == _core.GaitPhase.standing:
-            self._stop_after_step = None
-            self.walking.request_stop()
-        else:
-            self._stop_after_step = self.walking.telemetry.step_index + self.stop_steps
-            self._maybe_stop()
-
-    @property
-    def stop_pending(self) -> bool:
-        """A stop() waits for its deceleration."""
-        return self._stop_after_step is not None
-
-    def _maybe_stop(self) -> None:
-        a = self.limiter.applied
-        at_rest = a.forward == 0.0 and a.lateral == 0.0 and a.yaw_rate == 0.0
-        if at_rest and self.walking.telemetry.step_index >= self._stop_after_step:
-            self._stop_after_step = None
-            self.walking.request_stop()
+        self.core.stop(_core.GaitSnapshot(self.walking)).apply_to(self.walking)
 
     def step(self) -> bool:
         """One MPC update from the tick's current request; True if a plan was posted."""
-        if self._stop_after_step is not None:
-            self._maybe_stop()
-        r = self.walking.mpc_request
-        single = self.walking.phase == _core.GaitPhase.single_support
-        liftoff = single and not self._was_single_support
-        self._was_single_support = single
-        if not r.valid:
-            return False
-        # after a failed solve: toward standing still, until the MPC solves again
-        requested = WalkCommand() if self._last_failed else self.command
-        status = self.limiter.update(requested, self.period)
-        if not self._last_failed:
-            self._note_solve(status)
-        c = self.limiter.applied
-        t0 = time.perf_counter()
-        k = self.state_feedback  # the MPC's initial state: x_ref + k (x_est − x_ref)
-        if liftoff and self.liftoff_feedback > 0.0:
-            k = self.liftoff_feedback
-            self.liftoff_solves += 1
-        c_com = r.c_ref_world + k * (r.c_com_world - r.c_ref_world)
-        v_com = r.v_ref_world + k * (r.v_com_world - r.v_ref_world)
-        plan = self.mpc.solve(c_com, v_com, r.p_stance_world, r.stance_side, r.time_remaining,
-                              np.array([c.forward, c.lateral]), c.yaw_rate, r.stance_yaw)
-        self.solve_s.append(time.perf_counter() - t0)
-        self.solves += 1
-        self._last_failed = plan.status != _core.LipmMpcStatus.solved
-        if self._last_failed:
-            self.not_converged += 1
-        return bool(self.mailbox.post(plan, r.t_state))
-
-    def _note_solve(self, status: int) -> None:
-        if status & _SATURATED:
-            self.saturated_solves += 1
-            self.command_saturated = True
-        if status & _RATE_LIMITED:
-            self.rate_limited_solves += 1
+        solves = self.core.counters.solves
+        posted, gait = self.core.step(_core.GaitSnapshot(self.walking))
+        gait.apply_to(self.walking)
+        if self.core.counters.solves != solves:
+            self.solve_s.append(self.core.last_solve_s)
+        return bool(posted)

@@ -2,9 +2,10 @@
 
 The 1 kHz tick is C++ (poise.ClosedLoopSimulation: MuJoCo step +
 BalanceController with a WalkingReference attached); between chunks of one MPC
-period the Python scheduler (poise.mpc.MpcScheduler) solves the LIPM MPC from
-the tick's MpcRequest (estimated CoM, the foot holding the ZMP, τ) and posts
-the plan to the PlanMailbox. Ground truth is used only for the evaluation.
+period the MPC scheduler (the C++ poise.MpcScheduler that poise_rt runs on its
+MPC thread, driven by poise.mpc.MpcScheduler) solves the LIPM MPC from the
+tick's MpcRequest (estimated CoM, the foot holding the ZMP, τ) and posts the
+plan to the PlanMailbox. Ground truth is used only for the evaluation.
 
 Outputs (write_outputs): summary.json (the walking figures below), log.parquet
 and qpos_frames.parquet (poise.sim.log, plus the walking columns), walk.png

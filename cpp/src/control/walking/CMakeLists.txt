@@ -1,8 +1,10 @@
 # poise_walking: the walking references of the 1 kHz tick (the plan mailbox
 # from the MPC scheduler, the gait scheduler's contacts/ramps/swing feet, the
 # plan's CoM) behind the BalanceController's ReferenceSource hook. No
-# Pinocchio and no ProxQP in these TUs (the MPC solve is the scheduler's).
+# Pinocchio and no ProxQP in these TUs (the MPC solve is the scheduler's),
+# and the MPC scheduler (simulation and poise_rt run the same one).
 add_library(poise_walking STATIC
+  mpc_scheduler.cpp
   plan_mailbox.cpp
   walking_reference.cpp)
 target_include_directories(poise_walking PUBLIC ${PROJECT_SOURCE_DIR}/cpp/include)
