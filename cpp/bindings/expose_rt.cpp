@@ -30,7 +30,25 @@ void expose_rt(py::module_& m) {
       .def_property_readonly("controller", [](const RtConfig& c) { return c.controller; },
                              "the BalanceControllerConfig (a copy)")
       .def_property_readonly("log_columns", [](const RtConfig& c) { return rt::RtLoop::logColumns(c); },
-                             "columns of poise_rt's log (after 'seq')");
+                             "columns of poise_rt's log (after 'seq')")
+      .def_property_readonly("walking_enabled", [](const RtConfig& c) { return c.walking.enabled; })
+      .def_property_readonly("walking_reference", [](const RtConfig& c) { return c.walking.reference; },
+                             "walking.reference: the WalkingReferenceConfig (a copy)")
+      .def_property_readonly("walking_mpc", [](const RtConfig& c) { return c.walking.mpc; },
+                             "walking.mpc: the LipmMpcConfig (a copy)")
+      .def_property_readonly("walking_scheduler", [](const RtConfig& c) { return c.walking.scheduler; },
+                             "walking.scheduler: the MpcSchedulerConfig (a copy)")
+      .def_property_readonly("command_port", [](const RtConfig& c) { return c.commands.port; },
+                             "commands.port (0: no UDP channel)")
+      .def_property_readonly("command_schedule",
+                             [](const RtConfig& c) {
+                               py::list out;
+                               for (const auto& e : c.commands.schedule)
+                                 out.append(py::make_tuple(e.t, e.walk, e.command.forward, e.command.lateral,
+                                                           e.command.yaw_rate));
+                               return out;
+                             },
+                             "commands.schedule as (t, walk, vx, vy, wz) tuples");
   m.def("load_rt_config", &rt::loadRtConfig, py::arg("path"),
         "Loads and validates a poise_rt YAML file; ValueError names the file, the field, the value and what was "
         "expected.");

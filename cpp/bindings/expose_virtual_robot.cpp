@@ -80,6 +80,8 @@ void expose_virtual_robot(py::module_& m) {
       .def_readwrite("bind_address", &VirtualRobotOptions::bind_address)
       .def_readwrite("set_timeout_us", &VirtualRobotOptions::set_timeout_us)
       .def_readwrite("poll_timeout_us", &VirtualRobotOptions::poll_timeout_us)
+      .def_readwrite("trajectory_period", &VirtualRobotOptions::trajectory_period, "true-CoM sample period [s]")
+      .def_readwrite("trajectory_capacity", &VirtualRobotOptions::trajectory_capacity, "samples preallocated (0: none)")
       .def("validate", &VirtualRobotOptions::validate);
 
   py::class_<VirtualRobotCounters>(m, "VirtualRobotCounters")
@@ -117,6 +119,17 @@ void expose_virtual_robot(py::module_& m) {
       .def_readonly("sim_time", &VirtualRobotSummary::sim_time, "[s]")
       .def_readonly("wall_time", &VirtualRobotSummary::wall_time, "[s]")
       .def_readonly("max_abs_torque", &VirtualRobotSummary::max_abs_torque, "[N·m]")
+      .def_property_readonly(
+          "com_trajectory",
+          [](const VirtualRobotSummary& s) {
+            Eigen::Matrix<double, Eigen::Dynamic, 5, Eigen::RowMajor> out(static_cast<Eigen::Index>(s.com_trajectory.size()), 5);
+            for (std::size_t i = 0; i < s.com_trajectory.size(); ++i) {
+              const auto& p = s.com_trajectory[i];
+              out.row(static_cast<Eigen::Index>(i)) << p.t, p.monotonic, p.com.x(), p.com.y(), p.com.z();
+            }
+            return out;
+          },
+          "the true CoM every trajectory_period: rows (sim time [s], CLOCK_MONOTONIC [s], x, y, z [m])")
       .def_readonly("counters", &VirtualRobotSummary::counters);
 
   py::class_<VirtualRobot>(m, "VirtualRobot",

@@ -10,7 +10,7 @@ import numpy.typing
 import typing
 import types
 bench: types.ModuleType  # C++ timing loops for bench/run.py (not RT code)
-__all__: list[str] = ['ActuatorCommand', 'AnkleChain', 'AnkleGeometry', 'AnkleKind', 'AnkleStatus', 'BalanceController', 'BalanceControllerConfig', 'BaseStateEkf', 'ClosedLoopLog', 'ClosedLoopSimulation', 'ClosedLoopSummary', 'ContactDetectorConfig', 'ControllerStatus', 'DeviceFault', 'DeviceFaultKind', 'EkfConfig', 'EkfResult', 'FallCriteria', 'FaultOptions', 'FloatingBaseDynamics', 'FootGaitState', 'FootKinematics', 'FootSide', 'FootstepUpdate', 'GaitEvents', 'GaitOutput', 'GaitPhase', 'GaitScheduler', 'GaitSchedulerConfig', 'LinkFaultCounters', 'LinkFaultRates', 'LipmMpc', 'LipmMpcConfig', 'LipmMpcStatus', 'LipmPlan', 'MomentumCoordination', 'MomentumCoordinationConfig', 'MomentumCoordinationState', 'MpcRequest', 'MujocoRobot', 'MujocoRobotOptions', 'ParallelAnkle', 'PlanMailbox', 'Push', 'PushRecoveryConfig', 'RobotModel', 'RtConfig', 'SensorFrame', 'SwingSample', 'SwingTrajectory', 'SwingTrajectoryConfig', 'TorsoAttitude', 'TorsoAttitudeConfig', 'VelocityCost', 'VirtualRobot', 'VirtualRobotCounters', 'VirtualRobotMode', 'VirtualRobotOptions', 'VirtualRobotSummary', 'WalkCommand', 'WalkCommandLimiter', 'WalkCommandLimits', 'WalkCommandStatus', 'WalkingReference', 'WalkingReferenceConfig', 'WalkingTelemetry', 'WbcAnkle', 'WbcConfig', 'WbcKneeGuard', 'WbcOutput', 'WbcReferences', 'WbcSole', 'WbcStatus', 'WholeBodyQp', 'ZMP_MIN_NORMAL_FORCE', 'bench', 'closed_loop_log_arrays', 'cop_from_sensor_wrench', 'lipm_A', 'lipm_B', 'lipm_in_step', 'lipm_omega', 'load_rt_config', 'moment_about_com', 'parse_rt_config', 'saturate_walk_command', 'smooth_ramp', 'walk_start_command', 'zmp_from_wrenches']
+__all__: list[str] = ['ActuatorCommand', 'AnkleChain', 'AnkleGeometry', 'AnkleKind', 'AnkleStatus', 'BalanceController', 'BalanceControllerConfig', 'BaseStateEkf', 'ClosedLoopLog', 'ClosedLoopSimulation', 'ClosedLoopSummary', 'ContactDetectorConfig', 'ControllerStatus', 'DeviceFault', 'DeviceFaultKind', 'EkfConfig', 'EkfResult', 'FallCriteria', 'FaultOptions', 'FloatingBaseDynamics', 'FootGaitState', 'FootKinematics', 'FootSide', 'FootstepUpdate', 'GaitCommand', 'GaitCommandKind', 'GaitEvents', 'GaitOutput', 'GaitPhase', 'GaitScheduler', 'GaitSchedulerConfig', 'GaitSnapshot', 'LinkFaultCounters', 'LinkFaultRates', 'LipmMpc', 'LipmMpcConfig', 'LipmMpcStatus', 'LipmPlan', 'MomentumCoordination', 'MomentumCoordinationConfig', 'MomentumCoordinationState', 'MpcRequest', 'MpcScheduler', 'MpcSchedulerConfig', 'MpcSchedulerCounters', 'MujocoRobot', 'MujocoRobotOptions', 'ParallelAnkle', 'PlanMailbox', 'Push', 'PushRecoveryConfig', 'RobotModel', 'RtConfig', 'SensorFrame', 'SwingSample', 'SwingTrajectory', 'SwingTrajectoryConfig', 'TorsoAttitude', 'TorsoAttitudeConfig', 'VelocityCost', 'VirtualRobot', 'VirtualRobotCounters', 'VirtualRobotMode', 'VirtualRobotOptions', 'VirtualRobotSummary', 'WalkCommand', 'WalkCommandLimiter', 'WalkCommandLimits', 'WalkCommandStatus', 'WalkingReference', 'WalkingReferenceConfig', 'WalkingTelemetry', 'WbcAnkle', 'WbcConfig', 'WbcKneeGuard', 'WbcOutput', 'WbcReferences', 'WbcSole', 'WbcStatus', 'WholeBodyQp', 'ZMP_MIN_NORMAL_FORCE', 'bench', 'closed_loop_log_arrays', 'cop_from_sensor_wrench', 'lipm_A', 'lipm_B', 'lipm_in_step', 'lipm_omega', 'load_rt_config', 'moment_about_com', 'parse_rt_config', 'saturate_walk_command', 'smooth_ramp', 'walk_start_command', 'zmp_from_wrenches']
 class AnkleStatus:
     """
     Outcome of a parallel-ankle computation
@@ -3823,6 +3823,16 @@ class RtConfig:
     def clock(self) -> str:
         ...
     @property
+    def command_port(self) -> int:
+        """
+        commands.port (0: no UDP channel)
+        """
+    @property
+    def command_schedule(self) -> list:
+        """
+        commands.schedule as (t, walk, vx, vy, wz) tuples
+        """
+    @property
     def controller(self) -> BalanceControllerConfig:
         """
         the BalanceControllerConfig (a copy)
@@ -3846,6 +3856,24 @@ class RtConfig:
     @property
     def urdf_path(self) -> str:
         ...
+    @property
+    def walking_enabled(self) -> bool:
+        ...
+    @property
+    def walking_mpc(self) -> LipmMpcConfig:
+        """
+        walking.mpc: the LipmMpcConfig (a copy)
+        """
+    @property
+    def walking_reference(self) -> ...:
+        """
+        walking.reference: the WalkingReferenceConfig (a copy)
+        """
+    @property
+    def walking_scheduler(self) -> ...:
+        """
+        walking.scheduler: the MpcSchedulerConfig (a copy)
+        """
     @property
     def watchdog_timeout(self) -> float:
         """
@@ -4113,6 +4141,22 @@ class VirtualRobotOptions:
     @set_timeout_us.setter
     def set_timeout_us(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
+    @property
+    def trajectory_capacity(self) -> int:
+        """
+        samples preallocated (0: none)
+        """
+    @trajectory_capacity.setter
+    def trajectory_capacity(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def trajectory_period(self) -> float:
+        """
+        true-CoM sample period [s]
+        """
+    @trajectory_period.setter
+    def trajectory_period(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
 class VirtualRobotCounters:
     @property
     def commands(self) -> int:
@@ -4181,6 +4225,11 @@ class VirtualRobotCounters:
     def wrong_version(self) -> int:
         ...
 class VirtualRobotSummary:
+    @property
+    def com_trajectory(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 5]"]:
+        """
+        the true CoM every trajectory_period: rows (sim time [s], CLOCK_MONOTONIC [s], x, y, z [m])
+        """
     @property
     def counters(self) -> VirtualRobotCounters:
         ...
@@ -4484,54 +4533,81 @@ class MpcRequest:
     """
     What the next MPC solve starts from (world frame)
     """
+    stance_side: FootSide
+    def __init__(self) -> None:
+        ...
     @property
     def c_com_world(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
         """
         estimated CoM [m]
         """
+    @c_com_world.setter
+    def c_com_world(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
+        ...
     @property
     def c_ref_world(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
         """
         CoM reference at t_state [m]
         """
+    @c_ref_world.setter
+    def c_ref_world(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
+        ...
     @property
     def p_stance_world(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
         """
         [m]
         """
-    @property
-    def stance_side(self) -> FootSide:
+    @p_stance_world.setter
+    def p_stance_world(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
         ...
     @property
     def stance_yaw(self) -> float:
         """
         [rad]
         """
+    @stance_yaw.setter
+    def stance_yaw(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
     @property
     def t_state(self) -> float:
         """
         stamp the plan with this tick clock [s]
         """
+    @t_state.setter
+    def t_state(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
     @property
     def time_remaining(self) -> float:
         """
         τ [s]
         """
+    @time_remaining.setter
+    def time_remaining(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
     @property
     def v_com_world(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
         """
         estimated CoM velocity [m/s]
         """
+    @v_com_world.setter
+    def v_com_world(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
+        ...
     @property
     def v_ref_world(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
         """
         CoM velocity reference at t_state [m/s]
         """
+    @v_ref_world.setter
+    def v_ref_world(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
+        ...
     @property
     def valid(self) -> bool:
         """
         False: no plan wanted now
         """
+    @valid.setter
+    def valid(self, arg0: bool) -> None:
+        ...
 class WalkingTelemetry:
     @property
     def footsteps_rejected(self) -> int:
@@ -4615,6 +4691,246 @@ class WalkingReference:
         """
         tick clock since activation [s]
         """
+class MpcSchedulerConfig:
+    """
+    The MPC scheduler's period, state feedback and stop
+    """
+    def __init__(self) -> None:
+        ...
+    def validate(self) -> None:
+        """
+        Raises ValueError naming the field, its value and the valid range
+        """
+    @property
+    def command_acceleration(self) -> float:
+        """
+        lowers the forward / lateral rate limit to this [m/s²], (0, 100]; 0: the derived limits
+        """
+    @command_acceleration.setter
+    def command_acceleration(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def liftoff_feedback(self) -> float:
+        """
+        k on the first solve of each single support, [0, 1]
+        """
+    @liftoff_feedback.setter
+    def liftoff_feedback(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def period(self) -> float:
+        """
+        solve period [s], [0.001, 0.1]
+        """
+    @period.setter
+    def period(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def state_feedback(self) -> float:
+        """
+        k of x_ref + k (x_est − x_ref) on every solve but a single support's first, [0, 1]
+        """
+    @state_feedback.setter
+    def state_feedback(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def stop_steps(self) -> int:
+        """
+        steps after stop() before the gait's stop, [0, 20]
+        """
+    @stop_steps.setter
+    def stop_steps(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+class GaitSnapshot:
+    """
+    What the MPC scheduler reads of the tick (a copy)
+    """
+    @typing.overload
+    def __init__(self) -> None:
+        ...
+    @typing.overload
+    def __init__(self, walking: WalkingReference) -> None:
+        """
+        the copy of a WalkingReference's request, phase and step index
+        """
+    @property
+    def phase(self) -> GaitPhase:
+        """
+        GaitPhase
+        """
+    @phase.setter
+    def phase(self, arg0: GaitPhase) -> None:
+        ...
+    @property
+    def request(self) -> MpcRequest:
+        """
+        MpcRequest
+        """
+    @request.setter
+    def request(self, arg0: MpcRequest) -> None:
+        ...
+    @property
+    def step_index(self) -> int:
+        ...
+    @step_index.setter
+    def step_index(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+class GaitCommandKind:
+    """
+    What the scheduler asks of the gait
+
+    Members:
+
+      none
+
+      start
+
+      stop
+    """
+    __members__: typing.ClassVar[dict[str, GaitCommandKind]]
+    none: typing.ClassVar[GaitCommandKind]
+    start: typing.ClassVar[GaitCommandKind]
+    stop: typing.ClassVar[GaitCommandKind]
+    @typing.overload
+    def __eq__(self, other: GaitCommandKind) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: GaitCommandKind) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class GaitCommand:
+    """
+    A start or stop for WalkingReference (apply_to)
+    """
+    first_swing: FootSide
+    kind: GaitCommandKind
+    def __init__(self) -> None:
+        ...
+    def apply_to(self, walking: WalkingReference) -> None:
+        """
+        request_start / request_stop on `walking` (nothing for kind none)
+        """
+    @property
+    def v_start_heading(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        """
+        the start velocity [m/s] (heading frame)
+        """
+    @v_start_heading.setter
+    def v_start_heading(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
+        ...
+class MpcSchedulerCounters:
+    @property
+    def command_saturated(self) -> bool:
+        ...
+    @property
+    def invalid_commands(self) -> int:
+        ...
+    @property
+    def liftoff_solves(self) -> int:
+        ...
+    @property
+    def not_converged(self) -> int:
+        ...
+    @property
+    def rate_limited_solves(self) -> int:
+        ...
+    @property
+    def saturated_solves(self) -> int:
+        ...
+    @property
+    def solves(self) -> int:
+        ...
+class MpcScheduler:
+    """
+    The MPC scheduling logic (C++): feedback blending, the walking command's saturation and rate limit, the stop sequence. poise.mpc.MpcScheduler drives it against a WalkingReference; poise_rt runs it on its MPC thread
+    """
+    def __init__(self, config: MpcSchedulerConfig, mpc: LipmMpc, walking: WalkingReferenceConfig, mailbox: PlanMailbox, command: WalkCommand = ...) -> None:
+        """
+        Plans with `mpc` for a WalkingReference of config `walking` and posts to `mailbox`; ValueError on a mismatch (T_ss + T_ds vs the MPC's T_s, z_com, the mailbox's horizon) or a bad config field
+        """
+    def set_command(self, command: WalkCommand) -> int:
+        """
+        New WalkCommand from the next solve; returns saturate_walk_command's status bits
+        """
+    def start(self, gait: GaitSnapshot, first_swing: FootSide | None = None) -> GaitCommand:
+        """
+        GaitCommand: the start to ask of the gait
+        """
+    def step(self, gait: GaitSnapshot) -> tuple[bool, GaitCommand]:
+        """
+        One cycle: (posted, GaitCommand: a stop to ask of the gait now, or none)
+        """
+    def stop(self, gait: GaitSnapshot) -> GaitCommand:
+        """
+        GaitCommand: the gait's stop now, or none (pending)
+        """
+    @property
+    def applied(self) -> WalkCommand:
+        """
+        what the MPC saw last
+        """
+    @property
+    def command(self) -> WalkCommand:
+        ...
+    @property
+    def config(self) -> MpcSchedulerConfig:
+        ...
+    @property
+    def counters(self) -> MpcSchedulerCounters:
+        ...
+    @property
+    def last_solve_s(self) -> float:
+        """
+        the last solve's duration [s]
+        """
+    @property
+    def limiter(self) -> WalkCommandLimiter:
+        ...
+    @property
+    def limits(self) -> WalkCommandLimits:
+        """
+        WalkCommandLimits (set them on the WalkingReference)
+        """
+    @property
+    def plan(self) -> LipmPlan:
+        """
+        the MPC's last plan (a copy)
+        """
+    @property
+    def reachable(self) -> WalkCommand:
+        """
+        the nearest reachable command (no rate limit)
+        """
+    @property
+    def stop_pending(self) -> bool:
+        ...
 def closed_loop_log_arrays(log: typing.Any) -> dict:
     """
     Every column of a poise.ClosedLoopLog as numpy arrays trimmed to log.size ticks: (rows, ticks) matrices, (ticks,) vectors. Units and frames: see ClosedLoopLog in poise/sim/closed_loop.hpp. wbc_wrench (12, ticks): left f, τ, right f, τ, world axes at the soles; momentum (8, ticks): l̇_ref xyz, τ_ankle xy, τ_hip xy, hip strategy; ft_wrench (12, ticks): measured, sensor frames; contact (2, ticks); joint_torque (num_actuators, ticks): joint-space torque of the command (ankle cranks' rows: roll, pitch); qpos_frames (nq, frames) ground-truth MuJoCo qpos at video_fps, qpos_frame_tick their ticks.

@@ -288,11 +288,18 @@ def _export_config(args) -> int:
     return 0
 
 
+def _rt_command(args) -> int:
+    from .rt.commander import main_from_args
+
+    return main_from_args(args)
+
+
 def _rt_config(args) -> int:
     from .rt import write_rt_config
 
     path = write_rt_config(args.out, robot=args.robot, bus=args.bus, port=args.port, lockstep=args.lockstep,
-                           log=args.log, momentum_coordination=not args.no_momentum_coordination)
+                           log=args.log, momentum_coordination=not args.no_momentum_coordination,
+                           walking=not args.no_walking)
     print(f"wrote {path} (+ the robot's URDF and MJCF): poise virtual-robot --config {path} & "
           f"poise_rt --config {path}", file=sys.stderr)
     return 0
@@ -434,7 +441,16 @@ def build_parser() -> argparse.ArgumentParser:
                     help="loop.clock: bus — poise_rt paced by the robot (deterministic runs with a lockstep virtual robot)")
     rc.add_argument("--log", default="poise_rt.log", help="loop.log: poise_rt's binary log path (default: poise_rt.log)")
     rc.add_argument("--no-momentum-coordination", action="store_true", help="controller.momentum.enabled: false")
+    rc.add_argument("--no-walking", action="store_true",
+                    help="walking.enabled: false (poise_rt only stands; the walking section is written anyway)")
     rc.set_defaults(func=_rt_config)
+    rt = sub.add_parser("rt", help="talk to a running poise_rt")
+    rt_sub = rt.add_subparsers(dest="rt_command", required=True)
+    rcmd = rt_sub.add_parser("command", help="send walking commands (UDP datagrams) to poise_rt's command channel")
+    from .rt.commander import add_arguments as _command_arguments
+
+    _command_arguments(rcmd)
+    rcmd.set_defaults(func=_rt_command)
     vr = sub.add_parser("virtual-robot", help="pa45 in MuJoCo behind the real CAN / EtherCAT protocols, for poise_rt "
                                               "(same YAML), with fault injection")
     from .rt.virtual_robot import add_arguments as _vr_arguments

@@ -79,3 +79,50 @@ def test_poise_rt_executable_runs_and_rejects_bad_input(tmp_path):
     script = shutil.which("poise_rt")
     if script:  # installed (pip install .): the console script is the same program
         assert "usage: poise_rt" in subprocess.run([script, "--help"], capture_output=True, text=True, cwd=tmp_path).stdout
+
+
+def test_the_walking_section_is_what_poise_sim_walk_runs(tmp_path):
+    from poise.config import to_data
+    from poise.robots import load_robot
+    from poise.sim.walk import mpc_config, walking_reference_config
+
+    path = write_rt_config(tmp_path, bus="can_mit", port=47120)
+    c = _core.load_rt_config(str(path))
+    assert c.walking_enabled and c.command_port == 47123 and c.command_schedule == []
+    desc = load_robot("pa45")
+    cfg = desc.balance_controller_config(list(c.actuator_names))
+    params = desc.walking_parameters()
+    wcfg = walking_reference_config(desc, cfg, params)
+    assert to_data(c.walking_reference) == to_data(wcfg)          # every field read back as written
+    assert to_data(c.walking_mpc) == to_data(mpc_config(desc, wcfg, params))
+    assert c.walking_scheduler.period == 0.01 and c.walking_scheduler.liftoff_feedback == params.liftoff_feedback
+    assert "gait_phase" in c.log_columns and "zmp_meas_y" in c.log_columns
+
+
+@pytest.mark.parametrize("section, change, message", [
+    ("commands", {"timeout": 0.0}, r"commands\.timeout = 0\.0+: expected a time in \(0, 10\] s"),
+    ("commands", {"address": "robot.local"}, r"commands\.address.*robot\.local.*IPv4"),
+    ("commands", {"schedule": [{"t": 2.0, "vx": 0.3}, {"t": 1.0, "walk": False}]},
+     r"commands\.schedule\[1\]\.t = 1\.0+: expected a time ≥ the previous entry's"),
+    ("commands", {"schedule": [{"vx": 0.3}]}, r"commands\.schedule\[0\]\.t = null"),
+    ("commands", {"schedule": [{"t": 1.0, "speed": 0.3}]}, r"commands\.schedule\[0\]\.speed: unknown key.*vx"),
+    ("walking", {"max_plan_age": 0.001}, r"walking\.max_plan_age = 0\.0010*: expected a time in \[2 × "),
+    ("walking", {"scheduler": {"period": 0.5}}, r"walking\.scheduler: MpcScheduler\.period = 0\.5"),
+    ("walking", {"mpc": {"step_duration": 0.5}}, r"walking: MpcScheduler: gait T_ss \+ T_ds"),
+    ("walking", {"reference": {"gait": {"swing": {"apex_heigth": 0.1}}}},
+     r"walking\.reference\.gait\.swing\.apex_heigth: unknown key.*did you mean 'apex_height'"),
+])
+def test_bad_walking_and_commands_sections_name_the_field(tmp_path, section, change, message):
+    path = write_rt_config(tmp_path, bus="can_mit")
+    data = yaml.safe_load(path.read_text())
+
+    def merge(into, new):
+        for k, v in new.items():
+            if isinstance(v, dict) and isinstance(into.get(k), dict):
+                merge(into[k], v)
+            else:
+                into[k] = v
+    merge(data[section], change)
+    path.write_text(yaml.safe_dump(data))
+    with pytest.raises(ValueError, match=message):
+        _core.load_rt_config(str(path))

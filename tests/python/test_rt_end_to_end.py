@@ -39,7 +39,7 @@ def test_poise_rt_keeps_the_virtual_robot_standing(tmp_path, bus):
     rt, vr = r["rt"], r["vr"]
     assert r["stood"], (rt["faults"], vr["fall_reason"])
     assert rt["faults"] == {} and rt["final_state"] == "disabled" and r["rt_returncode"] == 0
-    assert list(rt["states"]) == list(STATES[1:])  # every state in order (enabling is the start)
+    assert list(rt["states"]) == list(STATES[1:7])  # every state in order (enabling is the start; no walk)
     assert r["balanced_s"] > 2.2
     assert rt["counters"]["controller_fallbacks"] == 0
     # the log: every tick, nothing dropped, readable by the analysis tools

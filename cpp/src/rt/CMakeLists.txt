@@ -1,7 +1,8 @@
 # poise_rt_core: the real-time executable's pieces — the YAML configuration
 # (yaml-cpp from the cmeel-yaml-cpp wheel), the RT thread settings and clock,
 # latency histograms, the lock-free log ring and its writer, the lifecycle
-# loop and the session that assembles them. poise_rt: the executable.
+# loop, the walking planner (the MPC scheduler's thread and the UDP command
+# channel) and the session that assembles them. poise_rt: the executable.
 find_package(yaml-cpp 0.8 REQUIRED CONFIG)
 find_package(Threads REQUIRED)
 
@@ -9,11 +10,14 @@ add_library(poise_rt_core STATIC
   rt_config.cpp
   latency_histogram.cpp
   log_ring.cpp
+  mpc_thread.cpp
   realtime_thread.cpp
   rt_loop.cpp
-  rt_session.cpp)
+  rt_session.cpp
+  walk_command_channel.cpp)
 target_include_directories(poise_rt_core PUBLIC ${PROJECT_SOURCE_DIR}/cpp/include)
-target_link_libraries(poise_rt_core PUBLIC poise_balance poise_bus Threads::Threads PRIVATE yaml-cpp::yaml-cpp)
+target_link_libraries(poise_rt_core PUBLIC poise_balance poise_walking poise_planning poise_bus poise_udp Threads::Threads
+  PRIVATE yaml-cpp::yaml-cpp)
 target_compile_options(poise_rt_core PRIVATE -Wall -Wextra)
 
 add_executable(poise_rt poise_rt_main.cpp)

@@ -24,7 +24,9 @@ Runs the poise balance controller against a robot on a field bus (CAN MIT
 over CAN-over-UDP or SocketCAN, EtherCAT-style over UDP) — hardware or the
 MuJoCo virtual robot (`poise virtual-robot --config FILE`).
 
-Lifecycle: enabling -> calibrating -> standing_up -> stand_hold -> balancing;
+Lifecycle: enabling -> calibrating -> standing_up -> stand_hold -> balancing
+<-> walking (walking.enabled: commands on the UDP channel commands.port, or
+the script commands.schedule; `poise rt command`);
 faults (watchdog, motor/sensor fault, bad encoder, tilt, controller fallbacks)
 -> damping; SIGINT/SIGTERM or --duration -> damping -> disabled -> exit.
 
@@ -34,7 +36,8 @@ options:
   --log FILE        per-tick binary log (overrides loop.log; read with poise.rt.read_log)
   --summary FILE    also write the JSON summary there (it is always printed on stdout)
   --clock realtime|bus   override loop.clock (bus: paced by the robot, for lockstep runs)
-  --no-realtime     no mlockall, no SCHED_FIFO, no affinity (loop.lock_memory/priority/cpu)
+  --no-realtime     no mlockall, no SCHED_FIFO, no affinity (loop.lock_memory/priority/cpu,
+                    walking.priority/cpu)
   --check           load and validate the configuration, then exit
 )";
 
@@ -103,6 +106,8 @@ int main(int argc, char** argv) {
     config.loop.lock_memory = false;
     config.loop.priority = 0;
     config.loop.cpu = -1;
+    config.walking.priority = 0;
+    config.walking.cpu = -1;
   }
 
   try {

@@ -3,6 +3,8 @@
 // names the file, the field, the value and what was expected.
 #include "poise/rt/rt_config.hpp"
 
+#include "poise/drivers/udp/udp_socket.hpp"
+
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -137,6 +139,16 @@ void readMatrix(const Ctx& ctx, const YAML::Node& n, const std::string& path, Ma
 }
 void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, Vec3& out) { readMatrix(ctx, n, path, out); }
 void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, Mat3& out) { readMatrix(ctx, n, path, out); }
+void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, Vec2& out) { readMatrix(ctx, n, path, out); }
+void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, VecX& out) {
+  if (n.IsNull()) {
+    out.resize(0);
+    return;
+  }
+  if (!n.IsSequence()) fail(ctx, path, n, "a list of numbers");
+  out.resize(static_cast<Eigen::Index>(n.size()));
+  for (std::size_t i = 0; i < n.size(); ++i) read(ctx, n[i], item(path, i), out[static_cast<Eigen::Index>(i)]);
+}
 
 // Struct readers, declared before the templates that call them (the calls
 // are resolved at the template's definition: these types' namespaces are not ours).
@@ -162,6 +174,12 @@ POISE_DECLARE_READ(ethercat::DriveScaling)
 POISE_DECLARE_READ(bus::EthercatDriveConfig)
 POISE_DECLARE_READ(ethercat::Cia402MasterConfig)
 POISE_DECLARE_READ(bus::EthercatBusConfig)
+POISE_DECLARE_READ(SwingTrajectoryConfig)
+POISE_DECLARE_READ(GaitSchedulerConfig)
+POISE_DECLARE_READ(WalkingReferenceConfig)
+POISE_DECLARE_READ(LipmMpcConfig)
+POISE_DECLARE_READ(MpcSchedulerConfig)
+POISE_DECLARE_READ(ScheduledCommand)
 #undef POISE_DECLARE_READ
 
 template <class T>
@@ -448,6 +466,72 @@ void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, bus::Eth
   m.finish();
 }
 
+// walking (the keys are the Python bindings' names: `poise rt-config` writes them from the robot)
+void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, SwingTrajectoryConfig& c) {
+  Mapping m(ctx, n, path);
+  m("apex_height", c.apex_height)("apex_phase", c.apex_phase)("horizontal_finish_phase", c.horizontal_finish_phase)(
+      "touchdown_descent_speed", c.touchdown_descent_speed)("late_descent_speed", c.late_descent_speed)(
+      "late_descent_acceleration", c.late_descent_acceleration)("max_late_descent", c.max_late_descent)(
+      "min_retarget_time", c.min_retarget_time);
+  m.finish();
+}
+void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, GaitSchedulerConfig& c) {
+  Mapping m(ctx, n, path);
+  m("single_support_duration", c.single_support_duration)("double_support_duration", c.double_support_duration)(
+      "start_shift_duration", c.start_shift_duration)("load_ramp_duration", c.load_ramp_duration)(
+      "unload_ramp_duration", c.unload_ramp_duration)("full_normal_force", c.full_normal_force)(
+      "min_touchdown_fraction", c.min_touchdown_fraction)("touchdown_tolerance", c.touchdown_tolerance)(
+      "on_schedule_window", c.on_schedule_window)("max_late_duration", c.max_late_duration)("swing", c.swing)(
+      "contact", c.contact);
+  m.finish();
+}
+void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, WalkingReferenceConfig& c) {
+  Mapping m(ctx, n, path);
+  m("gait", c.gait)("gravity", c.gravity)("z_com", c.z_com)("step_duration", c.step_duration)(
+      "zmp_offset_sole", c.zmp_offset_sole)("stop_duration", c.stop_duration)(
+      "swing_target_depth", c.swing_target_depth)("swing_depth_per_step_length", c.swing_depth_per_step_length)(
+      "swing_depth_step_length", c.swing_depth_step_length)("ft_sensor_height", c.ft_sensor_height)(
+      "walking_com_lowering", c.walking_com_lowering)("posture_offset_walking", c.posture_offset_walking)(
+      "arm_swing", c.arm_swing)("walking_torso_weight_scale", c.walking_torso_weight_scale)(
+      "walking_posture_weight_scale", c.walking_posture_weight_scale)(
+      "walking_com_weight_scale", c.walking_com_weight_scale)(
+      "walking_com_kp_scale_sagittal", c.walking_com_kp_scale_sagittal)(
+      "walking_com_kd_scale_sagittal", c.walking_com_kd_scale_sagittal)(
+      "walking_com_kp_scale_lateral", c.walking_com_kp_scale_lateral)(
+      "walking_com_kd_scale_lateral", c.walking_com_kd_scale_lateral)(
+      "ground_follow_frequency", c.ground_follow_frequency)(
+      "angular_momentum_compensation", c.angular_momentum_compensation)(
+      "compensation_cutoff_frequency", c.compensation_cutoff_frequency)(
+      "compensation_max_acceleration", c.compensation_max_acceleration)("max_normal_force", c.max_normal_force);
+  m.finish();
+}
+void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, VelocityCost& out) {
+  out = readChoice(ctx, n, path, {"step_average", "boundary"}) == 0 ? VelocityCost::kStepAverage : VelocityCost::kBoundary;
+}
+void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, LipmMpcConfig& c) {
+  Mapping m(ctx, n, path);
+  m("gravity", c.gravity)("z_com", c.z_com)("horizon_steps", c.horizon_steps)("step_duration", c.step_duration)(
+      "q_velocity", c.q_velocity)("r_zmp", c.r_zmp)("max_step_length", c.max_step_length)("step_width", c.step_width)(
+      "min_step_width", c.min_step_width)("max_step_width", c.max_step_width)("velocity_cost", c.velocity_cost)(
+      "planned_step_fraction", c.planned_step_fraction)("command_saturation", c.command_saturation)(
+      "max_step_yaw", c.max_step_yaw)("warm_start", c.warm_start)("qp_eps_abs", c.qp_eps_abs)(
+      "qp_max_iter", c.qp_max_iter);
+  m.finish();
+}
+void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, MpcSchedulerConfig& c) {
+  Mapping m(ctx, n, path);
+  m("period", c.period)("state_feedback", c.state_feedback)("liftoff_feedback", c.liftoff_feedback)(
+      "command_acceleration", c.command_acceleration)("stop_steps", c.stop_steps);
+  m.finish();
+}
+void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, ScheduledCommand& c) {
+  Mapping m(ctx, n, path);
+  if (!m.has("t")) fail(ctx, child(path, "t"), n["t"], "the command's time [s] since poise_rt's start");
+  m("t", c.t)("walk", c.walk)("vx", c.command.forward)("vy", c.command.lateral)("wz", c.command.yaw_rate);
+  m.finish();
+  if (!(c.t >= 0.0)) fail(ctx, child(path, "t"), n["t"], "a time ≥ 0 s");
+}
+
 // ---- sections ----------------------------------------------------------------------------
 
 std::string resolvePath(const Ctx& ctx, const std::string& p) {
@@ -565,6 +649,52 @@ void readLoop(const Ctx& ctx, const YAML::Node& n, LoopSection& l) {
   check("log_capacity", l.log_capacity, pow2, "a power of two in [16, 4194304]");
 }
 
+// Rethrows a nested validate()'s message with the file and the YAML path of its section.
+template <class F>
+void validated(const Ctx& ctx, const char* section, F&& check) {
+  try {
+    check();
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(ctx.origin + ": " + section + ": " + e.what());
+  }
+}
+
+void readWalking(const Ctx& ctx, const YAML::Node& n, WalkingSection& w) {
+  Mapping m(ctx, n, "walking");
+  m("enabled", w.enabled)("min_balancing", w.min_balancing)("max_plan_age", w.max_plan_age)("cpu", w.cpu)(
+      "priority", w.priority)("scheduler", w.scheduler)("mpc", w.mpc)("reference", w.reference);
+  m.finish();
+  if (!(w.min_balancing >= 0.0 && w.min_balancing <= 60.0))
+    fail(ctx, "walking.min_balancing", std::to_string(w.min_balancing), "a time in [0, 60] s");
+  if (w.cpu < -1) fail(ctx, "walking.cpu", std::to_string(w.cpu), "−1 (no affinity) or a CPU index ≥ 0");
+  if (w.priority < 0 || w.priority > 98)
+    fail(ctx, "walking.priority", std::to_string(w.priority), "0 (the default scheduler) or 1..98 (below loop.priority)");
+  validated(ctx, "walking.scheduler", [&] { w.scheduler.validate(); });
+  if (!(w.max_plan_age >= 2.0 * w.scheduler.period && w.max_plan_age <= 1.0))
+    fail(ctx, "walking.max_plan_age", std::to_string(w.max_plan_age), "a time in [2 × walking.scheduler.period, 1] s");
+  if (!w.enabled) return;
+  validated(ctx, "walking.mpc", [&] { w.mpc.validate(); });
+  validated(ctx, "walking.reference", [&] { w.reference.validate(); });
+  // the scheduler's own consistency checks (T_ss + T_ds = T_s, z_com, horizon)
+  validated(ctx, "walking", [&] {
+    LipmMpc mpc(w.mpc);
+    PlanMailbox box(w.mpc.horizon_steps);
+    MpcScheduler check(w.scheduler, mpc, w.reference, box);
+  });
+}
+
+void readCommands(const Ctx& ctx, const YAML::Node& n, CommandsSection& c) {
+  Mapping m(ctx, n, "commands");
+  m("address", c.address)("port", c.port)("timeout", c.timeout)("schedule", c.schedule);
+  m.finish();
+  if (!(c.timeout > 0.0 && c.timeout <= 10.0)) fail(ctx, "commands.timeout", std::to_string(c.timeout), "a time in (0, 10] s");
+  validated(ctx, "commands.address", [&] { udp::parseIpv4(c.address, "commands.address"); });
+  for (std::size_t i = 1; i < c.schedule.size(); ++i)
+    if (c.schedule[i].t < c.schedule[i - 1].t)
+      fail(ctx, item("commands.schedule", i) + ".t", std::to_string(c.schedule[i].t),
+           "a time ≥ the previous entry's (" + std::to_string(c.schedule[i - 1].t) + " s)");
+}
+
 RtConfig parseTree(const YAML::Node& root, const Ctx& ctx) {
   RtConfig c;
   Mapping top(ctx, root, "");
@@ -573,6 +703,8 @@ RtConfig parseTree(const YAML::Node& root, const Ctx& ctx) {
   readBus(ctx, top.take("bus"), c.bus);
   readSafety(ctx, top.take("safety"), c.safety);
   readLoop(ctx, top.take("loop"), c.loop);
+  readWalking(ctx, top.take("walking"), c.walking);
+  readCommands(ctx, top.take("commands"), c.commands);
   top.finish();
 
   checkAnkleGeometry(ctx, c.robot, c.controller.wbc);
@@ -594,6 +726,9 @@ RtConfig parseTree(const YAML::Node& root, const Ctx& ctx) {
          "one per robot.actuator_names (" + std::to_string(n) + ")");
   if (std::abs(c.loop.period - c.controller.dt) > 1e-12)
     fail(ctx, "loop.period", std::to_string(c.loop.period), "controller.dt (" + std::to_string(c.controller.dt) + " s)");
+  if (c.walking.priority > 0 && c.loop.priority > 0 && c.walking.priority >= c.loop.priority)
+    fail(ctx, "walking.priority", std::to_string(c.walking.priority),
+         "below loop.priority (" + std::to_string(c.loop.priority) + "): the tick must preempt the MPC thread");
   for (const auto& [name, angle] : c.loop.stand_pose) {
     (void)angle;
     if (std::find(c.robot.actuator_names.begin(), c.robot.actuator_names.end(), name) == c.robot.actuator_names.end())

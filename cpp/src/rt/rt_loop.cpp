@@ -19,6 +19,7 @@ const char* to_string(RtState s) noexcept {
     case RtState::kBalancing: return "balancing";
     case RtState::kDamping: return "damping";
     case RtState::kDisabled: return "disabled";
+    case RtState::kWalking: return "walking";
   }
   return "unknown";
 }
@@ -47,7 +48,7 @@ std::uint32_t expectedDevices(const BusSection& b, int n) {
   return bits;
 }
 
-constexpr int kFixedColumns = 51;  // columns before the per-actuator ones (see logColumns)
+constexpr int kFixedColumns = 58;  // columns before the per-actuator ones (see logColumns)
 
 }  // namespace
 
@@ -60,7 +61,11 @@ std::vector<std::string> RtLoop::logColumns(const RtConfig& config) {
                                 "com_x", "com_y", "com_z", "tilt", "read_wait_us",
                                 "gyro_x", "gyro_y", "gyro_z", "accel_x", "accel_y", "accel_z",
                                 "ft_left_fx", "ft_left_fy", "ft_left_fz", "ft_left_tx", "ft_left_ty", "ft_left_tz",
-                                "ft_right_fx", "ft_right_fy", "ft_right_fz", "ft_right_tx", "ft_right_ty", "ft_right_tz"};
+                                "ft_right_fx", "ft_right_fy", "ft_right_fz", "ft_right_tx", "ft_right_ty", "ft_right_tz",
+                                // walking (gait_phase −1 without walking): GaitPhase, the plan's ZMP and
+                                // the measured one (world [m]), the age of the plan in use [s]
+                                "gait_phase", "step_index", "zmp_ref_x", "zmp_ref_y", "zmp_meas_x", "zmp_meas_y",
+                                "plan_age"};
   for (const auto& a : config.robot.actuator_names)
     for (const char* prefix : {"pos_", "vel_", "tau_", "qdes_"}) c.push_back(prefix + a);
   return c;
@@ -105,6 +110,82 @@ RtLoop::RtLoop(const RtConfig& config, const RobotModel& model, bus::ActuatorBus
   frame_.resize(n_);
   cmd_.resize(n_);
   dampingCommand();
+
+  if (config_.walking.enabled) {
+    const WalkingSection& w = config_.walking;
+    const Eigen::Index posture = model.nv() - 6;  // WbcReferences::q_posture: the actuated joints
+    for (const auto& [field, v] : {std::pair<const char*, const VecX*>{"posture_offset_walking", &w.reference.posture_offset_walking},
+                                   {"arm_swing", &w.reference.arm_swing}})
+      if (v->size() != 0 && v->size() != posture)
+        throw std::invalid_argument(config_.source_path + ": walking.reference." + field + " has " +
+                                    std::to_string(v->size()) + " entries: expected " + std::to_string(posture) +
+                                    " (one per joint of the control model) or none");
+    mailbox_ = std::make_unique<PlanMailbox>(w.mpc.horizon_steps);
+    walking_ = std::make_unique<WalkingReference>(w.reference, *mailbox_);
+    walking_->setCommandLimits(MpcScheduler::limitsFor(w.scheduler, w.mpc));  // the scheduler's own
+    controller_->setReferenceSource(walking_.get());
+  }
+}
+
+void RtLoop::applyGaitCommand() noexcept {
+  if (!walking_ || !gait_commands_.fetch()) return;
+  const GaitCommand& c = gait_commands_.value();
+  if (c.kind == GaitCommand::Kind::kStart) {
+    const bool walking = state_ == RtState::kWalking;
+    // a start from standing needs the balance settled; while walking it cancels a pending stop
+    if (!walking && !(state_ == RtState::kBalancing && time_ - state_time_ >= config_.walking.min_balancing)) {
+      ++counters_.starts_refused;
+      return;
+    }
+    ++counters_.gait_starts;
+  } else if (c.kind == GaitCommand::Kind::kStop) {
+    ++counters_.gait_stops;
+  }
+  poise::applyGaitCommand(c, *walking_);
+}
+
+void RtLoop::superviseWalking() noexcept {
+  if (!walking_) return;
+  const GaitPhase phase = walking_->gait().phase;
+  if (state_ == RtState::kBalancing && phase != GaitPhase::kStanding) {
+    enter(RtState::kWalking);
+    ++counters_.walks;
+    counters_.last_walk_start = time_;
+  } else if (state_ == RtState::kWalking && phase == GaitPhase::kStanding) {
+    enter(RtState::kBalancing);
+    ++counters_.walks_ended;
+    counters_.last_walk_end = time_;
+    plan_timed_out_ = false;
+  }
+  // The plan in use: the tick keeps following the last valid one; a plan wanted
+  // but older than max_plan_age (the MPC thread late or gone) stops the walk.
+  const PlanMessage& m = mailbox_->latest();
+  if (m.sequence != plan_sequence_) {
+    plan_sequence_ = m.sequence;
+    plan_time_ = time_;
+    ++counters_.plans_fetched;
+  }
+  const MpcRequest& r = walking_->mpcRequest();
+  if (!r.valid) {
+    wanted_since_ = -1.0;
+  } else {
+    if (wanted_since_ < 0.0) wanted_since_ = time_;
+    // the age of the plan in use (t − its state's stamp), or how long the first one is overdue
+    const double age = plan_time_ >= wanted_since_ ? walking_->telemetry().plan_age : time_ - wanted_since_;
+    counters_.max_plan_age = std::max(counters_.max_plan_age, age);
+    if (age > config_.walking.max_plan_age && !plan_timed_out_) {
+      plan_timed_out_ = true;
+      ++counters_.plan_timeouts;
+      walking_->requestStop();
+    }
+  }
+  TickSnapshot s;
+  s.gait = gaitSnapshot(*walking_);
+  s.t = time_;
+  s.monotonic_ns = monotonicNs();
+  s.state = state_;
+  s.start_allowed = state_ == RtState::kBalancing && time_ - state_time_ >= config_.walking.min_balancing;
+  snapshots_.publish(s);
 }
 
 void RtLoop::enter(RtState s) noexcept {
@@ -259,8 +340,11 @@ void RtLoop::tick(std::uint64_t tick, std::int64_t wake_latency_ns) noexcept {
         }
       }
       break;
-    case RtState::kBalancing: {
+    case RtState::kBalancing:
+    case RtState::kWalking: {
       ++counters_.controller_ticks;
+      if (state_ == RtState::kWalking) ++counters_.walking_ticks;
+      applyGaitCommand();
       cs = controller_->update(frame_, cmd_);
       if (cs != ControllerStatus::kOk) {
         ++counters_.controller_fallbacks;
@@ -270,6 +354,7 @@ void RtLoop::tick(std::uint64_t tick, std::int64_t wake_latency_ns) noexcept {
       }
       tilt_ = estimatedTilt();
       if (!(tilt_ <= config_.safety.max_base_tilt)) raise(rt_fault::kTilt);
+      if (state_ != RtState::kDamping) superviseWalking();
       break;
     }
     case RtState::kDamping:
@@ -277,6 +362,13 @@ void RtLoop::tick(std::uint64_t tick, std::int64_t wake_latency_ns) noexcept {
       break;
   }
   if (state_ == RtState::kDamping) {
+    if (walking_ && state_tick_ == tick_) {  // the MPC thread learns at once that the walk is over
+      TickSnapshot s;
+      s.t = time_;
+      s.monotonic_ns = monotonicNs();
+      s.state = state_;
+      snapshots_.publish(s);
+    }
     dampingCommand();
     ++counters_.damping_ticks;
     if (stopping_ && time_ - state_time_ >= config_.loop.damping_time) enter(RtState::kDisabled);
@@ -308,7 +400,8 @@ void RtLoop::log(bus::BusReadStatus rs, bus::BusWriteStatus ws, ControllerStatus
     v[3] = static_cast<double>(rs);
     v[4] = static_cast<double>(ws);
     v[5] = static_cast<double>(cs);
-    v[6] = state_ == RtState::kBalancing ? static_cast<double>(tel.wbc_status) : -1.0;
+    const bool controlled = state_ == RtState::kBalancing || state_ == RtState::kWalking;
+    v[6] = controlled ? static_cast<double>(tel.wbc_status) : -1.0;
     v[7] = tel.qp_iterations;
     v[8] = 1e-3 * static_cast<double>(compute_ns);
     v[9] = 1e-3 * static_cast<double>(wake_ns);
@@ -335,6 +428,19 @@ void RtLoop::log(bus::BusReadStatus rs, bus::BusWriteStatus ws, ControllerStatus
         v[39 + 6 * side + k] = frame_.foot[static_cast<std::size_t>(side)].force[k];
         v[42 + 6 * side + k] = frame_.foot[static_cast<std::size_t>(side)].torque[k];
       }
+    }
+    if (walking_ && controlled) {
+      const WalkingTelemetry& wt = walking_->telemetry();
+      v[51] = static_cast<double>(walking_->gait().phase);
+      v[52] = wt.step_index;
+      v[53] = wt.zmp_ref.x();
+      v[54] = wt.zmp_ref.y();
+      v[55] = wt.zmp_measured.x();
+      v[56] = wt.zmp_measured.y();
+      v[57] = wt.plan_age;
+    } else {
+      v[51] = -1.0;
+      for (int k = 52; k < 58; ++k) v[k] = 0.0;
     }
     double* a = v + kFixedColumns;
     for (int i = 0; i < n_; ++i, a += 4) {

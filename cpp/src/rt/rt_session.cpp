@@ -1,5 +1,6 @@
 #include "poise/rt/rt_session.hpp"
 
+#include <cmath>
 #include <fstream>
 #include <iomanip>
 #include <sstream>
@@ -74,16 +75,20 @@ RtSession::RtSession(const RtConfig& config) : config_(config) {
   if (!config_.loop.log_path.empty())
     ring_ = std::make_unique<LogRing>(RtLoop::logColumns(config_), config_.loop.log_capacity);
   loop_ = std::make_unique<RtLoop>(config_, *model_, *bus_.bus, ring_.get());
+  if (loop_->walkingEnabled()) mpc_ = std::make_unique<MpcThread>(config_, *loop_);
   // The writer thread starts before the RT settings, so it keeps the default scheduler.
   if (ring_) writer_ = std::make_unique<LogWriter>(*ring_, config_.loop.log_path);
 }
 
 RtSession::~RtSession() {
+  if (mpc_) mpc_->stop();
   if (bus_.bus) bus_.bus->close();
   if (writer_) writer_->finish();
 }
 
 void RtSession::run() {
+  // Before the RT settings: the MPC thread keeps the default scheduler (and its own affinity, walking.cpu).
+  if (mpc_) mpc_->start();
   RealtimeRequest req;
   req.lock_memory = config_.loop.lock_memory;
   req.priority = config_.loop.priority;
@@ -103,8 +108,54 @@ void RtSession::run() {
     for (std::uint64_t k = 0; !loop_->finished(); ++k) loop_->tick(k, 0);
   }
   wall_s_ = 1e-9 * static_cast<double>(monotonicNs() - t0);
+  if (mpc_) mpc_->stop();
   bus_.bus->close();
   if (writer_) writer_->finish();
+}
+
+void RtSession::walkingJson(std::ostringstream& o) const {
+  const RtCounters& c = loop_->counters();
+  const double dt = config_.loop.period;
+  o << ",\n  \"walking\": {\"enabled\": " << (mpc_ ? "true" : "false");
+  if (!mpc_) {
+    o << "}";
+    return;
+  }
+  const MpcSchedulerCounters& sc = mpc_->scheduler().counters();
+  const MpcThreadCounters& tc = mpc_->counters();
+  o << ", \"walks\": " << c.walks << ", \"walks_ended\": " << c.walks_ended
+    << ", \"walking_s\": " << static_cast<double>(c.walking_ticks) * dt << ", \"last_walk_start_s\": " << c.last_walk_start
+    << ", \"last_walk_end_s\": " << c.last_walk_end << ", \"gait_starts\": " << c.gait_starts
+    << ", \"gait_stops\": " << c.gait_stops << ", \"starts_refused\": " << c.starts_refused
+    << ", \"plan_timeouts\": " << c.plan_timeouts << ", \"plans_fetched\": " << c.plans_fetched
+    << ", \"max_plan_age_s\": " << c.max_plan_age << ", \"final_gait_phase\": "
+    << static_cast<int>(loop_->walking()->gait().phase) << ", \"steps\": " << loop_->walking()->telemetry().step_index;
+  o << ",\n    \"mpc\": {\"period_s\": " << config_.walking.scheduler.period << ", \"sched_fifo\": "
+    << (mpc_->fifo() ? "true" : "false") << ", \"priority\": " << config_.walking.priority << ", \"cpu\": "
+    << (config_.walking.cpu >= 0 && mpc_->affinityOk() ? config_.walking.cpu : -1) << ", \"cycles\": " << tc.cycles
+    << ", \"solves\": " << sc.solves << ", \"not_converged\": " << sc.not_converged
+    << ", \"plans_posted\": " << tc.plans_posted << ", \"saturated_solves\": " << sc.saturated_solves
+    << ", \"rate_limited_solves\": " << sc.rate_limited_solves << ", \"command_saturated\": "
+    << (sc.command_saturated ? "true" : "false") << ", ";
+  histogramJson(o, "solve_us", mpc_->solveTime());
+  o << ", ";
+  histogramJson(o, "plan_latency_us", mpc_->planLatency());
+  o << "},\n    \"commands\": {\"port\": " << mpc_->commandPort() << ", \"timeout_s\": " << config_.commands.timeout
+    << ", \"script_entries\": " << config_.commands.schedule.size() << ", \"script_applied\": " << tc.script_commands
+    << ", \"stale_stops\": " << tc.stale_stops << ", \"last_accepted_s\": ";
+  if (std::isfinite(mpc_->lastCommandAccepted())) o << mpc_->lastCommandAccepted();
+  else o << "null";
+  if (const WalkCommandChannelCounters* cc = mpc_->channelCounters())
+    o << ", \"received\": " << cc->received << ", \"accepted\": " << cc->accepted << ", \"rejected\": " << cc->rejected()
+      << ", \"malformed\": " << cc->malformed << ", \"oversized\": " << cc->oversized
+      << ", \"wrong_version\": " << cc->wrong_version << ", \"out_of_order\": " << cc->out_of_order;
+  o << "},\n    \"events\": [";
+  const auto& ev = mpc_->events();
+  for (std::size_t i = 0; i < ev.size(); ++i)
+    o << (i ? ", " : "") << "{\"t\": " << ev[i].t << ", \"kind\": " << quoted(to_string(ev[i].kind))
+      << ", \"vx\": " << ev[i].command.forward << ", \"vy\": " << ev[i].command.lateral
+      << ", \"wz\": " << ev[i].command.yaw_rate << "}";
+  o << "]}";
 }
 
 std::string RtSession::summaryJson() const {
@@ -159,6 +210,7 @@ std::string RtSession::summaryJson() const {
   o << ", ";
   histogramJson(o, "wake_latency", l.wakeLatency());
   o << "}";
+  walkingJson(o);
   o << ",\n  \"realtime\": {\"memory_locked\": " << (rt_report_.memory_locked ? "true" : "false")
     << ", \"sched_fifo\": " << (rt_report_.fifo ? "true" : "false") << ", \"priority\": " << rt_report_.priority
     << ", \"cpu\": " << rt_report_.cpu << ", \"warnings\": [";

@@ -99,6 +99,12 @@ void VirtualRobotOptions::validate() const {
       throw std::invalid_argument("VirtualRobotOptions.pushes[" + std::to_string(k) +
                                   "]: expected a finite force, start and a duration ≥ 0 s");
   }
+  if (!(trajectory_period >= 0.001 && trajectory_period <= 10.0))
+    throw std::invalid_argument("VirtualRobotOptions.trajectory_period (= " + std::to_string(trajectory_period) +
+                                "): expected 0.001..10 s");
+  if (trajectory_capacity > 10000000)
+    throw std::invalid_argument("VirtualRobotOptions.trajectory_capacity (= " + std::to_string(trajectory_capacity) +
+                                "): expected 0..10000000 samples");
   faults.validate(n);
 }
 
@@ -370,6 +376,7 @@ VirtualRobot::VirtualRobot(VirtualRobotOptions options) : options_(std::move(opt
   frame_.resize(robot_->numActuators());
   command_.resize(robot_->numActuators());
   fault_active_.assign(options_.faults.device_faults.size(), 0);
+  trajectory_.reserve(options_.trajectory_capacity);
   device_ = makeDevice(options_);
   robot_->reset();
   robot_->readSensors(frame_);
@@ -458,6 +465,13 @@ void VirtualRobot::stepPhysics() noexcept {
   publishState();
   device_->tick();
   steps_.fetch_add(1, std::memory_order_relaxed);
+  if (robot_->time() >= next_sample_ - 0.5 * robot_->timestep() && trajectory_.size() < trajectory_.capacity()) {
+    timespec ts{};
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    trajectory_.push_back({robot_->time(), static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec),
+                           robot_->comPosition()});
+    next_sample_ += options_.trajectory_period;
+  }
   if (!fall_reason_) {
     fall_reason_ = fallReason(*robot_, options_.fall);
     if (fall_reason_) {
@@ -533,6 +547,7 @@ VirtualRobotSummary VirtualRobot::run() {
   s.steps = s.counters.steps;
   s.sim_time = robot_->time();
   s.max_abs_torque = max_abs_torque_;
+  s.com_trajectory = trajectory_;
   running_.store(false, std::memory_order_relaxed);
   return s;
 }

@@ -5,6 +5,7 @@ configuration file (`write_rt_config`, `poise rt-config`) and its log
     poise rt-config --bus can_mit --out rt/          # rt/rt.yaml + pa45.urdf + pa45.mjcf
     poise virtual-robot --config rt/rt.yaml &        # the MuJoCo robot behind the bus
     poise_rt --config rt/rt.yaml --duration 60       # the controller, as on hardware
+    poise rt command --port 47003 --vx 0.3 --for 10  # walk (Commander: the same from Python)
 """
 from __future__ import annotations
 
@@ -14,10 +15,11 @@ import sys
 
 import numpy as np
 
+from .commander import Commander  # noqa: F401
 from .config import write_rt_config  # noqa: F401
 
 #: RtLoop states by their number in the log's `state` column (poise/rt/rt_loop.hpp)
-STATES = ("enabling", "calibrating", "standing_up", "stand_hold", "balancing", "damping", "disabled")
+STATES = ("enabling", "calibrating", "standing_up", "stand_hold", "balancing", "damping", "disabled", "walking")
 #: fault bits of the log's `faults` column, bit i → name
 FAULTS = ("watchdog", "motor_fault", "sensor_fault", "encoder_range", "controller_fallback", "tilt", "enable_timeout",
           "activate_failed")

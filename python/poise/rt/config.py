@@ -38,10 +38,25 @@ def _ankle(g) -> dict:
 LOCKSTEP_READ_TIMEOUT_US = 5000
 
 
+def walking_section(desc, cfg, *, enabled: bool = True) -> dict:
+    """poise_rt's `walking:` section for the robot `desc` and its controller configuration `cfg`: the walking
+    reference, the MPC and the scheduler exactly as `poise sim walk` builds them (poise.sim.walk)."""
+    from ..sim.walk import mpc_config, walking_reference_config
+
+    params = desc.walking_parameters()
+    wcfg = walking_reference_config(desc, cfg, params)
+    mcfg = mpc_config(desc, wcfg, params)
+    sched = _core.MpcSchedulerConfig()
+    sched.liftoff_feedback = params.liftoff_feedback
+    return {"enabled": bool(enabled), "min_balancing": 0.5, "max_plan_age": 0.05, "cpu": -1, "priority": 0,
+            "scheduler": to_data(sched), "mpc": to_data(mcfg), "reference": to_data(wcfg)}
+
+
 def rt_config_data(*, robot="pa45", bus: str = "can_mit", port: int = 47000, lockstep: bool = False,
-                   log: str = "poise_rt.log", momentum_coordination: bool = True) -> tuple:
+                   log: str = "poise_rt.log", momentum_coordination: bool = True, walking: bool = True) -> tuple:
     """(config dict, urdf text, mjcf text) for `robot` (a built-in name or a robot.yaml). port: the first of the
-    UDP ports used on 127.0.0.1 (CAN: port = controller, port + 1 = robot; EtherCAT: port + 2 = the slaves)."""
+    UDP ports used on 127.0.0.1 (CAN: port = controller, port + 1 = robot; EtherCAT: port + 2 = the slaves;
+    port + 3: the walking command channel). walking: walking.enabled (the section is written either way)."""
     from ..robots import load_robot
 
     if bus not in ("can_mit", "ethercat"):
@@ -100,6 +115,8 @@ def rt_config_data(*, robot="pa45", bus: str = "can_mit", port: int = 47000, loc
                  "lock_memory": True, "duration": 0.0, "enable_timeout": 1.0, "calibrate": 0.05, "stand_up": 1.0,
                  "stand_hold": 0.5, "stand_kp": 800.0, "stand_kd": 10.0, "stand_pose": stand_pose,
                  "damping_time": 0.5, "log": log, "log_capacity": 8192},
+        "walking": walking_section(desc, cfg, enabled=walking),
+        "commands": {"address": "127.0.0.1", "port": port + 3, "timeout": 0.5, "schedule": []},
     }
     return data, desc.urdf(), mjcf
 
@@ -116,7 +133,8 @@ def write_rt_config(out, **kwargs) -> pathlib.Path:
     (out / data["robot"]["urdf"]).write_text(urdf)
     (out / data["robot"]["mjcf"]).write_text(mjcf)
     header = (f"# poise_rt / poise virtual-robot configuration for {name} (poise rt-config).\n"
-              "# Units: SI (s, rad, N·m). Sections: robot, controller, bus, safety, loop (poise/rt/rt_config.hpp).\n")
+              "# Units: SI (s, rad, N·m). Sections: robot, controller, bus, safety, loop, walking, commands\n"
+              "# (poise/rt/rt_config.hpp).\n")
     path = out / "rt.yaml"
     path.write_text(header + yaml.safe_dump(data, sort_keys=False, default_flow_style=None, width=110))
     return path

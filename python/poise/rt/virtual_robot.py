@@ -114,6 +114,10 @@ def summary_dict(s, options, cfg) -> dict:
         "realtime_factor": s.sim_time / s.wall_time if s.wall_time > 0 else 0.0,
         "max_abs_torque_Nm": s.max_abs_torque,
         "counters": _counters(s.counters),
+        # ground truth for the walking figures (poise.rt.pair): every options.trajectory_period
+        "com_trajectory": {"columns": ["t_s", "monotonic_s", "x_m", "y_m", "z_m"],
+                           "period_s": options.trajectory_period,
+                           "rows": [[float(v) for v in row] for row in s.com_trajectory]},
     }
 
 

@@ -15,6 +15,7 @@
 
 #include "support/read_file.hpp"
 #include "support/allocation_counter.hpp"
+#include "poise/rt/mpc_thread.hpp"
 #include "poise/rt/rt_loop.hpp"
 #include "poise/sim/mujoco_robot.hpp"
 
@@ -336,4 +337,70 @@ BOOST_AUTO_TEST_CASE(a_robot_that_never_answers_is_an_enable_timeout_not_a_watch
   rig.run(200);
   BOOST_TEST(rig.loop->finished());
   BOOST_TEST(rig.loop->faults() == rt_fault::kEnableTimeout);
+}
+
+// Walking: the MPC thread beside the tick (in-process, its script), balancing → walking → balancing on
+// the scripted commands, no plan ever older than max_plan_age, and no allocation per tick while walking
+// (the MPC thread's cycles included: the counter is process-wide).
+BOOST_AUTO_TEST_CASE(walks_on_the_mpc_thread_and_stops_into_balancing) {
+  Rig rig;
+  BOOST_REQUIRE(rig.config.walking.enabled);
+  rig.config.commands.port = 0;
+  // in-process ticks run faster than real time: 50 ms of the loop's clock can be 10 ms of a loaded machine's
+  rig.config.walking.max_plan_age = 0.3;
+  rig.config.commands.schedule = {ScheduledCommand{1.0, true, WalkCommand{0.3, 0.0, 0.0}},
+                                  ScheduledCommand{3.5, false, WalkCommand{}}};
+  rig.loop = std::make_unique<RtLoop>(rig.config, *rig.model, *rig.bus);
+  MpcThread mpc(rig.config, *rig.loop);
+  mpc.start();
+  BOOST_REQUIRE(rig.runUntil(RtState::kWalking, 3000));
+  BOOST_TEST(std::abs(rig.loop->time() - 1.0) < 0.012);  // the script's start, on the MPC's 10 ms grid
+  rig.run(1000);                                          // into steady walking
+  const long before = poise::test::heapAllocations();
+  rig.run(1000);
+  const long allocations = poise::test::heapAllocations() - before;
+  BOOST_REQUIRE(rig.runUntil(RtState::kBalancing, 4000));
+  rig.run(500);
+  mpc.stop();
+  const auto& c = rig.loop->counters();
+  BOOST_TEST(allocations == 0);
+  BOOST_TEST(rig.loop->faults() == 0u);
+  BOOST_TEST(c.walks == 1u);
+  BOOST_TEST(c.walks_ended == 1u);
+  BOOST_TEST(c.plan_timeouts == 0u);
+  BOOST_TEST(c.max_plan_age < rig.config.walking.max_plan_age);
+  BOOST_TEST(rig.loop->walking()->telemetry().step_index >= 4);
+  BOOST_TEST(mpc.scheduler().counters().not_converged == 0u);
+  BOOST_TEST(mpc.counters().script_commands == 2u);
+  BOOST_REQUIRE(mpc.events().size() == 2u);
+  BOOST_TEST((mpc.events()[0].kind == WalkEvent::Kind::kStart));
+  BOOST_TEST((mpc.events()[1].kind == WalkEvent::Kind::kStopCommanded));
+  BOOST_TEST(rig.standing());
+  BOOST_TEST(rig.bus->bad_commands == 0);
+}
+
+// A walk whose plans never come (no MPC thread): the tick starts it, keeps the references it has,
+// and past max_plan_age asks the gait for its stop — back in balancing, standing.
+BOOST_AUTO_TEST_CASE(a_missing_plan_stops_the_walk_safely) {
+  Rig rig;
+  BOOST_REQUIRE(rig.runUntil(RtState::kBalancing, 1000));
+  // a start before min_balancing is refused
+  GaitCommand start;
+  start.kind = GaitCommand::Kind::kStart;
+  start.v_start_heading = Vec2(0.2, 0.0);
+  rig.loop->gaitCommands().publish(start);
+  rig.run(1);
+  BOOST_TEST(rig.loop->counters().starts_refused == 1u);
+  BOOST_TEST((rig.loop->state() == RtState::kBalancing));
+  rig.run(static_cast<int>(rig.config.walking.min_balancing / rig.config.loop.period));
+  rig.loop->gaitCommands().publish(start);
+  BOOST_REQUIRE(rig.runUntil(RtState::kWalking, 5));
+  BOOST_REQUIRE(rig.runUntil(RtState::kBalancing, 5000));
+  rig.run(1000);
+  const auto& c = rig.loop->counters();
+  BOOST_TEST(c.plan_timeouts == 1u);
+  BOOST_TEST(c.plans_fetched == 0u);
+  BOOST_TEST(rig.loop->faults() == 0u);
+  BOOST_TEST((rig.loop->state() == RtState::kBalancing));
+  BOOST_TEST(rig.standing());
 }

@@ -23,6 +23,11 @@
 //   loop:       period, clock (realtime | bus), priority, cpu, lock_memory,
 //               duration, calibrate, stand_up, stand_hold, stand_kp, stand_kd,
 //               stand_pose {actuator: rad}, damping_time, log, log_capacity
+//   walking:    enabled, min_balancing, max_plan_age, cpu, priority,
+//               scheduler: MpcSchedulerConfig (period: the MPC rate), mpc: LipmMpcConfig,
+//               reference: WalkingReferenceConfig (same keys as the Python bindings)
+//   commands:   address, port (0: no UDP channel), timeout,
+//               schedule [{t, walk, vx, vy, wz}, ...] (t: seconds since poise_rt's start)
 //
 // Units: SI (s, rad, N·m); durations in seconds.
 #pragma once
@@ -34,6 +39,8 @@
 #include <vector>
 
 #include "poise/control/balance/balance_controller.hpp"
+#include "poise/control/walking/mpc_scheduler.hpp"
+#include "poise/control/walking/walking_reference.hpp"
 #include "poise/drivers/bus/can_mit_bus.hpp"
 #include "poise/drivers/bus/ethercat_bus.hpp"
 #include "poise/drivers/can/can_udp_transport.hpp"
@@ -118,6 +125,44 @@ struct LoopSection {
   int log_capacity{8192};   ///< ring slots between the RT thread and the writer, power of two
 };
 
+/// Walking on poise_rt: the WalkingReference on the tick, the MPC scheduler
+/// on its own non-real-time thread (poise/rt/mpc_thread.hpp).
+struct WalkingSection {
+  bool enabled{false};      ///< false: poise_rt only stands (no walking reference attached)
+  /// A start is honoured only after this long in balancing [s], [0, 60]
+  /// (the controller's first moments after the stand-up settle the robot).
+  double min_balancing{0.5};
+  /// The tick wants a plan but the newest one is older than this → the gait's
+  /// stop (into balancing) [s], [2 · scheduler.period, 1]. Until then the tick
+  /// keeps following the last valid plan.
+  double max_plan_age{0.05};
+  int cpu{-1};              ///< pin the MPC thread to this CPU; −1 = no affinity
+  /// SCHED_FIFO priority of the MPC thread, below loop.priority (the tick
+  /// preempts it), so that ordinary processes do not delay the plans; 0 = the
+  /// default scheduler (no privileges needed).
+  int priority{0};
+  MpcSchedulerConfig scheduler;      ///< period = the MPC's rate (0.01 s: 100 Hz)
+  LipmMpcConfig mpc;
+  WalkingReferenceConfig reference;
+};
+
+/// One entry of a scripted command schedule (commands.schedule).
+struct ScheduledCommand {
+  double t{0.0};        ///< poise_rt's clock (tick × period since start) [s], ≥ 0, entries in order
+  bool walk{true};      ///< true: walk at the velocity; false: stop into balancing
+  WalkCommand command;  ///< vx, vy [m/s] (heading frame), wz [rad/s]
+};
+
+/// Walking commands from outside: UDP datagrams (walk_command_channel.hpp) and a script.
+struct CommandsSection {
+  std::string address{"127.0.0.1"};  ///< where the command channel listens (dotted quad)
+  std::uint16_t port{0};             ///< its UDP port; 0 = no channel (script only)
+  /// A walk whose last accepted datagram is older than this stops into
+  /// balancing [s], (0, 10] (the script's commands do not age).
+  double timeout{0.5};
+  std::vector<ScheduledCommand> schedule;
+};
+
 struct RtConfig {
   std::string source_path;  ///< the file it was loaded from (absolute)
   RobotSection robot;
@@ -125,6 +170,8 @@ struct RtConfig {
   BusSection bus;
   SafetySection safety;
   LoopSection loop;
+  WalkingSection walking;
+  CommandsSection commands;
 };
 
 /// Loads and validates the file (also the nested C++ validate()s: controller,

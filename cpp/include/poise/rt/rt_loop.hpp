@@ -8,6 +8,9 @@
 //   Calibrating ──(encoders finite and in range for `calibrate` s)──▶ StandingUp
 //   StandingUp ──(`stand_up` s: measured pose → stand_pose, smooth)──▶ StandHold
 //   StandHold ──(`stand_hold` s, then BalanceController::activate)──▶ Balancing
+//   Balancing ──(walking: the MPC thread's start, after walking.min_balancing s)──▶ Walking
+//   Walking ──(the gait back to standing: a commanded stop, a stale command, or a
+//              plan older than walking.max_plan_age)──▶ Balancing
 //   any ──(fault: watchdog, motor/sensor fault, bad encoder, tilt,
 //          controller fallback run, enable timeout)──▶ Damping (latched)
 //   any ──(stop requested: signal or loop.duration)──▶ Damping ──(`damping_time`)──▶ Disabled
@@ -15,7 +18,11 @@
 // Commands: Enabling and Damping send joint damping (τ = 0, kd = the
 // controller's damping_kd, actuator space); Calibrating holds the pose
 // measured on entry, StandingUp/StandHold a joint PD (stand_kp, stand_kd);
-// Balancing the BalanceController's command. The bus enforces the final
+// Balancing and Walking the BalanceController's command (with walking
+// enabled its references come from the WalkingReference, whose plans the MPC
+// thread posts through the PlanMailbox; the tick never waits for one: it
+// follows the last valid plan, and past walking.max_plan_age asks the gait
+// for its stop). The bus enforces the final
 // limits (never NaN, |τ| ≤ its channel's torque_limit); the loop counts what
 // the bus had to fix.
 //
@@ -32,9 +39,13 @@
 
 #include "poise/common/robot_io.hpp"
 #include "poise/control/balance/balance_controller.hpp"
+#include "poise/control/walking/mpc_scheduler.hpp"
+#include "poise/control/walking/plan_mailbox.hpp"
+#include "poise/control/walking/walking_reference.hpp"
 #include "poise/drivers/bus/actuator_bus.hpp"
 #include "poise/model/robot_model.hpp"
 #include "poise/rt/latency_histogram.hpp"
+#include "poise/rt/latest_value.hpp"
 #include "poise/rt/log_ring.hpp"
 #include "poise/rt/rt_config.hpp"
 
@@ -49,8 +60,9 @@ enum class RtState : std::uint8_t {
   kBalancing,
   kDamping,
   kDisabled,
+  kWalking,  ///< last, so that the other states keep their numbers in logs
 };
-constexpr int kNumRtStates = 7;
+constexpr int kNumRtStates = 8;
 const char* to_string(RtState s) noexcept;
 
 /// Why the loop went to damping (bits, latched in RtLoop::faults()).
@@ -82,6 +94,28 @@ struct RtCounters {
   /// the loop up with another process on the same machine (the virtual robot).
   std::array<std::int64_t, kNumRtStates> state_entry_monotonic_ns{};
   std::array<std::uint64_t, rt_fault::kCount> fault_tick{};    ///< first tick of each fault (0 = never, else tick + 1)
+  // walking
+  std::uint64_t walking_ticks{0};    ///< ticks in Walking
+  std::uint64_t walks{0};            ///< entries into Walking
+  std::uint64_t walks_ended{0};      ///< Walking → Balancing
+  std::uint64_t gait_starts{0};      ///< starts applied to the gait
+  std::uint64_t gait_stops{0};       ///< stops applied to the gait (the MPC thread's)
+  std::uint64_t starts_refused{0};   ///< starts outside Balancing or before walking.min_balancing
+  std::uint64_t plan_timeouts{0};    ///< the gait stopped for a plan older than walking.max_plan_age
+  std::uint64_t plans_fetched{0};    ///< new plans the tick took from the mailbox
+  double last_walk_start{-1.0};      ///< tick clock of the last entry into Walking [s] (−1: none)
+  double last_walk_end{-1.0};        ///< of the last Walking → Balancing [s]
+  double max_plan_age{0.0};          ///< the largest plan age the tick used while a plan was wanted [s]
+};
+
+/// What the tick publishes for the MPC thread after every controller update
+/// (LatestValue: the thread reads the newest).
+struct TickSnapshot {
+  GaitSnapshot gait;
+  double t{0.0};                     ///< the tick clock [s]
+  std::int64_t monotonic_ns{0};      ///< CLOCK_MONOTONIC at publication [ns]
+  RtState state{RtState::kEnabling};
+  bool start_allowed{false};         ///< Balancing for at least walking.min_balancing
 };
 
 class RtLoop {
@@ -116,6 +150,16 @@ class RtLoop {
   const ActuatorCommand& command() const noexcept { return cmd_; }
   double time() const noexcept { return time_; }
 
+  // Walking (walking.enabled): the hand-overs with the MPC thread.
+  bool walkingEnabled() const noexcept { return walking_ != nullptr; }
+  /// Tick → MPC thread (the thread is the only reader).
+  LatestValue<TickSnapshot>& tickSnapshots() noexcept { return snapshots_; }
+  /// MPC thread → tick: the gait's start / stop (the thread is the only writer).
+  LatestValue<GaitCommand>& gaitCommands() noexcept { return gait_commands_; }
+  /// MPC thread → tick: the plans (the thread is the only writer). Precondition: walkingEnabled().
+  PlanMailbox& planMailbox() noexcept { return *mailbox_; }
+  const WalkingReference* walking() const noexcept { return walking_.get(); }
+
  private:
   void enter(RtState s) noexcept;
   void raise(std::uint32_t fault) noexcept;
@@ -125,6 +169,8 @@ class RtLoop {
   double estimatedTilt() const noexcept;  // angle of the estimated base z axis from vertical [rad]
   void dampingCommand() noexcept;
   void poseCommand(const VecX& q_des, const VecX& v_des, double kp, double kd) noexcept;
+  void applyGaitCommand() noexcept;   // the MPC thread's newest start / stop
+  void superviseWalking() noexcept;   // Balancing ↔ Walking, the plan's age, the snapshot
   void log(bus::BusReadStatus rs, bus::BusWriteStatus ws, ControllerStatus cs, std::int64_t compute_ns,
            std::int64_t wake_ns, std::int64_t read_wait_ns) noexcept;
 
@@ -153,6 +199,15 @@ class RtLoop {
   std::atomic<bool> stop_requested_{false};
   RtCounters counters_;
   LatencyHistogram compute_, wake_;
+  // walking (null when walking.enabled is false)
+  std::unique_ptr<PlanMailbox> mailbox_;
+  std::unique_ptr<WalkingReference> walking_;
+  LatestValue<TickSnapshot> snapshots_;
+  LatestValue<GaitCommand> gait_commands_;
+  std::uint64_t plan_sequence_{0};  // of the newest plan the tick took
+  double plan_time_{0.0};           // tick clock when it arrived [s]
+  double wanted_since_{-1.0};       // since when the tick wants a plan (−1: it does not) [s]
+  bool plan_timed_out_{false};      // the gait's stop was asked for a stale plan (until standing)
 };
 
 }  // namespace rt

@@ -5,15 +5,18 @@
 //
 //   RtSession s(config);      // configure time: may throw (names the field)
 //   s.run();                  // the RT loop on the calling thread, until Disabled
+//                             // (walking: the MPC thread beside it, mpc_thread.hpp)
 //   s.summaryJson();          // what happened: states, faults, counters, timing
 #pragma once
 
 #include <memory>
+#include <sstream>
 #include <string>
 
 #include "poise/drivers/bus/actuator_bus.hpp"
 #include "poise/drivers/can/can_transport.hpp"
 #include "poise/rt/log_ring.hpp"
+#include "poise/rt/mpc_thread.hpp"
 #include "poise/rt/realtime_thread.hpp"
 #include "poise/rt/rt_config.hpp"
 #include "poise/rt/rt_loop.hpp"
@@ -43,17 +46,22 @@ class RtSession {
   void requestStop() noexcept { loop_->requestStop(); }
 
   const RtLoop& loop() const { return *loop_; }
+  /// The walking planner (nullptr unless walking.enabled).
+  const MpcThread* mpcThread() const { return mpc_.get(); }
   const RealtimeReport& realtimeReport() const { return rt_report_; }
   /// The run as one JSON object (see poise_rt --help). Not RT-safe.
   std::string summaryJson() const;
 
  private:
+  void walkingJson(std::ostringstream& o) const;
+
   RtConfig config_;
   std::unique_ptr<RobotModel> model_;
   BusHandle bus_;
   std::unique_ptr<LogRing> ring_;
   std::unique_ptr<LogWriter> writer_;
   std::unique_ptr<RtLoop> loop_;
+  std::unique_ptr<MpcThread> mpc_;
   RealtimeReport rt_report_;
   double wall_s_{0.0};
   std::uint64_t overruns_{0};

@@ -106,6 +106,11 @@ struct VirtualRobotOptions {
   std::string bind_address{"127.0.0.1"};  ///< whatever the config says (a virtual robot is local)
   std::uint32_t set_timeout_us{300};   ///< CAN lockstep: step an incomplete set after this [µs], 1..100000
   std::uint32_t poll_timeout_us{2000}; ///< longest wait before run() looks at stop() again [µs], 1..1000000
+  /// Ground truth for evaluation: the true CoM is recorded every this many
+  /// sim seconds [s], [0.001, 10] (VirtualRobotSummary::com_trajectory) ...
+  double trajectory_period{0.1};
+  /// ... into this many preallocated samples, [0, 10⁷] (0: none; when full, recording stops).
+  std::size_t trajectory_capacity{36000};
 
   /// Throws std::invalid_argument naming the field, the value and what was
   /// expected (the bus configs are validated by their emulators). Not RT-safe.
@@ -148,6 +153,13 @@ struct VirtualRobotCounters {
   }
 };
 
+/// One ground-truth sample: the true CoM (the floating body's subtree), world frame.
+struct TrajectorySample {
+  double t{0.0};          ///< sim time [s]
+  double monotonic{0.0};  ///< CLOCK_MONOTONIC [s] (to line up with poise_rt's states_monotonic_s)
+  Vec3 com{Vec3::Zero()}; ///< [m]
+};
+
 struct VirtualRobotSummary {
   bool fell{false};
   std::string fall_reason;       ///< "" if it did not fall
@@ -159,6 +171,7 @@ struct VirtualRobotSummary {
   double wall_time{0.0};         ///< [s] of run()
   double max_abs_torque{0.0};    ///< largest |τ| applied to MuJoCo [N·m]
   VirtualRobotCounters counters;
+  std::vector<TrajectorySample> com_trajectory;  ///< every trajectory_period from the first step
 };
 
 class VirtualRobot {
@@ -218,6 +231,8 @@ class VirtualRobot {
   double fall_time_{-1.0};
   double fall_monotonic_{-1.0};
   double max_abs_torque_{0.0};
+  std::vector<TrajectorySample> trajectory_;  // reserved at construction
+  double next_sample_{0.0};                   // sim time of the next trajectory sample [s]
   VirtualRobotCounters counters_;
   std::atomic<bool> stop_{false};
   std::atomic<bool> running_{false};
