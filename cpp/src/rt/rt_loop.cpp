@@ -48,7 +48,7 @@ std::uint32_t expectedDevices(const BusSection& b, int n) {
   return bits;
 }
 
-constexpr int kFixedColumns = 58;  // columns before the per-actuator ones (see logColumns)
+constexpr int kFixedColumns = 60;  // columns before the per-actuator ones (see logColumns)
 
 }  // namespace
 
@@ -65,14 +65,17 @@ std::vector<std::string> RtLoop::logColumns(const RtConfig& config) {
                                 // walking (gait_phase −1 without walking): GaitPhase, the plan's ZMP and
                                 // the measured one (world [m]), the age of the plan in use [s]
                                 "gait_phase", "step_index", "zmp_ref_x", "zmp_ref_y", "zmp_meas_x", "zmp_meas_y",
-                                "plan_age"};
+                                "plan_age",
+                                // the compute time's parts [µs]: BalanceController::update, the bus write
+                                "controller_us", "write_us"};
   for (const auto& a : config.robot.actuator_names)
     for (const char* prefix : {"pos_", "vel_", "tau_", "qdes_"}) c.push_back(prefix + a);
   return c;
 }
 
 RtLoop::RtLoop(const RtConfig& config, const RobotModel& model, bus::ActuatorBus& bus, LogRing* ring)
-    : config_(config), bus_(bus), ring_(ring), compute_(1000, 20'000'000), wake_(1000, 20'000'000) {
+    : config_(config), bus_(bus), ring_(ring), compute_(1000, 20'000'000), wake_(1000, 20'000'000),
+      controller_time_(1000, 20'000'000), write_time_(1000, 20'000'000) {
   n_ = static_cast<int>(config_.robot.actuator_names.size());
   if (bus_.numActuators() != n_)
     throw std::invalid_argument("RtLoop: the bus has " + std::to_string(bus_.numActuators()) +
@@ -279,6 +282,7 @@ void RtLoop::tick(std::uint64_t tick, std::int64_t wake_latency_ns) noexcept {
 
   const bus::BusReadStatus rs = bus_.read(frame_);
   const std::int64_t t0 = steadyNs();  // compute time: from the frame's arrival to the command's departure
+  controller_ns_ = write_ns_ = 0;
   const std::int64_t read_wait_ns = t0 - t_start;
   if (rs == bus::BusReadStatus::kOk) ++counters_.frames_ok;
   else if (rs == bus::BusReadStatus::kPartial) ++counters_.frames_partial;
@@ -345,7 +349,9 @@ void RtLoop::tick(std::uint64_t tick, std::int64_t wake_latency_ns) noexcept {
       ++counters_.controller_ticks;
       if (state_ == RtState::kWalking) ++counters_.walking_ticks;
       applyGaitCommand();
+      const std::int64_t c0 = steadyNs();
       cs = controller_->update(frame_, cmd_);
+      controller_ns_ = steadyNs() - c0;
       if (cs != ControllerStatus::kOk) {
         ++counters_.controller_fallbacks;
         if (++fallback_run_ >= config_.safety.fallback_ticks_to_damping) raise(rt_fault::kControllerFallback);
@@ -376,12 +382,16 @@ void RtLoop::tick(std::uint64_t tick, std::int64_t wake_latency_ns) noexcept {
 
   bus::BusWriteStatus ws = bus::BusWriteStatus::kOk;
   if (state_ != RtState::kDisabled) {
+    const std::int64_t w0 = steadyNs();
     ws = bus_.write(cmd_);
+    write_ns_ = steadyNs() - w0;
     if (ws == bus::BusWriteStatus::kSanitized) ++counters_.commands_fixed;
     else if (ws != bus::BusWriteStatus::kOk) ++counters_.write_failures;
   }
   const std::int64_t compute_ns = steadyNs() - t0;
   compute_.add(compute_ns);
+  if (controller_ns_ > 0) controller_time_.add(controller_ns_);
+  write_time_.add(write_ns_);
   if (config_.loop.clock == LoopClock::kRealtime) wake_.add(wake_latency_ns);
   log(rs, ws, cs, compute_ns, wake_latency_ns, read_wait_ns);
 }
@@ -442,6 +452,8 @@ void RtLoop::log(bus::BusReadStatus rs, bus::BusWriteStatus ws, ControllerStatus
       v[51] = -1.0;
       for (int k = 52; k < 58; ++k) v[k] = 0.0;
     }
+    v[58] = 1e-3 * static_cast<double>(controller_ns_);
+    v[59] = 1e-3 * static_cast<double>(write_ns_);
     double* a = v + kFixedColumns;
     for (int i = 0; i < n_; ++i, a += 4) {
       a[0] = frame_.encoder_position[i];

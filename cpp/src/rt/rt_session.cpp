@@ -209,6 +209,10 @@ std::string RtSession::summaryJson() const {
   histogramJson(o, "compute", l.computeTime());
   o << ", ";
   histogramJson(o, "wake_latency", l.wakeLatency());
+  o << ", ";
+  histogramJson(o, "controller_update", l.controllerTime());
+  o << ", ";
+  histogramJson(o, "bus_write", l.writeTime());
   o << "}";
   walkingJson(o);
   o << ",\n  \"realtime\": {\"memory_locked\": " << (rt_report_.memory_locked ? "true" : "false")

@@ -145,6 +145,9 @@ class RtLoop {
   /// command's departure (write() returned) [ns].
   const LatencyHistogram& computeTime() const noexcept { return compute_; }
   const LatencyHistogram& wakeLatency() const noexcept { return wake_; }
+  /// The compute time's parts [ns]: BalanceController::update (Balancing / Walking ticks), the bus write.
+  const LatencyHistogram& controllerTime() const noexcept { return controller_time_; }
+  const LatencyHistogram& writeTime() const noexcept { return write_time_; }
   const BalanceController& controller() const noexcept { return *controller_; }
   const SensorFrame& frame() const noexcept { return frame_; }
   const ActuatorCommand& command() const noexcept { return cmd_; }
@@ -198,7 +201,8 @@ class RtLoop {
   bool watchdog_armed_{false};  // once every device answered (end of Enabling)
   std::atomic<bool> stop_requested_{false};
   RtCounters counters_;
-  LatencyHistogram compute_, wake_;
+  LatencyHistogram compute_, wake_, controller_time_, write_time_;
+  std::int64_t controller_ns_{0}, write_ns_{0};  // this tick's parts of the compute time
   // walking (null when walking.enabled is false)
   std::unique_ptr<PlanMailbox> mailbox_;
   std::unique_ptr<WalkingReference> walking_;
