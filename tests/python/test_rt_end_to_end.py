@@ -56,9 +56,10 @@ def test_poise_rt_keeps_the_virtual_robot_standing(tmp_path, bus):
 
 # CAN: 10 % of the command frames (one per motor) and 10 % of the reply datagrams.
 # EtherCAT: one LRW frame per cycle carries every device, so 10 % of the cycles
-# (5 % lost on the way out, 5 % on the way back). Five lost cycles in a row are
-# 5 ms of silence, which the watchdog must (and does) act on: at 10 % cycle
-# loss that happens with p = 1e-5 per tick — once per ~100 s on average.
+# (5 % lost on the way out, 5 % on the way back). Five lost cycles in a row (5 ms
+# of silence) happen about once per 100 s at 10 % cycle loss, so EtherCAT's
+# watchdog is sized from its loss: 11 cycles (poise.rt.config.silence_budget:
+# one false trip in ~3 years at 10 %, a real silence caught in 11 ms).
 @pytest.mark.parametrize("bus, loss", [("can_mit", ["--loss", "0.1"]),
                                        ("ethercat", ["--loss-to-robot", "0.05", "--loss-to-controller", "0.05"])])
 def test_ten_percent_random_frame_loss_keeps_the_robot_standing(tmp_path, bus, loss):
@@ -78,8 +79,9 @@ def test_ten_percent_random_frame_loss_keeps_the_robot_standing(tmp_path, bus, l
     assert vr["max_abs_torque_Nm"] <= _torque_limit(data) + 1e-9
 
 
-def test_silence_puts_poise_rt_in_damping_within_two_ticks_of_5ms(tmp_path):
-    cfg, data = _config(tmp_path, "can_mit")
+@pytest.mark.parametrize("bus, ticks", [("can_mit", 5), ("ethercat", 11)])
+def test_silence_puts_poise_rt_in_damping_within_two_ticks_of_the_watchdog(tmp_path, bus, ticks):
+    cfg, data = _config(tmp_path, bus)
     # the robot stops answering (its process ends) 1.5 s after the first command
     r = run_pair(cfg, 3.0, tmp_path / "pair", vr_args=["--duration", "1.5"], timeout=120)
     rt = r["rt"]
@@ -89,7 +91,7 @@ def test_silence_puts_poise_rt_in_damping_within_two_ticks_of_5ms(tmp_path):
     damping = np.flatnonzero(log["state"] == DAMPING)
     last_heard = heard[heard < damping[0]][-1]
     timeout_ticks = round(data["safety"]["watchdog_timeout"] / data["loop"]["period"])
-    assert timeout_ticks == 5
+    assert timeout_ticks == ticks
     assert timeout_ticks <= damping[0] - last_heard <= timeout_ticks + 2
     assert log["state"][damping[0] - 1] == BALANCING  # it was balancing until then
     # damping commands: no feed-forward, no stiffness

@@ -37,6 +37,27 @@ def _ankle(g) -> dict:
 #: 25 ms stall of the robot reads as "5 ms of silence". (Realtime: 500 µs.)
 LOCKSTEP_READ_TIMEOUT_US = 5000
 
+#: The whole-bus watchdog must ride through random loss without a false trip: a cycle in which no
+#: device answers (EtherCAT: its one frame, carrying every device, lost; CAN: every motor's reply lost
+#: at once) with probability DESIGN_CYCLE_LOSS, independently, and at most one false trip per
+#: FALSE_TRIP_INTERVAL_S of running.
+DESIGN_CYCLE_LOSS = {"ethercat": 0.1, "can_mit": 0.1 ** 4}  # CAN: ≥ 4 independent frames per cycle
+FALSE_TRIP_INTERVAL_S = 3.15e7  # a year
+
+
+def silence_budget(period: float, loss: float, interval: float = FALSE_TRIP_INTERVAL_S) -> int:
+    """The watchdog's silence in cycles: the smallest T with (1 − loss) · loss^T / period ≤ 1 / interval,
+    the rate at which T lost cycles in a row (a false trip) begin. A real silence is caught after T cycles."""
+    if not (0.0 < loss < 1.0 and period > 0.0 and interval > 0.0):
+        raise ValueError(f"silence_budget(period={period}, loss={loss}, interval={interval}): expected loss in (0, 1)")
+    return max(1, math.ceil(math.log(period / (interval * (1.0 - loss))) / math.log(loss) - 1e-9))
+
+
+def watchdog_timeout(bus: str, period: float) -> float:
+    """safety.watchdog_timeout for `bus`: silence_budget cycles, at least 5 ms (the CAN figure).
+    EtherCAT at 1 kHz: 11 cycles (10 % cycle loss: one false trip in ~3 years; a silence caught in 11 ms)."""
+    return round(max(0.005, silence_budget(period, DESIGN_CYCLE_LOSS[bus]) * period), 9)
+
 
 def walking_section(desc, cfg, *, enabled: bool = True) -> dict:
     """poise_rt's `walking:` section for the robot `desc` and its controller configuration `cfg`: the walking
@@ -109,7 +130,7 @@ def rt_config_data(*, robot="pa45", bus: str = "can_mit", port: int = 47000, loc
                          "slave_port": port + 2, "drives": drives, "imu": True, "foot_ft": True,
                          "read_timeout_us": LOCKSTEP_READ_TIMEOUT_US if lockstep else 500, "mode": "cst"},
         },
-        "safety": {"watchdog_timeout": 0.005, "device_timeout": 0.02, "max_base_tilt": 0.8, "fault_ticks_to_damping": 1,
+        "safety": {"watchdog_timeout": watchdog_timeout(bus, float(cfg.dt)), "device_timeout": 0.02, "max_base_tilt": 0.8, "fault_ticks_to_damping": 1,
                    "fallback_ticks_to_damping": 20, "encoder_range_margin": 0.1},
         "loop": {"period": float(cfg.dt), "clock": "bus" if lockstep else "realtime", "priority": 80, "cpu": -1,
                  "lock_memory": True, "duration": 0.0, "enable_timeout": 1.0, "calibrate": 0.05, "stand_up": 1.0,
