@@ -42,7 +42,7 @@ def test_poise_rt_walks_the_virtual_robot_at_the_commanded_speed(tmp_path, bus):
     rt, w = r["rt"], r["walking"]
     assert rt["faults"] == {} and r["stood"], (rt["faults"], r["vr"]["fall_reason"])
     # walking until the shutdown (damping then: a robot out of its gantry sinks and falls after it)
-    assert w["walked"] and (w["fall_time_s"] is None or w["fall_time_s"] > w["steady_window_s"][1])
+    assert w["walked"] and not w["fell_while_walking"]
     assert abs(rt["states"]["walking"] - 1.15) < 0.05       # balancing + walking.min_balancing
     assert _events(rt) == ["start", "left_control"]          # the shutdown came while walking
     assert 0.40 < w["speed_mps"] < 0.55                      # steady part, the true CoM

@@ -154,10 +154,12 @@ void RtLoop::superviseWalking() noexcept {
     enter(RtState::kWalking);
     ++counters_.walks;
     counters_.last_walk_start = time_;
+    counters_.last_walk_start_monotonic_ns = monotonicNs();
   } else if (state_ == RtState::kWalking && phase == GaitPhase::kStanding) {
     enter(RtState::kBalancing);
     ++counters_.walks_ended;
     counters_.last_walk_end = time_;
+    counters_.last_walk_end_monotonic_ns = monotonicNs();
     plan_timed_out_ = false;
   }
   // The plan in use: the tick keeps following the last valid one; a plan wanted

@@ -125,7 +125,9 @@ void RtSession::walkingJson(std::ostringstream& o) const {
   const MpcThreadCounters& tc = mpc_->counters();
   o << ", \"walks\": " << c.walks << ", \"walks_ended\": " << c.walks_ended
     << ", \"walking_s\": " << static_cast<double>(c.walking_ticks) * dt << ", \"last_walk_start_s\": " << c.last_walk_start
-    << ", \"last_walk_end_s\": " << c.last_walk_end << ", \"gait_starts\": " << c.gait_starts
+    << ", \"last_walk_end_s\": " << c.last_walk_end << ", \"last_walk_start_monotonic_s\": "
+    << 1e-9 * static_cast<double>(c.last_walk_start_monotonic_ns) << ", \"last_walk_end_monotonic_s\": "
+    << 1e-9 * static_cast<double>(c.last_walk_end_monotonic_ns) << ", \"gait_starts\": " << c.gait_starts
     << ", \"gait_stops\": " << c.gait_stops << ", \"starts_refused\": " << c.starts_refused
     << ", \"plan_timeouts\": " << c.plan_timeouts << ", \"plans_fetched\": " << c.plans_fetched
     << ", \"max_plan_age_s\": " << c.max_plan_age << ", \"final_gait_phase\": "

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import pathlib
 import signal
@@ -98,24 +99,35 @@ def _drive_commands(rt, clock, commander, walk, stand_after, pause_after, prelud
 
 
 def walking_figures(rt_summary: dict, vr_summary: dict, log: dict | None, *, steady_after: float = 2.0) -> dict:
-    """walked, speed_mps, zmp_err_max_mm, fall time of a walking pair (see the module docstring)."""
+    """walked, speed_mps, zmp_err_max_mm, fall time of a walking pair's last walk (see the module docstring).
+
+    The two processes' clocks differ (the robot's stops while a command set is lost), so the walk is lined up
+    with the robot's trajectory through CLOCK_MONOTONIC, which both stamp; the log's figures use poise_rt's clock."""
     w = rt_summary.get("walking", {})
     out = {"walked": False, "walking_s": w.get("walking_s", 0.0), "steps": w.get("steps", 0),
            "speed_mps": None, "zmp_err_max_mm": None, "zmp_err_rms_mm": None,
-           "fall_time_s": vr_summary.get("fall_time_s"), "steady_window_s": None}
+           "fall_time_s": vr_summary.get("fall_time_s"), "fell_while_walking": False, "steady_window_s": None}
     if not w.get("walks"):
         return out
-    start = rt_summary["states"]["walking"]
-    end = w["last_walk_end_s"] if w["last_walk_end_s"] > start else None
-    if end is None:  # still walking when poise_rt left control
-        end = min(rt_summary["states"].get(k, rt_summary["duration_s"]) for k in ("damping", "disabled"))
+    mono = rt_summary["states_monotonic_s"]
+    start, start_m = w["last_walk_start_s"], w["last_walk_start_monotonic_s"]
+    if w["last_walk_end_s"] > start:
+        end, end_m = w["last_walk_end_s"], w["last_walk_end_monotonic_s"]
+    else:  # still walking when poise_rt left control (a fault, the shutdown)
+        left = min((k for k in ("damping", "disabled") if k in rt_summary["states"]), key=rt_summary["states"].get,
+                   default=None)
+        end = rt_summary["states"][left] if left else rt_summary["duration_s"]
+        end_m = mono[left] if left else math.inf
     t0, t1 = start + steady_after, end
     out["steady_window_s"] = [t0, t1]
     traj = np.asarray(vr_summary.get("com_trajectory", {}).get("rows", []), dtype=float).reshape(-1, 5)
-    win = (traj[:, 0] >= t0) & (traj[:, 0] <= t1) if traj.size else np.zeros(0, bool)
-    if win.sum() >= 2:
-        x, t = traj[win, 2], traj[win, 0]
-        out["speed_mps"] = float((x[-1] - x[0]) / (t[-1] - t[0]))
+    if len(traj) >= 2:
+        s0 = float(np.interp(start_m, traj[:, 1], traj[:, 0])) + steady_after
+        s1 = float(np.interp(min(end_m, traj[-1, 1]), traj[:, 1], traj[:, 0]))
+        win = (traj[:, 0] >= s0) & (traj[:, 0] <= s1)
+        if win.sum() >= 2:
+            x, t = traj[win, 2], traj[win, 0]
+            out["speed_mps"] = float((x[-1] - x[0]) / (t[-1] - t[0]))
     if log is not None:
         from .. import _core
         ss = ((log["gait_phase"] == int(_core.GaitPhase.single_support.value)) & (log["t"] >= t0) & (log["t"] <= t1))
@@ -124,8 +136,9 @@ def walking_figures(rt_summary: dict, vr_summary: dict, log: dict | None, *, ste
                                    log["zmp_meas_y"][ss] - log["zmp_ref_y"][ss]])
             out["zmp_err_max_mm"] = [float(v) for v in np.abs(e).max(axis=1)]
             out["zmp_err_rms_mm"] = [float(v) for v in np.sqrt((e ** 2).mean(axis=1))]
-    fell = vr_summary.get("fall_time_s")
-    out["walked"] = bool(out["walking_s"] > steady_after and (fell is None or fell > t1))
+    fell_m = vr_summary.get("fall_monotonic_s")
+    out["fell_while_walking"] = bool(fell_m is not None and start_m < fell_m <= end_m)
+    out["walked"] = bool(out["walking_s"] > steady_after and not out["fell_while_walking"])
     return out
 
 
@@ -197,7 +210,8 @@ def run_pair(config, duration: float, out, *, vr_args=(), rt_args=(), realtime: 
                                                      None if fell_at is None else fell_at - left_balancing}
                                               | ({} if walking is None else {
                                                   k: walking[k] for k in ("walked", "speed_mps", "zmp_err_max_mm",
-                                                                          "zmp_err_rms_mm", "fall_time_s", "walking_s",
+                                                                          "zmp_err_rms_mm", "fall_time_s",
+                                                                          "fell_while_walking", "walking_s",
                                                                           "steps", "steady_window_s")}
                                                  | {"walk_events": rt_summary["walking"]["events"],
                                                     "compute_us": rt_summary["timing_us"]["compute"]}),

@@ -105,6 +105,8 @@ struct RtCounters {
   std::uint64_t plans_fetched{0};    ///< new plans the tick took from the mailbox
   double last_walk_start{-1.0};      ///< tick clock of the last entry into Walking [s] (−1: none)
   double last_walk_end{-1.0};        ///< of the last Walking → Balancing [s]
+  std::int64_t last_walk_start_monotonic_ns{0};  ///< CLOCK_MONOTONIC of those two [ns] (0: none), to line
+  std::int64_t last_walk_end_monotonic_ns{0};    ///< them up with the virtual robot's clock
   double max_plan_age{0.0};          ///< the largest plan age the tick used while a plan was wanted [s]
 };
 
