@@ -1,6 +1,6 @@
 """Planning figures.
 
-mpc.solve — one LipmMpc.solve with the default configuration (seed 000's
+mpc.solve — one LipmMpc.solve with the default configuration (the Parallel Ankle Kinematics and Momentum Coordination paper's
 table: N = 10 steps of T_s = 0.4 s; 20 QP variables, 20 inequality rows),
 warm-started as in the closed loop: a LIPM walker at 0.48 m/s re-planned at
 100 Hz, so the state changes slowly between solves and the stance foot

@@ -5,7 +5,7 @@
 #  2. the C++ controller standing the closed-chain pa45 in MuJoCo, pushed
 #     forward then sideways → demo_out/stand/ (summary.json, log.parquet,
 #     qpos_frames.parquet, stand.png, wrench.png, stand.mp4)
-#  3. pa45 walking at 0.48 m/s (seed 000's speed) for 20 s, pushed forward
+#  3. pa45 walking at 0.48 m/s (the Parallel Ankle Kinematics and Momentum Coordination paper's speed) for 20 s, pushed forward
 #     (4 N·s) at 10 s → demo_out/walk/ (summary.json, log.parquet,
 #     qpos_frames.parquet, walk.png, torques.png, walk.mp4)
 # Extra arguments go to `poise demo`.

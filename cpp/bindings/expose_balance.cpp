@@ -15,7 +15,7 @@ namespace poise::bindings {
 
 void expose_balance(py::module_& m) {
   py::class_<MomentumCoordinationConfig> momentum(m, "MomentumCoordinationConfig",
-                                                  "Three-stage momentum coordination (seed 000 §3.3)");
+                                                  "Three-stage momentum coordination (Parallel Ankle Kinematics and Momentum Coordination §3.3)");
   momentum.def(py::init<>());
   defFields(momentum);
   momentum.def("validate", &MomentumCoordinationConfig::validate);
@@ -55,7 +55,7 @@ void expose_balance(py::module_& m) {
   push.def("validate", &PushRecoveryConfig::validate);
 
   py::class_<TorsoAttitudeConfig> attitude(m, "TorsoAttitudeConfig",
-                                           "Upper-body attitude law (seed 004 §III-C): ω_d = K_p e − K_d ω_t + K_i ∫e, "
+                                           "Upper-body attitude law (Foot Tilting §III-C): ω_d = K_p e − K_d ω_t + K_i ∫e, "
                                            "R_d ← exp(ω_d T) R_d, the WBC torso task's reference");
   attitude.def(py::init<>());
   defFields(attitude);

@@ -38,14 +38,14 @@ void expose_planning(py::module_& m) {
       .value("right", FootSide::kRight);
   py::enum_<VelocityCost>(m, "VelocityCost", "Which CoM velocity the MPC's Q term tracks")
       .value("step_average", VelocityCost::kStepAverage, "(c_{k+1} − c_k) / T_s: the walking speed (default)")
-      .value("boundary", VelocityCost::kBoundary, "ċ at the end of each step (seed 000's literal reading)");
+      .value("boundary", VelocityCost::kBoundary, "ċ at the end of each step (the Parallel Ankle Kinematics and Momentum Coordination paper's literal reading)");
   py::enum_<LipmMpcStatus>(m, "LipmMpcStatus")
       .value("solved", LipmMpcStatus::kSolved)
       .value("not_converged", LipmMpcStatus::kNotConverged, "plan = nominal footsteps projected onto the reachable set")
       .value("invalid_input", LipmMpcStatus::kInvalidInput, "non-finite input: the previous plan is kept");
 
   py::class_<LipmMpcConfig> cfg(m, "LipmMpcConfig",
-                                "LIPM footstep MPC parameters (seed 000 §4.1 defaults, max_step_length 0.25 m so that "
+                                "LIPM footstep MPC parameters (Parallel Ankle Kinematics and Momentum Coordination §4.1 defaults, max_step_length 0.25 m so that "
                                 "0.48 m/s is reachable); validated by LipmMpc(config)");
   cfg.def(py::init<>());
   defFields(cfg);

@@ -72,5 +72,5 @@ def test_bound_attributes_carry_the_unit_and_range_of_the_list():
 
 
 def test_the_rt_state_and_fault_names_are_the_cpp_ones():
-    assert rt.STATES == tuple(_core.RT_STATES) and rt.STATES[0] == "enabling" and rt.STATES[-1] == "disabled"
+    assert rt.STATES == tuple(_core.RT_STATES) and rt.STATES[0] == "enabling" and {"disabled", "walking"} <= set(rt.STATES)
     assert rt.FAULTS == tuple(_core.RT_FAULTS) and rt.FAULTS[0] == "watchdog" and len(rt.FAULTS) == 8

@@ -70,12 +70,18 @@ def test_pa45_variants_stand_pushed_on_derived_defaults(name):
     assert s["qp_failures"] == 0
 
 
-# G1 walks 20 s on noise seeds 1 and 2 but falls at 14.7 / 17.0 s on seeds 3 / 4 (its ±3 cm soles): its test
-# walks the 10 s it walks on every seed; the others walk 20 s on seeds 1–4.
-@pytest.mark.parametrize("robot, duration", [("pa45-serial", 20.0), ("pa45-small", 20.0), ("g1", 10.0),
+# Each walks 20 s on noise seeds 1–4. G1's waist pitches and rolls: its pelvis stays within a few degrees of its
+# torso only through the waist's posture while walking (walking_waist_posture_weight_scale), 30° off without it.
+@pytest.mark.parametrize("robot, duration", [("pa45-serial", 20.0), ("pa45-small", 20.0), ("g1", 20.0),
                                              ("talos", 20.0)])
 def test_untuned_robots_walk(vendor_robots, robot, duration):
     path = vendor_robots.get(robot, robot)
-    s = run_walk(0.3, duration, robot=path).summary
+    result = run_walk(0.3, duration, robot=path)
+    s = result.summary
     assert not s["fell"], s["fall_reason"]
     assert s["speed_mps"] == pytest.approx(0.3, abs=0.06)
+    assert s["walking_weight_scales"]["waist_posture"] == 1.0  # the derived default
+    if robot == "g1":  # the pelvis held upright: measured within ±5°, -30° with the waist's posture soft
+        w, x, y, z = np.asarray(poise._core.closed_loop_log_arrays(result.log)["base_quat_true"])
+        pitch = np.degrees(np.arcsin(np.clip(2 * (w * y - z * x), -1.0, 1.0)))
+        assert np.abs(pitch).max() < 10.0

@@ -1,4 +1,4 @@
-"""The torso attitude law (seed 004 §III-C) in the closed loop: after a push it
+"""The torso attitude law (Foot Tilting §III-C) in the closed loop: after a push it
 brings the torso back upright, where the fixed standing reference it replaces
 leaves an offset; it is configurable from YAML and validated there."""
 import numpy as np

@@ -1,4 +1,4 @@
-// ZMP / CoP from contact wrenches (seed 000 §3.2). RT-safe: no allocation.
+// ZMP / CoP from contact wrenches (Parallel Ankle Kinematics and Momentum Coordination §3.2). RT-safe: no allocation.
 #include "poise/dynamics/zmp.hpp"
 
 namespace poise {

@@ -16,8 +16,8 @@ target_link_libraries(poise_closed_loop PUBLIC poise_sim poise_balance poise_wal
 target_compile_options(poise_closed_loop PRIVATE -Wall -Wextra)
 
 # The MuJoCo robot behind the real bus protocols (CAN MIT over CAN-over-UDP,
-# EtherCAT-style over UDP) with fault injection. poise_balance only for the
-# headers of rt_config.hpp (the shared YAML contract); nothing of it is called.
+# EtherCAT-style over UDP) with fault injection, configured by the same
+# RtConfig as poise_rt (poise_config).
 add_library(poise_virtual_robot STATIC virtual_robot.cpp)
-target_link_libraries(poise_virtual_robot PUBLIC poise_sim poise_emulation poise_balance)
+target_link_libraries(poise_virtual_robot PUBLIC poise_sim poise_emulation poise_config)
 target_compile_options(poise_virtual_robot PRIVATE -Wall -Wextra)

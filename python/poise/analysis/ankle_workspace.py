@@ -104,7 +104,7 @@ def crank_datum_angle(chain) -> float:
 
 
 def actuator_offset_along_pitch(description, side: str = "left", n: int = 61) -> dict:
-    """The actuator-angle offset θ_a − θ_b at roll = 0 over the pitch range (seed 000 §2).
+    """The actuator-angle offset θ_a − θ_b at roll = 0 over the pitch range (Parallel Ankle Kinematics and Momentum Coordination §2).
 
     Seed 000 sees a constant ≈ 1.68° offset between its two actuator angles
     "due to the non-coaxial layout". Two parts make it up:

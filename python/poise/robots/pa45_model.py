@@ -1,4 +1,4 @@
-"""pa45 — poise's built-in humanoid with a 2-DOF parallel ankle (seed 000 §2, §5).
+"""pa45 — poise's built-in humanoid with a 2-DOF parallel ankle (Parallel Ankle Kinematics and Momentum Coordination §2, §5).
 
 45 kg, 1.6 m. Each leg: hip yaw, hip roll, hip pitch, knee, and a parallel
 ankle: two actuators at the knee on non-coaxial axes, each driving a crank →
@@ -99,7 +99,7 @@ class Pa45Parameters:
     # --- parallel ankle (left foot; chain a on the outer +y side). The two motor
     # axes are parallel but not coaxial: b sits 50 mm lower and 4.9 mm further
     # forward, so that seen from the ankle centre the axes are 1.69° apart —
-    # the constant actuator offset seed 000 reports (see
+    # the constant actuator offset Parallel Ankle Kinematics and Momentum Coordination reports (see
     # analysis.ankle_workspace.actuator_offset_along_pitch).
     chain_a: AnkleChainParameters = AnkleChainParameters(
         axis_point=(0.015, 0.03, 0.30), axis_dir=(0.0, 1.0, 0.0), crank_zero_dir=(-1.0, 0.0, 0.0),

@@ -37,11 +37,47 @@ def _ankle(g) -> dict:
 #: 25 ms stall of the robot reads as "5 ms of silence". (Realtime: 500 µs.)
 LOCKSTEP_READ_TIMEOUT_US = 5000
 
+#: The whole-bus watchdog must ride through random loss without a false trip: a cycle in which no
+#: device answers (EtherCAT: its one frame, carrying every device, lost; CAN: every motor's reply lost
+#: at once) with probability DESIGN_CYCLE_LOSS, independently, and at most one false trip per
+#: FALSE_TRIP_INTERVAL_S of running.
+DESIGN_CYCLE_LOSS = {"ethercat": 0.1, "can_mit": 0.1 ** 4}  # CAN: ≥ 4 independent frames per cycle
+FALSE_TRIP_INTERVAL_S = 3.15e7  # a year
+
+
+def silence_budget(period: float, loss: float, interval: float = FALSE_TRIP_INTERVAL_S) -> int:
+    """The watchdog's silence in cycles: the smallest T with (1 − loss) · loss^T / period ≤ 1 / interval,
+    the rate at which T lost cycles in a row (a false trip) begin. A real silence is caught after T cycles."""
+    if not (0.0 < loss < 1.0 and period > 0.0 and interval > 0.0):
+        raise ValueError(f"silence_budget(period={period}, loss={loss}, interval={interval}): expected loss in (0, 1)")
+    return max(1, math.ceil(math.log(period / (interval * (1.0 - loss))) / math.log(loss) - 1e-9))
+
+
+def watchdog_timeout(bus: str, period: float) -> float:
+    """safety.watchdog_timeout for `bus`: silence_budget cycles, at least 5 ms (the CAN figure).
+    EtherCAT at 1 kHz: 11 cycles (10 % cycle loss: one false trip in ~3 years; a silence caught in 11 ms)."""
+    return round(max(0.005, silence_budget(period, DESIGN_CYCLE_LOSS[bus]) * period), 9)
+
+
+def walking_section(desc, cfg, *, enabled: bool = True) -> dict:
+    """poise_rt's `walking:` section for the robot `desc` and its controller configuration `cfg`: the walking
+    reference, the MPC and the scheduler exactly as `poise sim walk` builds them (poise.sim.walk)."""
+    from ..sim.walk import mpc_config, walking_reference_config
+
+    params = desc.walking_parameters()
+    wcfg = walking_reference_config(desc, cfg, params)
+    mcfg = mpc_config(desc, wcfg, params)
+    sched = _core.MpcSchedulerConfig()
+    sched.liftoff_feedback = params.liftoff_feedback
+    return {"enabled": bool(enabled), "min_balancing": 0.5, "max_plan_age": 0.05, "cpu": -1, "priority": 0,
+            "scheduler": to_data(sched), "mpc": to_data(mcfg), "reference": to_data(wcfg)}
+
 
 def rt_config_data(*, robot="pa45", bus: str = "can_mit", port: int = 47000, lockstep: bool = False,
-                   log: str = "poise_rt.log", momentum_coordination: bool = True) -> tuple:
+                   log: str = "poise_rt.log", momentum_coordination: bool = True, walking: bool = True) -> tuple:
     """(config dict, urdf text, mjcf text) for `robot` (a built-in name or a robot.yaml). port: the first of the
-    UDP ports used on 127.0.0.1 (CAN: port = controller, port + 1 = robot; EtherCAT: port + 2 = the slaves)."""
+    UDP ports used on 127.0.0.1 (CAN: port = controller, port + 1 = robot; EtherCAT: port + 2 = the slaves;
+    port + 3: the walking command channel). walking: walking.enabled (the section is written either way)."""
     from ..robots import load_robot
 
     if bus not in ("can_mit", "ethercat"):
@@ -81,7 +117,9 @@ def rt_config_data(*, robot="pa45", bus: str = "can_mit", port: int = 47000, loc
             "contact_frames": list(desc.contact_frames),
             "armature": {k: float(v) for k, v in desc.armature().items()},
             "actuator_names": names,
-            "ankle_geometry": [_ankle(desc.ankle_geometry("left")), _ankle(desc.ankle_geometry("right"))],
+            # a serial ankle has no linkage: its entry keeps the C++ default, which nothing reads
+            "ankle_geometry": [_ankle(desc.ankle_geometry(s) if desc.spec.legs[s].ankle.kind == "parallel"
+                                      else _core.AnkleGeometry()) for s in ("left", "right")],
         },
         "controller": to_data(cfg),
         "bus": {
@@ -94,14 +132,49 @@ def rt_config_data(*, robot="pa45", bus: str = "can_mit", port: int = 47000, loc
                          "slave_port": port + 2, "drives": drives, "imu": True, "foot_ft": True,
                          "read_timeout_us": LOCKSTEP_READ_TIMEOUT_US if lockstep else 500, "mode": "cst"},
         },
-        "safety": {"watchdog_timeout": 0.005, "device_timeout": 0.02, "max_base_tilt": 0.8, "fault_ticks_to_damping": 1,
+        "safety": {"watchdog_timeout": watchdog_timeout(bus, float(cfg.dt)), "device_timeout": 0.02, "max_base_tilt": 0.8, "fault_ticks_to_damping": 1,
                    "fallback_ticks_to_damping": 20, "encoder_range_margin": 0.1},
         "loop": {"period": float(cfg.dt), "clock": "bus" if lockstep else "realtime", "priority": 80, "cpu": -1,
                  "lock_memory": True, "duration": 0.0, "enable_timeout": 1.0, "calibrate": 0.05, "stand_up": 1.0,
                  "stand_hold": 0.5, "stand_kp": 800.0, "stand_kd": 10.0, "stand_pose": stand_pose,
                  "damping_time": 0.5, "log": log, "log_capacity": 8192},
+        "walking": walking_section(desc, cfg, enabled=walking),
+        "commands": {"address": "127.0.0.1", "port": port + 3, "timeout": 0.5, "schedule": []},
     }
     return data, desc.urdf(), mjcf
+
+
+def robot_rt_config(robot, *, bus: str = "can_mit", port: int = 47000, lockstep: bool = False,
+                    cache_dir=None) -> pathlib.Path:
+    """The rt.yaml that `poise rt-config --robot ROBOT --bus BUS --port PORT [--lockstep]` would write, in a
+    folder named by a hash of the robot's files and these options (under $XDG_CACHE_HOME/poise/rt or
+    ~/.cache/poise/rt): `poise_rt --robot` and `poise virtual-robot --robot` derive the same file from the
+    same robot file, and a changed robot file gets a new folder. Written once (atomically); returns its path."""
+    import hashlib
+    import os
+    import tempfile
+
+    from ..robots import load_robot
+
+    desc = load_robot(robot)
+    h = hashlib.sha256()
+    for text in (desc.spec.path.read_text(), desc.urdf(), desc.mjcf(), f"{bus}|{port}|{lockstep}"):
+        h.update(text.encode())
+    root = pathlib.Path(cache_dir or os.environ.get("XDG_CACHE_HOME") or pathlib.Path.home() / ".cache") / "poise" / "rt"
+    out = root / f"{desc.name}-{bus}-{h.hexdigest()[:16]}"
+    path = out / "rt.yaml"
+    if path.is_file():
+        return path
+    root.mkdir(parents=True, exist_ok=True)
+    tmp = pathlib.Path(tempfile.mkdtemp(dir=root, prefix=".writing-"))
+    write_rt_config(tmp, robot=robot, bus=bus, port=port, lockstep=lockstep)
+    try:
+        tmp.rename(out)  # another process may have written the same folder meanwhile: keep theirs
+    except OSError:
+        import shutil
+
+        shutil.rmtree(tmp, ignore_errors=True)
+    return path
 
 
 def write_rt_config(out, **kwargs) -> pathlib.Path:
@@ -116,7 +189,8 @@ def write_rt_config(out, **kwargs) -> pathlib.Path:
     (out / data["robot"]["urdf"]).write_text(urdf)
     (out / data["robot"]["mjcf"]).write_text(mjcf)
     header = (f"# poise_rt / poise virtual-robot configuration for {name} (poise rt-config).\n"
-              "# Units: SI (s, rad, N·m). Sections: robot, controller, bus, safety, loop (poise/rt/rt_config.hpp).\n")
+              "# Units: SI (s, rad, N·m). Sections: robot, controller, bus, safety, loop, walking, commands\n"
+              "# (poise/config/rt_config.hpp).\n")
     path = out / "rt.yaml"
     path.write_text(header + yaml.safe_dump(data, sort_keys=False, default_flow_style=None, width=110))
     return path

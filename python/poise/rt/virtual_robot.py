@@ -1,9 +1,10 @@
-"""`poise virtual-robot`: pa45 in MuJoCo behind the real bus protocols (CAN MIT
+"""`poise virtual-robot`: a robot in MuJoCo behind the real bus protocols (CAN MIT
 over CAN-over-UDP, or EtherCAT-style over UDP), read from the same YAML file
 as poise_rt, with fault injection. The C++ VirtualRobot runs in a thread (the
 GIL released); SIGINT / SIGTERM stop it and the summary is written.
 
     poise virtual-robot --config rt.yaml [--lockstep] [--loss 0.1] [--motor-fault 3@2.0] --out vr/
+    poise virtual-robot --robot g1/robot.yaml --bus ethercat     # the configuration poise_rt --robot derives
 """
 from __future__ import annotations
 
@@ -114,6 +115,10 @@ def summary_dict(s, options, cfg) -> dict:
         "realtime_factor": s.sim_time / s.wall_time if s.wall_time > 0 else 0.0,
         "max_abs_torque_Nm": s.max_abs_torque,
         "counters": _counters(s.counters),
+        # ground truth for the walking figures (poise.rt.pair): every options.trajectory_period
+        "com_trajectory": {"columns": ["t_s", "monotonic_s", "x_m", "y_m", "z_m"],
+                           "period_s": options.trajectory_period,
+                           "rows": [[float(v) for v in row] for row in s.com_trajectory]},
     }
 
 
@@ -151,6 +156,11 @@ def main_from_args(args) -> int:
     from ..sim.stand import parse_push
 
     try:
+        if args.robot:
+            from .config import robot_rt_config
+
+            args.config = str(robot_rt_config(args.robot, bus=args.bus, port=args.port, lockstep=bool(args.lockstep)))
+            print(f"poise virtual-robot: {args.robot} on {args.bus}: {args.config}", file=sys.stderr)
         options, cfg = build_options(
             args.config, lockstep=True if args.lockstep else (False if args.realtime else None),
             duration=args.duration, pushes=[parse_push(p) for p in args.push], loss=args.loss,
@@ -172,7 +182,12 @@ def main_from_args(args) -> int:
 
 
 def add_arguments(p) -> None:
-    p.add_argument("--config", required=True, help="the poise_rt YAML (poise rt-config writes one)")
+    src = p.add_mutually_exclusive_group(required=True)
+    src.add_argument("--config", help="the poise_rt YAML (poise rt-config writes one)")
+    src.add_argument("--robot", metavar="ROBOT", help="a robot.yaml or a built-in robot: the configuration "
+                     "poise_rt --robot derives from it (with --bus, --port; --lockstep: loop.clock bus)")
+    p.add_argument("--bus", choices=("can_mit", "ethercat"), default="can_mit", help="with --robot (default can_mit)")
+    p.add_argument("--port", type=int, default=47000, help="with --robot: the first UDP port (default 47000)")
     mode = p.add_mutually_exclusive_group()
     mode.add_argument("--lockstep", action="store_true", help="one physics step per command set (default if loop.clock: bus)")
     mode.add_argument("--realtime", action="store_true", help="1 kHz on the wall clock (default if loop.clock: realtime)")

@@ -105,7 +105,7 @@ def log_columns(log, actuator_names, *, walking: bool = False) -> tuple:
         add(f"tau_ankle_{c}_Nm", a["momentum"][3 + i], "N·m", "virtual foot", "stage 1: ankle part of the CoM law's moment")
         add(f"tau_hip_{c}_Nm", a["momentum"][5 + i], "N·m", "virtual foot", "stage 1: part beyond the threshold (hips)")
     add("hip_strategy", a["momentum"][7], "", doc="1 when the ankle part saturated (stage 2 active)")
-    # torso attitude law (seed 004 §III-C): error to the standing posture and the rate reference
+    # torso attitude law (Foot Tilting §III-C): error to the standing posture and the rate reference
     for i, c in enumerate("xyz"):
         add(f"torso_err_{c}_rad", a["torso"][i], "rad", "world", "attitude error log(R_ref R_torsoᵀ)")
         add(f"torso_rate_ref_{c}_radps", a["torso"][3 + i], "rad/s", "world", "attitude law's torso rate ω_d")

@@ -2,9 +2,10 @@
 
 The 1 kHz tick is C++ (poise.ClosedLoopSimulation: MuJoCo step +
 BalanceController with a WalkingReference attached); between chunks of one MPC
-period the Python scheduler (poise.mpc.MpcScheduler) solves the LIPM MPC from
-the tick's MpcRequest (estimated CoM, the foot holding the ZMP, τ) and posts
-the plan to the PlanMailbox. Ground truth is used only for the evaluation.
+period the MPC scheduler (the C++ poise.MpcScheduler that poise_rt runs on its
+MPC thread, driven by poise.mpc.MpcScheduler) solves the LIPM MPC from the
+tick's MpcRequest (estimated CoM, the foot holding the ZMP, τ) and posts the
+plan to the PlanMailbox. Ground truth is used only for the evaluation.
 
 Outputs (write_outputs): summary.json (the walking figures below), log.parquet
 and qpos_frames.parquet (poise.sim.log, plus the walking columns), walk.png
@@ -23,7 +24,7 @@ command to the end, or to the stop):
   com_std_mm              std of the true CoM − its reference, x and y, with the estimator's slow
                           drift (its error's moving average over two gait periods) removed;
                           com_std_uncorrected_mm: with only a linear trend removed
-  spin_dimensionless_max  max |L_CM| / (m·H·V) (seed 003 §II-A), H the robot's
+  spin_dimensionless_max  max |L_CM| / (m·H·V) (Global Motion Control §II-A), H the robot's
                           height, V the commanded speed (0: walking in place → null)
   angular_excursion_deg   max |θ| of the whole-body angular excursion θ = ∫ I_CM⁻¹ L dt,
                           linear trend removed, about y (sagittal), x (coronal), z (transverse);
@@ -35,7 +36,7 @@ command to the end, or to the stop):
                           LIPM's, estimation)}, each {"max": [x, y], "rms": [x, y]}
   gait_period_s           mean time between touchdowns of the same foot
   left_leg_torque_range_Nm  {motor: [min, max]} of the left leg's six motor commands
-                          (seed 000 §5's torque profiles; the ankle's two crank motors included)
+                          (Parallel Ankle Kinematics and Momentum Coordination §5's torque profiles; the ankle's two crank motors included)
   left_knee_impact_peak_Nm  the left knee command's extreme within 50 ms after each left
                           touchdown: [median, smallest, largest] over the steady part
 """
@@ -439,7 +440,7 @@ def walking_figures(a: dict, *, mass: float, height: float, speed_cmd: float, st
     out["angular_excursion_per_cycle_deg"] = [
         float(np.degrees(np.abs(theta[i] - _moving_average(theta[i], tw, period)).max())) for i in (1, 0, 2)]
     out["com_velocity_mps"] = {ax: [float(vcom[i].max()), float(vcom[i].min())] for i, ax in enumerate("xyz")}
-    # seed 000 §5's torque profiles: the left leg's motor commands [min, max] and the knee's
+    # Parallel Ankle Kinematics and Momentum Coordination §5's torque profiles: the left leg's motor commands [min, max] and the knee's
     # extreme within 50 ms after a left touchdown (the paper's "knee peak at impact")
     if actuator_names:
         rows = {n: i for i, n in enumerate(actuator_names)}

@@ -1,4 +1,4 @@
-// TorsoAttitude (seed 004 §III-C eq. 13 with seed 002's integral term): one
+// TorsoAttitude (Foot Tilting §III-C eq. 13 with the MAHRU-R paper's integral term): one
 // step against the closed form, the integrating action while the torso is
 // held tilted, convergence with a lagging torso, the rate bound, the
 // anti-windup clamp, switched off, bad input, bad configuration, zero

@@ -586,6 +586,7 @@ BOOST_AUTO_TEST_CASE(weight_factors_of_the_references_scale_the_com_torso_and_po
     fx.ref.com_weight_scale = com_scale;
     fx.ref.torso_weight_scale = torso_scale;
     fx.ref.posture_weight_scale = posture_scale;
+    fx.ref.waist_posture_weight_scale = posture_scale;  // the waist's own factor, here the same
     WholeBodyQp wbc(fx.model, c);
     BOOST_REQUIRE(fx.solve(wbc) == WbcStatus::kOk);
     return fx.out.v_dot;

@@ -12,7 +12,7 @@
 #include <type_traits>
 #include <vector>
 
-#include "poise/rt/rt_config.hpp"
+#include "poise/config/rt_config.hpp"
 
 using namespace poise;
 using namespace poise::rt;

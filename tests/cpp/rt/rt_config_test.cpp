@@ -9,7 +9,7 @@
 #include <functional>
 #include <string>
 
-#include "poise/rt/rt_config.hpp"
+#include "poise/config/rt_config.hpp"
 
 using namespace poise;
 using namespace poise::rt;

@@ -1,4 +1,4 @@
-// FloatingBaseDynamics — the per-tick rigid-body quantities of seed 000 §3.1–3.2
+// FloatingBaseDynamics — the per-tick rigid-body quantities of Parallel Ankle Kinematics and Momentum Coordination §3.1–3.2
 // over Pinocchio:
 //   M(q) q̈ + C(q, q̇) q̇ + g(q) = B τ + J_cᵀ f_c          (floating base)
 //   h_G = A_G(q) v,  ḣ_G = A_G v̇ + Ȧ_G v                  (centroidal momentum,

@@ -1,4 +1,4 @@
-// ZMP / CoP from contact wrenches (seed 000 §3.2).
+// ZMP / CoP from contact wrenches (Parallel Ankle Kinematics and Momentum Coordination §3.2).
 //   Each foot wrench w_k = [f_k; τ_k] acts at point p_k (world coordinates).
 //   The net wrench about the world origin is f = Σ f_k, τ_O = Σ (p_k × f_k + τ_k).
 //   The ZMP on the ground plane z = z0 is the point where the horizontal

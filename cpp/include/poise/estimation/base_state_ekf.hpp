@@ -1,4 +1,4 @@
-// BaseStateEkf — floating-base state estimator (seed 000 §4.3): an error-state
+// BaseStateEkf — floating-base state estimator (Parallel Ankle Kinematics and Momentum Coordination §4.3): an error-state
 // EKF fusing the IMU with the leg kinematics of the feet in contact, after
 // Bloesch et al. 2012, "State estimation for legged robots: consistent fusion
 // of leg kinematics and IMU" (the filter of MIT Cheetah / legged_control).
@@ -39,7 +39,7 @@
 //          window) or σ_fs² dt (not in contact: the swing foot is released; its
 //          variance stops growing at foot_swing_max_std²),
 //   s_v = impact_accel_noise_scale during any foot's impact window, else 1.
-// Impact adaptation (seed 000: "adapt the process noise covariance when a foot
+// Impact adaptation (Parallel Ankle Kinematics and Momentum Coordination: "adapt the process noise covariance when a foot
 // impact is detected"): a touchdown (contact false → true) opens a window of
 // impact_window seconds in which that foot's position noise and the velocity
 // noise are inflated — the foot may still slide/settle and the IMU sees the
@@ -119,7 +119,7 @@ struct EkfConfig {
   double foot_swing_max_std{1.0};      ///< cap on a released foot's position σ [m]
   double kinematics_noise_floor{1e-3}; ///< σ added to every kinematics measurement [m]
 
-  // --- impact adaptation (seed 000 §4.3) ---
+  // --- impact adaptation (Parallel Ankle Kinematics and Momentum Coordination §4.3) ---
   double impact_window{0.02};          ///< duration of the inflated noise after touchdown [s]
   double impact_foot_noise_scale{10.0};   ///< × σ_fc for the landing foot during the window (≥ 1)
   double impact_accel_noise_scale{5.0};   ///< × σ_a during any foot's window (≥ 1)

@@ -1,7 +1,7 @@
 // ContactDetector — foot contact from the F/T sensor's normal force, with
 // hysteresis and a minimum dwell (the contact flags and touchdown / liftoff
 // events that drive the EKF's leg-kinematics updates and its impact-adapted
-// process noise, seed 000 §4.3).
+// process noise, Parallel Ankle Kinematics and Momentum Coordination §4.3).
 //
 //   not in contact → in contact:  f_n > force_on  for dwell_ticks consecutive ticks
 //   in contact → not in contact:  f_n < force_off for dwell_ticks consecutive ticks

@@ -1,4 +1,4 @@
-// ParallelAnkle — kinematics of the 2-DOF closed-chain ankle (seed 000 §2).
+// ParallelAnkle — kinematics of the 2-DOF closed-chain ankle (Parallel Ankle Kinematics and Momentum Coordination §2).
 //
 // Mechanism (all vectors in the shank frame, origin at the universal-joint
 // centre U, x forward, y left, z up along the shank in the nominal stance):
@@ -13,7 +13,7 @@
 //                  C_i(q) = R_shank_foot(q) c_i   (c_i fixed in the foot frame).
 //   loop closure:  |B_i(θ_i) − C_i(q)|² = l_i²,  i ∈ {a, b}.
 //
-// Inverse kinematics (closed form, seed 000): with d_i = C_i(q) − A_i,
+// Inverse kinematics (closed form, Parallel Ankle Kinematics and Momentum Coordination): with d_i = C_i(q) − A_i,
 //   a = −d_i·e1_i     (= (r_C − r_A)_x for a crank pointing backward, e1 = −x)
 //   b = −d_i·e2_i     (= (r_A − r_C)_z for that crank, e2 = +z)
 //   c = (l_i² − r_i² − |d_i|²) / (2 r_i)     (from the rod length |B_i C_i| = l_i)

@@ -1,4 +1,4 @@
-// LipmMpc — the footstep MPC on the linear inverted pendulum of seed 000 §4.1.
+// LipmMpc — the footstep MPC on the linear inverted pendulum of Parallel Ankle Kinematics and Momentum Coordination §4.1.
 //
 // Model. Per horizontal axis (world x and y), with the CoM at constant height
 // z_com and ω = √(g / z_com) [1/s]:
@@ -16,17 +16,17 @@
 // time τ still left in the step; the decisions are the N next footsteps
 // p_1 … p_N (x and y: 2N variables), each the ZMP for one full step T_s:
 //     x_1 = A(τ) x_0 + B(τ) p_0,   x_{k+1} = A(T_s) x_k + B(T_s) p_k   (k = 1 … N)
-// Cost (seed 000's, per axis, summed over x and y):
+// Cost (the Parallel Ankle Kinematics and Momentum Coordination paper's, per axis, summed over x and y):
 //     Σ_{k=1..N} Q (v_k − v_ref,k)² + R (p_k − p_ref,k)²
 // where v_k is the CoM velocity of step k. Choice (VelocityCost): by default
-// v_k is the step's mean velocity (c_{k+1} − c_k) / T_s. The seed's ċ sampled
+// v_k is the step's mean velocity (c_{k+1} − c_k) / T_s. The paper's ċ sampled
 // at the step boundary is the gait's peak speed, not its speed: tracking it
 // walks ~13 % slower than commanded at T_s = 0.4 s (the periodic gait has
 // ċ_boundary / mean = (ωT/2) coth(ωT/2) = 1.15), and laterally it fights the
 // sway the alternating feet need (its boundary velocity is not zero).
 // With the mean velocity, the nominal footsteps below are the cost's zero on
 // the periodic orbit, which therefore walks at exactly the command.
-// VelocityCost::kBoundary keeps the seed's literal reading.
+// VelocityCost::kBoundary keeps the paper's literal reading.
 //
 // Nominal footsteps p_ref (the R term; also the fallback plan). Headings
 // θ_k = θ_0 + k ω_z T_s (θ_0: the stance foot's yaw, ω_z: the yaw-rate
@@ -66,7 +66,7 @@
 // component in [−L_max, L_max] (±σ_p L_max for k ≥ 2, above) and a lateral
 // component s_k·Δy in [w_min, w_max] (the swing foot lands on its own side).
 //
-// Defaults: seed 000's table (g 9.81, z_com 0.85, N 10, T_s 0.4 s, Q 1.0,
+// Defaults: the Parallel Ankle Kinematics and Momentum Coordination paper's table (g 9.81, z_com 0.85, N 10, T_s 0.4 s, Q 1.0,
 // R 0.1) except the max step length: the table's d = 0.15 m allows at most
 // 0.15 / 0.4 = 0.375 m/s, below the paper's own 0.48 m/s walk (a known
 // inconsistency of the seed). We keep T_s and ship L_max = 0.25 m: 0.48 m/s

@@ -45,7 +45,7 @@ struct ClosedLoopLog {
   /// (leg kinematics on the EKF's base) and the truth (MuJoCo's sole body)
   MatX foot_ref, foot_est, foot_true;
   /// Ground truth (MuJoCo) about the CoM, world: spin angular momentum L [N·m·s]
-  /// and the whole-body angular velocity I_CM⁻¹ L [rad/s] (seed 003 §II-A; its
+  /// and the whole-body angular velocity I_CM⁻¹ L [rad/s] (Global Motion Control §II-A; its
   /// integral is the whole-body angular excursion)
   Mat3X angular_momentum_true, whole_body_angular_velocity_true;
   MatX wbc_wrench;                                ///< 12 × ticks: left (f, τ), right (f, τ), world axes at the soles [N, N·m]

@@ -47,7 +47,7 @@ struct BalanceControllerConfig {
   WbcConfig wbc;
   EkfConfig ekf;
   MomentumCoordinationConfig momentum;    ///< momentum.enabled = false: l̇_ref = −K_l·l only
-  TorsoAttitudeConfig torso_attitude;     ///< the torso task's reference law (seed 004 §III-C)
+  TorsoAttitudeConfig torso_attitude;     ///< the torso task's reference law (Foot Tilting §III-C)
   /// Standing (no reference source): the hip strategy's weights while the capture
   /// point is at the support polygon's edge (push_recovery.hpp). Off by default.
   PushRecoveryConfig push_recovery;

@@ -3,7 +3,7 @@
 // Capture point (LIPM): ξ = p_com,xy + v_com,xy / ω,  ω = √(g / z_com) with
 //   z_com the CoM height above the support plane; its margin is the signed
 //   distance from ξ to the support polygon boundary (> 0 inside).
-// Energy fall indicator (seed 004 §II, after Li et al. 2015): the robot as an
+// Energy fall indicator (Foot Tilting §II, after Li et al. 2015): the robot as an
 //   inverted pendulum on the pivot p — the support-polygon edge point it is
 //   heading to (where the ray from the CoM projection along v_com,xy leaves the
 //   polygon; the nearest edge point if the CoM is already outside):

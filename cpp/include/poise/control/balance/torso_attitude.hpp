@@ -1,5 +1,5 @@
 // TorsoAttitude — the upper-body attitude law that drives the WBC's torso
-// orientation task (seed 004 §III-C eq. 13, with the integral term of seed 002
+// orientation task (Foot Tilting §III-C eq. 13, with the integral term of MAHRU-R
 // §IV-C's body orientation PI law).
 //
 //   ω_d(i) = K_p e(i) − K_d ω_t(i) + K_i Σ e·T,      e = log(R_ref R_tᵀ)

@@ -1,4 +1,4 @@
-// MomentumCoordination — the three-stage momentum coordination of seed 000 §3.3.
+// MomentumCoordination — the three-stage momentum coordination of Parallel Ankle Kinematics and Momentum Coordination §3.3.
 //
 // Frames: world (z up, gravity g = (0, 0, −g)); the virtual foot frame V has
 // its origin o at the middle of the soles in contact (the stance sole in single

@@ -1,4 +1,4 @@
-// WholeBodyQp — the 1 kHz whole-body-control QP of seed 000 §4.2 (ProxQP dense).
+// WholeBodyQp — the 1 kHz whole-body-control QP of Parallel Ankle Kinematics and Momentum Coordination §4.2 (ProxQP dense).
 //
 // Decision variables  x = [v̇ (nv) ; w_left (6) ; w_right (6)]
 //   v̇: generalized acceleration (Pinocchio free-flyer convention);
@@ -7,7 +7,7 @@
 // limit is a linear row in x and the solution gives τ directly.
 //
 // Cost   Σ_i β_i ‖J_i v̇ + J̇_i v − v̇_i^d‖² + regularization, with the PD law
-//        v̇^d = v̇_ref + K_d (v_ref − v) + K_p (x_ref − x)                 (seed 000)
+//        v̇^d = v̇_ref + K_d (v_ref − v) + K_p (x_ref − x)                 (Parallel Ankle Kinematics and Momentum Coordination)
 //   tasks: CoM (3), torso orientation (3), swing-foot pose (6 per swing foot),
 //   posture (joints: v̇^d = K_p (q_ref − q) + K_d (v_ref − v)), centroidal
 //   angular momentum rate (3, target l̇_ref from the balance layer / momentum

@@ -3,10 +3,11 @@
 // read, written and tabulated generically over it; the others have a
 // `Mapping` table here. Every read knows its dotted path so that an error
 // names the file, the field, the value and what was expected.
-#include "poise/rt/rt_config.hpp"
+#include "poise/config/rt_config.hpp"
 
 #include "poise/common/config_error.hpp"
 #include "poise/control/walking/walking_reference.hpp"
+#include "poise/drivers/udp/udp_socket.hpp"
 #include "poise/planning/lipm_mpc.hpp"
 
 #include <yaml-cpp/yaml.h>
@@ -158,11 +159,8 @@ void readMatrix(const Ctx& ctx, const YAML::Node& n, const std::string& path, Ma
 }
 void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, Vec3& out) { readMatrix(ctx, n, path, out); }
 void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, Mat3& out) { readMatrix(ctx, n, path, out); }
-// Vec2 / VecX: fields of the walking configuration (no section of this file reads them yet)
-[[maybe_unused]] void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, Vec2& out) {
-  readMatrix(ctx, n, path, out);
-}
-[[maybe_unused]] void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, VecX& out) {
+void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, Vec2& out) { readMatrix(ctx, n, path, out); }
+void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, VecX& out) {
   if (n.IsNull()) {
     out.resize(0);
     return;
@@ -189,6 +187,8 @@ POISE_DECLARE_READ(ethercat::DriveScaling)
 POISE_DECLARE_READ(bus::EthercatDriveConfig)
 POISE_DECLARE_READ(ethercat::Cia402MasterConfig)
 POISE_DECLARE_READ(bus::EthercatBusConfig)
+POISE_DECLARE_READ(MpcSchedulerConfig)
+POISE_DECLARE_READ(ScheduledCommand)
 #undef POISE_DECLARE_READ
 
 /// A struct with a field list: a mapping of its fields.
@@ -614,6 +614,21 @@ void tabulate(const T& c, const std::string& path, std::vector<ConfigField>& row
   T::fields(t);
 }
 
+// walking: the MPC scheduler and the scripted commands
+void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, MpcSchedulerConfig& c) {
+  Mapping m(ctx, n, path);
+  m("period", c.period)("state_feedback", c.state_feedback)("liftoff_feedback", c.liftoff_feedback)(
+      "command_acceleration", c.command_acceleration)("stop_steps", c.stop_steps);
+  m.finish();
+}
+void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, ScheduledCommand& c) {
+  Mapping m(ctx, n, path);
+  if (!m.has("t")) fail(ctx, child(path, "t"), n["t"], "the command's time [s] since poise_rt's start");
+  m("t", c.t)("walk", c.walk)("vx", c.command.forward)("vy", c.command.lateral)("wz", c.command.yaw_rate);
+  m.finish();
+  if (!(c.t >= 0.0)) fail(ctx, child(path, "t"), n["t"], "a time ≥ 0 s");
+}
+
 // ---- sections ----------------------------------------------------------------------------
 
 std::string resolvePath(const Ctx& ctx, const std::string& p) {
@@ -731,6 +746,52 @@ void validateController(const Ctx& ctx, const std::string& path, const BalanceCo
   }
 }
 
+// Rethrows a nested validate()'s message with the file and the YAML path of its section.
+template <class F>
+void validated(const Ctx& ctx, const char* section, F&& check) {
+  try {
+    check();
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(ctx.origin + ": " + section + ": " + e.what());
+  }
+}
+
+void readWalking(const Ctx& ctx, const YAML::Node& n, WalkingSection& w) {
+  Mapping m(ctx, n, "walking");
+  m("enabled", w.enabled)("min_balancing", w.min_balancing)("max_plan_age", w.max_plan_age)("cpu", w.cpu)(
+      "priority", w.priority)("scheduler", w.scheduler)("mpc", w.mpc)("reference", w.reference);
+  m.finish();
+  if (!(w.min_balancing >= 0.0 && w.min_balancing <= 60.0))
+    fail(ctx, "walking.min_balancing", std::to_string(w.min_balancing), "a time in [0, 60] s");
+  if (w.cpu < -1) fail(ctx, "walking.cpu", std::to_string(w.cpu), "−1 (no affinity) or a CPU index ≥ 0");
+  if (w.priority < 0 || w.priority > 98)
+    fail(ctx, "walking.priority", std::to_string(w.priority), "0 (the default scheduler) or 1..98 (below loop.priority)");
+  validated(ctx, "walking.scheduler", [&] { w.scheduler.validate(); });
+  if (!(w.max_plan_age >= 2.0 * w.scheduler.period && w.max_plan_age <= 1.0))
+    fail(ctx, "walking.max_plan_age", std::to_string(w.max_plan_age), "a time in [2 × walking.scheduler.period, 1] s");
+  if (!w.enabled) return;
+  validated(ctx, "walking.mpc", [&] { w.mpc.validate(); });
+  validated(ctx, "walking.reference", [&] { w.reference.validate(); });
+  // the scheduler's own consistency checks (T_ss + T_ds = T_s, z_com, horizon)
+  validated(ctx, "walking", [&] {
+    LipmMpc mpc(w.mpc);
+    PlanMailbox box(w.mpc.horizon_steps);
+    MpcScheduler check(w.scheduler, mpc, w.reference, box);
+  });
+}
+
+void readCommands(const Ctx& ctx, const YAML::Node& n, CommandsSection& c) {
+  Mapping m(ctx, n, "commands");
+  m("address", c.address)("port", c.port)("timeout", c.timeout)("schedule", c.schedule);
+  m.finish();
+  if (!(c.timeout > 0.0 && c.timeout <= 10.0)) fail(ctx, "commands.timeout", std::to_string(c.timeout), "a time in (0, 10] s");
+  validated(ctx, "commands.address", [&] { udp::parseIpv4(c.address, "commands.address"); });
+  for (std::size_t i = 1; i < c.schedule.size(); ++i)
+    if (c.schedule[i].t < c.schedule[i - 1].t)
+      fail(ctx, item("commands.schedule", i) + ".t", std::to_string(c.schedule[i].t),
+           "a time ≥ the previous entry's (" + std::to_string(c.schedule[i - 1].t) + " s)");
+}
+
 RtConfig parseTree(const YAML::Node& root, const Ctx& ctx) {
   RtConfig c;
   Mapping top(ctx, root, "");
@@ -739,6 +800,8 @@ RtConfig parseTree(const YAML::Node& root, const Ctx& ctx) {
   readBus(ctx, top.take("bus"), c.bus);
   readSafety(ctx, top.take("safety"), c.safety);
   readLoop(ctx, top.take("loop"), c.loop);
+  readWalking(ctx, top.take("walking"), c.walking);
+  readCommands(ctx, top.take("commands"), c.commands);
   top.finish();
 
   checkAnkleGeometry(ctx, c.robot, c.controller.wbc);
@@ -752,6 +815,9 @@ RtConfig parseTree(const YAML::Node& root, const Ctx& ctx) {
          "one per robot.actuator_names (" + std::to_string(n) + ")");
   if (std::abs(c.loop.period - c.controller.dt) > 1e-12)
     fail(ctx, "loop.period", std::to_string(c.loop.period), "controller.dt (" + std::to_string(c.controller.dt) + " s)");
+  if (c.walking.priority > 0 && c.loop.priority > 0 && c.walking.priority >= c.loop.priority)
+    fail(ctx, "walking.priority", std::to_string(c.walking.priority),
+         "below loop.priority (" + std::to_string(c.loop.priority) + "): the tick must preempt the MPC thread");
   for (const auto& [name, angle] : c.loop.stand_pose) {
     (void)angle;
     if (std::find(c.robot.actuator_names.begin(), c.robot.actuator_names.end(), name) == c.robot.actuator_names.end())
