@@ -341,8 +341,7 @@ BOOST_AUTO_TEST_CASE(a_robot_that_never_answers_is_an_enable_timeout_not_a_watch
 
 // Walking: the MPC thread beside the tick (in-process, its script), balancing → walking → balancing on
 // the scripted commands, no plan ever older than max_plan_age, and no allocation per tick while walking
-// (the counter is process-wide, so the non-real-time MPC thread is paused for the count: the tick then
-// follows its last plan, as when the thread is late).
+// (counted on the tick's thread: the MPC thread is not real-time; its count is reported).
 BOOST_AUTO_TEST_CASE(walks_on_the_mpc_thread_and_stops_into_balancing) {
   Rig rig;
   BOOST_REQUIRE(rig.config.walking.enabled);
@@ -357,12 +356,11 @@ BOOST_AUTO_TEST_CASE(walks_on_the_mpc_thread_and_stops_into_balancing) {
   BOOST_REQUIRE(rig.runUntil(RtState::kWalking, 3000));
   BOOST_TEST(std::abs(rig.loop->time() - 1.0) < 0.025);  // the script's start, on the MPC's 10 ms grid (+ its wake-up)
   rig.run(1000);                                          // into steady walking
-  mpc.stop();
-  const long before = poise::test::heapAllocations();
-  rig.run(150);
-  const long allocations = poise::test::heapAllocations() - before;
-  mpc.start();
-  rig.run(850);
+  const long before = poise::test::threadHeapAllocations(), before_all = poise::test::heapAllocations();
+  rig.run(1000);
+  const long allocations = poise::test::threadHeapAllocations() - before;
+  BOOST_TEST_MESSAGE("allocations in 1000 walking ticks: tick thread " << allocations << ", process "
+                     << poise::test::heapAllocations() - before_all);
   BOOST_REQUIRE(rig.runUntil(RtState::kBalancing, 4000));
   rig.run(500);
   mpc.stop();

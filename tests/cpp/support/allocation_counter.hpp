@@ -20,8 +20,15 @@
 
 namespace poise::test {
 inline std::atomic<long> g_heap_allocations{0};
+inline thread_local long t_heap_allocations = 0;  // constant-initialised: no allocation of its own
 /// Number of heap allocations (malloc family + operator new) so far.
 inline long heapAllocations() { return g_heap_allocations.load(std::memory_order_relaxed); }
+/// The same, made by the calling thread only (other threads of the process may allocate meanwhile).
+inline long threadHeapAllocations() { return t_heap_allocations; }
+inline void countAllocation() {
+  g_heap_allocations.fetch_add(1, std::memory_order_relaxed);
+  ++t_heap_allocations;
+}
 }  // namespace poise::test
 
 #if defined(__GLIBC__)
@@ -33,28 +40,28 @@ void* __libc_realloc(void*, std::size_t);
 void* __libc_memalign(std::size_t, std::size_t);
 
 void* malloc(std::size_t n) noexcept {
-  poise::test::g_heap_allocations.fetch_add(1, std::memory_order_relaxed);
+  poise::test::countAllocation();
   return __libc_malloc(n);
 }
 void free(void* p) noexcept { __libc_free(p); }
 void* calloc(std::size_t a, std::size_t b) noexcept {
-  poise::test::g_heap_allocations.fetch_add(1, std::memory_order_relaxed);
+  poise::test::countAllocation();
   return __libc_calloc(a, b);
 }
 void* realloc(void* p, std::size_t n) noexcept {
-  poise::test::g_heap_allocations.fetch_add(1, std::memory_order_relaxed);
+  poise::test::countAllocation();
   return __libc_realloc(p, n);
 }
 void* memalign(std::size_t al, std::size_t n) noexcept {
-  poise::test::g_heap_allocations.fetch_add(1, std::memory_order_relaxed);
+  poise::test::countAllocation();
   return __libc_memalign(al, n);
 }
 void* aligned_alloc(std::size_t al, std::size_t n) noexcept {
-  poise::test::g_heap_allocations.fetch_add(1, std::memory_order_relaxed);
+  poise::test::countAllocation();
   return __libc_memalign(al, n);
 }
 int posix_memalign(void** out, std::size_t al, std::size_t n) noexcept {
-  poise::test::g_heap_allocations.fetch_add(1, std::memory_order_relaxed);
+  poise::test::countAllocation();
   void* p = __libc_memalign(al, n);
   if (!p) return ENOMEM;
   *out = p;
@@ -67,14 +74,14 @@ int posix_memalign(void** out, std::size_t al, std::size_t n) noexcept {
 namespace poise::test::detail {
 inline void* countedNew(std::size_t n) {
 #if !defined(__GLIBC__)
-  g_heap_allocations.fetch_add(1, std::memory_order_relaxed);
+  countAllocation();
 #endif
   if (void* p = std::malloc(n ? n : 1)) return p;
   throw std::bad_alloc();
 }
 inline void* countedAlignedNew(std::size_t n, std::size_t al) {
 #if !defined(__GLIBC__)
-  g_heap_allocations.fetch_add(1, std::memory_order_relaxed);
+  countAllocation();
 #endif
   void* p = nullptr;
   if (posix_memalign(&p, al < sizeof(void*) ? sizeof(void*) : al, n ? n : 1) == 0) return p;
