@@ -194,6 +194,17 @@ def timing_section() -> list:
     lines, wall = _run([sys.executable, str(ROOT / "bench" / "run.py"), "wbc", "controller", "--json"], shown)
     out = ["## Timing", "", *_command(shown, wall), "| figure | median | p99 | n | notes |", "|---|---|---|---|---|"]
     for r in lines:
+        if "poise_with_dynamics" in r and "tsid" in r:  # the peer figure: poise's rows against TSID's, same run
+            t = r["tsid"]
+            for label, p in (("poise, QP alone", r["poise"]), ("poise, dynamics + QP", r["poise_with_dynamics"])):
+                out.append(f"| `{r['name']}`: {label} | {_f(p['median_us'], 2)} µs | {_f(p['p99_us'], 2)} µs | "
+                           f"{p['n']} | {p['timed']} |")
+            out.append(f"| `{r['name']}`: TSID {t['version']} | {_f(t['median_us'], 2)} µs | {_f(t['p99_us'], 2)} µs | "
+                       f"{t['n']} | computeProblemData + solve ({t['solver']}); poise / TSID "
+                       f"{r['ratio_poise_over_tsid']} (QP alone), {r['ratio_poise_with_dynamics_over_tsid']} "
+                       f"(the same work); τ agrees within "
+                       f"{r['solution_diff']['a_com_0.3_0.2']['max_abs_tau_diff_Nm']} N·m at a pushed demand |")
+            continue
         if "median_us" not in r:
             out.append(f"| `{r['name']}` | — | — | — | {r.get('skipped', r.get('note', 'skipped'))} |")
             continue
