@@ -153,12 +153,16 @@ def _field_sections(struct_rows, robot_rows, prefix="") -> list:
     docs: dict = {}
     for r in struct_rows:
         if r["type"].endswith("mapping") or r["type"].endswith("mappings"):
-            docs[r["path"] + ("[]" if r["type"].endswith("mappings") else "")] = r["doc"]
+            key = r["path"] + ("[]" if r["type"].endswith("mappings") else "")
+            docs[key] = r["doc"]
+            sections.setdefault(key, [])  # a mapping's table where the mapping is declared
             continue
         section = r["path"].rsplit(".", 1)[0] if "." in r["path"] else ""
         sections.setdefault(section, []).append(r)
     out = []
     for section, rows in sections.items():
+        if not rows:
+            continue
         title = ".".join(x for x in (prefix, section) if x)
         out.append(f"### {'`' + title + '`' if title else 'top level'}\n")
         if docs.get(section):
@@ -207,9 +211,13 @@ def config_page() -> str:
     out.append("## Footstep MPC\n")
     out.append("`LipmMpcConfig` (the LIPM footstep MPC, `poise.sim.walk.mpc_config`).\n")
     out += _field_sections(_core.config_fields(_core.LipmMpcConfig()), _core.config_fields(mpc), "mpc")
-    out.append("## poise_rt: safety and loop\n")
-    out.append("The `safety:` and `loop:` sections of a `poise_rt` file (`poise rt-config` writes them); "
-               "*default* is the C++ default.\n")
+    out.append("## poise_rt files\n")
+    out.append("Every other section of a `poise_rt` file (`poise rt-config` writes one; `poise_rt --robot` "
+               "derives one from a robot file): `controller:` is the controller's table above, "
+               "`walking.mpc:` and `walking.reference:` the footstep MPC's and the walking references'. "
+               "*default* is the C++ default; `robot.urdf`, `robot.actuator_names` and `bus.kind` are required, "
+               "`bus.can.motors` / `bus.ethercat.drives` need one entry per actuator ([run poise_rt]"
+               "(../howto/run-poise-rt.md)).\n")
     rt_rows = _core.rt_section_fields()
     out += _field_sections(rt_rows, rt_rows)
     return "\n".join(out)

@@ -12,6 +12,7 @@
 #include <string>
 #include <utility>
 
+#include "fields_binding.hpp"
 #include "poise/kinematics/parallel_ankle.hpp"
 
 namespace py = pybind11;
@@ -87,8 +88,8 @@ void expose_kinematics(py::module_& m) {
       .value("out_of_range", AnkleStatus::kOutOfRange, "solved, but q or theta is beyond its limit")
       .value("not_converged", AnkleStatus::kNotConverged, "FK Newton hit the iteration cap");
 
-  py::class_<AnkleChain>(m, "AnkleChain", "One actuated chain: crank -> rod -> ball joint on the foot (SI units)")
-      .def(py::init([](const Vec3& axis_point_shank, const Vec3& axis_dir_shank, const Vec3& crank_zero_dir_shank,
+  py::class_<AnkleChain> chain(m, "AnkleChain", "One actuated chain: crank -> rod -> ball joint on the foot (SI units)");
+  chain.def(py::init([](const Vec3& axis_point_shank, const Vec3& axis_dir_shank, const Vec3& crank_zero_dir_shank,
                        double crank_radius, double rod_length, const Vec3& ball_point_foot) {
              return AnkleChain{axis_point_shank, axis_dir_shank, crank_zero_dir_shank, crank_radius, rod_length,
                                ball_point_foot};
@@ -97,17 +98,11 @@ void expose_kinematics(py::module_& m) {
            py::arg("axis_dir_shank") = Vec3(Vec3::UnitY()), py::arg("crank_zero_dir_shank") = Vec3(-Vec3::UnitX()),
            py::arg("crank_radius") = 0.05, py::arg("rod_length") = 0.30,
            py::arg("ball_point_foot") = Vec3(Vec3::Zero()))
-      .def_readwrite("axis_point_shank", &AnkleChain::axis_point_shank, "A: a point on the actuator axis, shank frame [m]")
-      .def_readwrite("axis_dir_shank", &AnkleChain::axis_dir_shank, "u: actuator axis direction (normalized by ParallelAnkle)")
-      .def_readwrite("crank_zero_dir_shank", &AnkleChain::crank_zero_dir_shank,
-                     "e1: crank direction at theta = 0 (made orthogonal to u by ParallelAnkle)")
-      .def_readwrite("crank_radius", &AnkleChain::crank_radius, "r [m]")
-      .def_readwrite("rod_length", &AnkleChain::rod_length, "l [m]")
-      .def_readwrite("ball_point_foot", &AnkleChain::ball_point_foot, "c: the rod's ball joint, foot frame [m]")
       .def("__repr__", &reprChain);
+  defFields(chain);
 
-  py::class_<AnkleGeometry>(m, "AnkleGeometry", "Geometry and limits of one ankle (SI units, angles in rad)")
-      .def(py::init([](const AnkleChain& chain_a, const AnkleChain& chain_b, std::optional<double> roll_min,
+  py::class_<AnkleGeometry> geometry(m, "AnkleGeometry", "Geometry and limits of one ankle (SI units, angles in rad)");
+  geometry.def(py::init([](const AnkleChain& chain_a, const AnkleChain& chain_b, std::optional<double> roll_min,
                        std::optional<double> roll_max, std::optional<double> pitch_min,
                        std::optional<double> pitch_max, std::optional<double> crank_min,
                        std::optional<double> crank_max) {
@@ -126,15 +121,8 @@ void expose_kinematics(py::module_& m) {
            py::arg("roll_min") = py::none(), py::arg("roll_max") = py::none(), py::arg("pitch_min") = py::none(),
            py::arg("pitch_max") = py::none(), py::arg("crank_min") = py::none(), py::arg("crank_max") = py::none(),
            "Limits default to roll ±40°, pitch −40°…+20°, crank −70°…+50° (in rad)")
-      .def_readwrite("chain_a", &AnkleGeometry::chain_a)
-      .def_readwrite("chain_b", &AnkleGeometry::chain_b)
-      .def_readwrite("roll_min", &AnkleGeometry::roll_min, "[rad]")
-      .def_readwrite("roll_max", &AnkleGeometry::roll_max, "[rad]")
-      .def_readwrite("pitch_min", &AnkleGeometry::pitch_min, "[rad]")
-      .def_readwrite("pitch_max", &AnkleGeometry::pitch_max, "[rad]")
-      .def_readwrite("crank_min", &AnkleGeometry::crank_min, "[rad], both cranks")
-      .def_readwrite("crank_max", &AnkleGeometry::crank_max, "[rad], both cranks")
       .def("__repr__", &reprGeometry);
+  defFields(geometry);
 
   py::class_<ParallelAnkle>(m, "ParallelAnkle",
                             "Kinematics of the 2-DOF parallel ankle. q = [roll, pitch] rad, theta = [crank_a, "

@@ -46,11 +46,13 @@ void expose_rt(py::module_& m) {
                              [](const RtConfig& c) {
                                py::list out;
                                for (const auto& e : c.commands.schedule)
-                                 out.append(py::make_tuple(e.t, e.walk, e.command.forward, e.command.lateral,
-                                                           e.command.yaw_rate));
+                                 out.append(py::make_tuple(e.t, e.walk, e.vx, e.vy, e.wz));
                                return out;
                              },
                              "commands.schedule as (t, walk, vx, vy, wz) tuples");
+  m.def("rt_config_to_yaml", &rt::writeRtConfig, py::arg("config"),
+        "Every key of a loaded RtConfig as YAML (what load_rt_config reads back to the same configuration); "
+        "robot.urdf / robot.mjcf relative to the file it was loaded from.");
   m.def("load_rt_config", &rt::loadRtConfig, py::arg("path"),
         "Loads and validates a poise_rt YAML file; ValueError names the file, the field, the value and what was "
         "expected.");

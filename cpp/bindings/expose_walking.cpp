@@ -82,19 +82,10 @@ void expose_walking(py::module_& m) {
       .def_property_readonly("omega", &WalkingReference::omega, "[1/s]")
       .def_property_readonly("config", &WalkingReference::config);
 
-  py::class_<MpcSchedulerConfig>(m, "MpcSchedulerConfig", "The MPC scheduler's period, state feedback and stop")
-      .def(py::init<>())
-      .def_readwrite("period", &MpcSchedulerConfig::period, "solve period [s], [0.001, 0.1]")
-      .def_readwrite("state_feedback", &MpcSchedulerConfig::state_feedback,
-                     "k of x_ref + k (x_est − x_ref) on every solve but a single support's first, [0, 1]")
-      .def_readwrite("liftoff_feedback", &MpcSchedulerConfig::liftoff_feedback,
-                     "k on the first solve of each single support, [0, 1]")
-      .def_readwrite("command_acceleration", &MpcSchedulerConfig::command_acceleration,
-                     "lowers the forward / lateral rate limit to this [m/s²], (0, 100]; 0: the derived limits")
-      .def_readwrite("stop_steps", &MpcSchedulerConfig::stop_steps,
-                     "steps after stop() before the gait's stop, [0, 20]")
-      .def("validate", &MpcSchedulerConfig::validate,
-           "Raises ValueError naming the field, its value and the valid range");
+  py::class_<MpcSchedulerConfig> scfg(m, "MpcSchedulerConfig", "The MPC scheduler's period, state feedback and stop");
+  scfg.def(py::init<>());
+  defFields(scfg);
+  scfg.def("validate", &MpcSchedulerConfig::validate, "Raises ValueError naming the field, its value and the valid range");
 
   py::class_<GaitSnapshot>(m, "GaitSnapshot", "What the MPC scheduler reads of the tick (a copy)")
       .def(py::init<>())

@@ -8,7 +8,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['ActuatorCommand', 'AnkleChain', 'AnkleGeometry', 'AnkleKind', 'AnkleStatus', 'BalanceController', 'BalanceControllerConfig', 'BaseStateEkf', 'ClosedLoopLog', 'ClosedLoopSimulation', 'ClosedLoopSummary', 'ContactDetectorConfig', 'ControllerStatus', 'DeviceFault', 'DeviceFaultKind', 'EkfConfig', 'EkfResult', 'FallCriteria', 'FaultOptions', 'FloatingBaseDynamics', 'FootGaitState', 'FootKinematics', 'FootSide', 'FootstepUpdate', 'GaitCommand', 'GaitCommandKind', 'GaitEvents', 'GaitOutput', 'GaitPhase', 'GaitScheduler', 'GaitSchedulerConfig', 'GaitSnapshot', 'LinkFaultCounters', 'LinkFaultRates', 'LipmMpc', 'LipmMpcConfig', 'LipmMpcStatus', 'LipmPlan', 'MomentumCoordination', 'MomentumCoordinationConfig', 'MomentumCoordinationState', 'MpcRequest', 'MpcScheduler', 'MpcSchedulerConfig', 'MpcSchedulerCounters', 'MujocoRobot', 'MujocoRobotOptions', 'ParallelAnkle', 'PlanMailbox', 'Push', 'PushRecoveryConfig', 'RT_FAULTS', 'RT_STATES', 'RobotModel', 'RtConfig', 'SensorFrame', 'SwingSample', 'SwingTrajectory', 'SwingTrajectoryConfig', 'TorsoAttitude', 'TorsoAttitudeConfig', 'VelocityCost', 'VirtualRobot', 'VirtualRobotCounters', 'VirtualRobotMode', 'VirtualRobotOptions', 'VirtualRobotSummary', 'WalkCommand', 'WalkCommandLimiter', 'WalkCommandLimits', 'WalkCommandStatus', 'WalkingReference', 'WalkingReferenceConfig', 'WalkingTelemetry', 'WbcAnkle', 'WbcConfig', 'WbcKneeGuard', 'WbcOutput', 'WbcReferences', 'WbcSole', 'WbcStatus', 'WholeBodyQp', 'ZMP_MIN_NORMAL_FORCE', 'closed_loop_log_arrays', 'config_fields', 'controller_config_from_yaml', 'controller_config_to_yaml', 'cop_from_sensor_wrench', 'lipm_A', 'lipm_B', 'lipm_in_step', 'lipm_omega', 'load_rt_config', 'moment_about_com', 'parse_rt_config', 'rt_section_fields', 'saturate_walk_command', 'smooth_ramp', 'walk_start_command', 'zmp_from_wrenches']
+__all__: list[str] = ['ActuatorCommand', 'AnkleChain', 'AnkleGeometry', 'AnkleKind', 'AnkleStatus', 'BalanceController', 'BalanceControllerConfig', 'BaseStateEkf', 'ClosedLoopLog', 'ClosedLoopSimulation', 'ClosedLoopSummary', 'ContactDetectorConfig', 'ControllerStatus', 'DeviceFault', 'DeviceFaultKind', 'EkfConfig', 'EkfResult', 'FallCriteria', 'FaultOptions', 'FloatingBaseDynamics', 'FootGaitState', 'FootKinematics', 'FootSide', 'FootstepUpdate', 'GaitCommand', 'GaitCommandKind', 'GaitEvents', 'GaitOutput', 'GaitPhase', 'GaitScheduler', 'GaitSchedulerConfig', 'GaitSnapshot', 'LinkFaultCounters', 'LinkFaultRates', 'LipmMpc', 'LipmMpcConfig', 'LipmMpcStatus', 'LipmPlan', 'MomentumCoordination', 'MomentumCoordinationConfig', 'MomentumCoordinationState', 'MpcRequest', 'MpcScheduler', 'MpcSchedulerConfig', 'MpcSchedulerCounters', 'MujocoRobot', 'MujocoRobotOptions', 'ParallelAnkle', 'PlanMailbox', 'Push', 'PushRecoveryConfig', 'RT_FAULTS', 'RT_STATES', 'RobotModel', 'RtConfig', 'SensorFrame', 'SwingSample', 'SwingTrajectory', 'SwingTrajectoryConfig', 'TorsoAttitude', 'TorsoAttitudeConfig', 'VelocityCost', 'VirtualRobot', 'VirtualRobotCounters', 'VirtualRobotMode', 'VirtualRobotOptions', 'VirtualRobotSummary', 'WalkCommand', 'WalkCommandLimiter', 'WalkCommandLimits', 'WalkCommandStatus', 'WalkingReference', 'WalkingReferenceConfig', 'WalkingTelemetry', 'WbcAnkle', 'WbcConfig', 'WbcKneeGuard', 'WbcOutput', 'WbcReferences', 'WbcSole', 'WbcStatus', 'WholeBodyQp', 'ZMP_MIN_NORMAL_FORCE', 'closed_loop_log_arrays', 'config_fields', 'controller_config_from_yaml', 'controller_config_to_yaml', 'cop_from_sensor_wrench', 'lipm_A', 'lipm_B', 'lipm_in_step', 'lipm_omega', 'load_rt_config', 'moment_about_com', 'parse_rt_config', 'rt_config_to_yaml', 'rt_section_fields', 'saturate_walk_command', 'smooth_ramp', 'walk_start_command', 'zmp_from_wrenches']
 class AnkleStatus:
     """
     Outcome of a parallel-ankle computation
@@ -76,7 +76,7 @@ class AnkleChain:
     @property
     def axis_dir_shank(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
         """
-        u: actuator axis direction (normalized by ParallelAnkle)
+        u: the actuator axis direction, shank frame (normalized)
         """
     @axis_dir_shank.setter
     def axis_dir_shank(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
@@ -92,7 +92,7 @@ class AnkleChain:
     @property
     def ball_point_foot(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
         """
-        c: the rod's ball joint, foot frame [m]
+        c: the rod's ball joint on the foot, foot frame [m]
         """
     @ball_point_foot.setter
     def ball_point_foot(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
@@ -100,7 +100,7 @@ class AnkleChain:
     @property
     def crank_radius(self) -> float:
         """
-        r [m]
+        r: the crank's radius [m]; range > 0
         """
     @crank_radius.setter
     def crank_radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -108,7 +108,7 @@ class AnkleChain:
     @property
     def crank_zero_dir_shank(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
         """
-        e1: crank direction at theta = 0 (made orthogonal to u by ParallelAnkle)
+        e1: the crank's direction at θ = 0, shank frame (made ⊥ u)
         """
     @crank_zero_dir_shank.setter
     def crank_zero_dir_shank(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
@@ -116,7 +116,7 @@ class AnkleChain:
     @property
     def rod_length(self) -> float:
         """
-        l [m]
+        l: the rod's length [m]; range > 0
         """
     @rod_length.setter
     def rod_length(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -125,8 +125,6 @@ class AnkleGeometry:
     """
     Geometry and limits of one ankle (SI units, angles in rad)
     """
-    chain_a: AnkleChain
-    chain_b: AnkleChain
     def __init__(self, *, chain_a: AnkleChain = ..., chain_b: AnkleChain = ..., roll_min: typing.SupportsFloat | typing.SupportsIndex | None = None, roll_max: typing.SupportsFloat | typing.SupportsIndex | None = None, pitch_min: typing.SupportsFloat | typing.SupportsIndex | None = None, pitch_max: typing.SupportsFloat | typing.SupportsIndex | None = None, crank_min: typing.SupportsFloat | typing.SupportsIndex | None = None, crank_max: typing.SupportsFloat | typing.SupportsIndex | None = None) -> None:
         """
         Limits default to roll ±40°, pitch −40°…+20°, crank −70°…+50° (in rad)
@@ -134,9 +132,25 @@ class AnkleGeometry:
     def __repr__(self) -> str:
         ...
     @property
+    def chain_a(self) -> AnkleChain:
+        """
+        the first actuated chain (crank, rod, ball joint)
+        """
+    @chain_a.setter
+    def chain_a(self, arg0: AnkleChain) -> None:
+        ...
+    @property
+    def chain_b(self) -> AnkleChain:
+        """
+        the second actuated chain
+        """
+    @chain_b.setter
+    def chain_b(self, arg0: AnkleChain) -> None:
+        ...
+    @property
     def crank_max(self) -> float:
         """
-        [rad], both cranks
+        both cranks' upper limit; > crank_min [rad]; range finite
         """
     @crank_max.setter
     def crank_max(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -144,7 +158,7 @@ class AnkleGeometry:
     @property
     def crank_min(self) -> float:
         """
-        [rad], both cranks
+        both cranks' lower limit [rad]; range finite
         """
     @crank_min.setter
     def crank_min(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -152,7 +166,7 @@ class AnkleGeometry:
     @property
     def pitch_max(self) -> float:
         """
-        [rad]
+        its upper limit; > pitch_min [rad]; range finite
         """
     @pitch_max.setter
     def pitch_max(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -160,7 +174,7 @@ class AnkleGeometry:
     @property
     def pitch_min(self) -> float:
         """
-        [rad]
+        the ankle pitch's lower limit [rad]; range finite
         """
     @pitch_min.setter
     def pitch_min(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -168,7 +182,7 @@ class AnkleGeometry:
     @property
     def roll_max(self) -> float:
         """
-        [rad]
+        its upper limit; > roll_min [rad]; range finite
         """
     @roll_max.setter
     def roll_max(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -176,7 +190,7 @@ class AnkleGeometry:
     @property
     def roll_min(self) -> float:
         """
-        [rad]
+        the ankle roll's lower limit [rad]; range finite
         """
     @roll_min.setter
     def roll_min(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -4788,7 +4802,7 @@ class MpcSchedulerConfig:
     @property
     def command_acceleration(self) -> float:
         """
-        lowers the forward / lateral rate limit to this [m/s²], (0, 100]; 0: the derived limits
+        lowers the forward and lateral command rate limit to this (never raises it); 0: the limit derived from the MPC [m/s²]; range [0, 100]
         """
     @command_acceleration.setter
     def command_acceleration(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -4796,7 +4810,7 @@ class MpcSchedulerConfig:
     @property
     def liftoff_feedback(self) -> float:
         """
-        k on the first solve of each single support, [0, 1]
+        k on the first solve of each single support; range [0, 1]
         """
     @liftoff_feedback.setter
     def liftoff_feedback(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -4804,7 +4818,7 @@ class MpcSchedulerConfig:
     @property
     def period(self) -> float:
         """
-        solve period [s], [0.001, 0.1]
+        the MPC's solve period (its rate: 1 / period) [s]; range [0.001, 0.1]
         """
     @period.setter
     def period(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -4812,7 +4826,7 @@ class MpcSchedulerConfig:
     @property
     def state_feedback(self) -> float:
         """
-        k of x_ref + k (x_est − x_ref) on every solve but a single support's first, [0, 1]
+        k: the measured CoM state's share in the MPC's initial state, every solve but a single support's first; range [0, 1]
         """
     @state_feedback.setter
     def state_feedback(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -4820,7 +4834,7 @@ class MpcSchedulerConfig:
     @property
     def stop_steps(self) -> int:
         """
-        steps after stop() before the gait's stop, [0, 20]
+        steps after stop() before the gait's stop [steps]; range [0, 20]
         """
     @stop_steps.setter
     def stop_steps(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
@@ -5076,6 +5090,10 @@ def moment_about_com(p_zmp: typing.Any, p_com: typing.Any, f: typing.Any) -> typ
 def parse_rt_config(yaml_text: str, origin: str) -> RtConfig:
     """
     Same as load_rt_config from text; `origin` names it and resolves relative paths.
+    """
+def rt_config_to_yaml(config: RtConfig) -> str:
+    """
+    Every key of a loaded RtConfig as YAML (what load_rt_config reads back to the same configuration); robot.urdf / robot.mjcf relative to the file it was loaded from.
     """
 def rt_section_fields() -> list:
     """

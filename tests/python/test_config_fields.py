@@ -74,3 +74,36 @@ def test_bound_attributes_carry_the_unit_and_range_of_the_list():
 def test_the_rt_state_and_fault_names_are_the_cpp_ones():
     assert rt.STATES == tuple(_core.RT_STATES) and rt.STATES[0] == "enabling" and {"disabled", "walking"} <= set(rt.STATES)
     assert rt.FAULTS == tuple(_core.RT_FAULTS) and rt.FAULTS[0] == "watchdog" and len(rt.FAULTS) == 8
+
+
+@pytest.mark.parametrize("bus", ["can_mit", "ethercat"])
+def test_the_rt_table_lists_every_key_of_a_written_rt_file(tmp_path, bus):
+    """Every key `poise rt-config` writes is a row of the poise_rt table (or of the controller's, the MPC's and
+    the walking references' tables), with a doc; the reader refuses any other key, naming the valid ones."""
+    table = {r["path"]: r for r in _core.rt_section_fields()}
+    assert {"robot.urdf", "bus.kind", "bus.can.motors[].limits.t_max", "bus.ethercat.drives[].scaling.rated_torque",
+            "walking.scheduler.period", "commands.schedule[].vx", "safety.watchdog_timeout"} <= set(table)
+    assert table["bus.kind"]["type"] == "can_mit | ethercat" and table["bus.ethercat.mode"]["type"] == "cst | csp | csv"
+    assert table["bus.can.motors[].can_id"]["range"] == "[1, 255]"
+    assert all(r["doc"] for r in table.values())
+    data = yaml.safe_load(rt.write_rt_config(tmp_path, bus=bus).read_text())
+    named = {p for p, r in table.items() if r["type"].startswith("mapping of")}  # {name: value} leaves
+
+    def leaves(d, path=""):
+        for k, v in d.items():
+            p = f"{path}.{k}" if path else k
+            if p in ("controller", "walking.mpc", "walking.reference"):
+                continue  # their own tables
+            if isinstance(v, dict) and p not in named:
+                yield from leaves(v, p)
+            elif isinstance(v, list) and v and isinstance(v[0], dict):
+                yield from leaves(v[0], p + "[]")
+            else:
+                yield p
+    written = set(leaves(data))
+    assert written and written <= set(table), written - set(table)
+    data["bus"]["can" if bus == "can_mit" else "ethercat"]["read_timeout"] = 5
+    path = tmp_path / "bad.yaml"
+    path.write_text(yaml.safe_dump(data))
+    with pytest.raises(ValueError, match=r"bad\.yaml: bus\.(can|ethercat)\.read_timeout: unknown key.*read_timeout_us"):
+        _core.load_rt_config(str(path))

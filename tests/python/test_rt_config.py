@@ -28,7 +28,7 @@ def test_rt_config_stand_pose_is_the_simulated_nominal_stance(tmp_path):
     robot = _core.MujocoRobot(_core.MujocoRobotOptions(xml=(tmp_path / "pa45.mjcf").read_text()))
     frame = robot.read_sensors()
     pose = data["loop"]["stand_pose"]
-    assert list(pose) == list(robot.actuator_names)
+    assert sorted(pose) == sorted(robot.actuator_names)  # a mapping (written in key order)
     np.testing.assert_allclose([pose[n] for n in robot.actuator_names], frame.encoder_position)
     # every motor's torque limit is representable in its MIT range
     for m in data["bus"]["can"]["motors"]:
@@ -100,14 +100,14 @@ def test_the_walking_section_is_what_poise_sim_walk_runs(tmp_path):
 
 
 @pytest.mark.parametrize("section, change, message", [
-    ("commands", {"timeout": 0.0}, r"commands\.timeout = 0\.0+: expected a time in \(0, 10\] s"),
+    ("commands", {"timeout": 0.0}, r"commands\.timeout = 0(\.0+)?: expected a time in \(0, 10\] s"),
     ("commands", {"address": "robot.local"}, r"commands\.address.*robot\.local.*IPv4"),
     ("commands", {"schedule": [{"t": 2.0, "vx": 0.3}, {"t": 1.0, "walk": False}]},
-     r"commands\.schedule\[1\]\.t = 1\.0+: expected a time ≥ the previous entry's"),
+     r"commands\.schedule\[1\]\.t = 1(\.0+)?: expected a time ≥ the previous entry's"),
     ("commands", {"schedule": [{"vx": 0.3}]}, r"commands\.schedule\[0\]\.t = null"),
     ("commands", {"schedule": [{"t": 1.0, "speed": 0.3}]}, r"commands\.schedule\[0\]\.speed: unknown key.*vx"),
     ("walking", {"max_plan_age": 0.001}, r"walking\.max_plan_age = 0\.0010*: expected a time in \[2 × "),
-    ("walking", {"scheduler": {"period": 0.5}}, r"walking\.scheduler: MpcScheduler\.period = 0\.5"),
+    ("walking", {"scheduler": {"period": 0.5}}, r"walking\.scheduler: MpcSchedulerConfig\.period = 0\.5"),
     ("walking", {"mpc": {"step_duration": 0.5}}, r"walking: MpcScheduler: gait T_ss \+ T_ds"),
     ("walking", {"reference": {"gait": {"swing": {"apex_heigth": 0.1}}}},
      r"walking\.reference\.gait\.swing\.apex_heigth: unknown key.*did you mean 'apex_height'"),

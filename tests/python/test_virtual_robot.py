@@ -44,15 +44,15 @@ def test_bad_options_name_the_field():
     with pytest.raises(ValueError, match=r"robot\.xml"):
         o.validate()
     o.robot = poise.MujocoRobotOptions(xml=robots.pa45().mjcf())
-    with pytest.raises(ValueError, match=r"bus\.can_udp\.local_port \(= 0\)"):
+    with pytest.raises(ValueError, match=r"bus\.can_udp\.local_port = 0: expected"):
         poise.VirtualRobot(o)  # the default bus section has no controller port
     f = poise.FaultOptions()
     rates = poise.LinkFaultRates()
     rates.loss = 2.0
     f.to_controller = rates
-    with pytest.raises(ValueError, match=r"FaultOptions\.to_controller\.loss \(= 2"):
+    with pytest.raises(ValueError, match=r"FaultOptions\.to_controller\.loss = 2: expected"):
         f.validate(21)
     f.to_controller = poise.LinkFaultRates()
     f.device_faults = [poise.DeviceFault(poise.DeviceFaultKind.SENSOR_INVALID, index=5)]
-    with pytest.raises(ValueError, match=r"device_faults\[0\]\.index \(= 5\)"):
+    with pytest.raises(ValueError, match=r"device_faults\[0\]\.index = 5: expected"):
         f.validate(21)

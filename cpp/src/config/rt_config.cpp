@@ -26,6 +26,13 @@ namespace rt {
 
 const char* to_string(BusKind k) noexcept { return k == BusKind::kEthercat ? "ethercat" : "can_mit"; }
 
+RobotModelOptions RobotSection::modelOptions() const {
+  RobotModelOptions o;
+  o.armature.assign(armature.begin(), armature.end());
+  o.contact_frames = contact_frames;
+  return o;
+}
+
 int BusSection::numActuators() const {
   return kind == BusKind::kEthercat ? static_cast<int>(ethercat.drives.size()) : static_cast<int>(can.motors.size());
 }
@@ -171,25 +178,9 @@ void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, VecX& ou
   out = std::move(v);
 }
 
-// Struct readers, declared before the templates that call them (the calls
-// are resolved at the template's definition: these types' namespaces are not ours).
-#define POISE_DECLARE_READ(T) void read(const Ctx&, const YAML::Node&, const std::string&, T&);
-POISE_DECLARE_READ(AnkleChain)
-POISE_DECLARE_READ(AnkleGeometry)
-POISE_DECLARE_READ(BalanceControllerConfig)
-POISE_DECLARE_READ(can::MitMotorLimits)
-POISE_DECLARE_READ(bus::ActuatorChannel)
-POISE_DECLARE_READ(bus::CanMotorConfig)
-POISE_DECLARE_READ(bus::CanMitBusConfig)
-POISE_DECLARE_READ(can::CanUdpConfig)
-POISE_DECLARE_READ(can::SocketCanConfig)
-POISE_DECLARE_READ(ethercat::DriveScaling)
-POISE_DECLARE_READ(bus::EthercatDriveConfig)
-POISE_DECLARE_READ(ethercat::Cia402MasterConfig)
-POISE_DECLARE_READ(bus::EthercatBusConfig)
-POISE_DECLARE_READ(MpcSchedulerConfig)
-POISE_DECLARE_READ(ScheduledCommand)
-#undef POISE_DECLARE_READ
+// The one struct with a reader of its own, declared before the templates that
+// call it (the calls are resolved at the template's definition).
+void read(const Ctx&, const YAML::Node&, const std::string&, BalanceControllerConfig&);
 
 /// A struct with a field list: a mapping of its fields.
 template <class T, std::enable_if_t<field::kHasFields<T>, int> = 0>
@@ -215,27 +206,7 @@ void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, std::map
   }
 }
 
-/// A string that must be one of `choices`; returns its index.
-int readChoice(const Ctx& ctx, const YAML::Node& n, const std::string& path, std::initializer_list<const char*> choices) {
-  std::string expected = "one of";
-  for (const char* c : choices) expected += std::string(" ") + c;
-  if (!n.IsScalar()) fail(ctx, path, n, expected);
-  int i = 0;
-  for (const char* c : choices) {
-    if (n.Scalar() == c) return i;
-    ++i;
-  }
-  fail(ctx, path, n, expected);
-}
-
-void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, ethercat::OperationMode& out) {
-  static constexpr ethercat::OperationMode kModes[] = {ethercat::OperationMode::kCyclicSyncTorque,
-                                                       ethercat::OperationMode::kCyclicSyncPosition,
-                                                       ethercat::OperationMode::kCyclicSyncVelocity};
-  out = kModes[readChoice(ctx, n, path, {"cst", "csp", "csv"})];
-}
-
-// ---- mappings: one field table per struct -------------------------------------------
+// ---- mappings -------------------------------------------------------------------------
 
 /// Reads the listed keys of a YAML mapping; finish() rejects any other key,
 /// naming the valid ones and the closest.
@@ -308,22 +279,7 @@ void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, std::arr
   for (std::size_t i = 0; i < N; ++i) read(ctx, n[i], item(path, i), out[i]);
 }
 
-// robot
-void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, AnkleChain& c) {
-  Mapping m(ctx, n, path);
-  m("axis_point_shank", c.axis_point_shank)("axis_dir_shank", c.axis_dir_shank)(
-      "crank_zero_dir_shank", c.crank_zero_dir_shank)("crank_radius", c.crank_radius)("rod_length", c.rod_length)(
-      "ball_point_foot", c.ball_point_foot);
-  m.finish();
-}
-void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, AnkleGeometry& g) {
-  Mapping m(ctx, n, path);
-  m("chain_a", g.chain_a)("chain_b", g.chain_b)("roll_min", g.roll_min)("roll_max", g.roll_max)(
-      "pitch_min", g.pitch_min)("pitch_max", g.pitch_max)("crank_min", g.crank_min)("crank_max", g.crank_max);
-  m.finish();
-}
-
-// controller: generic over the field lists
+// generic over the field lists
 template <class T>
 struct FieldReader {
   Mapping& m;
@@ -363,68 +319,6 @@ void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, BalanceC
   m.take("ankle_geometry");
   FieldReader<BalanceControllerConfig> r{m, c};
   BalanceControllerConfig::fields(r);
-  m.finish();
-}
-
-// bus
-void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, can::MitMotorLimits& l) {
-  Mapping m(ctx, n, path);
-  m("p_min", l.p_min)("p_max", l.p_max)("v_min", l.v_min)("v_max", l.v_max)("kp_max", l.kp_max)("kd_max", l.kd_max)(
-      "t_min", l.t_min)("t_max", l.t_max);
-  m.finish();
-}
-void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, bus::ActuatorChannel& c) {
-  Mapping m(ctx, n, path);
-  m("direction", c.direction)("zero_offset", c.zero_offset)("torque_limit", c.torque_limit)(
-      "damping_kd", c.damping_kd);
-  m.finish();
-}
-void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, bus::CanMotorConfig& c) {
-  Mapping m(ctx, n, path);
-  m("can_id", c.can_id)("limits", c.limits)("channel", c.channel);
-  m.finish();
-}
-void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, bus::CanMitBusConfig& c) {
-  Mapping m(ctx, n, path);
-  m("motors", c.motors)("imu", c.imu)("foot_ft", c.foot_ft)("sensor_base_id", c.sensor_base_id)(
-      "read_timeout_us", c.read_timeout_us)("enter_motor_mode_on_open", c.enter_motor_mode_on_open);
-  m.finish();
-}
-void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, can::CanUdpConfig& c) {
-  Mapping m(ctx, n, path);
-  m("local_address", c.local_address)("local_port", c.local_port)("remote_address", c.remote_address)(
-      "remote_port", c.remote_port)("receive_buffer_bytes", c.receive_buffer_bytes)(
-      "send_buffer_bytes", c.send_buffer_bytes);
-  m.finish();
-}
-void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, can::SocketCanConfig& c) {
-  Mapping m(ctx, n, path);
-  m("interface", c.interface_name);
-  m.finish();
-}
-void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, ethercat::DriveScaling& s) {
-  Mapping m(ctx, n, path);
-  m("counts_per_rad", s.counts_per_rad)("velocity_counts_per_rad_s", s.velocity_counts_per_rad_s)(
-      "rated_torque", s.rated_torque)("kp_scale", s.kp_scale)("kd_scale", s.kd_scale);
-  m.finish();
-}
-void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, bus::EthercatDriveConfig& d) {
-  Mapping m(ctx, n, path);
-  m("scaling", d.scaling)("channel", d.channel);
-  m.finish();
-}
-void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, ethercat::Cia402MasterConfig& c) {
-  Mapping m(ctx, n, path);
-  m("auto_fault_reset", c.auto_fault_reset)("fault_reset_pulse_ticks", c.fault_reset_pulse_ticks)(
-      "wait_for_mode", c.wait_for_mode);
-  m.finish();
-}
-void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, bus::EthercatBusConfig& c) {
-  Mapping m(ctx, n, path);
-  m("bind_address", c.bind_address)("bind_port", c.bind_port)("slave_address", c.slave_address)(
-      "slave_port", c.slave_port)("logical_address", c.logical_address)("drives", c.drives)("imu", c.imu)(
-      "foot_ft", c.foot_ft)("read_timeout_us", c.read_timeout_us)("mode", c.mode)("cia402", c.cia402)(
-      "open_check_timeout_us", c.open_check_timeout_us);
   m.finish();
 }
 
@@ -614,21 +508,6 @@ void tabulate(const T& c, const std::string& path, std::vector<ConfigField>& row
   T::fields(t);
 }
 
-// walking: the MPC scheduler and the scripted commands
-void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, MpcSchedulerConfig& c) {
-  Mapping m(ctx, n, path);
-  m("period", c.period)("state_feedback", c.state_feedback)("liftoff_feedback", c.liftoff_feedback)(
-      "command_acceleration", c.command_acceleration)("stop_steps", c.stop_steps);
-  m.finish();
-}
-void read(const Ctx& ctx, const YAML::Node& n, const std::string& path, ScheduledCommand& c) {
-  Mapping m(ctx, n, path);
-  if (!m.has("t")) fail(ctx, child(path, "t"), n["t"], "the command's time [s] since poise_rt's start");
-  m("t", c.t)("walk", c.walk)("vx", c.command.forward)("vy", c.command.lateral)("wz", c.command.yaw_rate);
-  m.finish();
-  if (!(c.t >= 0.0)) fail(ctx, child(path, "t"), n["t"], "a time ≥ 0 s");
-}
-
 // ---- sections ----------------------------------------------------------------------------
 
 std::string resolvePath(const Ctx& ctx, const std::string& p) {
@@ -640,18 +519,13 @@ std::string resolvePath(const Ctx& ctx, const std::string& p) {
 
 void readRobot(const Ctx& ctx, const YAML::Node& n, RobotSection& r) {
   if (!n) fail(ctx, "robot", n, "a mapping (urdf, actuator_names, ankle_geometry, ...)");
-  Mapping m(ctx, n, "robot");
-  std::map<std::string, double> armature;
-  m("urdf", r.urdf_path)("mjcf", r.mjcf_path)("contact_frames", r.model.contact_frames)("armature", armature)(
-      "actuator_names", r.actuator_names)("ankle_geometry", r.ankle_geometry);
-  m.finish();
-  r.model.armature.assign(armature.begin(), armature.end());
+  read(ctx, n, "robot", r);
   if (r.urdf_path.empty()) fail(ctx, "robot.urdf", n["urdf"], "the path of the control model's URDF");
   r.urdf_path = resolvePath(ctx, r.urdf_path);
   if (!std::filesystem::is_regular_file(r.urdf_path)) fail(ctx, "robot.urdf", r.urdf_path, "an existing file");
   r.mjcf_path = resolvePath(ctx, r.mjcf_path);
   if (r.actuator_names.empty()) fail(ctx, "robot.actuator_names", n["actuator_names"], "a non-empty list of names");
-  if (r.model.contact_frames.size() != 2)
+  if (r.contact_frames.size() != 2)
     fail(ctx, "robot.contact_frames", n["contact_frames"], "two frame names (left, right sole)");
 }
 
@@ -669,16 +543,8 @@ void checkAnkleGeometry(const Ctx& ctx, const RobotSection& r, const WbcConfig& 
 
 void readBus(const Ctx& ctx, const YAML::Node& n, BusSection& b) {
   if (!n) fail(ctx, "bus", n, "a mapping with kind: can_mit | ethercat");
-  Mapping m(ctx, n, "bus");
-  const YAML::Node kind = m.take("kind");
-  if (!kind) fail(ctx, "bus.kind", kind, "can_mit or ethercat");
-  b.kind = readChoice(ctx, kind, "bus.kind", {"can_mit", "ethercat"}) == 0 ? BusKind::kCanMit : BusKind::kEthercat;
-  const YAML::Node transport = m.take("transport");
-  if (transport)
-    b.transport = readChoice(ctx, transport, "bus.transport", {"udp", "socketcan"}) == 0 ? CanTransportKind::kUdp
-                                                                                        : CanTransportKind::kSocketCan;
-  m("can", b.can)("can_udp", b.can_udp)("socketcan", b.socketcan)("ethercat", b.ethercat);
-  m.finish();
+  if (n.IsMap() && !n["kind"]) fail(ctx, "bus.kind", n["kind"], "one of can_mit ethercat");
+  read(ctx, n, "bus", b);
   try {
     if (b.kind == BusKind::kCanMit) {
       b.can.validate();
@@ -701,7 +567,7 @@ void readBus(const Ctx& ctx, const YAML::Node& n, BusSection& b) {
 
 /// checkRanges(owner, s), its message given the file.
 template <class S>
-void checkSection(const Ctx& ctx, const char* owner, const S& s) {
+void checkSection(const Ctx& ctx, const std::string& owner, const S& s) {
   try {
     checkRanges(owner, s);
   } catch (const std::invalid_argument& e) {
@@ -757,18 +623,11 @@ void validated(const Ctx& ctx, const char* section, F&& check) {
 }
 
 void readWalking(const Ctx& ctx, const YAML::Node& n, WalkingSection& w) {
-  Mapping m(ctx, n, "walking");
-  m("enabled", w.enabled)("min_balancing", w.min_balancing)("max_plan_age", w.max_plan_age)("cpu", w.cpu)(
-      "priority", w.priority)("scheduler", w.scheduler)("mpc", w.mpc)("reference", w.reference);
-  m.finish();
-  if (!(w.min_balancing >= 0.0 && w.min_balancing <= 60.0))
-    fail(ctx, "walking.min_balancing", std::to_string(w.min_balancing), "a time in [0, 60] s");
-  if (w.cpu < -1) fail(ctx, "walking.cpu", std::to_string(w.cpu), "−1 (no affinity) or a CPU index ≥ 0");
-  if (w.priority < 0 || w.priority > 98)
-    fail(ctx, "walking.priority", std::to_string(w.priority), "0 (the default scheduler) or 1..98 (below loop.priority)");
+  read(ctx, n, "walking", w);
+  checkSection(ctx, "walking", w);
   validated(ctx, "walking.scheduler", [&] { w.scheduler.validate(); });
   if (!(w.max_plan_age >= 2.0 * w.scheduler.period && w.max_plan_age <= 1.0))
-    fail(ctx, "walking.max_plan_age", std::to_string(w.max_plan_age), "a time in [2 × walking.scheduler.period, 1] s");
+    fail(ctx, "walking.max_plan_age", configValueText(w.max_plan_age), "a time in [2 × walking.scheduler.period, 1] s");
   if (!w.enabled) return;
   validated(ctx, "walking.mpc", [&] { w.mpc.validate(); });
   validated(ctx, "walking.reference", [&] { w.reference.validate(); });
@@ -781,15 +640,20 @@ void readWalking(const Ctx& ctx, const YAML::Node& n, WalkingSection& w) {
 }
 
 void readCommands(const Ctx& ctx, const YAML::Node& n, CommandsSection& c) {
-  Mapping m(ctx, n, "commands");
-  m("address", c.address)("port", c.port)("timeout", c.timeout)("schedule", c.schedule);
-  m.finish();
-  if (!(c.timeout > 0.0 && c.timeout <= 10.0)) fail(ctx, "commands.timeout", std::to_string(c.timeout), "a time in (0, 10] s");
+  const YAML::Node schedule = n && n.IsMap() ? n["schedule"] : YAML::Node();
+  if (schedule && schedule.IsSequence())
+    for (std::size_t i = 0; i < schedule.size(); ++i)
+      if (schedule[i].IsMap() && !schedule[i]["t"])
+        fail(ctx, item("commands.schedule", i) + ".t", schedule[i]["t"], "the command's time [s] since poise_rt's start");
+  read(ctx, n, "commands", c);
+  checkSection(ctx, "commands", c);
+  for (std::size_t i = 0; i < c.schedule.size(); ++i) {
+    checkSection(ctx, item("commands.schedule", i), c.schedule[i]);
+    if (i > 0 && c.schedule[i].t < c.schedule[i - 1].t)
+      fail(ctx, item("commands.schedule", i) + ".t", configValueText(c.schedule[i].t),
+           "a time ≥ the previous entry's (" + configValueText(c.schedule[i - 1].t) + " s)");
+  }
   validated(ctx, "commands.address", [&] { udp::parseIpv4(c.address, "commands.address"); });
-  for (std::size_t i = 1; i < c.schedule.size(); ++i)
-    if (c.schedule[i].t < c.schedule[i - 1].t)
-      fail(ctx, item("commands.schedule", i) + ".t", std::to_string(c.schedule[i].t),
-           "a time ≥ the previous entry's (" + std::to_string(c.schedule[i - 1].t) + " s)");
 }
 
 RtConfig parseTree(const YAML::Node& root, const Ctx& ctx) {
@@ -866,6 +730,19 @@ std::string writeControllerConfig(const BalanceControllerConfig& config) {
   return std::string(e.c_str()) + "\n";
 }
 
+std::string writeRtConfig(const RtConfig& config) {
+  RtConfig c = config;
+  if (!c.source_path.empty()) {
+    const std::filesystem::path dir = std::filesystem::path(c.source_path).parent_path();
+    for (std::string* p : {&c.robot.urdf_path, &c.robot.mjcf_path})
+      if (!p->empty()) *p = std::filesystem::path(*p).lexically_relative(dir).string();
+  }
+  YAML::Emitter e;
+  e.SetIndent(2);
+  write(e, c);
+  return std::string(e.c_str()) + "\n";
+}
+
 std::vector<ConfigField> configFields(const BalanceControllerConfig& defaults) {
   std::vector<ConfigField> rows;
   tabulate(defaults, "", rows);
@@ -883,8 +760,14 @@ std::vector<ConfigField> configFields(const LipmMpcConfig& defaults) {
 }
 std::vector<ConfigField> rtSectionFields() {
   std::vector<ConfigField> rows;
-  tabulate(SafetySection{}, "safety", rows);
-  tabulate(LoopSection{}, "loop", rows);
+  tabulate(RtConfig{}, "", rows);
+  // the controller's and the walking references' and MPC's own tables have these
+  const auto elsewhere = [](const ConfigField& f) {
+    for (const char* prefix : {"controller.", "walking.mpc.", "walking.reference."})
+      if (f.path.rfind(prefix, 0) == 0) return true;
+    return false;
+  };
+  rows.erase(std::remove_if(rows.begin(), rows.end(), elsewhere), rows.end());
   return rows;
 }
 

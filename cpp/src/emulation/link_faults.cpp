@@ -1,5 +1,7 @@
 #include "poise/emulation/link_faults.hpp"
 
+#include "poise/common/config_error.hpp"
+
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
@@ -8,25 +10,22 @@ namespace poise {
 namespace faults {
 namespace {
 
-void checkProbability(double p, const std::string& field) {
-  if (!std::isfinite(p) || p < 0.0 || p > 1.0)
-    throw std::invalid_argument(field + " (= " + std::to_string(p) + "): expected a probability in [0, 1]");
+void checkProbability(double p, const std::string& owner, const char* field) {
+  requireConfig(p >= 0.0 && p <= 1.0, owner, field, p, "a probability in [0, 1]");
 }
 
 }  // namespace
 
 void LinkFaultRates::validate(const std::string& owner) const {
-  checkProbability(loss, owner + ".loss");
-  checkProbability(corrupt, owner + ".corrupt");
-  checkProbability(duplicate, owner + ".duplicate");
-  checkProbability(delay, owner + ".delay");
+  checkProbability(loss, owner, "loss");
+  checkProbability(corrupt, owner, "corrupt");
+  checkProbability(duplicate, owner, "duplicate");
+  checkProbability(delay, owner, "delay");
   const double sum = loss + corrupt + duplicate + delay;
-  if (sum > 1.0 + 1e-12)
-    throw std::invalid_argument(owner + ".loss + corrupt + duplicate + delay (= " + std::to_string(sum) +
-                                "): expected ≤ 1 (one fault per unit at most)");
-  if (delay_ticks < 1 || delay_ticks > kMaxDelayTicks)
-    throw std::invalid_argument(owner + ".delay_ticks (= " + std::to_string(delay_ticks) + "): expected 1.." +
-                                std::to_string(kMaxDelayTicks) + " ticks");
+  requireConfig(sum <= 1.0 + 1e-12, owner, "loss + corrupt + duplicate + delay", sum,
+                "≤ 1 (one fault per unit at most)");
+  requireConfig(delay_ticks >= 1 && delay_ticks <= kMaxDelayTicks, owner, "delay_ticks", delay_ticks,
+                "1.." + std::to_string(kMaxDelayTicks) + " ticks");
 }
 
 const char* to_string(LinkAction a) noexcept {

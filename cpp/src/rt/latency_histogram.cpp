@@ -1,5 +1,7 @@
 #include "poise/rt/latency_histogram.hpp"
 
+#include "poise/common/config_error.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -9,9 +11,9 @@ namespace poise {
 namespace rt {
 
 LatencyHistogram::LatencyHistogram(std::int64_t bin_ns, std::int64_t max_ns) : bin_ns_(bin_ns) {
-  if (bin_ns <= 0) throw std::invalid_argument("LatencyHistogram.bin_ns (= " + std::to_string(bin_ns) + "): expected > 0");
+  requireConfig(bin_ns > 0, "LatencyHistogram", "bin_ns", bin_ns, "> 0 ns");
   if (max_ns < bin_ns)
-    throw std::invalid_argument("LatencyHistogram.max_ns (= " + std::to_string(max_ns) + "): expected ≥ bin_ns");
+    throwConfigError("LatencyHistogram", "max_ns", configValueText(max_ns), "≥ bin_ns");
   bins_.assign(static_cast<std::size_t>(max_ns / bin_ns) + 1, 0);
 }
 

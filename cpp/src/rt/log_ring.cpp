@@ -1,5 +1,7 @@
 #include "poise/rt/log_ring.hpp"
 
+#include "poise/common/config_error.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cstring>
@@ -10,7 +12,7 @@ namespace rt {
 
 LogRing::LogRing(std::vector<std::string> columns, int capacity) {
   if (capacity < 2 || (capacity & (capacity - 1)) != 0)
-    throw std::invalid_argument("LogRing.capacity (= " + std::to_string(capacity) + "): expected a power of two ≥ 2");
+    throwConfigError("LogRing", "capacity", configValueText(capacity), "a power of two ≥ 2");
   for (const auto& c : columns)
     if (c.empty() || c.find_first_of(",\n") != std::string::npos || c == "seq")
       throw std::invalid_argument("LogRing.columns: invalid column name '" + c + "' (empty, ',' or newline, or 'seq')");

@@ -110,7 +110,7 @@ void MpcThread::cycle(const TickSnapshot& s) noexcept {
   const auto& script = config_.commands.schedule;
   while (script_next_ < script.size() && script[script_next_].t <= now + 1e-9) {
     const ScheduledCommand& c = script[script_next_++];
-    command(c.walk, c.command, false, now);
+    command(c.walk, c.command(), false, now);
     ++counters_.script_commands;
   }
   // 2. a UDP command too old to trust: stand (and stay standing until re-armed)

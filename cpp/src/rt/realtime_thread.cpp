@@ -1,5 +1,7 @@
 #include "poise/rt/realtime_thread.hpp"
 
+#include "poise/common/config_error.hpp"
+
 #include <malloc.h>
 #include <pthread.h>
 #include <sched.h>
@@ -81,7 +83,7 @@ std::int64_t monotonicNs() noexcept {
 }
 
 PeriodicClock::PeriodicClock(std::int64_t period_ns) : period_ns_(period_ns) {
-  if (period_ns <= 0) throw std::invalid_argument("PeriodicClock.period_ns (= " + std::to_string(period_ns) + "): expected > 0");
+  requireConfig(period_ns > 0, "PeriodicClock", "period_ns", period_ns, "> 0 ns");
 }
 
 void PeriodicClock::start() noexcept {

@@ -70,7 +70,7 @@ void histogramJson(std::ostringstream& o, const char* name, const LatencyHistogr
 
 RtSession::RtSession(const RtConfig& config) : config_(config) {
   model_ = std::make_unique<RobotModel>(
-      RobotModel::fromUrdf(readFile(config_.robot.urdf_path, "robot.urdf"), config_.robot.model));
+      RobotModel::fromUrdf(readFile(config_.robot.urdf_path, "robot.urdf"), config_.robot.modelOptions()));
   bus_ = makeBus(config_.bus);
   if (!config_.loop.log_path.empty())
     ring_ = std::make_unique<LogRing>(RtLoop::logColumns(config_), config_.loop.log_capacity);

@@ -1,5 +1,7 @@
 #include "poise/sim/virtual_robot.hpp"
 
+#include "poise/common/config_error.hpp"
+
 #include <time.h>
 
 #include <algorithm>
@@ -57,63 +59,56 @@ void FaultOptions::validate(int num_actuators) const {
   for (std::size_t k = 0; k < device_faults.size(); ++k) {
     const DeviceFault& f = device_faults[k];
     const std::string name = "FaultOptions.device_faults[" + std::to_string(k) + "]";
-    if (!std::isfinite(f.start) || f.start < 0.0)
-      throw std::invalid_argument(name + ".start (= " + std::to_string(f.start) + "): expected a time ≥ 0 s");
-    if (std::isnan(f.duration) || f.duration <= 0.0)
-      throw std::invalid_argument(name + ".duration (= " + std::to_string(f.duration) + "): expected > 0 s (inf: until the end)");
+    requireConfig(f.start >= 0.0, name, "start", f.start, "a time ≥ 0 s");
+    if (!(f.duration > 0.0)) throwConfigError(name, "duration", f.duration, "> 0 s (inf: until the end)");
     if (f.kind == DeviceFaultKind::kMotorFault) {
-      if (f.index < 0 || f.index >= num_actuators)
-        throw std::invalid_argument(name + ".index (= " + std::to_string(f.index) + "): expected an actuator in [0, " +
-                                    std::to_string(num_actuators - 1) + "]");
-      if (f.code == 0) throw std::invalid_argument(name + ".code (= 0): expected a non-zero error code");
-    } else if (f.kind == DeviceFaultKind::kSensorInvalid && (f.index < 0 || f.index > 2)) {
-      throw std::invalid_argument(name + ".index (= " + std::to_string(f.index) +
-                                  "): expected a sensor: 0 IMU, 1 left F/T, 2 right F/T");
+      requireConfig(f.index >= 0 && f.index < num_actuators, name, "index", f.index,
+                    "an actuator in [0, " + std::to_string(num_actuators - 1) + "]");
+      requireConfig(f.code != 0, name, "code", f.code, "a non-zero error code");
+    } else if (f.kind == DeviceFaultKind::kSensorInvalid) {
+      requireConfig(f.index >= 0 && f.index <= 2, name, "index", f.index, "a sensor: 0 IMU, 1 left F/T, 2 right F/T");
     }
   }
 }
 
 void VirtualRobotOptions::validate() const {
-  if (robot.xml.empty()) throw std::invalid_argument("VirtualRobotOptions.robot.xml (= ''): expected the MJCF text");
+  const std::string owner = "VirtualRobotOptions";
+  if (robot.xml.empty()) throwConfigError(owner, "robot.xml", "''", "the MJCF text");
   if (bus.kind == rt::BusKind::kCanMit) {
     if (bus.transport != rt::CanTransportKind::kUdp)
-      throw std::invalid_argument("bus.transport (= socketcan): expected udp (the virtual robot speaks CAN over UDP)");
+      throwConfigError("bus", "transport", "socketcan", "udp (the virtual robot speaks CAN over UDP)");
     if (bus.can_udp.local_port == 0)
-      throw std::invalid_argument("bus.can_udp.local_port (= 0): expected the controller's fixed port (the virtual robot sends there)");
+      throwConfigError("bus", "can_udp.local_port", "0", "the controller's fixed port (the virtual robot sends there)");
   } else if (bus.kind != rt::BusKind::kEthercat) {
-    throw std::invalid_argument("bus.kind (= " + std::to_string(static_cast<int>(bus.kind)) + "): expected can_mit or ethercat");
+    throwConfigError("bus", "kind", configValueText(static_cast<int>(bus.kind)), "can_mit or ethercat");
   }
   const int n = busActuatorCount(bus);
-  if (!actuator_names.empty() && static_cast<int>(actuator_names.size()) != n)
-    throw std::invalid_argument("VirtualRobotOptions.actuator_names.size() (= " + std::to_string(actuator_names.size()) +
-                                "): expected " + std::to_string(n) + " (one per bus actuator) or none");
-  if (!std::isfinite(duration) || duration < 0.0)
-    throw std::invalid_argument("VirtualRobotOptions.duration (= " + std::to_string(duration) + "): expected ≥ 0 s (0: until stop())");
-  if (set_timeout_us < 1 || set_timeout_us > 100000)
-    throw std::invalid_argument("VirtualRobotOptions.set_timeout_us (= " + std::to_string(set_timeout_us) + "): expected 1..100000 µs");
-  if (poll_timeout_us < 1 || poll_timeout_us > 1000000)
-    throw std::invalid_argument("VirtualRobotOptions.poll_timeout_us (= " + std::to_string(poll_timeout_us) + "): expected 1..1000000 µs");
+  requireConfig(actuator_names.empty() || static_cast<int>(actuator_names.size()) == n, owner, "actuator_names.size()",
+                actuator_names.size(), std::to_string(n) + " (one per bus actuator) or none");
+  requireConfig(duration >= 0.0, owner, "duration", duration, "≥ 0 s (0: until stop())");
+  requireConfig(set_timeout_us >= 1 && set_timeout_us <= 100000, owner, "set_timeout_us", set_timeout_us, "1..100000 µs");
+  requireConfig(poll_timeout_us >= 1 && poll_timeout_us <= 1000000, owner, "poll_timeout_us", poll_timeout_us,
+                "1..1000000 µs");
   for (std::size_t k = 0; k < pushes.size(); ++k) {
     const Push& p = pushes[k];
-    if (!p.force_world.allFinite() || !std::isfinite(p.start) || !std::isfinite(p.duration) || p.duration < 0.0)
-      throw std::invalid_argument("VirtualRobotOptions.pushes[" + std::to_string(k) +
-                                  "]: expected a finite force, start and a duration ≥ 0 s");
+    const std::string name = owner + ".pushes[" + std::to_string(k) + "]";
+    requireConfig(p.force_world.allFinite(), name, "force_world", p.force_world.norm(), "a finite force [N]");
+    requireConfig(std::isfinite(p.start), name, "start", p.start, "a finite time [s]");
+    requireConfig(p.duration >= 0.0, name, "duration", p.duration, "≥ 0 s");
   }
-  if (!(trajectory_period >= 0.001 && trajectory_period <= 10.0))
-    throw std::invalid_argument("VirtualRobotOptions.trajectory_period (= " + std::to_string(trajectory_period) +
-                                "): expected 0.001..10 s");
-  if (trajectory_capacity > 10000000)
-    throw std::invalid_argument("VirtualRobotOptions.trajectory_capacity (= " + std::to_string(trajectory_capacity) +
-                                "): expected 0..10000000 samples");
+  requireConfig(trajectory_period >= 0.001 && trajectory_period <= 10.0, owner, "trajectory_period", trajectory_period,
+                "0.001..10 s");
+  requireConfig(trajectory_capacity <= 10000000, owner, "trajectory_capacity", trajectory_capacity,
+                "0..10000000 samples");
   faults.validate(n);
 }
 
 VirtualRobotOptions VirtualRobotOptions::fromConfig(const rt::RtConfig& config, VirtualRobotMode mode) {
   const std::string& path = config.robot.mjcf_path;
   if (path.empty())
-    throw std::invalid_argument("robot.mjcf_path (= ''): expected the MJCF file of the simulated robot (the virtual robot needs it)");
+    throwConfigError("robot", "mjcf", "''", "the MJCF file of the simulated robot (the virtual robot needs it)");
   std::ifstream f(path);
-  if (!f) throw std::invalid_argument("robot.mjcf_path (= " + quoted(path) + "): expected a readable MJCF file");
+  if (!f) throwConfigError("robot", "mjcf", quoted(path), "a readable MJCF file");
   std::stringstream ss;
   ss << f.rdbuf();
   VirtualRobotOptions o;
@@ -343,9 +338,8 @@ std::unique_ptr<VirtualRobot::Device> makeDevice(const VirtualRobotOptions& o) {
 
 std::vector<int> actuatorMap(const MujocoRobot& robot, const VirtualRobotOptions& o, int n) {
   if (n != robot.numActuators())
-    throw std::invalid_argument(std::string(o.bus.kind == rt::BusKind::kCanMit ? "bus.can.motors" : "bus.ethercat.drives") +
-                                ".size() (= " + std::to_string(n) + "): expected " +
-                                std::to_string(robot.numActuators()) + ", the MJCF's actuators");
+    throwConfigError("bus", o.bus.kind == rt::BusKind::kCanMit ? "can.motors.size()" : "ethercat.drives.size()",
+                     configValueText(n), std::to_string(robot.numActuators()) + ", the MJCF's actuators");
   std::vector<int> map(static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i) {
     if (o.actuator_names.empty()) {
@@ -356,8 +350,8 @@ std::vector<int> actuatorMap(const MujocoRobot& robot, const VirtualRobotOptions
     const auto& names = robot.actuatorNames();
     const auto it = std::find(names.begin(), names.end(), name);
     if (it == names.end())
-      throw std::invalid_argument("VirtualRobotOptions.actuator_names[" + std::to_string(i) + "] (= " + quoted(name) +
-                                  "): expected an MJCF actuator");
+      throwConfigError("VirtualRobotOptions", "actuator_names[" + std::to_string(i) + "]", quoted(name),
+                       "an MJCF actuator");
     map[static_cast<std::size_t>(i)] = static_cast<int>(it - names.begin());
   }
   return map;

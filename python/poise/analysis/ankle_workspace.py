@@ -106,7 +106,7 @@ def crank_datum_angle(chain) -> float:
 def actuator_offset_along_pitch(description, side: str = "left", n: int = 61) -> dict:
     """The actuator-angle offset θ_a − θ_b at roll = 0 over the pitch range (Parallel Ankle Kinematics and Momentum Coordination §2).
 
-    Seed 000 sees a constant ≈ 1.68° offset between its two actuator angles
+    The paper sees a constant ≈ 1.68° offset between its two actuator angles
     "due to the non-coaxial layout". Two parts make it up:
       * `geometric` — θ_a − θ_b with both cranks zeroed at the nominal pose:
         the two chains have different lever geometry (heights, rod angles), so

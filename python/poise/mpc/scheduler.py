@@ -62,12 +62,7 @@ class MpcScheduler:
     def __init__(self, mpc, mailbox, walking, period: float = 0.01, command: WalkCommand | None = None,
                  state_feedback: float = 0.0, liftoff_feedback: float = 0.0,
                  command_acceleration: float | None = None, stop_steps: int = 2):
-        if command_acceleration is not None and not (0.0 < command_acceleration <= 100.0):
-            raise ValueError(f"MpcScheduler.command_acceleration = {command_acceleration}: expected in (0, 100] m/s² "
-                             f"or None (the derived rate limit)")
-        if not (isinstance(stop_steps, int) and 0 <= stop_steps <= 20):
-            raise ValueError(f"MpcScheduler.stop_steps = {stop_steps!r}: expected an integer in [0, 20]")
-        cfg = _core.MpcSchedulerConfig()
+        cfg = _core.MpcSchedulerConfig()  # validated by the C++ scheduler (MpcSchedulerConfig's field list)
         cfg.period, cfg.state_feedback, cfg.liftoff_feedback = period, state_feedback, liftoff_feedback
         cfg.command_acceleration = 0.0 if command_acceleration is None else command_acceleration
         cfg.stop_steps = stop_steps

@@ -1,7 +1,8 @@
 """`poise rt-config`: a complete poise_rt / virtual-robot configuration for a robot (default pa45).
 
-Writes <out>/rt.yaml (every key, pa45's defaults), <out>/pa45.urdf (the control
-model) and <out>/pa45.mjcf (the simulated robot). The motor map is the MuJoCo
+Writes <out>/rt.yaml (every key: what poise derives for the robot, the rest the
+C++ defaults, written by the C++ writer over the field lists), <out>/pa45.urdf
+(the control model) and <out>/pa45.mjcf (the simulated robot). The motor map is the MuJoCo
 actuator order; each motor's torque limit is its actuator's ctrlrange (the
 ankle crank motors: the ankle motor limit), its MIT fixed-point torque range
 20 % wider so the limit itself is representable. The stand-up PD (800 N·m/rad,
@@ -67,15 +68,14 @@ def walking_section(desc, cfg, *, enabled: bool = True) -> dict:
     params = desc.walking_parameters()
     wcfg = walking_reference_config(desc, cfg, params)
     mcfg = mpc_config(desc, wcfg, params)
-    sched = _core.MpcSchedulerConfig()
-    sched.liftoff_feedback = params.liftoff_feedback
-    return {"enabled": bool(enabled), "min_balancing": 0.5, "max_plan_age": 0.05, "cpu": -1, "priority": 0,
-            "scheduler": to_data(sched), "mpc": to_data(mcfg), "reference": to_data(wcfg)}
+    return {"enabled": bool(enabled), "scheduler": {"liftoff_feedback": float(params.liftoff_feedback)},
+            "mpc": to_data(mcfg), "reference": to_data(wcfg)}
 
 
 def rt_config_data(*, robot="pa45", bus: str = "can_mit", port: int = 47000, lockstep: bool = False,
                    log: str = "poise_rt.log", momentum_coordination: bool = True, walking: bool = True) -> tuple:
-    """(config dict, urdf text, mjcf text) for `robot` (a built-in name or a robot.yaml). port: the first of the
+    """(config dict, urdf text, mjcf text) for `robot` (a built-in name or a robot.yaml): the keys poise derives
+    for the robot and these options; every other key keeps its C++ default. port: the first of the
     UDP ports used on 127.0.0.1 (CAN: port = controller, port + 1 = robot; EtherCAT: port + 2 = the slaves;
     port + 3: the walking command channel). walking: walking.enabled (the section is written either way)."""
     from ..robots import load_robot
@@ -105,12 +105,12 @@ def rt_config_data(*, robot="pa45", bus: str = "can_mit", port: int = 47000, loc
         if not (math.isfinite(limit) and limit > 0):
             raise ValueError(f"actuator {n}: ctrlrange upper = {limit}: expected a finite torque limit > 0")
         t_range = round(1.2 * limit, 3)
-        channel = {"direction": 1.0, "zero_offset": 0.0, "torque_limit": limit, "damping_kd": damping_kd}
-        motors.append({"can_id": i + 1, "limits": {"p_min": -12.5, "p_max": 12.5, "v_min": -65.0, "v_max": 65.0,
-                                                   "kp_max": 1000.0, "kd_max": 20.0, "t_min": -t_range,
+        channel = {"torque_limit": limit, "damping_kd": damping_kd}
+        motors.append({"can_id": i + 1, "limits": {"kp_max": 1000.0, "kd_max": 20.0, "t_min": -t_range,
                                                    "t_max": t_range},
                        "channel": channel})
         drives.append({"scaling": {"rated_torque": t_range}, "channel": channel})
+    read_timeout = {"read_timeout_us": LOCKSTEP_READ_TIMEOUT_US} if lockstep else {}
     data = {
         "robot": {
             "urdf": f"{desc.name}.urdf", "mjcf": f"{desc.name}.mjcf",
@@ -124,22 +124,15 @@ def rt_config_data(*, robot="pa45", bus: str = "can_mit", port: int = 47000, loc
         "controller": to_data(cfg),
         "bus": {
             "kind": bus,
-            "transport": "udp",
-            "can": {"motors": motors, "imu": True, "foot_ft": True, "read_timeout_us": LOCKSTEP_READ_TIMEOUT_US if lockstep else 500},
-            "can_udp": {"local_address": "127.0.0.1", "local_port": port, "remote_address": "127.0.0.1",
-                        "remote_port": port + 1},
-            "ethercat": {"bind_address": "127.0.0.1", "bind_port": 0, "slave_address": "127.0.0.1",
-                         "slave_port": port + 2, "drives": drives, "imu": True, "foot_ft": True,
-                         "read_timeout_us": LOCKSTEP_READ_TIMEOUT_US if lockstep else 500, "mode": "cst"},
+            "can": {"motors": motors, **read_timeout},
+            "can_udp": {"local_port": port, "remote_port": port + 1},
+            "ethercat": {"slave_port": port + 2, "drives": drives, **read_timeout},
         },
-        "safety": {"watchdog_timeout": watchdog_timeout(bus, float(cfg.dt)), "device_timeout": 0.02, "max_base_tilt": 0.8, "fault_ticks_to_damping": 1,
-                   "fallback_ticks_to_damping": 20, "encoder_range_margin": 0.1},
-        "loop": {"period": float(cfg.dt), "clock": "bus" if lockstep else "realtime", "priority": 80, "cpu": -1,
-                 "lock_memory": True, "duration": 0.0, "enable_timeout": 1.0, "calibrate": 0.05, "stand_up": 1.0,
-                 "stand_hold": 0.5, "stand_kp": 800.0, "stand_kd": 10.0, "stand_pose": stand_pose,
-                 "damping_time": 0.5, "log": log, "log_capacity": 8192},
+        "safety": {"watchdog_timeout": watchdog_timeout(bus, float(cfg.dt))},
+        "loop": {"period": float(cfg.dt), "clock": "bus" if lockstep else "realtime", "stand_kp": 800.0,
+                 "stand_kd": 10.0, "stand_pose": stand_pose, "log": log},
         "walking": walking_section(desc, cfg, enabled=walking),
-        "commands": {"address": "127.0.0.1", "port": port + 3, "timeout": 0.5, "schedule": []},
+        "commands": {"port": port + 3},
     }
     return data, desc.urdf(), mjcf
 
@@ -190,7 +183,8 @@ def write_rt_config(out, **kwargs) -> pathlib.Path:
     (out / data["robot"]["mjcf"]).write_text(mjcf)
     header = (f"# poise_rt / poise virtual-robot configuration for {name} (poise rt-config).\n"
               "# Units: SI (s, rad, N·m). Sections: robot, controller, bus, safety, loop, walking, commands\n"
-              "# (poise/config/rt_config.hpp).\n")
+              "# (every key: docs/reference/config.md, poise_rt files).\n")
     path = out / "rt.yaml"
-    path.write_text(header + yaml.safe_dump(data, sort_keys=False, default_flow_style=None, width=110))
+    path.write_text(yaml.safe_dump(data, sort_keys=False, default_flow_style=None, width=110))
+    path.write_text(header + _core.rt_config_to_yaml(_core.load_rt_config(str(path))))  # every key
     return path

@@ -88,7 +88,7 @@ BOOST_AUTO_TEST_CASE(bad_rates_name_the_field) {
   LinkFaultRates r;
   r.loss = -0.1;
   BOOST_CHECK_EXCEPTION(r.validate("FaultOptions.to_robot"), std::invalid_argument, [](const std::invalid_argument& e) {
-    return std::string(e.what()).find("FaultOptions.to_robot.loss (= -0.1") != std::string::npos;
+    return std::string(e.what()).find("FaultOptions.to_robot.loss = -0.1: expected") != std::string::npos;
   });
   r.loss = 0.6;
   r.delay = 0.6;

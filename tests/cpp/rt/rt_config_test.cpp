@@ -55,7 +55,7 @@ BOOST_AUTO_TEST_CASE(generated_files_load_with_their_values) {
   BOOST_TEST((can.controller.actuator_names == can.robot.actuator_names));
   BOOST_TEST(can.controller.momentum.joints.size() == 9u);
   BOOST_TEST(can.controller.wbc.knees.size() == 2u);
-  BOOST_TEST(can.robot.model.armature.size() > 0u);
+  BOOST_TEST(can.robot.armature.size() > 0u);
   BOOST_TEST(can.loop.stand_pose.size() == 21u);
   BOOST_TEST(contains(can.robot.urdf_path, "/rt_can_mit/pa45.urdf"));  // resolved against the file's directory
 

@@ -147,7 +147,7 @@ struct Rig {
     config.loop.stand_up = 0.2;
     config.loop.stand_hold = 0.2;
     config.loop.damping_time = 0.1;
-    model = std::make_unique<RobotModel>(RobotModel::fromUrdf(readFile(config.robot.urdf_path), config.robot.model));
+    model = std::make_unique<RobotModel>(RobotModel::fromUrdf(readFile(config.robot.urdf_path), config.robot.modelOptions()));
     sim::MujocoRobotOptions o;
     o.xml = readFile(config.robot.mjcf_path);
     robot = std::make_unique<sim::MujocoRobot>(o);
@@ -348,8 +348,8 @@ BOOST_AUTO_TEST_CASE(walks_on_the_mpc_thread_and_stops_into_balancing) {
   rig.config.commands.port = 0;
   // in-process ticks run faster than real time: 50 ms of the loop's clock can be 10 ms of a loaded machine's
   rig.config.walking.max_plan_age = 0.3;
-  rig.config.commands.schedule = {ScheduledCommand{1.0, true, WalkCommand{0.3, 0.0, 0.0}},
-                                  ScheduledCommand{3.5, false, WalkCommand{}}};
+  rig.config.commands.schedule = {ScheduledCommand{1.0, true, 0.3, 0.0, 0.0},
+                                  ScheduledCommand{3.5, false}};
   rig.loop = std::make_unique<RtLoop>(rig.config, *rig.model, *rig.bus);
   MpcThread mpc(rig.config, *rig.loop);
   mpc.start();

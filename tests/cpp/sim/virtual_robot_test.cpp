@@ -593,26 +593,26 @@ void expectInvalid(const VirtualRobotOptions& o, const std::string& needle) {
 BOOST_AUTO_TEST_CASE(bad_options_name_the_field) {
   VirtualRobotOptions o = options(rt::BusKind::kCanMit, 1.0);
   o.bus.can_udp.local_port = 0;
-  expectInvalid(o, "bus.can_udp.local_port (= 0)");
+  expectInvalid(o, "bus.can_udp.local_port = 0: expected");
   o.bus.can_udp.local_port = 40000;
   o.bus.transport = rt::CanTransportKind::kSocketCan;
   expectInvalid(o, "bus.transport");
   o.bus.transport = rt::CanTransportKind::kUdp;
   o.faults.to_robot.loss = 1.5;
-  expectInvalid(o, "FaultOptions.to_robot.loss (= 1.5");
+  expectInvalid(o, "FaultOptions.to_robot.loss = 1.5: expected a probability");
   o.faults.to_robot.loss = 0.0;
   o.faults.to_controller.delay_ticks = 0;
-  expectInvalid(o, "FaultOptions.to_controller.delay_ticks (= 0)");
+  expectInvalid(o, "FaultOptions.to_controller.delay_ticks = 0: expected");
   o.faults.to_controller.delay_ticks = 1;
   o.faults.device_faults = {{DeviceFaultKind::kMotorFault, 99, 0.0}};
-  expectInvalid(o, "FaultOptions.device_faults[0].index (= 99)");
+  expectInvalid(o, "FaultOptions.device_faults[0].index = 99: expected");
   o.faults.device_faults.clear();
   o.bus.can.motors.pop_back();
   expectInvalid(o, "bus.can.motors.size()");
   o = options(rt::BusKind::kCanMit, 1.0);
   o.bus.can_udp.local_port = 40000;
   o.actuator_names.assign(o.bus.can.motors.size(), "no_such_joint");
-  expectInvalid(o, "VirtualRobotOptions.actuator_names[0] (= 'no_such_joint')");
+  expectInvalid(o, "VirtualRobotOptions.actuator_names[0] = 'no_such_joint': expected");
   o.actuator_names.clear();
   o.duration = -1.0;
   expectInvalid(o, "VirtualRobotOptions.duration");
@@ -623,7 +623,7 @@ BOOST_AUTO_TEST_CASE(bad_options_name_the_field) {
     VirtualRobotOptions::fromConfig(cfg);
     BOOST_ERROR("fromConfig accepted a missing MJCF");
   } catch (const std::invalid_argument& e) {
-    BOOST_TEST(std::string(e.what()).find("robot.mjcf_path (= '/nonexistent/pa45.xml')") != std::string::npos, e.what());
+    BOOST_TEST(std::string(e.what()).find("robot.mjcf = '/nonexistent/pa45.xml': expected") != std::string::npos, e.what());
   }
   cfg.robot.mjcf_path = POISE_PA45_CLOSED_MJCF;
   cfg.bus.kind = rt::BusKind::kEthercat;

@@ -7,27 +7,12 @@
 //
 //   rt.yaml: bus.can.motors[3].can_id = 0: expected an integer in [1, 255]
 //
-// Layout of the file (every section optional except robot and bus; a missing
-// key keeps the default below, an unknown key is an error naming the valid ones):
-//
-//   robot:      urdf, mjcf (paths relative to the file), contact_frames,
-//               armature {joint: kg·m²}, actuator_names [...] (bus order),
-//               ankle_geometry [left, right] (AnkleGeometry fields)
-//   controller: BalanceControllerConfig (same keys as `poise export-config`)
-//   bus:        kind: can_mit | ethercat
-//               can:       CanMitBusConfig (motors [...]: can_id, limits, channel)
-//               transport: udp | socketcan;  can_udp: CanUdpConfig;  socketcan: {interface}
-//               ethercat:  EthercatBusConfig (drives [...]: scaling, channel)
-//   safety:     watchdog_timeout, device_timeout, max_base_tilt, fault_ticks_to_damping,
-//               fallback_ticks_to_damping, encoder_range_margin
-//   loop:       period, clock (realtime | bus), priority, cpu, lock_memory,
-//               duration, calibrate, stand_up, stand_hold, stand_kp, stand_kd,
-//               stand_pose {actuator: rad}, damping_time, log, log_capacity
-//   walking:    enabled, min_balancing, max_plan_age, cpu, priority,
-//               scheduler: MpcSchedulerConfig (period: the MPC rate), mpc: LipmMpcConfig,
-//               reference: WalkingReferenceConfig (same keys as the Python bindings)
-//   commands:   address, port (0: no UDP channel), timeout,
-//               schedule [{t, walk, vx, vy, wz}, ...] (t: seconds since poise_rt's start)
+// The sections: robot, controller (BalanceControllerConfig, the keys of `poise
+// export-config`), bus, safety, loop, walking, commands. Each section is a
+// struct below whose field list (`fields()`) declares its keys, ranges, units
+// and docs once; the generated configuration reference (docs/reference/config.md)
+// tabulates them. A missing key keeps the default; an unknown key is an error
+// naming the valid ones.
 //
 // Units: SI (s, rad, N·m); durations in seconds.
 #pragma once
@@ -57,13 +42,37 @@ namespace rt {
 struct RobotSection {
   std::string urdf_path;   ///< control model (absolute after loading)
   std::string mjcf_path;   ///< simulation model: only the virtual robot reads it ("" = none)
-  RobotModelOptions model; ///< armature, contact frames
+  std::vector<std::string> contact_frames;  ///< left sole, right sole (frames of the URDF)
+  std::map<std::string, double> armature;   ///< reflected rotor inertia by joint name [kg·m²]
   std::vector<std::string> actuator_names;      ///< bus / actuator order
   std::array<AnkleGeometry, 2> ankle_geometry;  ///< left, right
+
+  /// The control model's options (armature, contact frames).
+  RobotModelOptions modelOptions() const;
+
+  template <class V>
+  static void fields(V& v) {
+    using C = RobotSection;
+    v("urdf", &C::urdf_path, field::any(), "", "the control model's URDF (relative to the file); required, must exist");
+    v("mjcf", &C::mjcf_path, field::any(), "", "the simulated robot's MJCF (only the virtual robot reads it); empty: none");
+    v("contact_frames", &C::contact_frames, field::any(), "", "two frames of the URDF: the left and right sole");
+    v("armature", &C::armature, field::any(), "kg·m²", "reflected rotor inertia by joint name, added to the mass matrix");
+    v("actuator_names", &C::actuator_names, field::any(), "", "the actuators in bus order; required");
+    v("ankle_geometry", &C::ankle_geometry, field::any(), "", "[left, right]: a parallel ankle's linkage (unused if serial)");
+  }
 };
 
 enum class BusKind : std::uint8_t { kCanMit = 0, kEthercat };
+inline field::EnumNames<BusKind> fieldEnumNames(BusKind) {
+  static constexpr field::EnumName<BusKind> kNames[] = {{BusKind::kCanMit, "can_mit"}, {BusKind::kEthercat, "ethercat"}};
+  return {kNames, 2};
+}
 enum class CanTransportKind : std::uint8_t { kUdp = 0, kSocketCan };
+inline field::EnumNames<CanTransportKind> fieldEnumNames(CanTransportKind) {
+  static constexpr field::EnumName<CanTransportKind> kNames[] = {{CanTransportKind::kUdp, "udp"},
+                                                                 {CanTransportKind::kSocketCan, "socketcan"}};
+  return {kNames, 2};
+}
 const char* to_string(BusKind k) noexcept;
 
 struct BusSection {
@@ -79,6 +88,19 @@ struct BusSection {
   bus::EthercatBusConfig ethercat;
 
   int numActuators() const;
+
+  template <class V>
+  static void fields(V& v) {
+    using C = BusSection;
+    v("kind", &C::kind, field::any(), "", "the bus; required");
+    v("can", &C::can, field::any(), "", "kind can_mit: the MIT-protocol CAN bus and its motor map");
+    v("transport", &C::transport, field::any(), "", "kind can_mit: CAN over UDP, or the kernel's SocketCAN");
+    v("can_udp", &C::can_udp, field::any(), "",
+      "transport udp: the controller's end (the virtual robot binds remote_*, sends to local_*, so both ports ≠ 0)");
+    v("socketcan", &C::socketcan, field::any(), "", "transport socketcan");
+    v("ethercat", &C::ethercat, field::any(), "",
+      "kind ethercat: the master binds bind_*, the slaves (the virtual robot) are at slave_*");
+  }
 };
 
 struct SafetySection {
@@ -193,13 +215,43 @@ struct WalkingSection {
   MpcSchedulerConfig scheduler;      ///< period = the MPC's rate (0.01 s: 100 Hz)
   LipmMpcConfig mpc;
   WalkingReferenceConfig reference;
+
+  template <class V>
+  static void fields(V& v) {
+    using C = WalkingSection;
+    v("enabled", &C::enabled, field::any(), "", "false: poise_rt only stands");
+    v("min_balancing", &C::min_balancing, field::in(0.0, 60.0, "a time in [0, 60] s"), "s",
+      "a start is honoured only after this long in balancing");
+    v("max_plan_age", &C::max_plan_age, field::any(), "s",
+      "the newest plan older than this: the gait's stop; in [2 × scheduler.period, 1]");
+    v("cpu", &C::cpu, field::atLeast(-1, "−1 (no affinity) or a CPU index ≥ 0"), "", "pin the MPC thread to this CPU; −1: none");
+    v("priority", &C::priority, field::in(0, 98, "0 (the default scheduler) or 1..98 (below loop.priority)"), "",
+      "the MPC thread's SCHED_FIFO priority, below loop.priority; 0: the default scheduler");
+    v("scheduler", &C::scheduler, field::any(), "", "the MPC scheduler (period: the MPC's rate)");
+    v("mpc", &C::mpc, field::any(), "", "the footstep MPC (LipmMpcConfig, as `Footstep MPC` above)");
+    v("reference", &C::reference, field::any(), "", "the walking references (WalkingReferenceConfig, as above)");
+  }
 };
 
 /// One entry of a scripted command schedule (commands.schedule).
 struct ScheduledCommand {
-  double t{0.0};        ///< poise_rt's clock (tick × period since start) [s], ≥ 0, entries in order
-  bool walk{true};      ///< true: walk at the velocity; false: stop into balancing
-  WalkCommand command;  ///< vx, vy [m/s] (heading frame), wz [rad/s]
+  double t{0.0};     ///< poise_rt's clock (tick × period since start) [s], ≥ 0, entries in order
+  bool walk{true};   ///< true: walk at the velocity; false: stop into balancing
+  double vx{0.0};    ///< forward [m/s], heading frame
+  double vy{0.0};    ///< lateral [m/s], heading frame
+  double wz{0.0};    ///< yaw rate [rad/s]
+
+  WalkCommand command() const { return WalkCommand{vx, vy, wz}; }
+
+  template <class V>
+  static void fields(V& v) {
+    using C = ScheduledCommand;
+    v("t", &C::t, field::nonNegative("a time ≥ 0 s"), "s", "poise_rt's clock since its start; required, in order");
+    v("walk", &C::walk, field::any(), "", "true: walk at the velocity; false: stop into balancing");
+    v("vx", &C::vx, field::finite(), "m/s", "forward velocity, heading frame");
+    v("vy", &C::vy, field::finite(), "m/s", "lateral velocity, heading frame");
+    v("wz", &C::wz, field::finite(), "rad/s", "yaw rate");
+  }
 };
 
 /// Walking commands from outside: UDP datagrams (walk_command_channel.hpp) and a script.
@@ -210,6 +262,16 @@ struct CommandsSection {
   /// balancing [s], (0, 10] (the script's commands do not age).
   double timeout{0.5};
   std::vector<ScheduledCommand> schedule;
+
+  template <class V>
+  static void fields(V& v) {
+    using C = CommandsSection;
+    v("address", &C::address, field::any(), "", "where the UDP command channel listens, a dotted quad");
+    v("port", &C::port, field::any(), "", "its port; 0: no channel (the script only)");
+    v("timeout", &C::timeout, field::inOpenLow(0.0, 10.0, "a time in (0, 10] s"), "s",
+      "a walk whose last datagram is older than this stops into balancing (the script's commands do not age)");
+    v("schedule", &C::schedule, field::any(), "", "a scripted schedule for unattended runs");
+  }
 };
 
 struct RtConfig {
@@ -221,6 +283,18 @@ struct RtConfig {
   LoopSection loop;
   WalkingSection walking;
   CommandsSection commands;
+
+  template <class V>
+  static void fields(V& v) {
+    using C = RtConfig;
+    v("robot", &C::robot, field::any(), "", "the robot description; required");
+    v("controller", &C::controller, field::any(), "", "the balance controller (BalanceControllerConfig, as `Controller` above)");
+    v("bus", &C::bus, field::any(), "", "the bus and its motor map; required");
+    v("safety", &C::safety, field::any(), "", "the limits that send the robot to damping");
+    v("loop", &C::loop, field::any(), "", "the real-time loop and its lifecycle");
+    v("walking", &C::walking, field::any(), "", "walking on poise_rt");
+    v("commands", &C::commands, field::any(), "", "walking commands from outside");
+  }
 };
 
 /// Loads and validates the file (also the nested C++ validate()s: controller,
@@ -230,6 +304,11 @@ struct RtConfig {
 RtConfig loadRtConfig(const std::string& path);
 /// Same, from YAML text (`origin` names it in messages and resolves relative paths).
 RtConfig parseRtConfig(const std::string& yaml_text, const std::string& origin);
+
+/// Every key of `config` as YAML, in the field lists' order (what loadRtConfig
+/// reads back to the same configuration); robot.urdf and robot.mjcf relative to
+/// the directory of config.source_path (if set). Not RT-safe.
+std::string writeRtConfig(const RtConfig& config);
 
 // ---- the controller configuration alone (`poise export-config`, --config, a robot file's controller:) ----
 
@@ -259,7 +338,8 @@ struct ConfigField {
 std::vector<ConfigField> configFields(const BalanceControllerConfig& defaults);
 std::vector<ConfigField> configFields(const WalkingReferenceConfig& defaults);
 std::vector<ConfigField> configFields(const LipmMpcConfig& defaults);
-/// The `safety:` and `loop:` sections of a poise_rt file, with the C++ defaults (paths "safety.…", "loop.…").
+/// Every field of a poise_rt file but the controller's, walking.mpc's and
+/// walking.reference's (their own tables), with the C++ defaults; paths "robot.…", "bus.…", ….
 std::vector<ConfigField> rtSectionFields();
 
 }  // namespace rt

@@ -49,6 +49,7 @@
 
 #include <Eigen/LU>  // Mat2::inverse() in ankleTorque (fixed-size, closed form)
 
+#include "poise/common/fields.hpp"
 #include "poise/common/types.hpp"
 
 namespace poise {
@@ -61,6 +62,18 @@ struct AnkleChain {
   double crank_radius{0.05};            ///< r [m]
   double rod_length{0.30};              ///< l [m]
   Vec3 ball_point_foot{Vec3::Zero()};   ///< c: rod's ball joint on the foot, foot frame [m]
+
+  template <class V>
+  static void fields(V& v) {
+    using C = AnkleChain;
+    v("axis_point_shank", &C::axis_point_shank, field::any(), "m", "A: a point on the actuator axis, shank frame");
+    v("axis_dir_shank", &C::axis_dir_shank, field::any(), "", "u: the actuator axis direction, shank frame (normalized)");
+    v("crank_zero_dir_shank", &C::crank_zero_dir_shank, field::any(), "",
+      "e1: the crank's direction at θ = 0, shank frame (made ⊥ u)");
+    v("crank_radius", &C::crank_radius, field::positive("a length > 0 m"), "m", "r: the crank's radius");
+    v("rod_length", &C::rod_length, field::positive("a length > 0 m"), "m", "l: the rod's length");
+    v("ball_point_foot", &C::ball_point_foot, field::any(), "m", "c: the rod's ball joint on the foot, foot frame");
+  }
 };
 
 /// Geometry and limits of one ankle. Built once at configure time.
@@ -70,6 +83,19 @@ struct AnkleGeometry {
   double roll_min{-0.6981317007977318}, roll_max{0.6981317007977318};   ///< ±40°
   double pitch_min{-0.6981317007977318}, pitch_max{0.3490658503988659}; ///< −40°…+20°
   double crank_min{-1.2217304763960306}, crank_max{0.8726646259971648}; ///< −70°…+50°
+
+  template <class V>
+  static void fields(V& v) {
+    using C = AnkleGeometry;
+    v("chain_a", &C::chain_a, field::any(), "", "the first actuated chain (crank, rod, ball joint)");
+    v("chain_b", &C::chain_b, field::any(), "", "the second actuated chain");
+    v("roll_min", &C::roll_min, field::finite("an angle in rad"), "rad", "the ankle roll's lower limit");
+    v("roll_max", &C::roll_max, field::finite("an angle in rad"), "rad", "its upper limit; > roll_min");
+    v("pitch_min", &C::pitch_min, field::finite("an angle in rad"), "rad", "the ankle pitch's lower limit");
+    v("pitch_max", &C::pitch_max, field::finite("an angle in rad"), "rad", "its upper limit; > pitch_min");
+    v("crank_min", &C::crank_min, field::finite("an angle in rad"), "rad", "both cranks' lower limit");
+    v("crank_max", &C::crank_max, field::finite("an angle in rad"), "rad", "both cranks' upper limit; > crank_min");
+  }
 };
 
 /// Outcome of an ankle computation. Never thrown; RT code branches on it.

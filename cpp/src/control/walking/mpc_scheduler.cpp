@@ -1,5 +1,7 @@
 #include "poise/control/walking/mpc_scheduler.hpp"
 
+#include "poise/common/config_error.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -9,12 +11,6 @@
 namespace poise {
 
 namespace {
-
-[[noreturn]] void fail(const char* field, double value, const char* expected) {
-  std::ostringstream o;
-  o << "MpcScheduler." << field << " = " << value << ": expected " << expected;
-  throw std::invalid_argument(o.str());
-}
 
 std::int64_t steadyNs() noexcept {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
@@ -35,12 +31,7 @@ WalkCommandLimits MpcScheduler::limitsFor(const MpcSchedulerConfig& config, cons
 }
 
 void MpcSchedulerConfig::validate() const {
-  if (!(period >= 0.001 && period <= 0.1)) fail("period", period, "in [0.001, 0.1] s (10–20 ms typical)");
-  if (!(state_feedback >= 0.0 && state_feedback <= 1.0)) fail("state_feedback", state_feedback, "in [0, 1]");
-  if (!(liftoff_feedback >= 0.0 && liftoff_feedback <= 1.0)) fail("liftoff_feedback", liftoff_feedback, "in [0, 1]");
-  if (!(command_acceleration == 0.0 || (command_acceleration > 0.0 && command_acceleration <= 100.0)))
-    fail("command_acceleration", command_acceleration, "in (0, 100] m/s², or 0 (the derived rate limit)");
-  if (!(stop_steps >= 0 && stop_steps <= 20)) fail("stop_steps", stop_steps, "an integer in [0, 20]");
+  checkRanges("MpcSchedulerConfig", *this);
 }
 
 GaitSnapshot gaitSnapshot(const WalkingReference& walking) noexcept {

@@ -1,5 +1,7 @@
 #include "poise/drivers/bus/actuator_bus.hpp"
 
+#include "poise/common/config_error.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -7,17 +9,6 @@
 
 namespace poise {
 namespace bus {
-namespace {
-
-[[noreturn]] void fail(const std::string& owner, const char* field, double value, const char* expected) {
-  std::ostringstream os;
-  os.precision(17);
-  os << owner << "." << field << " (= " << value << "): expected " << expected;
-  throw std::invalid_argument(os.str());
-}
-
-}  // namespace
-
 const char* to_string(BusReadStatus s) noexcept {
   switch (s) {
     case BusReadStatus::kOk: return "ok";
@@ -41,12 +32,8 @@ const char* to_string(BusWriteStatus s) noexcept {
 }
 
 void ActuatorChannel::validate(const std::string& owner) const {
-  if (direction != 1.0 && direction != -1.0) fail(owner, "direction", direction, "+1 or -1");
-  if (!std::isfinite(zero_offset)) fail(owner, "zero_offset", zero_offset, "a finite angle [rad]");
-  if (!std::isfinite(torque_limit) || !(torque_limit > 0.0))
-    fail(owner, "torque_limit", torque_limit, "a finite torque > 0 [N·m]");
-  if (!std::isfinite(damping_kd) || damping_kd < 0.0)
-    fail(owner, "damping_kd", damping_kd, "a finite damping >= 0 [N·m·s/rad]");
+  requireConfig(direction == 1.0 || direction == -1.0, owner, "direction", direction, "+1 or −1");
+  checkRanges(owner, *this);
 }
 
 Setpoint dampingSetpoint(const ActuatorChannel& ch) noexcept {

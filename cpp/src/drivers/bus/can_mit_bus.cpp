@@ -1,9 +1,11 @@
 #include "poise/drivers/bus/can_mit_bus.hpp"
 
+#include <algorithm>
 #include <sstream>
 #include <stdexcept>
 #include <utility>
 
+#include "poise/common/config_error.hpp"
 #include "poise/drivers/udp/udp_socket.hpp"  // monotonicNs
 
 namespace poise {
@@ -16,9 +18,6 @@ using can::SensorStream;
 
 std::string motorName(std::size_t i) { return "CanMitBusConfig.motors[" + std::to_string(i) + "]"; }
 
-[[noreturn]] void fail(const std::string& field, long long value, const std::string& expected) {
-  throw std::invalid_argument(field + " (= " + std::to_string(value) + "): expected " + expected);
-}
 
 // The fault bit of the sensor a stream belongs to.
 std::uint32_t sensorBit(SensorStream s) {
@@ -38,41 +37,32 @@ int popcount(std::uint32_t x) { return __builtin_popcount(x); }
 }  // namespace
 
 void CanMitBusConfig::validate() const {
-  if (motors.empty() || motors.size() > static_cast<std::size_t>(kMaxActuators))
-    fail("CanMitBusConfig.motors.size()", static_cast<long long>(motors.size()),
-         "1.." + std::to_string(kMaxActuators) + " motors");
-  if (sensor_base_id + can::kSensorStreamCount - 1 > CanFrame::kMaxStandardId)
-    fail("CanMitBusConfig.sensor_base_id", sensor_base_id, "≤ 0x7FA (ids base..base+5 are 11-bit)");
-  if (read_timeout_us > 1000000) fail("CanMitBusConfig.read_timeout_us", read_timeout_us, "≤ 1000000 µs");
+  const std::string owner = "CanMitBusConfig";
+  requireConfig(!motors.empty() && motors.size() <= static_cast<std::size_t>(kMaxActuators), owner, "motors.size()",
+                motors.size(), "1.." + std::to_string(kMaxActuators) + " motors");
+  static_assert(0x7FA + can::kSensorStreamCount - 1 == CanFrame::kMaxStandardId, "sensor_base_id's declared range");
+  checkRanges(owner, *this);
   std::array<bool, 256> used{};
   for (std::size_t i = 0; i < motors.size(); ++i) {
     const CanMotorConfig& m = motors[i];
     const std::string name = motorName(i);
-    if (m.can_id == 0) fail(name + ".can_id", 0, "1..255 (0 is the host id)");
-    if (used[m.can_id]) fail(name + ".can_id", m.can_id, "an id no other motor uses (duplicate)");
+    checkRanges(name, m);
+    requireConfig(!used[m.can_id], name, "can_id", m.can_id, "an id no other motor uses (duplicate)");
     used[m.can_id] = true;
-    if ((imu || foot_ft) && can::isSensorId(m.can_id, sensor_base_id))
-      fail(name + ".can_id", m.can_id,
-           "an id outside the sensor ids " + std::to_string(sensor_base_id) + ".." +
-               std::to_string(sensor_base_id + 5) + " (CanMitBusConfig.sensor_base_id)");
+    requireConfig(!((imu || foot_ft) && can::isSensorId(m.can_id, sensor_base_id)), name, "can_id", m.can_id,
+                  "an id outside the sensor ids " + std::to_string(sensor_base_id) + ".." +
+                      std::to_string(sensor_base_id + 5) + " (CanMitBusConfig.sensor_base_id)");
     try {
       m.limits.validate();
     } catch (const std::invalid_argument& e) {
       throw std::invalid_argument(name + ".limits: " + e.what());
     }
     m.channel.validate(name + ".channel");
-    if (m.channel.torque_limit > std::max(-m.limits.t_min, m.limits.t_max)) {
-      std::ostringstream os;
-      os << name << ".channel.torque_limit (= " << m.channel.torque_limit
-         << "): expected ≤ the MIT torque range max(|t_min|, t_max) = " << std::max(-m.limits.t_min, m.limits.t_max);
-      throw std::invalid_argument(os.str());
-    }
-    if (m.channel.damping_kd > m.limits.kd_max) {
-      std::ostringstream os;
-      os << name << ".channel.damping_kd (= " << m.channel.damping_kd << "): expected ≤ limits.kd_max (= "
-         << m.limits.kd_max << ")";
-      throw std::invalid_argument(os.str());
-    }
+    const double mit_torque = std::max(-m.limits.t_min, m.limits.t_max);
+    requireConfig(m.channel.torque_limit <= mit_torque, name, "channel.torque_limit", m.channel.torque_limit,
+                  "≤ the MIT torque range max(|t_min|, t_max) = " + configValueText(mit_torque));
+    requireConfig(m.channel.damping_kd <= m.limits.kd_max, name, "channel.damping_kd", m.channel.damping_kd,
+                  "≤ limits.kd_max (" + configValueText(m.limits.kd_max) + ")");
   }
 }
 

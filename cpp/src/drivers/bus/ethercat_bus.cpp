@@ -3,6 +3,7 @@
 #include <stdexcept>
 #include <utility>
 
+#include "poise/common/config_error.hpp"
 #include "poise/drivers/udp/udp_socket.hpp"  // monotonicNs
 
 namespace poise {
@@ -34,15 +35,13 @@ int popcount(std::uint32_t x) { return __builtin_popcount(x); }
 }  // namespace
 
 void EthercatBusConfig::validate() const {
-  if (drives.empty() || drives.size() > static_cast<std::size_t>(kMaxActuators))
-    throw std::invalid_argument("EthercatBusConfig.drives.size() (= " + std::to_string(drives.size()) +
-                                "): expected 1.." + std::to_string(kMaxActuators) + " drives");
-  if (read_timeout_us > 1000000)
-    throw std::invalid_argument("EthercatBusConfig.read_timeout_us (= " + std::to_string(read_timeout_us) +
-                                "): expected ≤ 1000000 µs");
-  if (!ethercat::isSupportedMode(static_cast<std::int8_t>(mode)))
-    throw std::invalid_argument("EthercatBusConfig.mode (= " + std::to_string(static_cast<int>(mode)) +
-                                "): expected 8 (CSP), 9 (CSV) or 10 (CST)");
+  const std::string owner = "EthercatBusConfig";
+  requireConfig(!drives.empty() && drives.size() <= static_cast<std::size_t>(kMaxActuators), owner, "drives.size()",
+                drives.size(), "1.." + std::to_string(kMaxActuators) + " drives");
+  checkRanges(owner, *this);
+  requireConfig(ethercat::isSupportedMode(static_cast<std::int8_t>(mode)), owner, "mode", static_cast<int>(mode),
+                "8 (csp), 9 (csv) or 10 (cst)");
+  checkRanges(owner + ".cia402", cia402);
   static const PdoObject kNeeded[] = {PdoObject::kControlword,    PdoObject::kModesOfOperation,
                                       PdoObject::kStatusword,     PdoObject::kModesOfOperationDisplay,
                                       PdoObject::kPositionActual, PdoObject::kVelocityActual};

@@ -1,5 +1,7 @@
 #include "poise/drivers/can/mit_protocol.hpp"
 
+#include "poise/common/config_error.hpp"
+
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -11,29 +13,11 @@ namespace {
 
 constexpr std::uint32_t fullScale(int bits) { return (std::uint32_t{1} << bits) - 1u; }
 
-[[noreturn]] void fail(const char* field, double value, const std::string& requirement) {
-  std::ostringstream os;
-  os.precision(17);
-  os << "MitMotorLimits." << field << " (= " << value << ") " << requirement;
-  throw std::invalid_argument(os.str());
-}
-
-void checkFinite(const char* field, double value) {
-  if (!std::isfinite(value)) fail(field, value, "must be finite");
-}
-
-void checkRange(const char* min_name, double lo, const char* max_name, double hi) {
-  checkFinite(min_name, lo);
-  checkFinite(max_name, hi);
-  if (!(hi > lo)) {
-    std::ostringstream os;
-    os.precision(17);
-    os << "must be > " << min_name << " (= " << lo << ")";
-    fail(max_name, hi, os.str());
-  }
-  if (!std::isfinite(hi - lo)) {
-    fail(max_name, hi, std::string("minus ") + min_name + " overflows (span must be finite)");
-  }
+// max > min, and the span max − min finite (the fixed-point scale divides by it).
+void checkSpan(const char* min_name, double lo, const char* max_name, double hi) {
+  requireConfig(hi > lo, "MitMotorLimits", max_name, hi, std::string("> ") + min_name + " (" + configValueText(lo) + ")");
+  requireConfig(std::isfinite(hi - lo), "MitMotorLimits", max_name, hi,
+                std::string("a finite span ") + max_name + " − " + min_name);
 }
 
 bool isAllOnes(const CanFrame& f) {
@@ -51,13 +35,10 @@ inline bool allFinite(const MitCommand& c) {
 }  // namespace
 
 void MitMotorLimits::validate() const {
-  checkRange("p_min", p_min, "p_max", p_max);
-  checkRange("v_min", v_min, "v_max", v_max);
-  checkFinite("kp_max", kp_max);
-  if (!(kp_max > 0.0)) fail("kp_max", kp_max, "must be > 0 (the kp range is [0, kp_max])");
-  checkFinite("kd_max", kd_max);
-  if (!(kd_max > 0.0)) fail("kd_max", kd_max, "must be > 0 (the kd range is [0, kd_max])");
-  checkRange("t_min", t_min, "t_max", t_max);
+  checkRanges("MitMotorLimits", *this);
+  checkSpan("p_min", p_min, "p_max", p_max);
+  checkSpan("v_min", v_min, "v_max", v_max);
+  checkSpan("t_min", t_min, "t_max", t_max);
 }
 
 std::uint32_t mitFloatToUint(double x, double lo, double hi, int bits, bool* clamped) noexcept {

@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "poise/common/config_error.hpp"
 #include "poise/drivers/ethercat/little_endian.hpp"
 
 namespace poise::ethercat {
@@ -215,16 +216,7 @@ void PdoMapping::unpackTx(const std::uint8_t* in, TxPdo& out) const {
 // ---- scaling ------------------------------------------------------------------
 
 void DriveScaling::validate(const char* owner) const {
-  auto check = [owner](double v, const char* field) {
-    if (!(std::isfinite(v) && v > 0.0))
-      throw std::invalid_argument(std::string(owner) + "." + field + " = " + std::to_string(v) +
-                                  ": expected finite and > 0");
-  };
-  check(counts_per_rad, "counts_per_rad");
-  check(velocity_counts_per_rad_s, "velocity_counts_per_rad_s");
-  check(rated_torque, "rated_torque");
-  check(kp_scale, "kp_scale");
-  check(kd_scale, "kd_scale");
+  checkRanges(owner, *this);
 }
 
 std::int16_t DriveScaling::torqueToPerMille(double torque_nm) const {

@@ -80,16 +80,16 @@ BOOST_AUTO_TEST_CASE(validation_names_field_and_value) {
   ActuatorChannel ch;
   ch.validate("ok");
   ch.direction = 0.0;
-  expectMsg(ch, "Owner.ch.direction (= 0): expected +1 or -1");
+  expectMsg(ch, "Owner.ch.direction = 0: expected +1 or −1");
   ch = ActuatorChannel{};
   ch.torque_limit = 0.0;
-  expectMsg(ch, "Owner.ch.torque_limit (= 0)");
+  expectMsg(ch, "Owner.ch.torque_limit = 0: expected a torque > 0 N·m");
   ch = ActuatorChannel{};
   ch.zero_offset = std::numeric_limits<double>::quiet_NaN();
   expectMsg(ch, "Owner.ch.zero_offset");
   ch = ActuatorChannel{};
   ch.damping_kd = -0.1;
-  expectMsg(ch, "Owner.ch.damping_kd (= -0.10000000000000001)");
+  expectMsg(ch, "Owner.ch.damping_kd = -0.1: expected");
   BOOST_TEST(std::string(to_string(BusReadStatus::kPartial)) == "partial");
   BOOST_TEST(std::string(to_string(BusWriteStatus::kSanitized)) == "sanitized");
 }

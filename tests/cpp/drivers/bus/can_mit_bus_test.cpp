@@ -407,25 +407,25 @@ BOOST_AUTO_TEST_CASE(configuration_errors_name_the_field) {
   };
   CanMitBusConfig c = robotConfig();
   c.motors[4].can_id = 3;
-  expectMsg(c, "CanMitBusConfig.motors[4].can_id (= 3)");
+  expectMsg(c, "CanMitBusConfig.motors[4].can_id = 3: expected an id no other motor uses");
   c = robotConfig();
   c.motors[0].can_id = 0;
-  expectMsg(c, "CanMitBusConfig.motors[0].can_id (= 0)");
+  expectMsg(c, "CanMitBusConfig.motors[0].can_id = 0: expected 1..255");
   c = robotConfig();
   c.sensor_base_id = 0x00A;  // ids 10..15 collide with motors 10..12
-  expectMsg(c, "CanMitBusConfig.motors[9].can_id (= 10)");
+  expectMsg(c, "CanMitBusConfig.motors[9].can_id = 10: expected an id outside the sensor ids");
   c = robotConfig();
   c.motors[2].channel.direction = 0.5;
-  expectMsg(c, "CanMitBusConfig.motors[2].channel.direction (= 0.5)");
+  expectMsg(c, "CanMitBusConfig.motors[2].channel.direction = 0.5");
   c = robotConfig();
   c.motors[2].channel.torque_limit = 50.0;  // MIT range ±40
-  expectMsg(c, "CanMitBusConfig.motors[2].channel.torque_limit (= 50)");
+  expectMsg(c, "CanMitBusConfig.motors[2].channel.torque_limit = 50");
   c = robotConfig();
   c.motors[1].limits.kd_max = -1;
   expectMsg(c, "CanMitBusConfig.motors[1].limits: MitMotorLimits.kd_max");
   c = robotConfig();
   c.motors.clear();
-  expectMsg(c, "CanMitBusConfig.motors.size() (= 0)");
+  expectMsg(c, "CanMitBusConfig.motors.size() = 0");
   c = robotConfig();
   c.sensor_base_id = 0x7FC;
   expectMsg(c, "CanMitBusConfig.sensor_base_id");

@@ -50,8 +50,22 @@ struct MpcSchedulerConfig {
   double command_acceleration{0.0};
   int stop_steps{2};              ///< steps after stop() before the gait's stop, [0, 20]
 
-  /// Throws std::invalid_argument "MpcScheduler.<field> = <value>: expected <range>". Not RT-safe.
+  /// Throws std::invalid_argument "MpcSchedulerConfig.<field> = <value>: expected <range>". Not RT-safe.
   void validate() const;
+
+  template <class V>
+  static void fields(V& v) {
+    using C = MpcSchedulerConfig;
+    v("period", &C::period, field::in(0.001, 0.1, "in [0.001, 0.1] s (10–20 ms typical)"), "s",
+      "the MPC's solve period (its rate: 1 / period)");
+    v("state_feedback", &C::state_feedback, field::in(0.0, 1.0), "",
+      "k: the measured CoM state's share in the MPC's initial state, every solve but a single support's first");
+    v("liftoff_feedback", &C::liftoff_feedback, field::in(0.0, 1.0), "", "k on the first solve of each single support");
+    v("command_acceleration", &C::command_acceleration,
+      field::in(0.0, 100.0, "in (0, 100] m/s², or 0 (the derived rate limit)"), "m/s²",
+      "lowers the forward and lateral command rate limit to this (never raises it); 0: the limit derived from the MPC");
+    v("stop_steps", &C::stop_steps, field::in(0, 20, "an integer in [0, 20]"), "steps", "steps after stop() before the gait's stop");
+  }
 };
 
 /// What the scheduler reads of the tick: a copy, so that another thread can read it.

@@ -30,6 +30,7 @@
 #include <cstdint>
 #include <string>
 
+#include "poise/common/fields.hpp"
 #include "poise/common/robot_io.hpp"
 
 namespace poise {
@@ -98,10 +99,21 @@ struct ActuatorChannel {
   double torque_limit{10.0}; ///< |feed-forward torque| bound, actuator space [N·m], > 0
   double damping_kd{1.0};    ///< kd of the damping command [N·m·s/rad], ≥ 0
 
-  /// Throws std::invalid_argument "<owner>.direction (= 0.5): expected +1 or −1"
+  /// Throws std::invalid_argument "<owner>.direction = 0.5: expected +1 or −1"
   /// etc. (direction ±1; zero_offset finite; torque_limit finite > 0;
   /// damping_kd finite ≥ 0). Not RT-safe.
   void validate(const std::string& owner) const;
+
+  template <class V>
+  static void fields(V& v) {
+    using C = ActuatorChannel;
+    v("direction", &C::direction, field::in(-1.0, 1.0, "+1 or −1"), "", "+1 or −1: the motor's sense against the actuator's");
+    v("zero_offset", &C::zero_offset, field::finite("a finite angle"), "rad", "the motor angle at actuator angle 0");
+    v("torque_limit", &C::torque_limit, field::positive("a torque > 0 N·m"), "N·m",
+      "|feed-forward torque| bound, actuator space");
+    v("damping_kd", &C::damping_kd, field::nonNegative("a damping ≥ 0 N·m·s/rad"), "N·m·s/rad",
+      "kd of the damping command");
+  }
 
   double toActuatorPosition(double q_motor) const noexcept { return direction * (q_motor - zero_offset); }
   double toActuatorVelocity(double qd_motor) const noexcept { return direction * qd_motor; }

@@ -36,6 +36,15 @@ struct CanMotorConfig {
   std::uint8_t can_id{1};             ///< command CAN id = reply byte 0, 1..255, unique
   can::MitMotorLimits limits{};       ///< the motor's MIT fixed-point ranges
   ActuatorChannel channel{};          ///< direction, zero offset, torque limit, damping
+
+  template <class V>
+  static void fields(V& v) {
+    using C = CanMotorConfig;
+    v("can_id", &C::can_id, field::in(1, 255, "1..255 (0 is the host id)"), "",
+      "command CAN id = reply byte 0; unique, outside the sensor ids");
+    v("limits", &C::limits, field::any(), "", "the motor's MIT fixed-point ranges");
+    v("channel", &C::channel, field::any(), "", "direction, zero offset, torque limit, damping");
+  }
 };
 
 struct CanMitBusConfig {
@@ -47,10 +56,23 @@ struct CanMitBusConfig {
   bool enter_motor_mode_on_open{true};            ///< open() sends "enter motor mode" to every motor
 
   /// Throws std::invalid_argument naming the field ("CanMitBusConfig.motors[3].can_id
-  /// (= 7): ...") for an empty or too long map, a duplicate or zero id, a sensor id
-  /// range colliding with a motor id or above 0x7FF, bad limits/channel, or a
-  /// timeout above 1 s. Not RT-safe.
+  /// = 7: expected ...") for an empty or too long map, a duplicate or zero id, a
+  /// sensor id range colliding with a motor id or above 0x7FF, bad
+  /// limits/channel, or a timeout above 1 s. Not RT-safe.
   void validate() const;
+
+  template <class V>
+  static void fields(V& v) {
+    using C = CanMitBusConfig;
+    v("motors", &C::motors, field::any(), "", "one per actuator, in actuator (bus) order");
+    v("imu", &C::imu, field::any(), "", "expect the IMU streams (gyro, accel)");
+    v("foot_ft", &C::foot_ft, field::any(), "", "expect the four F/T streams (left, right: force, torque)");
+    v("sensor_base_id", &C::sensor_base_id, field::in(0, 0x7FA, "≤ 0x7FA (ids base..base+5 are 11-bit)"), "",
+      "the sensor streams' CAN ids are base..base+5");
+    v("read_timeout_us", &C::read_timeout_us, field::in(0, 1000000, "≤ 1000000 µs"), "µs", "read() waits at most this long");
+    v("enter_motor_mode_on_open", &C::enter_motor_mode_on_open, field::any(), "",
+      "open() sends \"enter motor mode\" to every motor");
+  }
 };
 
 class CanMitBus final : public ActuatorBus {

@@ -36,6 +36,14 @@ struct EthercatDriveConfig {
   ethercat::DriveScaling scaling{};
   ethercat::PdoMapping mapping{};  ///< the standard cyclic mapping by default
   ActuatorChannel channel{};
+
+  /// The configurable fields (the PDO mapping is the standard one, or the caller's).
+  template <class V>
+  static void fields(V& v) {
+    using C = EthercatDriveConfig;
+    v("scaling", &C::scaling, field::any(), "", "the drive's SI ↔ wire-unit factors");
+    v("channel", &C::channel, field::any(), "", "direction, zero offset, torque limit, damping");
+  }
 };
 
 struct EthercatBusConfig {
@@ -63,6 +71,24 @@ struct EthercatBusConfig {
   /// The slave list in bus order (see the file comment). Not RT-safe.
   std::vector<ethercat::EthercatSlaveConfig> slaves() const;
   int sensorSlaveCount() const { return (imu ? 1 : 0) + (foot_ft ? 2 : 0); }
+
+  template <class V>
+  static void fields(V& v) {
+    using C = EthercatBusConfig;
+    v("bind_address", &C::bind_address, field::any(), "", "the master's address, a dotted quad");
+    v("bind_port", &C::bind_port, field::any(), "", "the master's port; 0: ephemeral");
+    v("slave_address", &C::slave_address, field::any(), "", "the slaves' (the robot's) address");
+    v("slave_port", &C::slave_port, field::any(), "", "their port (the EtherCAT-over-UDP port 0x88A4 by default)");
+    v("logical_address", &C::logical_address, field::any(), "", "the first logical address of the process image");
+    v("drives", &C::drives, field::any(), "", "one per actuator, in actuator (bus) order");
+    v("imu", &C::imu, field::any(), "", "an IMU slave after the drives");
+    v("foot_ft", &C::foot_ft, field::any(), "", "two F/T slaves (left, right) after it");
+    v("read_timeout_us", &C::read_timeout_us, field::in(0, 1000000, "≤ 1000000 µs"), "µs", "read() waits at most this long");
+    v("mode", &C::mode, field::any(), "", "the drives' cyclic mode (torque, position or velocity)");
+    v("cia402", &C::cia402, field::any(), "", "the CiA 402 state machine's master side");
+    v("open_check_timeout_us", &C::open_check_timeout_us, field::any(), "µs",
+      "> 0: open() counts the slaves (a BRD waiting this long) and fails unless all answer");
+  }
 };
 
 class EthercatBus final : public ActuatorBus {

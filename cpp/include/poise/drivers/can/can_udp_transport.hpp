@@ -46,6 +46,7 @@
 #include <cstdint>
 #include <string>
 
+#include "poise/common/fields.hpp"
 #include "poise/drivers/can/can_transport.hpp"
 #include "poise/drivers/udp/udp_socket.hpp"
 
@@ -61,6 +62,20 @@ struct CanUdpConfig {
   bool require_remote{true};                ///< open() throws if remote_port == 0
   int receive_buffer_bytes{0};              ///< SO_RCVBUF request [bytes]; 0 = the OS default
   int send_buffer_bytes{0};                 ///< SO_SNDBUF request [bytes]; 0 = the OS default
+
+  /// The configurable fields (require_remote is the caller's choice, not a file's).
+  template <class V>
+  static void fields(V& v) {
+    using C = CanUdpConfig;
+    v("local_address", &C::local_address, field::any(), "", "bind address, a dotted quad (0.0.0.0: all interfaces)");
+    v("local_port", &C::local_port, field::any(), "", "bind port; 0: an ephemeral port");
+    v("remote_address", &C::remote_address, field::any(), "", "where the frames go, a dotted quad");
+    v("remote_port", &C::remote_port, field::any(), "", "its port");
+    v("receive_buffer_bytes", &C::receive_buffer_bytes, field::nonNegative("≥ 0 bytes (0: the OS default)"), "bytes",
+      "SO_RCVBUF request; 0: the OS default");
+    v("send_buffer_bytes", &C::send_buffer_bytes, field::nonNegative("≥ 0 bytes (0: the OS default)"), "bytes",
+      "SO_SNDBUF request; 0: the OS default");
+  }
 };
 
 /// Per-reason counters of the UDP transport (monotonic since open()).

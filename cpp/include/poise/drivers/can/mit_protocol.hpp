@@ -48,6 +48,7 @@
 
 #include <cstdint>
 
+#include "poise/common/fields.hpp"
 #include "poise/drivers/can/can_frame.hpp"
 
 namespace poise {
@@ -62,10 +63,23 @@ struct MitMotorLimits {
   double kd_max{5.0};                ///< damping range [0, kd_max] [N·m·s/rad]
   double t_min{-18.0}, t_max{18.0};  ///< feed-forward and measured torque range [N·m]
 
-  /// Throws std::invalid_argument naming the field and its value unless every
-  /// value is finite, each max > its min (kp_max, kd_max > 0) and each span
-  /// max − min is finite. Not RT-safe (configure time).
+  /// Throws std::invalid_argument "MitMotorLimits.<field> = <value>: expected …"
+  /// unless every value is finite, each max > its min (kp_max, kd_max > 0) and
+  /// each span max − min is finite. Not RT-safe (configure time).
   void validate() const;
+
+  template <class V>
+  static void fields(V& v) {
+    using C = MitMotorLimits;
+    v("p_min", &C::p_min, field::finite(), "rad", "the position range's lower end (the motor's fixed-point scale)");
+    v("p_max", &C::p_max, field::finite(), "rad", "its upper end; > p_min");
+    v("v_min", &C::v_min, field::finite(), "rad/s", "the velocity range's lower end");
+    v("v_max", &C::v_max, field::finite(), "rad/s", "its upper end; > v_min");
+    v("kp_max", &C::kp_max, field::positive(), "N·m/rad", "the stiffness range is [0, kp_max]");
+    v("kd_max", &C::kd_max, field::positive(), "N·m·s/rad", "the damping range is [0, kd_max]");
+    v("t_min", &C::t_min, field::finite(), "N·m", "the feed-forward and measured torque range's lower end");
+    v("t_max", &C::t_max, field::finite(), "N·m", "its upper end; > t_min");
+  }
 };
 
 /// A command in SI units (before quantization).

@@ -9,6 +9,7 @@
 
 #include <string>
 
+#include "poise/common/fields.hpp"
 #include "poise/drivers/can/can_transport.hpp"
 
 namespace poise {
@@ -16,6 +17,11 @@ namespace can {
 
 struct SocketCanConfig {
   std::string interface_name{"can0"};  ///< 1..IFNAMSIZ−1 (15) characters
+
+  template <class V>
+  static void fields(V& v) {
+    v("interface", &SocketCanConfig::interface_name, field::any(), "", "the CAN interface's name, 1..15 characters");
+  }
 };
 
 class SocketCanTransport final : public CanTransport {

@@ -50,6 +50,8 @@
 
 #include <cstdint>
 
+#include "poise/common/fields.hpp"
+
 namespace poise::ethercat {
 
 /// CiA 402 power-drive states (plus kUnknown for a statusword matching no pattern).
@@ -83,6 +85,13 @@ enum class OperationMode : std::int8_t {
   kCyclicSyncVelocity = 9,
   kCyclicSyncTorque = 10,
 };
+/// The modes a configuration names (cst, csp, csv).
+inline field::EnumNames<OperationMode> fieldEnumNames(OperationMode) {
+  static constexpr field::EnumName<OperationMode> kNames[] = {{OperationMode::kCyclicSyncTorque, "cst"},
+                                                              {OperationMode::kCyclicSyncPosition, "csp"},
+                                                              {OperationMode::kCyclicSyncVelocity, "csv"}};
+  return {kNames, 3};
+}
 
 /// Controlword bits and ready-made command words.
 namespace controlword {
@@ -210,6 +219,15 @@ struct Cia402MasterConfig {
   std::uint16_t fault_reset_pulse_ticks{2};
   /// Enable operation only once the mode display equals the requested mode.
   bool wait_for_mode{true};
+
+  template <class V>
+  static void fields(V& v) {
+    using C = Cia402MasterConfig;
+    v("auto_fault_reset", &C::auto_fault_reset, field::any(), "", "send fault resets while the target is enabled");
+    v("fault_reset_pulse_ticks", &C::fault_reset_pulse_ticks, field::atLeast(1, "an integer ≥ 1"), "ticks",
+      "bit 7 held high, then low, per fault-reset attempt");
+    v("wait_for_mode", &C::wait_for_mode, field::any(), "", "enable operation only once the mode display equals the mode");
+  }
 };
 
 /// MASTER side helper: decides, from the drive's latest statusword, which

@@ -35,6 +35,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "poise/common/fields.hpp"
+
 namespace poise::ethercat {
 
 enum class PdoDirection : std::uint8_t { kRx = 0, kTx = 1 };
@@ -186,9 +188,20 @@ struct DriveScaling {
   double kp_scale{10.0};      ///< wire units per N·m/rad (0.1 N·m/rad resolution)
   double kd_scale{100.0};     ///< wire units per N·m·s/rad
 
-  /// Throws std::invalid_argument naming the field (prefixed by `owner`) if
-  /// a factor is not finite and > 0.
+  /// Throws std::invalid_argument "<owner>.<field> = <value>: expected …" if a
+  /// factor is not finite and > 0.
   void validate(const char* owner) const;
+
+  template <class V>
+  static void fields(V& v) {
+    using C = DriveScaling;
+    v("counts_per_rad", &C::counts_per_rad, field::positive(), "counts/rad", "position encoder scale");
+    v("velocity_counts_per_rad_s", &C::velocity_counts_per_rad_s, field::positive(), "(counts/s)/(rad/s)",
+      "velocity scale");
+    v("rated_torque", &C::rated_torque, field::positive(), "N·m", "the torque of 1000 per mille");
+    v("kp_scale", &C::kp_scale, field::positive(), "1/(N·m/rad)", "wire units per N·m/rad of stiffness");
+    v("kd_scale", &C::kd_scale, field::positive(), "1/(N·m·s/rad)", "wire units per N·m·s/rad of damping");
+  }
 
   /// SI command → raw RxPDO (fills both the per-mille and the float torque).
   RxPdo toRx(const DriveCommand& c) const;
