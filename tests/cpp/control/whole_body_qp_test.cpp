@@ -472,7 +472,7 @@ void checkReducedAgainstFullSpace(Fixture& fx, const std::string& label, WbcConf
   BOOST_TEST_CONTEXT(label) {
     c.eps_abs = 1e-9;  // both solves tight: compare the formulations, not the tolerances
     WholeBodyQp wbc(fx.model, c);
-    BOOST_TEST(wbc.numReducedVariables() == fx.model.numJoints());
+    BOOST_TEST(wbc.numReducedVariables() == fx.model.numJoints() + (c.foot_tilting ? 2 : 0));
     BOOST_REQUIRE(fx.solve(wbc) == WbcStatus::kOk);
     const int nv = fx.model.nv(), nj = fx.model.numJoints();
     VecX x(nv + 12);
@@ -568,6 +568,114 @@ BOOST_AUTO_TEST_CASE(reduced_qp_matches_the_full_space_formulation) {
     fx.ref.posture_weight_scale = 0.01;
     checkReducedAgainstFullSpace(fx, "CoM, torso and posture weight factors", pa45Config());
   }
+  WbcConfig tilt = pa45Config();
+  tilt.foot_tilting = true;
+  {
+    Fixture fx;  // flat feet in a QP sized for tilting
+    fx.ref.a_com = Vec3(2.0, 0.3, 0.0);
+    checkReducedAgainstFullSpace(fx, "foot_tilting, both feet flat", tilt);
+  }
+  {
+    Fixture fx;  // both feet on their toes, moving: the tilt task and the centripetal term
+    fx.stance.v.head<6>() << 0.05, 0.0, 0.0, 0.0, 0.2, 0.0;
+    fx.dyn.update(fx.stance.q, fx.stance.v);
+    fx.ref.tilt_edge = {SoleEdge::kToe, SoleEdge::kToe};
+    fx.ref.tilt_acceleration_ref = {4.0, 4.0};
+    fx.ref.a_com = Vec3(3.0, 0.0, 0.0);
+    checkReducedAgainstFullSpace(fx, "both feet tilting on the toe", tilt);
+  }
+  {
+    Fixture fx;  // one foot on its heel, the other flat
+    fx.ref.tilt_edge = {SoleEdge::kHeel, SoleEdge::kNone};
+    fx.ref.tilt_acceleration_ref = {-3.0, 0.0};
+    fx.ref.a_com = Vec3(-2.0, 0.0, 0.0);
+    checkReducedAgainstFullSpace(fx, "left foot tilting on the heel", tilt);
+  }
+}
+
+namespace {
+
+/// Foot k pivots on `edge`: its edge point does not accelerate, its angular
+/// acceleration is about the sole's y axis and equals out.tilt_acceleration[k],
+/// the contact wrench has no moment about the edge (the CoP on the edge), and
+/// the friction and normal-force rows hold.
+void checkTiltingFoot(const Fixture& fx, const WbcConfig& c, int k, SoleEdge edge) {
+  const Mat3& R = fx.dyn.contactRotation(k);
+  const Vec3 a = R.col(1);
+  const Vec3 d = R.col(0) * (edge == SoleEdge::kToe ? c.sole.toe : -c.sole.heel);
+  const Vec6 acc = fx.dyn.contactJacobian(k) * fx.out.v_dot + fx.dyn.contactDrift(k);
+  const Vec3 w = fx.dyn.contactJacobian(k).bottomRows<3>() * fx.stance.v;
+  const Vec3 alpha = acc.tail<3>();
+  const Vec3 a_edge = acc.head<3>() + alpha.cross(d) + w.cross(w.cross(d));
+  BOOST_TEST(a_edge.norm() < 1e-4);
+  BOOST_TEST((alpha - alpha.dot(a) * a).norm() < 1e-4);
+  BOOST_TEST(alpha.dot(a) == fx.out.tilt_acceleration[k], boost::test_tools::tolerance(1e-6));
+  const Vec3 f = fx.out.wrench[k].head<3>(), t = fx.out.wrench[k].tail<3>();
+  BOOST_TEST(std::abs(a.dot(t - d.cross(f))) < 1e-4 * (1.0 + f.norm()));
+  const Mat3 Rc = contactFrame(fx, c, k);
+  const Vec3 fc = Rc.transpose() * f;
+  BOOST_TEST(fc.z() >= c.min_normal_force - 1e-4);
+  BOOST_TEST(std::abs(fc.x()) <= c.friction * (fc.z() - c.friction_force_margin) + 1e-4);
+  BOOST_TEST(std::abs(fc.y()) <= c.friction * (fc.z() - c.friction_force_margin) + 1e-4);
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(a_tilting_foot_pivots_on_its_edge_with_the_cop_on_the_edge) {
+  WbcConfig c = pa45Config();
+  c.foot_tilting = true;
+  c.w_tilt = 100.0;
+  for (const SoleEdge edge : {SoleEdge::kToe, SoleEdge::kHeel}) {
+    const bool toe = edge == SoleEdge::kToe;
+    BOOST_TEST_CONTEXT((toe ? "toe" : "heel")) {
+      Fixture fx;
+      fx.stance.v.head<6>() << 0.0, 0.0, 0.0, 0.0, toe ? 0.3 : -0.3, 0.0;  // pitching onto the edge
+      fx.dyn.update(fx.stance.q, fx.stance.v);
+      WholeBodyQp wbc(fx.model, c);
+      fx.ref.tilt_edge = {edge, edge};
+      const double alpha_ref = toe ? 6.0 : -6.0;  // toe: the heel lifts (positive pitch)
+      fx.ref.tilt_acceleration_ref = {alpha_ref, alpha_ref};
+      fx.ref.a_com = Vec3(toe ? 3.0 : -3.0, 0.0, 0.0);
+      BOOST_REQUIRE(fx.solve(wbc) == WbcStatus::kOk);
+      BOOST_TEST(fx.baseResidual().norm() < 1e-4);
+      for (int k = 0; k < 2; ++k) {
+        checkTiltingFoot(fx, wbc.config(), k, edge);
+        BOOST_TEST(std::abs(fx.out.tilt_acceleration[k] - alpha_ref) < 0.5);  // the tilt task is met
+        // the CoP is on the edge: −τ_y / f_z in the sole frame is the edge's x
+        BOOST_TEST(fx.cop(k).x() == (toe ? c.sole.toe : -c.sole.heel), boost::test_tools::tolerance(1e-3));
+      }
+    }
+  }
+  // flat feet in the QP sized for tilting: the solution of the flat QP, α = 0
+  Fixture fx;
+  fx.ref.a_com = Vec3(2.0, 0.0, 0.0);
+  WholeBodyQp flat(fx.model, pa45Config()), sized(fx.model, c);
+  BOOST_REQUIRE(fx.solve(flat) == WbcStatus::kOk);
+  const VecX tau_flat = fx.out.tau;
+  BOOST_REQUIRE(fx.solve(sized) == WbcStatus::kOk);
+  BOOST_TEST((fx.out.tau - tau_flat).cwiseAbs().maxCoeff() < 1e-3);
+  BOOST_TEST(fx.out.tilt_acceleration[0] == 0.0);
+  // a tilt asked without foot_tilting is ignored (the foot stays flat)
+  fx.ref.tilt_edge = {SoleEdge::kToe, SoleEdge::kToe};
+  BOOST_REQUIRE(fx.solve(flat) == WbcStatus::kOk);
+  for (int k = 0; k < 2; ++k) checkContactConstraints(fx, pa45Config(), k);
+}
+
+BOOST_AUTO_TEST_CASE(tilting_solves_do_not_allocate) {
+  WbcConfig c = pa45Config();
+  c.foot_tilting = true;
+  Fixture fx;
+  WholeBodyQp wbc(fx.model, c);
+  fx.ref.tilt_edge = {SoleEdge::kToe, SoleEdge::kToe};
+  fx.ref.tilt_acceleration_ref = {3.0, 3.0};
+  fx.ref.a_com = Vec3(3.0, 0.0, 0.0);
+  for (int i = 0; i < 3; ++i) fx.solve(wbc);  // warm-up (first solve sizes ProxQP)
+  const long before = poise::test::heapAllocations();
+  for (int i = 0; i < 50; ++i) {
+    fx.ref.tilt_acceleration_ref = {3.0 + 0.01 * i, 3.0};
+    BOOST_TEST(fx.solve(wbc) == WbcStatus::kOk);
+  }
+  BOOST_TEST(poise::test::heapAllocations() == before);
 }
 
 // The per-tick factors on w_com / w_torso / w_posture (WbcReferences) solve the

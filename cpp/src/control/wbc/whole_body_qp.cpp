@@ -11,6 +11,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
+#include <Eigen/QR>
 #include <proxsuite/proxqp/dense/dense.hpp>
 
 #include "poise/common/config_error.hpp"
@@ -50,6 +51,66 @@ Mat3 contactConstraintFrame(const WbcConfig& c, const Mat3& R_sole) {
   if (!c.level_ground_contacts) return R_sole;
   const double yaw = std::atan2(R_sole(1, 0), R_sole(0, 0));
   return Eigen::AngleAxisd(yaw, Vec3::UnitZ()).toRotationMatrix();
+}
+
+/// A foot pivoting on a sole edge: the edge point from the sole origin d and
+/// the edge's axis a (world), and its contact equality J v̇ + J̇ v = E α + e
+/// (E = [d × a; a], e = [−ω × (ω × d); 0]: the edge point does not accelerate). RT-safe.
+struct TiltPivot {
+  Vec3 d, a;
+  Vec6 E, e;
+};
+TiltPivot tiltPivot(const WbcConfig& c, const FloatingBaseDynamics& dyn, int k, SoleEdge edge, const VecX& v) {
+  const Mat3& R = dyn.contactRotation(k);
+  TiltPivot p;
+  p.a = R.col(1);
+  p.d = R.col(0) * (edge == SoleEdge::kToe ? c.sole.toe : -c.sole.heel);
+  const Vec3 w = dyn.contactJacobian(k).bottomRows<3>() * v;
+  p.E << p.d.cross(p.a), p.a;
+  p.e << -w.cross(w.cross(p.d)), Vec3::Zero();
+  return p;
+}
+
+/// The contact rows of foot k on w_k = [f; τ] (11 × 6) and their bounds: the
+/// friction pyramid, the CoP box (a tilting foot: the moment about its edge
+/// = 0 instead of the fore-aft CoP rows), yaw friction and the normal force.
+/// Rows with lo = −∞ / hi = +∞ are left as given. RT-safe.
+void contactRows(const WbcConfig& c, const Mat3& R, const TiltPivot* pivot, double f_max,
+                 Eigen::Matrix<double, 11, 6>& Ck, Eigen::Matrix<double, 11, 1>& lo, Eigen::Matrix<double, 11, 1>& hi) {
+  const double mu = c.friction, muz = c.torsional_friction, m = c.cop_margin;
+  const auto ex = R.col(0).transpose(), ey = R.col(1).transpose(), ez = R.col(2).transpose();
+  Ck.setZero();
+  Ck.block<1, 3>(0, 0) = ex - mu * ez;
+  Ck.block<1, 3>(1, 0) = -ex - mu * ez;
+  Ck.block<1, 3>(2, 0) = ey - mu * ez;
+  Ck.block<1, 3>(3, 0) = -ey - mu * ez;
+  // CoP: cop_x = −τ_y/f_z ∈ [−(heel−m), toe−m], cop_y = τ_x/f_z ∈ ±(half_width−m)
+  Ck.block<1, 3>(4, 3) = -ey;
+  Ck.block<1, 3>(4, 0) = -(c.sole.toe - m) * ez;
+  Ck.block<1, 3>(5, 3) = ey;
+  Ck.block<1, 3>(5, 0) = -(c.sole.heel - m) * ez;
+  Ck.block<1, 3>(6, 3) = ex;
+  Ck.block<1, 3>(6, 0) = -(c.sole.half_width - m) * ez;
+  Ck.block<1, 3>(7, 3) = -ex;
+  Ck.block<1, 3>(7, 0) = -(c.sole.half_width - m) * ez;
+  Ck.block<1, 3>(8, 3) = ez;
+  Ck.block<1, 3>(8, 0) = -muz * ez;
+  Ck.block<1, 3>(9, 3) = -ez;
+  Ck.block<1, 3>(9, 0) = -muz * ez;
+  Ck.block<1, 3>(10, 0) = ez;
+  lo.setConstant(-kInf);
+  hi.setZero();
+  hi.head<4>().setConstant(-mu * c.friction_force_margin);  // |f_t| ≤ μ (f_z − margin)
+  lo[10] = c.min_normal_force;
+  hi[10] = std::max(c.min_normal_force, f_max);
+  if (pivot) {  // line contact: aᵀτ − (a × d)ᵀ f = 0 (the wrench's moment about the edge)
+    Ck.row(4).setZero();
+    Ck.block<1, 3>(4, 3) = pivot->a.transpose();
+    Ck.block<1, 3>(4, 0) = -pivot->a.cross(pivot->d).transpose();
+    lo[4] = 0.0;
+    Ck.row(5).setZero();
+    hi[5] = kInf;
+  }
 }
 
 /// A WbcReferences weight factor: ≥ 0 and finite, else 1 (the configured weight). RT-safe.
@@ -195,6 +256,7 @@ struct WholeBodyQp::Impl {
       : qp(nz, 0, n_in, false, proxsuite::proxqp::HessianType::Dense, proxsuite::proxqp::DenseBackend::PrimalDualLDLT) {}
   proxsuite::proxqp::dense::QP<double> qp;
   std::array<bool, 2> last_contact{{true, true}};
+  std::array<SoleEdge, 2> last_tilt{{SoleEdge::kNone, SoleEdge::kNone}};
   // the elimination x = T z + t of this tick: z_i = x[free_x[i]] (identity rows),
   // dependent blocks, every other row of x is 0 (the wrench of a foot in the air)
   std::vector<int> free_x, z_of_x;  // z_of_x[x index] = i or −1
@@ -241,7 +303,8 @@ WholeBodyQp::WholeBodyQp(const RobotModel& model, const WbcConfig& config) : mod
   nv_ = model.nv();
   nj_ = model.numJoints();
   nx_ = nv_ + 12;
-  nz_ = nj_;
+  na_ = config_.foot_tilting ? 2 : 0;
+  nz_ = nj_ + na_;
   n_in_ = 22 + 2 * nj_;
   torso_frame_id_ = model.frameId(config_.torso_frame);
   for (int k = 0; k < 2; ++k) {
@@ -341,7 +404,7 @@ WbcStatus WholeBodyQp::solve(const FloatingBaseDynamics& dyn, const VecX& q, con
   if (out.v_dot.size() != nv_) out.v_dot.setZero(nv_);  // first call only (sizing)
   if (out.tau.size() != nj_) out.tau.setZero(nj_);
   out.qp_update_us = out.qp_solve_us = 0.0;
-  eliminate(dyn, ref.in_contact);
+  eliminate(dyn, v, ref);
   assembleCost(dyn, q, v, ref);
   assembleConstraints(dyn, q, v, ref, ankle_jacobian);
   out.assemble_us = std::chrono::duration<double, std::micro>(Clock::now() - t_start).count();
@@ -364,31 +427,45 @@ WbcStatus WholeBodyQp::solve(const FloatingBaseDynamics& dyn, const VecX& q, con
   return out.status;
 }
 
-void WholeBodyQp::eliminate(const FloatingBaseDynamics& dyn, const std::array<bool, 2>& in_contact) {
+bool WholeBodyQp::tilting(const WbcReferences& ref, int k) const {
+  return na_ > 0 && ref.in_contact[k] && (ref.tilt_edge[k] == SoleEdge::kToe || ref.tilt_edge[k] == SoleEdge::kHeel);
+}
+
+void WholeBodyQp::eliminate(const FloatingBaseDynamics& dyn, const VecX& v, const WbcReferences& ref) {
   Impl& I = *impl_;
   const MatX& M = dyn.massMatrix();
   const VecX& h = dyn.nonlinearEffects();
   const int nv = nv_, nz = nz_;
+  const std::array<bool, 2>& in_contact = ref.in_contact;
   I.n_dep = 0;
   int i = 0;
+  const auto tiltVariables = [&] {  // z[6, 6 + na): no entry of x
+    for (int a = 0; a < na_; ++a) I.free_x[i++] = -1;
+  };
   if (in_contact[0] || in_contact[1]) {
-    // z = [v̇_base; v̇_upper; w_right (double support) | v̇_swing leg (single support)]
+    // z = [v̇_base; (α_L, α_R); v̇_upper; w_right (double support) | v̇_swing leg (single support)]
     for (int a = 0; a < 6; ++a) I.free_x[i++] = a;
+    tiltVariables();
     for (int u : upper_) I.free_x[i++] = u;
     const int third = (in_contact[0] && in_contact[1]) ? nv + 6 : leg_start_[in_contact[0] ? 1 : 0];
     for (int a = 0; a < 6; ++a) I.free_x[i++] = third + a;
-    // contact: J_k,base v̇_base + J_k,leg v̇_leg + J̇_k v = 0  →  v̇_leg = B v̇_base + b
+    // contact: J_k,base v̇_base + J_k,leg v̇_leg + J̇_k v = E α_k + e  →  v̇_leg = B v̇_base + B_α α_k + b
     for (int k = 0; k < 2; ++k) {
       if (!in_contact[k]) continue;
       const Mat6X& J = dyn.contactJacobian(k);
       const Eigen::PartialPivLU<Mat6> lu(J.middleCols<6>(leg_start_[k]));
-      const Mat6 B = lu.solve(J.leftCols<6>());
-      const Vec6 b = lu.solve(dyn.contactDrift(k));
       DependentBlock& D = I.dep[I.n_dep++];
       D.row = leg_start_[k];
-      D.ncols = 6;
-      D.B.leftCols<6>() = -B;
-      D.b = -b;
+      D.ncols = 6 + na_;
+      D.B.leftCols<6>() = -lu.solve(J.leftCols<6>());
+      D.B.middleCols(6, na_).setZero();
+      Vec6 rhs = dyn.contactDrift(k);
+      if (tilting(ref, k)) {
+        const TiltPivot p = tiltPivot(config_, dyn, k, ref.tilt_edge[k], v);
+        D.B.col(6 + k) = lu.solve(p.E);
+        rhs -= p.e;
+      }
+      D.b = -lu.solve(rhs);
     }
     // floating-base rows: M_b v̇ + h_b − Σ_k J_k,baseᵀ w_k = 0, solved for one wrench
     I.E.setZero();
@@ -403,8 +480,9 @@ void WholeBodyQp::eliminate(const FloatingBaseDynamics& dyn, const std::array<bo
     W.B = lub.solve(I.E);
     W.b = lub.solve(I.e);
   } else {
-    // no contact: z = [v̇_left leg; v̇_upper; v̇_right leg], v̇_base from the base rows
+    // no contact: z = [v̇_left leg; (α_L, α_R); v̇_upper; v̇_right leg], v̇_base from the base rows
     for (int a = 0; a < 6; ++a) I.free_x[i++] = leg_start_[0] + a;
+    tiltVariables();
     for (int u : upper_) I.free_x[i++] = u;
     for (int a = 0; a < 6; ++a) I.free_x[i++] = leg_start_[1] + a;
     I.E.setZero();
@@ -419,7 +497,8 @@ void WholeBodyQp::eliminate(const FloatingBaseDynamics& dyn, const std::array<bo
     D.b = -llt.solve(I.e);
   }
   std::fill(I.z_of_x.begin(), I.z_of_x.end(), -1);
-  for (int k = 0; k < nz; ++k) I.z_of_x[I.free_x[k]] = k;
+  for (int k = 0; k < nz; ++k)
+    if (I.free_x[k] >= 0) I.z_of_x[I.free_x[k]] = k;
 }
 
 void WholeBodyQp::assembleCost(const FloatingBaseDynamics& dyn, const VecX& q, const VecX& v, const WbcReferences& ref) {
@@ -456,8 +535,17 @@ void WholeBodyQp::assembleCost(const FloatingBaseDynamics& dyn, const VecX& q, c
     I.lin[6 + j] = -w_posture * a_des;
   }
   for (int k = 0; k < nz; ++k) {
+    if (I.free_x[k] < 0) continue;  // a tilt variable: below
     H_(k, k) += I.diag[I.free_x[k]];
     g_[k] += I.lin[I.free_x[k]];
+  }
+  // tilt variables: regularized as v̇; a tilting foot's task α_k = α_ref,k
+  for (int k = 0; k < na_; ++k) {
+    H_(6 + k, 6 + k) += c.w_accel_reg;
+    const double alpha_ref = ref.tilt_acceleration_ref[k];
+    if (!tilting(ref, k) || !(c.w_tilt > 0.0)) continue;
+    H_(6 + k, 6 + k) += c.w_tilt;
+    g_[6 + k] -= c.w_tilt * (std::isfinite(alpha_ref) ? alpha_ref : 0.0);
   }
   for (int d = 0; d < I.n_dep; ++d) {
     const DependentBlock& D = I.dep[d];
@@ -482,37 +570,20 @@ void WholeBodyQp::assembleConstraints(const FloatingBaseDynamics& dyn, const Vec
   I.coff.setZero();
   I.lo.setConstant(-kInf);
   I.hi.setConstant(kInf);
-  const double mu = c.friction, muz = c.torsional_friction, m = c.cop_margin;
   for (int k = 0; k < 2; ++k) {
     const int r = 11 * k;
     if (!in_contact[k]) continue;  // w_k = 0; rows stay unbounded
     // R_world_contact: contact-frame component i = R.col(i)ᵀ (world vector)
     const Mat3 R = contactConstraintFrame(c, dyn.contactRotation(k));
-    const auto ex = R.col(0).transpose(), ey = R.col(1).transpose(), ez = R.col(2).transpose();
-    Eigen::Matrix<double, 11, 6> Ck = Eigen::Matrix<double, 11, 6>::Zero();  // on w_k = [f; τ]
-    Ck.block<1, 3>(0, 0) = ex - mu * ez;
-    Ck.block<1, 3>(1, 0) = -ex - mu * ez;
-    Ck.block<1, 3>(2, 0) = ey - mu * ez;
-    Ck.block<1, 3>(3, 0) = -ey - mu * ez;
-    // CoP: cop_x = −τ_y/f_z ∈ [−(heel−m), toe−m], cop_y = τ_x/f_z ∈ ±(half_width−m)
-    Ck.block<1, 3>(4, 3) = -ey;
-    Ck.block<1, 3>(4, 0) = -(c.sole.toe - m) * ez;
-    Ck.block<1, 3>(5, 3) = ey;
-    Ck.block<1, 3>(5, 0) = -(c.sole.heel - m) * ez;
-    Ck.block<1, 3>(6, 3) = ex;
-    Ck.block<1, 3>(6, 0) = -(c.sole.half_width - m) * ez;
-    Ck.block<1, 3>(7, 3) = -ex;
-    Ck.block<1, 3>(7, 0) = -(c.sole.half_width - m) * ez;
-    Ck.block<1, 3>(8, 3) = ez;
-    Ck.block<1, 3>(8, 0) = -muz * ez;
-    Ck.block<1, 3>(9, 3) = -ez;
-    Ck.block<1, 3>(9, 0) = -muz * ez;
-    Ck.block<1, 3>(10, 0) = ez;
+    TiltPivot pivot;
+    const bool tilt = tilting(ref, k);
+    if (tilt) pivot = tiltPivot(c, dyn, k, ref.tilt_edge[k], v);
+    Eigen::Matrix<double, 11, 6> Ck;  // on w_k = [f; τ]
+    Eigen::Matrix<double, 11, 1> lo, hi;
+    contactRows(c, R, tilt ? &pivot : nullptr, ref.normal_force_scale[k] * c.max_normal_force, Ck, lo, hi);
     I.reduce(Ck, nv + 6 * k, C_.middleRows(r, 11), I.coff.segment(r, 11));
-    I.hi.segment(r, 10).setZero();
-    I.hi.segment(r, 4).setConstant(-mu * c.friction_force_margin);  // |f_t| ≤ μ (f_z − margin)
-    I.lo[r + 10] = c.min_normal_force;
-    I.hi[r + 10] = std::max(c.min_normal_force, ref.normal_force_scale[k] * c.max_normal_force);
+    I.lo.segment<11>(r) = lo;
+    I.hi.segment<11>(r) = hi;
   }
   // torque rows: τ_j = M_(6+j) v̇ + h_(6+j) − Σ_k J_k,(6+j)ᵀ w_k
   const int rt = 22;
@@ -586,7 +657,7 @@ bool WholeBodyQp::solveWithRetries(const WbcReferences& ref, WbcOutput& out, boo
     qp.model.g = g_;
     qp.model.l = l_;
     qp.model.u = u_;
-    const bool contacts_changed = ref.in_contact != impl_->last_contact;
+    const bool contacts_changed = ref.in_contact != impl_->last_contact || ref.tilt_edge != impl_->last_tilt;
     if (restart_solver_) {
       // Cold start: after a failure ProxQP's proximal parameters (μ, ρ) are
       // left where the failed solve drove them, and it would declare the next
@@ -594,13 +665,14 @@ bool WholeBodyQp::solveWithRetries(const WbcReferences& ref, WbcOutput& out, boo
       qp.results.cleanup(qp.settings);
     } else if (contacts_changed) {
       // z changed meaning: warm start from the previous solution in the new coordinates
-      for (int k = 0; k < nz; ++k) qp.results.x[k] = I.x_prev[I.free_x[k]];
+      for (int k = 0; k < nz; ++k) qp.results.x[k] = I.free_x[k] >= 0 ? I.x_prev[I.free_x[k]] : 0.0;
     }
     qp.update(H_, proxsuite::nullopt, proxsuite::nullopt, proxsuite::nullopt, C_, proxsuite::nullopt,
               proxsuite::nullopt, contacts_changed || restart_solver_);
     restart_solver_ = false;
   }
   impl_->last_contact = ref.in_contact;
+  impl_->last_tilt = ref.tilt_edge;
   const auto t_updated = Clock::now();
   qp.solve();
   const auto t_solved = Clock::now();
@@ -659,7 +731,9 @@ bool WholeBodyQp::solveWithRetries(const WbcReferences& ref, WbcOutput& out, boo
   if (solved) {
     // back to the full space: x = T z + t
     I.x.setZero();
-    for (int k = 0; k < nz; ++k) I.x[I.free_x[k]] = res.x[k];
+    for (int k = 0; k < nz; ++k)
+      if (I.free_x[k] >= 0) I.x[I.free_x[k]] = res.x[k];
+    for (int k = 0; k < 2; ++k) out.tilt_acceleration[k] = tilting(ref, k) ? res.x[6 + k] : 0.0;
     for (int d = 0; d < I.n_dep; ++d) {
       const DependentBlock& D = I.dep[d];
       I.x.segment<6>(D.row).noalias() = D.B.leftCols(D.ncols) * res.x.head(D.ncols);
@@ -748,11 +822,27 @@ void WholeBodyQp::assembleFullSpace(const FloatingBaseDynamics& dyn, const VecX&
   b.head<6>() = -h.head<6>();
   for (int k = 0; k < 2; ++k) {
     const int r = 6 + 6 * k;
-    if (ref.in_contact[k]) {
+    if (!ref.in_contact[k]) {
+      A.block(r, nv + 6 * k, 6, 6).setIdentity();
+    } else if (!tilting(ref, k)) {
       A.block(r, 0, 6, nv) = dyn.contactJacobian(k);
       b.segment<6>(r) = -dyn.contactDrift(k);
     } else {
-      A.block(r, nv + 6 * k, 6, 6).setIdentity();
+      // J v̇ + J̇ v = E α + e with α free: the five rows ⊥ E (the sixth row 0 = 0), and
+      // α = Eᵀ(J v̇ + J̇ v − e) / |E|² in the cost (regularized as v̇, the tilt task)
+      const TiltPivot p = tiltPivot(c, dyn, k, ref.tilt_edge[k], v);
+      const Eigen::HouseholderQR<Vec6> qr(p.E);  // Q's first column ∥ E, the other five span E⊥
+      const Mat6 Q = qr.householderQ();
+      const Eigen::Matrix<double, 5, 6> N = Q.rightCols<5>().transpose();
+      A.block(r, 0, 5, nv) = N * dyn.contactJacobian(k);
+      b.segment<5>(r) = N * (p.e - dyn.contactDrift(k));
+      const double n2 = p.E.squaredNorm();
+      const Eigen::RowVectorXd t = p.E.transpose() * dyn.contactJacobian(k) / n2;
+      const double o = p.E.dot(dyn.contactDrift(k) - p.e) / n2;
+      const double alpha_ref = std::isfinite(ref.tilt_acceleration_ref[k]) ? ref.tilt_acceleration_ref[k] : 0.0;
+      const double w = c.w_accel_reg + c.w_tilt;
+      H.topLeftCorner(nv, nv) += w * t.transpose() * t;
+      g.head(nv) += t.transpose() * (w * o - c.w_tilt * alpha_ref);
     }
   }
   // inequalities
@@ -762,32 +852,18 @@ void WholeBodyQp::assembleFullSpace(const FloatingBaseDynamics& dyn, const VecX&
   qp.u = VecX::Constant(n_in_, kInf);
   VecX& l = qp.l;
   VecX& u = qp.u;
-  const double mu = c.friction, muz = c.torsional_friction, m = c.cop_margin;
   for (int k = 0; k < 2; ++k) {
-    const int r = 11 * k, cf = nv + 6 * k, ct = cf + 3;
+    const int r = 11 * k;
     if (!ref.in_contact[k]) continue;
-    const Mat3 R = contactConstraintFrame(c, dyn.contactRotation(k));
-    const auto ex = R.col(0).transpose(), ey = R.col(1).transpose(), ez = R.col(2).transpose();
-    C.block<1, 3>(r + 0, cf) = ex - mu * ez;
-    C.block<1, 3>(r + 1, cf) = -ex - mu * ez;
-    C.block<1, 3>(r + 2, cf) = ey - mu * ez;
-    C.block<1, 3>(r + 3, cf) = -ey - mu * ez;
-    C.block<1, 3>(r + 4, ct) = -ey;
-    C.block<1, 3>(r + 4, cf) = -(c.sole.toe - m) * ez;
-    C.block<1, 3>(r + 5, ct) = ey;
-    C.block<1, 3>(r + 5, cf) = -(c.sole.heel - m) * ez;
-    C.block<1, 3>(r + 6, ct) = ex;
-    C.block<1, 3>(r + 6, cf) = -(c.sole.half_width - m) * ez;
-    C.block<1, 3>(r + 7, ct) = -ex;
-    C.block<1, 3>(r + 7, cf) = -(c.sole.half_width - m) * ez;
-    C.block<1, 3>(r + 8, ct) = ez;
-    C.block<1, 3>(r + 8, cf) = -muz * ez;
-    C.block<1, 3>(r + 9, ct) = -ez;
-    C.block<1, 3>(r + 9, cf) = -muz * ez;
-    for (int i = 0; i < 10; ++i) u[r + i] = i < 4 ? -mu * c.friction_force_margin : 0.0;
-    C.block<1, 3>(r + 10, cf) = ez;
-    l[r + 10] = c.min_normal_force;
-    u[r + 10] = std::max(c.min_normal_force, ref.normal_force_scale[k] * c.max_normal_force);
+    const bool tilt = tilting(ref, k);
+    const TiltPivot p = tilt ? tiltPivot(c, dyn, k, ref.tilt_edge[k], v) : TiltPivot{};
+    Eigen::Matrix<double, 11, 6> Ck;
+    Eigen::Matrix<double, 11, 1> lo, hi;
+    contactRows(c, contactConstraintFrame(c, dyn.contactRotation(k)), tilt ? &p : nullptr,
+                ref.normal_force_scale[k] * c.max_normal_force, Ck, lo, hi);
+    C.block<11, 6>(r, nv + 6 * k) = Ck;
+    l.segment<11>(r) = lo;
+    u.segment<11>(r) = hi;
   }
   const int rt = 22;
   for (int j = 0; j < nj; ++j) {
@@ -875,6 +951,7 @@ void WholeBodyQp::fallback(const VecX& v, const std::array<Mat2, 2>& ankle_jacob
   }
   out.v_dot.setZero();
   for (auto& w : out.wrench) w.setZero();
+  out.tilt_acceleration = {0.0, 0.0};
   tau_prev_ = out.tau;
   out.failures = ++failures_;
   out.status = WbcStatus::kFallback;

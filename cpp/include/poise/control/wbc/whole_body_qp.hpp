@@ -38,6 +38,19 @@
 //   double support: [v̇_base; v̇_upper; w_right]   (w_left, both legs' v̇ dependent)
 //   single support: [v̇_base; v̇_upper; v̇_swing leg] (support w and leg dependent)
 //   no contact:     [v̇_left leg; v̇_upper; v̇_right leg] (v̇_base from the base rows)
+// With foot_tilting, z also holds each foot's pitch acceleration about a sole
+// edge, α_k [rad/s²], after its first six entries (nz = nv − 4).
+//
+// Foot tilting (Active Control of Under-actuated Foot Tilting for Humanoid Push
+// Recovery, §II-B): a foot in contact whose WbcReferences::tilt_edge is its toe
+// or heel pivots on that edge, a line contact along the sole's y axis a. Its
+// edge point does not accelerate and its angular acceleration is α_k a:
+//   J_k v̇ + J̇_k v = Ē α_k + ē,   Ē = [d × a; a],   ē = [−ω × (ω × d); 0],
+// d the edge point from the sole origin, ω the foot's angular velocity; the
+// leg accelerations then follow from v̇_base and α_k. The moment of the contact
+// wrench about the edge vanishes (the CoP is on the edge: aᵀτ − (a × d)ᵀf = 0,
+// replacing the sole's fore-aft CoP rows), friction, yaw and normal-force rows
+// stay. A task of weight w_tilt asks α_k = tilt_acceleration_ref[k].
 // The reduced cost and C T are formed from the task Jacobians and the block
 // structure of T (no dense Tᵀ H T). This requires each contact frame to be
 // moved by exactly 6 joints with contiguous indices, disjoint between the feet.
@@ -104,6 +117,9 @@ struct WbcKneeGuard {
     v("flexion_at_zero", &WbcKneeGuard::flexion_at_zero, field::any(), "rad", "knee flexion at knee angle 0");
   }
 };
+
+/// The sole edge a tilting foot pivots on (WbcReferences::tilt_edge): none (flat), the front or the back edge.
+enum class SoleEdge : std::uint8_t { kNone = 0, kToe, kHeel };
 
 /// Sole rectangle around the sole frame origin (x forward, y left) [m].
 struct WbcSole {
@@ -181,6 +197,10 @@ struct WbcConfig {
   double accept_residual{1e-4};
   double fallback_decay{0.95};       ///< τ ← decay·τ_prev − D v on failure
   double fallback_damping{2.0};      ///< D [N·m·s/rad]
+  /// Size the QP for foot tilting (two more variables, α_left and α_right);
+  /// false: WbcReferences::tilt_edge is ignored, every contact stays flat.
+  bool foot_tilting{false};
+  double w_tilt{1.0};                ///< weight of the tilt task α_k = tilt_acceleration_ref[k]
 
   template <class V>
   static void fields(V& v) {
@@ -227,6 +247,9 @@ struct WbcConfig {
       "an unconverged solve with primal and dual residuals ≤ this is used; ≥ eps_abs");
     v("fallback_decay", &C::fallback_decay, field::in(0.0, 1.0), "", "τ ← decay·τ_prev − D v on failure");
     v("fallback_damping", &C::fallback_damping, nonNegative(), "N·m·s/rad", "D of the failure fallback");
+    v("foot_tilting", &C::foot_tilting, field::any(), "",
+      "size the QP for feet that pivot on a sole edge (references' tilt_edge); false: contacts stay flat");
+    v("w_tilt", &C::w_tilt, nonNegative(), "", "weight of a tilting foot's pitch-acceleration task");
   }
 
   /// Throws std::invalid_argument naming the field, its value and the valid range.
@@ -279,6 +302,11 @@ struct WbcReferences {
   /// Non-finite → identity.
   Mat3 com_kp_scale{Mat3::Identity()};
   Mat3 com_kd_scale{Mat3::Identity()};
+  /// Per foot in contact: the sole edge it pivots on (WbcConfig::foot_tilting
+  /// only; kNone: flat) and the pitch acceleration about that edge the tilt
+  /// task asks [rad/s²] (about the sole's y axis: positive lifts the heel).
+  std::array<SoleEdge, 2> tilt_edge{{SoleEdge::kNone, SoleEdge::kNone}};
+  std::array<double, 2> tilt_acceleration_ref{{0.0, 0.0}};
 };
 
 /// The WBC's CoM law: a_des = a_ref + K_d (v_ref − v) + K_p (p_ref − p), world
@@ -303,6 +331,8 @@ struct WbcOutput {
   VecX tau;                          ///< joint torques (nv − 6), serial-equivalent ankle
   std::array<Vec6, 2> wrench{{Vec6::Zero(), Vec6::Zero()}};  ///< world axes at the sole frames
   std::array<Vec2, 2> ankle_motor_torque{{Vec2::Zero(), Vec2::Zero()}};  ///< J_aᵀ [τ_roll; τ_pitch]
+  /// Each tilting foot's pitch acceleration about its edge [rad/s²] (0: flat).
+  std::array<double, 2> tilt_acceleration{{0.0, 0.0}};
   WbcStatus status{WbcStatus::kNotInitialized};
   int iterations{0};
   long failures{0};                  ///< total fallbacks since construction
@@ -333,7 +363,7 @@ class WholeBodyQp {
   const WbcConfig& config() const { return config_; }
   static constexpr int kNumEq = 18;             ///< equalities of the full-space QP (eliminated)
   int numVariables() const { return nx_; }       ///< full-space variables nv + 12
-  int numReducedVariables() const { return nz_; }  ///< variables ProxQP sees: nv − 6
+  int numReducedVariables() const { return nz_; }  ///< variables ProxQP sees: nv − 6 (+ 2 with foot_tilting)
   int numInequalities() const { return n_in_; }
 
   /// One tick. `dyn` must be updated at (q, v); `ankle_jacobian[k]` is the
@@ -359,7 +389,9 @@ class WholeBodyQp {
   struct Impl;
   // solve()'s stages, in order; each RT-safe, writing into the members below.
   /// x = T z + t: the contacts' and the floating base's equalities solved for the dependent rows of x.
-  void eliminate(const FloatingBaseDynamics& dyn, const std::array<bool, 2>& in_contact);
+  void eliminate(const FloatingBaseDynamics& dyn, const VecX& v, const WbcReferences& ref);
+  /// Whether foot k pivots on an edge this tick (in contact, foot_tilting, an edge given).
+  bool tilting(const WbcReferences& ref, int k) const;
   /// H, g: the weighted tasks, the posture and the regularization, reduced to z.
   void assembleCost(const FloatingBaseDynamics& dyn, const VecX& q, const VecX& v, const WbcReferences& ref);
   /// C, l, u: friction, CoP, normal force, torque (ankles in motor space) and joint limit rows, reduced to z.
@@ -377,6 +409,7 @@ class WholeBodyQp {
   const RobotModel& model_;
   WbcConfig config_;
   int nv_{0}, nj_{0}, nx_{0}, nz_{0}, n_in_{0};
+  int na_{0};  // tilt variables in z (2 with foot_tilting), at z[6, 6 + na_)
   std::size_t torso_frame_id_{0};
   std::array<int, 2> ankle_roll_{{0, 0}}, ankle_pitch_{{0, 0}};  // joint indices
   std::array<int, 2> leg_start_{{0, 0}};  // v index of the first of each contact's 6 leg joints
