@@ -279,6 +279,43 @@ def _bench_push(args) -> int:
     return 0
 
 
+def _sweep(args) -> int:
+    from . import sweep
+
+    try:
+        spec = sweep.load_spec(args.spec)
+    except sweep.SpecError as exc:
+        print(f"poise sweep: {exc}", file=sys.stderr)
+        return 2
+    if args.ray is not None and args.workers is not None:
+        print("poise sweep: --workers is the process pool's; a Ray cluster runs one run per CPU", file=sys.stderr)
+        return 2
+    try:
+        if args.ray is not None:
+            backend = sweep.RayCluster(args.ray or None, timeout=spec.timeout)
+        else:
+            backend = sweep.ProcessPool(args.workers, timeout=spec.timeout)
+    except (ValueError, ImportError, ConnectionError) as exc:
+        print(f"poise sweep: {exc}", file=sys.stderr)
+        return 2
+    try:
+        result = sweep.run_sweep(spec, args.out, backend, retry_errors=args.retry_errors,
+                                 progress=not args.no_progress)
+    except sweep.SweepMismatch as exc:
+        print(f"poise sweep: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"poise sweep: interrupted; the finished runs are in {pathlib.Path(args.out) / 'runs.parquet'}, "
+              f"the same command resumes", file=sys.stderr)
+        return 130
+    finally:
+        backend.close()
+    print(json.dumps(result))
+    out = pathlib.Path(args.out)
+    print(f"wrote {out / 'runs.parquet'}, {out / 'report.html'}, {out / 'sweep.json'}", file=sys.stderr)
+    return 0
+
+
 def _export_config(args) -> int:
     from . import config
 
@@ -542,6 +579,16 @@ def build_parser() -> argparse.ArgumentParser:
                     help="sensor-noise seeds: one search per seed, the median and range printed (default 1)")
     _add_controller_options(bp)
     bp.set_defaults(func=_bench_push)
+    sw = sub.add_parser("sweep", help="many closed-loop runs over perturbed robots, sensors and pushes (a spec "
+                                      "file): runs.parquet, report.html, sweep.json")
+    sw.add_argument("spec", metavar="SPEC.yaml", help="the sweep's specification (docs: how-to, sweep)")
+    sw.add_argument("--out", required=True, help="output directory; a sweep interrupted there resumes")
+    sw.add_argument("--workers", type=int, default=None, help="local worker processes (default: every core)")
+    sw.add_argument("--ray", nargs="?", const="", default=None, metavar="ADDRESS",
+                    help="run on a Ray cluster (ray.init(address=ADDRESS)); without ADDRESS a local Ray instance")
+    sw.add_argument("--retry-errors", action="store_true", help="on resume, run the error rows again")
+    sw.add_argument("--no-progress", action="store_true", help="no progress bar")
+    sw.set_defaults(func=_sweep)
     return parser
 
 

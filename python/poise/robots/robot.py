@@ -59,6 +59,11 @@ class Robot:
         return mujoco.MjModel.from_xml_string(self.mjcf())
 
     @property
+    def sim_timestep(self) -> float:
+        """The simulation model's time step [s]: one controller tick of the closed-loop runs."""
+        return float(self._sim_model.opt.timestep)
+
+    @property
     def ankle_joints(self) -> list:
         """[left roll, left pitch, right roll, right pitch] joint names (MujocoRobotOptions.ankle_joints)."""
         return [getattr(self.spec.legs[s].ankle, a) for s in SIDES for a in ("roll", "pitch")]

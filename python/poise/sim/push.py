@@ -16,7 +16,12 @@ Near that boundary survival is chaotic: the sensor noise's seed alone moves
 it by a few N·s. The fall is decided within ~0.3 s after the push, by whether
 the upper body's rotation, braked before the pelvis tilts too far, leaves the
 capture point inside the feet. `max_impulse_over_seeds` repeats
-the search once per noise seed and reports the median, with the spread.
+the search once per noise seed and reports the median, with the spread. With
+`replicas` (`bench push --replicas 5`), a trial is 5 runs that differ in the
+push's start (spread over one push duration) and the noise seed, and the
+impulse counts as survived only when 4 of them survive (`quorum`): a single
+trajectory per impulse gives thresholds that a neighbouring seed or a few ms
+of timing undo.
 
 Compared with the analytic ankle-only bound of the LIPM: the capture point
 ξ = x + v/ω stays inside the support polygon iff the velocity gained from the
@@ -45,37 +50,83 @@ def ankle_only_bound(direction: str, robot="pa45") -> dict:
     return {"impulse_Ns": bound, "d_edge_m": bound / (q.mass * q.omega), "omega_per_s": q.omega, "mass_kg": q.mass}
 
 
-def survives(direction: str, impulse: float, *, robot="pa45", sensor_noise: bool = True, config=None,
-             momentum_coordination: bool = True, seed: int = 1) -> bool:
+def pelvis_push(direction: str, impulse: float, start: float = PUSH_START):
+    """poise.Push of `impulse` [N·s] over PUSH_DURATION from `start` [s] in one of DIRECTIONS."""
+    from .. import _core
+
     ux, uy = DIRECTIONS[direction]
     force = impulse / PUSH_DURATION
-    from .. import _core
-    push = _core.Push(np.array([ux * force, uy * force, 0.0]), PUSH_START, PUSH_DURATION)
-    result = run_stand(PUSH_START + PUSH_DURATION + SETTLE_AFTER, [push], robot=robot, sensor_noise=sensor_noise,
-                       config=config,
-                       momentum_coordination=momentum_coordination, seed=seed)
+    return _core.Push(np.array([ux * force, uy * force, 0.0]), start, PUSH_DURATION)
+
+
+def push_trial(direction: str, impulse: float, *, start: float = PUSH_START, **stand):
+    """The standing run of one trial (StandResult): pushed at `start`, then SETTLE_AFTER seconds.
+    stand: run_stand's keywords (robot, sensor_noise, noise_scale, latency_ticks, seed, config,
+    momentum_coordination)."""
+    return run_stand(start + PUSH_DURATION + SETTLE_AFTER, [pelvis_push(direction, impulse, start)], **stand)
+
+
+def survives(direction: str, impulse: float, *, robot="pa45", sensor_noise: bool = True, config=None,
+             momentum_coordination: bool = True, seed: int = 1, **stand) -> bool:
+    """One trial survived (not fallen SETTLE_AFTER seconds after the push). stand: push_trial's other keywords."""
+    result = push_trial(direction, impulse, robot=robot, sensor_noise=sensor_noise, config=config,
+                        momentum_coordination=momentum_coordination, seed=seed, **stand)
     return not result.summary["fell"]
+
+
+def default_quorum(replicas: int) -> int:
+    """Replicas that must survive for an impulse to count as survived: 4 of 5, ⌈0.8 n⌉ in general."""
+    return math.ceil(0.8 * replicas)
+
+
+def replica_starts(replicas: int, start: float = PUSH_START) -> list:
+    """Each replica's push start [s]: spread over one push duration from `start`, so the push meets the
+    controller in another state each time while the push itself stays the same."""
+    return [start + k * PUSH_DURATION / replicas for k in range(replicas)]
+
+
+def survives_replicas(direction: str, impulse: float, *, replicas: int = 5, quorum: int | None = None,
+                      start: float = PUSH_START, seed: int = 1, **stand) -> dict:
+    """The impulse under the replica rule: replica k pushes at replica_starts()[k] with noise seed `seed + k`
+    (replica 0 is the single trial); survived when at least `quorum` (default_quorum) replicas survive.
+    Returns {"survived", "replicas_survived", "replicas", "quorum", "single_survived"}."""
+    quorum = default_quorum(replicas) if quorum is None else quorum
+    if not 1 <= quorum <= replicas:
+        raise ValueError(f"quorum = {quorum}: expected 1 <= quorum <= replicas ({replicas})")
+    alive = [survives(direction, impulse, start=t, seed=seed + k, **stand)
+             for k, t in enumerate(replica_starts(replicas, start))]
+    return {"survived": sum(alive) >= quorum, "replicas_survived": int(sum(alive)), "replicas": replicas,
+            "quorum": quorum, "single_survived": bool(alive[0])}
 
 
 def max_impulse(direction: str, *, robot="pa45", low: float = 0.0, high: float = 40.0, step: float = 1.0,
                 tolerance: float = 0.25, sensor_noise: bool = True, config=None, momentum_coordination: bool = True,
-                seed: int = 1) -> dict:
+                seed: int = 1, replicas: int = 1, quorum: int | None = None, **stand) -> dict:
     """Scan up from `low` (must survive) in `step` N·s to the first fall (before `high`, which must not be
     survived), then bisection to `tolerance` N·s between the last survived and that fall.
     config: None (the robot's defaults), a YAML path or a BalanceControllerConfig (as run_stand).
-    seed: the sensor noise's (run_stand)."""
+    seed: the sensor noise's (run_stand). replicas > 1: an impulse is survived under the replica rule
+    (survives_replicas, `quorum` of `replicas`). stand: run_stand's other keywords (noise_scale, latency_ticks)."""
     if direction not in DIRECTIONS:
         raise ValueError(f"--direction {direction!r}: expected one of {', '.join(DIRECTIONS)}")
     if not 0 <= low < high or tolerance <= 0 or step <= 0:
         raise ValueError(f"scan bounds: expected 0 <= low < high, step > 0 and tolerance > 0, "
                          f"got low {low}, high {high}, step {step}, tolerance {tolerance}")
+    if replicas < 1:
+        raise ValueError(f"replicas = {replicas}: expected >= 1")
+    quorum = default_quorum(replicas) if quorum is None else quorum
     trials = []
+    run = dict(robot=robot, sensor_noise=sensor_noise, config=config, momentum_coordination=momentum_coordination,
+               **stand)
 
     def trial(value: float) -> bool:
-        ok = survives(direction, value, robot=robot, sensor_noise=sensor_noise, config=config,
-                      momentum_coordination=momentum_coordination, seed=seed)
-        trials.append({"impulse_Ns": value, "survived": ok})
-        return ok
+        if replicas == 1:
+            ok = survives(direction, value, seed=seed, **run)
+            trials.append({"impulse_Ns": value, "survived": ok})
+            return ok
+        r = survives_replicas(direction, value, replicas=replicas, quorum=quorum, seed=seed, **run)
+        trials.append({"impulse_Ns": value, "survived": r["survived"], "replicas_survived": r["replicas_survived"]})
+        return r["survived"]
 
     if not trial(low):
         raise RuntimeError(f"scan start invalid: impulse {low} N·s fell")
@@ -97,7 +148,8 @@ def max_impulse(direction: str, *, robot="pa45", low: float = 0.0, high: float =
     return {"direction": direction, "max_impulse_Ns": lo, "first_fall_Ns": hi, "scan_step_Ns": step,
             "push_duration_s": PUSH_DURATION, "ankle_only_bound_Ns": bound["impulse_Ns"],
             "ratio_to_bound": lo / bound["impulse_Ns"], "d_edge_m": bound["d_edge_m"],
-            "momentum_coordination": momentum_coordination, "seed": seed, "trials": trials}
+            "momentum_coordination": momentum_coordination, "seed": seed, "replicas": replicas,
+            "quorum": quorum if replicas > 1 else 1, "trials": trials}
 
 
 def max_impulse_over_seeds(direction: str, seeds, *, sensor_noise: bool = True, **search) -> dict:

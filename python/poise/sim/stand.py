@@ -12,6 +12,7 @@ poise.sim.video).
 from __future__ import annotations
 
 import json
+import math
 import pathlib
 from dataclasses import dataclass, field
 
@@ -43,14 +44,18 @@ class StandResult:
     xml: str = ""  # the simulated MJCF (for rendering)
 
 
-def make_robot(desc, *, sensor_noise: bool = True, latency_ticks: int = 0, seed: int = 1):
-    """(MujocoRobot, options) of the robot's simulation model with the sensor model of the closed-loop runs."""
+def make_robot(desc, *, sensor_noise: bool = True, noise_scale: float = 1.0, latency_ticks: int = 0, seed: int = 1):
+    """(MujocoRobot, options) of the robot's simulation model with the sensor model of the closed-loop runs.
+    noise_scale: factor on every sensor noise's standard deviation (≥ 0; with sensor_noise only)."""
+    if not (math.isfinite(noise_scale) and noise_scale >= 0):
+        raise ValueError(f"noise_scale = {noise_scale}: expected a finite number >= 0")
     opts = _core.MujocoRobotOptions(xml=desc.mjcf())
     opts.ankle_joints = desc.ankle_joints
     if sensor_noise:  # an industrial MEMS IMU, 19-bit encoders, a 6-axis F/T cell
-        opts.gyro_noise, opts.accel_noise = 0.002, 0.02
-        opts.encoder_position_noise, opts.encoder_velocity_noise = 1e-5, 2e-3
-        opts.ft_force_noise, opts.ft_torque_noise = 1.0, 0.05
+        k = noise_scale
+        opts.gyro_noise, opts.accel_noise = k * 0.002, k * 0.02
+        opts.encoder_position_noise, opts.encoder_velocity_noise = k * 1e-5, k * 2e-3
+        opts.ft_force_noise, opts.ft_torque_noise = k * 1.0, k * 0.05
     opts.latency_ticks = latency_ticks
     opts.seed = seed
     return _core.MujocoRobot(opts), opts
@@ -80,15 +85,17 @@ def fall_criteria_text(fall) -> str:
             f"the floor")
 
 
-def run_stand(duration: float, pushes=(), *, robot="pa45", sensor_noise: bool = True, latency_ticks: int = 0,
-              seed: int = 1, config=None, momentum_coordination: bool = True) -> StandResult:
+def run_stand(duration: float, pushes=(), *, robot="pa45", sensor_noise: bool = True, noise_scale: float = 1.0,
+              latency_ticks: int = 0, seed: int = 1, config=None, momentum_coordination: bool = True) -> StandResult:
     """robot: a built-in name, a robot.yaml path or a poise.robots.Robot.
+    noise_scale: factor on the sensor noise (make_robot); latency_ticks: sensor-to-command latency [ticks].
     config: None (the robot's defaults), a YAML path (poise.config.load_config) or a BalanceControllerConfig.
     momentum_coordination=False switches it off over whatever the config says (the comparison baseline)."""
     if not duration > 0:
         raise ValueError(f"duration = {duration}: expected > 0 s")
     desc = load_robot(robot)
-    robot, opts = make_robot(desc, sensor_noise=sensor_noise, latency_ticks=latency_ticks, seed=seed)
+    robot, opts = make_robot(desc, sensor_noise=sensor_noise, noise_scale=noise_scale, latency_ticks=latency_ticks,
+                             seed=seed)
     model = desc.control_model()
     cfg, config_source = controller_config(desc, robot, config, momentum_coordination=momentum_coordination)
     controller = _core.BalanceController(model, cfg)
@@ -101,6 +108,7 @@ def run_stand(duration: float, pushes=(), *, robot="pa45", sensor_noise: bool = 
         "fall_reason": s.fall_reason,
         "fall_criteria": fall_criteria_text(fall),
         "robot": desc.name,
+        "robot_file": str(desc.path),
         "duration_s": s.duration_s,
         "realtime_factor": s.realtime_factor,
         "tick_us": {"median": s.tick_us_median, "p99": s.tick_us_p99},
@@ -120,6 +128,7 @@ def run_stand(duration: float, pushes=(), *, robot="pa45", sensor_noise: bool = 
                     "duration_s": p.duration, "impulse_Ns": float(np.linalg.norm(p.force_world) * p.duration)}
                    for p in pushes],
         "sensor_noise": sensor_noise,
+        "noise_scale": noise_scale,
         "latency_ticks": latency_ticks,
         "config": config_source,
         "momentum_coordination": bool(cfg.momentum.enabled),
@@ -133,7 +142,8 @@ def write_outputs(result: StandResult, out: pathlib.Path, *, video: bool = False
 
     out.mkdir(parents=True, exist_ok=True)
     written = logio.write_log(result.log, result.actuator_names, out,
-                              metadata={"summary": result.summary, "robot": result.summary.get("robot", "")})
+                              metadata={"summary": result.summary, "robot": result.summary.get("robot", ""),
+                                        "mjcf": result.xml})
     cols = logio.read_log(out / "log.parquet")
     written.append(_plot(cols, out / "stand.png"))
     written.append(_plot_wrench(cols, result, out / "wrench.png"))

@@ -194,7 +194,8 @@ class WalkResult:
 
 
 def run_walk(speed: float, duration: float, *, robot="pa45", lateral: float = 0.0, yaw_rate: float = 0.0, pushes=(),
-             sensor_noise: bool = True, seed: int = 1, config=None, momentum_coordination: bool = True,
+             sensor_noise: bool = True, noise_scale: float = 1.0, latency_ticks: int = 0, seed: int = 1,
+             config=None, momentum_coordination: bool = True,
              mpc_period: float = 0.01, start_at: float = 0.5, stop_at: float | None = None,
              steady_after: float = 2.0, state_feedback: float = 0.0, liftoff_feedback: float | None = None,
              min_touchdown_fraction: float = 1.0, zmp_compensation: float = 0.0,
@@ -204,7 +205,8 @@ def run_walk(speed: float, duration: float, *, robot="pa45", lateral: float = 0.
     yaw_rate [rad/s] for `duration` simulated seconds (start command at `start_at`, optional stop command at
     `stop_at`). Keyword arguments named as WalkingParameters fields (single_support, com_lowering, arm_swing, …;
     None: the robot's) override the robot's walking parameters. command_changes: (time [s], WalkCommand) pairs,
-    each set at that time. See the module docstring for the figures."""
+    each set at that time. noise_scale, latency_ticks: the sensor model's (poise.sim.stand.make_robot). See the
+    module docstring for the figures."""
     for name, v in (("speed", speed), ("lateral", lateral), ("yaw_rate", yaw_rate)):
         if not math.isfinite(v):
             raise ValueError(f"{name} = {v}: expected a finite number")
@@ -221,7 +223,8 @@ def run_walk(speed: float, duration: float, *, robot="pa45", lateral: float = 0.
             raise TypeError(f"run_walk(): unknown walking parameter {key!r}; valid: {WalkingParameters.names()}")
         if value is not None:
             setattr(params, key, tuple(value) if isinstance(value, (list, tuple)) else float(value))
-    robot, opts = make_robot(desc, sensor_noise=sensor_noise, seed=seed)
+    robot, opts = make_robot(desc, sensor_noise=sensor_noise, noise_scale=noise_scale, latency_ticks=latency_ticks,
+                             seed=seed)
     cfg, config_source = controller_config(desc, robot, config, momentum_coordination=momentum_coordination)
     wcfg = walking_reference_config(desc, cfg, params, min_touchdown_fraction=min_touchdown_fraction,
                                     zmp_compensation=zmp_compensation, compensation_cutoff=compensation_cutoff,
@@ -263,6 +266,7 @@ def run_walk(speed: float, duration: float, *, robot="pa45", lateral: float = 0.
         "fall_reason": s.fall_reason,
         "fall_criteria": fall_criteria_text(fall),
         "robot": desc.name,
+        "robot_file": str(desc.path),
         "duration_s": s.duration_s,
         "realtime_factor": s.duration_s / wall if wall > 0 else 0.0,
         "realtime_factor_tick_loop": s.realtime_factor,
@@ -306,6 +310,8 @@ def run_walk(speed: float, duration: float, *, robot="pa45", lateral: float = 0.
         "pushes": [{"force_N": [float(p.force_world[0]), float(p.force_world[1])], "start_s": p.start,
                     "duration_s": p.duration} for p in pushes],
         "sensor_noise": sensor_noise,
+        "noise_scale": noise_scale,
+        "latency_ticks": latency_ticks,
         "config": config_source,
         "momentum_coordination": bool(cfg.momentum.enabled),
     }
@@ -464,7 +470,8 @@ def write_outputs(result: WalkResult, out: pathlib.Path, *, video: bool = False)
 
     out.mkdir(parents=True, exist_ok=True)
     written = logio.write_log(result.log, result.actuator_names, out,
-                              metadata={"summary": result.summary, "robot": result.summary.get("robot", "")},
+                              metadata={"summary": result.summary, "robot": result.summary.get("robot", ""),
+                                        "mjcf": result.xml},
                               walking=True)
     cols = logio.read_log(out / "log.parquet")
     written.append(_plot_walk(cols, out / "walk.png"))

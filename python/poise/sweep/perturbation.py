@@ -1,0 +1,146 @@
+"""A perturbed robot: a robot file generated from a base robot whose simulation model (MJCF) differs from the
+base's, while its control model (the URDF) and everything the controller derives from the file stay the base's.
+
+That is the point of a robustness sweep: the controller runs on the model it was built for, the simulated robot
+is heavier, lighter, slipperier or weaker than that model. The robot file written here (`robot.yaml` beside
+`robot.xml`) is an ordinary robot file: `poise sim stand --robot FOLDER` replays a sweep's run on it.
+
+Perturbations (each applied to the simulation model only):
+
+    mass_scale          factor on the mass of the perturbed links; their rotational inertia scales with it
+    com_offset          (x, y, z) [m] added to the perturbed links' centre of mass, in each link's frame
+    inertia_scale       factor on the perturbed links' rotational inertia, beyond the mass scaling
+    friction            sliding friction of the soles on the floor (the soles' contacts take it over the floor's)
+    torque_limit_scale  factor on every actuator's torque limit (its control range and force range)
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+import pathlib
+import tempfile
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from ..robots import Robot, load_robot
+from ..robots.robot_file import SIDES
+
+
+@dataclass(frozen=True)
+class Perturbation:
+    """How the simulated robot differs from its base. links: the MJCF bodies the mass, CoM and inertia
+    perturbations apply to (empty: every body with mass)."""
+    mass_scale: float = 1.0
+    com_offset: tuple = (0.0, 0.0, 0.0)
+    inertia_scale: float = 1.0
+    friction: float | None = None          # None: the base's
+    torque_limit_scale: float = 1.0
+    links: tuple = ()
+
+    def changes_inertials(self) -> bool:
+        return self.mass_scale != 1.0 or any(c != 0.0 for c in self.com_offset) or self.inertia_scale != 1.0
+
+    def is_identity(self, base: Robot) -> bool:
+        """True if the perturbed robot would be the base robot itself."""
+        same_friction = self.friction is None or self.friction == sole_friction(base)
+        return not self.changes_inertials() and same_friction and self.torque_limit_scale == 1.0
+
+    def key(self) -> str:
+        """A short, stable name of the perturbation (the robot file's folder)."""
+        text = json.dumps(asdict(self), sort_keys=True)
+        return hashlib.sha1(text.encode()).hexdigest()[:12]
+
+
+def sole_friction(robot: Robot) -> float:
+    """The sliding friction of the base's sole–floor contact: the left sole geom's (the simulation contract's
+    `<side>_sole_geom`)."""
+    import mujoco
+
+    m = mujoco.MjModel.from_xml_string(robot.mjcf())
+    g = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "left_sole_geom")
+    return float(m.geom_friction[g][0])
+
+
+def massive_bodies(robot: Robot) -> list:
+    """Names of the simulation model's bodies with mass (what `links` may name)."""
+    import mujoco
+
+    m = mujoco.MjModel.from_xml_string(robot.mjcf())
+    return [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, b) for b in range(1, m.nbody) if m.body_mass[b] > 0]
+
+
+def perturbed_mjcf(base: Robot, p: Perturbation) -> str:
+    """The base's simulation model (MJCF text) with the perturbation applied (MjSpec)."""
+    import mujoco
+
+    spec = mujoco.MjSpec.from_string(base.mjcf())
+    compiled = spec.compile()  # the bodies' inertials as MuJoCo computed them (explicit or from the geoms)
+    if p.changes_inertials():
+        names = set(p.links) if p.links else set(massive_bodies(base))
+        for b in range(1, compiled.nbody):
+            name = mujoco.mj_id2name(compiled, mujoco.mjtObj.mjOBJ_BODY, b)
+            if name not in names:
+                continue
+            body = spec.body(name)
+            body.explicitinertial = True
+            body.mass = float(compiled.body_mass[b]) * p.mass_scale
+            body.ipos = np.asarray(compiled.body_ipos[b]) + np.asarray(p.com_offset, float)
+            body.iquat = np.asarray(compiled.body_iquat[b])
+            body.inertia = np.asarray(compiled.body_inertia[b]) * p.mass_scale * p.inertia_scale
+            body.fullinertia = [math.nan] * 6  # the principal inertia above, not a full matrix
+    if p.friction is not None:
+        floor = spec.geom("floor")
+        for s in SIDES:
+            g = spec.geom(f"{s}_sole_geom")
+            g.friction[0] = p.friction
+            g.priority = max(g.priority, floor.priority + 1)  # the sole's friction decides its contacts
+    if p.torque_limit_scale != 1.0:
+        for a in spec.actuators:
+            a.ctrlrange = np.asarray(a.ctrlrange) * p.torque_limit_scale
+            a.forcerange = np.asarray(a.forcerange) * p.torque_limit_scale
+    spec.compile()
+    return spec.to_xml()
+
+
+def write_robot_file(base: Robot, p: Perturbation, folder: pathlib.Path) -> pathlib.Path:
+    """Writes folder/robot.yaml and folder/robot.xml: the base's robot file with the perturbed MJCF and the
+    base's URDF (absolute paths, so the folder can live anywhere). Returns the robot.yaml path."""
+    import yaml
+
+    data = yaml.safe_load(base.path.read_text()) or {}
+    data["name"] = f"{base.name}-{p.key()}"
+    data["description"] = f"{base.name} perturbed in simulation only: " + json.dumps(asdict(p))
+    data["urdf"] = str(base.spec.urdf_path)
+    data["mjcf"] = "robot.xml"
+    if base.spec.meshdir is not None:
+        data.setdefault("simulation", {})["meshdir"] = str(base.spec.meshdir)
+    folder.mkdir(parents=True, exist_ok=True)
+    (folder / "robot.xml").write_text(perturbed_mjcf(base, p))
+    header = (f"# Generated by poise sweep from {base.path}: the simulation model (robot.xml) is perturbed,\n"
+              f"# the control model is the base's URDF. Do not edit: edit the sweep.\n")
+    (folder / "robot.yaml").write_text(header + yaml.safe_dump(data, sort_keys=False))
+    return folder / "robot.yaml"
+
+
+def robot_for(base, p: Perturbation, root: pathlib.Path):
+    """The robot a run simulates: the base itself when nothing is perturbed, else root/<key>/robot.yaml, written
+    once (runs that share a perturbation share the file; concurrent writers race harmlessly: the first rename
+    wins)."""
+    base = load_robot(base)
+    if p.is_identity(base):
+        return base
+    target = root / p.key()
+    if not (target / "robot.yaml").is_file():
+        root.mkdir(parents=True, exist_ok=True)
+        tmp = pathlib.Path(tempfile.mkdtemp(prefix=f".{p.key()}-", dir=root))
+        write_robot_file(base, p, tmp)
+        try:
+            os.rename(tmp, target)
+        except OSError:  # another worker wrote it first
+            for f in tmp.iterdir():
+                f.unlink()
+            tmp.rmdir()
+    return load_robot(target / "robot.yaml")

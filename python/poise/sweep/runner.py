@@ -1,0 +1,136 @@
+"""One run of a sweep → one row: the run's parameters, the figures of its summary, fell or not.
+
+`run_one(task)` is what a backend's worker calls; it reuses the commands' own functions (poise.sim.stand's
+run_stand, poise.sim.walk's run_walk, poise.sim.push's trials and search) on the robot perturbation.robot_for
+gives it. A Python exception is the backend's to record (backends.error_row); a crash or a hang kills the worker,
+which the backend records too.
+"""
+from __future__ import annotations
+
+import math
+import pathlib
+import time
+from dataclasses import dataclass
+
+from .perturbation import Perturbation, robot_for
+from .spec import SweepSpec
+
+#: summary keys that echo a run's inputs rather than measure it (the row has the parameters already)
+ECHOES = {"robot", "robot_file", "config", "fall_criteria", "sensor_noise", "noise_scale", "latency_ticks",
+          "momentum_coordination", "duration_s", "pushes", "command", "outputs"}
+#: unit suffixes of summary keys: a list's axis goes before them (zmp_err_max_mm [x, y] → zmp_err_max_x_mm)
+UNITS = ("mm", "m", "mps", "s", "deg", "Nm", "N", "J", "us", "Ns", "radps", "rad")
+AXES = "xyz"
+
+
+@dataclass(frozen=True)
+class Task:
+    """What a worker needs for one run: the spec, the run's index and parameters, the sweep's folder."""
+    spec: SweepSpec
+    run_id: int
+    params: dict
+    out: str
+
+
+def run_one(task: Task) -> dict:
+    """The row of one run (status "ok"); exceptions propagate to the backend."""
+    spec, p = task.spec, task.params
+    started = time.time()
+    t0 = time.perf_counter()
+    robot = robot_for(spec.robot, perturbation_of(spec, p), pathlib.Path(task.out) / "robots")
+    stand = dict(robot=robot, sensor_noise=p["noise_scale"] > 0, noise_scale=p["noise_scale"],
+                 latency_ticks=int(round(1e-3 * p["latency_ms"] / robot.sim_timestep)), config=spec.config,
+                 momentum_coordination=p["momentum_coordination"])
+    figures = SCENARIO_RUNS[spec.scenario](spec, p, stand)
+    return {"run_id": task.run_id, "status": "ok", "error": None, "started_at": started,
+            "wall_s": time.perf_counter() - t0, "robot_file": str(robot.path), **p, **figures}
+
+
+def perturbation_of(spec: SweepSpec, p: dict) -> Perturbation:
+    return Perturbation(mass_scale=p["mass_scale"], com_offset=(p["com_offset_x"], p["com_offset_y"], p["com_offset_z"]),
+                        inertia_scale=p["inertia_scale"], friction=p["friction"],
+                        torque_limit_scale=p["torque_limit_scale"], links=spec.links)
+
+
+def _stand(spec: SweepSpec, p: dict, stand: dict) -> dict:
+    from ..sim.stand import run_stand
+
+    return summary_figures(run_stand(spec.duration, [], seed=p["noise_seed"], **stand).summary)
+
+
+def _push(spec: SweepSpec, p: dict, stand: dict) -> dict:
+    """Replica k pushes at push.replica_starts()[k] with noise seed noise_seed + k; the figures are replica 0's
+    (the single run), `fell` is the replica rule's."""
+    from ..sim import push
+    from ..sim.stand import run_stand
+
+    duration = spec.duration_of(p)
+    fell = []
+    figures = {}
+    for k, start in enumerate(push.replica_starts(spec.replicas, p["push_time"])):
+        pelvis = push.pelvis_push(p["push_direction"], p["push_impulse"], start)
+        summary = run_stand(duration + start - p["push_time"], [pelvis], seed=p["noise_seed"] + k,
+                            **stand).summary
+        fell.append(summary["fell"])
+        if k == 0:
+            figures = summary_figures(summary)
+    survived = len(fell) - sum(fell)
+    figures.update({"fell_single": fell[0], "replicas_survived": survived, "fell": survived < spec.quorum})
+    return figures
+
+
+def _push_limit(spec: SweepSpec, p: dict, stand: dict) -> dict:
+    from ..sim import push
+
+    r = push.max_impulse(p["push_direction"], seed=p["noise_seed"], replicas=spec.replicas, quorum=spec.quorum,
+                         **spec.search, **stand)
+    return {"max_impulse_Ns": r["max_impulse_Ns"], "first_fall_Ns": r["first_fall_Ns"],
+            "ankle_only_bound_Ns": r["ankle_only_bound_Ns"], "ratio_to_bound": r["ratio_to_bound"],
+            "trials": len(r["trials"])}
+
+
+def _walk(spec: SweepSpec, p: dict, stand: dict) -> dict:
+    from ..sim import push
+    from ..sim.walk import run_walk
+
+    pushes = [push.pelvis_push(p["push_direction"], p["push_impulse"], p["push_time"])] if p["push_impulse"] else []
+    return summary_figures(run_walk(p["speed"], spec.duration, pushes=pushes, seed=p["noise_seed"],
+                                    **stand).summary)
+
+
+SCENARIO_RUNS = {"stand": _stand, "push": _push, "push_limit": _push_limit, "walk": _walk}
+
+
+def summary_figures(summary: dict) -> dict:
+    """The summary's figures as flat columns: numbers, flags and fall_reason; a list of 2–3 numbers by axis
+    (zmp_err_max_mm → zmp_err_max_x_mm, _y_mm); a mapping of numbers by key (tick_us → tick_us_median, _p99).
+    Echoes of the inputs (ECHOES) and deeper structure are left out."""
+    out = {}
+    for key, v in summary.items():
+        if key in ECHOES:
+            continue
+        if isinstance(v, (bool, int, float)) or v is None:
+            out[key] = _number(v)
+        elif key == "fall_reason":
+            out[key] = str(v)
+        elif isinstance(v, list) and 2 <= len(v) <= 3 and all(_is_number(x) for x in v):
+            out.update({_with_axis(key, AXES[i]): _number(x) for i, x in enumerate(v)})
+        elif isinstance(v, dict) and v and all(_is_number(x) for x in v.values()):
+            out.update({f"{key}_{k}": _number(x) for k, x in v.items()})
+    return out
+
+
+def _is_number(x) -> bool:
+    return isinstance(x, (int, float)) and not isinstance(x, bool)
+
+
+def _number(v):
+    """Floats as floats (NaN for a non-finite figure, so a Parquet column keeps one type), flags as flags."""
+    if isinstance(v, bool) or v is None:
+        return v
+    return float(v) if math.isfinite(v) else math.nan
+
+
+def _with_axis(key: str, axis: str) -> str:
+    head, _, unit = key.rpartition("_")
+    return f"{head}_{axis}_{unit}" if head and unit in UNITS else f"{key}_{axis}"
