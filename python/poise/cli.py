@@ -266,10 +266,22 @@ def _bench_push(args) -> int:
         search = dict(robot=args.robot, high=args.max_impulse, step=args.step, tolerance=args.tolerance,
                       sensor_noise=not args.no_noise,
                       config=args.config, momentum_coordination=not args.no_momentum_coordination)
-        if len(seeds) == 1:
-            result = push.max_impulse(args.direction, seed=seeds[0], **search)
-        else:
-            result = push.max_impulse_over_seeds(args.direction, seeds, **search)
+        if args.replicas < 1 or args.quorum is not None and not 1 <= args.quorum <= args.replicas:
+            raise ValueError(f"--replicas {args.replicas} --quorum {args.quorum}: expected replicas >= 1 and "
+                             f"1 <= quorum <= replicas")
+
+        def limit(**rule):
+            if len(seeds) == 1:
+                return push.max_impulse(args.direction, seed=seeds[0], **search, **rule)
+            return push.max_impulse_over_seeds(args.direction, seeds, **search, **rule)
+
+        result = limit()
+        if args.replicas > 1:  # the replica rule's limit beside the single run's
+            quorum = args.quorum or push.default_quorum(args.replicas)
+            replica = limit(replicas=args.replicas, quorum=quorum)
+            result["replica_rule"] = {"replicas": args.replicas, "quorum": quorum, **{
+                k: replica[k] for k in ("max_impulse_Ns", "max_impulse_min_Ns", "max_impulse_max_Ns",
+                                        "first_fall_Ns", "ratio_to_bound", "trials", "per_seed") if k in replica}}
     except (ValueError, RuntimeError) as exc:
         print(f"poise bench push: {exc}", file=sys.stderr)
         return 2
@@ -313,6 +325,21 @@ def _sweep(args) -> int:
     print(json.dumps(result))
     out = pathlib.Path(args.out)
     print(f"wrote {out / 'runs.parquet'}, {out / 'report.html'}, {out / 'sweep.json'}", file=sys.stderr)
+    return 0
+
+
+def _log_export(args) -> int:
+    from .sim.mcap_export import export_mcap
+
+    if not args.mcap:
+        print("poise log export: nothing to do; give --mcap", file=sys.stderr)
+        return 2
+    try:
+        result = export_mcap(args.run, args.out, rate=args.rate, robot=args.robot, progress=not args.no_progress)
+    except (FileNotFoundError, ValueError) as exc:
+        print(f"poise log export: {exc}", file=sys.stderr)
+        return 2
+    print(json.dumps(result))
     return 0
 
 
@@ -577,6 +604,12 @@ def build_parser() -> argparse.ArgumentParser:
     bp.add_argument("--tolerance", type=float, default=0.25, help="bisection resolution [N·s]")
     bp.add_argument("--seeds", default="1", metavar="S1,S2,...",
                     help="sensor-noise seeds: one search per seed, the median and range printed (default 1)")
+    bp.add_argument("--replicas", type=int, default=1, metavar="N",
+                    help="also search with N replicas per impulse (the push's start spread over 0.1 s, the noise "
+                         "seed + 1000 k): survived when --quorum of them survive; printed as replica_rule beside the "
+                         "single-run limit (default 1: the single run only)")
+    bp.add_argument("--quorum", type=int, default=None, metavar="K",
+                    help="replicas that must survive (default ⌈0.8 N⌉: 4 of 5)")
     _add_controller_options(bp)
     bp.set_defaults(func=_bench_push)
     sw = sub.add_parser("sweep", help="many closed-loop runs over perturbed robots, sensors and pushes (a spec "
@@ -589,6 +622,20 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--retry-errors", action="store_true", help="on resume, run the error rows again")
     sw.add_argument("--no-progress", action="store_true", help="no progress bar")
     sw.set_defaults(func=_sweep)
+    lg = sub.add_parser("log", help="a run's log in other formats")
+    lg_sub = lg.add_subparsers(dest="log_command", required=True)
+    lx = lg_sub.add_parser("export", help="export a poise sim stand / walk run (its log.parquet and "
+                                          "qpos_frames.parquet) for Foxglove and PlotJuggler")
+    lx.add_argument("run", metavar="RUN", help="the run's output folder (or its log.parquet)")
+    lx.add_argument("--mcap", action="store_true", help="write MCAP: /tf (foxglove.FrameTransforms), "
+                                                        "/joint_states, /log/<group> with units")
+    lx.add_argument("--out", default=None, help="the file to write (default RUN/log.mcap)")
+    lx.add_argument("--rate", type=float, default=None, metavar="HZ",
+                    help="the /log channels' rate (default: every tick)")
+    lx.add_argument("--robot", default=None, metavar="ROBOT",
+                    help="the model for /tf when the log does not hold its MJCF (older logs)")
+    lx.add_argument("--no-progress", action="store_true", help="no progress bar")
+    lx.set_defaults(func=_log_export)
     return parser
 
 

@@ -40,6 +40,8 @@ from .stand import run_stand
 
 DIRECTIONS = {"forward": (1.0, 0.0), "backward": (-1.0, 0.0), "left": (0.0, 1.0), "right": (0.0, -1.0)}
 PUSH_START, PUSH_DURATION, SETTLE_AFTER = 1.0, 0.1, 3.0
+# Replica k's noise seed is seed + k·stride: apart from the neighbouring seeds a --seeds list names.
+REPLICA_SEED_STRIDE = 1000
 
 
 def ankle_only_bound(direction: str, robot="pa45") -> dict:
@@ -87,13 +89,13 @@ def replica_starts(replicas: int, start: float = PUSH_START) -> list:
 
 def survives_replicas(direction: str, impulse: float, *, replicas: int = 5, quorum: int | None = None,
                       start: float = PUSH_START, seed: int = 1, **stand) -> dict:
-    """The impulse under the replica rule: replica k pushes at replica_starts()[k] with noise seed `seed + k`
-    (replica 0 is the single trial); survived when at least `quorum` (default_quorum) replicas survive.
+    """The impulse under the replica rule: replica k pushes at replica_starts()[k] with noise seed
+    `seed + k·REPLICA_SEED_STRIDE` (replica 0 is the single trial); survived when at least `quorum` (default_quorum) replicas survive.
     Returns {"survived", "replicas_survived", "replicas", "quorum", "single_survived"}."""
     quorum = default_quorum(replicas) if quorum is None else quorum
     if not 1 <= quorum <= replicas:
         raise ValueError(f"quorum = {quorum}: expected 1 <= quorum <= replicas ({replicas})")
-    alive = [survives(direction, impulse, start=t, seed=seed + k, **stand)
+    alive = [survives(direction, impulse, start=t, seed=seed + k * REPLICA_SEED_STRIDE, **stand)
              for k, t in enumerate(replica_starts(replicas, start))]
     return {"survived": sum(alive) >= quorum, "replicas_survived": int(sum(alive)), "replicas": replicas,
             "quorum": quorum, "single_survived": bool(alive[0])}

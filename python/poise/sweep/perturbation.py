@@ -73,36 +73,61 @@ def massive_bodies(robot: Robot) -> list:
 
 
 def perturbed_mjcf(base: Robot, p: Perturbation) -> str:
-    """The base's simulation model (MJCF text) with the perturbation applied (MjSpec)."""
+    """The base's simulation model (MJCF text) with the perturbation applied. The base's XML is edited in place
+    (every other number keeps its digits); what it changes is written explicitly, from the values MuJoCo
+    compiled (inertias computed from geoms, ranges set by default classes), at full precision."""
+    import xml.etree.ElementTree as ET
+
     import mujoco
 
-    spec = mujoco.MjSpec.from_string(base.mjcf())
-    compiled = spec.compile()  # the bodies' inertials as MuJoCo computed them (explicit or from the geoms)
+    root = ET.fromstring(base.mjcf())
+    m = mujoco.MjModel.from_xml_string(base.mjcf())
     if p.changes_inertials():
         names = set(p.links) if p.links else set(massive_bodies(base))
-        for b in range(1, compiled.nbody):
-            name = mujoco.mj_id2name(compiled, mujoco.mjtObj.mjOBJ_BODY, b)
-            if name not in names:
+        for compiler in root.iter("compiler"):  # "true" would ignore the explicit inertials written below
+            if compiler.get("inertiafromgeom") == "true":
+                compiler.set("inertiafromgeom", "auto")
+        for body in root.iter("body"):
+            name = body.get("name")
+            b = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, name) if name in names else -1
+            if b < 0:
                 continue
-            body = spec.body(name)
-            body.explicitinertial = True
-            body.mass = float(compiled.body_mass[b]) * p.mass_scale
-            body.ipos = np.asarray(compiled.body_ipos[b]) + np.asarray(p.com_offset, float)
-            body.iquat = np.asarray(compiled.body_iquat[b])
-            body.inertia = np.asarray(compiled.body_inertia[b]) * p.mass_scale * p.inertia_scale
-            body.fullinertia = [math.nan] * 6  # the principal inertia above, not a full matrix
+            for old in body.findall("inertial"):
+                body.remove(old)
+            inertial = ET.Element("inertial", {
+                "pos": _numbers(np.asarray(m.body_ipos[b]) + np.asarray(p.com_offset, float)),
+                "quat": _numbers(m.body_iquat[b]),
+                "mass": _numbers([m.body_mass[b] * p.mass_scale]),
+                "diaginertia": _numbers(np.asarray(m.body_inertia[b]) * p.mass_scale * p.inertia_scale)})
+            body.insert(0, inertial)
     if p.friction is not None:
-        floor = spec.geom("floor")
-        for s in SIDES:
-            g = spec.geom(f"{s}_sole_geom")
-            g.friction[0] = p.friction
-            g.priority = max(g.priority, floor.priority + 1)  # the sole's friction decides its contacts
+        floor = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "floor")
+        soles = {f"{s}_sole_geom" for s in SIDES}
+        for geom in root.iter("geom"):
+            if geom.get("name") in soles:
+                g = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, geom.get("name"))
+                friction = np.array(m.geom_friction[g])
+                friction[0] = p.friction
+                geom.set("friction", _numbers(friction))
+                # the sole's friction decides its contacts with the floor
+                geom.set("priority", str(max(int(m.geom_priority[g]), int(m.geom_priority[floor]) + 1)))
     if p.torque_limit_scale != 1.0:
-        for a in spec.actuators:
-            a.ctrlrange = np.asarray(a.ctrlrange) * p.torque_limit_scale
-            a.forcerange = np.asarray(a.forcerange) * p.torque_limit_scale
-    spec.compile()
-    return spec.to_xml()
+        elements = [a for section in root.iter("actuator") for a in section]
+        for i, a in enumerate(elements):  # compiled actuators are in document order
+            if m.actuator_ctrllimited[i]:
+                a.set("ctrllimited", "true")
+                a.set("ctrlrange", _numbers(np.asarray(m.actuator_ctrlrange[i]) * p.torque_limit_scale))
+            if m.actuator_forcelimited[i]:
+                a.set("forcelimited", "true")
+                a.set("forcerange", _numbers(np.asarray(m.actuator_forcerange[i]) * p.torque_limit_scale))
+    text = ET.tostring(root, encoding="unicode")
+    mujoco.MjModel.from_xml_string(text)  # still a valid model
+    return text
+
+
+def _numbers(values) -> str:
+    """An MJCF number list at full precision (repr of each float)."""
+    return " ".join(repr(float(v)) for v in values)
 
 
 def write_robot_file(base: Robot, p: Perturbation, folder: pathlib.Path) -> pathlib.Path:

@@ -59,8 +59,8 @@ def _stand(spec: SweepSpec, p: dict, stand: dict) -> dict:
 
 
 def _push(spec: SweepSpec, p: dict, stand: dict) -> dict:
-    """Replica k pushes at push.replica_starts()[k] with noise seed noise_seed + k; the figures are replica 0's
-    (the single run), `fell` is the replica rule's."""
+    """Replica k pushes at push.replica_starts()[k] with noise seed noise_seed + k·push.REPLICA_SEED_STRIDE (as
+    bench push's replicas); the figures are replica 0's (the single run), `fell` is the replica rule's."""
     from ..sim import push
     from ..sim.stand import run_stand
 
@@ -69,8 +69,8 @@ def _push(spec: SweepSpec, p: dict, stand: dict) -> dict:
     figures = {}
     for k, start in enumerate(push.replica_starts(spec.replicas, p["push_time"])):
         pelvis = push.pelvis_push(p["push_direction"], p["push_impulse"], start)
-        summary = run_stand(duration + start - p["push_time"], [pelvis], seed=p["noise_seed"] + k,
-                            **stand).summary
+        summary = run_stand(duration + start - p["push_time"], [pelvis],
+                            seed=p["noise_seed"] + k * push.REPLICA_SEED_STRIDE, **stand).summary
         fell.append(summary["fell"])
         if k == 0:
             figures = summary_figures(summary)

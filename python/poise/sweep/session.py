@@ -78,7 +78,7 @@ def _progress_bar(total: int, initial: int, enabled: bool):
 
 def _sweep_json(spec: SweepSpec, backend, rows: list, total: int, executed: int, resumed: int, wall: float,
                 interrupted: bool) -> dict:
-    errors = [r for r in rows if r["status"] == "error"]
+    errors = sorted((r for r in rows if r["status"] == "error"), key=lambda r: r["run_id"])
     ok = [r for r in rows if r["status"] == "ok"]
     fell = [r for r in ok if r.get("fell")]
     return {"spec": spec.path, "spec_digest": spec.digest(), "scenario": spec.scenario, "robot": spec.robot,

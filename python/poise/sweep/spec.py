@@ -77,6 +77,10 @@ class Parameter:
         bounds = " and ".join(b for b in (lo, hi) if b)
         return f"{what}{' ' + bounds if bounds else ''}" + (f" [{self.unit}]" if self.unit else "")
 
+    def normal(self, v):
+        """A valid value in its kind's type (numbers as float, integers as int), so a Parquet column has one."""
+        return float(v) if self.kind == "number" else int(v) if self.kind == "integer" else v
+
     def valid(self, v) -> bool:
         if self.kind == "flag":
             return isinstance(v, bool)
@@ -371,14 +375,14 @@ def _parameters(r: _Reader, data, scenario: str, sampling: str, robot) -> dict:
             for i, v in enumerate(value):
                 if not check.valid(v):
                     r.fail(f"{dotted}[{i}]", v, check.expected())
-            out[name] = ("values", tuple(value))
+            out[name] = ("values", tuple(p.normal(v) for v in value))
         elif isinstance(value, dict):
             out[name] = _range(r, dotted, value, check, sampling)
         else:
             if not check.valid(value):
                 r.fail(dotted, value, check.expected() + ", a list of values or {range: [min, max]"
                        + (", steps: N}" if sampling == GRID else "}"))
-            out[name] = ("fixed", value)
+            out[name] = ("fixed", p.normal(value))
     return out
 
 
@@ -389,7 +393,7 @@ def _range(r: _Reader, dotted: str, value: dict, p: Parameter, sampling: str) ->
     rng = value.get("range")
     if not (isinstance(rng, list) and len(rng) == 2 and all(p.valid(v) for v in rng)):
         r.fail(f"{dotted}.range", rng, f"[min, max], each {p.expected()}")
-    low, high = rng
+    low, high = (p.normal(v) for v in rng)
     if not low < high:
         r.fail(f"{dotted}.range", rng, "[min, max] with min < max")
     steps = value.get("steps")
