@@ -53,10 +53,12 @@ nav:
       - Run poise_rt: howto/run-poise-rt.md
       - Read a log: howto/read-a-log.md
       - Measure (benchmarks): howto/benchmark.md
+      - Run a sweep: howto/sweep.md
       - Bring your own robot: howto/own-robot.md
   - Reference (generated):
       - Command line: reference/cli.md
       - Configuration: reference/config.md
       - Log columns: reference/log.md
       - Robot files: reference/robot.md
+      - Sweep specifications: reference/sweep.md
   - Results (generated): results.md

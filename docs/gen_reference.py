@@ -8,6 +8,8 @@
                                the C++ struct's, the field's one-line doc
     docs/reference/log.md      every column of a closed-loop log with its unit and frame (the schema of
                                poise.sim.log), the schema metadata's keys, and poise_rt's log columns
+    docs/reference/sweep.md    a sweep spec's scenarios and parameters (poise.sweep.spec.SCENARIOS,
+                               PARAMETERS): kind, unit, valid values, scenarios, pa45's default
 
     python docs/gen_reference.py [--out docs/reference]
 
@@ -270,7 +272,7 @@ def log_page() -> str:
                "(`poise.sim.read_log_metadata(path)`), with these top-level keys:\n")
     notes = {"columns": "per column: `unit`, `frame`, `doc`", "actuator_names": "the actuator order",
              "rate_hz": "the tick rate [Hz]", "summary": "the run's `summary.json`", "robot": "the robot's name",
-             "mjcf": "the simulated model's ankle (`closed`: the closed-chain linkage)"}
+             "mjcf": "the simulated model (MJCF text): `poise log export --mcap` computes the frames from it"}
     out.extend(f"- `{k}`" + (f": {notes[k]}" if k in notes else "") for k in meta)
     out.append("")
     out.append("`qpos_frames.parquet` holds the ground-truth MuJoCo `qpos` at the video frame rate: columns "
@@ -322,6 +324,36 @@ def robot_page() -> str:
     return "\n".join(out) + "\n"
 
 
+def sweep_page() -> str:
+    """A sweep spec's scenarios and parameters (poise.sweep.spec)."""
+    from poise.sweep import spec as sp
+
+    import poise
+
+    pa45 = {}
+    for scenario in sp.SCENARIOS:
+        pa45.update(sp.parameter_defaults(poise.load_robot("pa45"), scenario))
+    out = ["# Sweep specifications\n",
+           GENERATED.format(source="`poise.sweep.spec` (SCENARIOS, PARAMETERS)"),
+           "The fields of a `poise sweep` spec file and what each run varies; how to write one: "
+           "[run a sweep](../howto/sweep.md).\n", "## Scenarios (`scenario:`)\n", "| scenario | one run |",
+           "|---|---|"]
+    out += [f"| {code(k)} | {cell(v)} |" for k, v in sp.SCENARIOS.items()]
+    out += ["", "## Parameters (`parameters:`)\n",
+            "Each takes a single value, a list of values or `{range: [min, max]}` (grid sampling: with `steps: N`); "
+            "a parameter not given holds its default in every run.\n",
+            "| parameter | valid values | scenarios | default (pa45) | meaning |", "|---|---|---|---|---|"]
+    for name, p in sp.PARAMETERS.items():
+        default = pa45.get(name)
+        shown = f"{default:.4g}" if isinstance(default, float) else str(default).lower() \
+            if isinstance(default, bool) else str(default)
+        out.append(f"| {code(name)} | {cell(p.expected())} | {cell(', '.join(p.scenarios))} | {cell(shown)} | "
+                   f"{cell(p.doc)} |")
+    out += ["", f"Top-level fields: {', '.join(f'`{k}`' for k in sp.KNOWN_TOP)}; `timeout` defaults to "
+            f"{sp.DEFAULT_TIMEOUT_S:g} s.\n"]
+    return "\n".join(out)
+
+
 def main(argv=None) -> int:
     import os
 
@@ -332,7 +364,7 @@ def main(argv=None) -> int:
     out = pathlib.Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
     for name, page in (("cli.md", cli_page), ("config.md", config_page), ("log.md", log_page),
-                       ("robot.md", robot_page)):
+                       ("robot.md", robot_page), ("sweep.md", sweep_page)):
         (out / name).write_text(page())
         print(f"wrote {out / name}", file=sys.stderr)
     return 0

@@ -302,7 +302,7 @@ def parse_spec(data, path) -> SweepSpec:
                 r.fail(f"links[{i}]", name, f"a body with mass of {robot.name}'s simulation model{hint}")
 
     config = _config(r, data, path, robot)
-    defaults = _defaults(robot, scenario)
+    defaults = parameter_defaults(robot, scenario)
     params = _parameters(r, data.get("parameters", {}), scenario, sampling, robot)
     for name in REQUIRED.get(scenario, ()):
         if name not in params:
@@ -344,7 +344,7 @@ def _config(r: _Reader, data: dict, path: pathlib.Path, robot) -> str | None:
     return resolved
 
 
-def _defaults(robot, scenario: str) -> dict:
+def parameter_defaults(robot, scenario: str) -> dict:
     """Each parameter's value when the spec does not give it (some derived from the robot)."""
     from ..sim import push
     from .perturbation import sole_friction
