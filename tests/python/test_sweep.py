@@ -117,7 +117,7 @@ def test_a_sweep_writes_its_table_report_and_figures(tmp_path, capsys):
         assert m.body_mass.sum() == pytest.approx(r["mass_scale"] * load_robot("pa45").mass, rel=1e-6)
     html = (tmp_path / "out" / "report.html").read_text()
     assert "data:image/png;base64," in html and "Fall rate against each parameter" in html
-    assert "http" not in html.replace("http-equiv", "")    # self-contained: nothing fetched
+    assert not any(tag in html for tag in ('src="http', "href=", "<script", "<link"))  # nothing fetched
 
 
 def test_a_crash_a_hang_and_an_exception_are_error_rows_and_the_sweep_goes_on(tmp_path):
@@ -195,3 +195,26 @@ def test_an_impulse_counts_as_survived_when_the_quorum_of_its_replicas_survives(
     replica = push.max_impulse("forward", step=1.0, tolerance=0.5, high=20, replicas=5)
     assert (single["max_impulse_Ns"], replica["max_impulse_Ns"]) == (13.5, 11.5)
     assert replica["trials"][-1]["replicas_survived"] == 5 and replica["quorum"] == 4
+
+
+def test_a_push_limit_sweep_runs_bench_push_search_per_row(tmp_path):
+    spec = load_spec(write(tmp_path / "s.yaml", "scenario: push_limit\nsearch: {max_impulse: 40, step: 20, "
+                                                "tolerance: 20}\nparameters:\n  push_direction: backward\n"
+                                                "  noise_scale: 0\n"))
+    run_sweep(spec, tmp_path / "out", ProcessPool(1), progress=False)
+    row, = pq.read_table(tmp_path / "out" / "runs.parquet").to_pylist()
+    assert row["status"] == "ok" and row["trials"] == 3                         # 0, 20, 40 N·s
+    assert (row["max_impulse_Ns"], row["first_fall_Ns"]) == (20.0, 40.0)
+    assert "Push limits" in (tmp_path / "out" / "report.html").read_text()
+
+
+def test_the_report_groups_the_falls_by_parameter():
+    from poise.sweep.report import fall_rate_groups, wilson_interval
+
+    rows = [{"status": "ok", "fell": m > 1.0 and k % 2 == 0, "mass_scale": m} for m in (0.9, 1.1) for k in range(4)]
+    rows.append({"status": "error", "mass_scale": 1.1})
+    assert fall_rate_groups(rows, "mass_scale") == [("0.9", 0, 4), ("1.1", 2, 4)]
+    many = [{"status": "ok", "fell": i >= 12, "friction": 0.5 + 0.01 * i} for i in range(16)]
+    assert [(k, n) for _, k, n in fall_rate_groups(many, "friction")] == [(0, 4), (0, 4), (0, 4), (4, 4)]
+    low, high = wilson_interval(2, 4)
+    assert low < 0.5 < high and wilson_interval(0, 4)[0] == 0.0

@@ -17,7 +17,8 @@ import numpy as np
 
 from .spec import PARAMETERS, SweepSpec
 
-#: at most this many bars per parameter: a numeric parameter with more distinct values is binned in quantiles
+#: at most this many bars per parameter: a numeric parameter with more distinct values is binned in quantiles,
+#: √n bins of n runs (a handful of runs per bin, so each bar's rate means something)
 MAX_BARS = 10
 ZMP_ERROR = re.compile(r"^zmp_err_(max|rms)_[xy]_mm$")
 PUSH_LIMITS = ("max_impulse_Ns", "first_fall_Ns")
@@ -43,7 +44,8 @@ def fall_rate_groups(rows: list, name: str) -> list:
     if not numeric or len(distinct) <= MAX_BARS:
         return [(_label(v), sum(1 for r in ok if r[name] == v and r["fell"]), sum(1 for r in ok if r[name] == v))
                 for v in distinct]
-    edges = np.unique(np.quantile(values, np.linspace(0, 1, MAX_BARS + 1)))
+    bins = max(2, min(MAX_BARS, round(math.sqrt(len(values)))))
+    edges = np.unique(np.quantile(values, np.linspace(0, 1, bins + 1)))
     out = []
     for i, (lo, hi) in enumerate(zip(edges[:-1], edges[1:])):
         last = i == len(edges) - 2

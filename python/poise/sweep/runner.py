@@ -17,7 +17,9 @@ from .spec import SweepSpec
 
 #: summary keys that echo a run's inputs rather than measure it (the row has the parameters already)
 ECHOES = {"robot", "robot_file", "config", "fall_criteria", "sensor_noise", "noise_scale", "latency_ticks",
-          "momentum_coordination", "duration_s", "pushes", "command", "outputs"}
+          "momentum_coordination", "duration_s", "pushes", "command", "outputs", "command_limits",
+          "reachable_command", "walking_weight_scales", "walking_com_gain_scales", "swing_landing",
+          "arm_swing_rad_per_m", "steady_window_s"}
 #: unit suffixes of summary keys: a list's axis goes before them (zmp_err_max_mm [x, y] → zmp_err_max_x_mm)
 UNITS = ("mm", "m", "mps", "s", "deg", "Nm", "N", "J", "us", "Ns", "radps", "rad")
 AXES = "xyz"
