@@ -31,6 +31,7 @@ add_library(poise_balance STATIC
   src/control/balance/balance_indicators.cpp
   src/control/balance/push_recovery.cpp
   src/control/balance/standing_reference.cpp
+  src/control/balance/foot_tilt_recovery.cpp
   src/control/balance/torso_attitude.cpp
   src/control/momentum/momentum_coordination.cpp)
 target_include_directories(poise_balance PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

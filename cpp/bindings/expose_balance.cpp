@@ -54,6 +54,13 @@ void expose_balance(py::module_& m) {
   defFields(push);
   push.def("validate", &PushRecoveryConfig::validate);
 
+  py::class_<FootTiltConfig> tilt(m, "FootTiltConfig",
+                                  "standing push recovery by active foot tilting: the trigger, the virtual stoppers "
+                                  "and the variable CoM impedance (foot_tilt_recovery.hpp)");
+  tilt.def(py::init<>());
+  defFields(tilt);
+  tilt.def("validate", &FootTiltConfig::validate);
+
   py::class_<TorsoAttitudeConfig> attitude(m, "TorsoAttitudeConfig",
                                            "Upper-body attitude law (Foot Tilting §III-C): ω_d = K_p e − K_d ω_t + K_i ∫e, "
                                            "R_d ← exp(ω_d T) R_d, the WBC torso task's reference");
@@ -98,6 +105,10 @@ void expose_balance(py::module_& m) {
       .def_property_readonly("push_recovery_level",
                              [](const BalanceController& c) { return c.telemetry().push_recovery_level; },
                              "push recovery's level of the last tick (0: the standing weights, 1: the hip strategy's)")
+      .def_property_readonly("foot_tilt_edge", [](const BalanceController& c) { return c.telemetry().foot_tilt_edge; },
+                             "the SoleEdge both feet pivot on in the last tick (none: flat)")
+      .def_property_readonly("foot_tilt", [](const BalanceController& c) { return c.telemetry().foot_tilt; },
+                             "each foot's tilt toward that edge [rad]")
       .def("activate", &BalanceController::activate, py::arg("frame"))
       .def(
           "set_reference_source",

@@ -137,6 +137,7 @@ py::dict closedLoopLogArrays(const py::object& obj) {
   cols("capture_point", log.capture_point);
   vec("energy", log.energy);
   vec("push_recovery", log.push_recovery);
+  cols("foot_tilt", log.foot_tilt);
   vec("tick_us", log.tick_us);
   for (int i = 0; i < ClosedLoopLog::kStages; ++i)
     d[(std::string("stage_us_") + ClosedLoopLog::kStageNames[i]).c_str()] = VecX(log.stage_us.row(i).head(n).transpose());

@@ -48,6 +48,7 @@ void ClosedLoopLog::resize(int ticks, int num_actuators, int nq, double dt) {
     v->setZero(ticks);
   wbc_wrench.setZero(12, ticks);
   momentum.setZero(8, ticks);
+  foot_tilt.setZero(3, ticks);
   gait.setZero(4, ticks);
   foot_ref.setZero(6, ticks);
   foot_est.setZero(6, ticks);
@@ -217,6 +218,7 @@ void ClosedLoopSimulation::tick() {
     log->capture_point.col(k) = Vec3(ind.capture_point.x(), ind.capture_point.y(), ind.capture_point_margin);
     log->energy[k] = ind.energy;
     log->push_recovery[k] = tel.push_recovery_level;
+    log->foot_tilt.col(k) = Vec3(static_cast<double>(tel.foot_tilt_edge), tel.foot_tilt[0], tel.foot_tilt[1]);
     log->time[k] = t;
     log->base_position_true.col(k) = robot_.basePosition();
     log->base_position_est.col(k) = ekf.position();

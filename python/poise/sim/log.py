@@ -27,6 +27,7 @@ def enum_names(enum) -> dict:
 CONTROLLER_STATUS = enum_names(_core.ControllerStatus)
 GAIT_PHASE = enum_names(_core.GaitPhase)
 WBC_STATUS = enum_names(_core.WbcStatus)
+SOLE_EDGE = enum_names(_core.SoleEdge)
 _XYZ, _WXYZ = "xyz", "wxyz"
 _WRENCH = ("fx_N", "fy_N", "fz_N", "tx_Nm", "ty_Nm", "tz_Nm")
 
@@ -115,6 +116,10 @@ def log_columns(log, actuator_names, *, walking: bool = False) -> tuple:
     add("energy_J", a["energy"], "J", doc="energy fall indicator (> 0: fall predicted)")
     add("push_recovery_level", a["push_recovery"], "",
         doc="standing push recovery's level (0: the standing WBC weights, 1: the hip strategy's)")
+    add("foot_tilt_edge", a["foot_tilt"][0].astype(np.int64), "",
+        doc="the sole edge both feet pivot on: " + json.dumps(SOLE_EDGE))
+    add("foot_tilt_left_rad", a["foot_tilt"][1], "rad", "sole", "the left foot's tilt toward that edge")
+    add("foot_tilt_right_rad", a["foot_tilt"][2], "rad", "sole", "the right foot's tilt toward that edge")
     # controller
     add("tick_us", a["tick_us"], "µs", doc="controller tick compute time")
     for stage in STAGES:

@@ -1,4 +1,5 @@
-// PushRecoveryMode: off until the capture point's margin drops below
+// PushRecoveryMode and FootTiltRecovery (the standing strategies beyond the
+// ankles). PushRecoveryMode: off until the capture point's margin drops below
 // trigger_margin; then the level ramps to 1 over engage_time, holds while the
 // margin stays low and for hold_time after it recovered, and ramps back to 0
 // over release_time; the weight and CoM-gain factors are 1 + level (k − 1); disabled, a
@@ -27,6 +28,8 @@ PushRecoveryConfig enabledConfig() {
   c.release_time = 0.2;
   return c;
 }
+
+FootTiltRecovery flatFeet() { return FootTiltRecovery(FootTiltConfig{}, WbcSole{}, 45.0, 9.81); }
 
 // Ticks `seconds` at this margin; returns the level after.
 double run(PushRecoveryMode& mode, double margin, double seconds) {
@@ -182,7 +185,7 @@ BOOST_AUTO_TEST_CASE(bad_config_is_refused_naming_the_field) {
 // the contact flags follow the estimator (a foot stays in contact while the
 // other is not detected either).
 BOOST_AUTO_TEST_CASE(standing_reference_applies_the_hip_strategy_and_the_contact_rule) {
-  StandingReference standing(enabledConfig(), /*hold_double_support=*/false);
+  StandingReference standing(enabledConfig(), flatFeet(), /*hold_double_support=*/false);
   ReferenceContext ctx;
   ctx.dt = kDt;
   WbcReferences ref;
@@ -206,9 +209,105 @@ BOOST_AUTO_TEST_CASE(standing_reference_applies_the_hip_strategy_and_the_contact
   standing.update(ctx, ref);
   BOOST_TEST(ref.in_contact[1]);  // neither detected: the last foot in contact stays
 
-  StandingReference held(enabledConfig(), /*hold_double_support=*/true);
+  StandingReference held(enabledConfig(), flatFeet(), /*hold_double_support=*/true);
   WbcReferences both;
   both.in_contact = {true, true};
   held.update(ctx, both);
   BOOST_TEST((both.in_contact[0] && both.in_contact[1]));
+}
+
+// FootTiltRecovery: a sagittal push predicted to fall (the energy verdict)
+// tilts both feet onto the edge the CoM moves toward; a sideways push does
+// not; the virtual stoppers' acceleration −K_p θ³ / I (and the damping while
+// the tilt grows) with the derived K_p; the CoM law stiffens along the heading
+// up to the ratios at the edge; flat again once the tilt is back and the CoM
+// moves away from the edge.
+namespace {
+struct TiltRig {
+  WbcSole sole;            // toe 0.14, heel 0.08
+  double mass = 45.0;
+  FootTiltConfig config;
+  ReferenceContext ctx;
+  TiltRig() {
+    config.enabled = true;
+    ctx.dt = kDt;
+    ctx.p_sole_world = {Vec3(0.0, 0.1, 0.0), Vec3(0.0, -0.1, 0.0)};
+    ctx.p_com_world = Vec3(0.0, 0.0, 0.8);
+    ctx.previous.valid = true;
+  }
+  void pitch(double theta) {  // both soles pitched by θ about y (positive: heel up)
+    for (auto& R : ctx.R_sole_world) R = Eigen::AngleAxisd(theta, Vec3::UnitY()).toRotationMatrix();
+  }
+};
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(foot_tilt_engages_on_a_predicted_sagittal_fall_and_its_stoppers_bound_the_tilt) {
+  TiltRig rig;
+  FootTiltRecovery tilt(rig.config, rig.sole, rig.mass, 9.81);
+  const double th = rig.config.tilt_threshold;
+  BOOST_TEST(tilt.stopperStiffness() == rig.mass * 9.81 * (0.14 + 0.08) / (th * th * th),
+             boost::test_tools::tolerance(1e-12));
+  WbcReferences ref;
+  tilt.update(rig.ctx);  // no verdict: flat
+  tilt.apply(ref);
+  BOOST_TEST((ref.tilt_edge[0] == SoleEdge::kNone));
+  rig.ctx.previous.fall_predicted = true;
+  rig.ctx.previous.capture_point = Vec2(0.05, 0.4);  // beyond the outer side: not a sagittal push
+  tilt.update(rig.ctx);
+  BOOST_TEST((tilt.edge() == SoleEdge::kNone));
+  rig.ctx.previous.capture_point = Vec2(0.3, 0.05);  // ahead of the toes
+  tilt.update(rig.ctx);
+  tilt.apply(ref);
+  BOOST_TEST((tilt.edge() == SoleEdge::kToe));
+  BOOST_TEST((ref.tilt_edge[0] == SoleEdge::kToe && ref.tilt_edge[1] == SoleEdge::kToe));
+  // tilted by 10° (the tilt steady): the stopper's −K_p θ³ over I = m r², r from the toe edge to the CoM
+  const double theta = 10.0 * 3.14159265358979323846 / 180.0;
+  rig.pitch(theta);
+  tilt.update(rig.ctx);
+  tilt.update(rig.ctx);
+  tilt.apply(ref);
+  BOOST_TEST(tilt.tilt(0) == theta, boost::test_tools::tolerance(1e-9));
+  Vec3 p_edge = Vec3::Zero();
+  for (int k = 0; k < 2; ++k) p_edge += 0.5 * (rig.ctx.p_sole_world[k] + rig.ctx.R_sole_world[k].col(0) * 0.14);
+  const double inertia = rig.mass * (rig.ctx.p_com_world - p_edge).squaredNorm();
+  const double expected = -tilt.stopperStiffness() * theta * theta * theta / inertia;
+  BOOST_TEST(ref.tilt_acceleration_ref[0] == expected, boost::test_tools::tolerance(1e-9));
+  // growing tilt: the damping adds to it
+  rig.pitch(theta + 0.001);
+  tilt.update(rig.ctx);
+  tilt.apply(ref);
+  BOOST_TEST(ref.tilt_acceleration_ref[0] < -tilt.stopperStiffness() * std::pow(theta + 0.001, 3) / inertia);
+  // the CoM at the toe: the CoM law's sagittal gains at the ratios, the lateral ones unchanged
+  rig.ctx.p_com_world.x() = 0.14;
+  tilt.update(rig.ctx);
+  WbcReferences fresh;
+  tilt.apply(fresh);
+  BOOST_TEST(fresh.com_kp_scale(0, 0) == rig.config.stiffness_ratio, boost::test_tools::tolerance(1e-9));
+  BOOST_TEST(fresh.com_kd_scale(0, 0) == rig.config.damping_ratio, boost::test_tools::tolerance(1e-9));
+  BOOST_TEST(fresh.com_kp_scale(1, 1) == 1.0);
+  // back flat, the CoM moving back: flat feet again (after min_tilt_time)
+  rig.pitch(0.0);
+  rig.ctx.v_com_world = Vec3(-0.05, 0.0, 0.0);
+  rig.ctx.previous.fall_predicted = false;
+  rig.ctx.previous.capture_point_margin = 0.05;  // back inside
+  for (int i = 0; i < 250; ++i) tilt.update(rig.ctx);
+  BOOST_TEST((tilt.edge() == SoleEdge::kNone));
+  // a backward push: the heel
+  rig.ctx.previous.capture_point = Vec2(-0.3, 0.0);  // behind the heels
+  rig.ctx.previous.fall_predicted = true;
+  tilt.update(rig.ctx);
+  BOOST_TEST((tilt.edge() == SoleEdge::kHeel));
+  // disabled: the references untouched
+  FootTiltRecovery off(FootTiltConfig{}, rig.sole, rig.mass, 9.81);
+  off.update(rig.ctx);
+  WbcReferences untouched;
+  off.apply(untouched);
+  BOOST_TEST((untouched.tilt_edge[0] == SoleEdge::kNone));
+  BOOST_TEST(untouched.com_kp_scale.isIdentity());
+  // the config's rule across fields names it
+  FootTiltConfig bad;
+  bad.release_tilt = 0.5;
+  BOOST_CHECK_EXCEPTION(bad.validate(), std::invalid_argument, [](const std::invalid_argument& e) {
+    return std::string(e.what()).find("FootTiltConfig.release_tilt = 0.5: expected < tilt_threshold") != std::string::npos;
+  });
 }

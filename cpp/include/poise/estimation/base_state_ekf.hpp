@@ -283,6 +283,13 @@ class BaseStateEkf {
   /// result over the feet (kOk if no foot was used).
   EkfResult update(const FootMeasurements& feet);
 
+  /// Foot i's stationary contact point moves by `offset_world` on the foot
+  /// (a foot starting or ending to pivot on a sole edge): its state moves with
+  /// it, the covariance unchanged. RT-safe.
+  void shiftContactPoint(int i, const Vec3& offset_world) noexcept {
+    if (i >= 0 && i < 2 && offset_world.allFinite()) f_[i] += offset_world;
+  }
+
   /// detectContacts → predict → update, the normal one-tick call.
   EkfResult step(const ImuSample& imu, double dt, const NormalForces& normal_force,
                  const FootMeasurements& feet);

@@ -59,6 +59,9 @@ struct ClosedLoopLog {
   Mat3X capture_point;                            ///< rows: x, y, margin to the support polygon [m]
   VecX energy;                                    ///< energy fall indicator E [J] (> 0: fall predicted)
   VecX push_recovery;                             ///< PushRecoveryMode's level ∈ [0, 1] (0: the standing weights)
+  /// 3 × ticks, foot tilting: the edge both feet pivot on (SoleEdge: 0 flat, 1 toe,
+  /// 2 heel), each foot's tilt toward it (left, right) [rad]
+  MatX foot_tilt;
   VecX tick_us;                                   ///< controller tick compute time [µs]
   /// kStages × ticks [µs]: the controller's stages (BalanceTelemetry::StageTimes,
   /// in kStageNames order) and the simulator's step (applyCommand + mj_step).

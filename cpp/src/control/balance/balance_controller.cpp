@@ -19,6 +19,7 @@ constexpr const char* kSide[2] = {"left", "right"};
 WbcConfig wbcConfigFor(const BalanceControllerConfig& c) {
   WbcConfig w = c.wbc;
   if (c.momentum.enabled) w.w_angular_momentum = c.momentum.wbc_angular_momentum_weight;
+  if (c.foot_tilt.enabled) w.foot_tilting = true;
   return w;
 }
 
@@ -54,6 +55,7 @@ void BalanceControllerConfig::validate() const {
   momentum.validate();
   torso_attitude.validate();
   push_recovery.validate();
+  foot_tilt.validate();
 }
 
 BalanceController::BalanceController(const RobotModel& model, const BalanceControllerConfig& config)
@@ -66,7 +68,8 @@ BalanceController::BalanceController(const RobotModel& model, const BalanceContr
       wbc_(model, wbcConfigFor(config)),
       momentum_(model, config.momentum, config.wbc),
       attitude_(config.torso_attitude),
-      standing_(config.push_recovery, config.hold_double_support),
+      standing_(config.push_recovery, FootTiltRecovery(config.foot_tilt, config.wbc.sole, model.mass(), config.ekf.gravity),
+                config.hold_double_support),
       torso_frame_id_(model.frameId(config.wbc.torso_frame)) {
   const int nj = model.numJoints();
   for (int k = 0; k < 2; ++k) {
@@ -163,7 +166,8 @@ void BalanceController::legKinematics(BaseStateEkf::FootMeasurements& feet) {
   kin_.updateKinematics(q_kin_);
   const double var = config_.kinematics_std * config_.kinematics_std;
   for (int k = 0; k < 2; ++k) {
-    feet[k].p_foot_base = kin_.framePosition(model_.contactFrameIds()[k]);
+    const std::size_t id = model_.contactFrameIds()[k];
+    feet[k].p_foot_base = kin_.framePosition(id) + kin_.frameRotation(id) * pivot_sole_[k];
     feet[k].cov = Mat3::Identity() * var;
     feet[k].valid = true;
   }
@@ -219,6 +223,8 @@ void BalanceController::referenceContext(const SensorFrame& frame, ReferenceCont
   ctx.previous.valid = have_indicators_;
   ctx.previous.capture_point_margin = telemetry_.indicators.capture_point_margin;
   ctx.previous.v_com_xy = telemetry_.v_com.head<2>();
+  ctx.previous.fall_predicted = telemetry_.indicators.fall_predicted;
+  ctx.previous.capture_point = telemetry_.indicators.capture_point;
 }
 
 void BalanceController::dampingCommand(const SensorFrame& frame, ActuatorCommand& cmd) {
@@ -333,6 +339,10 @@ void BalanceController::references(const SensorFrame& frame) {
   ref_.angular_momentum_held_damping = 0.0;
   ref_.com_kp_scale.setIdentity();
   ref_.com_kd_scale.setIdentity();
+  ref_.tilt_edge = {SoleEdge::kNone, SoleEdge::kNone};
+  ref_.tilt_acceleration_ref = {0.0, 0.0};
+  ref_.tilt_acceleration_min = {-1e20, -1e20};
+  ref_.tilt_acceleration_max = {1e20, 1e20};
   ReferenceContext ctx;
   referenceContext(frame, ctx);
   if (source_)
@@ -340,6 +350,23 @@ void BalanceController::references(const SensorFrame& frame) {
   else
     standing_.update(ctx, ref_);
   telemetry_.push_recovery_level = standing_.pushRecovery().level();
+  telemetry_.foot_tilt_edge = ref_.tilt_edge[0];
+  for (int k = 0; k < 2; ++k) telemetry_.foot_tilt[k] = standing_.footTilt().tilt(k);
+  movePivots();
+}
+
+void BalanceController::movePivots() {
+  // A foot that starts (stops) pivoting on an edge: its leg-kinematics contact
+  // point moves from the sole origin to the edge (back); the EKF's stationary
+  // point moves with it, so the estimate sees no jump.
+  const WbcSole& sole = config_.wbc.sole;
+  for (int k = 0; k < 2; ++k) {
+    const SoleEdge e = ref_.in_contact[k] ? ref_.tilt_edge[k] : SoleEdge::kNone;
+    const Vec3 pivot(e == SoleEdge::kToe ? sole.toe : e == SoleEdge::kHeel ? -sole.heel : 0.0, 0.0, 0.0);
+    if (pivot == pivot_sole_[k]) continue;
+    ekf_.shiftContactPoint(k, dyn_.contactRotation(k) * (pivot - pivot_sole_[k]));
+    pivot_sole_[k] = pivot;
+  }
 }
 
 void BalanceController::rememberMomentumRate(ControllerStatus status) {

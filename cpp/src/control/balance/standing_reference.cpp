@@ -1,11 +1,17 @@
 #include "poise/control/balance/standing_reference.hpp"
 
+#include <utility>
+
 namespace poise {
 
-StandingReference::StandingReference(const PushRecoveryConfig& push_recovery, bool hold_double_support)
-    : push_recovery_(push_recovery), hold_double_support_(hold_double_support) {}
+StandingReference::StandingReference(const PushRecoveryConfig& push_recovery, FootTiltRecovery foot_tilt,
+                                     bool hold_double_support)
+    : push_recovery_(push_recovery), foot_tilt_(std::move(foot_tilt)), hold_double_support_(hold_double_support) {}
 
-void StandingReference::activate(const ReferenceContext& /*ctx*/, WbcReferences& /*ref*/) { push_recovery_.reset(); }
+void StandingReference::activate(const ReferenceContext& /*ctx*/, WbcReferences& /*ref*/) {
+  push_recovery_.reset();
+  foot_tilt_.reset();
+}
 
 void StandingReference::update(const ReferenceContext& ctx, WbcReferences& ref) noexcept {
   if (!hold_double_support_)
@@ -17,6 +23,8 @@ void StandingReference::update(const ReferenceContext& ctx, WbcReferences& ref) 
     push_recovery_.update(ctx.previous.capture_point_margin, ctx.previous.v_com_xy, x_heading, ctx.dt);
   }
   push_recovery_.apply(ref);
+  foot_tilt_.update(ctx);
+  foot_tilt_.apply(ref);
 }
 
 }  // namespace poise

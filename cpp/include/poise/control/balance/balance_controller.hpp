@@ -20,6 +20,7 @@
 
 #include "poise/common/robot_io.hpp"
 #include "poise/control/balance/balance_indicators.hpp"
+#include "poise/control/balance/foot_tilt_recovery.hpp"
 #include "poise/control/balance/push_recovery.hpp"
 #include "poise/control/balance/standing_reference.hpp"
 #include "poise/control/balance/reference_source.hpp"
@@ -51,6 +52,9 @@ struct BalanceControllerConfig {
   /// Standing (no reference source): the hip strategy's weights while the capture
   /// point is at the support polygon's edge (push_recovery.hpp). Off by default.
   PushRecoveryConfig push_recovery;
+  /// Standing: sagittal pushes recovered by tilting both feet onto an edge
+  /// (foot_tilt_recovery.hpp; sizes the WBC for tilting). Off by default.
+  FootTiltConfig foot_tilt;
   double dt{0.001};                       ///< tick [s]
   /// Standing: the WBC keeps both feet in contact whatever the F/T detector
   /// says (its flags still drive the EKF's leg-kinematics updates). false: the
@@ -71,6 +75,7 @@ struct BalanceControllerConfig {
     v("momentum", &C::momentum, field::any(), "", "momentum coordination (MomentumCoordinationConfig)");
     v("torso_attitude", &C::torso_attitude, field::any(), "", "the torso task's reference law (TorsoAttitudeConfig)");
     v("push_recovery", &C::push_recovery, field::any(), "", "standing push recovery (PushRecoveryConfig)");
+    v("foot_tilt", &C::foot_tilt, field::any(), "", "standing push recovery by active foot tilting (FootTiltConfig)");
     v("dt", &C::dt, field::inOpenLow(0.0, 0.01, "in (0, 0.01] s"), "s", "tick");
     v("hold_double_support", &C::hold_double_support, field::any(), "",
       "standing: the WBC keeps both feet in contact whatever the F/T detector says");
@@ -104,6 +109,8 @@ struct BalanceTelemetry {
   Vec3 torso_error{Vec3::Zero()};         ///< attitude law: e = log(R_ref R_tᵀ) [rad], world
   Vec3 torso_rate_ref{Vec3::Zero()};      ///< attitude law: ω_d [rad/s], world (the torso task's reference)
   double push_recovery_level{0.0};        ///< PushRecoveryMode's level ∈ [0, 1] (0: the standing weights)
+  SoleEdge foot_tilt_edge{SoleEdge::kNone};  ///< the edge both feet pivot on (kNone: flat)
+  std::array<double, 2> foot_tilt{{0.0, 0.0}};  ///< each foot's tilt toward that edge [rad]
   WbcStatus wbc_status{WbcStatus::kNotInitialized};
   int qp_iterations{0};
   long qp_failures{0};
@@ -165,6 +172,7 @@ class BalanceController {
   ControllerStatus estimate(const SensorFrame& frame);  // encoders → joints, EKF → (q_, v_); a fault status
   void attitude();                                      // the torso attitude law → ref_.R_torso, omega_torso
   void references(const SensorFrame& frame);            // the attached reference source, or standing
+  void movePivots();                                    // a tilting foot's contact point for the EKF: its edge
   void rememberMomentumRate(ControllerStatus status);   // the solution's L̇ for the next tick's references
   void mapToActuators(ActuatorCommand& cmd) const;      // WBC torques → actuators, within their limits
   void record(WbcStatus ws);                            // telemetry, ZMP, balance indicators
@@ -185,6 +193,7 @@ class BalanceController {
   std::array<int, 2> crank_a_actuator_{{-1, -1}}, crank_b_actuator_{{-1, -1}};
   VecX q_joints_, v_joints_, q_kin_, q_, v_;
   std::array<Mat2, 2> J_a_{};
+  std::array<Vec3, 2> pivot_sole_{{Vec3::Zero(), Vec3::Zero()}};  // each foot's contact point, sole frame [m]
   VecX effort_limit_;         // per actuator [N·m]
   WbcReferences ref_;
   ReferenceSource* source_{nullptr};

@@ -39,6 +39,8 @@ struct ReferenceContext {
     bool valid{false};
     double capture_point_margin{0.0};  ///< signed distance of the capture point inside the support polygon [m]
     Vec2 v_com_xy{Vec2::Zero()};       ///< CoM velocity, world x/y [m/s]
+    bool fall_predicted{false};        ///< the energy indicator's verdict (E > 0 over its pivot edge)
+    Vec2 capture_point{Vec2::Zero()};  ///< world x/y [m]
   } previous;
 };
 

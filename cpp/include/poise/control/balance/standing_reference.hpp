@@ -3,10 +3,12 @@
 // estimator's contact detection when hold_double_support is off), the CoM,
 // feet and posture where activate() captured them, and the hip strategy
 // (PushRecoveryMode) scaling the task weights while the capture point is at the
-// support polygon's edge. The BalanceController runs it whenever no other
-// source is attached.
+// support polygon's edge, and the foot tilting of sagittal pushes
+// (FootTiltRecovery). The BalanceController runs it whenever no other source
+// is attached.
 #pragma once
 
+#include "poise/control/balance/foot_tilt_recovery.hpp"
 #include "poise/control/balance/push_recovery.hpp"
 #include "poise/control/balance/reference_source.hpp"
 
@@ -16,7 +18,7 @@ class StandingReference final : public ReferenceSource {
  public:
   /// `hold_double_support`: keep both feet in contact whatever the estimator
   /// detects. The config is validated by the caller. Not RT-safe.
-  StandingReference(const PushRecoveryConfig& push_recovery, bool hold_double_support);
+  StandingReference(const PushRecoveryConfig& push_recovery, FootTiltRecovery foot_tilt, bool hold_double_support);
 
   /// Keeps the captured standing references; resets the hip strategy. Not RT-safe.
   void activate(const ReferenceContext& ctx, WbcReferences& ref) override;
@@ -24,9 +26,11 @@ class StandingReference final : public ReferenceSource {
   void update(const ReferenceContext& ctx, WbcReferences& ref) noexcept override;
 
   const PushRecoveryMode& pushRecovery() const { return push_recovery_; }
+  const FootTiltRecovery& footTilt() const { return foot_tilt_; }
 
  private:
   PushRecoveryMode push_recovery_;
+  FootTiltRecovery foot_tilt_;
   bool hold_double_support_{true};
 };
 

@@ -1,0 +1,114 @@
+// FootTiltRecovery — standing push recovery by active foot tilting (Active
+// Control of Under-actuated Foot Tilting for Humanoid Push Recovery, §II–III):
+// when a sagittal push would roll the robot over the front (back) edge of its
+// flat feet, both feet pivot on their toe (heel) edge, under-actuated, while
+// the CoM law stiffens toward that edge and virtual stoppers bound the tilt.
+//
+// Trigger (§II-A): the energy fall indicator (BalanceIndicators: E > 0) or the
+// capture point within trigger_margin of the support polygon's edge, with the
+// capture point beyond the soles' front (back) edges by more than beyond
+// their outer sides: the toe (heel) is the pivot.
+//
+// While tilting (WbcReferences::tilt_edge on both feet):
+// - Virtual stoppers (§III-B, eqs. 10–11), per foot on its tilt θ ≥ 0 toward
+//   the edge [rad] (the foot's pitch from level):
+//     τ_vs = −K_p θ³,  τ_vd = −θ K_d θ̇ while the tilt grows, else 0,
+//   as the tilt task's acceleration α_ref = s (τ_vs + τ_vd) / I, I = m r², r
+//   the CoM's distance from the edge (the equivalent pendulum of eq. 1) and s
+//   the sign of the edge (toe +, heel −). K_p = m g (toe + heel) / θ_th³ unless
+//   configured: at θ_th the stopper takes back the torque that moves the CoP
+//   across the whole sole; K_d critically damps the stopper's linearisation
+//   at θ_th, 2 √(3 K_p θ_th² I) / θ_th. The stopper is also a bound: the
+//   tilt acceleration keeps θ ≤ θ_th over stopper_horizon T at constant
+//   acceleration, a_t ≤ 2 (θ_th − θ − θ̇ T) / T² (the WBC's tilt bounds).
+// - Variable CoM impedance (§III-A, Fig. 4): along the heading the CoM law's
+//   K_p and K_d grow linearly with the CoM's progress from the sole centre to
+//   the edge, to stiffness_ratio and damping_ratio × their standing values
+//   at the edge (the seed's 600 → 1000 N·m/rad and 125 → 155 N·m·s/rad over
+//   its foot: ratios 1.67 and 1.24, dimensionless so that any robot's
+//   standing gains set the scale).
+// - Back to flat feet once the tilt is below release_tilt on both feet, the
+//   CoM moves away from the edge and the capture point is back inside the
+//   support polygon, after at least min_tilt_time.
+//
+// Model/Data: the config is validated once (the controller's constructor);
+// update() and apply() are RT-safe.
+#pragma once
+
+#include "poise/common/fields.hpp"
+#include "poise/control/balance/reference_source.hpp"
+#include "poise/control/wbc/whole_body_qp.hpp"
+
+namespace poise {
+
+struct FootTiltConfig {
+  bool enabled{false};
+  double trigger_margin{0.0};      ///< also engage when the capture-point margin is below this [m], [-1, 1]
+  double tilt_threshold{0.3490658503988659};  ///< θ_th [rad] (20°), (0, π/4]
+  double stopper_stiffness{0.0};   ///< K_p [N·m/rad³], ≥ 0; 0: m g (toe + heel) / θ_th³
+  double stopper_damping{0.0};     ///< K_d [N·m·s/rad²], ≥ 0; 0: critical at θ_th
+  double stiffness_ratio{1000.0 / 600.0};  ///< the CoM law's K_p at the edge over its standing value, [1, 10]
+  double damping_ratio{155.0 / 125.0};     ///< the same for K_d, [1, 10]
+  double release_tilt{0.01};       ///< flat again below this tilt on both feet [rad], (0, θ_th)
+  double min_tilt_time{0.2};       ///< tilting at least this long [s], [0, 10]
+  double stopper_horizon{0.1};     ///< T of the tilt bound [s], (0, 1]
+
+  template <class V>
+  static void fields(V& v) {
+    using C = FootTiltConfig;
+    using field::in;
+    v("enabled", &C::enabled, field::any(), "", "standing: recover from sagittal pushes by tilting both feet onto an edge");
+    v("trigger_margin", &C::trigger_margin, in(-1.0, 1.0), "m",
+      "engage also when the capture point's margin is below this (besides the energy indicator)");
+    v("tilt_threshold", &C::tilt_threshold, field::inOpenLow(0.0, 0.7853981633974483), "rad", "θ_th of the virtual stoppers");
+    v("stopper_stiffness", &C::stopper_stiffness, field::nonNegative(), "N·m/rad³",
+      "K_p of τ_vs = −K_p θ³; 0: m g (toe + heel) / θ_th³");
+    v("stopper_damping", &C::stopper_damping, field::nonNegative(), "N·m·s/rad²",
+      "K_d of τ_vd = −θ K_d θ̇; 0: critical damping of the stopper at θ_th");
+    v("stiffness_ratio", &C::stiffness_ratio, in(1.0, 10.0), "", "the CoM law's K_p at the pivot edge over its standing value");
+    v("damping_ratio", &C::damping_ratio, in(1.0, 10.0), "", "the CoM law's K_d at the pivot edge over its standing value");
+    v("release_tilt", &C::release_tilt, field::positive(), "rad", "flat again below this tilt on both feet; < tilt_threshold");
+    v("min_tilt_time", &C::min_tilt_time, in(0.0, 10.0), "s", "tilting at least this long");
+    v("stopper_horizon", &C::stopper_horizon, field::inOpenLow(0.0, 1.0), "s",
+      "the tilt acceleration keeps the tilt below tilt_threshold over this look-ahead");
+  }
+
+  void validate() const;  ///< throws std::invalid_argument naming the field
+};
+
+class FootTiltRecovery {
+ public:
+  /// `mass` [kg], `gravity` [m/s²] and the sole derive the stoppers' defaults. Not RT-safe.
+  FootTiltRecovery(const FootTiltConfig& config, const WbcSole& sole, double mass, double gravity);
+
+  /// Back to flat feet. RT-safe.
+  void reset() noexcept;
+  /// One tick: the trigger, the tilt measured from the sole rotations, the
+  /// stoppers and the impedance schedule. RT-safe.
+  void update(const ReferenceContext& ctx) noexcept;
+  /// Writes tilt_edge, tilt_acceleration_ref and the CoM gain factors into
+  /// `ref` (multiplying the factors already there). RT-safe.
+  void apply(WbcReferences& ref) const noexcept;
+
+  SoleEdge edge() const { return edge_; }            ///< kNone: flat feet
+  double tilt(int k) const { return theta_[k]; }     ///< foot k's tilt toward the edge [rad]
+  double stopperStiffness() const { return kp_; }     ///< K_p in use [N·m/rad³]
+  double stopperDamping() const { return kd_; }       ///< K_d in use [N·m·s/rad²] (at the current I)
+
+  /// Foot tilt about the sole's y axis from level [rad] (positive: toe down, heel up). RT-safe.
+  static double pitchFromLevel(const Mat3& R_world_sole);
+
+ private:
+  FootTiltConfig config_;
+  WbcSole sole_;
+  double mass_, gravity_;
+  double kp_{0.0}, kd_{0.0};
+  SoleEdge edge_{SoleEdge::kNone};
+  double time_in_tilt_{0.0};
+  std::array<double, 2> theta_{{0.0, 0.0}}, theta_prev_{{0.0, 0.0}}, theta_dot_{{0.0, 0.0}};
+  std::array<double, 2> alpha_ref_{{0.0, 0.0}}, alpha_min_{{0.0, 0.0}}, alpha_max_{{0.0, 0.0}};
+  Vec2 heading_{1.0, 0.0};
+  double progress_{0.0};  // the CoM's progress from the sole centre to the edge, [0, 1]
+};
+
+}  // namespace poise
