@@ -18,6 +18,10 @@ void expose_control(py::module_& m) {
   py::enum_<AnkleKind>(m, "AnkleKind", "How an ankle's two joints are driven")
       .value("parallel", AnkleKind::kParallel, "two motors through a closed linkage, limited per motor")
       .value("serial", AnkleKind::kSerial, "the pitch and roll joints actuated directly");
+  py::enum_<SoleEdge>(m, "SoleEdge", "The sole edge a tilting foot pivots on")
+      .value("none", SoleEdge::kNone, "flat")
+      .value("toe", SoleEdge::kToe, "the front edge")
+      .value("heel", SoleEdge::kHeel, "the back edge");
   py::class_<WbcAnkle> ankle(m, "WbcAnkle", "An ankle seen by the WBC: its serial-equivalent joints and, if parallel, motor limit");
   ankle.def(py::init([](std::string roll, std::string pitch, double tmax, AnkleKind kind) {
               return WbcAnkle{roll, pitch, tmax, kind};
@@ -52,6 +56,9 @@ void expose_control(py::module_& m) {
       .def_readwrite("v_posture", &WbcReferences::v_posture, "joint velocity reference (nv − 6) [rad/s]; empty → zero")
       .def_readwrite("in_contact", &WbcReferences::in_contact)
       .def_readwrite("normal_force_scale", &WbcReferences::normal_force_scale)
+      .def_readwrite("tilt_edge", &WbcReferences::tilt_edge, "per foot in contact: the SoleEdge it pivots on (foot_tilting)")
+      .def_readwrite("tilt_acceleration_ref", &WbcReferences::tilt_acceleration_ref,
+                     "per tilting foot: the tilt task's pitch acceleration about its edge [rad/s²]")
       .def_readwrite("p_foot", &WbcReferences::p_foot)
       .def_readwrite("R_foot", &WbcReferences::R_foot)
       .def_readwrite("v_foot", &WbcReferences::v_foot)
@@ -88,6 +95,8 @@ void expose_control(py::module_& m) {
       .def_readonly("tau", &WbcOutput::tau, "joint torques (serial-equivalent ankle) [N·m]")
       .def_readonly("wrench", &WbcOutput::wrench, "contact wrenches [f; τ], world axes at the sole frames")
       .def_readonly("ankle_motor_torque", &WbcOutput::ankle_motor_torque, "J_aᵀ [τ_roll; τ_pitch] per foot [N·m]")
+      .def_readonly("tilt_acceleration", &WbcOutput::tilt_acceleration,
+                    "each tilting foot's pitch acceleration about its edge [rad/s²] (0: flat)")
       .def_readonly("status", &WbcOutput::status)
       .def_readonly("iterations", &WbcOutput::iterations)
       .def_readonly("failures", &WbcOutput::failures)

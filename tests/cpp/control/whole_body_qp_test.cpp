@@ -499,6 +499,7 @@ void checkReducedAgainstFullSpace(Fixture& fx, const std::string& label, WbcConf
     BOOST_TEST(violation(0, 22) < 1e-6);
     BOOST_TEST(violation(22, nj) < 1e-6);
     BOOST_TEST(violation(22 + nj, nj) < 1e-6);
+    if (c.foot_tilting) BOOST_TEST(violation(22 + 2 * nj, 2) < 1e-6);
 
     // the old formulation's own solution (cold start, 39 variables, 18 equalities)
     VecX x_full;
@@ -659,6 +660,33 @@ BOOST_AUTO_TEST_CASE(a_tilting_foot_pivots_on_its_edge_with_the_cop_on_the_edge)
   fx.ref.tilt_edge = {SoleEdge::kToe, SoleEdge::kToe};
   BOOST_REQUIRE(fx.solve(flat) == WbcStatus::kOk);
   for (int k = 0; k < 2; ++k) checkContactConstraints(fx, pa45Config(), k);
+}
+
+BOOST_AUTO_TEST_CASE(the_tilt_acceleration_bounds_hold_against_the_tilt_task) {
+  WbcConfig c = pa45Config();
+  c.foot_tilting = true;
+  c.w_tilt = 100.0;
+  Fixture fx;
+  WholeBodyQp wbc(fx.model, c);
+  fx.ref.tilt_edge = {SoleEdge::kToe, SoleEdge::kToe};
+  fx.ref.tilt_acceleration_ref = {8.0, 8.0};  // the task asks more than the bound allows
+  fx.ref.tilt_acceleration_max = {2.0, 2.0};
+  fx.ref.a_com = Vec3(3.0, 0.0, 0.0);
+  BOOST_REQUIRE(fx.solve(wbc) == WbcStatus::kOk);
+  for (int k = 0; k < 2; ++k) {
+    BOOST_TEST(fx.out.tilt_acceleration[k] <= 2.0 + 1e-5);
+    BOOST_TEST(fx.out.tilt_acceleration[k] > 1.5);  // at the bound: the task pulls toward 8
+    checkTiltingFoot(fx, wbc.config(), k, SoleEdge::kToe);
+  }
+  // lo > hi: both at their mean; the full space agrees (rows [22 + 2 nj, 24 + 2 nj))
+  fx.ref.tilt_acceleration_min = {1.0, -1.0};
+  fx.ref.tilt_acceleration_max = {0.0, -1.0};
+  BOOST_REQUIRE(fx.solve(wbc) == WbcStatus::kOk);
+  BOOST_TEST(fx.out.tilt_acceleration[0] == 0.5, boost::test_tools::tolerance(1e-4));
+  BOOST_TEST(fx.out.tilt_acceleration[1] == -1.0, boost::test_tools::tolerance(1e-4));
+  fx.ref.tilt_acceleration_min = {-1e20, -1e20};
+  fx.ref.tilt_acceleration_max = {2.0, 2.0};
+  checkReducedAgainstFullSpace(fx, "tilting with an active bound", c);
 }
 
 BOOST_AUTO_TEST_CASE(tilting_solves_do_not_allocate) {

@@ -305,7 +305,7 @@ WholeBodyQp::WholeBodyQp(const RobotModel& model, const WbcConfig& config) : mod
   nx_ = nv_ + 12;
   na_ = config_.foot_tilting ? 2 : 0;
   nz_ = nj_ + na_;
-  n_in_ = 22 + 2 * nj_;
+  n_in_ = 22 + 2 * nj_ + na_;
   torso_frame_id_ = model.frameId(config_.torso_frame);
   for (int k = 0; k < 2; ++k) {
     ankle_roll_[k] = model.jointIndex(config_.ankles[k].roll_joint);
@@ -425,6 +425,12 @@ WbcStatus WholeBodyQp::solve(const FloatingBaseDynamics& dyn, const VecX& q, con
   out.relaxed_solves = relaxed_solves_;
   out.status = relaxed ? WbcStatus::kRelaxedLimits : WbcStatus::kOk;
   return out.status;
+}
+
+void WholeBodyQp::tiltBounds(const WbcReferences& ref, int k, double& lo, double& hi) {
+  lo = std::isfinite(ref.tilt_acceleration_min[k]) ? std::max(ref.tilt_acceleration_min[k], -kInf) : -kInf;
+  hi = std::isfinite(ref.tilt_acceleration_max[k]) ? std::min(ref.tilt_acceleration_max[k], kInf) : kInf;
+  if (lo > hi) lo = hi = 0.5 * (lo + hi);
 }
 
 bool WholeBodyQp::tilting(const WbcReferences& ref, int k) const {
@@ -632,6 +638,12 @@ void WholeBodyQp::assembleConstraints(const FloatingBaseDynamics& dyn, const Vec
     I.lo[ra + j] = lo;
     I.hi[ra + j] = hi;
   }
+  // a tilting foot's pitch acceleration about its edge within the references' bounds
+  for (int k = 0; k < na_; ++k) {
+    const int r = ra + nj + k;
+    C_(r, 6 + k) = 1.0;
+    if (tilting(ref, k)) tiltBounds(ref, k, I.lo[r], I.hi[r]);
+  }
   for (int r = 0; r < n_in_; ++r) {
     l_[r] = I.lo[r] <= -kInf ? -kInf : I.lo[r] - I.coff[r];
     u_[r] = I.hi[r] >= kInf ? kInf : I.hi[r] - I.coff[r];
@@ -812,6 +824,9 @@ void WholeBodyQp::assembleFullSpace(const FloatingBaseDynamics& dyn, const VecX&
     H(6 + j, 6 + j) += w_posture;
     g[6 + j] -= w_posture * a_des;
   }
+  // the tilt variables' rows in v̇ (α = t v̇ + o), for their bounds below
+  MatX tilt_rows = MatX::Zero(2, nx);
+  Vec2 tilt_offset = Vec2::Zero();
   // equalities
   MatX& A = qp.A;
   VecX& b = qp.b;
@@ -843,6 +858,8 @@ void WholeBodyQp::assembleFullSpace(const FloatingBaseDynamics& dyn, const VecX&
       const double w = c.w_accel_reg + c.w_tilt;
       H.topLeftCorner(nv, nv) += w * t.transpose() * t;
       g.head(nv) += t.transpose() * (w * o - c.w_tilt * alpha_ref);
+      tilt_rows.row(k).head(nv) = t;
+      tilt_offset[k] = o;
     }
   }
   // inequalities
@@ -894,6 +911,15 @@ void WholeBodyQp::assembleFullSpace(const FloatingBaseDynamics& dyn, const VecX&
     C(ra + j, 6 + j) = 1.0;
     l[ra + j] = lo;
     u[ra + j] = hi;
+  }
+  for (int k = 0; k < na_; ++k) {
+    if (!tilting(ref, k)) continue;
+    double lo, hi;
+    tiltBounds(ref, k, lo, hi);
+    const int r = ra + nj + k;
+    C.row(r) = tilt_rows.row(k);
+    l[r] = lo <= -kInf ? -kInf : lo - tilt_offset[k];
+    u[r] = hi >= kInf ? kInf : hi - tilt_offset[k];
   }
 }
 

@@ -50,7 +50,8 @@
 // leg accelerations then follow from v̇_base and α_k. The moment of the contact
 // wrench about the edge vanishes (the CoP is on the edge: aᵀτ − (a × d)ᵀf = 0,
 // replacing the sole's fore-aft CoP rows), friction, yaw and normal-force rows
-// stay. A task of weight w_tilt asks α_k = tilt_acceleration_ref[k].
+// stay. A task of weight w_tilt asks α_k = tilt_acceleration_ref[k], within
+// the bounds tilt_acceleration_min/max[k] (the virtual stoppers' limit).
 // The reduced cost and C T are formed from the task Jacobians and the block
 // structure of T (no dense Tᵀ H T). This requires each contact frame to be
 // moved by exactly 6 joints with contiguous indices, disjoint between the feet.
@@ -307,6 +308,10 @@ struct WbcReferences {
   /// task asks [rad/s²] (about the sole's y axis: positive lifts the heel).
   std::array<SoleEdge, 2> tilt_edge{{SoleEdge::kNone, SoleEdge::kNone}};
   std::array<double, 2> tilt_acceleration_ref{{0.0, 0.0}};
+  /// Bounds on a tilting foot's pitch acceleration about its edge [rad/s²]
+  /// (non-finite: unbounded; lo > hi: both at their mean).
+  std::array<double, 2> tilt_acceleration_min{{-1e20, -1e20}};
+  std::array<double, 2> tilt_acceleration_max{{1e20, 1e20}};
 };
 
 /// The WBC's CoM law: a_des = a_ref + K_d (v_ref − v) + K_p (p_ref − p), world
@@ -345,7 +350,8 @@ struct WbcOutput {
 /// The full-space QP (x = [v̇; w_left; w_right]) that WholeBodyQp solves in
 /// reduced form: min ½ xᵀHx + gᵀx s.t. A x = b, l ≤ C x ≤ u. C's row families:
 /// rows [0, 22) contact (11 per foot), [22, 22 + nj) torque (ankle rows in
-/// motor space), [22 + nj, 22 + 2 nj) joint acceleration bounds. A reference
+/// motor space), [22 + nj, 22 + 2 nj) joint acceleration bounds, with
+/// foot_tilting [22 + 2 nj, 24 + 2 nj) the tilt acceleration bounds. A reference
 /// for tests and diagnostics: built by WholeBodyQp::assembleFullSpace (allocates).
 struct WbcFullSpaceQp {
   MatX H, A, C;
@@ -392,6 +398,8 @@ class WholeBodyQp {
   void eliminate(const FloatingBaseDynamics& dyn, const VecX& v, const WbcReferences& ref);
   /// Whether foot k pivots on an edge this tick (in contact, foot_tilting, an edge given).
   bool tilting(const WbcReferences& ref, int k) const;
+  /// The references' bounds on foot k's tilt acceleration, sanitized. RT-safe.
+  static void tiltBounds(const WbcReferences& ref, int k, double& lo, double& hi);
   /// H, g: the weighted tasks, the posture and the regularization, reduced to z.
   void assembleCost(const FloatingBaseDynamics& dyn, const VecX& q, const VecX& v, const WbcReferences& ref);
   /// C, l, u: friction, CoP, normal force, torque (ankles in motor space) and joint limit rows, reduced to z.
