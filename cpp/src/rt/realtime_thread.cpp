@@ -4,11 +4,14 @@
 #include <pthread.h>
 #include <sched.h>
 #include <sys/mman.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cstring>
 #include <ctime>
+#include <fstream>
+#include <sstream>
 #include <stdexcept>
 
 namespace poise {
@@ -78,6 +81,38 @@ std::int64_t monotonicNs() noexcept {
   timespec ts{};
   clock_gettime(CLOCK_MONOTONIC, &ts);
   return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+ThreadUsage threadUsage() noexcept {
+  ThreadUsage u;
+  rusage r{};
+  if (getrusage(RUSAGE_THREAD, &r) != 0) return u;
+  u.minor_faults = r.ru_minflt;
+  u.major_faults = r.ru_majflt;
+  u.voluntary_switches = r.ru_nvcsw;
+  u.involuntary_switches = r.ru_nivcsw;
+  return u;
+}
+
+void CpuTracker::sample() noexcept {
+  const int cpu = sched_getcpu();
+  if (cpu < 0) return;
+  if (last_ >= 0 && cpu != last_) ++migrations_;
+  last_ = cpu;
+  if (cpu < 64) mask_ |= std::uint64_t{1} << cpu;
+}
+
+std::int64_t stealTimeNs() {
+  std::ifstream in("/proc/stat");
+  std::string line;
+  if (!in || !std::getline(in, line) || line.rfind("cpu ", 0) != 0) return -1;
+  // cpu  user nice system idle iowait irq softirq steal ... [USER_HZ ticks]
+  std::istringstream f(line.substr(4));
+  long long v[8] = {};
+  for (long long& x : v)
+    if (!(f >> x)) return -1;
+  const long hz = sysconf(_SC_CLK_TCK);
+  return hz > 0 ? v[7] * (1'000'000'000 / hz) : -1;
 }
 
 PeriodicClock::PeriodicClock(std::int64_t period_ns) : period_ns_(period_ns) {

@@ -66,7 +66,7 @@ std::vector<std::string> RtLoop::logColumns(const RtConfig& config) {
                                 // the measured one (world [m]), the age of the plan in use [s]
                                 "gait_phase", "step_index", "zmp_ref_x", "zmp_ref_y", "zmp_meas_x", "zmp_meas_y",
                                 "plan_age",
-                                // the compute time's parts [µs]: BalanceController::update, the bus write
+                                // [µs]: BalanceController::update (part of compute_us), the bus write (after it)
                                 "controller_us", "write_us"};
   for (const auto& a : config.robot.actuator_names)
     for (const char* prefix : {"pos_", "vel_", "tau_", "qdes_"}) c.push_back(prefix + a);
@@ -75,7 +75,7 @@ std::vector<std::string> RtLoop::logColumns(const RtConfig& config) {
 
 RtLoop::RtLoop(const RtConfig& config, const RobotModel& model, bus::ActuatorBus& bus, LogRing* ring)
     : config_(config), bus_(bus), ring_(ring), compute_(1000, 20'000'000), wake_(1000, 20'000'000),
-      controller_time_(1000, 20'000'000), write_time_(1000, 20'000'000) {
+      controller_time_(1000, 20'000'000), write_time_(1000, 20'000'000), read_time_(1000, 20'000'000) {
   n_ = static_cast<int>(config_.robot.actuator_names.size());
   if (bus_.numActuators() != n_)
     throw std::invalid_argument("RtLoop: the bus has " + std::to_string(bus_.numActuators()) +
@@ -283,7 +283,7 @@ void RtLoop::tick(std::uint64_t tick, std::int64_t wake_latency_ns) noexcept {
   ++counters_.ticks;
 
   const bus::BusReadStatus rs = bus_.read(frame_);
-  const std::int64_t t0 = steadyNs();  // compute time: from the frame's arrival to the command's departure
+  const std::int64_t t0 = steadyNs();  // compute time: from the frame's arrival to the command being ready
   controller_ns_ = write_ns_ = 0;
   const std::int64_t read_wait_ns = t0 - t_start;
   if (rs == bus::BusReadStatus::kOk) ++counters_.frames_ok;
@@ -382,6 +382,9 @@ void RtLoop::tick(std::uint64_t tick, std::int64_t wake_latency_ns) noexcept {
     if (stopping_ && time_ - state_time_ >= config_.loop.damping_time) enter(RtState::kDisabled);
   }
 
+  // The bus I/O (the read's wait before, the write after) is timed apart: its
+  // cost is the transport's (a CAN write is a datagram per motor), not the tick's.
+  const std::int64_t compute_ns = steadyNs() - t0;
   bus::BusWriteStatus ws = bus::BusWriteStatus::kOk;
   if (state_ != RtState::kDisabled) {
     const std::int64_t w0 = steadyNs();
@@ -390,10 +393,10 @@ void RtLoop::tick(std::uint64_t tick, std::int64_t wake_latency_ns) noexcept {
     if (ws == bus::BusWriteStatus::kSanitized) ++counters_.commands_fixed;
     else if (ws != bus::BusWriteStatus::kOk) ++counters_.write_failures;
   }
-  const std::int64_t compute_ns = steadyNs() - t0;
   compute_.add(compute_ns);
   if (controller_ns_ > 0) controller_time_.add(controller_ns_);
   write_time_.add(write_ns_);
+  read_time_.add(read_wait_ns);
   if (config_.loop.clock == LoopClock::kRealtime) wake_.add(wake_latency_ns);
   log(rs, ws, cs, compute_ns, wake_latency_ns, read_wait_ns);
 }

@@ -95,6 +95,8 @@ void RtSession::run() {
   req.cpu = config_.loop.cpu;
   rt_report_ = configureRealtime(req);
   bus_.bus->open();
+  const std::int64_t steal0 = stealTimeNs();
+  const ThreadUsage u0 = threadUsage();
   const std::int64_t t0 = monotonicNs();
   if (config_.loop.clock == LoopClock::kRealtime) {
     PeriodicClock clock(static_cast<std::int64_t>(std::llround(config_.loop.period * 1e9)));
@@ -102,12 +104,21 @@ void RtSession::run() {
     while (!loop_->finished()) {
       const std::int64_t wake = clock.waitNext();
       loop_->tick(clock.tick() - 1, wake);
+      cpus_.sample();
     }
     overruns_ = clock.overruns();
   } else {
-    for (std::uint64_t k = 0; !loop_->finished(); ++k) loop_->tick(k, 0);
+    for (std::uint64_t k = 0; !loop_->finished(); ++k) {
+      loop_->tick(k, 0);
+      cpus_.sample();
+    }
   }
   wall_s_ = 1e-9 * static_cast<double>(monotonicNs() - t0);
+  const ThreadUsage u1 = threadUsage();
+  usage_ = {u1.minor_faults - u0.minor_faults, u1.major_faults - u0.major_faults,
+            u1.voluntary_switches - u0.voluntary_switches, u1.involuntary_switches - u0.involuntary_switches};
+  const std::int64_t steal1 = stealTimeNs();
+  steal_ns_ = steal0 >= 0 && steal1 >= 0 ? steal1 - steal0 : -1;
   if (mpc_) mpc_->stop();
   bus_.bus->close();
   if (writer_) writer_->finish();
@@ -215,11 +226,21 @@ std::string RtSession::summaryJson() const {
   histogramJson(o, "controller_update", l.controllerTime());
   o << ", ";
   histogramJson(o, "bus_write", l.writeTime());
+  o << ", ";
+  histogramJson(o, "bus_read", l.readTime());
   o << "}";
   walkingJson(o);
   o << ",\n  \"realtime\": {\"memory_locked\": " << (rt_report_.memory_locked ? "true" : "false")
     << ", \"sched_fifo\": " << (rt_report_.fifo ? "true" : "false") << ", \"priority\": " << rt_report_.priority
-    << ", \"cpu\": " << rt_report_.cpu << ", \"warnings\": [";
+    << ", \"cpu\": " << rt_report_.cpu << ", \"cpus_used\": [";
+  for (int c = 0, n = 0; c < 64; ++c)
+    if (cpus_.cpuMask() & (std::uint64_t{1} << c)) o << (n++ ? ", " : "") << c;
+  o << "], \"cpu_migrations\": " << cpus_.migrations() << ", \"minor_faults\": " << usage_.minor_faults
+    << ", \"major_faults\": " << usage_.major_faults << ", \"involuntary_switches\": " << usage_.involuntary_switches
+    << ", \"steal_ms\": ";
+  if (steal_ns_ >= 0) o << 1e-6 * static_cast<double>(steal_ns_);
+  else o << "null";
+  o << ", \"warnings\": [";
   for (std::size_t i = 0; i < rt_report_.warnings.size(); ++i) o << (i ? ", " : "") << quoted(rt_report_.warnings[i]);
   o << "]}";
   o << ",\n  \"log\": {\"path\": " << quoted(config_.loop.log_path) << ", \"records\": "

@@ -214,7 +214,8 @@ def run_pair(config, duration: float, out, *, vr_args=(), rt_args=(), realtime: 
                                                                           "fell_while_walking", "walking_s",
                                                                           "steps", "steady_window_s")}
                                                  | {"walk_events": rt_summary["walking"]["events"],
-                                                    "compute_us": rt_summary["timing_us"]["compute"]}),
+                                                    "compute_us": rt_summary["timing_us"]["compute"],
+                                                    "bus_write_us": rt_summary["timing_us"]["bus_write"]}),
                                               indent=2) + "\n")
     return result
 
@@ -278,7 +279,8 @@ def main(argv=None) -> int:
                                                                       if k != "commands"}}),
                       "rt_faults": rt["faults"], "vr_fell_at_s": r["vr"]["fall_time_s"],
                       "rt_overruns": rt["overruns"], "vr_overruns": r["vr"]["counters"]["overruns"],
-                      "compute_us": rt["timing_us"]["compute"], "wake_latency_us": rt["timing_us"]["wake_latency"],
+                      "compute_us": rt["timing_us"]["compute"], "bus_write_us": rt["timing_us"]["bus_write"],
+                      "wake_latency_us": rt["timing_us"]["wake_latency"],
                       "realtime": rt["realtime"]}))
     return 0 if r["stood"] and (r["walking"] is None or r["walking"]["walked"] or a.stand_after or a.pause_after) else 1
 

@@ -7,11 +7,14 @@
 #define BOOST_TEST_MODULE rt_loop
 #include <boost/test/unit_test.hpp>
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <fstream>
 #include <limits>
 #include <random>
 #include <sstream>
+#include <thread>
 
 #include "support/read_file.hpp"
 #include "support/allocation_counter.hpp"
@@ -109,11 +112,13 @@ class SimBus final : public bus::ActuatorBus {
     }
     robot_.applyCommand(applied_);
     robot_.step();
+    if (write_delay_ms_ > 0) std::this_thread::sleep_for(std::chrono::milliseconds(write_delay_ms_));  // a slow transport
     return fixed ? bus::BusWriteStatus::kSanitized : bus::BusWriteStatus::kOk;
   }
 
   bool silent_{false};
   bool nan_imu_{false};
+  int write_delay_ms_{0};
   int dead_actuator_{-1};
   int bad_encoder_{-1};
   double loss_rate_{0.0};
@@ -197,6 +202,33 @@ BOOST_AUTO_TEST_CASE(lifecycle_reaches_balancing_stands_and_shuts_down_cleanly) 
   BOOST_TEST(rig.loop->faults() == 0u);  // a requested stop is not a fault
   BOOST_TEST(rig.bus->bad_commands == 0);
   BOOST_TEST(rig.bus->nan_from_loop == 0);
+}
+
+// The compute time is the tick's own work: a slow bus write shows in the write's histogram and its log
+// column, never in the compute time (read_wait_us and write_us carry the bus I/O).
+BOOST_AUTO_TEST_CASE(the_compute_time_leaves_out_the_bus_io) {
+  LogRing ring(RtLoop::logColumns(loadRtConfig(POISE_RT_CAN_YAML)), 1024);
+  Rig rig(&ring);
+  BOOST_REQUIRE(rig.runUntil(RtState::kBalancing, 1000));
+  rig.bus->write_delay_ms_ = 30;
+  rig.run(5);
+  const RtLoop& l = *rig.loop;
+  BOOST_TEST(l.writeTime().maxNs() >= 30'000'000);
+  BOOST_TEST(l.computeTime().maxNs() < 30'000'000);
+  BOOST_TEST(l.computeTime().count() == l.counters().ticks);
+  BOOST_TEST(l.readTime().count() == l.counters().ticks);
+  BOOST_TEST(l.writeTime().count() == l.counters().ticks);
+  const auto names = RtLoop::logColumns(rig.config);
+  const auto col = [&](const char* n) { return 1 + (std::find(names.begin(), names.end(), n) - names.begin()); };
+  std::vector<double> rec(static_cast<std::size_t>(ring.numColumns()));
+  int delayed = 0;
+  while (ring.drain(rec.data(), 1) == 1) {
+    if (rec[static_cast<std::size_t>(col("write_us"))] < 30'000.0) continue;
+    ++delayed;
+    BOOST_TEST(rec[static_cast<std::size_t>(col("compute_us"))] < 30'000.0);
+    BOOST_TEST(rec[static_cast<std::size_t>(col("compute_us"))] >= rec[static_cast<std::size_t>(col("controller_us"))]);
+  }
+  BOOST_TEST(delayed == 5);
 }
 
 BOOST_AUTO_TEST_CASE(duration_ends_the_run_through_damping) {

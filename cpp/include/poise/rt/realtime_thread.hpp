@@ -39,6 +39,35 @@ RealtimeReport configureRealtime(const RealtimeRequest& request);
 /// Monotonic time [ns]. RT-safe.
 std::int64_t monotonicNs() noexcept;
 
+/// The calling thread's counters (getrusage RUSAGE_THREAD; zeros where
+/// refused). RT-safe (one system call, no allocation).
+struct ThreadUsage {
+  std::int64_t minor_faults{0};
+  std::int64_t major_faults{0};
+  std::int64_t voluntary_switches{0};    ///< sleeps and waits (the clock, the bus)
+  std::int64_t involuntary_switches{0};  ///< preemptions
+};
+ThreadUsage threadUsage() noexcept;
+
+/// The CPU a thread runs on, sampled (once per tick): the migrations between
+/// samples and the CPUs seen. RT-safe.
+class CpuTracker {
+ public:
+  void sample() noexcept;
+  std::uint64_t migrations() const noexcept { return migrations_; }
+  /// Bit c: CPU c was seen (CPUs ≥ 64 are counted as migrations only).
+  std::uint64_t cpuMask() const noexcept { return mask_; }
+
+ private:
+  int last_{-1};
+  std::uint64_t migrations_{0};
+  std::uint64_t mask_{0};
+};
+
+/// The time the hypervisor took from all CPUs since boot, /proc/stat's steal
+/// column [ns]; −1 where unavailable. Not RT-safe (reads a file).
+std::int64_t stealTimeNs();
+
 class PeriodicClock {
  public:
   explicit PeriodicClock(std::int64_t period_ns);

@@ -1,5 +1,6 @@
 // RtLoop — one tick of poise_rt: bus read → safety checks → lifecycle →
-// controller or stand-up ramp → bus write → log record. RT-safe: tick()
+// controller or stand-up ramp → bus write → log record. Its compute time runs
+// from the read's return to the command being ready (the bus I/O timed apart). RT-safe: tick()
 // allocates nothing, locks nothing, throws nothing; the only I/O is the bus.
 //
 // Lifecycle (one state per tick, transitions at tick boundaries):
@@ -144,12 +145,15 @@ class RtLoop {
   std::uint32_t faults() const noexcept { return faults_; }
   const RtCounters& counters() const noexcept { return counters_; }
   /// Per tick: from the bus frame's arrival (read() returned) to the
-  /// command's departure (write() returned) [ns].
+  /// command being ready for the bus (before write()) [ns]; the bus I/O
+  /// around it is timed apart (readTime, writeTime).
   const LatencyHistogram& computeTime() const noexcept { return compute_; }
   const LatencyHistogram& wakeLatency() const noexcept { return wake_; }
-  /// The compute time's parts [ns]: BalanceController::update (Balancing / Walking ticks), the bus write.
+  /// Part of the compute time [ns]: BalanceController::update (Balancing / Walking ticks).
   const LatencyHistogram& controllerTime() const noexcept { return controller_time_; }
+  /// The bus I/O per tick [ns]: write() (after the compute time), read() (before it: the wait for the frame).
   const LatencyHistogram& writeTime() const noexcept { return write_time_; }
+  const LatencyHistogram& readTime() const noexcept { return read_time_; }
   const BalanceController& controller() const noexcept { return *controller_; }
   const SensorFrame& frame() const noexcept { return frame_; }
   const ActuatorCommand& command() const noexcept { return cmd_; }
@@ -203,8 +207,8 @@ class RtLoop {
   bool watchdog_armed_{false};  // once every device answered (end of Enabling)
   std::atomic<bool> stop_requested_{false};
   RtCounters counters_;
-  LatencyHistogram compute_, wake_, controller_time_, write_time_;
-  std::int64_t controller_ns_{0}, write_ns_{0};  // this tick's parts of the compute time
+  LatencyHistogram compute_, wake_, controller_time_, write_time_, read_time_;
+  std::int64_t controller_ns_{0}, write_ns_{0};  // this tick's controller update and bus write
   // walking (null when walking.enabled is false)
   std::unique_ptr<PlanMailbox> mailbox_;
   std::unique_ptr<WalkingReference> walking_;

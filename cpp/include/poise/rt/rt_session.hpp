@@ -65,6 +65,10 @@ class RtSession {
   RealtimeReport rt_report_;
   double wall_s_{0.0};
   std::uint64_t overruns_{0};
+  // the RT thread over the loop: what could make a tick cost more than the same work in-process
+  CpuTracker cpus_;
+  ThreadUsage usage_;           // differences over the loop
+  std::int64_t steal_ns_{-1};   // the hypervisor's share of every CPU during the loop (−1: unknown)
 };
 
 }  // namespace rt

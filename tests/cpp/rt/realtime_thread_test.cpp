@@ -1,0 +1,63 @@
+// The real-time thread's helpers: what poise_rt's summary reports of the RT
+// thread (the CPUs it ran on and its migrations, its page faults).
+#define BOOST_TEST_MODULE realtime_thread
+#include <boost/test/unit_test.hpp>
+
+#include <pthread.h>
+#include <sched.h>
+#include <sys/mman.h>
+#include <unistd.h>
+
+#include "poise/rt/realtime_thread.hpp"
+
+using namespace poise::rt;
+
+namespace {
+bool pinTo(int cpu) {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  CPU_SET(cpu, &set);
+  return pthread_setaffinity_np(pthread_self(), sizeof set, &set) == 0;
+}
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(the_cpu_tracker_counts_a_migration_and_the_cpus_seen) {
+  cpu_set_t allowed;
+  BOOST_REQUIRE(pthread_getaffinity_np(pthread_self(), sizeof allowed, &allowed) == 0);
+  int a = -1, b = -1;
+  for (int c = 0; c < 64 && b < 0; ++c)
+    if (CPU_ISSET(c, &allowed)) (a < 0 ? a : b) = c;
+  BOOST_REQUIRE_MESSAGE(b >= 0, "needs two CPUs");
+  CpuTracker t;
+  BOOST_REQUIRE(pinTo(a));
+  t.sample();
+  t.sample();
+  BOOST_TEST(t.migrations() == 0u);
+  BOOST_REQUIRE(pinTo(b));
+  t.sample();
+  BOOST_REQUIRE(pinTo(a));
+  t.sample();
+  BOOST_TEST(t.migrations() == 2u);
+  BOOST_TEST(t.cpuMask() == ((std::uint64_t{1} << a) | (std::uint64_t{1} << b)));
+  pthread_setaffinity_np(pthread_self(), sizeof allowed, &allowed);
+}
+
+BOOST_AUTO_TEST_CASE(thread_usage_counts_the_page_faults_of_fresh_memory) {
+  const long page = sysconf(_SC_PAGESIZE);
+  constexpr int kPages = 64;
+  auto* p = static_cast<volatile char*>(mmap(nullptr, kPages * page, PROT_READ | PROT_WRITE,
+                                             MAP_PRIVATE | MAP_ANONYMOUS, -1, 0));
+  BOOST_REQUIRE(p != MAP_FAILED);
+  const ThreadUsage before = threadUsage();
+  for (int i = 0; i < kPages; ++i) p[i * page] = 1;  // first touch of each page: a minor fault
+  const ThreadUsage after = threadUsage();
+  munmap(const_cast<char*>(p), kPages * page);
+  BOOST_TEST(after.minor_faults - before.minor_faults >= kPages);
+  BOOST_TEST(after.major_faults - before.major_faults == 0);
+}
+
+BOOST_AUTO_TEST_CASE(steal_time_is_read_from_proc_stat_and_never_decreases) {
+  const std::int64_t a = stealTimeNs();
+  BOOST_REQUIRE(a >= 0);  // Linux has /proc/stat
+  BOOST_TEST(stealTimeNs() >= a);
+}
