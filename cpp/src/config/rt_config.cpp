@@ -721,6 +721,7 @@ void readLoop(const Ctx& ctx, const YAML::Node& n, LoopSection& l) {
   checkSection(ctx, "loop", l);
   const bool pow2 = l.log_capacity >= 16 && l.log_capacity <= (1 << 22) && (l.log_capacity & (l.log_capacity - 1)) == 0;
   if (!pow2) fail(ctx, "loop.log_capacity", configValueText(l.log_capacity), "a power of two in [16, 4194304]");
+  if (!(l.busy_wait < l.period)) fail(ctx, "loop.busy_wait", configValueText(l.busy_wait), "a time in [0, loop.period) s");
 }
 
 /// c.validate(), its message re-raised with the file and the YAML path of the

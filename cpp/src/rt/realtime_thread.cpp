@@ -115,8 +115,11 @@ std::int64_t stealTimeNs() {
   return hz > 0 ? v[7] * (1'000'000'000 / hz) : -1;
 }
 
-PeriodicClock::PeriodicClock(std::int64_t period_ns) : period_ns_(period_ns) {
+PeriodicClock::PeriodicClock(std::int64_t period_ns, std::int64_t spin_ns) : period_ns_(period_ns), spin_ns_(spin_ns) {
   if (period_ns <= 0) throw std::invalid_argument("PeriodicClock.period_ns (= " + std::to_string(period_ns) + "): expected > 0");
+  if (spin_ns < 0 || spin_ns >= period_ns)
+    throw std::invalid_argument("PeriodicClock.spin_ns (= " + std::to_string(spin_ns) + "): expected in [0, " +
+                                std::to_string(period_ns) + ")");
 }
 
 void PeriodicClock::start() noexcept {
@@ -133,12 +136,16 @@ std::int64_t PeriodicClock::waitNext() noexcept {
     tick_ += static_cast<std::uint64_t>(missed);
     deadline_ns_ += missed * period_ns_;
   }
-  timespec ts{};
-  ts.tv_sec = static_cast<time_t>(deadline_ns_ / 1'000'000'000);
-  ts.tv_nsec = static_cast<long>(deadline_ns_ % 1'000'000'000);
-  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+  const std::int64_t wake_ns = deadline_ns_ - spin_ns_;
+  if (now < wake_ns) {
+    timespec ts{};
+    ts.tv_sec = static_cast<time_t>(wake_ns / 1'000'000'000);
+    ts.tv_nsec = static_cast<long>(wake_ns % 1'000'000'000);
+    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+    }
   }
   now = monotonicNs();
+  while (now < deadline_ns_) now = monotonicNs();
   const std::int64_t latency = now - deadline_ns_;
   deadline_ns_ += period_ns_;
   ++tick_;

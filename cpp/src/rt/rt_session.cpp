@@ -99,7 +99,8 @@ void RtSession::run() {
   const ThreadUsage u0 = threadUsage();
   const std::int64_t t0 = monotonicNs();
   if (config_.loop.clock == LoopClock::kRealtime) {
-    PeriodicClock clock(static_cast<std::int64_t>(std::llround(config_.loop.period * 1e9)));
+    PeriodicClock clock(static_cast<std::int64_t>(std::llround(config_.loop.period * 1e9)),
+                        static_cast<std::int64_t>(std::llround(config_.loop.busy_wait * 1e9)));
     clock.start();
     while (!loop_->finished()) {
       const std::int64_t wake = clock.waitNext();

@@ -135,7 +135,7 @@ def rt_config_data(*, robot="pa45", bus: str = "can_mit", port: int = 47000, loc
         "safety": {"watchdog_timeout": watchdog_timeout(bus, float(cfg.dt)), "device_timeout": 0.02, "max_base_tilt": 0.8, "fault_ticks_to_damping": 1,
                    "fallback_ticks_to_damping": 20, "encoder_range_margin": 0.1},
         "loop": {"period": float(cfg.dt), "clock": "bus" if lockstep else "realtime", "priority": 80, "cpu": -1,
-                 "lock_memory": True, "duration": 0.0, "enable_timeout": 1.0, "calibrate": 0.05, "stand_up": 1.0,
+                 "lock_memory": True, "busy_wait": 0.0, "duration": 0.0, "enable_timeout": 1.0, "calibrate": 0.05, "stand_up": 1.0,
                  "stand_hold": 0.5, "stand_kp": 800.0, "stand_kd": 10.0, "stand_pose": stand_pose,
                  "damping_time": 0.5, "log": log, "log_capacity": 8192},
         "walking": walking_section(desc, cfg, enabled=walking),

@@ -1,5 +1,6 @@
 // The real-time thread's helpers: what poise_rt's summary reports of the RT
-// thread (the CPUs it ran on and its migrations, its page faults).
+// thread (the CPUs it ran on and its migrations, its page faults), and the
+// clock never waking a tick before its deadline, with or without a busy-wait.
 #define BOOST_TEST_MODULE realtime_thread
 #include <boost/test/unit_test.hpp>
 
@@ -7,6 +8,8 @@
 #include <sched.h>
 #include <sys/mman.h>
 #include <unistd.h>
+
+#include <stdexcept>
 
 #include "poise/rt/realtime_thread.hpp"
 
@@ -60,4 +63,23 @@ BOOST_AUTO_TEST_CASE(steal_time_is_read_from_proc_stat_and_never_decreases) {
   const std::int64_t a = stealTimeNs();
   BOOST_REQUIRE(a >= 0);  // Linux has /proc/stat
   BOOST_TEST(stealTimeNs() >= a);
+}
+
+BOOST_AUTO_TEST_CASE(the_clock_never_returns_before_its_deadline_with_or_without_busy_wait) {
+  BOOST_CHECK_THROW(PeriodicClock(1'000'000, 1'000'000), std::invalid_argument);
+  BOOST_CHECK_THROW(PeriodicClock(1'000'000, -1), std::invalid_argument);
+  for (const std::int64_t spin : {std::int64_t{0}, std::int64_t{400'000}}) {
+    PeriodicClock clock(1'000'000, spin);
+    BOOST_TEST(clock.spinNs() == spin);
+    const std::int64_t t0 = monotonicNs();
+    clock.start();
+    for (int k = 1; k <= 20; ++k) {
+      const std::int64_t latency = clock.waitNext();
+      const std::int64_t now = monotonicNs();
+      // the k-th deadline is start + k periods (skipped ones included)
+      const std::int64_t deadline = t0 + static_cast<std::int64_t>(clock.tick()) * 1'000'000;
+      BOOST_TEST(latency >= 0);
+      BOOST_TEST(now >= deadline);
+    }
+  }
 }

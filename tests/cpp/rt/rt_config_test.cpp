@@ -92,6 +92,8 @@ BOOST_AUTO_TEST_CASE(wrong_types_and_ranges_name_field_value_and_expectation) {
               {"bus.can.motors[3].can_id = 300", "an integer in [0, 255]"});
   expectError([](YAML::Node& r) { r["loop"]["priority"] = 120; }, {"loop.priority", "1..99"});
   expectError([](YAML::Node& r) { r["loop"]["log_capacity"] = 1000; }, {"loop.log_capacity", "power of two"});
+  expectError([](YAML::Node& r) { r["loop"]["busy_wait"] = 0.001; }, {"loop.busy_wait = 0.001", "[0, loop.period)"});
+  expectError([](YAML::Node& r) { r["loop"]["busy_wait"] = -1e-4; }, {"loop.busy_wait", "[0, period)"});
   expectError([](YAML::Node& r) { r["loop"]["clock"] = "wallclock"; }, {"loop.clock = wallclock", "realtime bus"});
   expectError([](YAML::Node& r) { r["bus"]["kind"] = "profibus"; }, {"bus.kind = profibus", "can_mit ethercat"});
   expectError([](YAML::Node& r) { r["safety"]["watchdog_timeout"] = 0.0; }, {"safety.watchdog_timeout", "(0, 1]"});

@@ -20,7 +20,7 @@
 //               ethercat:  EthercatBusConfig (drives [...]: scaling, channel)
 //   safety:     watchdog_timeout, device_timeout, max_base_tilt, fault_ticks_to_damping,
 //               fallback_ticks_to_damping, encoder_range_margin
-//   loop:       period, clock (realtime | bus), priority, cpu, lock_memory,
+//   loop:       period, clock (realtime | bus), priority, cpu, lock_memory, busy_wait,
 //               duration, calibrate, stand_up, stand_hold, stand_kp, stand_kd,
 //               stand_pose {actuator: rad}, damping_time, log, log_capacity
 //   walking:    enabled, min_balancing, max_plan_age, cpu, priority,
@@ -134,6 +134,10 @@ struct LoopSection {
   int priority{80};         ///< SCHED_FIFO priority, 1..99; 0 = keep the default scheduler
   int cpu{-1};              ///< pin the RT thread to this CPU; −1 = no affinity
   bool lock_memory{true};   ///< mlockall(MCL_CURRENT | MCL_FUTURE)
+  /// The last part of each wait for a deadline busy-waits on the clock instead
+  /// of sleeping [s], [0, period): the tick starts on time (no wake-up latency)
+  /// for that much CPU per period; 0 = sleep to the deadline.
+  double busy_wait{0.0};
   double duration{0.0};     ///< shut down (damping → disabled) this long after start [s]; 0 = until a signal
   double enable_timeout{1.0};  ///< bus up → every device answering and enabled, at most [s]
   double calibrate{0.05};   ///< encoder check / zero hold [s]
@@ -158,6 +162,8 @@ struct LoopSection {
       "SCHED_FIFO priority; 0: the default scheduler");
     v("cpu", &C::cpu, field::atLeast(-1, "−1 (no affinity) or a CPU index ≥ 0"), "", "pin the RT thread to this CPU; −1: none");
     v("lock_memory", &C::lock_memory, field::any(), "", "mlockall(MCL_CURRENT | MCL_FUTURE)");
+    v("busy_wait", &C::busy_wait, field::nonNegative("a time in [0, period) s"), "s",
+      "busy-wait this last part of each wait for a deadline instead of sleeping (the tick starts on time); 0: sleep");
     v("duration", &C::duration, field::nonNegative("≥ 0 s (0 = until a signal)"), "s",
       "shut down this long after start; 0: until a signal");
     v("enable_timeout", &C::enable_timeout, field::inOpenLow(0.0, 60.0, "a time in (0, 60] s"), "s",

@@ -70,7 +70,10 @@ std::int64_t stealTimeNs();
 
 class PeriodicClock {
  public:
-  explicit PeriodicClock(std::int64_t period_ns);
+  /// spin_ns: the last part of each wait is a busy-wait on the clock instead
+  /// of a sleep (0: sleep to the deadline), in [0, period_ns). Throws
+  /// std::invalid_argument otherwise.
+  explicit PeriodicClock(std::int64_t period_ns, std::int64_t spin_ns = 0);
   /// The first deadline is now + one period. RT-safe.
   void start() noexcept;
   /// Sleeps until the next deadline; returns the wake-up latency [ns] (time
@@ -82,9 +85,11 @@ class PeriodicClock {
   std::uint64_t tick() const noexcept { return tick_; }
   std::uint64_t overruns() const noexcept { return overruns_; }
   std::int64_t periodNs() const noexcept { return period_ns_; }
+  std::int64_t spinNs() const noexcept { return spin_ns_; }
 
  private:
   std::int64_t period_ns_;
+  std::int64_t spin_ns_;
   std::int64_t deadline_ns_{0};
   std::uint64_t tick_{0};
   std::uint64_t overruns_{0};
