@@ -2,7 +2,9 @@
 
 #include <pthread.h>
 #include <sched.h>
+#include <time.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -80,12 +82,26 @@ void MpcThread::run() noexcept {
     fifo_ = pthread_setschedparam(pthread_self(), SCHED_FIFO, &p) == 0;  // refused without CAP_SYS_NICE: reported
   }
   const double period = config_.walking.scheduler.period;
+  // On the wall clock (loop.clock: realtime) the tick's clock runs at real
+  // time, so the thread sleeps until the next cycle is due instead of polling
+  // every snapshot; paced by the bus, the tick's clock can run at any rate.
+  const bool wall_clock = config_.loop.clock == LoopClock::kRealtime;
   LatestValue<TickSnapshot>& snapshots = loop_.tickSnapshots();
   bool first = true;
+  std::int64_t due_ns = 0;  // CLOCK_MONOTONIC when the next cycle is due (0: unknown)
   while (!stop_.load(std::memory_order_relaxed)) {
+    ++counters_.wakeups;
     if (!snapshots.fetch()) {
-      // the tick publishes every ms; a short sleep keeps the reaction within a tick or two
-      std::this_thread::sleep_for(std::chrono::microseconds(200));
+      const std::int64_t now = monotonicNs();
+      if (due_ns - now > kPollNs) {
+        // at most one period at a time, so that stop() joins promptly
+        const std::int64_t until = std::min(due_ns, now + static_cast<std::int64_t>(period * 1e9));
+        const timespec ts{static_cast<time_t>(until / 1'000'000'000), static_cast<long>(until % 1'000'000'000)};
+        clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
+      } else {
+        // the tick publishes every period: a short sleep keeps the reaction within a tick or two
+        std::this_thread::sleep_for(std::chrono::nanoseconds(kPollNs));
+      }
       continue;
     }
     const TickSnapshot& s = snapshots.value();
@@ -96,6 +112,7 @@ void MpcThread::run() noexcept {
       next_cycle_ = (!first && s.t - next_cycle_ < period) ? next_cycle_ + period : s.t + period;
       first = false;
     }
+    due_ns = wall_clock && active ? s.monotonic_ns + std::llround((next_cycle_ - s.t) * 1e9) : 0;
   }
 }
 

@@ -146,7 +146,8 @@ void RtSession::walkingJson(std::ostringstream& o) const {
     << static_cast<int>(loop_->walking()->gait().phase) << ", \"steps\": " << loop_->walking()->telemetry().step_index;
   o << ",\n    \"mpc\": {\"period_s\": " << config_.walking.scheduler.period << ", \"sched_fifo\": "
     << (mpc_->fifo() ? "true" : "false") << ", \"priority\": " << config_.walking.priority << ", \"cpu\": "
-    << (config_.walking.cpu >= 0 && mpc_->affinityOk() ? config_.walking.cpu : -1) << ", \"cycles\": " << tc.cycles
+    << (config_.walking.cpu >= 0 && mpc_->affinityOk() ? config_.walking.cpu : -1) << ", \"wakeups\": " << tc.wakeups
+    << ", \"cycles\": " << tc.cycles
     << ", \"solves\": " << sc.solves << ", \"not_converged\": " << sc.not_converged
     << ", \"plans_posted\": " << tc.plans_posted << ", \"saturated_solves\": " << sc.saturated_solves
     << ", \"rate_limited_solves\": " << sc.rate_limited_solves << ", \"command_saturated\": "

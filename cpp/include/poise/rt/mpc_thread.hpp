@@ -2,7 +2,9 @@
 // simulation runs) on its own non-real-time thread, beside the 1 kHz tick.
 //
 // Every walking.scheduler.period of the TICK's clock (100 Hz by default; in a
-// bus-paced lockstep run the robot's simulated time) it
+// bus-paced lockstep run the robot's simulated time) it — sleeping in between
+// until the next cycle is due when the tick runs on the wall clock, polling
+// the tick's snapshots every 200 µs when it is paced by the bus —
 //   1. reads the walking commands: the UDP channel's newest accepted datagram
 //      (walk_command_channel.hpp) and the entries of commands.schedule that
 //      are due (poise_rt's clock since start); the newest of either wins;
@@ -59,6 +61,7 @@ struct WalkEvent {
 const char* to_string(WalkEvent::Kind k) noexcept;
 
 struct MpcThreadCounters {
+  std::uint64_t wakeups{0};           ///< the thread's wake-ups (each looks for a new snapshot)
   std::uint64_t cycles{0};
   std::uint64_t plans_posted{0};
   std::uint64_t script_commands{0};   ///< schedule entries applied
@@ -100,6 +103,8 @@ class MpcThread {
   void command(bool walk, const WalkCommand& c, bool from_udp, double now) noexcept;
   void event(WalkEvent::Kind k, double t) noexcept;
   void post(const GaitCommand& g) noexcept;
+
+  static constexpr std::int64_t kPollNs = 200'000;  // the wait between snapshots when no cycle is due [ns]
 
   RtConfig config_;
   RtLoop& loop_;
