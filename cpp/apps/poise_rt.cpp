@@ -28,7 +28,8 @@ Lifecycle: enabling -> calibrating -> standing_up -> stand_hold -> balancing
 <-> walking (walking.enabled: commands on the UDP channel commands.port, or
 the script commands.schedule; `poise rt command`);
 faults (watchdog, motor/sensor fault, bad encoder, tilt, controller fallbacks)
--> damping; SIGINT/SIGTERM or --duration -> damping -> disabled -> exit.
+-> damping; SIGINT/SIGTERM or --duration -> damping -> disabled -> exit (while
+walking, the walk first stops into balancing, for at most loop.walk_stop_timeout).
 
 options:
   --config FILE     the YAML configuration (poise rt-config writes one for pa45)

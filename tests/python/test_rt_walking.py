@@ -41,10 +41,17 @@ def test_poise_rt_walks_the_virtual_robot_at_the_commanded_speed(tmp_path, bus):
     r = run_pair(cfg, 6.0, tmp_path / "pair", walk=0.48, steady_after=2.0, timeout=240)
     rt, w = r["rt"], r["walking"]
     assert rt["faults"] == {} and r["stood"], (rt["faults"], r["vr"]["fall_reason"])
-    # walking until the shutdown (damping then: a robot out of its gantry sinks and falls after it)
+    # walking until the shutdown, which stops the walk into balancing, then damps (a robot out of its
+    # gantry sinks and falls after that)
     assert w["walked"] and not w["fell_while_walking"]
     assert abs(rt["states"]["walking"] - 1.15) < 0.05       # balancing + walking.min_balancing
-    assert _events(rt) == ["start", "left_control"]          # the shutdown came while walking
+    assert _events(rt) == ["start", "stop_shutdown"]         # the shutdown came while walking
+    assert rt["walking"]["events"][1]["t"] == pytest.approx(6.0, abs=0.011)  # on the MPC's 10 ms grid
+    assert rt["walking"]["shutdown_walk_stops"] == 1 and rt["walking"]["shutdown_walk_timeouts"] == 0
+    assert rt["walking"]["final_gait_phase"] == STANDING
+    walk_end = rt["walking"]["last_walk_end_s"]
+    assert 6.0 < walk_end < 6.0 + data["loop"]["walk_stop_timeout"]
+    assert rt["states"]["damping"] == pytest.approx(walk_end + 0.001, abs=1e-6)  # the tick after the walk's end
     assert 0.40 < w["speed_mps"] < 0.55                      # steady part, the true CoM
     assert max(w["zmp_err_max_mm"]) < 40.0                   # in single support, measured − planned
     assert w["steps"] >= 8

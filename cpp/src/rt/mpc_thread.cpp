@@ -22,6 +22,7 @@ const char* to_string(WalkEvent::Kind k) noexcept {
     case WalkEvent::Kind::kStopStale: return "stop_stale_command";
     case WalkEvent::Kind::kEndedUnasked: return "ended_unasked";
     case WalkEvent::Kind::kFault: return "left_control";
+    case WalkEvent::Kind::kStopShutdown: return "stop_shutdown";
   }
   return "unknown";
 }
@@ -66,7 +67,7 @@ void MpcThread::command(bool walk, const WalkCommand& c, bool from_udp, double n
   if (!walk) armed_ = true;  // a stand command re-arms after an unasked end
   want_walk_ = walk;
   from_udp_ = from_udp;
-  if (walk) scheduler_->setCommand(c);
+  if (walk && !shutdown_) scheduler_->setCommand(c);  // shutting down: the stop's ramp to rest stays
 }
 
 void MpcThread::run() noexcept {
@@ -119,6 +120,7 @@ void MpcThread::run() noexcept {
 void MpcThread::cycle(const TickSnapshot& s) noexcept {
   const double now = s.t;
   ++counters_.cycles;
+  shutdown_ = shutdown_ || s.shutdown;
   // 1. the commands: the channel's newest, then the script's entries that are due
   if (channel_ && channel_->poll(now)) {
     const WalkDatagram& d = channel_->latest();
@@ -140,7 +142,7 @@ void MpcThread::cycle(const TickSnapshot& s) noexcept {
   // 3. the lifecycle
   const bool active = s.state == RtState::kBalancing || s.state == RtState::kWalking;
   if (!active) {
-    if (active_ && walking_) event(WalkEvent::Kind::kFault, now);
+    if (active_ && walking_ && s.gait.phase != GaitPhase::kStanding) event(WalkEvent::Kind::kFault, now);
     active_ = walking_ = saw_walking_ = stop_asked_ = false;
     return;
   }
@@ -157,7 +159,8 @@ void MpcThread::cycle(const TickSnapshot& s) noexcept {
       walking_ = saw_walking_ = stop_asked_ = false;
     }
   }
-  if (want_walk_ && armed_) {
+  const bool want_walk = want_walk_ && !shutdown_;
+  if (want_walk && armed_) {
     if (!walking_ && !moving && s.start_allowed) {
       post(scheduler_->start(s.gait));
       walking_ = true;
@@ -173,7 +176,8 @@ void MpcThread::cycle(const TickSnapshot& s) noexcept {
       post(g);
       stop_asked_ = true;
     }
-    if (want_walk_ == false && armed_) event(WalkEvent::Kind::kStopCommanded, now);
+    if (shutdown_) event(WalkEvent::Kind::kStopShutdown, now);
+    else if (!want_walk_ && armed_) event(WalkEvent::Kind::kStopCommanded, now);
   }
   // 4. one scheduler cycle
   GaitCommand g;

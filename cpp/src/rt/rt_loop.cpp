@@ -134,6 +134,10 @@ void RtLoop::applyGaitCommand() noexcept {
   if (!walking_ || !gait_commands_.fetch()) return;
   const GaitCommand& c = gait_commands_.value();
   if (c.kind == GaitCommand::Kind::kStart) {
+    if (stopping_) {  // shutting down: a start (or the cancel of a stop) is never obeyed
+      ++counters_.starts_refused;
+      return;
+    }
     const bool walking = state_ == RtState::kWalking;
     // a start from standing needs the balance settled; while walking it cancels a pending stop
     if (!walking && !(state_ == RtState::kBalancing && time_ - state_time_ >= config_.walking.min_balancing)) {
@@ -189,7 +193,8 @@ void RtLoop::superviseWalking() noexcept {
   s.t = time_;
   s.monotonic_ns = monotonicNs();
   s.state = state_;
-  s.start_allowed = state_ == RtState::kBalancing && time_ - state_time_ >= config_.walking.min_balancing;
+  s.start_allowed = state_ == RtState::kBalancing && time_ - state_time_ >= config_.walking.min_balancing && !stopping_;
+  s.shutdown = shutdown_walk_;
   snapshots_.publish(s);
 }
 
@@ -293,8 +298,29 @@ void RtLoop::tick(std::uint64_t tick, std::int64_t wake_latency_ns) noexcept {
   if (!stopping_ && (stop_requested_.load(std::memory_order_relaxed) ||
                      (config_.loop.duration > 0.0 && time_ >= config_.loop.duration))) {
     stopping_ = true;
-    if (state_ == RtState::kDamping) state_time_ = time_;  // damping_time counts from the stop
-    else if (state_ != RtState::kDisabled) enter(RtState::kDamping);
+    if (state_ == RtState::kWalking && config_.loop.walk_stop_timeout > 0.0) {
+      shutdown_walk_ = true;  // the MPC thread stops the walk (snapshot.shutdown); damping once it stands
+      shutdown_since_ = time_;
+    } else if (state_ == RtState::kDamping) {
+      state_time_ = time_;  // damping_time counts from the stop
+    } else if (state_ != RtState::kDisabled) {
+      enter(RtState::kDamping);
+    }
+  }
+  if (shutdown_walk_) {
+    if (state_ != RtState::kWalking) {  // the walk ended into balancing (or a fault damped it)
+      shutdown_walk_ = false;
+      if (state_ == RtState::kBalancing) {
+        ++counters_.shutdown_walk_stops;
+        enter(RtState::kDamping);
+      } else if (state_ == RtState::kDamping) {
+        state_time_ = time_;
+      }
+    } else if (time_ - shutdown_since_ >= config_.loop.walk_stop_timeout - 0.5 * config_.loop.period) {
+      shutdown_walk_ = false;
+      ++counters_.shutdown_walk_timeouts;
+      enter(RtState::kDamping);
+    }
   }
 
   if (state_ != RtState::kDisabled) watchdog(rs);  // records who answered; trips once armed
@@ -372,6 +398,7 @@ void RtLoop::tick(std::uint64_t tick, std::int64_t wake_latency_ns) noexcept {
   if (state_ == RtState::kDamping) {
     if (walking_ && state_tick_ == tick_) {  // the MPC thread learns at once that the walk is over
       TickSnapshot s;
+      s.gait = gaitSnapshot(*walking_);  // standing: the walk had ended before
       s.t = time_;
       s.monotonic_ns = monotonicNs();
       s.state = state_;

@@ -142,6 +142,7 @@ void RtSession::walkingJson(std::ostringstream& o) const {
     << 1e-9 * static_cast<double>(c.last_walk_end_monotonic_ns) << ", \"gait_starts\": " << c.gait_starts
     << ", \"gait_stops\": " << c.gait_stops << ", \"starts_refused\": " << c.starts_refused
     << ", \"plan_timeouts\": " << c.plan_timeouts << ", \"plans_fetched\": " << c.plans_fetched
+    << ", \"shutdown_walk_stops\": " << c.shutdown_walk_stops << ", \"shutdown_walk_timeouts\": " << c.shutdown_walk_timeouts
     << ", \"max_plan_age_s\": " << c.max_plan_age << ", \"final_gait_phase\": "
     << static_cast<int>(loop_->walking()->gait().phase) << ", \"steps\": " << loop_->walking()->telemetry().step_index;
   o << ",\n    \"mpc\": {\"period_s\": " << config_.walking.scheduler.period << ", \"sched_fifo\": "

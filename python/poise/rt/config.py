@@ -137,7 +137,7 @@ def rt_config_data(*, robot="pa45", bus: str = "can_mit", port: int = 47000, loc
         "loop": {"period": float(cfg.dt), "clock": "bus" if lockstep else "realtime", "priority": 80, "cpu": -1,
                  "lock_memory": True, "busy_wait": 0.0, "duration": 0.0, "enable_timeout": 1.0, "calibrate": 0.05, "stand_up": 1.0,
                  "stand_hold": 0.5, "stand_kp": 800.0, "stand_kd": 10.0, "stand_pose": stand_pose,
-                 "damping_time": 0.5, "log": log, "log_capacity": 8192},
+                 "damping_time": 0.5, "walk_stop_timeout": 5.0, "log": log, "log_capacity": 8192},
         "walking": walking_section(desc, cfg, enabled=walking),
         "commands": {"address": "127.0.0.1", "port": port + 3, "timeout": 0.5, "schedule": []},
     }

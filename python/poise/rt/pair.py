@@ -5,17 +5,18 @@ exactly as poise_rt runs against hardware.
     python -m poise.rt.pair --config rt.yaml --duration 60 --walk 0.48 --out pair/
 
 poise_rt shuts down (damping, then disabled) `duration` seconds after its
-start; the virtual robot keeps simulating until poise_rt has exited (a robot
-in damping sinks, as it would out of its gantry), so `stood` asks whether it
-fell BEFORE poise_rt left balancing (and whether it left it without a fault):
-the figure of merit of a run.
+start (a walk first stops into balancing, loop.walk_stop_timeout); the virtual
+robot keeps simulating until poise_rt has exited (a robot in damping sinks, as
+it would out of its gantry), so `stood` asks whether it fell BEFORE poise_rt
+left balancing (and whether it left it without a fault): the figure of merit
+of a run.
 
 --walk VX drives poise_rt's command channel (poise.rt.Commander, commands.port)
 from the start: poise_rt starts walking once it has balanced for
 walking.min_balancing. --stand-after S sends stand S seconds (poise_rt's clock)
 after the walk began; --pause-after S stops sending then (the command goes
 stale). The walking figures, over the steady part (from `steady_after` s after
-the walk began to its end): speed_mps (the true CoM's displacement along x /
+the walk began to its end, or to the stop asked of it): speed_mps (the true CoM's displacement along x /
 time, from the virtual robot), zmp_err_max_mm (the measured ZMP minus the
 plan's, x and y, in single support, from poise_rt's log), and the fall time.
 """
@@ -36,6 +37,8 @@ import numpy as np
 from . import STATES, executable
 
 WALKING = STATES.index("walking")
+#: the walk events that ask the gait to stop (poise_rt's summary, walking.events)
+STOP_EVENTS = ("stop_commanded", "stop_stale_command", "stop_shutdown")
 
 
 class _RtClock:
@@ -113,17 +116,25 @@ def walking_figures(rt_summary: dict, vr_summary: dict, log: dict | None, *, ste
     start, start_m = w["last_walk_start_s"], w["last_walk_start_monotonic_s"]
     if w["last_walk_end_s"] > start:
         end, end_m = w["last_walk_end_s"], w["last_walk_end_monotonic_s"]
-    else:  # still walking when poise_rt left control (a fault, the shutdown)
+    else:  # still walking when poise_rt left control (a fault, the shutdown timed out)
         left = min((k for k in ("damping", "disabled") if k in rt_summary["states"]), key=rt_summary["states"].get,
                    default=None)
         end = rt_summary["states"][left] if left else rt_summary["duration_s"]
         end_m = mono[left] if left else math.inf
-    t0, t1 = start + steady_after, end
+    # the steady part ends where the walk was asked to stop (its ramp to rest is not steady walking); its
+    # CLOCK_MONOTONIC by interpolating poise_rt's clock between the walk's start and end
+    stop = min((e["t"] for e in w.get("events", []) if e["kind"] in STOP_EVENTS and start <= e["t"] <= end),
+               default=None)
+    steady_end, steady_end_m = end, end_m
+    if stop is not None:
+        steady_end = stop
+        steady_end_m = start_m + (stop - start) * ((end_m - start_m) / (end - start) if math.isfinite(end_m) else 1.0)
+    t0, t1 = start + steady_after, steady_end
     out["steady_window_s"] = [t0, t1]
     traj = np.asarray(vr_summary.get("com_trajectory", {}).get("rows", []), dtype=float).reshape(-1, 5)
     if len(traj) >= 2:
         s0 = float(np.interp(start_m, traj[:, 1], traj[:, 0])) + steady_after
-        s1 = float(np.interp(min(end_m, traj[-1, 1]), traj[:, 1], traj[:, 0]))
+        s1 = float(np.interp(min(steady_end_m, traj[-1, 1]), traj[:, 1], traj[:, 0]))
         win = (traj[:, 0] >= s0) & (traj[:, 0] <= s1)
         if win.sum() >= 2:
             x, t = traj[win, 2], traj[win, 0]

@@ -438,3 +438,73 @@ BOOST_AUTO_TEST_CASE(a_missing_plan_stops_the_walk_safely) {
   BOOST_TEST((rig.loop->state() == RtState::kBalancing));
   BOOST_TEST(rig.standing());
 }
+
+// A shutdown while walking: the MPC thread's stop sequence first (the gait back to standing, the loop into
+// balancing), then damping the tick after — never a walk cut off in single support. The walk commands that
+// keep coming after it (an operator's, a planner's) are not obeyed.
+BOOST_AUTO_TEST_CASE(a_shutdown_while_walking_stops_the_walk_into_balancing_then_damps) {
+  Rig rig;
+  rig.config.commands.port = 0;
+  rig.config.walking.max_plan_age = 0.3;  // in-process ticks run faster than real time (see above)
+  rig.config.commands.schedule = {ScheduledCommand{1.0, true, WalkCommand{0.3, 0.0, 0.0}}};
+  for (double t = 2.6; t < 5.0; t += 0.2) rig.config.commands.schedule.push_back({t, true, WalkCommand{0.3, 0.0, 0.0}});
+  rig.loop = std::make_unique<RtLoop>(rig.config, *rig.model, *rig.bus);
+  MpcThread mpc(rig.config, *rig.loop);
+  mpc.start();
+  BOOST_REQUIRE(rig.runUntil(RtState::kWalking, 3000));
+  rig.run(static_cast<int>(std::lround(2.5 / rig.config.loop.period)) - static_cast<int>(rig.k));
+  BOOST_REQUIRE((rig.loop->state() == RtState::kWalking));
+  const double stop_t = rig.loop->time();
+  rig.loop->requestStop();
+  BOOST_REQUIRE(rig.runUntil(RtState::kBalancing, 6000));
+  const double end_t = rig.loop->time();
+  BOOST_TEST((rig.loop->walking()->gait().phase == GaitPhase::kStanding));
+  BOOST_TEST(rig.standing());
+  rig.run(1);
+  BOOST_TEST((rig.loop->state() == RtState::kDamping));
+  BOOST_REQUIRE(rig.runUntil(RtState::kDisabled, 1000));
+  mpc.stop();
+  const auto& c = rig.loop->counters();
+  BOOST_TEST(rig.loop->faults() == 0u);
+  BOOST_TEST(c.walks_ended == 1u);
+  BOOST_TEST(c.shutdown_walk_stops == 1u);
+  BOOST_TEST(c.shutdown_walk_timeouts == 0u);
+  BOOST_TEST(end_t - stop_t > 0.2);  // a stop sequence, not a cut
+  BOOST_TEST(end_t - stop_t < rig.config.loop.walk_stop_timeout);
+  BOOST_REQUIRE(mpc.events().size() == 2u);
+  BOOST_TEST((mpc.events()[0].kind == WalkEvent::Kind::kStart));
+  BOOST_TEST((mpc.events()[1].kind == WalkEvent::Kind::kStopShutdown));
+  BOOST_TEST(std::abs(mpc.events()[1].t - stop_t) < 0.011);  // on the MPC's 10 ms grid
+  BOOST_TEST(rig.bus->bad_commands == 0);
+}
+
+// The stop of a shutdown is bounded: a walk still going at loop.walk_stop_timeout (here nobody stops the
+// gait: no MPC thread) is damped then, and a start asked meanwhile is refused; walk_stop_timeout 0 damps at once.
+BOOST_AUTO_TEST_CASE(a_walk_still_going_at_the_walk_stop_timeout_is_damped_and_no_start_is_obeyed_meanwhile) {
+  for (const double timeout : {0.05, 0.0}) {
+    Rig rig;
+    rig.config.loop.walk_stop_timeout = timeout;
+    rig.config.walking.max_plan_age = 1.0;  // no stop for the missing plans within this test
+    rig.loop = std::make_unique<RtLoop>(rig.config, *rig.model, *rig.bus);
+    BOOST_REQUIRE(rig.runUntil(RtState::kBalancing, 1000));
+    rig.run(static_cast<int>(rig.config.walking.min_balancing / rig.config.loop.period) + 1);
+    GaitCommand start;
+    start.kind = GaitCommand::Kind::kStart;
+    start.v_start_heading = Vec2(0.2, 0.0);
+    rig.loop->gaitCommands().publish(start);
+    BOOST_REQUIRE(rig.runUntil(RtState::kWalking, 5));
+    rig.run(20);  // in the start's weight shift
+    rig.loop->requestStop();
+    rig.loop->gaitCommands().publish(start);  // refused while shutting down
+    rig.run(static_cast<int>(std::lround(timeout / rig.config.loop.period)));
+    BOOST_TEST((rig.loop->state() == RtState::kWalking));  // the request's tick and `timeout` after it
+    rig.run(1);
+    BOOST_TEST((rig.loop->state() == RtState::kDamping));
+    const auto& c = rig.loop->counters();
+    BOOST_TEST(c.shutdown_walk_timeouts == (timeout > 0.0 ? 1u : 0u));
+    BOOST_TEST(c.shutdown_walk_stops == 0u);
+    BOOST_TEST(c.starts_refused == (timeout > 0.0 ? 1u : 0u));  // damping at once never reads it
+    BOOST_TEST(c.gait_starts == 1u);
+    BOOST_TEST(rig.loop->faults() == 0u);
+  }
+}

@@ -22,7 +22,7 @@
 //               fallback_ticks_to_damping, encoder_range_margin
 //   loop:       period, clock (realtime | bus), priority, cpu, lock_memory, busy_wait,
 //               duration, calibrate, stand_up, stand_hold, stand_kp, stand_kd,
-//               stand_pose {actuator: rad}, damping_time, log, log_capacity
+//               stand_pose {actuator: rad}, damping_time, walk_stop_timeout, log, log_capacity
 //   walking:    enabled, min_balancing, max_plan_age, cpu, priority,
 //               scheduler: MpcSchedulerConfig (period: the MPC rate), mpc: LipmMpcConfig,
 //               reference: WalkingReferenceConfig (same keys as the Python bindings)
@@ -149,6 +149,10 @@ struct LoopSection {
   /// (missing actuators: 0).
   std::map<std::string, double> stand_pose;
   double damping_time{0.5}; ///< joint damping before disabling on shutdown [s]
+  /// A shutdown (signal, duration) while walking first stops the walk into
+  /// balancing (the MPC thread's stop sequence), then damps; at most this long
+  /// [s], [0, 60], after which it damps anyway; 0 = damp at once.
+  double walk_stop_timeout{5.0};
   std::string log_path;     ///< "" = no log; relative to the working directory
   int log_capacity{8192};   ///< ring slots between the RT thread and the writer, power of two
 
@@ -175,6 +179,8 @@ struct LoopSection {
     v("stand_kd", &C::stand_kd, field::nonNegative("a gain ≥ 0 N·m·s/rad"), "N·m·s/rad", "its damping");
     v("stand_pose", &C::stand_pose, field::any(), "rad", "target actuator angles of the stand-up ramp by name (missing: 0)");
     v("damping_time", &C::damping_time, minute, "s", "joint damping before disabling on shutdown");
+    v("walk_stop_timeout", &C::walk_stop_timeout, minute, "s",
+      "a shutdown while walking stops the walk into balancing first, for at most this long, then damps; 0: damp at once");
     v("log", &C::log_path, field::any(), "", "the binary log's path (relative to the working directory); empty: none");
     v("log_capacity", &C::log_capacity, field::any(), "", "ring slots between the RT thread and the writer, a power of two in [16, 4194304]");
   }

@@ -18,6 +18,9 @@
 // The tick never waits for this thread: it keeps the last valid plan, and a
 // plan older than walking.max_plan_age stops the walk (RtLoop).
 //
+// A shutdown while walking (TickSnapshot::shutdown) overrides the command:
+// the stop sequence as for a stand command, and no start after it.
+//
 // A walk that ended without being asked to (a stale command, the tick's
 // stop for a stale plan) is not restarted by the same command: walking again
 // needs a command to stand first, then to walk (a new start).
@@ -52,7 +55,8 @@ struct WalkEvent {
     kStopCommanded,    ///< stand commanded while walking: the ramp to rest, then the gait's stop
     kStopStale,        ///< the UDP command went stale while walking
     kEndedUnasked,     ///< the walk ended without this thread's stop (the tick's, for a stale plan)
-    kFault,            ///< the loop left Balancing / Walking (damping)
+    kFault,            ///< the loop left Balancing / Walking (damping) while the gait was walking
+    kStopShutdown,     ///< the loop shuts down while walking: the stop sequence, then damping
   };
   Kind kind{Kind::kStart};
   double t{0.0};             ///< the tick clock [s]
@@ -124,6 +128,7 @@ class MpcThread {
   bool saw_walking_{false};     // ... and the tick's gait has left standing since
   bool stop_asked_{false};      // this thread asked the gait for its stop
   bool active_{false};          // the loop is in Balancing / Walking
+  bool shutdown_{false};        // the loop is shutting down (latched): walk commands are no longer obeyed
   std::size_t script_next_{0};
   double next_cycle_{0.0};
   double start_posted_{-1.0};   // tick clock of the last start posted [s]

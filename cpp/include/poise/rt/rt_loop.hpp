@@ -15,6 +15,8 @@
 //   any ──(fault: watchdog, motor/sensor fault, bad encoder, tilt,
 //          controller fallback run, enable timeout)──▶ Damping (latched)
 //   any ──(stop requested: signal or loop.duration)──▶ Damping ──(`damping_time`)──▶ Disabled
+//     (while Walking: the walk first stops into Balancing, the MPC thread's stop
+//      sequence, for at most loop.walk_stop_timeout; then Damping)
 //
 // Commands: Enabling and Damping send joint damping (τ = 0, kd = the
 // controller's damping_kd, actuator space); Calibrating holds the pose
@@ -104,6 +106,8 @@ struct RtCounters {
   std::uint64_t starts_refused{0};   ///< starts outside Balancing or before walking.min_balancing
   std::uint64_t plan_timeouts{0};    ///< the gait stopped for a plan older than walking.max_plan_age
   std::uint64_t plans_fetched{0};    ///< new plans the tick took from the mailbox
+  std::uint64_t shutdown_walk_stops{0};     ///< shutdowns while walking whose walk stopped into balancing in time
+  std::uint64_t shutdown_walk_timeouts{0};  ///< ... that were still walking at loop.walk_stop_timeout
   double last_walk_start{-1.0};      ///< tick clock of the last entry into Walking [s] (−1: none)
   double last_walk_end{-1.0};        ///< of the last Walking → Balancing [s]
   std::int64_t last_walk_start_monotonic_ns{0};  ///< CLOCK_MONOTONIC of those two [ns] (0: none), to line
@@ -118,7 +122,8 @@ struct TickSnapshot {
   double t{0.0};                     ///< the tick clock [s]
   std::int64_t monotonic_ns{0};      ///< CLOCK_MONOTONIC at publication [ns]
   RtState state{RtState::kEnabling};
-  bool start_allowed{false};         ///< Balancing for at least walking.min_balancing
+  bool start_allowed{false};         ///< Balancing for at least walking.min_balancing, and no shutdown
+  bool shutdown{false};              ///< shutting down while walking: stop the walk, start nothing
 };
 
 class RtLoop {
@@ -137,7 +142,8 @@ class RtLoop {
   /// RT-safe.
   void tick(std::uint64_t tick, std::int64_t wake_latency_ns) noexcept;
 
-  /// Asks for a clean shutdown (damping, then disabled). Async-signal-safe.
+  /// Asks for a clean shutdown (damping, then disabled; a walk first stops
+  /// into balancing, see loop.walk_stop_timeout). Async-signal-safe.
   void requestStop() noexcept { stop_requested_.store(true, std::memory_order_relaxed); }
   bool finished() const noexcept { return state_ == RtState::kDisabled; }
 
@@ -204,6 +210,8 @@ class RtLoop {
   std::uint32_t faults_{0};
   int fault_run_{0}, fallback_run_{0};
   bool stopping_{false};
+  bool shutdown_walk_{false};   // stopping while walking: the walk ends into balancing before damping
+  double shutdown_since_{0.0};  // tick clock of the stop request [s]
   bool watchdog_armed_{false};  // once every device answered (end of Enabling)
   std::atomic<bool> stop_requested_{false};
   RtCounters counters_;
