@@ -13,6 +13,12 @@ bench only).
 controller.tick — the whole BalanceController tick inside a closed-loop stand
 (goal: median ≤ 100 µs), with the closed loop's real-time factor.
 
+controller.tick_paced — the same tick paced as poise_rt paces it: one tick per
+controller period of the wall clock (absolute deadlines, the thread asleep in
+between; SCHED_FIFO where permitted), beside the back-to-back figure measured in
+the same call (hot_*, ratio_*): what waiting between ticks costs the tick when
+nothing else differs (its working set is no longer in the caches).
+
 wbc.tick_talos, controller.tick_talos — the same for PAL's TALOS (example-robot-data, through `poise robot
 init`, serial ankles), the largest test robot.
 """
@@ -86,18 +92,23 @@ def _wbc_tick(robot: str = "pa45") -> dict:
     return out
 
 
-def _controller_tick(robot: str = "pa45") -> dict:
-    """BalanceController.update — the whole tick (ankle FK, EKF, dynamics, WBC,
-    actuator map) — timed in C++ inside a 2 s closed-loop stand in MuJoCo."""
+def _stand(desc):
+    """(closed loop, its log, the controller's dt) of a noise-free stand of `desc` in MuJoCo."""
     import poise
     from poise.sim.stand import make_robot
 
-    desc = _robot(robot)
     sim_robot, _ = make_robot(desc, sensor_noise=False)
-    controller = poise.BalanceController(desc.control_model(),
-                                         desc.balance_controller_config(sim_robot.actuator_names))
-    log = poise.ClosedLoopLog()
-    summary = desc.closed_loop(sim_robot, controller).run(2.0, [], log)
+    config = desc.balance_controller_config(sim_robot.actuator_names)
+    controller = poise.BalanceController(desc.control_model(), config)
+    return desc.closed_loop(sim_robot, controller), poise.ClosedLoopLog(), float(config.dt)
+
+
+def _controller_tick(robot: str = "pa45") -> dict:
+    """BalanceController.update — the whole tick (ankle FK, EKF, dynamics, WBC,
+    actuator map) — timed in C++ inside a 2 s closed-loop stand in MuJoCo."""
+    desc = _robot(robot)
+    sim, log, _ = _stand(desc)
+    summary = sim.run(2.0, [], log)
     out = timing.summarize_us(log.tick_us[: log.size])
     out.update({"robot": desc.name, "mass_kg": round(desc.mass, 2), "nv": desc.control_model().nv,
                 "fell": bool(summary.fell), "closed_loop_realtime_factor": round(summary.realtime_factor, 2),
@@ -105,5 +116,35 @@ def _controller_tick(robot: str = "pa45") -> dict:
     return out
 
 
-FIGURES = {"wbc.tick": _wbc_tick, "controller.tick": _controller_tick,
+def _controller_tick_paced(robot: str = "pa45") -> dict:
+    """controller.tick with one tick per period of the wall clock (poise._bench.run_closed_loop_paced), and the
+    back-to-back figure of the same call."""
+    import os
+
+    import poise._bench
+
+    hot = _controller_tick(robot)
+    desc = _robot(robot)
+    sim, log, dt = _stand(desc)
+    sim.begin(2.0, [], log)
+    before = os.sched_getscheduler(0), os.sched_getparam(0)
+    try:
+        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(70))  # below poise_rt's default 80
+        fifo = True
+    except (PermissionError, OSError):
+        fifo = False
+    try:
+        poise._bench.run_closed_loop_paced(sim, 2.0, dt)
+    finally:
+        if fifo:
+            os.sched_setscheduler(0, *before)
+    out = timing.summarize_us(log.tick_us[: log.size])
+    out.update({"robot": desc.name, "period_s": dt, "sched_fifo": fifo, "fell": bool(sim.fell),
+                "hot_median_us": hot["median_us"], "hot_p99_us": hot["p99_us"],
+                "ratio_median": round(out["median_us"] / hot["median_us"], 3),
+                "ratio_p99": round(out["p99_us"] / hot["p99_us"], 3)})
+    return out
+
+
+FIGURES = {"wbc.tick": _wbc_tick, "controller.tick": _controller_tick, "controller.tick_paced": _controller_tick_paced,
            "wbc.tick_talos": lambda: _wbc_tick("talos"), "controller.tick_talos": lambda: _controller_tick("talos")}

@@ -1,19 +1,66 @@
-// C++ timing loop for bench/run.py: one WBC tick (assembly + ProxQP solve).
+// C++ timing loops for bench/run.py: one WBC tick (assembly + ProxQP solve);
+// the closed loop paced at the real-time rate (the controller's tick as
+// poise_rt runs it: one per period, the thread away from it in between).
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <time.h>
+
+#include <cerrno>
 #include <chrono>
+#include <cmath>
+#include <cstdint>
 #include <random>
 
 #include "poise/control/wbc/whole_body_qp.hpp"
+#include "poise/sim/closed_loop.hpp"
 
 namespace py = pybind11;
 
 namespace poise::bindings {
 
+namespace {
+std::int64_t monotonicNs() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+}  // namespace
+
 void expose_bench_control(py::module_& bench) {
+  bench.def(
+      "run_closed_loop_paced",
+      [](ClosedLoopSimulation& sim, double seconds, double period, double spin) {
+        if (!(period > 0.0) || !(spin >= 0.0) || spin >= period)
+          throw py::value_error("run_closed_loop_paced: expected period > 0 and 0 <= spin < period");
+        const std::int64_t period_ns = std::llround(period * 1e9), spin_ns = std::llround(spin * 1e9);
+        py::gil_scoped_release release;
+        std::int64_t deadline = monotonicNs() + period_ns;
+        const double end = sim.time() + seconds;
+        while (!sim.finished() && sim.time() < end - 0.5 * period) {
+          // absolute deadlines as PeriodicClock: sleep to (deadline − spin), busy-wait to the deadline
+          const std::int64_t wake = deadline - spin_ns;
+          if (monotonicNs() < wake) {
+            const timespec ts{static_cast<time_t>(wake / 1'000'000'000), static_cast<long>(wake % 1'000'000'000)};
+            while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+            }
+          }
+          while (monotonicNs() < deadline) {
+          }
+          sim.advance(period);
+          deadline += period_ns;
+          const std::int64_t now = monotonicNs();
+          if (now > deadline) deadline += ((now - deadline) / period_ns + 1) * period_ns;  // overran: skip
+        }
+        return sim.time();
+      },
+      py::arg("sim"), py::arg("seconds"), py::arg("period") = 0.001, py::arg("spin") = 0.0,
+      "Advances a begun ClosedLoopSimulation by `seconds`, `period` of simulated time (one controller tick when "
+      "it is the controller's dt) per `period` of the wall clock "
+      "(absolute deadlines on CLOCK_MONOTONIC: sleep to the deadline − spin, busy-wait the rest), as poise_rt "
+      "paces its tick; the tick times land in the simulation's log (tick_us). Returns the simulated time.");
   bench.def(
       "time_wbc_tick",
       [](const RobotModel& model, const WbcConfig& config, const VecX& q, const std::array<Mat2, 2>& ankle_jacobian,

@@ -1,0 +1,80 @@
+"""poise_rt figures: the walking pair, poise_rt against `poise virtual-robot`
+(two processes on UDP loopback, real time, poise_rt under SCHED_FIFO where
+permitted), one figure per bus.
+
+rt.pair.can_udp, rt.pair.ethercat_udp — poise_rt's compute time per tick (the
+frame's arrival to the command being ready; the bus I/O is timed apart) while
+it walks pa45 at 0.48 m/s for 20 s: median / p99 / max over the walking ticks,
+beside controller.tick (in-process, ticks back to back) and
+controller.tick_paced (in-process, one tick per ms) measured in the same run,
+before and after the pair (their mean). ratio_p99 is poise_rt's p99 over
+controller.tick's (goal ≤ 1.5); ratio_p99_paced over controller.tick_paced's.
+With them: the controller update (part of the compute time), the bus write and
+read, the wake-up latency, what the RT thread met (CPU migrations, page faults,
+preemptions, the hypervisor's steal), the walk (walked, speed, ZMP error) and
+the load average before and after: on a shared machine the figures move from
+run to run, so compare the ratios of one run and repeat.
+"""
+from __future__ import annotations
+
+import os
+import pathlib
+import tempfile
+
+import numpy as np
+
+import figures_control
+
+SECONDS = 20.0
+SPEED = 0.48
+PORTS = {"can_mit": 47940, "ethercat": 47950}  # port .. port + 3 on 127.0.0.1
+
+
+def _q(values) -> dict:
+    a = np.asarray(values, dtype=float)
+    if a.size == 0:
+        return {"median_us": None, "p99_us": None, "max_us": None}
+    return {"median_us": round(float(np.median(a)), 1), "p99_us": round(float(np.percentile(a, 99)), 1),
+            "max_us": round(float(a.max()), 1)}
+
+
+def _pair(bus: str) -> dict:
+    from poise.rt import STATES, read_log, write_rt_config
+    from poise.rt.pair import run_pair
+
+    load = [os.getloadavg()]
+    before = [figures_control._controller_tick(), figures_control._controller_tick_paced()]
+    with tempfile.TemporaryDirectory(prefix=f"poise_rt_pair_{bus}_") as tmp:
+        tmp = pathlib.Path(tmp)
+        cfg = write_rt_config(tmp / "cfg", bus=bus, port=PORTS[bus], lockstep=False, log=str(tmp / "rt.log"))
+        r = run_pair(cfg, SECONDS, tmp / "pair", realtime=True, walk=SPEED, timeout=SECONDS + 120)
+        log = read_log(tmp / "rt.log")
+    after = [figures_control._controller_tick(), figures_control._controller_tick_paced()]
+    load.append(os.getloadavg())
+    walking = log["state"] == STATES.index("walking")
+    out = {"bus": bus, "seconds": SECONDS, "speed_cmd_mps": SPEED, "walking_ticks": int(walking.sum())}
+    out.update(_q(log["compute_us"][walking]))
+    for name, col in (("controller_update", "controller_us"), ("bus_write", "write_us"), ("bus_read", "read_wait_us"),
+                      ("wake", "wake_us")):
+        out.update({f"{name}_{k}": v for k, v in _q(log[col][walking]).items()})
+    tick = {k: float(np.mean([b[k] for b in (before[0], after[0])])) for k in ("median_us", "p99_us")}
+    paced = {k: float(np.mean([b[k] for b in (before[1], after[1])])) for k in ("median_us", "p99_us")}
+    out.update({"controller_tick_median_us": round(tick["median_us"], 1), "controller_tick_p99_us": round(tick["p99_us"], 1),
+                "controller_tick_paced_median_us": round(paced["median_us"], 1),
+                "controller_tick_paced_p99_us": round(paced["p99_us"], 1)})
+    if out["p99_us"] is not None:
+        out["ratio_median"] = round(out["median_us"] / tick["median_us"], 3)
+        out["ratio_p99"] = round(out["p99_us"] / tick["p99_us"], 3)
+        out["ratio_p99_paced"] = round(out["p99_us"] / paced["p99_us"], 3)
+    out["goal_ratio_p99"] = 1.5
+    rt, w = r["rt"], r["walking"]
+    rtm = rt["realtime"]
+    out.update({"sched_fifo": rtm["sched_fifo"], "cpus_used": rtm["cpus_used"], "cpu_migrations": rtm["cpu_migrations"],
+                "minor_faults": rtm["minor_faults"], "involuntary_switches": rtm["involuntary_switches"],
+                "steal_ms": rtm["steal_ms"], "overruns": rt["overruns"], "faults": rt["faults"],
+                "walked": w["walked"], "speed_mps": w["speed_mps"], "zmp_err_max_mm": w["zmp_err_max_mm"],
+                "loadavg_before": [round(v, 2) for v in load[0]], "loadavg_after": [round(v, 2) for v in load[1]]})
+    return out
+
+
+FIGURES = {"rt.pair.can_udp": lambda: _pair("can_mit"), "rt.pair.ethercat_udp": lambda: _pair("ethercat")}
