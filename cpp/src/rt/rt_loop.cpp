@@ -398,7 +398,7 @@ void RtLoop::tick(std::uint64_t tick, std::int64_t wake_latency_ns) noexcept {
   if (state_ == RtState::kDamping) {
     if (walking_ && state_tick_ == tick_) {  // the MPC thread learns at once that the walk is over
       TickSnapshot s;
-      s.gait = gaitSnapshot(*walking_);  // standing: the walk had ended before
+      s.gait = gaitSnapshot(*walking_);  // moving: the walk was cut (a fault); standing: it had ended
       s.t = time_;
       s.monotonic_ns = monotonicNs();
       s.state = state_;
@@ -410,7 +410,7 @@ void RtLoop::tick(std::uint64_t tick, std::int64_t wake_latency_ns) noexcept {
   }
 
   // The bus I/O (the read's wait before, the write after) is timed apart: its
-  // cost is the transport's (a CAN write is a datagram per motor), not the tick's.
+  // cost is the transport's (system calls, the peer's pace), not the tick's.
   const std::int64_t compute_ns = steadyNs() - t0;
   bus::BusWriteStatus ws = bus::BusWriteStatus::kOk;
   if (state_ != RtState::kDisabled) {
