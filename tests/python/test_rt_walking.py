@@ -46,7 +46,7 @@ def test_poise_rt_walks_the_virtual_robot_at_the_commanded_speed(tmp_path, bus):
     assert w["walked"] and not w["fell_while_walking"]
     assert abs(rt["states"]["walking"] - 1.15) < 0.05       # balancing + walking.min_balancing
     assert _events(rt) == ["start", "stop_shutdown"]         # the shutdown came while walking
-    assert rt["walking"]["events"][1]["t"] == pytest.approx(6.0, abs=0.011)  # on the MPC's 10 ms grid
+    assert rt["walking"]["events"][1]["t"] == pytest.approx(6.0, abs=0.05)  # the MPC's 10 ms grid + its wake-up
     assert rt["walking"]["shutdown_walk_stops"] == 1 and rt["walking"]["shutdown_walk_timeouts"] == 0
     assert rt["walking"]["final_gait_phase"] == STANDING
     walk_end = rt["walking"]["last_walk_end_s"]

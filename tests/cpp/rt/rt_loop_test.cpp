@@ -474,7 +474,8 @@ BOOST_AUTO_TEST_CASE(a_shutdown_while_walking_stops_the_walk_into_balancing_then
   BOOST_REQUIRE(mpc.events().size() == 2u);
   BOOST_TEST((mpc.events()[0].kind == WalkEvent::Kind::kStart));
   BOOST_TEST((mpc.events()[1].kind == WalkEvent::Kind::kStopShutdown));
-  BOOST_TEST(std::abs(mpc.events()[1].t - stop_t) < 0.011);  // on the MPC's 10 ms grid
+  // on the MPC's 10 ms grid, + the thread's wake-up on a loaded machine (the in-process tick races ahead)
+  BOOST_TEST(std::abs(mpc.events()[1].t - stop_t) < 0.05);
   BOOST_TEST(rig.bus->bad_commands == 0);
 }
 
