@@ -2,7 +2,9 @@
 
 #include <pthread.h>
 #include <sched.h>
+#include <time.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -20,6 +22,7 @@ const char* to_string(WalkEvent::Kind k) noexcept {
     case WalkEvent::Kind::kStopStale: return "stop_stale_command";
     case WalkEvent::Kind::kEndedUnasked: return "ended_unasked";
     case WalkEvent::Kind::kFault: return "left_control";
+    case WalkEvent::Kind::kStopShutdown: return "stop_shutdown";
   }
   return "unknown";
 }
@@ -64,7 +67,7 @@ void MpcThread::command(bool walk, const WalkCommand& c, bool from_udp, double n
   if (!walk) armed_ = true;  // a stand command re-arms after an unasked end
   want_walk_ = walk;
   from_udp_ = from_udp;
-  if (walk) scheduler_->setCommand(c);
+  if (walk && !shutdown_) scheduler_->setCommand(c);  // shutting down: the stop's ramp to rest stays
 }
 
 void MpcThread::run() noexcept {
@@ -80,12 +83,26 @@ void MpcThread::run() noexcept {
     fifo_ = pthread_setschedparam(pthread_self(), SCHED_FIFO, &p) == 0;  // refused without CAP_SYS_NICE: reported
   }
   const double period = config_.walking.scheduler.period;
+  // On the wall clock (loop.clock: realtime) the tick's clock runs at real
+  // time, so the thread sleeps until the next cycle is due instead of polling
+  // every snapshot; paced by the bus, the tick's clock can run at any rate.
+  const bool wall_clock = config_.loop.clock == LoopClock::kRealtime;
   LatestValue<TickSnapshot>& snapshots = loop_.tickSnapshots();
   bool first = true;
+  std::int64_t due_ns = 0;  // CLOCK_MONOTONIC when the next cycle is due (0: unknown)
   while (!stop_.load(std::memory_order_relaxed)) {
+    ++counters_.wakeups;
     if (!snapshots.fetch()) {
-      // the tick publishes every ms; a short sleep keeps the reaction within a tick or two
-      std::this_thread::sleep_for(std::chrono::microseconds(200));
+      const std::int64_t now = monotonicNs();
+      if (due_ns - now > kPollNs) {
+        // at most one period at a time, so that stop() joins promptly
+        const std::int64_t until = std::min(due_ns, now + static_cast<std::int64_t>(period * 1e9));
+        const timespec ts{static_cast<time_t>(until / 1'000'000'000), static_cast<long>(until % 1'000'000'000)};
+        clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
+      } else {
+        // the tick publishes every period: a short sleep keeps the reaction within a tick or two
+        std::this_thread::sleep_for(std::chrono::nanoseconds(kPollNs));
+      }
       continue;
     }
     const TickSnapshot& s = snapshots.value();
@@ -96,12 +113,14 @@ void MpcThread::run() noexcept {
       next_cycle_ = (!first && s.t - next_cycle_ < period) ? next_cycle_ + period : s.t + period;
       first = false;
     }
+    due_ns = wall_clock && active ? s.monotonic_ns + std::llround((next_cycle_ - s.t) * 1e9) : 0;
   }
 }
 
 void MpcThread::cycle(const TickSnapshot& s) noexcept {
   const double now = s.t;
   ++counters_.cycles;
+  shutdown_ = shutdown_ || s.shutdown;
   // 1. the commands: the channel's newest, then the script's entries that are due
   if (channel_ && channel_->poll(now)) {
     const WalkDatagram& d = channel_->latest();
@@ -123,7 +142,7 @@ void MpcThread::cycle(const TickSnapshot& s) noexcept {
   // 3. the lifecycle
   const bool active = s.state == RtState::kBalancing || s.state == RtState::kWalking;
   if (!active) {
-    if (active_ && walking_) event(WalkEvent::Kind::kFault, now);
+    if (active_ && walking_ && s.gait.phase != GaitPhase::kStanding) event(WalkEvent::Kind::kFault, now);
     active_ = walking_ = saw_walking_ = stop_asked_ = false;
     return;
   }
@@ -140,7 +159,8 @@ void MpcThread::cycle(const TickSnapshot& s) noexcept {
       walking_ = saw_walking_ = stop_asked_ = false;
     }
   }
-  if (want_walk_ && armed_) {
+  const bool want_walk = want_walk_ && !shutdown_;
+  if (want_walk && armed_) {
     if (!walking_ && !moving && s.start_allowed) {
       post(scheduler_->start(s.gait));
       walking_ = true;
@@ -156,7 +176,8 @@ void MpcThread::cycle(const TickSnapshot& s) noexcept {
       post(g);
       stop_asked_ = true;
     }
-    if (want_walk_ == false && armed_) event(WalkEvent::Kind::kStopCommanded, now);
+    if (shutdown_) event(WalkEvent::Kind::kStopShutdown, now);
+    else if (!want_walk_ && armed_) event(WalkEvent::Kind::kStopCommanded, now);
   }
   // 4. one scheduler cycle
   GaitCommand g;

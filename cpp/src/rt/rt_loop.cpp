@@ -66,7 +66,7 @@ std::vector<std::string> RtLoop::logColumns(const RtConfig& config) {
                                 // the measured one (world [m]), the age of the plan in use [s]
                                 "gait_phase", "step_index", "zmp_ref_x", "zmp_ref_y", "zmp_meas_x", "zmp_meas_y",
                                 "plan_age",
-                                // the compute time's parts [µs]: BalanceController::update, the bus write
+                                // [µs]: BalanceController::update (part of compute_us), the bus write (after it)
                                 "controller_us", "write_us"};
   for (const auto& a : config.robot.actuator_names)
     for (const char* prefix : {"pos_", "vel_", "tau_", "qdes_"}) c.push_back(prefix + a);
@@ -75,7 +75,7 @@ std::vector<std::string> RtLoop::logColumns(const RtConfig& config) {
 
 RtLoop::RtLoop(const RtConfig& config, const RobotModel& model, bus::ActuatorBus& bus, LogRing* ring)
     : config_(config), bus_(bus), ring_(ring), compute_(1000, 20'000'000), wake_(1000, 20'000'000),
-      controller_time_(1000, 20'000'000), write_time_(1000, 20'000'000) {
+      controller_time_(1000, 20'000'000), write_time_(1000, 20'000'000), read_time_(1000, 20'000'000) {
   n_ = static_cast<int>(config_.robot.actuator_names.size());
   if (bus_.numActuators() != n_)
     throw std::invalid_argument("RtLoop: the bus has " + std::to_string(bus_.numActuators()) +
@@ -134,6 +134,10 @@ void RtLoop::applyGaitCommand() noexcept {
   if (!walking_ || !gait_commands_.fetch()) return;
   const GaitCommand& c = gait_commands_.value();
   if (c.kind == GaitCommand::Kind::kStart) {
+    if (stopping_) {  // shutting down: a start (or the cancel of a stop) is never obeyed
+      ++counters_.starts_refused;
+      return;
+    }
     const bool walking = state_ == RtState::kWalking;
     // a start from standing needs the balance settled; while walking it cancels a pending stop
     if (!walking && !(state_ == RtState::kBalancing && time_ - state_time_ >= config_.walking.min_balancing)) {
@@ -189,7 +193,8 @@ void RtLoop::superviseWalking() noexcept {
   s.t = time_;
   s.monotonic_ns = monotonicNs();
   s.state = state_;
-  s.start_allowed = state_ == RtState::kBalancing && time_ - state_time_ >= config_.walking.min_balancing;
+  s.start_allowed = state_ == RtState::kBalancing && time_ - state_time_ >= config_.walking.min_balancing && !stopping_;
+  s.shutdown = shutdown_walk_;
   snapshots_.publish(s);
 }
 
@@ -283,7 +288,7 @@ void RtLoop::tick(std::uint64_t tick, std::int64_t wake_latency_ns) noexcept {
   ++counters_.ticks;
 
   const bus::BusReadStatus rs = bus_.read(frame_);
-  const std::int64_t t0 = steadyNs();  // compute time: from the frame's arrival to the command's departure
+  const std::int64_t t0 = steadyNs();  // compute time: from the frame's arrival to the command being ready
   controller_ns_ = write_ns_ = 0;
   const std::int64_t read_wait_ns = t0 - t_start;
   if (rs == bus::BusReadStatus::kOk) ++counters_.frames_ok;
@@ -293,8 +298,29 @@ void RtLoop::tick(std::uint64_t tick, std::int64_t wake_latency_ns) noexcept {
   if (!stopping_ && (stop_requested_.load(std::memory_order_relaxed) ||
                      (config_.loop.duration > 0.0 && time_ >= config_.loop.duration))) {
     stopping_ = true;
-    if (state_ == RtState::kDamping) state_time_ = time_;  // damping_time counts from the stop
-    else if (state_ != RtState::kDisabled) enter(RtState::kDamping);
+    if (state_ == RtState::kWalking && config_.loop.walk_stop_timeout > 0.0) {
+      shutdown_walk_ = true;  // the MPC thread stops the walk (snapshot.shutdown); damping once it stands
+      shutdown_since_ = time_;
+    } else if (state_ == RtState::kDamping) {
+      state_time_ = time_;  // damping_time counts from the stop
+    } else if (state_ != RtState::kDisabled) {
+      enter(RtState::kDamping);
+    }
+  }
+  if (shutdown_walk_) {
+    if (state_ != RtState::kWalking) {  // the walk ended into balancing (or a fault damped it)
+      shutdown_walk_ = false;
+      if (state_ == RtState::kBalancing) {
+        ++counters_.shutdown_walk_stops;
+        enter(RtState::kDamping);
+      } else if (state_ == RtState::kDamping) {
+        state_time_ = time_;
+      }
+    } else if (time_ - shutdown_since_ >= config_.loop.walk_stop_timeout - 0.5 * config_.loop.period) {
+      shutdown_walk_ = false;
+      ++counters_.shutdown_walk_timeouts;
+      enter(RtState::kDamping);
+    }
   }
 
   if (state_ != RtState::kDisabled) watchdog(rs);  // records who answered; trips once armed
@@ -372,6 +398,7 @@ void RtLoop::tick(std::uint64_t tick, std::int64_t wake_latency_ns) noexcept {
   if (state_ == RtState::kDamping) {
     if (walking_ && state_tick_ == tick_) {  // the MPC thread learns at once that the walk is over
       TickSnapshot s;
+      s.gait = gaitSnapshot(*walking_);  // moving: the walk was cut (a fault); standing: it had ended
       s.t = time_;
       s.monotonic_ns = monotonicNs();
       s.state = state_;
@@ -382,6 +409,9 @@ void RtLoop::tick(std::uint64_t tick, std::int64_t wake_latency_ns) noexcept {
     if (stopping_ && time_ - state_time_ >= config_.loop.damping_time) enter(RtState::kDisabled);
   }
 
+  // The bus I/O (the read's wait before, the write after) is timed apart: its
+  // cost is the transport's (system calls, the peer's pace), not the tick's.
+  const std::int64_t compute_ns = steadyNs() - t0;
   bus::BusWriteStatus ws = bus::BusWriteStatus::kOk;
   if (state_ != RtState::kDisabled) {
     const std::int64_t w0 = steadyNs();
@@ -390,10 +420,10 @@ void RtLoop::tick(std::uint64_t tick, std::int64_t wake_latency_ns) noexcept {
     if (ws == bus::BusWriteStatus::kSanitized) ++counters_.commands_fixed;
     else if (ws != bus::BusWriteStatus::kOk) ++counters_.write_failures;
   }
-  const std::int64_t compute_ns = steadyNs() - t0;
   compute_.add(compute_ns);
   if (controller_ns_ > 0) controller_time_.add(controller_ns_);
   write_time_.add(write_ns_);
+  read_time_.add(read_wait_ns);
   if (config_.loop.clock == LoopClock::kRealtime) wake_.add(wake_latency_ns);
   log(rs, ws, cs, compute_ns, wake_latency_ns, read_wait_ns);
 }

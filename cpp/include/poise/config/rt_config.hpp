@@ -156,6 +156,10 @@ struct LoopSection {
   int priority{80};         ///< SCHED_FIFO priority, 1..99; 0 = keep the default scheduler
   int cpu{-1};              ///< pin the RT thread to this CPU; −1 = no affinity
   bool lock_memory{true};   ///< mlockall(MCL_CURRENT | MCL_FUTURE)
+  /// The last part of each wait for a deadline busy-waits on the clock instead
+  /// of sleeping [s], [0, period): the tick starts on time (no wake-up latency)
+  /// for that much CPU per period; 0 = sleep to the deadline.
+  double busy_wait{0.0};
   double duration{0.0};     ///< shut down (damping → disabled) this long after start [s]; 0 = until a signal
   double enable_timeout{1.0};  ///< bus up → every device answering and enabled, at most [s]
   double calibrate{0.05};   ///< encoder check / zero hold [s]
@@ -167,6 +171,10 @@ struct LoopSection {
   /// (missing actuators: 0).
   std::map<std::string, double> stand_pose;
   double damping_time{0.5}; ///< joint damping before disabling on shutdown [s]
+  /// A shutdown (signal, duration) while walking first stops the walk into
+  /// balancing (the MPC thread's stop sequence), then damps; at most this long
+  /// [s], [0, 60], after which it damps anyway; 0 = damp at once.
+  double walk_stop_timeout{5.0};
   std::string log_path;     ///< "" = no log; relative to the working directory
   int log_capacity{8192};   ///< ring slots between the RT thread and the writer, power of two
 
@@ -180,6 +188,8 @@ struct LoopSection {
       "SCHED_FIFO priority; 0: the default scheduler");
     v("cpu", &C::cpu, field::atLeast(-1, "−1 (no affinity) or a CPU index ≥ 0"), "", "pin the RT thread to this CPU; −1: none");
     v("lock_memory", &C::lock_memory, field::any(), "", "mlockall(MCL_CURRENT | MCL_FUTURE)");
+    v("busy_wait", &C::busy_wait, field::nonNegative("a time in [0, period) s"), "s",
+      "busy-wait this last part of each wait for a deadline instead of sleeping (the tick starts on time); 0: sleep");
     v("duration", &C::duration, field::nonNegative("≥ 0 s (0 = until a signal)"), "s",
       "shut down this long after start; 0: until a signal");
     v("enable_timeout", &C::enable_timeout, field::inOpenLow(0.0, 60.0, "a time in (0, 60] s"), "s",
@@ -191,6 +201,8 @@ struct LoopSection {
     v("stand_kd", &C::stand_kd, field::nonNegative("a gain ≥ 0 N·m·s/rad"), "N·m·s/rad", "its damping");
     v("stand_pose", &C::stand_pose, field::any(), "rad", "target actuator angles of the stand-up ramp by name (missing: 0)");
     v("damping_time", &C::damping_time, minute, "s", "joint damping before disabling on shutdown");
+    v("walk_stop_timeout", &C::walk_stop_timeout, minute, "s",
+      "a shutdown while walking stops the walk into balancing first, for at most this long, then damps; 0: damp at once");
     v("log", &C::log_path, field::any(), "", "the binary log's path (relative to the working directory); empty: none");
     v("log_capacity", &C::log_capacity, field::any(), "", "ring slots between the RT thread and the writer, a power of two in [16, 4194304]");
   }

@@ -1,5 +1,6 @@
 // RtLoop — one tick of poise_rt: bus read → safety checks → lifecycle →
-// controller or stand-up ramp → bus write → log record. RT-safe: tick()
+// controller or stand-up ramp → bus write → log record. Its compute time runs
+// from the read's return to the command being ready (the bus I/O timed apart). RT-safe: tick()
 // allocates nothing, locks nothing, throws nothing; the only I/O is the bus.
 //
 // Lifecycle (one state per tick, transitions at tick boundaries):
@@ -14,6 +15,8 @@
 //   any ──(fault: watchdog, motor/sensor fault, bad encoder, tilt,
 //          controller fallback run, enable timeout)──▶ Damping (latched)
 //   any ──(stop requested: signal or loop.duration)──▶ Damping ──(`damping_time`)──▶ Disabled
+//     (while Walking: the walk first stops into Balancing, the MPC thread's stop
+//      sequence, for at most loop.walk_stop_timeout; then Damping)
 //
 // Commands: Enabling and Damping send joint damping (τ = 0, kd = the
 // controller's damping_kd, actuator space); Calibrating holds the pose
@@ -103,6 +106,8 @@ struct RtCounters {
   std::uint64_t starts_refused{0};   ///< starts outside Balancing or before walking.min_balancing
   std::uint64_t plan_timeouts{0};    ///< the gait stopped for a plan older than walking.max_plan_age
   std::uint64_t plans_fetched{0};    ///< new plans the tick took from the mailbox
+  std::uint64_t shutdown_walk_stops{0};     ///< shutdowns while walking whose walk stopped into balancing in time
+  std::uint64_t shutdown_walk_timeouts{0};  ///< ... that were still walking at loop.walk_stop_timeout
   double last_walk_start{-1.0};      ///< tick clock of the last entry into Walking [s] (−1: none)
   double last_walk_end{-1.0};        ///< of the last Walking → Balancing [s]
   std::int64_t last_walk_start_monotonic_ns{0};  ///< CLOCK_MONOTONIC of those two [ns] (0: none), to line
@@ -117,7 +122,8 @@ struct TickSnapshot {
   double t{0.0};                     ///< the tick clock [s]
   std::int64_t monotonic_ns{0};      ///< CLOCK_MONOTONIC at publication [ns]
   RtState state{RtState::kEnabling};
-  bool start_allowed{false};         ///< Balancing for at least walking.min_balancing
+  bool start_allowed{false};         ///< Balancing for at least walking.min_balancing, and no shutdown
+  bool shutdown{false};              ///< shutting down while walking: stop the walk, start nothing
 };
 
 class RtLoop {
@@ -136,7 +142,8 @@ class RtLoop {
   /// RT-safe.
   void tick(std::uint64_t tick, std::int64_t wake_latency_ns) noexcept;
 
-  /// Asks for a clean shutdown (damping, then disabled). Async-signal-safe.
+  /// Asks for a clean shutdown (damping, then disabled; a walk first stops
+  /// into balancing, see loop.walk_stop_timeout). Async-signal-safe.
   void requestStop() noexcept { stop_requested_.store(true, std::memory_order_relaxed); }
   bool finished() const noexcept { return state_ == RtState::kDisabled; }
 
@@ -144,12 +151,15 @@ class RtLoop {
   std::uint32_t faults() const noexcept { return faults_; }
   const RtCounters& counters() const noexcept { return counters_; }
   /// Per tick: from the bus frame's arrival (read() returned) to the
-  /// command's departure (write() returned) [ns].
+  /// command being ready for the bus (before write()) [ns]; the bus I/O
+  /// around it is timed apart (readTime, writeTime).
   const LatencyHistogram& computeTime() const noexcept { return compute_; }
   const LatencyHistogram& wakeLatency() const noexcept { return wake_; }
-  /// The compute time's parts [ns]: BalanceController::update (Balancing / Walking ticks), the bus write.
+  /// Part of the compute time [ns]: BalanceController::update (Balancing / Walking ticks).
   const LatencyHistogram& controllerTime() const noexcept { return controller_time_; }
+  /// The bus I/O per tick [ns]: write() (after the compute time), read() (before it: the wait for the frame).
   const LatencyHistogram& writeTime() const noexcept { return write_time_; }
+  const LatencyHistogram& readTime() const noexcept { return read_time_; }
   const BalanceController& controller() const noexcept { return *controller_; }
   const SensorFrame& frame() const noexcept { return frame_; }
   const ActuatorCommand& command() const noexcept { return cmd_; }
@@ -200,11 +210,13 @@ class RtLoop {
   std::uint32_t faults_{0};
   int fault_run_{0}, fallback_run_{0};
   bool stopping_{false};
+  bool shutdown_walk_{false};   // stopping while walking: the walk ends into balancing before damping
+  double shutdown_since_{0.0};  // tick clock of the stop request [s]
   bool watchdog_armed_{false};  // once every device answered (end of Enabling)
   std::atomic<bool> stop_requested_{false};
   RtCounters counters_;
-  LatencyHistogram compute_, wake_, controller_time_, write_time_;
-  std::int64_t controller_ns_{0}, write_ns_{0};  // this tick's parts of the compute time
+  LatencyHistogram compute_, wake_, controller_time_, write_time_, read_time_;
+  std::int64_t controller_ns_{0}, write_ns_{0};  // this tick's controller update and bus write
   // walking (null when walking.enabled is false)
   std::unique_ptr<PlanMailbox> mailbox_;
   std::unique_ptr<WalkingReference> walking_;
