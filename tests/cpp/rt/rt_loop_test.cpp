@@ -446,8 +446,8 @@ BOOST_AUTO_TEST_CASE(a_shutdown_while_walking_stops_the_walk_into_balancing_then
   Rig rig;
   rig.config.commands.port = 0;
   rig.config.walking.max_plan_age = 0.3;  // in-process ticks run faster than real time (see above)
-  rig.config.commands.schedule = {ScheduledCommand{1.0, true, WalkCommand{0.3, 0.0, 0.0}}};
-  for (double t = 2.6; t < 5.0; t += 0.2) rig.config.commands.schedule.push_back({t, true, WalkCommand{0.3, 0.0, 0.0}});
+  rig.config.commands.schedule = {ScheduledCommand{1.0, true, 0.3, 0.0, 0.0}};
+  for (double t = 2.6; t < 5.0; t += 0.2) rig.config.commands.schedule.push_back(ScheduledCommand{t, true, 0.3, 0.0, 0.0});
   rig.loop = std::make_unique<RtLoop>(rig.config, *rig.model, *rig.bus);
   MpcThread mpc(rig.config, *rig.loop);
   mpc.start();
