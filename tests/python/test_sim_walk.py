@@ -444,10 +444,14 @@ def test_every_command_is_saturated_and_rate_limited_on_every_path():
     assert _Script(command_acceleration=50.0).s.limits.max_forward_acceleration == a_f
     with pytest.raises(ValueError, match="command_acceleration = -1"):
         _Script(command_acceleration=-1.0)
-    # the Python wrapper: None is the derived rate, 0 is refused
+    # one rule with the C++ configuration (MpcSchedulerConfig's field list): None and 0 are the derived rate,
+    # the range is the field's
     w = _core.WalkingReference(_core.WalkingReferenceConfig(), sc.box)
-    with pytest.raises(ValueError, match="command_acceleration = 0"):
-        MpcScheduler(sc.mpc, sc.box, w, command_acceleration=0.0)
+    assert MpcScheduler(sc.mpc, sc.box, w, command_acceleration=0.0).limits.max_forward_acceleration == a_f
+    with pytest.raises(ValueError, match=r"MpcSchedulerConfig\.command_acceleration = 101: expected in \(0, 100\]"):
+        MpcScheduler(sc.mpc, sc.box, w, command_acceleration=101.0)
+    with pytest.raises(ValueError, match=r"MpcSchedulerConfig\.stop_steps = 21: expected an integer in \[0, 20\]"):
+        MpcScheduler(sc.mpc, sc.box, w, stop_steps=21)
 
 
 def test_a_failed_solve_slows_the_command_until_the_mpc_solves_again():
