@@ -21,17 +21,6 @@ from .. import _core
 from ..config import to_data
 
 
-def _ankle(g) -> dict:
-    chain = lambda c: {"axis_point_shank": [float(x) for x in c.axis_point_shank],  # noqa: E731
-                       "axis_dir_shank": [float(x) for x in c.axis_dir_shank],
-                       "crank_zero_dir_shank": [float(x) for x in c.crank_zero_dir_shank],
-                       "crank_radius": float(c.crank_radius), "rod_length": float(c.rod_length),
-                       "ball_point_foot": [float(x) for x in c.ball_point_foot]}
-    return {"chain_a": chain(g.chain_a), "chain_b": chain(g.chain_b),
-            **{k: float(getattr(g, k)) for k in ("roll_min", "roll_max", "pitch_min", "pitch_max", "crank_min",
-                                                 "crank_max")}}
-
-
 #: poise_rt's bus read timeout in lockstep runs [µs]: the robot is another
 #: process, so a tick's reply can be late by however long the OS deschedules
 #: it; the watchdog counts ticks, and a timeout of 5 ms per tick means only a
@@ -118,8 +107,8 @@ def rt_config_data(*, robot="pa45", bus: str = "can_mit", port: int = 47000, loc
             "armature": {k: float(v) for k, v in desc.armature().items()},
             "actuator_names": names,
             # a serial ankle has no linkage: its entry keeps the C++ default, which nothing reads
-            "ankle_geometry": [_ankle(desc.ankle_geometry(s) if desc.spec.legs[s].ankle.kind == "parallel"
-                                      else _core.AnkleGeometry()) for s in ("left", "right")],
+            "ankle_geometry": [to_data(desc.ankle_geometry(s) if desc.spec.legs[s].ankle.kind == "parallel"
+                                       else _core.AnkleGeometry(), top=False) for s in ("left", "right")],
         },
         "controller": to_data(cfg),
         "bus": {

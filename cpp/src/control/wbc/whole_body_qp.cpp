@@ -257,6 +257,7 @@ struct WholeBodyQp::Impl {
   proxsuite::proxqp::dense::QP<double> qp;
   std::array<bool, 2> last_contact{{true, true}};
   std::array<SoleEdge, 2> last_tilt{{SoleEdge::kNone, SoleEdge::kNone}};
+  std::array<TiltPivot, 2> pivot{};  // this tick's pivot of each tilting foot (eliminate → assembleConstraints)
   // the elimination x = T z + t of this tick: z_i = x[free_x[i]] (identity rows),
   // dependent blocks, every other row of x is 0 (the wrench of a foot in the air)
   std::vector<int> free_x, z_of_x;  // z_of_x[x index] = i or −1
@@ -467,7 +468,7 @@ void WholeBodyQp::eliminate(const FloatingBaseDynamics& dyn, const VecX& v, cons
       D.B.middleCols(6, na_).setZero();
       Vec6 rhs = dyn.contactDrift(k);
       if (tilting(ref, k)) {
-        const TiltPivot p = tiltPivot(config_, dyn, k, ref.tilt_edge[k], v);
+        const TiltPivot& p = I.pivot[k] = tiltPivot(config_, dyn, k, ref.tilt_edge[k], v);
         D.B.col(6 + k) = lu.solve(p.E);
         rhs -= p.e;
       }
@@ -581,12 +582,10 @@ void WholeBodyQp::assembleConstraints(const FloatingBaseDynamics& dyn, const Vec
     if (!in_contact[k]) continue;  // w_k = 0; rows stay unbounded
     // R_world_contact: contact-frame component i = R.col(i)ᵀ (world vector)
     const Mat3 R = contactConstraintFrame(c, dyn.contactRotation(k));
-    TiltPivot pivot;
-    const bool tilt = tilting(ref, k);
-    if (tilt) pivot = tiltPivot(c, dyn, k, ref.tilt_edge[k], v);
     Eigen::Matrix<double, 11, 6> Ck;  // on w_k = [f; τ]
     Eigen::Matrix<double, 11, 1> lo, hi;
-    contactRows(c, R, tilt ? &pivot : nullptr, ref.normal_force_scale[k] * c.max_normal_force, Ck, lo, hi);
+    contactRows(c, R, tilting(ref, k) ? &I.pivot[k] : nullptr, ref.normal_force_scale[k] * c.max_normal_force, Ck,
+                lo, hi);
     I.reduce(Ck, nv + 6 * k, C_.middleRows(r, 11), I.coff.segment(r, 11));
     I.lo.segment<11>(r) = lo;
     I.hi.segment<11>(r) = hi;
