@@ -2,7 +2,9 @@
 // simulation runs) on its own non-real-time thread, beside the 1 kHz tick.
 //
 // Every walking.scheduler.period of the TICK's clock (100 Hz by default; in a
-// bus-paced lockstep run the robot's simulated time) it
+// bus-paced lockstep run the robot's simulated time) it — sleeping in between
+// until the next cycle is due when the tick runs on the wall clock, polling
+// the tick's snapshots every 200 µs when it is paced by the bus —
 //   1. reads the walking commands: the UDP channel's newest accepted datagram
 //      (walk_command_channel.hpp) and the entries of commands.schedule that
 //      are due (poise_rt's clock since start); the newest of either wins;
@@ -15,6 +17,9 @@
 //      the tick through RtLoop::gaitCommands() (LatestValue).
 // The tick never waits for this thread: it keeps the last valid plan, and a
 // plan older than walking.max_plan_age stops the walk (RtLoop).
+//
+// A shutdown while walking (TickSnapshot::shutdown) overrides the command:
+// the stop sequence as for a stand command, and no start after it.
 //
 // A walk that ended without being asked to (a stale command, the tick's
 // stop for a stale plan) is not restarted by the same command: walking again
@@ -50,7 +55,8 @@ struct WalkEvent {
     kStopCommanded,    ///< stand commanded while walking: the ramp to rest, then the gait's stop
     kStopStale,        ///< the UDP command went stale while walking
     kEndedUnasked,     ///< the walk ended without this thread's stop (the tick's, for a stale plan)
-    kFault,            ///< the loop left Balancing / Walking (damping)
+    kFault,            ///< the loop left Balancing / Walking (damping) while the gait was walking
+    kStopShutdown,     ///< the loop shuts down while walking: the stop sequence, then damping
   };
   Kind kind{Kind::kStart};
   double t{0.0};             ///< the tick clock [s]
@@ -59,6 +65,7 @@ struct WalkEvent {
 const char* to_string(WalkEvent::Kind k) noexcept;
 
 struct MpcThreadCounters {
+  std::uint64_t wakeups{0};           ///< the thread's wake-ups (each looks for a new snapshot)
   std::uint64_t cycles{0};
   std::uint64_t plans_posted{0};
   std::uint64_t script_commands{0};   ///< schedule entries applied
@@ -101,6 +108,8 @@ class MpcThread {
   void event(WalkEvent::Kind k, double t) noexcept;
   void post(const GaitCommand& g) noexcept;
 
+  static constexpr std::int64_t kPollNs = 200'000;  // the wait between snapshots when no cycle is due [ns]
+
   RtConfig config_;
   RtLoop& loop_;
   std::unique_ptr<LipmMpc> mpc_;
@@ -119,6 +128,7 @@ class MpcThread {
   bool saw_walking_{false};     // ... and the tick's gait has left standing since
   bool stop_asked_{false};      // this thread asked the gait for its stop
   bool active_{false};          // the loop is in Balancing / Walking
+  bool shutdown_{false};        // the loop is shutting down (latched): walk commands are no longer obeyed
   std::size_t script_next_{0};
   double next_cycle_{0.0};
   double start_posted_{-1.0};   // tick clock of the last start posted [s]

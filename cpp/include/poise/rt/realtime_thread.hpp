@@ -39,9 +39,41 @@ RealtimeReport configureRealtime(const RealtimeRequest& request);
 /// Monotonic time [ns]. RT-safe.
 std::int64_t monotonicNs() noexcept;
 
+/// The calling thread's counters (getrusage RUSAGE_THREAD; zeros where
+/// refused). RT-safe (one system call, no allocation).
+struct ThreadUsage {
+  std::int64_t minor_faults{0};
+  std::int64_t major_faults{0};
+  std::int64_t voluntary_switches{0};    ///< sleeps and waits (the clock, the bus)
+  std::int64_t involuntary_switches{0};  ///< preemptions
+};
+ThreadUsage threadUsage() noexcept;
+
+/// The CPU a thread runs on, sampled (once per tick): the migrations between
+/// samples and the CPUs seen. RT-safe.
+class CpuTracker {
+ public:
+  void sample() noexcept;
+  std::uint64_t migrations() const noexcept { return migrations_; }
+  /// Bit c: CPU c was seen (CPUs ≥ 64 are counted as migrations only).
+  std::uint64_t cpuMask() const noexcept { return mask_; }
+
+ private:
+  int last_{-1};
+  std::uint64_t migrations_{0};
+  std::uint64_t mask_{0};
+};
+
+/// The time the hypervisor took from all CPUs since boot, /proc/stat's steal
+/// column [ns]; −1 where unavailable. Not RT-safe (reads a file).
+std::int64_t stealTimeNs();
+
 class PeriodicClock {
  public:
-  explicit PeriodicClock(std::int64_t period_ns);
+  /// spin_ns: the last part of each wait is a busy-wait on the clock instead
+  /// of a sleep (0: sleep to the deadline), in [0, period_ns). Throws
+  /// std::invalid_argument otherwise.
+  explicit PeriodicClock(std::int64_t period_ns, std::int64_t spin_ns = 0);
   /// The first deadline is now + one period. RT-safe.
   void start() noexcept;
   /// Sleeps until the next deadline; returns the wake-up latency [ns] (time
@@ -53,9 +85,11 @@ class PeriodicClock {
   std::uint64_t tick() const noexcept { return tick_; }
   std::uint64_t overruns() const noexcept { return overruns_; }
   std::int64_t periodNs() const noexcept { return period_ns_; }
+  std::int64_t spinNs() const noexcept { return spin_ns_; }
 
  private:
   std::int64_t period_ns_;
+  std::int64_t spin_ns_;
   std::int64_t deadline_ns_{0};
   std::uint64_t tick_{0};
   std::uint64_t overruns_{0};
