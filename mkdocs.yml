@@ -44,6 +44,7 @@ nav:
       - State estimation: concepts/estimator.md
       - Whole-body control: concepts/wbc.md
       - Momentum coordination and push recovery: concepts/momentum.md
+      - Foot tilting and the push-recovery strategies: concepts/foot-tilting.md
       - Walking: concepts/walking.md
       - Walking commands and their limits: concepts/walking_commands.md
       - Buses, poise_rt and the virtual robot: concepts/realtime.md

@@ -4,8 +4,8 @@
     python docs/results.py --out docs/results.md [--push-step 1.0] [--walk-duration 20]
 
 Runs, one after the other (each a `poise` command or `bench/run.py`, as a user
-would type it): a standing run pushed with 20 N·s forward, the forward push
-search, a 20 s walk at 0.48 m/s, every other robot's 0.3 m/s walk and pushed
+would type it): a standing run pushed with 20 N·s forward, the forward and backward push
+searches under each push-recovery strategy, a 20 s walk at 0.48 m/s, every other robot's 0.3 m/s walk and pushed
 stand (pa45's variants; G1 and TALOS from example-robot-data through `poise
 robot init`), and the WBC / controller timing figures. Every
 number on the page comes from these runs; the page names each command, the
@@ -102,19 +102,30 @@ def stand_section(tmp: pathlib.Path) -> list:
 
 
 def push_section(step: float) -> list:
-    args = ["bench", "push", "--direction", "forward"] + ([] if step == 1.0 else ["--step", _f(step, 2)])
-    r, wall, shown = _poise(args)
-    rows = [("largest forward impulse survived", f"{_f(r['max_impulse_Ns'], 2)} N·s"),
-            ("fall bracketing it (bisection's upper end)", f"{_f(r['first_fall_Ns'], 2)} N·s"),
-            ("trials (4.1 s simulated each)", str(len(r["trials"]))),
-            ("LIPM ankle-only bound m·ω·d_edge", f"{_f(r['ankle_only_bound_Ns'], 2)} N·s"),
-            ("ratio to the bound", _f(r["ratio_to_bound"], 2))]
+    """Each standing push-recovery strategy's largest forward and backward push (poise.sim.strategy)."""
+    out = ["## Push recovery", ""]
     note = ("" if step == 1.0 else f" The scan steps {_f(step, 2)} N·s instead of the default 1 N·s to keep the run "
                                    f"short; the bisection still refines to 0.25 N·s.")
-    return ["## Push recovery", "", *_command(shown, wall),
-            "The largest 0.1 s forward push survived standing without stepping, one search with sensor-noise "
-            "seed 1 (near the boundary the seed alone moves it by several N·s: `--seeds` gives the spread)." + note,
-            "", *_table(rows)]
+    for direction in ("forward", "backward"):
+        args = ["bench", "push", "--direction", direction, "--strategy", "ankle,hip,tilt,auto"] + (
+            [] if step == 1.0 else ["--step", _f(step, 2)])
+        r, wall, shown = _poise(args)
+        rows = ["| strategy | largest impulse survived | ratio to the LIPM ankle-only bound | trials | energy "
+                "verdict agrees with the outcome | capture-point verdict agrees |", "|---|---|---|---|---|---|"]
+        for name, res in r["strategies"].items():
+            pred = res["predictor"]
+            rows.append(f"| {name} | {_f(res['max_impulse_Ns'], 2)} N·s | {_f(res['ratio_to_bound'], 2)} | "
+                        f"{len(res['trials'])} | {pred['energy']['accuracy']:.0%} | "
+                        f"{pred['capture_point']['accuracy']:.0%} |")
+        out += [f"### {direction.capitalize()}", "", *_command(shown, wall),
+                f"The largest 0.1 s {direction} push survived standing without stepping under each strategy (ankle: "
+                f"flat feet only; hip: the hip strategy; tilt: active foot tilting; auto: both armed), one search "
+                f"each with sensor-noise seed 1 (near the boundary the seed alone moves it by several N·s: "
+                f"`--seeds` gives the spread). LIPM ankle-only bound m·ω·d_edge: "
+                f"{_f(r['ankle_only_bound_Ns'], 2)} N·s. A verdict is the indicator's prediction from the push's "
+                f"start to {_f(r['strategies']['ankle']['predictor']['prediction_delay_s'], 1)} s after its end, "
+                f"over the search's trials (which cluster at the boundary)." + note, "", *rows, ""]
+    return out
 
 
 def walk_section(tmp: pathlib.Path, duration: float) -> list:

@@ -8,7 +8,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['ActuatorCommand', 'AnkleChain', 'AnkleGeometry', 'AnkleKind', 'AnkleStatus', 'BalanceController', 'BalanceControllerConfig', 'BaseStateEkf', 'ClosedLoopLog', 'ClosedLoopSimulation', 'ClosedLoopSummary', 'ContactDetectorConfig', 'ControllerStatus', 'DeviceFault', 'DeviceFaultKind', 'EkfConfig', 'EkfResult', 'FallCriteria', 'FaultOptions', 'FloatingBaseDynamics', 'FootGaitState', 'FootKinematics', 'FootSide', 'FootstepUpdate', 'GaitCommand', 'GaitCommandKind', 'GaitEvents', 'GaitOutput', 'GaitPhase', 'GaitScheduler', 'GaitSchedulerConfig', 'GaitSnapshot', 'LinkFaultCounters', 'LinkFaultRates', 'LipmMpc', 'LipmMpcConfig', 'LipmMpcStatus', 'LipmPlan', 'MomentumCoordination', 'MomentumCoordinationConfig', 'MomentumCoordinationState', 'MpcRequest', 'MpcScheduler', 'MpcSchedulerConfig', 'MpcSchedulerCounters', 'MujocoRobot', 'MujocoRobotOptions', 'ParallelAnkle', 'PlanMailbox', 'Push', 'PushRecoveryConfig', 'RT_FAULTS', 'RT_STATES', 'RobotModel', 'RtConfig', 'SensorFrame', 'SoleEdge', 'SwingSample', 'SwingTrajectory', 'SwingTrajectoryConfig', 'TorsoAttitude', 'TorsoAttitudeConfig', 'VelocityCost', 'VirtualRobot', 'VirtualRobotCounters', 'VirtualRobotMode', 'VirtualRobotOptions', 'VirtualRobotSummary', 'WalkCommand', 'WalkCommandLimiter', 'WalkCommandLimits', 'WalkCommandStatus', 'WalkingReference', 'WalkingReferenceConfig', 'WalkingTelemetry', 'WbcAnkle', 'WbcConfig', 'WbcKneeGuard', 'WbcOutput', 'WbcReferences', 'WbcSole', 'WbcStatus', 'WholeBodyQp', 'ZMP_MIN_NORMAL_FORCE', 'closed_loop_log_arrays', 'config_fields', 'controller_config_from_yaml', 'controller_config_to_yaml', 'cop_from_sensor_wrench', 'lipm_A', 'lipm_B', 'lipm_in_step', 'lipm_omega', 'load_rt_config', 'moment_about_com', 'parse_rt_config', 'rt_config_to_yaml', 'rt_section_fields', 'saturate_walk_command', 'smooth_ramp', 'walk_start_command', 'zmp_from_wrenches']
+__all__: list[str] = ['ActuatorCommand', 'AnkleChain', 'AnkleGeometry', 'AnkleKind', 'AnkleStatus', 'BalanceController', 'BalanceControllerConfig', 'BaseStateEkf', 'ClosedLoopLog', 'ClosedLoopSimulation', 'ClosedLoopSummary', 'ContactDetectorConfig', 'ControllerStatus', 'DeviceFault', 'DeviceFaultKind', 'EkfConfig', 'EkfResult', 'FallCriteria', 'FaultOptions', 'FloatingBaseDynamics', 'FootGaitState', 'FootKinematics', 'FootSide', 'FootTiltConfig', 'FootstepUpdate', 'GaitCommand', 'GaitCommandKind', 'GaitEvents', 'GaitOutput', 'GaitPhase', 'GaitScheduler', 'GaitSchedulerConfig', 'GaitSnapshot', 'LinkFaultCounters', 'LinkFaultRates', 'LipmMpc', 'LipmMpcConfig', 'LipmMpcStatus', 'LipmPlan', 'MomentumCoordination', 'MomentumCoordinationConfig', 'MomentumCoordinationState', 'MpcRequest', 'MpcScheduler', 'MpcSchedulerConfig', 'MpcSchedulerCounters', 'MujocoRobot', 'MujocoRobotOptions', 'ParallelAnkle', 'PlanMailbox', 'Push', 'PushRecoveryConfig', 'RT_FAULTS', 'RT_STATES', 'RobotModel', 'RtConfig', 'SensorFrame', 'SoleEdge', 'SwingSample', 'SwingTrajectory', 'SwingTrajectoryConfig', 'TorsoAttitude', 'TorsoAttitudeConfig', 'VelocityCost', 'VirtualRobot', 'VirtualRobotCounters', 'VirtualRobotMode', 'VirtualRobotOptions', 'VirtualRobotSummary', 'WalkCommand', 'WalkCommandLimiter', 'WalkCommandLimits', 'WalkCommandStatus', 'WalkingReference', 'WalkingReferenceConfig', 'WalkingTelemetry', 'WbcAnkle', 'WbcConfig', 'WbcKneeGuard', 'WbcOutput', 'WbcReferences', 'WbcSole', 'WbcStatus', 'WholeBodyQp', 'ZMP_MIN_NORMAL_FORCE', 'closed_loop_log_arrays', 'config_fields', 'controller_config_from_yaml', 'controller_config_to_yaml', 'cop_from_sensor_wrench', 'lipm_A', 'lipm_B', 'lipm_in_step', 'lipm_omega', 'load_rt_config', 'moment_about_com', 'parse_rt_config', 'rt_config_to_yaml', 'rt_section_fields', 'saturate_walk_command', 'smooth_ramp', 'walk_start_command', 'zmp_from_wrenches']
 class AnkleStatus:
     """
     Outcome of a parallel-ankle computation
@@ -2254,6 +2254,110 @@ class PushRecoveryConfig:
     @trigger_margin.setter
     def trigger_margin(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
+class FootTiltConfig:
+    """
+    standing push recovery by active foot tilting: the trigger, the virtual stoppers and the variable CoM impedance (foot_tilt_recovery.hpp)
+    """
+    def __init__(self) -> None:
+        ...
+    def validate(self) -> None:
+        ...
+    @property
+    def damping_ratio(self) -> float:
+        """
+        the CoM law's K_d at the pivot edge over its standing value; range [1, 10]
+        """
+    @damping_ratio.setter
+    def damping_ratio(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def enabled(self) -> bool:
+        """
+        standing: recover from sagittal pushes by tilting both feet onto an edge
+        """
+    @enabled.setter
+    def enabled(self, arg0: bool) -> None:
+        ...
+    @property
+    def min_tilt_time(self) -> float:
+        """
+        tilting at least this long [s]; range [0, 10]
+        """
+    @min_tilt_time.setter
+    def min_tilt_time(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def release_tilt(self) -> float:
+        """
+        flat again below this tilt on both feet; < tilt_threshold [rad]; range > 0
+        """
+    @release_tilt.setter
+    def release_tilt(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def stiffness_ratio(self) -> float:
+        """
+        the CoM law's K_p at the pivot edge over its standing value; range [1, 10]
+        """
+    @stiffness_ratio.setter
+    def stiffness_ratio(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def stopper_damping(self) -> float:
+        """
+        K_d of τ_vd = −θ K_d θ̇; 0: critical damping of the stopper at θ_th [N·m·s/rad²]; range >= 0
+        """
+    @stopper_damping.setter
+    def stopper_damping(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def stopper_horizon(self) -> float:
+        """
+        the tilt acceleration keeps the tilt below tilt_threshold over this look-ahead [s]; range (0, 1]
+        """
+    @stopper_horizon.setter
+    def stopper_horizon(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def stopper_stiffness(self) -> float:
+        """
+        K_p of τ_vs = −K_p θ³; 0: m g (toe + heel) / θ_th³ [N·m/rad³]; range >= 0
+        """
+    @stopper_stiffness.setter
+    def stopper_stiffness(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def target_tilt(self) -> float:
+        """
+        the tilt the feet are driven to until the CoM turns back; < tilt_threshold; 0: tilt_threshold / 2 [rad]; range [0, 0.785398]
+        """
+    @target_tilt.setter
+    def target_tilt(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def tilt_bandwidth(self) -> float:
+        """
+        ω_t of the tilt law α = ω_t² (θ_d − θ) − 2 ω_t θ̇; 0: 3 √(g / z_com) [rad/s]; range >= 0
+        """
+    @tilt_bandwidth.setter
+    def tilt_bandwidth(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def tilt_threshold(self) -> float:
+        """
+        θ_th of the virtual stoppers [rad]; range (0, 0.785398]
+        """
+    @tilt_threshold.setter
+    def tilt_threshold(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def trigger_margin(self) -> float:
+        """
+        engage also when the capture point's margin is below the WBC's cop_margin plus this (where a flat foot's CoP range ends), besides the energy indicator [m]; range [-1, 1]
+        """
+    @trigger_margin.setter
+    def trigger_margin(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
 class TorsoAttitudeConfig:
     """
     Upper-body attitude law (Foot Tilting §III-C): ω_d = K_p e − K_d ω_t + K_i ∫e, R_d ← exp(ω_d T) R_d, the WBC torso task's reference
@@ -2384,6 +2488,14 @@ class BalanceControllerConfig:
     def ekf(self, arg0: EkfConfig) -> None:
         ...
     @property
+    def foot_tilt(self) -> FootTiltConfig:
+        """
+        standing push recovery by active foot tilting (FootTiltConfig)
+        """
+    @foot_tilt.setter
+    def foot_tilt(self, arg0: FootTiltConfig) -> None:
+        ...
+    @property
     def hold_double_support(self) -> bool:
         """
         standing: the WBC keeps both feet in contact whatever the F/T detector says
@@ -2506,6 +2618,16 @@ class BalanceController:
     def estimator(self) -> BaseStateEkf:
         """
         the controller's BaseStateEkf (read it between ticks)
+        """
+    @property
+    def foot_tilt(self) -> typing.Annotated[list[float], "FixedSize(2)"]:
+        """
+        each foot's tilt toward that edge [rad]
+        """
+    @property
+    def foot_tilt_edge(self) -> SoleEdge:
+        """
+        the SoleEdge both feet pivot on in the last tick (none: flat)
         """
     @property
     def momentum_state(self) -> MomentumCoordinationState:

@@ -199,10 +199,16 @@ def _sim_stand(args) -> int:
     pushes = _closed_loop_inputs(args, "sim stand")
     if pushes is None:
         return 2
+    from .sim.strategy import STRATEGIES
+
+    if args.strategy is not None and args.strategy not in STRATEGIES:
+        print(f"poise sim stand: --strategy {args.strategy!r}: expected one of {', '.join(STRATEGIES)}",
+              file=sys.stderr)
+        return 2
     result = stand.run_stand(args.duration, pushes, robot=args.robot, sensor_noise=not args.no_noise,
                              latency_ticks=args.latency_ticks,
                              seed=args.seed, config=args.config,
-                             momentum_coordination=not args.no_momentum_coordination)
+                             momentum_coordination=not args.no_momentum_coordination, strategy=args.strategy)
     return _write_closed_loop_outputs(stand.write_outputs, result, args, "sim stand")
 
 
@@ -258,11 +264,14 @@ def _parse_seeds(text: str) -> list:
 
 def _bench_push(args) -> int:
     from .sim import push
+    from .sim.push_outcome import predictor_report
+    from .sim.strategy import parse_strategies
 
     if not _check_config(args, "bench push"):
         return 2
     try:
         seeds = _parse_seeds(args.seeds)
+        strategies = [None] if args.strategy is None else parse_strategies(args.strategy)
         search = dict(robot=args.robot, high=args.max_impulse, step=args.step, tolerance=args.tolerance,
                       sensor_noise=not args.no_noise,
                       config=args.config, momentum_coordination=not args.no_momentum_coordination)
@@ -275,13 +284,28 @@ def _bench_push(args) -> int:
                 return push.max_impulse(args.direction, seed=seeds[0], **search, **rule)
             return push.max_impulse_over_seeds(args.direction, seeds, **search, **rule)
 
-        result = limit()
-        if args.replicas > 1:  # the replica rule's limit beside the single run's
-            quorum = args.quorum or push.default_quorum(args.replicas)
-            replica = limit(replicas=args.replicas, quorum=quorum)
-            result["replica_rule"] = {"replicas": args.replicas, "quorum": quorum, **{
-                k: replica[k] for k in ("max_impulse_Ns", "max_impulse_min_Ns", "max_impulse_max_Ns",
-                                        "first_fall_Ns", "ratio_to_bound", "trials", "per_seed") if k in replica}}
+        def strategy_limit(strategy):
+            result = limit(strategy=strategy)
+            if args.replicas > 1:  # the replica rule's limit beside the single run's
+                quorum = args.quorum or push.default_quorum(args.replicas)
+                replica = limit(replicas=args.replicas, quorum=quorum, strategy=strategy)
+                result["replica_rule"] = {"replicas": args.replicas, "quorum": quorum, **{
+                    k: replica[k] for k in ("max_impulse_Ns", "max_impulse_min_Ns", "max_impulse_max_Ns",
+                                            "first_fall_Ns", "ratio_to_bound", "trials", "per_seed") if k in replica}}
+            result["strategy"] = strategy or "configured"
+            result["predictor"] = predictor_report(result)
+            return result
+
+        if len(strategies) == 1:
+            result = strategy_limit(strategies[0])
+        else:  # each strategy's limit, same seeds and search
+            per = {s: strategy_limit(s) for s in strategies}
+            first = per[strategies[0]]
+            result = {"direction": args.direction, "ankle_only_bound_Ns": first["ankle_only_bound_Ns"],
+                      "strategies": per,
+                      "summary": {s: {**{k: r[k] for k in ("max_impulse_Ns", "ratio_to_bound", "max_impulse_min_Ns")
+                                         if k in r}, "energy_accuracy": r["predictor"]["energy"]["accuracy"]}
+                                  for s, r in per.items()}}
     except (ValueError, RuntimeError) as exc:
         print(f"poise bench push: {exc}", file=sys.stderr)
         return 2
@@ -474,6 +498,15 @@ def _add_controller_options(p: argparse.ArgumentParser) -> None:
                    help="switch momentum coordination off (l̇_ref = −K_l·l only): the comparison baseline")
 
 
+def _add_strategy_option(p: argparse.ArgumentParser, many: bool) -> None:
+    """--strategy of the standing commands (poise.sim.strategy); `many`: a comma-separated list (bench push)."""
+    p.add_argument("--strategy", default=None, metavar="ankle,hip,tilt,auto" if many else "ankle|hip|tilt|auto",
+                   help="standing push recovery armed over the configuration: ankle (flat feet only), hip (the hip "
+                        "strategy), tilt (active foot tilting), auto (both; the controller engages them from its "
+                        "indicators)" + (". A comma-separated list: each searched and reported" if many else "")
+                        + " (default: the configuration's)")
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The `poise` parser: every command, sub-command and flag (each sub-parser's `func` default is its handler)."""
     parser = argparse.ArgumentParser(prog="poise", description="poise: balance and walking control for parallel-ankle humanoids")
@@ -543,6 +576,7 @@ def build_parser() -> argparse.ArgumentParser:
     st.add_argument("--push", action="append", default=[], metavar="FX,FY,START,DURATION",
                     help="force on the pelvis [N, N, s, s]; repeatable")
     _add_controller_options(st)
+    _add_strategy_option(st, many=False)
     st.add_argument("--latency-ticks", type=int, default=0, help="sensor-to-command latency [ticks]")
     st.add_argument("--seed", type=int, default=1, help="sensor-noise seed")
     st.add_argument("--video", action="store_true",
@@ -611,6 +645,7 @@ def build_parser() -> argparse.ArgumentParser:
     bp.add_argument("--quorum", type=int, default=None, metavar="K",
                     help="replicas that must survive (default ⌈0.8 N⌉: 4 of 5)")
     _add_controller_options(bp)
+    _add_strategy_option(bp, many=True)
     bp.set_defaults(func=_bench_push)
     sw = sub.add_parser("sweep", help="many closed-loop runs over perturbed robots, sensors and pushes (a spec "
                                       "file): runs.parquet, report.html, sweep.json")

@@ -26,8 +26,10 @@ def test_stand_cli_writes_the_contracted_summary(tmp_path):
     # a 4 N·s push leaves the capture point well inside the feet, the energy bounded
     assert s["min_capture_point_margin_m"] > 0.02
     assert s["max_energy_J"] < 0 and s["fall_predicted_by_energy"] is False
-    for png in ("stand.png", "wrench.png"):
+    for png in ("stand.png", "wrench.png", "push.png"):
         assert (tmp_path / png).stat().st_size > 10_000, png
+    # the push's verdicts: neither indicator predicts a fall from a 4 N·s push
+    assert not s["pushes"][0]["energy_predicts_fall"] and not s["pushes"][0]["capture_point_predicts_fall"]
     assert not (tmp_path / "log.csv").exists()
     check_parquet_log(tmp_path, s, 1500)
 
@@ -49,6 +51,7 @@ def check_parquet_log(out, s, ticks):
     expected |= {"capture_point_x_m", "capture_point_y_m"} | {f"cmd_{n}_Nm" for n in names}
     expected |= {f"l_dot_ref_{a}_Nm" for a in "xyz"} | {f"tau_{p}_{a}_Nm" for p in ("ankle", "hip") for a in "xy"}
     expected |= {"hip_strategy", "push_recovery_level"} | {f"stage_{k}_us" for k in STAGES}
+    expected |= {"foot_tilt_edge", "foot_tilt_left_rad", "foot_tilt_right_rad"}
     expected |= {f"torso_err_{a}_rad" for a in "xyz"} | {f"torso_rate_ref_{a}_radps" for a in "xyz"}
     expected |= {f"tau_{n.replace('_crank_a', '_roll').replace('_crank_b', '_pitch')}_Nm" for n in names}
     assert set(log) == expected, set(log) ^ expected

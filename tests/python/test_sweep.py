@@ -183,9 +183,9 @@ def test_an_impulse_counts_as_survived_when_the_quorum_of_its_replicas_survives(
     def fake(direction, impulse, *, start=push.PUSH_START, seed, **kw):
         calls.append((round(start, 6), seed))
         k = round((start - push.PUSH_START) / (push.PUSH_DURATION / 5))
-        return impulse < limits[k]
+        return {"survived": impulse < limits[k], "energy_predicts_fall": False, "capture_point_predicts_fall": False}
 
-    monkeypatch.setattr(push, "survives", fake)
+    monkeypatch.setattr(push, "trial_outcome", fake)
     r = push.survives_replicas("forward", 12.7, replicas=5, seed=3)
     assert calls == [(round(1.0 + k * 0.02, 6), 3 + 1000 * k) for k in range(5)]   # timing and seed vary
     assert (r["replicas_survived"], r["quorum"], r["survived"], r["single_survived"]) == (2, 4, False, True)

@@ -68,12 +68,18 @@ def push_trial(direction: str, impulse: float, *, start: float = PUSH_START, **s
     return run_stand(start + PUSH_DURATION + SETTLE_AFTER, [pelvis_push(direction, impulse, start)], **stand)
 
 
-def survives(direction: str, impulse: float, *, robot="pa45", sensor_noise: bool = True, config=None,
-             momentum_coordination: bool = True, seed: int = 1, **stand) -> bool:
-    """One trial survived (not fallen SETTLE_AFTER seconds after the push). stand: push_trial's other keywords."""
+def trial_outcome(direction: str, impulse: float, *, robot="pa45", sensor_noise: bool = True, config=None,
+                  momentum_coordination: bool = True, seed: int = 1, **stand) -> dict:
+    """One trial: {"survived": not fallen SETTLE_AFTER seconds after the push, plus the push's outcome
+    (poise.sim.push_outcome: the indicators' verdicts, the tilt figures)}. stand: push_trial's other keywords."""
     result = push_trial(direction, impulse, robot=robot, sensor_noise=sensor_noise, config=config,
                         momentum_coordination=momentum_coordination, seed=seed, **stand)
-    return not result.summary["fell"]
+    return {"survived": not result.summary["fell"], **result.summary["pushes"][0]}
+
+
+def survives(direction: str, impulse: float, **trial) -> bool:
+    """One trial survived (trial_outcome's keywords)."""
+    return trial_outcome(direction, impulse, **trial)["survived"]
 
 
 def default_quorum(replicas: int) -> int:
@@ -123,9 +129,12 @@ def max_impulse(direction: str, *, robot="pa45", low: float = 0.0, high: float =
 
     def trial(value: float) -> bool:
         if replicas == 1:
-            ok = survives(direction, value, seed=seed, **run)
-            trials.append({"impulse_Ns": value, "survived": ok})
-            return ok
+            o = trial_outcome(direction, value, seed=seed, **run)
+            trials.append({"impulse_Ns": value, "survived": o["survived"],
+                           "energy_predicts_fall": o["energy_predicts_fall"],
+                           "capture_point_predicts_fall": o["capture_point_predicts_fall"],
+                           **{k: o[k] for k in ("tilt_max_deg", "time_on_edge_s") if k in o}})
+            return o["survived"]
         r = survives_replicas(direction, value, replicas=replicas, quorum=quorum, seed=seed, **run)
         trials.append({"impulse_Ns": value, "survived": r["survived"], "replicas_survived": r["replicas_survived"]})
         return r["survived"]

@@ -20,6 +20,8 @@ import numpy as np
 
 from .. import _core
 from ..robots import load_robot
+from .push_outcome import push_outcomes
+from .strategy import apply_strategy
 
 
 def parse_push(text: str):
@@ -61,10 +63,10 @@ def make_robot(desc, *, sensor_noise: bool = True, noise_scale: float = 1.0, lat
     return _core.MujocoRobot(opts), opts
 
 
-def controller_config(desc, robot, config=None, *, momentum_coordination: bool = True):
+def controller_config(desc, robot, config=None, *, momentum_coordination: bool = True, strategy: str | None = None):
     """(BalanceControllerConfig, source text): the robot's defaults, a YAML path over them
     (poise.config.load_config) or a BalanceControllerConfig; momentum_coordination=False switches it off over
-    whatever the config says."""
+    whatever the config says; strategy: a push-recovery strategy's modes armed over it (poise.sim.strategy)."""
     config_source = f"{desc.name} defaults"
     if config is None:
         cfg = desc.balance_controller_config(robot.actuator_names)
@@ -77,6 +79,7 @@ def controller_config(desc, robot, config=None, *, momentum_coordination: bool =
         mc = cfg.momentum
         mc.enabled = False
         cfg.momentum = mc
+    apply_strategy(cfg, strategy)
     return cfg, config_source
 
 
@@ -86,18 +89,21 @@ def fall_criteria_text(fall) -> str:
 
 
 def run_stand(duration: float, pushes=(), *, robot="pa45", sensor_noise: bool = True, noise_scale: float = 1.0,
-              latency_ticks: int = 0, seed: int = 1, config=None, momentum_coordination: bool = True) -> StandResult:
+              latency_ticks: int = 0, seed: int = 1, config=None, momentum_coordination: bool = True,
+              strategy: str | None = None) -> StandResult:
     """robot: a built-in name, a robot.yaml path or a poise.robots.Robot.
     noise_scale: factor on the sensor noise (make_robot); latency_ticks: sensor-to-command latency [ticks].
     config: None (the robot's defaults), a YAML path (poise.config.load_config) or a BalanceControllerConfig.
-    momentum_coordination=False switches it off over whatever the config says (the comparison baseline)."""
+    momentum_coordination=False switches it off over whatever the config says (the comparison baseline).
+    strategy: "ankle" | "hip" | "tilt" | "auto" (poise.sim.strategy) over the config; None: the config's own."""
     if not duration > 0:
         raise ValueError(f"duration = {duration}: expected > 0 s")
     desc = load_robot(robot)
     robot, opts = make_robot(desc, sensor_noise=sensor_noise, noise_scale=noise_scale, latency_ticks=latency_ticks,
                              seed=seed)
     model = desc.control_model()
-    cfg, config_source = controller_config(desc, robot, config, momentum_coordination=momentum_coordination)
+    cfg, config_source = controller_config(desc, robot, config, momentum_coordination=momentum_coordination,
+                                           strategy=strategy)
     controller = _core.BalanceController(model, cfg)
     fall = desc.fall_criteria()
     sim = desc.closed_loop(robot, controller)
@@ -125,13 +131,18 @@ def run_stand(duration: float, pushes=(), *, robot="pa45", sensor_noise: bool = 
         "max_energy_J": s.max_energy_J,
         "fall_predicted_by_energy": bool(s.fall_predicted),
         "pushes": [{"force_N": [float(p.force_world[0]), float(p.force_world[1])], "start_s": p.start,
-                    "duration_s": p.duration, "impulse_Ns": float(np.linalg.norm(p.force_world) * p.duration)}
-                   for p in pushes],
+                    "duration_s": p.duration, "impulse_Ns": float(np.linalg.norm(p.force_world) * p.duration),
+                    **outcome}
+                   for p, outcome in zip(pushes, push_outcomes(_core.closed_loop_log_arrays(log), list(pushes)))],
         "sensor_noise": sensor_noise,
         "noise_scale": noise_scale,
         "latency_ticks": latency_ticks,
         "config": config_source,
         "momentum_coordination": bool(cfg.momentum.enabled),
+        "strategy": strategy or "configured",
+        "sole": {"toe_m": cfg.wbc.sole.toe, "heel_m": cfg.wbc.sole.heel, "half_width_m": cfg.wbc.sole.half_width},
+        "hip_strategy_armed": bool(cfg.push_recovery.enabled),
+        "foot_tilt_armed": bool(cfg.foot_tilt.enabled),
     }
     return StandResult(summary, log, list(robot.actuator_names), opts.xml)
 
@@ -147,7 +158,11 @@ def write_outputs(result: StandResult, out: pathlib.Path, *, video: bool = False
     cols = logio.read_log(out / "log.parquet")
     written.append(_plot(cols, out / "stand.png"))
     written.append(_plot_wrench(cols, result, out / "wrench.png"))
-    outputs = {"log": "log.parquet", "qpos_frames": "qpos_frames.parquet", "plots": ["stand.png", "wrench.png"],
+    plots = ["stand.png", "wrench.png"]
+    if result.summary.get("pushes"):
+        written.append(_plot_push(cols, result, out / "push.png"))
+        plots.append("push.png")
+    outputs = {"log": "log.parquet", "qpos_frames": "qpos_frames.parquet", "plots": plots,
                "log_rows": int(cols["t_s"].size), "log_columns": len(cols)}
     result.summary["outputs"] = outputs
     error = None
@@ -224,6 +239,61 @@ def support_polygon(xml: str, qpos) -> np.ndarray:
         for u, v in ((1, 1), (1, -1), (-1, -1), (-1, 1)):
             corners.append((p + R @ np.array([u * sx, v * sy, 0.0]))[:2])
     return np.array(corners)
+
+
+def _plot_push(c: dict, result: StandResult, path: pathlib.Path) -> str:
+    """The sagittal push recovery (the figure of Active Control of Under-actuated Foot Tilting, §IV Fig. 8):
+    the measured CoP on the soles against their toe and heel edges, the capture point and the CoM, each
+    foot's tilt, and the body's pitch."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    t = c["t_s"]
+    sole = result.summary["sole"]
+    fig, ax = plt.subplots(2, 2, figsize=(13, 8), constrained_layout=True)
+    fz = c["ft_left_fz_N"] + c["ft_right_fz_N"]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        cop = np.where(fz > 1.0, -(c["ft_left_ty_Nm"] + c["ft_right_ty_Nm"]) / fz, np.nan)
+    ax[0, 0].plot(t, cop, lw=0.8, label="CoP x on the soles (measured F/T)")
+    for edge, name in ((sole["toe_m"], "toe"), (-sole["heel_m"], "heel")):
+        ax[0, 0].axhline(edge, color="tab:green", lw=0.8)
+        ax[0, 0].text(t[0], edge, f" {name} edge", va="bottom", fontsize=8, color="tab:green")
+    ax[0, 0].set_ylabel("m (sole frame)")
+    ax[0, 0].set_title("centre of pressure on the soles")
+    ax[0, 0].legend(fontsize=8)
+    ax[0, 1].plot(t, c["capture_point_x_m"], label="capture point x")
+    ax[0, 1].plot(t, c["com_true_x_m"], lw=0.8, label="CoM x (true)")
+    a = _core.closed_loop_log_arrays(result.log)
+    poly = support_polygon(result.xml, a["qpos_frames"][:, 0]) if a["qpos_frames"].shape[1] else None
+    if poly is not None:
+        ax[0, 1].axhspan(poly[:, 0].min(), poly[:, 0].max(), color="tab:green", alpha=0.1, lw=0,
+                         label="support polygon (flat feet)")
+    ax[0, 1].set_ylabel("m (world)")
+    ax[0, 1].set_title("capture point and CoM, forward")
+    ax[0, 1].legend(fontsize=8)
+    tilting = c["foot_tilt_edge"] != 0
+    for side, color in (("left", "tab:blue"), ("right", "tab:orange")):
+        ax[1, 0].plot(t, np.degrees(np.where(tilting, c[f"foot_tilt_{side}_rad"], 0.0)), color=color, label=side)
+    ax[1, 0].set_ylabel("deg")
+    ax[1, 0].set_title("foot tilt toward the pivot edge (0: flat feet)")
+    ax[1, 0].legend(fontsize=8)
+    w, x, y, z = (c[f"base_quat_true_{k}"] for k in "wxyz")
+    pitch = np.degrees(np.arcsin(np.clip(2.0 * (w * y - z * x), -1.0, 1.0)))
+    ax[1, 1].plot(t, pitch, label="pelvis pitch (true)")
+    ax11 = ax[1, 1].twinx()
+    ax11.plot(t, np.gradient(pitch, t), color="tab:gray", lw=0.6, label="pitch rate")
+    ax11.set_ylabel("deg/s")
+    ax[1, 1].set_ylabel("deg")
+    ax[1, 1].set_title("body pitch")
+    ax[1, 1].legend(fontsize=8, loc="upper left")
+    ax11.legend(fontsize=8, loc="upper right")
+    for axx in ax.ravel():
+        axx.set_xlabel("t [s]")
+        _push_windows(axx, c)
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path.name
 
 
 def _plot_wrench(c: dict, result: StandResult, path: pathlib.Path) -> str:

@@ -29,7 +29,7 @@ PushRecoveryConfig enabledConfig() {
   return c;
 }
 
-FootTiltRecovery flatFeet() { return FootTiltRecovery(FootTiltConfig{}, WbcSole{}, 45.0, 9.81); }
+FootTiltRecovery flatFeet() { return FootTiltRecovery(FootTiltConfig{}, WbcSole{}, 0.01, 45.0, 9.81); }
 
 // Ticks `seconds` at this margin; returns the level after.
 double run(PushRecoveryMode& mode, double margin, double seconds) {
@@ -216,12 +216,14 @@ BOOST_AUTO_TEST_CASE(standing_reference_applies_the_hip_strategy_and_the_contact
   BOOST_TEST((both.in_contact[0] && both.in_contact[1]));
 }
 
-// FootTiltRecovery: a sagittal push predicted to fall (the energy verdict)
-// tilts both feet onto the edge the CoM moves toward; a sideways push does
-// not; the virtual stoppers' acceleration −K_p θ³ / I (and the damping while
-// the tilt grows) with the derived K_p; the CoM law stiffens along the heading
-// up to the ratios at the edge; flat again once the tilt is back and the CoM
-// moves away from the edge.
+// FootTiltRecovery: a sagittal push predicted to fall (the energy verdict, or
+// the capture point where a flat foot's CoP range ends) tilts both feet onto
+// the edge the CoM moves toward; a sideways push does not; at the target tilt
+// the tilt law leaves the virtual stopper's −K_p θ³ / I (the damping and the
+// law's own add while the tilt grows) with the derived K_p; the CoM height
+// reference rises with the feet and is given back flat; the CoM law stiffens
+// along the heading up to the ratios at the edge; flat again once the CoM
+// moves away from the edge and the tilt is below release_tilt.
 namespace {
 struct TiltRig {
   WbcSole sole;            // toe 0.14, heel 0.08
@@ -243,7 +245,8 @@ struct TiltRig {
 
 BOOST_AUTO_TEST_CASE(foot_tilt_engages_on_a_predicted_sagittal_fall_and_its_stoppers_bound_the_tilt) {
   TiltRig rig;
-  FootTiltRecovery tilt(rig.config, rig.sole, rig.mass, 9.81);
+  const double cop_margin = 0.01;
+  FootTiltRecovery tilt(rig.config, rig.sole, cop_margin, rig.mass, 9.81);
   const double th = rig.config.tilt_threshold;
   BOOST_TEST(tilt.stopperStiffness() == rig.mass * 9.81 * (0.14 + 0.08) / (th * th * th),
              boost::test_tools::tolerance(1e-12));
@@ -260,7 +263,8 @@ BOOST_AUTO_TEST_CASE(foot_tilt_engages_on_a_predicted_sagittal_fall_and_its_stop
   tilt.apply(ref);
   BOOST_TEST((tilt.edge() == SoleEdge::kToe));
   BOOST_TEST((ref.tilt_edge[0] == SoleEdge::kToe && ref.tilt_edge[1] == SoleEdge::kToe));
-  // tilted by 10° (the tilt steady): the stopper's −K_p θ³ over I = m r², r from the toe edge to the CoM
+  // tilted by 10° = θ_th / 2, the target, the tilt steady: the stopper's −K_p θ³ over I = m r², r from the
+  // toe edge to the CoM; the CoM height reference up by toe · sin θ
   const double theta = 10.0 * 3.14159265358979323846 / 180.0;
   rig.pitch(theta);
   tilt.update(rig.ctx);
@@ -272,11 +276,15 @@ BOOST_AUTO_TEST_CASE(foot_tilt_engages_on_a_predicted_sagittal_fall_and_its_stop
   const double inertia = rig.mass * (rig.ctx.p_com_world - p_edge).squaredNorm();
   const double expected = -tilt.stopperStiffness() * theta * theta * theta / inertia;
   BOOST_TEST(ref.tilt_acceleration_ref[0] == expected, boost::test_tools::tolerance(1e-9));
-  // growing tilt: the damping adds to it
-  rig.pitch(theta + 0.001);
+  BOOST_TEST(ref.p_com.z() == 0.14 * std::sin(theta), boost::test_tools::tolerance(1e-9));
+  // growing tilt (θ̇ = 0.5 rad/s from the soles' angular velocity): the law's −2 ω_t θ̇ and the damping add
+  for (auto& w : rig.ctx.omega_sole_world) w = Vec3(0.0, 0.5, 0.0);
   tilt.update(rig.ctx);
   tilt.apply(ref);
-  BOOST_TEST(ref.tilt_acceleration_ref[0] < -tilt.stopperStiffness() * std::pow(theta + 0.001, 3) / inertia);
+  const double wt = 3.0 * std::sqrt(9.81 / (rig.ctx.p_com_world.z() - p_edge.z()));
+  BOOST_TEST(ref.tilt_acceleration_ref[0] < expected - 2.0 * wt * 0.5);
+  BOOST_TEST(ref.v_com.z() == 0.14 * std::cos(theta) * 0.5, boost::test_tools::tolerance(1e-9));
+  for (auto& w : rig.ctx.omega_sole_world) w.setZero();
   // the CoM at the toe: the CoM law's sagittal gains at the ratios, the lateral ones unchanged
   rig.ctx.p_com_world.x() = 0.14;
   tilt.update(rig.ctx);
@@ -285,29 +293,51 @@ BOOST_AUTO_TEST_CASE(foot_tilt_engages_on_a_predicted_sagittal_fall_and_its_stop
   BOOST_TEST(fresh.com_kp_scale(0, 0) == rig.config.stiffness_ratio, boost::test_tools::tolerance(1e-9));
   BOOST_TEST(fresh.com_kd_scale(0, 0) == rig.config.damping_ratio, boost::test_tools::tolerance(1e-9));
   BOOST_TEST(fresh.com_kp_scale(1, 1) == 1.0);
-  // back flat, the CoM moving back: flat feet again (after min_tilt_time)
-  rig.pitch(0.0);
+  // the CoM moving back with its capture point inside, the tilt still above release_tilt: still on the toes,
+  // the law now driving the feet flat
   rig.ctx.v_com_world = Vec3(-0.05, 0.0, 0.0);
   rig.ctx.previous.fall_predicted = false;
   rig.ctx.previous.capture_point_margin = 0.05;  // back inside
   for (int i = 0; i < 250; ++i) tilt.update(rig.ctx);
+  tilt.apply(ref);
+  BOOST_TEST((tilt.edge() == SoleEdge::kToe));
+  BOOST_TEST(ref.tilt_acceleration_ref[0] < expected);  // ω_t² (0 − θ) on top of the stopper
+  // below release_tilt: flat feet again, the CoM height reference given back
+  rig.pitch(0.5 * rig.config.release_tilt);
+  tilt.update(rig.ctx);
+  tilt.apply(ref);
   BOOST_TEST((tilt.edge() == SoleEdge::kNone));
+  BOOST_TEST((ref.tilt_edge[0] == SoleEdge::kNone));
+  BOOST_TEST(ref.p_com.z() == 0.0);
+  // the capture point where the flat foot's CoP range ends (margin < cop_margin), no energy verdict: the toes
+  rig.pitch(0.0);
+  rig.ctx.v_com_world.setZero();
+  rig.ctx.previous.capture_point = Vec2(0.3, 0.05);
+  rig.ctx.previous.capture_point_margin = 0.5 * cop_margin;
+  tilt.update(rig.ctx);
+  BOOST_TEST((tilt.edge() == SoleEdge::kToe));
+  tilt.reset();
   // a backward push: the heel
   rig.ctx.previous.capture_point = Vec2(-0.3, 0.0);  // behind the heels
   rig.ctx.previous.fall_predicted = true;
   tilt.update(rig.ctx);
   BOOST_TEST((tilt.edge() == SoleEdge::kHeel));
   // disabled: the references untouched
-  FootTiltRecovery off(FootTiltConfig{}, rig.sole, rig.mass, 9.81);
+  FootTiltRecovery off(FootTiltConfig{}, rig.sole, cop_margin, rig.mass, 9.81);
   off.update(rig.ctx);
   WbcReferences untouched;
   off.apply(untouched);
   BOOST_TEST((untouched.tilt_edge[0] == SoleEdge::kNone));
   BOOST_TEST(untouched.com_kp_scale.isIdentity());
-  // the config's rule across fields names it
+  // the config's rules across fields name them
   FootTiltConfig bad;
   bad.release_tilt = 0.5;
   BOOST_CHECK_EXCEPTION(bad.validate(), std::invalid_argument, [](const std::invalid_argument& e) {
     return std::string(e.what()).find("FootTiltConfig.release_tilt = 0.5: expected < tilt_threshold") != std::string::npos;
+  });
+  FootTiltConfig bad_target;
+  bad_target.target_tilt = 0.4;
+  BOOST_CHECK_EXCEPTION(bad_target.validate(), std::invalid_argument, [](const std::invalid_argument& e) {
+    return std::string(e.what()).find("FootTiltConfig.target_tilt = 0.4: expected < tilt_threshold") != std::string::npos;
   });
 }

@@ -612,8 +612,8 @@ void checkTiltingFoot(const Fixture& fx, const WbcConfig& c, int k, SoleEdge edg
   BOOST_TEST((alpha - alpha.dot(a) * a).norm() < 1e-4);
   BOOST_TEST(alpha.dot(a) == fx.out.tilt_acceleration[k], boost::test_tools::tolerance(1e-6));
   const Vec3 f = fx.out.wrench[k].head<3>(), t = fx.out.wrench[k].tail<3>();
-  BOOST_TEST(std::abs(a.dot(t - d.cross(f))) < 1e-4 * (1.0 + f.norm()));
   const Mat3 Rc = contactFrame(fx, c, k);
+  BOOST_TEST(std::abs(Rc.col(1).dot(t - d.cross(f))) < 1e-4 * (1.0 + f.norm()));  // about the contact frame's y
   const Vec3 fc = Rc.transpose() * f;
   BOOST_TEST(fc.z() >= c.min_normal_force - 1e-4);
   BOOST_TEST(std::abs(fc.x()) <= c.friction * (fc.z() - c.friction_force_margin) + 1e-4);
@@ -660,6 +660,30 @@ BOOST_AUTO_TEST_CASE(a_tilting_foot_pivots_on_its_edge_with_the_cop_on_the_edge)
   fx.ref.tilt_edge = {SoleEdge::kToe, SoleEdge::kToe};
   BOOST_REQUIRE(fx.solve(flat) == WbcStatus::kOk);
   for (int k = 0; k < 2; ++k) checkContactConstraints(fx, pa45Config(), k);
+}
+
+BOOST_AUTO_TEST_CASE(toe_contacts_of_yawed_and_rolled_feet_gain_nothing_from_squeezing) {
+  // Both feet on their toes, yawed ±5° and rolled ±3° (the pose a push leaves), the CoM asked
+  // back hard. Were the edge's moment row posed on the foot's own axes, roll and yaw moments would
+  // enter it and an internal squeeze (f_y,left = −f_y,right) would buy CoP beyond the toe: the QP
+  // took it at the friction limit. About the level contact frame's axes it buys nothing.
+  WbcConfig c = pa45Config();
+  c.foot_tilting = true;
+  Fixture fx;
+  const double yaw = 5.0 * kPi / 180.0, roll = 3.0 * kPi / 180.0;
+  fx.stance.q[7 + fx.model.jointIndex("left_hip_yaw")] = yaw;
+  fx.stance.q[7 + fx.model.jointIndex("right_hip_yaw")] = -yaw;
+  fx.stance.q[7 + fx.model.jointIndex("left_ankle_roll")] = roll;
+  fx.stance.q[7 + fx.model.jointIndex("right_ankle_roll")] = -roll;
+  fx.dyn.update(fx.stance.q, fx.stance.v);
+  WholeBodyQp wbc(fx.model, c);
+  fx.ref.tilt_edge = {SoleEdge::kToe, SoleEdge::kToe};
+  fx.ref.a_com = Vec3(-6.0, 0.0, 0.0);
+  BOOST_REQUIRE(fx.solve(wbc) == WbcStatus::kOk);
+  for (int k = 0; k < 2; ++k) checkTiltingFoot(fx, c, k, SoleEdge::kToe);
+  const double squeeze = 0.5 * std::abs(fx.out.wrench[0][1] - fx.out.wrench[1][1]);
+  BOOST_TEST_MESSAGE("internal lateral force on the toes: " << squeeze << " N");
+  BOOST_TEST(squeeze < 5.0);
 }
 
 BOOST_AUTO_TEST_CASE(the_tilt_acceleration_bounds_hold_against_the_tilt_task) {

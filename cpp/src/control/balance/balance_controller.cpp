@@ -68,7 +68,8 @@ BalanceController::BalanceController(const RobotModel& model, const BalanceContr
       wbc_(model, wbcConfigFor(config)),
       momentum_(model, config.momentum, config.wbc),
       attitude_(config.torso_attitude),
-      standing_(config.push_recovery, FootTiltRecovery(config.foot_tilt, config.wbc.sole, model.mass(), config.ekf.gravity),
+      standing_(config.push_recovery, FootTiltRecovery(config.foot_tilt, config.wbc.sole, config.wbc.cop_margin, model.mass(),
+                                                        config.ekf.gravity),
                 config.hold_double_support),
       torso_frame_id_(model.frameId(config.wbc.torso_frame)) {
   const int nj = model.numJoints();
@@ -214,6 +215,7 @@ void BalanceController::referenceContext(const SensorFrame& frame, ReferenceCont
     ctx.ft_torque_sole[k] = frame.foot[k].torque;
     ctx.p_sole_world[k] = dyn_.contactPosition(k);
     ctx.R_sole_world[k] = dyn_.contactRotation(k);
+    ctx.omega_sole_world[k].noalias() = dyn_.contactJacobian(k).bottomRows<3>() * v_;
   }
   ctx.p_com_world = dyn_.comPosition();
   ctx.v_com_world = dyn_.comVelocity();

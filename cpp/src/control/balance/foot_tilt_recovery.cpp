@@ -9,12 +9,15 @@ namespace poise {
 
 void FootTiltConfig::validate() const {
   checkRanges("FootTiltConfig", *this);
+  requireConfig(target_tilt < tilt_threshold, "FootTiltConfig", "target_tilt", target_tilt,
+                "< tilt_threshold (" + configValueText(tilt_threshold) + " rad)");
   requireConfig(release_tilt < tilt_threshold, "FootTiltConfig", "release_tilt", release_tilt,
                 "< tilt_threshold (" + configValueText(tilt_threshold) + " rad)");
 }
 
-FootTiltRecovery::FootTiltRecovery(const FootTiltConfig& config, const WbcSole& sole, double mass, double gravity)
-    : config_(config), sole_(sole), mass_(mass), gravity_(gravity) {
+FootTiltRecovery::FootTiltRecovery(const FootTiltConfig& config, const WbcSole& sole, double cop_margin, double mass,
+                                   double gravity)
+    : config_(config), sole_(sole), cop_margin_(cop_margin), mass_(mass), gravity_(gravity) {
   const double th = config_.tilt_threshold;
   kp_ = config_.stopper_stiffness > 0.0 ? config_.stopper_stiffness : mass_ * gravity_ * (sole_.toe + sole_.heel) / (th * th * th);
   kd_ = config_.stopper_damping;
@@ -23,8 +26,11 @@ FootTiltRecovery::FootTiltRecovery(const FootTiltConfig& config, const WbcSole& 
 void FootTiltRecovery::reset() noexcept {
   edge_ = SoleEdge::kNone;
   time_in_tilt_ = 0.0;
-  theta_ = theta_prev_ = theta_dot_ = alpha_ref_ = alpha_min_ = alpha_max_ = {0.0, 0.0};
+  theta_ = theta_dot_ = alpha_ref_ = alpha_min_ = alpha_max_ = {0.0, 0.0};
   progress_ = 0.0;
+  returning_ = false;
+  rise_ = rise_rate_ = 0.0;
+  raised_ = false;
 }
 
 double FootTiltRecovery::pitchFromLevel(const Mat3& R) {
@@ -43,7 +49,7 @@ void FootTiltRecovery::update(const ReferenceContext& ctx) noexcept {
   const double mid = 0.5 * (sole_.toe - sole_.heel);
   if (edge_ == SoleEdge::kNone) {
     const bool triggered = ctx.previous.valid && (ctx.previous.fall_predicted ||
-                                                  ctx.previous.capture_point_margin < config_.trigger_margin);
+                                                  ctx.previous.capture_point_margin < cop_margin_ + config_.trigger_margin);
     progress_ = std::clamp((along - mid) / ((along >= mid ? sole_.toe : -sole_.heel) - mid), 0.0, 1.0);
     // the edge the capture point lies beyond (sagittal: ahead of or behind the soles more than beside them)
     const Vec2 d = ctx.previous.capture_point - centre;
@@ -56,7 +62,7 @@ void FootTiltRecovery::update(const ReferenceContext& ctx) noexcept {
     if (!triggered || out_along <= 0.0 || out_along < out_lat) return;
     edge_ = d_along > 0.0 ? SoleEdge::kToe : SoleEdge::kHeel;
     time_in_tilt_ = 0.0;
-    for (int k = 0; k < 2; ++k) theta_prev_[k] = theta_[k] = 0.0;
+    returning_ = false;
   }
   const double s = edge_ == SoleEdge::kToe ? 1.0 : -1.0;
   const double x_edge = edge_ == SoleEdge::kToe ? sole_.toe : -sole_.heel;
@@ -69,15 +75,24 @@ void FootTiltRecovery::update(const ReferenceContext& ctx) noexcept {
   const double inertia = mass_ * r2;
   const double th = config_.tilt_threshold;
   const double kd = kd_ > 0.0 ? kd_ : 2.0 * std::sqrt(3.0 * kp_ * th * th * inertia) / th;
+  // the tilt law: θ_d until the CoM turns back from the edge (and its capture point is inside), then flat
+  if (!returning_ && time_in_tilt_ >= config_.min_tilt_time && s * v_along < 0.0 &&
+      ctx.previous.capture_point_margin > 0.0)
+    returning_ = true;
+  const double theta_d = returning_ ? 0.0 : (config_.target_tilt > 0.0 ? config_.target_tilt : 0.5 * th);
+  const double height = std::max(ctx.p_com_world.z() - p_edge.z(), 1e-2);
+  const double wt = config_.tilt_bandwidth > 0.0 ? config_.tilt_bandwidth : 3.0 * std::sqrt(gravity_ / height);
   bool flat = true;
+  double mean = 0.0, mean_rate = 0.0;
   for (int k = 0; k < 2; ++k) {
     const double theta = s * pitchFromLevel(ctx.R_sole_world[k]);
-    theta_dot_[k] = (theta - theta_prev_[k]) / ctx.dt;
-    theta_prev_[k] = theta;
+    // the foot's pitch rate about its y axis from the estimated sole angular velocity (sign as θ)
+    theta_dot_[k] = s * ctx.omega_sole_world[k].dot(ctx.R_sole_world[k].col(1));
     theta_[k] = theta;
     const double t = std::max(theta, 0.0);
     const double tau = -kp_ * t * t * t - (t > 0.0 && theta_dot_[k] > 0.0 ? t * kd * theta_dot_[k] : 0.0);
-    alpha_ref_[k] = std::isfinite(tau) ? s * tau / inertia : 0.0;
+    const double law = wt * wt * (theta_d - theta) - 2.0 * wt * theta_dot_[k];
+    alpha_ref_[k] = std::isfinite(tau) && std::isfinite(law) ? s * (law + tau / inertia) : 0.0;
     // θ stays in [0, θ_th] over the horizon at constant tilt acceleration a_t = s α
     const double T = config_.stopper_horizon;
     const double a_hi = 2.0 * (th - theta - theta_dot_[k] * T) / (T * T);
@@ -85,15 +100,36 @@ void FootTiltRecovery::update(const ReferenceContext& ctx) noexcept {
     alpha_min_[k] = s > 0.0 ? a_lo : -a_hi;
     alpha_max_[k] = s > 0.0 ? a_hi : -a_lo;
     flat = flat && theta < config_.release_tilt;
+    mean += 0.5 * t;
+    mean_rate += 0.5 * (t > 0.0 ? theta_dot_[k] : 0.0);
   }
-  if (flat && time_in_tilt_ >= config_.min_tilt_time && s * v_along < 0.0 && ctx.previous.capture_point_margin > 0.0) {
+  // the body rises with the feet (the virtual pendulum elongated over the edge, §II-B Fig. 2c)
+  const double lever = std::abs(x_edge);
+  rise_ = lever * std::sin(mean);
+  rise_rate_ = lever * std::cos(mean) * mean_rate;
+  if (returning_ && flat) {
     edge_ = SoleEdge::kNone;
     alpha_ref_ = {0.0, 0.0};
+    rise_ = rise_rate_ = 0.0;
   }
 }
 
-void FootTiltRecovery::apply(WbcReferences& ref) const noexcept {
+void FootTiltRecovery::apply(WbcReferences& ref) noexcept {
   if (!config_.enabled) return;
+  // the CoM height reference rises with the ankles while tilting, and is given back flat
+  if (edge_ == SoleEdge::kNone && raised_) {
+    ref.p_com.z() = z_stand_;
+    ref.v_com.z() = vz_stand_;
+    raised_ = false;
+  } else if (edge_ != SoleEdge::kNone) {
+    if (!raised_) {
+      z_stand_ = ref.p_com.z();
+      vz_stand_ = ref.v_com.z();
+      raised_ = true;
+    }
+    ref.p_com.z() = z_stand_ + rise_;
+    ref.v_com.z() = vz_stand_ + rise_rate_;
+  }
   ref.tilt_edge = {edge_, edge_};
   ref.tilt_acceleration_ref = edge_ == SoleEdge::kNone ? std::array<double, 2>{{0.0, 0.0}} : alpha_ref_;
   if (edge_ != SoleEdge::kNone) {

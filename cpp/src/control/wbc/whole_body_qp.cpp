@@ -103,13 +103,22 @@ void contactRows(const WbcConfig& c, const Mat3& R, const TiltPivot* pivot, doub
   hi.head<4>().setConstant(-mu * c.friction_force_margin);  // |f_t| ≤ μ (f_z − margin)
   lo[10] = c.min_normal_force;
   hi[10] = std::max(c.min_normal_force, f_max);
-  if (pivot) {  // line contact: aᵀτ − (a × d)ᵀ f = 0 (the wrench's moment about the edge)
+  if (pivot) {
+    // Line contact: the moments about the edge point, τ_e = τ − d × f (u·τ_e = uᵀτ − (u × d)ᵀ f),
+    // on the contact frame's axes (level ground: a foot's roll or yaw would otherwise let roll and
+    // yaw moments enter its pitch row, which the QP exploits with internal forces). The pitch
+    // moment about the edge is 0 (the CoP on the edge); CoP across the sole and yaw as flat.
+    const auto about_edge = [&](int row, const Vec3& u) { Ck.block<1, 3>(row, 0) -= u.cross(pivot->d).transpose(); };
     Ck.row(4).setZero();
-    Ck.block<1, 3>(4, 3) = pivot->a.transpose();
-    Ck.block<1, 3>(4, 0) = -pivot->a.cross(pivot->d).transpose();
+    Ck.block<1, 3>(4, 3) = ey;
+    about_edge(4, R.col(1));
     lo[4] = 0.0;
     Ck.row(5).setZero();
     hi[5] = kInf;
+    about_edge(6, R.col(0));
+    about_edge(7, -R.col(0));
+    about_edge(8, R.col(2));
+    about_edge(9, -R.col(2));
   }
 }
 

@@ -27,6 +27,7 @@ struct ReferenceContext {
   std::array<Vec3, 2> ft_torque_sole{{Vec3::Zero(), Vec3::Zero()}};
   std::array<Vec3, 2> p_sole_world{{Vec3::Zero(), Vec3::Zero()}};  ///< estimated sole-frame origins [m]
   std::array<Mat3, 2> R_sole_world{{Mat3::Identity(), Mat3::Identity()}};
+  std::array<Vec3, 2> omega_sole_world{{Vec3::Zero(), Vec3::Zero()}};  ///< estimated sole angular velocities, world [rad/s]
   Vec3 p_com_world{Vec3::Zero()};                     ///< estimated CoM [m]
   Vec3 v_com_world{Vec3::Zero()};                     ///< [m/s]
   /// The WBC's centroidal angular-momentum rate of the previous tick, about the
