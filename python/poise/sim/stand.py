@@ -241,6 +241,18 @@ def support_polygon(xml: str, qpos) -> np.ndarray:
     return np.array(corners)
 
 
+def _save_figure(fig, ax, c: dict, path: pathlib.Path) -> str:
+    """Time axes labelled, the pushes shaded, `fig` written to `path` and closed; returns the file's name."""
+    import matplotlib.pyplot as plt
+
+    for axx in ax.ravel():
+        axx.set_xlabel("t [s]")
+        _push_windows(axx, c)
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path.name
+
+
 def _plot_push(c: dict, result: StandResult, path: pathlib.Path) -> str:
     """The sagittal push recovery (the figure of Active Control of Under-actuated Foot Tilting, §IV Fig. 8):
     the measured CoP on the soles against their toe and heel edges, the capture point and the CoM, each
@@ -288,12 +300,7 @@ def _plot_push(c: dict, result: StandResult, path: pathlib.Path) -> str:
     ax[1, 1].set_title("body pitch")
     ax[1, 1].legend(fontsize=8, loc="upper left")
     ax11.legend(fontsize=8, loc="upper right")
-    for axx in ax.ravel():
-        axx.set_xlabel("t [s]")
-        _push_windows(axx, c)
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    return path.name
+    return _save_figure(fig, ax, c, path)
 
 
 def _plot_wrench(c: dict, result: StandResult, path: pathlib.Path) -> str:
@@ -331,9 +338,4 @@ def _plot_wrench(c: dict, result: StandResult, path: pathlib.Path) -> str:
     ax[1, 0].set_ylabel("N·m")
     ax[1, 0].set_title("left leg motor torque commands")
     ax[1, 0].legend(fontsize=7, ncol=2)
-    for axx in ax.ravel():
-        axx.set_xlabel("t [s]")
-        _push_windows(axx, c)
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    return path.name
+    return _save_figure(fig, ax, c, path)

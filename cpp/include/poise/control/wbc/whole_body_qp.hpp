@@ -201,7 +201,9 @@ struct WbcConfig {
   /// Size the QP for foot tilting (two more variables, α_left and α_right);
   /// false: WbcReferences::tilt_edge is ignored, every contact stays flat.
   bool foot_tilting{false};
-  double w_tilt{1.0};                ///< weight of the tilt task α_k = tilt_acceleration_ref[k]
+  /// weight of the tilt task α_k = tilt_acceleration_ref[k]; a tenth of w_com's default, so that a tilt
+  /// law holds its target against the CoM task (at 1 the feet of a pushed robot reached a quarter of it)
+  double w_tilt{10.0};
 
   template <class V>
   static void fields(V& v) {
