@@ -1,16 +1,19 @@
 #!/usr/bin/env python3
 """Runs poise's headline scenarios and writes the documentation's results page.
 
-    python docs/results.py --out docs/results.md [--push-step 1.0] [--walk-duration 20]
+    python docs/results.py --out docs/results.md [--push-step 1.0] [--walk-duration 20] [--studies DIR] [--workers 2]
 
 Runs, one after the other (each a `poise` command or `bench/run.py`, as a user
 would type it): a standing run pushed with 20 N·s forward, the forward push
 search, a 20 s walk at 0.48 m/s, every other robot's 0.3 m/s walk and pushed
 stand (pa45's variants; G1 and TALOS from example-robot-data through `poise
-robot init`), and the WBC / controller timing figures. Every
-number on the page comes from these runs; the page names each command, the
-commit and the date. It takes minutes: a developer runs it and commits the
-page (the test command does not).
+robot init`), the momentum-coordination study (bench/studies/momentum_coordination:
+`poise sweep` per spec, `poise compare` per sweep), and the WBC / controller
+timing figures. Every number on the page comes from these runs; the page names
+each command, the commit and the date. It takes minutes, and about an hour on
+2 cores for the study's sweeps when --studies holds none of them yet (they
+resume from there): a developer runs it and commits the page (the test command
+does not).
 """
 from __future__ import annotations
 
@@ -189,6 +192,111 @@ def robots_section(tmp: pathlib.Path, duration: float) -> list:
             "at half the robot's ankle-only bound (`poise robot show`).", "", *rows, ""]
 
 
+#: the momentum-coordination study (issue 26): its sweep specs in the page's order, each with the parameters its
+#: tables are split by (the others are pooled, each run paired on them)
+MC_STUDY = ROOT / "bench" / "studies" / "momentum_coordination"
+MC_SPECS = (("walk_048", ()), ("walk_push_forward", ("push_impulse",)), ("walk_push_left", ("push_impulse",)),
+            ("narrow_sole", ()), ("walk_fast", ()), ("stand_push_limit", ("push_direction",)))
+#: the arms (momentum_coordination, angular_momentum_weight_scale) and their names; the baseline is today's off
+MC_ARMS = {("true", "1"): "on", ("false", "1"): "off (damping only)", ("false", "0"): "angular-momentum task off",
+           ("true", "0"): "on, angular-momentum task off"}
+MC_BASELINE = ("false", "1")
+#: figures where a larger value is better (the rest: smaller is better)
+LARGER_IS_BETTER = ("max_impulse_Ns", "min_capture_point_margin_m")
+
+
+def _spec_comment(path: pathlib.Path) -> str:
+    """The spec file's leading comment, as one paragraph."""
+    lines = []
+    for line in path.read_text().splitlines():
+        if not line.startswith("#"):
+            break
+        lines.append(line.lstrip("#").strip())
+    return " ".join(lines)
+
+
+def _arm_options() -> list:
+    out = ["--by", "momentum_coordination", "--by", "angular_momentum_weight_scale",
+           "--baseline", f"momentum_coordination={MC_BASELINE[0]}",
+           "--baseline", f"angular_momentum_weight_scale={MC_BASELINE[1]}"]
+    for values, name in MC_ARMS.items():
+        out += ["--label", f"{','.join(values)}={name}"]
+    return out
+
+
+def _verdict(table: dict) -> str:
+    """Which arms differ from the baseline where a paired 95 % interval excludes 0, and in which direction."""
+    parts = []
+    for arm in table["arms"]:
+        if "differences" not in arm:
+            continue
+        key = ("true" if arm["arm"]["momentum_coordination"] else "false",
+               f"{arm['arm']['angular_momentum_weight_scale']:g}")
+        better, worse = [], []
+        for m, d in arm["differences"].items():
+            if d["low"] is None or d["high"] is None or d["low"] <= 0.0 <= d["high"]:
+                continue
+            larger = d["low"] > 0.0
+            (better if larger == (m in LARGER_IS_BETTER) else worse).append(m)
+        falls = ""
+        if arm.get("fell_only_here") is not None and (arm["fell_only_here"] or arm["fell_only_in_baseline"]):
+            falls = f"; fell in {arm['fell_only_here']} pairs where the baseline stood, stood in " \
+                    f"{arm['fell_only_in_baseline']} where it fell"
+        what = (("better in " + ", ".join(better)) if better else "") + \
+            ("; " if better and worse else "") + (("worse in " + ", ".join(worse)) if worse else "")
+        if not any(d["n"] for d in arm["differences"].values()):
+            what = "no pair where both stood"
+        parts.append(f"{MC_ARMS[key]}: {what or 'no paired difference excludes 0'}{falls}")
+    return "Against " + MC_ARMS[MC_BASELINE] + " — " + "; ".join(parts) + "."
+
+
+def _run_text(argv: list, shown: str) -> str:
+    p = subprocess.run(argv, cwd=ROOT, capture_output=True, text=True)
+    if p.returncode != 0:
+        raise RuntimeError(f"`{shown}` exited with {p.returncode}:\n{p.stderr[-3000:]}")
+    return p.stdout
+
+
+def momentum_study_section(studies: pathlib.Path, workers: int) -> list:
+    """The momentum-coordination study: each spec swept into studies/<name> (resumed if there), then compared."""
+    import pyarrow.parquet as pq
+
+    out = ["## Momentum coordination, measured", "",
+           "Protocol (issue 26; the study is data: `bench/studies/momentum_coordination/*.yaml`): each scenario "
+           "runs every sensor-noise seed (and push) in four arms — momentum coordination on; off, the damping "
+           "only (l̇_ref = −K_l·l, today's comparison baseline); the WBC's angular-momentum task off "
+           "(`angular_momentum_weight_scale: 0`, momentum coordination off); and on with the task off (stage 3's "
+           "joint-velocity references alone). `poise compare` gives each arm's mean with a 95 % percentile-"
+           "bootstrap interval (10 000 resamples, fixed seed) over the runs that did not fall, the fall rate with "
+           "a Wilson interval, and the **paired** difference against the off arm: runs with the same seed, push "
+           "and phase, so the difference is the arm's and not the seed's. CoM std is the CoM's deviation from its "
+           "reference, the ZMP maximum the largest ZMP tracking error in single support, both over the steady "
+           "part of the walk including any push ([what they mean](concepts/walking.md#what-a-walk-reports)). "
+           "A fallen run's figures are left out; a pair where only one run fell is counted as discordant.", ""]
+    for name, split in MC_SPECS:
+        spec = MC_STUDY / f"{name}.yaml"
+        folder = studies / name
+        shown_spec = spec.relative_to(ROOT)
+        sweep_args = ["sweep", str(spec), "--out", str(folder), "--workers", str(workers), "--no-progress"]
+        result, _, _ = _poise(sweep_args)
+        compare_args = ["compare", str(folder), *_arm_options()] + [a for s in split for a in ("--split", s)]
+        shown = f"poise sweep {shown_spec} --out out/{name} --workers {workers}"
+        shown_compare = "poise compare out/" + name + " " + " ".join(shlex.quote(a) for a in compare_args[2:])
+        text = _run_text([sys.executable, "-m", "poise.cli", *compare_args], shown_compare)
+        tables = json.loads(_run_text([sys.executable, "-m", "poise.cli", *compare_args, "--json"],
+                                      shown_compare + " --json"))
+        runs = pq.read_table(folder / "runs.parquet", columns=["wall_s"]).column("wall_s").to_pylist()
+        out += [f"### {name}", "", "```bash", shown, shown_compare, "```", "",
+                f"{result['ok']} runs ok, {result['errors']} errors; {sum(runs) / 60:.0f} min of run time summed "
+                f"over the runs ({workers} workers). {_spec_comment(spec)}", "",
+                text.replace("### ", "#### ").strip(), ""]
+        for t in tables:
+            where = ", ".join(f"{k} = {v:g}" if isinstance(v, float) else f"{k} = {v}" for k, v in t["split"].items())
+            out += [f"- {where + ': ' if where else ''}{_verdict(t)}"]
+        out.append("")
+    return out
+
+
 def timing_section() -> list:
     shown = "python bench/run.py wbc controller --json"
     lines, wall = _run([sys.executable, str(ROOT / "bench" / "run.py"), "wbc", "controller", "--json"], shown)
@@ -226,6 +334,11 @@ def main(argv=None) -> int:
     p.add_argument("--out", default=str(ROOT / "docs" / "results.md"))
     p.add_argument("--push-step", type=float, default=1.0, help="scan step of the push search [N·s] (default 1)")
     p.add_argument("--walk-duration", type=float, default=20.0, help="simulated seconds of the walk (default 20)")
+    p.add_argument("--studies", default=str(ROOT / "build" / "studies" / "momentum_coordination"),
+                   help="the momentum-coordination study's sweep folders: a sweep there resumes, so a second run "
+                        "of this script reuses it (delete it after a controller change; default "
+                        "build/studies/momentum_coordination)")
+    p.add_argument("--workers", type=int, default=2, help="the study's sweep workers (default 2)")
     a = p.parse_args(argv)
     commit = _git("rev-parse", "--short=12", "HEAD") or "unknown"
     dirty = bool(_git("status", "--porcelain", "--untracked-files=no"))
@@ -234,7 +347,8 @@ def main(argv=None) -> int:
     with tempfile.TemporaryDirectory() as tmp:
         body = [*stand_section(pathlib.Path(tmp)), *push_section(a.push_step),
                 *walk_section(pathlib.Path(tmp), a.walk_duration),
-                *robots_section(pathlib.Path(tmp), a.walk_duration), *timing_section()]
+                *robots_section(pathlib.Path(tmp), a.walk_duration),
+                *momentum_study_section(pathlib.Path(a.studies), a.workers), *timing_section()]
     total = time.perf_counter() - t0
     cpu = platform.processor() or platform.machine()
     head = ["# Results", "",

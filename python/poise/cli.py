@@ -291,6 +291,42 @@ def _bench_push(args) -> int:
     return 0
 
 
+def _compare(args) -> int:
+    from .sweep import comparison
+
+    try:
+        rows, meta = comparison.read_sweep(args.dir)
+        comparison.check_columns([r for r in rows if r.get("status") == "ok"], args.by, "by")
+        baseline = {}
+        for item in args.baseline:
+            name, sep, text = item.partition("=")
+            if not sep:
+                raise ValueError(f"--baseline {item}: expected NAME=VALUE")
+            baseline[name] = comparison.parse_value(text, name, rows, option="--baseline")
+        labels = {}
+        for item in args.label:
+            values, sep, name = item.partition("=")
+            texts = values.split(",")
+            if not sep or not name or len(texts) != len(args.by):
+                raise ValueError(f"--label {item}: expected VALUE[,VALUE...]=NAME, one value per --by "
+                                 f"({', '.join(args.by)})")
+            labels[tuple(comparison.parse_value(t, n, rows, option="--label") for t, n in zip(texts, args.by))] = name
+        tables = comparison.compare(rows, by=args.by, baseline=baseline, metrics=args.metric or None,
+                                    parameters=list(meta.get("units", {})) or None, split=args.split,
+                                    scenario=meta.get("scenario"), resamples=args.resamples)
+    except ValueError as exc:
+        print(f"poise compare: {exc}", file=sys.stderr)
+        return 2
+    if args.json:
+        print(json.dumps([comparison.to_data(t) for t in tables]))
+        return 0
+    for t in tables:
+        if t.split:
+            print(f"### {comparison.split_title(t)}\n")
+        print(comparison.markdown(t, labels=labels))
+    return 0
+
+
 def _sweep(args) -> int:
     from . import sweep
 
@@ -622,6 +658,25 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--retry-errors", action="store_true", help="on resume, run the error rows again")
     sw.add_argument("--no-progress", action="store_true", help="no progress bar")
     sw.set_defaults(func=_sweep)
+    cmp_ = sub.add_parser("compare", help="a sweep's arms compared: per arm the mean and 95 % interval of its "
+                                          "figures and its fall rate, and the paired difference against a "
+                                          "baseline arm (runs matched on every other parameter)")
+    cmp_.add_argument("dir", metavar="DIR", help="a poise sweep output folder (its runs.parquet)")
+    cmp_.add_argument("--by", action="append", required=True, metavar="NAME",
+                      help="a parameter whose values make the arms; repeatable (the arms: their combinations)")
+    cmp_.add_argument("--baseline", action="append", required=True, metavar="NAME=VALUE",
+                      help="the baseline arm's value of each --by parameter; repeatable")
+    cmp_.add_argument("--metric", action="append", default=[], metavar="COLUMN",
+                      help="a figure to compare; repeatable (default: the scenario's, e.g. a walk's com_std_*_mm "
+                           "and zmp_err_max_*_mm)")
+    cmp_.add_argument("--split", action="append", default=[], metavar="NAME",
+                      help="one table per value of this parameter instead of pooling them; repeatable")
+    cmp_.add_argument("--label", action="append", default=[], metavar="VALUE[,VALUE...]=NAME",
+                      help="a name for the arm with these --by values (in --by order) in the tables; repeatable")
+    cmp_.add_argument("--resamples", type=int, default=10_000,
+                      help="bootstrap resamples of each interval (default 10000, fixed seed)")
+    cmp_.add_argument("--json", action="store_true", help="JSON instead of Markdown tables")
+    cmp_.set_defaults(func=_compare)
     lg = sub.add_parser("log", help="a run's log in other formats")
     lg_sub = lg.add_subparsers(dest="log_command", required=True)
     lx = lg_sub.add_parser("export", help="export a poise sim stand / walk run (its log.parquet and "

@@ -61,23 +61,41 @@ def make_robot(desc, *, sensor_noise: bool = True, noise_scale: float = 1.0, lat
     return _core.MujocoRobot(opts), opts
 
 
-def controller_config(desc, robot, config=None, *, momentum_coordination: bool = True):
+def controller_config(desc, robot, config=None, *, momentum_coordination: bool = True,
+                      angular_momentum_weight_scale: float = 1.0):
     """(BalanceControllerConfig, source text): the robot's defaults, a YAML path over them
     (poise.config.load_config) or a BalanceControllerConfig; momentum_coordination=False switches it off over
-    whatever the config says."""
+    whatever the config says. angular_momentum_weight_scale: factor on the WBC's angular-momentum task weight,
+    the one it runs with either way (wbc.w_angular_momentum, and momentum.wbc_angular_momentum_weight while
+    momentum coordination is on); 0 switches the task off."""
     config_source = f"{desc.name} defaults"
     if config is None:
         cfg = desc.balance_controller_config(robot.actuator_names)
     elif isinstance(config, (str, pathlib.Path)):
         from ..config import load_config
         cfg, config_source = load_config(config, robot.actuator_names, robot=desc), str(config)
-    else:
-        cfg, config_source = config, "BalanceControllerConfig object"
+    else:  # a copy: the switches below scale and set fields, and a push search passes one object to every trial
+        from ..config import read_mapping
+        config_source = "BalanceControllerConfig object"
+        cfg = read_mapping(config, {}, config_source, validate=False)
     if not momentum_coordination:
         mc = cfg.momentum
         mc.enabled = False
         cfg.momentum = mc
+    if angular_momentum_weight_scale != 1.0:
+        if not (math.isfinite(angular_momentum_weight_scale) and angular_momentum_weight_scale >= 0.0):
+            raise ValueError(f"angular_momentum_weight_scale = {angular_momentum_weight_scale}: expected a finite "
+                             f"number >= 0")
+        w, mc = cfg.wbc, cfg.momentum
+        w.w_angular_momentum *= angular_momentum_weight_scale
+        mc.wbc_angular_momentum_weight *= angular_momentum_weight_scale
+        cfg.wbc, cfg.momentum = w, mc
     return cfg, config_source
+
+
+def angular_momentum_weight(cfg) -> float:
+    """The weight the WBC's angular-momentum task runs with under `cfg` (BalanceController's rule)."""
+    return float(cfg.momentum.wbc_angular_momentum_weight if cfg.momentum.enabled else cfg.wbc.w_angular_momentum)
 
 
 def fall_criteria_text(fall) -> str:
@@ -86,18 +104,21 @@ def fall_criteria_text(fall) -> str:
 
 
 def run_stand(duration: float, pushes=(), *, robot="pa45", sensor_noise: bool = True, noise_scale: float = 1.0,
-              latency_ticks: int = 0, seed: int = 1, config=None, momentum_coordination: bool = True) -> StandResult:
+              latency_ticks: int = 0, seed: int = 1, config=None, momentum_coordination: bool = True,
+              angular_momentum_weight_scale: float = 1.0) -> StandResult:
     """robot: a built-in name, a robot.yaml path or a poise.robots.Robot.
     noise_scale: factor on the sensor noise (make_robot); latency_ticks: sensor-to-command latency [ticks].
     config: None (the robot's defaults), a YAML path (poise.config.load_config) or a BalanceControllerConfig.
-    momentum_coordination=False switches it off over whatever the config says (the comparison baseline)."""
+    momentum_coordination=False switches it off over whatever the config says (the comparison baseline);
+    angular_momentum_weight_scale: factor on the WBC's angular-momentum task weight (controller_config)."""
     if not duration > 0:
         raise ValueError(f"duration = {duration}: expected > 0 s")
     desc = load_robot(robot)
     robot, opts = make_robot(desc, sensor_noise=sensor_noise, noise_scale=noise_scale, latency_ticks=latency_ticks,
                              seed=seed)
     model = desc.control_model()
-    cfg, config_source = controller_config(desc, robot, config, momentum_coordination=momentum_coordination)
+    cfg, config_source = controller_config(desc, robot, config, momentum_coordination=momentum_coordination,
+                                           angular_momentum_weight_scale=angular_momentum_weight_scale)
     controller = _core.BalanceController(model, cfg)
     fall = desc.fall_criteria()
     sim = desc.closed_loop(robot, controller)
@@ -132,6 +153,7 @@ def run_stand(duration: float, pushes=(), *, robot="pa45", sensor_noise: bool = 
         "latency_ticks": latency_ticks,
         "config": config_source,
         "momentum_coordination": bool(cfg.momentum.enabled),
+        "angular_momentum_weight": angular_momentum_weight(cfg),
     }
     return StandResult(summary, log, list(robot.actuator_names), opts.xml)
 

@@ -53,7 +53,7 @@ import numpy as np
 from .. import _core
 from ..mpc import MpcScheduler, WalkCommand
 from ..robots import WalkingParameters, load_robot
-from .stand import controller_config, fall_criteria_text, make_robot
+from .stand import angular_momentum_weight, controller_config, fall_criteria_text, make_robot
 
 
 def _joint_axes_world(robot, joints) -> dict:
@@ -195,7 +195,7 @@ class WalkResult:
 
 def run_walk(speed: float, duration: float, *, robot="pa45", lateral: float = 0.0, yaw_rate: float = 0.0, pushes=(),
              sensor_noise: bool = True, noise_scale: float = 1.0, latency_ticks: int = 0, seed: int = 1,
-             config=None, momentum_coordination: bool = True,
+             config=None, momentum_coordination: bool = True, angular_momentum_weight_scale: float = 1.0,
              mpc_period: float = 0.01, start_at: float = 0.5, stop_at: float | None = None,
              steady_after: float = 2.0, state_feedback: float = 0.0, liftoff_feedback: float | None = None,
              min_touchdown_fraction: float = 1.0, zmp_compensation: float = 0.0,
@@ -205,8 +205,9 @@ def run_walk(speed: float, duration: float, *, robot="pa45", lateral: float = 0.
     yaw_rate [rad/s] for `duration` simulated seconds (start command at `start_at`, optional stop command at
     `stop_at`). Keyword arguments named as WalkingParameters fields (single_support, com_lowering, arm_swing, …;
     None: the robot's) override the robot's walking parameters. command_changes: (time [s], WalkCommand) pairs,
-    each set at that time. noise_scale, latency_ticks: the sensor model's (poise.sim.stand.make_robot). See the
-    module docstring for the figures."""
+    each set at that time. noise_scale, latency_ticks: the sensor model's (poise.sim.stand.make_robot);
+    config, momentum_coordination, angular_momentum_weight_scale: the controller's (poise.sim.stand.
+    controller_config). See the module docstring for the figures."""
     for name, v in (("speed", speed), ("lateral", lateral), ("yaw_rate", yaw_rate)):
         if not math.isfinite(v):
             raise ValueError(f"{name} = {v}: expected a finite number")
@@ -225,7 +226,8 @@ def run_walk(speed: float, duration: float, *, robot="pa45", lateral: float = 0.
             setattr(params, key, tuple(value) if isinstance(value, (list, tuple)) else float(value))
     robot, opts = make_robot(desc, sensor_noise=sensor_noise, noise_scale=noise_scale, latency_ticks=latency_ticks,
                              seed=seed)
-    cfg, config_source = controller_config(desc, robot, config, momentum_coordination=momentum_coordination)
+    cfg, config_source = controller_config(desc, robot, config, momentum_coordination=momentum_coordination,
+                                           angular_momentum_weight_scale=angular_momentum_weight_scale)
     wcfg = walking_reference_config(desc, cfg, params, min_touchdown_fraction=min_touchdown_fraction,
                                     zmp_compensation=zmp_compensation, compensation_cutoff=compensation_cutoff,
                                     compensation_max_acceleration=compensation_max_acceleration)
@@ -314,6 +316,7 @@ def run_walk(speed: float, duration: float, *, robot="pa45", lateral: float = 0.
         "latency_ticks": latency_ticks,
         "config": config_source,
         "momentum_coordination": bool(cfg.momentum.enabled),
+        "angular_momentum_weight": angular_momentum_weight(cfg),
     }
     summary.update(walking_figures(_core.closed_loop_log_arrays(log), mass=robot.total_mass,
                                    height=desc.standing_height, speed_cmd=speed, start_at=start_at,

@@ -8,6 +8,7 @@ Ray cluster, into one Parquet table and one HTML report.
     table.py         DIR/runs.parquet, rewritten as runs finish (resume)
     session.py       run_sweep: resume, run with a progress bar, write sweep.json and the report
     report.py        DIR/report.html, self-contained
+    comparison.py    poise compare: a sweep's arms, their 95 % intervals, paired differences vs a baseline arm
 
     from poise.sweep import ProcessPool, load_spec, run_sweep
     run_sweep(load_spec("sweep.yaml"), "out/sweep", ProcessPool(workers=2))

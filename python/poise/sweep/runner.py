@@ -17,7 +17,7 @@ from .spec import SweepSpec
 
 #: summary keys that echo a run's inputs rather than measure it (the row has the parameters already)
 ECHOES = {"robot", "robot_file", "config", "fall_criteria", "sensor_noise", "noise_scale", "latency_ticks",
-          "momentum_coordination", "duration_s", "pushes", "command", "outputs", "command_limits",
+          "momentum_coordination", "angular_momentum_weight", "duration_s", "pushes", "command", "outputs", "command_limits",
           "reachable_command", "walking_weight_scales", "walking_com_gain_scales", "swing_landing",
           "arm_swing_rad_per_m", "steady_window_s"}
 #: unit suffixes of summary keys: a list's axis goes before them (zmp_err_max_mm [x, y] → zmp_err_max_x_mm)
@@ -42,7 +42,8 @@ def run_one(task: Task) -> dict:
     robot = robot_for(spec.robot, perturbation_of(spec, p), pathlib.Path(task.out) / "robots")
     stand = dict(robot=robot, sensor_noise=p["noise_scale"] > 0, noise_scale=p["noise_scale"],
                  latency_ticks=int(round(1e-3 * p["latency_ms"] / robot.sim_timestep)), config=spec.config,
-                 momentum_coordination=p["momentum_coordination"])
+                 momentum_coordination=p["momentum_coordination"],
+                 angular_momentum_weight_scale=p["angular_momentum_weight_scale"])
     figures = SCENARIO_RUNS[spec.scenario](spec, p, stand)
     return {"run_id": task.run_id, "status": "ok", "error": None, "started_at": started,
             "wall_s": time.perf_counter() - t0, "robot_file": str(robot.path), **p, **figures}

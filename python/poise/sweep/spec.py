@@ -113,6 +113,9 @@ PARAMETERS = {p.name: p for p in (
               low=0.0),
     Parameter("noise_seed", "integer", "", "the sensor noise's seed", low=0),
     Parameter("momentum_coordination", "flag", "", "momentum coordination on (true) or off (false: damping only)"),
+    Parameter("angular_momentum_weight_scale", "number", "", "factor on the WBC's angular-momentum task weight, "
+              "the one it runs with (wbc.w_angular_momentum; momentum.wbc_angular_momentum_weight while momentum "
+              "coordination is on); 0: the task off", low=0.0, high=100.0),
     Parameter("push_impulse", "number", "N·s", "the pelvis push's impulse (a 0.1 s push)", ("push", "walk"),
               low=0.0),
     Parameter("push_direction", "choice", "", "the push's direction", ("push", "push_limit", "walk"),
@@ -351,7 +354,7 @@ def parameter_defaults(robot, scenario: str) -> dict:
 
     d = {"mass_scale": 1.0, "com_offset_x": 0.0, "com_offset_y": 0.0, "com_offset_z": 0.0, "inertia_scale": 1.0,
          "friction": sole_friction(robot), "torque_limit_scale": 1.0, "noise_scale": 1.0, "latency_ms": 0.0,
-         "noise_seed": 1, "momentum_coordination": True, "push_impulse": 0.0, "push_direction": DIRECTIONS[0],
+         "noise_seed": 1, "momentum_coordination": True, "angular_momentum_weight_scale": 1.0, "push_impulse": 0.0, "push_direction": DIRECTIONS[0],
          "push_time": push.PUSH_START, "speed": 0.0}
     return {n: v for n, v in d.items() if scenario in PARAMETERS[n].scenarios}
 
