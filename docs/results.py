@@ -8,7 +8,9 @@ would type it): a standing run pushed with 20 N·s forward, the forward and back
 searches under each push-recovery strategy, a 20 s walk at 0.48 m/s, every other robot's 0.3 m/s walk and pushed
 stand (pa45's variants; G1 and TALOS from example-robot-data through `poise
 robot init`), the momentum-coordination study (bench/studies/momentum_coordination:
-`poise sweep` per spec, `poise compare` per sweep), and the WBC / controller
+`poise sweep` per spec, `poise compare` per sweep), the robustness sweeps
+(bench/studies/robustness: pa45 and pa45-small, standing pushed and walking, over
+robots that differ from their model), and the WBC / controller
 timing figures. Every number on the page comes from these runs; the page names
 each command, the commit and the date. It takes minutes, and about an hour on
 2 cores for the study's sweeps when --studies holds none of them yet (they
@@ -308,6 +310,47 @@ def momentum_study_section(studies: pathlib.Path, workers: int) -> list:
     return out
 
 
+ROBUSTNESS = ROOT / "bench" / "studies" / "robustness"
+ROBUSTNESS_SPECS = ("stand_push_pa45", "walk_pa45", "stand_push_pa45-small", "walk_pa45-small")
+
+
+def robustness_section(studies: pathlib.Path, workers: int) -> list:
+    """Fall rates of robots that differ from their model: each spec swept into studies/<name> (resumed if
+    there); the fall rate overall and in the lower and upper half of each varied parameter's samples."""
+    from poise.sweep.comparison import read_sweep
+    from poise.sweep.report import wilson_interval
+
+    def rate(rows):
+        k, n = sum(1 for r in rows if r["fell"]), len(rows)
+        lo, hi = wilson_interval(k, n)
+        return f"{k}/{n} ({lo:.0%}–{hi:.0%})"
+
+    out = ["## Robustness", "",
+           "The simulated robot differs from the model its controller runs on: every link's mass (±15 %, its "
+           "inertia with it), CoM (±2 cm in x and y) and inertia (±15 %), the soles' friction (0.5–1.2), the "
+           "sensors' noise (0–2 ×) and latency (0–3 ms), the actuators' torque limits (±20 %), drawn at random "
+           "(the spec's seed). Fall rates with a 95 % Wilson interval, overall and in the lower / upper half of "
+           "each parameter's samples.", ""]
+    for name in ROBUSTNESS_SPECS:
+        spec = ROBUSTNESS / f"{name}.yaml"
+        folder = studies / name
+        result, _, _ = _poise(["sweep", str(spec), "--out", str(folder), "--workers", str(workers), "--no-progress"])
+        rows, _ = read_sweep(folder)
+        ok = [r for r in rows if r["status"] == "ok"]
+        varied = [k for k in ("mass_scale", "com_offset_x", "com_offset_y", "inertia_scale", "friction",
+                              "noise_scale", "latency_ms", "torque_limit_scale") if k in ok[0]]
+        table = ["| parameter | range sampled | falls, lower half | falls, upper half |", "|---|---|---|---|"]
+        for k in varied:
+            values = sorted(r[k] for r in ok)
+            median = values[len(values) // 2]
+            table.append(f"| `{k}` | {values[0]:.3g} … {values[-1]:.3g} | "
+                         f"{rate([r for r in ok if r[k] < median])} | {rate([r for r in ok if r[k] >= median])} |")
+        out += [f"### {name}", "", "```bash", f"poise sweep {spec.relative_to(ROOT)} --out out/{name} --workers {workers}",
+                "```", "", f"{_spec_comment(spec)} {result['ok']} runs ok, {result['errors']} errors; falls "
+                f"{rate(ok)}.", "", *table, ""]
+    return out
+
+
 def timing_section() -> list:
     shown = "python bench/run.py wbc controller --json"
     lines, wall = _run([sys.executable, str(ROOT / "bench" / "run.py"), "wbc", "controller", "--json"], shown)
@@ -349,6 +392,8 @@ def main(argv=None) -> int:
                    help="the momentum-coordination study's sweep folders: a sweep there resumes, so a second run "
                         "of this script reuses it (delete it after a controller change; default "
                         "build/studies/momentum_coordination)")
+    p.add_argument("--robustness", default=str(ROOT / "build" / "studies" / "robustness"),
+                   help="the robustness sweeps' folders (resumed like --studies; default build/studies/robustness)")
     p.add_argument("--workers", type=int, default=2, help="the study's sweep workers (default 2)")
     a = p.parse_args(argv)
     commit = _git("rev-parse", "--short=12", "HEAD") or "unknown"
@@ -359,7 +404,8 @@ def main(argv=None) -> int:
         body = [*stand_section(pathlib.Path(tmp)), *push_section(a.push_step),
                 *walk_section(pathlib.Path(tmp), a.walk_duration),
                 *robots_section(pathlib.Path(tmp), a.walk_duration),
-                *momentum_study_section(pathlib.Path(a.studies), a.workers), *timing_section()]
+                *momentum_study_section(pathlib.Path(a.studies), a.workers),
+                *robustness_section(pathlib.Path(a.robustness), a.workers), *timing_section()]
     total = time.perf_counter() - t0
     cpu = platform.processor() or platform.machine()
     head = ["# Results", "",

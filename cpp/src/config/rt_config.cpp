@@ -604,7 +604,8 @@ void validateController(const Ctx& ctx, const std::string& path, const BalanceCo
              {"EkfConfig.", "ekf."},
              {"MomentumCoordinationConfig.", "momentum."},
              {"TorsoAttitudeConfig.", "torso_attitude."},
-             {"PushRecoveryConfig.", "push_recovery."}})
+             {"PushRecoveryConfig.", "push_recovery."},
+             {"FootTiltConfig.", "foot_tilt."}})
       if (msg.rfind(cpp, 0) == 0) {
         msg = top + yaml + msg.substr(std::string(cpp).size());
         break;
