@@ -218,3 +218,5 @@ def test_the_report_groups_the_falls_by_parameter():
     assert [(k, n) for _, k, n in fall_rate_groups(many, "friction")] == [(0, 4), (0, 4), (0, 4), (4, 4)]
     low, high = wilson_interval(2, 4)
     assert low < 0.5 < high and wilson_interval(0, 4)[0] == 0.0
+    # the interval holds the rate itself, at every count (a report's error bars are never negative)
+    assert all(lo <= k / n <= hi for n in range(1, 60) for k in range(n + 1) for lo, hi in [wilson_interval(k, n)])

@@ -25,14 +25,15 @@ PUSH_LIMITS = ("max_impulse_Ns", "first_fall_Ns")
 
 
 def wilson_interval(k: int, n: int, z: float = 1.96) -> tuple:
-    """95 % interval of a rate k / n (Wilson score), (low, high)."""
+    """95 % interval of a rate k / n (Wilson score), (low, high); it holds k / n also where round-off would
+    put a bound a hair inside it (k = 0 or k = n)."""
     if n == 0:
         return (math.nan, math.nan)
     p = k / n
     d = 1 + z * z / n
     c = (p + z * z / (2 * n)) / d
     h = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / d
-    return (max(0.0, c - h), min(1.0, c + h))
+    return (min(max(0.0, c - h), p), max(min(1.0, c + h), p))
 
 
 def fall_rate_groups(rows: list, name: str) -> list:
