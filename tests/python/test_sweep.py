@@ -139,8 +139,11 @@ def test_an_interrupted_sweep_resumes_without_redoing_its_finished_runs(tmp_path
     spec = write(tmp_path / "s.yaml", STAND.format(duration=1.5, masses=masses))
     out = tmp_path / "out"
     env = {**os.environ, "PYTHONPATH": os.pathsep.join(p for p in sys.path if p)}
+    # SIGINT back to its default in the child: under a runner started in the background (`cmd &` without job
+    # control) it is inherited ignored, and Python then installs no KeyboardInterrupt for it
     proc = subprocess.Popen([sys.executable, "-m", "poise.cli", "sweep", str(spec), "--out", str(out), "--workers",
-                             "1", "--no-progress"], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+                             "1", "--no-progress"], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     deadline = time.time() + 60
     while not (out / "runs.parquet").is_file() and time.time() < deadline:
         time.sleep(0.05)

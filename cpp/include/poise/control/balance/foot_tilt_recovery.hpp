@@ -100,11 +100,13 @@ class FootTiltRecovery {
 
   /// Back to flat feet. RT-safe.
   void reset() noexcept;
-  /// One tick: the trigger, the tilt measured from the sole rotations, the
-  /// stoppers and the impedance schedule. RT-safe.
+  /// One tick: the trigger, the tilt and its rate from the soles' estimated
+  /// rotations and angular velocities, the tilt law with its stoppers, the
+  /// release, the body's rise and the impedance schedule. RT-safe.
   void update(const ReferenceContext& ctx) noexcept;
-  /// Writes tilt_edge, tilt_acceleration_ref and the CoM gain factors into
-  /// `ref` (multiplying the factors already there). RT-safe.
+  /// Writes tilt_edge, the tilt acceleration's reference and bounds, the CoM
+  /// height reference raised with the ankles (given back once flat) and the
+  /// CoM gain factors (multiplying those already there) into `ref`. RT-safe.
   void apply(WbcReferences& ref) noexcept;
 
   SoleEdge edge() const { return edge_; }            ///< kNone: flat feet
