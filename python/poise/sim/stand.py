@@ -263,6 +263,12 @@ def support_polygon(xml: str, qpos) -> np.ndarray:
     return np.array(corners)
 
 
+def _initial_support(result: StandResult):
+    """The support polygon of the run's first logged frame (support_polygon), None if no frame was logged."""
+    frames = _core.closed_loop_log_arrays(result.log)["qpos_frames"]
+    return support_polygon(result.xml, frames[:, 0]) if frames.shape[1] else None
+
+
 def _save_figure(fig, ax, c: dict, path: pathlib.Path) -> str:
     """Time axes labelled, the pushes shaded, `fig` written to `path` and closed; returns the file's name."""
     import matplotlib.pyplot as plt
@@ -298,8 +304,7 @@ def _plot_push(c: dict, result: StandResult, path: pathlib.Path) -> str:
     ax[0, 0].legend(fontsize=8)
     ax[0, 1].plot(t, c["capture_point_x_m"], label="capture point x")
     ax[0, 1].plot(t, c["com_true_x_m"], lw=0.8, label="CoM x (true)")
-    a = _core.closed_loop_log_arrays(result.log)
-    poly = support_polygon(result.xml, a["qpos_frames"][:, 0]) if a["qpos_frames"].shape[1] else None
+    poly = _initial_support(result)
     if poly is not None:
         ax[0, 1].axhspan(poly[:, 0].min(), poly[:, 0].max(), color="tab:green", alpha=0.1, lw=0,
                          label="support polygon (flat feet)")
@@ -339,8 +344,7 @@ def _plot_wrench(c: dict, result: StandResult, path: pathlib.Path) -> str:
     ax[0, 0].set_ylabel("N")
     ax[0, 0].set_title("normal force per foot")
     ax[0, 0].legend(fontsize=8)
-    a = _core.closed_loop_log_arrays(result.log)
-    poly = support_polygon(result.xml, a["qpos_frames"][:, 0]) if a["qpos_frames"].shape[1] else None
+    poly = _initial_support(result)
     for k, (axis, name) in enumerate((("x", "forward"), ("y", "lateral"))):
         axk = ax[1, k] if k else ax[0, 1]
         axk.plot(t, c[f"zmp_{axis}_m"], label="ZMP (WBC)")

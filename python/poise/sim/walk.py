@@ -502,7 +502,7 @@ def _plot_walk(c: dict, path: pathlib.Path) -> str:
     import matplotlib.pyplot as plt
 
     from .log import GAIT_PHASE
-    from .stand import _push_windows
+    from .stand import _save_figure
 
     t = c["t_s"]
     fig, ax = plt.subplots(3, 2, figsize=(14, 10), constrained_layout=True)
@@ -528,12 +528,7 @@ def _plot_walk(c: dict, path: pathlib.Path) -> str:
     a.plot(t, c["contact_right"] + 7, lw=0.8, label="right contact (+7)")
     a.set_title("gait")
     a.legend(fontsize=8)
-    for a in ax.ravel():
-        a.set_xlabel("t [s]")
-        _push_windows(a, c)
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    return path.name
+    return _save_figure(fig, ax, c, path)
 
 
 def _plot_torques(c: dict, names, path: pathlib.Path) -> str:
