@@ -251,10 +251,11 @@ def log_page() -> str:
         rt_cfg = rt.write_rt_config(pathlib.Path(tmp) / "rt")
         from poise import _core
 
-        rt_columns = ["seq", *_core.load_rt_config(str(rt_cfg)).log_columns]
+        rt_info = _core.load_rt_config(str(rt_cfg)).log_column_info
+        rt_columns = ["seq", *(name for name, *_ in rt_info)]
     out = ["# Log columns\n",
            GENERATED.format(source="the schema of `poise.sim.log.log_columns` (a five-tick run of pa45) and "
-                                   "`RtLoop::logColumns`")]
+                                   "`RtLoop::logColumnInfo`")]
     out.append(f"`poise sim stand` and `poise sim walk` write `log.parquet`: one row per 1 kHz tick, "
                f"{len(cols)} columns standing, {len(wcols)} walking (pa45: {len(result.actuator_names)} actuators). "
                "The unit is in the name (`_m`, `_mps`, `_N`, `_Nm`, `_rad`, `_radps`, `_us`, `_s`; none: "
@@ -292,8 +293,20 @@ def log_page() -> str:
     out.append("`poise_rt` writes a binary log (`loop.log`, `--log`); `poise.rt.read_log(path)` returns it as a dict "
                "of numpy arrays, plus `dropped` (records missing from the `seq` sequence). Its columns, in order "
                "(`state` and `faults` decode with `poise.rt.STATES` and `poise.rt.FAULTS`):\n")
-    out.append(", ".join(f"`{c}`" for c in fixed) + ", then per actuator (bus order) " +
-               ", ".join(f"`{p}<name>`" for p in per_actuator) + f": {len(rt_columns)} columns for pa45.\n")
+    out.append(f"`seq` (the record's sequence number), then the columns below, then per actuator (bus order) " +
+               ", ".join(f"`{p}<name>`" for p in per_actuator) + f": {len(rt_columns)} columns for pa45. The group "
+               "is the MCAP channel a column goes to (`poise log export RT_LOG --mcap --config rt.yaml`: "
+               "`/log/<group>`; the actuators' columns: `/actuators`).\n")
+    out.append("| column | unit | group | meaning |\n|---|---|---|---|")
+    doc_of = {name: (unit, group, doc) for name, unit, group, doc in rt_info}
+    for c in fixed[1:]:
+        unit, group, doc = doc_of[c]
+        out.append(f"| {code(c)} | {cell(unit)} | {group} | {cell(doc)} |")
+    a = actuators[0]
+    for p in per_actuator:
+        unit, group, doc = doc_of[p + a]
+        out.append(f"| `{p}<name>` | {cell(unit)} | {group} | {cell(doc.replace(a + ': ', ''))} |")
+    out.append("")
     out.append("`state`: " + ", ".join(f"{i} {s}" for i, s in enumerate(rt.STATES)) + ". `faults`: bit " +
                ", ".join(f"{i} {f}" for i, f in enumerate(rt.FAULTS)) + ".\n")
     return "\n".join(out)

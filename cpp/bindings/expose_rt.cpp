@@ -4,6 +4,8 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <tuple>
+
 #include "poise/control/walking/walking_reference.hpp"
 #include "poise/planning/lipm_mpc.hpp"
 #include "poise/config/rt_config.hpp"
@@ -33,6 +35,16 @@ void expose_rt(py::module_& m) {
                              "the BalanceControllerConfig (a copy)")
       .def_property_readonly("log_columns", [](const RtConfig& c) { return rt::RtLoop::logColumns(c); },
                              "columns of poise_rt's log (after 'seq')")
+      .def_property_readonly(
+          "log_column_info",
+          [](const RtConfig& c) {
+            std::vector<std::tuple<std::string, std::string, std::string, std::string>> out;
+            for (const auto& col : rt::RtLoop::logColumnInfo(c)) out.emplace_back(col.name, col.unit, col.group, col.doc);
+            return out;
+          },
+          "(name, unit, group, doc) of each column of poise_rt's log (after 'seq'); unit '' for a code or a count")
+      .def_property_readonly("ankle_geometry", [](const RtConfig& c) { return c.robot.ankle_geometry; },
+                             "robot.ankle_geometry: [left, right] AnkleGeometry (a copy; unused by serial ankles)")
       .def_property_readonly("walking_enabled", [](const RtConfig& c) { return c.walking.enabled; })
       .def_property_readonly("walking_reference", [](const RtConfig& c) { return c.walking.reference; },
                              "walking.reference: the WalkingReferenceConfig (a copy)")

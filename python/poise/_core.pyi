@@ -4114,6 +4114,11 @@ class RtConfig:
     def actuator_names(self) -> list[str]:
         ...
     @property
+    def ankle_geometry(self) -> typing.Annotated[list[AnkleGeometry], "FixedSize(2)"]:
+        """
+        robot.ankle_geometry: [left, right] AnkleGeometry (a copy; unused by serial ankles)
+        """
+    @property
     def bus_kind(self) -> str:
         """
         'can_mit' or 'ethercat'
@@ -4135,6 +4140,11 @@ class RtConfig:
     def controller(self) -> BalanceControllerConfig:
         """
         the BalanceControllerConfig (a copy)
+        """
+    @property
+    def log_column_info(self) -> list[tuple[str, str, str, str]]:
+        """
+        (name, unit, group, doc) of each column of poise_rt's log (after 'seq'); unit '' for a code or a count
         """
     @property
     def log_columns(self) -> list[str]:

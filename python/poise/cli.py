@@ -389,13 +389,17 @@ def _sweep(args) -> int:
 
 
 def _log_export(args) -> int:
+    from .rt.mcap_export import export_rt_mcap, is_rt_log
     from .sim.mcap_export import export_mcap
 
     if not args.mcap:
         print("poise log export: nothing to do; give --mcap", file=sys.stderr)
         return 2
     try:
-        result = export_mcap(args.run, args.out, rate=args.rate, robot=args.robot, progress=not args.no_progress)
+        if is_rt_log(args.run):
+            result = export_rt_mcap(args.run, args.config, args.out, rate=args.rate, progress=not args.no_progress)
+        else:
+            result = export_mcap(args.run, args.out, rate=args.rate, robot=args.robot, progress=not args.no_progress)
     except (FileNotFoundError, ValueError) as exc:
         print(f"poise log export: {exc}", file=sys.stderr)
         return 2
@@ -715,13 +719,17 @@ def build_parser() -> argparse.ArgumentParser:
     lg = sub.add_parser("log", help="a run's log in other formats")
     lg_sub = lg.add_subparsers(dest="log_command", required=True)
     lx = lg_sub.add_parser("export", help="export a poise sim stand / walk run (its log.parquet and "
-                                          "qpos_frames.parquet) for Foxglove and PlotJuggler")
-    lx.add_argument("run", metavar="RUN", help="the run's output folder (or its log.parquet)")
+                                          "qpos_frames.parquet) or a poise_rt log for Foxglove and PlotJuggler")
+    lx.add_argument("run", metavar="RUN", help="the run's output folder (or its log.parquet), or poise_rt's log file")
     lx.add_argument("--mcap", action="store_true", help="write MCAP: /tf (foxglove.FrameTransforms), "
-                                                        "/joint_states, /log/<group> with units")
-    lx.add_argument("--out", default=None, help="the file to write (default RUN/log.mcap)")
+                                                        "/joint_states, /log/<group> with units (a poise_rt log: "
+                                                        "also /actuators)")
+    lx.add_argument("--out", default=None, help="the file to write (default RUN/log.mcap; a poise_rt log: "
+                                                "beside it, .mcap)")
+    lx.add_argument("--config", default=None, metavar="RT_YAML",
+                    help="a poise_rt log: the configuration poise_rt ran with (its model, actuators, ankles)")
     lx.add_argument("--rate", type=float, default=None, metavar="HZ",
-                    help="the /log channels' rate (default: every tick)")
+                    help="the /log channels' rate (default: every tick; a poise_rt log: every channel's)")
     lx.add_argument("--robot", default=None, metavar="ROBOT",
                     help="the model for /tf when the log does not hold its MJCF (older logs)")
     lx.add_argument("--no-progress", action="store_true", help="no progress bar")

@@ -52,25 +52,81 @@ constexpr int kFixedColumns = 60;  // columns before the per-actuator ones (see 
 
 }  // namespace
 
-std::vector<std::string> RtLoop::logColumns(const RtConfig& config) {
-  std::vector<std::string> c = {"t", "state", "faults", "read_status", "write_status", "controller_status",
-                                "wbc_status", "qp_iterations", "compute_us", "wake_us", "missing_bits", "fault_bits",
-                                "bus_lost", "bus_malformed", "bus_stale", "bus_actuator_missing", "bus_sensor_missing",
-                                "bus_nan_commands", "bus_clamped_commands", "bus_wrong_wkc", "bus_duplicate",
-                                "base_x", "base_y", "base_z", "base_qx", "base_qy", "base_qz", "base_qw",
-                                "com_x", "com_y", "com_z", "tilt", "read_wait_us",
-                                "gyro_x", "gyro_y", "gyro_z", "accel_x", "accel_y", "accel_z",
-                                "ft_left_fx", "ft_left_fy", "ft_left_fz", "ft_left_tx", "ft_left_ty", "ft_left_tz",
-                                "ft_right_fx", "ft_right_fy", "ft_right_fz", "ft_right_tx", "ft_right_ty", "ft_right_tz",
-                                // walking (gait_phase −1 without walking): GaitPhase, the plan's ZMP and
-                                // the measured one (world [m]), the age of the plan in use [s]
-                                "gait_phase", "step_index", "zmp_ref_x", "zmp_ref_y", "zmp_meas_x", "zmp_meas_y",
-                                "plan_age",
-                                // [µs]: BalanceController::update (part of compute_us), the bus write (after it)
-                                "controller_us", "write_us"};
-  for (const auto& a : config.robot.actuator_names)
-    for (const char* prefix : {"pos_", "vel_", "tau_", "qdes_"}) c.push_back(prefix + a);
+std::vector<RtLoop::LogColumn> RtLoop::logColumnInfo(const RtConfig& config) {
+  // The record's fixed part, in the order tick() writes it (v[0..kFixedColumns)).
+  std::vector<LogColumn> c = {
+      {"t", "s", "time", "time since the loop started (tick × period)"},
+      {"state", "", "status", "RtState code (poise.rt.STATES)"},
+      {"faults", "", "status", "latched fault bits (poise.rt.FAULTS)"},
+      {"read_status", "", "status", "the bus read's status code"},
+      {"write_status", "", "status", "the bus write's status code"},
+      {"controller_status", "", "status", "ControllerStatus code"},
+      {"wbc_status", "", "status", "WbcStatus code (−1 while not balancing or walking)"},
+      {"qp_iterations", "", "status", "the WBC QP's iterations this tick"},
+      {"compute_us", "µs", "timing", "the tick's own work, from the frame's arrival to the command being ready"},
+      {"wake_us", "µs", "timing", "the clock's wake-up latency (0 when bus-paced)"},
+      {"missing_bits", "", "status", "devices missing from this tick's frame (bit i: actuator i; 24–26: IMU, feet)"},
+      {"fault_bits", "", "status", "devices reporting a fault in this frame (same bits)"},
+      {"bus_lost", "", "bus", "bus counter: frames lost (cumulative)"},
+      {"bus_malformed", "", "bus", "bus counter: malformed frames (cumulative)"},
+      {"bus_stale", "", "bus", "bus counter: stale frames (cumulative)"},
+      {"bus_actuator_missing", "", "bus", "bus counter: actuator replies missing (cumulative)"},
+      {"bus_sensor_missing", "", "bus", "bus counter: sensor replies missing (cumulative)"},
+      {"bus_nan_commands", "", "bus", "bus counter: non-finite commands replaced (cumulative)"},
+      {"bus_clamped_commands", "", "bus", "bus counter: commands clamped to their limits (cumulative)"},
+      {"bus_wrong_wkc", "", "bus", "bus counter: EtherCAT working-counter mismatches (cumulative)"},
+      {"bus_duplicate", "", "bus", "bus counter: duplicate frames (cumulative)"},
+      {"base_x", "m", "estimate", "estimated base position x, world (0 while not balancing)"},
+      {"base_y", "m", "estimate", "estimated base position y, world"},
+      {"base_z", "m", "estimate", "estimated base position z, world"},
+      {"base_qx", "", "estimate", "estimated base orientation, world←base quaternion x"},
+      {"base_qy", "", "estimate", "estimated base orientation, quaternion y"},
+      {"base_qz", "", "estimate", "estimated base orientation, quaternion z"},
+      {"base_qw", "", "estimate", "estimated base orientation, quaternion w"},
+      {"com_x", "m", "estimate", "estimated centre of mass x, world"},
+      {"com_y", "m", "estimate", "estimated centre of mass y, world"},
+      {"com_z", "m", "estimate", "estimated centre of mass z, world"},
+      {"tilt", "rad", "estimate", "estimated base tilt from the vertical"},
+      {"read_wait_us", "µs", "timing", "the bus read's wait, before compute_us"},
+      {"gyro_x", "rad/s", "imu", "IMU angular velocity x, IMU frame"},
+      {"gyro_y", "rad/s", "imu", "IMU angular velocity y, IMU frame"},
+      {"gyro_z", "rad/s", "imu", "IMU angular velocity z, IMU frame"},
+      {"accel_x", "m/s²", "imu", "IMU specific force x, IMU frame"},
+      {"accel_y", "m/s²", "imu", "IMU specific force y, IMU frame"},
+      {"accel_z", "m/s²", "imu", "IMU specific force z, IMU frame"}};
+  for (const char* side : {"left", "right"}) {
+    const std::string foot = std::string(side) + " foot F/T ";
+    for (const char* a : {"x", "y", "z"})
+      c.push_back({std::string("ft_") + side + "_f" + a, "N", "ft", foot + "force " + a + ", sensor frame"});
+    for (const char* a : {"x", "y", "z"})
+      c.push_back({std::string("ft_") + side + "_t" + a, "N·m", "ft", foot + "torque " + a + ", sensor frame"});
+  }
+  const std::vector<LogColumn> walking = {
+      {"gait_phase", "", "walking", "GaitPhase code (−1 without walking)"},
+      {"step_index", "", "walking", "the gait's step index"},
+      {"zmp_ref_x", "m", "walking", "the plan's ZMP x, world"},
+      {"zmp_ref_y", "m", "walking", "the plan's ZMP y, world"},
+      {"zmp_meas_x", "m", "walking", "the measured ZMP x, world"},
+      {"zmp_meas_y", "m", "walking", "the measured ZMP y, world"},
+      {"plan_age", "s", "walking", "the age of the MPC plan in use"},
+      {"controller_us", "µs", "timing", "BalanceController::update (part of compute_us)"},
+      {"write_us", "µs", "timing", "the bus write, after compute_us"}};
+  c.insert(c.end(), walking.begin(), walking.end());
+  if (c.size() != static_cast<std::size_t>(kFixedColumns))
+    throw std::logic_error("RtLoop::logColumnInfo: the fixed columns do not match the record tick() writes");
+  for (const auto& a : config.robot.actuator_names) {
+    c.push_back({"pos_" + a, "rad", "actuators", a + ": encoder position (a joint's, or a parallel ankle's crank)"});
+    c.push_back({"vel_" + a, "rad/s", "actuators", a + ": encoder velocity"});
+    c.push_back({"tau_" + a, "N·m", "actuators", a + ": commanded motor torque"});
+    c.push_back({"qdes_" + a, "rad", "actuators", a + ": commanded position (NaN when its kp is 0)"});
+  }
   return c;
+}
+
+std::vector<std::string> RtLoop::logColumns(const RtConfig& config) {
+  std::vector<std::string> names;
+  for (const auto& c : logColumnInfo(config)) names.push_back(c.name);
+  return names;
 }
 
 RtLoop::RtLoop(const RtConfig& config, const RobotModel& model, bus::ActuatorBus& bus, LogRing* ring)

@@ -51,6 +51,46 @@ JOINT_STATE_SCHEMA = {
 }
 
 
+class JsonMcap:
+    """An MCAP file of JSON messages, each channel with a JSON Schema (Foxglove's and PlotJuggler's reader).
+
+        with JsonMcap(path) as w:
+            ch = w.channel("/topic", schema, {"units": ...})
+            w.send(ch, t_s, {...})          # log time = publish time = t_s [s]
+        w.counts                            # {topic: messages}
+    """
+
+    def __init__(self, path):
+        self.path = pathlib.Path(path)
+        self.counts = {}
+
+    def __enter__(self):
+        from mcap.writer import Writer
+
+        self._file = open(self.path, "wb")
+        self._writer = Writer(self._file)
+        self._writer.start(profile="", library="poise")
+        return self
+
+    def __exit__(self, *exc):
+        try:
+            self._writer.finish()
+        finally:
+            self._file.close()
+        return False
+
+    def channel(self, topic: str, schema: dict, metadata: dict | None = None) -> tuple:
+        sid = self._writer.register_schema(schema["title"], "jsonschema", json.dumps(schema).encode())
+        self.counts[topic] = 0
+        return topic, self._writer.register_channel(topic, "json", sid, metadata or {})
+
+    def send(self, ch: tuple, time_s: float, message: dict) -> None:
+        ns = int(round(time_s * 1e9))
+        self._writer.add_message(ch[1], log_time=ns, publish_time=ns, data=json.dumps(message).encode(),
+                                 sequence=self.counts[ch[0]])
+        self.counts[ch[0]] += 1
+
+
 def _stamp(t: float) -> dict:
     ns = int(round(t * 1e9))
     return {"sec": ns // 1_000_000_000, "nsec": ns % 1_000_000_000}
@@ -138,8 +178,6 @@ def _model_xml(meta: dict, robot=None) -> str:
 def export_mcap(run, out=None, *, rate: float | None = None, robot=None, progress: bool = False) -> dict:
     """Writes the run's log as MCAP (default RUN/log.mcap). rate [Hz]: the /log channels' message rate (default:
     every tick). robot: the model for /tf if the log's metadata has none. Returns {"path", "messages": {topic: n}}."""
-    from mcap.writer import Writer
-
     log_path, frames_path = _run_files(run)
     out = pathlib.Path(out) if out else log_path.with_name("log.mcap")
     meta = read_log_metadata(log_path)
@@ -154,22 +192,8 @@ def export_mcap(run, out=None, *, rate: float | None = None, robot=None, progres
     ticks, qpos, _ = qpos_frames(frames_path) if frames_path.is_file() else (np.zeros(0, int), None, 0.0)
     joints = [c[len("tau_"):-len("_Nm")] for c in cols if c.startswith("tau_") and c.endswith("_Nm")
               and kin.joint_qpos_address(c[len("tau_"):-len("_Nm")]) is not None]
-    counts = {}
-    with open(out, "wb") as f:
-        w = Writer(f)
-        w.start(profile="", library="poise")
-
-        def channel(topic, schema, metadata=None):
-            sid = w.register_schema(schema["title"], "jsonschema", json.dumps(schema).encode())
-            counts[topic] = 0
-            return topic, w.register_channel(topic, "json", sid, metadata or {})
-
-        def send(ch, time_s, message):
-            ns = int(round(time_s * 1e9))
-            w.add_message(ch[1], log_time=ns, publish_time=ns, data=json.dumps(message).encode(),
-                          sequence=counts[ch[0]])
-            counts[ch[0]] += 1
-
+    with JsonMcap(out) as w:
+        channel, send = w.channel, w.send
         tf = channel("/tf", FRAME_TRANSFORMS_SCHEMA, {"frames": "simulated bodies (ground truth), "
                                                                f"{kin.base}_estimate (EKF)"})
         js = channel("/joint_states", JOINT_STATE_SCHEMA, {"units": json.dumps({"position": "rad", "effort": "N·m"})})
@@ -200,8 +224,7 @@ def export_mcap(run, out=None, *, rate: float | None = None, robot=None, progres
                 msg = {"timestamp": stamp}
                 msg.update({n: (int(v) if n in integer else _finite(v)) for n, v in zip(names, row)})
                 send(ch, t[i], msg)
-        w.finish()
-    return {"path": str(out), "messages": counts}
+    return {"path": str(out), "messages": w.counts}
 
 
 def _finite(v: float):

@@ -134,7 +134,15 @@ class RtLoop {
   /// between the bus and the config. Not RT-safe.
   RtLoop(const RtConfig& config, const RobotModel& model, bus::ActuatorBus& bus, LogRing* ring = nullptr);
 
-  /// Column names of the log record (without "seq"), for LogRing. Not RT-safe.
+  /// One column of the log record: its name, unit ("" for a code or a count),
+  /// the group it is shown in (status, timing, bus, estimate, imu, ft,
+  /// walking, actuators; "time" for t) and what it holds (with its frame).
+  struct LogColumn {
+    std::string name, unit, group, doc;
+  };
+  /// The log record's columns (without "seq"), in record order. Not RT-safe.
+  static std::vector<LogColumn> logColumnInfo(const RtConfig& config);
+  /// Their names, for LogRing. Not RT-safe.
   static std::vector<std::string> logColumns(const RtConfig& config);
 
   /// One tick: `tick` is the index of this tick since start (time = tick ×
