@@ -13,7 +13,7 @@ import numpy as np
 import pyarrow.parquet as pq
 import pytest
 
-from poise import cli, load_robot
+from poise import _core, cli, load_robot
 from poise.sim import push
 from poise.sweep import ProcessPool, SpecError, SweepMismatch, load_spec, run_sweep
 from poise.sweep.perturbation import Perturbation, robot_for, sole_friction
@@ -223,3 +223,37 @@ def test_the_report_groups_the_falls_by_parameter():
     assert low < 0.5 < high and wilson_interval(0, 4)[0] == 0.0
     # the interval holds the rate itself, at every count (a report's error bars are never negative)
     assert all(lo <= k / n <= hi for n in range(1, 60) for k in range(n + 1) for lo, hi in [wilson_interval(k, n)])
+
+
+def test_a_strategy_is_a_sweep_parameter_and_arms_its_recovery_modes(tmp_path):
+    spec = load_spec(write(tmp_path / "s.yaml", "scenario: push\nduration: 2.2\nparameters:\n  push_impulse: 5\n"
+                                                "  push_time: 1.0\n  strategy: [ankle, tilt]\n  noise_scale: 0\n"))
+    run_sweep(spec, tmp_path / "out", ProcessPool(2), progress=False, report=False)
+    rows = sorted(pq.read_table(tmp_path / "out" / "runs.parquet").to_pylist(), key=lambda r: r["run_id"])
+    assert [(r["strategy"], r["hip_strategy_armed"], r["foot_tilt_armed"]) for r in rows] == [
+        ("ankle", False, False), ("tilt", False, True)]
+    with pytest.raises(SpecError, match=r"parameters.strategy.*expected one of configured, ankle, hip, tilt, auto"):
+        load_spec(write(tmp_path / "bad.yaml", "scenario: push\nparameters:\n  push_impulse: 5\n"
+                                                "  strategy: [ankle, stepping]\n"))
+    with pytest.raises(SpecError, match=r"parameters.strategy: not a parameter of the walk scenario"):
+        load_spec(write(tmp_path / "walk.yaml", "scenario: walk\nduration: 2\nparameters:\n  speed: 0.3\n"
+                                                 "  strategy: tilt\n"))
+
+
+def test_a_walking_push_row_says_where_in_the_step_the_push_started(tmp_path):
+    from poise.sweep.report import report_html
+
+    spec = load_spec(write(tmp_path / "s.yaml", "scenario: walk\nduration: 3.5\nparameters:\n  speed: 0.3\n"
+                                                "  push_impulse: 2\n  push_direction: left\n"
+                                                "  push_time: [2.5, 2.62]\n  noise_scale: 0\n"))
+    run_sweep(spec, tmp_path / "out", ProcessPool(2), progress=False, report=False)
+    rows = sorted(pq.read_table(tmp_path / "out" / "runs.parquet").to_pylist(), key=lambda r: r["run_id"])
+    single = int(_core.GaitPhase.single_support.value)
+    double = int(_core.GaitPhase.double_support.value)
+    assert all(r["push_gait_phase"] in (single, double) and 0.0 <= r["push_step_fraction"] < 1.0 for r in rows)
+    # 0.12 s later in the same walk (same noise-free gait until the first push): later in the step, or a new one
+    a, b = rows
+    assert b["push_step_fraction"] != a["push_step_fraction"]
+    html = report_html(spec, rows, {"runs": 2, "finished": 2, "ok": 2, "fell": 0, "errors": 0, "backend": "x",
+                                    "wall_s": 1.0, "runs_per_minute": 1.0})
+    assert "Fall rate against push_step_fraction" in html

@@ -24,6 +24,11 @@ ZMP_ERROR = re.compile(r"^zmp_err_(max|rms)_[xy]_mm$")
 PUSH_LIMITS = ("max_impulse_Ns", "first_fall_Ns")
 
 
+#: figures a run measures that the report also plots the fall rate against: name → (unit, meaning)
+MEASURED = {"push_step_fraction": ("", "where in the step a walking push started, measured from the run's gait "
+                                       "(0: the swing foot's lift-off, then touchdown, 1: the next lift-off)")}
+
+
 def wilson_interval(k: int, n: int, z: float = 1.96) -> tuple:
     """95 % interval of a rate k / n (Wilson score), (low, high); it holds k / n also where round-off would
     put a bound a hair inside it (k = 0 or k = n)."""
@@ -38,10 +43,10 @@ def wilson_interval(k: int, n: int, z: float = 1.96) -> tuple:
 
 def fall_rate_groups(rows: list, name: str) -> list:
     """[(label, falls, runs)] of the ok rows grouped by parameter `name` (quantile bins past MAX_BARS values)."""
-    ok = [r for r in rows if r["status"] == "ok" and r.get("fell") is not None]
+    ok = [r for r in rows if r["status"] == "ok" and r.get("fell") is not None and _known(r.get(name))]
     values = [r[name] for r in ok]
     distinct = sorted(set(values), key=lambda v: (str(type(v)), v))
-    numeric = PARAMETERS[name].kind in ("number", "integer")
+    numeric = PARAMETERS[name].kind in ("number", "integer") if name in PARAMETERS else True
     if not numeric or len(distinct) <= MAX_BARS:
         return [(_label(v), sum(1 for r in ok if r[name] == v and r["fell"]), sum(1 for r in ok if r[name] == v))
                 for v in distinct]
@@ -53,6 +58,11 @@ def fall_rate_groups(rows: list, name: str) -> list:
         inside = [r for r in ok if lo <= r[name] < hi or (last and r[name] == hi)]
         out.append((f"{lo:.3g}–{hi:.3g}", sum(1 for r in inside if r["fell"]), len(inside)))
     return out
+
+
+def _known(v) -> bool:
+    """A value to group by: not missing, and not NaN (a measured figure the run did not have)."""
+    return v is not None and not (isinstance(v, float) and math.isnan(v))
 
 
 def _label(v) -> str:
@@ -83,7 +93,7 @@ def _fall_rate_plot(rows: list, name: str) -> str:
         ax.annotate(f"{k}/{n}", (xi, 1.02), ha="center", fontsize=8, annotation_clip=False)
     ax.set_xticks(x, labels, rotation=30 if len(labels) > 5 else 0, fontsize=8)
     ax.set_ylim(0, 1.1)
-    unit = PARAMETERS[name].unit
+    unit = PARAMETERS[name].unit if name in PARAMETERS else MEASURED[name][0]
     ax.set_xlabel(f"{name}" + (f" [{unit}]" if unit else ""))
     ax.set_ylabel("fall rate")
     return _png(fig)
@@ -134,6 +144,10 @@ def report_html(spec: SweepSpec, rows: list, result: dict) -> str:
         parts.append("<h2>Fall rate against each parameter</h2><p>Bars: falls / runs; whiskers: 95 % Wilson "
                      "interval.</p>")
         parts.extend(_fall_rate_plot(rows, n) for n in varied)
+    for name, (_, doc) in MEASURED.items():
+        if has_fell and any(r["status"] == "ok" and _known(r.get(name)) for r in rows):
+            parts.append(f"<h2>Fall rate against {html.escape(name)}</h2><p>{html.escape(doc)}</p>")
+            parts.append(_fall_rate_plot(rows, name))
     if any(r.get("fell_single") is not None for r in rows):
         ok = [r for r in rows if r["status"] == "ok"]
         parts.append("<h2>Replica rule against the single run</h2>")

@@ -12,6 +12,8 @@ import pathlib
 import time
 from dataclasses import dataclass
 
+import numpy as np
+
 from .perturbation import Perturbation, robot_for
 from .spec import SweepSpec
 
@@ -44,6 +46,8 @@ def run_one(task: Task) -> dict:
                  latency_ticks=int(round(1e-3 * p["latency_ms"] / robot.sim_timestep)), config=spec.config,
                  momentum_coordination=p["momentum_coordination"],
                  angular_momentum_weight_scale=p["angular_momentum_weight_scale"])
+    if p.get("strategy", "configured") != "configured":
+        stand["strategy"] = p["strategy"]
     figures = SCENARIO_RUNS[spec.scenario](spec, p, stand)
     return {"run_id": task.run_id, "status": "ok", "error": None, "started_at": started,
             "wall_s": time.perf_counter() - t0, "robot_file": str(robot.path), **p, **figures}
@@ -97,8 +101,28 @@ def _walk(spec: SweepSpec, p: dict, stand: dict) -> dict:
     from ..sim.walk import run_walk
 
     pushes = [push.pelvis_push(p["push_direction"], p["push_impulse"], p["push_time"])] if p["push_impulse"] else []
-    return summary_figures(run_walk(p["speed"], spec.duration, pushes=pushes, seed=p["noise_seed"],
-                                    **stand).summary)
+    result = run_walk(p["speed"], spec.duration, pushes=pushes, seed=p["noise_seed"], **stand)
+    figures = summary_figures(result.summary)
+    if pushes:
+        figures.update(push_gait_phase(result.log, p["push_time"]))
+    return figures
+
+
+def push_gait_phase(log, push_time: float) -> dict:
+    """Where in the gait a walking push started, measured from the run's log: the GaitPhase code at the push
+    (push_gait_phase: 0 standing … 4 stopping) and push_step_fraction, the time since the last lift-off over
+    that step's length (lift-off to the next lift-off) — 0 at lift-off, the single-support share at
+    touchdown, up to 1 (NaN outside a step: before the first lift-off or after the last)."""
+    from .. import _core
+
+    a = _core.closed_loop_log_arrays(log)
+    t, phase = a["time"], a["gait"][0].astype(int)
+    single = int(_core.GaitPhase.single_support.value)
+    liftoffs = t[1:][(phase[1:] == single) & (phase[:-1] != single)]
+    k = min(int(np.searchsorted(t, push_time)), t.size - 1)
+    before, after = liftoffs[liftoffs <= push_time], liftoffs[liftoffs > push_time]
+    fraction = ((push_time - before[-1]) / (after[0] - before[-1]) if before.size and after.size else math.nan)
+    return {"push_gait_phase": int(phase[k]), "push_step_fraction": float(fraction)}
 
 
 SCENARIO_RUNS = {"stand": _stand, "push": _push, "push_limit": _push_limit, "walk": _walk}

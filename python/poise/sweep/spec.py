@@ -35,6 +35,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..sim.strategy import STRATEGIES
+
 #: scenario → what one run does
 SCENARIOS = {
     "stand": "stand still for `duration` seconds",
@@ -116,6 +118,9 @@ PARAMETERS = {p.name: p for p in (
     Parameter("angular_momentum_weight_scale", "number", "", "factor on the WBC's angular-momentum task weight, "
               "the one it runs with (wbc.w_angular_momentum; momentum.wbc_angular_momentum_weight while momentum "
               "coordination is on); 0: the task off", low=0.0, high=100.0),
+    Parameter("strategy", "choice", "", "the standing push-recovery strategy (poise.sim.strategy: which recovery "
+              "modes are armed); configured: the configuration's own", ("stand", "push", "push_limit"),
+              choices=("configured", *STRATEGIES)),
     Parameter("push_impulse", "number", "N·s", "the pelvis push's impulse (a 0.1 s push)", ("push", "walk"),
               low=0.0),
     Parameter("push_direction", "choice", "", "the push's direction", ("push", "push_limit", "walk"),
@@ -355,7 +360,7 @@ def parameter_defaults(robot, scenario: str) -> dict:
     d = {"mass_scale": 1.0, "com_offset_x": 0.0, "com_offset_y": 0.0, "com_offset_z": 0.0, "inertia_scale": 1.0,
          "friction": sole_friction(robot), "torque_limit_scale": 1.0, "noise_scale": 1.0, "latency_ms": 0.0,
          "noise_seed": 1, "momentum_coordination": True, "angular_momentum_weight_scale": 1.0, "push_impulse": 0.0, "push_direction": DIRECTIONS[0],
-         "push_time": push.PUSH_START, "speed": 0.0}
+         "push_time": push.PUSH_START, "speed": 0.0, "strategy": "configured"}
     return {n: v for n, v in d.items() if scenario in PARAMETERS[n].scenarios}
 
 
