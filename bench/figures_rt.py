@@ -2,7 +2,8 @@
 (two processes on UDP loopback, real time, poise_rt under SCHED_FIFO where
 permitted), one figure per bus.
 
-rt.pair.can_udp, rt.pair.ethercat_udp — poise_rt's compute time per tick (the
+rt.pair.can_udp, rt.pair.ethercat_udp (and .spin: busy-waiting 90 % of each period instead of sleeping
+until the deadline) — poise_rt's compute time per tick (the
 frame's arrival to the command being ready; the bus I/O is timed apart) while
 it walks pa45 at 0.48 m/s for 20 s: median / p99 / max over the walking ticks,
 beside controller.tick (in-process, ticks back to back) and
@@ -38,7 +39,10 @@ def _q(values) -> dict:
             "max_us": round(float(a.max()), 1)}
 
 
-def _pair(bus: str) -> dict:
+def _pair(bus: str, busy_wait: float = 0.0) -> dict:
+    """busy_wait: loop.busy_wait as a share of the period (0: poise_rt sleeps until each deadline)."""
+    import yaml
+
     from poise.rt import STATES, read_log, write_rt_config
     from poise.rt.pair import run_pair
 
@@ -47,12 +51,16 @@ def _pair(bus: str) -> dict:
     with tempfile.TemporaryDirectory(prefix=f"poise_rt_pair_{bus}_") as tmp:
         tmp = pathlib.Path(tmp)
         cfg = write_rt_config(tmp / "cfg", bus=bus, port=PORTS[bus], lockstep=False, log=str(tmp / "rt.log"))
+        data = yaml.safe_load(cfg.read_text())
+        data["loop"]["busy_wait"] = busy_wait * data["loop"]["period"]
+        cfg.write_text(yaml.safe_dump(data, sort_keys=False))
         r = run_pair(cfg, SECONDS, tmp / "pair", realtime=True, walk=SPEED, timeout=SECONDS + 120)
         log = read_log(tmp / "rt.log")
     after = [figures_control._controller_tick(), figures_control._controller_tick_paced()]
     load.append(os.getloadavg())
     walking = log["state"] == STATES.index("walking")
-    out = {"bus": bus, "seconds": SECONDS, "speed_cmd_mps": SPEED, "walking_ticks": int(walking.sum())}
+    out = {"bus": bus, "seconds": SECONDS, "speed_cmd_mps": SPEED, "walking_ticks": int(walking.sum()),
+           "busy_wait_share": busy_wait}
     out.update(_q(log["compute_us"][walking]))
     for name, col in (("controller_update", "controller_us"), ("bus_write", "write_us"), ("bus_read", "read_wait_us"),
                       ("wake", "wake_us")):
@@ -77,4 +85,9 @@ def _pair(bus: str) -> dict:
     return out
 
 
-FIGURES = {"rt.pair.can_udp": lambda: _pair("can_mit"), "rt.pair.ethercat_udp": lambda: _pair("ethercat")}
+#: the same walks with poise_rt busy-waiting the last 90 % of each period (no sleep before the tick: does the
+#: sleep itself cost the compute time?)
+SPIN = 0.9
+FIGURES = {"rt.pair.can_udp": lambda: _pair("can_mit"), "rt.pair.ethercat_udp": lambda: _pair("ethercat"),
+           "rt.pair.can_udp.spin": lambda: _pair("can_mit", SPIN),
+           "rt.pair.ethercat_udp.spin": lambda: _pair("ethercat", SPIN)}
