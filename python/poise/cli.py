@@ -407,6 +407,40 @@ def _log_export(args) -> int:
     return 0
 
 
+def _view(args) -> int:
+    from .view import load_replay
+    from .view.mujoco_viewer import has_display
+
+    if not args.speed > 0:
+        print(f"poise view: --speed {args.speed}: expected > 0 (1 = real time)", file=sys.stderr)
+        return 2
+    if not 0 <= args.port <= 65535:
+        print(f"poise view: --port {args.port}: expected 0–65535 (0: any free port)", file=sys.stderr)
+        return 2
+    try:
+        replay = load_replay(args.run, robot=args.robot)
+    except (FileNotFoundError, ValueError) as exc:
+        print(f"poise view: {exc}", file=sys.stderr)
+        return 2
+    loop = not args.no_loop
+    if not args.web and has_display():
+        from .view.mujoco_viewer import replay_in_mujoco
+
+        replay_in_mujoco(replay, speed=args.speed, loop=loop)
+        return 0
+    from .view.web import WebViewer
+
+    try:
+        viewer = WebViewer(replay, host=args.host, port=args.port, speed=args.speed, loop=loop)
+    except OSError as exc:
+        print(f"poise view: {exc.strerror or exc}", file=sys.stderr)
+        return 2
+    print(f"poise view: {replay.name} ({replay.end - replay.start:.2f} s) at {viewer.url} (Ctrl-C stops)",
+          flush=True)
+    viewer.wait()
+    return 0
+
+
 def _export_config(args) -> int:
     from . import config
 
@@ -734,6 +768,18 @@ def build_parser() -> argparse.ArgumentParser:
                     help="the model for /tf when the log does not hold its MJCF (older logs)")
     lx.add_argument("--no-progress", action="store_true", help="no progress bar")
     lx.set_defaults(func=_log_export)
+    vw = sub.add_parser("view", help="replay a poise sim stand / walk run: MuJoCo's viewer where a display "
+                                     "exists (DISPLAY / WAYLAND_DISPLAY), else a web viewer (viser)")
+    vw.add_argument("run", metavar="RUN", help="the run's output folder (log.parquet and qpos_frames.parquet)")
+    vw.add_argument("--web", action="store_true", help="serve the web viewer even where a display exists")
+    vw.add_argument("--host", default="127.0.0.1",
+                    help="the web viewer's address (default 127.0.0.1: this machine only; 0.0.0.0: every interface)")
+    vw.add_argument("--port", type=int, default=8080, help="the web viewer's port (default 8080; 0: any free port)")
+    vw.add_argument("--speed", type=float, default=1.0, help="playback speed, × real time (default 1)")
+    vw.add_argument("--no-loop", action="store_true", help="stop at the end instead of playing from the start again")
+    vw.add_argument("--robot", default=None, metavar="ROBOT",
+                    help="the model when the log does not hold its MJCF (older logs)")
+    vw.set_defaults(func=_view)
     return parser
 
 

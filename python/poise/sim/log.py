@@ -201,3 +201,32 @@ def qpos_frames(path) -> tuple:
     nq = sum(1 for k in cols if k.startswith("qpos_"))
     q = np.column_stack([cols[f"qpos_{i}"] for i in range(nq)]) if nq else np.zeros((0, 0))
     return cols["tick"], q, float(read_log_metadata(path).get("fps", 30.0))
+
+
+def run_files(run) -> tuple:
+    """(log.parquet, qpos_frames.parquet) of a run folder (`poise sim stand / walk --out`) or of its log.parquet
+    path. Raises FileNotFoundError when there is no log.parquet; the frames file is not checked."""
+    run = pathlib.Path(run)
+    log = run / "log.parquet" if run.is_dir() else run
+    if not log.is_file():
+        raise FileNotFoundError(f"{run}: no log.parquet (expected a poise sim stand / walk output folder)")
+    return log, log.with_name("qpos_frames.parquet")
+
+
+def run_model_xml(log_path, robot=None) -> str:
+    """The MJCF of the robot a run simulated: `robot` (a built-in name or a robot.yaml) when given, else the
+    log's metadata `mjcf`, else its robot (summary robot_file, then robot name). Raises ValueError naming the
+    file and the field when the log has no poise metadata at all."""
+    meta = read_log_metadata(log_path)
+    if robot is None and meta.get("mjcf"):
+        return meta["mjcf"]
+    from ..robots import load_robot
+
+    summary = meta.get("summary", {})
+    source = robot or summary.get("robot_file") or meta.get("robot")
+    if not source:
+        if "columns" not in meta:
+            raise ValueError(f"{log_path}: schema metadata 'poise' has no 'mjcf' and no 'robot': expected a log "
+                             f"written by poise sim stand / walk (or name its robot)")
+        source = "pa45"  # a poise log from before logs named their robot: pa45 was the only one then
+    return load_robot(source).mjcf()

@@ -21,7 +21,7 @@ import pathlib
 
 import numpy as np
 
-from .log import qpos_frames, read_log, read_log_metadata
+from .log import qpos_frames, read_log, read_log_metadata, run_files, run_model_xml
 
 FRAME_TRANSFORMS_SCHEMA = {
     "title": "foxglove.FrameTransforms",
@@ -156,29 +156,10 @@ def _transform(stamp: dict, parent: str, child: str, t, q_wxyz) -> dict:
             "rotation": {"x": float(q_wxyz[1]), "y": float(q_wxyz[2]), "z": float(q_wxyz[3]), "w": float(q_wxyz[0])}}
 
 
-def _run_files(run) -> tuple:
-    """(log.parquet, qpos_frames.parquet) of a run folder or of a log.parquet path."""
-    run = pathlib.Path(run)
-    log = run / "log.parquet" if run.is_dir() else run
-    if not log.is_file():
-        raise FileNotFoundError(f"{run}: no log.parquet (expected a poise sim stand / walk output folder)")
-    return log, log.with_name("qpos_frames.parquet")
-
-
-def _model_xml(meta: dict, robot=None) -> str:
-    if robot is None and meta.get("mjcf"):
-        return meta["mjcf"]
-    from ..robots import load_robot
-
-    summary = meta.get("summary", {})
-    source = robot or summary.get("robot_file") or meta.get("robot") or "pa45"
-    return load_robot(source).mjcf()
-
-
 def export_mcap(run, out=None, *, rate: float | None = None, robot=None, progress: bool = False) -> dict:
     """Writes the run's log as MCAP (default RUN/log.mcap). rate [Hz]: the /log channels' message rate (default:
     every tick). robot: the model for /tf if the log's metadata has none. Returns {"path", "messages": {topic: n}}."""
-    log_path, frames_path = _run_files(run)
+    log_path, frames_path = run_files(run)
     out = pathlib.Path(out) if out else log_path.with_name("log.mcap")
     meta = read_log_metadata(log_path)
     cols = read_log(log_path)
@@ -188,7 +169,7 @@ def export_mcap(run, out=None, *, rate: float | None = None, robot=None, progres
     stride = max(1, int(round(rate_hz / rate))) if rate else 1
     if rate is not None and not rate > 0:
         raise ValueError(f"rate = {rate}: expected > 0 Hz")
-    kin = _Kinematics(_model_xml(meta, robot))
+    kin = _Kinematics(run_model_xml(log_path, robot))
     ticks, qpos, _ = qpos_frames(frames_path) if frames_path.is_file() else (np.zeros(0, int), None, 0.0)
     joints = [c[len("tau_"):-len("_Nm")] for c in cols if c.startswith("tau_") and c.endswith("_Nm")
               and kin.joint_qpos_address(c[len("tau_"):-len("_Nm")]) is not None]

@@ -1,0 +1,51 @@
+"""`poise view RUN` on a desktop: the run replayed in MuJoCo's interactive viewer (mujoco.viewer.launch_passive).
+
+The replay sets each frame's ground-truth qpos and runs mj_forward (no physics step), so the viewer shows the
+logged motion; the overlay names the run and its simulated time. Space pauses and plays on.
+"""
+from __future__ import annotations
+
+import os
+import time
+
+from .replay import PlaybackClock, Replay
+
+_SPACE = 32  # GLFW key code of the space bar
+_WALL_PERIOD_S = 1.0 / 60  # wall time between viewer syncs (the screen's rate, not the logged 30 fps)
+
+
+def has_display(env=None) -> bool:
+    """Whether a desktop session can open a window: DISPLAY (X11) or WAYLAND_DISPLAY set."""
+    env = os.environ if env is None else env
+    return bool(env.get("DISPLAY") or env.get("WAYLAND_DISPLAY"))
+
+
+def replay_in_mujoco(replay: Replay, *, speed: float = 1.0, loop: bool = True) -> None:
+    """Opens MuJoCo's viewer on the replay and plays it at speed × real time until the window is closed."""
+    import mujoco
+    import mujoco.viewer
+
+    m = replay.model
+    d = mujoco.MjData(m)
+    clock = PlaybackClock(replay.start, replay.end, speed=speed, loop=loop)
+
+    def key(keycode: int) -> None:
+        if keycode == _SPACE:
+            clock.pause() if clock.playing else clock.play()
+
+    with mujoco.viewer.launch_passive(m, d, key_callback=key) as viewer:
+        wall = time.monotonic()
+        while viewer.is_running():
+            now = time.monotonic()
+            t = clock.advance(now - wall)
+            wall = now
+            k = replay.frame_at(t)
+            with viewer.lock():
+                d.qpos[:] = replay.qpos[k]
+                d.time = replay.times[k]
+                mujoco.mj_forward(m, d)
+            state = "playing" if clock.playing else "paused (space plays)"
+            viewer.set_texts((None, mujoco.mjtGridPos.mjGRID_TOPLEFT, replay.name,
+                              f"{replay.times[k]:.3f} s / {replay.end:.3f} s, {state}, × {clock.speed:g}"))
+            viewer.sync()
+            time.sleep(_WALL_PERIOD_S)

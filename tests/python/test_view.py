@@ -1,0 +1,218 @@
+"""`poise view RUN`: a run's replay (model, frames, playback clock), its geoms as triangle meshes, the web
+viewer's scene against MuJoCo's kinematics, the command's errors, and the web viewer looked at in headless
+Chromium (a screenshot that shows the robot)."""
+import json
+import os
+import pathlib
+import signal
+import socket
+import subprocess
+import sys
+import time
+import xml.etree.ElementTree as ET
+
+import mujoco
+import numpy as np
+import pyarrow.parquet as pq
+import pytest
+
+from headless_chromium import HeadlessChromium, find_chromium
+from poise import cli
+from poise.sim.log import qpos_frames, read_log_metadata
+from poise.view import PlaybackClock, load_replay
+from poise.view.geom_mesh import geom_rgba, geom_triangles, is_visible
+from poise.view.mujoco_viewer import has_display
+
+# The screenshot test paints every robot geom this colour (RGBA 0–1), found nowhere in viser's page.
+MAGENTA = "1 0 1 1"
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("stand")
+    assert cli.main(["sim", "stand", "--duration", "0.5", "--out", str(out)]) == 0
+    return out
+
+
+def test_the_replay_holds_the_runs_model_frames_and_times(run):
+    r = load_replay(run)
+    ticks, qpos, fps = qpos_frames(run / "qpos_frames.parquet")
+    assert r.name == run.name and r.fps == fps == 30.0
+    assert r.model.nq == qpos.shape[1] and np.array_equal(r.qpos, qpos)
+    assert r.times == pytest.approx(ticks * 1e-3) and r.start == 0.0 and 0.4 < r.end <= 0.5
+    assert [r.frame_at(t) for t in (-1.0, 0.0, r.times[1] - 1e-9, r.times[1], r.end, r.end + 5)] == \
+           [0, 0, 0, 1, len(r.times) - 1, len(r.times) - 1]
+    assert load_replay(run / "log.parquet").qpos.shape == qpos.shape  # the log's path names the run too
+
+
+def test_the_playback_clock_runs_at_speed_loops_or_stops():
+    c = PlaybackClock(1.0, 3.0, speed=2.0)
+    assert c.advance(0.5) == pytest.approx(2.0)              # 0.5 wall s × 2 = 1 simulated s
+    assert c.advance(0.75) == pytest.approx(1.5)             # past the end (3.5): wrapped to the start
+    c.pause()
+    assert c.advance(10.0) == pytest.approx(1.5)
+    c.loop = False
+    c.play()
+    assert c.advance(5.0) == 3.0 and not c.playing           # stopped at the end
+    c.play()
+    assert c.time == 1.0 and c.playing                       # play at the end starts again
+    c.seek(-4.0)
+    assert c.time == 1.0
+    with pytest.raises(ValueError, match="speed = 0.0: expected > 0"):
+        PlaybackClock(0.0, 1.0, speed=0.0)
+
+
+def test_every_visible_geom_is_a_mesh_the_size_of_the_geom(run):
+    m = load_replay(run).model
+    drawn = 0
+    for g in range(m.ngeom):
+        shape = geom_triangles(m, g)
+        if m.geom_type[g] == mujoco.mjtGeom.mjGEOM_PLANE:
+            assert shape is None                             # the floor is a grid
+            continue
+        verts, faces = shape
+        assert faces.ndim == 2 and faces.shape[1] == 3 and faces.max() < len(verts)
+        # MuJoCo's bounding box of the geom in its own frame (centre, half sizes)
+        centre, half = m.geom_aabb[g][:3], m.geom_aabb[g][3:]
+        assert (verts.max(0) + verts.min(0)) / 2 == pytest.approx(centre, abs=1e-6)
+        assert (verts.max(0) - verts.min(0)) / 2 == pytest.approx(half, rel=0.02, abs=1e-6)
+        drawn += is_visible(m, g)
+    assert drawn >= 20
+    torso = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "torso")
+    assert geom_rgba(m, m.body_geomadr[torso]) == pytest.approx([0.3, 0.35, 0.45, 1.0])
+
+
+def test_a_mesh_geom_takes_the_models_mesh_and_a_material_its_colour():
+    m = mujoco.MjModel.from_xml_string("""<mujoco><asset>
+      <mesh name="wedge" vertex="0 0 0  1 0 0  0 1 0  0 0 1"/><material name="red" rgba="1 0 0 1"/></asset>
+      <worldbody><body><geom type="mesh" mesh="wedge" material="red"/>
+      <geom type="box" size="1 1 1" material="red" rgba="0 1 0 1"/><geom type="box" size="1 1 1" group="3"/>
+      </body></worldbody></mujoco>""")
+    verts, faces = geom_triangles(m, 0)
+    assert (len(verts), len(faces)) == (m.mesh_vertnum[0], m.mesh_facenum[0])
+    assert geom_rgba(m, 0) == pytest.approx([1, 0, 0, 1])     # default geom rgba: the material's
+    assert geom_rgba(m, 1) == pytest.approx([0, 1, 0, 1])     # its own rgba wins
+    assert is_visible(m, 1) and not is_visible(m, 2)         # group 3: hidden in MuJoCo's viewer too
+
+
+def test_the_web_viewer_poses_every_body_as_mujoco_does(run):
+    from poise.view.web import WebViewer
+
+    r = load_replay(run)
+    viewer = WebViewer(r, port=0, speed=1.0)
+    try:
+        assert viewer.url.startswith("http://127.0.0.1:")
+        viewer.clock.pause()
+        k = len(r.times) // 2
+        viewer.show(r.times[k])
+        d = mujoco.MjData(r.model)
+        d.qpos[:] = r.qpos[k]
+        mujoco.mj_kinematics(r.model, d)
+        for b in range(1, r.model.nbody):
+            position, wxyz = viewer.body_pose(mujoco.mj_id2name(r.model, mujoco.mjtObj.mjOBJ_BODY, b))
+            assert position == pytest.approx(d.xpos[b]) and wxyz == pytest.approx(d.xquat[b])
+        viewer.clock.play()
+        time.sleep(0.3)
+        assert viewer.clock.time > r.times[k]                 # the playback thread moved on
+    finally:
+        viewer.stop()
+
+
+def test_the_view_commands_errors(run, tmp_path, capsys):
+    assert cli.main(["view", str(tmp_path / "nothing"), "--web"]) == 2
+    assert "nothing: no log.parquet" in capsys.readouterr().err
+    only_log = tmp_path / "only_log"
+    only_log.mkdir()
+    (only_log / "log.parquet").write_bytes((run / "log.parquet").read_bytes())
+    assert cli.main(["view", str(only_log), "--web"]) == 2
+    assert "qpos_frames.parquet: no such file" in capsys.readouterr().err
+    bare = tmp_path / "bare"                                  # a Parquet file without poise's metadata
+    bare.mkdir()
+    pq.write_table(pq.read_table(run / "log.parquet").replace_schema_metadata({}), bare / "log.parquet")
+    (bare / "qpos_frames.parquet").write_bytes((run / "qpos_frames.parquet").read_bytes())
+    assert cli.main(["view", str(bare), "--web"]) == 2
+    assert "log.parquet: schema metadata 'poise' has no 'mjcf'" in capsys.readouterr().err
+    assert cli.main(["view", str(run), "--web", "--speed", "0"]) == 2
+    assert "--speed 0.0: expected > 0" in capsys.readouterr().err
+    with socket.socket() as taken:
+        taken.bind(("127.0.0.1", 0))
+        taken.listen()
+        port = taken.getsockname()[1]
+        assert cli.main(["view", str(run), "--web", "--port", str(port)]) == 2
+        assert f"127.0.0.1:{port}: the port is in use" in capsys.readouterr().err
+
+
+def test_a_display_means_mujocos_viewer():
+    assert has_display({"DISPLAY": ":0"}) and has_display({"WAYLAND_DISPLAY": "wayland-0"})
+    assert not has_display({}) and not has_display({"DISPLAY": ""})
+
+
+def painted(run, out: pathlib.Path, rgba: str) -> pathlib.Path:
+    """A copy of the run whose stored model draws every robot geom (a body's, not the world's) in rgba."""
+    out.mkdir()
+    table = pq.read_table(run / "log.parquet")
+    meta = read_log_metadata(run / "log.parquet")
+    root = ET.fromstring(meta["mjcf"])
+    for body in root.find("worldbody").iter("body"):
+        for geom in body.findall("geom"):
+            geom.set("rgba", rgba)
+    meta["mjcf"] = ET.tostring(root, encoding="unicode")
+    pq.write_table(table.replace_schema_metadata({"poise": json.dumps(meta)}), out / "log.parquet")
+    (out / "qpos_frames.parquet").write_bytes((run / "qpos_frames.parquet").read_bytes())
+    return out
+
+
+def magenta_pixels(image: np.ndarray) -> np.ndarray:
+    """Where the image is magenta under any lighting: red and blue alike, both well above green."""
+    r, g, b = (image[..., i].astype(int) for i in range(3))
+    return (r - g > 60) & (b - g > 60) & (abs(r - b) < 50)
+
+
+def test_the_web_viewer_shows_the_robot_in_headless_chromium(run, tmp_path):
+    find_chromium()
+    replay_dir = painted(run, tmp_path / "painted", MAGENTA)
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}  # auto: the web
+    env["PYTHONPATH"] = os.pathsep.join(p for p in sys.path if p)
+    # SIGINT at its default in the child (a runner in the background inherits it ignored): Ctrl-C stops it
+    proc = subprocess.Popen([sys.executable, "-m", "poise.cli", "view", str(replay_dir), "--port", "0"], env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    try:
+        url = None
+        for line in proc.stdout:  # "poise view: NAME (… s) at http://127.0.0.1:PORT (Ctrl-C stops)"
+            if line.startswith("poise view:"):
+                url = line.split(" at ")[1].split()[0]
+                break
+        assert url and url.startswith("http://127.0.0.1:"), proc.stderr.read() if proc.poll() is not None else url
+        shot, found = None, 0
+        with HeadlessChromium(url, width=1000, height=700) as browser:
+            deadline = time.monotonic() + 45  # SwiftShader on a busy 2-core machine: the first frame takes a while
+            while time.monotonic() < deadline:
+                shot = browser.screenshot()
+                found = int(magenta_pixels(shot).sum())
+                if found > 2000:
+                    break
+                time.sleep(0.5)
+        (tmp_path / "view.png").write_bytes(_png(shot))
+        assert found > 2000, f"{found} robot-coloured pixels in {tmp_path / 'view.png'}"
+        ys, xs = np.nonzero(magenta_pixels(shot))
+        h, w = shot.shape[:2]
+        # the robot stands in the middle of the view (the camera looks at its base), taller than wide
+        assert w / 4 < xs.mean() < 3 * w / 4 and h / 5 < ys.mean() < 4 * h / 5, (xs.mean(), ys.mean(), w, h)
+        assert np.ptp(ys) > 2 * np.ptp(xs), (np.ptp(ys), np.ptp(xs))
+        print(f"robot-coloured pixels: {found} of {h} × {w}")
+    finally:
+        proc.send_signal(signal.SIGINT)
+        try:
+            proc.wait(timeout=20)
+        finally:
+            if proc.poll() is None:
+                proc.kill()
+                proc.wait()
+    assert proc.returncode == 0, proc.stderr.read()
+
+
+def _png(image: np.ndarray) -> bytes:
+    import imageio.v3 as iio
+
+    return iio.imwrite("<bytes>", image, extension=".png")
