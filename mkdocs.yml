@@ -53,6 +53,7 @@ nav:
       - Tune the controller: howto/tune.md
       - Run poise_rt: howto/run-poise-rt.md
       - Read a log: howto/read-a-log.md
+      - View a run: howto/view-a-run.md
       - Measure (benchmarks): howto/benchmark.md
       - Run a sweep: howto/sweep.md
       - Bring your own robot: howto/own-robot.md
