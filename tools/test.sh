@@ -2,14 +2,18 @@
 # Builds poise into .venv (tools/install.sh) with the C++ tests, then runs every
 # test: ctest (C++), the protocol decoders fuzzed under ASan + UBSan, the
 # documentation build (strict: a broken link or a missing page fails) and
-# pytest (Python; installs Debian's chromium first when missing, as root).
+# pytest (Python; installs Debian's chromium and xvfb first when missing, as root).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-# poise view's web viewer is tested in headless Chromium (tests/python/test_view.py): Debian's package, installed
-# here when it is missing and this runs as root; elsewhere that test fails saying how to install it.
-if ! command -v chromium >/dev/null && [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null; then
+# poise view is tested as it is seen (tests/python/test_view.py): its web viewer in headless Chromium, MuJoCo's
+# viewer on an Xvfb screen. Both are Debian packages, installed here when missing and this runs as root;
+# elsewhere those tests fail saying how to install them.
+missing=()
+command -v chromium >/dev/null || missing+=(chromium)
+command -v Xvfb >/dev/null || missing+=(xvfb)
+if [ ${#missing[@]} -gt 0 ] && [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null; then
   apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null
+  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${missing[@]}" >/dev/null
 fi
 POISE_BUILD_TESTS=ON bash tools/install.sh
 . .venv/bin/activate

@@ -25,6 +25,7 @@ from poise.view.mujoco_viewer import has_display
 
 # The screenshot test paints every robot geom this colour (RGBA 0–1), found nowhere in viser's page.
 MAGENTA = "1 0 1 1"
+SCREEN = (1280, 800)  # the virtual X screen of MuJoCo viewer's test [pixels]
 
 
 @pytest.fixture(scope="module")
@@ -210,6 +211,72 @@ def test_the_web_viewer_shows_the_robot_in_headless_chromium(run, tmp_path):
                 proc.kill()
                 proc.wait()
     assert proc.returncode == 0, proc.stderr.read()
+
+
+@pytest.fixture
+def virtual_screen():
+    """An X display on Xvfb (Debian's xvfb, which tools/test.sh installs as root when missing): DISPLAY's value."""
+    import shutil
+
+    xvfb = shutil.which("Xvfb")
+    assert xvfb, ("no Xvfb on PATH: MuJoCo's viewer is tested on a virtual screen; install Debian's package: "
+                  "apt-get install -y xvfb (tools/test.sh does so as root)")
+    read, write = os.pipe()
+    # -displayfd: Xvfb picks a free display number and writes it to the pipe once it accepts clients
+    proc = subprocess.Popen([xvfb, "-displayfd", str(write), "-screen", "0", f"{SCREEN[0]}x{SCREEN[1]}x24",
+                             "-nolisten", "tcp"], pass_fds=(write,), stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL)
+    os.close(write)
+    try:
+        with os.fdopen(read) as f:
+            number = f.readline().strip()
+        assert number, f"Xvfb exited with {proc.wait()} before it opened a display"
+        yield f":{number}"
+    finally:
+        proc.terminate()
+        proc.wait(timeout=10)
+
+
+def x_screenshot(display: str) -> np.ndarray:
+    """The whole X screen as RGB (height × width × 3), grabbed by imageio-ffmpeg's ffmpeg (x11grab)."""
+    import imageio_ffmpeg
+
+    r = subprocess.run([imageio_ffmpeg.get_ffmpeg_exe(), "-loglevel", "error", "-f", "x11grab", "-video_size",
+                        f"{SCREEN[0]}x{SCREEN[1]}", "-i", display, "-frames:v", "1", "-f", "rawvideo", "-pix_fmt",
+                        "rgb24", "-"], capture_output=True, timeout=30)
+    assert r.returncode == 0, r.stderr.decode()
+    return np.frombuffer(r.stdout, np.uint8).reshape(SCREEN[1], SCREEN[0], 3)
+
+
+def test_on_a_display_the_run_plays_in_mujocos_viewer(run, tmp_path, virtual_screen):
+    replay_dir = painted(run, tmp_path / "painted", MAGENTA)
+    env = {k: v for k, v in os.environ.items() if k != "WAYLAND_DISPLAY"}
+    env.update(DISPLAY=virtual_screen, PYTHONPATH=os.pathsep.join(p for p in sys.path if p))
+    proc = subprocess.Popen([sys.executable, "-m", "poise.cli", "view", str(replay_dir)], env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    try:
+        shot, found = None, 0
+        deadline = time.monotonic() + 40
+        while time.monotonic() < deadline and proc.poll() is None:
+            time.sleep(1.0)
+            shot = x_screenshot(virtual_screen)
+            found = int(magenta_pixels(shot).sum())
+            if found > 2000:
+                break
+        assert proc.poll() is None, f"poise view exited with {proc.returncode}: {proc.stdout.read()}"
+        (tmp_path / "mujoco_viewer.png").write_bytes(_png(shot))
+        assert found > 2000, f"{found} robot-coloured pixels in {tmp_path / 'mujoco_viewer.png'}"
+        print(f"robot-coloured pixels in MuJoCo's viewer: {found}")
+    finally:
+        proc.send_signal(signal.SIGINT)                      # Ctrl-C closes the window and ends the command
+        try:
+            out, _ = proc.communicate(timeout=20)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            out, _ = proc.communicate()
+    assert proc.returncode == 0, out
+    assert "poise view:" not in out                          # no web viewer was served
 
 
 def _png(image: np.ndarray) -> bytes:

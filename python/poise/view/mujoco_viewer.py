@@ -8,7 +8,7 @@ from __future__ import annotations
 import os
 import time
 
-from .replay import PlaybackClock, Replay
+from .replay import PlaybackClock, Replay, base_body
 
 _SPACE = 32  # GLFW key code of the space bar
 _WALL_PERIOD_S = 1.0 / 60  # wall time between viewer syncs (the screen's rate, not the logged 30 fps)
@@ -34,18 +34,38 @@ def replay_in_mujoco(replay: Replay, *, speed: float = 1.0, loop: bool = True) -
             clock.pause() if clock.playing else clock.play()
 
     with mujoco.viewer.launch_passive(m, d, key_callback=key) as viewer:
+        with viewer.lock():  # follow the base (a walk leaves the start), from the front-left, a little above
+            viewer.cam.type = mujoco.mjtCamera.mjCAMERA_TRACKING
+            viewer.cam.trackbodyid = base_body(m)
+            viewer.cam.distance, viewer.cam.azimuth, viewer.cam.elevation = 3.0, 135.0, -10.0
         wall = time.monotonic()
-        while viewer.is_running():
-            now = time.monotonic()
-            t = clock.advance(now - wall)
-            wall = now
-            k = replay.frame_at(t)
-            with viewer.lock():
-                d.qpos[:] = replay.qpos[k]
-                d.time = replay.times[k]
-                mujoco.mj_forward(m, d)
-            state = "playing" if clock.playing else "paused (space plays)"
-            viewer.set_texts((None, mujoco.mjtGridPos.mjGRID_TOPLEFT, replay.name,
-                              f"{replay.times[k]:.3f} s / {replay.end:.3f} s, {state}, × {clock.speed:g}"))
-            viewer.sync()
-            time.sleep(_WALL_PERIOD_S)
+        try:
+            while viewer.is_running():
+                now = time.monotonic()
+                t = clock.advance(now - wall)
+                wall = now
+                k = replay.frame_at(t)
+                with viewer.lock():
+                    d.qpos[:] = replay.qpos[k]
+                    d.time = replay.times[k]
+                    mujoco.mj_forward(m, d)
+                state = "playing" if clock.playing else "paused (space plays)"
+                # plain ASCII: the viewer's font has no "×"
+                viewer.set_texts((None, mujoco.mjtGridPos.mjGRID_TOPLEFT, replay.name,
+                                  f"{replay.times[k]:.3f} s / {replay.end:.3f} s, {state}, speed {clock.speed:g}x"))
+                viewer.sync()
+                time.sleep(_WALL_PERIOD_S)
+        except KeyboardInterrupt:  # Ctrl-C in the terminal closes the window, as closing it does
+            pass
+        viewer.close()
+        _join_render_thread()
+
+
+def _join_render_thread(timeout_s: float = 5.0) -> None:
+    """Waits for the viewer's own thread to close its window: leaving the interpreter under a GL thread still
+    drawing fails in X (GLXBadDrawable) and hangs. launch_passive keeps no handle on it, so find it by target."""
+    import threading
+
+    for thread in threading.enumerate():
+        if "_launch_internal" in thread.name and thread is not threading.current_thread():
+            thread.join(timeout_s)

@@ -64,6 +64,14 @@ def load_replay(run, robot=None) -> Replay:
     return Replay(pathlib.Path(run_dir).resolve().name, model, times, np.ascontiguousarray(qpos, float), fps)
 
 
+def base_body(model) -> int:
+    """Body id of the robot's floating base (the free joint's body), else the first body after the world."""
+    import mujoco
+
+    free = [j for j in range(model.njnt) if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_FREE]
+    return int(model.jnt_bodyid[free[0]]) if free else min(1, model.nbody - 1)
+
+
 class PlaybackClock:
     """Simulated time [s] between start and end, advanced by speed × wall seconds while playing; at the end it
     wraps to the start (loop) or stops there."""

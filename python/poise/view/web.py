@@ -16,7 +16,7 @@ import numpy as np
 import viser
 
 from .geom_mesh import geom_rgba, geom_triangles, is_visible
-from .replay import PlaybackClock, Replay
+from .replay import PlaybackClock, Replay, base_body
 
 FRAME_PERIOD_S = 1.0 / 30  # wall time between scene updates: the logged frames are 30 per simulated second
 # The first view: from the front-left of the robot's base, a little above it, at this distance [m].
@@ -146,7 +146,7 @@ class WebViewer:
 
     def _look_at_robot(self) -> None:
         """The camera new clients start with: toward the base at the first frame, from its front-left."""
-        base = np.array(self._data.xpos[_base_body(self.replay.model, self._mj)])
+        base = np.array(self._data.xpos[base_body(self.replay.model)])
         self.server.initial_camera.look_at = base
         self.server.initial_camera.position = base + _CAMERA_OFFSET_M
 
@@ -192,12 +192,6 @@ def _check_port_free(host: str, port: int) -> None:
                                                   f"(--port)") from exc
             raise OSError(exc.errno, f"{host}:{port}: cannot listen there ({exc.strerror}); expected a local "
                                      f"address (--host) and a free port (--port)") from exc
-
-
-def _base_body(model, mujoco) -> int:
-    """The floating base (the free joint's body), else the first body after the world."""
-    free = [j for j in range(model.njnt) if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_FREE]
-    return int(model.jnt_bodyid[free[0]]) if free else min(1, model.nbody - 1)
 
 
 def _node_name(name: str) -> str:
