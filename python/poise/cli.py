@@ -424,10 +424,13 @@ def _view(args) -> int:
         return 2
     loop = not args.no_loop
     if not args.web and has_display():
-        from .view.mujoco_viewer import replay_in_mujoco
+        from .view.mujoco_viewer import replay_in_mujoco, window_problem
 
-        replay_in_mujoco(replay, speed=args.speed, loop=loop)
-        return 0
+        problem = window_problem()
+        if problem is None:
+            replay_in_mujoco(replay, speed=args.speed, loop=loop)
+            return 0
+        print(f"poise view: no window on this display ({problem}); serving the web viewer instead", file=sys.stderr)
     from .view.web import WebViewer
 
     try:

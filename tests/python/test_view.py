@@ -169,31 +169,75 @@ def magenta_pixels(image: np.ndarray) -> np.ndarray:
     return (r - g > 60) & (b - g > 60) & (abs(r - b) < 50)
 
 
+def poise_view(run, *args, display=None) -> subprocess.Popen:
+    """`poise view RUN ARGS` as a child process (output and errors on one pipe) with DISPLAY as given (None: no
+    display) and SIGINT at its default (a runner in the background inherits it ignored), so Ctrl-C stops it."""
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    env["PYTHONPATH"] = os.pathsep.join(p for p in sys.path if p)
+    if display:
+        env["DISPLAY"] = display
+    return subprocess.Popen([sys.executable, "-m", "poise.cli", "view", str(run), *args], env=env, text=True,
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+
+
+def interrupt(proc: subprocess.Popen) -> str:
+    """Ctrl-C to the child; its remaining output once it ended (killed when it did not within 20 s)."""
+    proc.send_signal(signal.SIGINT)
+    try:
+        return proc.communicate(timeout=20)[0]
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        return proc.communicate()[0]
+
+
+def robot_in_view(screenshot, seconds: float, enough: int = 2000) -> tuple:
+    """(image, robot-coloured pixel count) of the first screenshot with more than `enough` of them, or of the last
+    one taken within `seconds`."""
+    shot, found = None, 0
+    deadline = time.monotonic() + seconds
+    while time.monotonic() < deadline:
+        shot = screenshot()
+        found = int(magenta_pixels(shot).sum())
+        if found > enough:
+            break
+        time.sleep(0.5)
+    return shot, found
+
+
+def served_url(proc: subprocess.Popen) -> tuple:
+    """(URL, the lines before it) once `poise view` prints where its web viewer serves."""
+    printed = []
+    for line in proc.stdout:  # "poise view: NAME (… s) at http://127.0.0.1:PORT (Ctrl-C stops)"
+        if line.startswith("poise view:") and " at http://" in line:
+            url = line.split(" at ")[1].split()[0]
+            assert url.startswith("http://127.0.0.1:"), line
+            return url, printed
+        printed.append(line)
+    raise AssertionError("poise view ended without serving: " + "".join(printed))
+
+
+def test_a_display_that_opens_no_window_means_the_web_viewer(run):
+    # an X display number no server has here (no socket, no lock): GLFW cannot open a window on it
+    unused = next(n for n in range(90, 400) if not os.path.exists(f"/tmp/.X11-unix/X{n}")
+                  and not os.path.exists(f"/tmp/.X{n}-lock"))
+    proc = poise_view(run, "--port", "0", display=f":{unused}")
+    try:
+        _, before = served_url(proc)
+        assert any("no window on this display" in line and f":{unused}" in line for line in before), before
+    finally:
+        out = interrupt(proc)
+    assert proc.returncode == 0, out
+
+
 def test_the_web_viewer_shows_the_robot_in_headless_chromium(run, tmp_path):
     find_chromium()
-    replay_dir = painted(run, tmp_path / "painted", MAGENTA)
-    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}  # auto: the web
-    env["PYTHONPATH"] = os.pathsep.join(p for p in sys.path if p)
-    # SIGINT at its default in the child (a runner in the background inherits it ignored): Ctrl-C stops it
-    proc = subprocess.Popen([sys.executable, "-m", "poise.cli", "view", str(replay_dir), "--port", "0"], env=env,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    proc = poise_view(painted(run, tmp_path / "painted", MAGENTA), "--port", "0")  # no display: the web viewer
     try:
-        url = None
-        for line in proc.stdout:  # "poise view: NAME (… s) at http://127.0.0.1:PORT (Ctrl-C stops)"
-            if line.startswith("poise view:"):
-                url = line.split(" at ")[1].split()[0]
-                break
-        assert url and url.startswith("http://127.0.0.1:"), proc.stderr.read() if proc.poll() is not None else url
-        shot, found = None, 0
+        url, _ = served_url(proc)
         with HeadlessChromium(url, width=1000, height=700) as browser:
-            deadline = time.monotonic() + 45  # SwiftShader on a busy 2-core machine: the first frame takes a while
-            while time.monotonic() < deadline:
-                shot = browser.screenshot()
-                found = int(magenta_pixels(shot).sum())
-                if found > 2000:
-                    break
-                time.sleep(0.5)
+            # SwiftShader on a busy 2-core machine: the first frame with the scene takes a while
+            shot, found = robot_in_view(browser.screenshot, 45)
         (tmp_path / "view.png").write_bytes(_png(shot))
         assert found > 2000, f"{found} robot-coloured pixels in {tmp_path / 'view.png'}"
         ys, xs = np.nonzero(magenta_pixels(shot))
@@ -201,16 +245,10 @@ def test_the_web_viewer_shows_the_robot_in_headless_chromium(run, tmp_path):
         # the robot stands in the middle of the view (the camera looks at its base), taller than wide
         assert w / 4 < xs.mean() < 3 * w / 4 and h / 5 < ys.mean() < 4 * h / 5, (xs.mean(), ys.mean(), w, h)
         assert np.ptp(ys) > 2 * np.ptp(xs), (np.ptp(ys), np.ptp(xs))
-        print(f"robot-coloured pixels: {found} of {h} × {w}")
+        print(f"robot-coloured pixels in the web viewer: {found} of {h} × {w}")
     finally:
-        proc.send_signal(signal.SIGINT)
-        try:
-            proc.wait(timeout=20)
-        finally:
-            if proc.poll() is None:
-                proc.kill()
-                proc.wait()
-    assert proc.returncode == 0, proc.stderr.read()
+        out = interrupt(proc)
+    assert proc.returncode == 0, out
 
 
 @pytest.fixture
@@ -249,32 +287,15 @@ def x_screenshot(display: str) -> np.ndarray:
 
 
 def test_on_a_display_the_run_plays_in_mujocos_viewer(run, tmp_path, virtual_screen):
-    replay_dir = painted(run, tmp_path / "painted", MAGENTA)
-    env = {k: v for k, v in os.environ.items() if k != "WAYLAND_DISPLAY"}
-    env.update(DISPLAY=virtual_screen, PYTHONPATH=os.pathsep.join(p for p in sys.path if p))
-    proc = subprocess.Popen([sys.executable, "-m", "poise.cli", "view", str(replay_dir)], env=env,
-                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    proc = poise_view(painted(run, tmp_path / "painted", MAGENTA), display=virtual_screen)
     try:
-        shot, found = None, 0
-        deadline = time.monotonic() + 40
-        while time.monotonic() < deadline and proc.poll() is None:
-            time.sleep(1.0)
-            shot = x_screenshot(virtual_screen)
-            found = int(magenta_pixels(shot).sum())
-            if found > 2000:
-                break
+        shot, found = robot_in_view(lambda: x_screenshot(virtual_screen), 40)
         assert proc.poll() is None, f"poise view exited with {proc.returncode}: {proc.stdout.read()}"
         (tmp_path / "mujoco_viewer.png").write_bytes(_png(shot))
         assert found > 2000, f"{found} robot-coloured pixels in {tmp_path / 'mujoco_viewer.png'}"
-        print(f"robot-coloured pixels in MuJoCo's viewer: {found}")
+        print(f"robot-coloured pixels in MuJoCo's viewer: {found} of {SCREEN[1]} × {SCREEN[0]}")
     finally:
-        proc.send_signal(signal.SIGINT)                      # Ctrl-C closes the window and ends the command
-        try:
-            out, _ = proc.communicate(timeout=20)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            out, _ = proc.communicate()
+        out = interrupt(proc)                                # Ctrl-C closes the window and ends the command
     assert proc.returncode == 0, out
     assert "poise view:" not in out                          # no web viewer was served
 

@@ -20,6 +20,23 @@ def has_display(env=None) -> bool:
     return bool(env.get("DISPLAY") or env.get("WAYLAND_DISPLAY"))
 
 
+def window_problem() -> str | None:
+    """None when a window can be opened on this display, else why not in GLFW's words (a DISPLAY that no X
+    server answers, e.g. a stale SSH forward): MuJoCo's viewer would end the process on it."""
+    import glfw  # a mujoco dependency: the library its viewer opens windows with
+
+    errors = []
+    glfw.set_error_callback(lambda code, text: errors.append(text.decode() if isinstance(text, bytes) else text))
+    try:
+        opened = glfw.init()
+    finally:
+        glfw.set_error_callback(None)
+    if opened:
+        glfw.terminate()  # the viewer's own thread initialises GLFW again
+        return None
+    return "; ".join(errors) or "glfw.init() failed"
+
+
 def replay_in_mujoco(replay: Replay, *, speed: float = 1.0, loop: bool = True) -> None:
     """Opens MuJoCo's viewer on the replay and plays it at speed × real time until the window is closed."""
     import mujoco
