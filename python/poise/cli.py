@@ -438,9 +438,12 @@ def _view(args) -> int:
     except OSError as exc:
         print(f"poise view: {exc.strerror or exc}", file=sys.stderr)
         return 2
-    print(f"poise view: {replay.name} ({replay.end - replay.start:.2f} s) at {viewer.url} (Ctrl-C stops)",
-          flush=True)
-    viewer.wait()
+    try:
+        print(f"poise view: {replay.name} ({replay.end - replay.start:.2f} s) at {viewer.url} (Ctrl-C stops)",
+              flush=True)
+        viewer.wait()
+    except KeyboardInterrupt:  # Ctrl-C before wait() took it over
+        viewer.stop()
     return 0
 
 

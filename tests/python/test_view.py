@@ -119,20 +119,34 @@ def test_the_web_viewer_poses_every_body_as_mujoco_does(run):
         viewer.stop()
 
 
+def run_copy(run, out: pathlib.Path, *, mjcf=None, metadata=True, frames=True) -> pathlib.Path:
+    """A copy of the run in `out`: its log with the stored model `mjcf` instead of its own (None: its own) or
+    without poise's metadata at all (metadata=False), and its frames unless frames=False."""
+    out.mkdir()
+    meta = read_log_metadata(run / "log.parquet")
+    if mjcf is not None:
+        meta["mjcf"] = mjcf
+    stored = {"poise": json.dumps(meta)} if metadata else {}
+    pq.write_table(pq.read_table(run / "log.parquet").replace_schema_metadata(stored), out / "log.parquet")
+    if frames:
+        (out / "qpos_frames.parquet").write_bytes((run / "qpos_frames.parquet").read_bytes())
+    return out
+
+
 def test_the_view_commands_errors(run, tmp_path, capsys):
     assert cli.main(["view", str(tmp_path / "nothing"), "--web"]) == 2
     assert "nothing: no log.parquet" in capsys.readouterr().err
-    only_log = tmp_path / "only_log"
-    only_log.mkdir()
-    (only_log / "log.parquet").write_bytes((run / "log.parquet").read_bytes())
-    assert cli.main(["view", str(only_log), "--web"]) == 2
+    assert cli.main(["view", str(run_copy(run, tmp_path / "only_log", frames=False)), "--web"]) == 2
     assert "qpos_frames.parquet: no such file" in capsys.readouterr().err
-    bare = tmp_path / "bare"                                  # a Parquet file without poise's metadata
-    bare.mkdir()
-    pq.write_table(pq.read_table(run / "log.parquet").replace_schema_metadata({}), bare / "log.parquet")
-    (bare / "qpos_frames.parquet").write_bytes((run / "qpos_frames.parquet").read_bytes())
-    assert cli.main(["view", str(bare), "--web"]) == 2
+    assert cli.main(["view", str(run_copy(run, tmp_path / "bare", metadata=False)), "--web"]) == 2
     assert "log.parquet: schema metadata 'poise' has no 'mjcf'" in capsys.readouterr().err
+    assert cli.main(["view", str(run), "--web", "--robot", "pa45-serial"]) == 2  # another model: no crank joints
+    err = capsys.readouterr().err
+    assert "qpos_frames.parquet: qpos_0 … qpos_" in err and "expected the model's nq" in err
+    mjcf = read_log_metadata(run / "log.parquet")["mjcf"].replace('type="box"', 'type="no-such-shape"', 1)
+    assert cli.main(["view", str(run_copy(run, tmp_path / "broken", mjcf=mjcf)), "--web"]) == 2
+    assert "log.parquet: the run's model (metadata 'mjcf' or its robot) does not load in MuJoCo" in \
+           capsys.readouterr().err
     assert cli.main(["view", str(run), "--web", "--speed", "0"]) == 2
     assert "--speed 0.0: expected > 0" in capsys.readouterr().err
     with socket.socket() as taken:
@@ -150,17 +164,11 @@ def test_a_display_means_mujocos_viewer():
 
 def painted(run, out: pathlib.Path, rgba: str) -> pathlib.Path:
     """A copy of the run whose stored model draws every robot geom (a body's, not the world's) in rgba."""
-    out.mkdir()
-    table = pq.read_table(run / "log.parquet")
-    meta = read_log_metadata(run / "log.parquet")
-    root = ET.fromstring(meta["mjcf"])
+    root = ET.fromstring(read_log_metadata(run / "log.parquet")["mjcf"])
     for body in root.find("worldbody").iter("body"):
         for geom in body.findall("geom"):
             geom.set("rgba", rgba)
-    meta["mjcf"] = ET.tostring(root, encoding="unicode")
-    pq.write_table(table.replace_schema_metadata({"poise": json.dumps(meta)}), out / "log.parquet")
-    (out / "qpos_frames.parquet").write_bytes((run / "qpos_frames.parquet").read_bytes())
-    return out
+    return run_copy(run, out, mjcf=ET.tostring(root, encoding="unicode"))
 
 
 def magenta_pixels(image: np.ndarray) -> np.ndarray:

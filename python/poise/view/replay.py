@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import dataclasses
-import pathlib
 
 import numpy as np
 
@@ -60,8 +59,7 @@ def load_replay(run, robot=None) -> Replay:
         raise ValueError(f"{frames_path}: qpos_0 … qpos_{qpos.shape[1] - 1}: {qpos.shape[1]} columns, expected "
                          f"the model's nq = {model.nq} (frames of another robot?)")
     times = ticks.astype(float) * 1e-3  # the log's ticks are 1 kHz
-    run_dir = log_path.parent
-    return Replay(pathlib.Path(run_dir).resolve().name, model, times, np.ascontiguousarray(qpos, float), fps)
+    return Replay(log_path.resolve().parent.name, model, times, np.ascontiguousarray(qpos, float), fps)
 
 
 def base_body(model) -> int:

@@ -155,8 +155,7 @@ class WebViewer:
         while not self._stop.wait(FRAME_PERIOD_S):
             now = time.monotonic()
             with self._lock:
-                was_playing = self.clock.playing
-                if was_playing:
+                if self.clock.playing:
                     self._show_locked(self.clock.advance(now - wall))
                     if not self.clock.playing:  # stopped at the end (no loop)
                         self._mark_playing_locked()
@@ -173,6 +172,9 @@ class WebViewer:
             self.stop()
 
     def stop(self) -> None:
+        """Ends the playback and the server (a second call does nothing)."""
+        if self._stop.is_set():
+            return
         self._stop.set()
         if self._thread.is_alive() and threading.current_thread() is not self._thread:
             self._thread.join(timeout=2.0)
