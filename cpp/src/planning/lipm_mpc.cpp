@@ -10,7 +10,7 @@
 #include <stdexcept>
 #include <string>
 
-#include <proxsuite/proxqp/dense/dense.hpp>
+#include "poise/common/proxqp_dense.hpp"  // before any other proxsuite header
 
 namespace poise {
 

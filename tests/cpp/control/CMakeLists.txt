@@ -13,6 +13,8 @@ poise_add_test(whole_body_qp_test whole_body_qp_test.cpp poise_wbc)
 add_dependencies(whole_body_qp_test pa45_urdf)
 target_compile_definitions(whole_body_qp_test PRIVATE POISE_PA45_URDF="${_pa45_urdf}")
 
+poise_add_test(proxqp_allocation_test proxqp_allocation_test.cpp poise_wbc proxsuite::proxsuite)
+
 poise_add_test(balance_indicators_test balance_indicators_test.cpp poise_balance)
 
 poise_add_test(momentum_coordination_test momentum_coordination_test.cpp poise_balance proxsuite::proxsuite)

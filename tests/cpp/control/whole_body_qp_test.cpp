@@ -443,9 +443,8 @@ BOOST_AUTO_TEST_CASE(steady_state_solve_and_fallback_do_not_allocate) {
   BOOST_TEST(poise::test::heapAllocations() == before);
 }
 
-BOOST_AUTO_TEST_CASE(active_set_changes_allocate_at_most_once_per_solve_inside_proxqp) {
-  // Documents a known ProxQP behaviour (see whole_body_qp.cpp): a regression
-  // that allocates more per tick fails here.
+BOOST_AUTO_TEST_CASE(active_set_changes_allocate_nothing) {
+  // Rows enter and leave ProxQP's factor every solve (poise/common/proxqp_dense.hpp).
   Fixture fx;
   WholeBodyQp wbc(fx.model, pa45Config());
   fx.solve(wbc);
@@ -459,7 +458,7 @@ BOOST_AUTO_TEST_CASE(active_set_changes_allocate_at_most_once_per_solve_inside_p
   }
   const long allocations = poise::test::heapAllocations() - before;
   BOOST_TEST_MESSAGE("ProxQP heap allocations over " << n << " solves with active-set changes: " << allocations);
-  BOOST_TEST(allocations <= n);
+  BOOST_TEST(allocations == 0);
 }
 
 namespace {

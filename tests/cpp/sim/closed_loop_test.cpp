@@ -187,12 +187,18 @@ PushAllocations allocationsThroughAPush(const BalanceControllerConfig& config, d
 BOOST_AUTO_TEST_CASE(the_whole_tick_does_not_allocate_through_a_push) {
   // The CoP saturates at the toe, the hip strategy engages and releases, WBC
   // inequalities enter and leave the active set.
-  // (Known exception, not covered here: at 15 N·s ProxQP 0.8 allocates one
-  // Eigen temporary in 6 of 1500 ticks, when several rows enter its LDLᵀ at
-  // once — linalg/dense/modify.hpp, ldlt_insert_rows_and_cols_impl.)
   sim::MujocoRobot robot = makeRobot();
   const PushAllocations r = allocationsThroughAPush(pa45Config(robot), 90.0);  // 9 N·s
   BOOST_TEST(r.hip_strategy);  // the push did reach the saturated regime
+  BOOST_TEST(r.in_tick == 0);
+}
+
+BOOST_AUTO_TEST_CASE(the_whole_tick_does_not_allocate_when_rows_enter_the_factor_together) {
+  // At 15 N·s several rows enter ProxQP's LDLᵀ at once: ProxQP 0.8 allocated
+  // an Eigen temporary there (6 of 1500 ticks) before poise/common/proxqp_dense.hpp.
+  sim::MujocoRobot robot = makeRobot();
+  const PushAllocations r = allocationsThroughAPush(pa45Config(robot), 150.0);  // 15 N·s
+  BOOST_TEST(r.hip_strategy);
   BOOST_TEST(r.in_tick == 0);
 }
 

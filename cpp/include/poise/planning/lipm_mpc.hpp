@@ -89,9 +89,8 @@
 // one step when the stance foot changed), posed about the stance foot (its
 // data stay O(1) however far the robot walks), duality gap checked (residuals
 // alone accept a shifted warm start whose multipliers sit on rows no longer
-// active). solve() is RT-safe: no allocation of ours (ProxQP 0.8 allocates one
-// temporary in its LDLT row insertion when many rows enter the active set at
-// once, after a large jump of the input), no exception, never a NaN in the
+// active). solve() is RT-safe: no allocation (ProxQP through
+// poise/common/proxqp_dense.hpp), no exception, never a NaN in the
 // plan (a failed solve returns the nominal footsteps projected onto the
 // reachable set, with a status).
 #pragma once

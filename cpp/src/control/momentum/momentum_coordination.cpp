@@ -9,7 +9,7 @@
 #include <stdexcept>
 
 #include <Eigen/Cholesky>
-#include <proxsuite/proxqp/dense/dense.hpp>
+#include "poise/common/proxqp_dense.hpp"  // before any other proxsuite header
 
 #include "poise/common/config_error.hpp"
 #include "poise/control/balance/balance_indicators.hpp"

@@ -12,7 +12,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
 #include <Eigen/QR>
-#include <proxsuite/proxqp/dense/dense.hpp>
+#include "poise/common/proxqp_dense.hpp"  // before any other proxsuite header
 
 #include "poise/common/config_error.hpp"
 
@@ -258,9 +258,8 @@ struct WholeBodyQp::Impl {
   // PrimalLDLT for this shape (nz = 21, 64 inequalities, no equalities), which
   // allocates on every refactorization and needs ~2.5× longer (qp.solve
   // median 131 µs vs 49 µs on recorded wbc.tick problems).
-  // Known: the primal-dual LDLT update on an active-set change evaluates an
-  // Eigen product into a heap temporary (~0.5 kB, at most one per solve here).
-  // Steady-state solves allocate nothing.
+  // Its LDLT update on an active-set change allocated an Eigen temporary now
+  // and then; poise/common/proxqp_dense.hpp removes it: no solve allocates.
   Impl(int nz, int n_in)
       : qp(nz, 0, n_in, false, proxsuite::proxqp::HessianType::Dense, proxsuite::proxqp::DenseBackend::PrimalDualLDLT) {}
   proxsuite::proxqp::dense::QP<double> qp;
