@@ -23,7 +23,8 @@ import pathlib
 
 import numpy as np
 
-from ..sim.mcap_export import FRAME_TRANSFORMS_SCHEMA, JsonMcap, _bar, _finite, _group_schema, _stamp, _transform
+from ..sim.mcap_export import (FRAME_TRANSFORMS_SCHEMA, TIMESTAMP_SCHEMA, JsonMcap, _bar, _finite, _group_schema, _stamp,
+                               _transform)
 
 MAGIC = b"POISE_RT_LOG"
 ACTUATOR_PREFIXES = ("pos_", "vel_", "tau_", "qdes_")
@@ -32,7 +33,7 @@ ACTUATOR_STATE_SCHEMA = {
     "description": "each actuator in bus order: what its encoder read and what was commanded",
     "type": "object",
     "properties": {
-        "timestamp": {"type": "object", "properties": {"sec": {"type": "integer"}, "nsec": {"type": "integer"}}},
+        "timestamp": TIMESTAMP_SCHEMA,
         "name": {"type": "array", "items": {"type": "string"}},
         "position": {"type": "array", "items": {"type": ["number", "null"]}, "description": "rad (encoder)"},
         "velocity": {"type": "array", "items": {"type": ["number", "null"]}, "description": "rad/s (encoder)"},
@@ -47,7 +48,7 @@ RT_JOINT_STATE_SCHEMA = {
     "description": "the control model's joints: position [rad], velocity [rad/s], joint-space torque [N·m]",
     "type": "object",
     "properties": {
-        "timestamp": {"type": "object", "properties": {"sec": {"type": "integer"}, "nsec": {"type": "integer"}}},
+        "timestamp": TIMESTAMP_SCHEMA,
         "name": {"type": "array", "items": {"type": "string"}},
         "position": {"type": "array", "items": {"type": ["number", "null"]}, "description": "rad (from the encoders)"},
         "velocity": {"type": "array", "items": {"type": ["number", "null"]},

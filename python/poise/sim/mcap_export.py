@@ -23,6 +23,8 @@ import numpy as np
 
 from .log import qpos_frames, read_log, read_log_metadata, run_files, run_model_xml
 
+#: a message's time (Foxglove's Time: seconds and nanoseconds)
+TIMESTAMP_SCHEMA = {"type": "object", "properties": {"sec": {"type": "integer"}, "nsec": {"type": "integer"}}}
 FRAME_TRANSFORMS_SCHEMA = {
     "title": "foxglove.FrameTransforms",
     "description": "frame transforms (Foxglove's FrameTransforms: a list of FrameTransform)",
@@ -30,7 +32,7 @@ FRAME_TRANSFORMS_SCHEMA = {
     "properties": {"transforms": {"type": "array", "items": {
         "type": "object",
         "properties": {
-            "timestamp": {"type": "object", "properties": {"sec": {"type": "integer"}, "nsec": {"type": "integer"}}},
+            "timestamp": TIMESTAMP_SCHEMA,
             "parent_frame_id": {"type": "string"},
             "child_frame_id": {"type": "string"},
             "translation": {"type": "object", "description": "child origin in the parent frame [m]",
@@ -43,7 +45,7 @@ JOINT_STATE_SCHEMA = {
     "description": "joint positions [rad] and joint-space torques [N·m], one entry per named joint",
     "type": "object",
     "properties": {
-        "timestamp": {"type": "object", "properties": {"sec": {"type": "integer"}, "nsec": {"type": "integer"}}},
+        "timestamp": TIMESTAMP_SCHEMA,
         "name": {"type": "array", "items": {"type": "string"}},
         "position": {"type": "array", "items": {"type": "number"}, "description": "rad (ground truth)"},
         "effort": {"type": "array", "items": {"type": "number"}, "description": "N·m (the command's joint torque)"},
@@ -107,8 +109,7 @@ def log_groups(columns) -> dict:
 
 
 def _group_schema(group: str, names: list, described: dict) -> dict:
-    props = {"timestamp": {"type": "object", "properties": {"sec": {"type": "integer"},
-                                                          "nsec": {"type": "integer"}}}}
+    props = {"timestamp": TIMESTAMP_SCHEMA}
     for n in names:
         d = described.get(n, {})
         text = "; ".join(x for x in (d.get("unit") or "dimensionless", d.get("frame", ""), d.get("doc", "")) if x)
