@@ -257,3 +257,28 @@ def test_a_walking_push_row_says_where_in_the_step_the_push_started(tmp_path):
     html = report_html(spec, rows, {"runs": 2, "finished": 2, "ok": 2, "fell": 0, "errors": 0, "backend": "x",
                                     "wall_s": 1.0, "runs_per_minute": 1.0})
     assert "Fall rate against push_step_fraction" in html
+
+
+def test_the_real_time_pair_is_a_sweep_scenario(tmp_path):
+    spec = load_spec(write(tmp_path / "s.yaml", "scenario: rt_pair\nduration: 3\nparameters:\n"
+                                                "  frame_loss: [0.0, 0.05]\n  mass_scale: 1.05\n"))
+    result = run_sweep(spec, tmp_path / "out", ProcessPool(2), progress=False, report=False)
+    assert (result["ok"], result["errors"]) == (2, 0), result["error_runs"]
+    rows = sorted(pq.read_table(tmp_path / "out" / "runs.parquet").to_pylist(), key=lambda r: r["run_id"])
+    assert [r["frame_loss"] for r in rows] == [0.0, 0.05] and all(r["bus"] == "can_mit" for r in rows)
+    # poise_rt stood the (heavier) virtual robot up and balanced it, through the lost frames
+    assert all(r["stood"] and not r["fell"] and r["rt_faults"] == 0 and r["balanced_s"] > 1.0 for r in rows)
+    assert rows[0]["bus_lost"] == 0 < rows[1]["bus_lost"]
+    assert rows[0]["compute_us_p99"] > 0
+    m = mujoco.MjModel.from_xml_string(load_robot(rows[0]["robot_file"]).mjcf())
+    assert m.body_mass.sum() == pytest.approx(1.05 * load_robot("pa45").mass, rel=1e-6)
+    for text, field, expected in (
+            ("scenario: rt_pair\nduration: 3\nconfig: c.yaml\n", "config", "poise rt-config's"),
+            ("scenario: rt_pair\nduration: 3\nparameters:\n  noise_scale: 0\n", "parameters.noise_scale",
+             "not a parameter of the rt_pair scenario"),
+            ("scenario: rt_pair\nduration: 3\nparameters:\n  frame_loss: 0.7\n", "parameters.frame_loss",
+             "<= 0.5")):
+        (tmp_path / "c.yaml").write_text("{}\n")
+        with pytest.raises(SpecError, match=field) as info:
+            load_spec(write(tmp_path / "bad.yaml", text))
+        assert expected in str(info.value)

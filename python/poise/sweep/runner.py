@@ -42,6 +42,10 @@ def run_one(task: Task) -> dict:
     started = time.time()
     t0 = time.perf_counter()
     robot = robot_for(spec.robot, perturbation_of(spec, p), pathlib.Path(task.out) / "robots")
+    if spec.scenario == "rt_pair":
+        figures = _rt_pair(spec, p, robot, task)
+        return {"run_id": task.run_id, "status": "ok", "error": None, "started_at": started,
+                "wall_s": time.perf_counter() - t0, "robot_file": str(robot.path), **p, **figures}
     stand = dict(robot=robot, sensor_noise=p["noise_scale"] > 0, noise_scale=p["noise_scale"],
                  latency_ticks=int(round(1e-3 * p["latency_ms"] / robot.sim_timestep)), config=spec.config,
                  momentum_coordination=p["momentum_coordination"],
@@ -123,6 +127,41 @@ def push_gait_phase(log, push_time: float) -> dict:
     before, after = liftoffs[liftoffs <= push_time], liftoffs[liftoffs > push_time]
     fraction = ((push_time - before[-1]) / (after[0] - before[-1]) if before.size and after.size else math.nan)
     return {"push_gait_phase": int(phase[k]), "push_step_fraction": float(fraction)}
+
+
+#: rt_pair runs use 10 UDP ports each on 127.0.0.1 from here, by run id (runs in flight never share them)
+RT_PORT_BASE, RT_PORT_SLOTS = 48000, 1500
+
+
+def _rt_pair(spec: SweepSpec, p: dict, robot, task: Task) -> dict:
+    """poise.rt.pair's lockstep pair on the perturbed robot (its control model the base's): the row has the
+    pair's verdict (fell: it did not stay up under poise_rt, or fell while walking), poise_rt's faults,
+    overruns and compute time, the bus counters, and the walk's figures when it walked."""
+    from ..rt import write_rt_config
+    from ..rt.pair import run_pair
+    from ..sim import push
+
+    folder = pathlib.Path(task.out) / "rt_pairs" / f"run_{task.run_id}"
+    port = RT_PORT_BASE + 10 * (task.run_id % RT_PORT_SLOTS)
+    cfg = write_rt_config(folder / "cfg", robot=str(robot.path), bus=p["bus"], port=port, lockstep=True,
+                          log=str(folder / "rt.log"), momentum_coordination=p["momentum_coordination"])
+    vr_args = ["--loss", repr(p["frame_loss"]), "--seed", str(p["noise_seed"])]
+    if p["push_impulse"]:
+        ux, uy = push.DIRECTIONS[p["push_direction"]]
+        force = p["push_impulse"] / push.PUSH_DURATION
+        vr_args += ["--push", f"{ux * force!r},{uy * force!r},{p['push_time']!r},{push.PUSH_DURATION!r}"]
+    walk = p["speed"] if p["speed"] else None
+    r = run_pair(cfg, spec.duration, folder / "pair", vr_args=vr_args, walk=walk, timeout=spec.timeout)
+    rt = r["rt"]
+    w = r["walking"] or {}
+    fell = not r["stood"] or bool(w.get("fell_while_walking"))
+    figures = {"fell": fell, "stood": r["stood"], "balanced_s": r["balanced_s"], "rt_faults": len(rt["faults"]),
+               "rt_fault_names": ",".join(sorted(rt["faults"])), "rt_returncode": r["rt_returncode"]}
+    figures.update(summary_figures({"overruns": rt.get("overruns"), "compute_us": rt["timing_us"]["compute"],
+                                    "rt": rt["counters"], "bus": rt["bus_counters"], "walked": w.get("walked"),
+                                    "walk_speed_mps": w.get("speed_mps"), "zmp_err_max_mm": w.get("zmp_err_max_mm"),
+                                    "zmp_err_rms_mm": w.get("zmp_err_rms_mm")}))
+    return figures
 
 
 SCENARIO_RUNS = {"stand": _stand, "push": _push, "push_limit": _push_limit, "walk": _walk}

@@ -5,7 +5,7 @@
 
 The format (docs/howto/sweep.md):
 
-    scenario: push              # stand | push | push_limit | walk (SCENARIOS)
+    scenario: push              # stand | push | push_limit | walk | rt_pair (SCENARIOS)
     robot: pa45                 # a built-in robot or a robot.yaml / its folder, relative to this file
     duration: 4.1               # simulated seconds per run (stand, walk; push: default the push + 3 s)
     timeout: 600                # wall seconds before a run is recorded as an error (default 600)
@@ -44,8 +44,12 @@ SCENARIOS = {
             "counts as survived when `quorum` of the replicas survive",
     "push_limit": "the largest push survived (poise bench push's scan and bisection, with replicas)",
     "walk": "walk at `speed` for `duration` seconds (optionally pushed: push_impulse at push_time)",
+    "rt_pair": "poise_rt against `poise virtual-robot` in lockstep over `bus` (UDP on 127.0.0.1) for `duration` "
+               "seconds: standing, or walking at `speed` through the command channel; frames lost at "
+               "`frame_loss`; optionally pushed (push_impulse at push_time, the robot's simulated time)",
 }
 ALL = tuple(SCENARIOS)
+SIMULATED = ("stand", "push", "push_limit", "walk")  # in-process runs (the sensor model, the latency, the WBC)
 DIRECTIONS = ("forward", "backward", "left", "right")
 GRID, RANDOM = "grid", "random"
 
@@ -110,24 +114,29 @@ PARAMETERS = {p.name: p for p in (
     Parameter("torque_limit_scale", "number", "", "factor on every actuator's torque limit, simulated robot only",
               low=0.0, low_open=True, high=10.0),
     Parameter("noise_scale", "number", "", "factor on every sensor noise's standard deviation (0: ideal sensors)",
-              low=0.0, high=100.0),
+              SIMULATED, low=0.0, high=100.0),
     Parameter("latency_ms", "number", "ms", "sensor-to-command latency, rounded to the simulation's tick",
-              low=0.0),
-    Parameter("noise_seed", "integer", "", "the sensor noise's seed", low=0),
+              SIMULATED, low=0.0),
+    Parameter("noise_seed", "integer", "", "the sensor noise's seed (rt_pair: the virtual robot's frame-loss seed)",
+              low=0),
     Parameter("momentum_coordination", "flag", "", "momentum coordination on (true) or off (false: damping only)"),
     Parameter("angular_momentum_weight_scale", "number", "", "factor on the WBC's angular-momentum task weight, "
               "the one it runs with (wbc.w_angular_momentum; momentum.wbc_angular_momentum_weight while momentum "
-              "coordination is on); 0: the task off", low=0.0, high=100.0),
+              "coordination is on); 0: the task off", SIMULATED, low=0.0, high=100.0),
     Parameter("strategy", "choice", "", "the standing push-recovery strategy (poise.sim.strategy: which recovery "
               "modes are armed); configured: the configuration's own", ("stand", "push", "push_limit"),
               choices=("configured", *STRATEGIES)),
-    Parameter("push_impulse", "number", "N·s", "the pelvis push's impulse (a 0.1 s push)", ("push", "walk"),
+    Parameter("push_impulse", "number", "N·s", "the pelvis push's impulse (a 0.1 s push)", ("push", "walk", "rt_pair"),
               low=0.0),
-    Parameter("push_direction", "choice", "", "the push's direction", ("push", "push_limit", "walk"),
+    Parameter("push_direction", "choice", "", "the push's direction", ("push", "push_limit", "walk", "rt_pair"),
               choices=DIRECTIONS),
-    Parameter("push_time", "number", "s", "the push's start (default: poise bench push's)", ("push", "walk"),
+    Parameter("push_time", "number", "s", "the push's start (default: poise bench push's)", ("push", "walk", "rt_pair"),
               low=0.0),
-    Parameter("speed", "number", "m/s", "the forward speed command", ("walk",)),
+    Parameter("speed", "number", "m/s", "the forward speed command (rt_pair: 0 stands)", ("walk", "rt_pair")),
+    Parameter("bus", "choice", "", "the field bus poise_rt and the virtual robot talk over", ("rt_pair",),
+              choices=("can_mit", "ethercat")),
+    Parameter("frame_loss", "number", "", "share of frames lost at random, both directions (the virtual robot's "
+              "--loss)", ("rt_pair",), low=0.0, high=0.5),
 )}
 REQUIRED = {"push": ("push_impulse",), "walk": ("speed",)}
 KNOWN_TOP = ("scenario", "robot", "duration", "timeout", "sampling", "samples", "seed", "replicas", "quorum",
@@ -277,7 +286,9 @@ def parse_spec(data, path) -> SweepSpec:
     seed = r.number(data, "seed", low=0, low_open=False, integer=True, default=0)
 
     duration = r.number(data, "duration", low=0.0)
-    if scenario in ("stand", "walk") and duration is None:
+    if scenario == "rt_pair" and "config" in data:
+        r.fail("config", data["config"], "nothing: an rt_pair run's controller is poise rt-config's for the robot")
+    if scenario in ("stand", "walk", "rt_pair") and duration is None:
         raise SpecError(f"{path}: duration: missing (expected the simulated seconds of a {scenario} run, > 0)")
     if scenario == "push_limit" and duration is not None:
         r.fail("duration", duration, "nothing for push_limit (each trial runs poise bench push's 4.1 s)")
@@ -360,7 +371,7 @@ def parameter_defaults(robot, scenario: str) -> dict:
     d = {"mass_scale": 1.0, "com_offset_x": 0.0, "com_offset_y": 0.0, "com_offset_z": 0.0, "inertia_scale": 1.0,
          "friction": sole_friction(robot), "torque_limit_scale": 1.0, "noise_scale": 1.0, "latency_ms": 0.0,
          "noise_seed": 1, "momentum_coordination": True, "angular_momentum_weight_scale": 1.0, "push_impulse": 0.0, "push_direction": DIRECTIONS[0],
-         "push_time": push.PUSH_START, "speed": 0.0, "strategy": "configured"}
+         "push_time": push.PUSH_START, "speed": 0.0, "strategy": "configured", "bus": "can_mit", "frame_loss": 0.0}
     return {n: v for n, v in d.items() if scenario in PARAMETERS[n].scenarios}
 
 
@@ -418,7 +429,7 @@ def _range(r: _Reader, dotted: str, value: dict, p: Parameter, sampling: str) ->
 
 def _check_push_times(r: _Reader, scenario: str, duration, params: dict, defaults: dict) -> None:
     """A push must end within the run."""
-    if scenario not in ("push", "walk") or duration is None or "push_impulse" not in params:
+    if scenario not in ("push", "walk", "rt_pair") or duration is None or "push_impulse" not in params:
         return
     from ..sim import push
 
