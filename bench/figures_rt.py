@@ -2,7 +2,7 @@
 (two processes on UDP loopback, real time, poise_rt under SCHED_FIFO where
 permitted), one figure per bus.
 
-rt.pair.can_udp, rt.pair.ethercat_udp (and .spin: busy-waiting 90 % of each period instead of sleeping
+rt.pair.can_udp, rt.pair.ethercat_udp (and rt.pair_spin.*: busy-waiting 30 % of each period instead of sleeping
 until the deadline) — poise_rt's compute time per tick (the
 frame's arrival to the command being ready; the bus I/O is timed apart) while
 it walks pa45 at 0.48 m/s for 20 s: median / p99 / max over the walking ticks,
@@ -85,9 +85,9 @@ def _pair(bus: str, busy_wait: float = 0.0) -> dict:
     return out
 
 
-#: the same walks with poise_rt busy-waiting the last 90 % of each period (no sleep before the tick: does the
+#: the same walks with poise_rt busy-waiting the last 30 % of each period (awake before the tick: does the
 #: sleep itself cost the compute time?)
-SPIN = 0.9
+SPIN = 0.3
 FIGURES = {"rt.pair.can_udp": lambda: _pair("can_mit"), "rt.pair.ethercat_udp": lambda: _pair("ethercat"),
-           "rt.pair.can_udp.spin": lambda: _pair("can_mit", SPIN),
-           "rt.pair.ethercat_udp.spin": lambda: _pair("ethercat", SPIN)}
+           "rt.pair_spin.can_udp": lambda: _pair("can_mit", SPIN),
+           "rt.pair_spin.ethercat_udp": lambda: _pair("ethercat", SPIN)}
