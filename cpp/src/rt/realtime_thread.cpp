@@ -9,6 +9,7 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <ctime>
@@ -30,6 +31,13 @@ void prefaultStack(std::size_t bytes) {
   if (bytes > kChunk) prefaultStack(bytes - kChunk);
 }
 }  // namespace
+
+double rtThrottleBudget() {
+  long runtime = 0, period = 0;
+  std::ifstream rf("/proc/sys/kernel/sched_rt_runtime_us"), pf("/proc/sys/kernel/sched_rt_period_us");
+  if (!(rf >> runtime) || !(pf >> period) || runtime < 0 || period <= 0) return 1.0;
+  return std::min(1.0, static_cast<double>(runtime) / static_cast<double>(period));
+}
 
 RealtimeReport configureRealtime(const RealtimeRequest& request) {
   RealtimeReport r;
@@ -57,6 +65,18 @@ RealtimeReport configureRealtime(const RealtimeRequest& request) {
       r.warnings.push_back(std::string("SCHED_FIFO priority ") + std::to_string(request.priority) + " refused (" +
                            std::strerror(err) + "): running under the default scheduler; needs CAP_SYS_NICE or RLIMIT_RTPRIO");
     }
+  }
+  // A thread spinning under SCHED_FIFO spends its spin and its tick against
+  // the kernel's RT budget; past it the kernel stops the thread for the rest
+  // of each period of sched_rt_period_us (tens of ms: overruns, a fall).
+  const double budget = rtThrottleBudget();
+  if (r.fifo && request.busy_wait_share > 0.0 && budget < 1.0) {
+    std::ostringstream w;
+    w << "loop.busy_wait spins " << 100.0 * request.busy_wait_share << " % of each period under SCHED_FIFO: with the "
+      << "tick's own time it must stay below the kernel's RT budget of " << 100.0 * budget
+      << " % (sched_rt_runtime_us / sched_rt_period_us), or the kernel stops the thread"
+      << (request.busy_wait_share >= budget ? " (it will: the spin alone exceeds the budget)" : "");
+    r.warnings.push_back(w.str());
   }
   if (request.cpu >= 0) {
     const long n = sysconf(_SC_NPROCESSORS_ONLN);

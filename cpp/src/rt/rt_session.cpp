@@ -93,6 +93,7 @@ void RtSession::run() {
   req.lock_memory = config_.loop.lock_memory;
   req.priority = config_.loop.priority;
   req.cpu = config_.loop.cpu;
+  req.busy_wait_share = config_.loop.busy_wait / config_.loop.period;
   rt_report_ = configureRealtime(req);
   bus_.bus->open();
   const std::int64_t steal0 = stealTimeNs();

@@ -10,6 +10,8 @@
 #include <unistd.h>
 
 #include <stdexcept>
+#include <string>
+#include <thread>
 
 #include "poise/rt/realtime_thread.hpp"
 
@@ -80,6 +82,36 @@ BOOST_AUTO_TEST_CASE(the_clock_never_returns_before_its_deadline_with_or_without
       const std::int64_t deadline = t0 + static_cast<std::int64_t>(clock.tick()) * 1'000'000;
       BOOST_TEST(latency >= 0);
       BOOST_TEST(now >= deadline);
+    }
+  }
+}
+
+BOOST_AUTO_TEST_CASE(busy_waiting_under_sched_fifo_is_warned_against_the_kernels_rt_budget) {
+  const double budget = rtThrottleBudget();
+  BOOST_TEST((budget > 0.0 && budget <= 1.0));
+  for (const double share : {0.0, 0.3, 0.97}) {
+    RealtimeReport report;
+    std::thread t([&] {
+      RealtimeRequest req;
+      req.lock_memory = false;
+      req.priority = 10;
+      req.stack_prefault_bytes = 0;
+      req.busy_wait_share = share;
+      report = configureRealtime(req);
+    });
+    t.join();
+    int spin_warnings = 0;
+    bool certain = false;
+    for (const auto& w : report.warnings) {
+      if (w.find("loop.busy_wait spins") == std::string::npos) continue;
+      ++spin_warnings;
+      certain = w.find("the spin alone exceeds the budget") != std::string::npos;
+    }
+    if (!report.fifo || budget >= 1.0 || share == 0.0) {  // no SCHED_FIFO, no throttling, or no spin: nothing to say
+      BOOST_TEST(spin_warnings == 0, "share " << share);
+    } else {
+      BOOST_TEST(spin_warnings == 1, "share " << share);
+      BOOST_TEST(certain == (share >= budget), "share " << share);
     }
   }
 }

@@ -23,7 +23,12 @@ struct RealtimeRequest {
   int priority{80};  ///< SCHED_FIFO 1..99; 0 = leave the scheduler alone
   int cpu{-1};       ///< −1 = no affinity
   std::size_t stack_prefault_bytes{256 * 1024};  ///< touched once so the RT stack is resident
+  double busy_wait_share{0.0};  ///< the part of each period spent busy-waiting (loop.busy_wait / period)
 };
+
+/// The kernel's budget for SCHED_FIFO threads: sched_rt_runtime_us / sched_rt_period_us (0.95 by default);
+/// 1 when throttling is off (runtime −1) or the files cannot be read. Not RT-safe.
+double rtThrottleBudget();
 
 struct RealtimeReport {
   bool memory_locked{false};
