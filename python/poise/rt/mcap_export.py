@@ -28,35 +28,28 @@ from ..sim.mcap_export import (FRAME_TRANSFORMS_SCHEMA, TIMESTAMP_SCHEMA, JsonMc
 
 MAGIC = b"POISE_RT_LOG"
 ACTUATOR_PREFIXES = ("pos_", "vel_", "tau_", "qdes_")
-ACTUATOR_STATE_SCHEMA = {
-    "title": "poise.ActuatorState",
-    "description": "each actuator in bus order: what its encoder read and what was commanded",
-    "type": "object",
-    "properties": {
-        "timestamp": TIMESTAMP_SCHEMA,
-        "name": {"type": "array", "items": {"type": "string"}},
-        "position": {"type": "array", "items": {"type": ["number", "null"]}, "description": "rad (encoder)"},
-        "velocity": {"type": "array", "items": {"type": ["number", "null"]}, "description": "rad/s (encoder)"},
-        "torque": {"type": "array", "items": {"type": ["number", "null"]},
-                   "description": "N·m (commanded motor torque)"},
-        "position_command": {"type": "array", "items": {"type": ["number", "null"]},
-                             "description": "rad (commanded position; null when its kp is 0)"},
-    },
-}
-RT_JOINT_STATE_SCHEMA = {
-    "title": "poise.JointState",
-    "description": "the control model's joints: position [rad], velocity [rad/s], joint-space torque [N·m]",
-    "type": "object",
-    "properties": {
-        "timestamp": TIMESTAMP_SCHEMA,
-        "name": {"type": "array", "items": {"type": "string"}},
-        "position": {"type": "array", "items": {"type": ["number", "null"]}, "description": "rad (from the encoders)"},
-        "velocity": {"type": "array", "items": {"type": ["number", "null"]},
-                     "description": "rad/s (from the encoders; null at an ankle singularity)"},
-        "effort": {"type": "array", "items": {"type": ["number", "null"]},
-                   "description": "N·m (commanded, joint space; null at an ankle singularity)"},
-    },
-}
+
+
+def _numbers(description: str) -> dict:
+    """A JSON Schema array of numbers, null where the log has NaN."""
+    return {"type": "array", "items": {"type": ["number", "null"]}, "description": description}
+
+
+def _state_schema(title: str, description: str, fields: dict) -> dict:
+    """A per-tick message: timestamp, names, and one array per field (`fields`: name → its description)."""
+    return {"title": title, "description": description, "type": "object",
+            "properties": {"timestamp": TIMESTAMP_SCHEMA, "name": {"type": "array", "items": {"type": "string"}},
+                           **{k: _numbers(d) for k, d in fields.items()}}}
+
+
+ACTUATOR_STATE_SCHEMA = _state_schema(
+    "poise.ActuatorState", "each actuator in bus order: what its encoder read and what was commanded",
+    {"position": "rad (encoder)", "velocity": "rad/s (encoder)", "torque": "N·m (commanded motor torque)",
+     "position_command": "rad (commanded position; null when its kp is 0)"})
+RT_JOINT_STATE_SCHEMA = _state_schema(
+    "poise.JointState", "the control model's joints: position [rad], velocity [rad/s], joint-space torque [N·m]",
+    {"position": "rad (from the encoders)", "velocity": "rad/s (from the encoders; null at an ankle singularity)",
+     "effort": "N·m (commanded, joint space; null at an ankle singularity)"})
 
 
 def is_rt_log(path) -> bool:
