@@ -47,6 +47,7 @@ nav:
       - Foot tilting and the push-recovery strategies: concepts/foot-tilting.md
       - Walking: concepts/walking.md
       - Walking commands and their limits: concepts/walking_commands.md
+      - Torque and position drives: concepts/drives.md
       - Buses, poise_rt and the virtual robot: concepts/realtime.md
       - The papers poise implements: concepts/papers.md
   - How-to:

@@ -54,6 +54,42 @@ void expose_balance(py::module_& m) {
   defFields(push);
   push.def("validate", &PushRecoveryConfig::validate);
 
+  py::class_<AdmittanceConfig> adm(m, "AdmittanceConfig",
+                                   "torque through a position servo (Foot Tilting §II-D, eq. 9): the gains K_s, K_d, "
+                                   "B_d as multiples of each servo's stiffness");
+  adm.def(py::init<>());
+  defFields(adm);
+  adm.def("validate", &AdmittanceConfig::validate);
+
+  py::class_<AdmittanceTorqueTracking>(m, "AdmittanceTorqueTracking",
+                                       "eq. 9 per actuator: θ_d += (τ_d − τ + B_d/K_s τ̇) / (K_d + B_d/T) (RT-safe)")
+      .def(py::init<const AdmittanceConfig&, const VecX&, const VecX&, const VecX&, double>(), py::arg("config"),
+           py::arg("servo_kp"), py::arg("servo_kd"), py::arg("effort_limit"), py::arg("dt"))
+      .def("reset", &AdmittanceTorqueTracking::reset)
+      .def(
+          "update",
+          [](AdmittanceTorqueTracking& a, const VecX& tau_d, const VecX& tau, const VecX& q, const VecX& qd) {
+            VecX pos(a.size());
+            a.update(tau_d, tau, q, qd, pos);
+            return pos;
+          },
+          py::arg("tau_desired"), py::arg("tau_measured"), py::arg("theta"), py::arg("theta_dot"),
+          "→ the position reference [rad] (the servo's rate reference is zero)")
+      .def(
+          "servo_torque",
+          [](const AdmittanceTorqueTracking& a, const VecX& q, const VecX& qd) {
+            VecX t(a.size());
+            a.servoTorque(q, qd, t);
+            return t;
+          },
+          py::arg("theta"), py::arg("theta_dot"), "the servo's torque for the last reference [N·m]")
+      .def_property_readonly("stiffness", [](const AdmittanceTorqueTracking& a) {
+        VecX v(a.size()); for (int i = 0; i < a.size(); ++i) v[i] = a.stiffness(i); return v; }, "K_s [N·m/rad]")
+      .def_property_readonly("desired_stiffness", [](const AdmittanceTorqueTracking& a) {
+        VecX v(a.size()); for (int i = 0; i < a.size(); ++i) v[i] = a.desiredStiffness(i); return v; }, "K_d [N·m/rad]")
+      .def_property_readonly("damping", [](const AdmittanceTorqueTracking& a) {
+        VecX v(a.size()); for (int i = 0; i < a.size(); ++i) v[i] = a.damping(i); return v; }, "B_d [N·m·s/rad]");
+
   py::class_<FootTiltConfig> tilt(m, "FootTiltConfig",
                                   "standing push recovery by active foot tilting: the trigger, the virtual stoppers "
                                   "and the variable CoM impedance (foot_tilt_recovery.hpp)");
@@ -82,7 +118,14 @@ void expose_balance(py::module_& m) {
       .def_readwrite("actuator_names", &BalanceControllerConfig::actuator_names,
                      "bus/simulator actuator order (from the robot, not configurable)")
       .def_readwrite("ankle_geometry", &BalanceControllerConfig::ankle_geometry,
-                     "[left, right] AnkleGeometry (from the robot, not configurable)");
+                     "[left, right] AnkleGeometry (from the robot, not configurable)")
+      .def_readwrite("drive", &BalanceControllerConfig::drive, "ActuatorDrive (from the robot, not configurable)")
+      .def_readwrite("servo_kp", &BalanceControllerConfig::servo_kp,
+                     "drive = position: each actuator's servo stiffness [N·m/rad] (from the robot)")
+      .def_readwrite("servo_kd", &BalanceControllerConfig::servo_kd,
+                     "drive = position: each actuator's servo damping [N·m·s/rad] (from the robot)")
+      .def_readwrite("ft_sensor_height", &BalanceControllerConfig::ft_sensor_height,
+                     "the F/T sensor's origin above its sole frame [m] (from the robot)");
   defFields(controller);
   controller.def("validate", &BalanceControllerConfig::validate);
 
@@ -110,6 +153,15 @@ void expose_balance(py::module_& m) {
       .def_property_readonly("foot_tilt", [](const BalanceController& c) { return c.telemetry().foot_tilt; },
                              "each foot's tilt toward that edge [rad]")
       .def("activate", &BalanceController::activate, py::arg("frame"))
+      .def("set_excitation", &BalanceController::setExcitation, py::arg("torque"),
+           "an actuator-space torque [N·m] added to the WBC's every tick (identification); False if mis-sized")
+      .def_property_readonly("actuator_torque_desired",
+                             [](const BalanceController& c) { return c.telemetry().actuator_torque_desired; },
+                             "the last tick's actuator torques τ_d (WBC + excitation) [N·m]")
+      .def_property_readonly("actuator_torque_measured",
+                             [](const BalanceController& c) { return c.telemetry().actuator_torque_measured; },
+                             "position drives: the torque the admittance measured [N·m] (F/T at a loaded foot's "
+                             "ankle, the servo's law elsewhere); torque drives: zeros")
       .def(
           "set_reference_source",
           [](BalanceController& c, WalkingReference* w) { c.setReferenceSource(w); }, py::arg("walking"),

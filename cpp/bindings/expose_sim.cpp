@@ -219,6 +219,9 @@ void expose_sim(py::module_& m) {
   vecProperty(ac, "kd", &ActuatorCommand::kd, "[N·m·s/rad]");
 
   // ---- MuJoCo robot --------------------------------------------------------------
+  py::enum_<poise::ActuatorDrive>(m, "ActuatorDrive", "how a simulated drive turns a command into torque")
+      .value("torque", poise::ActuatorDrive::kTorque)
+      .value("position", poise::ActuatorDrive::kPosition);
   py::class_<MujocoRobotOptions>(m, "MujocoRobotOptions",
                                  "MujocoRobot configuration. timestep 0 keeps the XML's; noise std devs ≥ 0; "
                                  "latency_ticks in [0, 1000]; foot_friction None keeps the XML's.")
@@ -256,6 +259,11 @@ void expose_sim(py::module_& m) {
       .def_readwrite("seed", &MujocoRobotOptions::seed)
       .def_readwrite("latency_ticks", &MujocoRobotOptions::latency_ticks)
       .def_readwrite("foot_friction", &MujocoRobotOptions::foot_friction)
+      .def_readwrite("drive", &MujocoRobotOptions::drive, "ActuatorDrive: torque (default) or position (servos)")
+      .def_readwrite("servo_kp", &MujocoRobotOptions::servo_kp,
+                     "drive = position: each actuator's servo stiffness [N·m/rad] (size num_actuators)")
+      .def_readwrite("servo_kd", &MujocoRobotOptions::servo_kd,
+                     "drive = position: each actuator's servo damping [N·m·s/rad] (size num_actuators)")
       .def_readwrite("ankle_joints", &MujocoRobotOptions::ankle_joints,
                      "[left roll, left pitch, right roll, right pitch] joint names ('': <side>_ankle_roll / _pitch)")
       .def("validate", &MujocoRobotOptions::validate, "raises ValueError naming the field, value and valid range");

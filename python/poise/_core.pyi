@@ -8,7 +8,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['ActuatorCommand', 'AnkleChain', 'AnkleGeometry', 'AnkleKind', 'AnkleStatus', 'BalanceController', 'BalanceControllerConfig', 'BaseStateEkf', 'ClosedLoopLog', 'ClosedLoopSimulation', 'ClosedLoopSummary', 'ContactDetectorConfig', 'ControllerStatus', 'DeviceFault', 'DeviceFaultKind', 'EkfConfig', 'EkfResult', 'FallCriteria', 'FaultOptions', 'FloatingBaseDynamics', 'FootGaitState', 'FootKinematics', 'FootSide', 'FootTiltConfig', 'FootstepUpdate', 'GaitCommand', 'GaitCommandKind', 'GaitEvents', 'GaitOutput', 'GaitPhase', 'GaitScheduler', 'GaitSchedulerConfig', 'GaitSnapshot', 'LinkFaultCounters', 'LinkFaultRates', 'LipmMpc', 'LipmMpcConfig', 'LipmMpcStatus', 'LipmPlan', 'MomentumCoordination', 'MomentumCoordinationConfig', 'MomentumCoordinationState', 'MpcRequest', 'MpcScheduler', 'MpcSchedulerConfig', 'MpcSchedulerCounters', 'MujocoRobot', 'MujocoRobotOptions', 'ParallelAnkle', 'PlanMailbox', 'Push', 'PushRecoveryConfig', 'RT_FAULTS', 'RT_STATES', 'RobotModel', 'RtConfig', 'SensorFrame', 'SoleEdge', 'SwingSample', 'SwingTrajectory', 'SwingTrajectoryConfig', 'TorsoAttitude', 'TorsoAttitudeConfig', 'VelocityCost', 'VirtualRobot', 'VirtualRobotCounters', 'VirtualRobotMode', 'VirtualRobotOptions', 'VirtualRobotSummary', 'WalkCommand', 'WalkCommandLimiter', 'WalkCommandLimits', 'WalkCommandStatus', 'WalkingReference', 'WalkingReferenceConfig', 'WalkingTelemetry', 'WbcAnkle', 'WbcConfig', 'WbcKneeGuard', 'WbcOutput', 'WbcReferences', 'WbcSole', 'WbcStatus', 'WholeBodyQp', 'ZMP_MIN_NORMAL_FORCE', 'closed_loop_log_arrays', 'config_fields', 'controller_config_from_yaml', 'controller_config_to_yaml', 'cop_from_sensor_wrench', 'lipm_A', 'lipm_B', 'lipm_in_step', 'lipm_omega', 'load_rt_config', 'moment_about_com', 'parse_rt_config', 'rt_config_to_yaml', 'rt_section_fields', 'saturate_walk_command', 'smooth_ramp', 'walk_start_command', 'zmp_from_wrenches']
+__all__: list[str] = ['ActuatorCommand', 'ActuatorDrive', 'AdmittanceConfig', 'AdmittanceTorqueTracking', 'AnkleChain', 'AnkleGeometry', 'AnkleKind', 'AnkleStatus', 'BalanceController', 'BalanceControllerConfig', 'BaseStateEkf', 'ClosedLoopLog', 'ClosedLoopSimulation', 'ClosedLoopSummary', 'ContactDetectorConfig', 'ControllerStatus', 'DeviceFault', 'DeviceFaultKind', 'EkfConfig', 'EkfResult', 'FallCriteria', 'FaultOptions', 'FloatingBaseDynamics', 'FootGaitState', 'FootKinematics', 'FootSide', 'FootTiltConfig', 'FootstepUpdate', 'GaitCommand', 'GaitCommandKind', 'GaitEvents', 'GaitOutput', 'GaitPhase', 'GaitScheduler', 'GaitSchedulerConfig', 'GaitSnapshot', 'LinkFaultCounters', 'LinkFaultRates', 'LipmMpc', 'LipmMpcConfig', 'LipmMpcStatus', 'LipmPlan', 'MomentumCoordination', 'MomentumCoordinationConfig', 'MomentumCoordinationState', 'MpcRequest', 'MpcScheduler', 'MpcSchedulerConfig', 'MpcSchedulerCounters', 'MujocoRobot', 'MujocoRobotOptions', 'ParallelAnkle', 'PlanMailbox', 'Push', 'PushRecoveryConfig', 'RT_FAULTS', 'RT_STATES', 'RobotModel', 'RtConfig', 'SensorFrame', 'SoleEdge', 'SwingSample', 'SwingTrajectory', 'SwingTrajectoryConfig', 'TorsoAttitude', 'TorsoAttitudeConfig', 'VelocityCost', 'VirtualRobot', 'VirtualRobotCounters', 'VirtualRobotMode', 'VirtualRobotOptions', 'VirtualRobotSummary', 'WalkCommand', 'WalkCommandLimiter', 'WalkCommandLimits', 'WalkCommandStatus', 'WalkingReference', 'WalkingReferenceConfig', 'WalkingTelemetry', 'WbcAnkle', 'WbcConfig', 'WbcKneeGuard', 'WbcOutput', 'WbcReferences', 'WbcSole', 'WbcStatus', 'WholeBodyQp', 'ZMP_MIN_NORMAL_FORCE', 'closed_loop_log_arrays', 'config_fields', 'controller_config_from_yaml', 'controller_config_to_yaml', 'cop_from_sensor_wrench', 'lipm_A', 'lipm_B', 'lipm_in_step', 'lipm_omega', 'load_rt_config', 'moment_about_com', 'parse_rt_config', 'rt_config_to_yaml', 'rt_section_fields', 'saturate_walk_command', 'smooth_ramp', 'walk_start_command', 'zmp_from_wrenches']
 class AnkleStatus:
     """
     Outcome of a parallel-ankle computation
@@ -1792,6 +1792,53 @@ class ActuatorCommand:
     @velocity.setter
     def velocity(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> None:
         ...
+class ActuatorDrive:
+    """
+    how a simulated drive turns a command into torque
+
+    Members:
+
+      torque
+
+      position
+    """
+    __members__: typing.ClassVar[dict[str, ActuatorDrive]]
+    position: typing.ClassVar[ActuatorDrive]
+    torque: typing.ClassVar[ActuatorDrive]
+    @typing.overload
+    def __eq__(self, other: ActuatorDrive) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: ActuatorDrive) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
 class MujocoRobotOptions:
     """
     MujocoRobot configuration. timestep 0 keeps the XML's; noise std devs ≥ 0; latency_ticks in [0, 1000]; foot_friction None keeps the XML's.
@@ -1816,6 +1863,14 @@ class MujocoRobotOptions:
         """
     @ankle_joints.setter
     def ankle_joints(self, arg0: typing.Annotated[collections.abc.Sequence[str], "FixedSize(4)"]) -> None:
+        ...
+    @property
+    def drive(self) -> ActuatorDrive:
+        """
+        ActuatorDrive: torque (default) or position (servos)
+        """
+    @drive.setter
+    def drive(self, arg0: ActuatorDrive) -> None:
         ...
     @property
     def encoder_position_noise(self) -> float:
@@ -1864,6 +1919,22 @@ class MujocoRobotOptions:
         ...
     @seed.setter
     def seed(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def servo_kd(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        drive = position: each actuator's servo damping [N·m·s/rad] (size num_actuators)
+        """
+    @servo_kd.setter
+    def servo_kd(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> None:
+        ...
+    @property
+    def servo_kp(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        drive = position: each actuator's servo stiffness [N·m/rad] (size num_actuators)
+        """
+    @servo_kp.setter
+    def servo_kp(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> None:
         ...
     @property
     def timestep(self) -> float:
@@ -2254,6 +2325,77 @@ class PushRecoveryConfig:
     @trigger_margin.setter
     def trigger_margin(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
+class AdmittanceConfig:
+    """
+    torque through a position servo (Foot Tilting §II-D, eq. 9): the gains K_s, K_d, B_d as multiples of each servo's stiffness
+    """
+    def __init__(self) -> None:
+        ...
+    def validate(self) -> None:
+        ...
+    @property
+    def damping_time(self) -> float:
+        """
+        B_d over K_d [s]; range > 0
+        """
+    @damping_time.setter
+    def damping_time(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def desired_scale(self) -> float:
+        """
+        K_d over the servo's stiffness; range > 0
+        """
+    @desired_scale.setter
+    def desired_scale(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def feedforward(self) -> bool:
+        """
+        the servo's law solved for the torque ahead of the admittance (false: eq. 9 alone, the seed's)
+        """
+    @feedforward.setter
+    def feedforward(self, arg0: bool) -> None:
+        ...
+    @property
+    def stiffness_scale(self) -> float:
+        """
+        K_s over the servo's stiffness; range > 0
+        """
+    @stiffness_scale.setter
+    def stiffness_scale(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class AdmittanceTorqueTracking:
+    """
+    eq. 9 per actuator: θ_d += (τ_d − τ + B_d/K_s τ̇) / (K_d + B_d/T) (RT-safe)
+    """
+    def __init__(self, config: AdmittanceConfig, servo_kp: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], servo_kd: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], effort_limit: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], dt: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    def reset(self) -> None:
+        ...
+    def servo_torque(self, theta: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], theta_dot: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        the servo's torque for the last reference [N·m]
+        """
+    def update(self, tau_desired: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], tau_measured: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], theta: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], theta_dot: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        → the position reference [rad] (the servo's rate reference is zero)
+        """
+    @property
+    def damping(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        B_d [N·m·s/rad]
+        """
+    @property
+    def desired_stiffness(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        K_d [N·m/rad]
+        """
+    @property
+    def stiffness(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        K_s [N·m/rad]
+        """
 class FootTiltConfig:
     """
     standing push recovery by active foot tilting: the trigger, the virtual stoppers and the variable CoM impedance (foot_tilt_recovery.hpp)
@@ -2456,6 +2598,14 @@ class BalanceControllerConfig:
     def actuator_names(self, arg0: collections.abc.Sequence[str]) -> None:
         ...
     @property
+    def admittance(self) -> AdmittanceConfig:
+        """
+        position drives: torque through the servo's reference (AdmittanceConfig)
+        """
+    @admittance.setter
+    def admittance(self, arg0: AdmittanceConfig) -> None:
+        ...
+    @property
     def ankle_geometry(self) -> typing.Annotated[list[AnkleGeometry], "FixedSize(2)"]:
         """
         [left, right] AnkleGeometry (from the robot, not configurable)
@@ -2470,6 +2620,14 @@ class BalanceControllerConfig:
         """
     @damping_kd.setter
     def damping_kd(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def drive(self) -> ActuatorDrive:
+        """
+        ActuatorDrive (from the robot, not configurable)
+        """
+    @drive.setter
+    def drive(self, arg0: ActuatorDrive) -> None:
         ...
     @property
     def dt(self) -> float:
@@ -2494,6 +2652,14 @@ class BalanceControllerConfig:
         """
     @foot_tilt.setter
     def foot_tilt(self, arg0: FootTiltConfig) -> None:
+        ...
+    @property
+    def ft_sensor_height(self) -> float:
+        """
+        the F/T sensor's origin above its sole frame [m] (from the robot)
+        """
+    @ft_sensor_height.setter
+    def ft_sensor_height(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def hold_double_support(self) -> bool:
@@ -2526,6 +2692,22 @@ class BalanceControllerConfig:
         """
     @push_recovery.setter
     def push_recovery(self, arg0: PushRecoveryConfig) -> None:
+        ...
+    @property
+    def servo_kd(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        drive = position: each actuator's servo damping [N·m·s/rad] (from the robot)
+        """
+    @servo_kd.setter
+    def servo_kd(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> None:
+        ...
+    @property
+    def servo_kp(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        drive = position: each actuator's servo stiffness [N·m/rad] (from the robot)
+        """
+    @servo_kp.setter
+    def servo_kp(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> None:
         ...
     @property
     def torso_attitude(self) -> TorsoAttitudeConfig:
@@ -2605,6 +2787,10 @@ class BalanceController:
         ...
     def activate(self, frame: SensorFrame) -> bool:
         ...
+    def set_excitation(self, torque: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> bool:
+        """
+        an actuator-space torque [N·m] added to the WBC's every tick (identification); False if mis-sized
+        """
     def set_reference_source(self, walking: ...) -> None:
         """
         Attach a WalkingReference (None: detach) that writes the WBC references every tick
@@ -2614,6 +2800,16 @@ class BalanceController:
     @property
     def active(self) -> bool:
         ...
+    @property
+    def actuator_torque_desired(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        the last tick's actuator torques τ_d (WBC + excitation) [N·m]
+        """
+    @property
+    def actuator_torque_measured(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        position drives: the torque the admittance measured [N·m] (F/T at a loaded foot's ankle, the servo's law elsewhere); torque drives: zeros
+        """
     @property
     def estimator(self) -> BaseStateEkf:
         """

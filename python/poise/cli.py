@@ -212,6 +212,33 @@ def _sim_stand(args) -> int:
     return _write_closed_loop_outputs(stand.write_outputs, result, args, "sim stand")
 
 
+def _sim_torque_tracking(args) -> int:
+    from .config import ConfigError
+    from .robots.robot_file import RobotFileError
+    from .sim import torque_tracking
+
+    try:
+        freqs = [float(f) for f in args.frequency.split(",")]
+    except ValueError:
+        print(f"poise sim torque-tracking: --frequency {args.frequency!r}: expected comma-separated numbers [Hz]",
+              file=sys.stderr)
+        return 2
+    try:
+        result = torque_tracking.run_torque_tracking(args.robot, freqs, args.amplitude, periods=args.periods,
+                                                     sensor_noise=not args.no_noise, seed=args.seed,
+                                                     config=args.config)
+    except (ValueError, RobotFileError, ConfigError) as exc:
+        print(f"poise sim torque-tracking: {exc}", file=sys.stderr)
+        return 2
+    paths = torque_tracking.write_outputs(result, args.out)
+    for r in result["rows"]:
+        text = "fell" if r["fell"] else (f"amplitude ratio {r['amplitude_ratio']:.3f}, "
+                                         f"lag {r['phase_lag_deg']:.1f} deg")
+        print(f"{r['frequency_hz']} Hz: {text}")
+    print("wrote " + ", ".join(str(p) for p in paths))
+    return 0
+
+
 def _gain_pair(flag: str):
     """argparse type for "KP,KD": two finite numbers (the range is checked by WalkingReferenceConfig)."""
     def parse(text: str) -> tuple:
@@ -664,6 +691,20 @@ def build_parser() -> argparse.ArgumentParser:
     st.add_argument("--out", required=True, help="output directory (summary.json, log.parquet, qpos_frames.parquet, "
                                                  "stand.png, wrench.png[, stand.mp4])")
     st.set_defaults(func=_sim_stand)
+    tt = sim_sub.add_parser("torque-tracking", help="a position-drive robot standing, a sinusoidal torque added to "
+                                                    "both ankle pitches: how the admittance tracks it (Foot "
+                                                    "Tilting §IV, Fig. 6)")
+    _add_robot_option(tt)
+    tt.set_defaults(robot="pa45-position")
+    tt.add_argument("--config", metavar="FILE", help="controller configuration YAML over the robot's defaults "
+                                                     "(e.g. admittance: {feedforward: false} for eq. 9 alone)")
+    tt.add_argument("--frequency", default="0.5,1.0,1.5", help="comma-separated excitation frequencies [Hz]")
+    tt.add_argument("--amplitude", type=float, default=15.0, help="excitation amplitude [N·m] (default 15)")
+    tt.add_argument("--periods", type=int, default=10, help="periods per frequency (the first two not measured)")
+    tt.add_argument("--no-noise", action="store_true", help="ideal sensors")
+    tt.add_argument("--seed", type=int, default=1, help="sensor-noise seed")
+    tt.add_argument("--out", required=True, help="output directory (tracking.json, tracking.png)")
+    tt.set_defaults(func=_sim_torque_tracking)
     wk = sim_sub.add_parser("walk", help="walk (LIPM MPC + gait scheduler + WBC) on the robot's own estimator")
     wk.add_argument("--speed", type=float, required=True, help="forward speed command [m/s]")
     wk.add_argument("--lateral", type=float, default=0.0, help="lateral speed command [m/s] (left > 0)")

@@ -84,6 +84,19 @@ MujocoRobot::MujocoRobot(MujocoRobotOptions options) : options_(std::move(option
   try {
     if (options_.timestep > 0.0) model_->opt.timestep = options_.timestep;
     resolveNames();
+    if (options_.drive == ActuatorDrive::kPosition) {
+      for (const auto& [name, gains] : {std::pair<const char*, const VecX*>{"servo_kp", &options_.servo_kp},
+                                        std::pair<const char*, const VecX*>{"servo_kd", &options_.servo_kd}}) {
+        if (gains->size() != nu_)
+          throw std::invalid_argument(std::string("MujocoRobotOptions.") + name + " has " +
+                                      std::to_string(gains->size()) + " values: expected one per actuator (" +
+                                      std::to_string(nu_) + ") with drive = position");
+        for (int i = 0; i < nu_; ++i) {
+          const std::string field = std::string(name) + "[" + actuator_names_[i] + "]";
+          requireConfig((*gains)[i] >= 0.0, "MujocoRobotOptions", field.c_str(), (*gains)[i], "a finite gain >= 0");
+        }
+      }
+    }
     if (options_.foot_friction) {
       for (int g : sole_geom_) {
         model_->geom_friction[3 * g] = *options_.foot_friction;
@@ -242,6 +255,7 @@ void MujocoRobot::reset(const VecX* qpos) {
     s.velocity.setZero();
     s.kp.setZero();
     s.kd.setZero();
+    s.received = false;
   }
   tick_ = 0;
   sequence_ = 0;
@@ -290,7 +304,10 @@ void MujocoRobot::applyCommand(const ActuatorCommand& cmd) {
   if (counters_.commands++ == 0) first_command_tick_ = tick_;
   const bool sized = cmd.torque.size() == nu_ && cmd.position.size() == nu_ && cmd.velocity.size() == nu_ &&
                      cmd.kp.size() == nu_ && cmd.kd.size() == nu_;
-  if (!sized) {  // unusable command: zero torque, no gains (a safe, passive robot)
+  w.received = true;
+  const bool servo = options_.drive == ActuatorDrive::kPosition;
+  if (!sized) {  // unusable command: zero torque, no gains, the servos off (a safe, passive robot)
+    w.received = !servo;
     w.torque.setZero();
     w.position.setZero();
     w.velocity.setZero();
@@ -301,7 +318,8 @@ void MujocoRobot::applyCommand(const ActuatorCommand& cmd) {
     std::uint64_t& bad = counters_.non_finite_components;
     for (int i = 0; i < nu_; ++i) {
       w.torque[i] = sanitize(cmd.torque[i], bad);
-      w.position[i] = sanitize(cmd.position[i], bad);
+      w.position[i] = servo && !std::isfinite(cmd.position[i]) ? (++bad, data_->qpos[act_qpos_adr_[i]])
+                                                               : sanitize(cmd.position[i], bad);
       w.velocity[i] = sanitize(cmd.velocity[i], bad);
       w.kp[i] = sanitize(cmd.kp[i], bad);
       w.kd[i] = sanitize(cmd.kd[i], bad);
@@ -316,10 +334,18 @@ void MujocoRobot::computeControl() {
   const Slot& s = ring_[(tick_ + 1) % slots];
   const mjtNum* qpos = data_->qpos;
   const mjtNum* qvel = data_->qvel;
+  const bool servo = options_.drive == ActuatorDrive::kPosition;
   for (int i = 0; i < nu_; ++i) {
-    double tau = s.torque[i];
-    if (s.kp[i] != 0.0) tau += s.kp[i] * (s.position[i] - qpos[act_qpos_adr_[i]]);
-    if (s.kd[i] != 0.0) tau += s.kd[i] * (s.velocity[i] - qvel[act_dof_adr_[i]]);
+    double tau = 0.0;
+    if (servo) {
+      if (s.received)
+        tau = options_.servo_kp[i] * (s.position[i] - qpos[act_qpos_adr_[i]]) +
+              options_.servo_kd[i] * (s.velocity[i] - qvel[act_dof_adr_[i]]);
+    } else {
+      tau = s.torque[i];
+      if (s.kp[i] != 0.0) tau += s.kp[i] * (s.position[i] - qpos[act_qpos_adr_[i]]);
+      if (s.kd[i] != 0.0) tau += s.kd[i] * (s.velocity[i] - qvel[act_dof_adr_[i]]);
+    }
     if (!std::isfinite(tau)) {  // e.g. huge gains × huge errors: never NaN to a motor
       tau = 0.0;
       ++counters_.non_finite_components;
@@ -351,6 +377,7 @@ void MujocoRobot::step(int n) {
       next.velocity = last.velocity;
       next.kp = last.kp;
       next.kd = last.kd;
+      next.received = last.received;
     }
   }
   if (n > 0) computeControl();  // appliedControl() = what the next tick applies if no command comes

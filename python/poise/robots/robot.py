@@ -307,6 +307,55 @@ class Robot:
 
         return 1.0 if dist(1e-3) < dist(-1e-3) else -1.0
 
+    @property
+    def drive(self):
+        """poise.ActuatorDrive of the robot's drives (the file's actuators.drive)."""
+        from .._core import ActuatorDrive
+        return ActuatorDrive.position if self.spec.drive == "position" else ActuatorDrive.torque
+
+    def servo_gains(self, actuator_names=None) -> tuple:
+        """(kp, kd) per actuator [N·m/rad], [N·m·s/rad] of a position-drive robot's servos, in the order of
+        actuator_names (default: actuator_order()): the file's kp / kd, else from actuators.servo.bandwidth on
+        each actuator's joint-space inertia at the stance (the simulation model's, rotor included). RobotFileError
+        for a torque-drive robot or a gain naming no actuator."""
+        import mujoco
+
+        servo = self.spec.servo
+        if servo is None:
+            raise RobotFileError(f"{self.path}: actuators.drive: torque: the robot has no servo gains")
+        names = list(actuator_names) if actuator_names is not None else self.actuator_order()
+        for key in ("kp", "kd"):
+            for a in servo[key] if isinstance(servo[key], dict) else ():
+                if a not in names:
+                    raise RobotFileError(f"{self.path}: actuators.servo.{key}.{a}: not an actuator (expected one "
+                                         f"of {', '.join(names)})")
+        m = self._sim_model
+        d = mujoco.MjData(m)
+        key = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_KEY, "stance")
+        if key >= 0:
+            mujoco.mj_resetDataKeyframe(m, d, key)
+        mujoco.mj_forward(m, d)
+        M = np.zeros((m.nv, m.nv))
+        mujoco.mj_fullM(m, d, M)
+        kp, kd = np.zeros(len(names)), np.zeros(len(names))
+        for i, a in enumerate(names):
+            aid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, a)
+            if aid < 0:
+                raise RobotFileError(f"{self.path}: actuator {a!r} is not in the simulation model")
+            dof = m.jnt_dofadr[m.actuator_trnid[aid][0]]
+            inertia = M[dof, dof]
+            for key, out in (("kp", kp), ("kd", kd)):
+                given = servo[key].get(a) if isinstance(servo[key], dict) else servo[key]
+                if given is not None:
+                    out[i] = given
+                elif servo["bandwidth"] is not None:
+                    w = 2.0 * np.pi * servo["bandwidth"]
+                    out[i] = inertia * w * w if key == "kp" else 2.0 * servo["damping_ratio"] * inertia * w
+                else:
+                    raise RobotFileError(f"{self.path}: actuators.servo.{key}: no value for actuator {a!r} and no "
+                                         f"bandwidth to derive it from")
+        return kp, kd
+
     def balance_controller_config(self, actuator_names=None):
         """BalanceControllerConfig: poise's defaults derived from this robot, then the file's `controller:`
         section. actuator_names: bus / simulator order (default: actuator_order())."""
@@ -317,6 +366,10 @@ class Robot:
         c.actuator_names = list(actuator_names) if actuator_names is not None else self.actuator_order()
         dflt.derive_controller(c, self.quantities, foot_friction=self.spec.foot_friction)
         self._robot_parts(c)
+        c.ft_sensor_height = self.ft_sensor_height
+        c.drive = self.drive
+        if self.spec.servo is not None:
+            c.servo_kp, c.servo_kd = self.servo_gains(c.actuator_names)
         try:  # the C++ reader (the one poise_rt uses); its messages name the file and controller.<field>
             c = read_mapping(c, self.spec.controller, str(self.path), path="controller", validate=False)
         except ConfigError as exc:

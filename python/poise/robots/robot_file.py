@@ -70,6 +70,16 @@ FIELDS = {
                             "(optional, list of 2 str)",
     "locked": "joints held fixed, at the stated angle: {joint: angle [rad]} (hands, head, grippers)",
     "actuators.order": "actuator names in bus order (default: the simulation model's order)",
+    "actuators.drive": "how the drives take a command: torque (default: torque with an optional joint PD, MIT / "
+                       "CiA 402 CST drives) or position (position servos with their own gains: the controller's "
+                       "torques go through the admittance, controller.admittance)",
+    "actuators.servo.bandwidth": "drive: position: the servos' position bandwidth [Hz], > 0: k_p = I ω², "
+                                 "k_d = 2 ζ I ω on each actuator's joint-space inertia I at the stance",
+    "actuators.servo.damping_ratio": "its damping ratio ζ (> 0, default 1)",
+    "actuators.servo.kp": "drive: position: the servos' stiffness [N·m/rad], a number or {actuator: value}, over "
+                          "the bandwidth's",
+    "actuators.servo.kd": "drive: position: the servos' damping [N·m·s/rad], a number or {actuator: value}, over "
+                          "the bandwidth's",
     "stance.joints": "the nominal stance: {joint: angle [rad]}; joints not named stand at 0",
     "simulation.foot_friction": "sliding friction of the soles in simulation (> 0, default 1.0)",
     "simulation.joint_damping": "viscous damping of every actuated joint, at least [N·m·s/rad] (≥ 0, default 0: "
@@ -314,8 +324,35 @@ class RobotSpec:
                 raise RobotFileError(f"{path}: the URDF joint {j!r} is neither controlled (legs, upper_body.joints) "
                                      f"nor locked (locked: {{{j}: angle}}): expected every movable joint in one of them")
 
-        act = r.mapping(data.get("actuators"), "actuators", ("order",))
+        act = r.mapping(data.get("actuators"), "actuators", ("order", "drive", "servo"))
         self.actuator_order = r.strings(act, "order", "actuators.order")
+        self.drive = r.string(act, "drive", "actuators.drive", required=False, default="torque")
+        if self.drive not in ("torque", "position"):
+            r.fail("actuators.drive", self.drive, "torque or position")
+        servo = r.mapping(act.get("servo"), "actuators.servo", ("bandwidth", "damping_ratio", "kp", "kd"))
+        self.servo = None
+        if self.drive == "position":
+            self.servo = {"bandwidth": r.number(servo, "bandwidth", "actuators.servo.bandwidth", positive=True,
+                                                required=False),
+                          "damping_ratio": r.number(servo, "damping_ratio", "actuators.servo.damping_ratio",
+                                                    positive=True, required=False, default=1.0)}
+            for key in ("kp", "kd"):
+                v = servo.get(key)
+                if v is None:
+                    self.servo[key] = {}
+                elif isinstance(v, dict):
+                    for a, g in v.items():
+                        if isinstance(g, bool) or not isinstance(g, (int, float)) or not (g > 0 if key == "kp" else g >= 0):
+                            r.fail(f"actuators.servo.{key}.{a}", g, "a number > 0" if key == "kp" else "a number >= 0")
+                    self.servo[key] = {str(a): float(g) for a, g in v.items()}
+                elif isinstance(v, bool) or not isinstance(v, (int, float)) or not (v > 0 if key == "kp" else v >= 0):
+                    r.fail(f"actuators.servo.{key}", v, "a number (> 0 for kp, >= 0 for kd) or {actuator: value}")
+                else:
+                    self.servo[key] = float(v)
+            if self.servo["bandwidth"] is None and not isinstance(self.servo["kp"], float):
+                r.fail("actuators.servo", servo, "bandwidth [Hz] or kp for every actuator with drive: position")
+        elif servo:
+            r.fail("actuators.servo", servo, "nothing with drive: torque (the servo's gains are a position drive's)")
 
         st = r.mapping(data.get("stance"), "stance", ("joints",))
         self.stance = r.angles(st, "joints", "stance.joints")

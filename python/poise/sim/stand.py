@@ -53,6 +53,9 @@ def make_robot(desc, *, sensor_noise: bool = True, noise_scale: float = 1.0, lat
         raise ValueError(f"noise_scale = {noise_scale}: expected a finite number >= 0")
     opts = _core.MujocoRobotOptions(xml=desc.mjcf())
     opts.ankle_joints = desc.ankle_joints
+    opts.drive = desc.drive
+    if desc.spec.servo is not None:
+        opts.servo_kp, opts.servo_kd = desc.servo_gains(desc.actuated_joints())
     if sensor_noise:  # an industrial MEMS IMU, 19-bit encoders, a 6-axis F/T cell
         k = noise_scale
         opts.gyro_noise, opts.accel_noise = k * 0.002, k * 0.02

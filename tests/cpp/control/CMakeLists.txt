@@ -24,3 +24,4 @@ target_compile_definitions(momentum_coordination_test PRIVATE POISE_PA45_URDF="$
 poise_add_test(torso_attitude_test torso_attitude_test.cpp poise_balance)
 
 poise_add_test(push_recovery_test push_recovery_test.cpp poise_balance)
+poise_add_test(admittance_torque_tracking_test admittance_torque_tracking_test.cpp poise_balance)

@@ -1,6 +1,8 @@
 // BalanceController in closed loop with the simulated closed-chain pa45, all
 // in C++: it stands on its own estimator, the whole tick allocates nothing,
-// bad sensor input gives damping (never NaN), bad configuration is rejected.
+// bad sensor input gives damping (never NaN), bad configuration is rejected;
+// on position servos (the admittance) it stands through a push, allocation-free,
+// and a fault holds the servos where they are.
 #define BOOST_TEST_MODULE closed_loop
 #include <boost/test/unit_test.hpp>
 
@@ -243,6 +245,102 @@ BOOST_AUTO_TEST_CASE(bad_sensor_values_give_damping_never_nan) {
   frame.imu.accel.x() = std::numeric_limits<double>::infinity();
   BOOST_TEST(controller.update(frame, cmd) == ControllerStatus::kInputFault);
   BOOST_TEST(cmd.torque.allFinite());
+}
+
+namespace {
+constexpr double kServoBandwidth = 2.0 * kPi * 20.0;  // [rad/s], as pa45-position's robot file
+
+/// pa45 on position servos: each actuator's servo critically damped at 20 Hz on its joint inertia.
+sim::MujocoRobot makeServoRobot() {
+  sim::MujocoRobotOptions o;
+  o.xml = slurp(POISE_PA45_CLOSED_MJCF);
+  const VecX inertia = sim::MujocoRobot(o).actuatorJointInertia();
+  o.drive = ActuatorDrive::kPosition;
+  o.servo_kp = inertia * kServoBandwidth * kServoBandwidth;
+  o.servo_kd = 2.0 * inertia * kServoBandwidth;
+  return sim::MujocoRobot(o);
+}
+
+BalanceControllerConfig servoConfig(const sim::MujocoRobot& robot) {
+  BalanceControllerConfig c = pa45Config(robot);
+  c.drive = ActuatorDrive::kPosition;
+  c.servo_kp = robot.options().servo_kp;
+  c.servo_kd = robot.options().servo_kd;
+  c.ft_sensor_height = 0.02;
+  return c;
+}
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(on_position_servos_it_stands_through_a_push_without_allocating) {
+  sim::MujocoRobot robot = makeServoRobot();
+  BalanceController controller(pa45Model(), servoConfig(robot));
+  ClosedLoopSimulation loop(robot, controller);
+  holdPa45Stance(loop, robot);
+  loop.run(0.05, {});
+  SensorFrame frame;
+  frame.resize(robot.numActuators());
+  ActuatorCommand cmd;
+  cmd.resize(robot.numActuators());
+  const int pelvis = robot.bodyId("pelvis");
+  long in_tick = 0;
+  double max_error = 0.0, mean_error = 0.0;
+  int crank = -1;  // an actuator whose torque the sole F/T measures
+  for (int i = 0; i < robot.numActuators(); ++i)
+    if (robot.actuatorNames()[i] == "left_ankle_crank_a") crank = i;
+  BOOST_REQUIRE(crank >= 0);
+  const int ticks = 2000;
+  for (int i = 0; i < ticks; ++i) {
+    robot.applyExternalForce(pelvis, Vec3(i >= 200 && i < 300 ? 60.0 : 0.0, 0.0, 0.0), Vec3::Zero());  // 6 N·s
+    robot.readSensors(frame);
+    const long before = poise::test::heapAllocations();
+    const ControllerStatus st = controller.update(frame, cmd);
+    if (i >= 20) in_tick += poise::test::heapAllocations() - before;
+    BOOST_TEST_REQUIRE(st == ControllerStatus::kOk);
+    BOOST_TEST_REQUIRE(cmd.position.allFinite());
+    BOOST_TEST_REQUIRE(cmd.kp.cwiseAbs().maxCoeff() == 0.0);
+    if (i >= 1500) {  // settled after the push: the ankle's F/T torque tracks the WBC's
+      const double e = std::abs(controller.telemetry().actuator_torque_desired[crank] -
+                                controller.telemetry().actuator_torque_measured[crank]);
+      max_error = std::max(max_error, e);
+      mean_error += e / (ticks - 1500);
+    }
+    robot.applyCommand(cmd);
+    robot.step();
+  }
+  BOOST_TEST_MESSAGE("left crank a: torque error mean " << mean_error << " N·m, max " << max_error << " N·m");
+  BOOST_TEST(in_tick == 0);
+  BOOST_TEST(robot.basePosition().z() > 0.8);
+  BOOST_TEST(mean_error < 1.0);
+  BOOST_TEST(std::abs(controller.telemetry().actuator_torque_measured[crank]) > 0.5);  // the F/T's, not zero
+}
+
+BOOST_AUTO_TEST_CASE(on_position_servos_a_fault_holds_the_servos_where_they_are) {
+  sim::MujocoRobot robot = makeServoRobot();
+  BalanceController controller(pa45Model(), servoConfig(robot));
+  ClosedLoopSimulation loop(robot, controller);
+  holdPa45Stance(loop, robot);
+  loop.run(0.05, {});
+  SensorFrame frame;
+  frame.resize(robot.numActuators());
+  ActuatorCommand cmd;
+  cmd.resize(robot.numActuators());
+  robot.readSensors(frame);
+  frame.imu.gyro.x() = std::numeric_limits<double>::quiet_NaN();
+  BOOST_TEST(controller.update(frame, cmd) == ControllerStatus::kInputFault);
+  for (int i = 0; i < robot.numActuators(); ++i) {
+    BOOST_TEST(cmd.position[i] == frame.encoder_position[i]);
+    BOOST_TEST(cmd.velocity[i] == 0.0);
+  }
+  BalanceControllerConfig c = servoConfig(robot);
+  c.servo_kp.resize(3);
+  BOOST_CHECK_EXCEPTION(BalanceController(pa45Model(), c), std::invalid_argument, [](const std::invalid_argument& e) {
+    return std::string(e.what()).find("servo_kp has 3 values") != std::string::npos;
+  });
+  c = servoConfig(robot);
+  c.servo_kd[0] = -1.0;
+  const std::string field = "servo_kd[" + robot.actuatorNames()[0] + "]";
+  BOOST_CHECK_EXCEPTION(BalanceController(pa45Model(), c), std::invalid_argument,
+                        [&field](const std::invalid_argument& e) { return std::string(e.what()).find(field) != std::string::npos; });
 }
 
 BOOST_AUTO_TEST_CASE(configuration_errors_name_the_field) {

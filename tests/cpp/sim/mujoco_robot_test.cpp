@@ -1,6 +1,6 @@
 // MujocoRobot on pa45 (closed-chain and serial MJCF generated from the Python
 // description): the F/T sign convention, IMU at rest, encoders, command
-// sanitising and clamping, latency, deterministic noise, fall detection,
+// sanitising and clamping, the position drive's servo law, latency, deterministic noise, fall detection,
 // zero allocations per tick, and the stepping speed (printed).
 #define BOOST_TEST_MODULE mujoco_robot
 #include <boost/test/unit_test.hpp>
@@ -243,6 +243,47 @@ BOOST_AUTO_TEST_CASE(apply_command_clamps_to_ctrlrange_and_zeroes_non_finite) {
   bad.torque.setConstant(5.0);
   r.applyCommand(bad);
   BOOST_TEST(r.appliedControl().cwiseAbs().maxCoeff() == 0.0);
+}
+
+BOOST_AUTO_TEST_CASE(position_drive_applies_the_servo_law_and_ignores_torque_and_gains) {
+  MujocoRobotOptions o = closedOptions();
+  o.drive = ActuatorDrive::kPosition;
+  {
+    MujocoRobot probe(closedOptions());
+    o.servo_kp = VecX::Constant(probe.numActuators(), 300.0);
+    o.servo_kd = VecX::Constant(probe.numActuators(), 4.0);
+  }
+  MujocoRobot r(o);
+  BOOST_TEST(r.appliedControl().cwiseAbs().maxCoeff() == 0.0);  // before any command the servos are off
+  const int knee = actuatorIndex(r, "left_knee"), hip = actuatorIndex(r, "right_hip_pitch");
+  const double q_knee = r.qpos()[jointQposAdr(r, "left_knee")], q_hip = r.qpos()[jointQposAdr(r, "right_hip_pitch")];
+  ActuatorCommand cmd;
+  cmd.resize(r.numActuators());
+  for (int i = 0; i < r.numActuators(); ++i) cmd.position[i] = r.qpos()[r.model()->jnt_qposadr[r.model()->actuator_trnid[2 * i]]];
+  cmd.position[knee] = q_knee + 0.1;
+  cmd.velocity[knee] = 0.5;
+  cmd.torque[knee] = 1000.0;  // not a servo's input
+  cmd.kp[knee] = 5000.0;
+  cmd.position[hip] = std::numeric_limits<double>::quiet_NaN();  // holds where it is
+  r.applyCommand(cmd);
+  BOOST_TEST(r.appliedControl()[knee] == 300.0 * 0.1 + 4.0 * 0.5, boost::test_tools::tolerance(1e-9));
+  BOOST_TEST(r.appliedControl()[hip] == 0.0, boost::test_tools::tolerance(1e-9));
+  BOOST_TEST(r.counters().non_finite_components == 1u);
+  cmd.position[hip] = q_hip - 1.0;  // far: the servo stays within ctrlrange
+  r.applyCommand(cmd);
+  BOOST_TEST(r.appliedControl()[hip] == r.ctrlLower()[hip]);
+  // a wrong-sized command leaves the servos off
+  ActuatorCommand bad;
+  bad.resize(3);
+  r.applyCommand(bad);
+  BOOST_TEST(r.appliedControl().cwiseAbs().maxCoeff() == 0.0);
+  // gains for every actuator, finite and >= 0
+  MujocoRobotOptions short_gains = o;
+  short_gains.servo_kd = VecX::Constant(3, 1.0);
+  expectThrowsContaining([&] { MujocoRobot x(short_gains); }, "servo_kd has 3 values");
+  MujocoRobotOptions negative = o;
+  negative.servo_kp[knee] = -1.0;
+  expectThrowsContaining([&] { MujocoRobot x(negative); }, "servo_kp[left_knee]");
 }
 
 BOOST_AUTO_TEST_CASE(latency_of_three_ticks_delays_a_step_command_by_exactly_three_ticks) {

@@ -44,6 +44,16 @@ struct SensorFrame {
   }
 };
 
+/// How a robot's drives turn a command into joint torque (a robot file's actuators.drive).
+enum class ActuatorDrive : std::uint8_t {
+  /// τ = torque + kp (position − q) + kd (velocity − v): MIT-mode / CiA 402 CST drives.
+  kTorque = 0,
+  /// A position servo with its own, fixed gains: τ = k_p (position − q) + k_d (velocity − v); the
+  /// command's torque, kp and kd are not used (vendor position interfaces, harmonic-drive servos).
+  kPosition,
+};
+inline const char* to_string(ActuatorDrive d) { return d == ActuatorDrive::kPosition ? "position" : "torque"; }
+
 /// What the controller sends each tick, actuator order. Torque mode with an
 /// optional joint-level PD (kp, kd ≥ 0) around (q_des, v_des), as MIT-mode
 /// drives and CiA 402 CST/CSP drives accept.

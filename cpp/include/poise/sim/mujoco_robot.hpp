@@ -63,6 +63,10 @@ struct MujocoRobotOptions {
   /// The ankles' joints [left roll, left pitch, right roll, right pitch] (ground truth of the ankle angles);
   /// an empty name means "<side>_ankle_roll" / "<side>_ankle_pitch".
   std::array<std::string, 4> ankle_joints{};
+  ActuatorDrive drive{ActuatorDrive::kTorque};
+  /// kPosition: the servos' gains per actuator [N·m/rad], [N·m·s/rad] (size numActuators(), finite, ≥ 0;
+  /// checked at construction). The servo's torque stays within ctrlrange.
+  VecX servo_kp, servo_kd;
 
   void validate() const;
 };
@@ -129,8 +133,10 @@ class MujocoRobot {
   /// out.resize(numActuators()) to stay allocation-free). sequence++, time,
   /// IMU, encoders (actuator order), F/T in the poise convention, + noise.
   void readSensors(SensorFrame& out);
-  /// τ_i = torque_i + kp_i (position_i − q_i) + kd_i (velocity_i − v_i), clamped to
-  /// ctrlrange; non-finite components → 0 (counted). With latency L the command
+  /// τ_i = torque_i + kp_i (position_i − q_i) + kd_i (velocity_i − v_i) (ActuatorDrive::kTorque) or
+  /// servo_kp_i (position_i − q_i) + servo_kd_i (velocity_i − v_i) (kPosition), clamped to
+  /// ctrlrange; non-finite components → 0 (counted; kPosition: a non-finite position holds the joint where
+  /// it is). kPosition before the first command: the servos are off (τ = 0). With latency L the command
   /// enters a ring buffer and acts from tick k + L; the PD is evaluated on the
   /// state at the tick it acts (as a drive does). Wrong-sized vectors are ignored
   /// (counted as non-finite for every actuator) — size with cmd.resize(numActuators()).
@@ -178,6 +184,7 @@ class MujocoRobot {
  private:
   struct Slot {  // one command in the latency ring buffer (sanitised)
     VecX torque, position, velocity, kp, kd;
+    bool received{false};  // a command was written here (kPosition: the servos are on)
   };
   void resolveNames();
   void computeControl();  // due slot + current state → data->ctrl

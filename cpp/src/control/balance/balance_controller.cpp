@@ -56,6 +56,25 @@ void BalanceControllerConfig::validate() const {
   torso_attitude.validate();
   push_recovery.validate();
   foot_tilt.validate();
+  admittance.validate();
+  requireConfig(ft_sensor_height >= 0.0 && ft_sensor_height <= 0.2, "BalanceControllerConfig", "ft_sensor_height",
+                ft_sensor_height, "in [0, 0.2] m");
+  if (drive == ActuatorDrive::kPosition) {
+    const auto n = static_cast<Eigen::Index>(actuator_names.size());
+    for (const auto& [name, gains] : {std::pair<const char*, const VecX*>{"servo_kp", &servo_kp},
+                                      std::pair<const char*, const VecX*>{"servo_kd", &servo_kd}}) {
+      if (gains->size() != n)
+        throw std::invalid_argument(std::string("BalanceControllerConfig.") + name + " has " +
+                                    std::to_string(gains->size()) + " values: expected one per actuator (" +
+                                    std::to_string(n) + ") with drive = position");
+      for (Eigen::Index i = 0; i < n; ++i) {
+        const std::string field = std::string(name) + "[" + actuator_names[static_cast<std::size_t>(i)] + "]";
+        const bool ok = name == std::string("servo_kp") ? (*gains)[i] > 0.0 : (*gains)[i] >= 0.0;
+        requireConfig(ok, "BalanceControllerConfig", field.c_str(), (*gains)[i],
+                      name == std::string("servo_kp") ? "> 0 N·m/rad" : ">= 0 N·m·s/rad");
+      }
+    }
+  }
 }
 
 BalanceController::BalanceController(const RobotModel& model, const BalanceControllerConfig& config)
@@ -119,6 +138,24 @@ BalanceController::BalanceController(const RobotModel& model, const BalanceContr
       throw std::invalid_argument("BalanceControllerConfig.actuator_names: joint " + model.jointNames()[j] +
                                   (driven[j] == 0 ? " has no actuator" : " is driven twice"));
   }
+  for (int k = 0; k < 2; ++k) {
+    if (parallel(k)) {
+      ankle_actuator_[k] = {crank_a_actuator_[k], crank_b_actuator_[k]};
+      continue;
+    }
+    for (int i = 0; i < numActuators(); ++i) {
+      if (slots_[i].role != Role::kJoint) continue;
+      if (slots_[i].joint == ankle_roll_[k]) ankle_actuator_[k][0] = i;
+      if (slots_[i].joint == ankle_pitch_[k]) ankle_actuator_[k][1] = i;
+    }
+  }
+  excitation_.setZero(numActuators());
+  servo_theta_.setZero(numActuators());
+  servo_theta_dot_.setZero(numActuators());
+  telemetry_.actuator_torque_desired.setZero(numActuators());
+  telemetry_.actuator_torque_measured.setZero(numActuators());
+  if (config_.drive == ActuatorDrive::kPosition)
+    admittance_.emplace(config_.admittance, config_.servo_kp, config_.servo_kd, effort_limit_, config_.dt);
   q_joints_.setZero(nj);
   v_joints_.setZero(nj);
   q_kin_ = model.neutralConfiguration();
@@ -230,6 +267,19 @@ void BalanceController::referenceContext(const SensorFrame& frame, ReferenceCont
 }
 
 void BalanceController::dampingCommand(const SensorFrame& frame, ActuatorCommand& cmd) {
+  if (admittance_) {  // a position servo cannot damp: it holds where it is, and the admittance starts over
+    for (int i = 0; i < numActuators(); ++i) {
+      const double q = i < frame.encoder_position.size() ? frame.encoder_position[i] : 0.0;
+      cmd.position[i] = std::isfinite(q) ? q : admittance_->position()[i];
+      cmd.velocity[i] = 0.0;
+      cmd.torque[i] = 0.0;
+    }
+    admittance_->reset();
+    cmd.kp.setZero();
+    cmd.kd.setZero();
+    ++telemetry_.damping_ticks;
+    return;
+  }
   for (int i = 0; i < numActuators(); ++i) {
     const double v = i < frame.encoder_velocity.size() ? frame.encoder_velocity[i] : 0.0;
     const double t = std::isfinite(v) ? -config_.damping_kd * v : 0.0;
@@ -272,6 +322,8 @@ ControllerStatus BalanceController::update(const SensorFrame& frame, ActuatorCom
       ws == WbcStatus::kOk || ws == WbcStatus::kRelaxedLimits ? ControllerStatus::kOk : ControllerStatus::kWbcFallback;
   rememberMomentumRate(status);
   mapToActuators(cmd);
+  telemetry_.actuator_torque_desired = cmd.torque;
+  if (admittance_) positionCommand(frame, cmd);
   record(ws);
   BalanceTelemetry::StageTimes& st = telemetry_.stage_us;
   st.estimator_us = microseconds(t_start, t_estimated);
@@ -391,9 +443,53 @@ void BalanceController::mapToActuators(ActuatorCommand& cmd) const {
       case Role::kCrankA: t = wbc_out_.ankle_motor_torque[s.side][0]; break;
       case Role::kCrankB: t = wbc_out_.ankle_motor_torque[s.side][1]; break;
     }
+    t += excitation_[i];
     if (!std::isfinite(t)) t = 0.0;
     cmd.torque[i] = std::clamp(t, -effort_limit_[i], effort_limit_[i]);
   }
+  cmd.kp.setZero();
+  cmd.kd.setZero();
+}
+
+bool BalanceController::setExcitation(const VecX& tau) {
+  if (tau.size() != numActuators() || !tau.allFinite()) return false;
+  excitation_ = tau;
+  return true;
+}
+
+void BalanceController::measureAnkleTorque(const SensorFrame& frame, int side) {
+  // The ground's wrench on the sole, moved from the sensor to the sole frame's origin and into world
+  // axes; the ankle joints balance it (the sole plate's own inertia neglected): τ = −Jᵀ w on their columns.
+  const FootWrenchSample& ft = frame.foot[static_cast<std::size_t>(side)];
+  if (!ft.force.allFinite() || !ft.torque.allFinite()) return;  // keep the servo's estimate
+  const Mat3& R = dyn_.contactRotation(side);
+  const Vec3 moment_sole = ft.torque + Vec3(0.0, 0.0, config_.ft_sensor_height).cross(ft.force);
+  Vec6 w;
+  w << R * ft.force, R * moment_sole;
+  const Mat6X& J = dyn_.contactJacobian(side);
+  const Vec2 tau_q(-J.col(6 + ankle_roll_[side]).dot(w), -J.col(6 + ankle_pitch_[side]).dot(w));
+  const std::array<int, 2>& act = ankle_actuator_[side];
+  if (parallel(side)) {  // crank torques τ_θ = J_aᵀ τ_q (q̇ = J_a θ̇)
+    const Vec2 tau_theta = J_a_[side].transpose() * tau_q;
+    telemetry_.actuator_torque_measured[act[0]] = tau_theta[0];
+    telemetry_.actuator_torque_measured[act[1]] = tau_theta[1];
+  } else {
+    telemetry_.actuator_torque_measured[act[0]] = tau_q[0];
+    telemetry_.actuator_torque_measured[act[1]] = tau_q[1];
+  }
+}
+
+void BalanceController::positionCommand(const SensorFrame& frame, ActuatorCommand& cmd) {
+  VecX& measured = telemetry_.actuator_torque_measured;
+  // What each servo applied since the last command: its law on the last reference and on the state it
+  // was sent at (a drive's reported current is the torque of its last cycle).
+  admittance_->servoTorque(servo_theta_, servo_theta_dot_, measured);
+  for (int k = 0; k < 2; ++k)
+    if (ekf_.inContact(k)) measureAnkleTorque(frame, k);
+  admittance_->update(cmd.torque, measured, frame.encoder_position, frame.encoder_velocity, cmd.position);
+  servo_theta_ = frame.encoder_position;
+  servo_theta_dot_ = frame.encoder_velocity;
+  cmd.velocity.setZero();
   cmd.kp.setZero();
   cmd.kd.setZero();
 }

@@ -11,6 +11,7 @@
 //     → MomentumCoordination::update      l̇_ref, selected joints' velocity refs
 //     → WholeBodyQp::solve                τ (serial-equivalent), ankle motor torques
 //     → ActuatorCommand                   motors: τ; ankle cranks: J_aᵀ τ_ankle
+//     → AdmittanceTorqueTracking          position drives only: τ → the servos' position references
 //
 // Lifecycle: construct (configure: validates, sizes everything, throws on bad
 // input) → activate(first frame) → update() every tick (RT-safe: no
@@ -19,6 +20,7 @@
 #pragma once
 
 #include "poise/common/robot_io.hpp"
+#include "poise/control/actuation/admittance_torque_tracking.hpp"
 #include "poise/control/balance/balance_indicators.hpp"
 #include "poise/control/balance/foot_tilt_recovery.hpp"
 #include "poise/control/balance/push_recovery.hpp"
@@ -45,6 +47,13 @@ struct BalanceControllerConfig {
   std::vector<std::string> actuator_names;
   /// left, right; used for a parallel ankle (wbc.ankles[k].kind), ignored for a serial one
   std::array<AnkleGeometry, 2> ankle_geometry;
+  /// How the robot's drives take a command (from the robot, not configurable). kPosition: the WBC's
+  /// torques become position references through `admittance`, with the servos' gains below.
+  ActuatorDrive drive{ActuatorDrive::kTorque};
+  VecX servo_kp, servo_kd;  ///< kPosition: each actuator's servo gains [N·m/rad], [N·m·s/rad], actuator order
+  /// The F/T sensor's origin above its sole frame [m] (from the robot): the ankle torque a position
+  /// drive tracks is measured from the sensor's wrench.
+  double ft_sensor_height{0.0};
   WbcConfig wbc;
   EkfConfig ekf;
   MomentumCoordinationConfig momentum;    ///< momentum.enabled = false: l̇_ref = −K_l·l only
@@ -55,6 +64,8 @@ struct BalanceControllerConfig {
   /// Standing: sagittal pushes recovered by tilting both feet onto an edge
   /// (foot_tilt_recovery.hpp; sizes the WBC for tilting). Off by default.
   FootTiltConfig foot_tilt;
+  /// Position drives: the admittance that turns each torque into a servo reference (seed 004 §II-D).
+  AdmittanceConfig admittance;
   double dt{0.001};                       ///< tick [s]
   /// Standing: the WBC keeps both feet in contact whatever the F/T detector
   /// says (its flags still drive the EKF's leg-kinematics updates). false: the
@@ -76,6 +87,8 @@ struct BalanceControllerConfig {
     v("torso_attitude", &C::torso_attitude, field::any(), "", "the torso task's reference law (TorsoAttitudeConfig)");
     v("push_recovery", &C::push_recovery, field::any(), "", "standing push recovery (PushRecoveryConfig)");
     v("foot_tilt", &C::foot_tilt, field::any(), "", "standing push recovery by active foot tilting (FootTiltConfig)");
+    v("admittance", &C::admittance, field::any(), "",
+      "position drives: torque through the servo's reference (AdmittanceConfig)");
     v("dt", &C::dt, field::inOpenLow(0.0, 0.01, "in (0, 0.01] s"), "s", "tick");
     v("hold_double_support", &C::hold_double_support, field::any(), "",
       "standing: the WBC keeps both feet in contact whatever the F/T detector says");
@@ -116,6 +129,11 @@ struct BalanceTelemetry {
   long qp_failures{0};
   long qp_relaxed_solves{0};              ///< WBC solves with the joint-limit rows relaxed (kRelaxedLimits)
   long damping_ticks{0};
+  /// Position drives: the torque each actuator's admittance tracks (τ_d, the WBC's plus the
+  /// excitation) and the torque it measured (the sole F/T for a loaded foot's ankle, elsewhere the
+  /// servo's law on the last reference and the encoders it was sent with) [N·m], actuator order;
+  /// torque drives: τ_d and zeros.
+  VecX actuator_torque_desired, actuator_torque_measured;
   /// Where this tick's compute time went [µs] (steady clock): sensors → joints
   /// and EKF, Pinocchio update, momentum coordination, WBC (assembly + ProxQP
   /// update + solve, the three parts in `wbc_*_us`), indicators and telemetry.
@@ -142,6 +160,12 @@ class BalanceController {
   ControllerStatus update(const SensorFrame& frame, ActuatorCommand& cmd);
 
   const BalanceTelemetry& telemetry() const { return telemetry_; }
+
+  /// An actuator-space torque added to the WBC's every tick [N·m] (identification: torque tracking,
+  /// frequency sweeps); zero by default. False (and unchanged) if its size is not numActuators() or a
+  /// value is not finite. RT-safe.
+  bool setExcitation(const VecX& tau);
+  const VecX& excitation() const { return excitation_; }
   const BaseStateEkf& estimator() const { return ekf_; }
   const MomentumCoordination& momentumCoordination() const { return momentum_; }
   WbcReferences& references() { return ref_; }  ///< the balance layer may edit them between ticks
@@ -175,6 +199,8 @@ class BalanceController {
   void movePivots();                                    // a tilting foot's contact point for the EKF: its edge
   void rememberMomentumRate(ControllerStatus status);   // the solution's L̇ for the next tick's references
   void mapToActuators(ActuatorCommand& cmd) const;      // WBC torques → actuators, within their limits
+  void positionCommand(const SensorFrame& frame, ActuatorCommand& cmd);  // position drives: τ → servo references
+  void measureAnkleTorque(const SensorFrame& frame, int side);  // a loaded foot's ankle torque from its F/T
   void record(WbcStatus ws);                            // telemetry, ZMP, balance indicators
 
   const RobotModel& model_;
@@ -195,6 +221,10 @@ class BalanceController {
   std::array<Mat2, 2> J_a_{};
   std::array<Vec3, 2> pivot_sole_{{Vec3::Zero(), Vec3::Zero()}};  // each foot's contact point, sole frame [m]
   VecX effort_limit_;         // per actuator [N·m]
+  VecX excitation_;           // per actuator [N·m]
+  VecX servo_theta_, servo_theta_dot_;  // position drives: the encoders when the last reference was sent
+  std::optional<AdmittanceTorqueTracking> admittance_;  // position drives only
+  std::array<std::array<int, 2>, 2> ankle_actuator_{{{{-1, -1}}, {{-1, -1}}}};  // [side][roll/crank a, pitch/crank b]
   WbcReferences ref_;
   ReferenceSource* source_{nullptr};
   WbcOutput wbc_out_;

@@ -1,0 +1,108 @@
+"""Position drives (actuators.drive: position): the robot file's servo section, the servo gains it derives,
+the admittance's torque tracking (Foot Tilting §II-D, §IV Fig. 6) and pa45-position standing, pushed and
+walking with the torque WBC through the admittance."""
+import json
+
+import mujoco
+import numpy as np
+import pytest
+
+from poise import _core
+from poise.cli import main
+from poise.robots import RobotFileError, load_robot
+from poise.sim.stand import run_stand
+from poise.sim.torque_tracking import run_torque_tracking
+from poise.sim.walk import run_walk
+
+from test_robot_file import _copy_pa45, _error
+
+
+def _position(servo):
+    def edit(data):
+        data["actuators"] = {"drive": "position", **({"servo": servo} if servo is not None else {})}
+    return edit
+
+
+@pytest.mark.parametrize("edit, words", [
+    (lambda d: d.update(actuators={"drive": "hydraulic"}), ["actuators.drive", "'hydraulic'", "torque or position"]),
+    (_position(None), ["actuators.servo", "bandwidth"]),
+    (_position({"bandwidth": -2.0}), ["actuators.servo.bandwidth", "-2.0", "> 0"]),
+    (_position({"bandwidth": 20.0, "kp": {"left_knee": 0.0}}), ["actuators.servo.kp.left_knee", "> 0"]),
+    (_position({"bandwidth": 20.0, "kd": {"no_such_motor": 3.0}}), ["actuators.servo.kd.no_such_motor",
+                                                                    "not an actuator"]),
+    (lambda d: d.update(actuators={"servo": {"bandwidth": 20.0}}), ["actuators.servo", "drive: torque"]),
+])
+def test_a_bad_servo_section_names_the_field(tmp_path, edit, words):
+    msg = _error(tmp_path, edit)
+    for w in words:
+        assert w in msg, msg
+
+
+def test_servo_gains_come_from_the_bandwidth_on_each_joints_inertia_or_from_the_file(tmp_path):
+    r = load_robot("pa45-position")
+    assert r.drive == _core.ActuatorDrive.position and load_robot("pa45").drive == _core.ActuatorDrive.torque
+    names = r.actuator_order()
+    kp, kd = r.servo_gains()
+    m = mujoco.MjModel.from_xml_string(r.mjcf())
+    d = mujoco.MjData(m)
+    mujoco.mj_resetDataKeyframe(m, d, mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_KEY, "stance"))
+    mujoco.mj_forward(m, d)
+    M = np.zeros((m.nv, m.nv))
+    mujoco.mj_fullM(m, d, M)
+    w = 2 * np.pi * 20.0
+    for name in ("left_knee", "right_ankle_crank_b"):
+        dof = m.jnt_dofadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, name)]
+        i = names.index(name)
+        assert kp[i] == pytest.approx(M[dof, dof] * w * w) and kd[i] == pytest.approx(2 * M[dof, dof] * w)
+    path = _copy_pa45(tmp_path, _position({"bandwidth": 20.0, "kp": {"left_knee": 1234.0}, "kd": 7.0}))
+    kp2, kd2 = load_robot(path).servo_gains()
+    assert kp2[names.index("left_knee")] == 1234.0 and kp2[names.index("right_knee")] == pytest.approx(
+        kp[names.index("right_knee")])
+    assert np.all(kd2 == 7.0)
+    cfg = load_robot(path).balance_controller_config()
+    assert cfg.drive == _core.ActuatorDrive.position and cfg.servo_kp[names.index("left_knee")] == 1234.0
+    with pytest.raises(RobotFileError, match="drive: torque"):
+        load_robot("pa45").servo_gains()
+
+
+@pytest.mark.parametrize("feedforward", [True, False])
+def test_the_admittance_tracks_the_seeds_torque_sinusoid(feedforward, tmp_path):
+    cfg = tmp_path / "c.yaml"
+    cfg.write_text(f"admittance: {{feedforward: {str(feedforward).lower()}}}\n")
+    r = run_torque_tracking("pa45-position", [1.0], 15.0, periods=4, sensor_noise=False, config=cfg)
+    row = r["rows"][0]
+    assert not row["fell"]
+    # issue 24's goal at 1 Hz: amplitude ratio 0.8–1.2 and a lag under 30°, both feet, against the sole F/T
+    for side in ("left", "right"):
+        assert 0.8 < row[f"{side}_measured"]["amplitude_ratio"] < 1.2
+        assert abs(row[f"{side}_measured"]["phase_lag_deg"]) < 30.0
+        assert 0.8 < row[f"{side}_applied"]["amplitude_ratio"] < 1.2  # the servo's own torque, from MuJoCo
+    series = np.array(row["_series"]["ref"][0])
+    assert series.max() - series.min() > 20.0  # the sinusoid did reach the reference
+
+
+def test_torque_tracking_refuses_a_torque_drive_robot(tmp_path, capsys):
+    with pytest.raises(ValueError, match="drive: position"):
+        run_torque_tracking("pa45", [1.0])
+    assert main(["sim", "torque-tracking", "--robot", "pa45", "--out", str(tmp_path)]) == 2
+    assert "drive: position" in capsys.readouterr().err
+    assert main(["sim", "torque-tracking", "--frequency", "1,x", "--out", str(tmp_path)]) == 2
+
+
+def test_torque_tracking_cli_writes_its_figure(tmp_path):
+    assert main(["sim", "torque-tracking", "--frequency", "1.5", "--periods", "3", "--no-noise",
+                 "--out", str(tmp_path)]) == 0
+    data = json.loads((tmp_path / "tracking.json").read_text())
+    assert data["robot"] == "pa45-position" and data["rows"][0]["frequency_hz"] == 1.5
+    assert "_series" not in data["rows"][0] and (tmp_path / "tracking.png").stat().st_size > 10_000
+
+
+def test_pa45_position_stands_a_half_bound_push_and_walks_through_the_admittance():
+    r = load_robot("pa45-position")
+    impulse = 0.5 * r.ankle_only_bound()["forward"]
+    s = run_stand(5.0, [_core.Push(np.array([impulse / 0.1, 0.0, 0.0]), 2.0, 0.1)], robot=r).summary
+    assert not s["fell"], s["fall_reason"]
+    assert s["damping_ticks"] == 0 and s["qp_failures"] == 0
+    w = run_walk(0.3, 10.0, robot=r).summary
+    assert not w["fell"], w["fall_reason"]
+    assert w["speed_mps"] == pytest.approx(0.3, abs=0.06)
