@@ -301,6 +301,7 @@ void expose_sim(py::module_& m) {
           },
           py::arg("out") = nullptr, "a new SensorFrame, or fills `out` and returns None")
       .def("apply_command", &MujocoRobot::applyCommand, py::arg("cmd"))
+      .def_property_readonly("substeps", &MujocoRobot::substeps, "physics steps per tick (the MJCF's numeric poise_substeps)")
       .def("step", &MujocoRobot::step, py::arg("n") = 1, py::call_guard<py::gil_scoped_release>())
       .def(
           "apply_external_force",

@@ -2041,6 +2041,11 @@ class MujocoRobot:
     def sole_mass(self) -> float:
         ...
     @property
+    def substeps(self) -> int:
+        """
+        physics steps per tick (the MJCF's numeric poise_substeps)
+        """
+    @property
     def time(self) -> float:
         ...
     @property

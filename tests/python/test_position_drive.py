@@ -1,4 +1,5 @@
-"""Position drives (actuators.drive: position): the robot file's servo section, the servo gains it derives,
+"""Position drives (actuators.drive: position) and flexible transmissions (actuators.transmission: flexible): the
+robot file's servo section, the servo gains it derives,
 the admittance's torque tracking (Foot Tilting §II-D, §IV Fig. 6) and pa45-position standing, pushed and
 walking with the torque WBC through the admittance."""
 import json
@@ -106,3 +107,81 @@ def test_pa45_position_stands_a_half_bound_push_and_walks_through_the_admittance
     w = run_walk(0.3, 10.0, robot=r).summary
     assert not w["fell"], w["fall_reason"]
     assert w["speed_mps"] == pytest.approx(0.3, abs=0.06)
+
+
+# ---- flexible transmissions (actuators.transmission: flexible) -----------------------------------------------
+
+def _flexible(flexible):
+    def edit(data):
+        data["actuators"] = {"transmission": "flexible", "flexible": flexible}
+    return edit
+
+
+def test_a_flexible_transmission_puts_a_rotor_and_a_spring_between_each_motor_and_its_link():
+    r = load_robot("pa45-flexible")
+    rigid = mujoco.MjModel.from_xml_string(load_robot("pa45").mjcf())
+    m = mujoco.MjModel.from_xml_string(r.mjcf())
+    jid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "left_knee")
+    rid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "left_knee_rotor")
+    aid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, "left_knee")
+    assert m.nu == rigid.nu and m.ntendon == rigid.ntendon + m.nu
+    assert m.actuator_trnid[aid][0] == rid  # the motor drives the rotor
+    sid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SENSOR, "enc_pos_left_knee_rotor")
+    assert sid >= 0 and m.sensor_objid[sid] == rid  # the encoder is on the motor side
+    rigid_knee = mujoco.mj_name2id(rigid, mujoco.mjtObj.mjOBJ_JOINT, "left_knee")
+    assert m.dof_armature[m.jnt_dofadr[rid]] == rigid.dof_armature[rigid.jnt_dofadr[rigid_knee]]
+    assert m.dof_armature[m.jnt_dofadr[jid]] == 0.0
+    assert np.allclose(m.jnt_axis[rid], m.jnt_axis[jid])
+    # the spring: a deflection δ of the rotor gives −k δ on it and +k δ on its link
+    d = mujoco.MjData(m)
+    mujoco.mj_resetDataKeyframe(m, d, mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_KEY, "stance"))
+    assert d.qpos[m.jnt_qposadr[rid]] == pytest.approx(d.qpos[m.jnt_qposadr[jid]])
+    d.qpos[m.jnt_qposadr[rid]] += 0.01
+    mujoco.mj_forward(m, d)
+    assert d.qfrc_passive[m.jnt_dofadr[jid]] == pytest.approx(100.0) and d.qfrc_passive[m.jnt_dofadr[rid]] == \
+        pytest.approx(-100.0)  # 10 kN·m/rad × 0.01 rad
+    # the light links (cranks) on their springs need physics steps shorter than the tick
+    n = int(m.numeric_data[m.numeric_adr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_NUMERIC, "poise_substeps")]])
+    assert n > 1 and m.opt.timestep == pytest.approx(rigid.opt.timestep / n)
+    robot = _core.MujocoRobot(_core.MujocoRobotOptions(xml=r.mjcf()))
+    assert robot.substeps == n and robot.timestep == pytest.approx(rigid.opt.timestep)
+    assert r.sim_timestep == pytest.approx(rigid.opt.timestep)
+    # the control model keeps the rotor inertia (below the spring's mode the rotor moves with its link)
+    assert r.armature() == load_robot("pa45").armature()
+
+
+def test_backlash_is_a_dead_band_of_the_spring(tmp_path):
+    path = _copy_pa45(tmp_path, _flexible({"stiffness": 10000.0, "damping": 20.0, "backlash": 0.004}))
+    m = mujoco.MjModel.from_xml_string(load_robot(path).mjcf())
+    d = mujoco.MjData(m)
+    mujoco.mj_resetDataKeyframe(m, d, 0)
+    rid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "left_knee_rotor")
+    jid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "left_knee")
+    for deflection, torque in ((0.0015, 0.0), (0.003, 10000.0 * 0.001)):
+        d.qpos[m.jnt_qposadr[rid]] = d.qpos[m.jnt_qposadr[jid]] + deflection
+        mujoco.mj_forward(m, d)
+        assert d.qfrc_passive[m.jnt_dofadr[jid]] == pytest.approx(torque, abs=1e-9)
+
+
+@pytest.mark.parametrize("edit, words", [
+    (lambda d: d.update(actuators={"transmission": "springy"}), ["actuators.transmission", "rigid or flexible"]),
+    (_flexible({"damping": 20.0}), ["actuators.flexible.stiffness"]),
+    (_flexible({"stiffness": -1.0, "damping": 20.0}), ["actuators.flexible.stiffness", "> 0"]),
+    (_flexible({"stiffness": {"left_knee": 1e4}, "damping": 20.0}), ["actuators.flexible.stiffness",
+                                                                     "no value for actuator"]),
+    (_flexible({"stiffness": 1e9, "damping": 20.0}), ["actuators.flexible.stiffness", "physics steps"]),
+    (lambda d: d.update(actuators={"flexible": {"stiffness": 1e4}}), ["actuators.flexible", "transmission: rigid"]),
+])
+def test_a_bad_flexible_section_names_the_field(tmp_path, edit, words):
+    path = _copy_pa45(tmp_path, edit)
+    with pytest.raises(RobotFileError) as exc:
+        load_robot(path).mjcf()
+    for w in words:
+        assert w in str(exc.value), str(exc.value)
+
+
+def test_pa45_flexible_stands_and_walks():
+    s = run_stand(3.0, robot="pa45-flexible").summary
+    assert not s["fell"], s["fall_reason"]
+    w = run_walk(0.3, 6.0, robot="pa45-flexible").summary
+    assert not w["fell"], w["fall_reason"]

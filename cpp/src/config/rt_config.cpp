@@ -605,7 +605,8 @@ void validateController(const Ctx& ctx, const std::string& path, const BalanceCo
              {"MomentumCoordinationConfig.", "momentum."},
              {"TorsoAttitudeConfig.", "torso_attitude."},
              {"PushRecoveryConfig.", "push_recovery."},
-             {"FootTiltConfig.", "foot_tilt."}})
+             {"FootTiltConfig.", "foot_tilt."},
+             {"AdmittanceConfig.", "admittance."}})
       if (msg.rfind(cpp, 0) == 0) {
         msg = top + yaml + msg.substr(std::string(cpp).size());
         break;

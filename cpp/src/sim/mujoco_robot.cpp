@@ -83,6 +83,14 @@ MujocoRobot::MujocoRobot(MujocoRobotOptions options) : options_(std::move(option
   }
   try {
     if (options_.timestep > 0.0) model_->opt.timestep = options_.timestep;
+    const int sub = mj_name2id(model_, mjOBJ_NUMERIC, "poise_substeps");
+    if (sub >= 0) {
+      const double v = model_->numeric_size[sub] == 1 ? model_->numeric_data[model_->numeric_adr[sub]] : -1.0;
+      if (!(v >= 1.0 && v <= 100.0 && v == std::floor(v)))
+        throw std::invalid_argument("MujocoRobot: the MJCF's numeric poise_substeps = " + fmt(v) +
+                                    ": expected one integer in [1, 100] (physics steps per tick)");
+      substeps_ = static_cast<int>(v);
+    }
     resolveNames();
     if (options_.drive == ActuatorDrive::kPosition) {
       for (const auto& [name, gains] : {std::pair<const char*, const VecX*>{"servo_kp", &options_.servo_kp},
@@ -221,7 +229,7 @@ void MujocoRobot::resolveNames() {
 }
 
 // ------------------------------------------------------------------ description
-double MujocoRobot::timestep() const { return model_->opt.timestep; }
+double MujocoRobot::timestep() const { return model_->opt.timestep * substeps_; }
 int MujocoRobot::nq() const { return static_cast<int>(model_->nq); }
 int MujocoRobot::nv() const { return static_cast<int>(model_->nv); }
 double MujocoRobot::totalMass() const { return model_->body_subtreemass[root_body_]; }
@@ -364,9 +372,11 @@ void MujocoRobot::computeControl() {
 void MujocoRobot::step(int n) {
   const std::size_t slots = ring_.size();
   for (int k = 0; k < n; ++k) {
-    computeControl();  // PD on the current state, command due at this tick
-    mj_step2(model_, data_);  // actuation, acceleration, constraints, acc/force sensors, integrate
-    mj_step1(model_, data_);  // new state: kinematics, pos/vel sensors
+    for (int sub = 0; sub < substeps_; ++sub) {
+      computeControl();  // PD on the current state, command due at this tick
+      mj_step2(model_, data_);  // actuation, acceleration, constraints, acc/force sensors, integrate
+      mj_step1(model_, data_);  // new state: kinematics, pos/vel sensors
+    }
     ++tick_;
     ++counters_.steps;
     if (slots > 1) {  // zero-order hold: the new tick's slot starts as the latest command

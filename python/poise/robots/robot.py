@@ -41,22 +41,34 @@ class Robot:
         return locked_urdf(self.spec)
 
     def mjcf(self) -> str:
-        """The simulation model (MJCF text): the file's `mjcf`, else built from the URDF (robots.sim_model)."""
-        if self.spec.mjcf_text is not None:
-            return self.spec.mjcf_text
-        return self._built_mjcf
+        """The simulation model (MJCF text): the file's `mjcf`, else built from the URDF (robots.sim_model);
+        with actuators.transmission: flexible, a rotor and a spring between each motor and its link
+        (robots.transmission)."""
+        if self.spec.flexible is None:
+            return self._rigid_mjcf
+        return self._flexible_mjcf
 
     @functools.cached_property
-    def _built_mjcf(self) -> str:
+    def _rigid_mjcf(self) -> str:
+        if self.spec.mjcf_text is not None:
+            return self.spec.mjcf_text
         from .sim_model import build_mjcf
         return build_mjcf(self)
 
     @functools.cached_property
+    def _flexible_mjcf(self) -> str:
+        from .transmission import flexible_transmission
+        servo = dict(zip(self.actuator_order(), self.servo_gains()[0])) if self.spec.servo is not None else None
+        return flexible_transmission(self._rigid_mjcf, self.spec.flexible, str(self.path), servo)
+
+    @functools.cached_property
     def _sim_model(self):
-        """The simulation model compiled once (mujoco.MjModel): read for its joints, sites and actuators."""
+        """The rigid simulation model compiled once (mujoco.MjModel): read for its joints, sites, actuators and
+        the inertias the control model and the servos are given (a flexible transmission's rotor moves with its
+        link below the spring's mode)."""
         import mujoco
 
-        return mujoco.MjModel.from_xml_string(self.mjcf())
+        return mujoco.MjModel.from_xml_string(self._rigid_mjcf)
 
     @property
     def sim_timestep(self) -> float:
@@ -329,14 +341,10 @@ class Robot:
                 if a not in names:
                     raise RobotFileError(f"{self.path}: actuators.servo.{key}.{a}: not an actuator (expected one "
                                          f"of {', '.join(names)})")
+        from .sim_model import stance_mass_matrix
+
         m = self._sim_model
-        d = mujoco.MjData(m)
-        key = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_KEY, "stance")
-        if key >= 0:
-            mujoco.mj_resetDataKeyframe(m, d, key)
-        mujoco.mj_forward(m, d)
-        M = np.zeros((m.nv, m.nv))
-        mujoco.mj_fullM(m, d, M)
+        M = stance_mass_matrix(m)
         kp, kd = np.zeros(len(names)), np.zeros(len(names))
         for i, a in enumerate(names):
             aid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, a)

@@ -80,6 +80,13 @@ FIELDS = {
                           "the bandwidth's",
     "actuators.servo.kd": "drive: position: the servos' damping [N·m·s/rad], a number or {actuator: value}, over "
                           "the bandwidth's",
+    "actuators.transmission": "rigid (default) or flexible: in simulation, a harmonic drive's compliance between "
+                              "each motor (a rotor with the joint's armature, the encoder on it) and its link",
+    "actuators.flexible.stiffness": "transmission: flexible: the spring [N·m/rad], a number or {actuator: value} "
+                                    "(harmonic drives: 5–20 kN·m/rad)",
+    "actuators.flexible.damping": "transmission: flexible: its damping [N·m·s/rad], a number or {actuator: value}",
+    "actuators.flexible.backlash": "transmission: flexible: a dead band [rad] (default 0), a number or "
+                                   "{actuator: value}",
     "stance.joints": "the nominal stance: {joint: angle [rad]}; joints not named stand at 0",
     "simulation.foot_friction": "sliding friction of the soles in simulation (> 0, default 1.0)",
     "simulation.joint_damping": "viscous damping of every actuated joint, at least [N·m·s/rad] (≥ 0, default 0: "
@@ -324,7 +331,7 @@ class RobotSpec:
                 raise RobotFileError(f"{path}: the URDF joint {j!r} is neither controlled (legs, upper_body.joints) "
                                      f"nor locked (locked: {{{j}: angle}}): expected every movable joint in one of them")
 
-        act = r.mapping(data.get("actuators"), "actuators", ("order", "drive", "servo"))
+        act = r.mapping(data.get("actuators"), "actuators", ("order", "drive", "servo", "transmission", "flexible"))
         self.actuator_order = r.strings(act, "order", "actuators.order")
         self.drive = r.string(act, "drive", "actuators.drive", required=False, default="torque")
         if self.drive not in ("torque", "position"):
@@ -337,22 +344,25 @@ class RobotSpec:
                           "damping_ratio": r.number(servo, "damping_ratio", "actuators.servo.damping_ratio",
                                                     positive=True, required=False, default=1.0)}
             for key in ("kp", "kd"):
-                v = servo.get(key)
-                if v is None:
-                    self.servo[key] = {}
-                elif isinstance(v, dict):
-                    for a, g in v.items():
-                        if isinstance(g, bool) or not isinstance(g, (int, float)) or not (g > 0 if key == "kp" else g >= 0):
-                            r.fail(f"actuators.servo.{key}.{a}", g, "a number > 0" if key == "kp" else "a number >= 0")
-                    self.servo[key] = {str(a): float(g) for a, g in v.items()}
-                elif isinstance(v, bool) or not isinstance(v, (int, float)) or not (v > 0 if key == "kp" else v >= 0):
-                    r.fail(f"actuators.servo.{key}", v, "a number (> 0 for kp, >= 0 for kd) or {actuator: value}")
-                else:
-                    self.servo[key] = float(v)
+                self.servo[key] = _per_actuator(r, servo.get(key), f"actuators.servo.{key}", strict=key == "kp")
             if self.servo["bandwidth"] is None and not isinstance(self.servo["kp"], float):
                 r.fail("actuators.servo", servo, "bandwidth [Hz] or kp for every actuator with drive: position")
         elif servo:
             r.fail("actuators.servo", servo, "nothing with drive: torque (the servo's gains are a position drive's)")
+        self.transmission = r.string(act, "transmission", "actuators.transmission", required=False, default="rigid")
+        if self.transmission not in ("rigid", "flexible"):
+            r.fail("actuators.transmission", self.transmission, "rigid or flexible")
+        flex = r.mapping(act.get("flexible"), "actuators.flexible", ("stiffness", "damping", "backlash"))
+        self.flexible = None
+        if self.transmission == "flexible":
+            self.flexible = {key: _per_actuator(r, flex.get(key), f"actuators.flexible.{key}", strict=key == "stiffness")
+                             for key in ("stiffness", "damping", "backlash")}
+            for key in ("stiffness", "damping"):
+                if self.flexible[key] == {}:
+                    r.fail(f"actuators.flexible.{key}", None, "a number or {actuator: value} with transmission: "
+                                                            "flexible")
+        elif flex:
+            r.fail("actuators.flexible", flex, "nothing with transmission: rigid")
 
         st = r.mapping(data.get("stance"), "stance", ("joints",))
         self.stance = r.angles(st, "joints", "stance.joints")
@@ -509,6 +519,25 @@ class RobotSpec:
                 isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x) for x in v):
             r.fail(dotted, v, f"a list of {n} finite numbers")
         return tuple(float(x) for x in v)
+
+
+def _per_actuator(r: _Reader, v, dotted: str, *, strict: bool):
+    """A gain given as one number or {actuator: value} (> 0 if strict, else >= 0); {} when absent."""
+    expected = "a number > 0" if strict else "a number >= 0"
+
+    def ok(g):
+        return not isinstance(g, bool) and isinstance(g, (int, float)) and math.isfinite(g) and (g > 0 if strict else g >= 0)
+
+    if v is None:
+        return {}
+    if isinstance(v, dict):
+        for a, g in v.items():
+            if not ok(g):
+                r.fail(f"{dotted}.{a}", g, expected)
+        return {str(a): float(g) for a, g in v.items()}
+    if not ok(v):
+        r.fail(dotted, v, f"{expected} or {{actuator: value}}")
+    return float(v)
 
 
 def resolve_path(robot) -> pathlib.Path:

@@ -184,6 +184,20 @@ def build_mjcf(robot) -> str:
     return ms.to_xml()
 
 
+def stance_mass_matrix(m) -> np.ndarray:
+    """The joint-space inertia M (nv × nv) of the MjModel `m` at its keyframe `stance` (qpos0 without one)."""
+    import mujoco
+
+    d = mujoco.MjData(m)
+    key = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_KEY, "stance")
+    if key >= 0:
+        mujoco.mj_resetDataKeyframe(m, d, key)
+    mujoco.mj_forward(m, d)
+    M = np.zeros((m.nv, m.nv))
+    mujoco.mj_fullM(m, d, M)
+    return M
+
+
 def _depth(body) -> int:
     d = 0
     while body.parent is not None and body.name != "world":

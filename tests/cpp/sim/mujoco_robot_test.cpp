@@ -286,6 +286,27 @@ BOOST_AUTO_TEST_CASE(position_drive_applies_the_servo_law_and_ignores_torque_and
   expectThrowsContaining([&] { MujocoRobot x(negative); }, "servo_kp[left_knee]");
 }
 
+BOOST_AUTO_TEST_CASE(substeps_from_the_mjcf_make_one_tick_several_physics_steps) {
+  const auto withSubsteps = [](const std::string& data) {
+    std::string xml = closedXml();
+    xml.insert(xml.rfind("</mujoco>"), "<custom><numeric name=\"poise_substeps\" data=\"" + data + "\"/></custom>");
+    MujocoRobotOptions o = closedOptions();
+    o.xml = xml;
+    return o;
+  };
+  MujocoRobot plain(closedOptions());
+  MujocoRobot r(withSubsteps("4"));
+  BOOST_TEST(plain.substeps() == 1);
+  BOOST_TEST(r.substeps() == 4);
+  BOOST_TEST(r.timestep() == 4.0 * r.model()->opt.timestep, boost::test_tools::tolerance(1e-15));
+  const double t0 = r.time();
+  r.step(3);
+  BOOST_TEST(r.time() - t0 == 3.0 * r.timestep(), boost::test_tools::tolerance(1e-12));
+  BOOST_TEST(r.counters().steps == 3u);  // ticks
+  expectThrowsContaining([&] { MujocoRobot x(withSubsteps("2.5")); }, "poise_substeps = 2.5");
+  expectThrowsContaining([&] { MujocoRobot x(withSubsteps("0")); }, "expected one integer in [1, 100]");
+}
+
 BOOST_AUTO_TEST_CASE(latency_of_three_ticks_delays_a_step_command_by_exactly_three_ticks) {
   auto o = closedOptions();
   o.latency_ticks = 3;

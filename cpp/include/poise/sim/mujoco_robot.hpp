@@ -22,7 +22,8 @@
 //   site `imu` with sensors imu_gyro (gyro) and imu_accel (accelerometer);
 //   sites left_ft / right_ft with sensors {left,right}_ft_force / _torque;
 //   geoms floor, left_sole_geom, right_sole_geom; the ankles' roll and pitch joints
-//   (MujocoRobotOptions::ankle_joints); optionally a keyframe `stance`, the nominal pose.
+//   (MujocoRobotOptions::ankle_joints); optionally a keyframe `stance`, the nominal pose, and a
+//   numeric `poise_substeps`, the physics steps per tick (stiff transmissions).
 #pragma once
 
 #include "poise/common/robot_io.hpp"
@@ -109,7 +110,10 @@ class MujocoRobot {
   /// [lo, hi] per actuator [N·m] (±inf where the MJCF sets no ctrlrange).
   const VecX& ctrlLower() const { return ctrl_lo_; }
   const VecX& ctrlUpper() const { return ctrl_hi_; }
+  /// The tick [s]: one step() = `substeps` physics steps of the model's timestep, the command and the
+  /// servos re-evaluated at each (the MJCF's <numeric name="poise_substeps">, 1 without it).
   double timestep() const;
+  int substeps() const { return substeps_; }
   int nq() const;
   int nv() const;
   double totalMass() const;          ///< mass of the floating body's subtree [kg]
@@ -172,7 +176,7 @@ class MujocoRobot {
   Vec2 ankleAngles(int side) const;
   /// Actuator torques written to MuJoCo (after latency, PD, clamp) for the
   /// current tick: updated by applyCommand and at the end of step() (the command
-  /// due at the new tick, PD on the new state); each step re-evaluates it first.
+  /// due at the new tick, PD on the new state); each physics step re-evaluates it first.
   Eigen::Map<const VecX> appliedControl() const;
   ContactSummary contacts() const;
   MujocoRobotCounters counters() const;  ///< RT-safe (a copy)
@@ -194,6 +198,7 @@ class MujocoRobot {
   mjModel_* model_{nullptr};
   mjData_* data_{nullptr};
   int nu_{0};
+  int substeps_{1};
   std::vector<std::string> actuator_names_;
   VecX ctrl_lo_, ctrl_hi_;
   std::vector<int> act_qpos_adr_, act_dof_adr_;
