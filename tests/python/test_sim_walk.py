@@ -8,10 +8,12 @@ import pytest
 
 from poise import _core
 from poise.mpc import MpcScheduler, WalkCommand
+from poise.robots import load_robot
 from poise.sim import walk
 
 FIELDS = ("fell", "duration_s", "realtime_factor", "speed_mps", "zmp_err_max_mm", "zmp_err_rms_mm", "com_std_mm",
-          "spin_dimensionless_max", "angular_excursion_deg", "com_velocity_mps", "gait_period_s",
+          "spin_dimensionless_max", "spin_dimensionless_components_max", "angular_excursion_deg", "com_velocity_mps",
+          "gait_period_s",
           "command_saturated", "reachable_command", "command_limits")
 
 
@@ -58,6 +60,20 @@ def test_summary_has_every_field(walk_02):
     assert set(s["com_velocity_mps"]) == {"x", "y", "z"}
     assert s["com_velocity_mps"]["x"][0] > 0.2 > s["com_velocity_mps"]["x"][1]
     assert s["spin_dimensionless_max"] > 0
+    # the seed's spin: each component of L about the CM over m·H·V, V the body's speed (not the command's)
+    a = _core.closed_loop_log_arrays(result.log)
+    t0, t1 = s["steady_window_s"]
+    win = (a["time"] >= t0) & (a["time"] <= t1)
+    com = a["com_true"][:2, win]
+    v_body = np.linalg.norm(com[:, -1] - com[:, 0]) / (a["time"][win][-1] - a["time"][win][0])
+    desc = load_robot("pa45")
+    mass = _core.MujocoRobot(_core.MujocoRobotOptions(xml=desc.mjcf())).total_mass
+    scale = mass * desc.standing_height * v_body
+    comps = s["spin_dimensionless_components_max"]
+    assert len(comps) == 3 and max(comps) <= s["spin_dimensionless_max"] + 1e-12
+    assert s["spin_dimensionless_max"] <= np.linalg.norm(comps) + 1e-12
+    for i in range(3):
+        assert comps[i] == pytest.approx(np.abs(a["angular_momentum_true"][i, win]).max() / scale)
     assert s["command_saturated"] is False          # 0.2 m/s is within reach
     assert s["reachable_command"] == {"speed_mps": 0.2, "lateral_mps": 0.0, "yaw_rate_radps": 0.0}
     assert s["command_limits"]["max_speed_mps"] == pytest.approx(0.5)

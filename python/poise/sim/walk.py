@@ -24,8 +24,11 @@ command to the end, or to the stop):
   com_std_mm              std of the true CoM − its reference, x and y, with the estimator's slow
                           drift (its error's moving average over two gait periods) removed;
                           com_std_uncorrected_mm: with only a linear trend removed
-  spin_dimensionless_max  max |L_CM| / (m·H·V) (Global Motion Control §II-A), H the robot's
-                          height, V the commanded speed (0: walking in place → null)
+  spin_dimensionless_components_max  [x, y, z]: max |L_CM,i| / (m·H·V) per world axis, the seed's
+                          definition (Global Motion Control §II-A: each component, the body's speed), H the
+                          robot's height, V the CoM's mean horizontal speed over the steady window (below
+                          0.01 m/s, walking in place: null)
+  spin_dimensionless_max  max |L_CM| / (m·H·V), the norm, with the same V
   angular_excursion_deg   max |θ| of the whole-body angular excursion θ = ∫ I_CM⁻¹ L dt,
                           linear trend removed, about y (sagittal), x (coronal), z (transverse);
                           angular_excursion_per_cycle_deg: θ minus its one-gait-period moving average
@@ -319,7 +322,7 @@ def run_walk(speed: float, duration: float, *, robot="pa45", lateral: float = 0.
         "angular_momentum_weight": angular_momentum_weight(cfg),
     }
     summary.update(walking_figures(_core.closed_loop_log_arrays(log), mass=robot.total_mass,
-                                   height=desc.standing_height, speed_cmd=speed, start_at=start_at,
+                                   height=desc.standing_height, start_at=start_at,
                                    stop_at=stop_at, steady_after=steady_after,
                                    actuator_names=list(robot.actuator_names), leg_motors=left_leg_motors(desc),
                                    knee=desc.spec.legs["left"].knee))
@@ -351,6 +354,10 @@ def zmp_shift_from_angular_momentum(t: np.ndarray, L: np.ndarray, vz_com: np.nda
     L_dot = np.gradient(Ls, t, axis=1)
     z_dd = np.gradient(_moving_average(vz_com, t, smoothing), t)
     return np.array([-L_dot[1], L_dot[0]]) / (mass * np.maximum(gravity + z_dd, 0.1 * gravity))
+
+
+# The spin is normalised by the body's speed: below this [m/s] (walking in place) it is not defined.
+MIN_SPIN_SPEED = 0.01
 
 
 def _max_rms(x: np.ndarray) -> dict:
@@ -386,7 +393,7 @@ def left_leg_motors(robot) -> tuple:
     return (leg.hip_yaw, leg.hip_roll, leg.hip_pitch, leg.knee) + tuple(ankle)
 
 
-def walking_figures(a: dict, *, mass: float, height: float, speed_cmd: float, start_at: float,
+def walking_figures(a: dict, *, mass: float, height: float, start_at: float,
                     stop_at: float | None, steady_after: float, actuator_names=(), leg_motors=(),
                     knee: str | None = None) -> dict:
     """The walking figures of a log (poise.closed_loop_log_arrays), see the module docstring."""
@@ -398,7 +405,8 @@ def walking_figures(a: dict, *, mass: float, height: float, speed_cmd: float, st
     if win.sum() < 100:
         out.update({"speed_mps": None, "zmp_err_max_mm": None, "zmp_err_rms_mm": None,
                     "zmp_err_angular_momentum_mm": None, "com_std_mm": None,
-                    "spin_dimensionless_max": None, "angular_excursion_deg": None, "com_velocity_mps": None,
+                    "spin_dimensionless_max": None, "spin_dimensionless_components_max": None,
+                    "angular_excursion_deg": None, "com_velocity_mps": None,
                     "gait_period_s": None, "left_leg_torque_range_Nm": None,
                     "left_knee_impact_peak_Nm": None, "com_std_uncorrected_mm": None,
                     "angular_excursion_per_cycle_deg": None, "note": "steady window shorter than 0.1 s (fell early or short run)"})
@@ -433,8 +441,11 @@ def walking_figures(a: dict, *, mass: float, height: float, speed_cmd: float, st
     out["com_std_mm"] = [float((e + _moving_average(d, tw, 2.0 * period)).std()) for e, d in zip(ec, drift)]
     out["com_std_uncorrected_mm"] = [float((e - np.polyval(np.polyfit(tw, e, 1), tw)).std()) for e in ec]
     L = a["angular_momentum_true"][:, win]
-    out["spin_dimensionless_max"] = (float(np.linalg.norm(L, axis=0).max() / (mass * height * abs(speed_cmd)))
-                                     if abs(speed_cmd) > 1e-6 else None)
+    body_speed = float(np.linalg.norm(com[:2, -1] - com[:2, 0]) / (tw[-1] - tw[0]))
+    scale = mass * height * body_speed
+    moving = body_speed >= MIN_SPIN_SPEED
+    out["spin_dimensionless_components_max"] = [float(x) for x in np.abs(L).max(axis=1) / scale] if moving else None
+    out["spin_dimensionless_max"] = float(np.linalg.norm(L, axis=0).max() / scale) if moving else None
     w = a["whole_body_angular_velocity_true"][:, win]
     dt = np.diff(tw, prepend=tw[0])
     theta = np.cumsum(w * dt, axis=1)
