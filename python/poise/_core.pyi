@@ -2522,6 +2522,14 @@ class TorsoAttitudeConfig:
     def enabled(self, arg0: bool) -> None:
         ...
     @property
+    def euler_rates(self) -> bool:
+        """
+        MAHRU-R's form: the error in roll-pitch-yaw angles mapped by T(φ) (false: the rotation vector)
+        """
+    @euler_rates.setter
+    def euler_rates(self, arg0: bool) -> None:
+        ...
+    @property
     def integral_limit(self) -> float:
         """
         |Σ e·T| bound per axis [rad·s]; range >= 0

@@ -19,6 +19,7 @@ using namespace poise;
 
 namespace {
 constexpr double kDt = 0.001;
+constexpr double kPi = 3.14159265358979323846;
 Mat3 pitch(double a) { return Eigen::AngleAxisd(a, Vec3::UnitY()).toRotationMatrix(); }
 Mat3 roll(double a) { return Eigen::AngleAxisd(a, Vec3::UnitX()).toRotationMatrix(); }
 
@@ -45,6 +46,41 @@ BOOST_AUTO_TEST_CASE(one_step_matches_the_closed_form) {
   BOOST_TEST((law.desired() - so3::exp(w * kDt)).norm() < 1e-12);
   // pitched forward (+y) and pitching further: the reference rate is backward
   BOOST_TEST(law.desiredRate().y() < 0.0);
+}
+
+BOOST_AUTO_TEST_CASE(euler_rate_map_and_angles_agree_with_the_rotation) {
+  const Vec3 rpy(0.2, -0.3, 2.5);
+  const Mat3 R = Eigen::AngleAxisd(rpy[2], Vec3::UnitZ()).toRotationMatrix() * pitch(rpy[1]) * roll(rpy[0]);
+  BOOST_TEST((rollPitchYaw(R) - rpy).norm() < 1e-12);
+  // ω_world = T(φ) φ̇: the rotation over a small step of the angles, against finite differences
+  const Vec3 rate(0.3, -0.7, 1.1);
+  const double h = 1e-6;
+  const Vec3 rpy2 = rpy + h * rate;
+  const Mat3 R2 = Eigen::AngleAxisd(rpy2[2], Vec3::UnitZ()).toRotationMatrix() * pitch(rpy2[1]) * roll(rpy2[0]);
+  const Vec3 omega_fd = so3::log(R2 * R.transpose()) / h;
+  BOOST_TEST((eulerRateMap(rpy) * rate - omega_fd).norm() < 1e-5);
+  BOOST_TEST(std::abs(wrapAngles(Vec3(3.5, -3.5, 0.1))[0] - (3.5 - 2.0 * kPi)) < 1e-12);
+}
+
+BOOST_AUTO_TEST_CASE(euler_rates_form_is_maharus_law) {
+  TorsoAttitudeConfig c;
+  c.euler_rates = true;
+  c.ki = 1.0;
+  TorsoAttitude law(c);
+  const Mat3 R_ref = Eigen::AngleAxisd(0.4, Vec3::UnitZ()).toRotationMatrix();  // a yawed posture
+  law.reset(R_ref);
+  const Mat3 R_t = R_ref * pitch(0.1) * roll(-0.05);
+  const Vec3 omega_t(0.05, 0.3, -0.1);
+  BOOST_TEST(law.update(R_t, omega_t, kDt));
+  const Vec3 phi = rollPitchYaw(R_t);
+  const Vec3 e = wrapAngles(rollPitchYaw(R_ref) - phi);
+  const Vec3 w = eulerRateMap(phi) * (2.0 * e + 1.0 * e * kDt) - 0.2 * omega_t;
+  BOOST_TEST((law.desiredRate() - w).norm() < 1e-12);
+  // for small errors it is the rotation-vector law's rate, to first order
+  TorsoAttitude rv{TorsoAttitudeConfig{}};
+  rv.reset(R_ref);
+  rv.update(R_t, omega_t, kDt);
+  BOOST_TEST((law.desiredRate() - rv.desiredRate()).norm() < 0.02);
 }
 
 BOOST_AUTO_TEST_CASE(a_torso_held_tilted_drives_the_reference_past_upright) {

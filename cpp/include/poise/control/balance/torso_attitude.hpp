@@ -15,9 +15,14 @@
 //
 // Choices where the papers are specific to their robots: 004 writes the law
 // for the pitch angle and 002 in roll-pitch-yaw angles with the Euler-rate map
-// T(φ); here the error is the rotation vector in world axes, all three axes,
-// which needs no T(φ) and has no Euler singularity. |ω_d| is bounded
-// (max_rate) and the integral is clamped per axis (anti-windup).
+// T(φ). By default the error is the rotation vector in world axes, all three
+// axes, which needs no T(φ) and has no Euler singularity. With `euler_rates`,
+// 002's form:
+//   ω_d = T(φ) [K_p (φ_ref − φ) + K_i Σ (φ_ref − φ)·T] − K_d ω_t,
+//   φ = (roll, pitch, yaw) of R = R_z(yaw) R_y(pitch) R_x(roll),
+//   T(φ) = [cψ cθ, −sψ, 0; sψ cθ, cψ, 0; −sθ, 0, 1]  (ω_world = T(φ) φ̇),
+// the angle errors wrapped to (−π, π]. |ω_d| is bounded (max_rate) and the
+// integral is clamped per axis (anti-windup).
 //
 // Frames: world (MuJoCo's = the estimator's), angular quantities in world axes.
 #pragma once
@@ -34,6 +39,7 @@ struct TorsoAttitudeConfig {
   double ki{0.0};              ///< K_i [1/s²] (002's integral term; 0: 004's law)
   double integral_limit{0.2};  ///< |Σ e·T| bound per axis [rad·s]
   double max_rate{1.0};        ///< |ω_d| bound [rad/s]
+  bool euler_rates{false};     ///< 002's form: the error in roll-pitch-yaw angles through T(φ)
 
   template <class V>
   static void fields(V& v) {
@@ -44,10 +50,19 @@ struct TorsoAttitudeConfig {
     v("ki", &C::ki, field::nonNegative(), "1/s²", "K_i, the integral term (0: none)");
     v("integral_limit", &C::integral_limit, field::nonNegative(), "rad·s", "|Σ e·T| bound per axis");
     v("max_rate", &C::max_rate, field::positive(), "rad/s", "|ω_d| bound");
+    v("euler_rates", &C::euler_rates, field::any(), "",
+      "MAHRU-R's form: the error in roll-pitch-yaw angles mapped by T(φ) (false: the rotation vector)");
   }
 
   void validate() const;  ///< throws std::invalid_argument naming the field, value and range
 };
+
+/// (roll, pitch, yaw) [rad] of R = R_z(yaw) R_y(pitch) R_x(roll). RT-safe.
+Vec3 rollPitchYaw(const Mat3& R);
+/// T(φ): ω_world = T(φ) φ̇ for those angles. RT-safe.
+Mat3 eulerRateMap(const Vec3& rpy);
+/// Each angle wrapped to [−π, π] [rad]. RT-safe.
+Vec3 wrapAngles(const Vec3& angles);
 
 class TorsoAttitude {
  public:
