@@ -153,6 +153,10 @@ void expose_balance(py::module_& m) {
       .def_property_readonly("foot_tilt", [](const BalanceController& c) { return c.telemetry().foot_tilt; },
                              "each foot's tilt toward that edge [rad]")
       .def("activate", &BalanceController::activate, py::arg("frame"))
+      .def("set_com_excitation", &BalanceController::setComExcitation, py::arg("offset"),
+           py::arg("velocity") = Vec3(Vec3::Zero()), py::arg("acceleration") = Vec3(Vec3::Zero()),
+           "an offset [m] (with its rate [m/s] and acceleration [m/s²]) added to the CoM reference every tick, "
+           "world (identification); False if not finite")
       .def("set_excitation", &BalanceController::setExcitation, py::arg("torque"),
            "an actuator-space torque [N·m] added to the WBC's every tick (identification); False if mis-sized")
       .def_property_readonly("actuator_torque_desired",

@@ -2800,6 +2800,10 @@ class BalanceController:
         ...
     def activate(self, frame: SensorFrame) -> bool:
         ...
+    def set_com_excitation(self, offset: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], velocity: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"] = ..., acceleration: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"] = ...) -> bool:
+        """
+        an offset [m] (with its rate [m/s] and acceleration [m/s²]) added to the CoM reference every tick, world (identification); False if not finite
+        """
     def set_excitation(self, torque: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> bool:
         """
         an actuator-space torque [N·m] added to the WBC's every tick (identification); False if mis-sized

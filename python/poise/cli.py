@@ -239,6 +239,28 @@ def _sim_torque_tracking(args) -> int:
     return 0
 
 
+def _sim_zmp_model(args) -> int:
+    from .config import ConfigError
+    from .robots.robot_file import RobotFileError
+    from .sim import zmp_model
+
+    try:
+        freqs = [float(f) for f in args.frequency.split(",")]
+        result = zmp_model.identify_zmp_model(args.robot, freqs, args.amplitude, args.axis, periods=args.periods,
+                                              sensor_noise=not args.no_noise, seed=args.seed, config=args.config)
+    except (ValueError, RobotFileError, ConfigError) as exc:
+        print(f"poise sim zmp-model: {exc}", file=sys.stderr)
+        return 2
+    path = zmp_model.write_outputs(result, args.out)
+    if "a" in result:
+        print(f"{result['robot']} {result['axis']}: a = {result['a']:.3f}, b = {result['b_s2']:.4f} s² "
+              f"(LIPM: 1, {result['lipm']['b_s2']:.4f} s²)")
+    else:
+        print(f"{result['robot']}: fewer than two frequencies stood: no fit", file=sys.stderr)
+    print(f"wrote {path}")
+    return 0 if "a" in result else 1
+
+
 def _gain_pair(flag: str):
     """argparse type for "KP,KD": two finite numbers (the range is checked by WalkingReferenceConfig)."""
     def parse(text: str) -> tuple:
@@ -705,6 +727,18 @@ def build_parser() -> argparse.ArgumentParser:
     tt.add_argument("--seed", type=int, default=1, help="sensor-noise seed")
     tt.add_argument("--out", required=True, help="output directory (tracking.json, tracking.png)")
     tt.set_defaults(func=_sim_torque_tracking)
+    zm = sim_sub.add_parser("zmp-model", help="identify the average ZMP model ZMP = a x_cr − b ẍ_cr standing, from "
+                                              "sinusoidal CoM excitation (MAHRU-R §IV-B)")
+    _add_robot_option(zm)
+    zm.add_argument("--config", metavar="FILE", help="controller configuration YAML over the robot's defaults")
+    zm.add_argument("--axis", choices=("x", "y"), default="x", help="the excited axis (default x)")
+    zm.add_argument("--frequency", default="0.2,0.4,0.6,0.8,1.0,1.2", help="comma-separated frequencies [Hz]")
+    zm.add_argument("--amplitude", type=float, default=0.01, help="CoM excitation amplitude [m] (default 0.01)")
+    zm.add_argument("--periods", type=int, default=4, help="periods per frequency (the first not measured)")
+    zm.add_argument("--no-noise", action="store_true", help="ideal sensors")
+    zm.add_argument("--seed", type=int, default=1, help="sensor-noise seed")
+    zm.add_argument("--out", required=True, help="output directory (zmp_model.json)")
+    zm.set_defaults(func=_sim_zmp_model)
     wk = sim_sub.add_parser("walk", help="walk (LIPM MPC + gait scheduler + WBC) on the robot's own estimator")
     wk.add_argument("--speed", type=float, required=True, help="forward speed command [m/s]")
     wk.add_argument("--lateral", type=float, default=0.0, help="lateral speed command [m/s] (left > 0)")

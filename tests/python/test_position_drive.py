@@ -185,3 +185,21 @@ def test_pa45_flexible_stands_and_walks():
     assert not s["fell"], s["fall_reason"]
     w = run_walk(0.3, 6.0, robot="pa45-flexible").summary
     assert not w["fell"], w["fall_reason"]
+
+
+# ---- the average ZMP model (MAHRU-R §IV-B), identified standing -----------------------------------------------
+
+def test_the_average_zmp_model_of_the_rigid_robot_is_the_lipms():
+    from poise.sim.zmp_model import identify_zmp_model
+    r = identify_zmp_model("pa45", [0.4, 1.0], 0.01, "x", periods=2, sensor_noise=False)
+    assert not any(row["fell"] for row in r["rows"])
+    # eq. 18: the in-phase ZMP grows as 1 + ω²/ω_c² of the excitation
+    assert r["rows"][1]["in_phase"] > 2.5 * r["rows"][0]["in_phase"]
+    assert r["a"] == pytest.approx(1.0, abs=0.15)
+    assert r["b_s2"] == pytest.approx(r["lipm"]["b_s2"], rel=0.2)
+
+
+def test_zmp_model_cli_checks_its_arguments(tmp_path, capsys):
+    assert main(["sim", "zmp-model", "--frequency", "1.0", "--out", str(tmp_path)]) == 2
+    assert "at least two" in capsys.readouterr().err
+    assert main(["sim", "zmp-model", "--amplitude", "0.5", "--out", str(tmp_path)]) == 2

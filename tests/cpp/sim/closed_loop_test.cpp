@@ -269,18 +269,37 @@ BalanceControllerConfig servoConfig(const sim::MujocoRobot& robot) {
   c.ft_sensor_height = 0.02;
   return c;
 }
+
+/// pa45 (plain or on servos) settled 50 ms in its stance under its controller, with a frame and a command sized
+/// for it; tick() is one closed-loop tick.
+struct SettledLoop {
+  sim::MujocoRobot robot;
+  BalanceController controller;
+  ClosedLoopSimulation loop;
+  SensorFrame frame;
+  ActuatorCommand cmd;
+  SettledLoop(sim::MujocoRobot (*make)(), BalanceControllerConfig (*config)(const sim::MujocoRobot&))
+      : robot(make()), controller(pa45Model(), config(robot)), loop(robot, controller) {
+    holdPa45Stance(loop, robot);
+    loop.run(0.05, {});
+    frame.resize(robot.numActuators());
+    cmd.resize(robot.numActuators());
+  }
+  void tick() {
+    robot.readSensors(frame);
+    controller.update(frame, cmd);
+    robot.applyCommand(cmd);
+    robot.step();
+  }
+};
 }  // namespace
 
 BOOST_AUTO_TEST_CASE(on_position_servos_it_stands_through_a_push_without_allocating) {
-  sim::MujocoRobot robot = makeServoRobot();
-  BalanceController controller(pa45Model(), servoConfig(robot));
-  ClosedLoopSimulation loop(robot, controller);
-  holdPa45Stance(loop, robot);
-  loop.run(0.05, {});
-  SensorFrame frame;
-  frame.resize(robot.numActuators());
-  ActuatorCommand cmd;
-  cmd.resize(robot.numActuators());
+  SettledLoop s(makeServoRobot, servoConfig);
+  sim::MujocoRobot& robot = s.robot;
+  BalanceController& controller = s.controller;
+  SensorFrame& frame = s.frame;
+  ActuatorCommand& cmd = s.cmd;
   const int pelvis = robot.bodyId("pelvis");
   long in_tick = 0;
   double max_error = 0.0, mean_error = 0.0;
@@ -315,15 +334,11 @@ BOOST_AUTO_TEST_CASE(on_position_servos_it_stands_through_a_push_without_allocat
 }
 
 BOOST_AUTO_TEST_CASE(on_position_servos_a_fault_holds_the_servos_where_they_are) {
-  sim::MujocoRobot robot = makeServoRobot();
-  BalanceController controller(pa45Model(), servoConfig(robot));
-  ClosedLoopSimulation loop(robot, controller);
-  holdPa45Stance(loop, robot);
-  loop.run(0.05, {});
-  SensorFrame frame;
-  frame.resize(robot.numActuators());
-  ActuatorCommand cmd;
-  cmd.resize(robot.numActuators());
+  SettledLoop s(makeServoRobot, servoConfig);
+  sim::MujocoRobot& robot = s.robot;
+  BalanceController& controller = s.controller;
+  SensorFrame& frame = s.frame;
+  ActuatorCommand& cmd = s.cmd;
   robot.readSensors(frame);
   frame.imu.gyro.x() = std::numeric_limits<double>::quiet_NaN();
   BOOST_TEST(controller.update(frame, cmd) == ControllerStatus::kInputFault);
@@ -341,6 +356,22 @@ BOOST_AUTO_TEST_CASE(on_position_servos_a_fault_holds_the_servos_where_they_are)
   const std::string field = "servo_kd[" + robot.actuatorNames()[0] + "]";
   BOOST_CHECK_EXCEPTION(BalanceController(pa45Model(), c), std::invalid_argument,
                         [&field](const std::invalid_argument& e) { return std::string(e.what()).find(field) != std::string::npos; });
+}
+
+BOOST_AUTO_TEST_CASE(a_com_excitation_shifts_the_reference_without_accumulating) {
+  SettledLoop s(makeRobot, pa45Config);
+  BalanceController& controller = s.controller;
+  const auto tick = [&s] { s.tick(); };
+  tick();
+  const Vec3 base = controller.telemetry().p_com_ref;
+  BOOST_TEST(controller.setComExcitation(Vec3(0.01, -0.005, 0.0), Vec3::Zero(), Vec3::Zero()));
+  for (int i = 0; i < 5; ++i) tick();
+  BOOST_TEST((controller.telemetry().p_com_ref - base - Vec3(0.01, -0.005, 0.0)).norm() < 1e-12);
+  BOOST_TEST(controller.setComExcitation(Vec3::Zero(), Vec3::Zero(), Vec3::Zero()));
+  tick();
+  BOOST_TEST((controller.telemetry().p_com_ref - base).norm() < 1e-12);
+  BOOST_TEST(!controller.setComExcitation(Vec3(std::numeric_limits<double>::quiet_NaN(), 0.0, 0.0), Vec3::Zero(),
+                                          Vec3::Zero()));
 }
 
 BOOST_AUTO_TEST_CASE(configuration_errors_name_the_field) {

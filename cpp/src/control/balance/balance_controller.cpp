@@ -240,6 +240,7 @@ bool BalanceController::activate(const SensorFrame& frame) {
   if (source_) source_->activate(ctx, ref_);
   telemetry_.p_com_ref = ref_.p_com;
   l_dot_com_wbc_.setZero();
+  com_excitation_applied_ = {Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
   active_ = true;
   return true;
 }
@@ -399,10 +400,18 @@ void BalanceController::references(const SensorFrame& frame) {
   ref_.tilt_acceleration_max = {1e20, 1e20};
   ReferenceContext ctx;
   referenceContext(frame, ctx);
+  // the last tick's CoM excitation out first: a source that keeps its CoM reference (standing) sees its own
+  ref_.p_com -= com_excitation_applied_[0];
+  ref_.v_com -= com_excitation_applied_[1];
+  ref_.a_com -= com_excitation_applied_[2];
   if (source_)
     source_->update(ctx, ref_);
   else
     standing_.update(ctx, ref_);
+  ref_.p_com += com_excitation_[0];
+  ref_.v_com += com_excitation_[1];
+  ref_.a_com += com_excitation_[2];
+  com_excitation_applied_ = com_excitation_;
   telemetry_.push_recovery_level = standing_.pushRecovery().level();
   telemetry_.foot_tilt_edge = ref_.tilt_edge[0];
   for (int k = 0; k < 2; ++k) telemetry_.foot_tilt[k] = standing_.footTilt().tilt(k);
@@ -449,6 +458,12 @@ void BalanceController::mapToActuators(ActuatorCommand& cmd) const {
   }
   cmd.kp.setZero();
   cmd.kd.setZero();
+}
+
+bool BalanceController::setComExcitation(const Vec3& offset, const Vec3& velocity, const Vec3& acceleration) {
+  if (!offset.allFinite() || !velocity.allFinite() || !acceleration.allFinite()) return false;
+  com_excitation_ = {offset, velocity, acceleration};
+  return true;
 }
 
 bool BalanceController::setExcitation(const VecX& tau) {

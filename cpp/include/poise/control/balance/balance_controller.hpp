@@ -166,6 +166,10 @@ class BalanceController {
   /// value is not finite. RT-safe.
   bool setExcitation(const VecX& tau);
   const VecX& excitation() const { return excitation_; }
+  /// An offset added to the CoM reference every tick, with its velocity and acceleration [m], [m/s],
+  /// [m/s²], world (identification: MAHRU-R §IV-B's CoM excitation); zero by default. False (and
+  /// unchanged) if a value is not finite. RT-safe.
+  bool setComExcitation(const Vec3& offset, const Vec3& velocity, const Vec3& acceleration);
   const BaseStateEkf& estimator() const { return ekf_; }
   const MomentumCoordination& momentumCoordination() const { return momentum_; }
   WbcReferences& references() { return ref_; }  ///< the balance layer may edit them between ticks
@@ -222,6 +226,8 @@ class BalanceController {
   std::array<Vec3, 2> pivot_sole_{{Vec3::Zero(), Vec3::Zero()}};  // each foot's contact point, sole frame [m]
   VecX effort_limit_;         // per actuator [N·m]
   VecX excitation_;           // per actuator [N·m]
+  std::array<Vec3, 3> com_excitation_{{Vec3::Zero(), Vec3::Zero(), Vec3::Zero()}};  // p, v, a
+  std::array<Vec3, 3> com_excitation_applied_{{Vec3::Zero(), Vec3::Zero(), Vec3::Zero()}};  // in ref_ now
   VecX servo_theta_, servo_theta_dot_;  // position drives: the encoders when the last reference was sent
   std::optional<AdmittanceTorqueTracking> admittance_;  // position drives only
   std::array<std::array<int, 2>, 2> ankle_actuator_{{{{-1, -1}}, {{-1, -1}}}};  // [side][roll/crank a, pitch/crank b]
