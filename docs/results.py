@@ -182,7 +182,7 @@ def _vendor_robots(tmp: pathlib.Path) -> list:
 
 def robots_section(tmp: pathlib.Path, duration: float) -> list:
     """Every other robot walking 0.3 m/s on its derived defaults, and its pushed stand."""
-    robots = [(n, n, None) for n in ("pa45-serial", "pa45-small")] + _vendor_robots(tmp)
+    robots = [(n, n, None) for n in ("pa45-serial", "pa45-small", "pa45-position", "pa45-flexible")] + _vendor_robots(tmp)
     rows = ["| robot | mass | walk 0.3 m/s: fell | speed | ZMP error max x / y | ZMP error RMS x / y | "
             "pushed stand (0.5 × ankle bound): fell |", "|---|---|---|---|---|---|---|"]
     commands = []
@@ -205,6 +205,37 @@ def robots_section(tmp: pathlib.Path, duration: float) -> list:
             "Each robot on the defaults poise derives from it (no tuning), sensor noise on (seed 1); the vendor "
             "robots' files are what `poise robot init` writes, unedited. The push is 0.1 s forward on the pelvis "
             "at half the robot's ankle-only bound (`poise robot show`).", "", *rows, ""]
+
+
+def drives_section(tmp: pathlib.Path) -> list:
+    """Position drives: the seed's torque-tracking experiment; the average ZMP model of rigid, position-driven and
+    flexible pa45."""
+    eq9 = tmp / "eq9.yaml"
+    eq9.write_text("admittance: {feedforward: false}\n")
+    rows = ["| admittance | frequency | amplitude ratio | phase lag |", "|---|---|---|---|"]
+    commands = []
+    for name, extra in (("feed-forward + eq. 9 (default)", []), ("eq. 9 alone", ["--config", str(eq9)])):
+        args = ["sim", "torque-tracking", "--robot", "pa45-position", *extra, "--out", str(tmp / "trk")]
+        _run([sys.executable, "-m", "poise.cli", *args], "poise " + " ".join(args))
+        data = json.loads((tmp / "trk" / "tracking.json").read_text())
+        commands.append("poise sim torque-tracking --robot pa45-position" + (" --config eq9.yaml" if extra else "")
+                        + " --out out")
+        for r in data["rows"]:
+            rows.append(f"| {name} | {_f(r['frequency_hz'])} Hz | "
+                        + ("fell |  |" if r["fell"] else f"{_f(r['amplitude_ratio'], 3)} | {_f(r['phase_lag_deg'])}° |"))
+    zrows = ["| robot | a | b | LIPM's b = z_c/g |", "|---|---|---|---|"]
+    for robot in ("pa45", "pa45-position", "pa45-flexible"):
+        args = ["sim", "zmp-model", "--robot", robot, "--out", str(tmp / f"zm-{robot}")]
+        _run([sys.executable, "-m", "poise.cli", *args], "poise " + " ".join(args))
+        z = json.loads((tmp / f"zm-{robot}" / "zmp_model.json").read_text())
+        commands.append(f"poise sim zmp-model --robot {robot} --out out")
+        zrows.append(f"| {robot} | {_f(z.get('a'), 3)} | {_f(z.get('b_s2'), 4)} s² | {_f(z['lipm']['b_s2'], 4)} s² |")
+    return ["## Torque and position drives", "", "```bash", *commands, "```", "",
+            "pa45-position standing, ±15 N·m added to both ankle pitches; the measured torque is the sole F/T's "
+            "(Foot Tilting §IV, Fig. 6). eq9.yaml is `admittance: {feedforward: false}`. Sensor noise on (seed 1).",
+            "", *rows, "",
+            "The average ZMP model ZMP = a x_cr − b ẍ_cr (MAHRU-R §IV-B), identified standing from 1 cm sinusoidal "
+            "CoM excitation at 0.2–1.2 Hz, axis x.", "", *zrows, ""]
 
 
 #: the momentum-coordination study (issue 26): its sweep specs in the page's order, each with the parameters its
@@ -405,7 +436,7 @@ def main(argv=None) -> int:
     with tempfile.TemporaryDirectory() as tmp:
         body = [*stand_section(pathlib.Path(tmp)), *push_section(a.push_step),
                 *walk_section(pathlib.Path(tmp), a.walk_duration),
-                *robots_section(pathlib.Path(tmp), a.walk_duration),
+                *robots_section(pathlib.Path(tmp), a.walk_duration), *drives_section(pathlib.Path(tmp)),
                 *momentum_study_section(pathlib.Path(a.studies), a.workers),
                 *robustness_section(pathlib.Path(a.robustness), a.workers), *timing_section()]
     total = time.perf_counter() - t0
