@@ -17,6 +17,7 @@
 
 #include "poise/control/actuation/admittance_torque_tracking.hpp"
 #include "support/allocation_counter.hpp"
+#include "support/validation.hpp"
 
 using namespace poise;
 
@@ -56,21 +57,12 @@ std::vector<double> transferFunction(const AdmittanceConfig& c, double kp, doubl
   return x;
 }
 
-bool throwsNaming(const AdmittanceConfig& c, const std::string& text) {
-  try {
-    c.validate();
-  } catch (const std::invalid_argument& e) {
-    return std::string(e.what()).find(text) != std::string::npos;
-  }
-  return false;
-}
-}  // namespace
-
 AdmittanceConfig eq9Alone() {
   AdmittanceConfig c;
   c.feedforward = false;
   return c;
 }
+}  // namespace
 
 BOOST_AUTO_TEST_CASE(step_response_is_the_discrete_transfer_function) {
   for (const double scale : {1.5, 1.2, 3.0}) {
@@ -181,10 +173,10 @@ BOOST_AUTO_TEST_CASE(the_reference_does_not_wind_up_and_non_finite_inputs_hold_i
 BOOST_AUTO_TEST_CASE(bad_configuration_names_the_field) {
   AdmittanceConfig c;
   c.stiffness_scale = 0.0;
-  BOOST_TEST(throwsNaming(c, "stiffness_scale"));
+  BOOST_TEST(poise::test::validateThrowsNaming(c, "stiffness_scale"));
   c = AdmittanceConfig{};
   c.damping_time = std::numeric_limits<double>::quiet_NaN();
-  BOOST_TEST(throwsNaming(c, "damping_time"));
+  BOOST_TEST(poise::test::validateThrowsNaming(c, "damping_time"));
   BOOST_CHECK_THROW(AdmittanceTorqueTracking(AdmittanceConfig{}, one(0.0), one(0.0), one(1.0), kDt), std::invalid_argument);
   BOOST_CHECK_THROW(AdmittanceTorqueTracking(AdmittanceConfig{}, VecX::Ones(2), one(0.0), one(1.0), kDt),
                     std::invalid_argument);

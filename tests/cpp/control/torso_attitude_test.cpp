@@ -14,6 +14,7 @@
 #include "poise/control/balance/torso_attitude.hpp"
 #include "poise/estimation/so3.hpp"
 #include "support/allocation_counter.hpp"
+#include "support/validation.hpp"
 
 using namespace poise;
 
@@ -23,14 +24,6 @@ constexpr double kPi = 3.14159265358979323846;
 Mat3 pitch(double a) { return Eigen::AngleAxisd(a, Vec3::UnitY()).toRotationMatrix(); }
 Mat3 roll(double a) { return Eigen::AngleAxisd(a, Vec3::UnitX()).toRotationMatrix(); }
 
-bool throwsNaming(const TorsoAttitudeConfig& c, const std::string& text) {
-  try {
-    c.validate();
-  } catch (const std::invalid_argument& e) {
-    return std::string(e.what()).find(text) != std::string::npos;
-  }
-  return false;
-}
 }  // namespace
 
 BOOST_AUTO_TEST_CASE(one_step_matches_the_closed_form) {
@@ -164,13 +157,13 @@ BOOST_AUTO_TEST_CASE(non_finite_input_keeps_the_reference_and_stops_its_rate) {
 BOOST_AUTO_TEST_CASE(bad_configuration_names_the_field) {
   TorsoAttitudeConfig c;
   c.kp = -1.0;
-  BOOST_TEST(throwsNaming(c, "TorsoAttitudeConfig.kp = -1: expected a finite value >= 0"));
+  BOOST_TEST(poise::test::validateThrowsNaming(c, "TorsoAttitudeConfig.kp = -1: expected a finite value >= 0"));
   c = TorsoAttitudeConfig{};
   c.max_rate = 0.0;
-  BOOST_TEST(throwsNaming(c, "TorsoAttitudeConfig.max_rate = 0: expected a finite value > 0"));
+  BOOST_TEST(poise::test::validateThrowsNaming(c, "TorsoAttitudeConfig.max_rate = 0: expected a finite value > 0"));
   c = TorsoAttitudeConfig{};
   c.kd = std::numeric_limits<double>::infinity();
-  BOOST_TEST(throwsNaming(c, "TorsoAttitudeConfig.kd"));
+  BOOST_TEST(poise::test::validateThrowsNaming(c, "TorsoAttitudeConfig.kd"));
   BOOST_CHECK_THROW(TorsoAttitude{c}, std::invalid_argument);
 }
 
