@@ -627,6 +627,20 @@ def _add_controller_options(p: argparse.ArgumentParser) -> None:
                    help="switch momentum coordination off (l̇_ref = −K_l·l only): the comparison baseline")
 
 
+def _add_excitation_options(p: argparse.ArgumentParser, config_note: str, frequencies: str, amplitude_help: str,
+                            amplitude: float, periods: int, periods_note: str, outputs: str) -> None:
+    """Options of the standing identification experiments (sim torque-tracking, sim zmp-model)."""
+    _add_robot_option(p)
+    p.add_argument("--config", metavar="FILE", help="controller configuration YAML over the robot's defaults"
+                                                    + (f" {config_note}" if config_note else ""))
+    p.add_argument("--frequency", default=frequencies, help="comma-separated excitation frequencies [Hz]")
+    p.add_argument("--amplitude", type=float, default=amplitude, help=amplitude_help)
+    p.add_argument("--periods", type=int, default=periods, help=f"periods per frequency {periods_note}")
+    p.add_argument("--no-noise", action="store_true", help="ideal sensors")
+    p.add_argument("--seed", type=int, default=1, help="sensor-noise seed")
+    p.add_argument("--out", required=True, help=f"output directory ({outputs})")
+
+
 def _add_strategy_option(p: argparse.ArgumentParser, many: bool) -> None:
     """--strategy of the standing commands (poise.sim.strategy); `many`: a comma-separated list (bench push)."""
     p.add_argument("--strategy", default=None, metavar="ankle,hip,tilt,auto" if many else "ankle|hip|tilt|auto",
@@ -716,28 +730,15 @@ def build_parser() -> argparse.ArgumentParser:
     tt = sim_sub.add_parser("torque-tracking", help="a position-drive robot standing, a sinusoidal torque added to "
                                                     "both ankle pitches: how the admittance tracks it (Foot "
                                                     "Tilting §IV, Fig. 6)")
-    _add_robot_option(tt)
-    tt.set_defaults(robot="pa45-position")
-    tt.add_argument("--config", metavar="FILE", help="controller configuration YAML over the robot's defaults "
-                                                     "(e.g. admittance: {feedforward: false} for eq. 9 alone)")
-    tt.add_argument("--frequency", default="0.5,1.0,1.5", help="comma-separated excitation frequencies [Hz]")
-    tt.add_argument("--amplitude", type=float, default=15.0, help="excitation amplitude [N·m] (default 15)")
-    tt.add_argument("--periods", type=int, default=10, help="periods per frequency (the first two not measured)")
-    tt.add_argument("--no-noise", action="store_true", help="ideal sensors")
-    tt.add_argument("--seed", type=int, default=1, help="sensor-noise seed")
-    tt.add_argument("--out", required=True, help="output directory (tracking.json, tracking.png)")
-    tt.set_defaults(func=_sim_torque_tracking)
+    _add_excitation_options(tt, "(e.g. admittance: {feedforward: false} for eq. 9 alone)",
+                            "0.5,1.0,1.5", "excitation amplitude [N·m] (default 15)", 15.0,
+                            10, "(the first two not measured)", "tracking.json, tracking.png")
+    tt.set_defaults(robot="pa45-position", func=_sim_torque_tracking)
     zm = sim_sub.add_parser("zmp-model", help="identify the average ZMP model ZMP = a x_cr − b ẍ_cr standing, from "
                                               "sinusoidal CoM excitation (MAHRU-R §IV-B)")
-    _add_robot_option(zm)
-    zm.add_argument("--config", metavar="FILE", help="controller configuration YAML over the robot's defaults")
     zm.add_argument("--axis", choices=("x", "y"), default="x", help="the excited axis (default x)")
-    zm.add_argument("--frequency", default="0.2,0.4,0.6,0.8,1.0,1.2", help="comma-separated frequencies [Hz]")
-    zm.add_argument("--amplitude", type=float, default=0.01, help="CoM excitation amplitude [m] (default 0.01)")
-    zm.add_argument("--periods", type=int, default=4, help="periods per frequency (the first not measured)")
-    zm.add_argument("--no-noise", action="store_true", help="ideal sensors")
-    zm.add_argument("--seed", type=int, default=1, help="sensor-noise seed")
-    zm.add_argument("--out", required=True, help="output directory (zmp_model.json)")
+    _add_excitation_options(zm, "", "0.2,0.4,0.6,0.8,1.0,1.2", "CoM excitation amplitude [m] (default 0.01)", 0.01,
+                            4, "(the first not measured)", "zmp_model.json")
     zm.set_defaults(func=_sim_zmp_model)
     wk = sim_sub.add_parser("walk", help="walk (LIPM MPC + gait scheduler + WBC) on the robot's own estimator")
     wk.add_argument("--speed", type=float, required=True, help="forward speed command [m/s]")

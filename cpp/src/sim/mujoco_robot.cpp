@@ -93,17 +93,8 @@ MujocoRobot::MujocoRobot(MujocoRobotOptions options) : options_(std::move(option
     }
     resolveNames();
     if (options_.drive == ActuatorDrive::kPosition) {
-      for (const auto& [name, gains] : {std::pair<const char*, const VecX*>{"servo_kp", &options_.servo_kp},
-                                        std::pair<const char*, const VecX*>{"servo_kd", &options_.servo_kd}}) {
-        if (gains->size() != nu_)
-          throw std::invalid_argument(std::string("MujocoRobotOptions.") + name + " has " +
-                                      std::to_string(gains->size()) + " values: expected one per actuator (" +
-                                      std::to_string(nu_) + ") with drive = position");
-        for (int i = 0; i < nu_; ++i) {
-          const std::string field = std::string(name) + "[" + actuator_names_[i] + "]";
-          requireConfig((*gains)[i] >= 0.0, "MujocoRobotOptions", field.c_str(), (*gains)[i], "a finite gain >= 0");
-        }
-      }
+      requirePerName("MujocoRobotOptions", "servo_kp", options_.servo_kp, actuator_names_, false, "N·m/rad");
+      requirePerName("MujocoRobotOptions", "servo_kd", options_.servo_kd, actuator_names_, false, "N·m·s/rad");
     }
     if (options_.foot_friction) {
       for (int g : sole_geom_) {

@@ -16,7 +16,7 @@ import pathlib
 import numpy as np
 
 from . import defaults as dflt
-from .robot_file import SIDES, RobotFileError, RobotSpec, locked_urdf, read_spec
+from .robot_file import SIDES, RobotFileError, RobotSpec, actuator_value, locked_urdf, read_spec
 
 
 class Robot:
@@ -353,7 +353,7 @@ class Robot:
             dof = m.jnt_dofadr[m.actuator_trnid[aid][0]]
             inertia = M[dof, dof]
             for key, out in (("kp", kp), ("kd", kd)):
-                given = servo[key].get(a) if isinstance(servo[key], dict) else servo[key]
+                given = actuator_value(servo[key], a)
                 if given is not None:
                     out[i] = given
                 elif servo["bandwidth"] is not None:

@@ -521,6 +521,11 @@ class RobotSpec:
         return tuple(float(x) for x in v)
 
 
+def actuator_value(value, actuator: str):
+    """A per-actuator field's value for `actuator`: the number itself, or the mapping's entry (None if absent)."""
+    return value.get(actuator) if isinstance(value, dict) else value
+
+
 def _per_actuator(r: _Reader, v, dotted: str, *, strict: bool):
     """A gain given as one number or {actuator: value} (> 0 if strict, else >= 0); {} when absent."""
     expected = "a number > 0" if strict else "a number >= 0"

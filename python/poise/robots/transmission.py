@@ -18,7 +18,7 @@ import math
 
 import numpy as np
 
-from .robot_file import RobotFileError
+from .robot_file import RobotFileError, actuator_value
 from .sim_model import stance_mass_matrix
 
 # A rotor is a body: its own mass and inertia are negligible beside its armature [kg], [kg·m²].
@@ -27,10 +27,6 @@ ROTOR_MASS, ROTOR_INERTIA = 1e-3, 1e-7
 # stable below 2 for an undamped oscillator; the margin covers the damping).
 MAX_OMEGA_DT = 1.5
 MAX_SUBSTEPS = 20
-
-
-def _per_actuator(value, name: str):
-    return value.get(name) if isinstance(value, dict) else value
 
 
 def flexible_transmission(xml: str, flexible: dict, origin: str, servo_kp=None) -> str:
@@ -62,9 +58,9 @@ def flexible_transmission(xml: str, flexible: dict, origin: str, servo_kp=None) 
         if m.body_jntnum[bid] != 1:
             raise RobotFileError(f"{origin}: actuators.transmission: flexible: the joint {jname!r} of actuator "
                                  f"{name!r} shares its body with other joints: expected one joint per actuated body")
-        k = _per_actuator(flexible["stiffness"], name)
-        d = _per_actuator(flexible["damping"], name)
-        b = _per_actuator(flexible["backlash"], name) or 0.0
+        k = actuator_value(flexible["stiffness"], name)
+        d = actuator_value(flexible["damping"], name)
+        b = actuator_value(flexible["backlash"], name) or 0.0
         for field, v in (("stiffness", k), ("damping", d)):
             if v is None:
                 raise RobotFileError(f"{origin}: actuators.flexible.{field}: no value for actuator {name!r}")

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cmath>
+#include <cstddef>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -49,6 +50,22 @@ inline void requireConfigRange(const std::string& owner, const char* field, doub
 }
 
 /// The range as a reader sees it: "[0, 1]", "(0, 0.01]", "> 0", ">= 1", "finite", "any".
+/// throwConfigError unless `values` has one entry per name, each finite and > 0 (`positive`) or >= 0; the
+/// field is named `field[name]`. For per-actuator gains (`names` the actuator names, `unit` their unit).
+template <class Vec, class Names>
+void requirePerName(const std::string& owner, const char* field, const Vec& values, const Names& names, bool positive,
+                    const char* unit) {
+  if (static_cast<std::size_t>(values.size()) != names.size())
+    throw std::invalid_argument(owner + "." + field + " has " + std::to_string(values.size()) +
+                                " values: expected one per actuator (" + std::to_string(names.size()) + ")");
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    const double v = values[static_cast<std::ptrdiff_t>(i)];
+    const std::string name = std::string(field) + "[" + names[i] + "]";
+    requireConfig(positive ? v > 0.0 : v >= 0.0, owner, name.c_str(), v,
+                  std::string(positive ? "> 0 " : ">= 0 ") + unit);
+  }
+}
+
 inline std::string rangeText(const field::Range& r) {
   if (!r.checked) return "any";
   std::ostringstream os;

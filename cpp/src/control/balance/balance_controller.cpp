@@ -59,21 +59,9 @@ void BalanceControllerConfig::validate() const {
   admittance.validate();
   requireConfig(ft_sensor_height >= 0.0 && ft_sensor_height <= 0.2, "BalanceControllerConfig", "ft_sensor_height",
                 ft_sensor_height, "in [0, 0.2] m");
-  if (drive == ActuatorDrive::kPosition) {
-    const auto n = static_cast<Eigen::Index>(actuator_names.size());
-    for (const auto& [name, gains] : {std::pair<const char*, const VecX*>{"servo_kp", &servo_kp},
-                                      std::pair<const char*, const VecX*>{"servo_kd", &servo_kd}}) {
-      if (gains->size() != n)
-        throw std::invalid_argument(std::string("BalanceControllerConfig.") + name + " has " +
-                                    std::to_string(gains->size()) + " values: expected one per actuator (" +
-                                    std::to_string(n) + ") with drive = position");
-      for (Eigen::Index i = 0; i < n; ++i) {
-        const std::string field = std::string(name) + "[" + actuator_names[static_cast<std::size_t>(i)] + "]";
-        const bool ok = name == std::string("servo_kp") ? (*gains)[i] > 0.0 : (*gains)[i] >= 0.0;
-        requireConfig(ok, "BalanceControllerConfig", field.c_str(), (*gains)[i],
-                      name == std::string("servo_kp") ? "> 0 N·m/rad" : ">= 0 N·m·s/rad");
-      }
-    }
+  if (drive == ActuatorDrive::kPosition) {  // with drive = position
+    requirePerName("BalanceControllerConfig", "servo_kp", servo_kp, actuator_names, true, "N·m/rad");
+    requirePerName("BalanceControllerConfig", "servo_kd", servo_kd, actuator_names, false, "N·m·s/rad");
   }
 }
 
