@@ -34,6 +34,8 @@ add_library(poise_balance STATIC
   src/control/balance/foot_tilt_recovery.cpp
   src/control/balance/torso_attitude.cpp
   src/control/actuation/admittance_torque_tracking.cpp
+  src/control/kinematic/embedded_motion_jacobian.cpp
+  src/control/kinematic/embedded_motion_controller.cpp
   src/control/momentum/momentum_coordination.cpp)
 target_include_directories(poise_balance PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(poise_balance PUBLIC poise_wbc poise_kinematics poise_estimation PRIVATE proxsuite::proxsuite)

@@ -61,6 +61,13 @@ void expose_balance(py::module_& m) {
   defFields(adm);
   adm.def("validate", &AdmittanceConfig::validate);
 
+  py::class_<EmbeddedMotionConfig> emc(m, "EmbeddedMotionConfig",
+                                       "position drives: the kinematic whole-body controller with the embedded-motion "
+                                       "CoM Jacobian (MAHRU-R §III), its CoM/ZMP, swing-foot and posture gains");
+  emc.def(py::init<>());
+  defFields(emc);
+  emc.def("validate", &EmbeddedMotionConfig::validate);
+
   py::class_<AdmittanceTorqueTracking>(m, "AdmittanceTorqueTracking",
                                        "eq. 9 per actuator: θ_d += (τ_d − τ + B_d/K_s τ̇) / (K_d + B_d/T) (RT-safe)")
       .def(py::init<const AdmittanceConfig&, const VecX&, const VecX&, const VecX&, double>(), py::arg("config"),

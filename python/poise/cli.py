@@ -205,10 +205,15 @@ def _sim_stand(args) -> int:
         print(f"poise sim stand: --strategy {args.strategy!r}: expected one of {', '.join(STRATEGIES)}",
               file=sys.stderr)
         return 2
-    result = stand.run_stand(args.duration, pushes, robot=args.robot, sensor_noise=not args.no_noise,
-                             latency_ticks=args.latency_ticks,
-                             seed=args.seed, config=args.config,
-                             momentum_coordination=not args.no_momentum_coordination, strategy=args.strategy)
+    try:
+        result = stand.run_stand(args.duration, pushes, robot=args.robot, sensor_noise=not args.no_noise,
+                                 latency_ticks=args.latency_ticks,
+                                 seed=args.seed, config=args.config,
+                                 momentum_coordination=not args.no_momentum_coordination, strategy=args.strategy,
+                                 embedded_motion=args.embedded_motion)
+    except ValueError as exc:
+        print(f"poise sim stand: {exc}", file=sys.stderr)
+        return 2
     return _write_closed_loop_outputs(stand.write_outputs, result, args, "sim stand")
 
 
@@ -293,7 +298,8 @@ def _sim_walk(args) -> int:
                                double_support=args.double_support, arm_swing=args.arm_swing,
                                com_weight_scale=args.com_weight_scale,
                                com_gain_scale_sagittal=args.com_gain_scale_sagittal,
-                               com_gain_scale_lateral=args.com_gain_scale_lateral)
+                               com_gain_scale_lateral=args.com_gain_scale_lateral,
+                               embedded_motion=args.embedded_motion)
     except ValueError as exc:
         print(f"poise sim walk: {exc}", file=sys.stderr)
         return 2
@@ -323,7 +329,8 @@ def _bench_push(args) -> int:
         strategies = [None] if args.strategy is None else parse_strategies(args.strategy)
         search = dict(robot=args.robot, high=args.max_impulse, step=args.step, tolerance=args.tolerance,
                       sensor_noise=not args.no_noise,
-                      config=args.config, momentum_coordination=not args.no_momentum_coordination)
+                      config=args.config, momentum_coordination=not args.no_momentum_coordination,
+                      embedded_motion=args.embedded_motion)
         if args.replicas < 1 or args.quorum is not None and not 1 <= args.quorum <= args.replicas:
             raise ValueError(f"--replicas {args.replicas} --quorum {args.quorum}: expected replicas >= 1 and "
                              f"1 <= quorum <= replicas")
@@ -625,6 +632,13 @@ def _add_controller_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--no-noise", action="store_true", help="ideal sensors")
     p.add_argument("--no-momentum-coordination", action="store_true",
                    help="switch momentum coordination off (l̇_ref = −K_l·l only): the comparison baseline")
+    _add_embedded_motion_option(p)
+
+
+def _add_embedded_motion_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--embedded-motion", action="store_true",
+                   help="the kinematic controller with the embedded-motion CoM Jacobian instead of the torque WBC "
+                        "(a robot with position drives; controller.embedded_motion.enabled)")
 
 
 def _add_excitation_options(p: argparse.ArgumentParser, config_note: str, frequencies: str, amplitude_help: str,

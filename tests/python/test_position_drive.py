@@ -109,6 +109,37 @@ def test_pa45_position_stands_a_half_bound_push_and_walks_through_the_admittance
     assert w["speed_mps"] == pytest.approx(0.3, abs=0.06)
 
 
+# ---- the kinematic controller (controller.embedded_motion) -----------------------------------------------------
+
+def test_pa45_position_stands_a_half_bound_push_and_walks_with_the_embedded_motion_controller():
+    r = load_robot("pa45-position")
+    impulse = 0.5 * r.ankle_only_bound()["forward"]
+    s = run_stand(5.0, [_core.Push(np.array([impulse / 0.1, 0.0, 0.0]), 2.0, 0.1)], robot=r,
+                  embedded_motion=True).summary
+    assert s["whole_body_controller"] == "embedded_motion"
+    assert not s["fell"], s["fall_reason"]
+    assert s["damping_ticks"] == 0
+    assert s["com_drift_mm"] < 10.0
+    w = run_walk(0.3, 10.0, robot=r, embedded_motion=True).summary
+    assert not w["fell"], w["fall_reason"]
+    assert w["whole_body_controller"] == "embedded_motion"
+    assert w["speed_mps"] == pytest.approx(0.3, abs=0.06)
+
+
+def test_the_embedded_motion_controller_needs_position_drives(tmp_path, capsys):
+    with pytest.raises(ValueError, match="drive: position"):
+        run_stand(1.0, robot="pa45", embedded_motion=True)
+    assert main(["sim", "stand", "--embedded-motion", "--duration", "1", "--out", str(tmp_path)]) == 2
+    assert "drive: position" in capsys.readouterr().err
+    # the robot file's controller section selects it too, and a bad gain names its key
+    cfg = tmp_path / "c.yaml"
+    cfg.write_text("embedded_motion:\n  enabled: true\n  zmp_gain_scale: 5.0\n")
+    assert main(["sim", "stand", "--robot", "pa45-position", "--config", str(cfg), "--duration", "1",
+                 "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert "embedded_motion.zmp_gain_scale" in err and "5" in err, err
+
+
 # ---- flexible transmissions (actuators.transmission: flexible) -----------------------------------------------
 
 def _flexible(flexible):

@@ -606,7 +606,8 @@ void validateController(const Ctx& ctx, const std::string& path, const BalanceCo
              {"TorsoAttitudeConfig.", "torso_attitude."},
              {"PushRecoveryConfig.", "push_recovery."},
              {"FootTiltConfig.", "foot_tilt."},
-             {"AdmittanceConfig.", "admittance."}})
+             {"AdmittanceConfig.", "admittance."},
+             {"EmbeddedMotionConfig.", "embedded_motion."}})
       if (msg.rfind(cpp, 0) == 0) {
         msg = top + yaml + msg.substr(std::string(cpp).size());
         break;

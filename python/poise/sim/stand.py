@@ -67,13 +67,15 @@ def make_robot(desc, *, sensor_noise: bool = True, noise_scale: float = 1.0, lat
 
 
 def controller_config(desc, robot, config=None, *, momentum_coordination: bool = True,
-                      angular_momentum_weight_scale: float = 1.0, strategy: str | None = None):
+                      angular_momentum_weight_scale: float = 1.0, strategy: str | None = None,
+                      embedded_motion: bool = False):
     """(BalanceControllerConfig, source text): the robot's defaults, a YAML path over them
     (poise.config.load_config) or a BalanceControllerConfig; momentum_coordination=False switches it off over
     whatever the config says. angular_momentum_weight_scale: factor on the WBC's angular-momentum task weight,
     the one it runs with either way (wbc.w_angular_momentum, and momentum.wbc_angular_momentum_weight while
     momentum coordination is on); 0 switches the task off. strategy: a push-recovery strategy's modes armed
-    over it (poise.sim.strategy)."""
+    over it (poise.sim.strategy). embedded_motion: the kinematic controller with the embedded-motion CoM
+    Jacobian instead of the torque WBC (embedded_motion.enabled; a robot with position drives)."""
     config_source = f"{desc.name} defaults"
     if config is None:
         cfg = desc.balance_controller_config(robot.actuator_names)
@@ -97,7 +99,20 @@ def controller_config(desc, robot, config=None, *, momentum_coordination: bool =
         mc.wbc_angular_momentum_weight *= angular_momentum_weight_scale
         cfg.wbc, cfg.momentum = w, mc
     apply_strategy(cfg, strategy)
+    if embedded_motion:
+        if desc.drive != _core.ActuatorDrive.position:
+            raise ValueError(f"embedded_motion: robot {desc.name} has {desc.drive.name} drives; the kinematic "
+                             f"controller commands position servos (a robot file with actuators.drive: position)")
+        em = cfg.embedded_motion
+        em.enabled = True
+        cfg.embedded_motion = em
     return cfg, config_source
+
+
+def whole_body_controller(cfg) -> str:
+    """The controller's last stage under `cfg`: "embedded_motion" (the kinematic controller) or "wbc" (the torque
+    QP, through the admittance on position drives)."""
+    return "embedded_motion" if cfg.embedded_motion.enabled else "wbc"
 
 
 def angular_momentum_weight(cfg) -> float:
@@ -112,13 +127,15 @@ def fall_criteria_text(fall) -> str:
 
 def run_stand(duration: float, pushes=(), *, robot="pa45", sensor_noise: bool = True, noise_scale: float = 1.0,
               latency_ticks: int = 0, seed: int = 1, config=None, momentum_coordination: bool = True,
-              angular_momentum_weight_scale: float = 1.0, strategy: str | None = None) -> StandResult:
+              angular_momentum_weight_scale: float = 1.0, strategy: str | None = None,
+              embedded_motion: bool = False) -> StandResult:
     """robot: a built-in name, a robot.yaml path or a poise.robots.Robot.
     noise_scale: factor on the sensor noise (make_robot); latency_ticks: sensor-to-command latency [ticks].
     config: None (the robot's defaults), a YAML path (poise.config.load_config) or a BalanceControllerConfig.
     momentum_coordination=False switches it off over whatever the config says (the comparison baseline);
     angular_momentum_weight_scale: factor on the WBC's angular-momentum task weight (controller_config).
-    strategy: "ankle" | "hip" | "tilt" | "auto" (poise.sim.strategy) over the config; None: the config's own."""
+    strategy: "ankle" | "hip" | "tilt" | "auto" (poise.sim.strategy) over the config; None: the config's own.
+    embedded_motion: the kinematic controller instead of the torque WBC (controller_config)."""
     if not duration > 0:
         raise ValueError(f"duration = {duration}: expected > 0 s")
     desc = load_robot(robot)
@@ -127,7 +144,7 @@ def run_stand(duration: float, pushes=(), *, robot="pa45", sensor_noise: bool = 
     model = desc.control_model()
     cfg, config_source = controller_config(desc, robot, config, momentum_coordination=momentum_coordination,
                                            angular_momentum_weight_scale=angular_momentum_weight_scale,
-                                           strategy=strategy)
+                                           strategy=strategy, embedded_motion=embedded_motion)
     controller = _core.BalanceController(model, cfg)
     fall = desc.fall_criteria()
     sim = desc.closed_loop(robot, controller)
@@ -163,6 +180,7 @@ def run_stand(duration: float, pushes=(), *, robot="pa45", sensor_noise: bool = 
         "latency_ticks": latency_ticks,
         "config": config_source,
         "momentum_coordination": bool(cfg.momentum.enabled),
+        "whole_body_controller": whole_body_controller(cfg),
         "angular_momentum_weight": angular_momentum_weight(cfg),
         "strategy": strategy or "configured",
         "sole": {"toe_m": cfg.wbc.sole.toe, "heel_m": cfg.wbc.sole.heel, "half_width_m": cfg.wbc.sole.half_width},

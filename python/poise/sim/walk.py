@@ -56,7 +56,7 @@ import numpy as np
 from .. import _core
 from ..mpc import MpcScheduler, WalkCommand
 from ..robots import WalkingParameters, load_robot
-from .stand import angular_momentum_weight, controller_config, fall_criteria_text, make_robot
+from .stand import angular_momentum_weight, controller_config, fall_criteria_text, make_robot, whole_body_controller
 
 
 def _joint_axes_world(robot, joints) -> dict:
@@ -203,14 +203,15 @@ def run_walk(speed: float, duration: float, *, robot="pa45", lateral: float = 0.
              steady_after: float = 2.0, state_feedback: float = 0.0, liftoff_feedback: float | None = None,
              min_touchdown_fraction: float = 1.0, zmp_compensation: float = 0.0,
              compensation_cutoff: float | None = None, compensation_max_acceleration: float | None = None,
-             command_acceleration: float | None = None, command_changes=(), **walking) -> WalkResult:
+             command_acceleration: float | None = None, command_changes=(), embedded_motion: bool = False,
+             **walking) -> WalkResult:
     """Walk `robot` (a built-in name, a robot.yaml path or a poise.robots.Robot) at (speed, lateral) [m/s] and
     yaw_rate [rad/s] for `duration` simulated seconds (start command at `start_at`, optional stop command at
     `stop_at`). Keyword arguments named as WalkingParameters fields (single_support, com_lowering, arm_swing, …;
     None: the robot's) override the robot's walking parameters. command_changes: (time [s], WalkCommand) pairs,
     each set at that time. noise_scale, latency_ticks: the sensor model's (poise.sim.stand.make_robot);
-    config, momentum_coordination, angular_momentum_weight_scale: the controller's (poise.sim.stand.
-    controller_config). See the module docstring for the figures."""
+    config, momentum_coordination, angular_momentum_weight_scale, embedded_motion: the controller's
+    (poise.sim.stand.controller_config). See the module docstring for the figures."""
     for name, v in (("speed", speed), ("lateral", lateral), ("yaw_rate", yaw_rate)):
         if not math.isfinite(v):
             raise ValueError(f"{name} = {v}: expected a finite number")
@@ -230,7 +231,8 @@ def run_walk(speed: float, duration: float, *, robot="pa45", lateral: float = 0.
     robot, opts = make_robot(desc, sensor_noise=sensor_noise, noise_scale=noise_scale, latency_ticks=latency_ticks,
                              seed=seed)
     cfg, config_source = controller_config(desc, robot, config, momentum_coordination=momentum_coordination,
-                                           angular_momentum_weight_scale=angular_momentum_weight_scale)
+                                           angular_momentum_weight_scale=angular_momentum_weight_scale,
+                                           embedded_motion=embedded_motion)
     wcfg = walking_reference_config(desc, cfg, params, min_touchdown_fraction=min_touchdown_fraction,
                                     zmp_compensation=zmp_compensation, compensation_cutoff=compensation_cutoff,
                                     compensation_max_acceleration=compensation_max_acceleration)
@@ -319,6 +321,7 @@ def run_walk(speed: float, duration: float, *, robot="pa45", lateral: float = 0.
         "latency_ticks": latency_ticks,
         "config": config_source,
         "momentum_coordination": bool(cfg.momentum.enabled),
+        "whole_body_controller": whole_body_controller(cfg),
         "angular_momentum_weight": angular_momentum_weight(cfg),
     }
     summary.update(walking_figures(_core.closed_loop_log_arrays(log), mass=robot.total_mass,

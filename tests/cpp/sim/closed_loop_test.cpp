@@ -333,6 +333,49 @@ BOOST_AUTO_TEST_CASE(on_position_servos_it_stands_through_a_push_without_allocat
   BOOST_TEST(std::abs(controller.telemetry().actuator_torque_measured[crank]) > 0.5);  // the F/T's, not zero
 }
 
+namespace {
+BalanceControllerConfig embeddedMotionConfig(const sim::MujocoRobot& robot) {
+  BalanceControllerConfig c = servoConfig(robot);
+  c.embedded_motion.enabled = true;
+  return c;
+}
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(the_embedded_motion_controller_stands_through_a_push_without_allocating) {
+  SettledLoop s(makeServoRobot, embeddedMotionConfig);
+  sim::MujocoRobot& robot = s.robot;
+  const int pelvis = robot.bodyId("pelvis");
+  const Vec3 com_ref = s.controller.telemetry().p_com_ref;
+  long in_tick = 0;
+  for (int i = 0; i < 3000; ++i) {
+    robot.applyExternalForce(pelvis, Vec3(i >= 200 && i < 300 ? 60.0 : 0.0, 0.0, 0.0), Vec3::Zero());  // 6 N·s
+    robot.readSensors(s.frame);
+    const long before = poise::test::heapAllocations();
+    const ControllerStatus st = s.controller.update(s.frame, s.cmd);
+    if (i >= 20) in_tick += poise::test::heapAllocations() - before;
+    BOOST_TEST_REQUIRE(st == ControllerStatus::kOk);
+    BOOST_TEST_REQUIRE(s.cmd.position.allFinite());
+    BOOST_TEST_REQUIRE(s.cmd.velocity.allFinite());
+    BOOST_TEST_REQUIRE(s.cmd.torque.cwiseAbs().maxCoeff() == 0.0);  // position references only
+    robot.applyCommand(s.cmd);
+    robot.step();
+  }
+  BOOST_TEST(in_tick == 0);
+  BOOST_TEST(robot.basePosition().z() > 0.8);
+  // back on the reference after the push: the CoM/ZMP law's integral
+  BOOST_TEST((s.controller.telemetry().p_com - com_ref).head<2>().norm() < 0.01);
+  BOOST_TEST((s.controller.telemetry().wbc_status == WbcStatus::kOk));
+}
+
+BOOST_AUTO_TEST_CASE(the_embedded_motion_controller_needs_position_drives) {
+  sim::MujocoRobot robot = makeRobot();
+  BalanceControllerConfig c = pa45Config(robot);
+  c.embedded_motion.enabled = true;
+  BOOST_CHECK_EXCEPTION(BalanceController(pa45Model(), c), std::invalid_argument, [](const std::invalid_argument& e) {
+    return std::string(e.what()).find("embedded_motion.enabled") != std::string::npos;
+  });
+}
+
 BOOST_AUTO_TEST_CASE(on_position_servos_a_fault_holds_the_servos_where_they_are) {
   SettledLoop s(makeServoRobot, servoConfig);
   sim::MujocoRobot& robot = s.robot;

@@ -57,6 +57,11 @@ void BalanceControllerConfig::validate() const {
   push_recovery.validate();
   foot_tilt.validate();
   admittance.validate();
+  embedded_motion.validate();
+  requireConfig(!embedded_motion.enabled || drive == ActuatorDrive::kPosition, "BalanceControllerConfig",
+                "embedded_motion.enabled", "true",
+                "false on a robot with torque drives (the kinematic controller commands position servos: "
+                "actuators.drive: position)");
   requireConfig(ft_sensor_height >= 0.0 && ft_sensor_height <= 0.2, "BalanceControllerConfig", "ft_sensor_height",
                 ft_sensor_height, "in [0, 0.2] m");
   if (drive == ActuatorDrive::kPosition) {  // with drive = position
@@ -144,6 +149,8 @@ BalanceController::BalanceController(const RobotModel& model, const BalanceContr
   telemetry_.actuator_torque_measured.setZero(numActuators());
   if (config_.drive == ActuatorDrive::kPosition)
     admittance_.emplace(config_.admittance, config_.servo_kp, config_.servo_kd, effort_limit_, config_.dt);
+  if (config_.embedded_motion.enabled)
+    kinematic_.emplace(model, config_.embedded_motion, torso_frame_id_, config_.dt);
   q_joints_.setZero(nj);
   v_joints_.setZero(nj);
   q_kin_ = model.neutralConfiguration();
@@ -227,6 +234,10 @@ bool BalanceController::activate(const SensorFrame& frame) {
   standing_.activate(ctx, ref_);
   if (source_) source_->activate(ctx, ref_);
   telemetry_.p_com_ref = ref_.p_com;
+  if (kinematic_) {
+    const double sole_z = 0.5 * (ref_.p_foot[0].z() + ref_.p_foot[1].z());
+    kinematic_->activate(q_joints_, ref_.p_com.z() - sole_z);
+  }
   l_dot_com_wbc_.setZero();
   com_excitation_applied_ = {Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
   active_ = true;
@@ -303,16 +314,23 @@ ControllerStatus BalanceController::update(const SensorFrame& frame, ActuatorCom
   const Clock::time_point t_dynamics = Clock::now();
   attitude();
   references(frame);
-  momentum_.update(dyn_, v_, ref_);
-  const Clock::time_point t_momentum = Clock::now();
-  const WbcStatus ws = wbc_.solve(dyn_, q_, v_, ref_, J_a_, wbc_out_);
+  WbcStatus ws = WbcStatus::kOk;
+  Clock::time_point t_momentum = Clock::now();
+  if (kinematic_) {
+    ws = kinematicCommand(frame, cmd) ? WbcStatus::kOk : WbcStatus::kFallback;
+  } else {
+    momentum_.update(dyn_, v_, ref_);
+    t_momentum = Clock::now();
+    ws = wbc_.solve(dyn_, q_, v_, ref_, J_a_, wbc_out_);
+    rememberMomentumRate(ws == WbcStatus::kOk || ws == WbcStatus::kRelaxedLimits ? ControllerStatus::kOk
+                                                                                 : ControllerStatus::kWbcFallback);
+    mapToActuators(cmd);
+    telemetry_.actuator_torque_desired = cmd.torque;
+    if (admittance_) positionCommand(frame, cmd);
+  }
   const Clock::time_point t_wbc = Clock::now();
   const ControllerStatus status =
       ws == WbcStatus::kOk || ws == WbcStatus::kRelaxedLimits ? ControllerStatus::kOk : ControllerStatus::kWbcFallback;
-  rememberMomentumRate(status);
-  mapToActuators(cmd);
-  telemetry_.actuator_torque_desired = cmd.torque;
-  if (admittance_) positionCommand(frame, cmd);
   record(ws);
   BalanceTelemetry::StageTimes& st = telemetry_.stage_us;
   st.estimator_us = microseconds(t_start, t_estimated);
@@ -495,6 +513,81 @@ void BalanceController::positionCommand(const SensorFrame& frame, ActuatorComman
   cmd.velocity.setZero();
   cmd.kp.setZero();
   cmd.kd.setZero();
+}
+
+void BalanceController::measuredWrenches(const SensorFrame& frame) {
+  // world axes at the sole frames, the torque about the sole origin (as the WBC's wrenches)
+  for (int k = 0; k < 2; ++k) {
+    const FootWrenchSample& ft = frame.foot[static_cast<std::size_t>(k)];
+    Vec6& w = wbc_out_.wrench[static_cast<std::size_t>(k)];
+    if (!ft.force.allFinite() || !ft.torque.allFinite()) {
+      w.setZero();
+      continue;
+    }
+    const Mat3& R = dyn_.contactRotation(k);
+    const Vec3 moment_sole = ft.torque + Vec3(0.0, 0.0, config_.ft_sensor_height).cross(ft.force);
+    w << R * ft.force, R * moment_sole;
+  }
+}
+
+bool BalanceController::kinematicCommand(const SensorFrame& frame, ActuatorCommand& cmd) {
+  measuredWrenches(frame);
+  EmbeddedMotionInput in;
+  in.p_com = dyn_.comPosition();
+  in.v_com = dyn_.comVelocity();
+  in.ground_z = ref_.in_contact[0] == ref_.in_contact[1]
+                    ? 0.5 * (dyn_.contactPosition(0).z() + dyn_.contactPosition(1).z())
+                    : dyn_.contactPosition(ref_.in_contact[0] ? 0 : 1).z();
+  ContactWrench w[2];
+  for (int k = 0; k < 2; ++k) {
+    w[k].p_world = dyn_.contactPosition(k);
+    w[k].force_world = wbc_out_.wrench[static_cast<std::size_t>(k)].head<3>();
+    w[k].torque_world = wbc_out_.wrench[static_cast<std::size_t>(k)].tail<3>();
+  }
+  in.zmp_valid = zmpFromWrenches(w, 2, in.ground_z, in.zmp);
+  if (!kinematic_->update(dyn_, ref_, in)) {
+    kinematic_->restart(q_joints_);
+    dampingCommand(frame, cmd);  // the servos hold where they are
+    return false;
+  }
+  const VecX& q = kinematic_->jointPosition();
+  const VecX& q_dot = kinematic_->jointVelocity();
+  for (int i = 0; i < numActuators(); ++i) {
+    if (slots_[i].role != Role::kJoint) continue;
+    cmd.position[i] = q[slots_[i].joint];
+    cmd.velocity[i] = q_dot[slots_[i].joint];
+  }
+  for (int k = 0; k < 2; ++k) {
+    if (!ankle_[k]) continue;
+    const int a = crank_a_actuator_[k], b = crank_b_actuator_[k];
+    Vec2 theta(frame.encoder_position[a], frame.encoder_position[b]);
+    const AnkleStatus s = ankle_[k]->inverse(Vec2(q[ankle_roll_[k]], q[ankle_pitch_[k]]), theta);
+    if (s != AnkleStatus::kOk && s != AnkleStatus::kOutOfRange) theta = Vec2(frame.encoder_position[a], frame.encoder_position[b]);
+    // crank rates θ̇ = J_a⁻¹ q̇_ankle (J_a at the measured cranks)
+    const Vec2 q_dot_ankle(q_dot[ankle_roll_[k]], q_dot[ankle_pitch_[k]]);
+    const double det = J_a_[k].determinant();
+    const Vec2 theta_dot = std::abs(det) > 1e-9 ? Vec2(J_a_[k].inverse() * q_dot_ankle) : Vec2::Zero();
+    cmd.position[a] = theta[0];
+    cmd.position[b] = theta[1];
+    cmd.velocity[a] = theta_dot[0];
+    cmd.velocity[b] = theta_dot[1];
+  }
+  // keep every reference where its servo can still produce the torque it asks (no wind-up)
+  VecX& predicted = telemetry_.actuator_torque_desired;
+  for (int i = 0; i < numActuators(); ++i) {
+    const double kp = config_.servo_kp[i], kd = config_.servo_kd[i];
+    const double theta = frame.encoder_position[i], theta_dot = frame.encoder_velocity[i];
+    const double lead = (effort_limit_[i] + kd * std::abs(theta_dot - cmd.velocity[i])) / kp;
+    const double p = std::clamp(cmd.position[i], theta - lead, theta + lead);
+    if (p != cmd.position[i] && slots_[i].role == Role::kJoint) kinematic_->setJointPosition(slots_[i].joint, p);
+    cmd.position[i] = p;
+    predicted[i] = std::clamp(kp * (p - theta) + kd * (cmd.velocity[i] - theta_dot), -effort_limit_[i], effort_limit_[i]);
+    cmd.torque[i] = 0.0;
+  }
+  telemetry_.actuator_torque_measured.setZero();
+  cmd.kp.setZero();
+  cmd.kd.setZero();
+  return true;
 }
 
 void BalanceController::record(WbcStatus ws) {

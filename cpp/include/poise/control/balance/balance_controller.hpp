@@ -12,6 +12,9 @@
 //     → WholeBodyQp::solve                τ (serial-equivalent), ankle motor torques
 //     → ActuatorCommand                   motors: τ; ankle cranks: J_aᵀ τ_ankle
 //     → AdmittanceTorqueTracking          position drives only: τ → the servos' position references
+//   or, with embedded_motion.enabled (position drives), after the references:
+//     → EmbeddedMotionController          the CoM Jacobian with embedded motion → joint position references
+//     → ActuatorCommand                   servos: q_cmd, q̇ (ankle cranks through ParallelAnkle::inverse)
 //
 // Lifecycle: construct (configure: validates, sizes everything, throws on bad
 // input) → activate(first frame) → update() every tick (RT-safe: no
@@ -27,6 +30,7 @@
 #include "poise/control/balance/standing_reference.hpp"
 #include "poise/control/balance/reference_source.hpp"
 #include "poise/control/balance/torso_attitude.hpp"
+#include "poise/control/kinematic/embedded_motion_controller.hpp"
 #include "poise/control/momentum/momentum_coordination.hpp"
 #include "poise/control/wbc/whole_body_qp.hpp"
 #include "poise/dynamics/floating_base_dynamics.hpp"
@@ -66,6 +70,8 @@ struct BalanceControllerConfig {
   FootTiltConfig foot_tilt;
   /// Position drives: the admittance that turns each torque into a servo reference (seed 004 §II-D).
   AdmittanceConfig admittance;
+  /// Position drives: the kinematic whole-body controller instead of the torque WBC (MAHRU-R §III).
+  EmbeddedMotionConfig embedded_motion;
   double dt{0.001};                       ///< tick [s]
   /// Standing: the WBC keeps both feet in contact whatever the F/T detector
   /// says (its flags still drive the EKF's leg-kinematics updates). false: the
@@ -89,6 +95,8 @@ struct BalanceControllerConfig {
     v("foot_tilt", &C::foot_tilt, field::any(), "", "standing push recovery by active foot tilting (FootTiltConfig)");
     v("admittance", &C::admittance, field::any(), "",
       "position drives: torque through the servo's reference (AdmittanceConfig)");
+    v("embedded_motion", &C::embedded_motion, field::any(), "",
+      "position drives: the kinematic controller with the embedded-motion CoM Jacobian (EmbeddedMotionConfig)");
     v("dt", &C::dt, field::inOpenLow(0.0, 0.01, "in (0, 0.01] s"), "s", "tick");
     v("hold_double_support", &C::hold_double_support, field::any(), "",
       "standing: the WBC keeps both feet in contact whatever the F/T detector says");
@@ -204,6 +212,8 @@ class BalanceController {
   void rememberMomentumRate(ControllerStatus status);   // the solution's L̇ for the next tick's references
   void mapToActuators(ActuatorCommand& cmd) const;      // WBC torques → actuators, within their limits
   void positionCommand(const SensorFrame& frame, ActuatorCommand& cmd);  // position drives: τ → servo references
+  bool kinematicCommand(const SensorFrame& frame, ActuatorCommand& cmd);  // embedded motion: q_cmd → servo references
+  void measuredWrenches(const SensorFrame& frame);      // the F/T wrenches as the tick's contact wrenches (kinematic)
   void measureAnkleTorque(const SensorFrame& frame, int side);  // a loaded foot's ankle torque from its F/T
   void record(WbcStatus ws);                            // telemetry, ZMP, balance indicators
 
@@ -230,6 +240,7 @@ class BalanceController {
   std::array<Vec3, 3> com_excitation_applied_{{Vec3::Zero(), Vec3::Zero(), Vec3::Zero()}};  // in ref_ now
   VecX servo_theta_, servo_theta_dot_;  // position drives: the encoders when the last reference was sent
   std::optional<AdmittanceTorqueTracking> admittance_;  // position drives only
+  std::optional<EmbeddedMotionController> kinematic_;   // embedded_motion.enabled only
   std::array<std::array<int, 2>, 2> ankle_actuator_{{{{-1, -1}}, {{-1, -1}}}};  // [side][roll/crank a, pitch/crank b]
   WbcReferences ref_;
   ReferenceSource* source_{nullptr};
