@@ -33,6 +33,7 @@ add_library(poise_balance STATIC
   src/control/balance/standing_reference.cpp
   src/control/balance/foot_tilt_recovery.cpp
   src/control/balance/torso_attitude.cpp
+  src/control/balance/posture_wave.cpp
   src/control/actuation/admittance_torque_tracking.cpp
   src/control/kinematic/embedded_motion_jacobian.cpp
   src/control/kinematic/embedded_motion_controller.cpp

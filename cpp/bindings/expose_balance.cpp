@@ -68,6 +68,13 @@ void expose_balance(py::module_& m) {
   defFields(emc);
   emc.def("validate", &EmbeddedMotionConfig::validate);
 
+  py::class_<PostureWaveConfig> pw(m, "PostureWaveConfig",
+                                   "a joint motion over the posture references (an arm's greeting wave): each joint "
+                                   "ramps to its offset and oscillates about it");
+  pw.def(py::init<>());
+  defFields(pw);
+  pw.def("validate", &PostureWaveConfig::validate);
+
   py::class_<AdmittanceTorqueTracking>(m, "AdmittanceTorqueTracking",
                                        "eq. 9 per actuator: θ_d += (τ_d − τ + B_d/K_s τ̇) / (K_d + B_d/T) (RT-safe)")
       .def(py::init<const AdmittanceConfig&, const VecX&, const VecX&, const VecX&, double>(), py::arg("config"),

@@ -8,7 +8,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['ActuatorCommand', 'ActuatorDrive', 'AdmittanceConfig', 'AdmittanceTorqueTracking', 'AnkleChain', 'AnkleGeometry', 'AnkleKind', 'AnkleStatus', 'BalanceController', 'BalanceControllerConfig', 'BaseStateEkf', 'ClosedLoopLog', 'ClosedLoopSimulation', 'ClosedLoopSummary', 'ContactDetectorConfig', 'ControllerStatus', 'DeviceFault', 'DeviceFaultKind', 'EkfConfig', 'EkfResult', 'EmbeddedMotionConfig', 'FallCriteria', 'FaultOptions', 'FloatingBaseDynamics', 'FootGaitState', 'FootKinematics', 'FootSide', 'FootTiltConfig', 'FootstepUpdate', 'GaitCommand', 'GaitCommandKind', 'GaitEvents', 'GaitOutput', 'GaitPhase', 'GaitScheduler', 'GaitSchedulerConfig', 'GaitSnapshot', 'LinkFaultCounters', 'LinkFaultRates', 'LipmMpc', 'LipmMpcConfig', 'LipmMpcStatus', 'LipmPlan', 'MomentumCoordination', 'MomentumCoordinationConfig', 'MomentumCoordinationState', 'MpcRequest', 'MpcScheduler', 'MpcSchedulerConfig', 'MpcSchedulerCounters', 'MujocoRobot', 'MujocoRobotOptions', 'ParallelAnkle', 'PlanMailbox', 'Push', 'PushRecoveryConfig', 'RT_FAULTS', 'RT_STATES', 'RobotModel', 'RtConfig', 'SensorFrame', 'SoleEdge', 'SwingSample', 'SwingTrajectory', 'SwingTrajectoryConfig', 'TorsoAttitude', 'TorsoAttitudeConfig', 'VelocityCost', 'VirtualRobot', 'VirtualRobotCounters', 'VirtualRobotMode', 'VirtualRobotOptions', 'VirtualRobotSummary', 'WalkCommand', 'WalkCommandLimiter', 'WalkCommandLimits', 'WalkCommandStatus', 'WalkingReference', 'WalkingReferenceConfig', 'WalkingTelemetry', 'WbcAnkle', 'WbcConfig', 'WbcKneeGuard', 'WbcOutput', 'WbcReferences', 'WbcSole', 'WbcStatus', 'WholeBodyQp', 'ZMP_MIN_NORMAL_FORCE', 'closed_loop_log_arrays', 'config_fields', 'controller_config_from_yaml', 'controller_config_to_yaml', 'cop_from_sensor_wrench', 'lipm_A', 'lipm_B', 'lipm_in_step', 'lipm_omega', 'load_rt_config', 'moment_about_com', 'parse_rt_config', 'rt_config_to_yaml', 'rt_section_fields', 'saturate_walk_command', 'smooth_ramp', 'walk_start_command', 'zmp_from_wrenches']
+__all__: list[str] = ['ActuatorCommand', 'ActuatorDrive', 'AdmittanceConfig', 'AdmittanceTorqueTracking', 'AnkleChain', 'AnkleGeometry', 'AnkleKind', 'AnkleStatus', 'BalanceController', 'BalanceControllerConfig', 'BaseStateEkf', 'ClosedLoopLog', 'ClosedLoopSimulation', 'ClosedLoopSummary', 'ContactDetectorConfig', 'ControllerStatus', 'DeviceFault', 'DeviceFaultKind', 'EkfConfig', 'EkfResult', 'EmbeddedMotionConfig', 'FallCriteria', 'FaultOptions', 'FloatingBaseDynamics', 'FootGaitState', 'FootKinematics', 'FootSide', 'FootTiltConfig', 'FootstepUpdate', 'GaitCommand', 'GaitCommandKind', 'GaitEvents', 'GaitOutput', 'GaitPhase', 'GaitScheduler', 'GaitSchedulerConfig', 'GaitSnapshot', 'LinkFaultCounters', 'LinkFaultRates', 'LipmMpc', 'LipmMpcConfig', 'LipmMpcStatus', 'LipmPlan', 'MomentumCoordination', 'MomentumCoordinationConfig', 'MomentumCoordinationState', 'MpcRequest', 'MpcScheduler', 'MpcSchedulerConfig', 'MpcSchedulerCounters', 'MujocoRobot', 'MujocoRobotOptions', 'ParallelAnkle', 'PlanMailbox', 'PostureWaveConfig', 'Push', 'PushRecoveryConfig', 'RT_FAULTS', 'RT_STATES', 'RobotModel', 'RtConfig', 'SensorFrame', 'SoleEdge', 'SwingSample', 'SwingTrajectory', 'SwingTrajectoryConfig', 'TorsoAttitude', 'TorsoAttitudeConfig', 'VelocityCost', 'VirtualRobot', 'VirtualRobotCounters', 'VirtualRobotMode', 'VirtualRobotOptions', 'VirtualRobotSummary', 'WalkCommand', 'WalkCommandLimiter', 'WalkCommandLimits', 'WalkCommandStatus', 'WalkingReference', 'WalkingReferenceConfig', 'WalkingTelemetry', 'WbcAnkle', 'WbcConfig', 'WbcKneeGuard', 'WbcOutput', 'WbcReferences', 'WbcSole', 'WbcStatus', 'WholeBodyQp', 'ZMP_MIN_NORMAL_FORCE', 'closed_loop_log_arrays', 'config_fields', 'controller_config_from_yaml', 'controller_config_to_yaml', 'cop_from_sensor_wrench', 'lipm_A', 'lipm_B', 'lipm_in_step', 'lipm_omega', 'load_rt_config', 'moment_about_com', 'parse_rt_config', 'rt_config_to_yaml', 'rt_section_fields', 'saturate_walk_command', 'smooth_ramp', 'walk_start_command', 'zmp_from_wrenches']
 class AnkleStatus:
     """
     Outcome of a parallel-ankle computation
@@ -2458,6 +2458,62 @@ class EmbeddedMotionConfig:
     @zmp_gain_scale.setter
     def zmp_gain_scale(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
+class PostureWaveConfig:
+    """
+    a joint motion over the posture references (an arm's greeting wave): each joint ramps to its offset and oscillates about it
+    """
+    def __init__(self) -> None:
+        ...
+    def validate(self) -> None:
+        ...
+    @property
+    def amplitude(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        per joint: the wave's amplitude [rad]
+        """
+    @amplitude.setter
+    def amplitude(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> None:
+        ...
+    @property
+    def frequency(self) -> float:
+        """
+        the wave's frequency [Hz]; range [0, 5]
+        """
+    @frequency.setter
+    def frequency(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def joints(self) -> list[str]:
+        """
+        the waving joints (control-model names); empty: none
+        """
+    @joints.setter
+    def joints(self, arg0: collections.abc.Sequence[str]) -> None:
+        ...
+    @property
+    def offset(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        per joint: the angle it waves about, added to its posture [rad]
+        """
+    @offset.setter
+    def offset(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> None:
+        ...
+    @property
+    def ramp(self) -> float:
+        """
+        the ramp into the motion [s]; range > 0
+        """
+    @ramp.setter
+    def ramp(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def start(self) -> float:
+        """
+        when the motion starts, after the controller's activation [s]; range >= 0
+        """
+    @start.setter
+    def start(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
 class AdmittanceTorqueTracking:
     """
     eq. 9 per actuator: θ_d += (τ_d − τ + B_d/K_s τ̇) / (K_d + B_d/T) (RT-safe)
@@ -2793,6 +2849,14 @@ class BalanceControllerConfig:
         """
     @momentum.setter
     def momentum(self, arg0: MomentumCoordinationConfig) -> None:
+        ...
+    @property
+    def posture_wave(self) -> PostureWaveConfig:
+        """
+        a joint motion over the posture references, e.g. an arm's greeting wave (PostureWaveConfig)
+        """
+    @posture_wave.setter
+    def posture_wave(self, arg0: PostureWaveConfig) -> None:
         ...
     @property
     def push_recovery(self) -> PushRecoveryConfig:

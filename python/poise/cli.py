@@ -210,7 +210,7 @@ def _sim_stand(args) -> int:
                                  latency_ticks=args.latency_ticks,
                                  seed=args.seed, config=args.config,
                                  momentum_coordination=not args.no_momentum_coordination, strategy=args.strategy,
-                                 embedded_motion=args.embedded_motion)
+                                 embedded_motion=args.embedded_motion, posture_wave=_posture_wave(args))
     except ValueError as exc:
         print(f"poise sim stand: {exc}", file=sys.stderr)
         return 2
@@ -299,7 +299,7 @@ def _sim_walk(args) -> int:
                                com_weight_scale=args.com_weight_scale,
                                com_gain_scale_sagittal=args.com_gain_scale_sagittal,
                                com_gain_scale_lateral=args.com_gain_scale_lateral,
-                               embedded_motion=args.embedded_motion)
+                               embedded_motion=args.embedded_motion, posture_wave=_posture_wave(args))
     except ValueError as exc:
         print(f"poise sim walk: {exc}", file=sys.stderr)
         return 2
@@ -641,6 +641,35 @@ def _add_embedded_motion_option(p: argparse.ArgumentParser) -> None:
                         "(a robot with position drives; controller.embedded_motion.enabled)")
 
 
+def _add_wave_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--wave", action="append", default=[], metavar="JOINT=OFFSET,AMPLITUDE",
+                   help="a joint waving about its posture + OFFSET with AMPLITUDE [rad], from 1 s on "
+                        "(controller.posture_wave); repeatable, e.g. pa45's greeting: --wave left_shoulder_roll=1.2,0.3 "
+                        "--wave left_elbow=-1.0,0.4")
+    p.add_argument("--wave-frequency", type=float, default=1.0, help="the --wave motion's frequency [Hz] (default 1)")
+
+
+def _posture_wave(args) -> dict | None:
+    """--wave JOINT=OFFSET,AMPLITUDE … → run_stand's / run_walk's posture_wave (None without --wave)."""
+    if not args.wave:
+        return None
+    joints, offset, amplitude = [], [], []
+    for text in args.wave:
+        name, _, values = text.partition("=")
+        parts = values.split(",")
+        try:
+            o, a = (float(x) for x in parts) if len(parts) == 2 else (None, None)
+        except ValueError:
+            o = None
+        if not name or o is None:
+            raise ValueError(f"--wave {text!r}: expected JOINT=OFFSET,AMPLITUDE, e.g. left_elbow=-1.0,0.4")
+        joints.append(name)
+        offset.append(o)
+        amplitude.append(a)
+    return {"joints": joints, "offset": np.array(offset), "amplitude": np.array(amplitude),
+            "frequency": args.wave_frequency}
+
+
 def _add_excitation_options(p: argparse.ArgumentParser, config_note: str, frequencies: str, amplitude_help: str,
                             amplitude: float, periods: int, periods_note: str, outputs: str) -> None:
     """Options of the standing identification experiments (sim torque-tracking, sim zmp-model)."""
@@ -733,6 +762,7 @@ def build_parser() -> argparse.ArgumentParser:
     st.add_argument("--push", action="append", default=[], metavar="FX,FY,START,DURATION",
                     help="force on the pelvis [N, N, s, s]; repeatable")
     _add_controller_options(st)
+    _add_wave_options(st)
     _add_strategy_option(st, many=False)
     st.add_argument("--latency-ticks", type=int, default=0, help="sensor-to-command latency [ticks]")
     st.add_argument("--seed", type=int, default=1, help="sensor-noise seed")
@@ -798,6 +828,7 @@ def build_parser() -> argparse.ArgumentParser:
     wk.add_argument("--out", required=True, help="output directory (summary.json, log.parquet, qpos_frames.parquet, "
                                                  "walk.png, torques.png[, walk.mp4])")
     _add_controller_options(wk)
+    _add_wave_options(wk)
     wk.set_defaults(func=_sim_walk)
     bench = sub.add_parser("bench", help="closed-loop benchmarks")
     bench_sub = bench.add_subparsers(dest="benchmark", required=True)

@@ -140,6 +140,27 @@ def test_the_embedded_motion_controller_needs_position_drives(tmp_path, capsys):
     assert "embedded_motion.zmp_gain_scale" in err and "5" in err, err
 
 
+def test_an_arm_waves_while_the_embedded_motion_controller_walks(tmp_path, capsys):
+    r = load_robot("pa45-position")
+    wave = {"joints": ["left_shoulder_roll", "left_elbow"], "offset": np.array([1.2, -1.0]),
+            "amplitude": np.array([0.3, 0.4]), "frequency": 1.0}
+    w = run_walk(0.3, 6.0, robot=r, embedded_motion=True, posture_wave=wave)
+    assert not w.summary["fell"], w.summary["fall_reason"]
+    # the arm reached the wave: the elbow swings about −1 rad by about ±0.4 rad after the ramp
+    m = mujoco.MjModel.from_xml_string(r.mjcf())
+    adr = m.jnt_qposadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "left_elbow")]
+    frames = _core.closed_loop_log_arrays(w.log)["qpos_frames"]  # (nq, frames), 30 fps
+    late = frames[adr, frames.shape[1] // 2:]
+    assert -1.5 < late.min() < -1.2 and -0.8 < late.max() < -0.5, (late.min(), late.max())
+    # the CLI's form, and its errors naming the option or the joint
+    assert main(["sim", "walk", "--robot", "pa45-position", "--embedded-motion", "--speed", "0.3", "--duration", "1",
+                 "--wave", "left_elbow=-1.0", "--out", str(tmp_path)]) == 2
+    assert "JOINT=OFFSET,AMPLITUDE" in capsys.readouterr().err
+    assert main(["sim", "stand", "--robot", "pa45-position", "--duration", "1", "--wave", "left_wing=0.1,0.1",
+                 "--out", str(tmp_path)]) == 2
+    assert "left_wing" in capsys.readouterr().err
+
+
 # ---- flexible transmissions (actuators.transmission: flexible) -----------------------------------------------
 
 def _flexible(flexible):

@@ -607,7 +607,8 @@ void validateController(const Ctx& ctx, const std::string& path, const BalanceCo
              {"PushRecoveryConfig.", "push_recovery."},
              {"FootTiltConfig.", "foot_tilt."},
              {"AdmittanceConfig.", "admittance."},
-             {"EmbeddedMotionConfig.", "embedded_motion."}})
+             {"EmbeddedMotionConfig.", "embedded_motion."},
+             {"PostureWaveConfig.", "posture_wave."}})
       if (msg.rfind(cpp, 0) == 0) {
         msg = top + yaml + msg.substr(std::string(cpp).size());
         break;

@@ -68,14 +68,16 @@ def make_robot(desc, *, sensor_noise: bool = True, noise_scale: float = 1.0, lat
 
 def controller_config(desc, robot, config=None, *, momentum_coordination: bool = True,
                       angular_momentum_weight_scale: float = 1.0, strategy: str | None = None,
-                      embedded_motion: bool = False):
+                      embedded_motion: bool = False, posture_wave: dict | None = None):
     """(BalanceControllerConfig, source text): the robot's defaults, a YAML path over them
     (poise.config.load_config) or a BalanceControllerConfig; momentum_coordination=False switches it off over
     whatever the config says. angular_momentum_weight_scale: factor on the WBC's angular-momentum task weight,
     the one it runs with either way (wbc.w_angular_momentum, and momentum.wbc_angular_momentum_weight while
     momentum coordination is on); 0 switches the task off. strategy: a push-recovery strategy's modes armed
     over it (poise.sim.strategy). embedded_motion: the kinematic controller with the embedded-motion CoM
-    Jacobian instead of the torque WBC (embedded_motion.enabled; a robot with position drives)."""
+    Jacobian instead of the torque WBC (embedded_motion.enabled; a robot with position drives). posture_wave:
+    {"joints": [...], "offset": [...], "amplitude": [...], "frequency": Hz, ...} over the config's posture_wave
+    (PostureWaveConfig: an arm's greeting wave)."""
     config_source = f"{desc.name} defaults"
     if config is None:
         cfg = desc.balance_controller_config(robot.actuator_names)
@@ -106,6 +108,17 @@ def controller_config(desc, robot, config=None, *, momentum_coordination: bool =
         em = cfg.embedded_motion
         em.enabled = True
         cfg.embedded_motion = em
+    if posture_wave:
+        pw = cfg.posture_wave
+        for key, value in posture_wave.items():
+            if key.startswith("_") or not hasattr(pw, key):
+                raise ValueError(f"posture_wave.{key}: unknown field")
+            setattr(pw, key, value)
+        try:
+            pw.validate()
+        except ValueError as exc:
+            raise ValueError(str(exc).replace("PostureWaveConfig.", "posture_wave.")) from None
+        cfg.posture_wave = pw
     return cfg, config_source
 
 
@@ -128,14 +141,15 @@ def fall_criteria_text(fall) -> str:
 def run_stand(duration: float, pushes=(), *, robot="pa45", sensor_noise: bool = True, noise_scale: float = 1.0,
               latency_ticks: int = 0, seed: int = 1, config=None, momentum_coordination: bool = True,
               angular_momentum_weight_scale: float = 1.0, strategy: str | None = None,
-              embedded_motion: bool = False) -> StandResult:
+              embedded_motion: bool = False, posture_wave: dict | None = None) -> StandResult:
     """robot: a built-in name, a robot.yaml path or a poise.robots.Robot.
     noise_scale: factor on the sensor noise (make_robot); latency_ticks: sensor-to-command latency [ticks].
     config: None (the robot's defaults), a YAML path (poise.config.load_config) or a BalanceControllerConfig.
     momentum_coordination=False switches it off over whatever the config says (the comparison baseline);
     angular_momentum_weight_scale: factor on the WBC's angular-momentum task weight (controller_config).
     strategy: "ankle" | "hip" | "tilt" | "auto" (poise.sim.strategy) over the config; None: the config's own.
-    embedded_motion: the kinematic controller instead of the torque WBC (controller_config)."""
+    embedded_motion: the kinematic controller instead of the torque WBC; posture_wave: a joint motion over the
+    posture references (controller_config)."""
     if not duration > 0:
         raise ValueError(f"duration = {duration}: expected > 0 s")
     desc = load_robot(robot)
@@ -144,7 +158,8 @@ def run_stand(duration: float, pushes=(), *, robot="pa45", sensor_noise: bool = 
     model = desc.control_model()
     cfg, config_source = controller_config(desc, robot, config, momentum_coordination=momentum_coordination,
                                            angular_momentum_weight_scale=angular_momentum_weight_scale,
-                                           strategy=strategy, embedded_motion=embedded_motion)
+                                           strategy=strategy, embedded_motion=embedded_motion,
+                                           posture_wave=posture_wave)
     controller = _core.BalanceController(model, cfg)
     fall = desc.fall_criteria()
     sim = desc.closed_loop(robot, controller)

@@ -204,14 +204,14 @@ def run_walk(speed: float, duration: float, *, robot="pa45", lateral: float = 0.
              min_touchdown_fraction: float = 1.0, zmp_compensation: float = 0.0,
              compensation_cutoff: float | None = None, compensation_max_acceleration: float | None = None,
              command_acceleration: float | None = None, command_changes=(), embedded_motion: bool = False,
-             **walking) -> WalkResult:
+             posture_wave: dict | None = None, **walking) -> WalkResult:
     """Walk `robot` (a built-in name, a robot.yaml path or a poise.robots.Robot) at (speed, lateral) [m/s] and
     yaw_rate [rad/s] for `duration` simulated seconds (start command at `start_at`, optional stop command at
     `stop_at`). Keyword arguments named as WalkingParameters fields (single_support, com_lowering, arm_swing, …;
     None: the robot's) override the robot's walking parameters. command_changes: (time [s], WalkCommand) pairs,
     each set at that time. noise_scale, latency_ticks: the sensor model's (poise.sim.stand.make_robot);
-    config, momentum_coordination, angular_momentum_weight_scale, embedded_motion: the controller's
-    (poise.sim.stand.controller_config). See the module docstring for the figures."""
+    config, momentum_coordination, angular_momentum_weight_scale, embedded_motion, posture_wave: the
+    controller's (poise.sim.stand.controller_config). See the module docstring for the figures."""
     for name, v in (("speed", speed), ("lateral", lateral), ("yaw_rate", yaw_rate)):
         if not math.isfinite(v):
             raise ValueError(f"{name} = {v}: expected a finite number")
@@ -232,7 +232,7 @@ def run_walk(speed: float, duration: float, *, robot="pa45", lateral: float = 0.
                              seed=seed)
     cfg, config_source = controller_config(desc, robot, config, momentum_coordination=momentum_coordination,
                                            angular_momentum_weight_scale=angular_momentum_weight_scale,
-                                           embedded_motion=embedded_motion)
+                                           embedded_motion=embedded_motion, posture_wave=posture_wave)
     wcfg = walking_reference_config(desc, cfg, params, min_touchdown_fraction=min_touchdown_fraction,
                                     zmp_compensation=zmp_compensation, compensation_cutoff=compensation_cutoff,
                                     compensation_max_acceleration=compensation_max_acceleration)

@@ -29,3 +29,7 @@ poise_add_test(admittance_torque_tracking_test admittance_torque_tracking_test.c
 poise_add_test(embedded_motion_test embedded_motion_test.cpp poise_balance)
 add_dependencies(embedded_motion_test pa45_urdf)
 target_compile_definitions(embedded_motion_test PRIVATE POISE_PA45_URDF="${_pa45_urdf}")
+
+poise_add_test(posture_wave_test posture_wave_test.cpp poise_balance)
+add_dependencies(posture_wave_test pa45_urdf)
+target_compile_definitions(posture_wave_test PRIVATE POISE_PA45_URDF="${_pa45_urdf}")

@@ -48,6 +48,10 @@ struct Perturb {
     for (int i = 0; i < 9; ++i) set(x.data()[i]);
   }
   void set(std::vector<std::string>& x) { x = {"a_" + std::to_string(++k), "b_" + std::to_string(++k)}; }
+  void set(VecX& x) {
+    x.resize(2);
+    for (Eigen::Index i = 0; i < 2; ++i) set(x[i]);
+  }
   template <class T, std::size_t N>
   void set(std::array<T, N>& x) {
     for (auto& e : x) all(e);

@@ -58,6 +58,7 @@ void BalanceControllerConfig::validate() const {
   foot_tilt.validate();
   admittance.validate();
   embedded_motion.validate();
+  posture_wave.validate();
   requireConfig(!embedded_motion.enabled || drive == ActuatorDrive::kPosition, "BalanceControllerConfig",
                 "embedded_motion.enabled", "true",
                 "false on a robot with torque drives (the kinematic controller commands position servos: "
@@ -83,7 +84,8 @@ BalanceController::BalanceController(const RobotModel& model, const BalanceContr
       standing_(config.push_recovery, FootTiltRecovery(config.foot_tilt, config.wbc.sole, config.wbc.cop_margin, model.mass(),
                                                         config.ekf.gravity),
                 config.hold_double_support),
-      torso_frame_id_(model.frameId(config.wbc.torso_frame)) {
+      torso_frame_id_(model.frameId(config.wbc.torso_frame)),
+      posture_wave_(model, config.posture_wave) {
   const int nj = model.numJoints();
   for (int k = 0; k < 2; ++k) {
     ankle_roll_[k] = model.jointIndex(config_.wbc.ankles[k].roll_joint);
@@ -160,6 +162,7 @@ BalanceController::BalanceController(const RobotModel& model, const BalanceContr
   telemetry_.v = v_;
   ref_.q_posture = VecX::Zero(nj);
   ref_.v_posture = VecX::Zero(nj);
+  posture_wave_applied_.setZero(nj);
   telemetry_.momentum = momentum_.state();
   for (auto& J : J_a_) J.setIdentity();
 }
@@ -240,6 +243,8 @@ bool BalanceController::activate(const SensorFrame& frame) {
   }
   l_dot_com_wbc_.setZero();
   com_excitation_applied_ = {Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
+  posture_wave_applied_.setZero();
+  ticks_active_ = 0;
   active_ = true;
   return true;
 }
@@ -410,6 +415,7 @@ void BalanceController::references(const SensorFrame& frame) {
   ref_.p_com -= com_excitation_applied_[0];
   ref_.v_com -= com_excitation_applied_[1];
   ref_.a_com -= com_excitation_applied_[2];
+  if (ref_.q_posture.size() == posture_wave_applied_.size()) ref_.q_posture -= posture_wave_applied_;
   if (source_)
     source_->update(ctx, ref_);
   else
@@ -418,6 +424,12 @@ void BalanceController::references(const SensorFrame& frame) {
   ref_.v_com += com_excitation_[1];
   ref_.a_com += com_excitation_[2];
   com_excitation_applied_ = com_excitation_;
+  if (!posture_wave_.empty() && ref_.q_posture.size() == posture_wave_applied_.size()) {
+    posture_wave_applied_.setZero();
+    posture_wave_.apply(static_cast<double>(ticks_active_) * config_.dt, posture_wave_applied_, ref_.v_posture);
+    ref_.q_posture += posture_wave_applied_;
+  }
+  ++ticks_active_;
   telemetry_.push_recovery_level = standing_.pushRecovery().level();
   telemetry_.foot_tilt_edge = ref_.tilt_edge[0];
   for (int k = 0; k < 2; ++k) telemetry_.foot_tilt[k] = standing_.footTilt().tilt(k);

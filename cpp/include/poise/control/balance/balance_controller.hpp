@@ -26,6 +26,7 @@
 #include "poise/control/actuation/admittance_torque_tracking.hpp"
 #include "poise/control/balance/balance_indicators.hpp"
 #include "poise/control/balance/foot_tilt_recovery.hpp"
+#include "poise/control/balance/posture_wave.hpp"
 #include "poise/control/balance/push_recovery.hpp"
 #include "poise/control/balance/standing_reference.hpp"
 #include "poise/control/balance/reference_source.hpp"
@@ -72,6 +73,8 @@ struct BalanceControllerConfig {
   AdmittanceConfig admittance;
   /// Position drives: the kinematic whole-body controller instead of the torque WBC (MAHRU-R §III).
   EmbeddedMotionConfig embedded_motion;
+  /// A joint motion over the posture references (an arm's greeting wave); none by default.
+  PostureWaveConfig posture_wave;
   double dt{0.001};                       ///< tick [s]
   /// Standing: the WBC keeps both feet in contact whatever the F/T detector
   /// says (its flags still drive the EKF's leg-kinematics updates). false: the
@@ -97,6 +100,8 @@ struct BalanceControllerConfig {
       "position drives: torque through the servo's reference (AdmittanceConfig)");
     v("embedded_motion", &C::embedded_motion, field::any(), "",
       "position drives: the kinematic controller with the embedded-motion CoM Jacobian (EmbeddedMotionConfig)");
+    v("posture_wave", &C::posture_wave, field::any(), "",
+      "a joint motion over the posture references, e.g. an arm's greeting wave (PostureWaveConfig)");
     v("dt", &C::dt, field::inOpenLow(0.0, 0.01, "in (0, 0.01] s"), "s", "tick");
     v("hold_double_support", &C::hold_double_support, field::any(), "",
       "standing: the WBC keeps both feet in contact whatever the F/T detector says");
@@ -241,6 +246,9 @@ class BalanceController {
   VecX servo_theta_, servo_theta_dot_;  // position drives: the encoders when the last reference was sent
   std::optional<AdmittanceTorqueTracking> admittance_;  // position drives only
   std::optional<EmbeddedMotionController> kinematic_;   // embedded_motion.enabled only
+  PostureWave posture_wave_;
+  VecX posture_wave_applied_;  // the wave's offset in ref_.q_posture now [rad]
+  long ticks_active_{0};       // ticks since activate()
   std::array<std::array<int, 2>, 2> ankle_actuator_{{{{-1, -1}}, {{-1, -1}}}};  // [side][roll/crank a, pitch/crank b]
   WbcReferences ref_;
   ReferenceSource* source_{nullptr};
