@@ -19,6 +19,13 @@ between; SCHED_FIFO where permitted), beside the back-to-back figure measured in
 the same call (hot_*, ratio_*): what waiting between ticks costs the tick when
 nothing else differs (its working set is no longer in the caches).
 
+embedded_motion.tick — the whole BalanceController tick of pa45-position (position servos) standing in
+MuJoCo with the kinematic controller (controller.embedded_motion: the CoM Jacobian with embedded motion),
+beside the same robot's tick with the torque WBC through the admittance, measured in the same call on the
+same stand (ratio_*), each with its last stage's median (embedded_motion_stage_*, wbc_stage_*). The
+estimator, dynamics update and indicators are the same code on both sides; what differs is the last stage
+(the 6 × n damped solve of the embedded-motion Jacobian, against the WBC's QP and the admittance).
+
 wbc.tick_talos, controller.tick_talos — the same for PAL's TALOS (example-robot-data, through `poise robot
 init`, serial ankles), the largest test robot.
 """
@@ -92,13 +99,14 @@ def _wbc_tick(robot: str = "pa45") -> dict:
     return out
 
 
-def _stand(desc):
-    """(closed loop, its log, the controller's dt) of a noise-free stand of `desc` in MuJoCo."""
+def _stand(desc, embedded_motion: bool = False):
+    """(closed loop, its log, the controller's dt) of a noise-free stand of `desc` in MuJoCo (embedded_motion:
+    the kinematic controller instead of the WBC)."""
     import poise
-    from poise.sim.stand import make_robot
+    from poise.sim.stand import controller_config, make_robot
 
     sim_robot, _ = make_robot(desc, sensor_noise=False)
-    config = desc.balance_controller_config(sim_robot.actuator_names)
+    config, _ = controller_config(desc, sim_robot, embedded_motion=embedded_motion)
     controller = poise.BalanceController(desc.control_model(), config)
     return desc.closed_loop(sim_robot, controller), poise.ClosedLoopLog(), float(config.dt)
 
@@ -113,6 +121,27 @@ def _controller_tick(robot: str = "pa45") -> dict:
     out.update({"robot": desc.name, "mass_kg": round(desc.mass, 2), "nv": desc.control_model().nv,
                 "fell": bool(summary.fell), "closed_loop_realtime_factor": round(summary.realtime_factor, 2),
                 "goal_median_us": 100.0})
+    return out
+
+
+def _embedded_motion_tick(robot: str = "pa45-position") -> dict:
+    """BalanceController.update with the embedded-motion controller against the WBC + admittance, same robot,
+    same 2 s noise-free stand, one call."""
+    import poise
+
+    desc = _robot(robot)
+    out = {"robot": desc.name}
+    for key, embedded in (("embedded_motion", True), ("wbc", False)):
+        sim, log, _ = _stand(desc, embedded_motion=embedded)
+        summary = sim.run(2.0, [], log)
+        a = poise._core.closed_loop_log_arrays(log)
+        tick = timing.summarize_us(a["tick_us"])
+        out.update({f"{key}_median_us": tick["median_us"], f"{key}_p99_us": tick["p99_us"],
+                    f"{key}_stage_median_us": round(float(np.median(a["stage_us_wbc"])), 4),
+                    f"{key}_fell": bool(summary.fell)})
+    out["n"] = tick["n"]
+    out["ratio_median"] = round(out["embedded_motion_median_us"] / out["wbc_median_us"], 3)
+    out["ratio_p99"] = round(out["embedded_motion_p99_us"] / out["wbc_p99_us"], 3)
     return out
 
 
@@ -147,4 +176,5 @@ def _controller_tick_paced(robot: str = "pa45") -> dict:
 
 
 FIGURES = {"wbc.tick": _wbc_tick, "controller.tick": _controller_tick, "controller.tick_paced": _controller_tick_paced,
+           "embedded_motion.tick": _embedded_motion_tick,
            "wbc.tick_talos": lambda: _wbc_tick("talos"), "controller.tick_talos": lambda: _controller_tick("talos")}
