@@ -5212,6 +5212,38 @@ class WalkingReferenceConfig:
     def z_com(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def zmp_model_a_lateral(self) -> float:
+        """
+        the ZMP model's a across it; range [1e-06, 3]
+        """
+    @zmp_model_a_lateral.setter
+    def zmp_model_a_lateral(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def zmp_model_a_sagittal(self) -> float:
+        """
+        the ZMP model's a along the heading (feedforward ZMP compensator); range [1e-06, 3]
+        """
+    @zmp_model_a_sagittal.setter
+    def zmp_model_a_sagittal(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def zmp_model_b_lateral(self) -> float:
+        """
+        the ZMP model's b across it (0: no compensation) [s²]; range [0, 1]
+        """
+    @zmp_model_b_lateral.setter
+    def zmp_model_b_lateral(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def zmp_model_b_sagittal(self) -> float:
+        """
+        the ZMP model's b along the heading (0: no compensation) [s²]; range [0, 1]
+        """
+    @zmp_model_b_sagittal.setter
+    def zmp_model_b_sagittal(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def zmp_offset_sole(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
         """
         a foot's ZMP point (the MPC footstep) in its sole frame, each in [-0.5, 0.5] [m]

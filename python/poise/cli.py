@@ -292,7 +292,7 @@ def _sim_walk(args) -> int:
                                config=args.config, momentum_coordination=not args.no_momentum_coordination,
                                mpc_period=args.mpc_period, stop_at=args.stop_at,
                                state_feedback=args.state_feedback, liftoff_feedback=args.liftoff_feedback,
-                               zmp_compensation=args.zmp_compensation,
+                               zmp_compensation=args.zmp_compensation, zmp_model=_zmp_model(args.zmp_model),
                                command_acceleration=args.command_acceleration,
                                max_step_length=args.max_step_length, single_support=args.single_support,
                                double_support=args.double_support, arm_swing=args.arm_swing,
@@ -304,6 +304,21 @@ def _sim_walk(args) -> int:
         print(f"poise sim walk: {exc}", file=sys.stderr)
         return 2
     return _write_closed_loop_outputs(walk.write_outputs, result, args, "sim walk")
+
+
+def _zmp_model(text: str | None) -> tuple | None:
+    """--zmp-model "A_X,B_X,A_Y,B_Y" → WalkingParameters.zmp_model; None without the option."""
+    if text is None:
+        return None
+    try:
+        values = tuple(float(x) for x in text.split(","))
+    except ValueError:
+        values = ()
+    if len(values) != 4 or not all(math.isfinite(x) for x in values) or not (
+            0.0 < values[0] <= 3.0 and 0.0 < values[2] <= 3.0 and 0.0 <= values[1] <= 1.0 and 0.0 <= values[3] <= 1.0):
+        raise ValueError(f"--zmp-model {text!r}: expected A_X,B_X,A_Y,B_Y with each a in (0, 3] and each b in [0, 1] s², "
+                         f"e.g. 1.068,0.0759,1.028,0.0821")
+    return values
 
 
 def _parse_seeds(text: str) -> list:
@@ -810,6 +825,10 @@ def build_parser() -> argparse.ArgumentParser:
     wk.add_argument("--zmp-compensation", type=float, default=0.0,
                     help="multi-body ZMP compensation gain in [0, 1]: the CoM reference follows the WBC's "
                          "L̇/(m h) above 0.2 Hz (default 0; 1 lowers the CoM std but raises the ZMP error: docs, concepts/walking)")
+    wk.add_argument("--zmp-model", default=None, metavar="A_X,B_X,A_Y,B_Y",
+                    help="the feedforward ZMP compensator's average ZMP model ZMP = a x − b ẍ along and across the "
+                         "heading (b [s²]; `poise sim zmp-model` identifies it; B = 0 leaves an axis on the LIPM; "
+                         "default: the robot's walking.zmp_model, off)")
     wk.add_argument("--arm-swing", type=float, default=None,
                     help="shoulder-pitch swing against the legs [rad per m of foot lead] (default: the robot's "
                          "walking.arm_swing; 0: arms held)")

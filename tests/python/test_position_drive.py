@@ -255,3 +255,18 @@ def test_zmp_model_cli_checks_its_arguments(tmp_path, capsys):
     assert main(["sim", "zmp-model", "--frequency", "1.0", "--out", str(tmp_path)]) == 2
     assert "at least two" in capsys.readouterr().err
     assert main(["sim", "zmp-model", "--amplitude", "0.5", "--out", str(tmp_path)]) == 2
+
+
+def test_the_feedforward_zmp_compensator_moves_the_com_reference_by_its_model(tmp_path, capsys):
+    off = run_walk(0.48, 4.0, robot="pa45-flexible", sensor_noise=False)
+    on = run_walk(0.48, 4.0, robot="pa45-flexible", sensor_noise=False, zmp_model=(1.068, 0.0759, 1.028, 0.0821))
+    assert not off.summary["fell"] and not on.summary["fell"]
+    a = _core.closed_loop_log_arrays(off.log)
+    b = _core.closed_loop_log_arrays(on.log)
+    d = np.abs(np.asarray(b["com_ref"]) - np.asarray(a["com_ref"]))
+    # the CoM reference differs by the effective pendulum's offset (millimetres), not more
+    assert 0.5e-3 < d.max() < 0.03, d.max()
+    # the robot file's walking.zmp_model and the CLI's --zmp-model; a bad one names the option
+    assert main(["sim", "walk", "--robot", "pa45-flexible", "--speed", "0.3", "--duration", "1",
+                 "--zmp-model", "1.0,0.08", "--out", str(tmp_path)]) == 2
+    assert "--zmp-model" in capsys.readouterr().err

@@ -105,6 +105,9 @@ class WalkingParameters:
     late_descent_speed: float = 0.1       # [m/s] a late swing's descent
     late_descent_acceleration: float = 3.0  # [m/s²]
     max_late_descent: float = 0.04        # [m]
+    # the feedforward ZMP compensator's average ZMP model ZMP = a x − b ẍ (a_sagittal, b_sagittal [s²], a_lateral,
+    # b_lateral [s²]; `poise sim zmp-model` identifies it); b = 0 leaves that axis on the LIPM
+    zmp_model: tuple = (1.0, 0.0, 1.0, 0.0)
 
     @classmethod
     def names(cls) -> list:

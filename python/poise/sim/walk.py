@@ -167,6 +167,7 @@ def walking_reference_config(robot, cfg, params: WalkingParameters | None = None
     w.zmp_offset_sole = np.array([q.com_forward, 0.0])
     w.ft_sensor_height = robot.ft_sensor_height
     w.angular_momentum_compensation = zmp_compensation
+    (w.zmp_model_a_sagittal, w.zmp_model_b_sagittal, w.zmp_model_a_lateral, w.zmp_model_b_lateral) = p.zmp_model
     if compensation_cutoff is not None:
         w.compensation_cutoff_frequency = compensation_cutoff
     if compensation_max_acceleration is not None:

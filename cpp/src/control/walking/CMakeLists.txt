@@ -6,7 +6,8 @@
 add_library(poise_walking STATIC
   mpc_scheduler.cpp
   plan_mailbox.cpp
-  walking_reference.cpp)
+  walking_reference.cpp
+  zmp_model_feedforward.cpp)
 target_include_directories(poise_walking PUBLIC ${PROJECT_SOURCE_DIR}/cpp/include)
 # poise_wbc: WbcReferences (whole_body_qp.hpp, whose model header names Pinocchio types)
 target_link_libraries(poise_walking PUBLIC Eigen3::Eigen poise_planning poise_wbc)

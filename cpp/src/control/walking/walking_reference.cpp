@@ -279,6 +279,35 @@ void WalkingReference::compensateAngularMomentum(const ReferenceContext& ctx, do
   comp_p_ += dt * comp_v_;
 }
 
+void WalkingReference::compensateZmpModel(const LipmPlan& plan, double age, const Vec2& c, const Vec2& v, const Vec2& a,
+                                          const Vec2& p) noexcept {
+  const ZmpModel model{config_.zmp_model_a_sagittal, config_.zmp_model_a_lateral, config_.zmp_model_b_sagittal,
+                       config_.zmp_model_b_lateral};
+  if (!model.enabled()) return;
+  // a new segment when the plan's ZMP moves (a switch; also the first plan of a walk)
+  if (!segment_valid_ || (p - segment_zmp_).norm() > 1e-6) {
+    segment_valid_ = true;
+    segment_zmp_ = p;
+    segment_start_ = c;
+    segment_t0_ = t_;
+  }
+  // the segment's end in this plan: row 0 after τ, row k + 1 at the end of step k + 1
+  const int n = static_cast<int>(plan.footsteps_world.rows());
+  if (n == 0 || plan.com_position_world.rows() < n + 1) return;
+  double t_end = plan.time_remaining;
+  int row = 0;
+  if (age >= plan.time_remaining && plan.step_duration > 0.0) {
+    const int k = std::min(n - 1, static_cast<int>((age - plan.time_remaining) / plan.step_duration));
+    row = k + 1;
+    t_end = plan.time_remaining + (k + 1) * plan.step_duration;
+  }
+  const double elapsed = t_ - segment_t0_;
+  const double duration = elapsed + std::max(0.0, t_end - age);
+  const Vec2 c_end = plan.com_position_world.row(row).transpose();
+  zmpModelCompensation(model, meanFootYaw(), p, segment_start_, c_end, elapsed, duration, c, v, a, zmp_ff_p_, zmp_ff_v_,
+                       zmp_ff_a_);
+}
+
 void WalkingReference::swingArms(WbcReferences& ref) const noexcept {
   const SwingSample& l = gait_.feet[0].reference;
   const SwingSample& r = gait_.feet[1].reference;
@@ -354,6 +383,10 @@ void WalkingReference::update(const ReferenceContext& ctx, WbcReferences& ref) n
 
   // CoM (x, y) from the plan, the gait initiation or the stop; z held
   Vec2 c = c_stand_, v = Vec2::Zero(), a = Vec2::Zero(), p = c_stand_;
+  zmp_ff_p_.setZero();
+  zmp_ff_v_.setZero();
+  zmp_ff_a_.setZero();
+  if (source_ != ComSource::kPlan) segment_valid_ = false;
   telemetry_.plan_age = 0.0;
   switch (source_) {
     case ComSource::kPlan: {
@@ -362,6 +395,7 @@ void WalkingReference::update(const ReferenceContext& ctx, WbcReferences& ref) n
       msg.plan.sample(age, c, v, p);
       a = omega_ * omega_ * (c - p);
       telemetry_.plan_age = age;
+      compensateZmpModel(msg.plan, age, c, v, a, p);
       break;
     }
     case ComSource::kStart:
@@ -415,9 +449,9 @@ void WalkingReference::update(const ReferenceContext& ctx, WbcReferences& ref) n
   // 4. what the next MPC solve starts from (the LIPM reference, without the
   // angular-momentum compensation's wiggle)
   writeRequest(ctx, ref);
-  ref.p_com.head<2>() += comp_p_;
-  ref.v_com.head<2>() += comp_v_;
-  ref.a_com.head<2>() += comp_a_;
+  ref.p_com.head<2>() += comp_p_ + zmp_ff_p_;
+  ref.v_com.head<2>() += comp_v_ + zmp_ff_v_;
+  ref.a_com.head<2>() += comp_a_ + zmp_ff_a_;
   telemetry_.phase = gait_.phase;
   telemetry_.step_index = gait_.step_index;
   telemetry_.touchdown_overdue = gait_.touchdown_overdue;

@@ -60,6 +60,7 @@
 #include "poise/common/fields.hpp"
 #include "poise/control/balance/reference_source.hpp"
 #include "poise/control/walking/plan_mailbox.hpp"
+#include "poise/control/walking/zmp_model_feedforward.hpp"
 #include "poise/planning/gait_scheduler.hpp"
 #include "poise/planning/swing_trajectory.hpp"
 #include "poise/planning/walk_command.hpp"
@@ -113,6 +114,13 @@ struct WalkingReferenceConfig {
   /// [m/s²], (0, 20]: the swing leg needs a few m/s², a push's hip strategy
   /// far more, and following that would undo it.
   double compensation_max_acceleration{2.0};
+  /// The feedforward ZMP compensator (MAHRU-R §IV-B, zmp_model_feedforward.hpp): the
+  /// average ZMP model ZMP = a x − b ẍ of a flexible robot (`poise sim zmp-model`), per
+  /// axis of the feet's heading; while a plan drives the CoM, each of its segments between
+  /// ZMP switches follows the effective pendulum λ = √(a/b) instead of the LIPM's, so
+  /// that the model's ZMP is the plan's. b = 0: off on that axis (the default).
+  double zmp_model_a_sagittal{1.0}, zmp_model_a_lateral{1.0};  ///< [-], (0, 3]
+  double zmp_model_b_sagittal{0.0}, zmp_model_b_lateral{0.0};  ///< [s²], [0, 1]
   /// The CoM is lowered by this while walking [m], [0, 0.2] (a quintic over the
   /// start's weight shift, back over the stop): a leg stretched at standing
   /// (hip–ankle near the knee guard's λL) cannot reach a footstep ahead or
@@ -193,6 +201,13 @@ struct WalkingReferenceConfig {
       "multi-body ZMP compensation gain (0: off)");
     v("compensation_cutoff_frequency", &C::compensation_cutoff_frequency, in(0.05, 5.0, "in [0.05, 5] Hz"), "Hz",
       "cut-off of the compensation's band-pass");
+    v("zmp_model_a_sagittal", &C::zmp_model_a_sagittal, in(1e-6, 3.0, "in (0, 3]"), "",
+      "the ZMP model's a along the heading (feedforward ZMP compensator)");
+    v("zmp_model_a_lateral", &C::zmp_model_a_lateral, in(1e-6, 3.0, "in (0, 3]"), "", "the ZMP model's a across it");
+    v("zmp_model_b_sagittal", &C::zmp_model_b_sagittal, in(0.0, 1.0, "in [0, 1] s²"), "s²",
+      "the ZMP model's b along the heading (0: no compensation)");
+    v("zmp_model_b_lateral", &C::zmp_model_b_lateral, in(0.0, 1.0, "in [0, 1] s²"), "s²",
+      "the ZMP model's b across it (0: no compensation)");
     v("compensation_max_acceleration", &C::compensation_max_acceleration, in(1e-6, 20.0, "in (0, 20] m/s²"), "m/s²",
       "the compensation's input is clipped to this per axis");
     v("walking_com_lowering", &C::walking_com_lowering, in(0.0, 0.2, "in [0, 0.2] m"), "m",
@@ -339,6 +354,13 @@ class WalkingReference final : public ReferenceSource {
   // multi-body ZMP compensation (x, y): high-pass state and the CoM offset [m, m/s, m/s²]
   Vec2 comp_in_prev_{Vec2::Zero()}, comp_hp_{Vec2::Zero()};
   Vec2 comp_p_{Vec2::Zero()}, comp_v_{Vec2::Zero()}, comp_a_{Vec2::Zero()};
+  // the feedforward ZMP compensator: the plan's current segment and its offset on the reference
+  void compensateZmpModel(const LipmPlan& plan, double age, const Vec2& c, const Vec2& v, const Vec2& a,
+                          const Vec2& p) noexcept;
+  bool segment_valid_{false};
+  Vec2 segment_zmp_{Vec2::Zero()}, segment_start_{Vec2::Zero()};
+  double segment_t0_{0.0};
+  Vec2 zmp_ff_p_{Vec2::Zero()}, zmp_ff_v_{Vec2::Zero()}, zmp_ff_a_{Vec2::Zero()};
   double yaw_start_{0.0};         // mean feet yaw at activate() [rad]
   Vec2 c_stand_{Vec2::Zero()};
   bool have_plan_{false};         // a plan for the current walk is in use
