@@ -230,12 +230,34 @@ def drives_section(tmp: pathlib.Path) -> list:
         z = json.loads((tmp / f"zm-{robot}" / "zmp_model.json").read_text())
         commands.append(f"poise sim zmp-model --robot {robot} --out out")
         zrows.append(f"| {robot} | {_f(z.get('a'), 3)} | {_f(z.get('b_s2'), 4)} s² | {_f(z['lipm']['b_s2'], 4)} s² |")
+    greeting = ["--wave", "left_shoulder_roll=1.2,0.3", "--wave", "left_elbow=-1.0,0.4"]
+    wrows = ["| robot | controller | arms | fell | speed | ZMP error max x / y | RMS x / y | tick median |",
+             "|---|---|---|---|---|---|---|---|"]
+    walks = [("pa45-position", "0.3", "WBC + admittance", [], "still"),
+             ("pa45-position", "0.3", "WBC + admittance", greeting, "greeting wave"),
+             ("pa45-position", "0.3", "embedded motion", ["--embedded-motion"], "still"),
+             ("pa45-position", "0.3", "embedded motion", ["--embedded-motion", *greeting], "greeting wave"),
+             ("pa45", "0.48", "WBC", [], "swing"),
+             ("pa45-flexible", "0.48", "WBC", [], "swing"),
+             ("pa45-flexible", "0.48", "WBC + ZMP feed-forward", ["--zmp-model", "1.068,0.0759,1.028,0.0821"], "swing")]
+    for k, (robot, speed, name, extra, arms) in enumerate(walks):
+        args = ["sim", "walk", "--robot", robot, "--speed", speed, "--duration", "30", *extra, "--out", str(tmp / f"dw{k}")]
+        _run([sys.executable, "-m", "poise.cli", *args], "poise " + " ".join(args))
+        w = json.loads((tmp / f"dw{k}" / "summary.json").read_text())
+        commands.append("poise " + " ".join(args[:-1]) + " out")
+        wrows.append(f"| {robot} | {name} | {arms} | {_f(w['fell'])} | {_f(w['speed_mps'], 3)} m/s | "
+                     f"{_f(w['zmp_err_max_mm'])} mm | {_f(w['zmp_err_rms_mm'])} mm | {_f(w['tick_us']['median'])} µs |")
     return ["## Torque and position drives", "", "```bash", *commands, "```", "",
             "pa45-position standing, ±15 N·m added to both ankle pitches; the measured torque is the sole F/T's "
             "(Foot Tilting §IV, Fig. 6). eq9.yaml is `admittance: {feedforward: false}`. Sensor noise on (seed 1).",
             "", *rows, "",
             "The average ZMP model ZMP = a x_cr − b ẍ_cr (MAHRU-R §IV-B), identified standing from 1 cm sinusoidal "
-            "CoM excitation at 0.2–1.2 Hz, axis x.", "", *zrows, ""]
+            "CoM excitation at 0.2–1.2 Hz, axis x.", "", *zrows, "",
+            "Walking 30 s on each robot's defaults (the ZMP error over single support, F/T against the plan): "
+            "pa45-position with the torque WBC through the admittance and with the kinematic controller "
+            "(`--embedded-motion`, the CoM Jacobian with embedded motion), the left arm still or waving (pa45's "
+            "greeting); pa45-flexible with and without the feedforward ZMP compensator (its model from "
+            "`poise sim zmp-model`, axes x and y, seeds 1–2), beside the rigid pa45.", "", *wrows, ""]
 
 
 #: the momentum-coordination study (issue 26): its sweep specs in the page's order, each with the parameters its
