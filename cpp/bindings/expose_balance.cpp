@@ -139,7 +139,10 @@ void expose_balance(py::module_& m) {
       .def_readwrite("servo_kd", &BalanceControllerConfig::servo_kd,
                      "drive = position: each actuator's servo damping [N·m·s/rad] (from the robot)")
       .def_readwrite("ft_sensor_height", &BalanceControllerConfig::ft_sensor_height,
-                     "the F/T sensor's origin above its sole frame [m] (from the robot)");
+                     "the F/T sensor's origin above its sole frame [m] (from the robot)")
+      .def_readwrite("transmission_stiffness", &BalanceControllerConfig::transmission_stiffness,
+                     "flexible transmissions: each actuator's spring [N·m/rad], 0 rigid; empty: all rigid (from "
+                     "the robot)");
   defFields(controller);
   controller.def("validate", &BalanceControllerConfig::validate);
 

@@ -2891,6 +2891,14 @@ class BalanceControllerConfig:
     def torso_attitude(self, arg0: TorsoAttitudeConfig) -> None:
         ...
     @property
+    def transmission_stiffness(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        flexible transmissions: each actuator's spring [N·m/rad], 0 rigid; empty: all rigid (from the robot)
+        """
+    @transmission_stiffness.setter
+    def transmission_stiffness(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> None:
+        ...
+    @property
     def wbc(self) -> WbcConfig:
         """
         the whole-body QP (WbcConfig)

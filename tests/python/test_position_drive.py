@@ -239,6 +239,24 @@ def test_pa45_flexible_stands_and_walks():
     assert not w["fell"], w["fall_reason"]
 
 
+def test_the_controller_takes_the_springs_deflection_off_the_encoders():
+    r = load_robot("pa45-flexible")
+    cfg = r.balance_controller_config()
+    assert np.allclose(cfg.transmission_stiffness, 10_000.0)  # the robot file's actuators.flexible.stiffness
+    assert len(load_robot("pa45").balance_controller_config().transmission_stiffness) == 0
+    # without it the link angles are the motors': the CoP wanders off the plan
+    rigid_view = r.balance_controller_config()
+    rigid_view.transmission_stiffness = np.zeros(len(rigid_view.actuator_names))
+    on = run_walk(0.48, 8.0, robot=r, seed=1).summary
+    off = run_walk(0.48, 8.0, robot=r, seed=1, config=rigid_view).summary
+    assert not on["fell"] and not off["fell"]
+    assert on["zmp_err_max_mm"][1] < 0.5 * off["zmp_err_max_mm"][1], (on["zmp_err_max_mm"], off["zmp_err_max_mm"])
+    bad = r.balance_controller_config()
+    bad.transmission_stiffness = np.ones(3)
+    with pytest.raises(ValueError, match="transmission_stiffness has 3 values"):
+        bad.validate()
+
+
 # ---- the average ZMP model (MAHRU-R §IV-B), identified standing -----------------------------------------------
 
 def test_the_average_zmp_model_of_the_rigid_robot_is_the_lipms():

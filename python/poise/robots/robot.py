@@ -378,6 +378,10 @@ class Robot:
         c.drive = self.drive
         if self.spec.servo is not None:
             c.servo_kp, c.servo_kd = self.servo_gains(c.actuator_names)
+        if self.spec.flexible is not None:  # the springs' deflection comes off the encoders' angles
+            from .robot_file import actuator_value
+            k = self.spec.flexible["stiffness"]
+            c.transmission_stiffness = np.array([actuator_value(k, a) or 0.0 for a in c.actuator_names], dtype=float)
         try:  # the C++ reader (the one poise_rt uses); its messages name the file and controller.<field>
             c = read_mapping(c, self.spec.controller, str(self.path), path="controller", validate=False)
         except ConfigError as exc:

@@ -65,6 +65,9 @@ void BalanceControllerConfig::validate() const {
                 "actuators.drive: position)");
   requireConfig(ft_sensor_height >= 0.0 && ft_sensor_height <= 0.2, "BalanceControllerConfig", "ft_sensor_height",
                 ft_sensor_height, "in [0, 0.2] m");
+  if (transmission_stiffness.size() > 0)
+    requirePerName("BalanceControllerConfig", "transmission_stiffness", transmission_stiffness, actuator_names, false,
+                   "N·m/rad");
   if (drive == ActuatorDrive::kPosition) {  // with drive = position
     requirePerName("BalanceControllerConfig", "servo_kp", servo_kp, actuator_names, true, "N·m/rad");
     requirePerName("BalanceControllerConfig", "servo_kd", servo_kd, actuator_names, false, "N·m·s/rad");
@@ -145,6 +148,7 @@ BalanceController::BalanceController(const RobotModel& model, const BalanceContr
     }
   }
   excitation_.setZero(numActuators());
+  deflection_.setZero(numActuators());
   servo_theta_.setZero(numActuators());
   servo_theta_dot_.setZero(numActuators());
   telemetry_.actuator_torque_desired.setZero(numActuators());
@@ -170,16 +174,19 @@ BalanceController::BalanceController(const RobotModel& model, const BalanceContr
 bool BalanceController::jointsFromEncoders(const SensorFrame& frame) {
   if (frame.encoder_position.size() != numActuators() || frame.encoder_velocity.size() != numActuators()) return false;
   if (!frame.encoder_position.allFinite() || !frame.encoder_velocity.allFinite()) return false;
+  // the link side of a flexible transmission: the encoder minus the spring's deflection (zero when rigid)
   for (int i = 0; i < numActuators(); ++i) {
     if (slots_[i].role == Role::kJoint) {
-      q_joints_[slots_[i].joint] = frame.encoder_position[i];
+      q_joints_[slots_[i].joint] = frame.encoder_position[i] - deflection_[i];
       v_joints_[slots_[i].joint] = frame.encoder_velocity[i];
     }
   }
   for (int k = 0; k < 2; ++k) {
     if (!ankle_[k]) continue;  // serial: its joints were read above
-    const Vec2 theta(frame.encoder_position[crank_a_actuator_[k]], frame.encoder_position[crank_b_actuator_[k]]);
-    const Vec2 theta_dot(frame.encoder_velocity[crank_a_actuator_[k]], frame.encoder_velocity[crank_b_actuator_[k]]);
+    const int a = crank_a_actuator_[k], b = crank_b_actuator_[k];
+    const Vec2 theta(frame.encoder_position[a] - deflection_[a], frame.encoder_position[b] - deflection_[b]);
+    // the encoders' rates as the links' (the deflection's rate, differenced from the command, is its noise)
+    const Vec2 theta_dot(frame.encoder_velocity[a], frame.encoder_velocity[b]);
     Vec2 q_ankle;
     const AnkleStatus fk = ankle_[k]->forward(theta, q_ankle);
     if (fk != AnkleStatus::kOk && fk != AnkleStatus::kOutOfRange) return false;
@@ -271,6 +278,15 @@ void BalanceController::referenceContext(const SensorFrame& frame, ReferenceCont
   ctx.previous.capture_point = telemetry_.indicators.capture_point;
 }
 
+void BalanceController::rememberDeflection(const ActuatorCommand& cmd) {
+  const VecX& k = config_.transmission_stiffness;
+  if (k.size() != numActuators()) return;
+  for (int i = 0; i < numActuators(); ++i) {
+    const double t = config_.drive == ActuatorDrive::kPosition ? telemetry_.actuator_torque_desired[i] : cmd.torque[i];
+    deflection_[i] = k[i] > 0.0 && std::isfinite(t) ? t / k[i] : 0.0;
+  }
+}
+
 void BalanceController::dampingCommand(const SensorFrame& frame, ActuatorCommand& cmd) {
   if (admittance_) {  // a position servo cannot damp: it holds where it is, and the admittance starts over
     for (int i = 0; i < numActuators(); ++i) {
@@ -283,6 +299,7 @@ void BalanceController::dampingCommand(const SensorFrame& frame, ActuatorCommand
     cmd.kp.setZero();
     cmd.kd.setZero();
     ++telemetry_.damping_ticks;
+    deflection_.setZero();  // a servo holding where it is: its torque is unknown
     return;
   }
   for (int i = 0; i < numActuators(); ++i) {
@@ -293,6 +310,7 @@ void BalanceController::dampingCommand(const SensorFrame& frame, ActuatorCommand
   cmd.kp.setZero();
   cmd.kd.setZero();
   ++telemetry_.damping_ticks;
+  rememberDeflection(cmd);
 }
 
 namespace {
@@ -333,6 +351,7 @@ ControllerStatus BalanceController::update(const SensorFrame& frame, ActuatorCom
     telemetry_.actuator_torque_desired = cmd.torque;
     if (admittance_) positionCommand(frame, cmd);
   }
+  rememberDeflection(cmd);
   const Clock::time_point t_wbc = Clock::now();
   const ControllerStatus status =
       ws == WbcStatus::kOk || ws == WbcStatus::kRelaxedLimits ? ControllerStatus::kOk : ControllerStatus::kWbcFallback;

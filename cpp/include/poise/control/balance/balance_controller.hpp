@@ -59,6 +59,10 @@ struct BalanceControllerConfig {
   /// The F/T sensor's origin above its sole frame [m] (from the robot): the ankle torque a position
   /// drive tracks is measured from the sensor's wrench.
   double ft_sensor_height{0.0};
+  /// Flexible transmissions (from the robot): each actuator's spring between the encoder (motor side) and
+  /// its link [N·m/rad], actuator order; 0 for a rigid one, empty for a rigid robot. The controller's link
+  /// angles are the encoders' minus the spring's deflection τ/k under the torque it last sent.
+  VecX transmission_stiffness;
   WbcConfig wbc;
   EkfConfig ekf;
   MomentumCoordinationConfig momentum;    ///< momentum.enabled = false: l̇_ref = −K_l·l only
@@ -244,6 +248,8 @@ class BalanceController {
   std::array<Vec3, 3> com_excitation_{{Vec3::Zero(), Vec3::Zero(), Vec3::Zero()}};  // p, v, a
   std::array<Vec3, 3> com_excitation_applied_{{Vec3::Zero(), Vec3::Zero(), Vec3::Zero()}};  // in ref_ now
   VecX servo_theta_, servo_theta_dot_;  // position drives: the encoders when the last reference was sent
+  VecX deflection_;           // flexible transmissions: τ/k of the last command [rad], actuator order
+  void rememberDeflection(const ActuatorCommand& cmd);  // the springs' deflection under the torque just sent
   std::optional<AdmittanceTorqueTracking> admittance_;  // position drives only
   std::optional<EmbeddedMotionController> kinematic_;   // embedded_motion.enabled only
   PostureWave posture_wave_;
