@@ -239,7 +239,7 @@ def drives_section(tmp: pathlib.Path) -> list:
              ("pa45-position", "0.3", "embedded motion", ["--embedded-motion", *greeting], "greeting wave"),
              ("pa45", "0.48", "WBC", [], "swing"),
              ("pa45-flexible", "0.48", "WBC", [], "swing"),
-             ("pa45-flexible", "0.48", "WBC + ZMP feed-forward", ["--zmp-model", "1.068,0.0759,1.028,0.0821"], "swing")]
+             ("pa45-flexible", "0.48", "WBC + ZMP feed-forward", ["--zmp-model", "1.037,0.0859,1.039,0.0853"], "swing")]
     for k, (robot, speed, name, extra, arms) in enumerate(walks):
         args = ["sim", "walk", "--robot", robot, "--speed", speed, "--duration", "30", *extra, "--out", str(tmp / f"dw{k}")]
         _run([sys.executable, "-m", "poise.cli", *args], "poise " + " ".join(args))
