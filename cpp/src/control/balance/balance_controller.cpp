@@ -512,12 +512,8 @@ bool BalanceController::setExcitation(const VecX& tau) {
 void BalanceController::measureAnkleTorque(const SensorFrame& frame, int side) {
   // The ground's wrench on the sole, moved from the sensor to the sole frame's origin and into world
   // axes; the ankle joints balance it (the sole plate's own inertia neglected): τ = −Jᵀ w on their columns.
-  const FootWrenchSample& ft = frame.foot[static_cast<std::size_t>(side)];
-  if (!ft.force.allFinite() || !ft.torque.allFinite()) return;  // keep the servo's estimate
-  const Mat3& R = dyn_.contactRotation(side);
-  const Vec3 moment_sole = ft.torque + Vec3(0.0, 0.0, config_.ft_sensor_height).cross(ft.force);
   Vec6 w;
-  w << R * ft.force, R * moment_sole;
+  if (!soleWrench(frame, side, w)) return;  // keep the servo's estimate
   const Mat6X& J = dyn_.contactJacobian(side);
   const Vec2 tau_q(-J.col(6 + ankle_roll_[side]).dot(w), -J.col(6 + ankle_pitch_[side]).dot(w));
   const std::array<int, 2>& act = ankle_actuator_[side];
@@ -546,19 +542,35 @@ void BalanceController::positionCommand(const SensorFrame& frame, ActuatorComman
   cmd.kd.setZero();
 }
 
+bool BalanceController::soleWrench(const SensorFrame& frame, int side, Vec6& w) const {
+  // the ground's wrench on the sole from the F/T: moved from the sensor to the sole frame's origin, world axes
+  const FootWrenchSample& ft = frame.foot[static_cast<std::size_t>(side)];
+  if (!ft.force.allFinite() || !ft.torque.allFinite()) return false;
+  const Mat3& R = dyn_.contactRotation(side);
+  const Vec3 moment_sole = ft.torque + Vec3(0.0, 0.0, config_.ft_sensor_height).cross(ft.force);
+  w << R * ft.force, R * moment_sole;
+  return true;
+}
+
 void BalanceController::measuredWrenches(const SensorFrame& frame) {
   // world axes at the sole frames, the torque about the sole origin (as the WBC's wrenches)
   for (int k = 0; k < 2; ++k) {
-    const FootWrenchSample& ft = frame.foot[static_cast<std::size_t>(k)];
     Vec6& w = wbc_out_.wrench[static_cast<std::size_t>(k)];
-    if (!ft.force.allFinite() || !ft.torque.allFinite()) {
-      w.setZero();
-      continue;
-    }
-    const Mat3& R = dyn_.contactRotation(k);
-    const Vec3 moment_sole = ft.torque + Vec3(0.0, 0.0, config_.ft_sensor_height).cross(ft.force);
-    w << R * ft.force, R * moment_sole;
+    if (!soleWrench(frame, k, w)) w.setZero();
   }
+}
+
+bool BalanceController::contactZmp(double& ground_z, Vec3& zmp) const {
+  ContactWrench w[2];
+  for (int k = 0; k < 2; ++k) {
+    w[k].p_world = dyn_.contactPosition(k);
+    w[k].force_world = wbc_out_.wrench[static_cast<std::size_t>(k)].head<3>();
+    w[k].torque_world = wbc_out_.wrench[static_cast<std::size_t>(k)].tail<3>();
+  }
+  // the ground under the feet in contact (both when standing; a swing foot is not on it)
+  ground_z = ref_.in_contact[0] == ref_.in_contact[1] ? 0.5 * (w[0].p_world.z() + w[1].p_world.z())
+                                                      : w[ref_.in_contact[0] ? 0 : 1].p_world.z();
+  return zmpFromWrenches(w, 2, ground_z, zmp);
 }
 
 bool BalanceController::kinematicCommand(const SensorFrame& frame, ActuatorCommand& cmd) {
@@ -566,16 +578,7 @@ bool BalanceController::kinematicCommand(const SensorFrame& frame, ActuatorComma
   EmbeddedMotionInput in;
   in.p_com = dyn_.comPosition();
   in.v_com = dyn_.comVelocity();
-  in.ground_z = ref_.in_contact[0] == ref_.in_contact[1]
-                    ? 0.5 * (dyn_.contactPosition(0).z() + dyn_.contactPosition(1).z())
-                    : dyn_.contactPosition(ref_.in_contact[0] ? 0 : 1).z();
-  ContactWrench w[2];
-  for (int k = 0; k < 2; ++k) {
-    w[k].p_world = dyn_.contactPosition(k);
-    w[k].force_world = wbc_out_.wrench[static_cast<std::size_t>(k)].head<3>();
-    w[k].torque_world = wbc_out_.wrench[static_cast<std::size_t>(k)].tail<3>();
-  }
-  in.zmp_valid = zmpFromWrenches(w, 2, in.ground_z, in.zmp);
+  in.zmp_valid = contactZmp(in.ground_z, in.zmp);
   if (!kinematic_->update(dyn_, ref_, in)) {
     kinematic_->restart(q_joints_);
     dampingCommand(frame, cmd);  // the servos hold where they are
@@ -592,8 +595,7 @@ bool BalanceController::kinematicCommand(const SensorFrame& frame, ActuatorComma
     if (!ankle_[k]) continue;
     const int a = crank_a_actuator_[k], b = crank_b_actuator_[k];
     Vec2 theta(frame.encoder_position[a], frame.encoder_position[b]);
-    const AnkleStatus s = ankle_[k]->inverse(Vec2(q[ankle_roll_[k]], q[ankle_pitch_[k]]), theta);
-    if (s != AnkleStatus::kOk && s != AnkleStatus::kOutOfRange) theta = Vec2(frame.encoder_position[a], frame.encoder_position[b]);
+    ankle_[k]->inverse(Vec2(q[ankle_roll_[k]], q[ankle_pitch_[k]]), theta);  // unsolvable: θ stays the encoders
     // crank rates θ̇ = J_a⁻¹ q̇_ankle (J_a at the measured cranks)
     const Vec2 q_dot_ankle(q_dot[ankle_roll_[k]], q_dot[ankle_pitch_[k]]);
     const double det = J_a_[k].determinant();
@@ -637,16 +639,8 @@ void BalanceController::record(WbcStatus ws) {
   telemetry_.qp_iterations = wbc_out_.iterations;
   telemetry_.qp_failures = wbc_out_.failures;
   telemetry_.qp_relaxed_solves = wbc_out_.relaxed_solves;
-  ContactWrench w[2];
-  for (int k = 0; k < 2; ++k) {
-    w[k].p_world = dyn_.contactPosition(k);
-    w[k].force_world = wbc_out_.wrench[k].head<3>();
-    w[k].torque_world = wbc_out_.wrench[k].tail<3>();
-  }
-  // the ground under the feet in contact (both when standing; a swing foot is not on it)
-  const double ground_z = ref_.in_contact[0] == ref_.in_contact[1] ? 0.5 * (w[0].p_world.z() + w[1].p_world.z())
-                                                                   : w[ref_.in_contact[0] ? 0 : 1].p_world.z();
-  zmpFromWrenches(w, 2, ground_z, telemetry_.zmp);
+  double ground_z = 0.0;
+  contactZmp(ground_z, telemetry_.zmp);  // an undefined ZMP (no load) keeps the last
   // balance indicators over the support polygon of the feet in contact
   Vec2 corners[8];
   int n = 0;

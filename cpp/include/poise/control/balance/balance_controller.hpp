@@ -223,6 +223,8 @@ class BalanceController {
   void positionCommand(const SensorFrame& frame, ActuatorCommand& cmd);  // position drives: τ → servo references
   bool kinematicCommand(const SensorFrame& frame, ActuatorCommand& cmd);  // embedded motion: q_cmd → servo references
   void measuredWrenches(const SensorFrame& frame);      // the F/T wrenches as the tick's contact wrenches (kinematic)
+  bool soleWrench(const SensorFrame& frame, int side, Vec6& w) const;  // a sole's F/T wrench at its origin, world
+  bool contactZmp(double& ground_z, Vec3& zmp) const;  // the ZMP of the tick's contact wrenches, their ground
   void measureAnkleTorque(const SensorFrame& frame, int side);  // a loaded foot's ankle torque from its F/T
   void record(WbcStatus ws);                            // telemetry, ZMP, balance indicators
 

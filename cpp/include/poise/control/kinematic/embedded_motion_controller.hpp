@@ -17,9 +17,9 @@
 //   damping D, I φ̈ = (m g h − K) φ + K u + D (u̇ − φ̇), its command u following the law.
 //   k_c = 3 ω, k_z = ω, k_v = 4 keep every pole of that loop left of −1.2 /s for any
 //   K from 1.01 m g h (a soft servo in single support) up (300 m g h: −1.57 /s), with
-//   D = K / 64 s⁻¹ (pa45: ω ≈ 3.6 /s); the Choi et al. law alone (k_v = 0) needs
+//   D = K / 64 s⁻¹; the Choi et al. law alone (k_v = 0) needs
 //   K ≫ m g h. A larger k_z (2 ω) is faster in that linear model but parks the CoP on
-//   the toe, where the sole's edge bounds it (pa45-position standing).
+//   the toe, where the sole's edge bounds it (a soft-ankled robot standing).
 //   ċ is low-passed (velocity_cutoff): on a robot whose CoM followed the command within
 //   the tick, the velocity term alone would be w_k = −k_v w_{k−1}, unstable for k_v > 1;
 //   through a first-order low-pass of pole a it is stable for k_v < (1 + a)/(1 − a)

@@ -78,7 +78,6 @@ class EmbeddedMotionJacobian {
   const Vec3& comVelocity() const { return c_dot_emc_; }
 
  private:
-
   const RobotModel& model_;
   std::size_t torso_frame_id_;
   double lambda_sq_, epsilon_;
