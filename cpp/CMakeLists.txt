@@ -35,6 +35,7 @@ add_library(poise_balance STATIC
   src/control/balance/torso_attitude.cpp
   src/control/balance/posture_wave.cpp
   src/control/actuation/admittance_torque_tracking.cpp
+  src/control/actuation/ankle_vibration_damping.cpp
   src/control/kinematic/embedded_motion_jacobian.cpp
   src/control/kinematic/embedded_motion_controller.cpp
   src/control/momentum/momentum_coordination.cpp)

@@ -75,6 +75,13 @@ void expose_balance(py::module_& m) {
   defFields(pw);
   pw.def("validate", &PostureWaveConfig::validate);
 
+  py::class_<VibrationDampingConfig> vd(m, "VibrationDampingConfig",
+                                       "position drives: each loaded ankle's servo reference moved by the base's "
+                                       "sway rate, Δq = s g aᵀω (MAHRU-R §IV-A's damping controller)");
+  vd.def(py::init<>());
+  defFields(vd);
+  vd.def("validate", &VibrationDampingConfig::validate);
+
   py::class_<AdmittanceTorqueTracking>(m, "AdmittanceTorqueTracking",
                                        "eq. 9 per actuator: θ_d += (τ_d − τ + B_d/K_s τ̇) / (K_d + B_d/T) (RT-safe)")
       .def(py::init<const AdmittanceConfig&, const VecX&, const VecX&, const VecX&, double>(), py::arg("config"),

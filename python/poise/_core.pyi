@@ -8,7 +8,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['ActuatorCommand', 'ActuatorDrive', 'AdmittanceConfig', 'AdmittanceTorqueTracking', 'AnkleChain', 'AnkleGeometry', 'AnkleKind', 'AnkleStatus', 'BalanceController', 'BalanceControllerConfig', 'BaseStateEkf', 'ClosedLoopLog', 'ClosedLoopSimulation', 'ClosedLoopSummary', 'ContactDetectorConfig', 'ControllerStatus', 'DeviceFault', 'DeviceFaultKind', 'EkfConfig', 'EkfResult', 'EmbeddedMotionConfig', 'FallCriteria', 'FaultOptions', 'FloatingBaseDynamics', 'FootGaitState', 'FootKinematics', 'FootSide', 'FootTiltConfig', 'FootstepUpdate', 'GaitCommand', 'GaitCommandKind', 'GaitEvents', 'GaitOutput', 'GaitPhase', 'GaitScheduler', 'GaitSchedulerConfig', 'GaitSnapshot', 'LinkFaultCounters', 'LinkFaultRates', 'LipmMpc', 'LipmMpcConfig', 'LipmMpcStatus', 'LipmPlan', 'MomentumCoordination', 'MomentumCoordinationConfig', 'MomentumCoordinationState', 'MpcRequest', 'MpcScheduler', 'MpcSchedulerConfig', 'MpcSchedulerCounters', 'MujocoRobot', 'MujocoRobotOptions', 'ParallelAnkle', 'PlanMailbox', 'PostureWaveConfig', 'Push', 'PushRecoveryConfig', 'RT_FAULTS', 'RT_STATES', 'RobotModel', 'RtConfig', 'SensorFrame', 'SoleEdge', 'SwingSample', 'SwingTrajectory', 'SwingTrajectoryConfig', 'TorsoAttitude', 'TorsoAttitudeConfig', 'VelocityCost', 'VirtualRobot', 'VirtualRobotCounters', 'VirtualRobotMode', 'VirtualRobotOptions', 'VirtualRobotSummary', 'WalkCommand', 'WalkCommandLimiter', 'WalkCommandLimits', 'WalkCommandStatus', 'WalkingReference', 'WalkingReferenceConfig', 'WalkingTelemetry', 'WbcAnkle', 'WbcConfig', 'WbcKneeGuard', 'WbcOutput', 'WbcReferences', 'WbcSole', 'WbcStatus', 'WholeBodyQp', 'ZMP_MIN_NORMAL_FORCE', 'closed_loop_log_arrays', 'config_fields', 'controller_config_from_yaml', 'controller_config_to_yaml', 'cop_from_sensor_wrench', 'lipm_A', 'lipm_B', 'lipm_in_step', 'lipm_omega', 'load_rt_config', 'moment_about_com', 'parse_rt_config', 'rt_config_to_yaml', 'rt_section_fields', 'saturate_walk_command', 'smooth_ramp', 'walk_start_command', 'zmp_from_wrenches']
+__all__: list[str] = ['ActuatorCommand', 'ActuatorDrive', 'AdmittanceConfig', 'AdmittanceTorqueTracking', 'AnkleChain', 'AnkleGeometry', 'AnkleKind', 'AnkleStatus', 'BalanceController', 'BalanceControllerConfig', 'BaseStateEkf', 'ClosedLoopLog', 'ClosedLoopSimulation', 'ClosedLoopSummary', 'ContactDetectorConfig', 'ControllerStatus', 'DeviceFault', 'DeviceFaultKind', 'EkfConfig', 'EkfResult', 'EmbeddedMotionConfig', 'FallCriteria', 'FaultOptions', 'FloatingBaseDynamics', 'FootGaitState', 'FootKinematics', 'FootSide', 'FootTiltConfig', 'FootstepUpdate', 'GaitCommand', 'GaitCommandKind', 'GaitEvents', 'GaitOutput', 'GaitPhase', 'GaitScheduler', 'GaitSchedulerConfig', 'GaitSnapshot', 'LinkFaultCounters', 'LinkFaultRates', 'LipmMpc', 'LipmMpcConfig', 'LipmMpcStatus', 'LipmPlan', 'MomentumCoordination', 'MomentumCoordinationConfig', 'MomentumCoordinationState', 'MpcRequest', 'MpcScheduler', 'MpcSchedulerConfig', 'MpcSchedulerCounters', 'MujocoRobot', 'MujocoRobotOptions', 'ParallelAnkle', 'PlanMailbox', 'PostureWaveConfig', 'Push', 'PushRecoveryConfig', 'RT_FAULTS', 'RT_STATES', 'RobotModel', 'RtConfig', 'SensorFrame', 'SoleEdge', 'SwingSample', 'SwingTrajectory', 'SwingTrajectoryConfig', 'TorsoAttitude', 'TorsoAttitudeConfig', 'VelocityCost', 'VibrationDampingConfig', 'VirtualRobot', 'VirtualRobotCounters', 'VirtualRobotMode', 'VirtualRobotOptions', 'VirtualRobotSummary', 'WalkCommand', 'WalkCommandLimiter', 'WalkCommandLimits', 'WalkCommandStatus', 'WalkingReference', 'WalkingReferenceConfig', 'WalkingTelemetry', 'WbcAnkle', 'WbcConfig', 'WbcKneeGuard', 'WbcOutput', 'WbcReferences', 'WbcSole', 'WbcStatus', 'WholeBodyQp', 'ZMP_MIN_NORMAL_FORCE', 'closed_loop_log_arrays', 'config_fields', 'controller_config_from_yaml', 'controller_config_to_yaml', 'cop_from_sensor_wrench', 'lipm_A', 'lipm_B', 'lipm_in_step', 'lipm_omega', 'load_rt_config', 'moment_about_com', 'parse_rt_config', 'rt_config_to_yaml', 'rt_section_fields', 'saturate_walk_command', 'smooth_ramp', 'walk_start_command', 'zmp_from_wrenches']
 class AnkleStatus:
     """
     Outcome of a parallel-ankle computation
@@ -2514,6 +2514,46 @@ class PostureWaveConfig:
     @start.setter
     def start(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
+class VibrationDampingConfig:
+    """
+    position drives: each loaded ankle's servo reference moved by the base's sway rate, Δq = s g aᵀω (MAHRU-R §IV-A's damping controller)
+    """
+    def __init__(self) -> None:
+        ...
+    def validate(self) -> None:
+        ...
+    @property
+    def cutoff(self) -> float:
+        """
+        the base rate's low-pass [Hz]; range [0.1, 200]
+        """
+    @cutoff.setter
+    def cutoff(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def enabled(self) -> bool:
+        """
+        position drives: the ankles' servo references damp the body's sway
+        """
+    @enabled.setter
+    def enabled(self, arg0: bool) -> None:
+        ...
+    @property
+    def gain_pitch(self) -> float:
+        """
+        ankle pitch reference per rad/s of the base's pitch rate (poise sim flexible-mode suggests it) [s]; range [0, 1]
+        """
+    @gain_pitch.setter
+    def gain_pitch(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def gain_roll(self) -> float:
+        """
+        ankle roll reference per rad/s of the base's roll rate (poise sim flexible-mode suggests it) [s]; range [0, 1]
+        """
+    @gain_roll.setter
+    def gain_roll(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
 class AdmittanceTorqueTracking:
     """
     eq. 9 per actuator: θ_d += (τ_d − τ + B_d/K_s τ̇) / (K_d + B_d/T) (RT-safe)
@@ -2897,6 +2937,14 @@ class BalanceControllerConfig:
         """
     @transmission_stiffness.setter
     def transmission_stiffness(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> None:
+        ...
+    @property
+    def vibration_damping(self) -> VibrationDampingConfig:
+        """
+        position drives: the ankles' references damp the support leg's sway (VibrationDampingConfig)
+        """
+    @vibration_damping.setter
+    def vibration_damping(self, arg0: VibrationDampingConfig) -> None:
         ...
     @property
     def wbc(self) -> WbcConfig:

@@ -210,7 +210,8 @@ def _sim_stand(args) -> int:
                                  latency_ticks=args.latency_ticks,
                                  seed=args.seed, config=args.config,
                                  momentum_coordination=not args.no_momentum_coordination, strategy=args.strategy,
-                                 embedded_motion=args.embedded_motion, posture_wave=_posture_wave(args))
+                                 embedded_motion=args.embedded_motion, posture_wave=_posture_wave(args),
+                                 vibration_damping=_vibration_damping(args))
     except ValueError as exc:
         print(f"poise sim stand: {exc}", file=sys.stderr)
         return 2
@@ -299,7 +300,8 @@ def _sim_walk(args) -> int:
                                com_weight_scale=args.com_weight_scale,
                                com_gain_scale_sagittal=args.com_gain_scale_sagittal,
                                com_gain_scale_lateral=args.com_gain_scale_lateral,
-                               embedded_motion=args.embedded_motion, posture_wave=_posture_wave(args))
+                               embedded_motion=args.embedded_motion, posture_wave=_posture_wave(args),
+                               vibration_damping=_vibration_damping(args))
     except ValueError as exc:
         print(f"poise sim walk: {exc}", file=sys.stderr)
         return 2
@@ -631,12 +633,12 @@ def _virtual_robot(args) -> int:
     return main_from_args(args)
 
 
-def _add_robot_option(p: argparse.ArgumentParser) -> None:
+def _add_robot_option(p: argparse.ArgumentParser, default: str = "pa45") -> None:
     from .robots import builtin_names
 
-    p.add_argument("--robot", default="pa45", metavar="ROBOT",
+    p.add_argument("--robot", default=default, metavar="ROBOT",
                    help=f"a robot.yaml (or its folder) or a built-in robot ({', '.join(builtin_names())}); "
-                        f"default pa45")
+                        f"default {default}")
 
 
 def _add_controller_options(p: argparse.ArgumentParser) -> None:
@@ -662,6 +664,22 @@ def _add_wave_options(p: argparse.ArgumentParser) -> None:
                         "(controller.posture_wave); repeatable, e.g. pa45's greeting: --wave left_shoulder_roll=1.2,0.3 "
                         "--wave left_elbow=-1.0,0.4")
     p.add_argument("--wave-frequency", type=float, default=1.0, help="the --wave motion's frequency [Hz] (default 1)")
+    p.add_argument("--vibration-damping", metavar="ROLL,PITCH", default=None,
+                   help="with --embedded-motion: the loaded ankles' references damp the base's sway, gains [s] "
+                        "about roll and pitch (controller.vibration_damping; poise sim flexible-mode suggests them)")
+
+
+def _vibration_damping(args) -> tuple | None:
+    """--vibration-damping "ROLL,PITCH" → run_stand's / run_walk's vibration_damping (None without it)."""
+    if args.vibration_damping is None:
+        return None
+    try:
+        gains = tuple(float(x) for x in args.vibration_damping.split(","))
+    except ValueError:
+        gains = ()
+    if len(gains) != 2:
+        raise ValueError(f"--vibration-damping {args.vibration_damping!r}: expected ROLL,PITCH gains [s], e.g. 0.2,0.5")
+    return gains
 
 
 def _posture_wave(args) -> dict | None:
@@ -685,10 +703,36 @@ def _posture_wave(args) -> dict | None:
             "frequency": args.wave_frequency}
 
 
+def _sim_flexible_mode(args) -> int:
+    from .robots.robot_file import RobotFileError
+    from .sim import flexible_mode
+
+    try:
+        result = flexible_mode.run_flexible_mode(args.robot, args.axis, args.amplitude, sweep_duration=args.sweep,
+                                                 tail=args.tail, sensor_noise=not args.no_noise, seed=args.seed,
+                                                 target_damping=args.target_damping)
+    except (ValueError, RobotFileError) as exc:
+        print(f"poise sim flexible-mode: {exc}", file=sys.stderr)
+        return 2
+    paths = flexible_mode.write_outputs(result, args.out)
+    ident, model = result["identified"], result["model"]
+    print(f"{result['robot']} ankle {result['axis']}: identified {ident['frequency_hz']:.4f} Hz, "
+          f"ζ {ident['damping_ratio']:.4f}; model {model['frequency_hz']:.4f} Hz, ζ {model['damping_ratio']:.4f} "
+          f"(errors {100 * result['frequency_error']:+.2f} %, {100 * result['damping_error']:+.2f} %)"
+          + ("" if result["linear"] else "; NOT linear at this amplitude (see double_amplitude): try a smaller one"))
+    vd = result["vibration_damping"]
+    print(f"vibration damping for ζ' = {vd['target_damping_ratio']}: controller.vibration_damping.gain_{result['axis']}: "
+          f"{vd['gain_s']:.3f} s (single support: {vd['single_support_frequency_hz']:.2f} Hz, "
+          f"ζ {vd['single_support_damping_ratio']:.3f})")
+    print("wrote " + ", ".join(str(p) for p in paths))
+    return 0
+
+
 def _add_excitation_options(p: argparse.ArgumentParser, config_note: str, frequencies: str, amplitude_help: str,
-                            amplitude: float, periods: int, periods_note: str, outputs: str) -> None:
+                            amplitude: float, periods: int, periods_note: str, outputs: str,
+                            robot: str = "pa45") -> None:
     """Options of the standing identification experiments (sim torque-tracking, sim zmp-model)."""
-    _add_robot_option(p)
+    _add_robot_option(p, robot)
     p.add_argument("--config", metavar="FILE", help="controller configuration YAML over the robot's defaults"
                                                     + (f" {config_note}" if config_note else ""))
     p.add_argument("--frequency", default=frequencies, help="comma-separated excitation frequencies [Hz]")
@@ -791,14 +835,32 @@ def build_parser() -> argparse.ArgumentParser:
                                                     "Tilting §IV, Fig. 6)")
     _add_excitation_options(tt, "(e.g. admittance: {feedforward: false} for eq. 9 alone)",
                             "0.5,1.0,1.5", "excitation amplitude [N·m] (default 15)", 15.0,
-                            10, "(the first two not measured)", "tracking.json, tracking.png")
-    tt.set_defaults(robot="pa45-position", func=_sim_torque_tracking)
+                            10, "(the first two not measured)", "tracking.json, tracking.png", "pa45-position")
+    tt.set_defaults(func=_sim_torque_tracking)
     zm = sim_sub.add_parser("zmp-model", help="identify the average ZMP model ZMP = a x_cr − b ẍ_cr standing, from "
                                               "sinusoidal CoM excitation (MAHRU-R §IV-B)")
     zm.add_argument("--axis", choices=("x", "y"), default="x", help="the excited axis (default x)")
     _add_excitation_options(zm, "", "0.2,0.4,0.6,0.8,1.0,1.2", "CoM excitation amplitude [m] (default 0.01)", 0.01,
                             4, "(the first not measured)", "zmp_model.json")
     zm.set_defaults(func=_sim_zmp_model)
+    fm = sim_sub.add_parser("flexible-mode", help="a position-drive robot standing on held servos, a frequency "
+                                                  "sweep on both ankles: its flexible mode identified against the "
+                                                  "simulation model's linearization (MAHRU-R §IV-A)")
+    _add_robot_option(fm, "pa45-harmonic")
+    fm.add_argument("--axis", choices=("pitch", "roll"), default="pitch", help="the ankles' excited axis "
+                                                                             "(default pitch)")
+    fm.add_argument("--amplitude", type=float, default=1e-3, help="sweep amplitude on the ankle references [rad] "
+                                                                  "(default 0.001)")
+    fm.add_argument("--sweep", type=float, default=60.0, help="duration of each sweep [s] (default 60)")
+    fm.add_argument("--tail", type=float, default=30.0, help="rest after each sweep, for the mode to ring down [s] "
+                                                             "(default 30)")
+    fm.add_argument("--target-damping", type=float, default=1.0, help="the damping ratio the suggested vibration "
+                                                                        "damping gain aims at in single support "
+                                                                        "(default 1: critically damped)")
+    fm.add_argument("--no-noise", action="store_true", help="ideal sensors")
+    fm.add_argument("--seed", type=int, default=1, help="sensor-noise seed")
+    fm.add_argument("--out", required=True, help="output directory (mode.json, frf.png)")
+    fm.set_defaults(func=_sim_flexible_mode)
     wk = sim_sub.add_parser("walk", help="walk (LIPM MPC + gait scheduler + WBC) on the robot's own estimator")
     wk.add_argument("--speed", type=float, required=True, help="forward speed command [m/s]")
     wk.add_argument("--lateral", type=float, default=0.0, help="lateral speed command [m/s] (left > 0)")

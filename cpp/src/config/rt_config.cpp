@@ -608,7 +608,8 @@ void validateController(const Ctx& ctx, const std::string& path, const BalanceCo
              {"FootTiltConfig.", "foot_tilt."},
              {"AdmittanceConfig.", "admittance."},
              {"EmbeddedMotionConfig.", "embedded_motion."},
-             {"PostureWaveConfig.", "posture_wave."}})
+             {"PostureWaveConfig.", "posture_wave."},
+             {"VibrationDampingConfig.", "vibration_damping."}})
       if (msg.rfind(cpp, 0) == 0) {
         msg = top + yaml + msg.substr(std::string(cpp).size());
         break;

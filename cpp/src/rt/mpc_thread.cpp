@@ -132,8 +132,9 @@ void MpcThread::cycle(const TickSnapshot& s) noexcept {
     command(c.walk, c.command(), false, now);
     ++counters_.script_commands;
   }
-  // 2. a UDP command too old to trust: stand (and stay standing until re-armed)
-  if (from_udp_ && want_walk_ && now - channel_->lastAccepted() > config_.commands.timeout) {
+  // 2. a UDP command too old to trust: stand (and stay standing until re-armed). The ticks' times are
+  // sums of the period, so an age of exactly the timeout is not counted as older (1 ns guard)
+  if (from_udp_ && want_walk_ && now - channel_->lastAccepted() > config_.commands.timeout + 1e-9) {
     want_walk_ = false;
     armed_ = false;
     ++counters_.stale_stops;

@@ -697,6 +697,15 @@ def model_files() -> dict:
             header=_VARIANT_HEADER.format(
                 what="pa45 behind flexible transmissions: a spring-damper between every torque-controlled motor (its\n"
                      "rotor, the encoder on it) and its link, a harmonic drive's compliance (seed 002's flexible joints)."))},
+        "pa45-harmonic": {"robot.yaml": robot_yaml(
+            desc, name="pa45-harmonic", description="pa45 on position servos behind compliant harmonic drives",
+            urdf="../pa45/pa45.urdf", mjcf="../pa45/pa45.xml", ankle="parallel",
+            actuators=("drive: position", f"servo: {{bandwidth: {PA45_SERVO_BANDWIDTH}, damping_ratio: 1.0}}",
+                       "transmission: flexible",
+                       f"flexible: {{stiffness: {PA45_DRIVE_STIFFNESS}, damping: {PA45_DRIVE_DAMPING}}}"),
+            header=_VARIANT_HEADER.format(
+                what="pa45 as seed 002's MAHRU-R is built: every motor a position servo, a harmonic drive's spring-damper\n"
+                     "between the servo's rotor (the encoder on it) and its link."))},
         "pa45-small": {"pa45_small.urdf": small.urdf(), "pa45_small.xml": small.mjcf("closed"), "robot.yaml": robot_yaml(
             small, name="pa45-small", description="pa45 at 0.6 x its size (about 21 kg), parallel ankles",
             urdf="pa45_small.urdf", mjcf="pa45_small.xml", ankle="parallel", header=_VARIANT_HEADER.format(

@@ -68,7 +68,8 @@ def make_robot(desc, *, sensor_noise: bool = True, noise_scale: float = 1.0, lat
 
 def controller_config(desc, robot, config=None, *, momentum_coordination: bool = True,
                       angular_momentum_weight_scale: float = 1.0, strategy: str | None = None,
-                      embedded_motion: bool = False, posture_wave: dict | None = None):
+                      embedded_motion: bool = False, posture_wave: dict | None = None,
+                      vibration_damping: tuple | None = None):
     """(BalanceControllerConfig, source text): the robot's defaults, a YAML path over them
     (poise.config.load_config) or a BalanceControllerConfig; momentum_coordination=False switches it off over
     whatever the config says. angular_momentum_weight_scale: factor on the WBC's angular-momentum task weight,
@@ -77,7 +78,8 @@ def controller_config(desc, robot, config=None, *, momentum_coordination: bool =
     over it (poise.sim.strategy). embedded_motion: the kinematic controller with the embedded-motion CoM
     Jacobian instead of the torque WBC (embedded_motion.enabled; a robot with position drives). posture_wave:
     {"joints": [...], "offset": [...], "amplitude": [...], "frequency": Hz, ...} over the config's posture_wave
-    (PostureWaveConfig: an arm's greeting wave)."""
+    (PostureWaveConfig: an arm's greeting wave). vibration_damping: (gain_roll, gain_pitch) [s] switching the
+    ankles' vibration damping on (VibrationDampingConfig; with the kinematic controller)."""
     config_source = f"{desc.name} defaults"
     if config is None:
         cfg = desc.balance_controller_config(robot.actuator_names)
@@ -119,6 +121,15 @@ def controller_config(desc, robot, config=None, *, momentum_coordination: bool =
         except ValueError as exc:
             raise ValueError(str(exc).replace("PostureWaveConfig.", "posture_wave.")) from None
         cfg.posture_wave = pw
+    if vibration_damping is not None:
+        vd = cfg.vibration_damping
+        vd.enabled = True
+        vd.gain_roll, vd.gain_pitch = (float(g) for g in vibration_damping)
+        try:
+            vd.validate()
+        except ValueError as exc:
+            raise ValueError(str(exc).replace("VibrationDampingConfig.", "vibration_damping.")) from None
+        cfg.vibration_damping = vd
     return cfg, config_source
 
 
@@ -141,14 +152,16 @@ def fall_criteria_text(fall) -> str:
 def run_stand(duration: float, pushes=(), *, robot="pa45", sensor_noise: bool = True, noise_scale: float = 1.0,
               latency_ticks: int = 0, seed: int = 1, config=None, momentum_coordination: bool = True,
               angular_momentum_weight_scale: float = 1.0, strategy: str | None = None,
-              embedded_motion: bool = False, posture_wave: dict | None = None) -> StandResult:
+              embedded_motion: bool = False, posture_wave: dict | None = None,
+              vibration_damping: tuple | None = None) -> StandResult:
     """robot: a built-in name, a robot.yaml path or a poise.robots.Robot.
     noise_scale: factor on the sensor noise (make_robot); latency_ticks: sensor-to-command latency [ticks].
     config: None (the robot's defaults), a YAML path (poise.config.load_config) or a BalanceControllerConfig.
     momentum_coordination=False switches it off over whatever the config says (the comparison baseline);
     angular_momentum_weight_scale: factor on the WBC's angular-momentum task weight (controller_config).
     strategy: "ankle" | "hip" | "tilt" | "auto" (poise.sim.strategy) over the config; None: the config's own.
-    embedded_motion: the kinematic controller instead of the torque WBC; posture_wave: a joint motion over the
+    embedded_motion: the kinematic controller instead of the torque WBC; vibration_damping: its ankles' damping
+    gains (controller_config); posture_wave: a joint motion over the
     posture references (controller_config)."""
     if not duration > 0:
         raise ValueError(f"duration = {duration}: expected > 0 s")
@@ -159,7 +172,7 @@ def run_stand(duration: float, pushes=(), *, robot="pa45", sensor_noise: bool = 
     cfg, config_source = controller_config(desc, robot, config, momentum_coordination=momentum_coordination,
                                            angular_momentum_weight_scale=angular_momentum_weight_scale,
                                            strategy=strategy, embedded_motion=embedded_motion,
-                                           posture_wave=posture_wave)
+                                           posture_wave=posture_wave, vibration_damping=vibration_damping)
     controller = _core.BalanceController(model, cfg)
     fall = desc.fall_criteria()
     sim = desc.closed_loop(robot, controller)

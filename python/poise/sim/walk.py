@@ -205,14 +205,14 @@ def run_walk(speed: float, duration: float, *, robot="pa45", lateral: float = 0.
              min_touchdown_fraction: float = 1.0, zmp_compensation: float = 0.0,
              compensation_cutoff: float | None = None, compensation_max_acceleration: float | None = None,
              command_acceleration: float | None = None, command_changes=(), embedded_motion: bool = False,
-             posture_wave: dict | None = None, **walking) -> WalkResult:
+             posture_wave: dict | None = None, vibration_damping: tuple | None = None, **walking) -> WalkResult:
     """Walk `robot` (a built-in name, a robot.yaml path or a poise.robots.Robot) at (speed, lateral) [m/s] and
     yaw_rate [rad/s] for `duration` simulated seconds (start command at `start_at`, optional stop command at
     `stop_at`). Keyword arguments named as WalkingParameters fields (single_support, com_lowering, arm_swing, …;
     None: the robot's) override the robot's walking parameters. command_changes: (time [s], WalkCommand) pairs,
     each set at that time. noise_scale, latency_ticks: the sensor model's (poise.sim.stand.make_robot);
-    config, momentum_coordination, angular_momentum_weight_scale, embedded_motion, posture_wave: the
-    controller's (poise.sim.stand.controller_config). See the module docstring for the figures."""
+    config, momentum_coordination, angular_momentum_weight_scale, embedded_motion, posture_wave,
+    vibration_damping: the controller's (poise.sim.stand.controller_config). See the module docstring for the figures."""
     for name, v in (("speed", speed), ("lateral", lateral), ("yaw_rate", yaw_rate)):
         if not math.isfinite(v):
             raise ValueError(f"{name} = {v}: expected a finite number")
@@ -233,7 +233,8 @@ def run_walk(speed: float, duration: float, *, robot="pa45", lateral: float = 0.
                              seed=seed)
     cfg, config_source = controller_config(desc, robot, config, momentum_coordination=momentum_coordination,
                                            angular_momentum_weight_scale=angular_momentum_weight_scale,
-                                           embedded_motion=embedded_motion, posture_wave=posture_wave)
+                                           embedded_motion=embedded_motion, posture_wave=posture_wave,
+                                           vibration_damping=vibration_damping)
     wcfg = walking_reference_config(desc, cfg, params, min_touchdown_fraction=min_touchdown_fraction,
                                     zmp_compensation=zmp_compensation, compensation_cutoff=compensation_cutoff,
                                     compensation_max_acceleration=compensation_max_acceleration)
@@ -390,6 +391,18 @@ def period_speed(log_arrays: dict, *, period: float = 0.8, after: float = 1.0) -
     return np.hypot(np.convolve(v[0, w], kernel, "valid"), np.convolve(v[1, w], kernel, "valid"))
 
 
+def base_angular_rate_world(t: np.ndarray, quat: np.ndarray) -> np.ndarray:
+    """(3, n) world angular velocity [rad/s] of a base orientation log quat (4, n; w, x, y, z): twice the vector
+    part of q_k ⊗ q_{k−1}* over each tick (the first column repeats the second)."""
+    w0, v0 = quat[0, :-1], quat[1:, :-1]
+    w1, v1 = quat[0, 1:], quat[1:, 1:]
+    # vector part of (w1, v1) ⊗ (w0, −v0) = −w1 v0 + w0 v1 − v1 × v0
+    vec = -w1 * v0 + w0 * v1 - np.cross(v1.T, v0.T).T
+    sign = np.sign(w1 * w0 + np.sum(v1 * v0, axis=0))  # the shorter way round
+    rate = 2.0 * sign * vec / np.maximum(np.diff(t), 1e-12)
+    return np.concatenate([rate[:, :1], rate], axis=1) if rate.shape[1] else np.zeros((3, t.size))
+
+
 def left_leg_motors(robot) -> tuple:
     """The left leg's actuators: its joints, a parallel ankle's two motors in place of its pitch and roll."""
     leg = robot.spec.legs["left"]
@@ -413,7 +426,8 @@ def walking_figures(a: dict, *, mass: float, height: float, start_at: float,
                     "angular_excursion_deg": None, "com_velocity_mps": None,
                     "gait_period_s": None, "left_leg_torque_range_Nm": None,
                     "left_knee_impact_peak_Nm": None, "com_std_uncorrected_mm": None,
-                    "angular_excursion_per_cycle_deg": None, "note": "steady window shorter than 0.1 s (fell early or short run)"})
+                    "angular_excursion_per_cycle_deg": None, "single_support_base_rate_rms_deg_s": None,
+                    "note": "steady window shorter than 0.1 s (fell early or short run)"})
         return out
     com, vcom = a["com_true"][:, win], a["com_velocity_true"][:, win]
     tw = t[win]
@@ -429,6 +443,11 @@ def walking_figures(a: dict, *, mass: float, height: float, start_at: float,
         out["zmp_err_angular_momentum_mm"] = {"angular_momentum": _max_rms(p_l), "rest": _max_rms(e - p_l)}
     else:
         out["zmp_err_max_mm"] = out["zmp_err_rms_mm"] = out["zmp_err_angular_momentum_mm"] = None
+    # the residual oscillation (MAHRU-R §IV-A): the pelvis's true roll and pitch rates in single support, which
+    # the walking references hold at zero
+    w_base = base_angular_rate_world(t, a["base_quat_true"])
+    out["single_support_base_rate_rms_deg_s"] = (
+        [float(np.degrees(np.sqrt(np.mean(w_base[i, ss] ** 2)))) for i in (0, 1)] if ss.any() else None)
     # gait period: time between touchdowns of the same foot (0.8 s nominal if too few steps)
     steps = a["gait"][1]
     td = np.flatnonzero(np.diff(steps) > 0) + 1

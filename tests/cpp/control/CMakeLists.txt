@@ -25,6 +25,7 @@ poise_add_test(torso_attitude_test torso_attitude_test.cpp poise_balance)
 
 poise_add_test(push_recovery_test push_recovery_test.cpp poise_balance)
 poise_add_test(admittance_torque_tracking_test admittance_torque_tracking_test.cpp poise_balance)
+poise_add_test(ankle_vibration_damping_test ankle_vibration_damping_test.cpp poise_balance)
 
 poise_add_test(embedded_motion_test embedded_motion_test.cpp poise_balance)
 add_dependencies(embedded_motion_test pa45_urdf)

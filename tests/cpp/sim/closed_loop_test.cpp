@@ -278,7 +278,8 @@ struct SettledLoop {
   ClosedLoopSimulation loop;
   SensorFrame frame;
   ActuatorCommand cmd;
-  SettledLoop(sim::MujocoRobot (*make)(), BalanceControllerConfig (*config)(const sim::MujocoRobot&))
+  template <class Config>  // BalanceControllerConfig(const sim::MujocoRobot&)
+  SettledLoop(sim::MujocoRobot (*make)(), const Config& config)
       : robot(make()), controller(pa45Model(), config(robot)), loop(robot, controller) {
     holdPa45Stance(loop, robot);
     loop.run(0.05, {});
@@ -341,30 +342,87 @@ BalanceControllerConfig embeddedMotionConfig(const sim::MujocoRobot& robot) {
 }
 }  // namespace
 
-BOOST_AUTO_TEST_CASE(the_embedded_motion_controller_stands_through_a_push_without_allocating) {
-  SettledLoop s(makeServoRobot, embeddedMotionConfig);
+namespace {
+struct PushedStand {
+  long in_tick{0};        // heap allocations inside the ticks (after the first 20)
+  double sway_rms{0.0};   // the pelvis's pitch rate RMS over the 2.7 s after the push [rad/s]
+  double com_error{0.0};  // horizontal CoM − its reference at the end [m]
+  double height{0.0};     // the base's height at the end [m]
+  bool wbc_ok{false};
+};
+
+// 3 s standing on the kinematic controller through a 6 N·s pelvis push (the ankles' vibration damping on
+// with a gain > 0), position references only in every tick.
+PushedStand pushedStand(double gain_roll, double gain_pitch) {
+  SettledLoop s(makeServoRobot, [&](const sim::MujocoRobot& robot) {
+    BalanceControllerConfig c = embeddedMotionConfig(robot);
+    c.vibration_damping.enabled = gain_roll > 0.0 || gain_pitch > 0.0;
+    c.vibration_damping.gain_roll = gain_roll;
+    c.vibration_damping.gain_pitch = gain_pitch;
+    return c;
+  });
   sim::MujocoRobot& robot = s.robot;
   const int pelvis = robot.bodyId("pelvis");
   const Vec3 com_ref = s.controller.telemetry().p_com_ref;
-  long in_tick = 0;
+  PushedStand out;
+  double sum = 0.0;
   for (int i = 0; i < 3000; ++i) {
-    robot.applyExternalForce(pelvis, Vec3(i >= 200 && i < 300 ? 60.0 : 0.0, 0.0, 0.0), Vec3::Zero());  // 6 N·s
+    robot.applyExternalForce(pelvis, Vec3(i >= 200 && i < 300 ? 60.0 : 0.0, 0.0, 0.0), Vec3::Zero());
     robot.readSensors(s.frame);
     const long before = poise::test::heapAllocations();
     const ControllerStatus st = s.controller.update(s.frame, s.cmd);
-    if (i >= 20) in_tick += poise::test::heapAllocations() - before;
+    if (i >= 20) out.in_tick += poise::test::heapAllocations() - before;
     BOOST_TEST_REQUIRE(st == ControllerStatus::kOk);
     BOOST_TEST_REQUIRE(s.cmd.position.allFinite());
     BOOST_TEST_REQUIRE(s.cmd.velocity.allFinite());
     BOOST_TEST_REQUIRE(s.cmd.torque.cwiseAbs().maxCoeff() == 0.0);  // position references only
     robot.applyCommand(s.cmd);
     robot.step();
+    if (i >= 300) sum += std::pow(robot.baseAngularVelocityWorld().y(), 2);
   }
-  BOOST_TEST(in_tick == 0);
-  BOOST_TEST(robot.basePosition().z() > 0.8);
-  // back on the reference after the push: the CoM/ZMP law's integral
-  BOOST_TEST((s.controller.telemetry().p_com - com_ref).head<2>().norm() < 0.01);
-  BOOST_TEST((s.controller.telemetry().wbc_status == WbcStatus::kOk));
+  out.sway_rms = std::sqrt(sum / 2700.0);
+  out.com_error = (s.controller.telemetry().p_com - com_ref).head<2>().norm();
+  out.height = robot.basePosition().z();
+  out.wbc_ok = s.controller.telemetry().wbc_status == WbcStatus::kOk;
+  return out;
+}
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(the_embedded_motion_controller_stands_through_a_push_without_allocating) {
+  const PushedStand r = pushedStand(0.0, 0.0);
+  BOOST_TEST(r.in_tick == 0);
+  BOOST_TEST(r.height > 0.8);
+  BOOST_TEST(r.com_error < 0.01);  // back on the reference after the push: the CoM/ZMP law's integral
+  BOOST_TEST(r.wbc_ok);
+}
+
+BOOST_AUTO_TEST_CASE(the_ankles_vibration_damping_stands_through_a_push_without_allocating) {
+  const PushedStand off = pushedStand(0.0, 0.0);
+  const PushedStand on = pushedStand(0.25, 0.58);  // poise sim flexible-mode's gains for pa45-position
+  BOOST_TEST_MESSAGE("pelvis pitch rate RMS after the push: " << off.sway_rms << " rad/s without, " << on.sway_rms
+                                                              << " with");
+  BOOST_TEST(on.in_tick == 0);
+  BOOST_TEST(on.height > 0.8);
+  BOOST_TEST(on.com_error < 0.01);
+  // standing, each foot carries half the damping, and the recovery is mostly the CoM law's (measured: −10 %);
+  // single support is where it acts (test_vibration_damping.py)
+  BOOST_TEST(on.sway_rms < 0.95 * off.sway_rms);
+}
+
+BOOST_AUTO_TEST_CASE(the_vibration_damping_needs_the_kinematic_controller_and_a_gain) {
+  sim::MujocoRobot robot = makeServoRobot();
+  BalanceControllerConfig c = servoConfig(robot);
+  c.vibration_damping.enabled = true;
+  c.vibration_damping.gain_pitch = 0.5;
+  BOOST_CHECK_EXCEPTION(BalanceController(pa45Model(), c), std::invalid_argument, [](const std::invalid_argument& e) {
+    return std::string(e.what()).find("vibration_damping.enabled") != std::string::npos &&
+           std::string(e.what()).find("embedded_motion.enabled") != std::string::npos;
+  });
+  c.embedded_motion.enabled = true;
+  c.vibration_damping.gain_pitch = 0.0;
+  BOOST_CHECK_EXCEPTION(BalanceController(pa45Model(), c), std::invalid_argument, [](const std::invalid_argument& e) {
+    return std::string(e.what()).find("vibration_damping.gain_roll") != std::string::npos;
+  });
 }
 
 BOOST_AUTO_TEST_CASE(the_embedded_motion_controller_needs_position_drives) {

@@ -59,6 +59,14 @@ void BalanceControllerConfig::validate() const {
   admittance.validate();
   embedded_motion.validate();
   posture_wave.validate();
+  vibration_damping.validate();
+  requireConfig(!vibration_damping.enabled || embedded_motion.enabled, "BalanceControllerConfig",
+                "vibration_damping.enabled", "true",
+                "false without embedded_motion.enabled (the damping takes the base's rate for the legs' sway, "
+                "which holds while the kinematic controller holds the torso; the torque WBC moves the base itself)");
+  requireConfig(!vibration_damping.enabled || vibration_damping.gain_roll > 0.0 || vibration_damping.gain_pitch > 0.0,
+                "BalanceControllerConfig", "vibration_damping.gain_roll", vibration_damping.gain_roll,
+                "> 0 for roll or pitch with vibration_damping.enabled (poise sim flexible-mode suggests them)");
   requireConfig(!embedded_motion.enabled || drive == ActuatorDrive::kPosition, "BalanceControllerConfig",
                 "embedded_motion.enabled", "true",
                 "false on a robot with torque drives (the kinematic controller commands position servos: "
@@ -88,7 +96,8 @@ BalanceController::BalanceController(const RobotModel& model, const BalanceContr
                                                         config.ekf.gravity),
                 config.hold_double_support),
       torso_frame_id_(model.frameId(config.wbc.torso_frame)),
-      posture_wave_(model, config.posture_wave) {
+      posture_wave_(model, config.posture_wave),
+      vibration_(config.vibration_damping, config.dt) {
   const int nj = model.numJoints();
   for (int k = 0; k < 2; ++k) {
     ankle_roll_[k] = model.jointIndex(config_.wbc.ankles[k].roll_joint);
@@ -251,6 +260,7 @@ bool BalanceController::activate(const SensorFrame& frame) {
   l_dot_com_wbc_.setZero();
   com_excitation_applied_ = {Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
   posture_wave_applied_.setZero();
+  vibration_.reset();
   ticks_active_ = 0;
   active_ = true;
   return true;
@@ -351,6 +361,7 @@ ControllerStatus BalanceController::update(const SensorFrame& frame, ActuatorCom
     telemetry_.actuator_torque_desired = cmd.torque;
     if (admittance_) positionCommand(frame, cmd);
   }
+  if (config_.vibration_damping.enabled && ws != WbcStatus::kFallback) dampVibration(frame, cmd);
   rememberDeflection(cmd);
   const Clock::time_point t_wbc = Clock::now();
   const ControllerStatus status =
@@ -571,6 +582,34 @@ bool BalanceController::contactZmp(double& ground_z, Vec3& zmp) const {
   ground_z = ref_.in_contact[0] == ref_.in_contact[1] ? 0.5 * (w[0].p_world.z() + w[1].p_world.z())
                                                       : w[ref_.in_contact[0] ? 0 : 1].p_world.z();
   return zmpFromWrenches(w, 2, ground_z, zmp);
+}
+
+void BalanceController::dampVibration(const SensorFrame& frame, ActuatorCommand& cmd) {
+  // the base's angular velocity in world axes (v_ is the free flyer's, base frame)
+  vibration_.update(ekf_.rotation() * v_.segment<3>(3));
+  double fz[2] = {0.0, 0.0};
+  for (int k = 0; k < 2; ++k) {
+    Vec6 w;
+    if (ekf_.inContact(k) && soleWrench(frame, k, w)) fz[k] = std::max(w[2], 0.0);
+  }
+  const double total = fz[0] + fz[1];
+  if (!(total > 0.0)) return;
+  for (int k = 0; k < 2; ++k) {
+    const std::array<int, 2>& act = ankle_actuator_[k];
+    if (fz[k] <= 0.0 || act[0] < 0 || act[1] < 0) continue;
+    const Mat6X& J = dyn_.contactJacobian(k);  // its angular rows' ankle columns: the joints' axes, world
+    const Vec2 dq = vibration_.offset(J.block<3, 1>(3, 6 + ankle_roll_[k]), J.block<3, 1>(3, 6 + ankle_pitch_[k]),
+                                      fz[k] / total);
+    Vec2 d = dq;
+    if (parallel(k)) {  // crank offsets Δθ = J_a⁻¹ Δq (q̇ = J_a θ̇)
+      if (!(std::abs(J_a_[k].determinant()) > 1e-9)) continue;
+      d = J_a_[k].inverse() * dq;
+    }
+    for (int m = 0; m < 2; ++m) {
+      const int i = act[static_cast<std::size_t>(m)];
+      if (std::isfinite(d[m])) cmd.position[i] += d[m];
+    }
+  }
 }
 
 bool BalanceController::kinematicCommand(const SensorFrame& frame, ActuatorCommand& cmd) {

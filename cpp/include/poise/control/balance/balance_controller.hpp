@@ -26,6 +26,7 @@
 #include "poise/control/actuation/admittance_torque_tracking.hpp"
 #include "poise/control/balance/balance_indicators.hpp"
 #include "poise/control/balance/foot_tilt_recovery.hpp"
+#include "poise/control/actuation/ankle_vibration_damping.hpp"
 #include "poise/control/balance/posture_wave.hpp"
 #include "poise/control/balance/push_recovery.hpp"
 #include "poise/control/balance/standing_reference.hpp"
@@ -79,6 +80,8 @@ struct BalanceControllerConfig {
   EmbeddedMotionConfig embedded_motion;
   /// A joint motion over the posture references (an arm's greeting wave); none by default.
   PostureWaveConfig posture_wave;
+  /// Position drives: the loaded ankles' servo references damp the body's sway (MAHRU-R §IV-A). Off by default.
+  VibrationDampingConfig vibration_damping;
   double dt{0.001};                       ///< tick [s]
   /// Standing: the WBC keeps both feet in contact whatever the F/T detector
   /// says (its flags still drive the EKF's leg-kinematics updates). false: the
@@ -106,6 +109,8 @@ struct BalanceControllerConfig {
       "position drives: the kinematic controller with the embedded-motion CoM Jacobian (EmbeddedMotionConfig)");
     v("posture_wave", &C::posture_wave, field::any(), "",
       "a joint motion over the posture references, e.g. an arm's greeting wave (PostureWaveConfig)");
+    v("vibration_damping", &C::vibration_damping, field::any(), "",
+      "position drives: the ankles' references damp the support leg's sway (VibrationDampingConfig)");
     v("dt", &C::dt, field::inOpenLow(0.0, 0.01, "in (0, 0.01] s"), "s", "tick");
     v("hold_double_support", &C::hold_double_support, field::any(), "",
       "standing: the WBC keeps both feet in contact whatever the F/T detector says");
@@ -256,6 +261,8 @@ class BalanceController {
   std::optional<EmbeddedMotionController> kinematic_;   // embedded_motion.enabled only
   PostureWave posture_wave_;
   VecX posture_wave_applied_;  // the wave's offset in ref_.q_posture now [rad]
+  AnkleVibrationDamping vibration_;  // acts with vibration_damping.enabled (position drives)
+  void dampVibration(const SensorFrame& frame, ActuatorCommand& cmd);  // the loaded ankles' reference offsets
   long ticks_active_{0};       // ticks since activate()
   std::array<std::array<int, 2>, 2> ankle_actuator_{{{{-1, -1}}, {{-1, -1}}}};  // [side][roll/crank a, pitch/crank b]
   WbcReferences ref_;
