@@ -301,8 +301,8 @@ def run_flexible_mode(robot="pa45-harmonic", axis: str = "pitch", amplitude: flo
     f_lipm = math.sqrt(qty.gravity / qty.com_height) / (2 * math.pi)
     broad = (0.2 * f_lipm, 8.0 * f_lipm)
 
-    held = HeldRobot(desc, axis, sensor_noise=sensor_noise, seed=seed, settle=settle)
     truth_robot = HeldRobot(desc, axis, sensor_noise=False, seed=seed, settle=settle)
+    held = HeldRobot(desc, axis, sensor_noise=sensor_noise, seed=seed, settle=0.0)  # put at the equilibrium below
     q, v = truth_robot.equilibrium()
     A, B, G, D = truth_robot.linearize(q, v)
     held.robot.set_state(q, v)

@@ -351,6 +351,7 @@ ControllerStatus BalanceController::update(const SensorFrame& frame, ActuatorCom
   Clock::time_point t_momentum = Clock::now();
   if (kinematic_) {
     ws = kinematicCommand(frame, cmd) ? WbcStatus::kOk : WbcStatus::kFallback;
+    if (ws == WbcStatus::kOk && config_.vibration_damping.enabled) dampVibration(cmd);
   } else {
     momentum_.update(dyn_, v_, ref_);
     t_momentum = Clock::now();
@@ -361,7 +362,6 @@ ControllerStatus BalanceController::update(const SensorFrame& frame, ActuatorCom
     telemetry_.actuator_torque_desired = cmd.torque;
     if (admittance_) positionCommand(frame, cmd);
   }
-  if (config_.vibration_damping.enabled && ws != WbcStatus::kFallback) dampVibration(frame, cmd);
   rememberDeflection(cmd);
   const Clock::time_point t_wbc = Clock::now();
   const ControllerStatus status =
@@ -584,14 +584,12 @@ bool BalanceController::contactZmp(double& ground_z, Vec3& zmp) const {
   return zmpFromWrenches(w, 2, ground_z, zmp);
 }
 
-void BalanceController::dampVibration(const SensorFrame& frame, ActuatorCommand& cmd) {
+void BalanceController::dampVibration(ActuatorCommand& cmd) {
   // the base's angular velocity in world axes (v_ is the free flyer's, base frame)
   vibration_.update(ekf_.rotation() * v_.segment<3>(3));
-  double fz[2] = {0.0, 0.0};
-  for (int k = 0; k < 2; ++k) {
-    Vec6 w;
-    if (ekf_.inContact(k) && soleWrench(frame, k, w)) fz[k] = std::max(w[2], 0.0);
-  }
+  double fz[2] = {0.0, 0.0};  // the F/T normal forces: kinematicCommand put the measured wrenches in wbc_out_
+  for (int k = 0; k < 2; ++k)
+    if (ekf_.inContact(k)) fz[k] = std::max(wbc_out_.wrench[static_cast<std::size_t>(k)][2], 0.0);
   const double total = fz[0] + fz[1];
   if (!(total > 0.0)) return;
   for (int k = 0; k < 2; ++k) {

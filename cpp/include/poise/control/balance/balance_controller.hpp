@@ -262,7 +262,7 @@ class BalanceController {
   PostureWave posture_wave_;
   VecX posture_wave_applied_;  // the wave's offset in ref_.q_posture now [rad]
   AnkleVibrationDamping vibration_;  // acts with vibration_damping.enabled (position drives)
-  void dampVibration(const SensorFrame& frame, ActuatorCommand& cmd);  // the loaded ankles' reference offsets
+  void dampVibration(ActuatorCommand& cmd);  // the loaded ankles' reference offsets (after kinematicCommand)
   long ticks_active_{0};       // ticks since activate()
   std::array<std::array<int, 2>, 2> ankle_actuator_{{{{-1, -1}}, {{-1, -1}}}};  // [side][roll/crank a, pitch/crank b]
   WbcReferences ref_;
