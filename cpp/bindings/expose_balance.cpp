@@ -124,9 +124,15 @@ void expose_balance(py::module_& m) {
   attitude.def(py::init<>());
   defFields(attitude);
   attitude.def("validate", &TorsoAttitudeConfig::validate);
+  attitude.def("effective_ki", &TorsoAttitudeConfig::effectiveKi, py::arg("kinematic_controller"),
+               py::arg("vibration_damping") = false,
+               "K_i in effect [1/s²]: ki, or for ki < 0 K_p²/4 with the kinematic controller without the vibration "
+               "damping, else 0");
 
   py::class_<TorsoAttitude>(m, "TorsoAttitude", "The attitude law on its own (RT-safe update)")
-      .def(py::init<const TorsoAttitudeConfig&>(), py::arg("config"))
+      .def(py::init<const TorsoAttitudeConfig&, bool, bool>(), py::arg("config"), py::arg("kinematic_controller") = false,
+           py::arg("vibration_damping") = false)
+      .def_property_readonly("config", &TorsoAttitude::config, "the config in effect (K_i resolved)")
       .def("reset", &TorsoAttitude::reset, py::arg("R_world_torso_ref"))
       .def("update", &TorsoAttitude::update, py::arg("R_world_torso"), py::arg("omega_torso_world"), py::arg("dt"))
       .def_property_readonly("desired", &TorsoAttitude::desired, "R_d (world)")
@@ -167,6 +173,9 @@ void expose_balance(py::module_& m) {
       .def_property_readonly("active", &BalanceController::active)
       .def_property_readonly("estimator", &BalanceController::estimator, py::return_value_policy::reference_internal,
                              "the controller's BaseStateEkf (read it between ticks)")
+      .def_property_readonly("torso_attitude", &BalanceController::torsoAttitude,
+                             py::return_value_policy::reference_internal,
+                             "the torso attitude law in effect (its config has the K_i the controller resolved)")
       .def_property_readonly("momentum_state", [](const BalanceController& c) { return c.telemetry().momentum; },
                              "momentum coordination's stages of the last tick")
       .def_property_readonly("push_recovery_level",

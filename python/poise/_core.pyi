@@ -2695,6 +2695,10 @@ class TorsoAttitudeConfig:
     """
     def __init__(self) -> None:
         ...
+    def effective_ki(self, kinematic_controller: bool, vibration_damping: bool = False) -> float:
+        """
+        K_i in effect [1/s²]: ki, or for ki < 0 K_p²/4 with the kinematic controller without the vibration damping, else 0
+        """
     def validate(self) -> None:
         ...
     @property
@@ -2732,7 +2736,7 @@ class TorsoAttitudeConfig:
     @property
     def ki(self) -> float:
         """
-        K_i, the integral term (0: none) [1/s²]; range >= 0
+        K_i, the integral term (0: none; < 0: K_p²/4 with the kinematic controller without the vibration damping, else 0) [1/s²]; range finite
         """
     @ki.setter
     def ki(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -2757,12 +2761,17 @@ class TorsoAttitude:
     """
     The attitude law on its own (RT-safe update)
     """
-    def __init__(self, config: TorsoAttitudeConfig) -> None:
+    def __init__(self, config: TorsoAttitudeConfig, kinematic_controller: bool = False, vibration_damping: bool = False) -> None:
         ...
     def reset(self, R_world_torso_ref: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 3]"]) -> None:
         ...
     def update(self, R_world_torso: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 3]"], omega_torso_world: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], dt: typing.SupportsFloat | typing.SupportsIndex) -> bool:
         ...
+    @property
+    def config(self) -> TorsoAttitudeConfig:
+        """
+        the config in effect (K_i resolved)
+        """
     @property
     def desired(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
         """
@@ -3070,6 +3079,11 @@ class BalanceController:
     def push_recovery_level(self) -> float:
         """
         push recovery's level of the last tick (0: the standing weights, 1: the hip strategy's)
+        """
+    @property
+    def torso_attitude(self) -> TorsoAttitude:
+        """
+        the torso attitude law in effect (its config has the K_i the controller resolved)
         """
 class Push:
     """

@@ -41,3 +41,35 @@ def test_gains_come_from_yaml_and_bad_values_name_the_field(tmp_path):
     bad.write_text("torso_attitude:\n  max_rate: -1.0\n")
     with pytest.raises(ValueError, match="max_rate"):
         load_config(bad, names)
+
+
+def _mean_pelvis_pitch_deg(result, after: float) -> float:
+    a = _core.closed_loop_log_arrays(result.log)
+    t, (w, x, y, z) = np.asarray(a["time"]), np.asarray(a["base_quat_true"])
+    pitch = np.degrees(np.arcsin(np.clip(2.0 * (w * y - z * x), -1.0, 1.0)))
+    return float(pitch[t > after].mean())
+
+
+def test_the_kinematic_controller_integrates_the_servos_lean_away_by_default(tmp_path):
+    """Under the kinematic controller the default K_i is K_p²/4: the pelvis's steady forward lean
+    that pa45-position's compliant servos leave while walking (about 4° with K_i = 0) is integrated
+    away; a K_i given in the configuration is used as given."""
+    from poise.sim.walk import run_walk
+
+    zero = tmp_path / "ki0.yaml"
+    zero.write_text("torso_attitude:\n  ki: 0.0\n")
+    runs = {name: run_walk(0.3, 8.0, robot="pa45-position", embedded_motion=True, sensor_noise=False, config=cfg)
+            for name, cfg in (("default", None), ("zero", zero))}
+    assert not any(r.summary["fell"] for r in runs.values())
+    lean = {name: _mean_pelvis_pitch_deg(r, 5.0) for name, r in runs.items()}
+    assert lean["zero"] > 2.0                          # the lean is there without the integral
+    assert abs(lean["default"]) < 0.4 * lean["zero"]   # and mostly gone with it
+
+
+def test_the_default_integral_gain_is_resolved_per_controller():
+    cfg = _core.TorsoAttitudeConfig()
+    assert cfg.ki < 0.0                                # the controller's default
+    assert cfg.effective_ki(False) == 0.0
+    assert cfg.effective_ki(True) == pytest.approx(0.25 * cfg.kp ** 2)
+    assert _core.TorsoAttitude(cfg, True).config.ki == pytest.approx(0.25 * cfg.kp ** 2)
+    assert cfg.effective_ki(True, True) == 0.0         # the vibration damping reads the pelvis's rate as sway

@@ -21,11 +21,15 @@ def test_it_halves_the_single_support_sway_rate_while_walking():
     assert abs(on["speed_mps"] - off["speed_mps"]) < 0.03
 
 
-def test_it_leaves_the_standing_posture_where_it_was():
+def test_it_leaves_the_standing_posture_where_it_was(tmp_path):
     # a rate is zero at rest: the settled joints are the same with and without it, but for the estimator's
-    # gyro-bias error times the gain (measured 0.3 mrad at 3 s, 0.2 at 8 s)
-    off = run_stand(3.0, robot="pa45-position", sensor_noise=False, embedded_motion=True)
-    on = run_stand(3.0, robot="pa45-position", sensor_noise=False, embedded_motion=True, vibration_damping=GAINS)
+    # gyro-bias error times the gain (measured 0.3 mrad at 3 s, 0.2 at 8 s). Both with the torso law's K_i
+    # the damping sets (0), so that only the damping differs.
+    same_law = tmp_path / "ki.yaml"
+    same_law.write_text("torso_attitude:\n  ki: 0.0\n")
+    off = run_stand(3.0, robot="pa45-position", sensor_noise=False, embedded_motion=True, config=same_law)
+    on = run_stand(3.0, robot="pa45-position", sensor_noise=False, embedded_motion=True, vibration_damping=GAINS,
+                   config=same_law)
     q_off, q_on = (np.asarray(closed_loop_log_arrays(r.log)["qpos_frames"])[7:, -1] for r in (off, on))
     assert np.abs(q_on - q_off).max() < 5e-4  # [rad] every joint (and the ankles' closing rods) at the end
 

@@ -91,7 +91,7 @@ BalanceController::BalanceController(const RobotModel& model, const BalanceContr
       kin_(model),
       wbc_(model, wbcConfigFor(config)),
       momentum_(model, config.momentum, config.wbc),
-      attitude_(config.torso_attitude),
+      attitude_(config.torso_attitude, config.embedded_motion.enabled, config.vibration_damping.enabled),
       standing_(config.push_recovery, FootTiltRecovery(config.foot_tilt, config.wbc.sole, config.wbc.cop_margin, model.mass(),
                                                         config.ekf.gravity),
                 config.hold_double_support),

@@ -32,7 +32,11 @@ Vec3 wrapAngles(const Vec3& a) {
   return out;
 }
 
-TorsoAttitude::TorsoAttitude(const TorsoAttitudeConfig& config) : config_(config) { config_.validate(); }
+TorsoAttitude::TorsoAttitude(const TorsoAttitudeConfig& config, bool kinematic_controller, bool vibration_damping)
+    : config_(config) {
+  config_.validate();
+  config_.ki = config.effectiveKi(kinematic_controller, vibration_damping);
+}
 
 void TorsoAttitude::reset(const Mat3& R_world_torso_ref) {
   R_ref_ = R_world_torso_ref;

@@ -204,6 +204,8 @@ class BalanceController {
   void setReferenceSource(ReferenceSource* source) { source_ = source; }
   ReferenceSource* referenceSource() const { return source_; }
   const StandingReference& standing() const { return standing_; }
+  /// The torso attitude law in effect (its config() has the K_i the controller resolved).
+  const TorsoAttitude& torsoAttitude() const { return attitude_; }
 
  private:
   enum class Role : std::uint8_t { kJoint, kCrankA, kCrankB };

@@ -36,7 +36,7 @@ struct TorsoAttitudeConfig {
   bool enabled{true};          ///< off: the torso task holds the standing orientation (R_d = R_ref, ω_d = 0)
   double kp{2.0};              ///< K_p [1/s] (004's experiments: 2.0)
   double kd{0.2};              ///< K_d [-] on the measured torso rate (004: 0.2)
-  double ki{0.0};              ///< K_i [1/s²] (002's integral term; 0: 004's law)
+  double ki{-1.0};             ///< K_i [1/s²] (002's integral term; 0: 004's law); < 0: the controller's default (effectiveKi)
   double integral_limit{0.2};  ///< |Σ e·T| bound per axis [rad·s]
   double max_rate{1.0};        ///< |ω_d| bound [rad/s]
   bool euler_rates{false};     ///< 002's form: the error in roll-pitch-yaw angles through T(φ)
@@ -47,7 +47,8 @@ struct TorsoAttitudeConfig {
     v("enabled", &C::enabled, field::any(), "", "off: the torso task holds the standing orientation");
     v("kp", &C::kp, field::nonNegative(), "1/s", "K_p of the attitude law");
     v("kd", &C::kd, field::nonNegative(), "", "K_d on the measured torso rate");
-    v("ki", &C::ki, field::nonNegative(), "1/s²", "K_i, the integral term (0: none)");
+    v("ki", &C::ki, field::finite(), "1/s²",
+      "K_i, the integral term (0: none; < 0: K_p²/4 with the kinematic controller without the vibration damping, else 0)");
     v("integral_limit", &C::integral_limit, field::nonNegative(), "rad·s", "|Σ e·T| bound per axis");
     v("max_rate", &C::max_rate, field::positive(), "rad/s", "|ω_d| bound");
     v("euler_rates", &C::euler_rates, field::any(), "",
@@ -55,6 +56,17 @@ struct TorsoAttitudeConfig {
   }
 
   void validate() const;  ///< throws std::invalid_argument naming the field, value and range
+
+  /// K_i in effect [1/s²]: ki, or for ki < 0 the default of the controller the law serves. Under the
+  /// kinematic controller the torso follows ω_d as commanded, φ̇ = ω_d, so the PI closes
+  /// s² + K_p s + K_i: K_p²/4 is its critically damped K_i, and it removes the steady lean the
+  /// servos' compliance leaves (pa45-position walking: 4.5° → 0.3°). Not with the ankles' vibration
+  /// damping, which reads the pelvis's rate as the legs' sway: the integral's turn of the pelvis
+  /// then feeds it (walking: its roll figure −42 % → −24 %). Under the torque WBC the torso task's
+  /// own PD tracks R_d and an integral did not help: 0.
+  double effectiveKi(bool kinematic_controller, bool vibration_damping = false) const {
+    return ki >= 0.0 ? ki : (kinematic_controller && !vibration_damping ? 0.25 * kp * kp : 0.0);
+  }
 };
 
 /// (roll, pitch, yaw) [rad] of R = R_z(yaw) R_y(pitch) R_x(roll). RT-safe.
@@ -66,7 +78,10 @@ Vec3 wrapAngles(const Vec3& angles);
 
 class TorsoAttitude {
  public:
-  explicit TorsoAttitude(const TorsoAttitudeConfig& config);
+  /// kinematic_controller (the torso's rate is commanded: EmbeddedMotionController) and
+  /// vibration_damping (AnkleVibrationDamping on) set the default K_i (TorsoAttitudeConfig::effectiveKi);
+  /// config() holds the K_i in effect.
+  TorsoAttitude(const TorsoAttitudeConfig& config, bool kinematic_controller = false, bool vibration_damping = false);
 
   const TorsoAttitudeConfig& config() const { return config_; }
 
