@@ -126,7 +126,7 @@ void expose_balance(py::module_& m) {
   attitude.def("validate", &TorsoAttitudeConfig::validate);
   attitude.def("effective_ki", &TorsoAttitudeConfig::effectiveKi, py::arg("kinematic_controller"),
                py::arg("vibration_damping") = false,
-               "K_i in effect [1/s²]: ki, or for ki < 0 K_p²/4 with the kinematic controller without the vibration "
+               "K_i in effect [1/s²]: ki, or for ki < 0 K_p²/(4 (1 + K_d)) with the kinematic controller without the vibration "
                "damping, else 0");
 
   py::class_<TorsoAttitude>(m, "TorsoAttitude", "The attitude law on its own (RT-safe update)")

@@ -2697,7 +2697,7 @@ class TorsoAttitudeConfig:
         ...
     def effective_ki(self, kinematic_controller: bool, vibration_damping: bool = False) -> float:
         """
-        K_i in effect [1/s²]: ki, or for ki < 0 K_p²/4 with the kinematic controller without the vibration damping, else 0
+        K_i in effect [1/s²]: ki, or for ki < 0 K_p²/(4 (1 + K_d)) with the kinematic controller without the vibration damping, else 0
         """
     def validate(self) -> None:
         ...
@@ -2736,7 +2736,7 @@ class TorsoAttitudeConfig:
     @property
     def ki(self) -> float:
         """
-        K_i, the integral term (0: none; < 0: K_p²/4 with the kinematic controller without the vibration damping, else 0) [1/s²]; range finite
+        K_i, the integral term (0: none; < 0: K_p²/(4 (1 + K_d)) with the kinematic controller without the vibration damping, else 0) [1/s²]; range finite
         """
     @ki.setter
     def ki(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:

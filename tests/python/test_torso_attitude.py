@@ -51,7 +51,7 @@ def _mean_pelvis_pitch_deg(result, after: float) -> float:
 
 
 def test_the_kinematic_controller_integrates_the_servos_lean_away_by_default(tmp_path):
-    """Under the kinematic controller the default K_i is K_p²/4: the pelvis's steady forward lean
+    """Under the kinematic controller the default K_i is K_p²/(4 (1 + K_d)): the pelvis's steady forward lean
     that pa45-position's compliant servos leave while walking (about 4° with K_i = 0) is integrated
     away; a K_i given in the configuration is used as given."""
     from poise.sim.walk import run_walk
@@ -70,6 +70,7 @@ def test_the_default_integral_gain_is_resolved_per_controller():
     cfg = _core.TorsoAttitudeConfig()
     assert cfg.ki < 0.0                                # the controller's default
     assert cfg.effective_ki(False) == 0.0
-    assert cfg.effective_ki(True) == pytest.approx(0.25 * cfg.kp ** 2)
-    assert _core.TorsoAttitude(cfg, True).config.ki == pytest.approx(0.25 * cfg.kp ** 2)
+    critical = cfg.kp ** 2 / (4.0 * (1.0 + cfg.kd))     # (1 + K_d) s² + K_p s + K_i critically damped
+    assert cfg.effective_ki(True) == pytest.approx(critical)
+    assert _core.TorsoAttitude(cfg, True).config.ki == pytest.approx(critical)
     assert cfg.effective_ki(True, True) == 0.0         # the vibration damping reads the pelvis's rate as sway

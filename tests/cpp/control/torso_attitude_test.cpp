@@ -157,9 +157,11 @@ BOOST_AUTO_TEST_CASE(non_finite_input_keeps_the_reference_and_stops_its_rate) {
 BOOST_AUTO_TEST_CASE(the_default_integral_gain_follows_the_controller) {
   TorsoAttitudeConfig c;  // ki < 0: the controller's default
   c.kp = 3.0;
+  c.kd = 0.25;
+  const double ki = 9.0 / 5.0;  // K_p²/(4 (1 + K_d)): (1 + K_d) s² + K_p s + K_i critically damped
   BOOST_TEST(c.effectiveKi(false) == 0.0);
-  BOOST_TEST(c.effectiveKi(true) == 2.25);  // K_p²/4: s² + K_p s + K_i critically damped
-  BOOST_TEST(TorsoAttitude(c, true).config().ki == 2.25);
+  BOOST_TEST(c.effectiveKi(true) == ki, boost::test_tools::tolerance(1e-12));
+  BOOST_TEST(TorsoAttitude(c, true).config().ki == ki, boost::test_tools::tolerance(1e-12));
   BOOST_TEST(TorsoAttitude(c).config().ki == 0.0);
   // with the ankles' vibration damping, which reads the pelvis's rate as sway: no integral
   BOOST_TEST(c.effectiveKi(true, true) == 0.0);
@@ -172,7 +174,7 @@ BOOST_AUTO_TEST_CASE(the_default_integral_gain_follows_the_controller) {
     kin.update(pitch(0.05), Vec3::Zero(), kDt);
     wbc.update(pitch(0.05), Vec3::Zero(), kDt);
   }
-  BOOST_TEST(std::abs(kin.desiredRate().y() - (-3.0 * 0.05 - 2.25 * 0.05 * 1.0)) < 1e-9);
+  BOOST_TEST(std::abs(kin.desiredRate().y() - (-3.0 * 0.05 - ki * 0.05 * 1.0)) < 1e-9);
   BOOST_TEST(std::abs(wbc.desiredRate().y() - (-3.0 * 0.05)) < 1e-12);
   c.ki = 0.5;  // given: kept under either controller
   BOOST_TEST(c.effectiveKi(true) == 0.5);

@@ -48,7 +48,7 @@ struct TorsoAttitudeConfig {
     v("kp", &C::kp, field::nonNegative(), "1/s", "K_p of the attitude law");
     v("kd", &C::kd, field::nonNegative(), "", "K_d on the measured torso rate");
     v("ki", &C::ki, field::finite(), "1/s²",
-      "K_i, the integral term (0: none; < 0: K_p²/4 with the kinematic controller without the vibration damping, else 0)");
+      "K_i, the integral term (0: none; < 0: K_p²/(4 (1 + K_d)) with the kinematic controller without the vibration damping, else 0)");
     v("integral_limit", &C::integral_limit, field::nonNegative(), "rad·s", "|Σ e·T| bound per axis");
     v("max_rate", &C::max_rate, field::positive(), "rad/s", "|ω_d| bound");
     v("euler_rates", &C::euler_rates, field::any(), "",
@@ -58,14 +58,14 @@ struct TorsoAttitudeConfig {
   void validate() const;  ///< throws std::invalid_argument naming the field, value and range
 
   /// K_i in effect [1/s²]: ki, or for ki < 0 the default of the controller the law serves. Under the
-  /// kinematic controller the torso follows ω_d as commanded, φ̇ = ω_d, so the PI closes
-  /// s² + K_p s + K_i: K_p²/4 is its critically damped K_i, and it removes the steady lean the
-  /// servos' compliance leaves (pa45-position walking: 4.5° → 0.3°). Not with the ankles' vibration
+  /// kinematic controller the torso follows ω_d as commanded, φ̇ = ω_d, so with ω_t = φ̇ the law closes
+  /// (1 + K_d) s² + K_p s + K_i: K_p²/(4 (1 + K_d)) is its critically damped K_i, and it removes the
+  /// steady lean the servos' compliance leaves (pa45-position walking: 4.5° → 0.3°). Not with the ankles' vibration
   /// damping, which reads the pelvis's rate as the legs' sway: the integral's turn of the pelvis
   /// then feeds it (walking: its roll figure −42 % → −24 %). Under the torque WBC the torso task's
   /// own PD tracks R_d and an integral did not help: 0.
   double effectiveKi(bool kinematic_controller, bool vibration_damping = false) const {
-    return ki >= 0.0 ? ki : (kinematic_controller && !vibration_damping ? 0.25 * kp * kp : 0.0);
+    return ki >= 0.0 ? ki : (kinematic_controller && !vibration_damping ? kp * kp / (4.0 * (1.0 + kd)) : 0.0);
   }
 };
 
