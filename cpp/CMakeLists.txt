@@ -53,8 +53,9 @@ add_library(poise::core ALIAS poise_core)
 
 # Capabilities in their own folders, each with its own CMakeLists.txt
 # (drivers: the shared UDP socket, CAN and EtherCAT-style buses; estimation: the
-# EKF; planning: the LIPM footstep MPC; control/walking: the walking references).
-foreach(_dir src/drivers/udp src/drivers/can src/drivers/ethercat src/drivers/bus src/emulation src/estimation src/planning src/control/walking src/config src/sim src/rt)
+# EKF; planning: the LIPM footstep MPC; control/walking: the walking references;
+# control/gmc: Global Motion Control on the global forcing space).
+foreach(_dir src/drivers/udp src/drivers/can src/drivers/ethercat src/drivers/bus src/emulation src/estimation src/planning src/control/walking src/control/gmc src/config src/sim src/rt)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${_dir}/CMakeLists.txt)
     add_subdirectory(${_dir})
   endif()

@@ -34,3 +34,5 @@ target_compile_definitions(embedded_motion_test PRIVATE POISE_PA45_URDF="${_pa45
 poise_add_test(posture_wave_test posture_wave_test.cpp poise_balance)
 add_dependencies(posture_wave_test pa45_urdf)
 target_compile_definitions(posture_wave_test PRIVATE POISE_PA45_URDF="${_pa45_urdf}")
+
+poise_add_test(gmc_test gmc_test.cpp poise_gmc)
