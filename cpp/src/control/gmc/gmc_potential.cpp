@@ -123,12 +123,18 @@ GmcSolution GmcPotential::minimize() const {
   int it = 0;
   while (it < config_.max_iterations) {
     ++it;
-    // Gauss–Newton: the ZMP linearised at f, its F_z column included.
+    // Newton with the exact Hessian where it is positive definite, else Gauss–Newton (the ZMP linearised at f,
+    // its F_z column included). ½∇²V_SB = w_SB (Jᵀ S J + C), C = −(u e_zᵀ + e_z uᵀ) / D, u = Jᵀ S e, from
+    // ∂²r_zmp,k/∂f² = −(J_kᵀ e_zᵀ + e_z J_k) / D (e_z the F_z direction).
     const Vec2 e = z.zmp - innermost_;
-    const Mat6 h = w_quadratic + w_sb * (z.jacobian.transpose() * metric_ * z.jacobian);
-    const Vec6 half_gradient =
-        w_gs_.cwiseProduct(f - f_des_) + w_grand_ * (f - f_grand_) + w_sb * (z.jacobian.transpose() * (metric_ * e));
-    const Eigen::LDLT<Mat6> ldlt(h);
+    const Vec6 u = z.jacobian.transpose() * (metric_ * e);
+    const Vec6 half_gradient = w_gs_.cwiseProduct(f - f_des_) + w_grand_ * (f - f_grand_) + w_sb * u;
+    const Mat6 gauss_newton = w_quadratic + w_sb * (z.jacobian.transpose() * metric_ * z.jacobian);
+    Mat6 newton = gauss_newton;
+    newton.col(kForce + 2) -= (w_sb / z.load) * u;
+    newton.row(kForce + 2) -= (w_sb / z.load) * u.transpose();
+    Eigen::LDLT<Mat6> ldlt(newton);
+    if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().array() > 0.0).all()) ldlt.compute(gauss_newton);
     const Vec6 step = -ldlt.solve(half_gradient);
     if (ldlt.info() != Eigen::Success || !step.allFinite()) break;
     // Halve the step until V_GMC does not increase (up to rounding at the minimum).
@@ -146,7 +152,7 @@ GmcSolution GmcPotential::minimize() const {
     }
     const double step_norm = alpha * std::sqrt(step.dot(w_gs_.cwiseProduct(step)));
     if (!accepted) {
-      // No descent along the Gauss–Newton direction: f is a minimum to rounding.
+      // No descent along a direction of a positive-definite model: f is a minimum to rounding.
       out.status = GmcSolveStatus::kConverged;
       break;
     }

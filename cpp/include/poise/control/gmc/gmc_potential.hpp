@@ -23,10 +23,12 @@
 // Freezing the denominator D = F_z + M g at the current iterate and solving the 6×6 normal equations has, as
 // its fixed point, a forcing where ∂V/∂F_z misses V_SB's term through D (the ZMP's dependence on F_z), which is
 // not a stationary point of V_GMC. So each iteration linearises the ZMP at the current iterate INCLUDING its
-// F_z column (Gauss–Newton: r_zmp(f + δ) ≈ r_zmp(f) + J δ, forcing_zmp.hpp) and solves the 6×6 normal equations
-//   (W_GS + W_G + w_SB Jᵀ S J) δ = −½ ∇V_GMC(f),   S = Σᵢ nᵢ nᵢᵀ / σᵢ² (= A X_SB⁻¹),
-// by LDLT, halving the step until V_GMC does not increase. Its fixed point is ∇V_GMC = 0. The start is the
-// minimum of V_GS + V_G (f_des itself when W_G = 0), so with w_SB = 0 the result is exactly that.
+// F_z column (r_zmp(f + δ) ≈ r_zmp(f) + J δ, forcing_zmp.hpp) and solves the 6×6 system
+//   (W_GS + W_G + w_SB (Jᵀ S J + C)) δ = −½ ∇V_GMC(f),   S = Σᵢ nᵢ nᵢᵀ / σᵢ² (= A X_SB⁻¹),
+// by LDLT: C = −(u e_zᵀ + e_z uᵀ) / D, u = Jᵀ S (r_zmp − r*), is the ZMP's curvature in F_z (Newton); where
+// that matrix is not positive definite C is dropped (Gauss–Newton). The step is halved until V_GMC does not
+// increase. The fixed point is ∇V_GMC = 0. The start is the minimum of V_GS + V_G (f_des itself when W_G = 0),
+// so with w_SB = 0 the result is exactly that.
 #include "poise/common/fields.hpp"
 #include "poise/control/gmc/forcing_zmp.hpp"
 #include "poise/control/gmc/support_base.hpp"
@@ -59,7 +61,7 @@ struct GmcPotentialConfig {
     v("tolerance", &C::tolerance, field::in(1e-15, 1e-2, "in [1e-15, 1e-2]"), "",
       "the minimisation stops when a step's weighted norm is below this");
     v("max_iterations", &C::max_iterations, field::in(1, 1000, "in [1, 1000]"), "",
-      "cap on the minimisation's Gauss-Newton iterations");
+      "cap on the minimisation's Newton iterations");
   }
   void validate() const;  ///< throws std::invalid_argument naming the field
 };
