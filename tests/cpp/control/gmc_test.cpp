@@ -212,6 +212,37 @@ BOOST_AUTO_TEST_CASE(the_hull_of_two_feet_is_their_convex_envelope) {
   BOOST_TEST(std::abs(sb.signedDistance(Vec2(0.0, -0.14)) - 0.01) < 1e-14);   // just inside it
 }
 
+BOOST_AUTO_TEST_CASE(the_hull_of_random_points_is_convex_holds_them_all_and_has_their_moments) {
+  std::mt19937 rng(23);
+  std::uniform_real_distribution<double> u(-0.2, 0.2);
+  for (int k = 0; k < 30; ++k) {
+    std::array<Vec2, SupportBase::kMaxPoints> pts;
+    for (Vec2& p : pts) p = Vec2(u(rng), 0.5 * u(rng));
+    SupportBase sb;
+    BOOST_TEST_REQUIRE((sb.build(pts) == SupportBaseStatus::kOk));
+    std::vector<Vec2> hull;
+    for (int i = 0; i < sb.size(); ++i) hull.push_back(sb.vertex(i));
+    for (std::size_t i = 0; i < hull.size(); ++i) {
+      // Strictly convex, counter-clockwise: every turn is to the left.
+      const Vec2 a = hull[i], b = hull[(i + 1) % hull.size()], c = hull[(i + 2) % hull.size()];
+      BOOST_TEST((b - a).x() * (c - b).y() - (b - a).y() * (c - b).x() > 0.0);
+      // Every vertex is an input point.
+      bool found = false;
+      for (const Vec2& p : pts) found = found || (p - a).norm() == 0.0;
+      BOOST_TEST(found);
+    }
+    for (const Vec2& p : pts) BOOST_TEST(sb.signedDistance(p) > -1e-15);  // all inside or on the boundary
+    double area;
+    Vec2 centroid;
+    Mat2 x;
+    gridMoments(hull, 800, area, centroid, x);
+    BOOST_TEST(std::abs(sb.area() - shoelace(hull)) < 1e-15);
+    BOOST_TEST(std::abs(sb.area() - area) < 5e-3 * area);
+    BOOST_TEST((sb.innermost() - centroid).norm() < 1e-3);
+    BOOST_TEST((sb.areaMatrix() - x).norm() < 1e-2 * x.norm());
+  }
+}
+
 BOOST_AUTO_TEST_CASE(a_degenerate_support_base_reports_a_status_and_no_nan) {
   SupportBase sb;
   const std::array<Vec2, 2> two{Vec2(0, 0), Vec2(1, 0)};
@@ -323,6 +354,18 @@ BOOST_AUTO_TEST_CASE(the_pd_law_upright_is_eqs_2b_3_4_by_hand) {
   BOOST_TEST(std::abs(force.x() - (-60.0 * wth * wth * 0.05 - 2 * 0.9 * wth * (3.0 - 2.0))) < 1e-12);
   BOOST_TEST(std::abs(force.y() - (-60.0 * wth * wth * -0.02 - 2 * 0.9 * wth * 1.0)) < 1e-12);
   BOOST_TEST(std::abs(force.z() - (-60.0 * wtv * wtv * -0.02 - 2 * 0.6 * wtv * -0.5)) < 1e-12);
+
+  // The defaults from the robot: c = M g / h, d = 2 √(g / h); a = I g / h, b = 2 √(g / h).
+  const GmcPdLaw defaults(GmcPdConfig{}, kBody, kCmHeight);
+  GlobalState d;
+  d.cm = Vec3(0.01, 0.0, 0.8);
+  d.momentum = Vec3(0.0, 0.6, 0.0);
+  d.excursion = Vec3(0.0, 0.02, 0.0);
+  d.inertia = Vec3(8.0, 7.0, 2.0).asDiagonal();
+  const Vec6 fd = defaults.compute(d, GlobalTargets{}).forcing;
+  BOOST_TEST(std::abs(fd[kForce + 0] - (-60.0 * 9.81 / 0.8 * 0.01)) < 1e-12);
+  BOOST_TEST(std::abs(fd[kForce + 1] - (-2.0 * w0 * 0.6)) < 1e-12);
+  BOOST_TEST(std::abs(fd[kTorque + 1] - (-7.0 * 9.81 / 0.8 * 0.02)) < 1e-12);
 }
 
 BOOST_AUTO_TEST_CASE(the_pd_law_splits_along_a_tilted_effective_gravity) {

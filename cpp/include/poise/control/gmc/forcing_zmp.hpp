@@ -11,7 +11,6 @@
 
 namespace poise::gmc {
 
-using Vec6 = poise::Vec6;
 using Mat6 = Eigen::Matrix<double, 6, 6>;
 using Mat26 = Eigen::Matrix<double, 2, 6>;
 
@@ -31,22 +30,22 @@ constexpr double kZmpMinLoadShare = 1e-3;
 
 /// r_zmp = c + N(f) / D(f) with the pieces of eq. 12: c the CM's ground projection, N = J f, D = F_z + M g.
 struct ForcingZmp {
-  bool valid{false};     ///< D ≥ kZmpMinLoadShare · M g and the inputs finite
-  Vec2 zmp{Vec2::Zero()};  ///< [m], world x, y (the CM's projection when not valid)
-  double load{0.0};      ///< D = F_z + M g [N]
-  Mat26 jacobian{Mat26::Zero()};  ///< ∂r_zmp/∂f [m/N·m, m/N] at f (zero when not valid)
+  bool valid{false};              ///< D ≥ kZmpMinLoadShare · M g and the inputs finite
+  Vec2 zmp{Vec2::Zero()};         ///< [m], world x, y (the CM's projection when not valid)
+  double load{0.0};               ///< D = F_z + M g [N]
+  Mat26 jacobian{Mat26::Zero()};  ///< ∂r_zmp/∂f [m/(N·m), m/N] at f (zero when not valid)
 };
 
 /// Eq. 12 at the forcing f for the CM at r_cm (world [m]) above a ground at height ground_z [m], and its
 /// Jacobian in f. RT-safe, never NaN.
 inline ForcingZmp forcingZmp(const GlobalBody& body, const Vec3& r_cm, double ground_z, const Vec6& f) {
   ForcingZmp out;
-  out.zmp = r_cm.head<2>();
   if (!r_cm.allFinite() || !f.allFinite() || !(ground_z - ground_z == 0.0) || !(body.mass > 0.0) ||
       !(body.gravity > 0.0)) {
-    out.zmp = r_cm.allFinite() ? Vec2(r_cm.head<2>()) : Vec2::Zero();
+    if (r_cm.allFinite()) out.zmp = r_cm.head<2>();
     return out;
   }
+  out.zmp = r_cm.head<2>();
   const double weight = body.mass * body.gravity;
   const double d = f[kForce + 2] + weight;
   out.load = d;

@@ -10,15 +10,16 @@
 // The law, with eq. 4 (the horizontal targets of θ and L are zero):
 //   τ_des = (L̇_tar)_V − ã_H θ_H − a_V (Δθ)_V − b_H L_H − b_V (ΔL)_V                          (eq. 3)
 //   F_des = ṗ_tar − c̃ Δr − d̃ Δp                                                               (eq. 2b)
-// Δx = x − x_tar. The paper leaves the gain matrices to the designer; here, from natural frequencies ω and
-// damping ratios ζ (so that each part is a critically- or under-damped second-order system of the robot):
+// Δx = x − x_tar. The paper leaves the gain matrices to the designer; here they come from a natural frequency ω
+// and a damping ratio ζ per part:
 //   ã_H = ω_rH² P_H I P_H (I the whole-body inertia about the CM restricted to the effective-horizontal plane),
 //   a_V = ω_rV² ĝᵀ I ĝ (the inertia about the effective vertical), b_H = 2 ζ_rH ω_rH, b_V = 2 ζ_rV ω_rV,
 //   c̃ = M (ω_tH² P_H + ω_tV² P_V),  d̃ = 2 (ζ_tH ω_tH P_H + ζ_tV ω_tV P_V),
 // so with L = I θ̇, p = M ṙ (and ĝ a principal axis of I) each part reads I (θ̈ + 2ζω θ̇ + ω² θ) = 0 and
-// M (r̈ + 2ζω ṙ + ω² r) = 0 about its target. The horizontal part of L̇_tar is dropped: eq. 4 holds L_tar's horizontal part at zero, so its
-// rate is zero too. The frequencies are given as multiples of the robot's pendulum frequency ω₀ = √(g / h)
-// (h the nominal CM height above the ground), so that one configuration fits robots of any size.
+// M (r̈ + 2ζω ṙ + ω² r) = 0 about its target. The horizontal part of L̇_tar is dropped: eq. 4 holds L_tar's
+// horizontal part at zero, so its rate is zero too. The frequencies are multiples of the robot's pendulum
+// frequency ω₀ = √(g / h) (h the nominal CM height above the ground), so that one configuration fits robots of
+// any size; the defaults are ω = ω₀ and ζ = 1 (critical damping) for every part.
 #include "poise/common/fields.hpp"
 #include "poise/control/gmc/forcing_zmp.hpp"
 

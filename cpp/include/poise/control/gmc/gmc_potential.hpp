@@ -95,7 +95,7 @@ class GmcPotential {
   void setState(const Vec3& r_cm, double ground_z);
   /// f_des, V_GS's minimum (the GMC PD law's output).
   void setDesired(const Vec6& f_des);
-  /// The support base (copied); an invalid one switches V_SB off.
+  /// The support base (its innermost point, axes and radii are kept); an invalid one switches V_SB off.
   void setSupportBase(const SupportBase& base);
   /// V_G's centre f_G and weight W_G (symmetrised; positive semi-definite by the caller's construction).
   void setGrand(const Vec6& f_grand, const Mat6& w_grand);
