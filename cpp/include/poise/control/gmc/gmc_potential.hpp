@@ -8,15 +8,15 @@
 //   V_G(f)  = (f − f_G)ᵀ W_G (f − f_G)                                  (§II-E, §III-E; W_G = 0 by default)
 //
 // V_SB. The paper writes V_SB = V_sb1((r_zmp − r*)·n₁) · V_sb2((r_zmp − r*)·n₂) with V_sbᵢ positive definite;
-// read literally a product of positive-definite functions vanishes on both axes' lines, not only at r*, so it
-// is not positive definite. Here it is the SUM of the two quadratic terms on the eigen-axes of the area matrix
+// read literally, a product of positive-definite functions vanishes on the whole line of either axis through
+// r*, so it is not positive definite. Here it is the SUM of the two quadratic terms on the eigen-axes of the area matrix
 // (support_base.hpp), each normalised by that axis's radius of gyration σᵢ: V_SB = w_SB · 1 when the ZMP is one
 // σ from r* along an axis. It is zero only at r*. It is +∞ where eq. 12 has no ZMP (F_z + M g below
 // kZmpMinLoadShare · M g) and identically 0 without a valid support base (flight: §IV-B, V_SB is undefined).
 //
 // Weights. W_GS = diag(w_τ / (M g h)², w_F / (M g)²) with the configuration's dimensionless w (h the nominal CM
 // height): a force error of M g or a moment error of M g h weighs as much as w. V_G's W_G (symmetric positive
-// semi-definite, [1/N², 1/(N·m)², ...]) and f_G are per-tick inputs: the projection of the joint potential
+// semi-definite, in the units of 1/(f fᵀ)) and f_G are per-tick inputs: the projection of the joint potential
 // (§III-E) or a task's bias.
 //
 // The minimisation. For a fixed F_z the ZMP is affine in (τ_x, τ_y, F_x, F_y), so V_GMC is nearly quadratic.
