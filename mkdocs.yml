@@ -48,6 +48,7 @@ nav:
       - Walking: concepts/walking.md
       - Walking commands and their limits: concepts/walking_commands.md
       - Torque and position drives: concepts/drives.md
+      - Global Motion Control: concepts/gmc.md
       - Buses, poise_rt and the virtual robot: concepts/realtime.md
       - The papers poise implements: concepts/papers.md
   - How-to:

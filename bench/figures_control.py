@@ -26,6 +26,13 @@ same stand (ratio_*), each with its last stage's median (embedded_motion_stage_*
 estimator, dynamics update and indicators are the same code on both sides; what differs is the last stage
 (the 6 × n damped solve of the embedded-motion Jacobian, against the WBC's QP and the admittance).
 
+gmc.solve — one Global Motion Control solve (poise_gmc: the support base of both soles' corners with its area
+matrix, the GMC PD law, the minimum of V_GS + V_SB on the 6-D forcing space) on pa45 standing, with wbc.tick's
+random CoM acceleration demand as the PD law's ṗ_tar, beside wbc.tick timed in the same call (ratio_*). The
+difference that remains: the GMC solve has 6 unknowns and no joint space, no torque, friction or CoP limits;
+the WBC's QP solves the joint accelerations, torques and contact wrenches under them. It is what the GMC
+adds to a tick that keeps the WBC for the joint space.
+
 wbc.tick_talos, controller.tick_talos — the same for PAL's TALOS (example-robot-data, through `poise robot
 init`, serial ankles), the largest test robot.
 """
@@ -175,6 +182,33 @@ def _controller_tick_paced(robot: str = "pa45") -> dict:
     return out
 
 
-FIGURES = {"wbc.tick": _wbc_tick, "controller.tick": _controller_tick, "controller.tick_paced": _controller_tick_paced,
+def _gmc_solve(robot: str = "pa45") -> dict:
+    """One GMC solve (support base, PD law, the potentials' minimum) beside wbc.tick, same run, same stand and
+    the same random CoM acceleration demand."""
+    import pinocchio as pin
+
+    import poise
+    import poise._bench
+
+    desc = _robot(robot)
+    model = desc.control_model()
+    q = _stance(desc)
+    config = desc.wbc_config()
+    pm, pd, q_pin = desc.pinocchio_at_stance()
+    pin.ccrba(pm, pd, q_pin, np.zeros(pm.nv))
+    inertia = np.array(pd.Ig.inertia)  # about the CM, world axes (the base is level at the stance)
+    gmc = poise._bench.time_gmc_solve(model, config, q, inertia, SAMPLES, 1)
+    wbc = poise._bench.time_wbc_tick(model, config, q, _ankle_jacobians(desc), SAMPLES, 1, True)
+    out = timing.summarize_us(gmc["total"])
+    peer = timing.summarize_us(wbc["total"])
+    out.update({"robot": desc.name, "iterations_median": float(np.median(gmc["iterations"])),
+                "iterations_max": int(np.max(gmc["iterations"])), "converged": int(gmc["converged"]),
+                "samples": SAMPLES, "wbc_median_us": peer["median_us"], "wbc_p99_us": peer["p99_us"],
+                "ratio_median": round(out["median_us"] / peer["median_us"], 3),
+                "ratio_p99": round(out["p99_us"] / peer["p99_us"], 3)})
+    return out
+
+
+FIGURES = {"wbc.tick": _wbc_tick, "gmc.solve": _gmc_solve, "controller.tick": _controller_tick, "controller.tick_paced": _controller_tick_paced,
            "embedded_motion.tick": _embedded_motion_tick,
            "wbc.tick_talos": lambda: _wbc_tick("talos"), "controller.tick_talos": lambda: _controller_tick("talos")}

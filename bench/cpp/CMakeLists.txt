@@ -8,7 +8,7 @@ pybind11_add_module(_bench MODULE
   bench_control.cpp
   bench_drivers.cpp
   bench_planning.cpp)
-target_link_libraries(_bench PRIVATE poise_core poise_planning poise_emulation poise_closed_loop)
+target_link_libraries(_bench PRIVATE poise_core poise_planning poise_emulation poise_closed_loop poise_gmc)
 set_target_properties(_bench PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/python/poise"
   INSTALL_RPATH "$ORIGIN/../cmeel.prefix/lib;$ORIGIN/../mujoco"

@@ -1,4 +1,5 @@
-// C++ timing loops for bench/run.py: one WBC tick (assembly + ProxQP solve);
+// C++ timing loops for bench/run.py: one WBC tick (assembly + ProxQP solve); one GMC solve (the support
+// base, the PD law and the potentials' minimum on the forcing space);
 // the closed loop paced at the real-time rate (the controller's tick as
 // poise_rt runs it: one per period, the thread away from it in between).
 #include <pybind11/eigen.h>
@@ -14,6 +15,9 @@
 #include <cstdint>
 #include <random>
 
+#include "poise/control/gmc/gmc_pd_law.hpp"
+#include "poise/control/gmc/gmc_potential.hpp"
+#include "poise/control/gmc/support_base.hpp"
 #include "poise/control/wbc/whole_body_qp.hpp"
 #include "poise/sim/closed_loop.hpp"
 
@@ -122,6 +126,68 @@ void expose_bench_control(py::module_& bench) {
       "FloatingBaseDynamics.update (mass matrix, bias, Jacobians, drifts, centroidal map) before it in the same "
       "loop. phases=True returns a dict of arrays: total, dynamics, assemble (cost, constraints, elimination), "
       "qp_update, qp_solve.");
+  bench.def(
+      "time_gmc_solve",
+      [](const RobotModel& model, const WbcConfig& config, const VecX& q, const Mat3& inertia, int samples,
+         unsigned seed) -> py::dict {
+        if (q.size() != model.nq()) throw py::value_error("time_gmc_solve: q must have nq entries");
+        if (samples < 1) throw py::value_error("time_gmc_solve: samples must be >= 1");
+        FloatingBaseDynamics dyn(model);
+        dyn.update(q, VecX::Zero(model.nv()));
+        const gmc::GlobalBody body{model.mass(), model.gravity()};
+        const Vec3 cm = dyn.comPosition();
+        const double ground = 0.5 * (dyn.contactPosition(0).z() + dyn.contactPosition(1).z());
+        const gmc::GmcPdLaw law(gmc::GmcPdConfig{}, body, cm.z() - ground);
+        gmc::GmcPotential potential(gmc::GmcPotentialConfig{}, body, cm.z() - ground);
+        std::array<Vec2, 8> corners;  // both soles' corners, world x-y [m]
+        const WbcSole& sole = config.sole;
+        for (int k = 0; k < 2; ++k)
+          for (int c = 0; c < 4; ++c) {
+            const Vec3 local(c < 2 ? sole.toe : -sole.heel, (c % 2 ? 1.0 : -1.0) * sole.half_width, 0.0);
+            corners[static_cast<std::size_t>(4 * k + c)] =
+                (dyn.contactPosition(k) + dyn.contactRotation(k) * local).head<2>();
+          }
+        gmc::GlobalState state;
+        state.cm = cm;
+        state.inertia = inertia;
+        gmc::GlobalTargets target;
+        target.cm = cm;
+        std::mt19937 rng(seed);
+        std::normal_distribution<double> noise(0.0, 0.3);  // as time_wbc_tick: a CoM acceleration demand [m/s²]
+        py::array_t<double> times(samples), iterations(samples);
+        auto t = times.mutable_unchecked<1>();
+        auto it = iterations.mutable_unchecked<1>();
+        int converged = 0;
+        {
+          py::gil_scoped_release release;
+          gmc::SupportBase base;
+          for (int i = 0; i < samples; ++i) {
+            target.momentum_rate = body.mass * Vec3(noise(rng), noise(rng), 0.0);
+            const auto t0 = std::chrono::steady_clock::now();
+            base.build(corners);
+            const gmc::GmcPdOutput f_des = law.compute(state, target);
+            potential.setState(state.cm, ground);
+            potential.setDesired(f_des.forcing);
+            potential.setSupportBase(base);
+            const gmc::GmcSolution sol = potential.minimize();
+            const auto t1 = std::chrono::steady_clock::now();
+            t(i) = std::chrono::duration<double, std::micro>(t1 - t0).count();
+            it(i) = sol.iterations;
+            converged += sol.status == gmc::GmcSolveStatus::kConverged ? 1 : 0;
+          }
+        }
+        py::dict d;
+        d["total"] = times;
+        d["iterations"] = iterations;
+        d["converged"] = converged;
+        return d;
+      },
+      py::arg("model"), py::arg("config"), py::arg("q"), py::arg("inertia"), py::arg("samples") = 2000,
+      py::arg("seed") = 1,
+      "Per-tick time [µs] of one GMC solve on the standing robot with time_wbc_tick's randomly varying CoM "
+      "acceleration demand (as ṗ_tar): the support base of both soles' corners (the hull, its area matrix), "
+      "the GMC PD law and the minimum of V_GS + V_SB on the forcing space. inertia: the whole-body inertia "
+      "about the CM at q [kg·m²], world. Returns a dict: total, iterations (per sample), converged (count).");
 }
 
 }  // namespace poise::bindings

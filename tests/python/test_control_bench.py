@@ -38,3 +38,23 @@ def test_bad_pacing_is_refused():
     for period, spin in ((0.0, 0.0), (dt, dt), (dt, -1e-6)):
         with pytest.raises(ValueError, match="period > 0 and 0 <= spin < period"):
             poise._bench.run_closed_loop_paced(sim, 0.01, period, spin)
+
+
+def test_the_gmc_solve_loop_converges_on_the_standing_robot_and_refuses_bad_arguments():
+    import numpy as np
+    import pinocchio as pin
+
+    desc = poise.load_robot("pa45")
+    model = desc.control_model()
+    q = model.neutral_configuration()
+    q[2] = desc.root_height
+    q[7:] = desc.stance()
+    pm, pd, q_pin = desc.pinocchio_at_stance()
+    pin.ccrba(pm, pd, q_pin, np.zeros(pm.nv))
+    out = poise._bench.time_gmc_solve(model, desc.wbc_config(), q, np.array(pd.Ig.inertia), 50, 1)
+    assert out["converged"] == 50                       # every sample reached the potentials' minimum
+    assert np.all(out["total"] > 0.0) and np.all((out["iterations"] >= 1) & (out["iterations"] <= 20))
+    with pytest.raises(ValueError, match="samples must be >= 1"):
+        poise._bench.time_gmc_solve(model, desc.wbc_config(), q, np.array(pd.Ig.inertia), 0, 1)
+    with pytest.raises(ValueError, match="q must have nq entries"):
+        poise._bench.time_gmc_solve(model, desc.wbc_config(), q[:-1], np.array(pd.Ig.inertia), 10, 1)
