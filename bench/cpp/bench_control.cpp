@@ -9,12 +9,14 @@
 
 #include <time.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <random>
 
+#include "poise/control/balance/balance_indicators.hpp"
 #include "poise/control/gmc/gmc_pd_law.hpp"
 #include "poise/control/gmc/gmc_potential.hpp"
 #include "poise/control/gmc/support_base.hpp"
@@ -141,12 +143,10 @@ void expose_bench_control(py::module_& bench) {
         gmc::GmcPotential potential(gmc::GmcPotentialConfig{}, body, cm.z() - ground);
         std::array<Vec2, 8> corners;  // both soles' corners, world x-y [m]
         const WbcSole& sole = config.sole;
-        for (int k = 0; k < 2; ++k)
-          for (int c = 0; c < 4; ++c) {
-            const Vec3 local(c < 2 ? sole.toe : -sole.heel, (c % 2 ? 1.0 : -1.0) * sole.half_width, 0.0);
-            corners[static_cast<std::size_t>(4 * k + c)] =
-                (dyn.contactPosition(k) + dyn.contactRotation(k) * local).head<2>();
-          }
+        for (int k = 0; k < 2; ++k) {
+          const auto c = soleCorners(dyn.contactPosition(k), dyn.contactRotation(k), sole.toe, sole.heel, sole.half_width);
+          std::copy(c.begin(), c.end(), corners.begin() + 4 * k);
+        }
         gmc::GlobalState state;
         state.cm = cm;
         state.inertia = inertia;

@@ -60,10 +60,10 @@ struct TorsoAttitudeConfig {
   /// K_i in effect [1/s²]: ki, or for ki < 0 the default of the controller the law serves. Under the
   /// kinematic controller the torso follows ω_d as commanded, φ̇ = ω_d, so with ω_t = φ̇ the law closes
   /// (1 + K_d) s² + K_p s + K_i: K_p²/(4 (1 + K_d)) is its critically damped K_i, and it removes the
-  /// steady lean the servos' compliance leaves (pa45-position walking: 4.5° → 0.3°). Not with the ankles' vibration
-  /// damping, which reads the pelvis's rate as the legs' sway: the integral's turn of the pelvis
-  /// then feeds it (walking: its roll figure −42 % → −24 % on the worst seed). Under the torque WBC the torso task's
-  /// own PD tracks R_d and an integral did not help: 0.
+  /// steady lean the servos' compliance leaves. Not with the ankles' vibration damping, which reads the
+  /// pelvis's rate as the legs' sway: the integral's turn of the pelvis then feeds it. Under the torque
+  /// WBC the torso task's own PD tracks R_d and an integral did not help: 0. (Measured:
+  /// docs/concepts/momentum.md, "Torso attitude".)
   double effectiveKi(bool kinematic_controller, bool vibration_damping = false) const {
     return ki >= 0.0 ? ki : (kinematic_controller && !vibration_damping ? kp * kp / (4.0 * (1.0 + kd)) : 0.0);
   }
