@@ -1,6 +1,7 @@
-# poise_kinematics: pure geometry (Eigen only) — the parallel ankle.
+# poise_kinematics: pure geometry (Eigen only) — the parallel ankle, the support polygon.
 add_library(poise_kinematics STATIC
-  src/kinematics/parallel_ankle.cpp)
+  src/kinematics/parallel_ankle.cpp
+  src/kinematics/convex_polygon.cpp)
 target_include_directories(poise_kinematics PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(poise_kinematics PUBLIC Eigen3::Eigen)
 target_compile_options(poise_kinematics PRIVATE -Wall -Wextra)
@@ -40,7 +41,7 @@ add_library(poise_balance STATIC
   src/control/kinematic/embedded_motion_controller.cpp
   src/control/momentum/momentum_coordination.cpp)
 target_include_directories(poise_balance PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(poise_balance PUBLIC poise_wbc poise_kinematics poise_estimation PRIVATE proxsuite::proxsuite)
+target_link_libraries(poise_balance PUBLIC poise_wbc poise_kinematics poise_estimation poise_gmc PRIVATE proxsuite::proxsuite)
 target_compile_options(poise_balance PRIVATE -Wall -Wextra)
 # Same SIMD options as poise_wbc: both TUs instantiate ProxQP's templates, and
 # the linker keeps one copy of each, so they must be compiled alike.

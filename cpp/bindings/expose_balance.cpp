@@ -139,6 +139,37 @@ void expose_balance(py::module_& m) {
       .def_property_readonly("desired_rate", &TorsoAttitude::desiredRate, "ω_d [rad/s] (world)")
       .def_property_readonly("error", &TorsoAttitude::error, "e = log(R_ref R_tᵀ) [rad] (world)");
 
+  py::class_<gmc::GmcPdConfig> gmc_pd(m, "GmcPdConfig",
+                                      "Global Motion Control's PD law on the global state (eqs. 2-4): a frequency "
+                                      "(a multiple of sqrt(g/h)) and a damping ratio per part");
+  gmc_pd.def(py::init<>());
+  defFields(gmc_pd);
+  gmc_pd.def("validate", &gmc::GmcPdConfig::validate);
+  py::class_<gmc::GmcPotentialConfig> gmc_potential(m, "GmcPotentialConfig",
+                                                    "the control potentials V_GS + V_SB and their minimisation");
+  gmc_potential.def(py::init<>());
+  defFields(gmc_potential);
+  gmc_potential.def("validate", &gmc::GmcPotentialConfig::validate);
+  py::class_<gmc::GmcConfig> gmc_config(m, "GmcConfig",
+                                        "Global Motion Control as the source of the WBC's CoM acceleration and "
+                                        "angular-momentum rate");
+  gmc_config.def(py::init<>());
+  defFields(gmc_config);
+  gmc_config.def("validate", &gmc::GmcConfig::validate);
+  py::enum_<gmc::GmcStatus>(m, "GmcStatus")
+      .value("ok", gmc::GmcStatus::kOk)
+      .value("no_support_base", gmc::GmcStatus::kNoSupportBase)
+      .value("degraded", gmc::GmcStatus::kDegraded)
+      .value("fallback", gmc::GmcStatus::kFallback);
+  py::class_<gmc::GmcTick>(m, "GmcTick", "what Global Motion Control computed in a tick (world axes, about the CM)")
+      .def_readonly("status", &gmc::GmcTick::status)
+      .def_readonly("desired", &gmc::GmcTick::desired, "f_des = (tau, F) of the PD law [N·m, N]")
+      .def_readonly("forcing", &gmc::GmcTick::forcing, "the final forcing (tau, F) = argmin V_GS + V_SB [N·m, N]")
+      .def_readonly("zmp", &gmc::GmcTick::zmp, "the final forcing's ZMP (eq. 12) [m]")
+      .def_readonly("excursion", &gmc::GmcTick::excursion, "the whole-body angular excursion theta [rad]")
+      .def_readonly("omega", &gmc::GmcTick::omega, "omega = I^-1 L [rad/s]")
+      .def_readonly("iterations", &gmc::GmcTick::iterations);
+
   py::class_<BalanceControllerConfig> controller(m, "BalanceControllerConfig",
                                                  "Configuration of the composed 1 kHz controller");
   controller.def(py::init<>())
@@ -178,6 +209,10 @@ void expose_balance(py::module_& m) {
                              "the torso attitude law in effect (its config has the K_i the controller resolved)")
       .def_property_readonly("momentum_state", [](const BalanceController& c) { return c.telemetry().momentum; },
                              "momentum coordination's stages of the last tick")
+      .def_property_readonly("wbc_config", [](const BalanceController& c) { return c.wbcConfig(); },
+                             "the WbcConfig the controller runs its QP with (momentum coordination's or GMC's weights)")
+      .def_property_readonly("gmc_tick", [](const BalanceController& c) { return c.telemetry().gmc; },
+                             "Global Motion Control's last tick (gmc.enabled; else its default, status fallback)")
       .def_property_readonly("push_recovery_level",
                              [](const BalanceController& c) { return c.telemetry().push_recovery_level; },
                              "push recovery's level of the last tick (0: the standing weights, 1: the hip strategy's)")

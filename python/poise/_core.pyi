@@ -8,7 +8,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['ActuatorCommand', 'ActuatorDrive', 'AdmittanceConfig', 'AdmittanceTorqueTracking', 'AnkleChain', 'AnkleGeometry', 'AnkleKind', 'AnkleStatus', 'BalanceController', 'BalanceControllerConfig', 'BaseStateEkf', 'ClosedLoopLog', 'ClosedLoopSimulation', 'ClosedLoopSummary', 'ContactDetectorConfig', 'ControllerStatus', 'DeviceFault', 'DeviceFaultKind', 'EkfConfig', 'EkfResult', 'EmbeddedMotionConfig', 'FallCriteria', 'FaultOptions', 'FloatingBaseDynamics', 'FootGaitState', 'FootKinematics', 'FootSide', 'FootTiltConfig', 'FootstepUpdate', 'GaitCommand', 'GaitCommandKind', 'GaitEvents', 'GaitOutput', 'GaitPhase', 'GaitScheduler', 'GaitSchedulerConfig', 'GaitSnapshot', 'LinkFaultCounters', 'LinkFaultRates', 'LipmMpc', 'LipmMpcConfig', 'LipmMpcStatus', 'LipmPlan', 'MomentumCoordination', 'MomentumCoordinationConfig', 'MomentumCoordinationState', 'MpcRequest', 'MpcScheduler', 'MpcSchedulerConfig', 'MpcSchedulerCounters', 'MujocoRobot', 'MujocoRobotOptions', 'ParallelAnkle', 'PlanMailbox', 'PostureWaveConfig', 'Push', 'PushRecoveryConfig', 'RT_FAULTS', 'RT_STATES', 'RobotModel', 'RtConfig', 'SensorFrame', 'SoleEdge', 'SwingSample', 'SwingTrajectory', 'SwingTrajectoryConfig', 'TorsoAttitude', 'TorsoAttitudeConfig', 'VelocityCost', 'VibrationDampingConfig', 'VirtualRobot', 'VirtualRobotCounters', 'VirtualRobotMode', 'VirtualRobotOptions', 'VirtualRobotSummary', 'WalkCommand', 'WalkCommandLimiter', 'WalkCommandLimits', 'WalkCommandStatus', 'WalkingReference', 'WalkingReferenceConfig', 'WalkingTelemetry', 'WbcAnkle', 'WbcConfig', 'WbcKneeGuard', 'WbcOutput', 'WbcReferences', 'WbcSole', 'WbcStatus', 'WholeBodyQp', 'ZMP_MIN_NORMAL_FORCE', 'closed_loop_log_arrays', 'config_fields', 'controller_config_from_yaml', 'controller_config_to_yaml', 'cop_from_sensor_wrench', 'lipm_A', 'lipm_B', 'lipm_in_step', 'lipm_omega', 'load_rt_config', 'moment_about_com', 'parse_rt_config', 'rt_config_to_yaml', 'rt_section_fields', 'saturate_walk_command', 'smooth_ramp', 'walk_start_command', 'zmp_from_wrenches']
+__all__: list[str] = ['ActuatorCommand', 'ActuatorDrive', 'AdmittanceConfig', 'AdmittanceTorqueTracking', 'AnkleChain', 'AnkleGeometry', 'AnkleKind', 'AnkleStatus', 'BalanceController', 'BalanceControllerConfig', 'BaseStateEkf', 'ClosedLoopLog', 'ClosedLoopSimulation', 'ClosedLoopSummary', 'ContactDetectorConfig', 'ControllerStatus', 'DeviceFault', 'DeviceFaultKind', 'EkfConfig', 'EkfResult', 'EmbeddedMotionConfig', 'FallCriteria', 'FaultOptions', 'FloatingBaseDynamics', 'FootGaitState', 'FootKinematics', 'FootSide', 'FootTiltConfig', 'FootstepUpdate', 'GaitCommand', 'GaitCommandKind', 'GaitEvents', 'GaitOutput', 'GaitPhase', 'GaitScheduler', 'GaitSchedulerConfig', 'GaitSnapshot', 'GmcConfig', 'GmcPdConfig', 'GmcPotentialConfig', 'GmcStatus', 'GmcTick', 'LinkFaultCounters', 'LinkFaultRates', 'LipmMpc', 'LipmMpcConfig', 'LipmMpcStatus', 'LipmPlan', 'MomentumCoordination', 'MomentumCoordinationConfig', 'MomentumCoordinationState', 'MpcRequest', 'MpcScheduler', 'MpcSchedulerConfig', 'MpcSchedulerCounters', 'MujocoRobot', 'MujocoRobotOptions', 'ParallelAnkle', 'PlanMailbox', 'PostureWaveConfig', 'Push', 'PushRecoveryConfig', 'RT_FAULTS', 'RT_STATES', 'RobotModel', 'RtConfig', 'SensorFrame', 'SoleEdge', 'SwingSample', 'SwingTrajectory', 'SwingTrajectoryConfig', 'TorsoAttitude', 'TorsoAttitudeConfig', 'VelocityCost', 'VibrationDampingConfig', 'VirtualRobot', 'VirtualRobotCounters', 'VirtualRobotMode', 'VirtualRobotOptions', 'VirtualRobotSummary', 'WalkCommand', 'WalkCommandLimiter', 'WalkCommandLimits', 'WalkCommandStatus', 'WalkingReference', 'WalkingReferenceConfig', 'WalkingTelemetry', 'WbcAnkle', 'WbcConfig', 'WbcKneeGuard', 'WbcOutput', 'WbcReferences', 'WbcSole', 'WbcStatus', 'WholeBodyQp', 'ZMP_MIN_NORMAL_FORCE', 'closed_loop_log_arrays', 'config_fields', 'controller_config_from_yaml', 'controller_config_to_yaml', 'cop_from_sensor_wrench', 'lipm_A', 'lipm_B', 'lipm_in_step', 'lipm_omega', 'load_rt_config', 'moment_about_com', 'parse_rt_config', 'rt_config_to_yaml', 'rt_section_fields', 'saturate_walk_command', 'smooth_ramp', 'walk_start_command', 'zmp_from_wrenches']
 class AnkleStatus:
     """
     Outcome of a parallel-ankle computation
@@ -2787,6 +2787,316 @@ class TorsoAttitude:
         """
         e = log(R_ref R_tᵀ) [rad] (world)
         """
+class GmcPdConfig:
+    """
+    Global Motion Control's PD law on the global state (eqs. 2-4): a frequency (a multiple of sqrt(g/h)) and a damping ratio per part
+    """
+    def __init__(self) -> None:
+        ...
+    def validate(self) -> None:
+        ...
+    @property
+    def rotation_horizontal_damping(self) -> float:
+        """
+        damping ratio of the spin angular momentum orthogonal to the effective gravity (eq. 3); range [0, 10]
+        """
+    @rotation_horizontal_damping.setter
+    def rotation_horizontal_damping(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def rotation_horizontal_frequency(self) -> float:
+        """
+        angular excursion stiffness orthogonal to the effective gravity, as a frequency / sqrt(g/h) (eq. 3); range [0, 100]
+        """
+    @rotation_horizontal_frequency.setter
+    def rotation_horizontal_frequency(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def rotation_vertical_damping(self) -> float:
+        """
+        damping ratio of the spin angular momentum about the effective gravity (eq. 3); range [0, 10]
+        """
+    @rotation_vertical_damping.setter
+    def rotation_vertical_damping(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def rotation_vertical_frequency(self) -> float:
+        """
+        angular excursion stiffness about the effective gravity, as a frequency / sqrt(g/h) (eq. 3); range [0, 100]
+        """
+    @rotation_vertical_frequency.setter
+    def rotation_vertical_frequency(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def translation_horizontal_damping(self) -> float:
+        """
+        damping ratio of the CM momentum orthogonal to the effective gravity (eq. 2b); range [0, 10]
+        """
+    @translation_horizontal_damping.setter
+    def translation_horizontal_damping(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def translation_horizontal_frequency(self) -> float:
+        """
+        CM position stiffness orthogonal to the effective gravity, as a frequency / sqrt(g/h) (eq. 2b); range [0, 100]
+        """
+    @translation_horizontal_frequency.setter
+    def translation_horizontal_frequency(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def translation_vertical_damping(self) -> float:
+        """
+        damping ratio of the CM momentum along the effective gravity (eq. 2b); range [0, 10]
+        """
+    @translation_vertical_damping.setter
+    def translation_vertical_damping(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def translation_vertical_frequency(self) -> float:
+        """
+        CM position stiffness along the effective gravity, as a frequency / sqrt(g/h) (eq. 2b); range [0, 100]
+        """
+    @translation_vertical_frequency.setter
+    def translation_vertical_frequency(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class GmcPotentialConfig:
+    """
+    the control potentials V_GS + V_SB and their minimisation
+    """
+    def __init__(self) -> None:
+        ...
+    def validate(self) -> None:
+        ...
+    @property
+    def edge_margin(self) -> float:
+        """
+        the soft bound's margin inside the boundary, in the support base's smaller radius of gyration; range [0.001, 10]
+        """
+    @edge_margin.setter
+    def edge_margin(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def edge_weight(self) -> float:
+        """
+        the soft bound's V_SB with the ZMP on the support base's boundary (0 inside the margin); range [0, 1e+06]
+        """
+    @edge_weight.setter
+    def edge_weight(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def force_weight_x(self) -> float:
+        """
+        V_GS weight of F_x, per (M g)^-2 (eq. 5a); range [1e-06, 1e+06]
+        """
+    @force_weight_x.setter
+    def force_weight_x(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def force_weight_y(self) -> float:
+        """
+        V_GS weight of F_y, per (M g)^-2 (eq. 5a); range [1e-06, 1e+06]
+        """
+    @force_weight_y.setter
+    def force_weight_y(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def force_weight_z(self) -> float:
+        """
+        V_GS weight of F_z, per (M g)^-2 (eq. 5a); range [1e-06, 1e+06]
+        """
+    @force_weight_z.setter
+    def force_weight_z(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_iterations(self) -> int:
+        """
+        cap on the minimisation's Newton iterations; range [1, 1000]
+        """
+    @max_iterations.setter
+    def max_iterations(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def support_weight(self) -> float:
+        """
+        V_SB per squared ZMP excursion from the support base's centroid in radii of gyration (§III-D); range [0, 1e+06]
+        """
+    @support_weight.setter
+    def support_weight(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def tolerance(self) -> float:
+        """
+        the minimisation stops when a step's weighted norm is below this; range [1e-15, 0.01]
+        """
+    @tolerance.setter
+    def tolerance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def torque_weight_x(self) -> float:
+        """
+        V_GS weight of tau_x about the CM, per (M g h)^-2 (eq. 5a); range [1e-06, 1e+06]
+        """
+    @torque_weight_x.setter
+    def torque_weight_x(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def torque_weight_y(self) -> float:
+        """
+        V_GS weight of tau_y about the CM, per (M g h)^-2 (eq. 5a); range [1e-06, 1e+06]
+        """
+    @torque_weight_y.setter
+    def torque_weight_y(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def torque_weight_z(self) -> float:
+        """
+        V_GS weight of tau_z about the CM, per (M g h)^-2 (eq. 5a); range [1e-06, 1e+06]
+        """
+    @torque_weight_z.setter
+    def torque_weight_z(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class GmcConfig:
+    """
+    Global Motion Control as the source of the WBC's CoM acceleration and angular-momentum rate
+    """
+    def __init__(self) -> None:
+        ...
+    def validate(self) -> None:
+        ...
+    @property
+    def enabled(self) -> bool:
+        """
+        Global Motion Control: the final global forcing becomes the WBC's CoM and angular-momentum references
+        """
+    @enabled.setter
+    def enabled(self, arg0: bool) -> None:
+        ...
+    @property
+    def excursion_leak(self) -> float:
+        """
+        the angular excursion's leak toward its target, as a rate / sqrt(g/h) (0: the plain integral of eq. 1); range [0, 10]
+        """
+    @excursion_leak.setter
+    def excursion_leak(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def pd(self) -> GmcPdConfig:
+        """
+        the GMC PD law on the global state (GmcPdConfig, eqs. 2-4)
+        """
+    @pd.setter
+    def pd(self, arg0: GmcPdConfig) -> None:
+        ...
+    @property
+    def potential(self) -> GmcPotentialConfig:
+        """
+        the control potentials V_GS + V_SB and their minimum (GmcPotentialConfig)
+        """
+    @potential.setter
+    def potential(self, arg0: GmcPotentialConfig) -> None:
+        ...
+    @property
+    def wbc_angular_momentum_weight(self) -> float:
+        """
+        the WBC's angular-momentum task weight while GMC feeds its rate, relative to wbc_com_weight per (M h)^2; range [0, 1e+06]
+        """
+    @wbc_angular_momentum_weight.setter
+    def wbc_angular_momentum_weight(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def wbc_com_weight(self) -> float:
+        """
+        the WBC's CoM task weight (x, y) while GMC feeds its acceleration (replaces wbc.w_com); range [0, 1e+08]
+        """
+    @wbc_com_weight.setter
+    def wbc_com_weight(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class GmcStatus:
+    """
+    Members:
+
+      ok
+
+      no_support_base
+
+      degraded
+
+      fallback
+    """
+    __members__: typing.ClassVar[dict[str, GmcStatus]]
+    degraded: typing.ClassVar[GmcStatus]
+    fallback: typing.ClassVar[GmcStatus]
+    no_support_base: typing.ClassVar[GmcStatus]
+    ok: typing.ClassVar[GmcStatus]
+    @typing.overload
+    def __eq__(self, other: GmcStatus) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: GmcStatus) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class GmcTick:
+    """
+    what Global Motion Control computed in a tick (world axes, about the CM)
+    """
+    @property
+    def desired(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
+        """
+        f_des = (tau, F) of the PD law [N·m, N]
+        """
+    @property
+    def excursion(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        the whole-body angular excursion theta [rad]
+        """
+    @property
+    def forcing(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
+        """
+        the final forcing (tau, F) = argmin V_GS + V_SB [N·m, N]
+        """
+    @property
+    def iterations(self) -> int:
+        ...
+    @property
+    def omega(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        omega = I^-1 L [rad/s]
+        """
+    @property
+    def status(self) -> GmcStatus:
+        ...
+    @property
+    def zmp(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        """
+        the final forcing's ZMP (eq. 12) [m]
+        """
 class BalanceControllerConfig:
     """
     Configuration of the composed 1 kHz controller
@@ -2874,6 +3184,14 @@ class BalanceControllerConfig:
         """
     @ft_sensor_height.setter
     def ft_sensor_height(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def gmc(self) -> GmcConfig:
+        """
+        Global Motion Control: the final global forcing as the WBC's CoM and angular-momentum references (GmcConfig)
+        """
+    @gmc.setter
+    def gmc(self, arg0: GmcConfig) -> None:
         ...
     @property
     def hold_double_support(self) -> bool:
@@ -3068,6 +3386,11 @@ class BalanceController:
         the SoleEdge both feet pivot on in the last tick (none: flat)
         """
     @property
+    def gmc_tick(self) -> GmcTick:
+        """
+        Global Motion Control's last tick (gmc.enabled; else its default, status fallback)
+        """
+    @property
     def momentum_state(self) -> MomentumCoordinationState:
         """
         momentum coordination's stages of the last tick
@@ -3084,6 +3407,11 @@ class BalanceController:
     def torso_attitude(self) -> TorsoAttitude:
         """
         the torso attitude law in effect (its config has the K_i the controller resolved)
+        """
+    @property
+    def wbc_config(self) -> WbcConfig:
+        """
+        the WbcConfig the controller runs its QP with (momentum coordination's or GMC's weights)
         """
 class Push:
     """

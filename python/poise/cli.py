@@ -211,7 +211,7 @@ def _sim_stand(args) -> int:
                                  seed=args.seed, config=args.config,
                                  momentum_coordination=not args.no_momentum_coordination, strategy=args.strategy,
                                  embedded_motion=args.embedded_motion, posture_wave=_posture_wave(args),
-                                 vibration_damping=_vibration_damping(args))
+                                 vibration_damping=_vibration_damping(args), gmc=args.gmc)
     except ValueError as exc:
         print(f"poise sim stand: {exc}", file=sys.stderr)
         return 2
@@ -301,7 +301,7 @@ def _sim_walk(args) -> int:
                                com_gain_scale_sagittal=args.com_gain_scale_sagittal,
                                com_gain_scale_lateral=args.com_gain_scale_lateral,
                                embedded_motion=args.embedded_motion, posture_wave=_posture_wave(args),
-                               vibration_damping=_vibration_damping(args))
+                               vibration_damping=_vibration_damping(args), gmc=args.gmc)
     except ValueError as exc:
         print(f"poise sim walk: {exc}", file=sys.stderr)
         return 2
@@ -347,7 +347,7 @@ def _bench_push(args) -> int:
         search = dict(robot=args.robot, high=args.max_impulse, step=args.step, tolerance=args.tolerance,
                       sensor_noise=not args.no_noise,
                       config=args.config, momentum_coordination=not args.no_momentum_coordination,
-                      embedded_motion=args.embedded_motion)
+                      embedded_motion=args.embedded_motion, gmc=args.gmc)
         if args.replicas < 1 or args.quorum is not None and not 1 <= args.quorum <= args.replicas:
             raise ValueError(f"--replicas {args.replicas} --quorum {args.quorum}: expected replicas >= 1 and "
                              f"1 <= quorum <= replicas")
@@ -649,6 +649,9 @@ def _add_controller_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--no-noise", action="store_true", help="ideal sensors")
     p.add_argument("--no-momentum-coordination", action="store_true",
                    help="switch momentum coordination off (l̇_ref = −K_l·l only): the comparison baseline")
+    p.add_argument("--gmc", action="store_true",
+                   help="Global Motion Control: its final global forcing becomes the torque WBC's CoM acceleration "
+                        "and angular-momentum rate (controller.gmc.enabled)")
     _add_embedded_motion_option(p)
 
 

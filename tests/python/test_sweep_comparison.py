@@ -6,8 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from poise import cli, load_robot
-from poise.sim.stand import angular_momentum_weight, controller_config, make_robot
+from poise import _core, cli, load_robot
+from poise.sim.stand import controller_config, make_robot
 from poise.sweep import SpecError, load_spec
 from poise.sweep.comparison import bootstrap_mean, compare, markdown, read_sweep
 from poise.sweep.report import wilson_interval
@@ -131,6 +131,11 @@ def test_the_angular_momentum_weight_scale_switches_the_wbc_task_off_in_either_a
     robot = load_robot("pa45")
     sim, _ = make_robot(robot, sensor_noise=False)
     base = robot.balance_controller_config(sim.actuator_names)
+    model = robot.control_model()
+
+    def angular_momentum_weight(cfg):  # the weight the controller runs its QP with
+        return _core.BalanceController(model, cfg).wbc_config.w_angular_momentum
+
     for on in (True, False):
         cfg, _ = controller_config(robot, sim, None, momentum_coordination=on, angular_momentum_weight_scale=0.0)
         assert cfg.momentum.enabled == on and angular_momentum_weight(cfg) == 0.0

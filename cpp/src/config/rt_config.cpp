@@ -609,7 +609,8 @@ void validateController(const Ctx& ctx, const std::string& path, const BalanceCo
              {"AdmittanceConfig.", "admittance."},
              {"EmbeddedMotionConfig.", "embedded_motion."},
              {"PostureWaveConfig.", "posture_wave."},
-             {"VibrationDampingConfig.", "vibration_damping."}})
+             {"VibrationDampingConfig.", "vibration_damping."},
+             {"GmcConfig.", "gmc."}})
       if (msg.rfind(cpp, 0) == 0) {
         msg = top + yaml + msg.substr(std::string(cpp).size());
         break;

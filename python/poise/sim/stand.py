@@ -69,7 +69,7 @@ def make_robot(desc, *, sensor_noise: bool = True, noise_scale: float = 1.0, lat
 def controller_config(desc, robot, config=None, *, momentum_coordination: bool = True,
                       angular_momentum_weight_scale: float = 1.0, strategy: str | None = None,
                       embedded_motion: bool = False, posture_wave: dict | None = None,
-                      vibration_damping: tuple | None = None):
+                      vibration_damping: tuple | None = None, gmc: bool = False):
     """(BalanceControllerConfig, source text): the robot's defaults, a YAML path over them
     (poise.config.load_config) or a BalanceControllerConfig; momentum_coordination=False switches it off over
     whatever the config says. angular_momentum_weight_scale: factor on the WBC's angular-momentum task weight,
@@ -79,7 +79,8 @@ def controller_config(desc, robot, config=None, *, momentum_coordination: bool =
     Jacobian instead of the torque WBC (embedded_motion.enabled; a robot with position drives). posture_wave:
     {"joints": [...], "offset": [...], "amplitude": [...], "frequency": Hz, ...} over the config's posture_wave
     (PostureWaveConfig: an arm's greeting wave). vibration_damping: (gain_roll, gain_pitch) [s] switching the
-    ankles' vibration damping on (VibrationDampingConfig; with the kinematic controller)."""
+    ankles' vibration damping on (VibrationDampingConfig; with the kinematic controller). gmc: Global Motion
+    Control as the source of the torque WBC's CoM and angular-momentum references (gmc.enabled)."""
     config_source = f"{desc.name} defaults"
     if config is None:
         cfg = desc.balance_controller_config(robot.actuator_names)
@@ -101,7 +102,9 @@ def controller_config(desc, robot, config=None, *, momentum_coordination: bool =
         w, mc = cfg.wbc, cfg.momentum
         w.w_angular_momentum *= angular_momentum_weight_scale
         mc.wbc_angular_momentum_weight *= angular_momentum_weight_scale
-        cfg.wbc, cfg.momentum = w, mc
+        gm = cfg.gmc
+        gm.wbc_angular_momentum_weight *= angular_momentum_weight_scale
+        cfg.wbc, cfg.momentum, cfg.gmc = w, mc, gm
     apply_strategy(cfg, strategy)
     if embedded_motion:
         if desc.drive != _core.ActuatorDrive.position:
@@ -130,6 +133,13 @@ def controller_config(desc, robot, config=None, *, momentum_coordination: bool =
         except ValueError as exc:
             raise ValueError(str(exc).replace("VibrationDampingConfig.", "vibration_damping.")) from None
         cfg.vibration_damping = vd
+    if gmc:
+        if cfg.embedded_motion.enabled:
+            raise ValueError("gmc: Global Motion Control feeds the torque WBC's momentum tasks; it does not run "
+                             "with the kinematic controller (embedded_motion)")
+        gm = cfg.gmc
+        gm.enabled = True
+        cfg.gmc = gm
     return cfg, config_source
 
 
@@ -137,11 +147,6 @@ def whole_body_controller(cfg) -> str:
     """The controller's last stage under `cfg`: "embedded_motion" (the kinematic controller) or "wbc" (the torque
     QP, through the admittance on position drives)."""
     return "embedded_motion" if cfg.embedded_motion.enabled else "wbc"
-
-
-def angular_momentum_weight(cfg) -> float:
-    """The weight the WBC's angular-momentum task runs with under `cfg` (BalanceController's rule)."""
-    return float(cfg.momentum.wbc_angular_momentum_weight if cfg.momentum.enabled else cfg.wbc.w_angular_momentum)
 
 
 def fall_criteria_text(fall) -> str:
@@ -153,7 +158,7 @@ def run_stand(duration: float, pushes=(), *, robot="pa45", sensor_noise: bool = 
               latency_ticks: int = 0, seed: int = 1, config=None, momentum_coordination: bool = True,
               angular_momentum_weight_scale: float = 1.0, strategy: str | None = None,
               embedded_motion: bool = False, posture_wave: dict | None = None,
-              vibration_damping: tuple | None = None) -> StandResult:
+              vibration_damping: tuple | None = None, gmc: bool = False) -> StandResult:
     """robot: a built-in name, a robot.yaml path or a poise.robots.Robot.
     noise_scale: factor on the sensor noise (make_robot); latency_ticks: sensor-to-command latency [ticks].
     config: None (the robot's defaults), a YAML path (poise.config.load_config) or a BalanceControllerConfig.
@@ -162,7 +167,7 @@ def run_stand(duration: float, pushes=(), *, robot="pa45", sensor_noise: bool = 
     strategy: "ankle" | "hip" | "tilt" | "auto" (poise.sim.strategy) over the config; None: the config's own.
     embedded_motion: the kinematic controller instead of the torque WBC; vibration_damping: its ankles' damping
     gains (controller_config); posture_wave: a joint motion over the
-    posture references (controller_config)."""
+    posture references (controller_config); gmc: Global Motion Control on (controller_config)."""
     if not duration > 0:
         raise ValueError(f"duration = {duration}: expected > 0 s")
     desc = load_robot(robot)
@@ -172,7 +177,7 @@ def run_stand(duration: float, pushes=(), *, robot="pa45", sensor_noise: bool = 
     cfg, config_source = controller_config(desc, robot, config, momentum_coordination=momentum_coordination,
                                            angular_momentum_weight_scale=angular_momentum_weight_scale,
                                            strategy=strategy, embedded_motion=embedded_motion,
-                                           posture_wave=posture_wave, vibration_damping=vibration_damping)
+                                           posture_wave=posture_wave, vibration_damping=vibration_damping, gmc=gmc)
     controller = _core.BalanceController(model, cfg)
     fall = desc.fall_criteria()
     sim = desc.closed_loop(robot, controller)
@@ -209,7 +214,9 @@ def run_stand(duration: float, pushes=(), *, robot="pa45", sensor_noise: bool = 
         "config": config_source,
         "momentum_coordination": bool(cfg.momentum.enabled),
         "whole_body_controller": whole_body_controller(cfg),
-        "angular_momentum_weight": angular_momentum_weight(cfg),
+        "gmc": bool(cfg.gmc.enabled),
+        "angular_momentum_weight": float(controller.wbc_config.w_angular_momentum),
+        "com_weight": float(controller.wbc_config.w_com),
         "strategy": strategy or "configured",
         "sole": {"toe_m": cfg.wbc.sole.toe, "heel_m": cfg.wbc.sole.heel, "half_width_m": cfg.wbc.sole.half_width},
         "hip_strategy_armed": bool(cfg.push_recovery.enabled),

@@ -56,7 +56,7 @@ import numpy as np
 from .. import _core
 from ..mpc import MpcScheduler, WalkCommand
 from ..robots import WalkingParameters, load_robot
-from .stand import angular_momentum_weight, controller_config, fall_criteria_text, make_robot, whole_body_controller
+from .stand import controller_config, fall_criteria_text, make_robot, whole_body_controller
 
 
 def _joint_axes_world(robot, joints) -> dict:
@@ -205,14 +205,15 @@ def run_walk(speed: float, duration: float, *, robot="pa45", lateral: float = 0.
              min_touchdown_fraction: float = 1.0, zmp_compensation: float = 0.0,
              compensation_cutoff: float | None = None, compensation_max_acceleration: float | None = None,
              command_acceleration: float | None = None, command_changes=(), embedded_motion: bool = False,
-             posture_wave: dict | None = None, vibration_damping: tuple | None = None, **walking) -> WalkResult:
+             posture_wave: dict | None = None, vibration_damping: tuple | None = None, gmc: bool = False,
+             **walking) -> WalkResult:
     """Walk `robot` (a built-in name, a robot.yaml path or a poise.robots.Robot) at (speed, lateral) [m/s] and
     yaw_rate [rad/s] for `duration` simulated seconds (start command at `start_at`, optional stop command at
     `stop_at`). Keyword arguments named as WalkingParameters fields (single_support, com_lowering, arm_swing, …;
     None: the robot's) override the robot's walking parameters. command_changes: (time [s], WalkCommand) pairs,
     each set at that time. noise_scale, latency_ticks: the sensor model's (poise.sim.stand.make_robot);
     config, momentum_coordination, angular_momentum_weight_scale, embedded_motion, posture_wave,
-    vibration_damping: the controller's (poise.sim.stand.controller_config). See the module docstring for the figures."""
+    vibration_damping, gmc: the controller's (poise.sim.stand.controller_config). See the module docstring for the figures."""
     for name, v in (("speed", speed), ("lateral", lateral), ("yaw_rate", yaw_rate)):
         if not math.isfinite(v):
             raise ValueError(f"{name} = {v}: expected a finite number")
@@ -234,7 +235,7 @@ def run_walk(speed: float, duration: float, *, robot="pa45", lateral: float = 0.
     cfg, config_source = controller_config(desc, robot, config, momentum_coordination=momentum_coordination,
                                            angular_momentum_weight_scale=angular_momentum_weight_scale,
                                            embedded_motion=embedded_motion, posture_wave=posture_wave,
-                                           vibration_damping=vibration_damping)
+                                           vibration_damping=vibration_damping, gmc=gmc)
     wcfg = walking_reference_config(desc, cfg, params, min_touchdown_fraction=min_touchdown_fraction,
                                     zmp_compensation=zmp_compensation, compensation_cutoff=compensation_cutoff,
                                     compensation_max_acceleration=compensation_max_acceleration)
@@ -324,7 +325,9 @@ def run_walk(speed: float, duration: float, *, robot="pa45", lateral: float = 0.
         "config": config_source,
         "momentum_coordination": bool(cfg.momentum.enabled),
         "whole_body_controller": whole_body_controller(cfg),
-        "angular_momentum_weight": angular_momentum_weight(cfg),
+        "gmc": bool(cfg.gmc.enabled),
+        "angular_momentum_weight": float(controller.wbc_config.w_angular_momentum),
+        "com_weight": float(controller.wbc_config.w_com),
     }
     summary.update(walking_figures(_core.closed_loop_log_arrays(log), mass=robot.total_mass,
                                    height=desc.standing_height, start_at=start_at,

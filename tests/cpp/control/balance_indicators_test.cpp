@@ -11,13 +11,15 @@ using namespace poise;
 
 namespace {
 
-SupportPolygon twoFeet() {
+ConvexPolygon twoFeet() {
   // pa45-like soles 0.22 × 0.10 m at y = ±0.09, ankle at x = 0 (toe 0.14, heel 0.08)
   const auto l = soleCorners(Vec3(0, 0.09, 0), Mat3::Identity(), 0.14, 0.08, 0.05);
   const auto r = soleCorners(Vec3(0, -0.09, 0), Mat3::Identity(), 0.14, 0.08, 0.05);
   Vec2 pts[8];
   for (int i = 0; i < 4; ++i) pts[i] = l[i], pts[4 + i] = r[i];
-  return SupportPolygon::hull(pts, 8);
+  ConvexPolygon p;
+  p.build(pts, 8);
+  return p;
 }
 
 /// Does a point-mass inverted pendulum on a pivot (planar, xz) starting at
@@ -38,8 +40,8 @@ bool pendulumPassesApex(double length, double theta0, double w) {
 }  // namespace
 
 BOOST_AUTO_TEST_CASE(hull_of_two_soles_is_their_convex_rectangle) {
-  const SupportPolygon p = twoFeet();
-  BOOST_TEST(p.size == 4);
+  const ConvexPolygon p = twoFeet();
+  BOOST_TEST(p.size() == 4);
   BOOST_TEST(p.signedDistance(Vec2(0.03, 0.0)) == 0.11, boost::test_tools::tolerance(1e-12));  // toe/heel 0.11 away
   BOOST_TEST(p.signedDistance(Vec2(0.0, 0.0)) == 0.08, boost::test_tools::tolerance(1e-12));   // heel edge
   BOOST_TEST(p.signedDistance(Vec2(0.24, 0.0)) == -0.10, boost::test_tools::tolerance(1e-12));
@@ -53,8 +55,31 @@ BOOST_AUTO_TEST_CASE(hull_of_two_soles_is_their_convex_rectangle) {
   BOOST_TEST(near.x() == 0.14, boost::test_tools::tolerance(1e-12));
 }
 
+BOOST_AUTO_TEST_CASE(the_hull_keeps_every_vertex_up_to_its_capacity) {
+  // A regular 16-gon: every vertex is kept (the capacity is the input count, not a smaller hull size).
+  Vec2 ring[ConvexPolygon::kMaxPoints];
+  for (int i = 0; i < ConvexPolygon::kMaxPoints; ++i)
+    ring[i] = 0.1 * Vec2(std::cos(2.0 * M_PI * i / ConvexPolygon::kMaxPoints), std::sin(2.0 * M_PI * i / ConvexPolygon::kMaxPoints));
+  ConvexPolygon p;
+  BOOST_TEST((p.build(ring, ConvexPolygon::kMaxPoints) == ConvexPolygonStatus::kOk));
+  BOOST_TEST(p.size() == ConvexPolygon::kMaxPoints);
+  BOOST_TEST(p.signedDistance(Vec2::Zero()) == 0.1 * std::cos(M_PI / ConvexPolygon::kMaxPoints),
+             boost::test_tools::tolerance(1e-12));
+}
+
+BOOST_AUTO_TEST_CASE(without_a_support_the_indicators_stay_finite_or_flag_it) {
+  // No foot in contact: an invalid polygon; the margin is −∞ (no support), the pivot the CoM's projection.
+  const ConvexPolygon none;
+  BOOST_TEST(!none.valid());
+  BOOST_TEST((none.exitPoint(Vec2(0.1, 0.2), Vec2(1.0, 0.0)) - Vec2(0.1, 0.2)).norm() == 0.0);
+  const BalanceIndicators b = computeBalanceIndicators(45.0, 9.81, Vec3(0.1, 0.2, 0.85), Vec3(0.3, 0, 0), none, 0.0);
+  BOOST_TEST(std::isinf(b.capture_point_margin));
+  BOOST_TEST(b.capture_point_margin < 0.0);
+  BOOST_TEST(std::isfinite(b.energy));
+}
+
 BOOST_AUTO_TEST_CASE(capture_point_follows_the_lipm_definition) {
-  const SupportPolygon p = twoFeet();
+  const ConvexPolygon p = twoFeet();
   const Vec3 com(0.02, 0.0, 0.85), v(0.3, -0.1, 0.0);
   const BalanceIndicators b = computeBalanceIndicators(45.0, 9.81, com, v, p, 0.0);
   const double w = std::sqrt(9.81 / 0.85);
@@ -64,7 +89,7 @@ BOOST_AUTO_TEST_CASE(capture_point_follows_the_lipm_definition) {
 }
 
 BOOST_AUTO_TEST_CASE(energy_indicator_predicts_the_pendulum_outcome) {
-  const SupportPolygon p = twoFeet();
+  const ConvexPolygon p = twoFeet();
   const double m = 45.0, g = 9.81, h = 0.85;
   // CoM at rest over the support: bounded energy, no fall
   BalanceIndicators rest = computeBalanceIndicators(m, g, Vec3(0.02, 0, h), Vec3::Zero(), p, 0.0);

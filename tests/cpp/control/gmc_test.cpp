@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "poise/control/gmc/forcing_zmp.hpp"
+#include "poise/control/gmc/global_motion_control.hpp"
 #include "poise/control/gmc/global_state.hpp"
 #include "poise/control/gmc/gmc_pd_law.hpp"
 #include "poise/control/gmc/gmc_potential.hpp"
@@ -27,6 +28,10 @@
 
 using namespace poise;
 using namespace poise::gmc;
+
+namespace poise::gmc {
+std::ostream& operator<<(std::ostream& os, GmcStatus s) { return os << toString(s); }
+}  // namespace poise::gmc
 
 namespace {
 
@@ -120,9 +125,11 @@ Vec6 centralDifference(const std::function<double(const Vec6&)>& v, const Vec6& 
   return g;
 }
 
-GmcPotential potentialWithFeet(double support_weight = 1.0) {
+// V_SB's bias alone unless edge_weight > 0 (the soft bound).
+GmcPotential potentialWithFeet(double support_weight = 1.0, double edge_weight = 0.0) {
   GmcPotentialConfig c;
   c.support_weight = support_weight;
+  c.edge_weight = edge_weight;
   GmcPotential v(c, kBody, kCmHeight);
   v.setState(kCm, 0.0);
   v.setSupportBase(twoFeet());
@@ -521,6 +528,8 @@ BOOST_AUTO_TEST_CASE(a_descent_step_of_the_support_potential_moves_the_zmp_towar
   // On a square support base S is isotropic, so the ZMP's first-order motion −η G Gᵀ S e has a positive
   // component toward r*.
   GmcPotentialConfig c;
+  c.support_weight = 1.0;  // the bias alone
+  c.edge_weight = 0.0;
   GmcPotential v(c, kBody, kCmHeight);
   v.setState(kCm, 0.0);
   SupportBase square;
@@ -539,7 +548,7 @@ BOOST_AUTO_TEST_CASE(a_descent_step_of_the_support_potential_moves_the_zmp_towar
 }
 
 BOOST_AUTO_TEST_CASE(the_potentials_gradients_match_central_differences) {
-  GmcPotential v = potentialWithFeet(3.0);
+  GmcPotential v = potentialWithFeet(3.0, 20.0);
   Mat6 a = Mat6::Random();
   v.setGrand(forcing(Vec3(1.0, 2.0, -1.0), Vec3(-10.0, 5.0, 20.0)), 1e-5 * a * a.transpose());
   std::mt19937 rng(3);
@@ -591,7 +600,8 @@ BOOST_AUTO_TEST_CASE(the_minimum_has_zero_gradient_and_beats_its_neighbours) {
 }
 
 BOOST_AUTO_TEST_CASE(the_minimisation_converges_from_far_off_desired_forcings) {
-  // Desired forcings whose ZMPs lie up to a metre outside the feet, weights of V_SB from 0.1 to 1e4, starts
+  // Desired forcings whose ZMPs lie up to a metre outside the feet, weights of V_SB's bias from 0.1 to 1e4 (with
+  // its soft bound off or from 1 to 1000), starts
   // from half to twice the weight: the minimum is reached (zero gradient) within a few iterations (5 to 9 for
   // most of these, 11 at worst).
   std::mt19937 rng(17);
@@ -602,6 +612,7 @@ BOOST_AUTO_TEST_CASE(the_minimisation_converges_from_far_off_desired_forcings) {
   for (int k = 0; k < 200; ++k) {
     GmcPotentialConfig c;
     c.support_weight = std::pow(10.0, -1.0 + k % 6);
+    c.edge_weight = k % 2 == 0 ? 0.0 : std::pow(10.0, (k / 2) % 4);  // the soft bound off, 1, 10, 100, 1000
     GmcPotential v(c, kBody, kCmHeight);
     v.setState(kCm + Vec3(0.1 * n(rng), 0.1 * n(rng), 0.1 * n(rng)), 0.0);
     v.setSupportBase(twoFeet());
@@ -616,6 +627,36 @@ BOOST_AUTO_TEST_CASE(the_minimisation_converges_from_far_off_desired_forcings) {
   }
   BOOST_TEST_MESSAGE("most iterations: " << worst);
   BOOST_TEST(worst <= 12);
+}
+
+BOOST_AUTO_TEST_CASE(the_soft_bound_is_zero_inside_its_margin_and_keeps_the_zmp_in) {
+  GmcPotential v = potentialWithFeet(0.0, 10.0);
+  const SupportBase sb = twoFeet();
+  const double weight = kBody.mass * kBody.gravity, h = kCm.z(), m = v.edgeMargin();
+  BOOST_TEST(m == 0.5 * sb.radius(1));  // the default edge_margin, in the smaller radius
+  // A forcing whose ZMP is at a point q: F_x = (x_CM − q_x) D / h (τ = 0, F_z = 0).
+  const auto at = [&](const Vec2& q) {
+    return forcing(Vec3::Zero(), Vec3((kCm.x() - q.x()) * weight / h, (kCm.y() - q.y()) * weight / h, 0.0));
+  };
+  BOOST_TEST(v.supportBase(at(sb.innermost())) == 0.0);
+  BOOST_TEST(v.supportBaseGradient(at(sb.innermost())).isZero());
+  // The right sole's back edge is the hull's at x = −0.11 (y = −0.1): m inside, on the edge, m outside.
+  const Vec2 edge(-0.11, -0.1);
+  BOOST_TEST(std::abs(sb.signedDistance(edge)) < 1e-12);
+  BOOST_TEST(v.supportBase(at(edge + Vec2(1.01 * m, 0.0))) == 0.0);
+  BOOST_TEST(std::abs(v.supportBase(at(edge + Vec2(0.5 * m, 0.0))) - 10.0 * 0.25) < 1e-9);
+  BOOST_TEST(std::abs(v.supportBase(at(edge)) - 10.0) < 1e-9);
+  BOOST_TEST(std::abs(v.supportBase(at(edge - Vec2(m, 0.0))) - 40.0) < 1e-9);
+  // Inside the margin the minimum is f_des itself; from a ZMP 10 cm behind the heel it comes back to the bound.
+  v.setDesired(at(sb.innermost() + Vec2(0.03, 0.02)));
+  GmcSolution s = v.minimize();
+  BOOST_TEST((s.forcing - at(sb.innermost() + Vec2(0.03, 0.02))).norm() < 1e-9);
+  v.setDesired(at(edge - Vec2(0.1, 0.0)));
+  s = v.minimize();
+  BOOST_TEST((s.status == GmcSolveStatus::kConverged), toString(s.status));
+  BOOST_TEST(sb.signedDistance(s.zmp.zmp) > -m);
+  BOOST_TEST(sb.signedDistance(s.zmp.zmp) < m);
+  BOOST_TEST(s.value < v.total(at(edge - Vec2(0.1, 0.0))));
 }
 
 BOOST_AUTO_TEST_CASE(without_the_support_potential_the_minimum_is_the_desired_forcing) {
@@ -761,4 +802,134 @@ BOOST_AUTO_TEST_CASE(refuses_out_of_range_fields_naming_them) {
   BOOST_CHECK_THROW(GmcPdLaw(GmcPdConfig{}, kBody, 0.0), std::invalid_argument);
   BOOST_CHECK_THROW(GmcPotential(GmcPotentialConfig{}, GlobalBody{60.0, -9.81}, 0.8), std::invalid_argument);
   BOOST_CHECK_THROW(GmcPotential(pot, kBody, 0.8), std::invalid_argument);
+}
+
+// ------------------------------------------------------------------------------- GlobalMotionControl (per tick)
+
+namespace {
+GmcMeasurement atRest() {
+  GmcMeasurement m;
+  const Vec2 c = twoFeet().innermost();  // V_SB is zero there: at rest the minimum is f = 0
+  m.cm = Vec3(c.x(), c.y(), kCmHeight);
+  m.inertia = Vec3(8.0, 7.0, 2.0).asDiagonal();
+  return m;
+}
+GlobalTargets holding(const Vec3& cm) {
+  GlobalTargets t;
+  t.cm = cm;
+  return t;
+}
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(gmc_at_rest_over_its_feet_asks_for_no_forcing) {
+  GlobalMotionControl gmc(GmcConfig{}, kBody, kCmHeight, 0.001);
+  const GmcMeasurement m = atRest();
+  const SupportBase base = twoFeet();
+  const GmcTick& t = gmc.update(m, holding(m.cm), base);
+  BOOST_TEST(t.status == GmcStatus::kOk, toString(t.status));
+  BOOST_TEST(t.forcing.norm() < 1e-6);
+  BOOST_TEST(t.excursion.norm() == 0.0);
+  // The forcing's ZMP is the CM's ground projection.
+  BOOST_TEST((t.zmp - m.cm.head<2>()).norm() < 1e-9);
+}
+
+BOOST_AUTO_TEST_CASE(gmc_integrates_the_excursion_and_opposes_it_and_the_spin) {
+  GmcConfig no_leak;
+  no_leak.excursion_leak = 0.0;  // eq. 1's plain integral
+  GlobalMotionControl gmc(no_leak, kBody, kCmHeight, 0.001);
+  GmcMeasurement m = atRest();
+  m.spin = Vec3(0.8, -0.35, 0.2);  // ω = I⁻¹ L = (0.1, -0.05, 0.1) rad/s
+  const SupportBase base = twoFeet();
+  for (int k = 0; k < 200; ++k) gmc.update(m, holding(m.cm), base);
+  const GmcTick& t = gmc.tick();
+  BOOST_TEST((t.omega - Vec3(0.1, -0.05, 0.1)).norm() < 1e-12);
+  BOOST_TEST((t.excursion - 0.2 * Vec3(0.1, -0.05, 0.1)).norm() < 1e-9);
+  // With V_SB's pull on the ZMP the final τ differs from τ_des, but each component still opposes the spin.
+  for (int i = 0; i < 3; ++i) BOOST_TEST(t.desired[i] * m.spin[i] < 0.0);
+  BOOST_TEST(t.forcing.head<3>().dot(m.spin) < 0.0);
+  // reset() forgets the excursion and takes the new CM height.
+  BOOST_TEST(gmc.reset(0.7));
+  BOOST_TEST(gmc.cmHeight() == 0.7);
+  BOOST_TEST(gmc.update(m, holding(m.cm), base).excursion.norm() < 1e-3);
+  BOOST_TEST(!gmc.reset(kNaN));
+  BOOST_TEST(gmc.cmHeight() == 0.7);
+}
+
+BOOST_AUTO_TEST_CASE(gmc_excursion_leaks_toward_its_target_instead_of_drifting) {
+  // A steady spin: the plain integral grows as ω t; with the leak λ it settles at θ_tar + ω / λ.
+  GmcConfig c;
+  c.excursion_leak = 0.5;
+  GlobalMotionControl gmc(c, kBody, kCmHeight, 0.001);
+  const double lambda = 0.5 * std::sqrt(kBody.gravity / kCmHeight);
+  GmcMeasurement m = atRest();
+  m.spin = Vec3(0.16, 0.0, 0.0);  // ω_x = 0.02 rad/s
+  GlobalTargets t = holding(m.cm);
+  t.excursion = Vec3(0.0, 0.0, 0.3);  // a heading of 0.3 rad: θ_z leaks toward it
+  const SupportBase base = twoFeet();
+  for (int k = 0; k < 20000; ++k) gmc.update(m, t, base);  // 20 s ≫ 1 / λ
+  BOOST_TEST(gmc.tick().excursion.x() == 0.02 / lambda, boost::test_tools::tolerance(1e-3));
+  BOOST_TEST(std::abs(gmc.tick().excursion.y()) < 1e-12);
+  BOOST_TEST(gmc.tick().excursion.z() == 0.3, boost::test_tools::tolerance(1e-3));
+}
+
+BOOST_AUTO_TEST_CASE(gmc_pushes_the_cm_back_to_its_target_and_keeps_the_zmp_inside) {
+  GlobalMotionControl gmc(GmcConfig{}, kBody, kCmHeight, 0.001);
+  GmcMeasurement m = atRest();
+  const SupportBase base = twoFeet();
+  const GmcTick& t = gmc.update(m, holding(m.cm + Vec3(-0.04, 0.02, 0.0)), base);
+  BOOST_TEST(t.status == GmcStatus::kOk, toString(t.status));
+  BOOST_TEST(t.forcing[3] < 0.0);  // toward the target: −x, +y
+  BOOST_TEST(t.forcing[4] > 0.0);
+  BOOST_TEST(base.contains(t.zmp));
+  // Without feet V_SB is off and the forcing is the PD law's.
+  const GmcTick& u = gmc.update(m, holding(m.cm + Vec3(-0.04, 0.02, 0.0)), SupportBase{});
+  BOOST_TEST(u.status == GmcStatus::kNoSupportBase, toString(u.status));
+  BOOST_TEST((u.forcing - u.desired).norm() < 1e-6 * (1.0 + u.desired.norm()));
+}
+
+BOOST_AUTO_TEST_CASE(gmc_falls_back_to_no_forcing_on_a_non_finite_input) {
+  GlobalMotionControl gmc(GmcConfig{}, kBody, kCmHeight, 0.001);
+  GmcMeasurement m = atRest();
+  const SupportBase base = twoFeet();
+  m.cm_velocity.x() = kNaN;
+  const GmcTick& t = gmc.update(m, holding(atRest().cm), base);
+  BOOST_TEST(t.status == GmcStatus::kFallback, toString(t.status));
+  BOOST_TEST(t.forcing.isZero());
+  BOOST_TEST(t.zmp.allFinite());
+  m = atRest();
+  m.inertia(0, 0) = kNaN;  // a bad inertia keeps the last ω: the excursion stays finite
+  gmc.update(m, holding(m.cm), base);
+  BOOST_TEST(gmc.tick().excursion.allFinite());
+  m = atRest();
+  m.ground_z = kNaN;
+  BOOST_TEST(gmc.update(m, holding(m.cm), base).status == GmcStatus::kFallback);
+  // And it recovers on the next good tick.
+  BOOST_TEST(gmc.update(atRest(), holding(atRest().cm), base).status == GmcStatus::kOk);
+}
+
+BOOST_AUTO_TEST_CASE(gmc_update_allocates_nothing) {
+  GlobalMotionControl gmc(GmcConfig{}, kBody, kCmHeight, 0.001);
+  GmcMeasurement m = atRest();
+  m.spin = Vec3(0.3, 0.1, -0.2);
+  m.cm_velocity = Vec3(0.2, -0.1, 0.0);
+  const SupportBase base = twoFeet();
+  double sink = 0.0;
+  const long before = poise::test::heapAllocations();
+  for (int k = 0; k < 100; ++k) sink += gmc.update(m, holding(atRest().cm), base).forcing.sum();
+  BOOST_TEST(poise::test::heapAllocations() == before);
+  BOOST_TEST(std::isfinite(sink));
+}
+
+BOOST_AUTO_TEST_CASE(gmc_config_errors_name_the_nested_field) {
+  GmcConfig c;
+  c.pd.translation_vertical_damping = -1.0;
+  BOOST_TEST(poise::test::validateThrowsNaming(c, "GmcConfig.pd.translation_vertical_damping = -1"));
+  c = GmcConfig{};
+  c.potential.max_iterations = 0;
+  BOOST_TEST(poise::test::validateThrowsNaming(c, "GmcConfig.potential.max_iterations"));
+  c = GmcConfig{};
+  c.wbc_angular_momentum_weight = -2.0;
+  BOOST_TEST(poise::test::validateThrowsNaming(c, "GmcConfig.wbc_angular_momentum_weight = -2"));
+  BOOST_CHECK_THROW(GlobalMotionControl(GmcConfig{}, kBody, kCmHeight, 0.0), std::invalid_argument);
+  BOOST_CHECK_THROW(GlobalMotionControl(GmcConfig{}, kBody, -1.0, 0.001), std::invalid_argument);
 }

@@ -154,6 +154,10 @@ struct PushAllocations {
   bool hip_strategy{false};    // momentum coordination's hip strategy was on at some tick
   double max_recovery_level{0.0};
   double min_capture_point_margin{1e9};  // [m]
+  int gmc_ok_ticks{0};                   // Global Motion Control's tick status ok (gmc.enabled)
+  double max_gmc_rate_mismatch{0.0};     // max |l̇_ref − GMC's τ| over the ticks GMC fed [N·m]
+  double com_error_end{0.0};             // horizontal |CoM − its reference| at the end [m]
+  bool fell{false};
 };
 
 /// A forward push of force_x [N] for 0.1 s on the standing robot: 1500 ticks, allocations counted.
@@ -179,9 +183,17 @@ PushAllocations allocationsThroughAPush(const BalanceControllerConfig& config, d
     r.max_recovery_level = std::max(r.max_recovery_level, controller.telemetry().push_recovery_level);
     r.min_capture_point_margin =
         std::min(r.min_capture_point_margin, controller.telemetry().indicators.capture_point_margin);
+    const BalanceTelemetry& tel = controller.telemetry();
+    if (config.gmc.enabled && tel.gmc.status != gmc::GmcStatus::kFallback) {
+      r.gmc_ok_ticks += tel.gmc.status == gmc::GmcStatus::kOk ? 1 : 0;
+      r.max_gmc_rate_mismatch =
+          std::max(r.max_gmc_rate_mismatch, (tel.momentum.l_dot_ref - tel.gmc.forcing.head<3>()).norm());
+    }
+    r.fell = r.fell || robot.basePosition().z() < 0.5;
     robot.applyCommand(cmd);
     robot.step();
   }
+  r.com_error_end = (controller.telemetry().p_com - controller.telemetry().p_com_ref).head<2>().norm();
   return r;
 }
 }  // namespace
@@ -219,6 +231,37 @@ BOOST_AUTO_TEST_CASE(the_whole_tick_does_not_allocate_through_a_push_recovery) {
   BOOST_TEST_MESSAGE("capture point margin min " << r.min_capture_point_margin << " m");
   BOOST_TEST(r.max_recovery_level == 1.0);  // the mode (and its held roll row) did act
   BOOST_TEST(r.in_tick == 0);
+}
+
+BOOST_AUTO_TEST_CASE(global_motion_control_stands_through_a_push_without_allocating) {
+  // GMC's final forcing is the WBC's CoM acceleration (F / M) and angular-momentum rate (τ).
+  sim::MujocoRobot robot = makeRobot();
+  BalanceControllerConfig c = pa45Config(robot);
+  c.gmc.enabled = true;
+  const PushAllocations r = allocationsThroughAPush(c, 90.0);  // 9 N·s
+  BOOST_TEST_MESSAGE("GMC ok ticks " << r.gmc_ok_ticks << " of 1500, |l_dot_ref - tau| max " << r.max_gmc_rate_mismatch
+                                     << " N·m, CoM error at the end " << r.com_error_end << " m");
+  BOOST_TEST(!r.fell);
+  BOOST_TEST(r.in_tick == 0);
+  BOOST_TEST(r.gmc_ok_ticks > 1400);
+  BOOST_TEST(r.max_gmc_rate_mismatch < 1e-9);
+  BOOST_TEST(r.com_error_end < 0.01);
+}
+
+BOOST_AUTO_TEST_CASE(global_motion_control_refuses_the_kinematic_controller) {
+  sim::MujocoRobot robot = makeRobot();
+  BalanceControllerConfig c = pa45Config(robot);
+  c.gmc.enabled = true;
+  c.embedded_motion.enabled = true;
+  BOOST_CHECK_THROW(BalanceController(pa45Model(), c), std::invalid_argument);
+  c.embedded_motion.enabled = false;
+  c.gmc.potential.max_iterations = 0;
+  try {
+    BalanceController controller(pa45Model(), c);
+    BOOST_FAIL("no error");
+  } catch (const std::invalid_argument& e) {
+    BOOST_TEST(std::string(e.what()).find("GmcConfig.potential.max_iterations") != std::string::npos, e.what());
+  }
 }
 
 BOOST_AUTO_TEST_CASE(bad_sensor_values_give_damping_never_nan) {

@@ -14,11 +14,25 @@ namespace {
 
 constexpr const char* kSide[2] = {"left", "right"};
 
-/// The WBC as the controller runs it: with momentum coordination on, its
-/// angular-momentum task carries the coordination's reference at its own weight.
-WbcConfig wbcConfigFor(const BalanceControllerConfig& c) {
+/// The CM's height above the soles at the model's neutral configuration [m] (GMC's ω₀ until activation
+/// measures the stance's). Configure time.
+double neutralCmHeight(const RobotModel& model) {
+  FloatingBaseDynamics d(model);
+  d.update(model.neutralConfiguration(), VecX::Zero(model.nv()));
+  return d.comPosition().z() - 0.5 * (d.contactPosition(0).z() + d.contactPosition(1).z());
+}
+
+/// The WBC as the controller runs it: with momentum coordination on, its angular-momentum task carries the
+/// coordination's reference at its own weight; with GMC, the CoM and angular-momentum tasks take GMC's
+/// weights (the angular one per (M h)², global_motion_control.hpp).
+WbcConfig wbcConfigFor(const BalanceControllerConfig& c, const RobotModel& model) {
   WbcConfig w = c.wbc;
   if (c.momentum.enabled) w.w_angular_momentum = c.momentum.wbc_angular_momentum_weight;
+  if (c.gmc.enabled) {
+    const double mh = model.mass() * neutralCmHeight(model);
+    w.w_com = c.gmc.wbc_com_weight;
+    w.w_angular_momentum = c.gmc.wbc_com_weight * c.gmc.wbc_angular_momentum_weight / (mh * mh);
+  }
   if (c.foot_tilt.enabled) w.foot_tilting = true;
   return w;
 }
@@ -60,6 +74,10 @@ void BalanceControllerConfig::validate() const {
   embedded_motion.validate();
   posture_wave.validate();
   vibration_damping.validate();
+  gmc.validate();
+  requireConfig(!gmc.enabled || !embedded_motion.enabled, "BalanceControllerConfig", "gmc.enabled", "true",
+                "false with embedded_motion.enabled (GMC's forcing feeds the torque WBC's momentum tasks; the "
+                "kinematic controller has none)");
   requireConfig(!vibration_damping.enabled || embedded_motion.enabled, "BalanceControllerConfig",
                 "vibration_damping.enabled", "true",
                 "false without embedded_motion.enabled (the damping takes the base's rate for the legs' sway, "
@@ -89,7 +107,7 @@ BalanceController::BalanceController(const RobotModel& model, const BalanceContr
       ekf_(config.ekf),
       dyn_(model),
       kin_(model),
-      wbc_(model, wbcConfigFor(config)),
+      wbc_(model, wbcConfigFor(config, model)),
       momentum_(model, config.momentum, config.wbc),
       attitude_(config.torso_attitude, config.embedded_motion.enabled, config.vibration_damping.enabled),
       standing_(config.push_recovery, FootTiltRecovery(config.foot_tilt, config.wbc.sole, config.wbc.cop_margin, model.mass(),
@@ -97,7 +115,8 @@ BalanceController::BalanceController(const RobotModel& model, const BalanceContr
                 config.hold_double_support),
       torso_frame_id_(model.frameId(config.wbc.torso_frame)),
       posture_wave_(model, config.posture_wave),
-      vibration_(config.vibration_damping, config.dt) {
+      vibration_(config.vibration_damping, config.dt),
+      gmc_(config.gmc, gmc::GlobalBody{model.mass(), model.gravity()}, neutralCmHeight(model), config.dt) {
   const int nj = model.numJoints();
   for (int k = 0; k < 2; ++k) {
     ankle_roll_[k] = model.jointIndex(config_.wbc.ankles[k].roll_joint);
@@ -261,6 +280,8 @@ bool BalanceController::activate(const SensorFrame& frame) {
   com_excitation_applied_ = {Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
   posture_wave_applied_.setZero();
   vibration_.reset();
+  gmc_.reset(ref_.p_com.z() - 0.5 * (ref_.p_foot[0].z() + ref_.p_foot[1].z()));
+  telemetry_.gmc = gmc::GmcTick{};
   ticks_active_ = 0;
   active_ = true;
   return true;
@@ -347,15 +368,20 @@ ControllerStatus BalanceController::update(const SensorFrame& frame, ActuatorCom
   const Clock::time_point t_dynamics = Clock::now();
   attitude();
   references(frame);
+  buildSupportPolygon();
   WbcStatus ws = WbcStatus::kOk;
   Clock::time_point t_momentum = Clock::now();
   if (kinematic_) {
     ws = kinematicCommand(frame, cmd) ? WbcStatus::kOk : WbcStatus::kFallback;
     if (ws == WbcStatus::kOk && config_.vibration_damping.enabled) dampVibration(cmd);
   } else {
-    momentum_.update(dyn_, v_, ref_);
+    if (config_.gmc.enabled)
+      globalMotion();
+    else
+      momentum_.update(dyn_, v_, ref_);
     t_momentum = Clock::now();
     ws = wbc_.solve(dyn_, q_, v_, ref_, J_a_, wbc_out_);
+    if (config_.gmc.enabled && telemetry_.gmc.status != gmc::GmcStatus::kFallback) ref_.a_com = a_com_source_;
     rememberMomentumRate(ws == WbcStatus::kOk || ws == WbcStatus::kRelaxedLimits ? ControllerStatus::kOk
                                                                                  : ControllerStatus::kWbcFallback);
     mapToActuators(cmd);
@@ -464,6 +490,55 @@ void BalanceController::references(const SensorFrame& frame) {
   telemetry_.foot_tilt_edge = ref_.tilt_edge[0];
   for (int k = 0; k < 2; ++k) telemetry_.foot_tilt[k] = standing_.footTilt().tilt(k);
   movePivots();
+}
+
+void BalanceController::buildSupportPolygon() {
+  Vec2 corners[8];
+  int n = 0, feet = 0;
+  double z = 0.0;
+  const WbcSole& sole = config_.wbc.sole;
+  for (int k = 0; k < 2; ++k) {
+    if (!ref_.in_contact[k]) continue;
+    const auto c = soleCorners(dyn_.contactPosition(k), dyn_.contactRotation(k), sole.toe, sole.heel, sole.half_width);
+    for (const Vec2& v : c) corners[n++] = v;
+    z += dyn_.contactPosition(k).z();
+    ++feet;
+  }
+  support_polygon_.build(corners, n);
+  if (feet > 0) support_ground_z_ = z / feet;  // no contact: the last ground
+}
+
+void BalanceController::globalMotion() {
+  // The global state from the model at the estimate: L about the CM and the locked inertia. Pinocchio's free
+  // flyer takes the base rate in the base frame, so the angular rows' base-rate block is I R_base.
+  gmc::GmcMeasurement m;
+  m.cm = dyn_.comPosition();
+  m.cm_velocity = dyn_.comVelocity();
+  m.spin = dyn_.centroidalMomentum().tail<3>();
+  m.inertia.noalias() = dyn_.centroidalMomentumMatrix().block<3, 3>(3, 3) * ekf_.rotation().transpose();
+  m.ground_z = support_ground_z_;
+  double psi = 0.0, psi_rate = 0.0;
+  if (source_) source_->heading(psi, psi_rate);
+  gmc::GlobalTargets target;
+  const double mass = model_.mass();
+  target.cm = ref_.p_com;
+  target.momentum = mass * ref_.v_com;
+  target.momentum_rate = mass * ref_.a_com;
+  target.excursion = Vec3(0.0, 0.0, psi);
+  target.spin = Vec3(0.0, 0.0, m.inertia(2, 2) * psi_rate);
+  const gmc::GmcTick& t = gmc_.update(m, target, support_polygon_);
+  telemetry_.gmc = t;
+  if (t.status == gmc::GmcStatus::kFallback) {  // the CoM law and momentum coordination as without GMC
+    momentum_.update(dyn_, v_, ref_);
+    return;
+  }
+  // F = M a_CM is eq. 2b's feedback already: the CoM law keeps only its feed-forward, for this solve (the
+  // source's own a_com is restored after it: standing keeps its reference from tick to tick).
+  a_com_source_ = ref_.a_com;
+  ref_.a_com = t.forcing.segment<3>(gmc::kForce) / mass;
+  ref_.com_kp_scale.setZero();
+  ref_.com_kd_scale.setZero();
+  momentum_.follow(dyn_, v_, ref_, t.forcing.segment<3>(gmc::kTorque));
 }
 
 void BalanceController::movePivots() {
@@ -679,16 +754,8 @@ void BalanceController::record(WbcStatus ws) {
   double ground_z = 0.0;
   contactZmp(ground_z, telemetry_.zmp);  // an undefined ZMP (no load) keeps the last
   // balance indicators over the support polygon of the feet in contact
-  Vec2 corners[8];
-  int n = 0;
-  const WbcSole& sole = config_.wbc.sole;
-  for (int k = 0; k < 2; ++k) {
-    if (!ref_.in_contact[k]) continue;
-    const auto c = soleCorners(dyn_.contactPosition(k), dyn_.contactRotation(k), sole.toe, sole.heel, sole.half_width);
-    for (const Vec2& v : c) corners[n++] = v;
-  }
   telemetry_.indicators = computeBalanceIndicators(model_.mass(), model_.gravity(), telemetry_.p_com, telemetry_.v_com,
-                                                   SupportPolygon::hull(corners, n), ground_z);
+                                                   support_polygon_, ground_z);
   have_indicators_ = true;
 }
 

@@ -1,13 +1,13 @@
 # poise_gmc: Global Motion Control on the global forcing space ("Global Motion Control and Support Base
-# Planning", §II-B–E, §III-C, §III-D): the support base polygon and its area matrix, the ZMP of a global
+# Planning", §II-B–E, §III-C, §III-D) over the support base (poise_kinematics' ConvexPolygon): the ZMP of a global
 # forcing, the GMC PD law, the global state helpers (ω = I⁻¹L, angular excursion, principal angles), the
 # control potentials and their minimisation, the analytic jerk-level solution. Eigen only.
 add_library(poise_gmc STATIC
-  support_base.cpp
   global_state.cpp
   gmc_pd_law.cpp
   gmc_potential.cpp
-  jerk_solution.cpp)
+  jerk_solution.cpp
+  global_motion_control.cpp)
 target_include_directories(poise_gmc PUBLIC ${PROJECT_SOURCE_DIR}/cpp/include)
-target_link_libraries(poise_gmc PUBLIC Eigen3::Eigen)
+target_link_libraries(poise_gmc PUBLIC poise_kinematics)
 target_compile_options(poise_gmc PRIVATE -Wall -Wextra)

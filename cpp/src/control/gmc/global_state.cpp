@@ -40,6 +40,11 @@ bool AngularExcursion::update(const Vec3& omega, double dt) {
   return true;
 }
 
+void AngularExcursion::decay(const Vec3& toward, double factor) {
+  if (!toward.allFinite() || !(factor >= 0.0 && factor <= 1.0)) return;
+  theta_ = toward + factor * (theta_ - toward);
+}
+
 bool PrincipalAxes::decompose(const Mat3& inertia, Mat3& axes, Vec3& moments) const {
   if (!symmetricFinite(inertia)) return false;
   const Eigen::SelfAdjointEigenSolver<Mat3> eig(inertia);  // fixed size: no allocation; ascending eigenvalues

@@ -44,8 +44,11 @@ void GmcPotential::setSupportBase(const SupportBase& base) {
   if (!has_support_) {
     innermost_.setZero();
     metric_.setZero();
+    margin_ = 0.0;
     return;
   }
+  base_ = base;
+  margin_ = config_.edge_margin * base.radius(1);
   innermost_ = base.innermost();
   metric_.setZero();
   for (int i = 0; i < 2; ++i) metric_ += base.axis(i) * base.axis(i).transpose() / (base.radius(i) * base.radius(i));
@@ -68,19 +71,30 @@ double GmcPotential::grand(const Vec6& f) const {
 }
 Vec6 GmcPotential::grandGradient(const Vec6& f) const { return 2.0 * (w_grand_ * (f - f_grand_)); }
 
+double GmcPotential::edgeShortfall(const Vec2& zmp, Vec2& nu) const {
+  const double d = base_.signedDistance(zmp, nu);
+  return d < margin_ ? (margin_ - d) / margin_ : 0.0;
+}
+
 double GmcPotential::supportBase(const Vec6& f) const {
-  if (!has_support_ || config_.support_weight == 0.0) return 0.0;
+  if (!supportActive()) return 0.0;
   const ForcingZmp z = zmp(f);
   if (!z.valid) return std::numeric_limits<double>::infinity();
   const Vec2 e = z.zmp - innermost_;
-  return config_.support_weight * e.dot(metric_ * e);
+  Vec2 nu;
+  const double g = edgeShortfall(z.zmp, nu);
+  return config_.support_weight * e.dot(metric_ * e) + config_.edge_weight * g * g;
 }
 
 Vec6 GmcPotential::supportBaseGradient(const Vec6& f) const {
-  if (!has_support_ || config_.support_weight == 0.0) return Vec6::Zero();
+  if (!supportActive()) return Vec6::Zero();
   const ForcingZmp z = zmp(f);
   if (!z.valid) return Vec6::Zero();
-  return 2.0 * config_.support_weight * (z.jacobian.transpose() * (metric_ * (z.zmp - innermost_)));
+  Vec2 nu;
+  const double g = edgeShortfall(z.zmp, nu);
+  const Vec2 dv_dzmp = 2.0 * config_.support_weight * (metric_ * (z.zmp - innermost_)) -
+                       (2.0 * config_.edge_weight * g / margin_) * nu;
+  return z.jacobian.transpose() * dv_dzmp;
 }
 
 GmcSolution GmcPotential::minimize() const {
@@ -101,8 +115,7 @@ GmcSolution GmcPotential::minimize() const {
     const Vec6 shift = ldlt.solve(w_grand_ * (f_grand_ - f_des_));
     if (ldlt.info() == Eigen::Success && shift.allFinite()) f += shift;
   }
-  const bool support = has_support_ && config_.support_weight > 0.0;
-  if (!support) {
+  if (!supportActive()) {
     out.status = has_support_ ? GmcSolveStatus::kConverged : GmcSolveStatus::kNoSupportBase;
     out.forcing = f;
     out.zmp = zmp(f);
@@ -124,15 +137,24 @@ GmcSolution GmcPotential::minimize() const {
   while (it < config_.max_iterations) {
     ++it;
     // Newton with the exact Hessian where it is positive definite, else Gauss–Newton (the ZMP linearised at f,
-    // its F_z column included). ½∇²V_SB = w_SB (Jᵀ S J + C), C = −(u e_zᵀ + e_z uᵀ) / D, u = Jᵀ S e, from
-    // ∂²r_zmp,k/∂f² = −(J_kᵀ e_zᵀ + e_z J_k) / D (e_z the F_z direction).
+    // its F_z column included). With p = ½ ∂V_SB/∂r_zmp and u = Jᵀ p (½ ∂V_SB/∂f), ½∇²V_SB = w_SB Jᵀ S J
+    // + w_edge/m² Jᵀ ν νᵀ J (where the bound acts) + C, C = −(u e_zᵀ + e_z uᵀ) / D from
+    // ∂²r_zmp,k/∂f² = −(J_kᵀ e_zᵀ + e_z J_k) / D (e_z the F_z direction); the boundary's own curvature (at the
+    // hull's corners, outside) is left out.
     const Vec2 e = z.zmp - innermost_;
-    const Vec6 u = z.jacobian.transpose() * (metric_ * e);
-    const Vec6 half_gradient = w_gs_.cwiseProduct(f - f_des_) + w_grand_ * (f - f_grand_) + w_sb * u;
-    const Mat6 gauss_newton = w_quadratic + w_sb * (z.jacobian.transpose() * metric_ * z.jacobian);
+    Vec2 nu;
+    const double g = edgeShortfall(z.zmp, nu);
+    const Vec2 p = w_sb * (metric_ * e) - (config_.edge_weight * g / margin_) * nu;
+    const Vec6 u = z.jacobian.transpose() * p;
+    const Vec6 half_gradient = w_gs_.cwiseProduct(f - f_des_) + w_grand_ * (f - f_grand_) + u;
+    Mat6 gauss_newton = w_quadratic + w_sb * (z.jacobian.transpose() * metric_ * z.jacobian);
+    if (g > 0.0) {
+      const Vec6 jn = z.jacobian.transpose() * nu;
+      gauss_newton.noalias() += (config_.edge_weight / (margin_ * margin_)) * jn * jn.transpose();
+    }
     Mat6 newton = gauss_newton;
-    newton.col(kForce + 2) -= (w_sb / z.load) * u;
-    newton.row(kForce + 2) -= (w_sb / z.load) * u.transpose();
+    newton.col(kForce + 2) -= u / z.load;
+    newton.row(kForce + 2) -= u.transpose() / z.load;
     Eigen::LDLT<Mat6> ldlt(newton);
     if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().array() > 0.0).all()) ldlt.compute(gauss_newton);
     const Vec6 step = -ldlt.solve(half_gradient);

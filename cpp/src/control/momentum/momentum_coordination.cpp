@@ -167,8 +167,31 @@ void MomentumCoordination::update(const FloatingBaseDynamics& dyn, const VecX& v
   ref.l_dot_com = (l_dot_hip - c.momentum_damping * l).cwiseMax(-c.max_rate).cwiseMin(c.max_rate);
   st.l_dot_ref = ref.l_dot_com;
   st.l_ref = l + c.horizon * ref.l_dot_com;
+  distribute(dyn, v, ref);
+}
 
+void MomentumCoordination::follow(const FloatingBaseDynamics& dyn, const VecX& v, WbcReferences& ref,
+                                  const Vec3& l_dot_ref) {
+  MomentumCoordinationState& st = state_;
+  const Vec3 l = dyn.centroidalMomentum().tail<3>();
+  ref.l_dot_com = l_dot_ref;
+  st.l_dot_ref = l_dot_ref;
+  st.tau_v.setZero();
+  st.tau_static.setZero();
+  st.tau_ankle.setZero();
+  st.tau_hip.setZero();
+  st.threshold_lo.setZero();
+  st.threshold_hi.setZero();
+  st.hip_strategy = false;
+  st.l_ref = l + config_.horizon * l_dot_ref;
+  if (config_.enabled) distribute(dyn, v, ref);
+}
+
+void MomentumCoordination::distribute(const FloatingBaseDynamics& dyn, const VecX& v, WbcReferences& ref) {
   // ---- stage 3: selected joint velocities that carry l_ref
+  const MomentumCoordinationConfig& c = config_;
+  MomentumCoordinationState& st = state_;
+  const Vec3 l = dyn.centroidalMomentum().tail<3>();
   const int n = numSelectedJoints();
   if (n == 0) return;
   const int nj = model_.numJoints();

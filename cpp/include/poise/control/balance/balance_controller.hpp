@@ -32,6 +32,7 @@
 #include "poise/control/balance/standing_reference.hpp"
 #include "poise/control/balance/reference_source.hpp"
 #include "poise/control/balance/torso_attitude.hpp"
+#include "poise/control/gmc/global_motion_control.hpp"
 #include "poise/control/kinematic/embedded_motion_controller.hpp"
 #include "poise/control/momentum/momentum_coordination.hpp"
 #include "poise/control/wbc/whole_body_qp.hpp"
@@ -82,6 +83,9 @@ struct BalanceControllerConfig {
   PostureWaveConfig posture_wave;
   /// Position drives: the loaded ankles' servo references damp the body's sway (MAHRU-R §IV-A). Off by default.
   VibrationDampingConfig vibration_damping;
+  /// Torque drives: Global Motion Control as the source of the WBC's CoM acceleration and angular-momentum
+  /// rate (global_motion_control.hpp). Off by default.
+  gmc::GmcConfig gmc;
   double dt{0.001};                       ///< tick [s]
   /// Standing: the WBC keeps both feet in contact whatever the F/T detector
   /// says (its flags still drive the EKF's leg-kinematics updates). false: the
@@ -111,6 +115,8 @@ struct BalanceControllerConfig {
       "a joint motion over the posture references, e.g. an arm's greeting wave (PostureWaveConfig)");
     v("vibration_damping", &C::vibration_damping, field::any(), "",
       "position drives: the ankles' references damp the support leg's sway (VibrationDampingConfig)");
+    v("gmc", &C::gmc, field::any(), "",
+      "Global Motion Control: the final global forcing as the WBC's CoM and angular-momentum references (GmcConfig)");
     v("dt", &C::dt, field::inOpenLow(0.0, 0.01, "in (0, 0.01] s"), "s", "tick");
     v("hold_double_support", &C::hold_double_support, field::any(), "",
       "standing: the WBC keeps both feet in contact whatever the F/T detector says");
@@ -141,6 +147,7 @@ struct BalanceTelemetry {
   std::array<Vec3, 2> p_sole{{Vec3::Zero(), Vec3::Zero()}};  ///< estimated sole-frame origins (left, right), world [m]
   BalanceIndicators indicators;           ///< capture point, its margin, energy fall indicator
   MomentumCoordinationState momentum;     ///< stages 1–3 of this tick
+  gmc::GmcTick gmc;                       ///< Global Motion Control's tick (gmc.enabled; else its default)
   Vec3 torso_error{Vec3::Zero()};         ///< attitude law: e = log(R_ref R_tᵀ) [rad], world
   Vec3 torso_rate_ref{Vec3::Zero()};      ///< attitude law: ω_d [rad/s], world (the torso task's reference)
   double push_recovery_level{0.0};        ///< PushRecoveryMode's level ∈ [0, 1] (0: the standing weights)
@@ -206,6 +213,12 @@ class BalanceController {
   const StandingReference& standing() const { return standing_; }
   /// The torso attitude law in effect (its config() has the K_i the controller resolved).
   const TorsoAttitude& torsoAttitude() const { return attitude_; }
+  /// Global Motion Control (runs with config.gmc.enabled; its tick() is this tick's forcing).
+  const gmc::GlobalMotionControl& globalMotionControl() const { return gmc_; }
+  /// The whole-body QP's configuration as the controller runs it (momentum coordination's or GMC's weights).
+  const WbcConfig& wbcConfig() const { return wbc_.config(); }
+  /// The support polygon of the soles in contact this tick (the balance indicators' and GMC's support base).
+  const ConvexPolygon& supportPolygon() const { return support_polygon_; }
 
  private:
   enum class Role : std::uint8_t { kJoint, kCrankA, kCrankB };
@@ -225,6 +238,8 @@ class BalanceController {
   void attitude();                                      // the torso attitude law → ref_.R_torso, omega_torso
   void references(const SensorFrame& frame);            // the attached reference source, or standing
   void movePivots();                                    // a tilting foot's contact point for the EKF: its edge
+  void buildSupportPolygon();                           // the soles in contact → support_polygon_, ground_z_
+  void globalMotion();                                  // gmc.enabled: the final forcing → the CoM and L̇ references
   void rememberMomentumRate(ControllerStatus status);   // the solution's L̇ for the next tick's references
   void mapToActuators(ActuatorCommand& cmd) const;      // WBC torques → actuators, within their limits
   void positionCommand(const SensorFrame& frame, ActuatorCommand& cmd);  // position drives: τ → servo references
@@ -273,6 +288,10 @@ class BalanceController {
   Vec3 l_dot_com_wbc_{Vec3::Zero()};  // last solution's centroidal angular-momentum rate [N·m], world
   BalanceTelemetry telemetry_;
   bool active_{false};
+  ConvexPolygon support_polygon_;  // the soles in contact this tick (supportPolygon())
+  double support_ground_z_{0.0};   // their height [m]
+  Vec3 a_com_source_{Vec3::Zero()};  // the source's a_com while GMC's replaces it for the solve
+  gmc::GlobalMotionControl gmc_;   // runs with gmc.enabled
   bool have_indicators_{false};  // telemetry_.indicators computed since activate()
 };
 

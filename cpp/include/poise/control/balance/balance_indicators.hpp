@@ -11,29 +11,15 @@
 //     ω = r × v_com / |r|²,  E_k = ½ ωᵀ I ω,  E_p = m g |r| (cos θ₀ − 1)
 //   with θ₀ the angle of r from the vertical (E_p = 0 at the potential apex).
 //   E = E_k + E_p > 0 predicts a fall over that edge; E < 0 the CoM turns back.
-// All functions are RT-safe (fixed-capacity polygon, no allocation).
+// The support polygon is a ConvexPolygon (poise_kinematics). All functions are RT-safe (no allocation).
 #pragma once
 
 #include "poise/common/types.hpp"
+#include "poise/kinematics/convex_polygon.hpp"
 
 #include <array>
 
 namespace poise {
-
-/// Convex polygon in the ground plane, counter-clockwise, fixed capacity.
-struct SupportPolygon {
-  static constexpr int kMaxVertices = 8;
-  std::array<Vec2, kMaxVertices> vertex{};
-  int size{0};
-
-  /// Convex hull (Andrew's monotone chain) of up to kMaxVertices points.
-  static SupportPolygon hull(const Vec2* points, int n);
-  /// Signed distance from p to the boundary: > 0 inside, < 0 outside [m].
-  double signedDistance(const Vec2& p) const;
-  /// Point where the ray p + t·d (t ≥ 0) leaves the polygon (p inside), else
-  /// the boundary point nearest to p. d = 0 → nearest boundary point.
-  Vec2 exitPoint(const Vec2& p, const Vec2& d) const;
-};
 
 /// Corners of a rectangular sole (toe ahead of, heel behind the sole frame
 /// origin, ±half_width) placed at p_sole_world with yaw from R_world_sole.
@@ -52,6 +38,6 @@ struct BalanceIndicators {
 
 /// Computes every indicator. ground_z: support plane height [m]. RT-safe.
 BalanceIndicators computeBalanceIndicators(double mass, double gravity, const Vec3& p_com, const Vec3& v_com,
-                                           const SupportPolygon& support, double ground_z);
+                                           const ConvexPolygon& support, double ground_z);
 
 }  // namespace poise

@@ -21,6 +21,8 @@ class AngularExcursion {
   void reset(const Vec3& theta0 = Vec3::Zero());
   /// One tick: ω [rad/s] (world), dt [s] > 0. A non-finite ω or a bad dt is ignored (returns false).
   bool update(const Vec3& omega, double dt);
+  /// θ := toward + factor (θ − toward), factor in [0, 1] (a leak toward a target); ignored when not finite.
+  void decay(const Vec3& toward, double factor);
   const Vec3& value() const { return theta_; }
 
  private:

@@ -5,6 +5,7 @@
 //
 //   V_GS(f) = (f − f_des)ᵀ W_GS (f − f_des)                            (eq. 5a; f_des from the GMC PD law)
 //   V_SB(f) = w_SB Σᵢ [ (r_zmp(f) − r*) · nᵢ / σᵢ ]²                    (§III-D; r_zmp(f) eq. 12)
+//           + w_edge [ max(0, m − d(r_zmp(f))) / m ]²                   (the soft bound; d the hull's distance)
 //   V_G(f)  = (f − f_G)ᵀ W_G (f − f_G)                                  (§II-E, §III-E; W_G = 0 by default)
 //
 // V_SB. The paper writes V_SB = V_sb1((r_zmp − r*)·n₁) · V_sb2((r_zmp − r*)·n₂) with V_sbᵢ positive definite;
@@ -13,6 +14,10 @@
 // (support_base.hpp), each normalised by that axis's radius of gyration σᵢ: V_SB = w_SB · 1 when the ZMP is one
 // σ from r* along an axis. It is zero only at r*. It is +∞ where eq. 12 has no ZMP (F_z + M g below
 // kZmpMinLoadShare · M g) and identically 0 without a valid support base (flight: §IV-B, V_SB is undefined).
+// The bias alone trades CM control for rotation everywhere: to accelerate the CM the ZMP must leave r*
+// (a CM 5 cm behind its target at ω₀ moves it ≈ 5 cm), so w_SB is small by default and the second term, the
+// soft bound, keeps the ZMP inside: zero where the ZMP is more than m = edge_margin · σ₁ (σ₁ the smaller
+// radius) inside the hull's boundary, w_edge when it reaches the boundary, growing quadratically beyond.
 //
 // Weights. W_GS = diag(w_τ / (M g h)², w_F / (M g)²) with the configuration's dimensionless w (h the nominal CM
 // height): a force error of M g or a moment error of M g h weighs as much as w. V_G's W_G (symmetric positive
@@ -24,11 +29,12 @@
 // its fixed point, a forcing where ∂V/∂F_z misses V_SB's term through D (the ZMP's dependence on F_z), which is
 // not a stationary point of V_GMC. So each iteration linearises the ZMP at the current iterate INCLUDING its
 // F_z column (r_zmp(f + δ) ≈ r_zmp(f) + J δ, forcing_zmp.hpp) and solves the 6×6 system
-//   (W_GS + W_G + w_SB (Jᵀ S J + C)) δ = −½ ∇V_GMC(f),   S = Σᵢ nᵢ nᵢᵀ / σᵢ² (= A X_SB⁻¹),
-// by LDLT: C = −(u e_zᵀ + e_z uᵀ) / D, u = Jᵀ S (r_zmp − r*), is the ZMP's curvature in F_z (Newton); where
-// that matrix is not positive definite C is dropped (Gauss–Newton). The step is halved until V_GMC does not
-// increase. The fixed point is ∇V_GMC = 0. The start is the minimum of V_GS + V_G (f_des itself when W_G = 0),
-// so with w_SB = 0 the result is exactly that.
+//   (W_GS + W_G + w_SB (Jᵀ S J + C) + w_edge/m² Jᵀ ν νᵀ J) δ = −½ ∇V_GMC(f),   S = Σᵢ nᵢ nᵢᵀ / σᵢ² (= A X_SB⁻¹),
+// by LDLT, with ν = ∂d/∂r_zmp (the bound's term only where it is active). C = −(u e_zᵀ + e_z uᵀ) / D,
+// u = Jᵀ S (r_zmp − r*), is the ZMP's curvature in F_z (Newton); where that matrix is not positive definite C
+// is dropped (Gauss–Newton). The step is halved until V_GMC does not increase. The fixed point is ∇V_GMC = 0.
+// The start is the minimum of V_GS + V_G (f_des itself when W_G = 0), so with w_SB = w_edge = 0 the result is
+// exactly that.
 #include "poise/common/fields.hpp"
 #include "poise/control/gmc/forcing_zmp.hpp"
 #include "poise/control/gmc/support_base.hpp"
@@ -42,7 +48,9 @@ struct GmcPotentialConfig {
   double force_weight_x{1.0};   ///< w_Fx: W_GS = w_Fx / (M g)²
   double force_weight_y{1.0};
   double force_weight_z{1.0};
-  double support_weight{1.0};   ///< w_SB
+  double support_weight{0.0};   ///< w_SB, the bias toward r* (off by default: see the header)
+  double edge_weight{10.0};     ///< w_edge, the soft bound's value at the boundary
+  double edge_margin{0.5};      ///< m / σ₁: where the soft bound starts, inside the boundary
   double tolerance{1e-10};      ///< stop when the step's W_GS-norm √(δᵀ W_GS δ) is below this
   int max_iterations{20};
 
@@ -58,6 +66,10 @@ struct GmcPotentialConfig {
     v("force_weight_z", &C::force_weight_z, w, "", "V_GS weight of F_z, per (M g)^-2 (eq. 5a)");
     v("support_weight", &C::support_weight, field::in(0.0, 1e6, "in [0, 1e6]"), "",
       "V_SB per squared ZMP excursion from the support base's centroid in radii of gyration (§III-D)");
+    v("edge_weight", &C::edge_weight, field::in(0.0, 1e6, "in [0, 1e6]"), "",
+      "the soft bound's V_SB with the ZMP on the support base's boundary (0 inside the margin)");
+    v("edge_margin", &C::edge_margin, field::in(1e-3, 10.0, "in [1e-3, 10]"), "",
+      "the soft bound's margin inside the boundary, in the support base's smaller radius of gyration");
     v("tolerance", &C::tolerance, field::in(1e-15, 1e-2, "in [1e-15, 1e-2]"), "",
       "the minimisation stops when a step's weighted norm is below this");
     v("max_iterations", &C::max_iterations, field::in(1, 1000, "in [1, 1000]"), "",
@@ -118,6 +130,8 @@ class GmcPotential {
   const Vec6& globalStateWeights() const { return w_gs_; }
   /// S = Σᵢ nᵢ nᵢᵀ / σᵢ² [1/m²] (zero without a support base).
   const Mat2& supportMetric() const { return metric_; }
+  /// The soft bound's margin m [m] (zero without a support base).
+  double edgeMargin() const { return margin_; }
   const GmcPotentialConfig& config() const { return config_; }
 
  private:
@@ -132,6 +146,12 @@ class GmcPotential {
   bool has_support_{false};
   Vec2 innermost_{Vec2::Zero()};
   Mat2 metric_{Mat2::Zero()};
+  SupportBase base_;
+  double margin_{0.0};
+
+  bool supportActive() const { return has_support_ && (config_.support_weight > 0.0 || config_.edge_weight > 0.0); }
+  /// The soft bound's g = max(0, m − d) / m at a ZMP and ν = ∂d/∂r.
+  double edgeShortfall(const Vec2& zmp, Vec2& nu) const;
 };
 
 }  // namespace poise::gmc

@@ -131,11 +131,16 @@ class MomentumCoordination {
   /// and, when stage 3 runs, ref.v_posture of the selected joints (the other
   /// entries are left as they are; v_posture is sized nv − 6 if empty). RT-safe.
   void update(const FloatingBaseDynamics& dyn, const VecX& v, WbcReferences& ref);
+  /// Stage 3 only, toward a rate another law chose (Global Motion Control's τ): ref.l_dot_com = l_dot_ref
+  /// [N·m, world] as given (no ±max_rate bound), l_ref = l + T_h l̇_ref, and with enabled its joints carry
+  /// it. Stages 1–2 are not run (their state reads zero). RT-safe.
+  void follow(const FloatingBaseDynamics& dyn, const VecX& v, WbcReferences& ref, const Vec3& l_dot_ref);
 
   const MomentumCoordinationState& state() const { return state_; }
 
  private:
   struct Qp;
+  void distribute(const FloatingBaseDynamics& dyn, const VecX& v, WbcReferences& ref);  // stage 3
   const RobotModel& model_;
   MomentumCoordinationConfig config_;
   WbcConfig wbc_;

@@ -1,27 +1,35 @@
-#include "poise/control/gmc/support_base.hpp"
+#include "poise/kinematics/convex_polygon.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
-namespace poise::gmc {
+namespace poise {
 
 namespace {
 double cross(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
+
+/// Nearest point to p on the segment [a, b].
+Vec2 nearestOnSegment(const Vec2& p, const Vec2& a, const Vec2& b) {
+  const Vec2 ab = b - a;
+  const double len2 = ab.squaredNorm();
+  const double t = len2 > 0.0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+  return a + t * ab;
+}
 }  // namespace
 
-const char* toString(SupportBaseStatus s) {
+const char* toString(ConvexPolygonStatus s) {
   switch (s) {
-    case SupportBaseStatus::kOk: return "ok";
-    case SupportBaseStatus::kTooFewPoints: return "fewer than 3 distinct points";
-    case SupportBaseStatus::kTooManyPoints: return "more points than SupportBase::kMaxPoints";
-    case SupportBaseStatus::kZeroArea: return "the points are collinear (zero area)";
-    case SupportBaseStatus::kNonFinite: return "a non-finite point";
+    case ConvexPolygonStatus::kOk: return "ok";
+    case ConvexPolygonStatus::kTooFewPoints: return "fewer than 3 distinct points";
+    case ConvexPolygonStatus::kTooManyPoints: return "more points than ConvexPolygon::kMaxPoints";
+    case ConvexPolygonStatus::kZeroArea: return "the points are collinear (zero area)";
+    case ConvexPolygonStatus::kNonFinite: return "a non-finite point";
   }
   return "?";
 }
 
-void SupportBase::clear(SupportBaseStatus status) {
+void ConvexPolygon::clear(ConvexPolygonStatus status) {
   status_ = status;
   size_ = 0;
   area_ = 0.0;
@@ -31,19 +39,19 @@ void SupportBase::clear(SupportBaseStatus status) {
   radii_ = {0.0, 0.0};
 }
 
-SupportBaseStatus SupportBase::build(const Vec2* points, int count) {
+ConvexPolygonStatus ConvexPolygon::build(const Vec2* points, int count) {
   if (count > kMaxPoints) {
-    clear(SupportBaseStatus::kTooManyPoints);
+    clear(ConvexPolygonStatus::kTooManyPoints);
     return status_;
   }
   if (count < 3 || points == nullptr) {
-    clear(SupportBaseStatus::kTooFewPoints);
+    clear(ConvexPolygonStatus::kTooFewPoints);
     return status_;
   }
   std::array<Vec2, kMaxPoints> p;
   for (int i = 0; i < count; ++i) {
     if (!points[i].allFinite()) {
-      clear(SupportBaseStatus::kNonFinite);
+      clear(ConvexPolygonStatus::kNonFinite);
       return status_;
     }
     p[static_cast<std::size_t>(i)] = points[i];
@@ -56,7 +64,7 @@ SupportBaseStatus SupportBase::build(const Vec2* points, int count) {
   }
   const double extent = (hi - lo).maxCoeff();
   if (!(extent > 0.0)) {
-    clear(SupportBaseStatus::kTooFewPoints);
+    clear(ConvexPolygonStatus::kTooFewPoints);
     return status_;
   }
   const double eps_len = 1e-12 * extent, eps_area = 1e-12 * extent * extent;
@@ -83,7 +91,7 @@ SupportBaseStatus SupportBase::build(const Vec2* points, int count) {
     int distinct = 1;
     for (int i = 1; i < count; ++i)
       if ((p[static_cast<std::size_t>(i)] - p[static_cast<std::size_t>(i - 1)]).norm() > eps_len) ++distinct;
-    clear(distinct >= 3 ? SupportBaseStatus::kZeroArea : SupportBaseStatus::kTooFewPoints);
+    clear(distinct >= 3 ? ConvexPolygonStatus::kZeroArea : ConvexPolygonStatus::kTooFewPoints);
     return status_;
   }
 
@@ -104,7 +112,7 @@ SupportBaseStatus SupportBase::build(const Vec2* points, int count) {
   }
   const double area = 0.5 * a2;
   if (!(area > eps_area)) {
-    clear(SupportBaseStatus::kZeroArea);
+    clear(ConvexPolygonStatus::kZeroArea);
     return status_;
   }
   const Vec2 c(sx / (3.0 * a2), sy / (3.0 * a2));  // centroid relative to o
@@ -113,7 +121,7 @@ SupportBaseStatus SupportBase::build(const Vec2* points, int count) {
   x(1, 1) = iyy / 12.0 - area * c.y() * c.y();
   x(0, 1) = x(1, 0) = ixy / 24.0 - area * c.x() * c.y();
 
-  status_ = SupportBaseStatus::kOk;
+  status_ = ConvexPolygonStatus::kOk;
   size_ = n;
   for (int i = 0; i < n; ++i) vertices_[static_cast<std::size_t>(i)] = h[static_cast<std::size_t>(i)];
   area_ = area;
@@ -129,11 +137,18 @@ SupportBaseStatus SupportBase::build(const Vec2* points, int count) {
   return status_;
 }
 
-double SupportBase::signedDistance(const Vec2& p) const {
+double ConvexPolygon::signedDistance(const Vec2& p) const {
+  Vec2 gradient;
+  return signedDistance(p, gradient);
+}
+
+double ConvexPolygon::signedDistance(const Vec2& p, Vec2& gradient) const {
+  gradient.setZero();
   if (!valid() || !p.allFinite()) return -std::numeric_limits<double>::infinity();
   // Inside a convex polygon the distance to the boundary is the least distance to an edge's line; outside, the
   // least distance to an edge segment.
   double inside = std::numeric_limits<double>::infinity(), outside = std::numeric_limits<double>::infinity();
+  Vec2 inward = Vec2::Zero(), nearest = p;
   bool is_inside = true;
   for (int i = 0; i < size_; ++i) {
     const Vec2& a = vertices_[static_cast<std::size_t>(i)];
@@ -142,11 +157,52 @@ double SupportBase::signedDistance(const Vec2& p) const {
     const double len = e.norm();
     const double d = cross(e, p - a) / len;  // > 0 left of the edge: inside a counter-clockwise polygon
     if (d < 0.0) is_inside = false;
-    inside = std::min(inside, d);
+    if (d < inside) {
+      inside = d;
+      inward = Vec2(-e.y(), e.x()) / len;
+    }
     const double t = std::clamp(e.dot(p - a) / (len * len), 0.0, 1.0);
-    outside = std::min(outside, (a + t * e - p).norm());
+    const Vec2 q = a + t * e;
+    const double dist = (q - p).norm();
+    if (dist < outside) {
+      outside = dist;
+      nearest = q;
+    }
   }
-  return is_inside ? inside : -outside;
+  if (is_inside) {
+    gradient = inward;
+    return inside;
+  }
+  if (outside > 0.0) gradient = (nearest - p) / outside;
+  return -outside;
 }
 
-}  // namespace poise::gmc
+Vec2 ConvexPolygon::exitPoint(const Vec2& p, const Vec2& d) const {
+  if (!valid() || !p.allFinite()) return p;
+  Vec2 nearest = vertices_[0];
+  double best = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < size_; ++i) {
+    const Vec2 q = nearestOnSegment(p, vertices_[static_cast<std::size_t>(i)],
+                                    vertices_[static_cast<std::size_t>((i + 1) % size_)]);
+    const double dist = (p - q).norm();
+    if (dist < best) {
+      best = dist;
+      nearest = q;
+    }
+  }
+  if (!d.allFinite() || d.squaredNorm() < 1e-18 || signedDistance(p) < 0.0) return nearest;
+  // p inside: the ray leaves through the edge with the smallest non-negative t.
+  double t_exit = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < size_; ++i) {
+    const Vec2& a = vertices_[static_cast<std::size_t>(i)];
+    const Vec2 e = vertices_[static_cast<std::size_t>((i + 1) % size_)] - a;
+    const double den = cross(d, e);
+    if (std::abs(den) < 1e-15) continue;
+    const double t = cross(a - p, e) / den;  // along the ray
+    const double s = cross(a - p, d) / den;  // along the edge
+    if (t >= 0.0 && s >= -1e-12 && s <= 1.0 + 1e-12) t_exit = std::min(t_exit, t);
+  }
+  return std::isfinite(t_exit) ? Vec2(p + t_exit * d) : nearest;
+}
+
+}  // namespace poise
