@@ -20,17 +20,26 @@ endif()
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 
 # AVX2 + FMA for the two translation units that hold ProxQP (the whole-body QP
-# and momentum coordination's stage-3 QP): −22 % instructions in the 1 kHz WBC
-# solve. Their Eigen code is kept ABI-identical to the SSE-only rest (and to
-# the Pinocchio wheels): 16-byte alignment for fixed-size members and heap
-# blocks (EIGEN_MAX_ALIGN_BYTES=16, plain malloc), so objects cross between
-# the TUs unchanged. ON by default only when the build host runs AVX2 + FMA
-# (pip builds from source on the target); OFF gives the portable SSE2 build.
+# and momentum coordination's stage-3 QP): −22 % instructions in the WBC
+# solve, but not a measurable change in the 1 kHz tick on the 2-core CI VM
+# (bench/run.py controller.tick, medians 56–64 µs ON and 58–61 µs OFF). Their Eigen code
+# is kept ABI-identical to the SSE-only rest (and to the Pinocchio wheels):
+# 16-byte alignment for fixed-size members and heap blocks
+# (EIGEN_MAX_ALIGN_BYTES=16, plain malloc), so objects cross between the TUs
+# unchanged. With 32-byte packets on 16-byte-aligned heap blocks, the
+# vectorised loops' rounding then depends on where malloc put each block. Three
+# controllers fed the same frames differ by about 1e-14 N·m per tick, and a 60 s
+# walk amplifies that into different extremes. So the option is OFF by
+# default, which makes every run bit-for-bit reproducible. Turn it ON only on a
+# host with AVX2 + FMA.
 include(CheckCXXSourceRuns)
 check_cxx_source_runs([=[
 int main() { return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") ? 0 : 1; }
 ]=] POISE_HOST_HAS_AVX2_FMA)
-option(POISE_QP_AVX2 "Compile the ProxQP translation units with AVX2 + FMA" ${POISE_HOST_HAS_AVX2_FMA})
+option(POISE_QP_AVX2 "Compile the ProxQP translation units with AVX2 + FMA (runs then not bit-reproducible)" OFF)
+if(POISE_QP_AVX2 AND NOT POISE_HOST_HAS_AVX2_FMA)
+  message(FATAL_ERROR "POISE_QP_AVX2=ON: this host does not run AVX2 + FMA")
+endif()
 set(POISE_QP_SIMD_OPTIONS "")
 if(POISE_QP_AVX2)
   # (-Wno-array-bounds: gcc 12 flags Eigen's 4-wide path on 3-vectors, which never runs.)

@@ -40,7 +40,8 @@ add_custom_target(pa45_control_files DEPENDS ${_pa45_urdf_sim} ${_pa45_ankles})
 poise_add_test(closed_loop_test closed_loop_test.cpp poise_closed_loop)
 add_dependencies(closed_loop_test pa45_mjcf pa45_control_files)
 target_compile_definitions(closed_loop_test PRIVATE
-  POISE_PA45_CLOSED_MJCF="${_pa45_closed_xml}" POISE_PA45_URDF="${_pa45_urdf_sim}" POISE_PA45_ANKLES="${_pa45_ankles}")
+  POISE_PA45_CLOSED_MJCF="${_pa45_closed_xml}" POISE_PA45_URDF="${_pa45_urdf_sim}" POISE_PA45_ANKLES="${_pa45_ankles}"
+  POISE_QP_AVX2=$<BOOL:${POISE_QP_AVX2}>)
 set_target_properties(closed_loop_test PROPERTIES BUILD_RPATH "${POISE_CMEEL_PREFIX}/lib;${MujocoWheel_DIR_PACKAGE}")
 
 # The virtual robot (MuJoCo behind the real bus protocols) against the real

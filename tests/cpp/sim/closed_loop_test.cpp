@@ -12,6 +12,7 @@
 #include <limits>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "poise/control/balance/balance_controller.hpp"
 #include "poise/sim/closed_loop.hpp"
@@ -107,6 +108,43 @@ BOOST_AUTO_TEST_CASE(stands_on_its_own_estimator) {
   BOOST_TEST(s.com_drift_mm < 5.0);
   BOOST_TEST(s.estimator_velocity_rmse_mps < 0.03);
   BOOST_TEST(s.estimator_orientation_rmse_deg < 0.5);
+}
+
+BOOST_AUTO_TEST_CASE(identical_controllers_fed_the_same_frames_command_the_same_bits) {
+  // Runs must repeat bit for bit (a sweep's arms differ only by what they configure). Three controllers, each
+  // with its own heap blocks, activated on the same frame and fed the same frames; GMC on, so that its path
+  // is covered too. With POISE_QP_AVX2 the QP's rounding depends on the blocks' addresses (CMakeLists.txt).
+  sim::MujocoRobot robot = makeRobot();
+  BalanceControllerConfig c = pa45Config(robot);
+  c.gmc.enabled = true;
+  BalanceController settle(pa45Model(), c);
+  ClosedLoopSimulation loop(robot, settle);
+  holdPa45Stance(loop, robot);
+  loop.run(0.05, {});
+  std::vector<BalanceController> controllers;
+  controllers.reserve(3);
+  for (int i = 0; i < 3; ++i) controllers.emplace_back(pa45Model(), c);
+  SensorFrame frame;
+  frame.resize(robot.numActuators());
+  std::vector<ActuatorCommand> cmd(3);
+  for (ActuatorCommand& k : cmd) k.resize(robot.numActuators());
+  robot.readSensors(frame);
+  for (BalanceController& k : controllers) BOOST_TEST_REQUIRE(k.activate(frame));
+  double differs = 0.0;
+  for (int tick = 0; tick < 200; ++tick) {
+    robot.readSensors(frame);
+    for (int i = 0; i < 3; ++i) controllers[static_cast<std::size_t>(i)].update(frame, cmd[static_cast<std::size_t>(i)]);
+    for (int i = 1; i < 3; ++i)
+      differs = std::max(differs, (cmd[static_cast<std::size_t>(i)].torque - cmd[0].torque).cwiseAbs().maxCoeff());
+    robot.applyCommand(cmd[0]);
+    robot.step();
+  }
+  BOOST_TEST_MESSAGE("largest torque difference between the controllers: " << differs << " N·m");
+#if POISE_QP_AVX2
+  BOOST_TEST(differs < 1e-9);
+#else
+  BOOST_TEST(differs == 0.0);
+#endif
 }
 
 BOOST_AUTO_TEST_CASE(a_strong_push_is_reported_as_a_fall) {
