@@ -21,15 +21,15 @@ set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 
 # AVX2 + FMA for the two translation units that hold ProxQP (the whole-body QP
 # and momentum coordination's stage-3 QP): −22 % instructions in the WBC
-# solve, but not a measurable change in the 1 kHz tick on the 2-core CI VM
-# (bench/run.py controller.tick, medians 56–64 µs ON and 58–61 µs OFF). Their Eigen code
+# solve, but no change in bench/run.py controller.tick beyond the VM's
+# noise. Their Eigen code
 # is kept ABI-identical to the SSE-only rest (and to the Pinocchio wheels):
 # 16-byte alignment for fixed-size members and heap blocks
 # (EIGEN_MAX_ALIGN_BYTES=16, plain malloc), so objects cross between the TUs
 # unchanged. With 32-byte packets on 16-byte-aligned heap blocks, the
-# vectorised loops' rounding then depends on where malloc put each block. Three
-# controllers fed the same frames differ by about 1e-14 N·m per tick, and a 60 s
-# walk amplifies that into different extremes. So the option is OFF by
+# vectorised loops' rounding then depends on where malloc put each block:
+# identical controllers fed the same frames differ by about 1e-14 N·m per
+# tick, and a walk amplifies that. So the option is OFF by
 # default, which makes every run bit-for-bit reproducible. Turn it ON only on a
 # host with AVX2 + FMA.
 include(CheckCXXSourceRuns)

@@ -10,17 +10,16 @@
 // coordination's stage 3 also distributes over its joints. Both tasks then weigh more than the QP's others
 // (wbc_com_weight; the angular one per (M h)², so that the ratio means the same on any robot): the whole
 // body's global motion first, the torso, the swing foot and the posture in what remains — the soft-coded
-// priorities of §III-C in the QP's weights. (At pa45's defaults, w_com = 100 and w_L = 1 N·m⁻², the QP trades
-// the CoM's acceleration for the swing leg's spin; that walk measured a spin of 0.04.) V_SB keeps the forcing's ZMP toward the support
+// priorities of §III-C in the QP's weights (docs/concepts/gmc.md has what they do to a walk). V_SB keeps the forcing's ZMP toward the support
 // base's centroid, so the QP's CoP constraints bind less often. The targets come from the reference source:
 // r_tar, p_tar = M v_ref, ṗ_tar = M a_ref (the LIPM plan's, walking), the heading and its rate (θ_tar and L_tar
 // about the vertical; eq. 4 holds the horizontal ones at zero).
 //
 // The excursion leaks. θ = ∫ I⁻¹ L dt is not an orientation: a steady gait's L has a small mean about the
 // horizontal (and an estimate's L a bias), so the plain integral drifts without bound and eq. 3's stiffness
-// ã_H θ_H then asks for a steady spin rate the feet cannot give (measured on pa45 at 0.48 m/s: θ_y 0.01 rad/s,
-// τ_y −17 N·m at 19 s, a fall at 20.6 s). θ̇ = ω − λ (θ − θ_tar) keeps what happens within a few gait cycles
-// (λ = 0.1 ω₀ by default: about 3 s) and forgets the drift.
+// ã_H θ_H then asks for a steady spin rate the feet cannot give, until the robot falls (docs/concepts/gmc.md).
+// θ̇ = ω − λ (θ − θ_tar) keeps what happens within a few gait cycles (λ = 0.1 ω₀ by default: a few seconds)
+// and forgets the drift.
 //
 // Model/Data: constructed once (throws on a bad configuration); reset() at activation; update() RT-safe.
 #include "poise/common/fields.hpp"
