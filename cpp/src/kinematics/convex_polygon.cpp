@@ -8,14 +8,6 @@ namespace poise {
 
 namespace {
 double cross(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
-
-/// Nearest point to p on the segment [a, b].
-Vec2 nearestOnSegment(const Vec2& p, const Vec2& a, const Vec2& b) {
-  const Vec2 ab = b - a;
-  const double len2 = ab.squaredNorm();
-  const double t = len2 > 0.0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
-  return a + t * ab;
-}
 }  // namespace
 
 const char* toString(ConvexPolygonStatus s) {
@@ -179,18 +171,11 @@ double ConvexPolygon::signedDistance(const Vec2& p, Vec2& gradient) const {
 
 Vec2 ConvexPolygon::exitPoint(const Vec2& p, const Vec2& d) const {
   if (!valid() || !p.allFinite()) return p;
-  Vec2 nearest = vertices_[0];
-  double best = std::numeric_limits<double>::infinity();
-  for (int i = 0; i < size_; ++i) {
-    const Vec2 q = nearestOnSegment(p, vertices_[static_cast<std::size_t>(i)],
-                                    vertices_[static_cast<std::size_t>((i + 1) % size_)]);
-    const double dist = (p - q).norm();
-    if (dist < best) {
-      best = dist;
-      nearest = q;
-    }
-  }
-  if (!d.allFinite() || d.squaredNorm() < 1e-18 || signedDistance(p) < 0.0) return nearest;
+  // The boundary point nearest to p is p − dist · ∂dist/∂p, inside (the nearest edge's projection) and outside.
+  Vec2 gradient;
+  const double dist = signedDistance(p, gradient);
+  const Vec2 nearest = p - dist * gradient;
+  if (!d.allFinite() || d.squaredNorm() < 1e-18 || dist < 0.0) return nearest;
   // p inside: the ray leaves through the edge with the smallest non-negative t.
   double t_exit = std::numeric_limits<double>::infinity();
   for (int i = 0; i < size_; ++i) {
