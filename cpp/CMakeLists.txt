@@ -32,6 +32,7 @@ add_library(poise_balance STATIC
   src/control/balance/balance_indicators.cpp
   src/control/balance/push_recovery.cpp
   src/control/balance/standing_reference.cpp
+  src/control/balance/recovery_step.cpp
   src/control/balance/foot_tilt_recovery.cpp
   src/control/balance/torso_attitude.cpp
   src/control/balance/posture_wave.cpp
@@ -41,7 +42,7 @@ add_library(poise_balance STATIC
   src/control/kinematic/embedded_motion_controller.cpp
   src/control/momentum/momentum_coordination.cpp)
 target_include_directories(poise_balance PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(poise_balance PUBLIC poise_wbc poise_kinematics poise_estimation poise_gmc PRIVATE proxsuite::proxsuite)
+target_link_libraries(poise_balance PUBLIC poise_wbc poise_kinematics poise_estimation poise_gmc poise_planning PRIVATE proxsuite::proxsuite)
 target_compile_options(poise_balance PRIVATE -Wall -Wextra)
 # Same SIMD options as poise_wbc: both TUs instantiate ProxQP's templates, and
 # the linker keeps one copy of each, so they must be compiled alike.

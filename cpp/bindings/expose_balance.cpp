@@ -156,6 +156,35 @@ void expose_balance(py::module_& m) {
   gmc_config.def(py::init<>());
   defFields(gmc_config);
   gmc_config.def("validate", &gmc::GmcConfig::validate);
+  py::class_<gmc::SupportBasePlannerConfig> sbp(m, "SupportBasePlannerConfig",
+                                                "ground-phase support-base planning (GMC §IV-A): where and when the "
+                                                "swing foot lands");
+  sbp.def(py::init<>());
+  defFields(sbp);
+  sbp.def("validate", &gmc::SupportBasePlannerConfig::validate);
+  py::class_<RecoveryStepConfig> rsc(m, "RecoveryStepConfig",
+                                     "standing: a recovery step when the capture point leaves the support polygon");
+  rsc.def(py::init<>());
+  defFields(rsc);
+  rsc.def("validate", &RecoveryStepConfig::validate);
+  py::class_<gmc::SupportBasePlan>(m, "SupportBasePlan", "a tick's swing target (world)")
+      .def_readonly("valid", &gmc::SupportBasePlan::valid)
+      .def_readonly("virtual_zmp", &gmc::SupportBasePlan::virtual_zmp, "the virtual ZMP at the touchdown [m]")
+      .def_readonly("cm_touchdown", &gmc::SupportBasePlan::cm_touchdown, "the predicted CM at the touchdown [m]")
+      .def_readonly("capture_point_touchdown", &gmc::SupportBasePlan::capture_point_touchdown,
+                    "the predicted capture point at the touchdown [m]")
+      .def_readonly("target_zmp_point", &gmc::SupportBasePlan::target_zmp_point, "the swing foot's ZMP point [m]")
+      .def_readonly("target_sole", &gmc::SupportBasePlan::target_sole, "the swing sole frame's origin [m]")
+      .def_readonly("reach_limited", &gmc::SupportBasePlan::reach_limited, "the wanted target was out of reach");
+  py::class_<RecoveryStepState>(m, "RecoveryStepState", "standing's recovery step in the last tick")
+      .def_readonly("active", &RecoveryStepState::active)
+      .def_readonly("phase", &RecoveryStepState::phase)
+      .def_readonly("swing_side", &RecoveryStepState::swing_side)
+      .def_readonly("touchdown_time", &RecoveryStepState::touchdown_time, "the planned swing [s]")
+      .def_readonly("plan", &RecoveryStepState::plan)
+      .def_readonly("steps", &RecoveryStepState::steps, "steps taken since activate()")
+      .def_readonly("refused", &RecoveryStepState::refused,
+                    "ticks since activate() a step was wanted but could not catch the fall");
   py::enum_<gmc::GmcStatus>(m, "GmcStatus")
       .value("ok", gmc::GmcStatus::kOk)
       .value("no_support_base", gmc::GmcStatus::kNoSupportBase)
@@ -213,6 +242,8 @@ void expose_balance(py::module_& m) {
                              "the WbcConfig the controller runs its QP with (momentum coordination's or GMC's weights)")
       .def_property_readonly("gmc_tick", [](const BalanceController& c) { return c.telemetry().gmc; },
                              "Global Motion Control's last tick (gmc.enabled; else its default, status fallback)")
+      .def_property_readonly("recovery_step", [](const BalanceController& c) { return c.telemetry().recovery_step; },
+                             "standing's recovery step in the last tick (recovery_step.enabled)")
       .def_property_readonly("push_recovery_level",
                              [](const BalanceController& c) { return c.telemetry().push_recovery_level; },
                              "push recovery's level of the last tick (0: the standing weights, 1: the hip strategy's)")

@@ -8,7 +8,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['ActuatorCommand', 'ActuatorDrive', 'AdmittanceConfig', 'AdmittanceTorqueTracking', 'AnkleChain', 'AnkleGeometry', 'AnkleKind', 'AnkleStatus', 'BalanceController', 'BalanceControllerConfig', 'BaseStateEkf', 'ClosedLoopLog', 'ClosedLoopSimulation', 'ClosedLoopSummary', 'ContactDetectorConfig', 'ControllerStatus', 'DeviceFault', 'DeviceFaultKind', 'EkfConfig', 'EkfResult', 'EmbeddedMotionConfig', 'FallCriteria', 'FaultOptions', 'FloatingBaseDynamics', 'FootGaitState', 'FootKinematics', 'FootSide', 'FootTiltConfig', 'FootstepUpdate', 'GaitCommand', 'GaitCommandKind', 'GaitEvents', 'GaitOutput', 'GaitPhase', 'GaitScheduler', 'GaitSchedulerConfig', 'GaitSnapshot', 'GmcConfig', 'GmcPdConfig', 'GmcPotentialConfig', 'GmcStatus', 'GmcTick', 'LinkFaultCounters', 'LinkFaultRates', 'LipmMpc', 'LipmMpcConfig', 'LipmMpcStatus', 'LipmPlan', 'MomentumCoordination', 'MomentumCoordinationConfig', 'MomentumCoordinationState', 'MpcRequest', 'MpcScheduler', 'MpcSchedulerConfig', 'MpcSchedulerCounters', 'MujocoRobot', 'MujocoRobotOptions', 'ParallelAnkle', 'PlanMailbox', 'PostureWaveConfig', 'Push', 'PushRecoveryConfig', 'RT_FAULTS', 'RT_STATES', 'RobotModel', 'RtConfig', 'SensorFrame', 'SoleEdge', 'SwingSample', 'SwingTrajectory', 'SwingTrajectoryConfig', 'TorsoAttitude', 'TorsoAttitudeConfig', 'VelocityCost', 'VibrationDampingConfig', 'VirtualRobot', 'VirtualRobotCounters', 'VirtualRobotMode', 'VirtualRobotOptions', 'VirtualRobotSummary', 'WalkCommand', 'WalkCommandLimiter', 'WalkCommandLimits', 'WalkCommandStatus', 'WalkingReference', 'WalkingReferenceConfig', 'WalkingTelemetry', 'WbcAnkle', 'WbcConfig', 'WbcKneeGuard', 'WbcOutput', 'WbcReferences', 'WbcSole', 'WbcStatus', 'WholeBodyQp', 'ZMP_MIN_NORMAL_FORCE', 'closed_loop_log_arrays', 'config_fields', 'controller_config_from_yaml', 'controller_config_to_yaml', 'cop_from_sensor_wrench', 'lipm_A', 'lipm_B', 'lipm_in_step', 'lipm_omega', 'load_rt_config', 'moment_about_com', 'parse_rt_config', 'rt_config_to_yaml', 'rt_section_fields', 'saturate_walk_command', 'smooth_ramp', 'walk_start_command', 'zmp_from_wrenches']
+__all__: list[str] = ['ActuatorCommand', 'ActuatorDrive', 'AdmittanceConfig', 'AdmittanceTorqueTracking', 'AnkleChain', 'AnkleGeometry', 'AnkleKind', 'AnkleStatus', 'BalanceController', 'BalanceControllerConfig', 'BaseStateEkf', 'ClosedLoopLog', 'ClosedLoopSimulation', 'ClosedLoopSummary', 'ContactDetectorConfig', 'ControllerStatus', 'DeviceFault', 'DeviceFaultKind', 'EkfConfig', 'EkfResult', 'EmbeddedMotionConfig', 'FallCriteria', 'FaultOptions', 'FloatingBaseDynamics', 'FootGaitState', 'FootKinematics', 'FootSide', 'FootTiltConfig', 'FootstepUpdate', 'GaitCommand', 'GaitCommandKind', 'GaitEvents', 'GaitOutput', 'GaitPhase', 'GaitScheduler', 'GaitSchedulerConfig', 'GaitSnapshot', 'GmcConfig', 'GmcPdConfig', 'GmcPotentialConfig', 'GmcStatus', 'GmcTick', 'LinkFaultCounters', 'LinkFaultRates', 'LipmMpc', 'LipmMpcConfig', 'LipmMpcStatus', 'LipmPlan', 'MomentumCoordination', 'MomentumCoordinationConfig', 'MomentumCoordinationState', 'MpcRequest', 'MpcScheduler', 'MpcSchedulerConfig', 'MpcSchedulerCounters', 'MujocoRobot', 'MujocoRobotOptions', 'ParallelAnkle', 'PlanMailbox', 'PostureWaveConfig', 'Push', 'PushRecoveryConfig', 'RT_FAULTS', 'RT_STATES', 'RecoveryStepConfig', 'RecoveryStepState', 'RobotModel', 'RtConfig', 'SensorFrame', 'SoleEdge', 'SupportBasePlan', 'SupportBasePlannerConfig', 'SwingSample', 'SwingTrajectory', 'SwingTrajectoryConfig', 'TorsoAttitude', 'TorsoAttitudeConfig', 'VelocityCost', 'VibrationDampingConfig', 'VirtualRobot', 'VirtualRobotCounters', 'VirtualRobotMode', 'VirtualRobotOptions', 'VirtualRobotSummary', 'WalkCommand', 'WalkCommandLimiter', 'WalkCommandLimits', 'WalkCommandStatus', 'WalkingReference', 'WalkingReferenceConfig', 'WalkingTelemetry', 'WbcAnkle', 'WbcConfig', 'WbcKneeGuard', 'WbcOutput', 'WbcReferences', 'WbcSole', 'WbcStatus', 'WholeBodyQp', 'ZMP_MIN_NORMAL_FORCE', 'closed_loop_log_arrays', 'config_fields', 'controller_config_from_yaml', 'controller_config_to_yaml', 'cop_from_sensor_wrench', 'lipm_A', 'lipm_B', 'lipm_in_step', 'lipm_omega', 'load_rt_config', 'moment_about_com', 'parse_rt_config', 'rt_config_to_yaml', 'rt_section_fields', 'saturate_walk_command', 'smooth_ramp', 'walk_start_command', 'zmp_from_wrenches']
 class AnkleStatus:
     """
     Outcome of a parallel-ankle computation
@@ -3011,6 +3011,226 @@ class GmcConfig:
     @wbc_com_weight.setter
     def wbc_com_weight(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
+class SupportBasePlannerConfig:
+    """
+    ground-phase support-base planning (GMC §IV-A): where and when the swing foot lands
+    """
+    def __init__(self) -> None:
+        ...
+    def validate(self) -> None:
+        ...
+    @property
+    def danger_margin(self) -> float:
+        """
+        the dangerous zone's width inside the stance sole's edge [m]; range [0, 0.5]
+        """
+    @danger_margin.setter
+    def danger_margin(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_step_length(self) -> float:
+        """
+        the swing target's reach along the stance foot's heading, either way [m]; range (0, 5]
+        """
+    @max_step_length.setter
+    def max_step_length(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_step_width(self) -> float:
+        """
+        the largest lateral distance of the feet's ZMP points [m]; range (0, 5]
+        """
+    @max_step_width.setter
+    def max_step_width(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_swing_duration(self) -> float:
+        """
+        the longest swing: the touchdown time when the ZMP does not move toward the edge [s]; range [0.1, 5]
+        """
+    @max_swing_duration.setter
+    def max_swing_duration(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def min_step_width(self) -> float:
+        """
+        the least lateral distance of the feet's ZMP points (no crossing step) [m]; range [0, 5]
+        """
+    @min_step_width.setter
+    def min_step_width(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def min_swing_duration(self) -> float:
+        """
+        the shortest swing: the touchdown time when the ZMP is already in the dangerous zone [s]; range [0.1, 5]
+        """
+    @min_swing_duration.setter
+    def min_swing_duration(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def zmp_offset_sole(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        """
+        a foot's ZMP point in its sole frame (where the standing CoM sits over the sole), each in [-0.5, 0.5] [m]
+        """
+    @zmp_offset_sole.setter
+    def zmp_offset_sole(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
+        ...
+class RecoveryStepConfig:
+    """
+    standing: a recovery step when the capture point leaves the support polygon
+    """
+    def __init__(self) -> None:
+        ...
+    def validate(self) -> None:
+        ...
+    @property
+    def com_lowering(self) -> float:
+        """
+        the CoM lowered by this over the step (kept after it) [m]; range [0, 0.3]
+        """
+    @com_lowering.setter
+    def com_lowering(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def enabled(self) -> bool:
+        """
+        standing: a recovery step when the capture point leaves the support polygon
+        """
+    @enabled.setter
+    def enabled(self, arg0: bool) -> None:
+        ...
+    @property
+    def gait(self) -> ...:
+        """
+        the step's ramps, swing and touchdown detection (GaitSchedulerConfig; T_ss from the planner)
+        """
+    @gait.setter
+    def gait(self, arg0: ...) -> None:
+        ...
+    @property
+    def pd(self) -> GmcPdConfig:
+        """
+        the virtual ZMP's PD law (GmcPdConfig; translation damping 0.5: the virtual ZMP is the capture point)
+        """
+    @pd.setter
+    def pd(self, arg0: GmcPdConfig) -> None:
+        ...
+    @property
+    def planner(self) -> SupportBasePlannerConfig:
+        """
+        where and when the swing foot lands (SupportBasePlannerConfig)
+        """
+    @planner.setter
+    def planner(self, arg0: SupportBasePlannerConfig) -> None:
+        ...
+    @property
+    def posture_weight_scale(self) -> float:
+        """
+        factor on the WBC's w_posture during the step and after it; range (0, 1]
+        """
+    @posture_weight_scale.setter
+    def posture_weight_scale(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def require_fall_prediction(self) -> bool:
+        """
+        step only when the energy indicator also predicts a fall
+        """
+    @require_fall_prediction.setter
+    def require_fall_prediction(self, arg0: bool) -> None:
+        ...
+    @property
+    def settle_speed(self) -> float:
+        """
+        the step hands back to standing once the landed feet stand and the CoM is slower than this [m/s]; range (0, 10]
+        """
+    @settle_speed.setter
+    def settle_speed(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def swing_target_depth(self) -> float:
+        """
+        the swing target sits this far below the stance sole's plane [m]; range [0, 0.05]
+        """
+    @swing_target_depth.setter
+    def swing_target_depth(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def trigger_margin(self) -> float:
+        """
+        the capture point at least this far outside the support polygon starts a step [m]; range [0, 1]
+        """
+    @trigger_margin.setter
+    def trigger_margin(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class SupportBasePlan:
+    """
+    a tick's swing target (world)
+    """
+    @property
+    def capture_point_touchdown(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        """
+        the predicted capture point at the touchdown [m]
+        """
+    @property
+    def cm_touchdown(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        """
+        the predicted CM at the touchdown [m]
+        """
+    @property
+    def reach_limited(self) -> bool:
+        """
+        the wanted target was out of reach
+        """
+    @property
+    def target_sole(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        the swing sole frame's origin [m]
+        """
+    @property
+    def target_zmp_point(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        """
+        the swing foot's ZMP point [m]
+        """
+    @property
+    def valid(self) -> bool:
+        ...
+    @property
+    def virtual_zmp(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        """
+        the virtual ZMP at the touchdown [m]
+        """
+class RecoveryStepState:
+    """
+    standing's recovery step in the last tick
+    """
+    @property
+    def active(self) -> bool:
+        ...
+    @property
+    def phase(self) -> ...:
+        ...
+    @property
+    def plan(self) -> SupportBasePlan:
+        ...
+    @property
+    def refused(self) -> int:
+        """
+        ticks since activate() a step was wanted but could not catch the fall
+        """
+    @property
+    def steps(self) -> int:
+        """
+        steps taken since activate()
+        """
+    @property
+    def swing_side(self) -> ...:
+        ...
+    @property
+    def touchdown_time(self) -> float:
+        """
+        the planned swing [s]
+        """
 class GmcStatus:
     """
     Members:
@@ -3234,6 +3454,14 @@ class BalanceControllerConfig:
     def push_recovery(self, arg0: PushRecoveryConfig) -> None:
         ...
     @property
+    def recovery_step(self) -> RecoveryStepConfig:
+        """
+        standing: a recovery step placed and timed by support-base planning (RecoveryStepConfig)
+        """
+    @recovery_step.setter
+    def recovery_step(self, arg0: RecoveryStepConfig) -> None:
+        ...
+    @property
     def servo_kd(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         """
         drive = position: each actuator's servo damping [N·m·s/rad] (from the robot)
@@ -3402,6 +3630,11 @@ class BalanceController:
     def push_recovery_level(self) -> float:
         """
         push recovery's level of the last tick (0: the standing weights, 1: the hip strategy's)
+        """
+    @property
+    def recovery_step(self) -> RecoveryStepState:
+        """
+        standing's recovery step in the last tick (recovery_step.enabled)
         """
     @property
     def torso_attitude(self) -> TorsoAttitude:

@@ -211,7 +211,8 @@ def _sim_stand(args) -> int:
                                  seed=args.seed, config=args.config,
                                  momentum_coordination=not args.no_momentum_coordination, strategy=args.strategy,
                                  embedded_motion=args.embedded_motion, posture_wave=_posture_wave(args),
-                                 vibration_damping=_vibration_damping(args), gmc=args.gmc)
+                                 vibration_damping=_vibration_damping(args), gmc=args.gmc,
+                                 allow_step=args.allow_step)
     except ValueError as exc:
         print(f"poise sim stand: {exc}", file=sys.stderr)
         return 2
@@ -347,7 +348,7 @@ def _bench_push(args) -> int:
         search = dict(robot=args.robot, high=args.max_impulse, step=args.step, tolerance=args.tolerance,
                       sensor_noise=not args.no_noise,
                       config=args.config, momentum_coordination=not args.no_momentum_coordination,
-                      embedded_motion=args.embedded_motion, gmc=args.gmc)
+                      embedded_motion=args.embedded_motion, gmc=args.gmc, allow_step=args.allow_step)
         if args.replicas < 1 or args.quorum is not None and not 1 <= args.quorum <= args.replicas:
             raise ValueError(f"--replicas {args.replicas} --quorum {args.quorum}: expected replicas >= 1 and "
                              f"1 <= quorum <= replicas")
@@ -753,6 +754,9 @@ def _add_strategy_option(p: argparse.ArgumentParser, many: bool) -> None:
                         "strategy), tilt (active foot tilting), auto (both; the controller engages them from its "
                         "indicators)" + (". A comma-separated list: each searched and reported" if many else "")
                         + " (default: the configuration's)")
+    p.add_argument("--allow-step", action="store_true",
+                   help="a recovery step when the capture point leaves the support polygon: support-base planning "
+                        "(GMC §IV-A) places and times it (controller.recovery_step.enabled)")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -916,7 +920,7 @@ def build_parser() -> argparse.ArgumentParser:
     wk.set_defaults(func=_sim_walk)
     bench = sub.add_parser("bench", help="closed-loop benchmarks")
     bench_sub = bench.add_subparsers(dest="benchmark", required=True)
-    bp = bench_sub.add_parser("push", help="largest 0.1 s pelvis impulse survived without stepping (scan + bisection)")
+    bp = bench_sub.add_parser("push", help="largest 0.1 s pelvis impulse survived (without stepping unless --allow-step; scan + bisection)")
     bp.add_argument("--direction", required=True, choices=("forward", "backward", "left", "right"))
     bp.add_argument("--max-impulse", type=float, default=40.0, help="upper end of the scan [N·s] (must fall)")
     bp.add_argument("--step", type=float, default=1.0, help="scan step [N·s] up to the first fall")

@@ -72,6 +72,8 @@ def test_pa45_controller_config_keeps_its_tuning():
 
     new, old = to_data(poise.robots.pa45().balance_controller_config()), \
         to_data(pa45_model.generate().balance_controller_config())
+    # the recovery step's defaults derive from the walking parameters (test_recovery_step); the generator has none
+    new.pop("recovery_step"), old.pop("recovery_step")
     knees_new, knees_old = new["wbc"].pop("knees"), old["wbc"].pop("knees")
     for a, b in zip(knees_new, knees_old):  # measured on the URDF, written to 10 digits
         assert a["knee_joint"] == b["knee_joint"]

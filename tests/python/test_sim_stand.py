@@ -52,6 +52,8 @@ def check_parquet_log(out, s, ticks):
     expected |= {f"l_dot_ref_{a}_Nm" for a in "xyz"} | {f"tau_{p}_{a}_Nm" for p in ("ankle", "hip") for a in "xy"}
     expected |= {"hip_strategy", "push_recovery_level"} | {f"stage_{k}_us" for k in STAGES}
     expected |= {"foot_tilt_edge", "foot_tilt_left_rad", "foot_tilt_right_rad"}
+    expected |= {"recovery_step_active", "recovery_step_phase", "recovery_step_swing_side", "recovery_steps"}
+    expected |= {f"recovery_step_{q}_{a}_m" for q in ("target", "virtual_zmp") for a in "xy"}
     expected |= {f"torso_err_{a}_rad" for a in "xyz"} | {f"torso_rate_ref_{a}_radps" for a in "xyz"}
     expected |= {f"tau_{n.replace('_crank_a', '_roll').replace('_crank_b', '_pitch')}_Nm" for n in names}
     assert set(log) == expected, set(log) ^ expected

@@ -610,7 +610,8 @@ void validateController(const Ctx& ctx, const std::string& path, const BalanceCo
              {"EmbeddedMotionConfig.", "embedded_motion."},
              {"PostureWaveConfig.", "posture_wave."},
              {"VibrationDampingConfig.", "vibration_damping."},
-             {"GmcConfig.", "gmc."}})
+             {"GmcConfig.", "gmc."},
+             {"RecoveryStepConfig.", "recovery_step."}})
       if (msg.rfind(cpp, 0) == 0) {
         msg = top + yaml + msg.substr(std::string(cpp).size());
         break;

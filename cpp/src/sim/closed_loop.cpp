@@ -49,6 +49,7 @@ void ClosedLoopLog::resize(int ticks, int num_actuators, int nq, double dt) {
   wbc_wrench.setZero(12, ticks);
   momentum.setZero(8, ticks);
   foot_tilt.setZero(3, ticks);
+  recovery_step.setZero(8, ticks);
   gait.setZero(4, ticks);
   foot_ref.setZero(6, ticks);
   foot_est.setZero(6, ticks);
@@ -219,6 +220,13 @@ void ClosedLoopSimulation::tick() {
     log->energy[k] = ind.energy;
     log->push_recovery[k] = tel.push_recovery_level;
     log->foot_tilt.col(k) = Vec3(static_cast<double>(tel.foot_tilt_edge), tel.foot_tilt[0], tel.foot_tilt[1]);
+    {
+      const RecoveryStepState& rs = tel.recovery_step;
+      auto c = log->recovery_step.col(k);
+      c << (rs.active ? 1.0 : 0.0), static_cast<double>(rs.phase), static_cast<double>(static_cast<int>(rs.swing_side)),
+          static_cast<double>(rs.steps), rs.plan.target_sole.x(), rs.plan.target_sole.y(), rs.plan.virtual_zmp.x(),
+          rs.plan.virtual_zmp.y();
+    }
     log->time[k] = t;
     log->base_position_true.col(k) = robot_.basePosition();
     log->base_position_est.col(k) = ekf.position();

@@ -64,6 +64,13 @@ LIFTOFF_FEEDBACK = 0.3
 MOMENTUM_JOINT_MASS = 0.05
 # Arm swing [rad per leg length of the other foot's lead].
 ARM_SWING = 1.44
+# The standing recovery step: its swing's shortest and longest duration per walking single support, and its
+# reach along the heading and its crouch per leg length.
+RECOVERY_SWING = (0.8, 1.5)
+RECOVERY_STEP_LENGTH = 0.55
+RECOVERY_COM_LOWERING = 0.1
+# ... and the CoM speed per √(g l) below which it hands back to standing.
+RECOVERY_SETTLE_SPEED = 0.02
 # A fall: the base below this fraction of its standing height.
 FALL_BASE_HEIGHT = 0.65
 
@@ -173,6 +180,30 @@ def derive_walking(q: RobotQuantities) -> WalkingParameters:
     w.late_descent_acceleration = LATE_DESCENT[1] * q.gravity
     w.max_late_descent = LATE_DESCENT[2] * q.leg_length
     return w
+
+
+def derive_recovery_step(cfg, q: RobotQuantities, w: WalkingParameters, gait) -> None:
+    """Writes the standing recovery step's derived defaults into the BalanceControllerConfig `cfg` (in place): its
+    gait from the walk's (`gait`, a GaitSchedulerConfig) with the weight shift cut to the unload ramp (the swing foot
+    unloads at once), its reach from the walk's widths and the leg length, the dangerous zone at the WBC's CoP margin."""
+    rs = cfg.recovery_step
+    gait.start_shift_duration = gait.unload_ramp_duration
+    rs.gait = gait
+    pl = rs.planner
+    pl.min_swing_duration = RECOVERY_SWING[0] * w.single_support
+    pl.max_swing_duration = RECOVERY_SWING[1] * w.single_support
+    pl.danger_margin = cfg.wbc.cop_margin
+    pl.max_step_length = RECOVERY_STEP_LENGTH * q.leg_length
+    pl.min_step_width, pl.max_step_width = w.min_step_width, w.max_step_width
+    pl.zmp_offset_sole = np.array([q.com_forward, 0.0])
+    rs.planner = pl
+    # a long step lands deeper, as the walk's do
+    rs.swing_target_depth = min(0.05, w.swing_target_depth + w.swing_depth_per_step_length
+                                * max(0.0, pl.max_step_length - w.swing_depth_step_length))
+    rs.com_lowering = RECOVERY_COM_LOWERING * q.leg_length
+    rs.settle_speed = RECOVERY_SETTLE_SPEED * math.sqrt(q.gravity * q.leg_length)
+    rs.posture_weight_scale = w.posture_weight_scale
+    cfg.recovery_step = rs
 
 
 def derive_controller(cfg, q: RobotQuantities, *, foot_friction: float) -> None:

@@ -120,6 +120,14 @@ def log_columns(log, actuator_names, *, walking: bool = False) -> tuple:
         doc="the sole edge both feet pivot on: " + json.dumps(SOLE_EDGE))
     add("foot_tilt_left_rad", a["foot_tilt"][1], "rad", "sole", "the left foot's tilt toward that edge")
     add("foot_tilt_right_rad", a["foot_tilt"][2], "rad", "sole", "the right foot's tilt toward that edge")
+    rs = a["recovery_step"]
+    add("recovery_step_active", rs[0].astype(np.int64), "", doc="standing's recovery step in progress (1/0)")
+    add("recovery_step_phase", rs[1].astype(np.int64), "", doc="its gait phase: " + json.dumps(GAIT_PHASE))
+    add("recovery_step_swing_side", rs[2].astype(np.int64), "", doc="its swing foot: 1 left, -1 right")
+    add("recovery_steps", rs[3].astype(np.int64), "", doc="recovery steps taken")
+    for i, c in enumerate("xy"):
+        add(f"recovery_step_target_{c}_m", rs[4 + i], "m", "world", "the swing target's sole origin")
+        add(f"recovery_step_virtual_zmp_{c}_m", rs[6 + i], "m", "world", "support-base planning's virtual ZMP")
     # controller
     add("tick_us", a["tick_us"], "µs", doc="controller tick compute time")
     for stage in STAGES:

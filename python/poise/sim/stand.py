@@ -69,7 +69,7 @@ def make_robot(desc, *, sensor_noise: bool = True, noise_scale: float = 1.0, lat
 def controller_config(desc, robot, config=None, *, momentum_coordination: bool = True,
                       angular_momentum_weight_scale: float = 1.0, strategy: str | None = None,
                       embedded_motion: bool = False, posture_wave: dict | None = None,
-                      vibration_damping: tuple | None = None, gmc: bool = False):
+                      vibration_damping: tuple | None = None, gmc: bool = False, allow_step: bool = False):
     """(BalanceControllerConfig, source text): the robot's defaults, a YAML path over them
     (poise.config.load_config) or a BalanceControllerConfig; momentum_coordination=False switches it off over
     whatever the config says. angular_momentum_weight_scale: factor on the WBC's angular-momentum task weight,
@@ -80,7 +80,8 @@ def controller_config(desc, robot, config=None, *, momentum_coordination: bool =
     {"joints": [...], "offset": [...], "amplitude": [...], "frequency": Hz, ...} over the config's posture_wave
     (PostureWaveConfig: an arm's greeting wave). vibration_damping: (gain_roll, gain_pitch) [s] switching the
     ankles' vibration damping on (VibrationDampingConfig; with the kinematic controller). gmc: Global Motion
-    Control as the source of the torque WBC's CoM and angular-momentum references (gmc.enabled)."""
+    Control as the source of the torque WBC's CoM and angular-momentum references (gmc.enabled). allow_step: a
+    standing recovery step when the capture point leaves the support polygon (recovery_step.enabled)."""
     config_source = f"{desc.name} defaults"
     if config is None:
         cfg = desc.balance_controller_config(robot.actuator_names)
@@ -134,13 +135,19 @@ def controller_config(desc, robot, config=None, *, momentum_coordination: bool =
             raise ValueError(str(exc).replace("VibrationDampingConfig.", "vibration_damping.")) from None
         cfg.vibration_damping = vd
     if gmc:
-        if cfg.embedded_motion.enabled:
-            raise ValueError("gmc: Global Motion Control feeds the torque WBC's momentum tasks; it does not run "
-                             "with the kinematic controller (embedded_motion)")
-        gm = cfg.gmc
-        gm.enabled = True
-        cfg.gmc = gm
+        _enable_for_torque_wbc(cfg, "gmc", "gmc", "Global Motion Control feeds the torque WBC's momentum tasks")
+    if allow_step:
+        _enable_for_torque_wbc(cfg, "recovery_step", "allow_step", "the recovery step plans for the torque WBC's swing task")
     return cfg, config_source
+
+
+def _enable_for_torque_wbc(cfg, section: str, option: str, reason: str) -> None:
+    """cfg.<section>.enabled = True; ValueError naming `option` with the kinematic controller (embedded_motion)."""
+    if cfg.embedded_motion.enabled:
+        raise ValueError(f"{option}: {reason}; it does not run with the kinematic controller (embedded_motion)")
+    part = getattr(cfg, section)
+    part.enabled = True
+    setattr(cfg, section, part)
 
 
 def whole_body_controller(cfg) -> str:
@@ -158,7 +165,7 @@ def run_stand(duration: float, pushes=(), *, robot="pa45", sensor_noise: bool = 
               latency_ticks: int = 0, seed: int = 1, config=None, momentum_coordination: bool = True,
               angular_momentum_weight_scale: float = 1.0, strategy: str | None = None,
               embedded_motion: bool = False, posture_wave: dict | None = None,
-              vibration_damping: tuple | None = None, gmc: bool = False) -> StandResult:
+              vibration_damping: tuple | None = None, gmc: bool = False, allow_step: bool = False) -> StandResult:
     """robot: a built-in name, a robot.yaml path or a poise.robots.Robot.
     noise_scale: factor on the sensor noise (make_robot); latency_ticks: sensor-to-command latency [ticks].
     config: None (the robot's defaults), a YAML path (poise.config.load_config) or a BalanceControllerConfig.
@@ -167,7 +174,8 @@ def run_stand(duration: float, pushes=(), *, robot="pa45", sensor_noise: bool = 
     strategy: "ankle" | "hip" | "tilt" | "auto" (poise.sim.strategy) over the config; None: the config's own.
     embedded_motion: the kinematic controller instead of the torque WBC; vibration_damping: its ankles' damping
     gains (controller_config); posture_wave: a joint motion over the
-    posture references (controller_config); gmc: Global Motion Control on (controller_config)."""
+    posture references (controller_config); gmc: Global Motion Control on (controller_config); allow_step: a
+    recovery step when the feet cannot hold the push (controller_config)."""
     if not duration > 0:
         raise ValueError(f"duration = {duration}: expected > 0 s")
     desc = load_robot(robot)
@@ -177,7 +185,8 @@ def run_stand(duration: float, pushes=(), *, robot="pa45", sensor_noise: bool = 
     cfg, config_source = controller_config(desc, robot, config, momentum_coordination=momentum_coordination,
                                            angular_momentum_weight_scale=angular_momentum_weight_scale,
                                            strategy=strategy, embedded_motion=embedded_motion,
-                                           posture_wave=posture_wave, vibration_damping=vibration_damping, gmc=gmc)
+                                           posture_wave=posture_wave, vibration_damping=vibration_damping, gmc=gmc,
+                                           allow_step=allow_step)
     controller = _core.BalanceController(model, cfg)
     fall = desc.fall_criteria()
     sim = desc.closed_loop(robot, controller)
@@ -221,6 +230,9 @@ def run_stand(duration: float, pushes=(), *, robot="pa45", sensor_noise: bool = 
         "sole": {"toe_m": cfg.wbc.sole.toe, "heel_m": cfg.wbc.sole.heel, "half_width_m": cfg.wbc.sole.half_width},
         "hip_strategy_armed": bool(cfg.push_recovery.enabled),
         "foot_tilt_armed": bool(cfg.foot_tilt.enabled),
+        "recovery_step_armed": bool(cfg.recovery_step.enabled),
+        "recovery_steps": int(controller.recovery_step.steps),
+        "recovery_step_refused_ticks": int(controller.recovery_step.refused),
     }
     return StandResult(summary, log, list(robot.actuator_names), opts.xml)
 

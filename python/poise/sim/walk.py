@@ -105,26 +105,18 @@ def arm_swing_posture(robot, gain: float) -> np.ndarray:
     return out
 
 
-def walking_reference_config(robot, cfg, params: WalkingParameters | None = None, *,
-                             min_touchdown_fraction: float = 1.0, zmp_compensation: float = 0.0,
-                             compensation_cutoff: float | None = None,
-                             compensation_max_acceleration: float | None = None):
-    """WalkingReferenceConfig of `robot` (a poise.robots.Robot) for the controller configuration `cfg`, from
-    the walking parameters `params` (default: robot.walking_parameters()).
-    compensation_cutoff / compensation_max_acceleration: None keeps WalkingReferenceConfig's defaults."""
-    p = params or robot.walking_parameters()
-    w = _core.WalkingReferenceConfig()
-    g = w.gait
+def gait_config(cfg, p: WalkingParameters, *, min_touchdown_fraction: float = 1.0):
+    """GaitSchedulerConfig from the walking parameters `p` for the controller configuration `cfg` (the walk's, and
+    the standing recovery step's)."""
+    g = _core.GaitSchedulerConfig()
     g.full_normal_force = cfg.wbc.max_normal_force
     g.single_support_duration, g.double_support_duration = p.single_support, p.double_support
-    w.step_duration = p.single_support + p.double_support
     # The swing foot meets the ground moving down toward a target at the support sole's height, and a
     # contact within on_schedule_window of T is the touchdown: the double support absorbs the advance, so
     # the lift-off and the LIPM's ZMP switch keep their times, and the landed foot is planned as loaded.
     g.start_shift_duration = p.start_shift_duration
     g.load_ramp_duration, g.unload_ramp_duration = p.load_ramp_duration, p.unload_ramp_duration
     g.touchdown_tolerance, g.max_late_duration = p.touchdown_tolerance, p.max_late_duration
-    w.stop_duration = p.stop_duration
     sw = g.swing
     sw.touchdown_descent_speed = p.touchdown_descent_speed
     sw.apex_height = p.swing_apex_height
@@ -141,7 +133,21 @@ def walking_reference_config(robot, cfg, params: WalkingParameters | None = None
     # Other contacts count only once T is up (a scuff is not a landing); a late touchdown extends the swing.
     g.min_touchdown_fraction = min_touchdown_fraction
     g.on_schedule_window = p.on_schedule_window
-    w.gait = g
+    return g
+
+
+def walking_reference_config(robot, cfg, params: WalkingParameters | None = None, *,
+                             min_touchdown_fraction: float = 1.0, zmp_compensation: float = 0.0,
+                             compensation_cutoff: float | None = None,
+                             compensation_max_acceleration: float | None = None):
+    """WalkingReferenceConfig of `robot` (a poise.robots.Robot) for the controller configuration `cfg`, from
+    the walking parameters `params` (default: robot.walking_parameters()).
+    compensation_cutoff / compensation_max_acceleration: None keeps WalkingReferenceConfig's defaults."""
+    p = params or robot.walking_parameters()
+    w = _core.WalkingReferenceConfig()
+    w.step_duration = p.single_support + p.double_support
+    w.gait = gait_config(cfg, p, min_touchdown_fraction=min_touchdown_fraction)
+    w.stop_duration = p.stop_duration
     w.swing_target_depth = p.swing_target_depth
     w.swing_depth_per_step_length = p.swing_depth_per_step_length
     w.swing_depth_step_length = p.swing_depth_step_length

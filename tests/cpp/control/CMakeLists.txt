@@ -36,3 +36,5 @@ add_dependencies(posture_wave_test pa45_urdf)
 target_compile_definitions(posture_wave_test PRIVATE POISE_PA45_URDF="${_pa45_urdf}")
 
 poise_add_test(gmc_test gmc_test.cpp poise_gmc)
+
+poise_add_test(recovery_step_test recovery_step_test.cpp poise_balance)

@@ -179,13 +179,16 @@ BOOST_AUTO_TEST_CASE(bad_config_is_refused_naming_the_field) {
   }
 }
 
+// No recovery step (RecoveryStepConfig's default: off).
+RecoveryStep noStep() { return RecoveryStep(RecoveryStepConfig{}, gmc::GlobalBody{45.0, 9.81}, WbcSole{}, 0.02); }
+
 // StandingReference, the controller's source while standing: the hip
 // strategy acts on the previous tick's capture point only once there is one,
 // its weight factors reach the references, and without hold_double_support
 // the contact flags follow the estimator (a foot stays in contact while the
 // other is not detected either).
 BOOST_AUTO_TEST_CASE(standing_reference_applies_the_hip_strategy_and_the_contact_rule) {
-  StandingReference standing(enabledConfig(), flatFeet(), /*hold_double_support=*/false);
+  StandingReference standing(enabledConfig(), flatFeet(), noStep(), /*hold_double_support=*/false);
   ReferenceContext ctx;
   ctx.dt = kDt;
   WbcReferences ref;
@@ -209,7 +212,7 @@ BOOST_AUTO_TEST_CASE(standing_reference_applies_the_hip_strategy_and_the_contact
   standing.update(ctx, ref);
   BOOST_TEST(ref.in_contact[1]);  // neither detected: the last foot in contact stays
 
-  StandingReference held(enabledConfig(), flatFeet(), /*hold_double_support=*/true);
+  StandingReference held(enabledConfig(), flatFeet(), noStep(), /*hold_double_support=*/true);
   WbcReferences both;
   both.in_contact = {true, true};
   held.update(ctx, both);

@@ -115,4 +115,15 @@ void checkRanges(const std::string& owner, const S& s) {
   S::fields(check);
 }
 
+/// A nested section's validate(), its message "<Section>.field = …" re-raised as "<owner>.<name>.field = …".
+template <class S>
+void validateNested(const std::string& owner, const char* name, const S& section) {
+  try {
+    section.validate();
+  } catch (const std::invalid_argument& e) {
+    const std::string msg = e.what();
+    throw std::invalid_argument(owner + "." + name + "." + msg.substr(msg.find('.') + 1));
+  }
+}
+
 }  // namespace poise

@@ -62,6 +62,9 @@ struct ClosedLoopLog {
   /// 3 × ticks, foot tilting: the edge both feet pivot on (SoleEdge: 0 flat, 1 toe,
   /// 2 heel), each foot's tilt toward it (left, right) [rad]
   MatX foot_tilt;
+  /// 8 × ticks, standing's recovery step: active (1/0), its gait phase (GaitPhase), the swing foot (FootSide:
+  /// 1 left, −1 right), steps taken, the swing target's sole origin (x, y) and the virtual ZMP (x, y) [m], world
+  MatX recovery_step;
   VecX tick_us;                                   ///< controller tick compute time [µs]
   /// kStages × ticks [µs]: the controller's stages (BalanceTelemetry::StageTimes,
   /// in kStageNames order) and the simulator's step (applyCommand + mj_step).

@@ -75,6 +75,9 @@ void BalanceControllerConfig::validate() const {
   posture_wave.validate();
   vibration_damping.validate();
   gmc.validate();
+  recovery_step.validate();
+  requireConfig(!recovery_step.enabled || !embedded_motion.enabled, "BalanceControllerConfig", "recovery_step.enabled",
+                "true", "false with embedded_motion.enabled (the recovery step plans for the torque WBC's swing task)");
   requireConfig(!gmc.enabled || !embedded_motion.enabled, "BalanceControllerConfig", "gmc.enabled", "true",
                 "false with embedded_motion.enabled (GMC's forcing feeds the torque WBC's momentum tasks; the "
                 "kinematic controller has none)");
@@ -112,6 +115,8 @@ BalanceController::BalanceController(const RobotModel& model, const BalanceContr
       attitude_(config.torso_attitude, config.embedded_motion.enabled, config.vibration_damping.enabled),
       standing_(config.push_recovery, FootTiltRecovery(config.foot_tilt, config.wbc.sole, config.wbc.cop_margin, model.mass(),
                                                         config.ekf.gravity),
+                RecoveryStep(config.recovery_step, gmc::GlobalBody{model.mass(), model.gravity()},
+                             config.wbc.sole, config.ft_sensor_height),
                 config.hold_double_support),
       torso_frame_id_(model.frameId(config.wbc.torso_frame)),
       posture_wave_(model, config.posture_wave),
@@ -487,6 +492,7 @@ void BalanceController::references(const SensorFrame& frame) {
   }
   ++ticks_active_;
   telemetry_.push_recovery_level = standing_.pushRecovery().level();
+  telemetry_.recovery_step = source_ ? RecoveryStepState{} : standing_.recoveryStep().state();
   telemetry_.foot_tilt_edge = ref_.tilt_edge[0];
   for (int k = 0; k < 2; ++k) telemetry_.foot_tilt[k] = standing_.footTilt().tilt(k);
   movePivots();

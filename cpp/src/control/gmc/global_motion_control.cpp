@@ -8,23 +8,10 @@
 
 namespace poise::gmc {
 
-namespace {
-// A nested section's message "GmcPdConfig.field = …" as "GmcConfig.pd.field = …".
-template <class S>
-void validateSection(const S& section, const char* name) {
-  try {
-    section.validate();
-  } catch (const std::invalid_argument& e) {
-    const std::string msg = e.what();
-    throw std::invalid_argument("GmcConfig." + std::string(name) + "." + msg.substr(msg.find('.') + 1));
-  }
-}
-}  // namespace
-
 void GmcConfig::validate() const {
   checkRanges("GmcConfig", *this);
-  validateSection(pd, "pd");
-  validateSection(potential, "potential");
+  validateNested("GmcConfig", "pd", pd);
+  validateNested("GmcConfig", "potential", potential);
 }
 
 const char* toString(GmcStatus s) {

@@ -7,15 +7,12 @@
 #include <stdexcept>
 #include <string>
 
+#include "poise/control/balance/gait_references.hpp"
 #include "poise/dynamics/zmp.hpp"
 
 namespace poise {
 
 namespace {
-
-double yawOf(const Mat3& R) { return std::atan2(R(1, 0), R(0, 0)); }
-
-Mat3 rotZ(double yaw) { return Eigen::AngleAxisd(yaw, Vec3::UnitZ()).toRotationMatrix(); }
 
 bool stepping(GaitPhase p) {
   return p == GaitPhase::kStarting || p == GaitPhase::kSingleSupport || p == GaitPhase::kDoubleSupport;
@@ -240,18 +237,8 @@ void WalkingReference::heading(double& yaw, double& yaw_rate) const noexcept {
 }
 
 void WalkingReference::measuredZmp(const ReferenceContext& ctx, double z_ground) {
-  ContactWrench w[2];
-  int n = 0;
-  for (int k = 0; k < 2; ++k) {
-    if (!(ctx.normal_force[k] > 15.0)) continue;  // a swing foot's sole plate reads a few N of inertia
-    const Mat3& R = ctx.R_sole_world[k];
-    w[n].p_world = ctx.p_sole_world[k] + R.col(2) * config_.ft_sensor_height;
-    w[n].force_world = R * ctx.ft_force_sole[k];
-    w[n].torque_world = R * ctx.ft_torque_sole[k];
-    ++n;
-  }
-  Vec3 z;
-  if (n > 0 && zmpFromWrenches(w, n, z_ground, z) && z.allFinite()) telemetry_.zmp_measured = z;
+  constexpr double kMinForce = 15.0;  // [N] a swing foot's sole plate reads a few N of inertia
+  poise::measuredZmp(ctx, config_.ft_sensor_height, kMinForce, z_ground, telemetry_.zmp_measured);
 }
 
 void WalkingReference::compensateAngularMomentum(const ReferenceContext& ctx, double com_height) noexcept {
@@ -352,14 +339,7 @@ void WalkingReference::update(const ReferenceContext& ctx, WbcReferences& ref) n
     }
   }
   // 2. the phase machine on the measured forces and the estimated soles
-  GaitInput in;
-  in.dt = ctx.dt;
-  in.normal_force = ctx.normal_force;
-  for (int k = 0; k < 2; ++k) {
-    in.p_foot_world[k] = ctx.p_sole_world[k];
-    in.yaw_foot[k] = yawOf(ctx.R_sole_world[k]);
-  }
-  in.foot_pose_valid = true;
+  const GaitInput in = gaitInput(ctx);
   scheduler_.update(in, gait_);
   const GaitEvents& ev = gait_.events;
   if (ev.walking_started) startPrimitive(ref);
@@ -368,18 +348,7 @@ void WalkingReference::update(const ReferenceContext& ctx, WbcReferences& ref) n
     startStop(ref);
 
   // 3. contacts, force ramps, swing feet
-  for (int k = 0; k < 2; ++k) {
-    const FootGaitState& f = gait_.feet[k];
-    ref.in_contact[k] = f.in_contact;
-    ref.normal_force_scale[k] = std::clamp(f.normal_force_max / config_.max_normal_force, 0.0, 1.0);
-    const SwingSample& s = f.reference;
-    ref.p_foot[k] = s.p_foot_world;
-    ref.R_foot[k] = rotZ(s.yaw_foot);
-    ref.v_foot[k].head<3>() = s.v_foot_world;
-    ref.v_foot[k].tail<3>() = Vec3(0.0, 0.0, s.yaw_rate_foot);
-    ref.a_foot[k].head<3>() = s.a_foot_world;
-    ref.a_foot[k].tail<3>() = Vec3(0.0, 0.0, s.yaw_acceleration_foot);
-  }
+  gaitReferences(gait_, config_.max_normal_force, ref);
 
   // CoM (x, y) from the plan, the gait initiation or the stop; z held
   Vec2 c = c_stand_, v = Vec2::Zero(), a = Vec2::Zero(), p = c_stand_;

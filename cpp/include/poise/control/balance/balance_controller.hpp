@@ -29,6 +29,7 @@
 #include "poise/control/actuation/ankle_vibration_damping.hpp"
 #include "poise/control/balance/posture_wave.hpp"
 #include "poise/control/balance/push_recovery.hpp"
+#include "poise/control/balance/recovery_step.hpp"
 #include "poise/control/balance/standing_reference.hpp"
 #include "poise/control/balance/reference_source.hpp"
 #include "poise/control/balance/torso_attitude.hpp"
@@ -86,6 +87,9 @@ struct BalanceControllerConfig {
   /// Torque drives: Global Motion Control as the source of the WBC's CoM acceleration and angular-momentum
   /// rate (global_motion_control.hpp). Off by default.
   gmc::GmcConfig gmc;
+  /// Standing: a recovery step when the capture point leaves the support polygon (recovery_step.hpp: support-base
+  /// planning places and times it). Off by default.
+  RecoveryStepConfig recovery_step;
   double dt{0.001};                       ///< tick [s]
   /// Standing: the WBC keeps both feet in contact whatever the F/T detector
   /// says (its flags still drive the EKF's leg-kinematics updates). false: the
@@ -117,6 +121,8 @@ struct BalanceControllerConfig {
       "position drives: the ankles' references damp the support leg's sway (VibrationDampingConfig)");
     v("gmc", &C::gmc, field::any(), "",
       "Global Motion Control: the final global forcing as the WBC's CoM and angular-momentum references (GmcConfig)");
+    v("recovery_step", &C::recovery_step, field::any(), "",
+      "standing: a recovery step placed and timed by support-base planning (RecoveryStepConfig)");
     v("dt", &C::dt, field::inOpenLow(0.0, 0.01, "in (0, 0.01] s"), "s", "tick");
     v("hold_double_support", &C::hold_double_support, field::any(), "",
       "standing: the WBC keeps both feet in contact whatever the F/T detector says");
@@ -151,6 +157,7 @@ struct BalanceTelemetry {
   Vec3 torso_error{Vec3::Zero()};         ///< attitude law: e = log(R_ref R_tᵀ) [rad], world
   Vec3 torso_rate_ref{Vec3::Zero()};      ///< attitude law: ω_d [rad/s], world (the torso task's reference)
   double push_recovery_level{0.0};        ///< PushRecoveryMode's level ∈ [0, 1] (0: the standing weights)
+  RecoveryStepState recovery_step;        ///< standing's recovery step (its target, phase, steps taken)
   SoleEdge foot_tilt_edge{SoleEdge::kNone};  ///< the edge both feet pivot on (kNone: flat)
   std::array<double, 2> foot_tilt{{0.0, 0.0}};  ///< each foot's tilt toward that edge [rad]
   WbcStatus wbc_status{WbcStatus::kNotInitialized};

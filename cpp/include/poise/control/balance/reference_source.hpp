@@ -13,6 +13,7 @@
 
 #include "poise/common/types.hpp"
 #include "poise/control/wbc/whole_body_qp.hpp"
+#include "poise/dynamics/zmp.hpp"
 
 #include <array>
 
@@ -44,6 +45,27 @@ struct ReferenceContext {
     Vec2 capture_point{Vec2::Zero()};  ///< world x/y [m]
   } previous;
 };
+
+/// The ZMP of the measured F/T wrenches at the estimated soles on the plane z = z_ground [m], world: feet
+/// carrying more than min_force [N] only (a swing foot's sole plate reads a few N of inertia); the sensor origin
+/// ft_sensor_height [m] above its sole along the sole's z. False (zmp untouched) when none carries load. RT-safe.
+inline bool measuredZmp(const ReferenceContext& ctx, double ft_sensor_height, double min_force, double z_ground,
+                        Vec3& zmp) noexcept {
+  ContactWrench w[2];
+  int n = 0;
+  for (int k = 0; k < 2; ++k) {
+    if (!(ctx.normal_force[k] > min_force)) continue;
+    const Mat3& R = ctx.R_sole_world[k];
+    w[n].p_world = ctx.p_sole_world[k] + R.col(2) * ft_sensor_height;
+    w[n].force_world = R * ctx.ft_force_sole[k];
+    w[n].torque_world = R * ctx.ft_torque_sole[k];
+    ++n;
+  }
+  Vec3 z;
+  if (n == 0 || !zmpFromWrenches(w, n, z_ground, z) || !z.allFinite()) return false;
+  zmp = z;
+  return true;
+}
 
 class ReferenceSource {
  public:
