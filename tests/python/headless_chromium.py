@@ -8,8 +8,10 @@ from __future__ import annotations
 import base64
 import io
 import json
+import os
 import pathlib
 import shutil
+import signal
 import subprocess
 import tempfile
 import time
@@ -38,7 +40,7 @@ class HeadlessChromium:
              "--use-angle=swiftshader", "--enable-unsafe-swiftshader", "--disable-extensions",
              f"--window-size={width},{height}", "--remote-debugging-address=127.0.0.1",
              "--remote-debugging-port=0", f"--user-data-dir={self._profile.name}", url],
-            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
         port = self._devtools_port(timeout_s)
         page = self._page_target(port, timeout_s)
         self._ws = connect(page["webSocketDebuggerUrl"], max_size=64 * 1024 * 1024, open_timeout=timeout_s)
@@ -88,13 +90,29 @@ class HeadlessChromium:
         try:
             self._ws.close()
         finally:
-            self._proc.terminate()
+            # Chromium's helpers (renderer, GPU, crash handler) outlive the browser process by a moment and keep
+            # writing to the profile: end the whole session's group, then remove the profile once they are gone.
+            self._signal_group(signal.SIGTERM)
             try:
                 self._proc.wait(timeout=10)
             except subprocess.TimeoutExpired:
                 self._proc.kill()
                 self._proc.wait()
-            self._profile.cleanup()
+            self._signal_group(signal.SIGKILL)
+            for attempt in range(50):
+                try:
+                    self._profile.cleanup()
+                    break
+                except OSError:
+                    if attempt == 49:
+                        raise
+                    time.sleep(0.1)
+
+    def _signal_group(self, sig) -> None:
+        try:
+            os.killpg(self._proc.pid, sig)
+        except (ProcessLookupError, PermissionError):
+            pass
 
     def __enter__(self):
         return self

@@ -150,7 +150,7 @@ void RecoveryStep::replan(const ReferenceContext& ctx) noexcept {
     case GaitPhase::kStarting:
       t_td = gait_.time_to_liftoff + state_.touchdown_time;
       break;
-    case GaitPhase::kStanding:  // the trigger's tick: the start is requested, the weight shift not begun
+    case GaitPhase::kStanding:  // before the landing, only the trigger's tick: the start requested, not begun
       t_td = config_.gait.start_shift_duration + state_.touchdown_time;
       break;
     default:
@@ -168,7 +168,7 @@ void RecoveryStep::update(const ReferenceContext& ctx, WbcReferences& ref) noexc
   // after a step the standing posture's joint angles no longer fit the feet: its task stays soft
   if (state_.steps > 0) ref.posture_weight_scale = config_.posture_weight_scale;
   if (!state_.active && !trigger(ctx, ref)) return;
-  replan(ctx);
+  if (!landed_) replan(ctx);
   const GaitInput in = gaitInput(ctx);
   scheduler_.update(in, gait_);
   // one step: the gait stops at its touchdown
