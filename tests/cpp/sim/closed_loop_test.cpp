@@ -193,6 +193,8 @@ struct PushAllocations {
   double max_recovery_level{0.0};
   double min_capture_point_margin{1e9};  // [m]
   int gmc_ok_ticks{0};                   // Global Motion Control's tick status ok (gmc.enabled)
+  int recovery_steps{0};                 // standing's recovery steps taken (recovery_step.enabled)
+  bool swung{false};                     // a foot was out of contact (the step's swing)
   double max_gmc_rate_mismatch{0.0};     // max |l̇_ref − GMC's τ| over the ticks GMC fed [N·m]
   double com_error_end{0.0};             // horizontal |CoM − its reference| at the end [m]
   bool fell{false};
@@ -227,6 +229,8 @@ PushAllocations allocationsThroughAPush(const BalanceControllerConfig& config, d
       r.max_gmc_rate_mismatch =
           std::max(r.max_gmc_rate_mismatch, (tel.momentum.l_dot_ref - tel.gmc.forcing.head<3>()).norm());
     }
+    r.recovery_steps = tel.recovery_step.steps;
+    r.swung = r.swung || !tel.contact[0] || !tel.contact[1];
     r.fell = r.fell || robot.basePosition().z() < 0.5;
     robot.applyCommand(cmd);
     robot.step();
@@ -268,6 +272,27 @@ BOOST_AUTO_TEST_CASE(the_whole_tick_does_not_allocate_through_a_push_recovery) {
   const PushAllocations r = allocationsThroughAPush(c, 120.0);
   BOOST_TEST_MESSAGE("capture point margin min " << r.min_capture_point_margin << " m");
   BOOST_TEST(r.max_recovery_level == 1.0);  // the mode (and its held roll row) did act
+  BOOST_TEST(r.in_tick == 0);
+}
+
+BOOST_AUTO_TEST_CASE(the_whole_tick_does_not_allocate_through_a_recovery_step) {
+  // A 26 N·s push the flat feet cannot hold: the recovery step unloads a foot, swings it (re-planned every
+  // tick), lands it and hands back; the swing task's and the contacts' rows enter and leave the QP.
+  sim::MujocoRobot robot = makeRobot();
+  BalanceControllerConfig c = pa45Config(robot);
+  RecoveryStepConfig& rs = c.recovery_step;
+  rs.enabled = true;
+  rs.gait.start_shift_duration = rs.gait.unload_ramp_duration;  // unload at once
+  rs.gait.full_normal_force = c.wbc.max_normal_force;
+  rs.gait.min_touchdown_fraction = 1.0;
+  rs.gait.contact.force_on = 30.0;
+  rs.gait.contact.force_off = 15.0;
+  rs.planner.zmp_offset_sole = Vec2(0.02, 0.0);
+  rs.planner.danger_margin = c.wbc.cop_margin;
+  rs.com_lowering = 0.07;
+  const PushAllocations r = allocationsThroughAPush(c, 260.0);
+  BOOST_TEST(r.recovery_steps >= 1);
+  BOOST_TEST(r.swung);
   BOOST_TEST(r.in_tick == 0);
 }
 
