@@ -82,10 +82,11 @@ bool RecoveryStep::trigger(const ReferenceContext& ctx, const WbcReferences& ref
   state_.swing_side = side;
   yaw_step_ = yaw;
   const double t_zmp = have_zmp_ ? planner_->touchdownTime(stance, zmp_, zmp_velocity_) : config_.planner.min_swing_duration;
+  const Vec2 cop = stanceCop(ctx, st);
   double t_ss = t_zmp;
-  if (!catches(ctx, st, t_ss)) {
+  if (!catches(ctx, st, cop, t_ss)) {
     t_ss = config_.planner.min_swing_duration;
-    if (t_ss >= t_zmp || !catches(ctx, st, t_ss)) {
+    if (t_ss >= t_zmp || !catches(ctx, st, cop, t_ss)) {
       ++state_.refused;
       return false;
     }
@@ -114,8 +115,8 @@ Vec2 RecoveryStep::stanceCop(const ReferenceContext& ctx, int stance) const noex
   return sole.contains(cp) ? cp : sole.exitPoint(cp, Vec2::Zero());
 }
 
-bool RecoveryStep::catches(const ReferenceContext& ctx, int stance, double t_ss) const noexcept {
-  const gmc::SupportBasePlan plan = planFor(ctx, config_.gait.start_shift_duration + t_ss);
+bool RecoveryStep::catches(const ReferenceContext& ctx, int stance, const Vec2& cop, double t_ss) const noexcept {
+  const gmc::SupportBasePlan plan = planFor(ctx, cop, config_.gait.start_shift_duration + t_ss);
   if (!plan.valid) return false;
   std::array<Vec2, 8> corners;
   const auto a = soleCorners(ctx.p_sole_world[stance], ctx.R_sole_world[stance], sole_.toe, sole_.heel, sole_.half_width);
@@ -127,7 +128,8 @@ bool RecoveryStep::catches(const ReferenceContext& ctx, int stance, double t_ss)
   return reach.contains(plan.capture_point_touchdown);
 }
 
-gmc::SupportBasePlan RecoveryStep::planFor(const ReferenceContext& ctx, double time_to_touchdown) const noexcept {
+gmc::SupportBasePlan RecoveryStep::planFor(const ReferenceContext& ctx, const Vec2& cop,
+                                           double time_to_touchdown) const noexcept {
   const int st = footIndex(otherSide(state_.swing_side));
   gmc::SupportBaseInput in;
   in.cm = ctx.p_com_world;
@@ -136,12 +138,12 @@ gmc::SupportBasePlan RecoveryStep::planFor(const ReferenceContext& ctx, double t
   in.stance_yaw = yaw_step_;  // the feet's heading at the trigger: a stance foot that turns does not turn the reach
   in.ground_z = ctx.p_sole_world[st].z();
   in.swing_side = state_.swing_side == FootSide::kLeft ? 1.0 : -1.0;
-  in.stance_cop = stanceCop(ctx, st);
+  in.stance_cop = cop;
   in.time_to_touchdown = time_to_touchdown;
   return planner_->plan(in);
 }
 
-void RecoveryStep::replan(const ReferenceContext& ctx) noexcept {
+void RecoveryStep::replan(const ReferenceContext& ctx, const Vec2& cop) noexcept {
   double t_td = 0.0;
   switch (gait_.phase) {
     case GaitPhase::kSingleSupport:
@@ -156,7 +158,7 @@ void RecoveryStep::replan(const ReferenceContext& ctx) noexcept {
     default:
       return;  // landed
   }
-  state_.plan = planFor(ctx, t_td);
+  state_.plan = planFor(ctx, cop, t_td);
   if (!state_.plan.valid) return;
   const Vec3 target = state_.plan.target_sole - Vec3(0.0, 0.0, config_.swing_target_depth);
   scheduler_.setFootstepTarget(state_.swing_side, target, yaw_step_);  // frozen near the touchdown: kept as it was
@@ -168,7 +170,9 @@ void RecoveryStep::update(const ReferenceContext& ctx, WbcReferences& ref) noexc
   // after a step the standing posture's joint angles no longer fit the feet: its task stays soft
   if (state_.steps > 0) ref.posture_weight_scale = config_.posture_weight_scale;
   if (!state_.active && !trigger(ctx, ref)) return;
-  if (!landed_) replan(ctx);
+  // the stance sole's point nearest the capture point: the plan's pivot and the CoM reference's, once per tick
+  const Vec2 cop = landed_ ? Vec2::Zero() : stanceCop(ctx, footIndex(otherSide(state_.swing_side)));
+  if (!landed_) replan(ctx, cop);
   const GaitInput in = gaitInput(ctx);
   scheduler_.update(in, gait_);
   // one step: the gait stops at its touchdown
@@ -183,7 +187,6 @@ void RecoveryStep::update(const ReferenceContext& ctx, WbcReferences& ref) noexc
   double z = 0.0, vz = 0.0, az = 0.0;
   lowering_.eval(t_step_, z, vz, az);
   if (!landed_) {
-    const Vec2 cop = stanceCop(ctx, footIndex(otherSide(state_.swing_side)));
     const Vec2 c = ctx.p_com_world.head<2>();
     ref.p_com = Vec3(c.x(), c.y(), z);
     ref.v_com = Vec3(ctx.v_com_world.x(), ctx.v_com_world.y(), vz);

@@ -131,10 +131,11 @@ class RecoveryStep {
 
  private:
   bool trigger(const ReferenceContext& ctx, const WbcReferences& ref) noexcept;
-  void replan(const ReferenceContext& ctx) noexcept;
-  gmc::SupportBasePlan planFor(const ReferenceContext& ctx, double time_to_touchdown) const noexcept;
+  void replan(const ReferenceContext& ctx, const Vec2& cop) noexcept;
+  // the plan for a touchdown in time_to_touchdown [s], the CoP held at cop [m] on the stance sole
+  gmc::SupportBasePlan planFor(const ReferenceContext& ctx, const Vec2& cop, double time_to_touchdown) const noexcept;
   // the predicted capture point at a touchdown after a swing of t_ss lies in the support the step reaches
-  bool catches(const ReferenceContext& ctx, int stance, double t_ss) const noexcept;
+  bool catches(const ReferenceContext& ctx, int stance, const Vec2& cop, double t_ss) const noexcept;
   void measureZmp(const ReferenceContext& ctx) noexcept;
   Vec2 stanceCop(const ReferenceContext& ctx, int stance) const noexcept;
 
