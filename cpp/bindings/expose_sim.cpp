@@ -139,6 +139,7 @@ py::dict closedLoopLogArrays(const py::object& obj) {
   vec("push_recovery", log.push_recovery);
   cols("foot_tilt", log.foot_tilt);
   cols("recovery_step", log.recovery_step);
+  cols("support_base", log.support_base);
   vec("tick_us", log.tick_us);
   for (int i = 0; i < ClosedLoopLog::kStages; ++i)
     d[(std::string("stage_us_") + ClosedLoopLog::kStageNames[i]).c_str()] = VecX(log.stage_us.row(i).head(n).transpose());

@@ -28,6 +28,22 @@ void expose_walking(py::module_& m) {
            "Publish a copy of `plan`, solved from the state at the tick clock t_state [s]; False if mis-sized")
       .def_property_readonly("posted", &PlanMailbox::posted, "plans published so far");
 
+  py::class_<SupportBaseSteppingConfig> sbs(m, "SupportBaseSteppingConfig",
+                                            "walking: support-base planning re-plans a swing whose MPC footstep "
+                                            "cannot catch the robot");
+  sbs.def(py::init<>());
+  defFields(sbs);
+  sbs.def("validate", &SupportBaseSteppingConfig::validate);
+  py::class_<SupportBaseSteppingState>(m, "SupportBaseSteppingState", "walking's support-base planning in the last tick")
+      .def_readonly("active", &SupportBaseSteppingState::active, "this swing lands where the planner puts it")
+      .def_readonly("steps", &SupportBaseSteppingState::steps, "swings re-planned since activation")
+      .def_readonly("capture_distance", &SupportBaseSteppingState::capture_distance,
+                    "the predicted capture point's signed distance to the MPC's support base [m] (> 0 inside)")
+      .def_readonly("swing_duration", &SupportBaseSteppingState::swing_duration,
+                    "the re-planned swing's duration since its lift-off [s] (0 while the MPC's footstep stands)")
+      .def_readonly("cop", &SupportBaseSteppingState::cop, "the stance sole's pivot of the prediction [m]")
+      .def_readonly("plan", &SupportBaseSteppingState::plan);
+
   py::class_<WalkingReferenceConfig> wcfg(m, "WalkingReferenceConfig", "Walking references of the 1 kHz tick");
   wcfg.def(py::init<>());
   defFields(wcfg);
@@ -80,6 +96,8 @@ void expose_walking(py::module_& m) {
       .def_property_readonly("double_support_duration",
                              [](const WalkingReference& w) { return w.scheduler().doubleSupportDuration(); })
       .def_property_readonly("omega", &WalkingReference::omega, "[1/s]")
+      .def_property_readonly("support_base", &WalkingReference::supportBase,
+                             "support-base planning's state in the last tick (SupportBaseSteppingState)")
       .def_property_readonly("config", &WalkingReference::config);
 
   py::class_<MpcSchedulerConfig> scfg(m, "MpcSchedulerConfig", "The MPC scheduler's period, state feedback and stop");

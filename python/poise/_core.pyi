@@ -8,7 +8,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['ActuatorCommand', 'ActuatorDrive', 'AdmittanceConfig', 'AdmittanceTorqueTracking', 'AnkleChain', 'AnkleGeometry', 'AnkleKind', 'AnkleStatus', 'BalanceController', 'BalanceControllerConfig', 'BaseStateEkf', 'ClosedLoopLog', 'ClosedLoopSimulation', 'ClosedLoopSummary', 'ContactDetectorConfig', 'ControllerStatus', 'DeviceFault', 'DeviceFaultKind', 'EkfConfig', 'EkfResult', 'EmbeddedMotionConfig', 'FallCriteria', 'FaultOptions', 'FloatingBaseDynamics', 'FootGaitState', 'FootKinematics', 'FootSide', 'FootTiltConfig', 'FootstepUpdate', 'GaitCommand', 'GaitCommandKind', 'GaitEvents', 'GaitOutput', 'GaitPhase', 'GaitScheduler', 'GaitSchedulerConfig', 'GaitSnapshot', 'GmcConfig', 'GmcPdConfig', 'GmcPotentialConfig', 'GmcStatus', 'GmcTick', 'LinkFaultCounters', 'LinkFaultRates', 'LipmMpc', 'LipmMpcConfig', 'LipmMpcStatus', 'LipmPlan', 'MomentumCoordination', 'MomentumCoordinationConfig', 'MomentumCoordinationState', 'MpcRequest', 'MpcScheduler', 'MpcSchedulerConfig', 'MpcSchedulerCounters', 'MujocoRobot', 'MujocoRobotOptions', 'ParallelAnkle', 'PlanMailbox', 'PostureWaveConfig', 'Push', 'PushRecoveryConfig', 'RT_FAULTS', 'RT_STATES', 'RecoveryStepConfig', 'RecoveryStepState', 'RobotModel', 'RtConfig', 'SensorFrame', 'SoleEdge', 'SupportBasePlan', 'SupportBasePlannerConfig', 'SwingSample', 'SwingTrajectory', 'SwingTrajectoryConfig', 'TorsoAttitude', 'TorsoAttitudeConfig', 'VelocityCost', 'VibrationDampingConfig', 'VirtualRobot', 'VirtualRobotCounters', 'VirtualRobotMode', 'VirtualRobotOptions', 'VirtualRobotSummary', 'WalkCommand', 'WalkCommandLimiter', 'WalkCommandLimits', 'WalkCommandStatus', 'WalkingReference', 'WalkingReferenceConfig', 'WalkingTelemetry', 'WbcAnkle', 'WbcConfig', 'WbcKneeGuard', 'WbcOutput', 'WbcReferences', 'WbcSole', 'WbcStatus', 'WholeBodyQp', 'ZMP_MIN_NORMAL_FORCE', 'closed_loop_log_arrays', 'config_fields', 'controller_config_from_yaml', 'controller_config_to_yaml', 'cop_from_sensor_wrench', 'lipm_A', 'lipm_B', 'lipm_in_step', 'lipm_omega', 'load_rt_config', 'moment_about_com', 'parse_rt_config', 'rt_config_to_yaml', 'rt_section_fields', 'saturate_walk_command', 'smooth_ramp', 'walk_start_command', 'zmp_from_wrenches']
+__all__: list[str] = ['ActuatorCommand', 'ActuatorDrive', 'AdmittanceConfig', 'AdmittanceTorqueTracking', 'AnkleChain', 'AnkleGeometry', 'AnkleKind', 'AnkleStatus', 'BalanceController', 'BalanceControllerConfig', 'BaseStateEkf', 'ClosedLoopLog', 'ClosedLoopSimulation', 'ClosedLoopSummary', 'ContactDetectorConfig', 'ControllerStatus', 'DeviceFault', 'DeviceFaultKind', 'EkfConfig', 'EkfResult', 'EmbeddedMotionConfig', 'FallCriteria', 'FaultOptions', 'FloatingBaseDynamics', 'FootGaitState', 'FootKinematics', 'FootSide', 'FootTiltConfig', 'FootstepUpdate', 'GaitCommand', 'GaitCommandKind', 'GaitEvents', 'GaitOutput', 'GaitPhase', 'GaitScheduler', 'GaitSchedulerConfig', 'GaitSnapshot', 'GmcConfig', 'GmcPdConfig', 'GmcPotentialConfig', 'GmcStatus', 'GmcTick', 'LinkFaultCounters', 'LinkFaultRates', 'LipmMpc', 'LipmMpcConfig', 'LipmMpcStatus', 'LipmPlan', 'MomentumCoordination', 'MomentumCoordinationConfig', 'MomentumCoordinationState', 'MpcRequest', 'MpcScheduler', 'MpcSchedulerConfig', 'MpcSchedulerCounters', 'MujocoRobot', 'MujocoRobotOptions', 'ParallelAnkle', 'PlanMailbox', 'PostureWaveConfig', 'Push', 'PushRecoveryConfig', 'RT_FAULTS', 'RT_STATES', 'RecoveryStepConfig', 'RecoveryStepState', 'RobotModel', 'RtConfig', 'SensorFrame', 'SoleEdge', 'SupportBasePlan', 'SupportBasePlannerConfig', 'SupportBaseSteppingConfig', 'SupportBaseSteppingState', 'SwingSample', 'SwingTrajectory', 'SwingTrajectoryConfig', 'TorsoAttitude', 'TorsoAttitudeConfig', 'VelocityCost', 'VibrationDampingConfig', 'VirtualRobot', 'VirtualRobotCounters', 'VirtualRobotMode', 'VirtualRobotOptions', 'VirtualRobotSummary', 'WalkCommand', 'WalkCommandLimiter', 'WalkCommandLimits', 'WalkCommandStatus', 'WalkingReference', 'WalkingReferenceConfig', 'WalkingTelemetry', 'WbcAnkle', 'WbcConfig', 'WbcKneeGuard', 'WbcOutput', 'WbcReferences', 'WbcSole', 'WbcStatus', 'WholeBodyQp', 'ZMP_MIN_NORMAL_FORCE', 'closed_loop_log_arrays', 'config_fields', 'controller_config_from_yaml', 'controller_config_to_yaml', 'cop_from_sensor_wrench', 'lipm_A', 'lipm_B', 'lipm_in_step', 'lipm_omega', 'load_rt_config', 'moment_about_com', 'parse_rt_config', 'rt_config_to_yaml', 'rt_section_fields', 'saturate_walk_command', 'smooth_ramp', 'walk_start_command', 'zmp_from_wrenches']
 class AnkleStatus:
     """
     Outcome of a parallel-ankle computation
@@ -5634,6 +5634,86 @@ class PlanMailbox:
         """
         plans published so far
         """
+class SupportBaseSteppingConfig:
+    """
+    walking: support-base planning re-plans a swing whose MPC footstep cannot catch the robot
+    """
+    def __init__(self) -> None:
+        ...
+    def validate(self) -> None:
+        ...
+    @property
+    def adapt_touchdown(self) -> bool:
+        """
+        a re-planned swing lands when the measured ZMP reaches the stance sole's dangerous zone
+        """
+    @adapt_touchdown.setter
+    def adapt_touchdown(self, arg0: bool) -> None:
+        ...
+    @property
+    def capture_margin(self) -> float:
+        """
+        the MPC's footstep stands while the predicted capture point is at least this far inside its support base [m]; range [-0.5, 0.5]
+        """
+    @capture_margin.setter
+    def capture_margin(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def enabled(self) -> bool:
+        """
+        walking: re-plan a swing whose MPC footstep cannot catch the robot
+        """
+    @enabled.setter
+    def enabled(self, arg0: bool) -> None:
+        ...
+    @property
+    def pd(self) -> GmcPdConfig:
+        """
+        the virtual ZMP's PD law (GmcPdConfig; translation damping 0.5: the virtual ZMP is the capture point)
+        """
+    @pd.setter
+    def pd(self, arg0: GmcPdConfig) -> None:
+        ...
+    @property
+    def planner(self) -> SupportBasePlannerConfig:
+        """
+        where the re-planned swing lands and its shortest swing (SupportBasePlannerConfig)
+        """
+    @planner.setter
+    def planner(self, arg0: SupportBasePlannerConfig) -> None:
+        ...
+class SupportBaseSteppingState:
+    """
+    walking's support-base planning in the last tick
+    """
+    @property
+    def active(self) -> bool:
+        """
+        this swing lands where the planner puts it
+        """
+    @property
+    def capture_distance(self) -> float:
+        """
+        the predicted capture point's signed distance to the MPC's support base [m] (> 0 inside)
+        """
+    @property
+    def cop(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        """
+        the stance sole's pivot of the prediction [m]
+        """
+    @property
+    def plan(self) -> SupportBasePlan:
+        ...
+    @property
+    def steps(self) -> int:
+        """
+        swings re-planned since activation
+        """
+    @property
+    def swing_duration(self) -> float:
+        """
+        the re-planned swing's duration since its lift-off [s] (0 while the MPC's footstep stands)
+        """
 class WalkingReferenceConfig:
     """
     Walking references of the 1 kHz tick
@@ -5737,6 +5817,14 @@ class WalkingReferenceConfig:
         """
     @stop_duration.setter
     def stop_duration(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def support_base(self) -> SupportBaseSteppingConfig:
+        """
+        support-base planning: re-plan a swing whose MPC footstep cannot catch the robot (SupportBaseSteppingConfig)
+        """
+    @support_base.setter
+    def support_base(self, arg0: SupportBaseSteppingConfig) -> None:
         ...
     @property
     def swing_depth_per_step_length(self) -> float:
@@ -6035,6 +6123,11 @@ class WalkingReference:
     def start_velocity(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
         """
         the start velocity the last request_start used (heading frame) [m/s]
+        """
+    @property
+    def support_base(self) -> SupportBaseSteppingState:
+        """
+        support-base planning's state in the last tick (SupportBaseSteppingState)
         """
     @property
     def telemetry(self) -> WalkingTelemetry:

@@ -302,7 +302,8 @@ def _sim_walk(args) -> int:
                                com_gain_scale_sagittal=args.com_gain_scale_sagittal,
                                com_gain_scale_lateral=args.com_gain_scale_lateral,
                                embedded_motion=args.embedded_motion, posture_wave=_posture_wave(args),
-                               vibration_damping=_vibration_damping(args), gmc=args.gmc)
+                               vibration_damping=_vibration_damping(args), gmc=args.gmc,
+                               support_base=args.support_base)
     except ValueError as exc:
         print(f"poise sim walk: {exc}", file=sys.stderr)
         return 2
@@ -384,6 +385,23 @@ def _bench_push(args) -> int:
         print(f"poise bench push: {exc}", file=sys.stderr)
         return 2
     result["config"] = args.config or f"{args.robot} defaults"
+    result["robot"] = args.robot
+    print(json.dumps(result))
+    return 0
+
+
+def _bench_walk_push(args) -> int:
+    from .sim import walk_push
+
+    try:
+        seeds = _parse_seeds(args.seeds)
+        if args.jobs < 1:
+            raise ValueError(f"--jobs {args.jobs}: expected >= 1")
+        result = walk_push.compare(args.direction, args.phase, seeds, jobs=args.jobs, robot=args.robot,
+                                   speed=args.speed, high=args.max_impulse, step=args.step, tolerance=args.tolerance)
+    except (ValueError, RuntimeError) as exc:
+        print(f"poise bench walk-push: {exc}", file=sys.stderr)
+        return 2
     result["robot"] = args.robot
     print(json.dumps(result))
     return 0
@@ -876,6 +894,9 @@ def build_parser() -> argparse.ArgumentParser:
     wk.add_argument("--stop-at", type=float, default=None, help="request a stop at this time [s]")
     wk.add_argument("--push", action="append", default=[], metavar="FX,FY,START,DURATION",
                     help="pelvis push (N, N, s, s); repeatable")
+    wk.add_argument("--support-base", action="store_true",
+                    help="support-base planning: a swing whose MPC footstep cannot catch the robot (a push) lands "
+                         "where the planner puts it, sooner if the ZMP reaches the toe (walking.support_base)")
     wk.add_argument("--mpc-period", type=float, default=0.01, help="MPC update period [s] (default 0.01)")
     wk.add_argument("--state-feedback", type=float, default=0.0,
                     help="MPC initial state x_ref + k (x_est − x_ref), k in [0, 1] (default 0, see poise.mpc)")
@@ -936,6 +957,20 @@ def build_parser() -> argparse.ArgumentParser:
     _add_controller_options(bp)
     _add_strategy_option(bp, many=True)
     bp.set_defaults(func=_bench_push)
+    bw = bench_sub.add_parser("walk-push", help="largest 0.1 s pelvis impulse survived while walking, pushed at a "
+                                                "stated phase of the gait, with and without support-base planning")
+    bw.add_argument("--direction", required=True, choices=("forward", "backward", "left", "right"))
+    bw.add_argument("--phase", required=True, choices=("liftoff", "midswing", "touchdown"),
+                    help="when in the left foot's first swing after 6 s the push starts")
+    bw.add_argument("--speed", type=float, default=0.48, help="walking speed command [m/s] (default 0.48)")
+    bw.add_argument("--max-impulse", type=float, default=60.0, help="upper end of the scan [N·s] (must fall)")
+    bw.add_argument("--step", type=float, default=2.0, help="scan step [N·s] up to the first fall (default 2)")
+    bw.add_argument("--tolerance", type=float, default=0.5, help="bisection resolution [N·s] (default 0.5)")
+    bw.add_argument("--seeds", default="1,2,3,4,5,6,7,8", metavar="S1,S2,...",
+                    help="sensor-noise seeds: one search per seed and mode (default 1–8)")
+    bw.add_argument("--jobs", type=int, default=1, help="searches run in parallel processes (default 1)")
+    _add_robot_option(bw)
+    bw.set_defaults(func=_bench_walk_push)
     sw = sub.add_parser("sweep", help="many closed-loop runs over perturbed robots, sensors and pushes (a spec "
                                       "file): runs.parquet, report.html, sweep.json")
     sw.add_argument("spec", metavar="SPEC.yaml", help="the sweep's specification (docs: how-to, sweep)")

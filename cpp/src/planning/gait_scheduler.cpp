@@ -164,6 +164,17 @@ bool GaitScheduler::setStepTiming(double single_support, double double_support) 
   return true;
 }
 
+bool GaitScheduler::shortenSwing(double single_support) {
+  if (phase_ != GaitPhase::kSingleSupport || single_support >= phase_duration_ - kTimeEps ||
+      timingError(single_support, t_ds_next_, config_.load_ramp_duration, config_.unload_ramp_duration,
+                  config_.swing.min_retarget_time))
+    return false;
+  if (!swing_.retime(t_phase_, single_support)) return false;
+  t_ss_current_ = single_support;
+  phase_duration_ = single_support;
+  return true;
+}
+
 void GaitScheduler::liftOff(const GaitInput& in, GaitEvents& ev) {
   const int k = footIndex(swing_side_);
   Vec3 p_start = p_support_world_[k];

@@ -180,6 +180,24 @@ bool SwingTrajectory::retarget(double t, const Vec3& p_target_world, double yaw_
   return true;
 }
 
+bool SwingTrajectory::retime(double t, double duration) {
+  if (!active_ || !std::isfinite(t) || !std::isfinite(duration) || t < 0.0 || duration > 10.0 ||
+      config_.horizontal_finish_phase * duration - t < config_.min_retarget_time - kTimeEps)
+    return false;
+  SwingSample now;
+  sample(t, now);
+  duration_ = duration;
+  t_horizontal_ = config_.horizontal_finish_phase * duration;
+  const double h = t_horizontal_ - t;
+  x_.fit(t, h, now.p_foot_world.x(), now.v_foot_world.x(), now.a_foot_world.x(), p_target_world_.x(), 0.0, 0.0);
+  y_.fit(t, h, now.p_foot_world.y(), now.v_foot_world.y(), now.a_foot_world.y(), p_target_world_.y(), 0.0, 0.0);
+  yaw_.fit(t, h, now.yaw_foot, now.yaw_rate_foot, now.yaw_acceleration_foot, yaw_target_, 0.0, 0.0);
+  if (z_has_lift_ && t >= t_apex_) z_has_lift_ = false;  // past the apex: the descent only
+  t_apex_ = config_.apex_phase * duration;
+  fitVertical(t, now.p_foot_world.z(), now.v_foot_world.z(), now.a_foot_world.z());
+  return true;
+}
+
 void SwingTrajectory::sample(double t, SwingSample& out) const {
   if (!active_) {
     out = SwingSample{};

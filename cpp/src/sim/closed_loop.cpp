@@ -50,6 +50,7 @@ void ClosedLoopLog::resize(int ticks, int num_actuators, int nq, double dt) {
   momentum.setZero(8, ticks);
   foot_tilt.setZero(3, ticks);
   recovery_step.setZero(8, ticks);
+  support_base.setZero(6, ticks);
   gait.setZero(4, ticks);
   foot_ref.setZero(6, ticks);
   foot_est.setZero(6, ticks);
@@ -267,6 +268,12 @@ void ClosedLoopSimulation::tick() {
       log->gait(1, k) = wt.step_index;
       log->gait(2, k) = wt.plan_age;
       log->gait(3, k) = walking_->mpcRequest().valid ? 1.0 : 0.0;
+      const SupportBaseSteppingState& sb = walking_->supportBase();
+      log->support_base(0, k) = sb.active ? 1.0 : 0.0;
+      log->support_base(1, k) = sb.steps;
+      log->support_base(2, k) = sb.capture_distance;
+      log->support_base(3, k) = sb.swing_duration;
+      log->support_base.col(k).tail<2>() = sb.plan.target_zmp_point;
     } else {
       log->zmp_ref.col(k) = Vec3(tel.p_com_ref.x(), tel.p_com_ref.y(), tel.zmp.z());
       log->zmp_measured.col(k).setConstant(std::numeric_limits<double>::quiet_NaN());  // walking only

@@ -182,6 +182,16 @@ def derive_walking(q: RobotQuantities) -> WalkingParameters:
     return w
 
 
+def support_base_reach(pl, cfg, q: RobotQuantities, w: WalkingParameters):
+    """The SupportBasePlannerConfig `pl` with the derived reach (a step of RECOVERY_STEP_LENGTH leg lengths either
+    way, the walk's widths), the dangerous zone at the WBC's CoP margin and the ZMP point over the sole; returned."""
+    pl.danger_margin = cfg.wbc.cop_margin
+    pl.max_step_length = RECOVERY_STEP_LENGTH * q.leg_length
+    pl.min_step_width, pl.max_step_width = w.min_step_width, w.max_step_width
+    pl.zmp_offset_sole = np.array([q.com_forward, 0.0])
+    return pl
+
+
 def derive_recovery_step(cfg, q: RobotQuantities, w: WalkingParameters, gait) -> None:
     """Writes the standing recovery step's derived defaults into the BalanceControllerConfig `cfg` (in place): its
     gait from the walk's (`gait`, a GaitSchedulerConfig) with the weight shift cut to the unload ramp (the swing foot
@@ -189,13 +199,9 @@ def derive_recovery_step(cfg, q: RobotQuantities, w: WalkingParameters, gait) ->
     rs = cfg.recovery_step
     gait.start_shift_duration = gait.unload_ramp_duration
     rs.gait = gait
-    pl = rs.planner
+    pl = support_base_reach(rs.planner, cfg, q, w)
     pl.min_swing_duration = RECOVERY_SWING[0] * w.single_support
     pl.max_swing_duration = RECOVERY_SWING[1] * w.single_support
-    pl.danger_margin = cfg.wbc.cop_margin
-    pl.max_step_length = RECOVERY_STEP_LENGTH * q.leg_length
-    pl.min_step_width, pl.max_step_width = w.min_step_width, w.max_step_width
-    pl.zmp_offset_sole = np.array([q.com_forward, 0.0])
     rs.planner = pl
     # a long step lands deeper, as the walk's do
     rs.swing_target_depth = min(0.05, w.swing_target_depth + w.swing_depth_per_step_length

@@ -149,6 +149,15 @@ def log_columns(log, actuator_names, *, walking: bool = False) -> tuple:
         add("gait_step", a["gait"][1].astype(np.int64), "", doc="touchdowns since the walk started")
         add("plan_age_s", a["gait"][2], "s", doc="age of the MPC plan the CoM reference is sampled from")
         add("mpc_request_valid", a["gait"][3].astype(np.int64), "", doc="1 when the tick asks the MPC for a plan")
+        sb = a["support_base"]
+        add("support_base_active", sb[0].astype(np.int64), "",
+            doc="walking: the swing is re-planned by support-base planning (1/0)")
+        add("support_base_steps", sb[1].astype(np.int64), "", doc="swings re-planned so far")
+        add("support_base_capture_distance_m", sb[2], "m", "world",
+            "the predicted capture point's signed distance to the MPC's support base (> 0 inside; 0 off single support)")
+        add("support_base_swing_duration_s", sb[3], "s", doc="the re-planned swing's duration (0: the MPC's footstep)")
+        for i, c in enumerate("xy"):
+            add(f"support_base_target_{c}_m", sb[4 + i], "m", "world", "the planned swing target's ZMP point")
         for k, side in enumerate(("left", "right")):
             for key, what, doc in (("foot_ref", "ref", "WBC reference (swing trajectory or held support pose)"),
                                    ("foot_est", "est", "leg kinematics on the EKF's base"),

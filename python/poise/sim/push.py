@@ -107,6 +107,29 @@ def survives_replicas(direction: str, impulse: float, *, replicas: int = 5, quor
             "quorum": quorum, "single_survived": bool(alive[0])}
 
 
+def scan_bisect(trial, *, low: float, high: float, step: float, tolerance: float) -> tuple:
+    """The module docstring's search on trial(impulse) -> survived: a scan up from `low` (must survive) in `step`
+    to the first fall (before `high`, which must not be survived), then a bisection to `tolerance` between the
+    last survived and that fall. Returns (largest survived, first fall) [N·s]."""
+    if not trial(low):
+        raise RuntimeError(f"scan start invalid: impulse {low} N·s fell")
+    ok_at, fall_at = low, None
+    value = low
+    while fall_at is None:
+        value = min(value + step, high)
+        if trial(value):
+            ok_at = value
+            if value >= high:
+                raise RuntimeError(f"scan end invalid: impulse {high} N·s survived (raise --max-impulse)")
+        else:
+            fall_at = value
+    lo, hi = ok_at, fall_at
+    while hi - lo > tolerance:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if trial(mid) else (lo, mid)
+    return lo, hi
+
+
 def max_impulse(direction: str, *, robot="pa45", low: float = 0.0, high: float = 40.0, step: float = 1.0,
                 tolerance: float = 0.25, sensor_noise: bool = True, config=None, momentum_coordination: bool = True,
                 seed: int = 1, replicas: int = 1, quorum: int | None = None, **stand) -> dict:
@@ -139,22 +162,7 @@ def max_impulse(direction: str, *, robot="pa45", low: float = 0.0, high: float =
         trials.append({"impulse_Ns": value, "survived": r["survived"], "replicas_survived": r["replicas_survived"]})
         return r["survived"]
 
-    if not trial(low):
-        raise RuntimeError(f"scan start invalid: impulse {low} N·s fell")
-    ok_at, fall_at = low, None
-    value = low
-    while fall_at is None:
-        value = min(value + step, high)
-        if trial(value):
-            ok_at = value
-            if value >= high:
-                raise RuntimeError(f"scan end invalid: impulse {high} N·s survived (raise --max-impulse)")
-        else:
-            fall_at = value
-    lo, hi = ok_at, fall_at
-    while hi - lo > tolerance:
-        mid = 0.5 * (lo + hi)
-        lo, hi = (mid, hi) if trial(mid) else (lo, mid)
+    lo, hi = scan_bisect(trial, low=low, high=high, step=step, tolerance=tolerance)
     bound = ankle_only_bound(direction, robot)
     return {"direction": direction, "max_impulse_Ns": lo, "first_fall_Ns": hi, "scan_step_Ns": step,
             "push_duration_s": PUSH_DURATION, "ankle_only_bound_Ns": bound["impulse_Ns"],

@@ -56,6 +56,7 @@ import numpy as np
 from .. import _core
 from ..mpc import MpcScheduler, WalkCommand
 from ..robots import WalkingParameters, load_robot
+from ..robots.defaults import support_base_reach
 from .stand import controller_config, fall_criteria_text, make_robot, whole_body_controller
 
 
@@ -139,10 +140,11 @@ def gait_config(cfg, p: WalkingParameters, *, min_touchdown_fraction: float = 1.
 def walking_reference_config(robot, cfg, params: WalkingParameters | None = None, *,
                              min_touchdown_fraction: float = 1.0, zmp_compensation: float = 0.0,
                              compensation_cutoff: float | None = None,
-                             compensation_max_acceleration: float | None = None):
+                             compensation_max_acceleration: float | None = None, support_base: bool = False):
     """WalkingReferenceConfig of `robot` (a poise.robots.Robot) for the controller configuration `cfg`, from
     the walking parameters `params` (default: robot.walking_parameters()).
-    compensation_cutoff / compensation_max_acceleration: None keeps WalkingReferenceConfig's defaults."""
+    compensation_cutoff / compensation_max_acceleration: None keeps WalkingReferenceConfig's defaults.
+    support_base: support-base planning re-plans a swing whose MPC footstep cannot catch the robot."""
     p = params or robot.walking_parameters()
     w = _core.WalkingReferenceConfig()
     w.step_duration = p.single_support + p.double_support
@@ -178,6 +180,10 @@ def walking_reference_config(robot, cfg, params: WalkingParameters | None = None
         w.compensation_cutoff_frequency = compensation_cutoff
     if compensation_max_acceleration is not None:
         w.compensation_max_acceleration = compensation_max_acceleration
+    sb = w.support_base
+    sb.enabled = bool(support_base)
+    sb.planner = support_base_reach(sb.planner, cfg, q, p)
+    w.support_base = sb
     return w
 
 
@@ -212,14 +218,15 @@ def run_walk(speed: float, duration: float, *, robot="pa45", lateral: float = 0.
              compensation_cutoff: float | None = None, compensation_max_acceleration: float | None = None,
              command_acceleration: float | None = None, command_changes=(), embedded_motion: bool = False,
              posture_wave: dict | None = None, vibration_damping: tuple | None = None, gmc: bool = False,
-             **walking) -> WalkResult:
+             support_base: bool = False, **walking) -> WalkResult:
     """Walk `robot` (a built-in name, a robot.yaml path or a poise.robots.Robot) at (speed, lateral) [m/s] and
     yaw_rate [rad/s] for `duration` simulated seconds (start command at `start_at`, optional stop command at
     `stop_at`). Keyword arguments named as WalkingParameters fields (single_support, com_lowering, arm_swing, …;
     None: the robot's) override the robot's walking parameters. command_changes: (time [s], WalkCommand) pairs,
     each set at that time. noise_scale, latency_ticks: the sensor model's (poise.sim.stand.make_robot);
     config, momentum_coordination, angular_momentum_weight_scale, embedded_motion, posture_wave,
-    vibration_damping, gmc: the controller's (poise.sim.stand.controller_config). See the module docstring for the figures."""
+    vibration_damping, gmc: the controller's (poise.sim.stand.controller_config). support_base: support-base
+    planning re-plans a swing whose MPC footstep cannot catch the robot. See the module docstring for the figures."""
     for name, v in (("speed", speed), ("lateral", lateral), ("yaw_rate", yaw_rate)):
         if not math.isfinite(v):
             raise ValueError(f"{name} = {v}: expected a finite number")
@@ -244,7 +251,8 @@ def run_walk(speed: float, duration: float, *, robot="pa45", lateral: float = 0.
                                            vibration_damping=vibration_damping, gmc=gmc)
     wcfg = walking_reference_config(desc, cfg, params, min_touchdown_fraction=min_touchdown_fraction,
                                     zmp_compensation=zmp_compensation, compensation_cutoff=compensation_cutoff,
-                                    compensation_max_acceleration=compensation_max_acceleration)
+                                    compensation_max_acceleration=compensation_max_acceleration,
+                                    support_base=support_base)
     mcfg = mpc_config(desc, wcfg, params)
     mpc = _core.LipmMpc(mcfg)
     mailbox = _core.PlanMailbox(mcfg.horizon_steps)
@@ -323,6 +331,8 @@ def run_walk(speed: float, duration: float, *, robot="pa45", lateral: float = 0.
                           "on_schedule_window_s": wcfg.gait.on_schedule_window,
                           "touchdown_dwell_ticks": wcfg.gait.contact.dwell_ticks},
         "steps": int(walking.telemetry.step_index),
+        "support_base": bool(wcfg.support_base.enabled),
+        "support_base_steps": int(walking.support_base.steps),
         "pushes": [{"force_N": [float(p.force_world[0]), float(p.force_world[1])], "start_s": p.start,
                     "duration_s": p.duration} for p in pushes],
         "sensor_noise": sensor_noise,

@@ -262,6 +262,30 @@ BOOST_AUTO_TEST_CASE(early_touchdown_shortens_the_swing_and_switches_support_at_
   BOOST_TEST((w.out.events.side == FootSide::kRight));
 }
 
+// Support-base planning lands a swing sooner: shortenSwing mid-swing moves the planned touchdown (and the
+// swing reaches its target by then); refused when not shorter, below the range or outside single support.
+BOOST_AUTO_TEST_CASE(a_swing_in_progress_can_be_made_to_land_sooner) {
+  Walk w;
+  w.touchdown_at = 1.0;  // no ground contact before the planned landing: the schedule decides
+  BOOST_TEST(!w.g.shortenSwing(0.2));  // standing
+  BOOST_TEST(w.g.setFootstepTarget(FootSide::kLeft, Vec3(0.25, 0.09, 0.0), 0.0) == FootstepUpdate::kStored);
+  w.g.requestStart(FootSide::kLeft);
+  BOOST_REQUIRE(w.runUntil([](const GaitOutput& o) { return o.events.liftoff; }));
+  for (int i = 0; i < 100; ++i) w.tick();  // 0.1 s into the 0.3 s swing
+  BOOST_TEST(!w.g.shortenSwing(0.35));  // longer
+  BOOST_TEST(!w.g.shortenSwing(0.05));  // below T_ss's range
+  BOOST_TEST(w.g.shortenSwing(0.22));
+  w.tick();
+  BOOST_TEST(std::abs(w.out.phase_duration - 0.22) < 1e-12);
+  BOOST_TEST(std::abs(w.out.time_to_touchdown - (0.22 - w.out.time_in_phase)) < 1e-12);
+  BOOST_TEST((w.g.swingTrajectory().targetWorld() - Vec3(0.25, 0.09, 0.0)).norm() < 1e-12);
+  w.touchdown_at = 0.22;
+  BOOST_REQUIRE(w.runUntil([](const GaitOutput& o) { return o.events.touchdown; }));
+  BOOST_TEST(!w.out.events.early_touchdown);  // on the new schedule
+  BOOST_TEST(!w.out.events.late_touchdown);
+  BOOST_TEST(!w.g.shortenSwing(0.15));  // double support
+}
+
 // A contact within on_schedule_window before T_ss is the touchdown even with
 // min_touchdown_fraction 1, and the double support absorbs the advance: the
 // lift-off comes at T_ss + T_ds after the previous one, as planned. Earlier

@@ -227,6 +227,39 @@ BOOST_AUTO_TEST_CASE(retarget_mid_swing_keeps_p_v_a_continuous_and_lands_on_the_
   }
 }
 
+BOOST_AUTO_TEST_CASE(retime_mid_swing_keeps_p_v_a_continuous_and_lands_on_the_target_sooner) {
+  for (const double t_r : {0.08, 0.2}) {  // before and after the apex
+    SwingTrajectory s;
+    const Vec3 target(0.2, 0.09, 0.0);
+    BOOST_TEST(s.start(Vec3(0.0, 0.09, 0.0), 0.0, target, 0.0, 0.3));
+    const SwingTrajectory old = s;
+    const double shorter = 0.25;
+    BOOST_TEST(s.retime(t_r, shorter));
+    BOOST_TEST(s.duration() == shorter);
+    const SwingSample a = at(old, t_r), b = at(s, t_r);
+    BOOST_TEST((a.p_foot_world - b.p_foot_world).norm() < 1e-12);
+    BOOST_TEST((a.v_foot_world - b.v_foot_world).norm() < 1e-9);
+    BOOST_TEST((a.a_foot_world - b.a_foot_world).norm() < 1e-7);
+    for (double t = t_r + 1e-3; t < shorter; t += 1e-3) {
+      const FdError e = fdError(s, t, 1e-5);
+      BOOST_TEST(e.v < 1e-6);
+      if (std::abs(t - s.apexTime()) > 1e-5) BOOST_TEST(e.a < 1e-4);
+    }
+    // on the target at the new T (x, y at the new T_h), at rest horizontally
+    const SwingSample td = at(s, shorter);
+    BOOST_TEST((td.p_foot_world - target).norm() < 1e-10);
+    BOOST_TEST(td.v_foot_world.head<2>().norm() < 1e-9);
+    BOOST_TEST((at(s, s.horizontalDuration()).p_foot_world.head<2>() - target.head<2>()).norm() < 1e-10);
+  }
+  // refused: too close to the new T_h, non-finite, inactive; the trajectory unchanged
+  SwingTrajectory s;
+  BOOST_TEST(!s.retime(0.0, 0.2));
+  BOOST_TEST(s.start(Vec3::Zero(), 0.0, Vec3(0.2, 0.0, 0.0), 0.0, 0.3));
+  BOOST_TEST(!s.retime(0.2, 0.22));  // T_h 0.22 − 0.2 < min_retarget_time
+  BOOST_TEST(!s.retime(0.1, std::nan("")));
+  BOOST_TEST(s.duration() == 0.3);
+}
+
 BOOST_AUTO_TEST_CASE(retarget_every_10ms_keeps_the_sampled_reference_smooth) {
   // The MPC moves the footstep every 10 ms by a few mm; a 1 kHz consumer
   // samples the reference each tick. Without re-fitting from (p, v, a) the

@@ -258,6 +258,12 @@ class GaitScheduler {
   /// single support. RT-safe.
   FootstepUpdate applyPlan(const LipmPlan& plan, double z_ground = 0.0);
 
+  /// The swing in progress lands sooner: its T_ss becomes `single_support` [s] (the swing re-timed C²,
+  /// SwingTrajectory::retime; the double support after it keeps T_ds). False (unchanged) outside
+  /// kSingleSupport, or if it is not shorter than the current T_ss, below the config's lower bound, or too
+  /// close to now for the swing to be re-timed. RT-safe.
+  bool shortenSwing(double single_support);
+
   /// New T_ss and T_ds [s] for phases that start after this call; false (and
   /// unchanged) if they break the config's ranges (incl. the ramps fitting in T_ds). RT-safe.
   bool setStepTiming(double single_support, double double_support);

@@ -143,6 +143,12 @@ class SwingTrajectory {
   /// The yaw target is unwrapped to within ±π of the current yaw. RT-safe.
   bool retarget(double t, const Vec3& p_target_world, double yaw_target);
 
+  /// A new swing duration T' [s] at time t [s] since lift-off, the target kept: the apex and T_h move to their
+  /// phases of T', each axis re-fitted from the reference's (p, v, a) at t (C² at t; the lift to the apex only if
+  /// it is still min_retarget_time ahead, else the descent from where the foot is). Returns false (trajectory
+  /// unchanged) if inactive, non-finite, t < 0, T' > 10 s or T'_h − t < min_retarget_time. RT-safe.
+  bool retime(double t, double duration);
+
   /// The reference at t [s] since lift-off (t < 0 is taken as 0; t > T is the
   /// late descent). After a retarget at t_r, times before t_r return the
   /// state at t_r (the history is not kept). RT-safe.

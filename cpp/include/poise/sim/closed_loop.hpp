@@ -65,6 +65,11 @@ struct ClosedLoopLog {
   /// 8 × ticks, standing's recovery step: active (1/0), its gait phase (GaitPhase), the swing foot (FootSide:
   /// 1 left, −1 right), steps taken, the swing target's sole origin (x, y) and the virtual ZMP (x, y) [m], world
   MatX recovery_step;
+  /// 6 × ticks, walking's support-base planning (zeros without a WalkingReference): the swing re-planned (1/0),
+  /// swings re-planned so far, the predicted capture point's signed distance to the MPC's support base [m]
+  /// (> 0 inside; 0 off single support), the re-planned swing's duration [s] (0: the MPC's footstep), the
+  /// planned swing target's ZMP point (x, y) [m], world
+  MatX support_base;
   VecX tick_us;                                   ///< controller tick compute time [µs]
   /// kStages × ticks [µs]: the controller's stages (BalanceTelemetry::StageTimes,
   /// in kStageNames order) and the simulator's step (applyCommand + mj_step).

@@ -306,6 +306,7 @@ void BalanceController::referenceContext(const SensorFrame& frame, ReferenceCont
   ctx.v_com_world = dyn_.comVelocity();
   ctx.l_dot_com_world = l_dot_com_wbc_;
   ctx.mass = model_.mass();
+  ctx.sole = config_.wbc.sole;
   for (int k = 0; k < 2; ++k) ctx.contact_detected[k] = ekf_.inContact(k);
   ctx.previous.valid = have_indicators_;
   ctx.previous.capture_point_margin = telemetry_.indicators.capture_point_margin;

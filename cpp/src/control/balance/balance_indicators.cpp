@@ -15,6 +15,27 @@ std::array<Vec2, 4> soleCorners(const Vec3& p_sole_world, const Mat3& R_world_so
           o + toe * x - half_width * y};
 }
 
+Vec2 solePointNearest(const Vec3& p_sole_world, const Mat3& R_world_sole, double toe, double heel, double half_width,
+                      double margin, const Vec2& p) {
+  ConvexPolygon sole;
+  sole.build(soleCorners(p_sole_world, R_world_sole, std::max(1e-3, toe - margin), std::max(1e-3, heel - margin),
+                         std::max(1e-3, half_width - margin)));
+  if (!sole.valid() || !p.allFinite()) return p_sole_world.head<2>();
+  return sole.contains(p) ? p : sole.exitPoint(p, Vec2::Zero());
+}
+
+double twoSoleHullDistance(const Vec3& p_a, const Mat3& R_a, const Vec3& p_b, const Mat3& R_b, double toe, double heel,
+                           double half_width, const Vec2& p) {
+  std::array<Vec2, 8> corners;
+  const auto a = soleCorners(p_a, R_a, toe, heel, half_width);
+  const auto b = soleCorners(p_b, R_b, toe, heel, half_width);
+  std::copy(a.begin(), a.end(), corners.begin());
+  std::copy(b.begin(), b.end(), corners.begin() + 4);
+  ConvexPolygon hull;
+  hull.build(corners);
+  return hull.signedDistance(p);
+}
+
 BalanceIndicators computeBalanceIndicators(double mass, double gravity, const Vec3& p_com, const Vec3& v_com,
                                            const ConvexPolygon& support, double ground_z) {
   BalanceIndicators out;

@@ -1,7 +1,6 @@
 #include "poise/control/balance/recovery_step.hpp"
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 
 #include "poise/common/config_error.hpp"
@@ -30,9 +29,8 @@ RecoveryStep::RecoveryStep(const RecoveryStepConfig& config, const gmc::GlobalBo
 
 void RecoveryStep::activate(const ReferenceContext& ctx, const WbcReferences& ref) {
   state_ = RecoveryStepState{};
-  have_zmp_ = false;
+  zmp_.reset();
   landed_ = false;
-  zmp_velocity_.setZero();
   last_margin_ = 0.0;
   z_stand_ = ref.p_com.z();
   scheduler_.reset(ctx.p_sole_world[0], yawOf(ctx.R_sole_world[0]), ctx.p_sole_world[1], yawOf(ctx.R_sole_world[1]));
@@ -40,21 +38,6 @@ void RecoveryStep::activate(const ReferenceContext& ctx, const WbcReferences& re
   if (!config_.enabled || !(h > 0.0)) return;
   planner_.emplace(config_.planner, config_.pd, body_, h);
   omega_ = planner_->pendulumFrequency();
-}
-
-void RecoveryStep::measureZmp(const ReferenceContext& ctx) noexcept {
-  Vec3 z;
-  const double z_ground = 0.5 * (ctx.p_sole_world[0].z() + ctx.p_sole_world[1].z());
-  if (!measuredZmp(ctx, ft_sensor_height_, config_.gait.contact.force_off, z_ground, z)) return;
-  const Vec2 p = z.head<2>();
-  if (have_zmp_ && ctx.dt > 0.0 && omega_ > 0.0) {
-    // the rate through a first-order filter of a tenth of the pendulum's time constant (F/T noise)
-    const double tau = 0.1 / omega_;
-    const double a = ctx.dt / (ctx.dt + tau);
-    zmp_velocity_ += a * ((p - zmp_) / ctx.dt - zmp_velocity_);
-  }
-  zmp_ = p;
-  have_zmp_ = true;
 }
 
 bool RecoveryStep::trigger(const ReferenceContext& ctx, const WbcReferences& ref) noexcept {
@@ -81,7 +64,7 @@ bool RecoveryStep::trigger(const ReferenceContext& ctx, const WbcReferences& ref
   // would then be outside the support the step reaches, the shortest swing; if still, no step.
   state_.swing_side = side;
   yaw_step_ = yaw;
-  const double t_zmp = have_zmp_ ? planner_->touchdownTime(stance, zmp_, zmp_velocity_) : config_.planner.min_swing_duration;
+  const double t_zmp = zmp_.valid ? planner_->touchdownTime(stance, zmp_.zmp, zmp_.velocity) : config_.planner.min_swing_duration;
   const Vec2 cop = stanceCop(ctx, st);
   double t_ss = t_zmp;
   if (!catches(ctx, st, cop, t_ss)) {
@@ -106,26 +89,17 @@ bool RecoveryStep::trigger(const ReferenceContext& ctx, const WbcReferences& ref
 }
 
 Vec2 RecoveryStep::stanceCop(const ReferenceContext& ctx, int stance) const noexcept {
-  const double m = config_.planner.danger_margin;
-  ConvexPolygon sole;
-  sole.build(soleCorners(ctx.p_sole_world[stance], ctx.R_sole_world[stance], std::max(1e-3, sole_.toe - m),
-                         std::max(1e-3, sole_.heel - m), std::max(1e-3, sole_.half_width - m)));
   const Vec2& cp = ctx.previous.capture_point;
-  if (!sole.valid() || !cp.allFinite()) return planner_->zmpPoint(ctx.p_sole_world[stance], yawOf(ctx.R_sole_world[stance]));
-  return sole.contains(cp) ? cp : sole.exitPoint(cp, Vec2::Zero());
+  if (!cp.allFinite()) return planner_->zmpPoint(ctx.p_sole_world[stance], yawOf(ctx.R_sole_world[stance]));
+  return solePointNearest(ctx.p_sole_world[stance], ctx.R_sole_world[stance], sole_.toe, sole_.heel, sole_.half_width,
+                          config_.planner.danger_margin, cp);
 }
 
 bool RecoveryStep::catches(const ReferenceContext& ctx, int stance, const Vec2& cop, double t_ss) const noexcept {
   const gmc::SupportBasePlan plan = planFor(ctx, cop, config_.gait.start_shift_duration + t_ss);
   if (!plan.valid) return false;
-  std::array<Vec2, 8> corners;
-  const auto a = soleCorners(ctx.p_sole_world[stance], ctx.R_sole_world[stance], sole_.toe, sole_.heel, sole_.half_width);
-  const auto b = soleCorners(plan.target_sole, rotZ(yaw_step_), sole_.toe, sole_.heel, sole_.half_width);
-  std::copy(a.begin(), a.end(), corners.begin());
-  std::copy(b.begin(), b.end(), corners.begin() + 4);
-  ConvexPolygon reach;
-  reach.build(corners);
-  return reach.contains(plan.capture_point_touchdown);
+  return twoSoleHullDistance(ctx.p_sole_world[stance], ctx.R_sole_world[stance], plan.target_sole, rotZ(yaw_step_),
+                             sole_.toe, sole_.heel, sole_.half_width, plan.capture_point_touchdown) >= 0.0;
 }
 
 gmc::SupportBasePlan RecoveryStep::planFor(const ReferenceContext& ctx, const Vec2& cop,
@@ -165,7 +139,8 @@ void RecoveryStep::replan(const ReferenceContext& ctx, const Vec2& cop) noexcept
 }
 
 void RecoveryStep::update(const ReferenceContext& ctx, WbcReferences& ref) noexcept {
-  measureZmp(ctx);
+  // the rate through a first-order filter of a tenth of the pendulum's time constant
+  zmp_.update(ctx, ft_sensor_height_, config_.gait.contact.force_off, omega_ > 0.0 ? 0.1 / omega_ : 0.0);
   if (!config_.enabled || !planner_) return;
   // after a step the standing posture's joint angles no longer fit the feet: its task stays soft
   if (state_.steps > 0) ref.posture_weight_scale = config_.posture_weight_scale;

@@ -53,8 +53,9 @@ SupportBasePlan SupportBasePlanner::plan(const SupportBaseInput& in) const noexc
   f.segment<3>(kTorque).setZero();  // the spin is not predicted
   const ForcingZmp z = forcingZmp(body_, s.cm, in.ground_z, f);
   if (law.status == GmcPdStatus::kNonFinite || !z.valid) return out;
-  // The virtual support base's innermost point (the midpoint of the feet's ZMP points) at the virtual ZMP.
-  const Vec2 wanted = 2.0 * z.zmp - p_stance;
+  // The virtual support base's innermost point (the midpoint of the feet's ZMP points) at the virtual ZMP;
+  // walking, the landing foot where the periodic gait has it relative to the DCM.
+  const Vec2 wanted = in.dcm_offset.allFinite() ? Vec2(z.zmp - in.dcm_offset) : Vec2(2.0 * z.zmp - p_stance);
   Vec2 local = heading.inverse() * (wanted - p_stance);
   const Vec2 unclamped = local;
   local.x() = std::clamp(local.x(), -config_.max_step_length, config_.max_step_length);
@@ -73,17 +74,22 @@ SupportBasePlan SupportBasePlanner::plan(const SupportBaseInput& in) const noexc
 double SupportBasePlanner::touchdownTime(const ConvexPolygon& stance_sole, const Vec2& zmp,
                                          const Vec2& zmp_velocity) const noexcept {
   const double t_min = config_.min_swing_duration, t_max = config_.max_swing_duration;
-  if (!zmp.allFinite() || !zmp_velocity.allFinite()) return t_min;
+  return std::clamp(dangerTime(stance_sole, zmp, zmp_velocity, t_max), t_min, t_max);
+}
+
+double SupportBasePlanner::dangerTime(const ConvexPolygon& stance_sole, const Vec2& zmp, const Vec2& zmp_velocity,
+                                      double horizon) const noexcept {
+  if (!zmp.allFinite() || !zmp_velocity.allFinite() || !(horizon > 0.0)) return 0.0;
   // sd − margin is concave along the ray (a convex polygon's signed distance): bisect its first zero.
   const auto inside = [&](double t) { return stance_sole.signedDistance(zmp + zmp_velocity * t) > config_.danger_margin; };
-  if (!inside(0.0)) return t_min;
-  if (inside(t_max)) return t_max;
-  double lo = 0.0, hi = t_max;
+  if (!inside(0.0)) return 0.0;
+  if (inside(horizon)) return horizon;
+  double lo = 0.0, hi = horizon;
   for (int i = 0; i < 40; ++i) {
     const double mid = 0.5 * (lo + hi);
     (inside(mid) ? lo : hi) = mid;
   }
-  return std::clamp(hi, t_min, t_max);
+  return hi;
 }
 
 }  // namespace poise::gmc

@@ -32,6 +32,7 @@ void WalkingReferenceConfig::validate() const {
   for (Eigen::Index i = 0; i < arm_swing.size(); ++i) {
     requireConfigRange(kOwner, ("arm_swing[" + std::to_string(i) + "]").c_str(), arm_swing[i], -5.0, 5.0, "in [-5, 5] rad/m");
   }
+  validateNested(kOwner, "support_base", support_base);
   if (posture_offset_walking.size() > 0 && arm_swing.size() > 0 &&
       posture_offset_walking.size() != arm_swing.size())
     throw std::invalid_argument("WalkingReferenceConfig.arm_swing has " + std::to_string(arm_swing.size()) +
@@ -43,6 +44,7 @@ WalkingReference::WalkingReference(const WalkingReferenceConfig& config, PlanMai
     : config_((config.validate(), config)),
       mailbox_(mailbox),
       scheduler_(config.gait),
+      support_base_(config.support_base, config.zmp_offset_sole, config.ft_sensor_height, config.gait.contact.force_off),
       omega_(std::sqrt(config.gravity / config.z_com)),
       q_stand_(VecX::Zero(std::max(config.posture_offset_walking.size(), config.arm_swing.size()))) {}
 
@@ -88,6 +90,8 @@ void WalkingReference::activate(const ReferenceContext& ctx, WbcReferences& ref)
   have_plan_ = false;
   request_ = MpcRequest{};
   telemetry_ = WalkingTelemetry{};
+  support_base_.activate(ctx.mass, config_.gravity, config_.z_com);
+  have_mpc_target_ = have_dcm_offset_ = false;
   telemetry_.zmp_ref = Vec3(c_stand_.x(), c_stand_.y(), 0.5 * (ctx.p_sole_world[0].z() + ctx.p_sole_world[1].z()));
 }
 
@@ -102,9 +106,28 @@ void WalkingReference::applyFootstep(const LipmPlan& plan, const ReferenceContex
   const double yaw = plan.footstep_yaw[0];
   const double c = std::cos(yaw), sn = std::sin(yaw);
   const Vec2& o = config_.zmp_offset_sole;
-  const SwingSample& support = gait_.feet[footIndex(otherSide(side))].reference;
   const double x_sole = plan.footsteps_world(0, 0) - (c * o.x() - sn * o.y());
   const double y_sole = plan.footsteps_world(0, 1) - (sn * o.x() + c * o.y());
+  const Vec3 p_sole = swingTarget(side, x_sole, y_sole, ctx);
+  mpc_target_sole_ = p_sole;
+  mpc_target_yaw_ = yaw;
+  mpc_target_side_ = side;
+  have_mpc_target_ = true;
+  // b: the plan's DCM at the ZMP's switch over its nominal first footstep (its anchoring), for this stance
+  if (plan.stance_side == otherSide(side) && plan.com_position_world.rows() > 0 && plan.nominal_world.rows() > 0 &&
+      plan.omega > 0.0) {
+    dcm_offset_ = (plan.com_position_world.row(0) + plan.com_velocity_world.row(0) / plan.omega -
+                   plan.nominal_world.row(0)).transpose();
+    dcm_offset_stance_ = plan.stance_side;
+    have_dcm_offset_ = dcm_offset_.allFinite();
+  }
+  if (support_base_.active()) return;  // this swing lands where support-base planning puts it
+  const FootstepUpdate u = scheduler_.setFootstepTarget(side, p_sole, yaw);
+  if (u == FootstepUpdate::kFrozen || u == FootstepUpdate::kInvalid) ++telemetry_.footsteps_rejected;
+}
+
+Vec3 WalkingReference::swingTarget(FootSide side, double x_sole, double y_sole, const ReferenceContext& ctx) const {
+  const SwingSample& support = gait_.feet[footIndex(otherSide(side))].reference;
   // the step length along the support foot's heading
   const double step = std::abs(std::cos(support.yaw_foot) * (x_sole - support.p_foot_world.x()) +
                                std::sin(support.yaw_foot) * (y_sole - support.p_foot_world.y()));
@@ -114,9 +137,37 @@ void WalkingReference::applyFootstep(const LipmPlan& plan, const ReferenceContex
   // heel first holds a height a few mm above the flat foot's, and a target under it lands late
   // or not at all (the estimate of a flat support foot is stable to < 1 mm).
   const double z_support = ctx.p_sole_world[footIndex(otherSide(side))].z();
-  const Vec3 p_sole(x_sole, y_sole, (std::isfinite(z_support) ? z_support : support.p_foot_world.z()) - depth);
-  const FootstepUpdate u = scheduler_.setFootstepTarget(side, p_sole, yaw);
-  if (u == FootstepUpdate::kFrozen || u == FootstepUpdate::kInvalid) ++telemetry_.footsteps_rejected;
+  return Vec3(x_sole, y_sole, (std::isfinite(z_support) ? z_support : support.p_foot_world.z()) - depth);
+}
+
+void WalkingReference::planSupportBase(const ReferenceContext& ctx) noexcept {
+  support_base_.measure(ctx);
+  if (gait_.phase != GaitPhase::kSingleSupport || gait_.touchdown_late) {
+    support_base_.endSwing();
+    return;
+  }
+  if (!support_base_.enabled() || !have_dcm_offset_ || dcm_offset_stance_ != gait_.stance_side) return;
+  const FootSide side = gait_.swing_side;
+  SupportBaseSteppingInput in;
+  in.stance_side = gait_.stance_side;
+  in.time_in_phase = gait_.time_in_phase;
+  in.swing_duration = gait_.phase_duration;
+  in.switch_delay = 0.5 * scheduler_.doubleSupportDuration();
+  const bool mpc = have_mpc_target_ && mpc_target_side_ == side;
+  in.mpc_target_sole = mpc ? mpc_target_sole_ : scheduler_.swingTrajectory().targetWorld();
+  in.target_yaw = mpc ? mpc_target_yaw_ : scheduler_.swingTrajectory().targetYaw();
+  in.dcm_offset = dcm_offset_;
+  SupportBaseSteppingOutput out;
+  if (!support_base_.update(ctx, in, out)) return;
+  // refused near the touchdown (the swing frozen): it lands as it was going to
+  if (out.swing_duration < gait_.phase_duration && scheduler_.shortenSwing(out.swing_duration)) {
+    gait_.phase_duration = out.swing_duration;
+    gait_.time_to_touchdown = std::max(0.0, out.swing_duration - gait_.time_in_phase);
+  }
+  scheduler_.setFootstepTarget(side, swingTarget(side, out.target_sole.x(), out.target_sole.y(), ctx), in.target_yaw);
+  // this tick's swing sample: re-timed and re-targeted
+  const int k = footIndex(side);
+  scheduler_.swingTrajectory().sample(gait_.time_in_phase, gait_.feet[k].reference);
 }
 
 void WalkingReference::startPrimitive(const WbcReferences& ref) {
@@ -341,6 +392,7 @@ void WalkingReference::update(const ReferenceContext& ctx, WbcReferences& ref) n
   // 2. the phase machine on the measured forces and the estimated soles
   const GaitInput in = gaitInput(ctx);
   scheduler_.update(in, gait_);
+  planSupportBase(ctx);
   const GaitEvents& ev = gait_.events;
   if (ev.walking_started) startPrimitive(ref);
   if ((gait_.phase == GaitPhase::kStopping || (gait_.phase == GaitPhase::kStanding && source_ != ComSource::kHold)) &&
@@ -386,6 +438,15 @@ void WalkingReference::update(const ReferenceContext& ctx, WbcReferences& ref) n
     }
     case ComSource::kHold:
       break;
+  }
+  if (support_base_.active()) {  // the CoM task follows the push the re-planned step catches
+    c = ctx.p_com_world.head<2>();
+    v = ctx.v_com_world.head<2>();
+    p = support_base_.state().cop;
+    a = omega_ * omega_ * (c - p);
+    zmp_ff_p_.setZero();
+    zmp_ff_v_.setZero();
+    zmp_ff_a_.setZero();
   }
   followGround(ctx.dt);
   double s = 0.0, s_dot = 0.0, s_ddot = 0.0;

@@ -26,6 +26,16 @@ namespace poise {
 std::array<Vec2, 4> soleCorners(const Vec3& p_sole_world, const Mat3& R_world_sole, double toe, double heel,
                                 double half_width);
 
+/// The point of that sole, its edges moved inward by margin [m] (each extent kept ≥ 1 mm), nearest p (world xy
+/// [m]): p itself when inside; where the CoP resists a fall toward p most. p not finite: the sole frame's origin. RT-safe.
+Vec2 solePointNearest(const Vec3& p_sole_world, const Mat3& R_world_sole, double toe, double heel, double half_width,
+                      double margin, const Vec2& p);
+
+/// Signed distance [m] of p (world xy) to the convex hull of two such soles (> 0 inside): the support base a
+/// foot at pose b gives with the one at pose a. RT-safe.
+double twoSoleHullDistance(const Vec3& p_a, const Mat3& R_a, const Vec3& p_b, const Mat3& R_b, double toe, double heel,
+                           double half_width, const Vec2& p);
+
 struct BalanceIndicators {
   Vec2 capture_point{Vec2::Zero()};  ///< [m], world xy
   double capture_point_margin{0.0};  ///< signed distance to the support polygon [m] (> 0 inside)

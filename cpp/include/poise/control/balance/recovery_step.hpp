@@ -136,7 +136,6 @@ class RecoveryStep {
   gmc::SupportBasePlan planFor(const ReferenceContext& ctx, const Vec2& cop, double time_to_touchdown) const noexcept;
   // the predicted capture point at a touchdown after a swing of t_ss lies in the support the step reaches
   bool catches(const ReferenceContext& ctx, int stance, const Vec2& cop, double t_ss) const noexcept;
-  void measureZmp(const ReferenceContext& ctx) noexcept;
   Vec2 stanceCop(const ReferenceContext& ctx, int stance) const noexcept;
 
   RecoveryStepConfig config_;
@@ -153,8 +152,7 @@ class RecoveryStep {
   QuinticSegment lowering_{};       // the CoM height over the step [m], from its start to z_stand_ − com_lowering
   double t_step_{0.0};              // since the trigger [s]
   double yaw_step_{0.0};            // the feet's mean heading at the trigger [rad]: the step's reach frame
-  Vec2 zmp_{Vec2::Zero()}, zmp_velocity_{Vec2::Zero()};  // the measured ZMP and its filtered rate
-  bool have_zmp_{false};
+  MeasuredZmpRate zmp_;  // the measured ZMP and its filtered rate
   double last_margin_{0.0};  // the capture point's margin a tick before [m]
   bool landed_{false};
 };

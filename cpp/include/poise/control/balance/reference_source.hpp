@@ -35,6 +35,7 @@ struct ReferenceContext {
   /// CoM, world axes (A_G,ang v̇ + Ȧ_G,ang v) [N·m]; zero after a fallback tick
   Vec3 l_dot_com_world{Vec3::Zero()};
   double mass{0.0};                                   ///< robot mass [kg]
+  WbcSole sole;                                       ///< the soles' rectangle (the WBC's) [m]
   std::array<bool, 2> contact_detected{{true, true}};  ///< the estimator's contact detection, left/right
   /// The previous tick's balance indicators (BalanceTelemetry): invalid before the first tick.
   struct Previous {
@@ -66,6 +67,28 @@ inline bool measuredZmp(const ReferenceContext& ctx, double ft_sensor_height, do
   zmp = z;
   return true;
 }
+
+/// The measured ZMP (measuredZmp, on the mean sole height) and its rate through a first-order filter of
+/// time_constant [s] (F/T noise), world xy [m, m/s]; held while no foot carries min_force [N]. RT-safe.
+struct MeasuredZmpRate {
+  Vec2 zmp{Vec2::Zero()};
+  Vec2 velocity{Vec2::Zero()};
+  bool valid{false};
+
+  void reset() noexcept { *this = MeasuredZmpRate{}; }
+  void update(const ReferenceContext& ctx, double ft_sensor_height, double min_force, double time_constant) noexcept {
+    Vec3 z;
+    const double z_ground = 0.5 * (ctx.p_sole_world[0].z() + ctx.p_sole_world[1].z());
+    if (!measuredZmp(ctx, ft_sensor_height, min_force, z_ground, z)) return;
+    const Vec2 p = z.head<2>();
+    if (valid && ctx.dt > 0.0 && time_constant > 0.0) {
+      const double a = ctx.dt / (ctx.dt + time_constant);
+      velocity += a * ((p - zmp) / ctx.dt - velocity);
+    }
+    zmp = p;
+    valid = true;
+  }
+};
 
 class ReferenceSource {
  public:

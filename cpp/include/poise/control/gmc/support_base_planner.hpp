@@ -15,6 +15,9 @@
 // midpoint of their ZMP points, so the swing foot's ZMP point is 2 z_v − p_stance. It is then brought into the
 // leg's reach in the stance foot's heading frame: along the heading within ±max_step_length, across it on the
 // swing foot's own side between min_step_width and max_step_width (never a crossing step).
+// Walking (SupportBaseInput::dcm_offset set), the support base travels: the landing foot's ZMP point goes where the
+// walk's periodic gait has it relative to the DCM when the ZMP moves onto it, z_v − b, b the walk's DCM offset over
+// its next footstep (the LIPM MPC's anchoring, lipm_mpc.hpp); standing's rule is the gait that comes to rest.
 //
 // When. The touchdown is to "coincide with the expected time of the ZMP entering the dangerous zone near the edge
 // of the stance footprint", expected "from the measured ZMP position and velocity": the time the measured ZMP, at
@@ -72,6 +75,9 @@ struct SupportBaseInput {
   double ground_z{0.0};            ///< the support plane's height [m]
   double swing_side{1.0};          ///< +1: the swing foot is left of the stance foot, −1: right
   double time_to_touchdown{0.0};   ///< [s], ≥ 0
+  /// Walking: b, the periodic gait's DCM offset over the landing foot's ZMP point (world [m]); the target ZMP point
+  /// is z_v − b. Not finite: standing's innermost point, 2 z_v − p_stance.
+  Vec2 dcm_offset{Vec2::Constant(std::numeric_limits<double>::quiet_NaN())};
 };
 
 struct SupportBasePlan {
@@ -97,6 +103,10 @@ class SupportBasePlanner {
   /// When the measured ZMP (world [m]) moving at zmp_velocity [m/s] comes within danger_margin of the stance
   /// sole's edge (its polygon), within the swing duration's bounds [s]. RT-safe.
   double touchdownTime(const ConvexPolygon& stance_sole, const Vec2& zmp, const Vec2& zmp_velocity) const noexcept;
+  /// The same time from now, unclamped: 0 if the ZMP is there already (or not finite), `horizon` [s] if it does
+  /// not get there within it. RT-safe.
+  double dangerTime(const ConvexPolygon& stance_sole, const Vec2& zmp, const Vec2& zmp_velocity,
+                    double horizon) const noexcept;
 
   /// A foot's ZMP point (world [m]) from its sole pose.
   Vec2 zmpPoint(const Vec3& p_sole, double yaw) const noexcept;

@@ -60,6 +60,7 @@
 #include "poise/common/fields.hpp"
 #include "poise/control/balance/reference_source.hpp"
 #include "poise/control/walking/plan_mailbox.hpp"
+#include "poise/control/walking/support_base_stepping.hpp"
 #include "poise/control/walking/zmp_model_feedforward.hpp"
 #include "poise/planning/gait_scheduler.hpp"
 #include "poise/planning/swing_trajectory.hpp"
@@ -178,6 +179,9 @@ struct WalkingReferenceConfig {
   /// F/T sensor origin above the sole plane along the sole's z [m], [0, 0.2]: the
   /// lever arm of the measured ZMP (e.g. the top of a sole plate).
   double ft_sensor_height{0.02};
+  /// Support-base planning (support_base_stepping.hpp): a swing whose MPC footstep cannot catch the robot lands
+  /// where the planner puts it. Off by default.
+  SupportBaseSteppingConfig support_base;
 
   template <class V>
   static void fields(V& v) {
@@ -235,6 +239,8 @@ struct WalkingReferenceConfig {
       "the WBC's max_normal_force (normal_force_scale's unit)");
     v("ft_sensor_height", &C::ft_sensor_height, in(0.0, 0.2, "in [0, 0.2] m"), "m",
       "F/T sensor origin above the sole plane (the measured ZMP's lever arm)");
+    v("support_base", &C::support_base, field::any(), "",
+      "support-base planning: re-plan a swing whose MPC footstep cannot catch the robot (SupportBaseSteppingConfig)");
   }
 
   /// Throws std::invalid_argument naming the field, its value and the range. Not RT-safe.
@@ -322,12 +328,18 @@ class WalkingReference final : public ReferenceSource {
   const GaitScheduler& scheduler() const { return scheduler_; }
   const WalkingReferenceConfig& config() const { return config_; }
   double omega() const { return omega_; }
+  /// Support-base planning's state in the last tick. RT-safe.
+  const SupportBaseSteppingState& supportBase() const { return support_base_.state(); }
 
  private:
   Vec2 zmpPoint(const Vec3& p_sole_world, double yaw) const;
   double meanFootYaw() const noexcept;  // the feet's mean heading (world yaw) [rad]
   void swingArms(WbcReferences& ref) const noexcept;  // adds the swing to q_posture, sets v_posture
   void applyFootstep(const LipmPlan& plan, const ReferenceContext& ctx);
+  // the swing sole's target for a footstep's sole (x, y) [m] and yaw: below the support sole by the landing depth
+  Vec3 swingTarget(FootSide side, double x_sole, double y_sole, const ReferenceContext& ctx) const;
+  // support-base planning in single support: may re-plan the swing (then the CoM follows the estimate)
+  void planSupportBase(const ReferenceContext& ctx) noexcept;
   void startPrimitive(const WbcReferences& ref);
   void startStop(const WbcReferences& ref);
   void comFromPrimitive(double t, Vec2& c, Vec2& v, Vec2& p) const;
@@ -372,6 +384,15 @@ class WalkingReference final : public ReferenceSource {
   WalkCommandLimits command_limits_{};
   bool has_command_limits_{false};
   Vec2 c_switch_{Vec2::Zero()}, v_switch_{Vec2::Zero()};
+  // support-base planning, with the MPC's last footstep for the swing foot and its plan's DCM offset b
+  SupportBaseStepping support_base_;
+  Vec3 mpc_target_sole_{Vec3::Zero()};
+  double mpc_target_yaw_{0.0};
+  FootSide mpc_target_side_{FootSide::kLeft};
+  bool have_mpc_target_{false};
+  Vec2 dcm_offset_{Vec2::Zero()};
+  FootSide dcm_offset_stance_{FootSide::kRight};
+  bool have_dcm_offset_{false};
   // stop: one quintic per axis from the reference state to rest
   double t_stop_{0.0};
   std::array<QuinticSegment, 2> stop_{};
