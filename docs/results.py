@@ -5,7 +5,8 @@
 
 Runs, one after the other (each a `poise` command or `bench/run.py`, as a user
 would type it): a standing run pushed with 20 N·s forward, the forward and backward push
-searches under each push-recovery strategy, a 20 s walk at 0.48 m/s, every other robot's 0.3 m/s walk and pushed
+searches under each push-recovery strategy, a 20 s walk at 0.48 m/s, the walking push searches with and without
+support-base planning (forward and sideways, at the left foot's lift-off and mid-swing), every other robot's 0.3 m/s walk and pushed
 stand (pa45's variants; G1 and TALOS from example-robot-data through `poise
 robot init`), the momentum-coordination study (bench/studies/momentum_coordination:
 `poise sweep` per spec, `poise compare` per sweep), the robustness sweeps
@@ -157,6 +158,29 @@ def walk_section(tmp: pathlib.Path, duration: float) -> list:
             f"pa45 walking at 0.48 m/s commanded for {_f(duration, 0)} s (the walk starts at 0.5 s), sensor noise on; "
             "figures over the steady part ([what they mean](concepts/walking.md#what-a-walk-reports)).", "",
             *_table(rows)]
+
+
+def walk_push_section(seeds: str) -> list:
+    """The largest push survived while walking, with support-base planning and without (poise.sim.walk_push)."""
+    rows = ["| push | phase | without: median [lowest, highest] | with support-base planning | ratio |",
+            "|---|---|---|---|---|"]
+    commands, wall_total = [], 0.0
+    for direction in ("forward", "backward", "left", "right"):
+        for phase in ("liftoff", "midswing"):
+            r, wall, shown = _poise(["bench", "walk-push", "--direction", direction, "--phase", phase,
+                                     "--seeds", seeds, "--jobs", "2"])
+            commands.append(shown)
+            wall_total += wall
+            a, b = r["without"], r["with_support_base"]
+            rows.append(f"| {direction} | {phase} | {_f(a['max_impulse_Ns'], 2)} [{_f(a['max_impulse_min_Ns'], 2)}, "
+                        f"{_f(a['max_impulse_max_Ns'], 2)}] N·s | {_f(b['max_impulse_Ns'], 2)} "
+                        f"[{_f(b['max_impulse_min_Ns'], 2)}, {_f(b['max_impulse_max_Ns'], 2)}] N·s | "
+                        f"{_f(r['ratio'], 2)} |")
+    return ["## Pushes while walking", "", "```bash", *commands, "```", "", f"Wall time: {wall_total:.0f} s.", "",
+            "pa45 walking at 0.48 m/s, sensor noise on, pushed on the pelvis for 0.1 s at the left foot's lift-off "
+            "or half its swing (a push to the left is toward the swinging foot); the largest impulse survived 3 s "
+            f"after the push, per noise seed ({seeds}), without and with [support-base planning]"
+            "(concepts/gmc.md#support-base-planning-while-walking).", "", *rows, ""]
 
 
 #: vendor humanoids from the example-robot-data package (PyPI, with meshes), as published
@@ -450,6 +474,8 @@ def main(argv=None) -> int:
     p.add_argument("--robustness", default=str(ROOT / "build" / "studies" / "robustness"),
                    help="the robustness sweeps' folders (resumed like --studies; default build/studies/robustness)")
     p.add_argument("--workers", type=int, default=2, help="the study's sweep workers (default 2)")
+    p.add_argument("--walk-push-seeds", default="1,2,3,4,5,6,7,8",
+                   help="noise seeds of the walking push searches (default 1–8)")
     a = p.parse_args(argv)
     commit = _git("rev-parse", "--short=12", "HEAD") or "unknown"
     dirty = bool(_git("status", "--porcelain", "--untracked-files=no"))
@@ -457,7 +483,7 @@ def main(argv=None) -> int:
     t0 = time.perf_counter()
     with tempfile.TemporaryDirectory() as tmp:
         body = [*stand_section(pathlib.Path(tmp)), *push_section(a.push_step),
-                *walk_section(pathlib.Path(tmp), a.walk_duration),
+                *walk_section(pathlib.Path(tmp), a.walk_duration), *walk_push_section(a.walk_push_seeds),
                 *robots_section(pathlib.Path(tmp), a.walk_duration), *drives_section(pathlib.Path(tmp)),
                 *momentum_study_section(pathlib.Path(a.studies), a.workers),
                 *robustness_section(pathlib.Path(a.robustness), a.workers), *timing_section()]

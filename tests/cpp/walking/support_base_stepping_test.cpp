@@ -72,7 +72,7 @@ SupportBaseStepping stepping(const SupportBaseSteppingConfig& c = config()) {
 BOOST_AUTO_TEST_CASE(walking_the_landing_foot_goes_where_the_gait_has_it_relative_to_the_dcm) {
   gmc::SupportBasePlannerConfig c = config().planner;
   c.zmp_offset_sole = kZmpOffset;
-  const gmc::SupportBasePlanner pl(c, SupportBaseSteppingConfig::defaultPd(), gmc::GlobalBody{kMass, kG}, kHeight);
+  const gmc::SupportBasePlanner pl(c, gmc::capturePointPd(), gmc::GlobalBody{kMass, kG}, kHeight);
   gmc::SupportBaseInput in;
   in.stance_sole = Vec3(0.0, -0.09, 0.0);
   in.swing_side = 1.0;

@@ -58,12 +58,7 @@ struct RecoveryStepConfig {
   /// The virtual ZMP's PD law. Its default translation damping ratio 0.5 (at ω_tH = ω₀) makes the virtual ZMP
   /// the capture point c + v/ω₀: the new support base is centred on the capture point. (GMC's regulation, gmc.pd,
   /// damps critically; its virtual ZMP c + 2v/ω₀ asks for steps twice as long.)
-  gmc::GmcPdConfig pd = defaultPd();
-  static gmc::GmcPdConfig defaultPd() {
-    gmc::GmcPdConfig c;
-    c.translation_horizontal_damping = 0.5;
-    return c;
-  }
+  gmc::GmcPdConfig pd = gmc::capturePointPd();
   /// The swing target this far below the stance sole's plane [m], [0, 0.05]: the foot lands firmly.
   double swing_target_depth{0.0};
   /// The step hands the references back to standing (the hip strategy, the foot tilt, a next step) once the landed

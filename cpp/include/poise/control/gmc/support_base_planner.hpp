@@ -34,6 +34,14 @@
 
 namespace poise::gmc {
 
+/// The PD law (eq. 2) whose virtual ZMP is the capture point c + v/ω₀: translation damping ratio 0.5 at ω_tH = ω₀
+/// (GMC's regulation damps critically; its virtual ZMP, c + 2v/ω₀, asks for steps twice as long).
+inline GmcPdConfig capturePointPd() {
+  GmcPdConfig c;
+  c.translation_horizontal_damping = 0.5;
+  return c;
+}
+
 struct SupportBasePlannerConfig {
   double min_swing_duration{0.25};  ///< [s], [0.1, 5]
   double max_swing_duration{0.45};  ///< [s], [min_swing_duration, 5]

@@ -46,12 +46,7 @@ struct SupportBaseSteppingConfig {
   bool adapt_touchdown{true};
   /// The virtual ZMP's PD law (GmcPdConfig). Translation damping 0.5 (at ω_tH = ω₀) makes the virtual ZMP the
   /// capture point, the DCM the MPC anchors its footsteps on.
-  gmc::GmcPdConfig pd = defaultPd();
-  static gmc::GmcPdConfig defaultPd() {
-    gmc::GmcPdConfig c;
-    c.translation_horizontal_damping = 0.5;
-    return c;
-  }
+  gmc::GmcPdConfig pd = gmc::capturePointPd();
 
   template <class V>
   static void fields(V& v) {
