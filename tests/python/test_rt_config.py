@@ -126,3 +126,17 @@ def test_bad_walking_and_commands_sections_name_the_field(tmp_path, section, cha
     path.write_text(yaml.safe_dump(data))
     with pytest.raises(ValueError, match=message):
         _core.load_rt_config(str(path))
+
+
+def test_the_rt_file_switches_support_base_planning_and_names_a_bad_field(tmp_path):
+    path = write_rt_config(tmp_path, bus="can_mit", port=47130)
+    data = yaml.safe_load(path.read_text())
+    sb = data["walking"]["reference"]["support_base"]
+    assert sb["enabled"] is False and set(sb) == {"enabled", "capture_margin", "planner", "adapt_touchdown", "pd"}
+    sb["enabled"] = True
+    path.write_text(yaml.safe_dump(data))
+    assert _core.load_rt_config(str(path)).walking_reference.support_base.enabled
+    sb["capture_margin"] = 0.9
+    path.write_text(yaml.safe_dump(data))
+    with pytest.raises(ValueError, match=r"walking\.reference: .*support_base\.capture_margin = 0\.9"):
+        _core.load_rt_config(str(path))

@@ -45,7 +45,9 @@ struct Rig {
   std::array<int, 2> ticks_since_touchdown{{1000, 1000}};
   double lands_early{0.0};  // a swing foot meets the floor this long before its touchdown time [s]
 
-  explicit Rig(const WalkingReferenceConfig& c = WalkingReferenceConfig{}, int num_joints = 0) : config(c) {
+  explicit Rig(const WalkingReferenceConfig& c = WalkingReferenceConfig{}, int num_joints = 0, double mass = 0.0)
+      : config(c) {
+    ctx.mass = mass;
     ref.p_com = Vec3(0.02, 0.0, 0.85);
     if (num_joints > 0) ref.q_posture = VecX::LinSpaced(num_joints, 0.0, 0.1);
     ctx.p_sole_world = {Vec3(0.0, 0.09, 0.0), Vec3(0.0, -0.09, 0.0)};
@@ -543,6 +545,54 @@ BOOST_AUTO_TEST_CASE(no_allocation_per_tick) {
   for (int i = 0; i < 3000; ++i) rig.step();  // update + MPC solve + post + fetch
   BOOST_TEST(test::heapAllocations() == before);
   BOOST_TEST(rig.walk.telemetry().step_index > 4);
+}
+
+// Support-base planning composes with the MPC: a CoM velocity jump in single support (a push, the CoM then
+// following its reference again) leaves the capture point where the MPC's footstep (within L_max) cannot catch
+// it; with walking.support_base the swing is re-planned and lands beyond L_max, the CoM reference follows the
+// estimate meanwhile (the MPC's request is the estimate), the walk goes on, and nothing allocates.
+BOOST_AUTO_TEST_CASE(a_push_the_mpcs_footstep_cannot_catch_is_caught_by_support_base_planning) {
+  for (const bool enabled : {false, true}) {
+    WalkingReferenceConfig c;
+    c.support_base.enabled = enabled;
+    c.support_base.planner.max_step_length = 0.45;
+    Rig rig(c, 0, 45.0);
+    rig.walk.requestStart(FootSide::kLeft);
+    // walk to the middle of a single support after a few steps
+    while (!(rig.walk.telemetry().step_index >= 4 && rig.walk.gait().phase == GaitPhase::kSingleSupport &&
+             rig.walk.gait().time_in_phase > 0.1))
+      rig.step();
+    const FootSide swing = rig.walk.gait().swing_side;
+    const int st = footIndex(otherSide(swing));
+    const double x_stance = rig.ref.p_foot[st].x();
+    const long steps_before = rig.walk.telemetry().step_index;
+    const long allocations = test::heapAllocations();
+    rig.ctx.v_com_world.x() += 0.8;  // the push: 0.8 m/s more, as the estimator sees it
+    bool followed = false;
+    while (rig.walk.telemetry().step_index == steps_before) {
+      rig.step();
+      // the CoM moves with its reference's acceleration (step() holds it on the reference's state)
+      rig.ctx.p_com_world += kDt * rig.ref.v_com;
+      rig.ctx.v_com_world += kDt * rig.ref.a_com;
+      if (rig.walk.supportBase().active) {
+        followed |= std::abs(rig.walk.mpcRequest().c_ref_world.x() - rig.walk.mpcRequest().c_com_world.x()) < 1e-12;
+      }
+    }
+    BOOST_TEST(test::heapAllocations() == allocations);
+    const double step = rig.ref.p_foot[footIndex(swing)].x() - x_stance;
+    if (enabled) {
+      BOOST_TEST(rig.walk.supportBase().steps >= 1);
+      BOOST_TEST(followed);
+      BOOST_TEST(step > rig.mpc_config.max_step_length + 0.02, "step " << step);
+      BOOST_TEST(step <= 0.45 + 1e-9);
+    } else {
+      BOOST_TEST(rig.walk.supportBase().steps == 0);
+      BOOST_TEST(step <= rig.mpc_config.max_step_length + 1e-9, "step " << step);
+    }
+    for (int i = 0; i < 1000; ++i) rig.step();  // the walk goes on
+    BOOST_TEST(rig.walk.telemetry().step_index >= steps_before + 3);
+    BOOST_TEST(rig.ref.p_com.allFinite());
+  }
 }
 
 namespace {

@@ -8,6 +8,10 @@
 //      zmp_offset_sole) if it is for the foot that swings next;
 //   2. GaitScheduler::update on the measured F/T normal forces and the
 //      estimated sole poses (touchdown detection, phase, ramps, swing sample);
+//      then, in single support with support_base enabled, support-base
+//      planning (support_base_stepping.hpp): a swing whose footstep cannot
+//      catch the capture point is re-targeted (and maybe re-timed) by it, and
+//      the CoM reference (step 3) follows the estimate while it is;
 //   3. write WbcReferences (world frame):
 //        in_contact[k], normal_force_scale[k] = normal_force_max / wbc max_normal_force;
 //        swing feet: p_foot, R_foot = Rz(yaw), v_foot, a_foot from the swing sample;
