@@ -180,7 +180,7 @@ BOOST_AUTO_TEST_CASE(bad_config_is_refused_naming_the_field) {
 }
 
 // No recovery step (RecoveryStepConfig's default: off).
-RecoveryStep noStep() { return RecoveryStep(RecoveryStepConfig{}, gmc::GlobalBody{45.0, 9.81}, WbcSole{}, 0.02); }
+RecoveryStep noStep() { return RecoveryStep(RecoveryStepConfig{}, gmc::GlobalBody{45.0, 9.81}, 0.02); }
 
 // StandingReference, the controller's source while standing: the hip
 // strategy acts on the previous tick's capture point only once there is one,

@@ -173,7 +173,7 @@ RecoveryStepConfig stepConfig() {
 }  // namespace
 
 BOOST_AUTO_TEST_CASE(a_capture_point_outside_the_polygon_steps_the_foot_on_its_side_and_lands_it_there) {
-  RecoveryStep step(stepConfig(), GlobalBody{kMass, kG}, WbcSole{}, 0.02);
+  RecoveryStep step(stepConfig(), GlobalBody{kMass, kG}, 0.02);
   Stand s;
   step.activate(s.ctx, s.ref);
   // inside: nothing happens
@@ -239,7 +239,7 @@ BOOST_AUTO_TEST_CASE(a_capture_point_outside_the_polygon_steps_the_foot_on_its_s
 }
 
 BOOST_AUTO_TEST_CASE(a_step_that_cannot_catch_the_fall_is_not_taken) {
-  RecoveryStep step(stepConfig(), GlobalBody{kMass, kG}, WbcSole{}, 0.02);
+  RecoveryStep step(stepConfig(), GlobalBody{kMass, kG}, 0.02);
   Stand s;
   step.activate(s.ctx, s.ref);
   s.ctx.previous.capture_point = Vec2(0.02, 0.3);
@@ -256,7 +256,7 @@ BOOST_AUTO_TEST_CASE(a_step_that_cannot_catch_the_fall_is_not_taken) {
 BOOST_AUTO_TEST_CASE(a_disabled_step_leaves_the_references_alone) {
   RecoveryStepConfig c = stepConfig();
   c.enabled = false;
-  RecoveryStep step(c, GlobalBody{kMass, kG}, WbcSole{}, 0.02);
+  RecoveryStep step(c, GlobalBody{kMass, kG}, 0.02);
   Stand s;
   step.activate(s.ctx, s.ref);
   s.ctx.previous.capture_point_margin = -0.5;
@@ -267,7 +267,7 @@ BOOST_AUTO_TEST_CASE(a_disabled_step_leaves_the_references_alone) {
 }
 
 BOOST_AUTO_TEST_CASE(a_capture_point_coming_back_does_not_step) {
-  RecoveryStep step(stepConfig(), GlobalBody{kMass, kG}, WbcSole{}, 0.02);
+  RecoveryStep step(stepConfig(), GlobalBody{kMass, kG}, 0.02);
   Stand s;
   step.activate(s.ctx, s.ref);
   s.ctx.previous.capture_point = Vec2(-0.15, 0.0);

@@ -116,7 +116,7 @@ BalanceController::BalanceController(const RobotModel& model, const BalanceContr
       standing_(config.push_recovery, FootTiltRecovery(config.foot_tilt, config.wbc.sole, config.wbc.cop_margin, model.mass(),
                                                         config.ekf.gravity),
                 RecoveryStep(config.recovery_step, gmc::GlobalBody{model.mass(), model.gravity()},
-                             config.wbc.sole, config.ft_sensor_height),
+                             config.ft_sensor_height),
                 config.hold_double_support),
       torso_frame_id_(model.frameId(config.wbc.torso_frame)),
       posture_wave_(model, config.posture_wave),

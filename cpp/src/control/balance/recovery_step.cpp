@@ -16,11 +16,9 @@ void RecoveryStepConfig::validate() const {
   validateNested("RecoveryStepConfig", "pd", pd);
 }
 
-RecoveryStep::RecoveryStep(const RecoveryStepConfig& config, const gmc::GlobalBody& body, const WbcSole& sole,
-                           double ft_sensor_height)
+RecoveryStep::RecoveryStep(const RecoveryStepConfig& config, const gmc::GlobalBody& body, double ft_sensor_height)
     : config_((config.validate(), config)),
       body_(body),
-      sole_(sole),
       ft_sensor_height_(ft_sensor_height),
       scheduler_(config.gait) {
   requireConfig(body.mass > 0.0, "RecoveryStep", "mass", body.mass, "> 0 kg");
@@ -52,13 +50,14 @@ bool RecoveryStep::trigger(const ReferenceContext& ctx, const WbcReferences& ref
   const Vec2 mid = 0.5 * (ctx.p_sole_world[0] + ctx.p_sole_world[1]).head<2>();
   const Vec2 local = Eigen::Rotation2Dd(-yaw) * (ctx.previous.capture_point - mid);
   FootSide side;
-  if (std::abs(local.y()) > sole_.half_width)
+  if (std::abs(local.y()) > ctx.sole.half_width)
     side = local.y() > 0.0 ? FootSide::kLeft : FootSide::kRight;
   else
     side = ctx.normal_force[0] <= ctx.normal_force[1] ? FootSide::kLeft : FootSide::kRight;
   const int st = footIndex(otherSide(side));
   ConvexPolygon stance;
-  stance.build(soleCorners(ctx.p_sole_world[st], ctx.R_sole_world[st], sole_.toe, sole_.heel, sole_.half_width));
+  const WbcSole& sole = ctx.sole;
+  stance.build(soleCorners(ctx.p_sole_world[st], ctx.R_sole_world[st], sole.toe, sole.heel, sole.half_width));
   // A step the leg cannot make catch the fall is not taken: the ankles and the hip strategy do better than a
   // swing that unloads a foot for nothing. The touchdown the measured ZMP asks for first; if the capture point
   // would then be outside the support the step reaches, the shortest swing; if still, no step.
@@ -91,7 +90,8 @@ bool RecoveryStep::trigger(const ReferenceContext& ctx, const WbcReferences& ref
 Vec2 RecoveryStep::stanceCop(const ReferenceContext& ctx, int stance) const noexcept {
   const Vec2& cp = ctx.previous.capture_point;
   if (!cp.allFinite()) return planner_->zmpPoint(ctx.p_sole_world[stance], yawOf(ctx.R_sole_world[stance]));
-  return solePointNearest(ctx.p_sole_world[stance], ctx.R_sole_world[stance], sole_.toe, sole_.heel, sole_.half_width,
+  const WbcSole& sole = ctx.sole;
+  return solePointNearest(ctx.p_sole_world[stance], ctx.R_sole_world[stance], sole.toe, sole.heel, sole.half_width,
                           config_.planner.danger_margin, cp);
 }
 
@@ -99,7 +99,7 @@ bool RecoveryStep::catches(const ReferenceContext& ctx, int stance, const Vec2& 
   const gmc::SupportBasePlan plan = planFor(ctx, cop, config_.gait.start_shift_duration + t_ss);
   if (!plan.valid) return false;
   return twoSoleHullDistance(ctx.p_sole_world[stance], ctx.R_sole_world[stance], plan.target_sole, rotZ(yaw_step_),
-                             sole_.toe, sole_.heel, sole_.half_width, plan.capture_point_touchdown) >= 0.0;
+                             ctx.sole.toe, ctx.sole.heel, ctx.sole.half_width, plan.capture_point_touchdown) >= 0.0;
 }
 
 gmc::SupportBasePlan RecoveryStep::planFor(const ReferenceContext& ctx, const Vec2& cop,

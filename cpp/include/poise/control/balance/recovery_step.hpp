@@ -108,10 +108,9 @@ struct RecoveryStepState {
 
 class RecoveryStep {
  public:
-  /// body: M, g; ft_sensor_height: the F/T origin above the sole [m] (the measured ZMP). Throws
-  /// std::invalid_argument on a bad configuration. Not RT-safe.
-  RecoveryStep(const RecoveryStepConfig& config, const gmc::GlobalBody& body, const WbcSole& sole,
-               double ft_sensor_height);
+  /// body: M, g; ft_sensor_height: the F/T origin above the sole [m] (the measured ZMP). The soles' rectangle is
+  /// the tick's (ReferenceContext::sole). Throws std::invalid_argument on a bad configuration. Not RT-safe.
+  RecoveryStep(const RecoveryStepConfig& config, const gmc::GlobalBody& body, double ft_sensor_height);
 
   /// At the controller's activation, from the standing references (the CoM height above the soles). Not RT-safe.
   void activate(const ReferenceContext& ctx, const WbcReferences& ref);
@@ -135,7 +134,6 @@ class RecoveryStep {
 
   RecoveryStepConfig config_;
   gmc::GlobalBody body_;
-  WbcSole sole_;
   double ft_sensor_height_{0.0};
   std::optional<gmc::SupportBasePlanner> planner_;  // at activate(): needs the CoM height
   GaitScheduler scheduler_;
