@@ -33,6 +33,13 @@ difference that remains: the GMC solve has 6 unknowns and no joint space, no tor
 the WBC's QP solves the joint accelerations, torques and contact wrenches under them. It is what the GMC
 adds to a tick that keeps the WBC for the joint space.
 
+wbc.jerk_tick — the same stand and random CoM demand as wbc.tick, solved by the jerk-level solve
+(wbc.solver: jerk; gmc::JerkLevelSolver, "Global Motion Control and Support Base Planning" §III-C) beside
+ProxQP timed in the same call (qp_*, ratio_*). Both sides assemble the same reduced problem (tasks,
+elimination, limit rows: the assemble phase is shared code); what differs is the solve: ProxQP's
+active-set-free interior iterations with hard limits against a few Newton passes of one n × n LDLT each with
+the limits as penalties, which hold only to within the penalty (limit_violation_max_*, in the row's units).
+
 wbc.tick_talos, controller.tick_talos — the same for PAL's TALOS (example-robot-data, through `poise robot
 init`, serial ankles), the largest test robot.
 """
@@ -103,6 +110,35 @@ def _wbc_tick(robot: str = "pa45") -> dict:
                 "qp_variables": int(phases["qp_variables"]), "qp_equalities": 0,
                 "full_space_variables": wbc.num_variables, "eliminated_equalities": 18,
                 "qp_inequalities": wbc.num_inequalities, "goal_median_us": 40.0, "goal_p99_us": 100.0})
+    return out
+
+
+def _wbc_jerk_tick(robot: str = "pa45") -> dict:
+    """wbc.tick's problem solved by the jerk-level solve, beside ProxQP in the same call."""
+    import poise
+    import poise._bench
+
+    desc = _robot(robot)
+    model = desc.control_model()
+    q = _stance(desc)
+    jac = _ankle_jacobians(desc)
+    config = desc.wbc_config()
+    jerk_config = desc.wbc_config()
+    jerk_config.solver = poise.WbcSolver.jerk
+    jerk = poise._bench.time_wbc_tick(model, jerk_config, q, jac, SAMPLES, 1, True)
+    qp = poise._bench.time_wbc_tick(model, config, q, jac, SAMPLES, 1, True)
+    out = timing.summarize_us(jerk["total"])
+    peer = timing.summarize_us(qp["total"])
+    out.update({"robot": desc.name, "solve_median_us": round(float(np.median(jerk["qp_solve"])), 2),
+                "assemble_median_us": round(float(np.median(jerk["assemble"])), 2),
+                "passes_median": float(np.median(jerk["iterations"])), "passes_max": int(np.max(jerk["iterations"])),
+                "max_passes": int(jerk_config.jerk.max_passes),
+                "limit_violation_max_median": float(np.median(jerk["limit_violation"])),
+                "limit_violation_max_max": float(np.max(jerk["limit_violation"])),
+                "qp_median_us": peer["median_us"], "qp_p99_us": peer["p99_us"],
+                "qp_solve_median_us": round(float(np.median(qp["qp_solve"]) + np.median(qp["qp_update"])), 2),
+                "ratio_median": round(out["median_us"] / peer["median_us"], 3),
+                "ratio_p99": round(out["p99_us"] / peer["p99_us"], 3), "samples": SAMPLES})
     return out
 
 
@@ -209,6 +245,6 @@ def _gmc_solve(robot: str = "pa45") -> dict:
     return out
 
 
-FIGURES = {"wbc.tick": _wbc_tick, "gmc.solve": _gmc_solve, "controller.tick": _controller_tick, "controller.tick_paced": _controller_tick_paced,
+FIGURES = {"wbc.tick": _wbc_tick, "wbc.jerk_tick": _wbc_jerk_tick, "gmc.solve": _gmc_solve, "controller.tick": _controller_tick, "controller.tick_paced": _controller_tick_paced,
            "embedded_motion.tick": _embedded_motion_tick,
            "wbc.tick_talos": lambda: _wbc_tick("talos"), "controller.tick_talos": lambda: _controller_tick("talos")}

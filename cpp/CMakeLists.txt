@@ -21,7 +21,7 @@ target_compile_options(poise_dynamics PRIVATE -Wall -Wextra)
 add_library(poise_wbc STATIC
   src/control/wbc/whole_body_qp.cpp)
 target_include_directories(poise_wbc PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(poise_wbc PUBLIC poise_dynamics PRIVATE proxsuite::proxsuite)
+target_link_libraries(poise_wbc PUBLIC poise_dynamics poise_gmc PRIVATE proxsuite::proxsuite)
 target_compile_options(poise_wbc PRIVATE -Wall -Wextra ${POISE_QP_SIMD_OPTIONS})
 
 # poise_balance: the composed 1 kHz tick (ankle FK → EKF → momentum

@@ -88,7 +88,10 @@ void expose_bench_control(py::module_& bench) {
         wbc.solve(dyn, q, v, ref, ankle_jacobian, out);  // init (allocates) outside the timed region
         std::mt19937 rng(seed);
         std::normal_distribution<double> noise(0.0, 0.3);  // CoM acceleration demand [m/s²]: a standing robot being pushed
-        py::array_t<double> times(samples), dynamics(samples), assemble(samples), qp_update(samples), qp_solve(samples);
+        py::array_t<double> times(samples), dynamics(samples), assemble(samples), qp_update(samples), qp_solve(samples),
+            iterations(samples), violation(samples);
+        auto ti = iterations.mutable_unchecked<1>();
+        auto tv = violation.mutable_unchecked<1>();
         auto t = times.mutable_unchecked<1>();
         auto td = dynamics.mutable_unchecked<1>();
         auto ta = assemble.mutable_unchecked<1>();
@@ -109,6 +112,8 @@ void expose_bench_control(py::module_& bench) {
             ta(i) = out.assemble_us;
             tu(i) = out.qp_update_us;
             ts(i) = out.qp_solve_us;
+            ti(i) = out.iterations;
+            tv(i) = out.limit_violation_max;
           }
         }
         if (!phases) return std::move(times);
@@ -118,6 +123,8 @@ void expose_bench_control(py::module_& bench) {
         d["assemble"] = assemble;
         d["qp_update"] = qp_update;
         d["qp_solve"] = qp_solve;
+        d["iterations"] = iterations;
+        d["limit_violation"] = violation;
         d["qp_variables"] = wbc.numReducedVariables();
         return std::move(d);
       },
@@ -127,7 +134,8 @@ void expose_bench_control(py::module_& bench) {
       "CoM acceleration demand (warm-started, as in the 1 kHz loop); with_dynamics=True times "
       "FloatingBaseDynamics.update (mass matrix, bias, Jacobians, drifts, centroidal map) before it in the same "
       "loop. phases=True returns a dict of arrays: total, dynamics, assemble (cost, constraints, elimination), "
-      "qp_update, qp_solve.");
+      "qp_update, qp_solve, iterations (ProxQP's, or the jerk-level solve's passes) and limit_violation (solver jerk: "
+      "the largest excess of a limit row over its bound).");
   bench.def(
       "time_gmc_solve",
       [](const RobotModel& model, const WbcConfig& config, const VecX& q, const Mat3& inertia, int samples,

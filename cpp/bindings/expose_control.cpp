@@ -38,6 +38,16 @@ void expose_control(py::module_& m) {
   sole.def(py::init<>());
   defFields(sole);
 
+  py::enum_<WbcSolver>(m, "WbcSolver", "What solves the WBC's reduced problem each tick")
+      .value("qp", WbcSolver::kQp, "ProxQP: the limits are hard inequalities")
+      .value("jerk", WbcSolver::kJerk, "the analytic jerk-level solution: the limits are penalty potentials");
+  py::class_<gmc::JerkLevelConfig> jerk(m, "JerkLevelConfig",
+                                        "The jerk-level solve of the WBC's problem (WbcConfig.solver = jerk): the "
+                                        "limits' penalty weight, the Newton passes, the jerk cost");
+  jerk.def(py::init<>());
+  defFields(jerk);
+  jerk.def("validate", &gmc::JerkLevelConfig::validate);
+
   py::class_<WbcConfig> cfg(m, "WbcConfig", "Weights, gains, contact model, limits of the WBC QP (validated at construction)");
   cfg.def(py::init<>());
   defFields(cfg);
@@ -98,7 +108,11 @@ void expose_control(py::module_& m) {
       .def_readonly("tilt_acceleration", &WbcOutput::tilt_acceleration,
                     "each tilting foot's pitch acceleration about its edge [rad/s²] (0: flat)")
       .def_readonly("status", &WbcOutput::status)
-      .def_readonly("iterations", &WbcOutput::iterations)
+      .def_readonly("iterations", &WbcOutput::iterations, "ProxQP's iterations, or the jerk-level solve's passes")
+      .def_readonly("limit_violations", &WbcOutput::limit_violations,
+                    "solver jerk: limit rows outside their bounds at the solution (their penalties acting)")
+      .def_readonly("limit_violation_max", &WbcOutput::limit_violation_max,
+                    "solver jerk: the largest excess over a bound, in the row's units (N, N·m or rad/s²)")
       .def_readonly("failures", &WbcOutput::failures)
       .def_readonly("relaxed_solves", &WbcOutput::relaxed_solves);
 

@@ -145,6 +145,7 @@ py::dict closedLoopLogArrays(const py::object& obj) {
     d[(std::string("stage_us_") + ClosedLoopLog::kStageNames[i]).c_str()] = VecX(log.stage_us.row(i).head(n).transpose());
   vec("qp_iterations", log.qp_iterations);
   vec("qp_failures", log.qp_failures);
+  vec("wbc_limit_violation", log.wbc_limit_violation);
   vec("wbc_status", log.wbc_status);
   vec("status", log.status);
   cols("command", log.command);

@@ -8,7 +8,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['ActuatorCommand', 'ActuatorDrive', 'AdmittanceConfig', 'AdmittanceTorqueTracking', 'AnkleChain', 'AnkleGeometry', 'AnkleKind', 'AnkleStatus', 'BalanceController', 'BalanceControllerConfig', 'BaseStateEkf', 'ClosedLoopLog', 'ClosedLoopSimulation', 'ClosedLoopSummary', 'ContactDetectorConfig', 'ControllerStatus', 'DeviceFault', 'DeviceFaultKind', 'EkfConfig', 'EkfResult', 'EmbeddedMotionConfig', 'FallCriteria', 'FaultOptions', 'FloatingBaseDynamics', 'FootGaitState', 'FootKinematics', 'FootSide', 'FootTiltConfig', 'FootstepUpdate', 'GaitCommand', 'GaitCommandKind', 'GaitEvents', 'GaitOutput', 'GaitPhase', 'GaitScheduler', 'GaitSchedulerConfig', 'GaitSnapshot', 'GmcConfig', 'GmcPdConfig', 'GmcPotentialConfig', 'GmcStatus', 'GmcTick', 'LinkFaultCounters', 'LinkFaultRates', 'LipmMpc', 'LipmMpcConfig', 'LipmMpcStatus', 'LipmPlan', 'MomentumCoordination', 'MomentumCoordinationConfig', 'MomentumCoordinationState', 'MpcRequest', 'MpcScheduler', 'MpcSchedulerConfig', 'MpcSchedulerCounters', 'MujocoRobot', 'MujocoRobotOptions', 'ParallelAnkle', 'PlanMailbox', 'PostureWaveConfig', 'Push', 'PushRecoveryConfig', 'RT_FAULTS', 'RT_STATES', 'RecoveryStepConfig', 'RecoveryStepState', 'RobotModel', 'RtConfig', 'SensorFrame', 'SoleEdge', 'SupportBasePlan', 'SupportBasePlannerConfig', 'SupportBaseSteppingConfig', 'SupportBaseSteppingState', 'SwingSample', 'SwingTrajectory', 'SwingTrajectoryConfig', 'TorsoAttitude', 'TorsoAttitudeConfig', 'VelocityCost', 'VibrationDampingConfig', 'VirtualRobot', 'VirtualRobotCounters', 'VirtualRobotMode', 'VirtualRobotOptions', 'VirtualRobotSummary', 'WalkCommand', 'WalkCommandLimiter', 'WalkCommandLimits', 'WalkCommandStatus', 'WalkingReference', 'WalkingReferenceConfig', 'WalkingTelemetry', 'WbcAnkle', 'WbcConfig', 'WbcKneeGuard', 'WbcOutput', 'WbcReferences', 'WbcSole', 'WbcStatus', 'WholeBodyQp', 'ZMP_MIN_NORMAL_FORCE', 'closed_loop_log_arrays', 'config_fields', 'controller_config_from_yaml', 'controller_config_to_yaml', 'cop_from_sensor_wrench', 'lipm_A', 'lipm_B', 'lipm_in_step', 'lipm_omega', 'load_rt_config', 'moment_about_com', 'parse_rt_config', 'rt_config_to_yaml', 'rt_section_fields', 'saturate_walk_command', 'smooth_ramp', 'walk_start_command', 'zmp_from_wrenches']
+__all__: list[str] = ['ActuatorCommand', 'ActuatorDrive', 'AdmittanceConfig', 'AdmittanceTorqueTracking', 'AnkleChain', 'AnkleGeometry', 'AnkleKind', 'AnkleStatus', 'BalanceController', 'BalanceControllerConfig', 'BaseStateEkf', 'ClosedLoopLog', 'ClosedLoopSimulation', 'ClosedLoopSummary', 'ContactDetectorConfig', 'ControllerStatus', 'DeviceFault', 'DeviceFaultKind', 'EkfConfig', 'EkfResult', 'EmbeddedMotionConfig', 'FallCriteria', 'FaultOptions', 'FloatingBaseDynamics', 'FootGaitState', 'FootKinematics', 'FootSide', 'FootTiltConfig', 'FootstepUpdate', 'GaitCommand', 'GaitCommandKind', 'GaitEvents', 'GaitOutput', 'GaitPhase', 'GaitScheduler', 'GaitSchedulerConfig', 'GaitSnapshot', 'GmcConfig', 'GmcPdConfig', 'GmcPotentialConfig', 'GmcStatus', 'GmcTick', 'JerkLevelConfig', 'LinkFaultCounters', 'LinkFaultRates', 'LipmMpc', 'LipmMpcConfig', 'LipmMpcStatus', 'LipmPlan', 'MomentumCoordination', 'MomentumCoordinationConfig', 'MomentumCoordinationState', 'MpcRequest', 'MpcScheduler', 'MpcSchedulerConfig', 'MpcSchedulerCounters', 'MujocoRobot', 'MujocoRobotOptions', 'ParallelAnkle', 'PlanMailbox', 'PostureWaveConfig', 'Push', 'PushRecoveryConfig', 'RT_FAULTS', 'RT_STATES', 'RecoveryStepConfig', 'RecoveryStepState', 'RobotModel', 'RtConfig', 'SensorFrame', 'SoleEdge', 'SupportBasePlan', 'SupportBasePlannerConfig', 'SupportBaseSteppingConfig', 'SupportBaseSteppingState', 'SwingSample', 'SwingTrajectory', 'SwingTrajectoryConfig', 'TorsoAttitude', 'TorsoAttitudeConfig', 'VelocityCost', 'VibrationDampingConfig', 'VirtualRobot', 'VirtualRobotCounters', 'VirtualRobotMode', 'VirtualRobotOptions', 'VirtualRobotSummary', 'WalkCommand', 'WalkCommandLimiter', 'WalkCommandLimits', 'WalkCommandStatus', 'WalkingReference', 'WalkingReferenceConfig', 'WalkingTelemetry', 'WbcAnkle', 'WbcConfig', 'WbcKneeGuard', 'WbcOutput', 'WbcReferences', 'WbcSole', 'WbcSolver', 'WbcStatus', 'WholeBodyQp', 'ZMP_MIN_NORMAL_FORCE', 'closed_loop_log_arrays', 'config_fields', 'controller_config_from_yaml', 'controller_config_to_yaml', 'cop_from_sensor_wrench', 'lipm_A', 'lipm_B', 'lipm_in_step', 'lipm_omega', 'load_rt_config', 'moment_about_com', 'parse_rt_config', 'rt_config_to_yaml', 'rt_section_fields', 'saturate_walk_command', 'smooth_ramp', 'walk_start_command', 'zmp_from_wrenches']
 class AnkleStatus:
     """
     Outcome of a parallel-ankle computation
@@ -671,6 +671,85 @@ class WbcSole:
     @toe.setter
     def toe(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
+class WbcSolver:
+    """
+    What solves the WBC's reduced problem each tick
+
+    Members:
+
+      qp : ProxQP: the limits are hard inequalities
+
+      jerk : the analytic jerk-level solution: the limits are penalty potentials
+    """
+    __members__: typing.ClassVar[dict[str, WbcSolver]]
+    jerk: typing.ClassVar[WbcSolver]
+    qp: typing.ClassVar[WbcSolver]
+    @typing.overload
+    def __eq__(self, other: WbcSolver) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: WbcSolver) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class JerkLevelConfig:
+    """
+    The jerk-level solve of the WBC's problem (WbcConfig.solver = jerk): the limits' penalty weight, the Newton passes, the jerk cost
+    """
+    def __init__(self) -> None:
+        ...
+    def validate(self) -> None:
+        ...
+    @property
+    def limit_weight(self) -> float:
+        """
+        the plant limits' penalty weight, relative to the tasks' mean curvature and per unit row; range > 0
+        """
+    @limit_weight.setter
+    def limit_weight(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_passes(self) -> int:
+        """
+        Newton passes per tick on the penalised cost (each one linear solve); range [1, 1000]
+        """
+    @max_passes.setter
+    def max_passes(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def smoothing(self) -> float:
+        """
+        weight of the jerk cost Σ H_kk (z_k − z_prev,k)², relative to each unknown's own curvature; range [0, 1]
+        """
+    @smoothing.setter
+    def smoothing(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
 class WbcConfig:
     """
     Weights, gains, contact model, limits of the WBC QP (validated at construction)
@@ -760,6 +839,14 @@ class WbcConfig:
         """
     @friction_force_margin.setter
     def friction_force_margin(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def jerk(self) -> JerkLevelConfig:
+        """
+        the jerk-level solve (gmc::JerkLevelConfig; solver: jerk)
+        """
+    @jerk.setter
+    def jerk(self, arg0: JerkLevelConfig) -> None:
         ...
     @property
     def kd_com(self) -> float:
@@ -904,6 +991,14 @@ class WbcConfig:
         """
     @sole.setter
     def sole(self, arg0: WbcSole) -> None:
+        ...
+    @property
+    def solver(self) -> WbcSolver:
+        """
+        what solves each tick: qp (ProxQP, hard limits) or jerk (the analytic jerk-level solution, penalised limits)
+        """
+    @solver.setter
+    def solver(self, arg0: WbcSolver) -> None:
         ...
     @property
     def torsional_friction(self) -> float:
@@ -1250,7 +1345,19 @@ class WbcOutput:
         ...
     @property
     def iterations(self) -> int:
-        ...
+        """
+        ProxQP's iterations, or the jerk-level solve's passes
+        """
+    @property
+    def limit_violation_max(self) -> float:
+        """
+        solver jerk: the largest excess over a bound, in the row's units (N, N·m or rad/s²)
+        """
+    @property
+    def limit_violations(self) -> int:
+        """
+        solver jerk: limit rows outside their bounds at the solution (their penalties acting)
+        """
     @property
     def relaxed_solves(self) -> int:
         ...

@@ -212,7 +212,7 @@ def _sim_stand(args) -> int:
                                  momentum_coordination=not args.no_momentum_coordination, strategy=args.strategy,
                                  embedded_motion=args.embedded_motion, posture_wave=_posture_wave(args),
                                  vibration_damping=_vibration_damping(args), gmc=args.gmc,
-                                 allow_step=args.allow_step)
+                                 allow_step=args.allow_step, wbc_solver=args.wbc_solver)
     except ValueError as exc:
         print(f"poise sim stand: {exc}", file=sys.stderr)
         return 2
@@ -303,7 +303,7 @@ def _sim_walk(args) -> int:
                                com_gain_scale_lateral=args.com_gain_scale_lateral,
                                embedded_motion=args.embedded_motion, posture_wave=_posture_wave(args),
                                vibration_damping=_vibration_damping(args), gmc=args.gmc,
-                               support_base=args.support_base)
+                               support_base=args.support_base, wbc_solver=args.wbc_solver)
     except ValueError as exc:
         print(f"poise sim walk: {exc}", file=sys.stderr)
         return 2
@@ -349,7 +349,8 @@ def _bench_push(args) -> int:
         search = dict(robot=args.robot, high=args.max_impulse, step=args.step, tolerance=args.tolerance,
                       sensor_noise=not args.no_noise,
                       config=args.config, momentum_coordination=not args.no_momentum_coordination,
-                      embedded_motion=args.embedded_motion, gmc=args.gmc, allow_step=args.allow_step)
+                      embedded_motion=args.embedded_motion, gmc=args.gmc, allow_step=args.allow_step,
+                      wbc_solver=args.wbc_solver)
         if args.replicas < 1 or args.quorum is not None and not 1 <= args.quorum <= args.replicas:
             raise ValueError(f"--replicas {args.replicas} --quorum {args.quorum}: expected replicas >= 1 and "
                              f"1 <= quorum <= replicas")
@@ -671,6 +672,10 @@ def _add_controller_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--gmc", action="store_true",
                    help="Global Motion Control: its final global forcing becomes the torque WBC's CoM acceleration "
                         "and angular-momentum rate (controller.gmc.enabled)")
+    p.add_argument("--wbc-solver", choices=("qp", "jerk"), default=None,
+                   help="what solves the torque WBC each tick: qp (ProxQP, hard limits) or jerk (the analytic "
+                        "jerk-level solution of Global Motion Control §III-C, the limits as penalties); default: "
+                        "the configuration's wbc.solver")
     _add_embedded_motion_option(p)
 
 

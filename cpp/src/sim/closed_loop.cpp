@@ -44,7 +44,8 @@ void ClosedLoopLog::resize(int ticks, int num_actuators, int nq, double dt) {
     m->setZero(3, ticks);
   base_quat_true.setZero(4, ticks);
   base_quat_est.setZero(4, ticks);
-  for (VecX* v : {&orientation_error, &energy, &push_recovery, &tick_us, &qp_iterations, &qp_failures, &wbc_status, &status})
+  for (VecX* v : {&orientation_error, &energy, &push_recovery, &tick_us, &qp_iterations, &qp_failures, &wbc_limit_violation,
+                   &wbc_status, &status})
     v->setZero(ticks);
   wbc_wrench.setZero(12, ticks);
   momentum.setZero(8, ticks);
@@ -297,6 +298,7 @@ void ClosedLoopSimulation::tick() {
     log->tick_us[k] = tick_us_[kk];
     log->qp_iterations[k] = tel.qp_iterations;
     log->qp_failures[k] = static_cast<double>(tel.qp_failures);
+    log->wbc_limit_violation[k] = tel.wbc_limit_violation;
     log->wbc_status[k] = static_cast<double>(tel.wbc_status);
     log->status[k] = static_cast<double>(status);
     log->command.col(k) = cmd.torque;

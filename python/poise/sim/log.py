@@ -134,6 +134,8 @@ def log_columns(log, actuator_names, *, walking: bool = False) -> tuple:
         add(f"stage_{stage}_us", a[f"stage_us_{stage}"], "µs", doc=STAGES[stage])
     add("qp_iterations", a["qp_iterations"].astype(np.int64), "", doc="ProxQP iterations")
     add("qp_failures", a["qp_failures"].astype(np.int64), "", doc="cumulative WBC fallbacks")
+    add("wbc_limit_violation", a["wbc_limit_violation"], "", doc="wbc.solver jerk: the largest excess of a limit row "
+        "over its bound, in the row's units (N, N·m or rad/s²); 0 with the QP")
     add("wbc_status", a["wbc_status"].astype(np.int64), "", doc=json.dumps(WBC_STATUS))
     add("controller_status", a["status"].astype(np.int64), "", doc=json.dumps(CONTROLLER_STATUS))
     for i, name in enumerate(actuator_names):

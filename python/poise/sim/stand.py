@@ -69,7 +69,8 @@ def make_robot(desc, *, sensor_noise: bool = True, noise_scale: float = 1.0, lat
 def controller_config(desc, robot, config=None, *, momentum_coordination: bool = True,
                       angular_momentum_weight_scale: float = 1.0, strategy: str | None = None,
                       embedded_motion: bool = False, posture_wave: dict | None = None,
-                      vibration_damping: tuple | None = None, gmc: bool = False, allow_step: bool = False):
+                      vibration_damping: tuple | None = None, gmc: bool = False, allow_step: bool = False,
+                      wbc_solver: str | None = None):
     """(BalanceControllerConfig, source text): the robot's defaults, a YAML path over them
     (poise.config.load_config) or a BalanceControllerConfig; momentum_coordination=False switches it off over
     whatever the config says. angular_momentum_weight_scale: factor on the WBC's angular-momentum task weight,
@@ -81,7 +82,9 @@ def controller_config(desc, robot, config=None, *, momentum_coordination: bool =
     (PostureWaveConfig: an arm's greeting wave). vibration_damping: (gain_roll, gain_pitch) [s] switching the
     ankles' vibration damping on (VibrationDampingConfig; with the kinematic controller). gmc: Global Motion
     Control as the source of the torque WBC's CoM and angular-momentum references (gmc.enabled). allow_step: a
-    standing recovery step when the capture point leaves the support polygon (recovery_step.enabled)."""
+    standing recovery step when the capture point leaves the support polygon (recovery_step.enabled). wbc_solver:
+    "qp" (ProxQP, hard limits) or "jerk" (the analytic jerk-level solution, limits as penalties) over the
+    config's wbc.solver; None: the config's."""
     config_source = f"{desc.name} defaults"
     if config is None:
         cfg = desc.balance_controller_config(robot.actuator_names)
@@ -138,6 +141,13 @@ def controller_config(desc, robot, config=None, *, momentum_coordination: bool =
         _enable_for_torque_wbc(cfg, "gmc", "gmc", "Global Motion Control feeds the torque WBC's momentum tasks")
     if allow_step:
         _enable_for_torque_wbc(cfg, "recovery_step", "allow_step", "the recovery step plans for the torque WBC's swing task")
+    if wbc_solver is not None:
+        names = _core.WbcSolver.__members__
+        if wbc_solver not in names:
+            raise ValueError(f"wbc_solver = {wbc_solver!r}: expected one of {', '.join(names)}")
+        w = cfg.wbc
+        w.solver = names[wbc_solver]
+        cfg.wbc = w
     return cfg, config_source
 
 
@@ -165,7 +175,8 @@ def run_stand(duration: float, pushes=(), *, robot="pa45", sensor_noise: bool = 
               latency_ticks: int = 0, seed: int = 1, config=None, momentum_coordination: bool = True,
               angular_momentum_weight_scale: float = 1.0, strategy: str | None = None,
               embedded_motion: bool = False, posture_wave: dict | None = None,
-              vibration_damping: tuple | None = None, gmc: bool = False, allow_step: bool = False) -> StandResult:
+              vibration_damping: tuple | None = None, gmc: bool = False, allow_step: bool = False,
+              wbc_solver: str | None = None) -> StandResult:
     """robot: a built-in name, a robot.yaml path or a poise.robots.Robot.
     noise_scale: factor on the sensor noise (make_robot); latency_ticks: sensor-to-command latency [ticks].
     config: None (the robot's defaults), a YAML path (poise.config.load_config) or a BalanceControllerConfig.
@@ -175,7 +186,8 @@ def run_stand(duration: float, pushes=(), *, robot="pa45", sensor_noise: bool = 
     embedded_motion: the kinematic controller instead of the torque WBC; vibration_damping: its ankles' damping
     gains (controller_config); posture_wave: a joint motion over the
     posture references (controller_config); gmc: Global Motion Control on (controller_config); allow_step: a
-    recovery step when the feet cannot hold the push (controller_config)."""
+    recovery step when the feet cannot hold the push (controller_config); wbc_solver: "qp" or "jerk" over the
+    config's (controller_config)."""
     if not duration > 0:
         raise ValueError(f"duration = {duration}: expected > 0 s")
     desc = load_robot(robot)
@@ -186,7 +198,7 @@ def run_stand(duration: float, pushes=(), *, robot="pa45", sensor_noise: bool = 
                                            angular_momentum_weight_scale=angular_momentum_weight_scale,
                                            strategy=strategy, embedded_motion=embedded_motion,
                                            posture_wave=posture_wave, vibration_damping=vibration_damping, gmc=gmc,
-                                           allow_step=allow_step)
+                                           allow_step=allow_step, wbc_solver=wbc_solver)
     controller = _core.BalanceController(model, cfg)
     fall = desc.fall_criteria()
     sim = desc.closed_loop(robot, controller)
@@ -224,6 +236,7 @@ def run_stand(duration: float, pushes=(), *, robot="pa45", sensor_noise: bool = 
         "momentum_coordination": bool(cfg.momentum.enabled),
         "whole_body_controller": whole_body_controller(cfg),
         "gmc": bool(cfg.gmc.enabled),
+        "wbc_solver": cfg.wbc.solver.name,
         "angular_momentum_weight": float(controller.wbc_config.w_angular_momentum),
         "com_weight": float(controller.wbc_config.w_com),
         "strategy": strategy or "configured",

@@ -218,14 +218,14 @@ def run_walk(speed: float, duration: float, *, robot="pa45", lateral: float = 0.
              compensation_cutoff: float | None = None, compensation_max_acceleration: float | None = None,
              command_acceleration: float | None = None, command_changes=(), embedded_motion: bool = False,
              posture_wave: dict | None = None, vibration_damping: tuple | None = None, gmc: bool = False,
-             support_base: bool = False, **walking) -> WalkResult:
+             support_base: bool = False, wbc_solver: str | None = None, **walking) -> WalkResult:
     """Walk `robot` (a built-in name, a robot.yaml path or a poise.robots.Robot) at (speed, lateral) [m/s] and
     yaw_rate [rad/s] for `duration` simulated seconds (start command at `start_at`, optional stop command at
     `stop_at`). Keyword arguments named as WalkingParameters fields (single_support, com_lowering, arm_swing, …;
     None: the robot's) override the robot's walking parameters. command_changes: (time [s], WalkCommand) pairs,
     each set at that time. noise_scale, latency_ticks: the sensor model's (poise.sim.stand.make_robot);
     config, momentum_coordination, angular_momentum_weight_scale, embedded_motion, posture_wave,
-    vibration_damping, gmc: the controller's (poise.sim.stand.controller_config). support_base: support-base
+    vibration_damping, gmc, wbc_solver: the controller's (poise.sim.stand.controller_config). support_base: support-base
     planning re-plans a swing whose MPC footstep cannot catch the robot. See the module docstring for the figures."""
     for name, v in (("speed", speed), ("lateral", lateral), ("yaw_rate", yaw_rate)):
         if not math.isfinite(v):
@@ -248,7 +248,7 @@ def run_walk(speed: float, duration: float, *, robot="pa45", lateral: float = 0.
     cfg, config_source = controller_config(desc, robot, config, momentum_coordination=momentum_coordination,
                                            angular_momentum_weight_scale=angular_momentum_weight_scale,
                                            embedded_motion=embedded_motion, posture_wave=posture_wave,
-                                           vibration_damping=vibration_damping, gmc=gmc)
+                                           vibration_damping=vibration_damping, gmc=gmc, wbc_solver=wbc_solver)
     wcfg = walking_reference_config(desc, cfg, params, min_touchdown_fraction=min_touchdown_fraction,
                                     zmp_compensation=zmp_compensation, compensation_cutoff=compensation_cutoff,
                                     compensation_max_acceleration=compensation_max_acceleration,
@@ -342,6 +342,7 @@ def run_walk(speed: float, duration: float, *, robot="pa45", lateral: float = 0.
         "momentum_coordination": bool(cfg.momentum.enabled),
         "whole_body_controller": whole_body_controller(cfg),
         "gmc": bool(cfg.gmc.enabled),
+        "wbc_solver": cfg.wbc.solver.name,
         "angular_momentum_weight": float(controller.wbc_config.w_angular_momentum),
         "com_weight": float(controller.wbc_config.w_com),
     }

@@ -21,6 +21,7 @@
 #include "poise/control/gmc/global_state.hpp"
 #include "poise/control/gmc/gmc_pd_law.hpp"
 #include "poise/control/gmc/gmc_potential.hpp"
+#include "poise/control/gmc/jerk_level_solver.hpp"
 #include "poise/control/gmc/jerk_solution.hpp"
 #include "poise/control/gmc/support_base.hpp"
 #include "support/allocation_counter.hpp"
@@ -734,6 +735,90 @@ BOOST_AUTO_TEST_CASE(the_jerk_solution_is_the_weighted_least_squares_solution) {
   BOOST_CHECK_THROW(JerkSolution(3, -1.0), std::invalid_argument);
 }
 
+namespace {
+// The jerk-level solve's cost, ½ zᵀHz + gᵀz + ε Σ Hₖₖ (zₖ − z_prev,k)² + Σᵢ ρᵢ excessᵢ², minimised by plain
+// gradient descent (independent of JerkLevelSolver's Newton passes).
+VecX descend(const RowMatX& H, const VecX& g, const RowMatX& C, const VecX& l, const VecX& u, const VecX& z_prev,
+             const VecX& scale, const JerkLevelConfig& c) {
+  const double s = H.diagonal().mean();
+  VecX z = z_prev;
+  double lipschitz = Eigen::SelfAdjointEigenSolver<MatX>(MatX(H)).eigenvalues().maxCoeff() + 2.0 * c.smoothing * H.diagonal().maxCoeff();
+  for (int i = 0; i < C.rows(); ++i) lipschitz += 2.0 * c.limit_weight * s / (scale[i] * scale[i]) * C.row(i).squaredNorm();
+  for (int it = 0; it < 400000; ++it) {
+    VecX grad = H * z + g;
+    for (int k = 0; k < z.size(); ++k) grad[k] += 2.0 * c.smoothing * H(k, k) * (z[k] - z_prev[k]);
+    for (int i = 0; i < C.rows(); ++i) {
+      const double cz = C.row(i).dot(z);
+      const double e = cz > u[i] ? cz - u[i] : cz < l[i] ? cz - l[i] : 0.0;
+      grad += 2.0 * c.limit_weight * s / (scale[i] * scale[i]) * e * C.row(i).transpose();
+    }
+    z -= grad / lipschitz;
+  }
+  return z;
+}
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(the_jerk_level_solve_minimises_the_penalised_cost) {
+  const int n = 4, m = 3;
+  MatX a = MatX::Random(n, n);
+  const RowMatX H = a * a.transpose() + 0.5 * MatX::Identity(n, n);
+  const VecX g = 3.0 * VecX::Random(n);
+  const VecX z_free = -MatX(H).llt().solve(g);  // the tasks' own minimum
+  RowMatX C = RowMatX::Random(m, n);
+  VecX l(m), u(m), scale(m);
+  // bounds that cut the free minimum: row 0 from above, row 1 from below, row 2 never (it holds there)
+  const VecX cz = C * z_free;
+  l << -1e20, cz[1] + 0.8, cz[2] - 5.0;
+  u << cz[0] - 0.5, 1e20, cz[2] + 5.0;
+  scale << 1.0, 2.0, 0.5;
+  for (const double weight : {1.0, 100.0}) {
+    JerkLevelConfig c;
+    c.limit_weight = weight;
+    c.max_passes = 20;
+    c.smoothing = 1e-3;
+    JerkLevelSolver solver(n, m, c);
+    const VecX z_prev = VecX::Random(n);
+    BOOST_REQUIRE(solver.solve(H, g, C, l, u, z_prev, scale));
+    const VecX expected = descend(H, g, C, l, u, z_prev, scale, c);
+    BOOST_TEST((solver.solution() - expected).norm() < 1e-6 * (1.0 + expected.norm()), "weight " << weight);
+    BOOST_TEST(solver.violatedRows() == 2);  // rows 0 and 1, only a little outside
+    BOOST_TEST(solver.passes() <= c.max_passes);
+  }
+  // the limits bind harder as their weight grows; with no limit the solve is the free minimum (one pass)
+  double excess_prev = 1e300;
+  for (const double weight : {1.0, 1e2, 1e4, 1e6}) {
+    JerkLevelConfig c;
+    c.limit_weight = weight;
+    c.smoothing = 0.0;
+    c.max_passes = 20;
+    JerkLevelSolver solver(n, m, c);
+    BOOST_REQUIRE(solver.solve(H, g, C, l, u, z_free, scale));
+    BOOST_TEST(solver.maxViolation() < excess_prev);
+    excess_prev = solver.maxViolation();
+  }
+  BOOST_TEST(excess_prev < 1e-4);
+  JerkLevelSolver free(n, m, JerkLevelConfig{});
+  const VecX wide_l = VecX::Constant(m, -1e20), wide_u = VecX::Constant(m, 1e20);
+  BOOST_REQUIRE(free.solve(H, g, C, wide_l, wide_u, VecX::Zero(n), scale));
+  BOOST_TEST((free.solution() - z_free).norm() < 1e-6 * z_free.norm());
+  BOOST_TEST(free.passes() == 1);
+  BOOST_TEST(free.violatedRows() == 0);
+  // bad input: false and the solution kept; bad configuration: named
+  const VecX kept = free.solution();
+  BOOST_TEST(!free.solve(H, g, C, wide_l, wide_u, VecX::Zero(n + 1), scale));
+  VecX bad_g = g;
+  bad_g[0] = kNaN;
+  BOOST_TEST(!free.solve(H, bad_g, C, wide_l, wide_u, VecX::Zero(n), scale));
+  BOOST_TEST((free.solution() - kept).norm() == 0.0);
+  JerkLevelConfig bad;
+  bad.limit_weight = 0.0;
+  BOOST_CHECK_THROW(JerkLevelSolver(n, m, bad), std::invalid_argument);
+  bad = JerkLevelConfig{};
+  bad.max_passes = 0;
+  BOOST_CHECK_THROW(JerkLevelSolver(n, m, bad), std::invalid_argument);
+  BOOST_CHECK_THROW(JerkLevelSolver(0, m), std::invalid_argument);
+  }
+
 // --------------------------------------------------------------------------------------- RT-safety, config
 
 BOOST_AUTO_TEST_CASE(the_per_tick_calls_allocate_nothing) {
@@ -744,6 +829,11 @@ BOOST_AUTO_TEST_CASE(the_per_tick_calls_allocate_nothing) {
   AngularExcursion ex;
   JerkSolution js(12);
   const MatX rows = MatX::Random(20, 12);
+  JerkLevelSolver jerk(12, 6);
+  const RowMatX jerk_h = rows.transpose() * rows + MatX::Identity(12, 12);
+  const RowMatX jerk_c = RowMatX::Random(6, 12);
+  const VecX jerk_g = VecX::Random(12), jerk_prev = VecX::Zero(12), jerk_scale = VecX::Ones(6);
+  const VecX jerk_l = VecX::Constant(6, -0.1), jerk_u = VecX::Constant(6, 0.1);
   const VecX k = VecX::Random(20);
   std::array<Vec2, 8> pts;
   const auto right = sole(Vec2(0.0, -0.1), 0.22, 0.1), left = sole(Vec2(0.06, 0.1), 0.22, 0.1, 0.2);
@@ -778,6 +868,8 @@ BOOST_AUTO_TEST_CASE(the_per_tick_calls_allocate_nothing) {
     js.clear();
     for (int j = 0; j < 20; ++j) js.addRow(1.0, k[j], rows.row(j).transpose());
     js.solve();
+    js.addDiagonal(0, 0.1);
+    jerk.solve(jerk_h, jerk_g, jerk_c, jerk_l, jerk_u, jerk_prev, jerk_scale);
     sink += js.solution().sum();
   }
   BOOST_TEST(poise::test::heapAllocations() == before);

@@ -896,3 +896,56 @@ BOOST_AUTO_TEST_CASE(posture_velocity_reference_enters_the_posture_task) {
   BOOST_TEST(delta > 0.5 * c.kd_posture);
   BOOST_TEST(delta < 1.5 * c.kd_posture);
 }
+
+BOOST_AUTO_TEST_CASE(the_jerk_level_solve_meets_the_qp_where_its_limits_bind) {
+  // The same tasks and limits, solved by ProxQP and by the jerk-level solve (limits as penalties): standing,
+  // a lateral CoM acceleration, a contact force ramp (its f_max row binding), single support, and a forward
+  // CoM acceleration beyond the soles (both heels' CoP rows binding). After a few ticks from rest the two
+  // agree to the penalty's precision, and the jerk side's solve allocates nothing.
+  for (int scenario = 0; scenario < 5; ++scenario) {
+    Fixture fq, fj;
+    WbcConfig cj = pa45Config();
+    cj.solver = WbcSolver::kJerk;
+    WholeBodyQp qp(fq.model, pa45Config()), jerk(fj.model, cj);
+    for (Fixture* f : {&fq, &fj}) {
+      if (scenario == 1) f->ref.a_com = Vec3(0.0, 0.5, 0.0);
+      if (scenario == 2) f->ref.normal_force_scale = {1.0, 0.05};
+      if (scenario == 3) {
+        f->ref.in_contact = {true, false};
+        f->ref.p_foot[1] += Vec3(0.0, 0.0, 0.05);
+      }
+      if (scenario == 4) f->ref.a_com = Vec3(6.0, 0.0, 0.0);
+    }
+    for (int tick = 0; tick < 10; ++tick) {
+      BOOST_REQUIRE(fq.solve(qp) == WbcStatus::kOk);
+      BOOST_REQUIRE(fj.solve(jerk) == WbcStatus::kOk);
+    }
+    const long before = poise::test::heapAllocations();
+    BOOST_REQUIRE(fj.solve(jerk) == WbcStatus::kOk);
+    BOOST_TEST(poise::test::heapAllocations() == before);
+    fq.solve(qp);
+    BOOST_TEST(fj.out.iterations >= 1);
+    BOOST_TEST(fj.out.iterations <= cj.jerk.max_passes);
+    BOOST_TEST((fj.out.v_dot - fq.out.v_dot).norm() <= 1e-4 * (1.0 + fq.out.v_dot.norm()), "scenario " << scenario);
+    BOOST_TEST((fj.out.tau - fq.out.tau).norm() <= 0.05, "scenario " << scenario);
+    for (int k = 0; k < 2; ++k)
+      BOOST_TEST((fj.out.wrench[k] - fq.out.wrench[k]).norm() <= 0.05, "scenario " << scenario << " foot " << k);
+    BOOST_TEST(fj.out.limit_violation_max < 1e-3, "scenario " << scenario);
+    BOOST_TEST(fj.baseResidual().norm() < 1e-4);
+    if (scenario == 2) BOOST_TEST(fj.soleForce(1).z() == 0.05 * cj.max_normal_force, boost::test_tools::tolerance(1e-4));
+    if (scenario == 4)
+      for (int k = 0; k < 2; ++k)
+        BOOST_TEST(fj.cop(k).x() == -(cj.sole.heel - cj.cop_margin), boost::test_tools::tolerance(1e-3));
+  }
+  // a problem the penalties cannot meet exactly: far beyond the soles, the rows end outside by a little, the
+  // torques stay within their limits (clipped), nothing is non-finite
+  Fixture f;
+  WbcConfig cj = pa45Config();
+  cj.solver = WbcSolver::kJerk;
+  WholeBodyQp jerk(f.model, cj);
+  f.ref.a_com = Vec3(40.0, 25.0, 0.0);
+  for (int tick = 0; tick < 5; ++tick) BOOST_REQUIRE(f.solve(jerk) == WbcStatus::kOk);
+  BOOST_TEST(f.out.tau.allFinite());
+  BOOST_TEST(f.out.limit_violations > 0);
+  BOOST_TEST((f.out.tau.cwiseAbs() - f.model.jointEffortLimits()).maxCoeff() <= 1e-9);
+}

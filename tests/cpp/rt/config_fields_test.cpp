@@ -41,6 +41,7 @@ struct Perturb {
   void set(bool& x) { x = !x; ++k; }
   void set(std::string& x) { x = "name_" + std::to_string(++k); }
   void set(AnkleKind& x) { x = x == AnkleKind::kParallel ? AnkleKind::kSerial : AnkleKind::kParallel; }
+  void set(WbcSolver& x) { x = x == WbcSolver::kQp ? WbcSolver::kJerk : WbcSolver::kQp; }
   void set(Vec2& x) {
     for (int i = 0; i < 2; ++i) set(x[i]);
   }

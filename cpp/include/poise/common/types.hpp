@@ -25,6 +25,7 @@ using Mat2 = Eigen::Matrix2d;
 using Mat3 = Eigen::Matrix3d;
 using VecX = Eigen::VectorXd;
 using MatX = Eigen::MatrixXd;
+using RowMatX = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 using Mat6X = Eigen::Matrix<double, 6, Eigen::Dynamic>;
 using Mat3X = Eigen::Matrix<double, 3, Eigen::Dynamic>;
 

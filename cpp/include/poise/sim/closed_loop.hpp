@@ -79,6 +79,8 @@ struct ClosedLoopLog {
       "estimator", "dynamics", "momentum", "wbc", "indicators", "wbc_assemble", "wbc_qp_update", "wbc_qp_solve", "sim_step"};
   VecX qp_iterations;
   VecX qp_failures;                               ///< cumulative WBC fallbacks
+  /// wbc.solver jerk: the largest excess of a limit row over its bound (N, N·m or rad/s²; 0 with the QP)
+  VecX wbc_limit_violation;
   VecX wbc_status;                                ///< WbcStatus as a number (0 ok, 1 fallback, 2 not initialized)
   VecX status;                                    ///< ControllerStatus as a number
   MatX command;                                   ///< actuator torques (num_actuators × ticks) [N·m]

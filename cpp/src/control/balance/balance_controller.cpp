@@ -757,6 +757,7 @@ void BalanceController::record(WbcStatus ws) {
   telemetry_.wbc_status = ws;
   telemetry_.qp_iterations = wbc_out_.iterations;
   telemetry_.qp_failures = wbc_out_.failures;
+  telemetry_.wbc_limit_violation = wbc_out_.limit_violation_max;
   telemetry_.qp_relaxed_solves = wbc_out_.relaxed_solves;
   double ground_z = 0.0;
   contactZmp(ground_z, telemetry_.zmp);  // an undefined ZMP (no load) keeps the last

@@ -8,6 +8,7 @@ add_library(poise_gmc STATIC
   gmc_pd_law.cpp
   gmc_potential.cpp
   jerk_solution.cpp
+  jerk_level_solver.cpp
   global_motion_control.cpp
   support_base_planner.cpp)
 target_include_directories(poise_gmc PUBLIC ${PROJECT_SOURCE_DIR}/cpp/include)

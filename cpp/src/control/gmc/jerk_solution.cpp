@@ -38,6 +38,21 @@ bool JerkSolution::addRow(double weight, double k, const Eigen::Ref<const VecX, 
   return true;
 }
 
+bool JerkSolution::addQuadratic(const Eigen::Ref<const RowMatX>& P, const Eigen::Ref<const VecX>& q) {
+  const Eigen::Index n = k_.size();
+  if (P.rows() != n || P.cols() != n || q.size() != n || !P.allFinite() || !q.allFinite()) return false;
+  l_.triangularView<Eigen::Lower>() += 0.5 * P;
+  k_ -= 0.5 * q;
+  ++rows_;
+  return true;
+}
+
+bool JerkSolution::addDiagonal(int k, double d) {
+  if (k < 0 || k >= k_.size() || !(d >= 0.0) || !std::isfinite(d)) return false;
+  l_(k, k) += d;
+  return true;
+}
+
 bool JerkSolution::solve() {
   if (rows_ == 0) return false;
   const Eigen::Index n = k_.size();

@@ -44,9 +44,9 @@ WalkingReference::WalkingReference(const WalkingReferenceConfig& config, PlanMai
     : config_((config.validate(), config)),
       mailbox_(mailbox),
       scheduler_(config.gait),
-      support_base_(config.support_base, config.zmp_offset_sole, config.ft_sensor_height, config.gait.contact.force_off),
       omega_(std::sqrt(config.gravity / config.z_com)),
-      q_stand_(VecX::Zero(std::max(config.posture_offset_walking.size(), config.arm_swing.size()))) {}
+      q_stand_(VecX::Zero(std::max(config.posture_offset_walking.size(), config.arm_swing.size()))),
+      support_base_(config.support_base, config.zmp_offset_sole, config.ft_sensor_height, config.gait.contact.force_off) {}
 
 Vec2 WalkingReference::zmpPoint(const Vec3& p_sole_world, double yaw) const {
   const double c = std::cos(yaw), s = std::sin(yaw);

@@ -222,6 +222,9 @@ void WbcConfig::validate() const {
   const std::string owner = "WbcConfig";
   checkRanges(owner, *this);
   checkRanges(owner + ".sole", sole);
+  checkRanges(owner + ".jerk", jerk);
+  if (solver != WbcSolver::kQp && solver != WbcSolver::kJerk)
+    throwConfigError(owner, "solver", std::to_string(static_cast<int>(solver)), "qp or jerk");
   if (max_normal_force <= min_normal_force)
     throwConfigError(owner, "max_normal_force", max_normal_force, "> min_normal_force = " + num(min_normal_force));
   if (friction_force_margin > min_normal_force)
@@ -401,6 +404,9 @@ WholeBodyQp::WholeBodyQp(const RobotModel& model, const WbcConfig& config) : mod
   I.row_roll.setZero(nz_);
   I.row_pitch.setZero(nz_);
   I.tmp_nv.setZero(nv_);
+  z_prev_ = VecX::Zero(nz_);
+  limit_scale_ = VecX::Ones(n_in_);
+  if (config_.solver == WbcSolver::kJerk) jerk_ = std::make_unique<gmc::JerkLevelSolver>(nz_, n_in_, config_.jerk);
 }
 
 WholeBodyQp::~WholeBodyQp() = default;
@@ -420,6 +426,17 @@ WbcStatus WholeBodyQp::solve(const FloatingBaseDynamics& dyn, const VecX& q, con
   // Never hand non-finite data to the solver (a NaN reference, a bad state).
   if (!(allFiniteBySum(H_) && allFiniteBySum(g_) && allFiniteBySum(C_) && allFiniteBySum(l_) && allFiniteBySum(u_))) {
     fallback(v, ankle_jacobian, out);
+    return out.status;
+  }
+  if (jerk_) {
+    if (!solveJerkLevel(ref, out)) {
+      fallback(v, ankle_jacobian, out);
+      return out.status;
+    }
+    mapToTorques(dyn, ankle_jacobian, out);
+    out.failures = failures_;
+    out.relaxed_solves = relaxed_solves_;
+    out.status = WbcStatus::kOk;
     return out.status;
   }
   bool relaxed = false;
@@ -583,6 +600,7 @@ void WholeBodyQp::assembleConstraints(const FloatingBaseDynamics& dyn, const Vec
   const bool in_contact[2] = {ref.in_contact[0], ref.in_contact[1]};
   C_.setZero();
   I.coff.setZero();
+  limit_scale_.setOnes();  // the acceleration and tilt rows: rad/s² on one variable
   I.lo.setConstant(-kInf);
   I.hi.setConstant(kInf);
   for (int k = 0; k < 2; ++k) {
@@ -595,6 +613,7 @@ void WholeBodyQp::assembleConstraints(const FloatingBaseDynamics& dyn, const Vec
     contactRows(c, R, tilting(ref, k) ? &I.pivot[k] : nullptr, ref.normal_force_scale[k] * c.max_normal_force, Ck,
                 lo, hi);
     I.reduce(Ck, nv + 6 * k, C_.middleRows(r, 11), I.coff.segment(r, 11));
+    for (int i = 0; i < 11; ++i) limit_scale_[r + i] = Ck.row(i).norm();
     I.lo.segment<11>(r) = lo;
     I.hi.segment<11>(r) = hi;
   }
@@ -607,6 +626,12 @@ void WholeBodyQp::assembleConstraints(const FloatingBaseDynamics& dyn, const Vec
     I.JkT = -dyn.contactJacobian(k).rightCols(nj).transpose();
     I.reduce(I.JkT, nv + 6 * k, C_.middleRows(rt, nj), I.coff.segment(rt, nj));
   }
+  for (int j = 0; j < nj; ++j) {  // the full-space row [M_(6+j), −J_L,(6+j)ᵀ, −J_R,(6+j)ᵀ]
+    double n2 = M.row(6 + j).squaredNorm();
+    for (int k = 0; k < 2; ++k)
+      if (in_contact[k]) n2 += dyn.contactJacobian(k).col(6 + j).squaredNorm();
+    limit_scale_[rt + j] = std::sqrt(n2);
+  }
   I.lo.segment(rt, nj) = -tau_max_;
   I.hi.segment(rt, nj) = tau_max_;
   // parallel ankles: replace the (roll, pitch) rows by the two motor rows (a serial ankle keeps its joint rows)
@@ -618,8 +643,10 @@ void WholeBodyQp::assembleConstraints(const FloatingBaseDynamics& dyn, const Vec
     const double off_roll = I.coff[rr], off_pitch = I.coff[rp];
     const Mat2& Ja = ankle_jacobian[k];
     const double tm = c.ankles[k].motor_torque_max;
+    const double scale_roll = limit_scale_[rr], scale_pitch = limit_scale_[rp];
     for (int i = 0; i < 2; ++i) {
       const int r = i == 0 ? rr : rp;
+      limit_scale_[r] = std::abs(Ja(0, i)) * scale_roll + std::abs(Ja(1, i)) * scale_pitch;
       C_.row(r) = Ja(0, i) * I.row_roll + Ja(1, i) * I.row_pitch;
       I.coff[r] = Ja(0, i) * off_roll + Ja(1, i) * off_pitch;
       I.lo[r] = -tm;
@@ -747,20 +774,39 @@ bool WholeBodyQp::solveWithRetries(const WbcReferences& ref, WbcOutput& out, boo
     solved = usable(res);
     relaxed = solved;
   }
-  if (solved) {
-    // back to the full space: x = T z + t
-    I.x.setZero();
-    for (int k = 0; k < nz; ++k)
-      if (I.free_x[k] >= 0) I.x[I.free_x[k]] = res.x[k];
-    for (int k = 0; k < 2; ++k) out.tilt_acceleration[k] = tilting(ref, k) ? res.x[6 + k] : 0.0;
-    for (int d = 0; d < I.n_dep; ++d) {
-      const DependentBlock& D = I.dep[d];
-      I.x.segment<6>(D.row).noalias() = D.B.leftCols(D.ncols) * res.x.head(D.ncols);
-      I.x.segment<6>(D.row) += D.b;
-    }
-    solved = I.x.allFinite();
+  return solved && expandSolution(res.x, ref, out);
+}
+
+bool WholeBodyQp::expandSolution(const VecX& z, const WbcReferences& ref, WbcOutput& out) {
+  Impl& I = *impl_;
+  I.x.setZero();
+  for (int k = 0; k < nz_; ++k)
+    if (I.free_x[k] >= 0) I.x[I.free_x[k]] = z[k];
+  for (int k = 0; k < 2; ++k) out.tilt_acceleration[k] = tilting(ref, k) ? z[6 + k] : 0.0;
+  for (int d = 0; d < I.n_dep; ++d) {
+    const DependentBlock& D = I.dep[d];
+    I.x.segment<6>(D.row).noalias() = D.B.leftCols(D.ncols) * z.head(D.ncols);
+    I.x.segment<6>(D.row) += D.b;
   }
-  return solved;
+  return I.x.allFinite();
+}
+
+bool WholeBodyQp::solveJerkLevel(const WbcReferences& ref, WbcOutput& out) {
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  Impl& I = *impl_;
+  // The previous tick's solution in this tick's z (the meaning of z changes at contact switches: the entries
+  // that were dependent start from zero, as ProxQP's warm start does).
+  for (int k = 0; k < nz_; ++k) z_prev_[k] = I.free_x[k] >= 0 ? I.x_prev[I.free_x[k]] : 0.0;
+  for (int k = 0; k < na_; ++k) z_prev_[6 + k] = tilting(ref, k) ? tilt_prev_[k] : 0.0;
+  const bool ok = jerk_->solve(H_, g_, C_, l_, u_, z_prev_, limit_scale_);
+  out.qp_solve_us = std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
+  out.iterations = jerk_->passes();
+  out.limit_violations = jerk_->violatedRows();
+  out.limit_violation_max = jerk_->maxViolation();
+  if (!ok || !expandSolution(jerk_->solution(), ref, out)) return false;
+  for (int k = 0; k < 2; ++k) tilt_prev_[k] = out.tilt_acceleration[k];
+  return true;
 }
 
 void WholeBodyQp::mapToTorques(const FloatingBaseDynamics& dyn, const std::array<Mat2, 2>& ankle_jacobian,

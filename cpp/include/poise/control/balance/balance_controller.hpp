@@ -163,6 +163,9 @@ struct BalanceTelemetry {
   WbcStatus wbc_status{WbcStatus::kNotInitialized};
   int qp_iterations{0};
   long qp_failures{0};
+  /// wbc.solver jerk: the largest excess of a limit row over its bound at the solution, in the row's units
+  /// (N, N·m or rad/s²; before the torques' clipping); 0 with the QP
+  double wbc_limit_violation{0.0};
   long qp_relaxed_solves{0};              ///< WBC solves with the joint-limit rows relaxed (kRelaxedLimits)
   long damping_ticks{0};
   /// Position drives: the torque each actuator's admittance tracks (τ_d, the WBC's plus the

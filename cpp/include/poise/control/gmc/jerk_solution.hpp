@@ -31,6 +31,12 @@ class JerkSolution {
   /// Adds the term w (k − lᵀ δα̈)²; l has n entries (any stride: a matrix row binds without a copy).
   /// False (nothing added) for a wrong size, w < 0 or a non-finite input. RT-safe.
   bool addRow(double weight, double k, const Eigen::Ref<const VecX, 0, Eigen::InnerStride<>>& l);
+  /// Adds the quadratic ½ δα̈ᵀ P δα̈ + qᵀ δα̈ (P n × n symmetric, its lower triangle read; q n): the same as
+  /// rows with Σⱼ 2 wⱼ lⱼ lⱼᵀ = P and Σⱼ −2 wⱼ kⱼ lⱼ = q, so L += ½ P, K −= ½ q. Counts as one row. False (nothing
+  /// added) for a wrong size or a non-finite input. RT-safe.
+  bool addQuadratic(const Eigen::Ref<const RowMatX>& P, const Eigen::Ref<const VecX>& q);
+  /// Adds the term d δα̈ₖ² (L_kk += d), d ≥ 0. False (nothing added) for a bad index or d. RT-safe.
+  bool addDiagonal(int k, double d);
   /// Solves (L + ε s I) δα̈ = K. False (the previous solution kept) when there is no row or the solve fails.
   /// RT-safe.
   bool solve();

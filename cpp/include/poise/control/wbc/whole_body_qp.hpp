@@ -56,6 +56,13 @@
 // structure of T (no dense Tᵀ H T). This requires each contact frame to be
 // moved by exactly 6 joints with contiguous indices, disjoint between the feet.
 //
+// With WbcConfig::solver = jerk the same reduced problem (H, g, C, l, u) is
+// solved by gmc::JerkLevelSolver instead of ProxQP: the analytic jerk-level
+// solution of "Global Motion Control and Support Base Planning" §III-C, the
+// unknown the increment over the previous tick's z, every inequality row a
+// penalty potential (a few Newton passes, each one nz × nz LDLT). Only the
+// solve differs: the tasks, weights, elimination and torque map are shared.
+//
 // Model/Data: the constructor sizes the QP once (ProxQP init on first solve);
 // solve() is RT-safe (no allocation, no exception) and warm-starts from the
 // previous solution. If the solver fails or returns a non-finite result, a
@@ -65,6 +72,7 @@
 
 #include "poise/common/fields.hpp"
 #include "poise/common/types.hpp"
+#include "poise/control/gmc/jerk_level_solver.hpp"
 #include "poise/dynamics/floating_base_dynamics.hpp"
 #include "poise/model/robot_model.hpp"
 
@@ -101,6 +109,16 @@ struct WbcAnkle {
     v("kind", &WbcAnkle::kind, field::any(), "", "how the two joints are driven: parallel or serial");
   }
 };
+
+/// What solves the reduced problem each tick (WbcConfig::solver).
+enum class WbcSolver : int {
+  kQp = 0,    ///< ProxQP: the limits are hard inequalities
+  kJerk = 1,  ///< the analytic jerk-level solution (gmc::JerkLevelSolver): the limits are penalty potentials
+};
+inline field::EnumNames<WbcSolver> fieldEnumNames(WbcSolver) {
+  static constexpr field::EnumName<WbcSolver> kNames[] = {{WbcSolver::kQp, "qp"}, {WbcSolver::kJerk, "jerk"}};
+  return {kNames, 2};
+}
 
 /// Knee non-singularity: L_leg(knee) ≤ λ (thigh + shank), with
 /// L_leg² = l1² + l2² + 2 l1 l2 cos φ and φ = knee + flexion_at_zero (flexion from straight).
@@ -204,6 +222,12 @@ struct WbcConfig {
   /// weight of the tilt task α_k = tilt_acceleration_ref[k]; a tenth of w_com's default, so that a tilt
   /// law holds its target against the CoM task (at 1 the feet of a pushed robot reached a quarter of it)
   double w_tilt{10.0};
+  /// qp: ProxQP with hard limits. jerk: the same tasks and limits, the tasks' cost minimised analytically in the
+  /// increment over the previous tick's solution with each limit as a penalty potential ("Global Motion
+  /// Control and Support Base Planning" §III-C; gmc::JerkLevelSolver): no inequality solver, the limits hold
+  /// only to within their penalty (the torques are clipped to theirs either way).
+  WbcSolver solver{WbcSolver::kQp};
+  gmc::JerkLevelConfig jerk;  ///< the jerk-level solve's penalty, passes and smoothing (solver: jerk)
 
   template <class V>
   static void fields(V& v) {
@@ -253,6 +277,9 @@ struct WbcConfig {
     v("foot_tilting", &C::foot_tilting, field::any(), "",
       "size the QP for feet that pivot on a sole edge (references' tilt_edge); false: contacts stay flat");
     v("w_tilt", &C::w_tilt, nonNegative(), "", "weight of a tilting foot's pitch-acceleration task");
+    v("solver", &C::solver, field::any(), "",
+      "what solves each tick: qp (ProxQP, hard limits) or jerk (the analytic jerk-level solution, penalised limits)");
+    v("jerk", &C::jerk, field::any(), "", "the jerk-level solve (gmc::JerkLevelConfig; solver: jerk)");
   }
 
   /// Throws std::invalid_argument naming the field, its value and the valid range.
@@ -341,7 +368,11 @@ struct WbcOutput {
   /// Each tilting foot's pitch acceleration about its edge [rad/s²] (0: flat).
   std::array<double, 2> tilt_acceleration{{0.0, 0.0}};
   WbcStatus status{WbcStatus::kNotInitialized};
-  int iterations{0};
+  int iterations{0};                 ///< ProxQP's iterations, or the jerk-level solve's Newton passes
+  /// solver: jerk only — the limit rows outside their bounds at the solution (their penalties acting) and the
+  /// largest excess, in the row's units (N, N·m or rad/s²; before the torques' clipping).
+  int limit_violations{0};
+  double limit_violation_max{0.0};
   long failures{0};                  ///< total fallbacks since construction
   long relaxed_solves{0};            ///< total kRelaxedLimits solves since construction
   /// Wall time of this tick's phases [µs]: QP assembly and reduction, ProxQP
@@ -410,6 +441,11 @@ class WholeBodyQp {
   /// ProxQP on (H, g, C, l, u), retried once with the joint-limit rows relaxed;
   /// true if a usable solution is in the full-space x; `relaxed` tells whether the retry gave it.
   bool solveWithRetries(const WbcReferences& ref, WbcOutput& out, bool& relaxed);
+  /// solver: jerk — the jerk-level solve of (H, g, C, l, u) from the previous tick's solution; true if a finite
+  /// solution is in the full-space x.
+  bool solveJerkLevel(const WbcReferences& ref, WbcOutput& out);
+  /// The full-space x (and each tilting foot's acceleration) from a reduced solution z: x = T z + t.
+  bool expandSolution(const VecX& z, const WbcReferences& ref, WbcOutput& out);
   /// v̇, wrenches and joint torques from x; torques clipped to the joint and motor limits.
   void mapToTorques(const FloatingBaseDynamics& dyn, const std::array<Mat2, 2>& ankle_jacobian, WbcOutput& out);
   void fallback(const VecX& v, const std::array<Mat2, 2>& ankle_jacobian, WbcOutput& out);
@@ -427,7 +463,6 @@ class WholeBodyQp {
   std::vector<char> waist_joint_;         // per joint: 1 if it moves the torso frame relative to the base
   VecX q_lo_, q_hi_, v_max_, tau_max_;
   // reduced QP data, sized once; row-major as ProxQP's MatRef (no conversion copies)
-  using RowMatX = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
   RowMatX H_, C_;
   VecX g_, l_, u_;
   Mat6X J_task_;
@@ -437,6 +472,10 @@ class WholeBodyQp {
   bool initialized_{false};
   bool restart_solver_{false};  // after a failure: no warm start from a bad iterate
   std::unique_ptr<Impl> impl_;  // the ProxQP solver (keeps proxsuite out of this header)
+  std::unique_ptr<gmc::JerkLevelSolver> jerk_;  // solver: jerk only
+  VecX z_prev_;                 // the previous solution in this tick's z (solver: jerk)
+  VecX limit_scale_;            // each limit row's full-space norm (before the elimination): the jerk-level penalty's unit
+  std::array<double, 2> tilt_prev_{{0.0, 0.0}};
 };
 
 }  // namespace poise
