@@ -2,7 +2,6 @@
 lockstep (deterministic, fast). The robot stands on both buses, rides
 through 10 % frame loss, and every fault ends in damping — within 2 ticks of
 the 5 ms watchdog for silence — with no NaN or over-limit torque on a motor."""
-import itertools
 import json
 
 import numpy as np
@@ -12,8 +11,9 @@ import yaml
 from poise import _core
 from poise.rt import STATES, read_log, write_rt_config
 from poise.rt.pair import run_pair
+from conftest import free_udp_port_blocks
 
-_ports = itertools.count(47400, 10)
+_ports = free_udp_port_blocks(47400)
 DAMPING = STATES.index("damping")
 BALANCING = STATES.index("balancing")
 NO_DATA = 2  # BusReadStatus::kNoData

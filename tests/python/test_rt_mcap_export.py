@@ -1,5 +1,4 @@
 """`poise log export RT_LOG --mcap --config rt.yaml`: poise_rt's own log as MCAP, read back with mcap's reader."""
-import itertools
 import json
 
 import numpy as np
@@ -10,9 +9,10 @@ import yaml
 from poise import _core, cli
 from poise.rt import STATES, read_log, write_rt_config
 from poise.rt.pair import run_pair
+from conftest import free_udp_port_blocks
 
 mcap_reader = pytest.importorskip("mcap.reader")
-_ports = itertools.count(47700, 10)
+_ports = free_udp_port_blocks(47700)
 BALANCING = STATES.index("balancing")
 
 

@@ -2,7 +2,6 @@
 or from the YAML script, against the virtual robot in lockstep. The walk starts on command, walks at the
 commanded speed with the ZMP on its plan, ends standing on a stand command, ends standing when the command
 goes stale, and a motor fault while walking sends poise_rt to damping; bad datagrams are counted, never obeyed."""
-import itertools
 import struct
 
 import numpy as np
@@ -13,8 +12,9 @@ from poise import _core
 from poise.rt import STATES, read_log, write_rt_config
 from poise.rt.commander import encode
 from poise.rt.pair import run_pair
+from conftest import free_udp_port_blocks
 
-_ports = itertools.count(47800, 10)
+_ports = free_udp_port_blocks(47800)
 WALKING = STATES.index("walking")
 STANDING = int(_core.GaitPhase.standing.value)
 

@@ -39,7 +39,8 @@ def check_parquet_log(out, s, ticks):
     log = read_log(out / "log.parquet")
     names = pa45().actuated_joints()
     expected = {"t_s", "tick", "orientation_error_rad", "capture_point_margin_m", "energy_J", "tick_us",
-                "qp_iterations", "qp_failures", "wbc_status", "controller_status", "contact_left", "contact_right"}
+                "qp_iterations", "qp_failures", "wbc_limit_violation", "wbc_status", "controller_status", "contact_left",
+                "contact_right"}
     for prefix, unit in (("base_pos_true", "m"), ("base_pos_est", "m"), ("base_vel_true", "mps"),
                          ("base_vel_est", "mps"), ("com_true", "m"), ("com_est", "m"), ("com_ref", "m"),
                          ("com_vel_true", "mps"), ("com_vel_est", "mps"), ("com_vel_ref", "mps"), ("zmp", "m"),
