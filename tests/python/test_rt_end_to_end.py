@@ -48,6 +48,7 @@ def test_poise_rt_keeps_the_virtual_robot_standing(tmp_path, bus):
     bal = log["state"] == BALANCING
     assert np.max(log["tilt"][bal]) < 0.05
     assert np.all(np.isfinite(log[f"tau_{data['robot']['actuator_names'][0]}"]))
+    assert np.all(log["wbc_limit_violation"] == 0.0)  # the QP's limits are hard (solver jerk logs its excess)
     # the motors never saw NaN or more than their limit
     assert vr["counters"]["non_finite_torques"] == 0
     assert vr["max_abs_torque_Nm"] <= _torque_limit(data) + 1e-9

@@ -48,7 +48,7 @@ std::uint32_t expectedDevices(const BusSection& b, int n) {
   return bits;
 }
 
-constexpr int kFixedColumns = 60;  // columns before the per-actuator ones (see logColumns)
+constexpr int kFixedColumns = 61;  // columns before the per-actuator ones (see logColumns)
 
 }  // namespace
 
@@ -110,7 +110,9 @@ std::vector<RtLoop::LogColumn> RtLoop::logColumnInfo(const RtConfig& config) {
       {"zmp_meas_y", "m", "walking", "the measured ZMP y, world"},
       {"plan_age", "s", "walking", "the age of the MPC plan in use"},
       {"controller_us", "µs", "timing", "BalanceController::update (part of compute_us)"},
-      {"write_us", "µs", "timing", "the bus write, after compute_us"}};
+      {"write_us", "µs", "timing", "the bus write, after compute_us"},
+      {"wbc_limit_violation", "", "status",
+       "wbc.solver jerk: the largest excess of a limit row over its bound (N, N·m or rad/s²); 0 with the QP"}};
   c.insert(c.end(), walking.begin(), walking.end());
   if (c.size() != static_cast<std::size_t>(kFixedColumns))
     throw std::logic_error("RtLoop::logColumnInfo: the fixed columns do not match the record tick() writes");
@@ -542,6 +544,7 @@ void RtLoop::log(bus::BusReadStatus rs, bus::BusWriteStatus ws, ControllerStatus
     }
     v[58] = 1e-3 * static_cast<double>(controller_ns_);
     v[59] = 1e-3 * static_cast<double>(write_ns_);
+    v[60] = controlled ? tel.wbc_limit_violation : 0.0;
     double* a = v + kFixedColumns;
     for (int i = 0; i < n_; ++i, a += 4) {
       a[0] = frame_.encoder_position[i];
