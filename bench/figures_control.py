@@ -92,15 +92,17 @@ def _ankle_jacobians(desc):
     return out
 
 
+def _wbc_problem(robot: str):
+    """(robot, control model, stance q, ankle Jacobians, WbcConfig) of wbc.tick's standing problem."""
+    desc = _robot(robot)
+    return desc, desc.control_model(), _stance(desc), _ankle_jacobians(desc), desc.wbc_config()
+
+
 def _wbc_tick(robot: str = "pa45") -> dict:
     import poise
     import poise._bench
 
-    desc = _robot(robot)
-    model = desc.control_model()
-    q = _stance(desc)
-    jac = _ankle_jacobians(desc)
-    config = desc.wbc_config()
+    desc, model, q, jac, config = _wbc_problem(robot)
     wbc = poise.WholeBodyQp(model, config)
     phases = poise._bench.time_wbc_tick(model, config, q, jac, SAMPLES, 1, True)
     out = timing.summarize_us(phases["total"])
@@ -118,11 +120,7 @@ def _wbc_jerk_tick(robot: str = "pa45") -> dict:
     import poise
     import poise._bench
 
-    desc = _robot(robot)
-    model = desc.control_model()
-    q = _stance(desc)
-    jac = _ankle_jacobians(desc)
-    config = desc.wbc_config()
+    desc, model, q, jac, config = _wbc_problem(robot)
     jerk_config = desc.wbc_config()
     jerk_config.solver = poise.WbcSolver.jerk
     jerk = poise._bench.time_wbc_tick(model, jerk_config, q, jac, SAMPLES, 1, True)

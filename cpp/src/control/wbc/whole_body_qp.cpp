@@ -600,7 +600,8 @@ void WholeBodyQp::assembleConstraints(const FloatingBaseDynamics& dyn, const Vec
   const bool in_contact[2] = {ref.in_contact[0], ref.in_contact[1]};
   C_.setZero();
   I.coff.setZero();
-  limit_scale_.setOnes();  // the acceleration and tilt rows: rad/s² on one variable
+  const bool scales = jerk_ != nullptr;  // the rows' units: the jerk-level penalty only
+  if (scales) limit_scale_.setOnes();  // the acceleration and tilt rows: rad/s² on one variable
   I.lo.setConstant(-kInf);
   I.hi.setConstant(kInf);
   for (int k = 0; k < 2; ++k) {
@@ -613,7 +614,8 @@ void WholeBodyQp::assembleConstraints(const FloatingBaseDynamics& dyn, const Vec
     contactRows(c, R, tilting(ref, k) ? &I.pivot[k] : nullptr, ref.normal_force_scale[k] * c.max_normal_force, Ck,
                 lo, hi);
     I.reduce(Ck, nv + 6 * k, C_.middleRows(r, 11), I.coff.segment(r, 11));
-    for (int i = 0; i < 11; ++i) limit_scale_[r + i] = Ck.row(i).norm();
+    if (scales)
+      for (int i = 0; i < 11; ++i) limit_scale_[r + i] = Ck.row(i).norm();
     I.lo.segment<11>(r) = lo;
     I.hi.segment<11>(r) = hi;
   }
@@ -626,7 +628,7 @@ void WholeBodyQp::assembleConstraints(const FloatingBaseDynamics& dyn, const Vec
     I.JkT = -dyn.contactJacobian(k).rightCols(nj).transpose();
     I.reduce(I.JkT, nv + 6 * k, C_.middleRows(rt, nj), I.coff.segment(rt, nj));
   }
-  for (int j = 0; j < nj; ++j) {  // the full-space row [M_(6+j), −J_L,(6+j)ᵀ, −J_R,(6+j)ᵀ]
+  for (int j = 0; scales && j < nj; ++j) {  // the full-space row [M_(6+j), −J_L,(6+j)ᵀ, −J_R,(6+j)ᵀ]
     double n2 = M.row(6 + j).squaredNorm();
     for (int k = 0; k < 2; ++k)
       if (in_contact[k]) n2 += dyn.contactJacobian(k).col(6 + j).squaredNorm();
@@ -646,7 +648,7 @@ void WholeBodyQp::assembleConstraints(const FloatingBaseDynamics& dyn, const Vec
     const double scale_roll = limit_scale_[rr], scale_pitch = limit_scale_[rp];
     for (int i = 0; i < 2; ++i) {
       const int r = i == 0 ? rr : rp;
-      limit_scale_[r] = std::abs(Ja(0, i)) * scale_roll + std::abs(Ja(1, i)) * scale_pitch;
+      if (scales) limit_scale_[r] = std::abs(Ja(0, i)) * scale_roll + std::abs(Ja(1, i)) * scale_pitch;
       C_.row(r) = Ja(0, i) * I.row_roll + Ja(1, i) * I.row_pitch;
       I.coff[r] = Ja(0, i) * off_roll + Ja(1, i) * off_pitch;
       I.lo[r] = -tm;
