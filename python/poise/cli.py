@@ -408,6 +408,30 @@ def _bench_walk_push(args) -> int:
     return 0
 
 
+def _bench_fall_prediction(args) -> int:
+    from .sim import fall_prediction
+    from .sim.strategy import parse_strategies
+
+    if not _check_config(args, "bench fall-prediction"):
+        return 2
+    try:
+        seeds = _parse_seeds(args.seeds)
+        directions = [d.strip() for d in args.direction.split(",") if d.strip()]
+        try:
+            low, high, step = (float(x) for x in args.ratios.split(":"))
+        except ValueError:
+            raise ValueError(f"--ratios {args.ratios!r}: expected LOW:HIGH:STEP, e.g. 0.5:2.0:0.1") from None
+        result = fall_prediction.sweep(directions, parse_strategies(args.strategy), seeds,
+                                       fall_prediction.ratio_grid(low, high, step), robot=args.robot,
+                                       jobs=args.jobs, config=args.config, wbc_solver=args.wbc_solver)
+    except (ValueError, RuntimeError) as exc:
+        print(f"poise bench fall-prediction: {exc}", file=sys.stderr)
+        return 2
+    result["config"] = args.config or f"{args.robot} defaults"
+    print(json.dumps(result))
+    return 0
+
+
 def _compare(args) -> int:
     from .sweep import comparison
 
@@ -976,6 +1000,23 @@ def build_parser() -> argparse.ArgumentParser:
     bw.add_argument("--jobs", type=int, default=1, help="searches run in parallel processes (default 1)")
     _add_robot_option(bw)
     bw.set_defaults(func=_bench_walk_push)
+    bf = bench_sub.add_parser("fall-prediction", help="the energy and capture-point fall indicators as predictors: "
+                                                      "every impulse of a grid × noise seed × strategy, standing; "
+                                                      "confusion matrices per direction and strategy")
+    bf.add_argument("--direction", default="forward,backward", metavar="D1,D2,...",
+                    help="push directions (forward, backward, left, right), comma-separated (default forward,backward)")
+    bf.add_argument("--strategy", default="ankle,hip,tilt,auto", metavar="ankle,hip,tilt,auto",
+                    help="standing push recovery strategies, comma-separated (default all four)")
+    bf.add_argument("--ratios", default="0.5:2.0:0.1", metavar="LOW:HIGH:STEP",
+                    help="the impulse grid as multiples of each direction's LIPM ankle-only bound (default 0.5:2.0:0.1)")
+    bf.add_argument("--seeds", default="1,2,3,4,5,6,7,8", metavar="S1,S2,...",
+                    help="sensor-noise seeds: every impulse once per seed (default 1–8)")
+    bf.add_argument("--jobs", type=int, default=1, help="trials run in parallel processes (default 1)")
+    _add_robot_option(bf)
+    bf.add_argument("--config", metavar="FILE", help="controller configuration YAML over the robot's defaults")
+    bf.add_argument("--wbc-solver", choices=("qp", "jerk"), default=None,
+                    help="what solves the torque WBC (default: the configuration's wbc.solver)")
+    bf.set_defaults(func=_bench_fall_prediction)
     sw = sub.add_parser("sweep", help="many closed-loop runs over perturbed robots, sensors and pushes (a spec "
                                       "file): runs.parquet, report.html, sweep.json")
     sw.add_argument("spec", metavar="SPEC.yaml", help="the sweep's specification (docs: how-to, sweep)")

@@ -15,7 +15,8 @@ PREDICTION_DELAY = 0.1  # [s] after the push's end: the verdict is read within i
 
 def push_outcomes(arrays: dict, pushes, delay: float = PREDICTION_DELAY) -> list:
     """One dict per push from a run's log arrays (`_core.closed_loop_log_arrays`): the verdicts
-    (energy_predicts_fall, capture_point_predicts_fall, prediction_delay_s) and, if the feet tilted after the
+    (energy_predicts_fall, capture_point_predicts_fall, prediction_delay_s), the extremes they were read from
+    (energy_max_J [J], capture_point_margin_min_m [m]) and, if the feet tilted after the
     push, tilt_max_deg, tilt_rate_max_deg_per_s, time_on_edge_s, flat_again_after_s (from the push's end to
     flat feet; None if still tilting at the run's end)."""
     t = np.asarray(arrays["time"], float)
@@ -31,7 +32,10 @@ def push_outcomes(arrays: dict, pushes, delay: float = PREDICTION_DELAY) -> list
         window = (t >= p.start) & (t <= stop)
         row = {"energy_predicts_fall": bool(np.any(energy[window] > 0.0)),
                "capture_point_predicts_fall": bool(np.any(margin[window] < 0.0)),
-               "prediction_delay_s": delay}
+               "prediction_delay_s": delay,
+               # how close each verdict came to the other answer
+               "energy_max_J": float(energy[window].max()) if window.any() else None,
+               "capture_point_margin_min_m": float(margin[window].min()) if window.any() else None}
         after = t >= p.start
         on_edge = after & (tilt[0] != 0.0)
         if on_edge.any():
