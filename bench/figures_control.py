@@ -45,6 +45,9 @@ init`, serial ankles), the largest test robot.
 """
 from __future__ import annotations
 
+import contextlib
+import os
+
 import numpy as np
 
 import timing
@@ -186,33 +189,65 @@ def _embedded_motion_tick(robot: str = "pa45-position") -> dict:
     return out
 
 
+@contextlib.contextmanager
+def _sched_fifo():
+    """This thread under SCHED_FIFO 70 (below poise_rt's default 80) where permitted; yields whether it is."""
+    before = os.sched_getscheduler(0), os.sched_getparam(0)
+    try:
+        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(70))
+        fifo = True
+    except (PermissionError, OSError):
+        fifo = False
+    try:
+        yield fifo
+    finally:
+        if fifo:
+            os.sched_setscheduler(0, *before)
+
+
 def _controller_tick_paced(robot: str = "pa45") -> dict:
     """controller.tick with one tick per period of the wall clock (poise._bench.run_closed_loop_paced), and the
     back-to-back figure of the same call."""
-    import os
-
     import poise._bench
 
     hot = _controller_tick(robot)
     desc = _robot(robot)
     sim, log, dt = _stand(desc)
     sim.begin(2.0, [], log)
-    before = os.sched_getscheduler(0), os.sched_getparam(0)
-    try:
-        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(70))  # below poise_rt's default 80
-        fifo = True
-    except (PermissionError, OSError):
-        fifo = False
-    try:
+    with _sched_fifo() as fifo:
         poise._bench.run_closed_loop_paced(sim, 2.0, dt)
-    finally:
-        if fifo:
-            os.sched_setscheduler(0, *before)
     out = timing.summarize_us(log.tick_us[: log.size])
     out.update({"robot": desc.name, "period_s": dt, "sched_fifo": fifo, "fell": bool(sim.fell),
                 "hot_median_us": hot["median_us"], "hot_p99_us": hot["p99_us"],
                 "ratio_median": round(out["median_us"] / hot["median_us"], 3),
                 "ratio_p99": round(out["p99_us"] / hot["p99_us"], 3)})
+    return out
+
+
+WALK_SPEED, WALK_SECONDS, WALK_START = 0.48, 10.0, 0.5  # [m/s], [s], [s]: the walking peers' walk
+
+
+def _controller_walk_tick(robot: str = "pa45", paced: bool = False) -> dict:
+    """BalanceController.update while walking in-process (poise.sim.walk.run_walk, sensor noise on, seed 1) at
+    WALK_SPEED: the ticks from 1 s after the start command on. paced: each MPC period of the closed loop run one
+    tick per period of the wall clock under SCHED_FIFO where permitted (as controller.tick_paced)."""
+    import poise._bench
+    from poise.sim.walk import run_walk
+
+    desc = _robot(robot)
+    dt = float(desc.balance_controller_config().dt)
+
+    def paced_advance(sim, seconds):
+        poise._bench.run_closed_loop_paced(sim, seconds, dt)
+
+    with _sched_fifo() if paced else contextlib.nullcontext(False) as fifo:
+        r = run_walk(WALK_SPEED, WALK_SECONDS, robot=desc, start_at=WALK_START,
+                     advance=paced_advance if paced else None)
+    a = poise._core.closed_loop_log_arrays(r.log)
+    walking = a["time"] >= WALK_START + 1.0
+    out = timing.summarize_us(a["tick_us"][walking])
+    out.update({"robot": desc.name, "speed_cmd_mps": WALK_SPEED, "paced": paced, "sched_fifo": bool(fifo),
+                "fell": bool(r.summary["fell"])})
     return out
 
 
@@ -244,5 +279,7 @@ def _gmc_solve(robot: str = "pa45") -> dict:
 
 
 FIGURES = {"wbc.tick": _wbc_tick, "wbc.jerk_tick": _wbc_jerk_tick, "gmc.solve": _gmc_solve, "controller.tick": _controller_tick, "controller.tick_paced": _controller_tick_paced,
+           "controller.walk_tick": _controller_walk_tick,
+           "controller.walk_tick_paced": lambda: _controller_walk_tick(paced=True),
            "embedded_motion.tick": _embedded_motion_tick,
            "wbc.tick_talos": lambda: _wbc_tick("talos"), "controller.tick_talos": lambda: _controller_tick("talos")}

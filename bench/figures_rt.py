@@ -6,10 +6,18 @@ rt.pair.can_udp, rt.pair.ethercat_udp (and rt.pair_spin.*: busy-waiting 30 % of 
 until the deadline) — poise_rt's compute time per tick (the
 frame's arrival to the command being ready; the bus I/O is timed apart) while
 it walks pa45 at 0.48 m/s for 20 s: median / p99 / max over the walking ticks,
-beside controller.tick (in-process, ticks back to back) and
-controller.tick_paced (in-process, one tick per ms) measured in the same run,
-before and after the pair (their mean). ratio_p99 is poise_rt's p99 over
-controller.tick's (goal ≤ 1.5); ratio_p99_paced over controller.tick_paced's.
+beside four in-process peers measured in the same run, before and after the
+pair (their mean): controller.tick and controller.tick_paced (standing, ticks
+back to back and one per ms) and controller.walk_tick and
+controller.walk_tick_paced (the same controller walking in-process at the same
+0.48 m/s, back to back and one tick per ms). ratio_median / ratio_p99 are over
+controller.tick's, ratio_*_paced over controller.tick_paced's, ratio_*_walk
+and ratio_*_walk_paced over the walking peers' (the same problem as the pair's:
+goal ratio_p99_walk ≤ 1.5). Differences that remain against the walking
+peers: the pair's robot is the virtual robot's MuJoCo in another process (its
+physics step on the other core at the same time, not between the ticks), the
+commands come over the command channel, and the MPC runs on poise_rt's own
+thread instead of between the ticks' chunks.
 With them: the controller update (part of the compute time), the bus write and
 read, the wake-up latency, what the RT thread met (CPU migrations, page faults,
 preemptions, the hypervisor's steal), the walk (walked, speed, ZMP error) and
@@ -47,7 +55,9 @@ def _pair(bus: str, busy_wait: float = 0.0) -> dict:
     from poise.rt.pair import run_pair
 
     load = [os.getloadavg()]
-    before = [figures_control._controller_tick(), figures_control._controller_tick_paced()]
+    peers = (figures_control._controller_tick, figures_control._controller_tick_paced,
+             figures_control._controller_walk_tick, lambda: figures_control._controller_walk_tick(paced=True))
+    before = [f() for f in peers]
     with tempfile.TemporaryDirectory(prefix=f"poise_rt_pair_{bus}_") as tmp:
         tmp = pathlib.Path(tmp)
         cfg = write_rt_config(tmp / "cfg", bus=bus, port=PORTS[bus], lockstep=False, log=str(tmp / "rt.log"))
@@ -56,7 +66,7 @@ def _pair(bus: str, busy_wait: float = 0.0) -> dict:
         cfg.write_text(yaml.safe_dump(data, sort_keys=False))
         r = run_pair(cfg, SECONDS, tmp / "pair", realtime=True, walk=SPEED, timeout=SECONDS + 120)
         log = read_log(tmp / "rt.log")
-    after = [figures_control._controller_tick(), figures_control._controller_tick_paced()]
+    after = [f() for f in peers]
     load.append(os.getloadavg())
     walking = log["state"] == STATES.index("walking")
     out = {"bus": bus, "seconds": SECONDS, "speed_cmd_mps": SPEED, "walking_ticks": int(walking.sum()),
@@ -65,15 +75,15 @@ def _pair(bus: str, busy_wait: float = 0.0) -> dict:
     for name, col in (("controller_update", "controller_us"), ("bus_write", "write_us"), ("bus_read", "read_wait_us"),
                       ("wake", "wake_us")):
         out.update({f"{name}_{k}": v for k, v in _q(log[col][walking]).items()})
-    tick = {k: float(np.mean([b[k] for b in (before[0], after[0])])) for k in ("median_us", "p99_us")}
-    paced = {k: float(np.mean([b[k] for b in (before[1], after[1])])) for k in ("median_us", "p99_us")}
-    out.update({"controller_tick_median_us": round(tick["median_us"], 1), "controller_tick_p99_us": round(tick["p99_us"], 1),
-                "controller_tick_paced_median_us": round(paced["median_us"], 1),
-                "controller_tick_paced_p99_us": round(paced["p99_us"], 1)})
-    if out["p99_us"] is not None:
-        out["ratio_median"] = round(out["median_us"] / tick["median_us"], 3)
-        out["ratio_p99"] = round(out["p99_us"] / tick["p99_us"], 3)
-        out["ratio_p99_paced"] = round(out["p99_us"] / paced["p99_us"], 3)
+    names = ("controller_tick", "controller_tick_paced", "controller_walk_tick", "controller_walk_tick_paced")
+    for i, name in enumerate(names):
+        peer = {k: float(np.mean([b[k] for b in (before[i], after[i])])) for k in ("median_us", "p99_us")}
+        out.update({f"{name}_median_us": round(peer["median_us"], 1), f"{name}_p99_us": round(peer["p99_us"], 1)})
+        if out["p99_us"] is not None:
+            suffix = name.removeprefix("controller_tick").removeprefix("controller")
+            suffix = suffix.replace("_walk_tick", "_walk")
+            out[f"ratio_median{suffix}"] = round(out["median_us"] / peer["median_us"], 3)
+            out[f"ratio_p99{suffix}"] = round(out["p99_us"] / peer["p99_us"], 3)
     out["goal_ratio_p99"] = 1.5
     rt, w = r["rt"], r["walking"]
     rtm = rt["realtime"]

@@ -538,3 +538,17 @@ def test_walk_stops_from_048_mps_and_stands():
     a = _core.closed_loop_log_arrays(result.log)
     assert a["gait"][0][-1] == 0                                    # standing at the end
     assert np.abs(a["com_velocity_true"][:2, -500:]).max() < 0.05   # and at rest
+
+
+def test_an_advance_hook_runs_each_mpc_period_of_the_same_walk():
+    chunks = []
+
+    def advance(sim, seconds):
+        chunks.append(seconds)
+        sim.advance(seconds)
+
+    plain = walk.run_walk(0.3, 1.2, sensor_noise=False)
+    hooked = walk.run_walk(0.3, 1.2, sensor_noise=False, advance=advance)
+    assert len(chunks) == round(1.2 / 0.01) and all(c == 0.01 for c in chunks)   # one call per MPC period
+    a, b = (_core.closed_loop_log_arrays(r.log) for r in (plain, hooked))
+    np.testing.assert_array_equal(a["com_true"], b["com_true"])                   # the same walk

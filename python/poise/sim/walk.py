@@ -218,7 +218,7 @@ def run_walk(speed: float, duration: float, *, robot="pa45", lateral: float = 0.
              compensation_cutoff: float | None = None, compensation_max_acceleration: float | None = None,
              command_acceleration: float | None = None, command_changes=(), embedded_motion: bool = False,
              posture_wave: dict | None = None, vibration_damping: tuple | None = None, gmc: bool = False,
-             support_base: bool = False, wbc_solver: str | None = None, **walking) -> WalkResult:
+             support_base: bool = False, wbc_solver: str | None = None, advance=None, **walking) -> WalkResult:
     """Walk `robot` (a built-in name, a robot.yaml path or a poise.robots.Robot) at (speed, lateral) [m/s] and
     yaw_rate [rad/s] for `duration` simulated seconds (start command at `start_at`, optional stop command at
     `stop_at`). Keyword arguments named as WalkingParameters fields (single_support, com_lowering, arm_swing, …;
@@ -226,7 +226,9 @@ def run_walk(speed: float, duration: float, *, robot="pa45", lateral: float = 0.
     each set at that time. noise_scale, latency_ticks: the sensor model's (poise.sim.stand.make_robot);
     config, momentum_coordination, angular_momentum_weight_scale, embedded_motion, posture_wave,
     vibration_damping, gmc, wbc_solver: the controller's (poise.sim.stand.controller_config). support_base: support-base
-    planning re-plans a swing whose MPC footstep cannot catch the robot. See the module docstring for the figures."""
+    planning re-plans a swing whose MPC footstep cannot catch the robot. advance(sim, seconds): runs the closed loop
+    for one MPC period (default: sim.advance, as fast as it goes; bench/run.py paces it on the wall clock). See the
+    module docstring for the figures."""
     for name, v in (("speed", speed), ("lateral", lateral), ("yaw_rate", yaw_rate)):
         if not math.isfinite(v):
             raise ValueError(f"{name} = {v}: expected a finite number")
@@ -282,7 +284,10 @@ def run_walk(speed: float, duration: float, *, robot="pa45", lateral: float = 0.
             scheduler.stop()
             stopped = True
         scheduler.step()
-        sim.advance(mpc_period)
+        if advance is None:
+            sim.advance(mpc_period)
+        else:
+            advance(sim, mpc_period)
     wall = time.perf_counter() - wall0
     s = sim.summary()
     summary = {
