@@ -134,6 +134,25 @@ def push_section(step: float) -> list:
     return out
 
 
+def fall_prediction_section(seeds: str, jobs: int) -> list:
+    """The fall indicators as predictors over a grid of standing pushes (poise bench fall-prediction)."""
+    r, wall, shown = _poise(["bench", "fall-prediction", "--seeds", seeds, "--jobs", str(jobs)])
+    ratios = r["ratios"]
+    rows = ["| direction | strategy | energy: fell & predicted / survived & predicted / false alarms / missed falls | "
+            "accuracy | capture point: false alarms / missed falls | accuracy |", "|---|---|---|---|---|---|"]
+    for direction, per in r["per_direction"].items():
+        for name, rep in per["strategies"].items():
+            e, c = rep["energy"], rep["capture_point"]
+            rows.append(f"| {direction} | {name} | {e['predicted_fell']} / {e['predicted_survived']} / "
+                        f"{e['false_alarm']} / {e['missed_fall']} | {e['accuracy']:.1%} | {c['false_alarm']} / "
+                        f"{c['missed_fall']} | {c['accuracy']:.1%} |")
+    return ["### The fall indicators as predictors", "", *_command(shown, wall),
+            f"Every impulse from {_f(ratios[0])} to {_f(ratios[-1])} × each direction's ankle-only bound in steps of "
+            f"{_f(ratios[1] - ratios[0]) if len(ratios) > 1 else '-'}, once per sensor-noise seed ({len(r['seeds'])} "
+            f"seeds) and strategy; a verdict is the indicator's prediction from the push's start to "
+            f"{_f(r['prediction_delay_s'])} s after its end, against the outcome 3 s after the push.", "", *rows, ""]
+
+
 def walk_section(tmp: pathlib.Path, duration: float) -> list:
     args = ["sim", "walk", "--speed", "0.48", "--duration", _f(duration, 0), "--out", "OUT/walk"]
     s, wall, shown = _poise([a.replace("OUT", str(tmp)) for a in args])
@@ -474,6 +493,8 @@ def main(argv=None) -> int:
     p.add_argument("--robustness", default=str(ROOT / "build" / "studies" / "robustness"),
                    help="the robustness sweeps' folders (resumed like --studies; default build/studies/robustness)")
     p.add_argument("--workers", type=int, default=2, help="the study's sweep workers (default 2)")
+    p.add_argument("--fall-prediction-seeds", default="1,2,3,4,5,6,7,8",
+                   help="noise seeds of the fall indicators' grid of standing pushes (default 1–8)")
     p.add_argument("--walk-push-seeds", default="1,2,3,4,5,6,7,8",
                    help="noise seeds of the walking push searches (default 1–8)")
     a = p.parse_args(argv)
@@ -483,6 +504,7 @@ def main(argv=None) -> int:
     t0 = time.perf_counter()
     with tempfile.TemporaryDirectory() as tmp:
         body = [*stand_section(pathlib.Path(tmp)), *push_section(a.push_step),
+                *fall_prediction_section(a.fall_prediction_seeds, a.workers),
                 *walk_section(pathlib.Path(tmp), a.walk_duration), *walk_push_section(a.walk_push_seeds),
                 *robots_section(pathlib.Path(tmp), a.walk_duration), *drives_section(pathlib.Path(tmp)),
                 *momentum_study_section(pathlib.Path(a.studies), a.workers),
