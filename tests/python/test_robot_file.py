@@ -104,6 +104,9 @@ def test_pa45_controller_config_keeps_its_tuning():
     (lambda d: d["walking"].update(arm_swing="big"), ["walking.arm_swing = 'big'", "a finite number"]),
     (lambda d: d["legs"]["left"]["ankle"]["geometry"]["chain_a"].update(crank_radius=0),
      ["legs.left.ankle.geometry.chain_a.crank_radius = 0", "> 0"]),
+    (lambda d: d["sensors"]["imu"].update(gyro_bias_std=-0.01), ["sensors.imu.gyro_bias_std = -0.01", "> 0"]),
+    (lambda d: d["sensors"]["imu"].update(accel_bias=0.01), ["sensors.imu.accel_bias: unknown field",
+                                                            "did you mean accel_bias_std"]),
 ])
 def test_a_bad_robot_file_names_the_file_the_field_the_value_and_what_was_expected(tmp_path, edit, words):
     msg = _error(tmp_path, edit)
@@ -117,6 +120,15 @@ def test_a_serial_ankle_refuses_linkage_fields(tmp_path):
         d["legs"]["left"]["ankle"]["kind"] = "serial"
     msg = _error(tmp_path, edit)
     assert "legs.left.ankle.motors" in msg and "a serial ankle's joints are its actuators" in msg
+
+
+def test_the_imus_bias_spreads_are_the_estimators_priors(tmp_path):
+    assert poise.robots.pa45().spec.imu_bias_std == {"gyro_bias_std": 0.002, "accel_bias_std": 0.002}
+    r = load_robot(_copy_pa45(tmp_path, lambda d: d["sensors"].update(imu={"accel_bias_std": 0.03})))
+    e = r.balance_controller_config().ekf
+    from poise import _core
+    generic = _core.BalanceControllerConfig().ekf
+    assert e.init_accel_bias_std == 0.03 and e.init_gyro_bias_std == generic.init_gyro_bias_std  # the other: generic
 
 
 def test_unknown_robot_lists_the_built_in_ones():

@@ -186,7 +186,13 @@ def test_the_pitch_estimate_does_not_drift_while_walking():
     # it: at pa45's former prior (0.01 m/s^2) 0.3 deg in 20 s (0.76 in 60 s), which leans the
     # true CoM ahead of the estimated one and the CoP ahead of its reference. At 0.002 it stays
     # within a few hundredths of a degree.
-    r = walk.run_walk(0.48, 20.0)
+    t, pitch_err_deg = _pitch_error_deg(walk.run_walk(0.48, 20.0))
+    late = t > 18.0
+    assert abs(pitch_err_deg[late].mean()) < 0.15, pitch_err_deg[late].mean()
+
+
+def _pitch_error_deg(r):
+    """(time [s], the estimated base pitch's error [deg]) of a walk that did not fall."""
     assert not r.summary["fell"]
     a = _core.closed_loop_log_arrays(r.log)
     qe, qt = a["base_quat_est"], a["base_quat_true"]  # (w, x, y, z) rows
@@ -194,9 +200,16 @@ def test_the_pitch_estimate_does_not_drift_while_walking():
     w1, v1 = qe[0], qe[1:]
     w2, v2 = qt[0], -qt[1:]
     vec = w1 * v2 + w2 * v1 + np.cross(v1.T, v2.T).T
-    pitch_err_deg = np.degrees(2.0 * vec[1] * np.sign(w1 * w2 - np.sum(v1 * v2, axis=0)))
-    late = (a["time"] > 18.0)
-    assert abs(pitch_err_deg[late].mean()) < 0.15, pitch_err_deg[late].mean()
+    return a["time"], np.degrees(2.0 * vec[1] * np.sign(w1 * w2 - np.sum(v1 * v2, axis=0)))
+
+
+def test_the_springs_robot_keeps_its_pitch_estimate_with_its_imu_priors():
+    # pa45-flexible on the generic bias priors (0.01 rad/s, 0.05 m/s^2) drifted -1.55 deg in 20 s, with or
+    # without sensor noise; its robot file's sensors.imu (pa45's calibrated IMU) holds the error at a constant
+    # offset of about -0.2 deg
+    t, err = _pitch_error_deg(walk.run_walk(0.48, 20.0, robot="pa45-flexible"))
+    early, late = err[(t > 5.0) & (t < 7.0)].mean(), err[t > 18.0].mean()
+    assert abs(late) < 0.3 and abs(late - early) < 0.15, (early, late)
 
 
 def test_no_ankle_motor_spike_at_the_touchdowns_of_a_fast_walk():

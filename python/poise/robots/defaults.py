@@ -212,8 +212,9 @@ def derive_recovery_step(cfg, q: RobotQuantities, w: WalkingParameters, gait) ->
     cfg.recovery_step = rs
 
 
-def derive_controller(cfg, q: RobotQuantities, *, foot_friction: float) -> None:
-    """Writes the derived defaults into the BalanceControllerConfig `cfg` (in place)."""
+def derive_controller(cfg, q: RobotQuantities, *, foot_friction: float, imu_bias_std: dict | None = None) -> None:
+    """Writes the derived defaults into the BalanceControllerConfig `cfg` (in place). imu_bias_std: the robot
+    file's sensors.imu ({"gyro_bias_std" [rad/s], "accel_bias_std" [m/s²]}, None each for the generic prior)."""
     om = q.omega
     wbc = cfg.wbc
     for task, (a, b) in (("com", COM_GAINS), ("torso", TORSO_GAINS), ("swing", SWING_GAINS),
@@ -237,6 +238,13 @@ def derive_controller(cfg, q: RobotQuantities, *, foot_friction: float) -> None:
     ct = e.contact
     ct.force_on, ct.force_off = (EKF_CONTACT_FORCE[0] * q.weight, EKF_CONTACT_FORCE[1] * q.weight)
     e.contact = ct
+    # the bias priors are the IMU's calibrated spreads: a wider prior than the sensor's lets walking's kinematic
+    # errors move the bias estimates, and the tilt estimate with them
+    bias = imu_bias_std or {}
+    if bias.get("gyro_bias_std") is not None:
+        e.init_gyro_bias_std = bias["gyro_bias_std"]
+    if bias.get("accel_bias_std") is not None:
+        e.init_accel_bias_std = bias["accel_bias_std"]
     cfg.ekf = e
     # standing push recovery beyond the ankles (the hip strategy's weights) with its default scales
     pr = cfg.push_recovery

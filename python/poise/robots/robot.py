@@ -372,7 +372,8 @@ class Robot:
 
         c = BalanceControllerConfig()
         c.actuator_names = list(actuator_names) if actuator_names is not None else self.actuator_order()
-        dflt.derive_controller(c, self.quantities, foot_friction=self.spec.foot_friction)
+        dflt.derive_controller(c, self.quantities, foot_friction=self.spec.foot_friction,
+                               imu_bias_std=self.spec.imu_bias_std)
         from ..sim.walk import gait_config
         w = self.walking_parameters()
         dflt.derive_recovery_step(c, self.quantities, w, gait_config(c, w))

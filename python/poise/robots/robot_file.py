@@ -88,6 +88,12 @@ FIELDS = {
     "actuators.flexible.backlash": "transmission: flexible: a dead band [rad] (default 0), a number or "
                                    "{actuator: value}",
     "stance.joints": "the nominal stance: {joint: angle [rad]}; joints not named stand at 0",
+    "sensors.imu.gyro_bias_std": "the IMU's gyro bias after its turn-on calibration, one standard deviation "
+                                 "[rad/s] (> 0; default 0.01, an uncalibrated MEMS gyro's): the estimator's prior "
+                                 "on it (ekf.init_gyro_bias_std)",
+    "sensors.imu.accel_bias_std": "the IMU's accelerometer bias after calibration, one standard deviation [m/s²] "
+                                  "(> 0; default 0.05): the estimator's prior on it (ekf.init_accel_bias_std); a "
+                                  "horizontal bias is not observable standing and reads as a tilt of b/g",
     "simulation.foot_friction": "sliding friction of the soles in simulation (> 0, default 1.0)",
     "simulation.joint_damping": "viscous damping of every actuated joint, at least [N·m·s/rad] (≥ 0, default 0: "
                                 "the URDF's <dynamics damping>); only for a model built from the URDF",
@@ -274,7 +280,7 @@ class UrdfInfo:
 
 
 KNOWN_TOP = ("name", "description", "urdf", "mjcf", "base", "torso", "legs", "upper_body", "locked", "actuators",
-             "stance", "simulation", "controller", "walking")
+             "stance", "sensors", "simulation", "controller", "walking")
 
 
 class RobotSpec:
@@ -372,6 +378,12 @@ class RobotSpec:
             lim = urdf.joints[j]
             if not lim["lower"] <= a <= lim["upper"]:
                 r.fail(f"stance.joints.{j}", a, f"within the URDF's limits [{lim['lower']}, {lim['upper']}] rad")
+
+        sensors = r.mapping(data.get("sensors"), "sensors", ("imu",))
+        imu = r.mapping(sensors.get("imu"), "sensors.imu", ("gyro_bias_std", "accel_bias_std"))
+        #: the IMU's calibrated bias spreads (sensors.imu), None where the file gives none (the default prior)
+        self.imu_bias_std = {key: r.number(imu, key, f"sensors.imu.{key}", positive=True, required=False)
+                             for key in ("gyro_bias_std", "accel_bias_std")}
 
         sim = r.mapping(data.get("simulation"), "simulation", ("foot_friction", "joint_damping", "joint_friction",
                                                                 "armature", "meshdir", "settle_kp", "settle_kd"))

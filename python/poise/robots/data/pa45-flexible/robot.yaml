@@ -56,5 +56,7 @@ upper_body:
 actuators:
   transmission: flexible
   flexible: {stiffness: 10000.0, damping: 20.0}
+sensors:
+  imu: {gyro_bias_std: 0.002, accel_bias_std: 0.002}
 simulation:
   foot_friction: 1.0

@@ -87,15 +87,15 @@ controller:
     held_roll_momentum_weight_scale: 10.0
     held_roll_momentum_damping: 2.0
   ekf:
-    # pa45's IMU class (industrial MEMS, calibrated at turn-on): gyro bias repeatability ≤ 0.1 °/s and an
-    # accelerometer bias ≤ 1 mg, so the priors hold the biases near zero against walking's kinematic errors.
-    init_gyro_bias_std: 0.002
-    init_accel_bias_std: 0.002
     contact:
       force_on: 60.0
       force_off: 30.0
       # a landing foot's load chatters across the thresholds while the WBC's load ramp takes it up
       dwell_ticks: 15
+sensors:
+  # pa45's IMU class (industrial MEMS, calibrated at turn-on): gyro bias repeatability ≤ 0.1 °/s and an
+  # accelerometer bias ≤ 1 mg, so the estimator's priors hold the biases near zero.
+  imu: {gyro_bias_std: 0.002, accel_bias_std: 0.002}
 walking:
   # pa45's waist only yaws: its posture softens with the rest while walking
   waist_posture_weight_scale: 0.01
