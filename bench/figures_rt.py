@@ -55,9 +55,12 @@ def _pair(bus: str, busy_wait: float = 0.0) -> dict:
     from poise.rt.pair import run_pair
 
     load = [os.getloadavg()]
-    peers = (figures_control._controller_tick, figures_control._controller_tick_paced,
-             figures_control._controller_walk_tick, lambda: figures_control._controller_walk_tick(paced=True))
-    before = [f() for f in peers]
+    # (output name, ratio suffix, figure)
+    peers = (("controller_tick", "", figures_control._controller_tick),
+             ("controller_tick_paced", "_paced", figures_control._controller_tick_paced),
+             ("controller_walk_tick", "_walk", figures_control._controller_walk_tick),
+             ("controller_walk_tick_paced", "_walk_paced", lambda: figures_control._controller_walk_tick(paced=True)))
+    before = [f() for _, _, f in peers]
     with tempfile.TemporaryDirectory(prefix=f"poise_rt_pair_{bus}_") as tmp:
         tmp = pathlib.Path(tmp)
         cfg = write_rt_config(tmp / "cfg", bus=bus, port=PORTS[bus], lockstep=False, log=str(tmp / "rt.log"))
@@ -66,7 +69,7 @@ def _pair(bus: str, busy_wait: float = 0.0) -> dict:
         cfg.write_text(yaml.safe_dump(data, sort_keys=False))
         r = run_pair(cfg, SECONDS, tmp / "pair", realtime=True, walk=SPEED, timeout=SECONDS + 120)
         log = read_log(tmp / "rt.log")
-    after = [f() for f in peers]
+    after = [f() for _, _, f in peers]
     load.append(os.getloadavg())
     walking = log["state"] == STATES.index("walking")
     out = {"bus": bus, "seconds": SECONDS, "speed_cmd_mps": SPEED, "walking_ticks": int(walking.sum()),
@@ -75,13 +78,10 @@ def _pair(bus: str, busy_wait: float = 0.0) -> dict:
     for name, col in (("controller_update", "controller_us"), ("bus_write", "write_us"), ("bus_read", "read_wait_us"),
                       ("wake", "wake_us")):
         out.update({f"{name}_{k}": v for k, v in _q(log[col][walking]).items()})
-    names = ("controller_tick", "controller_tick_paced", "controller_walk_tick", "controller_walk_tick_paced")
-    for i, name in enumerate(names):
+    for i, (name, suffix, _) in enumerate(peers):
         peer = {k: float(np.mean([b[k] for b in (before[i], after[i])])) for k in ("median_us", "p99_us")}
         out.update({f"{name}_median_us": round(peer["median_us"], 1), f"{name}_p99_us": round(peer["p99_us"], 1)})
         if out["p99_us"] is not None:
-            suffix = name.removeprefix("controller_tick").removeprefix("controller")
-            suffix = suffix.replace("_walk_tick", "_walk")
             out[f"ratio_median{suffix}"] = round(out["median_us"] / peer["median_us"], 3)
             out[f"ratio_p99{suffix}"] = round(out["p99_us"] / peer["p99_us"], 3)
     out["goal_ratio_p99"] = 1.5

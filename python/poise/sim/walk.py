@@ -284,10 +284,7 @@ def run_walk(speed: float, duration: float, *, robot="pa45", lateral: float = 0.
             scheduler.stop()
             stopped = True
         scheduler.step()
-        if advance is None:
-            sim.advance(mpc_period)
-        else:
-            advance(sim, mpc_period)
+        (advance or type(sim).advance)(sim, mpc_period)
     wall = time.perf_counter() - wall0
     s = sim.summary()
     summary = {
