@@ -11,6 +11,7 @@ import pytest
 from poise import _core
 from poise.cli import main
 from poise.robots import RobotFileError, load_robot
+from poise.robots.transmission import MAX_OMEGA_DT, stable_step
 from poise.sim.stand import run_stand
 from poise.sim.torque_tracking import run_torque_tracking
 from poise.sim.walk import run_walk
@@ -202,6 +203,37 @@ def test_a_flexible_transmission_puts_a_rotor_and_a_spring_between_each_motor_an
     assert r.armature() == load_robot("pa45").armature()
 
 
+@pytest.mark.parametrize("inertia, stiffness, damping", [(0.04, 32000.0, 370.0), (0.02, 10000.0, 20.0),
+                                                         (0.01, 0.0, 40.0), (0.04, 1e5, 0.0)])
+def test_the_physics_step_keeps_each_explicit_mode_stable(inertia, stiffness, damping):
+    # semi-implicit Euler (MuJoCo's Euler for the springs, their dampers and the servo's PD) on
+    # I ẍ + c ẋ + s x = 0: bounded at the chosen step, divergent past (ω dt)² + 2 (c / I) dt = 4
+    dt = stable_step(inertia, stiffness, damping)
+    assert (stiffness / inertia) * dt ** 2 + 2.0 * damping / inertia * dt == pytest.approx(MAX_OMEGA_DT ** 2)
+
+    def final_amplitude(h):  # from x = 1 rad, ẋ = 1 rad / h
+        x, v = 1.0, 1.0 / h
+        with np.errstate(over="ignore", invalid="ignore"):
+            for _ in range(5000):
+                v = v + h * (-stiffness * x - damping * v) / inertia
+                x = x + h * v
+        return abs(x) + abs(v) * h
+
+    assert final_amplitude(dt) <= 10.0
+    a, b = stiffness / inertia, 2.0 * damping / inertia  # the Jury limit a h² + b h = 4, and 10 % past it
+    limit = (-b + np.sqrt(b * b + 16.0 * a)) / (2.0 * a) if a > 0 else 4.0 / b
+    beyond = final_amplitude(1.1 * limit)
+    assert not np.isfinite(beyond) or beyond > 1e6
+
+
+def test_a_position_servo_on_a_spring_shortens_the_physics_step():
+    # the servo's damping on the light rotor is integrated explicitly too: pa45-harmonic (20 Hz servos on the
+    # same springs as pa45-flexible's torque motors) needs shorter steps
+    n = {name: _core.MujocoRobot(_core.MujocoRobotOptions(xml=load_robot(name).mjcf())).substeps
+         for name in ("pa45-flexible", "pa45-harmonic")}
+    assert n["pa45-harmonic"] > n["pa45-flexible"] > 1, n
+
+
 def test_backlash_is_a_dead_band_of_the_spring(tmp_path):
     path = _copy_pa45(tmp_path, _flexible({"stiffness": 10000.0, "damping": 20.0, "backlash": 0.004}))
     m = mujoco.MjModel.from_xml_string(load_robot(path).mjcf())
@@ -222,6 +254,7 @@ def test_backlash_is_a_dead_band_of_the_spring(tmp_path):
     (_flexible({"stiffness": {"left_knee": 1e4}, "damping": 20.0}), ["actuators.flexible.stiffness",
                                                                      "no value for actuator"]),
     (_flexible({"stiffness": 1e9, "damping": 20.0}), ["actuators.flexible.stiffness", "physics steps"]),
+    (_flexible({"stiffness": 1e4, "damping": 2000.0}), ["actuators.flexible.damping", "physics steps"]),
     (lambda d: d.update(actuators={"flexible": {"stiffness": 1e4}}), ["actuators.flexible", "transmission: rigid"]),
 ])
 def test_a_bad_flexible_section_names_the_field(tmp_path, edit, words):

@@ -684,14 +684,14 @@ def model_files() -> dict:
         "pa45": {"pa45.urdf": desc.urdf(), "pa45.xml": desc.mjcf("closed")},
         "pa45-serial": {"pa45_serial.xml": desc.mjcf("serial"), "robot.yaml": robot_yaml(
             desc, name="pa45-serial", description="pa45 with serial (directly actuated) ankles", urdf="../pa45/pa45.urdf",
-            mjcf="pa45_serial.xml", ankle="serial", header=_VARIANT_HEADER.format(
+            mjcf="pa45_serial.xml", ankle="serial", sensors=(PA45_IMU,), header=_VARIANT_HEADER.format(
                 what="pa45 with serial ankles: its ankle pitch and roll joints actuated directly, each within the\n"
                      "torque the parallel ankle's two motors reach along it at the stance."))},
         "pa45-position": {"robot.yaml": robot_yaml(
             desc, name="pa45-position", description="pa45 on position servos (its torques through the admittance)",
             urdf="../pa45/pa45.urdf", mjcf="../pa45/pa45.xml", ankle="parallel",
             actuators=("drive: position", f"servo: {{bandwidth: {PA45_SERVO_BANDWIDTH}, damping_ratio: 1.0}}"),
-            header=_VARIANT_HEADER.format(
+            sensors=(PA45_IMU,), header=_VARIANT_HEADER.format(
                 what="pa45 whose every motor is a position servo (a vendor position interface): the controller\n"
                      "sends position references only, and its torques reach the joints through the admittance."))},
         "pa45-flexible": {"robot.yaml": robot_yaml(
@@ -708,12 +708,12 @@ def model_files() -> dict:
             actuators=("drive: position", f"servo: {{bandwidth: {PA45_SERVO_BANDWIDTH}, damping_ratio: 1.0}}",
                        "transmission: flexible",
                        f"flexible: {{stiffness: {PA45_DRIVE_STIFFNESS}, damping: {PA45_DRIVE_DAMPING}}}"),
-            header=_VARIANT_HEADER.format(
+            sensors=(PA45_IMU,), header=_VARIANT_HEADER.format(
                 what="pa45 as seed 002's MAHRU-R is built: every motor a position servo, a harmonic drive's spring-damper\n"
                      "between the servo's rotor (the encoder on it) and its link."))},
         "pa45-small": {"pa45_small.urdf": small.urdf(), "pa45_small.xml": small.mjcf("closed"), "robot.yaml": robot_yaml(
             small, name="pa45-small", description="pa45 at 0.6 x its size (about 21 kg), parallel ankles",
-            urdf="pa45_small.urdf", mjcf="pa45_small.xml", ankle="parallel", header=_VARIANT_HEADER.format(
+            urdf="pa45_small.urdf", mjcf="pa45_small.xml", ankle="parallel", sensors=(PA45_IMU,), header=_VARIANT_HEADER.format(
                 what="pa45 at 0.6 x its size: lengths x 0.6, masses x 0.6^1.5, motor torques x 0.6^2.5."))},
     }
 

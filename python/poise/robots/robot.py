@@ -58,8 +58,9 @@ class Robot:
     @functools.cached_property
     def _flexible_mjcf(self) -> str:
         from .transmission import flexible_transmission
-        servo = dict(zip(self.actuator_order(), self.servo_gains()[0])) if self.spec.servo is not None else None
-        return flexible_transmission(self._rigid_mjcf, self.spec.flexible, str(self.path), servo)
+        kp, kd = (None, None) if self.spec.servo is None else (dict(zip(self.actuator_order(), g))
+                                                                 for g in self.servo_gains())
+        return flexible_transmission(self._rigid_mjcf, self.spec.flexible, str(self.path), kp, kd)
 
     @functools.cached_property
     def _sim_model(self):

@@ -58,5 +58,7 @@ actuators:
   servo: {bandwidth: 20.0, damping_ratio: 1.0}
   transmission: flexible
   flexible: {stiffness: 10000.0, damping: 20.0}
+sensors:
+  imu: {gyro_bias_std: 0.002, accel_bias_std: 0.002}
 simulation:
   foot_friction: 1.0

@@ -56,5 +56,7 @@ upper_body:
 actuators:
   drive: position
   servo: {bandwidth: 20.0, damping_ratio: 1.0}
+sensors:
+  imu: {gyro_bias_std: 0.002, accel_bias_std: 0.002}
 simulation:
   foot_friction: 1.0

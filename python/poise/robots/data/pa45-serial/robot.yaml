@@ -27,5 +27,7 @@ upper_body:
   joints: [waist_yaw, left_shoulder_pitch, left_shoulder_roll, left_shoulder_yaw, left_elbow,
            right_shoulder_pitch, right_shoulder_roll, right_shoulder_yaw, right_elbow]
   arm_swing: [left_shoulder_pitch, right_shoulder_pitch]
+sensors:
+  imu: {gyro_bias_std: 0.002, accel_bias_std: 0.002}
 simulation:
   foot_friction: 1.0
