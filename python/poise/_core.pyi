@@ -3593,6 +3593,14 @@ class BalanceControllerConfig:
     def torso_attitude(self, arg0: TorsoAttitudeConfig) -> None:
         ...
     @property
+    def transmission_rate_cutoff(self) -> float:
+        """
+        flexible transmissions, torque drives: the deflection rate's low-pass (link rate = encoder rate − τ̇/k); 0: the encoders' rates [Hz]; range >= 0
+        """
+    @transmission_rate_cutoff.setter
+    def transmission_rate_cutoff(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def transmission_stiffness(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         """
         flexible transmissions: each actuator's spring [N·m/rad], 0 rigid; empty: all rigid (from the robot)

@@ -285,9 +285,26 @@ def test_the_controller_takes_the_springs_deflection_off_the_encoders():
     assert not on["fell"] and not off["fell"]
     assert on["zmp_err_max_mm"][1] < 0.5 * off["zmp_err_max_mm"][1], (on["zmp_err_max_mm"], off["zmp_err_max_mm"])
     bad = r.balance_controller_config()
+    bad.transmission_rate_cutoff = -1.0
+    with pytest.raises(ValueError, match="transmission_rate_cutoff"):
+        bad.validate()
+    bad = r.balance_controller_config()
     bad.transmission_stiffness = np.ones(3)
     with pytest.raises(ValueError, match="transmission_stiffness has 3 values"):
         bad.validate()
+
+
+def test_the_links_rates_are_the_encoders_less_the_deflections_rate():
+    # the deflection changes with the stance leg's torques through each step: the encoders' (rotors') rates
+    # alone are not the links' (measured over 60 s, seeds 1-4: lateral ZMP error RMS 5.3 -> 4.5 mm)
+    r = load_robot("pa45-flexible")
+    assert r.balance_controller_config().transmission_rate_cutoff == 20.0
+    encoders = r.balance_controller_config()
+    encoders.transmission_rate_cutoff = 0.0
+    on = run_walk(0.48, 8.0, robot=r, seed=1).summary
+    off = run_walk(0.48, 8.0, robot=r, seed=1, config=encoders).summary
+    assert not on["fell"] and not off["fell"]
+    assert on["zmp_err_rms_mm"][1] < 0.9 * off["zmp_err_rms_mm"][1], (on["zmp_err_rms_mm"], off["zmp_err_rms_mm"])
 
 
 # ---- the average ZMP model (MAHRU-R §IV-B), identified standing -----------------------------------------------

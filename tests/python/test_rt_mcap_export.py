@@ -65,7 +65,10 @@ def test_the_rt_log_exports_with_units_joint_states_and_frames_that_put_the_sole
     assert estimate["com_z"] == pytest.approx(log["com_z"][-1]) and message.log_time == round(log["t"][-1] * 1e9)
     assert json.loads(topics["/log/timing"][0][1].metadata["units"])["compute_us"] == "µs"
     # the actuators as the bus saw them; the joints through the parallel ankle's forward kinematics
-    k = int(np.flatnonzero(log["state"] == BALANCING)[-1])
+    # the balancing tick where the left ankle works hardest: a torque-mapping error shows there
+    balancing = np.flatnonzero(log["state"] == BALANCING)
+    k = int(balancing[np.argmax(np.abs(log["tau_left_ankle_crank_a"][balancing]) +
+                                np.abs(log["tau_left_ankle_crank_b"][balancing]))])
     act = topics["/actuators"][k][3]
     assert act["position"] == pytest.approx([log[f"pos_{a}"][k] for a in config.actuator_names])
     joints = topics["/joint_states"][k][3]

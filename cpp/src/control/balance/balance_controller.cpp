@@ -182,6 +182,9 @@ BalanceController::BalanceController(const RobotModel& model, const BalanceContr
   }
   excitation_.setZero(numActuators());
   deflection_.setZero(numActuators());
+  deflection_rate_.setZero(numActuators());
+  if (config_.drive == ActuatorDrive::kTorque && config_.transmission_rate_cutoff > 0.0)
+    deflection_rate_pole_ = std::exp(-2.0 * M_PI * config_.transmission_rate_cutoff * config_.dt);
   servo_theta_.setZero(numActuators());
   servo_theta_dot_.setZero(numActuators());
   telemetry_.actuator_torque_desired.setZero(numActuators());
@@ -211,15 +214,15 @@ bool BalanceController::jointsFromEncoders(const SensorFrame& frame) {
   for (int i = 0; i < numActuators(); ++i) {
     if (slots_[i].role == Role::kJoint) {
       q_joints_[slots_[i].joint] = frame.encoder_position[i] - deflection_[i];
-      v_joints_[slots_[i].joint] = frame.encoder_velocity[i];
+      v_joints_[slots_[i].joint] = frame.encoder_velocity[i] - deflection_rate_[i];
     }
   }
   for (int k = 0; k < 2; ++k) {
     if (!ankle_[k]) continue;  // serial: its joints were read above
     const int a = crank_a_actuator_[k], b = crank_b_actuator_[k];
     const Vec2 theta(frame.encoder_position[a] - deflection_[a], frame.encoder_position[b] - deflection_[b]);
-    // the encoders' rates as the links' (the deflection's rate, differenced from the command, is its noise)
-    const Vec2 theta_dot(frame.encoder_velocity[a], frame.encoder_velocity[b]);
+    // the links' rates: the encoders' less the deflection's low-passed rate (zero when rigid)
+    const Vec2 theta_dot(frame.encoder_velocity[a] - deflection_rate_[a], frame.encoder_velocity[b] - deflection_rate_[b]);
     Vec2 q_ankle;
     const AnkleStatus fk = ankle_[k]->forward(theta, q_ankle);
     if (fk != AnkleStatus::kOk && fk != AnkleStatus::kOutOfRange) return false;
@@ -320,7 +323,10 @@ void BalanceController::rememberDeflection(const ActuatorCommand& cmd) {
   if (k.size() != numActuators()) return;
   for (int i = 0; i < numActuators(); ++i) {
     const double t = config_.drive == ActuatorDrive::kPosition ? telemetry_.actuator_torque_desired[i] : cmd.torque[i];
-    deflection_[i] = k[i] > 0.0 && std::isfinite(t) ? t / k[i] : 0.0;
+    const double d = k[i] > 0.0 && std::isfinite(t) ? t / k[i] : 0.0;
+    const double a = deflection_rate_pole_;
+    deflection_rate_[i] = a * deflection_rate_[i] + (1.0 - a) * (d - deflection_[i]) / config_.dt;
+    deflection_[i] = d;
   }
 }
 
@@ -337,6 +343,7 @@ void BalanceController::dampingCommand(const SensorFrame& frame, ActuatorCommand
     cmd.kd.setZero();
     ++telemetry_.damping_ticks;
     deflection_.setZero();  // a servo holding where it is: its torque is unknown
+    deflection_rate_.setZero();
     return;
   }
   for (int i = 0; i < numActuators(); ++i) {

@@ -66,6 +66,10 @@ struct BalanceControllerConfig {
   /// its link [N·m/rad], actuator order; 0 for a rigid one, empty for a rigid robot. The controller's link
   /// angles are the encoders' minus the spring's deflection τ/k under the torque it last sent.
   VecX transmission_stiffness;
+  /// Torque drives on those springs: the links' rates are the encoders' minus the deflection's rate, τ̇/k of
+  /// the commands low-passed at this cutoff [Hz]; 0: the encoders' rates. A position drive's deflection is the
+  /// servo model's predicted torque, whose rate is its encoders' noise: it always uses the encoders' rates.
+  double transmission_rate_cutoff{20.0};
   WbcConfig wbc;
   EkfConfig ekf;
   MomentumCoordinationConfig momentum;    ///< momentum.enabled = false: l̇_ref = −K_l·l only
@@ -128,6 +132,8 @@ struct BalanceControllerConfig {
       "standing: the WBC keeps both feet in contact whatever the F/T detector says");
     v("damping_kd", &C::damping_kd, field::nonNegative(">= 0"), "N·m·s/rad", "safe-mode joint damping, actuator space");
     v("kinematics_std", &C::kinematics_std, field::positive("> 0"), "m", "σ of the leg-kinematics foot position");
+    v("transmission_rate_cutoff", &C::transmission_rate_cutoff, field::nonNegative(">= 0"), "Hz",
+      "flexible transmissions, torque drives: the deflection rate's low-pass (link rate = encoder rate − τ̇/k); 0: the encoders' rates");
   }
 
   void validate() const;  ///< throws std::invalid_argument naming the field
@@ -283,6 +289,8 @@ class BalanceController {
   std::array<Vec3, 3> com_excitation_applied_{{Vec3::Zero(), Vec3::Zero(), Vec3::Zero()}};  // in ref_ now
   VecX servo_theta_, servo_theta_dot_;  // position drives: the encoders when the last reference was sent
   VecX deflection_;           // flexible transmissions: τ/k of the last command [rad], actuator order
+  VecX deflection_rate_;      // its rate, low-passed [rad/s] (torque drives with transmission_rate_cutoff > 0)
+  double deflection_rate_pole_{1.0};  // the low-pass's pole per tick (1: off)
   void rememberDeflection(const ActuatorCommand& cmd);  // the springs' deflection under the torque just sent
   std::optional<AdmittanceTorqueTracking> admittance_;  // position drives only
   std::optional<EmbeddedMotionController> kinematic_;   // embedded_motion.enabled only
