@@ -8,10 +8,10 @@ For every actuated joint J (its body B, B's parent P), the MJCF gains
     damping, rest length 0 and, with backlash b, a dead band [−b/2, b/2] (MuJoCo's two-sided spring length);
   * the motor on the rotor (the actuator keeps its name) and the encoders on the motor side: sensors
     enc_pos_J_rotor / enc_vel_J_rotor (MujocoRobot's contract names them after the actuator's joint).
-The keyframe `stance` puts each rotor at its link's angle. The springs, their dampers and the servos are integrated explicitly: the model's
-step becomes the tick / n, with n (the MJCF's numeric `poise_substeps`, MujocoRobot's physics steps per tick)
-the least that keeps every rotor and every link stable with margin under semi-implicit Euler (stable_step).
-Not RT-safe (configure time).
+The keyframe `stance` puts each rotor at its link's angle. The springs, their dampers and the servos are
+integrated explicitly: the model's step becomes the tick / n, with n (the MJCF's numeric `poise_substeps`,
+MujocoRobot's physics steps per tick) the least that keeps every rotor and every link stable with margin under
+semi-implicit Euler (stable_step). Not RT-safe (configure time).
 """
 from __future__ import annotations
 
@@ -43,10 +43,11 @@ def stable_step(inertia: float, stiffness: float, damping: float) -> float:
 def flexible_transmission(xml: str, flexible: dict, origin: str, servo_kp=None, servo_kd=None) -> str:
     """The MJCF `xml` with a flexible transmission on every actuator (see the module doc). flexible:
     {"stiffness": N·m/rad, "damping": N·m·s/rad, "backlash": rad}, each a number or {actuator: value}
-    (stiffness and damping needed for every actuator). servo_kp, servo_kd: {actuator: N·m/rad}, {actuator: N·m·s/rad} of
-    position servos (their stiffness and damping on the rotor count in its mode). RobotFileError (naming `origin` and the field) when an actuated
-    joint shares its body with another joint, has no rotor inertia, or its springs need more than MAX_SUBSTEPS
-    physics steps per tick (the field, stiffness or damping, that sets it)."""
+    (stiffness and damping needed for every actuator). servo_kp, servo_kd: {actuator: N·m/rad},
+    {actuator: N·m·s/rad} of position servos (their stiffness and damping on the rotor count in its mode).
+    RobotFileError (naming `origin` and the field) when an actuated joint shares its body with another joint, has
+    no rotor inertia, or its springs need more than MAX_SUBSTEPS physics steps per tick (the field, stiffness or
+    damping, that sets it)."""
     import mujoco
 
     m = mujoco.MjModel.from_xml_string(xml)
@@ -117,8 +118,8 @@ def flexible_transmission(xml: str, flexible: dict, origin: str, servo_kp=None, 
     if substeps > MAX_SUBSTEPS:
         raise RobotFileError(f"{origin}: actuators.flexible.{field_min}: the transmission of {stiffest!r} needs "
                              f"physics steps of {step_min:.2e} s to stay stable, {substeps} per {dt} s tick: "
-                             f"expected at most {MAX_SUBSTEPS} (a softer or less damped spring, a slower servo or a larger "
-                             f"rotor inertia)")
+                             f"expected at most {MAX_SUBSTEPS} (a softer or less damped spring, a slower servo or "
+                             f"a larger rotor inertia)")
     ms.option.timestep = dt / substeps
     ms.add_numeric(name="poise_substeps", data=[float(substeps)])
     for k in list(ms.keys):
