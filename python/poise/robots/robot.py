@@ -58,8 +58,10 @@ class Robot:
     @functools.cached_property
     def _flexible_mjcf(self) -> str:
         from .transmission import flexible_transmission
-        kp, kd = (None, None) if self.spec.servo is None else (dict(zip(self.actuator_order(), g))
-                                                                 for g in self.servo_gains())
+        kp = kd = None
+        if self.spec.servo is not None:
+            names, (gain_p, gain_d) = self.actuator_order(), self.servo_gains()
+            kp, kd = dict(zip(names, gain_p)), dict(zip(names, gain_d))
         return flexible_transmission(self._rigid_mjcf, self.spec.flexible, str(self.path), kp, kd)
 
     @functools.cached_property
