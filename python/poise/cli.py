@@ -321,7 +321,7 @@ def _zmp_model(text: str | None) -> tuple | None:
     if len(values) != 4 or not all(math.isfinite(x) for x in values) or not (
             0.0 < values[0] <= 3.0 and 0.0 < values[2] <= 3.0 and 0.0 <= values[1] <= 1.0 and 0.0 <= values[3] <= 1.0):
         raise ValueError(f"--zmp-model {text!r}: expected A_X,B_X,A_Y,B_Y with each a in (0, 3] and each b in [0, 1] s², "
-                         f"e.g. 1.037,0.0859,1.039,0.0853")
+                         f"e.g. 1.036,0.0857,1.036,0.0853")
     return values
 
 

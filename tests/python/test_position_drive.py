@@ -12,7 +12,7 @@ from poise import _core
 from poise.cli import main
 from poise.robots import RobotFileError, load_robot
 from poise.robots.transmission import MAX_OMEGA_DT, stable_step
-from poise.sim.stand import run_stand
+from poise.sim.stand import make_robot, run_stand
 from poise.sim.torque_tracking import run_torque_tracking
 from poise.sim.walk import run_walk
 
@@ -265,6 +265,41 @@ def test_a_bad_flexible_section_names_the_field(tmp_path, edit, words):
         assert w in str(exc.value), str(exc.value)
 
 
+def test_with_several_physics_steps_per_tick_the_imu_and_the_ft_report_the_ticks_mean():
+    # a sample of the last physics step alone aliases the springs' and contacts' sub-millisecond ringing into
+    # the 1 kHz frame (pa45-flexible's pitch estimate sat 0.15 deg off with it, its ZMP error 1.5 x the rigid
+    # twin's along x): the sensors report their mean over the tick, as an anti-aliasing filter would
+    robot, opts = make_robot(load_robot("pa45-flexible"), sensor_noise=False)
+    n = robot.substeps
+    assert n > 1
+    rng = np.random.default_rng(3)
+    qvel = rng.normal(0.0, 0.5, robot.nv)
+    robot.set_state(robot.qpos(), qvel)
+    m = mujoco.MjModel.from_xml_string(opts.xml)
+    d = mujoco.MjData(m)
+    d.qpos[:], d.qvel[:] = robot.qpos(), qvel
+    mujoco.mj_forward(m, d)
+    robot.step()  # nothing commanded: zero torque, as in the replica
+    names = ["imu_gyro", "imu_accel", "left_ft_force", "left_ft_torque", "right_ft_force", "right_ft_torque"]
+    adr = {s: m.sensor_adr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SENSOR, s)] for s in names}
+    per_step = {s: [] for s in names}
+    for _ in range(n):
+        mujoco.mj_step2(m, d)
+        mujoco.mj_step1(m, d)
+        for s in names:
+            per_step[s].append(d.sensordata[adr[s]: adr[s] + 3].copy())
+    assert np.allclose(robot.qpos(), d.qpos)
+    f = robot.read_sensors()
+    read = {"imu_gyro": f.imu_gyro, "imu_accel": f.imu_accel, "left_ft_force": -f.foot_force[0],
+            "left_ft_torque": -f.foot_torque[0], "right_ft_force": -f.foot_force[1],
+            "right_ft_torque": -f.foot_torque[1]}
+    for s in names:
+        samples = np.array(per_step[s])
+        assert np.allclose(read[s], samples.mean(axis=0), rtol=1e-9, atol=1e-9), s
+    # the test can tell: the gyro moved within the tick
+    assert np.abs(np.array(per_step["imu_gyro"])[-1] - f.imu_gyro).max() > 1e-4
+
+
 def test_pa45_flexible_stands_and_walks():
     s = run_stand(3.0, robot="pa45-flexible").summary
     assert not s["fell"], s["fall_reason"]
@@ -296,7 +331,7 @@ def test_the_controller_takes_the_springs_deflection_off_the_encoders():
 
 def test_the_links_rates_are_the_encoders_less_the_deflections_rate():
     # the deflection changes with the stance leg's torques through each step: the encoders' (rotors') rates
-    # alone are not the links' (measured over 60 s, seeds 1-4: lateral ZMP error RMS 5.3 -> 4.5 mm)
+    # alone are not the links' (measured over 60 s at 0.48 m/s, seeds 1-4: lateral ZMP error RMS 4.6 -> 4.0 mm)
     r = load_robot("pa45-flexible")
     assert r.balance_controller_config().transmission_rate_cutoff == 20.0
     encoders = r.balance_controller_config()

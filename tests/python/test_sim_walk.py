@@ -5,6 +5,7 @@ import math
 
 import numpy as np
 import pytest
+import yaml
 
 from poise import _core
 from poise.mpc import MpcScheduler, WalkCommand
@@ -203,13 +204,28 @@ def _pitch_error_deg(r):
     return a["time"], np.degrees(2.0 * vec[1] * np.sign(w1 * w2 - np.sum(v1 * v2, axis=0)))
 
 
-def test_the_springs_robot_keeps_its_pitch_estimate_with_its_imu_priors():
-    # pa45-flexible on the generic bias priors (0.01 rad/s, 0.05 m/s^2) drifted -1.55 deg in 20 s, with or
-    # without sensor noise; its robot file's sensors.imu (pa45's calibrated IMU) holds the error at a constant
-    # offset of about -0.2 deg
-    t, err = _pitch_error_deg(walk.run_walk(0.48, 20.0, robot="pa45-flexible"))
+def test_the_springs_robot_keeps_its_pitch_estimate_and_walks_within_1_5_times_its_rigid_twins_zmp_error(tmp_path):
+    # pa45-flexible on the generic bias priors (0.01 rad/s, 0.05 m/s^2) drifted -1.55 deg in 20 s; its robot
+    # file's sensors.imu (pa45's calibrated IMU) holds it. An IMU sampled at the last of the tick's five physics
+    # steps aliased the springs' ringing into a constant -0.15 deg, which leaned the true CoM ahead of the
+    # estimate: the ZMP error along x was 1.56 x the rigid twin's. Averaged over the tick, as a real IMU's
+    # anti-aliasing filter does, the error is -0.03 deg and the ratios 1.0-1.3.
+    flexible = walk.run_walk(0.48, 20.0, robot="pa45-flexible")
+    t, err = _pitch_error_deg(flexible)
     early, late = err[(t > 5.0) & (t < 7.0)].mean(), err[t > 18.0].mean()
-    assert abs(late) < 0.3 and abs(late - early) < 0.15, (early, late)
+    assert abs(late) < 0.1 and abs(late - early) < 0.1, (early, late)
+    # the twin: the same robot file without its actuators section (rigid torque drives), on the same defaults
+    source = load_robot("pa45-flexible").path
+    data = yaml.safe_load(source.read_text())
+    del data["actuators"]
+    for key in ("urdf", "mjcf"):
+        data[key] = str((source.parent / data[key]).resolve())
+    (tmp_path / "robot.yaml").write_text(yaml.safe_dump(data, sort_keys=False))
+    rigid = walk.run_walk(0.48, 20.0, robot=tmp_path / "robot.yaml")
+    assert not rigid.summary["fell"]
+    for key in ("zmp_err_max_mm", "zmp_err_rms_mm"):
+        ratio = np.array(flexible.summary[key]) / np.array(rigid.summary[key])
+        assert np.all(ratio < 1.5), (key, flexible.summary[key], rigid.summary[key])
 
 
 def test_no_ankle_motor_spike_at_the_touchdowns_of_a_fast_walk():

@@ -265,6 +265,20 @@ void MujocoRobot::reset(const VecX* qpos) {
   rng_.seed(options_.seed);
   normal_.reset();
   mj_forward(model_, data_);  // ctrl = 0: nothing received yet
+  sampleTickMean(1.0, true);
+}
+
+void MujocoRobot::sampleTickMean(double weight, bool first) {
+  const mjtNum* sd = data_->sensordata;
+  const auto put = [&](int slot, int adr) {
+    for (int k = 0; k < 3; ++k) tick_mean_[slot + k] = (first ? 0.0 : tick_mean_[slot + k]) + weight * sd[adr + k];
+  };
+  put(0, gyro_adr_);
+  put(3, accel_adr_);
+  for (int s = 0; s < 2; ++s) {
+    put(6 + 6 * s, ft_force_adr_[s]);
+    put(9 + 6 * s, ft_torque_adr_[s]);
+  }
 }
 
 // ------------------------------------------------------------------ per tick
@@ -276,8 +290,8 @@ void MujocoRobot::readSensors(SensorFrame& out) {
   out.fault_bits = 0;
   const auto noisy = [this](double x, double sigma) { return sigma > 0.0 ? x + sigma * normal_(rng_) : x; };
   for (int k = 0; k < 3; ++k) {
-    out.imu.gyro[k] = noisy(sd[gyro_adr_ + k], options_.gyro_noise);
-    out.imu.accel[k] = noisy(sd[accel_adr_ + k], options_.accel_noise);
+    out.imu.gyro[k] = noisy(tick_mean_[k], options_.gyro_noise);
+    out.imu.accel[k] = noisy(tick_mean_[3 + k], options_.accel_noise);
   }
   for (int i = 0; i < nu_; ++i) {
     out.encoder_position[i] = noisy(sd[enc_pos_adr_[i]], options_.encoder_position_noise);
@@ -290,8 +304,8 @@ void MujocoRobot::readSensors(SensorFrame& out) {
   // (verified by the test "standing: Σ force.z = (m − m_soles)·g").
   for (int s = 0; s < 2; ++s) {
     for (int k = 0; k < 3; ++k) {
-      out.foot[s].force[k] = noisy(-sd[ft_force_adr_[s] + k], options_.ft_force_noise);
-      out.foot[s].torque[k] = noisy(-sd[ft_torque_adr_[s] + k], options_.ft_torque_noise);
+      out.foot[s].force[k] = noisy(-tick_mean_[6 + 6 * s + k], options_.ft_force_noise);
+      out.foot[s].torque[k] = noisy(-tick_mean_[9 + 6 * s + k], options_.ft_torque_noise);
     }
   }
   ++counters_.sensor_frames;
@@ -367,6 +381,7 @@ void MujocoRobot::step(int n) {
       computeControl();  // PD on the current state, command due at this tick
       mj_step2(model_, data_);  // actuation, acceleration, constraints, acc/force sensors, integrate
       mj_step1(model_, data_);  // new state: kinematics, pos/vel sensors
+      sampleTickMean(1.0 / substeps_, sub == 0);
     }
     ++tick_;
     ++counters_.steps;
@@ -467,6 +482,7 @@ void MujocoRobot::setState(const VecX& qpos, const VecX& qvel) {
   std::copy(qvel.data(), qvel.data() + qvel.size(), data_->qvel);
   computeControl();
   mj_forward(model_, data_);
+  sampleTickMean(1.0, true);
 }
 
 Vec2 MujocoRobot::ankleAngles(int side) const {

@@ -15,6 +15,9 @@
 //   * accelerometer and foot F/T (acceleration/force sensors) are those of the
 //     interval just simulated (computed with the command that was applied) —
 //     the best causal value: the new interval's forces depend on the next command.
+// With several physics steps per tick, the IMU and the F/T report their mean over the tick's steps,
+// as a real sensor's anti-aliasing filter and decimation do: a sample of the last step alone aliases
+// the stiff transmissions' and the contacts' sub-millisecond ringing into the 1 kHz frame.
 //
 // Robot contract read from the MJCF (poise's robot files build it: python/poise/robots):
 //   actuators: joint-transmission motors (order = MJCF order = actuator order);
@@ -205,6 +208,9 @@ class MujocoRobot {
   std::vector<int> enc_pos_adr_, enc_vel_adr_;
   int gyro_adr_{-1}, accel_adr_{-1};
   std::array<int, 2> ft_force_adr_{{-1, -1}}, ft_torque_adr_{{-1, -1}};
+  // the IMU's and F/T's readings over the last tick, noise-free: gyro, accel, then per foot force, torque
+  std::array<double, 18> tick_mean_{};
+  void sampleTickMean(double weight, bool first);  // tick_mean_ (+)= weight × sensordata
   int root_body_{-1};
   int floor_geom_{-1};
   std::array<int, 2> sole_geom_{{-1, -1}}, sole_body_{{-1, -1}};
