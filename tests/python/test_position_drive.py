@@ -307,6 +307,14 @@ def test_pa45_flexible_stands_and_walks():
     assert not w["fell"], w["fall_reason"]
 
 
+def test_position_servos_behind_springs_walk_on_the_torque_wbc():
+    # pa45-harmonic: 20 Hz servos on the rotors of 10 kN*m/rad springs. The admittance's servo inverse adds the
+    # spring's further deflection (tau_d - tau_now) / k; without it each tick only blended tau_d with the torque
+    # of the moment (a hip at k_p = 2.2 k), and the walk fell at 3.97-4.43 s (seeds 1-4)
+    w = run_walk(0.3, 10.0, robot="pa45-harmonic").summary
+    assert not w["fell"], w["fall_reason"]
+
+
 def test_the_controller_takes_the_springs_deflection_off_the_encoders():
     r = load_robot("pa45-flexible")
     cfg = r.balance_controller_config()

@@ -2,9 +2,9 @@
 // tick late, the step and the sinusoid responses equal the loop's discrete transfer function
 // (admittance_torque_tracking.hpp); the default gains do not overshoot and K_s = K rings; with the
 // feed-forward, a servo that matches its model tracks from the next tick and a mismatched one
-// (softer, with an offset) is corrected to no steady error; the
-// first tick places the reference at the servo's inverse; the reference does not wind up past
-// what the servo can produce; non-finite inputs hold it; bad configuration; no allocation.
+// (softer, with an offset) is corrected to no steady error; behind a spring the inverse adds the
+// spring's deflection; the first tick places the reference at the servo's inverse; the reference does
+// not wind up past what the servo can produce; non-finite inputs hold it; bad configuration; no allocation.
 #define BOOST_TEST_MODULE admittance_torque_tracking
 #include <boost/test/unit_test.hpp>
 
@@ -135,6 +135,43 @@ BOOST_AUTO_TEST_CASE(feedforward_tracks_a_matching_servo_at_once_and_corrects_a_
   Loop first(c, 1000.0, 800.0);
   BOOST_TEST(std::abs(first.tick(10.0) - 0.0) < 1e-12);
   BOOST_TEST(std::abs(first.tick(10.0) - 8.0) < 1e-9);  // the model's error, before any correction
+}
+
+namespace {
+// A servo on a light rotor behind a spring k to a held link (θ_l = 0): within a tick the rotor settles where
+// the servo's torque equals the spring's, θ_r = k_p θ_d / (k_p + k); the encoder reads θ_r, the F/T k θ_r.
+struct SeriesSpring {
+  AdmittanceTorqueTracking adm;
+  double kp, k, theta_r{0.0};
+  VecX pos{VecX::Zero(1)};
+  SeriesSpring(const AdmittanceConfig& c, double kp_, double k_, bool told)
+      : adm(c, one(kp_), one(0.0), one(1e6), kDt, told ? one(k_) : VecX()), kp(kp_), k(k_) {}
+  double tick(double tau_d) {  // → the spring's torque this tick
+    const double tau = k * theta_r;
+    adm.update(one(tau_d), one(tau), one(theta_r), one(0.0), pos);
+    theta_r = kp * pos[0] / (kp + k);
+    return tau;
+  }
+};
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(behind_a_spring_the_inverse_adds_the_springs_deflection) {
+  AdmittanceConfig c;  // feedforward on
+  SeriesSpring told(c, 2000.0, 1000.0, true), rigid(c, 2000.0, 1000.0, false);
+  told.tick(10.0);
+  rigid.tick(10.0);
+  told.tick(10.0);
+  rigid.tick(10.0);
+  for (int i = 0; i < 2; ++i) {
+    BOOST_TEST(std::abs(told.tick(10.0) - 10.0) < 0.2);  // on τ_d from the next tick (ε's first-tick share left)
+    BOOST_TEST(std::abs(rigid.tick(10.0) - 10.0) > 1.5);  // a rigid inverse blends τ_d with τ_now, 1 : 2
+  }
+  double tau = 0.0;
+  for (int i = 0; i < 2000; ++i) tau = told.tick(10.0);
+  BOOST_TEST(std::abs(tau - 10.0) < 1e-3);
+  BOOST_CHECK_THROW(AdmittanceTorqueTracking(c, one(1.0), one(0.0), one(1.0), kDt, VecX::Ones(2)),
+                    std::invalid_argument);
+  BOOST_CHECK_THROW(AdmittanceTorqueTracking(c, one(1.0), one(0.0), one(1.0), kDt, one(-5.0)), std::invalid_argument);
 }
 
 BOOST_AUTO_TEST_CASE(first_tick_is_the_servo_inverse_and_the_servo_torque_follows) {

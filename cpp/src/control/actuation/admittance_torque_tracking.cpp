@@ -12,7 +12,8 @@ namespace poise {
 void AdmittanceConfig::validate() const { checkRanges("AdmittanceConfig", *this); }
 
 AdmittanceTorqueTracking::AdmittanceTorqueTracking(const AdmittanceConfig& config, const VecX& servo_kp,
-                                                   const VecX& servo_kd, const VecX& effort_limit, double dt)
+                                                   const VecX& servo_kd, const VecX& effort_limit, double dt,
+                                                   const VecX& transmission_stiffness)
     : kp_(servo_kp), kdv_(servo_kd), limit_(effort_limit), dt_(dt) {
   config.validate();
   const auto n = servo_kp.size();
@@ -21,6 +22,17 @@ AdmittanceTorqueTracking::AdmittanceTorqueTracking(const AdmittanceConfig& confi
                                 std::to_string(n) + ", " + std::to_string(servo_kd.size()) + ", " +
                                 std::to_string(effort_limit.size()) + ": expected one value per actuator each");
   requireConfig(dt > 0.0, "AdmittanceTorqueTracking", "dt", dt, "> 0 s");
+  if (transmission_stiffness.size() != 0 && transmission_stiffness.size() != n)
+    throw std::invalid_argument("AdmittanceTorqueTracking: transmission_stiffness has " +
+                                std::to_string(transmission_stiffness.size()) + " values: expected " +
+                                std::to_string(n) + " (one per actuator) or none (rigid)");
+  compliance_.setZero(n);
+  for (Eigen::Index i = 0; i < transmission_stiffness.size(); ++i) {
+    const double k = transmission_stiffness[i];
+    requireConfig(k >= 0.0, "AdmittanceTorqueTracking", ("transmission_stiffness[" + std::to_string(i) + "]").c_str(),
+                  k, ">= 0 N·m/rad (0: rigid)");
+    if (k > 0.0) compliance_[i] = 1.0 / k;
+  }
   for (Eigen::Index i = 0; i < n; ++i) {
     const std::string k = "[" + std::to_string(i) + "]";
     requireConfig(kp_[i] > 0.0, "AdmittanceTorqueTracking", ("servo_kp" + k).c_str(), kp_[i], "> 0 N·m/rad");
@@ -62,6 +74,10 @@ void AdmittanceTorqueTracking::update(const VecX& tau_desired, const VecX& tau_m
       correction_[i] = std::clamp(correction_[i] + (desired_prev_[i] - tm) / (kd_adm_[i] + bd_[i] / dt_), -reach0,
                                   reach0);
       next = inverse + correction_[i];
+      if (compliance_[i] > 0.0) {  // the spring's further deflection to τ_d
+        const double now = std::clamp(kp_[i] * (theta_d_[i] - q) - kdv_[i] * qd, -limit_[i], limit_[i]);
+        next += (td - now) * compliance_[i];
+      }
       desired_prev_[i] = td;
     } else if (finite) {
       const double tau_rate = (tm - tau_prev_[i]) / dt_;

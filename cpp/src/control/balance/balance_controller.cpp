@@ -190,7 +190,8 @@ BalanceController::BalanceController(const RobotModel& model, const BalanceContr
   telemetry_.actuator_torque_desired.setZero(numActuators());
   telemetry_.actuator_torque_measured.setZero(numActuators());
   if (config_.drive == ActuatorDrive::kPosition)
-    admittance_.emplace(config_.admittance, config_.servo_kp, config_.servo_kd, effort_limit_, config_.dt);
+    admittance_.emplace(config_.admittance, config_.servo_kp, config_.servo_kd, effort_limit_, config_.dt,
+                        config_.transmission_stiffness);
   if (config_.embedded_motion.enabled)
     kinematic_.emplace(model, config_.embedded_motion, torso_frame_id_, config_.dt);
   q_joints_.setZero(nj);

@@ -27,6 +27,15 @@
 // the seed's) tracks within its loop's bandwidth, B_d (1 − K/K_s) / K: standing, not a
 // swing leg.
 //
+// Behind a flexible transmission (a spring k between the servo's rotor, where the encoder is, and
+// the link) the servo's torque reaches τ_d only once the spring has deflected by τ_d / k: the
+// rotor must travel (τ_d − τ_now) / k farther, τ_now the servo's law on the last reference at the
+// measured state (≈ the spring's torque: the rotor is light). With `feedforward` the inverse adds
+// that travel,
+//     θ_d(i) = θ(i) + (τ_d(i) + k_d θ̇(i)) / k_p + (τ_d(i) − τ_now(i)) / k + ε(i),
+// the quasi-static inverse of the servo and the spring in series; without it each tick would only
+// blend τ_d with τ_now in the ratio k : k_p.
+//
 // The servo is given the reference alone (zero reference rate): its damping acts on the
 // joint's own velocity. A reference rate θ̇_d would return each tick's step through
 // k_d / T into the measured torque, which makes the loop unstable at servo gains.
@@ -64,9 +73,11 @@ class AdmittanceTorqueTracking {
  public:
   /// servo_kp, servo_kd: each actuator's servo gains [N·m/rad], [N·m·s/rad] (kp > 0);
   /// effort_limit: the servo's torque bound [N·m] (the reference is kept where the
-  /// servo can still produce it); dt: the tick [s]. Throws on bad sizes or values.
+  /// servo can still produce it); dt: the tick [s]; transmission_stiffness: each actuator's
+  /// spring between its servo and its link [N·m/rad], 0 where rigid (empty: all rigid).
+  /// Throws on bad sizes or values.
   AdmittanceTorqueTracking(const AdmittanceConfig& config, const VecX& servo_kp, const VecX& servo_kd,
-                           const VecX& effort_limit, double dt);
+                           const VecX& effort_limit, double dt, const VecX& transmission_stiffness = VecX());
 
   int size() const { return static_cast<int>(kp_.size()); }
   double stiffness(int i) const { return ks_[i]; }        ///< K_s [N·m/rad]
@@ -94,6 +105,7 @@ class AdmittanceTorqueTracking {
 
  private:
   VecX kp_, kdv_, limit_, ks_, kd_adm_, bd_;
+  VecX compliance_;  // 1 / k of each actuator's transmission [rad/(N·m)], 0 rigid
   double dt_;
   bool feedforward_{true};
   VecX theta_d_, tau_prev_, desired_prev_, correction_;  // correction_: ε [rad]
