@@ -49,10 +49,14 @@ AdmittanceTorqueTracking::AdmittanceTorqueTracking(const AdmittanceConfig& confi
   tau_prev_.setZero(n);
 }
 
+double AdmittanceTorqueTracking::servoLaw(int i, double theta, double theta_dot) const {
+  return std::clamp(kp_[i] * (theta_d_[i] - theta) - kdv_[i] * theta_dot, -limit_[i], limit_[i]);
+}
+
 void AdmittanceTorqueTracking::servoTorque(const VecX& theta, const VecX& theta_dot, VecX& tau) const {
   for (int i = 0; i < size(); ++i) {
-    const double t = primed_ ? kp_[i] * (theta_d_[i] - theta[i]) - kdv_[i] * theta_dot[i] : 0.0;
-    tau[i] = std::isfinite(t) ? std::clamp(t, -limit_[i], limit_[i]) : 0.0;
+    const double t = primed_ ? servoLaw(i, theta[i], theta_dot[i]) : 0.0;
+    tau[i] = std::isfinite(t) ? t : 0.0;
   }
 }
 
@@ -75,8 +79,7 @@ void AdmittanceTorqueTracking::update(const VecX& tau_desired, const VecX& tau_m
                                   reach0);
       next = inverse + correction_[i];
       if (compliance_[i] > 0.0) {  // the spring's further deflection to τ_d
-        const double now = std::clamp(kp_[i] * (theta_d_[i] - q) - kdv_[i] * qd, -limit_[i], limit_[i]);
-        next += (td - now) * compliance_[i];
+        next += (td - servoLaw(i, q, qd)) * compliance_[i];
       }
       desired_prev_[i] = td;
     } else if (finite) {

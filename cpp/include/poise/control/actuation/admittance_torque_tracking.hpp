@@ -106,6 +106,7 @@ class AdmittanceTorqueTracking {
  private:
   VecX kp_, kdv_, limit_, ks_, kd_adm_, bd_;
   VecX compliance_;  // 1 / k of each actuator's transmission [rad/(N·m)], 0 rigid
+  double servoLaw(int i, double theta, double theta_dot) const;  // k_p (θ_d − θ) − k_d θ̇ within the limit
   double dt_;
   bool feedforward_{true};
   VecX theta_d_, tau_prev_, desired_prev_, correction_;  // correction_: ε [rad]
